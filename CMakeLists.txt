@@ -1,0 +1,76 @@
+cmake_minimum_required(VERSION 3.25)
+project(overcast VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Baked ambient lighting: bake, encode, audit, stream")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(OVERCAST_WERROR "Treat warnings as errors" OFF)
+option(OVERCAST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(OVERCAST_TSAN "Build with ThreadSanitizer" OFF)
+option(OVERCAST_BUILD_TESTS "Build the tests" ON)
+option(OVERCAST_BUILD_BENCH "Build the benchmarks" ON)
+option(OVERCAST_VULKAN "Build the Vulkan shading backend" ON)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+
+# Warnings for our own targets only (third-party headers are included as SYSTEM).
+set(OVERCAST_WARNING_FLAGS
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
+  -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+if(OVERCAST_WERROR)
+  list(APPEND OVERCAST_WARNING_FLAGS -Werror)
+endif()
+add_library(overcast_warnings INTERFACE)
+target_compile_options(overcast_warnings INTERFACE ${OVERCAST_WARNING_FLAGS})
+# Tests and benchmarks: the same, without the float/int conversion noise of test arithmetic.
+add_library(overcast_test_warnings INTERFACE)
+target_compile_options(overcast_test_warnings INTERFACE
+  ${OVERCAST_WARNING_FLAGS} -Wno-conversion -Wno-double-promotion)
+
+if(OVERCAST_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(OVERCAST_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(OvercastDependencies)
+include(OvercastModule)
+
+# Generated version header shared by all modules.
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/overcast/version.hpp @ONLY)
+add_library(overcast_version INTERFACE)
+target_include_directories(overcast_version INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+# Dependency rule: codec <- format <- baker, runtime <- tools.
+add_subdirectory(codec)
+add_subdirectory(format)
+add_subdirectory(baker)
+add_subdirectory(runtime)
+add_subdirectory(tools)
+
+if(OVERCAST_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(OVERCAST_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(OvercastInstall)

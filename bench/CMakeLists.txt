@@ -1,0 +1,11 @@
+# Google Benchmark executables, one per bench/bench_<name>.cpp. Results are ratios against a
+# baseline measured in the same process (see bench/README.md).
+file(GLOB OVERCAST_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src IN LISTS OVERCAST_BENCH_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE overcast::codec overcast::format overcast::baker
+    overcast::runtime benchmark::benchmark embree PkgConfig::ZSTD PkgConfig::XXHASH overcast_test_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+endforeach()

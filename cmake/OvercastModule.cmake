@@ -1,0 +1,52 @@
+# overcast_add_module(NAME <name> [SOURCES ...] [DEPENDS <overcast modules>] [PUBLIC_LIBS ...] [PRIVATE_LIBS ...])
+#
+# Creates the static library overcast_<name> (alias overcast::<name>), with public headers in
+# <name>/include/overcast/<name>/ and private code in <name>/src/. The dependency rule
+#   codec <- format <- baker, runtime <- vulkan <- tools
+# is enforced here: a module may only depend on the modules listed for it below.
+set(OVERCAST_ALLOWED_DEPS_codec "")
+set(OVERCAST_ALLOWED_DEPS_format "codec")
+set(OVERCAST_ALLOWED_DEPS_baker "codec;format")
+set(OVERCAST_ALLOWED_DEPS_runtime "codec;format")
+set(OVERCAST_ALLOWED_DEPS_vulkan "codec;format;runtime")
+set(OVERCAST_ALLOWED_DEPS_cli "codec;format;baker;runtime;vulkan")
+
+function(overcast_add_module)
+  cmake_parse_arguments(M "" "NAME;DIR" "SOURCES;DEPENDS;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
+  if(NOT DEFINED OVERCAST_ALLOWED_DEPS_${M_NAME})
+    message(FATAL_ERROR "overcast: unknown module '${M_NAME}'")
+  endif()
+  foreach(dep IN LISTS M_DEPENDS)
+    if(NOT dep IN_LIST OVERCAST_ALLOWED_DEPS_${M_NAME})
+      message(FATAL_ERROR "overcast: module '${M_NAME}' may not depend on '${dep}' "
+                          "(allowed: ${OVERCAST_ALLOWED_DEPS_${M_NAME}})")
+    endif()
+  endforeach()
+  if(NOT M_DIR)
+    set(M_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+  endif()
+  if(NOT M_SOURCES)
+    file(GLOB M_SOURCES CONFIGURE_DEPENDS ${M_DIR}/src/*.cpp)
+  endif()
+  set(target overcast_${M_NAME})
+  add_library(${target} STATIC ${M_SOURCES})
+  add_library(overcast::${M_NAME} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${M_NAME} OUTPUT_NAME overcast_${M_NAME})
+  target_include_directories(${target}
+    PUBLIC $<BUILD_INTERFACE:${M_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${M_DIR}/src)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  set(dep_targets "")
+  foreach(dep IN LISTS M_DEPENDS)
+    list(APPEND dep_targets overcast::${dep})
+  endforeach()
+  target_link_libraries(${target}
+    PUBLIC ${dep_targets} ${M_PUBLIC_LIBS} overcast_version
+    PRIVATE $<BUILD_INTERFACE:overcast_warnings> ${M_PRIVATE_LIBS})
+  if(EXISTS ${M_DIR}/include)
+    install(DIRECTORY ${M_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  endif()
+  install(TARGETS ${target} EXPORT overcastTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()

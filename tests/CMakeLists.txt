@@ -1,0 +1,26 @@
+# Tests. Labels: every default test is fast enough for CI; long fuzz/soak runs carry the label
+# "long" and are excluded by tools/test.sh (run them with: ctest -L long).
+include(GoogleTest)
+
+# overcast_add_gtest(NAME <name> SOURCES <files> [LIBS <targets>] [LABELS <labels>])
+function(overcast_add_gtest)
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main overcast_test_warnings)
+  target_compile_definitions(${T_NAME} PRIVATE
+    OVERCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OVERCAST_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" TIMEOUT 600)
+endfunction()
+
+add_subdirectory(codec)
+add_subdirectory(format)
+add_subdirectory(baker)
+add_subdirectory(runtime)
+if(OVERCAST_VULKAN)
+  add_subdirectory(vulkan)
+endif()
+add_subdirectory(cli)
+add_subdirectory(project)

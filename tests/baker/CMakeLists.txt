@@ -1,0 +1,1 @@
+# Tests of the baker module: add overcast_add_gtest(...) here.

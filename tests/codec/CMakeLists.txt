@@ -1,0 +1,2 @@
+file(GLOB CODEC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+overcast_add_gtest(NAME codec_tests SOURCES ${CODEC_TEST_SOURCES} LIBS overcast::codec)

@@ -1,0 +1,9 @@
+# Project-level checks: the dependency rule between modules, and the installed CMake package.
+add_test(NAME project.layering
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
+set_tests_properties(project.layering PROPERTIES LABELS unit)
+
+add_test(NAME project.install_consumer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR}
+          ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_CURRENT_BINARY_DIR}/install_consumer)
+set_tests_properties(project.install_consumer PROPERTIES LABELS unit TIMEOUT 600)

@@ -1,0 +1,38 @@
+# Fails when a module's sources include headers of a module it may not depend on
+# (codec <- format <- baker, runtime <- vulkan <- tools).
+set(rules
+  "codec:format,baker,runtime,vulkan"
+  "format:baker,runtime,vulkan"
+  "baker:runtime,vulkan"
+  "runtime:baker,vulkan")
+set(dirs_codec codec)
+set(dirs_format format)
+set(dirs_baker baker)
+set(dirs_runtime runtime/include runtime/src)
+set(failures "")
+foreach(rule IN LISTS rules)
+  string(REPLACE ":" ";" parts "${rule}")
+  string(REPLACE "," ";" parts "${parts}")
+  list(GET parts 0 module)
+  list(SUBLIST parts 1 -1 forbidden)
+  set(files "")
+  foreach(d IN LISTS dirs_${module})
+    file(GLOB_RECURSE f ${SOURCE_DIR}/${d}/*.hpp ${SOURCE_DIR}/${d}/*.cpp ${SOURCE_DIR}/${d}/*.h)
+    list(APPEND files ${f})
+  endforeach()
+  foreach(file IN LISTS files)
+    file(STRINGS ${file} includes REGEX "^[ \t]*#[ \t]*include")
+    foreach(line IN LISTS includes)
+      foreach(bad IN LISTS forbidden)
+        if(line MATCHES "overcast/${bad}/")
+          list(APPEND failures "${file}: ${module} may not include ${line}")
+        endif()
+      endforeach()
+    endforeach()
+  endforeach()
+endforeach()
+if(failures)
+  string(REPLACE ";" "\n" msg "${failures}")
+  message(FATAL_ERROR "layering violations:\n${msg}")
+endif()
+message(STATUS "layering: ok")

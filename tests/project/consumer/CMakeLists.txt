@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.25)
+project(overcast_consumer CXX)
+find_package(overcast 0.1 CONFIG REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE overcast::codec overcast::format overcast::runtime)

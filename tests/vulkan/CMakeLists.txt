@@ -1,0 +1,1 @@
+# Tests of the vulkan module: add overcast_add_gtest(...) here.

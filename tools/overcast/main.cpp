@@ -1,0 +1,47 @@
+// overcast: bake, convert, inspect, validate, audit, sample, render, export, demo.
+#include <exception>
+#include <iostream>
+
+#include "cli_common.hpp"
+#include "overcast/format/version.hpp"
+#include "overcast/version.hpp"
+
+int main(int argc, char** argv) {
+  using namespace overcast::cli;
+  CLI::App app{"overcast: bakes, encodes, audits and streams baked ambient lighting"};
+  app.name("overcast");
+  app.set_version_flag(
+      "--version",
+      std::string("overcast ") + overcast::kToolVersion + "\ncontainer format " +
+          std::to_string(overcast::format::kContainerVersionMajor) + "." +
+          std::to_string(overcast::format::kContainerVersionMinor) + " (newest written)");
+  app.require_subcommand(1);
+
+  CommandContext ctx;
+  register_bake(app, ctx);
+  register_convert(app, ctx);
+  register_inspect(app, ctx);
+  register_validate(app, ctx);
+  register_audit(app, ctx);
+  register_sample(app, ctx);
+  register_render(app, ctx);
+  register_export(app, ctx);
+  register_demo(app, ctx);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "overcast: internal error: " << e.what() << '\n';
+    return kExitFailure;
+  }
+  return ctx.exit_code;
+}

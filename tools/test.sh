@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs what is missing, configures, builds (Ninja, warnings as errors) and runs every test.
+#   tools/test.sh                 the default suite (build/)
+#   OVERCAST_SANITIZE=1 tools/test.sh   the same under ASan+UBSan (build-asan/)
+#   OVERCAST_TSAN=1 tools/test.sh       the streaming tests under ThreadSanitizer (build-tsan/)
+#   OVERCAST_LONG=1 tools/test.sh       also the long fuzz/soak tests (label "long")
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+tools/bootstrap.sh
+
+jobs=$(nproc)
+build=build
+flags=(-DOVERCAST_WERROR=ON)
+label_args=(-LE long)
+if [ "${OVERCAST_SANITIZE:-0}" = 1 ]; then
+  build=build-asan; flags+=(-DOVERCAST_SANITIZE=ON -DOVERCAST_BUILD_BENCH=OFF)
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+fi
+if [ "${OVERCAST_TSAN:-0}" = 1 ]; then
+  build=build-tsan; flags+=(-DOVERCAST_TSAN=ON -DOVERCAST_BUILD_BENCH=OFF -DOVERCAST_VULKAN=OFF)
+  label_args=(-L tsan)
+fi
+[ "${OVERCAST_LONG:-0}" = 1 ] && label_args=()
+
+cmake -S . -B "$build" -G Ninja "${flags[@]}"
+cmake --build "$build" -j "$jobs"
+ctest --test-dir "$build" --output-on-failure -j "$jobs" "${label_args[@]}"
