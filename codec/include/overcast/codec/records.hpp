@@ -1,0 +1,43 @@
+// The three shipping record types, as opaque fixed-size values. Their bit layouts are defined in
+// spec/records.md; encode/decode live in probe_record.hpp, occlusion.hpp, vertex_luminance.hpp.
+// Each record kind has a version; a reader decodes every version it has ever shipped.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+namespace overcast::codec {
+
+/// An SH3 RGB irradiance probe in 24 bytes (spec/records.md, "SH3 probe record").
+struct ProbeShRecord {
+  std::array<std::uint8_t, 24> bytes{};
+};
+static_assert(sizeof(ProbeShRecord) == 24);
+
+/// Probe occlusion: an oriented cube of 6 depths in 64 bits (spec/records.md, "Occlusion record").
+struct OcclusionRecord {
+  std::uint64_t bits = 0;
+};
+static_assert(sizeof(OcclusionRecord) == 8);
+
+/// Hybrid vertex luminance: base + directional HDR luminance in 32 bits.
+struct VertexLuminanceRecord {
+  std::uint32_t bits = 0;
+};
+static_assert(sizeof(VertexLuminanceRecord) == 4);
+
+inline constexpr std::uint32_t kProbeShRecordVersion = 1;
+inline constexpr std::uint32_t kOcclusionRecordVersion = 1;
+inline constexpr std::uint32_t kVertexLuminanceRecordVersion = 1;
+
+/// Unquantized occlusion fit (also the on-disk authoring record, 48 bytes): the cube frame is
+/// (primary, secondary, primary x secondary), orthonormal; depth[] in metres for the faces
+/// +primary, -primary, +secondary, -secondary, +third, -third.
+struct OcclusionFit {
+  std::array<float, 3> primary{0.0f, 0.0f, 1.0f};
+  std::array<float, 3> secondary{1.0f, 0.0f, 0.0f};
+  std::array<float, 6> depth{};
+};
+static_assert(sizeof(OcclusionFit) == 48);
+
+}  // namespace overcast::codec

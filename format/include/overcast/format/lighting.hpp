@@ -1,0 +1,126 @@
+// Typed lighting sections of the .ovc container (spec/container.md, "Lighting sections").
+// Every struct here is the exact little-endian on-disk layout; sizes are static_asserted.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "overcast/codec/records.hpp"
+#include "overcast/codec/sh.hpp"
+#include "overcast/format/container.hpp"
+
+namespace overcast::format {
+
+enum class ProbeLayoutKind : std::uint32_t { kGrid = 0, kExplicit = 1 };
+
+/// Start of the kProbeLayout section; ProbePosition[probe_count] follow it.
+struct ProbeLayoutHeader {
+  std::uint32_t kind = 0;         ///< ProbeLayoutKind
+  std::uint32_t probe_count = 0;
+  float origin[3] = {0, 0, 0};    ///< grid: position of probe (0,0,0), metres
+  float spacing[3] = {1, 1, 1};   ///< grid: metres between probes per axis
+  std::uint32_t dims[3] = {0, 0, 0};  ///< grid: probes per axis (x fastest); 0 for explicit
+  float occlusion_max_distance = 0;   ///< metres; escaped rays count as this distance
+  std::uint32_t reserved[4] = {0, 0, 0, 0};
+};
+static_assert(sizeof(ProbeLayoutHeader) == 64);
+
+enum ProbeFlags : std::uint32_t {
+  kProbeValid = 1u << 0,  ///< not buried in geometry; runtime uses only valid probes
+  kProbeMoved = 1u << 1,  ///< relocated out of geometry by the baker
+};
+
+struct ProbePosition {
+  float position[3] = {0, 0, 0};
+  std::uint32_t flags = kProbeValid;
+};
+static_assert(sizeof(ProbePosition) == 16);
+
+/// One vertex luminance stream: the lit vertices of one glTF primitive under one node.
+struct MeshEntry {
+  std::uint32_t gltf_node = 0;
+  std::uint32_t gltf_mesh = 0;
+  std::uint32_t gltf_primitive = 0;
+  std::uint32_t vertex_count = 0;
+  std::uint64_t first_vertex = 0;  ///< index of its first record in kVertexLuminance
+  std::uint32_t cell = 0;          ///< streaming cell index
+  std::uint32_t reserved = 0;
+};
+static_assert(sizeof(MeshEntry) == 32);
+
+/// Start of the kStreamingIndex section; StreamingCell[cell_count] follow it. Probes and meshes
+/// are stored sorted by cell, so each cell's records are one contiguous range in every section.
+struct StreamingIndexHeader {
+  float cell_size = 16.0f;  ///< metres
+  float origin[3] = {0, 0, 0};
+  std::uint32_t cell_count = 0;
+  std::uint32_t reserved[3] = {0, 0, 0};
+};
+static_assert(sizeof(StreamingIndexHeader) == 32);
+
+struct StreamingCell {
+  std::int32_t coord[3] = {0, 0, 0};  ///< integer cell coordinates: floor((p - origin) / cell_size)
+  std::uint32_t first_probe = 0;
+  std::uint32_t probe_count = 0;
+  std::uint32_t first_mesh = 0;
+  std::uint32_t mesh_count = 0;
+  std::uint32_t reserved = 0;
+  float bounds_min[3] = {0, 0, 0};  ///< of the cell's probes and meshes, metres
+  float bounds_max[3] = {0, 0, 0};
+  std::uint64_t first_vertex = 0;   ///< of its meshes' records in kVertexLuminance
+  std::uint64_t vertex_count = 0;
+};
+static_assert(sizeof(StreamingCell) == 72);
+
+/// Everything a bake produces, decoded. Tools and tests use it; the runtime reads sections in
+/// place instead (typed_view).
+struct BakeData {
+  std::string metadata_json = "{}";
+  ProbeLayoutHeader layout;
+  std::vector<ProbePosition> probes;
+  std::vector<codec::ProbeShRecord> probe_sh;          ///< one per probe
+  std::vector<codec::OcclusionRecord> occlusion;       ///< one per probe (may be empty)
+  std::vector<MeshEntry> meshes;
+  std::vector<codec::VertexLuminanceRecord> vertices;  ///< all streams, mesh order
+  StreamingIndexHeader streaming;
+  std::vector<StreamingCell> cells;
+  // Optional authoring data (bake --keep-authoring); empty when absent.
+  std::vector<codec::Sh3Rgb> authoring_sh;
+  std::vector<codec::OcclusionFit> authoring_occlusion;
+  std::vector<float> authoring_vertex;  ///< 2 floats per vertex: base, directional
+  /// Sections of types this build does not know, kept as stored (convert carries them over).
+  std::vector<SectionInput> unknown_optional;
+};
+
+struct BakeWriteOptions {
+  WriteOptions container;
+  /// Compress the big record sections with zstd (the runtime then decodes them into its pool).
+  /// Off by default: uncompressed sections are mapped and used in place.
+  bool compress_records = false;
+  bool compress_authoring = true;
+};
+
+/// Builds the section list for a bake (checks counts agree; kInvalidArgument otherwise).
+Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const BakeWriteOptions& options = {});
+Result<void> write_bake_file(const std::string& path, const BakeData& data, const BakeWriteOptions& options = {});
+/// Decodes every known section (and keeps unknown optional ones), checking consistency.
+Result<BakeData> read_bake(const Container& container);
+
+/// Zero-copy typed view of an uncompressed section whose records are T (checks record_size and
+/// that the section holds exactly record_count records).
+template <class T>
+Result<std::span<const T>> typed_view(const Container& c, const SectionInfo& s, std::size_t header_bytes = 0) {
+  auto bytes = c.view(s);
+  if (!bytes) return bytes.error();
+  if (s.record_size != sizeof(T) || bytes->size() < header_bytes ||
+      (bytes->size() - header_bytes) / sizeof(T) < s.record_count ||
+      (bytes->size() - header_bytes) % sizeof(T) != 0) {
+    return Error{ErrorCode::kBadSectionContent, s.offset, "section '" + section_type_name(s.type) +
+                 "' does not hold record_count records of " + std::to_string(sizeof(T)) + " bytes"};
+  }
+  return std::span<const T>(reinterpret_cast<const T*>(bytes->data() + header_bytes), s.record_count);
+}
+
+}  // namespace overcast::format
