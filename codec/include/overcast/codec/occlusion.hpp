@@ -15,7 +15,7 @@ namespace overcast::codec {
 OcclusionFit fit_occlusion(std::span<const glm::vec3> dirs, std::span<const float> distances,
                            float max_distance);
 
-/// Packs the fit (depths quantized against max_distance, spec/records.md).
+/// Packs the fit (depths quantized against max_distance, spec/records/occlusion.md).
 OcclusionRecord encode_occlusion(const OcclusionFit& fit, float max_distance);
 /// Unpacks any 8 bytes to a finite fit with an orthonormal frame.
 OcclusionFit decode_occlusion(OcclusionRecord record, float max_distance);
@@ -25,7 +25,7 @@ float occlusion_depth(const OcclusionFit& fit, const glm::vec3& d);
 
 /// Visibility weight in [0, 1] of a sample at `distance` from the probe along a direction whose
 /// occlusion depth is `depth`: 1 well in front of the occluder, 0 well behind it, a Hermite
-/// (smoothstep) transition in between (parameters in spec/records.md).
+/// (smoothstep) transition in between (parameters in spec/records/occlusion.md).
 float occlusion_visibility(float depth, float distance);
 
 }  // namespace overcast::codec

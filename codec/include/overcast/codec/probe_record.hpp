@@ -1,4 +1,4 @@
-// SH3 RGB probe in 24 bytes (spec/records.md, "SH3 probe record"), plus the shipping engines'
+// SH3 RGB probe in 24 bytes (spec/records/probe_sh.md), plus the shipping engines'
 // layouts used as comparison baselines (Unreal 28 bytes, Unity APV L2 32 bytes).
 #pragma once
 

@@ -1,5 +1,5 @@
 // The three shipping record types, as opaque fixed-size values. Their bit layouts are defined in
-// spec/records.md; encode/decode live in probe_record.hpp, occlusion.hpp, vertex_luminance.hpp.
+// spec/records/*.md; encode/decode live in probe_record.hpp, occlusion.hpp, vertex_luminance.hpp.
 // Each record kind has a version; a reader decodes every version it has ever shipped.
 #pragma once
 
@@ -8,13 +8,13 @@
 
 namespace overcast::codec {
 
-/// An SH3 RGB irradiance probe in 24 bytes (spec/records.md, "SH3 probe record").
+/// An SH3 RGB irradiance probe in 24 bytes (spec/records/probe_sh.md).
 struct ProbeShRecord {
   std::array<std::uint8_t, 24> bytes{};
 };
 static_assert(sizeof(ProbeShRecord) == 24);
 
-/// Probe occlusion: an oriented cube of 6 depths in 64 bits (spec/records.md, "Occlusion record").
+/// Probe occlusion: an oriented cube of 6 depths in 64 bits (spec/records/occlusion.md).
 struct OcclusionRecord {
   std::uint64_t bits = 0;
 };
