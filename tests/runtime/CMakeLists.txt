@@ -1,1 +1,5 @@
-# Tests of the runtime module: add overcast_add_gtest(...) here.
+# Tests of the runtime module. The streaming tests also carry the label "tsan"
+# (OVERCAST_TSAN=1 tools/test.sh runs them under ThreadSanitizer).
+overcast_add_gtest(NAME runtime_streaming_tests SOURCES streaming_test.cpp
+  LIBS overcast::runtime LABELS unit tsan)
+overcast_add_gtest(NAME runtime_index_tests SOURCES probe_index_test.cpp LIBS overcast::runtime)
