@@ -75,6 +75,7 @@ struct SectionInput {
   /// copies them without recompressing.
   bool pre_encoded = false;
   std::uint64_t decoded_size = 0;
+  bool required() const { return (flags & kSectionRequired) != 0; }
 };
 
 struct WriteOptions {
@@ -112,6 +113,9 @@ class Container {
   std::uint16_t version_minor() const;
   std::uint64_t file_size() const;
   std::span<const std::byte> bytes() const;  ///< the whole file
+  std::uint32_t header_size() const;  ///< bytes of header (64 in 1.0; larger in newer minors)
+  std::uint32_t entry_size() const;   ///< bytes per section table entry (64 in 1.0)
+  std::uint64_t table_end() const;    ///< first byte after the section table
 
   std::span<const SectionInfo> sections() const;
   /// First section of the given type, or nullptr.
