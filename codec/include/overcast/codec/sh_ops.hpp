@@ -1,7 +1,12 @@
 // SH3 operations beyond evaluation: convolution, zonal rotation, triple product, hemisphere
-// masking, dominant light extraction, deringing. Pure, allocation-free.
-// (Declared here as the contract other modules code against; spec/lighting.md documents them.)
+// masking, dominant light extraction, deringing. Pure, allocation-free, no exceptions; every
+// formula and constant is derived in spec/lighting.md. Inputs are radiance SH3 in the basis of
+// sh.hpp (Condon-Shortley phase, glTF frame); directions are unit vectors (not checked).
 #pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -18,7 +23,17 @@ Sh3Rgb sh3_convolve_cosine(const Sh3Rgb& radiance);
 /// f_lm = sqrt(4 pi / (2l + 1)) z_l Y_lm(n).
 Sh3 sh3_rotate_zonal(const glm::vec3& zonal, const glm::vec3& n);
 
-/// h = f * g projected back to SH3 (the 83-entry triple-product tensor).
+/// One non-zero entry of the triple-product tensor Gamma_ijk = integral of Y_i Y_j Y_k.
+struct ShTripleEntry {
+  std::uint8_t i = 0, j = 0, k = 0;
+  float value = 0.0f;
+};
+inline constexpr std::size_t kSh3TripleCount = 83;
+/// The 83 non-zero ordered entries, integrated exactly (closed-form monomial integrals) at
+/// compile time, sorted by (i, j, k).
+std::span<const ShTripleEntry, kSh3TripleCount> sh3_triple_product_tensor();
+
+/// h = f * g projected back to SH3 (the 83-entry triple-product tensor): h_k = sum Gamma_ijk f_i g_j.
 Sh3 sh3_product(const Sh3& f, const Sh3& g);
 Sh3Rgb sh3_product(const Sh3Rgb& f, const Sh3& g);
 
@@ -34,21 +49,37 @@ struct DominantLight {
 };
 /// Direction from band 1 of the luminance, intensity per channel by least squares on bands 1-2
 /// after cosine convolution, so that a pure normalized light (16 pi / 17) y(d) extracts exactly.
+/// A function with no band-1 luminance (or non-finite input) gives the default light (+Y, black).
 DominantLight sh3_extract_dominant(const Sh3Rgb& radiance);
+/// The direction alone (luminance band 1), for the runtime deringing of masked extraction;
+/// (0, 1, 0) when band 1 vanishes.
+glm::vec3 sh3_dominant_direction(const Sh3Rgb& radiance);
 /// The SH3 projection of `light` at the normalization above: (16 pi / 17) c y(d).
 Sh3Rgb sh3_directional_light(const DominantLight& light);
 /// radiance minus the extracted light's projection (the ambient remainder).
 Sh3Rgb sh3_remove_light(const Sh3Rgb& radiance, const DominantLight& light);
 
-/// Bake-time deringing (Sloan 2017): the weakest window that makes the reconstruction
-/// non-negative everywhere. Returns the windowed function; `window_out` (optional) gets h_1, h_2.
+/// Bake-time deringing (Sloan 2017) with the sinc^4 window h_l = sinc(pi l / w)^4: the largest
+/// width w (weakest window) that makes the reconstruction non-negative everywhere, one window
+/// for all three channels. Returns the windowed function; `window_out` (optional) gets h_1, h_2
+/// ((1, 1) when the input already is non-negative). Input that no width >= 2 can fix (negative
+/// mean, not a plausible radiance) keeps band 0 only and reports window (0, 0).
 Sh3Rgb sh3_dering(const Sh3Rgb& radiance, glm::vec2* window_out = nullptr);
 Sh3 sh3_dering(const Sh3& f, glm::vec2* window_out = nullptr);
-/// Minimum of an SH3 function over the sphere (dense search refined locally).
+/// The sinc^4 window of width w > 0 as (h_1, h_2); h_0 is 1.
+glm::vec2 sh3_sinc4_window(float width);
+/// f with bands 1 and 2 scaled by window (h_1, h_2).
+Sh3 sh3_apply_window(const Sh3& f, const glm::vec2& window);
+Sh3Rgb sh3_apply_window(const Sh3Rgb& f, const glm::vec2& window);
+
+/// Global minimum of an SH3 function over the unit sphere. On the sphere an SH3 function is
+/// c + b.x + x^T Q x, so the minimum is a trust-region subproblem solved exactly (eigenbasis of
+/// Q plus a secular-equation root, hard case included), not sampled. `where` gets the argmin.
 float sh3_minimum(const Sh3& f, glm::vec3* where = nullptr);
 
 /// Runtime deringing: the fraction (0..1) of the dominant light to extract at a surface whose
-/// normal makes angle acos(n_dot_d) with the dominant direction found *before* masking.
+/// normal makes angle acos(n_dot_d) with the dominant direction found *before* masking:
+/// smoothstep(kRuntimeDeringCosLo, kRuntimeDeringCosHi, n_dot_d) (constants_probe_sh.hpp).
 float runtime_dering_extraction(float n_dot_d);
 
 }  // namespace overcast::codec

@@ -1,0 +1,177 @@
+// The 24-byte SH3 probe record, version 1 (spec/records/probe_sh.md).
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstdint>
+
+#include "overcast/codec/constants_probe_sh.hpp"
+#include "overcast/codec/probe_record.hpp"
+
+namespace overcast::codec {
+namespace {
+
+constexpr float kCosine[3] = {kProbeShCosineBand0, kProbeShCosineBand1, kProbeShCosineBand2};
+constexpr std::uint32_t kDcMantissaMax = (1u << kProbeShDcMantissaBits) - 1u;
+constexpr int kBand1Max = static_cast<int>(kProbeShBand1Steps);
+constexpr int kBand2Max = static_cast<int>(kProbeShBand2Steps);
+
+float sanitize(float v) {
+  if (std::isnan(v)) return 0.0f;
+  return std::clamp(v, -FLT_MAX, FLT_MAX);
+}
+
+float range1(std::uint32_t code) {
+  return kProbeShRange1Max * std::exp2(-static_cast<float>(code) / kProbeShRange1PerOctave);
+}
+float range2(std::uint32_t code) {
+  return kProbeShRange2Max * std::exp2(-static_cast<float>(code) / kProbeShRange2PerOctave);
+}
+
+// Smallest tabulated range that still covers `needed` (the largest one when none does).
+template <class RangeFn>
+std::uint32_t pick_range(float needed, std::uint32_t bits, RangeFn range) {
+  std::uint32_t best = 0;
+  for (std::uint32_t c = 0; c < (1u << bits); ++c)
+    if (range(c) >= needed) best = c;
+  return best;
+}
+
+std::uint32_t quantize(float x, float range, int steps, int offset) {
+  const float q = std::nearbyint(std::clamp(x / range, -1.0f, 1.0f) * static_cast<float>(steps));
+  return static_cast<std::uint32_t>(static_cast<int>(q) + offset);
+}
+
+float dequantize(std::uint32_t code, float range, float steps, int offset) {
+  return static_cast<float>(static_cast<int>(code) - offset) / steps * range;
+}
+
+// Field positions inside words 1..5 (no field crosses a word boundary).
+struct FieldPos {
+  std::uint8_t word, shift;
+};
+constexpr FieldPos band1_pos(int k) {  // k = 3 (i - 1) + channel, 0..8
+  return k == 8 ? FieldPos{5, 0}
+                : FieldPos{static_cast<std::uint8_t>(1 + k / 2), static_cast<std::uint8_t>(7 * (k % 2))};
+}
+constexpr FieldPos band2_pos(int k) {  // k = 3 (i - 4) + channel, 0..14
+  return k >= 12 ? FieldPos{5, static_cast<std::uint8_t>(7 + 6 * (k - 12))}
+                 : FieldPos{static_cast<std::uint8_t>(1 + k / 3), static_cast<std::uint8_t>(14 + 6 * (k % 3))};
+}
+
+float channel(const glm::vec3& v, int ch) { return ch == 0 ? v.x : (ch == 1 ? v.y : v.z); }
+
+}  // namespace
+
+ProbeShRecord encode_probe_sh(const Sh3Rgb& radiance) {
+  std::uint32_t w[kProbeShWordCount] = {};
+
+  // Band 0 as mean irradiance per channel, shared exponent (like RGB9E5, wider range).
+  float dc[3];
+  for (int ch = 0; ch < 3; ++ch)
+    dc[ch] = std::max(0.0f, sanitize(channel(radiance.c[0], ch)) * kProbeShCosineBand0 * kProbeShY00);
+  const float dc_limit = static_cast<float>(kDcMantissaMax) *
+                         std::exp2(static_cast<float>(static_cast<int>(kProbeShDcExponentMax) - kProbeShDcExponentBias));
+  for (float& v : dc) v = std::min(v, dc_limit);
+  const float dc_max = std::max({dc[0], dc[1], dc[2]});
+  int e = 0;
+  if (dc_max > 0.0f) {
+    int exp2_of_max = 0;
+    std::frexp(dc_max, &exp2_of_max);  // dc_max in [2^(x-1), 2^x)
+    e = std::clamp(exp2_of_max - static_cast<int>(kProbeShDcMantissaBits) + kProbeShDcExponentBias, 0,
+                   static_cast<int>(kProbeShDcExponentMax));
+    if (std::nearbyint(dc_max / std::exp2(static_cast<float>(e - kProbeShDcExponentBias))) >
+            static_cast<float>(kDcMantissaMax) &&
+        e < static_cast<int>(kProbeShDcExponentMax))
+      ++e;
+  }
+  const float dc_unit = std::exp2(static_cast<float>(e - kProbeShDcExponentBias));
+  float dc_dec[3];
+  w[0] = static_cast<std::uint32_t>(e) << kProbeShDcExponentShift;
+  for (int ch = 0; ch < 3; ++ch) {
+    const float m = std::min(std::nearbyint(dc[ch] / dc_unit), static_cast<float>(kDcMantissaMax));
+    const auto mi = static_cast<std::uint32_t>(m);
+    w[0] |= mi << (kProbeShDcMantissaBits * static_cast<std::uint32_t>(ch));
+    dc_dec[ch] = static_cast<float>(mi) * dc_unit;
+  }
+
+  // Bands 1-2 as irradiance coefficients normalized by the largest decoded band-0 term, so
+  // the decoder divides by nothing and a quantization step is a fixed fraction of the probe's
+  // mean irradiance.
+  const float m = std::max({dc_dec[0], dc_dec[1], dc_dec[2]});
+  float x1[9] = {}, x2[15] = {};
+  float need1 = 0.0f, need2 = 0.0f;
+  if (m > 0.0f) {
+    for (int i = 1; i < kSh3Count; ++i) {
+      const int l = sh3_band(i);
+      for (int ch = 0; ch < 3; ++ch) {
+        const float x = sanitize(channel(radiance.c[i], ch)) * (kCosine[l] * kProbeShY00) / m;
+        const float xs = std::isfinite(x) ? x : (x > 0.0f ? FLT_MAX : -FLT_MAX);
+        if (l == 1) {
+          x1[3 * (i - 1) + ch] = xs;
+          need1 = std::max(need1, std::abs(xs));
+        } else {
+          x2[3 * (i - 4) + ch] = xs;
+          need2 = std::max(need2, std::abs(xs));
+        }
+      }
+    }
+  }
+  const std::uint32_t r1 = pick_range(need1, kProbeShRange1Bits, range1);
+  const std::uint32_t r2 = pick_range(need2, kProbeShRange2Bits, range2);
+  const float range_1 = range1(r1), range_2 = range2(r2);
+  for (int k = 0; k < 9; ++k) {
+    const FieldPos p = band1_pos(k);
+    w[p.word] |= quantize(x1[k], range_1, kBand1Max, kProbeShBand1Offset) << p.shift;
+  }
+  for (int k = 0; k < 15; ++k) {
+    const FieldPos p = band2_pos(k);
+    w[p.word] |= quantize(x2[k], range_2, kBand2Max, kProbeShBand2Offset) << p.shift;
+  }
+  w[5] |= (r1 << kProbeShRange1Shift) | (r2 << kProbeShRange2Shift);
+
+  ProbeShRecord rec;
+  for (std::uint32_t i = 0; i < kProbeShWordCount; ++i)
+    for (std::uint32_t b = 0; b < 4; ++b) rec.bytes[4 * i + b] = static_cast<std::uint8_t>(w[i] >> (8 * b));
+  return rec;
+}
+
+Sh3Rgb decode_probe_sh(const ProbeShRecord& record) {
+  std::uint32_t w[kProbeShWordCount];
+  for (std::uint32_t i = 0; i < kProbeShWordCount; ++i) {
+    w[i] = 0;
+    for (std::uint32_t b = 0; b < 4; ++b) w[i] |= static_cast<std::uint32_t>(record.bytes[4 * i + b]) << (8 * b);
+  }
+  const auto e = static_cast<int>(w[0] >> kProbeShDcExponentShift);
+  const float dc_unit = std::exp2(static_cast<float>(e - kProbeShDcExponentBias));
+  float dc[3];
+  for (int ch = 0; ch < 3; ++ch)
+    dc[ch] = static_cast<float>((w[0] >> (kProbeShDcMantissaBits * static_cast<std::uint32_t>(ch))) & kDcMantissaMax) *
+             dc_unit;
+  const float m = std::max({dc[0], dc[1], dc[2]});
+  const float range_1 = range1((w[5] >> kProbeShRange1Shift) & ((1u << kProbeShRange1Bits) - 1u));
+  const float range_2 = range2((w[5] >> kProbeShRange2Shift) & ((1u << kProbeShRange2Bits) - 1u));
+
+  Sh3Rgb out;
+  const float to_radiance[3] = {1.0f / (kCosine[0] * kProbeShY00), m / (kCosine[1] * kProbeShY00),
+                                m / (kCosine[2] * kProbeShY00)};
+  out.c[0] = glm::vec3(dc[0], dc[1], dc[2]) * to_radiance[0];
+  for (int i = 1; i < kSh3Count; ++i) {
+    const int l = sh3_band(i);
+    float v[3];
+    for (int ch = 0; ch < 3; ++ch) {
+      if (l == 1) {
+        const FieldPos p = band1_pos(3 * (i - 1) + ch);
+        v[ch] = dequantize((w[p.word] >> p.shift) & ((1u << kProbeShBand1Bits) - 1u), range_1, kProbeShBand1Steps,
+                           kProbeShBand1Offset);
+      } else {
+        const FieldPos p = band2_pos(3 * (i - 4) + ch);
+        v[ch] = dequantize((w[p.word] >> p.shift) & ((1u << kProbeShBand2Bits) - 1u), range_2, kProbeShBand2Steps,
+                           kProbeShBand2Offset);
+      }
+    }
+    out.c[i] = glm::vec3(v[0], v[1], v[2]) * to_radiance[l];
+  }
+  return out;
+}
+
+}  // namespace overcast::codec
