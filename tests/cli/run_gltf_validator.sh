@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# CTest cli.export.gltf_validator: bakes the built-in demo scene, exports it with
+# `overcast export` and checks the .glb with the Khronos glTF-Validator (zero errors).
+# Usage: run_gltf_validator.sh OVERCAST_BINARY WORK_DIR
+# The validator is the npm package gltf-validator, found at (first match):
+#   $OVERCAST_GLTF_VALIDATOR  (the package folder, or a node_modules folder holding it)
+#   <repo>/.cache/npm/node_modules/gltf-validator   (npm install --prefix .cache/npm gltf-validator)
+#   <repo>/node_modules/gltf-validator, $(npm root -g)/gltf-validator
+# Exits 77 (CTest skip) when node or the validator is not installed.
+set -euo pipefail
+bin=$1
+work=$2
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+
+if ! command -v node >/dev/null 2>&1; then
+  echo "SKIP: node is not installed (Debian package nodejs), cannot run gltf-validator"
+  exit 77
+fi
+candidates=()
+if [ -n "${OVERCAST_GLTF_VALIDATOR:-}" ]; then
+  candidates+=("$OVERCAST_GLTF_VALIDATOR" "$OVERCAST_GLTF_VALIDATOR/gltf-validator" "$OVERCAST_GLTF_VALIDATOR/node_modules/gltf-validator")
+fi
+candidates+=("$root/.cache/npm/node_modules/gltf-validator" "$root/node_modules/gltf-validator")
+if command -v npm >/dev/null 2>&1; then
+  candidates+=("$(npm root -g 2>/dev/null)/gltf-validator")
+fi
+validator=""
+for c in "${candidates[@]}"; do
+  if [ -f "$c/package.json" ] && grep -q '"name": *"gltf-validator"' "$c/package.json"; then validator=$c; break; fi
+done
+if [ -z "$validator" ]; then
+  echo "SKIP: gltf-validator not found; install it with"
+  echo "  npm install --prefix $root/.cache/npm gltf-validator"
+  echo "or set OVERCAST_GLTF_VALIDATOR to its folder"
+  exit 77
+fi
+
+rm -rf "$work"
+mkdir -p "$work"
+# The demo writes its scene (demo_scene.gltf) and its bake (demo.ovc); rendering is not needed.
+"$bin" demo --out "$work/demo" --no-render --json > "$work/demo.json"
+"$bin" export "$work/demo/demo.ovc" --scene "$work/demo/demo_scene.gltf" -o "$work/demo.glb" --json > "$work/export.json"
+node "$here/validate_gltf.js" "$validator" "$work/demo.glb"
