@@ -1,0 +1,112 @@
+// bake(): a scene and a sky in, every lighting section of a .ovc container out.
+//
+// What is computed (the talk's sections 4-6):
+//  - per probe, incoming radiance projected to SH3 by Monte Carlo path tracing, deringed
+//    (codec::sh3_dering) and encoded (codec::encode_probe_sh);
+//  - per probe, closest-hit distances of `occlusion_rays` rays (escaped rays count as
+//    ProbeLayoutHeader::occlusion_max_distance), fitted and packed (codec::fit_occlusion,
+//    codec::encode_occlusion);
+//  - per vertex (vertex_lighting = all), the hybrid base / directional luminance: the upper
+//    hemisphere's incoming radiance from p + offset n is projected to SH3, the dominant light is
+//    extracted (codec::sh3_extract_dominant), base = luminance of the ambient remainder's
+//    irradiance at the vertex normal, directional = luminance of the extracted light's irradiance
+//    at n.l = 1 (so the runtime's base + directional max(0, n.l) reproduces both parts);
+//  - streaming cells: probes and meshes sorted by cell (cell of the probe position / of the mesh's
+//    bounds centre), so each cell is one contiguous range of every section.
+//
+// Buried probes: a probe whose primary rays mostly meet back faces (more than
+// `buried_back_face_fraction` of the hits) is inside geometry. It is moved just past the nearest
+// back face when that is closer than half a probe spacing and the new position passes the test
+// (flags kProbeValid | kProbeMoved), otherwise it is marked invalid (flags 0, zero SH).
+//
+// Probe order: grid probes are generated x fastest, then sorted (stably) by streaming cell; for a
+// grid the position of every probe is stored in ProbePosition, so a reader never needs to assume
+// the x-fastest order.
+//
+// Determinism: every probe and vertex draws from its own random stream, stream_id(seed, phase,
+// index), and every sum runs in a fixed order inside one work item, so the output bytes do not
+// depend on `threads`.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "overcast/baker/scene.hpp"
+#include "overcast/baker/sky.hpp"
+#include "overcast/format/lighting.hpp"
+#include "overcast/format/result.hpp"
+
+namespace overcast::baker {
+
+enum class VertexLighting { kNone, kAll };
+
+struct BakeSettings {
+  float spacing = 1.0f;  ///< metres between grid probes
+  /// Grid bounds (min, max corners, metres). Default: the scene bounds expanded by one spacing.
+  std::optional<std::pair<glm::vec3, glm::vec3>> bounds;
+  /// Explicit probe positions (metres); when non-empty no grid is generated.
+  std::vector<glm::vec3> probes;
+  std::uint32_t rays = 256;            ///< primary rays per probe and per vertex
+  std::uint32_t bounces = 3;           ///< Lambertian bounces after the first hit
+  std::uint32_t occlusion_rays = 256;  ///< closest-hit rays per probe for the occlusion fit
+  /// Escaped occlusion rays count as this distance; <= 0 means 4 spacings.
+  float occlusion_max_distance = 0.0f;
+  VertexLighting vertex_lighting = VertexLighting::kAll;
+  float cell = 16.0f;              ///< streaming cell size, metres
+  unsigned threads = 0;            ///< 0 = every hardware thread
+  std::uint64_t seed = 1;
+  bool keep_authoring = false;     ///< also store float SH / occlusion fits / vertex luminance
+  float buried_back_face_fraction = 0.25f;
+  std::uint64_t max_probes = 1u << 22;  ///< refuse grids larger than this (bad bounds guard)
+};
+
+/// Figures of one phase ("probes", "occlusion", "vertices").
+struct PhaseReport {
+  std::string name;
+  std::uint64_t items = 0;
+  std::uint64_t rays_traced = 0;
+  double seconds = 0.0;
+  double rays_per_second = 0.0;
+};
+
+struct BakeReport {
+  std::uint64_t probes = 0;
+  std::uint64_t invalid_probes = 0;
+  std::uint64_t moved_probes = 0;
+  std::uint64_t vertices = 0;
+  std::uint64_t rays_traced = 0;
+  double seconds = 0.0;  ///< wall time of the whole bake, BVH build included
+  double rays_per_second = 0.0;
+  std::vector<PhaseReport> phases;
+};
+
+struct BakeOutput {
+  format::BakeData data;
+  BakeReport report;
+};
+
+/// Called from the baking thread between work chunks: phase name, fraction done in [0, 1], rays
+/// traced so far in this phase, seconds spent in this phase. May be empty.
+using BakeProgress = std::function<void(std::string_view phase, double fraction,
+                                        std::uint64_t rays, double seconds)>;
+
+/// Bakes everything. Errors (kInvalidArgument) for settings out of range (spacing <= 0, rays = 0,
+/// grids over max_probes, NaN bounds or probes) and for scenes Embree cannot build.
+format::Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& settings,
+                                const BakeProgress& progress = {});
+
+/// Reads explicit probe positions: JSON ([[x,y,z], ...], or {"probes": [...]} whose items are
+/// [x,y,z] or {"position": [x,y,z]}) or CSV (x,y,z per line; a header line and # comments are
+/// skipped). The format is chosen by the extension (.json / .csv).
+format::Result<std::vector<glm::vec3>> load_probe_positions(const std::string& path);
+
+/// Writes a bake with format::write_bake_file (atomically).
+format::Result<void> write_bake(const std::string& path, const BakeOutput& output);
+
+}  // namespace overcast::baker

@@ -1,0 +1,83 @@
+// The baker's Monte Carlo path tracer over an Embree BVH. Used by bake(); public so that tests
+// and benchmarks can measure radiance and ray throughput without writing a container.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include <glm/vec3.hpp>
+
+#include "overcast/baker/scene.hpp"
+#include "overcast/baker/sky.hpp"
+#include "overcast/codec/sh.hpp"
+#include "overcast/format/result.hpp"
+
+namespace overcast::baker {
+
+/// Closest hit of one ray.
+struct RayHit {
+  bool hit = false;
+  float t = 0.0f;              ///< metres along the unit direction
+  bool back_face = false;      ///< the ray met the triangle's back (clockwise) side
+  std::uint32_t mesh = 0;      ///< index into Scene::meshes
+  std::uint32_t triangle = 0;  ///< triangle index within the mesh
+  float u = 0.0f, v = 0.0f;    ///< barycentrics of vertices 1 and 2
+};
+
+/// What one probe's rays saw.
+struct ProbeTrace {
+  codec::Sh3Rgb radiance;           ///< Monte Carlo SH3 projection of incoming radiance
+  float back_face_fraction = 0.0f;  ///< of the primary rays that hit something
+  float hit_fraction = 0.0f;        ///< primary rays that hit geometry / all primary rays
+  float nearest_back_face = 0.0f;   ///< distance of the closest back-face hit (0 if none)
+  glm::vec3 nearest_back_face_dir{0.0f};
+  std::uint64_t rays = 0;           ///< every ray cast, bounces included
+};
+
+/// Deterministic random stream id for item `index` of a phase, from the bake seed.
+std::uint64_t stream_id(std::uint64_t seed, std::uint32_t phase, std::uint64_t index);
+
+class Tracer {
+ public:
+  /// Builds the BVH. The scene and sky must outlive the tracer (it keeps references).
+  /// Fails (kInvalidArgument / kIo) when Embree cannot build the scene.
+  static format::Result<Tracer> create(const Scene& scene, const Sky& sky);
+
+  Tracer(Tracer&&) noexcept;
+  Tracer& operator=(Tracer&&) noexcept;
+  ~Tracer();
+
+  RayHit intersect(const glm::vec3& origin, const glm::vec3& dir, float tmax) const;
+
+  /// Incoming radiance at p over the whole sphere: `rays` stratified uniform directions (a
+  /// spherical Fibonacci set randomly rotated per stream), each path followed for up to
+  /// `bounces` Lambertian bounces; escaped paths take the sky's radiance. Thread-safe.
+  ProbeTrace trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint32_t bounces,
+                         std::uint64_t stream) const;
+
+  /// Incoming radiance above a surface point with unit normal n (the lower hemisphere is zero
+  /// in the result): `rays` stratified directions over the upper hemisphere from p + offset n.
+  codec::Sh3Rgb trace_surface(const glm::vec3& p, const glm::vec3& n, std::uint32_t rays,
+                              std::uint32_t bounces, std::uint64_t stream,
+                              std::uint64_t* rays_cast = nullptr) const;
+
+  /// Closest-hit distances from p along the unit directions `dirs`, min(t, max_distance);
+  /// escaped rays give max_distance. out.size() == dirs.size().
+  void closest_distances(const glm::vec3& p, std::span<const glm::vec3> dirs, float max_distance,
+                         std::span<float> out) const;
+
+  /// The ray offset used to leave surfaces (metres, scaled to the scene size).
+  float surface_offset() const;
+
+ private:
+  struct Impl;
+  explicit Tracer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Directions i of n of a spherical Fibonacci set (z pole), rotated by the random rotation of
+/// `stream` (a different rotation per stream, the same on every run).
+void stratified_sphere(std::uint32_t n, std::uint64_t stream, std::span<glm::vec3> out);
+
+}  // namespace overcast::baker

@@ -1,0 +1,380 @@
+// bake(): probes, occlusion, vertex luminance and streaming cells into format::BakeData.
+#include "overcast/baker/bake.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <numeric>
+#include <thread>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
+#include "overcast/baker/tracer.hpp"
+#include "overcast/codec/occlusion.hpp"
+#include "overcast/codec/probe_record.hpp"
+#include "overcast/codec/sh_ops.hpp"
+#include "overcast/codec/vertex_luminance.hpp"
+#include "overcast/version.hpp"
+#include "parallel.hpp"
+
+namespace overcast::baker {
+
+using format::Error;
+using format::ErrorCode;
+using format::Result;
+
+namespace {
+
+enum Phase : std::uint32_t { kPhaseProbes = 1, kPhaseOcclusion = 2, kPhaseVertices = 3 };
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+Error bad_setting(const std::string& what) { return Error{ErrorCode::kInvalidArgument, 0, "bake settings: " + what}; }
+
+struct Cell {
+  glm::ivec3 coord;
+  std::vector<std::uint32_t> probes;
+  std::vector<std::uint32_t> meshes;
+};
+
+glm::ivec3 cell_of(const glm::vec3& p, const glm::vec3& origin, float size) {
+  const glm::vec3 c = glm::floor((p - origin) / size);
+  return glm::ivec3(static_cast<int>(c.x), static_cast<int>(c.y), static_cast<int>(c.z));
+}
+
+struct CoordLess {
+  bool operator()(const glm::ivec3& a, const glm::ivec3& b) const {
+    if (a.z != b.z) return a.z < b.z;
+    if (a.y != b.y) return a.y < b.y;
+    return a.x < b.x;
+  }
+};
+
+std::string hex64(std::uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+std::string metadata_json(const Scene& scene, const Sky& sky, const BakeSettings& s, float occlusion_max, bool grid) {
+  nlohmann::ordered_json j;
+  j["tool"] = "overcast";
+  j["tool_version"] = kToolVersion;
+  nlohmann::ordered_json src;
+  // Only the file name: the same scene baked from another folder gives the same bytes.
+  src["file"] = scene.source_path.empty() ? std::string() : std::filesystem::path(scene.source_path).filename().string();
+  src["xxh3"] = hex64(scene.source_hash);
+  src["meshes"] = scene.meshes.size();
+  src["triangles"] = scene.triangle_count();
+  src["vertices"] = scene.vertex_count();
+  j["source"] = src;
+  nlohmann::ordered_json st;
+  st["sky"] = sky.description();
+  st["probe_layout"] = grid ? "grid" : "explicit";
+  st["spacing"] = s.spacing;
+  if (s.bounds) {
+    st["bounds"] = {s.bounds->first.x, s.bounds->first.y, s.bounds->first.z,
+                    s.bounds->second.x, s.bounds->second.y, s.bounds->second.z};
+  }
+  st["rays"] = s.rays;
+  st["bounces"] = s.bounces;
+  st["occlusion_rays"] = s.occlusion_rays;
+  st["occlusion_max_distance"] = occlusion_max;
+  st["vertex_lighting"] = s.vertex_lighting == VertexLighting::kAll ? "all" : "none";
+  st["cell"] = s.cell;
+  st["seed"] = s.seed;
+  st["keep_authoring"] = s.keep_authoring;
+  st["buried_back_face_fraction"] = s.buried_back_face_fraction;
+  // The thread count is left out on purpose: it must not change the file.
+  j["settings"] = st;
+  return j.dump(2);
+}
+
+bool buried(const ProbeTrace& t, float threshold) { return t.hit_fraction > 0.0f && t.back_face_fraction > threshold; }
+
+}  // namespace
+
+Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& s, const BakeProgress& progress) {
+  const double t_start = now_seconds();
+  if (!(s.spacing > 0.0f) || !std::isfinite(s.spacing)) return bad_setting("spacing must be a positive number of metres");
+  if (s.rays == 0) return bad_setting("rays must be at least 1");
+  if (s.occlusion_rays != 0 && s.occlusion_rays < 6) return bad_setting("occlusion rays must be 0 (none) or at least 6");
+  if (!(s.cell > 0.0f) || !std::isfinite(s.cell)) return bad_setting("cell must be a positive number of metres");
+  if (s.bounces > 64) return bad_setting("bounces must be at most 64");
+  for (std::size_t i = 0; i < s.probes.size(); ++i) {
+    if (!finite(s.probes[i])) return bad_setting("probe " + std::to_string(i) + " has a non-finite position");
+  }
+  const unsigned threads = s.threads > 0 ? s.threads : std::max(1u, std::thread::hardware_concurrency());
+
+  BakeOutput out;
+  BakeReport& report = out.report;
+  format::BakeData& data = out.data;
+
+  // Probe positions.
+  std::vector<glm::vec3> positions;
+  const bool grid = s.probes.empty();
+  glm::vec3 grid_origin(0.0f);
+  glm::uvec3 dims(0u);
+  if (grid) {
+    glm::vec3 lo, hi;
+    if (s.bounds) {
+      lo = s.bounds->first;
+      hi = s.bounds->second;
+      if (!finite(lo) || !finite(hi) || lo.x > hi.x || lo.y > hi.y || lo.z > hi.z) {
+        return bad_setting("bounds must be finite with min <= max on every axis");
+      }
+    } else {
+      if (scene.meshes.empty()) return bad_setting("the scene has no geometry; give bounds or explicit probes");
+      scene.bounds(lo, hi);
+      lo -= glm::vec3(s.spacing);
+      hi += glm::vec3(s.spacing);
+    }
+    std::uint64_t total = 1;
+    for (int a = 0; a < 3; ++a) {
+      const double n = std::floor(static_cast<double>(hi[a] - lo[a]) / static_cast<double>(s.spacing) + 1e-4) + 1.0;
+      if (n > static_cast<double>(s.max_probes)) return bad_setting("the probe grid is larger than max_probes");
+      dims[a] = static_cast<unsigned>(n);
+      total *= dims[a];
+    }
+    if (total > s.max_probes) {
+      return bad_setting("the probe grid would hold " + std::to_string(total) + " probes, more than " +
+                         std::to_string(s.max_probes) + " (use a larger spacing or smaller bounds)");
+    }
+    grid_origin = lo;
+    positions.reserve(total);
+    for (unsigned z = 0; z < dims.z; ++z) {
+      for (unsigned y = 0; y < dims.y; ++y) {
+        for (unsigned x = 0; x < dims.x; ++x) {
+          positions.push_back(lo + glm::vec3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)) * s.spacing);
+        }
+      }
+    }
+  } else {
+    if (s.probes.size() > s.max_probes) return bad_setting("more explicit probes than max_probes");
+    positions = s.probes;
+  }
+  const std::size_t probe_count = positions.size();
+  const float occlusion_max = s.occlusion_max_distance > 0.0f ? s.occlusion_max_distance : 4.0f * s.spacing;
+
+  auto tracer = Tracer::create(scene, sky);
+  if (!tracer) return tracer.error();
+  const Tracer& tr = *tracer;
+
+  auto run_phase = [&](const std::string& name, std::size_t n, auto&& body) -> Result<void> {
+    PhaseReport ph;
+    ph.name = name;
+    ph.items = n;
+    const double t0 = now_seconds();
+    std::string error;
+    auto tick = [&](std::size_t done, std::uint64_t rays) {
+      if (progress) progress(name, n == 0 ? 1.0 : static_cast<double>(done) / static_cast<double>(n), rays, now_seconds() - t0);
+    };
+    const bool ok = detail::parallel_for(n, threads, body, tick, ph.rays_traced, error);
+    ph.seconds = now_seconds() - t0;
+    ph.rays_per_second = ph.seconds > 0.0 ? static_cast<double>(ph.rays_traced) / ph.seconds : 0.0;
+    report.rays_traced += ph.rays_traced;
+    report.phases.push_back(ph);
+    if (!ok) return Error{ErrorCode::kInvalidArgument, 0, "bake phase '" + name + "' failed: " + error};
+    return {};
+  };
+
+  // Phase 1: radiance SH per probe, buried-probe detection.
+  std::vector<codec::Sh3Rgb> sh(probe_count);
+  std::vector<std::uint32_t> flags(probe_count, format::kProbeValid);
+  auto probes_ok = run_phase("probes", probe_count, [&](std::size_t i) -> std::uint64_t {
+    const std::uint64_t stream = stream_id(s.seed, kPhaseProbes, i);
+    ProbeTrace t = tr.trace_probe(positions[i], s.rays, s.bounces, stream);
+    std::uint64_t rays = t.rays;
+    if (buried(t, s.buried_back_face_fraction)) {
+      flags[i] = 0;
+      if (t.nearest_back_face > 0.0f && t.nearest_back_face < 0.5f * s.spacing) {
+        const glm::vec3 moved = positions[i] + t.nearest_back_face_dir * (t.nearest_back_face + 0.05f * s.spacing);
+        ProbeTrace t2 = tr.trace_probe(moved, s.rays, s.bounces, stream);
+        rays += t2.rays;
+        if (!buried(t2, s.buried_back_face_fraction)) {
+          positions[i] = moved;
+          flags[i] = format::kProbeValid | format::kProbeMoved;
+          t = t2;
+        }
+      }
+    }
+    sh[i] = (flags[i] & format::kProbeValid) ? codec::sh3_dering(t.radiance) : codec::Sh3Rgb{};
+    return rays;
+  });
+  if (!probes_ok) return probes_ok.error();
+
+  // Phase 2: occlusion cubes.
+  std::vector<codec::OcclusionFit> fits(s.occlusion_rays > 0 ? probe_count : 0);
+  if (s.occlusion_rays > 0) {
+    auto occ_ok = run_phase("occlusion", probe_count, [&](std::size_t i) -> std::uint64_t {
+      if (!(flags[i] & format::kProbeValid)) {
+        fits[i] = codec::OcclusionFit{};  // all depths 0: a buried probe occludes everything
+        return 0;
+      }
+      std::vector<glm::vec3> dirs(s.occlusion_rays);
+      std::vector<float> dist(s.occlusion_rays);
+      stratified_sphere(s.occlusion_rays, stream_id(s.seed, kPhaseOcclusion, i), dirs);
+      tr.closest_distances(positions[i], dirs, occlusion_max, dist);
+      fits[i] = codec::fit_occlusion(dirs, dist, occlusion_max);
+      return s.occlusion_rays;
+    });
+    if (!occ_ok) return occ_ok.error();
+  }
+
+  // Phase 3: hybrid vertex luminance, indexed by the scene's global vertex order.
+  std::vector<std::size_t> first_vertex(scene.meshes.size() + 1, 0);
+  for (std::size_t m = 0; m < scene.meshes.size(); ++m) first_vertex[m + 1] = first_vertex[m] + scene.meshes[m].positions.size();
+  const bool lit_vertices = s.vertex_lighting == VertexLighting::kAll;
+  const std::size_t vertex_total = lit_vertices ? first_vertex.back() : 0;
+  std::vector<codec::VertexLuminance> lum(vertex_total);
+  if (lit_vertices) {
+    std::vector<std::uint32_t> owner(vertex_total);
+    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+      std::fill(owner.begin() + static_cast<std::ptrdiff_t>(first_vertex[m]),
+                owner.begin() + static_cast<std::ptrdiff_t>(first_vertex[m + 1]), static_cast<std::uint32_t>(m));
+    }
+    auto v_ok = run_phase("vertices", vertex_total, [&](std::size_t g) -> std::uint64_t {
+      const MeshInstance& mesh = scene.meshes[owner[g]];
+      const std::size_t k = g - first_vertex[owner[g]];
+      const glm::vec3 n = mesh.normals[k];
+      std::uint64_t rays = 0;
+      const codec::Sh3Rgb incoming =
+          tr.trace_surface(mesh.positions[k], n, s.rays, s.bounces, stream_id(s.seed, kPhaseVertices, g), &rays);
+      const codec::DominantLight light = codec::sh3_extract_dominant(incoming);
+      const codec::Sh3Rgb ambient = codec::sh3_remove_light(incoming, light);
+      codec::VertexLuminance v;
+      v.base = std::max(0.0f, codec::luminance(codec::sh3_irradiance(ambient, n)));
+      v.directional = std::max(
+          0.0f, codec::luminance(codec::sh3_irradiance(codec::sh3_directional_light(light), light.direction)));
+      lum[g] = v;
+      return rays;
+    });
+    if (!v_ok) return v_ok.error();
+  }
+
+  // Streaming cells: every probe by its position, every lit mesh by its bounds centre.
+  const std::size_t mesh_count = lit_vertices ? scene.meshes.size() : 0;
+  std::vector<glm::vec3> mesh_lo(mesh_count), mesh_hi(mesh_count);
+  glm::vec3 origin(std::numeric_limits<float>::max());
+  for (const glm::vec3& p : positions) origin = glm::min(origin, p);
+  for (std::size_t m = 0; m < mesh_count; ++m) {
+    mesh_lo[m] = glm::vec3(std::numeric_limits<float>::max());
+    mesh_hi[m] = glm::vec3(-std::numeric_limits<float>::max());
+    for (const glm::vec3& p : scene.meshes[m].positions) {
+      mesh_lo[m] = glm::min(mesh_lo[m], p);
+      mesh_hi[m] = glm::max(mesh_hi[m], p);
+    }
+    origin = glm::min(origin, (mesh_lo[m] + mesh_hi[m]) * 0.5f);
+  }
+  if (probe_count == 0 && mesh_count == 0) origin = glm::vec3(0.0f);
+  origin = glm::floor(origin);
+  std::map<glm::ivec3, Cell, CoordLess> cells;
+  for (std::size_t i = 0; i < probe_count; ++i) {
+    const glm::ivec3 c = cell_of(positions[i], origin, s.cell);
+    Cell& cell = cells[c];
+    cell.coord = c;
+    cell.probes.push_back(static_cast<std::uint32_t>(i));
+  }
+  for (std::size_t m = 0; m < mesh_count; ++m) {
+    const glm::ivec3 c = cell_of((mesh_lo[m] + mesh_hi[m]) * 0.5f, origin, s.cell);
+    Cell& cell = cells[c];
+    cell.coord = c;
+    cell.meshes.push_back(static_cast<std::uint32_t>(m));
+  }
+
+  // Assemble the sections in cell order.
+  data.layout.kind = static_cast<std::uint32_t>(grid ? format::ProbeLayoutKind::kGrid : format::ProbeLayoutKind::kExplicit);
+  data.layout.probe_count = static_cast<std::uint32_t>(probe_count);
+  if (grid) {
+    for (int a = 0; a < 3; ++a) {
+      data.layout.origin[a] = grid_origin[a];
+      data.layout.spacing[a] = s.spacing;
+      data.layout.dims[a] = dims[a];
+    }
+  }
+  data.layout.occlusion_max_distance = s.occlusion_rays > 0 ? occlusion_max : 0.0f;
+  data.streaming.cell_size = s.cell;
+  for (int a = 0; a < 3; ++a) data.streaming.origin[a] = origin[a];
+  data.streaming.cell_count = static_cast<std::uint32_t>(cells.size());
+  data.probes.reserve(probe_count);
+  data.probe_sh.reserve(probe_count);
+  for (const auto& [coord, cell] : cells) {
+    format::StreamingCell sc;
+    sc.coord[0] = coord.x;
+    sc.coord[1] = coord.y;
+    sc.coord[2] = coord.z;
+    sc.first_probe = static_cast<std::uint32_t>(data.probes.size());
+    sc.probe_count = static_cast<std::uint32_t>(cell.probes.size());
+    sc.first_mesh = static_cast<std::uint32_t>(data.meshes.size());
+    sc.mesh_count = static_cast<std::uint32_t>(cell.meshes.size());
+    sc.first_vertex = data.vertices.size();
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    for (std::uint32_t i : cell.probes) {
+      format::ProbePosition pp;
+      for (int a = 0; a < 3; ++a) pp.position[a] = positions[i][a];
+      pp.flags = flags[i];
+      data.probes.push_back(pp);
+      data.probe_sh.push_back(codec::encode_probe_sh(sh[i]));
+      if (!fits.empty()) data.occlusion.push_back(codec::encode_occlusion(fits[i], occlusion_max));
+      if (s.keep_authoring) {
+        data.authoring_sh.push_back(sh[i]);
+        if (!fits.empty()) data.authoring_occlusion.push_back(fits[i]);
+      }
+      lo = glm::min(lo, positions[i]);
+      hi = glm::max(hi, positions[i]);
+    }
+    for (std::uint32_t m : cell.meshes) {
+      const MeshInstance& mesh = scene.meshes[m];
+      format::MeshEntry e;
+      e.gltf_node = mesh.gltf_node;
+      e.gltf_mesh = mesh.gltf_mesh;
+      e.gltf_primitive = mesh.gltf_primitive;
+      e.vertex_count = static_cast<std::uint32_t>(mesh.positions.size());
+      e.first_vertex = data.vertices.size();
+      e.cell = static_cast<std::uint32_t>(data.cells.size());  // the cell being built
+      data.meshes.push_back(e);
+      for (std::size_t k = 0; k < mesh.positions.size(); ++k) {
+        const codec::VertexLuminance& v = lum[first_vertex[m] + k];
+        data.vertices.push_back(codec::encode_vertex_luminance(v));
+        if (s.keep_authoring) {
+          data.authoring_vertex.push_back(v.base);
+          data.authoring_vertex.push_back(v.directional);
+        }
+      }
+      lo = glm::min(lo, mesh_lo[m]);
+      hi = glm::max(hi, mesh_hi[m]);
+    }
+    sc.vertex_count = data.vertices.size() - sc.first_vertex;
+    for (int a = 0; a < 3; ++a) {
+      sc.bounds_min[a] = lo[a];
+      sc.bounds_max[a] = hi[a];
+    }
+    data.cells.push_back(sc);
+  }
+  data.metadata_json = metadata_json(scene, sky, s, data.layout.occlusion_max_distance, grid);
+
+  report.probes = probe_count;
+  for (std::uint32_t f : flags) {
+    if (!(f & format::kProbeValid)) ++report.invalid_probes;
+    if (f & format::kProbeMoved) ++report.moved_probes;
+  }
+  report.vertices = vertex_total;
+  report.seconds = now_seconds() - t_start;
+  report.rays_per_second = report.seconds > 0.0 ? static_cast<double>(report.rays_traced) / report.seconds : 0.0;
+  return out;
+}
+
+Result<void> write_bake(const std::string& path, const BakeOutput& output) {
+  return format::write_bake_file(path, output.data);
+}
+
+}  // namespace overcast::baker

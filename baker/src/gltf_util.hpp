@@ -1,0 +1,26 @@
+// Private helpers shared by the glTF loader and saver.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "overcast/format/result.hpp"
+
+namespace overcast::baker::detail {
+
+inline format::Error scene_error(const std::string& path, const std::string& what) {
+  return format::Error{format::ErrorCode::kInvalidArgument, 0, path + ": " + what};
+}
+
+/// Reads a whole file (kIo with the path on failure).
+format::Result<std::vector<std::uint8_t>> read_file(const std::string& path);
+
+/// Why `uri` may not be used by a scene in its folder ("" when it is fine): absolute paths,
+/// remote schemes and `..` components that climb above the folder are refused. data: is fine.
+std::string uri_problem(const std::string& uri);
+
+/// Percent-decoding of a URI reference ("%2E" -> ".").
+std::string percent_decode(const std::string& uri);
+
+}  // namespace overcast::baker::detail

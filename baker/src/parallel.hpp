@@ -1,0 +1,74 @@
+// A fork-join loop over independent work items on std::threads. Items write their results by
+// index, so the output does not depend on the thread count or on scheduling.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <exception>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace overcast::baker::detail {
+
+/// Runs body(i) for i in [0, n) on `threads` threads; body returns the rays it cast. `tick`
+/// is called on the calling thread about 10 times a second with (items done, rays so far).
+/// Returns false when a body threw (the message goes to `error`).
+template <class Body, class Tick>
+bool parallel_for(std::size_t n, unsigned threads, Body&& body, Tick&& tick, std::uint64_t& rays_out,
+                  std::string& error) {
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> done{0};
+  std::atomic<std::uint64_t> rays{0};
+  std::atomic<bool> failed{false};
+  std::string first_error;
+  std::atomic_flag error_taken = ATOMIC_FLAG_INIT;
+  // Small chunks keep the load balanced; the atomic counter is cheap next to tracing a probe.
+  const std::size_t chunk = std::max<std::size_t>(1, std::min<std::size_t>(64, n / (std::size_t{threads} * 16 + 1)));
+  auto worker = [&] {
+    try {
+      for (;;) {
+        const std::size_t begin = next.fetch_add(chunk);
+        if (begin >= n || failed.load(std::memory_order_relaxed)) break;
+        const std::size_t end = std::min(n, begin + chunk);
+        std::uint64_t local = 0;
+        for (std::size_t i = begin; i < end; ++i) local += body(i);
+        rays.fetch_add(local, std::memory_order_relaxed);
+        done.fetch_add(end - begin, std::memory_order_relaxed);
+      }
+    } catch (const std::exception& e) {
+      if (!error_taken.test_and_set()) first_error = e.what();
+      failed.store(true);
+    } catch (...) {
+      if (!error_taken.test_and_set()) first_error = "unknown exception";
+      failed.store(true);
+    }
+  };
+  const unsigned count = std::max(1u, threads);
+  std::vector<std::thread> pool;
+  pool.reserve(count);
+  try {
+    for (unsigned t = 0; t < count; ++t) pool.emplace_back(worker);
+  } catch (const std::exception& e) {
+    failed.store(true);
+    first_error = std::string("cannot start threads: ") + e.what();
+  }
+  while (done.load() < n && !failed.load()) {
+    tick(done.load(), rays.load());
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  for (auto& th : pool) {
+    if (th.joinable()) th.join();
+  }
+  tick(done.load(), rays.load());
+  rays_out = rays.load();
+  if (failed.load()) {
+    error = first_error;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace overcast::baker::detail

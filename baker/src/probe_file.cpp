@@ -1,0 +1,99 @@
+// Explicit probe positions from JSON or CSV (bake --probes).
+#include <cmath>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "gltf_util.hpp"
+#include "overcast/baker/bake.hpp"
+
+namespace overcast::baker {
+
+using format::Error;
+using format::ErrorCode;
+using format::Result;
+
+namespace {
+
+Error probe_error(const std::string& path, const std::string& what) {
+  return Error{ErrorCode::kInvalidArgument, 0, path + ": " + what};
+}
+
+bool point_from_json(const nlohmann::json& item, glm::vec3& p) {
+  const nlohmann::json* arr = &item;
+  if (item.is_object()) {
+    if (!item.contains("position")) return false;
+    arr = &item["position"];
+  }
+  if (!arr->is_array() || arr->size() != 3) return false;
+  for (int a = 0; a < 3; ++a) {
+    const auto& v = (*arr)[static_cast<std::size_t>(a)];
+    if (!v.is_number()) return false;
+    p[a] = v.get<float>();
+    if (!std::isfinite(p[a])) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Result<std::vector<glm::vec3>> load_probe_positions(const std::string& path) {
+  auto bytes = detail::read_file(path);
+  if (!bytes) return bytes.error();
+  const std::string text(reinterpret_cast<const char*>(bytes->data()), bytes->size());
+  std::vector<glm::vec3> out;
+  const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
+  const bool csv = path.size() >= 4 && path.compare(path.size() - 4, 4, ".csv") == 0;
+  if (json) {
+    const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
+    if (doc.is_discarded()) return probe_error(path, "not valid JSON");
+    const nlohmann::json* list = &doc;
+    if (doc.is_object()) {
+      if (!doc.contains("probes")) return probe_error(path, "JSON object has no \"probes\" array");
+      list = &doc["probes"];
+    }
+    if (!list->is_array()) return probe_error(path, "probes must be an array");
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      glm::vec3 p;
+      if (!point_from_json((*list)[i], p)) {
+        return probe_error(path, "probe " + std::to_string(i) + " is not [x, y, z] or {\"position\": [x, y, z]} of finite numbers");
+      }
+      out.push_back(p);
+    }
+  } else if (csv) {
+    std::istringstream in(text);
+    std::string line;
+    std::size_t line_no = 0;
+    while (std::getline(in, line)) {
+      ++line_no;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      const auto first = line.find_first_not_of(" \t");
+      if (first == std::string::npos || line[first] == '#') continue;
+      glm::vec3 p;
+      std::istringstream ls(line);
+      std::string field;
+      int n = 0;
+      bool numeric = true;
+      while (std::getline(ls, field, ',') && n < 4) {
+        char* end = nullptr;
+        const float v = std::strtof(field.c_str(), &end);
+        while (end && (*end == ' ' || *end == '\t')) ++end;
+        if (end == field.c_str() || (end && *end != '\0') || !std::isfinite(v)) {
+          numeric = false;
+          break;
+        }
+        if (n < 3) p[n] = v;
+        ++n;
+      }
+      if (!numeric && out.empty() && line_no == 1) continue;  // a header line
+      if (!numeric || n != 3) return probe_error(path, "line " + std::to_string(line_no) + " is not x,y,z");
+      out.push_back(p);
+    }
+  } else {
+    return probe_error(path, "probe file must end in .json or .csv");
+  }
+  if (out.empty()) return probe_error(path, "holds no probe positions");
+  return out;
+}
+
+}  // namespace overcast::baker

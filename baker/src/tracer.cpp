@@ -1,0 +1,284 @@
+// Monte Carlo path tracing over Embree 3.
+#include "overcast/baker/tracer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <embree3/rtcore.h>
+#include <glm/geometric.hpp>
+
+#include "random.hpp"
+
+namespace overcast::baker {
+
+using format::Error;
+using format::ErrorCode;
+using format::Result;
+
+namespace {
+constexpr double kPiD = 3.14159265358979323846;
+constexpr double kGoldenRatio = 1.6180339887498948482;
+
+/// Uniformly distributed random rotation (Shoemake's method), as a 3x3 matrix of rows.
+void random_rotation(detail::Pcg32& rng, glm::vec3 rows[3]) {
+  const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
+  const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
+  const double qx = a * std::sin(2.0 * kPiD * u2), qy = a * std::cos(2.0 * kPiD * u2);
+  const double qz = b * std::sin(2.0 * kPiD * u3), qw = b * std::cos(2.0 * kPiD * u3);
+  rows[0] = glm::vec3(static_cast<float>(1 - 2 * (qy * qy + qz * qz)), static_cast<float>(2 * (qx * qy - qz * qw)),
+                      static_cast<float>(2 * (qx * qz + qy * qw)));
+  rows[1] = glm::vec3(static_cast<float>(2 * (qx * qy + qz * qw)), static_cast<float>(1 - 2 * (qx * qx + qz * qz)),
+                      static_cast<float>(2 * (qy * qz - qx * qw)));
+  rows[2] = glm::vec3(static_cast<float>(2 * (qx * qz - qy * qw)), static_cast<float>(2 * (qy * qz + qx * qw)),
+                      static_cast<float>(1 - 2 * (qx * qx + qy * qy)));
+}
+
+glm::vec3 fibonacci(std::uint32_t i, std::uint32_t n, double z_min) {
+  // z uniform in (z_min, 1]: uniform in solid angle over the cap.
+  const double z = 1.0 - (1.0 - z_min) * (2.0 * i + 1.0) / (2.0 * n);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  const double f = static_cast<double>(i) * kGoldenRatio;
+  const double phi = 2.0 * kPiD * (f - std::floor(f));
+  return glm::vec3(static_cast<float>(r * std::cos(phi)), static_cast<float>(r * std::sin(phi)), static_cast<float>(z));
+}
+
+enum : std::uint64_t { kSubDirections = 0x1111, kSubPaths = 0x2222 };
+}  // namespace
+
+std::uint64_t stream_id(std::uint64_t seed, std::uint32_t phase, std::uint64_t index) {
+  return detail::splitmix64(detail::splitmix64(detail::splitmix64(seed) ^ phase) ^ index);
+}
+
+void stratified_sphere(std::uint32_t n, std::uint64_t stream, std::span<glm::vec3> out) {
+  detail::Pcg32 rng(stream ^ kSubDirections);
+  glm::vec3 rows[3];
+  random_rotation(rng, rows);
+  for (std::uint32_t i = 0; i < n && i < out.size(); ++i) {
+    const glm::vec3 d = fibonacci(i, n, -1.0);
+    out[i] = glm::normalize(glm::vec3(glm::dot(rows[0], d), glm::dot(rows[1], d), glm::dot(rows[2], d)));
+  }
+}
+
+struct Tracer::Impl {
+  const Scene* scene = nullptr;
+  const Sky* sky = nullptr;
+  RTCDevice device = nullptr;
+  RTCScene rtc = nullptr;
+  std::vector<std::vector<glm::vec3>> face_normals;  // unit, per mesh per triangle (CCW front)
+  float offset = 1e-4f;
+
+  ~Impl() {
+    if (rtc) rtcReleaseScene(rtc);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  RayHit intersect(const glm::vec3& o, const glm::vec3& d, float tmax) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    rh.ray.org_x = o.x;
+    rh.ray.org_y = o.y;
+    rh.ray.org_z = o.z;
+    rh.ray.dir_x = d.x;
+    rh.ray.dir_y = d.y;
+    rh.ray.dir_z = d.z;
+    rh.ray.tnear = 0.0f;
+    rh.ray.tfar = tmax;
+    rh.ray.time = 0.0f;
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(rtc, &ctx, &rh);
+    RayHit h;
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
+    h.hit = true;
+    h.t = rh.ray.tfar;
+    h.mesh = rh.hit.geomID;
+    h.triangle = rh.hit.primID;
+    h.u = rh.hit.u;
+    h.v = rh.hit.v;
+    h.back_face = glm::dot(face_normals[h.mesh][h.triangle], d) > 0.0f;
+    return h;
+  }
+
+  glm::vec3 albedo(const RayHit& h) const {
+    const MeshInstance& m = scene->meshes[h.mesh];
+    glm::vec3 a = m.albedo_factor;
+    if (m.albedo_texture >= 0 && !m.uvs.empty()) {
+      const std::uint32_t* tri = &m.indices[static_cast<std::size_t>(h.triangle) * 3];
+      const glm::vec2 uv = m.uvs[tri[0]] * (1.0f - h.u - h.v) + m.uvs[tri[1]] * h.u + m.uvs[tri[2]] * h.v;
+      a *= scene->textures[static_cast<std::size_t>(m.albedo_texture)].sample(uv);
+    }
+    return a;
+  }
+
+  /// Continues a path whose first segment from `o` along `d` has hit `first`.
+  glm::vec3 follow(glm::vec3 o, glm::vec3 d, RayHit h, std::uint32_t bounces, detail::Pcg32& rng,
+                   std::uint64_t& rays) const {
+    glm::vec3 radiance(0.0f), throughput(1.0f);
+    for (std::uint32_t b = 0;; ++b) {
+      if (!h.hit) {
+        radiance += throughput * sky->radiance(d);
+        break;
+      }
+      if (b >= bounces) break;
+      glm::vec3 n = face_normals[h.mesh][h.triangle];
+      if (glm::dot(n, d) > 0.0f) n = -n;
+      throughput *= albedo(h);
+      if (!(throughput.x > 0.0f || throughput.y > 0.0f || throughput.z > 0.0f)) break;
+      o = o + d * h.t + n * offset;
+      // Cosine-weighted bounce: the Lambertian BRDF's cos / pdf cancels to the albedo.
+      const float r1 = rng.uniform(), r2 = rng.uniform();
+      const float r = std::sqrt(r1);
+      const float phi = 2.0f * static_cast<float>(kPiD) * r2;
+      glm::vec3 t, bt;
+      detail::basis(n, t, bt);
+      d = glm::normalize(t * (r * std::cos(phi)) + bt * (r * std::sin(phi)) + n * std::sqrt(std::max(0.0f, 1.0f - r1)));
+      h = intersect(o, d, std::numeric_limits<float>::infinity());
+      ++rays;
+    }
+    return radiance;
+  }
+};
+
+Tracer::Tracer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Tracer::Tracer(Tracer&&) noexcept = default;
+Tracer& Tracer::operator=(Tracer&&) noexcept = default;
+Tracer::~Tracer() = default;
+
+Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky) {
+  auto impl = std::make_unique<Impl>();
+  impl->scene = &scene;
+  impl->sky = &sky;
+  impl->device = rtcNewDevice(nullptr);
+  if (!impl->device) return Error{ErrorCode::kInvalidArgument, 0, "Embree device creation failed"};
+  impl->rtc = rtcNewScene(impl->device);
+  // Robust mode: sealed geometry must not leak rays through shared edges.
+  rtcSetSceneFlags(impl->rtc, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(impl->rtc, RTC_BUILD_QUALITY_HIGH);
+  glm::vec3 lo, hi;
+  scene.bounds(lo, hi);
+  const float extent = scene.meshes.empty() ? 1.0f : glm::length(hi - lo);
+  impl->offset = std::max(1e-5f, 1e-5f * extent);
+  impl->face_normals.resize(scene.meshes.size());
+  for (std::size_t i = 0; i < scene.meshes.size(); ++i) {
+    const MeshInstance& m = scene.meshes[i];
+    RTCGeometry g = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), std::max<std::size_t>(m.positions.size(), 1)));
+    auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                               3 * sizeof(unsigned), m.triangle_count()));
+    if (!v || !idx) {
+      rtcReleaseGeometry(g);
+      return Error{ErrorCode::kInvalidArgument, 0, "Embree could not allocate geometry buffers"};
+    }
+    for (std::size_t k = 0; k < m.positions.size(); ++k) {
+      v[3 * k] = m.positions[k].x;
+      v[3 * k + 1] = m.positions[k].y;
+      v[3 * k + 2] = m.positions[k].z;
+    }
+    auto& fn = impl->face_normals[i];
+    fn.resize(m.triangle_count());
+    for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+      const std::uint32_t a = m.indices[3 * t], b = m.indices[3 * t + 1], c = m.indices[3 * t + 2];
+      if (a >= m.positions.size() || b >= m.positions.size() || c >= m.positions.size()) {
+        rtcReleaseGeometry(g);
+        return Error{ErrorCode::kInvalidArgument, 0, "mesh " + std::to_string(i) + " has an index out of range"};
+      }
+      idx[3 * t] = a;
+      idx[3 * t + 1] = b;
+      idx[3 * t + 2] = c;
+      const glm::vec3 n = glm::cross(m.positions[b] - m.positions[a], m.positions[c] - m.positions[a]);
+      const float len = glm::length(n);
+      fn[t] = len > 0.0f ? n / len : glm::vec3(0.0f, 1.0f, 0.0f);
+    }
+    rtcCommitGeometry(g);
+    rtcAttachGeometryByID(impl->rtc, g, static_cast<unsigned>(i));
+    rtcReleaseGeometry(g);
+  }
+  rtcCommitScene(impl->rtc);
+  const RTCError err = rtcGetDeviceError(impl->device);
+  if (err != RTC_ERROR_NONE) {
+    return Error{ErrorCode::kInvalidArgument, 0, "Embree failed to build the scene (error " + std::to_string(static_cast<int>(err)) + ")"};
+  }
+  return Tracer(std::move(impl));
+}
+
+RayHit Tracer::intersect(const glm::vec3& origin, const glm::vec3& dir, float tmax) const {
+  return impl_->intersect(origin, dir, tmax);
+}
+
+float Tracer::surface_offset() const { return impl_->offset; }
+
+ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint32_t bounces, std::uint64_t stream) const {
+  ProbeTrace out;
+  if (rays == 0) return out;
+  std::vector<glm::vec3> dirs(rays);
+  stratified_sphere(rays, stream, dirs);
+  detail::Pcg32 rng(stream ^ kSubPaths);
+  const float weight = static_cast<float>(4.0 * kPiD / rays);
+  std::uint32_t hits = 0, back = 0;
+  float nearest = std::numeric_limits<float>::infinity();
+  for (std::uint32_t i = 0; i < rays; ++i) {
+    const RayHit h = impl_->intersect(p, dirs[i], std::numeric_limits<float>::infinity());
+    ++out.rays;
+    if (h.hit) {
+      ++hits;
+      if (h.back_face) {
+        ++back;
+        if (h.t < nearest) {
+          nearest = h.t;
+          out.nearest_back_face_dir = dirs[i];
+        }
+      }
+    }
+    const glm::vec3 L = impl_->follow(p, dirs[i], h, bounces, rng, out.rays);
+    codec::sh3_accumulate(out.radiance, dirs[i], L, weight);
+  }
+  out.hit_fraction = static_cast<float>(hits) / static_cast<float>(rays);
+  out.back_face_fraction = hits > 0 ? static_cast<float>(back) / static_cast<float>(hits) : 0.0f;
+  out.nearest_back_face = back > 0 ? nearest : 0.0f;
+  return out;
+}
+
+codec::Sh3Rgb Tracer::trace_surface(const glm::vec3& p, const glm::vec3& n, std::uint32_t rays, std::uint32_t bounces,
+                                    std::uint64_t stream, std::uint64_t* rays_cast) const {
+  codec::Sh3Rgb sh;
+  std::uint64_t count = 0;
+  if (rays > 0) {
+    detail::Pcg32 dir_rng(stream ^ kSubDirections);
+    detail::Pcg32 rng(stream ^ kSubPaths);
+    glm::vec3 t, b;
+    detail::basis(n, t, b);
+    const float spin = dir_rng.uniform() * 2.0f * static_cast<float>(kPiD);
+    const float cs = std::cos(spin), sn = std::sin(spin);
+    const glm::vec3 origin = p + n * (impl_->offset * 10.0f);
+    const float weight = static_cast<float>(2.0 * kPiD / rays);
+    for (std::uint32_t i = 0; i < rays; ++i) {
+      const glm::vec3 l = fibonacci(i, rays, 0.0);
+      const float x = l.x * cs - l.y * sn, y = l.x * sn + l.y * cs;
+      const glm::vec3 d = glm::normalize(t * x + b * y + n * l.z);
+      const RayHit h = impl_->intersect(origin, d, std::numeric_limits<float>::infinity());
+      ++count;
+      const glm::vec3 L = impl_->follow(origin, d, h, bounces, rng, count);
+      codec::sh3_accumulate(sh, d, L, weight);
+    }
+  }
+  if (rays_cast) *rays_cast += count;
+  return sh;
+}
+
+void Tracer::closest_distances(const glm::vec3& p, std::span<const glm::vec3> dirs, float max_distance,
+                               std::span<float> out) const {
+  for (std::size_t i = 0; i < dirs.size() && i < out.size(); ++i) {
+    const RayHit h = impl_->intersect(p, dirs[i], max_distance);
+    out[i] = h.hit ? std::min(h.t, max_distance) : max_distance;
+  }
+}
+
+}  // namespace overcast::baker
