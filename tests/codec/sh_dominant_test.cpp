@@ -135,3 +135,28 @@ TEST(RuntimeDering, CurveIsAMonotoneHermiteStep) {
     prev = k;
   }
 }
+
+// The talk's problem and fix: masking then extracting the full light leaves a negative ambient
+// remainder on normals facing away from the light (ringing reintroduced); scaling the extraction
+// by the curve of the angle to the pre-mask dominant direction keeps it non-negative.
+TEST(RuntimeDering, CurveKeepsMaskedAmbientNonNegative) {
+  for (float ambient : {0.05f, 0.2f}) {
+    oc::Sh3Rgb env = oc::sh3_directional_light({{0, 0, 1}, {1, 1, 1}});
+    env.c[0] += glm::vec3(ambient * std::sqrt(4 * oc::kPi));
+    env = oc::sh3_dering(env);  // as baked
+    const glm::vec3 d0 = oc::sh3_dominant_direction(env);
+    float worst_full = INFINITY, worst_curve = INFINITY;
+    for (int a = 0; a <= 180; a += 5) {
+      const float th = a * oc::kPi / 180;
+      const glm::vec3 n(std::sin(th), 0.0f, std::cos(th));
+      const oc::Sh3Rgb masked = oc::sh3_mask_hemisphere(env, n);
+      const oc::DominantLight l = oc::sh3_extract_dominant(masked);
+      oc::DominantLight scaled = l;
+      scaled.color *= oc::runtime_dering_extraction(n.x * d0.x + n.y * d0.y + n.z * d0.z);
+      worst_full = std::min(worst_full, oc::sh3_irradiance(oc::sh3_remove_light(masked, l), n).x);
+      worst_curve = std::min(worst_curve, oc::sh3_irradiance(oc::sh3_remove_light(masked, scaled), n).x);
+    }
+    EXPECT_LT(worst_full, -0.01f) << ambient;
+    EXPECT_GE(worst_curve, 0.0f) << ambient;
+  }
+}
