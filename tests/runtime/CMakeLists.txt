@@ -3,3 +3,5 @@
 overcast_add_gtest(NAME runtime_streaming_tests SOURCES streaming_test.cpp
   LIBS overcast::runtime LABELS unit tsan)
 overcast_add_gtest(NAME runtime_index_tests SOURCES probe_index_test.cpp LIBS overcast::runtime)
+overcast_add_gtest(NAME runtime_atlas_tests SOURCES atlas_test.cpp LIBS overcast::runtime)
+overcast_add_gtest(NAME runtime_shading_tests SOURCES shading_test.cpp LIBS overcast::runtime)

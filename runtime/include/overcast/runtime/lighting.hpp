@@ -1,0 +1,97 @@
+// The CPU lighting model: probe weights, probe blending and the per-pixel shading functions.
+// Plain functions on plain data; the Vulkan backend is tested against them. Units follow
+// spec/lighting.md: probes store radiance SH3, irradiance E = sum_l A_l L_lm Y_lm(n), so a uniform
+// sky of radiance L gives E = pi L on an open surface.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include <glm/vec3.hpp>
+
+#include "overcast/codec/records.hpp"
+#include "overcast/codec/sh.hpp"
+#include "overcast/codec/sh_ops.hpp"
+#include "overcast/format/lighting.hpp"
+#include "overcast/runtime/probe_index.hpp"
+
+namespace overcast::runtime {
+
+/// Views of one probe set, in the global probe order of the container (all spans the same length,
+/// except `occlusion`, which is empty when the file has no occlusion section).
+struct ProbeData {
+  std::span<const format::ProbePosition> positions;
+  std::span<const codec::ProbeShRecord> sh;
+  std::span<const codec::OcclusionRecord> occlusion;
+  float occlusion_max_distance = 0.0f;  ///< metres (ProbeLayoutHeader)
+};
+
+struct WeightOptions {
+  bool occlusion = true;  ///< false: distance x orientation only (`overcast sample --no-occlusion`)
+};
+
+struct WeightedProbe {
+  std::uint32_t probe = 0;
+  float weight = 0.0f;
+};
+
+struct ProbeWeights {
+  WeightedProbe items[kProbeNeighbors];
+  std::size_t count = 0;
+  /// Every candidate's weight was ~0 (all occluded): the nearest probe alone got weight 1.
+  bool fallback = false;
+};
+
+/// Orientation weight floor: a probe straight behind the sample keeps this much weight.
+inline constexpr float kOrientationFloor = 0.2f;
+/// Below this total the weights are degenerate and the fallback applies.
+inline constexpr float kMinWeightSum = 1e-6f;
+
+/// Weights of the (at most kProbeNeighbors) nearest probes for a sample at `point`.
+///   neighbors: sorted nearest first (a NeighborList), up to kProbeQueryCount entries; the
+///     (kProbeNeighbors+1)-th, when present, only sets the falloff radius R.
+///   orientation: unit vector the sample faces (surface normal, or corner direction from the
+///     object's centre); the zero vector disables the orientation term.
+/// Per probe i at distance d_i, with v_i the unit direction sample -> probe:
+///   distance     w_d = (1 - d_i / R)^2, R = distance of the 11th neighbour (or 2 x the farthest used,
+///                at least 1 mm, when there are fewer), so probes enter and leave the set at weight 0;
+///   orientation  w_o = ((1 + dot(orientation, v_i)) / 2)^2 + kOrientationFloor;
+///   occlusion    w_v = occlusion_visibility(occlusion_depth(decode(record), -v_i), d_i) (1 if off,
+///                absent, or d_i ~ 0).
+/// w_i = w_d w_o w_v, then normalized to sum 1 (all w_i >= 0). When the sum is < kMinWeightSum the
+/// nearest probe gets weight 1 (fallback = true): with every candidate occluded there is no better
+/// evidence than the closest probe, and a hard black would be worse. count == 0 only when
+/// `neighbors` is empty.
+ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbor> neighbors,
+                           const glm::vec3& point, const glm::vec3& orientation, const WeightOptions& options = {});
+
+/// sum_i w_i decode_probe_sh(sh[probe_i]): the interpolated radiance SH3.
+codec::Sh3Rgb blend_probes(const ProbeData& probes, const ProbeWeights& weights);
+
+/// Irradiance E(n) of radiance SH3, clamped to >= 0 per channel (n unit).
+glm::vec3 irradiance(const codec::Sh3Rgb& radiance, const glm::vec3& n);
+
+/// What shade_probe_lit computed, for inspection and GPU comparisons.
+struct PixelShading {
+  glm::vec3 irradiance{0.0f};  ///< ambient + direct, >= 0 per channel
+  glm::vec3 ambient{0.0f};     ///< irradiance of the masked remainder at n, >= 0
+  glm::vec3 direct{0.0f};      ///< pi c max(0, n . light.direction)
+  codec::DominantLight light;  ///< the extracted light, colour already attenuated by `extraction`
+  float extraction = 0.0f;     ///< runtime deringing fraction in [0, 1]
+};
+
+/// Per-pixel probe lighting of the talk (sections 2 and 4), for unit normal n:
+///  1. d0 = dominant direction of `radiance` before masking (no light there: nothing is extracted);
+///  2. M = radiance masked to the hemisphere around n (SH triple product);
+///  3. light = dominant light of M, its colour scaled by runtime_dering_extraction(n . d0);
+///  4. ambient = irradiance(M - light's SH projection, n); direct = pi c max(0, n . d)
+///     (the normalized light (16 pi / 17) c y(d) has irradiance pi c facing it).
+PixelShading shade_probe_lit(const codec::Sh3Rgb& radiance, const glm::vec3& n);
+
+/// Hybrid vertex lighting (section 6): the vertex's 4-byte luminance with the chroma of the probe
+/// lighting: combine_hybrid(v, n . d, irradiance(radiance, n)), d the dominant direction of
+/// `radiance` (white when radiance is ~0).
+glm::vec3 shade_hybrid(codec::VertexLuminanceRecord vertex, const glm::vec3& n, const codec::Sh3Rgb& radiance);
+
+}  // namespace overcast::runtime

@@ -1,0 +1,98 @@
+// A baked world as an engine sees it: the container mapped once, its probes streamed cell by cell
+// under a hard budget, probe queries, and the volumetric atlas of the probe-lit objects.
+//
+//   auto world = overcast::runtime::World::open("level.ovc", {.budget_bytes = 64 << 20});
+//   if (!world) { log(world.error().message); return; }
+//   each frame:  (*world)->update(camera, 48.0f);          // never blocks on I/O
+//                (*world)->set_object_box(id, box);         // objects that moved
+//                (*world)->update_objects();                // re-evaluates only dirty objects
+//                ... upload (*world)->atlas().texels(), shade with lighting.hpp ...
+//
+// Memory. Uncompressed sections are used in place from the mapping (zero copy); a zstd-compressed
+// section is decoded once into pool memory at open (one zstd frame per section, so it cannot be
+// streamed per cell; bake with compress_records off for streaming) and counted as fixed bytes,
+// with the atlas, in the budget. A streaming cell costs its probes' bytes in the mapped sections
+// (16 + 24 + 8 per probe), its meshes' (32 per mesh, 4 per vertex) and its probe index.
+//
+// Threads. All calls come from one engine thread; const queries may run on several threads at
+// once between two non-const calls. The pool's worker builds cell indices in the background.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <span>
+#include <string>
+
+#include <glm/vec3.hpp>
+
+#include "overcast/codec/sh.hpp"
+#include "overcast/runtime/atlas.hpp"
+#include "overcast/runtime/lighting.hpp"
+#include "overcast/runtime/probe_index.hpp"
+#include "overcast/runtime/status.hpp"
+#include "overcast/runtime/streaming.hpp"
+
+namespace overcast::runtime {
+
+struct WorldOptions {
+  std::uint64_t budget_bytes = std::numeric_limits<std::uint64_t>::max();
+  std::uint32_t atlas_blocks = 256;  ///< volumetric atlas capacity (objects), reserved in the budget
+  bool worker_thread = true;         ///< false: cells load inside update()/poll() (tools)
+};
+
+/// One radiance sample and how it was obtained.
+struct ProbeSample {
+  codec::Sh3Rgb radiance;
+  ProbeWeights weights;
+};
+
+class World {
+ public:
+  /// Maps the file. kBadContainer (message names the file) for anything unreadable or
+  /// inconsistent; kOverBudget when the atlas and decoded sections alone exceed the budget.
+  static Result<std::unique_ptr<World>> open(const std::string& path, const WorldOptions& options = {});
+  /// The same on caller memory, which must outlive the World.
+  static Result<std::unique_ptr<World>> from_memory(std::span<const std::byte> bytes,
+                                                    const WorldOptions& options = {});
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Streaming (see streaming.hpp for the target-set rule).
+  void update(const glm::vec3& camera, float radius);
+  void update_all();  ///< every cell wanted, nearest-index first (tools)
+  void poll();
+  void wait_idle();
+  StreamingPool& streaming();
+  const StreamingPool& streaming() const;
+  std::size_t cell_count() const;
+  std::size_t probe_count() const;
+
+  /// Views of the probe sections (all probes, resident or not: the mapping is always valid).
+  ProbeData probes() const;
+
+  /// The kProbeQueryCount nearest valid probes among resident cells (cells are pruned by box).
+  void nearest_probes(const glm::vec3& p, NeighborList& out) const;
+  /// Blended radiance at `point`; kNotResident when no resident probe exists.
+  Result<ProbeSample> sample(const glm::vec3& point, const glm::vec3& orientation,
+                             const WeightOptions& options = {}) const;
+  /// Irradiance (>= 0) at a point with unit normal n, the normal also being the orientation.
+  Result<glm::vec3> irradiance(const glm::vec3& point, const glm::vec3& n, const WeightOptions& options = {}) const;
+
+  // Probe-lit objects and their atlas blocks.
+  Result<ObjectId> add_object(const Obb& box);
+  Result<void> set_object_box(ObjectId id, const Obb& box);
+  Result<void> remove_object(ObjectId id);
+  /// Evaluates the 8 corners of every object that moved or changed extents (or whose corners had
+  /// no resident probes last time). Returns how many objects were evaluated.
+  std::size_t update_objects(const WeightOptions& options = {});
+  const VolumeAtlas& atlas() const;
+
+ private:
+  struct Impl;
+  explicit World(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace overcast::runtime
