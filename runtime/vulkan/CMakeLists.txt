@@ -1,2 +1,61 @@
 # vulkan: the headless Vulkan shading backend, fed by the runtime.
-overcast_add_module(NAME vulkan DEPENDS codec format runtime PRIVATE_LIBS Vulkan::Vulkan)
+#
+# Shaders: runtime/vulkan/shaders/*.{vert,frag,comp} are compiled with glslc at build time, every
+# module is checked with spirv-val (a failure fails the build; tests/vulkan also runs spirv-val as
+# CTest tests), and embedded in the library as uint32 arrays. They include one generated header,
+# overcast_constants.glsl, made from the codec's constants_*.hpp and constants_shading.hpp by
+# cmake/GenerateShaderConstants.cmake.
+set(OVERCAST_SHADER_GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+file(MAKE_DIRECTORY ${OVERCAST_SHADER_GEN_DIR}/glsl ${OVERCAST_SHADER_GEN_DIR}/spv)
+
+file(GLOB OVERCAST_CONSTANT_HEADERS CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/codec/include/overcast/codec/constants_*.hpp)
+list(SORT OVERCAST_CONSTANT_HEADERS)
+list(APPEND OVERCAST_CONSTANT_HEADERS
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/overcast/vulkan/constants_shading.hpp)
+list(JOIN OVERCAST_CONSTANT_HEADERS "|" constant_inputs)
+set(constants_glsl ${OVERCAST_SHADER_GEN_DIR}/glsl/overcast_constants.glsl)
+add_custom_command(
+  OUTPUT ${constants_glsl}
+  COMMAND ${CMAKE_COMMAND} "-DINPUTS=${constant_inputs}" -DOUTPUT=${constants_glsl}
+          -P ${PROJECT_SOURCE_DIR}/cmake/GenerateShaderConstants.cmake
+  DEPENDS ${OVERCAST_CONSTANT_HEADERS} ${PROJECT_SOURCE_DIR}/cmake/GenerateShaderConstants.cmake
+  COMMENT "Generating overcast_constants.glsl"
+  VERBATIM)
+
+file(GLOB OVERCAST_SHADERS CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.vert
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.comp)
+file(GLOB OVERCAST_SHADER_INCLUDES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.glsl)
+set(spv_files "")
+set(inc_files "")
+foreach(src IN LISTS OVERCAST_SHADERS)
+  get_filename_component(name ${src} NAME)
+  set(spv ${OVERCAST_SHADER_GEN_DIR}/spv/${name}.spv)
+  set(inc ${OVERCAST_SHADER_GEN_DIR}/spv/${name}.inc)
+  set(glslc_args --target-env=vulkan1.2 -O -Werror -I${OVERCAST_SHADER_GEN_DIR}/glsl
+                 -I${CMAKE_CURRENT_SOURCE_DIR}/shaders)
+  add_custom_command(
+    OUTPUT ${spv} ${inc}
+    COMMAND ${GLSLC} ${glslc_args} -o ${spv} ${src}
+    COMMAND ${SPIRV_VAL} --target-env vulkan1.2 ${spv}
+    COMMAND ${GLSLC} ${glslc_args} -mfmt=num -o ${inc} ${src}
+    DEPENDS ${src} ${constants_glsl} ${OVERCAST_SHADER_INCLUDES}
+    COMMENT "glslc + spirv-val ${name}"
+    VERBATIM)
+  list(APPEND spv_files ${spv})
+  list(APPEND inc_files ${inc})
+endforeach()
+add_custom_target(overcast_vulkan_shaders DEPENDS ${spv_files} ${inc_files})
+set_property(GLOBAL PROPERTY OVERCAST_VULKAN_SPIRV ${spv_files})
+
+# runtime is not linked yet: the backend uses only codec today (see the module README below).
+overcast_add_module(NAME vulkan DEPENDS codec format
+  PUBLIC_LIBS glm::glm
+  PRIVATE_LIBS Vulkan::Vulkan OpenEXR::OpenEXR PkgConfig::STB)
+add_dependencies(overcast_vulkan overcast_vulkan_shaders)
+target_include_directories(overcast_vulkan PRIVATE ${OVERCAST_SHADER_GEN_DIR}/spv)
+# Vulkan structs are initialized as `VkFooInfo info{VK_STRUCTURE_TYPE_FOO}` (the rest zeroed),
+# the idiom every Vulkan code base uses; that warning would force listing every field.
+target_compile_options(overcast_vulkan PRIVATE -Wno-missing-field-initializers)

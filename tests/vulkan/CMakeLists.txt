@@ -1,1 +1,18 @@
-# Tests of the vulkan module: add overcast_add_gtest(...) here.
+# Tests of the vulkan module. Vulkan tests run on whatever device the loader offers (lavapipe in
+# CI) and skip, saying so, only when there is none.
+file(GLOB VULKAN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+overcast_add_gtest(NAME vulkan_tests SOURCES ${VULKAN_TEST_SOURCES} LIBS overcast::vulkan)
+target_include_directories(vulkan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(vulkan_tests PRIVATE
+  OVERCAST_SHADER_GEN_DIR="${CMAKE_BINARY_DIR}/runtime/vulkan/generated")
+
+# Every shader module passes spirv-val (the build already refuses invalid ones; this keeps the
+# check visible in the test report).
+get_property(spirv_modules GLOBAL PROPERTY OVERCAST_VULKAN_SPIRV)
+foreach(spv IN LISTS spirv_modules)
+  get_filename_component(name ${spv} NAME_WE)
+  get_filename_component(stage ${spv} NAME)
+  string(REPLACE ".spv" "" stage ${stage})
+  add_test(NAME vulkan.spirv_val.${stage} COMMAND ${SPIRV_VAL} --target-env vulkan1.2 ${spv})
+  set_tests_properties(vulkan.spirv_val.${stage} PROPERTIES LABELS unit)
+endforeach()

@@ -1,0 +1,39 @@
+// Constants of the shading model shared by the CPU reference and the shaders. The shaders see
+// them through the header cmake/GenerateShaderConstants.cmake generates from this file (and from
+// codec/include/overcast/codec/constants_*.hpp), so the two backends cannot drift.
+// Keep every line in the form `inline constexpr <type> kName = <literal or expression>;`.
+#pragma once
+
+#include <cstdint>
+
+namespace overcast::vulkan {
+
+/// Dominant light projection scale: a unit light is (16 pi / 17) y(d) (facts.md section 3).
+inline constexpr float kDominantLightScale = 2.956793086f;
+/// 1 / (g . g) of the cosine-convolved (bands 1-2, factors 2/3 and 1/4) normalized light:
+/// 867 / (316 pi). Makes the least-squares intensity of a pure light exactly 1.
+inline constexpr float kDominantLeastSquares = 0.873337567f;
+
+/// Runtime deringing: the extracted fraction of the dominant light is
+/// smoothstep(kDeringCosZero, kDeringCosFull, dot(n, d_premask)).
+inline constexpr float kDeringCosZero = -0.5f;
+inline constexpr float kDeringCosFull = 0.5f;
+
+/// Probe occlusion: visibility falls from 1 to 0 (Hermite) as the sample distance goes from
+/// depth * (1 - band) to depth * (1 + band).
+inline constexpr float kOcclusionBand = 0.1f;
+/// Probes blended into each atlas corner (the nearest ones).
+inline constexpr std::uint32_t kAtlasProbesPerCorner = 10u;
+
+/// Cone tracing: the first sample is this many metres along the cone axis, the surface point is
+/// pushed this far along its normal first (avoids self-intersection with the own depth).
+inline constexpr float kConeStartDistance = 0.02f;
+inline constexpr float kConeNormalBias = 0.01f;
+
+/// Texels per atlas block edge (2x2x2 blocks, the talk, section 3), and blocks per atlas row.
+inline constexpr std::uint32_t kAtlasBlockTexels = 2u;
+inline constexpr std::uint32_t kAtlasBlocksPerRow = 256u;
+/// RGBA textures holding the 27 SH3 RGB floats of a texel (7 x 4 = 28, the last unused).
+inline constexpr std::uint32_t kAtlasTextures = 7u;
+
+}  // namespace overcast::vulkan

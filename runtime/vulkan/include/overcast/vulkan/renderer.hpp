@@ -1,0 +1,164 @@
+// The shading backends: a scene of triangle meshes lit by baked probe lighting, rendered
+// headless to a linear HDR image. Two backends share this interface: Vulkan (the product) and a
+// CPU reference (the oracle the GPU path is tested against; slow, single-threaded, exact).
+//
+// Conventions: glTF frame (+Y up, right-handed, metres); radiance SH3 as in codec/sh.hpp;
+// image rows top to bottom; pixel values are linear exit radiance of a Lambertian surface
+// (albedo / pi times irradiance).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "overcast/codec/sh.hpp"
+#include "overcast/codec/records.hpp"
+#include "overcast/codec/vertex_luminance.hpp"
+#include "overcast/vulkan/result.hpp"
+
+namespace overcast::vulkan {
+
+/// An object-oriented box carrying one 2x2x2 block of the volumetric atlas: the lighting is
+/// interpolated from the probes at its 8 corners and trilinearly in between (the talk, section 3).
+struct AtlasBox {
+  glm::vec3 center{0.0f};
+  std::array<glm::vec3, 3> axes{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};  ///< orthonormal
+  glm::vec3 half_extent{1.0f};  ///< metres along each axis, > 0
+};
+
+/// One triangle mesh in world space. positions/normals have one entry per vertex; indices are
+/// triangles (3 per face, counter-clockwise seen from the front). Both faces are rasterized.
+struct Mesh {
+  std::vector<glm::vec3> positions;  ///< metres
+  std::vector<glm::vec3> normals;    ///< unit length
+  std::vector<std::uint32_t> indices;
+  /// Optional hybrid vertex luminance (empty, or one per vertex): when present, the pixel's
+  /// irradiance luminance comes from here and only its chroma from the atlas (the talk, section 6).
+  std::vector<codec::VertexLuminance> vertex_luminance;
+  std::uint32_t atlas_box = 0;      ///< index into Lighting::boxes
+  glm::vec3 albedo{0.8f};           ///< diffuse reflectance, each channel in [0, 1]
+};
+
+/// A baked probe as the runtime sees it (decoded records).
+struct Probe {
+  glm::vec3 position{0.0f};
+  codec::Sh3Rgb radiance;          ///< deringed at bake time
+  bool has_occlusion = false;
+  codec::OcclusionFit occlusion;   ///< depths in metres
+};
+
+/// A sun (directional) or local (point) light shadowed by the narrow screen-space cone.
+struct DirectLight {
+  enum class Kind : std::uint32_t { kNone = 0, kDirectional = 1, kPoint = 2 };
+  Kind kind = Kind::kNone;
+  glm::vec3 direction{0.0f, 1.0f, 0.0f};  ///< directional: unit, towards the light
+  glm::vec3 position{0.0f};               ///< point: metres
+  glm::vec3 irradiance{0.0f};             ///< directional: at normal incidence; point: at 1 m
+};
+
+struct Lighting {
+  std::vector<Probe> probes;
+  std::vector<AtlasBox> boxes;
+  DirectLight direct;
+};
+
+struct Scene {
+  std::vector<Mesh> meshes;
+  Lighting lighting;
+};
+
+struct Camera {
+  glm::vec3 eye{0.0f, 1.0f, 5.0f};
+  glm::vec3 target{0.0f};
+  glm::vec3 up{0.0f, 1.0f, 0.0f};
+  float fovy_degrees = 60.0f;  ///< vertical field of view, in (0, 180)
+  float z_near = 0.05f;        ///< metres
+  float z_far = 500.0f;
+};
+
+/// Feature switches (all on by default). With all off the shading is plain SH3 irradiance of
+/// the atlas at the pixel (the benchmark baseline).
+struct Features {
+  bool masking = true;          ///< triple-product hemisphere masking before extraction
+  bool dominant = true;         ///< per-pixel dominant light extraction
+  bool dering = true;           ///< runtime deringing: less extraction away from the pre-mask direction
+  bool occlusion = true;        ///< probe occlusion when interpolating probes into the atlas
+  bool hybrid = true;           ///< vertex luminance with atlas chroma (meshes that have it)
+  bool cone_dominant = true;    ///< wide screen-space cone: soft self-shadow of the dominant light
+  bool cone_direct = true;      ///< narrow cone: shadow of the sun / local light
+
+  /// All switches off.
+  static Features none();
+  /// Parses "all", "none", or a comma list of names, each optionally prefixed by '-' (off) or
+  /// '+'/nothing (on), applied left to right starting from all on: "-masking,-cone_direct".
+  /// Names: masking, dominant, dering, occlusion, hybrid, cone, cone_dominant, cone_direct.
+  static Result<Features> parse(const std::string& text);
+  std::string to_string() const;
+};
+
+/// Screen-space cone tracing parameters (the depth buffer as a height field).
+struct ConeParams {
+  float dominant_tan_half_angle = 0.35f;  ///< wide cone for the extracted light
+  float direct_tan_half_angle = 0.06f;    ///< narrow cone for the sun / local light
+  float max_distance = 2.0f;              ///< metres marched from the surface
+  float thickness = 0.5f;                 ///< metres: deeper height-field differences are not occluders
+  std::uint32_t steps = 16;               ///< samples along the cone axis, 1..64
+};
+
+struct RenderRequest {
+  Camera camera;
+  std::uint32_t width = 160;   ///< pixels, 1..8192
+  std::uint32_t height = 120;
+  Features features;
+  ConeParams cone;
+  glm::vec3 background{0.0f};  ///< radiance where no geometry was hit
+};
+
+/// A linear HDR RGBA float image, rows top to bottom; alpha is 1 where geometry was hit, else 0.
+struct Image {
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  std::vector<float> rgba;  ///< width * height * 4
+  glm::vec3 rgb(std::uint32_t x, std::uint32_t y) const {
+    const std::size_t i = (static_cast<std::size_t>(y) * width + x) * 4;
+    return {rgba[i], rgba[i + 1], rgba[i + 2]};
+  }
+  float alpha(std::uint32_t x, std::uint32_t y) const {
+    return rgba[(static_cast<std::size_t>(y) * width + x) * 4 + 3];
+  }
+};
+
+/// What a backend did, for reports and benchmarks.
+struct RenderStats {
+  std::string backend;      ///< "vulkan" or "cpu"
+  std::string device_name;  ///< Vulkan device, or "cpu"
+  std::string upload_path;  ///< "host-import" (VK_EXT_external_memory_host), "staging", or "none"
+  std::uint64_t uploaded_bytes = 0;
+  double upload_ms = 0.0;   ///< last set_scene
+  double frame_ms = 0.0;    ///< last render: submit to fence signalled (GPU), or shading (CPU)
+  std::uint64_t validation_messages = 0;  ///< warnings + errors reported by the validation layer
+};
+
+class Renderer {
+ public:
+  virtual ~Renderer() = default;
+  /// Validates and uploads the scene. The renderer keeps no pointer into `scene` after return,
+  /// except with host-memory import, where the vertex/index arrays are used in place: the scene
+  /// must then outlive the renderer or the next set_scene.
+  virtual Result<void> set_scene(const Scene& scene) = 0;
+  virtual Result<Image> render(const RenderRequest& request) = 0;
+  virtual RenderStats stats() const = 0;
+};
+
+/// The CPU reference backend (always available).
+std::unique_ptr<Renderer> make_cpu_renderer();
+
+/// Checks a scene: sizes agree, indices in range, finite values, boxes exist. Shared by backends.
+Result<void> validate_scene(const Scene& scene);
+Result<void> validate_request(const RenderRequest& request);
+
+}  // namespace overcast::vulkan

@@ -1,0 +1,74 @@
+// The per-pixel shading model both backends implement: the CPU reference in C++ here, the GPU in
+// runtime/vulkan/shaders/shading.glsl, with the constants of constants_shading.hpp shared.
+// Exposed so that tests can check each step against closed forms (facts.md) on its own.
+#pragma once
+
+#include <array>
+#include <span>
+
+#include <glm/vec3.hpp>
+
+#include "overcast/codec/sh.hpp"
+#include "overcast/vulkan/renderer.hpp"
+
+namespace overcast::vulkan {
+
+/// The SH3 triple-product tensor restricted to a second factor of bands 0-1 (all the
+/// hemisphere mask needs): kTripleMask[k][i][j] = integral of y_i y_j y_k, j in 0..3.
+/// Computed once by exact quadrature (Gauss-Legendre x uniform azimuth); the Vulkan backend
+/// uploads this same table, so the two backends use identical numbers.
+using TripleMaskTable = std::array<std::array<std::array<float, 4>, 9>, 9>;
+const TripleMaskTable& triple_mask_table();
+/// The full tensor Gamma[i][j][k] (for tests: sparsity and symmetry).
+double sh3_triple_integral(int i, int j, int k);
+
+/// f * hemisphere(n) projected to SH3, per channel (mask bands 0-1 only; its band 2 is 0).
+codec::Sh3Rgb mask_hemisphere(const codec::Sh3Rgb& f, const glm::vec3& n);
+
+/// Dominant direction of band 1: normalize(-f3, -f1, f2) of the luminance; +Y when band 1 is 0.
+glm::vec3 dominant_direction(const codec::Sh3Rgb& f);
+/// Least-squares intensity per channel (clamped >= 0) of a normalized light along unit d, on
+/// bands 1-2 after cosine convolution: exactly 1 for f = (16 pi / 17) y(d).
+glm::vec3 dominant_intensity(const codec::Sh3Rgb& f, const glm::vec3& d);
+/// Runtime deringing: extracted fraction for cos(normal, pre-mask dominant direction).
+float dering_fraction(float n_dot_d);
+
+/// Per-vertex hybrid luminance with the atlas chroma:
+/// chroma(probe) * (base + directional * max(0, n.l) * visibility).
+glm::vec3 combine_hybrid_lit(const codec::VertexLuminance& v, float n_dot_l, float visibility,
+                             const glm::vec3& probe_irradiance);
+
+/// The pieces of a pixel's irradiance before the screen-space visibility is applied.
+struct IrradianceTerms {
+  glm::vec3 ambient{0.0f};          ///< irradiance of the (masked) remainder, >= 0
+  glm::vec3 dominant_color{0.0f};   ///< irradiance of the extracted light at normal incidence
+  glm::vec3 dominant_dir{0.0f, 1.0f, 0.0f};
+  float n_dot_l = 0.0f;             ///< max(0, dot(n, dominant_dir))
+};
+IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3& n,
+                                 const Features& features);
+
+// --- The volumetric atlas ------------------------------------------------------------------
+
+/// 8 corner values of one box, corner index x + 2y + 4z along the box axes (0: -half, 1: +half).
+using AtlasBlock = std::array<codec::Sh3Rgb, 8>;
+
+/// Depth of an occlusion cube along unit d: sum over the 3 axes of (d.a)^2 times the face depth
+/// on d's side (a partition of unity, so a cube of equal depths is a sphere).
+float occlusion_cube_depth(const codec::OcclusionFit& fit, const glm::vec3& d);
+/// 1 in front of depth * (1 - kOcclusionBand), 0 behind depth * (1 + kOcclusionBand), Hermite between.
+float occlusion_weight(float depth, float distance);
+
+/// Probe radiance interpolated at world point p: the kAtlasProbesPerCorner nearest probes
+/// (ties by index), weights visibility * orientation / (distance^2 + 1e-4), orientation =
+/// 0.5 + 0.5 * dot(dir(box centre -> probe), dir(box centre -> p)). Zero when every weight is 0.
+codec::Sh3Rgb interpolate_probes(std::span<const Probe> probes, const AtlasBox& box,
+                                 const glm::vec3& p, bool use_occlusion);
+AtlasBlock build_atlas_block(std::span<const Probe> probes, const AtlasBox& box, bool use_occlusion);
+
+/// Position of p in the box, each coordinate clamped to [0, 1] (0 at -half, 1 at +half).
+glm::vec3 box_local(const AtlasBox& box, const glm::vec3& p);
+/// Trilinear interpolation of the block at local coordinates t in [0, 1]^3.
+codec::Sh3Rgb sample_atlas_block(const AtlasBlock& block, const glm::vec3& t);
+
+}  // namespace overcast::vulkan

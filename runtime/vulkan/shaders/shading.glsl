@@ -1,0 +1,70 @@
+// The shading model of overcast/vulkan/shading_model.hpp, step for step (the CPU reference).
+#ifndef OVERCAST_SHADING_GLSL
+#define OVERCAST_SHADING_GLSL
+
+#include "overcast_constants.glsl"
+
+const float kPiF = 3.14159265358979323846;
+
+struct Sh3Rgb {
+  vec3 c[9];
+};
+
+void sh3_basis(vec3 d, out float b[9]) {
+  b[0] = 0.282094791773878;
+  b[1] = -0.488602511902920 * d.y;
+  b[2] = 0.488602511902920 * d.z;
+  b[3] = -0.488602511902920 * d.x;
+  b[4] = 1.092548430592079 * d.x * d.y;
+  b[5] = -1.092548430592079 * d.y * d.z;
+  b[6] = 0.315391565252520 * (3.0 * d.z * d.z - 1.0);
+  b[7] = -1.092548430592079 * d.x * d.z;
+  b[8] = 0.546274215296040 * (d.x * d.x - d.y * d.y);
+}
+
+float luminance709(vec3 c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
+
+vec3 sh3_irradiance(Sh3Rgb f, vec3 n) {
+  float b[9];
+  sh3_basis(n, b);
+  const float a[9] = float[9](kPiF, 2.0 * kPiF / 3.0, 2.0 * kPiF / 3.0, 2.0 * kPiF / 3.0, kPiF / 4.0,
+                              kPiF / 4.0, kPiF / 4.0, kPiF / 4.0, kPiF / 4.0);
+  vec3 s = vec3(0.0);
+  for (int i = 0; i < 9; ++i) s += f.c[i] * (a[i] * b[i]);
+  return s;
+}
+
+vec3 dominant_direction(Sh3Rgb f) {
+  vec3 d = vec3(-luminance709(f.c[3]), -luminance709(f.c[1]), luminance709(f.c[2]));
+  float len = length(d);
+  if (!(len > 1e-20)) return vec3(0.0, 1.0, 0.0);
+  return d / len;
+}
+
+vec3 dominant_intensity(Sh3Rgb f, vec3 d) {
+  float y[9];
+  sh3_basis(d, y);
+  vec3 acc = vec3(0.0);
+  for (int i = 1; i < 9; ++i) {
+    float a = i < 4 ? (2.0 / 3.0) : 0.25;
+    float g = a * kDominantLightScale * y[i];
+    acc += (a * f.c[i]) * g;
+  }
+  return max(acc * kDominantLeastSquares, vec3(0.0));
+}
+
+float smoothstep01(float e0, float e1, float x) {
+  if (e1 <= e0) return x < e0 ? 0.0 : 1.0;
+  float t = clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+float dering_fraction(float n_dot_d) { return smoothstep01(kDeringCosZero, kDeringCosFull, n_dot_d); }
+
+vec3 combine_hybrid_lit(vec2 v, float n_dot_l, float visibility, vec3 probe_irradiance) {
+  float lum = luminance709(probe_irradiance);
+  vec3 chroma = lum > 1e-8 ? probe_irradiance / lum : vec3(1.0);
+  return chroma * (v.x + v.y * max(0.0, n_dot_l) * visibility);
+}
+
+#endif  // OVERCAST_SHADING_GLSL

@@ -1,0 +1,239 @@
+// The CPU reference backend: a rasterizer following Vulkan's rules (pixel centres, top-left
+// fill, near-plane clipping, perspective-correct attributes, LESS depth test in draw order) and
+// the shading model of shading_model.hpp. Slow on purpose: it is the oracle for the GPU path.
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "frame.hpp"
+#include "overcast/vulkan/constants_shading.hpp"
+#include "overcast/vulkan/renderer.hpp"
+#include "overcast/vulkan/shading_model.hpp"
+
+namespace overcast::vulkan {
+
+namespace {
+
+// A clip-space vertex with the attributes the G-buffer pass interpolates.
+struct ClipVertex {
+  glm::vec4 clip;
+  glm::vec3 position;
+  glm::vec3 normal;
+  glm::vec2 lum;
+};
+
+ClipVertex lerp(const ClipVertex& a, const ClipVertex& b, float t) {
+  return {a.clip + (b.clip - a.clip) * t, a.position + (b.position - a.position) * t,
+          a.normal + (b.normal - a.normal) * t, a.lum + (b.lum - a.lum) * t};
+}
+
+struct GBuffer {
+  std::uint32_t width = 0, height = 0;
+  std::vector<glm::vec4> position_depth;  // xyz world, w view depth (0: empty)
+  std::vector<glm::vec4> normal_mesh;     // xyz normal, w mesh index + 1 (0: empty)
+  std::vector<glm::vec4> luminance;       // base, directional, has, 0
+  std::vector<float> depth;
+};
+
+// Top-left rule for a counter-clockwise (positive area, y down) triangle: an edge owns the pixel
+// centres on it when it is a top edge (horizontal, pointing left) or a left edge (pointing up).
+bool top_left(const glm::vec2& a, const glm::vec2& b) {
+  const glm::vec2 e = b - a;
+  return (e.y == 0.0f && e.x < 0.0f) || e.y < 0.0f;
+}
+
+void raster_triangle(GBuffer& g, const detail::Frame& frame, const std::array<ClipVertex, 3>& v,
+                     float mesh_tag, bool has_lum) {
+  const float w = static_cast<float>(g.width), h = static_cast<float>(g.height);
+  std::array<glm::vec2, 3> s;
+  std::array<float, 3> z, inv_w;
+  for (int i = 0; i < 3; ++i) {
+    inv_w[i] = 1.0f / v[i].clip.w;
+    s[i] = {(v[i].clip.x * inv_w[i] * 0.5f + 0.5f) * w, (v[i].clip.y * inv_w[i] * 0.5f + 0.5f) * h};
+    z[i] = v[i].clip.z * inv_w[i];
+  }
+  const auto edge = [](const glm::vec2& a, const glm::vec2& b, const glm::vec2& p) {
+    return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+  };
+  float area = edge(s[0], s[1], s[2]);
+  if (area == 0.0f || !std::isfinite(area)) return;
+  std::array<int, 3> o = {0, 1, 2};
+  if (area < 0.0f) {  // both faces are drawn: orient every triangle the same way
+    std::swap(o[1], o[2]);
+    area = -area;
+  }
+  const glm::vec2 a = s[o[0]], b = s[o[1]], c = s[o[2]];
+  const bool tl0 = top_left(b, c), tl1 = top_left(c, a), tl2 = top_left(a, b);
+  const int x0 = std::max(0, static_cast<int>(std::floor(std::min({a.x, b.x, c.x}))));
+  const int x1 = std::min(static_cast<int>(g.width) - 1, static_cast<int>(std::ceil(std::max({a.x, b.x, c.x}))));
+  const int y0 = std::max(0, static_cast<int>(std::floor(std::min({a.y, b.y, c.y}))));
+  const int y1 = std::min(static_cast<int>(g.height) - 1, static_cast<int>(std::ceil(std::max({a.y, b.y, c.y}))));
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x) {
+      const glm::vec2 p(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
+      const float e0 = edge(b, c, p), e1 = edge(c, a, p), e2 = edge(a, b, p);
+      if (e0 < 0.0f || e1 < 0.0f || e2 < 0.0f) continue;
+      if ((e0 == 0.0f && !tl0) || (e1 == 0.0f && !tl1) || (e2 == 0.0f && !tl2)) continue;
+      const std::array<float, 3> bary = {e0 / area, e1 / area, e2 / area};
+      float depth = 0.0f, pw = 0.0f;
+      std::array<float, 3> pb{};
+      for (int i = 0; i < 3; ++i) {
+        depth += bary[i] * z[o[i]];
+        pb[i] = bary[i] * inv_w[o[i]];
+        pw += pb[i];
+      }
+      if (depth < 0.0f || depth > 1.0f) continue;
+      const std::size_t idx = static_cast<std::size_t>(y) * g.width + static_cast<std::size_t>(x);
+      if (!(depth < g.depth[idx])) continue;
+      glm::vec3 pos(0.0f), nrm(0.0f);
+      glm::vec2 lum(0.0f);
+      for (int i = 0; i < 3; ++i) {
+        const float k = pb[i] / pw;
+        pos += v[o[i]].position * k;
+        nrm += v[o[i]].normal * k;
+        lum += v[o[i]].lum * k;
+      }
+      nrm = glm::normalize(nrm);
+      if (glm::dot(nrm, frame.eye - pos) < 0.0f) nrm = -nrm;  // two-sided: face the viewer
+      g.depth[idx] = depth;
+      g.position_depth[idx] = glm::vec4(pos, glm::dot(pos - frame.eye, frame.forward));
+      g.normal_mesh[idx] = glm::vec4(nrm, mesh_tag);
+      g.luminance[idx] = glm::vec4(lum, has_lum ? 1.0f : 0.0f, 0.0f);
+    }
+  }
+}
+
+// Sutherland-Hodgman against the Vulkan near plane z >= 0 (clip space), then a fan.
+void draw_triangle(GBuffer& g, const detail::Frame& frame, const std::array<ClipVertex, 3>& tri,
+                   float mesh_tag, bool has_lum) {
+  std::array<ClipVertex, 4> poly{};
+  int count = 0;
+  for (int i = 0; i < 3; ++i) {
+    const ClipVertex& cur = tri[i];
+    const ClipVertex& nxt = tri[(i + 1) % 3];
+    const bool in_cur = cur.clip.z >= 0.0f, in_nxt = nxt.clip.z >= 0.0f;
+    if (in_cur) poly[count++] = cur;
+    if (in_cur != in_nxt) poly[count++] = lerp(cur, nxt, cur.clip.z / (cur.clip.z - nxt.clip.z));
+  }
+  for (int i = 1; i + 1 < count; ++i) raster_triangle(g, frame, {poly[0], poly[i], poly[i + 1]}, mesh_tag, has_lum);
+}
+
+class CpuRenderer final : public Renderer {
+ public:
+  Result<void> set_scene(const Scene& scene) override {
+    if (auto ok = validate_scene(scene); !ok) return ok;
+    scene_ = scene;
+    stats_.uploaded_bytes = 0;
+    return {};
+  }
+
+  Result<Image> render(const RenderRequest& req) override {
+    if (auto ok = validate_request(req); !ok) return ok.error();
+    const auto start = std::chrono::steady_clock::now();
+    const detail::Frame frame = detail::make_frame(req.camera, req.width, req.height);
+    GBuffer g;
+    g.width = req.width;
+    g.height = req.height;
+    const std::size_t n = static_cast<std::size_t>(req.width) * req.height;
+    g.position_depth.assign(n, glm::vec4(0.0f));
+    g.normal_mesh.assign(n, glm::vec4(0.0f));
+    g.luminance.assign(n, glm::vec4(0.0f));
+    g.depth.assign(n, 1.0f);
+    for (std::size_t m = 0; m < scene_.meshes.size(); ++m) {
+      const Mesh& mesh = scene_.meshes[m];
+      const bool has_lum = !mesh.vertex_luminance.empty();
+      for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        std::array<ClipVertex, 3> tri;
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t i = mesh.indices[t + static_cast<std::size_t>(k)];
+          const glm::vec3 p = mesh.positions[i];
+          tri[k].clip = frame.view_proj * glm::vec4(p, 1.0f);
+          tri[k].position = p;
+          tri[k].normal = mesh.normals[i];
+          tri[k].lum = has_lum ? glm::vec2(mesh.vertex_luminance[i].base, mesh.vertex_luminance[i].directional)
+                               : glm::vec2(0.0f);
+        }
+        draw_triangle(g, frame, tri, static_cast<float>(m + 1), has_lum);
+      }
+    }
+
+    std::vector<AtlasBlock> blocks;
+    blocks.reserve(scene_.lighting.boxes.size());
+    for (const AtlasBox& box : scene_.lighting.boxes)
+      blocks.push_back(build_atlas_block(scene_.lighting.probes, box, req.features.occlusion));
+
+    Image img;
+    img.width = req.width;
+    img.height = req.height;
+    img.rgba.assign(n * 4, 0.0f);
+    const detail::DepthView dv{g.position_depth.data(), g.width, g.height};
+    const DirectLight& direct = scene_.lighting.direct;
+    const Features& f = req.features;
+    for (std::size_t i = 0; i < n; ++i) {
+      float* out = &img.rgba[i * 4];
+      const glm::vec4 nm = g.normal_mesh[i];
+      if (nm.w <= 0.0f) {
+        out[0] = req.background.x;
+        out[1] = req.background.y;
+        out[2] = req.background.z;
+        continue;
+      }
+      const Mesh& mesh = scene_.meshes[static_cast<std::size_t>(nm.w) - 1];
+      const glm::vec3 p(g.position_depth[i]);
+      const glm::vec3 nrm(nm);
+      const AtlasBox& box = scene_.lighting.boxes[mesh.atlas_box];
+      const codec::Sh3Rgb radiance = sample_atlas_block(blocks[mesh.atlas_box], box_local(box, p));
+      const IrradianceTerms terms = irradiance_terms(radiance, nrm, f);
+      float vis_dom = 1.0f;
+      if (f.cone_dominant && f.dominant && terms.n_dot_l > 0.0f)
+        vis_dom = detail::cone_visibility(frame, dv, req.cone, p, nrm, terms.dominant_dir, req.cone.max_distance,
+                                          req.cone.dominant_tan_half_angle);
+      glm::vec3 e = terms.ambient + terms.dominant_color * (terms.n_dot_l * vis_dom);
+      const glm::vec4 lum = g.luminance[i];
+      if (f.hybrid && lum.z > 0.5f) e = combine_hybrid_lit({lum.x, lum.y}, terms.n_dot_l, vis_dom, e);
+      if (direct.kind != DirectLight::Kind::kNone) {
+        glm::vec3 l = direct.direction;
+        glm::vec3 ei = direct.irradiance;
+        float max_d = req.cone.max_distance;
+        if (direct.kind == DirectLight::Kind::kPoint) {
+          const glm::vec3 v = direct.position - p;
+          const float d2 = std::max(glm::dot(v, v), 1e-8f);
+          const float d = std::sqrt(d2);
+          l = v / d;
+          ei /= d2;
+          max_d = std::min(max_d, d);
+        }
+        const float ndl = glm::dot(nrm, l);
+        if (ndl > 0.0f) {
+          float vis = 1.0f;
+          if (f.cone_direct && max_d > kConeStartDistance)
+            vis = detail::cone_visibility(frame, dv, req.cone, p, nrm, l, max_d, req.cone.direct_tan_half_angle);
+          e += ei * (ndl * vis);
+        }
+      }
+      const glm::vec3 c = mesh.albedo * e * (1.0f / codec::kPi);
+      out[0] = c.x;
+      out[1] = c.y;
+      out[2] = c.z;
+      out[3] = 1.0f;
+    }
+    stats_.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return img;
+  }
+
+  RenderStats stats() const override { return stats_; }
+
+ private:
+  Scene scene_;
+  RenderStats stats_{"cpu", "cpu", "none", 0, 0.0, 0.0, 0};
+};
+
+}  // namespace
+
+std::unique_ptr<Renderer> make_cpu_renderer() { return std::make_unique<CpuRenderer>(); }
+
+}  // namespace overcast::vulkan

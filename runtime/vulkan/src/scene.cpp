@@ -1,0 +1,148 @@
+// Scene and request checks shared by both backends, and the feature switches' text form.
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+#include "overcast/vulkan/constants_shading.hpp"
+#include "overcast/vulkan/renderer.hpp"
+
+namespace overcast::vulkan {
+
+namespace {
+bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+Error invalid(std::string message) { return Error{ErrorCode::kInvalidArgument, std::move(message)}; }
+}  // namespace
+
+Features Features::none() {
+  Features f;
+  f.masking = f.dominant = f.dering = f.occlusion = f.hybrid = f.cone_dominant = f.cone_direct = false;
+  return f;
+}
+
+Result<Features> Features::parse(const std::string& text) {
+  Features f;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    bool on = true;
+    if (item[0] == '-' || item[0] == '+') {
+      on = item[0] == '+';
+      item = item.substr(1);
+    }
+    if (item == "all") {
+      f = on ? Features{} : none();
+    } else if (item == "none") {
+      f = on ? none() : Features{};
+    } else if (item == "masking") {
+      f.masking = on;
+    } else if (item == "dominant") {
+      f.dominant = on;
+    } else if (item == "dering") {
+      f.dering = on;
+    } else if (item == "occlusion") {
+      f.occlusion = on;
+    } else if (item == "hybrid") {
+      f.hybrid = on;
+    } else if (item == "cone") {
+      f.cone_dominant = f.cone_direct = on;
+    } else if (item == "cone_dominant") {
+      f.cone_dominant = on;
+    } else if (item == "cone_direct") {
+      f.cone_direct = on;
+    } else {
+      return invalid("unknown feature '" + item +
+                     "' (known: all, none, masking, dominant, dering, occlusion, hybrid, cone, "
+                     "cone_dominant, cone_direct)");
+    }
+  }
+  return f;
+}
+
+std::string Features::to_string() const {
+  std::string s;
+  auto add = [&s](bool on, const char* name) {
+    if (!on) return;
+    if (!s.empty()) s += ',';
+    s += name;
+  };
+  add(masking, "masking");
+  add(dominant, "dominant");
+  add(dering, "dering");
+  add(occlusion, "occlusion");
+  add(hybrid, "hybrid");
+  add(cone_dominant, "cone_dominant");
+  add(cone_direct, "cone_direct");
+  return s.empty() ? "none" : s;
+}
+
+Result<void> validate_scene(const Scene& scene) {
+  for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+    const Mesh& mesh = scene.meshes[m];
+    const std::string where = "mesh " + std::to_string(m) + ": ";
+    if (mesh.normals.size() != mesh.positions.size())
+      return invalid(where + std::to_string(mesh.positions.size()) + " positions but " +
+                     std::to_string(mesh.normals.size()) + " normals");
+    if (!mesh.vertex_luminance.empty() && mesh.vertex_luminance.size() != mesh.positions.size())
+      return invalid(where + "vertex luminance count " + std::to_string(mesh.vertex_luminance.size()) +
+                     " is not the vertex count " + std::to_string(mesh.positions.size()));
+    if (mesh.indices.size() % 3 != 0)
+      return invalid(where + "index count " + std::to_string(mesh.indices.size()) + " is not a multiple of 3");
+    for (std::uint32_t i : mesh.indices)
+      if (i >= mesh.positions.size())
+        return invalid(where + "index " + std::to_string(i) + " out of range (" +
+                       std::to_string(mesh.positions.size()) + " vertices)");
+    for (std::size_t v = 0; v < mesh.positions.size(); ++v)
+      if (!finite(mesh.positions[v]) || !finite(mesh.normals[v]))
+        return invalid(where + "vertex " + std::to_string(v) + " is not finite");
+    for (const auto& l : mesh.vertex_luminance)
+      if (!(l.base >= 0.0f && l.directional >= 0.0f && std::isfinite(l.base) && std::isfinite(l.directional)))
+        return invalid(where + "vertex luminance must be finite and >= 0");
+    if (mesh.atlas_box >= scene.lighting.boxes.size())
+      return invalid(where + "atlas box " + std::to_string(mesh.atlas_box) + " does not exist (" +
+                     std::to_string(scene.lighting.boxes.size()) + " boxes)");
+    if (!finite(mesh.albedo)) return invalid(where + "albedo is not finite");
+  }
+  for (std::size_t b = 0; b < scene.lighting.boxes.size(); ++b) {
+    const AtlasBox& box = scene.lighting.boxes[b];
+    if (!finite(box.center) || !(box.half_extent.x > 0.0f && box.half_extent.y > 0.0f && box.half_extent.z > 0.0f) ||
+        !finite(box.half_extent))
+      return invalid("atlas box " + std::to_string(b) + ": centre must be finite and half extents > 0");
+  }
+  for (std::size_t p = 0; p < scene.lighting.probes.size(); ++p) {
+    const Probe& probe = scene.lighting.probes[p];
+    bool ok = finite(probe.position);
+    for (const auto& c : probe.radiance.c) ok = ok && finite(c);
+    for (float d : probe.occlusion.depth) ok = ok && std::isfinite(d);
+    if (!ok) return invalid("probe " + std::to_string(p) + " has non-finite values");
+  }
+  const DirectLight& d = scene.lighting.direct;
+  if (!finite(d.direction) || !finite(d.position) || !finite(d.irradiance))
+    return invalid("direct light has non-finite values");
+  if (d.kind == DirectLight::Kind::kDirectional && !(std::abs(glm::dot(d.direction, d.direction) - 1.0f) < 1e-3f))
+    return invalid("directional light direction must be a unit vector");
+  return {};
+}
+
+Result<void> validate_request(const RenderRequest& r) {
+  if (r.width < 1 || r.height < 1 || r.width > 8192 || r.height > 8192)
+    return invalid("image size " + std::to_string(r.width) + "x" + std::to_string(r.height) +
+                   " out of range (1..8192 per side)");
+  const Camera& c = r.camera;
+  if (!finite(c.eye) || !finite(c.target) || !finite(c.up)) return invalid("camera has non-finite values");
+  const glm::vec3 fwd = c.target - c.eye;
+  if (glm::dot(fwd, fwd) < 1e-12f) return invalid("camera eye and target coincide");
+  const glm::vec3 side = glm::cross(fwd, c.up);
+  if (glm::dot(side, side) < 1e-12f * glm::dot(fwd, fwd)) return invalid("camera up is parallel to the view direction");
+  if (!(c.fovy_degrees > 0.0f && c.fovy_degrees < 180.0f)) return invalid("fovy must be in (0, 180) degrees");
+  if (!(c.z_near > 0.0f && c.z_far > c.z_near)) return invalid("need 0 < z_near < z_far");
+  if (r.cone.steps < 1 || r.cone.steps > 64) return invalid("cone steps must be 1..64");
+  if (!(r.cone.max_distance > kConeStartDistance) || !(r.cone.thickness > 0.0f) ||
+      !(r.cone.dominant_tan_half_angle > 0.0f) || !(r.cone.direct_tan_half_angle > 0.0f))
+    return invalid("cone parameters must be positive (max_distance above the start distance)");
+  return {};
+}
+
+}  // namespace overcast::vulkan

@@ -1,0 +1,251 @@
+#include "overcast/vulkan/shading_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "overcast/vulkan/constants_shading.hpp"
+
+namespace overcast::vulkan {
+
+namespace {
+
+constexpr double kPiD = 3.14159265358979323846;
+
+// Basis in double, for the tensor quadrature (same convention as codec::sh3_basis).
+std::array<double, 9> basis_d(double x, double y, double z) {
+  return {0.282094791773878, -0.488602511902920 * y, 0.488602511902920 * z,
+          -0.488602511902920 * x, 1.092548430592079 * x * y, -1.092548430592079 * y * z,
+          0.315391565252520 * (3.0 * z * z - 1.0), -1.092548430592079 * x * z,
+          0.546274215296040 * (x * x - y * y)};
+}
+
+// Product of three band<=2 harmonics is a polynomial of degree <= 6: 8 Gauss-Legendre nodes in
+// z (exact to degree 15) times 16 azimuths (exact for trigonometric degree < 16) integrate it
+// exactly.
+struct Quadrature {
+  std::vector<std::array<double, 9>> basis;
+  std::vector<double> weight;
+};
+
+Quadrature make_quadrature() {
+  constexpr int kNz = 8, kNphi = 16;
+  std::array<double, kNz> nodes{}, weights{};
+  for (int i = 0; i < kNz; ++i) {
+    double x = std::cos(kPiD * (i + 0.75) / (kNz + 0.5));
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1.0, p1 = x;
+      for (int k = 2; k <= kNz; ++k) {
+        const double p2 = ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+      }
+      const double dp = kNz * (x * p1 - p0) / (x * x - 1.0);
+      const double dx = p1 / dp;
+      x -= dx;
+      if (std::abs(dx) < 1e-16) {
+        weights[i] = 2.0 / ((1.0 - x * x) * dp * dp);
+        break;
+      }
+      weights[i] = 2.0 / ((1.0 - x * x) * dp * dp);
+    }
+    nodes[i] = x;
+  }
+  Quadrature q;
+  for (int i = 0; i < kNz; ++i) {
+    const double z = nodes[i], r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    for (int j = 0; j < kNphi; ++j) {
+      const double phi = 2.0 * kPiD * (j + 0.5) / kNphi;
+      q.basis.push_back(basis_d(r * std::cos(phi), r * std::sin(phi), z));
+      q.weight.push_back(weights[i] * 2.0 * kPiD / kNphi);
+    }
+  }
+  return q;
+}
+
+const Quadrature& quadrature() {
+  static const Quadrature q = make_quadrature();
+  return q;
+}
+
+float smoothstep01(float e0, float e1, float x) {
+  if (e1 <= e0) return x < e0 ? 0.0f : 1.0f;
+  const float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
+  return t * t * (3.0f - 2.0f * t);
+}
+
+}  // namespace
+
+double sh3_triple_integral(int i, int j, int k) {
+  const Quadrature& q = quadrature();
+  double s = 0.0;
+  for (std::size_t n = 0; n < q.weight.size(); ++n) {
+    s += q.weight[n] * q.basis[n][static_cast<std::size_t>(i)] *
+         q.basis[n][static_cast<std::size_t>(j)] * q.basis[n][static_cast<std::size_t>(k)];
+  }
+  // Entries that vanish analytically come out ~1e-17; make them exact zeros.
+  return std::abs(s) < 1e-9 ? 0.0 : s;
+}
+
+const TripleMaskTable& triple_mask_table() {
+  static const TripleMaskTable table = [] {
+    TripleMaskTable t{};
+    for (int k = 0; k < 9; ++k)
+      for (int i = 0; i < 9; ++i)
+        for (int j = 0; j < 4; ++j)
+          t[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] =
+              static_cast<float>(sh3_triple_integral(i, j, k));
+    return t;
+  }();
+  return table;
+}
+
+codec::Sh3Rgb mask_hemisphere(const codec::Sh3Rgb& f, const glm::vec3& n) {
+  // Hemisphere step rotated to n: g00 = sqrt(pi), g1m = pi Y1m(n), band 2 exactly 0.
+  const codec::Sh3 b = codec::sh3_basis(n);
+  const std::array<float, 4> g = {1.772453851f, codec::kPi * b.c[1], codec::kPi * b.c[2],
+                                  codec::kPi * b.c[3]};
+  const TripleMaskTable& t = triple_mask_table();
+  codec::Sh3Rgb h;
+  for (std::size_t k = 0; k < 9; ++k) {
+    glm::vec3 s(0.0f);
+    for (std::size_t i = 0; i < 9; ++i) {
+      const float w = t[k][i][0] * g[0] + t[k][i][1] * g[1] + t[k][i][2] * g[2] + t[k][i][3] * g[3];
+      s += f.c[i] * w;
+    }
+    h.c[k] = s;
+  }
+  return h;
+}
+
+glm::vec3 dominant_direction(const codec::Sh3Rgb& f) {
+  const glm::vec3 d(-codec::luminance(f.c[3]), -codec::luminance(f.c[1]), codec::luminance(f.c[2]));
+  const float len = glm::length(d);
+  if (!(len > 1e-20f)) return {0.0f, 1.0f, 0.0f};
+  return d / len;
+}
+
+glm::vec3 dominant_intensity(const codec::Sh3Rgb& f, const glm::vec3& d) {
+  const codec::Sh3 y = codec::sh3_basis(d);
+  // Bands 1-2 after the normalized cosine convolution (2/3, 1/4); g is the convolved unit light.
+  glm::vec3 dot(0.0f);
+  for (std::size_t i = 1; i < 9; ++i) {
+    const float a = i < 4 ? (2.0f / 3.0f) : 0.25f;
+    const float g = a * kDominantLightScale * y.c[i];
+    dot += (a * f.c[i]) * g;
+  }
+  return glm::max(dot * kDominantLeastSquares, glm::vec3(0.0f));
+}
+
+float dering_fraction(float n_dot_d) { return smoothstep01(kDeringCosZero, kDeringCosFull, n_dot_d); }
+
+glm::vec3 combine_hybrid_lit(const codec::VertexLuminance& v, float n_dot_l, float visibility,
+                             const glm::vec3& probe_irradiance) {
+  const float lum = codec::luminance(probe_irradiance);
+  const glm::vec3 chroma = lum > 1e-8f ? probe_irradiance / lum : glm::vec3(1.0f);
+  return chroma * (v.base + v.directional * std::max(0.0f, n_dot_l) * visibility);
+}
+
+IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3& n,
+                                 const Features& features) {
+  IrradianceTerms t;
+  const glm::vec3 d_premask = dominant_direction(radiance);
+  const codec::Sh3Rgb lit = features.masking ? mask_hemisphere(radiance, n) : radiance;
+  const glm::vec3 d = dominant_direction(lit);
+  t.dominant_dir = d;
+  t.n_dot_l = std::max(0.0f, glm::dot(n, d));
+  codec::Sh3Rgb remainder = lit;
+  if (features.dominant) {
+    glm::vec3 c = dominant_intensity(lit, d);
+    if (features.dering) c *= dering_fraction(glm::dot(n, d_premask));
+    const codec::Sh3 y = codec::sh3_basis(d);
+    for (std::size_t i = 0; i < 9; ++i) remainder.c[i] -= (kDominantLightScale * y.c[i]) * c;
+    // A normalized light gives irradiance pi at normal incidence (exit radiance 1 at albedo 1).
+    t.dominant_color = codec::kPi * c;
+  }
+  t.ambient = glm::max(codec::sh3_irradiance(remainder, n), glm::vec3(0.0f));
+  return t;
+}
+
+float occlusion_cube_depth(const codec::OcclusionFit& fit, const glm::vec3& d) {
+  const glm::vec3 p(fit.primary[0], fit.primary[1], fit.primary[2]);
+  const glm::vec3 s(fit.secondary[0], fit.secondary[1], fit.secondary[2]);
+  const glm::vec3 axes[3] = {p, s, glm::cross(p, s)};
+  float depth = 0.0f;
+  for (int a = 0; a < 3; ++a) {
+    const float c = glm::dot(d, axes[a]);
+    depth += c * c * fit.depth[static_cast<std::size_t>(2 * a + (c >= 0.0f ? 0 : 1))];
+  }
+  return depth;
+}
+
+float occlusion_weight(float depth, float distance) {
+  return 1.0f - smoothstep01(depth * (1.0f - kOcclusionBand), depth * (1.0f + kOcclusionBand), distance);
+}
+
+codec::Sh3Rgb interpolate_probes(std::span<const Probe> probes, const AtlasBox& box,
+                                 const glm::vec3& p, bool use_occlusion) {
+  std::vector<std::pair<float, std::size_t>> order;
+  order.reserve(probes.size());
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    const glm::vec3 v = probes[i].position - p;
+    order.emplace_back(glm::dot(v, v), i);
+  }
+  const std::size_t keep = std::min<std::size_t>(kAtlasProbesPerCorner, order.size());
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(keep), order.end());
+  glm::vec3 to_p = p - box.center;
+  to_p = glm::length(to_p) > 1e-6f ? glm::normalize(to_p) : glm::vec3(0.0f);
+  codec::Sh3Rgb acc;
+  float total = 0.0f;
+  for (std::size_t k = 0; k < keep; ++k) {
+    const Probe& probe = probes[order[k].second];
+    const float dist2 = order[k].first;
+    float w = 1.0f / (dist2 + 1e-4f);
+    glm::vec3 to_probe = probe.position - box.center;
+    to_probe = glm::length(to_probe) > 1e-6f ? glm::normalize(to_probe) : glm::vec3(0.0f);
+    w *= 0.5f + 0.5f * glm::dot(to_probe, to_p);
+    if (use_occlusion && probe.has_occlusion && dist2 > 1e-12f) {
+      const float dist = std::sqrt(dist2);
+      const glm::vec3 dir = (p - probe.position) / dist;
+      w *= occlusion_weight(occlusion_cube_depth(probe.occlusion, dir), dist);
+    }
+    if (!(w > 0.0f)) continue;
+    total += w;
+    for (std::size_t i = 0; i < 9; ++i) acc.c[i] += w * probe.radiance.c[i];
+  }
+  if (total > 0.0f)
+    for (auto& c : acc.c) c /= total;
+  return acc;
+}
+
+AtlasBlock build_atlas_block(std::span<const Probe> probes, const AtlasBox& box, bool use_occlusion) {
+  AtlasBlock block;
+  for (int c = 0; c < 8; ++c) {
+    const glm::vec3 s((c & 1) ? 1.0f : -1.0f, (c & 2) ? 1.0f : -1.0f, (c & 4) ? 1.0f : -1.0f);
+    const glm::vec3 p = box.center + box.axes[0] * (s.x * box.half_extent.x) +
+                        box.axes[1] * (s.y * box.half_extent.y) + box.axes[2] * (s.z * box.half_extent.z);
+    block[static_cast<std::size_t>(c)] = interpolate_probes(probes, box, p, use_occlusion);
+  }
+  return block;
+}
+
+glm::vec3 box_local(const AtlasBox& box, const glm::vec3& p) {
+  const glm::vec3 v = p - box.center;
+  glm::vec3 t;
+  for (int a = 0; a < 3; ++a) t[a] = std::clamp(0.5f + 0.5f * glm::dot(v, box.axes[static_cast<std::size_t>(a)]) / box.half_extent[a], 0.0f, 1.0f);
+  return t;
+}
+
+codec::Sh3Rgb sample_atlas_block(const AtlasBlock& block, const glm::vec3& t) {
+  codec::Sh3Rgb out;
+  for (int c = 0; c < 8; ++c) {
+    const float w = ((c & 1) ? t.x : 1.0f - t.x) * ((c & 2) ? t.y : 1.0f - t.y) * ((c & 4) ? t.z : 1.0f - t.z);
+    for (std::size_t i = 0; i < 9; ++i) out.c[i] += w * block[static_cast<std::size_t>(c)].c[i];
+  }
+  return out;
+}
+
+}  // namespace overcast::vulkan

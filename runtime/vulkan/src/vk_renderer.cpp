@@ -1,0 +1,784 @@
+// The Vulkan backend: a G-buffer raster pass (position + view depth, normal + mesh, vertex
+// luminance; depth-tested) followed by one compute shading pass, then a read-back.
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstring>
+
+#include "frame.hpp"
+#include "overcast/vulkan/constants_shading.hpp"
+#include "overcast/vulkan/shading_model.hpp"
+#include "overcast/vulkan/vulkan_backend.hpp"
+#include "vk_context.hpp"
+
+namespace overcast::vulkan {
+
+namespace {
+
+const std::uint32_t kGbufferVert[] = {
+#include "gbuffer.vert.inc"
+};
+const std::uint32_t kGbufferFrag[] = {
+#include "gbuffer.frag.inc"
+};
+const std::uint32_t kShadeComp[] = {
+#include "shade.comp.inc"
+};
+
+using detail::Buffer;
+using detail::Context;
+using detail::Image2D;
+
+constexpr VkFormat kGbufferFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+constexpr std::uint32_t kFeatureMasking = 1u, kFeatureDominant = 2u, kFeatureDering = 4u, kFeatureHybrid = 16u,
+                        kFeatureConeDominant = 32u, kFeatureConeDirect = 64u;
+
+// Mirrors shade.comp's FrameUbo (std140).
+struct FrameUbo {
+  float view_proj[16];
+  float eye[4];
+  float forward[4];
+  float background[4];
+  std::uint32_t size_flags[4];
+  float cone[4];
+  float direct_dir[4];
+  float direct_pos[4];
+  float direct_irr[4];
+  float atlas_extent[4];
+  float triple[81][4];
+};
+
+// Mirrors the G-buffer shaders' push constants.
+struct GbufferPush {
+  float view_proj[16];
+  float eye[4];
+  float forward[4];
+  std::uint32_t mesh_tag;
+  std::uint32_t has_luminance;
+};
+
+struct MeshInfo {
+  float albedo[4];
+  std::uint32_t box[4];
+};
+struct BoxInfo {
+  float center[4], axis0[4], axis1[4], axis2[4], half_extent[4];
+};
+
+struct GpuMesh {
+  Buffer position, normal, luminance, index;
+  std::uint32_t index_count = 0;
+  bool has_luminance = false;
+};
+
+void put3(float* dst, const glm::vec3& v, float w = 0.0f) {
+  dst[0] = v.x;
+  dst[1] = v.y;
+  dst[2] = v.z;
+  dst[3] = w;
+}
+
+class VulkanRenderer final : public Renderer {
+ public:
+  explicit VulkanRenderer(std::unique_ptr<Context> ctx, bool validation) : ctx_(std::move(ctx)), validation_(validation) {}
+  ~VulkanRenderer() override { release_all(); }
+
+  Result<void> init() {
+    VkDevice dev = ctx_->device();
+    VkFormatProperties fp{};
+    vkGetPhysicalDeviceFormatProperties(ctx_->physical(), kGbufferFormat, &fp);
+    const VkFormatFeatureFlags need = VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT | VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT |
+                                      VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT | VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT;
+    if ((fp.optimalTilingFeatures & need) != need)
+      return Error{ErrorCode::kNoDevice, ctx_->device_name() + " cannot render, filter and store RGBA32F images"};
+
+    VkCommandPoolCreateInfo pi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    pi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    pi.queueFamilyIndex = ctx_->queue_family();
+    OVERCAST_VK_TRY(vkCreateCommandPool(dev, &pi, nullptr, &pool_));
+    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    ai.commandPool = pool_;
+    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    ai.commandBufferCount = 1;
+    OVERCAST_VK_TRY(vkAllocateCommandBuffers(dev, &ai, &cmd_));
+    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    OVERCAST_VK_TRY(vkCreateFence(dev, &fi, nullptr, &fence_));
+
+    VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    si.magFilter = si.minFilter = VK_FILTER_NEAREST;
+    si.addressModeU = si.addressModeV = si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    si.maxLod = 0.0f;
+    OVERCAST_VK_TRY(vkCreateSampler(dev, &si, nullptr, &nearest_));
+    si.magFilter = si.minFilter = VK_FILTER_LINEAR;
+    OVERCAST_VK_TRY(vkCreateSampler(dev, &si, nullptr, &linear_));
+
+    if (auto r = create_render_pass(); !r) return r;
+    if (auto r = create_pipelines(); !r) return r;
+    auto ubo = ctx_->create_buffer(sizeof(FrameUbo), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                                   VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    if (!ubo) return ubo.error();
+    ubo_ = *ubo;
+    auto dummy = ctx_->create_buffer(16, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                     VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    if (!dummy) return dummy.error();
+    dummy_luminance_ = *dummy;
+    std::memset(dummy_luminance_.mapped, 0, 16);
+    stats_.backend = "vulkan";
+    stats_.device_name = ctx_->device_name();
+    stats_.upload_path = "none";
+    return {};
+  }
+
+  Result<void> set_scene(const Scene& scene) override {
+    if (auto ok = validate_scene(scene); !ok) return ok;
+    vkDeviceWaitIdle(ctx_->device());
+    release_scene();
+    const auto start = std::chrono::steady_clock::now();
+    lighting_ = scene.lighting;
+    bool all_imported = true;
+    std::uint64_t bytes = 0;
+    std::vector<std::pair<Buffer, Buffer>> copies;  // staging -> device, recorded in one submit
+    auto upload = [&](const void* data, std::size_t size, VkBufferUsageFlags usage) -> Result<Buffer> {
+      bytes += size;
+      if (ctx_->host_import()) {
+        auto b = ctx_->import_host(data, size, usage);
+        if (b) return b;
+      }
+      all_imported = false;
+      auto staging = ctx_->create_buffer(size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                         VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+      if (!staging) return staging.error();
+      std::memcpy(staging->mapped, data, size);
+      auto device = ctx_->create_buffer(size, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+      if (!device) {
+        ctx_->destroy(*staging);
+        return device.error();
+      }
+      copies.emplace_back(*staging, *device);
+      return *device;
+    };
+    for (const Mesh& mesh : scene.meshes) {
+      GpuMesh g;
+      if (!mesh.indices.empty()) {
+        g.index_count = static_cast<std::uint32_t>(mesh.indices.size());
+        auto p = upload(mesh.positions.data(), mesh.positions.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+        if (!p) return p.error();
+        g.position = *p;
+        auto n = upload(mesh.normals.data(), mesh.normals.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+        if (!n) return n.error();
+        g.normal = *n;
+        if (!mesh.vertex_luminance.empty()) {
+          static_assert(sizeof(codec::VertexLuminance) == 8);
+          auto l = upload(mesh.vertex_luminance.data(), mesh.vertex_luminance.size() * sizeof(codec::VertexLuminance),
+                          VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+          if (!l) return l.error();
+          g.luminance = *l;
+          g.has_luminance = true;
+        }
+        auto i = upload(mesh.indices.data(), mesh.indices.size() * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+        if (!i) return i.error();
+        g.index = *i;
+      }
+      meshes_.push_back(g);
+    }
+    if (!copies.empty()) {
+      VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+      bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+      OVERCAST_VK_TRY(vkResetCommandBuffer(cmd_, 0));
+      OVERCAST_VK_TRY(vkBeginCommandBuffer(cmd_, &bi));
+      for (auto& [src, dst] : copies) {
+        const VkBufferCopy region{0, 0, src.size};
+        vkCmdCopyBuffer(cmd_, src.buffer, dst.buffer, 1, &region);
+      }
+      VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+      mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+      mb.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT;
+      vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_VERTEX_INPUT_BIT, 0, 1, &mb, 0,
+                           nullptr, 0, nullptr);
+      OVERCAST_VK_TRY(vkEndCommandBuffer(cmd_));
+      if (auto r = submit_and_wait(); !r) return r;
+      for (auto& c : copies) ctx_->destroy(c.first);
+    }
+
+    // Per-mesh and per-box tables for the shading pass (small; always staged through host memory).
+    std::vector<MeshInfo> mi(std::max<std::size_t>(scene.meshes.size(), 1));
+    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+      put3(mi[m].albedo, scene.meshes[m].albedo, 1.0f);
+      mi[m].box[0] = scene.meshes[m].atlas_box;
+    }
+    std::vector<BoxInfo> bi(std::max<std::size_t>(scene.lighting.boxes.size(), 1));
+    for (std::size_t b = 0; b < scene.lighting.boxes.size(); ++b) {
+      const AtlasBox& box = scene.lighting.boxes[b];
+      put3(bi[b].center, box.center);
+      put3(bi[b].axis0, box.axes[0]);
+      put3(bi[b].axis1, box.axes[1]);
+      put3(bi[b].axis2, box.axes[2]);
+      put3(bi[b].half_extent, box.half_extent);
+    }
+    auto mesh_buf = host_buffer(mi.data(), mi.size() * sizeof(MeshInfo), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    if (!mesh_buf) return mesh_buf.error();
+    mesh_info_ = *mesh_buf;
+    auto box_buf = host_buffer(bi.data(), bi.size() * sizeof(BoxInfo), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    if (!box_buf) return box_buf.error();
+    box_info_ = *box_buf;
+    if (auto r = create_atlas(detail::atlas_extent(scene.lighting.boxes.size())); !r) return r;
+
+    stats_.upload_path = bytes == 0 ? "none" : (all_imported ? "host-import" : "staging");
+    stats_.uploaded_bytes = bytes;
+    stats_.upload_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    descriptors_dirty_ = true;
+    return {};
+  }
+
+  Result<Image> render(const RenderRequest& req) override {
+    if (auto ok = validate_request(req); !ok) return ok.error();
+    if (mesh_info_.buffer == VK_NULL_HANDLE) return Error{ErrorCode::kInvalidArgument, "render before set_scene"};
+    if (req.width != width_ || req.height != height_) {
+      vkDeviceWaitIdle(ctx_->device());
+      if (auto r = create_targets(req.width, req.height); !r) return r.error();
+    }
+    if (descriptors_dirty_) update_descriptors();
+    const detail::Frame frame = detail::make_frame(req.camera, req.width, req.height);
+    fill_atlas_staging(req.features.occlusion);
+    fill_ubo(req, frame);
+
+    const auto start = std::chrono::steady_clock::now();
+    if (auto r = record(req, frame); !r) return r.error();
+    if (auto r = submit_and_wait(); !r) return r.error();
+    stats_.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+
+    Image img;
+    img.width = req.width;
+    img.height = req.height;
+    img.rgba.resize(static_cast<std::size_t>(req.width) * req.height * 4);
+    std::memcpy(img.rgba.data(), readback_.mapped, img.rgba.size() * sizeof(float));
+    return img;
+  }
+
+  RenderStats stats() const override {
+    RenderStats s = stats_;
+    s.validation_messages = validation_ ? validation_messages().size() : 0;
+    return s;
+  }
+
+ private:
+  Result<Buffer> host_buffer(const void* data, std::size_t size, VkBufferUsageFlags usage) {
+    auto b = ctx_->create_buffer(size, usage, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    if (!b) return b;
+    std::memcpy(b->mapped, data, size);
+    return b;
+  }
+
+  Result<void> submit_and_wait() {
+    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    si.commandBufferCount = 1;
+    si.pCommandBuffers = &cmd_;
+    OVERCAST_VK_TRY(vkResetFences(ctx_->device(), 1, &fence_));
+    OVERCAST_VK_TRY(vkQueueSubmit(ctx_->queue(), 1, &si, fence_));
+    OVERCAST_VK_TRY(vkWaitForFences(ctx_->device(), 1, &fence_, VK_TRUE, UINT64_MAX));
+    return {};
+  }
+
+  Result<VkShaderModule> module(const std::uint32_t* code, std::size_t bytes) {
+    VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    ci.codeSize = bytes;
+    ci.pCode = code;
+    VkShaderModule m = VK_NULL_HANDLE;
+    OVERCAST_VK_TRY(vkCreateShaderModule(ctx_->device(), &ci, nullptr, &m));
+    return m;
+  }
+
+  Result<void> create_render_pass() {
+    std::array<VkAttachmentDescription, 4> att{};
+    for (int i = 0; i < 3; ++i) {
+      att[i].format = kGbufferFormat;
+      att[i].samples = VK_SAMPLE_COUNT_1_BIT;
+      att[i].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+      att[i].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+      att[i].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+      att[i].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+      att[i].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+      att[i].finalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    }
+    att[3] = att[0];
+    att[3].format = kDepthFormat;
+    att[3].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    att[3].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+    std::array<VkAttachmentReference, 3> color{};
+    for (std::uint32_t i = 0; i < 3; ++i) color[i] = {i, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+    const VkAttachmentReference depth{3, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+    VkSubpassDescription sub{};
+    sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+    sub.colorAttachmentCount = 3;
+    sub.pColorAttachments = color.data();
+    sub.pDepthStencilAttachment = &depth;
+    std::array<VkSubpassDependency, 2> deps{};
+    // Previous frame's compute reads of the G-buffer before this frame overwrites it.
+    deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+    deps[0].dstSubpass = 0;
+    deps[0].srcStageMask = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+    deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
+                           VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+    deps[0].srcAccessMask = VK_ACCESS_SHADER_READ_BIT;
+    deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
+                            VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT;
+    // G-buffer writes before the shading pass reads them.
+    deps[1].srcSubpass = 0;
+    deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+    deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+    deps[1].dstStageMask = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+    deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+    deps[1].dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+    VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+    ci.attachmentCount = static_cast<std::uint32_t>(att.size());
+    ci.pAttachments = att.data();
+    ci.subpassCount = 1;
+    ci.pSubpasses = &sub;
+    ci.dependencyCount = static_cast<std::uint32_t>(deps.size());
+    ci.pDependencies = deps.data();
+    OVERCAST_VK_TRY(vkCreateRenderPass(ctx_->device(), &ci, nullptr, &render_pass_));
+    return {};
+  }
+
+  Result<void> create_pipelines() {
+    VkDevice dev = ctx_->device();
+    // G-buffer pipeline.
+    VkPushConstantRange pr{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(GbufferPush)};
+    VkPipelineLayoutCreateInfo li{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    li.pushConstantRangeCount = 1;
+    li.pPushConstantRanges = &pr;
+    OVERCAST_VK_TRY(vkCreatePipelineLayout(dev, &li, nullptr, &gbuffer_layout_));
+    auto vs = module(kGbufferVert, sizeof(kGbufferVert));
+    if (!vs) return vs.error();
+    auto fs = module(kGbufferFrag, sizeof(kGbufferFrag));
+    if (!fs) {
+      vkDestroyShaderModule(dev, *vs, nullptr);
+      return fs.error();
+    }
+    std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
+    stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, *vs, "main", nullptr};
+    stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, *fs, "main", nullptr};
+    const std::array<VkVertexInputBindingDescription, 3> bindings = {{
+        {0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
+        {1, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
+        {2, sizeof(codec::VertexLuminance), VK_VERTEX_INPUT_RATE_VERTEX},
+    }};
+    const std::array<VkVertexInputAttributeDescription, 3> attrs = {{
+        {0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
+        {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0},
+        {2, 2, VK_FORMAT_R32G32_SFLOAT, 0},
+    }};
+    VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    vi.vertexBindingDescriptionCount = 3;
+    vi.pVertexBindingDescriptions = bindings.data();
+    vi.vertexAttributeDescriptionCount = 3;
+    vi.pVertexAttributeDescriptions = attrs.data();
+    VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    vp.viewportCount = 1;
+    vp.scissorCount = 1;
+    VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    rs.polygonMode = VK_POLYGON_MODE_FILL;
+    rs.cullMode = VK_CULL_MODE_NONE;
+    rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    rs.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    ds.depthTestEnable = VK_TRUE;
+    ds.depthWriteEnable = VK_TRUE;
+    ds.depthCompareOp = VK_COMPARE_OP_LESS;
+    std::array<VkPipelineColorBlendAttachmentState, 3> blend{};
+    for (auto& b : blend)
+      b.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+    VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    cb.attachmentCount = 3;
+    cb.pAttachments = blend.data();
+    const std::array<VkDynamicState, 2> dyn = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    dy.dynamicStateCount = 2;
+    dy.pDynamicStates = dyn.data();
+    VkGraphicsPipelineCreateInfo gi{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+    gi.stageCount = 2;
+    gi.pStages = stages.data();
+    gi.pVertexInputState = &vi;
+    gi.pInputAssemblyState = &ia;
+    gi.pViewportState = &vp;
+    gi.pRasterizationState = &rs;
+    gi.pMultisampleState = &ms;
+    gi.pDepthStencilState = &ds;
+    gi.pColorBlendState = &cb;
+    gi.pDynamicState = &dy;
+    gi.layout = gbuffer_layout_;
+    gi.renderPass = render_pass_;
+    const VkResult gr = vkCreateGraphicsPipelines(dev, VK_NULL_HANDLE, 1, &gi, nullptr, &gbuffer_pipeline_);
+    vkDestroyShaderModule(dev, *vs, nullptr);
+    vkDestroyShaderModule(dev, *fs, nullptr);
+    if (gr != VK_SUCCESS) return Error{ErrorCode::kVulkan, detail::vk_error("vkCreateGraphicsPipelines", gr)};
+
+    // Shading pipeline.
+    std::array<VkDescriptorSetLayoutBinding, 8> b{};
+    const VkDescriptorType types[8] = {
+        VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,         VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
+        VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
+        VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+        VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,         VK_DESCRIPTOR_TYPE_STORAGE_IMAGE};
+    for (std::uint32_t i = 0; i < 8; ++i) {
+      b[i].binding = i;
+      b[i].descriptorType = types[i];
+      b[i].descriptorCount = i == 4 ? kAtlasTextures : 1;
+      b[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    }
+    VkDescriptorSetLayoutCreateInfo dli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    dli.bindingCount = 8;
+    dli.pBindings = b.data();
+    OVERCAST_VK_TRY(vkCreateDescriptorSetLayout(dev, &dli, nullptr, &shade_dsl_));
+    VkPipelineLayoutCreateInfo sli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    sli.setLayoutCount = 1;
+    sli.pSetLayouts = &shade_dsl_;
+    OVERCAST_VK_TRY(vkCreatePipelineLayout(dev, &sli, nullptr, &shade_layout_));
+    auto cs = module(kShadeComp, sizeof(kShadeComp));
+    if (!cs) return cs.error();
+    VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, *cs, "main", nullptr};
+    ci.layout = shade_layout_;
+    const VkResult cr = vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &ci, nullptr, &shade_pipeline_);
+    vkDestroyShaderModule(dev, *cs, nullptr);
+    if (cr != VK_SUCCESS) return Error{ErrorCode::kVulkan, detail::vk_error("vkCreateComputePipelines", cr)};
+
+    const std::array<VkDescriptorPoolSize, 4> sizes = {{{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
+                                                        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 + kAtlasTextures},
+                                                        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2},
+                                                        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1}}};
+    VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    dpi.maxSets = 1;
+    dpi.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
+    dpi.pPoolSizes = sizes.data();
+    OVERCAST_VK_TRY(vkCreateDescriptorPool(dev, &dpi, nullptr, &descriptor_pool_));
+    VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    dai.descriptorPool = descriptor_pool_;
+    dai.descriptorSetCount = 1;
+    dai.pSetLayouts = &shade_dsl_;
+    OVERCAST_VK_TRY(vkAllocateDescriptorSets(dev, &dai, &descriptor_set_));
+    return {};
+  }
+
+  Result<void> create_atlas(detail::AtlasExtent e) {
+    atlas_extent_ = e;
+    const VkDeviceSize texels = static_cast<VkDeviceSize>(e.width) * e.height * e.depth;
+    for (auto& img : atlas_) {
+      auto r = ctx_->create_image(VK_IMAGE_TYPE_3D, kGbufferFormat, {e.width, e.height, e.depth},
+                                  VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
+      if (!r) return r.error();
+      img = *r;
+    }
+    auto s = ctx_->create_buffer(texels * 16 * kAtlasTextures, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                 VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    if (!s) return s.error();
+    atlas_staging_ = *s;
+    return {};
+  }
+
+  // The atlas is rebuilt every frame from the probes (8 corners per box): cheap, and the occlusion
+  // switch changes it. Texture k holds floats 4k..4k+3 of the texel's 27 (coefficient-major RGB).
+  void fill_atlas_staging(bool occlusion) {
+    const detail::AtlasExtent e = atlas_extent_;
+    const std::size_t texels = static_cast<std::size_t>(e.width) * e.height * e.depth;
+    auto* dst = static_cast<float*>(atlas_staging_.mapped);
+    std::memset(dst, 0, texels * 16 * kAtlasTextures);
+    for (std::size_t b = 0; b < lighting_.boxes.size(); ++b) {
+      const AtlasBlock block = build_atlas_block(lighting_.probes, lighting_.boxes[b], occlusion);
+      const std::size_t bx = (b % kAtlasBlocksPerRow) * kAtlasBlockTexels, by = (b / kAtlasBlocksPerRow) * kAtlasBlockTexels;
+      for (std::size_t c = 0; c < 8; ++c) {
+        const std::size_t x = bx + (c & 1), y = by + ((c >> 1) & 1), z = (c >> 2) & 1;
+        const std::size_t texel = x + e.width * (y + static_cast<std::size_t>(e.height) * z);
+        float flat[28] = {};
+        for (std::size_t i = 0; i < 9; ++i)
+          for (int ch = 0; ch < 3; ++ch) flat[i * 3 + static_cast<std::size_t>(ch)] = block[c].c[i][ch];
+        for (std::size_t k = 0; k < kAtlasTextures; ++k) std::memcpy(dst + (k * texels + texel) * 4, flat + 4 * k, 16);
+      }
+    }
+  }
+
+  void fill_ubo(const RenderRequest& req, const detail::Frame& frame) {
+    auto* u = static_cast<FrameUbo*>(ubo_.mapped);
+    std::memcpy(u->view_proj, &frame.view_proj[0][0], sizeof(u->view_proj));
+    put3(u->eye, frame.eye);
+    put3(u->forward, frame.forward);
+    put3(u->background, req.background);
+    const Features& f = req.features;
+    const std::uint32_t flags = (f.masking ? kFeatureMasking : 0u) | (f.dominant ? kFeatureDominant : 0u) |
+                                (f.dering ? kFeatureDering : 0u) | (f.hybrid ? kFeatureHybrid : 0u) |
+                                (f.cone_dominant ? kFeatureConeDominant : 0u) | (f.cone_direct ? kFeatureConeDirect : 0u);
+    u->size_flags[0] = req.width;
+    u->size_flags[1] = req.height;
+    u->size_flags[2] = flags;
+    u->size_flags[3] = req.cone.steps;
+    u->cone[0] = req.cone.dominant_tan_half_angle;
+    u->cone[1] = req.cone.direct_tan_half_angle;
+    u->cone[2] = req.cone.max_distance;
+    u->cone[3] = req.cone.thickness;
+    const DirectLight& d = lighting_.direct;
+    put3(u->direct_dir, d.direction, static_cast<float>(static_cast<std::uint32_t>(d.kind)));
+    put3(u->direct_pos, d.position);
+    put3(u->direct_irr, d.irradiance);
+    put3(u->atlas_extent, glm::vec3(static_cast<float>(atlas_extent_.width), static_cast<float>(atlas_extent_.height),
+                                    static_cast<float>(atlas_extent_.depth)));
+    const TripleMaskTable& t = triple_mask_table();
+    for (std::size_t k = 0; k < 9; ++k)
+      for (std::size_t i = 0; i < 9; ++i)
+        for (std::size_t j = 0; j < 4; ++j) u->triple[k * 9 + i][j] = t[k][i][j];
+  }
+
+  Result<void> create_targets(std::uint32_t w, std::uint32_t h) {
+    release_targets();
+    const VkExtent3D ext{w, h, 1};
+    for (Image2D* img : {&gpos_, &gnrm_, &glum_}) {
+      auto r = ctx_->create_image(VK_IMAGE_TYPE_2D, kGbufferFormat, ext,
+                                  VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
+      if (!r) return r.error();
+      *img = *r;
+    }
+    auto d = ctx_->create_image(VK_IMAGE_TYPE_2D, kDepthFormat, ext, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                                VK_IMAGE_ASPECT_DEPTH_BIT);
+    if (!d) return d.error();
+    depth_ = *d;
+    auto o = ctx_->create_image(VK_IMAGE_TYPE_2D, kGbufferFormat, ext,
+                                VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
+    if (!o) return o.error();
+    out_ = *o;
+    const std::array<VkImageView, 4> views = {gpos_.view, gnrm_.view, glum_.view, depth_.view};
+    VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+    fi.renderPass = render_pass_;
+    fi.attachmentCount = 4;
+    fi.pAttachments = views.data();
+    fi.width = w;
+    fi.height = h;
+    fi.layers = 1;
+    OVERCAST_VK_TRY(vkCreateFramebuffer(ctx_->device(), &fi, nullptr, &framebuffer_));
+    auto rb = ctx_->create_buffer(static_cast<VkDeviceSize>(w) * h * 16, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                  VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    if (!rb) return rb.error();
+    readback_ = *rb;
+    width_ = w;
+    height_ = h;
+    descriptors_dirty_ = true;
+    return {};
+  }
+
+  void update_descriptors() {
+    const VkDescriptorBufferInfo ubo{ubo_.buffer, 0, sizeof(FrameUbo)};
+    const VkDescriptorImageInfo g[3] = {{nearest_, gpos_.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+                                        {nearest_, gnrm_.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+                                        {nearest_, glum_.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL}};
+    VkDescriptorImageInfo atlas[kAtlasTextures];
+    for (std::size_t k = 0; k < kAtlasTextures; ++k) atlas[k] = {linear_, atlas_[k].view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    const VkDescriptorBufferInfo meshes{mesh_info_.buffer, 0, VK_WHOLE_SIZE};
+    const VkDescriptorBufferInfo boxes{box_info_.buffer, 0, VK_WHOLE_SIZE};
+    const VkDescriptorImageInfo out{VK_NULL_HANDLE, out_.view, VK_IMAGE_LAYOUT_GENERAL};
+    std::array<VkWriteDescriptorSet, 8> w{};
+    for (std::uint32_t i = 0; i < 8; ++i) {
+      w[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+      w[i].dstSet = descriptor_set_;
+      w[i].dstBinding = i;
+      w[i].descriptorCount = 1;
+    }
+    w[0].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    w[0].pBufferInfo = &ubo;
+    for (std::uint32_t i = 1; i <= 3; ++i) {
+      w[i].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+      w[i].pImageInfo = &g[i - 1];
+    }
+    w[4].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    w[4].descriptorCount = kAtlasTextures;
+    w[4].pImageInfo = atlas;
+    w[5].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    w[5].pBufferInfo = &meshes;
+    w[6].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    w[6].pBufferInfo = &boxes;
+    w[7].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+    w[7].pImageInfo = &out;
+    vkUpdateDescriptorSets(ctx_->device(), 8, w.data(), 0, nullptr);
+    descriptors_dirty_ = false;
+  }
+
+  static VkImageMemoryBarrier image_barrier(VkImage image, VkImageLayout from, VkImageLayout to, VkAccessFlags src,
+                                            VkAccessFlags dst) {
+    VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+    b.oldLayout = from;
+    b.newLayout = to;
+    b.srcAccessMask = src;
+    b.dstAccessMask = dst;
+    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.image = image;
+    b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    return b;
+  }
+
+  Result<void> record(const RenderRequest& req, const detail::Frame& frame) {
+    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    OVERCAST_VK_TRY(vkResetCommandBuffer(cmd_, 0));
+    OVERCAST_VK_TRY(vkBeginCommandBuffer(cmd_, &bi));
+
+    // Atlas upload (the previous frame's reads finished: we waited on its fence).
+    std::array<VkImageMemoryBarrier, kAtlasTextures> to_dst{}, to_read{};
+    for (std::size_t k = 0; k < kAtlasTextures; ++k) {
+      to_dst[k] = image_barrier(atlas_[k].image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
+                                VK_ACCESS_TRANSFER_WRITE_BIT);
+      to_read[k] = image_barrier(atlas_[k].image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                                 VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT);
+    }
+    vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr,
+                         kAtlasTextures, to_dst.data());
+    const VkDeviceSize texels = static_cast<VkDeviceSize>(atlas_extent_.width) * atlas_extent_.height * atlas_extent_.depth;
+    for (std::size_t k = 0; k < kAtlasTextures; ++k) {
+      VkBufferImageCopy c{};
+      c.bufferOffset = k * texels * 16;
+      c.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      c.imageExtent = {atlas_extent_.width, atlas_extent_.height, atlas_extent_.depth};
+      vkCmdCopyBufferToImage(cmd_, atlas_staging_.buffer, atlas_[k].image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &c);
+    }
+    vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0, nullptr, 0,
+                         nullptr, kAtlasTextures, to_read.data());
+
+    // G-buffer pass.
+    std::array<VkClearValue, 4> clear{};
+    clear[3].depthStencil = {1.0f, 0};
+    VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    rp.renderPass = render_pass_;
+    rp.framebuffer = framebuffer_;
+    rp.renderArea = {{0, 0}, {req.width, req.height}};
+    rp.clearValueCount = 4;
+    rp.pClearValues = clear.data();
+    vkCmdBeginRenderPass(cmd_, &rp, VK_SUBPASS_CONTENTS_INLINE);
+    vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_GRAPHICS, gbuffer_pipeline_);
+    const VkViewport viewport{0.0f, 0.0f, static_cast<float>(req.width), static_cast<float>(req.height), 0.0f, 1.0f};
+    const VkRect2D scissor{{0, 0}, {req.width, req.height}};
+    vkCmdSetViewport(cmd_, 0, 1, &viewport);
+    vkCmdSetScissor(cmd_, 0, 1, &scissor);
+    GbufferPush push{};
+    std::memcpy(push.view_proj, &frame.view_proj[0][0], sizeof(push.view_proj));
+    put3(push.eye, frame.eye);
+    put3(push.forward, frame.forward);
+    for (std::size_t m = 0; m < meshes_.size(); ++m) {
+      const GpuMesh& g = meshes_[m];
+      if (g.index_count == 0) continue;
+      push.mesh_tag = static_cast<std::uint32_t>(m + 1);
+      push.has_luminance = g.has_luminance ? 1u : 0u;
+      vkCmdPushConstants(cmd_, gbuffer_layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                         sizeof(push), &push);
+      const Buffer& lum = g.has_luminance ? g.luminance : dummy_luminance_;
+      const VkBuffer vbs[3] = {g.position.buffer, g.normal.buffer, lum.buffer};
+      const VkDeviceSize offs[3] = {g.position.offset, g.normal.offset, lum.offset};
+      vkCmdBindVertexBuffers(cmd_, 0, 3, vbs, offs);
+      vkCmdBindIndexBuffer(cmd_, g.index.buffer, g.index.offset, VK_INDEX_TYPE_UINT32);
+      vkCmdDrawIndexed(cmd_, g.index_count, 1, 0, 0, 0);
+    }
+    vkCmdEndRenderPass(cmd_);
+
+    // Shading pass.
+    const VkImageMemoryBarrier out_general = image_barrier(out_.image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL,
+                                                           VK_ACCESS_TRANSFER_READ_BIT, VK_ACCESS_SHADER_WRITE_BIT);
+    vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0, nullptr, 0,
+                         nullptr, 1, &out_general);
+    vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, shade_pipeline_);
+    vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, shade_layout_, 0, 1, &descriptor_set_, 0, nullptr);
+    vkCmdDispatch(cmd_, (req.width + 7) / 8, (req.height + 7) / 8, 1);
+    const VkImageMemoryBarrier out_src = image_barrier(out_.image, VK_IMAGE_LAYOUT_GENERAL,
+                                                       VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_SHADER_WRITE_BIT,
+                                                       VK_ACCESS_TRANSFER_READ_BIT);
+    vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0,
+                         nullptr, 1, &out_src);
+    VkBufferImageCopy c{};
+    c.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    c.imageExtent = {req.width, req.height, 1};
+    vkCmdCopyImageToBuffer(cmd_, out_.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.buffer, 1, &c);
+    VkBufferMemoryBarrier host{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
+    host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    host.srcQueueFamilyIndex = host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    host.buffer = readback_.buffer;
+    host.size = VK_WHOLE_SIZE;
+    vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &host, 0, nullptr);
+    OVERCAST_VK_TRY(vkEndCommandBuffer(cmd_));
+    return {};
+  }
+
+  void release_targets() {
+    VkDevice dev = ctx_->device();
+    if (framebuffer_ != VK_NULL_HANDLE) vkDestroyFramebuffer(dev, framebuffer_, nullptr);
+    framebuffer_ = VK_NULL_HANDLE;
+    for (Image2D* img : {&gpos_, &gnrm_, &glum_, &depth_, &out_}) ctx_->destroy(*img);
+    ctx_->destroy(readback_);
+    width_ = height_ = 0;
+  }
+
+  void release_scene() {
+    for (GpuMesh& g : meshes_)
+      for (Buffer* b : {&g.position, &g.normal, &g.luminance, &g.index}) ctx_->destroy(*b);
+    meshes_.clear();
+    ctx_->destroy(mesh_info_);
+    ctx_->destroy(box_info_);
+    for (auto& img : atlas_) ctx_->destroy(img);
+    ctx_->destroy(atlas_staging_);
+  }
+
+  void release_all() {
+    if (!ctx_ || ctx_->device() == VK_NULL_HANDLE) return;
+    VkDevice dev = ctx_->device();
+    vkDeviceWaitIdle(dev);
+    release_scene();
+    release_targets();
+    ctx_->destroy(ubo_);
+    ctx_->destroy(dummy_luminance_);
+    if (descriptor_pool_ != VK_NULL_HANDLE) vkDestroyDescriptorPool(dev, descriptor_pool_, nullptr);
+    if (shade_pipeline_ != VK_NULL_HANDLE) vkDestroyPipeline(dev, shade_pipeline_, nullptr);
+    if (shade_layout_ != VK_NULL_HANDLE) vkDestroyPipelineLayout(dev, shade_layout_, nullptr);
+    if (shade_dsl_ != VK_NULL_HANDLE) vkDestroyDescriptorSetLayout(dev, shade_dsl_, nullptr);
+    if (gbuffer_pipeline_ != VK_NULL_HANDLE) vkDestroyPipeline(dev, gbuffer_pipeline_, nullptr);
+    if (gbuffer_layout_ != VK_NULL_HANDLE) vkDestroyPipelineLayout(dev, gbuffer_layout_, nullptr);
+    if (render_pass_ != VK_NULL_HANDLE) vkDestroyRenderPass(dev, render_pass_, nullptr);
+    if (nearest_ != VK_NULL_HANDLE) vkDestroySampler(dev, nearest_, nullptr);
+    if (linear_ != VK_NULL_HANDLE) vkDestroySampler(dev, linear_, nullptr);
+    if (fence_ != VK_NULL_HANDLE) vkDestroyFence(dev, fence_, nullptr);
+    if (pool_ != VK_NULL_HANDLE) vkDestroyCommandPool(dev, pool_, nullptr);
+  }
+
+  std::unique_ptr<Context> ctx_;
+  bool validation_ = false;
+  VkCommandPool pool_ = VK_NULL_HANDLE;
+  VkCommandBuffer cmd_ = VK_NULL_HANDLE;
+  VkFence fence_ = VK_NULL_HANDLE;
+  VkSampler nearest_ = VK_NULL_HANDLE, linear_ = VK_NULL_HANDLE;
+  VkRenderPass render_pass_ = VK_NULL_HANDLE;
+  VkPipelineLayout gbuffer_layout_ = VK_NULL_HANDLE, shade_layout_ = VK_NULL_HANDLE;
+  VkPipeline gbuffer_pipeline_ = VK_NULL_HANDLE, shade_pipeline_ = VK_NULL_HANDLE;
+  VkDescriptorSetLayout shade_dsl_ = VK_NULL_HANDLE;
+  VkDescriptorPool descriptor_pool_ = VK_NULL_HANDLE;
+  VkDescriptorSet descriptor_set_ = VK_NULL_HANDLE;
+  Buffer ubo_, dummy_luminance_, mesh_info_, box_info_, atlas_staging_, readback_;
+  std::vector<GpuMesh> meshes_;
+  std::array<Image2D, kAtlasTextures> atlas_{};
+  detail::AtlasExtent atlas_extent_;
+  Image2D gpos_, gnrm_, glum_, depth_, out_;
+  VkFramebuffer framebuffer_ = VK_NULL_HANDLE;
+  std::uint32_t width_ = 0, height_ = 0;
+  bool descriptors_dirty_ = true;
+  Lighting lighting_;
+  RenderStats stats_;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<Renderer>> make_vulkan_renderer(const VulkanOptions& options) {
+  auto ctx = Context::create(options);
+  if (!ctx) return ctx.error();
+  auto r = std::make_unique<VulkanRenderer>(std::move(*ctx), options.validation);
+  if (auto ok = r->init(); !ok) return ok.error();
+  return std::unique_ptr<Renderer>(std::move(r));
+}
+
+}  // namespace overcast::vulkan
