@@ -5,3 +5,4 @@ overcast_add_gtest(NAME runtime_streaming_tests SOURCES streaming_test.cpp
 overcast_add_gtest(NAME runtime_index_tests SOURCES probe_index_test.cpp LIBS overcast::runtime)
 overcast_add_gtest(NAME runtime_atlas_tests SOURCES atlas_test.cpp LIBS overcast::runtime)
 overcast_add_gtest(NAME runtime_shading_tests SOURCES shading_test.cpp LIBS overcast::runtime)
+overcast_add_gtest(NAME runtime_world_tests SOURCES world_test.cpp LIBS overcast::runtime)

@@ -1,0 +1,436 @@
+// The runtime over real containers (format::bake_sections + codec encoders): zero-copy views,
+// nearest probes across resident cells vs brute force, weight invariants, the orientation term,
+// occlusion in a sealed box (dark inside with occlusion, leaking without), atlas objects, bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <random>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "overcast/codec/occlusion.hpp"
+#include "overcast/codec/probe_record.hpp"
+#include "overcast/format/container.hpp"
+#include "overcast/format/lighting.hpp"
+#include "overcast/runtime/world.hpp"
+
+namespace rt = overcast::runtime;
+namespace oc = overcast::codec;
+namespace fmt = overcast::format;
+
+namespace {
+constexpr float kPi = 3.14159265358979f;
+
+struct SynthProbe {
+  glm::vec3 p;
+  oc::Sh3Rgb sh{};
+  bool valid = true;
+  oc::OcclusionRecord occ{};
+};
+
+oc::Sh3Rgb sky(float L) {
+  oc::Sh3Rgb f{};
+  f.c[0] = glm::vec3(L * std::sqrt(4.0f * kPi));
+  return f;
+}
+
+// Sorts probes into 16 m (or cell_size) streaming cells and builds every section.
+std::vector<std::byte> make_container(std::vector<SynthProbe> probes, float cell_size, float max_dist,
+                                      bool with_occlusion, bool compress = false) {
+  auto cell_of = [&](glm::vec3 p) {
+    return std::array<int, 3>{int(std::floor(p.x / cell_size)), int(std::floor(p.y / cell_size)),
+                              int(std::floor(p.z / cell_size))};
+  };
+  std::stable_sort(probes.begin(), probes.end(), [&](const SynthProbe& a, const SynthProbe& b) {
+    return cell_of(a.p) < cell_of(b.p);
+  });
+  fmt::BakeData d;
+  d.layout.kind = static_cast<std::uint32_t>(fmt::ProbeLayoutKind::kExplicit);
+  d.layout.probe_count = static_cast<std::uint32_t>(probes.size());
+  d.layout.occlusion_max_distance = max_dist;
+  d.streaming.cell_size = cell_size;
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    fmt::ProbePosition pp;
+    pp.position[0] = probes[i].p.x;
+    pp.position[1] = probes[i].p.y;
+    pp.position[2] = probes[i].p.z;
+    pp.flags = probes[i].valid ? fmt::kProbeValid : 0u;
+    d.probes.push_back(pp);
+    d.probe_sh.push_back(oc::encode_probe_sh(probes[i].sh));
+    if (with_occlusion) d.occlusion.push_back(probes[i].occ);
+    const auto c = cell_of(probes[i].p);
+    if (d.cells.empty() || std::memcmp(d.cells.back().coord, c.data(), sizeof c) != 0) {
+      fmt::StreamingCell sc;
+      std::memcpy(sc.coord, c.data(), sizeof c);
+      sc.first_probe = static_cast<std::uint32_t>(i);
+      for (int a = 0; a < 3; ++a) sc.bounds_min[a] = sc.bounds_max[a] = probes[i].p[a];
+      d.cells.push_back(sc);
+    }
+    auto& sc = d.cells.back();
+    ++sc.probe_count;
+    for (int a = 0; a < 3; ++a) {
+      sc.bounds_min[a] = std::min(sc.bounds_min[a], probes[i].p[a]);
+      sc.bounds_max[a] = std::max(sc.bounds_max[a], probes[i].p[a]);
+    }
+  }
+  d.streaming.cell_count = static_cast<std::uint32_t>(d.cells.size());
+  fmt::BakeWriteOptions wo;
+  wo.compress_records = compress;
+  wo.container.zstd_level = 3;
+  auto sections = fmt::bake_sections(d, wo);
+  EXPECT_TRUE(sections.ok()) << (sections.ok() ? "" : fmt::to_string(sections.error()));
+  auto bytes = fmt::write_container(*sections, wo.container);
+  EXPECT_TRUE(bytes.ok());
+  return bytes.ok() ? *bytes : std::vector<std::byte>{};
+}
+
+// Closest hit of a ray from o along unit d with the surface of the box [lo, hi]; max_dist if none.
+float ray_box(glm::vec3 o, glm::vec3 d, glm::vec3 lo, glm::vec3 hi, float max_dist) {
+  float t0 = -1e30f, t1 = 1e30f;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < 1e-12f) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return max_dist;
+      continue;
+    }
+    float ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  if (t0 > t1 || t1 <= 0) return max_dist;
+  const float t = t0 > 0 ? t0 : t1;
+  return std::min(t, max_dist);
+}
+
+// Occlusion record for a probe: analytic closest hits of 256 Fibonacci rays against the box walls,
+// fitted and packed by the codec, as the baker does.
+oc::OcclusionRecord occlusion_for(glm::vec3 p, glm::vec3 lo, glm::vec3 hi, float max_dist) {
+  std::vector<glm::vec3> dirs;
+  std::vector<float> dist;
+  for (std::uint32_t i = 0; i < 256; ++i) {
+    const float z = 1.0f - (2.0f * i + 1.0f) / 256.0f, r = std::sqrt(1.0f - z * z);
+    const float phi = 2.0f * kPi * std::fmod(i * 0.6180339887f, 1.0f);
+    const glm::vec3 d(r * std::cos(phi), r * std::sin(phi), z);
+    dirs.push_back(d);
+    dist.push_back(ray_box(p, d, lo, hi, max_dist));
+  }
+  return oc::encode_occlusion(oc::fit_occlusion(dirs, dist, max_dist), max_dist);
+}
+
+// The sealed box [-4,4] x [0,4] x [-4,4]: dark inside, uniform sky of radiance 1 outside; a 1 m
+// probe grid on half-integer coordinates so probes sit 0.5 m either side of every wall.
+const glm::vec3 kBoxLo(-4, 0, -4), kBoxHi(4, 4, 4);
+std::vector<std::byte> sealed_box(bool with_occlusion) {
+  std::vector<SynthProbe> probes;
+  const float max_dist = 8.0f;
+  for (float x = -7.5f; x <= 7.5f; x += 1.0f)
+    for (float y = -1.5f; y <= 5.5f; y += 1.0f)
+      for (float z = -7.5f; z <= 7.5f; z += 1.0f) {
+        SynthProbe s;
+        s.p = {x, y, z};
+        const bool inside = x > kBoxLo.x && x < kBoxHi.x && y > kBoxLo.y && y < kBoxHi.y && z > kBoxLo.z && z < kBoxHi.z;
+        s.sh = inside ? oc::Sh3Rgb{} : sky(1.0f);
+        s.occ = occlusion_for(s.p, kBoxLo, kBoxHi, max_dist);
+        probes.push_back(s);
+      }
+  return make_container(probes, 8.0f, max_dist, with_occlusion);
+}
+
+std::unique_ptr<rt::World> open_all(const std::vector<std::byte>& bytes, rt::WorldOptions o = {}) {
+  o.worker_thread = false;
+  auto w = rt::World::from_memory(bytes, o);
+  EXPECT_TRUE(w.ok()) << (w.ok() ? "" : w.error().message);
+  if (!w.ok()) return nullptr;
+  (*w)->update_all();
+  (*w)->wait_idle();
+  return std::move(*w);
+}
+}  // namespace
+
+TEST(World, UncompressedSectionsAreUsedInPlaceAndZstdOnesDecodedIntoTheBudget) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(0.0f, 40.0f);
+  std::vector<SynthProbe> probes(500);
+  for (auto& p : probes) p = {{u(rng), u(rng) * 0.2f, u(rng)}, sky(0.5f), true, {}};
+  const auto plain = make_container(probes, 16.0f, 4.0f, false, false);
+  auto w = open_all(plain);
+  ASSERT_TRUE(w);
+  const auto pos = w->probes().positions;
+  EXPECT_GE(reinterpret_cast<const std::byte*>(pos.data()), plain.data());
+  EXPECT_LE(reinterpret_cast<const std::byte*>(pos.data() + pos.size()), plain.data() + plain.size());
+  EXPECT_EQ(w->streaming().stats().fixed_bytes, rt::VolumeAtlas::bytes_for(256));
+  EXPECT_GT(w->cell_count(), 4u);
+
+  const auto packed = make_container(probes, 16.0f, 4.0f, false, true);
+  auto wz = open_all(packed);
+  ASSERT_TRUE(wz);
+  const auto posz = wz->probes().positions;
+  const bool inside = reinterpret_cast<const std::byte*>(posz.data()) >= packed.data() &&
+                      reinterpret_cast<const std::byte*>(posz.data()) < packed.data() + packed.size();
+  EXPECT_FALSE(inside);  // decoded into pool memory
+  EXPECT_GE(wz->streaming().stats().fixed_bytes, rt::VolumeAtlas::bytes_for(256) + 64 + 500 * (16 + 24));
+  // Same answers either way.
+  for (int i = 0; i < 50; ++i) {
+    const glm::vec3 p(u(rng), 2.0f, u(rng));
+    auto a = w->irradiance(p, {0, 1, 0});
+    auto b = wz->irradiance(p, {0, 1, 0});
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_EQ(a->x, b->x);
+  }
+  // A budget that cannot hold the decoded sections fails typed, it does not overshoot.
+  rt::WorldOptions small;
+  small.budget_bytes = rt::VolumeAtlas::bytes_for(256) + 1000;
+  auto over = rt::World::from_memory(packed, small);
+  ASSERT_FALSE(over.ok());
+  EXPECT_EQ(over.error().code, rt::Errc::kOverBudget);
+}
+
+TEST(World, NearestProbesAcrossResidentCellsMatchBruteForce) {
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(0.0f, 64.0f);
+  std::vector<SynthProbe> probes(3000);
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    probes[i] = {{u(rng), u(rng) * 0.25f, u(rng)}, sky(1.0f), (i % 9) != 0, {}};
+  }
+  const auto bytes = make_container(probes, 16.0f, 4.0f, false);
+  rt::WorldOptions o;
+  o.worker_thread = true;
+  auto wr = rt::World::from_memory(bytes, o);
+  ASSERT_TRUE(wr.ok());
+  rt::World& w = **wr;
+  const auto pos = w.probes().positions;
+  for (int round = 0; round < 3; ++round) {
+    const glm::vec3 cam(u(rng), 0.0f, u(rng));
+    w.update(cam, round == 2 ? 1000.0f : 20.0f);
+    w.wait_idle();
+    // Brute force over the valid probes whose streaming cell (floor(p / 16)) is resident.
+    const auto resident = w.streaming().resident_cells();
+    ASSERT_FALSE(resident.empty());
+    for (int q = 0; q < 200; ++q) {
+      const glm::vec3 p(u(rng), u(rng) * 0.25f, u(rng));
+      rt::NeighborList got;
+      w.nearest_probes(p, got);
+      std::vector<std::pair<float, std::uint32_t>> all;
+      for (std::uint32_t i = 0; i < pos.size(); ++i) {
+        if (!(pos[i].flags & fmt::kProbeValid)) continue;
+        const glm::vec3 pp(pos[i].position[0], pos[i].position[1], pos[i].position[2]);
+        const glm::vec3 cp = glm::floor(pp / 16.0f);
+        bool res = false;
+        for (auto c : resident) {
+          const auto& f = w.streaming().footprint(c);
+          const glm::vec3 cc = glm::floor(((f.bounds_min + f.bounds_max) * 0.5f) / 16.0f);
+          if (cc == cp) res = true;
+        }
+        if (!res) continue;
+        const glm::vec3 dd = pp - p;
+        all.push_back({glm::dot(dd, dd), i});
+      }
+      std::sort(all.begin(), all.end());
+      ASSERT_EQ(got.size(), std::min<std::size_t>(all.size(), rt::kProbeQueryCount));
+      for (std::size_t k = 0; k < got.size(); ++k) {
+        EXPECT_EQ(got.items()[k].probe, all[k].second) << "round " << round << " query " << q << " rank " << k;
+      }
+    }
+  }
+  w.update({-1e6f, 0, -1e6f}, 1.0f);  // nothing wanted: everything evicted
+  w.wait_idle();
+  auto none = w.sample({10, 1, 10}, {0, 1, 0});
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.error().code, rt::Errc::kNotResident);
+}
+
+TEST(World, WeightsAreNonNegativeAndSumToOne) {
+  const auto bytes = sealed_box(true);
+  auto w = open_all(bytes);
+  ASSERT_TRUE(w);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-8.0f, 8.0f);
+  int fallbacks = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const glm::vec3 p(u(rng), u(rng) * 0.4f + 2.0f, u(rng));
+    glm::vec3 n(u(rng), u(rng), u(rng));
+    n = glm::length(n) > 0 ? glm::normalize(n) : glm::vec3(0, 1, 0);
+    for (bool occ : {true, false}) {
+      auto s = w->sample(p, n, {occ});
+      ASSERT_TRUE(s.ok());
+      const auto& wt = s->weights;
+      ASSERT_GE(wt.count, 1u);
+      ASSERT_LE(wt.count, rt::kProbeNeighbors);
+      double sum = 0;
+      for (std::size_t k = 0; k < wt.count; ++k) {
+        EXPECT_GE(wt.items[k].weight, 0.0f);
+        sum += wt.items[k].weight;
+      }
+      EXPECT_NEAR(sum, 1.0, 1e-5);
+      fallbacks += wt.fallback;
+    }
+  }
+  EXPECT_LT(fallbacks, 2000 / 10);
+}
+
+TEST(World, AllOccludedFallsBackToTheNearestProbe) {
+  // Every probe sees a wall 1 cm away in every direction: any sample further is occluded.
+  std::vector<SynthProbe> probes;
+  for (int i = 0; i < 30; ++i) {
+    SynthProbe s;
+    s.p = {float(i % 5), 1.0f, float(i / 5)};
+    s.sh = sky(float(i + 1));
+    s.occ = occlusion_for(s.p, s.p - glm::vec3(0.01f), s.p + glm::vec3(0.01f), 4.0f);
+    probes.push_back(s);
+  }
+  const auto bytes = make_container(probes, 16.0f, 4.0f, true);
+  auto w = open_all(bytes);
+  ASSERT_TRUE(w);
+  const glm::vec3 p(2.3f, 1.2f, 3.4f);
+  auto s = w->sample(p, {0, 1, 0});
+  ASSERT_TRUE(s.ok());
+  EXPECT_TRUE(s->weights.fallback);
+  ASSERT_EQ(s->weights.count, 1u);
+  EXPECT_EQ(s->weights.items[0].weight, 1.0f);
+  rt::NeighborList near;
+  w->nearest_probes(p, near);
+  EXPECT_EQ(s->weights.items[0].probe, near.items()[0].probe);
+  auto off = w->sample(p, {0, 1, 0}, {false});
+  ASSERT_TRUE(off.ok());
+  EXPECT_FALSE(off->weights.fallback);
+  EXPECT_EQ(off->weights.count, rt::kProbeNeighbors);
+}
+
+// The talk: small objects must not get the same probes at all 8 corners. With the orientation
+// term the weighted probe direction leans toward each corner's outward direction.
+TEST(World, OrientationWeightsFavourProbesOnTheCornersSide) {
+  std::vector<SynthProbe> probes;
+  for (float x = -3; x <= 3; x += 1)
+    for (float y = -3; y <= 3; y += 1)
+      for (float z = -3; z <= 3; z += 1) probes.push_back({{x, y, z}, sky(1.0f), true, {}});
+  const auto bytes = make_container(probes, 16.0f, 4.0f, false);
+  auto w = open_all(bytes);
+  ASSERT_TRUE(w);
+  rt::Obb box;
+  box.center = {0.5f, 0.5f, 0.5f};
+  box.half_extents = glm::vec3(0.1f);
+  const auto pos = w->probes().positions;
+  for (int k = 0; k < 8; ++k) {
+    const glm::vec3 c = rt::obb_corner(box, k);
+    const glm::vec3 out = glm::normalize(c - box.center);
+    auto with = w->sample(c, out);
+    auto without = w->sample(c, glm::vec3(0.0f));
+    ASSERT_TRUE(with.ok() && without.ok());
+    auto lean = [&](const rt::ProbeWeights& wt) {
+      glm::vec3 m(0.0f);
+      for (std::size_t i = 0; i < wt.count; ++i) {
+        const auto& pp = pos[wt.items[i].probe].position;
+        m += wt.items[i].weight * (glm::vec3(pp[0], pp[1], pp[2]) - c);
+      }
+      return glm::dot(m, out);
+    };
+    EXPECT_GT(lean(with->weights), lean(without->weights) + 0.05f) << "corner " << k;
+  }
+}
+
+TEST(World, SealedBoxStaysDarkInsideWithOcclusionAndLeaksWithout) {
+  const auto bytes = sealed_box(true);
+  auto w = open_all(bytes);
+  ASSERT_TRUE(w);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-3.8f, 3.8f), uy(0.2f, 3.8f);
+  double max_occ = 0, mean_occ = 0, mean_leak = 0;
+  std::vector<double> occ_values;
+  const int n = 400;
+  for (int i = 0; i < n; ++i) {
+    // Inside points near a wall, facing it (towards the bright probes behind it).
+    glm::vec3 p(u(rng), uy(rng), u(rng));
+    const int axis = i % 3 == 1 ? 1 : (i % 3 == 0 ? 0 : 2);
+    const float side = (i / 3) % 2 ? 1.0f : -1.0f;
+    p[axis] = side > 0 ? kBoxHi[axis] - 0.3f : kBoxLo[axis] + 0.3f;
+    glm::vec3 nrm(0.0f);
+    nrm[axis] = side;
+    auto a = w->irradiance(p, nrm, {true});
+    auto b = w->irradiance(p, nrm, {false});
+    ASSERT_TRUE(a.ok() && b.ok());
+    max_occ = std::max(max_occ, double(a->y));
+    occ_values.push_back(a->y);
+    mean_occ += a->y / n;
+    mean_leak += b->y / n;
+  }
+  RecordProperty("inside_mean_with_occlusion", std::to_string(mean_occ));
+  RecordProperty("inside_mean_without_occlusion", std::to_string(mean_leak));
+  std::sort(occ_values.begin(), occ_values.end());
+  const double p90 = occ_values[occ_values.size() * 9 / 10];
+  std::printf("sealed box, inside 0.3 m from a wall, facing it: E mean %.4f (p90 %.4f, max %.4f) with "
+              "occlusion, mean %.4f without; open outside E = pi\n", mean_occ, p90, max_occ, mean_leak);
+  // The 8-byte cube is coarse along diagonals near edges and corners of the box (the worst points
+  // sit 0.3 m from two walls), so the bound is on the mean and the 90th percentile.
+  EXPECT_LT(mean_occ, 0.05 * kPi);
+  EXPECT_LT(p90, 0.1 * kPi);
+  EXPECT_GT(mean_leak, 0.3 * kPi);
+  EXPECT_GT(mean_leak, 8.0 * mean_occ);
+  // Outside, away from the box, an open up-facing point sees the sky: E = pi L.
+  for (glm::vec3 p : {glm::vec3(-6.7f, 2.0f, -6.9f), glm::vec3(6.6f, 1.0f, 0.3f), glm::vec3(0.2f, 5.2f, 6.8f)}) {
+    auto e = w->irradiance(p, {0, 1, 0});
+    ASSERT_TRUE(e.ok());
+    EXPECT_NEAR(e->x, kPi, 0.01f * kPi);
+  }
+}
+
+TEST(World, ObjectsAreEvaluatedOnlyWhenTheyMove) {
+  const auto bytes = sealed_box(true);
+  auto w = open_all(bytes);
+  ASSERT_TRUE(w);
+  std::vector<rt::ObjectId> ids;
+  for (int i = 0; i < 6; ++i) {
+    rt::Obb b;
+    b.center = {-6.0f + 2.0f * i, 2.0f, 6.0f};
+    b.half_extents = {0.3f, 0.5f, 0.2f};
+    auto id = w->add_object(b);
+    ASSERT_TRUE(id.ok());
+    ids.push_back(*id);
+  }
+  EXPECT_EQ(w->update_objects(), 6u);
+  EXPECT_EQ(w->update_objects(), 0u);
+  rt::Obb moved = *w->atlas().box(ids[1]);
+  moved.center.x += 0.5f;
+  ASSERT_TRUE(w->set_object_box(ids[1], moved).ok());
+  EXPECT_EQ(w->update_objects(), 1u);
+  EXPECT_EQ(w->atlas().stats().evaluations, 7u);
+  // The atlas at a corner is the World's sample at that corner with the outward orientation.
+  for (int k = 0; k < 8; ++k) {
+    const glm::vec3 c = rt::obb_corner(moved, k);
+    auto a = w->atlas().sample(ids[1], c);
+    auto s = w->sample(c, glm::normalize(c - moved.center));
+    ASSERT_TRUE(a.ok() && s.ok());
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(a->c[i].x, s->radiance.c[i].x, 1e-5f);
+  }
+  ASSERT_TRUE(w->remove_object(ids[0]).ok());
+  auto again = w->add_object(moved);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(w->atlas().stats().blocks_in_use, 6u);
+}
+
+TEST(World, BadInputIsATypedErrorNotACrash) {
+  std::vector<std::byte> junk(10000, std::byte{0x5a});
+  auto a = rt::World::from_memory(junk);
+  ASSERT_FALSE(a.ok());
+  EXPECT_EQ(a.error().code, rt::Errc::kBadContainer);
+  auto missing = rt::World::open("/nonexistent/dir/file.ovc");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("/nonexistent/dir/file.ovc"), std::string::npos);
+  // Every truncation of a real file fails cleanly or opens; never crashes.
+  std::vector<SynthProbe> probes;
+  for (int i = 0; i < 40; ++i) probes.push_back({{float(i), 0, 0}, sky(1.0f), true, {}});
+  const auto bytes = make_container(probes, 16.0f, 4.0f, false);
+  for (std::size_t cut = 0; cut < bytes.size(); cut += 509) {
+    std::vector<std::byte> t(bytes.begin(), bytes.begin() + cut);
+    auto r = rt::World::from_memory(t);
+    EXPECT_FALSE(r.ok());
+  }
+  rt::WorldOptions tiny;
+  tiny.budget_bytes = 100;
+  auto small = rt::World::from_memory(bytes, tiny);
+  ASSERT_FALSE(small.ok());
+  EXPECT_EQ(small.error().code, rt::Errc::kOverBudget);
+}
