@@ -49,33 +49,64 @@ bool solve_free(const Mat& g, const Vec& rhs, const std::array<std::size_t, kN>&
 
 NnlsResult nnls_solve(std::span<const double> a, std::size_t rows, std::size_t cols,
                       std::span<const double> b, std::span<double> x) {
-  NnlsResult result;
   for (double& v : x) v = 0.0;
   if (cols == 0 || cols > kN || x.size() < cols || b.size() < rows || rows == 0 ||
       a.size() / cols < rows) {
-    return result;
+    return {};
   }
   for (std::size_t i = 0; i < rows * cols; ++i)
-    if (!std::isfinite(a[i])) return result;
+    if (!std::isfinite(a[i])) return {};
   for (std::size_t i = 0; i < rows; ++i)
-    if (!std::isfinite(b[i])) return result;
+    if (!std::isfinite(b[i])) return {};
 
-  Mat g{};
-  Vec atb{};
+  std::array<double, kN * kN> g{};
+  std::array<double, kN> atb{};
   double bb = 0.0;
   for (std::size_t r = 0; r < rows; ++r) {
     const double* ar = a.data() + r * cols;
     for (std::size_t i = 0; i < cols; ++i) {
       atb[i] += ar[i] * b[r];
-      for (std::size_t j = 0; j <= i; ++j) g[i][j] += ar[i] * ar[j];
+      for (std::size_t j = 0; j <= i; ++j) g[i * cols + j] += ar[i] * ar[j];
     }
     bb += b[r] * b[r];
   }
+  for (std::size_t i = 0; i < cols; ++i)
+    for (std::size_t j = 0; j < i; ++j) g[j * cols + i] = g[i * cols + j];
+  NnlsResult result = nnls_solve_normal(std::span<const double>(g.data(), cols * cols),
+                                        std::span<const double>(atb.data(), cols), bb, cols, x);
+  // Recompute the residual from A and b: the normal-equation form loses digits near zero.
+  double rr = 0.0;
+  for (std::size_t r = 0; r < rows; ++r) {
+    double sum = -b[r];
+    for (std::size_t i = 0; i < cols; ++i) sum += a[r * cols + i] * x[i];
+    rr += sum * sum;
+  }
+  result.residual_norm = std::sqrt(rr);
+  return result;
+}
+
+NnlsResult nnls_solve_normal(std::span<const double> ata, std::span<const double> atb_in,
+                             double btb, std::size_t cols, std::span<double> x) {
+  NnlsResult result;
+  for (double& v : x) v = 0.0;
+  if (cols == 0 || cols > kN || x.size() < cols || ata.size() < cols * cols ||
+      atb_in.size() < cols || !std::isfinite(btb)) {
+    return result;
+  }
+  for (std::size_t i = 0; i < cols * cols; ++i)
+    if (!std::isfinite(ata[i])) return result;
+  for (std::size_t i = 0; i < cols; ++i)
+    if (!std::isfinite(atb_in[i])) return result;
+
+  Mat g{};
+  Vec atb{};
   double max_diag = 0.0;
   for (std::size_t i = 0; i < cols; ++i) {
-    for (std::size_t j = 0; j < i; ++j) g[j][i] = g[i][j];
+    atb[i] = atb_in[i];
+    for (std::size_t j = 0; j < cols; ++j) g[i][j] = ata[i * cols + j];
     max_diag = std::max(max_diag, g[i][i]);
   }
+  const double bb = std::max(0.0, btb);
   // Gradient tolerance: w = A^T (b - A x) is measured in units of |A| |b|.
   const double tol = 1e-11 * std::sqrt(max_diag) * std::sqrt(bb) + std::numeric_limits<double>::min();
 
@@ -158,13 +189,14 @@ NnlsResult nnls_solve(std::span<const double> a, std::size_t rows, std::size_t c
   }
 
   for (std::size_t i = 0; i < cols; ++i) x[i] = std::max(0.0, xv[i]);
-  double rr = 0.0;
-  for (std::size_t r = 0; r < rows; ++r) {
-    double s = -b[r];
-    for (std::size_t i = 0; i < cols; ++i) s += a[r * cols + i] * x[i];
-    rr += s * s;
+  // |Ax - b|^2 = b.b - 2 x.A^T b + x.G x
+  double rr = bb;
+  for (std::size_t i = 0; i < cols; ++i) {
+    double gx = 0.0;
+    for (std::size_t j = 0; j < cols; ++j) gx += g[i][j] * x[j];
+    rr += x[i] * (gx - 2.0 * atb[i]);
   }
-  result.residual_norm = std::sqrt(rr);
+  result.residual_norm = std::sqrt(std::max(0.0, rr));
   return result;
 }
 

@@ -198,3 +198,30 @@ TEST(Nnls, BadArgumentsAreErrorsNotCrashes) {
   EXPECT_TRUE(r.converged);
   EXPECT_NEAR(r.residual_norm, std::sqrt(3.0), 1e-12);
 }
+
+// The normal-equation entry point is the same optimisation problem.
+TEST(Nnls, NormalEquationFormAgreesWithBruteForce) {
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int trial = 0; trial < 500; ++trial) {
+    const std::size_t cols = 1 + trial % 6, rows = cols + 3;
+    std::vector<double> a(rows * cols), b(rows), ata(cols * cols, 0.0), atb(cols, 0.0);
+    for (double& v : a) v = g(rng);
+    for (double& v : b) v = g(rng);
+    double btb = 0.0;
+    for (std::size_t r = 0; r < rows; ++r) {
+      btb += b[r] * b[r];
+      for (std::size_t i = 0; i < cols; ++i) {
+        atb[i] += a[r * cols + i] * b[r];
+        for (std::size_t j = 0; j < cols; ++j) ata[i * cols + j] += a[r * cols + i] * a[r * cols + j];
+      }
+    }
+    double x[6];
+    const oc::NnlsResult r = oc::nnls_solve_normal(ata, atb, btb, cols, x);
+    EXPECT_TRUE(r.converged);
+    std::vector<double> bx;
+    const double best = brute_force(a, rows, cols, b, bx);
+    EXPECT_NEAR(r.residual_norm, best, 1e-6 * (1.0 + best)) << trial;
+    for (std::size_t j = 0; j < cols; ++j) EXPECT_NEAR(x[j], bx[j], 1e-7) << trial;
+  }
+}

@@ -23,4 +23,10 @@ struct NnlsResult {
 NnlsResult nnls_solve(std::span<const double> a, std::size_t rows, std::size_t cols,
                       std::span<const double> b, std::span<double> x);
 
+/// The same problem given by its normal equations: ata = A^T A (cols x cols, row-major,
+/// symmetric), atb = A^T b, btb = b.b. Lets callers with many rows (the occlusion fit) accumulate
+/// without storing A. residual_norm is sqrt(max(0, btb - 2 x.atb + x.ata x)).
+NnlsResult nnls_solve_normal(std::span<const double> ata, std::span<const double> atb,
+                             double btb, std::size_t cols, std::span<double> x);
+
 }  // namespace overcast::codec

@@ -1,6 +1,9 @@
 // Probe occlusion as an oriented cube of 6 depths (the talk, section 5), packed in 8 bytes.
+// Bit layout, reconstruction and visibility parameters: spec/records/occlusion.md; the values a
+// shader needs are in constants_occlusion.hpp.
 #pragma once
 
+#include <cstdint>
 #include <span>
 
 #include <glm/vec3.hpp>
@@ -10,22 +13,63 @@
 namespace overcast::codec {
 
 /// Fits the cube to closest-hit distances: frame from the two most-occluded directions, then
-/// NNLS for the 6 face depths of the runtime reconstruction. Escaped rays must be passed as
+/// NNLS for the 6 face depths of the runtime reconstruction. "Most occluded": the principal
+/// axis of sum w u u^T over ray directions u with w = (d_min / d)^4 (nearest hits dominate),
+/// signed toward the hits; the secondary is the principal axis of the same sum projected off
+/// the primary. The NNLS rows are weighted by 1 / max(d, 1e-3 max_distance), i.e. the fit
+/// minimises relative depth error. Escaped rays must be passed as
 /// max_distance. dirs are unit vectors; dirs.size() == distances.size() >= 6.
+/// Robust to bad input: NaN or negative distances count as max_distance and 0 respectively,
+/// distances are clamped to max_distance, a non-positive or non-finite max_distance is replaced
+/// by the largest finite distance (or 1). Fewer than 6 rays give depths = max_distance.
+/// Deterministic; allocation-free (the least squares problem is accumulated as 6x6 normal
+/// equations).
 OcclusionFit fit_occlusion(std::span<const glm::vec3> dirs, std::span<const float> distances,
                            float max_distance);
+
+/// fit_occlusion's frame, then a bounded local search over the whole frame (rotation sweep
+/// about the primary, then tilts) minimising the same weighted residual. Lower reconstruction
+/// error on boxy scenes (spec/records/occlusion.md: about 25% lower mean relative error), but
+/// the frame then follows the fit rather than the occluders, so neighbouring probes' frames are
+/// less coherent; about 10x the cost of fit_occlusion.
+OcclusionFit fit_occlusion_refined(std::span<const glm::vec3> dirs,
+                                   std::span<const float> distances, float max_distance);
 
 /// Packs the fit (depths quantized against max_distance, spec/records/occlusion.md).
 OcclusionRecord encode_occlusion(const OcclusionFit& fit, float max_distance);
 /// Unpacks any 8 bytes to a finite fit with an orthonormal frame.
 OcclusionFit decode_occlusion(OcclusionRecord record, float max_distance);
 
-/// The runtime reconstruction: weighted sum of the 6 faces for unit direction d.
+/// The runtime reconstruction: weighted sum of the 6 faces for unit direction d. With
+/// c = (d.primary, d.secondary, d.third), face weights are c_k^2 (summing to 1 for unit d) on
+/// the + face of axis k when c_k >= 0, else on the - face: a convex blend of 3 depths, exact on
+/// the 6 axes. Metres, like the depths.
 float occlusion_depth(const OcclusionFit& fit, const glm::vec3& d);
 
 /// Visibility weight in [0, 1] of a sample at `distance` from the probe along a direction whose
 /// occlusion depth is `depth`: 1 well in front of the occluder, 0 well behind it, a Hermite
-/// (smoothstep) transition in between (parameters in spec/records/occlusion.md).
+/// (smoothstep) transition in between (parameters in spec/records/occlusion.md):
+///   e0 = depth (1 + kOcclusionVisibilityBias), e1 = e0 + depth kOcclusionVisibilityWidth,
+///   weight = 1 - smoothstep(e0, e1, distance); when e0 == e1 a step (1 iff distance <= e0).
+/// NaN inputs give 0.
 float occlusion_visibility(float depth, float distance);
 
+namespace detail {
+
+/// The knobs the layout was chosen over (bench_occlusion measures them; version 1 is
+/// kOcclusionLayoutV1). sf_bits + rot_bits + 6 depth_bits must be 64.
+enum class DepthQuantization : std::uint8_t { kLinear, kSqrt, kLog };
+struct OcclusionLayout {
+  int sf_bits = 16;     ///< primary axis: index in the upper half of a 2^(sf_bits+1) SF set
+  int rot_bits = 6;     ///< rotation of the secondary axis about the primary, over 90 degrees
+  int depth_bits = 7;   ///< per face
+  DepthQuantization quantization = DepthQuantization::kLog;
+  float log_stops = 10.0f;  ///< kLog: code 1 is max_distance 2^-log_stops, code 0 is 0
+};
+OcclusionRecord encode_occlusion(const OcclusionFit& fit, float max_distance,
+                                 const OcclusionLayout& layout);
+OcclusionFit decode_occlusion(OcclusionRecord record, float max_distance,
+                              const OcclusionLayout& layout);
+
+}  // namespace detail
 }  // namespace overcast::codec
