@@ -2,6 +2,8 @@
 // combined at runtime with the chroma of the probe lighting.
 #pragma once
 
+#include <cstdint>
+
 #include <glm/vec3.hpp>
 
 #include "overcast/codec/records.hpp"
@@ -13,15 +15,28 @@ struct VertexLuminance {
   float directional = 0.0f;  ///< luminance of the dominant light's irradiance at n.d = 1, >= 0
 };
 
-/// Negative and NaN inputs are clamped to 0, +inf and overflow to the largest value (spec).
+/// Each value is a 16-bit logarithmic code (spec/records/vertex_luminance.md): code 0 is exactly
+/// 0, code c >= 1 is 2^((c - 32768) / 2048), so 2^-16 .. 65514 at <= 0.017% relative error and
+/// every power of two exact. Bits 0-15 base, 16-31 directional.
+/// Negative and NaN inputs are clamped to 0, +inf and overflow to the largest value (spec);
+/// values below the smallest code round to 0 or to it, whichever is nearer.
 VertexLuminanceRecord encode_vertex_luminance(const VertexLuminance& v);
 /// Any 4 bytes decode to finite, non-negative values.
 VertexLuminance decode_vertex_luminance(VertexLuminanceRecord record);
+
+/// One value's 16-bit code and back (the halves of the record).
+std::uint16_t encode_luminance_log16(float value);
+float decode_luminance_log16(std::uint16_t code);
 
 /// The combination rule, shared by the CPU runtime and the shaders:
 ///   E = chroma(probe_irradiance) * (base + directional * max(0, n_dot_l))
 /// with chroma(c) = c / luminance(c) (white when luminance(c) is ~0), n_dot_l the cosine between
 /// the surface normal and the probes' dominant light direction.
+/// Precisely: c is first clamped to >= 0 per channel (ringing can leave negative lobes);
+/// luminance is Rec. 709 (codec::luminance); "~0" means luminance(c) <= 1e-6
+/// (kVertexLuminanceChromaEpsilon), independent of units because probe irradiance that dark
+/// is black anyway; a NaN n_dot_l counts as 0. So luminance(result) == base + directional *
+/// max(0, n_dot_l): the vertex owns the brightness, the probe only the colour.
 glm::vec3 combine_hybrid(const VertexLuminance& v, float n_dot_l, const glm::vec3& probe_irradiance);
 
 }  // namespace overcast::codec
