@@ -1,8 +1,10 @@
 // The 24-byte SH3 probe record, version 1 (spec/records/probe_sh.md).
 #include <algorithm>
+#include <array>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "overcast/codec/constants_probe_sh.hpp"
 #include "overcast/codec/probe_record.hpp"
@@ -20,20 +22,34 @@ float sanitize(float v) {
   return std::clamp(v, -FLT_MAX, FLT_MAX);
 }
 
-float range1(std::uint32_t code) {
-  return kProbeShRange1Max * std::exp2(-static_cast<float>(code) / kProbeShRange1PerOctave);
+// Range tables: R = max * 2^(-code / per_octave), built at compile time by repeated products
+// (constant-initialized, so usable from any static initializer).
+template <std::size_t N>
+constexpr std::array<float, N> range_table(double max, double step) {
+  std::array<float, N> t{};
+  double r = max;
+  for (std::size_t c = 0; c < N; ++c, r *= step) t[c] = static_cast<float>(r);
+  return t;
 }
-float range2(std::uint32_t code) {
-  return kProbeShRange2Max * std::exp2(-static_cast<float>(code) / kProbeShRange2PerOctave);
+constexpr auto kRange1 = range_table<(1u << kProbeShRange1Bits)>(kProbeShRange1Max, 0.84089641525371454);  // 2^-1/4
+constexpr auto kRange2 = range_table<(1u << kProbeShRange2Bits)>(kProbeShRange2Max, 0.70710678118654752);  // 2^-1/2
+static_assert(kProbeShRange1PerOctave == 4.0f && kProbeShRange2PerOctave == 2.0f, "tables above assume these");
+
+// Smallest tabulated range that still covers `needed` (the largest one, code 0, when none does).
+template <std::size_t N>
+std::uint32_t pick_range(float needed, const std::array<float, N>& table) {
+  std::uint32_t best = 0;
+  for (std::uint32_t c = 0; c < N; ++c)
+    if (table[c] >= needed) best = c;
+  return best;
 }
 
-// Smallest tabulated range that still covers `needed` (the largest one when none does).
-template <class RangeFn>
-std::uint32_t pick_range(float needed, std::uint32_t bits, RangeFn range) {
-  std::uint32_t best = 0;
-  for (std::uint32_t c = 0; c < (1u << bits); ++c)
-    if (range(c) >= needed) best = c;
-  return best;
+// 2^(e - bias) for e in 0..31, built from the bits: the exponent stays well inside float's.
+float dc_unit(int e) {
+  const auto bits = static_cast<std::uint32_t>(e - kProbeShDcExponentBias + 127) << 23;
+  float f;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
 }
 
 std::uint32_t quantize(float x, float range, int steps, int offset) {
@@ -79,19 +95,19 @@ ProbeShRecord encode_probe_sh(const Sh3Rgb& radiance) {
     std::frexp(dc_max, &exp2_of_max);  // dc_max in [2^(x-1), 2^x)
     e = std::clamp(exp2_of_max - static_cast<int>(kProbeShDcMantissaBits) + kProbeShDcExponentBias, 0,
                    static_cast<int>(kProbeShDcExponentMax));
-    if (std::nearbyint(dc_max / std::exp2(static_cast<float>(e - kProbeShDcExponentBias))) >
+    if (std::nearbyint(dc_max / dc_unit(e)) >
             static_cast<float>(kDcMantissaMax) &&
         e < static_cast<int>(kProbeShDcExponentMax))
       ++e;
   }
-  const float dc_unit = std::exp2(static_cast<float>(e - kProbeShDcExponentBias));
+  const float unit = dc_unit(e);
   float dc_dec[3];
   w[0] = static_cast<std::uint32_t>(e) << kProbeShDcExponentShift;
   for (int ch = 0; ch < 3; ++ch) {
-    const float m = std::min(std::nearbyint(dc[ch] / dc_unit), static_cast<float>(kDcMantissaMax));
+    const float m = std::min(std::nearbyint(dc[ch] / unit), static_cast<float>(kDcMantissaMax));
     const auto mi = static_cast<std::uint32_t>(m);
     w[0] |= mi << (kProbeShDcMantissaBits * static_cast<std::uint32_t>(ch));
-    dc_dec[ch] = static_cast<float>(mi) * dc_unit;
+    dc_dec[ch] = static_cast<float>(mi) * unit;
   }
 
   // Bands 1-2 as irradiance coefficients normalized by the largest decoded band-0 term, so
@@ -116,9 +132,9 @@ ProbeShRecord encode_probe_sh(const Sh3Rgb& radiance) {
       }
     }
   }
-  const std::uint32_t r1 = pick_range(need1, kProbeShRange1Bits, range1);
-  const std::uint32_t r2 = pick_range(need2, kProbeShRange2Bits, range2);
-  const float range_1 = range1(r1), range_2 = range2(r2);
+  const std::uint32_t r1 = pick_range(need1, kRange1);
+  const std::uint32_t r2 = pick_range(need2, kRange2);
+  const float range_1 = kRange1[r1], range_2 = kRange2[r2];
   for (int k = 0; k < 9; ++k) {
     const FieldPos p = band1_pos(k);
     w[p.word] |= quantize(x1[k], range_1, kBand1Max, kProbeShBand1Offset) << p.shift;
@@ -141,15 +157,14 @@ Sh3Rgb decode_probe_sh(const ProbeShRecord& record) {
     w[i] = 0;
     for (std::uint32_t b = 0; b < 4; ++b) w[i] |= static_cast<std::uint32_t>(record.bytes[4 * i + b]) << (8 * b);
   }
-  const auto e = static_cast<int>(w[0] >> kProbeShDcExponentShift);
-  const float dc_unit = std::exp2(static_cast<float>(e - kProbeShDcExponentBias));
+  const float unit = dc_unit(static_cast<int>(w[0] >> kProbeShDcExponentShift));
   float dc[3];
   for (int ch = 0; ch < 3; ++ch)
     dc[ch] = static_cast<float>((w[0] >> (kProbeShDcMantissaBits * static_cast<std::uint32_t>(ch))) & kDcMantissaMax) *
-             dc_unit;
+             unit;
   const float m = std::max({dc[0], dc[1], dc[2]});
-  const float range_1 = range1((w[5] >> kProbeShRange1Shift) & ((1u << kProbeShRange1Bits) - 1u));
-  const float range_2 = range2((w[5] >> kProbeShRange2Shift) & ((1u << kProbeShRange2Bits) - 1u));
+  const float range_1 = kRange1[(w[5] >> kProbeShRange1Shift) & ((1u << kProbeShRange1Bits) - 1u)];
+  const float range_2 = kRange2[(w[5] >> kProbeShRange2Shift) & ((1u << kProbeShRange2Bits) - 1u)];
 
   Sh3Rgb out;
   const float to_radiance[3] = {1.0f / (kCosine[0] * kProbeShY00), m / (kCosine[1] * kProbeShY00),

@@ -32,27 +32,34 @@ Quadric to_quadric(const Sh3& f) {
   return p;
 }
 
-double evaluate(const Quadric& p, const Eigen::Vector3d& x) { return p.c + p.b.dot(x) + x.dot(p.q * x); }
 
-}  // namespace
+// The quadric in Q's eigenbasis. A window scales b by h_1 and Q by h_2, which leaves the
+// eigenvectors alone, so the deringing search decomposes each channel once.
+struct EigenQuadric {
+  double c = 0.0;
+  Eigen::Vector3d lam = Eigen::Vector3d::Zero();   // ascending
+  Eigen::Vector3d beta = Eigen::Vector3d::Zero();  // b in the eigenbasis
+  Eigen::Matrix3d v = Eigen::Matrix3d::Identity();
+};
 
-float sh3_minimum(const Sh3& f, glm::vec3* where) {
-  for (float v : f.c)
-    if (!std::isfinite(v)) {
-      if (where) *where = glm::vec3(0.0f, 1.0f, 0.0f);
-      return std::numeric_limits<float>::quiet_NaN();
-    }
+EigenQuadric decompose(const Sh3& f) {
   const Quadric p = to_quadric(f);
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(p.q);
-  const Eigen::Vector3d lam = eig.eigenvalues();  // ascending
-  const Eigen::Matrix3d v = eig.eigenvectors();
-  const Eigen::Vector3d beta = v.transpose() * p.b;
+  EigenQuadric e;
+  e.c = p.c;
+  e.lam = eig.eigenvalues();
+  e.v = eig.eigenvectors();
+  e.beta = e.v.transpose() * p.b;
+  return e;
+}
+
+// Minimum of c + sum lam_i u_i^2 + beta_i u_i over |u| = 1; returns the value, u in `u_out`.
+double eigen_minimum(double c, const Eigen::Vector3d& lam, const Eigen::Vector3d& beta, Eigen::Vector3d* u_out) {
   const double bnorm = beta.norm();
   const double scale = std::max({bnorm, std::abs(lam[0]), std::abs(lam[2]), 1e-300});
-
-  // Minimize sum lam_i u_i^2 + beta_i u_i on |u| = 1. The global minimizer satisfies
-  // u_i = -beta_i / (2 (lam_i - mu)) with mu <= lam_0, where |u(mu)| = 1 is monotone in mu on
-  // (-inf, lam_0): bracket [lam_0 - |beta| / 2, lam_0) and bisect.
+  auto value = [&](const Eigen::Vector3d& u) { return c + u.dot(lam.cwiseProduct(u)) + beta.dot(u); };
+  // The global minimizer satisfies u_i = -beta_i / (2 (lam_i - mu)) with mu <= lam_0, where
+  // |u(mu)| is monotone on (-inf, lam_0): bracket [lam_0 - |beta| / 2, lam_0) and bisect.
   auto u_of = [&](double mu) {
     Eigen::Vector3d u;
     for (int i = 0; i < 3; ++i) {
@@ -62,12 +69,12 @@ float sh3_minimum(const Sh3& f, glm::vec3* where) {
     return u;
   };
   Eigen::Vector3d best_u(0.0, 0.0, 1.0);
-  double best = evaluate(p, v * best_u);
+  double best = value(best_u);
   auto consider = [&](const Eigen::Vector3d& u) {
     const double n = u.norm();
     if (!(n > 0.0) || !std::isfinite(n)) return;
     const Eigen::Vector3d un = u / n;
-    const double val = evaluate(p, v * un);
+    const double val = value(un);
     if (val < best) {
       best = val;
       best_u = un;
@@ -80,12 +87,32 @@ float sh3_minimum(const Sh3& f, glm::vec3* where) {
     consider(-e);
   }
   if (bnorm > 0.0) {
+    // Safeguarded Newton on g(mu) = 1 / |u(mu)| - 1, which is nearly linear in mu (More and
+    // Sorensen), falling back to bisection whenever a step leaves the bracket.
     double lo = lam[0] - 0.5 * bnorm - 1e-12 * scale, hi = lam[0];
-    for (int it = 0; it < 200 && hi - lo > 1e-15 * scale; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      if (mid >= hi || mid <= lo) break;
-      (u_of(mid).squaredNorm() > 1.0 ? hi : lo) = mid;
+    double mu = lo;
+    for (int it = 0; it < 100 && hi - lo > 1e-15 * scale; ++it) {
+      const Eigen::Vector3d u = u_of(mu);
+      const double n = u.norm();
+      if (!(n > 0.0)) {
+        lo = mu;
+        mu = 0.5 * (lo + hi);
+        continue;
+      }
+      const double g = 1.0 / n - 1.0;
+      if (g > 0.0) lo = mu;
+      else hi = mu;
+      if (std::abs(g) < 1e-15) break;
+      double dn = 0.0;  // d|u|/dmu = sum u_i^2 / (lam_i - mu) / |u|
+      for (int i = 0; i < 3; ++i)
+        if (lam[i] - mu > 0.0) dn += u[i] * u[i] / (lam[i] - mu);
+      dn /= n;
+      const double step = dn > 0.0 ? g / (dn / (n * n)) : 0.0;  // g' = -dn / |u|^2
+      double next = mu + step;
+      if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+      mu = next;
     }
+    lo = mu;
     consider(u_of(lo));
     // Hard case: beta has (almost) no component along the lowest eigenvectors, so |u| < 1 at
     // mu = lam_0 and the remainder of the unit length goes along them.
@@ -107,13 +134,31 @@ float sh3_minimum(const Sh3& f, glm::vec3* where) {
       }
     }
   }
-  // A few projected Newton-free polishing steps are unnecessary: the candidates above contain
-  // the exact minimizer up to the bisection tolerance.
+  if (u_out) *u_out = best_u;
+  return best;
+}
+
+bool finite(const Sh3& f) {
+  for (float v : f.c)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+}  // namespace
+
+float sh3_minimum(const Sh3& f, glm::vec3* where) {
+  if (!finite(f)) {
+    if (where) *where = glm::vec3(0.0f, 1.0f, 0.0f);
+    return std::numeric_limits<float>::quiet_NaN();
+  }
+  const EigenQuadric e = decompose(f);
+  Eigen::Vector3d u;
+  const double m = eigen_minimum(e.c, e.lam, e.beta, &u);
   if (where) {
-    const Eigen::Vector3d x = v * best_u;
+    const Eigen::Vector3d x = e.v * u;
     *where = glm::vec3(static_cast<float>(x[0]), static_cast<float>(x[1]), static_cast<float>(x[2]));
   }
-  return static_cast<float>(best);
+  return static_cast<float>(m);
 }
 
 glm::vec2 sh3_sinc4_window(float width) {
@@ -147,14 +192,20 @@ glm::vec2 window_at(double t) {
   return t <= 0.0 ? glm::vec2(1.0f) : sh3_sinc4_window(static_cast<float>(2.0 / t));
 }
 
-template <class Channels>
-glm::vec2 find_window(const Channels& channels, int count) {
+glm::vec2 find_window(const Sh3* channels, int count) {
+  EigenQuadric eq[3];
+  double tol[3];
+  for (int ch = 0; ch < count; ++ch) {
+    if (!finite(channels[ch])) return glm::vec2(0.0f);
+    eq[ch] = decompose(channels[ch]);
+    // Tolerance relative to the channel's mean, so the test is scale-free.
+    tol[ch] = 1e-6 * std::abs(eq[ch].c) + 1e-30;
+  }
   auto feasible = [&](const glm::vec2& h) {
     for (int ch = 0; ch < count; ++ch) {
-      const Sh3& f = channels[ch];
-      // Tolerance relative to the channel's mean, so the test is scale-free.
-      const float tol = 1e-6f * std::abs(f.c[0]) * 0.28209479f + 1e-30f;
-      if (!(sh3_minimum(sh3_apply_window(f, h)) >= -tol)) return false;
+      const double m = eigen_minimum(eq[ch].c, eq[ch].lam * static_cast<double>(h.y),
+                                     eq[ch].beta * static_cast<double>(h.x), nullptr);
+      if (!(m >= -tol[ch])) return false;
     }
     return true;
   };
@@ -162,12 +213,12 @@ glm::vec2 find_window(const Channels& channels, int count) {
   // The minimum is not monotonic in w (a stronger window can ring more), so bisection alone
   // could stop at a later crossing: scan t densely for the first feasible width, then bisect
   // inside that one bracket.
-  constexpr int kSteps = 128;
+  constexpr int kSteps = 64;
   for (int k = 1; k <= kSteps; ++k) {
     const double t = static_cast<double>(k) / kSteps;
     if (!feasible(window_at(t))) continue;
     double lo = static_cast<double>(k - 1) / kSteps, hi = t;
-    for (int it = 0; it < 40; ++it) {
+    for (int it = 0; it < 32; ++it) {
       const double mid = 0.5 * (lo + hi);
       (feasible(window_at(mid)) ? hi : lo) = mid;
     }
