@@ -36,7 +36,7 @@ class Checker {
   Checker(const LightingPayloads& p, std::vector<Diagnostic>& out) : p_(p), out_(out) {}
 
   void run() {
-    for (std::size_t slot = 0; slot < kSlotCount; ++slot) usable_[slot] = p_.info[slot] != nullptr && shape_ok(slot);
+    for (std::size_t slot = 0; slot < kSlotCount; ++slot) usable_[slot] = p_.info[slot] != nullptr && !p_.damaged[slot] && shape_ok(slot);
     presence();
     if (usable_[kSlotMetadata]) metadata();
     const bool layout_ok = usable_[kSlotProbeLayout] && layout();

@@ -42,6 +42,9 @@ const SectionShape& section_shape(std::size_t slot);
 struct LightingPayloads {
   std::array<const SectionInfo*, kSlotCount> info{};
   std::array<std::span<const std::byte>, kSlotCount> payload{};
+  /// Present but unreadable (hash or decode failed, already reported): counts as present, its
+  /// payload is not checked, and neither is any rule that needs it.
+  std::array<bool, kSlotCount> damaged{};
 };
 
 /// Appends one OVC0011 diagnostic per broken rule (offsets are file offsets: exact for

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <algorithm>
 #include <cstring>
 
 #include "lighting_checks.hpp"
@@ -17,10 +18,18 @@ void add(ValidationReport& r, const Error& e) {
   r.diagnostics.push_back({e.code, e.offset, e.message});
 }
 
-// First non-zero byte in [from, to), or `to`.
+// First non-zero byte in [from, to), or `to`. Compares page-sized runs against zeros first:
+// padding is most of a small file, and a byte loop over it dominated validate().
 std::uint64_t first_nonzero(std::span<const std::byte> f, std::uint64_t from, std::uint64_t to) {
-  for (std::uint64_t i = from; i < to; ++i) {
-    if (f[i] != std::byte{0}) return i;
+  static const std::byte zeros[4096] = {};
+  while (from < to) {
+    const std::uint64_t n = std::min<std::uint64_t>(sizeof zeros, to - from);
+    if (std::memcmp(f.data() + from, zeros, n) != 0) {
+      for (std::uint64_t i = from; i < from + n; ++i) {
+        if (f[i] != std::byte{0}) return i;
+      }
+    }
+    from += n;
   }
   return to;
 }
@@ -53,11 +62,18 @@ ValidationReport validate_memory(std::span<const std::byte> bytes) {
   detail::LightingPayloads payloads;
   std::vector<std::vector<std::byte>> decoded(detail::kSlotCount);
   for (const SectionInfo& s : c.sections()) {
-    if (auto h = c.verify_section(s); !h) {
-      add(report, h.error());
-      continue;  // damaged bytes: decoding them would only repeat the finding
-    }
     const std::size_t slot = detail::lighting_slot(s.type);
+    auto damaged = [&](const Error& e) {
+      add(report, e);
+      if (slot < detail::kSlotCount) {
+        payloads.info[slot] = &s;
+        payloads.damaged[slot] = true;
+      }
+    };
+    if (auto h = c.verify_section(s); !h) {
+      damaged(h.error());
+      continue;  // decoding damaged bytes would only repeat the finding
+    }
     std::vector<std::byte> scratch;
     auto& buffer = slot < detail::kSlotCount ? decoded[slot] : scratch;
     std::span<const std::byte> payload;
@@ -66,7 +82,7 @@ ValidationReport validate_memory(std::span<const std::byte> bytes) {
     } else {
       buffer.resize(s.decoded_size);  // bounded by open(): <= 32768 x stored bytes
       if (auto d = c.decode_into(s, buffer); !d) {
-        add(report, d.error());
+        damaged(d.error());
         continue;
       }
       payload = buffer;

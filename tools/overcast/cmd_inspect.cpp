@@ -1,9 +1,87 @@
+// overcast inspect FILE [--json]: version, every section, totals. Reads the table only (cheap on
+// big files); `validate` does the full check.
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
 #include "cli_common.hpp"
+#include "overcast/format/container.hpp"
 
 namespace overcast::cli {
+namespace {
+
+struct InspectArgs {
+  std::string file;
+  bool json = false;
+};
+
+std::string hex64(std::uint64_t v) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+int run_inspect(const InspectArgs& a) {
+  auto c = format::Container::open(a.file);
+  if (!c) {
+    print_error("inspect", format::error_code_name(c.error().code) + ": " + c.error().message);
+    return kExitBadInput;
+  }
+  const std::string version = std::to_string(c->version_major()) + "." + std::to_string(c->version_minor());
+  std::uint64_t stored = 0, decoded = 0;
+  for (const auto& s : c->sections()) {
+    stored += s.stored_size;
+    decoded += s.decoded_size;
+  }
+  if (a.json) {
+    nlohmann::json j;
+    j["file"] = a.file;
+    j["version"] = version;
+    j["sections"] = nlohmann::json::array();
+    for (const auto& s : c->sections()) {
+      j["sections"].push_back({{"name", format::section_type_name(s.type)},
+                               {"type", s.type},
+                               {"flags", s.flags},
+                               {"required", s.required()},
+                               {"known", format::is_known_section_type(s.type)},
+                               {"compression", format::compression_name(s.compression)},
+                               {"record_version", s.record_version},
+                               {"records", s.record_count},
+                               {"record_bytes", s.record_size},
+                               {"offset", s.offset},
+                               {"stored_bytes", s.stored_size},
+                               {"decoded_bytes", s.decoded_size},
+                               {"hash", hex64(s.hash)}});
+    }
+    j["total_bytes"] = c->file_size();
+    j["total_stored_bytes"] = stored;
+    j["total_decoded_bytes"] = decoded;
+    std::cout << j.dump(2) << '\n';
+    return kExitOk;
+  }
+  std::printf("%s: overcast container %s, %zu sections, %llu bytes\n", a.file.c_str(), version.c_str(),
+              c->sections().size(), static_cast<unsigned long long>(c->file_size()));
+  std::printf("  %-20s %-8s %-4s %3s %10s %8s %12s %12s\n", "section", "flags", "comp", "ver", "records",
+              "rec_B", "stored_B", "decoded_B");
+  for (const auto& s : c->sections()) {
+    std::printf("  %-20s %-8s %-4s %3u %10llu %8u %12llu %12llu\n", format::section_type_name(s.type).c_str(),
+                s.required() ? "required" : "optional", format::compression_name(s.compression).c_str(),
+                s.record_version, static_cast<unsigned long long>(s.record_count), s.record_size,
+                static_cast<unsigned long long>(s.stored_size), static_cast<unsigned long long>(s.decoded_size));
+  }
+  std::printf("  %-20s %-8s %-4s %3s %10s %8s %12llu %12llu\n", "total", "", "", "", "", "",
+              static_cast<unsigned long long>(stored), static_cast<unsigned long long>(decoded));
+  return kExitOk;
+}
+
+}  // namespace
 
 void register_inspect(CLI::App& app, CommandContext& ctx) {
-  register_unavailable(app, ctx, "inspect", "Show a container's version and sections");
+  auto args = std::make_shared<InspectArgs>();
+  CLI::App* sub = app.add_subcommand("inspect", "Show a container's version and sections");
+  sub->add_option("file", args->file, "the .ovc file")->required();
+  sub->add_flag("--json", args->json, "print JSON (keys: version, sections[], total_bytes)");
+  sub->callback([&ctx, args] { ctx.exit_code = run_inspect(*args); });
 }
 
 }  // namespace overcast::cli

@@ -1,9 +1,53 @@
+// overcast validate FILE [--json]: the full check (format::validate_file): header, table, every
+// section hash, zstd decode, lighting consistency. Exit 0 valid, 2 invalid or unreadable.
+#include <iostream>
+#include <nlohmann/json.hpp>
+
 #include "cli_common.hpp"
+#include "overcast/format/container.hpp"
 
 namespace overcast::cli {
+namespace {
+
+struct ValidateArgs {
+  std::string file;
+  bool json = false;
+};
+
+int run_validate(const ValidateArgs& a) {
+  const format::ValidationReport r = format::validate_file(a.file);
+  if (a.json) {
+    nlohmann::json j;
+    j["file"] = a.file;
+    j["valid"] = r.valid;
+    j["diagnostics"] = nlohmann::json::array();
+    for (const auto& d : r.diagnostics) {
+      j["diagnostics"].push_back({{"code", format::error_code_name(d.code)},
+                                  {"number", static_cast<int>(d.code)},
+                                  {"offset", d.offset},
+                                  {"message", d.message}});
+    }
+    std::cout << j.dump(2) << '\n';
+  } else if (r.valid) {
+    std::cout << a.file << ": valid\n";
+  } else {
+    for (const auto& d : r.diagnostics) {
+      std::cout << format::error_code_name(d.code) << ": " << d.message << " (at byte " << d.offset << ")\n";
+    }
+    std::cout << a.file << ": invalid (" << r.diagnostics.size() << " problem"
+              << (r.diagnostics.size() == 1 ? "" : "s") << ")\n";
+  }
+  return r.valid ? kExitOk : kExitBadInput;
+}
+
+}  // namespace
 
 void register_validate(CLI::App& app, CommandContext& ctx) {
-  register_unavailable(app, ctx, "validate", "Check a container completely");
+  auto args = std::make_shared<ValidateArgs>();
+  CLI::App* sub = app.add_subcommand("validate", "Check a container completely (exit 0 valid, 2 invalid)");
+  sub->add_option("file", args->file, "the .ovc file")->required();
+  sub->add_flag("--json", args->json, "print JSON (keys: file, valid, diagnostics[])");
+  sub->callback([&ctx, args] { ctx.exit_code = run_validate(*args); });
 }
 
 }  // namespace overcast::cli

@@ -1,0 +1,121 @@
+// Container costs against the plain alternatives, measured alternately in the same loop so that
+// machine noise hits both sides alike:
+//   BM_OpenValidateView: Container::open + validate (every hash) + typed view of a 64 MiB file,
+//     against read() of the same file into memory. ratio = t_read / t_container (> 1: faster).
+//   BM_ZstdSectionDecode: Container::decode_into of a zstd section against ZSTD_decompressDCtx on
+//     the same frame into the same buffer. ratio = t_direct / t_container (goal >= 0.95).
+#include <benchmark/benchmark.h>
+#include <fcntl.h>
+#include <unistd.h>
+#include <zstd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+
+#include "overcast/format/container.hpp"
+#include "overcast/format/lighting.hpp"
+
+namespace {
+
+using namespace overcast::format;
+using Clock = std::chrono::steady_clock;
+
+constexpr std::size_t kVertices = 16u << 20;  // 4-byte records: 64 MiB
+
+BakeData big_bake() {
+  BakeData d;
+  d.layout.kind = static_cast<std::uint32_t>(ProbeLayoutKind::kExplicit);
+  d.vertices.resize(kVertices);
+  std::uint32_t x = 12345;
+  for (auto& v : d.vertices) {
+    x = x * 1664525u + 1013904223u;  // LCG: bits that compress a little, like quantized lighting
+    v.bits = (x >> 8) & 0x00FF0FFFu;
+  }
+  MeshEntry m;
+  m.vertex_count = static_cast<std::uint32_t>(kVertices);
+  d.meshes.push_back(m);
+  return d;
+}
+
+const std::string& big_file() {
+  static const std::string path = [] {
+    const std::string p = (std::filesystem::temp_directory_path() / ("overcast_bench_format_" + std::to_string(::getpid()) + ".ovc")).string();
+    if (!write_bake_file(p, big_bake())) std::abort();
+    std::atexit([] { std::filesystem::remove(big_file()); });
+    return p;
+  }();
+  return path;
+}
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+void BM_OpenValidateView(benchmark::State& state) {
+  const std::string& path = big_file();
+  const auto size = std::filesystem::file_size(path);
+  std::vector<char> buffer(size);
+  double t_read = 0, t_ours = 0;
+  for (auto _ : state) {
+    auto t0 = Clock::now();
+    const int fd = ::open(path.c_str(), O_RDONLY);
+    std::size_t got = 0;
+    while (got < size) {
+      const ssize_t n = ::read(fd, buffer.data() + got, size - got);
+      if (n <= 0) break;
+      got += static_cast<std::size_t>(n);
+    }
+    ::close(fd);
+    benchmark::DoNotOptimize(buffer.data());
+    t_read += seconds_since(t0);
+
+    t0 = Clock::now();
+    auto c = Container::open(path);
+    const bool valid = c && validate_memory(c->bytes()).valid;
+    auto v = typed_view<overcast::codec::VertexLuminanceRecord>(c.value(), *c->find(SectionType::kVertexLuminance));
+    if (!valid || !v || v->size() != kVertices) state.SkipWithError("container check failed");
+    benchmark::DoNotOptimize(v->data());
+    t_ours += seconds_since(t0);
+  }
+  state.counters["ratio_read_over_container"] = t_read / t_ours;
+  state.counters["container_GBps"] = static_cast<double>(size) * state.iterations() / t_ours / 1e9;
+  state.counters["read_GBps"] = static_cast<double>(size) * state.iterations() / t_read / 1e9;
+}
+BENCHMARK(BM_OpenValidateView)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_ZstdSectionDecode(benchmark::State& state) {
+  const std::size_t records = static_cast<std::size_t>(state.range(0));
+  BakeData d = big_bake();
+  d.vertices.resize(records);
+  d.meshes[0].vertex_count = static_cast<std::uint32_t>(records);
+  BakeWriteOptions o;
+  o.compress_records = true;
+  o.container.zstd_level = 3;
+  auto bytes = write_container(bake_sections(d, o).value(), o.container);
+  auto c = Container::from_memory(bytes.value());
+  const SectionInfo& s = *c->find(SectionType::kVertexLuminance);
+  const auto frame = c->stored_bytes(s);
+  std::vector<std::byte> dst(s.decoded_size);
+  ZSTD_DCtx* dctx = ZSTD_createDCtx();
+  double t_direct = 0, t_ours = 0;
+  for (auto _ : state) {
+    auto t0 = Clock::now();
+    const std::size_t n = ZSTD_decompressDCtx(dctx, dst.data(), dst.size(), frame.data(), frame.size());
+    if (n != s.decoded_size) state.SkipWithError("zstd failed");
+    benchmark::DoNotOptimize(dst.data());
+    t_direct += seconds_since(t0);
+
+    t0 = Clock::now();
+    if (!c->decode_into(s, dst)) state.SkipWithError("decode_into failed");
+    benchmark::DoNotOptimize(dst.data());
+    t_ours += seconds_since(t0);
+  }
+  ZSTD_freeDCtx(dctx);
+  state.counters["ratio_direct_over_container"] = t_direct / t_ours;
+  state.counters["compression_ratio"] = static_cast<double>(s.decoded_size) / static_cast<double>(s.stored_size);
+  state.counters["container_GBps"] = static_cast<double>(s.decoded_size) * state.iterations() / t_ours / 1e9;
+}
+BENCHMARK(BM_ZstdSectionDecode)->Arg(1 << 14)->Arg(1 << 20)->Arg(4 << 20)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();

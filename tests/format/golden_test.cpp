@@ -1,0 +1,100 @@
+// Golden files per container version (tests/golden/<version>/manifest.txt): files that must
+// decode to the sample bake, and files that must fail with a given diagnostic. The committed
+// bytes are read as they are; nothing here regenerates them.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "format_test_util.hpp"
+#include "overcast/format/container.hpp"
+#include "overcast/format/lighting.hpp"
+
+namespace overcast::format {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct GoldenCase {
+  fs::path file;
+  std::string expect;  // "valid" or "OVC####"
+};
+
+std::vector<GoldenCase> load_manifest(const fs::path& dir) {
+  std::vector<GoldenCase> out;
+  std::ifstream m(dir / "manifest.txt");
+  std::string line;
+  while (std::getline(m, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream in(line);
+    GoldenCase c;
+    std::string name;
+    in >> name >> c.expect;
+    c.file = dir / name;
+    out.push_back(c);
+  }
+  return out;
+}
+
+const fs::path kGolden = fs::path(OVERCAST_SOURCE_DIR) / "tests" / "golden";
+
+TEST(FormatGolden, EveryVersionFolderHasCases) {
+  int versions = 0;
+  for (const auto& d : fs::directory_iterator(kGolden)) {
+    if (!d.is_directory()) continue;
+    ++versions;
+    const auto cases = load_manifest(d.path());
+    EXPECT_GE(cases.size(), 10u) << d.path();
+    for (const auto& c : cases) EXPECT_TRUE(fs::exists(c.file)) << c.file;
+  }
+  EXPECT_GE(versions, 1);
+}
+
+TEST(FormatGolden, FilesDecodeOrFailAsRecorded) {
+  for (const auto& d : fs::directory_iterator(kGolden)) {
+    if (!d.is_directory()) continue;
+    for (const auto& c : load_manifest(d.path())) {
+      SCOPED_TRACE(c.file.string());
+      const auto report = validate_file(c.file.string());
+      auto opened = Container::open(c.file.string());
+      if (c.expect == "valid") {
+        EXPECT_TRUE(report.valid) << (report.diagnostics.empty() ? "" : report.diagnostics[0].message);
+        ASSERT_TRUE(opened) << to_string(opened.error());
+        auto back = read_bake(opened.value());
+        ASSERT_TRUE(back) << to_string(back.error());
+        const bool authoring = c.file.filename().string().find("noauth") == std::string::npos;
+        BakeData expected = testing::sample_bake(authoring);
+        expected.unknown_optional = back->unknown_optional;  // compared separately below
+        EXPECT_TRUE(testing::same_bake(expected, back.value()));
+        for (const auto& u : back->unknown_optional) {
+          EXPECT_FALSE(u.required());
+          EXPECT_FALSE(is_known_section_type(u.type));
+        }
+      } else {
+        ASSERT_FALSE(report.valid);
+        ASSERT_FALSE(report.diagnostics.empty());
+        EXPECT_EQ(error_code_name(report.diagnostics[0].code), c.expect) << report.diagnostics[0].message;
+        if (!opened) {
+          EXPECT_EQ(error_code_name(opened.error().code), c.expect);
+        }
+      }
+    }
+  }
+}
+
+TEST(FormatGolden, UnknownOptionalSectionOfMinor3IsKept) {
+  auto c = Container::open((kGolden / "1.0" / "valid_minor3_unknown_optional_noauth.ovc").string());
+  ASSERT_TRUE(c) << to_string(c.error());
+  EXPECT_EQ(c->version_minor(), 3);
+  auto back = read_bake(c.value());
+  ASSERT_TRUE(back);
+  ASSERT_EQ(back->unknown_optional.size(), 1u);
+  const auto& u = back->unknown_optional[0];
+  EXPECT_EQ(u.type, 4000u);
+  ASSERT_EQ(u.data.size(), 12u);
+  for (int i = 0; i < 12; ++i) EXPECT_EQ(std::to_integer<int>(u.data[i]), 0xA0 + i);
+}
+
+}  // namespace
+}  // namespace overcast::format
