@@ -1,0 +1,28 @@
+// Writing rendered images: OpenEXR (linear HDR, 32-bit float RGBA) and PNG (tonemapped, sRGB).
+// Both are written atomically (temporary file in the destination folder, then rename).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "overcast/vulkan/renderer.hpp"
+
+namespace overcast::vulkan {
+
+/// Linear -> display: exposure scale, Reinhard x / (1 + x) per channel, then the sRGB transfer
+/// curve, quantized to 8 bits with rounding. Non-finite and negative values map to 0.
+std::uint8_t tonemap_srgb8(float linear, float exposure = 1.0f);
+
+/// RGBA8 pixels of the tonemapped image (alpha = 255 * coverage).
+std::vector<std::uint8_t> tonemap_image(const Image& image, float exposure = 1.0f);
+
+Result<void> write_exr(const std::string& path, const Image& image);
+Result<void> write_png(const std::string& path, const Image& image, float exposure = 1.0f);
+/// By extension: ".exr" or ".png" (case-insensitive); kInvalidArgument otherwise.
+Result<void> write_image(const std::string& path, const Image& image, float exposure = 1.0f);
+
+/// Reads an EXR written by write_exr (tests, tools); RGBA float.
+Result<Image> read_exr(const std::string& path);
+
+}  // namespace overcast::vulkan
