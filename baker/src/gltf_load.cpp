@@ -157,9 +157,11 @@ Result<std::string> json_text(const std::string& path, const std::vector<std::ui
   return std::string(reinterpret_cast<const char*>(bytes.data() + 20), length);
 }
 
-/// Checks done on the raw JSON before tinygltf touches the file system.
-Result<void> precheck_json(const std::string& path, const std::string& text) {
-  const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
+/// Checks done on the raw JSON before tinygltf touches the file system. Returns the JSON to
+/// load: the same text, or a rewrite when Draco primitives carry an `indices` accessor without a
+/// bufferView (valid glTF, but tinygltf 2.7 rejects it; Draco supplies the faces anyway).
+Result<std::string> precheck_json(const std::string& path, const std::string& text) {
+  nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
   if (doc.is_discarded() || !doc.is_object()) return scene_error(path, "not a valid glTF JSON document");
   if (doc.contains("extensionsRequired")) {
     const auto& req = doc["extensionsRequired"];
@@ -187,7 +189,37 @@ Result<void> precheck_json(const std::string& path, const std::string& text) {
       }
     }
   }
-  return {};
+  bool rewritten = false;
+  if (doc.contains("meshes") && doc["meshes"].is_array()) {
+    for (auto& mesh : doc["meshes"]) {
+      if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+      for (auto& prim : mesh["primitives"]) {
+        if (prim.is_object() && prim.contains("extensions") && prim["extensions"].is_object() &&
+            prim["extensions"].contains("KHR_draco_mesh_compression") && prim.contains("indices")) {
+          prim.erase("indices");
+          rewritten = true;
+        }
+      }
+    }
+  }
+  return rewritten ? doc.dump() : text;
+}
+
+/// A .glb with its JSON chunk replaced (the BIN and any other chunks kept as they are).
+std::vector<std::uint8_t> replace_glb_json(const std::vector<std::uint8_t>& glb, std::string json) {
+  std::uint32_t old_length = 0;
+  std::memcpy(&old_length, glb.data() + 12, 4);
+  while (json.size() % 4 != 0) json.push_back(' ');
+  std::vector<std::uint8_t> out(glb.begin(), glb.begin() + 12);
+  const auto length = static_cast<std::uint32_t>(json.size());
+  const std::uint32_t type = 0x4E4F534Au;
+  out.insert(out.end(), reinterpret_cast<const std::uint8_t*>(&length), reinterpret_cast<const std::uint8_t*>(&length) + 4);
+  out.insert(out.end(), reinterpret_cast<const std::uint8_t*>(&type), reinterpret_cast<const std::uint8_t*>(&type) + 4);
+  out.insert(out.end(), json.begin(), json.end());
+  out.insert(out.end(), glb.begin() + 20 + static_cast<std::ptrdiff_t>(old_length), glb.end());
+  const auto total = static_cast<std::uint32_t>(out.size());
+  std::memcpy(out.data() + 8, &total, 4);
+  return out;
 }
 
 struct FsContext {
@@ -195,15 +227,18 @@ struct FsContext {
   std::string refused;
 };
 
+// tinygltf joins folder and uri as text; "a/../b" must not need "a" to exist.
+std::string normal_path(const std::string& p) { return std::filesystem::path(p).lexically_normal().string(); }
+
 bool fs_exists(const std::string& p, void*) {
   std::error_code ec;
-  return std::filesystem::is_regular_file(p, ec);
+  return std::filesystem::is_regular_file(normal_path(p), ec);
 }
 std::string fs_expand(const std::string& p, void*) { return p; }
 bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& p, void* user) {
   auto* ctx = static_cast<FsContext*>(user);
   std::error_code ec;
-  const std::filesystem::path canon = std::filesystem::weakly_canonical(p, ec);
+  const std::filesystem::path canon = std::filesystem::weakly_canonical(normal_path(p), ec);
   if (ec) {
     if (err) *err += "cannot resolve " + p;
     return false;
@@ -216,7 +251,7 @@ bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::strin
     if (err) *err += "file " + p + " is outside the scene's folder";
     return false;
   }
-  auto bytes = detail::read_file(p);
+  auto bytes = detail::read_file(canon.string());
   if (!bytes) {
     if (err) *err += bytes.error().message;
     return false;
@@ -726,6 +761,9 @@ Result<Scene> load_gltf(const std::string& path, const LoadOptions& options) {
   if (!text) return text.error();
   auto pre = precheck_json(path, *text);
   if (!pre) return pre.error();
+  std::vector<std::uint8_t> glb_rewritten;
+  if (binary && *pre != *text) glb_rewritten = replace_glb_json(*bytes, *pre);
+  const std::vector<std::uint8_t>& glb = glb_rewritten.empty() ? *bytes : glb_rewritten;
 
   std::error_code ec;
   FsContext fs_ctx;
@@ -739,9 +777,9 @@ Result<Scene> load_gltf(const std::string& path, const LoadOptions& options) {
   try {
     const std::string base = fs_ctx.root.string();
     if (binary) {
-      ok = gltf.LoadBinaryFromMemory(&model, &err, &warn, bytes->data(), static_cast<unsigned int>(bytes->size()), base);
+      ok = gltf.LoadBinaryFromMemory(&model, &err, &warn, glb.data(), static_cast<unsigned int>(glb.size()), base);
     } else {
-      ok = gltf.LoadASCIIFromString(&model, &err, &warn, text->data(), static_cast<unsigned int>(text->size()), base);
+      ok = gltf.LoadASCIIFromString(&model, &err, &warn, pre->data(), static_cast<unsigned int>(pre->size()), base);
     }
   } catch (const std::exception& e) {
     return scene_error(path, std::string("glTF parsing failed: ") + e.what());

@@ -129,7 +129,7 @@ glm::vec3 Sky::radiance(const glm::vec3& dir) const {
     case Kind::kUniform: return uniform_;
     case Kind::kCieOvercast: {
       const float cos_theta = dir.y;
-      if (cos_theta <= 0.0f) return glm::vec3(0.0f);
+      if (cos_theta < 0.0f) return glm::vec3(0.0f);
       return glm::vec3(zenith_ * (1.0f + 2.0f * cos_theta) / 3.0f);
     }
     case Kind::kEnvironment: {

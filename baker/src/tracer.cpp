@@ -63,7 +63,7 @@ void stratified_sphere(std::uint32_t n, std::uint64_t stream, std::span<glm::vec
 
 struct Tracer::Impl {
   const Scene* scene = nullptr;
-  const Sky* sky = nullptr;
+  Sky sky;  // a copy: environment texels are shared, not copied
   RTCDevice device = nullptr;
   RTCScene rtc = nullptr;
   std::vector<std::vector<glm::vec3>> face_normals;  // unit, per mesh per triangle (CCW front)
@@ -123,7 +123,7 @@ struct Tracer::Impl {
     glm::vec3 radiance(0.0f), throughput(1.0f);
     for (std::uint32_t b = 0;; ++b) {
       if (!h.hit) {
-        radiance += throughput * sky->radiance(d);
+        radiance += throughput * sky.radiance(d);
         break;
       }
       if (b >= bounces) break;
@@ -154,7 +154,7 @@ Tracer::~Tracer() = default;
 Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky) {
   auto impl = std::make_unique<Impl>();
   impl->scene = &scene;
-  impl->sky = &sky;
+  impl->sky = sky;
   impl->device = rtcNewDevice(nullptr);
   if (!impl->device) return Error{ErrorCode::kInvalidArgument, 0, "Embree device creation failed"};
   impl->rtc = rtcNewScene(impl->device);

@@ -1,1 +1,10 @@
-# Tests of the baker module: add overcast_add_gtest(...) here.
+# Tests of the baker module. baker_scene_tests cover what needs no codec record encoding
+# (loading, saving, sky, tracer); baker_bake_tests the whole bake into container data.
+overcast_add_gtest(NAME baker_scene_tests
+  SOURCES scene_test.cpp sky_test.cpp tracer_test.cpp
+  LIBS overcast::baker OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
+target_include_directories(baker_scene_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+overcast_add_gtest(NAME baker_bake_tests
+  SOURCES bake_test.cpp
+  LIBS overcast::baker OpenEXR::OpenEXR)
+target_include_directories(baker_bake_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -40,7 +40,7 @@ std::uint64_t stream_id(std::uint64_t seed, std::uint32_t phase, std::uint64_t i
 
 class Tracer {
  public:
-  /// Builds the BVH. The scene and sky must outlive the tracer (it keeps references).
+  /// Builds the BVH. The scene must outlive the tracer (it keeps a reference); the sky is copied.
   /// Fails (kInvalidArgument / kIo) when Embree cannot build the scene.
   static format::Result<Tracer> create(const Scene& scene, const Sky& sky);
 

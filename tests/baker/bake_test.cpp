@@ -1,0 +1,353 @@
+// Whole bakes: determinism, buried probes, sealed boxes and occlusion, file variants, cells.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "overcast/baker/bake.hpp"
+#include "overcast/codec/occlusion.hpp"
+#include "overcast/codec/probe_record.hpp"
+#include "overcast/codec/sh_ops.hpp"
+#include "overcast/codec/vertex_luminance.hpp"
+#include "overcast/format/container.hpp"
+#include "overcast/format/lighting.hpp"
+#include "scene_builders.hpp"
+
+namespace {
+
+using namespace overcast;
+namespace fs = std::filesystem;
+constexpr double kPi = 3.14159265358979323846;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("overcast_bake_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+baker::Scene test_scene() {
+  baker::Scene s;
+  test::add_window_room(s, glm::vec3(0.6f, 0.5f, 0.4f));
+  test::add_ground(s, 30.0f, glm::vec3(0.3f), -0.05f);
+  test::add_box(s, {6, 0, 0}, {7, 1, 1}, glm::vec3(0.5f), true);
+  return s;
+}
+
+std::vector<std::byte> container_bytes(const format::BakeData& d) {
+  auto sections = format::bake_sections(d);
+  EXPECT_TRUE(sections.ok()) << (sections.ok() ? "" : sections.error().message);
+  if (!sections.ok()) return {};
+  auto bytes = format::write_container(*sections);
+  EXPECT_TRUE(bytes.ok());
+  return bytes.ok() ? *bytes : std::vector<std::byte>{};
+}
+
+TEST(BakerBake, ByteIdenticalForAnyThreadCount) {
+  const baker::Scene scene = test_scene();
+  const baker::Sky sky = baker::Sky::cie_overcast(2.0f);
+  baker::BakeSettings s;
+  s.bounds = std::make_pair(glm::vec3(-1, 0.5f, -1), glm::vec3(7.5f, 2.5f, 5));
+  s.rays = 32;
+  s.bounces = 2;
+  s.occlusion_rays = 32;
+  s.cell = 3.0f;
+  s.keep_authoring = true;
+  std::vector<std::byte> reference;
+  for (unsigned threads : {1u, 2u, 3u, 8u}) {
+    s.threads = threads;
+    auto r = baker::bake(scene, sky, s);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_GT(r->report.vertices, 0u);
+    EXPECT_GT(r->data.cells.size(), 1u);
+    const auto bytes = container_bytes(r->data);
+    ASSERT_FALSE(bytes.empty());
+    if (reference.empty()) {
+      reference = bytes;
+    } else {
+      EXPECT_TRUE(bytes == reference) << "threads = " << threads;
+    }
+  }
+  s.seed = 2;
+  auto other = baker::bake(scene, sky, s);
+  ASSERT_TRUE(other.ok());
+  EXPECT_FALSE(container_bytes(other->data) == reference) << "the seed must matter";
+}
+
+TEST(BakerBake, BuriedProbesAreMovedOrInvalidated) {
+  baker::Scene scene;
+  test::add_box(scene, {0, 0, 0}, {4, 4, 4}, glm::vec3(0.5f), true);
+  baker::BakeSettings s;
+  s.probes = {{2, 2, 2}, {2, 2, 3.9f}, {2, 2, 6}};
+  s.rays = 64;
+  s.occlusion_rays = 32;
+  s.vertex_lighting = baker::VertexLighting::kNone;
+  auto r = baker::bake(scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->report.probes, 3u);
+  EXPECT_EQ(r->report.invalid_probes, 1u);
+  EXPECT_EQ(r->report.moved_probes, 1u);
+  // One cell, so the stored order is the given order.
+  ASSERT_EQ(r->data.probes.size(), 3u);
+  EXPECT_EQ(r->data.probes[0].flags, 0u);
+  EXPECT_EQ(r->data.probes[1].flags, format::kProbeValid | format::kProbeMoved);
+  EXPECT_GT(r->data.probes[1].position[2], 4.0f);  // now outside the +Z face
+  EXPECT_LT(r->data.probes[1].position[2], 4.2f);
+  EXPECT_EQ(r->data.probes[2].flags, format::kProbeValid);
+  // The invalid probe stores no light; the moved one sees the sky.
+  const codec::Sh3Rgb dead = codec::decode_probe_sh(r->data.probe_sh[0]);
+  EXPECT_NEAR(codec::sh3_irradiance(dead, {0, 1, 0}).y, 0.0f, 1e-3f);
+  EXPECT_GT(codec::sh3_irradiance(codec::decode_probe_sh(r->data.probe_sh[1]), {0, 0, 1}).y, 1.0f);
+}
+
+TEST(BakerBake, SealedBoxOnPlaneIsDarkAndHidesItsInside) {
+  baker::Scene scene;
+  test::add_ground(scene, 100.0f, glm::vec3(0.0f));
+  const glm::vec3 lo(0, 0.2f, 0), hi(4, 3, 4);
+  test::add_sealed_room(scene, lo, hi, 0.2f, glm::vec3(0.8f));
+  baker::BakeSettings s;
+  s.probes = {{1, 1, 1}, {2, 1.5f, 2}, {3.5f, 2.5f, 3.5f}, {-1.5f, 1.5f, 2}, {2, 1.5f, 5.5f}, {2, 5, 2}};
+  s.rays = 256;
+  s.bounces = 3;
+  s.occlusion_rays = 256;
+  s.occlusion_max_distance = 10.0f;
+  s.vertex_lighting = baker::VertexLighting::kNone;
+  s.keep_authoring = true;
+  auto r = baker::bake(scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->report.invalid_probes, 0u);
+  EXPECT_FLOAT_EQ(r->data.layout.occlusion_max_distance, 10.0f);
+  const glm::vec3 centre = (lo + hi) * 0.5f;
+  for (std::size_t i = 0; i < r->data.probes.size(); ++i) {
+    const glm::vec3 p(r->data.probes[i].position[0], r->data.probes[i].position[1], r->data.probes[i].position[2]);
+    const bool inside = glm::all(glm::greaterThan(p, lo)) && glm::all(glm::lessThan(p, hi));
+    const codec::Sh3Rgb sh = codec::decode_probe_sh(r->data.probe_sh[i]);
+    if (inside) {
+      for (glm::vec3 n : {glm::vec3(0, 1, 0), glm::vec3(0, -1, 0), glm::vec3(1, 0, 0), glm::vec3(0, 0, -1)}) {
+        EXPECT_NEAR(codec::sh3_irradiance(sh, n).y, 0.0f, 1e-3f) << "probe " << i;
+      }
+      for (int c = 0; c < codec::kSh3Count; ++c) EXPECT_EQ(r->data.authoring_sh[i].c[c], glm::vec3(0.0f));
+      continue;
+    }
+    // Outside: the sky is seen, and the occlusion record says the box's inside is hidden.
+    EXPECT_GT(codec::sh3_irradiance(sh, {0, 1, 0}).y, 1.0f) << "probe " << i;
+    const codec::OcclusionFit fit = codec::decode_occlusion(r->data.occlusion[i], r->data.layout.occlusion_max_distance);
+    for (glm::vec3 target : {centre, glm::vec3(1, 1, 1), glm::vec3(3, 2.5f, 3)}) {
+      const glm::vec3 d = glm::normalize(target - p);
+      const float dist = glm::length(target - p);
+      const float depth = codec::occlusion_depth(fit, d);
+      EXPECT_LT(depth, dist) << "probe " << i << " sees the inside of the box";
+      EXPECT_LT(codec::occlusion_visibility(depth, dist), 0.5f) << "probe " << i;
+    }
+  }
+}
+
+TEST(BakerBake, GltfGlbAndDracoGiveTheSameLighting) {
+  const fs::path dir = temp_dir("variants");
+  const baker::Scene original = test_scene();
+  baker::BakeSettings s;
+  s.probes = {{2, 1.5f, 2}, {3, 1, 3}, {-2, 1, 2}, {6.5f, 1.5f, 0.5f}};
+  s.rays = 512;
+  s.bounces = 2;
+  s.occlusion_rays = 64;
+  s.vertex_lighting = baker::VertexLighting::kNone;
+  s.keep_authoring = true;
+  const baker::Sky sky = baker::Sky::cie_overcast(1.0f);
+  std::vector<baker::BakeOutput> outs;
+  for (auto [name, opt] : {std::pair{"a.gltf", baker::SaveOptions{false, false, 14}}, std::pair{"a.glb", baker::SaveOptions{true, false, 14}},
+                           std::pair{"a_draco.glb", baker::SaveOptions{true, true, 14}}}) {
+    const std::string path = (dir / name).string();
+    ASSERT_TRUE(baker::save_gltf(original, path, opt).ok());
+    auto scene = baker::load_gltf(path);
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    auto r = baker::bake(*scene, sky, s);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    outs.push_back(std::move(*r));
+  }
+  // .gltf and .glb hold the same floats: the same records.
+  ASSERT_EQ(outs[0].data.probe_sh.size(), outs[1].data.probe_sh.size());
+  for (std::size_t i = 0; i < outs[0].data.probe_sh.size(); ++i) {
+    EXPECT_EQ(outs[0].data.probe_sh[i].bytes, outs[1].data.probe_sh[i].bytes);
+    EXPECT_EQ(outs[0].data.occlusion[i].bits, outs[1].data.occlusion[i].bits);
+  }
+  // Draco moves vertices by up to half a quantization step (mm): the same random paths see
+  // almost the same scene, so the irradiance agrees to well under a percent of the sky's.
+  for (std::size_t i = 0; i < outs[0].data.authoring_sh.size(); ++i) {
+    for (glm::vec3 n : {glm::vec3(0, 1, 0), glm::vec3(1, 0, 0), glm::vec3(0, 0, -1), glm::vec3(0, -1, 0)}) {
+      const float a = codec::sh3_irradiance(outs[0].data.authoring_sh[i], n).y;
+      const float b = codec::sh3_irradiance(outs[2].data.authoring_sh[i], n).y;
+      EXPECT_NEAR(a, b, 0.03f * static_cast<float>(kPi)) << "probe " << i;
+    }
+  }
+  fs::remove_all(dir);
+}
+
+TEST(BakerBake, VertexLuminanceUnderOpenSky) {
+  baker::Scene scene;
+  test::add_ground(scene, 1000.0f, glm::vec3(0.0f));
+  baker::BakeSettings s;
+  s.probes = {{0, 1, 0}};
+  s.rays = 1024;
+  s.occlusion_rays = 0;
+  s.keep_authoring = true;
+  const float L = 1.5f;
+  auto r = baker::bake(scene, baker::Sky::uniform(glm::vec3(L)), s);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->report.vertices, 4u);
+  ASSERT_EQ(r->data.vertices.size(), 4u);
+  ASSERT_EQ(r->data.authoring_vertex.size(), 8u);
+  EXPECT_TRUE(r->data.occlusion.empty());
+  for (std::size_t v = 0; v < 4; ++v) {
+    // The dominant light of a uniform upper hemisphere points along the normal, so the hybrid
+    // rule base + directional * max(0, n.l) must give the irradiance pi L.
+    const float base = r->data.authoring_vertex[2 * v], dir = r->data.authoring_vertex[2 * v + 1];
+    EXPECT_NEAR(base + dir, kPi * L, 0.02 * kPi * L) << "vertex " << v;
+    EXPECT_GE(base, 0.0f);
+    EXPECT_GE(dir, 0.0f);
+    const codec::VertexLuminance dec = codec::decode_vertex_luminance(r->data.vertices[v]);
+    EXPECT_NEAR(dec.base + dec.directional, base + dir, 0.02 * (base + dir));
+  }
+}
+
+TEST(BakerBake, StreamingCellsAreContiguousRanges) {
+  const baker::Scene scene = test_scene();
+  baker::BakeSettings s;
+  s.spacing = 1.0f;
+  s.rays = 8;
+  s.bounces = 0;
+  s.occlusion_rays = 8;
+  s.cell = 2.0f;
+  auto r = baker::bake(scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const format::BakeData& d = r->data;
+  ASSERT_EQ(d.cells.size(), d.streaming.cell_count);
+  EXPECT_EQ(d.layout.kind, static_cast<std::uint32_t>(format::ProbeLayoutKind::kGrid));
+  EXPECT_EQ(std::uint64_t{d.layout.dims[0]} * d.layout.dims[1] * d.layout.dims[2], d.probes.size());
+  std::uint32_t next_probe = 0, next_mesh = 0;
+  std::uint64_t next_vertex = 0;
+  const glm::vec3 origin(d.streaming.origin[0], d.streaming.origin[1], d.streaming.origin[2]);
+  for (std::size_t c = 0; c < d.cells.size(); ++c) {
+    const format::StreamingCell& cell = d.cells[c];
+    EXPECT_EQ(cell.first_probe, next_probe);
+    EXPECT_EQ(cell.first_mesh, next_mesh);
+    EXPECT_EQ(cell.first_vertex, next_vertex);
+    next_probe += cell.probe_count;
+    next_mesh += cell.mesh_count;
+    next_vertex += cell.vertex_count;
+    for (std::uint32_t i = cell.first_probe; i < cell.first_probe + cell.probe_count; ++i) {
+      const glm::vec3 p(d.probes[i].position[0], d.probes[i].position[1], d.probes[i].position[2]);
+      const glm::ivec3 coord(glm::floor((p - origin) / d.streaming.cell_size));
+      EXPECT_EQ(coord, glm::ivec3(cell.coord[0], cell.coord[1], cell.coord[2]));
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_GE(p[a], cell.bounds_min[a]);
+        EXPECT_LE(p[a], cell.bounds_max[a]);
+      }
+    }
+    std::uint64_t verts = 0;
+    for (std::uint32_t m = cell.first_mesh; m < cell.first_mesh + cell.mesh_count; ++m) {
+      EXPECT_EQ(d.meshes[m].cell, c);
+      EXPECT_EQ(d.meshes[m].first_vertex, cell.first_vertex + verts);
+      verts += d.meshes[m].vertex_count;
+    }
+    EXPECT_EQ(verts, cell.vertex_count);
+  }
+  EXPECT_EQ(next_probe, d.probes.size());
+  EXPECT_EQ(next_mesh, d.meshes.size());
+  EXPECT_EQ(next_mesh, scene.meshes.size());
+  EXPECT_EQ(next_vertex, d.vertices.size());
+  EXPECT_EQ(d.vertices.size(), scene.vertex_count());
+  // Rays per phase add up to the total.
+  std::uint64_t rays = 0;
+  for (const auto& ph : r->report.phases) rays += ph.rays_traced;
+  EXPECT_EQ(rays, r->report.rays_traced);
+  EXPECT_EQ(r->report.phases.size(), 3u);
+}
+
+TEST(BakerBake, WritesAValidContainerWithMetadata) {
+  const fs::path dir = temp_dir("write");
+  baker::Scene scene = test_scene();
+  ASSERT_TRUE(baker::save_gltf(scene, (dir / "s.glb").string(), {true, false, 14}).ok());
+  auto loaded = baker::load_gltf((dir / "s.glb").string());
+  ASSERT_TRUE(loaded.ok());
+  baker::BakeSettings s;
+  s.spacing = 2.0f;
+  s.rays = 16;
+  s.occlusion_rays = 16;
+  s.keep_authoring = true;
+  auto r = baker::bake(*loaded, baker::Sky::cie_overcast(1.0f), s);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const std::string out = (dir / "s.ovc").string();
+  auto w = baker::write_bake(out, *r);
+  ASSERT_TRUE(w.ok()) << w.error().message;
+  const format::ValidationReport report = format::validate_file(out);
+  EXPECT_TRUE(report.valid) << (report.diagnostics.empty() ? "" : report.diagnostics[0].message);
+  auto c = format::Container::open(out);
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  auto back = format::read_bake(*c);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->probes.size(), r->data.probes.size());
+  EXPECT_EQ(back->authoring_sh.size(), r->data.probes.size());
+  EXPECT_NE(back->metadata_json.find("\"xxh3\""), std::string::npos);
+  char hash[17];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(loaded->source_hash));
+  EXPECT_NE(back->metadata_json.find(hash), std::string::npos);
+  EXPECT_NE(back->metadata_json.find("\"rays\": 16"), std::string::npos) << back->metadata_json;
+  fs::remove_all(dir);
+}
+
+TEST(BakerBake, SettingsOutOfRangeAreRefused) {
+  const baker::Scene scene = test_scene();
+  const baker::Sky sky = baker::Sky::uniform(glm::vec3(1.0f));
+  auto refuse = [&](baker::BakeSettings s, const char* what) {
+    auto r = baker::bake(scene, sky, s);
+    EXPECT_FALSE(r.ok()) << what;
+    if (!r.ok()) EXPECT_NE(r.error().message.find("bake settings"), std::string::npos) << r.error().message;
+  };
+  baker::BakeSettings s;
+  s.spacing = 0;
+  refuse(s, "spacing 0");
+  s = {};
+  s.rays = 0;
+  refuse(s, "rays 0");
+  s = {};
+  s.occlusion_rays = 3;
+  refuse(s, "3 occlusion rays");
+  s = {};
+  s.spacing = 0.001f;
+  refuse(s, "a grid of billions");
+  s = {};
+  s.probes = {{0, std::nanf(""), 0}};
+  refuse(s, "NaN probe");
+  s = {};
+  s.bounds = std::make_pair(glm::vec3(1), glm::vec3(0));
+  refuse(s, "inverted bounds");
+  auto empty = baker::bake(baker::Scene{}, sky, {});
+  EXPECT_FALSE(empty.ok());
+}
+
+TEST(BakerBake, ProbeFilesJsonAndCsv) {
+  const fs::path dir = temp_dir("probes");
+  std::ofstream(dir / "a.json") << "[[1, 2, 3], [4, 5, 6]]";
+  std::ofstream(dir / "b.json") << R"({"probes": [{"position": [1, 2, 3]}, [7, 8, 9]]})";
+  std::ofstream(dir / "c.csv") << "x,y,z\n1,2,3\n# comment\n\n4, 5, 6\r\n";
+  for (const char* f : {"a.json", "b.json", "c.csv"}) {
+    auto r = baker::load_probe_positions((dir / f).string());
+    ASSERT_TRUE(r.ok()) << f << ": " << r.error().message;
+    ASSERT_EQ(r->size(), 2u);
+    EXPECT_EQ((*r)[0], glm::vec3(1, 2, 3));
+  }
+  std::ofstream(dir / "bad.json") << "[[1, 2]]";
+  std::ofstream(dir / "bad.csv") << "1,2,3\n1,2,x\n";
+  std::ofstream(dir / "empty.csv") << "x,y,z\n";
+  std::ofstream(dir / "p.txt") << "1,2,3\n";
+  for (const char* f : {"bad.json", "bad.csv", "empty.csv", "p.txt", "absent.json"}) {
+    auto r = baker::load_probe_positions((dir / f).string());
+    ASSERT_FALSE(r.ok()) << f;
+    EXPECT_NE(r.error().message.find(f), std::string::npos) << r.error().message;
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace

@@ -1,0 +1,71 @@
+// Scenes generated in code for the baker tests.
+#pragma once
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include "overcast/baker/scene.hpp"
+
+namespace overcast::test {
+
+/// A quad a, b, c, d (counter-clockwise seen from the front) as one mesh instance.
+inline void add_quad(baker::Scene& s, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d, glm::vec3 albedo) {
+  baker::MeshInstance m;
+  m.gltf_node = m.gltf_mesh = static_cast<std::uint32_t>(s.meshes.size());
+  m.positions = {a, b, c, d};
+  const glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
+  m.normals = {n, n, n, n};
+  m.uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  m.indices = {0, 1, 2, 0, 2, 3};
+  m.albedo_factor = albedo;
+  s.meshes.push_back(m);
+}
+
+/// Horizontal plane y = height, |x|, |z| <= half, facing up.
+inline void add_ground(baker::Scene& s, float half, glm::vec3 albedo, float height = 0.0f) {
+  add_quad(s, {-half, height, half}, {half, height, half}, {half, height, -half}, {-half, height, -half}, albedo);
+}
+
+/// Axis-aligned box [lo, hi] of 6 quads; outward = true faces outwards (a solid), false inwards
+/// (the inside of a room).
+inline void add_box(baker::Scene& s, glm::vec3 lo, glm::vec3 hi, glm::vec3 albedo, bool outward) {
+  const glm::vec3 p[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {lo.x, hi.y, lo.z},
+                          {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
+  // Outward-facing quads (counter-clockwise seen from outside).
+  const int f[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 4, 7, 3}, {1, 2, 6, 5}, {0, 1, 5, 4}, {3, 7, 6, 2}};
+  for (const auto& q : f) {
+    if (outward) {
+      add_quad(s, p[q[0]], p[q[1]], p[q[2]], p[q[3]], albedo);
+    } else {
+      add_quad(s, p[q[3]], p[q[2]], p[q[1]], p[q[0]], albedo);
+    }
+  }
+}
+
+/// A closed room: solid walls of `thickness` around the empty interior [lo, hi].
+inline void add_sealed_room(baker::Scene& s, glm::vec3 lo, glm::vec3 hi, float thickness, glm::vec3 albedo) {
+  add_box(s, lo - glm::vec3(thickness), hi + glm::vec3(thickness), albedo, true);
+  add_box(s, lo, hi, albedo, false);
+}
+
+/// Interior of a room [0,4] x [0,3] x [0,4] (inward faces) whose +X wall has a window
+/// y in [1, 2], z in [1.5, 2.5]; all surfaces albedo `albedo`.
+inline void add_window_room(baker::Scene& s, glm::vec3 albedo) {
+  const float X = 4, Y = 3, Z = 4;
+  // floor, ceiling, -X, -Z, +Z walls (inward)
+  add_quad(s, {0, 0, 0}, {0, 0, Z}, {X, 0, Z}, {X, 0, 0}, albedo);
+  add_quad(s, {0, Y, 0}, {X, Y, 0}, {X, Y, Z}, {0, Y, Z}, albedo);
+  add_quad(s, {0, 0, 0}, {0, Y, 0}, {0, Y, Z}, {0, 0, Z}, albedo);
+  add_quad(s, {0, 0, 0}, {X, 0, 0}, {X, Y, 0}, {0, Y, 0}, albedo);
+  add_quad(s, {0, 0, Z}, {0, Y, Z}, {X, Y, Z}, {X, 0, Z}, albedo);
+  // +X wall facing -X, around the window hole.
+  auto wall = [&](float y0, float y1, float z0, float z1) {
+    add_quad(s, {X, y0, z0}, {X, y0, z1}, {X, y1, z1}, {X, y1, z0}, albedo);
+  };
+  wall(0, 1, 0, Z);
+  wall(2, Y, 0, Z);
+  wall(1, 2, 0, 1.5f);
+  wall(1, 2, 2.5f, Z);
+}
+
+}  // namespace overcast::test

@@ -1,0 +1,324 @@
+// glTF loading and saving: hierarchy, primitives, Draco, textures, and every refusal.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "overcast/baker/scene.hpp"
+#include "scene_builders.hpp"
+
+namespace {
+
+using namespace overcast;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("overcast_baker_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string base64(const std::vector<unsigned char>& in) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  std::size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const unsigned v = (in[i] << 16) | (in[i + 1] << 8) | in[i + 2];
+    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], t[(v >> 6) & 63], t[v & 63]};
+  }
+  if (i + 1 == in.size()) {
+    const unsigned v = in[i] << 16;
+    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], '=', '='};
+  } else if (i + 2 == in.size()) {
+    const unsigned v = (in[i] << 16) | (in[i + 1] << 8);
+    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], t[(v >> 6) & 63], '='};
+  }
+  return out;
+}
+
+template <class T>
+void append(std::vector<unsigned char>& buf, const std::vector<T>& v) {
+  const auto* p = reinterpret_cast<const unsigned char*>(v.data());
+  buf.insert(buf.end(), p, p + v.size() * sizeof(T));
+}
+
+void write_text(const fs::path& p, const std::string& s) {
+  std::ofstream out(p, std::ios::binary);
+  out << s;
+}
+
+/// A one-triangle document: buffer 0 holds 3 float3 positions at offset 0.
+json one_triangle(const std::vector<float>& pos, const std::string& uri) {
+  json j;
+  j["asset"] = {{"version", "2.0"}};
+  j["buffers"] = json::array({{{"byteLength", pos.size() * 4}, {"uri", uri}}});
+  j["bufferViews"] = json::array({{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", pos.size() * 4}}});
+  j["accessors"] = json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", pos.size() / 3}, {"type", "VEC3"}}});
+  j["meshes"] = json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", 0}}}}})}}});
+  j["nodes"] = json::array({{{"mesh", 0}}});
+  j["scenes"] = json::array({{{"nodes", json::array({0})}}});
+  j["scene"] = 0;
+  return j;
+}
+
+std::string data_uri(const std::vector<float>& v) {
+  std::vector<unsigned char> b;
+  append(b, v);
+  return "data:application/octet-stream;base64," + base64(b);
+}
+
+std::string load_error(const fs::path& p) {
+  auto r = baker::load_gltf(p.string());
+  return r.ok() ? std::string("(loaded)") : r.error().message;
+}
+
+TEST(BakerScene, NodeHierarchyMatrixTrsAndPrimitives) {
+  const fs::path dir = temp_dir("hierarchy");
+  // Primitive 0: indexed (unsigned short), primitive 1: non-indexed.
+  const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 0, -1, 0, 1, 0, 1, 1, 0, 0, 1, -1};
+  const std::vector<std::uint16_t> idx = {0, 1, 2, 0};  // padded to 4-byte multiple
+  std::vector<unsigned char> buf;
+  append(buf, pos);
+  append(buf, idx);
+  json j;
+  j["asset"] = {{"version", "2.0"}};
+  j["buffers"] = json::array({{{"byteLength", buf.size()}, {"uri", "data:application/octet-stream;base64," + base64(buf)}}});
+  j["bufferViews"] = json::array({{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 72}},
+                                  {{"buffer", 0}, {"byteOffset", 72}, {"byteLength", 6}}});
+  j["accessors"] = json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}},
+                                {{"bufferView", 0}, {"byteOffset", 36}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}},
+                                {{"bufferView", 1}, {"componentType", 5123}, {"count", 3}, {"type", "SCALAR"}}});
+  j["materials"] = json::array({{{"pbrMetallicRoughness", {{"baseColorFactor", {0.25, 0.5, 0.75, 1.0}}}}}});
+  j["meshes"] = json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", 0}}}, {"indices", 2}, {"material", 0}},
+                                                          {{"attributes", {{"POSITION", 1}}}}})}}});
+  const double s45 = std::sqrt(0.5);
+  j["nodes"] = json::array({{{"children", {1}}, {"translation", {10, 0, 0}}, {"rotation", {0, s45, 0, s45}}, {"scale", {2, 2, 2}}},
+                            {{"mesh", 0}, {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 5, 0, 1}}}});
+  j["scenes"] = json::array({{{"nodes", {0}}}});
+  j["scene"] = 0;
+  write_text(dir / "h.gltf", j.dump());
+  auto scene = baker::load_gltf((dir / "h.gltf").string());
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  ASSERT_EQ(scene->meshes.size(), 2u);
+  // world = T(10,0,0) Ry(90) S(2) T(0,5,0): (x, y, z) -> (10 + 2z, 2(y + 5), -2x).
+  auto expect = [](glm::vec3 p) { return glm::vec3(10 + 2 * p.z, 2 * (p.y + 5), -2 * p.x); };
+  for (int m = 0; m < 2; ++m) {
+    const auto& inst = scene->meshes[m];
+    EXPECT_EQ(inst.gltf_node, 1u);
+    EXPECT_EQ(inst.gltf_mesh, 0u);
+    EXPECT_EQ(inst.gltf_primitive, static_cast<unsigned>(m));
+    ASSERT_EQ(inst.positions.size(), 3u);
+    ASSERT_EQ(inst.indices.size(), 3u);
+    for (int v = 0; v < 3; ++v) {
+      const glm::vec3 want = expect({pos[9 * m + 3 * v], pos[9 * m + 3 * v + 1], pos[9 * m + 3 * v + 2]});
+      EXPECT_NEAR(glm::length(inst.positions[v] - want), 0.0f, 1e-5f) << "mesh " << m << " vertex " << v;
+    }
+    // Rotation keeps the winding; the generated normal follows the transformed triangle.
+    const glm::vec3 n = glm::normalize(glm::cross(inst.positions[1] - inst.positions[0], inst.positions[2] - inst.positions[0]));
+    EXPECT_NEAR(glm::dot(inst.normals[0], n), 1.0f, 1e-5f);
+  }
+  EXPECT_FLOAT_EQ(scene->meshes[0].albedo_factor.x, 0.25f);
+  EXPECT_FLOAT_EQ(scene->meshes[0].albedo_factor.z, 0.75f);
+  EXPECT_FLOAT_EQ(scene->meshes[1].albedo_factor.y, 1.0f);
+  EXPECT_NE(scene->source_hash, 0u);
+  fs::remove_all(dir);
+}
+
+baker::Scene textured_scene() {
+  baker::Scene s;
+  test::add_window_room(s, glm::vec3(0.7f, 0.6f, 0.5f));
+  test::add_ground(s, 20.0f, glm::vec3(0.3f), -0.01f);
+  baker::AlbedoTexture tex;
+  tex.width = 2;
+  tex.height = 2;
+  tex.texels = {glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1), glm::vec3(0.5f, 0.5f, 0.5f)};
+  s.textures.push_back(tex);
+  s.meshes.back().albedo_texture = 0;
+  return s;
+}
+
+TEST(BakerScene, SaveAndLoadAsGltfGlbAndDraco) {
+  const fs::path dir = temp_dir("roundtrip");
+  const baker::Scene original = textured_scene();
+  struct Variant {
+    const char* name;
+    baker::SaveOptions options;
+    float tolerance;
+  };
+  // 14-bit Draco positions over the ~40 m extent: steps of 40 / 2^14 = 2.4 mm.
+  const Variant variants[] = {{"s.gltf", {false, false, 14}, 0.0f}, {"s.glb", {true, false, 14}, 0.0f},
+                              {"s_draco.glb", {true, true, 14}, 40.0f / 16384.0f}, {"s_draco.gltf", {false, true, 14}, 40.0f / 16384.0f}};
+  for (const Variant& v : variants) {
+    const std::string path = (dir / v.name).string();
+    auto saved = baker::save_gltf(original, path, v.options);
+    ASSERT_TRUE(saved.ok()) << saved.error().message;
+    auto loaded = baker::load_gltf(path);
+    ASSERT_TRUE(loaded.ok()) << v.name << ": " << loaded.error().message;
+    ASSERT_EQ(loaded->meshes.size(), original.meshes.size()) << v.name;
+    EXPECT_EQ(loaded->triangle_count(), original.triangle_count());
+    for (std::size_t m = 0; m < original.meshes.size(); ++m) {
+      const auto& a = original.meshes[m];
+      const auto& b = loaded->meshes[m];
+      ASSERT_EQ(b.positions.size(), a.positions.size());
+      EXPECT_EQ(b.albedo_factor, a.albedo_factor);
+      EXPECT_EQ(b.albedo_texture, a.albedo_texture);
+      // Draco may reorder points: match every loaded triangle to an original one by position.
+      for (std::size_t t = 0; t < b.triangle_count(); ++t) {
+        float best = std::numeric_limits<float>::max();
+        for (std::size_t u = 0; u < a.triangle_count(); ++u) {
+          for (int rot = 0; rot < 3; ++rot) {  // same winding, any starting corner
+            float worst = 0.0f;
+            for (int k = 0; k < 3; ++k) {
+              worst = std::max(worst, glm::length(b.positions[b.indices[3 * t + (k + rot) % 3]] - a.positions[a.indices[3 * u + k]]));
+            }
+            best = std::min(best, worst);
+          }
+        }
+        EXPECT_LE(best, v.tolerance * 1.8f + 1e-6f) << v.name << " mesh " << m << " triangle " << t;
+      }
+    }
+    ASSERT_EQ(loaded->textures.size(), 1u);
+    for (std::size_t i = 0; i < 4; ++i) {
+      // 8-bit sRGB storage: within half a step after decoding.
+      EXPECT_NEAR(loaded->textures[0].texels[i].x, original.textures[0].texels[i].x, 0.01f);
+      EXPECT_NEAR(loaded->textures[0].texels[i].y, original.textures[0].texels[i].y, 0.01f);
+    }
+  }
+  fs::remove_all(dir);
+}
+
+TEST(BakerScene, TextureSamplingRepeats) {
+  baker::AlbedoTexture t;
+  t.width = 2;
+  t.height = 1;
+  t.texels = {glm::vec3(1, 0, 0), glm::vec3(0, 1, 0)};
+  EXPECT_EQ(t.sample({0.25f, 0.5f}), glm::vec3(1, 0, 0));
+  EXPECT_EQ(t.sample({0.75f, 0.5f}), glm::vec3(0, 1, 0));
+  EXPECT_EQ(t.sample({1.25f, 3.5f}), glm::vec3(1, 0, 0));
+  EXPECT_EQ(t.sample({-0.25f, 0.5f}), glm::vec3(0, 1, 0));
+  EXPECT_EQ(baker::AlbedoTexture{}.sample({0.5f, 0.5f}), glm::vec3(1.0f));
+}
+
+TEST(BakerScene, UriThatLeavesTheFolderIsRefused) {
+  const fs::path dir = temp_dir("uri");
+  fs::create_directories(dir / "scene");
+  std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  {
+    std::ofstream bin(dir / "outside.bin", std::ios::binary);
+    bin.write(reinterpret_cast<const char*>(pos.data()), 36);
+  }
+  write_text(dir / "scene" / "up.gltf", one_triangle(pos, "../outside.bin").dump());
+  EXPECT_NE(load_error(dir / "scene" / "up.gltf").find("leaves the scene's folder"), std::string::npos)
+      << load_error(dir / "scene" / "up.gltf");
+  write_text(dir / "scene" / "pct.gltf", one_triangle(pos, "%2E%2E/outside.bin").dump());
+  EXPECT_NE(load_error(dir / "scene" / "pct.gltf").find("leaves the scene's folder"), std::string::npos);
+  write_text(dir / "scene" / "deep.gltf", one_triangle(pos, "a/../../outside.bin").dump());
+  EXPECT_NE(load_error(dir / "scene" / "deep.gltf").find("leaves the scene's folder"), std::string::npos);
+  write_text(dir / "scene" / "abs.gltf", one_triangle(pos, (dir / "outside.bin").string()).dump());
+  EXPECT_NE(load_error(dir / "scene" / "abs.gltf").find("absolute"), std::string::npos);
+  write_text(dir / "scene" / "file.gltf", one_triangle(pos, "file:///etc/passwd").dump());
+  EXPECT_NE(load_error(dir / "scene" / "file.gltf").find("absolute or remote"), std::string::npos);
+  // A symbolic link inside the folder that points outside is refused by the file reader.
+  fs::create_symlink(dir / "outside.bin", dir / "scene" / "link.bin");
+  write_text(dir / "scene" / "link.gltf", one_triangle(pos, "link.bin").dump());
+  EXPECT_NE(load_error(dir / "scene" / "link.gltf").find("outside the scene's folder"), std::string::npos)
+      << load_error(dir / "scene" / "link.gltf");
+  // The same file inside the folder, and a ./sub/.. path that stays inside, load.
+  fs::copy_file(dir / "outside.bin", dir / "scene" / "inside.bin");
+  write_text(dir / "scene" / "ok.gltf", one_triangle(pos, "./x/../inside.bin").dump());
+  EXPECT_EQ(load_error(dir / "scene" / "ok.gltf"), "(loaded)");
+  fs::remove_all(dir);
+}
+
+TEST(BakerScene, UnsupportedRequiredExtensionIsRefused) {
+  const fs::path dir = temp_dir("ext");
+  const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  json j = one_triangle(pos, data_uri(pos));
+  j["extensionsUsed"] = {"KHR_materials_unlit", "EXT_future_thing"};
+  j["extensionsRequired"] = {"EXT_future_thing"};
+  write_text(dir / "e.gltf", j.dump());
+  const std::string err = load_error(dir / "e.gltf");
+  EXPECT_NE(err.find("unsupported extension 'EXT_future_thing'"), std::string::npos) << err;
+  EXPECT_NE(err.find("e.gltf"), std::string::npos);
+  // Used-but-not-required extensions are fine.
+  j.erase("extensionsRequired");
+  write_text(dir / "e.gltf", j.dump());
+  EXPECT_EQ(load_error(dir / "e.gltf"), "(loaded)");
+  fs::remove_all(dir);
+}
+
+TEST(BakerScene, BadScenesGiveErrorsNamingFileAndProblem) {
+  const fs::path dir = temp_dir("bad");
+  const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  struct Case {
+    std::string name;
+    json doc;
+    std::string expect;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"missing_buffer", one_triangle(pos, "nowhere.bin"), "nowhere.bin"});
+  {
+    json j = one_triangle(pos, data_uri(pos));
+    j["accessors"][0]["count"] = 4;  // 48 bytes from a 36-byte view
+    cases.push_back({"accessor_range", j, "out of range"});
+  }
+  {
+    json j = one_triangle(pos, data_uri(pos));
+    j["accessors"][0]["bufferView"] = 7;
+    cases.push_back({"accessor_view", j, "bufferView"});
+  }
+  {
+    json j = one_triangle(pos, data_uri(pos));
+    j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 3;
+    cases.push_back({"accessor_index", j, "accessor 3 does not exist"});
+  }
+  {
+    const std::vector<float> degenerate = {0, 0, 0, 1, 1, 1, 2, 2, 2};  // collinear
+    cases.push_back({"degenerate", one_triangle(degenerate, data_uri(degenerate)), "degenerate"});
+  }
+  {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const std::vector<float> bad = {0, 0, 0, nan, 0, 0, 0, 1, 0};
+    cases.push_back({"nan", one_triangle(bad, data_uri(bad)), "NaN"});
+  }
+  {
+    json j = one_triangle(pos, data_uri(pos));
+    j["nodes"][0]["mesh"] = 5;
+    cases.push_back({"mesh_index", j, "mesh 5"});
+  }
+  {
+    const std::vector<float> six = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+    json j = one_triangle(six, data_uri(six));
+    cases.push_back({"not_multiple_of_3", j, "multiple of 3"});
+  }
+  for (const Case& c : cases) {
+    const fs::path p = dir / (c.name + ".gltf");
+    write_text(p, c.doc.dump());
+    const std::string err = load_error(p);
+    EXPECT_NE(err.find(c.expect), std::string::npos) << c.name << ": " << err;
+    EXPECT_NE(err.find(p.string()), std::string::npos) << c.name << ": " << err;
+  }
+  write_text(dir / "garbage.gltf", "{ not json");
+  EXPECT_NE(load_error(dir / "garbage.gltf").find("not a valid glTF"), std::string::npos);
+  write_text(dir / "short.glb", std::string("glTF\x02\0\0\0", 8));
+  EXPECT_NE(load_error(dir / "short.glb").find("glb"), std::string::npos) << load_error(dir / "short.glb");
+  EXPECT_NE(load_error(dir / "absent.gltf").find("cannot open"), std::string::npos);
+  // Dropping degenerate triangles is available on request.
+  const std::vector<float> mixed = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 1, 1, 1, 2, 2, 2};
+  write_text(dir / "mixed.gltf", one_triangle(mixed, data_uri(mixed)).dump());
+  auto dropped = baker::load_gltf((dir / "mixed.gltf").string(), {true});
+  ASSERT_TRUE(dropped.ok()) << dropped.error().message;
+  EXPECT_EQ(dropped->triangle_count(), 1u);
+  fs::remove_all(dir);
+}
+
+}  // namespace
