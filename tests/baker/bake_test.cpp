@@ -215,6 +215,7 @@ TEST(BakerBake, StreamingCellsAreContiguousRanges) {
   const baker::Scene scene = test_scene();
   baker::BakeSettings s;
   s.spacing = 1.0f;
+  s.bounds = std::make_pair(glm::vec3(-3, -1, -3), glm::vec3(9, 3, 6));
   s.rays = 8;
   s.bounces = 0;
   s.occlusion_rays = 8;
@@ -273,6 +274,7 @@ TEST(BakerBake, WritesAValidContainerWithMetadata) {
   ASSERT_TRUE(loaded.ok());
   baker::BakeSettings s;
   s.spacing = 2.0f;
+  s.bounds = std::make_pair(glm::vec3(-2, 0, -2), glm::vec3(8, 3, 6));
   s.rays = 16;
   s.occlusion_rays = 16;
   s.keep_authoring = true;
@@ -303,7 +305,9 @@ TEST(BakerBake, SettingsOutOfRangeAreRefused) {
   auto refuse = [&](baker::BakeSettings s, const char* what) {
     auto r = baker::bake(scene, sky, s);
     EXPECT_FALSE(r.ok()) << what;
-    if (!r.ok()) EXPECT_NE(r.error().message.find("bake settings"), std::string::npos) << r.error().message;
+    if (!r.ok()) {
+      EXPECT_NE(r.error().message.find("bake settings"), std::string::npos) << r.error().message;
+    }
   };
   baker::BakeSettings s;
   s.spacing = 0;
