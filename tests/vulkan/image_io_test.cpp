@@ -1,0 +1,122 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "overcast/vulkan/image_io.hpp"
+#include "overcast/vulkan/vulkan_backend.hpp"
+
+namespace overcast::vulkan {
+namespace {
+
+std::string tmp_dir() {
+  const auto d = std::filesystem::path(OVERCAST_BINARY_DIR) / "tests" / "vulkan" / "io";
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+Image gradient(std::uint32_t w, std::uint32_t h) {
+  Image img;
+  img.width = w;
+  img.height = h;
+  for (std::uint32_t y = 0; y < h; ++y)
+    for (std::uint32_t x = 0; x < w; ++x) img.rgba.insert(img.rgba.end(), {0.01f * x, 100.0f * y, 1e-4f, (x + y) % 2 * 1.0f});
+  return img;
+}
+
+TEST(ImageIo, ExrRoundTripIsExactFloat) {
+  const Image img = gradient(17, 9);
+  const std::string path = tmp_dir() + "/g.exr";
+  ASSERT_TRUE(write_image(path, img).ok());
+  auto back = read_exr(path);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->width, 17u);
+  EXPECT_EQ(back->height, 9u);
+  EXPECT_EQ(back->rgba, img.rgba);
+}
+
+TEST(ImageIo, TonemapIsSrgbOfReinhard) {
+  EXPECT_EQ(tonemap_srgb8(0.0f), 0);
+  EXPECT_EQ(tonemap_srgb8(-1.0f), 0);
+  EXPECT_EQ(tonemap_srgb8(std::nanf("")), 0);
+  EXPECT_EQ(tonemap_srgb8(INFINITY), 255);
+  // x = 1 -> 0.5 after Reinhard -> sRGB 0.7354 -> 188.
+  EXPECT_EQ(tonemap_srgb8(1.0f), 188);
+  // Linear segment: 0.001 -> 0.000999 -> 12.92 * 0.000999 * 255 = 3.29 -> 3.
+  EXPECT_EQ(tonemap_srgb8(0.001f), 3);
+  EXPECT_EQ(tonemap_srgb8(0.5f, 2.0f), tonemap_srgb8(1.0f));
+  for (float x = 0.0f; x < 50.0f; x += 0.37f) EXPECT_LE(tonemap_srgb8(x), tonemap_srgb8(x + 0.37f));
+}
+
+TEST(ImageIo, PngIsWrittenAndBadPathsAreErrors) {
+  const Image img = gradient(8, 4);
+  const std::string path = tmp_dir() + "/g.png";
+  ASSERT_TRUE(write_image(path, img).ok());
+  std::ifstream f(path, std::ios::binary);
+  char sig[8] = {};
+  f.read(sig, 8);
+  EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+  auto bad = write_image(tmp_dir() + "/no/such/dir/x.png", img);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().code, ErrorCode::kIo);
+  EXPECT_NE(bad.error().message.find("x.png"), std::string::npos);
+  EXPECT_EQ(write_image(tmp_dir() + "/x.tiff", img).error().code, ErrorCode::kInvalidArgument);
+  EXPECT_FALSE(write_exr(tmp_dir() + "/no/such/dir/x.exr", img).ok());
+  EXPECT_FALSE(read_exr(path).ok());  // a PNG is not an EXR: error, no crash
+  // No temporary files left behind by failures or successes.
+  for (const auto& e : std::filesystem::directory_iterator(tmp_dir()))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+}
+
+TEST(VulkanDevice, SelectionErrorsAreClear) {
+  auto list = list_vulkan_devices();
+  if (!list) GTEST_SKIP() << "no Vulkan driver: " << list.error().message;
+  VulkanOptions o;
+  o.device = static_cast<int>(list->size()) + 3;
+  auto r = make_vulkan_renderer(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::kNoDevice);
+  EXPECT_NE(r.error().message.find("requested"), std::string::npos) << r.error().message;
+  ::setenv(kDeviceEnvVar, "not-a-number", 1);
+  auto e = make_vulkan_renderer({});
+  ::unsetenv(kDeviceEnvVar);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.error().message.find(kDeviceEnvVar), std::string::npos);
+  if (!list->empty() && (*list)[0].usable) {
+    ::setenv(kDeviceEnvVar, "0", 1);
+    auto ok = make_vulkan_renderer({});
+    ::unsetenv(kDeviceEnvVar);
+    ASSERT_TRUE(ok.ok()) << ok.error().message;
+    EXPECT_EQ((*ok)->stats().device_name, (*list)[0].name);
+  }
+}
+
+TEST(VulkanDevice, InvalidScenesAndRequestsAreRejected) {
+  auto cpu = make_cpu_renderer();
+  Scene s;
+  Mesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  m.normals = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
+  m.indices = {0, 1, 3};
+  s.meshes = {m};
+  s.lighting.boxes.resize(1);
+  auto r = cpu->set_scene(s);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("index 3"), std::string::npos) << r.error().message;
+  s.meshes[0].indices = {0, 1, 2};
+  s.meshes[0].atlas_box = 4;
+  EXPECT_FALSE(cpu->set_scene(s).ok());
+  s.meshes[0].atlas_box = 0;
+  ASSERT_TRUE(cpu->set_scene(s).ok());
+  RenderRequest req;
+  req.width = 0;
+  EXPECT_FALSE(cpu->render(req).ok());
+  req.width = 8;
+  req.camera.target = req.camera.eye;
+  EXPECT_FALSE(cpu->render(req).ok());
+}
+
+}  // namespace
+}  // namespace overcast::vulkan

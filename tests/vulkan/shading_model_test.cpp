@@ -1,0 +1,203 @@
+// The shading model's steps against closed forms and facts.md vectors (independent oracles:
+// brute-force quadrature, the published constants).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "overcast/vulkan/constants_shading.hpp"
+#include "overcast/vulkan/shading_model.hpp"
+#include "test_scenes.hpp"
+
+namespace overcast::vulkan {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+TEST(ShadingModel, TripleTensorHas83NonZeroEntriesAnd25Distinct) {
+  int nonzero = 0, distinct = 0;
+  for (int i = 0; i < 9; ++i)
+    for (int j = 0; j < 9; ++j)
+      for (int k = 0; k < 9; ++k) {
+        const double g = sh3_triple_integral(i, j, k);
+        EXPECT_NEAR(g, sh3_triple_integral(j, i, k), 1e-12);
+        EXPECT_NEAR(g, sh3_triple_integral(k, j, i), 1e-12);
+        if (g != 0.0) {
+          ++nonzero;
+          if (i <= j && j <= k) ++distinct;
+        }
+      }
+  EXPECT_EQ(nonzero, 83);
+  EXPECT_EQ(distinct, 25);
+  // Gamma_00k = y0 * delta_0k: integral of y0^3 = 1 / sqrt(4 pi).
+  EXPECT_NEAR(sh3_triple_integral(0, 0, 0), 1.0 / std::sqrt(4.0 * kPi), 1e-12);
+}
+
+TEST(ShadingModel, MaskTimesOneIntegratesToHemisphereSolidAngle) {
+  codec::Sh3Rgb one;
+  one.c[0] = glm::vec3(3.544907702f);  // the projection of the constant 1
+  for (const glm::vec3 n : {glm::vec3(0, 0, 1), glm::normalize(glm::vec3(0.3f, -0.5f, 0.8f))}) {
+    const codec::Sh3Rgb h = mask_hemisphere(one, n);
+    // The integral of f over the sphere is sqrt(4 pi) f_0.
+    EXPECT_NEAR(h.c[0].x * 3.544907702f, 2.0 * kPi, 1e-4);
+    // The product of 1 and the mask is the mask: g00 = sqrt(pi), g1m = pi Y1m(n), g2m = 0.
+    const codec::Sh3 y = codec::sh3_basis(n);
+    EXPECT_NEAR(h.c[0].y, 1.772454f, 1e-5f);
+    for (int i = 1; i < 4; ++i) EXPECT_NEAR(h.c[i].z, kPi * y.c[i], 1e-5);
+    for (int i = 4; i < 9; ++i) EXPECT_NEAR(h.c[i].x, 0.0f, 1e-5f);
+  }
+}
+
+TEST(ShadingModel, MaskMatchesBruteForceProjection) {
+  // Project f(w) * step(dot(w, n)) by dense Monte Carlo (stratified) and compare with the
+  // triple product. Only bands 0-1 of the true product are exact under SH3 truncation of the
+  // mask (its band 2 is 0 but higher bands are not), so compare the SH3 product of the SH3
+  // truncations: i.e. the projection of f_sh3(w) * mask_sh3(w).
+  std::mt19937 rng(7);
+  std::normal_distribution<float> g;
+  codec::Sh3Rgb f;
+  for (auto& c : f.c) c = glm::vec3(g(rng), g(rng), g(rng));
+  const glm::vec3 n = glm::normalize(glm::vec3(0.2f, 0.9f, -0.4f));
+  const codec::Sh3 yn = codec::sh3_basis(n);
+  codec::Sh3 mask;
+  mask.c[0] = 1.772453851f;
+  for (int i = 1; i < 4; ++i) mask.c[i] = codec::kPi * yn.c[i];
+  codec::Sh3Rgb brute;
+  const int kZ = 200, kPhi = 400;
+  for (int a = 0; a < kZ; ++a)
+    for (int b = 0; b < kPhi; ++b) {
+      const float z = 1.0f - 2.0f * (a + 0.5f) / kZ, r = std::sqrt(1.0f - z * z);
+      const float ph = 2.0f * codec::kPi * (b + 0.5f) / kPhi;
+      const glm::vec3 w(r * std::cos(ph), r * std::sin(ph), z);
+      const glm::vec3 value = codec::sh3_evaluate(f, w) * codec::sh3_evaluate(mask, w);
+      codec::sh3_accumulate(brute, w, value, 4.0f * codec::kPi / (kZ * kPhi));
+    }
+  const codec::Sh3Rgb h = mask_hemisphere(f, n);
+  for (int i = 0; i < 9; ++i)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(h.c[i][c], brute.c[i][c], 2e-3f) << i << "," << c;
+}
+
+TEST(ShadingModel, DominantLightOfPureNormalizedLightExtractsExactly) {
+  // facts.md: (16 pi / 17) y(+z) = (0.834096, 0, 1.444697, 0, 0, 0, 1.865095, 0, 0).
+  const codec::Sh3Rgb plus_z = test::sky_and_light(glm::vec3(0.0f), {0, 0, 1}, glm::vec3(1.0f));
+  const float expected[9] = {0.834096f, 0, 1.444697f, 0, 0, 0, 1.865095f, 0, 0};
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(plus_z.c[i].x, expected[i], 1e-5f);
+  EXPECT_NEAR(kDominantLightScale, 16.0 * kPi / 17.0, 1e-6);
+  EXPECT_NEAR(kDominantLeastSquares, 867.0 / (316.0 * kPi), 1e-7);
+  std::mt19937 rng(3);
+  std::normal_distribution<float> g;
+  for (int t = 0; t < 20; ++t) {
+    const glm::vec3 d = glm::normalize(glm::vec3(g(rng), g(rng), g(rng)));
+    const glm::vec3 color(0.5f + t * 0.1f, 1.0f, 2.0f);
+    const codec::Sh3Rgb f = test::sky_and_light(glm::vec3(0.0f), d, color);
+    const glm::vec3 dd = dominant_direction(f);
+    EXPECT_NEAR(glm::dot(dd, d), 1.0f, 1e-5f);
+    const glm::vec3 c = dominant_intensity(f, dd);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(c[k], color[k], 1e-4f * color[k]);
+    // Band 0 does not take part: adding a sky changes nothing.
+    const glm::vec3 c2 = dominant_intensity(test::sky_and_light(glm::vec3(0.7f), d, color), dd);
+    EXPECT_NEAR(c2.y, color.y, 1e-4f);
+  }
+}
+
+TEST(ShadingModel, IrradianceTermsOfPureLightFacingIt) {
+  // Extraction without masking/deringing: ambient ~0, the light gives irradiance pi at n = d,
+  // i.e. exit radiance exactly 1 for albedo 1 (the normalization of facts.md).
+  Features f = Features::none();
+  f.dominant = true;
+  const glm::vec3 d = glm::normalize(glm::vec3(0.3f, 0.8f, -0.2f));
+  const IrradianceTerms t = irradiance_terms(test::sky_and_light(glm::vec3(0.0f), d, glm::vec3(1.0f)), d, f);
+  EXPECT_NEAR(t.dominant_color.x, kPi, 1e-3);
+  EXPECT_NEAR(t.n_dot_l, 1.0f, 1e-5f);
+  EXPECT_NEAR(t.ambient.x, 0.0f, 1e-4f);
+  // All features off: plain SH3 irradiance; a uniform sky L gives pi L whatever the normal.
+  const IrradianceTerms sky = irradiance_terms(test::sky_and_light(glm::vec3(0.25f), d, glm::vec3(0.0f)),
+                                               glm::vec3(0, -1, 0), Features::none());
+  EXPECT_NEAR(sky.ambient.y, 0.25 * kPi, 1e-5);
+}
+
+TEST(ShadingModel, DeringFractionFallsAwayFromTheLight) {
+  EXPECT_FLOAT_EQ(dering_fraction(1.0f), 1.0f);
+  EXPECT_FLOAT_EQ(dering_fraction(kDeringCosFull), 1.0f);
+  EXPECT_FLOAT_EQ(dering_fraction(kDeringCosZero), 0.0f);
+  EXPECT_FLOAT_EQ(dering_fraction(-1.0f), 0.0f);
+  EXPECT_NEAR(dering_fraction(0.5f * (kDeringCosZero + kDeringCosFull)), 0.5f, 1e-6f);
+  for (float x = -1.0f; x < 1.0f; x += 0.01f) EXPECT_LE(dering_fraction(x), dering_fraction(x + 0.01f) + 1e-7f);
+}
+
+TEST(ShadingModel, HybridCombination) {
+  const glm::vec3 probe(0.6f, 0.3f, 0.1f);
+  const glm::vec3 e = combine_hybrid_lit({1.0f, 2.0f}, 0.5f, 0.5f, probe);
+  // luminance(e) = base + directional * n.l * visibility = 1.5; chroma preserved.
+  EXPECT_NEAR(codec::luminance(e), 1.5f, 1e-5f);
+  EXPECT_NEAR(e.x / e.y, 2.0f, 1e-5f);
+  EXPECT_EQ(combine_hybrid_lit({1.0f, 0.0f}, 1.0f, 1.0f, glm::vec3(0.0f)), glm::vec3(1.0f));  // white when dark
+  EXPECT_NEAR(codec::luminance(combine_hybrid_lit({1.0f, 2.0f}, -0.3f, 1.0f, probe)), 1.0f, 1e-5f);
+}
+
+TEST(ShadingModel, AtlasTrilinearReproducesCornersAndLinearFields) {
+  AtlasBox box;
+  box.center = {1.0f, 2.0f, 3.0f};
+  const float c = std::cos(0.4f), s = std::sin(0.4f);
+  box.axes = {glm::vec3(c, 0, -s), glm::vec3(0, 1, 0), glm::vec3(s, 0, c)};
+  box.half_extent = {0.5f, 1.0f, 2.0f};
+  AtlasBlock block;
+  for (int k = 0; k < 8; ++k) block[k].c[0] = glm::vec3(float(k & 1), float((k >> 1) & 1), float(k >> 2));
+  // Corner k sits at centre + sum (+-half) axes, and the block's value there is corner k's.
+  for (int k = 0; k < 8; ++k) {
+    glm::vec3 p = box.center;
+    for (int a = 0; a < 3; ++a) p += box.axes[a] * (((k >> a) & 1) ? 1.0f : -1.0f) * box.half_extent[a];
+    const glm::vec3 t = box_local(box, p);
+    const codec::Sh3Rgb v = sample_atlas_block(block, t);
+    EXPECT_NEAR(glm::length(v.c[0] - block[k].c[0]), 0.0f, 1e-5f);
+  }
+  // A field linear in each local coordinate is reproduced exactly at the centre and beyond (clamped).
+  EXPECT_NEAR(sample_atlas_block(block, box_local(box, box.center)).c[0].x, 0.5f, 1e-6f);
+  EXPECT_NEAR(sample_atlas_block(block, box_local(box, box.center + box.axes[0] * 10.0f)).c[0].x, 1.0f, 1e-6f);
+}
+
+TEST(ShadingModel, ProbeInterpolationAndOcclusion) {
+  Probe a, b;
+  a.position = {0, 0, 0};
+  b.position = {2, 0, 0};
+  a.radiance.c[0] = glm::vec3(1.0f);
+  b.radiance.c[0] = glm::vec3(3.0f);
+  AtlasBox box;  // centred between them
+  box.center = {1, 0, 0};
+  std::vector<Probe> probes = {a, b};
+  // Midway and symmetric: equal weights.
+  EXPECT_NEAR(interpolate_probes(probes, box, {1, 0, 0}, true).c[0].x, 2.0f, 1e-5f);
+  // An occlusion cube for b with a wall 0.5 m towards -x hides b from the point.
+  std::vector<Probe> occluded = probes;
+  occluded[1].has_occlusion = true;
+  occluded[1].occlusion.primary = {-1, 0, 0};
+  occluded[1].occlusion.secondary = {0, 1, 0};
+  occluded[1].occlusion.depth = {0.5f, 5, 5, 5, 5, 5};
+  EXPECT_NEAR(interpolate_probes(occluded, box, {1, 0, 0}, true).c[0].x, 1.0f, 1e-5f);
+  EXPECT_NEAR(interpolate_probes(occluded, box, {1, 0, 0}, false).c[0].x, 2.0f, 1e-5f);
+  // The cube depth: equal faces give a sphere; along an axis, that face's depth.
+  EXPECT_NEAR(occlusion_cube_depth(occluded[1].occlusion, {-1, 0, 0}), 0.5f, 1e-6f);
+  EXPECT_NEAR(occlusion_cube_depth(occluded[1].occlusion, glm::normalize(glm::vec3(-1, 1, 0))), 2.75f, 1e-5f);
+  EXPECT_FLOAT_EQ(occlusion_weight(1.0f, 0.5f), 1.0f);
+  EXPECT_FLOAT_EQ(occlusion_weight(1.0f, 1.5f), 0.0f);
+  EXPECT_NEAR(occlusion_weight(1.0f, 1.0f), 0.5f, 1e-6f);
+}
+
+TEST(ShadingModel, FeatureParsing) {
+  auto f = Features::parse("-masking,-cone");
+  ASSERT_TRUE(f.ok());
+  EXPECT_FALSE(f->masking);
+  EXPECT_FALSE(f->cone_dominant);
+  EXPECT_FALSE(f->cone_direct);
+  EXPECT_TRUE(f->dominant && f->dering && f->occlusion && f->hybrid);
+  auto g = Features::parse("none,+hybrid");
+  ASSERT_TRUE(g.ok());
+  EXPECT_EQ(g->to_string(), "hybrid");
+  EXPECT_EQ(Features::parse("all")->to_string(), Features{}.to_string());
+  auto bad = Features::parse("masking,sparkles");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("sparkles"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace overcast::vulkan
