@@ -67,12 +67,21 @@ struct FieldPos {
 };
 constexpr FieldPos band1_pos(int k) {  // k = 3 (i - 1) + channel, 0..8
   return k == 8 ? FieldPos{5, 0}
-                : FieldPos{static_cast<std::uint8_t>(1 + k / 2), static_cast<std::uint8_t>(7 * (k % 2))};
+                : FieldPos{static_cast<std::uint8_t>(1 + k / 2),
+                           static_cast<std::uint8_t>(kProbeShBand1Stride * static_cast<std::uint32_t>(k % 2))};
 }
 constexpr FieldPos band2_pos(int k) {  // k = 3 (i - 4) + channel, 0..14
-  return k >= 12 ? FieldPos{5, static_cast<std::uint8_t>(7 + 6 * (k - 12))}
-                 : FieldPos{static_cast<std::uint8_t>(1 + k / 3), static_cast<std::uint8_t>(14 + 6 * (k % 3))};
+  return k >= 12 ? FieldPos{5, static_cast<std::uint8_t>(kProbeShBand2Word5Shift +
+                                                         kProbeShBand2Stride * static_cast<std::uint32_t>(k - 12))}
+                 : FieldPos{static_cast<std::uint8_t>(1 + k / 3),
+                            static_cast<std::uint8_t>(kProbeShBand2FirstShift +
+                                                      kProbeShBand2Stride * static_cast<std::uint32_t>(k % 3))};
 }
+static_assert(kProbeShBand2Word5Shift + 3 * kProbeShBand2Stride <= kProbeShRange1Shift &&
+                  kProbeShRange1Shift + kProbeShRange1Bits <= kProbeShRange2Shift &&
+                  kProbeShRange2Shift + kProbeShRange2Bits == 32 && kProbeShBand2FirstShift + 3 * kProbeShBand2Stride == 32 &&
+                  2 * kProbeShBand1Stride == kProbeShBand2FirstShift,
+              "every word is filled exactly, no field crosses a word boundary");
 
 float channel(const glm::vec3& v, int ch) { return ch == 0 ? v.x : (ch == 1 ? v.y : v.z); }
 

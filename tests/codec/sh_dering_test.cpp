@@ -160,3 +160,23 @@ TEST(Sh3Dering, UnfixableInputKeepsBandZero) {
   EXPECT_EQ(out.c[0], -1.0f);
   EXPECT_EQ(out.c[2], 0.0f);
 }
+
+// One window per probe: when only the red channel rings, green and blue get the same window
+// (so the probe's colour does not shift band by band).
+TEST(Sh3Dering, OneWindowForAllChannels) {
+  oc::Sh3Rgb f;
+  const oc::Sh3 o = oracle();
+  for (int i = 0; i < 9; ++i) f.c[i] = glm::vec3(o.c[i], 0.0f, 0.0f);
+  f.c[0].y = f.c[0].z = 1.0f;  // flat green and blue
+  f.c[2].y = 0.3f;             // green has a gentle gradient that needs no window by itself
+  glm::vec2 h;
+  const oc::Sh3Rgb out = oc::sh3_dering(f, &h);
+  EXPECT_LT(h.x, 1.0f);
+  EXPECT_NEAR(out.c[2].y, 0.3f * h.x, 1e-7f);
+  EXPECT_NEAR(out.c[6].x, o.c[6] * h.y, 1e-7f);
+  oc::Sh3 green;
+  for (int i = 0; i < 9; ++i) green.c[i] = f.c[i].y;
+  glm::vec2 hg;
+  oc::sh3_dering(green, &hg);
+  EXPECT_EQ(hg, glm::vec2(1.0f));
+}

@@ -21,6 +21,13 @@ inline constexpr int32_t kProbeShBand1Offset = 64;
 inline constexpr int32_t kProbeShBand2Offset = 32;
 inline constexpr float kProbeShBand1Steps = 63.0f;
 inline constexpr float kProbeShBand2Steps = 31.0f;
+// Field positions. Words 1..4: band-1 codes 2(w-1) + j at bit kProbeShBand1Stride * j (j = 0, 1),
+// band-2 codes 3(w-1) + j at bit kProbeShBand2FirstShift + kProbeShBand2Stride * j (j = 0..2).
+// Word 5: band-1 code 8 at bit 0, band-2 codes 12 + j at kProbeShBand2Word5Shift + 6 j.
+inline constexpr std::uint32_t kProbeShBand1Stride = 7;
+inline constexpr std::uint32_t kProbeShBand2FirstShift = 14;
+inline constexpr std::uint32_t kProbeShBand2Stride = 6;
+inline constexpr std::uint32_t kProbeShBand2Word5Shift = 7;
 // Ranges: range = kProbeShRangeNMax * exp2(-code / kProbeShRangeNPerOctave).
 inline constexpr std::uint32_t kProbeShRange1Shift = 25;
 inline constexpr std::uint32_t kProbeShRange1Bits = 4;

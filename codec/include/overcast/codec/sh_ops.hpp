@@ -75,6 +75,7 @@ Sh3Rgb sh3_apply_window(const Sh3Rgb& f, const glm::vec2& window);
 /// Global minimum of an SH3 function over the unit sphere. On the sphere an SH3 function is
 /// c + b.x + x^T Q x, so the minimum is a trust-region subproblem solved exactly (eigenbasis of
 /// Q plus a secular-equation root, hard case included), not sampled. `where` gets the argmin.
+/// Non-finite input returns NaN (and `where` = +Y).
 float sh3_minimum(const Sh3& f, glm::vec3* where = nullptr);
 
 /// Runtime deringing: the fraction (0..1) of the dominant light to extract at a surface whose
