@@ -57,9 +57,6 @@ std::uint32_t quantize(float x, float range, int steps, int offset) {
   return static_cast<std::uint32_t>(static_cast<int>(q) + offset);
 }
 
-float dequantize(std::uint32_t code, float range, float steps, int offset) {
-  return static_cast<float>(static_cast<int>(code) - offset) / steps * range;
-}
 
 // Field positions inside words 1..5 (no field crosses a word boundary).
 struct FieldPos {
@@ -175,26 +172,26 @@ Sh3Rgb decode_probe_sh(const ProbeShRecord& record) {
   const float range_1 = kRange1[(w[5] >> kProbeShRange1Shift) & ((1u << kProbeShRange1Bits) - 1u)];
   const float range_2 = kRange2[(w[5] >> kProbeShRange2Shift) & ((1u << kProbeShRange2Bits) - 1u)];
 
-  Sh3Rgb out;
-  const float to_radiance[3] = {1.0f / (kCosine[0] * kProbeShY00), m / (kCosine[1] * kProbeShY00),
-                                m / (kCosine[2] * kProbeShY00)};
-  out.c[0] = glm::vec3(dc[0], dc[1], dc[2]) * to_radiance[0];
-  for (int i = 1; i < kSh3Count; ++i) {
-    const int l = sh3_band(i);
-    float v[3];
-    for (int ch = 0; ch < 3; ++ch) {
-      if (l == 1) {
-        const FieldPos p = band1_pos(3 * (i - 1) + ch);
-        v[ch] = dequantize((w[p.word] >> p.shift) & ((1u << kProbeShBand1Bits) - 1u), range_1, kProbeShBand1Steps,
-                           kProbeShBand1Offset);
-      } else {
-        const FieldPos p = band2_pos(3 * (i - 4) + ch);
-        v[ch] = dequantize((w[p.word] >> p.shift) & ((1u << kProbeShBand2Bits) - 1u), range_2, kProbeShBand2Steps,
-                           kProbeShBand2Offset);
-      }
-    }
-    out.c[i] = glm::vec3(v[0], v[1], v[2]) * to_radiance[l];
+  // One scale per band folds dequantization, the band-0 normalization and the cosine factor.
+  const float s1 = range_1 / kProbeShBand1Steps * m / (kCosine[1] * kProbeShY00);
+  const float s2 = range_2 / kProbeShBand2Steps * m / (kCosine[2] * kProbeShY00);
+  int q1[9], q2[15];
+  for (int k = 0; k < 9; ++k) {
+    const FieldPos p = band1_pos(k);
+    q1[k] = static_cast<int>((w[p.word] >> p.shift) & ((1u << kProbeShBand1Bits) - 1u)) - kProbeShBand1Offset;
   }
+  for (int k = 0; k < 15; ++k) {
+    const FieldPos p = band2_pos(k);
+    q2[k] = static_cast<int>((w[p.word] >> p.shift) & ((1u << kProbeShBand2Bits) - 1u)) - kProbeShBand2Offset;
+  }
+  Sh3Rgb out;
+  out.c[0] = glm::vec3(dc[0], dc[1], dc[2]) * (1.0f / (kCosine[0] * kProbeShY00));
+  for (int i = 1; i < 4; ++i)
+    out.c[i] = glm::vec3(static_cast<float>(q1[3 * (i - 1)]), static_cast<float>(q1[3 * (i - 1) + 1]),
+                         static_cast<float>(q1[3 * (i - 1) + 2])) * s1;
+  for (int i = 4; i < kSh3Count; ++i)
+    out.c[i] = glm::vec3(static_cast<float>(q2[3 * (i - 4)]), static_cast<float>(q2[3 * (i - 4) + 1]),
+                         static_cast<float>(q2[3 * (i - 4) + 2])) * s2;
   return out;
 }
 
