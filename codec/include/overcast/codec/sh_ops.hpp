@@ -63,7 +63,8 @@ Sh3Rgb sh3_remove_light(const Sh3Rgb& radiance, const DominantLight& light);
 /// width w (weakest window) that makes the reconstruction non-negative everywhere, one window
 /// for all three channels. Returns the windowed function; `window_out` (optional) gets h_1, h_2
 /// ((1, 1) when the input already is non-negative). Input that no width >= 2 can fix (negative
-/// mean, not a plausible radiance) keeps band 0 only and reports window (0, 0).
+/// mean, not a plausible radiance) keeps band 0 only and reports window (0, 0); so does
+/// non-finite input. Deterministic; about 70 us per probe on one core.
 Sh3Rgb sh3_dering(const Sh3Rgb& radiance, glm::vec2* window_out = nullptr);
 Sh3 sh3_dering(const Sh3& f, glm::vec2* window_out = nullptr);
 /// The sinc^4 window of width w > 0 as (h_1, h_2); h_0 is 1.
