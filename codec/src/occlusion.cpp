@@ -206,8 +206,63 @@ OcclusionRecord encode_occlusion(const OcclusionFit& fit, float max_distance) {
   return detail::encode_occlusion(fit, max_distance, kLayoutV1);
 }
 
+namespace {
+
+// Version 1 decode in float with tables: the per-sample runtime path (and what a shader does).
+// It agrees with the generic double path to float rounding (tests: EncodeOfDecodeIsIdentity).
+struct V1Tables {
+  std::array<float, 1u << kOcclusionDepthBits> depth_ratio{};
+  std::array<float, 1u << kOcclusionRotationBits> cos_rot{}, sin_rot{};
+  V1Tables() {
+    for (std::uint32_t c = 0; c < depth_ratio.size(); ++c)
+      depth_ratio[c] = dequantize_depth(c, 1.0f, kLayoutV1);
+    for (std::uint32_t r = 0; r < cos_rot.size(); ++r) {
+      const double a = kHalfPiD * r / static_cast<double>(cos_rot.size());
+      cos_rot[r] = static_cast<float>(std::cos(a));
+      sin_rot[r] = static_cast<float>(std::sin(a));
+    }
+  }
+};
+
+const V1Tables& v1_tables() {
+  static const V1Tables t;
+  return t;
+}
+
+}  // namespace
+
 OcclusionFit decode_occlusion(OcclusionRecord record, float max_distance) {
-  return detail::decode_occlusion(record, max_distance, kLayoutV1);
+  const V1Tables& tab = v1_tables();
+  const float maxd = sanitize_max(max_distance);
+  const std::uint64_t bits = record.bits;
+  const auto index = static_cast<std::uint32_t>(bits & 0xFFFFu);
+  const auto rot = static_cast<std::uint32_t>((bits >> kOcclusionSfBits) & ((1u << kOcclusionRotationBits) - 1u));
+
+  // SF point `index` of kOcclusionSfPoints: z = 1 - (2i + 1) / N is exact in float (N = 2^17),
+  // and the azimuth fraction frac(i * golden) is exact to 2^-32 in 32-bit fixed point.
+  const float u = static_cast<float>(2u * index + 1u) * (1.0f / static_cast<float>(kOcclusionSfPoints));
+  const float z = 1.0f - u;
+  const float r = std::sqrt(u * (2.0f - u));  // sqrt(1 - z^2) without cancellation near the pole
+  const std::uint32_t frac = index * kOcclusionSfGoldenFrac32;  // wraps mod 2^32
+  const float phi = static_cast<float>(frac) * 1.46291807926715968e-9f;  // 2 pi / 2^32
+  const float px = std::cos(phi) * r, py = std::sin(phi) * r;
+
+  // Reference tangent basis (see reference_basis), then the stored rotation.
+  const float a = -1.0f / (1.0f + z);
+  const float b = px * py * a;
+  const float b1x = 1.0f + px * px * a, b1y = b, b1z = -px;
+  const float b2x = b, b2y = 1.0f + py * py * a, b2z = -py;
+  const float c = tab.cos_rot[rot], s = tab.sin_rot[rot];
+
+  OcclusionFit fit;
+  fit.primary = {px, py, z};
+  fit.secondary = {c * b1x + s * b2x, c * b1y + s * b2y, c * b1z + s * b2z};
+  unsigned shift = kOcclusionSfBits + kOcclusionRotationBits;
+  for (std::size_t f = 0; f < 6; ++f) {
+    fit.depth[f] = tab.depth_ratio[(bits >> shift) & kOcclusionDepthMaxCode] * maxd;
+    shift += kOcclusionDepthBits;
+  }
+  return fit;
 }
 
 float occlusion_depth(const OcclusionFit& fit, const glm::vec3& d) {

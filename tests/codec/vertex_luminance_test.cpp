@@ -74,7 +74,7 @@ TEST(VertexLuminance, GoldenBytesVersion1) {
       {1.0f, 0.0f, 0x00008000u},
       {0.0f, 1.0f, 0x80000000u},
       {2.0f, 0.5f, 0x78008800u},        // 32768+2048 = 0x8800, 32768-2048 = 0x7800
-      {65536.0f, 1.0f / 65536.0f, 0x0000FFFFu | (1u << 16)},  // clamp to max; 2^-16 -> code 0? see below
+      {65536.0f, 1.0f / 65536.0f, 0x0000FFFFu | (1u << 16)},  // over max clamps; see below
   };
   // 2^-16 is below code 1 (2^-15.9995) by 0.03%: nearer to code 1 than to 0, so code 1.
   for (const auto& g : golden) {

@@ -1,0 +1,350 @@
+// Occlusion record benchmarks and the layout study behind spec/records/occlusion.md.
+//   bench_occlusion                 throughput: fit per probe (256 rays), NNLS, encode/decode,
+//                                   SF inverse, decode + visibility vs the float reference
+//   bench_occlusion --study         error tables on synthetic probes (rooms, near a wall,
+//                                   corridors, open sky over ground) for candidate layouts
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "overcast/codec/nnls.hpp"
+#include "overcast/codec/occlusion.hpp"
+#include "overcast/codec/spherical_fibonacci.hpp"
+
+namespace oc = overcast::codec;
+
+// Synthetic probe environments: analytic closest-hit distances inside boxes and above ground.
+namespace scenes {
+
+enum class Kind { kRoom, kNearWall, kCorridor, kOpenGround };
+inline const char* kind_name(Kind k) {
+  switch (k) {
+    case Kind::kRoom: return "room";
+    case Kind::kNearWall: return "near wall";
+    case Kind::kCorridor: return "corridor";
+    case Kind::kOpenGround: return "open sky + ground";
+  }
+  return "?";
+}
+
+struct Probe {
+  std::vector<glm::vec3> dirs;
+  std::vector<float> dist;
+  // Geometry, for evaluating the true distance in any direction.
+  bool box = true;
+  glm::mat3 rot{1.0f};   // world = rot * local
+  glm::vec3 lo{0}, hi{0};  // box in local coordinates, probe at the origin
+  float ground = 0.0f;     // open: plane y = -ground
+  float max_distance = 30.0f;
+  float trace(const glm::vec3& d) const {
+    float t = max_distance;
+    if (box) {
+      const glm::vec3 l = glm::transpose(rot) * d;
+      for (int k = 0; k < 3; ++k) {
+        if (l[k] > 1e-9f) t = std::min(t, hi[k] / l[k]);
+        if (l[k] < -1e-9f) t = std::min(t, lo[k] / l[k]);
+      }
+    } else if (d.y < -1e-9f) {
+      t = std::min(t, ground / -d.y);
+    }
+    return t;
+  }
+};
+
+inline glm::mat3 random_rotation(std::mt19937_64& rng) {
+  std::normal_distribution<float> g;
+  glm::vec4 q(g(rng), g(rng), g(rng), g(rng));
+  q = glm::normalize(q);
+  const float w = q.x, x = q.y, y = q.z, z = q.w;
+  return glm::mat3(1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y),
+                   2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x),
+                   2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y));
+}
+
+inline glm::mat3 yaw(float a) {
+  const float c = std::cos(a), s = std::sin(a);
+  return glm::mat3(c, 0, -s, 0, 1, 0, s, 0, c);
+}
+
+inline Probe make_probe(Kind kind, std::mt19937_64& rng, int rays = 256, float max_distance = 30.0f) {
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  Probe p;
+  p.max_distance = max_distance;
+  const float a = 6.2831853f * u(rng);
+  p.rot = yaw(a);  // rooms stand upright at any yaw
+  switch (kind) {
+    case Kind::kRoom:
+    case Kind::kNearWall: {
+      const glm::vec3 size(2.0f + 18.0f * u(rng), 2.4f + 3.6f * u(rng), 2.0f + 18.0f * u(rng));
+      glm::vec3 pos(0.2f + (size.x - 0.4f) * u(rng), 0.2f + (size.y - 0.4f) * u(rng),
+                    0.2f + (size.z - 0.4f) * u(rng));
+      if (kind == Kind::kNearWall) {
+        const int axis = static_cast<int>(u(rng) * 3.0f) % 3;
+        const float gap = 0.1f + 0.4f * u(rng);
+        pos[axis] = u(rng) < 0.5f ? gap : size[axis] - gap;
+      }
+      p.lo = -pos;
+      p.hi = size - pos;
+      break;
+    }
+    case Kind::kCorridor: {
+      const float w = 1.0f + 1.0f * u(rng), h = 2.4f + 0.6f * u(rng), len = 60.0f;
+      const glm::vec3 pos(0.15f + (w - 0.3f) * u(rng), 0.3f + (h - 0.6f) * u(rng), len * u(rng));
+      p.lo = -pos;
+      p.hi = glm::vec3(w, h, len) - pos;
+      break;
+    }
+    case Kind::kOpenGround:
+      p.box = false;
+      p.ground = 0.2f + 2.8f * u(rng);
+      break;
+  }
+  const glm::mat3 ray_rot = random_rotation(rng);
+  for (int i = 0; i < rays; ++i) {
+    const glm::vec3 d = ray_rot * overcast::codec::sf_direction(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(rays));
+    p.dirs.push_back(glm::normalize(d));
+    p.dist.push_back(p.trace(p.dirs.back()));
+  }
+  return p;
+}
+
+}  // namespace scenes
+
+namespace {
+
+using scenes::Kind;
+constexpr Kind kKinds[] = {Kind::kRoom, Kind::kNearWall, Kind::kCorridor, Kind::kOpenGround};
+
+std::vector<scenes::Probe> make_probes(int count, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<scenes::Probe> out;
+  for (int i = 0; i < count; ++i) out.push_back(scenes::make_probe(kKinds[i % 4], rng));
+  return out;
+}
+
+void BM_FitOcclusion(benchmark::State& state) {
+  const auto probes = make_probes(64, 1);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& p = probes[i++ % probes.size()];
+    benchmark::DoNotOptimize(oc::fit_occlusion(p.dirs, p.dist, p.max_distance));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_FitOcclusion)->Unit(benchmark::kMicrosecond);
+
+void BM_FitOcclusionRefined(benchmark::State& state) {
+  const auto probes = make_probes(64, 1);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& p = probes[i++ % probes.size()];
+    benchmark::DoNotOptimize(oc::fit_occlusion_refined(p.dirs, p.dist, p.max_distance));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_FitOcclusionRefined)->Unit(benchmark::kMicrosecond);
+
+// One 256 x 6 NNLS of the fit (face weights of a fixed frame), through the A, b entry point.
+void BM_Nnls256x6(benchmark::State& state) {
+  const auto probes = make_probes(16, 2);
+  std::vector<std::vector<double>> as, bs;
+  for (const auto& p : probes) {
+    std::vector<double> a, b;
+    for (std::size_t r = 0; r < p.dirs.size(); ++r) {
+      const glm::vec3 d = p.dirs[r];
+      const float c[3] = {d.x, d.y, d.z};
+      for (int k = 0; k < 3; ++k) {
+        a.push_back(c[k] >= 0 ? double(c[k]) * c[k] : 0.0);
+        a.push_back(c[k] < 0 ? double(c[k]) * c[k] : 0.0);
+      }
+      b.push_back(p.dist[r]);
+    }
+    as.push_back(std::move(a));
+    bs.push_back(std::move(b));
+  }
+  double x[6];
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const std::size_t k = i++ % as.size();
+    benchmark::DoNotOptimize(oc::nnls_solve(as[k], bs[k].size(), 6, bs[k], x));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Nnls256x6)->Unit(benchmark::kMicrosecond);
+
+std::vector<oc::OcclusionFit> make_fits(int count) {
+  std::vector<oc::OcclusionFit> fits;
+  for (const auto& p : make_probes(count, 3)) fits.push_back(oc::fit_occlusion(p.dirs, p.dist, p.max_distance));
+  return fits;
+}
+
+void BM_EncodeOcclusion(benchmark::State& state) {
+  const auto fits = make_fits(256);
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(oc::encode_occlusion(fits[i++ % fits.size()], 30.0f));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_EncodeOcclusion);
+
+void BM_DecodeOcclusion(benchmark::State& state) {
+  std::vector<oc::OcclusionRecord> recs;
+  for (const auto& f : make_fits(256)) recs.push_back(oc::encode_occlusion(f, 30.0f));
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(oc::decode_occlusion(recs[i++ % recs.size()], 30.0f));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_DecodeOcclusion);
+
+void BM_SfIndex(benchmark::State& state) {
+  const auto n = static_cast<std::uint32_t>(state.range(0));
+  std::mt19937_64 rng(4);
+  std::normal_distribution<float> g;
+  std::vector<glm::vec3> dirs(1024);
+  for (auto& d : dirs) d = glm::normalize(glm::vec3(g(rng), g(rng), g(rng)));
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(oc::sf_index(dirs[i++ & 1023], n));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_SfIndex)->Arg(4096)->Arg(1 << 17)->Arg((1 << 24) - 1);
+
+void BM_SfDirection(benchmark::State& state) {
+  std::uint32_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(oc::sf_direction((i++ * 2654435761u) >> 15, 1u << 17));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_SfDirection);
+
+// The runtime query, per (probe, direction, distance): the 8-byte record decoded on the fly,
+// against the same model read from float storage (OcclusionFit: 6 float depths = 24 bytes, plus
+// the float frame). Both loops run in the same iteration; ratio = record time / float time.
+void BM_VisibilityRecordVsFloat(benchmark::State& state) {
+  const auto fits = make_fits(1024);
+  std::vector<oc::OcclusionRecord> recs;
+  std::vector<oc::OcclusionFit> floats;
+  for (const auto& f : fits) {
+    recs.push_back(oc::encode_occlusion(f, 30.0f));
+    floats.push_back(oc::decode_occlusion(recs.back(), 30.0f));  // same model values
+  }
+  std::mt19937_64 rng(5);
+  std::normal_distribution<float> g;
+  std::uniform_real_distribution<float> u(0.0f, 20.0f);
+  struct Query {
+    std::uint32_t probe;
+    glm::vec3 dir;
+    float dist;
+  };
+  std::vector<Query> qs(4096);
+  for (auto& q : qs)
+    q = {std::uint32_t(rng() % recs.size()), glm::normalize(glm::vec3(g(rng), g(rng), g(rng))), u(rng)};
+  double t_rec = 0.0, t_float = 0.0;
+  for (auto _ : state) {
+    float acc = 0.0f;
+    auto t0 = std::chrono::steady_clock::now();
+    for (const Query& q : qs) {
+      const oc::OcclusionFit f = oc::decode_occlusion(recs[q.probe], 30.0f);
+      acc += oc::occlusion_visibility(oc::occlusion_depth(f, q.dir), q.dist);
+    }
+    auto t1 = std::chrono::steady_clock::now();
+    for (const Query& q : qs) acc += oc::occlusion_visibility(oc::occlusion_depth(floats[q.probe], q.dir), q.dist);
+    auto t2 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(acc);
+    t_rec += std::chrono::duration<double, std::nano>(t1 - t0).count();
+    t_float += std::chrono::duration<double, std::nano>(t2 - t1).count();
+  }
+  const double n = double(state.iterations()) * qs.size();
+  state.counters["ns_record"] = t_rec / n;
+  state.counters["ns_float"] = t_float / n;
+  state.counters["ratio"] = t_rec / t_float;
+  state.SetItemsProcessed(static_cast<std::int64_t>(2 * n));
+}
+BENCHMARK(BM_VisibilityRecordVsFloat)->Unit(benchmark::kMicrosecond);
+
+// Layout study: for each scene kind, the unquantized fit against the raw ray distances, and
+// each candidate layout's decoded reconstruction against the unquantized fit.
+int run_study() {
+  using oc::detail::DepthQuantization;
+  struct Candidate {
+    oc::detail::OcclusionLayout layout;
+    const char* name;
+  };
+  std::vector<Candidate> cands;
+  const int splits[][3] = {{16, 6, 7}, {14, 8, 7}, {18, 4, 7}, {12, 4, 8}, {10, 6, 8}};
+  for (const auto& sp : splits) {
+    const auto add = [&](DepthQuantization q, float stops, const char* name) {
+      oc::detail::OcclusionLayout l;
+      l.sf_bits = sp[0], l.rot_bits = sp[1], l.depth_bits = sp[2], l.quantization = q, l.log_stops = stops;
+      cands.push_back({l, name});
+    };
+    add(DepthQuantization::kLinear, 0.0f, "linear");
+    add(DepthQuantization::kSqrt, 0.0f, "sqrt");
+    for (float st : {8.0f, 10.0f, 12.0f}) add(DepthQuantization::kLog, st, "log");
+  }
+  const int probes = 400;
+  std::printf("%d probes per kind, 256 rays, max_distance 30 m; relative errors |a-b|/b over ray directions\n", probes);
+  for (const bool refined : {false, true}) {
+    for (Kind k : kKinds) {
+      std::mt19937_64 rng(1234);
+      double fit_rel = 0.0, fit_abs = 0.0;
+      long cnt = 0;
+      std::vector<std::vector<double>> err(cands.size());
+      std::vector<double> raw(cands.size(), 0.0);
+      for (int pi = 0; pi < probes; ++pi) {
+        const scenes::Probe p = scenes::make_probe(k, rng);
+        const oc::OcclusionFit fit = refined ? oc::fit_occlusion_refined(p.dirs, p.dist, p.max_distance)
+                                             : oc::fit_occlusion(p.dirs, p.dist, p.max_distance);
+        std::vector<float> f(p.dirs.size());
+        for (std::size_t i = 0; i < p.dirs.size(); ++i) {
+          f[i] = oc::occlusion_depth(fit, p.dirs[i]);
+          fit_rel += std::abs(f[i] - p.dist[i]) / p.dist[i];
+          fit_abs += std::abs(f[i] - p.dist[i]);
+          ++cnt;
+        }
+        if (refined) continue;
+        for (std::size_t c = 0; c < cands.size(); ++c) {
+          const oc::OcclusionFit q = oc::detail::decode_occlusion(
+              oc::detail::encode_occlusion(fit, p.max_distance, cands[c].layout), p.max_distance, cands[c].layout);
+          for (std::size_t i = 0; i < p.dirs.size(); ++i) {
+            const float g = oc::occlusion_depth(q, p.dirs[i]);
+            err[c].push_back(std::abs(g - f[i]) / std::max(f[i], 1e-3f));
+            raw[c] += std::abs(g - p.dist[i]) / p.dist[i];
+          }
+        }
+      }
+      std::printf("\n%s fit, %s: fit vs raw mean rel %.4f, mean abs %.3f m\n", refined ? "refined" : "plain",
+                  scenes::kind_name(k), fit_rel / cnt, fit_abs / cnt);
+      if (refined) continue;
+      std::printf("  layout sf/rot/depth quant      | vs fit: mean    p99     max  | vs raw: mean\n");
+      for (std::size_t c = 0; c < cands.size(); ++c) {
+        auto& v = err[c];
+        std::sort(v.begin(), v.end());
+        double mean = 0.0;
+        for (double e : v) mean += e;
+        const auto& l = cands[c].layout;
+        std::printf("  %2d/%d/%d %-6s %4.0f           |   %.4f  %.4f  %.4f |   %.4f\n", l.sf_bits, l.rot_bits,
+                    l.depth_bits, cands[c].name, double(l.log_stops), mean / v.size(), v[v.size() * 99 / 100],
+                    v.back(), raw[c] / cnt);
+      }
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--study") == 0) return run_study();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
