@@ -180,3 +180,14 @@ TEST(Sh3Dering, OneWindowForAllChannels) {
   oc::sh3_dering(green, &hg);
   EXPECT_EQ(hg, glm::vec2(1.0f));
 }
+
+TEST(Sh3Dering, NonFiniteInputIsHandled) {
+  oc::Sh3 f = oracle();
+  f.c[4] = NAN;
+  EXPECT_TRUE(std::isnan(oc::sh3_minimum(f)));
+  glm::vec2 h(-1.0f);
+  const oc::Sh3 out = oc::sh3_dering(f, &h);
+  EXPECT_EQ(h, glm::vec2(0.0f));
+  EXPECT_EQ(out.c[2], 0.0f);
+  EXPECT_EQ(out.c[0], f.c[0]);
+}
