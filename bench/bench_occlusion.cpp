@@ -283,8 +283,8 @@ int run_study() {
       l.sf_bits = sp[0], l.rot_bits = sp[1], l.depth_bits = sp[2], l.quantization = q, l.log_stops = stops;
       cands.push_back({l, name});
     };
-    add(DepthQuantization::kLinear, 0.0f, "linear");
-    add(DepthQuantization::kSqrt, 0.0f, "sqrt");
+    add(DepthQuantization::kLinear, 10.0f, "linear");  // stops unused
+    add(DepthQuantization::kSqrt, 10.0f, "sqrt");
     for (float st : {8.0f, 10.0f, 12.0f}) add(DepthQuantization::kLog, st, "log");
   }
   const int probes = 400;
@@ -329,7 +329,7 @@ int run_study() {
         for (double e : v) mean += e;
         const auto& l = cands[c].layout;
         std::printf("  %2d/%d/%d %-6s %4.0f           |   %.4f  %.4f  %.4f |   %.4f\n", l.sf_bits, l.rot_bits,
-                    l.depth_bits, cands[c].name, double(l.log_stops), mean / v.size(), v[v.size() * 99 / 100],
+                    l.depth_bits, cands[c].name, l.quantization == DepthQuantization::kLog ? double(l.log_stops) : 0.0, mean / v.size(), v[v.size() * 99 / 100],
                     v.back(), raw[c] / cnt);
       }
     }
