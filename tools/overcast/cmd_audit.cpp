@@ -173,7 +173,8 @@ int run_audit(const AuditArgs& args) {
     j["budget_bytes"] = limit_json((*budget)[Category::kTotal]);
     j["budget_source"] = budget->source;
     j["total_bytes"] = acc->resident_total[kTotal];
-    j["file_bytes"] = acc->file_bytes;
+    j["file_bytes"] = container->file_size();
+    j["section_bytes"] = acc->file_bytes;
     j["not_resident_bytes"] = acc->not_resident_bytes;
     j["peak_resident_bytes"] = peak[kTotal];
     j["peak_mode"] = mode;
@@ -208,7 +209,7 @@ int run_audit(const AuditArgs& args) {
     std::cout << j.dump(2) << '\n';
   } else {
     std::printf("%s: container %u.%u, %s on disk, %s resident when fully loaded (%s)\n", args.file.c_str(),
-                container->version_major(), container->version_minor(), tools::format_bytes(acc->file_bytes).c_str(),
+                container->version_major(), container->version_minor(), tools::format_bytes(container->file_size()).c_str(),
                 tools::format_bytes(acc->resident_total[kTotal]).c_str(), budget->source.c_str());
     if (mode == "camera-path") {
       std::printf("peak: along the camera path (%zu frames, radius %.1f m, runtime streaming pool)\n", path.size(),

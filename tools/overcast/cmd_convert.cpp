@@ -1,9 +1,242 @@
+// overcast convert INPUT -o OUT.ovc: baked data to a shipping container.
+//   INPUT.ovc   re-encodes the float authoring sections (bake --keep-authoring), optionally to a
+//               pinned container version (--format-version); unknown optional sections are kept.
+//   INPUT.json / INPUT.csv   probe data from another baker (spec/interchange.md).
+// Prints a quality report (per record kind, mean and max error against the input) and the bytes
+// before and after.
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
 #include "cli_common.hpp"
+#include "overcast/format/container.hpp"
+#include "overcast/format/lighting.hpp"
+#include "overcast/format/version.hpp"
+#include "tools_budget.hpp"
+#include "tools_convert.hpp"
+#include "tools_interchange.hpp"
 
 namespace overcast::cli {
+namespace {
+
+struct ConvertArgs {
+  std::string input;
+  std::string output;
+  std::string format_version;
+  std::string rays;
+  std::optional<float> occlusion_max_distance;
+  float cell_size = 16.0f;
+  bool keep_authoring = false;
+  bool dering = false;
+  bool compress = false;
+  bool json = false;
+};
+
+std::string extension(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+bool read_file(const std::string& path, std::string& out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  out = ss.str();
+  return static_cast<bool>(in) || in.eof();
+}
+
+// "1.0" -> (1, 0); only versions this build can write are accepted.
+bool parse_version(const std::string& text, std::uint16_t& major, std::uint16_t& minor, std::string& why) {
+  unsigned ma = 0, mi = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%u.%u%c", &ma, &mi, &tail) != 2) {
+    why = "--format-version '" + text + "' is not MAJOR.MINOR";
+    return false;
+  }
+  const std::string writable = "this build writes container " + std::to_string(format::kContainerVersionMajor) +
+                               ".0 to " + std::to_string(format::kContainerVersionMajor) + "." +
+                               std::to_string(format::kContainerVersionMinor);
+  if (ma != format::kContainerVersionMajor || mi > format::kContainerVersionMinor) {
+    why = "--format-version " + text + ": " + writable;
+    return false;
+  }
+  major = static_cast<std::uint16_t>(ma);
+  minor = static_cast<std::uint16_t>(mi);
+  return true;
+}
+
+int run_convert(const ConvertArgs& args) {
+  const char* cmd = "convert";
+  format::BakeWriteOptions write;
+  write.compress_records = args.compress;
+  if (!args.format_version.empty()) {
+    std::string why;
+    if (!parse_version(args.format_version, write.container.version_major, write.container.version_minor, why)) {
+      print_error(cmd, why);
+      return kExitBadInput;
+    }
+  }
+  if (!(args.cell_size > 0.0f) || !std::isfinite(args.cell_size)) {
+    print_error(cmd, "--cell-size must be a number of metres > 0");
+    return kExitBadInput;
+  }
+  std::error_code ec;
+  const auto bytes_before = std::filesystem::file_size(args.input, ec);
+  if (ec) {
+    print_error(cmd, args.input + ": cannot read (" + ec.message() + ")");
+    return kExitBadInput;
+  }
+  tools::ConvertOptions options;
+  options.cell_size = args.cell_size;
+  options.keep_authoring = args.keep_authoring;
+  options.dering = args.dering;
+
+  std::vector<tools::RecordQuality> quality;
+  format::BakeData out;
+  std::string kind;
+  std::vector<std::string> notes;
+  const std::string ext = extension(args.input);
+  if (ext == ".json" || ext == ".csv") {
+    std::string text;
+    if (!read_file(args.input, text)) {
+      print_error(cmd, args.input + ": cannot read");
+      return kExitBadInput;
+    }
+    format::Result<tools::InterchangeData> data = format::Error{};
+    if (ext == ".json") {
+      if (!args.rays.empty()) {
+        print_error(cmd, "--rays is for CSV input; JSON probes carry their rays inline (spec/interchange.md)");
+        return kExitBadInput;
+      }
+      data = tools::parse_interchange_json(text, args.input);
+      kind = "interchange-json";
+    } else {
+      std::string rays;
+      if (!args.rays.empty() && !read_file(args.rays, rays)) {
+        print_error(cmd, args.rays + ": cannot read");
+        return kExitBadInput;
+      }
+      if (!args.rays.empty() && rays.empty()) {
+        print_error(cmd, args.rays + ": empty ray file");
+        return kExitBadInput;
+      }
+      data = tools::parse_interchange_csv(text, args.input, rays, args.rays, args.occlusion_max_distance);
+      kind = "interchange-csv";
+    }
+    if (!data) {
+      print_error(cmd, data.error().message);
+      return kExitBadInput;
+    }
+    auto bake = tools::bake_from_interchange(*data, options, quality);
+    if (!bake) {
+      print_error(cmd, args.input + ": " + bake.error().message);
+      return kExitBadInput;
+    }
+    out = std::move(*bake);
+    notes.push_back("probes are stored in streaming-cell order (spec/interchange.md)");
+  } else {
+    // Anything else must be a container; its content decides, not its name.
+    auto container = format::Container::open(args.input);
+    if (!container) {
+      print_error(cmd, args.input + ": " + format::to_string(container.error()) +
+                           (ext == ".ovc" ? "" : " (inputs are .ovc containers, .json or .csv probe data)"));
+      return kExitBadInput;
+    }
+    for (const auto& s : container->sections()) {
+      if (auto v = container->verify_section(s); !v) {
+        print_error(cmd, args.input + ": " + format::to_string(v.error()));
+        return kExitBadInput;
+      }
+    }
+    auto bake = format::read_bake(*container);
+    if (!bake) {
+      print_error(cmd, args.input + ": " + format::to_string(bake.error()));
+      return kExitBadInput;
+    }
+    auto re = tools::reencode_authoring(*bake, options, quality);
+    if (!re) {
+      print_error(cmd, args.input + ": " + re.error().message);
+      return kExitBadInput;
+    }
+    out = std::move(*re);
+    kind = "container";
+    if (quality.empty()) notes.push_back("no authoring sections: records copied unchanged");
+    if (!out.unknown_optional.empty()) {
+      notes.push_back(std::to_string(out.unknown_optional.size()) + " unknown optional section(s) carried over");
+    }
+  }
+
+  auto written = format::write_bake_file(args.output, out, write);
+  if (!written) {
+    print_error(cmd, args.output + ": " + format::to_string(written.error()));
+    return written.error().code == format::ErrorCode::kInvalidArgument ? kExitBadInput : kExitFailure;
+  }
+  const auto bytes_after = std::filesystem::file_size(args.output, ec);
+  const std::string version = std::to_string(write.container.version_major) + "." +
+                              std::to_string(write.container.version_minor);
+
+  if (args.json) {
+    nlohmann::json j;
+    j["input"] = args.input;
+    j["input_kind"] = kind;
+    j["output"] = args.output;
+    j["format_version"] = version;
+    j["probes"] = out.probes.size();
+    j["vertices"] = out.vertices.size();
+    j["bytes_before"] = bytes_before;
+    j["bytes_after"] = ec ? 0 : bytes_after;
+    j["unknown_sections_carried"] = out.unknown_optional.size();
+    j["quality"] = nlohmann::json::array();
+    for (const auto& q : quality) {
+      j["quality"].push_back({{"kind", q.kind}, {"metric", q.metric}, {"records", q.records}, {"mean", q.mean}, {"max", q.max}});
+    }
+    j["notes"] = notes;
+    std::cout << j.dump(2) << '\n';
+  } else {
+    std::printf("%s (%s) -> %s (container %s)\n", args.input.c_str(), kind.c_str(), args.output.c_str(), version.c_str());
+    std::printf("%zu probes, %zu vertices\n", out.probes.size(), out.vertices.size());
+    if (!quality.empty()) {
+      std::printf("\n%-18s %9s %12s %12s  %s\n", "record", "records", "mean error", "max error", "metric");
+      for (const auto& q : quality) {
+        std::printf("%-18s %9llu %12.4g %12.4g  %s\n", q.kind.c_str(), static_cast<unsigned long long>(q.records), q.mean,
+                    q.max, q.metric.c_str());
+      }
+    }
+    std::printf("\nbytes: %s before, %s after", tools::format_bytes(bytes_before).c_str(),
+                tools::format_bytes(ec ? 0 : bytes_after).c_str());
+    if (!ec && bytes_after > 0) {
+      std::printf(" (%.2fx)", static_cast<double>(bytes_before) / static_cast<double>(bytes_after));
+    }
+    std::printf("\n");
+    for (const auto& n : notes) std::printf("note: %s\n", n.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
 
 void register_convert(CLI::App& app, CommandContext& ctx) {
-  register_unavailable(app, ctx, "convert", "Convert baked data into a shipping container");
+  auto args = std::make_shared<ConvertArgs>();
+  CLI::App* sub = app.add_subcommand("convert", "Convert baked data (.ovc authoring, JSON/CSV probes) to a shipping container");
+  sub->add_option("input", args->input, "Input: .ovc with authoring sections, or .json/.csv probes (spec/interchange.md)")
+      ->required();
+  sub->add_option("-o,--output", args->output, "Output container (.ovc), written atomically")->required();
+  sub->add_option("--format-version", args->format_version, "Container version to write, MAJOR.MINOR (default: newest)");
+  sub->add_option("--rays", args->rays, "CSV input: ray file probe,dx,dy,dz,distance for the occlusion fit");
+  sub->add_option("--occlusion-max-distance", args->occlusion_max_distance, "CSV rays: escaped-ray distance, metres");
+  sub->add_option("--cell-size", args->cell_size, "Streaming cell size for probe data, metres (default 16)");
+  sub->add_flag("--keep-authoring", args->keep_authoring, "Also store the float input as authoring sections");
+  sub->add_flag("--dering", args->dering, "Dering input SH before encoding (codec::sh3_dering)");
+  sub->add_flag("--compress", args->compress, "zstd-compress the record sections");
+  sub->add_flag("--json", args->json, "Print a JSON report");
+  sub->callback([args, &ctx] { ctx.exit_code = run_convert(*args); });
 }
 
 }  // namespace overcast::cli

@@ -1,0 +1,49 @@
+// Helpers of the end-to-end CLI tests: run the built binary, scratch folders, fixture bakes
+// built by hand (not by the code under test).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "overcast/format/lighting.hpp"
+
+namespace overcast::clitest {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+  nlohmann::json json() const;  ///< stdout parsed; a test failure (and null) when it is not JSON
+};
+
+/// Runs OVERCAST_BINARY_DIR/bin/overcast with `args` (a shell-quoted argument string).
+RunResult run_overcast(const std::string& args);
+
+/// A fresh, empty folder for one test (under the test temp dir), ending in '/'.
+std::string scratch_dir(const std::string& name);
+void write_text(const std::string& path, const std::string& text);
+std::string read_text(const std::string& path);
+bool exists(const std::string& path);
+std::uint64_t file_size(const std::string& path);
+
+/// `cells` streaming cells along +x, cell i covering [i * pitch, i * pitch + 1] x [0,1] x [0,1],
+/// each with `probes_per_cell` probes (SH: a constant sky of radiance 1, no occlusion unless
+/// `occlusion`) and `meshes_per_cell` meshes of `vertices_per_mesh` vertices.
+format::BakeData row_of_cells(std::uint32_t cells, float pitch, std::uint32_t probes_per_cell,
+                              std::uint32_t meshes_per_cell, std::uint32_t vertices_per_mesh, bool occlusion);
+
+/// Resident bytes of row_of_cells, from the record sizes of spec/budgets.md.
+struct RowBytes {
+  std::uint64_t per_cell = 0;
+  std::uint64_t fixed = 0;  ///< layout header + streaming index
+  std::uint64_t total = 0;
+};
+RowBytes row_bytes(std::uint32_t cells, std::uint32_t probes_per_cell, std::uint32_t meshes_per_cell,
+                   std::uint32_t vertices_per_mesh, bool occlusion);
+
+std::string quote(const std::string& s);
+
+}  // namespace overcast::clitest
