@@ -267,6 +267,46 @@ void BM_VisibilityRecordVsFloat(benchmark::State& state) {
 }
 BENCHMARK(BM_VisibilityRecordVsFloat)->Unit(benchmark::kMicrosecond);
 
+// Visibility parameters: the weight a sample gets when it lies on the first surface along a
+// random direction (should be 1), in front of it at 0.3-0.9 of the hit distance (should be 1),
+// and behind it at 1.5-2.5 times the hit distance (a leak: should be 0), through the v1 record.
+void run_visibility_study() {
+  const auto vis = [](float depth, float dist, float bias, float width) {
+    const float e0 = depth * (1.0f + bias), e1 = e0 + depth * width;
+    if (!(e1 > e0)) return dist <= e0 ? 1.0f : 0.0f;
+    const float t = std::clamp((dist - e0) / (e1 - e0), 0.0f, 1.0f);
+    return 1.0f - t * t * (3.0f - 2.0f * t);
+  };
+  std::printf("\nvisibility weight, 200 probes (all kinds), 256 random directions each, v1 record\n");
+  std::printf("fit      bias width | on surface  in front | behind (leak)\n");
+  for (const bool refined : {false, true}) {
+    for (const float b : {0.0f, 0.1f, 0.2f, 0.3f}) {
+      for (const float w : {0.1f, 0.2f, 0.4f}) {
+        double on = 0.0, front = 0.0, behind = 0.0;
+        long ns = 0, nb = 0;
+        std::mt19937_64 rng(77);
+        std::uniform_real_distribution<float> u(0.0f, 1.0f);
+        for (int pi = 0; pi < 200; ++pi) {
+          const scenes::Probe p = scenes::make_probe(kKinds[pi % 4], rng);
+          const oc::OcclusionFit fit = refined ? oc::fit_occlusion_refined(p.dirs, p.dist, p.max_distance)
+                                               : oc::fit_occlusion(p.dirs, p.dist, p.max_distance);
+          const oc::OcclusionFit f = oc::decode_occlusion(oc::encode_occlusion(fit, p.max_distance), p.max_distance);
+          for (int k = 0; k < 256; ++k) {
+            const glm::vec3 d = glm::normalize(glm::vec3(u(rng) - 0.5f, u(rng) - 0.5f, u(rng) - 0.5f));
+            const float t = p.trace(d), dep = oc::occlusion_depth(f, d);
+            on += vis(dep, t, b, w);
+            front += vis(dep, t * (0.3f + 0.6f * u(rng)), b, w);
+            ++ns;
+            if (t < 0.99f * p.max_distance) behind += vis(dep, t * (1.5f + u(rng)), b, w), ++nb;
+          }
+        }
+        std::printf("%-8s %.1f  %.1f   |   %.3f      %.3f   |   %.3f\n", refined ? "refined" : "plain", double(b),
+                    double(w), on / ns, front / ns, behind / nb);
+      }
+    }
+  }
+}
+
 // Layout study: for each scene kind, the unquantized fit against the raw ray distances, and
 // each candidate layout's decoded reconstruction against the unquantized fit.
 int run_study() {
@@ -334,6 +374,7 @@ int run_study() {
       }
     }
   }
+  run_visibility_study();
   return 0;
 }
 
