@@ -5,7 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <utility>
 #include <vector>
 
@@ -38,11 +38,18 @@ struct Layout32 {
   static oc::Sh3Rgb decode(const ob::UnityApvProbe& r) { return ob::decode_unity_apv(r); }
 };
 
+// Thread CPU time: on a shared machine wall time mostly measures the neighbours.
+double thread_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
 template <class F>
 double seconds(F&& f, int reps) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = thread_seconds();
   for (int r = 0; r < reps; ++r) f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+  return (thread_seconds() - t0) / reps;
 }
 
 // Interleaved rounds, best of each: the shared machine's noise only ever adds time.

@@ -3,7 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -38,12 +38,18 @@ const Inputs& inputs() {
   return in;
 }
 
+// Thread CPU time: on a shared machine wall time mostly measures the neighbours.
+double thread_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
 template <class F>
 double ns_per_batch(F&& f, int reps) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = thread_seconds();
   for (int r = 0; r < reps; ++r) f();
-  const auto t1 = std::chrono::steady_clock::now();
-  return std::chrono::duration<double, std::nano>(t1 - t0).count() / reps;
+  return (thread_seconds() - t0) * 1e9 / reps;
 }
 
 // Runs `target` under the benchmark loop, then times target and baseline back to back.

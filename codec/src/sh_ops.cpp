@@ -92,6 +92,21 @@ static_assert(count_nonzero() == static_cast<int>(kSh3TripleCount),
               "the SH3 triple-product tensor has 83 non-zero ordered entries (Sloan 2008)");
 constexpr std::array<ShTripleEntry, kSh3TripleCount> kTensor = build_tensor();
 
+// The hemisphere mask has no band 2, so masking only needs the entries with j in bands 0-1.
+constexpr std::size_t count_low_j() {
+  std::size_t n = 0;
+  for (const ShTripleEntry& e : kTensor) n += e.j < 4 ? 1 : 0;
+  return n;
+}
+constexpr std::array<ShTripleEntry, count_low_j()> build_mask_tensor() {
+  std::array<ShTripleEntry, count_low_j()> t{};
+  std::size_t n = 0;
+  for (const ShTripleEntry& e : kTensor)
+    if (e.j < 4) t[n++] = e;
+  return t;
+}
+constexpr auto kMaskTensor = build_mask_tensor();
+
 constexpr std::array<float, kSh3Count> kCosine = {
     kShCosineBand0, kShCosineBand1, kShCosineBand1, kShCosineBand1, kShCosineBand2,
     kShCosineBand2, kShCosineBand2, kShCosineBand2, kShCosineBand2};
@@ -143,7 +158,10 @@ Sh3 sh3_hemisphere_mask(const glm::vec3& n) {
 }
 
 Sh3Rgb sh3_mask_hemisphere(const Sh3Rgb& f, const glm::vec3& n) {
-  return sh3_product(f, sh3_hemisphere_mask(n));
+  const Sh3 g = sh3_hemisphere_mask(n);
+  Sh3Rgb h;
+  for (const ShTripleEntry& e : kMaskTensor) h.c[e.k] += f.c[e.i] * (e.value * g.c[e.j]);
+  return h;
 }
 
 }  // namespace overcast::codec

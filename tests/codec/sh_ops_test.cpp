@@ -212,3 +212,18 @@ TEST(Sh3Mask, MaskedUniformSkyKeepsFrontIrradiance) {
     EXPECT_NEAR(oc::sh3_irradiance(masked, d).x, oc::kPi / 2 + oc::kPi / 2 * z, 2e-4f) << z;
   }
 }
+
+// The masking fast path (band-2-free mask) equals the general product with the mask.
+TEST(Sh3Mask, MaskEqualsProductWithMask) {
+  std::mt19937 rng(7);
+  std::normal_distribution<float> g;
+  for (int k = 0; k < 50; ++k) {
+    oc::Sh3Rgb f;
+    for (auto& c : f.c) c = glm::vec3(g(rng), g(rng), g(rng));
+    const glm::vec3 n = random_unit(rng);
+    const oc::Sh3Rgb a = oc::sh3_mask_hemisphere(f, n);
+    const oc::Sh3Rgb b = oc::sh3_product(f, oc::sh3_hemisphere_mask(n));
+    for (int i = 0; i < 9; ++i)
+      for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(a.c[i][ch], b.c[i][ch], 1e-5f);
+  }
+}
