@@ -1,9 +1,183 @@
+// overcast bake SCENE.gltf|glb -o OUT.ovc [options]: probe SH, occlusion and vertex luminance
+// by path tracing (baker::bake), written atomically. Exit 0 ok, 1 internal or I/O failure,
+// 2 bad input (scene, sky, probe file, settings); nothing is written unless the bake succeeds.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
 #include "cli_common.hpp"
+#include "overcast/baker/bake.hpp"
+#include "overcast/baker/scene.hpp"
+#include "overcast/baker/sky.hpp"
 
 namespace overcast::cli {
+namespace {
+
+struct BakeArgs {
+  std::string scene;
+  std::string output;
+  std::string sky = "cie-overcast:1";
+  float spacing = 1.0f;
+  std::string bounds;
+  std::string probes;
+  unsigned rays = 256;
+  unsigned bounces = 3;
+  unsigned occlusion_rays = 256;
+  std::string vertex_lighting = "all";
+  float cell = 16.0f;
+  unsigned threads = 0;
+  std::uint64_t seed = 1;
+  bool keep_authoring = false;
+  bool json = false;
+};
+
+bool parse_bounds(const std::string& text, glm::vec3& lo, glm::vec3& hi) {
+  std::stringstream ss(text);
+  std::string item;
+  float v[6];
+  int n = 0;
+  while (std::getline(ss, item, ',')) {
+    if (n >= 6) return false;
+    char* end = nullptr;
+    v[n] = std::strtof(item.c_str(), &end);
+    if (end == item.c_str() || *end != '\0' || !std::isfinite(v[n])) return false;
+    ++n;
+  }
+  if (n != 6) return false;
+  lo = glm::vec3(v[0], v[1], v[2]);
+  hi = glm::vec3(v[3], v[4], v[5]);
+  return lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z;
+}
+
+std::string rate(double rays_per_second) {
+  char buf[32];
+  if (rays_per_second >= 1e6) {
+    std::snprintf(buf, sizeof buf, "%.2f Mrays/s", rays_per_second / 1e6);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.0f krays/s", rays_per_second / 1e3);
+  }
+  return buf;
+}
+
+int run_bake(const BakeArgs& a) {
+  auto scene = baker::load_gltf(a.scene);
+  if (!scene) {
+    print_error("bake", scene.error().message);
+    return kExitBadInput;
+  }
+  auto sky = baker::Sky::parse(a.sky);
+  if (!sky) {
+    print_error("bake", sky.error().message);
+    return kExitBadInput;
+  }
+  baker::BakeSettings s;
+  s.spacing = a.spacing;
+  if (!a.bounds.empty()) {
+    glm::vec3 lo, hi;
+    if (!parse_bounds(a.bounds, lo, hi)) {
+      print_error("bake", "--bounds '" + a.bounds + "': expected x0,y0,z0,x1,y1,z1 with min <= max");
+      return kExitBadInput;
+    }
+    s.bounds = std::make_pair(lo, hi);
+  }
+  if (!a.probes.empty()) {
+    auto probes = baker::load_probe_positions(a.probes);
+    if (!probes) {
+      print_error("bake", probes.error().message);
+      return kExitBadInput;
+    }
+    s.probes = std::move(*probes);
+  }
+  s.rays = a.rays;
+  s.bounces = a.bounces;
+  s.occlusion_rays = a.occlusion_rays;
+  s.vertex_lighting = a.vertex_lighting == "none" ? baker::VertexLighting::kNone : baker::VertexLighting::kAll;
+  s.cell = a.cell;
+  s.threads = a.threads;
+  s.seed = a.seed;
+  s.keep_authoring = a.keep_authoring;
+
+  Progress progress(true);
+  auto on_progress = [&](std::string_view phase, double fraction, std::uint64_t rays, double seconds) {
+    std::string detail = rate(seconds > 0 ? static_cast<double>(rays) / seconds : 0.0);
+    if (fraction > 0.01 && fraction < 1.0) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, ", %.0f s left", seconds * (1.0 - fraction) / fraction);
+      detail += buf;
+    }
+    progress.update(phase, fraction, detail);
+  };
+  auto result = baker::bake(*scene, *sky, s, on_progress);
+  progress.finish();
+  if (!result) {
+    print_error("bake", result.error().message);
+    // Settings problems are bad input; anything else (Embree) is internal.
+    return result.error().message.rfind("bake settings", 0) == 0 ? kExitBadInput : kExitFailure;
+  }
+  auto written = baker::write_bake(a.output, *result);
+  if (!written) {
+    print_error("bake", a.output + ": " + written.error().message);
+    return kExitFailure;
+  }
+  const baker::BakeReport& r = result->report;
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["output"] = a.output;
+    j["probes"] = r.probes;
+    j["invalid_probes"] = r.invalid_probes;
+    j["moved_probes"] = r.moved_probes;
+    j["vertices"] = r.vertices;
+    j["rays_traced"] = r.rays_traced;
+    j["seconds"] = r.seconds;
+    j["rays_per_second"] = r.rays_per_second;
+    j["phases"] = nlohmann::ordered_json::array();
+    for (const auto& ph : r.phases) {
+      j["phases"].push_back({{"name", ph.name},
+                             {"items", ph.items},
+                             {"rays_traced", ph.rays_traced},
+                             {"seconds", ph.seconds},
+                             {"rays_per_second", ph.rays_per_second}});
+    }
+    std::cout << j.dump(2) << '\n';
+  } else {
+    std::cout << a.output << ": " << r.probes << " probes (" << r.invalid_probes << " invalid, " << r.moved_probes
+              << " moved), " << r.vertices << " vertices, " << r.rays_traced << " rays in " << r.seconds << " s ("
+              << rate(r.rays_per_second) << ")\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace
 
 void register_bake(CLI::App& app, CommandContext& ctx) {
-  register_unavailable(app, ctx, "bake", "Bake probe and vertex lighting for a glTF scene");
+  auto a = std::make_shared<BakeArgs>();
+  CLI::App* sub = app.add_subcommand("bake", "Bake probe and vertex lighting for a glTF scene");
+  sub->add_option("scene", a->scene, "the scene (.gltf or .glb)")->required();
+  sub->add_option("-o,--output", a->output, "the .ovc file to write")->required();
+  sub->add_option("--sky", a->sky, "uniform:R,G,B | cie-overcast:LZ | FILE.exr (lat-long, row 0 = +Y)")
+      ->capture_default_str();
+  sub->add_option("--spacing", a->spacing, "metres between grid probes")->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--bounds", a->bounds, "grid bounds x0,y0,z0,x1,y1,z1 (default: scene bounds + one spacing)");
+  sub->add_option("--probes", a->probes, "explicit probe positions (.json or .csv) instead of a grid");
+  sub->add_option("--rays", a->rays, "rays per probe and per vertex")->capture_default_str()->check(CLI::Range(1u, 1u << 20));
+  sub->add_option("--bounces", a->bounces, "Lambertian bounces")->capture_default_str()->check(CLI::Range(0u, 64u));
+  sub->add_option("--occlusion-rays", a->occlusion_rays, "closest-hit rays per probe for occlusion (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0u, 1u << 20));
+  sub->add_option("--vertex-lighting", a->vertex_lighting, "none | all")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"none", "all"}));
+  sub->add_option("--cell", a->cell, "streaming cell size, metres")->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--threads", a->threads, "worker threads (0: all cores)")->capture_default_str();
+  sub->add_option("--seed", a->seed, "random seed")->capture_default_str();
+  sub->add_flag("--keep-authoring", a->keep_authoring, "also store float SH, occlusion fits and vertex luminance");
+  sub->add_flag("--json", a->json,
+                "print a JSON summary (probes, invalid_probes, vertices, rays_traced, seconds, rays_per_second, phases)");
+  sub->callback([&ctx, a] { ctx.exit_code = run_bake(*a); });
 }
 
 }  // namespace overcast::cli
