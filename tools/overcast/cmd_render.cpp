@@ -1,9 +1,236 @@
+// overcast render FILE.ovc --scene SCENE.gltf [--camera ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees]
+//   [--size WxH] -o OUT.exr|OUT.png [--backend vulkan|cpu] [--features LIST] [--device N]
+//   [--sun dx,dy,dz,irradiance] [--exposure X] [--json]
+// Shades the glTF scene with the baked lighting: probes of FILE.ovc into one volumetric-atlas
+// block per mesh instance (its world bounding box), hybrid vertex luminance where the bake has
+// a stream for the instance. Exit 0 ok, 1 no Vulkan device / output not written, 2 bad input.
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
 #include "cli_common.hpp"
+#include "overcast/baker/scene.hpp"
+#include "overcast/codec/occlusion.hpp"
+#include "overcast/codec/probe_record.hpp"
+#include "overcast/codec/vertex_luminance.hpp"
+#include "overcast/format/container.hpp"
+#include "overcast/format/lighting.hpp"
+#include "overcast/vulkan/image_io.hpp"
+#include "overcast/vulkan/renderer.hpp"
+#if OVERCAST_HAVE_VULKAN
+#include "overcast/vulkan/vulkan_backend.hpp"
+#endif
 
 namespace overcast::cli {
+namespace {
+
+constexpr const char* kCommand = "render";
+
+struct RenderArgs {
+  std::string file, scene, output, camera, size = "640x360", backend = "vulkan", features = "all", sun;
+  int device = -1;
+  float exposure = 1.0f;
+  bool json = false;
+};
+
+bool parse_floats(const std::string& text, std::size_t count, std::vector<float>& out) {
+  out.clear();
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const std::size_t comma = text.find(',', pos);
+    const std::string tok = text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+    float v = 0.0f;
+    auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+    if (tok.empty() || ec != std::errc() || ptr != tok.data() + tok.size() || !std::isfinite(v)) return false;
+    out.push_back(v);
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  return out.size() == count;
+}
+
+bool parse_size(const std::string& text, std::uint32_t& w, std::uint32_t& h) {
+  const std::size_t x = text.find_first_of("xX");
+  if (x == std::string::npos) return false;
+  const std::string a = text.substr(0, x), b = text.substr(x + 1);
+  auto [p1, e1] = std::from_chars(a.data(), a.data() + a.size(), w);
+  auto [p2, e2] = std::from_chars(b.data(), b.data() + b.size(), h);
+  return !a.empty() && !b.empty() && e1 == std::errc() && e2 == std::errc() && p1 == a.data() + a.size() &&
+         p2 == b.data() + b.size() && w >= 1 && h >= 1 && w <= 8192 && h <= 8192;
+}
+
+int fail(int code, const std::string& message) {
+  print_error(kCommand, message);
+  return code;
+}
+
+int run_render(const RenderArgs& a) {
+  // Arguments first: nothing is read before they are known to be good.
+  vulkan::RenderRequest req;
+  if (!parse_size(a.size, req.width, req.height))
+    return fail(kExitBadInput, "--size '" + a.size + "' must be WxH with 1..8192 pixels per side");
+  auto features = vulkan::Features::parse(a.features);
+  if (!features) return fail(kExitBadInput, "--features: " + features.error().message);
+  req.features = *features;
+  if (a.backend != "vulkan" && a.backend != "cpu") return fail(kExitBadInput, "--backend must be vulkan or cpu");
+  if (!(a.exposure > 0.0f) || !std::isfinite(a.exposure)) return fail(kExitBadInput, "--exposure must be > 0");
+  std::vector<float> cam, sun;
+  if (!a.camera.empty() && !parse_floats(a.camera, 10, cam))
+    return fail(kExitBadInput, "--camera must be ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees (10 numbers)");
+  if (!a.sun.empty() && (!parse_floats(a.sun, 4, sun) || !(glm::length(glm::vec3(sun[0], sun[1], sun[2])) > 0.0f)))
+    return fail(kExitBadInput, "--sun must be dx,dy,dz,irradiance (direction towards the sun, non-zero)");
+  const std::string ext = a.output.size() >= 4 ? a.output.substr(a.output.size() - 4) : "";
+  if (ext != ".exr" && ext != ".png" && ext != ".EXR" && ext != ".PNG")
+    return fail(kExitBadInput, "-o '" + a.output + "' must end in .exr or .png");
+
+  // The bake.
+  auto container = format::Container::open(a.file);
+  if (!container) return fail(kExitBadInput, a.file + ": " + format::to_string(container.error()));
+  auto bake = format::read_bake(*container);
+  if (!bake) return fail(kExitBadInput, a.file + ": " + format::to_string(bake.error()));
+  vulkan::Scene scene;
+  const float max_distance = bake->layout.occlusion_max_distance;
+  for (std::size_t i = 0; i < bake->probes.size(); ++i) {
+    if ((bake->probes[i].flags & format::kProbeValid) == 0) continue;
+    vulkan::Probe p;
+    p.position = glm::vec3(bake->probes[i].position[0], bake->probes[i].position[1], bake->probes[i].position[2]);
+    p.radiance = codec::decode_probe_sh(bake->probe_sh[i]);
+    if (i < bake->occlusion.size() && max_distance > 0.0f) {
+      p.has_occlusion = true;
+      p.occlusion = codec::decode_occlusion(bake->occlusion[i], max_distance);
+    }
+    scene.lighting.probes.push_back(p);
+  }
+  if (scene.lighting.probes.empty()) return fail(kExitBadInput, a.file + ": the bake has no valid probes");
+  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, const format::MeshEntry*> streams;
+  for (const auto& m : bake->meshes) streams[{m.gltf_node, m.gltf_mesh, m.gltf_primitive}] = &m;
+
+  // The scene.
+  auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
+  if (!gltf) return fail(kExitBadInput, format::to_string(gltf.error()));
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  std::size_t hybrid_meshes = 0;
+  for (const auto& inst : gltf->meshes) {
+    if (inst.indices.empty()) continue;
+    vulkan::Mesh m;
+    m.positions = inst.positions;
+    m.normals = inst.normals;
+    m.indices = inst.indices;
+    m.albedo = glm::clamp(inst.albedo_factor, glm::vec3(0.0f), glm::vec3(1.0f));
+    glm::vec3 mlo(1e30f), mhi(-1e30f);
+    for (const auto& p : m.positions) {
+      mlo = glm::min(mlo, p);
+      mhi = glm::max(mhi, p);
+    }
+    lo = glm::min(lo, mlo);
+    hi = glm::max(hi, mhi);
+    vulkan::AtlasBox box;
+    box.center = (mlo + mhi) * 0.5f;
+    box.half_extent = glm::max((mhi - mlo) * 0.5f, glm::vec3(0.05f));
+    m.atlas_box = static_cast<std::uint32_t>(scene.lighting.boxes.size());
+    scene.lighting.boxes.push_back(box);
+    auto it = streams.find({inst.gltf_node, inst.gltf_mesh, inst.gltf_primitive});
+    if (it != streams.end() && it->second->vertex_count == m.positions.size() &&
+        it->second->first_vertex + it->second->vertex_count <= bake->vertices.size()) {
+      for (std::uint32_t v = 0; v < it->second->vertex_count; ++v)
+        m.vertex_luminance.push_back(codec::decode_vertex_luminance(bake->vertices[it->second->first_vertex + v]));
+      ++hybrid_meshes;
+    }
+    scene.meshes.push_back(std::move(m));
+  }
+  if (scene.meshes.empty()) return fail(kExitBadInput, a.scene + ": no triangles to render");
+  if (!sun.empty()) {
+    scene.lighting.direct.kind = vulkan::DirectLight::Kind::kDirectional;
+    scene.lighting.direct.direction = glm::normalize(glm::vec3(sun[0], sun[1], sun[2]));
+    scene.lighting.direct.irradiance = glm::vec3(sun[3]);
+  }
+  if (cam.empty()) {  // default: look at the scene's centre from above and in front
+    const glm::vec3 c = (lo + hi) * 0.5f;
+    const float r = std::max(glm::length(hi - lo) * 0.5f, 0.1f);
+    req.camera.eye = c + glm::normalize(glm::vec3(0.6f, 0.5f, 1.0f)) * (r * 2.2f);
+    req.camera.target = c;
+    req.camera.fovy_degrees = 50.0f;
+  } else {
+    req.camera.eye = {cam[0], cam[1], cam[2]};
+    req.camera.target = {cam[3], cam[4], cam[5]};
+    req.camera.up = {cam[6], cam[7], cam[8]};
+    req.camera.fovy_degrees = cam[9];
+  }
+  const float extent = std::max(glm::length(hi - lo), 1.0f);
+  req.camera.z_near = std::max(extent * 1e-4f, 1e-3f);
+  req.camera.z_far = extent * 100.0f;
+  if (auto ok = vulkan::validate_request(req); !ok) return fail(kExitBadInput, ok.error().message);
+
+  std::unique_ptr<vulkan::Renderer> renderer;
+  if (a.backend == "cpu") {
+    renderer = vulkan::make_cpu_renderer();
+  } else {
+#if OVERCAST_HAVE_VULKAN
+    vulkan::VulkanOptions vo;
+    vo.device = a.device;
+    auto r = vulkan::make_vulkan_renderer(vo);
+    if (!r) return fail(kExitFailure, r.error().message + " (--backend cpu renders without Vulkan)");
+    renderer = std::move(*r);
+#else
+    return fail(kExitFailure, "this build has no Vulkan backend (--backend cpu renders without it)");
+#endif
+  }
+  if (auto ok = renderer->set_scene(scene); !ok) return fail(kExitBadInput, a.scene + ": " + ok.error().message);
+  auto image = renderer->render(req);
+  if (!image) return fail(image.error().code == vulkan::ErrorCode::kInvalidArgument ? kExitBadInput : kExitFailure,
+                          image.error().message);
+  if (auto ok = vulkan::write_image(a.output, *image, a.exposure); !ok) return fail(kExitFailure, ok.error().message);
+  const vulkan::RenderStats st = renderer->stats();
+  if (a.json) {
+    nlohmann::json j;
+    j["output"] = a.output;
+    j["backend"] = st.backend;
+    j["device"] = st.device_name;
+    j["upload_path"] = st.upload_path;
+    j["uploaded_bytes"] = st.uploaded_bytes;
+    j["width"] = req.width;
+    j["height"] = req.height;
+    j["features"] = req.features.to_string();
+    j["meshes"] = scene.meshes.size();
+    j["hybrid_meshes"] = hybrid_meshes;
+    j["probes"] = scene.lighting.probes.size();
+    j["frame_ms"] = st.frame_ms;
+    j["upload_ms"] = st.upload_ms;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("%s: %ux%u, %s on %s (upload: %s), %zu meshes (%zu hybrid), %zu probes, %.1f ms\n", a.output.c_str(),
+                req.width, req.height, st.backend.c_str(), st.device_name.c_str(), st.upload_path.c_str(),
+                scene.meshes.size(), hybrid_meshes, scene.lighting.probes.size(), st.frame_ms);
+  }
+  return kExitOk;
+}
+
+}  // namespace
 
 void register_render(CLI::App& app, CommandContext& ctx) {
-  register_unavailable(app, ctx, "render", "Render a scene with the baked lighting");
+  auto args = std::make_shared<RenderArgs>();
+  CLI::App* sub = app.add_subcommand("render", "Render a scene with the baked lighting (EXR or PNG)");
+  sub->add_option("file", args->file, "the .ovc bake")->required();
+  sub->add_option("--scene", args->scene, "the glTF scene the bake was made from")->required();
+  sub->add_option("-o,--output", args->output, "OUT.exr (linear HDR) or OUT.png (tonemapped sRGB)")->required();
+  sub->add_option("--camera", args->camera, "ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees (default: frames the scene)");
+  sub->add_option("--size", args->size, "WxH in pixels (default 640x360)");
+  sub->add_option("--backend", args->backend, "vulkan (default) or cpu (the slow reference)");
+  sub->add_option("--features", args->features,
+                  "all, none, or a list like -masking,-cone (masking, dominant, dering, occlusion, hybrid, cone, "
+                  "cone_dominant, cone_direct)");
+  sub->add_option("--device", args->device, "Vulkan device index (default: $OVERCAST_VULKAN_DEVICE, else the best)");
+  sub->add_option("--sun", args->sun, "dx,dy,dz,irradiance: a directional light shadowed by the narrow cone");
+  sub->add_option("--exposure", args->exposure, "PNG exposure scale (default 1)");
+  sub->add_flag("--json", args->json, "print what was rendered as JSON");
+  sub->callback([&ctx, args] { ctx.exit_code = run_render(*args); });
 }
 
 }  // namespace overcast::cli
