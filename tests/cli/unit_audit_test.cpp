@@ -187,3 +187,50 @@ TEST(CliAudit, OveragesNameEachCategory) {
 
 }  // namespace
 }  // namespace overcast::tools
+
+#include "tools_replay.hpp"
+
+namespace overcast::tools {
+namespace {
+
+// The runtime pool with no budget holds exactly the cells within the radius: the audit's own
+// model (resident_at) is the oracle, frame by frame.
+TEST(CliAuditReplay, PoolMatchesTheDistanceModel) {
+  AuditInput in;
+  in.sections = {section(SectionType::kProbeLayout, 64 + 64 * 16, 16, 64),
+                 section(SectionType::kProbeSh, 64 * 24, 24, 64),
+                 section(SectionType::kStreamingIndex, 32 + 16 * 72, 72, 16)};
+  for (std::uint32_t i = 0; i < 16; ++i) {
+    const glm::vec3 lo(static_cast<float>(i % 4) * 8.0f, 0.0f, static_cast<float>(i / 4) * 8.0f);
+    in.cells.push_back(cell(lo, lo + glm::vec3(4, 2, 4), i * 4, 4));
+  }
+  auto a = account(in);
+  ASSERT_TRUE(a.ok());
+  std::vector<glm::vec3> path;
+  for (int f = 0; f < 40; ++f) path.emplace_back(f * 0.9f, 1.0f, f * 0.7f);
+  auto r = replay_camera_path(*a, path, 5.0f, std::nullopt);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->resident_per_frame.size(), path.size());
+  std::uint64_t peak = 0;
+  for (std::size_t f = 0; f < path.size(); ++f) {
+    const auto expect = resident_at(*a, path[f], 5.0f)[T];
+    EXPECT_EQ(r->resident_per_frame[f], expect) << "frame " << f;
+    peak = std::max(peak, expect);
+  }
+  EXPECT_EQ(r->peak[T], peak);
+  EXPECT_FALSE(r->dropped_at_budget.has_value());
+
+  // Capped at the fixed bytes plus one cell: every frame that wants k cells drops k - 1.
+  const std::uint64_t one = a->cells[0].bytes[T];
+  auto capped = replay_camera_path(*a, path, 5.0f, a->always_resident[T] + one);
+  ASSERT_TRUE(capped.ok());
+  std::uint64_t expect_dropped = 0;
+  for (const auto& p : path) {
+    const std::uint64_t wanted = (resident_at(*a, p, 5.0f)[T] - a->always_resident[T]) / one;
+    expect_dropped += wanted > 1 ? wanted - 1 : 0;
+  }
+  EXPECT_EQ(capped->dropped_at_budget, expect_dropped);
+}
+
+}  // namespace
+}  // namespace overcast::tools
