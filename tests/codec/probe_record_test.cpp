@@ -213,3 +213,44 @@ TEST(ProbeShRecord, RandomBytesDecodeFiniteAndMatchSpecDecoder) {
     }
   }
 }
+
+// The comparison layouts of bench/probe_baselines.hpp: their small floats against known bit
+// patterns (IEEE binary16; the 11- and 10-bit unsigned floats of R11G11B10F), so the benchmark's
+// 28/32-byte error numbers come from correct encoders.
+TEST(ProbeShBaselines, SmallFloatBitPatterns) {
+  EXPECT_EQ(ob::encode_half(1.0f), 0x3C00);
+  EXPECT_EQ(ob::encode_half(-2.0f), 0xC000);
+  EXPECT_EQ(ob::encode_half(65504.0f), 0x7BFF);
+  EXPECT_EQ(ob::encode_half(1e9f), 0x7BFF);  // saturates, no infinity
+  EXPECT_EQ(ob::encode_half(6.103515625e-05f), 0x0400);  // smallest normal
+  EXPECT_EQ(ob::encode_half(5.960464477539063e-08f), 0x0001);  // smallest subnormal
+  EXPECT_EQ(ob::encode_half(0.333333f), 0x3555);
+  EXPECT_FLOAT_EQ(ob::decode_half(0x3555), 0.33325195f);
+  EXPECT_EQ(ob::encode_ufloat(1.0f, 6), 15u << 6);   // float11 1.0
+  EXPECT_EQ(ob::encode_ufloat(1.0f, 5), 15u << 5);   // float10 1.0
+  EXPECT_EQ(ob::encode_ufloat(65024.0f, 6), 0x7BFu);  // float11 max
+  EXPECT_FLOAT_EQ(ob::decode_ufloat(0x7BF, 6), 65024.0f);
+  EXPECT_FLOAT_EQ(ob::decode_ufloat(0x3DF, 5), 64512.0f);  // float10 max
+  EXPECT_EQ(ob::encode_ufloat(-1.0f, 6), 0u);
+  for (float v = 1e-4f; v < 6e4f; v *= 1.01f) {
+    EXPECT_NEAR(ob::decode_half(ob::encode_half(v)) / v, 1.0f, 4.9e-4f + 1e-7f) << v;
+    EXPECT_NEAR(ob::decode_ufloat(ob::encode_ufloat(v, 6), 6) / v, 1.0f, 1.0f / 128 + 1e-6f) << v;
+  }
+}
+
+TEST(ProbeShBaselines, UniformSkyRoundTrips) {
+  oc::Sh3Rgb f;
+  f.c[0] = glm::vec3(1.0f, 0.5f, 0.25f);
+  const oc::Sh3Rgb a = ob::decode_unreal(ob::encode_unreal(f));
+  const oc::Sh3Rgb b = ob::decode_unity_apv(ob::encode_unity_apv(f));
+  for (int ch = 0; ch < 3; ++ch) {
+    EXPECT_EQ(a.c[0][ch], f.c[0][ch]);  // powers of two are exact in both
+    EXPECT_EQ(b.c[0][ch], f.c[0][ch]);
+  }
+  // Zero bands land on code 127.5 -> 128 of the snorm mapping: a small offset, <= 1/255 of the range.
+  for (int i = 1; i < 9; ++i)
+    for (int ch = 0; ch < 3; ++ch) {
+      EXPECT_LE(std::abs(a.c[i][ch]), 1.0001f * ob::band_range(i) / 255.0f * f.c[0][ch]);
+      EXPECT_LE(std::abs(b.c[i][ch]), 1.0001f * ob::band_range(i) / 255.0f * f.c[0][ch]);
+    }
+}
