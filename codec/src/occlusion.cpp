@@ -20,6 +20,9 @@ constexpr detail::OcclusionLayout kLayoutV1{static_cast<int>(kOcclusionSfBits),
 static_assert(kOcclusionSfBits + kOcclusionRotationBits + 6 * kOcclusionDepthBits == 64);
 static_assert(kOcclusionSfPoints == 2u << kOcclusionSfBits);
 static_assert(kOcclusionDepthMaxCode == (1u << kOcclusionDepthBits) - 1u);
+// The literal shader constants, checked against their definitions.
+static_assert(kOcclusionSfPhiScale == static_cast<float>(4.0 * kHalfPiD / 4294967296.0));
+static_assert(kOcclusionRotationStep == static_cast<float>(kHalfPiD / (1u << kOcclusionRotationBits)));
 
 bool layout_ok(const detail::OcclusionLayout& l) {
   return l.sf_bits >= 1 && l.sf_bits <= 22 && l.rot_bits >= 0 && l.rot_bits <= 16 &&
@@ -244,7 +247,7 @@ OcclusionFit decode_occlusion(OcclusionRecord record, float max_distance) {
   const float z = 1.0f - u;
   const float r = std::sqrt(u * (2.0f - u));  // sqrt(1 - z^2) without cancellation near the pole
   const std::uint32_t frac = index * kOcclusionSfGoldenFrac32;  // wraps mod 2^32
-  const float phi = static_cast<float>(frac) * 1.46291807926715968e-9f;  // 2 pi / 2^32
+  const float phi = static_cast<float>(frac) * kOcclusionSfPhiScale;  // 2 pi / 2^32
   const float px = std::cos(phi) * r, py = std::sin(phi) * r;
 
   // Reference tangent basis (see reference_basis), then the stored rotation.
