@@ -383,3 +383,33 @@ TEST(OcclusionVisibility, HermiteStepWithDocumentedEdges) {
   EXPECT_EQ(oc::occlusion_visibility(NAN, 1.0f), 0.0f);
   EXPECT_EQ(oc::occlusion_visibility(1.0f, NAN), 0.0f);
 }
+
+// Garbage in (random directions of any length, distances of any sign, NaN, inf, huge), a
+// usable fit out: finite, orthonormal, depths in [0, max_distance]; and the same bits twice.
+TEST(OcclusionFit, RandomGarbageGivesAFiniteDeterministicFit) {
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  const float specials[] = {NAN, INFINITY, -INFINITY, 0.0f, -0.0f, 1e30f, -1e30f, 1e-30f};
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 1 + int(rng() % 300);
+    std::vector<glm::vec3> dirs(n);
+    std::vector<float> dist(n);
+    for (int i = 0; i < n; ++i) {
+      dirs[i] = glm::vec3(u(rng), u(rng), u(rng)) * (rng() % 8 == 0 ? 0.0f : 3.0f);
+      dist[i] = rng() % 5 == 0 ? specials[rng() % 8] : 20.0f * u(rng);
+    }
+    const float maxd = trial % 7 == 0 ? specials[rng() % 8] : 15.0f;
+    const oc::OcclusionFit a = oc::fit_occlusion(dirs, dist, maxd);
+    const oc::OcclusionFit b = oc::fit_occlusion(dirs, dist, maxd);
+    EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << trial;
+    for (float v : a.primary) ASSERT_TRUE(std::isfinite(v)) << trial;
+    for (float v : a.secondary) ASSERT_TRUE(std::isfinite(v)) << trial;
+    expect_orthonormal(a, 1e-5f);
+    for (float d : a.depth) ASSERT_TRUE(std::isfinite(d) && d >= 0.0f) << trial;
+    if (maxd == 15.0f)
+      for (float d : a.depth) EXPECT_LE(d, 15.0f);
+    const oc::OcclusionFit r = oc::fit_occlusion_refined(dirs, dist, maxd);
+    expect_orthonormal(r, 1e-5f);
+    for (float d : r.depth) ASSERT_TRUE(std::isfinite(d) && d >= 0.0f) << trial;
+  }
+}

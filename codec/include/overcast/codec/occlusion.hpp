@@ -15,10 +15,13 @@ namespace overcast::codec {
 /// Fits the cube to closest-hit distances: frame from the two most-occluded directions, then
 /// NNLS for the 6 face depths of the runtime reconstruction. "Most occluded": the principal
 /// axis of sum w u u^T over ray directions u with w = (d_min / d)^4 (nearest hits dominate),
-/// signed toward the hits; the secondary is the principal axis of the same sum projected off
-/// the primary. The NNLS rows are weighted by 1 / max(d, 1e-3 max_distance), i.e. the fit
-/// minimises relative depth error. Escaped rays must be passed as
-/// max_distance. dirs are unit vectors; dirs.size() == distances.size() >= 6.
+/// signed toward the hits. The secondary (the rotation about the primary) starts from the same
+/// statistics over the rays outside the primary's cones and is then chosen by the fit itself:
+/// a 16-angle sweep over the cube's 90-degree symmetry and a local search on the angle, lowest
+/// residual wins. The NNLS rows are weighted by 1 / max(d, 1e-3 max_distance), i.e. the fit
+/// minimises relative depth error. Escaped rays must be passed as max_distance. dirs are unit
+/// vectors (normalized here anyway); dirs.size() == distances.size() >= 6 (extra entries of
+/// the longer span are ignored).
 /// Robust to bad input: NaN or negative distances count as max_distance and 0 respectively,
 /// distances are clamped to max_distance, a non-positive or non-finite max_distance is replaced
 /// by the largest finite distance (or 1). Fewer than 6 rays give depths = max_distance.
@@ -27,11 +30,11 @@ namespace overcast::codec {
 OcclusionFit fit_occlusion(std::span<const glm::vec3> dirs, std::span<const float> distances,
                            float max_distance);
 
-/// fit_occlusion's frame, then a bounded local search over the whole frame (rotation sweep
-/// about the primary, then tilts) minimising the same weighted residual. Lower reconstruction
-/// error on boxy scenes (spec/records/occlusion.md: about 25% lower mean relative error), but
-/// the frame then follows the fit rather than the occluders, so neighbouring probes' frames are
-/// less coherent; about 10x the cost of fit_occlusion.
+/// fit_occlusion, then a bounded local search (at most 96 NNLS evaluations) over the whole
+/// frame, tilts of the primary included, minimising the same weighted residual. Lower error on
+/// boxy scenes (spec/records/occlusion.md: mean relative error 0.21 vs 0.26 in rooms, and fewer
+/// visible samples judged occluded), but the primary then follows the fit rather than the
+/// nearest occluder; about 3x the cost of fit_occlusion. Same input rules.
 OcclusionFit fit_occlusion_refined(std::span<const glm::vec3> dirs,
                                    std::span<const float> distances, float max_distance);
 
@@ -56,8 +59,9 @@ float occlusion_visibility(float depth, float distance);
 
 namespace detail {
 
-/// The knobs the layout was chosen over (bench_occlusion measures them; version 1 is
-/// kOcclusionLayoutV1). sf_bits + rot_bits + 6 depth_bits must be 64.
+/// The knobs the layout was chosen over (bench_occlusion --study measures them; version 1 is
+/// the constants_occlusion.hpp values, used by the non-detail functions above). sf_bits +
+/// rot_bits + 6 depth_bits must be 64; an invalid layout encodes 0 and decodes the default fit.
 enum class DepthQuantization : std::uint8_t { kLinear, kSqrt, kLog };
 struct OcclusionLayout {
   int sf_bits = 16;     ///< primary axis: index in the upper half of a 2^(sf_bits+1) SF set
