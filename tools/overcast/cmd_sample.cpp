@@ -1,9 +1,154 @@
+// overcast sample FILE.ovc --points PTS.csv [--no-occlusion] [--json]: baked irradiance at points.
+// Each points line is x,y,z,nx,ny,nz (metres, any non-zero normal; blank lines and # comments are
+// skipped). Prints r,g,b per point (irradiance, spec/lighting.md units: a uniform sky of radiance
+// L gives pi L on an open up-facing point), or a JSON array of [r,g,b]. Exit 0 ok, 2 bad input.
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
 #include "cli_common.hpp"
+#include "overcast/runtime/world.hpp"
 
 namespace overcast::cli {
+namespace {
+
+struct SampleArgs {
+  std::string file;
+  std::string points;
+  bool no_occlusion = false;
+  bool json = false;
+};
+
+struct SamplePoint {
+  glm::vec3 p;
+  glm::vec3 n;
+};
+
+std::string trim(std::string_view s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
+  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
+  return std::string(s.substr(a, b - a));
+}
+
+// Parses the points file; on error returns false with a message naming the file and line.
+bool read_points(const std::string& path, std::vector<SamplePoint>& out, std::string& error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    error = path + ": cannot open the points file";
+    return false;
+  }
+  std::string line;
+  std::size_t lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const std::string t = trim(line);
+    if (t.empty() || t[0] == '#') continue;
+    float v[6];
+    std::size_t field = 0, pos = 0;
+    bool ok = true;
+    while (ok && field < 6) {
+      const std::size_t comma = t.find(',', pos);
+      const std::string tok = trim(std::string_view(t).substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
+      const char* end = tok.data() + tok.size();
+      auto [ptr, ec] = std::from_chars(tok.data(), end, v[field]);
+      if (tok.empty() || ec != std::errc() || ptr != end || !std::isfinite(v[field])) ok = false;
+      ++field;
+      if (comma == std::string::npos) break;
+      pos = comma + 1;
+      if (field == 6) ok = false;  // a seventh field
+    }
+    if (!ok || field != 6) {
+      error = path + ":" + std::to_string(lineno) + ": expected x,y,z,nx,ny,nz (6 finite numbers), got '" +
+              (t.size() > 80 ? t.substr(0, 80) + "..." : t) + "'";
+      return false;
+    }
+    const glm::vec3 n(v[3], v[4], v[5]);
+    const float len = glm::length(n);
+    if (!(len > 1e-12f) || !std::isfinite(len)) {
+      error = path + ":" + std::to_string(lineno) + ": the normal (" + trim(std::to_string(v[3])) + ", " +
+              trim(std::to_string(v[4])) + ", " + trim(std::to_string(v[5])) + ") has zero length";
+      return false;
+    }
+    out.push_back({glm::vec3(v[0], v[1], v[2]), n / len});
+  }
+  if (in.bad()) {
+    error = path + ": read error";
+    return false;
+  }
+  return true;
+}
+
+int run_sample(const SampleArgs& a) {
+  std::vector<SamplePoint> pts;
+  std::string err;
+  if (!read_points(a.points, pts, err)) {
+    print_error("sample", err);
+    return kExitBadInput;
+  }
+  runtime::WorldOptions wo;
+  wo.worker_thread = false;  // a tool wants everything, now
+  wo.atlas_blocks = 1;
+  auto world = runtime::World::open(a.file, wo);
+  if (!world) {
+    print_error("sample", world.error().message);
+    return world.error().code == runtime::Errc::kOverBudget ? kExitFailure : kExitBadInput;
+  }
+  runtime::World& w = **world;
+  w.update_all();
+  w.wait_idle();
+  if (w.streaming().stats().load_failures != 0) {
+    print_error("sample", a.file + ": some streaming cells could not be loaded");
+    return kExitBadInput;
+  }
+  runtime::WeightOptions opt;
+  opt.occlusion = !a.no_occlusion;
+  std::vector<glm::vec3> results;
+  results.reserve(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    auto e = w.irradiance(pts[i].p, pts[i].n, opt);
+    if (!e) {
+      print_error("sample", a.file + ": " + e.error().message + " (the file has no valid probes)");
+      return kExitBadInput;
+    }
+    results.push_back(*e);
+  }
+  if (a.json) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const auto& r : results) j.push_back({r.x, r.y, r.z});
+    std::cout << j.dump() << '\n';
+  } else {
+    char buf[96];
+    for (const auto& r : results) {
+      std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g\n", double(r.x), double(r.y), double(r.z));
+      std::cout << buf;
+    }
+  }
+  std::cout.flush();
+  if (!std::cout) {
+    print_error("sample", "cannot write the output");
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace
 
 void register_sample(CLI::App& app, CommandContext& ctx) {
-  register_unavailable(app, ctx, "sample", "Sample baked irradiance at points");
+  auto args = std::make_shared<SampleArgs>();
+  CLI::App* sub = app.add_subcommand("sample", "Sample baked irradiance at points (r,g,b per line)");
+  sub->add_option("file", args->file, "the .ovc file")->required();
+  sub->add_option("--points", args->points, "CSV file: x,y,z,nx,ny,nz per line")->required();
+  sub->add_flag("--no-occlusion", args->no_occlusion, "disable the probe occlusion weights (for comparisons)");
+  sub->add_flag("--json", args->json, "print a JSON array of [r,g,b]");
+  sub->callback([&ctx, args] { ctx.exit_code = run_sample(*args); });
 }
 
 }  // namespace overcast::cli

@@ -1,0 +1,188 @@
+// `overcast sample` end to end: the built binary on containers written here. Uniform sky gives
+// pi L on an open up-facing point; --json; --no-occlusion changes the answer where occlusion
+// matters; bad points lines are named (exit 2); bad containers exit 2.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "overcast/codec/occlusion.hpp"
+#include "overcast/codec/probe_record.hpp"
+#include "overcast/format/container.hpp"
+#include "overcast/format/lighting.hpp"
+
+namespace fs = std::filesystem;
+namespace oc = overcast::codec;
+namespace fmt = overcast::format;
+
+namespace {
+constexpr float kPi = 3.14159265358979f;
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+CliRun run_cli(const std::string& args, const fs::path& dir) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string cmd = std::string(OVERCAST_BINARY_DIR) + "/bin/overcast " + args + " >" + out.string() + " 2>" +
+                          err.string();
+  CliRun r;
+  const int st = std::system(cmd.c_str());
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  auto slurp = [](const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  };
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+oc::Sh3Rgb sky(glm::vec3 L) {
+  oc::Sh3Rgb f{};
+  f.c[0] = L * std::sqrt(4.0f * kPi);
+  return f;
+}
+
+// Probes at the given positions, one streaming cell, optional occlusion records.
+void write_file(const fs::path& path, const std::vector<glm::vec3>& pos, const std::vector<oc::Sh3Rgb>& sh,
+                const std::vector<oc::OcclusionRecord>& occ, float max_dist) {
+  fmt::BakeData d;
+  d.layout.kind = 1;
+  d.layout.probe_count = static_cast<std::uint32_t>(pos.size());
+  d.layout.occlusion_max_distance = max_dist;
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    d.probes.push_back({{pos[i].x, pos[i].y, pos[i].z}, fmt::kProbeValid});
+    d.probe_sh.push_back(oc::encode_probe_sh(sh[i]));
+  }
+  d.occlusion = occ;
+  fmt::StreamingCell cell;  // one cell holding every probe
+  cell.probe_count = d.layout.probe_count;
+  for (int a = 0; a < 3; ++a) {
+    cell.bounds_min[a] = 1e30f;
+    cell.bounds_max[a] = -1e30f;
+    for (const auto& p : pos) {
+      cell.bounds_min[a] = std::min(cell.bounds_min[a], p[a]);
+      cell.bounds_max[a] = std::max(cell.bounds_max[a], p[a]);
+    }
+  }
+  for (const auto& p : pos) {
+    for (int a = 0; a < 3; ++a) {
+      if (std::floor(p[a] / d.streaming.cell_size) != 0) cell.coord[a] = int(std::floor(p[a] / d.streaming.cell_size));
+    }
+  }
+  d.cells.push_back(cell);
+  d.streaming.cell_count = 1;
+  auto r = fmt::write_bake_file(path.string(), d);
+  ASSERT_TRUE(r.ok()) << fmt::to_string(r.error());
+}
+
+class SampleCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("overcast_sample_cli_" + std::to_string(::getpid()) + "_" +
+                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+  fs::path dir;
+};
+}  // namespace
+
+TEST_F(SampleCli, UniformSkyGivesPiLAndJsonMatchesText) {
+  const glm::vec3 L(0.5f, 1.0f, 2.0f);
+  std::vector<glm::vec3> pos;
+  for (int x = 0; x < 4; ++x)
+    for (int z = 0; z < 4; ++z) pos.push_back({float(x), 1.0f, float(z)});
+  write_file(dir / "sky.ovc", pos, std::vector<oc::Sh3Rgb>(pos.size(), sky(L)), {}, 0.0f);
+  std::ofstream(dir / "pts.csv") << "# x,y,z,nx,ny,nz\n1.5,1,1.5,0,1,0\n\n0.2, 1.1, 2.9, 0, 2, 0\n3,1,0,0,0,1\n";
+  CliRun r = run_cli("sample " + (dir / "sky.ovc").string() + " --points " + (dir / "pts.csv").string(), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string line;
+  std::vector<glm::vec3> text;
+  while (std::getline(lines, line)) {
+    glm::vec3 v;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%f,%f,%f", &v.x, &v.y, &v.z), 3) << line;
+    text.push_back(v);
+  }
+  ASSERT_EQ(text.size(), 3u);
+  for (const auto& v : text)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(v[c], kPi * L[c], 0.01f * kPi * L[c]);
+  CliRun j = run_cli("sample " + (dir / "sky.ovc").string() + " --points " + (dir / "pts.csv").string() + " --json", dir);
+  ASSERT_EQ(j.code, 0) << j.err;
+  const auto arr = nlohmann::json::parse(j.out);
+  ASSERT_TRUE(arr.is_array());
+  ASSERT_EQ(arr.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(arr[i][c].get<float>(), text[i][c], 1e-5f * (1 + text[i][c]));
+}
+
+TEST_F(SampleCli, NoOcclusionLeaksThroughAWall) {
+  // Probe A (bright) has a wall 0.3 m to its +x; probe B (dark) is open. The point lies behind
+  // A's wall: occlusion removes A, --no-occlusion lets its light through.
+  std::vector<glm::vec3> dirs;
+  std::vector<float> distA, distB;
+  for (std::uint32_t i = 0; i < 256; ++i) {
+    const float z = 1.0f - (2.0f * i + 1.0f) / 256.0f, r = std::sqrt(1.0f - z * z);
+    const float phi = 2.0f * kPi * std::fmod(i * 0.6180339887f, 1.0f);
+    const glm::vec3 d(r * std::cos(phi), r * std::sin(phi), z);
+    dirs.push_back(d);
+    distA.push_back(d.x > 1e-3f ? std::min(0.3f / d.x, 8.0f) : 8.0f);
+    distB.push_back(8.0f);
+  }
+  std::vector<oc::OcclusionRecord> occ = {oc::encode_occlusion(oc::fit_occlusion(dirs, distA, 8.0f), 8.0f),
+                                          oc::encode_occlusion(oc::fit_occlusion(dirs, distB, 8.0f), 8.0f)};
+  write_file(dir / "wall.ovc", {{0, 1, 0}, {2.5f, 1, 0}}, {sky(glm::vec3(1.0f)), sky(glm::vec3(0.0f))}, occ, 8.0f);
+  std::ofstream(dir / "p.csv") << "1.2,1,0,0,1,0\n";
+  CliRun with = run_cli("sample " + (dir / "wall.ovc").string() + " --points " + (dir / "p.csv").string(), dir);
+  CliRun without = run_cli("sample " + (dir / "wall.ovc").string() + " --points " + (dir / "p.csv").string() +
+                        " --no-occlusion", dir);
+  ASSERT_EQ(with.code, 0) << with.err;
+  ASSERT_EQ(without.code, 0) << without.err;
+  float a = -1, b = -1, tmp;
+  ASSERT_EQ(std::sscanf(with.out.c_str(), "%f,%f,%f", &a, &tmp, &tmp), 3);
+  ASSERT_EQ(std::sscanf(without.out.c_str(), "%f,%f,%f", &b, &tmp, &tmp), 3);
+  EXPECT_LT(a, 0.05f * kPi);
+  EXPECT_GT(b, 0.3f * kPi);
+}
+
+TEST_F(SampleCli, BadPointsLineIsNamedAndBadContainerExits2) {
+  write_file(dir / "ok.ovc", {{0, 0, 0}}, {sky(glm::vec3(1.0f))}, {}, 0.0f);
+  std::ofstream(dir / "bad.csv") << "0,0,0,0,1,0\n1,2,3,0,1,0\n1,2,x,0,1,0\n";
+  CliRun r = run_cli("sample " + (dir / "ok.ovc").string() + " --points " + (dir / "bad.csv").string(), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("bad.csv:3"), std::string::npos) << r.err;
+  std::ofstream(dir / "short.csv") << "1,2,3,0,1\n";
+  r = run_cli("sample " + (dir / "ok.ovc").string() + " --points " + (dir / "short.csv").string(), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("short.csv:1"), std::string::npos) << r.err;
+  std::ofstream(dir / "zero.csv") << "1,2,3,0,0,0\n";
+  r = run_cli("sample " + (dir / "ok.ovc").string() + " --points " + (dir / "zero.csv").string(), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("zero.csv:1"), std::string::npos) << r.err;
+  std::ofstream(dir / "junk.ovc") << std::string(5000, 'j');
+  r = run_cli("sample " + (dir / "junk.ovc").string() + " --points " + (dir / "zero.csv").string(), dir);
+  EXPECT_EQ(r.code, 2);
+  std::ofstream(dir / "good.csv") << "1,2,3,0,1,0\n";
+  r = run_cli("sample " + (dir / "junk.ovc").string() + " --points " + (dir / "good.csv").string(), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("junk.ovc"), std::string::npos) << r.err;
+  r = run_cli("sample " + (dir / "missing.ovc").string() + " --points " + (dir / "good.csv").string(), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.out.empty());
+}
