@@ -6,8 +6,10 @@
 #include <array>
 #include <random>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
+#include "overcast/codec/vertex_luminance.hpp"
 #include "overcast/runtime/lighting.hpp"
 
 namespace rt = overcast::runtime;
@@ -156,5 +158,30 @@ TEST(Shading, FacingAwayTheExtractionBacksOff) {
     const rt::PixelShading s = rt::shade_probe_lit(normalized_light(d, glm::vec3(1.0f)), n);
     EXPECT_LT(s.extraction, 0.05f);
     EXPECT_LT(s.direct.x, 0.05f * kPi);
+  }
+}
+
+// Hybrid: E = chroma(probe irradiance at n) * (base + directional * max(0, n . d)), d the probes'
+// dominant direction; checked with irradiance and chroma computed here from facts.md.
+TEST(Shading, HybridCombinesVertexLuminanceWithProbeChroma) {
+  std::mt19937 rng(6);
+  const glm::vec3 d = glm::normalize(glm::vec3(0.3f, 0.9f, -0.2f));
+  oc::Sh3Rgb f = normalized_light(d, glm::vec3(1.0f, 0.8f, 0.5f));
+  const oc::Sh3Rgb s = uniform_sky(glm::vec3(0.2f, 0.3f, 0.6f));
+  for (int k = 0; k < 9; ++k) f.c[k] += s.c[k];
+  oc::VertexLuminance v;
+  v.base = 1.7f;
+  v.directional = 3.2f;
+  const oc::VertexLuminanceRecord rec = oc::encode_vertex_luminance(v);
+  const oc::VertexLuminance q = oc::decode_vertex_luminance(rec);
+  EXPECT_NEAR(q.base, v.base, 0.01f * v.base);
+  for (int i = 0; i < 50; ++i) {
+    const glm::vec3 n = random_unit(rng);
+    const glm::vec3 e = rt::shade_hybrid(rec, n, f);
+    const glm::vec3 irr = glm::max(irradiance_oracle(f, n), glm::vec3(0.0f));
+    const float lum = 0.2126f * irr.x + 0.7152f * irr.y + 0.0722f * irr.z;
+    if (lum < 1e-3f) continue;
+    const glm::vec3 want = irr / lum * (q.base + q.directional * std::max(0.0f, glm::dot(n, d)));
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(e[c], want[c], 1e-3f * (1.0f + want[c])) << "normal " << i;
   }
 }
