@@ -406,8 +406,9 @@ TEST(OcclusionFit, RandomGarbageGivesAFiniteDeterministicFit) {
     for (float v : a.secondary) ASSERT_TRUE(std::isfinite(v)) << trial;
     expect_orthonormal(a, 1e-5f);
     for (float d : a.depth) ASSERT_TRUE(std::isfinite(d) && d >= 0.0f) << trial;
-    if (maxd == 15.0f)
+    if (maxd == 15.0f) {
       for (float d : a.depth) EXPECT_LE(d, 15.0f);
+    }
     const oc::OcclusionFit r = oc::fit_occlusion_refined(dirs, dist, maxd);
     expect_orthonormal(r, 1e-5f);
     for (float d : r.depth) ASSERT_TRUE(std::isfinite(d) && d >= 0.0f) << trial;
