@@ -111,6 +111,7 @@ struct World::Impl final : CellLoader {
     if (lb->size() < sizeof(format::ProbeLayoutHeader)) return bad(name, "probe_layout section missing or truncated");
     std::memcpy(&layout, lb->data(), sizeof layout);
     const std::uint64_t n = layout.probe_count;
+    if (n >= (std::uint64_t{1} << 30)) return bad(name, "probe_count " + std::to_string(n) + " is over the runtime's 2^30");
     if (lb->size() < sizeof layout + n * sizeof(format::ProbePosition)) {
       return bad(name, "probe_layout holds fewer than probe_count = " + std::to_string(n) + " positions");
     }

@@ -51,7 +51,8 @@ class ProbeIndex {
   ProbeIndex() = default;
   /// Upper bound of the heap bytes build() uses for n probes (the streaming budget reserves it).
   static std::uint64_t bytes_for(std::size_t probe_count);
-  /// Deterministic: the same probes give the same tree.
+  /// Deterministic: the same probes give the same tree. Precondition: first_probe + probes.size()
+  /// <= 2^30 (probe indices share a word with the split axis).
   void build(std::span<const format::ProbePosition> probes, std::uint32_t first_probe);
   void clear();
   std::size_t size() const { return nodes_.size(); }
