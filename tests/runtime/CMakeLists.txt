@@ -10,3 +10,5 @@ overcast_add_gtest(NAME runtime_world_tests SOURCES world_test.cpp LIBS overcast
 overcast_add_gtest(NAME runtime_sample_cli_tests SOURCES sample_cli_test.cpp
   LIBS overcast::format overcast::codec nlohmann_json::nlohmann_json)
 add_dependencies(runtime_sample_cli_tests overcast)
+# Occlusion on a box baked by overcast::baker.
+overcast_add_gtest(NAME runtime_baked_tests SOURCES baked_box_test.cpp LIBS overcast::runtime overcast::baker)
