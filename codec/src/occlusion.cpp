@@ -241,12 +241,14 @@ OcclusionFit decode_occlusion(OcclusionRecord record, float max_distance) {
   const auto index = static_cast<std::uint32_t>(bits & 0xFFFFu);
   const auto rot = static_cast<std::uint32_t>((bits >> kOcclusionSfBits) & ((1u << kOcclusionRotationBits) - 1u));
 
-  // SF point `index` of kOcclusionSfPoints: z = 1 - (2i + 1) / N is exact in float (N = 2^17),
-  // and the azimuth fraction frac(i * golden) is exact to 2^-32 in 32-bit fixed point.
+  // SF point `index` of kOcclusionSfPoints: z = 1 - (2i + 1) / N is exact in float (N = 2^17).
   const float u = static_cast<float>(2u * index + 1u) * (1.0f / static_cast<float>(kOcclusionSfPoints));
   const float z = 1.0f - u;
   const float r = std::sqrt(u * (2.0f - u));  // sqrt(1 - z^2) without cancellation near the pole
-  const std::uint32_t frac = index * kOcclusionSfGoldenFrac32;  // wraps mod 2^32
+  // frac(i (Phi - 1)) in 32-bit fixed point from the 64-bit constant (Phi - 1) 2^64 split in two
+  // words: i hi + mulhi(i, lo), wrapping mod 2^32 (GLSL: umulExtended). Exact to 2^-32 turns.
+  const auto lo_product = static_cast<std::uint64_t>(index) * kOcclusionSfGoldenFracLo32;
+  const std::uint32_t frac = index * kOcclusionSfGoldenFrac32 + static_cast<std::uint32_t>(lo_product >> 32);
   const float phi = static_cast<float>(frac) * kOcclusionSfPhiScale;  // 2 pi / 2^32
   const float px = std::cos(phi) * r, py = std::sin(phi) * r;
 

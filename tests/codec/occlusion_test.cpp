@@ -345,16 +345,21 @@ TEST(OcclusionRecord, DepthsOutsideTheRangeClampAndTinyOnesRoundToZero) {
 TEST(OcclusionRecord, RecordsAndConstantsAgree) {
   EXPECT_EQ(oc::kOcclusionSfBits + oc::kOcclusionRotationBits + 6 * oc::kOcclusionDepthBits, 64u);
   EXPECT_EQ(oc::kOcclusionSfPoints, 2u << oc::kOcclusionSfBits);
-  EXPECT_EQ(oc::kOcclusionSfGoldenFrac32, std::uint32_t(std::llround(0.6180339887498949 * 4294967296.0)));
-  // The shader's 32-bit fixed-point golden fraction reproduces the SF azimuth of every index the
-  // record can hold to 1e-4 rad.
-  for (std::uint32_t i = 0; i < (1u << oc::kOcclusionSfBits); i += 7) {
-    const std::uint32_t frac = i * oc::kOcclusionSfGoldenFrac32;  // wraps mod 2^32 like GLSL uint
-    const double phi = 2.0 * M_PI * (frac / 4294967296.0);
-    const glm::vec3 p = oc::sf_direction(i, oc::kOcclusionSfPoints);
-    const double ref = std::atan2(double(p.y), double(p.x));
-    double diff = std::remainder(phi - ref, 2.0 * M_PI);
-    EXPECT_LT(std::abs(diff), 1e-4) << i;
+  // (Phi - 1) 2^64 = 0x9E3779B97F4A7C16 (rounded), split into the two 32-bit shader constants.
+  EXPECT_EQ(oc::kOcclusionSfGoldenFrac32, 0x9E3779B9u);
+  EXPECT_EQ(oc::kOcclusionSfGoldenFracLo32, 0x7F4A7C16u);
+  EXPECT_EQ(oc::kOcclusionSfGoldenFrac32, std::uint32_t(0.6180339887498949 * 4294967296.0));
+  // The shader's fixed-point azimuth, i hi + mulhi(i, lo) mod 2^32 (GLSL uint wrap and
+  // umulExtended), reproduces the SF azimuth of every index the record can hold to 1e-6 rad.
+  for (std::uint32_t i = 0; i < (1u << oc::kOcclusionSfBits); ++i) {
+    const std::uint32_t hi = i * oc::kOcclusionSfGoldenFrac32;
+    const std::uint32_t mulhi = std::uint32_t((std::uint64_t(i) * oc::kOcclusionSfGoldenFracLo32) >> 32);
+    const double phi = 2.0 * M_PI * (std::uint32_t(hi + mulhi) / 4294967296.0);
+    double q[3];
+    oc::sf_direction_d(i, oc::kOcclusionSfPoints, q);
+    const double ref = std::atan2(q[1], q[0]);
+    const double diff = std::remainder(phi - ref, 2.0 * M_PI);
+    ASSERT_LT(std::abs(diff), 1e-6 + 2e-9 / std::max(1e-3, std::hypot(q[0], q[1]))) << i;
   }
 }
 
@@ -412,5 +417,27 @@ TEST(OcclusionFit, RandomGarbageGivesAFiniteDeterministicFit) {
     const oc::OcclusionFit r = oc::fit_occlusion_refined(dirs, dist, maxd);
     expect_orthonormal(r, 1e-5f);
     for (float d : r.depth) ASSERT_TRUE(std::isfinite(d) && d >= 0.0f) << trial;
+  }
+}
+
+// The float, table-driven decoder (the runtime's and a shader's path) agrees with the generic
+// double-precision decoder of the same layout.
+TEST(OcclusionRecord, FloatDecoderMatchesTheDoubleDefinition) {
+  oc::detail::OcclusionLayout v1;
+  v1.sf_bits = int(oc::kOcclusionSfBits);
+  v1.rot_bits = int(oc::kOcclusionRotationBits);
+  v1.depth_bits = int(oc::kOcclusionDepthBits);
+  v1.quantization = oc::detail::DepthQuantization::kLog;
+  v1.log_stops = oc::kOcclusionDepthLogStops;
+  std::mt19937_64 rng(9);
+  for (int i = 0; i < 100000; ++i) {
+    const oc::OcclusionRecord r{rng()};
+    const oc::OcclusionFit a = oc::decode_occlusion(r, 12.0f);
+    const oc::OcclusionFit b = oc::detail::decode_occlusion(r, 12.0f, v1);
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_NEAR(a.primary[k], b.primary[k], 2e-6f) << std::hex << r.bits;
+      ASSERT_NEAR(a.secondary[k], b.secondary[k], 2e-6f) << std::hex << r.bits;
+    }
+    for (int k = 0; k < 6; ++k) ASSERT_NEAR(a.depth[k], b.depth[k], 1e-6f * 12.0f) << std::hex << r.bits;
   }
 }

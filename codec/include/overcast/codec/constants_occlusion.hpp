@@ -14,6 +14,7 @@ inline constexpr std::uint32_t kOcclusionDepthBits = 7;
 inline constexpr std::uint32_t kOcclusionDepthMaxCode = 127;
 inline constexpr float kOcclusionDepthLogStops = 10.0f;
 inline constexpr std::uint32_t kOcclusionSfGoldenFrac32 = 2654435769u;
+inline constexpr std::uint32_t kOcclusionSfGoldenFracLo32 = 2135587862u;
 inline constexpr float kOcclusionSfPhiScale = 1.46291807926715968e-9f;
 inline constexpr float kOcclusionRotationStep = 0.0245436926061702597f;
 inline constexpr float kOcclusionVisibilityBias = 0.1f;
