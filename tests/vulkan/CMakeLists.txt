@@ -16,3 +16,6 @@ foreach(spv IN LISTS spirv_modules)
   add_test(NAME vulkan.spirv_val.${stage} COMMAND ${SPIRV_VAL} --target-env vulkan1.2 ${spv})
   set_tests_properties(vulkan.spirv_val.${stage} PROPERTIES LABELS unit)
 endforeach()
+
+# render_command_test runs the overcast binary (bake + render).
+add_dependencies(vulkan_tests overcast)

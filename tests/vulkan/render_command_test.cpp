@@ -1,0 +1,181 @@
+// `overcast render` end to end: a small glTF written here, baked with `overcast bake`, rendered
+// with both backends; the two EXRs agree; bad input gives exit 2 with a message naming it.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "overcast/vulkan/image_io.hpp"
+#include "overcast/vulkan/vulkan_backend.hpp"
+#include "test_scenes.hpp"
+#include "vulkan_test_util.hpp"
+
+namespace overcast::vulkan {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string base64(const std::vector<unsigned char>& in) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (std::size_t i = 0; i < in.size(); i += 3) {
+    const unsigned v = in[i] << 16 | (i + 1 < in.size() ? in[i + 1] << 8 : 0) | (i + 2 < in.size() ? in[i + 2] : 0);
+    out += t[(v >> 18) & 63];
+    out += t[(v >> 12) & 63];
+    out += i + 1 < in.size() ? t[(v >> 6) & 63] : '=';
+    out += i + 2 < in.size() ? t[v & 63] : '=';
+  }
+  return out;
+}
+
+// One glTF mesh per Mesh, identity nodes, a data: uri buffer.
+void write_gltf(const std::string& path, const std::vector<Mesh>& meshes) {
+  std::vector<unsigned char> buf;
+  auto append = [&buf](const void* p, std::size_t n) {
+    const std::size_t off = buf.size();
+    buf.insert(buf.end(), static_cast<const unsigned char*>(p), static_cast<const unsigned char*>(p) + n);
+    return off;
+  };
+  std::string views, accessors, gmeshes, nodes, materials;
+  int view = 0;
+  for (std::size_t m = 0; m < meshes.size(); ++m) {
+    const Mesh& mesh = meshes[m];
+    glm::vec3 lo(1e30f), hi(-1e30f);
+    for (const auto& p : mesh.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const std::size_t po = append(mesh.positions.data(), mesh.positions.size() * 12);
+    const std::size_t no = append(mesh.normals.data(), mesh.normals.size() * 12);
+    const std::size_t io = append(mesh.indices.data(), mesh.indices.size() * 4);
+    char tmp[1024];
+    std::snprintf(tmp, sizeof tmp,
+                  "%s{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu},"
+                  "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu}",
+                  m ? "," : "", po, mesh.positions.size() * 12, no, mesh.normals.size() * 12, io, mesh.indices.size() * 4);
+    views += tmp;
+    std::snprintf(tmp, sizeof tmp,
+                  "%s{\"bufferView\":%d,\"componentType\":5126,\"count\":%zu,\"type\":\"VEC3\",\"min\":[%g,%g,%g],"
+                  "\"max\":[%g,%g,%g]},{\"bufferView\":%d,\"componentType\":5126,\"count\":%zu,\"type\":\"VEC3\"},"
+                  "{\"bufferView\":%d,\"componentType\":5125,\"count\":%zu,\"type\":\"SCALAR\"}",
+                  m ? "," : "", view, mesh.positions.size(), lo.x, lo.y, lo.z, hi.x, hi.y, hi.z, view + 1,
+                  mesh.normals.size(), view + 2, mesh.indices.size());
+    accessors += tmp;
+    std::snprintf(tmp, sizeof tmp,
+                  "%s{\"primitives\":[{\"attributes\":{\"POSITION\":%d,\"NORMAL\":%d},\"indices\":%d,\"material\":%zu}]}",
+                  m ? "," : "", view, view + 1, view + 2, m);
+    gmeshes += tmp;
+    std::snprintf(tmp, sizeof tmp, "%s{\"mesh\":%zu}", m ? "," : "", m);
+    nodes += tmp;
+    std::snprintf(tmp, sizeof tmp, "%s{\"pbrMetallicRoughness\":{\"baseColorFactor\":[%g,%g,%g,1]}}", m ? "," : "",
+                  mesh.albedo.x, mesh.albedo.y, mesh.albedo.z);
+    materials += tmp;
+    view += 3;
+  }
+  std::string scene_nodes;
+  for (std::size_t m = 0; m < meshes.size(); ++m) scene_nodes += (m ? "," : "") + std::to_string(m);
+  std::ofstream f(path);
+  f << "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[" << scene_nodes << "]}],\"nodes\":[" << nodes
+    << "],\"meshes\":[" << gmeshes << "],\"materials\":[" << materials << "],\"accessors\":[" << accessors
+    << "],\"bufferViews\":[" << views << "],\"buffers\":[{\"byteLength\":" << buf.size()
+    << ",\"uri\":\"data:application/octet-stream;base64," << base64(buf) << "\"}]}";
+}
+
+struct CommandRun {
+  int code = -1;
+  std::string output;
+};
+
+CommandRun run(const std::string& args) {
+  const std::string cmd = std::string(OVERCAST_BINARY_DIR) + "/bin/overcast " + args + " 2>&1";
+  CommandRun r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 512> chunk{};
+  while (std::fgets(chunk.data(), chunk.size(), p) != nullptr) r.output += chunk.data();
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class RenderCommand : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = (fs::path(OVERCAST_BINARY_DIR) / "tests" / "vulkan" / "render_cmd").string();
+    fs::create_directories(dir_);
+    Mesh floor;
+    test::add_floor(floor, 2.0f, 0.0f, 4);
+    floor.albedo = glm::vec3(0.7f);
+    Mesh cube;
+    test::add_box(cube, {-0.4f, 0.0f, -0.4f}, {0.4f, 0.8f, 0.4f});
+    cube.albedo = glm::vec3(0.8f, 0.4f, 0.3f);
+    write_gltf(dir_ + "/scene.gltf", {floor, cube});
+    bake_ = run("bake " + dir_ + "/scene.gltf -o " + dir_ + "/scene.ovc --rays 16 --occlusion-rays 32 --bounces 1 "
+                "--spacing 1 --threads 2");
+  }
+  static std::string dir_;
+  static CommandRun bake_;
+};
+std::string RenderCommand::dir_;
+CommandRun RenderCommand::bake_;
+
+TEST_F(RenderCommand, CpuAndVulkanWriteMatchingImages) {
+  ASSERT_EQ(bake_.code, 0) << bake_.output;
+  const std::string common = dir_ + "/scene.ovc --scene " + dir_ + "/scene.gltf --size 96x64 --sun 0.6,0.5,0.4,3 " +
+                             "--camera 2.5,2.2,3,0,0.3,0,0,1,0,50";
+  const CommandRun cpu = run("render " + common + " -o " + dir_ + "/cpu.exr --backend cpu --json");
+  ASSERT_EQ(cpu.code, 0) << cpu.output;
+  EXPECT_NE(cpu.output.find("\"backend\": \"cpu\""), std::string::npos) << cpu.output;
+  auto a = read_exr(dir_ + "/cpu.exr");
+  ASSERT_TRUE(a.ok()) << a.error().message;
+  EXPECT_EQ(a->width, 96u);
+  const CommandRun png = run("render " + common + " -o " + dir_ + "/cpu.png --backend cpu");
+  EXPECT_EQ(png.code, 0) << png.output;
+  EXPECT_TRUE(fs::exists(dir_ + "/cpu.png"));
+
+  if (!list_vulkan_devices().ok()) GTEST_SKIP() << "no Vulkan device: the Vulkan half is skipped";
+  const CommandRun gpu = run("render " + common + " -o " + dir_ + "/gpu.exr --json");
+  ASSERT_EQ(gpu.code, 0) << gpu.output;
+  EXPECT_NE(gpu.output.find("\"upload_path\": \"host-import\""), std::string::npos) << gpu.output;
+  auto b = read_exr(dir_ + "/gpu.exr");
+  ASSERT_TRUE(b.ok());
+  const test::ImageDiff d = test::compare(*a, *b, 2e-3, 0.01);
+  EXPECT_LE(d.outliers + d.coverage_mismatch, d.pixels / 100) << d.outliers << " outliers";
+  double lit = 0.0;
+  for (std::size_t i = 0; i < b->rgba.size(); i += 4) lit += b->rgba[i + 1];
+  EXPECT_GT(lit, 0.0) << "the render must not be black";
+}
+
+TEST_F(RenderCommand, BadInputIsExitTwoNamingTheProblem) {
+  ASSERT_EQ(bake_.code, 0) << bake_.output;
+  const std::string scene = " --scene " + dir_ + "/scene.gltf -o " + dir_ + "/x.exr --backend cpu";
+  CommandRun r = run("render " + dir_ + "/missing.ovc" + scene);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("missing.ovc"), std::string::npos) << r.output;
+  r = run("render " + dir_ + "/scene.gltf" + scene);  // not a container
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = run("render " + dir_ + "/scene.ovc --scene " + dir_ + "/nope.gltf -o " + dir_ + "/x.exr --backend cpu");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("nope.gltf"), std::string::npos) << r.output;
+  r = run("render " + dir_ + "/scene.ovc" + scene + " --size 0x10");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--size"), std::string::npos);
+  r = run("render " + dir_ + "/scene.ovc" + scene + " --features -glitter");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("glitter"), std::string::npos);
+  r = run("render " + dir_ + "/scene.ovc" + scene + " --camera 1,2,3");
+  EXPECT_EQ(r.code, 2);
+  r = run("render " + dir_ + "/scene.ovc --scene " + dir_ + "/scene.gltf -o " + dir_ + "/x.bmp --backend cpu");
+  EXPECT_EQ(r.code, 2);
+  r = run("render " + dir_ + "/scene.ovc --scene " + dir_ + "/scene.gltf -o " + dir_ + "/no/dir/x.exr --backend cpu");
+  EXPECT_EQ(r.code, 1) << r.output;
+  r = run("render " + dir_ + "/scene.ovc --scene " + dir_ + "/scene.gltf -o " + dir_ + "/x.exr --device 99");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("--backend cpu"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace overcast::vulkan
