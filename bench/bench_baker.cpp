@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <embree3/rtcore.h>
+#include <glm/geometric.hpp>
 
 #include "overcast/baker/bake.hpp"
 #include "overcast/baker/tracer.hpp"

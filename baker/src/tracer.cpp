@@ -55,8 +55,14 @@ void stratified_sphere(std::uint32_t n, std::uint64_t stream, std::span<glm::vec
   detail::Pcg32 rng(stream ^ kSubDirections);
   glm::vec3 rows[3];
   random_rotation(rng, rows);
+  // The unrotated set depends only on n: computed once per thread (trig dominated the cost).
+  thread_local std::vector<glm::vec3> base;
+  if (base.size() != n) {
+    base.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) base[i] = fibonacci(i, n, -1.0);
+  }
   for (std::uint32_t i = 0; i < n && i < out.size(); ++i) {
-    const glm::vec3 d = fibonacci(i, n, -1.0);
+    const glm::vec3 d = base[i];
     out[i] = glm::normalize(glm::vec3(glm::dot(rows[0], d), glm::dot(rows[1], d), glm::dot(rows[2], d)));
   }
 }

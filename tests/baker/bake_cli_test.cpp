@@ -18,13 +18,13 @@ namespace {
 using namespace overcast;
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out;
 };
 
-Run run(const std::string& args) {
-  Run r;
+CliRun run(const std::string& args) {
+  CliRun r;
   const std::string cmd = std::string(OVERCAST_CLI) + " " + args + " 2>/dev/null";
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -53,7 +53,7 @@ class BakerCli : public ::testing::Test {
 };
 
 TEST_F(BakerCli, BakesAndPrintsTheJsonSummary) {
-  const Run r = run("bake " + path("room.glb") + " -o " + path("room.ovc") +
+  const CliRun r = run("bake " + path("room.glb") + " -o " + path("room.ovc") +
                     " --spacing 2 --rays 16 --occlusion-rays 16 --bounces 1 --threads 2 --json");
   ASSERT_EQ(r.code, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);

@@ -196,6 +196,34 @@ TEST(BakerTracer, WindowRoomMatchesBruteForceReference) {
   }
 }
 
+TEST(BakerTracer, AlbedoTextureIsSampledAtTheHitUv) {
+  // A white Lambertian plane under a uniform upper-hemisphere sky L reflects radiance L, so a
+  // probe facing down sees E = pi L from it; a texture black on the u < 0.5 half (x < 0 here,
+  // add_quad's uv (0,0) is the -x corner) halves that.
+  const float L = 1.0f;
+  for (int variant = 0; variant < 3; ++variant) {
+    baker::Scene scene;
+    test::add_ground(scene, 1000.0f, glm::vec3(1.0f));
+    baker::AlbedoTexture tex;
+    tex.width = 2;
+    tex.height = 1;
+    const glm::vec3 left = variant == 1 ? glm::vec3(1.0f) : glm::vec3(0.0f);
+    const glm::vec3 right = variant == 2 ? glm::vec3(0.0f) : glm::vec3(1.0f);
+    tex.texels = {left, right};
+    scene.textures.push_back(tex);
+    scene.meshes[0].albedo_texture = 0;
+    // Sky only above the horizon, so the plane's brightness comes from one bounce.
+    auto tracer = baker::Tracer::create(scene, baker::Sky::cie_overcast(1.0f));
+    ASSERT_TRUE(tracer.ok());
+    const baker::ProbeTrace t = tracer->trace_probe({0, 1, 0}, 4096, 1, 21);
+    // Radiance of the lit white plane: E_sky / pi = 7 LZ / 9.
+    const double white = kPi * 7.0 / 9.0;
+    const double expect = variant == 0 ? white / 2 : (variant == 1 ? white : 0.0);
+    EXPECT_NEAR(irradiance(t.radiance, {0, -1, 0}), expect, 0.03 * white) << "variant " << variant;
+  }
+  (void)L;
+}
+
 TEST(BakerTracer, SurfaceHemisphereSeesOnlyTheUpperSide) {
   baker::Scene scene;
   test::add_ground(scene, 1000.0f, glm::vec3(0.0f));
