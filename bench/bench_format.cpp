@@ -10,6 +10,8 @@
 #include <zstd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -35,17 +37,33 @@ BakeData big_bake() {
   MeshEntry m;
   m.vertex_count = static_cast<std::uint32_t>(kVertices);
   d.meshes.push_back(m);
+  StreamingCell cell;
+  cell.mesh_count = 1;
+  cell.vertex_count = kVertices;
+  d.cells.push_back(cell);
   return d;
 }
+
+void remove_big_file();
 
 const std::string& big_file() {
   static const std::string path = [] {
     const std::string p = (std::filesystem::temp_directory_path() / ("overcast_bench_format_" + std::to_string(::getpid()) + ".ovc")).string();
-    if (!write_bake_file(p, big_bake())) std::abort();
-    std::atexit([] { std::filesystem::remove(big_file()); });
+    if (auto r = write_bake_file(p, big_bake()); !r) {
+      std::fprintf(stderr, "bench_format: %s\n", to_string(r.error()).c_str());
+      std::exit(1);
+    }
     return p;
   }();
+  // Registered after `path` is built, so it runs before `path` is destroyed.
+  static const bool cleanup_registered = (std::atexit(remove_big_file), true);
+  (void)cleanup_registered;
   return path;
+}
+
+void remove_big_file() {
+  std::error_code ignored;
+  std::filesystem::remove(big_file(), ignored);
 }
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
@@ -69,7 +87,9 @@ void BM_OpenValidateView(benchmark::State& state) {
     t_read += seconds_since(t0);
 
     t0 = Clock::now();
-    auto c = Container::open(path);
+    OpenOptions prefault;
+    prefault.prefault = true;  // as validate_file does: everything is read right away
+    auto c = Container::open(path, prefault);
     const bool valid = c && validate_memory(c->bytes()).valid;
     auto v = typed_view<overcast::codec::VertexLuminanceRecord>(c.value(), *c->find(SectionType::kVertexLuminance));
     if (!valid || !v || v->size() != kVertices) state.SkipWithError("container check failed");
@@ -82,11 +102,39 @@ void BM_OpenValidateView(benchmark::State& state) {
 }
 BENCHMARK(BM_OpenValidateView)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// The same without prefaulting: what a plain Container::open + validate costs.
+void BM_OpenLazyValidateView(benchmark::State& state) {
+  const std::string& path = big_file();
+  const auto size = std::filesystem::file_size(path);
+  std::vector<char> buffer(size);
+  double t_read = 0, t_ours = 0;
+  for (auto _ : state) {
+    auto t0 = Clock::now();
+    const int fd = ::open(path.c_str(), O_RDONLY);
+    std::size_t got = 0;
+    while (got < size) {
+      const ssize_t n = ::read(fd, buffer.data() + got, size - got);
+      if (n <= 0) break;
+      got += static_cast<std::size_t>(n);
+    }
+    ::close(fd);
+    benchmark::DoNotOptimize(buffer.data());
+    t_read += seconds_since(t0);
+    t0 = Clock::now();
+    auto c = Container::open(path);
+    if (!c || !validate_memory(c->bytes()).valid) state.SkipWithError("container check failed");
+    t_ours += seconds_since(t0);
+  }
+  state.counters["ratio_read_over_container"] = t_read / t_ours;
+}
+BENCHMARK(BM_OpenLazyValidateView)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
 void BM_ZstdSectionDecode(benchmark::State& state) {
   const std::size_t records = static_cast<std::size_t>(state.range(0));
   BakeData d = big_bake();
   d.vertices.resize(records);
   d.meshes[0].vertex_count = static_cast<std::uint32_t>(records);
+  d.cells[0].vertex_count = records;
   BakeWriteOptions o;
   o.compress_records = true;
   o.container.zstd_level = 3;

@@ -42,7 +42,9 @@ Error with_path(const std::string& path, Error e) {
 
 }  // namespace
 
-Result<Container> Container::open(const std::string& path) {
+Result<Container> Container::open(const std::string& path) { return open(path, OpenOptions{}); }
+
+Result<Container> Container::open(const std::string& path, const OpenOptions& options) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return io_error(path, "open", errno);
   struct stat st {};
@@ -58,7 +60,7 @@ Result<Container> Container::open(const std::string& path) {
   auto impl = std::make_unique<Impl>();
   const auto size = static_cast<std::size_t>(st.st_size);
   if (size > 0) {
-    void* m = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+    void* m = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | (options.prefault ? MAP_POPULATE : 0), fd, 0);
     if (m == MAP_FAILED) {
       const int e = errno;
       ::close(fd);

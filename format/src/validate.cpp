@@ -102,7 +102,9 @@ ValidationReport validate_memory(std::span<const std::byte> bytes) {
 }
 
 ValidationReport validate_file(const std::string& path) {
-  auto c = Container::open(path);
+  OpenOptions o;
+  o.prefault = true;  // every byte is about to be hashed
+  auto c = Container::open(path, o);
   if (!c) {
     ValidationReport r;
     add(r, c.error());

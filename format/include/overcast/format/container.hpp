@@ -98,10 +98,21 @@ Result<void> write_file_atomic(const std::string& path, std::span<const std::byt
 /// A read-only, memory-mapped (or in-memory) container whose header and section table have been
 /// checked: every offset and size is within the file, aligned, non-overlapping. Section hashes are
 /// checked by validate() or verify_section(), not by open (so opening a big file is cheap).
+/// How Container::open maps the file.
+struct OpenOptions {
+  /// Fault every page in at open (MAP_POPULATE). For callers that read the whole file right away
+  /// (validate, convert): one kernel call instead of a page fault per page. Off by default so that
+  /// opening a big file stays cheap for a runtime that streams cells on demand.
+  bool prefault = false;
+};
+
 class Container {
  public:
-  /// Maps the file. Fails with a typed error, never crashes, on any content.
+  /// Maps the file. Fails with a typed error, never crashes, on any content. The file must not be
+  /// truncated by another process while mapped (that is a SIGBUS no reader can prevent); writers
+  /// of overcast replace files by rename, which is safe.
   static Result<Container> open(const std::string& path);
+  static Result<Container> open(const std::string& path, const OpenOptions& options);
   /// Uses caller memory (must outlive the Container); same checks as open().
   static Result<Container> from_memory(std::span<const std::byte> bytes);
 

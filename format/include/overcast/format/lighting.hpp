@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstddef>
 #include <span>
 #include <string>
 #include <vector>
@@ -102,18 +103,28 @@ struct BakeWriteOptions {
   bool compress_authoring = true;
 };
 
-/// Builds the section list for a bake (checks counts agree; kInvalidArgument otherwise).
+/// Builds the section list for a bake. Checks every consistency rule of spec/container.md 5.2
+/// (kInvalidArgument naming the first broken one), so a written bake always validates.
+/// layout.probe_count and streaming.cell_count are written as probes.size() and cells.size().
 Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const BakeWriteOptions& options = {});
 Result<void> write_bake_file(const std::string& path, const BakeData& data, const BakeWriteOptions& options = {});
-/// Decodes every known section (and keeps unknown optional ones), checking consistency.
+/// Decodes every known section (and keeps unknown optional ones, as stored), after checking every
+/// section hash and every consistency rule; the first problem is returned as the error.
 Result<BakeData> read_bake(const Container& container);
 
-/// Zero-copy typed view of an uncompressed section whose records are T (checks record_size and
-/// that the section holds exactly record_count records).
+/// Zero-copy typed view of an uncompressed section whose records are T (checks record_size, that
+/// the section holds exactly record_count records after header_bytes, and alignment). Content
+/// rules (spec/container.md 5.2) are checked by validate_file / read_bake, not here.
 template <class T>
 Result<std::span<const T>> typed_view(const Container& c, const SectionInfo& s, std::size_t header_bytes = 0) {
   auto bytes = c.view(s);
   if (!bytes) return bytes.error();
+  // Sections start on 4096-byte boundaries of the file; a Container::from_memory buffer that is
+  // itself misaligned would make the records misaligned.
+  if (reinterpret_cast<std::uintptr_t>(bytes->data() + header_bytes) % alignof(T) != 0) {
+    return Error{ErrorCode::kInvalidArgument, s.offset, "section '" + section_type_name(s.type) +
+                 "' is not aligned for its records (container memory misaligned)"};
+  }
   if (s.record_size != sizeof(T) || bytes->size() < header_bytes ||
       (bytes->size() - header_bytes) / sizeof(T) < s.record_count ||
       (bytes->size() - header_bytes) % sizeof(T) != 0) {
