@@ -6,7 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -119,6 +119,14 @@ inline Probe make_probe(Kind kind, std::mt19937_64& rng, int rays = 256, float m
 }  // namespace scenes
 
 namespace {
+
+// Thread CPU time: the build machine is shared and loaded, so wall-clock ratios would mostly
+// measure preemption.
+double thread_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
 
 using scenes::Kind;
 constexpr Kind kKinds[] = {Kind::kRoom, Kind::kNearWall, Kind::kCorridor, Kind::kOpenGround};
@@ -247,17 +255,17 @@ void BM_VisibilityRecordVsFloat(benchmark::State& state) {
   double t_rec = 0.0, t_float = 0.0;
   for (auto _ : state) {
     float acc = 0.0f;
-    auto t0 = std::chrono::steady_clock::now();
+    auto t0 = thread_seconds();
     for (const Query& q : qs) {
       const oc::OcclusionFit f = oc::decode_occlusion(recs[q.probe], 30.0f);
       acc += oc::occlusion_visibility(oc::occlusion_depth(f, q.dir), q.dist);
     }
-    auto t1 = std::chrono::steady_clock::now();
+    auto t1 = thread_seconds();
     for (const Query& q : qs) acc += oc::occlusion_visibility(oc::occlusion_depth(floats[q.probe], q.dir), q.dist);
-    auto t2 = std::chrono::steady_clock::now();
+    auto t2 = thread_seconds();
     benchmark::DoNotOptimize(acc);
-    t_rec += std::chrono::duration<double, std::nano>(t1 - t0).count();
-    t_float += std::chrono::duration<double, std::nano>(t2 - t1).count();
+    t_rec += 1e9 * (t1 - t0);
+    t_float += 1e9 * (t2 - t1);
   }
   const double n = double(state.iterations()) * qs.size();
   state.counters["ns_record"] = t_rec / n;

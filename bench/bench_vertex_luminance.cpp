@@ -4,7 +4,7 @@
 //   bench_vertex_luminance --study   prints the error table of spec/records/vertex_luminance.md
 #include <benchmark/benchmark.h>
 
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -18,6 +18,14 @@
 namespace oc = overcast::codec;
 
 namespace {
+
+// Thread CPU time: the build machine is shared and loaded, so wall-clock ratios would mostly
+// measure preemption.
+double thread_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
 
 struct Half2 {
   static std::uint32_t encode(const oc::VertexLuminance& v) {
@@ -47,15 +55,15 @@ void BM_EncodeLog16VsHalf(benchmark::State& state) {
   std::vector<std::uint32_t> out(in.size());
   double t_log = 0.0, t_half = 0.0;
   for (auto _ : state) {
-    auto t0 = std::chrono::steady_clock::now();
+    auto t0 = thread_seconds();
     for (std::size_t i = 0; i < in.size(); ++i) out[i] = oc::encode_vertex_luminance(in[i]).bits;
     benchmark::DoNotOptimize(out.data());
-    auto t1 = std::chrono::steady_clock::now();
+    auto t1 = thread_seconds();
     for (std::size_t i = 0; i < in.size(); ++i) out[i] = Half2::encode(in[i]);
     benchmark::DoNotOptimize(out.data());
-    auto t2 = std::chrono::steady_clock::now();
-    t_log += std::chrono::duration<double>(t1 - t0).count();
-    t_half += std::chrono::duration<double>(t2 - t1).count();
+    auto t2 = thread_seconds();
+    t_log += (t1 - t0);
+    t_half += (t2 - t1);
   }
   const double n = double(state.iterations()) * in.size();
   state.counters["log16_rec_per_s"] = n / t_log;
@@ -71,15 +79,15 @@ void BM_DecodeLog16VsHalf(benchmark::State& state) {
   std::vector<oc::VertexLuminance> out(bits.size());
   double t_log = 0.0, t_half = 0.0;
   for (auto _ : state) {
-    auto t0 = std::chrono::steady_clock::now();
+    auto t0 = thread_seconds();
     for (std::size_t i = 0; i < bits.size(); ++i) out[i] = oc::decode_vertex_luminance({bits[i]});
     benchmark::DoNotOptimize(out.data());
-    auto t1 = std::chrono::steady_clock::now();
+    auto t1 = thread_seconds();
     for (std::size_t i = 0; i < bits.size(); ++i) out[i] = Half2::decode(bits[i]);
     benchmark::DoNotOptimize(out.data());
-    auto t2 = std::chrono::steady_clock::now();
-    t_log += std::chrono::duration<double>(t1 - t0).count();
-    t_half += std::chrono::duration<double>(t2 - t1).count();
+    auto t2 = thread_seconds();
+    t_log += (t1 - t0);
+    t_half += (t2 - t1);
   }
   const double n = double(state.iterations()) * bits.size();
   state.counters["log16_rec_per_s"] = n / t_log;
