@@ -1,9 +1,201 @@
+// overcast export FILE.ovc --scene SCENE.gltf -o OUT.glb: the scene with its baked lighting, for
+// any glTF viewer. Every primitive that has a vertex luminance stream in the bake gets
+//   COLOR_0              linear RGB, the hybrid vertex irradiance (4-byte luminance x probe
+//                        chroma, runtime::shade_hybrid) as exit radiance of a white surface
+//                        (E / pi), tonemapped x / (1 + x) into [0, 1] so viewers show it as is;
+//   _OVERCAST_LUMINANCE  VEC2 float: the decoded base and directional luminance (HDR, raw).
+// A mesh placed by several nodes is duplicated per node (each placement has its own lighting).
+#include <tiny_gltf.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <tuple>
+
 #include "cli_common.hpp"
+#include "overcast/baker/scene.hpp"
+#include "overcast/codec/vertex_luminance.hpp"
+#include "overcast/format/container.hpp"
+#include "overcast/format/lighting.hpp"
+#include "overcast/runtime/lighting.hpp"
+#include "overcast/runtime/world.hpp"
 
 namespace overcast::cli {
+namespace {
+
+struct ExportArgs {
+  std::string file, scene, output;
+  bool json = false;
+};
+
+constexpr const char* kCmd = "export";
+
+int fail(int code, const std::string& m) {
+  print_error(kCmd, m);
+  return code;
+}
+
+// Appends floats to buffer 0 (the GLB binary chunk) and returns an accessor index.
+int add_float_accessor(tinygltf::Model& model, const std::vector<float>& values, int components, bool min_max) {
+  auto& buffer = model.buffers[0];
+  while (buffer.data.size() % 4 != 0) buffer.data.push_back(0);
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = buffer.data.size();
+  view.byteLength = values.size() * sizeof(float);
+  view.target = TINYGLTF_TARGET_ARRAY_BUFFER;
+  const auto* bytes = reinterpret_cast<const unsigned char*>(values.data());
+  buffer.data.insert(buffer.data.end(), bytes, bytes + view.byteLength);
+  model.bufferViews.push_back(view);
+  tinygltf::Accessor acc;
+  acc.bufferView = static_cast<int>(model.bufferViews.size() - 1);
+  acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  acc.count = values.size() / static_cast<std::size_t>(components);
+  acc.type = components == 2 ? TINYGLTF_TYPE_VEC2 : TINYGLTF_TYPE_VEC3;
+  if (min_max) {
+    acc.minValues.assign(static_cast<std::size_t>(components), 1e300);
+    acc.maxValues.assign(static_cast<std::size_t>(components), -1e300);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      const auto c = i % static_cast<std::size_t>(components);
+      acc.minValues[c] = std::min(acc.minValues[c], static_cast<double>(values[i]));
+      acc.maxValues[c] = std::max(acc.maxValues[c], static_cast<double>(values[i]));
+    }
+  }
+  model.accessors.push_back(acc);
+  return static_cast<int>(model.accessors.size() - 1);
+}
+
+int run_export(const ExportArgs& a) {
+  if (a.output.size() < 4 || (a.output.substr(a.output.size() - 4) != ".glb" && a.output.substr(a.output.size() - 4) != ".GLB")) {
+    return fail(kExitBadInput, "-o '" + a.output + "' must end in .glb");
+  }
+  auto container = format::Container::open(a.file);
+  if (!container) return fail(kExitBadInput, a.file + ": " + format::to_string(container.error()));
+  auto bake = format::read_bake(*container);
+  if (!bake) return fail(kExitBadInput, a.file + ": " + format::to_string(bake.error()));
+  if (bake->meshes.empty()) return fail(kExitBadInput, a.file + ": the bake has no vertex lighting to export");
+
+  // World-space vertices as the baker saw them, for the probe lookups.
+  auto scene = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
+  if (!scene) return fail(kExitBadInput, format::to_string(scene.error()));
+  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, const baker::MeshInstance*> instances;
+  for (const auto& m : scene->meshes) instances[{m.gltf_node, m.gltf_mesh, m.gltf_primitive}] = &m;
+
+  // The file itself, kept intact apart from the added attributes.
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model model;
+  std::string err, warn;
+  const bool binary = a.scene.size() >= 4 && (a.scene.substr(a.scene.size() - 4) == ".glb" || a.scene.substr(a.scene.size() - 4) == ".GLB");
+  const bool loaded = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, a.scene)
+                             : loader.LoadASCIIFromFile(&model, &err, &warn, a.scene);
+  if (!loaded) return fail(kExitBadInput, a.scene + ": " + err);
+  if (model.buffers.empty()) return fail(kExitBadInput, a.scene + ": no buffers");
+
+  runtime::WorldOptions wo;
+  wo.worker_thread = false;
+  auto world = runtime::World::open(a.file, wo);
+  if (!world) return fail(kExitBadInput, a.file + ": " + world.error().message);
+  (*world)->update_all();
+  (*world)->wait_idle();
+
+  std::map<int, int> node_uses;
+  for (const auto& n : model.nodes) {
+    if (n.mesh >= 0) ++node_uses[n.mesh];
+  }
+  std::size_t exported = 0, vertices = 0, fallback = 0;
+  for (const auto& entry : bake->meshes) {
+    if (entry.gltf_node >= model.nodes.size()) {
+      return fail(kExitBadInput, a.scene + ": the bake names node " + std::to_string(entry.gltf_node) +
+                                     ", the scene has " + std::to_string(model.nodes.size()) + " (is it the baked scene?)");
+    }
+    auto& node = model.nodes[entry.gltf_node];
+    if (node.mesh != static_cast<int>(entry.gltf_mesh) && node.mesh < 0) {
+      return fail(kExitBadInput, a.scene + ": node " + std::to_string(entry.gltf_node) + " has no mesh");
+    }
+    auto inst = instances.find({entry.gltf_node, entry.gltf_mesh, entry.gltf_primitive});
+    if (inst == instances.end() || inst->second->positions.size() != entry.vertex_count ||
+        entry.gltf_mesh >= model.meshes.size() || entry.gltf_primitive >= model.meshes[entry.gltf_mesh].primitives.size()) {
+      return fail(kExitBadInput, a.scene + ": node " + std::to_string(entry.gltf_node) + " mesh " +
+                                     std::to_string(entry.gltf_mesh) + " primitive " + std::to_string(entry.gltf_primitive) +
+                                     " does not match the bake (is it the baked scene?)");
+    }
+    // A mesh used by several nodes gets its own copy for this node (once).
+    if (node_uses[node.mesh] > 1 && node.mesh == static_cast<int>(entry.gltf_mesh)) {
+      model.meshes.push_back(model.meshes[entry.gltf_mesh]);
+      --node_uses[node.mesh];
+      node.mesh = static_cast<int>(model.meshes.size() - 1);
+      node_uses[node.mesh] = 1;
+    }
+    auto& prim = model.meshes[static_cast<std::size_t>(node.mesh)].primitives[entry.gltf_primitive];
+    const auto pos_it = prim.attributes.find("POSITION");
+    if (pos_it == prim.attributes.end() || model.accessors[static_cast<std::size_t>(pos_it->second)].count != entry.vertex_count) {
+      return fail(kExitBadInput, a.scene + ": primitive vertex count differs from the bake's stream");
+    }
+    std::vector<float> color, lum;
+    color.reserve(3 * entry.vertex_count);
+    lum.reserve(2 * entry.vertex_count);
+    for (std::uint32_t v = 0; v < entry.vertex_count; ++v) {
+      const auto record = bake->vertices[entry.first_vertex + v];
+      const auto l = codec::decode_vertex_luminance(record);
+      const glm::vec3 p = inst->second->positions[v], n = inst->second->normals[v];
+      glm::vec3 e(0.0f);
+      auto sample = (*world)->sample(p, n);
+      if (sample) {
+        e = runtime::shade_hybrid(record, n, sample->radiance);
+      } else {
+        e = glm::vec3(l.base + l.directional);  // no probe nearby: white chroma
+        ++fallback;
+      }
+      for (int k = 0; k < 3; ++k) {
+        const float x = std::isfinite(e[k]) ? std::max(e[k], 0.0f) / codec::kPi : 0.0f;
+        color.push_back(x / (1.0f + x));
+      }
+      lum.push_back(l.base);
+      lum.push_back(l.directional);
+    }
+    prim.attributes["COLOR_0"] = add_float_accessor(model, color, 3, false);
+    prim.attributes["_OVERCAST_LUMINANCE"] = add_float_accessor(model, lum, 2, false);
+    ++exported;
+    vertices += entry.vertex_count;
+  }
+  model.buffers[0].uri.clear();  // the GLB binary chunk
+  model.buffers[0].name = model.buffers[0].name.empty() ? "overcast" : model.buffers[0].name;
+  model.asset.generator = "overcast export";
+
+  std::ostringstream glb;
+  if (!loader.WriteGltfSceneToStream(&model, glb, false, true)) return fail(kExitFailure, a.output + ": cannot serialize");
+  const std::string bytes = glb.str();
+  if (auto w = format::write_file_atomic(a.output, std::as_bytes(std::span(bytes.data(), bytes.size()))); !w) {
+    return fail(kExitFailure, a.output + ": " + format::to_string(w.error()));
+  }
+  if (a.json) {
+    nlohmann::json j = {{"output", a.output}, {"primitives", exported}, {"vertices", vertices},
+                        {"vertices_without_probes", fallback}, {"bytes", bytes.size()}};
+    std::cout << j.dump(2) << '\n';
+  } else {
+    std::printf("%s: %zu primitives, %zu vertices with COLOR_0 and _OVERCAST_LUMINANCE (%s)\n", a.output.c_str(), exported,
+                vertices, std::to_string(bytes.size()).append(" bytes").c_str());
+    if (fallback) std::printf("note: %zu vertices had no resident probe nearby (white chroma)\n", fallback);
+  }
+  return kExitOk;
+}
+
+}  // namespace
 
 void register_export(CLI::App& app, CommandContext& ctx) {
-  register_unavailable(app, ctx, "export", "Write the scene with baked vertex lighting as glTF");
+  auto args = std::make_shared<ExportArgs>();
+  CLI::App* sub = app.add_subcommand("export", "Export a scene with its baked vertex lighting as .glb");
+  sub->add_option("file", args->file, "The .ovc bake")->required();
+  sub->add_option("--scene", args->scene, "The glTF scene the bake was made from")->required();
+  sub->add_option("-o,--output", args->output, "OUT.glb, written atomically")->required();
+  sub->add_flag("--json", args->json, "Print a JSON report");
+  sub->callback([args, &ctx] { ctx.exit_code = run_export(*args); });
 }
 
 }  // namespace overcast::cli

@@ -1,0 +1,27 @@
+// Rendering a bake of a glTF scene for `overcast demo`: decoded probes, one atlas box per mesh
+// instance, hybrid vertex luminance where the bake has a stream (the same scene build as
+// `overcast render`), on Vulkan when a device exists, else on the CPU reference backend.
+#pragma once
+
+#include <string>
+
+#include <glm/vec3.hpp>
+
+#include "overcast/baker/scene.hpp"
+#include "overcast/format/lighting.hpp"
+#include "overcast/vulkan/renderer.hpp"
+
+namespace overcast::tools {
+
+struct DemoRenderResult {
+  vulkan::Image image;
+  vulkan::RenderStats stats;
+  std::string fallback_reason;  ///< why the CPU backend was used ("" when Vulkan rendered)
+};
+
+/// backend: "auto" (Vulkan, else CPU), "vulkan" or "cpu". Errors carry the renderer's message.
+format::Result<DemoRenderResult> render_bake(const format::BakeData& bake, const baker::Scene& scene,
+                                             const glm::vec3& eye, const glm::vec3& target, std::uint32_t width,
+                                             std::uint32_t height, const std::string& backend);
+
+}  // namespace overcast::tools

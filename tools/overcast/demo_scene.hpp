@@ -1,0 +1,26 @@
+// The built-in scene of `overcast demo`, generated in code: a 24 m courtyard under the CIE
+// overcast sky, a covered walkway on pillars along its west side, free-standing pillars, and a
+// closed building on the east side whose only opening is a doorway (the "dark room": light that
+// reaches its far corner through a wall would be a probe leak).
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include "overcast/baker/scene.hpp"
+
+namespace overcast::tools {
+
+struct DemoScene {
+  baker::Scene scene;
+  glm::vec3 dark_room_point{0.0f};   ///< inside the room, 0.3 m from its back wall, metres
+  glm::vec3 dark_room_normal{0.0f};  ///< facing the wall: nearest probes behind it are outside
+  glm::vec3 courtyard_point{0.0f};   ///< open ground in the courtyard
+  glm::vec3 camera_eye{0.0f};
+  glm::vec3 camera_target{0.0f};
+};
+
+/// Deterministic; every part is a closed box (outward, counter-clockwise faces) except the
+/// ground, a 1 m grid so vertex lighting has vertices to land on.
+DemoScene make_demo_scene();
+
+}  // namespace overcast::tools
