@@ -242,10 +242,27 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       std::fill(owner.begin() + static_cast<std::ptrdiff_t>(first_vertex[m]),
                 owner.begin() + static_cast<std::ptrdiff_t>(first_vertex[m + 1]), static_cast<std::uint32_t>(m));
     }
+    // Scenes built in code may lack normals: area-weighted face normals stand in.
+    std::vector<std::vector<glm::vec3>> fallback_normals(scene.meshes.size());
+    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+      const MeshInstance& mesh = scene.meshes[m];
+      if (mesh.normals.size() == mesh.positions.size()) continue;
+      auto& fn = fallback_normals[m];
+      fn.assign(mesh.positions.size(), glm::vec3(0.0f));
+      for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+        if (a >= fn.size() || b >= fn.size() || c >= fn.size()) continue;
+        const glm::vec3 n = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
+        fn[a] += n;
+        fn[b] += n;
+        fn[c] += n;
+      }
+      for (glm::vec3& n : fn) n = glm::length(n) > 0.0f ? glm::normalize(n) : glm::vec3(0.0f, 1.0f, 0.0f);
+    }
     auto v_ok = run_phase("vertices", vertex_total, [&](std::size_t g) -> std::uint64_t {
       const MeshInstance& mesh = scene.meshes[owner[g]];
       const std::size_t k = g - first_vertex[owner[g]];
-      const glm::vec3 n = mesh.normals[k];
+      const glm::vec3 n = fallback_normals[owner[g]].empty() ? mesh.normals[k] : fallback_normals[owner[g]][k];
       std::uint64_t rays = 0;
       const codec::Sh3Rgb incoming =
           tr.trace_surface(mesh.positions[k], n, s.rays, s.bounces, stream_id(s.seed, kPhaseVertices, g), &rays);

@@ -380,7 +380,9 @@ class Loader {
   }
 
  private:
-  Result<void> visit(Scene& scene, int node_index, const glm::dmat4& parent, std::vector<bool>& on_path) {
+  Result<void> visit(Scene& scene, int node_index, const glm::dmat4& parent, std::vector<bool>& on_path,
+                     int depth = 0) {
+    if (depth > 256) return scene_error(path_, "node hierarchy is deeper than 256 levels");
     if (node_index < 0 || static_cast<std::size_t>(node_index) >= model_.nodes.size()) {
       return scene_error(path_, "node " + std::to_string(node_index) + " does not exist");
     }
@@ -426,7 +428,7 @@ class Loader {
     }
     on_path[ni] = true;
     for (int c : node.children) {
-      auto ok = visit(scene, c, world, on_path);
+      auto ok = visit(scene, c, world, on_path, depth + 1);
       if (!ok) return ok.error();
     }
     on_path[ni] = false;
@@ -466,6 +468,9 @@ class Loader {
     v.stride = bv.byteStride > 0 ? bv.byteStride : elem;
     if (v.stride < elem) return scene_error(path_, name + " has a byteStride smaller than its element");
     if (v.count == 0) return scene_error(path_, name + " is empty");
+    if (v.stride > (1u << 20) || v.count > (std::uint64_t{1} << 40) / v.stride) {
+      return scene_error(path_, name + " has an impossible count or byteStride");
+    }
     const std::uint64_t need = static_cast<std::uint64_t>(a.byteOffset) + v.stride * (v.count - 1) + elem;
     if (need > bv.byteLength) {
       return scene_error(path_, name + " is out of range: needs " + std::to_string(need) + " bytes of bufferView " +

@@ -115,7 +115,8 @@ struct Tracer::Impl {
   glm::vec3 albedo(const RayHit& h) const {
     const MeshInstance& m = scene->meshes[h.mesh];
     glm::vec3 a = m.albedo_factor;
-    if (m.albedo_texture >= 0 && !m.uvs.empty()) {
+    if (m.albedo_texture >= 0 && static_cast<std::size_t>(m.albedo_texture) < scene->textures.size() &&
+        m.uvs.size() == m.positions.size()) {
       const std::uint32_t* tri = &m.indices[static_cast<std::size_t>(h.triangle) * 3];
       const glm::vec2 uv = m.uvs[tri[0]] * (1.0f - h.u - h.v) + m.uvs[tri[1]] * h.u + m.uvs[tri[2]] * h.v;
       a *= scene->textures[static_cast<std::size_t>(m.albedo_texture)].sample(uv);
@@ -174,6 +175,7 @@ Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky) {
   impl->face_normals.resize(scene.meshes.size());
   for (std::size_t i = 0; i < scene.meshes.size(); ++i) {
     const MeshInstance& m = scene.meshes[i];
+    if (m.triangle_count() == 0 || m.positions.empty()) continue;  // nothing to hit; ids stay mesh indices
     RTCGeometry g = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                           3 * sizeof(float), std::max<std::size_t>(m.positions.size(), 1)));

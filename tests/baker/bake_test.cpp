@@ -211,6 +211,25 @@ TEST(BakerBake, VertexLuminanceUnderOpenSky) {
   }
 }
 
+TEST(BakerBake, SceneBuiltWithoutNormalsGetsFaceNormals) {
+  baker::Scene scene;
+  test::add_ground(scene, 1000.0f, glm::vec3(0.0f));
+  scene.meshes[0].normals.clear();
+  scene.meshes[0].uvs.resize(1);  // inconsistent uvs are ignored, not read past
+  scene.meshes[0].albedo_texture = 0;
+  scene.textures.resize(1);
+  baker::BakeSettings s;
+  s.probes = {{0, 1, 0}};
+  s.rays = 256;
+  s.occlusion_rays = 0;
+  s.keep_authoring = true;
+  auto r = baker::bake(scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->data.authoring_vertex.size(), 8u);
+  // Facing up (from the winding): the whole sky, irradiance pi.
+  EXPECT_NEAR(r->data.authoring_vertex[0] + r->data.authoring_vertex[1], kPi, 0.03 * kPi);
+}
+
 TEST(BakerBake, StreamingCellsAreContiguousRanges) {
   const baker::Scene scene = test_scene();
   baker::BakeSettings s;

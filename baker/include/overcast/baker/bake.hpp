@@ -91,7 +91,8 @@ struct BakeOutput {
   BakeReport report;
 };
 
-/// Called from the baking thread between work chunks: phase name, fraction done in [0, 1], rays
+/// Called on the thread that called bake(), about 50 times a second while a phase runs and once
+/// at its end: phase name ("probes", "occlusion", "vertices"), fraction done in [0, 1], rays
 /// traced so far in this phase, seconds spent in this phase. May be empty.
 using BakeProgress = std::function<void(std::string_view phase, double fraction,
                                         std::uint64_t rays, double seconds)>;
