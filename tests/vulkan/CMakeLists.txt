@@ -1,7 +1,8 @@
 # Tests of the vulkan module. Vulkan tests run on whatever device the loader offers (lavapipe in
 # CI) and skip, saying so, only when there is none.
 file(GLOB VULKAN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-overcast_add_gtest(NAME vulkan_tests SOURCES ${VULKAN_TEST_SOURCES} LIBS overcast::vulkan)
+# overcast::runtime: the CPU reference is checked against the runtime shading functions.
+overcast_add_gtest(NAME vulkan_tests SOURCES ${VULKAN_TEST_SOURCES} LIBS overcast::vulkan overcast::runtime)
 target_include_directories(vulkan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vulkan_tests PRIVATE
   OVERCAST_SHADER_GEN_DIR="${CMAKE_BINARY_DIR}/runtime/vulkan/generated")

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <string>
 
+#include "overcast/codec/constants_occlusion.hpp"
+#include "overcast/codec/constants_probe_sh.hpp"
 #include "overcast/vulkan/constants_shading.hpp"
 
 namespace overcast::vulkan {
@@ -43,8 +45,10 @@ TEST(ShaderConstants, GeneratedHeaderMatchesCppValues) {
   };
   EXPECT_FLOAT_EQ(num("kDominantLightScale"), kDominantLightScale);
   EXPECT_FLOAT_EQ(num("kDominantLeastSquares"), kDominantLeastSquares);
-  EXPECT_FLOAT_EQ(num("kDeringCosZero"), kDeringCosZero);
-  EXPECT_FLOAT_EQ(num("kDeringCosFull"), kDeringCosFull);
+  // The codec's constants reach the shaders too (runtime deringing curve, occlusion record).
+  EXPECT_FLOAT_EQ(num("kRuntimeDeringCosLo"), codec::kRuntimeDeringCosLo);
+  EXPECT_FLOAT_EQ(num("kRuntimeDeringCosHi"), codec::kRuntimeDeringCosHi);
+  EXPECT_EQ(num("kOcclusionSfBits"), codec::kOcclusionSfBits);
   EXPECT_FLOAT_EQ(num("kOcclusionBand"), kOcclusionBand);
   EXPECT_FLOAT_EQ(num("kConeStartDistance"), kConeStartDistance);
   EXPECT_FLOAT_EQ(num("kConeNormalBias"), kConeNormalBias);

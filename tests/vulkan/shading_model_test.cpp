@@ -5,6 +5,9 @@
 #include <cmath>
 #include <random>
 
+#include "overcast/codec/constants_probe_sh.hpp"
+#include "overcast/codec/sh_ops.hpp"
+#include "overcast/runtime/lighting.hpp"
 #include "overcast/vulkan/constants_shading.hpp"
 #include "overcast/vulkan/shading_model.hpp"
 #include "test_scenes.hpp"
@@ -116,12 +119,38 @@ TEST(ShadingModel, IrradianceTermsOfPureLightFacingIt) {
   EXPECT_NEAR(sky.ambient.y, 0.25 * kPi, 1e-5);
 }
 
+// The CPU reference is the runtime's model: with every switch on, irradiance_terms equals
+// runtime::shade_probe_lit, and the table the GPU uploads gives the codec's masking.
+TEST(ShadingModel, MatchesRuntimeReferenceShading) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> g;
+  for (int t = 0; t < 200; ++t) {
+    const glm::vec3 d = glm::normalize(glm::vec3(g(rng), g(rng), g(rng)));
+    codec::Sh3Rgb f = test::sky_and_light(glm::vec3(0.1f + 0.05f * g(rng) * g(rng)), d,
+                                          glm::vec3(1.0f, 0.8f, 0.6f) * std::abs(g(rng)));
+    for (auto& c : f.c) c += 0.02f * glm::vec3(g(rng), g(rng), g(rng));
+    const glm::vec3 n = glm::normalize(glm::vec3(g(rng), g(rng), g(rng)));
+    const runtime::PixelShading ref = runtime::shade_probe_lit(f, n);
+    const IrradianceTerms ours = irradiance_terms(f, n, Features{});
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(ours.ambient[c], ref.ambient[c], 1e-4f + 1e-4f * ref.ambient[c]) << t;
+      EXPECT_NEAR(ours.dominant_color[c] * ours.n_dot_l, ref.direct[c], 1e-4f + 1e-4f * ref.direct[c]) << t;
+    }
+    const codec::Sh3Rgb a = mask_hemisphere(f, n), b = codec::sh3_mask_hemisphere(f, n);
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(glm::length(a.c[i] - b.c[i]), 0.0f, 1e-5f) << t << " coefficient " << i;
+  }
+  // A uniform sky has no dominant light: nothing is extracted, whatever the masking makes of it.
+  const IrradianceTerms sky = irradiance_terms(test::sky_and_light(glm::vec3(0.3f), {0, 1, 0}, glm::vec3(0.0f)),
+                                               glm::vec3(1, 0, 0), Features{});
+  EXPECT_EQ(sky.dominant_color, glm::vec3(0.0f));
+}
+
 TEST(ShadingModel, DeringFractionFallsAwayFromTheLight) {
   EXPECT_FLOAT_EQ(dering_fraction(1.0f), 1.0f);
-  EXPECT_FLOAT_EQ(dering_fraction(kDeringCosFull), 1.0f);
-  EXPECT_FLOAT_EQ(dering_fraction(kDeringCosZero), 0.0f);
+  EXPECT_FLOAT_EQ(dering_fraction(codec::kRuntimeDeringCosHi), 1.0f);
+  EXPECT_FLOAT_EQ(dering_fraction(codec::kRuntimeDeringCosLo), 0.0f);
   EXPECT_FLOAT_EQ(dering_fraction(-1.0f), 0.0f);
-  EXPECT_NEAR(dering_fraction(0.5f * (kDeringCosZero + kDeringCosFull)), 0.5f, 1e-6f);
+  EXPECT_NEAR(dering_fraction(0.5f * (codec::kRuntimeDeringCosLo + codec::kRuntimeDeringCosHi)), 0.5f, 1e-6f);
   for (float x = -1.0f; x < 1.0f; x += 0.01f) EXPECT_LE(dering_fraction(x), dering_fraction(x + 0.01f) + 1e-7f);
 }
 

@@ -124,14 +124,17 @@ void main() {
                            box.half_extent.xyz, 0.0, 1.0);
   Sh3Rgb radiance = sample_atlas(mesh.box.x, t);
 
-  // irradiance_terms()
+  // irradiance_terms() = runtime::shade_probe_lit with the feature switches.
   vec3 d_premask = dominant_direction(radiance);
+  // codec::sh3_extract_dominant finds no light (colour 0) when band 1 vanishes.
+  vec3 band1 = vec3(-luminance709(radiance.c[3]), -luminance709(radiance.c[1]), luminance709(radiance.c[2]));
+  bool has_light = dot(band1, band1) > 1e-30 && luminance709(dominant_intensity(radiance, d_premask)) > 0.0;
   Sh3Rgb lit = (flags & kFeatureMasking) != 0u ? mask_hemisphere(radiance, n) : radiance;
   vec3 d = dominant_direction(lit);
   float n_dot_l = max(0.0, dot(n, d));
   vec3 dominant_color = vec3(0.0);
   if ((flags & kFeatureDominant) != 0u) {
-    vec3 c = dominant_intensity(lit, d);
+    vec3 c = dominant_intensity(lit, d) * (has_light ? 1.0 : 0.0);
     if ((flags & kFeatureDering) != 0u) c *= dering_fraction(dot(n, d_premask));
     float y[9];
     sh3_basis(d, y);

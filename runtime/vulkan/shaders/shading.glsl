@@ -59,7 +59,7 @@ float smoothstep01(float e0, float e1, float x) {
   return t * t * (3.0 - 2.0 * t);
 }
 
-float dering_fraction(float n_dot_d) { return smoothstep01(kDeringCosZero, kDeringCosFull, n_dot_d); }
+float dering_fraction(float n_dot_d) { return smoothstep01(kRuntimeDeringCosLo, kRuntimeDeringCosHi, n_dot_d); }
 
 vec3 combine_hybrid_lit(vec2 v, float n_dot_l, float visibility, vec3 probe_irradiance) {
   float lum = luminance709(probe_irradiance);

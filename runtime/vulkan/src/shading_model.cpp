@@ -7,6 +7,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "overcast/codec/sh_ops.hpp"
 #include "overcast/vulkan/constants_shading.hpp"
 
 namespace overcast::vulkan {
@@ -140,7 +141,7 @@ glm::vec3 dominant_intensity(const codec::Sh3Rgb& f, const glm::vec3& d) {
   return glm::max(dot * kDominantLeastSquares, glm::vec3(0.0f));
 }
 
-float dering_fraction(float n_dot_d) { return smoothstep01(kDeringCosZero, kDeringCosFull, n_dot_d); }
+float dering_fraction(float n_dot_d) { return std::clamp(codec::runtime_dering_extraction(n_dot_d), 0.0f, 1.0f); }
 
 glm::vec3 combine_hybrid_lit(const codec::VertexLuminance& v, float n_dot_l, float visibility,
                              const glm::vec3& probe_irradiance) {
@@ -151,20 +152,23 @@ glm::vec3 combine_hybrid_lit(const codec::VertexLuminance& v, float n_dot_l, flo
 
 IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3& n,
                                  const Features& features) {
+  // With every feature on this is runtime::shade_probe_lit step for step (the codec's
+  // extraction, masking and deringing curve); the switches drop steps for comparisons.
   IrradianceTerms t;
-  const glm::vec3 d_premask = dominant_direction(radiance);
-  const codec::Sh3Rgb lit = features.masking ? mask_hemisphere(radiance, n) : radiance;
-  const glm::vec3 d = dominant_direction(lit);
-  t.dominant_dir = d;
-  t.n_dot_l = std::max(0.0f, glm::dot(n, d));
+  const codec::DominantLight before = codec::sh3_extract_dominant(radiance);
+  const codec::Sh3Rgb lit = features.masking ? codec::sh3_mask_hemisphere(radiance, n) : radiance;
+  codec::DominantLight light = codec::sh3_extract_dominant(lit);
+  t.dominant_dir = codec::sh3_dominant_direction(lit);
+  t.n_dot_l = std::max(0.0f, glm::dot(n, t.dominant_dir));
   codec::Sh3Rgb remainder = lit;
   if (features.dominant) {
-    glm::vec3 c = dominant_intensity(lit, d);
-    if (features.dering) c *= dering_fraction(glm::dot(n, d_premask));
-    const codec::Sh3 y = codec::sh3_basis(d);
-    for (std::size_t i = 0; i < 9; ++i) remainder.c[i] -= (kDominantLightScale * y.c[i]) * c;
+    // No light before masking (a uniform sky): masking alone would invent one along n.
+    float extraction = codec::luminance(before.color) > 0.0f ? 1.0f : 0.0f;
+    if (features.dering) extraction *= dering_fraction(glm::dot(n, before.direction));
+    light.color *= extraction;
+    remainder = codec::sh3_remove_light(lit, light);
     // A normalized light gives irradiance pi at normal incidence (exit radiance 1 at albedo 1).
-    t.dominant_color = codec::kPi * c;
+    t.dominant_color = codec::kPi * light.color;
   }
   t.ambient = glm::max(codec::sh3_irradiance(remainder, n), glm::vec3(0.0f));
   return t;

@@ -14,10 +14,8 @@ inline constexpr float kDominantLightScale = 2.956793086f;
 /// 867 / (316 pi). Makes the least-squares intensity of a pure light exactly 1.
 inline constexpr float kDominantLeastSquares = 0.873337567f;
 
-/// Runtime deringing: the extracted fraction of the dominant light is
-/// smoothstep(kDeringCosZero, kDeringCosFull, dot(n, d_premask)).
-inline constexpr float kDeringCosZero = -0.5f;
-inline constexpr float kDeringCosFull = 0.5f;
+// Runtime deringing uses the codec's curve: smoothstep(kRuntimeDeringCosLo, kRuntimeDeringCosHi,
+// dot(n, d_premask)) from codec/constants_probe_sh.hpp.
 
 /// Probe occlusion: visibility falls from 1 to 0 (Hermite) as the sample distance goes from
 /// depth * (1 - band) to depth * (1 + band).

@@ -30,7 +30,8 @@ glm::vec3 dominant_direction(const codec::Sh3Rgb& f);
 /// Least-squares intensity per channel (clamped >= 0) of a normalized light along unit d, on
 /// bands 1-2 after cosine convolution: exactly 1 for f = (16 pi / 17) y(d).
 glm::vec3 dominant_intensity(const codec::Sh3Rgb& f, const glm::vec3& d);
-/// Runtime deringing: extracted fraction for cos(normal, pre-mask dominant direction).
+/// Runtime deringing: extracted fraction for cos(normal, pre-mask dominant direction)
+/// (codec::runtime_dering_extraction, clamped to [0, 1]).
 float dering_fraction(float n_dot_d);
 
 /// Per-vertex hybrid luminance with the atlas chroma:
@@ -45,6 +46,7 @@ struct IrradianceTerms {
   glm::vec3 dominant_dir{0.0f, 1.0f, 0.0f};
   float n_dot_l = 0.0f;             ///< max(0, dot(n, dominant_dir))
 };
+/// With all features on, equal to runtime::shade_probe_lit (ambient, pi c, direction).
 IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3& n,
                                  const Features& features);
 
