@@ -196,7 +196,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     std::uint64_t rays = t.rays;
     if (buried(t, s.buried_back_face_fraction)) {
       flags[i] = 0;
-      if (t.nearest_back_face > 0.0f && t.nearest_back_face < 0.5f * s.spacing) {
+      if (glm::length(t.nearest_back_face_dir) > 0.5f && t.nearest_back_face < 0.5f * s.spacing) {
         const glm::vec3 moved = positions[i] + t.nearest_back_face_dir * (t.nearest_back_face + 0.05f * s.spacing);
         ProbeTrace t2 = tr.trace_probe(moved, s.rays, s.bounces, stream);
         rays += t2.rays;

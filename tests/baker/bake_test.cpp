@@ -102,6 +102,29 @@ TEST(BakerBake, BuriedProbesAreMovedOrInvalidated) {
   EXPECT_GT(codec::sh3_irradiance(codec::decode_probe_sh(r->data.probe_sh[1]), {0, 0, 1}).y, 1.0f);
 }
 
+TEST(BakerBake, ProbesUnderOrOnASingleSidedGroundAreMovedUp) {
+  baker::Scene scene;
+  test::add_ground(scene, 50.0f, glm::vec3(0.5f));
+  baker::BakeSettings s;
+  s.probes = {{0.3f, -0.2f, 0.1f}, {1.3f, 0.0f, 2.1f}, {0, -3, 0}, {0, 1, 0}};
+  s.rays = 64;
+  s.occlusion_rays = 16;
+  s.vertex_lighting = baker::VertexLighting::kNone;
+  auto r = baker::bake(scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const auto& p = r->data.probes;
+  ASSERT_EQ(p.size(), 4u);
+  for (int i : {0, 1}) {
+    EXPECT_EQ(p[i].flags, format::kProbeValid | format::kProbeMoved) << "probe " << i;
+    EXPECT_GT(p[i].position[1], 0.0f) << "probe " << i;
+    EXPECT_LT(p[i].position[1], 0.1f) << "probe " << i;
+  }
+  EXPECT_EQ(p[2].flags, 0u);  // 3 m under: too far to move
+  EXPECT_EQ(p[3].flags, format::kProbeValid);
+  EXPECT_EQ(r->report.invalid_probes, 1u);
+  EXPECT_EQ(r->report.moved_probes, 2u);
+}
+
 TEST(BakerBake, SealedBoxOnPlaneIsDarkAndHidesItsInside) {
   baker::Scene scene;
   test::add_ground(scene, 100.0f, glm::vec3(0.0f));
