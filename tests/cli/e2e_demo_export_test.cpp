@@ -1,0 +1,177 @@
+// `overcast demo` and `overcast export` end to end. The demo's bake is the export's input; the
+// exported attributes are checked against the bake's records decoded independently here.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "e2e_support.hpp"
+#include "overcast/codec/vertex_luminance.hpp"
+
+namespace overcast::clitest {
+namespace {
+
+class CliDemoExportE2E : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(scratch_dir("demo"));
+    auto r = run_overcast("demo --out " + quote(*dir_ + "out") + " --no-render --json");
+    demo_ = new RunResult(r);
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    delete demo_;
+  }
+  static std::string* dir_;
+  static RunResult* demo_;
+};
+std::string* CliDemoExportE2E::dir_ = nullptr;
+RunResult* CliDemoExportE2E::demo_ = nullptr;
+
+TEST_F(CliDemoExportE2E, DemoBakesAuditsAndChecksTheDarkRoom) {
+  ASSERT_EQ(demo_->exit_code, 0) << demo_->err;
+  const auto j = demo_->json();
+  const std::string out = *dir_ + "out/";
+  EXPECT_TRUE(exists(out + "demo.ovc"));
+  EXPECT_TRUE(exists(out + "demo_scene.gltf"));
+  EXPECT_TRUE(format::validate_file(out + "demo.ovc").valid);
+  EXPECT_GT(j["bake"]["probes"].get<int>(), 100);
+  EXPECT_GT(j["bake"]["vertices"].get<int>(), 100);
+  EXPECT_EQ(j["audit"]["fits"], true);
+  // The audit's total is the file's resident sections, counted here from the records.
+  auto c = format::Container::open(out + "demo.ovc");
+  ASSERT_TRUE(c.ok());
+  auto bake = format::read_bake(*c);
+  ASSERT_TRUE(bake.ok());
+  const std::uint64_t expect = 64 + bake->probes.size() * (16 + 24) + bake->occlusion.size() * 8 +
+                               bake->meshes.size() * 32 + bake->vertices.size() * 4 + 32 + bake->cells.size() * 72;
+  EXPECT_EQ(j["audit"]["total_bytes"], expect);
+  // The dark room: probes must not put more light at its back than path tracing finds there by
+  // a wide margin, and occlusion must not make it brighter.
+  ASSERT_TRUE(j.contains("leak_check")) << j.dump(2);
+  EXPECT_EQ(j["leak_check"]["leaks"], false);
+  EXPECT_LE(j["leak_check"]["probe_irradiance_luminance"].get<double>(),
+            j["leak_check"]["probe_irradiance_luminance_without_occlusion"].get<double>());
+  EXPECT_LT(j["leak_check"]["probe_irradiance_luminance"].get<double>(),
+            0.1 * j["leak_check"]["courtyard_luminance"].get<double>());
+  ASSERT_EQ(j["skipped"].size(), 1u);
+  EXPECT_NE(j["skipped"][0].get<std::string>().find("--no-render"), std::string::npos);
+}
+
+TEST_F(CliDemoExportE2E, DemoRendersExrAndPngOnTheCpu) {
+  const std::string out = *dir_ + "render/";
+  auto r = run_overcast("demo --out " + quote(out) + " --backend cpu --size 48x27 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = r.json();
+  EXPECT_EQ(j["render"]["backend"], "cpu");
+  const std::string png = read_text(out + "demo.png"), exr = read_text(out + "demo.exr");
+  ASSERT_GE(png.size(), 8u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  ASSERT_GE(exr.size(), 4u);
+  EXPECT_EQ(static_cast<unsigned char>(exr[0]), 0x76);  // OpenEXR magic 20000630
+  EXPECT_EQ(static_cast<unsigned char>(exr[1]), 0x2f);
+}
+
+TEST_F(CliDemoExportE2E, DemoBadArguments) {
+  EXPECT_EQ(run_overcast("demo --out " + quote(*dir_ + "x") + " --size 0x5").exit_code, 2);
+  EXPECT_EQ(run_overcast("demo --out " + quote(*dir_ + "x") + " --backend metal").exit_code, 2);
+  EXPECT_FALSE(exists(*dir_ + "x"));
+  write_text(*dir_ + "file", "not a folder");
+  EXPECT_EQ(run_overcast("demo --out " + quote(*dir_ + "file/sub")).exit_code, 1);
+}
+
+// GLB: 12-byte header, JSON chunk, BIN chunk.
+struct Glb {
+  nlohmann::json json;
+  std::string bin;
+};
+Glb parse_glb(const std::string& b) {
+  Glb g;
+  if (b.size() < 20 || b.substr(0, 4) != "glTF") return g;
+  std::uint32_t len0 = 0, len1 = 0;
+  std::memcpy(&len0, b.data() + 12, 4);
+  g.json = nlohmann::json::parse(b.substr(20, len0), nullptr, false);
+  const std::size_t bin_at = 20 + len0;
+  if (bin_at + 8 <= b.size()) {
+    std::memcpy(&len1, b.data() + bin_at, 4);
+    g.bin = b.substr(bin_at + 8, len1);
+  }
+  return g;
+}
+std::vector<float> read_floats(const Glb& g, int accessor) {
+  const auto& acc = g.json["accessors"][accessor];
+  const auto& view = g.json["bufferViews"][acc["bufferView"].get<int>()];
+  const std::size_t comps = acc["type"] == "VEC2" ? 2 : (acc["type"] == "VEC3" ? 3 : 1);
+  const std::size_t n = acc["count"].get<std::size_t>() * comps;
+  std::vector<float> out(n);
+  const std::size_t off = view.value("byteOffset", 0) + acc.value("byteOffset", 0);
+  if (off + n * 4 <= g.bin.size()) std::memcpy(out.data(), g.bin.data() + off, n * 4);
+  return out;
+}
+
+TEST_F(CliDemoExportE2E, ExportCarriesTheBakedLighting) {
+  ASSERT_EQ(demo_->exit_code, 0) << demo_->err;
+  const std::string out = *dir_ + "out/";
+  auto r = run_overcast("export " + quote(out + "demo.ovc") + " --scene " + quote(out + "demo_scene.gltf") + " -o " +
+                        quote(*dir_ + "demo.glb") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Glb g = parse_glb(read_text(*dir_ + "demo.glb"));
+  ASSERT_TRUE(g.json.is_object());
+  auto c = format::Container::open(out + "demo.ovc");
+  ASSERT_TRUE(c.ok());
+  auto bake = format::read_bake(*c);
+  ASSERT_TRUE(bake.ok());
+  EXPECT_EQ(r.json()["vertices"], bake->vertices.size());
+  std::size_t checked = 0;
+  for (const auto& m : bake->meshes) {
+    const int mesh = g.json["nodes"][m.gltf_node]["mesh"];
+    const auto& attrs = g.json["meshes"][mesh]["primitives"][m.gltf_primitive]["attributes"];
+    ASSERT_TRUE(attrs.contains("COLOR_0") && attrs.contains("_OVERCAST_LUMINANCE"));
+    const auto lum = read_floats(g, attrs["_OVERCAST_LUMINANCE"]);
+    const auto col = read_floats(g, attrs["COLOR_0"]);
+    ASSERT_EQ(lum.size(), 2u * m.vertex_count);
+    ASSERT_EQ(col.size(), 3u * m.vertex_count);
+    for (std::uint32_t v = 0; v < m.vertex_count; ++v) {
+      const auto l = codec::decode_vertex_luminance(bake->vertices[m.first_vertex + v]);
+      EXPECT_EQ(lum[2 * v], l.base);
+      EXPECT_EQ(lum[2 * v + 1], l.directional);
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_GE(col[3 * v + k], 0.0f);
+        EXPECT_LT(col[3 * v + k], 1.0f);
+      }
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, bake->vertices.size());
+}
+
+TEST_F(CliDemoExportE2E, ExportBadInputs) {
+  ASSERT_EQ(demo_->exit_code, 0) << demo_->err;
+  const std::string out = *dir_ + "out/";
+  const std::string glb = *dir_ + "bad.glb";
+  // A one-triangle glTF that is not the baked scene.
+  write_text(*dir_ + "other.gltf", R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+    "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+    "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+    "bufferViews":[{"buffer":0,"byteLength":36}],
+    "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]})");
+  const std::string bytes = read_text(out + "demo.ovc");
+  write_text(*dir_ + "truncated.ovc", bytes.substr(0, 5000));
+  struct Case { std::string args; int code; std::string message; };
+  const std::vector<Case> cases = {
+      {quote(out + "demo.ovc") + " --scene " + quote(*dir_ + "other.gltf") + " -o " + quote(glb), 2, "other.gltf"},
+      {quote(out + "demo.ovc") + " --scene " + quote(*dir_ + "absent.gltf") + " -o " + quote(glb), 2, "absent.gltf"},
+      {quote(*dir_ + "truncated.ovc") + " --scene " + quote(out + "demo_scene.gltf") + " -o " + quote(glb), 2, "OVC0002"},
+      {quote(out + "demo.ovc") + " --scene " + quote(out + "demo_scene.gltf") + " -o " + quote(*dir_ + "x.txt"), 2, ".glb"},
+  };
+  for (const auto& c : cases) {
+    auto r = run_overcast("export " + c.args);
+    EXPECT_EQ(r.exit_code, c.code) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_FALSE(exists(glb));
+  }
+  EXPECT_EQ(run_overcast("export " + quote(out + "demo.ovc") + " --scene " + quote(out + "demo_scene.gltf") + " -o " +
+                         quote(*dir_ + "no/dir/x.glb")).exit_code, 1);
+}
+
+}  // namespace
+}  // namespace overcast::clitest
