@@ -132,7 +132,8 @@ TEST(FormatRobustness, HandMadeFramesDecode) {
   const auto f = sized_frame(1000, 1000);
   std::vector<std::byte> out(1000);
   EXPECT_EQ(ZSTD_decompress(out.data(), out.size(), f.data(), f.size()), 1000u);
-  auto c = Container::from_memory(file_with_frame(windowed_frame(20, 1000), 1000));
+  const Bytes file = file_with_frame(windowed_frame(20, 1000), 1000);  // outlives the Container
+  auto c = Container::from_memory(file);
   ASSERT_TRUE(c);
   ASSERT_TRUE(c->decode_into(c->sections()[0], out));
   EXPECT_EQ(out[999], std::byte{7});
@@ -163,7 +164,8 @@ TEST(FormatRobustness, HostileZstdRejectedWithoutLargeAllocation) {
 
 TEST(FormatRobustness, FrameContentSizeMustMatchDecodedSize) {
   const auto frame = sized_frame(5000, 5000);
-  auto ok = Container::from_memory(file_with_frame(frame, 5000));
+  const Bytes ok_file = file_with_frame(frame, 5000);
+  auto ok = Container::from_memory(ok_file);
   ASSERT_TRUE(ok);
   std::vector<std::byte> dst(5000);
   EXPECT_TRUE(ok->decode_into(ok->sections()[0], dst));
@@ -178,7 +180,8 @@ TEST(FormatRobustness, FrameContentSizeMustMatchDecodedSize) {
   // Trailing bytes after the frame.
   auto trailing = frame;
   trailing.push_back(std::byte{0});
-  auto t = Container::from_memory(file_with_frame(trailing, 5000));
+  const Bytes trailing_file = file_with_frame(trailing, 5000);
+  auto t = Container::from_memory(trailing_file);
   ASSERT_TRUE(t);
   EXPECT_EQ(t->decode_into(t->sections()[0], dst).error().code, ErrorCode::kDecompress);
 }
