@@ -3,7 +3,10 @@
 //   BM_ClosestHitVsRawEmbree   the baker's occlusion rays (Tracer::closest_distances) and a raw
 //                              rtcIntersect1 loop over the same scene and the same rays, timed
 //                              alternately in one process: counter ratio = baker / raw rays/s.
-//   BM_ProbeTraceVsRawEmbree   the same for whole probe tracing (paths + sky + SH projection).
+//   BM_ProbeTraceVsRawEmbree   the same for whole probe tracing (paths + sky + SH projection);
+//                              the raw loop casts the probe's primary rays only, so with
+//                              bounces > 0 the baker's rate also includes the slower incoherent
+//                              bounce rays (arg = bounces).
 //   BM_BakeScaling/probes/rays/triangles   a whole bake; ns_per_probe_ray should stay flat.
 #include <benchmark/benchmark.h>
 
