@@ -50,8 +50,7 @@ endforeach()
 add_custom_target(overcast_vulkan_shaders DEPENDS ${spv_files} ${inc_files})
 set_property(GLOBAL PROPERTY OVERCAST_VULKAN_SPIRV ${spv_files})
 
-# runtime is not linked yet: the backend uses only codec today (see the module README below).
-overcast_add_module(NAME vulkan DEPENDS codec format
+overcast_add_module(NAME vulkan DEPENDS codec format runtime
   PUBLIC_LIBS glm::glm
   PRIVATE_LIBS Vulkan::Vulkan OpenEXR::OpenEXR PkgConfig::STB)
 add_dependencies(overcast_vulkan overcast_vulkan_shaders)

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "overcast/codec/constants_probe_sh.hpp"
+#include "overcast/codec/probe_record.hpp"
 #include "overcast/codec/sh_ops.hpp"
 #include "overcast/runtime/lighting.hpp"
 #include "overcast/vulkan/constants_shading.hpp"
@@ -210,6 +211,29 @@ TEST(ShadingModel, ProbeInterpolationAndOcclusion) {
   EXPECT_FLOAT_EQ(occlusion_weight(1.0f, 0.5f), 1.0f);
   EXPECT_FLOAT_EQ(occlusion_weight(1.0f, 1.5f), 0.0f);
   EXPECT_NEAR(occlusion_weight(1.0f, 1.0f), 0.5f, 1e-6f);
+}
+
+// With the bake's records, the atlas comes from the runtime's weights: one valid probe (an invalid
+// one beside it is skipped) gives every corner that probe's decoded radiance.
+TEST(ShadingModel, AtlasFromRecordsUsesTheRuntimeWeights) {
+  codec::Sh3Rgb lit = test::sky_and_light(glm::vec3(0.2f, 0.3f, 0.4f), glm::normalize(glm::vec3(1, 2, 3)), glm::vec3(0.5f));
+  codec::Sh3Rgb other = test::sky_and_light(glm::vec3(5.0f), {0, 1, 0}, glm::vec3(0.0f));
+  Lighting l;
+  format::ProbePosition valid, invalid;
+  valid.position[0] = 0.5f;
+  invalid.position[0] = 0.1f;  // nearer, but buried
+  invalid.flags = 0;
+  l.records.positions = {valid, invalid};
+  l.records.sh = {codec::encode_probe_sh(lit), codec::encode_probe_sh(other)};
+  const codec::Sh3Rgb decoded = codec::decode_probe_sh(l.records.sh[0]);
+  AtlasBox box;
+  const AtlasBlock block = build_atlas_block(l, box, true);
+  for (const auto& corner : block)
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(glm::length(corner.c[i] - decoded.c[i]), 0.0f, 1e-5f);
+  Scene s;
+  s.lighting = l;
+  s.lighting.records.occlusion.resize(1);  // must match the positions
+  EXPECT_FALSE(validate_scene(s).ok());
 }
 
 TEST(ShadingModel, FeatureParsing) {

@@ -17,8 +17,6 @@
 
 #include "cli_common.hpp"
 #include "overcast/baker/scene.hpp"
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/probe_record.hpp"
 #include "overcast/codec/vertex_luminance.hpp"
 #include "overcast/format/container.hpp"
 #include "overcast/format/lighting.hpp"
@@ -96,19 +94,16 @@ int run_render(const RenderArgs& a) {
   auto bake = format::read_bake(*container);
   if (!bake) return fail(kExitBadInput, a.file + ": " + format::to_string(bake.error()));
   vulkan::Scene scene;
-  const float max_distance = bake->layout.occlusion_max_distance;
-  for (std::size_t i = 0; i < bake->probes.size(); ++i) {
-    if ((bake->probes[i].flags & format::kProbeValid) == 0) continue;
-    vulkan::Probe p;
-    p.position = glm::vec3(bake->probes[i].position[0], bake->probes[i].position[1], bake->probes[i].position[2]);
-    p.radiance = codec::decode_probe_sh(bake->probe_sh[i]);
-    if (i < bake->occlusion.size() && max_distance > 0.0f) {
-      p.has_occlusion = true;
-      p.occlusion = codec::decode_occlusion(bake->occlusion[i], max_distance);
-    }
-    scene.lighting.probes.push_back(p);
-  }
-  if (scene.lighting.probes.empty()) return fail(kExitBadInput, a.file + ": the bake has no valid probes");
+  // The records go to the renderer as stored: the atlas corners are then weighted and blended by
+  // the runtime (runtime::probe_weights / blend_probes), exactly like `overcast sample`.
+  vulkan::ProbeRecords& rec = scene.lighting.records;
+  rec.positions = bake->probes;
+  rec.sh = bake->probe_sh;
+  rec.occlusion = bake->occlusion;
+  rec.occlusion_max_distance = bake->layout.occlusion_max_distance;
+  std::size_t valid_probes = 0;
+  for (const auto& p : rec.positions) valid_probes += (p.flags & format::kProbeValid) != 0;
+  if (valid_probes == 0) return fail(kExitBadInput, a.file + ": the bake has no valid probes");
   std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, const format::MeshEntry*> streams;
   for (const auto& m : bake->meshes) streams[{m.gltf_node, m.gltf_mesh, m.gltf_primitive}] = &m;
 
@@ -200,14 +195,14 @@ int run_render(const RenderArgs& a) {
     j["features"] = req.features.to_string();
     j["meshes"] = scene.meshes.size();
     j["hybrid_meshes"] = hybrid_meshes;
-    j["probes"] = scene.lighting.probes.size();
+    j["probes"] = valid_probes;
     j["frame_ms"] = st.frame_ms;
     j["upload_ms"] = st.upload_ms;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("%s: %ux%u, %s on %s (upload: %s), %zu meshes (%zu hybrid), %zu probes, %.1f ms\n", a.output.c_str(),
                 req.width, req.height, st.backend.c_str(), st.device_name.c_str(), st.upload_path.c_str(),
-                scene.meshes.size(), hybrid_meshes, scene.lighting.probes.size(), st.frame_ms);
+                scene.meshes.size(), hybrid_meshes, valid_probes, st.frame_ms);
   }
   return kExitOk;
 }

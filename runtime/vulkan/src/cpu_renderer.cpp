@@ -164,7 +164,7 @@ class CpuRenderer final : public Renderer {
     std::vector<AtlasBlock> blocks;
     blocks.reserve(scene_.lighting.boxes.size());
     for (const AtlasBox& box : scene_.lighting.boxes)
-      blocks.push_back(build_atlas_block(scene_.lighting.probes, box, req.features.occlusion));
+      blocks.push_back(build_atlas_block(scene_.lighting, box, req.features.occlusion));
 
     Image img;
     img.width = req.width;

@@ -118,6 +118,13 @@ Result<void> validate_scene(const Scene& scene) {
     for (float d : probe.occlusion.depth) ok = ok && std::isfinite(d);
     if (!ok) return invalid("probe " + std::to_string(p) + " has non-finite values");
   }
+  const ProbeRecords& r = scene.lighting.records;
+  if (r.sh.size() != r.positions.size() || (!r.occlusion.empty() && r.occlusion.size() != r.positions.size()))
+    return invalid("probe records: " + std::to_string(r.positions.size()) + " positions, " +
+                   std::to_string(r.sh.size()) + " SH records, " + std::to_string(r.occlusion.size()) +
+                   " occlusion records (must match, occlusion may be empty)");
+  if (!r.occlusion.empty() && !(r.occlusion_max_distance > 0.0f && std::isfinite(r.occlusion_max_distance)))
+    return invalid("probe records: occlusion_max_distance must be > 0 with occlusion records");
   const DirectLight& d = scene.lighting.direct;
   if (!finite(d.direction) || !finite(d.position) || !finite(d.irradiance))
     return invalid("direct light has non-finite values");

@@ -8,6 +8,8 @@
 #include <glm/geometric.hpp>
 
 #include "overcast/codec/sh_ops.hpp"
+#include "overcast/runtime/lighting.hpp"
+#include "overcast/runtime/probe_index.hpp"
 #include "overcast/vulkan/constants_shading.hpp"
 
 namespace overcast::vulkan {
@@ -232,6 +234,33 @@ AtlasBlock build_atlas_block(std::span<const Probe> probes, const AtlasBox& box,
     const glm::vec3 p = box.center + box.axes[0] * (s.x * box.half_extent.x) +
                         box.axes[1] * (s.y * box.half_extent.y) + box.axes[2] * (s.z * box.half_extent.z);
     block[static_cast<std::size_t>(c)] = interpolate_probes(probes, box, p, use_occlusion);
+  }
+  return block;
+}
+
+AtlasBlock build_atlas_block(const Lighting& lighting, const AtlasBox& box, bool use_occlusion) {
+  const ProbeRecords& r = lighting.records;
+  if (r.positions.empty()) return build_atlas_block(lighting.probes, box, use_occlusion);
+  runtime::ProbeData data;
+  data.positions = r.positions;
+  data.sh = r.sh;
+  data.occlusion = r.occlusion;
+  data.occlusion_max_distance = r.occlusion_max_distance;
+  runtime::WeightOptions options;
+  options.occlusion = use_occlusion;
+  AtlasBlock block;
+  for (int c = 0; c < 8; ++c) {
+    const glm::vec3 s((c & 1) ? 1.0f : -1.0f, (c & 2) ? 1.0f : -1.0f, (c & 4) ? 1.0f : -1.0f);
+    const glm::vec3 offset = box.axes[0] * (s.x * box.half_extent.x) + box.axes[1] * (s.y * box.half_extent.y) +
+                             box.axes[2] * (s.z * box.half_extent.z);
+    const glm::vec3 p = box.center + offset;
+    // The talk's orientation weight: probes on the corner's side of the object count more.
+    const float len = glm::length(offset);
+    const glm::vec3 outward = len > 1e-6f ? offset / len : glm::vec3(0.0f);
+    runtime::NeighborList neighbors;
+    runtime::nearest_probes_linear(data.positions, 0, p, neighbors);
+    const runtime::ProbeWeights w = runtime::probe_weights(data, neighbors.items(), p, outward, options);
+    block[static_cast<std::size_t>(c)] = runtime::blend_probes(data, w);
   }
   return block;
 }

@@ -489,7 +489,7 @@ class VulkanRenderer final : public Renderer {
     auto* dst = static_cast<float*>(atlas_staging_.mapped);
     std::memset(dst, 0, texels * 16 * kAtlasTextures);
     for (std::size_t b = 0; b < lighting_.boxes.size(); ++b) {
-      const AtlasBlock block = build_atlas_block(lighting_.probes, lighting_.boxes[b], occlusion);
+      const AtlasBlock block = build_atlas_block(lighting_, lighting_.boxes[b], occlusion);
       const std::size_t bx = (b % kAtlasBlocksPerRow) * kAtlasBlockTexels, by = (b / kAtlasBlocksPerRow) * kAtlasBlockTexels;
       for (std::size_t c = 0; c < 8; ++c) {
         const std::size_t x = bx + (c & 1), y = by + ((c >> 1) & 1), z = (c >> 2) & 1;

@@ -18,6 +18,7 @@
 #include "overcast/codec/sh.hpp"
 #include "overcast/codec/records.hpp"
 #include "overcast/codec/vertex_luminance.hpp"
+#include "overcast/format/lighting.hpp"
 #include "overcast/vulkan/result.hpp"
 
 namespace overcast::vulkan {
@@ -60,8 +61,20 @@ struct DirectLight {
   glm::vec3 irradiance{0.0f};             ///< directional: at normal incidence; point: at 1 m
 };
 
+/// The bake's probe records exactly as the runtime reads them from a container (optional). When
+/// `positions` is non-empty, the atlas corners are evaluated by the runtime's model
+/// (runtime::probe_weights + runtime::blend_probes over the 10 nearest valid probes, the same
+/// numbers `overcast sample` gives), and Lighting::probes is ignored.
+struct ProbeRecords {
+  std::vector<format::ProbePosition> positions;
+  std::vector<codec::ProbeShRecord> sh;           ///< one per position
+  std::vector<codec::OcclusionRecord> occlusion;  ///< empty, or one per position
+  float occlusion_max_distance = 0.0f;            ///< metres (ProbeLayoutHeader)
+};
+
 struct Lighting {
-  std::vector<Probe> probes;
+  std::vector<Probe> probes;  ///< decoded probes (code-built scenes; see ProbeRecords)
+  ProbeRecords records;
   std::vector<AtlasBox> boxes;
   DirectLight direct;
 };

@@ -67,6 +67,9 @@ float occlusion_weight(float depth, float distance);
 codec::Sh3Rgb interpolate_probes(std::span<const Probe> probes, const AtlasBox& box,
                                  const glm::vec3& p, bool use_occlusion);
 AtlasBlock build_atlas_block(std::span<const Probe> probes, const AtlasBox& box, bool use_occlusion);
+/// The block of `box` from whichever probes `lighting` holds: the runtime's model over
+/// lighting.records when present, else interpolate_probes over lighting.probes.
+AtlasBlock build_atlas_block(const Lighting& lighting, const AtlasBox& box, bool use_occlusion);
 
 /// Position of p in the box, each coordinate clamped to [0, 1] (0 at -half, 1 at +half).
 glm::vec3 box_local(const AtlasBox& box, const glm::vec3& p);
