@@ -93,6 +93,22 @@ TEST(VulkanDevice, SelectionErrorsAreClear) {
   }
 }
 
+TEST(VulkanDevice, NoDriverIsAClearNoDeviceError) {
+  // Point the loader at a driver manifest that does not exist: no Vulkan implementation at all.
+  const char* saved_icd = std::getenv("VK_ICD_FILENAMES");
+  const char* saved_drv = std::getenv("VK_DRIVER_FILES");
+  const std::string keep_icd = saved_icd ? saved_icd : "", keep_drv = saved_drv ? saved_drv : "";
+  ::setenv("VK_ICD_FILENAMES", "/nonexistent/overcast_icd.json", 1);
+  ::setenv("VK_DRIVER_FILES", "/nonexistent/overcast_icd.json", 1);
+  auto r = make_vulkan_renderer({});
+  saved_icd ? ::setenv("VK_ICD_FILENAMES", keep_icd.c_str(), 1) : ::unsetenv("VK_ICD_FILENAMES");
+  saved_drv ? ::setenv("VK_DRIVER_FILES", keep_drv.c_str(), 1) : ::unsetenv("VK_DRIVER_FILES");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::kNoDevice);
+  EXPECT_FALSE(r.error().message.empty());
+  std::printf("no-driver message: %s\n", r.error().message.c_str());
+}
+
 TEST(VulkanDevice, InvalidScenesAndRequestsAreRejected) {
   auto cpu = make_cpu_renderer();
   Scene s;

@@ -73,6 +73,17 @@ TEST(VulkanVsCpu, PointLightAndNonSquareImage) {
   expect_backends_agree(s, req, "point_light");
 }
 
+TEST(VulkanVsCpu, UniformSkyExtractsNoLight) {
+  Scene s = test::showcase_scene();
+  for (auto& p : s.lighting.probes) p.radiance = test::sky_and_light(glm::vec3(0.3f, 0.35f, 0.4f), {0, 1, 0}, glm::vec3(0.0f));
+  s.lighting.direct.kind = DirectLight::Kind::kNone;
+  RenderRequest req;
+  req.camera = test::showcase_camera();
+  req.width = 80;
+  req.height = 60;
+  expect_backends_agree(s, req, "uniform_sky");
+}
+
 TEST(VulkanVsCpu, StagingPathMatchesHostImport) {
   OVERCAST_VULKAN_OR_SKIP(imported, true, true);
   OVERCAST_VULKAN_OR_SKIP(staged, true, false);
