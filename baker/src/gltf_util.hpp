@@ -5,7 +5,12 @@
 #include <string>
 #include <vector>
 
+#include "overcast/baker/scene.hpp"
 #include "overcast/format/result.hpp"
+
+namespace tinygltf {
+class Model;
+}
 
 namespace overcast::baker::detail {
 
@@ -22,5 +27,8 @@ std::string uri_problem(const std::string& uri);
 
 /// Percent-decoding of a URI reference ("%2E" -> ".").
 std::string percent_decode(const std::string& uri);
+
+/// The scene of a loaded model (gltf_convert.cpp); errors name `path`.
+format::Result<Scene> convert_model(const std::string& path, const tinygltf::Model& model, const LoadOptions& options);
 
 }  // namespace overcast::baker::detail
