@@ -148,7 +148,7 @@ TEST(BakerTracer, WindowRoomMatchesBruteForceReference) {
     // sample variance, so the tolerance is the Monte Carlo error itself.
     std::mt19937_64 rng(12345);
     std::uniform_real_distribution<double> U(0.0, 1.0);
-    const int N = 20000;
+    const int N = 40000;
     std::vector<double> sum(6, 0.0), sum2(6, 0.0);
     for (int i = 0; i < N; ++i) {
       const double z = 1 - 2 * U(rng), phi = 2 * kPi * U(rng), r = std::sqrt(std::max(0.0, 1 - z * z));
@@ -183,12 +183,12 @@ TEST(BakerTracer, WindowRoomMatchesBruteForceReference) {
         sum2[k] += contribution * contribution;
       }
     }
-    const baker::ProbeTrace t = tracer->trace_probe(glm::vec3(probe), 4096, bounces, 99);
+    const baker::ProbeTrace t = tracer->trace_probe(glm::vec3(probe), 16384, bounces, 99);
     for (int k = 0; k < 6; ++k) {
       const double mean = sum[k] / N;
       const double se_ref = std::sqrt(std::max(0.0, sum2[k] / N - mean * mean) / N);
-      // The baker's 4096 stratified rays have at most the error of 4096 independent ones.
-      const double se_baker = se_ref * std::sqrt(double(N) / 4096.0);
+      // The baker's 16384 stratified rays have at most the error of 16384 independent ones.
+      const double se_baker = se_ref * std::sqrt(double(N) / 16384.0);
       const double got = irradiance(t.radiance, glm::vec3(normals[k]));
       EXPECT_NEAR(got, mean, 4.0 * std::hypot(se_ref, se_baker) + 1e-4)
           << "probe (" << probe.x << ", " << probe.y << ", " << probe.z << ") normal " << k;
