@@ -226,7 +226,8 @@ float Tracer::surface_offset() const { return impl_->offset; }
 ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint32_t bounces, std::uint64_t stream) const {
   ProbeTrace out;
   if (rays == 0) return out;
-  std::vector<glm::vec3> dirs(rays);
+  thread_local std::vector<glm::vec3> dirs;  // reused: no allocation per probe
+  dirs.resize(rays);
   stratified_sphere(rays, stream, dirs);
   detail::Pcg32 rng(stream ^ kSubPaths);
   const float weight = static_cast<float>(4.0 * kPiD / rays);
