@@ -10,6 +10,8 @@
 
 #include <cstdio>
 
+#if __has_include("overcast/vulkan/vulkan_backend.hpp")  // absent with -DOVERCAST_VULKAN=OFF
+
 #include "../tests/vulkan/test_scenes.hpp"
 #include "overcast/vulkan/vulkan_backend.hpp"
 
@@ -91,5 +93,6 @@ void BM_Upload(benchmark::State& state) {
 BENCHMARK(BM_Upload)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 }  // namespace
+#endif
 
 BENCHMARK_MAIN();

@@ -16,17 +16,19 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+
+#if OVERCAST_HAVE_VULKAN  // the renderer (both backends) lives in the vulkan module
 #include "overcast/baker/scene.hpp"
 #include "overcast/codec/vertex_luminance.hpp"
 #include "overcast/format/container.hpp"
 #include "overcast/format/lighting.hpp"
 #include "overcast/vulkan/image_io.hpp"
 #include "overcast/vulkan/renderer.hpp"
-#if OVERCAST_HAVE_VULKAN
 #include "overcast/vulkan/vulkan_backend.hpp"
 #endif
 
 namespace overcast::cli {
+#if OVERCAST_HAVE_VULKAN
 namespace {
 
 constexpr const char* kCommand = "render";
@@ -167,15 +169,11 @@ int run_render(const RenderArgs& a) {
   if (a.backend == "cpu") {
     renderer = vulkan::make_cpu_renderer();
   } else {
-#if OVERCAST_HAVE_VULKAN
     vulkan::VulkanOptions vo;
     vo.device = a.device;
     auto r = vulkan::make_vulkan_renderer(vo);
     if (!r) return fail(kExitFailure, r.error().message + " (--backend cpu renders without Vulkan)");
     renderer = std::move(*r);
-#else
-    return fail(kExitFailure, "this build has no Vulkan backend (--backend cpu renders without it)");
-#endif
   }
   if (auto ok = renderer->set_scene(scene); !ok) return fail(kExitBadInput, a.scene + ": " + ok.error().message);
   auto image = renderer->render(req);
@@ -227,5 +225,13 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   sub->add_flag("--json", args->json, "print what was rendered as JSON");
   sub->callback([&ctx, args] { ctx.exit_code = run_render(*args); });
 }
+
+#else  // built with -DOVERCAST_VULKAN=OFF
+
+void register_render(CLI::App& app, CommandContext& ctx) {
+  register_unavailable(app, ctx, "render", "Render a scene with the baked lighting (needs OVERCAST_VULKAN=ON)");
+}
+
+#endif
 
 }  // namespace overcast::cli
