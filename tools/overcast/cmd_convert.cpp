@@ -2,6 +2,8 @@
 //   INPUT.ovc   re-encodes the float authoring sections (bake --keep-authoring), optionally to a
 //               pinned container version (--format-version); unknown optional sections are kept.
 //   INPUT.json / INPUT.csv   probe data from another baker (spec/interchange.md).
+//   INPUT.gltf / INPUT.glb --probes P.ovc   baked RGB vertex lighting to hybrid luminance
+//               (convert_gltf.hpp).
 // Prints a quality report (per record kind, mean and max error against the input) and the bytes
 // before and after.
 #include <nlohmann/json.hpp>
@@ -17,6 +19,7 @@
 #include "overcast/format/container.hpp"
 #include "overcast/format/lighting.hpp"
 #include "overcast/format/version.hpp"
+#include "convert_gltf.hpp"
 #include "tools_budget.hpp"
 #include "tools_convert.hpp"
 #include "tools_interchange.hpp"
@@ -29,6 +32,7 @@ struct ConvertArgs {
   std::string output;
   std::string format_version;
   std::string rays;
+  std::string probes;
   std::optional<float> occlusion_max_distance;
   float cell_size = 16.0f;
   bool keep_authoring = false;
@@ -103,7 +107,20 @@ int run_convert(const ConvertArgs& args) {
   std::string kind;
   std::vector<std::string> notes;
   const std::string ext = extension(args.input);
-  if (ext == ".json" || ext == ".csv") {
+  if (ext == ".gltf" || ext == ".glb") {
+    if (args.probes.empty()) {
+      print_error(cmd, args.input + ": glTF vertex lighting needs --probes PROBES.ovc for its chroma");
+      return kExitBadInput;
+    }
+    auto bake = tools::bake_from_gltf_lighting(args.input, args.probes, quality);
+    if (!bake) {
+      print_error(cmd, bake.error().message);
+      return kExitBadInput;
+    }
+    out = std::move(*bake);
+    kind = "gltf-vertex-lighting";
+    notes.push_back("vertex lighting stored as hybrid luminance (directional 0); chroma from the probes of " + args.probes);
+  } else if (ext == ".json" || ext == ".csv") {
     std::string text;
     if (!read_file(args.input, text)) {
       print_error(cmd, args.input + ": cannot read");
@@ -225,10 +242,11 @@ int run_convert(const ConvertArgs& args) {
 void register_convert(CLI::App& app, CommandContext& ctx) {
   auto args = std::make_shared<ConvertArgs>();
   CLI::App* sub = app.add_subcommand("convert", "Convert baked data (.ovc authoring, JSON/CSV probes) to a shipping container");
-  sub->add_option("input", args->input, "Input: .ovc with authoring sections, or .json/.csv probes (spec/interchange.md)")
+  sub->add_option("input", args->input, "Input: .ovc with authoring sections, .json/.csv probes (spec/interchange.md), or .gltf/.glb with COLOR_0/_LIGHTING")
       ->required();
   sub->add_option("-o,--output", args->output, "Output container (.ovc), written atomically")->required();
   sub->add_option("--format-version", args->format_version, "Container version to write, MAJOR.MINOR (default: newest)");
+  sub->add_option("--probes", args->probes, "glTF input: the .ovc whose probes give the vertex lighting its chroma");
   sub->add_option("--rays", args->rays, "CSV input: ray file probe,dx,dy,dz,distance for the occlusion fit");
   sub->add_option("--occlusion-max-distance", args->occlusion_max_distance, "CSV rays: escaped-ray distance, metres");
   sub->add_option("--cell-size", args->cell_size, "Streaming cell size for probe data, metres (default 16)");
