@@ -96,5 +96,16 @@ TEST(FormatGolden, UnknownOptionalSectionOfMinor3IsKept) {
   for (int i = 0; i < 12; ++i) EXPECT_EQ(std::to_integer<int>(u.data[i]), 0xA0 + i);
 }
 
+// The writer is frozen for 1.0: the uncompressed sample (no zstd version in the way) must still
+// come out as the committed bytes, so an accidental layout change cannot pass unnoticed.
+TEST(FormatGolden, WriterStillWritesTheCommitted10Bytes) {
+  const auto committed = testing::read_all((kGolden / "1.0" / "valid_plain_noauth.ovc").string());
+  auto sections = bake_sections(testing::sample_bake(false));
+  ASSERT_TRUE(sections);
+  auto bytes = write_container(sections.value());
+  ASSERT_TRUE(bytes);
+  EXPECT_EQ(bytes.value(), committed);
+}
+
 }  // namespace
 }  // namespace overcast::format

@@ -34,7 +34,8 @@ int run_validate(const ValidateArgs& a) {
     for (const auto& d : r.diagnostics) {
       std::cout << format::error_code_name(d.code) << ": " << d.message << " (at byte " << d.offset << ")\n";
     }
-    std::cout << a.file << ": invalid (" << r.diagnostics.size() << " problem"
+    const bool unreadable = r.diagnostics.size() == 1 && r.diagnostics[0].code == format::ErrorCode::kIo;
+    std::cout << a.file << (unreadable ? ": unreadable" : ": invalid") << " (" << r.diagnostics.size() << " problem"
               << (r.diagnostics.size() == 1 ? "" : "s") << ")\n";
   }
   return r.valid ? kExitOk : kExitBadInput;
