@@ -10,27 +10,19 @@
 #include "overcast/vulkan/shading_model.hpp"
 #include "overcast/vulkan/vulkan_backend.hpp"
 #include "vk_context.hpp"
+#include "vk_pipelines.hpp"
 
 namespace overcast::vulkan {
 
 namespace {
 
-const std::uint32_t kGbufferVert[] = {
-#include "gbuffer.vert.inc"
-};
-const std::uint32_t kGbufferFrag[] = {
-#include "gbuffer.frag.inc"
-};
-const std::uint32_t kShadeComp[] = {
-#include "shade.comp.inc"
-};
-
 using detail::Buffer;
 using detail::Context;
 using detail::Image2D;
 
-constexpr VkFormat kGbufferFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
-constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+using detail::GbufferPush;
+using detail::kDepthFormat;
+using detail::kGbufferFormat;
 constexpr std::uint32_t kFeatureMasking = 1u, kFeatureDominant = 2u, kFeatureDering = 4u, kFeatureHybrid = 16u,
                         kFeatureConeDominant = 32u, kFeatureConeDirect = 64u;
 
@@ -47,15 +39,6 @@ struct FrameUbo {
   float direct_irr[4];
   float atlas_extent[4];
   float triple[81][4];
-};
-
-// Mirrors the G-buffer shaders' push constants.
-struct GbufferPush {
-  float view_proj[16];
-  float eye[4];
-  float forward[4];
-  std::uint32_t mesh_tag;
-  std::uint32_t has_luminance;
 };
 
 struct MeshInfo {
@@ -113,8 +96,7 @@ class VulkanRenderer final : public Renderer {
     si.magFilter = si.minFilter = VK_FILTER_LINEAR;
     OVERCAST_VK_TRY(vkCreateSampler(dev, &si, nullptr, &linear_));
 
-    if (auto r = create_render_pass(); !r) return r;
-    if (auto r = create_pipelines(); !r) return r;
+    if (auto r = detail::create_pipelines(*ctx_, pipes_); !r) return r;
     auto ubo = ctx_->create_buffer(sizeof(FrameUbo), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                                    VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
     if (!ubo) return ubo.error();
@@ -280,191 +262,6 @@ class VulkanRenderer final : public Renderer {
     return {};
   }
 
-  Result<VkShaderModule> module(const std::uint32_t* code, std::size_t bytes) {
-    VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    ci.codeSize = bytes;
-    ci.pCode = code;
-    VkShaderModule m = VK_NULL_HANDLE;
-    OVERCAST_VK_TRY(vkCreateShaderModule(ctx_->device(), &ci, nullptr, &m));
-    return m;
-  }
-
-  Result<void> create_render_pass() {
-    std::array<VkAttachmentDescription, 4> att{};
-    for (int i = 0; i < 3; ++i) {
-      att[i].format = kGbufferFormat;
-      att[i].samples = VK_SAMPLE_COUNT_1_BIT;
-      att[i].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-      att[i].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-      att[i].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-      att[i].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-      att[i].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-      att[i].finalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-    }
-    att[3] = att[0];
-    att[3].format = kDepthFormat;
-    att[3].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    att[3].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
-    std::array<VkAttachmentReference, 3> color{};
-    for (std::uint32_t i = 0; i < 3; ++i) color[i] = {i, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-    const VkAttachmentReference depth{3, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
-    VkSubpassDescription sub{};
-    sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-    sub.colorAttachmentCount = 3;
-    sub.pColorAttachments = color.data();
-    sub.pDepthStencilAttachment = &depth;
-    std::array<VkSubpassDependency, 2> deps{};
-    // Previous frame's compute reads of the G-buffer before this frame overwrites it.
-    deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
-    deps[0].dstSubpass = 0;
-    deps[0].srcStageMask = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
-    deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
-                           VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-    deps[0].srcAccessMask = VK_ACCESS_SHADER_READ_BIT;
-    deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
-                            VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT;
-    // G-buffer writes before the shading pass reads them.
-    deps[1].srcSubpass = 0;
-    deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
-    deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-    deps[1].dstStageMask = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
-    deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-    deps[1].dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
-    VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-    ci.attachmentCount = static_cast<std::uint32_t>(att.size());
-    ci.pAttachments = att.data();
-    ci.subpassCount = 1;
-    ci.pSubpasses = &sub;
-    ci.dependencyCount = static_cast<std::uint32_t>(deps.size());
-    ci.pDependencies = deps.data();
-    OVERCAST_VK_TRY(vkCreateRenderPass(ctx_->device(), &ci, nullptr, &render_pass_));
-    return {};
-  }
-
-  Result<void> create_pipelines() {
-    VkDevice dev = ctx_->device();
-    // G-buffer pipeline.
-    VkPushConstantRange pr{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(GbufferPush)};
-    VkPipelineLayoutCreateInfo li{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    li.pushConstantRangeCount = 1;
-    li.pPushConstantRanges = &pr;
-    OVERCAST_VK_TRY(vkCreatePipelineLayout(dev, &li, nullptr, &gbuffer_layout_));
-    auto vs = module(kGbufferVert, sizeof(kGbufferVert));
-    if (!vs) return vs.error();
-    auto fs = module(kGbufferFrag, sizeof(kGbufferFrag));
-    if (!fs) {
-      vkDestroyShaderModule(dev, *vs, nullptr);
-      return fs.error();
-    }
-    std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
-    stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, *vs, "main", nullptr};
-    stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, *fs, "main", nullptr};
-    const std::array<VkVertexInputBindingDescription, 3> bindings = {{
-        {0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
-        {1, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
-        {2, sizeof(codec::VertexLuminance), VK_VERTEX_INPUT_RATE_VERTEX},
-    }};
-    const std::array<VkVertexInputAttributeDescription, 3> attrs = {{
-        {0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
-        {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0},
-        {2, 2, VK_FORMAT_R32G32_SFLOAT, 0},
-    }};
-    VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    vi.vertexBindingDescriptionCount = 3;
-    vi.pVertexBindingDescriptions = bindings.data();
-    vi.vertexAttributeDescriptionCount = 3;
-    vi.pVertexAttributeDescriptions = attrs.data();
-    VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-    ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-    vp.viewportCount = 1;
-    vp.scissorCount = 1;
-    VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-    rs.polygonMode = VK_POLYGON_MODE_FILL;
-    rs.cullMode = VK_CULL_MODE_NONE;
-    rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
-    rs.lineWidth = 1.0f;
-    VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
-    VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-    ds.depthTestEnable = VK_TRUE;
-    ds.depthWriteEnable = VK_TRUE;
-    ds.depthCompareOp = VK_COMPARE_OP_LESS;
-    std::array<VkPipelineColorBlendAttachmentState, 3> blend{};
-    for (auto& b : blend)
-      b.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
-    VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-    cb.attachmentCount = 3;
-    cb.pAttachments = blend.data();
-    const std::array<VkDynamicState, 2> dyn = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
-    VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-    dy.dynamicStateCount = 2;
-    dy.pDynamicStates = dyn.data();
-    VkGraphicsPipelineCreateInfo gi{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
-    gi.stageCount = 2;
-    gi.pStages = stages.data();
-    gi.pVertexInputState = &vi;
-    gi.pInputAssemblyState = &ia;
-    gi.pViewportState = &vp;
-    gi.pRasterizationState = &rs;
-    gi.pMultisampleState = &ms;
-    gi.pDepthStencilState = &ds;
-    gi.pColorBlendState = &cb;
-    gi.pDynamicState = &dy;
-    gi.layout = gbuffer_layout_;
-    gi.renderPass = render_pass_;
-    const VkResult gr = vkCreateGraphicsPipelines(dev, VK_NULL_HANDLE, 1, &gi, nullptr, &gbuffer_pipeline_);
-    vkDestroyShaderModule(dev, *vs, nullptr);
-    vkDestroyShaderModule(dev, *fs, nullptr);
-    if (gr != VK_SUCCESS) return Error{ErrorCode::kVulkan, detail::vk_error("vkCreateGraphicsPipelines", gr)};
-
-    // Shading pipeline.
-    std::array<VkDescriptorSetLayoutBinding, 8> b{};
-    const VkDescriptorType types[8] = {
-        VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,         VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
-        VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
-        VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-        VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,         VK_DESCRIPTOR_TYPE_STORAGE_IMAGE};
-    for (std::uint32_t i = 0; i < 8; ++i) {
-      b[i].binding = i;
-      b[i].descriptorType = types[i];
-      b[i].descriptorCount = i == 4 ? kAtlasTextures : 1;
-      b[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
-    }
-    VkDescriptorSetLayoutCreateInfo dli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    dli.bindingCount = 8;
-    dli.pBindings = b.data();
-    OVERCAST_VK_TRY(vkCreateDescriptorSetLayout(dev, &dli, nullptr, &shade_dsl_));
-    VkPipelineLayoutCreateInfo sli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    sli.setLayoutCount = 1;
-    sli.pSetLayouts = &shade_dsl_;
-    OVERCAST_VK_TRY(vkCreatePipelineLayout(dev, &sli, nullptr, &shade_layout_));
-    auto cs = module(kShadeComp, sizeof(kShadeComp));
-    if (!cs) return cs.error();
-    VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-    ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, *cs, "main", nullptr};
-    ci.layout = shade_layout_;
-    const VkResult cr = vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &ci, nullptr, &shade_pipeline_);
-    vkDestroyShaderModule(dev, *cs, nullptr);
-    if (cr != VK_SUCCESS) return Error{ErrorCode::kVulkan, detail::vk_error("vkCreateComputePipelines", cr)};
-
-    const std::array<VkDescriptorPoolSize, 4> sizes = {{{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
-                                                        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 + kAtlasTextures},
-                                                        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2},
-                                                        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1}}};
-    VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    dpi.maxSets = 1;
-    dpi.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
-    dpi.pPoolSizes = sizes.data();
-    OVERCAST_VK_TRY(vkCreateDescriptorPool(dev, &dpi, nullptr, &descriptor_pool_));
-    VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    dai.descriptorPool = descriptor_pool_;
-    dai.descriptorSetCount = 1;
-    dai.pSetLayouts = &shade_dsl_;
-    OVERCAST_VK_TRY(vkAllocateDescriptorSets(dev, &dai, &descriptor_set_));
-    return {};
-  }
-
   Result<void> create_atlas(detail::AtlasExtent e) {
     atlas_extent_ = e;
     const VkDeviceSize texels = static_cast<VkDeviceSize>(e.width) * e.height * e.depth;
@@ -551,7 +348,7 @@ class VulkanRenderer final : public Renderer {
     out_ = *o;
     const std::array<VkImageView, 4> views = {gpos_.view, gnrm_.view, glum_.view, depth_.view};
     VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-    fi.renderPass = render_pass_;
+    fi.renderPass = pipes_.render_pass;
     fi.attachmentCount = 4;
     fi.pAttachments = views.data();
     fi.width = w;
@@ -581,7 +378,7 @@ class VulkanRenderer final : public Renderer {
     std::array<VkWriteDescriptorSet, 8> w{};
     for (std::uint32_t i = 0; i < 8; ++i) {
       w[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-      w[i].dstSet = descriptor_set_;
+      w[i].dstSet = pipes_.descriptor_set;
       w[i].dstBinding = i;
       w[i].descriptorCount = 1;
     }
@@ -648,13 +445,13 @@ class VulkanRenderer final : public Renderer {
     std::array<VkClearValue, 4> clear{};
     clear[3].depthStencil = {1.0f, 0};
     VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
-    rp.renderPass = render_pass_;
+    rp.renderPass = pipes_.render_pass;
     rp.framebuffer = framebuffer_;
     rp.renderArea = {{0, 0}, {req.width, req.height}};
     rp.clearValueCount = 4;
     rp.pClearValues = clear.data();
     vkCmdBeginRenderPass(cmd_, &rp, VK_SUBPASS_CONTENTS_INLINE);
-    vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_GRAPHICS, gbuffer_pipeline_);
+    vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes_.gbuffer);
     const VkViewport viewport{0.0f, 0.0f, static_cast<float>(req.width), static_cast<float>(req.height), 0.0f, 1.0f};
     const VkRect2D scissor{{0, 0}, {req.width, req.height}};
     vkCmdSetViewport(cmd_, 0, 1, &viewport);
@@ -668,7 +465,7 @@ class VulkanRenderer final : public Renderer {
       if (g.index_count == 0) continue;
       push.mesh_tag = static_cast<std::uint32_t>(m + 1);
       push.has_luminance = g.has_luminance ? 1u : 0u;
-      vkCmdPushConstants(cmd_, gbuffer_layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+      vkCmdPushConstants(cmd_, pipes_.gbuffer_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                          sizeof(push), &push);
       const Buffer& lum = g.has_luminance ? g.luminance : dummy_luminance_;
       const VkBuffer vbs[3] = {g.position.buffer, g.normal.buffer, lum.buffer};
@@ -684,8 +481,8 @@ class VulkanRenderer final : public Renderer {
                                                            VK_ACCESS_TRANSFER_READ_BIT, VK_ACCESS_SHADER_WRITE_BIT);
     vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0, nullptr, 0,
                          nullptr, 1, &out_general);
-    vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, shade_pipeline_);
-    vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, shade_layout_, 0, 1, &descriptor_set_, 0, nullptr);
+    vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, pipes_.shade);
+    vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, pipes_.shade_layout, 0, 1, &pipes_.descriptor_set, 0, nullptr);
     vkCmdDispatch(cmd_, (req.width + 7) / 8, (req.height + 7) / 8, 1);
     const VkImageMemoryBarrier out_src = image_barrier(out_.image, VK_IMAGE_LAYOUT_GENERAL,
                                                        VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_SHADER_WRITE_BIT,
@@ -734,13 +531,7 @@ class VulkanRenderer final : public Renderer {
     release_targets();
     ctx_->destroy(ubo_);
     ctx_->destroy(dummy_luminance_);
-    if (descriptor_pool_ != VK_NULL_HANDLE) vkDestroyDescriptorPool(dev, descriptor_pool_, nullptr);
-    if (shade_pipeline_ != VK_NULL_HANDLE) vkDestroyPipeline(dev, shade_pipeline_, nullptr);
-    if (shade_layout_ != VK_NULL_HANDLE) vkDestroyPipelineLayout(dev, shade_layout_, nullptr);
-    if (shade_dsl_ != VK_NULL_HANDLE) vkDestroyDescriptorSetLayout(dev, shade_dsl_, nullptr);
-    if (gbuffer_pipeline_ != VK_NULL_HANDLE) vkDestroyPipeline(dev, gbuffer_pipeline_, nullptr);
-    if (gbuffer_layout_ != VK_NULL_HANDLE) vkDestroyPipelineLayout(dev, gbuffer_layout_, nullptr);
-    if (render_pass_ != VK_NULL_HANDLE) vkDestroyRenderPass(dev, render_pass_, nullptr);
+    detail::destroy_pipelines(*ctx_, pipes_);
     if (nearest_ != VK_NULL_HANDLE) vkDestroySampler(dev, nearest_, nullptr);
     if (linear_ != VK_NULL_HANDLE) vkDestroySampler(dev, linear_, nullptr);
     if (fence_ != VK_NULL_HANDLE) vkDestroyFence(dev, fence_, nullptr);
@@ -753,12 +544,7 @@ class VulkanRenderer final : public Renderer {
   VkCommandBuffer cmd_ = VK_NULL_HANDLE;
   VkFence fence_ = VK_NULL_HANDLE;
   VkSampler nearest_ = VK_NULL_HANDLE, linear_ = VK_NULL_HANDLE;
-  VkRenderPass render_pass_ = VK_NULL_HANDLE;
-  VkPipelineLayout gbuffer_layout_ = VK_NULL_HANDLE, shade_layout_ = VK_NULL_HANDLE;
-  VkPipeline gbuffer_pipeline_ = VK_NULL_HANDLE, shade_pipeline_ = VK_NULL_HANDLE;
-  VkDescriptorSetLayout shade_dsl_ = VK_NULL_HANDLE;
-  VkDescriptorPool descriptor_pool_ = VK_NULL_HANDLE;
-  VkDescriptorSet descriptor_set_ = VK_NULL_HANDLE;
+  detail::Pipelines pipes_;
   Buffer ubo_, dummy_luminance_, mesh_info_, box_info_, atlas_staging_, readback_;
   std::vector<GpuMesh> meshes_;
   std::array<Image2D, kAtlasTextures> atlas_{};
