@@ -84,7 +84,9 @@ struct WriteOptions {
   int zstd_level = 19;
 };
 
-/// Serializes sections into container bytes. Deterministic: same sections, same bytes.
+/// Serializes sections into container bytes. Deterministic: same sections, same bytes. Writes
+/// any types and record fields it is given (tests and convert need that); the lighting rules of
+/// spec/container.md 5.2 are enforced by bake_sections (lighting.hpp). Only major version 1.
 Result<std::vector<std::byte>> write_container(std::span<const SectionInput> sections,
                                                const WriteOptions& options = {});
 
