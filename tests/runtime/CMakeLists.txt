@@ -2,13 +2,6 @@
 # (OVERCAST_TSAN=1 tools/test.sh runs them under ThreadSanitizer).
 overcast_add_gtest(NAME runtime_streaming_tests SOURCES streaming_test.cpp
   LIBS overcast::runtime LABELS unit tsan)
-# overcast_add_gtest passes a two-label list as PROPERTIES LABELS unit tsan, which drops "tsan";
-# so relabel the discovered tests from a ctest include file that runs after gtest's own.
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/runtime_tsan_labels.cmake
-  "if(DEFINED runtime_streaming_tests_TESTS)\n"
-  "  set_tests_properties(\${runtime_streaming_tests_TESTS} PROPERTIES LABELS \"unit;tsan\")\n"
-  "endif()\n")
-set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/runtime_tsan_labels.cmake)
 overcast_add_gtest(NAME runtime_index_tests SOURCES probe_index_test.cpp LIBS overcast::runtime)
 overcast_add_gtest(NAME runtime_atlas_tests SOURCES atlas_test.cpp LIBS overcast::runtime)
 overcast_add_gtest(NAME runtime_shading_tests SOURCES shading_test.cpp LIBS overcast::runtime)
