@@ -21,8 +21,29 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
+# The Khronos glTF-Validator (npm package, pinned) for the export test, kept in .cache/npm.
+root=$(cd "$(dirname "$0")/.." && pwd)
+GLTF_VALIDATOR_VERSION=2.0.0-dev.3.10
+install_gltf_validator() {
+  local dir="$root/.cache/npm"
+  if [ -f "$dir/node_modules/gltf-validator/package.json" ] &&
+     grep -q "\"version\": *\"$GLTF_VALIDATOR_VERSION\"" "$dir/node_modules/gltf-validator/package.json"; then
+    return 0
+  fi
+  if ! command -v npm >/dev/null 2>&1; then
+    echo "bootstrap: npm not found; the glTF-Validator test will be skipped" >&2
+    return 0
+  fi
+  echo "bootstrap: installing gltf-validator@$GLTF_VALIDATOR_VERSION into .cache/npm"
+  mkdir -p "$dir"
+  npm install --prefix "$dir" --no-audit --no-fund --loglevel=error \
+    "gltf-validator@$GLTF_VALIDATOR_VERSION" >/dev/null ||
+    echo "bootstrap: could not install gltf-validator; its test will be skipped" >&2
+}
+
 if ((${#missing[@]} == 0)); then
   echo "bootstrap: all ${#PACKAGES[@]} packages present"
+  install_gltf_validator
   exit 0
 fi
 
@@ -37,4 +58,5 @@ fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+install_gltf_validator
 echo "bootstrap: done"
