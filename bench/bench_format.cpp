@@ -1,7 +1,8 @@
 // Container costs against the plain alternatives, measured alternately in the same loop so that
 // machine noise hits both sides alike:
 //   BM_OpenValidateView: Container::open + validate (every hash) + typed view of a 64 MiB file,
-//     against read() of the same file into memory. ratio = t_read / t_container (> 1: faster).
+//     against read() of the same file into a reused buffer (ratio_read_over_container) and into a
+//     freshly allocated one (ratio_fresh_read_over_container). > 1: the container is faster.
 //   BM_ZstdSectionDecode: Container::decode_into of a zstd section against ZSTD_decompressDCtx on
 //     the same frame into the same buffer. ratio = t_direct / t_container (goal >= 0.95).
 #include <benchmark/benchmark.h>
@@ -13,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "overcast/format/container.hpp"
@@ -66,25 +68,39 @@ void remove_big_file() {
   std::filesystem::remove(big_file(), ignored);
 }
 
+// read() of the whole file into dst (the baseline: the page cache copied into memory).
+void read_whole(const std::string& path, char* dst, std::size_t size) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  std::size_t got = 0;
+  while (fd >= 0 && got < size) {
+    const ssize_t n = ::read(fd, dst + got, size - got);
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  if (fd >= 0) ::close(fd);
+}
+
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 void BM_OpenValidateView(benchmark::State& state) {
   const std::string& path = big_file();
   const auto size = std::filesystem::file_size(path);
   std::vector<char> buffer(size);
-  double t_read = 0, t_ours = 0;
+  double t_read = 0, t_fresh = 0, t_ours = 0;
   for (auto _ : state) {
     auto t0 = Clock::now();
-    const int fd = ::open(path.c_str(), O_RDONLY);
-    std::size_t got = 0;
-    while (got < size) {
-      const ssize_t n = ::read(fd, buffer.data() + got, size - got);
-      if (n <= 0) break;
-      got += static_cast<std::size_t>(n);
-    }
-    ::close(fd);
+    read_whole(path, buffer.data(), size);
     benchmark::DoNotOptimize(buffer.data());
     t_read += seconds_since(t0);
+
+    // What a reader without mmap really pays: read() into memory it has just allocated.
+    t0 = Clock::now();
+    {
+      std::unique_ptr<char[]> fresh(new char[size]);
+      read_whole(path, fresh.get(), size);
+      benchmark::DoNotOptimize(fresh.get());
+    }
+    t_fresh += seconds_since(t0);
 
     t0 = Clock::now();
     OpenOptions prefault;
@@ -97,6 +113,7 @@ void BM_OpenValidateView(benchmark::State& state) {
     t_ours += seconds_since(t0);
   }
   state.counters["ratio_read_over_container"] = t_read / t_ours;
+  state.counters["ratio_fresh_read_over_container"] = t_fresh / t_ours;
   state.counters["container_GBps"] = static_cast<double>(size) * state.iterations() / t_ours / 1e9;
   state.counters["read_GBps"] = static_cast<double>(size) * state.iterations() / t_read / 1e9;
 }
