@@ -33,11 +33,12 @@ double clean_distance(float d, float max_distance) {
   return std::clamp(static_cast<double>(d), 0.0, static_cast<double>(max_distance));
 }
 
-bool clean_dir(const glm::vec3& d, V3& out) {
-  out = V3(d.x, d.y, d.z);
-  const double l = out.norm();
+bool clean_dir(const glm::vec3& d, double& x, double& y, double& z) {
+  x = d.x, y = d.y, z = d.z;
+  const double l = std::sqrt(x * x + y * y + z * z);
   if (!(l > 1e-12) || !std::isfinite(l)) return false;
-  out /= l;
+  const double inv = 1.0 / l;
+  x *= inv, y *= inv, z *= inv;
   return true;
 }
 
@@ -56,11 +57,117 @@ struct Frame {
   V3 p = V3::UnitZ(), s = V3::UnitX(), t = V3::UnitY();
 };
 
-// Face weights of the runtime reconstruction (occlusion_depth) for one direction.
-void face_weights(const Frame& f, const V3& u, std::array<double, 6>& w) {
-  w.fill(0.0);
-  const double c[3] = {u.dot(f.p), u.dot(f.s), u.dot(f.t)};
-  for (int k = 0; k < 3; ++k) w[static_cast<std::size_t>(2 * k + (c[k] < 0.0 ? 1 : 0))] = c[k] * c[k];
+// The cleaned rays, computed once per fit instead of once per candidate frame (the sqrt and two
+// divisions per ray used to dominate each evaluation). A fixed block on the stack keeps the fit
+// allocation-free; probes with more valid rays than one block re-clean block by block on every
+// pass, with the same per-ray arithmetic in the same order, so the result does not depend on
+// the block size.
+constexpr std::size_t kBlockRays = 512;
+struct RayBlock {
+  std::array<double, kBlockRays> x, y, z;
+  std::array<double, kBlockRays> d;   // cleaned distance
+  std::array<double, kBlockRays> w2;  // squared row weight 1 / max(d, floor)^2
+  std::array<double, kBlockRays> dw;  // d w2
+  std::size_t count = 0;
+};
+
+class Rays {
+ public:
+  Rays(std::span<const glm::vec3> dirs, std::span<const float> dist, float maxd)
+      : dirs_(dirs), dist_(dist), maxd_(maxd), floor_d_(1e-3 * static_cast<double>(maxd)) {
+    next_ = fill(0);
+    whole_ = next_ >= dirs_.size();
+  }
+
+  // Calls f(block, i) for every valid ray, in input order.
+  template <class F>
+  void each(F&& f) {
+    if (whole_) {
+      for (std::size_t i = 0; i < b_.count; ++i) f(b_, i);
+      return;
+    }
+    for (std::size_t start = 0; start < dirs_.size();) {
+      start = fill(start);
+      for (std::size_t i = 0; i < b_.count; ++i) f(b_, i);
+    }
+  }
+
+ private:
+  std::size_t fill(std::size_t start) {
+    b_.count = 0;
+    std::size_t i = start;
+    for (; i < dirs_.size() && b_.count < kBlockRays; ++i) {
+      const std::size_t k = b_.count;
+      if (!clean_dir(dirs_[i], b_.x[k], b_.y[k], b_.z[k])) continue;
+      const double d = clean_distance(dist_[i], maxd_);
+      const double rw = 1.0 / std::max(d, floor_d_);
+      b_.d[k] = d;
+      b_.w2[k] = rw * rw;
+      b_.dw[k] = d * (rw * rw);
+      ++b_.count;
+    }
+    return i;
+  }
+
+  std::span<const glm::vec3> dirs_;
+  std::span<const float> dist_;
+  float maxd_;
+  double floor_d_;
+  RayBlock b_;
+  std::size_t next_ = 0;
+  bool whole_ = false;
+};
+
+// The frame-independent part of the normal equations: b.b, the ridge and its prior.
+struct Problem {
+  double btb = 0.0, ridge = 0.0, prior = 0.0;
+};
+
+Problem make_problem(Rays& rays, float maxd) {
+  double btb = 0.0, sum = 0.0, wsum = 0.0;
+  rays.each([&](const RayBlock& b, std::size_t i) {
+    btb += b.d[i] * b.dw[i];
+    sum += b.dw[i];
+    wsum += b.w2[i];
+  });
+  Problem pr;
+  pr.prior = wsum > 0.0 ? sum / wsum : static_cast<double>(maxd);
+  pr.ridge = 1e-6 * (wsum > 0.0 ? wsum : 1.0);
+  pr.btb = btb + 6.0 * pr.ridge * pr.prior * pr.prior;
+  return pr;
+}
+
+// Unconstrained solve of the (ridged, hence positive definite) 6x6 system by Cholesky. When every
+// depth comes out positive this is the NNLS solution (all variables free, zero gradient), which
+// is the common case; otherwise the caller falls back to the active-set solver.
+bool solve_positive(const std::array<double, 36>& g, const std::array<double, 6>& atb,
+                    std::array<double, 6>& x) {
+  std::array<double, 36> l{};
+  for (std::size_t j = 0; j < 6; ++j) {
+    double s = g[j * 6 + j];
+    for (std::size_t k = 0; k < j; ++k) s -= l[j * 6 + k] * l[j * 6 + k];
+    if (!(s > 0.0)) return false;
+    const double ljj = std::sqrt(s);
+    l[j * 6 + j] = ljj;
+    for (std::size_t i = j + 1; i < 6; ++i) {
+      double v = g[i * 6 + j];
+      for (std::size_t k = 0; k < j; ++k) v -= l[i * 6 + k] * l[j * 6 + k];
+      l[i * 6 + j] = v / ljj;
+    }
+  }
+  std::array<double, 6> y{};
+  for (std::size_t i = 0; i < 6; ++i) {
+    double v = atb[i];
+    for (std::size_t k = 0; k < i; ++k) v -= l[i * 6 + k] * y[k];
+    y[i] = v / l[i * 6 + i];
+  }
+  for (std::size_t ii = 6; ii-- > 0;) {
+    double v = y[ii];
+    for (std::size_t k = ii + 1; k < 6; ++k) v -= l[k * 6 + ii] * x[k];
+    x[ii] = v / l[ii * 6 + ii];
+    if (!(x[ii] > 0.0)) return false;
+  }
+  return true;
 }
 
 // NNLS of the 6 depths for a frame; returns the residual norm. Rows are weighted by 1/distance,
@@ -68,39 +175,70 @@ void face_weights(const Frame& f, const V3& u, std::array<double, 6>& w) {
 // depth, and unweighted rows let the far rays of a room swamp the wall next to the probe
 // (spec/records/occlusion.md has the measurement). A weak ridge term toward the mean distance
 // keeps faces that no ray constrains (few rays) at a plausible depth instead of 0.
-double fit_depths(const Frame& f, std::span<const glm::vec3> dirs, std::span<const float> dist,
-                  float max_distance, std::array<double, 6>& x) {
+// One pass over the rays: a ray sees exactly one face per axis (the octant of its frame
+// coordinates), so its row has 3 non-zeros and contributes 6 products to the Gram matrix and 3
+// to A^T b, accumulated per octant without branches and scattered to the 6x6 system at the end.
+double fit_depths(const Frame& f, Rays& rays, const Problem& pr, std::array<double, 6>& x) {
+  std::array<std::array<double, 9>, 8> acc{};
+  const double px = f.p.x(), py = f.p.y(), pz = f.p.z();
+  const double sx = f.s.x(), sy = f.s.y(), sz = f.s.z();
+  const double tx = f.t.x(), ty = f.t.y(), tz = f.t.z();
+  rays.each([&](const RayBlock& b, std::size_t i) {
+    const double ux = b.x[i], uy = b.y[i], uz = b.z[i];
+    const double cp = ux * px + uy * py + uz * pz;
+    const double cs = ux * sx + uy * sy + uz * sz;
+    const double ct = ux * tx + uy * ty + uz * tz;
+    const std::size_t oct = static_cast<std::size_t>(cp < 0.0) |
+                            (static_cast<std::size_t>(cs < 0.0) << 1) |
+                            (static_cast<std::size_t>(ct < 0.0) << 2);
+    const double wp = cp * cp, ws = cs * cs, wt = ct * ct;
+    const double w2 = b.w2[i], dw = b.dw[i];
+    const double pw = wp * w2, sw = ws * w2;
+    std::array<double, 9>& a = acc[oct];
+    a[0] += pw * wp;
+    a[1] += sw * ws;
+    a[2] += wt * wt * w2;
+    a[3] += pw * ws;
+    a[4] += pw * wt;
+    a[5] += sw * wt;
+    a[6] += wp * dw;
+    a[7] += ws * dw;
+    a[8] += wt * dw;
+  });
   std::array<double, 36> g{};
   std::array<double, 6> atb{};
-  double btb = 0.0, sum = 0.0, wsum = 0.0;
-  std::size_t used = 0;
-  std::array<double, 6> w{};
-  const double floor_d = 1e-3 * static_cast<double>(max_distance);
-  for (std::size_t i = 0; i < dirs.size(); ++i) {
-    V3 u;
-    if (!clean_dir(dirs[i], u)) continue;
-    const double d = clean_distance(dist[i], max_distance);
-    const double rw = 1.0 / std::max(d, floor_d);
-    face_weights(f, u, w);
-    for (std::size_t a = 0; a < 6; ++a) {
-      if (w[a] == 0.0) continue;
-      atb[a] += w[a] * rw * rw * d;
-      for (std::size_t b = 0; b < 6; ++b) g[a * 6 + b] += w[a] * w[b] * rw * rw;
+  for (std::size_t oct = 0; oct < 8; ++oct) {
+    const std::array<double, 9>& a = acc[oct];
+    const std::size_t ip = oct & 1u, is = 2 + ((oct >> 1) & 1u), it = 4 + ((oct >> 2) & 1u);
+    g[ip * 6 + ip] += a[0];
+    g[is * 6 + is] += a[1];
+    g[it * 6 + it] += a[2];
+    g[ip * 6 + is] += a[3];
+    g[is * 6 + ip] += a[3];
+    g[ip * 6 + it] += a[4];
+    g[it * 6 + ip] += a[4];
+    g[is * 6 + it] += a[5];
+    g[it * 6 + is] += a[5];
+    atb[ip] += a[6];
+    atb[is] += a[7];
+    atb[it] += a[8];
+  }
+  for (std::size_t k = 0; k < 6; ++k) {
+    g[k * 6 + k] += pr.ridge;
+    atb[k] += pr.ridge * pr.prior;
+  }
+  if (solve_positive(g, atb, x)) {
+    double xg = 0.0, xb = 0.0;
+    for (std::size_t i = 0; i < 6; ++i) {
+      double row = 0.0;
+      for (std::size_t j = 0; j < 6; ++j) row += g[i * 6 + j] * x[j];
+      xg += x[i] * row;
+      xb += x[i] * atb[i];
     }
-    btb += d * d * rw * rw;
-    sum += d * rw * rw;
-    wsum += rw * rw;
-    ++used;
+    return std::sqrt(std::max(0.0, pr.btb - 2.0 * xb + xg));
   }
-  const double prior = wsum > 0.0 ? sum / wsum : static_cast<double>(max_distance);
-  const double ridge = 1e-6 * (wsum > 0.0 ? wsum : 1.0);
-  for (std::size_t a = 0; a < 6; ++a) {
-    g[a * 6 + a] += ridge;
-    atb[a] += ridge * prior;
-  }
-  btb += 6.0 * ridge * prior * prior;
-  const NnlsResult r = nnls_solve_normal(g, atb, btb, 6, x);
-  if (!r.converged) x.fill(prior);
+  const NnlsResult r = nnls_solve_normal(g, atb, pr.btb, 6, x);
+  if (!r.converged) x.fill(pr.prior);
   return r.residual_norm;
 }
 
@@ -116,20 +254,21 @@ OcclusionFit fit_impl(std::span<const glm::vec3> dirs, std::span<const float> di
 
   // "Most occluded" = nearest hits. Weights (d_min / d)^4 make the closest surface dominate the
   // direction statistics (a plane at distance h contributes ~cos^4 around its normal) without
-  // trusting a single ray.
+  // trusting a single ray. d_min is over every ray, valid direction or not (as documented).
   double dmin = static_cast<double>(maxd);
   for (std::size_t i = 0; i < n; ++i) dmin = std::min(dmin, clean_distance(distances[i], maxd));
   dmin = std::max(dmin, 1e-4 * static_cast<double>(maxd));
+  Rays rays(dirs, distances, maxd);
+  const Problem pr = make_problem(rays, maxd);
   Eigen::Matrix3d m1 = Eigen::Matrix3d::Zero();
   V3 mean = V3::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    V3 u;
-    if (!clean_dir(dirs[i], u)) continue;
-    const double r = dmin / std::max(dmin, clean_distance(distances[i], maxd));
-    const double w = r * r * r * r;
+  rays.each([&](const RayBlock& b, std::size_t i) {
+    const V3 u(b.x[i], b.y[i], b.z[i]);
+    const double r = dmin / std::max(dmin, b.d[i]);
+    const double w = (r * r) * (r * r);
     m1 += w * u * u.transpose();
     mean += w * u;
-  }
+  });
   Frame f;
   f.p = principal_axis(m1);
   if (!f.p.allFinite() || f.p.norm() < 0.5) f.p = V3(0, 0, 1);
@@ -140,20 +279,20 @@ OcclusionFit fit_impl(std::span<const glm::vec3> dirs, std::span<const float> di
   // the primary.
   double dmin2 = static_cast<double>(maxd);
   const double cone = std::sqrt(0.5);
-  for (std::size_t i = 0; i < n; ++i) {
-    V3 u;
-    if (clean_dir(dirs[i], u) && std::abs(u.dot(f.p)) < cone)
-      dmin2 = std::min(dmin2, clean_distance(distances[i], maxd));
-  }
+  rays.each([&](const RayBlock& b, std::size_t i) {
+    const V3 u(b.x[i], b.y[i], b.z[i]);
+    if (std::abs(u.dot(f.p)) < cone) dmin2 = std::min(dmin2, b.d[i]);
+  });
   dmin2 = std::max(dmin2, 1e-4 * static_cast<double>(maxd));
   Eigen::Matrix3d m2 = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    V3 u;
-    if (!clean_dir(dirs[i], u) || std::abs(u.dot(f.p)) >= cone) continue;
-    const double r = dmin2 / std::max(dmin2, clean_distance(distances[i], maxd));
-    const V3 up = u - u.dot(f.p) * f.p;
-    m2 += (r * r * r * r) * up * up.transpose();
-  }
+  rays.each([&](const RayBlock& b, std::size_t i) {
+    const V3 u(b.x[i], b.y[i], b.z[i]);
+    const double c = u.dot(f.p);
+    if (std::abs(c) >= cone) return;
+    const double r = dmin2 / std::max(dmin2, b.d[i]);
+    const V3 up = u - c * f.p;
+    m2 += ((r * r) * (r * r)) * up * up.transpose();
+  });
   V3 s0 = principal_axis(m2);
   s0 = s0 - s0.dot(f.p) * f.p;
   s0 = (s0.allFinite() && s0.norm() > 1e-6) ? V3(s0.normalized()) : any_perpendicular(f.p);
@@ -167,13 +306,13 @@ OcclusionFit fit_impl(std::span<const glm::vec3> dirs, std::span<const float> di
   Frame best_f = f;
   best_f.s = s0;
   best_f.t = s90;
-  double best = fit_depths(best_f, dirs, distances, maxd, best_x);
+  double best = fit_depths(best_f, rays, pr, best_x);
   for (int k = 1; k < kRotationCandidates; ++k) {
     const double a = kHalfPi * k / kRotationCandidates;
     Frame c = f;
     c.s = std::cos(a) * s0 + std::sin(a) * s90;
     c.t = c.p.cross(c.s);
-    const double r = fit_depths(c, dirs, distances, maxd, x);
+    const double r = fit_depths(c, rays, pr, x);
     if (r < best) best = r, best_x = x, best_f = c;
   }
 
@@ -195,7 +334,7 @@ OcclusionFit fit_impl(std::span<const glm::vec3> dirs, std::span<const float> di
         c.s = (c.s - c.s.dot(c.p) * c.p).normalized();
         c.t = c.p.cross(c.s);
         ++evaluations;
-        const double res = fit_depths(c, dirs, distances, maxd, x);
+        const double res = fit_depths(c, rays, pr, x);
         if (res < best * (1.0 - 1e-9)) {
           best = res, best_x = x, best_f = c;
           improved = true;

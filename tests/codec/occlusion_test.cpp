@@ -2,7 +2,10 @@
 // derived by hand from spec/records/occlusion.md, decode safety, visibility weight.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -10,6 +13,7 @@
 #include <glm/glm.hpp>
 
 #include "overcast/codec/constants_occlusion.hpp"
+#include "overcast/codec/nnls.hpp"
 #include "overcast/codec/occlusion.hpp"
 #include "overcast/codec/spherical_fibonacci.hpp"
 
@@ -439,5 +443,168 @@ TEST(OcclusionRecord, FloatDecoderMatchesTheDoubleDefinition) {
       ASSERT_NEAR(a.secondary[k], b.secondary[k], 2e-6f) << std::hex << r.bits;
     }
     for (int k = 0; k < 6; ++k) ASSERT_NEAR(a.depth[k], b.depth[k], 1e-6f * 12.0f) << std::hex << r.bits;
+  }
+}
+
+// --- Fit quality against brute force: the one-pass normal equations, the positive-Cholesky fast
+// path and the angle search must not cost accuracy.
+
+namespace {
+
+// The fit's objective for one frame, solved independently: the dense weighted rows (face
+// weights of the documented reconstruction / max(d, 1e-3 maxd)) plus the 6 ridge rows, through
+// the A, b entry point of the NNLS solver. Returns the residual; depths in x.
+double dense_frame_residual(const glm::dvec3& p, const glm::dvec3& s, const std::vector<glm::vec3>& dirs,
+                            const std::vector<float>& dist, double maxd, std::array<double, 6>& x) {
+  const glm::dvec3 t = glm::cross(p, s);
+  std::vector<double> a, b;
+  double sum = 0.0, wsum = 0.0;
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    const glm::dvec3 u = glm::normalize(glm::dvec3(dirs[i]));
+    const double d = std::clamp(double(dist[i]), 0.0, maxd);
+    const double rw = 1.0 / std::max(d, 1e-3 * maxd);
+    const double c[3] = {glm::dot(u, p), glm::dot(u, s), glm::dot(u, t)};
+    for (int k = 0; k < 3; ++k) {
+      a.push_back(c[k] >= 0.0 ? rw * c[k] * c[k] : 0.0);
+      a.push_back(c[k] < 0.0 ? rw * c[k] * c[k] : 0.0);
+    }
+    b.push_back(rw * d);
+    sum += rw * rw * d, wsum += rw * rw;
+  }
+  const double ridge = std::sqrt(1e-6 * wsum), prior = sum / wsum;
+  for (int k = 0; k < 6; ++k) {
+    for (int j = 0; j < 6; ++j) a.push_back(j == k ? ridge : 0.0);
+    b.push_back(ridge * prior);
+  }
+  double xs[6];
+  const oc::NnlsResult r = oc::nnls_solve(a, b.size(), 6, b, xs);
+  for (int k = 0; k < 6; ++k) x[k] = xs[k];
+  return r.converged ? r.residual_norm : 1e300;
+}
+
+double mean_rel_error(const oc::OcclusionFit& f, const std::vector<glm::vec3>& dirs, const std::vector<float>& dist) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < dirs.size(); ++i) e += std::abs(oc::occlusion_depth(f, dirs[i]) - dist[i]) / dist[i];
+  return e / double(dirs.size());
+}
+
+// Rooms, probes near a wall, corridors and open ground, upright at random yaw, as in
+// bench_occlusion --study; distances by closed-form ray-box / ray-plane intersection.
+void synthetic_probe(int kind, std::mt19937_64& rng, const std::vector<glm::vec3>& dirs, std::vector<float>& dist) {
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  const float yaw = 6.2831853f * u(rng);
+  const glm::mat3 r(std::cos(yaw), 0, -std::sin(yaw), 0, 1, 0, std::sin(yaw), 0, std::cos(yaw));
+  glm::vec3 size(2.0f + 18.0f * u(rng), 2.4f + 3.6f * u(rng), 2.0f + 18.0f * u(rng));
+  if (kind == 2) size = glm::vec3(1.0f + u(rng), 2.4f + 0.6f * u(rng), 60.0f);
+  glm::vec3 pos = glm::vec3(0.15f) + (size - glm::vec3(0.3f)) * glm::vec3(u(rng), u(rng), u(rng));
+  if (kind == 1) {
+    const int axis = int(u(rng) * 3.0f) % 3;
+    const float gap = 0.1f + 0.4f * u(rng);
+    pos[axis] = u(rng) < 0.5f ? gap : size[axis] - gap;
+  }
+  const float ground = 0.2f + 2.8f * u(rng);
+  dist.clear();
+  for (const glm::vec3& d : dirs) {
+    if (kind == 3) dist.push_back(d.y < -1e-9f ? std::min(30.0f, ground / -d.y) : 30.0f);
+    else dist.push_back(box_distance(r, -pos, size - pos, d, 30.0f));
+  }
+}
+
+}  // namespace
+
+// For the fit's own frame, its depths are the NNLS optimum of the documented objective (dense
+// rows, solved independently), in every kind of scene.
+TEST(OcclusionFit, DepthsAreTheNnlsOptimumOfTheirFrame) {
+  std::mt19937_64 rng(21);
+  const glm::mat3 spin = random_rotation(rng);
+  std::vector<glm::vec3> dirs;
+  for (const glm::vec3& d : ray_dirs(256)) dirs.push_back(spin * d);
+  std::vector<float> dist;
+  for (int trial = 0; trial < 40; ++trial) {
+    synthetic_probe(trial % 4, rng, dirs, dist);
+    const oc::OcclusionFit f = oc::fit_occlusion(dirs, dist, 30.0f);
+    std::array<double, 6> x;
+    dense_frame_residual(glm::dvec3(v3(f.primary)), glm::dvec3(v3(f.secondary)), dirs, dist, 30.0, x);
+    for (int k = 0; k < 6; ++k) {
+      const double want = std::min(x[k], 30.0);  // depths are clamped to max_distance
+      EXPECT_NEAR(f.depth[k], want, 1e-3 * std::max(1.0, want)) << trial << " face " << k;
+    }
+  }
+}
+
+// The rotation about the primary: a dense 720-angle scan over the quarter turn (brute force,
+// same primary, dense NNLS per angle) is the best the plain fit's search can do. Per scene kind
+// the search's residual must stay within 1% of the scan's and its mean relative error against
+// the raw distances within 5% (the pre-optimisation fit matched the scan to 4 digits in both on
+// boxes, bench_occlusion BM_FitOcclusionVsLegacy compares the two fits directly), so a coarser
+// or broken search fails here.
+TEST(OcclusionFit, AngleSearchMatchesADenseScan) {
+  std::mt19937_64 rng(22);
+  const glm::mat3 spin = random_rotation(rng);
+  std::vector<glm::vec3> dirs;
+  for (const glm::vec3& d : ray_dirs(256)) dirs.push_back(spin * d);
+  std::vector<float> dist;
+  const char* names[] = {"room", "near wall", "corridor", "open ground"};
+  for (int kind = 0; kind < 4; ++kind) {
+    double e_fit = 0.0, e_scan = 0.0, r_fit = 0.0, r_scan = 0.0;
+    for (int trial = 0; trial < 8; ++trial) {
+      synthetic_probe(kind, rng, dirs, dist);
+      const oc::OcclusionFit f = oc::fit_occlusion(dirs, dist, 30.0f);
+      const glm::dvec3 p = glm::normalize(glm::dvec3(v3(f.primary)));
+      const glm::dvec3 s0 = glm::normalize(glm::dvec3(v3(f.secondary)) - glm::dot(glm::dvec3(v3(f.secondary)), p) * p);
+      const glm::dvec3 s90 = glm::cross(p, s0);
+      std::array<double, 6> x;
+      double best = 1e300;
+      oc::OcclusionFit scan = f;
+      for (int k = 0; k < 720; ++k) {
+        const double a = 1.5707963267948966 * k / 720.0;
+        const glm::dvec3 s = std::cos(a) * s0 + std::sin(a) * s90;
+        const double r = dense_frame_residual(p, s, dirs, dist, 30.0, x);
+        if (r < best) {
+          best = r;
+          for (int j = 0; j < 3; ++j) scan.secondary[j] = float(s[j]);
+          for (int j = 0; j < 6; ++j) scan.depth[j] = float(x[j]);
+        }
+      }
+      r_fit += dense_frame_residual(p, s0, dirs, dist, 30.0, x);
+      r_scan += best;
+      e_fit += mean_rel_error(f, dirs, dist);
+      e_scan += mean_rel_error(scan, dirs, dist);
+    }
+    // Over open ground the objective is flat in the angle (the sky is symmetric about the
+    // vertical primary), so frames of equal residual differ in mean error: residual only there.
+    if (kind != 3) {
+      EXPECT_LE(e_fit, 1.05 * e_scan) << names[kind];
+    }
+    EXPECT_LE(r_fit, 1.01 * r_scan) << names[kind];
+  }
+}
+
+// More valid rays than the fit's internal block (512): every ray given twice is the same least
+// squares problem (rows and ridge scale together) and the same direction statistics, so the
+// 800-ray fit must equal the 400-ray one up to rounding, whichever path each takes.
+TEST(OcclusionFit, ManyRaysGiveTheSameFitAsTheirDistinctSet) {
+  std::mt19937_64 rng(23);
+  const std::vector<glm::vec3> dirs = ray_dirs(400);
+  std::vector<float> dist;
+  for (int trial = 0; trial < 8; ++trial) {
+    synthetic_probe(trial % 4, rng, dirs, dist);
+    std::vector<glm::vec3> dirs2;
+    std::vector<float> dist2;
+    for (std::size_t i = 0; i < dirs.size(); ++i)
+      for (int c = 0; c < 2; ++c) dirs2.push_back(dirs[i]), dist2.push_back(dist[i]);
+    for (const bool refined : {false, true}) {
+      const auto fit = refined ? oc::fit_occlusion_refined : oc::fit_occlusion;
+      const oc::OcclusionFit a = fit(dirs, dist, 30.0f), b = fit(dirs2, dist2, 30.0f);
+      // Same frame up to the cube's symmetry is not enough for a pinned search path, so ask for
+      // the same reconstruction everywhere.
+      for (int i = 0; i < 500; ++i) {
+        const glm::vec3 d = random_dir(rng);
+        const float da = oc::occlusion_depth(a, d), db = oc::occlusion_depth(b, d);
+        ASSERT_NEAR(da, db, 1e-3f * std::max(1.0f, da)) << trial << (refined ? " refined" : " plain");
+      }
+      const oc::OcclusionFit c = fit(dirs2, dist2, 30.0f);
+      EXPECT_EQ(std::memcmp(&b, &c, sizeof b), 0) << trial;
+    }
   }
 }
