@@ -101,11 +101,6 @@ class VulkanRenderer final : public Renderer {
                                    VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
     if (!ubo) return ubo.error();
     ubo_ = *ubo;
-    auto dummy = ctx_->create_buffer(16, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
-                                     VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-    if (!dummy) return dummy.error();
-    dummy_luminance_ = *dummy;
-    std::memset(dummy_luminance_.mapped, 0, 16);
     stats_.backend = "vulkan";
     stats_.device_name = ctx_->device_name();
     stats_.upload_path = "none";
@@ -164,6 +159,17 @@ class VulkanRenderer final : public Renderer {
       }
       meshes_.push_back(g);
     }
+    // Meshes without vertex luminance read zeros: the stride is pipeline state, so the zero
+    // buffer must cover the largest such mesh (a shorter one would be read out of bounds).
+    std::size_t max_vertices = 1;
+    for (const Mesh& mesh : scene.meshes)
+      if (mesh.vertex_luminance.empty()) max_vertices = std::max(max_vertices, mesh.positions.size());
+    const std::size_t zero_bytes = max_vertices * sizeof(codec::VertexLuminance);
+    auto zeros = ctx_->create_buffer(zero_bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                     VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    if (!zeros) return zeros.error();
+    dummy_luminance_ = *zeros;
+    std::memset(dummy_luminance_.mapped, 0, zero_bytes);
     if (!copies.empty()) {
       VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
       bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -519,6 +525,7 @@ class VulkanRenderer final : public Renderer {
     meshes_.clear();
     ctx_->destroy(mesh_info_);
     ctx_->destroy(box_info_);
+    ctx_->destroy(dummy_luminance_);
     for (auto& img : atlas_) ctx_->destroy(img);
     ctx_->destroy(atlas_staging_);
   }
@@ -530,7 +537,6 @@ class VulkanRenderer final : public Renderer {
     release_scene();
     release_targets();
     ctx_->destroy(ubo_);
-    ctx_->destroy(dummy_luminance_);
     detail::destroy_pipelines(*ctx_, pipes_);
     if (nearest_ != VK_NULL_HANDLE) vkDestroySampler(dev, nearest_, nullptr);
     if (linear_ != VK_NULL_HANDLE) vkDestroySampler(dev, linear_, nullptr);
