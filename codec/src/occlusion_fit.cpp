@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <optional>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -78,6 +80,10 @@ class Rays {
     next_ = fill(0);
     whole_ = next_ >= dirs_.size();
   }
+
+  // True when every valid ray is in the one block (block() is then all of them).
+  bool whole() const { return whole_; }
+  const RayBlock& block() const { return b_; }
 
   // Calls f(block, i) for every valid ray, in input order.
   template <class F>
@@ -170,41 +176,12 @@ bool solve_positive(const std::array<double, 36>& g, const std::array<double, 6>
   return true;
 }
 
-// NNLS of the 6 depths for a frame; returns the residual norm. Rows are weighted by 1/distance,
-// so the fit minimises relative error: the visibility test compares distances relative to the
-// depth, and unweighted rows let the far rays of a room swamp the wall next to the probe
-// (spec/records/occlusion.md has the measurement). A weak ridge term toward the mean distance
-// keeps faces that no ray constrains (few rays) at a plausible depth instead of 0.
-// One pass over the rays: a ray sees exactly one face per axis (the octant of its frame
-// coordinates), so its row has 3 non-zeros and contributes 6 products to the Gram matrix and 3
-// to A^T b, accumulated per octant without branches and scattered to the 6x6 system at the end.
-double fit_depths(const Frame& f, Rays& rays, const Problem& pr, std::array<double, 6>& x) {
-  std::array<std::array<double, 9>, 8> acc{};
-  const double px = f.p.x(), py = f.p.y(), pz = f.p.z();
-  const double sx = f.s.x(), sy = f.s.y(), sz = f.s.z();
-  const double tx = f.t.x(), ty = f.t.y(), tz = f.t.z();
-  rays.each([&](const RayBlock& b, std::size_t i) {
-    const double ux = b.x[i], uy = b.y[i], uz = b.z[i];
-    const double cp = ux * px + uy * py + uz * pz;
-    const double cs = ux * sx + uy * sy + uz * sz;
-    const double ct = ux * tx + uy * ty + uz * tz;
-    const std::size_t oct = static_cast<std::size_t>(cp < 0.0) |
-                            (static_cast<std::size_t>(cs < 0.0) << 1) |
-                            (static_cast<std::size_t>(ct < 0.0) << 2);
-    const double wp = cp * cp, ws = cs * cs, wt = ct * ct;
-    const double w2 = b.w2[i], dw = b.dw[i];
-    const double pw = wp * w2, sw = ws * w2;
-    std::array<double, 9>& a = acc[oct];
-    a[0] += pw * wp;
-    a[1] += sw * ws;
-    a[2] += wt * wt * w2;
-    a[3] += pw * ws;
-    a[4] += pw * wt;
-    a[5] += sw * wt;
-    a[6] += wp * dw;
-    a[7] += ws * dw;
-    a[8] += wt * dw;
-  });
+using Octants = std::array<std::array<double, 9>, 8>;
+
+// The 6x6 system from the per-octant sums (pp, ss, tt, ps, pt, st products of the squared
+// coordinates times the row weight, then the three A^T b terms), ridged, solved; returns the
+// residual norm.
+double solve_octants(const Octants& acc, const Problem& pr, std::array<double, 6>& x) {
   std::array<double, 36> g{};
   std::array<double, 6> atb{};
   for (std::size_t oct = 0; oct < 8; ++oct) {
@@ -241,6 +218,100 @@ double fit_depths(const Frame& f, Rays& rays, const Problem& pr, std::array<doub
   if (!r.converged) x.fill(pr.prior);
   return r.residual_norm;
 }
+
+// NNLS of the 6 depths for a frame; returns the residual norm. Rows are weighted by 1/distance,
+// so the fit minimises relative error: the visibility test compares distances relative to the
+// depth, and unweighted rows let the far rays of a room swamp the wall next to the probe
+// (spec/records/occlusion.md has the measurement). A weak ridge term toward the mean distance
+// keeps faces that no ray constrains (few rays) at a plausible depth instead of 0.
+// One pass over the rays: a ray sees exactly one face per axis (the octant of its frame
+// coordinates), so its row has 3 non-zeros and contributes 6 products to the Gram matrix and 3
+// to A^T b, accumulated per octant without branches and scattered to the 6x6 system at the end.
+double fit_depths(const Frame& f, Rays& rays, const Problem& pr, std::array<double, 6>& x) {
+  Octants acc{};
+  const double px = f.p.x(), py = f.p.y(), pz = f.p.z();
+  const double sx = f.s.x(), sy = f.s.y(), sz = f.s.z();
+  const double tx = f.t.x(), ty = f.t.y(), tz = f.t.z();
+  rays.each([&](const RayBlock& b, std::size_t i) {
+    const double ux = b.x[i], uy = b.y[i], uz = b.z[i];
+    const double cp = ux * px + uy * py + uz * pz;
+    const double cs = ux * sx + uy * sy + uz * sz;
+    const double ct = ux * tx + uy * ty + uz * tz;
+    const std::size_t oct = static_cast<std::size_t>(cp < 0.0) |
+                            (static_cast<std::size_t>(cs < 0.0) << 1) |
+                            (static_cast<std::size_t>(ct < 0.0) << 2);
+    const double wp = cp * cp, ws = cs * cs, wt = ct * ct;
+    const double w2 = b.w2[i], dw = b.dw[i];
+    const double pw = wp * w2, sw = ws * w2;
+    std::array<double, 9>& a = acc[oct];
+    a[0] += pw * wp;
+    a[1] += sw * ws;
+    a[2] += wt * wt * w2;
+    a[3] += pw * ws;
+    a[4] += pw * wt;
+    a[5] += sw * wt;
+    a[6] += wp * dw;
+    a[7] += ws * dw;
+    a[8] += wt * dw;
+  });
+  return solve_octants(acc, pr, x);
+}
+
+// The plain fit's search only turns the frame about a fixed primary, so each ray's primary
+// coordinate, its +-p face and the +-p terms of the normal equations are fixed, and the
+// secondary coordinates are a rotation of the ray's coordinates (x0, y0) in (s0, s90): per
+// candidate angle, 4 products per ray instead of 9, and 7 sums instead of 9. Used when every
+// valid ray fits one block (the baker's 128-512 rays); bigger probes take the general path.
+class AngleRays {
+ public:
+  AngleRays(const RayBlock& b, const V3& p, const V3& s0, const V3& s90) : count_(b.count) {
+    for (std::size_t i = 0; i < count_; ++i) {
+      const double ux = b.x[i], uy = b.y[i], uz = b.z[i];
+      const double cp = ux * p.x() + uy * p.y() + uz * p.z();
+      x0_[i] = ux * s0.x() + uy * s0.y() + uz * s0.z();
+      y0_[i] = ux * s90.x() + uy * s90.y() + uz * s90.z();
+      const double wp = cp * cp;
+      ip_[i] = static_cast<std::uint8_t>(cp < 0.0);
+      pw_[i] = wp * b.w2[i];
+      w2_[i] = b.w2[i];
+      dw_[i] = b.dw[i];
+      fixed_[ip_[i]][0] += pw_[i] * wp;
+      fixed_[ip_[i]][1] += wp * b.dw[i];
+    }
+  }
+
+  // Frame: s = cos(a) s0 + sin(a) s90, t = p x s = cos(a) s90 - sin(a) s0.
+  double fit_depths(double a, const Problem& pr, std::array<double, 6>& x) const {
+    Octants acc{};
+    const double ca = std::cos(a), sa = std::sin(a);
+    for (std::size_t i = 0; i < count_; ++i) {
+      const double cs = ca * x0_[i] + sa * y0_[i];
+      const double ct = ca * y0_[i] - sa * x0_[i];
+      const std::size_t oct = static_cast<std::size_t>(ip_[i]) |
+                              (static_cast<std::size_t>(cs < 0.0) << 1) |
+                              (static_cast<std::size_t>(ct < 0.0) << 2);
+      const double ws = cs * cs, wt = ct * ct;
+      const double w2 = w2_[i], dw = dw_[i], pw = pw_[i], sw = ws * w2;
+      std::array<double, 9>& s = acc[oct];
+      s[1] += sw * ws;
+      s[2] += wt * wt * w2;
+      s[3] += pw * ws;
+      s[4] += pw * wt;
+      s[5] += sw * wt;
+      s[7] += ws * dw;
+      s[8] += wt * dw;
+    }
+    acc[0][0] = fixed_[0][0], acc[0][6] = fixed_[0][1];
+    acc[1][0] = fixed_[1][0], acc[1][6] = fixed_[1][1];
+    return solve_octants(acc, pr, x);
+  }
+
+ private:
+  std::size_t count_;
+  std::array<double, kBlockRays> x0_, y0_, pw_, w2_, dw_;
+  std::array<std::uint8_t, kBlockRays> ip_;
+  std::array<std::array<double, 2>, 2> fixed_{};
+};
 
 OcclusionFit fit_impl(std::span<const glm::vec3> dirs, std::span<const float> distances,
                       float max_distance, bool refine) {
@@ -302,27 +373,52 @@ OcclusionFit fit_impl(std::span<const glm::vec3> dirs, std::span<const float> di
   // wall spread in every direction), so the rotation about the primary is chosen by the fit
   // itself: the cube is symmetric under quarter turns, so [0, 90 deg) covers every secondary;
   // a sweep, then a local search on the angle alone, keeps the lowest residual.
-  std::array<double, 6> best_x{}, x{};
-  Frame best_f = f;
-  best_f.s = s0;
-  best_f.t = s90;
-  double best = fit_depths(best_f, rays, pr, best_x);
-  for (int k = 1; k < kRotationCandidates; ++k) {
-    const double a = kHalfPi * k / kRotationCandidates;
+  // Both the sweep and the plain fit's local search are parametrised by the angle a about the
+  // primary (frame s = cos(a) s0 + sin(a) s90); the refined fit's search then turns the frame.
+  const auto frame_at = [&](double a) {
     Frame c = f;
     c.s = std::cos(a) * s0 + std::sin(a) * s90;
     c.t = c.p.cross(c.s);
-    const double r = fit_depths(c, rays, pr, x);
-    if (r < best) best = r, best_x = x, best_f = c;
+    return c;
+  };
+  std::optional<AngleRays> fast;
+  if (rays.whole()) fast.emplace(rays.block(), f.p, s0, s90);
+  const auto eval_angle = [&](double a, std::array<double, 6>& out) {
+    return fast ? fast->fit_depths(a, pr, out) : fit_depths(frame_at(a), rays, pr, out);
+  };
+  std::array<double, 6> best_x{}, x{};
+  double best_a = 0.0;
+  double best = eval_angle(0.0, best_x);
+  for (int k = 1; k < kRotationCandidates; ++k) {
+    const double a = kHalfPi * k / kRotationCandidates;
+    const double r = eval_angle(a, x);
+    if (r < best) best = r, best_x = x, best_a = a;
   }
-
-  // Local search with a shrinking step: on the angle about the primary only (fit_occlusion), or
-  // on the whole frame, tilts of the primary included (fit_occlusion_refined). Bounded, so the
-  // fit stays a fixed cost per probe.
   double step = kHalfPi / kRotationCandidates / 2.0;
   int evaluations = 0;
-  const int axes = refine ? 3 : 1;
-  while (step > 1e-3 && evaluations < kMaxRefineEvaluations) {
+  if (!refine) {
+    while (step > 1e-3 && evaluations < kMaxRefineEvaluations) {
+      bool improved = false;
+      for (const double sign : {1.0, -1.0}) {
+        ++evaluations;
+        const double a = best_a + sign * step;
+        const double res = eval_angle(a, x);
+        if (res < best * (1.0 - 1e-9)) {
+          best = res, best_x = x, best_a = a;
+          improved = true;
+          break;
+        }
+      }
+      if (!improved) step *= 0.5;
+    }
+  }
+  Frame best_f = frame_at(best_a);
+
+  // Local search with a shrinking step: on the angle about the primary only (fit_occlusion,
+  // above), or on the whole frame, tilts of the primary included (fit_occlusion_refined).
+  // Bounded, so the fit stays a fixed cost per probe.
+  const int axes = 3;
+  while (refine && step > 1e-3 && evaluations < kMaxRefineEvaluations) {
     bool improved = false;
     for (int axis = 0; axis < axes && !improved; ++axis) {
       for (const double sign : {1.0, -1.0}) {
