@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <filesystem>
 
 #include "e2e_support.hpp"
 #include "overcast/codec/vertex_luminance.hpp"
@@ -18,6 +19,7 @@ class CliDemoExportE2E : public ::testing::Test {
     demo_ = new RunResult(r);
   }
   static void TearDownTestSuite() {
+    std::filesystem::remove_all(*dir_);
     delete dir_;
     delete demo_;
   }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -47,7 +48,8 @@ RunResult run_overcast(const std::string& args) {
 }
 
 std::string scratch_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "overcast_cli_" + name + "/";
+  // The pid keeps tests of one suite apart when ctest runs them in parallel processes.
+  const std::string dir = ::testing::TempDir() + "overcast_cli_" + name + "_" + std::to_string(::getpid()) + "/";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

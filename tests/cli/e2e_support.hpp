@@ -22,7 +22,7 @@ struct RunResult {
 /// Runs OVERCAST_BINARY_DIR/bin/overcast with `args` (a shell-quoted argument string).
 RunResult run_overcast(const std::string& args);
 
-/// A fresh, empty folder for one test (under the test temp dir), ending in '/'.
+/// A fresh, empty folder for one test (under the test temp dir, unique per process), ending in '/'.
 std::string scratch_dir(const std::string& name);
 void write_text(const std::string& path, const std::string& text);
 std::string read_text(const std::string& path);
