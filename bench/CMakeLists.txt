@@ -7,5 +7,8 @@ foreach(src IN LISTS OVERCAST_BENCH_SOURCES)
   target_link_libraries(${name} PRIVATE overcast::codec overcast::format overcast::baker
     overcast::runtime benchmark::benchmark embree PkgConfig::ZSTD PkgConfig::XXHASH overcast_test_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  if(OVERCAST_VULKAN)
+    target_link_libraries(${name} PRIVATE overcast::vulkan)
+  endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 endforeach()

@@ -59,11 +59,3 @@ target_include_directories(overcast_vulkan PRIVATE ${OVERCAST_SHADER_GEN_DIR}/sp
 # the idiom every Vulkan code base uses; that warning would force listing every field.
 target_compile_options(overcast_vulkan PRIVATE -Wno-missing-field-initializers)
 
-# bench/CMakeLists.txt links every bench_<name> with the other modules but not with this one;
-# bench_vulkan gets overcast::vulkan once the top level has created it (deferred to its end).
-function(overcast_vulkan_link_bench)
-  if(TARGET bench_vulkan)
-    target_link_libraries(bench_vulkan PRIVATE overcast::vulkan)
-  endif()
-endfunction()
-cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL overcast_vulkan_link_bench)

@@ -1,5 +1,6 @@
 #include "overcast/vulkan/image_io.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -41,13 +42,31 @@ std::string temp_name(const std::string& path) {
   return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(rd() & 0xffffff);
 }
 
+// fsync of a file or folder by path; false on failure.
+bool sync_path(const std::string& p, int flags) {
+  const int fd = ::open(p.c_str(), flags | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool ok = ::fsync(fd) == 0;
+  ::close(fd);
+  return ok;
+}
+
+// Durable replace: the temporary file's bytes reach the disk before the rename, and the rename
+// itself is made durable by syncing the folder (same rule as format::write_file_atomic).
 Result<void> commit(const std::string& tmp, const std::string& path) {
   std::error_code ec;
+  if (!sync_path(tmp, O_RDONLY)) {
+    std::filesystem::remove(tmp, ec);
+    return io_error(path, "cannot flush the temporary file to disk");
+  }
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::filesystem::remove(tmp, ec);
     return io_error(path, "cannot rename the temporary file into place");
   }
+  std::string dir = std::filesystem::path(path).parent_path().string();
+  if (dir.empty()) dir = ".";
+  if (!sync_path(dir, O_RDONLY | O_DIRECTORY)) return io_error(path, "cannot flush the folder after the rename");
   return {};
 }
 
