@@ -1,6 +1,7 @@
 // Occlusion record benchmarks and the layout study behind spec/records/occlusion.md.
 //   bench_occlusion                 throughput: fit per probe (256 rays), NNLS, encode/decode,
-//                                   SF inverse, decode + visibility vs the float reference
+//                                   SF inverse, decode + visibility vs the float reference,
+//                                   and the fit against its previous implementation (legacy::)
 //   bench_occlusion --study         error tables on synthetic probes (rooms, near a wall,
 //                                   corridors, open sky over ground) for candidate layouts
 #include <benchmark/benchmark.h>

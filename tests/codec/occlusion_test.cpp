@@ -535,9 +535,9 @@ TEST(OcclusionFit, DepthsAreTheNnlsOptimumOfTheirFrame) {
 // The rotation about the primary: a dense 720-angle scan over the quarter turn (brute force,
 // same primary, dense NNLS per angle) is the best the plain fit's search can do. Per scene kind
 // the search's residual must stay within 1% of the scan's and its mean relative error against
-// the raw distances within 5% (the pre-optimisation fit matched the scan to 4 digits in both on
-// boxes, bench_occlusion BM_FitOcclusionVsLegacy compares the two fits directly), so a coarser
-// or broken search fails here.
+// the raw distances within 5% (measured: equal to 4 digits in both on the box scenes; the fit
+// equals the pre-optimisation one to 6 digits, bench_occlusion BM_FitOcclusionVsLegacy), so a
+// coarser or broken search fails here.
 TEST(OcclusionFit, AngleSearchMatchesADenseScan) {
   std::mt19937_64 rng(22);
   const glm::mat3 spin = random_rotation(rng);

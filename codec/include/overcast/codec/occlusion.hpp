@@ -26,7 +26,8 @@ namespace overcast::codec {
 /// distances are clamped to max_distance, a non-positive or non-finite max_distance is replaced
 /// by the largest finite distance (or 1). Fewer than 6 rays give depths = max_distance.
 /// Deterministic; allocation-free (the least squares problem is accumulated as 6x6 normal
-/// equations).
+/// equations). Uses about 45 KB of stack (fixed blocks of 512 cleaned rays); about 40 us per
+/// probe of 256 rays (spec/records/occlusion.md, Cost).
 OcclusionFit fit_occlusion(std::span<const glm::vec3> dirs, std::span<const float> distances,
                            float max_distance);
 
