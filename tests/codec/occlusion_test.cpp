@@ -534,10 +534,11 @@ TEST(OcclusionFit, DepthsAreTheNnlsOptimumOfTheirFrame) {
 
 // The rotation about the primary: a dense 720-angle scan over the quarter turn (brute force,
 // same primary, dense NNLS per angle) is the best the plain fit's search can do. Per scene kind
-// the search's residual must stay within 1% of the scan's and its mean relative error against
-// the raw distances within 5% (measured: equal to 4 digits in both on the box scenes; the fit
-// equals the pre-optimisation one to 6 digits, bench_occlusion BM_FitOcclusionVsLegacy), so a
-// coarser or broken search fails here.
+// the search's summed residual must be within 1e-5 of the scan's (measured: equal to 7 digits;
+// a 4-angle sweep without the local search is 2e-5 to 2e-4 above it, the landscape being flat
+// near the optimum) and its mean relative error against the raw distances within 5% (equal to
+// 4 digits on the box scenes; the fit equals the pre-optimisation one to 6 digits,
+// bench_occlusion BM_FitOcclusionVsLegacy), so a coarser or broken search fails here.
 TEST(OcclusionFit, AngleSearchMatchesADenseScan) {
   std::mt19937_64 rng(22);
   const glm::mat3 spin = random_rotation(rng);
@@ -576,7 +577,7 @@ TEST(OcclusionFit, AngleSearchMatchesADenseScan) {
     if (kind != 3) {
       EXPECT_LE(e_fit, 1.05 * e_scan) << names[kind];
     }
-    EXPECT_LE(r_fit, 1.01 * r_scan) << names[kind];
+    EXPECT_LE(r_fit, (1.0 + 1e-5) * r_scan) << names[kind];
   }
 }
 
