@@ -17,8 +17,8 @@
 #include <vector>
 
 // Eigen is not on the bench targets' include path (bench/CMakeLists.txt); Debian installs it here.
-#include <eigen3/Eigen/Eigenvalues>
-#include <eigen3/Eigen/Geometry>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <glm/glm.hpp>
 
 #include "overcast/codec/nnls.hpp"

@@ -3,7 +3,10 @@
 file(GLOB OVERCAST_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/overcast/*.cpp)
 add_executable(overcast ${OVERCAST_CLI_SOURCES})
 target_include_directories(overcast PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/overcast)
+# TinyGLTF comes first: libdraco carries its own, differently laid out copy of the tinygltf
+# symbols, and the first library that provides them wins (see baker/CMakeLists.txt).
 target_link_libraries(overcast PRIVATE
+  TinyGLTF::TinyGLTF
   overcast::codec overcast::format overcast::baker overcast::runtime
   $<$<BOOL:${OVERCAST_VULKAN}>:overcast::vulkan>
   CLI11::CLI11 nlohmann_json::nlohmann_json overcast_warnings)
