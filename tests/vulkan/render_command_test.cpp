@@ -149,6 +149,44 @@ TEST_F(RenderCommand, CpuAndVulkanWriteMatchingImages) {
   EXPECT_GT(lit, 0.0) << "the render must not be black";
 }
 
+// The bake's vertex luminance section is used from the mapped file: host-imported on a device
+// with VK_EXT_external_memory_host (lavapipe), and --no-host-import gives the same image.
+TEST_F(RenderCommand, MappedVertexLuminanceIsImportedAndStagingMatches) {
+  ASSERT_EQ(bake_.code, 0) << bake_.output;
+  auto devs = list_vulkan_devices();
+  if (!devs.ok()) GTEST_SKIP() << "no Vulkan device";
+  bool imports = false;
+  for (const auto& d : *devs)
+    if (d.usable) {
+      imports = d.external_memory_host;
+      break;
+    }
+  const std::string common = dir_ + "/scene.ovc --scene " + dir_ + "/scene.gltf --size 80x60 " +
+                             "--camera 2.5,2.2,3,0,0.3,0,0,1,0,50 --json";
+  const CommandRun a = run("render " + common + " -o " + dir_ + "/zc_import.exr");
+  ASSERT_EQ(a.code, 0) << a.output;
+  EXPECT_NE(a.output.find("\"hybrid_meshes\": 2"), std::string::npos) << a.output;
+  EXPECT_NE(a.output.find("\"luminance_source\": \"mapped\""), std::string::npos) << a.output;
+  EXPECT_NE(a.output.find(std::string("\"luminance_path\": \"") + (imports ? "host-import" : "staging") + "\""),
+            std::string::npos)
+      << a.output;
+  const CommandRun b = run("render " + common + " -o " + dir_ + "/zc_staging.exr --no-host-import");
+  ASSERT_EQ(b.code, 0) << b.output;
+  EXPECT_NE(b.output.find("\"luminance_path\": \"staging\""), std::string::npos) << b.output;
+  EXPECT_NE(b.output.find("\"upload_path\": \"staging\""), std::string::npos) << b.output;
+  const CommandRun c = run("render " + common + " -o " + dir_ + "/zc_cpu.exr --backend cpu");
+  ASSERT_EQ(c.code, 0) << c.output;
+  EXPECT_NE(c.output.find("\"luminance_path\": \"cpu\""), std::string::npos) << c.output;
+  auto ia = read_exr(dir_ + "/zc_import.exr");
+  auto ib = read_exr(dir_ + "/zc_staging.exr");
+  auto ic = read_exr(dir_ + "/zc_cpu.exr");
+  ASSERT_TRUE(ia.ok() && ib.ok() && ic.ok());
+  ASSERT_EQ(ia->rgba.size(), ib->rgba.size());
+  EXPECT_EQ(ia->rgba, ib->rgba) << "host import and staging must give the same image";
+  const test::ImageDiff d = test::compare(*ia, *ic, 2e-3, 0.01);
+  EXPECT_LE(d.outliers + d.coverage_mismatch, d.pixels / 100) << d.outliers << " outliers";
+}
+
 TEST_F(RenderCommand, BadInputIsExitTwoNamingTheProblem) {
   ASSERT_EQ(bake_.code, 0) << bake_.output;
   const std::string scene = " --scene " + dir_ + "/scene.gltf -o " + dir_ + "/x.exr --backend cpu";

@@ -1,6 +1,6 @@
 // overcast render FILE.ovc --scene SCENE.gltf [--camera ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees]
 //   [--size WxH] -o OUT.exr|OUT.png [--backend vulkan|cpu] [--features LIST] [--device N]
-//   [--sun dx,dy,dz,irradiance] [--exposure X] [--json]
+//   [--sun dx,dy,dz,irradiance] [--exposure X] [--no-host-import] [--json]
 // Shades the glTF scene with the baked lighting: probes of FILE.ovc into one volumetric-atlas
 // block per mesh instance (its world bounding box), hybrid vertex luminance where the bake has
 // a stream for the instance. Exit 0 ok, 1 no Vulkan device / output not written, 2 bad input.
@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <span>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -38,6 +39,7 @@ struct RenderArgs {
   int device = -1;
   float exposure = 1.0f;
   bool json = false;
+  bool no_host_import = false;
 };
 
 bool parse_floats(const std::string& text, std::size_t count, std::vector<float>& out) {
@@ -106,6 +108,27 @@ int run_render(const RenderArgs& a) {
   std::size_t valid_probes = 0;
   for (const auto& p : rec.positions) valid_probes += (p.flags & format::kProbeValid) != 0;
   if (valid_probes == 0) return fail(kExitBadInput, a.file + ": the bake has no valid probes");
+  // Vertex luminance: the raw records go to the renderer, which decodes them itself (vertex
+  // shader / codec). An uncompressed section is used straight from the mapping (Vulkan imports
+  // it with VK_EXT_external_memory_host); a zstd one is decoded once into `decoded_records`.
+  std::vector<codec::VertexLuminanceRecord> decoded_records;
+  std::string luminance_source = "none";
+  if (const format::SectionInfo* vs = container->find(format::SectionType::kVertexLuminance)) {
+    if (vs->compression == format::Compression::kNone) {
+      auto view = container->view(*vs);
+      if (!view) return fail(kExitBadInput, a.file + ": vertex luminance: " + format::to_string(view.error()));
+      scene.luminance_records = {reinterpret_cast<const codec::VertexLuminanceRecord*>(view->data()),
+                                 view->size() / sizeof(codec::VertexLuminanceRecord)};
+      scene.luminance_mapping = container->bytes();
+      luminance_source = "mapped";
+    } else {
+      decoded_records.resize(vs->decoded_size / sizeof(codec::VertexLuminanceRecord));
+      if (auto ok = container->decode_into(*vs, std::as_writable_bytes(std::span(decoded_records))); !ok)
+        return fail(kExitBadInput, a.file + ": vertex luminance: " + format::to_string(ok.error()));
+      scene.luminance_records = decoded_records;
+      luminance_source = "decoded";
+    }
+  }
   std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, const format::MeshEntry*> streams;
   for (const auto& m : bake->meshes) streams[{m.gltf_node, m.gltf_mesh, m.gltf_primitive}] = &m;
 
@@ -135,9 +158,9 @@ int run_render(const RenderArgs& a) {
     scene.lighting.boxes.push_back(box);
     auto it = streams.find({inst.gltf_node, inst.gltf_mesh, inst.gltf_primitive});
     if (it != streams.end() && it->second->vertex_count == m.positions.size() &&
-        it->second->first_vertex + it->second->vertex_count <= bake->vertices.size()) {
-      for (std::uint32_t v = 0; v < it->second->vertex_count; ++v)
-        m.vertex_luminance.push_back(codec::decode_vertex_luminance(bake->vertices[it->second->first_vertex + v]));
+        it->second->first_vertex <= scene.luminance_records.size() &&
+        scene.luminance_records.size() - it->second->first_vertex >= it->second->vertex_count) {
+      m.luminance_first = it->second->first_vertex;
       ++hybrid_meshes;
     }
     scene.meshes.push_back(std::move(m));
@@ -171,6 +194,7 @@ int run_render(const RenderArgs& a) {
   } else {
     vulkan::VulkanOptions vo;
     vo.device = a.device;
+    vo.host_import = !a.no_host_import;
     auto r = vulkan::make_vulkan_renderer(vo);
     if (!r) return fail(kExitFailure, r.error().message + " (--backend cpu renders without Vulkan)");
     renderer = std::move(*r);
@@ -188,6 +212,8 @@ int run_render(const RenderArgs& a) {
     j["device"] = st.device_name;
     j["upload_path"] = st.upload_path;
     j["uploaded_bytes"] = st.uploaded_bytes;
+    j["luminance_path"] = st.luminance_path;      // host-import / staging / cpu / none
+    j["luminance_source"] = luminance_source;     // mapped / decoded (zstd) / none
     j["width"] = req.width;
     j["height"] = req.height;
     j["features"] = req.features.to_string();
@@ -198,9 +224,11 @@ int run_render(const RenderArgs& a) {
     j["upload_ms"] = st.upload_ms;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
-    std::printf("%s: %ux%u, %s on %s (upload: %s), %zu meshes (%zu hybrid), %zu probes, %.1f ms\n", a.output.c_str(),
-                req.width, req.height, st.backend.c_str(), st.device_name.c_str(), st.upload_path.c_str(),
-                scene.meshes.size(), hybrid_meshes, valid_probes, st.frame_ms);
+    std::printf("%s: %ux%u, %s on %s (upload: %s; vertex luminance: %s, %s), %zu meshes (%zu hybrid), %zu probes, "
+                "%.1f ms\n",
+                a.output.c_str(), req.width, req.height, st.backend.c_str(), st.device_name.c_str(),
+                st.upload_path.c_str(), luminance_source.c_str(), st.luminance_path.c_str(), scene.meshes.size(),
+                hybrid_meshes, valid_probes, st.frame_ms);
   }
   return kExitOk;
 }
@@ -223,6 +251,8 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--sun", args->sun, "dx,dy,dz,irradiance: a directional light shadowed by the narrow cone");
   sub->add_option("--exposure", args->exposure, "PNG exposure scale (default 1)");
   sub->add_flag("--json", args->json, "print what was rendered as JSON");
+  sub->add_flag("--no-host-import", args->no_host_import,
+                "copy through staging buffers instead of importing mapped memory (VK_EXT_external_memory_host)");
   sub->callback([&ctx, args] { ctx.exit_code = run_render(*args); });
 }
 

@@ -127,6 +127,20 @@ class CpuRenderer final : public Renderer {
   Result<void> set_scene(const Scene& scene) override {
     if (auto ok = validate_scene(scene); !ok) return ok;
     scene_ = scene;
+    // The records are decoded here, once, with the codec (the oracle for the shader decode); the
+    // scene keeps no pointer into the caller's (mapped) records afterwards.
+    bool any_records = false;
+    for (Mesh& mesh : scene_.meshes) {
+      if (mesh.luminance_first == Mesh::kNoRecords) continue;
+      any_records = true;
+      mesh.vertex_luminance.resize(mesh.positions.size());
+      for (std::size_t v = 0; v < mesh.positions.size(); ++v)
+        mesh.vertex_luminance[v] = codec::decode_vertex_luminance(scene.luminance_records[mesh.luminance_first + v]);
+      mesh.luminance_first = Mesh::kNoRecords;
+    }
+    scene_.luminance_records = {};
+    scene_.luminance_mapping = {};
+    stats_.luminance_path = any_records ? "cpu" : "none";
     stats_.uploaded_bytes = 0;
     return {};
   }

@@ -1,5 +1,6 @@
 // Scene and request checks shared by both backends, and the feature switches' text form.
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <string>
 
@@ -88,6 +89,15 @@ Result<void> validate_scene(const Scene& scene) {
     if (!mesh.vertex_luminance.empty() && mesh.vertex_luminance.size() != mesh.positions.size())
       return invalid(where + "vertex luminance count " + std::to_string(mesh.vertex_luminance.size()) +
                      " is not the vertex count " + std::to_string(mesh.positions.size()));
+    if (mesh.luminance_first != Mesh::kNoRecords) {
+      if (!mesh.vertex_luminance.empty())
+        return invalid(where + "has both decoded vertex luminance and records (use one)");
+      const std::uint64_t n = scene.luminance_records.size();
+      if (mesh.luminance_first > n || n - mesh.luminance_first < mesh.positions.size())
+        return invalid(where + "luminance records " + std::to_string(mesh.luminance_first) + ".." +
+                       std::to_string(mesh.luminance_first + mesh.positions.size()) + " exceed the " +
+                       std::to_string(n) + " records given");
+    }
     if (mesh.indices.size() % 3 != 0)
       return invalid(where + "index count " + std::to_string(mesh.indices.size()) + " is not a multiple of 3");
     for (std::uint32_t i : mesh.indices)
@@ -104,6 +114,15 @@ Result<void> validate_scene(const Scene& scene) {
       return invalid(where + "atlas box " + std::to_string(mesh.atlas_box) + " does not exist (" +
                      std::to_string(scene.lighting.boxes.size()) + " boxes)");
     if (!finite(mesh.albedo)) return invalid(where + "albedo is not finite");
+  }
+  if (!scene.luminance_records.empty() && reinterpret_cast<std::uintptr_t>(scene.luminance_records.data()) % 4 != 0)
+    return invalid("luminance records must be 4-byte aligned");
+  if (!scene.luminance_mapping.empty() && !scene.luminance_records.empty()) {
+    const auto lo = reinterpret_cast<std::uintptr_t>(scene.luminance_mapping.data());
+    const auto rec = reinterpret_cast<std::uintptr_t>(scene.luminance_records.data());
+    if (rec < lo || rec - lo > scene.luminance_mapping.size() ||
+        scene.luminance_mapping.size() - (rec - lo) < scene.luminance_records.size_bytes())
+      return invalid("luminance records are not inside luminance_mapping");
   }
   for (std::size_t b = 0; b < scene.lighting.boxes.size(); ++b) {
     const AtlasBox& box = scene.lighting.boxes[b];

@@ -100,20 +100,24 @@ Result<void> create_pipeline_objects(Context& ctx, Pipelines& p) {
   std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
   stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, *vs, "main", nullptr};
   stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, *fs, "main", nullptr};
-  const std::array<VkVertexInputBindingDescription, 3> bindings = {{
+  // Binding 3: the raw 4-byte vertex luminance records (the container's section, bound at the
+  // mesh's first record), decoded in the vertex shader.
+  const std::array<VkVertexInputBindingDescription, 4> bindings = {{
       {0, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
       {1, sizeof(glm::vec3), VK_VERTEX_INPUT_RATE_VERTEX},
       {2, sizeof(codec::VertexLuminance), VK_VERTEX_INPUT_RATE_VERTEX},
+      {3, sizeof(codec::VertexLuminanceRecord), VK_VERTEX_INPUT_RATE_VERTEX},
   }};
-  const std::array<VkVertexInputAttributeDescription, 3> attrs = {{
+  const std::array<VkVertexInputAttributeDescription, 4> attrs = {{
       {0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
       {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0},
       {2, 2, VK_FORMAT_R32G32_SFLOAT, 0},
+      {3, 3, VK_FORMAT_R32_UINT, 0},
   }};
   VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-  vi.vertexBindingDescriptionCount = 3;
+  vi.vertexBindingDescriptionCount = 4;
   vi.pVertexBindingDescriptions = bindings.data();
-  vi.vertexAttributeDescriptionCount = 3;
+  vi.vertexAttributeDescriptionCount = 4;
   vi.pVertexAttributeDescriptions = attrs.data();
   VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
   ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;

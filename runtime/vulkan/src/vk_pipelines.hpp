@@ -18,7 +18,7 @@ struct GbufferPush {
   float eye[4];
   float forward[4];
   std::uint32_t mesh_tag;
-  std::uint32_t has_luminance;
+  std::uint32_t has_luminance;  ///< 0 none, 1 decoded floats (binding 2), 2 raw records (binding 3)
 };
 
 struct Pipelines {

@@ -53,6 +53,8 @@ struct GpuMesh {
   Buffer position, normal, luminance, index;
   std::uint32_t index_count = 0;
   bool has_luminance = false;
+  bool has_records = false;         ///< hybrid luminance from the shared raw-record buffer
+  VkDeviceSize records_offset = 0;  ///< of the mesh's first record in that buffer
 };
 
 void put3(float* dst, const glm::vec3& v, float w = 0.0f) {
@@ -116,11 +118,16 @@ class VulkanRenderer final : public Renderer {
     bool all_imported = true;
     std::uint64_t bytes = 0;
     std::vector<std::pair<Buffer, Buffer>> copies;  // staging -> device, recorded in one submit
-    auto upload = [&](const void* data, std::size_t size, VkBufferUsageFlags usage) -> Result<Buffer> {
+    auto upload = [&](const void* data, std::size_t size, VkBufferUsageFlags usage, bool may_import = true,
+                      bool* imported = nullptr) -> Result<Buffer> {
       bytes += size;
-      if (ctx_->host_import()) {
+      if (imported) *imported = false;
+      if (may_import && ctx_->host_import()) {
         auto b = ctx_->import_host(data, size, usage);
-        if (b) return b;
+        if (b) {
+          if (imported) *imported = true;
+          return b;
+        }
       }
       all_imported = false;
       auto staging = ctx_->create_buffer(size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
@@ -135,6 +142,20 @@ class VulkanRenderer final : public Renderer {
       copies.emplace_back(*staging, *device);
       return *device;
     };
+    // The raw vertex luminance records, once for all meshes (each binds it at its first record):
+    // imported in place when the widened range stays inside the caller's mapping.
+    bool records_used = false;
+    for (const Mesh& mesh : scene.meshes) records_used |= mesh.luminance_first != Mesh::kNoRecords;
+    stats_.luminance_path = "none";
+    if (records_used) {
+      bool imported = false;
+      auto r = upload(scene.luminance_records.data(), scene.luminance_records.size_bytes(),
+                      VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                      records_importable(scene), &imported);
+      if (!r) return r.error();
+      records_ = *r;
+      stats_.luminance_path = imported ? "host-import" : "staging";
+    }
     for (const Mesh& mesh : scene.meshes) {
       GpuMesh g;
       if (!mesh.indices.empty()) {
@@ -152,6 +173,9 @@ class VulkanRenderer final : public Renderer {
           if (!l) return l.error();
           g.luminance = *l;
           g.has_luminance = true;
+        } else if (mesh.luminance_first != Mesh::kNoRecords) {
+          g.records_offset = records_.offset + mesh.luminance_first * sizeof(codec::VertexLuminanceRecord);
+          g.has_records = true;
         }
         auto i = upload(mesh.indices.data(), mesh.indices.size() * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
         if (!i) return i.error();
@@ -161,9 +185,9 @@ class VulkanRenderer final : public Renderer {
     }
     // Meshes without vertex luminance read zeros: the stride is pipeline state, so the zero
     // buffer must cover the largest such mesh (a shorter one would be read out of bounds).
+    // The same zeros serve binding 3 (4-byte records) for meshes without records.
     std::size_t max_vertices = 1;
-    for (const Mesh& mesh : scene.meshes)
-      if (mesh.vertex_luminance.empty()) max_vertices = std::max(max_vertices, mesh.positions.size());
+    for (const Mesh& mesh : scene.meshes) max_vertices = std::max(max_vertices, mesh.positions.size());
     const std::size_t zero_bytes = max_vertices * sizeof(codec::VertexLuminance);
     auto zeros = ctx_->create_buffer(zero_bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
                                      VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
@@ -251,6 +275,21 @@ class VulkanRenderer final : public Renderer {
   }
 
  private:
+  // Host import widens the records to the import alignment at both ends; with a mapping given,
+  // that widened range must lie inside it (a container section starts on a 4096-byte boundary
+  // and the file is padded to 4096, so it does whenever the alignment is at most 4096).
+  bool records_importable(const Scene& scene) const {
+    if (!ctx_->host_import() || scene.luminance_records.empty()) return false;
+    if (scene.luminance_mapping.empty()) return true;
+    const VkDeviceSize align = ctx_->host_import_alignment();
+    const auto lo = reinterpret_cast<std::uintptr_t>(scene.luminance_mapping.data());
+    const auto hi = lo + scene.luminance_mapping.size();
+    const auto addr = reinterpret_cast<std::uintptr_t>(scene.luminance_records.data());
+    const std::uintptr_t base = addr & ~static_cast<std::uintptr_t>(align - 1);
+    const std::uintptr_t end = (addr + scene.luminance_records.size_bytes() + align - 1) & ~static_cast<std::uintptr_t>(align - 1);
+    return base >= lo && end <= hi;
+  }
+
   Result<Buffer> host_buffer(const void* data, std::size_t size, VkBufferUsageFlags usage) {
     auto b = ctx_->create_buffer(size, usage, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
     if (!b) return b;
@@ -470,13 +509,15 @@ class VulkanRenderer final : public Renderer {
       const GpuMesh& g = meshes_[m];
       if (g.index_count == 0) continue;
       push.mesh_tag = static_cast<std::uint32_t>(m + 1);
-      push.has_luminance = g.has_luminance ? 1u : 0u;
+      push.has_luminance = g.has_luminance ? 1u : (g.has_records ? 2u : 0u);
       vkCmdPushConstants(cmd_, pipes_.gbuffer_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                          sizeof(push), &push);
       const Buffer& lum = g.has_luminance ? g.luminance : dummy_luminance_;
-      const VkBuffer vbs[3] = {g.position.buffer, g.normal.buffer, lum.buffer};
-      const VkDeviceSize offs[3] = {g.position.offset, g.normal.offset, lum.offset};
-      vkCmdBindVertexBuffers(cmd_, 0, 3, vbs, offs);
+      const VkBuffer rec = g.has_records ? records_.buffer : dummy_luminance_.buffer;
+      const VkDeviceSize rec_off = g.has_records ? g.records_offset : dummy_luminance_.offset;
+      const VkBuffer vbs[4] = {g.position.buffer, g.normal.buffer, lum.buffer, rec};
+      const VkDeviceSize offs[4] = {g.position.offset, g.normal.offset, lum.offset, rec_off};
+      vkCmdBindVertexBuffers(cmd_, 0, 4, vbs, offs);
       vkCmdBindIndexBuffer(cmd_, g.index.buffer, g.index.offset, VK_INDEX_TYPE_UINT32);
       vkCmdDrawIndexed(cmd_, g.index_count, 1, 0, 0, 0);
     }
@@ -523,6 +564,7 @@ class VulkanRenderer final : public Renderer {
     for (GpuMesh& g : meshes_)
       for (Buffer* b : {&g.position, &g.normal, &g.luminance, &g.index}) ctx_->destroy(*b);
     meshes_.clear();
+    ctx_->destroy(records_);
     ctx_->destroy(mesh_info_);
     ctx_->destroy(box_info_);
     ctx_->destroy(dummy_luminance_);
@@ -552,6 +594,7 @@ class VulkanRenderer final : public Renderer {
   VkSampler nearest_ = VK_NULL_HANDLE, linear_ = VK_NULL_HANDLE;
   detail::Pipelines pipes_;
   Buffer ubo_, dummy_luminance_, mesh_info_, box_info_, atlas_staging_, readback_;
+  Buffer records_;  ///< Scene::luminance_records, imported in place or staged
   std::vector<GpuMesh> meshes_;
   std::array<Image2D, kAtlasTextures> atlas_{};
   detail::AtlasExtent atlas_extent_;

@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,12 @@ struct Mesh {
   /// Optional hybrid vertex luminance (empty, or one per vertex): when present, the pixel's
   /// irradiance luminance comes from here and only its chroma from the atlas (the talk, section 6).
   std::vector<codec::VertexLuminance> vertex_luminance;
+  /// Alternatively (leave vertex_luminance empty), the mesh's hybrid luminance is the raw 4-byte
+  /// records Scene::luminance_records[luminance_first + v], v = 0..positions.size()-1 (the bake's
+  /// MeshEntry::first_vertex). The Vulkan backend decodes them in the vertex shader, the CPU
+  /// backend with codec::decode_vertex_luminance. kNoRecords: not used.
+  static constexpr std::uint64_t kNoRecords = ~std::uint64_t{0};
+  std::uint64_t luminance_first = kNoRecords;
   std::uint32_t atlas_box = 0;      ///< index into Lighting::boxes
   glm::vec3 albedo{0.8f};           ///< diffuse reflectance, each channel in [0, 1]
 };
@@ -82,6 +89,15 @@ struct Lighting {
 struct Scene {
   std::vector<Mesh> meshes;
   Lighting lighting;
+  /// Raw hybrid vertex luminance records (spec/records/vertex_luminance.md), not owned: typically
+  /// the kVertexLuminance section of a memory-mapped container (format::Container::view). Vulkan
+  /// imports this range in place with VK_EXT_external_memory_host when it can, so with import
+  /// the memory must outlive the renderer or the next set_scene. Needs 4-byte alignment.
+  std::span<const codec::VertexLuminanceRecord> luminance_records;
+  /// Optional: the whole mapping luminance_records lies in (the container's bytes()). When set,
+  /// the import range (the records widened to the device's import alignment) must lie inside it,
+  /// else the records are staged; when empty, the widening is assumed to stay in owned pages.
+  std::span<const std::byte> luminance_mapping;
 };
 
 struct Camera {
@@ -154,6 +170,9 @@ struct RenderStats {
   double upload_ms = 0.0;   ///< last set_scene
   double frame_ms = 0.0;    ///< last render: submit to fence signalled (GPU), or shading (CPU)
   std::uint64_t validation_messages = 0;  ///< warnings + errors reported by the validation layer
+  /// How Scene::luminance_records reached the shaders: "host-import" (the mapped records used in
+  /// place), "staging" (copied to a device buffer), "cpu" (CPU backend decode), or "none".
+  std::string luminance_path = "none";
 };
 
 class Renderer {
