@@ -4,7 +4,9 @@
 // `overcast render` took before), the CPU backend, and the forced staging fallback.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <random>
@@ -189,6 +191,44 @@ TEST(ZeroCopy, ForcedStagingAndZstdSectionGiveTheSameImage) {
   const Image from_zstd = render(*gpu, with_records(decoded, {}));
   EXPECT_EQ(std::memcmp(from_zstd.rgba.data(), imported.rgba.data(), from_zstd.rgba.size() * sizeof(float)), 0);
   EXPECT_EQ(validation_messages().size(), 0u) << (validation_messages().empty() ? "" : validation_messages()[0]);
+}
+
+// The GLSL decoder (the vertex shader's) vs codec::decode_vertex_luminance: every 16-bit code in
+// both halves, plus random records. Code 0 must be exactly 0; otherwise only exp2 may round: the
+// exponent x = (c - 32768) / 2048 is exact, Vulkan bounds GLSL exp2 to 3 + 2|x| ulp and std::exp2
+// rounds within 1 ulp, so a difference beyond (4 + 2|x|) * 2^-23 relative is a decode mismatch.
+TEST(ZeroCopy, GlslDecodeMatchesCodecOnEveryCode) {
+  std::vector<codec::VertexLuminanceRecord> recs;
+  for (std::uint32_t c = 0; c < 65536; ++c) recs.push_back({c | ((65535u - c) << 16)});
+  std::mt19937 rng(2020);
+  for (int i = 0; i < 200000; ++i) recs.push_back({static_cast<std::uint32_t>(rng())});
+  auto gpu = decode_vertex_luminance_on_device(recs);
+  if (!gpu && gpu.error().code == ErrorCode::kNoDevice) GTEST_SKIP() << gpu.error().message;
+  ASSERT_TRUE(gpu.ok()) << gpu.error().message;
+  ASSERT_EQ(gpu->size(), recs.size());
+  std::size_t mismatches = 0, inexact = 0;
+  float worst_rel = 0.0f;
+  auto check = [&](float g, float c, std::uint32_t code) {
+    if (code == 0) {
+      mismatches += g != 0.0f;
+      return;
+    }
+    const float rel = std::abs(g - c) / c;
+    worst_rel = std::max(worst_rel, rel);
+    inexact += g != c;
+    const float x = std::abs((float(code) - 32768.0f) / 2048.0f);
+    mismatches += rel > (4.0f + 2.0f * x) * 0x1p-23f;
+  };
+  for (std::size_t i = 0; i < recs.size(); ++i) {
+    const codec::VertexLuminance c = codec::decode_vertex_luminance(recs[i]);
+    check((*gpu)[i].base, c.base, recs[i].bits & 0xFFFFu);
+    check((*gpu)[i].directional, c.directional, recs[i].bits >> 16);
+  }
+  EXPECT_EQ(mismatches, 0u) << "worst relative difference " << worst_rel;
+  RecordProperty("inexact", std::to_string(inexact));
+  RecordProperty("worst_rel", std::to_string(worst_rel));
+  std::printf("GLSL vs codec decode: %zu values, %zu not bit-equal, worst relative difference %.3g\n",
+              recs.size() * 2, inexact, double(worst_rel));
 }
 
 TEST(ZeroCopy, RecordRangesAreValidated) {

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,12 @@ Result<std::vector<VulkanDeviceInfo>> list_vulkan_devices();
 /// Creates the Vulkan renderer; kNoDevice (with the reason) when no usable device exists or the
 /// requested index is out of range.
 Result<std::unique_ptr<Renderer>> make_vulkan_renderer(const VulkanOptions& options = {});
+
+/// Decodes `records` on the device with the shaders' GLSL decoder (shaders/vertex_luminance.glsl,
+/// the function the G-buffer vertex shader applies to mapped records), in one compute dispatch.
+/// For tests and diagnostics that hold it to codec::decode_vertex_luminance. At most 2^26 records.
+Result<std::vector<codec::VertexLuminance>> decode_vertex_luminance_on_device(
+    std::span<const codec::VertexLuminanceRecord> records, const VulkanOptions& options = {});
 
 /// Validation-layer messages (warnings and errors) seen by this process so far, with their text,
 /// for tests that assert there are none.
