@@ -6,13 +6,23 @@
 //    Times are submit-to-fence (G-buffer + shading + read-back), not the host copy of the image.
 //  BM_Upload: set_scene of a 1M-triangle mesh with VK_EXT_external_memory_host import against the
 //    staging-copy path. ratio_staging_over_import = t_staging / t_import (> 1: import is faster).
+//  BM_LuminanceSection: a 16 MiB kVertexLuminance section (4M records) in a memory-mapped
+//    container given to set_scene in place: host import vs forced staging, and the path
+//    `overcast render` took before (codec-decode every record to floats on the CPU, 2x the bytes,
+//    then stage). ratio_staging_over_import, ratio_cpu_decode_over_import (decode + staged upload
+//    of the 32 MiB of floats, relative to the import).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 
 #if __has_include("overcast/vulkan/vulkan_backend.hpp")  // absent with -DOVERCAST_VULKAN=OFF
 
 #include "../tests/vulkan/test_scenes.hpp"
+#include "overcast/codec/vertex_luminance.hpp"
+#include "overcast/format/container.hpp"
 #include "overcast/vulkan/vulkan_backend.hpp"
 
 namespace {
@@ -91,6 +101,88 @@ void BM_Upload(benchmark::State& state) {
   state.SetLabel(imported->stats().upload_path + " vs " + staged->stats().upload_path);
 }
 BENCHMARK(BM_Upload)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+void BM_LuminanceSection(benchmark::State& state) {
+  auto imported = make(true), staged = make(false);
+  if (!imported || !staged) {
+    state.SkipWithError("no Vulkan device");
+    return;
+  }
+  constexpr std::size_t kRecords = std::size_t{1} << 22;
+  overcast::format::SectionInput sec;
+  sec.type = static_cast<std::uint32_t>(overcast::format::SectionType::kVertexLuminance);
+  sec.record_size = 4;
+  sec.record_count = kRecords;
+  sec.data.resize(kRecords * 4);
+  for (std::size_t i = 0; i < kRecords; ++i) {
+    const std::uint32_t bits = static_cast<std::uint32_t>(i * 2654435761u);
+    std::memcpy(sec.data.data() + 4 * i, &bits, 4);
+  }
+  const std::string path = (std::filesystem::temp_directory_path() / "overcast_bench_luminance.ovc").string();
+  const std::vector<overcast::format::SectionInput> sections{sec};
+  if (!overcast::format::write_container_file(path, sections).ok()) {
+    state.SkipWithError("cannot write the container");
+    return;
+  }
+  auto file = overcast::format::Container::open(path);
+  if (!file) {
+    state.SkipWithError("cannot map the container");
+    return;
+  }
+  auto view = file->view(*file->find(overcast::format::SectionType::kVertexLuminance));
+  const std::span<const overcast::codec::VertexLuminanceRecord> records(
+      reinterpret_cast<const overcast::codec::VertexLuminanceRecord*>(view->data()), kRecords);
+  // One mesh using the section's first records; the whole section is what set_scene uploads.
+  Scene scene;
+  Mesh m;
+  test::add_floor(m, 1.0f, 0.0f, 2);
+  m.luminance_first = 0;
+  scene.meshes = {m};
+  scene.lighting.boxes = {test::box_around({-1, -1, -1}, {1, 1, 1})};
+  scene.luminance_records = records;
+  scene.luminance_mapping = file->bytes();
+  // The previous path: floats for every record, staged (a mesh with as many vertices).
+  Scene old;
+  Mesh big;
+  big.positions.assign(kRecords, glm::vec3(0.0f));
+  big.normals.assign(kRecords, glm::vec3(0.0f, 1.0f, 0.0f));
+  big.indices = {0, 1, 2};
+  old.meshes = {big};
+  old.lighting.boxes = scene.lighting.boxes;
+  double t_import = 0.0, t_staging = 0.0, t_old = 0.0, t_old_positions = 0.0;
+  std::string staged_path;
+  for (auto _ : state) {
+    if (!imported->set_scene(scene).ok() || !staged->set_scene(scene).ok()) {
+      state.SkipWithError("set_scene failed");
+      return;
+    }
+    t_import += imported->stats().upload_ms;
+    t_staging += staged->stats().upload_ms;
+    staged_path = staged->stats().luminance_path;
+    // Without luminance first (the positions/normals cost), then with the decoded floats: the
+    // difference is the old path's luminance cost.
+    old.meshes[0].vertex_luminance.clear();
+    if (!staged->set_scene(old).ok()) return state.SkipWithError("set_scene failed");
+    t_old_positions += staged->stats().upload_ms;
+    const auto start = std::chrono::steady_clock::now();
+    old.meshes[0].vertex_luminance.resize(kRecords);
+    for (std::size_t i = 0; i < kRecords; ++i)
+      old.meshes[0].vertex_luminance[i] = overcast::codec::decode_vertex_luminance(records[i]);
+    const double decode_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (!staged->set_scene(old).ok()) return state.SkipWithError("set_scene failed");
+    t_old += decode_ms + staged->stats().upload_ms;
+  }
+  const double n = static_cast<double>(state.iterations());
+  const double old_lum = (t_old - t_old_positions) / n;
+  state.counters["import_ms"] = t_import / n;
+  state.counters["staging_ms"] = t_staging / n;
+  state.counters["cpu_decode_ms"] = old_lum;
+  state.counters["ratio_staging_over_import"] = t_staging / t_import;
+  state.counters["ratio_cpu_decode_over_import"] = old_lum / (t_import / n);
+  state.SetLabel(imported->stats().luminance_path + " vs " + staged_path);
+  std::filesystem::remove(path);
+}
+BENCHMARK(BM_LuminanceSection)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 #endif
