@@ -185,6 +185,29 @@ TEST_F(RenderCommand, MappedVertexLuminanceIsImportedAndStagingMatches) {
   EXPECT_EQ(ia->rgba, ib->rgba) << "host import and staging must give the same image";
   const test::ImageDiff d = test::compare(*ia, *ic, 2e-3, 0.01);
   EXPECT_LE(d.outliers + d.coverage_mismatch, d.pixels / 100) << d.outliers << " outliers";
+
+  // A zstd vertex luminance section is decoded into a buffer, then uploaded: same records (both
+  // converted from one authoring bake), same image as the mapped one.
+  const std::string auth = dir_ + "/zc_auth.ovc";
+  CommandRun r = run("bake " + dir_ + "/scene.gltf -o " + auth +
+                     " --rays 16 --occlusion-rays 32 --bounces 1 --spacing 1 --threads 2 --keep-authoring");
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run("convert " + auth + " -o " + dir_ + "/zc_plain.ovc");
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run("convert " + auth + " -o " + dir_ + "/zc_zstd.ovc --compress");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string view = " --scene " + dir_ + "/scene.gltf --size 80x60 --camera 2.5,2.2,3,0,0.3,0,0,1,0,50 --json";
+  const CommandRun p = run("render " + dir_ + "/zc_plain.ovc" + view + " -o " + dir_ + "/zc_plain.exr");
+  ASSERT_EQ(p.code, 0) << p.output;
+  EXPECT_NE(p.output.find("\"luminance_source\": \"mapped\""), std::string::npos) << p.output;
+  const CommandRun z = run("render " + dir_ + "/zc_zstd.ovc" + view + " -o " + dir_ + "/zc_zstd.exr");
+  ASSERT_EQ(z.code, 0) << z.output;
+  EXPECT_NE(z.output.find("\"luminance_source\": \"decoded\""), std::string::npos) << z.output;
+  EXPECT_NE(z.output.find("\"hybrid_meshes\": 2"), std::string::npos) << z.output;
+  auto ip = read_exr(dir_ + "/zc_plain.exr");
+  auto iz = read_exr(dir_ + "/zc_zstd.exr");
+  ASSERT_TRUE(ip.ok() && iz.ok());
+  EXPECT_EQ(ip->rgba, iz->rgba) << "a zstd section must render like the mapped one";
 }
 
 TEST_F(RenderCommand, BadInputIsExitTwoNamingTheProblem) {

@@ -145,7 +145,9 @@ class VulkanRenderer final : public Renderer {
     // The raw vertex luminance records, once for all meshes (each binds it at its first record):
     // imported in place when the widened range stays inside the caller's mapping.
     bool records_used = false;
-    for (const Mesh& mesh : scene.meshes) records_used |= mesh.luminance_first != Mesh::kNoRecords;
+    // (A mesh without vertices may name an empty record range: nothing to upload then.)
+    for (const Mesh& mesh : scene.meshes)
+      records_used |= mesh.luminance_first != Mesh::kNoRecords && !mesh.positions.empty();
     stats_.luminance_path = "none";
     if (records_used) {
       bool imported = false;
@@ -173,7 +175,7 @@ class VulkanRenderer final : public Renderer {
           if (!l) return l.error();
           g.luminance = *l;
           g.has_luminance = true;
-        } else if (mesh.luminance_first != Mesh::kNoRecords) {
+        } else if (mesh.luminance_first != Mesh::kNoRecords && records_.buffer != VK_NULL_HANDLE) {
           g.records_offset = records_.offset + mesh.luminance_first * sizeof(codec::VertexLuminanceRecord);
           g.has_records = true;
         }
