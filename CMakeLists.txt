@@ -30,6 +30,11 @@ set(OVERCAST_WARNING_FLAGS
 if(OVERCAST_WERROR)
   list(APPEND OVERCAST_WARNING_FLAGS -Werror)
 endif()
+if(OVERCAST_SANITIZE OR OVERCAST_TSAN)
+  # GCC 12's flow analysis under sanitizer instrumentation reports -Wmaybe-uninitialized inside
+  # libstdc++ (std::regex, std::function) where nothing is uninitialized; the plain build keeps it.
+  list(APPEND OVERCAST_WARNING_FLAGS -Wno-maybe-uninitialized)
+endif()
 add_library(overcast_warnings INTERFACE)
 target_compile_options(overcast_warnings INTERFACE ${OVERCAST_WARNING_FLAGS})
 # Tests and benchmarks: the same, without the float/int conversion noise of test arithmetic.
