@@ -25,4 +25,13 @@ fi
 
 cmake -S . -B "$build" -G Ninja "${flags[@]}"
 cmake --build "$build" -j "$jobs"
-ctest --test-dir "$build" --output-on-failure -j "$jobs" "${label_args[@]}"
+if [ "${OVERCAST_SANITIZE:-0}" = 1 ]; then
+  # Mesa's Vulkan driver leaks at unload, from frames LeakSanitizer cannot symbolize after the
+  # dlclose: the Vulkan tests run with ASan and UBSan but without leak detection.
+  if [ "${OVERCAST_LONG:-0}" = 1 ]; then excl=vulkan; else excl="long|vulkan"; fi
+  ctest --test-dir "$build" --output-on-failure -j "$jobs" -LE "$excl"
+  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
+    ctest --test-dir "$build" --output-on-failure -j "$jobs" -L vulkan "${label_args[@]}"
+else
+  ctest --test-dir "$build" --output-on-failure -j "$jobs" "${label_args[@]}"
+fi

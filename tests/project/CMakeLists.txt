@@ -3,7 +3,16 @@ add_test(NAME project.layering
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
 set_tests_properties(project.layering PROPERTIES LABELS unit)
 
+# A sanitizer build installs instrumented libraries: the consumer must link the same runtimes.
+set(consumer_flags "")
+if(OVERCAST_SANITIZE)
+  set(consumer_flags "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined"
+                     "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined")
+elseif(OVERCAST_TSAN)
+  set(consumer_flags "-DCMAKE_CXX_FLAGS=-fsanitize=thread" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread")
+endif()
 add_test(NAME project.install_consumer
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${PROJECT_BINARY_DIR}
-          ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_CURRENT_BINARY_DIR}/install_consumer)
+          ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+          ${consumer_flags})
 set_tests_properties(project.install_consumer PROPERTIES LABELS unit TIMEOUT 600)

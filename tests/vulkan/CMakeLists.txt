@@ -2,7 +2,8 @@
 # CI) and skip, saying so, only when there is none.
 file(GLOB VULKAN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 # overcast::runtime: the CPU reference is checked against the runtime shading functions.
-overcast_add_gtest(NAME vulkan_tests SOURCES ${VULKAN_TEST_SOURCES} LIBS overcast::vulkan overcast::runtime)
+overcast_add_gtest(NAME vulkan_tests SOURCES ${VULKAN_TEST_SOURCES} LIBS overcast::vulkan overcast::runtime
+  LABELS unit vulkan)
 target_include_directories(vulkan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vulkan_tests PRIVATE
   OVERCAST_SHADER_GEN_DIR="${CMAKE_BINARY_DIR}/runtime/vulkan/generated")
