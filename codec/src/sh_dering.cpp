@@ -1,5 +1,6 @@
 // Exact SH3 minimum over the sphere and bake-time deringing by adaptive sinc^4 windowing
-// (Sloan 2017; spec/lighting.md, section 6).
+// (Sloan 2017; spec/lighting.md, section 7): the window is the weakest that makes the
+// *irradiance* of the windowed radiance non-negative, since the irradiance is what is shaded.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -192,13 +193,16 @@ glm::vec2 window_at(double t) {
   return t <= 0.0 ? glm::vec2(1.0f) : sh3_sinc4_window(static_cast<float>(2.0 / t));
 }
 
+// `channels` are radiance SH3. A window h_l and the cosine convolution A_l are both band-wise
+// scalings, so they commute: the irradiance of the windowed radiance is the windowed
+// irradiance, and each channel's irradiance quadric is decomposed once.
 glm::vec2 find_window(const Sh3* channels, int count) {
   EigenQuadric eq[3];
   double tol[3];
   for (int ch = 0; ch < count; ++ch) {
     if (!finite(channels[ch])) return glm::vec2(0.0f);
-    eq[ch] = decompose(channels[ch]);
-    // Tolerance relative to the channel's mean, so the test is scale-free.
+    eq[ch] = decompose(sh3_convolve_cosine(channels[ch]));
+    // Tolerance relative to the channel's mean irradiance, so the test is scale-free.
     tol[ch] = 1e-6 * std::abs(eq[ch].c) + 1e-30;
   }
   auto feasible = [&](const glm::vec2& h) {
@@ -233,7 +237,7 @@ Sh3 sh3_dering(const Sh3& f, glm::vec2* window_out) {
   const Sh3 channels[1] = {f};
   const glm::vec2 h = find_window(channels, 1);
   if (window_out) *window_out = h;
-  return sh3_apply_window(f, h);
+  return h == glm::vec2(1.0f) ? f : sh3_apply_window(f, h);
 }
 
 Sh3Rgb sh3_dering(const Sh3Rgb& radiance, glm::vec2* window_out) {
@@ -245,7 +249,7 @@ Sh3Rgb sh3_dering(const Sh3Rgb& radiance, glm::vec2* window_out) {
   }
   const glm::vec2 h = find_window(channels, 3);
   if (window_out) *window_out = h;
-  return sh3_apply_window(radiance, h);
+  return h == glm::vec2(1.0f) ? radiance : sh3_apply_window(radiance, h);
 }
 
 }  // namespace overcast::codec

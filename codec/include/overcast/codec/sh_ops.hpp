@@ -59,13 +59,21 @@ Sh3Rgb sh3_directional_light(const DominantLight& light);
 /// radiance minus the extracted light's projection (the ambient remainder).
 Sh3Rgb sh3_remove_light(const Sh3Rgb& radiance, const DominantLight& light);
 
-/// Bake-time deringing (Sloan 2017) with the sinc^4 window h_l = sinc(pi l / w)^4: the largest
-/// width w (weakest window) that makes the reconstruction non-negative everywhere, one window
-/// for all three channels. Returns the windowed function; `window_out` (optional) gets h_1, h_2
-/// ((1, 1) when the input already is non-negative). Input that no width >= 2 can fix (negative
-/// mean, not a plausible radiance) keeps band 0 only and reports window (0, 0); so does
-/// non-finite input. Deterministic; about 70 us per probe on one core.
+/// Bake-time deringing (Sloan 2017) of a *radiance* SH3 with the sinc^4 window
+/// h_l = sinc(pi l / w)^4. What must be non-negative is what gets shaded, the irradiance
+/// E(n) = sum_l A_l h_l sum_m L_lm Y_lm(n) (A_l = pi, 2 pi / 3, pi / 4; `sh3_irradiance` of the
+/// result), not the radiance reconstruction (which rings for almost any sky over dark ground
+/// while its irradiance is exact). The window is the largest width w >= 2 (weakest window) for
+/// which the irradiance of the windowed radiance has `sh3_minimum` >= -1e-6 x its mean in every
+/// channel; one window for all three channels. Returns the windowed radiance (bands 1, 2 scaled
+/// by h_1, h_2), so storing it stores a probe whose irradiance is non-negative everywhere; the
+/// radiance reconstruction itself may still be negative. `window_out` (optional) gets (h_1, h_2).
+/// A probe whose irradiance already is non-negative is returned bit-identical with window
+/// (1, 1). Input that no width >= 2 can fix (negative mean, not a plausible radiance) keeps
+/// band 0 only and reports window (0, 0); so does non-finite input. Deterministic; about 70 us
+/// per probe on one core.
 Sh3Rgb sh3_dering(const Sh3Rgb& radiance, glm::vec2* window_out = nullptr);
+/// The same for one channel: `f` is a radiance SH3, its irradiance is what is made non-negative.
 Sh3 sh3_dering(const Sh3& f, glm::vec2* window_out = nullptr);
 /// The sinc^4 window of width w > 0 as (h_1, h_2); h_0 is 1.
 glm::vec2 sh3_sinc4_window(float width);
