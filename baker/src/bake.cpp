@@ -207,6 +207,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
         }
       }
     }
+    // Windowed only as much as keeps its irradiance (what is shaded) non-negative (lighting.md 7.1).
     sh[i] = (flags[i] & format::kProbeValid) ? codec::sh3_dering(t.radiance) : codec::Sh3Rgb{};
     return rays;
   });

@@ -1,4 +1,5 @@
-// Whole bakes: determinism, buried probes, sealed boxes and occlusion, file variants, cells.
+// Whole bakes: determinism, buried probes, sealed boxes and occlusion, deringing over an open
+// plane, file variants, cells.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -231,6 +232,57 @@ TEST(BakerBake, VertexLuminanceUnderOpenSky) {
     EXPECT_GE(dir, 0.0f);
     const codec::VertexLuminance dec = codec::decode_vertex_luminance(r->data.vertices[v]);
     EXPECT_NEAR(dec.base + dec.directional, base + dir, 0.02 * (base + dir));
+  }
+}
+
+// Bake-time deringing keeps what is shaded non-negative, the irradiance, not the radiance: a
+// probe above an open plane under a uniform sky L sees a hemisphere step (sky above, the plane's
+// exit radiance a L below), whose radiance SH3 rings (1/2 + 3z/4 for a black plane: -1/4 straight
+// down) while its irradiance is exact (lighting.md 7.1). Deringing the radiance would window
+// band 1 to 2/3 and light a downward face with pi L / 6 over a black plane. The truth here is
+// closed-form: the plane (1 km across, 1 m below) is lit by the sky alone, so a downward face
+// gets E = pi a L and an upward one pi L.
+TEST(BakerBake, OpenPlaneUnderUniformSkyShadesDownwardFacesByThePlane) {
+  const float L = 1.5f;
+  for (const float albedo : {0.0f, 0.1f}) {
+    baker::Scene scene;
+    test::add_ground(scene, 1000.0f, glm::vec3(albedo));
+    baker::BakeSettings s;
+    s.probes = {{0, 1, 0}, {3, 2, -1}};
+    s.rays = 1024;
+    s.bounces = 1;
+    s.occlusion_rays = 0;
+    s.vertex_lighting = baker::VertexLighting::kNone;
+    s.keep_authoring = true;
+    auto r = baker::bake(scene, baker::Sky::uniform(glm::vec3(L)), s);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    ASSERT_EQ(r->data.authoring_sh.size(), 2u);
+    const float up_truth = static_cast<float>(kPi) * L, down_truth = static_cast<float>(kPi) * albedo * L;
+    for (std::size_t i = 0; i < 2; ++i) {
+      const codec::Sh3Rgb& stored = r->data.authoring_sh[i];
+      const codec::Sh3Rgb decoded = codec::decode_probe_sh(r->data.probe_sh[i]);
+      // The stored radiance rings (the old radiance criterion would have windowed it) ...
+      codec::Sh3 green;
+      for (int c = 0; c < codec::kSh3Count; ++c) green.c[c] = stored.c[c].y;
+      EXPECT_LT(codec::sh3_minimum(green), -0.1f * L) << "albedo " << albedo << " probe " << i;
+      // ... so deringing left it alone: it is its own deringing, bit for bit.
+      glm::vec2 h;
+      const codec::Sh3Rgb again = codec::sh3_dering(stored, &h);
+      EXPECT_EQ(h, glm::vec2(1.0f)) << "albedo " << albedo << " probe " << i;
+      EXPECT_EQ(std::memcmp(&again, &stored, sizeof stored), 0);
+      // The stored SH shades both faces within 3% of the truth (a black plane: the downward face
+      // within 3% of pi L of 0) ...
+      const glm::vec3 down = codec::sh3_irradiance(stored, {0, -1, 0}), up = codec::sh3_irradiance(stored, {0, 1, 0});
+      // ... and so does the shipped 24-byte record, to its quantization (a fraction of the
+      // probe's irradiance scale, not of a dim face's).
+      const glm::vec3 down_dec = codec::sh3_irradiance(decoded, {0, -1, 0}), up_dec = codec::sh3_irradiance(decoded, {0, 1, 0});
+      for (int ch = 0; ch < 3; ++ch) {
+        EXPECT_NEAR(up[ch], up_truth, 0.03f * up_truth) << "albedo " << albedo << " probe " << i;
+        EXPECT_NEAR(down[ch], down_truth, 0.03f * (albedo > 0.0f ? down_truth : up_truth)) << "albedo " << albedo << " probe " << i;
+        EXPECT_NEAR(up_dec[ch], up_truth, 0.03f * up_truth) << "albedo " << albedo << " probe " << i;
+        EXPECT_NEAR(down_dec[ch], down_truth, 0.03f * up_truth) << "albedo " << albedo << " probe " << i;
+      }
+    }
   }
 }
 
