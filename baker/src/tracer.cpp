@@ -282,6 +282,37 @@ codec::Sh3Rgb Tracer::trace_surface(const glm::vec3& p, const glm::vec3& n, std:
   return sh;
 }
 
+glm::vec3 Tracer::irradiance(const glm::vec3& p, const glm::vec3& n, std::uint32_t paths, std::uint32_t bounces,
+                             std::uint64_t stream, std::uint64_t* rays_cast) const {
+  glm::vec3 sum(0.0);
+  std::uint64_t count = 0;
+  if (paths > 0) {
+    detail::Pcg32 dir_rng(stream ^ kSubDirections);
+    detail::Pcg32 rng(stream ^ kSubPaths);
+    glm::vec3 t, b;
+    detail::basis(n, t, b);
+    const glm::vec3 origin = p + n * (impl_->offset * 10.0f);
+    const float shift_u = dir_rng.uniform(), shift_v = dir_rng.uniform();
+    for (std::uint32_t i = 0; i < paths; ++i) {
+      // Fibonacci lattice point i of `paths` in the unit square, shifted (Cranley-Patterson).
+      float u1 = (static_cast<float>(i) + 0.5f) / static_cast<float>(paths) + shift_u;
+      const double f = static_cast<double>(i) * kGoldenRatio;
+      float u2 = static_cast<float>(f - std::floor(f)) + shift_v;
+      u1 -= std::floor(u1);
+      u2 -= std::floor(u2);
+      const float r = std::sqrt(u1), phi = 2.0f * static_cast<float>(kPiD) * u2;
+      const glm::vec3 d = glm::normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) +
+                                         n * std::sqrt(std::max(0.0f, 1.0f - u1)));
+      const RayHit h = impl_->intersect(origin, d, std::numeric_limits<float>::infinity());
+      ++count;
+      sum += impl_->follow(origin, d, h, bounces, rng, count);
+    }
+    sum *= static_cast<float>(kPiD) / static_cast<float>(paths);
+  }
+  if (rays_cast) *rays_cast += count;
+  return sum;
+}
+
 void Tracer::closest_distances(const glm::vec3& p, std::span<const glm::vec3> dirs, float max_distance,
                                std::span<float> out) const {
   for (std::size_t i = 0; i < dirs.size() && i < out.size(); ++i) {

@@ -1,9 +1,12 @@
 // overcast render FILE.ovc --scene SCENE.gltf [--camera ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees]
 //   [--size WxH] -o OUT.exr|OUT.png [--backend vulkan|cpu] [--features LIST] [--device N]
 //   [--sun dx,dy,dz,irradiance] [--exposure X] [--no-host-import] [--json]
+//   [--backend pathtrace [--paths N] [--bounces N] [--seed N] [--sky SPEC]]
 // Shades the glTF scene with the baked lighting: probes of FILE.ovc into one volumetric-atlas
 // block per mesh instance (its world bounding box), hybrid vertex luminance where the bake has
-// a stream for the instance. Exit 0 ok, 1 no Vulkan device / output not written, 2 bad input.
+// a stream for the instance. `--backend pathtrace` renders the same view as the reference: the
+// baker's Embree path tracer under the bake's sky (baker/reference.hpp), for `overcast compare`.
+// Exit 0 ok, 1 no Vulkan device / output not written, 2 bad input.
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -19,7 +22,9 @@
 #include "cli_common.hpp"
 
 #if OVERCAST_HAVE_VULKAN  // the renderer (both backends) lives in the vulkan module
+#include "overcast/baker/reference.hpp"
 #include "overcast/baker/scene.hpp"
+#include "overcast/baker/sky.hpp"
 #include "overcast/codec/vertex_luminance.hpp"
 #include "overcast/format/container.hpp"
 #include "overcast/format/lighting.hpp"
@@ -35,8 +40,11 @@ namespace {
 constexpr const char* kCommand = "render";
 
 struct RenderArgs {
-  std::string file, scene, output, camera, size = "640x360", backend = "vulkan", features = "all", sun;
+  std::string file, scene, output, camera, size = "640x360", backend = "vulkan", features = "all", sun, sky;
+  std::string probe_lighting = "pixel";
   int device = -1;
+  std::uint32_t paths = 256, bounces = 4;
+  std::uint64_t seed = 1;
   float exposure = 1.0f;
   bool json = false;
   bool no_host_import = false;
@@ -73,6 +81,59 @@ int fail(int code, const std::string& message) {
   return code;
 }
 
+/// The reference view of the same request: the bake's sky (or --sky), the baker's tracer.
+int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker::Scene& scene,
+                  const vulkan::RenderRequest& req) {
+  std::string sky_spec = a.sky;
+  if (sky_spec.empty()) {
+    const auto meta = nlohmann::json::parse(bake.metadata_json, nullptr, false);
+    if (meta.is_object() && meta.contains("settings") && meta["settings"].is_object() &&
+        meta["settings"].contains("sky") && meta["settings"]["sky"].is_string())
+      sky_spec = meta["settings"]["sky"].get<std::string>();
+    if (sky_spec.empty()) return fail(kExitBadInput, a.file + ": the bake records no sky; pass --sky");
+  }
+  auto sky = baker::Sky::parse(sky_spec);
+  if (!sky) return fail(kExitBadInput, "--sky: " + format::to_string(sky.error()));
+  baker::ReferenceCamera cam{req.camera.eye, req.camera.target, req.camera.up, req.camera.fovy_degrees};
+  baker::ReferenceSettings rs;
+  rs.width = req.width;
+  rs.height = req.height;
+  rs.paths = a.paths;
+  rs.bounces = a.bounces;
+  rs.seed = a.seed;
+  rs.background = req.background;
+  Progress progress(!a.json);
+  auto ref = baker::render_reference(scene, *sky, cam, rs, [&](std::uint32_t done, std::uint32_t rows) {
+    progress.update("pathtrace", rows ? static_cast<double>(done) / rows : 1.0);
+  });
+  progress.finish();
+  if (!ref) return fail(kExitBadInput, format::to_string(ref.error()));
+  vulkan::Image image;
+  image.width = ref->width;
+  image.height = ref->height;
+  image.rgba = std::move(ref->rgba);
+  if (auto ok = vulkan::write_image(a.output, image, a.exposure); !ok) return fail(kExitFailure, ok.error().message);
+  if (a.json) {
+    nlohmann::json j;
+    j["output"] = a.output;
+    j["backend"] = "pathtrace";
+    j["sky"] = sky_spec;
+    j["width"] = rs.width;
+    j["height"] = rs.height;
+    j["paths"] = rs.paths;
+    j["bounces"] = rs.bounces;
+    j["seed"] = rs.seed;
+    j["rays"] = ref->rays;
+    j["seconds"] = ref->seconds;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("%s: %ux%u, pathtrace under %s (%u paths per pixel, %u bounces), %.2f Mrays in %.1f s\n",
+                a.output.c_str(), rs.width, rs.height, sky_spec.c_str(), rs.paths, rs.bounces,
+                static_cast<double>(ref->rays) * 1e-6, ref->seconds);
+  }
+  return kExitOk;
+}
+
 int run_render(const RenderArgs& a) {
   // Arguments first: nothing is read before they are known to be good.
   vulkan::RenderRequest req;
@@ -81,7 +142,14 @@ int run_render(const RenderArgs& a) {
   auto features = vulkan::Features::parse(a.features);
   if (!features) return fail(kExitBadInput, "--features: " + features.error().message);
   req.features = *features;
-  if (a.backend != "vulkan" && a.backend != "cpu") return fail(kExitBadInput, "--backend must be vulkan or cpu");
+  const bool pathtrace = a.backend == "pathtrace";
+  if (a.backend != "vulkan" && a.backend != "cpu" && !pathtrace)
+    return fail(kExitBadInput, "--backend must be vulkan, cpu or pathtrace");
+  if (a.probe_lighting != "pixel" && a.probe_lighting != "atlas")
+    return fail(kExitBadInput, "--probe-lighting must be pixel or atlas");
+  if (pathtrace && !a.sun.empty()) return fail(kExitBadInput, "--sun is not supported with --backend pathtrace");
+  if (pathtrace && (a.paths < 1 || a.paths > 65536)) return fail(kExitBadInput, "--paths must be 1..65536");
+  if (pathtrace && a.bounces > 64) return fail(kExitBadInput, "--bounces must be 0..64");
   if (!(a.exposure > 0.0f) || !std::isfinite(a.exposure)) return fail(kExitBadInput, "--exposure must be > 0");
   std::vector<float> cam, sun;
   if (!a.camera.empty() && !parse_floats(a.camera, 10, cam))
@@ -151,11 +219,15 @@ int run_render(const RenderArgs& a) {
     }
     lo = glm::min(lo, mlo);
     hi = glm::max(hi, mhi);
-    vulkan::AtlasBox box;
-    box.center = (mlo + mhi) * 0.5f;
-    box.half_extent = glm::max((mhi - mlo) * 0.5f, glm::vec3(0.05f));
-    m.atlas_box = static_cast<std::uint32_t>(scene.lighting.boxes.size());
-    scene.lighting.boxes.push_back(box);
+    if (a.probe_lighting == "pixel") {
+      m.per_pixel_probes = true;  // static level geometry: the probes around each pixel
+    } else {                      // the dynamic-object scheme: one atlas block over the mesh's bounds
+      vulkan::AtlasBox box;
+      box.center = (mlo + mhi) * 0.5f;
+      box.half_extent = glm::max((mhi - mlo) * 0.5f, glm::vec3(0.05f));
+      m.atlas_box = static_cast<std::uint32_t>(scene.lighting.boxes.size());
+      scene.lighting.boxes.push_back(box);
+    }
     auto it = streams.find({inst.gltf_node, inst.gltf_mesh, inst.gltf_primitive});
     if (it != streams.end() && it->second->vertex_count == m.positions.size() &&
         it->second->first_vertex <= scene.luminance_records.size() &&
@@ -187,6 +259,7 @@ int run_render(const RenderArgs& a) {
   req.camera.z_near = std::max(extent * 1e-4f, 1e-3f);
   req.camera.z_far = extent * 100.0f;
   if (auto ok = vulkan::validate_request(req); !ok) return fail(kExitBadInput, ok.error().message);
+  if (pathtrace) return run_pathtrace(a, *bake, *gltf, req);
 
   std::unique_ptr<vulkan::Renderer> renderer;
   if (a.backend == "cpu") {
@@ -243,7 +316,15 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   sub->add_option("-o,--output", args->output, "OUT.exr (linear HDR) or OUT.png (tonemapped sRGB)")->required();
   sub->add_option("--camera", args->camera, "ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees (default: frames the scene)");
   sub->add_option("--size", args->size, "WxH in pixels (default 640x360)");
-  sub->add_option("--backend", args->backend, "vulkan (default) or cpu (the slow reference)");
+  sub->add_option("--backend", args->backend,
+                  "vulkan (default), cpu (the CPU backend) or pathtrace (the path-traced reference view)");
+  sub->add_option("--probe-lighting", args->probe_lighting,
+                  "pixel (default: every pixel lit by the probes around it, as static level geometry) or atlas "
+                  "(one 2x2x2 atlas block over each mesh's bounds, the dynamic-object scheme)");
+  sub->add_option("--paths", args->paths, "pathtrace: paths per pixel (default 256)");
+  sub->add_option("--bounces", args->bounces, "pathtrace: bounces after the visible surface (default 4)");
+  sub->add_option("--seed", args->seed, "pathtrace: random seed (default 1)");
+  sub->add_option("--sky", args->sky, "pathtrace: sky spec (default: the sky the bake recorded)");
   sub->add_option("--features", args->features,
                   "all, none, or a list like -masking,-cone (masking, dominant, dering, occlusion, hybrid, cone, "
                   "cone_dominant, cone_direct)");

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   register_render(app, ctx);
   register_export(app, ctx);
   register_demo(app, ctx);
+  register_compare(app, ctx);
 
   try {
     app.parse(argc, argv);

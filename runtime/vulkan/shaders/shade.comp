@@ -9,6 +9,7 @@ layout(local_size_x = 8, local_size_y = 8) in;
 const uint kFeatureMasking = 1u;
 const uint kFeatureDominant = 2u;
 const uint kFeatureDering = 4u;
+const uint kFeatureOcclusion = 8u;
 const uint kFeatureHybrid = 16u;
 const uint kFeatureConeDominant = 32u;
 const uint kFeatureConeDirect = 64u;
@@ -25,6 +26,7 @@ layout(std140, set = 0, binding = 0) uniform FrameUbo {
   vec4 direct_irr;
   vec4 atlas_extent;  // texels per axis
   vec4 triple[81];    // [k * 9 + i] = (G_i0k, G_i1k, G_i2k, G_i3k)
+  uvec4 probe_info;   // x: kd-tree nodes, y: probes have occlusion (0/1)
 } u;
 
 layout(set = 0, binding = 1) uniform sampler2D g_position_depth;
@@ -34,7 +36,7 @@ layout(set = 0, binding = 4) uniform sampler3D atlas[kAtlasTextures];
 
 struct MeshInfo {
   vec4 albedo;  // xyz
-  uvec4 box;    // x: atlas box index
+  uvec4 box;    // x: atlas box index, y: 1 = per-pixel probe lighting (static geometry)
 };
 layout(std430, set = 0, binding = 5) readonly buffer Meshes { MeshInfo meshes[]; };
 
@@ -48,6 +50,147 @@ struct BoxInfo {
 layout(std430, set = 0, binding = 6) readonly buffer Boxes { BoxInfo boxes[]; };
 
 layout(set = 0, binding = 7, rgba32f) uniform writeonly image2D out_image;
+
+// Per-pixel probe lighting of static meshes: the runtime's model (runtime::probe_weights over
+// the nearest probes found in the runtime's kd-tree, runtime::ProbeIndex), step for step.
+struct ProbeGpu {
+  vec4 position;   // xyz metres
+  vec4 sh[7];      // decoded radiance SH3, 27 floats (c[i] = sh[(3i)/4]...)
+  vec4 primary;    // occlusion fit frame (xyz)
+  vec4 secondary;
+  vec4 depth_a;    // faces +p, -p, +s, -s
+  vec4 depth_b;    // faces +t, -t
+};
+layout(std430, set = 0, binding = 8) readonly buffer Probes { ProbeGpu probes[]; };
+layout(std430, set = 0, binding = 9) readonly buffer Nodes { vec4 nodes[]; };  // xyz, w: probe | axis << 30
+
+const int kQuery = int(kProbeNeighborsUsed) + 1;
+float g_nd2[kQuery];
+uint g_nid[kQuery];
+int g_ncount = 0;
+
+float bound2() { return g_ncount == kQuery ? g_nd2[kQuery - 1] : 3.0e38; }
+
+void offer(uint id, float d2) {
+  if (g_ncount == kQuery && !(d2 < g_nd2[kQuery - 1] || (d2 == g_nd2[kQuery - 1] && id < g_nid[kQuery - 1]))) return;
+  int i = g_ncount == kQuery ? kQuery - 1 : g_ncount++;
+  while (i > 0 && (d2 < g_nd2[i - 1] || (d2 == g_nd2[i - 1] && id < g_nid[i - 1]))) {
+    g_nd2[i] = g_nd2[i - 1];
+    g_nid[i] = g_nid[i - 1];
+    --i;
+  }
+  g_nd2[i] = d2;
+  g_nid[i] = id;
+}
+
+void nearest_probes(vec3 q) {
+  g_ncount = 0;
+  uint st_lo[32], st_hi[32];
+  float st_need[32];
+  int sp = 0;
+  st_lo[0] = 0u;
+  st_hi[0] = u.probe_info.x;
+  st_need[0] = 0.0;
+  sp = 1;
+  while (sp > 0) {
+    --sp;
+    uint lo = st_lo[sp], hi = st_hi[sp];
+    if (st_need[sp] > bound2()) continue;
+    while (hi > lo) {
+      uint mid = lo + (hi - lo) / 2u;
+      vec4 nd = nodes[mid];
+      uint bits = floatBitsToUint(nd.w);
+      vec3 dv = nd.xyz - q;
+      float d2 = dv.x * dv.x + dv.y * dv.y + dv.z * dv.z;
+      if (d2 <= bound2()) offer(bits & 0x3FFFFFFFu, d2);
+      if (hi - lo == 1u) break;
+      uint axis = bits >> 30;
+      float delta = q[axis] - nd[axis];
+      uint near_lo = lo, near_hi = mid, far_lo = mid + 1u, far_hi = hi;
+      if (delta > 0.0) {
+        near_lo = mid + 1u;
+        near_hi = hi;
+        far_lo = lo;
+        far_hi = mid;
+      }
+      if (far_hi > far_lo && sp < 32) {
+        st_lo[sp] = far_lo;
+        st_hi[sp] = far_hi;
+        st_need[sp] = delta * delta;
+        ++sp;
+      }
+      lo = near_lo;
+      hi = near_hi;
+    }
+  }
+}
+
+float occlusion_depth_gpu(ProbeGpu pr, vec3 d) {
+  vec3 pa = pr.primary.xyz, sa = pr.secondary.xyz;
+  vec3 ta = vec3(pa.y * sa.z - pa.z * sa.y, pa.z * sa.x - pa.x * sa.z, pa.x * sa.y - pa.y * sa.x);
+  float c0 = dot(pa, d), c1 = dot(sa, d), c2 = dot(ta, d);
+  return c0 * c0 * (c0 >= 0.0 ? pr.depth_a.x : pr.depth_a.y) + c1 * c1 * (c1 >= 0.0 ? pr.depth_a.z : pr.depth_a.w) +
+         c2 * c2 * (c2 >= 0.0 ? pr.depth_b.x : pr.depth_b.y);
+}
+
+float occlusion_visibility_gpu(float depth, float distance) {
+  float e0 = depth * (1.0 + kOcclusionVisibilityBias);
+  float e1 = e0 + depth * kOcclusionVisibilityWidth;
+  if (!(e1 > e0)) return distance <= e0 ? 1.0 : 0.0;
+  float t = clamp((distance - e0) / (e1 - e0), 0.0, 1.0);
+  return 1.0 - t * t * (3.0 - 2.0 * t);
+}
+
+Sh3Rgb probe_sh(uint id) {
+  float v[28];
+  for (int k = 0; k < 7; ++k) {
+    vec4 s4 = probes[id].sh[k];
+    v[4 * k] = s4.x;
+    v[4 * k + 1] = s4.y;
+    v[4 * k + 2] = s4.z;
+    v[4 * k + 3] = s4.w;
+  }
+  Sh3Rgb f;
+  for (int i = 0; i < 9; ++i) f.c[i] = vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+  return f;
+}
+
+Sh3Rgb static_probe_radiance(vec3 p, vec3 n, bool use_occlusion) {
+  vec3 q = p + n * kStaticNormalBias;
+  nearest_probes(q);
+  Sh3Rgb acc;
+  for (int i = 0; i < 9; ++i) acc.c[i] = vec3(0.0);
+  if (g_ncount == 0) return acc;
+  int count = min(g_ncount, int(kProbeNeighborsUsed));
+  float radius = g_ncount > int(kProbeNeighborsUsed) ? sqrt(g_nd2[kProbeNeighborsUsed])
+                                                      : 2.0 * sqrt(g_nd2[count - 1]);
+  radius = max(radius, 1e-3);
+  bool occ = use_occlusion && u.probe_info.y != 0u;
+  float w[kQuery];
+  float sum = 0.0;
+  for (int i = 0; i < count; ++i) {
+    uint id = g_nid[i];
+    float d = sqrt(g_nd2[i]);
+    float t = max(0.0, 1.0 - d / radius);
+    float wi = t * t;
+    vec3 to_probe = vec3(0.0);
+    if (d > 1e-6) to_probe = (probes[id].position.xyz - q) / d;
+    float c = 0.5 * (1.0 + dot(n, to_probe));
+    wi *= c * c + kProbeOrientationFloor;
+    if (occ && d > 1e-6) wi *= occlusion_visibility_gpu(occlusion_depth_gpu(probes[id], -to_probe), d);
+    if (!(wi >= 0.0) || isinf(wi)) wi = 0.0;
+    w[i] = wi;
+    sum += wi;
+  }
+  if (sum < kProbeMinWeightSum) return probe_sh(g_nid[0]);
+  for (int i = 0; i < count; ++i) {
+    if (w[i] == 0.0) continue;
+    Sh3Rgb s = probe_sh(g_nid[i]);
+    float wi = w[i] / sum;
+    for (int k = 0; k < 9; ++k) acc.c[k] += wi * s.c[k];
+  }
+  return acc;
+}
 
 Sh3Rgb mask_hemisphere(Sh3Rgb f, vec3 n) {
   float b[9];
@@ -118,11 +261,16 @@ void main() {
   MeshInfo mesh = meshes[uint(nm.w) - 1u];
   vec3 p = texelFetch(g_position_depth, ip, 0).xyz;
   vec3 n = nm.xyz;
-  BoxInfo box = boxes[mesh.box.x];
-  vec3 rel = p - box.center.xyz;
-  vec3 t = clamp(0.5 + 0.5 * vec3(dot(rel, box.axis0.xyz), dot(rel, box.axis1.xyz), dot(rel, box.axis2.xyz)) /
-                           box.half_extent.xyz, 0.0, 1.0);
-  Sh3Rgb radiance = sample_atlas(mesh.box.x, t);
+  Sh3Rgb radiance;
+  if (mesh.box.y != 0u) {
+    radiance = static_probe_radiance(p, n, (flags & kFeatureOcclusion) != 0u);
+  } else {
+    BoxInfo box = boxes[mesh.box.x];
+    vec3 rel = p - box.center.xyz;
+    vec3 t = clamp(0.5 + 0.5 * vec3(dot(rel, box.axis0.xyz), dot(rel, box.axis1.xyz), dot(rel, box.axis2.xyz)) /
+                             box.half_extent.xyz, 0.0, 1.0);
+    radiance = sample_atlas(mesh.box.x, t);
+  }
 
   // irradiance_terms() = runtime::shade_probe_lit with the feature switches.
   vec3 d_premask = dominant_direction(radiance);

@@ -127,6 +127,7 @@ class CpuRenderer final : public Renderer {
   Result<void> set_scene(const Scene& scene) override {
     if (auto ok = validate_scene(scene); !ok) return ok;
     scene_ = scene;
+    field_ = ProbeField(scene_.lighting.records);
     // The records are decoded here, once, with the codec (the oracle for the shader decode); the
     // scene keeps no pointer into the caller's (mapped) records afterwards.
     bool any_records = false;
@@ -199,8 +200,10 @@ class CpuRenderer final : public Renderer {
       const Mesh& mesh = scene_.meshes[static_cast<std::size_t>(nm.w) - 1];
       const glm::vec3 p(g.position_depth[i]);
       const glm::vec3 nrm(nm);
-      const AtlasBox& box = scene_.lighting.boxes[mesh.atlas_box];
-      const codec::Sh3Rgb radiance = sample_atlas_block(blocks[mesh.atlas_box], box_local(box, p));
+      const codec::Sh3Rgb radiance =
+          mesh.per_pixel_probes
+              ? field_.radiance(p, nrm, f.occlusion)
+              : sample_atlas_block(blocks[mesh.atlas_box], box_local(scene_.lighting.boxes[mesh.atlas_box], p));
       const IrradianceTerms terms = irradiance_terms(radiance, nrm, f);
       float vis_dom = 1.0f;
       if (f.cone_dominant && f.dominant && terms.n_dot_l > 0.0f)
@@ -243,6 +246,7 @@ class CpuRenderer final : public Renderer {
 
  private:
   Scene scene_;
+  ProbeField field_;  // points into scene_.lighting.records
   RenderStats stats_{"cpu", "cpu", "none", 0, 0.0, 0.0, 0};
 };
 

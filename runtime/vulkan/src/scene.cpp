@@ -110,7 +110,9 @@ Result<void> validate_scene(const Scene& scene) {
     for (const auto& l : mesh.vertex_luminance)
       if (!(l.base >= 0.0f && l.directional >= 0.0f && std::isfinite(l.base) && std::isfinite(l.directional)))
         return invalid(where + "vertex luminance must be finite and >= 0");
-    if (mesh.atlas_box >= scene.lighting.boxes.size())
+    if (mesh.per_pixel_probes && scene.lighting.records.positions.empty())
+      return invalid(where + "per-pixel probe lighting needs the probe records (Lighting::records)");
+    if (!mesh.per_pixel_probes && mesh.atlas_box >= scene.lighting.boxes.size())
       return invalid(where + "atlas box " + std::to_string(mesh.atlas_box) + " does not exist (" +
                      std::to_string(scene.lighting.boxes.size()) + " boxes)");
     if (!finite(mesh.albedo)) return invalid(where + "albedo is not finite");

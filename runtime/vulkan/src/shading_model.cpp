@@ -238,6 +238,35 @@ AtlasBlock build_atlas_block(std::span<const Probe> probes, const AtlasBox& box,
   return block;
 }
 
+static_assert(kProbeNeighborsUsed == runtime::kProbeNeighbors && kProbeOrientationFloor == runtime::kOrientationFloor &&
+                  kProbeMinWeightSum == runtime::kMinWeightSum,
+              "shade.comp's probe weights must be the runtime's");
+
+ProbeField::ProbeField(const ProbeRecords& records) : records_(&records) {
+  index_.build(records.positions, 0);
+}
+
+runtime::ProbeData ProbeField::data() const {
+  runtime::ProbeData d;
+  if (!records_) return d;
+  d.positions = records_->positions;
+  d.sh = records_->sh;
+  d.occlusion = records_->occlusion;
+  d.occlusion_max_distance = records_->occlusion_max_distance;
+  return d;
+}
+
+codec::Sh3Rgb ProbeField::radiance(const glm::vec3& p, const glm::vec3& n, bool use_occlusion) const {
+  if (empty()) return {};
+  const glm::vec3 q = p + n * kStaticNormalBias;
+  runtime::NeighborList neighbors;
+  index_.query(q, neighbors);
+  runtime::WeightOptions options;
+  options.occlusion = use_occlusion;
+  const runtime::ProbeData d = data();
+  return runtime::blend_probes(d, runtime::probe_weights(d, neighbors.items(), q, n, options));
+}
+
 AtlasBlock build_atlas_block(const Lighting& lighting, const AtlasBox& box, bool use_occlusion) {
   const ProbeRecords& r = lighting.records;
   if (r.positions.empty()) return build_atlas_block(lighting.probes, box, use_occlusion);

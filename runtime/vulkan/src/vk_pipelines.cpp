@@ -164,20 +164,21 @@ Result<void> create_pipeline_objects(Context& ctx, Pipelines& p) {
   if (gr != VK_SUCCESS) return Error{ErrorCode::kVulkan, detail::vk_error("vkCreateGraphicsPipelines", gr)};
 
   // Shading pipeline.
-  std::array<VkDescriptorSetLayoutBinding, 8> b{};
-  const VkDescriptorType types[8] = {
+  std::array<VkDescriptorSetLayoutBinding, 10> b{};
+  const VkDescriptorType types[10] = {
       VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,         VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
       VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
       VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-      VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,         VK_DESCRIPTOR_TYPE_STORAGE_IMAGE};
-  for (std::uint32_t i = 0; i < 8; ++i) {
+      VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,         VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+      VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,         VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
+  for (std::uint32_t i = 0; i < 10; ++i) {
     b[i].binding = i;
     b[i].descriptorType = types[i];
     b[i].descriptorCount = i == 4 ? kAtlasTextures : 1;
     b[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
   }
   VkDescriptorSetLayoutCreateInfo dli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  dli.bindingCount = 8;
+  dli.bindingCount = 10;
   dli.pBindings = b.data();
   OVERCAST_VK_TRY(vkCreateDescriptorSetLayout(dev, &dli, nullptr, &p.shade_set_layout));
   VkPipelineLayoutCreateInfo sli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -195,7 +196,7 @@ Result<void> create_pipeline_objects(Context& ctx, Pipelines& p) {
 
   const std::array<VkDescriptorPoolSize, 4> sizes = {{{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
                                                       {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 + kAtlasTextures},
-                                                      {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2},
+                                                      {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4},
                                                       {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1}}};
   VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   dpi.maxSets = 1;

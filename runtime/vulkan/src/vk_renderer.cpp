@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <bit>
 #include <cstring>
 
 #include "frame.hpp"
+#include "overcast/codec/occlusion.hpp"
+#include "overcast/codec/probe_record.hpp"
 #include "overcast/vulkan/constants_shading.hpp"
 #include "overcast/vulkan/shading_model.hpp"
 #include "overcast/vulkan/vulkan_backend.hpp"
@@ -23,7 +26,8 @@ using detail::Image2D;
 using detail::GbufferPush;
 using detail::kDepthFormat;
 using detail::kGbufferFormat;
-constexpr std::uint32_t kFeatureMasking = 1u, kFeatureDominant = 2u, kFeatureDering = 4u, kFeatureHybrid = 16u,
+constexpr std::uint32_t kFeatureMasking = 1u, kFeatureDominant = 2u, kFeatureDering = 4u, kFeatureOcclusion = 8u,
+                        kFeatureHybrid = 16u,
                         kFeatureConeDominant = 32u, kFeatureConeDirect = 64u;
 
 // Mirrors shade.comp's FrameUbo (std140).
@@ -39,7 +43,18 @@ struct FrameUbo {
   float direct_irr[4];
   float atlas_extent[4];
   float triple[81][4];
+  std::uint32_t probe_info[4];  // kd-tree nodes, probes have occlusion
 };
+
+// Mirrors shade.comp's ProbeGpu (std430): a decoded probe for per-pixel static lighting.
+struct ProbeGpu {
+  float position[4];
+  float sh[28];
+  float primary[4];
+  float secondary[4];
+  float depth[8];
+};
+static_assert(sizeof(ProbeGpu) == 192);
 
 struct MeshInfo {
   float albedo[4];
@@ -220,7 +235,40 @@ class VulkanRenderer final : public Renderer {
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
       put3(mi[m].albedo, scene.meshes[m].albedo, 1.0f);
       mi[m].box[0] = scene.meshes[m].atlas_box;
+      mi[m].box[1] = scene.meshes[m].per_pixel_probes ? 1u : 0u;
     }
+    // Per-pixel probe lighting: the decoded probes and the runtime's kd-tree over them.
+    const ProbeField field(scene.lighting.records);
+    const ProbeRecords& rec = scene.lighting.records;
+    std::vector<ProbeGpu> pg(std::max<std::size_t>(rec.positions.size(), 1));
+    for (std::size_t i = 0; i < rec.positions.size(); ++i) {
+      ProbeGpu& g = pg[i];
+      for (int a = 0; a < 3; ++a) g.position[a] = rec.positions[i].position[a];
+      const codec::Sh3Rgb sh = codec::decode_probe_sh(rec.sh[i]);
+      for (int k = 0; k < 9; ++k)
+        for (int c = 0; c < 3; ++c) g.sh[3 * k + c] = sh.c[k][c];
+      if (!rec.occlusion.empty()) {
+        const codec::OcclusionFit fit = codec::decode_occlusion(rec.occlusion[i], rec.occlusion_max_distance);
+        for (int a = 0; a < 3; ++a) {
+          g.primary[a] = fit.primary[a];
+          g.secondary[a] = fit.secondary[a];
+        }
+        for (int d = 0; d < 6; ++d) g.depth[d] = fit.depth[d];
+      }
+    }
+    std::vector<glm::vec4> nodes(std::max<std::size_t>(field.index().nodes().size(), 1));
+    for (std::size_t i = 0; i < field.index().nodes().size(); ++i) {
+      const auto& nd = field.index().nodes()[i];
+      nodes[i] = glm::vec4(nd.pos[0], nd.pos[1], nd.pos[2], std::bit_cast<float>(nd.probe_axis));
+    }
+    probe_nodes_ = static_cast<std::uint32_t>(field.index().nodes().size());
+    probes_have_occlusion_ = !rec.occlusion.empty();
+    auto probe_buf = host_buffer(pg.data(), pg.size() * sizeof(ProbeGpu), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    if (!probe_buf) return probe_buf.error();
+    probe_info_ = *probe_buf;
+    auto node_buf = host_buffer(nodes.data(), nodes.size() * sizeof(glm::vec4), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    if (!node_buf) return node_buf.error();
+    probe_nodes_buf_ = *node_buf;
     std::vector<BoxInfo> bi(std::max<std::size_t>(scene.lighting.boxes.size(), 1));
     for (std::size_t b = 0; b < scene.lighting.boxes.size(); ++b) {
       const AtlasBox& box = scene.lighting.boxes[b];
@@ -354,8 +402,11 @@ class VulkanRenderer final : public Renderer {
     put3(u->background, req.background);
     const Features& f = req.features;
     const std::uint32_t flags = (f.masking ? kFeatureMasking : 0u) | (f.dominant ? kFeatureDominant : 0u) |
-                                (f.dering ? kFeatureDering : 0u) | (f.hybrid ? kFeatureHybrid : 0u) |
+                                (f.dering ? kFeatureDering : 0u) | (f.occlusion ? kFeatureOcclusion : 0u) |
+                                (f.hybrid ? kFeatureHybrid : 0u) |
                                 (f.cone_dominant ? kFeatureConeDominant : 0u) | (f.cone_direct ? kFeatureConeDirect : 0u);
+    u->probe_info[0] = probe_nodes_;
+    u->probe_info[1] = probes_have_occlusion_ ? 1u : 0u;
     u->size_flags[0] = req.width;
     u->size_flags[1] = req.height;
     u->size_flags[2] = flags;
@@ -422,8 +473,10 @@ class VulkanRenderer final : public Renderer {
     const VkDescriptorBufferInfo meshes{mesh_info_.buffer, 0, VK_WHOLE_SIZE};
     const VkDescriptorBufferInfo boxes{box_info_.buffer, 0, VK_WHOLE_SIZE};
     const VkDescriptorImageInfo out{VK_NULL_HANDLE, out_.view, VK_IMAGE_LAYOUT_GENERAL};
-    std::array<VkWriteDescriptorSet, 8> w{};
-    for (std::uint32_t i = 0; i < 8; ++i) {
+    const VkDescriptorBufferInfo probes{probe_info_.buffer, 0, VK_WHOLE_SIZE};
+    const VkDescriptorBufferInfo nodes{probe_nodes_buf_.buffer, 0, VK_WHOLE_SIZE};
+    std::array<VkWriteDescriptorSet, 10> w{};
+    for (std::uint32_t i = 0; i < 10; ++i) {
       w[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
       w[i].dstSet = pipes_.descriptor_set;
       w[i].dstBinding = i;
@@ -444,7 +497,11 @@ class VulkanRenderer final : public Renderer {
     w[6].pBufferInfo = &boxes;
     w[7].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
     w[7].pImageInfo = &out;
-    vkUpdateDescriptorSets(ctx_->device(), 8, w.data(), 0, nullptr);
+    w[8].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    w[8].pBufferInfo = &probes;
+    w[9].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    w[9].pBufferInfo = &nodes;
+    vkUpdateDescriptorSets(ctx_->device(), 10, w.data(), 0, nullptr);
     descriptors_dirty_ = false;
   }
 
@@ -569,6 +626,8 @@ class VulkanRenderer final : public Renderer {
     ctx_->destroy(records_);
     ctx_->destroy(mesh_info_);
     ctx_->destroy(box_info_);
+    ctx_->destroy(probe_info_);
+    ctx_->destroy(probe_nodes_buf_);
     ctx_->destroy(dummy_luminance_);
     for (auto& img : atlas_) ctx_->destroy(img);
     ctx_->destroy(atlas_staging_);
@@ -596,6 +655,9 @@ class VulkanRenderer final : public Renderer {
   VkSampler nearest_ = VK_NULL_HANDLE, linear_ = VK_NULL_HANDLE;
   detail::Pipelines pipes_;
   Buffer ubo_, dummy_luminance_, mesh_info_, box_info_, atlas_staging_, readback_;
+  Buffer probe_info_, probe_nodes_buf_;  ///< per-pixel probe lighting: decoded probes, kd-tree nodes
+  std::uint32_t probe_nodes_ = 0;
+  bool probes_have_occlusion_ = false;
   Buffer records_;  ///< Scene::luminance_records, imported in place or staged
   std::vector<GpuMesh> meshes_;
   std::array<Image2D, kAtlasTextures> atlas_{};

@@ -62,6 +62,12 @@ class Tracer {
                               std::uint32_t bounces, std::uint64_t stream,
                               std::uint64_t* rays_cast = nullptr) const;
 
+  /// Irradiance at surface point p with unit normal n (the normal's side): `paths` cosine-weighted
+  /// directions from p + offset n (a randomly shifted Fibonacci lattice over the unit square),
+  /// each followed for up to `bounces` Lambertian bounces; E = pi x mean radiance. Thread-safe.
+  glm::vec3 irradiance(const glm::vec3& p, const glm::vec3& n, std::uint32_t paths, std::uint32_t bounces,
+                       std::uint64_t stream, std::uint64_t* rays_cast = nullptr) const;
+
   /// Closest-hit distances from p along the unit directions `dirs`, min(t, max_distance);
   /// escaped rays give max_distance. out.size() == dirs.size().
   void closest_distances(const glm::vec3& p, std::span<const glm::vec3> dirs, float max_distance,

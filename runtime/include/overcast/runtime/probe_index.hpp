@@ -60,11 +60,16 @@ class ProbeIndex {
   /// Offers every indexed probe closer than out.bound2() to `out` (branch-and-bound).
   void query(const glm::vec3& p, NeighborList& out) const;
 
- private:
+  /// The implicit tree, for uploads to a GPU that runs the same query: the node of range
+  /// [lo, hi) is nodes()[lo + (hi - lo) / 2], its children the ranges [lo, mid) and [mid + 1, hi),
+  /// split on axis probe_axis >> 30 (the node's own coordinate); the whole tree is [0, size()).
   struct Node {
     float pos[3];
-    std::uint32_t probe_axis;  // probe index (low 30 bits), split axis (high 2 bits)
+    std::uint32_t probe_axis;  ///< probe index (low 30 bits), split axis (high 2 bits)
   };
+  std::span<const Node> nodes() const { return nodes_; }
+
+ private:
   void build_range(std::size_t lo, std::size_t hi, int depth);
   void query_range(std::size_t lo, std::size_t hi, const float p[3], NeighborList& out) const;
   std::vector<Node> nodes_;

@@ -20,6 +20,14 @@ inline constexpr float kDominantLeastSquares = 0.873337567f;
 /// Probe occlusion: visibility falls from 1 to 0 (Hermite) as the sample distance goes from
 /// depth * (1 - band) to depth * (1 + band).
 inline constexpr float kOcclusionBand = 0.1f;
+/// Static geometry samples its probes this far off the surface along the normal (metres): the
+/// probes behind a thin wall are then farther than those in front of it.
+inline constexpr float kStaticNormalBias = 0.1f;
+/// The runtime's probe weights (runtime/lighting.hpp, checked equal there): neighbours used,
+/// orientation floor, and the weight sum below which the nearest probe alone is used.
+inline constexpr std::uint32_t kProbeNeighborsUsed = 10u;
+inline constexpr float kProbeOrientationFloor = 0.2f;
+inline constexpr float kProbeMinWeightSum = 1e-6f;
 /// Probes blended into each atlas corner (the nearest ones).
 inline constexpr std::uint32_t kAtlasProbesPerCorner = 10u;
 

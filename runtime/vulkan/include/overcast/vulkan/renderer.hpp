@@ -47,7 +47,13 @@ struct Mesh {
   /// backend with codec::decode_vertex_luminance. kNoRecords: not used.
   static constexpr std::uint64_t kNoRecords = ~std::uint64_t{0};
   std::uint64_t luminance_first = kNoRecords;
-  std::uint32_t atlas_box = 0;      ///< index into Lighting::boxes
+  std::uint32_t atlas_box = 0;      ///< index into Lighting::boxes (ignored when per_pixel_probes)
+  /// Static level geometry: every pixel takes its light from the probes around it (the runtime's
+  /// model, runtime::probe_weights over the 10 nearest valid probes of Lighting::records with
+  /// the pixel's normal as orientation, at p + kStaticNormalBias n), never from an atlas block
+  /// spanning the mesh, whose corners lie outside its walls. Needs Lighting::records.
+  /// false: a dynamic object lit through its atlas box (the talk's 8-corner scheme).
+  bool per_pixel_probes = false;
   glm::vec3 albedo{0.8f};           ///< diffuse reflectance, each channel in [0, 1]
 };
 

@@ -9,6 +9,8 @@
 #include <glm/vec3.hpp>
 
 #include "overcast/codec/sh.hpp"
+#include "overcast/runtime/lighting.hpp"
+#include "overcast/runtime/probe_index.hpp"
 #include "overcast/vulkan/renderer.hpp"
 
 namespace overcast::vulkan {
@@ -70,6 +72,25 @@ AtlasBlock build_atlas_block(std::span<const Probe> probes, const AtlasBox& box,
 /// The block of `box` from whichever probes `lighting` holds: the runtime's model over
 /// lighting.records when present, else interpolate_probes over lighting.probes.
 AtlasBlock build_atlas_block(const Lighting& lighting, const AtlasBox& box, bool use_occlusion);
+
+/// The probe records of a scene with a nearest-probe index over all of them (built once): what
+/// per-pixel probe lighting of static meshes evaluates. Empty when the scene has no records.
+class ProbeField {
+ public:
+  ProbeField() = default;
+  explicit ProbeField(const ProbeRecords& records);
+  bool empty() const { return index_.size() == 0; }
+  /// Radiance SH3 at a surface point p with unit normal n: the runtime's weights
+  /// (runtime::probe_weights, orientation n) of the probes nearest to p + kStaticNormalBias n,
+  /// blended (runtime::blend_probes). Zero when empty.
+  codec::Sh3Rgb radiance(const glm::vec3& p, const glm::vec3& n, bool use_occlusion) const;
+  runtime::ProbeData data() const;
+  const runtime::ProbeIndex& index() const { return index_; }
+
+ private:
+  const ProbeRecords* records_ = nullptr;
+  runtime::ProbeIndex index_;
+};
 
 /// Position of p in the box, each coordinate clamped to [0, 1] (0 at -half, 1 at +half).
 glm::vec3 box_local(const AtlasBox& box, const glm::vec3& p);

@@ -1,0 +1,284 @@
+// The lighting quality suite (CTest label `quality`): scenes generated here, baked, rendered and
+// compared with the path-traced reference of the same camera, all through the `overcast` binary
+// as a user runs it (bake, render --backend cpu / vulkan / pathtrace, compare). Each scene is a
+// class where probe lighting fails: closed rooms (thick and 5 cm walls), a room with a window
+// (large faces, and the same with every face split into 0.5 m quads), a half-open portico, an
+// open plane, and the demo courtyard. Each view is rendered with default features and with probes
+// only (-hybrid). The table of figures is written to <build>/quality/quality_table.md (the
+// README's quality table is that file).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "e2e_support.hpp"
+#include "overcast/baker/scene.hpp"
+
+namespace overcast::test {
+namespace {
+
+using clitest::quote;
+using clitest::run_overcast;
+
+// ---- scene building: each building is one mesh instance (the large-mesh case) ---------------
+
+struct MeshBuilder {
+  baker::MeshInstance m;
+  explicit MeshBuilder(std::uint32_t id, glm::vec3 albedo) {
+    m.gltf_node = m.gltf_mesh = id;
+    m.albedo_factor = albedo;
+  }
+  /// Quad a b c d (counter-clockwise seen from the front), split into cells of at most `cell` m.
+  void quad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d, float cell) {
+    const glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
+    const int nu = cell > 0.0f ? std::max(1, static_cast<int>(std::ceil(glm::length(b - a) / cell - 1e-4f))) : 1;
+    const int nv = cell > 0.0f ? std::max(1, static_cast<int>(std::ceil(glm::length(d - a) / cell - 1e-4f))) : 1;
+    const auto base = static_cast<std::uint32_t>(m.positions.size());
+    for (int j = 0; j <= nv; ++j) {
+      for (int i = 0; i <= nu; ++i) {
+        const float u = static_cast<float>(i) / nu, v = static_cast<float>(j) / nv;
+        m.positions.push_back(a + (b - a) * u + (d - a) * v);
+        m.normals.push_back(n);
+      }
+    }
+    for (int j = 0; j < nv; ++j) {
+      for (int i = 0; i < nu; ++i) {
+        const std::uint32_t p0 = base + j * (nu + 1) + i, p1 = p0 + 1, p3 = p0 + (nu + 1), p2 = p3 + 1;
+        m.indices.insert(m.indices.end(), {p0, p1, p2, p0, p2, p3});
+      }
+    }
+  }
+  /// Solid axis-aligned box, outward faces.
+  void box(glm::vec3 lo, glm::vec3 hi, float cell) {
+    const glm::vec3 p[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {lo.x, hi.y, lo.z},
+                            {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
+    const int f[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 4, 7, 3}, {1, 2, 6, 5}, {0, 1, 5, 4}, {3, 7, 6, 2}};
+    for (const auto& q : f) quad(p[q[0]], p[q[1]], p[q[2]], p[q[3]], cell);
+  }
+};
+
+constexpr glm::vec3 kGrey{0.5f};
+
+void add_ground(baker::Scene& s, float half, float cell) {
+  MeshBuilder g(static_cast<std::uint32_t>(s.meshes.size()), kGrey);
+  g.quad({-half, 0, half}, {half, 0, half}, {half, 0, -half}, {-half, 0, -half}, cell);
+  s.meshes.push_back(g.m);
+}
+
+/// A 6 x 4 x 6 m room (interior [-3,3] x [0,4] x [-3,3]) with walls of `t` on the ground, one
+/// mesh; a window of 2 x 1.5 m in the +X wall when `window`; faces split into `cell` m quads.
+void add_room(baker::Scene& s, float t, bool window, float cell) {
+  MeshBuilder r(static_cast<std::uint32_t>(s.meshes.size()), kGrey);
+  const float X = 3, Y = 4, Z = 3;
+  r.box({-X - t, -t, -Z - t}, {X + t, 0, Z + t}, cell);      // floor slab (its top is the ground level)
+  r.box({-X - t, Y, -Z - t}, {X + t, Y + t, Z + t}, cell);   // roof
+  r.box({-X - t, 0, -Z - t}, {-X, Y, Z + t}, cell);          // -X wall
+  r.box({-X, 0, -Z - t}, {X, Y, -Z}, cell);                  // -Z wall
+  r.box({-X, 0, Z}, {X, Y, Z + t}, cell);                    // +Z wall
+  if (!window) {
+    r.box({X, 0, -Z - t}, {X + t, Y, Z + t}, cell);          // +X wall
+  } else {  // window y in [1, 2.5], z in [-1, 1]
+    r.box({X, 0, -Z - t}, {X + t, 1, Z + t}, cell);
+    r.box({X, 2.5f, -Z - t}, {X + t, Y, Z + t}, cell);
+    r.box({X, 1, -Z - t}, {X + t, 2.5f, -1}, cell);
+    r.box({X, 1, 1}, {X + t, 2.5f, Z + t}, cell);
+  }
+  s.meshes.push_back(r.m);
+}
+
+/// A roof slab 6 x 6 m at 3 m on four 0.4 m pillars, one mesh.
+void add_portico(baker::Scene& s) {
+  MeshBuilder p(static_cast<std::uint32_t>(s.meshes.size()), kGrey);
+  p.box({-3, 3, -3}, {3, 3.3f, 3}, 0.0f);
+  for (float x : {-2.8f, 2.4f})
+    for (float z : {-2.8f, 2.4f}) p.box({x, 0, z}, {x + 0.4f, 3, z + 0.4f}, 0.0f);
+  s.meshes.push_back(p.m);
+}
+
+struct Camera {
+  glm::vec3 eye, target;
+  float fovy = 70.0f;
+  std::string arg() const {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%g,%g,%g,%g,%g,%g,0,1,0,%g", eye.x, eye.y, eye.z, target.x, target.y, target.z,
+                  fovy);
+    return buf;
+  }
+};
+
+struct Case {
+  std::string name;
+  std::string view;
+  Camera camera;
+};
+
+struct Figures {
+  double mean_ours = 0, mean_ref = 0, block_rel = 0, leak_ratio = 0, bias = 0;
+};
+
+constexpr const char* kSize = "96x72";
+constexpr int kPaths = 128;
+constexpr double kLitGround = 0.5;  // radiance of open ground, albedo 0.5 under uniform sky 1
+
+class Quality : public ::testing::Test {
+ protected:
+  static std::string dir() {
+    static const std::string d = clitest::scratch_dir("quality");
+    return d;
+  }
+  /// Bakes `scene` once (cached by name) under `sky`; returns the .ovc path.
+  static std::string bake(const std::string& name, const baker::Scene& scene, const std::string& sky) {
+    const std::string gltf = dir() + name + ".gltf", ovc = dir() + name + ".ovc";
+    if (clitest::exists(ovc)) return ovc;
+    EXPECT_TRUE(static_cast<bool>(baker::save_gltf(scene, gltf)));
+    auto r = run_overcast("bake " + quote(gltf) + " -o " + quote(ovc) + " --sky " + sky +
+                          " --spacing 1 --rays 128 --occlusion-rays 256 --bounces 3");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return ovc;
+  }
+  static std::string reference(const std::string& ovc, const std::string& gltf, const Case& c) {
+    const std::string out = dir() + c.name + "_" + c.view + "_ref.exr";
+    if (clitest::exists(out)) return out;
+    auto r = run_overcast("render " + quote(ovc) + " --scene " + quote(gltf) + " -o " + quote(out) +
+                          " --backend pathtrace --paths " + std::to_string(kPaths) + " --bounces 4 --size " + kSize +
+                          " --camera " + c.camera.arg());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return out;
+  }
+  static Figures measure(const std::string& ovc, const std::string& gltf, const Case& c, const std::string& mode,
+                         const std::string& backend = "cpu") {
+    const std::string ref = reference(ovc, gltf, c);
+    const std::string out = dir() + c.name + "_" + c.view + "_" + mode + "_" + backend + ".exr";
+    const std::string features = mode == "default" ? "all" : "-hybrid";
+    auto r = run_overcast("render " + quote(ovc) + " --scene " + quote(gltf) + " -o " + quote(out) + " --backend " +
+                          backend + " --features=" + features + " --size " + kSize + " --camera " + c.camera.arg());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    auto cmp = run_overcast("compare " + quote(out) + " " + quote(ref) + " --json --lit " + std::to_string(kLitGround));
+    EXPECT_EQ(cmp.exit_code, 0) << cmp.err;
+    const auto j = cmp.json();
+    Figures f;
+    if (!j.is_object()) return f;
+    f.mean_ours = j["mean_ours"].get<double>();
+    f.mean_ref = j["mean_reference"].get<double>();
+    f.block_rel = j["block_relative_error"].get<double>();
+    f.leak_ratio = j["leak_ratio"].get<double>();
+    f.bias = j["bias"].is_number() ? j["bias"].get<double>() : 0.0;
+    record(c, mode, f);
+    return f;
+  }
+  static void record(const Case& c, const std::string& mode, const Figures& f) {
+    char line[512];
+    std::snprintf(line, sizeof line, "| %s | %s | %s | %.4f | %.4f | %.1f%% | %.3f | %.2f%% |\n", c.name.c_str(),
+                  c.view.c_str(), mode.c_str(), f.mean_ours, f.mean_ref, f.mean_ours / kLitGround * 100.0, f.block_rel,
+                  f.leak_ratio * 100.0);
+    // One file per row: ctest runs every test in its own process; the table gathers them all.
+    const std::string root = std::string(OVERCAST_BINARY_DIR) + "/quality/";
+    std::ofstream(root + "rows/" + c.name + "_" + c.view + "_" + mode + ".md") << line;
+    std::vector<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(root + "rows")) names.push_back(e.path().string());
+    std::sort(names.begin(), names.end());
+    std::ofstream t(root + "quality_table.md");
+    t << "| scene | view | features | mean ours | mean reference | ours / lit ground | block-mean rel. error | "
+         "leak (of lit ground) |\n|---|---|---|---|---|---|---|---|\n";
+    for (const auto& n : names) t << clitest::read_text(n);
+  }
+  static void SetUpTestSuite() {
+    std::filesystem::create_directories(std::string(OVERCAST_BINARY_DIR) + "/quality/rows");
+  }
+};
+
+baker::Scene closed_room(float wall) {
+  baker::Scene s;
+  add_ground(s, 8.0f, 0.0f);
+  add_room(s, wall, false, 0.0f);
+  return s;
+}
+
+const Camera kInside{{-2.0f, 1.6f, -2.0f}, {3.0f, 1.0f, 3.0f}, 75.0f};
+const Camera kInsideWindow{{-2.5f, 1.6f, 1.5f}, {3.0f, 1.2f, -2.0f}, 75.0f};
+
+TEST_F(Quality, ClosedRoomThickWallsIsBlack) {
+  const auto ovc = bake("closed20", closed_room(0.2f), "uniform:1,1,1");
+  for (const std::string mode : {"default", "probes"}) {
+    const Figures f = measure(ovc, dir() + "closed20.gltf", {"closed20", "inside", kInside}, mode);
+    EXPECT_LE(f.mean_ref, 1e-4);
+    EXPECT_LE(f.mean_ours, 0.01 * kLitGround) << mode;
+  }
+}
+
+TEST_F(Quality, ClosedRoomThinWallsIsBlack) {
+  const auto ovc = bake("closed05", closed_room(0.05f), "uniform:1,1,1");
+  for (const std::string mode : {"default", "probes"}) {
+    const Figures f = measure(ovc, dir() + "closed05.gltf", {"closed05", "inside", kInside}, mode);
+    EXPECT_LE(f.mean_ref, 1e-4);
+    EXPECT_LE(f.mean_ours, 0.03 * kLitGround) << mode;
+  }
+}
+
+TEST_F(Quality, WindowRoom) {
+  baker::Scene s;
+  add_ground(s, 8.0f, 0.0f);
+  add_room(s, 0.2f, true, 0.0f);
+  const auto ovc = bake("window", s, "uniform:1,1,1");
+  for (const std::string mode : {"default", "probes"}) {
+    const Figures f = measure(ovc, dir() + "window.gltf", {"window", "inside", kInsideWindow}, mode);
+    EXPECT_LE(f.block_rel, 0.25) << mode;
+  }
+}
+
+TEST_F(Quality, WindowRoomSplitFaces) {
+  baker::Scene s;
+  add_ground(s, 8.0f, 0.5f);
+  add_room(s, 0.2f, true, 0.5f);
+  const auto ovc = bake("window_split", s, "uniform:1,1,1");
+  for (const std::string mode : {"default", "probes"}) {
+    const Figures f = measure(ovc, dir() + "window_split.gltf", {"window_split", "inside", kInsideWindow}, mode);
+    EXPECT_LE(f.block_rel, 0.25) << mode;
+  }
+}
+
+TEST_F(Quality, Portico) {
+  baker::Scene s;
+  add_ground(s, 8.0f, 1.0f);
+  add_portico(s);
+  const auto ovc = bake("portico", s, "uniform:1,1,1");
+  for (const std::string mode : {"default", "probes"}) {
+    const Figures f = measure(ovc, dir() + "portico.gltf", {"portico", "outside", {{7.0f, 2.0f, 5.0f}, {0, 1.2f, 0}, 60}}, mode);
+    EXPECT_LE(f.block_rel, 0.10) << mode;
+  }
+}
+
+TEST_F(Quality, OpenPlane) {
+  baker::Scene s;
+  add_ground(s, 8.0f, 1.0f);
+  const auto ovc = bake("plane", s, "uniform:1,1,1");
+  for (const std::string mode : {"default", "probes"}) {
+    const Figures f = measure(ovc, dir() + "plane.gltf", {"plane", "above", {{0, 3, 5}, {0, 0, 0}, 60}}, mode);
+    EXPECT_LE(f.block_rel, 0.03) << mode;
+  }
+}
+
+TEST_F(Quality, DemoCourtyard) {
+  const std::string d = dir() + "demo/";
+  if (!clitest::exists(d + "demo.ovc")) {
+    auto r = run_overcast("demo --out " + quote(d) + " --no-render --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  for (const std::string mode : {"default", "probes"}) {
+    const Figures f = measure(d + "demo.ovc", d + "demo_scene.gltf",
+                              {"demo", "courtyard", {{-3.0f, 1.7f, 9.0f}, {4.0f, 1.2f, 0.0f}, 60}}, mode);
+    EXPECT_LE(f.block_rel, 0.15) << mode;
+  }
+}
+
+}  // namespace
+}  // namespace overcast::test

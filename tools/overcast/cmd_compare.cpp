@@ -1,0 +1,116 @@
+// overcast compare OURS.exr REFERENCE.exr [--block N] [--lit L] [--json]
+// How far a rendered view is from its reference (typically `render --backend pathtrace` of the
+// same camera): mean and block-mean relative error, bias, and the leak (light where the reference
+// is dark). Figures are defined in tools_compare.hpp. Exit 0 compared, 2 bad input.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_common.hpp"
+#include "tools_compare.hpp"
+
+#if OVERCAST_HAVE_VULKAN  // EXR reading lives with the renderers
+#include "overcast/vulkan/image_io.hpp"
+#endif
+
+namespace overcast::cli {
+#if OVERCAST_HAVE_VULKAN
+namespace {
+
+constexpr const char* kCommand = "compare";
+
+struct CompareArgs {
+  std::string ours, reference;
+  std::uint32_t block = 8;
+  double lit = 0.0;
+  bool json = false;
+};
+
+int run_compare(const CompareArgs& a) {
+  if (a.block < 1 || a.block > 4096) {
+    print_error(kCommand, "--block must be 1..4096");
+    return kExitBadInput;
+  }
+  if (!(a.lit >= 0.0)) {
+    print_error(kCommand, "--lit must be >= 0");
+    return kExitBadInput;
+  }
+  auto ours = vulkan::read_exr(a.ours);
+  if (!ours) {
+    print_error(kCommand, a.ours + ": " + ours.error().message);
+    return kExitBadInput;
+  }
+  auto ref = vulkan::read_exr(a.reference);
+  if (!ref) {
+    print_error(kCommand, a.reference + ": " + ref.error().message);
+    return kExitBadInput;
+  }
+  tools::CompareOptions opt;
+  opt.block = a.block;
+  opt.lit = a.lit;
+  tools::CompareResult r;
+  std::string error;
+  if (!tools::compare_images({ours->width, ours->height, ours->rgba}, {ref->width, ref->height, ref->rgba}, opt, r,
+                             error)) {
+    print_error(kCommand, a.ours + " vs " + a.reference + ": " + error);
+    return kExitBadInput;
+  }
+  if (a.json) {
+    nlohmann::json j;
+    j["ours"] = a.ours;
+    j["reference"] = a.reference;
+    j["compared_pixels"] = r.compared;
+    j["coverage_mismatch_pixels"] = r.coverage_mismatch;
+    j["mean_ours"] = r.mean_ours;
+    j["mean_reference"] = r.mean_reference;
+    j["bias"] = std::isfinite(r.bias) ? nlohmann::json(r.bias) : nlohmann::json(nullptr);  // null: reference black
+    j["mean_relative_error"] = r.mean_relative;
+    j["block_relative_error"] = r.block_relative;
+    j["max_block_relative_error"] = r.max_block_relative;
+    j["block"] = a.block;
+    j["lit"] = r.lit;
+    j["dark_blocks"] = r.dark_blocks;
+    j["leak"] = r.leak;
+    j["leak_ratio"] = r.leak_ratio;
+    j["worst_leak_pixel"] = {r.worst_leak_x, r.worst_leak_y};
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("%s vs %s: %llu pixels (%llu coverage mismatches)\n", a.ours.c_str(), a.reference.c_str(),
+                static_cast<unsigned long long>(r.compared), static_cast<unsigned long long>(r.coverage_mismatch));
+    std::printf("  mean radiance   ours %.5g, reference %.5g, bias %+.1f%%\n", r.mean_ours, r.mean_reference,
+                r.bias * 100.0);
+    std::printf("  relative error  per pixel %.3f, block mean (%ux%u) %.3f, worst block %.3f\n", r.mean_relative,
+                a.block, a.block, r.block_relative, r.max_block_relative);
+    std::printf("  leak            %.5g over %llu dark blocks (%.2f%% of lit %.5g), worst at pixel %u,%u\n", r.leak,
+                static_cast<unsigned long long>(r.dark_blocks), r.leak_ratio * 100.0, r.lit, r.worst_leak_x,
+                r.worst_leak_y);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void register_compare(CLI::App& app, CommandContext& ctx) {
+  auto args = std::make_shared<CompareArgs>();
+  CLI::App* sub = app.add_subcommand("compare", "Compare a rendered EXR with its path-traced reference");
+  sub->add_option("ours", args->ours, "the rendered view (EXR)")->required();
+  sub->add_option("reference", args->reference, "the reference of the same camera (EXR)")->required();
+  sub->add_option("--block", args->block, "block side in pixels for the block-mean error (default 8)");
+  sub->add_option("--lit", args->lit,
+                  "radiance of lit surfaces for the leak figure (default: the reference's mean)");
+  sub->add_flag("--json", args->json, "print the figures as JSON");
+  sub->callback([&ctx, args] { ctx.exit_code = run_compare(*args); });
+}
+
+#else
+
+void register_compare(CLI::App& app, CommandContext& ctx) {
+  register_unavailable(app, ctx, "compare", "Compare a rendered EXR with its reference (needs OVERCAST_VULKAN=ON)");
+}
+
+#endif
+
+}  // namespace overcast::cli
