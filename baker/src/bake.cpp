@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <thread>
@@ -97,6 +98,27 @@ std::string metadata_json(const Scene& scene, const Sky& sky, const BakeSettings
   // The thread count is left out on purpose: it must not change the file.
   j["settings"] = st;
   return j.dump(2);
+}
+
+/// Fraction of the hits of `rays` hemisphere rays from p (normal n) that meet back faces: a
+/// vertex whose sample point lies inside other geometry (a floor corner under a wall) sees the
+/// insides of that geometry.
+float back_face_fraction(const Tracer& tr, const glm::vec3& p, const glm::vec3& n, std::uint32_t rays) {
+  glm::vec3 t = std::abs(n.x) > 0.5f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
+  t = glm::normalize(glm::cross(n, t));
+  const glm::vec3 b = glm::cross(n, t);
+  const glm::vec3 o = p + n * (tr.surface_offset() * 10.0f);
+  std::uint32_t hits = 0, back = 0;
+  for (std::uint32_t i = 0; i < rays; ++i) {
+    const float z = 1.0f - (static_cast<float>(i) + 0.5f) / static_cast<float>(rays);  // uniform over the hemisphere
+    const float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+    const float phi = 2.39996323f * static_cast<float>(i);  // golden angle
+    const RayHit h = tr.intersect(o, glm::normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + n * z),
+                                  std::numeric_limits<float>::infinity());
+    hits += h.hit ? 1u : 0u;
+    back += h.hit && h.back_face ? 1u : 0u;
+  }
+  return hits ? static_cast<float>(back) / static_cast<float>(hits) : 0.0f;
 }
 
 bool buried(const ProbeTrace& t, float threshold) { return t.hit_fraction > 0.0f && t.back_face_fraction > threshold; }
@@ -260,13 +282,50 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       }
       for (glm::vec3& n : fn) n = glm::length(n) > 0.0f ? glm::normalize(n) : glm::vec3(0.0f, 1.0f, 0.0f);
     }
+    // Where a vertex lies inside other geometry (meshes that intersect: a floor running under a
+    // wall), its lighting is sampled from the open side: the point moves toward the centroid of
+    // its largest adjacent triangle until its rays stop meeting back faces.
+    std::vector<std::vector<glm::vec3>> toward(scene.meshes.size());
+    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+      const MeshInstance& mesh = scene.meshes[m];
+      auto& tw = toward[m];
+      tw.assign(mesh.positions.size(), glm::vec3(0.0f));
+      std::vector<float> best(mesh.positions.size(), -1.0f);
+      for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+        if (a >= tw.size() || b >= tw.size() || c >= tw.size()) continue;
+        const float area = glm::length(glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]));
+        const glm::vec3 centroid = (mesh.positions[a] + mesh.positions[b] + mesh.positions[c]) / 3.0f;
+        for (std::uint32_t v : {a, b, c}) {
+          if (area > best[v]) {
+            best[v] = area;
+            tw[v] = centroid;
+          }
+        }
+      }
+      for (std::size_t v = 0; v < tw.size(); ++v)
+        if (best[v] < 0.0f) tw[v] = mesh.positions[v];
+    }
+    constexpr std::uint32_t kBuriedTestRays = 32;
     auto v_ok = run_phase("vertices", vertex_total, [&](std::size_t g) -> std::uint64_t {
       const MeshInstance& mesh = scene.meshes[owner[g]];
       const std::size_t k = g - first_vertex[owner[g]];
       const glm::vec3 n = fallback_normals[owner[g]].empty() ? mesh.normals[k] : fallback_normals[owner[g]][k];
       std::uint64_t rays = 0;
+      glm::vec3 sample = mesh.positions[k];
+      float best_fraction = 2.0f;
+      for (float step : {0.0f, 0.05f, 0.15f, 0.3f, 0.5f, 0.75f}) {
+        const glm::vec3 q = mesh.positions[k] + (toward[owner[g]][k] - mesh.positions[k]) * step;
+        const float f = back_face_fraction(tr, q, n, kBuriedTestRays);
+        rays += kBuriedTestRays;
+        if (f < best_fraction) {
+          best_fraction = f;
+          sample = q;
+        }
+        if (f <= s.buried_back_face_fraction) break;
+      }
       const codec::Sh3Rgb incoming =
-          tr.trace_surface(mesh.positions[k], n, s.rays, s.bounces, stream_id(s.seed, kPhaseVertices, g), &rays);
+          tr.trace_surface(sample, n, s.rays, s.bounces, stream_id(s.seed, kPhaseVertices, g), &rays);
       const codec::DominantLight light = codec::sh3_extract_dominant(incoming);
       const codec::Sh3Rgb ambient = codec::sh3_remove_light(incoming, light);
       codec::VertexLuminance v;

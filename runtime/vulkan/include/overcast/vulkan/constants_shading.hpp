@@ -22,7 +22,7 @@ inline constexpr float kDominantLeastSquares = 0.873337567f;
 inline constexpr float kOcclusionBand = 0.1f;
 /// Static geometry samples its probes this far off the surface along the normal (metres): the
 /// probes behind a thin wall are then farther than those in front of it.
-inline constexpr float kStaticNormalBias = 0.1f;
+inline constexpr float kStaticNormalBias = 0.5f;
 /// The runtime's probe weights (runtime/lighting.hpp, checked equal there): neighbours used,
 /// orientation floor, and the weight sum below which the nearest probe alone is used.
 inline constexpr std::uint32_t kProbeNeighborsUsed = 10u;
