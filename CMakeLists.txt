@@ -63,11 +63,15 @@ target_include_directories(overcast_version INTERFACE
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-# Dependency rule: codec <- format <- baker, runtime <- tools.
+# Dependency rule: codec <- format <- baker, runtime <- render <- vulkan <- tools.
 add_subdirectory(codec)
 add_subdirectory(format)
 add_subdirectory(baker)
 add_subdirectory(runtime)
+add_subdirectory(render)
+if(OVERCAST_VULKAN)
+  add_subdirectory(runtime/vulkan)
+endif()
 add_subdirectory(tools)
 
 if(OVERCAST_BUILD_TESTS)

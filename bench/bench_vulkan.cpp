@@ -28,6 +28,7 @@
 namespace {
 
 using namespace overcast::vulkan;
+using namespace overcast::render;
 
 std::unique_ptr<Renderer> make(bool host_import) {
   VulkanOptions o;

@@ -7,7 +7,7 @@ target_include_directories(overcast PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/overcast
 # symbols, and the first library that provides them wins (see baker/CMakeLists.txt).
 target_link_libraries(overcast PRIVATE
   TinyGLTF::TinyGLTF
-  overcast::codec overcast::format overcast::baker overcast::runtime
+  overcast::codec overcast::format overcast::baker overcast::runtime overcast::render
   $<$<BOOL:${OVERCAST_VULKAN}>:overcast::vulkan>
   CLI11::CLI11 nlohmann_json::nlohmann_json overcast_warnings)
 target_compile_definitions(overcast PRIVATE OVERCAST_HAVE_VULKAN=$<BOOL:${OVERCAST_VULKAN}>)

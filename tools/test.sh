@@ -3,6 +3,7 @@
 #   tools/test.sh                 the default suite (build/)
 #   OVERCAST_SANITIZE=1 tools/test.sh   the same under ASan+UBSan (build-asan/)
 #   OVERCAST_TSAN=1 tools/test.sh       the streaming tests under ThreadSanitizer (build-tsan/)
+#   OVERCAST_NOVULKAN=1 tools/test.sh   the suite of a build without the Vulkan backend (build-novk/)
 #   OVERCAST_LONG=1 tools/test.sh       also the long fuzz/soak tests (label "long")
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -20,6 +21,9 @@ fi
 if [ "${OVERCAST_TSAN:-0}" = 1 ]; then
   build=build-tsan; flags+=(-DOVERCAST_TSAN=ON -DOVERCAST_BUILD_BENCH=OFF -DOVERCAST_VULKAN=OFF)
   label_args=(-L tsan)
+fi
+if [ "${OVERCAST_NOVULKAN:-0}" = 1 ]; then
+  build=build-novk; flags+=(-DOVERCAST_VULKAN=OFF -DOVERCAST_BUILD_BENCH=OFF)
 fi
 [ "${OVERCAST_LONG:-0}" = 1 ] && label_args=()
 

@@ -12,7 +12,7 @@ file(GLOB OVERCAST_CONSTANT_HEADERS CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/codec/include/overcast/codec/constants_*.hpp)
 list(SORT OVERCAST_CONSTANT_HEADERS)
 list(APPEND OVERCAST_CONSTANT_HEADERS
-  ${CMAKE_CURRENT_SOURCE_DIR}/include/overcast/vulkan/constants_shading.hpp)
+  ${PROJECT_SOURCE_DIR}/render/include/overcast/render/constants_shading.hpp)
 list(JOIN OVERCAST_CONSTANT_HEADERS "|" constant_inputs)
 set(constants_glsl ${OVERCAST_SHADER_GEN_DIR}/glsl/overcast_constants.glsl)
 add_custom_command(
@@ -50,9 +50,9 @@ endforeach()
 add_custom_target(overcast_vulkan_shaders DEPENDS ${spv_files} ${inc_files})
 set_property(GLOBAL PROPERTY OVERCAST_VULKAN_SPIRV ${spv_files})
 
-overcast_add_module(NAME vulkan DEPENDS codec format runtime
+overcast_add_module(NAME vulkan DEPENDS codec format runtime render
   PUBLIC_LIBS glm::glm
-  PRIVATE_LIBS Vulkan::Vulkan OpenEXR::OpenEXR PkgConfig::STB)
+  PRIVATE_LIBS Vulkan::Vulkan)
 add_dependencies(overcast_vulkan overcast_vulkan_shaders)
 target_include_directories(overcast_vulkan PRIVATE ${OVERCAST_SHADER_GEN_DIR}/spv)
 # Vulkan structs are initialized as `VkFooInfo info{VK_STRUCTURE_TYPE_FOO}` (the rest zeroed),

@@ -293,6 +293,7 @@ TEST_F(Quality, DemoCourtyard) {
     check(c, mode, measure(d + "demo.ovc", d + "demo_scene.gltf", c, mode), false, 0.15, 0.15);
 }
 
+#if OVERCAST_HAVE_VULKAN
 // The two backends shade the same per-pixel probe model: the Vulkan image of every mode matches
 // the CPU image. The target is 1e-3 relative; today the image means differ by 0.2%
 // (probes only) and 0.8% (default): pixel positions rounded differently on the two paths move a
@@ -321,6 +322,8 @@ TEST_F(Quality, VulkanMatchesCpu) {
     EXPECT_LE(j["block_relative_error"].get<double>(), 0.02) << features;
   }
 }
+
+#endif  // OVERCAST_HAVE_VULKAN
 
 }  // namespace
 }  // namespace overcast::test

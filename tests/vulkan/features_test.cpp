@@ -4,11 +4,12 @@
 
 #include <functional>
 
-#include "overcast/vulkan/shading_model.hpp"
+#include "overcast/render/shading_model.hpp"
 #include "test_scenes.hpp"
 #include "vulkan_test_util.hpp"
 
 namespace overcast::vulkan {
+using namespace overcast::render;  // NOLINT: the backends implement the render module
 namespace {
 
 // Renders `scene` with `features` on every available backend.

@@ -5,10 +5,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "overcast/vulkan/image_io.hpp"
+#include "overcast/render/image_io.hpp"
 #include "overcast/vulkan/vulkan_backend.hpp"
 
 namespace overcast::vulkan {
+using namespace overcast::render;  // NOLINT: the backends implement the render module
 namespace {
 
 std::string tmp_dir() {

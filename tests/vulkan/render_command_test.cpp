@@ -11,12 +11,13 @@
 #include <string>
 #include <vector>
 
-#include "overcast/vulkan/image_io.hpp"
+#include "overcast/render/image_io.hpp"
 #include "overcast/vulkan/vulkan_backend.hpp"
 #include "test_scenes.hpp"
 #include "vulkan_test_util.hpp"
 
 namespace overcast::vulkan {
+using namespace overcast::render;  // NOLINT: the backends implement the render module
 namespace {
 
 namespace fs = std::filesystem;

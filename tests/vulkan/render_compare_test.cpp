@@ -11,6 +11,7 @@
 #include "vulkan_test_util.hpp"
 
 namespace overcast::vulkan {
+using namespace overcast::render;  // NOLINT: the backends implement the render module
 namespace {
 
 constexpr double kTolAbs = 2e-3, kTolRel = 0.01, kMaxOutlierFraction = 0.01;

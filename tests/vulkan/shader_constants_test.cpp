@@ -11,9 +11,10 @@
 
 #include "overcast/codec/constants_occlusion.hpp"
 #include "overcast/codec/constants_probe_sh.hpp"
-#include "overcast/vulkan/constants_shading.hpp"
+#include "overcast/render/constants_shading.hpp"
 
 namespace overcast::vulkan {
+using namespace overcast::render;  // NOLINT: the backends implement the render module
 namespace {
 
 std::map<std::string, std::string> parse_glsl_constants(const std::string& text) {

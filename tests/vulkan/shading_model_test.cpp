@@ -9,11 +9,12 @@
 #include "overcast/codec/probe_record.hpp"
 #include "overcast/codec/sh_ops.hpp"
 #include "overcast/runtime/lighting.hpp"
-#include "overcast/vulkan/constants_shading.hpp"
-#include "overcast/vulkan/shading_model.hpp"
+#include "overcast/render/constants_shading.hpp"
+#include "overcast/render/shading_model.hpp"
 #include "test_scenes.hpp"
 
 namespace overcast::vulkan {
+using namespace overcast::render;  // NOLINT: the backends implement the render module
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;

@@ -7,9 +7,10 @@
 #include <glm/geometric.hpp>
 
 #include "overcast/codec/sh.hpp"
-#include "overcast/vulkan/renderer.hpp"
+#include "overcast/render/renderer.hpp"
 
 namespace overcast::vulkan::test {
+using namespace overcast::render;  // NOLINT: the backends implement the render module
 
 /// Radiance SH of a uniform sky of radiance `sky` plus a normalized directional light of
 /// intensity `light` from unit direction d: (16 pi / 17) light y(d) (facts.md section 3).

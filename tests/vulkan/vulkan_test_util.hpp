@@ -11,6 +11,7 @@
 #include "overcast/vulkan/vulkan_backend.hpp"
 
 namespace overcast::vulkan::test {
+using namespace overcast::render;  // NOLINT: the backends implement the render module
 
 /// A Vulkan renderer with validation on, or nullptr after GTEST_SKIP when the machine has no
 /// Vulkan device at all. Any other failure is a test failure.

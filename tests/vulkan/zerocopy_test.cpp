@@ -19,6 +19,7 @@
 #include "vulkan_test_util.hpp"
 
 namespace overcast::vulkan {
+using namespace overcast::render;  // NOLINT: the backends implement the render module
 namespace {
 
 namespace fs = std::filesystem;

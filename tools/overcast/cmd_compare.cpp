@@ -12,12 +12,9 @@
 #include "cli_common.hpp"
 #include "tools_compare.hpp"
 
-#if OVERCAST_HAVE_VULKAN  // EXR reading lives with the renderers
-#include "overcast/vulkan/image_io.hpp"
-#endif
+#include "overcast/render/image_io.hpp"
 
 namespace overcast::cli {
-#if OVERCAST_HAVE_VULKAN
 namespace {
 
 constexpr const char* kCommand = "compare";
@@ -38,12 +35,12 @@ int run_compare(const CompareArgs& a) {
     print_error(kCommand, "--lit must be >= 0");
     return kExitBadInput;
   }
-  auto ours = vulkan::read_exr(a.ours);
+  auto ours = render::read_exr(a.ours);
   if (!ours) {
     print_error(kCommand, a.ours + ": " + ours.error().message);
     return kExitBadInput;
   }
-  auto ref = vulkan::read_exr(a.reference);
+  auto ref = render::read_exr(a.reference);
   if (!ref) {
     print_error(kCommand, a.reference + ": " + ref.error().message);
     return kExitBadInput;
@@ -104,13 +101,5 @@ void register_compare(CLI::App& app, CommandContext& ctx) {
   sub->add_flag("--json", args->json, "print the figures as JSON");
   sub->callback([&ctx, args] { ctx.exit_code = run_compare(*args); });
 }
-
-#else
-
-void register_compare(CLI::App& app, CommandContext& ctx) {
-  register_unavailable(app, ctx, "compare", "Compare a rendered EXR with its reference (needs OVERCAST_VULKAN=ON)");
-}
-
-#endif
 
 }  // namespace overcast::cli

@@ -19,7 +19,7 @@
 #include "overcast/baker/tracer.hpp"
 #include "overcast/codec/sh.hpp"
 #include "overcast/runtime/world.hpp"
-#include "overcast/vulkan/image_io.hpp"
+#include "overcast/render/image_io.hpp"
 #include "tools_audit.hpp"
 #include "tools_budget.hpp"
 
@@ -189,8 +189,8 @@ int run_demo(const DemoArgs& a) {
       skipped.push_back("render: " + r.error().message);
     } else {
       const std::string exr = dir + "demo.exr", png = dir + "demo.png";
-      auto we = vulkan::write_exr(exr, r->image);
-      auto wp = vulkan::write_png(png, r->image, 1.0f);
+      auto we = render::write_exr(exr, r->image);
+      auto wp = render::write_png(png, r->image, 1.0f);
       if (!we || !wp) {
         print_error(kCmd, "cannot write the images: " + (we ? wp.error().message : we.error().message));
         return kExitFailure;

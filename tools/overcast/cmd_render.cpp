@@ -21,20 +21,19 @@
 
 #include "cli_common.hpp"
 
-#if OVERCAST_HAVE_VULKAN  // the renderer (both backends) lives in the vulkan module
 #include "overcast/baker/reference.hpp"
 #include "overcast/baker/scene.hpp"
 #include "overcast/baker/sky.hpp"
 #include "overcast/codec/vertex_luminance.hpp"
 #include "overcast/format/container.hpp"
 #include "overcast/format/lighting.hpp"
-#include "overcast/vulkan/image_io.hpp"
-#include "overcast/vulkan/renderer.hpp"
+#include "overcast/render/image_io.hpp"
+#include "overcast/render/renderer.hpp"
+#if OVERCAST_HAVE_VULKAN
 #include "overcast/vulkan/vulkan_backend.hpp"
 #endif
 
 namespace overcast::cli {
-#if OVERCAST_HAVE_VULKAN
 namespace {
 
 constexpr const char* kCommand = "render";
@@ -83,7 +82,7 @@ int fail(int code, const std::string& message) {
 
 /// The reference view of the same request: the bake's sky (or --sky), the baker's tracer.
 int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker::Scene& scene,
-                  const vulkan::RenderRequest& req) {
+                  const render::RenderRequest& req) {
   std::string sky_spec = a.sky;
   if (sky_spec.empty()) {
     const auto meta = nlohmann::json::parse(bake.metadata_json, nullptr, false);
@@ -108,11 +107,11 @@ int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker
   });
   progress.finish();
   if (!ref) return fail(kExitBadInput, format::to_string(ref.error()));
-  vulkan::Image image;
+  render::Image image;
   image.width = ref->width;
   image.height = ref->height;
   image.rgba = std::move(ref->rgba);
-  if (auto ok = vulkan::write_image(a.output, image, a.exposure); !ok) return fail(kExitFailure, ok.error().message);
+  if (auto ok = render::write_image(a.output, image, a.exposure); !ok) return fail(kExitFailure, ok.error().message);
   if (a.json) {
     nlohmann::json j;
     j["output"] = a.output;
@@ -136,10 +135,10 @@ int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker
 
 int run_render(const RenderArgs& a) {
   // Arguments first: nothing is read before they are known to be good.
-  vulkan::RenderRequest req;
+  render::RenderRequest req;
   if (!parse_size(a.size, req.width, req.height))
     return fail(kExitBadInput, "--size '" + a.size + "' must be WxH with 1..8192 pixels per side");
-  auto features = vulkan::Features::parse(a.features);
+  auto features = render::Features::parse(a.features);
   if (!features) return fail(kExitBadInput, "--features: " + features.error().message);
   req.features = *features;
   const bool pathtrace = a.backend == "pathtrace";
@@ -165,10 +164,10 @@ int run_render(const RenderArgs& a) {
   if (!container) return fail(kExitBadInput, a.file + ": " + format::to_string(container.error()));
   auto bake = format::read_bake(*container);
   if (!bake) return fail(kExitBadInput, a.file + ": " + format::to_string(bake.error()));
-  vulkan::Scene scene;
+  render::Scene scene;
   // The records go to the renderer as stored: the atlas corners are then weighted and blended by
   // the runtime (runtime::probe_weights / blend_probes), exactly like `overcast sample`.
-  vulkan::ProbeRecords& rec = scene.lighting.records;
+  render::ProbeRecords& rec = scene.lighting.records;
   rec.positions = bake->probes;
   rec.sh = bake->probe_sh;
   rec.occlusion = bake->occlusion;
@@ -207,7 +206,7 @@ int run_render(const RenderArgs& a) {
   std::size_t hybrid_meshes = 0;
   for (const auto& inst : gltf->meshes) {
     if (inst.indices.empty()) continue;
-    vulkan::Mesh m;
+    render::Mesh m;
     m.positions = inst.positions;
     m.normals = inst.normals;
     m.indices = inst.indices;
@@ -222,7 +221,7 @@ int run_render(const RenderArgs& a) {
     if (a.probe_lighting == "pixel") {
       m.per_pixel_probes = true;  // static level geometry: the probes around each pixel
     } else {                      // the dynamic-object scheme: one atlas block over the mesh's bounds
-      vulkan::AtlasBox box;
+      render::AtlasBox box;
       box.center = (mlo + mhi) * 0.5f;
       box.half_extent = glm::max((mhi - mlo) * 0.5f, glm::vec3(0.05f));
       m.atlas_box = static_cast<std::uint32_t>(scene.lighting.boxes.size());
@@ -239,7 +238,7 @@ int run_render(const RenderArgs& a) {
   }
   if (scene.meshes.empty()) return fail(kExitBadInput, a.scene + ": no triangles to render");
   if (!sun.empty()) {
-    scene.lighting.direct.kind = vulkan::DirectLight::Kind::kDirectional;
+    scene.lighting.direct.kind = render::DirectLight::Kind::kDirectional;
     scene.lighting.direct.direction = glm::normalize(glm::vec3(sun[0], sun[1], sun[2]));
     scene.lighting.direct.irradiance = glm::vec3(sun[3]);
   }
@@ -258,26 +257,30 @@ int run_render(const RenderArgs& a) {
   const float extent = std::max(glm::length(hi - lo), 1.0f);
   req.camera.z_near = std::max(extent * 1e-4f, 1e-3f);
   req.camera.z_far = extent * 100.0f;
-  if (auto ok = vulkan::validate_request(req); !ok) return fail(kExitBadInput, ok.error().message);
+  if (auto ok = render::validate_request(req); !ok) return fail(kExitBadInput, ok.error().message);
   if (pathtrace) return run_pathtrace(a, *bake, *gltf, req);
 
-  std::unique_ptr<vulkan::Renderer> renderer;
+  std::unique_ptr<render::Renderer> renderer;
   if (a.backend == "cpu") {
-    renderer = vulkan::make_cpu_renderer();
+    renderer = render::make_cpu_renderer();
   } else {
+#if OVERCAST_HAVE_VULKAN
     vulkan::VulkanOptions vo;
     vo.device = a.device;
     vo.host_import = !a.no_host_import;
     auto r = vulkan::make_vulkan_renderer(vo);
     if (!r) return fail(kExitFailure, r.error().message + " (--backend cpu renders without Vulkan)");
     renderer = std::move(*r);
+#else
+    return fail(kExitFailure, "this build has no Vulkan backend (built with OVERCAST_VULKAN=OFF); use --backend cpu");
+#endif
   }
   if (auto ok = renderer->set_scene(scene); !ok) return fail(kExitBadInput, a.scene + ": " + ok.error().message);
   auto image = renderer->render(req);
-  if (!image) return fail(image.error().code == vulkan::ErrorCode::kInvalidArgument ? kExitBadInput : kExitFailure,
+  if (!image) return fail(image.error().code == render::ErrorCode::kInvalidArgument ? kExitBadInput : kExitFailure,
                           image.error().message);
-  if (auto ok = vulkan::write_image(a.output, *image, a.exposure); !ok) return fail(kExitFailure, ok.error().message);
-  const vulkan::RenderStats st = renderer->stats();
+  if (auto ok = render::write_image(a.output, *image, a.exposure); !ok) return fail(kExitFailure, ok.error().message);
+  const render::RenderStats st = renderer->stats();
   if (a.json) {
     nlohmann::json j;
     j["output"] = a.output;
@@ -336,13 +339,5 @@ void register_render(CLI::App& app, CommandContext& ctx) {
                 "copy through staging buffers instead of importing mapped memory (VK_EXT_external_memory_host)");
   sub->callback([&ctx, args] { ctx.exit_code = run_render(*args); });
 }
-
-#else  // built with -DOVERCAST_VULKAN=OFF
-
-void register_render(CLI::App& app, CommandContext& ctx) {
-  register_unavailable(app, ctx, "render", "Render a scene with the baked lighting (needs OVERCAST_VULKAN=ON)");
-}
-
-#endif
 
 }  // namespace overcast::cli

@@ -23,11 +23,11 @@ format::Error err(const std::string& m) { return format::Error{format::ErrorCode
 format::Result<DemoRenderResult> render_bake(const format::BakeData& bake, const baker::Scene& scene,
                                              const glm::vec3& eye, const glm::vec3& target, std::uint32_t width,
                                              std::uint32_t height, const std::string& backend) {
-  vulkan::Scene vs;
+  render::Scene vs;
   const float max_distance = bake.layout.occlusion_max_distance;
   for (std::size_t i = 0; i < bake.probes.size(); ++i) {
     if ((bake.probes[i].flags & format::kProbeValid) == 0) continue;
-    vulkan::Probe p;
+    render::Probe p;
     p.position = glm::vec3(bake.probes[i].position[0], bake.probes[i].position[1], bake.probes[i].position[2]);
     p.radiance = codec::decode_probe_sh(bake.probe_sh[i]);
     if (i < bake.occlusion.size() && max_distance > 0.0f) {
@@ -41,7 +41,7 @@ format::Result<DemoRenderResult> render_bake(const format::BakeData& bake, const
   for (const auto& m : bake.meshes) streams[{m.gltf_node, m.gltf_mesh, m.gltf_primitive}] = &m;
   for (const auto& inst : scene.meshes) {
     if (inst.indices.empty()) continue;
-    vulkan::Mesh m;
+    render::Mesh m;
     m.positions = inst.positions;
     m.normals = inst.normals;
     m.indices = inst.indices;
@@ -51,7 +51,7 @@ format::Result<DemoRenderResult> render_bake(const format::BakeData& bake, const
       lo = glm::min(lo, p);
       hi = glm::max(hi, p);
     }
-    vulkan::AtlasBox box;
+    render::AtlasBox box;
     box.center = (lo + hi) * 0.5f;
     box.half_extent = glm::max((hi - lo) * 0.5f, glm::vec3(0.05f));
     m.atlas_box = static_cast<std::uint32_t>(vs.lighting.boxes.size());
@@ -65,7 +65,7 @@ format::Result<DemoRenderResult> render_bake(const format::BakeData& bake, const
     }
     vs.meshes.push_back(std::move(m));
   }
-  vulkan::RenderRequest req;
+  render::RenderRequest req;
   req.width = width;
   req.height = height;
   req.camera.eye = eye;
@@ -77,7 +77,7 @@ format::Result<DemoRenderResult> render_bake(const format::BakeData& bake, const
   req.background = glm::vec3(0.8f, 0.85f, 0.9f);
 
   DemoRenderResult out;
-  std::unique_ptr<vulkan::Renderer> renderer;
+  std::unique_ptr<render::Renderer> renderer;
 #if OVERCAST_HAVE_VULKAN
   if (backend != "cpu") {
     auto r = vulkan::make_vulkan_renderer();
@@ -93,7 +93,7 @@ format::Result<DemoRenderResult> render_bake(const format::BakeData& bake, const
   if (backend == "vulkan") return format::Error{format::ErrorCode::kIo, 0, "this build has no Vulkan backend"};
   if (backend != "cpu") out.fallback_reason = "this build has no Vulkan backend";
 #endif
-  if (!renderer) renderer = vulkan::make_cpu_renderer();
+  if (!renderer) renderer = render::make_cpu_renderer();
   if (auto ok = renderer->set_scene(vs); !ok) return err("set_scene: " + ok.error().message);
   auto image = renderer->render(req);
   if (!image) return err("render: " + image.error().message);

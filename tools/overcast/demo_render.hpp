@@ -9,13 +9,13 @@
 
 #include "overcast/baker/scene.hpp"
 #include "overcast/format/lighting.hpp"
-#include "overcast/vulkan/renderer.hpp"
+#include "overcast/render/renderer.hpp"
 
 namespace overcast::tools {
 
 struct DemoRenderResult {
-  vulkan::Image image;
-  vulkan::RenderStats stats;
+  render::Image image;
+  render::RenderStats stats;
   std::string fallback_reason;  ///< why the CPU backend was used ("" when Vulkan rendered)
 };
 

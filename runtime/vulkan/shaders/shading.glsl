@@ -1,4 +1,4 @@
-// The shading model of overcast/vulkan/shading_model.hpp, step for step (the CPU reference).
+// The shading model of overcast/render/shading_model.hpp, step for step (the CPU reference).
 #ifndef OVERCAST_SHADING_GLSL
 #define OVERCAST_SHADING_GLSL
 

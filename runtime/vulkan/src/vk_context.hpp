@@ -9,6 +9,11 @@
 
 #include "overcast/vulkan/vulkan_backend.hpp"
 
+namespace overcast::vulkan {
+// The backend implements the render module's interface: its types are used unqualified here.
+using namespace overcast::render;  // NOLINT(google-build-using-namespace)
+}  // namespace overcast::vulkan
+
 namespace overcast::vulkan::detail {
 
 std::string vk_error(const char* call, VkResult r);

@@ -5,7 +5,7 @@
 #include <glm/vec3.hpp>
 
 #include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/vulkan/constants_shading.hpp"
+#include "overcast/render/constants_shading.hpp"
 
 namespace overcast::vulkan::detail {
 

@@ -6,11 +6,11 @@
 #include <bit>
 #include <cstring>
 
-#include "frame.hpp"
+#include "overcast/render/frame.hpp"
 #include "overcast/codec/occlusion.hpp"
 #include "overcast/codec/probe_record.hpp"
-#include "overcast/vulkan/constants_shading.hpp"
-#include "overcast/vulkan/shading_model.hpp"
+#include "overcast/render/constants_shading.hpp"
+#include "overcast/render/shading_model.hpp"
 #include "overcast/vulkan/vulkan_backend.hpp"
 #include "vk_context.hpp"
 #include "vk_pipelines.hpp"
@@ -284,7 +284,7 @@ class VulkanRenderer final : public Renderer {
     auto box_buf = host_buffer(bi.data(), bi.size() * sizeof(BoxInfo), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
     if (!box_buf) return box_buf.error();
     box_info_ = *box_buf;
-    if (auto r = create_atlas(detail::atlas_extent(scene.lighting.boxes.size())); !r) return r;
+    if (auto r = create_atlas(render::detail::atlas_extent(scene.lighting.boxes.size())); !r) return r;
 
     stats_.upload_path = bytes == 0 ? "none" : (all_imported ? "host-import" : "staging");
     stats_.uploaded_bytes = bytes;
@@ -301,7 +301,7 @@ class VulkanRenderer final : public Renderer {
       if (auto r = create_targets(req.width, req.height); !r) return r.error();
     }
     if (descriptors_dirty_) update_descriptors();
-    const detail::Frame frame = detail::make_frame(req.camera, req.width, req.height);
+    const render::detail::Frame frame = render::detail::make_frame(req.camera, req.width, req.height);
     fill_atlas_staging(req.features.occlusion);
     fill_ubo(req, frame);
 
@@ -357,7 +357,7 @@ class VulkanRenderer final : public Renderer {
     return {};
   }
 
-  Result<void> create_atlas(detail::AtlasExtent e) {
+  Result<void> create_atlas(render::detail::AtlasExtent e) {
     atlas_extent_ = e;
     const VkDeviceSize texels = static_cast<VkDeviceSize>(e.width) * e.height * e.depth;
     for (auto& img : atlas_) {
@@ -376,7 +376,7 @@ class VulkanRenderer final : public Renderer {
   // The atlas is rebuilt every frame from the probes (8 corners per box): cheap, and the occlusion
   // switch changes it. Texture k holds floats 4k..4k+3 of the texel's 27 (coefficient-major RGB).
   void fill_atlas_staging(bool occlusion) {
-    const detail::AtlasExtent e = atlas_extent_;
+    const render::detail::AtlasExtent e = atlas_extent_;
     const std::size_t texels = static_cast<std::size_t>(e.width) * e.height * e.depth;
     auto* dst = static_cast<float*>(atlas_staging_.mapped);
     std::memset(dst, 0, texels * 16 * kAtlasTextures);
@@ -394,7 +394,7 @@ class VulkanRenderer final : public Renderer {
     }
   }
 
-  void fill_ubo(const RenderRequest& req, const detail::Frame& frame) {
+  void fill_ubo(const RenderRequest& req, const render::detail::Frame& frame) {
     auto* u = static_cast<FrameUbo*>(ubo_.mapped);
     std::memcpy(u->view_proj, &frame.view_proj[0][0], sizeof(u->view_proj));
     put3(u->eye, frame.eye);
@@ -518,7 +518,7 @@ class VulkanRenderer final : public Renderer {
     return b;
   }
 
-  Result<void> record(const RenderRequest& req, const detail::Frame& frame) {
+  Result<void> record(const RenderRequest& req, const render::detail::Frame& frame) {
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     OVERCAST_VK_TRY(vkResetCommandBuffer(cmd_, 0));
@@ -661,7 +661,7 @@ class VulkanRenderer final : public Renderer {
   Buffer records_;  ///< Scene::luminance_records, imported in place or staged
   std::vector<GpuMesh> meshes_;
   std::array<Image2D, kAtlasTextures> atlas_{};
-  detail::AtlasExtent atlas_extent_;
+  render::detail::AtlasExtent atlas_extent_;
   Image2D gpos_, gnrm_, glum_, depth_, out_;
   VkFramebuffer framebuffer_ = VK_NULL_HANDLE;
   std::uint32_t width_ = 0, height_ = 0;

@@ -8,9 +8,17 @@
 #include <string>
 #include <vector>
 
-#include "overcast/vulkan/renderer.hpp"
+#include "overcast/render/renderer.hpp"
+#include "overcast/render/result.hpp"
 
 namespace overcast::vulkan {
+
+// The renderer interface and its error type belong to the render module; the Vulkan backend
+// implements them.
+using render::Error;
+using render::ErrorCode;
+using render::Renderer;
+using render::Result;
 
 /// Environment variable naming the device index when VulkanOptions::device is -1.
 inline constexpr const char* kDeviceEnvVar = "OVERCAST_VULKAN_DEVICE";

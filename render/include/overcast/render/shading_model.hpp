@@ -11,9 +11,9 @@
 #include "overcast/codec/sh.hpp"
 #include "overcast/runtime/lighting.hpp"
 #include "overcast/runtime/probe_index.hpp"
-#include "overcast/vulkan/renderer.hpp"
+#include "overcast/render/renderer.hpp"
 
-namespace overcast::vulkan {
+namespace overcast::render {
 
 /// The SH3 triple-product tensor restricted to a second factor of bands 0-1 (all the
 /// hemisphere mask needs): kTripleMask[k][i][j] = integral of y_i y_j y_k, j in 0..3.
@@ -97,4 +97,4 @@ glm::vec3 box_local(const AtlasBox& box, const glm::vec3& p);
 /// Trilinear interpolation of the block at local coordinates t in [0, 1]^3.
 codec::Sh3Rgb sample_atlas_block(const AtlasBlock& block, const glm::vec3& t);
 
-}  // namespace overcast::vulkan
+}  // namespace overcast::render

@@ -8,9 +8,9 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
-#include "overcast/vulkan/renderer.hpp"
+#include "overcast/render/renderer.hpp"
 
-namespace overcast::vulkan::detail {
+namespace overcast::render::detail {
 
 struct Frame {
   glm::mat4 view_proj{1.0f};  ///< world -> Vulkan clip space (depth 0..1, +y down on screen)
@@ -40,4 +40,4 @@ struct AtlasExtent {
 };
 AtlasExtent atlas_extent(std::size_t blocks);
 
-}  // namespace overcast::vulkan::detail
+}  // namespace overcast::render::detail

@@ -9,12 +9,12 @@
 
 #include <glm/geometric.hpp>
 
-#include "frame.hpp"
-#include "overcast/vulkan/constants_shading.hpp"
-#include "overcast/vulkan/renderer.hpp"
-#include "overcast/vulkan/shading_model.hpp"
+#include "overcast/render/frame.hpp"
+#include "overcast/render/constants_shading.hpp"
+#include "overcast/render/renderer.hpp"
+#include "overcast/render/shading_model.hpp"
 
-namespace overcast::vulkan {
+namespace overcast::render {
 
 namespace {
 
@@ -254,4 +254,4 @@ class CpuRenderer final : public Renderer {
 
 std::unique_ptr<Renderer> make_cpu_renderer() { return std::make_unique<CpuRenderer>(); }
 
-}  // namespace overcast::vulkan
+}  // namespace overcast::render

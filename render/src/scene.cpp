@@ -6,10 +6,10 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/vulkan/constants_shading.hpp"
-#include "overcast/vulkan/renderer.hpp"
+#include "overcast/render/constants_shading.hpp"
+#include "overcast/render/renderer.hpp"
 
-namespace overcast::vulkan {
+namespace overcast::render {
 
 namespace {
 bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
@@ -173,4 +173,4 @@ Result<void> validate_request(const RenderRequest& r) {
   return {};
 }
 
-}  // namespace overcast::vulkan
+}  // namespace overcast::render

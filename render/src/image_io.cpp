@@ -1,4 +1,4 @@
-#include "overcast/vulkan/image_io.hpp"
+#include "overcast/render/image_io.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -30,7 +30,7 @@
 #include <stb_image_write.h>
 #pragma GCC diagnostic pop
 
-namespace overcast::vulkan {
+namespace overcast::render {
 
 namespace {
 
@@ -165,4 +165,4 @@ Result<Image> read_exr(const std::string& path) {
   }
 }
 
-}  // namespace overcast::vulkan
+}  // namespace overcast::render

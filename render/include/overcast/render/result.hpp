@@ -5,7 +5,7 @@
 #include <utility>
 #include <variant>
 
-namespace overcast::vulkan {
+namespace overcast::render {
 
 enum class ErrorCode {
   kNoDevice,         ///< no Vulkan driver or no device meeting the requirements
@@ -53,4 +53,4 @@ class [[nodiscard]] Result<void> {
   bool ok_ = true;
 };
 
-}  // namespace overcast::vulkan
+}  // namespace overcast::render

@@ -1,4 +1,4 @@
-#include "overcast/vulkan/shading_model.hpp"
+#include "overcast/render/shading_model.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,9 +10,9 @@
 #include "overcast/codec/sh_ops.hpp"
 #include "overcast/runtime/lighting.hpp"
 #include "overcast/runtime/probe_index.hpp"
-#include "overcast/vulkan/constants_shading.hpp"
+#include "overcast/render/constants_shading.hpp"
 
-namespace overcast::vulkan {
+namespace overcast::render {
 
 namespace {
 
@@ -310,4 +310,4 @@ codec::Sh3Rgb sample_atlas_block(const AtlasBlock& block, const glm::vec3& t) {
   return out;
 }
 
-}  // namespace overcast::vulkan
+}  // namespace overcast::render

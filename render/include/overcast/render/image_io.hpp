@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "overcast/vulkan/renderer.hpp"
+#include "overcast/render/renderer.hpp"
 
-namespace overcast::vulkan {
+namespace overcast::render {
 
 /// Linear -> display: exposure scale, Reinhard x / (1 + x) per channel, then the sRGB transfer
 /// curve, quantized to 8 bits with rounding. Non-finite and negative values map to 0.
@@ -25,4 +25,4 @@ Result<void> write_image(const std::string& path, const Image& image, float expo
 /// Reads an EXR written by write_exr (tests, tools); RGBA float.
 Result<Image> read_exr(const std::string& path);
 
-}  // namespace overcast::vulkan
+}  // namespace overcast::render

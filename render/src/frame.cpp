@@ -1,4 +1,4 @@
-#include "frame.hpp"
+#include "overcast/render/frame.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,9 +6,9 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "overcast/vulkan/constants_shading.hpp"
+#include "overcast/render/constants_shading.hpp"
 
-namespace overcast::vulkan::detail {
+namespace overcast::render::detail {
 
 Frame make_frame(const Camera& camera, std::uint32_t width, std::uint32_t height) {
   Frame f;
@@ -60,4 +60,4 @@ AtlasExtent atlas_extent(std::size_t blocks) {
   return e;
 }
 
-}  // namespace overcast::vulkan::detail
+}  // namespace overcast::render::detail

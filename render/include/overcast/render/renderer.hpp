@@ -20,9 +20,9 @@
 #include "overcast/codec/records.hpp"
 #include "overcast/codec/vertex_luminance.hpp"
 #include "overcast/format/lighting.hpp"
-#include "overcast/vulkan/result.hpp"
+#include "overcast/render/result.hpp"
 
-namespace overcast::vulkan {
+namespace overcast::render {
 
 /// An object-oriented box carrying one 2x2x2 block of the volumetric atlas: the lighting is
 /// interpolated from the probes at its 8 corners and trilinearly in between (the talk, section 3).
@@ -199,4 +199,4 @@ std::unique_ptr<Renderer> make_cpu_renderer();
 Result<void> validate_scene(const Scene& scene);
 Result<void> validate_request(const RenderRequest& request);
 
-}  // namespace overcast::vulkan
+}  // namespace overcast::render

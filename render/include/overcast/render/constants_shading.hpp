@@ -6,7 +6,7 @@
 
 #include <cstdint>
 
-namespace overcast::vulkan {
+namespace overcast::render {
 
 /// Dominant light projection scale: a unit light is (16 pi / 17) y(d) (facts.md section 3).
 inline constexpr float kDominantLightScale = 2.956793086f;
@@ -42,4 +42,4 @@ inline constexpr std::uint32_t kAtlasBlocksPerRow = 256u;
 /// RGBA textures holding the 27 SH3 RGB floats of a texel (7 x 4 = 28, the last unused).
 inline constexpr std::uint32_t kAtlasTextures = 7u;
 
-}  // namespace overcast::vulkan
+}  // namespace overcast::render

@@ -1,0 +1,5 @@
+# render: the renderer interface, the CPU backend, the scene checks, the shading model both
+# backends implement, and image I/O. Builds without Vulkan; runtime/vulkan is one backend of it.
+overcast_add_module(NAME render DEPENDS codec format runtime
+  PUBLIC_LIBS glm::glm
+  PRIVATE_LIBS OpenEXR::OpenEXR PkgConfig::STB)
