@@ -294,10 +294,9 @@ TEST_F(Quality, DemoCourtyard) {
 }
 
 #if OVERCAST_HAVE_VULKAN
-// The two backends shade the same per-pixel probe model: the Vulkan image of every mode matches
-// the CPU image. The target is 1e-3 relative; today the image means differ by 0.2%
-// (probes only) and 0.8% (default): pixel positions rounded differently on the two paths move a
-// sample across a probe's visibility step (dotted lines along wall-floor edges). Guard: 1%.
+// The two backends shade the same per-pixel probe model: every pixel of the Vulkan image is within
+// 1e-3 relative of the CPU image, except where the two rasterizers give a pixel to different
+// triangles (a silhouette or crease pixel: at most 0.1% of the image).
 TEST_F(Quality, VulkanMatchesCpu) {
   baker::Scene s;
   add_ground(s, 8.0f, 0.0f, -0.2f);
@@ -315,11 +314,10 @@ TEST_F(Quality, VulkanMatchesCpu) {
       ASSERT_EQ(r.exit_code, 0) << r.err;
       ++k;
     }
-    auto cmp = run_overcast("compare " + quote(outs[1]) + " " + quote(outs[0]) + " --json");
+    auto cmp = run_overcast("compare " + quote(outs[1]) + " " + quote(outs[0]) + " --json --tolerance 1e-3");
     ASSERT_EQ(cmp.exit_code, 0) << cmp.err;
     const auto j = cmp.json();
-    EXPECT_LE(std::abs(j["bias"].get<double>()), 1e-2) << features;
-    EXPECT_LE(j["block_relative_error"].get<double>(), 0.02) << features;
+    EXPECT_LE(j["pixels_over_tolerance"].get<double>(), 1e-3 * j["compared_pixels"].get<double>()) << features;
   }
 }
 

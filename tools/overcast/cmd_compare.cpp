@@ -23,12 +23,17 @@ struct CompareArgs {
   std::string ours, reference;
   std::uint32_t block = 8;
   double lit = 0.0;
+  double tolerance = 1e-3;
   bool json = false;
 };
 
 int run_compare(const CompareArgs& a) {
   if (a.block < 1 || a.block > 4096) {
     print_error(kCommand, "--block must be 1..4096");
+    return kExitBadInput;
+  }
+  if (!(a.tolerance > 0.0)) {
+    print_error(kCommand, "--tolerance must be > 0");
     return kExitBadInput;
   }
   if (!(a.lit >= 0.0)) {
@@ -48,6 +53,7 @@ int run_compare(const CompareArgs& a) {
   tools::CompareOptions opt;
   opt.block = a.block;
   opt.lit = a.lit;
+  opt.tolerance = a.tolerance;
   tools::CompareResult r;
   std::string error;
   if (!tools::compare_images({ours->width, ours->height, ours->rgba}, {ref->width, ref->height, ref->rgba}, opt, r,
@@ -65,6 +71,8 @@ int run_compare(const CompareArgs& a) {
     j["mean_reference"] = r.mean_reference;
     j["bias"] = std::isfinite(r.bias) ? nlohmann::json(r.bias) : nlohmann::json(nullptr);  // null: reference black
     j["mean_relative_error"] = r.mean_relative;
+    j["tolerance"] = a.tolerance;
+    j["pixels_over_tolerance"] = r.over_tolerance;
     j["block_relative_error"] = r.block_relative;
     j["max_block_relative_error"] = r.max_block_relative;
     j["block"] = a.block;
@@ -79,8 +87,9 @@ int run_compare(const CompareArgs& a) {
                 static_cast<unsigned long long>(r.compared), static_cast<unsigned long long>(r.coverage_mismatch));
     std::printf("  mean radiance   ours %.5g, reference %.5g, bias %+.1f%%\n", r.mean_ours, r.mean_reference,
                 r.bias * 100.0);
-    std::printf("  relative error  per pixel %.3f, block mean (%ux%u) %.3f, worst block %.3f\n", r.mean_relative,
-                a.block, a.block, r.block_relative, r.max_block_relative);
+    std::printf("  relative error  per pixel %.3f (%llu pixels over %g), block mean (%ux%u) %.3f, worst block %.3f\n",
+                r.mean_relative, static_cast<unsigned long long>(r.over_tolerance), a.tolerance, a.block, a.block,
+                r.block_relative, r.max_block_relative);
     std::printf("  leak            %.5g over %llu dark blocks (%.2f%% of lit %.5g), worst at pixel %u,%u\n", r.leak,
                 static_cast<unsigned long long>(r.dark_blocks), r.leak_ratio * 100.0, r.lit, r.worst_leak_x,
                 r.worst_leak_y);
@@ -98,6 +107,8 @@ void register_compare(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--block", args->block, "block side in pixels for the block-mean error (default 8)");
   sub->add_option("--lit", args->lit,
                   "radiance of lit surfaces for the leak figure (default: the reference's mean)");
+  sub->add_option("--tolerance", args->tolerance,
+                  "per-pixel relative tolerance counted in pixels_over_tolerance (default 1e-3)");
   sub->add_flag("--json", args->json, "print the figures as JSON");
   sub->callback([&ctx, args] { ctx.exit_code = run_compare(*args); });
 }

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "render_scene.hpp"
 
 #include "overcast/baker/reference.hpp"
 #include "overcast/baker/scene.hpp"
@@ -164,79 +165,40 @@ int run_render(const RenderArgs& a) {
   if (!container) return fail(kExitBadInput, a.file + ": " + format::to_string(container.error()));
   auto bake = format::read_bake(*container);
   if (!bake) return fail(kExitBadInput, a.file + ": " + format::to_string(bake.error()));
-  render::Scene scene;
-  // The records go to the renderer as stored: the atlas corners are then weighted and blended by
-  // the runtime (runtime::probe_weights / blend_probes), exactly like `overcast sample`.
-  render::ProbeRecords& rec = scene.lighting.records;
-  rec.positions = bake->probes;
-  rec.sh = bake->probe_sh;
-  rec.occlusion = bake->occlusion;
-  rec.occlusion_max_distance = bake->layout.occlusion_max_distance;
-  std::size_t valid_probes = 0;
-  for (const auto& p : rec.positions) valid_probes += (p.flags & format::kProbeValid) != 0;
-  if (valid_probes == 0) return fail(kExitBadInput, a.file + ": the bake has no valid probes");
   // Vertex luminance: the raw records go to the renderer, which decodes them itself (vertex
   // shader / codec). An uncompressed section is used straight from the mapping (Vulkan imports
   // it with VK_EXT_external_memory_host); a zstd one is decoded once into `decoded_records`.
   std::vector<codec::VertexLuminanceRecord> decoded_records;
+  std::span<const codec::VertexLuminanceRecord> records;
+  std::span<const std::byte> mapping;
   std::string luminance_source = "none";
   if (const format::SectionInfo* vs = container->find(format::SectionType::kVertexLuminance)) {
     if (vs->compression == format::Compression::kNone) {
       auto view = container->view(*vs);
       if (!view) return fail(kExitBadInput, a.file + ": vertex luminance: " + format::to_string(view.error()));
-      scene.luminance_records = {reinterpret_cast<const codec::VertexLuminanceRecord*>(view->data()),
-                                 view->size() / sizeof(codec::VertexLuminanceRecord)};
-      scene.luminance_mapping = container->bytes();
+      records = {reinterpret_cast<const codec::VertexLuminanceRecord*>(view->data()),
+                 view->size() / sizeof(codec::VertexLuminanceRecord)};
+      mapping = container->bytes();
       luminance_source = "mapped";
     } else {
       decoded_records.resize(vs->decoded_size / sizeof(codec::VertexLuminanceRecord));
       if (auto ok = container->decode_into(*vs, std::as_writable_bytes(std::span(decoded_records))); !ok)
         return fail(kExitBadInput, a.file + ": vertex luminance: " + format::to_string(ok.error()));
-      scene.luminance_records = decoded_records;
+      records = decoded_records;
       luminance_source = "decoded";
     }
   }
-  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, const format::MeshEntry*> streams;
-  for (const auto& m : bake->meshes) streams[{m.gltf_node, m.gltf_mesh, m.gltf_primitive}] = &m;
-
   // The scene.
   auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
   if (!gltf) return fail(kExitBadInput, format::to_string(gltf.error()));
-  glm::vec3 lo(1e30f), hi(-1e30f);
-  std::size_t hybrid_meshes = 0;
-  for (const auto& inst : gltf->meshes) {
-    if (inst.indices.empty()) continue;
-    render::Mesh m;
-    m.positions = inst.positions;
-    m.normals = inst.normals;
-    m.indices = inst.indices;
-    m.albedo = glm::clamp(inst.albedo_factor, glm::vec3(0.0f), glm::vec3(1.0f));
-    glm::vec3 mlo(1e30f), mhi(-1e30f);
-    for (const auto& p : m.positions) {
-      mlo = glm::min(mlo, p);
-      mhi = glm::max(mhi, p);
-    }
-    lo = glm::min(lo, mlo);
-    hi = glm::max(hi, mhi);
-    if (a.probe_lighting == "pixel") {
-      m.per_pixel_probes = true;  // static level geometry: the probes around each pixel
-    } else {                      // the dynamic-object scheme: one atlas block over the mesh's bounds
-      render::AtlasBox box;
-      box.center = (mlo + mhi) * 0.5f;
-      box.half_extent = glm::max((mhi - mlo) * 0.5f, glm::vec3(0.05f));
-      m.atlas_box = static_cast<std::uint32_t>(scene.lighting.boxes.size());
-      scene.lighting.boxes.push_back(box);
-    }
-    auto it = streams.find({inst.gltf_node, inst.gltf_mesh, inst.gltf_primitive});
-    if (it != streams.end() && it->second->vertex_count == m.positions.size() &&
-        it->second->first_vertex <= scene.luminance_records.size() &&
-        scene.luminance_records.size() - it->second->first_vertex >= it->second->vertex_count) {
-      m.luminance_first = it->second->first_vertex;
-      ++hybrid_meshes;
-    }
-    scene.meshes.push_back(std::move(m));
-  }
-  if (scene.meshes.empty()) return fail(kExitBadInput, a.scene + ": no triangles to render");
+  auto built = tools::build_render_scene(*bake, records, mapping, *gltf,
+                                         a.probe_lighting == "pixel" ? tools::ProbeLighting::kPerPixel
+                                                                     : tools::ProbeLighting::kAtlas);
+  if (!built) return fail(kExitBadInput, a.file + " with " + a.scene + ": " + built.error().message);
+  render::Scene& scene = built->scene;
+  const glm::vec3 lo = built->lo, hi = built->hi;
+  const std::size_t hybrid_meshes = built->hybrid_meshes, valid_probes = built->valid_probes;
+
   if (!sun.empty()) {
     scene.lighting.direct.kind = render::DirectLight::Kind::kDirectional;
     scene.lighting.direct.direction = glm::normalize(glm::vec3(sun[0], sun[1], sun[2]));

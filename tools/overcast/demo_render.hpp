@@ -1,6 +1,6 @@
-// Rendering a bake of a glTF scene for `overcast demo`: decoded probes, one atlas box per mesh
-// instance, hybrid vertex luminance where the bake has a stream (the same scene build as
-// `overcast render`), on Vulkan when a device exists, else on the CPU reference backend.
+// Rendering a bake of a glTF scene for `overcast demo`: the scene build of `overcast render`
+// (render_scene.hpp: probes per pixel, hybrid vertex luminance where the bake has a stream), on
+// Vulkan when a device exists, else on the CPU backend.
 #pragma once
 
 #include <string>

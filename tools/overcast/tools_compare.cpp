@@ -59,8 +59,12 @@ bool compare_images(const ImageView& ours, const ImageView& reference, const Com
   out.lit = options.lit > 0.0 ? options.lit : out.mean_reference;
   const double dark = options.dark_fraction * out.lit;
   double rel = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (both[i]) rel += std::abs(lo[i] - lr[i]) / std::max(lr[i], floor);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!both[i]) continue;
+    const double e = std::abs(lo[i] - lr[i]) / std::max(lr[i], floor);
+    rel += e;
+    out.over_tolerance += e > options.tolerance ? 1 : 0;
+  }
   out.mean_relative = rel / cnt;
 
   const std::uint32_t b = options.block;

@@ -23,6 +23,8 @@ struct CompareOptions {
   /// Relative errors divide by max(reference, floor_fraction x reference mean): Monte Carlo noise
   /// and true black pixels would otherwise dominate.
   double floor_fraction = 0.05;
+  /// Per-pixel relative tolerance for `over_tolerance`.
+  double tolerance = 1e-3;
 };
 
 /// Every figure is on Rec. 709 luminance of linear RGB, over the compared pixels: those that hit
@@ -33,6 +35,9 @@ struct CompareResult {
   double mean_ours = 0.0, mean_reference = 0.0;
   double bias = 0.0;            ///< mean_ours / mean_reference - 1 (0 when both are 0)
   double mean_relative = 0.0;   ///< mean |o - r| / max(r, floor) per pixel
+  /// Pixels whose |o - r| / max(r, floor) exceeds options.tolerance (two renderers of one model
+  /// differ only where rasterization picks another triangle: silhouettes, creases).
+  std::uint64_t over_tolerance = 0;
   double block_relative = 0.0;  ///< the same on block means (block x block pixels)
   double max_block_relative = 0.0;
   double lit = 0.0;             ///< the lit level used for the leak

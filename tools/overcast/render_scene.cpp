@@ -1,0 +1,68 @@
+#include "render_scene.hpp"
+
+#include <map>
+#include <tuple>
+
+#include <glm/common.hpp>
+
+namespace overcast::tools {
+
+format::Result<RenderScene> build_render_scene(const format::BakeData& bake,
+                                               std::span<const codec::VertexLuminanceRecord> records,
+                                               std::span<const std::byte> mapping, const baker::Scene& gltf,
+                                               ProbeLighting lighting) {
+  RenderScene out;
+  render::Scene& scene = out.scene;
+  // The records go to the renderer as stored: it weighs and blends them with the runtime's model
+  // (runtime::probe_weights / blend_probes), exactly like `overcast sample`.
+  render::ProbeRecords& rec = scene.lighting.records;
+  rec.positions = bake.probes;
+  rec.sh = bake.probe_sh;
+  rec.occlusion = bake.occlusion;
+  rec.occlusion_max_distance = bake.layout.occlusion_max_distance;
+  for (const auto& p : rec.positions) out.valid_probes += (p.flags & format::kProbeValid) != 0;
+  if (out.valid_probes == 0)
+    return format::Error{format::ErrorCode::kInvalidArgument, 0, "the bake has no valid probes"};
+  scene.luminance_records = records;
+  scene.luminance_mapping = mapping;
+  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, const format::MeshEntry*> streams;
+  for (const auto& m : bake.meshes) streams[{m.gltf_node, m.gltf_mesh, m.gltf_primitive}] = &m;
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (const auto& inst : gltf.meshes) {
+    if (inst.indices.empty()) continue;
+    render::Mesh m;
+    m.positions = inst.positions;
+    m.normals = inst.normals;
+    m.indices = inst.indices;
+    m.albedo = glm::clamp(inst.albedo_factor, glm::vec3(0.0f), glm::vec3(1.0f));
+    glm::vec3 mlo(1e30f), mhi(-1e30f);
+    for (const auto& p : m.positions) {
+      mlo = glm::min(mlo, p);
+      mhi = glm::max(mhi, p);
+    }
+    lo = glm::min(lo, mlo);
+    hi = glm::max(hi, mhi);
+    if (lighting == ProbeLighting::kPerPixel) {
+      m.per_pixel_probes = true;
+    } else {
+      render::AtlasBox box;
+      box.center = (mlo + mhi) * 0.5f;
+      box.half_extent = glm::max((mhi - mlo) * 0.5f, glm::vec3(0.05f));
+      m.atlas_box = static_cast<std::uint32_t>(scene.lighting.boxes.size());
+      scene.lighting.boxes.push_back(box);
+    }
+    auto it = streams.find({inst.gltf_node, inst.gltf_mesh, inst.gltf_primitive});
+    if (it != streams.end() && it->second->vertex_count == m.positions.size() &&
+        it->second->first_vertex <= records.size() && records.size() - it->second->first_vertex >= it->second->vertex_count) {
+      m.luminance_first = it->second->first_vertex;
+      ++out.hybrid_meshes;
+    }
+    scene.meshes.push_back(std::move(m));
+  }
+  if (scene.meshes.empty()) return format::Error{format::ErrorCode::kInvalidArgument, 0, "no triangles to render"};
+  out.lo = lo;
+  out.hi = hi;
+  return out;
+}
+
+}  // namespace overcast::tools
