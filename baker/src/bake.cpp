@@ -22,6 +22,7 @@
 #include "overcast/codec/vertex_luminance.hpp"
 #include "overcast/version.hpp"
 #include "parallel.hpp"
+#include "random.hpp"
 
 namespace overcast::baker {
 
@@ -104,9 +105,8 @@ std::string metadata_json(const Scene& scene, const Sky& sky, const BakeSettings
 /// vertex whose sample point lies inside other geometry (a floor corner under a wall) sees the
 /// insides of that geometry.
 float back_face_fraction(const Tracer& tr, const glm::vec3& p, const glm::vec3& n, std::uint32_t rays) {
-  glm::vec3 t = std::abs(n.x) > 0.5f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
-  t = glm::normalize(glm::cross(n, t));
-  const glm::vec3 b = glm::cross(n, t);
+  glm::vec3 t, b;
+  detail::basis(n, t, b);
   const glm::vec3 o = p + n * (tr.surface_offset() * 10.0f);
   std::uint32_t hits = 0, back = 0;
   for (std::uint32_t i = 0; i < rays; ++i) {

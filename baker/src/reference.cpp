@@ -73,9 +73,7 @@ Result<ReferenceImage> render_reference(const Scene& scene, const Sky& sky, cons
         continue;
       }
       const MeshInstance& m = scene.meshes[h.mesh];
-      const std::uint32_t* tri = &m.indices[static_cast<std::size_t>(h.triangle) * 3];
-      glm::vec3 n = glm::cross(m.positions[tri[1]] - m.positions[tri[0]], m.positions[tri[2]] - m.positions[tri[0]]);
-      n = glm::length(n) > 0.0f ? glm::normalize(n) : -d;
+      glm::vec3 n = tracer->face_normal(h.mesh, h.triangle);
       if (glm::dot(n, d) > 0.0f) n = -n;  // the face the camera sees
       const glm::vec3 p = camera.eye + d * h.t;
       const glm::vec3 e = tracer->irradiance(p, n, s.paths, s.bounces, stream_id(s.seed, kReferencePhase, i), &rays);

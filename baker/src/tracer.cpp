@@ -223,6 +223,10 @@ RayHit Tracer::intersect(const glm::vec3& origin, const glm::vec3& dir, float tm
 
 float Tracer::surface_offset() const { return impl_->offset; }
 
+glm::vec3 Tracer::face_normal(std::uint32_t mesh, std::uint32_t triangle) const {
+  return impl_->face_normals[mesh][triangle];
+}
+
 ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint32_t bounces, std::uint64_t stream) const {
   ProbeTrace out;
   if (rays == 0) return out;

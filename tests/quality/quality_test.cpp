@@ -225,6 +225,14 @@ baker::Scene closed_room(float wall) {
   return s;
 }
 
+/// The room with a window in 20 cm walls on the ground; faces split into `cell` m quads (0: not).
+baker::Scene window_room(float cell) {
+  baker::Scene s;
+  add_ground(s, 8.0f, cell, -0.2f);
+  add_room(s, 0.2f, true, cell);
+  return s;
+}
+
 const Camera kInside{{-2.0f, 1.6f, -2.0f}, {3.0f, 1.0f, 3.0f}, 75.0f};
 const Camera kInsideWindow{{-2.5f, 1.6f, 1.5f}, {3.0f, 1.2f, -2.0f}, 75.0f};
 
@@ -244,20 +252,14 @@ TEST_F(Quality, ClosedRoomThinWallsIsBlack) {
 }
 
 TEST_F(Quality, WindowRoom) {
-  baker::Scene s;
-  add_ground(s, 8.0f, 0.0f, -0.2f);
-  add_room(s, 0.2f, true, 0.0f);
-  const auto ovc = bake("window", s, "uniform:1,1,1");
+  const auto ovc = bake("window", window_room(0.0f), "uniform:1,1,1");
   const Case c{"window", "inside", kInsideWindow};
   check(c, "default", measure(ovc, dir() + "window.gltf", c, "default"), false, 0.25, 0.70);
   check(c, "probes", measure(ovc, dir() + "window.gltf", c, "probes"), false, 0.25, 0.60);
 }
 
 TEST_F(Quality, WindowRoomSplitFaces) {
-  baker::Scene s;
-  add_ground(s, 8.0f, 0.5f, -0.2f);
-  add_room(s, 0.2f, true, 0.5f);
-  const auto ovc = bake("window_split", s, "uniform:1,1,1");
+  const auto ovc = bake("window_split", window_room(0.5f), "uniform:1,1,1");
   const Case c{"window_split", "inside", kInsideWindow};
   check(c, "default", measure(ovc, dir() + "window_split.gltf", c, "default"), false, 0.25, 0.25);
   check(c, "probes", measure(ovc, dir() + "window_split.gltf", c, "probes"), false, 0.25, 0.60);
@@ -298,10 +300,7 @@ TEST_F(Quality, DemoCourtyard) {
 // 1e-3 relative of the CPU image, except where the two rasterizers give a pixel to different
 // triangles (a silhouette or crease pixel: at most 0.1% of the image).
 TEST_F(Quality, VulkanMatchesCpu) {
-  baker::Scene s;
-  add_ground(s, 8.0f, 0.0f, -0.2f);
-  add_room(s, 0.2f, true, 0.0f);
-  const auto ovc = bake("window", s, "uniform:1,1,1");
+  const auto ovc = bake("window", window_room(0.0f), "uniform:1,1,1");
   const Case c{"window", "inside", kInsideWindow};
   for (const std::string features : {"all", "-hybrid"}) {
     std::string outs[2];

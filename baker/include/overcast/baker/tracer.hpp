@@ -73,6 +73,9 @@ class Tracer {
   void closest_distances(const glm::vec3& p, std::span<const glm::vec3> dirs, float max_distance,
                          std::span<float> out) const;
 
+  /// Unit geometric normal of a triangle (counter-clockwise front), as the tracer uses it.
+  glm::vec3 face_normal(std::uint32_t mesh, std::uint32_t triangle) const;
+
   /// The ray offset used to leave surfaces (metres, scaled to the scene size).
   float surface_offset() const;
 
