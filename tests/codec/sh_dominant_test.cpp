@@ -141,7 +141,10 @@ TEST(RuntimeDering, CurveIsAMonotoneHermiteStep) {
 // by the curve of the angle to the pre-mask dominant direction removes most of it. The probe is
 // stored as baked: a sun with this much ambient already has a non-negative irradiance, so bake-
 // time deringing leaves it sharp, and the triple-product mask of a sharp radiance still rings a
-// little: on normals facing away the curve's remainder stays above -1.5% of the peak irradiance.
+// little: on normals facing away the curve's remainder stays above -2% of the peak irradiance
+// (full extraction: about -11%). The curve's range, smoothstep(-1, 0), was chosen on the quality
+// suite: a narrower one, (-0.5, 0.5), keeps ringing at -1.5% but raises the window room's
+// block-mean error from 0.30 to 0.42 (spec/lighting.md 7.3).
 TEST(RuntimeDering, CurveKeepsMaskedAmbientNearlyNonNegativeFacingAway) {
   for (float ambient : {0.05f, 0.2f}) {
     oc::Sh3Rgb env = oc::sh3_directional_light({{0, 0, 1}, {1, 1, 1}});
@@ -162,6 +165,6 @@ TEST(RuntimeDering, CurveKeepsMaskedAmbientNearlyNonNegativeFacingAway) {
     }
     EXPECT_LT(worst_full, -0.01f * peak) << ambient;
     EXPECT_GT(worst_curve, worst_full) << ambient;
-    EXPECT_GE(worst_curve, -0.015f * peak) << ambient << " worst " << worst_curve << " peak " << peak;
+    EXPECT_GE(worst_curve, -0.02f * peak) << ambient << " worst " << worst_curve << " full " << worst_full << " peak " << peak;
   }
 }

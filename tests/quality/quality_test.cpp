@@ -144,7 +144,7 @@ class Quality : public ::testing::Test {
     if (clitest::exists(ovc)) return ovc;
     EXPECT_TRUE(static_cast<bool>(baker::save_gltf(scene, gltf)));
     auto r = run_overcast("bake " + quote(gltf) + " -o " + quote(ovc) + " --sky " + sky +
-                          " --spacing 1 --rays 128 --occlusion-rays 256 --bounces 3");
+                          " --spacing 1");
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return ovc;
   }

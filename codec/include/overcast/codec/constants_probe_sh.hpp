@@ -44,7 +44,7 @@ inline constexpr float kProbeShCosineBand1 = 2.09439510239320f;
 inline constexpr float kProbeShCosineBand2 = 0.785398163397448f;
 
 // Runtime deringing: extraction fraction = smoothstep(lo, hi, dot(n, dominant direction)).
-inline constexpr float kRuntimeDeringCosLo = -0.5f;
-inline constexpr float kRuntimeDeringCosHi = 0.5f;
+inline constexpr float kRuntimeDeringCosLo = -1.0f;
+inline constexpr float kRuntimeDeringCosHi = 0.0f;
 
 }  // namespace overcast::codec
