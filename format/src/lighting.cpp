@@ -80,6 +80,11 @@ Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const Bake
     add(kSlotAuthoringVertex, to_bytes(data.authoring_vertex.data(), data.authoring_vertex.size()),
         data.authoring_vertex.size() / 2, aut);
   }
+  if (!data.mesh_lighting.empty() && options.container.version_minor >= 1) {
+    static_assert(sizeof(MeshLighting) == 4);
+    add(kSlotMeshLighting, to_bytes(data.mesh_lighting.data(), data.mesh_lighting.size()), data.mesh_lighting.size(),
+        rec);
+  }
 
   // Same rules as the validator, on what is about to be written.
   std::vector<SectionInfo> infos(out.size());
@@ -177,6 +182,7 @@ Result<BakeData> read_bake(const Container& container) {
   out.authoring_sh = records_from<codec::Sh3Rgb>(pl[kSlotAuthoringSh], 0, count(kSlotAuthoringSh));
   out.authoring_occlusion = records_from<codec::OcclusionFit>(pl[kSlotAuthoringOcclusion], 0, count(kSlotAuthoringOcclusion));
   out.authoring_vertex = records_from<float>(pl[kSlotAuthoringVertex], 0, 2 * count(kSlotAuthoringVertex));
+  out.mesh_lighting = records_from<MeshLighting>(pl[kSlotMeshLighting], 0, count(kSlotMeshLighting));
   return out;
 }
 

@@ -27,6 +27,7 @@ constexpr std::array<SectionShape, kSlotCount> kShapes = {{
     {257, false, 108, 0},
     {258, false, sizeof(codec::OcclusionFit), 0},
     {259, false, 8, 0},
+    {260, false, 4, 0},
 }};
 
 bool finite3(const float v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
@@ -106,6 +107,7 @@ class Checker {
     need(kSlotMeshTable, kSlotVertex);
     need(kSlotVertex, kSlotMeshTable);
     need(kSlotAuthoringVertex, kSlotMeshTable);
+    need(kSlotMeshLighting, kSlotMeshTable);
   }
 
   void metadata() {
@@ -179,6 +181,22 @@ class Checker {
     }
     vertex_total_ = next;
     bool ok = true;
+    if (usable_[kSlotMeshLighting]) {
+      const std::uint64_t n = p_.info[kSlotMeshLighting]->record_count;
+      if (n != mesh_count_) {
+        add(kSlotMeshLighting, 0, "holds " + std::to_string(n) + " records but the mesh table has " +
+                                      std::to_string(mesh_count_) + " meshes");
+      } else {
+        for (std::uint64_t i = 0; i < n; ++i) {
+          const auto v = load<std::uint32_t>(p_.payload[kSlotMeshLighting], i * 4);
+          if (v > static_cast<std::uint32_t>(MeshLighting::kProbes)) {
+            add(kSlotMeshLighting, i * 4, "mesh " + std::to_string(i) + " has lighting " + std::to_string(v) +
+                                              " (known: 0 vertex, 1 probes)");
+            break;
+          }
+        }
+      }
+    }
     for (std::size_t slot : {kSlotVertex, kSlotAuthoringVertex}) {
       if (usable_[slot] && p_.info[slot]->record_count != next) {
         add(slot, 0, "holds " + std::to_string(p_.info[slot]->record_count) + " records but the mesh table has " +

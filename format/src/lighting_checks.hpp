@@ -23,6 +23,7 @@ enum LightingSlot : std::size_t {
   kSlotAuthoringSh,
   kSlotAuthoringOcclusion,
   kSlotAuthoringVertex,
+  kSlotMeshLighting,
   kSlotCount
 };
 

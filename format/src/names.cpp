@@ -32,6 +32,7 @@ std::string section_type_name(std::uint32_t type) {
     case SectionType::kAuthoringProbeSh: return "authoring_probe_sh";
     case SectionType::kAuthoringOcclusion: return "authoring_occlusion";
     case SectionType::kAuthoringVertex: return "authoring_vertex";
+    case SectionType::kMeshLighting: return "mesh_lighting";
   }
   return "unknown_" + std::to_string(type);
 }

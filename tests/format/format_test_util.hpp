@@ -92,6 +92,13 @@ inline BakeData sample_bake(bool authoring = true) {
   return b;
 }
 
+/// The 1.1 sample: the sample bake with a mesh_lighting section (mesh 1 lit by probes).
+inline BakeData sample_bake_11(bool authoring = true) {
+  BakeData b = sample_bake(authoring);
+  b.mesh_lighting = {MeshLighting::kVertex, MeshLighting::kProbes, MeshLighting::kVertex};
+  return b;
+}
+
 template <class T>
 bool same_records(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
@@ -123,7 +130,8 @@ inline bool same_bake(const BakeData& expected, const BakeData& got) {
          same_records(expected.vertices, got.vertices) && same_pod(streaming, got.streaming) &&
          same_records(expected.cells, got.cells) && same_records(expected.authoring_sh, got.authoring_sh) &&
          same_records(expected.authoring_occlusion, got.authoring_occlusion) &&
-         same_records(expected.authoring_vertex, got.authoring_vertex);
+         same_records(expected.authoring_vertex, got.authoring_vertex) &&
+         same_records(expected.mesh_lighting, got.mesh_lighting);
 }
 
 // --- Byte-level access, written from spec/container.md independently of format/src. ---

@@ -1,7 +1,10 @@
 // Writes the golden files of tests/golden/<major>.<minor>/ and their manifest. Run once per format
 // version and commit the bytes; golden_test.cpp reads the committed files, never this program.
-//   build/tests/format/format_golden_gen tests/golden/1.0
+//   build/tests/format/format_golden_gen tests/golden/1.0   (or tests/golden/1.1)
+// The folder's name picks the version: 1.0 files are the sample bake written as 1.0; 1.1 files
+// carry the 1.1 sample (with mesh_lighting) and add the cases of what 1.1 adds.
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -25,8 +28,11 @@ void emit(const std::string& name, const Bytes& b, const std::string& expect, co
   g_manifest << name << ' ' << expect << "  # " << why << '\n';
 }
 
+std::uint16_t g_minor = 0;
+
 Bytes bake(const BakeData& d, bool compress) {
   BakeWriteOptions o;
+  o.container.version_minor = g_minor;
   o.compress_records = compress;
   o.compress_authoring = compress;
   return testing::must(write_container(bake_sections(d, o).value(), o.container));
@@ -40,15 +46,42 @@ int main(int argc, char** argv) {
     return 2;
   }
   g_dir = argv[1];
+  const std::string version = std::filesystem::path(g_dir).filename().string();
+  if (version != "1.0" && version != "1.1") {
+    std::fprintf(stderr, "format_golden_gen: the output folder must be named 1.0 or 1.1\n");
+    return 2;
+  }
+  g_minor = version == "1.1" ? 1 : 0;
+  auto sample = [&](bool authoring) { return g_minor >= 1 ? testing::sample_bake_11(authoring) : testing::sample_bake(authoring); };
   g_manifest.open(g_dir + "/manifest.txt");
-  g_manifest << "# file expected-result  # what it exercises (spec/container.md 1.0). valid = must decode to\n"
-                "# format_test_util.hpp's sample_bake (authoring included unless the name says noauth).\n";
-  const Bytes plain = bake(testing::sample_bake(false), false);
+  g_manifest << "# file expected-result  # what it exercises (spec/container.md " << version
+             << "). valid = must decode to\n# format_test_util.hpp's sample_bake" << (g_minor >= 1 ? "_11" : "")
+             << " (authoring included unless the name says noauth).\n";
+  const Bytes plain = bake(sample(false), false);
   emit("valid_plain_noauth.ovc", plain, "valid", "every core section, uncompressed");
-  const Bytes zstd = bake(testing::sample_bake(true), true);
+  const Bytes zstd = bake(sample(true), true);
   emit("valid_zstd.ovc", zstd, "valid", "every section kind, records and authoring zstd-compressed");
 
-  {  // A newer minor with an unknown optional section: must still decode.
+  if (g_minor >= 1) {
+    const std::uint32_t k = testing::entry_of_type(plain, 260);
+    {
+      Bytes b = plain;
+      put<std::uint32_t>(b, get<std::uint64_t>(b, testing::entry_at(b, k) + 32) + 4, 2);
+      testing::reseal_section(b, k);
+      emit("fail_mesh_lighting_value.ovc", b, "OVC0011", "mesh 1 has mesh_lighting 2 (known: 0, 1)");
+    }
+    {
+      // The writer refuses this, so a valid file's entry is cut to two records (8 bytes).
+      Bytes b = plain;
+      const std::size_t e = testing::entry_at(b, k);
+      put<std::uint64_t>(b, e + 24, 2);
+      put<std::uint64_t>(b, e + 40, 8);
+      put<std::uint64_t>(b, e + 48, 8);
+      testing::reseal_section(b, k);
+      emit("fail_mesh_lighting_count.ovc", b, "OVC0011", "mesh_lighting holds 2 records for 3 meshes");
+    }
+  }
+  if (g_minor == 0) {  // A newer minor with an unknown optional section: must still decode.
     BakeData d = testing::sample_bake(false);
     SectionInput u;
     u.type = 4000;

@@ -64,7 +64,9 @@ TEST(FormatGolden, FilesDecodeOrFailAsRecorded) {
         auto back = read_bake(opened.value());
         ASSERT_TRUE(back) << to_string(back.error());
         const bool authoring = c.file.filename().string().find("noauth") == std::string::npos;
-        BakeData expected = testing::sample_bake(authoring);
+        // Folders of minor 1 and later hold the 1.1 sample (with mesh_lighting).
+        BakeData expected =
+            d.path().filename() == "1.0" ? testing::sample_bake(authoring) : testing::sample_bake_11(authoring);
         expected.unknown_optional = back->unknown_optional;  // compared separately below
         EXPECT_TRUE(testing::same_bake(expected, back.value()));
         for (const auto& u : back->unknown_optional) {
@@ -96,15 +98,24 @@ TEST(FormatGolden, UnknownOptionalSectionOfMinor3IsKept) {
   for (int i = 0; i < 12; ++i) EXPECT_EQ(std::to_integer<int>(u.data[i]), 0xA0 + i);
 }
 
-// The writer is frozen for 1.0: the uncompressed sample (no zstd version in the way) must still
-// come out as the committed bytes, so an accidental layout change cannot pass unnoticed.
+// The writer is frozen for 1.0: the uncompressed sample (no zstd version in the way) written as
+// 1.0 must still come out as the committed bytes, so an accidental layout change cannot pass
+// unnoticed; so must the 1.1 sample written as 1.1.
 TEST(FormatGolden, WriterStillWritesTheCommitted10Bytes) {
   const auto committed = testing::read_all((kGolden / "1.0" / "valid_plain_noauth.ovc").string());
-  auto sections = bake_sections(testing::sample_bake(false));
+  BakeWriteOptions o;
+  o.container.version_minor = 0;
+  auto sections = bake_sections(testing::sample_bake_11(false), o);  // 1.0 leaves mesh_lighting out
   ASSERT_TRUE(sections);
-  auto bytes = write_container(sections.value());
+  auto bytes = write_container(sections.value(), o.container);
   ASSERT_TRUE(bytes);
   EXPECT_EQ(bytes.value(), committed);
+  const auto committed11 = testing::read_all((kGolden / "1.1" / "valid_plain_noauth.ovc").string());
+  auto sections11 = bake_sections(testing::sample_bake_11(false));
+  ASSERT_TRUE(sections11);
+  auto bytes11 = write_container(sections11.value());
+  ASSERT_TRUE(bytes11);
+  EXPECT_EQ(bytes11.value(), committed11);
 }
 
 }  // namespace

@@ -31,6 +31,7 @@ enum class SectionType : std::uint32_t {
   kAuthoringProbeSh = 257,  ///< float SH3 RGB, 27 floats per probe (optional)
   kAuthoringOcclusion = 258,///< float occlusion fits (optional)
   kAuthoringVertex = 259,   ///< float base/directional luminance per vertex (optional)
+  kMeshLighting = 260,      ///< 1.1: u32 MeshLighting per mesh (optional)
 };
 
 /// Short stable name ("probe_sh", ...) for tools and JSON; "unknown_<n>" for unknown types.

@@ -51,6 +51,12 @@ struct MeshEntry {
 };
 static_assert(sizeof(MeshEntry) == 32);
 
+/// How a mesh is lit (kMeshLighting, 1.1; spec/container.md 5.3). Values are frozen.
+enum class MeshLighting : std::uint32_t {
+  kVertex = 0,  ///< hybrid: its vertex luminance stream with the probes' chroma
+  kProbes = 1,  ///< every pixel lit by the probes around it; the vertex stream is not shaded
+};
+
 /// Start of the kStreamingIndex section; StreamingCell[cell_count] follow it. Probes and meshes
 /// are stored sorted by cell, so each cell's records are one contiguous range in every section.
 struct StreamingIndexHeader {
@@ -91,6 +97,8 @@ struct BakeData {
   std::vector<codec::Sh3Rgb> authoring_sh;
   std::vector<codec::OcclusionFit> authoring_occlusion;
   std::vector<float> authoring_vertex;  ///< 2 floats per vertex: base, directional
+  /// 1.1: one per mesh (empty: every mesh kVertex, as in 1.0). Written only to 1.1+ files.
+  std::vector<MeshLighting> mesh_lighting;
   /// Sections of types this build does not know, kept as stored (convert carries them over).
   std::vector<SectionInput> unknown_optional;
 };
@@ -106,6 +114,7 @@ struct BakeWriteOptions {
 /// Builds the section list for a bake. Checks every consistency rule of spec/container.md 5.2
 /// (kInvalidArgument naming the first broken one), so a written bake always validates.
 /// layout.probe_count and streaming.cell_count are written as probes.size() and cells.size().
+/// A 1.0 file (options.container.version_minor 0) leaves out what 1.0 does not have (mesh_lighting).
 Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const BakeWriteOptions& options = {});
 Result<void> write_bake_file(const std::string& path, const BakeData& data, const BakeWriteOptions& options = {});
 /// Decodes every known section (and keeps unknown optional ones, as stored), after checking every
