@@ -32,7 +32,7 @@ using format::Result;
 
 namespace {
 
-enum Phase : std::uint32_t { kPhaseProbes = 1, kPhaseOcclusion = 2, kPhaseVertices = 3 };
+enum Phase : std::uint32_t { kPhaseProbes = 1, kPhaseOcclusion = 2, kPhaseVertices = 3, kPhaseMeshTests = 4 };
 
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -92,6 +92,9 @@ std::string metadata_json(const Scene& scene, const Sky& sky, const BakeSettings
   st["occlusion_rays"] = s.occlusion_rays;
   st["occlusion_max_distance"] = occlusion_max;
   st["vertex_lighting"] = s.vertex_lighting == VertexLighting::kAll ? "all" : "none";
+  st["mesh_lighting"] = s.mesh_lighting == MeshLightingChoice::kAuto     ? "auto"
+                        : s.mesh_lighting == MeshLightingChoice::kVertex ? "vertex"
+                                                                          : "probes";
   st["cell"] = s.cell;
   st["seed"] = s.seed;
   st["keep_authoring"] = s.keep_authoring;
@@ -259,6 +262,8 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
   const bool lit_vertices = s.vertex_lighting == VertexLighting::kAll;
   const std::size_t vertex_total = lit_vertices ? first_vertex.back() : 0;
   std::vector<codec::VertexLuminance> lum(vertex_total);
+  std::vector<float> vertex_irradiance(vertex_total, 0.0f);  // luminance of E(n) at each vertex
+  std::vector<std::vector<glm::vec3>> fallback_normals(scene.meshes.size());
   if (lit_vertices) {
     std::vector<std::uint32_t> owner(vertex_total);
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
@@ -266,7 +271,6 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
                 owner.begin() + static_cast<std::ptrdiff_t>(first_vertex[m + 1]), static_cast<std::uint32_t>(m));
     }
     // Scenes built in code may lack normals: area-weighted face normals stand in.
-    std::vector<std::vector<glm::vec3>> fallback_normals(scene.meshes.size());
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
       const MeshInstance& mesh = scene.meshes[m];
       if (mesh.normals.size() == mesh.positions.size()) continue;
@@ -333,13 +337,95 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       v.directional = std::max(
           0.0f, codec::luminance(codec::sh3_irradiance(codec::sh3_directional_light(light), light.direction)));
       lum[g] = v;
+      vertex_irradiance[g] = std::max(0.0f, codec::luminance(codec::sh3_irradiance(incoming, n)));
       return rays;
     });
     if (!v_ok) return v_ok.error();
   }
 
+  // Phase 4: per mesh, vertex or probe lighting (lighting.md 10).
+  const std::size_t lit_mesh_count = lit_vertices ? scene.meshes.size() : 0;
+  std::vector<format::MeshLighting> mesh_lighting(lit_mesh_count, s.mesh_lighting == MeshLightingChoice::kProbes
+                                                                      ? format::MeshLighting::kProbes
+                                                                      : format::MeshLighting::kVertex);
+  if (lit_vertices && s.mesh_lighting == MeshLightingChoice::kAuto) {
+    struct TestPoint {
+      std::uint32_t mesh = 0;
+      glm::vec3 p{0.0f}, n{0.0f};
+      float area = 0.0f, interpolated = 0.0f, traced = 0.0f;
+      bool buried = false;
+    };
+    std::vector<TestPoint> tests;
+    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+      const MeshInstance& mesh = scene.meshes[m];
+      const auto normal_of = [&](std::uint32_t v) {
+        return fallback_normals[m].empty() ? mesh.normals[v] : fallback_normals[m][v];
+      };
+      std::vector<std::pair<float, std::size_t>> large;  // (area, first index), longest edge > spacing
+      for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+        if (a >= mesh.positions.size() || b >= mesh.positions.size() || c >= mesh.positions.size()) continue;
+        const glm::vec3 &pa = mesh.positions[a], &pb = mesh.positions[b], &pc = mesh.positions[c];
+        const float edge = std::max({glm::length(pb - pa), glm::length(pc - pb), glm::length(pa - pc)});
+        const float area = 0.5f * glm::length(glm::cross(pb - pa, pc - pa));
+        if (edge > s.spacing && area > 0.0f && std::isfinite(area)) large.emplace_back(area, t);
+      }
+      // Largest first; ties by index, so the choice never depends on sort internals.
+      std::sort(large.begin(), large.end(), [](const auto& x, const auto& y) {
+        return x.first != y.first ? x.first > y.first : x.second < y.second;
+      });
+      if (large.size() > kMeshTestTriangles) large.resize(kMeshTestTriangles);
+      for (const auto& [area, t] : large) {
+        const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+        TestPoint tp;
+        tp.mesh = static_cast<std::uint32_t>(m);
+        tp.p = (mesh.positions[a] + mesh.positions[b] + mesh.positions[c]) / 3.0f;
+        const glm::vec3 sum = normal_of(a) + normal_of(b) + normal_of(c);
+        const glm::vec3 face = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
+        tp.n = glm::length(sum) > 1e-6f ? glm::normalize(sum) : glm::normalize(face);
+        tp.area = area;
+        const std::size_t g = first_vertex[m];
+        tp.interpolated = (vertex_irradiance[g + a] + vertex_irradiance[g + b] + vertex_irradiance[g + c]) / 3.0f;
+        tests.push_back(tp);
+      }
+    }
+    constexpr std::uint32_t kBuriedTestRays = 32;
+    auto t_ok = run_phase("mesh tests", tests.size(), [&](std::size_t i) -> std::uint64_t {
+      TestPoint& tp = tests[i];
+      std::uint64_t rays = kBuriedTestRays;
+      if (back_face_fraction(tr, tp.p, tp.n, kBuriedTestRays) > s.buried_back_face_fraction) {
+        tp.buried = true;  // inside other geometry: nobody sees it
+        return rays;
+      }
+      const codec::Sh3Rgb incoming =
+          tr.trace_surface(tp.p, tp.n, s.rays, s.bounces, stream_id(s.seed, kPhaseMeshTests, i), &rays);
+      tp.traced = std::max(0.0f, codec::luminance(codec::sh3_irradiance(incoming, tp.n)));
+      return rays;
+    });
+    if (!t_ok) return t_ok.error();
+    // A floor under the error so that meshes in the dark are not judged on noise: 1% of the
+    // brightest vertex of the scene.
+    float brightest = 0.0f;
+    for (float e : vertex_irradiance) brightest = std::max(brightest, e);
+    const float floor = 0.01f * brightest;
+    std::vector<double> num(lit_mesh_count, 0.0), den(lit_mesh_count, 0.0);
+    for (const TestPoint& tp : tests) {  // fixed order: the sums do not depend on threads
+      if (tp.buried) continue;
+      const float miss = std::abs(tp.interpolated - tp.traced) / (std::max(tp.interpolated, tp.traced) + floor);
+      if (miss > kMeshVertexMiss) num[tp.mesh] += static_cast<double>(tp.area);
+      den[tp.mesh] += static_cast<double>(tp.area);
+    }
+    report.mesh_vertex_miss.assign(lit_mesh_count, -1.0f);
+    for (std::size_t m = 0; m < lit_mesh_count; ++m) {
+      if (!(den[m] > 0.0)) continue;
+      report.mesh_vertex_miss[m] = static_cast<float>(num[m] / den[m]);
+      if (num[m] > static_cast<double>(kMeshVertexMissShare) * den[m]) mesh_lighting[m] = format::MeshLighting::kProbes;
+    }
+    report.mesh_test_points = tests.size();
+  }
+
   // Streaming cells: every probe by its position, every lit mesh by its bounds centre.
-  const std::size_t mesh_count = lit_vertices ? scene.meshes.size() : 0;
+  const std::size_t mesh_count = lit_mesh_count;
   std::vector<glm::vec3> mesh_lo(mesh_count), mesh_hi(mesh_count);
   glm::vec3 origin(std::numeric_limits<float>::max());
   for (const glm::vec3& p : positions) origin = glm::min(origin, p);
@@ -419,6 +505,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       e.first_vertex = data.vertices.size();
       e.cell = static_cast<std::uint32_t>(data.cells.size());  // the cell being built
       data.meshes.push_back(e);
+      data.mesh_lighting.push_back(mesh_lighting[m]);
       for (std::size_t k = 0; k < mesh.positions.size(); ++k) {
         const codec::VertexLuminance& v = lum[first_vertex[m] + k];
         data.vertices.push_back(codec::encode_vertex_luminance(v));
@@ -445,6 +532,8 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     if (f & format::kProbeMoved) ++report.moved_probes;
   }
   report.vertices = vertex_total;
+  report.meshes = lit_mesh_count;
+  for (format::MeshLighting l : mesh_lighting) report.meshes_lit_by_probes += l == format::MeshLighting::kProbes;
   report.seconds = now_seconds() - t_start;
   report.rays_per_second = report.seconds > 0.0 ? static_cast<double>(report.rays_traced) / report.seconds : 0.0;
   return out;

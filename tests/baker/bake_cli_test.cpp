@@ -58,12 +58,16 @@ TEST_F(BakerCli, BakesAndPrintsTheJsonSummary) {
   ASSERT_EQ(r.code, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << r.out;
-  for (const char* key : {"probes", "invalid_probes", "vertices", "rays_traced", "seconds", "rays_per_second", "phases"}) {
+  for (const char* key : {"probes", "invalid_probes", "vertices", "meshes", "meshes_lit_by_probes", "mesh_test_points",
+                          "mesh_vertex_miss", "rays_traced", "seconds", "rays_per_second", "phases"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_GT(j["probes"].get<int>(), 0);
   EXPECT_EQ(j["vertices"].get<int>(), 4 * 10);  // 10 quads
-  ASSERT_EQ(j["phases"].size(), 3u);
+  ASSERT_EQ(j["phases"].size(), 4u);  // probes, occlusion, vertices, mesh tests
+  EXPECT_EQ(j["meshes"].get<int>(), 10);
+  EXPECT_EQ(j["mesh_vertex_miss"].size(), 10u);
+  EXPECT_LE(j["meshes_lit_by_probes"].get<int>(), 10);
   std::uint64_t rays = 0;
   for (const auto& ph : j["phases"]) rays += ph["rays_traced"].get<std::uint64_t>();
   EXPECT_EQ(rays, j["rays_traced"].get<std::uint64_t>());

@@ -286,6 +286,91 @@ TEST(BakerBake, OpenPlaneUnderUniformSkyShadesDownwardFacesByThePlane) {
   }
 }
 
+/// The inside of a 6 x 3 x 6 m room (inward faces) with a 2 x 2 m skylight in the middle of its
+/// ceiling, as one mesh whose faces are split into quads of at most `cell` m (0: one quad each).
+baker::MeshInstance skylight_room(std::uint32_t id, float cell) {
+  baker::MeshInstance m;
+  m.gltf_node = m.gltf_mesh = id;
+  m.albedo_factor = glm::vec3(0.5f);
+  auto quad = [&](glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
+    const glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
+    const int nu = cell > 0 ? static_cast<int>(std::ceil(glm::length(b - a) / cell - 1e-4f)) : 1;
+    const int nv = cell > 0 ? static_cast<int>(std::ceil(glm::length(d - a) / cell - 1e-4f)) : 1;
+    const auto base = static_cast<std::uint32_t>(m.positions.size());
+    for (int j = 0; j <= nv; ++j)
+      for (int i = 0; i <= nu; ++i) {
+        m.positions.push_back(a + (b - a) * (static_cast<float>(i) / nu) + (d - a) * (static_cast<float>(j) / nv));
+        m.normals.push_back(n);
+      }
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        const std::uint32_t p0 = base + static_cast<std::uint32_t>(j * (nu + 1) + i), p1 = p0 + 1,
+                            p3 = p0 + static_cast<std::uint32_t>(nu + 1), p2 = p3 + 1;
+        m.indices.insert(m.indices.end(), {p0, p1, p2, p0, p2, p3});
+      }
+  };
+  const float X = 6, Y = 3, Z = 6;
+  quad({0, 0, 0}, {0, 0, Z}, {X, 0, Z}, {X, 0, 0});  // floor
+  quad({0, 0, 0}, {0, Y, 0}, {0, Y, Z}, {0, 0, Z});  // walls
+  quad({0, 0, 0}, {X, 0, 0}, {X, Y, 0}, {0, Y, 0});
+  quad({0, 0, Z}, {0, Y, Z}, {X, Y, Z}, {X, 0, Z});
+  quad({X, 0, 0}, {X, 0, Z}, {X, Y, Z}, {X, Y, 0});
+  // Ceiling around the skylight x, z in [2, 4].
+  auto ceiling = [&](float x0, float x1, float z0, float z1) { quad({x0, Y, z0}, {x1, Y, z0}, {x1, Y, z1}, {x0, Y, z1}); };
+  ceiling(0, 2, 0, Z);
+  ceiling(4, X, 0, Z);
+  ceiling(2, 4, 0, 2);
+  ceiling(2, 4, 4, Z);
+  return m;
+}
+
+// Which lighting each mesh gets (lighting.md 10): a room of large faces lit through a skylight
+// has its light in the middle of its floor, which the floor's four corner vertices cannot say, so
+// the baker lights it with the probes; the same room split into 0.5 m quads keeps its vertices
+// (nothing longer than a spacing to test), and so does a large open plane, whose corners say it
+// all. Forcing either choice is honoured and traces nothing extra.
+TEST(BakerBake, MeshLightingAutoSendsLargeFacesThatVerticesCannotShadeToProbes) {
+  baker::Scene scene;
+  scene.meshes.push_back(skylight_room(0, 0.0f));
+  baker::MeshInstance split = skylight_room(1, 0.5f);
+  for (auto& p : split.positions) p.x += 10.0f;  // a second room beside the first
+  scene.meshes.push_back(split);
+  test::add_ground(scene, 8.0f, glm::vec3(0.5f));
+  for (auto& p : scene.meshes.back().positions) p += glm::vec3(30.0f, -0.01f, 0.0f);  // open, away from both
+  baker::BakeSettings s;
+  s.rays = 128;
+  s.bounces = 2;
+  s.occlusion_rays = 0;
+  const auto sky = baker::Sky::uniform(glm::vec3(1.0f));
+  auto r = baker::bake(scene, sky, s);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const auto& rep = r->report;
+  ASSERT_EQ(rep.mesh_vertex_miss.size(), 3u);
+  EXPECT_GT(rep.mesh_vertex_miss[0], baker::kMeshVertexMissShare);
+  EXPECT_EQ(rep.mesh_vertex_miss[1], -1.0f);  // no triangle longer than a spacing
+  EXPECT_GE(rep.mesh_vertex_miss[2], 0.0f);
+  EXPECT_LE(rep.mesh_vertex_miss[2], baker::kMeshVertexMissShare);
+  EXPECT_EQ(rep.meshes, 3u);
+  EXPECT_EQ(rep.meshes_lit_by_probes, 1u);
+  EXPECT_GT(rep.mesh_test_points, 0u);
+  // The container holds the choice per mesh, in mesh-table order.
+  ASSERT_EQ(r->data.mesh_lighting.size(), r->data.meshes.size());
+  for (std::size_t i = 0; i < r->data.meshes.size(); ++i) {
+    const auto want = r->data.meshes[i].gltf_node == 0 ? format::MeshLighting::kProbes : format::MeshLighting::kVertex;
+    EXPECT_EQ(r->data.mesh_lighting[i], want) << "mesh node " << r->data.meshes[i].gltf_node;
+  }
+  for (const auto choice : {baker::MeshLightingChoice::kVertex, baker::MeshLightingChoice::kProbes}) {
+    s.mesh_lighting = choice;
+    auto f = baker::bake(scene, sky, s);
+    ASSERT_TRUE(f.ok()) << f.error().message;
+    EXPECT_EQ(f->report.mesh_test_points, 0u);
+    EXPECT_LT(f->report.rays_traced, rep.rays_traced);
+    const auto want = choice == baker::MeshLightingChoice::kVertex ? format::MeshLighting::kVertex : format::MeshLighting::kProbes;
+    ASSERT_EQ(f->data.mesh_lighting.size(), 3u);
+    for (const auto l : f->data.mesh_lighting) EXPECT_EQ(l, want);
+  }
+}
+
 TEST(BakerBake, SceneBuiltWithoutNormalsGetsFaceNormals) {
   baker::Scene scene;
   test::add_ground(scene, 1000.0f, glm::vec3(0.0f));
@@ -357,7 +442,8 @@ TEST(BakerBake, StreamingCellsAreContiguousRanges) {
   std::uint64_t rays = 0;
   for (const auto& ph : r->report.phases) rays += ph.rays_traced;
   EXPECT_EQ(rays, r->report.rays_traced);
-  EXPECT_EQ(r->report.phases.size(), 3u);
+  ASSERT_EQ(r->report.phases.size(), 4u);
+  EXPECT_EQ(r->report.phases[3].name, "mesh tests");
 }
 
 TEST(BakerBake, WritesAValidContainerWithMetadata) {

@@ -28,6 +28,7 @@ struct BakeArgs {
   unsigned bounces = 3;
   unsigned occlusion_rays = 256;
   std::string vertex_lighting = "all";
+  std::string mesh_lighting = "auto";
   float cell = 16.0f;
   unsigned threads = 0;
   std::uint64_t seed = 1;
@@ -96,6 +97,9 @@ int run_bake(const BakeArgs& a) {
   s.bounces = a.bounces;
   s.occlusion_rays = a.occlusion_rays;
   s.vertex_lighting = a.vertex_lighting == "none" ? baker::VertexLighting::kNone : baker::VertexLighting::kAll;
+  s.mesh_lighting = a.mesh_lighting == "vertex"   ? baker::MeshLightingChoice::kVertex
+                    : a.mesh_lighting == "probes" ? baker::MeshLightingChoice::kProbes
+                                                  : baker::MeshLightingChoice::kAuto;
   s.cell = a.cell;
   s.threads = a.threads;
   s.seed = a.seed;
@@ -131,6 +135,10 @@ int run_bake(const BakeArgs& a) {
     j["invalid_probes"] = r.invalid_probes;
     j["moved_probes"] = r.moved_probes;
     j["vertices"] = r.vertices;
+    j["meshes"] = r.meshes;
+    j["meshes_lit_by_probes"] = r.meshes_lit_by_probes;
+    j["mesh_test_points"] = r.mesh_test_points;
+    j["mesh_vertex_miss"] = r.mesh_vertex_miss;  // per scene mesh: share of tested area missed; -1: not tested
     j["rays_traced"] = r.rays_traced;
     j["seconds"] = r.seconds;
     j["rays_per_second"] = r.rays_per_second;
@@ -145,7 +153,8 @@ int run_bake(const BakeArgs& a) {
     std::cout << j.dump(2) << '\n';
   } else {
     std::cout << a.output << ": " << r.probes << " probes (" << r.invalid_probes << " invalid, " << r.moved_probes
-              << " moved), " << r.vertices << " vertices, " << r.rays_traced << " rays in " << r.seconds << " s ("
+              << " moved), " << r.vertices << " vertices (" << r.meshes << " meshes, " << r.meshes_lit_by_probes
+              << " lit by probes), " << r.rays_traced << " rays in " << r.seconds << " s ("
               << rate(r.rays_per_second) << ")\n";
   }
   return kExitOk;
@@ -171,12 +180,17 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--vertex-lighting", a->vertex_lighting, "none | all")
       ->capture_default_str()
       ->check(CLI::IsMember({"none", "all"}));
+  sub->add_option("--mesh-lighting", a->mesh_lighting,
+                  "auto (measure per mesh whether its vertices reproduce its lighting; else probes per pixel) | vertex | probes")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "vertex", "probes"}));
   sub->add_option("--cell", a->cell, "streaming cell size, metres")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--threads", a->threads, "worker threads (0: all cores)")->capture_default_str();
   sub->add_option("--seed", a->seed, "random seed")->capture_default_str();
   sub->add_flag("--keep-authoring", a->keep_authoring, "also store float SH, occlusion fits and vertex luminance");
   sub->add_flag("--json", a->json,
-                "print a JSON summary (probes, invalid_probes, vertices, rays_traced, seconds, rays_per_second, phases)");
+                "print a JSON summary (probes, invalid_probes, vertices, meshes, meshes_lit_by_probes, rays_traced, seconds, "
+                "rays_per_second, phases)");
   sub->callback([&ctx, a] { ctx.exit_code = run_bake(*a); });
 }
 

@@ -4,6 +4,9 @@
 //                        chroma, runtime::shade_hybrid) as exit radiance of a white surface
 //                        (E / pi), tonemapped x / (1 + x) into [0, 1] so viewers show it as is;
 //   _OVERCAST_LUMINANCE  VEC2 float: the decoded base and directional luminance (HDR, raw).
+// A mesh the bake lights with the probes (container 1.1 mesh_lighting = probes) gets the probe
+// irradiance at each vertex instead, looked up where the renderer looks for static geometry
+// (p + kStaticNormalBias n, runtime::World::sample).
 // A mesh placed by several nodes is duplicated per node (each placement has its own lighting).
 #include <tiny_gltf.h>
 
@@ -23,6 +26,7 @@
 #include "overcast/codec/vertex_luminance.hpp"
 #include "overcast/format/container.hpp"
 #include "overcast/format/lighting.hpp"
+#include "overcast/render/constants_shading.hpp"
 #include "overcast/runtime/lighting.hpp"
 #include "overcast/runtime/world.hpp"
 
@@ -108,8 +112,11 @@ int run_export(const ExportArgs& a) {
   for (const auto& n : model.nodes) {
     if (n.mesh >= 0) ++node_uses[n.mesh];
   }
-  std::size_t exported = 0, vertices = 0, fallback = 0;
-  for (const auto& entry : bake->meshes) {
+  std::size_t exported = 0, vertices = 0, fallback = 0, probe_lit = 0;
+  for (std::size_t mi = 0; mi < bake->meshes.size(); ++mi) {
+    const format::MeshEntry& entry = bake->meshes[mi];
+    const bool by_probes = mi < bake->mesh_lighting.size() && bake->mesh_lighting[mi] == format::MeshLighting::kProbes;
+    probe_lit += by_probes;
     if (entry.gltf_node >= model.nodes.size()) {
       return fail(kExitBadInput, a.scene + ": the bake names node " + std::to_string(entry.gltf_node) +
                                      ", the scene has " + std::to_string(model.nodes.size()) + " (is it the baked scene?)");
@@ -145,8 +152,10 @@ int run_export(const ExportArgs& a) {
       const auto l = codec::decode_vertex_luminance(record);
       const glm::vec3 p = inst->second->positions[v], n = inst->second->normals[v];
       glm::vec3 e(0.0f);
-      auto sample = (*world)->sample(p, n);
-      if (sample) {
+      auto sample = (*world)->sample(by_probes ? p + render::kStaticNormalBias * n : p, n);
+      if (sample && by_probes) {
+        e = runtime::irradiance(sample->radiance, n);
+      } else if (sample) {
         e = runtime::shade_hybrid(record, n, sample->radiance);
       } else {
         e = glm::vec3(l.base + l.directional);  // no probe nearby: white chroma
@@ -176,12 +185,14 @@ int run_export(const ExportArgs& a) {
   }
   if (a.json) {
     nlohmann::json j = {{"output", a.output}, {"primitives", exported}, {"vertices", vertices},
-                        {"vertices_without_probes", fallback}, {"bytes", bytes.size()}};
+                        {"vertices_without_probes", fallback}, {"probe_lit_primitives", probe_lit},
+                        {"bytes", bytes.size()}};
     std::cout << j.dump(2) << '\n';
   } else {
     std::printf("%s: %zu primitives, %zu vertices with COLOR_0 and _OVERCAST_LUMINANCE (%s)\n", a.output.c_str(), exported,
                 vertices, std::to_string(bytes.size()).append(" bytes").c_str());
     if (fallback) std::printf("note: %zu vertices had no resident probe nearby (white chroma)\n", fallback);
+    if (probe_lit) std::printf("note: %zu primitives are lit by the probes (the bake's mesh_lighting)\n", probe_lit);
   }
   return kExitOk;
 }

@@ -197,7 +197,8 @@ int run_render(const RenderArgs& a) {
   if (!built) return fail(kExitBadInput, a.file + " with " + a.scene + ": " + built.error().message);
   render::Scene& scene = built->scene;
   const glm::vec3 lo = built->lo, hi = built->hi;
-  const std::size_t hybrid_meshes = built->hybrid_meshes, valid_probes = built->valid_probes;
+  const std::size_t hybrid_meshes = built->hybrid_meshes, valid_probes = built->valid_probes,
+                    probe_lit_meshes = built->probe_lit_meshes;
 
   if (!sun.empty()) {
     scene.lighting.direct.kind = render::DirectLight::Kind::kDirectional;
@@ -257,16 +258,17 @@ int run_render(const RenderArgs& a) {
     j["features"] = req.features.to_string();
     j["meshes"] = scene.meshes.size();
     j["hybrid_meshes"] = hybrid_meshes;
+    j["probe_lit_meshes"] = probe_lit_meshes;  // marked by the bake (mesh_lighting): probes per pixel only
     j["probes"] = valid_probes;
     j["frame_ms"] = st.frame_ms;
     j["upload_ms"] = st.upload_ms;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
-    std::printf("%s: %ux%u, %s on %s (upload: %s; vertex luminance: %s, %s), %zu meshes (%zu hybrid), %zu probes, "
-                "%.1f ms\n",
+    std::printf("%s: %ux%u, %s on %s (upload: %s; vertex luminance: %s, %s), %zu meshes (%zu hybrid, %zu lit by "
+                "probes), %zu probes, %.1f ms\n",
                 a.output.c_str(), req.width, req.height, st.backend.c_str(), st.device_name.c_str(),
                 st.upload_path.c_str(), luminance_source.c_str(), st.luminance_path.c_str(), scene.meshes.size(),
-                hybrid_meshes, valid_probes, st.frame_ms);
+                hybrid_meshes, probe_lit_meshes, valid_probes, st.frame_ms);
   }
   return kExitOk;
 }

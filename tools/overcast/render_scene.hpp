@@ -23,6 +23,7 @@ enum class ProbeLighting {
 struct RenderScene {
   render::Scene scene;
   std::size_t hybrid_meshes = 0;
+  std::size_t probe_lit_meshes = 0;  ///< meshes the bake marks MeshLighting::kProbes (vertex stream not shaded)
   std::size_t valid_probes = 0;
   glm::vec3 lo{0.0f}, hi{0.0f};  ///< bounds of every rendered vertex
 };

@@ -11,6 +11,12 @@
 //    extracted (codec::sh3_extract_dominant), base = luminance of the ambient remainder's
 //    irradiance at the vertex normal, directional = luminance of the extracted light's irradiance
 //    at n.l = 1 (so the runtime's base + directional max(0, n.l) reproduces both parts);
+//  - per mesh (mesh_lighting = auto), which lighting reproduces it (spec/lighting.md 10): where a
+//    mesh has triangles longer than a probe spacing, the irradiance traced at up to
+//    kMeshTestTriangles of its largest triangles' centres is compared with what its vertices
+//    interpolate there; a mesh whose vertices miss by more than kMeshVertexMiss on more than
+//    kMeshVertexMissShare of the tested area is lit by the probes per pixel
+//    (format::MeshLighting::kProbes), every other mesh by its vertices;
 //  - streaming cells: probes and meshes sorted by cell (cell of the probe position / of the mesh's
 //    bounds centre), so each cell is one contiguous range of every section.
 //
@@ -46,6 +52,18 @@
 namespace overcast::baker {
 
 enum class VertexLighting { kNone, kAll };
+/// How meshes are lit at runtime (format::MeshLighting per mesh): measured per mesh, or forced.
+enum class MeshLightingChoice { kAuto, kVertex, kProbes };
+
+/// Largest triangles of a mesh whose centres are traced to test its vertex lighting.
+inline constexpr std::uint32_t kMeshTestTriangles = 64;
+/// A test point is missed when |interpolated - traced| / (max of the two + 1% of the scene's
+/// brightest vertex) exceeds this: the vertices are off by more than half (or the point is lit
+/// 1.5x brighter than they say).
+inline constexpr float kMeshVertexMiss = 1.0f / 3.0f;
+/// A mesh whose missed test points hold more than this share of its tested triangle area is lit
+/// by the probes: a room's interior is about half of its faces, so one lit wrongly inside is.
+inline constexpr float kMeshVertexMissShare = 0.1f;
 
 struct BakeSettings {
   float spacing = 1.0f;  ///< metres between grid probes
@@ -59,6 +77,7 @@ struct BakeSettings {
   /// Escaped occlusion rays count as this distance; <= 0 means 4 spacings.
   float occlusion_max_distance = 0.0f;
   VertexLighting vertex_lighting = VertexLighting::kAll;
+  MeshLightingChoice mesh_lighting = MeshLightingChoice::kAuto;
   float cell = 16.0f;              ///< streaming cell size, metres
   unsigned threads = 0;            ///< 0 = every hardware thread
   std::uint64_t seed = 1;
@@ -67,7 +86,7 @@ struct BakeSettings {
   std::uint64_t max_probes = 1u << 22;  ///< refuse grids larger than this (bad bounds guard)
 };
 
-/// Figures of one phase ("probes", "occlusion", "vertices").
+/// Figures of one phase ("probes", "occlusion", "vertices", "mesh tests").
 struct PhaseReport {
   std::string name;
   std::uint64_t items = 0;
@@ -81,6 +100,13 @@ struct BakeReport {
   std::uint64_t invalid_probes = 0;
   std::uint64_t moved_probes = 0;
   std::uint64_t vertices = 0;
+  std::uint64_t meshes = 0;
+  std::uint64_t meshes_lit_by_probes = 0;  ///< format::MeshLighting::kProbes
+  std::uint64_t mesh_test_points = 0;      ///< triangle centres traced to choose
+  /// Per mesh (scene order): the share of its tested area where the vertices miss the traced
+  /// irradiance (kMeshVertexMiss), or -1 where nothing was tested (no triangle longer than a
+  /// spacing, every test point buried, or mesh_lighting not auto).
+  std::vector<float> mesh_vertex_miss;
   std::uint64_t rays_traced = 0;
   double seconds = 0.0;  ///< wall time of the whole bake, BVH build included
   double rays_per_second = 0.0;
@@ -93,7 +119,7 @@ struct BakeOutput {
 };
 
 /// Called on the thread that called bake(), about 50 times a second while a phase runs and once
-/// at its end: phase name ("probes", "occlusion", "vertices"), fraction done in [0, 1], rays
+/// at its end: phase name ("probes", "occlusion", "vertices", "mesh tests"), fraction done in [0, 1], rays
 /// traced so far in this phase, seconds spent in this phase. May be empty.
 using BakeProgress = std::function<void(std::string_view phase, double fraction,
                                         std::uint64_t rays, double seconds)>;
