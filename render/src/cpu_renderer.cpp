@@ -41,58 +41,67 @@ struct GBuffer {
 
 // Top-left rule for a counter-clockwise (positive area, y down) triangle: an edge owns the pixel
 // centres on it when it is a top edge (horizontal, pointing left) or a left edge (pointing up).
-bool top_left(const glm::vec2& a, const glm::vec2& b) {
-  const glm::vec2 e = b - a;
-  return (e.y == 0.0f && e.x < 0.0f) || e.y < 0.0f;
+bool top_left(const glm::dvec2& a, const glm::dvec2& b) {
+  const glm::dvec2 e = b - a;
+  return (e.y == 0.0 && e.x < 0.0) || e.y < 0.0;
 }
 
+// Screen positions, edge functions and barycentrics are in double: a triangle clipped at the
+// near plane has a vertex at w = z_near (millimetres) whose screen position is 1e5 pixels away,
+// and float edge functions there lose the 1e-5 of depth that separates a floor from a ground 5 cm
+// under it (stripes of the ground shown through the floor).
 void raster_triangle(GBuffer& g, const detail::Frame& frame, const std::array<ClipVertex, 3>& v,
                      float mesh_tag, bool has_lum) {
-  const float w = static_cast<float>(g.width), h = static_cast<float>(g.height);
-  std::array<glm::vec2, 3> s;
-  std::array<float, 3> z, inv_w;
+  const double w = static_cast<double>(g.width), h = static_cast<double>(g.height);
+  std::array<glm::dvec2, 3> s;
+  std::array<double, 3> z, inv_w;
   for (int i = 0; i < 3; ++i) {
-    inv_w[i] = 1.0f / v[i].clip.w;
-    s[i] = {(v[i].clip.x * inv_w[i] * 0.5f + 0.5f) * w, (v[i].clip.y * inv_w[i] * 0.5f + 0.5f) * h};
-    z[i] = v[i].clip.z * inv_w[i];
+    inv_w[i] = 1.0 / static_cast<double>(v[i].clip.w);
+    s[i] = {(static_cast<double>(v[i].clip.x) * inv_w[i] * 0.5 + 0.5) * w,
+            (static_cast<double>(v[i].clip.y) * inv_w[i] * 0.5 + 0.5) * h};
+    z[i] = static_cast<double>(v[i].clip.z) * inv_w[i];
   }
-  const auto edge = [](const glm::vec2& a, const glm::vec2& b, const glm::vec2& p) {
+  const auto edge = [](const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& p) {
     return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
   };
-  float area = edge(s[0], s[1], s[2]);
-  if (area == 0.0f || !std::isfinite(area)) return;
+  double area = edge(s[0], s[1], s[2]);
+  if (area == 0.0 || !std::isfinite(area)) return;
   std::array<int, 3> o = {0, 1, 2};
-  if (area < 0.0f) {  // both faces are drawn: orient every triangle the same way
+  if (area < 0.0) {  // both faces are drawn: orient every triangle the same way
     std::swap(o[1], o[2]);
     area = -area;
   }
-  const glm::vec2 a = s[o[0]], b = s[o[1]], c = s[o[2]];
+  const glm::dvec2 a = s[o[0]], b = s[o[1]], c = s[o[2]];
   const bool tl0 = top_left(b, c), tl1 = top_left(c, a), tl2 = top_left(a, b);
-  const int x0 = std::max(0, static_cast<int>(std::floor(std::min({a.x, b.x, c.x}))));
-  const int x1 = std::min(static_cast<int>(g.width) - 1, static_cast<int>(std::ceil(std::max({a.x, b.x, c.x}))));
-  const int y0 = std::max(0, static_cast<int>(std::floor(std::min({a.y, b.y, c.y}))));
-  const int y1 = std::min(static_cast<int>(g.height) - 1, static_cast<int>(std::ceil(std::max({a.y, b.y, c.y}))));
+  const double fw = w - 1.0, fh = h - 1.0;
+  const int x0 = static_cast<int>(std::clamp(std::floor(std::min({a.x, b.x, c.x})), 0.0, fw));
+  const int x1 = static_cast<int>(std::clamp(std::ceil(std::max({a.x, b.x, c.x})), -1.0, fw));
+  const int y0 = static_cast<int>(std::clamp(std::floor(std::min({a.y, b.y, c.y})), 0.0, fh));
+  const int y1 = static_cast<int>(std::clamp(std::ceil(std::max({a.y, b.y, c.y})), -1.0, fh));
   for (int y = y0; y <= y1; ++y) {
     for (int x = x0; x <= x1; ++x) {
-      const glm::vec2 p(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
-      const float e0 = edge(b, c, p), e1 = edge(c, a, p), e2 = edge(a, b, p);
-      if (e0 < 0.0f || e1 < 0.0f || e2 < 0.0f) continue;
-      if ((e0 == 0.0f && !tl0) || (e1 == 0.0f && !tl1) || (e2 == 0.0f && !tl2)) continue;
-      const std::array<float, 3> bary = {e0 / area, e1 / area, e2 / area};
-      float depth = 0.0f, pw = 0.0f;
-      std::array<float, 3> pb{};
+      const glm::dvec2 p(static_cast<double>(x) + 0.5, static_cast<double>(y) + 0.5);
+      const double e0 = edge(b, c, p), e1 = edge(c, a, p), e2 = edge(a, b, p);
+      if (e0 < 0.0 || e1 < 0.0 || e2 < 0.0) continue;
+      if ((e0 == 0.0 && !tl0) || (e1 == 0.0 && !tl1) || (e2 == 0.0 && !tl2)) continue;
+      const std::array<double, 3> bary = {e0 / area, e1 / area, e2 / area};
+      double depth_d = 0.0, pw_d = 0.0;
+      std::array<double, 3> pb_d{};
       for (int i = 0; i < 3; ++i) {
-        depth += bary[i] * z[o[i]];
-        pb[i] = bary[i] * inv_w[o[i]];
-        pw += pb[i];
+        depth_d += bary[i] * z[o[i]];
+        pb_d[i] = bary[i] * inv_w[o[i]];
+        pw_d += pb_d[i];
       }
+      const float depth = static_cast<float>(depth_d);
+      std::array<float, 3> pb{};
+      for (int i = 0; i < 3; ++i) pb[i] = static_cast<float>(pb_d[i] / pw_d);  // perspective-correct weights
       if (depth < 0.0f || depth > 1.0f) continue;
       const std::size_t idx = static_cast<std::size_t>(y) * g.width + static_cast<std::size_t>(x);
       if (!(depth < g.depth[idx])) continue;
       glm::vec3 pos(0.0f), nrm(0.0f);
       glm::vec2 lum(0.0f);
       for (int i = 0; i < 3; ++i) {
-        const float k = pb[i] / pw;
+        const float k = pb[i];
         pos += v[o[i]].position * k;
         nrm += v[o[i]].normal * k;
         lum += v[o[i]].lum * k;

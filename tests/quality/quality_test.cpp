@@ -4,8 +4,8 @@
 // class where probe lighting fails: closed rooms (thick and 5 cm walls), a room with a window
 // (large faces, and the same with every face split into 0.5 m quads), a half-open portico, an
 // open plane, and the demo courtyard. Each view is rendered with default features and with probes
-// only (-hybrid). The table of figures is written to <build>/quality/quality_table.md (the
-// README's quality table is that file).
+// only (-hybrid), on the CPU backend and on Vulkan (which must give the same image). The table of
+// figures is written to <build>/quality/quality_table.md (the README's quality table is that file).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -157,8 +157,8 @@ class Quality : public ::testing::Test {
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return out;
   }
-  static Figures measure(const std::string& ovc, const std::string& gltf, const Case& c, const std::string& mode,
-                         const std::string& backend = "cpu") {
+  static Figures measure(const std::string& ovc, const std::string& gltf, const Case& c, const std::string& mode) {
+    const std::string backend = "cpu";
     const std::string ref = reference(ovc, gltf, c);
     const std::string out = dir() + c.name + "_" + c.view + "_" + mode + "_" + backend + ".exr";
     const std::string features = mode == "default" ? "all" : "-hybrid";
@@ -167,6 +167,22 @@ class Quality : public ::testing::Test {
     EXPECT_EQ(r.exit_code, 0) << r.err;
     auto cmp = run_overcast("compare " + quote(out) + " " + quote(ref) + " --json --lit " + std::to_string(kLitGround));
     EXPECT_EQ(cmp.exit_code, 0) << cmp.err;
+#if OVERCAST_HAVE_VULKAN
+    // The two backends shade the same per-pixel probe model: every pixel of the Vulkan image is
+    // within 1e-3 relative of the CPU image, except where the two rasterizers give a pixel to
+    // different triangles (a silhouette or crease pixel: at most 0.1% of the image).
+    const std::string vk = dir() + c.name + "_" + c.view + "_" + mode + "_vulkan.exr";
+    auto rv = run_overcast("render " + quote(ovc) + " --scene " + quote(gltf) + " -o " + quote(vk) +
+                           " --backend vulkan --features=" + features + " --size " + kSize + " --camera " + c.camera.arg());
+    EXPECT_EQ(rv.exit_code, 0) << rv.err;
+    auto same = run_overcast("compare " + quote(vk) + " " + quote(out) + " --json --tolerance 1e-3");
+    EXPECT_EQ(same.exit_code, 0) << same.err;
+    const auto sj = same.json();
+    if (sj.is_object()) {
+      EXPECT_LE(sj["pixels_over_tolerance"].get<double>(), 1e-3 * sj["compared_pixels"].get<double>())
+          << c.name << " " << mode << ": Vulkan and CPU images differ";
+    }
+#endif
     const auto j = cmp.json();
     Figures f;
     if (!j.is_object()) return f;
@@ -247,7 +263,7 @@ TEST_F(Quality, ClosedRoomThickWallsIsBlack) {
 TEST_F(Quality, ClosedRoomThinWallsIsBlack) {
   const auto ovc = bake("closed05", closed_room(0.05f), "uniform:1,1,1");
   const Case c{"closed05", "inside", kInside};
-  check(c, "default", measure(ovc, dir() + "closed05.gltf", c, "default"), true, 0.03, 0.10);
+  check(c, "default", measure(ovc, dir() + "closed05.gltf", c, "default"), true, 0.03, 0.03);
   check(c, "probes", measure(ovc, dir() + "closed05.gltf", c, "probes"), true, 0.03, 0.03);
 }
 
@@ -295,32 +311,6 @@ TEST_F(Quality, DemoCourtyard) {
     check(c, mode, measure(d + "demo.ovc", d + "demo_scene.gltf", c, mode), false, 0.15, 0.15);
 }
 
-#if OVERCAST_HAVE_VULKAN
-// The two backends shade the same per-pixel probe model: every pixel of the Vulkan image is within
-// 1e-3 relative of the CPU image, except where the two rasterizers give a pixel to different
-// triangles (a silhouette or crease pixel: at most 0.1% of the image).
-TEST_F(Quality, VulkanMatchesCpu) {
-  const auto ovc = bake("window", window_room(0.0f), "uniform:1,1,1");
-  const Case c{"window", "inside", kInsideWindow};
-  for (const std::string features : {"all", "-hybrid"}) {
-    std::string outs[2];
-    int k = 0;
-    for (const std::string backend : {"cpu", "vulkan"}) {
-      outs[k] = dir() + "vk_" + backend + features + ".exr";
-      auto r = run_overcast("render " + quote(ovc) + " --scene " + quote(dir() + "window.gltf") + " -o " +
-                            quote(outs[k]) + " --backend " + backend + " --features=" + features + " --size " + kSize +
-                            " --camera " + c.camera.arg());
-      ASSERT_EQ(r.exit_code, 0) << r.err;
-      ++k;
-    }
-    auto cmp = run_overcast("compare " + quote(outs[1]) + " " + quote(outs[0]) + " --json --tolerance 1e-3");
-    ASSERT_EQ(cmp.exit_code, 0) << cmp.err;
-    const auto j = cmp.json();
-    EXPECT_LE(j["pixels_over_tolerance"].get<double>(), 1e-3 * j["compared_pixels"].get<double>()) << features;
-  }
-}
-
-#endif  // OVERCAST_HAVE_VULKAN
 
 }  // namespace
 }  // namespace overcast::test
