@@ -32,7 +32,7 @@ using format::Result;
 
 namespace {
 
-enum Phase : std::uint32_t { kPhaseProbes = 1, kPhaseOcclusion = 2, kPhaseVertices = 3, kPhaseMeshTests = 4 };
+enum Phase : std::uint32_t { kPhaseProbes = 1, kPhaseOcclusion = 2, kPhaseVertices = 3, kPhaseMeshTests = 4, kPhaseProbeBatches = 5 };
 
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -88,6 +88,8 @@ std::string metadata_json(const Scene& scene, const Sky& sky, const BakeSettings
                     s.bounds->second.x, s.bounds->second.y, s.bounds->second.z};
   }
   st["rays"] = s.rays;
+  st["probe_rays_max"] = s.probe_rays_max == 0 ? 4ull * s.rays : s.probe_rays_max;
+  st["probe_noise"] = s.probe_noise;
   st["bounces"] = s.bounces;
   st["occlusion_rays"] = s.occlusion_rays;
   st["occlusion_max_distance"] = occlusion_max;
@@ -131,6 +133,8 @@ bool buried(const ProbeTrace& t, float threshold) { return t.hit_fraction > 0.0f
 Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& s, const BakeProgress& progress) {
   const double t_start = now_seconds();
   if (!(s.spacing > 0.0f) || !std::isfinite(s.spacing)) return bad_setting("spacing must be a positive number of metres");
+  if (s.probe_rays_max != 0 && s.probe_rays_max < s.rays) return bad_setting("probe_rays_max must be 0 or at least rays");
+  if (!(s.probe_noise > 0.0f) || !std::isfinite(s.probe_noise)) return bad_setting("probe_noise must be a positive number");
   if (s.rays == 0) return bad_setting("rays must be at least 1");
   if (s.occlusion_rays != 0 && s.occlusion_rays < 6) return bad_setting("occlusion rays must be 0 (none) or at least 6");
   if (!(s.cell > 0.0f) || !std::isfinite(s.cell)) return bad_setting("cell must be a positive number of metres");
@@ -215,6 +219,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
   // Phase 1: radiance SH per probe, buried-probe detection.
   std::vector<codec::Sh3Rgb> sh(probe_count);
   std::vector<std::uint32_t> flags(probe_count, format::kProbeValid);
+  std::vector<std::uint8_t> refined(probe_count, 0);
   auto probes_ok = run_phase("probes", probe_count, [&](std::size_t i) -> std::uint64_t {
     const std::uint64_t stream = stream_id(s.seed, kPhaseProbes, i);
     ProbeTrace t = tr.trace_probe(positions[i], s.rays, s.bounces, stream);
@@ -231,6 +236,23 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
           t = t2;
         }
       }
+    }
+    // Adaptive rays (lighting.md 7.4): a valid probe keeps tracing batches of `rays` while its
+    // irradiance is noisier than probe_noise, up to probe_rays_max in all.
+    if (flags[i] & format::kProbeValid) {
+      const std::uint64_t max_rays = s.probe_rays_max == 0 ? 4ull * s.rays : s.probe_rays_max;
+      std::uint64_t primary = s.rays;
+      for (std::uint64_t batch = 1; primary + s.rays <= max_rays && t.noise.relative_error() > static_cast<double>(s.probe_noise);
+           ++batch) {
+        const ProbeTrace more =
+            tr.trace_probe(positions[i], s.rays, s.bounces, stream_id(stream_id(s.seed, kPhaseProbeBatches, i), kPhaseProbeBatches, batch));
+        rays += more.rays;
+        const float a = static_cast<float>(primary) / static_cast<float>(primary + s.rays), b = 1.0f - a;
+        for (int c = 0; c < codec::kSh3Count; ++c) t.radiance.c[c] = t.radiance.c[c] * a + more.radiance.c[c] * b;
+        t.noise.merge(more.noise);
+        primary += s.rays;
+      }
+      if (primary > s.rays) refined[i] = 1;
     }
     // Windowed only as much as keeps its irradiance (what is shaded) non-negative (lighting.md 7.1).
     sh[i] = (flags[i] & format::kProbeValid) ? codec::sh3_dering(t.radiance) : codec::Sh3Rgb{};
@@ -527,6 +549,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
   data.metadata_json = metadata_json(scene, sky, s, data.layout.occlusion_max_distance, grid);
 
   report.probes = probe_count;
+  for (std::uint8_t r : refined) report.refined_probes += r;
   for (std::uint32_t f : flags) {
     if (!(f & format::kProbeValid)) ++report.invalid_probes;
     if (f & format::kProbeMoved) ++report.moved_probes;

@@ -227,6 +227,28 @@ glm::vec3 Tracer::face_normal(std::uint32_t mesh, std::uint32_t triangle) const 
   return impl_->face_normals[mesh][triangle];
 }
 
+void ProbeNoise::merge(const ProbeNoise& o) {
+  count += o.count;
+  for (int k = 0; k < 6; ++k) {
+    sum[k] += o.sum[k];
+    sum_squares[k] += o.sum_squares[k];
+  }
+}
+
+double ProbeNoise::relative_error(double floor_fraction) const {
+  if (count < 2.0) return 0.0;
+  double brightest = 0.0;
+  for (int k = 0; k < 6; ++k) brightest = std::max(brightest, sum[k] / count);
+  if (!(brightest > 0.0)) return 0.0;
+  double worst = 0.0;
+  for (int k = 0; k < 6; ++k) {
+    const double mean = sum[k] / count;
+    const double var = std::max(0.0, sum_squares[k] / count - mean * mean) * count / (count - 1.0);
+    worst = std::max(worst, std::sqrt(var / count) / (mean + floor_fraction * brightest));
+  }
+  return worst;
+}
+
 ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint32_t bounces, std::uint64_t stream) const {
   ProbeTrace out;
   if (rays == 0) return out;
@@ -252,7 +274,15 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
     }
     const glm::vec3 L = impl_->follow(p, dirs[i], h, bounces, rng, out.rays);
     codec::sh3_accumulate(out.radiance, dirs[i], L, weight);
+    const double lum = 4.0 * kPiD * static_cast<double>(codec::luminance(L));
+    for (int k = 0; k < 6; ++k) {
+      const float c = (k & 1) ? -dirs[i][k / 2] : dirs[i][k / 2];
+      const double x = c > 0.0f ? lum * static_cast<double>(c) : 0.0;
+      out.noise.sum[k] += x;
+      out.noise.sum_squares[k] += x * x;
+    }
   }
+  out.noise.count = static_cast<double>(rays);
   out.hit_fraction = static_cast<float>(hits) / static_cast<float>(rays);
   out.back_face_fraction = hits > 0 ? static_cast<float>(back) / static_cast<float>(hits) : 0.0f;
   out.nearest_back_face = back > 0 ? nearest : 0.0f;

@@ -371,6 +371,56 @@ TEST(BakerBake, MeshLightingAutoSendsLargeFacesThatVerticesCannotShadeToProbes) 
   }
 }
 
+// Adaptive probe rays: probes inside a room lit through a window get more rays, the open-sky
+// probe does not, and the refined probes are closer to a 16384-ray reference than probes traced
+// with the base count (the same seed).
+TEST(BakerBake, AdaptiveProbeRaysGoWhereTheLightingIsUneven) {
+  baker::Scene scene;
+  test::add_window_room(scene, glm::vec3(0.5f));
+  test::add_ground(scene, 100.0f, glm::vec3(0.5f), -0.01f);
+  baker::BakeSettings s;
+  s.probes = {{1, 1.5f, 2}, {2, 1, 1}, {3, 2, 3}, {1, 2.5f, 1}, {40, 2, 40}};
+  s.rays = 128;
+  s.bounces = 2;
+  s.occlusion_rays = 0;
+  s.vertex_lighting = baker::VertexLighting::kNone;
+  s.keep_authoring = true;
+  const auto sky = baker::Sky::uniform(glm::vec3(1.0f));
+  auto bake_with = [&](std::uint32_t rays, std::uint32_t max_rays) {
+    baker::BakeSettings t = s;
+    t.rays = rays;
+    t.probe_rays_max = max_rays;
+    auto r = baker::bake(scene, sky, t);
+    EXPECT_TRUE(r.ok()) << r.error().message;
+    return r;
+  };
+  // At 256 rays the open-sky probe's naive error (1.29 / 16 facing up) is under the default 0.1.
+  auto adaptive = bake_with(256, 0);
+  auto fixed = bake_with(256, 256);
+  auto truth = bake_with(16384, 16384);
+  ASSERT_TRUE(adaptive.ok() && fixed.ok() && truth.ok());
+  EXPECT_EQ(fixed->report.refined_probes, 0u);
+  EXPECT_EQ(adaptive->report.refined_probes, 4u) << "the four probes in the room, not the open one";
+  double err_adaptive = 0.0, err_fixed = 0.0;
+  const glm::vec3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (std::size_t i = 0; i < 4; ++i) {  // the stored order is by cell: find each probe by position
+    auto find = [&](const format::BakeData& d) {
+      for (std::size_t k = 0; k < d.probes.size(); ++k)
+        if (glm::length(glm::vec3(d.probes[k].position[0], d.probes[k].position[1], d.probes[k].position[2]) - s.probes[i]) < 1e-4f)
+          return k;
+      return d.probes.size();
+    };
+    const std::size_t a = find(adaptive->data), f = find(fixed->data), t = find(truth->data);
+    ASSERT_LT(a, adaptive->data.probes.size());
+    for (const glm::vec3& n : axes) {
+      const float e = codec::sh3_irradiance(truth->data.authoring_sh[t], n).y;
+      err_adaptive += std::abs(codec::sh3_irradiance(adaptive->data.authoring_sh[a], n).y - e);
+      err_fixed += std::abs(codec::sh3_irradiance(fixed->data.authoring_sh[f], n).y - e);
+    }
+  }
+  EXPECT_LT(err_adaptive, 0.8 * err_fixed) << "adaptive " << err_adaptive << " fixed " << err_fixed;
+}
+
 TEST(BakerBake, SceneBuiltWithoutNormalsGetsFaceNormals) {
   baker::Scene scene;
   test::add_ground(scene, 1000.0f, glm::vec3(0.0f));

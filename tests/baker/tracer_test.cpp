@@ -253,3 +253,47 @@ TEST(BakerTracer, StreamsAreDeterministicAndDistinct) {
 }
 
 }  // namespace
+
+// ProbeNoise: the standard error of the mean of each axis' samples, relative to that mean plus a
+// floor of a tenth of the brightest axis, against the formula evaluated here on known samples;
+// merging two halves equals accumulating the whole.
+TEST(BakerProbeNoise, RelativeErrorIsTheStandardErrorOfTheMean) {
+  baker::ProbeNoise a, b, whole;
+  auto add = [](baker::ProbeNoise& n, int axis, double x) {
+    n.sum[axis] += x;
+    n.sum_squares[axis] += x * x;
+  };
+  const int N = 100;
+  for (int i = 0; i < N; ++i) {
+    baker::ProbeNoise& half = i < N / 2 ? a : b;
+    const double x0 = (i % 2) ? 2.0 : 0.0;  // axis 0: mean 1, sample variance N / (N - 1)
+    for (baker::ProbeNoise* n : {&half, &whole}) {
+      add(*n, 0, x0);
+      for (int k = 1; k < 6; ++k) add(*n, k, 2.0);  // constant: no error
+      n->count += 1.0;
+    }
+  }
+  const double se = std::sqrt(1.0 * N / (N - 1) / N);
+  EXPECT_NEAR(whole.relative_error(), se / (1.0 + 0.1 * 2.0), 1e-12);
+  EXPECT_NEAR(whole.relative_error(0.0), se / 1.0, 1e-12);
+  a.merge(b);
+  EXPECT_EQ(a.count, whole.count);
+  EXPECT_NEAR(a.relative_error(), whole.relative_error(), 1e-12);
+  EXPECT_EQ(baker::ProbeNoise{}.relative_error(), 0.0);  // no samples, or a black probe
+}
+
+// A probe under a uniform sky on an open plane reports the naive error of cosine-weighted
+// sampling (1.29 / sqrt(rays) facing up, more for the darker faces), and a probe inside a room lit
+// through a window a much larger one: the adaptive rays go where the lighting is uneven.
+TEST(BakerProbeNoise, WindowRoomIsNoisierThanOpenSky) {
+  baker::Scene scene;
+  test::add_window_room(scene, glm::vec3(0.5f));
+  test::add_ground(scene, 100.0f, glm::vec3(0.5f), -0.01f);
+  auto tracer = baker::Tracer::create(scene, baker::Sky::uniform(glm::vec3(1.0f)));
+  ASSERT_TRUE(tracer.ok()) << tracer.error().message;
+  const auto open = tracer->trace_probe({40, 2, 40}, 256, 2, 7);
+  const auto inside = tracer->trace_probe({1, 1.5f, 2}, 256, 2, 7);
+  EXPECT_GT(open.noise.relative_error(), 0.5 * 1.29 / 16.0);
+  EXPECT_LT(open.noise.relative_error(), 0.1);
+  EXPECT_GT(inside.noise.relative_error(), 1.5 * open.noise.relative_error());
+}

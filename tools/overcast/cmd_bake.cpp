@@ -25,6 +25,8 @@ struct BakeArgs {
   std::string bounds;
   std::string probes;
   unsigned rays = 256;
+  unsigned probe_rays_max = 0;
+  float probe_noise = 0.1f;
   unsigned bounces = 3;
   unsigned occlusion_rays = 256;
   std::string vertex_lighting = "all";
@@ -94,6 +96,8 @@ int run_bake(const BakeArgs& a) {
     s.probes = std::move(*probes);
   }
   s.rays = a.rays;
+  s.probe_rays_max = a.probe_rays_max;
+  s.probe_noise = a.probe_noise;
   s.bounces = a.bounces;
   s.occlusion_rays = a.occlusion_rays;
   s.vertex_lighting = a.vertex_lighting == "none" ? baker::VertexLighting::kNone : baker::VertexLighting::kAll;
@@ -134,6 +138,7 @@ int run_bake(const BakeArgs& a) {
     j["probes"] = r.probes;
     j["invalid_probes"] = r.invalid_probes;
     j["moved_probes"] = r.moved_probes;
+    j["refined_probes"] = r.refined_probes;
     j["vertices"] = r.vertices;
     j["meshes"] = r.meshes;
     j["meshes_lit_by_probes"] = r.meshes_lit_by_probes;
@@ -153,7 +158,7 @@ int run_bake(const BakeArgs& a) {
     std::cout << j.dump(2) << '\n';
   } else {
     std::cout << a.output << ": " << r.probes << " probes (" << r.invalid_probes << " invalid, " << r.moved_probes
-              << " moved), " << r.vertices << " vertices (" << r.meshes << " meshes, " << r.meshes_lit_by_probes
+              << " moved, " << r.refined_probes << " refined), " << r.vertices << " vertices (" << r.meshes << " meshes, " << r.meshes_lit_by_probes
               << " lit by probes), " << r.rays_traced << " rays in " << r.seconds << " s ("
               << rate(r.rays_per_second) << ")\n";
   }
@@ -173,6 +178,15 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--bounds", a->bounds, "grid bounds x0,y0,z0,x1,y1,z1 (default: scene bounds + one spacing)");
   sub->add_option("--probes", a->probes, "explicit probe positions (.json or .csv) instead of a grid");
   sub->add_option("--rays", a->rays, "rays per probe and per vertex")->capture_default_str()->check(CLI::Range(1u, 1u << 20));
+  sub->add_option("--probe-rays-max", a->probe_rays_max,
+                  "adaptive: a probe whose irradiance is noisier than --probe-noise traces more batches of --rays, "
+                  "up to this many rays (0: 4 x --rays; --rays: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0u, 1u << 22));
+  sub->add_option("--probe-noise", a->probe_noise,
+                  "adaptive: target relative standard error of a probe's irradiance (largest of six axes)")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-4f, 1.0f));
   sub->add_option("--bounces", a->bounces, "Lambertian bounces")->capture_default_str()->check(CLI::Range(0u, 64u));
   sub->add_option("--occlusion-rays", a->occlusion_rays, "closest-hit rays per probe for occlusion (0: none)")
       ->capture_default_str()

@@ -72,6 +72,11 @@ struct BakeSettings {
   /// Explicit probe positions (metres); when non-empty no grid is generated.
   std::vector<glm::vec3> probes;
   std::uint32_t rays = 256;            ///< primary rays per probe and per vertex
+  /// Adaptive probe rays: a valid probe whose irradiance estimate is noisier than `probe_noise`
+  /// (ProbeNoise::relative_error) gets further batches of `rays` rays, up to this many in all.
+  /// 0: 4 x rays; rays: off.
+  std::uint32_t probe_rays_max = 0;
+  float probe_noise = 0.1f;
   std::uint32_t bounces = 3;           ///< Lambertian bounces after the first hit
   std::uint32_t occlusion_rays = 256;  ///< closest-hit rays per probe for the occlusion fit
   /// Escaped occlusion rays count as this distance; <= 0 means 4 spacings.
@@ -99,6 +104,7 @@ struct BakeReport {
   std::uint64_t probes = 0;
   std::uint64_t invalid_probes = 0;
   std::uint64_t moved_probes = 0;
+  std::uint64_t refined_probes = 0;  ///< probes that got more than `rays` rays (adaptive)
   std::uint64_t vertices = 0;
   std::uint64_t meshes = 0;
   std::uint64_t meshes_lit_by_probes = 0;  ///< format::MeshLighting::kProbes

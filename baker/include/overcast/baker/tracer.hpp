@@ -25,6 +25,19 @@ struct RayHit {
   float u = 0.0f, v = 0.0f;    ///< barycentrics of vertices 1 and 2
 };
 
+/// Running sums for the Monte Carlo noise of a probe's irradiance: per axis direction k (+x, -x,
+/// +y, -y, +z, -z), the samples x_i = 4 pi luminance(L_i) max(0, d_i . a_k) of the primary rays.
+struct ProbeNoise {
+  double count = 0.0;
+  double sum[6] = {0, 0, 0, 0, 0, 0};
+  double sum_squares[6] = {0, 0, 0, 0, 0, 0};
+  void merge(const ProbeNoise& o);
+  /// Largest relative standard error over the six axes of the mean of x (an estimate of the
+  /// irradiance facing that axis): sqrt(var(x) / count) / (mean(x) + floor_fraction x the
+  /// brightest axis' mean). Conservative for stratified rays. 0 for a black probe.
+  double relative_error(double floor_fraction = 0.1) const;
+};
+
 /// What one probe's rays saw.
 struct ProbeTrace {
   codec::Sh3Rgb radiance;           ///< Monte Carlo SH3 projection of incoming radiance
@@ -33,6 +46,7 @@ struct ProbeTrace {
   float nearest_back_face = 0.0f;   ///< distance of the closest back-face hit (0 if none)
   glm::vec3 nearest_back_face_dir{0.0f};
   std::uint64_t rays = 0;           ///< every ray cast, bounces included
+  ProbeNoise noise;                 ///< of the primary rays' radiance
 };
 
 /// Deterministic random stream id for item `index` of a phase, from the bake seed.
