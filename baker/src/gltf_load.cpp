@@ -23,6 +23,7 @@
 
 #include "gltf_util.hpp"
 #include "overcast/baker/scene.hpp"
+#include "overcast/format/json_depth.hpp"
 
 namespace overcast::baker {
 
@@ -127,6 +128,8 @@ Result<std::string> json_text(const std::string& path, const std::vector<std::ui
 /// load: the same text, or a rewrite when Draco primitives carry an `indices` accessor without a
 /// bufferView (valid glTF, but tinygltf 2.7 rejects it; Draco supplies the faces anyway).
 Result<std::string> precheck_json(const std::string& path, const std::string& text) {
+  // tinygltf converts JSON values (extras, extensions) recursively: bound the depth first.
+  if (const std::string deep = format::json_nesting_problem(text); !deep.empty()) return scene_error(path, deep);
   nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
   if (doc.is_discarded() || !doc.is_object()) return scene_error(path, "not a valid glTF JSON document");
   if (doc.contains("extensionsRequired")) {

@@ -6,6 +6,7 @@
 
 #include "gltf_util.hpp"
 #include "overcast/baker/bake.hpp"
+#include "overcast/format/json_depth.hpp"
 
 namespace overcast::baker {
 
@@ -45,6 +46,7 @@ Result<std::vector<glm::vec3>> load_probe_positions(const std::string& path) {
   const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
   const bool csv = path.size() >= 4 && path.compare(path.size() - 4, 4, ".csv") == 0;
   if (json) {
+    if (const std::string deep = format::json_nesting_problem(text); !deep.empty()) return probe_error(path, deep);
     const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
     if (doc.is_discarded()) return probe_error(path, "not valid JSON");
     const nlohmann::json* list = &doc;

@@ -440,7 +440,11 @@ TEST(BakerBake, ProbeFilesJsonAndCsv) {
   std::ofstream(dir / "bad.csv") << "1,2,3\n1,2,x\n";
   std::ofstream(dir / "empty.csv") << "x,y,z\n";
   std::ofstream(dir / "p.txt") << "1,2,3\n";
-  for (const char* f : {"bad.json", "bad.csv", "empty.csv", "p.txt", "absent.json"}) {
+  std::ofstream(dir / "deep.json") << std::string(100000, '[') + std::string(100000, ']');
+  auto deep = baker::load_probe_positions((dir / "deep.json").string());
+  ASSERT_FALSE(deep.ok());
+  EXPECT_NE(deep.error().message.find("nests deeper than"), std::string::npos) << deep.error().message;
+  for (const char* f : {"bad.json", "bad.csv", "empty.csv", "p.txt", "absent.json", "deep.json"}) {
     auto r = baker::load_probe_positions((dir / f).string());
     ASSERT_FALSE(r.ok()) << f;
     EXPECT_NE(r.error().message.find(f), std::string::npos) << r.error().message;

@@ -321,4 +321,38 @@ TEST(BakerScene, BadScenesGiveErrorsNamingFileAndProblem) {
   fs::remove_all(dir);
 }
 
+// JSON text whose "extras" value nests `depth` arrays (the document itself adds one level).
+std::string with_deep_extras(const json& doc, std::size_t depth) {
+  std::string text = doc.dump();
+  text.pop_back();  // the closing brace of the document
+  return text + ",\"extras\":" + std::string(depth, '[') + std::string(depth, ']') + "}";
+}
+
+std::string glb_of(std::string json_text) {
+  while (json_text.size() % 4 != 0) json_text.push_back(' ');
+  auto u32 = [](std::uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+  return "glTF" + u32(2) + u32(static_cast<std::uint32_t>(20 + json_text.size())) +
+         u32(static_cast<std::uint32_t>(json_text.size())) + "JSON" + json_text;
+}
+
+TEST(BakerScene, DeeplyNestedJsonIsRefusedBeforeTinygltfSeesIt) {
+  // 20k levels in extras (40 KB) overflowed the stack in tinygltf's recursive value conversion.
+  const fs::path dir = temp_dir("deep");
+  const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const json doc = one_triangle(pos, data_uri(pos));
+  write_text(dir / "deep.gltf", with_deep_extras(doc, 20000));
+  write_text(dir / "deep.glb", glb_of(with_deep_extras(doc, 20000)));
+  for (const char* name : {"deep.gltf", "deep.glb"}) {
+    const std::string err = load_error(dir / name);
+    EXPECT_NE(err.find("nests deeper than"), std::string::npos) << name << ": " << err;
+    EXPECT_NE(err.find((dir / name).string()), std::string::npos) << name << ": " << err;
+  }
+  // Ordinary nesting in extras still loads, as text and as .glb.
+  write_text(dir / "ok.gltf", with_deep_extras(doc, 20));
+  write_text(dir / "ok.glb", glb_of(with_deep_extras(doc, 20)));
+  EXPECT_EQ(load_error(dir / "ok.gltf"), "(loaded)");
+  EXPECT_EQ(load_error(dir / "ok.glb"), "(loaded)");
+  fs::remove_all(dir);
+}
+
 }  // namespace

@@ -100,6 +100,29 @@ TEST(CliBudget, JsonFiles) {
   std::remove(path.c_str());
 }
 
+TEST(CliBudget, DeepOrHugeValuesAreDescribedNotDumped) {
+  // 100k levels (200 KB) overflowed the stack in the error message's dump().
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  for (const char* key : {"total", "preset"}) {
+    auto r = parse_budget_json("{\"" + std::string(key) + "\": " + deep + "}", "deep.json");
+    ASSERT_FALSE(r.ok()) << key;
+    EXPECT_NE(r.error().message.find("deep.json"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("nests deeper than"), std::string::npos) << r.error().message;
+  }
+  // Within the depth limit a wrong value is named by its type, not printed whole.
+  std::string wide = "[";
+  for (int i = 0; i < 100000; ++i) wide += i ? ",1" : "1";
+  wide += "]";
+  auto r = parse_budget_json(R"({"total": )" + wide + "}", "wide.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("an array of 100000 elements"), std::string::npos) << r.error().message;
+  EXPECT_LT(r.error().message.size(), 200u);
+  auto p = parse_budget_json(R"({"preset": ")" + std::string(100000, 'x') + "\"}", "long.json");
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.error().message.find("\"xxxx"), std::string::npos) << p.error().message;
+  EXPECT_LT(p.error().message.size(), 200u);
+}
+
 TEST(CliBudget, FormatsBytes) {
   EXPECT_EQ(format_bytes(512), "512 B");
   EXPECT_EQ(format_bytes(48ull << 20), "48.0 MiB");

@@ -84,6 +84,25 @@ TEST(CliInterchange, JsonProbesAndRays) {
   EXPECT_FLOAT_EQ(p.ray_distances[4], 0.5f);
 }
 
+TEST(CliInterchange, DeepFormatOrVersionIsRefusedWithoutDumpingIt) {
+  // 100k levels as the format or version value overflowed the stack in the message's dump().
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  for (const char* key : {"format", "version"}) {
+    auto r = parse_interchange_json("{\"" + std::string(key) + "\": " + deep + ", \"probes\": []}", "deep.json");
+    ASSERT_FALSE(r.ok()) << key;
+    EXPECT_NE(r.error().message.find("deep.json"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("nests deeper than"), std::string::npos) << r.error().message;
+  }
+  auto shallow = parse_interchange_json(R"({"format": {"a": [1, 2]}, "probes": []})", "f.json");
+  ASSERT_FALSE(shallow.ok());
+  EXPECT_NE(shallow.error().message.find("'format' is an object with 1 key"), std::string::npos)
+      << shallow.error().message;
+  auto version = parse_interchange_json(R"({"version": [[2]], "probes": []})", "v.json");
+  ASSERT_FALSE(version.ok());
+  EXPECT_NE(version.error().message.find("'version' is an array of 1 element"), std::string::npos)
+      << version.error().message;
+}
+
 TEST(CliInterchange, JsonErrorsNameProbeAndField) {
   nlohmann::json doc;
   doc["probes"] = {probe_json(0, false), probe_json(1, false)};

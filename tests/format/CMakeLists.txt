@@ -8,6 +8,7 @@ overcast_add_gtest(NAME format_atomic_write_test SOURCES atomic_write_test.cpp
   LIBS overcast::format PkgConfig::XXHASH)
 # The failure-injection hook is a private header of format/.
 target_include_directories(format_atomic_write_test PRIVATE ${PROJECT_SOURCE_DIR}/format/src)
+overcast_add_gtest(NAME format_json_depth_test SOURCES json_depth_test.cpp LIBS overcast::format)
 overcast_add_gtest(NAME format_golden_test SOURCES golden_test.cpp
   LIBS overcast::format PkgConfig::XXHASH)
 overcast_add_gtest(NAME format_cli_test SOURCES cli_inspect_validate_test.cpp

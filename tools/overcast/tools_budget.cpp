@@ -9,6 +9,9 @@
 #include <sstream>
 #include <system_error>
 
+#include "overcast/format/json_depth.hpp"
+#include "tools_json.hpp"
+
 namespace overcast::tools {
 namespace {
 
@@ -55,13 +58,13 @@ format::Result<std::uint64_t> bytes_from_json(const nlohmann::json& v, const std
   if (v.is_number_integer() || v.is_number_float()) {
     const double d = v.get<double>();
     if (!std::isfinite(d) || d < 0.0) {
-      return bad(where + " is negative (" + v.dump() + "); a budget is a byte count >= 0");
+      return bad(where + " is negative (" + describe_json(v) + "); a budget is a byte count >= 0");
     }
-    if (d >= 9.2e18) return bad(where + " is too large (" + v.dump() + ")");
+    if (d >= 9.2e18) return bad(where + " is too large (" + describe_json(v) + ")");
     if (v.is_number_unsigned()) return v.get<std::uint64_t>();
     return static_cast<std::uint64_t>(std::floor(d));
   }
-  return bad(where + " must be a byte count (number, or string like \"8MiB\"), got " + v.dump());
+  return bad(where + " must be a byte count (number, or string like \"8MiB\"), got " + describe_json(v));
 }
 
 }  // namespace
@@ -159,6 +162,7 @@ Budget ps4_budget() {
 }
 
 format::Result<Budget> parse_budget_json(std::string_view json_text, const std::string& name) {
+  if (const std::string deep = format::json_nesting_problem(json_text); !deep.empty()) return bad(name + ": " + deep);
   nlohmann::json doc = nlohmann::json::parse(json_text, nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) return bad(name + ": not valid JSON");
   if (!doc.is_object()) return bad(name + ": a budget file must be a JSON object");
@@ -166,7 +170,7 @@ format::Result<Budget> parse_budget_json(std::string_view json_text, const std::
   budget.source = name;
   if (auto it = doc.find("preset"); it != doc.end()) {
     if (!it->is_string() || it->get<std::string>() != "ps4") {
-      return bad(name + ": unknown preset " + it->dump() + " (this build knows \"ps4\")");
+      return bad(name + ": unknown preset " + describe_json(*it) + " (this build knows \"ps4\")");
     }
     budget = ps4_budget();
     budget.source = name + " (from the ps4 preset)";

@@ -7,6 +7,9 @@
 #include <cstdlib>
 #include <map>
 
+#include "overcast/format/json_depth.hpp"
+#include "tools_json.hpp"
+
 namespace overcast::tools {
 namespace {
 
@@ -75,14 +78,15 @@ format::Result<void> check_rays(const InterchangeData& d, const std::string& nam
 }  // namespace
 
 format::Result<InterchangeData> parse_interchange_json(std::string_view text, const std::string& name) {
+  if (const std::string deep = format::json_nesting_problem(text); !deep.empty()) return bad(name + ": " + deep);
   const json doc = json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) return bad(name + ": not valid JSON");
   if (!doc.is_object()) return bad(name + ": the top level must be an object with a 'probes' array");
   if (auto it = doc.find("format"); it != doc.end() && (!it->is_string() || *it != "overcast-probes")) {
-    return bad(name + ": 'format' is " + it->dump() + ", expected \"overcast-probes\"");
+    return bad(name + ": 'format' is " + describe_json(*it) + ", expected \"overcast-probes\"");
   }
   if (auto it = doc.find("version"); it != doc.end() && (!it->is_number_integer() || it->get<int>() != 1)) {
-    return bad(name + ": 'version' is " + it->dump() + "; this build reads interchange version 1");
+    return bad(name + ": 'version' is " + describe_json(*it) + "; this build reads interchange version 1");
   }
   const auto probes_it = doc.find("probes");
   if (probes_it == doc.end()) return bad(name + ": missing field 'probes'");
