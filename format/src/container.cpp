@@ -142,6 +142,23 @@ Result<void> Container::decode_into(const SectionInfo& s, std::span<std::byte> d
   return detail::zstd_decode(s, stored, dst.first(s.decoded_size));
 }
 
+Result<std::vector<std::byte>> Container::decode(const SectionInfo& s) const {
+  if (!detail::fits(s.offset, s.stored_size, impl_->bytes.size())) {
+    return Error{ErrorCode::kInvalidArgument, s.offset, "section is not inside this container"};
+  }
+  const auto stored = impl_->bytes.subspan(s.offset, s.stored_size);
+  if (s.compression == Compression::kNone) {
+    if (s.decoded_size != s.stored_size) {
+      return Error{ErrorCode::kInvalidArgument, s.offset, "uncompressed section with decoded_size != stored_size"};
+    }
+    return std::vector<std::byte>(stored.begin(), stored.end());
+  }
+  if (s.compression != Compression::kZstd) {
+    return Error{ErrorCode::kInvalidArgument, s.offset, "unknown compression"};
+  }
+  return detail::zstd_decode_growing(s, stored);
+}
+
 Result<void> Container::verify_section(const SectionInfo& s) const {
   const auto stored = stored_bytes(s);
   if (stored.size() != s.stored_size) {

@@ -52,5 +52,7 @@ Result<ParsedContainer> parse_container(std::span<const std::byte> file);
 Result<void> check_zstd_frame_header(const SectionInfo& s, std::span<const std::byte> stored);
 /// Decodes one whole zstd frame into dst (dst.size() == s.decoded_size).
 Result<void> zstd_decode(const SectionInfo& s, std::span<const std::byte> stored, std::span<std::byte> dst);
+/// Decodes one whole zstd frame into new memory that grows with the bytes the frame produces.
+Result<std::vector<std::byte>> zstd_decode_growing(const SectionInfo& s, std::span<const std::byte> stored);
 
 }  // namespace overcast::format::detail

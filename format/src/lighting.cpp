@@ -147,9 +147,10 @@ Result<BakeData> read_bake(const Container& container) {
       if (!v) return v.error();
       payloads.payload[slot] = v.value();
     } else {
-      // decoded_size is bounded by open() (at most 32768 x the stored bytes).
-      decoded[slot].resize(s.decoded_size);
-      if (auto r = container.decode_into(s, decoded[slot]); !r) return r.error();
+      // Grows with what the frame produces; open() capped the total at kMaxZstdDecodedTotal.
+      auto d = container.decode(s);
+      if (!d) return d.error();
+      decoded[slot] = std::move(d.value());
       payloads.payload[slot] = decoded[slot];
     }
   }

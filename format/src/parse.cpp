@@ -91,6 +91,7 @@ Result<ParsedContainer> parse_container(std::span<const std::byte> f) {
   p.sections.reserve(count);  // bounded: the table fits in the file
   std::uint64_t cursor = align_up(p.table_end, kSectionAlignment);
   bool seen_known[16] = {};
+  std::uint64_t zstd_decoded_total = 0;  // <= kMaxZstdDecodedTotal: no overflow
   for (std::uint32_t i = 0; i < count; ++i) {
     const std::uint64_t e = p.header_size + std::uint64_t{i} * p.entry_size;
     const auto entry = f.subspan(e, p.entry_size);
@@ -137,6 +138,13 @@ Result<ParsedContainer> parse_container(std::span<const std::byte> f) {
     }
     if (s.compression == Compression::kZstd) {
       if (auto r = check_zstd_frame_header(s, f.subspan(s.offset, s.stored_size)); !r) return r.error();
+      if (s.decoded_size > kMaxZstdDecodedTotal - zstd_decoded_total) {
+        return err(ErrorCode::kDecompress, e + ent::kDecodedSize,
+                   what + ": decoded_size " + n(s.decoded_size) +
+                       (zstd_decoded_total == 0 ? "" : " on top of " + n(zstd_decoded_total) + " in earlier zstd sections") +
+                       " is over the limit of " + n(kMaxZstdDecodedTotal) + " bytes (1 GiB) for the zstd sections of one file");
+      }
+      zstd_decoded_total += s.decoded_size;
     }
     if (!is_known_section_type(s.type) && s.required()) {
       return err(ErrorCode::kUnknownRequired, e + ent::kType,

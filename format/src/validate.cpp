@@ -80,11 +80,13 @@ ValidationReport validate_memory(std::span<const std::byte> bytes) {
     if (s.compression == Compression::kNone) {
       payload = c.stored_bytes(s);
     } else {
-      buffer.resize(s.decoded_size);  // bounded by open(): <= 32768 x stored bytes
-      if (auto d = c.decode_into(s, buffer); !d) {
+      // Grows with what the frame produces; open() capped the total at kMaxZstdDecodedTotal.
+      auto d = c.decode(s);
+      if (!d) {
         damaged(d.error());
         continue;
       }
+      buffer = std::move(d.value());
       payload = buffer;
     }
     if (slot < detail::kSlotCount) {

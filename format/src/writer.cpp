@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <zstd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -62,6 +63,7 @@ Result<std::vector<std::byte>> write_container(std::span<const SectionInput> sec
   std::vector<std::vector<std::byte>> owned(sections.size());
   std::vector<std::span<const std::byte>> stored(sections.size());
   std::vector<std::uint64_t> decoded(sections.size());
+  std::uint64_t zstd_total = 0;  // decoded bytes of the zstd sections so far (readers cap it)
   for (std::size_t i = 0; i < sections.size(); ++i) {
     const SectionInput& in = sections[i];
     const std::string what = "section " + std::to_string(i) + " ('" + section_type_name(in.type) + "')";
@@ -74,12 +76,21 @@ Result<std::vector<std::byte>> write_container(std::span<const SectionInput> sec
       }
       stored[i] = in.data;
       decoded[i] = in.decoded_size;
+      // Copied through as given (tests write hostile sizes on purpose); counted for the cap.
+      if (in.compression == Compression::kZstd) zstd_total += std::min(in.decoded_size, kMaxZstdDecodedTotal + 1);
     } else if (in.compression == Compression::kZstd) {
+      if (in.data.size() > kMaxZstdDecodedTotal - std::min(zstd_total, kMaxZstdDecodedTotal)) {
+        return Error{ErrorCode::kInvalidArgument, 0,
+                     what + ": " + std::to_string(in.data.size()) + " bytes would take the zstd sections past " +
+                         std::to_string(kMaxZstdDecodedTotal) + " decoded bytes (1 GiB), more than readers accept; "
+                         "store it uncompressed"};
+      }
       auto c = zstd_compress(in.data, options.zstd_level);
       if (!c) return Error{c.error().code, 0, what + ": " + c.error().message};
       owned[i] = std::move(c.value());
       stored[i] = owned[i];
       decoded[i] = in.data.size();
+      zstd_total += decoded[i];
     } else {
       stored[i] = in.data;
       decoded[i] = in.data.size();

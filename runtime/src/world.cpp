@@ -89,11 +89,10 @@ struct World::Impl final : CellLoader {
       return Error{Errc::kOverBudget, name + ": decoding section '" + sname + "' needs " +
                                           std::to_string(s->decoded_size) + " bytes of pool memory, over the budget"};
     }
-    std::vector<std::byte> buf(s->decoded_size);
-    auto r = container->decode_into(*s, buf);
+    auto r = container->decode(*s);  // grows with the frame's output, not its declared size
     if (!r) return bad(name, "section '" + sname + "': " + format::to_string(r.error()));
-    decoded_bytes += buf.size();
-    decoded.push_back(std::move(buf));
+    decoded_bytes += r->size();
+    decoded.push_back(std::move(r.value()));
     return std::span<const std::byte>(decoded.back());
   }
 

@@ -4,6 +4,8 @@
 
 #include <zstd.h>
 
+#include <algorithm>
+#include <cstring>
 
 #include "format_test_util.hpp"
 #include "overcast/format/container.hpp"
@@ -160,6 +162,159 @@ TEST(FormatRobustness, HostileZstdRejectedWithoutLargeAllocation) {
   EXPECT_LT(largest, std::size_t{1} << 20) << "a hostile frame made the reader allocate";
   // 8 MiB exactly is allowed.
   EXPECT_TRUE(Container::from_memory(file_with_frame(windowed_frame(23, 1000), 1000)));
+}
+
+// A frame declaring `content_size` with a 1 MiB window (not single-segment, so the window check
+// passes) that holds only `payload` bytes in raw blocks of at most 128 KiB.
+std::vector<std::byte> lying_frame(std::uint64_t content_size, std::size_t payload) {
+  std::vector<std::uint8_t> f = {0x28, 0xB5, 0x2F, 0xFD, 0xC0, 0x50};  // FCS flag 3, window 2^20
+  for (int i = 0; i < 8; ++i) f.push_back(static_cast<std::uint8_t>(content_size >> (8 * i)));
+  std::size_t left = payload;
+  do {
+    const std::size_t n = std::min<std::size_t>(left, 128 * 1024);
+    left -= n;
+    const std::uint32_t block = static_cast<std::uint32_t>(n << 3) | (left == 0 ? 1u : 0u);
+    f.push_back(block & 0xFF);
+    f.push_back((block >> 8) & 0xFF);
+    f.push_back((block >> 16) & 0xFF);
+    f.insert(f.end(), n, 7);
+  } while (left > 0);
+  std::vector<std::byte> out(f.size());
+  std::memcpy(out.data(), f.data(), f.size());
+  return out;
+}
+
+TEST(FormatRobustness, ZstdDecodedTotalOverTheCapIsRefusedAtOpen) {
+  constexpr std::uint64_t kGiB = std::uint64_t{1} << 30;
+  static_assert(kMaxZstdDecodedTotal == kGiB, "spec/container.md section 4 says 1 GiB");
+  // Table and frame header agree on 4 GiB; 128 KiB of raw blocks pass the 32768:1 ratio rule.
+  const Bytes big = file_with_frame(lying_frame(4 * kGiB, 128 * 1024 + 16), 4 * kGiB);
+  auto c = Container::from_memory(big);
+  ASSERT_FALSE(c);
+  EXPECT_EQ(c.error().code, ErrorCode::kDecompress);
+  EXPECT_NE(c.error().message.find("1 GiB"), std::string::npos) << c.error().message;
+  EXPECT_EQ(c.error().offset, testing::entry_at(big, 0) + 48u);  // the decoded_size field
+  // The cap is on the sum: two sections of 600 MiB each are refused at the second.
+  SectionInput s[2];
+  for (SectionInput& x : s) {
+    x.type = 2000;
+    x.flags = 0;
+    x.compression = Compression::kZstd;
+    x.pre_encoded = true;
+    x.decoded_size = 600u << 20;
+    x.data = lying_frame(x.decoded_size, 20000);
+  }
+  const Bytes two = testing::must(write_container(std::span(s, 1)));
+  EXPECT_TRUE(Container::from_memory(two));
+  const Bytes both = testing::must(write_container(std::span(s, 2)));
+  auto b = Container::from_memory(both);
+  ASSERT_FALSE(b);
+  EXPECT_EQ(b.error().code, ErrorCode::kDecompress);
+  EXPECT_EQ(b.error().offset, testing::entry_at(both, 1) + 48u);
+  EXPECT_EQ(validate_memory(both).diagnostics.at(0).code, ErrorCode::kDecompress);
+}
+
+TEST(FormatRobustness, LyingFrameUnderTheCapCostsWhatItProduces) {
+  // 512 MiB declared by the table and the frame, 150 KiB actually there: every reader that
+  // allocates the payload (decode, validate, read_bake) fails without committing the claim.
+  const std::uint64_t claimed = std::uint64_t{512} << 20;
+  const Bytes file = file_with_frame(lying_frame(claimed, 150 * 1024), claimed);
+  auto c = Container::from_memory(file);
+  ASSERT_TRUE(c);
+  testing_alloc::start();
+  auto d = c->decode(c->sections()[0]);
+  const auto report = validate_memory(file);
+  const std::size_t largest = testing_alloc::stop();
+  ASSERT_FALSE(d);
+  EXPECT_EQ(d.error().code, ErrorCode::kDecompress);
+  EXPECT_NE(d.error().message.find(std::to_string(claimed)), std::string::npos) << d.error().message;
+  ASSERT_FALSE(report.valid);
+  EXPECT_EQ(report.diagnostics[0].code, ErrorCode::kDecompress);
+  EXPECT_LE(largest, std::size_t{1} << 20) << "the buffer grew past what the frame produced";
+  // The same frame as a known section read by read_bake.
+  BakeWriteOptions o;
+  auto sections = bake_sections(testing::sample_bake(), o);
+  ASSERT_TRUE(sections);
+  for (auto& s : *sections) {
+    if (s.type != static_cast<std::uint32_t>(SectionType::kAuthoringProbeSh)) continue;
+    s.compression = Compression::kZstd;
+    s.data = lying_frame(claimed, 150 * 1024);
+    s.pre_encoded = true;
+    s.decoded_size = claimed;
+  }
+  const Bytes bake_file = testing::must(write_container(*sections));
+  auto bc = Container::from_memory(bake_file);
+  ASSERT_TRUE(bc);
+  testing_alloc::start();
+  auto back = read_bake(*bc);
+  EXPECT_LE(testing_alloc::stop(), std::size_t{1} << 20);
+  ASSERT_FALSE(back);
+  EXPECT_EQ(back.error().code, ErrorCode::kDecompress);
+}
+
+TEST(FormatRobustness, GrowingDecodeMatchesOneShotAndChecksTheLength) {
+  // 5 MiB of real, compressible data: several doublings of the 1 MiB first buffer.
+  std::vector<std::byte> data(5u << 20);
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = std::byte(static_cast<std::uint8_t>((i * 2654435761u) >> 13));
+  SectionInput in;
+  in.type = 2000;
+  in.flags = 0;
+  in.compression = Compression::kZstd;
+  in.data = data;
+  WriteOptions w;
+  w.zstd_level = 1;
+  const Bytes file = testing::must(write_container(std::span(&in, 1), w));
+  auto c = Container::from_memory(file);
+  ASSERT_TRUE(c);
+  auto d = c->decode(c->sections()[0]);
+  ASSERT_TRUE(d) << d.error().message;
+  EXPECT_TRUE(*d == data);
+  // Unknown content size: the table's decoded_size must still be exact, above or below.
+  for (std::uint64_t declared : {4000u, 6000u}) {
+    const Bytes f = file_with_frame(windowed_frame(20, 5000), declared);
+    auto fc = Container::from_memory(f);
+    ASSERT_TRUE(fc);
+    auto r = fc->decode(fc->sections()[0]);
+    ASSERT_FALSE(r) << declared;
+    EXPECT_EQ(r.error().code, ErrorCode::kDecompress);
+  }
+  const Bytes exact = file_with_frame(windowed_frame(20, 5000), 5000);
+  auto ec = Container::from_memory(exact);
+  ASSERT_TRUE(ec);
+  auto ok = ec->decode(ec->sections()[0]);
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->size(), 5000u);
+  // Uncompressed sections are copied.
+  const Bytes plain = sample_file(false);
+  auto pc = Container::from_memory(plain);
+  ASSERT_TRUE(pc);
+  const SectionInfo& s0 = pc->sections()[1];
+  auto copy = pc->decode(s0);
+  ASSERT_TRUE(copy);
+  EXPECT_TRUE(std::equal(copy->begin(), copy->end(), pc->stored_bytes(s0).begin(), pc->stored_bytes(s0).end()));
+}
+
+TEST(FormatRobustness, WriterRefusesToCompressPastTheCap) {
+  SectionInput s[2];
+  s[0].type = 2000;
+  s[0].flags = 0;
+  s[0].compression = Compression::kZstd;
+  s[0].pre_encoded = true;
+  s[0].decoded_size = kMaxZstdDecodedTotal - 10;
+  s[0].data = lying_frame(s[0].decoded_size, 40000);
+  s[1].type = 2001;
+  s[1].flags = 0;
+  s[1].compression = Compression::kZstd;
+  s[1].data.assign(11, std::byte{1});
+  auto r = write_container(std::span(s, 2));
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(r.error().message.find("uncompressed"), std::string::npos) << r.error().message;
+  s[1].data.resize(10);
+  EXPECT_TRUE(write_container(std::span(s, 2)));
+  s[1].compression = Compression::kNone;  // uncompressed data does not count
+  s[1].data.resize(100);
+  EXPECT_TRUE(write_container(std::span(s, 2)));
 }
 
 TEST(FormatRobustness, FrameContentSizeMustMatchDecodedSize) {

@@ -1,5 +1,6 @@
 // overcast: bake, convert, inspect, validate, audit, sample, render, export, demo.
 #include <exception>
+#include <new>
 #include <iostream>
 
 #include "cli_common.hpp"
@@ -40,6 +41,18 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    // Hostile sizes are refused before anything is allocated (spec/container.md section 4);
+    // this is a real shortage: the inputs need more memory than the machine gives.
+    std::string what = "overcast";
+    for (const CLI::App* sub : app.get_subcommands()) {
+      what += " " + sub->get_name();
+      for (const CLI::Option* opt : sub->get_options()) {
+        if (opt->get_positional() && opt->count() > 0) what += " " + opt->as<std::string>();
+      }
+    }
+    std::cerr << what << ": out of memory (std::bad_alloc): the input needs more memory than is available\n";
+    return kExitFailure;
   } catch (const std::exception& e) {
     std::cerr << "overcast: internal error: " << e.what() << '\n';
     return kExitFailure;

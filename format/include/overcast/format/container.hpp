@@ -18,6 +18,10 @@ namespace overcast::format {
 inline constexpr std::uint64_t kSectionAlignment = 4096;
 /// zstd sections must decode with a window of at most this many bytes (hostile-file guard).
 inline constexpr std::uint64_t kMaxZstdWindow = 8u << 20;
+/// The decoded sizes of a file's zstd sections add up to at most this many bytes (1 GiB,
+/// spec/container.md section 4): the most memory a reader that decodes every section holds for
+/// them. Larger data is stored uncompressed (used in place; the file supplies every byte).
+inline constexpr std::uint64_t kMaxZstdDecodedTotal = std::uint64_t{1} << 30;
 
 /// Section types (spec/container.md, "Section types"). Values are frozen.
 enum class SectionType : std::uint32_t {
@@ -141,6 +145,12 @@ class Container {
   /// Decodes (or copies) the section into dst; dst.size() must be >= decoded_size. Never
   /// allocates more than the zstd decoder's bounded workspace.
   Result<void> decode_into(const SectionInfo& s, std::span<std::byte> dst) const;
+  /// Decodes (or copies) the section into new memory of decoded_size bytes. decoded_size is not
+  /// trusted for the allocation: the buffer grows as the zstd frame actually produces bytes, so a
+  /// frame that declares more than it holds fails (OVC0010) having held at most three times what
+  /// it produced (old and doubled buffer), never more than decoded_size <= kMaxZstdDecodedTotal
+  /// plus the buffer being grown, and the decoder's bounded workspace (window <= 8 MiB).
+  Result<std::vector<std::byte>> decode(const SectionInfo& s) const;
   /// Checks the section's XXH3-64 hash against its stored bytes.
   Result<void> verify_section(const SectionInfo& s) const;
 

@@ -1,0 +1,199 @@
+// Hostile inputs end to end (issue 12): JSON nested 100k levels deep as a budget file, as the
+// format or version of an interchange file, or in a glTF's extras; zstd sections whose table and
+// frame header both claim a huge decoded size. Every command must exit 2 with a message naming
+// the file and the problem, never crash, and keep its peak memory far below the claimed size.
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "e2e_support.hpp"
+#include "overcast/format/container.hpp"
+
+namespace overcast::clitest {
+namespace {
+
+std::string nested_arrays(std::size_t depth) { return std::string(depth, '[') + std::string(depth, ']'); }
+
+struct Measured {
+  int exit_code = -1;
+  std::string out, err;
+  long max_rss_kib = 0;  ///< the command's peak resident set (getrusage of the child)
+};
+
+// Runs the binary directly (no shell in between, so the rusage is the command's own).
+Measured run_measured(const std::vector<std::string>& args) {
+  const std::string binary = std::string(OVERCAST_BINARY_DIR) + "/bin/overcast";
+  const std::string base = ::testing::TempDir() + "overcast_measured_" + std::to_string(::getpid());
+  const std::string out_path = base + ".out", err_path = base + ".err";
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(binary.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  Measured m;
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int out = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (out < 0 || err < 0 || ::dup2(out, 1) < 0 || ::dup2(err, 2) < 0) ::_exit(126);
+    ::execv(binary.c_str(), argv.data());
+    ::_exit(127);
+  }
+  if (pid < 0) {
+    ADD_FAILURE() << "fork failed";
+    return m;
+  }
+  int status = 0;
+  struct rusage ru {};
+  if (::wait4(pid, &status, 0, &ru) != pid) {
+    ADD_FAILURE() << "wait4 failed";
+    return m;
+  }
+  m.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  m.max_rss_kib = ru.ru_maxrss;
+  m.out = read_text(out_path);
+  m.err = read_text(err_path);
+  std::remove(out_path.c_str());
+  std::remove(err_path.c_str());
+  return m;
+}
+
+TEST(CliHostileE2E, DeeplyNestedBudgetAndInterchangeJsonExitTwo) {
+  const auto dir = scratch_dir("hostile_json");
+  const std::string deep = nested_arrays(100000);  // 200 KB, as in the report
+  const std::string ovc = dir + "row.ovc";
+  ASSERT_TRUE(format::write_bake_file(ovc, row_of_cells(2, 10.0f, 4, 1, 8, false)).ok());
+  write_text(dir + "budget.json", R"({"total": )" + deep + "}");
+  write_text(dir + "preset.json", R"({"preset": )" + deep + "}");
+  write_text(dir + "format.json", R"({"format": )" + deep + R"(, "probes": []})");
+  write_text(dir + "version.json", R"({"version": )" + deep + R"(, "probes": []})");
+  struct Case { std::string args; std::string file; };
+  const std::vector<Case> cases = {
+      {"audit " + quote(ovc) + " --budget " + quote(dir + "budget.json"), "budget.json"},
+      {"audit " + quote(ovc) + " --budget " + quote(dir + "preset.json"), "preset.json"},
+      {"convert " + quote(dir + "format.json") + " -o " + quote(dir + "out.ovc"), "format.json"},
+      {"convert " + quote(dir + "version.json") + " -o " + quote(dir + "out.ovc"), "version.json"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run_overcast(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.file), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find("nests deeper than"), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_FALSE(exists(dir + "out.ovc")) << c.args;
+  }
+}
+
+TEST(CliHostileE2E, DeeplyNestedGltfExtrasExitTwoInBakeAndConvert) {
+  const auto dir = scratch_dir("hostile_gltf");
+  // A valid one-triangle glTF (so only the nesting can be what is refused) with 20k levels of
+  // arrays in its extras: 40 KB.
+  const std::string triangle = R"({"asset": {"version": "2.0"},
+    "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+    "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}], "scene": 0, "extras": )";
+  write_text(dir + "ok.gltf", triangle + nested_arrays(8) + "}");
+  write_text(dir + "deep.gltf", triangle + nested_arrays(20000) + "}");
+  nlohmann::json probes;
+  std::vector<double> sh(27, 0.0);
+  for (int i = 0; i < 8; ++i) {
+    probes["probes"].push_back({{"position", {(i & 1) ? 2.0 : -2.0, (i & 2) ? 1.0 : 0.2, (i & 4) ? 2.0 : -2.0}}, {"sh", sh}});
+  }
+  write_text(dir + "probes.json", probes.dump());
+  ASSERT_EQ(run_overcast("convert " + quote(dir + "probes.json") + " -o " + quote(dir + "probes.ovc")).exit_code, 0);
+  const std::string small = " --spacing 2 --rays 8 --occlusion-rays 8 --bounces 1 --threads 1";
+  // The shallow file bakes: the refusal below is about the depth.
+  const auto ok = run_overcast("bake " + quote(dir + "ok.gltf") + " -o " + quote(dir + "ok.ovc") + small);
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  const std::vector<std::string> cases = {
+      "bake " + quote(dir + "deep.gltf") + " -o " + quote(dir + "out.ovc") + small,
+      "convert " + quote(dir + "deep.gltf") + " --probes " + quote(dir + "probes.ovc") + " -o " + quote(dir + "out.ovc"),
+  };
+  for (const auto& args : cases) {
+    const auto r = run_overcast(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("deep.gltf"), std::string::npos) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("nests deeper than"), std::string::npos) << args << "\n" << r.err;
+    EXPECT_FALSE(exists(dir + "out.ovc")) << args;
+  }
+}
+
+// A zstd frame (RFC 8878) whose header declares `content_size` bytes with a 1 MiB window, holding
+// `payload` bytes in raw blocks of at most 128 KiB: enough stored bytes to pass the 32768:1 ratio
+// rule, far too few to produce what it declares.
+std::vector<std::byte> lying_frame(std::uint64_t content_size, std::size_t payload) {
+  std::vector<std::uint8_t> f = {0x28, 0xB5, 0x2F, 0xFD, 0xC0, 0x50};  // FCS 8 bytes, window 2^20
+  for (int i = 0; i < 8; ++i) f.push_back(static_cast<std::uint8_t>(content_size >> (8 * i)));
+  std::size_t left = payload;
+  do {
+    const std::size_t n = std::min<std::size_t>(left, 128 * 1024);
+    left -= n;
+    const std::uint32_t block = static_cast<std::uint32_t>(n << 3) | (left == 0 ? 1u : 0u);  // raw
+    f.push_back(block & 0xFF);
+    f.push_back((block >> 8) & 0xFF);
+    f.push_back((block >> 16) & 0xFF);
+    f.insert(f.end(), n, 7);
+  } while (left > 0);
+  std::vector<std::byte> out(f.size());
+  std::memcpy(out.data(), f.data(), f.size());
+  return out;
+}
+
+// A small valid bake whose probe_sh section is replaced by a lying zstd frame; the hashes and
+// the checksum are the writer's, so only the decoded size is wrong.
+std::string write_lying_bake(const std::string& path, std::uint64_t claimed, std::size_t payload) {
+  auto sections = format::bake_sections(row_of_cells(2, 10.0f, 4, 1, 8, false));
+  EXPECT_TRUE(sections.ok());
+  for (auto& s : *sections) {
+    if (s.type != static_cast<std::uint32_t>(format::SectionType::kProbeSh)) continue;
+    s.compression = format::Compression::kZstd;
+    s.data = lying_frame(claimed, payload);
+    s.pre_encoded = true;
+    s.decoded_size = claimed;
+  }
+  auto bytes = format::write_container(*sections);
+  EXPECT_TRUE(bytes.ok()) << (bytes.ok() ? "" : bytes.error().message);
+  EXPECT_TRUE(format::write_file_atomic(path, *bytes).ok());
+  return path;
+}
+
+TEST(CliHostileE2E, ZstdSectionsClaimingHugeSizesExitTwoWithBoundedMemory) {
+  const auto dir = scratch_dir("hostile_zstd");
+  write_text(dir + "points.csv", "1,0.5,0.5,0,1,0\n");
+  constexpr std::uint64_t kGiB = std::uint64_t{1} << 30;
+  struct File { std::string name; std::uint64_t claimed; std::size_t payload; };
+  const std::vector<File> files = {
+      {"claims_4gib.ovc", 4 * kGiB, 160 * 1024},     // the reported 168 KB file
+      {"claims_32gib.ovc", 32 * kGiB, 1024 * 1024},  // the reported 1 MB file (was bad_alloc)
+      {"claims_512mib.ovc", kGiB / 2, 150 * 1024},   // under the 1 GiB cap: caught while decoding
+  };
+  // Far below every claim; before the fix each command committed the claimed size.
+  constexpr long kMaxRssKiB = 200 * 1024;
+  for (const auto& f : files) {
+    const std::string path = write_lying_bake(dir + f.name, f.claimed, f.payload);
+    ASSERT_GT(file_size(path), f.claimed / 32768) << "the file must pass the ratio rule";
+    const std::vector<std::vector<std::string>> commands = {
+        {"validate", path},
+        {"sample", path, "--points", dir + "points.csv"},
+        {"convert", path, "-o", dir + "out.ovc"},
+    };
+    for (const auto& args : commands) {
+      const Measured m = run_measured(args);
+      const std::string what = args[0] + " " + f.name;
+      const std::string said = m.out + m.err;  // validate reports on stdout, the others on stderr
+      EXPECT_EQ(m.exit_code, 2) << what << "\n" << said;
+      EXPECT_NE(said.find("OVC0010"), std::string::npos) << what << "\n" << said;
+      EXPECT_NE(said.find(f.name), std::string::npos) << what << "\n" << said;
+      EXPECT_LT(m.max_rss_kib, kMaxRssKiB) << what;
+      EXPECT_FALSE(exists(dir + "out.ovc")) << what;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace overcast::clitest
