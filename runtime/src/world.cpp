@@ -96,6 +96,53 @@ struct World::Impl final : CellLoader {
     return std::span<const std::byte>(decoded.back());
   }
 
+  // The runtime indexes every section by its record count, so the table entry and the payload
+  // must agree before anything is read: the spec's record_size, and exactly a `header`-byte
+  // header plus record_count records (compared by division: a wrapped record_count cannot match).
+  Result<void> check_records(format::SectionType type, std::span<const std::byte> payload, std::uint32_t record_size,
+                             std::uint64_t header) const {
+    const format::SectionInfo* s = container->find(type);
+    if (!s) return {};
+    const std::string sname = format::section_type_name(static_cast<std::uint32_t>(type));
+    if (s->record_size != record_size) {
+      return bad(name, "section '" + sname + "': record_size " + std::to_string(s->record_size) + " should be " +
+                           std::to_string(record_size));
+    }
+    const std::uint64_t size = payload.size();
+    if (size < header || (size - header) % record_size != 0 || (size - header) / record_size != s->record_count) {
+      return bad(name, "section '" + sname + "': " + std::to_string(size) + " bytes do not hold a " +
+                           std::to_string(header) + "-byte header and record_count = " +
+                           std::to_string(s->record_count) + " records of " + std::to_string(record_size) + " bytes");
+    }
+    return {};
+  }
+
+  // The parameters of the probe layout (spec/container.md 5.2 rule 4), cheap to check at open.
+  Result<void> check_layout(std::uint64_t record_count) const {
+    const auto finite3 = [](const float v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); };
+    const std::uint64_t n = layout.probe_count;
+    if (n != record_count) {
+      return bad(name, "probe_layout: probe_count " + std::to_string(n) + " != record_count " + std::to_string(record_count));
+    }
+    if (layout.kind == static_cast<std::uint32_t>(format::ProbeLayoutKind::kGrid)) {
+      const std::uint64_t xy = std::uint64_t{layout.dims[0]} * layout.dims[1];
+      if ((layout.dims[2] != 0 && xy > UINT64_MAX / layout.dims[2]) || xy * layout.dims[2] != n) {
+        return bad(name, "probe_layout: grid dims " + std::to_string(layout.dims[0]) + "x" + std::to_string(layout.dims[1]) +
+                             "x" + std::to_string(layout.dims[2]) + " do not make " + std::to_string(n) + " probes");
+      }
+      if (!finite3(layout.spacing) || !(layout.spacing[0] > 0 && layout.spacing[1] > 0 && layout.spacing[2] > 0)) {
+        return bad(name, "probe_layout: grid spacing must be finite and > 0");
+      }
+      if (!finite3(layout.origin)) return bad(name, "probe_layout: grid origin is not finite");
+    } else if (layout.kind != static_cast<std::uint32_t>(format::ProbeLayoutKind::kExplicit)) {
+      return bad(name, "probe_layout: unknown layout kind " + std::to_string(layout.kind));
+    }
+    if (!std::isfinite(layout.occlusion_max_distance) || layout.occlusion_max_distance < 0) {
+      return bad(name, "probe_layout: occlusion_max_distance must be finite and >= 0");
+    }
+    return {};
+  }
+
   Result<void> parse(const WorldOptions& options) {
     const std::uint64_t atlas_bytes = VolumeAtlas::bytes_for(options.atlas_blocks);
     if (atlas_bytes > options.budget_bytes) {
@@ -108,43 +155,77 @@ struct World::Impl final : CellLoader {
     auto lb = section(format::SectionType::kProbeLayout, left, probes_in_place);
     if (!lb) return lb.error();
     if (lb->size() < sizeof(format::ProbeLayoutHeader)) return bad(name, "probe_layout section missing or truncated");
+    if (auto r = check_records(format::SectionType::kProbeLayout, *lb, sizeof(format::ProbePosition), sizeof layout); !r) {
+      return r;
+    }
     std::memcpy(&layout, lb->data(), sizeof layout);
     const std::uint64_t n = layout.probe_count;
     if (n >= (std::uint64_t{1} << 30)) return bad(name, "probe_count " + std::to_string(n) + " is over the runtime's 2^30");
-    if (lb->size() < sizeof layout + n * sizeof(format::ProbePosition)) {
-      return bad(name, "probe_layout holds fewer than probe_count = " + std::to_string(n) + " positions");
-    }
+    if (auto r = check_layout(container->find(format::SectionType::kProbeLayout)->record_count); !r) return r;
     probes.positions = {reinterpret_cast<const format::ProbePosition*>(lb->data() + sizeof layout), n};
-    probes.occlusion_max_distance =
-        std::isfinite(layout.occlusion_max_distance) && layout.occlusion_max_distance >= 0 ? layout.occlusion_max_distance : 0.0f;
+    probes.occlusion_max_distance = layout.occlusion_max_distance;
     auto sb = section(format::SectionType::kProbeSh, left, in_place);
     if (!sb) return sb.error();
     probes_in_place = probes_in_place && in_place;
-    if (sb->size() < n * sizeof(codec::ProbeShRecord)) return bad(name, "probe_sh holds fewer records than probes");
+    if (auto r = check_records(format::SectionType::kProbeSh, *sb, sizeof(codec::ProbeShRecord), 0); !r) return r;
+    if (sb->size() != n * sizeof(codec::ProbeShRecord)) {
+      return bad(name, "probe_sh holds " + std::to_string(sb->size() / sizeof(codec::ProbeShRecord)) + " records for " +
+                           std::to_string(n) + " probes");
+    }
     probes.sh = {reinterpret_cast<const codec::ProbeShRecord*>(sb->data()), n};
     auto ob = section(format::SectionType::kProbeOcclusion, left, occlusion_in_place);
     if (!ob) return ob.error();
     if (!ob->empty() || container->find(format::SectionType::kProbeOcclusion)) {
-      if (ob->size() < n * sizeof(codec::OcclusionRecord)) return bad(name, "probe_occlusion holds fewer records than probes");
+      if (auto r = check_records(format::SectionType::kProbeOcclusion, *ob, sizeof(codec::OcclusionRecord), 0); !r) return r;
+      if (ob->size() != n * sizeof(codec::OcclusionRecord)) {
+        return bad(name, "probe_occlusion holds " + std::to_string(ob->size() / sizeof(codec::OcclusionRecord)) +
+                             " records for " + std::to_string(n) + " probes");
+      }
       probes.occlusion = {reinterpret_cast<const codec::OcclusionRecord*>(ob->data()), n};
       if (n == 0) probes.occlusion = {};
     }
     auto mb = section(format::SectionType::kMeshTable, left, meshes_in_place);
     if (!mb) return mb.error();
+    if (auto r = check_records(format::SectionType::kMeshTable, *mb, sizeof(format::MeshEntry), 0); !r) return r;
     meshes = {reinterpret_cast<const format::MeshEntry*>(mb->data()), mb->size() / sizeof(format::MeshEntry)};
     auto vb = section(format::SectionType::kVertexLuminance, left, vertices_in_place);
     if (!vb) return vb.error();
+    if (auto r = check_records(format::SectionType::kVertexLuminance, *vb, sizeof(codec::VertexLuminanceRecord), 0); !r) {
+      return r;
+    }
     vertices = {reinterpret_cast<const codec::VertexLuminanceRecord*>(vb->data()), vb->size() / 4};
+    // Each mesh's stream must lie inside vertex_luminance (a renderer indexes it per mesh).
+    for (std::size_t i = 0; i < meshes.size(); ++i) {
+      format::MeshEntry m;
+      std::memcpy(&m, &meshes[i], sizeof m);
+      if (m.first_vertex > vertices.size() || m.vertex_count > vertices.size() - m.first_vertex) {
+        return bad(name, "mesh " + std::to_string(i) + " has vertices [" + std::to_string(m.first_vertex) + ", +" +
+                             std::to_string(m.vertex_count) + ") but vertex_luminance holds " +
+                             std::to_string(vertices.size()));
+      }
+    }
 
     auto cb = section(format::SectionType::kStreamingIndex, left, in_place);
     if (!cb) return cb.error();
     std::uint64_t cell_count = 0;
+    if (auto r = check_records(format::SectionType::kStreamingIndex, *cb, sizeof(format::StreamingCell),
+                               sizeof(format::StreamingIndexHeader));
+        !r) {
+      return r;
+    }
     if (cb->size() >= sizeof(format::StreamingIndexHeader)) {
       format::StreamingIndexHeader h;
       std::memcpy(&h, cb->data(), sizeof h);
       cell_count = h.cell_count;
-      if (cb->size() < sizeof h + cell_count * sizeof(format::StreamingCell)) {
-        return bad(name, "streaming_index holds fewer than cell_count = " + std::to_string(cell_count) + " cells");
+      if (!std::isfinite(h.cell_size) || !(h.cell_size > 0)) {
+        return bad(name, "streaming_index: cell_size must be finite and > 0");
+      }
+      if (!std::isfinite(h.origin[0]) || !std::isfinite(h.origin[1]) || !std::isfinite(h.origin[2])) {
+        return bad(name, "streaming_index: origin is not finite");
+      }
+      if (cell_count != container->find(format::SectionType::kStreamingIndex)->record_count) {
+        return bad(name, "streaming_index: cell_count " + std::to_string(cell_count) + " != record_count " +
+                             std::to_string(container->find(format::SectionType::kStreamingIndex)->record_count));
       }
     }
     if (cell_count == 0) {

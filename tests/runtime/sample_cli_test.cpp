@@ -9,8 +9,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -19,6 +22,7 @@
 
 #include "overcast/codec/occlusion.hpp"
 #include "overcast/codec/probe_record.hpp"
+#include "overcast/codec/vertex_luminance.hpp"
 #include "overcast/format/container.hpp"
 #include "overcast/format/lighting.hpp"
 
@@ -185,4 +189,88 @@ TEST_F(SampleCli, BadPointsLineIsNamedAndBadContainerExits2) {
   r = run_cli("sample " + (dir / "missing.ovc").string() + " --points " + (dir / "good.csv").string(), dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(r.out.empty());
+}
+
+namespace {
+// A valid 2x2x1 grid bake (one cell, one mesh of 4 vertices) with one field broken by `edit`
+// before writing; the hashes and checksums are the writer's, so validate rejects the file only
+// for that field.
+template <class Edit>
+void write_broken(const fs::path& path, Edit edit) {
+  fmt::BakeData d;
+  d.layout.kind = static_cast<std::uint32_t>(fmt::ProbeLayoutKind::kGrid);
+  d.layout.dims[0] = d.layout.dims[1] = 2;
+  d.layout.dims[2] = 1;
+  fmt::StreamingCell cell;
+  for (int i = 0; i < 4; ++i) {
+    d.probes.push_back({{float(i % 2), float(i / 2), 0.0f}, fmt::kProbeValid});
+    d.probe_sh.push_back(oc::encode_probe_sh(sky(glm::vec3(1.0f))));
+  }
+  cell.probe_count = 4;
+  cell.bounds_max[0] = cell.bounds_max[1] = 1.0f;
+  fmt::MeshEntry m;
+  m.vertex_count = 4;
+  d.meshes.push_back(m);
+  d.vertices.assign(4, oc::VertexLuminanceRecord{0x3c003c00u});
+  cell.mesh_count = 1;
+  cell.vertex_count = 4;
+  d.cells.push_back(cell);
+  d.streaming.cell_size = 4.0f;
+  auto sections = fmt::bake_sections(d);
+  ASSERT_TRUE(sections.ok()) << fmt::to_string(sections.error());
+  edit(*sections);
+  auto bytes = fmt::write_container(*sections);
+  ASSERT_TRUE(bytes.ok());
+  ASSERT_TRUE(fmt::write_file_atomic(path.string(), *bytes).ok());
+}
+
+fmt::SectionInput& section_of(std::vector<fmt::SectionInput>& sections, fmt::SectionType type) {
+  for (auto& s : sections) {
+    if (s.type == static_cast<std::uint32_t>(type)) return s;
+  }
+  ADD_FAILURE() << "no section of type " << static_cast<std::uint32_t>(type);
+  return sections.front();
+}
+
+template <class T>
+void patch(fmt::SectionInput& s, std::size_t at, T v) {
+  std::memcpy(s.data.data() + at, &v, sizeof v);
+}
+}  // namespace
+
+TEST_F(SampleCli, ContainersValidateRejectsExitTwoNotZero) {
+  using T = fmt::SectionType;
+  using Sections = std::vector<fmt::SectionInput>;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  struct Case {
+    std::string file, message;
+    std::function<void(Sections&)> edit;
+  };
+  const std::vector<Case> cases = {
+      {"ok.ovc", "", [](Sections&) {}},
+      {"nan_spacing.ovc", "spacing", [&](Sections& s) { patch(section_of(s, T::kProbeLayout), 20, nan); }},
+      {"zero_spacing.ovc", "spacing", [&](Sections& s) { patch(section_of(s, T::kProbeLayout), 28, 0.0f); }},
+      {"zero_cell.ovc", "cell_size", [&](Sections& s) { patch(section_of(s, T::kStreamingIndex), 0, 0.0f); }},
+      {"nan_cell.ovc", "cell_size", [&](Sections& s) { patch(section_of(s, T::kStreamingIndex), 0, nan); }},
+      {"mesh.ovc", "mesh 0", [&](Sections& s) { patch(section_of(s, T::kMeshTable), 12, std::uint32_t{100000}); }},
+      // 4 x 2^62 = 2^64: the wrapped count times the record size is the payload size.
+      {"wrapped.ovc", "record_count",
+       [&](Sections& s) { section_of(s, T::kVertexLuminance).record_count += std::uint64_t{1} << 62; }},
+  };
+  std::ofstream(dir / "p.csv") << "0.5,0.5,0,0,0,1\n";
+  for (const auto& c : cases) {
+    write_broken(dir / c.file, c.edit);
+    const bool valid = fmt::validate_file((dir / c.file).string()).valid;
+    CliRun r = run_cli("sample " + (dir / c.file).string() + " --points " + (dir / "p.csv").string(), dir);
+    if (c.message.empty()) {
+      ASSERT_TRUE(valid);
+      ASSERT_EQ(r.code, 0) << r.err;  // the fixture itself samples
+      continue;
+    }
+    EXPECT_FALSE(valid) << c.file << ": the fixture must be one validate rejects";
+    EXPECT_EQ(r.code, 2) << c.file << "\n" << r.out << r.err;
+    EXPECT_NE(r.err.find(c.file), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << c.file << ": " << r.out;
+  }
 }

@@ -2,12 +2,16 @@
 // nearest probes across resident cells vs brute force, weight invariants, the orientation term,
 // occlusion in a sealed box (dark inside with occlusion, leaking without), atlas objects, bad input.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -433,4 +437,129 @@ TEST(World, BadInputIsATypedErrorNotACrash) {
   auto small = rt::World::from_memory(bytes, tiny);
   ASSERT_FALSE(small.ok());
   EXPECT_EQ(small.error().code, rt::Errc::kOverBudget);
+}
+
+namespace {
+// The sections of a small valid bake: a 2x2x1 probe grid (1 m spacing) in one streaming cell,
+// with occlusion, and one mesh of 4 vertices. Tests break one field each (the writer writes what
+// it is given), so only that field stands between the file and validate.
+std::vector<fmt::SectionInput> grid_sections() {
+  fmt::BakeData d;
+  d.metadata_json = R"({"fixture":"grid_sections"})";
+  d.layout.kind = static_cast<std::uint32_t>(fmt::ProbeLayoutKind::kGrid);
+  d.layout.dims[0] = 2;
+  d.layout.dims[1] = 2;
+  d.layout.dims[2] = 1;
+  d.layout.occlusion_max_distance = 4.0f;
+  fmt::StreamingCell cell;
+  for (int i = 0; i < 4; ++i) {
+    fmt::ProbePosition p;
+    p.position[0] = float(i % 2);
+    p.position[1] = float(i / 2);
+    p.position[2] = 0.0f;
+    d.probes.push_back(p);
+    d.probe_sh.push_back(oc::encode_probe_sh(sky(1.0f)));
+    d.occlusion.push_back(oc::OcclusionRecord{0x0123456789abcdefull});
+  }
+  cell.probe_count = 4;
+  cell.bounds_max[0] = cell.bounds_max[1] = 1.0f;
+  fmt::MeshEntry m;
+  m.vertex_count = 4;
+  d.meshes.push_back(m);
+  for (int v = 0; v < 4; ++v) d.vertices.push_back({0x3c003c00u});
+  cell.mesh_count = 1;
+  cell.vertex_count = 4;
+  d.cells.push_back(cell);
+  d.streaming.cell_size = 4.0f;
+  auto s = fmt::bake_sections(d);
+  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : fmt::to_string(s.error()));
+  return s.ok() ? *s : std::vector<fmt::SectionInput>{};
+}
+
+fmt::SectionInput& section_of(std::vector<fmt::SectionInput>& sections, fmt::SectionType type) {
+  for (auto& s : sections) {
+    if (s.type == static_cast<std::uint32_t>(type)) return s;
+  }
+  ADD_FAILURE() << "no section of type " << static_cast<std::uint32_t>(type);
+  return sections.front();
+}
+
+template <class T>
+void patch(fmt::SectionInput& s, std::size_t at, T v) {
+  ASSERT_LE(at + sizeof v, s.data.size());
+  std::memcpy(s.data.data() + at, &v, sizeof v);
+}
+
+std::vector<std::byte> bytes_of(const std::vector<fmt::SectionInput>& sections) {
+  auto b = fmt::write_container(sections);
+  EXPECT_TRUE(b.ok());
+  return b.ok() ? *b : std::vector<std::byte>{};
+}
+
+struct BrokenFile {
+  std::string what;     ///< the broken field
+  std::string message;  ///< a piece of the runtime's message naming the problem
+  std::vector<std::byte> bytes;
+};
+
+// Containers validate rejects that the runtime used to open (issue 12).
+std::vector<BrokenFile> broken_files() {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<BrokenFile> out;
+  auto with = [&](std::string what, std::string message, auto edit) {
+    auto s = grid_sections();
+    edit(s);
+    out.push_back({std::move(what), std::move(message), bytes_of(s)});
+  };
+  using T = fmt::SectionType;
+  constexpr std::size_t kSpacing = 20, kCellSize = 0;  // spec/container.md 5.1
+  with("zero grid spacing", "spacing", [&](auto& s) { patch(section_of(s, T::kProbeLayout), kSpacing + 4, 0.0f); });
+  with("NaN grid spacing", "spacing", [&](auto& s) { patch(section_of(s, T::kProbeLayout), kSpacing, nan); });
+  with("zero cell size", "cell_size", [&](auto& s) { patch(section_of(s, T::kStreamingIndex), kCellSize, 0.0f); });
+  with("NaN cell size", "cell_size", [&](auto& s) { patch(section_of(s, T::kStreamingIndex), kCellSize, nan); });
+  with("NaN occlusion distance", "occlusion_max_distance",
+       [&](auto& s) { patch(section_of(s, T::kProbeLayout), 44, nan); });
+  with("grid dims", "dims", [&](auto& s) { patch(section_of(s, T::kProbeLayout), 32, std::uint32_t{3}); });
+  with("mesh vertex count", "mesh 0", [&](auto& s) { patch(section_of(s, T::kMeshTable), 12, std::uint32_t{1000}); });
+  with("mesh first vertex", "mesh 0",
+       [&](auto& s) { patch(section_of(s, T::kMeshTable), 16, std::uint64_t{0xFFFFFFFFFFFFFFFEull}); });
+  // record_count x record_size wraps to the payload size (8 x 2^61 = 2^64, and so on).
+  with("wrapped occlusion count", "record_count",
+       [&](auto& s) { section_of(s, T::kProbeOcclusion).record_count += std::uint64_t{1} << 61; });
+  with("wrapped vertex count", "record_count",
+       [&](auto& s) { section_of(s, T::kVertexLuminance).record_count += std::uint64_t{1} << 62; });
+  with("wrapped probe count", "record_count",
+       [&](auto& s) { section_of(s, T::kProbeLayout).record_count += std::uint64_t{1} << 60; });
+  with("wrapped cell count", "record_count",
+       [&](auto& s) { section_of(s, T::kStreamingIndex).record_count += std::uint64_t{1} << 61; });
+  with("probe_sh record size", "record_size", [&](auto& s) { section_of(s, T::kProbeSh).record_size = 12; });
+  with("cell count", "cell_count", [&](auto& s) {
+    auto& si = section_of(s, T::kStreamingIndex);
+    si.data.resize(si.data.size() + sizeof(fmt::StreamingCell));  // a second, empty cell in the table only
+    si.record_count = 2;
+  });
+  return out;
+}
+}  // namespace
+
+TEST(World, OpenRefusesWhatValidateRejects) {
+  ASSERT_TRUE(fmt::validate_memory(bytes_of(grid_sections())).valid);
+  auto good = rt::World::from_memory(bytes_of(grid_sections()));
+  ASSERT_TRUE(good.ok()) << good.error().message;  // the fixture itself opens
+  for (const BrokenFile& f : broken_files()) {
+    EXPECT_FALSE(fmt::validate_memory(f.bytes).valid) << f.what << ": the fixture must be one validate rejects";
+    auto w = rt::World::from_memory(f.bytes);
+    ASSERT_FALSE(w.ok()) << f.what;
+    EXPECT_EQ(w.error().code, rt::Errc::kBadContainer) << f.what;
+    EXPECT_NE(w.error().message.find(f.message), std::string::npos) << f.what << ": " << w.error().message;
+    EXPECT_NE(w.error().message.find("<memory>"), std::string::npos) << f.what << ": " << w.error().message;
+  }
+  // Through a file the message names the file.
+  const std::string path = ::testing::TempDir() + "overcast_world_broken_" + std::to_string(::getpid()) + ".ovc";
+  const auto broken = broken_files().front();
+  ASSERT_TRUE(fmt::write_file_atomic(path, broken.bytes).ok());
+  auto w = rt::World::open(path);
+  ASSERT_FALSE(w.ok());
+  EXPECT_NE(w.error().message.find(path), std::string::npos) << w.error().message;
+  std::remove(path.c_str());
 }
