@@ -51,8 +51,8 @@ class World {
  public:
   /// Maps the file. kBadContainer (message names the file) for anything unreadable or
   /// inconsistent; kOverBudget when the atlas and decoded sections alone exceed the budget.
-  /// Checks at open what the runtime relies on, in time linear in the meshes and cells (not the
-  /// probes): record sizes, record counts against the payloads and against each other, the
+  /// Checks at open what the runtime relies on, cheaply (no pass over the records beyond the
+  /// meshes and cells): record sizes, record counts against the payloads and against each other, the
   /// layout's and the streaming index's parameters (finite, spacing and cell_size > 0), and
   /// that every mesh and cell range lies inside its sections. validate checks the rest.
   static Result<std::unique_ptr<World>> open(const std::string& path, const WorldOptions& options = {});
