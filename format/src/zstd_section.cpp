@@ -1,6 +1,8 @@
 // zstd sections (spec/container.md section 4). The frame header is untrusted: its window and
 // content size are checked before a byte is decoded, and decoding goes into caller memory with a
-// bounded per-thread context, so a hostile frame cannot make the reader allocate.
+// bounded per-thread context, so a hostile frame cannot make the reader allocate. The growing
+// decoder (Container::decode) allocates only as the frame produces bytes, never trusting the
+// declared size, which open() has already capped (kMaxZstdDecodedTotal).
 #define ZSTD_STATIC_LINKING_ONLY  // ZSTD_getFrameHeader, ZSTD_frameHeader
 #include <zstd.h>
 
