@@ -137,6 +137,7 @@ class CpuRenderer final : public Renderer {
     if (auto ok = validate_scene(scene); !ok) return ok;
     scene_ = scene;
     field_ = ProbeField(scene_.lighting.records);
+    atlas_.reset(scene_.lighting, field_);
     // The records are decoded here, once, with the codec (the oracle for the shader decode); the
     // scene keeps no pointer into the caller's (mapped) records afterwards.
     bool any_records = false;
@@ -185,10 +186,10 @@ class CpuRenderer final : public Renderer {
       }
     }
 
+    stats_.atlas_evaluations = atlas_.update(req.features.occlusion);
     std::vector<AtlasBlock> blocks;
-    blocks.reserve(scene_.lighting.boxes.size());
-    for (const AtlasBox& box : scene_.lighting.boxes)
-      blocks.push_back(build_atlas_block(scene_.lighting, box, req.features.occlusion));
+    blocks.reserve(atlas_.size());
+    for (std::size_t b = 0; b < atlas_.size(); ++b) blocks.push_back(atlas_.block(b));
 
     Image img;
     img.width = req.width;
@@ -212,7 +213,7 @@ class CpuRenderer final : public Renderer {
       const codec::Sh3Rgb radiance =
           mesh.per_pixel_probes
               ? field_.radiance(p, nrm, f.occlusion)
-              : sample_atlas_block(blocks[mesh.atlas_box], box_local(scene_.lighting.boxes[mesh.atlas_box], p));
+              : sample_atlas_block(blocks[mesh.atlas_box], box_local(atlas_.box(mesh.atlas_box), p));
       const IrradianceTerms terms = irradiance_terms(radiance, nrm, f);
       float vis_dom = 1.0f;
       if (f.cone_dominant && f.dominant && terms.n_dot_l > 0.0f)
@@ -251,12 +252,15 @@ class CpuRenderer final : public Renderer {
     return img;
   }
 
+  Result<void> set_atlas_box(std::size_t index, const AtlasBox& box) override { return atlas_.set_box(index, box); }
+
   RenderStats stats() const override { return stats_; }
 
  private:
   Scene scene_;
   ProbeField field_;  // points into scene_.lighting.records
-  RenderStats stats_{"cpu", "cpu", "none", 0, 0.0, 0.0, 0};
+  ObjectAtlas atlas_;  // points to field_; one block per scene_.lighting.boxes entry
+  RenderStats stats_{"cpu", "cpu", "none", 0, 0.0, 0.0, 0, 0};
 };
 
 }  // namespace

@@ -132,13 +132,6 @@ Result<void> validate_scene(const Scene& scene) {
         !finite(box.half_extent))
       return invalid("atlas box " + std::to_string(b) + ": centre must be finite and half extents > 0");
   }
-  for (std::size_t p = 0; p < scene.lighting.probes.size(); ++p) {
-    const Probe& probe = scene.lighting.probes[p];
-    bool ok = finite(probe.position);
-    for (const auto& c : probe.radiance.c) ok = ok && finite(c);
-    for (float d : probe.occlusion.depth) ok = ok && std::isfinite(d);
-    if (!ok) return invalid("probe " + std::to_string(p) + " has non-finite values");
-  }
   const ProbeRecords& r = scene.lighting.records;
   if (r.sh.size() != r.positions.size() || (!r.occlusion.empty() && r.occlusion.size() != r.positions.size()))
     return invalid("probe records: " + std::to_string(r.positions.size()) + " positions, " +
@@ -146,6 +139,12 @@ Result<void> validate_scene(const Scene& scene) {
                    " occlusion records (must match, occlusion may be empty)");
   if (!r.occlusion.empty() && !(r.occlusion_max_distance > 0.0f && std::isfinite(r.occlusion_max_distance)))
     return invalid("probe records: occlusion_max_distance must be > 0 with occlusion records");
+  for (std::size_t p = 0; p < r.positions.size(); ++p) {
+    const auto& q = r.positions[p].position;
+    if (!(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2])))
+      return invalid("probe " + std::to_string(p) + " has a non-finite position");
+  }
+
   const DirectLight& d = scene.lighting.direct;
   if (!finite(d.direction) || !finite(d.position) || !finite(d.irradiance))
     return invalid("direct light has non-finite values");

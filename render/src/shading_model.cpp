@@ -7,6 +7,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "overcast/codec/occlusion.hpp"
+#include "overcast/codec/probe_record.hpp"
 #include "overcast/codec/sh_ops.hpp"
 #include "overcast/runtime/lighting.hpp"
 #include "overcast/runtime/probe_index.hpp"
@@ -72,12 +74,6 @@ Quadrature make_quadrature() {
 const Quadrature& quadrature() {
   static const Quadrature q = make_quadrature();
   return q;
-}
-
-float smoothstep01(float e0, float e1, float x) {
-  if (e1 <= e0) return x < e0 ? 0.0f : 1.0f;
-  const float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
-  return t * t * (3.0f - 2.0f * t);
 }
 
 }  // namespace
@@ -176,68 +172,6 @@ IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3&
   return t;
 }
 
-float occlusion_cube_depth(const codec::OcclusionFit& fit, const glm::vec3& d) {
-  const glm::vec3 p(fit.primary[0], fit.primary[1], fit.primary[2]);
-  const glm::vec3 s(fit.secondary[0], fit.secondary[1], fit.secondary[2]);
-  const glm::vec3 axes[3] = {p, s, glm::cross(p, s)};
-  float depth = 0.0f;
-  for (int a = 0; a < 3; ++a) {
-    const float c = glm::dot(d, axes[a]);
-    depth += c * c * fit.depth[static_cast<std::size_t>(2 * a + (c >= 0.0f ? 0 : 1))];
-  }
-  return depth;
-}
-
-float occlusion_weight(float depth, float distance) {
-  return 1.0f - smoothstep01(depth * (1.0f - kOcclusionBand), depth * (1.0f + kOcclusionBand), distance);
-}
-
-codec::Sh3Rgb interpolate_probes(std::span<const Probe> probes, const AtlasBox& box,
-                                 const glm::vec3& p, bool use_occlusion) {
-  std::vector<std::pair<float, std::size_t>> order;
-  order.reserve(probes.size());
-  for (std::size_t i = 0; i < probes.size(); ++i) {
-    const glm::vec3 v = probes[i].position - p;
-    order.emplace_back(glm::dot(v, v), i);
-  }
-  const std::size_t keep = std::min<std::size_t>(kAtlasProbesPerCorner, order.size());
-  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(keep), order.end());
-  glm::vec3 to_p = p - box.center;
-  to_p = glm::length(to_p) > 1e-6f ? glm::normalize(to_p) : glm::vec3(0.0f);
-  codec::Sh3Rgb acc;
-  float total = 0.0f;
-  for (std::size_t k = 0; k < keep; ++k) {
-    const Probe& probe = probes[order[k].second];
-    const float dist2 = order[k].first;
-    float w = 1.0f / (dist2 + 1e-4f);
-    glm::vec3 to_probe = probe.position - box.center;
-    to_probe = glm::length(to_probe) > 1e-6f ? glm::normalize(to_probe) : glm::vec3(0.0f);
-    w *= 0.5f + 0.5f * glm::dot(to_probe, to_p);
-    if (use_occlusion && probe.has_occlusion && dist2 > 1e-12f) {
-      const float dist = std::sqrt(dist2);
-      const glm::vec3 dir = (p - probe.position) / dist;
-      w *= occlusion_weight(occlusion_cube_depth(probe.occlusion, dir), dist);
-    }
-    if (!(w > 0.0f)) continue;
-    total += w;
-    for (std::size_t i = 0; i < 9; ++i) acc.c[i] += w * probe.radiance.c[i];
-  }
-  if (total > 0.0f)
-    for (auto& c : acc.c) c /= total;
-  return acc;
-}
-
-AtlasBlock build_atlas_block(std::span<const Probe> probes, const AtlasBox& box, bool use_occlusion) {
-  AtlasBlock block;
-  for (int c = 0; c < 8; ++c) {
-    const glm::vec3 s((c & 1) ? 1.0f : -1.0f, (c & 2) ? 1.0f : -1.0f, (c & 4) ? 1.0f : -1.0f);
-    const glm::vec3 p = box.center + box.axes[0] * (s.x * box.half_extent.x) +
-                        box.axes[1] * (s.y * box.half_extent.y) + box.axes[2] * (s.z * box.half_extent.z);
-    block[static_cast<std::size_t>(c)] = interpolate_probes(probes, box, p, use_occlusion);
-  }
-  return block;
-}
-
 static_assert(kProbeNeighborsUsed == runtime::kProbeNeighbors && kProbeOrientationFloor == runtime::kOrientationFloor &&
                   kProbeMinWeightSum == runtime::kMinWeightSum,
               "shade.comp's probe weights must be the runtime's");
@@ -257,41 +191,93 @@ runtime::ProbeData ProbeField::data() const {
 }
 
 codec::Sh3Rgb ProbeField::radiance(const glm::vec3& p, const glm::vec3& n, bool use_occlusion) const {
+  return radiance_at(p + n * kStaticNormalBias, n, use_occlusion);
+}
+
+codec::Sh3Rgb ProbeField::radiance_at(const glm::vec3& q, const glm::vec3& orientation, bool use_occlusion) const {
   if (empty()) return {};
-  const glm::vec3 q = p + n * kStaticNormalBias;
   runtime::NeighborList neighbors;
   index_.query(q, neighbors);
   runtime::WeightOptions options;
   options.occlusion = use_occlusion;
   const runtime::ProbeData d = data();
-  return runtime::blend_probes(d, runtime::probe_weights(d, neighbors.items(), q, n, options));
+  return runtime::blend_probes(d, runtime::probe_weights(d, neighbors.items(), q, orientation, options));
 }
 
-AtlasBlock build_atlas_block(const Lighting& lighting, const AtlasBox& box, bool use_occlusion) {
-  const ProbeRecords& r = lighting.records;
-  if (r.positions.empty()) return build_atlas_block(lighting.probes, box, use_occlusion);
-  runtime::ProbeData data;
-  data.positions = r.positions;
-  data.sh = r.sh;
-  data.occlusion = r.occlusion;
-  data.occlusion_max_distance = r.occlusion_max_distance;
-  runtime::WeightOptions options;
-  options.occlusion = use_occlusion;
-  AtlasBlock block;
-  for (int c = 0; c < 8; ++c) {
-    const glm::vec3 s((c & 1) ? 1.0f : -1.0f, (c & 2) ? 1.0f : -1.0f, (c & 4) ? 1.0f : -1.0f);
-    const glm::vec3 offset = box.axes[0] * (s.x * box.half_extent.x) + box.axes[1] * (s.y * box.half_extent.y) +
-                             box.axes[2] * (s.z * box.half_extent.z);
-    const glm::vec3 p = box.center + offset;
-    // The talk's orientation weight: probes on the corner's side of the object count more.
-    const float len = glm::length(offset);
-    const glm::vec3 outward = len > 1e-6f ? offset / len : glm::vec3(0.0f);
-    runtime::NeighborList neighbors;
-    runtime::nearest_probes_linear(data.positions, 0, p, neighbors);
-    const runtime::ProbeWeights w = runtime::probe_weights(data, neighbors.items(), p, outward, options);
-    block[static_cast<std::size_t>(c)] = runtime::blend_probes(data, w);
+ProbeRecords encode_probes(std::span<const Probe> probes, float occlusion_max_distance) {
+  ProbeRecords r;
+  bool any_occlusion = false;
+  for (const Probe& p : probes) any_occlusion = any_occlusion || p.has_occlusion;
+  r.occlusion_max_distance = any_occlusion ? occlusion_max_distance : 0.0f;
+  for (const Probe& p : probes) {
+    format::ProbePosition pos;
+    for (int a = 0; a < 3; ++a) pos.position[a] = p.position[a];
+    pos.flags = format::kProbeValid;
+    r.positions.push_back(pos);
+    r.sh.push_back(codec::encode_probe_sh(p.radiance));
+    if (!any_occlusion) continue;
+    codec::OcclusionFit fit = p.occlusion;
+    if (!p.has_occlusion) fit.depth.fill(occlusion_max_distance);
+    r.occlusion.push_back(codec::encode_occlusion(fit, occlusion_max_distance));
   }
-  return block;
+  return r;
+}
+
+namespace {
+runtime::Obb to_obb(const AtlasBox& box) {
+  runtime::Obb o;
+  o.center = box.center;
+  for (int a = 0; a < 3; ++a) o.axis[a] = box.axes[static_cast<std::size_t>(a)];
+  o.half_extents = box.half_extent;
+  return o;
+}
+}  // namespace
+
+void ObjectAtlas::reset(const Lighting& lighting, const ProbeField& field) {
+  field_ = &field;
+  boxes_ = lighting.boxes;
+  atlas_ = std::make_unique<runtime::VolumeAtlas>(static_cast<std::uint32_t>(std::max<std::size_t>(boxes_.size(), 1)));
+  ids_.clear();
+  for (const AtlasBox& b : boxes_) {
+    auto id = atlas_->add_object(to_obb(b));
+    ids_.push_back(id ? *id : 0);  // capacity is the box count: never full
+  }
+  have_occlusion_setting_ = false;
+}
+
+Result<void> ObjectAtlas::set_box(std::size_t index, const AtlasBox& box) {
+  if (index >= boxes_.size() || !atlas_) return Error{ErrorCode::kInvalidArgument, "atlas box " + std::to_string(index) + " does not exist"};
+  if (!(box.half_extent.x > 0.0f && box.half_extent.y > 0.0f && box.half_extent.z > 0.0f) ||
+      !std::isfinite(box.center.x + box.center.y + box.center.z + box.half_extent.x + box.half_extent.y + box.half_extent.z))
+    return Error{ErrorCode::kInvalidArgument, "atlas box " + std::to_string(index) + ": centre must be finite and half extents > 0"};
+  boxes_[index] = box;
+  if (auto ok = atlas_->set_box(ids_[index], to_obb(box)); !ok) return Error{ErrorCode::kInvalidArgument, ok.error().message};
+  return {};
+}
+
+std::size_t ObjectAtlas::update(bool use_occlusion) {
+  if (!atlas_) return 0;
+  if (!have_occlusion_setting_ || use_occlusion != occlusion_) {
+    if (have_occlusion_setting_) atlas_->mark_all_dirty();  // the switch changes every corner
+    occlusion_ = use_occlusion;
+    have_occlusion_setting_ = true;
+  }
+  const ProbeField* field = field_;
+  const bool occ = occlusion_;
+  return atlas_->update([field, occ](const glm::vec3& corner, const glm::vec3& outward, codec::Sh3Rgb& out) {
+    out = field->radiance_at(corner, outward, occ);
+    return true;
+  });
+}
+
+AtlasBlock ObjectAtlas::block(std::size_t index) const {
+  AtlasBlock b{};
+  if (!atlas_ || index >= ids_.size()) return b;
+  const std::int64_t blk = atlas_->block_of(ids_[index]);
+  if (blk < 0) return b;
+  const auto texels = atlas_->texels();
+  for (int k = 0; k < 8; ++k) b[static_cast<std::size_t>(k)] = texels[atlas_->texel_index(static_cast<std::uint32_t>(blk), k)];
+  return b;
 }
 
 glm::vec3 box_local(const AtlasBox& box, const glm::vec3& p) {

@@ -118,6 +118,11 @@ Result<void> VolumeAtlas::remove_object(ObjectId id) {
   return {};
 }
 
+void VolumeAtlas::mark_all_dirty() {
+  for (Object& o : objects_)
+    if (o.live) o.dirty = true;
+}
+
 bool VolumeAtlas::contains(ObjectId id) const { return find(id) != nullptr; }
 bool VolumeAtlas::dirty(ObjectId id) const {
   const Object* o = find(id);

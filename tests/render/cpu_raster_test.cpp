@@ -47,7 +47,7 @@ TEST(CpuRaster, FloorHidesAGround5cmBelowWithAMillimetreNearPlane) {
   Probe p;
   p.position = {0, 1, 0};
   p.radiance.c[0] = glm::vec3(3.544907702f);  // uniform sky: chroma white
-  scene.lighting.probes = {p};
+  scene.lighting.records = encode_probes(std::vector<Probe>{p});
   AtlasBox box;
   box.half_extent = glm::vec3(8.0f);
   scene.lighting.boxes = {box};

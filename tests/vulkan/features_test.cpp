@@ -5,6 +5,8 @@
 #include <functional>
 
 #include "overcast/render/shading_model.hpp"
+#include "overcast/codec/probe_record.hpp"
+#include "overcast/render/shading_model.hpp"
 #include "test_scenes.hpp"
 #include "vulkan_test_util.hpp"
 
@@ -43,7 +45,7 @@ TEST(Features, MaskingOffBrightensBackFacingRegions) {
   Probe p;
   p.position = {0.0f, 0.0f, 0.0f};
   p.radiance = test::sky_and_light(glm::vec3(0.05f), {1.0f, 0.0f, 0.0f}, glm::vec3(1.0f));
-  s.lighting.probes = {p};
+  s.lighting.records = encode_probes(std::vector<Probe>{p});
   s.lighting.boxes = {test::box_around({-1, -1, -1}, {1, 1, 1})};
   Mesh m;
   test::add_sphere(m, {0, 0, 0}, 1.0f, 24, 32);
@@ -69,8 +71,10 @@ TEST(Features, MaskingOffBrightensBackFacingRegions) {
   });
 }
 
-// A sealed box seen from inside: dark probe inside, bright probes outside whose occlusion cubes
-// see the walls. With occlusion the walls are lit by the inside probe only.
+// A sealed box seen from inside: dark probe inside, bright probes 0.5 m outside its walls whose
+// occlusion cubes see the wall (0.5 m towards the box; the side faces take the hits at 45
+// degrees, 0.7 m). With occlusion (the runtime's weights) the walls are lit by the inside probe
+// only.
 TEST(Features, OcclusionOffLeaksLightIntoSealedBox) {
   Scene s;
   Probe inside;
@@ -78,12 +82,12 @@ TEST(Features, OcclusionOffLeaksLightIntoSealedBox) {
   inside.radiance = test::sky_and_light(glm::vec3(0.02f), {0, 1, 0}, glm::vec3(0.0f));
   inside.has_occlusion = true;
   inside.occlusion.depth = {1.6f, 1.6f, 1.6f, 1.6f, 1.6f, 1.6f};
-  s.lighting.probes.push_back(inside);
+  std::vector<Probe> probes = {inside};
   for (int axis = 0; axis < 3; ++axis)
     for (float side : {-1.0f, 1.0f}) {
       Probe out;
       out.position = glm::vec3(0.0f);
-      out.position[axis] = 4.0f * side;
+      out.position[axis] = 1.5f * side;
       out.radiance = test::sky_and_light(glm::vec3(2.0f), {0, 1, 0}, glm::vec3(0.0f));
       out.has_occlusion = true;
       glm::vec3 inward(0.0f);
@@ -91,9 +95,10 @@ TEST(Features, OcclusionOffLeaksLightIntoSealedBox) {
       const glm::vec3 other = axis == 0 ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
       out.occlusion.primary = {inward.x, inward.y, inward.z};
       out.occlusion.secondary = {other.x, other.y, other.z};
-      out.occlusion.depth = {3.0f, 8.0f, 2.0f, 2.0f, 2.0f, 2.0f};  // the wall is 3 m away towards the box
-      s.lighting.probes.push_back(out);
+      out.occlusion.depth = {0.5f, 8.0f, 0.7f, 0.7f, 0.7f, 0.7f};
+      probes.push_back(out);
     }
+  s.lighting.records = encode_probes(probes, 10.0f);
   Mesh walls;
   test::add_box(walls, {-1, -1, -1}, {1, 1, 1}, /*inward=*/true);
   s.meshes = {walls};
@@ -104,8 +109,12 @@ TEST(Features, OcclusionOffLeaksLightIntoSealedBox) {
   req.camera.fovy_degrees = 90.0f;
   req.width = req.height = 48;
   // The atlas itself: every corner sees only the inside probe with occlusion on.
-  for (const auto& corner : build_atlas_block(s.lighting.probes, s.lighting.boxes[0], true))
-    EXPECT_NEAR(corner.c[0].y, inside.radiance.c[0].y, 1e-4f);
+  const ProbeField field(s.lighting.records);
+  ObjectAtlas atlas;
+  atlas.reset(s.lighting, field);
+  EXPECT_EQ(atlas.update(true), 1u);
+  const float inside_decoded = codec::decode_probe_sh(s.lighting.records.sh[0]).c[0].y;
+  for (const auto& corner : atlas.block(0)) EXPECT_NEAR(corner.c[0].y, inside_decoded, 1e-4f);
   for_each_backend(s, [&](Renderer& r, const char* name) {
     const Image on = render(r, req);
     RenderRequest off_req = req;
@@ -127,7 +136,7 @@ TEST(Features, ConeTracingOffRemovesContactShadows) {
   Probe p;
   p.position = {0, 1, 0};
   p.radiance = test::sky_and_light(glm::vec3(0.05f), {0, 1, 0}, glm::vec3(0.0f));
-  s.lighting.probes = {p};
+  s.lighting.records = encode_probes(std::vector<Probe>{p});
   Mesh floor;
   test::add_floor(floor, 3.0f, 0.0f, 4);
   floor.atlas_box = 0;
@@ -188,7 +197,7 @@ TEST(Features, HybridUsesVertexLuminanceWithAtlasChroma) {
   Probe p;
   p.position = {0, 1, 0};
   p.radiance = test::sky_and_light(glm::vec3(0.3f, 0.2f, 0.1f), {0, 1, 0}, glm::vec3(0.0f));
-  s.lighting.probes = {p};
+  s.lighting.records = encode_probes(std::vector<Probe>{p});
   Mesh floor;
   test::add_floor(floor, 1.0f, 0.0f, 2);
   for (std::size_t i = 0; i < floor.positions.size(); ++i) floor.vertex_luminance.push_back({2.0f, 0.0f});
@@ -212,6 +221,51 @@ TEST(Features, HybridUsesVertexLuminanceWithAtlasChroma) {
     // Without hybrid: an upward surface under a uniform sky L gets E = pi L, exit radiance L.
     EXPECT_NEAR(probe_only.x, 0.3f, 3e-3f) << name;
   });
+}
+
+}  // namespace
+}  // namespace overcast::vulkan
+
+namespace overcast::vulkan {
+namespace {
+
+// The talk's cache: a dynamic object's atlas block is evaluated when the scene is set and again
+// only when the object moves; moving the sphere re-evaluates its block alone and changes the
+// image only around it, identically on both backends.
+TEST(Features, AtlasReevaluatesOnlyTheObjectThatMoved) {
+  const Scene s = test::showcase_scene();
+  ASSERT_EQ(s.lighting.boxes.size(), 3u);
+  RenderRequest req;
+  req.camera = test::showcase_camera();
+  req.width = 80;
+  req.height = 60;
+  Image moved_images[2];
+  int k = 0;
+  for_each_backend(s, [&](Renderer& r, const char* name) {
+    const Image first = render(r, req);
+    EXPECT_EQ(r.stats().atlas_evaluations, 3u) << name;
+    const Image again = render(r, req);
+    EXPECT_EQ(r.stats().atlas_evaluations, 0u) << name;
+    EXPECT_EQ(first.rgba, again.rgba) << name << ": a cached atlas gives the same image";
+    AtlasBox box = s.lighting.boxes[2];
+    box.center += glm::vec3(-2.0f, 0.0f, -1.5f);  // the sphere's box moves across the scene
+    ASSERT_TRUE(r.set_atlas_box(2, box).ok());
+    const Image moved = render(r, req);
+    EXPECT_EQ(r.stats().atlas_evaluations, 1u) << name;
+    std::size_t changed = 0;
+    for (std::size_t i = 0; i < moved.rgba.size(); ++i) changed += moved.rgba[i] != first.rgba[i];
+    EXPECT_GT(changed, 0u) << name << ": the sphere's lighting must follow its box";
+    EXPECT_FALSE(r.set_atlas_box(3, box).ok()) << name;
+    RenderRequest off = req;
+    off.features.occlusion = false;
+    render(r, off);
+    EXPECT_EQ(r.stats().atlas_evaluations, 3u) << name << ": switching occlusion re-evaluates every block";
+    if (k < 2) moved_images[k++] = moved;
+  });
+  if (k == 2) {
+    const test::ImageDiff d = test::compare(moved_images[0], moved_images[1], 2e-3, 0.01);
+    EXPECT_LE(d.outliers + d.coverage_mismatch, d.pixels / 100);
+  }
 }
 
 }  // namespace

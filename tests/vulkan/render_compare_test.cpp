@@ -7,6 +7,7 @@
 // way: at most 1% of the pixels may be outliers or differ in coverage.
 #include <gtest/gtest.h>
 
+#include "overcast/codec/probe_record.hpp"
 #include "test_scenes.hpp"
 #include "vulkan_test_util.hpp"
 
@@ -76,7 +77,8 @@ TEST(VulkanVsCpu, PointLightAndNonSquareImage) {
 
 TEST(VulkanVsCpu, UniformSkyExtractsNoLight) {
   Scene s = test::showcase_scene();
-  for (auto& p : s.lighting.probes) p.radiance = test::sky_and_light(glm::vec3(0.3f, 0.35f, 0.4f), {0, 1, 0}, glm::vec3(0.0f));
+  for (auto& r : s.lighting.records.sh)
+    r = codec::encode_probe_sh(test::sky_and_light(glm::vec3(0.3f, 0.35f, 0.4f), {0, 1, 0}, glm::vec3(0.0f)));
   s.lighting.direct.kind = DirectLight::Kind::kNone;
   RenderRequest req;
   req.camera = test::showcase_camera();

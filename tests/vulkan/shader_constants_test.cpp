@@ -50,7 +50,6 @@ TEST(ShaderConstants, GeneratedHeaderMatchesCppValues) {
   EXPECT_FLOAT_EQ(num("kRuntimeDeringCosLo"), codec::kRuntimeDeringCosLo);
   EXPECT_FLOAT_EQ(num("kRuntimeDeringCosHi"), codec::kRuntimeDeringCosHi);
   EXPECT_EQ(num("kOcclusionSfBits"), codec::kOcclusionSfBits);
-  EXPECT_FLOAT_EQ(num("kOcclusionBand"), kOcclusionBand);
   EXPECT_FLOAT_EQ(num("kConeStartDistance"), kConeStartDistance);
   EXPECT_FLOAT_EQ(num("kConeNormalBias"), kConeNormalBias);
   EXPECT_EQ(num("kAtlasBlockTexels"), kAtlasBlockTexels);

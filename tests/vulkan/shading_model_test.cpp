@@ -187,31 +187,43 @@ TEST(ShadingModel, AtlasTrilinearReproducesCornersAndLinearFields) {
   EXPECT_NEAR(sample_atlas_block(block, box_local(box, box.center + box.axes[0] * 10.0f)).c[0].x, 1.0f, 1e-6f);
 }
 
-TEST(ShadingModel, ProbeInterpolationAndOcclusion) {
-  Probe a, b;
-  a.position = {0, 0, 0};
-  b.position = {2, 0, 0};
-  a.radiance.c[0] = glm::vec3(1.0f);
-  b.radiance.c[0] = glm::vec3(3.0f);
-  AtlasBox box;  // centred between them
-  box.center = {1, 0, 0};
-  std::vector<Probe> probes = {a, b};
-  // Midway and symmetric: equal weights.
-  EXPECT_NEAR(interpolate_probes(probes, box, {1, 0, 0}, true).c[0].x, 2.0f, 1e-5f);
-  // An occlusion cube for b with a wall 0.5 m towards -x hides b from the point.
-  std::vector<Probe> occluded = probes;
-  occluded[1].has_occlusion = true;
-  occluded[1].occlusion.primary = {-1, 0, 0};
-  occluded[1].occlusion.secondary = {0, 1, 0};
-  occluded[1].occlusion.depth = {0.5f, 5, 5, 5, 5, 5};
-  EXPECT_NEAR(interpolate_probes(occluded, box, {1, 0, 0}, true).c[0].x, 1.0f, 1e-5f);
-  EXPECT_NEAR(interpolate_probes(occluded, box, {1, 0, 0}, false).c[0].x, 2.0f, 1e-5f);
-  // The cube depth: equal faces give a sphere; along an axis, that face's depth.
-  EXPECT_NEAR(occlusion_cube_depth(occluded[1].occlusion, {-1, 0, 0}), 0.5f, 1e-6f);
-  EXPECT_NEAR(occlusion_cube_depth(occluded[1].occlusion, glm::normalize(glm::vec3(-1, 1, 0))), 2.75f, 1e-5f);
-  EXPECT_FLOAT_EQ(occlusion_weight(1.0f, 0.5f), 1.0f);
-  EXPECT_FLOAT_EQ(occlusion_weight(1.0f, 1.5f), 0.0f);
-  EXPECT_NEAR(occlusion_weight(1.0f, 1.0f), 0.5f, 1e-6f);
+// The object atlas is a cache: every box is evaluated after reset, then only the boxes that
+// moved; switching occlusion re-evaluates all; its corners are the field's blend at the corner
+// with the corner's direction from the centre as orientation, the runtime's model.
+TEST(ShadingModel, ObjectAtlasEvaluatesOnlyWhatMoved) {
+  std::vector<Probe> probes;
+  for (int i = 0; i < 12; ++i) {
+    Probe p;
+    p.position = {0.7f * static_cast<float>(i % 4), 0.5f * static_cast<float>(i / 4), 0.3f * static_cast<float>(i % 3)};
+    p.radiance = test::sky_and_light(glm::vec3(0.1f * static_cast<float>(i + 1)), glm::normalize(glm::vec3(1, 2, 3)), glm::vec3(0.5f));
+    probes.push_back(p);
+  }
+  Lighting l;
+  l.records = encode_probes(probes);
+  for (int b = 0; b < 3; ++b) l.boxes.push_back(test::box_around(glm::vec3(0.5f * b), glm::vec3(0.5f * b + 0.4f)));
+  const ProbeField field(l.records);
+  ObjectAtlas atlas;
+  atlas.reset(l, field);
+  EXPECT_EQ(atlas.update(true), 3u);
+  EXPECT_EQ(atlas.update(true), 0u);
+  EXPECT_TRUE(atlas.set_box(1, l.boxes[1]).ok());  // unchanged: stays clean
+  EXPECT_EQ(atlas.update(true), 0u);
+  AtlasBox moved = l.boxes[1];
+  moved.center += glm::vec3(0.3f, 0.0f, 0.0f);
+  ASSERT_TRUE(atlas.set_box(1, moved).ok());
+  EXPECT_EQ(atlas.update(true), 1u);
+  EXPECT_EQ(atlas.update(false), 3u);  // occlusion switched
+  EXPECT_FALSE(atlas.set_box(7, moved).ok());
+  moved.half_extent.x = 0.0f;
+  EXPECT_FALSE(atlas.set_box(1, moved).ok());
+  const AtlasBlock block = atlas.block(1);
+  const AtlasBox& box = atlas.box(1);
+  for (int k = 0; k < 8; ++k) {
+    glm::vec3 offset(0.0f);
+    for (int a = 0; a < 3; ++a) offset += box.axes[a] * (((k >> a) & 1) ? 1.0f : -1.0f) * box.half_extent[a];
+    const codec::Sh3Rgb want = field.radiance_at(box.center + offset, glm::normalize(offset), false);
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(glm::length(block[k].c[i] - want.c[i]), 0.0f, 1e-5f) << "corner " << k;
+  }
 }
 
 // With the bake's records, the atlas comes from the runtime's weights: one valid probe (an invalid
@@ -227,9 +239,12 @@ TEST(ShadingModel, AtlasFromRecordsUsesTheRuntimeWeights) {
   l.records.positions = {valid, invalid};
   l.records.sh = {codec::encode_probe_sh(lit), codec::encode_probe_sh(other)};
   const codec::Sh3Rgb decoded = codec::decode_probe_sh(l.records.sh[0]);
-  AtlasBox box;
-  const AtlasBlock block = build_atlas_block(l, box, true);
-  for (const auto& corner : block)
+  l.boxes = {AtlasBox{}};
+  const ProbeField field(l.records);
+  ObjectAtlas atlas;
+  atlas.reset(l, field);
+  atlas.update(true);
+  for (const auto& corner : atlas.block(0))
     for (int i = 0; i < 9; ++i) EXPECT_NEAR(glm::length(corner.c[i] - decoded.c[i]), 0.0f, 1e-5f);
   Scene s;
   s.lighting = l;

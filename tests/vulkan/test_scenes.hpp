@@ -92,6 +92,7 @@ inline AtlasBox box_around(const glm::vec3& lo, const glm::vec3& hi) {
 inline Scene showcase_scene() {
   Scene s;
   const glm::vec3 light_dir = glm::normalize(glm::vec3(-0.5f, 0.8f, 0.3f));
+  std::vector<Probe> probes;
   for (int z = 0; z < 3; ++z)
     for (int y = 0; y < 2; ++y)
       for (int x = 0; x < 3; ++x) {
@@ -99,8 +100,9 @@ inline Scene showcase_scene() {
         p.position = glm::vec3(-2.0f + 2.0f * x, 0.5f + 2.0f * y, -2.0f + 2.0f * z);
         const glm::vec3 tint(0.8f + 0.1f * x, 0.9f, 0.8f + 0.1f * z);
         p.radiance = sky_and_light(glm::vec3(0.15f) * tint, light_dir, glm::vec3(1.2f, 1.0f, 0.8f) * (0.6f + 0.2f * y));
-        s.lighting.probes.push_back(p);
+        probes.push_back(p);
       }
+  s.lighting.records = encode_probes(probes);
   Mesh floor;
   add_floor(floor, 3.0f, 0.0f, 6);
   floor.atlas_box = 0;

@@ -130,6 +130,8 @@ class VulkanRenderer final : public Renderer {
     release_scene();
     const auto start = std::chrono::steady_clock::now();
     lighting_ = scene.lighting;
+    field_ = ProbeField(lighting_.records);
+    object_atlas_.reset(lighting_, field_);
     bool all_imported = true;
     std::uint64_t bytes = 0;
     std::vector<std::pair<Buffer, Buffer>> copies;  // staging -> device, recorded in one submit
@@ -238,8 +240,8 @@ class VulkanRenderer final : public Renderer {
       mi[m].box[1] = scene.meshes[m].per_pixel_probes ? 1u : 0u;
     }
     // Per-pixel probe lighting: the decoded probes and the runtime's kd-tree over them.
-    const ProbeField field(scene.lighting.records);
-    const ProbeRecords& rec = scene.lighting.records;
+    const ProbeField& field = field_;
+    const ProbeRecords& rec = lighting_.records;
     std::vector<ProbeGpu> pg(std::max<std::size_t>(rec.positions.size(), 1));
     for (std::size_t i = 0; i < rec.positions.size(); ++i) {
       ProbeGpu& g = pg[i];
@@ -318,6 +320,18 @@ class VulkanRenderer final : public Renderer {
     return img;
   }
 
+  Result<void> set_atlas_box(std::size_t index, const AtlasBox& box) override {
+    if (auto ok = object_atlas_.set_box(index, box); !ok) return ok;
+    // The box table is host-coherent and the last frame has finished (render waits for it).
+    auto* bi = static_cast<BoxInfo*>(box_info_.mapped);
+    put3(bi[index].center, box.center);
+    put3(bi[index].axis0, box.axes[0]);
+    put3(bi[index].axis1, box.axes[1]);
+    put3(bi[index].axis2, box.axes[2]);
+    put3(bi[index].half_extent, box.half_extent);
+    return {};
+  }
+
   RenderStats stats() const override {
     RenderStats s = stats_;
     s.validation_messages = validation_ ? validation_messages().size() : 0;
@@ -373,15 +387,17 @@ class VulkanRenderer final : public Renderer {
     return {};
   }
 
-  // The atlas is rebuilt every frame from the probes (8 corners per box): cheap, and the occlusion
-  // switch changes it. Texture k holds floats 4k..4k+3 of the texel's 27 (coefficient-major RGB).
+  // The atlas blocks are cached (ObjectAtlas: only boxes that moved, or all after the occlusion
+  // switch, are evaluated again) and copied to the staging texels every frame. Texture k holds
+  // floats 4k..4k+3 of the texel's 27 (coefficient-major RGB).
   void fill_atlas_staging(bool occlusion) {
+    stats_.atlas_evaluations = object_atlas_.update(occlusion);
     const render::detail::AtlasExtent e = atlas_extent_;
     const std::size_t texels = static_cast<std::size_t>(e.width) * e.height * e.depth;
     auto* dst = static_cast<float*>(atlas_staging_.mapped);
     std::memset(dst, 0, texels * 16 * kAtlasTextures);
-    for (std::size_t b = 0; b < lighting_.boxes.size(); ++b) {
-      const AtlasBlock block = build_atlas_block(lighting_, lighting_.boxes[b], occlusion);
+    for (std::size_t b = 0; b < object_atlas_.size(); ++b) {
+      const AtlasBlock block = object_atlas_.block(b);
       const std::size_t bx = (b % kAtlasBlocksPerRow) * kAtlasBlockTexels, by = (b / kAtlasBlocksPerRow) * kAtlasBlockTexels;
       for (std::size_t c = 0; c < 8; ++c) {
         const std::size_t x = bx + (c & 1), y = by + ((c >> 1) & 1), z = (c >> 2) & 1;
@@ -667,6 +683,8 @@ class VulkanRenderer final : public Renderer {
   std::uint32_t width_ = 0, height_ = 0;
   bool descriptors_dirty_ = true;
   Lighting lighting_;
+  ProbeField field_;   // points into lighting_.records
+  ObjectAtlas object_atlas_;  // points to field_
   RenderStats stats_;
 };
 

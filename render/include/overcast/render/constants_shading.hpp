@@ -17,9 +17,6 @@ inline constexpr float kDominantLeastSquares = 0.873337567f;
 // Runtime deringing uses the codec's curve: smoothstep(kRuntimeDeringCosLo, kRuntimeDeringCosHi,
 // dot(n, d_premask)) from codec/constants_probe_sh.hpp.
 
-/// Probe occlusion: visibility falls from 1 to 0 (Hermite) as the sample distance goes from
-/// depth * (1 - band) to depth * (1 + band).
-inline constexpr float kOcclusionBand = 0.1f;
 /// Static geometry samples its probes this far off the surface along the normal (metres): the
 /// probes behind a thin wall are then farther than those in front of it.
 inline constexpr float kStaticNormalBias = 0.5f;
@@ -28,8 +25,6 @@ inline constexpr float kStaticNormalBias = 0.5f;
 inline constexpr std::uint32_t kProbeNeighborsUsed = 10u;
 inline constexpr float kProbeOrientationFloor = 0.2f;
 inline constexpr float kProbeMinWeightSum = 1e-6f;
-/// Probes blended into each atlas corner (the nearest ones).
-inline constexpr std::uint32_t kAtlasProbesPerCorner = 10u;
 
 /// Cone tracing: the first sample is this many metres along the cone axis, the surface point is
 /// pushed this far along its normal first (avoids self-intersection with the own depth).

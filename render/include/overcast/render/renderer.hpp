@@ -57,7 +57,8 @@ struct Mesh {
   glm::vec3 albedo{0.8f};           ///< diffuse reflectance, each channel in [0, 1]
 };
 
-/// A baked probe as the runtime sees it (decoded records).
+/// A probe as a scene built in code gives it (decoded values); encode_probes turns a list into
+/// the ProbeRecords every renderer reads.
 struct Probe {
   glm::vec3 position{0.0f};
   codec::Sh3Rgb radiance;          ///< deringed at bake time
@@ -74,10 +75,10 @@ struct DirectLight {
   glm::vec3 irradiance{0.0f};             ///< directional: at normal incidence; point: at 1 m
 };
 
-/// The bake's probe records exactly as the runtime reads them from a container (optional). When
-/// `positions` is non-empty, the atlas corners are evaluated by the runtime's model
+/// The bake's probe records exactly as the runtime reads them from a container. Every probe
+/// lookup (atlas corners, per-pixel static lighting) is the runtime's model over them
 /// (runtime::probe_weights + runtime::blend_probes over the 10 nearest valid probes, the same
-/// numbers `overcast sample` gives), and Lighting::probes is ignored.
+/// numbers `overcast sample` gives).
 struct ProbeRecords {
   std::vector<format::ProbePosition> positions;
   std::vector<codec::ProbeShRecord> sh;           ///< one per position
@@ -85,8 +86,13 @@ struct ProbeRecords {
   float occlusion_max_distance = 0.0f;            ///< metres (ProbeLayoutHeader)
 };
 
+/// Encodes decoded probes (scenes built in code) into records: SH by codec::encode_probe_sh,
+/// occlusion fits by codec::encode_occlusion at `occlusion_max_distance` metres (every probe
+/// gets an occlusion record when any has one; the others get a fit that sees nothing nearer than
+/// the maximum). All probes are valid.
+ProbeRecords encode_probes(std::span<const Probe> probes, float occlusion_max_distance = 16.0f);
+
 struct Lighting {
-  std::vector<Probe> probes;  ///< decoded probes (code-built scenes; see ProbeRecords)
   ProbeRecords records;
   std::vector<AtlasBox> boxes;
   DirectLight direct;
@@ -176,6 +182,9 @@ struct RenderStats {
   double upload_ms = 0.0;   ///< last set_scene
   double frame_ms = 0.0;    ///< last render: submit to fence signalled (GPU), or shading (CPU)
   std::uint64_t validation_messages = 0;  ///< warnings + errors reported by the validation layer
+  /// Atlas objects (Lighting::boxes) whose 8 corners the last render evaluated: every box after
+  /// set_scene or a switch of the occlusion feature, then only those set_atlas_box moved.
+  std::uint64_t atlas_evaluations = 0;
   /// How Scene::luminance_records reached the shaders: "host-import" (the mapped records used in
   /// place), "staging" (copied to a device buffer), "cpu" (CPU backend decode), or "none".
   std::string luminance_path = "none";
@@ -188,6 +197,9 @@ class Renderer {
   /// except with host-memory import, where the vertex/index arrays are used in place: the scene
   /// must then outlive the renderer or the next set_scene.
   virtual Result<void> set_scene(const Scene& scene) = 0;
+  /// Moves, turns or resizes atlas box `index` of the current scene (a dynamic object moved):
+  /// the next render re-evaluates that object's block, and only when the box changed.
+  virtual Result<void> set_atlas_box(std::size_t index, const AtlasBox& box) = 0;
   virtual Result<Image> render(const RenderRequest& request) = 0;
   virtual RenderStats stats() const = 0;
 };

@@ -4,11 +4,14 @@
 #pragma once
 
 #include <array>
+#include <memory>
+#include <vector>
 #include <span>
 
 #include <glm/vec3.hpp>
 
 #include "overcast/codec/sh.hpp"
+#include "overcast/runtime/atlas.hpp"
 #include "overcast/runtime/lighting.hpp"
 #include "overcast/runtime/probe_index.hpp"
 #include "overcast/render/renderer.hpp"
@@ -57,22 +60,6 @@ IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3&
 /// 8 corner values of one box, corner index x + 2y + 4z along the box axes (0: -half, 1: +half).
 using AtlasBlock = std::array<codec::Sh3Rgb, 8>;
 
-/// Depth of an occlusion cube along unit d: sum over the 3 axes of (d.a)^2 times the face depth
-/// on d's side (a partition of unity, so a cube of equal depths is a sphere).
-float occlusion_cube_depth(const codec::OcclusionFit& fit, const glm::vec3& d);
-/// 1 in front of depth * (1 - kOcclusionBand), 0 behind depth * (1 + kOcclusionBand), Hermite between.
-float occlusion_weight(float depth, float distance);
-
-/// Probe radiance interpolated at world point p: the kAtlasProbesPerCorner nearest probes
-/// (ties by index), weights visibility * orientation / (distance^2 + 1e-4), orientation =
-/// 0.5 + 0.5 * dot(dir(box centre -> probe), dir(box centre -> p)). Zero when every weight is 0.
-codec::Sh3Rgb interpolate_probes(std::span<const Probe> probes, const AtlasBox& box,
-                                 const glm::vec3& p, bool use_occlusion);
-AtlasBlock build_atlas_block(std::span<const Probe> probes, const AtlasBox& box, bool use_occlusion);
-/// The block of `box` from whichever probes `lighting` holds: the runtime's model over
-/// lighting.records when present, else interpolate_probes over lighting.probes.
-AtlasBlock build_atlas_block(const Lighting& lighting, const AtlasBox& box, bool use_occlusion);
-
 /// The probe records of a scene with a nearest-probe index over all of them (built once): what
 /// per-pixel probe lighting of static meshes evaluates. Empty when the scene has no records.
 class ProbeField {
@@ -84,12 +71,40 @@ class ProbeField {
   /// (runtime::probe_weights, orientation n) of the probes nearest to p + kStaticNormalBias n,
   /// blended (runtime::blend_probes). Zero when empty.
   codec::Sh3Rgb radiance(const glm::vec3& p, const glm::vec3& n, bool use_occlusion) const;
+  /// The same blend at point q itself, with `orientation` as the orientation (unit, or zero).
+  codec::Sh3Rgb radiance_at(const glm::vec3& q, const glm::vec3& orientation, bool use_occlusion) const;
   runtime::ProbeData data() const;
   const runtime::ProbeIndex& index() const { return index_; }
 
  private:
   const ProbeRecords* records_ = nullptr;
   runtime::ProbeIndex index_;
+};
+
+/// The atlas of a scene's dynamic objects (the talk, section 3): one runtime::VolumeAtlas block
+/// per Lighting::boxes entry, whose 8 corners are the field's blend at the corner with the
+/// corner's direction from the box centre as orientation (the runtime's model through the same
+/// kd-tree). Cached: update() evaluates only the boxes set_box changed since, or all of them
+/// after reset() or a switch of the occlusion feature.
+class ObjectAtlas {
+ public:
+  /// Every box dirty. `field` must outlive the atlas (or the next reset).
+  void reset(const Lighting& lighting, const ProbeField& field);
+  /// kInvalidArgument for an unknown index or a degenerate box; marks it dirty only if it changed.
+  Result<void> set_box(std::size_t index, const AtlasBox& box);
+  /// Evaluates the dirty boxes; returns how many.
+  std::size_t update(bool use_occlusion);
+  AtlasBlock block(std::size_t index) const;
+  const AtlasBox& box(std::size_t index) const { return boxes_[index]; }
+  std::size_t size() const { return boxes_.size(); }
+
+ private:
+  const ProbeField* field_ = nullptr;
+  std::vector<AtlasBox> boxes_;
+  std::vector<runtime::ObjectId> ids_;
+  std::unique_ptr<runtime::VolumeAtlas> atlas_;
+  bool occlusion_ = true;
+  bool have_occlusion_setting_ = false;
 };
 
 /// Position of p in the box, each coordinate clamped to [0, 1] (0 at -half, 1 at +half).

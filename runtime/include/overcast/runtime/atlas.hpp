@@ -66,6 +66,8 @@ class VolumeAtlas {
   Result<ObjectId> add_object(const Obb& box);
   /// Marks the object dirty only when the box actually changed (moved, rotated or resized).
   Result<void> set_box(ObjectId id, const Obb& box);
+  /// Every object dirty (the evaluator changed: e.g. probe occlusion switched on or off).
+  void mark_all_dirty();
   /// Frees the block for reuse by the next add_object().
   Result<void> remove_object(ObjectId id);
   bool contains(ObjectId id) const;
