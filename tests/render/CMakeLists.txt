@@ -1,2 +1,2 @@
 # Tests of the render module's CPU backend (built with and without Vulkan).
-overcast_add_gtest(NAME render_tests SOURCES cpu_raster_test.cpp LIBS overcast::render)
+overcast_add_gtest(NAME render_tests SOURCES cpu_raster_test.cpp cone_visibility_test.cpp LIBS overcast::render)
