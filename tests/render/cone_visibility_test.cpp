@@ -327,7 +327,7 @@ TEST(ConeVisibility, SunContactShadowOfABoxMatchesTheClosedFormShadow) {
   floor.indices = {0, 2, 1, 0, 3, 2};
   floor.albedo = glm::vec3(1.0f);
   scene.meshes = {floor, box_mesh(lo, hi)};
-  scene.lighting.probes = {Probe{}};  // black: no ambient light
+  scene.lighting.records = encode_probes(std::vector<Probe>{Probe{}});  // black: no ambient light
   AtlasBox box;
   box.half_extent = glm::vec3(8.0f);
   scene.lighting.boxes = {box};
