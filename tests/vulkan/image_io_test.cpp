@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -13,7 +14,8 @@ using namespace overcast::render;  // NOLINT: the backends implement the render 
 namespace {
 
 std::string tmp_dir() {
-  const auto d = std::filesystem::path(OVERCAST_BINARY_DIR) / "tests" / "vulkan" / "io";
+  // One folder per process: ctest runs each test in its own process, in parallel.
+  const auto d = std::filesystem::path(OVERCAST_BINARY_DIR) / "tests" / "vulkan" / ("io_" + std::to_string(::getpid()));
   std::filesystem::create_directories(d);
   return d.string();
 }

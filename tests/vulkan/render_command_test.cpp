@@ -1,6 +1,7 @@
 // `overcast render` end to end: a small glTF written here, baked with `overcast bake`, rendered
 // with both backends; the two EXRs agree; bad input gives exit 2 with a message naming it.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <sys/wait.h>
 
@@ -105,7 +106,8 @@ CommandRun run(const std::string& args) {
 class RenderCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = (fs::path(OVERCAST_BINARY_DIR) / "tests" / "vulkan" / "render_cmd").string();
+    // One folder per process: ctest runs each test of this suite in its own process, in parallel.
+    dir_ = (fs::path(OVERCAST_BINARY_DIR) / "tests" / "vulkan" / ("render_cmd_" + std::to_string(::getpid()))).string();
     fs::create_directories(dir_);
     Mesh floor;
     test::add_floor(floor, 2.0f, 0.0f, 4);
@@ -117,6 +119,7 @@ class RenderCommand : public ::testing::Test {
     bake_ = run("bake " + dir_ + "/scene.gltf -o " + dir_ + "/scene.ovc --rays 16 --occlusion-rays 32 --bounces 1 "
                 "--spacing 1 --threads 2");
   }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
   static std::string dir_;
   static CommandRun bake_;
 };
