@@ -7,9 +7,11 @@
 namespace overcast::runtime {
 
 glm::vec3 shade_hybrid(codec::VertexLuminanceRecord vertex, const glm::vec3& n, const codec::Sh3Rgb& radiance) {
+  // As the renderers shade it (full visibility): the direction of the probes' light masked to the
+  // hemisphere around n, the chroma of the probe-lit irradiance at n.
   const codec::VertexLuminance v = codec::decode_vertex_luminance(vertex);
-  const codec::DominantLight light = codec::sh3_extract_dominant(radiance);
-  return codec::combine_hybrid(v, glm::dot(n, light.direction), irradiance(radiance, n));
+  const glm::vec3 d = codec::sh3_dominant_direction(codec::sh3_mask_hemisphere(radiance, n));
+  return codec::combine_hybrid(v, glm::dot(n, d), shade_probe_lit(radiance, n).irradiance);
 }
 
 }  // namespace overcast::runtime

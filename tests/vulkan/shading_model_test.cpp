@@ -11,6 +11,7 @@
 #include "overcast/runtime/lighting.hpp"
 #include "overcast/render/constants_shading.hpp"
 #include "overcast/render/shading_model.hpp"
+#include "overcast/codec/vertex_luminance.hpp"
 #include "test_scenes.hpp"
 
 namespace overcast::vulkan {
@@ -145,6 +146,27 @@ TEST(ShadingModel, MatchesRuntimeReferenceShading) {
   const IrradianceTerms sky = irradiance_terms(test::sky_and_light(glm::vec3(0.3f), {0, 1, 0}, glm::vec3(0.0f)),
                                                glm::vec3(1, 0, 0), Features{});
   EXPECT_EQ(sky.dominant_color, glm::vec3(0.0f));
+}
+
+// Hybrid: what both renderers compute with full visibility (combine_hybrid_lit of the CPU
+// reference, which the shader mirrors) is runtime::shade_hybrid, what `overcast export` writes.
+TEST(ShadingModel, HybridMatchesTheRuntimeAndExport) {
+  std::mt19937 rng(12);
+  std::normal_distribution<float> g;
+  for (int t = 0; t < 200; ++t) {
+    const glm::vec3 d = glm::normalize(glm::vec3(g(rng), g(rng), g(rng)));
+    const codec::Sh3Rgb f = test::sky_and_light(glm::vec3(0.1f, 0.12f, 0.15f) * (1.0f + std::abs(g(rng))), d,
+                                                glm::vec3(1.0f, 0.8f, 0.6f) * std::abs(g(rng)));
+    const glm::vec3 n = glm::normalize(glm::vec3(g(rng), g(rng), g(rng)));
+    const codec::VertexLuminance v{0.3f + std::abs(g(rng)), std::abs(g(rng))};
+    const codec::VertexLuminanceRecord rec = codec::encode_vertex_luminance(v);
+    const codec::VertexLuminance q = codec::decode_vertex_luminance(rec);
+    const IrradianceTerms terms = irradiance_terms(f, n, Features{});
+    const glm::vec3 lit = terms.ambient + terms.dominant_color * terms.n_dot_l;
+    const glm::vec3 ours = combine_hybrid_lit(q, terms.n_dot_l, 1.0f, lit);
+    const glm::vec3 runtime_value = runtime::shade_hybrid(rec, n, f);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(ours[c], runtime_value[c], 1e-4f * (1.0f + ours[c])) << t;
+  }
 }
 
 TEST(ShadingModel, DeringFractionFallsAwayFromTheLight) {

@@ -90,8 +90,9 @@ struct PixelShading {
 PixelShading shade_probe_lit(const codec::Sh3Rgb& radiance, const glm::vec3& n);
 
 /// Hybrid vertex lighting (section 6): the vertex's 4-byte luminance with the chroma of the probe
-/// lighting: combine_hybrid(v, n . d, irradiance(radiance, n)), d the dominant direction of
-/// `radiance` (white when radiance is ~0).
+/// lighting, as both renderers shade it with full visibility: combine_hybrid(v, n . d,
+/// shade_probe_lit(radiance, n).irradiance), d the dominant direction of `radiance` masked to the
+/// hemisphere around n (white when the irradiance is ~0).
 glm::vec3 shade_hybrid(codec::VertexLuminanceRecord vertex, const glm::vec3& n, const codec::Sh3Rgb& radiance);
 
 }  // namespace overcast::runtime
