@@ -139,6 +139,8 @@ Result<void> validate_scene(const Scene& scene) {
                    " occlusion records (must match, occlusion may be empty)");
   if (!r.occlusion.empty() && !(r.occlusion_max_distance > 0.0f && std::isfinite(r.occlusion_max_distance)))
     return invalid("probe records: occlusion_max_distance must be > 0 with occlusion records");
+  if (!(r.normal_bias >= 0.0f && std::isfinite(r.normal_bias)))
+    return invalid("probe records: normal_bias must be finite and >= 0");
   for (std::size_t p = 0; p < r.positions.size(); ++p) {
     const auto& q = r.positions[p].position;
     if (!(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2])))

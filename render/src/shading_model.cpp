@@ -191,7 +191,7 @@ runtime::ProbeData ProbeField::data() const {
 }
 
 codec::Sh3Rgb ProbeField::radiance(const glm::vec3& p, const glm::vec3& n, bool use_occlusion) const {
-  return radiance_at(p + n * kStaticNormalBias, n, use_occlusion);
+  return radiance_at(p + n * (records_ ? records_->normal_bias : kStaticNormalBias), n, use_occlusion);
 }
 
 codec::Sh3Rgb ProbeField::radiance_at(const glm::vec3& q, const glm::vec3& orientation, bool use_occlusion) const {
@@ -202,6 +202,12 @@ codec::Sh3Rgb ProbeField::radiance_at(const glm::vec3& q, const glm::vec3& orien
   options.occlusion = use_occlusion;
   const runtime::ProbeData d = data();
   return runtime::blend_probes(d, runtime::probe_weights(d, neighbors.items(), q, orientation, options));
+}
+
+float static_normal_bias(const format::ProbeLayoutHeader& layout) {
+  if (layout.kind != static_cast<std::uint32_t>(format::ProbeLayoutKind::kGrid)) return kStaticNormalBias;
+  const float s = std::min({layout.spacing[0], layout.spacing[1], layout.spacing[2]});
+  return std::isfinite(s) && s > 0.0f ? kStaticNormalBias * s : kStaticNormalBias;
 }
 
 ProbeRecords encode_probes(std::span<const Probe> probes, float occlusion_max_distance) {

@@ -10,6 +10,7 @@
 
 #include "overcast/codec/sh.hpp"
 #include "overcast/render/renderer.hpp"
+#include "overcast/render/shading_model.hpp"
 
 namespace overcast::render {
 namespace {
@@ -73,6 +74,42 @@ TEST(CpuRaster, FloorHidesAGround5cmBelowWithAMillimetreNearPlane) {
     }
   EXPECT_EQ(floor, std::size_t{req.width} * req.height) << "the room fills the view";
   EXPECT_EQ(lit, 0u) << "pixels where the lit ground 5 cm below shows through the floor";
+}
+
+}  // namespace
+}  // namespace overcast::render
+
+namespace overcast::render {
+namespace {
+
+// Static geometry samples its probes half a probe spacing off the surface: the grid's smallest
+// spacing sets it, explicit probes (no spacing) keep half a metre.
+TEST(StaticNormalBias, IsHalfTheGridSpacing) {
+  format::ProbeLayoutHeader grid;
+  grid.kind = static_cast<std::uint32_t>(format::ProbeLayoutKind::kGrid);
+  grid.spacing[0] = 2.0f;
+  grid.spacing[1] = 3.0f;
+  grid.spacing[2] = 2.5f;
+  EXPECT_FLOAT_EQ(static_normal_bias(grid), 1.0f);
+  format::ProbeLayoutHeader explicit_probes;
+  explicit_probes.kind = static_cast<std::uint32_t>(format::ProbeLayoutKind::kExplicit);
+  EXPECT_FLOAT_EQ(static_normal_bias(explicit_probes), 0.5f);
+  grid.spacing[1] = 0.0f;  // degenerate: the default
+  EXPECT_FLOAT_EQ(static_normal_bias(grid), 0.5f);
+  // The field looks its probes up at p + normal_bias n (records.normal_bias, not the constant).
+  std::vector<Probe> probes(2);
+  probes[0].position = {0, 1, 0};
+  probes[0].radiance.c[0] = glm::vec3(2.0f);
+  probes[1].position = {0, -1, 0};
+  probes[1].radiance.c[0] = glm::vec3(8.0f);
+  ProbeRecords rec = encode_probes(probes);
+  rec.normal_bias = 1.0f;
+  const ProbeField field(rec);
+  const codec::Sh3Rgb at = field.radiance({0, 0, 0}, {0, 1, 0}, false);
+  const codec::Sh3Rgb want = field.radiance_at({0, 1, 0}, {0, 1, 0}, false);
+  const codec::Sh3Rgb half = field.radiance_at({0, 0.5f, 0}, {0, 1, 0}, false);
+  EXPECT_EQ(at.c[0], want.c[0]);
+  EXPECT_NE(at.c[0], half.c[0]);
 }
 
 }  // namespace

@@ -6,7 +6,7 @@
 //   _OVERCAST_LUMINANCE  VEC2 float: the decoded base and directional luminance (HDR, raw).
 // A mesh the bake lights with the probes (container 1.1 mesh_lighting = probes) gets the probe
 // irradiance at each vertex instead, looked up where the renderer looks for static geometry
-// (p + kStaticNormalBias n, runtime::World::sample).
+// (p + render::static_normal_bias(layout) n, runtime::World::sample).
 // A mesh placed by several nodes is duplicated per node (each placement has its own lighting).
 #include <tiny_gltf.h>
 
@@ -26,7 +26,7 @@
 #include "overcast/codec/vertex_luminance.hpp"
 #include "overcast/format/container.hpp"
 #include "overcast/format/lighting.hpp"
-#include "overcast/render/constants_shading.hpp"
+#include "overcast/render/shading_model.hpp"
 #include "overcast/runtime/lighting.hpp"
 #include "overcast/runtime/world.hpp"
 
@@ -113,6 +113,7 @@ int run_export(const ExportArgs& a) {
     if (n.mesh >= 0) ++node_uses[n.mesh];
   }
   std::size_t exported = 0, vertices = 0, fallback = 0, probe_lit = 0;
+  const float normal_bias = render::static_normal_bias(bake->layout);
   for (std::size_t mi = 0; mi < bake->meshes.size(); ++mi) {
     const format::MeshEntry& entry = bake->meshes[mi];
     const bool by_probes = mi < bake->mesh_lighting.size() && bake->mesh_lighting[mi] == format::MeshLighting::kProbes;
@@ -152,7 +153,7 @@ int run_export(const ExportArgs& a) {
       const auto l = codec::decode_vertex_luminance(record);
       const glm::vec3 p = inst->second->positions[v], n = inst->second->normals[v];
       glm::vec3 e(0.0f);
-      auto sample = (*world)->sample(by_probes ? p + render::kStaticNormalBias * n : p, n);
+      auto sample = (*world)->sample(by_probes ? p + normal_bias * n : p, n);
       if (sample && by_probes) {
         e = runtime::irradiance(sample->radiance, n);
       } else if (sample) {

@@ -20,6 +20,7 @@ format::Result<RenderScene> build_render_scene(const format::BakeData& bake,
   rec.sh = bake.probe_sh;
   rec.occlusion = bake.occlusion;
   rec.occlusion_max_distance = bake.layout.occlusion_max_distance;
+  rec.normal_bias = render::static_normal_bias(bake.layout);
   for (const auto& p : rec.positions) out.valid_probes += (p.flags & format::kProbeValid) != 0;
   if (out.valid_probes == 0)
     return format::Error{format::ErrorCode::kInvalidArgument, 0, "the bake has no valid probes"};

@@ -26,7 +26,7 @@ layout(std140, set = 0, binding = 0) uniform FrameUbo {
   vec4 direct_irr;
   vec4 atlas_extent;  // texels per axis
   vec4 triple[81];    // [k * 9 + i] = (G_i0k, G_i1k, G_i2k, G_i3k)
-  uvec4 probe_info;   // x: kd-tree nodes, y: probes have occlusion (0/1)
+  uvec4 probe_info;   // x: kd-tree nodes, y: probes have occlusion (0/1), z: normal bias (float bits)
 } u;
 
 layout(set = 0, binding = 1) uniform sampler2D g_position_depth;
@@ -156,7 +156,7 @@ Sh3Rgb probe_sh(uint id) {
 }
 
 Sh3Rgb static_probe_radiance(vec3 p, vec3 n, bool use_occlusion) {
-  vec3 q = p + n * kStaticNormalBias;
+  vec3 q = p + n * uintBitsToFloat(u.probe_info.z);
   nearest_probes(q);
   Sh3Rgb acc;
   for (int i = 0; i < 9; ++i) acc.c[i] = vec3(0.0);

@@ -43,7 +43,7 @@ struct FrameUbo {
   float direct_irr[4];
   float atlas_extent[4];
   float triple[81][4];
-  std::uint32_t probe_info[4];  // kd-tree nodes, probes have occlusion
+  std::uint32_t probe_info[4];  // kd-tree nodes, probes have occlusion, normal bias (float bits)
 };
 
 // Mirrors shade.comp's ProbeGpu (std430): a decoded probe for per-pixel static lighting.
@@ -423,6 +423,7 @@ class VulkanRenderer final : public Renderer {
                                 (f.cone_dominant ? kFeatureConeDominant : 0u) | (f.cone_direct ? kFeatureConeDirect : 0u);
     u->probe_info[0] = probe_nodes_;
     u->probe_info[1] = probes_have_occlusion_ ? 1u : 0u;
+    std::memcpy(&u->probe_info[2], &lighting_.records.normal_bias, sizeof(float));
     u->size_flags[0] = req.width;
     u->size_flags[1] = req.height;
     u->size_flags[2] = flags;

@@ -50,7 +50,7 @@ struct Mesh {
   std::uint32_t atlas_box = 0;      ///< index into Lighting::boxes (ignored when per_pixel_probes)
   /// Static level geometry: every pixel takes its light from the probes around it (the runtime's
   /// model, runtime::probe_weights over the 10 nearest valid probes of Lighting::records with
-  /// the pixel's normal as orientation, at p + kStaticNormalBias n), never from an atlas block
+  /// the pixel's normal as orientation, at p + ProbeRecords::normal_bias n), never from an atlas block
   /// spanning the mesh, whose corners lie outside its walls. Needs Lighting::records.
   /// false: a dynamic object lit through its atlas box (the talk's 8-corner scheme).
   bool per_pixel_probes = false;
@@ -84,7 +84,13 @@ struct ProbeRecords {
   std::vector<codec::ProbeShRecord> sh;           ///< one per position
   std::vector<codec::OcclusionRecord> occlusion;  ///< empty, or one per position
   float occlusion_max_distance = 0.0f;            ///< metres (ProbeLayoutHeader)
+  /// Metres static geometry samples its probes off the surface (static_normal_bias of the layout).
+  float normal_bias = 0.5f;
 };
+
+/// kStaticNormalBias probe spacings for a grid (the smallest axis spacing), kStaticNormalBias
+/// metres for explicit probes or a degenerate layout.
+float static_normal_bias(const format::ProbeLayoutHeader& layout);
 
 /// Encodes decoded probes (scenes built in code) into records: SH by codec::encode_probe_sh,
 /// occlusion fits by codec::encode_occlusion at `occlusion_max_distance` metres (every probe

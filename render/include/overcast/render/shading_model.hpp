@@ -68,7 +68,7 @@ class ProbeField {
   explicit ProbeField(const ProbeRecords& records);
   bool empty() const { return index_.size() == 0; }
   /// Radiance SH3 at a surface point p with unit normal n: the runtime's weights
-  /// (runtime::probe_weights, orientation n) of the probes nearest to p + kStaticNormalBias n,
+  /// (runtime::probe_weights, orientation n) of the probes nearest to p + records.normal_bias n,
   /// blended (runtime::blend_probes). Zero when empty.
   codec::Sh3Rgb radiance(const glm::vec3& p, const glm::vec3& n, bool use_occlusion) const;
   /// The same blend at point q itself, with `orientation` as the orientation (unit, or zero).
