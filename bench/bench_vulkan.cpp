@@ -4,6 +4,10 @@
 //    SH3-irradiance shader (every feature off) on the same scene, the same renderer, alternating
 //    in each iteration. ratio_full_over_plain = t_full / t_plain (the talk's features' overhead).
 //    Times are submit-to-fence (G-buffer + shading + read-back), not the host copy of the image.
+//  BM_PerPixelProbes: the same scene and view at 1280x720 with every mesh lit per pixel from the
+//    probes (static geometry: a kd-tree query and the runtime's weights per pixel) against the
+//    same meshes lit through their atlas blocks (cached: no block is re-evaluated between frames).
+//    ratio_per_pixel_over_atlas = t_per_pixel / t_atlas.
 //  BM_Upload: set_scene of a 1M-triangle mesh with VK_EXT_external_memory_host import against the
 //    staging-copy path. ratio_staging_over_import = t_staging / t_import (> 1: import is faster).
 //  BM_LuminanceSection: a 16 MiB kVertexLuminance section (4M records) in a memory-mapped
@@ -73,6 +77,45 @@ void BM_FrameOverhead(benchmark::State& state) {
   state.SetLabel(r->stats().device_name);
 }
 BENCHMARK(BM_FrameOverhead)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+void BM_PerPixelProbes(benchmark::State& state) {
+  auto atlas_r = make(true), pixel_r = make(true);
+  if (!atlas_r || !pixel_r) {
+    state.SkipWithError("no Vulkan device");
+    return;
+  }
+  const Scene atlas_scene = test::showcase_scene();
+  Scene pixel_scene = atlas_scene;
+  for (Mesh& m : pixel_scene.meshes) m.per_pixel_probes = true;
+  if (!atlas_r->set_scene(atlas_scene).ok() || !pixel_r->set_scene(pixel_scene).ok()) {
+    state.SkipWithError("set_scene failed");
+    return;
+  }
+  RenderRequest req;
+  req.camera = test::showcase_camera();
+  req.width = 1280;
+  req.height = 720;
+  (void)atlas_r->render(req);  // warm-up (and the atlas blocks' one evaluation)
+  (void)pixel_r->render(req);
+  double t_atlas = 0.0, t_pixel = 0.0;
+  std::uint64_t evaluations = 0;
+  for (auto _ : state) {
+    auto a = atlas_r->render(req);
+    t_atlas += atlas_r->stats().frame_ms;
+    evaluations += atlas_r->stats().atlas_evaluations;
+    auto b = pixel_r->render(req);
+    t_pixel += pixel_r->stats().frame_ms;
+    benchmark::DoNotOptimize(a);
+    benchmark::DoNotOptimize(b);
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["atlas_ms"] = t_atlas / n;
+  state.counters["per_pixel_ms"] = t_pixel / n;
+  state.counters["ratio_per_pixel_over_atlas"] = t_pixel / t_atlas;
+  state.counters["atlas_evaluations_per_frame"] = static_cast<double>(evaluations) / n;
+  state.SetLabel(atlas_r->stats().device_name);
+}
+BENCHMARK(BM_PerPixelProbes)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_Upload(benchmark::State& state) {
   auto imported = make(true), staged = make(false);
