@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 
 #include "overcast/codec/sh.hpp"
+#include "overcast/render/constants_shading.hpp"
 #include "overcast/render/renderer.hpp"
 #include "overcast/render/shading_model.hpp"
 
@@ -82,20 +83,20 @@ TEST(CpuRaster, FloorHidesAGround5cmBelowWithAMillimetreNearPlane) {
 namespace overcast::render {
 namespace {
 
-// Static geometry samples its probes half a probe spacing off the surface: the grid's smallest
-// spacing sets it, explicit probes (no spacing) keep half a metre.
+// Static geometry samples its probes kStaticNormalBias probe spacings off the surface: the grid's
+// smallest spacing sets it, explicit probes (no spacing) take kStaticNormalBias metres.
 TEST(StaticNormalBias, IsHalfTheGridSpacing) {
   format::ProbeLayoutHeader grid;
   grid.kind = static_cast<std::uint32_t>(format::ProbeLayoutKind::kGrid);
   grid.spacing[0] = 2.0f;
   grid.spacing[1] = 3.0f;
   grid.spacing[2] = 2.5f;
-  EXPECT_FLOAT_EQ(static_normal_bias(grid), 1.0f);
+  EXPECT_FLOAT_EQ(static_normal_bias(grid), 2.0f * kStaticNormalBias);
   format::ProbeLayoutHeader explicit_probes;
   explicit_probes.kind = static_cast<std::uint32_t>(format::ProbeLayoutKind::kExplicit);
-  EXPECT_FLOAT_EQ(static_normal_bias(explicit_probes), 0.5f);
+  EXPECT_FLOAT_EQ(static_normal_bias(explicit_probes), kStaticNormalBias);
   grid.spacing[1] = 0.0f;  // degenerate: the default
-  EXPECT_FLOAT_EQ(static_normal_bias(grid), 0.5f);
+  EXPECT_FLOAT_EQ(static_normal_bias(grid), kStaticNormalBias);
   // The field looks its probes up at p + normal_bias n (records.normal_bias, not the constant).
   std::vector<Probe> probes(2);
   probes[0].position = {0, 1, 0};
@@ -107,7 +108,7 @@ TEST(StaticNormalBias, IsHalfTheGridSpacing) {
   const ProbeField field(rec);
   const codec::Sh3Rgb at = field.radiance({0, 0, 0}, {0, 1, 0}, false);
   const codec::Sh3Rgb want = field.radiance_at({0, 1, 0}, {0, 1, 0}, false);
-  const codec::Sh3Rgb half = field.radiance_at({0, 0.5f, 0}, {0, 1, 0}, false);
+  const codec::Sh3Rgb half = field.radiance_at({0, kStaticNormalBias, 0}, {0, 1, 0}, false);
   EXPECT_EQ(at.c[0], want.c[0]);
   EXPECT_NE(at.c[0], half.c[0]);
 }

@@ -20,7 +20,7 @@ inline constexpr float kDominantLeastSquares = 0.873337567f;
 /// Static geometry samples its probes this far off the surface along the normal, in probe
 /// spacings (metres for explicit probes): the probes behind a thin wall are then farther than those
 /// in front of it. static_normal_bias() turns it into metres for a probe layout.
-inline constexpr float kStaticNormalBias = 0.5f;
+inline constexpr float kStaticNormalBias = 0.6f;
 /// The runtime's probe weights (runtime/lighting.hpp, checked equal there): neighbours used,
 /// orientation floor, and the weight sum below which the nearest probe alone is used.
 inline constexpr std::uint32_t kProbeNeighborsUsed = 10u;

@@ -85,7 +85,7 @@ struct ProbeRecords {
   std::vector<codec::OcclusionRecord> occlusion;  ///< empty, or one per position
   float occlusion_max_distance = 0.0f;            ///< metres (ProbeLayoutHeader)
   /// Metres static geometry samples its probes off the surface (static_normal_bias of the layout).
-  float normal_bias = 0.5f;
+  float normal_bias = 0.6f;
 };
 
 /// kStaticNormalBias probe spacings for a grid (the smallest axis spacing), kStaticNormalBias
