@@ -9,7 +9,9 @@
 //                                 compares the probe irradiance at surface points with
 //                                 Tracer::irradiance; prints the markdown table of bench/README.md
 //       [--paths N]               reference paths per point (default 4096)
-//       [--threads N]             bake threads (default 1)
+//       [--threads N]             bake threads (default 1; the output does not depend on it)
+//       [--cheb-rays N]           rays per probe for the Chebyshev maps (default 2048; the
+//                                 occlusion record is fitted to the bake's 256)
 // Deterministic: fixed bake seed, per-point and per-probe random streams (baker::stream_id).
 #include <benchmark/benchmark.h>
 
@@ -47,7 +49,7 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 constexpr float kSpacing = 1.0f;
-constexpr std::uint32_t kChebyshevRays = 2048;   // per probe (DDGI accumulates ~256 a frame over many frames)
+constexpr std::uint32_t kChebyshevRays = 2048;   // per probe, default (DDGI accumulates ~256 a frame over many frames)
 constexpr std::uint32_t kBounces = 3;            // the bake's default; the reference uses the same
 constexpr std::uint64_t kSeed = 1;
 constexpr std::uint32_t kPhaseChebyshev = 101;   // stream phases of this benchmark (bake.cpp uses 1-5)
@@ -293,14 +295,14 @@ bool check_octahedral() {
   return worst <= 1e-5f;
 }
 
-int run_study(std::uint32_t paths, unsigned threads) {
+int run_study(std::uint32_t paths, unsigned threads, std::uint32_t cheb_rays) {
   if (!check_octahedral()) return 1;
   const bk::Sky sky = bk::Sky::uniform(glm::vec3(kSky));
   const double lit = oc::kPi * kSky;
   std::printf("Probe visibility study: baker::bake at %.0f m spacing (rays 256, bounces %u, seed %llu), Chebyshev maps "
               "from %u rays per probe at the baked positions, reference Tracer::irradiance with %u paths, %u bounces; "
               "uniform sky %.0f (lit ground E = pi), albedo 0.5.\n\n",
-              double(kSpacing), kBounces, static_cast<unsigned long long>(kSeed), kChebyshevRays, paths, kBounces, double(kSky));
+              double(kSpacing), kBounces, static_cast<unsigned long long>(kSeed), cheb_rays, paths, kBounces, double(kSky));
   std::printf("| scene | visibility | bytes / probe | inside: mean E / (pi sky) | inside: mean rel. error | "
               "ground outside: mean rel. error | fallbacks |\n|---|---|---|---|---|---|---|\n");
   for (const Case& c : make_cases()) {
@@ -310,7 +312,7 @@ int run_study(std::uint32_t paths, unsigned threads) {
       return 1;
     }
     const auto t0 = Clock::now();
-    auto baked = bake_case(c.scene, *tracer, sky, threads, 256, kChebyshevRays);
+    auto baked = bake_case(c.scene, *tracer, sky, threads, 256, cheb_rays);
     if (!baked) return 1;
     const double t_bake = seconds_since(t0);
     const rt::ProbeData pd = baked->probes();
@@ -464,13 +466,15 @@ OVERCAST_VISIBILITY_BENCH(kChebyshevDdgi, "chebyshev_ddgi");
 int main(int argc, char** argv) {
   std::uint32_t paths = 4096;
   unsigned threads = 1;
+  std::uint32_t cheb_rays = kChebyshevRays;
   bool study = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--study") == 0) study = true;
     if (std::strcmp(argv[i], "--paths") == 0 && i + 1 < argc) paths = static_cast<std::uint32_t>(std::atoi(argv[++i]));
+    if (std::strcmp(argv[i], "--cheb-rays") == 0 && i + 1 < argc) cheb_rays = static_cast<std::uint32_t>(std::atoi(argv[++i]));
     if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) threads = static_cast<unsigned>(std::atoi(argv[++i]));
   }
-  if (study) return run_study(std::max(paths, 1u), threads);
+  if (study) return run_study(std::max(paths, 1u), threads, std::max(cheb_rays, 1u));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
