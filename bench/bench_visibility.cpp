@@ -31,7 +31,7 @@
 #include "chebyshev_visibility.hpp"
 #include "overcast/baker/bake.hpp"
 #include "overcast/baker/tracer.hpp"
-#include "overcast/codec/occlusion.hpp"
+#include "overcast/codec/records.hpp"
 #include "overcast/codec/sh.hpp"
 #include "overcast/render/constants_shading.hpp"
 #include "overcast/runtime/lighting.hpp"
