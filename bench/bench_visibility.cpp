@@ -233,7 +233,7 @@ std::optional<Baked> bake_case(const bk::Scene& scene, const bk::Tracer& tracer,
 enum class Visibility { kNone, kOurs, kChebyshev, kChebyshevDdgi };
 
 /// One row of the table: a visibility term, and where the probes are queried. `render_bias`:
-/// at q = p + render::kStaticNormalBias n (0.5 m), distances measured from q, as the renderer
+/// at q = p + render::kStaticNormalBias n (metres at 1 m spacing), distances measured from q, as the renderer
 /// lights static geometry (spec/lighting.md 9, render::ProbeField::radiance); otherwise at the
 /// surface point p itself (runtime::probe_weights as World::irradiance calls it). The Chebyshev
 /// visibility test is always moved by DDGI's own surface bias from the query point (so the last
@@ -245,12 +245,12 @@ struct Variant {
 };
 constexpr Variant kVariants[] = {
     {"none, at p", Visibility::kNone, false},
-    {"none, at p + 0.5 n", Visibility::kNone, true},
+    {"none, at p + b n", Visibility::kNone, true},
     {"ours (8-byte record), at p", Visibility::kOurs, false},
-    {"ours (8-byte record), at p + 0.5 n (renderer)", Visibility::kOurs, true},
+    {"ours (8-byte record), at p + b n (renderer)", Visibility::kOurs, true},
     {"Chebyshev, pure", Visibility::kChebyshev, false},
     {"Chebyshev, DDGI floor + crush", Visibility::kChebyshevDdgi, false},
-    {"Chebyshev, pure, at p + 0.5 n", Visibility::kChebyshev, true},
+    {"Chebyshev, pure, at p + b n", Visibility::kChebyshev, true},
 };
 
 int bytes_per_probe(Visibility v) {
@@ -301,8 +301,9 @@ int run_study(std::uint32_t paths, unsigned threads, std::uint32_t cheb_rays) {
   const double lit = oc::kPi * kSky;
   std::printf("Probe visibility study: baker::bake at %.0f m spacing (rays 256, bounces %u, seed %llu), Chebyshev maps "
               "from %u rays per probe at the baked positions, reference Tracer::irradiance with %u paths, %u bounces; "
-              "uniform sky %.0f (lit ground E = pi), albedo 0.5.\n\n",
-              double(kSpacing), kBounces, static_cast<unsigned long long>(kSeed), cheb_rays, paths, kBounces, double(kSky));
+              "uniform sky %.0f (lit ground E = pi), albedo 0.5; b = the renderer's static normal bias, %.2f m.\n\n",
+              double(kSpacing), kBounces, static_cast<unsigned long long>(kSeed), cheb_rays, paths, kBounces, double(kSky),
+              double(overcast::render::kStaticNormalBias * kSpacing));
   std::printf("| scene | visibility | bytes / probe | inside: mean E / (pi sky) | inside: mean rel. error | "
               "ground outside: mean rel. error | fallbacks |\n|---|---|---|---|---|---|---|\n");
   for (const Case& c : make_cases()) {
