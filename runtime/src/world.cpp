@@ -336,6 +336,7 @@ StreamingPool& World::streaming() { return *impl_->pool; }
 const StreamingPool& World::streaming() const { return *impl_->pool; }
 std::size_t World::cell_count() const { return impl_->cells.size(); }
 std::size_t World::probe_count() const { return impl_->probes.positions.size(); }
+const format::ProbeLayoutHeader& World::layout() const { return impl_->layout; }
 ProbeData World::probes() const { return impl_->probes; }
 
 void World::nearest_probes(const glm::vec3& p, NeighborList& out) const {

@@ -267,6 +267,42 @@ TEST_F(Quality, ClosedRoomThinWallsIsBlack) {
   check(c, "probes", measure(ovc, dir() + "closed05.gltf", c, "probes"), true, 0.03, 0.03);
 }
 
+// `overcast sample` at surface points inside the sealed 5 cm room looks its probes up where the
+// renderer does (off the surface): the irradiance it reports is as dark as the render, at most
+// 3% of the lit ground's pi (the bar for this room); at the points themselves
+// (`--at point`) the thin walls' probes leak.
+TEST_F(Quality, SampleAtSurfacePointsInsideTheThinRoomIsDark) {
+  const auto ovc = bake("closed05", closed_room(0.05f), "uniform:1,1,1");
+  std::string csv;
+  int count = 0;
+  for (float x = -2.75f; x <= 2.76f; x += 0.5f)
+    for (float z = -2.75f; z <= 2.76f; z += 0.5f) {
+      char line[128];
+      std::snprintf(line, sizeof line, "%g,0,%g,0,1,0\n%g,4,%g,0,-1,0\n", x, z, x, z);  // floor, ceiling
+      csv += line;
+      count += 2;
+    }
+  for (float y = 0.25f; y < 4.0f; y += 0.5f)
+    for (float t = -2.75f; t <= 2.76f; t += 0.5f) {
+      char line[160];
+      std::snprintf(line, sizeof line, "-3,%g,%g,1,0,0\n3,%g,%g,-1,0,0\n%g,%g,-3,0,0,1\n%g,%g,3,0,0,-1\n", y, t, y, t, t,
+                    y, t, y);
+      csv += line;
+      count += 4;
+    }
+  clitest::write_text(dir() + "inside.csv", csv);
+  auto r = run_overcast("sample " + quote(ovc) + " --points " + quote(dir() + "inside.csv") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = r.json();
+  ASSERT_TRUE(j.is_array());
+  ASSERT_EQ(static_cast<int>(j.size()), count);
+  double sum = 0.0;
+  for (const auto& e : j) sum += 0.2126 * e[0].get<double>() + 0.7152 * e[1].get<double>() + 0.0722 * e[2].get<double>();
+  const double share = sum / count / 3.14159265358979;
+  std::printf("sample inside the 5 cm room: mean E / pi = %.4f over %d surface points\n", share, count);
+  EXPECT_LE(share, 0.03);
+}
+
 TEST_F(Quality, WindowRoom) {
   const auto ovc = bake("window", window_room(0.0f), "uniform:1,1,1");
   const Case c{"window", "inside", kInsideWindow};

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "overcast/render/shading_model.hpp"
 #include "overcast/runtime/world.hpp"
 
 namespace overcast::cli {
@@ -24,6 +25,7 @@ struct SampleArgs {
   std::string points;
   bool no_occlusion = false;
   bool json = false;
+  std::string at = "surface";
 };
 
 struct SamplePoint {
@@ -110,10 +112,14 @@ int run_sample(const SampleArgs& a) {
   }
   runtime::WeightOptions opt;
   opt.occlusion = !a.no_occlusion;
+  // Surface points are looked up where the renderer lights static geometry: off the surface by
+  // render::static_normal_bias of the layout (spec/lighting.md 9), so the probes behind a thin
+  // wall are farther than those in front of it. --at point queries the point itself.
+  const float bias = a.at == "surface" ? render::static_normal_bias(w.layout()) : 0.0f;
   std::vector<glm::vec3> results;
   results.reserve(pts.size());
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    auto e = w.irradiance(pts[i].p, pts[i].n, opt);
+    auto e = w.irradiance(pts[i].p + bias * pts[i].n, pts[i].n, opt);
     if (!e) {
       print_error("sample", a.file + ": " + e.error().message + " (the file has no valid probes)");
       return kExitBadInput;
@@ -147,6 +153,11 @@ void register_sample(CLI::App& app, CommandContext& ctx) {
   sub->add_option("file", args->file, "the .ovc file")->required();
   sub->add_option("--points", args->points, "CSV file: x,y,z,nx,ny,nz per line")->required();
   sub->add_flag("--no-occlusion", args->no_occlusion, "disable the probe occlusion weights (for comparisons)");
+  sub->add_option("--at", args->at,
+                  "surface (default: look the probes up off the surface along n, as the renderer lights static "
+                  "geometry) or point (at the point itself, as for a dynamic object)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"surface", "point"}));
   sub->add_flag("--json", args->json, "print a JSON array of [r,g,b]");
   sub->callback([&ctx, args] { ctx.exit_code = run_sample(*args); });
 }

@@ -72,6 +72,8 @@ class World {
   const StreamingPool& streaming() const;
   std::size_t cell_count() const;
   std::size_t probe_count() const;
+  /// The container's probe layout header (grid spacing, origin, dims; checked at open).
+  const format::ProbeLayoutHeader& layout() const;
 
   /// Views of the probe sections (all probes, resident or not: the mapping is always valid).
   ProbeData probes() const;
