@@ -126,6 +126,9 @@ float back_face_fraction(const Tracer& tr, const glm::vec3& p, const glm::vec3& 
   return hits ? static_cast<float>(back) / static_cast<float>(hits) : 0.0f;
 }
 
+/// Rays of the buried-point test of vertex samples and mesh test points (lighting.md 8.1, 10).
+constexpr std::uint32_t kBuriedTestRays = 32;
+
 bool buried(const ProbeTrace& t, float threshold) { return t.hit_fraction > 0.0f && t.back_face_fraction > threshold; }
 
 }  // namespace
@@ -286,6 +289,9 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
   std::vector<codec::VertexLuminance> lum(vertex_total);
   std::vector<float> vertex_irradiance(vertex_total, 0.0f);  // luminance of E(n) at each vertex
   std::vector<std::vector<glm::vec3>> fallback_normals(scene.meshes.size());
+  const auto vertex_normal = [&](std::size_t m, std::size_t v) {
+    return fallback_normals[m].empty() ? scene.meshes[m].normals[v] : fallback_normals[m][v];
+  };
   if (lit_vertices) {
     std::vector<std::uint32_t> owner(vertex_total);
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
@@ -332,11 +338,10 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       for (std::size_t v = 0; v < tw.size(); ++v)
         if (best[v] < 0.0f) tw[v] = mesh.positions[v];
     }
-    constexpr std::uint32_t kBuriedTestRays = 32;
     auto v_ok = run_phase("vertices", vertex_total, [&](std::size_t g) -> std::uint64_t {
       const MeshInstance& mesh = scene.meshes[owner[g]];
       const std::size_t k = g - first_vertex[owner[g]];
-      const glm::vec3 n = fallback_normals[owner[g]].empty() ? mesh.normals[k] : fallback_normals[owner[g]][k];
+      const glm::vec3 n = vertex_normal(owner[g], k);
       std::uint64_t rays = 0;
       glm::vec3 sample = mesh.positions[k];
       float best_fraction = 2.0f;
@@ -380,9 +385,6 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     std::vector<TestPoint> tests;
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
       const MeshInstance& mesh = scene.meshes[m];
-      const auto normal_of = [&](std::uint32_t v) {
-        return fallback_normals[m].empty() ? mesh.normals[v] : fallback_normals[m][v];
-      };
       std::vector<std::pair<float, std::size_t>> large;  // (area, first index), longest edge > spacing
       for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
         const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
@@ -402,7 +404,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
         TestPoint tp;
         tp.mesh = static_cast<std::uint32_t>(m);
         tp.p = (mesh.positions[a] + mesh.positions[b] + mesh.positions[c]) / 3.0f;
-        const glm::vec3 sum = normal_of(a) + normal_of(b) + normal_of(c);
+        const glm::vec3 sum = vertex_normal(m, a) + vertex_normal(m, b) + vertex_normal(m, c);
         const glm::vec3 face = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
         tp.n = glm::length(sum) > 1e-6f ? glm::normalize(sum) : glm::normalize(face);
         tp.area = area;
@@ -411,7 +413,6 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
         tests.push_back(tp);
       }
     }
-    constexpr std::uint32_t kBuriedTestRays = 32;
     auto t_ok = run_phase("mesh tests", tests.size(), [&](std::size_t i) -> std::uint64_t {
       TestPoint& tp = tests[i];
       std::uint64_t rays = kBuriedTestRays;

@@ -126,12 +126,8 @@ Result<void> validate_scene(const Scene& scene) {
         scene.luminance_mapping.size() - (rec - lo) < scene.luminance_records.size_bytes())
       return invalid("luminance records are not inside luminance_mapping");
   }
-  for (std::size_t b = 0; b < scene.lighting.boxes.size(); ++b) {
-    const AtlasBox& box = scene.lighting.boxes[b];
-    if (!finite(box.center) || !(box.half_extent.x > 0.0f && box.half_extent.y > 0.0f && box.half_extent.z > 0.0f) ||
-        !finite(box.half_extent))
-      return invalid("atlas box " + std::to_string(b) + ": centre must be finite and half extents > 0");
-  }
+  for (std::size_t b = 0; b < scene.lighting.boxes.size(); ++b)
+    if (auto ok = validate_atlas_box(scene.lighting.boxes[b], b); !ok) return ok;
   const ProbeRecords& r = scene.lighting.records;
   if (r.sh.size() != r.positions.size() || (!r.occlusion.empty() && r.occlusion.size() != r.positions.size()))
     return invalid("probe records: " + std::to_string(r.positions.size()) + " positions, " +
@@ -152,6 +148,13 @@ Result<void> validate_scene(const Scene& scene) {
     return invalid("direct light has non-finite values");
   if (d.kind == DirectLight::Kind::kDirectional && !(std::abs(glm::dot(d.direction, d.direction) - 1.0f) < 1e-3f))
     return invalid("directional light direction must be a unit vector");
+  return {};
+}
+
+Result<void> validate_atlas_box(const AtlasBox& box, std::size_t index) {
+  if (!finite(box.center) || !(box.half_extent.x > 0.0f && box.half_extent.y > 0.0f && box.half_extent.z > 0.0f) ||
+      !finite(box.half_extent))
+    return invalid("atlas box " + std::to_string(index) + ": centre must be finite and half extents > 0");
   return {};
 }
 

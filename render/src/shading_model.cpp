@@ -248,14 +248,12 @@ void ObjectAtlas::reset(const Lighting& lighting, const ProbeField& field) {
     auto id = atlas_->add_object(to_obb(b));
     ids_.push_back(id ? *id : 0);  // capacity is the box count: never full
   }
-  have_occlusion_setting_ = false;
+  occlusion_.reset();
 }
 
 Result<void> ObjectAtlas::set_box(std::size_t index, const AtlasBox& box) {
   if (index >= boxes_.size() || !atlas_) return Error{ErrorCode::kInvalidArgument, "atlas box " + std::to_string(index) + " does not exist"};
-  if (!(box.half_extent.x > 0.0f && box.half_extent.y > 0.0f && box.half_extent.z > 0.0f) ||
-      !std::isfinite(box.center.x + box.center.y + box.center.z + box.half_extent.x + box.half_extent.y + box.half_extent.z))
-    return Error{ErrorCode::kInvalidArgument, "atlas box " + std::to_string(index) + ": centre must be finite and half extents > 0"};
+  if (auto ok = validate_atlas_box(box, index); !ok) return ok;
   boxes_[index] = box;
   if (auto ok = atlas_->set_box(ids_[index], to_obb(box)); !ok) return Error{ErrorCode::kInvalidArgument, ok.error().message};
   return {};
@@ -263,13 +261,11 @@ Result<void> ObjectAtlas::set_box(std::size_t index, const AtlasBox& box) {
 
 std::size_t ObjectAtlas::update(bool use_occlusion) {
   if (!atlas_) return 0;
-  if (!have_occlusion_setting_ || use_occlusion != occlusion_) {
-    if (have_occlusion_setting_) atlas_->mark_all_dirty();  // the switch changes every corner
-    occlusion_ = use_occlusion;
-    have_occlusion_setting_ = true;
-  }
+  // Switching occlusion changes every corner (after reset every box is dirty already).
+  if (occlusion_ && *occlusion_ != use_occlusion) atlas_->mark_all_dirty();
+  occlusion_ = use_occlusion;
   const ProbeField* field = field_;
-  const bool occ = occlusion_;
+  const bool occ = use_occlusion;
   return atlas_->update([field, occ](const glm::vec3& corner, const glm::vec3& outward, codec::Sh3Rgb& out) {
     out = field->radiance_at(corner, outward, occ);
     return true;

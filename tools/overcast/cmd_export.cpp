@@ -116,7 +116,7 @@ int run_export(const ExportArgs& a) {
   const float normal_bias = render::static_normal_bias(bake->layout);
   for (std::size_t mi = 0; mi < bake->meshes.size(); ++mi) {
     const format::MeshEntry& entry = bake->meshes[mi];
-    const bool by_probes = mi < bake->mesh_lighting.size() && bake->mesh_lighting[mi] == format::MeshLighting::kProbes;
+    const bool by_probes = format::mesh_lighting_of(*bake, mi) == format::MeshLighting::kProbes;
     probe_lit += by_probes;
     if (entry.gltf_node >= model.nodes.size()) {
       return fail(kExitBadInput, a.scene + ": the bake names node " + std::to_string(entry.gltf_node) +

@@ -55,9 +55,9 @@ format::Result<RenderScene> build_render_scene(const format::BakeData& bake,
     auto it = streams.find({inst.gltf_node, inst.gltf_mesh, inst.gltf_primitive});
     // Meshes the baker measured to be better lit by the probes (container 1.1 mesh_lighting)
     // keep per-pixel probe lighting alone; 1.0 files light every mesh with its vertices.
-    const auto entry = it == streams.end() ? std::size_t{0} : static_cast<std::size_t>(it->second - bake.meshes.data());
-    const bool probe_lit = it != streams.end() && entry < bake.mesh_lighting.size() &&
-                           bake.mesh_lighting[entry] == format::MeshLighting::kProbes;
+    const bool probe_lit =
+        it != streams.end() && format::mesh_lighting_of(bake, static_cast<std::size_t>(it->second - bake.meshes.data())) ==
+                                   format::MeshLighting::kProbes;
     if (probe_lit) ++out.probe_lit_meshes;
     if (it != streams.end() && !probe_lit && it->second->vertex_count == m.positions.size() &&
         it->second->first_vertex <= records.size() && records.size() - it->second->first_vertex >= it->second->vertex_count) {

@@ -79,6 +79,14 @@ void put3(float* dst, const glm::vec3& v, float w = 0.0f) {
   dst[3] = w;
 }
 
+void put_box(BoxInfo& dst, const AtlasBox& box) {
+  put3(dst.center, box.center);
+  put3(dst.axis0, box.axes[0]);
+  put3(dst.axis1, box.axes[1]);
+  put3(dst.axis2, box.axes[2]);
+  put3(dst.half_extent, box.half_extent);
+}
+
 class VulkanRenderer final : public Renderer {
  public:
   explicit VulkanRenderer(std::unique_ptr<Context> ctx, bool validation) : ctx_(std::move(ctx)), validation_(validation) {}
@@ -272,14 +280,7 @@ class VulkanRenderer final : public Renderer {
     if (!node_buf) return node_buf.error();
     probe_nodes_buf_ = *node_buf;
     std::vector<BoxInfo> bi(std::max<std::size_t>(scene.lighting.boxes.size(), 1));
-    for (std::size_t b = 0; b < scene.lighting.boxes.size(); ++b) {
-      const AtlasBox& box = scene.lighting.boxes[b];
-      put3(bi[b].center, box.center);
-      put3(bi[b].axis0, box.axes[0]);
-      put3(bi[b].axis1, box.axes[1]);
-      put3(bi[b].axis2, box.axes[2]);
-      put3(bi[b].half_extent, box.half_extent);
-    }
+    for (std::size_t b = 0; b < scene.lighting.boxes.size(); ++b) put_box(bi[b], scene.lighting.boxes[b]);
     auto mesh_buf = host_buffer(mi.data(), mi.size() * sizeof(MeshInfo), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
     if (!mesh_buf) return mesh_buf.error();
     mesh_info_ = *mesh_buf;
@@ -323,12 +324,7 @@ class VulkanRenderer final : public Renderer {
   Result<void> set_atlas_box(std::size_t index, const AtlasBox& box) override {
     if (auto ok = object_atlas_.set_box(index, box); !ok) return ok;
     // The box table is host-coherent and the last frame has finished (render waits for it).
-    auto* bi = static_cast<BoxInfo*>(box_info_.mapped);
-    put3(bi[index].center, box.center);
-    put3(bi[index].axis0, box.axes[0]);
-    put3(bi[index].axis1, box.axes[1]);
-    put3(bi[index].axis2, box.axes[2]);
-    put3(bi[index].half_extent, box.half_extent);
+    put_box(static_cast<BoxInfo*>(box_info_.mapped)[index], box);
     return {};
   }
 

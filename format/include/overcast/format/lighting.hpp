@@ -103,6 +103,12 @@ struct BakeData {
   std::vector<SectionInput> unknown_optional;
 };
 
+/// How mesh-table entry `mesh` is lit: its mesh_lighting value, kVertex when the file has none
+/// (every 1.0 file) or the index is out of range (spec/container.md 5.3).
+inline MeshLighting mesh_lighting_of(const BakeData& data, std::size_t mesh) {
+  return mesh < data.mesh_lighting.size() ? data.mesh_lighting[mesh] : MeshLighting::kVertex;
+}
+
 struct BakeWriteOptions {
   WriteOptions container;
   /// Compress the big record sections with zstd (the runtime then decodes them into its pool).

@@ -215,6 +215,8 @@ std::unique_ptr<Renderer> make_cpu_renderer();
 
 /// Checks a scene: sizes agree, indices in range, finite values, boxes exist. Shared by backends.
 Result<void> validate_scene(const Scene& scene);
+/// An atlas box of index `index` (for the message): finite centre, half extents > 0.
+Result<void> validate_atlas_box(const AtlasBox& box, std::size_t index);
 Result<void> validate_request(const RenderRequest& request);
 
 }  // namespace overcast::render

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <vector>
 #include <span>
 
@@ -103,8 +104,7 @@ class ObjectAtlas {
   std::vector<AtlasBox> boxes_;
   std::vector<runtime::ObjectId> ids_;
   std::unique_ptr<runtime::VolumeAtlas> atlas_;
-  bool occlusion_ = true;
-  bool have_occlusion_setting_ = false;
+  std::optional<bool> occlusion_;  // of the last update(); none after reset()
 };
 
 /// Position of p in the box, each coordinate clamped to [0, 1] (0 at -half, 1 at +half).
