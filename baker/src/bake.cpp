@@ -358,13 +358,15 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       const codec::Sh3Rgb incoming =
           tr.trace_surface(sample, n, s.rays, s.bounces, stream_id(s.seed, kPhaseVertices, g), &rays);
       const codec::DominantLight light = codec::sh3_extract_dominant(incoming);
-      const codec::Sh3Rgb ambient = codec::sh3_remove_light(incoming, light);
+      // Record version 2 (lighting.md 8): the light's irradiance at the vertex's own normal, so
+      // base + directional is the vertex's irradiance and the runtime reproduces it exactly.
+      const float e = std::max(0.0f, codec::luminance(codec::sh3_irradiance(incoming, n)));
       codec::VertexLuminance v;
-      v.base = std::max(0.0f, codec::luminance(codec::sh3_irradiance(ambient, n)));
-      v.directional = std::max(
-          0.0f, codec::luminance(codec::sh3_irradiance(codec::sh3_directional_light(light), light.direction)));
+      v.directional = std::min(
+          e, std::max(0.0f, codec::luminance(codec::sh3_irradiance(codec::sh3_directional_light(light), n))));
+      v.base = e - v.directional;
       lum[g] = v;
-      vertex_irradiance[g] = std::max(0.0f, codec::luminance(codec::sh3_irradiance(incoming, n)));
+      vertex_irradiance[g] = e;
       return rays;
     });
     if (!v_ok) return v_ok.error();

@@ -56,4 +56,13 @@ glm::vec3 combine_hybrid(const VertexLuminance& v, float n_dot_l, const glm::vec
   return chroma * (v.base + v.directional * cosine);
 }
 
+float hybrid_cosine(std::uint32_t record_version, float n_dot_l) {
+  if (record_version != kVertexLuminanceRecordVersionUnitCosine) return 1.0f;
+  return n_dot_l > 0.0f ? n_dot_l : 0.0f;  // NaN -> 0 as well
+}
+
+VertexLuminance vertex_luminance_as_version1(const VertexLuminance& v2) {
+  return {v2.base + v2.directional, 0.0f};
+}
+
 }  // namespace overcast::codec

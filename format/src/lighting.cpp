@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "lighting_checks.hpp"
+#include "overcast/codec/vertex_luminance.hpp"
 
 namespace overcast::format {
 namespace {
@@ -37,6 +38,11 @@ Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const Bake
   if (data.probes.size() > UINT32_MAX || data.cells.size() > UINT32_MAX) {
     return Error{ErrorCode::kInvalidArgument, 0, "more than 2^32 probes or cells"};
   }
+  if (data.vertex_record_version != codec::kVertexLuminanceRecordVersion &&
+      data.vertex_record_version != codec::kVertexLuminanceRecordVersionUnitCosine) {
+    return Error{ErrorCode::kInvalidArgument, 0,
+                 "vertex_record_version " + std::to_string(data.vertex_record_version) + " is not 1 or 2"};
+  }
   if (data.authoring_vertex.size() % 2 != 0) {
     return Error{ErrorCode::kInvalidArgument, 0, "authoring_vertex holds 2 floats per vertex (odd size given)"};
   }
@@ -67,7 +73,30 @@ Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const Bake
     add(kSlotOcclusion, to_bytes(data.occlusion.data(), data.occlusion.size()), data.occlusion.size(), rec);
   }
   add(kSlotMeshTable, to_bytes(data.meshes.data(), data.meshes.size()), data.meshes.size(), rec);
-  add(kSlotVertex, to_bytes(data.vertices.data(), data.vertices.size()), data.vertices.size(), rec);
+  // 1.0 and 1.1 know only version-1 vertex records: version-2 values are folded into them.
+  const std::uint32_t vertex_version =
+      options.container.version_minor >= 2 ? data.vertex_record_version : codec::kVertexLuminanceRecordVersionUnitCosine;
+  const bool fold = vertex_version != data.vertex_record_version;
+  std::vector<codec::VertexLuminanceRecord> folded;
+  std::vector<float> folded_authoring;
+  if (fold) {
+    folded.resize(data.vertices.size());
+    for (std::size_t i = 0; i < folded.size(); ++i) {
+      folded[i] = codec::encode_vertex_luminance(
+          codec::vertex_luminance_as_version1(codec::decode_vertex_luminance(data.vertices[i])));
+    }
+    folded_authoring.resize(data.authoring_vertex.size());
+    for (std::size_t i = 0; i + 1 < folded_authoring.size(); i += 2) {
+      const codec::VertexLuminance v =
+          codec::vertex_luminance_as_version1({data.authoring_vertex[i], data.authoring_vertex[i + 1]});
+      folded_authoring[i] = v.base;
+      folded_authoring[i + 1] = v.directional;
+    }
+  }
+  const auto& vertices = fold ? folded : data.vertices;
+  const auto& authoring_vertex = fold ? folded_authoring : data.authoring_vertex;
+  add(kSlotVertex, to_bytes(vertices.data(), vertices.size()), vertices.size(), rec);
+  out.back().record_version = vertex_version;
   add(kSlotStreaming, to_bytes(data.cells.data(), data.cells.size(), as_bytes_of(streaming)), data.cells.size(), rec);
   if (!data.authoring_sh.empty()) {
     add(kSlotAuthoringSh, to_bytes(data.authoring_sh.data(), data.authoring_sh.size()), data.authoring_sh.size(), aut);
@@ -76,9 +105,10 @@ Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const Bake
     add(kSlotAuthoringOcclusion, to_bytes(data.authoring_occlusion.data(), data.authoring_occlusion.size()),
         data.authoring_occlusion.size(), aut);
   }
-  if (!data.authoring_vertex.empty()) {
-    add(kSlotAuthoringVertex, to_bytes(data.authoring_vertex.data(), data.authoring_vertex.size()),
-        data.authoring_vertex.size() / 2, aut);
+  if (!authoring_vertex.empty()) {
+    add(kSlotAuthoringVertex, to_bytes(authoring_vertex.data(), authoring_vertex.size()), authoring_vertex.size() / 2,
+        aut);
+    out.back().record_version = vertex_version;
   }
   if (!data.mesh_lighting.empty() && options.container.version_minor >= 1) {
     static_assert(sizeof(MeshLighting) == 4);
@@ -176,6 +206,8 @@ Result<BakeData> read_bake(const Container& container) {
   out.occlusion = records_from<codec::OcclusionRecord>(pl[kSlotOcclusion], 0, count(kSlotOcclusion));
   out.meshes = records_from<MeshEntry>(pl[kSlotMeshTable], 0, count(kSlotMeshTable));
   out.vertices = records_from<codec::VertexLuminanceRecord>(pl[kSlotVertex], 0, count(kSlotVertex));
+  out.vertex_record_version = payloads.info[kSlotVertex] ? payloads.info[kSlotVertex]->record_version
+                                                         : codec::kVertexLuminanceRecordVersion;
   if (payloads.info[kSlotStreaming]) {
     std::memcpy(&out.streaming, pl[kSlotStreaming].data(), sizeof(StreamingIndexHeader));
     out.cells = records_from<StreamingCell>(pl[kSlotStreaming], sizeof(StreamingIndexHeader), count(kSlotStreaming));

@@ -75,8 +75,17 @@ class Checker {
   bool shape_ok(std::size_t slot) {
     const SectionInfo& s = *p_.info[slot];
     const SectionShape& shape = kShapes[slot];
-    if (s.record_version != 1) {
-      add(slot, 0, "record_version " + std::to_string(s.record_version) + " is not known to this reader (knows 1)");
+    const bool vertex_stream = slot == kSlotVertex || slot == kSlotAuthoringVertex;
+    const bool known = s.record_version == 1 ||
+                       (vertex_stream && s.record_version == codec::kVertexLuminanceRecordVersion);
+    if (!known) {
+      add(slot, 0, "record_version " + std::to_string(s.record_version) + " is not known to this reader (knows " +
+                       (vertex_stream ? "1 and 2" : "1") + ")");
+      return false;
+    }
+    if (slot == kSlotAuthoringVertex && p_.info[kSlotVertex] && p_.info[kSlotVertex]->record_version != s.record_version) {
+      add(slot, 0, "record_version " + std::to_string(s.record_version) + " differs from vertex_luminance's " +
+                       std::to_string(p_.info[kSlotVertex]->record_version));
       return false;
     }
     if (s.record_size != shape.record_size) {

@@ -221,7 +221,9 @@ class CpuRenderer final : public Renderer {
                                           req.cone.dominant_tan_half_angle);
       glm::vec3 e = terms.ambient + terms.dominant_color * (terms.n_dot_l * vis_dom);
       const glm::vec4 lum = g.luminance[i];
-      if (f.hybrid && lum.z > 0.5f) e = combine_hybrid_lit({lum.x, lum.y}, terms.n_dot_l, vis_dom, e);
+      if (f.hybrid && lum.z > 0.5f) {
+        e = combine_hybrid_lit({lum.x, lum.y}, codec::hybrid_cosine(mesh.luminance_version, terms.n_dot_l), vis_dom, e);
+      }
       if (direct.kind != DirectLight::Kind::kNone) {
         glm::vec3 l = direct.direction;
         glm::vec3 ei = direct.irradiance;

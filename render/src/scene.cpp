@@ -98,6 +98,9 @@ Result<void> validate_scene(const Scene& scene) {
                        std::to_string(mesh.luminance_first + mesh.positions.size()) + " exceed the " +
                        std::to_string(n) + " records given");
     }
+    if (mesh.luminance_version != codec::kVertexLuminanceRecordVersion &&
+        mesh.luminance_version != codec::kVertexLuminanceRecordVersionUnitCosine)
+      return invalid(where + "luminance_version " + std::to_string(mesh.luminance_version) + " is not 1 or 2");
     if (mesh.indices.size() % 3 != 0)
       return invalid(where + "index count " + std::to_string(mesh.indices.size()) + " is not a multiple of 3");
     for (std::uint32_t i : mesh.indices)

@@ -141,11 +141,11 @@ glm::vec3 dominant_intensity(const codec::Sh3Rgb& f, const glm::vec3& d) {
 
 float dering_fraction(float n_dot_d) { return std::clamp(codec::runtime_dering_extraction(n_dot_d), 0.0f, 1.0f); }
 
-glm::vec3 combine_hybrid_lit(const codec::VertexLuminance& v, float n_dot_l, float visibility,
+glm::vec3 combine_hybrid_lit(const codec::VertexLuminance& v, float cosine, float visibility,
                              const glm::vec3& probe_irradiance) {
   const float lum = codec::luminance(probe_irradiance);
   const glm::vec3 chroma = lum > 1e-8f ? probe_irradiance / lum : glm::vec3(1.0f);
-  return chroma * (v.base + v.directional * std::max(0.0f, n_dot_l) * visibility);
+  return chroma * (v.base + v.directional * std::max(0.0f, cosine) * visibility);
 }
 
 IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3& n,

@@ -2,11 +2,13 @@
 // 1e-4..6e4, hand-derived golden bytes, decode safety, and the hybrid combination rule.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
 
 #include "overcast/codec/constants_vertex_luminance.hpp"
+#include "overcast/codec/sh.hpp"
 #include "overcast/codec/vertex_luminance.hpp"
 
 namespace oc = overcast::codec;
@@ -63,9 +65,33 @@ TEST(VertexLuminance, SpecialValuesFollowTheSpec) {
   EXPECT_GT(oc::kVertexLuminanceMax, 6e4f);
 }
 
-// Version 1 golden bytes, derived by hand: code = 32768 + 2048 log2(x), base in bits 0-15.
+// The cosine of the combination rule per record version (spec/records/vertex_luminance.md):
+// version 2 holds it, version 1 takes max(0, n.l); folding into version 1 keeps the sum.
+TEST(VertexLuminance, CosinePerRecordVersionAndFolding) {
+  ASSERT_EQ(oc::kVertexLuminanceRecordVersion, 2u);
+  ASSERT_EQ(oc::kVertexLuminanceRecordVersionUnitCosine, 1u);
+  for (float c : {-1.0f, -0.2f, 0.0f, 0.3f, 1.0f}) {
+    EXPECT_EQ(oc::hybrid_cosine(2, c), 1.0f);
+    EXPECT_EQ(oc::hybrid_cosine(1, c), std::max(0.0f, c));
+  }
+  EXPECT_EQ(oc::hybrid_cosine(1, std::nanf("")), 0.0f);
+  const oc::VertexLuminance v{1.25f, 0.5f};
+  const oc::VertexLuminance f = oc::vertex_luminance_as_version1(v);
+  EXPECT_EQ(f.base, 1.75f);
+  EXPECT_EQ(f.directional, 0.0f);
+  // What the two renderings give: version 2 at full visibility == the folded version 1 anywhere.
+  const glm::vec3 probe(0.7f, 0.5f, 0.2f);
+  for (float c : {-0.5f, 0.0f, 0.4f, 1.0f}) {
+    const glm::vec3 a = oc::combine_hybrid(v, oc::hybrid_cosine(2, c), probe);
+    const glm::vec3 b = oc::combine_hybrid(f, oc::hybrid_cosine(1, c), probe);
+    for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(a[k], b[k]);
+    EXPECT_NEAR(oc::luminance(a), 1.75f, 1e-5f);
+  }
+}
+
+// Golden bytes (versions 1 and 2 share them), derived by hand: code = 32768 + 2048 log2(x), base
+// in bits 0-15.
 TEST(VertexLuminance, GoldenBytesVersion1) {
-  ASSERT_EQ(oc::kVertexLuminanceRecordVersion, 1u);
   struct {
     float base, dir;
     std::uint32_t bits;

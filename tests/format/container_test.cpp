@@ -75,7 +75,7 @@ TEST(FormatContainer, LayoutFollowsSpecByteForByte) {
   const unsigned char id[8] = {0x89, 'O', 'V', 'C', 0x0D, 0x0A, 0x1A, 0x0A};
   EXPECT_EQ(std::memcmp(b.data(), id, 8), 0);
   EXPECT_EQ(get<std::uint16_t>(b, 8), 1);
-  EXPECT_EQ(get<std::uint16_t>(b, 10), 1);  // this build writes 1.1
+  EXPECT_EQ(get<std::uint16_t>(b, 10), 2);  // this build writes 1.2
   EXPECT_EQ(get<std::uint32_t>(b, 12), 64u);
   EXPECT_EQ(get<std::uint64_t>(b, 16), b.size());
   EXPECT_EQ(b.size() % 4096, 0u);
@@ -94,6 +94,8 @@ TEST(FormatContainer, LayoutFollowsSpecByteForByte) {
     for (std::uint64_t k = prev_end; k < off; ++k) ASSERT_EQ(b[k], std::byte{0}) << "padding at " << k;
     prev_end = off + size;
   }
+  // The sample's vertex records are version 1 (it is the 1.0 sample), written as such in 1.2.
+  EXPECT_EQ(get<std::uint32_t>(b, testing::entry_at(b, testing::entry_of_type(b, 6)) + 12), 1u);
   // probe_sh: 24 probes x 24 bytes; record 3 byte 5 is (3*31 + 5*7) & 255 as the sample defines.
   const std::size_t sh = testing::entry_at(b, 2);
   EXPECT_EQ(get<std::uint32_t>(b, sh), 3u);

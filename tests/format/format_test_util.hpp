@@ -21,9 +21,11 @@ namespace overcast::format::testing {
 using Bytes = std::vector<std::byte>;
 
 /// A 4x3x2 probe grid in two streaming cells (z = 0 and z = 4), three meshes (5, 0 and 7
-/// vertices). Every record is a closed-form function of its index.
+/// vertices). Every record is a closed-form function of its index. Its vertex records are
+/// version 1 (what 1.0 and 1.1 hold).
 inline BakeData sample_bake(bool authoring = true) {
   BakeData b;
+  b.vertex_record_version = 1;
   b.metadata_json = R"({"tool_version":"0.1.0","source_scene_hash":"0123456789abcdef","settings":{"samples":64}})";
   b.layout.kind = static_cast<std::uint32_t>(ProbeLayoutKind::kGrid);
   b.layout.probe_count = 24;
@@ -99,6 +101,13 @@ inline BakeData sample_bake_11(bool authoring = true) {
   return b;
 }
 
+/// The 1.2 sample: the 1.1 sample with version-2 vertex records (the same bits, the 1.2 meaning).
+inline BakeData sample_bake_12(bool authoring = true) {
+  BakeData b = sample_bake_11(authoring);
+  b.vertex_record_version = 2;
+  return b;
+}
+
 template <class T>
 bool same_records(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
@@ -131,7 +140,8 @@ inline bool same_bake(const BakeData& expected, const BakeData& got) {
          same_records(expected.cells, got.cells) && same_records(expected.authoring_sh, got.authoring_sh) &&
          same_records(expected.authoring_occlusion, got.authoring_occlusion) &&
          same_records(expected.authoring_vertex, got.authoring_vertex) &&
-         same_records(expected.mesh_lighting, got.mesh_lighting);
+         same_records(expected.mesh_lighting, got.mesh_lighting) &&
+         expected.vertex_record_version == got.vertex_record_version;
 }
 
 // --- Byte-level access, written from spec/container.md independently of format/src. ---

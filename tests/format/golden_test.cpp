@@ -10,6 +10,7 @@
 #include "format_test_util.hpp"
 #include "overcast/format/container.hpp"
 #include "overcast/format/lighting.hpp"
+#include "overcast/codec/vertex_luminance.hpp"
 
 namespace overcast::format {
 namespace {
@@ -64,9 +65,12 @@ TEST(FormatGolden, FilesDecodeOrFailAsRecorded) {
         auto back = read_bake(opened.value());
         ASSERT_TRUE(back) << to_string(back.error());
         const bool authoring = c.file.filename().string().find("noauth") == std::string::npos;
-        // Folders of minor 1 and later hold the 1.1 sample (with mesh_lighting).
-        BakeData expected =
-            d.path().filename() == "1.0" ? testing::sample_bake(authoring) : testing::sample_bake_11(authoring);
+        // 1.0 holds the 1.0 sample, 1.1 the 1.1 sample (with mesh_lighting), 1.2 and later the
+        // 1.2 sample (version-2 vertex records).
+        const std::string folder = d.path().filename().string();
+        BakeData expected = folder == "1.0"   ? testing::sample_bake(authoring)
+                            : folder == "1.1" ? testing::sample_bake_11(authoring)
+                                              : testing::sample_bake_12(authoring);
         expected.unknown_optional = back->unknown_optional;  // compared separately below
         EXPECT_TRUE(testing::same_bake(expected, back.value()));
         for (const auto& u : back->unknown_optional) {
@@ -100,7 +104,7 @@ TEST(FormatGolden, UnknownOptionalSectionOfMinor3IsKept) {
 
 // The writer is frozen for 1.0: the uncompressed sample (no zstd version in the way) written as
 // 1.0 must still come out as the committed bytes, so an accidental layout change cannot pass
-// unnoticed; so must the 1.1 sample written as 1.1.
+// unnoticed; so must the 1.1 sample written as 1.1 and the 1.2 sample as 1.2.
 TEST(FormatGolden, WriterStillWritesTheCommitted10Bytes) {
   const auto committed = testing::read_all((kGolden / "1.0" / "valid_plain_noauth.ovc").string());
   BakeWriteOptions o;
@@ -111,11 +115,49 @@ TEST(FormatGolden, WriterStillWritesTheCommitted10Bytes) {
   ASSERT_TRUE(bytes);
   EXPECT_EQ(bytes.value(), committed);
   const auto committed11 = testing::read_all((kGolden / "1.1" / "valid_plain_noauth.ovc").string());
-  auto sections11 = bake_sections(testing::sample_bake_11(false));
+  BakeWriteOptions o11;
+  o11.container.version_minor = 1;
+  auto sections11 = bake_sections(testing::sample_bake_11(false), o11);
   ASSERT_TRUE(sections11);
-  auto bytes11 = write_container(sections11.value());
+  auto bytes11 = write_container(sections11.value(), o11.container);
   ASSERT_TRUE(bytes11);
   EXPECT_EQ(bytes11.value(), committed11);
+  const auto committed12 = testing::read_all((kGolden / "1.2" / "valid_plain_noauth.ovc").string());
+  auto sections12 = bake_sections(testing::sample_bake_12(false));
+  ASSERT_TRUE(sections12);
+  auto bytes12 = write_container(sections12.value());
+  ASSERT_TRUE(bytes12);
+  EXPECT_EQ(bytes12.value(), committed12);
+}
+
+// A 1.1 (or 1.0) file written from version-2 vertex data holds version-1 records with the
+// directional value folded into base (spec/records/vertex_luminance.md), authoring values too.
+TEST(FormatGolden, Version2VertexDataIsFoldedIntoA11File) {
+  const BakeData v2 = testing::sample_bake_12(true);
+  for (std::uint16_t minor : {0, 1}) {
+    SCOPED_TRACE(minor);
+    BakeWriteOptions o;
+    o.container.version_minor = minor;
+    auto bytes = write_container(bake_sections(v2, o).value(), o.container);
+    ASSERT_TRUE(bytes);
+    auto c = Container::from_memory(bytes.value());
+    ASSERT_TRUE(c) << to_string(c.error());
+    auto back = read_bake(c.value());
+    ASSERT_TRUE(back) << to_string(back.error());
+    EXPECT_EQ(back->vertex_record_version, 1u);
+    ASSERT_EQ(back->vertices.size(), v2.vertices.size());
+    for (std::size_t i = 0; i < v2.vertices.size(); ++i) {
+      const auto a = overcast::codec::decode_vertex_luminance(v2.vertices[i]);
+      const auto b = overcast::codec::decode_vertex_luminance(back->vertices[i]);
+      EXPECT_EQ(b.directional, 0.0f);
+      EXPECT_NEAR(b.base, a.base + a.directional, 2e-4f * (a.base + a.directional)) << i;  // one more rounding
+    }
+    ASSERT_EQ(back->authoring_vertex.size(), v2.authoring_vertex.size());
+    for (std::size_t i = 0; i + 1 < v2.authoring_vertex.size(); i += 2) {
+      EXPECT_EQ(back->authoring_vertex[i], v2.authoring_vertex[i] + v2.authoring_vertex[i + 1]);
+      EXPECT_EQ(back->authoring_vertex[i + 1], 0.0f);
+    }
+  }
 }
 
 }  // namespace

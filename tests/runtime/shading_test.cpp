@@ -161,9 +161,10 @@ TEST(Shading, FacingAwayTheExtractionBacksOff) {
   }
 }
 
-// Hybrid: E = chroma(probe-lit irradiance at n) * (base + directional * max(0, n . d)), d the
-// dominant direction of the probes' radiance masked to n's hemisphere; the luminance is checked
-// against base + directional max(0, n . d) and the chroma against shade_probe_lit's.
+// Hybrid: E = chroma(probe-lit irradiance at n) * (base + directional * cosine); version-1 records
+// take the cosine max(0, n . d), d the dominant direction of the probes' radiance masked to n's
+// hemisphere, version-2 records hold it (cosine 1), so their luminance is base + directional
+// whatever the probes' direction. Luminance checked against those, chroma against shade_probe_lit's.
 TEST(Shading, HybridCombinesVertexLuminanceWithProbeChroma) {
   std::mt19937 rng(6);
   const glm::vec3 d = glm::normalize(glm::vec3(0.3f, 0.9f, -0.2f));
@@ -176,14 +177,22 @@ TEST(Shading, HybridCombinesVertexLuminanceWithProbeChroma) {
   const oc::VertexLuminanceRecord rec = oc::encode_vertex_luminance(v);
   const oc::VertexLuminance q = oc::decode_vertex_luminance(rec);
   EXPECT_NEAR(q.base, v.base, 0.01f * v.base);
+  int checked = 0;
   for (int i = 0; i < 50; ++i) {
     const glm::vec3 n = random_unit(rng);
-    const glm::vec3 e = rt::shade_hybrid(rec, n, f);
     const glm::vec3 irr = rt::shade_probe_lit(f, n).irradiance;
     const float lum = 0.2126f * irr.x + 0.7152f * irr.y + 0.0722f * irr.z;
     if (lum < 1e-3f) continue;
+    ++checked;
     const glm::vec3 dm = oc::sh3_dominant_direction(oc::sh3_mask_hemisphere(f, n));
-    const glm::vec3 want = irr / lum * (q.base + q.directional * std::max(0.0f, glm::dot(n, dm)));
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(e[c], want[c], 1e-3f * (1.0f + want[c])) << "normal " << i;
+    const glm::vec3 e1 = rt::shade_hybrid(rec, oc::kVertexLuminanceRecordVersionUnitCosine, n, f);
+    const glm::vec3 want1 = irr / lum * (q.base + q.directional * std::max(0.0f, glm::dot(n, dm)));
+    const glm::vec3 e2 = rt::shade_hybrid(rec, oc::kVertexLuminanceRecordVersion, n, f);
+    const glm::vec3 want2 = irr / lum * (q.base + q.directional);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(e1[c], want1[c], 1e-3f * (1.0f + want1[c])) << "normal " << i;
+      EXPECT_NEAR(e2[c], want2[c], 1e-3f * (1.0f + want2[c])) << "normal " << i;
+    }
   }
+  EXPECT_GT(checked, 25);
 }

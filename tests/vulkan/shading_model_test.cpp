@@ -163,9 +163,11 @@ TEST(ShadingModel, HybridMatchesTheRuntimeAndExport) {
     const codec::VertexLuminance q = codec::decode_vertex_luminance(rec);
     const IrradianceTerms terms = irradiance_terms(f, n, Features{});
     const glm::vec3 lit = terms.ambient + terms.dominant_color * terms.n_dot_l;
-    const glm::vec3 ours = combine_hybrid_lit(q, terms.n_dot_l, 1.0f, lit);
-    const glm::vec3 runtime_value = runtime::shade_hybrid(rec, n, f);
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(ours[c], runtime_value[c], 1e-4f * (1.0f + ours[c])) << t;
+    for (std::uint32_t version : {codec::kVertexLuminanceRecordVersionUnitCosine, codec::kVertexLuminanceRecordVersion}) {
+      const glm::vec3 ours = combine_hybrid_lit(q, codec::hybrid_cosine(version, terms.n_dot_l), 1.0f, lit);
+      const glm::vec3 runtime_value = runtime::shade_hybrid(rec, version, n, f);
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(ours[c], runtime_value[c], 1e-4f * (1.0f + ours[c])) << t << " v" << version;
+    }
   }
 }
 
@@ -181,7 +183,7 @@ TEST(ShadingModel, DeringFractionFallsAwayFromTheLight) {
 TEST(ShadingModel, HybridCombination) {
   const glm::vec3 probe(0.6f, 0.3f, 0.1f);
   const glm::vec3 e = combine_hybrid_lit({1.0f, 2.0f}, 0.5f, 0.5f, probe);
-  // luminance(e) = base + directional * n.l * visibility = 1.5; chroma preserved.
+  // luminance(e) = base + directional * cosine * visibility = 1.5; chroma preserved.
   EXPECT_NEAR(codec::luminance(e), 1.5f, 1e-5f);
   EXPECT_NEAR(e.x / e.y, 2.0f, 1e-5f);
   EXPECT_EQ(combine_hybrid_lit({1.0f, 0.0f}, 1.0f, 1.0f, glm::vec3(0.0f)), glm::vec3(1.0f));  // white when dark

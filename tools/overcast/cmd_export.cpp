@@ -3,8 +3,10 @@
 //   COLOR_0              linear RGB, the hybrid vertex irradiance (4-byte luminance x probe
 //                        chroma, runtime::shade_hybrid) as exit radiance of a white surface
 //                        (E / pi), tonemapped x / (1 + x) into [0, 1] so viewers show it as is;
-//   _OVERCAST_LUMINANCE  VEC2 float: the decoded base and directional luminance (HDR, raw).
-// A mesh the bake lights with the probes (container 1.1 mesh_lighting = probes) gets the probe
+//   _OVERCAST_LUMINANCE  VEC2 float: the decoded base and directional luminance (HDR, raw; the
+//                        meaning of record version 2: base + directional is the baked irradiance).
+// The probe chroma and, for version-1 records, the direction are looked up where the renderer
+// looks for static geometry. A mesh the bake lights with the probes (container 1.1 mesh_lighting = probes) gets the probe
 // irradiance at each vertex instead, looked up where the renderer looks for static geometry
 // (p + render::static_normal_bias(layout) n, runtime::World::sample).
 // A mesh placed by several nodes is duplicated per node (each placement has its own lighting).
@@ -153,13 +155,14 @@ int run_export(const ExportArgs& a) {
       const auto l = codec::decode_vertex_luminance(record);
       const glm::vec3 p = inst->second->positions[v], n = inst->second->normals[v];
       glm::vec3 e(0.0f);
-      auto sample = (*world)->sample(by_probes ? p + normal_bias * n : p, n);
+      // Where the renderer looks for static geometry, for the probe-lit and the hybrid meshes.
+      auto sample = (*world)->sample(p + normal_bias * n, n);
       if (sample && by_probes) {
         e = runtime::irradiance(sample->radiance, n);
       } else if (sample) {
-        e = runtime::shade_hybrid(record, n, sample->radiance);
+        e = runtime::shade_hybrid(record, bake->vertex_record_version, n, sample->radiance);
       } else {
-        e = glm::vec3(l.base + l.directional);  // no probe nearby: white chroma
+        e = glm::vec3(l.base + l.directional);  // no probe nearby: white chroma, full cosine
         ++fallback;
       }
       for (int k = 0; k < 3; ++k) {

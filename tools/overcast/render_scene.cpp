@@ -62,6 +62,7 @@ format::Result<RenderScene> build_render_scene(const format::BakeData& bake,
     if (it != streams.end() && !probe_lit && it->second->vertex_count == m.positions.size() &&
         it->second->first_vertex <= records.size() && records.size() - it->second->first_vertex >= it->second->vertex_count) {
       m.luminance_first = it->second->first_vertex;
+      m.luminance_version = bake.vertex_record_version;
       ++out.hybrid_meshes;
     }
     scene.meshes.push_back(std::move(m));

@@ -36,7 +36,7 @@ layout(set = 0, binding = 4) uniform sampler3D atlas[kAtlasTextures];
 
 struct MeshInfo {
   vec4 albedo;  // xyz
-  uvec4 box;    // x: atlas box index, y: 1 = per-pixel probe lighting (static geometry)
+  uvec4 box;    // x: atlas box index, y: 1 = per-pixel probe lighting (static geometry), z: luminance record version
 };
 layout(std430, set = 0, binding = 5) readonly buffer Meshes { MeshInfo meshes[]; };
 
@@ -296,7 +296,8 @@ void main() {
     vis_dom = cone_visibility(p, n, d, u.cone.z, u.cone.x);
   vec3 e = ambient + dominant_color * (n_dot_l * vis_dom);
   vec4 lum = texelFetch(g_luminance, ip, 0);
-  if ((flags & kFeatureHybrid) != 0u && lum.z > 0.5) e = combine_hybrid_lit(lum.xy, n_dot_l, vis_dom, e);
+  if ((flags & kFeatureHybrid) != 0u && lum.z > 0.5)
+    e = combine_hybrid_lit(lum.xy, hybrid_cosine(mesh.box.z, n_dot_l), vis_dom, e);
 
   uint kind = uint(u.direct_dir.w);
   if (kind != 0u) {

@@ -61,10 +61,13 @@ float smoothstep01(float e0, float e1, float x) {
 
 float dering_fraction(float n_dot_d) { return smoothstep01(kRuntimeDeringCosLo, kRuntimeDeringCosHi, n_dot_d); }
 
-vec3 combine_hybrid_lit(vec2 v, float n_dot_l, float visibility, vec3 probe_irradiance) {
+// codec::hybrid_cosine: version-2 records hold the cosine, version 1 takes the probes' one.
+float hybrid_cosine(uint record_version, float n_dot_l) { return record_version == 1u ? max(0.0, n_dot_l) : 1.0; }
+
+vec3 combine_hybrid_lit(vec2 v, float cosine, float visibility, vec3 probe_irradiance) {
   float lum = luminance709(probe_irradiance);
   vec3 chroma = lum > 1e-8 ? probe_irradiance / lum : vec3(1.0);
-  return chroma * (v.x + v.y * max(0.0, n_dot_l) * visibility);
+  return chroma * (v.x + v.y * max(0.0, cosine) * visibility);
 }
 
 #endif  // OVERCAST_SHADING_GLSL

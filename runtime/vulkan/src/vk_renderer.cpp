@@ -246,6 +246,7 @@ class VulkanRenderer final : public Renderer {
       put3(mi[m].albedo, scene.meshes[m].albedo, 1.0f);
       mi[m].box[0] = scene.meshes[m].atlas_box;
       mi[m].box[1] = scene.meshes[m].per_pixel_probes ? 1u : 0u;
+      mi[m].box[2] = scene.meshes[m].luminance_version;
     }
     // Per-pixel probe lighting: the decoded probes and the runtime's kd-tree over them.
     const ProbeField& field = field_;

@@ -8,9 +8,9 @@
 //    codec::encode_occlusion);
 //  - per vertex (vertex_lighting = all), the hybrid base / directional luminance: the upper
 //    hemisphere's incoming radiance from p + offset n is projected to SH3, the dominant light is
-//    extracted (codec::sh3_extract_dominant), base = luminance of the ambient remainder's
-//    irradiance at the vertex normal, directional = luminance of the extracted light's irradiance
-//    at n.l = 1 (so the runtime's base + directional max(0, n.l) reproduces both parts);
+//    extracted (codec::sh3_extract_dominant); record version 2: directional = luminance of the
+//    extracted light's irradiance at the vertex normal (at most the total), base = the vertex
+//    irradiance's luminance minus it, so the runtime's base + directional is the baked value;
 //  - per mesh (mesh_lighting = auto), which lighting reproduces it (spec/lighting.md 10): where a
 //    mesh has triangles longer than a probe spacing, the irradiance traced at up to
 //    kMeshTestTriangles of its largest triangles' centres is compared with what its vertices

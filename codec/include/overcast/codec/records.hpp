@@ -28,7 +28,10 @@ static_assert(sizeof(VertexLuminanceRecord) == 4);
 
 inline constexpr std::uint32_t kProbeShRecordVersion = 1;
 inline constexpr std::uint32_t kOcclusionRecordVersion = 1;
-inline constexpr std::uint32_t kVertexLuminanceRecordVersion = 1;
+/// What the baker writes: version 2 (container 1.2), `directional` at the vertex's own normal.
+inline constexpr std::uint32_t kVertexLuminanceRecordVersion = 2;
+/// Version 1 (containers 1.0 and 1.1): `directional` at n.l = 1, the runtime applies max(0, n.l).
+inline constexpr std::uint32_t kVertexLuminanceRecordVersionUnitCosine = 1;
 
 /// Unquantized occlusion fit (also the on-disk authoring record, 48 bytes): the cube frame is
 /// (primary, secondary, primary x secondary), orthonormal; depth[] in metres for the faces

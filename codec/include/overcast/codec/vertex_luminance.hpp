@@ -10,9 +10,13 @@
 
 namespace overcast::codec {
 
+/// The two values of a record. What `directional` means depends on the record version
+/// (spec/records/vertex_luminance.md): version 2 (kVertexLuminanceRecordVersion) the luminance of
+/// the dominant light's irradiance at the vertex's own normal, so base + directional is the
+/// vertex's baked irradiance; version 1 that light's irradiance at n.l = 1.
 struct VertexLuminance {
   float base = 0.0f;         ///< luminance of the ambient (non-directional) irradiance, >= 0
-  float directional = 0.0f;  ///< luminance of the dominant light's irradiance at n.d = 1, >= 0
+  float directional = 0.0f;  ///< luminance of the dominant light's irradiance (see above), >= 0
 };
 
 /// Each value is a 16-bit logarithmic code (spec/records/vertex_luminance.md): code 0 is exactly
@@ -38,5 +42,13 @@ float decode_luminance_log16(std::uint16_t code);
 /// is black anyway; a NaN n_dot_l counts as 0. So luminance(result) == base + directional *
 /// max(0, n_dot_l): the vertex owns the brightness, the probe only the colour.
 glm::vec3 combine_hybrid(const VertexLuminance& v, float n_dot_l, const glm::vec3& probe_irradiance);
+
+/// The cosine a renderer passes to combine_hybrid for records of `record_version`: 1 for version
+/// 2 (the cosine is in the record), max(0, n_dot_l) for version 1 (NaN -> 0).
+float hybrid_cosine(std::uint32_t record_version, float n_dot_l);
+/// A version-2 value as version 1 can hold it (container 1.0/1.1 output): directional folded into
+/// base (and directional 0), so a version-1 reader shades exactly the baked brightness; only the
+/// screen-space shadowing of the directional part is lost.
+VertexLuminance vertex_luminance_as_version1(const VertexLuminance& v2);
 
 }  // namespace overcast::codec

@@ -91,6 +91,10 @@ struct BakeData {
   std::vector<codec::OcclusionRecord> occlusion;       ///< one per probe (may be empty)
   std::vector<MeshEntry> meshes;
   std::vector<codec::VertexLuminanceRecord> vertices;  ///< all streams, mesh order
+  /// What `vertices` (and authoring_vertex) mean: codec::kVertexLuminanceRecordVersion (2: the
+  /// directional value at the vertex's normal) or 1 (at n.l = 1; 1.0 and 1.1 files). A 1.0/1.1
+  /// file written from version-2 data gets the values folded (codec::vertex_luminance_as_version1).
+  std::uint32_t vertex_record_version = codec::kVertexLuminanceRecordVersion;
   StreamingIndexHeader streaming;
   std::vector<StreamingCell> cells;
   // Optional authoring data (bake --keep-authoring); empty when absent.
@@ -120,7 +124,9 @@ struct BakeWriteOptions {
 /// Builds the section list for a bake. Checks every consistency rule of spec/container.md 5.2
 /// (kInvalidArgument naming the first broken one), so a written bake always validates.
 /// layout.probe_count and streaming.cell_count are written as probes.size() and cells.size().
-/// A 1.0 file (options.container.version_minor 0) leaves out what 1.0 does not have (mesh_lighting).
+/// A 1.0 file (options.container.version_minor 0) leaves out what 1.0 does not have (mesh_lighting);
+/// a 1.0 or 1.1 file holds version-1 vertex records (version-2 data is folded, spec/records/
+/// vertex_luminance.md). kInvalidArgument for a vertex_record_version other than 1 and 2.
 Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const BakeWriteOptions& options = {});
 Result<void> write_bake_file(const std::string& path, const BakeData& data, const BakeWriteOptions& options = {});
 /// Decodes every known section (and keeps unknown optional ones, as stored), after checking every

@@ -47,6 +47,10 @@ struct Mesh {
   /// backend with codec::decode_vertex_luminance. kNoRecords: not used.
   static constexpr std::uint64_t kNoRecords = ~std::uint64_t{0};
   std::uint64_t luminance_first = kNoRecords;
+  /// What the luminance values mean (spec/records/vertex_luminance.md): 2 (what bakes hold) the
+  /// directional value at the vertex's own normal, 1 at n.l = 1 (the renderer applies the probes'
+  /// cosine: codec::hybrid_cosine).
+  std::uint32_t luminance_version = codec::kVertexLuminanceRecordVersion;
   std::uint32_t atlas_box = 0;      ///< index into Lighting::boxes (ignored when per_pixel_probes)
   /// Static level geometry: every pixel takes its light from the probes around it (the runtime's
   /// model, runtime::probe_weights over the 10 nearest valid probes of Lighting::records with

@@ -40,9 +40,10 @@ glm::vec3 dominant_intensity(const codec::Sh3Rgb& f, const glm::vec3& d);
 /// (codec::runtime_dering_extraction, clamped to [0, 1]).
 float dering_fraction(float n_dot_d);
 
-/// Per-vertex hybrid luminance with the atlas chroma:
-/// chroma(probe) * (base + directional * max(0, n.l) * visibility).
-glm::vec3 combine_hybrid_lit(const codec::VertexLuminance& v, float n_dot_l, float visibility,
+/// Per-vertex hybrid luminance with the probes' chroma:
+/// chroma(probe) * (base + directional * cosine * visibility), cosine from codec::hybrid_cosine
+/// (1 for version-2 records, max(0, n.l) for version 1).
+glm::vec3 combine_hybrid_lit(const codec::VertexLuminance& v, float cosine, float visibility,
                              const glm::vec3& probe_irradiance);
 
 /// The pieces of a pixel's irradiance before the screen-space visibility is applied.

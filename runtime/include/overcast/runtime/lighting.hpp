@@ -90,9 +90,11 @@ struct PixelShading {
 PixelShading shade_probe_lit(const codec::Sh3Rgb& radiance, const glm::vec3& n);
 
 /// Hybrid vertex lighting (section 6): the vertex's 4-byte luminance with the chroma of the probe
-/// lighting, as both renderers shade it with full visibility: combine_hybrid(v, n . d,
-/// shade_probe_lit(radiance, n).irradiance), d the dominant direction of `radiance` masked to the
-/// hemisphere around n (white when the irradiance is ~0).
-glm::vec3 shade_hybrid(codec::VertexLuminanceRecord vertex, const glm::vec3& n, const codec::Sh3Rgb& radiance);
+/// lighting, as both renderers shade it with full visibility: combine_hybrid(v,
+/// hybrid_cosine(record_version, n . d), shade_probe_lit(radiance, n).irradiance), d the dominant
+/// direction of `radiance` masked to the hemisphere around n (white when the irradiance is ~0).
+/// With version-2 records (what the baker writes) the luminance is base + directional: the bake.
+glm::vec3 shade_hybrid(codec::VertexLuminanceRecord vertex, std::uint32_t record_version, const glm::vec3& n,
+                       const codec::Sh3Rgb& radiance);
 
 }  // namespace overcast::runtime
