@@ -223,6 +223,7 @@ class Loader {
         inst.gltf_node = static_cast<std::uint32_t>(node_index);
         inst.gltf_mesh = static_cast<std::uint32_t>(node.mesh);
         inst.gltf_primitive = static_cast<std::uint32_t>(p);
+        inst.node_to_world = glm::mat4(world);
         auto ok = primitive(inst, mesh.primitives[p], world);
         if (!ok) return ok.error();
         if (!inst.indices.empty()) scene.meshes.push_back(std::move(inst));

@@ -1,5 +1,8 @@
 // Scene and request checks shared by both backends, and the feature switches' text form.
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <cstdint>
 #include <sstream>
 #include <string>
@@ -152,6 +155,49 @@ Result<void> validate_scene(const Scene& scene) {
   if (d.kind == DirectLight::Kind::kDirectional && !(std::abs(glm::dot(d.direction, d.direction) - 1.0f) < 1e-3f))
     return invalid("directional light direction must be a unit vector");
   return {};
+}
+
+AtlasBox oriented_box(std::span<const glm::vec3> positions, const glm::mat4& node_to_world, float min_half) {
+  // Gram-Schmidt in double on the linear part's columns; a column that vanishes (zero scale, or
+  // dependent on the earlier ones) is replaced by the first world axis independent of those.
+  std::array<glm::dvec3, 3> axes;
+  int have = 0;
+  auto try_add = [&](glm::dvec3 v) {
+    for (int k = 0; k < have; ++k) v -= glm::dot(v, axes[k]) * axes[k];
+    const double len = glm::length(v);
+    if (!(len > 1e-9) || !std::isfinite(len)) return false;
+    axes[have++] = v / len;
+    return true;
+  };
+  for (int c = 0; c < 3 && have < 3; ++c) {
+    const glm::dvec3 col(node_to_world[c]);
+    if (!try_add(col)) {
+      for (int w = 0; w < 3; ++w) {
+        glm::dvec3 e(0.0);
+        e[w] = 1.0;
+        if (try_add(e)) break;
+      }
+    }
+  }
+  AtlasBox box;
+  glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (const glm::vec3& p : positions) {
+    const glm::dvec3 q(p);
+    for (int k = 0; k < 3; ++k) {
+      const double t = glm::dot(q, axes[k]);
+      lo[k] = std::min(lo[k], t);
+      hi[k] = std::max(hi[k], t);
+    }
+  }
+  if (positions.empty()) lo = hi = glm::dvec3(0.0);
+  glm::dvec3 centre(0.0);
+  for (int k = 0; k < 3; ++k) {
+    box.axes[k] = glm::vec3(axes[k]);
+    centre += 0.5 * (lo[k] + hi[k]) * axes[k];
+    box.half_extent[k] = std::max(static_cast<float>(0.5 * (hi[k] - lo[k])), min_half);
+  }
+  box.center = glm::vec3(centre);
+  return box;
 }
 
 Result<void> validate_atlas_box(const AtlasBox& box, std::size_t index) {

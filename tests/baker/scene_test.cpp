@@ -122,6 +122,11 @@ TEST(BakerScene, NodeHierarchyMatrixTrsAndPrimitives) {
       const glm::vec3 want = expect({pos[9 * m + 3 * v], pos[9 * m + 3 * v + 1], pos[9 * m + 3 * v + 2]});
       EXPECT_NEAR(glm::length(inst.positions[v] - want), 0.0f, 1e-5f) << "mesh " << m << " vertex " << v;
     }
+    // The node's world transform is kept: it maps the file's positions to the world ones.
+    for (int v = 0; v < 3; ++v) {
+      const glm::vec4 w = inst.node_to_world * glm::vec4(pos[9 * m + 3 * v], pos[9 * m + 3 * v + 1], pos[9 * m + 3 * v + 2], 1.0f);
+      EXPECT_NEAR(glm::length(glm::vec3(w) - inst.positions[v]), 0.0f, 1e-5f) << "mesh " << m << " vertex " << v;
+    }
     // Rotation keeps the winding; the generated normal follows the transformed triangle.
     const glm::vec3 n = glm::normalize(glm::cross(inst.positions[1] - inst.positions[0], inst.positions[2] - inst.positions[0]));
     EXPECT_NEAR(glm::dot(inst.normals[0], n), 1.0f, 1e-5f);

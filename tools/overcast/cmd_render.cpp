@@ -287,7 +287,7 @@ void register_render(CLI::App& app, CommandContext& ctx) {
                   "vulkan (default), cpu (the CPU backend) or pathtrace (the path-traced reference view)");
   sub->add_option("--probe-lighting", args->probe_lighting,
                   "pixel (default: every pixel lit by the probes around it, as static level geometry) or atlas "
-                  "(one 2x2x2 atlas block over each mesh's bounds, the dynamic-object scheme)");
+                  "(one 2x2x2 atlas block over each mesh's bounds in its glTF node's frame, the dynamic-object scheme)");
   sub->add_option("--paths", args->paths, "pathtrace: paths per pixel (default 256)");
   sub->add_option("--bounces", args->bounces, "pathtrace: bounces after the visible surface (default 4)");
   sub->add_option("--seed", args->seed, "pathtrace: random seed (default 1)");

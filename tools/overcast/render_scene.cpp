@@ -46,9 +46,8 @@ format::Result<RenderScene> build_render_scene(const format::BakeData& bake,
     if (lighting == ProbeLighting::kPerPixel) {
       m.per_pixel_probes = true;
     } else {
-      render::AtlasBox box;
-      box.center = (mlo + mhi) * 0.5f;
-      box.half_extent = glm::max((mhi - mlo) * 0.5f, glm::vec3(0.05f));
+      // A dynamic object's box turns with its node (the talk's object-oriented atlas blocks).
+      const render::AtlasBox box = render::oriented_box(m.positions, inst.node_to_world);
       m.atlas_box = static_cast<std::uint32_t>(scene.lighting.boxes.size());
       scene.lighting.boxes.push_back(box);
     }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <glm/vec2.hpp>
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
 #include "overcast/format/result.hpp"
@@ -36,6 +37,9 @@ struct MeshInstance {
   std::vector<glm::vec2> uvs;        ///< TEXCOORD_0, empty when the primitive has none
   std::vector<std::uint32_t> indices;  ///< 3 per triangle, counter-clockwise = front face
   glm::vec3 albedo_factor{1.0f};     ///< baseColorFactor.rgb (linear)
+  /// The glTF node's world transform (positions and normals are already in world space): the
+  /// frame of the mesh's oriented bounding box (identity for meshes built in code).
+  glm::mat4 node_to_world{1.0f};
   int albedo_texture = -1;           ///< index into Scene::textures, -1 for none
 
   std::size_t triangle_count() const { return indices.size() / 3; }

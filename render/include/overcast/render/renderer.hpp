@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
 #include "overcast/codec/sh.hpp"
@@ -31,6 +32,13 @@ struct AtlasBox {
   std::array<glm::vec3, 3> axes{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};  ///< orthonormal
   glm::vec3 half_extent{1.0f};  ///< metres along each axis, > 0
 };
+
+/// The box of `positions` (world space) in the frame of a node's world transform: its axes are
+/// the transform's columns made orthonormal (Gram-Schmidt, x first; world axes replace a
+/// degenerate one), its extent the positions' extent along them, so a rotated object gets a box
+/// turned with it that holds every vertex. Each half extent is at least `min_half` metres.
+/// An identity (or pure translation / scale) transform gives the axis-aligned bounds.
+AtlasBox oriented_box(std::span<const glm::vec3> positions, const glm::mat4& node_to_world, float min_half = 0.05f);
 
 /// One triangle mesh in world space. positions/normals have one entry per vertex; indices are
 /// triangles (3 per face, counter-clockwise seen from the front). Both faces are rasterized.
