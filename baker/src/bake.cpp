@@ -128,6 +128,8 @@ float back_face_fraction(const Tracer& tr, const glm::vec3& p, const glm::vec3& 
 
 /// Rays of the buried-point test of vertex samples and mesh test points (lighting.md 8.1, 10).
 constexpr std::uint32_t kBuriedTestRays = 32;
+// A buried vertex tries the centroids of at most this many adjacent triangles (largest first).
+constexpr std::size_t kBuriedTriangles = 6;
 
 bool buried(const ProbeTrace& t, float threshold) { return t.hit_fraction > 0.0f && t.back_face_fraction > threshold; }
 
@@ -150,6 +152,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
   BakeOutput out;
   BakeReport& report = out.report;
   format::BakeData& data = out.data;
+  std::vector<glm::vec3>& out_vertex_rgb = out.vertex_rgb;
 
   // Probe positions.
   std::vector<glm::vec3> positions;
@@ -230,7 +233,10 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     if (buried(t, s.buried_back_face_fraction)) {
       flags[i] = 0;
       if (glm::length(t.nearest_back_face_dir) > 0.5f && t.nearest_back_face < 0.5f * s.spacing) {
-        const glm::vec3 moved = positions[i] + t.nearest_back_face_dir * (t.nearest_back_face + 0.05f * s.spacing);
+        // A quarter spacing in front of the face it was behind (along the face's normal, not the
+        // ray's, which can graze): an occlusion cube fitted right at a wall sees only the wall.
+        const glm::vec3 moved = positions[i] + t.nearest_back_face_dir * t.nearest_back_face +
+                                t.nearest_back_face_normal * (0.25f * s.spacing);
         ProbeTrace t2 = tr.trace_probe(moved, s.rays, s.bounces, stream);
         rays += t2.rays;
         if (!buried(t2, s.buried_back_face_fraction)) {
@@ -288,6 +294,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
   const std::size_t vertex_total = lit_vertices ? first_vertex.back() : 0;
   std::vector<codec::VertexLuminance> lum(vertex_total);
   std::vector<float> vertex_irradiance(vertex_total, 0.0f);  // luminance of E(n) at each vertex
+  std::vector<glm::vec3> vertex_rgb(s.keep_vertex_rgb ? vertex_total : 0);
   std::vector<std::vector<glm::vec3>> fallback_normals(scene.meshes.size());
   const auto vertex_normal = [&](std::size_t m, std::size_t v) {
     return fallback_normals[m].empty() ? scene.meshes[m].normals[v] : fallback_normals[m][v];
@@ -315,45 +322,70 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       for (glm::vec3& n : fn) n = glm::length(n) > 0.0f ? glm::normalize(n) : glm::vec3(0.0f, 1.0f, 0.0f);
     }
     // Where a vertex lies inside other geometry (meshes that intersect: a floor running under a
-    // wall), its lighting is sampled from the open side: the point moves toward the centroid of
-    // its largest adjacent triangle until its rays stop meeting back faces.
-    std::vector<std::vector<glm::vec3>> toward(scene.meshes.size());
+    // wall), its lighting is sampled from the open side (lighting.md 8.1): the point moves toward
+    // the centroid of each adjacent triangle in turn, largest first, until its rays stop meeting
+    // back faces. Adjacency per mesh as offsets into a triangle list (vertex -> first indices).
+    std::vector<std::vector<std::uint32_t>> adj_offset(scene.meshes.size()), adj_tris(scene.meshes.size());
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
       const MeshInstance& mesh = scene.meshes[m];
-      auto& tw = toward[m];
-      tw.assign(mesh.positions.size(), glm::vec3(0.0f));
-      std::vector<float> best(mesh.positions.size(), -1.0f);
-      for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-        const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
-        if (a >= tw.size() || b >= tw.size() || c >= tw.size()) continue;
-        const float area = glm::length(glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]));
-        const glm::vec3 centroid = (mesh.positions[a] + mesh.positions[b] + mesh.positions[c]) / 3.0f;
-        for (std::uint32_t v : {a, b, c}) {
-          if (area > best[v]) {
-            best[v] = area;
-            tw[v] = centroid;
-          }
-        }
-      }
-      for (std::size_t v = 0; v < tw.size(); ++v)
-        if (best[v] < 0.0f) tw[v] = mesh.positions[v];
+      const std::size_t nv = mesh.positions.size();
+      auto& off = adj_offset[m];
+      auto& tris = adj_tris[m];
+      off.assign(nv + 1, 0);
+      auto valid = [&](std::size_t t) {
+        return mesh.indices[t] < nv && mesh.indices[t + 1] < nv && mesh.indices[t + 2] < nv;
+      };
+      for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3)
+        if (valid(t))
+          for (int j = 0; j < 3; ++j) ++off[mesh.indices[t + j] + 1];
+      for (std::size_t v = 0; v < nv; ++v) off[v + 1] += off[v];
+      tris.assign(off[nv], 0);
+      std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
+      for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3)
+        if (valid(t))
+          for (int j = 0; j < 3; ++j) tris[fill[mesh.indices[t + j]]++] = static_cast<std::uint32_t>(t);
     }
     auto v_ok = run_phase("vertices", vertex_total, [&](std::size_t g) -> std::uint64_t {
-      const MeshInstance& mesh = scene.meshes[owner[g]];
-      const std::size_t k = g - first_vertex[owner[g]];
-      const glm::vec3 n = vertex_normal(owner[g], k);
-      std::uint64_t rays = 0;
-      glm::vec3 sample = mesh.positions[k];
-      float best_fraction = 2.0f;
-      for (float step : {0.0f, 0.05f, 0.15f, 0.3f, 0.5f, 0.75f}) {
-        const glm::vec3 q = mesh.positions[k] + (toward[owner[g]][k] - mesh.positions[k]) * step;
-        const float f = back_face_fraction(tr, q, n, kBuriedTestRays);
-        rays += kBuriedTestRays;
-        if (f < best_fraction) {
-          best_fraction = f;
-          sample = q;
+      const std::size_t m = owner[g];
+      const MeshInstance& mesh = scene.meshes[m];
+      const std::size_t k = g - first_vertex[m];
+      const glm::vec3 n = vertex_normal(m, k);
+      const glm::vec3 p = mesh.positions[k];
+      std::uint64_t rays = kBuriedTestRays;
+      glm::vec3 sample = p;
+      float best_fraction = back_face_fraction(tr, p, n, kBuriedTestRays);
+      if (best_fraction > s.buried_back_face_fraction) {
+        // Adjacent triangles, largest first (ties by index: deterministic), at most kBuriedTriangles.
+        std::vector<std::pair<float, std::uint32_t>> cand;
+        for (std::uint32_t i = adj_offset[m][k]; i < adj_offset[m][k + 1]; ++i) {
+          const std::uint32_t t = adj_tris[m][i];
+          const glm::vec3 &a = mesh.positions[mesh.indices[t]], &b = mesh.positions[mesh.indices[t + 1]],
+                          &c = mesh.positions[mesh.indices[t + 2]];
+          cand.emplace_back(glm::length(glm::cross(b - a, c - a)), t);
         }
-        if (f <= s.buried_back_face_fraction) break;
+        std::sort(cand.begin(), cand.end(), [](const auto& x, const auto& y) {
+          return x.first != y.first ? x.first > y.first : x.second < y.second;
+        });
+        if (cand.size() > kBuriedTriangles) cand.resize(kBuriedTriangles);
+        bool found = false;
+        for (const auto& [area, t] : cand) {
+          const glm::vec3 centroid =
+              (mesh.positions[mesh.indices[t]] + mesh.positions[mesh.indices[t + 1]] + mesh.positions[mesh.indices[t + 2]]) / 3.0f;
+          for (float step : {0.05f, 0.15f, 0.3f, 0.5f, 0.75f, 1.0f}) {
+            const glm::vec3 q = p + (centroid - p) * step;
+            const float f = back_face_fraction(tr, q, n, kBuriedTestRays);
+            rays += kBuriedTestRays;
+            if (f < best_fraction) {
+              best_fraction = f;
+              sample = q;
+            }
+            if (f <= s.buried_back_face_fraction) {
+              found = true;
+              break;
+            }
+          }
+          if (found) break;
+        }
       }
       const codec::Sh3Rgb incoming =
           tr.trace_surface(sample, n, s.rays, s.bounces, stream_id(s.seed, kPhaseVertices, g), &rays);
@@ -367,6 +399,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       v.base = e - v.directional;
       lum[g] = v;
       vertex_irradiance[g] = e;
+      if (!vertex_rgb.empty()) vertex_rgb[g] = glm::max(codec::sh3_irradiance(incoming, n), glm::vec3(0.0f));
       return rays;
     });
     if (!v_ok) return v_ok.error();
@@ -534,6 +567,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       for (std::size_t k = 0; k < mesh.positions.size(); ++k) {
         const codec::VertexLuminance& v = lum[first_vertex[m] + k];
         data.vertices.push_back(codec::encode_vertex_luminance(v));
+        if (!vertex_rgb.empty()) out_vertex_rgb.push_back(vertex_rgb[first_vertex[m] + k]);
         if (s.keep_authoring) {
           data.authoring_vertex.push_back(v.base);
           data.authoring_vertex.push_back(v.directional);

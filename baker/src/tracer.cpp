@@ -269,6 +269,7 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
         if (h.t < nearest) {
           nearest = h.t;
           out.nearest_back_face_dir = dirs[i];
+          out.nearest_back_face_normal = face_normal(h.mesh, h.triangle);
         }
       }
     }

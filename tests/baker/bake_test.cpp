@@ -94,8 +94,9 @@ TEST(BakerBake, BuriedProbesAreMovedOrInvalidated) {
   ASSERT_EQ(r->data.probes.size(), 3u);
   EXPECT_EQ(r->data.probes[0].flags, 0u);
   EXPECT_EQ(r->data.probes[1].flags, format::kProbeValid | format::kProbeMoved);
-  EXPECT_GT(r->data.probes[1].position[2], 4.0f);  // now outside the +Z face
-  EXPECT_LT(r->data.probes[1].position[2], 4.2f);
+  // Now outside the +Z face, a quarter spacing (0.25 m) past it.
+  EXPECT_GT(r->data.probes[1].position[2], 4.2f);
+  EXPECT_LT(r->data.probes[1].position[2], 4.3f);
   EXPECT_EQ(r->data.probes[2].flags, format::kProbeValid);
   // The invalid probe stores no light; the moved one sees the sky.
   const codec::Sh3Rgb dead = codec::decode_probe_sh(r->data.probe_sh[0]);
@@ -117,8 +118,8 @@ TEST(BakerBake, ProbesUnderOrOnASingleSidedGroundAreMovedUp) {
   ASSERT_EQ(p.size(), 4u);
   for (int i : {0, 1}) {
     EXPECT_EQ(p[i].flags, format::kProbeValid | format::kProbeMoved) << "probe " << i;
-    EXPECT_GT(p[i].position[1], 0.0f) << "probe " << i;
-    EXPECT_LT(p[i].position[1], 0.1f) << "probe " << i;
+    EXPECT_GT(p[i].position[1], 0.2f) << "probe " << i;  // a quarter spacing above the ground
+    EXPECT_LT(p[i].position[1], 0.3f) << "probe " << i;
   }
   EXPECT_EQ(p[2].flags, 0u);  // 3 m under: too far to move
   EXPECT_EQ(p[3].flags, format::kProbeValid);

@@ -21,8 +21,8 @@
 //    bounds centre), so each cell is one contiguous range of every section.
 //
 // Buried probes: a probe whose primary rays mostly meet back faces (more than
-// `buried_back_face_fraction` of the hits) is inside geometry. It is moved just past the nearest
-// back face when that is closer than half a probe spacing and the new position passes the test
+// `buried_back_face_fraction` of the hits) is inside geometry. It is moved to a quarter spacing in
+// front of the nearest back face (along the face's normal) when that is closer than half a probe spacing and the new position passes the test
 // (flags kProbeValid | kProbeMoved), otherwise it is marked invalid (flags 0, zero SH).
 //
 // Probe order: grid probes are generated x fastest, then sorted (stably) by streaming cell; for a
@@ -87,6 +87,9 @@ struct BakeSettings {
   unsigned threads = 0;            ///< 0 = every hardware thread
   std::uint64_t seed = 1;
   bool keep_authoring = false;     ///< also store float SH / occlusion fits / vertex luminance
+  /// Also return each vertex's traced RGB irradiance (BakeOutput::vertex_rgb; nothing in the
+  /// file changes): the 16-byte RGB vertex baseline of bench_hybrid.
+  bool keep_vertex_rgb = false;
   float buried_back_face_fraction = 0.25f;
   std::uint64_t max_probes = 1u << 22;  ///< refuse grids larger than this (bad bounds guard)
 };
@@ -122,6 +125,9 @@ struct BakeReport {
 struct BakeOutput {
   format::BakeData data;
   BakeReport report;
+  /// With keep_vertex_rgb: per vertex, in data.vertices' order, the RGB irradiance at its normal
+  /// of the radiance its luminance was measured from (each channel >= 0).
+  std::vector<glm::vec3> vertex_rgb;
 };
 
 /// Called on the thread that called bake(), about 50 times a second while a phase runs and once

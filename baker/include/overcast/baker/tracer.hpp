@@ -45,6 +45,7 @@ struct ProbeTrace {
   float hit_fraction = 0.0f;        ///< primary rays that hit geometry / all primary rays
   float nearest_back_face = 0.0f;   ///< distance of the closest back-face hit (0 if none)
   glm::vec3 nearest_back_face_dir{0.0f};
+  glm::vec3 nearest_back_face_normal{0.0f};  ///< that face's front normal (unit; 0 if none)
   std::uint64_t rays = 0;           ///< every ray cast, bounces included
   ProbeNoise noise;                 ///< of the primary rays' radiance
 };
