@@ -32,7 +32,8 @@ using format::Result;
 
 namespace {
 
-enum Phase : std::uint32_t { kPhaseProbes = 1, kPhaseOcclusion = 2, kPhaseVertices = 3, kPhaseMeshTests = 4, kPhaseProbeBatches = 5 };
+enum Phase : std::uint32_t { kPhaseProbes = 1, kPhaseOcclusion = 2, kPhaseVertices = 3, kPhaseMeshTests = 4, kPhaseProbeBatches = 5,
+                             kPhaseVertexBatches = 6 };
 
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -295,6 +296,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
   std::vector<codec::VertexLuminance> lum(vertex_total);
   std::vector<float> vertex_irradiance(vertex_total, 0.0f);  // luminance of E(n) at each vertex
   std::vector<glm::vec3> vertex_rgb(s.keep_vertex_rgb ? vertex_total : 0);
+  std::vector<std::uint8_t> refined_vertices(vertex_total, 0);
   std::vector<std::vector<glm::vec3>> fallback_normals(scene.meshes.size());
   const auto vertex_normal = [&](std::size_t m, std::size_t v) {
     return fallback_normals[m].empty() ? scene.meshes[m].normals[v] : fallback_normals[m][v];
@@ -387,8 +389,24 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
           if (found) break;
         }
       }
-      const codec::Sh3Rgb incoming =
-          tr.trace_surface(sample, n, s.rays, s.bounces, stream_id(s.seed, kPhaseVertices, g), &rays);
+      ProbeNoise noise;
+      codec::Sh3Rgb incoming =
+          tr.trace_surface(sample, n, s.rays, s.bounces, stream_id(s.seed, kPhaseVertices, g), &rays, &noise);
+      // Adaptive rays, as for probes (lighting.md 7.4): a noisy vertex (a room lit through a
+      // window) traces further batches, up to probe_rays_max, so a wall of small quads is not
+      // blotched by per-vertex noise.
+      const std::uint64_t max_rays = s.probe_rays_max == 0 ? 4ull * s.rays : s.probe_rays_max;
+      std::uint64_t primary = s.rays;
+      for (std::uint64_t batch = 1; primary + s.rays <= max_rays && noise.relative_error() > static_cast<double>(s.probe_noise);
+           ++batch) {
+        const codec::Sh3Rgb more = tr.trace_surface(
+            sample, n, s.rays, s.bounces, stream_id(stream_id(s.seed, kPhaseVertexBatches, g), kPhaseVertexBatches, batch),
+            &rays, &noise);
+        const float a = static_cast<float>(primary) / static_cast<float>(primary + s.rays), b = 1.0f - a;
+        for (int c = 0; c < codec::kSh3Count; ++c) incoming.c[c] = incoming.c[c] * a + more.c[c] * b;
+        primary += s.rays;
+      }
+      if (primary > s.rays) refined_vertices[g] = 1;
       const codec::DominantLight light = codec::sh3_extract_dominant(incoming);
       // Record version 2 (lighting.md 8): the light's irradiance at the vertex's own normal, so
       // base + directional is the vertex's irradiance and the runtime reproduces it exactly.
@@ -587,6 +605,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
 
   report.probes = probe_count;
   for (std::uint8_t r : refined) report.refined_probes += r;
+  for (std::uint8_t r : refined_vertices) report.refined_vertices += r;
   for (std::uint32_t f : flags) {
     if (!(f & format::kProbeValid)) ++report.invalid_probes;
     if (f & format::kProbeMoved) ++report.moved_probes;

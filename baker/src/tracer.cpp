@@ -291,7 +291,7 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
 }
 
 codec::Sh3Rgb Tracer::trace_surface(const glm::vec3& p, const glm::vec3& n, std::uint32_t rays, std::uint32_t bounces,
-                                    std::uint64_t stream, std::uint64_t* rays_cast) const {
+                                    std::uint64_t stream, std::uint64_t* rays_cast, ProbeNoise* noise) const {
   codec::Sh3Rgb sh;
   std::uint64_t count = 0;
   if (rays > 0) {
@@ -311,7 +311,13 @@ codec::Sh3Rgb Tracer::trace_surface(const glm::vec3& p, const glm::vec3& n, std:
       ++count;
       const glm::vec3 L = impl_->follow(origin, d, h, bounces, rng, count);
       codec::sh3_accumulate(sh, d, L, weight);
+      if (noise) {
+        const double e = 2.0 * kPiD * static_cast<double>(codec::luminance(L)) * std::max(0.0, static_cast<double>(glm::dot(d, n)));
+        noise->sum[0] += e;
+        noise->sum_squares[0] += e * e;
+      }
     }
+    if (noise) noise->count += static_cast<double>(rays);
   }
   if (rays_cast) *rays_cast += count;
   return sh;

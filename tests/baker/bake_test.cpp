@@ -590,3 +590,44 @@ TEST(BakerBake, ProbeFilesJsonAndCsv) {
 }
 
 }  // namespace
+
+// Adaptive rays for vertices too (lighting.md 7.4): inside a room lit through a window the vertex
+// irradiance is noisy at 256 rays, so those vertices trace more batches and land nearer a 16384-ray
+// bake; vertices under the open sky (the ground's far corners) do not.
+TEST(BakerBake, AdaptiveVertexRaysGoWhereTheLightingIsUneven) {
+  baker::Scene scene;
+  test::add_window_room(scene, glm::vec3(0.5f));
+  test::add_ground(scene, 100.0f, glm::vec3(0.5f), -0.01f);
+  baker::BakeSettings s;
+  s.probes = {{1, 1.5f, 2}};
+  s.bounces = 2;
+  s.occlusion_rays = 0;
+  s.keep_authoring = true;
+  s.mesh_lighting = baker::MeshLightingChoice::kVertex;
+  const auto sky = baker::Sky::uniform(glm::vec3(1.0f));
+  auto bake_with = [&](std::uint32_t rays, std::uint32_t max_rays) {
+    baker::BakeSettings t = s;
+    t.rays = rays;
+    t.probe_rays_max = max_rays;
+    auto r = baker::bake(scene, sky, t);
+    EXPECT_TRUE(r.ok()) << r.error().message;
+    return r;
+  };
+  auto adaptive = bake_with(256, 0);
+  auto fixed = bake_with(256, 256);
+  auto truth = bake_with(16384, 16384);
+  ASSERT_TRUE(adaptive.ok() && fixed.ok() && truth.ok());
+  EXPECT_EQ(fixed->report.refined_vertices, 0u);
+  const std::size_t n = truth->data.vertices.size();
+  ASSERT_EQ(adaptive->data.vertices.size(), n);
+  // The ground is the last mesh added; its 4 vertices see the open sky.
+  EXPECT_GT(adaptive->report.refined_vertices, n / 4) << "of " << n;
+  EXPECT_LE(adaptive->report.refined_vertices, n - 4);
+  double err_adaptive = 0.0, err_fixed = 0.0;
+  for (std::size_t v = 0; v < n; ++v) {
+    auto e = [&](const format::BakeData& d) { return d.authoring_vertex[2 * v] + d.authoring_vertex[2 * v + 1]; };
+    err_adaptive += std::abs(e(adaptive->data) - e(truth->data));
+    err_fixed += std::abs(e(fixed->data) - e(truth->data));
+  }
+  EXPECT_LT(err_adaptive, 0.8 * err_fixed) << "adaptive " << err_adaptive << " fixed " << err_fixed;
+}

@@ -139,6 +139,7 @@ int run_bake(const BakeArgs& a) {
     j["invalid_probes"] = r.invalid_probes;
     j["moved_probes"] = r.moved_probes;
     j["refined_probes"] = r.refined_probes;
+    j["refined_vertices"] = r.refined_vertices;
     j["vertices"] = r.vertices;
     j["meshes"] = r.meshes;
     j["meshes_lit_by_probes"] = r.meshes_lit_by_probes;
@@ -179,12 +180,13 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--probes", a->probes, "explicit probe positions (.json or .csv) instead of a grid");
   sub->add_option("--rays", a->rays, "rays per probe and per vertex")->capture_default_str()->check(CLI::Range(1u, 1u << 20));
   sub->add_option("--probe-rays-max", a->probe_rays_max,
-                  "adaptive: a probe whose irradiance is noisier than --probe-noise traces more batches of --rays, "
-                  "up to this many rays (0: 4 x --rays; --rays: off)")
+                  "adaptive: a probe (or vertex) whose irradiance is noisier than --probe-noise traces more batches of "
+                  "--rays, up to this many rays (0: 4 x --rays; --rays: off)")
       ->capture_default_str()
       ->check(CLI::Range(0u, 1u << 22));
   sub->add_option("--probe-noise", a->probe_noise,
-                  "adaptive: target relative standard error of a probe's irradiance (largest of six axes)")
+                  "adaptive: target relative standard error of a probe's irradiance (largest of six axes) and of a "
+                  "vertex's (at its normal)")
       ->capture_default_str()
       ->check(CLI::Range(1e-4f, 1.0f));
   sub->add_option("--bounces", a->bounces, "Lambertian bounces")->capture_default_str()->check(CLI::Range(0u, 64u));

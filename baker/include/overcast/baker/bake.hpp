@@ -73,6 +73,7 @@ struct BakeSettings {
   std::vector<glm::vec3> probes;
   std::uint32_t rays = 256;            ///< primary rays per probe and per vertex
   /// Adaptive probe rays: a valid probe whose irradiance estimate is noisier than `probe_noise`
+  /// (and likewise a vertex, on the irradiance at its normal)
   /// (ProbeNoise::relative_error) gets further batches of `rays` rays, up to this many in all.
   /// 0: 4 x rays; rays: off.
   std::uint32_t probe_rays_max = 0;
@@ -108,6 +109,7 @@ struct BakeReport {
   std::uint64_t invalid_probes = 0;
   std::uint64_t moved_probes = 0;
   std::uint64_t refined_probes = 0;  ///< probes that got more than `rays` rays (adaptive)
+  std::uint64_t refined_vertices = 0;  ///< vertices that got more than `rays` rays (adaptive)
   std::uint64_t vertices = 0;
   std::uint64_t meshes = 0;
   std::uint64_t meshes_lit_by_probes = 0;  ///< format::MeshLighting::kProbes

@@ -73,9 +73,11 @@ class Tracer {
 
   /// Incoming radiance above a surface point with unit normal n (the lower hemisphere is zero
   /// in the result): `rays` stratified directions over the upper hemisphere from p + offset n.
+  /// With `noise`, its axis 0 (+x slot) gathers x_i = 2 pi luminance(L_i) max(0, d_i . n): an
+  /// estimate of the irradiance at n, for ProbeNoise::relative_error (the other axes stay 0).
   codec::Sh3Rgb trace_surface(const glm::vec3& p, const glm::vec3& n, std::uint32_t rays,
                               std::uint32_t bounces, std::uint64_t stream,
-                              std::uint64_t* rays_cast = nullptr) const;
+                              std::uint64_t* rays_cast = nullptr, ProbeNoise* noise = nullptr) const;
 
   /// Irradiance at surface point p with unit normal n (the normal's side): `paths` cosine-weighted
   /// directions from p + offset n (a randomly shifted Fibonacci lattice over the unit square),
