@@ -35,6 +35,8 @@ struct World::Impl final : CellLoader {
   std::optional<format::Container> container;
   std::vector<std::vector<std::byte>> decoded;  // zstd sections, pool memory (fixed bytes)
   std::uint64_t decoded_bytes = 0;
+  Residency residency;
+  bool layout_in_place = true, sh_in_place = true;
   format::ProbeLayoutHeader layout;
   ProbeData probes;
   std::span<const format::MeshEntry> meshes;
@@ -72,6 +74,21 @@ struct World::Impl final : CellLoader {
   }
   void unload(std::uint32_t c) override { index[c].clear(); }
 
+  static int part_of(format::SectionType type) {
+    switch (type) {
+      case format::SectionType::kProbeLayout:
+      case format::SectionType::kProbeSh:
+        return Residency::kProbes;
+      case format::SectionType::kProbeOcclusion:
+        return Residency::kOcclusion;
+      case format::SectionType::kMeshTable:
+      case format::SectionType::kVertexLuminance:
+        return Residency::kVertexLighting;
+      default:
+        return Residency::kOther;
+    }
+  }
+
   // The section's decoded bytes: in place when uncompressed, else decoded into pool memory after
   // checking the budget can hold it. Empty span when absent.
   Result<std::span<const std::byte>> section(format::SectionType type, std::uint64_t budget_left, bool& in_place) {
@@ -92,6 +109,7 @@ struct World::Impl final : CellLoader {
     auto r = container->decode(*s);  // grows with the frame's output, not its declared size
     if (!r) return bad(name, "section '" + sname + "': " + format::to_string(r.error()));
     decoded_bytes += r->size();
+    residency.fixed[part_of(type)] += r->size();
     decoded.push_back(std::move(r.value()));
     return std::span<const std::byte>(decoded.back());
   }
@@ -164,8 +182,10 @@ struct World::Impl final : CellLoader {
     if (auto r = check_layout(container->find(format::SectionType::kProbeLayout)->record_count); !r) return r;
     probes.positions = {reinterpret_cast<const format::ProbePosition*>(lb->data() + sizeof layout), n};
     probes.occlusion_max_distance = layout.occlusion_max_distance;
+    layout_in_place = probes_in_place;
     auto sb = section(format::SectionType::kProbeSh, left, in_place);
     if (!sb) return sb.error();
+    sh_in_place = in_place;
     probes_in_place = probes_in_place && in_place;
     if (auto r = check_records(format::SectionType::kProbeSh, *sb, sizeof(codec::ProbeShRecord), 0); !r) return r;
     if (sb->size() != n * sizeof(codec::ProbeShRecord)) {
@@ -255,6 +275,13 @@ struct World::Impl final : CellLoader {
     }
     // Query bounds from the probes themselves (declared bounds are not trusted for pruning).
     std::vector<CellFootprint> fp(cells.size());
+    residency.cells.assign(cells.size(), {});
+    residency.fixed[Residency::kAtlas] = atlas_bytes;
+    // Mapped bytes every query reads: the layout header and the streaming index (in place).
+    if (layout_in_place) residency.fixed[Residency::kProbes] += sizeof(format::ProbeLayoutHeader);
+    if (const format::SectionInfo* si = container->find(format::SectionType::kStreamingIndex);
+        si && si->compression == format::Compression::kNone)
+      residency.fixed[Residency::kOther] += si->decoded_size;
     for (std::size_t i = 0; i < cells.size(); ++i) {
       Cell& c = cells[i];
       glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
@@ -268,18 +295,24 @@ struct World::Impl final : CellLoader {
       if (lo.x > hi.x) lo = hi = glm::vec3(0.0f);  // no usable probe: a point box, never pruned wrongly
       c.lo = lo;
       c.hi = hi;
-      std::uint64_t bytes = ProbeIndex::bytes_for(c.probe_count);
-      if (probes_in_place) bytes += std::uint64_t{c.probe_count} * (sizeof(format::ProbePosition) + sizeof(codec::ProbeShRecord));
-      if (occlusion_in_place && !probes.occlusion.empty()) bytes += std::uint64_t{c.probe_count} * sizeof(codec::OcclusionRecord);
-      if (meshes_in_place) bytes += std::uint64_t{c.mesh_count} * sizeof(format::MeshEntry);
-      if (vertices_in_place) bytes += c.vertex_count * sizeof(codec::VertexLuminanceRecord);
-      fp[i] = CellFootprint{std::max<std::uint64_t>(bytes, 1), lo, hi};
+      Residency::Cell& rc = residency.cells[i];
+      rc.bytes[Residency::kProbes] = ProbeIndex::bytes_for(c.probe_count);
+      if (layout_in_place) rc.bytes[Residency::kProbes] += std::uint64_t{c.probe_count} * sizeof(format::ProbePosition);
+      if (sh_in_place) rc.bytes[Residency::kProbes] += std::uint64_t{c.probe_count} * sizeof(codec::ProbeShRecord);
+      if (occlusion_in_place && !probes.occlusion.empty())
+        rc.bytes[Residency::kOcclusion] = std::uint64_t{c.probe_count} * sizeof(codec::OcclusionRecord);
+      if (meshes_in_place) rc.bytes[Residency::kVertexLighting] += std::uint64_t{c.mesh_count} * sizeof(format::MeshEntry);
+      if (vertices_in_place) rc.bytes[Residency::kVertexLighting] += c.vertex_count * sizeof(codec::VertexLuminanceRecord);
+      if (Residency::total(rc.bytes) == 0) rc.bytes[Residency::kOther] = 1;
+      rc.bounds_min = lo;
+      rc.bounds_max = hi;
+      fp[i] = CellFootprint{Residency::total(rc.bytes), lo, hi};
     }
     index.resize(cells.size());
     atlas.emplace(options.atlas_blocks);
     StreamingOptions so;
     so.budget_bytes = options.budget_bytes;
-    so.fixed_bytes = atlas_bytes + decoded_bytes;
+    so.fixed_bytes = Residency::total(residency.fixed);
     so.worker_thread = options.worker_thread;
     auto p = StreamingPool::create(std::move(fp), *this, so);
     if (!p) return Error{p.error().code, name + ": " + p.error().message};
@@ -334,6 +367,7 @@ void World::wait_idle() {
 }
 StreamingPool& World::streaming() { return *impl_->pool; }
 const StreamingPool& World::streaming() const { return *impl_->pool; }
+const Residency& World::residency() const { return impl_->residency; }
 std::size_t World::cell_count() const { return impl_->cells.size(); }
 std::size_t World::probe_count() const { return impl_->probes.positions.size(); }
 const format::ProbeLayoutHeader& World::layout() const { return impl_->layout; }

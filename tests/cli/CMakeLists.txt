@@ -13,7 +13,7 @@ target_include_directories(cli_tools_tests PRIVATE ${OVERCAST_TOOLS_DIR})
 file(GLOB CLI_E2E_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_*_test.cpp)
 if(CLI_E2E_SOURCES)
   overcast_add_gtest(NAME cli_e2e_tests SOURCES ${CLI_E2E_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/e2e_support.cpp
-    LIBS overcast::codec overcast::format nlohmann_json::nlohmann_json)
+    LIBS overcast::codec overcast::format overcast::runtime nlohmann_json::nlohmann_json)
   target_include_directories(cli_e2e_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${OVERCAST_TOOLS_DIR})
   add_dependencies(cli_e2e_tests overcast)
 endif()

@@ -2,7 +2,14 @@
 // the record sizes, the worst case and the camera path against closed forms, bad inputs.
 #include <gtest/gtest.h>
 
+#include <random>
+#include <string>
+#include <vector>
+
 #include "e2e_support.hpp"
+#include "overcast/runtime/world.hpp"
+#include "overcast/runtime/atlas.hpp"
+#include "overcast/runtime/probe_index.hpp"
 
 namespace overcast::clitest {
 namespace {
@@ -10,6 +17,11 @@ namespace {
 // 5 cells 10 m apart, 8 probes with occlusion and 2 meshes of 50 vertices each.
 constexpr std::uint32_t kCells = 5, kProbes = 8, kMeshes = 2, kVerts = 50;
 constexpr float kPitch = 10.0f;
+// The runtime's own costs (runtime::World::residency): a kd-tree node per probe of a resident
+// cell, the default atlas (256 objects) for the world's life.
+const std::uint64_t kIndexPerProbe = runtime::ProbeIndex::bytes_for(1);
+const std::uint64_t kAtlas = runtime::VolumeAtlas::bytes_for(256);
+RowBytes row() { return row_bytes(kCells, kProbes, kMeshes, kVerts, true, kIndexPerProbe, kAtlas); }
 
 std::string write_row(const std::string& dir) {
   const std::string path = dir + "row.ovc";
@@ -21,7 +33,7 @@ std::string write_row(const std::string& dir) {
 TEST(CliAuditE2E, FitsWithJsonFields) {
   const auto dir = scratch_dir("audit_fits");
   const auto ovc = write_row(dir);
-  const auto b = row_bytes(kCells, kProbes, kMeshes, kVerts, true);
+  const auto b = row();
   auto r = run_overcast("audit " + quote(ovc) + " --budget 48MiB --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = r.json();
@@ -29,10 +41,10 @@ TEST(CliAuditE2E, FitsWithJsonFields) {
   EXPECT_EQ(j["budget_bytes"], 48u << 20);
   EXPECT_EQ(j["total_bytes"], b.total);
   EXPECT_EQ(j["peak_resident_bytes"], b.total);  // no radius: all resident
-  EXPECT_EQ(j["categories"]["probes"]["bytes"], 64u + kCells * kProbes * 40u);
+  EXPECT_EQ(j["categories"]["probes"]["bytes"], 64u + kCells * kProbes * (40u + kIndexPerProbe));
   EXPECT_EQ(j["categories"]["occlusion"]["bytes"], kCells * kProbes * 8u);
   EXPECT_EQ(j["categories"]["vertex_lighting"]["bytes"], kCells * kMeshes * (32u + kVerts * 4u));
-  EXPECT_EQ(j["categories"]["atlas"]["bytes"], 0u);
+  EXPECT_EQ(j["categories"]["atlas"]["bytes"], kAtlas);
   EXPECT_EQ(j["file_bytes"], file_size(ovc));
   ASSERT_EQ(j["cells"].size(), kCells);
   EXPECT_EQ(j["cells"][3]["bytes"]["total"], b.per_cell);
@@ -47,7 +59,7 @@ TEST(CliAuditE2E, FitsWithJsonFields) {
 TEST(CliAuditE2E, OverBudgetNamesEachOverage) {
   const auto dir = scratch_dir("audit_over");
   const auto ovc = write_row(dir);
-  const auto b = row_bytes(kCells, kProbes, kMeshes, kVerts, true);
+  const auto b = row();
   write_text(dir + "budget.json", R"({"probes": 100, "occlusion": "1KiB", "vertex_lighting": 10, "total": "1MiB"})");
   auto r = run_overcast("audit " + quote(ovc) + " --budget " + quote(dir + "budget.json") + " --json --svg " +
                         quote(dir + "chart.svg"));
@@ -64,7 +76,7 @@ TEST(CliAuditE2E, OverBudgetNamesEachOverage) {
   EXPECT_EQ(j["total_bytes"], b.total);
   const std::string svg = read_text(dir + "chart.svg");
   EXPECT_NE(svg.find("<svg"), std::string::npos);
-  EXPECT_NE(svg.find("data-category=\"probes\" data-bytes=\"" + std::to_string(64 + kCells * kProbes * 40) + "\""),
+  EXPECT_NE(svg.find("data-category=\"probes\" data-bytes=\"" + std::to_string(64 + kCells * kProbes * (40 + kIndexPerProbe)) + "\""),
             std::string::npos);
 
   // Total-only byte budget one byte short.
@@ -80,7 +92,7 @@ TEST(CliAuditE2E, OverBudgetNamesEachOverage) {
 TEST(CliAuditE2E, WorstCaseOverCameraPositions) {
   const auto dir = scratch_dir("audit_radius");
   const auto ovc = write_row(dir);
-  const auto b = row_bytes(kCells, kProbes, kMeshes, kVerts, true);
+  const auto b = row();
   struct Case { float radius; std::uint64_t cells; };
   for (const Case c : {Case{0.5f, 1}, Case{4.0f, 1}, Case{5.0f, 2}, Case{9.0f, 2}, Case{10.0f, 3}}) {
     auto r = run_overcast("audit " + quote(ovc) + " --budget ps4 --json --radius " + std::to_string(c.radius));
@@ -94,7 +106,7 @@ TEST(CliAuditE2E, WorstCaseOverCameraPositions) {
 TEST(CliAuditE2E, CameraPathThroughTheStreamingPool) {
   const auto dir = scratch_dir("audit_path");
   const auto ovc = write_row(dir);
-  const auto b = row_bytes(kCells, kProbes, kMeshes, kVerts, true);
+  const auto b = row();
   // Frames: inside cell 0; midway between cells 1 and 2 (4.5 m from each box); far away.
   write_text(dir + "path.csv", "x,y,z\n0.5,0.5,0.5\n15.5,0.5,0.5\n500,0,0\n");
   auto r = run_overcast("audit " + quote(ovc) + " --budget ps4 --json --radius 5 --camera-path " + quote(dir + "path.csv") +
@@ -116,6 +128,51 @@ TEST(CliAuditE2E, CameraPathThroughTheStreamingPool) {
                              " --budget " + std::to_string(b.fixed + b.per_cell + 10));
   ASSERT_EQ(capped.exit_code, 3) << capped.err;
   EXPECT_EQ(capped.json()["streaming"]["dropped_cell_frames_at_budget"], 1);
+}
+
+// One accounting (issue 12): for camera paths, the audit's per-frame and peak resident bytes are
+// the bytes the runtime's own World streaming pool holds on the same path, to the byte, for a
+// file used in place and for one whose records are zstd-compressed (decoded at open, fixed).
+TEST(CliAuditE2E, CameraPathPeakEqualsTheRuntimePoolsOwn) {
+  const auto dir = scratch_dir("audit_equals_runtime");
+  const auto data = row_of_cells(kCells, kPitch, kProbes, kMeshes, kVerts, true);
+  for (const bool compress : {false, true}) {
+    SCOPED_TRACE(compress ? "zstd records" : "in place");
+    const std::string ovc = dir + (compress ? "z.ovc" : "p.ovc");
+    format::BakeWriteOptions wo;
+    wo.compress_records = compress;
+    ASSERT_TRUE(format::write_bake_file(ovc, data, wo).ok());
+    std::mt19937 rng(compress ? 5 : 4);
+    std::uniform_real_distribution<float> x(-10.0f, kCells * kPitch + 10.0f), yz(-3.0f, 3.0f);
+    std::vector<glm::vec3> path(60);
+    std::string csv = "x,y,z\n";
+    for (auto& p : path) {
+      p = {x(rng), yz(rng), yz(rng)};
+      csv += std::to_string(p.x) + "," + std::to_string(p.y) + "," + std::to_string(p.z) + "\n";
+    }
+    write_text(dir + "path.csv", csv);
+    for (const float radius : {3.0f, 7.5f, 14.0f}) {
+      runtime::WorldOptions o;
+      o.worker_thread = false;
+      auto world = runtime::World::open(ovc, o);
+      ASSERT_TRUE(world.ok()) << world.error().message;
+      std::vector<std::uint64_t> frames;
+      for (const auto& p : path) {
+        (*world)->update(p, radius);
+        (*world)->wait_idle();
+        frames.push_back((*world)->streaming().stats().resident_bytes);
+      }
+      auto r = run_overcast("audit " + quote(ovc) + " --budget ps4 --json --radius " + std::to_string(radius) + " --camera-path " +
+                            quote(dir + "path.csv"));
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      const auto j = r.json();
+      ASSERT_EQ(j["streaming"]["resident_bytes_per_frame"].size(), frames.size());
+      for (std::size_t f = 0; f < frames.size(); ++f)
+        EXPECT_EQ(j["streaming"]["resident_bytes_per_frame"][f], frames[f]) << "radius " << radius << " frame " << f;
+      EXPECT_EQ(j["peak_resident_bytes"], (*world)->streaming().stats().peak_bytes) << "radius " << radius;
+      EXPECT_EQ(j["streaming"]["pool_peak_bytes"], (*world)->streaming().stats().peak_bytes) << "radius " << radius;
+    }
+  }
 }
 
 TEST(CliAuditE2E, BadInputsExitTwoWithAClearMessageAndNoOutput) {

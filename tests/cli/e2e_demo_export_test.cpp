@@ -6,6 +6,8 @@
 #include <filesystem>
 
 #include "e2e_support.hpp"
+#include "overcast/runtime/atlas.hpp"
+#include "overcast/runtime/probe_index.hpp"
 #include "overcast/codec/vertex_luminance.hpp"
 
 namespace overcast::clitest {
@@ -39,13 +41,15 @@ TEST_F(CliDemoExportE2E, DemoBakesAuditsAndChecksTheDarkRoom) {
   EXPECT_GT(j["bake"]["probes"].get<int>(), 100);
   EXPECT_GT(j["bake"]["vertices"].get<int>(), 100);
   EXPECT_EQ(j["audit"]["fits"], true);
-  // The audit's total is the file's resident sections, counted here from the records.
+  // The audit's total is what the runtime holds with everything loaded, counted here from the
+  // records: the sections, a kd-tree node per probe and the default atlas.
   auto c = format::Container::open(out + "demo.ovc");
   ASSERT_TRUE(c.ok());
   auto bake = format::read_bake(*c);
   ASSERT_TRUE(bake.ok());
   const std::uint64_t expect = 64 + bake->probes.size() * (16 + 24) + bake->occlusion.size() * 8 +
-                               bake->meshes.size() * 32 + bake->vertices.size() * 4 + 32 + bake->cells.size() * 72;
+                               bake->meshes.size() * 32 + bake->vertices.size() * 4 + 32 + bake->cells.size() * 72 +
+                               runtime::ProbeIndex::bytes_for(bake->probes.size()) + runtime::VolumeAtlas::bytes_for(256);
   EXPECT_EQ(j["audit"]["total_bytes"], expect);
   // The dark room: probes must not put more light at its back than path tracing finds there by
   // a wide margin, and occlusion must not make it brighter.

@@ -124,11 +124,12 @@ format::BakeData row_of_cells(std::uint32_t cells, float pitch, std::uint32_t pr
 }
 
 RowBytes row_bytes(std::uint32_t cells, std::uint32_t probes_per_cell, std::uint32_t meshes_per_cell,
-                   std::uint32_t vertices_per_mesh, bool occlusion) {
+                   std::uint32_t vertices_per_mesh, bool occlusion, std::uint64_t index_bytes_per_probe,
+                   std::uint64_t atlas_bytes) {
   RowBytes b;
-  b.per_cell = std::uint64_t{probes_per_cell} * (16 + 24 + (occlusion ? 8 : 0)) + std::uint64_t{meshes_per_cell} * 32 +
-               std::uint64_t{meshes_per_cell} * vertices_per_mesh * 4;
-  b.fixed = 64 + 32 + std::uint64_t{cells} * 72;
+  b.per_cell = std::uint64_t{probes_per_cell} * (16 + 24 + (occlusion ? 8 : 0) + index_bytes_per_probe) +
+               std::uint64_t{meshes_per_cell} * 32 + std::uint64_t{meshes_per_cell} * vertices_per_mesh * 4;
+  b.fixed = 64 + 32 + std::uint64_t{cells} * 72 + atlas_bytes;
   b.total = b.fixed + cells * b.per_cell;
   return b;
 }

@@ -35,14 +35,17 @@ std::uint64_t file_size(const std::string& path);
 format::BakeData row_of_cells(std::uint32_t cells, float pitch, std::uint32_t probes_per_cell,
                               std::uint32_t meshes_per_cell, std::uint32_t vertices_per_mesh, bool occlusion);
 
-/// Resident bytes of row_of_cells, from the record sizes of spec/budgets.md.
+/// Resident bytes of row_of_cells, from the record sizes of spec/budgets.md, with the runtime's
+/// probe index (`index_bytes_per_probe` per probe of a resident cell) and atlas (`atlas_bytes`,
+/// fixed).
 struct RowBytes {
   std::uint64_t per_cell = 0;
-  std::uint64_t fixed = 0;  ///< layout header + streaming index
+  std::uint64_t fixed = 0;  ///< layout header + streaming index + atlas
   std::uint64_t total = 0;
 };
 RowBytes row_bytes(std::uint32_t cells, std::uint32_t probes_per_cell, std::uint32_t meshes_per_cell,
-                   std::uint32_t vertices_per_mesh, bool occlusion);
+                   std::uint32_t vertices_per_mesh, bool occlusion, std::uint64_t index_bytes_per_probe = 0,
+                   std::uint64_t atlas_bytes = 0);
 
 std::string quote(const std::string& s);
 

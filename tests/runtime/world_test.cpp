@@ -166,8 +166,27 @@ TEST(World, UncompressedSectionsAreUsedInPlaceAndZstdOnesDecodedIntoTheBudget) {
   const auto pos = w->probes().positions;
   EXPECT_GE(reinterpret_cast<const std::byte*>(pos.data()), plain.data());
   EXPECT_LE(reinterpret_cast<const std::byte*>(pos.data() + pos.size()), plain.data() + plain.size());
-  EXPECT_EQ(w->streaming().stats().fixed_bytes, rt::VolumeAtlas::bytes_for(256));
   EXPECT_GT(w->cell_count(), 4u);
+  // Fixed: the atlas, and the mapped layout header and streaming index (32 B + 72 B per cell)
+  // every query reads (spec/container.md 5.1); the residency says the same, by part.
+  const std::uint64_t index_bytes = 32 + 72 * w->cell_count();
+  EXPECT_EQ(w->streaming().stats().fixed_bytes, rt::VolumeAtlas::bytes_for(256) + 64 + index_bytes);
+  const rt::Residency& res = w->residency();
+  EXPECT_EQ(rt::Residency::total(res.fixed), w->streaming().stats().fixed_bytes);
+  EXPECT_EQ(res.fixed[rt::Residency::kAtlas], rt::VolumeAtlas::bytes_for(256));
+  EXPECT_EQ(res.fixed[rt::Residency::kOther], index_bytes);
+  // Each cell: its probes' kd-tree, positions and SH (no occlusion section here), in place.
+  ASSERT_EQ(res.cells.size(), w->cell_count());
+  std::uint64_t probes_seen = 0;
+  for (std::uint32_t c = 0; c < w->cell_count(); ++c) {
+    const auto& rc = res.cells[c];
+    EXPECT_EQ(rt::Residency::total(rc.bytes), w->streaming().footprint(c).bytes) << c;
+    const std::uint64_t n = (rc.bytes[rt::Residency::kProbes] - 0) / (16 + 24 + rt::ProbeIndex::bytes_for(1));
+    EXPECT_EQ(rc.bytes[rt::Residency::kProbes], n * (16 + 24) + rt::ProbeIndex::bytes_for(n)) << c;
+    EXPECT_EQ(rc.bytes[rt::Residency::kOcclusion], 0u);
+    probes_seen += n;
+  }
+  EXPECT_EQ(probes_seen, 500u);
 
   const auto packed = make_container(probes, 16.0f, 4.0f, false, true);
   auto wz = open_all(packed);

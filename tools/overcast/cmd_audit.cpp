@@ -14,6 +14,7 @@
 #include "cli_common.hpp"
 #include "overcast/format/container.hpp"
 #include "overcast/format/lighting.hpp"
+#include "overcast/runtime/world.hpp"
 #include "tools_audit.hpp"
 #include "tools_budget.hpp"
 #include "tools_replay.hpp"
@@ -34,6 +35,7 @@ struct AuditArgs {
   std::string svg;
   bool json = false;
   std::size_t cells_shown = 10;
+  std::uint32_t atlas_blocks = runtime::WorldOptions{}.atlas_blocks;
 };
 
 constexpr int kTotal = static_cast<int>(Category::kTotal);
@@ -92,13 +94,9 @@ int run_audit(const AuditArgs& args) {
     print_error(cmd, args.file + ": " + format::to_string(bake.error()));
     return kExitBadInput;
   }
-  tools::AuditInput input;
-  input.sections.assign(container->sections().begin(), container->sections().end());
-  input.streaming = bake->streaming;
-  input.cells = bake->cells;
-  auto acc = tools::account(input);
+  auto acc = tools::audit_file(args.file, *container, *bake, args.atlas_blocks);
   if (!acc) {
-    print_error(cmd, args.file + ": " + acc.error().message);
+    print_error(cmd, acc.error().message);
     return kExitBadInput;
   }
 
@@ -220,7 +218,7 @@ int run_audit(const AuditArgs& args) {
     } else {
       std::printf("peak: everything resident (no --radius or --camera-path)\n");
     }
-    std::printf("\n%-16s %12s %14s %12s  %s\n", "category", "in file", "peak resident", "budget", "");
+    std::printf("\n%-16s %12s %14s %12s  %s\n", "category", "all loaded", "peak resident", "budget", "");
     for (int k = 0; k < kCategoryCount; ++k) {
       const auto c = static_cast<Category>(k);
       const auto& lim = (*budget)[c];
@@ -268,6 +266,10 @@ void register_audit(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--radius", args->radius, "Streaming radius in metres (default with a camera path: 2 cells)");
   sub->add_option("--svg", args->svg, "Write a bar chart and resident-bytes plot to this SVG file");
   sub->add_option("--cells", args->cells_shown, "Streaming cells listed in the table (default 10)");
+  sub->add_option("--atlas-blocks", args->atlas_blocks,
+                  "Volumetric atlas capacity the engine opens the world with (objects; counted as 'atlas')")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 1u << 20));
   sub->add_flag("--json", args->json, "Print a JSON report instead of the table");
   sub->callback([args, &ctx] { ctx.exit_code = run_audit(*args); });
 }

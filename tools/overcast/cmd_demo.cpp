@@ -114,11 +114,7 @@ int run_demo(const DemoArgs& a) {
     print_error(kCmd, ovc + ": " + format::to_string(container.error()));
     return kExitFailure;
   }
-  tools::AuditInput input;
-  input.sections.assign(container->sections().begin(), container->sections().end());
-  input.streaming = bake->data.streaming;
-  input.cells = bake->data.cells;
-  auto acc = tools::account(input);
+  auto acc = tools::audit_file(ovc, *container, bake->data, runtime::WorldOptions{}.atlas_blocks);
   if (!acc) {
     print_error(kCmd, "audit: " + acc.error().message);
     return kExitFailure;

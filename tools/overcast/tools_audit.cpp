@@ -300,4 +300,53 @@ std::vector<Overage> overages(const CategoryBytes& peak, const Budget& budget) {
   return out;
 }
 
+format::Result<void> apply_residency(Accounting& a, const runtime::Residency& r) {
+  if (a.cells.empty() && r.cells.size() == 1) {
+    a.cells.emplace_back();  // no streaming index: the runtime streams the file as one cell
+  }
+  if (a.cells.size() != r.cells.size()) {
+    return Error{ErrorCode::kInvalidArgument, 0, "the runtime sees " + std::to_string(r.cells.size()) +
+                 " streaming cells, the streaming index " + std::to_string(a.cells.size())};
+  }
+  auto to_categories = [](const runtime::Residency::Bytes& b) {
+    CategoryBytes c{};
+    c[idx(Category::kProbes)] = b[runtime::Residency::kProbes];
+    c[idx(Category::kOcclusion)] = b[runtime::Residency::kOcclusion];
+    c[idx(Category::kVertexLighting)] = b[runtime::Residency::kVertexLighting];
+    c[idx(Category::kAtlas)] = b[runtime::Residency::kAtlas];
+    c[idx(Category::kTotal)] = runtime::Residency::total(b);  // kOther counts in the total only
+    return c;
+  };
+  a.always_resident = to_categories(r.fixed);
+  a.resident_total = a.always_resident;
+  for (std::size_t i = 0; i < a.cells.size(); ++i) {
+    a.cells[i].bytes = to_categories(r.cells[i].bytes);
+    a.cells[i].bounds_min = r.cells[i].bounds_min;
+    a.cells[i].bounds_max = r.cells[i].bounds_max;
+    for (int k = 0; k < kCategoryCount; ++k) a.resident_total[k] += a.cells[i].bytes[k];
+  }
+  return {};
+}
+
+format::Result<Accounting> audit_file(const std::string& path, const format::Container& container,
+                                      const format::BakeData& bake, std::uint32_t atlas_blocks) {
+  AuditInput input;
+  input.sections.assign(container.sections().begin(), container.sections().end());
+  input.streaming = bake.streaming;
+  input.cells = bake.cells;
+  auto acc = account(input);
+  if (!acc) return Error{acc.error().code, acc.error().offset, path + ": " + acc.error().message};
+  // What the runtime holds: the file opened as an engine opens it (its probe index, atlas and
+  // decoded sections included), so the audit counts the bytes the streaming pool enforces.
+  runtime::WorldOptions wo;
+  wo.atlas_blocks = atlas_blocks;
+  wo.worker_thread = false;
+  auto world = runtime::World::open(path, wo);
+  if (!world) return Error{ErrorCode::kBadSectionContent, 0, world.error().message};
+  if (auto ok = apply_residency(*acc, (*world)->residency()); !ok) {
+    return Error{ok.error().code, 0, path + ": " + ok.error().message};
+  }
+  return acc;
+}
+
 }  // namespace overcast::tools

@@ -15,6 +15,7 @@
 
 #include "overcast/format/container.hpp"
 #include "overcast/format/lighting.hpp"
+#include "overcast/runtime/world.hpp"
 #include "tools_budget.hpp"
 
 namespace overcast::tools {
@@ -77,6 +78,19 @@ float distance_to_box(const glm::vec3& p, const glm::vec3& lo, const glm::vec3& 
 /// Resident bytes with the camera at p: always-resident bytes plus every cell whose bounds lie
 /// within `radius` metres of p (spec/budgets.md, "Streaming model").
 CategoryBytes resident_at(const Accounting& a, const glm::vec3& p, float radius);
+
+/// Replaces the resident figures of `a` (resident_total, always_resident, every cell's bytes and
+/// bounds) by what the runtime holds for the same file (runtime::World::residency: the probe
+/// index, the atlas, decoded sections; spec/budgets.md), so the audit and the streaming pool
+/// count the same bytes. A file without streaming cells gets the runtime's one cell.
+/// kInvalidArgument when the cell counts disagree.
+format::Result<void> apply_residency(Accounting& a, const runtime::Residency& r);
+
+/// The audit of a file, for `audit` and `demo` alike: account() over its section table and
+/// streaming index, then apply_residency() with the runtime's World opened on `path` (no worker
+/// thread, `atlas_blocks` objects). Errors name the file.
+format::Result<Accounting> audit_file(const std::string& path, const format::Container& container,
+                                      const format::BakeData& bake, std::uint32_t atlas_blocks);
 
 /// The worst case over every camera position. Positions are sampled on a grid of step `step`
 /// covering every cell's bounds grown by the radius; `achieved` is the largest resident set seen

@@ -18,11 +18,13 @@
 // once between two non-const calls. The pool's worker builds cell indices in the background.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -34,6 +36,32 @@
 #include "overcast/runtime/streaming.hpp"
 
 namespace overcast::runtime {
+
+/// What a World holds, by part: the one accounting its streaming pool enforces and `overcast
+/// audit` reports (spec/budgets.md, "What is counted").
+///  - fixed, held from open to close: the atlas (VolumeAtlas::bytes_for(atlas_blocks)), every
+///    zstd section decoded at open (by the part of its section), and the mapped bytes every query
+///    reads (the probe layout header, the streaming index, in place);
+///  - per cell, while resident: its probe index (ProbeIndex::bytes_for) and the in-place records
+///    of its probes (16 B position, 24 B SH, 8 B occlusion), meshes (32 B) and vertices (4 B) that
+///    its load touches; a cell holding nothing costs 1 byte (kOther), so the pool tracks it.
+/// The pool's fixed_bytes is total(fixed) and cell i's footprint total(cells[i].bytes).
+/// Not counted: the World's bookkeeping per cell (about 100 bytes) and the file's other pages.
+struct Residency {
+  enum Part : int { kProbes = 0, kOcclusion = 1, kVertexLighting = 2, kAtlas = 3, kOther = 4, kPartCount = 5 };
+  using Bytes = std::array<std::uint64_t, kPartCount>;
+  struct Cell {
+    Bytes bytes{};
+    glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};  ///< of its probes: what the pool measures distance to
+  };
+  Bytes fixed{};
+  std::vector<Cell> cells;
+  static std::uint64_t total(const Bytes& b) {
+    std::uint64_t t = 0;
+    for (std::uint64_t x : b) t += x;
+    return t;
+  }
+};
 
 struct WorldOptions {
   std::uint64_t budget_bytes = std::numeric_limits<std::uint64_t>::max();
@@ -70,6 +98,8 @@ class World {
   void wait_idle();
   StreamingPool& streaming();
   const StreamingPool& streaming() const;
+  /// The bytes the pool accounts, by part (fixed at open).
+  const Residency& residency() const;
   std::size_t cell_count() const;
   std::size_t probe_count() const;
   /// The container's probe layout header (grid spacing, origin, dims; checked at open).
