@@ -163,6 +163,24 @@ struct StreamingPool::Impl {
   // Evicts resident cells outside the target, cancels loads outside it, then queues target cells
   // in order while they fit.
   void reconcile() {
+    evict_and_cancel();
+    std::vector<std::uint32_t> to_queue;
+    for (std::uint32_t i : target_order) {
+      if (state[i] != CellState::kAbsent) continue;
+      if (reserved > options.budget_bytes || cells[i].bytes > options.budget_bytes - reserved) break;  // wait for cancelled loads to drain
+      account(true, i);
+      state[i] = CellState::kLoading;
+      ++stats.loading_cells;
+      to_queue.push_back(i);
+    }
+    if (!to_queue.empty()) {
+      std::lock_guard<std::mutex> lock(mu);
+      for (std::uint32_t i : to_queue) queue.push_back(i);
+      work_cv.notify_one();
+    }
+  }
+
+  void evict_and_cancel() {
     for (std::uint32_t i = 0; i < cells.size(); ++i) {
       if (target[i]) continue;
       if (state[i] == CellState::kResident) {
@@ -173,25 +191,9 @@ struct StreamingPool::Impl {
         account(false, i);
       }
     }
-    std::vector<std::uint32_t> to_queue;
-    {
-      std::lock_guard<std::mutex> lock(mu);
-      for (std::uint32_t i = 0; i < cells.size(); ++i) {
-        if (state[i] == CellState::kLoading) cancel[i] = target[i] ? 0 : 1;
-      }
-    }
-    for (std::uint32_t i : target_order) {
-      if (state[i] != CellState::kAbsent) continue;
-      if (cells[i].bytes > options.budget_bytes - reserved) break;  // wait for cancelled loads to drain
-      account(true, i);
-      state[i] = CellState::kLoading;
-      ++stats.loading_cells;
-      to_queue.push_back(i);
-    }
-    if (!to_queue.empty()) {
-      std::lock_guard<std::mutex> lock(mu);
-      for (std::uint32_t i : to_queue) queue.push_back(i);
-      work_cv.notify_one();
+    std::lock_guard<std::mutex> lock(mu);
+    for (std::uint32_t i = 0; i < cells.size(); ++i) {
+      if (state[i] == CellState::kLoading) cancel[i] = target[i] ? 0 : 1;
     }
   }
 
@@ -323,6 +325,38 @@ Result<void> StreamingPool::pin(std::uint32_t cell) {
   m.pinned[cell] = 1;
   m.stats.pinned_bytes += m.cells[cell].bytes;
   m.process_completions();
+  m.compute_target();
+  m.step();
+  return {};
+}
+
+Result<void> StreamingPool::set_budget(std::uint64_t budget) {
+  Impl& m = *impl_;
+  if (m.options.fixed_bytes > budget || m.stats.pinned_bytes > budget - m.options.fixed_bytes) {
+    return Error{Errc::kOverBudget, "streaming pool: a budget of " + std::to_string(budget) +
+                                        " bytes cannot hold the fixed and pinned " +
+                                        std::to_string(m.options.fixed_bytes + m.stats.pinned_bytes) + " bytes"};
+  }
+  m.process_completions();
+  if (budget < m.options.budget_bytes) {
+    // The target under the new budget; the old one still caps every event until the
+    // reservations fit the new one.
+    const std::uint64_t old = m.options.budget_bytes;
+    m.options.budget_bytes = budget;
+    m.compute_target();
+    m.options.budget_bytes = old;
+    m.evict_and_cancel();
+    while (m.reserved > budget) {
+      if (!m.options.worker_thread) {
+        m.run_inline();
+      } else {
+        std::unique_lock<std::mutex> lock(m.mu);
+        m.done_cv.wait(lock, [&] { return !m.done.empty(); });
+      }
+      m.process_completions();
+    }
+  }
+  m.options.budget_bytes = budget;
   m.compute_target();
   m.step();
   return {};

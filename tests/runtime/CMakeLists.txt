@@ -12,3 +12,8 @@ overcast_add_gtest(NAME runtime_sample_cli_tests SOURCES sample_cli_test.cpp
 add_dependencies(runtime_sample_cli_tests overcast)
 # Occlusion on a box baked by overcast::baker.
 overcast_add_gtest(NAME runtime_baked_tests SOURCES baked_box_test.cpp LIBS overcast::runtime overcast::baker)
+# Soak of the streaming pool: 20 000 adversarial moves in the default suite and under TSan,
+# 1 000 000 with label long.
+overcast_add_gtest(NAME runtime_soak_tests SOURCES streaming_soak_test.cpp LIBS overcast::runtime LABELS unit tsan)
+overcast_add_gtest(NAME runtime_soak_long_tests SOURCES streaming_soak_test.cpp LIBS overcast::runtime LABELS long)
+target_compile_definitions(runtime_soak_long_tests PRIVATE OVERCAST_SOAK_MOVES=1000000)

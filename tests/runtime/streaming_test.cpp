@@ -361,3 +361,49 @@ TEST(StreamingPool, InlineModeLoadsOnCallerThread) {
   EXPECT_EQ(want.size(), 5u);
   EXPECT_EQ((*pool)->resident_cells(), want);
 }
+
+namespace {
+
+// set_budget against the model: lowering it evicts down to the model's target under the new
+// budget (the reservations fit before it returns), raising it loads back; a budget below fixed +
+// pinned is refused and changes nothing.
+TEST(StreamingPool, SetBudgetFollowsTheModelBothWays) {
+  std::mt19937 rng(31);
+  Grid g = make_grid(6, 6, rng, 100, 900);
+  const std::uint64_t fixed = 250;
+  std::uint64_t all = 0;
+  for (auto c : g.costs) all += c;
+  for (const bool worker : {false, true}) {
+    SCOPED_TRACE(worker ? "worker thread" : "inline");
+    AuditingLoader loader(g.costs, fixed + all, fixed);
+    rt::StreamingOptions o;
+    o.fixed_bytes = fixed;
+    o.budget_bytes = fixed + all;
+    o.worker_thread = worker;
+    auto pool = rt::StreamingPool::create(g.cells, loader, o);
+    ASSERT_TRUE(pool.ok());
+    BudgetAudit audit;
+    (*pool)->set_accounting_hook(audit.hook());
+    ASSERT_TRUE((*pool)->pin(7).ok());
+    const glm::vec3 cam(40.0f, 2.0f, 40.0f);
+    const auto prio = camera_priorities(g, cam, 60.0f);
+    (*pool)->update(cam, 60.0f);
+    (*pool)->wait_idle();
+    for (const std::uint64_t budget : {fixed + all / 2, fixed + all / 5, fixed + all, fixed + all / 3}) {
+      ASSERT_TRUE((*pool)->set_budget(budget).ok());
+      EXPECT_LE((*pool)->stats().resident_bytes, budget);  // already when it returns
+      (*pool)->wait_idle();
+      EXPECT_EQ((*pool)->resident_cells(), model_target(prio, g.costs, {7}, budget, fixed)) << budget;
+    }
+    const auto before = (*pool)->resident_cells();
+    auto refused = (*pool)->set_budget(fixed + g.costs[7] - 1);
+    ASSERT_FALSE(refused.ok());
+    EXPECT_EQ(refused.error().code, rt::Errc::kOverBudget);
+    EXPECT_EQ((*pool)->stats().budget_bytes, fixed + all / 3);
+    EXPECT_EQ((*pool)->resident_cells(), before);
+    EXPECT_EQ(audit.violations, 0u);
+    EXPECT_GT(audit.events, 10u);
+  }
+}
+
+}  // namespace

@@ -116,6 +116,13 @@ class StreamingPool {
   /// Wants every cell (priority = index): tools that need the whole file resident.
   void update_all();
 
+  /// Changes the budget. Raising it queues what now fits. Lowering it recomputes the target under
+  /// the new budget, evicts and cancels what falls outside, and returns once the reservations fit
+  /// it (it waits for cancelled loads already running, at most one load per cell): the old budget
+  /// caps every accounting event until then, the new one every event after. kOverBudget (nothing
+  /// changed) when fixed + pinned bytes exceed `budget_bytes`.
+  Result<void> set_budget(std::uint64_t budget_bytes);
+
   /// Keeps `cell` in every target set until unpin(). kOverBudget (and nothing pinned) when
   /// fixed + pinned + this footprint would exceed the budget.
   Result<void> pin(std::uint32_t cell);
