@@ -15,6 +15,8 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
+#include "bake_plan.hpp"
+#include "overcast/baker/estimate.hpp"
 #include "overcast/baker/tracer.hpp"
 #include "overcast/codec/occlusion.hpp"
 #include "overcast/codec/probe_record.hpp"
@@ -48,18 +50,9 @@ struct Cell {
   std::vector<std::uint32_t> meshes;
 };
 
-glm::ivec3 cell_of(const glm::vec3& p, const glm::vec3& origin, float size) {
-  const glm::vec3 c = glm::floor((p - origin) / size);
-  return glm::ivec3(static_cast<int>(c.x), static_cast<int>(c.y), static_cast<int>(c.z));
-}
-
-struct CoordLess {
-  bool operator()(const glm::ivec3& a, const glm::ivec3& b) const {
-    if (a.z != b.z) return a.z < b.z;
-    if (a.y != b.y) return a.y < b.y;
-    return a.x < b.x;
-  }
-};
+using detail::cell_of;
+using detail::CoordLess;
+using detail::kBuriedTestRays;
 
 std::string hex64(std::uint64_t v) {
   char buf[17];
@@ -67,7 +60,9 @@ std::string hex64(std::uint64_t v) {
   return buf;
 }
 
-std::string metadata_json(const Scene& scene, const Sky& sky, const BakeSettings& s, float occlusion_max, bool grid) {
+}  // namespace
+
+std::string detail::metadata_json(const Scene& scene, const Sky& sky, const BakeSettings& s, float occlusion_max, bool grid) {
   nlohmann::ordered_json j;
   j["tool"] = "overcast";
   j["tool_version"] = kToolVersion;
@@ -88,7 +83,7 @@ std::string metadata_json(const Scene& scene, const Sky& sky, const BakeSettings
                     s.bounds->second.x, s.bounds->second.y, s.bounds->second.z};
   }
   st["rays"] = s.rays;
-  st["probe_rays_max"] = s.probe_rays_max == 0 ? 4ull * s.rays : s.probe_rays_max;
+  st["probe_rays_max"] = detail::probe_rays_max(s);
   st["probe_noise"] = s.probe_noise;
   st["bounces"] = s.bounces;
   st["occlusion_rays"] = s.occlusion_rays;
@@ -105,6 +100,8 @@ std::string metadata_json(const Scene& scene, const Sky& sky, const BakeSettings
   j["settings"] = st;
   return j.dump(2);
 }
+
+namespace {
 
 /// Fraction of the hits of `rays` hemisphere rays from p (normal n) that meet back faces: a
 /// vertex whose sample point lies inside other geometry (a floor corner under a wall) sees the
@@ -126,15 +123,11 @@ float back_face_fraction(const Tracer& tr, const glm::vec3& p, const glm::vec3& 
   return hits ? static_cast<float>(back) / static_cast<float>(hits) : 0.0f;
 }
 
-/// Rays of the buried-point test of vertex samples and mesh test points (lighting.md 8.1, 10).
-constexpr std::uint32_t kBuriedTestRays = 32;
-
 bool buried(const ProbeTrace& t, float threshold) { return t.hit_fraction > 0.0f && t.back_face_fraction > threshold; }
 
 }  // namespace
 
-Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& s, const BakeProgress& progress) {
-  const double t_start = now_seconds();
+Result<void> detail::check_settings(const BakeSettings& s) {
   if (!(s.spacing > 0.0f) || !std::isfinite(s.spacing)) return bad_setting("spacing must be a positive number of metres");
   if (s.probe_rays_max != 0 && s.probe_rays_max < s.rays) return bad_setting("probe_rays_max must be 0 or at least rays");
   if (!(s.probe_noise > 0.0f) || !std::isfinite(s.probe_noise)) return bad_setting("probe_noise must be a positive number");
@@ -145,7 +138,101 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
   for (std::size_t i = 0; i < s.probes.size(); ++i) {
     if (!finite(s.probes[i])) return bad_setting("probe " + std::to_string(i) + " has a non-finite position");
   }
-  const unsigned threads = s.threads > 0 ? s.threads : std::max(1u, std::thread::hardware_concurrency());
+  if (!s.probes.empty() && s.probes.size() > s.max_probes) return bad_setting("more explicit probes than max_probes");
+  return {};
+}
+
+unsigned detail::bake_threads(const BakeSettings& s) {
+  return s.threads > 0 ? s.threads : std::max(1u, std::thread::hardware_concurrency());
+}
+
+Result<ProbeGrid> probe_grid(const Scene& scene, const BakeSettings& s) {
+  if (!(s.spacing > 0.0f) || !std::isfinite(s.spacing)) return bad_setting("spacing must be a positive number of metres");
+  glm::vec3 lo, hi;
+  if (s.bounds) {
+    lo = s.bounds->first;
+    hi = s.bounds->second;
+    if (!finite(lo) || !finite(hi) || lo.x > hi.x || lo.y > hi.y || lo.z > hi.z) {
+      return bad_setting("bounds must be finite with min <= max on every axis");
+    }
+  } else {
+    scene.bounds(lo, hi);
+    if (scene.meshes.empty() || !(lo.x <= hi.x)) return bad_setting("the scene has no geometry; give bounds or explicit probes");
+    lo -= glm::vec3(s.spacing);
+    hi += glm::vec3(s.spacing);
+  }
+  ProbeGrid g;
+  g.origin = lo;
+  g.count = 1;
+  for (int a = 0; a < 3; ++a) {
+    const double n = std::floor(static_cast<double>(hi[a] - lo[a]) / static_cast<double>(s.spacing) + 1e-4) + 1.0;
+    if (n > static_cast<double>(s.max_probes)) return bad_setting("the probe grid is larger than max_probes");
+    g.dims[a] = static_cast<unsigned>(n);
+    g.count *= g.dims[a];
+  }
+  if (g.count > s.max_probes) {
+    return bad_setting("the probe grid would hold " + std::to_string(g.count) + " probes, more than " +
+                       std::to_string(s.max_probes) + " (use a larger spacing or smaller bounds)");
+  }
+  return g;
+}
+
+std::vector<std::pair<float, std::size_t>> detail::mesh_test_triangles(const MeshInstance& mesh, float spacing) {
+  std::vector<std::pair<float, std::size_t>> large;  // (area, first index), longest edge > spacing
+  for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+    if (a >= mesh.positions.size() || b >= mesh.positions.size() || c >= mesh.positions.size()) continue;
+    const glm::vec3 &pa = mesh.positions[a], &pb = mesh.positions[b], &pc = mesh.positions[c];
+    const float edge = std::max({glm::length(pb - pa), glm::length(pc - pb), glm::length(pa - pc)});
+    const float area = 0.5f * glm::length(glm::cross(pb - pa, pc - pa));
+    if (edge > spacing && area > 0.0f && std::isfinite(area)) large.emplace_back(area, t);
+  }
+  // Largest first; ties by index, so the choice never depends on sort internals.
+  std::sort(large.begin(), large.end(), [](const auto& x, const auto& y) {
+    return x.first != y.first ? x.first > y.first : x.second < y.second;
+  });
+  if (large.size() > kMeshTestTriangles) large.resize(kMeshTestTriangles);
+  return large;
+}
+
+void detail::mesh_bounds(const MeshInstance& mesh, glm::vec3& lo, glm::vec3& hi) {
+  lo = glm::vec3(std::numeric_limits<float>::max());
+  hi = glm::vec3(-std::numeric_limits<float>::max());
+  for (const glm::vec3& p : mesh.positions) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+}
+
+namespace {
+
+/// Calibration sample of n work items: about 2% of them (at least two per thread, at most 64 or
+/// two per thread), a multiple of the thread count, spread evenly over the index range.
+std::vector<std::size_t> calibration_sample(std::size_t n, unsigned threads) {
+  if (n == 0) return {};
+  const std::size_t t = std::max(1u, threads);
+  std::size_t k = std::clamp<std::size_t>(n / 50, 2 * t, std::max<std::size_t>(64, 2 * t));
+  k = std::min(n, (k + t - 1) / t * t);
+  std::vector<std::size_t> out(k);
+  for (std::size_t j = 0; j < k; ++j) out[j] = static_cast<std::size_t>((2 * static_cast<std::uint64_t>(j) + 1) * n / (2 * k));
+  return out;
+}
+
+}  // namespace
+
+Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& s, const BakeProgress& progress,
+                        const BakeStart& before_tracing) {
+  const double t_start = now_seconds();
+  if (auto ok = detail::check_settings(s); !ok) return ok.error();
+  const unsigned threads = detail::bake_threads(s);
+
+  // The estimate is made first: it checks everything bake() would refuse, the same way.
+  BakeEstimate estimate;
+  if (before_tracing) {
+    auto e = estimate_bake(scene, sky, s);
+    if (!e) return e.error();
+    estimate = *e;
+  }
 
   BakeOutput out;
   BakeReport& report = out.report;
@@ -157,32 +244,12 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
   glm::vec3 grid_origin(0.0f);
   glm::uvec3 dims(0u);
   if (grid) {
-    glm::vec3 lo, hi;
-    if (s.bounds) {
-      lo = s.bounds->first;
-      hi = s.bounds->second;
-      if (!finite(lo) || !finite(hi) || lo.x > hi.x || lo.y > hi.y || lo.z > hi.z) {
-        return bad_setting("bounds must be finite with min <= max on every axis");
-      }
-    } else {
-      if (scene.meshes.empty()) return bad_setting("the scene has no geometry; give bounds or explicit probes");
-      scene.bounds(lo, hi);
-      lo -= glm::vec3(s.spacing);
-      hi += glm::vec3(s.spacing);
-    }
-    std::uint64_t total = 1;
-    for (int a = 0; a < 3; ++a) {
-      const double n = std::floor(static_cast<double>(hi[a] - lo[a]) / static_cast<double>(s.spacing) + 1e-4) + 1.0;
-      if (n > static_cast<double>(s.max_probes)) return bad_setting("the probe grid is larger than max_probes");
-      dims[a] = static_cast<unsigned>(n);
-      total *= dims[a];
-    }
-    if (total > s.max_probes) {
-      return bad_setting("the probe grid would hold " + std::to_string(total) + " probes, more than " +
-                         std::to_string(s.max_probes) + " (use a larger spacing or smaller bounds)");
-    }
+    auto g = probe_grid(scene, s);
+    if (!g) return g.error();
+    const glm::vec3 lo = g->origin;
+    dims = g->dims;
     grid_origin = lo;
-    positions.reserve(total);
+    positions.reserve(g->count);
     for (unsigned z = 0; z < dims.z; ++z) {
       for (unsigned y = 0; y < dims.y; ++y) {
         for (unsigned x = 0; x < dims.x; ++x) {
@@ -191,11 +258,10 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       }
     }
   } else {
-    if (s.probes.size() > s.max_probes) return bad_setting("more explicit probes than max_probes");
     positions = s.probes;
   }
   const std::size_t probe_count = positions.size();
-  const float occlusion_max = s.occlusion_max_distance > 0.0f ? s.occlusion_max_distance : 4.0f * s.spacing;
+  const float occlusion_max = detail::occlusion_max_distance(s);
 
   auto tracer = Tracer::create(scene, sky);
   if (!tracer) return tracer.error();
@@ -219,81 +285,84 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     return {};
   };
 
+  // Each work item is a function of its index and what earlier phases stored: the calibration
+  // below runs the same functions on a sample and throws the results away.
+
   // Phase 1: radiance SH per probe, buried-probe detection.
-  std::vector<codec::Sh3Rgb> sh(probe_count);
-  std::vector<std::uint32_t> flags(probe_count, format::kProbeValid);
-  std::vector<std::uint8_t> refined(probe_count, 0);
-  auto probes_ok = run_phase("probes", probe_count, [&](std::size_t i) -> std::uint64_t {
+  struct ProbeResult {
+    glm::vec3 position{0.0f};
+    std::uint32_t flags = format::kProbeValid;
+    bool refined = false;
+    codec::Sh3Rgb sh;
+  };
+  auto trace_probe_item = [&](std::size_t i, ProbeResult& r) -> std::uint64_t {
     const std::uint64_t stream = stream_id(s.seed, kPhaseProbes, i);
-    ProbeTrace t = tr.trace_probe(positions[i], s.rays, s.bounces, stream);
+    r.position = positions[i];
+    r.flags = format::kProbeValid;
+    ProbeTrace t = tr.trace_probe(r.position, s.rays, s.bounces, stream);
     std::uint64_t rays = t.rays;
     if (buried(t, s.buried_back_face_fraction)) {
-      flags[i] = 0;
+      r.flags = 0;
       if (glm::length(t.nearest_back_face_dir) > 0.5f && t.nearest_back_face < 0.5f * s.spacing) {
-        const glm::vec3 moved = positions[i] + t.nearest_back_face_dir * (t.nearest_back_face + 0.05f * s.spacing);
+        const glm::vec3 moved = r.position + t.nearest_back_face_dir * (t.nearest_back_face + 0.05f * s.spacing);
         ProbeTrace t2 = tr.trace_probe(moved, s.rays, s.bounces, stream);
         rays += t2.rays;
         if (!buried(t2, s.buried_back_face_fraction)) {
-          positions[i] = moved;
-          flags[i] = format::kProbeValid | format::kProbeMoved;
+          r.position = moved;
+          r.flags = format::kProbeValid | format::kProbeMoved;
           t = t2;
         }
       }
     }
     // Adaptive rays (lighting.md 7.4): a valid probe keeps tracing batches of `rays` while its
     // irradiance is noisier than probe_noise, up to probe_rays_max in all.
-    if (flags[i] & format::kProbeValid) {
-      const std::uint64_t max_rays = s.probe_rays_max == 0 ? 4ull * s.rays : s.probe_rays_max;
+    if (r.flags & format::kProbeValid) {
+      const std::uint64_t max_rays = detail::probe_rays_max(s);
       std::uint64_t primary = s.rays;
       for (std::uint64_t batch = 1; primary + s.rays <= max_rays && t.noise.relative_error() > static_cast<double>(s.probe_noise);
            ++batch) {
         const ProbeTrace more =
-            tr.trace_probe(positions[i], s.rays, s.bounces, stream_id(stream_id(s.seed, kPhaseProbeBatches, i), kPhaseProbeBatches, batch));
+            tr.trace_probe(r.position, s.rays, s.bounces, stream_id(stream_id(s.seed, kPhaseProbeBatches, i), kPhaseProbeBatches, batch));
         rays += more.rays;
         const float a = static_cast<float>(primary) / static_cast<float>(primary + s.rays), b = 1.0f - a;
         for (int c = 0; c < codec::kSh3Count; ++c) t.radiance.c[c] = t.radiance.c[c] * a + more.radiance.c[c] * b;
         t.noise.merge(more.noise);
         primary += s.rays;
       }
-      if (primary > s.rays) refined[i] = 1;
+      r.refined = primary > s.rays;
     }
     // Windowed only as much as keeps its irradiance (what is shaded) non-negative (lighting.md 7.1).
-    sh[i] = (flags[i] & format::kProbeValid) ? codec::sh3_dering(t.radiance) : codec::Sh3Rgb{};
+    r.sh = (r.flags & format::kProbeValid) ? codec::sh3_dering(t.radiance) : codec::Sh3Rgb{};
     return rays;
-  });
-  if (!probes_ok) return probes_ok.error();
+  };
 
-  // Phase 2: occlusion cubes.
-  std::vector<codec::OcclusionFit> fits(s.occlusion_rays > 0 ? probe_count : 0);
-  if (s.occlusion_rays > 0) {
-    auto occ_ok = run_phase("occlusion", probe_count, [&](std::size_t i) -> std::uint64_t {
-      if (!(flags[i] & format::kProbeValid)) {
-        fits[i] = codec::OcclusionFit{};  // all depths 0: a buried probe occludes everything
-        return 0;
-      }
-      std::vector<glm::vec3> dirs(s.occlusion_rays);
-      std::vector<float> dist(s.occlusion_rays);
-      stratified_sphere(s.occlusion_rays, stream_id(s.seed, kPhaseOcclusion, i), dirs);
-      tr.closest_distances(positions[i], dirs, occlusion_max, dist);
-      fits[i] = codec::fit_occlusion(dirs, dist, occlusion_max);
-      return s.occlusion_rays;
-    });
-    if (!occ_ok) return occ_ok.error();
-  }
+  // Phase 2: occlusion cube of a probe at p.
+  auto trace_occlusion_item = [&](std::size_t i, const glm::vec3& p, bool valid, codec::OcclusionFit& fit) -> std::uint64_t {
+    if (!valid) {
+      fit = codec::OcclusionFit{};  // all depths 0: a buried probe occludes everything
+      return 0;
+    }
+    std::vector<glm::vec3> dirs(s.occlusion_rays);
+    std::vector<float> dist(s.occlusion_rays);
+    stratified_sphere(s.occlusion_rays, stream_id(s.seed, kPhaseOcclusion, i), dirs);
+    tr.closest_distances(p, dirs, occlusion_max, dist);
+    fit = codec::fit_occlusion(dirs, dist, occlusion_max);
+    return s.occlusion_rays;
+  };
 
-  // Phase 3: hybrid vertex luminance, indexed by the scene's global vertex order.
+  // Phase 3 inputs: hybrid vertex luminance, indexed by the scene's global vertex order.
   std::vector<std::size_t> first_vertex(scene.meshes.size() + 1, 0);
   for (std::size_t m = 0; m < scene.meshes.size(); ++m) first_vertex[m + 1] = first_vertex[m] + scene.meshes[m].positions.size();
   const bool lit_vertices = s.vertex_lighting == VertexLighting::kAll;
   const std::size_t vertex_total = lit_vertices ? first_vertex.back() : 0;
-  std::vector<codec::VertexLuminance> lum(vertex_total);
-  std::vector<float> vertex_irradiance(vertex_total, 0.0f);  // luminance of E(n) at each vertex
   std::vector<std::vector<glm::vec3>> fallback_normals(scene.meshes.size());
   const auto vertex_normal = [&](std::size_t m, std::size_t v) {
     return fallback_normals[m].empty() ? scene.meshes[m].normals[v] : fallback_normals[m][v];
   };
+  std::vector<std::uint32_t> owner;
+  std::vector<std::vector<glm::vec3>> toward(scene.meshes.size());
   if (lit_vertices) {
-    std::vector<std::uint32_t> owner(vertex_total);
+    owner.resize(vertex_total);
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
       std::fill(owner.begin() + static_cast<std::ptrdiff_t>(first_vertex[m]),
                 owner.begin() + static_cast<std::ptrdiff_t>(first_vertex[m + 1]), static_cast<std::uint32_t>(m));
@@ -317,7 +386,6 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     // Where a vertex lies inside other geometry (meshes that intersect: a floor running under a
     // wall), its lighting is sampled from the open side: the point moves toward the centroid of
     // its largest adjacent triangle until its rays stop meeting back faces.
-    std::vector<std::vector<glm::vec3>> toward(scene.meshes.size());
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
       const MeshInstance& mesh = scene.meshes[m];
       auto& tw = toward[m];
@@ -338,93 +406,191 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       for (std::size_t v = 0; v < tw.size(); ++v)
         if (best[v] < 0.0f) tw[v] = mesh.positions[v];
     }
-    auto v_ok = run_phase("vertices", vertex_total, [&](std::size_t g) -> std::uint64_t {
-      const MeshInstance& mesh = scene.meshes[owner[g]];
-      const std::size_t k = g - first_vertex[owner[g]];
-      const glm::vec3 n = vertex_normal(owner[g], k);
-      std::uint64_t rays = 0;
-      glm::vec3 sample = mesh.positions[k];
-      float best_fraction = 2.0f;
-      for (float step : {0.0f, 0.05f, 0.15f, 0.3f, 0.5f, 0.75f}) {
-        const glm::vec3 q = mesh.positions[k] + (toward[owner[g]][k] - mesh.positions[k]) * step;
-        const float f = back_face_fraction(tr, q, n, kBuriedTestRays);
-        rays += kBuriedTestRays;
-        if (f < best_fraction) {
-          best_fraction = f;
-          sample = q;
-        }
-        if (f <= s.buried_back_face_fraction) break;
-      }
-      const codec::Sh3Rgb incoming =
-          tr.trace_surface(sample, n, s.rays, s.bounces, stream_id(s.seed, kPhaseVertices, g), &rays);
-      const codec::DominantLight light = codec::sh3_extract_dominant(incoming);
-      const codec::Sh3Rgb ambient = codec::sh3_remove_light(incoming, light);
-      codec::VertexLuminance v;
-      v.base = std::max(0.0f, codec::luminance(codec::sh3_irradiance(ambient, n)));
-      v.directional = std::max(
-          0.0f, codec::luminance(codec::sh3_irradiance(codec::sh3_directional_light(light), light.direction)));
-      lum[g] = v;
-      vertex_irradiance[g] = std::max(0.0f, codec::luminance(codec::sh3_irradiance(incoming, n)));
-      return rays;
-    });
-    if (!v_ok) return v_ok.error();
   }
+  struct VertexResult {
+    codec::VertexLuminance lum;
+    float irradiance = 0.0f;  // luminance of E(n) at the vertex
+  };
+  auto trace_vertex_item = [&](std::size_t g, VertexResult& r) -> std::uint64_t {
+    const MeshInstance& mesh = scene.meshes[owner[g]];
+    const std::size_t k = g - first_vertex[owner[g]];
+    const glm::vec3 n = vertex_normal(owner[g], k);
+    std::uint64_t rays = 0;
+    glm::vec3 sample = mesh.positions[k];
+    float best_fraction = 2.0f;
+    for (float step : {0.0f, 0.05f, 0.15f, 0.3f, 0.5f, 0.75f}) {
+      const glm::vec3 q = mesh.positions[k] + (toward[owner[g]][k] - mesh.positions[k]) * step;
+      const float f = back_face_fraction(tr, q, n, kBuriedTestRays);
+      rays += kBuriedTestRays;
+      if (f < best_fraction) {
+        best_fraction = f;
+        sample = q;
+      }
+      if (f <= s.buried_back_face_fraction) break;
+    }
+    const codec::Sh3Rgb incoming =
+        tr.trace_surface(sample, n, s.rays, s.bounces, stream_id(s.seed, kPhaseVertices, g), &rays);
+    const codec::DominantLight light = codec::sh3_extract_dominant(incoming);
+    const codec::Sh3Rgb ambient = codec::sh3_remove_light(incoming, light);
+    r.lum.base = std::max(0.0f, codec::luminance(codec::sh3_irradiance(ambient, n)));
+    r.lum.directional = std::max(
+        0.0f, codec::luminance(codec::sh3_irradiance(codec::sh3_directional_light(light), light.direction)));
+    r.irradiance = std::max(0.0f, codec::luminance(codec::sh3_irradiance(incoming, n)));
+    return rays;
+  };
 
-  // Phase 4: per mesh, vertex or probe lighting (lighting.md 10).
+  // Phase 4 inputs: per mesh, vertex or probe lighting (lighting.md 10), tested at the centres
+  // of its largest triangles.
   const std::size_t lit_mesh_count = lit_vertices ? scene.meshes.size() : 0;
-  std::vector<format::MeshLighting> mesh_lighting(lit_mesh_count, s.mesh_lighting == MeshLightingChoice::kProbes
-                                                                      ? format::MeshLighting::kProbes
-                                                                      : format::MeshLighting::kVertex);
-  if (lit_vertices && s.mesh_lighting == MeshLightingChoice::kAuto) {
-    struct TestPoint {
-      std::uint32_t mesh = 0;
-      glm::vec3 p{0.0f}, n{0.0f};
-      float area = 0.0f, interpolated = 0.0f, traced = 0.0f;
-      bool buried = false;
-    };
-    std::vector<TestPoint> tests;
+  const bool test_meshes = lit_vertices && s.mesh_lighting == MeshLightingChoice::kAuto;
+  struct TestPoint {
+    std::uint32_t mesh = 0;
+    std::size_t first_index = 0;
+    glm::vec3 p{0.0f}, n{0.0f};
+    float area = 0.0f, interpolated = 0.0f, traced = 0.0f;
+    bool buried = false;
+  };
+  std::vector<TestPoint> tests;
+  if (test_meshes) {
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
       const MeshInstance& mesh = scene.meshes[m];
-      std::vector<std::pair<float, std::size_t>> large;  // (area, first index), longest edge > spacing
-      for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-        const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
-        if (a >= mesh.positions.size() || b >= mesh.positions.size() || c >= mesh.positions.size()) continue;
-        const glm::vec3 &pa = mesh.positions[a], &pb = mesh.positions[b], &pc = mesh.positions[c];
-        const float edge = std::max({glm::length(pb - pa), glm::length(pc - pb), glm::length(pa - pc)});
-        const float area = 0.5f * glm::length(glm::cross(pb - pa, pc - pa));
-        if (edge > s.spacing && area > 0.0f && std::isfinite(area)) large.emplace_back(area, t);
-      }
-      // Largest first; ties by index, so the choice never depends on sort internals.
-      std::sort(large.begin(), large.end(), [](const auto& x, const auto& y) {
-        return x.first != y.first ? x.first > y.first : x.second < y.second;
-      });
-      if (large.size() > kMeshTestTriangles) large.resize(kMeshTestTriangles);
-      for (const auto& [area, t] : large) {
+      for (const auto& [area, t] : detail::mesh_test_triangles(mesh, s.spacing)) {
         const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
         TestPoint tp;
         tp.mesh = static_cast<std::uint32_t>(m);
+        tp.first_index = t;
         tp.p = (mesh.positions[a] + mesh.positions[b] + mesh.positions[c]) / 3.0f;
         const glm::vec3 sum = vertex_normal(m, a) + vertex_normal(m, b) + vertex_normal(m, c);
         const glm::vec3 face = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
         tp.n = glm::length(sum) > 1e-6f ? glm::normalize(sum) : glm::normalize(face);
         tp.area = area;
-        const std::size_t g = first_vertex[m];
-        tp.interpolated = (vertex_irradiance[g + a] + vertex_irradiance[g + b] + vertex_irradiance[g + c]) / 3.0f;
         tests.push_back(tp);
       }
     }
-    auto t_ok = run_phase("mesh tests", tests.size(), [&](std::size_t i) -> std::uint64_t {
-      TestPoint& tp = tests[i];
-      std::uint64_t rays = kBuriedTestRays;
-      if (back_face_fraction(tr, tp.p, tp.n, kBuriedTestRays) > s.buried_back_face_fraction) {
-        tp.buried = true;  // inside other geometry: nobody sees it
-        return rays;
-      }
-      const codec::Sh3Rgb incoming =
-          tr.trace_surface(tp.p, tp.n, s.rays, s.bounces, stream_id(s.seed, kPhaseMeshTests, i), &rays);
-      tp.traced = std::max(0.0f, codec::luminance(codec::sh3_irradiance(incoming, tp.n)));
+  }
+  auto trace_test_item = [&](std::size_t i, TestPoint& tp) -> std::uint64_t {
+    std::uint64_t rays = kBuriedTestRays;
+    if (back_face_fraction(tr, tp.p, tp.n, kBuriedTestRays) > s.buried_back_face_fraction) {
+      tp.buried = true;  // inside other geometry: nobody sees it
+      return rays;
+    }
+    const codec::Sh3Rgb incoming =
+        tr.trace_surface(tp.p, tp.n, s.rays, s.bounces, stream_id(s.seed, kPhaseMeshTests, i), &rays);
+    tp.traced = std::max(0.0f, codec::luminance(codec::sh3_irradiance(incoming, tp.n)));
+    return rays;
+  };
+
+  // Calibration: a deterministic sample of every phase's items, traced with the bake's threads.
+  // Each item is timed on its own thread (so thread start-up, which the sample would multiply,
+  // is left out); a phase takes the sample's mean item time x its items / its threads.
+  if (before_tracing) {
+    const double t_calibration = now_seconds();
+    double seconds_left = 0.0;
+    double rays_expected = 0.0;
+    auto sample_phase = [&](const std::vector<std::size_t>& sample, std::size_t n, auto&& body) {
+      if (sample.empty()) return;
+      std::vector<double> item_seconds(sample.size(), 0.0);
+      std::uint64_t rays = 0;
+      std::string error;
+      detail::parallel_for(
+          sample.size(), threads,
+          [&](std::size_t j) {
+            const double t0 = now_seconds();
+            const std::uint64_t cast = body(j);
+            item_seconds[j] = now_seconds() - t0;
+            return cast;
+          },
+          [](std::size_t, std::uint64_t) {}, rays, error);
+      double total = 0.0;
+      for (double t : item_seconds) total += t;
+      const double scale = static_cast<double>(n) / static_cast<double>(sample.size());
+      seconds_left += total * scale / static_cast<double>(std::min<std::size_t>(threads, n));
+      rays_expected += static_cast<double>(rays) * scale;
+      estimate.calibration_items += sample.size();
+    };
+    const std::vector<std::size_t> probe_sample = calibration_sample(probe_count, threads);
+    std::vector<ProbeResult> probe_results(probe_sample.size());
+    sample_phase(probe_sample, probe_count,
+                 [&](std::size_t j) { return trace_probe_item(probe_sample[j], probe_results[j]); });
+    if (s.occlusion_rays > 0) {
+      sample_phase(probe_sample, probe_count, [&](std::size_t j) {
+        codec::OcclusionFit fit;
+        return trace_occlusion_item(probe_sample[j], probe_results[j].position,
+                                    (probe_results[j].flags & format::kProbeValid) != 0, fit);
+      });
+    }
+    const std::vector<std::size_t> vertex_sample = calibration_sample(vertex_total, threads);
+    sample_phase(vertex_sample, vertex_total, [&](std::size_t j) {
+      VertexResult r;
+      return trace_vertex_item(vertex_sample[j], r);
+    });
+    const std::vector<std::size_t> test_sample = calibration_sample(tests.size(), threads);
+    sample_phase(test_sample, tests.size(), [&](std::size_t j) {
+      TestPoint tp = tests[test_sample[j]];
+      return trace_test_item(test_sample[j], tp);
+    });
+    const double now = now_seconds();
+    estimate.calibration_seconds = now - t_calibration;
+    estimate.seconds = (now - t_start) + seconds_left;
+    estimate.rays_expected = static_cast<std::uint64_t>(rays_expected);
+    if (!before_tracing(estimate)) {
+      return Error{ErrorCode::kInvalidArgument, 0, "bake cancelled before tracing"};
+    }
+  }
+
+  // Phase 1.
+  std::vector<codec::Sh3Rgb> sh(probe_count);
+  std::vector<std::uint32_t> flags(probe_count, format::kProbeValid);
+  std::vector<std::uint8_t> refined(probe_count, 0);
+  auto probes_ok = run_phase("probes", probe_count, [&](std::size_t i) -> std::uint64_t {
+    ProbeResult r;
+    const std::uint64_t rays = trace_probe_item(i, r);
+    positions[i] = r.position;
+    flags[i] = r.flags;
+    refined[i] = r.refined ? 1 : 0;
+    sh[i] = r.sh;
+    return rays;
+  });
+  if (!probes_ok) return probes_ok.error();
+
+  // Phase 2: occlusion cubes.
+  std::vector<codec::OcclusionFit> fits(s.occlusion_rays > 0 ? probe_count : 0);
+  if (s.occlusion_rays > 0) {
+    auto occ_ok = run_phase("occlusion", probe_count, [&](std::size_t i) -> std::uint64_t {
+      return trace_occlusion_item(i, positions[i], (flags[i] & format::kProbeValid) != 0, fits[i]);
+    });
+    if (!occ_ok) return occ_ok.error();
+  }
+
+  // Phase 3: vertices.
+  std::vector<codec::VertexLuminance> lum(vertex_total);
+  std::vector<float> vertex_irradiance(vertex_total, 0.0f);  // luminance of E(n) at each vertex
+  if (lit_vertices) {
+    auto v_ok = run_phase("vertices", vertex_total, [&](std::size_t g) -> std::uint64_t {
+      VertexResult r;
+      const std::uint64_t rays = trace_vertex_item(g, r);
+      lum[g] = r.lum;
+      vertex_irradiance[g] = r.irradiance;
       return rays;
     });
+    if (!v_ok) return v_ok.error();
+    owner = {};
+    toward = {};
+  }
+
+  // Phase 4: mesh tests.
+  std::vector<format::MeshLighting> mesh_lighting(lit_mesh_count, s.mesh_lighting == MeshLightingChoice::kProbes
+                                                                      ? format::MeshLighting::kProbes
+                                                                      : format::MeshLighting::kVertex);
+  if (test_meshes) {
+    for (TestPoint& tp : tests) {
+      const MeshInstance& mesh = scene.meshes[tp.mesh];
+      const std::uint32_t a = mesh.indices[tp.first_index], b = mesh.indices[tp.first_index + 1],
+                          c = mesh.indices[tp.first_index + 2];
+      const std::size_t g = first_vertex[tp.mesh];
+      tp.interpolated = (vertex_irradiance[g + a] + vertex_irradiance[g + b] + vertex_irradiance[g + c]) / 3.0f;
+    }
+    auto t_ok = run_phase("mesh tests", tests.size(), [&](std::size_t i) -> std::uint64_t { return trace_test_item(i, tests[i]); });
     if (!t_ok) return t_ok.error();
     // A floor under the error so that meshes in the dark are not judged on noise: 1% of the
     // brightest vertex of the scene.
@@ -453,12 +619,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
   glm::vec3 origin(std::numeric_limits<float>::max());
   for (const glm::vec3& p : positions) origin = glm::min(origin, p);
   for (std::size_t m = 0; m < mesh_count; ++m) {
-    mesh_lo[m] = glm::vec3(std::numeric_limits<float>::max());
-    mesh_hi[m] = glm::vec3(-std::numeric_limits<float>::max());
-    for (const glm::vec3& p : scene.meshes[m].positions) {
-      mesh_lo[m] = glm::min(mesh_lo[m], p);
-      mesh_hi[m] = glm::max(mesh_hi[m], p);
-    }
+    detail::mesh_bounds(scene.meshes[m], mesh_lo[m], mesh_hi[m]);
     origin = glm::min(origin, (mesh_lo[m] + mesh_hi[m]) * 0.5f);
   }
   if (probe_count == 0 && mesh_count == 0) origin = glm::vec3(0.0f);
@@ -477,7 +638,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     cell.meshes.push_back(static_cast<std::uint32_t>(m));
   }
 
-  // Assemble the sections in cell order.
+  // Assemble the sections in cell order (every array reserved at its final size).
   data.layout.kind = static_cast<std::uint32_t>(grid ? format::ProbeLayoutKind::kGrid : format::ProbeLayoutKind::kExplicit);
   data.layout.probe_count = static_cast<std::uint32_t>(probe_count);
   if (grid) {
@@ -493,6 +654,16 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
   data.streaming.cell_count = static_cast<std::uint32_t>(cells.size());
   data.probes.reserve(probe_count);
   data.probe_sh.reserve(probe_count);
+  if (!fits.empty()) data.occlusion.reserve(probe_count);
+  data.meshes.reserve(mesh_count);
+  data.mesh_lighting.reserve(mesh_count);
+  data.vertices.reserve(vertex_total);
+  data.cells.reserve(cells.size());
+  if (s.keep_authoring) {
+    data.authoring_sh.reserve(probe_count);
+    if (!fits.empty()) data.authoring_occlusion.reserve(probe_count);
+    data.authoring_vertex.reserve(2 * vertex_total);
+  }
   for (const auto& [coord, cell] : cells) {
     format::StreamingCell sc;
     sc.coord[0] = coord.x;
@@ -547,7 +718,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     }
     data.cells.push_back(sc);
   }
-  data.metadata_json = metadata_json(scene, sky, s, data.layout.occlusion_max_distance, grid);
+  data.metadata_json = detail::metadata_json(scene, sky, s, data.layout.occlusion_max_distance, grid);
 
   report.probes = probe_count;
   for (std::uint8_t r : refined) report.refined_probes += r;

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <exception>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -14,7 +16,8 @@
 namespace overcast::baker::detail {
 
 /// Runs body(i) for i in [0, n) on `threads` threads; body returns the rays it cast. `tick`
-/// is called on the calling thread about 10 times a second with (items done, rays so far).
+/// is called on the calling thread about 50 times a second with (items done, rays so far), and
+/// once at the end; the call returns as soon as the last worker is done (no polling delay).
 /// Returns false when a body threw (the message goes to `error`).
 template <class Body, class Tick>
 bool parallel_for(std::size_t n, unsigned threads, Body&& body, Tick&& tick, std::uint64_t& rays_out,
@@ -27,7 +30,22 @@ bool parallel_for(std::size_t n, unsigned threads, Body&& body, Tick&& tick, std
   std::atomic_flag error_taken = ATOMIC_FLAG_INIT;
   // Small chunks keep the load balanced; the atomic counter is cheap next to tracing a probe.
   const std::size_t chunk = std::max<std::size_t>(1, std::min<std::size_t>(64, n / (std::size_t{threads} * 16 + 1)));
+  std::mutex exit_mutex;
+  std::condition_variable exited;
+  std::size_t finished = 0;  // workers that returned (guarded by exit_mutex)
   auto worker = [&] {
+    struct Exit {
+      std::mutex& m;
+      std::condition_variable& cv;
+      std::size_t& finished;
+      ~Exit() {
+        {
+          std::lock_guard<std::mutex> lock(m);
+          ++finished;
+        }
+        cv.notify_one();
+      }
+    } on_exit{exit_mutex, exited, finished};
     try {
       for (;;) {
         const std::size_t begin = next.fetch_add(chunk);
@@ -55,9 +73,14 @@ bool parallel_for(std::size_t n, unsigned threads, Body&& body, Tick&& tick, std
     failed.store(true);
     first_error = std::string("cannot start threads: ") + e.what();
   }
-  while (done.load() < n && !failed.load()) {
-    tick(done.load(), rays.load());
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  {
+    std::unique_lock<std::mutex> lock(exit_mutex);
+    while (finished < pool.size()) {
+      lock.unlock();
+      tick(done.load(), rays.load());
+      lock.lock();
+      exited.wait_for(lock, std::chrono::milliseconds(20), [&] { return finished == pool.size(); });
+    }
   }
   for (auto& th : pool) {
     if (th.joinable()) th.join();

@@ -52,6 +52,25 @@ Result<std::vector<std::byte>> zstd_compress(std::span<const std::byte> src, int
 
 }  // namespace
 
+std::uint64_t container_file_size(std::span<const std::uint64_t> stored_sizes) {
+  using namespace detail;
+  std::uint64_t cursor = align_up(kHeaderSize + std::uint64_t{kEntrySize} * stored_sizes.size(), kSectionAlignment);
+  for (std::uint64_t size : stored_sizes) cursor = align_up(cursor + size, kSectionAlignment);
+  return cursor;
+}
+
+std::uint64_t zstd_stored_bound(std::uint64_t decoded_size) {
+  return ZSTD_compressBound(static_cast<std::size_t>(decoded_size));
+}
+
+std::uint64_t zstd_section_memory(std::uint64_t decoded_size, int level) {
+  // The level's tables for this source size, with the window zstd_compress sets (23): an upper
+  // bound of what ZSTD_compress2 allocates for one section.
+  ZSTD_compressionParameters p = ZSTD_getCParams(level, decoded_size, 0);
+  p.windowLog = 23;
+  return ZSTD_estimateCCtxSize_usingCParams(p) + zstd_stored_bound(decoded_size);
+}
+
 Result<std::vector<std::byte>> write_container(std::span<const SectionInput> sections, const WriteOptions& options) {
   using namespace detail;
   if (options.version_major != kContainerVersionMajor) {

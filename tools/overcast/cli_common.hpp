@@ -14,7 +14,7 @@ enum ExitCode : int {
   kExitOk = 0,          ///< success
   kExitFailure = 1,     ///< environment or internal failure (I/O error writing output, no device)
   kExitBadInput = 2,    ///< bad input: arguments, unreadable or invalid files
-  kExitOverBudget = 3,  ///< audit: the data does not fit the budget
+  kExitOverBudget = 3,  ///< audit: the data does not fit the budget; bake: the estimated peak memory is over --max-memory
 };
 
 /// Where a subcommand stores its exit code; set from its CLI11 callback.

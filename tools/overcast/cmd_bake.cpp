@@ -1,6 +1,8 @@
 // overcast bake SCENE.gltf|glb -o OUT.ovc [options]: probe SH, occlusion and vertex luminance
-// by path tracing (baker::bake), written atomically. Exit 0 ok, 1 internal or I/O failure,
-// 2 bad input (scene, sky, probe file, settings); nothing is written unless the bake succeeds.
+// by path tracing (baker::bake), written atomically. Before tracing it states its estimate
+// (baker::estimate_bake, calibrated by a sample of the work) and refuses a bake whose estimated
+// peak memory is over --max-memory. Exit 0 ok, 1 internal or I/O failure, 2 bad input (scene,
+// sky, probe file, settings), 3 over --max-memory; nothing is written unless the bake succeeds.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -11,8 +13,11 @@
 
 #include "cli_common.hpp"
 #include "overcast/baker/bake.hpp"
+#include "overcast/baker/estimate.hpp"
 #include "overcast/baker/scene.hpp"
 #include "overcast/baker/sky.hpp"
+#include "tools_budget.hpp"
+#include "tools_memory.hpp"
 
 namespace overcast::cli {
 namespace {
@@ -35,6 +40,7 @@ struct BakeArgs {
   unsigned threads = 0;
   std::uint64_t seed = 1;
   bool keep_authoring = false;
+  std::string max_memory;  // empty: the default cap
   bool json = false;
 };
 
@@ -64,6 +70,58 @@ std::string rate(double rays_per_second) {
     std::snprintf(buf, sizeof buf, "%.0f krays/s", rays_per_second / 1e3);
   }
   return buf;
+}
+
+std::string mega(std::uint64_t n) {
+  char buf[32];
+  if (n >= 10'000'000) std::snprintf(buf, sizeof buf, "%.0f M", static_cast<double>(n) / 1e6);
+  else if (n >= 1'000'000) std::snprintf(buf, sizeof buf, "%.2f M", static_cast<double>(n) / 1e6);
+  else std::snprintf(buf, sizeof buf, "%llu", static_cast<unsigned long long>(n));
+  return buf;
+}
+
+std::string seconds_text(double s) {
+  char buf[32];
+  if (s < 10.0) std::snprintf(buf, sizeof buf, "%.2g s", s);
+  else if (s < 600.0) std::snprintf(buf, sizeof buf, "%.0f s", s);
+  else std::snprintf(buf, sizeof buf, "%.1f min", s / 60.0);
+  return buf;
+}
+
+nlohmann::ordered_json estimate_json(const baker::BakeEstimate& e, const tools::MemoryCap& cap) {
+  nlohmann::ordered_json j;
+  j["probes"] = e.probes;
+  j["vertices"] = e.vertices;
+  j["triangles"] = e.triangles;
+  j["mesh_test_points"] = e.mesh_test_points;
+  j["threads"] = e.threads;
+  j["rays"] = e.rays_max;  // at most
+  j["rays_expected"] = e.rays_expected;
+  j["peak_memory_bytes"] = e.memory.peak;
+  j["max_memory_bytes"] = cap.bytes;
+  j["max_memory_source"] = cap.source;
+  j["output_bytes"] = e.output_bytes;
+  j["seconds"] = e.seconds;
+  j["calibration_seconds"] = e.calibration_seconds;
+  j["calibration_items"] = e.calibration_items;
+  j["memory"] = {{"fixed", e.memory.fixed},     {"workers", e.memory.workers}, {"scene", e.memory.scene},
+                 {"loading", e.memory.loading}, {"tracer", e.memory.tracer},   {"bake", e.memory.bake},
+                 {"data", e.memory.data},       {"writing", e.memory.writing}};
+  return j;
+}
+
+/// "2645 probes, 12 vertices, 12 triangles; at most 1.23 M rays; peak memory 45 MiB (limit ...);
+/// output 444 KiB" (+ "; about 0.4 s" once calibrated).
+std::string estimate_text(const baker::BakeEstimate& e, const tools::MemoryCap& cap, bool calibrated) {
+  std::string t = std::to_string(e.probes) + " probes, " + std::to_string(e.vertices) + " vertices, " +
+                  std::to_string(e.triangles) + " triangles; ";
+  if (calibrated) t += "about " + mega(e.rays_expected) + " rays (at most " + mega(e.rays_max) + "); ";
+  else t += "at most " + mega(e.rays_max) + " rays; ";
+  t += "peak memory " + tools::format_bytes(e.memory.peak);
+  t += cap.bytes > 0 ? " (limit " + tools::format_bytes(cap.bytes) + ", " + cap.source + ")" : " (no limit)";
+  t += "; output " + tools::format_bytes(e.output_bytes);
+  if (calibrated) t += "; about " + seconds_text(e.seconds) + " on " + std::to_string(e.threads) + " threads";
+  return t;
 }
 
 int run_bake(const BakeArgs& a) {
@@ -109,6 +167,50 @@ int run_bake(const BakeArgs& a) {
   s.seed = a.seed;
   s.keep_authoring = a.keep_authoring;
 
+  tools::MemoryCap cap;
+  if (a.max_memory.empty()) {
+    cap = tools::default_memory_cap();
+  } else {
+    auto m = tools::parse_memory_size(a.max_memory);
+    if (!m) {
+      print_error("bake", m.error().message);
+      return kExitBadInput;
+    }
+    cap.bytes = *m;
+    cap.source = "--max-memory";
+  }
+
+  // The estimate, before anything big is allocated: refused settings exit here like bake() would.
+  auto estimate = baker::estimate_bake(*scene, *sky, s);
+  if (!estimate) {
+    print_error("bake", estimate.error().message);
+    return estimate.error().message.rfind("bake settings", 0) == 0 ? kExitBadInput : kExitFailure;
+  }
+  const std::vector<std::string> warnings = baker::scale_warnings(*scene, s, *estimate);
+  for (const std::string& w : warnings) print_error("bake", "warning: " + a.scene + ": " + w);
+  if (cap.bytes > 0 && estimate->memory.peak > cap.bytes) {
+    print_error("bake", a.scene + ": the bake would need about " + tools::format_bytes(estimate->memory.peak) +
+                            " of memory at its peak, more than the limit of " + tools::format_bytes(cap.bytes) + " (" +
+                            cap.source + "); nothing was traced or written. Estimate: " + estimate_text(*estimate, cap, false) +
+                            ". Use a larger --spacing, --bounds, fewer --rays, or raise --max-memory (0: no limit)");
+    if (a.json) {
+      nlohmann::ordered_json j;
+      j["error"] = "over --max-memory";
+      j["output"] = nullptr;
+      j["estimate"] = estimate_json(*estimate, cap);
+      j["warnings"] = warnings;
+      std::cout << j.dump(2) << '\n';
+    }
+    return kExitOverBudget;
+  }
+
+  baker::BakeEstimate calibrated = *estimate;
+  auto before_tracing = [&](const baker::BakeEstimate& e) {
+    calibrated = e;
+    if (stderr_is_terminal()) std::cerr << "estimate: " << estimate_text(e, cap, true) << '\n' << std::flush;
+    return true;
+  };
+
   Progress progress(true);
   auto on_progress = [&](std::string_view phase, double fraction, std::uint64_t rays, double seconds) {
     std::string detail = rate(seconds > 0 ? static_cast<double>(rays) / seconds : 0.0);
@@ -119,7 +221,7 @@ int run_bake(const BakeArgs& a) {
     }
     progress.update(phase, fraction, detail);
   };
-  auto result = baker::bake(*scene, *sky, s, on_progress);
+  auto result = baker::bake(*scene, *sky, s, on_progress, before_tracing);
   progress.finish();
   if (!result) {
     print_error("bake", result.error().message);
@@ -147,6 +249,8 @@ int run_bake(const BakeArgs& a) {
     j["rays_traced"] = r.rays_traced;
     j["seconds"] = r.seconds;
     j["rays_per_second"] = r.rays_per_second;
+    j["estimate"] = estimate_json(calibrated, cap);
+    j["warnings"] = warnings;
     j["phases"] = nlohmann::ordered_json::array();
     for (const auto& ph : r.phases) {
       j["phases"].push_back({{"name", ph.name},
@@ -202,9 +306,22 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--threads", a->threads, "worker threads (0: all cores)")->capture_default_str();
   sub->add_option("--seed", a->seed, "random seed")->capture_default_str();
   sub->add_flag("--keep-authoring", a->keep_authoring, "also store float SH, occlusion fits and vertex luminance");
+  sub->add_option("--max-memory", a->max_memory,
+                  "refuse the bake (exit 3, nothing traced or written) when its estimated peak memory is over this: "
+                  "bytes, or with a unit (512M, 8G, 2GiB, 1.5GB; K/M/G/T are binary); 0: no limit "
+                  "(default: 50% of physical memory, or of the cgroup limit when lower)");
   sub->add_flag("--json", a->json,
                 "print a JSON summary (probes, invalid_probes, vertices, meshes, meshes_lit_by_probes, rays_traced, seconds, "
-                "rays_per_second, phases)");
+                "rays_per_second, estimate, warnings, phases)");
+  sub->footer(
+      "Before tracing, bake estimates what it will take: probes, vertices, triangles, rays (at most, and\n"
+      "about, from a calibration run that traces a small deterministic sample of every phase and\n"
+      "extrapolates), peak memory (an upper bound: scene, Embree buffers and BVH at 256 bytes per\n"
+      "triangle, the bake's arrays, the assembled data, the output buffers, a fixed 32 MiB + 2 MiB per\n"
+      "hardware thread), output bytes and time. It is printed on stderr when that is a terminal and is\n"
+      "the \"estimate\" object of --json. Scenes whose size suggests other units than metres (more than\n"
+      "2 km across, or over 100000 probes and 50 spacings across; or less than 2 spacings across) get\n"
+      "a warning on stderr (and in \"warnings\").");
   sub->callback([&ctx, a] { ctx.exit_code = run_bake(*a); });
 }
 

@@ -130,10 +130,18 @@ struct BakeOutput {
 using BakeProgress = std::function<void(std::string_view phase, double fraction,
                                         std::uint64_t rays, double seconds)>;
 
+struct BakeEstimate;  // estimate.hpp
+
+/// Called once on the thread that called bake(), after the BVH is built and a calibration sample
+/// of every phase has been traced, before the bake's own tracing: the estimate_bake() figures with
+/// the calibrated time (BakeEstimate::seconds). Returning false cancels the bake, which then
+/// fails with "bake cancelled before tracing". Without it bake() does not calibrate.
+using BakeStart = std::function<bool(const BakeEstimate& estimate)>;
+
 /// Bakes everything. Errors (kInvalidArgument) for settings out of range (spacing <= 0, rays = 0,
 /// grids over max_probes, NaN bounds or probes) and for scenes Embree cannot build.
 format::Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& settings,
-                                const BakeProgress& progress = {});
+                                const BakeProgress& progress = {}, const BakeStart& before_tracing = {});
 
 /// Reads explicit probe positions: JSON ([[x,y,z], ...], or {"probes": [...]} whose items are
 /// [x,y,z] or {"position": [x,y,z]}) or CSV (x,y,z per line; a header line and # comments are

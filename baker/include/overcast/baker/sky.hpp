@@ -1,6 +1,7 @@
 // Sky models: the radiance a ray that leaves the scene picks up.
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -43,6 +44,8 @@ class Sky {
   Kind kind() const { return kind_; }
   /// The spec it was made from, for the bake metadata ("uniform:1,1,1", "file.exr", ...).
   const std::string& description() const { return description_; }
+  /// Bytes the environment texels hold (0 for the analytic skies).
+  std::size_t texel_bytes() const { return texels_ ? texels_->capacity() * sizeof(glm::vec3) : 0; }
 
  private:
   Kind kind_ = Kind::kCieOvercast;

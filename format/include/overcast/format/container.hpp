@@ -95,6 +95,15 @@ struct WriteOptions {
 Result<std::vector<std::byte>> write_container(std::span<const SectionInput> sections,
                                                const WriteOptions& options = {});
 
+/// Size of the file write_container makes of sections storing `stored_sizes` bytes each (header,
+/// section table, every section aligned to kSectionAlignment). For estimates before writing.
+std::uint64_t container_file_size(std::span<const std::uint64_t> stored_sizes);
+/// Most bytes a zstd section of `decoded_size` bytes can store (ZSTD_compressBound).
+std::uint64_t zstd_stored_bound(std::uint64_t decoded_size);
+/// Memory write_container takes to compress one section of `decoded_size` bytes at `level`: the
+/// zstd context (its tables shrink to fit small inputs) and the output buffer.
+std::uint64_t zstd_section_memory(std::uint64_t decoded_size, int level);
+
 /// Writes atomically: temporary file in the destination's folder, fsync, rename, fsync of the
 /// folder. On any error the destination is untouched and the temporary file is removed.
 Result<void> write_container_file(const std::string& path, std::span<const SectionInput> sections,

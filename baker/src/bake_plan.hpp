@@ -1,0 +1,64 @@
+// Pieces bake() and estimate_bake() share, so that the estimate counts what the bake does.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/common.hpp>
+#include <glm/vec3.hpp>
+
+#include "overcast/baker/bake.hpp"
+#include "overcast/baker/scene.hpp"
+#include "overcast/baker/sky.hpp"
+#include "overcast/format/result.hpp"
+
+namespace overcast::baker::detail {
+
+inline glm::ivec3 cell_of(const glm::vec3& p, const glm::vec3& origin, float size) {
+  const glm::vec3 c = glm::floor((p - origin) / size);
+  return glm::ivec3(static_cast<int>(c.x), static_cast<int>(c.y), static_cast<int>(c.z));
+}
+
+struct CoordLess {
+  bool operator()(const glm::ivec3& a, const glm::ivec3& b) const {
+    if (a.z != b.z) return a.z < b.z;
+    if (a.y != b.y) return a.y < b.y;
+    return a.x < b.x;
+  }
+};
+
+/// bake()'s checks of the settings that do not depend on the scene: the error it gives, or none.
+format::Result<void> check_settings(const BakeSettings& s);
+
+/// The triangles of `mesh` whose centres test its vertex lighting (lighting.md 10): (area, first
+/// index) of those with an edge longer than `spacing`, largest first (ties by index), at most
+/// kMeshTestTriangles.
+std::vector<std::pair<float, std::size_t>> mesh_test_triangles(const MeshInstance& mesh, float spacing);
+
+/// Bounds of one mesh's vertices (min > max when it has none).
+void mesh_bounds(const MeshInstance& mesh, glm::vec3& lo, glm::vec3& hi);
+
+/// The container's metadata section (tool, source, settings).
+std::string metadata_json(const Scene& scene, const Sky& sky, const BakeSettings& s, float occlusion_max, bool grid);
+
+/// Escaped occlusion rays count as this distance.
+inline float occlusion_max_distance(const BakeSettings& s) {
+  return s.occlusion_max_distance > 0.0f ? s.occlusion_max_distance : 4.0f * s.spacing;
+}
+
+/// Effective probe_rays_max (0 means 4 x rays).
+inline std::uint64_t probe_rays_max(const BakeSettings& s) {
+  return s.probe_rays_max == 0 ? 4ull * s.rays : s.probe_rays_max;
+}
+
+/// Worker threads of a bake.
+unsigned bake_threads(const BakeSettings& s);
+
+/// Rays of the buried-point test of vertex samples and mesh test points (lighting.md 8.1, 10),
+/// and how many sample points a vertex tries at most.
+inline constexpr std::uint32_t kBuriedTestRays = 32;
+inline constexpr std::uint32_t kVertexSampleSteps = 6;
+
+}  // namespace overcast::baker::detail

@@ -1,0 +1,238 @@
+// estimate_bake(): counts, rays, output bytes and memory of a bake, before it traces anything.
+#include "overcast/baker/estimate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "bake_plan.hpp"
+#include "overcast/codec/records.hpp"
+#include "overcast/codec/sh.hpp"
+#include "overcast/codec/vertex_luminance.hpp"
+#include "overcast/format/container.hpp"
+#include "overcast/format/lighting.hpp"
+
+namespace overcast::baker {
+
+using format::Result;
+
+namespace {
+
+template <class T>
+std::uint64_t bytes_of(const std::vector<T>& v) {
+  return static_cast<std::uint64_t>(v.capacity()) * sizeof(T);
+}
+
+/// Distinct values of floor((lo + k spacing - origin) / cell), k in [0, n): one axis of a grid,
+/// computed with the same float operations as bake()'s positions and cell_of().
+std::vector<int> axis_cells(float lo, float spacing, unsigned n, float origin, float cell) {
+  std::vector<int> out;
+  out.reserve(std::min<unsigned>(n, 1u << 16));
+  for (unsigned k = 0; k < n; ++k) {
+    const float p = lo + static_cast<float>(k) * spacing;
+    const int c = static_cast<int>(std::floor((p - origin) / cell));
+    if (out.empty() || out.back() != c) out.push_back(c);
+  }
+  return out;  // increasing: p grows with k
+}
+
+bool in_sorted(const std::vector<int>& v, int x) { return std::binary_search(v.begin(), v.end(), x); }
+
+/// The streaming cells bake() makes of probes at their initial positions and the lit meshes.
+std::uint64_t count_cells(const Scene& scene, const BakeSettings& s, const ProbeGrid* grid, std::size_t lit_meshes) {
+  std::vector<glm::vec3> centres(lit_meshes);
+  for (std::size_t m = 0; m < lit_meshes; ++m) {
+    glm::vec3 lo, hi;
+    detail::mesh_bounds(scene.meshes[m], lo, hi);
+    centres[m] = (lo + hi) * 0.5f;
+  }
+  const std::uint64_t probes = grid ? grid->count : s.probes.size();
+  glm::vec3 origin(std::numeric_limits<float>::max());
+  if (grid && grid->count > 0) origin = grid->origin;  // the first probe is the smallest on every axis
+  if (!grid) {
+    for (const glm::vec3& p : s.probes) origin = glm::min(origin, p);
+  }
+  for (const glm::vec3& c : centres) origin = glm::min(origin, c);
+  if (probes == 0 && lit_meshes == 0) return 0;
+  origin = glm::floor(origin);
+
+  std::vector<glm::ivec3> extra;  // cells not already counted
+  std::uint64_t count = 0;
+  if (grid) {
+    std::vector<int> axes[3];
+    for (int a = 0; a < 3; ++a) axes[a] = axis_cells(grid->origin[a], s.spacing, grid->dims[a], origin[a], s.cell);
+    count = grid->count == 0 ? 0 : std::uint64_t{axes[0].size()} * axes[1].size() * axes[2].size();
+    for (const glm::vec3& c : centres) {
+      const glm::ivec3 k = detail::cell_of(c, origin, s.cell);
+      if (grid->count == 0 || !in_sorted(axes[0], k.x) || !in_sorted(axes[1], k.y) || !in_sorted(axes[2], k.z)) extra.push_back(k);
+    }
+  } else {
+    extra.reserve(s.probes.size() + centres.size());
+    for (const glm::vec3& p : s.probes) extra.push_back(detail::cell_of(p, origin, s.cell));
+    for (const glm::vec3& c : centres) extra.push_back(detail::cell_of(c, origin, s.cell));
+  }
+  const detail::CoordLess less;
+  std::sort(extra.begin(), extra.end(), less);
+  extra.erase(std::unique(extra.begin(), extra.end(), [&](const glm::ivec3& a, const glm::ivec3& b) { return !less(a, b) && !less(b, a); }),
+              extra.end());
+  return count + extra.size();
+}
+
+std::uint64_t file_size_or_zero(const std::string& path) {
+  if (path.empty()) return 0;
+  std::error_code ec;
+  const auto n = std::filesystem::file_size(path, ec);
+  return ec ? 0 : static_cast<std::uint64_t>(n);
+}
+
+}  // namespace
+
+Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const BakeSettings& s) {
+  if (auto ok = detail::check_settings(s); !ok) return ok.error();
+  BakeEstimate e;
+  e.threads = detail::bake_threads(s);
+  const bool grid = s.probes.empty();
+  ProbeGrid g;
+  if (grid) {
+    auto r = probe_grid(scene, s);
+    if (!r) return r.error();
+    g = *r;
+  }
+  const std::uint64_t n = grid ? g.count : s.probes.size();
+  const bool lit = s.vertex_lighting == VertexLighting::kAll;
+  const std::uint64_t all_vertices = scene.vertex_count();
+  const std::uint64_t v = lit ? all_vertices : 0;
+  const std::uint64_t meshes = scene.meshes.size();
+  const std::uint64_t lit_meshes = lit ? meshes : 0;
+  const bool occlusion = s.occlusion_rays > 0;
+  std::uint64_t max_mesh_vertices = 0, max_mesh_triangles = 0, unlit_normals = 0;
+  for (const MeshInstance& m : scene.meshes) {
+    max_mesh_vertices = std::max<std::uint64_t>(max_mesh_vertices, m.positions.size());
+    max_mesh_triangles = std::max<std::uint64_t>(max_mesh_triangles, m.triangle_count());
+    if (m.normals.size() != m.positions.size()) unlit_normals += m.positions.size();
+  }
+  e.probes = n;
+  e.vertices = v;
+  e.triangles = scene.triangle_count();
+  e.meshes = meshes;
+  if (lit && s.mesh_lighting == MeshLightingChoice::kAuto) {
+    for (const MeshInstance& m : scene.meshes) e.mesh_test_points += detail::mesh_test_triangles(m, s.spacing).size();
+  }
+  const std::uint64_t p = e.mesh_test_points;
+
+  // Rays: every path at full length, every probe moved (a second trace) and refined.
+  const std::uint64_t path = 1 + std::uint64_t{s.bounces};
+  const std::uint64_t r = s.rays, rmax = detail::probe_rays_max(s);
+  e.rays_max = n * (r + rmax) * path + (occlusion ? n * s.occlusion_rays : 0) +
+               v * (std::uint64_t{detail::kVertexSampleSteps} * detail::kBuriedTestRays + r * path) +
+               p * (detail::kBuriedTestRays + r * path);
+
+  // Output: the sections bake_sections() makes of the BakeData bake() assembles.
+  const std::uint64_t cells = count_cells(scene, s, grid ? &g : nullptr, lit_meshes);
+  const std::string metadata = detail::metadata_json(scene, sky, s, occlusion ? detail::occlusion_max_distance(s) : 0.0f, grid);
+  const format::BakeWriteOptions write_options;  // what write_bake() uses
+  std::vector<std::uint64_t> raw;     // payload bytes per section, uncompressed
+  std::vector<std::uint64_t> stored;  // as stored in the file
+  std::vector<std::uint64_t> zstd;    // decoded bytes of the compressed sections
+  auto section = [&](std::uint64_t bytes, bool compressed) {
+    raw.push_back(bytes);
+    stored.push_back(compressed ? format::zstd_stored_bound(bytes) : bytes);
+    if (compressed) zstd.push_back(bytes);
+  };
+  const bool rec = write_options.compress_records, aut = write_options.compress_authoring;
+  section(metadata.size(), false);
+  section(sizeof(format::ProbeLayoutHeader) + n * sizeof(format::ProbePosition), rec);
+  section(n * sizeof(codec::ProbeShRecord), rec);
+  if (occlusion && n > 0) section(n * sizeof(codec::OcclusionRecord), rec);
+  section(lit_meshes * sizeof(format::MeshEntry), rec);
+  section(v * sizeof(codec::VertexLuminanceRecord), rec);
+  section(sizeof(format::StreamingIndexHeader) + cells * sizeof(format::StreamingCell), rec);
+  if (s.keep_authoring) {
+    if (n > 0) section(n * sizeof(codec::Sh3Rgb), aut);
+    if (occlusion && n > 0) section(n * sizeof(codec::OcclusionFit), aut);
+    if (v > 0) section(v * 2 * sizeof(float), aut);
+  }
+  if (lit_meshes > 0 && write_options.container.version_minor >= 1) section(lit_meshes * sizeof(format::MeshLighting), rec);
+  e.output_bytes = format::container_file_size(stored);
+
+  // Memory.
+  MemoryEstimate& mem = e.memory;
+  const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+  mem.fixed = kEstimateFixedBytes + kEstimateBytesPerHardwareThread * hardware;
+  const std::uint64_t ray_buffers = sizeof(glm::vec3) * r + sizeof(glm::vec3) * std::max<std::uint64_t>(r, s.occlusion_rays) +
+                                    (sizeof(glm::vec3) + sizeof(float)) * s.occlusion_rays;
+  mem.workers = e.threads * (kEstimateBytesPerWorker + ray_buffers);
+  mem.scene = bytes_of(scene.meshes) + bytes_of(scene.textures) + sky.texel_bytes();
+  for (const MeshInstance& m : scene.meshes) {
+    mem.scene += bytes_of(m.positions) + bytes_of(m.normals) + bytes_of(m.uvs) + bytes_of(m.indices);
+  }
+  for (const AlbedoTexture& t : scene.textures) mem.scene += bytes_of(t.texels);
+  // The loader holds the file, tinygltf's decoded buffers and images and the scene being built.
+  mem.loading = 2 * mem.scene + 2 * file_size_or_zero(scene.source_path);
+  constexpr std::uint64_t kPerGeometry = 1024;  // Embree geometry objects, buffer headers
+  mem.tracer = meshes * (kPerGeometry + 16) + all_vertices * sizeof(float) * 3 +
+               e.triangles * (3 * sizeof(unsigned) + sizeof(glm::vec3) + kEstimateBvhBytesPerTriangle);
+  constexpr std::uint64_t kTestPointBytes = 64;   // bake()'s TestPoint
+  constexpr std::uint64_t kCellNodeBytes = 192;   // a std::map node with its Cell and two small vectors
+  constexpr std::uint64_t kProbeResultBytes = 128;
+  mem.bake = n * (sizeof(glm::vec3) + sizeof(codec::Sh3Rgb) + sizeof(std::uint32_t) + sizeof(std::uint8_t) +
+                  (occlusion ? sizeof(codec::OcclusionFit) : 0) + 2 * sizeof(std::uint32_t)) +
+             (meshes + 1) * sizeof(std::size_t) + meshes * 2 * sizeof(std::vector<glm::vec3>) +
+             v * (sizeof(codec::VertexLuminance) + sizeof(float) + sizeof(std::uint32_t) + sizeof(glm::vec3)) +
+             (lit ? unlit_normals * sizeof(glm::vec3) + max_mesh_vertices * sizeof(float) : 0) +
+             p * kTestPointBytes + 2 * max_mesh_triangles * sizeof(std::pair<float, std::size_t>) +
+             lit_meshes * (sizeof(float) + 2 * sizeof(double) + 2 * sizeof(glm::vec3) + sizeof(format::MeshLighting) +
+                           2 * sizeof(std::uint32_t)) +
+             cells * kCellNodeBytes + 64 * kProbeResultBytes * e.threads;
+  mem.data = metadata.size() + n * (sizeof(format::ProbePosition) + sizeof(codec::ProbeShRecord) +
+                                    (occlusion ? sizeof(codec::OcclusionRecord) : 0)) +
+             lit_meshes * (sizeof(format::MeshEntry) + sizeof(format::MeshLighting)) +
+             v * sizeof(codec::VertexLuminanceRecord) + cells * sizeof(format::StreamingCell);
+  if (s.keep_authoring) {
+    mem.data += n * (sizeof(codec::Sh3Rgb) + (occlusion ? sizeof(codec::OcclusionFit) : 0)) + v * 2 * sizeof(float);
+  }
+  std::uint64_t zstd_peak = 0, zstd_kept = 0;
+  for (std::uint64_t bytes : zstd) {
+    zstd_peak = std::max(zstd_peak, format::zstd_section_memory(bytes, write_options.container.zstd_level));
+    zstd_kept += format::zstd_stored_bound(bytes);
+  }
+  std::uint64_t payloads = 0;
+  for (std::uint64_t bytes : raw) payloads += bytes;
+  mem.writing = payloads + zstd_kept + zstd_peak + e.output_bytes;
+  const std::uint64_t loading = mem.scene + mem.loading;
+  const std::uint64_t tracing = mem.scene + mem.tracer + mem.bake + mem.data + mem.workers;
+  const std::uint64_t writing = mem.scene + mem.data + mem.writing;
+  mem.peak = mem.fixed + std::max({loading, tracing, writing});
+  return e;
+}
+
+std::vector<std::string> scale_warnings(const Scene& scene, const BakeSettings& s, const BakeEstimate& e) {
+  std::vector<std::string> out;
+  if (scene.meshes.empty()) return out;
+  glm::vec3 lo, hi;
+  scene.bounds(lo, hi);
+  if (!(lo.x <= hi.x)) return out;
+  const glm::vec3 size = hi - lo;
+  const float longest = std::max({size.x, size.y, size.z});
+  char dims[96];
+  std::snprintf(dims, sizeof dims, "%.3g x %.3g x %.3g m", static_cast<double>(size.x), static_cast<double>(size.y),
+                static_cast<double>(size.z));
+  char spacing[32];
+  std::snprintf(spacing, sizeof spacing, "%g m", static_cast<double>(s.spacing));
+  if (longest > kUnitsLargeExtent ||
+      (e.probes > kUnitsLargeProbes && longest > kUnitsLargeSpacings * s.spacing)) {
+    out.push_back(std::string("the scene is ") + dims + " (" + std::to_string(e.probes) + " probes at spacing " + spacing +
+                  "): glTF positions are metres, so a model authored in centimetres comes out 100x too large; if it "
+                  "is, scale it by 0.01 on export, or bake with a larger --spacing (100 for centimetres)");
+  } else if (longest < kUnitsTinySpacings * s.spacing) {
+    out.push_back(std::string("the scene is ") + dims + ", less than " + std::to_string(static_cast<int>(kUnitsTinySpacings)) +
+                  " probe spacings (" + spacing + ") across: only " + std::to_string(e.probes) +
+                  " probes sample it; if the model is not in metres (glTF's unit) rescale it on export, else bake "
+                  "with a smaller --spacing");
+  }
+  return out;
+}
+
+}  // namespace overcast::baker
