@@ -16,6 +16,20 @@ if(CLI_E2E_SOURCES)
     LIBS overcast::codec overcast::format nlohmann_json::nlohmann_json)
   target_include_directories(cli_e2e_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${OVERCAST_TOOLS_DIR})
   add_dependencies(cli_e2e_tests overcast)
+  # A full disk for the atomic writer without root or a small file system: an LD_PRELOAD shim
+  # whose write()/fsync() on temporary files fail (e2e_crash_test.cpp).
+  add_library(overcast_full_disk_preload MODULE ${CMAKE_CURRENT_SOURCE_DIR}/full_disk_preload.cpp)
+  target_link_libraries(overcast_full_disk_preload PRIVATE ${CMAKE_DL_LIBS} overcast_test_warnings)
+  target_compile_definitions(cli_e2e_tests PRIVATE
+    OVERCAST_FULL_DISK_PRELOAD="$<TARGET_FILE:overcast_full_disk_preload>")
+  add_dependencies(cli_e2e_tests overcast_full_disk_preload)
+  # The crash-consistency test with many more kills (e2e_crash_test.cpp), label "long".
+  overcast_add_gtest(NAME cli_crash_long_tests
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/e2e_crash_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/e2e_support.cpp
+    LIBS overcast::codec overcast::format nlohmann_json::nlohmann_json LABELS long)
+  target_include_directories(cli_crash_long_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${OVERCAST_TOOLS_DIR})
+  target_compile_definitions(cli_crash_long_tests PRIVATE OVERCAST_CRASH_LONG=1)
+  add_dependencies(cli_crash_long_tests overcast)
 endif()
 
 # export: the written .glb must pass the Khronos glTF-Validator (npm package gltf-validator).

@@ -1,10 +1,17 @@
 #include "e2e_support.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -131,6 +138,141 @@ RowBytes row_bytes(std::uint32_t cells, std::uint32_t probes_per_cell, std::uint
   b.fixed = 64 + 32 + std::uint64_t{cells} * 72;
   b.total = b.fixed + cells * b.per_cell;
   return b;
+}
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+Child::Child(const std::vector<std::string>& args, const SpawnOptions& o) {
+  // Everything the child needs is prepared before fork: after it only async-signal-safe calls.
+  const std::string binary = std::string(OVERCAST_BINARY_DIR) + "/bin/overcast";
+  std::vector<std::string> argv_s{binary};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> env_s;
+  for (char** e = environ; *e; ++e) {
+    const std::string entry(*e);
+    const std::string name = entry.substr(0, entry.find('=') + 1);
+    bool replaced = false;
+    for (const std::string& x : o.env) replaced = replaced || x.rfind(name, 0) == 0;
+    if (!replaced) env_s.push_back(entry);
+  }
+  env_s.insert(env_s.end(), o.env.begin(), o.env.end());
+  std::vector<char*> envp;
+  for (auto& e : env_s) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  if (o.stderr_terminal) {
+    master_ = ::posix_openpt(O_RDWR | O_NOCTTY);
+    char name[128];
+    if (master_ < 0 || ::grantpt(master_) != 0 || ::unlockpt(master_) != 0 || ::ptsname_r(master_, name, sizeof name) != 0) {
+      ADD_FAILURE() << "cannot open a pseudo-terminal: " << std::strerror(errno);
+      return;
+    }
+    slave_ = ::open(name, O_RDWR | O_NOCTTY);  // kept open here too: reads never hit EIO early
+    ::fcntl(master_, F_SETFL, ::fcntl(master_, F_GETFL) | O_NONBLOCK);
+  }
+  const int out = ::open(o.stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int err = o.stderr_terminal ? slave_ : ::open(o.stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int in = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  if (out < 0 || err < 0 || in < 0) {
+    ADD_FAILURE() << "cannot open the child's stdout/stderr";
+    return;
+  }
+  start_ = now_seconds();
+  pid_ = ::fork();
+  if (pid_ == 0) {
+    ::dup2(in, 0);
+    ::dup2(out, 1);
+    ::dup2(err, 2);
+    if (o.file_size_limit > 0) {
+      ::signal(SIGXFSZ, SIG_IGN);  // writes past the limit fail with EFBIG instead
+      const rlimit lim{o.file_size_limit, o.file_size_limit};
+      ::setrlimit(RLIMIT_FSIZE, &lim);
+    }
+    ::execve(argv[0], argv.data(), envp.data());
+    ::_exit(127);
+  }
+  ::close(out);
+  if (!o.stderr_terminal) ::close(err);
+  ::close(in);
+  if (pid_ < 0) ADD_FAILURE() << "fork failed: " << std::strerror(errno);
+}
+
+Child::~Child() {
+  if (pid_ > 0 && !reaped_) reap(true);
+  if (master_ >= 0) ::close(master_);
+  if (slave_ >= 0) ::close(slave_);
+}
+
+double Child::elapsed() const { return now_seconds() - start_; }
+
+void Child::pump() {
+  if (master_ < 0) return;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(master_, buf, sizeof buf);
+    if (n <= 0) break;
+    terminal_.append(buf, static_cast<std::size_t>(n));
+  }
+}
+
+bool Child::run_until(double seconds) {
+  for (;;) {
+    pump();
+    if (pid_ <= 0) return true;
+    int status = 0;
+    rusage ru{};
+    const int r = ::wait4(pid_, &status, WNOHANG, &ru);
+    if (r == pid_) {
+      reaped_ = true;
+      exit_.exited = WIFEXITED(status);
+      exit_.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      exit_.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+      exit_.max_rss_kib = ru.ru_maxrss;
+      pump();
+      return true;
+    }
+    const double left = start_ + seconds - now_seconds();
+    if (left <= 0.0) return false;
+    // Short naps: the kill lands within about 0.2 ms of its time.
+    if (master_ >= 0) {
+      pollfd p{master_, POLLIN, 0};
+      ::poll(&p, 1, 0);
+    }
+    const double nap = std::min(left, 0.0002);
+    ::usleep(static_cast<useconds_t>(nap * 1e6) + 1);
+  }
+}
+
+ChildExit Child::reap(bool kill_first) {
+  if (reaped_ || pid_ <= 0) return exit_;
+  if (kill_first) ::kill(pid_, SIGKILL);
+  int status = 0;
+  rusage ru{};
+  while (::wait4(pid_, &status, 0, &ru) < 0 && errno == EINTR) {
+  }
+  reaped_ = true;
+  exit_.exited = WIFEXITED(status);
+  exit_.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  exit_.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+  exit_.max_rss_kib = ru.ru_maxrss;
+  pump();
+  return exit_;
+}
+
+ChildExit Child::kill_and_wait() { return reap(true); }
+
+ChildExit Child::wait() {
+  if (master_ < 0) return reap(false);
+  while (!reaped_) {
+    pollfd p{master_, POLLIN, 0};
+    ::poll(&p, 1, 5);  // drain the terminal so the child never blocks on it
+    run_until(0.0);
+  }
+  return exit_;
 }
 
 }  // namespace overcast::clitest

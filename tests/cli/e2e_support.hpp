@@ -46,4 +46,54 @@ RowBytes row_bytes(std::uint32_t cells, std::uint32_t probes_per_cell, std::uint
 
 std::string quote(const std::string& s);
 
+/// How spawn_overcast starts the binary.
+struct SpawnOptions {
+  std::string stdout_path = "/dev/null";
+  std::string stderr_path = "/dev/null";
+  /// stderr on a pseudo-terminal instead (so the command draws its progress); read it with
+  /// Child::pump.
+  bool stderr_terminal = false;
+  std::vector<std::string> env;     ///< extra NAME=VALUE entries
+  std::uint64_t file_size_limit = 0;  ///< RLIMIT_FSIZE in bytes (0: none); SIGXFSZ is ignored
+};
+
+struct ChildExit {
+  bool exited = false;  ///< exited on its own (else killed by `signal`)
+  int code = -1;
+  int signal = 0;
+  long max_rss_kib = 0;  ///< its peak resident set (getrusage of the child, KiB)
+};
+
+/// The built overcast running as a child process (no shell in between).
+class Child {
+ public:
+  Child(const std::vector<std::string>& args, const SpawnOptions& options);
+  ~Child();
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  bool started() const { return pid_ > 0; }
+  /// Reads its terminal until `seconds` after the start (returns early when it has exited:
+  /// true then).
+  bool run_until(double seconds);
+  /// SIGKILL unless it has exited already, then waits; reads the rest of its terminal.
+  ChildExit kill_and_wait();
+  ChildExit wait();
+  /// What it wrote to its terminal (stderr_terminal only).
+  const std::string& terminal() const { return terminal_; }
+  double elapsed() const;  ///< seconds since the start
+
+ private:
+  void pump();
+  ChildExit reap(bool kill_first);
+  int pid_ = -1;
+  int master_ = -1, slave_ = -1;
+  double start_ = 0.0;
+  bool reaped_ = false;
+  ChildExit exit_;
+  std::string terminal_;
+};
+
+/// Steady-clock seconds.
+double now_seconds();
+
 }  // namespace overcast::clitest
