@@ -252,7 +252,7 @@ void kill_runs(const KillPlan& plan, std::map<std::string, int>& phases) {
     {
       const RunResult r = run_overcast(shell_args(plan.args));
       ASSERT_EQ(r.exit_code, 0) << plan.what << " after kill " << i << ": " << r.err;
-      ASSERT_EQ(read_text(plan.dest), plan.expected) << plan.what << " after kill " << i;
+      ASSERT_TRUE(read_text(plan.dest) == plan.expected) << plan.what << " after kill " << i << ": wrong bytes";
       EXPECT_EQ(temp_files(plan.dest), temps_after) << "the next run left a temporary file of its own";
     }
   }
@@ -298,9 +298,9 @@ std::string* CliCrashE2E::scene_ = nullptr;
 
 TEST_F(CliCrashE2E, KilledBakeLeavesOldOrCompleteNewFile) {
   const std::string expected = bake_to(*dir_ + "ref/new.ovc");
-  ASSERT_EQ(bake_to(*dir_ + "ref/again.ovc"), expected) << "the bake must be deterministic for this test";
+  ASSERT_TRUE(bake_to(*dir_ + "ref/again.ovc") == expected) << "the bake must be deterministic for this test";
   const std::string old = bake_to(*dir_ + "ref/old.ovc", {"--seed", "2"});
-  ASSERT_NE(old, expected);
+  ASSERT_TRUE(old != expected);
   KillPlan plan;
   plan.what = "bake";
   plan.dest = *dir_ + "kill/bake/level.ovc";
@@ -330,9 +330,9 @@ TEST_F(CliCrashE2E, KilledConvertLeavesOldOrCompleteNewFile) {
     return read_text(out);
   };
   const std::string expected = convert_to(*dir_ + "ref/shipping.ovc", "");
-  ASSERT_EQ(convert_to(*dir_ + "ref/shipping2.ovc", ""), expected);
+  ASSERT_TRUE(convert_to(*dir_ + "ref/shipping2.ovc", "") == expected) << "convert must be deterministic for this test";
   const std::string old = convert_to(*dir_ + "ref/old.ovc", " --format-version 1.0");
-  ASSERT_NE(old, expected);
+  ASSERT_TRUE(old != expected);
   KillPlan plan;
   plan.what = "convert";
   plan.dest = *dir_ + "kill/convert/shipping.ovc";
@@ -362,7 +362,7 @@ void expect_write_failure(const std::vector<std::string>& args, const std::strin
   EXPECT_NE(err.find(dest), std::string::npos) << what << ": " << err;
   EXPECT_NE(err.find(error), std::string::npos) << what << ": " << err;
   EXPECT_EQ(err.find("internal error"), std::string::npos) << what << ": " << err;
-  EXPECT_EQ(read_text(dest), old) << what << ": the destination changed";
+  EXPECT_TRUE(read_text(dest) == old) << what << ": the destination changed";
   EXPECT_TRUE(temp_files(dest).empty()) << what << ": a temporary file was left behind";
   EXPECT_TRUE(strangers(dest).empty()) << what;
 }
@@ -405,7 +405,7 @@ TEST_F(CliCrashE2E, FullDiskLeavesTheDestinationUntouched) {
     // And with the disk back, the same command writes the file.
     const RunResult r = run_overcast(shell_args(args));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_NE(read_text(dest), old);
+    EXPECT_TRUE(read_text(dest) != old);
     EXPECT_TRUE(format::validate_file(dest).valid);
   }
 }
