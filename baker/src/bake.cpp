@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -38,6 +39,13 @@ enum Phase : std::uint32_t { kPhaseProbes = 1, kPhaseOcclusion = 2, kPhaseVertic
 
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+/// CPU time of the calling thread.
+double thread_cpu_seconds() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
@@ -206,15 +214,23 @@ void detail::mesh_bounds(const MeshInstance& mesh, glm::vec3& lo, glm::vec3& hi)
 
 namespace {
 
-/// Calibration sample of n work items: about 2% of them (at least two per thread, at most 64 or
-/// two per thread), a multiple of the thread count, spread evenly over the index range.
+/// Calibration sample of n work items: about 2% of them (at least two per thread, at most 256 or
+/// two per thread), a multiple of the thread count, in 8 runs of consecutive items spread evenly
+/// over the index range (consecutive items are neighbours, as in the phase itself: an isolated
+/// probe finds the BVH colder than the phase does).
 std::vector<std::size_t> calibration_sample(std::size_t n, unsigned threads) {
   if (n == 0) return {};
   const std::size_t t = std::max(1u, threads);
-  std::size_t k = std::clamp<std::size_t>(n / 50, 2 * t, std::max<std::size_t>(64, 2 * t));
+  std::size_t k = std::clamp<std::size_t>(n / 50, 2 * t, std::max<std::size_t>(256, 2 * t));
   k = std::min(n, (k + t - 1) / t * t);
-  std::vector<std::size_t> out(k);
-  for (std::size_t j = 0; j < k; ++j) out[j] = static_cast<std::size_t>((2 * static_cast<std::uint64_t>(j) + 1) * n / (2 * k));
+  const std::size_t runs = std::min<std::size_t>(8, k);
+  std::vector<std::size_t> out;
+  out.reserve(k);
+  for (std::size_t r = 0; r < runs; ++r) {
+    const std::size_t length = k / runs + (r < k % runs ? 1 : 0);
+    const std::size_t first = static_cast<std::size_t>((2 * static_cast<std::uint64_t>(r) + 1) * (n - length) / (2 * runs));
+    for (std::size_t j = 0; j < length; ++j) out.push_back(first + j);
+  }
   return out;
 }
 
@@ -481,8 +497,9 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
   };
 
   // Calibration: a deterministic sample of every phase's items, traced with the bake's threads.
-  // Each item is timed on its own thread (so thread start-up, which the sample would multiply,
-  // is left out); a phase takes the sample's mean item time x its items / its threads.
+  // Each item is timed in the CPU time of its thread (so neither thread start-up, which the
+  // sample would multiply, nor other processes taking the cores for a moment count); a phase
+  // takes the sample's mean item time x its items / its threads: its time on idle cores.
   if (before_tracing) {
     const double t_calibration = now_seconds();
     double seconds_left = 0.0;
@@ -495,9 +512,9 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       detail::parallel_for(
           sample.size(), threads,
           [&](std::size_t j) {
-            const double t0 = now_seconds();
+            const double t0 = thread_cpu_seconds();
             const std::uint64_t cast = body(j);
-            item_seconds[j] = now_seconds() - t0;
+            item_seconds[j] = thread_cpu_seconds() - t0;
             return cast;
           },
           [](std::size_t, std::uint64_t) {}, rays, error);

@@ -208,12 +208,28 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   return e;
 }
 
-std::vector<std::string> scale_warnings(const Scene& scene, const BakeSettings& s, const BakeEstimate& e) {
+std::vector<std::string> scale_warnings(const Scene& scene, const BakeSettings& s) {
   std::vector<std::string> out;
-  if (scene.meshes.empty()) return out;
+  if (scene.meshes.empty() || !(s.spacing > 0.0f) || !std::isfinite(s.spacing)) return out;
   glm::vec3 lo, hi;
   scene.bounds(lo, hi);
   if (!(lo.x <= hi.x)) return out;
+  // The grid's probes, uncapped (probe_grid refuses past max_probes).
+  double grid_probes = 1.0;
+  if (s.probes.empty()) {
+    glm::vec3 glo = lo - glm::vec3(s.spacing), ghi = hi + glm::vec3(s.spacing);
+    if (s.bounds) {
+      glo = s.bounds->first;
+      ghi = s.bounds->second;
+    }
+    for (int a = 0; a < 3; ++a) {
+      grid_probes *= std::max(1.0, std::floor(static_cast<double>(ghi[a] - glo[a]) / static_cast<double>(s.spacing) + 1e-4) + 1.0);
+    }
+  } else {
+    grid_probes = static_cast<double>(s.probes.size());
+  }
+  char probes_text[32];
+  std::snprintf(probes_text, sizeof probes_text, "%.0f", grid_probes);
   const glm::vec3 size = hi - lo;
   const float longest = std::max({size.x, size.y, size.z});
   char dims[96];
@@ -222,13 +238,13 @@ std::vector<std::string> scale_warnings(const Scene& scene, const BakeSettings& 
   char spacing[32];
   std::snprintf(spacing, sizeof spacing, "%g m", static_cast<double>(s.spacing));
   if (longest > kUnitsLargeExtent ||
-      (e.probes > kUnitsLargeProbes && longest > kUnitsLargeSpacings * s.spacing)) {
-    out.push_back(std::string("the scene is ") + dims + " (" + std::to_string(e.probes) + " probes at spacing " + spacing +
+      (grid_probes > static_cast<double>(kUnitsLargeProbes) && longest > kUnitsLargeSpacings * s.spacing)) {
+    out.push_back(std::string("the scene is ") + dims + " (" + probes_text + " probes at spacing " + spacing +
                   "): glTF positions are metres, so a model authored in centimetres comes out 100x too large; if it "
                   "is, scale it by 0.01 on export, or bake with a larger --spacing (100 for centimetres)");
   } else if (longest < kUnitsTinySpacings * s.spacing) {
     out.push_back(std::string("the scene is ") + dims + ", less than " + std::to_string(static_cast<int>(kUnitsTinySpacings)) +
-                  " probe spacings (" + spacing + ") across: only " + std::to_string(e.probes) +
+                  " probe spacings (" + spacing + ") across: only " + probes_text +
                   " probes sample it; if the model is not in metres (glTF's unit) rescale it on export, else bake "
                   "with a smaller --spacing");
   }

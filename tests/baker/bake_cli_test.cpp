@@ -1,7 +1,13 @@
 // `overcast bake` end to end: JSON summary, a valid container, and bad input exiting 2 without
-// writing anything.
+// writing anything; the estimate (--json "estimate", an upper bound of the measured peak memory),
+// --max-memory refusing before tracing (exit 3), unit-scale warnings.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "overcast/baker/estimate.hpp"
 #include "overcast/baker/scene.hpp"
 #include "overcast/format/container.hpp"
 #include "scene_builders.hpp"
@@ -34,6 +41,66 @@ CliRun run(const std::string& args) {
   const int status = ::pclose(p);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+struct MeasuredRun {
+  int code = -1;
+  long max_rss_kib = 0;  // the child's peak resident set
+  std::string out, err;
+};
+
+/// Runs the binary with `args` (no shell) and measures its peak resident set (wait4's rusage).
+MeasuredRun run_measured(const std::vector<std::string>& args, const std::string& scratch) {
+  MeasuredRun r;
+  std::vector<std::string> argv_s{OVERCAST_CLI};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string out = scratch + ".out", err = scratch + ".err";
+  const int out_fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int err_fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (out_fd < 0 || err_fd < 0) return r;
+  const pid_t pid = ::fork();
+  if (pid == 0) {  // only async-signal-safe calls until exec
+    ::dup2(out_fd, 1);
+    ::dup2(err_fd, 2);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  ::close(out_fd);
+  ::close(err_fd);
+  int status = 0;
+  rusage ru{};
+  if (pid < 0 || ::wait4(pid, &status, 0, &ru) != pid) return r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.max_rss_kib = ru.ru_maxrss;
+  std::ifstream o(out), e(err);
+  r.out.assign(std::istreambuf_iterator<char>(o), std::istreambuf_iterator<char>());
+  r.err.assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
+  std::remove(out.c_str());
+  std::remove(err.c_str());
+  return r;
+}
+
+/// An n x n grid of quads (2 n^2 triangles) as one mesh.
+void add_terrain(baker::Scene& s, int n, float size) {
+  baker::MeshInstance m;
+  for (int j = 0; j <= n; ++j) {
+    for (int i = 0; i <= n; ++i) {
+      const float x = size * static_cast<float>(i) / static_cast<float>(n), z = size * static_cast<float>(j) / static_cast<float>(n);
+      m.positions.emplace_back(x, 0.05f * std::sin(3.0f * x) * std::cos(2.0f * z), z);
+      m.normals.emplace_back(0.0f, 1.0f, 0.0f);
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const auto a = static_cast<std::uint32_t>(j * (n + 1) + i), b = a + 1, c = a + static_cast<std::uint32_t>(n) + 1, d = c + 1;
+      m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
+    }
+  }
+  m.albedo_factor = glm::vec3(0.4f);
+  s.meshes.push_back(std::move(m));
 }
 
 class BakerCli : public ::testing::Test {
@@ -92,6 +159,133 @@ TEST_F(BakerCli, BadInputExitsTwoAndWritesNothing) {
     EXPECT_EQ(run(c).code, 2) << c;
     EXPECT_FALSE(fs::exists(path("out.ovc"))) << c;
   }
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(BakerCli, JsonCarriesTheEstimate) {
+  const CliRun r = run("bake " + path("room.glb") + " -o " + path("room.ovc") +
+                       " --spacing 2 --rays 16 --occlusion-rays 16 --bounces 1 --threads 2 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
+  ASSERT_TRUE(j.contains("estimate")) << r.out;
+  const auto& e = j["estimate"];
+  for (const char* key : {"probes", "vertices", "triangles", "rays", "rays_expected", "peak_memory_bytes", "max_memory_bytes",
+                          "output_bytes", "seconds", "calibration_seconds", "memory"}) {
+    EXPECT_TRUE(e.contains(key)) << key;
+  }
+  EXPECT_EQ(e["probes"], j["probes"]);
+  EXPECT_EQ(e["vertices"], j["vertices"]);
+  EXPECT_EQ(e["threads"], 2);
+  EXPECT_GE(e["rays"].get<std::uint64_t>(), j["rays_traced"].get<std::uint64_t>());
+  EXPECT_GT(e["rays_expected"].get<std::uint64_t>(), 0u);
+  EXPECT_GT(e["seconds"].get<double>(), 0.0);
+  EXPECT_GE(e["output_bytes"].get<std::uint64_t>(), fs::file_size(path("room.ovc")));
+  EXPECT_GT(e["max_memory_bytes"].get<std::uint64_t>(), e["peak_memory_bytes"].get<std::uint64_t>());
+  EXPECT_TRUE(j["warnings"].empty());
+}
+
+TEST_F(BakerCli, MaxMemoryRefusesBeforeTracingAndWritesNothing) {
+  const std::string bake = "bake " + path("room.glb") + " -o " + path("capped.ovc") + " --spacing 2 --rays 8 --occlusion-rays 8 --json";
+  const CliRun probe = run(bake + " --max-memory 0");  // no limit: the estimate to cap at
+  ASSERT_EQ(probe.code, 0) << probe.out;
+  const auto peak = nlohmann::json::parse(probe.out)["estimate"]["peak_memory_bytes"].get<std::uint64_t>();
+  fs::remove(path("capped.ovc"));
+  // One byte under the estimate: refused with exit 3, the estimate in the JSON, no file.
+  const CliRun under = run(bake + " --max-memory " + std::to_string(peak - 1));
+  EXPECT_EQ(under.code, 3) << under.out;
+  EXPECT_FALSE(fs::exists(path("capped.ovc")));
+  const nlohmann::json j = nlohmann::json::parse(under.out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << under.out;
+  EXPECT_EQ(j["estimate"]["peak_memory_bytes"].get<std::uint64_t>(), peak);
+  EXPECT_EQ(j["estimate"]["max_memory_bytes"].get<std::uint64_t>(), peak - 1);
+  EXPECT_EQ(j["estimate"]["seconds"].get<double>(), 0.0);  // refused before the calibration traced anything
+  // At the estimate: it bakes.
+  EXPECT_EQ(run(bake + " --max-memory " + std::to_string(peak)).code, 0);
+  EXPECT_TRUE(fs::exists(path("capped.ovc")));
+  fs::remove(path("capped.ovc"));
+  // Units, and the message names the scene, the need and the limit.
+  const MeasuredRun m = run_measured({"bake", path("room.glb"), "-o", path("capped.ovc"), "--max-memory", "1M"}, path("m"));
+  EXPECT_EQ(m.code, 3);
+  EXPECT_NE(m.err.find("room.glb"), std::string::npos) << m.err;
+  EXPECT_NE(m.err.find("more than the limit of 1.00 MiB (--max-memory)"), std::string::npos) << m.err;
+  EXPECT_FALSE(fs::exists(path("capped.ovc")));
+  for (const char* bad : {"lots", "-5", "12Q", "1.5X"}) {
+    EXPECT_EQ(run("bake " + path("room.glb") + " -o " + path("capped.ovc") + " --max-memory " + bad).code, 2) << bad;
+  }
+  EXPECT_EQ(run(bake + " --max-memory 8G").code, 0);
+}
+
+TEST_F(BakerCli, EstimatedPeakBoundsTheMeasuredPeak) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "sanitizer runtimes (shadow memory, quarantine) are not part of the estimate";
+#else
+  // The baseline: the same binary doing nothing.
+  const MeasuredRun idle = run_measured({"--version"}, path("idle"));
+  ASSERT_EQ(idle.code, 0);
+  // A scene with many triangles (the BVH term) and a dense grid (the per-probe terms).
+  baker::Scene big;
+  add_terrain(big, 250, 20.0f);  // 125k triangles
+  test::add_window_room(big, glm::vec3(0.6f));
+  ASSERT_TRUE(baker::save_gltf(big, path("terrain.glb"), {true, false, 14}).ok());
+  struct Case {
+    std::string scene;
+    std::vector<std::string> args;
+  };
+  const Case cases[] = {
+      {path("room.glb"), {"--spacing", "2", "--rays", "16", "--occlusion-rays", "16", "--bounces", "1"}},
+      {path("room.glb"), {"--spacing", "0.25", "--rays", "1", "--probe-rays-max", "1", "--occlusion-rays", "6", "--bounces", "0",
+                          "--keep-authoring"}},
+      {path("terrain.glb"), {"--spacing", "1", "--rays", "4", "--occlusion-rays", "6", "--bounces", "0"}},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"bake", c.scene, "-o", path("peak.ovc"), "--threads", "2", "--json"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const MeasuredRun r = run_measured(args, path("peak"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << r.out;
+    const auto estimate = j["estimate"]["peak_memory_bytes"].get<std::uint64_t>();
+    const std::uint64_t measured = static_cast<std::uint64_t>(r.max_rss_kib) * 1024;
+    const std::uint64_t growth = static_cast<std::uint64_t>(std::max(0L, r.max_rss_kib - idle.max_rss_kib)) * 1024;
+    std::printf("%s %zu probes, %zu triangles: estimated peak %.1f MiB, measured peak %.1f MiB (%.1f MiB over `--version`)\n",
+                fs::path(c.scene).filename().c_str(), j["probes"].get<std::size_t>(),
+                j["estimate"]["triangles"].get<std::size_t>(), static_cast<double>(estimate) / 1048576.0,
+                static_cast<double>(measured) / 1048576.0, static_cast<double>(growth) / 1048576.0);
+    EXPECT_GE(estimate, growth) << c.scene;
+    // Less the fixed part, the estimate still bounds the growth where the variable terms are large.
+    const auto fixed = j["estimate"]["memory"]["fixed"].get<std::uint64_t>();
+    if (growth > (32u << 20)) {
+      EXPECT_GE(estimate - fixed, growth - (16u << 20)) << c.scene;
+    }
+    fs::remove(path("peak.ovc"));
+  }
+#endif
+}
+
+TEST_F(BakerCli, ScenesInOtherUnitsGetAWarning) {
+  baker::Scene cm;  // the window room modelled in centimetres
+  test::add_window_room(cm, glm::vec3(0.6f));
+  for (auto& m : cm.meshes)
+    for (auto& p : m.positions) p *= 100.0f;
+  ASSERT_TRUE(baker::save_gltf(cm, path("cm.glb"), {true, false, 14}).ok());
+  // At the default spacing its grid is refused (exit 2): the warning says why.
+  const MeasuredRun r = run_measured({"bake", path("cm.glb"), "-o", path("cm.ovc")}, path("cm"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("centimetres"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("more than 4194304"), std::string::npos) << r.err;
+  // At 5 units its 430k probes are under max_probes; over --max-memory 1M it is refused with the
+  // warning in the JSON too.
+  const MeasuredRun capped =
+      run_measured({"bake", path("cm.glb"), "-o", path("cm.ovc"), "--spacing", "5", "--max-memory", "1M", "--json"}, path("cm"));
+  EXPECT_EQ(capped.code, 3);
+  const nlohmann::json j = nlohmann::json::parse(capped.out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << capped.out;
+  EXPECT_EQ(j["warnings"].size(), 1u) << capped.err;
+  EXPECT_FALSE(fs::exists(path("cm.ovc")));
 }
 
 }  // namespace

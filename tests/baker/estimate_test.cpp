@@ -305,16 +305,13 @@ TEST(BakerEstimate, CalibrationRunsOnceBeforeTracingAndChangesNothing) {
 }
 
 TEST(BakerEstimate, ScaleWarnings) {
-  const baker::Sky sky = baker::Sky::cie_overcast(1.0f);
-  auto warnings = [&](const baker::Scene& scene, float spacing) {
+  auto warnings = [](const baker::Scene& scene, float spacing) {
     baker::BakeSettings s = quick();
     s.spacing = spacing;
-    auto e = baker::estimate_bake(scene, sky, s);
-    EXPECT_TRUE(e) << e.error().message;
-    return e ? baker::scale_warnings(scene, s, *e) : std::vector<std::string>{};
+    return baker::scale_warnings(scene, s);
   };
   EXPECT_TRUE(warnings(room_scene(), 1.0f).empty());  // a 16 m scene at 1 m
-  // A 0.7 m model in centimetres: 70 units, 360k probes at the default spacing.
+  // A 0.7 m model in centimetres: 70 units, 390k probes at the default spacing.
   baker::Scene cm;
   test::add_box(cm, {0, 0, 0}, {70, 70, 70}, glm::vec3(0.5f), true);
   const auto large = warnings(cm, 1.0f);
@@ -333,6 +330,13 @@ TEST(BakerEstimate, ScaleWarnings) {
   ASSERT_EQ(small.size(), 1u);
   EXPECT_NE(small[0].find("smaller --spacing"), std::string::npos) << small[0];
   EXPECT_TRUE(warnings(tiny, 0.1f).empty());
+  // A 4 m room in centimetres: a grid far over max_probes, still warned about.
+  baker::Scene room_cm = room_scene();
+  for (auto& m : room_cm.meshes)
+    for (auto& p : m.positions) p *= 100.0f;
+  const auto over = warnings(room_cm, 1.0f);
+  ASSERT_EQ(over.size(), 1u);
+  EXPECT_NE(over[0].find("centimetres"), std::string::npos) << over[0];
 }
 
 }  // namespace

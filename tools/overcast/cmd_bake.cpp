@@ -180,14 +180,15 @@ int run_bake(const BakeArgs& a) {
     cap.source = "--max-memory";
   }
 
+  // Units first: a model in centimetres is often refused just below for its grid's size.
+  const std::vector<std::string> warnings = baker::scale_warnings(*scene, s);
+  for (const std::string& w : warnings) print_error("bake", "warning: " + a.scene + ": " + w);
   // The estimate, before anything big is allocated: refused settings exit here like bake() would.
   auto estimate = baker::estimate_bake(*scene, *sky, s);
   if (!estimate) {
     print_error("bake", estimate.error().message);
     return estimate.error().message.rfind("bake settings", 0) == 0 ? kExitBadInput : kExitFailure;
   }
-  const std::vector<std::string> warnings = baker::scale_warnings(*scene, s, *estimate);
-  for (const std::string& w : warnings) print_error("bake", "warning: " + a.scene + ": " + w);
   if (cap.bytes > 0 && estimate->memory.peak > cap.bytes) {
     print_error("bake", a.scene + ": the bake would need about " + tools::format_bytes(estimate->memory.peak) +
                             " of memory at its peak, more than the limit of " + tools::format_bytes(cap.bytes) + " (" +

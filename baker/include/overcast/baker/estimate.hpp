@@ -76,7 +76,10 @@ struct BakeEstimate {
   std::uint64_t output_bytes = 0;
   MemoryEstimate memory;
   // Filled by bake()'s calibration (0 until then):
-  double seconds = 0.0;              ///< whole bake: BVH build, calibration, extrapolated phases
+  /// bake() from its start to its return (not the file write): the time already spent (loading
+  /// the BVH, calibrating) plus every phase's sampled CPU time per item x its items / threads,
+  /// i.e. on otherwise idle cores (a loaded machine takes longer).
+  double seconds = 0.0;
   double calibration_seconds = 0.0;  ///< of `seconds`: tracing the sample
   std::uint64_t calibration_items = 0;
   std::uint64_t rays_expected = 0;   ///< extrapolated from the sample's rays per item
@@ -96,6 +99,8 @@ inline constexpr float kUnitsLargeExtent = 2000.0f;
 inline constexpr std::uint64_t kUnitsLargeProbes = 100000;
 inline constexpr float kUnitsLargeSpacings = 50.0f;
 inline constexpr float kUnitsTinySpacings = 2.0f;
-std::vector<std::string> scale_warnings(const Scene& scene, const BakeSettings& settings, const BakeEstimate& estimate);
+/// The probe count is the grid's even when it is over settings.max_probes (a model in centimetres
+/// usually is), so the warning can come with that refusal.
+std::vector<std::string> scale_warnings(const Scene& scene, const BakeSettings& settings);
 
 }  // namespace overcast::baker
