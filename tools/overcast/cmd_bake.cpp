@@ -316,13 +316,15 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
                 "rays_per_second, estimate, warnings, phases)");
   sub->footer(
       "Before tracing, bake estimates what it will take: probes, vertices, triangles, rays (at most, and\n"
-      "about, from a calibration run that traces a small deterministic sample of every phase and\n"
-      "extrapolates), peak memory (an upper bound: scene, Embree buffers and BVH at 256 bytes per\n"
-      "triangle, the bake's arrays, the assembled data, the output buffers, a fixed 32 MiB + 2 MiB per\n"
-      "hardware thread), output bytes and time. It is printed on stderr when that is a terminal and is\n"
-      "the \"estimate\" object of --json. Scenes whose size suggests other units than metres (more than\n"
-      "2 km across, or over 100000 probes and 50 spacings across; or less than 2 spacings across) get\n"
-      "a warning on stderr (and in \"warnings\").");
+      "about), peak memory, output bytes and time. Peak memory is an upper bound: the scene, Embree's\n"
+      "buffers and BVH (256 bytes per triangle), the bake's arrays, the assembled data, the output\n"
+      "buffers and zstd contexts, plus 32 MiB + 2 MiB per hardware thread. The time comes from a\n"
+      "calibration run that traces a small deterministic sample of every phase (about 2%, at most\n"
+      "256 items) and extrapolates its CPU time: the time on idle cores, up to the file write. The\n"
+      "estimate is printed on stderr when that is a terminal and is the \"estimate\" object of --json.\n"
+      "Scenes whose size suggests other units than metres (more than 2 km across, or over 100000\n"
+      "probes and 50 spacings across; or less than 2 spacings across) get a warning on stderr (and\n"
+      "in \"warnings\"). Exit codes: 0 ok, 1 I/O or internal failure, 2 bad input, 3 over --max-memory.");
   sub->callback([&ctx, a] { ctx.exit_code = run_bake(*a); });
 }
 

@@ -76,7 +76,7 @@ struct BakeEstimate {
   std::uint64_t output_bytes = 0;
   MemoryEstimate memory;
   // Filled by bake()'s calibration (0 until then):
-  /// bake() from its start to its return (not the file write): the time already spent (loading
+  /// bake() from its start to its return (not the file write): the time already spent (building
   /// the BVH, calibrating) plus every phase's sampled CPU time per item x its items / threads,
   /// i.e. on otherwise idle cores (a loaded machine takes longer).
   double seconds = 0.0;
