@@ -236,7 +236,7 @@ TEST_F(BakerCli, EstimatedPeakBoundsTheMeasuredPeak) {
   };
   const Case cases[] = {
       {path("room.glb"), {"--spacing", "2", "--rays", "16", "--occlusion-rays", "16", "--bounces", "1"}},
-      {path("room.glb"), {"--spacing", "0.25", "--rays", "1", "--probe-rays-max", "1", "--occlusion-rays", "6", "--bounces", "0",
+      {path("room.glb"), {"--spacing", "0.3", "--rays", "1", "--probe-rays-max", "1", "--occlusion-rays", "6", "--bounces", "0",
                           "--keep-authoring"}},
       {path("terrain.glb"), {"--spacing", "1", "--rays", "4", "--occlusion-rays", "6", "--bounces", "0"}},
   };

@@ -296,7 +296,15 @@ class CliCrashE2E : public ::testing::Test {
 std::string* CliCrashE2E::dir_ = nullptr;
 std::string* CliCrashE2E::scene_ = nullptr;
 
-TEST_F(CliCrashE2E, KilledBakeLeavesOldOrCompleteNewFile) {
+// The long build's tests need names of their own: CTest labels tests by name.
+#ifdef OVERCAST_CRASH_LONG
+class CliCrashLongE2E : public CliCrashE2E {};
+#define CRASH_SUITE CliCrashLongE2E
+#else
+#define CRASH_SUITE CliCrashE2E
+#endif
+
+TEST_F(CRASH_SUITE, KilledBakeLeavesOldOrCompleteNewFile) {
   const std::string expected = bake_to(*dir_ + "ref/new.ovc");
   ASSERT_TRUE(bake_to(*dir_ + "ref/again.ovc") == expected) << "the bake must be deterministic for this test";
   const std::string old = bake_to(*dir_ + "ref/old.ovc", {"--seed", "2"});
@@ -317,7 +325,7 @@ TEST_F(CliCrashE2E, KilledBakeLeavesOldOrCompleteNewFile) {
   EXPECT_GT(tracing, 0);
 }
 
-TEST_F(CliCrashE2E, KilledConvertLeavesOldOrCompleteNewFile) {
+TEST_F(CRASH_SUITE, KilledConvertLeavesOldOrCompleteNewFile) {
   // An authoring bake to re-encode: 4.5k probes, a 230 KB shipping file.
   const std::string input = *dir_ + "ref/authoring.ovc";
   const RunResult b = run_overcast("bake " + quote(kSample) + " -o " + quote(input) +
