@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
@@ -56,9 +57,12 @@ inline std::uint64_t probe_rays_max(const BakeSettings& s) {
 /// Worker threads of a bake.
 unsigned bake_threads(const BakeSettings& s);
 
-/// Rays of the buried-point test of vertex samples and mesh test points (lighting.md 8.1, 10),
-/// and how many sample points a vertex tries at most.
+/// Rays of the buried-point test of vertex samples and mesh test points (lighting.md 8.1, 10).
 inline constexpr std::uint32_t kBuriedTestRays = 32;
-inline constexpr std::uint32_t kVertexSampleSteps = 6;
+/// A buried vertex tries the centroids of at most this many adjacent triangles (largest first),
+/// each at these fractions of the way from the vertex: at most 1 + 6 x 6 buried-point tests.
+inline constexpr std::size_t kBuriedTriangles = 6;
+inline constexpr float kVertexSampleSteps[] = {0.05f, 0.15f, 0.3f, 0.5f, 0.75f, 1.0f};
+inline constexpr std::uint64_t kVertexBuriedTestsMax = 1 + kBuriedTriangles * std::size(kVertexSampleSteps);
 
 }  // namespace overcast::baker::detail

@@ -126,7 +126,7 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   const std::uint64_t path = 1 + std::uint64_t{s.bounces};
   const std::uint64_t r = s.rays, rmax = detail::probe_rays_max(s);
   e.rays_max = n * (r + rmax) * path + (occlusion ? n * s.occlusion_rays : 0) +
-               v * (std::uint64_t{detail::kVertexSampleSteps} * detail::kBuriedTestRays + r * path) +
+               v * (detail::kVertexBuriedTestsMax * detail::kBuriedTestRays + rmax * path) +
                p * (detail::kBuriedTestRays + r * path);
 
   // Output: the sections bake_sections() makes of the BakeData bake() assembles.
@@ -180,8 +180,13 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   mem.bake = n * (sizeof(glm::vec3) + sizeof(codec::Sh3Rgb) + sizeof(std::uint32_t) + sizeof(std::uint8_t) +
                   (occlusion ? sizeof(codec::OcclusionFit) : 0) + 2 * sizeof(std::uint32_t)) +
              (meshes + 1) * sizeof(std::size_t) + meshes * 2 * sizeof(std::vector<glm::vec3>) +
-             v * (sizeof(codec::VertexLuminance) + sizeof(float) + sizeof(std::uint32_t) + sizeof(glm::vec3)) +
-             (lit ? unlit_normals * sizeof(glm::vec3) + max_mesh_vertices * sizeof(float) : 0) +
+             // per lit vertex: luminance, irradiance, owner, refined flag, RGB (keep_vertex_rgb),
+             // adjacency offsets and 3 adjacency entries per triangle (+ one fill array per mesh)
+             v * (sizeof(codec::VertexLuminance) + sizeof(float) + 2 * sizeof(std::uint32_t) + sizeof(std::uint8_t) +
+                  (s.keep_vertex_rgb ? sizeof(glm::vec3) : 0)) +
+             (lit ? meshes * sizeof(std::uint32_t) + e.triangles * 3 * sizeof(std::uint32_t) +
+                        max_mesh_vertices * sizeof(std::uint32_t) + unlit_normals * sizeof(glm::vec3)
+                  : 0) +
              p * kTestPointBytes + 2 * max_mesh_triangles * sizeof(std::pair<float, std::size_t>) +
              lit_meshes * (sizeof(float) + 2 * sizeof(double) + 2 * sizeof(glm::vec3) + sizeof(format::MeshLighting) +
                            2 * sizeof(std::uint32_t)) +
@@ -189,7 +194,8 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   mem.data = metadata.size() + n * (sizeof(format::ProbePosition) + sizeof(codec::ProbeShRecord) +
                                     (occlusion ? sizeof(codec::OcclusionRecord) : 0)) +
              lit_meshes * (sizeof(format::MeshEntry) + sizeof(format::MeshLighting)) +
-             v * sizeof(codec::VertexLuminanceRecord) + cells * sizeof(format::StreamingCell);
+             v * (sizeof(codec::VertexLuminanceRecord) + (s.keep_vertex_rgb ? sizeof(glm::vec3) : 0)) +
+             cells * sizeof(format::StreamingCell);
   if (s.keep_authoring) {
     mem.data += n * (sizeof(codec::Sh3Rgb) + (occlusion ? sizeof(codec::OcclusionFit) : 0)) + v * 2 * sizeof(float);
   }

@@ -238,7 +238,7 @@ TEST_F(BakerCli, EstimatedPeakBoundsTheMeasuredPeak) {
       {path("room.glb"), {"--spacing", "2", "--rays", "16", "--occlusion-rays", "16", "--bounces", "1"}},
       {path("room.glb"), {"--spacing", "0.3", "--rays", "1", "--probe-rays-max", "1", "--occlusion-rays", "6", "--bounces", "0",
                           "--keep-authoring"}},
-      {path("terrain.glb"), {"--spacing", "1", "--rays", "4", "--occlusion-rays", "6", "--bounces", "0"}},
+      {path("terrain.glb"), {"--spacing", "1", "--rays", "4", "--probe-rays-max", "4", "--occlusion-rays", "6", "--bounces", "0"}},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = {"bake", c.scene, "-o", path("peak.ovc"), "--threads", "2", "--json"};

@@ -36,11 +36,11 @@ constexpr int kConvertKills = 100;
 #endif
 
 const std::string kSample = std::string(OVERCAST_SOURCE_DIR) + "/samples/box_on_ground.gltf";
-// On the demo scene (`overcast demo`, 1221 vertices) about 0.16 s on two cores: 1805 probes,
+// On the demo scene (`overcast demo`, 1221 vertices) about 0.2 s on two cores: 1805 probes,
 // every phase, authoring sections (a 340 KB file, zstd level 19).
-const std::vector<std::string> kBakeSettings = {"--spacing", "1.5",       "--rays",    "64", "--occlusion-rays",
-                                                "32",        "--bounces", "1",         "--keep-authoring",
-                                                "--threads", "2"};
+const std::vector<std::string> kBakeSettings = {"--spacing",        "1.5", "--rays",    "32", "--probe-rays-max",
+                                                "64",               "--occlusion-rays", "32", "--bounces", "1",
+                                                "--keep-authoring", "--threads",        "2"};
 
 std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::string>& b) {
   a.insert(a.end(), b.begin(), b.end());

@@ -8,9 +8,9 @@
 //    codec::encode_occlusion);
 //  - per vertex (vertex_lighting = all), the hybrid base / directional luminance: the upper
 //    hemisphere's incoming radiance from p + offset n is projected to SH3, the dominant light is
-//    extracted (codec::sh3_extract_dominant), base = luminance of the ambient remainder's
-//    irradiance at the vertex normal, directional = luminance of the extracted light's irradiance
-//    at n.l = 1 (so the runtime's base + directional max(0, n.l) reproduces both parts);
+//    extracted (codec::sh3_extract_dominant); record version 2: directional = luminance of the
+//    extracted light's irradiance at the vertex normal (at most the total), base = the vertex
+//    irradiance's luminance minus it, so the runtime's base + directional is the baked value;
 //  - per mesh (mesh_lighting = auto), which lighting reproduces it (spec/lighting.md 10): where a
 //    mesh has triangles longer than a probe spacing, the irradiance traced at up to
 //    kMeshTestTriangles of its largest triangles' centres is compared with what its vertices
@@ -21,8 +21,8 @@
 //    bounds centre), so each cell is one contiguous range of every section.
 //
 // Buried probes: a probe whose primary rays mostly meet back faces (more than
-// `buried_back_face_fraction` of the hits) is inside geometry. It is moved just past the nearest
-// back face when that is closer than half a probe spacing and the new position passes the test
+// `buried_back_face_fraction` of the hits) is inside geometry. It is moved to a quarter spacing in
+// front of the nearest back face (along the face's normal) when that is closer than half a probe spacing and the new position passes the test
 // (flags kProbeValid | kProbeMoved), otherwise it is marked invalid (flags 0, zero SH).
 //
 // Probe order: grid probes are generated x fastest, then sorted (stably) by streaming cell; for a
@@ -73,6 +73,7 @@ struct BakeSettings {
   std::vector<glm::vec3> probes;
   std::uint32_t rays = 256;            ///< primary rays per probe and per vertex
   /// Adaptive probe rays: a valid probe whose irradiance estimate is noisier than `probe_noise`
+  /// (and likewise a vertex, on the irradiance at its normal)
   /// (ProbeNoise::relative_error) gets further batches of `rays` rays, up to this many in all.
   /// 0: 4 x rays; rays: off.
   std::uint32_t probe_rays_max = 0;
@@ -87,6 +88,9 @@ struct BakeSettings {
   unsigned threads = 0;            ///< 0 = every hardware thread
   std::uint64_t seed = 1;
   bool keep_authoring = false;     ///< also store float SH / occlusion fits / vertex luminance
+  /// Also return each vertex's traced RGB irradiance (BakeOutput::vertex_rgb; nothing in the
+  /// file changes): the 16-byte RGB vertex baseline of bench_hybrid.
+  bool keep_vertex_rgb = false;
   float buried_back_face_fraction = 0.25f;
   std::uint64_t max_probes = 1u << 22;  ///< refuse grids larger than this (bad bounds guard)
 };
@@ -105,6 +109,7 @@ struct BakeReport {
   std::uint64_t invalid_probes = 0;
   std::uint64_t moved_probes = 0;
   std::uint64_t refined_probes = 0;  ///< probes that got more than `rays` rays (adaptive)
+  std::uint64_t refined_vertices = 0;  ///< vertices that got more than `rays` rays (adaptive)
   std::uint64_t vertices = 0;
   std::uint64_t meshes = 0;
   std::uint64_t meshes_lit_by_probes = 0;  ///< format::MeshLighting::kProbes
@@ -122,6 +127,9 @@ struct BakeReport {
 struct BakeOutput {
   format::BakeData data;
   BakeReport report;
+  /// With keep_vertex_rgb: per vertex, in data.vertices' order, the RGB irradiance at its normal
+  /// of the radiance its luminance was measured from (each channel >= 0).
+  std::vector<glm::vec3> vertex_rgb;
 };
 
 /// Called on the thread that called bake(), about 50 times a second while a phase runs and once

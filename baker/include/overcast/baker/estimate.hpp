@@ -55,7 +55,7 @@ struct MemoryEstimate {
   std::uint64_t loading = 0;  ///< loader transients on top of the scene
   std::uint64_t tracer = 0;   ///< Embree buffers, BVH, face normals
   std::uint64_t bake = 0;     ///< bake()'s own arrays while tracing (probes, vertices, mesh tests, cells)
-  std::uint64_t data = 0;     ///< the assembled BakeData
+  std::uint64_t data = 0;     ///< the assembled BakeData (and BakeOutput::vertex_rgb)
   std::uint64_t writing = 0;  ///< section payloads, zstd, the file bytes (on top of the BakeData)
   std::uint64_t peak = 0;
 };
@@ -68,7 +68,7 @@ struct BakeEstimate {
   std::uint64_t mesh_test_points = 0;  ///< exact: what report.mesh_test_points will be
   unsigned threads = 0;                ///< bake worker threads
   /// Most rays the bake can cast: every path bounces `bounces` times, every probe is moved and
-  /// refined to probe_rays_max.
+  /// refined to probe_rays_max, every vertex tries every buried-point test and is refined.
   std::uint64_t rays_max = 0;
   /// Output file size: exact for a bake without authoring sections unless buried probes move into
   /// new streaming cells (each 72 bytes, mostly inside the section's 4096-byte padding); with

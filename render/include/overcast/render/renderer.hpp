@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
 #include "overcast/codec/sh.hpp"
@@ -32,6 +33,13 @@ struct AtlasBox {
   glm::vec3 half_extent{1.0f};  ///< metres along each axis, > 0
 };
 
+/// The box of `positions` (world space) in the frame of a node's world transform: its axes are
+/// the transform's columns made orthonormal (Gram-Schmidt, x first; world axes replace a
+/// degenerate one), its extent the positions' extent along them, so a rotated object gets a box
+/// turned with it that holds every vertex. Each half extent is at least `min_half` metres.
+/// An identity (or pure translation / scale) transform gives the axis-aligned bounds.
+AtlasBox oriented_box(std::span<const glm::vec3> positions, const glm::mat4& node_to_world, float min_half = 0.05f);
+
 /// One triangle mesh in world space. positions/normals have one entry per vertex; indices are
 /// triangles (3 per face, counter-clockwise seen from the front). Both faces are rasterized.
 struct Mesh {
@@ -47,6 +55,10 @@ struct Mesh {
   /// backend with codec::decode_vertex_luminance. kNoRecords: not used.
   static constexpr std::uint64_t kNoRecords = ~std::uint64_t{0};
   std::uint64_t luminance_first = kNoRecords;
+  /// What the luminance values mean (spec/records/vertex_luminance.md): 2 (what bakes hold) the
+  /// directional value at the vertex's own normal, 1 at n.l = 1 (the renderer applies the probes'
+  /// cosine: codec::hybrid_cosine).
+  std::uint32_t luminance_version = codec::kVertexLuminanceRecordVersion;
   std::uint32_t atlas_box = 0;      ///< index into Lighting::boxes (ignored when per_pixel_probes)
   /// Static level geometry: every pixel takes its light from the probes around it (the runtime's
   /// model, runtime::probe_weights over the 10 nearest valid probes of Lighting::records with
