@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <regex>
 #include <sstream>
 
@@ -46,6 +47,194 @@ TEST(CliSvg, BarsPlotAndEscaping) {
   none.bars = {{"total", 1, 2}};
   none.plot_note = "audited without a camera path";
   EXPECT_NE(render_audit_svg(none).find("audited without a camera path"), std::string::npos);
+}
+
+// --- helpers that read the SVG text back -------------------------------------------------------
+
+constexpr std::uint64_t kKiB = 1024, kMiB = 1024 * 1024;
+
+double attr(const std::string& element, const std::string& name) {
+  std::smatch m;
+  if (!std::regex_search(element, m, std::regex(" " + name + "=\"(-?[0-9.]+)\""))) return -1;
+  return std::stod(m[1].str());
+}
+
+/// The first element whose opening tag contains `marker`, e.g. `class="fill"`.
+std::string element(const std::string& svg, const std::string& marker) {
+  const auto at = svg.find(marker);
+  if (at == std::string::npos) return "";
+  const auto open = svg.rfind('<', at);
+  return svg.substr(open, svg.find('>', at) - open + 1);
+}
+
+/// The text of the first <text> whose opening tag contains `marker`.
+std::string text_of(const std::string& svg, const std::string& marker) {
+  const auto at = svg.find(marker);
+  if (at == std::string::npos) return "";
+  const auto start = svg.find('>', at) + 1;
+  return svg.substr(start, svg.find('<', start) - start);
+}
+
+/// Each bar's <g> ... </g> by category.
+std::map<std::string, std::string> bar_groups(const std::string& svg) {
+  std::map<std::string, std::string> out;
+  const std::regex g("<g class=\"bar\" data-category=\"([^\"]*)\"[^>]*>([\\s\\S]*?)</g>");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), g); it != std::sregex_iterator(); ++it) {
+    out[(*it)[1].str()] = (*it)[0].str();
+  }
+  return out;
+}
+
+/// "500 KiB" -> 512000, "1.25 MiB", "0".
+double label_bytes(const std::string& label) {
+  std::istringstream in(label);
+  double v = 0;
+  std::string unit;
+  in >> v >> unit;
+  if (unit == "KiB") v *= kKiB;
+  if (unit == "MiB") v *= kMiB;
+  return v;
+}
+
+struct Tick {
+  double y, bytes;
+};
+/// The y-axis ticks, bottom (0) first.
+std::vector<Tick> y_ticks(const std::string& svg) {
+  const auto a = svg.find("<g class=\"y-axis\"");
+  const std::string axis = svg.substr(a, svg.find("</g>", a) - a);
+  std::vector<Tick> out;
+  const std::regex t("<text class=\"tick\" x=\"[0-9.]+\" y=\"([0-9.]+)\"[^>]*>([^<]*)</text>");
+  for (auto it = std::sregex_iterator(axis.begin(), axis.end(), t); it != std::sregex_iterator(); ++it) {
+    out.push_back({std::stod((*it)[1].str()) - 4, label_bytes((*it)[2].str())});  // baseline 4 below the tick
+  }
+  return out;
+}
+
+std::vector<std::pair<double, double>> polyline_points(const std::string& svg) {
+  std::smatch m;
+  std::vector<std::pair<double, double>> out;
+  if (!std::regex_search(svg, m, std::regex("<polyline[^>]*points=\"([^\"]*)\""))) return out;
+  std::istringstream pts(m[1].str());
+  double x, y;
+  char comma;
+  while (pts >> x >> comma >> y) out.emplace_back(x, y);
+  return out;
+}
+
+AuditChart small_level(std::uint64_t total_limit) {
+  AuditChart c;
+  c.title = "small level";
+  c.bars = {{"probes", 239 * kKiB, 16 * kMiB},
+            {"occlusion", 40 * kKiB, 4 * kMiB},
+            {"atlas", 12 * kKiB, std::nullopt},
+            {"total", 420 * kKiB, total_limit}};
+  // 20 frames between 200 and 400 KiB; the peak (400 KiB) at frame 8.
+  for (std::uint64_t i = 0; i < 20; ++i) c.resident_per_frame.push_back(200 * kKiB + (i * 37 % 11) * 20 * kKiB);
+  c.total_limit = total_limit;
+  return c;
+}
+
+TEST(CliSvg, BarsAreSharesOfTheirOwnBudgetWithValuesWritten) {
+  const std::string svg = render_audit_svg(small_level(48 * kMiB));
+  const auto bars = bar_groups(svg);
+  ASSERT_EQ(bars.size(), 4u);
+  // Bar length / track length = bytes / that category's budget (to the 0.1 px the SVG writes).
+  const auto share_px = [&](const std::string& cat) {
+    const auto& g = bars.at(cat);
+    return std::pair(attr(element(g, "class=\"fill\""), "width"), attr(element(g, "class=\"track\""), "width"));
+  };
+  const auto [probes, track] = share_px("probes");
+  ASSERT_GT(track, 100.0);
+  EXPECT_NEAR(probes, track * 239.0 / (16 * 1024), 0.06);
+  EXPECT_GE(probes, 3.0);  // visible, not a sliver of a 48 MiB scale
+  EXPECT_NEAR(share_px("occlusion").first, track * 40.0 / (4 * 1024), 0.06);
+  EXPECT_NEAR(share_px("total").first, track * 420.0 / (48 * 1024), 0.06);
+  // Values beside the bars: human bytes and percent of the category's budget.
+  EXPECT_EQ(text_of(bars.at("probes"), "class=\"value\""), "239 KiB  (1.5% of 16.0 MiB)");
+  EXPECT_EQ(text_of(bars.at("occlusion"), "class=\"value\""), "40.0 KiB  (1.0% of 4.00 MiB)");
+  EXPECT_EQ(text_of(bars.at("total"), "class=\"value\""), "420 KiB  (0.9% of 48.0 MiB)");
+  // No limit: bytes and "no limit", no bar.
+  EXPECT_EQ(text_of(bars.at("atlas"), "class=\"value\""), "12.0 KiB  (no limit)");
+  EXPECT_EQ(bars.at("atlas").find("class=\"fill\""), std::string::npos);
+  EXPECT_EQ(svg.find("class=\"overflow\""), std::string::npos);
+}
+
+TEST(CliSvg, OverBudgetBarIsCappedWithAnOverflowMarker) {
+  const std::string svg = render_audit_svg(small_level(64 * kKiB));
+  const auto& total = bar_groups(svg).at("total");
+  const double fill = attr(element(total, "class=\"fill\""), "width");
+  EXPECT_EQ(fill, attr(element(total, "class=\"track\""), "width"));  // capped at 100 %
+  EXPECT_NE(element(total, "class=\"fill\"").find("#c0392b"), std::string::npos);
+  EXPECT_NE(total.find("class=\"overflow\""), std::string::npos);
+  EXPECT_EQ(text_of(total, "class=\"value\""), "420 KiB  (656% of 64.0 KiB, over)");
+  EXPECT_EQ(bar_groups(svg).at("probes").find("class=\"overflow\""), std::string::npos);
+}
+
+TEST(CliSvg, ResidentPlotIsScaledToItsDataWithTheBudgetNotedWhenFarAbove) {
+  const auto chart = small_level(48 * kMiB);
+  const std::string svg = render_audit_svg(chart);
+  const double peak = 400.0 * kKiB;
+  const auto ticks = y_ticks(svg);
+  ASSERT_GE(ticks.size(), 5u);
+  ASSERT_EQ(ticks.front().bytes, 0.0);
+  const Tick top = ticks.back();
+  EXPECT_GE(top.bytes, peak);
+  EXPECT_LE(top.bytes, 1.5 * peak);
+  // Round, evenly spaced tick values, labelled in KiB.
+  for (std::size_t k = 0; k < ticks.size(); ++k) {
+    EXPECT_NEAR(ticks[k].bytes, top.bytes * static_cast<double>(k) / static_cast<double>(ticks.size() - 1), 0.5);
+  }
+  EXPECT_NE(svg.find(">100 KiB</text>"), std::string::npos);
+  // The curve is drawn on that axis: the peak point sits at peak/top of the axis height.
+  const auto pts = polyline_points(svg);
+  ASSERT_EQ(pts.size(), 20u);
+  const double zero_y = ticks.front().y;
+  EXPECT_NEAR((zero_y - pts[8].second) / (zero_y - top.y), peak / top.bytes, 0.01);
+  EXPECT_NEAR((zero_y - pts[0].second) / (zero_y - top.y), 200.0 * kKiB / top.bytes, 0.01);
+  // The budget is far above: a note, not a line.
+  EXPECT_EQ(svg.find("class=\"budget\""), std::string::npos);
+  EXPECT_EQ(text_of(svg, "class=\"budget-note\""), "budget 48.0 MiB (off the chart, 123x the peak)");
+  // Axis titles and the peak frame.
+  const auto second_title = svg.substr(svg.find("class=\"axis-title\"") + 1);
+  EXPECT_EQ(text_of(svg, "class=\"axis-title\""), "resident bytes");
+  EXPECT_EQ(text_of(second_title, "class=\"axis-title\""), "frame (20 frames along the camera path)");
+  EXPECT_NE(svg.find("<g class=\"peak\" data-frame=\"8\" data-bytes=\"409600\""), std::string::npos);
+  EXPECT_NE(svg.find(">peak 400 KiB at frame 8</text>"), std::string::npos);
+  const auto dot = element(svg, "<circle");
+  EXPECT_NEAR(attr(dot, "cx"), pts[8].first, 0.05);
+  EXPECT_NEAR(attr(dot, "cy"), pts[8].second, 0.05);
+  // Same chart, same bytes.
+  EXPECT_EQ(render_audit_svg(chart), svg);
+}
+
+TEST(CliSvg, BudgetWithinThePlottedRangeIsALineAtItsValue) {
+  const std::string svg = render_audit_svg(small_level(300 * kKiB));
+  const auto ticks = y_ticks(svg);
+  ASSERT_GE(ticks.size(), 2u);
+  const auto line = element(svg, "class=\"budget\"");
+  ASSERT_FALSE(line.empty());
+  const double zero_y = ticks.front().y;
+  EXPECT_NEAR((zero_y - attr(line, "y1")) / (zero_y - ticks.back().y), 300.0 * kKiB / ticks.back().bytes, 0.01);
+  EXPECT_EQ(text_of(svg, "class=\"budget-label\""), "budget 300 KiB");
+  EXPECT_EQ(svg.find("class=\"budget-note\""), std::string::npos);
+}
+
+TEST(CliSvg, ByteAxisTopIsARoundValueJustAboveTheData) {
+  for (std::uint64_t max : {7ull, 100ull, 1000ull, 1024ull, 5000ull, 300000ull, 409600ull, 1234567ull, 5242881ull,
+                            50331648ull, 3000000000ull}) {
+    const ByteAxis a = byte_axis(max);
+    const double m = static_cast<double>(max);
+    EXPECT_GE(a.top, 1.05 * m) << max;
+    EXPECT_LE(a.top, 1.5 * m) << max;
+    EXPECT_GE(a.ticks, 4) << max;
+    EXPECT_LE(a.ticks, 8) << max;
+    EXPECT_NEAR(a.top, a.step * a.ticks, 1e-6 * a.top) << max;
+  }
+  EXPECT_EQ(byte_axis(409600).unit_name, "KiB");
+  EXPECT_EQ(axis_label(byte_axis(409600), 100 * 1024), "100 KiB");
+  EXPECT_EQ(axis_label(byte_axis(1234567), 256 * 1024), "0.25 MiB");
+  EXPECT_EQ(axis_label(byte_axis(1234567), 0), "0");
 }
 
 nlohmann::json probe_json(int i, bool rays) {
