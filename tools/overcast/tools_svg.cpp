@@ -109,11 +109,11 @@ std::string render_audit_svg(const AuditChart& chart) {
   constexpr double kTrack = 380;                     // 100 % of a category's budget
   constexpr double kBarTop = 84, kBarRow = 32, kBarHeight = 18;
   constexpr double kValueX = kLeft + kTrack + 24;    // after the overflow marker
-  constexpr double kPlotHeight = 220;
+  const double plot_height = chart.resident_per_frame.empty() ? 60.0 : 220.0;  // just the note without a path
   const double bars_end = kBarTop + kBarRow * static_cast<double>(chart.bars.size());
   const double plot_top = bars_end + 56;
-  const double plot_bottom = plot_top + kPlotHeight;
-  const double height = plot_bottom + 76;
+  const double plot_bottom = plot_top + plot_height;
+  const double height = plot_bottom + (chart.resident_per_frame.empty() ? 24 : 76);
   const double span = kWidth - kLeft - kRight;
 
   std::ostringstream o;
@@ -122,7 +122,7 @@ std::string render_audit_svg(const AuditChart& chart) {
     << num(height) << "\" viewBox=\"0 0 " << num(kWidth) << ' ' << num(height) << "\" font-family=\"sans-serif\" "
     << "font-size=\"12\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << "<text x=\"20\" y=\"28\" font-size=\"15\">" << xml_escape(ellipsize_front(chart.title, 96)) << "</text>\n";
+    << "<text x=\"20\" y=\"28\" font-size=\"15\">" << xml_escape(ellipsize_front(chart.title, 84)) << "</text>\n";
 
   // Bars: each category against its own budget; the track is 100 % of that budget.
   o << "<text x=\"20\" y=\"56\" font-size=\"14\">peak resident bytes, each category against its own budget</text>\n"
@@ -175,10 +175,10 @@ std::string render_audit_svg(const AuditChart& chart) {
   // The resident-bytes plot, scaled to its own data.
   o << "<text x=\"20\" y=\"" << num(plot_top - 16) << "\" font-size=\"14\">resident bytes along the camera path</text>\n";
   o << "<rect x=\"" << num(kLeft) << "\" y=\"" << num(plot_top) << "\" width=\"" << num(span) << "\" height=\""
-    << num(kPlotHeight) << "\" fill=\"none\" stroke=\"#888\"/>\n";
+    << num(plot_height) << "\" fill=\"none\" stroke=\"#888\"/>\n";
   const auto& frames = chart.resident_per_frame;
   if (frames.empty()) {
-    o << "<text x=\"" << num(kLeft + 10) << "\" y=\"" << num(plot_top + kPlotHeight / 2) << "\">"
+    o << "<text x=\"" << num(kLeft + 10) << "\" y=\"" << num(plot_top + plot_height / 2 + 4) << "\">"
       << xml_escape(chart.plot_note.empty() ? "no camera path given" : chart.plot_note) << "</text>\n";
     o << "</svg>\n";
     return o.str();
@@ -190,7 +190,7 @@ std::string render_audit_svg(const AuditChart& chart) {
   const auto fx = [&](std::size_t i) {
     return kLeft + (frames.size() == 1 ? 0.0 : span * static_cast<double>(i) / static_cast<double>(frames.size() - 1));
   };
-  const auto fy = [&](double bytes) { return plot_bottom - kPlotHeight * bytes / axis.top; };
+  const auto fy = [&](double bytes) { return plot_bottom - plot_height * bytes / axis.top; };
 
   // y axis: grid and round tick values.
   o << "<g class=\"y-axis\" data-top=\"" << trimmed(axis.top) << "\">\n";
@@ -225,7 +225,8 @@ std::string render_audit_svg(const AuditChart& chart) {
       << i << "</text>\n";
   }
   o << "<text class=\"axis-title\" x=\"" << num(kLeft + span / 2) << "\" y=\"" << num(plot_bottom + 36)
-    << "\" text-anchor=\"middle\">frame (" << frames.size() << " frames along the camera path)</text>\n</g>\n";
+    << "\" text-anchor=\"middle\">frame (" << frames.size() << (frames.size() == 1 ? " frame" : " frames")
+    << " along the camera path)</text>\n</g>\n";
 
   // Budget: a line when it is on the chart, a note when it is above it.
   if (chart.total_limit) {
