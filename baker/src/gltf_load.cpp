@@ -9,6 +9,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <span>
 #include <string>
 
 #include <draco/compression/decode.h>
@@ -107,7 +108,7 @@ const std::set<std::string>& supported_required_extensions() {
 }
 
 /// The JSON chunk of a .glb, or the whole file for .gltf.
-Result<std::string> json_text(const std::string& path, const std::vector<std::uint8_t>& bytes, bool& binary) {
+Result<std::string> json_text(const std::string& path, std::span<const std::uint8_t> bytes, bool& binary) {
   binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
   if (!binary) return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   auto u32 = [&](std::size_t at) {
@@ -175,7 +176,7 @@ Result<std::string> precheck_json(const std::string& path, const std::string& te
 }
 
 /// A .glb with its JSON chunk replaced (the BIN and any other chunks kept as they are).
-std::vector<std::uint8_t> replace_glb_json(const std::vector<std::uint8_t>& glb, std::string json) {
+std::vector<std::uint8_t> replace_glb_json(std::span<const std::uint8_t> glb, std::string json) {
   std::uint32_t old_length = 0;
   std::memcpy(&old_length, glb.data() + 12, 4);
   while (json.size() % 4 != 0) json.push_back(' ');
@@ -193,19 +194,26 @@ std::vector<std::uint8_t> replace_glb_json(const std::vector<std::uint8_t>& glb,
 
 struct FsContext {
   std::filesystem::path root;  // canonical scene folder
+  bool no_files = false;       // a scene from memory: no file may be read at all
   std::string refused;
 };
 
 // tinygltf joins folder and uri as text; "a/../b" must not need "a" to exist.
 std::string normal_path(const std::string& p) { return std::filesystem::path(p).lexically_normal().string(); }
 
-bool fs_exists(const std::string& p, void*) {
+bool fs_exists(const std::string& p, void* user) {
+  if (static_cast<const FsContext*>(user)->no_files) return false;
   std::error_code ec;
   return std::filesystem::is_regular_file(normal_path(p), ec);
 }
 std::string fs_expand(const std::string& p, void*) { return p; }
 bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& p, void* user) {
   auto* ctx = static_cast<FsContext*>(user);
+  if (ctx->no_files) {
+    ctx->refused = p;
+    if (err) *err += "file " + p + " cannot be read by a scene loaded from memory";
+    return false;
+  }
   std::error_code ec;
   const std::filesystem::path canon = std::filesystem::weakly_canonical(normal_path(p), ec);
   if (ec) {
@@ -232,23 +240,28 @@ bool fs_write(std::string* err, const std::string&, const std::vector<unsigned c
   if (err) *err += "writing is disabled while loading";
   return false;
 }
-}  // namespace
 
-Result<Scene> load_gltf(const std::string& path, const LoadOptions& options) {
-  auto bytes = detail::read_file(path);
-  if (!bytes) return bytes.error();
+/// The loader proper. `folder` is the canonical folder the scene's files may be read from, or
+/// nullptr for a scene in memory (only data: uris and the .glb BIN chunk).
+Result<Scene> load_gltf_bytes(const std::string& path, std::span<const std::uint8_t> bytes,
+                              const std::filesystem::path* folder, const LoadOptions& options) {
   bool binary = false;
-  auto text = json_text(path, *bytes, binary);
+  auto text = json_text(path, bytes, binary);
   if (!text) return text.error();
   auto pre = precheck_json(path, *text);
   if (!pre) return pre.error();
   std::vector<std::uint8_t> glb_rewritten;
-  if (binary && *pre != *text) glb_rewritten = replace_glb_json(*bytes, *pre);
-  const std::vector<std::uint8_t>& glb = glb_rewritten.empty() ? *bytes : glb_rewritten;
+  if (binary && *pre != *text) glb_rewritten = replace_glb_json(bytes, *pre);
+  const std::span<const std::uint8_t> glb = glb_rewritten.empty() ? bytes : std::span<const std::uint8_t>(glb_rewritten);
+  // tinygltf takes the size as an unsigned int.
+  if (glb.size() > std::numeric_limits<unsigned int>::max()) return scene_error(path, "file is larger than 4 GiB");
 
-  std::error_code ec;
   FsContext fs_ctx;
-  fs_ctx.root = std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec).parent_path(), ec);
+  if (folder) {
+    fs_ctx.root = *folder;
+  } else {
+    fs_ctx.no_files = true;
+  }
   tinygltf::FsCallbacks fs{&fs_exists, &fs_expand, &fs_read, &fs_write, &fs_ctx};
   tinygltf::TinyGLTF gltf;
   gltf.SetFsCallbacks(fs);
@@ -267,7 +280,13 @@ Result<Scene> load_gltf(const std::string& path, const LoadOptions& options) {
   } catch (...) {
     return scene_error(path, "glTF parsing failed");
   }
-  if (!fs_ctx.refused.empty()) return scene_error(path, "refers to " + fs_ctx.refused + ", outside the scene's folder");
+  if (!fs_ctx.refused.empty()) {
+    if (fs_ctx.no_files) {
+      return scene_error(path, "refers to the file " + fs_ctx.refused +
+                                   " (a scene loaded from memory may only use data: uris and the .glb BIN chunk)");
+    }
+    return scene_error(path, "refers to " + fs_ctx.refused + ", outside the scene's folder");
+  }
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
     return scene_error(path, "glTF loading failed: " + (err.empty() ? std::string("unknown error") : err));
@@ -281,7 +300,24 @@ Result<Scene> load_gltf(const std::string& path, const LoadOptions& options) {
   }();
   if (!scene) return scene.error();
   scene->source_path = path;
-  scene->source_hash = XXH3_64bits(bytes->data(), bytes->size());
+  scene->source_hash = XXH3_64bits(bytes.data(), bytes.size());
+  return scene;
+}
+
+}  // namespace
+
+Result<Scene> load_gltf(const std::string& path, const LoadOptions& options) {
+  auto bytes = detail::read_file(path);
+  if (!bytes) return bytes.error();
+  std::error_code ec;
+  const std::filesystem::path folder =
+      std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec).parent_path(), ec);
+  return load_gltf_bytes(path, *bytes, &folder, options);
+}
+
+Result<Scene> load_gltf_memory(std::span<const std::uint8_t> bytes, const std::string& name, const LoadOptions& options) {
+  auto scene = load_gltf_bytes(name, bytes, nullptr, options);
+  if (scene) scene->source_path.clear();
   return scene;
 }
 

@@ -41,7 +41,11 @@ bool point_from_json(const nlohmann::json& item, glm::vec3& p) {
 Result<std::vector<glm::vec3>> load_probe_positions(const std::string& path) {
   auto bytes = detail::read_file(path);
   if (!bytes) return bytes.error();
-  const std::string text(reinterpret_cast<const char*>(bytes->data()), bytes->size());
+  return parse_probe_positions(std::string_view(reinterpret_cast<const char*>(bytes->data()), bytes->size()), path);
+}
+
+Result<std::vector<glm::vec3>> parse_probe_positions(std::string_view text_view, const std::string& path) {
+  const std::string text(text_view);
   std::vector<glm::vec3> out;
   const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
   const bool csv = path.size() >= 4 && path.compare(path.size() - 4, 4, ".csv") == 0;

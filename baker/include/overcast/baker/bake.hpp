@@ -139,6 +139,9 @@ format::Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSe
 /// [x,y,z] or {"position": [x,y,z]}) or CSV (x,y,z per line; a header line and # comments are
 /// skipped). The format is chosen by the extension (.json / .csv).
 format::Result<std::vector<glm::vec3>> load_probe_positions(const std::string& path);
+/// The same on the file's text; the format is chosen by the extension of `name`, which also
+/// stands for the file in errors.
+format::Result<std::vector<glm::vec3>> parse_probe_positions(std::string_view text, const std::string& name);
 
 /// Writes a bake with format::write_bake_file (atomically).
 format::Result<void> write_bake(const std::string& path, const BakeOutput& output);

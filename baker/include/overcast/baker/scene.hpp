@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,11 @@ struct LoadOptions {
 /// (data: uris are fine); missing buffers; accessors or indices out of range; sparse accessors;
 /// NaN or infinite positions; degenerate triangles (unless LoadOptions says otherwise).
 format::Result<Scene> load_gltf(const std::string& path, const LoadOptions& options = {});
+/// The same on a .gltf's or .glb's bytes in memory; `name` stands for the file in errors. There
+/// is no folder: buffers and images must be data: uris or the .glb's BIN chunk, any other uri is
+/// refused. source_path is left empty, source_hash is the hash of `bytes`.
+format::Result<Scene> load_gltf_memory(std::span<const std::uint8_t> bytes, const std::string& name,
+                                       const LoadOptions& options = {});
 
 struct SaveOptions {
   bool binary = false;  ///< .glb (one file) instead of .gltf + a data: uri buffer
