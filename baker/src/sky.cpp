@@ -2,11 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <iterator>
+#include <span>
 #include <sstream>
+#include <stdexcept>
 
-#include <OpenEXR/ImfArray.h>
+#include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfRgbaFile.h>
 
 namespace overcast::baker {
@@ -82,45 +86,100 @@ Result<Sky> Sky::parse(const std::string& spec) {
   return load_exr(spec);
 }
 
-Result<Sky> Sky::load_exr(const std::string& path) {
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return Error{ErrorCode::kIo, 0, path + ": cannot open sky file"};
-    unsigned char magic[4] = {0, 0, 0, 0};
-    in.read(reinterpret_cast<char*>(magic), 4);
-    const unsigned char exr_magic[4] = {0x76, 0x2f, 0x31, 0x01};
-    if (in.gcount() != 4 || std::memcmp(magic, exr_magic, 4) != 0) {
-      return Error{ErrorCode::kInvalidArgument, 0, path + ": sky file is not an OpenEXR image (bad magic number)"};
+namespace {
+
+/// OpenEXR reads a sky through this: caller memory, bounds-checked (a read past the end throws,
+/// as a truncated file does for OpenEXR's own file stream).
+class MemoryIStream final : public Imf::IStream {
+ public:
+  MemoryIStream(std::span<const std::byte> bytes, const std::string& name) : Imf::IStream(name.c_str()), bytes_(bytes) {}
+  bool read(char c[], int n) override {
+    if (n < 0 || static_cast<std::uint64_t>(n) > bytes_.size() - pos_) {
+      throw std::runtime_error("unexpected end of file");
     }
+    std::memcpy(c, bytes_.data() + pos_, static_cast<std::size_t>(n));
+    pos_ += static_cast<std::uint64_t>(n);
+    return pos_ < bytes_.size();
+  }
+  std::uint64_t tellg() override { return pos_; }
+  void seekg(std::uint64_t pos) override {
+    if (pos > bytes_.size()) throw std::runtime_error("seek past the end of the file");
+    pos_ = pos;
+  }
+  void clear() override {}
+
+ private:
+  std::span<const std::byte> bytes_;
+  std::uint64_t pos_ = 0;
+};
+
+// The largest sky accepted, per axis and in texels: a 32k x 16k lat-long map fits; bigger
+// header values are a damaged or hostile file.
+constexpr long long kMaxSkyAxis = 1 << 16;
+constexpr long long kMaxSkyTexels = 1ll << 28;
+// Rows decoded per readPixels call: the half-float staging buffer holds this many rows, so memory
+// grows with the pixels the file actually delivers, not with what its header claims.
+constexpr long long kSkyRowsPerRead = 64;
+
+}  // namespace
+
+Result<Sky> Sky::load_exr(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{ErrorCode::kIo, 0, path + ": cannot open sky file"};
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return Error{ErrorCode::kIo, 0, path + ": cannot read sky file"};
+  Result<Sky> sky = load_exr_memory(std::as_bytes(std::span<const char>(bytes)), path);
+  return sky;
+}
+
+Result<Sky> Sky::load_exr_memory(std::span<const std::byte> bytes, const std::string& name) {
+  const unsigned char exr_magic[4] = {0x76, 0x2f, 0x31, 0x01};
+  if (bytes.size() < 4 || std::memcmp(bytes.data(), exr_magic, 4) != 0) {
+    return Error{ErrorCode::kInvalidArgument, 0, name + ": sky file is not an OpenEXR image (bad magic number)"};
   }
   try {
-    Imf::RgbaInputFile file(path.c_str());
+    MemoryIStream stream(bytes, name);
+    Imf::RgbaInputFile file(stream);
     const Imath::Box2i dw = file.dataWindow();
     const long long w = static_cast<long long>(dw.max.x) - dw.min.x + 1;
     const long long h = static_cast<long long>(dw.max.y) - dw.min.y + 1;
-    if (w <= 0 || h <= 0 || w * h > (1ll << 28)) {
-      return Error{ErrorCode::kInvalidArgument, 0, path + ": sky image has an unusable size"};
+    if (w <= 0 || h <= 0 || w > kMaxSkyAxis || h > kMaxSkyAxis || w * h > kMaxSkyTexels) {
+      return Error{ErrorCode::kInvalidArgument, 0,
+                   name + ": sky image has an unusable size (" + std::to_string(w) + " x " + std::to_string(h) +
+                       "; at most " + std::to_string(kMaxSkyAxis) + " per axis)"};
     }
-    Imf::Array2D<Imf::Rgba> pixels(h, w);
-    file.setFrameBuffer(&pixels[0][0] - dw.min.x - dw.min.y * w, 1, static_cast<std::size_t>(w));
-    file.readPixels(dw.min.y, dw.max.y);
-    std::vector<glm::vec3> texels(static_cast<std::size_t>(w * h));
-    for (long long y = 0; y < h; ++y) {
-      for (long long x = 0; x < w; ++x) {
-        const Imf::Rgba& p = pixels[y][x];
-        glm::vec3 c(static_cast<float>(p.r), static_cast<float>(p.g), static_cast<float>(p.b));
-        if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z) || c.x < 0 || c.y < 0 || c.z < 0) {
-          return Error{ErrorCode::kInvalidArgument, 0,
-                       path + ": sky pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") is negative or not finite"};
+    std::vector<glm::vec3> texels;
+    std::vector<Imf::Rgba> rows;
+    for (long long y0 = 0; y0 < h; y0 += kSkyRowsPerRead) {
+      const long long n = std::min(kSkyRowsPerRead, h - y0);
+      rows.assign(static_cast<std::size_t>(n * w), Imf::Rgba(0.0f, 0.0f, 0.0f, 0.0f));
+      // OpenEXR addresses the frame buffer by absolute pixel coordinates: its base is where pixel
+      // (0, 0) would be, so that pixel (dw.min.x, dw.min.y + y0) lands on rows[0]. That base may
+      // lie far outside rows (data windows can start anywhere), so it is computed as an address,
+      // not by pointer arithmetic on rows.
+      const long long shift = -(static_cast<long long>(dw.min.x) + (dw.min.y + y0) * w);
+      const auto base = reinterpret_cast<std::uintptr_t>(rows.data()) +
+                        static_cast<std::uintptr_t>(shift) * sizeof(Imf::Rgba);
+      file.setFrameBuffer(reinterpret_cast<Imf::Rgba*>(base), 1, static_cast<std::size_t>(w));
+      file.readPixels(static_cast<int>(dw.min.y + y0), static_cast<int>(dw.min.y + y0 + n - 1));
+      for (long long y = 0; y < n; ++y) {
+        for (long long x = 0; x < w; ++x) {
+          const Imf::Rgba& p = rows[static_cast<std::size_t>(y * w + x)];
+          glm::vec3 c(static_cast<float>(p.r), static_cast<float>(p.g), static_cast<float>(p.b));
+          if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z) || c.x < 0 || c.y < 0 || c.z < 0) {
+            return Error{ErrorCode::kInvalidArgument, 0,
+                         name + ": sky pixel (" + std::to_string(x) + ", " + std::to_string(y0 + y) +
+                             ") is negative or not finite"};
+          }
+          texels.push_back(c);
         }
-        texels[static_cast<std::size_t>(y * w + x)] = c;
       }
     }
     Sky s = environment(static_cast<int>(w), static_cast<int>(h), std::move(texels));
-    s.description_ = path;
+    s.description_ = name;
     return s;
   } catch (const std::exception& e) {
-    return Error{ErrorCode::kInvalidArgument, 0, path + ": cannot read OpenEXR sky: " + e.what()};
+    return Error{ErrorCode::kInvalidArgument, 0, name + ": cannot read OpenEXR sky: " + e.what()};
   }
 }
 
