@@ -2,11 +2,11 @@
 // Each points line is x,y,z,nx,ny,nz (metres, any non-zero normal; blank lines and # comments are
 // skipped). Prints r,g,b per point (irradiance, spec/lighting.md units: a uniform sky of radiance
 // L gives pi L on an open up-facing point), or a JSON array of [r,g,b]. Exit 0 ok, 2 bad input.
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -16,6 +16,7 @@
 #include "cli_common.hpp"
 #include "overcast/render/shading_model.hpp"
 #include "overcast/runtime/world.hpp"
+#include "tools_points.hpp"
 
 namespace overcast::cli {
 namespace {
@@ -28,68 +29,31 @@ struct SampleArgs {
   std::string at = "surface";
 };
 
-struct SamplePoint {
-  glm::vec3 p;
-  glm::vec3 n;
-};
-
-std::string trim(std::string_view s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
-  return std::string(s.substr(a, b - a));
-}
-
-// Parses the points file; on error returns false with a message naming the file and line.
-bool read_points(const std::string& path, std::vector<SamplePoint>& out, std::string& error) {
+// Reads and parses the points file (tools_points.hpp); on error returns false with a message
+// naming the file and line.
+bool read_points(const std::string& path, std::vector<tools::SamplePoint>& out, std::string& error) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     error = path + ": cannot open the points file";
     return false;
   }
-  std::string line;
-  std::size_t lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    const std::string t = trim(line);
-    if (t.empty() || t[0] == '#') continue;
-    float v[6];
-    std::size_t field = 0, pos = 0;
-    bool ok = true;
-    while (ok && field < 6) {
-      const std::size_t comma = t.find(',', pos);
-      const std::string tok = trim(std::string_view(t).substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
-      const char* end = tok.data() + tok.size();
-      auto [ptr, ec] = std::from_chars(tok.data(), end, v[field]);
-      if (tok.empty() || ec != std::errc() || ptr != end || !std::isfinite(v[field])) ok = false;
-      ++field;
-      if (comma == std::string::npos) break;
-      pos = comma + 1;
-      if (field == 6) ok = false;  // a seventh field
-    }
-    if (!ok || field != 6) {
-      error = path + ":" + std::to_string(lineno) + ": expected x,y,z,nx,ny,nz (6 finite numbers), got '" +
-              (t.size() > 80 ? t.substr(0, 80) + "..." : t) + "'";
-      return false;
-    }
-    const glm::vec3 n(v[3], v[4], v[5]);
-    const float len = glm::length(n);
-    if (!(len > 1e-12f) || !std::isfinite(len)) {
-      error = path + ":" + std::to_string(lineno) + ": the normal (" + trim(std::to_string(v[3])) + ", " +
-              trim(std::to_string(v[4])) + ", " + trim(std::to_string(v[5])) + ") has zero length";
-      return false;
-    }
-    out.push_back({glm::vec3(v[0], v[1], v[2]), n / len});
-  }
+  std::ostringstream text;
+  text << in.rdbuf();
   if (in.bad()) {
     error = path + ": read error";
     return false;
   }
+  auto points = tools::parse_sample_points(text.str(), path);
+  if (!points) {
+    error = points.error().message;
+    return false;
+  }
+  out = std::move(*points);
   return true;
 }
 
 int run_sample(const SampleArgs& a) {
-  std::vector<SamplePoint> pts;
+  std::vector<tools::SamplePoint> pts;
   std::string err;
   if (!read_points(a.points, pts, err)) {
     print_error("sample", err);
