@@ -269,6 +269,11 @@ format::Result<std::vector<glm::vec3>> parse_camera_path(std::string_view text, 
         return Error{ErrorCode::kInvalidArgument, 0, name + ":" + std::to_string(line_no) +
                      ": expected three numbers x,y,z (metres), got '" + line + "'"};
       }
+      // Finite as a double but not as a float (1e39) would be an infinite position.
+      if (std::fabs(v) > static_cast<double>(std::numeric_limits<float>::max())) {
+        return Error{ErrorCode::kInvalidArgument, 0, name + ":" + std::to_string(line_no) + ": " + "xyz"[k] +
+                     std::string(" is out of range (beyond 3.4e38 metres): '") + line + "'"};
+      }
       p[k] = static_cast<float>(v);
       s = next;
       while (*s == ' ' || *s == '\t') ++s;
