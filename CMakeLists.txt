@@ -17,6 +17,7 @@ option(OVERCAST_TSAN "Build with ThreadSanitizer" OFF)
 option(OVERCAST_BUILD_TESTS "Build the tests" ON)
 option(OVERCAST_BUILD_BENCH "Build the benchmarks" ON)
 option(OVERCAST_VULKAN "Build the Vulkan shading backend" ON)
+option(OVERCAST_FUZZ "Build tests/fuzz as libFuzzer binaries (clang; every target instrumented, with ASan+UBSan)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
@@ -49,6 +50,19 @@ endif()
 if(OVERCAST_TSAN)
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
+endif()
+if(OVERCAST_FUZZ)
+  # tools/fuzz.sh configures build-fuzz/ with clang 14. Every library gets the coverage
+  # instrumentation libFuzzer steers by and the sanitizers; only the fuzz targets link libFuzzer.
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "OVERCAST_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  if(OVERCAST_SANITIZE OR OVERCAST_TSAN)
+    message(FATAL_ERROR "OVERCAST_FUZZ brings its own sanitizers: leave OVERCAST_SANITIZE and OVERCAST_TSAN off")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 include(GNUInstallDirs)

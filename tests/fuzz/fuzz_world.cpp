@@ -1,0 +1,84 @@
+// The runtime's World from memory (runtime module): open with a budget, stream every cell in,
+// query probes and irradiance, place and update an atlas object. Each input runs as it is and
+// repaired (ovc_fixup.hpp), so that mutations reach the open-time content checks.
+#include <memory>
+#include <vector>
+
+#include "fuzz_common.hpp"
+#include "overcast/format/container.hpp"
+#include "overcast/runtime/world.hpp"
+#include "ovc_fixup.hpp"
+
+namespace {
+
+using namespace overcast;
+
+void exercise(std::span<const std::byte> bytes) {
+  runtime::WorldOptions options;
+  options.budget_bytes = 64u << 20;  // a hostile file may not make the runtime hold more
+  options.atlas_blocks = 4;
+  options.worker_thread = false;     // deterministic: cells load inside update_all()
+  auto opened = runtime::World::from_memory(bytes, options);
+  if (!opened) {
+    OVERCAST_FUZZ_CHECK(!opened.error().message.empty());
+    return;
+  }
+  runtime::World& w = **opened;
+  // A file that validates has finite, sane lighting: what the runtime returns must be finite.
+  const bool valid = format::validate_memory(bytes).valid;
+  w.update_all();
+  w.wait_idle();
+  const runtime::StreamingStats stats = w.streaming().stats();
+  OVERCAST_FUZZ_CHECK(stats.resident_bytes <= stats.budget_bytes);
+  if (valid) OVERCAST_FUZZ_CHECK(stats.load_failures == 0);
+  const auto probes = w.probes();
+  OVERCAST_FUZZ_CHECK(probes.positions.size() == w.probe_count());
+  const glm::vec3 points[] = {{0, 0, 0}, {1.5f, 0.5f, -2}, {-40, 3, 17}};
+  const glm::vec3 normal(0, 1, 0);
+  for (const glm::vec3& p : points) {
+    runtime::NeighborList near;
+    w.nearest_probes(p, near);
+    OVERCAST_FUZZ_CHECK(near.size() <= near.capacity());
+    for (const bool occlusion : {true, false}) {
+      runtime::WeightOptions wo;
+      wo.occlusion = occlusion;
+      auto e = w.irradiance(p, normal, wo);
+      if (e && valid) OVERCAST_FUZZ_CHECK(fuzz::finite(*e));
+      auto s = w.sample(p, normal, wo);
+      (void)s;
+    }
+  }
+  if (w.probe_count() > 0) {
+    const glm::vec3 first(probes.positions[0].position[0], probes.positions[0].position[1],
+                          probes.positions[0].position[2]);
+    if (valid) OVERCAST_FUZZ_CHECK(fuzz::finite(first));
+  }
+  runtime::Obb box;
+  box.center = glm::vec3(0.5f, 0.5f, 0.5f);
+  auto id = w.add_object(box);
+  if (id) {
+    (void)w.update_objects();
+    box.center = glm::vec3(3, 1, -2);
+    box.half_extents = glm::vec3(2, 0.25f, 1);
+    OVERCAST_FUZZ_CHECK(w.set_object_box(*id, box).ok());
+    (void)w.update_objects();
+    for (const codec::Sh3Rgb& t : w.atlas().texels()) {
+      for (const glm::vec3& c : t.c) {
+        if (valid) OVERCAST_FUZZ_CHECK(fuzz::finite(c));
+      }
+    }
+    OVERCAST_FUZZ_CHECK(w.remove_object(*id).ok());
+  }
+  w.update(glm::vec3(0.0f), 1.0f);
+  w.wait_idle();
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::vector<std::byte> bytes(overcast::fuzz::as_bytes(data, size).begin(), overcast::fuzz::as_bytes(data, size).end());
+  exercise(bytes);
+  const std::vector<std::byte> repaired = overcast::fuzz::repaired_container(bytes);
+  if (!repaired.empty() && repaired != bytes) exercise(repaired);
+  return 0;
+}
