@@ -4,7 +4,7 @@
 #   OVERCAST_SANITIZE=1 tools/test.sh   the same under ASan+UBSan (build-asan/)
 #   OVERCAST_TSAN=1 tools/test.sh       the streaming tests under ThreadSanitizer (build-tsan/)
 #   OVERCAST_NOVULKAN=1 tools/test.sh   the suite of a build without the Vulkan backend (build-novk/)
-#   OVERCAST_LONG=1 tools/test.sh       also the long fuzz/soak tests (label "long")
+#   OVERCAST_LONG=1 tools/test.sh       also the long fuzz/soak tests (label "long"), then tools/fuzz.sh
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -39,3 +39,5 @@ if [ "${OVERCAST_SANITIZE:-0}" = 1 ]; then
 else
   ctest --test-dir "$build" --output-on-failure -j "$jobs" "${label_args[@]}"
 fi
+# Long runs also fuzz every parser for a time box (clang, build-fuzz/; OVERCAST_FUZZ_SECONDS each).
+if [ "${OVERCAST_LONG:-0}" = 1 ]; then tools/fuzz.sh "${OVERCAST_FUZZ_SECONDS:-60}"; fi
