@@ -125,11 +125,12 @@ Result<void> add_mesh(tinygltf::Model& model, const MeshInstance& m, const SaveO
     prim.extensions["KHR_draco_mesh_compression"] = tinygltf::Value(ext);
   }
   auto& pos_acc = model.accessors[static_cast<std::size_t>(prim.attributes["POSITION"])];
-  pos_acc.minValues = {lo.x, lo.y, lo.z};
-  pos_acc.maxValues = {hi.x, hi.y, hi.z};
+  pos_acc.minValues = {static_cast<double>(lo.x), static_cast<double>(lo.y), static_cast<double>(lo.z)};
+  pos_acc.maxValues = {static_cast<double>(hi.x), static_cast<double>(hi.y), static_cast<double>(hi.z)};
 
   tinygltf::Material mat;
-  mat.pbrMetallicRoughness.baseColorFactor = {m.albedo_factor.x, m.albedo_factor.y, m.albedo_factor.z, 1.0};
+  mat.pbrMetallicRoughness.baseColorFactor = {static_cast<double>(m.albedo_factor.x), static_cast<double>(m.albedo_factor.y),
+                                              static_cast<double>(m.albedo_factor.z), 1.0};
   mat.pbrMetallicRoughness.metallicFactor = 0.0;
   mat.pbrMetallicRoughness.roughnessFactor = 1.0;
   mat.doubleSided = true;

@@ -23,7 +23,9 @@ constexpr double kGoldenRatio = 1.6180339887498948482;
 
 /// Uniformly distributed random rotation (Shoemake's method), as a 3x3 matrix of rows.
 void random_rotation(detail::Pcg32& rng, glm::vec3 rows[3]) {
-  const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
+  const double u1 = static_cast<double>(rng.uniform());
+  const double u2 = static_cast<double>(rng.uniform());
+  const double u3 = static_cast<double>(rng.uniform());
   const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
   const double qx = a * std::sin(2.0 * kPiD * u2), qy = a * std::cos(2.0 * kPiD * u2);
   const double qz = b * std::sin(2.0 * kPiD * u3), qw = b * std::cos(2.0 * kPiD * u3);

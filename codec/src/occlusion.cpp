@@ -111,9 +111,11 @@ OcclusionRecord encode_occlusion(const OcclusionFit& fit, float max_distance,
                                  const OcclusionLayout& layout) {
   if (!layout_ok(layout)) return {};
   const float maxd = sanitize_max(max_distance);
-  D3 p{fit.primary[0], fit.primary[1], fit.primary[2]};
+  D3 p{static_cast<double>(fit.primary[0]), static_cast<double>(fit.primary[1]),
+       static_cast<double>(fit.primary[2])};
   if (!normalize(p)) p = {0.0, 0.0, 1.0};
-  D3 s{fit.secondary[0], fit.secondary[1], fit.secondary[2]};
+  D3 s{static_cast<double>(fit.secondary[0]), static_cast<double>(fit.secondary[1]),
+       static_cast<double>(fit.secondary[2])};
   s = sub(s, scale(p, dot(s, p)));
   if (!normalize(s)) {
     s = std::abs(p.x) < 0.9 ? D3{1, 0, 0} : D3{0, 1, 0};

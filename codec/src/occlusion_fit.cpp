@@ -31,12 +31,12 @@ float sanitize_max(std::span<const float> distances, float max_distance) {
 }
 
 double clean_distance(float d, float max_distance) {
-  if (std::isnan(d)) return max_distance;
+  if (std::isnan(d)) return static_cast<double>(max_distance);
   return std::clamp(static_cast<double>(d), 0.0, static_cast<double>(max_distance));
 }
 
 bool clean_dir(const glm::vec3& d, double& x, double& y, double& z) {
-  x = d.x, y = d.y, z = d.z;
+  x = static_cast<double>(d.x), y = static_cast<double>(d.y), z = static_cast<double>(d.z);
   const double l = std::sqrt(x * x + y * y + z * z);
   if (!(l > 1e-12) || !std::isfinite(l)) return false;
   const double inv = 1.0 / l;

@@ -31,8 +31,8 @@ constexpr std::array<float, N> range_table(double max, double step) {
   for (std::size_t c = 0; c < N; ++c, r *= step) t[c] = static_cast<float>(r);
   return t;
 }
-constexpr auto kRange1 = range_table<(1u << kProbeShRange1Bits)>(kProbeShRange1Max, 0.84089641525371454);  // 2^-1/4
-constexpr auto kRange2 = range_table<(1u << kProbeShRange2Bits)>(kProbeShRange2Max, 0.70710678118654752);  // 2^-1/2
+constexpr auto kRange1 = range_table<(1u << kProbeShRange1Bits)>(static_cast<double>(kProbeShRange1Max), 0.84089641525371454);  // 2^-1/4
+constexpr auto kRange2 = range_table<(1u << kProbeShRange2Bits)>(static_cast<double>(kProbeShRange2Max), 0.70710678118654752);  // 2^-1/2
 static_assert(kProbeShRange1PerOctave == 4.0f && kProbeShRange2PerOctave == 2.0f, "tables above assume these");
 
 // Smallest tabulated range that still covers `needed` (the largest one, code 0, when none does).

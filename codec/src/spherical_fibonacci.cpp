@@ -40,7 +40,7 @@ glm::vec3 sf_direction(std::uint32_t i, std::uint32_t n) {
 
 std::uint32_t sf_index(const glm::vec3& d, std::uint32_t n) {
   n = clamp_n(n);
-  const double dx = d.x, dy = d.y, dz = d.z;
+  const double dx = static_cast<double>(d.x), dy = static_cast<double>(d.y), dz = static_cast<double>(d.z);
   const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
   if (!(len > 0.0) || !std::isfinite(len)) return 0;
   const double p[3] = {dx / len, dy / len, dz / len};
