@@ -117,9 +117,107 @@ class MemoryIStream final : public Imf::IStream {
 // header values are a damaged or hostile file.
 constexpr long long kMaxSkyAxis = 1 << 16;
 constexpr long long kMaxSkyTexels = 1ll << 28;
-// Rows decoded per readPixels call: the half-float staging buffer holds this many rows, so memory
-// grows with the pixels the file actually delivers, not with what its header claims.
-constexpr long long kSkyRowsPerRead = 64;
+// Texels decoded per readPixels call (whole rows, at least one): the half-float staging buffer
+// holds this many (2 MiB), so memory grows with the pixels the file actually delivers, not with
+// what its header claims.
+constexpr long long kSkyTexelsPerRead = 1ll << 18;
+
+std::string size_problem(long long w, long long h) {
+  if (w > 0 && h > 0 && w <= kMaxSkyAxis && h <= kMaxSkyAxis && w * h <= kMaxSkyTexels) return "";
+  return "sky image has an unusable size (" + std::to_string(w) + " x " + std::to_string(h) + "; at most " +
+         std::to_string(kMaxSkyAxis) + " per axis)";
+}
+
+/// Checks of the raw OpenEXR header (openexr.com, "OpenEXR File Layout") done before OpenEXR
+/// reads it: OpenEXR 3.1 allocates what the header declares before it reads the bytes (a string
+/// attribute claiming 1.6 GB in a 242-byte file; an offset table sized by the data window), so
+/// every declared size is compared with the bytes the file holds first. Returns "" when the header
+/// is fit to be handed to OpenEXR, which then checks the rest.
+std::string exr_header_problem(std::span<const std::byte> f) {
+  auto u8 = [&](std::size_t at) { return std::to_integer<std::uint32_t>(f[at]); };
+  auto u32 = [&](std::size_t at) { return u8(at) | u8(at + 1) << 8 | u8(at + 2) << 16 | u8(at + 3) << 24; };
+  auto i32 = [&](std::size_t at) { return static_cast<std::int32_t>(u32(at)); };
+  if (f.size() < 8) return "the OpenEXR header is truncated";
+  const std::uint32_t version = u32(4);
+  if ((version & 0xFFu) != 2) return "OpenEXR file format version " + std::to_string(version & 0xFFu) + " is not supported";
+  if ((version & 0x1800u) != 0) return "multi-part and deep OpenEXR files are not supported as skies";
+  const bool tiled = (version & 0x200u) != 0;
+  const std::size_t max_name = (version & 0x400u) != 0 ? 255 : 31;
+  std::size_t pos = 8;
+  // A NUL-terminated name of at most max_name characters at pos.
+  auto read_name = [&](std::string& out) {
+    for (std::size_t i = 0; i <= max_name && pos + i < f.size(); ++i) {
+      if (u8(pos + i) == 0) {
+        out.assign(reinterpret_cast<const char*>(f.data() + pos), i);
+        pos += i + 1;
+        return true;
+      }
+    }
+    return false;
+  };
+  bool have_window = false, have_tiles = false;
+  long long w = 0, h = 0;
+  int compression = -1;
+  std::uint32_t tile_x = 0, tile_y = 0;
+  while (true) {
+    if (pos >= f.size()) return "the OpenEXR header is truncated";
+    if (u8(pos) == 0) {  // the header's terminating NUL
+      ++pos;
+      break;
+    }
+    std::string attr, type;
+    if (!read_name(attr) || !read_name(type) || f.size() - pos < 4) {
+      return "the OpenEXR header is truncated or an attribute name is too long";
+    }
+    const std::int32_t size = i32(pos);
+    pos += 4;
+    if (size < 0 || static_cast<std::uint64_t>(size) > f.size() - pos) {
+      return "OpenEXR attribute '" + attr + "' claims " + std::to_string(size) + " bytes, more than the file holds";
+    }
+    const std::size_t end = pos + static_cast<std::size_t>(size);
+    if (attr == "dataWindow" && type == "box2i" && size == 16) {
+      have_window = true;
+      w = static_cast<long long>(i32(pos + 8)) - i32(pos) + 1;
+      h = static_cast<long long>(i32(pos + 12)) - i32(pos + 4) + 1;
+    } else if (attr == "compression" && type == "compression" && size == 1) {
+      compression = static_cast<int>(u8(pos));
+    } else if (attr == "tiles" && type == "tiledesc" && size == 9) {
+      have_tiles = true;
+      tile_x = u32(pos);
+      tile_y = u32(pos + 4);
+    } else if (type == "preview") {  // width, height, then 4 bytes per pixel
+      if (size < 8 || std::uint64_t{u32(pos)} * u32(pos + 4) * 4 + 8 != static_cast<std::uint64_t>(size)) {
+        return "OpenEXR preview image '" + attr + "' does not match its attribute size";
+      }
+    } else if (type == "stringvector") {  // (length, bytes) pairs
+      for (std::size_t p = pos; p < end;) {
+        if (end - p < 4 || i32(p) < 0 || static_cast<std::size_t>(i32(p)) > end - p - 4) {
+          return "OpenEXR attribute '" + attr + "' holds a string longer than the attribute";
+        }
+        p += 4 + static_cast<std::size_t>(i32(p));
+      }
+    }
+    pos = end;
+  }
+  if (!have_window) return "";  // OpenEXR refuses it
+  if (const std::string p = size_problem(w, h); !p.empty()) return p;
+  // Every chunk (a block of scanlines, or a tile) has an 8-byte entry in the offset table after
+  // the header: a file that cannot hold the table is truncated. Level 0 alone (tiles) and the
+  // largest block (an unknown compression) keep this a lower bound.
+  std::uint64_t chunks = 0;
+  if (tiled) {
+    if (!have_tiles || tile_x == 0 || tile_y == 0) return "the tiled OpenEXR file has no usable tile description";
+    chunks = ((static_cast<std::uint64_t>(w) + tile_x - 1) / tile_x) * ((static_cast<std::uint64_t>(h) + tile_y - 1) / tile_y);
+  } else {
+    static constexpr int kLinesPerChunk[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};  // NO .. DWAB
+    const int lines = compression >= 0 && compression < 10 ? kLinesPerChunk[compression] : 256;
+    chunks = (static_cast<std::uint64_t>(h) + static_cast<std::uint64_t>(lines) - 1) / static_cast<std::uint64_t>(lines);
+  }
+  if (chunks > (f.size() - pos) / 8) {
+    return "the OpenEXR offset table (" + std::to_string(chunks) + " chunks) runs past the end of the file (truncated)";
+  }
+  return "";
+}
 
 }  // namespace
 
@@ -137,21 +235,23 @@ Result<Sky> Sky::load_exr_memory(std::span<const std::byte> bytes, const std::st
   if (bytes.size() < 4 || std::memcmp(bytes.data(), exr_magic, 4) != 0) {
     return Error{ErrorCode::kInvalidArgument, 0, name + ": sky file is not an OpenEXR image (bad magic number)"};
   }
+  if (const std::string problem = exr_header_problem(bytes); !problem.empty()) {
+    return Error{ErrorCode::kInvalidArgument, 0, name + ": " + problem};
+  }
   try {
     MemoryIStream stream(bytes, name);
     Imf::RgbaInputFile file(stream);
     const Imath::Box2i dw = file.dataWindow();
     const long long w = static_cast<long long>(dw.max.x) - dw.min.x + 1;
     const long long h = static_cast<long long>(dw.max.y) - dw.min.y + 1;
-    if (w <= 0 || h <= 0 || w > kMaxSkyAxis || h > kMaxSkyAxis || w * h > kMaxSkyTexels) {
-      return Error{ErrorCode::kInvalidArgument, 0,
-                   name + ": sky image has an unusable size (" + std::to_string(w) + " x " + std::to_string(h) +
-                       "; at most " + std::to_string(kMaxSkyAxis) + " per axis)"};
+    if (const std::string problem = size_problem(w, h); !problem.empty()) {
+      return Error{ErrorCode::kInvalidArgument, 0, name + ": " + problem};
     }
     std::vector<glm::vec3> texels;
     std::vector<Imf::Rgba> rows;
-    for (long long y0 = 0; y0 < h; y0 += kSkyRowsPerRead) {
-      const long long n = std::min(kSkyRowsPerRead, h - y0);
+    const long long rows_per_read = std::max(1ll, kSkyTexelsPerRead / w);
+    for (long long y0 = 0; y0 < h; y0 += rows_per_read) {
+      const long long n = std::min(rows_per_read, h - y0);
       rows.assign(static_cast<std::size_t>(n * w), Imf::Rgba(0.0f, 0.0f, 0.0f, 0.0f));
       // OpenEXR addresses the frame buffer by absolute pixel coordinates: its base is where pixel
       // (0, 0) would be, so that pixel (dw.min.x, dw.min.y + y0) lands on rows[0]. That base may

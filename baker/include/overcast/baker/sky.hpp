@@ -41,7 +41,7 @@ class Sky {
   static format::Result<Sky> load_exr(const std::string& path);
   /// The same from the file's bytes in memory; `name` stands for the file in errors and is the
   /// description. Any bytes give a Sky or an error, never a crash; at most 65536 texels per axis
-  /// and 2^28 in all, and memory grows with the rows the file actually holds (64 at a time).
+  /// and 2^28 in all, and memory grows with the rows the file actually holds (2^18 texels at a time).
   static format::Result<Sky> load_exr_memory(std::span<const std::byte> bytes, const std::string& name);
 
   glm::vec3 radiance(const glm::vec3& dir) const;
