@@ -14,8 +14,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (const glm::vec3& c : sh.c) OVERCAST_FUZZ_CHECK(fuzz::finite(c));
     const codec::Sh3Rgb again = codec::decode_probe_sh(codec::encode_probe_sh(sh));
     for (const glm::vec3& c : again.c) OVERCAST_FUZZ_CHECK(fuzz::finite(c));
-    const codec::ProbeShError e = codec::probe_sh_irradiance_error(sh, again);
-    OVERCAST_FUZZ_CHECK(std::isfinite(e.mean) && std::isfinite(e.max) && e.mean <= e.max);
+    if (at == 0) {  // the metric costs 1024 evaluations: the first record only
+      const codec::ProbeShError e = codec::probe_sh_irradiance_error(sh, again);
+      OVERCAST_FUZZ_CHECK(std::isfinite(e.mean) && std::isfinite(e.max) && e.mean <= e.max);
+    }
   }
   // The encoder takes any floats (NaN, infinities included): raw input as coefficients.
   if (size >= sizeof(codec::Sh3Rgb)) {
