@@ -29,6 +29,7 @@ void exercise(std::span<const std::byte> bytes) {
     (void)c.verify_section(s);
     if (auto v = c.view(s)) OVERCAST_FUZZ_CHECK(v->size() == s.stored_size);
     auto d = c.decode(s);
+    if (report.valid) OVERCAST_FUZZ_CHECK(d.ok());
     if (d) {
       OVERCAST_FUZZ_CHECK(d->size() == s.decoded_size);
       // decode_into on a buffer of exactly decoded_size gives the same bytes.
@@ -44,7 +45,11 @@ void exercise(std::span<const std::byte> bytes) {
   auto bake = format::read_bake(c);
   if (report.valid) OVERCAST_FUZZ_CHECK(bake.ok());
   if (!bake) return;
-  // What convert does with a file it read: write it back. It must validate.
+  // What convert does with a file it read: write it back. It must validate. The writer always
+  // emits a streaming_index whose cells partition the probes and meshes, while a file without
+  // one reads as one implicit cell (spec/container.md 5.2 rule 7): only files that have one are
+  // promised to write back.
+  if (c.find(format::SectionType::kStreamingIndex) == nullptr) return;
   format::BakeWriteOptions wo;
   wo.container.version_minor = c.version_minor() == 0 ? 0 : format::kContainerVersionMinor;
   wo.container.zstd_level = 1;

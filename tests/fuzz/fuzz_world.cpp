@@ -19,13 +19,22 @@ void exercise(std::span<const std::byte> bytes) {
   options.atlas_blocks = 4;
   options.worker_thread = false;     // deterministic: cells load inside update_all()
   auto opened = runtime::World::from_memory(bytes, options);
+  // A file that validates has finite, sane lighting: the runtime opens it (when it fits the
+  // budget) and what it returns is finite. The runtime needs a probe_layout section, which
+  // validate does not require (spec/container.md 5.2 rule 4: "present whenever any probe
+  // section is"), so the open is promised only for files that have one.
+  const bool valid = format::validate_memory(bytes).valid;
   if (!opened) {
     OVERCAST_FUZZ_CHECK(!opened.error().message.empty());
+    auto c = format::Container::from_memory(bytes);
+    const bool has_layout = c && c->find(format::SectionType::kProbeLayout) != nullptr;
+    if (valid && has_layout && opened.error().code != runtime::Errc::kOverBudget) {
+      std::fprintf(stderr, "valid file refused by the runtime: %s\n", opened.error().message.c_str());
+      OVERCAST_FUZZ_CHECK(!valid);
+    }
     return;
   }
   runtime::World& w = **opened;
-  // A file that validates has finite, sane lighting: what the runtime returns must be finite.
-  const bool valid = format::validate_memory(bytes).valid;
   w.update_all();
   w.wait_idle();
   const runtime::StreamingStats stats = w.streaming().stats();
