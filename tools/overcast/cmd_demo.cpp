@@ -162,8 +162,10 @@ int run_demo(const DemoArgs& a) {
     if (!leak_ok) skipped.push_back("leak check: the runtime world or the tracer could not be created");
   }
   if (leak_ok) {
-    const double ref = codec::luminance(leak.reference), yard = codec::luminance(leak.courtyard);
-    const double on = codec::luminance(leak.with_occlusion), off = codec::luminance(leak.without_occlusion);
+    const double ref = static_cast<double>(codec::luminance(leak.reference));
+    const double yard = static_cast<double>(codec::luminance(leak.courtyard));
+    const double on = static_cast<double>(codec::luminance(leak.with_occlusion));
+    const double off = static_cast<double>(codec::luminance(leak.without_occlusion));
     // A leak: the probes put clearly more light at the back of the room than reaches it (more than
     // twice the reference, and more than 2 % of the open courtyard, so noise in a dark room does
     // not count).

@@ -79,7 +79,7 @@ RecordQuality vertex_quality(const std::vector<float>& authoring, const std::vec
   Accumulator acc;
   for (std::size_t i = 0; i < enc.size(); ++i) {
     const auto dec = codec::decode_vertex_luminance(enc[i]);
-    const double base = authoring[2 * i], dir = authoring[2 * i + 1];
+    const double base = static_cast<double>(authoring[2 * i]), dir = static_cast<double>(authoring[2 * i + 1]);
     // Relative to the vertex's brightest response (base + directional), so dark vertices do
     // not dominate with meaningless relative errors.
     const double scale = std::max(std::fabs(base) + std::fabs(dir), 1e-6);
