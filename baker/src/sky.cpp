@@ -2,11 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <iterator>
+#include <span>
 #include <sstream>
+#include <stdexcept>
 
-#include <OpenEXR/ImfArray.h>
+#include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfRgbaFile.h>
 
 namespace overcast::baker {
@@ -82,45 +86,200 @@ Result<Sky> Sky::parse(const std::string& spec) {
   return load_exr(spec);
 }
 
-Result<Sky> Sky::load_exr(const std::string& path) {
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return Error{ErrorCode::kIo, 0, path + ": cannot open sky file"};
-    unsigned char magic[4] = {0, 0, 0, 0};
-    in.read(reinterpret_cast<char*>(magic), 4);
-    const unsigned char exr_magic[4] = {0x76, 0x2f, 0x31, 0x01};
-    if (in.gcount() != 4 || std::memcmp(magic, exr_magic, 4) != 0) {
-      return Error{ErrorCode::kInvalidArgument, 0, path + ": sky file is not an OpenEXR image (bad magic number)"};
+namespace {
+
+/// OpenEXR reads a sky through this: caller memory, bounds-checked (a read past the end throws,
+/// as a truncated file does for OpenEXR's own file stream).
+class MemoryIStream final : public Imf::IStream {
+ public:
+  MemoryIStream(std::span<const std::byte> bytes, const std::string& name) : Imf::IStream(name.c_str()), bytes_(bytes) {}
+  bool read(char c[], int n) override {
+    if (n < 0 || static_cast<std::uint64_t>(n) > bytes_.size() - pos_) {
+      throw std::runtime_error("unexpected end of file");
     }
+    std::memcpy(c, bytes_.data() + pos_, static_cast<std::size_t>(n));
+    pos_ += static_cast<std::uint64_t>(n);
+    return pos_ < bytes_.size();
+  }
+  std::uint64_t tellg() override { return pos_; }
+  void seekg(std::uint64_t pos) override {
+    if (pos > bytes_.size()) throw std::runtime_error("seek past the end of the file");
+    pos_ = pos;
+  }
+  void clear() override {}
+
+ private:
+  std::span<const std::byte> bytes_;
+  std::uint64_t pos_ = 0;
+};
+
+// The largest sky accepted, per axis and in texels: a 32k x 16k lat-long map fits; bigger
+// header values are a damaged or hostile file.
+constexpr long long kMaxSkyAxis = 1 << 16;
+constexpr long long kMaxSkyTexels = 1ll << 28;
+// Texels decoded per readPixels call (whole rows, at least one): the half-float staging buffer
+// holds this many (2 MiB), so memory grows with the pixels the file actually delivers, not with
+// what its header claims.
+constexpr long long kSkyTexelsPerRead = 1ll << 18;
+
+std::string size_problem(long long w, long long h) {
+  if (w > 0 && h > 0 && w <= kMaxSkyAxis && h <= kMaxSkyAxis && w * h <= kMaxSkyTexels) return "";
+  return "sky image has an unusable size (" + std::to_string(w) + " x " + std::to_string(h) + "; at most " +
+         std::to_string(kMaxSkyAxis) + " per axis)";
+}
+
+/// Checks of the raw OpenEXR header (openexr.com, "OpenEXR File Layout") done before OpenEXR
+/// reads it: OpenEXR 3.1 allocates what the header declares before it reads the bytes (a string
+/// attribute claiming 1.6 GB in a 242-byte file; an offset table sized by the data window), so
+/// every declared size is compared with the bytes the file holds first. Returns "" when the header
+/// is fit to be handed to OpenEXR, which then checks the rest.
+std::string exr_header_problem(std::span<const std::byte> f) {
+  auto u8 = [&](std::size_t at) { return std::to_integer<std::uint32_t>(f[at]); };
+  auto u32 = [&](std::size_t at) { return u8(at) | u8(at + 1) << 8 | u8(at + 2) << 16 | u8(at + 3) << 24; };
+  auto i32 = [&](std::size_t at) { return static_cast<std::int32_t>(u32(at)); };
+  if (f.size() < 8) return "the OpenEXR header is truncated";
+  const std::uint32_t version = u32(4);
+  if ((version & 0xFFu) != 2) return "OpenEXR file format version " + std::to_string(version & 0xFFu) + " is not supported";
+  if ((version & 0x1800u) != 0) return "multi-part and deep OpenEXR files are not supported as skies";
+  const bool tiled = (version & 0x200u) != 0;
+  const std::size_t max_name = (version & 0x400u) != 0 ? 255 : 31;
+  std::size_t pos = 8;
+  // A NUL-terminated name of at most max_name characters at pos.
+  auto read_name = [&](std::string& out) {
+    for (std::size_t i = 0; i <= max_name && pos + i < f.size(); ++i) {
+      if (u8(pos + i) == 0) {
+        out.assign(reinterpret_cast<const char*>(f.data() + pos), i);
+        pos += i + 1;
+        return true;
+      }
+    }
+    return false;
+  };
+  bool have_window = false, have_tiles = false;
+  long long w = 0, h = 0;
+  int compression = -1;
+  std::uint32_t tile_x = 0, tile_y = 0;
+  while (true) {
+    if (pos >= f.size()) return "the OpenEXR header is truncated";
+    if (u8(pos) == 0) {  // the header's terminating NUL
+      ++pos;
+      break;
+    }
+    std::string attr, type;
+    if (!read_name(attr) || !read_name(type) || f.size() - pos < 4) {
+      return "the OpenEXR header is truncated or an attribute name is too long";
+    }
+    const std::int32_t size = i32(pos);
+    pos += 4;
+    if (size < 0 || static_cast<std::uint64_t>(size) > f.size() - pos) {
+      return "OpenEXR attribute '" + attr + "' claims " + std::to_string(size) + " bytes, more than the file holds";
+    }
+    const std::size_t end = pos + static_cast<std::size_t>(size);
+    if (attr == "dataWindow" && type == "box2i" && size == 16) {
+      have_window = true;
+      w = static_cast<long long>(i32(pos + 8)) - i32(pos) + 1;
+      h = static_cast<long long>(i32(pos + 12)) - i32(pos + 4) + 1;
+    } else if (attr == "compression" && type == "compression" && size == 1) {
+      compression = static_cast<int>(u8(pos));
+    } else if (attr == "tiles" && type == "tiledesc" && size == 9) {
+      have_tiles = true;
+      tile_x = u32(pos);
+      tile_y = u32(pos + 4);
+    } else if (type == "preview") {  // width, height, then 4 bytes per pixel
+      if (size < 8 || std::uint64_t{u32(pos)} * u32(pos + 4) * 4 + 8 != static_cast<std::uint64_t>(size)) {
+        return "OpenEXR preview image '" + attr + "' does not match its attribute size";
+      }
+    } else if (type == "stringvector") {  // (length, bytes) pairs
+      for (std::size_t p = pos; p < end;) {
+        if (end - p < 4 || i32(p) < 0 || static_cast<std::size_t>(i32(p)) > end - p - 4) {
+          return "OpenEXR attribute '" + attr + "' holds a string longer than the attribute";
+        }
+        p += 4 + static_cast<std::size_t>(i32(p));
+      }
+    }
+    pos = end;
+  }
+  if (!have_window) return "";  // OpenEXR refuses it
+  if (const std::string p = size_problem(w, h); !p.empty()) return p;
+  // Every chunk (a block of scanlines, or a tile) has an 8-byte entry in the offset table after
+  // the header: a file that cannot hold the table is truncated. Level 0 alone (tiles) and the
+  // largest block (an unknown compression) keep this a lower bound.
+  std::uint64_t chunks = 0;
+  if (tiled) {
+    if (!have_tiles || tile_x == 0 || tile_y == 0) return "the tiled OpenEXR file has no usable tile description";
+    chunks = ((static_cast<std::uint64_t>(w) + tile_x - 1) / tile_x) * ((static_cast<std::uint64_t>(h) + tile_y - 1) / tile_y);
+  } else {
+    static constexpr int kLinesPerChunk[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};  // NO .. DWAB
+    const int lines = compression >= 0 && compression < 10 ? kLinesPerChunk[compression] : 256;
+    chunks = (static_cast<std::uint64_t>(h) + static_cast<std::uint64_t>(lines) - 1) / static_cast<std::uint64_t>(lines);
+  }
+  if (chunks > (f.size() - pos) / 8) {
+    return "the OpenEXR offset table (" + std::to_string(chunks) + " chunks) runs past the end of the file (truncated)";
+  }
+  return "";
+}
+
+}  // namespace
+
+Result<Sky> Sky::load_exr(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{ErrorCode::kIo, 0, path + ": cannot open sky file"};
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return Error{ErrorCode::kIo, 0, path + ": cannot read sky file"};
+  Result<Sky> sky = load_exr_memory(std::as_bytes(std::span<const char>(bytes)), path);
+  return sky;
+}
+
+Result<Sky> Sky::load_exr_memory(std::span<const std::byte> bytes, const std::string& name) {
+  const unsigned char exr_magic[4] = {0x76, 0x2f, 0x31, 0x01};
+  if (bytes.size() < 4 || std::memcmp(bytes.data(), exr_magic, 4) != 0) {
+    return Error{ErrorCode::kInvalidArgument, 0, name + ": sky file is not an OpenEXR image (bad magic number)"};
+  }
+  if (const std::string problem = exr_header_problem(bytes); !problem.empty()) {
+    return Error{ErrorCode::kInvalidArgument, 0, name + ": " + problem};
   }
   try {
-    Imf::RgbaInputFile file(path.c_str());
+    MemoryIStream stream(bytes, name);
+    Imf::RgbaInputFile file(stream);
     const Imath::Box2i dw = file.dataWindow();
     const long long w = static_cast<long long>(dw.max.x) - dw.min.x + 1;
     const long long h = static_cast<long long>(dw.max.y) - dw.min.y + 1;
-    if (w <= 0 || h <= 0 || w * h > (1ll << 28)) {
-      return Error{ErrorCode::kInvalidArgument, 0, path + ": sky image has an unusable size"};
+    if (const std::string problem = size_problem(w, h); !problem.empty()) {
+      return Error{ErrorCode::kInvalidArgument, 0, name + ": " + problem};
     }
-    Imf::Array2D<Imf::Rgba> pixels(h, w);
-    file.setFrameBuffer(&pixels[0][0] - dw.min.x - dw.min.y * w, 1, static_cast<std::size_t>(w));
-    file.readPixels(dw.min.y, dw.max.y);
-    std::vector<glm::vec3> texels(static_cast<std::size_t>(w * h));
-    for (long long y = 0; y < h; ++y) {
-      for (long long x = 0; x < w; ++x) {
-        const Imf::Rgba& p = pixels[y][x];
-        glm::vec3 c(static_cast<float>(p.r), static_cast<float>(p.g), static_cast<float>(p.b));
-        if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z) || c.x < 0 || c.y < 0 || c.z < 0) {
-          return Error{ErrorCode::kInvalidArgument, 0,
-                       path + ": sky pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") is negative or not finite"};
+    std::vector<glm::vec3> texels;
+    std::vector<Imf::Rgba> rows;
+    const long long rows_per_read = std::max(1ll, kSkyTexelsPerRead / w);
+    for (long long y0 = 0; y0 < h; y0 += rows_per_read) {
+      const long long n = std::min(rows_per_read, h - y0);
+      rows.assign(static_cast<std::size_t>(n * w), Imf::Rgba(0.0f, 0.0f, 0.0f, 0.0f));
+      // OpenEXR addresses the frame buffer by absolute pixel coordinates: its base is where pixel
+      // (0, 0) would be, so that pixel (dw.min.x, dw.min.y + y0) lands on rows[0]. That base may
+      // lie far outside rows (data windows can start anywhere), so it is computed as an address,
+      // not by pointer arithmetic on rows.
+      const long long shift = -(static_cast<long long>(dw.min.x) + (dw.min.y + y0) * w);
+      const auto base = reinterpret_cast<std::uintptr_t>(rows.data()) +
+                        static_cast<std::uintptr_t>(shift) * sizeof(Imf::Rgba);
+      file.setFrameBuffer(reinterpret_cast<Imf::Rgba*>(base), 1, static_cast<std::size_t>(w));
+      file.readPixels(static_cast<int>(dw.min.y + y0), static_cast<int>(dw.min.y + y0 + n - 1));
+      for (long long y = 0; y < n; ++y) {
+        for (long long x = 0; x < w; ++x) {
+          const Imf::Rgba& p = rows[static_cast<std::size_t>(y * w + x)];
+          glm::vec3 c(static_cast<float>(p.r), static_cast<float>(p.g), static_cast<float>(p.b));
+          if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z) || c.x < 0 || c.y < 0 || c.z < 0) {
+            return Error{ErrorCode::kInvalidArgument, 0,
+                         name + ": sky pixel (" + std::to_string(x) + ", " + std::to_string(y0 + y) +
+                             ") is negative or not finite"};
+          }
+          texels.push_back(c);
         }
-        texels[static_cast<std::size_t>(y * w + x)] = c;
       }
     }
     Sky s = environment(static_cast<int>(w), static_cast<int>(h), std::move(texels));
-    s.description_ = path;
+    s.description_ = name;
     return s;
   } catch (const std::exception& e) {
-    return Error{ErrorCode::kInvalidArgument, 0, path + ": cannot read OpenEXR sky: " + e.what()};
+    return Error{ErrorCode::kInvalidArgument, 0, name + ": cannot read OpenEXR sky: " + e.what()};
   }
 }
 
