@@ -18,7 +18,7 @@ add_library(overcast_fuzz_tool_parsers STATIC
   ${FUZZ_TOOLS}/tools_json.cpp ${FUZZ_TOOLS}/tools_points.cpp)
 target_include_directories(overcast_fuzz_tool_parsers PUBLIC ${FUZZ_TOOLS})
 target_link_libraries(overcast_fuzz_tool_parsers
-  PUBLIC overcast::codec overcast::format nlohmann_json::nlohmann_json PRIVATE overcast_warnings)
+  PUBLIC overcast::codec overcast::format overcast::runtime nlohmann_json::nlohmann_json PRIVATE overcast_warnings)
 
 # The regression inputs too big to check in, written at test time (and by tools/fuzz.sh).
 add_executable(fuzz_gen_regressions gen_regressions.cpp)
