@@ -84,7 +84,7 @@ MeasuredRun run_measured(const std::vector<std::string>& args, const std::string
 }
 
 /// An n x n grid of quads (2 n^2 triangles) as one mesh.
-void add_terrain(baker::Scene& s, int n, float size) {
+[[maybe_unused]] void add_terrain(baker::Scene& s, int n, float size) {
   baker::MeshInstance m;
   for (int j = 0; j <= n; ++j) {
     for (int i = 0; i <= n; ++i) {
