@@ -3,6 +3,7 @@
 
 #include <cstring>
 
+#include "layout.hpp"
 #include "lighting_checks.hpp"
 
 namespace overcast::format {
@@ -111,6 +112,19 @@ Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const Bake
       return Error{ErrorCode::kInvalidArgument, 0,
                    "unknown_optional holds section type " + std::to_string(u.type) + " that is known or required"};
     }
+    // Copied through as stored (convert): a zstd frame that does not decode to decoded_size would
+    // make the written file fail validation, so it is decoded once here.
+    if (u.pre_encoded && u.compression == Compression::kZstd) {
+      SectionInfo s;
+      s.type = u.type;
+      s.compression = u.compression;
+      s.stored_size = u.data.size();
+      s.decoded_size = u.decoded_size;
+      if (auto d = detail::zstd_decode_growing(s, u.data); !d) {
+        return Error{ErrorCode::kInvalidArgument, 0,
+                     "unknown_optional section type " + std::to_string(u.type) + ": " + d.error().message};
+      }
+    }
     out.push_back(u);
   }
   return out;
@@ -131,7 +145,12 @@ Result<BakeData> read_bake(const Container& container) {
     if (auto h = container.verify_section(s); !h) return h.error();
     const std::size_t slot = lighting_slot(s.type);
     if (slot == kSlotCount) {
-      // Only optional ones get here: open() rejects unknown required sections.
+      // Only optional ones get here: open() rejects unknown required sections. Kept as stored,
+      // but a zstd frame must decode (as validate checks): a copy of a corrupt one would make
+      // the file written from this bake invalid.
+      if (s.compression == Compression::kZstd) {
+        if (auto d = container.decode(s); !d) return d.error();
+      }
       SectionInput u;
       u.type = s.type;
       u.flags = s.flags;

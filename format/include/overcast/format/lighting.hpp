@@ -118,13 +118,14 @@ struct BakeWriteOptions {
 };
 
 /// Builds the section list for a bake. Checks every consistency rule of spec/container.md 5.2
-/// (kInvalidArgument naming the first broken one), so a written bake always validates.
-/// layout.probe_count and streaming.cell_count are written as probes.size() and cells.size().
+/// (kInvalidArgument naming the first broken one), so a written bake always validates; a zstd
+/// section in unknown_optional must decode to its decoded_size. layout.probe_count and streaming.cell_count are written as probes.size() and cells.size().
 /// A 1.0 file (options.container.version_minor 0) leaves out what 1.0 does not have (mesh_lighting).
 Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const BakeWriteOptions& options = {});
 Result<void> write_bake_file(const std::string& path, const BakeData& data, const BakeWriteOptions& options = {});
-/// Decodes every known section (and keeps unknown optional ones, as stored), after checking every
-/// section hash and every consistency rule; the first problem is returned as the error.
+/// Decodes every known section (and keeps unknown optional ones, as stored, once their zstd frames
+/// are known to decode), after checking every section hash and every consistency rule; the first
+/// problem is returned as the error.
 Result<BakeData> read_bake(const Container& container);
 
 /// Zero-copy typed view of an uncompressed section whose records are T (checks record_size, that
