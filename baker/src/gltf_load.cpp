@@ -202,7 +202,11 @@ struct FsContext {
 std::string normal_path(const std::string& p) { return std::filesystem::path(p).lexically_normal().string(); }
 
 bool fs_exists(const std::string& p, void* user) {
-  if (static_cast<const FsContext*>(user)->no_files) return false;
+  auto* ctx = static_cast<FsContext*>(user);
+  if (ctx->no_files) {
+    if (ctx->refused.empty()) ctx->refused = p;
+    return false;
+  }
   std::error_code ec;
   return std::filesystem::is_regular_file(normal_path(p), ec);
 }

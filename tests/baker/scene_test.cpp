@@ -5,7 +5,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -236,6 +238,38 @@ TEST(BakerScene, UriThatLeavesTheFolderIsRefused) {
   fs::copy_file(dir / "outside.bin", dir / "scene" / "inside.bin");
   write_text(dir / "scene" / "ok.gltf", one_triangle(pos, "./x/../inside.bin").dump());
   EXPECT_EQ(load_error(dir / "scene" / "ok.gltf"), "(loaded)");
+  fs::remove_all(dir);
+}
+
+TEST(BakerScene, FromMemoryMatchesTheFileAndReadsNoFiles) {
+  const fs::path dir = temp_dir("memory");
+  std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  {
+    std::ofstream bin(dir / "tri.bin", std::ios::binary);
+    bin.write(reinterpret_cast<const char*>(pos.data()), 36);
+  }
+  const fs::path sample = fs::path(OVERCAST_SOURCE_DIR) / "samples" / "box_on_ground.gltf";
+  std::ifstream in(sample, std::ios::binary);
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto file = baker::load_gltf(sample.string());
+  auto mem = baker::load_gltf_memory(bytes, "box.gltf");
+  ASSERT_TRUE(file.ok() && mem.ok()) << (mem.ok() ? "" : mem.error().message);
+  EXPECT_EQ(mem->source_hash, file->source_hash);
+  EXPECT_TRUE(mem->source_path.empty());
+  ASSERT_EQ(mem->meshes.size(), file->meshes.size());
+  for (std::size_t i = 0; i < mem->meshes.size(); ++i) {
+    EXPECT_EQ(mem->meshes[i].positions, file->meshes[i].positions);
+    EXPECT_EQ(mem->meshes[i].indices, file->meshes[i].indices);
+  }
+  // A buffer in a file beside it loads from the folder, never from memory.
+  const std::string text = one_triangle(pos, "tri.bin").dump();
+  write_text(dir / "tri.gltf", text);
+  EXPECT_EQ(load_error(dir / "tri.gltf"), "(loaded)");
+  auto refused = baker::load_gltf_memory(std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()),
+                                         "tri.gltf");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().message.rfind("tri.gltf: ", 0), 0u) << refused.error().message;
+  EXPECT_NE(refused.error().message.find("loaded from memory"), std::string::npos) << refused.error().message;
   fs::remove_all(dir);
 }
 

@@ -1,9 +1,15 @@
 // Sky models: parsing, CIE overcast formula, EXR orientation and refusals.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <span>
+#include <vector>
 
 #include <OpenEXR/ImfArray.h>
 #include <OpenEXR/ImfRgbaFile.h>
@@ -92,6 +98,42 @@ TEST(BakerSky, ExrOrientation) {
     const glm::vec3 got = sky->radiance(d) - glm::vec3(1.0f);
     EXPECT_GT(glm::dot(glm::normalize(got), d), 0.99f) << d.x << " " << d.y << " " << d.z;
   }
+  fs::remove(p);
+}
+
+TEST(BakerSky, FromMemoryMatchesTheFileAndRefusesHostileHeaders) {
+  const fs::path p = temp_file("memory.exr");
+  write_exr(p, 8, 4, [&](int x, int y) { return glm::vec3(0.25f * x, 1.0f, 0.5f * y); });
+  std::ifstream in(p, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto file = baker::Sky::load_exr(p.string());
+  auto mem = baker::Sky::load_exr_memory(std::as_bytes(std::span<const char>(bytes)), "mem.exr");
+  ASSERT_TRUE(file.ok() && mem.ok()) << (mem.ok() ? "" : mem.error().message);
+  EXPECT_EQ(mem->description(), "mem.exr");
+  for (glm::vec3 d : {glm::vec3(0, 1, 0), glm::vec3(0, 0, -1), glm::normalize(glm::vec3(1, -0.5f, 0.25f))}) {
+    EXPECT_EQ(mem->radiance(d), file->radiance(d));
+  }
+  // The header's declared sizes are checked against the file before OpenEXR allocates them.
+  auto refused = [&](std::vector<char> b) {
+    auto r = baker::Sky::load_exr_memory(std::as_bytes(std::span<const char>(b)), "bad.exr");
+    return r.ok() ? std::string("(loaded)") : r.error().message;
+  };
+  const std::string window = std::string("dataWindow") + '\0' + "box2i" + '\0';
+  const auto at = std::search(bytes.begin(), bytes.end(), window.begin(), window.end()) - bytes.begin();
+  ASSERT_LT(static_cast<std::size_t>(at), bytes.size());
+  {
+    std::vector<char> b = bytes;  // 16384 x 16384 texels in a file of a few hundred bytes
+    const std::int32_t box[4] = {0, 0, 16383, 16383};
+    std::memcpy(b.data() + at + window.size() + 4, box, sizeof box);
+    EXPECT_NE(refused(b).find("offset table"), std::string::npos) << refused(b);
+  }
+  {
+    std::vector<char> b = bytes;  // the attribute claims 1.6 GB
+    const std::int32_t size = 1660973932;
+    std::memcpy(b.data() + at + window.size(), &size, 4);
+    EXPECT_NE(refused(b).find("more than the file holds"), std::string::npos) << refused(b);
+  }
+  EXPECT_NE(refused(std::vector<char>(bytes.begin(), bytes.begin() + 20)).find("truncated"), std::string::npos);
   fs::remove(p);
 }
 

@@ -4,6 +4,7 @@
 #include <random>
 
 #include "tools_audit.hpp"
+#include "tools_points.hpp"
 
 namespace overcast::tools {
 namespace {
@@ -168,6 +169,25 @@ TEST(CliAudit, CameraPaths) {
   EXPECT_FALSE(parse_camera_path("1,2,nan\n", "c").ok());
   EXPECT_FALSE(parse_camera_path("", "c").ok());
   EXPECT_FALSE(parse_camera_path("x,y,z\n", "c").ok());
+  // Finite as a double, infinite as a float: refused, not an infinite position.
+  auto huge = parse_camera_path("0,0,0\n0,-1e39,0\n", "far.csv");
+  ASSERT_FALSE(huge.ok());
+  EXPECT_NE(huge.error().message.find("far.csv:2: y is out of range"), std::string::npos) << huge.error().message;
+  EXPECT_TRUE(parse_camera_path("3.4e38,0,-3.4e38\n", "c").ok());
+}
+
+TEST(CliSample, PointsFile) {
+  auto p = tools::parse_sample_points("# x,y,z,nx,ny,nz\n1,0.5,0.5,0,2,0\n\n 1e30 , 0, 0, 1e30,1e30,0 \r\n", "pts.csv");
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  ASSERT_EQ(p->size(), 2u);
+  EXPECT_EQ((*p)[0].n, glm::vec3(0, 1, 0));
+  EXPECT_NEAR((*p)[1].n.x, 0.70710678f, 1e-6f);  // normalized without overflowing
+  for (const char* bad : {"1,2,3,0,1\n", "1,2,3,0,1,0,7\n", "1,2,x,0,1,0\n", "1,2,3,0,0,0\n", "1,2,3,0,inf,0\n",
+                          "1,2,1e39,0,1,0\n"}) {
+    auto r = tools::parse_sample_points(std::string("0,0,0,0,1,0\n") + bad, "pts.csv");
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_EQ(r.error().message.rfind("pts.csv:2: ", 0), 0u) << r.error().message;
+  }
 }
 
 TEST(CliAudit, OveragesNameEachCategory) {
