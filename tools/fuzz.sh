@@ -50,7 +50,8 @@ while IFS=$'\t' read -r name binary corpus regressions _generated max_len dict; 
   inputs=("$work")
   [ -d "$regressions" ] && inputs+=("$regressions")
   [ -d "$run/generated/$name" ] && inputs+=("$run/generated/$name")
-  args=(-max_total_time="$seconds" -max_len="$max_len" -timeout=30 -rss_limit_mb=2560
+  # A fixed seed (OVERCAST_FUZZ_SEED, default 1): a CI run can be replayed exactly.
+  args=(-seed="${OVERCAST_FUZZ_SEED:-1}" -max_total_time="$seconds" -max_len="$max_len" -timeout=30 -rss_limit_mb=2560
         -print_final_stats=1 -artifact_prefix="$artifacts/")
   [ "$dict" != "-" ] && args+=(-dict="$dict")
   rc=0
