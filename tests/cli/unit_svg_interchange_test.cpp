@@ -162,7 +162,8 @@ TEST(CliSvg, BarsAreSharesOfTheirOwnBudgetWithValuesWritten) {
 
 TEST(CliSvg, OverBudgetBarIsCappedWithAnOverflowMarker) {
   const std::string svg = render_audit_svg(small_level(64 * kKiB));
-  const auto& total = bar_groups(svg).at("total");
+  const auto groups = bar_groups(svg);  // a copy: a reference into the temporary would dangle
+  const auto& total = groups.at("total");
   const double fill = attr(element(total, "class=\"fill\""), "width");
   EXPECT_EQ(fill, attr(element(total, "class=\"track\""), "width"));  // capped at 100 %
   EXPECT_NE(element(total, "class=\"fill\"").find("#c0392b"), std::string::npos);
