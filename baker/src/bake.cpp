@@ -115,6 +115,13 @@ namespace {
 /// Fraction of the hits of `rays` hemisphere rays from p (normal n) that meet back faces: a
 /// vertex whose sample point lies inside other geometry (a floor corner under a wall) sees the
 /// insides of that geometry.
+// Adaptive rays (lighting.md 7.4): a batch of `rays` rays merged into an estimate of `primary`
+// rays, weighted by ray count. Probes and vertices use the same rule.
+void merge_batch(codec::Sh3Rgb& estimate, std::uint64_t primary, const codec::Sh3Rgb& batch, std::uint32_t rays) {
+  const float a = static_cast<float>(primary) / static_cast<float>(primary + rays), b = 1.0f - a;
+  for (int c = 0; c < codec::kSh3Count; ++c) estimate.c[c] = estimate.c[c] * a + batch.c[c] * b;
+}
+
 float back_face_fraction(const Tracer& tr, const glm::vec3& p, const glm::vec3& n, std::uint32_t rays) {
   glm::vec3 t, b;
   detail::basis(n, t, b);
@@ -348,8 +355,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
         const ProbeTrace more =
             tr.trace_probe(r.position, s.rays, s.bounces, stream_id(stream_id(s.seed, kPhaseProbeBatches, i), kPhaseProbeBatches, batch));
         rays += more.rays;
-        const float a = static_cast<float>(primary) / static_cast<float>(primary + s.rays), b = 1.0f - a;
-        for (int c = 0; c < codec::kSh3Count; ++c) t.radiance.c[c] = t.radiance.c[c] * a + more.radiance.c[c] * b;
+        merge_batch(t.radiance, primary, more.radiance, s.rays);
         t.noise.merge(more.noise);
         primary += s.rays;
       }
@@ -492,8 +498,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       const codec::Sh3Rgb more = tr.trace_surface(
           sample, n, s.rays, s.bounces, stream_id(stream_id(s.seed, kPhaseVertexBatches, g), kPhaseVertexBatches, batch),
           &rays, &noise);
-      const float a = static_cast<float>(primary) / static_cast<float>(primary + s.rays), b = 1.0f - a;
-      for (int c = 0; c < codec::kSh3Count; ++c) incoming.c[c] = incoming.c[c] * a + more.c[c] * b;
+      merge_batch(incoming, primary, more, s.rays);
       primary += s.rays;
     }
     r.refined = primary > s.rays;
