@@ -2,26 +2,31 @@ cmake_minimum_required(VERSION 3.25)
 project(overcast VERSION 0.1.0 LANGUAGES C CXX
         DESCRIPTION "Baked ambient lighting: bake, encode, audit, stream")
 
+# Our language level for our own targets (a parent project including overcast with
+# add_subdirectory or FetchContent keeps its own settings for its targets).
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+# Project-wide choices only when overcast is the top-level project: a parent decides its own build
+# type, output folders and compile database, and builds our tests and benchmarks only if asked.
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+  endif()
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+  set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 endif()
 
 option(OVERCAST_WERROR "Treat warnings as errors" OFF)
 option(OVERCAST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(OVERCAST_TSAN "Build with ThreadSanitizer" OFF)
-option(OVERCAST_BUILD_TESTS "Build the tests" ON)
-option(OVERCAST_BUILD_BENCH "Build the benchmarks" ON)
+option(OVERCAST_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(OVERCAST_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(OVERCAST_VULKAN "Build the Vulkan shading backend" ON)
 option(OVERCAST_FUZZ "Build tests/fuzz as libFuzzer binaries (clang; every target instrumented, with ASan+UBSan)" OFF)
-
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
-set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 
 # Warnings for our own targets only (third-party headers are included as SYSTEM).
 set(OVERCAST_WARNING_FLAGS
@@ -77,7 +82,8 @@ target_include_directories(overcast_version INTERFACE
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-# Dependency rule: codec <- format <- baker, runtime <- render <- vulkan <- tools.
+# Dependency rule: base <- codec <- format <- baker, runtime <- render <- vulkan <- tools.
+add_subdirectory(base)
 add_subdirectory(codec)
 add_subdirectory(format)
 add_subdirectory(baker)

@@ -3,7 +3,8 @@
 # Creates the static library overcast_<name> (alias overcast::<name>), with public headers in
 # <name>/include/overcast/<name>/ and private code in <name>/src/. The dependency rule
 #   codec <- format <- baker, runtime <- render <- vulkan <- tools
-# is enforced here: a module may only depend on the modules listed for it below.
+# is enforced here: a module may only depend on the modules listed for it below. Every module
+# links base (header-only: the Result/Error shape, base/include/overcast/base/result.hpp).
 set(OVERCAST_ALLOWED_DEPS_codec "")
 set(OVERCAST_ALLOWED_DEPS_format "codec")
 set(OVERCAST_ALLOWED_DEPS_baker "codec;format")
@@ -42,12 +43,17 @@ function(overcast_add_module)
     list(APPEND dep_targets overcast::${dep})
   endforeach()
   target_link_libraries(${target}
-    PUBLIC ${dep_targets} ${M_PUBLIC_LIBS} overcast_version
+    PUBLIC overcast::base ${dep_targets} ${M_PUBLIC_LIBS} overcast_version
     PRIVATE $<BUILD_INTERFACE:overcast_warnings> ${M_PRIVATE_LIBS})
   if(EXISTS ${M_DIR}/include)
     install(DIRECTORY ${M_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   endif()
-  install(TARGETS ${target} EXPORT overcastTargets
+  # One export set per module: the package's components (cmake/overcastConfig.cmake.in), so a
+  # consumer of one module needs only that module's third-party dependencies.
+  install(TARGETS ${target} EXPORT overcast-${M_NAME}-targets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT overcast-${M_NAME}-targets NAMESPACE overcast::
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/overcast)
+  set_property(GLOBAL APPEND PROPERTY OVERCAST_COMPONENTS ${M_NAME})
 endfunction()

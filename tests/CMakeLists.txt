@@ -23,6 +23,7 @@ function(overcast_add_gtest)
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${label_file})
 endfunction()
 
+add_subdirectory(base)
 add_subdirectory(codec)
 add_subdirectory(format)
 add_subdirectory(baker)

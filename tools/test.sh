@@ -11,6 +11,10 @@ cd "$root"
 tools/bootstrap.sh
 
 jobs=$(nproc)
+# bootstrap.sh installed lavapipe and the glTF-Validator: a test that would skip without them
+# fails instead, so a skip is never read as a pass (the Vulkan-off build has no Vulkan tests).
+export OVERCAST_REQUIRE_GLTF_VALIDATOR=1
+[ "${OVERCAST_NOVULKAN:-0}" = 1 ] || export OVERCAST_REQUIRE_VULKAN=1
 build=build
 flags=(-DOVERCAST_WERROR=ON)
 label_args=(-LE long)

@@ -1,7 +1,9 @@
 // Typed lighting sections: BakeData <-> section list (spec/container.md section 5).
 #include "overcast/format/lighting.hpp"
 
+#include <algorithm>
 #include <cstring>
+#include <type_traits>
 
 #include "layout.hpp"
 #include "lighting_checks.hpp"
@@ -25,12 +27,6 @@ std::span<const std::byte> as_bytes_of(const T& v) {
   return std::span<const std::byte>(reinterpret_cast<const std::byte*>(&v), sizeof(T));
 }
 
-template <class T>
-std::vector<T> records_from(std::span<const std::byte> payload, std::size_t header, std::uint64_t count) {
-  std::vector<T> out(count);  // count * sizeof(T) == payload.size() - header: checked by check_lighting
-  if (count != 0) std::memcpy(out.data(), payload.data() + header, count * sizeof(T));
-  return out;
-}
 
 }  // namespace
 
@@ -166,75 +162,158 @@ Result<void> write_bake_file(const std::string& path, const BakeData& data, cons
   return write_container_file(path, sections.value(), options.container);
 }
 
-Result<BakeData> read_bake(const Container& container) {
-  using namespace detail;
-  LightingPayloads payloads;
-  std::vector<std::vector<std::byte>> decoded(kSlotCount);
-  BakeData out;
+bool LightingView::in_place(SectionType type) const {
+  return std::find(mapped_.begin(), mapped_.end(), type) != mapped_.end();
+}
+
+std::uint64_t LightingView::decoded_bytes(SectionType type) const {
+  std::uint64_t n = 0;
+  for (const Owned& o : owned_) n += o.type == type ? o.bytes.size() : 0;
+  return n;
+}
+
+std::uint64_t LightingView::decoded_bytes() const {
+  std::uint64_t n = 0;
+  for (const Owned& o : owned_) n += o.bytes.size();
+  return n;
+}
+
+namespace {
+bool viewed(std::uint32_t type, const LightingViewOptions& options) {
+  const std::size_t slot = detail::lighting_slot(type);
+  if (slot == detail::kSlotCount) return false;
+  const bool authoring = slot == detail::kSlotAuthoringSh || slot == detail::kSlotAuthoringOcclusion ||
+                         slot == detail::kSlotAuthoringVertex;
+  return options.authoring || !authoring;
+}
+}  // namespace
+
+std::uint64_t lighting_decoded_size(const Container& container, const LightingViewOptions& options) {
+  std::uint64_t n = 0;
   for (const SectionInfo& s : container.sections()) {
-    if (auto h = container.verify_section(s); !h) return h.error();
+    if (viewed(s.type, options) && s.compression != Compression::kNone) n += s.decoded_size;  // each < 2^40: no wrap
+  }
+  return n;
+}
+
+Result<LightingView> view_lighting(const Container& container, const LightingViewOptions& options) {
+  using namespace detail;
+  // The decode limit, from the declared sizes, before anything is decoded.
+  const std::uint64_t to_decode = lighting_decoded_size(container, options);
+  if (to_decode > options.max_decoded_bytes) {
+    return Error{ErrorCode::kBufferTooSmall, 0,
+                 "decoding the zstd lighting sections needs " + std::to_string(to_decode) + " bytes, over the limit of " +
+                     std::to_string(options.max_decoded_bytes)};
+  }
+  LightingView out;
+  LightingPayloads payloads;
+  out.owned_.reserve(kSlotCount);
+  for (const SectionInfo& s : container.sections()) {
+    if (!viewed(s.type, options)) continue;
     const std::size_t slot = lighting_slot(s.type);
-    if (slot == kSlotCount) {
-      // Only optional ones get here: open() rejects unknown required sections. Kept as stored,
-      // but a zstd frame must decode (as validate checks): a copy of a corrupt one would make
-      // the file written from this bake invalid.
-      if (s.compression == Compression::kZstd) {
-        if (auto d = container.decode(s); !d) return d.error();
-      }
-      SectionInput u;
-      u.type = s.type;
-      u.flags = s.flags;
-      u.compression = s.compression;
-      u.record_version = s.record_version;
-      u.record_size = s.record_size;
-      u.record_count = s.record_count;
-      const auto stored = container.stored_bytes(s);
-      u.data.assign(stored.begin(), stored.end());
-      u.pre_encoded = true;
-      u.decoded_size = s.decoded_size;
-      out.unknown_optional.push_back(std::move(u));
-      continue;
+    if (options.verify_hashes) {
+      OVERCAST_TRY(container.verify_section(s));
     }
     payloads.info[slot] = &s;
+    const auto type = static_cast<SectionType>(s.type);
     if (s.compression == Compression::kNone) {
       auto v = container.view(s);
       if (!v) return v.error();
-      payloads.payload[slot] = v.value();
+      // Sections start on 4096-byte boundaries of the file; only a misaligned from_memory buffer
+      // can misalign the records, and then they are copied rather than read unaligned.
+      if (reinterpret_cast<std::uintptr_t>(v->data()) % alignof(std::uint64_t) == 0) {
+        payloads.payload[slot] = v.value();
+        out.mapped_.push_back(type);
+        continue;
+      }
+      out.owned_.push_back({type, std::vector<std::byte>(v->begin(), v->end())});
     } else {
       // Grows with what the frame produces; open() capped the total at kMaxZstdDecodedTotal.
       auto d = container.decode(s);
       if (!d) return d.error();
-      decoded[slot] = std::move(d.value());
-      payloads.payload[slot] = decoded[slot];
+      out.owned_.push_back({type, std::move(d.value())});
     }
+    payloads.payload[slot] = out.owned_.back().bytes;
   }
   std::vector<Diagnostic> problems;
   check_lighting(payloads, problems);
   if (!problems.empty()) return Error{problems.front().code, problems.front().offset, problems.front().message};
 
-  auto count = [&](std::size_t slot) { return payloads.info[slot] ? payloads.info[slot]->record_count : 0; };
+  // Every span below holds exactly record_count records: check_lighting proved the sizes.
   const auto& pl = payloads.payload;
+  auto records = [&]<class T>(std::size_t slot, std::size_t header, std::uint64_t per_record, T*) {
+    if (!payloads.info[slot]) return std::span<const T>{};
+    return std::span<const T>(reinterpret_cast<const T*>(pl[slot].data() + header),
+                              payloads.info[slot]->record_count * per_record);
+  };
   if (payloads.info[kSlotMetadata]) {
-    out.metadata_json.assign(reinterpret_cast<const char*>(pl[kSlotMetadata].data()), pl[kSlotMetadata].size());
+    out.metadata_json = std::string_view(reinterpret_cast<const char*>(pl[kSlotMetadata].data()), pl[kSlotMetadata].size());
   }
   if (payloads.info[kSlotProbeLayout]) {
+    out.has_probe_layout = true;
     std::memcpy(&out.layout, pl[kSlotProbeLayout].data(), sizeof(ProbeLayoutHeader));
-    out.probes = records_from<ProbePosition>(pl[kSlotProbeLayout], sizeof(ProbeLayoutHeader), count(kSlotProbeLayout));
+    out.probes = records(kSlotProbeLayout, sizeof(ProbeLayoutHeader), 1, static_cast<ProbePosition*>(nullptr));
   }
-  out.probe_sh = records_from<codec::ProbeShRecord>(pl[kSlotProbeSh], 0, count(kSlotProbeSh));
-  out.occlusion = records_from<codec::OcclusionRecord>(pl[kSlotOcclusion], 0, count(kSlotOcclusion));
-  out.meshes = records_from<MeshEntry>(pl[kSlotMeshTable], 0, count(kSlotMeshTable));
-  out.vertices = records_from<codec::VertexLuminanceRecord>(pl[kSlotVertex], 0, count(kSlotVertex));
-  out.vertex_record_version = payloads.info[kSlotVertex] ? payloads.info[kSlotVertex]->record_version
-                                                         : codec::kVertexLuminanceRecordVersion;
+  out.probe_sh = records(kSlotProbeSh, 0, 1, static_cast<codec::ProbeShRecord*>(nullptr));
+  out.occlusion = records(kSlotOcclusion, 0, 1, static_cast<codec::OcclusionRecord*>(nullptr));
+  out.meshes = records(kSlotMeshTable, 0, 1, static_cast<MeshEntry*>(nullptr));
+  out.vertices = records(kSlotVertex, 0, 1, static_cast<codec::VertexLuminanceRecord*>(nullptr));
+  out.vertex_record_version =
+      payloads.info[kSlotVertex] ? payloads.info[kSlotVertex]->record_version : codec::kVertexLuminanceRecordVersion;
   if (payloads.info[kSlotStreaming]) {
+    out.has_streaming_index = true;
     std::memcpy(&out.streaming, pl[kSlotStreaming].data(), sizeof(StreamingIndexHeader));
-    out.cells = records_from<StreamingCell>(pl[kSlotStreaming], sizeof(StreamingIndexHeader), count(kSlotStreaming));
+    out.cells = records(kSlotStreaming, sizeof(StreamingIndexHeader), 1, static_cast<StreamingCell*>(nullptr));
   }
-  out.authoring_sh = records_from<codec::Sh3Rgb>(pl[kSlotAuthoringSh], 0, count(kSlotAuthoringSh));
-  out.authoring_occlusion = records_from<codec::OcclusionFit>(pl[kSlotAuthoringOcclusion], 0, count(kSlotAuthoringOcclusion));
-  out.authoring_vertex = records_from<float>(pl[kSlotAuthoringVertex], 0, 2 * count(kSlotAuthoringVertex));
-  out.mesh_lighting = records_from<MeshLighting>(pl[kSlotMeshLighting], 0, count(kSlotMeshLighting));
+  out.authoring_sh = records(kSlotAuthoringSh, 0, 1, static_cast<codec::Sh3Rgb*>(nullptr));
+  out.authoring_occlusion = records(kSlotAuthoringOcclusion, 0, 1, static_cast<codec::OcclusionFit*>(nullptr));
+  out.authoring_vertex = records(kSlotAuthoringVertex, 0, 2, static_cast<float*>(nullptr));
+  out.mesh_lighting = records(kSlotMeshLighting, 0, 1, static_cast<MeshLighting*>(nullptr));
+  return out;
+}
+
+Result<BakeData> read_bake(const Container& container) {
+  BakeData out;
+  // Unknown optional sections (open() rejects unknown required ones) are kept as stored, but
+  // hash-checked and, when zstd, decoded once (as validate does): a copy of a corrupt one would
+  // make the file written from this bake invalid.
+  for (const SectionInfo& s : container.sections()) {
+    if (detail::lighting_slot(s.type) != detail::kSlotCount) continue;
+    OVERCAST_TRY(container.verify_section(s));
+    if (s.compression == Compression::kZstd) {
+      OVERCAST_TRY(container.decode(s));
+    }
+    SectionInput u;
+    u.type = s.type;
+    u.flags = s.flags;
+    u.compression = s.compression;
+    u.record_version = s.record_version;
+    u.record_size = s.record_size;
+    u.record_count = s.record_count;
+    const auto stored = container.stored_bytes(s);
+    u.data.assign(stored.begin(), stored.end());
+    u.pre_encoded = true;
+    u.decoded_size = s.decoded_size;
+    out.unknown_optional.push_back(std::move(u));
+  }
+  auto view = view_lighting(container);
+  if (!view) return view.error();
+  const LightingView& v = *view;
+  auto copy = [](auto span) { return std::vector<std::remove_const_t<typename decltype(span)::element_type>>(span.begin(), span.end()); };
+  out.metadata_json.assign(v.metadata_json);
+  if (v.has_probe_layout) out.layout = v.layout;
+  out.probes = copy(v.probes);
+  out.probe_sh = copy(v.probe_sh);
+  out.occlusion = copy(v.occlusion);
+  out.meshes = copy(v.meshes);
+  out.vertices = copy(v.vertices);
+  out.vertex_record_version = v.vertex_record_version;
+  if (v.has_streaming_index) out.streaming = v.streaming;
+  out.cells = copy(v.cells);
+  out.authoring_sh = copy(v.authoring_sh);
+  out.authoring_occlusion = copy(v.authoring_occlusion);
+  out.authoring_vertex = copy(v.authoring_vertex);
+  out.mesh_lighting = copy(v.mesh_lighting);
   return out;
 }
 

@@ -99,7 +99,7 @@ class Checker {
                               (size - shape.header_bytes) / shape.record_size == s.record_count;
     if (!ok) {
       add(slot, 0, std::to_string(size) + " bytes do not hold a " + std::to_string(shape.header_bytes) +
-                       "-byte header and " + std::to_string(s.record_count) + " records of " +
+                       "-byte header and record_count = " + std::to_string(s.record_count) + " records of " +
                        std::to_string(shape.record_size) + " bytes");
     }
     return ok;

@@ -16,6 +16,28 @@ std::string error_code_name(ErrorCode code) {
   return buf;
 }
 
+const char* name(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::kOk: return "ok";
+    case ErrorCode::kIo: return "io";
+    case ErrorCode::kTruncated: return "truncated";
+    case ErrorCode::kBadMagic: return "bad_magic";
+    case ErrorCode::kUnsupportedMajor: return "unsupported_major";
+    case ErrorCode::kBadHeader: return "bad_header";
+    case ErrorCode::kHeaderChecksum: return "header_checksum";
+    case ErrorCode::kBadSectionTable: return "bad_section_table";
+    case ErrorCode::kUnknownRequired: return "unknown_required";
+    case ErrorCode::kSectionHash: return "section_hash";
+    case ErrorCode::kDecompress: return "decompress";
+    case ErrorCode::kBadSectionContent: return "bad_section_content";
+    case ErrorCode::kBufferTooSmall: return "buffer_too_small";
+    case ErrorCode::kNotFound: return "not_found";
+    case ErrorCode::kInvalidArgument: return "invalid_argument";
+    case ErrorCode::kNonZeroPadding: return "non_zero_padding";
+  }
+  return "unknown";
+}
+
 std::string to_string(const Error& e) {
   return error_code_name(e.code) + " at byte " + std::to_string(e.offset) + ": " + e.message;
 }

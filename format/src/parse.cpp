@@ -42,7 +42,7 @@ Result<void> check_identifier(std::span<const std::byte> f) {
 }  // namespace
 
 Result<ParsedContainer> parse_container(std::span<const std::byte> f) {
-  if (auto r = check_identifier(f); !r) return r.error();
+  OVERCAST_TRY(check_identifier(f));
   if (f.size() < 12) return err(ErrorCode::kTruncated, f.size(), "file is " + n(f.size()) + " bytes, header truncated");
   ParsedContainer p;
   p.major = load<std::uint16_t>(f, hdr::kMajor);
@@ -137,7 +137,7 @@ Result<ParsedContainer> parse_container(std::span<const std::byte> f) {
       seen_known[slot] = true;
     }
     if (s.compression == Compression::kZstd) {
-      if (auto r = check_zstd_frame_header(s, f.subspan(s.offset, s.stored_size)); !r) return r.error();
+      OVERCAST_TRY(check_zstd_frame_header(s, f.subspan(s.offset, s.stored_size)));
       if (s.decoded_size > kMaxZstdDecodedTotal - zstd_decoded_total) {
         return err(ErrorCode::kDecompress, e + ent::kDecodedSize,
                    what + ": decoded_size " + n(s.decoded_size) +

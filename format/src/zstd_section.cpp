@@ -58,7 +58,7 @@ namespace {
 // The checks shared by both decoders: the header (again: s may be a caller-made copy), exactly one
 // frame, nothing after it. Returns the thread's context, reset and window-capped.
 Result<ZSTD_DCtx*> prepare_decode(const SectionInfo& s, std::span<const std::byte> stored) {
-  if (auto r = check_zstd_frame_header(s, stored); !r) return r.error();
+  OVERCAST_TRY(check_zstd_frame_header(s, stored));
   const std::size_t frame = ZSTD_findFrameCompressedSize(stored.data(), stored.size());
   if (ZSTD_isError(frame)) return err(s, std::string("corrupt zstd frame: ") + ZSTD_getErrorName(frame));
   if (frame != stored.size()) {

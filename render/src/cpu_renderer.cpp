@@ -157,7 +157,7 @@ class CpuRenderer final : public Renderer {
   }
 
   Result<Image> render(const RenderRequest& req) override {
-    if (auto ok = validate_request(req); !ok) return ok.error();
+    OVERCAST_TRY(validate_request(req));
     const auto start = std::chrono::steady_clock::now();
     const detail::Frame frame = detail::make_frame(req.camera, req.width, req.height);
     GBuffer g;

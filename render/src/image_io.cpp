@@ -1,13 +1,10 @@
 #include "overcast/render/image_io.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <random>
+#include <span>
+#include <sstream>
 
 #include <ImfArray.h>
 #include <ImfChannelList.h>
@@ -15,6 +12,7 @@
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
+#include <ImfStdIO.h>
 // stb_image_write compiled here, static: no clash with another module's copy.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wconversion"
@@ -30,43 +28,19 @@
 #include <stb_image_write.h>
 #pragma GCC diagnostic pop
 
+#include "overcast/format/container.hpp"
+
 namespace overcast::render {
 
 namespace {
 
 Error io_error(const std::string& path, const std::string& what) { return Error{ErrorCode::kIo, path + ": " + what}; }
 
-// A temporary name next to the destination, so the final rename stays on one file system.
-std::string temp_name(const std::string& path) {
-  std::random_device rd;
-  return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(rd() & 0xffffff);
-}
-
-// fsync of a file or folder by path; false on failure.
-bool sync_path(const std::string& p, int flags) {
-  const int fd = ::open(p.c_str(), flags | O_CLOEXEC);
-  if (fd < 0) return false;
-  const bool ok = ::fsync(fd) == 0;
-  ::close(fd);
-  return ok;
-}
-
-// Durable replace: the temporary file's bytes reach the disk before the rename, and the rename
-// itself is made durable by syncing the folder (same rule as format::write_file_atomic).
-Result<void> commit(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  if (!sync_path(tmp, O_RDONLY)) {
-    std::filesystem::remove(tmp, ec);
-    return io_error(path, "cannot flush the temporary file to disk");
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    return io_error(path, "cannot rename the temporary file into place");
-  }
-  std::string dir = std::filesystem::path(path).parent_path().string();
-  if (dir.empty()) dir = ".";
-  if (!sync_path(dir, O_RDONLY | O_DIRECTORY)) return io_error(path, "cannot flush the folder after the rename");
+// Every image goes through the format's atomic writer (temporary file in the destination folder,
+// fsync, rename, folder fsync), encoded to memory first: the same code and the same injected-
+// failure tests as every other output.
+Result<void> commit(const std::string& path, std::span<const std::byte> bytes) {
+  if (auto w = format::write_file_atomic(path, bytes); !w) return io_error(path, w.error().message);
   return {};
 }
 
@@ -102,37 +76,42 @@ Result<void> write_png(const std::string& path, const Image& image, float exposu
   if (image.width == 0 || image.height == 0 || image.rgba.size() != std::size_t(image.width) * image.height * 4)
     return Error{ErrorCode::kInvalidArgument, path + ": image is empty or its pixel count is inconsistent"};
   const std::vector<std::uint8_t> px = tonemap_image(image, exposure);
-  const std::string tmp = temp_name(path);
-  if (stbi_write_png(tmp.c_str(), static_cast<int>(image.width), static_cast<int>(image.height), 4, px.data(),
-                     static_cast<int>(image.width * 4)) == 0) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    return io_error(path, "cannot write PNG (folder missing or not writable?)");
-  }
-  return commit(tmp, path);
+  std::vector<std::byte> png;
+  const auto append = [](void* context, void* data, int size) {
+    auto* out = static_cast<std::vector<std::byte>*>(context);
+    const auto* b = static_cast<const std::byte*>(data);
+    out->insert(out->end(), b, b + size);
+  };
+  if (stbi_write_png_to_func(append, &png, static_cast<int>(image.width), static_cast<int>(image.height), 4, px.data(),
+                             static_cast<int>(image.width * 4)) == 0)
+    return io_error(path, "cannot encode PNG");
+  return commit(path, png);
 }
 
 Result<void> write_exr(const std::string& path, const Image& image) {
   if (image.width == 0 || image.height == 0 || image.rgba.size() != std::size_t(image.width) * image.height * 4)
     return Error{ErrorCode::kInvalidArgument, path + ": image is empty or its pixel count is inconsistent"};
-  const std::string tmp = temp_name(path);
+  std::string encoded;
   try {  // OpenEXR reports errors by exceptions; they stop here.
     Imf::Header header(static_cast<int>(image.width), static_cast<int>(image.height));
     const char* names[4] = {"R", "G", "B", "A"};
     for (const char* n : names) header.channels().insert(n, Imf::Channel(Imf::FLOAT));
-    Imf::OutputFile file(tmp.c_str(), header);
-    Imf::FrameBuffer fb;
-    auto* base = const_cast<char*>(reinterpret_cast<const char*>(image.rgba.data()));
-    for (std::size_t c = 0; c < 4; ++c)
-      fb.insert(names[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), 4 * sizeof(float), 4 * sizeof(float) * image.width));
-    file.setFrameBuffer(fb);
-    file.writePixels(static_cast<int>(image.height));
+    std::ostringstream memory;
+    Imf::StdOSStream stream(memory);
+    {
+      Imf::OutputFile file(stream, header);
+      Imf::FrameBuffer fb;
+      auto* base = const_cast<char*>(reinterpret_cast<const char*>(image.rgba.data()));
+      for (std::size_t c = 0; c < 4; ++c)
+        fb.insert(names[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), 4 * sizeof(float), 4 * sizeof(float) * image.width));
+      file.setFrameBuffer(fb);
+      file.writePixels(static_cast<int>(image.height));
+    }  // the file's destructor writes the line offset table
+    encoded = memory.str();
   } catch (const std::exception& e) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    return io_error(path, std::string("cannot write EXR: ") + e.what());
+    return io_error(path, std::string("cannot encode EXR: ") + e.what());
   }
-  return commit(tmp, path);
+  return commit(path, std::as_bytes(std::span(encoded.data(), encoded.size())));
 }
 
 Result<void> write_image(const std::string& path, const Image& image, float exposure) {

@@ -176,22 +176,22 @@ static_assert(kProbeNeighborsUsed == runtime::kProbeNeighbors && kProbeOrientati
                   kProbeMinWeightSum == runtime::kMinWeightSum,
               "shade.comp's probe weights must be the runtime's");
 
-ProbeField::ProbeField(const ProbeRecords& records) : records_(&records) {
+ProbeField::ProbeField(const ProbeRecords& records) : records_(records), has_records_(true) {
   index_.build(records.positions, 0);
 }
 
 runtime::ProbeData ProbeField::data() const {
   runtime::ProbeData d;
-  if (!records_) return d;
-  d.positions = records_->positions;
-  d.sh = records_->sh;
-  d.occlusion = records_->occlusion;
-  d.occlusion_max_distance = records_->occlusion_max_distance;
+  if (!has_records_) return d;
+  d.positions = records_.positions;
+  d.sh = records_.sh;
+  d.occlusion = records_.occlusion;
+  d.occlusion_max_distance = records_.occlusion_max_distance;
   return d;
 }
 
 codec::Sh3Rgb ProbeField::radiance(const glm::vec3& p, const glm::vec3& n, bool use_occlusion) const {
-  return radiance_at(p + n * (records_ ? records_->normal_bias : kStaticNormalBias), n, use_occlusion);
+  return radiance_at(p + n * (has_records_ ? records_.normal_bias : kStaticNormalBias), n, use_occlusion);
 }
 
 codec::Sh3Rgb ProbeField::radiance_at(const glm::vec3& q, const glm::vec3& orientation, bool use_occlusion) const {
@@ -210,23 +210,42 @@ float static_normal_bias(const format::ProbeLayoutHeader& layout) {
   return std::isfinite(s) && s > 0.0f ? kStaticNormalBias * s : kStaticNormalBias;
 }
 
-ProbeRecords encode_probes(std::span<const Probe> probes, float occlusion_max_distance) {
+ProbeRecords own_probe_records(std::vector<format::ProbePosition> positions, std::vector<codec::ProbeShRecord> sh,
+                               std::vector<codec::OcclusionRecord> occlusion, float occlusion_max_distance) {
+  struct Owned {
+    std::vector<format::ProbePosition> positions;
+    std::vector<codec::ProbeShRecord> sh;
+    std::vector<codec::OcclusionRecord> occlusion;
+  };
+  auto owned = std::make_shared<const Owned>(Owned{std::move(positions), std::move(sh), std::move(occlusion)});
   ProbeRecords r;
+  r.positions = owned->positions;
+  r.sh = owned->sh;
+  r.occlusion = owned->occlusion;
+  r.occlusion_max_distance = occlusion_max_distance;
+  r.owner = std::move(owned);
+  return r;
+}
+
+ProbeRecords encode_probes(std::span<const Probe> probes, float occlusion_max_distance) {
+  std::vector<format::ProbePosition> positions;
+  std::vector<codec::ProbeShRecord> sh;
+  std::vector<codec::OcclusionRecord> occlusion;
   bool any_occlusion = false;
   for (const Probe& p : probes) any_occlusion = any_occlusion || p.has_occlusion;
-  r.occlusion_max_distance = any_occlusion ? occlusion_max_distance : 0.0f;
   for (const Probe& p : probes) {
     format::ProbePosition pos;
     for (int a = 0; a < 3; ++a) pos.position[a] = p.position[a];
     pos.flags = format::kProbeValid;
-    r.positions.push_back(pos);
-    r.sh.push_back(codec::encode_probe_sh(p.radiance));
+    positions.push_back(pos);
+    sh.push_back(codec::encode_probe_sh(p.radiance));
     if (!any_occlusion) continue;
     codec::OcclusionFit fit = p.occlusion;
     if (!p.has_occlusion) fit.depth.fill(occlusion_max_distance);
-    r.occlusion.push_back(codec::encode_occlusion(fit, occlusion_max_distance));
+    occlusion.push_back(codec::encode_occlusion(fit, occlusion_max_distance));
   }
-  return r;
+  return own_probe_records(std::move(positions), std::move(sh), std::move(occlusion),
+                           any_occlusion ? occlusion_max_distance : 0.0f);
 }
 
 namespace {

@@ -33,8 +33,7 @@ void touch_pages(std::span<const std::byte> bytes) {
 struct World::Impl final : CellLoader {
   std::string name;
   std::optional<format::Container> container;
-  std::vector<std::vector<std::byte>> decoded;  // zstd sections, pool memory (fixed bytes)
-  std::uint64_t decoded_bytes = 0;
+  std::optional<format::LightingView> view;  // spans into the container, or its own decoded zstd sections
   Residency residency;
   bool layout_in_place = true, sh_in_place = true;
   format::ProbeLayoutHeader layout;
@@ -89,78 +88,6 @@ struct World::Impl final : CellLoader {
     }
   }
 
-  // The section's decoded bytes: in place when uncompressed, else decoded into pool memory after
-  // checking the budget can hold it. Empty span when absent.
-  Result<std::span<const std::byte>> section(format::SectionType type, std::uint64_t budget_left, bool& in_place) {
-    in_place = true;
-    const format::SectionInfo* s = container->find(type);
-    if (!s) return std::span<const std::byte>{};
-    const std::string sname = format::section_type_name(static_cast<std::uint32_t>(type));
-    if (s->compression == format::Compression::kNone) {
-      auto v = container->view(*s);
-      if (!v) return bad(name, "section '" + sname + "': " + format::to_string(v.error()));
-      return *v;
-    }
-    in_place = false;
-    if (s->decoded_size > budget_left - decoded_bytes || budget_left < decoded_bytes) {
-      return Error{Errc::kOverBudget, name + ": decoding section '" + sname + "' needs " +
-                                          std::to_string(s->decoded_size) + " bytes of pool memory, over the budget"};
-    }
-    auto r = container->decode(*s);  // grows with the frame's output, not its declared size
-    if (!r) return bad(name, "section '" + sname + "': " + format::to_string(r.error()));
-    decoded_bytes += r->size();
-    residency.fixed[part_of(type)] += r->size();
-    decoded.push_back(std::move(r.value()));
-    return std::span<const std::byte>(decoded.back());
-  }
-
-  // The runtime indexes every section by its record count, so the table entry and the payload
-  // must agree before anything is read: the spec's record_size, and exactly a `header`-byte
-  // header plus record_count records (compared by division: a wrapped record_count cannot match).
-  Result<void> check_records(format::SectionType type, std::span<const std::byte> payload, std::uint32_t record_size,
-                             std::uint64_t header) const {
-    const format::SectionInfo* s = container->find(type);
-    if (!s) return {};
-    const std::string sname = format::section_type_name(static_cast<std::uint32_t>(type));
-    if (s->record_size != record_size) {
-      return bad(name, "section '" + sname + "': record_size " + std::to_string(s->record_size) + " should be " +
-                           std::to_string(record_size));
-    }
-    const std::uint64_t size = payload.size();
-    if (size < header || (size - header) % record_size != 0 || (size - header) / record_size != s->record_count) {
-      return bad(name, "section '" + sname + "': " + std::to_string(size) + " bytes do not hold a " +
-                           std::to_string(header) + "-byte header and record_count = " +
-                           std::to_string(s->record_count) + " records of " + std::to_string(record_size) + " bytes");
-    }
-    return {};
-  }
-
-  // The parameters of the probe layout (spec/container.md 5.2 rule 4), cheap to check at open.
-  Result<void> check_layout(std::uint64_t record_count) const {
-    const auto finite3 = [](const float v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); };
-    const std::uint64_t n = layout.probe_count;
-    if (n != record_count) {
-      return bad(name, "probe_layout: probe_count " + std::to_string(n) + " != record_count " + std::to_string(record_count));
-    }
-    if (layout.kind == static_cast<std::uint32_t>(format::ProbeLayoutKind::kGrid)) {
-      const std::uint64_t xy = std::uint64_t{layout.dims[0]} * layout.dims[1];
-      if ((layout.dims[2] != 0 && xy > UINT64_MAX / layout.dims[2]) || xy * layout.dims[2] != n) {
-        return bad(name, "probe_layout: grid dims " + std::to_string(layout.dims[0]) + "x" + std::to_string(layout.dims[1]) +
-                             "x" + std::to_string(layout.dims[2]) + " do not make " + std::to_string(n) + " probes");
-      }
-      if (!finite3(layout.spacing) || !(layout.spacing[0] > 0 && layout.spacing[1] > 0 && layout.spacing[2] > 0)) {
-        return bad(name, "probe_layout: grid spacing must be finite and > 0");
-      }
-      if (!finite3(layout.origin)) return bad(name, "probe_layout: grid origin is not finite");
-    } else if (layout.kind != static_cast<std::uint32_t>(format::ProbeLayoutKind::kExplicit)) {
-      return bad(name, "probe_layout: unknown layout kind " + std::to_string(layout.kind));
-    }
-    if (!std::isfinite(layout.occlusion_max_distance) || layout.occlusion_max_distance < 0) {
-      return bad(name, "probe_layout: occlusion_max_distance must be finite and >= 0");
-    }
-    return {};
-  }
-
   Result<void> parse(const WorldOptions& options) {
     const std::uint64_t atlas_bytes = VolumeAtlas::bytes_for(options.atlas_blocks);
     if (atlas_bytes > options.budget_bytes) {
@@ -168,101 +95,54 @@ struct World::Impl final : CellLoader {
                                           " bytes) alone exceeds the budget of " + std::to_string(options.budget_bytes)};
     }
     const std::uint64_t left = options.budget_bytes - atlas_bytes;
-    decoded.reserve(8);  // spans into decoded[] must stay valid
-    bool in_place = true;
-    auto lb = section(format::SectionType::kProbeLayout, left, probes_in_place);
-    if (!lb) return lb.error();
-    if (lb->size() < sizeof(format::ProbeLayoutHeader)) return bad(name, "probe_layout section missing or truncated");
-    if (auto r = check_records(format::SectionType::kProbeLayout, *lb, sizeof(format::ProbePosition), sizeof layout); !r) {
-      return r;
+    // zstd sections are decoded into pool memory: the budget must hold them before any is decoded.
+    format::LightingViewOptions vo;
+    vo.verify_hashes = false;
+    vo.authoring = false;
+    vo.max_decoded_bytes = left;
+    const std::uint64_t to_decode = format::lighting_decoded_size(*container, vo);
+    if (to_decode > left) {
+      return Error{Errc::kOverBudget, name + ": decoding its zstd sections needs " + std::to_string(to_decode) +
+                                          " bytes of pool memory, over the " + std::to_string(left) +
+                                          " bytes the budget leaves beside the atlas"};
     }
-    std::memcpy(&layout, lb->data(), sizeof layout);
-    const std::uint64_t n = layout.probe_count;
+    // One reader of the lighting sections, the one validate and read_bake use: every consistency
+    // rule of spec/container.md 5.2 holds below, so spans are indexed by their record counts.
+    // Hashes are not read (that would read the whole level); the records are mapped in place.
+    auto v = format::view_lighting(*container, vo);
+    if (!v) return bad(name, format::to_string(v.error()));
+    view.emplace(std::move(*v));
+    const format::LightingView& lv = *view;
+    if (!lv.has_probe_layout) return bad(name, "no probe_layout section (the runtime lights from probes)");
+    layout = lv.layout;
+    const std::uint64_t n = lv.probes.size();
     if (n >= (std::uint64_t{1} << 30)) return bad(name, "probe_count " + std::to_string(n) + " is over the runtime's 2^30");
-    if (auto r = check_layout(container->find(format::SectionType::kProbeLayout)->record_count); !r) return r;
-    probes.positions = {reinterpret_cast<const format::ProbePosition*>(lb->data() + sizeof layout), n};
+    probes.positions = lv.probes;
+    probes.sh = lv.probe_sh;
+    probes.occlusion = lv.occlusion;
     probes.occlusion_max_distance = layout.occlusion_max_distance;
-    layout_in_place = probes_in_place;
-    auto sb = section(format::SectionType::kProbeSh, left, in_place);
-    if (!sb) return sb.error();
-    sh_in_place = in_place;
-    probes_in_place = probes_in_place && in_place;
-    if (auto r = check_records(format::SectionType::kProbeSh, *sb, sizeof(codec::ProbeShRecord), 0); !r) return r;
-    if (sb->size() != n * sizeof(codec::ProbeShRecord)) {
-      return bad(name, "probe_sh holds " + std::to_string(sb->size() / sizeof(codec::ProbeShRecord)) + " records for " +
-                           std::to_string(n) + " probes");
-    }
-    probes.sh = {reinterpret_cast<const codec::ProbeShRecord*>(sb->data()), n};
-    auto ob = section(format::SectionType::kProbeOcclusion, left, occlusion_in_place);
-    if (!ob) return ob.error();
-    if (!ob->empty() || container->find(format::SectionType::kProbeOcclusion)) {
-      if (auto r = check_records(format::SectionType::kProbeOcclusion, *ob, sizeof(codec::OcclusionRecord), 0); !r) return r;
-      if (ob->size() != n * sizeof(codec::OcclusionRecord)) {
-        return bad(name, "probe_occlusion holds " + std::to_string(ob->size() / sizeof(codec::OcclusionRecord)) +
-                             " records for " + std::to_string(n) + " probes");
-      }
-      probes.occlusion = {reinterpret_cast<const codec::OcclusionRecord*>(ob->data()), n};
-      if (n == 0) probes.occlusion = {};
-    }
-    auto mb = section(format::SectionType::kMeshTable, left, meshes_in_place);
-    if (!mb) return mb.error();
-    if (auto r = check_records(format::SectionType::kMeshTable, *mb, sizeof(format::MeshEntry), 0); !r) return r;
-    meshes = {reinterpret_cast<const format::MeshEntry*>(mb->data()), mb->size() / sizeof(format::MeshEntry)};
-    auto vb = section(format::SectionType::kVertexLuminance, left, vertices_in_place);
-    if (!vb) return vb.error();
-    if (auto r = check_records(format::SectionType::kVertexLuminance, *vb, sizeof(codec::VertexLuminanceRecord), 0); !r) {
-      return r;
-    }
-    vertices = {reinterpret_cast<const codec::VertexLuminanceRecord*>(vb->data()), vb->size() / 4};
-    // Each mesh's stream must lie inside vertex_luminance (a renderer indexes it per mesh).
-    for (std::size_t i = 0; i < meshes.size(); ++i) {
-      format::MeshEntry m;
-      std::memcpy(&m, &meshes[i], sizeof m);
-      if (m.first_vertex > vertices.size() || m.vertex_count > vertices.size() - m.first_vertex) {
-        return bad(name, "mesh " + std::to_string(i) + " has vertices [" + std::to_string(m.first_vertex) + ", +" +
-                             std::to_string(m.vertex_count) + ") but vertex_luminance holds " +
-                             std::to_string(vertices.size()));
-      }
+    meshes = lv.meshes;
+    vertices = lv.vertices;
+    using T = format::SectionType;
+    layout_in_place = lv.in_place(T::kProbeLayout);
+    sh_in_place = lv.in_place(T::kProbeSh);
+    probes_in_place = layout_in_place && sh_in_place;
+    occlusion_in_place = lv.in_place(T::kProbeOcclusion);
+    meshes_in_place = lv.in_place(T::kMeshTable);
+    vertices_in_place = lv.in_place(T::kVertexLuminance);
+    for (T t : {T::kProbeLayout, T::kProbeSh, T::kProbeOcclusion, T::kMeshTable, T::kVertexLuminance, T::kStreamingIndex,
+                T::kMetadata, T::kAuthoringProbeSh, T::kAuthoringOcclusion, T::kAuthoringVertex, T::kMeshLighting}) {
+      residency.fixed[part_of(t)] += lv.decoded_bytes(t);
     }
 
-    auto cb = section(format::SectionType::kStreamingIndex, left, in_place);
-    if (!cb) return cb.error();
-    std::uint64_t cell_count = 0;
-    if (auto r = check_records(format::SectionType::kStreamingIndex, *cb, sizeof(format::StreamingCell),
-                               sizeof(format::StreamingIndexHeader));
-        !r) {
-      return r;
-    }
-    if (cb->size() >= sizeof(format::StreamingIndexHeader)) {
-      format::StreamingIndexHeader h;
-      std::memcpy(&h, cb->data(), sizeof h);
-      cell_count = h.cell_count;
-      if (!std::isfinite(h.cell_size) || !(h.cell_size > 0)) {
-        return bad(name, "streaming_index: cell_size must be finite and > 0");
-      }
-      if (!std::isfinite(h.origin[0]) || !std::isfinite(h.origin[1]) || !std::isfinite(h.origin[2])) {
-        return bad(name, "streaming_index: origin is not finite");
-      }
-      if (cell_count != container->find(format::SectionType::kStreamingIndex)->record_count) {
-        return bad(name, "streaming_index: cell_count " + std::to_string(cell_count) + " != record_count " +
-                             std::to_string(container->find(format::SectionType::kStreamingIndex)->record_count));
-      }
-    }
-    if (cell_count == 0) {
+    if (lv.cells.empty()) {
       Cell all;
       all.probe_count = static_cast<std::uint32_t>(n);
       all.mesh_count = static_cast<std::uint32_t>(meshes.size());
       all.vertex_count = vertices.size();
       cells.push_back(all);
     } else {
-      for (std::uint64_t i = 0; i < cell_count; ++i) {
-        format::StreamingCell sc;
-        std::memcpy(&sc, cb->data() + sizeof(format::StreamingIndexHeader) + i * sizeof sc, sizeof sc);
-        if (std::uint64_t{sc.first_probe} + sc.probe_count > n ||
-            std::uint64_t{sc.first_mesh} + sc.mesh_count > meshes.size() ||
-            sc.first_vertex > vertices.size() || sc.vertex_count > vertices.size() - sc.first_vertex) {
-          return bad(name, "streaming cell " + std::to_string(i) + " reaches past the end of its sections");
-        }
+      for (const format::StreamingCell& sc : lv.cells) {
         Cell c;
         c.first_probe = sc.first_probe;
         c.probe_count = sc.probe_count;

@@ -35,13 +35,14 @@ foreach(src IN LISTS OVERCAST_SHADERS)
   set(spv ${OVERCAST_SHADER_GEN_DIR}/spv/${name}.spv)
   set(inc ${OVERCAST_SHADER_GEN_DIR}/spv/${name}.inc)
   set(glslc_args --target-env=vulkan1.2 -O -Werror -I${OVERCAST_SHADER_GEN_DIR}/glsl
-                 -I${CMAKE_CURRENT_SOURCE_DIR}/shaders)
+                 -I${CMAKE_CURRENT_SOURCE_DIR}/shaders -I${PROJECT_SOURCE_DIR}/render/include)
   add_custom_command(
     OUTPUT ${spv} ${inc}
     COMMAND ${GLSLC} ${glslc_args} -o ${spv} ${src}
     COMMAND ${SPIRV_VAL} --target-env vulkan1.2 ${spv}
     COMMAND ${GLSLC} ${glslc_args} -mfmt=num -o ${inc} ${src}
     DEPENDS ${src} ${constants_glsl} ${OVERCAST_SHADER_INCLUDES}
+            ${PROJECT_SOURCE_DIR}/render/include/overcast/render/frame_ubo.def
     COMMENT "glslc + spirv-val ${name}"
     VERBATIM)
   list(APPEND spv_files ${spv})

@@ -218,10 +218,10 @@ TEST_F(BakerCli, MaxMemoryRefusesBeforeTracingAndWritesNothing) {
   EXPECT_EQ(run(bake + " --max-memory 8G").code, 0);
 }
 
+// Not built under sanitizers: their runtimes (shadow memory, quarantine) are not part of the
+// estimate, and a test that skips in CI would read as a pass. The default build runs it.
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 TEST_F(BakerCli, EstimatedPeakBoundsTheMeasuredPeak) {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-  GTEST_SKIP() << "sanitizer runtimes (shadow memory, quarantine) are not part of the estimate";
-#else
   // The baseline: the same binary doing nothing.
   const MeasuredRun idle = run_measured({"--version"}, path("idle"));
   ASSERT_EQ(idle.code, 0);
@@ -262,8 +262,8 @@ TEST_F(BakerCli, EstimatedPeakBoundsTheMeasuredPeak) {
     }
     fs::remove(path("peak.ovc"));
   }
-#endif
 }
+#endif
 
 TEST_F(BakerCli, ScenesInOtherUnitsGetAWarning) {
   baker::Scene cm;  // the window room modelled in centimetres

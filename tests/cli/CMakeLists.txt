@@ -7,7 +7,9 @@ set(OVERCAST_TOOLS_DIR ${PROJECT_SOURCE_DIR}/tools/overcast)
 file(GLOB CLI_TOOLS_PIECES CONFIGURE_DEPENDS ${OVERCAST_TOOLS_DIR}/tools_*.cpp)
 file(GLOB CLI_UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit_*_test.cpp)
 overcast_add_gtest(NAME cli_tools_tests SOURCES ${CLI_UNIT_SOURCES} ${CLI_TOOLS_PIECES}
-  LIBS overcast::codec overcast::format overcast::runtime nlohmann_json::nlohmann_json)
+  ${OVERCAST_TOOLS_DIR}/render_scene.cpp
+  LIBS TinyGLTF::TinyGLTF overcast::codec overcast::format overcast::runtime overcast::render overcast::baker
+    nlohmann_json::nlohmann_json)
 target_include_directories(cli_tools_tests PRIVATE ${OVERCAST_TOOLS_DIR})
 
 file(GLOB CLI_E2E_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_*_test.cpp)

@@ -416,6 +416,25 @@ TEST_F(CliCrashE2E, FullDiskLeavesTheDestinationUntouched) {
     EXPECT_TRUE(read_text(dest) != old);
     EXPECT_TRUE(format::validate_file(dest).valid);
   }
+  // Rendered images go through the same atomic writer (encoded in memory first).
+  fs::create_directories(out + "render");
+  for (const char* image : {"view.exr", "view.png"}) {
+    const std::string dest = out + "render/" + image;
+    const std::vector<std::string> render = {"render", *dir_ + "ref/disk_old.ovc", "--scene", *scene_, "-o", dest,
+                                             "--backend", "cpu", "--size", "40x30"};
+    for (const char* free_bytes : {"0", "1000"}) {
+      SpawnOptions o;
+      o.env = {preload, "ASAN_OPTIONS=" + asan, std::string("OVERCAST_TEST_DISK_FREE=") + free_bytes};
+      expect_write_failure(render, dest, old, o, "No space left on device", std::string(image) + " with " + free_bytes + " bytes free");
+    }
+    SpawnOptions fsync_fails;
+    fsync_fails.env = {preload, "ASAN_OPTIONS=" + asan, "OVERCAST_TEST_FSYNC_ERRNO=28"};
+    expect_write_failure(render, dest, old, fsync_fails, "cannot fsync", std::string(image) + " failing fsync");
+    const RunResult r = run_overcast(shell_args(render));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(read_text(dest) != old);
+    EXPECT_GT(fs::file_size(dest), 100u);
+  }
 }
 
 #endif  // OVERCAST_CRASH_LONG

@@ -6,16 +6,25 @@
 #   $OVERCAST_GLTF_VALIDATOR  (the package folder, or a node_modules folder holding it)
 #   <repo>/.cache/npm/node_modules/gltf-validator   (npm install --prefix .cache/npm gltf-validator)
 #   <repo>/node_modules/gltf-validator, $(npm root -g)/gltf-validator
-# Exits 77 (CTest skip) when node or the validator is not installed.
+# Exits 77 (CTest skip) when node or the validator is not installed, or 1 (a failure) when
+# OVERCAST_REQUIRE_GLTF_VALIDATOR=1 (tools/test.sh sets it: bootstrap installs the validator, so a
+# skip in CI would hide a broken install).
 set -euo pipefail
+skip() {
+  if [ "${OVERCAST_REQUIRE_GLTF_VALIDATOR:-0}" = 1 ]; then
+    echo "FAIL (OVERCAST_REQUIRE_GLTF_VALIDATOR=1): $1"
+    exit 1
+  fi
+  echo "SKIP: $1"
+  exit 77
+}
 bin=$1
 work=$2
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 
 if ! command -v node >/dev/null 2>&1; then
-  echo "SKIP: node is not installed (Debian package nodejs), cannot run gltf-validator"
-  exit 77
+  skip "node is not installed (Debian package nodejs), cannot run gltf-validator"
 fi
 candidates=()
 if [ -n "${OVERCAST_GLTF_VALIDATOR:-}" ]; then
@@ -30,10 +39,7 @@ for c in "${candidates[@]}"; do
   if [ -f "$c/package.json" ] && grep -q '"name": *"gltf-validator"' "$c/package.json"; then validator=$c; break; fi
 done
 if [ -z "$validator" ]; then
-  echo "SKIP: gltf-validator not found; install it with"
-  echo "  npm install --prefix $root/.cache/npm gltf-validator"
-  echo "or set OVERCAST_GLTF_VALIDATOR to its folder"
-  exit 77
+  skip "gltf-validator not found; install it with: npm install --prefix $root/.cache/npm gltf-validator (or set OVERCAST_GLTF_VALIDATOR to its folder)"
 fi
 
 rm -rf "$work"

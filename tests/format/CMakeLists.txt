@@ -17,3 +17,4 @@ add_dependencies(format_cli_test overcast)
 
 add_executable(format_golden_gen EXCLUDE_FROM_ALL golden_gen.cpp)
 target_link_libraries(format_golden_gen PRIVATE overcast::format PkgConfig::XXHASH overcast_test_warnings)
+overcast_add_gtest(NAME format_lighting_view_test SOURCES lighting_view_test.cpp LIBS overcast::format)

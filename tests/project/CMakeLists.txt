@@ -16,3 +16,10 @@ add_test(NAME project.install_consumer
           ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_CURRENT_BINARY_DIR}/install_consumer
           ${consumer_flags})
 set_tests_properties(project.install_consumer PROPERTIES LABELS unit TIMEOUT 600)
+
+# overcast included by a parent project with add_subdirectory: it keeps the parent's build type and
+# output folders and builds no tests or benchmarks of its own (configure only).
+add_test(NAME project.subproject
+  COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/parent -B ${CMAKE_CURRENT_BINARY_DIR}/parent -G Ninja
+          -DOVERCAST_SOURCE=${PROJECT_SOURCE_DIR} -DOVERCAST_VULKAN=${OVERCAST_VULKAN})
+set_tests_properties(project.subproject PROPERTIES LABELS unit TIMEOUT 300)

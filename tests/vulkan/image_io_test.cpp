@@ -8,6 +8,7 @@
 
 #include "overcast/render/image_io.hpp"
 #include "overcast/vulkan/vulkan_backend.hpp"
+#include "vulkan_test_util.hpp"
 
 namespace overcast::vulkan {
 using namespace overcast::render;  // NOLINT: the backends implement the render module
@@ -75,7 +76,7 @@ TEST(ImageIo, PngIsWrittenAndBadPathsAreErrors) {
 
 TEST(VulkanDevice, SelectionErrorsAreClear) {
   auto list = list_vulkan_devices();
-  if (!list) GTEST_SKIP() << "no Vulkan driver: " << list.error().message;
+  if (!list) OVERCAST_SKIP_WITHOUT_VULKAN("no Vulkan driver: " << list.error().message);
   VulkanOptions o;
   o.device = static_cast<int>(list->size()) + 3;
   auto r = make_vulkan_renderer(o);

@@ -140,7 +140,7 @@ TEST_F(RenderCommand, CpuAndVulkanWriteMatchingImages) {
   EXPECT_EQ(png.code, 0) << png.output;
   EXPECT_TRUE(fs::exists(dir_ + "/cpu.png"));
 
-  if (!list_vulkan_devices().ok()) GTEST_SKIP() << "no Vulkan device: the Vulkan half is skipped";
+  if (!list_vulkan_devices().ok()) OVERCAST_SKIP_WITHOUT_VULKAN("no Vulkan device: the Vulkan half is skipped");
   const CommandRun gpu = run("render " + common + " -o " + dir_ + "/gpu.exr --json");
   ASSERT_EQ(gpu.code, 0) << gpu.output;
   EXPECT_NE(gpu.output.find("\"upload_path\": \"host-import\""), std::string::npos) << gpu.output;
@@ -158,7 +158,7 @@ TEST_F(RenderCommand, CpuAndVulkanWriteMatchingImages) {
 TEST_F(RenderCommand, MappedVertexLuminanceIsImportedAndStagingMatches) {
   ASSERT_EQ(bake_.code, 0) << bake_.output;
   auto devs = list_vulkan_devices();
-  if (!devs.ok()) GTEST_SKIP() << "no Vulkan device";
+  if (!devs.ok()) OVERCAST_SKIP_WITHOUT_VULKAN("no Vulkan device");
   bool imports = false;
   for (const auto& d : *devs)
     if (d.usable) {

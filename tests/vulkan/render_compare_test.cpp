@@ -77,8 +77,13 @@ TEST(VulkanVsCpu, PointLightAndNonSquareImage) {
 
 TEST(VulkanVsCpu, UniformSkyExtractsNoLight) {
   Scene s = test::showcase_scene();
-  for (auto& r : s.lighting.records.sh)
-    r = codec::encode_probe_sh(test::sky_and_light(glm::vec3(0.3f, 0.35f, 0.4f), {0, 1, 0}, glm::vec3(0.0f)));
+  const ProbeRecords& old = s.lighting.records;
+  std::vector<codec::ProbeShRecord> uniform(
+      old.sh.size(), codec::encode_probe_sh(test::sky_and_light(glm::vec3(0.3f, 0.35f, 0.4f), {0, 1, 0}, glm::vec3(0.0f))));
+  ProbeRecords rec = own_probe_records({old.positions.begin(), old.positions.end()}, std::move(uniform),
+                                       {old.occlusion.begin(), old.occlusion.end()}, old.occlusion_max_distance);
+  rec.normal_bias = old.normal_bias;
+  s.lighting.records = std::move(rec);
   s.lighting.direct.kind = DirectLight::Kind::kNone;
   RenderRequest req;
   req.camera = test::showcase_camera();

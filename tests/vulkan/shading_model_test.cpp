@@ -260,8 +260,9 @@ TEST(ShadingModel, AtlasFromRecordsUsesTheRuntimeWeights) {
   valid.position[0] = 0.5f;
   invalid.position[0] = 0.1f;  // nearer, but buried
   invalid.flags = 0;
-  l.records.positions = {valid, invalid};
-  l.records.sh = {codec::encode_probe_sh(lit), codec::encode_probe_sh(other)};
+  const std::vector<format::ProbePosition> positions = {valid, invalid};
+  const std::vector<codec::ProbeShRecord> sh = {codec::encode_probe_sh(lit), codec::encode_probe_sh(other)};
+  l.records = own_probe_records(positions, sh);
   const codec::Sh3Rgb decoded = codec::decode_probe_sh(l.records.sh[0]);
   l.boxes = {AtlasBox{}};
   const ProbeField field(l.records);
@@ -272,7 +273,7 @@ TEST(ShadingModel, AtlasFromRecordsUsesTheRuntimeWeights) {
     for (int i = 0; i < 9; ++i) EXPECT_NEAR(glm::length(corner.c[i] - decoded.c[i]), 0.0f, 1e-5f);
   Scene s;
   s.lighting = l;
-  s.lighting.records.occlusion.resize(1);  // must match the positions
+  s.lighting.records = own_probe_records(positions, sh, std::vector<codec::OcclusionRecord>(1), 16.0f);  // must match the positions
   EXPECT_FALSE(validate_scene(s).ok());
 }
 

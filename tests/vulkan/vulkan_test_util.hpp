@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,11 +28,27 @@ inline std::unique_ptr<Renderer> vulkan_or_skip(bool validation = true, bool hos
   return r ? std::move(*r) : nullptr;
 }
 
+/// True where a missing Vulkan device must fail the test rather than skip it: tools/test.sh sets
+/// OVERCAST_REQUIRE_VULKAN=1 (it installs lavapipe), so a skip in CI is never read as a pass.
+inline bool vulkan_required() {
+  const char* v = std::getenv("OVERCAST_REQUIRE_VULKAN");
+  return v != nullptr && std::string(v) == "1";
+}
+
+/// Skips the test with `why`, or fails it when Vulkan is required (vulkan_required()).
+#define OVERCAST_SKIP_WITHOUT_VULKAN(why)                                                     \
+  do {                                                                                      \
+    if (::overcast::vulkan::test::vulkan_required()) {                                      \
+      FAIL() << "OVERCAST_REQUIRE_VULKAN=1 but " << why;                                   \
+    }                                                                                       \
+    GTEST_SKIP() << why;                                                                    \
+  } while (false)
+
 #define OVERCAST_VULKAN_OR_SKIP(var, ...)                                                    \
   auto var = ::overcast::vulkan::test::vulkan_or_skip(__VA_ARGS__);                         \
   if (!var) {                                                                               \
     if (::testing::Test::HasFailure()) return;                                              \
-    GTEST_SKIP() << "no Vulkan device on this machine (install mesa-vulkan-drivers for lavapipe)"; \
+    OVERCAST_SKIP_WITHOUT_VULKAN("no Vulkan device on this machine (install mesa-vulkan-drivers for lavapipe)"); \
   }
 
 /// Per-pixel comparison of two renders of the same scene.

@@ -204,7 +204,7 @@ TEST(ZeroCopy, GlslDecodeMatchesCodecOnEveryCode) {
   std::mt19937 rng(2020);
   for (int i = 0; i < 200000; ++i) recs.push_back({static_cast<std::uint32_t>(rng())});
   auto gpu = decode_vertex_luminance_on_device(recs);
-  if (!gpu && gpu.error().code == ErrorCode::kNoDevice) GTEST_SKIP() << gpu.error().message;
+  if (!gpu && gpu.error().code == ErrorCode::kNoDevice) OVERCAST_SKIP_WITHOUT_VULKAN(gpu.error().message);
   ASSERT_TRUE(gpu.ok()) << gpu.error().message;
   ASSERT_EQ(gpu->size(), recs.size());
   std::size_t mismatches = 0, inexact = 0;

@@ -89,19 +89,14 @@ int run_audit(const AuditArgs& args) {
     print_error(cmd, args.file + ": " + format::to_string(container.error()));
     return kExitBadInput;
   }
-  auto bake = format::read_bake(*container);
-  if (!bake) {
-    print_error(cmd, args.file + ": " + format::to_string(bake.error()));
-    return kExitBadInput;
-  }
-  auto acc = tools::audit_file(args.file, *container, *bake, args.atlas_blocks);
+  auto acc = tools::audit_file(args.file, *container, args.atlas_blocks);
   if (!acc) {
     print_error(cmd, acc.error().message);
     return kExitBadInput;
   }
 
   // The peak: everything loaded, the worst case over all camera positions, or the camera path.
-  const float radius = args.radius.value_or(2.0f * bake->streaming.cell_size);
+  const float radius = args.radius.value_or(2.0f * acc->cell_size);
   CategoryBytes peak = acc->resident_total;
   std::string mode = "all-resident";
   nlohmann::json streaming_json = nlohmann::json::object();
@@ -132,7 +127,7 @@ int run_audit(const AuditArgs& args) {
   }
   streaming_json["mode"] = mode;
   streaming_json["radius_m"] = mode == "all-resident" ? nlohmann::json(nullptr) : nlohmann::json(radius);
-  streaming_json["cell_size_m"] = bake->streaming.cell_size;
+  streaming_json["cell_size_m"] = acc->cell_size;
   streaming_json["cells"] = acc->cells.size();
 
   const auto over = tools::overages(peak, *budget);
@@ -238,7 +233,7 @@ int run_audit(const AuditArgs& args) {
                        [](const auto* a, const auto* b) { return a->bytes[kTotal] > b->bytes[kTotal]; });
       const std::size_t n = std::min(args.cells_shown, order.size());
       std::printf("\n%zu streaming cells of %.1f m; the %zu largest:\n%6s %16s %8s %10s %12s\n", acc->cells.size(),
-                  static_cast<double>(bake->streaming.cell_size), n, "cell", "coord", "probes", "vertices", "bytes");
+                  static_cast<double>(acc->cell_size), n, "cell", "coord", "probes", "vertices", "bytes");
       for (std::size_t i = 0; i < n; ++i) {
         const auto& c = *order[i];
         char coord[48];

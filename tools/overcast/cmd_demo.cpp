@@ -114,7 +114,7 @@ int run_demo(const DemoArgs& a) {
     print_error(kCmd, ovc + ": " + format::to_string(container.error()));
     return kExitFailure;
   }
-  auto acc = tools::audit_file(ovc, *container, bake->data, runtime::WorldOptions{}.atlas_blocks);
+  auto acc = tools::audit_file(ovc, *container, runtime::WorldOptions{}.atlas_blocks);
   if (!acc) {
     print_error(kCmd, "audit: " + acc.error().message);
     return kExitFailure;
@@ -178,7 +178,7 @@ int run_demo(const DemoArgs& a) {
   if (a.no_render) {
     skipped.push_back("render: --no-render");
   } else {
-    auto r = tools::render_bake(bake->data, *scene, demo.camera_eye, demo.camera_target, width, height, a.backend);
+    auto r = tools::render_bake(ovc, *scene, demo.camera_eye, demo.camera_target, width, height, a.backend);
     if (!r) {
       if (a.backend == "vulkan") {
         print_error(kCmd, "render: " + r.error().message);

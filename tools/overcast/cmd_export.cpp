@@ -83,7 +83,7 @@ int run_export(const ExportArgs& a) {
   }
   auto container = format::Container::open(a.file);
   if (!container) return fail(kExitBadInput, a.file + ": " + format::to_string(container.error()));
-  auto bake = format::read_bake(*container);
+  auto bake = format::view_lighting(*container);  // checked, not copied
   if (!bake) return fail(kExitBadInput, a.file + ": " + format::to_string(bake.error()));
   if (bake->meshes.empty()) return fail(kExitBadInput, a.file + ": the bake has no vertex lighting to export");
 
@@ -105,7 +105,7 @@ int run_export(const ExportArgs& a) {
 
   runtime::WorldOptions wo;
   wo.worker_thread = false;
-  auto world = runtime::World::open(a.file, wo);
+  auto world = runtime::World::from_memory(container->bytes(), wo);  // the same mapping
   if (!world) return fail(kExitBadInput, a.file + ": " + world.error().message);
   (*world)->update_all();
   (*world)->wait_idle();

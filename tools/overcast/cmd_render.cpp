@@ -82,7 +82,7 @@ int fail(int code, const std::string& message) {
 }
 
 /// The reference view of the same request: the bake's sky (or --sky), the baker's tracer.
-int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker::Scene& scene,
+int run_pathtrace(const RenderArgs& a, const format::LightingView& bake, const baker::Scene& scene,
                   const render::RenderRequest& req) {
   std::string sky_spec = a.sky;
   if (sky_spec.empty()) {
@@ -160,38 +160,15 @@ int run_render(const RenderArgs& a) {
   if (ext != ".exr" && ext != ".png" && ext != ".EXR" && ext != ".PNG")
     return fail(kExitBadInput, "-o '" + a.output + "' must end in .exr or .png");
 
-  // The bake.
-  auto container = format::Container::open(a.file);
-  if (!container) return fail(kExitBadInput, a.file + ": " + format::to_string(container.error()));
-  auto bake = format::read_bake(*container);
+  // The bake, mapped and checked: its probe and vertex records go to the renderer in place (an
+  // uncompressed vertex_luminance section is imported by Vulkan with VK_EXT_external_memory_host;
+  // zstd sections are decoded once by the view).
+  auto bake = tools::open_bake(a.file);
   if (!bake) return fail(kExitBadInput, a.file + ": " + format::to_string(bake.error()));
-  // Vertex luminance: the raw records go to the renderer, which decodes them itself (vertex
-  // shader / codec). An uncompressed section is used straight from the mapping (Vulkan imports
-  // it with VK_EXT_external_memory_host); a zstd one is decoded once into `decoded_records`.
-  std::vector<codec::VertexLuminanceRecord> decoded_records;
-  std::span<const codec::VertexLuminanceRecord> records;
-  std::span<const std::byte> mapping;
-  std::string luminance_source = "none";
-  if (const format::SectionInfo* vs = container->find(format::SectionType::kVertexLuminance)) {
-    if (vs->compression == format::Compression::kNone) {
-      auto view = container->view(*vs);
-      if (!view) return fail(kExitBadInput, a.file + ": vertex luminance: " + format::to_string(view.error()));
-      records = {reinterpret_cast<const codec::VertexLuminanceRecord*>(view->data()),
-                 view->size() / sizeof(codec::VertexLuminanceRecord)};
-      mapping = container->bytes();
-      luminance_source = "mapped";
-    } else {
-      decoded_records.resize(vs->decoded_size / sizeof(codec::VertexLuminanceRecord));
-      if (auto ok = container->decode_into(*vs, std::as_writable_bytes(std::span(decoded_records))); !ok)
-        return fail(kExitBadInput, a.file + ": vertex luminance: " + format::to_string(ok.error()));
-      records = decoded_records;
-      luminance_source = "decoded";
-    }
-  }
   // The scene.
   auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
   if (!gltf) return fail(kExitBadInput, format::to_string(gltf.error()));
-  auto built = tools::build_render_scene(*bake, records, mapping, *gltf,
+  auto built = tools::build_render_scene(*bake, *gltf,
                                          a.probe_lighting == "pixel" ? tools::ProbeLighting::kPerPixel
                                                                      : tools::ProbeLighting::kAtlas);
   if (!built) return fail(kExitBadInput, a.file + " with " + a.scene + ": " + built.error().message);
@@ -221,7 +198,7 @@ int run_render(const RenderArgs& a) {
   req.camera.z_near = std::max(extent * 1e-4f, 1e-3f);
   req.camera.z_far = extent * 100.0f;
   if (auto ok = render::validate_request(req); !ok) return fail(kExitBadInput, ok.error().message);
-  if (pathtrace) return run_pathtrace(a, *bake, *gltf, req);
+  if (pathtrace) return run_pathtrace(a, (*bake)->view, *gltf, req);
 
   std::unique_ptr<render::Renderer> renderer;
   if (a.backend == "cpu") {
@@ -252,7 +229,7 @@ int run_render(const RenderArgs& a) {
     j["upload_path"] = st.upload_path;
     j["uploaded_bytes"] = st.uploaded_bytes;
     j["luminance_path"] = st.luminance_path;      // host-import / staging / cpu / none
-    j["luminance_source"] = luminance_source;     // mapped / decoded (zstd) / none
+    j["luminance_source"] = built->luminance_source;    // mapped / decoded (zstd) / none
     j["width"] = req.width;
     j["height"] = req.height;
     j["features"] = req.features.to_string();
@@ -267,7 +244,7 @@ int run_render(const RenderArgs& a) {
     std::printf("%s: %ux%u, %s on %s (upload: %s; vertex luminance: %s, %s), %zu meshes (%zu hybrid, %zu lit by "
                 "probes), %zu probes, %.1f ms\n",
                 a.output.c_str(), req.width, req.height, st.backend.c_str(), st.device_name.c_str(),
-                st.upload_path.c_str(), luminance_source.c_str(), st.luminance_path.c_str(), scene.meshes.size(),
+                st.upload_path.c_str(), built->luminance_source.c_str(), st.luminance_path.c_str(), scene.meshes.size(),
                 hybrid_meshes, probe_lit_meshes, valid_probes, st.frame_ms);
   }
   return kExitOk;

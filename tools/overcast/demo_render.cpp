@@ -22,11 +22,14 @@ format::Error err(const std::string& m) { return format::Error{format::ErrorCode
 
 }  // namespace
 
-format::Result<DemoRenderResult> render_bake(const format::BakeData& bake, const baker::Scene& scene,
+format::Result<DemoRenderResult> render_bake(const std::string& ovc, const baker::Scene& scene,
                                              const glm::vec3& eye, const glm::vec3& target, std::uint32_t width,
                                              std::uint32_t height, const std::string& backend) {
-  // The same scene build as `overcast render` (render_scene.hpp): static geometry lit per pixel.
-  auto built = build_render_scene(bake, bake.vertices, {}, scene, ProbeLighting::kPerPixel);
+  // The same file read and scene build as `overcast render` (render_scene.hpp): static geometry
+  // lit per pixel.
+  auto bake = open_bake(ovc);
+  if (!bake) return err(ovc + ": " + format::to_string(bake.error()));
+  auto built = build_render_scene(*bake, scene, ProbeLighting::kPerPixel);
   if (!built) return err(built.error().message);
   const render::Scene& vs = built->scene;
   render::RenderRequest req;

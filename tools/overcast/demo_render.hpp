@@ -19,8 +19,10 @@ struct DemoRenderResult {
   std::string fallback_reason;  ///< why the CPU backend was used ("" when Vulkan rendered)
 };
 
-/// backend: "auto" (Vulkan, else CPU), "vulkan" or "cpu". Errors carry the renderer's message.
-format::Result<DemoRenderResult> render_bake(const format::BakeData& bake, const baker::Scene& scene,
+/// Renders the bake written to `ovc` exactly as `overcast render` reads it (open_bake: mapped,
+/// checked, not copied). backend: "auto" (Vulkan, else CPU), "vulkan" or "cpu". Errors carry the
+/// file's or the renderer's message.
+format::Result<DemoRenderResult> render_bake(const std::string& ovc, const baker::Scene& scene,
                                              const glm::vec3& eye, const glm::vec3& target, std::uint32_t width,
                                              std::uint32_t height, const std::string& backend);
 

@@ -7,23 +7,38 @@
 
 namespace overcast::tools {
 
-format::Result<RenderScene> build_render_scene(const format::BakeData& bake,
-                                               std::span<const codec::VertexLuminanceRecord> records,
-                                               std::span<const std::byte> mapping, const baker::Scene& gltf,
+format::Result<std::shared_ptr<const OpenBake>> open_bake(const std::string& path) {
+  auto c = format::Container::open(path);
+  if (!c) return c.error();
+  auto bake = std::make_shared<OpenBake>();
+  bake->container.emplace(std::move(*c));
+  auto view = format::view_lighting(*bake->container);  // spans into the container just placed
+  if (!view) return view.error();
+  bake->view = std::move(*view);
+  return std::shared_ptr<const OpenBake>(std::move(bake));
+}
+
+format::Result<RenderScene> build_render_scene(std::shared_ptr<const OpenBake> open, const baker::Scene& gltf,
                                                ProbeLighting lighting) {
   RenderScene out;
   render::Scene& scene = out.scene;
-  // The records go to the renderer as stored: it weighs and blends them with the runtime's model
-  // (runtime::probe_weights / blend_probes), exactly like `overcast sample`.
+  const format::LightingView& bake = open->view;
+  // The records go to the renderer as stored (not copied): it weighs and blends them with the
+  // runtime's model (runtime::probe_weights / blend_probes), exactly like `overcast sample`.
   render::ProbeRecords& rec = scene.lighting.records;
   rec.positions = bake.probes;
   rec.sh = bake.probe_sh;
   rec.occlusion = bake.occlusion;
   rec.occlusion_max_distance = bake.layout.occlusion_max_distance;
   rec.normal_bias = render::static_normal_bias(bake.layout);
+  rec.owner = open;
   for (const auto& p : rec.positions) out.valid_probes += (p.flags & format::kProbeValid) != 0;
   if (out.valid_probes == 0)
     return format::Error{format::ErrorCode::kInvalidArgument, 0, "the bake has no valid probes"};
+  const std::span<const codec::VertexLuminanceRecord> records = bake.vertices;
+  const bool mapped = bake.in_place(format::SectionType::kVertexLuminance);
+  if (!records.empty()) out.luminance_source = mapped ? "mapped" : "decoded";
+  const std::span<const std::byte> mapping = mapped ? open->container->bytes() : std::span<const std::byte>{};
   scene.luminance_records = records;
   scene.luminance_mapping = mapping;
   std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, const format::MeshEntry*> streams;

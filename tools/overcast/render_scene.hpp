@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -20,22 +22,35 @@ enum class ProbeLighting {
   kAtlas,     ///< the dynamic-object scheme: one 2x2x2 atlas block over each mesh's bounds
 };
 
+/// A bake opened for rendering: the mapped container and its lighting view (format::view_lighting:
+/// spans into the mapping, or into the view's own decoded zstd sections). The render scene's
+/// probe records share it, so it lives as long as a renderer reads them; nothing is copied.
+struct OpenBake {
+  std::optional<format::Container> container;
+  format::LightingView view;
+};
+
+/// Opens and checks FILE.ovc (every section hash and consistency rule, as validate). Errors are
+/// the format's, without the file name (the caller adds it).
+format::Result<std::shared_ptr<const OpenBake>> open_bake(const std::string& path);
+
 struct RenderScene {
   render::Scene scene;
   std::size_t hybrid_meshes = 0;
   std::size_t probe_lit_meshes = 0;  ///< meshes the bake marks MeshLighting::kProbes (vertex stream not shaded)
   std::size_t valid_probes = 0;
   glm::vec3 lo{0.0f}, hi{0.0f};  ///< bounds of every rendered vertex
+  /// Where the vertex luminance records are read: "mapped" (in place in the file), "decoded" (a
+  /// zstd section, decoded once by the view) or "none".
+  std::string luminance_source = "none";
 };
 
-/// The bake's probe records (copied), the glTF's triangle meshes, and hybrid vertex luminance for
-/// the meshes whose (node, mesh, primitive) stream the bake has: `records` are the raw 4-byte
-/// records (not owned, they must outlive the scene: a mapped section or decoded memory) and
-/// `mapping` the whole mapping they lie in (empty when they are not mapped). Errors: no valid
-/// probes, no triangles (messages without a file name: the caller adds it).
-format::Result<RenderScene> build_render_scene(const format::BakeData& bake,
-                                               std::span<const codec::VertexLuminanceRecord> records,
-                                               std::span<const std::byte> mapping, const baker::Scene& gltf,
+/// The bake's probe records and vertex luminance (raw records, in place when the file stores them
+/// uncompressed, so Vulkan can import them with VK_EXT_external_memory_host), the glTF's triangle
+/// meshes, and hybrid vertex luminance for the meshes whose (node, mesh, primitive) stream the
+/// bake has. Errors: no valid probes, no triangles (messages without a file name: the caller adds
+/// it).
+format::Result<RenderScene> build_render_scene(std::shared_ptr<const OpenBake> bake, const baker::Scene& gltf,
                                                ProbeLighting lighting);
 
 }  // namespace overcast::tools

@@ -64,6 +64,7 @@ SectionBytes classify_section(const format::SectionInfo& s) {
 
 format::Result<Accounting> account(const AuditInput& input) {
   Accounting a;
+  a.cell_size = input.streaming.cell_size;
   for (const auto& s : input.sections) {
     SectionBytes b = classify_section(s);
     a.file_bytes += b.stored;
@@ -334,11 +335,13 @@ format::Result<void> apply_residency(Accounting& a, const runtime::Residency& r)
 }
 
 format::Result<Accounting> audit_file(const std::string& path, const format::Container& container,
-                                      const format::BakeData& bake, std::uint32_t atlas_blocks) {
+                                      std::uint32_t atlas_blocks) {
+  auto view = format::view_lighting(container);
+  if (!view) return Error{view.error().code, view.error().offset, path + ": " + format::to_string(view.error())};
   AuditInput input;
   input.sections.assign(container.sections().begin(), container.sections().end());
-  input.streaming = bake.streaming;
-  input.cells = bake.cells;
+  input.streaming = view->streaming;
+  input.cells.assign(view->cells.begin(), view->cells.end());
   auto acc = account(input);
   if (!acc) return Error{acc.error().code, acc.error().offset, path + ": " + acc.error().message};
   // What the runtime holds: the file opened as an engine opens it (its probe index, atlas and
@@ -346,8 +349,8 @@ format::Result<Accounting> audit_file(const std::string& path, const format::Con
   runtime::WorldOptions wo;
   wo.atlas_blocks = atlas_blocks;
   wo.worker_thread = false;
-  auto world = runtime::World::open(path, wo);
-  if (!world) return Error{ErrorCode::kBadSectionContent, 0, world.error().message};
+  auto world = runtime::World::from_memory(container.bytes(), wo);
+  if (!world) return Error{ErrorCode::kBadSectionContent, 0, path + ": " + world.error().message};
   if (auto ok = apply_residency(*acc, (*world)->residency()); !ok) {
     return Error{ok.error().code, 0, path + ": " + ok.error().message};
   }

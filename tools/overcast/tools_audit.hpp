@@ -58,6 +58,7 @@ struct Accounting {
   std::uint64_t file_bytes = 0;     ///< sum of stored section bytes
   std::uint64_t not_resident_bytes = 0;  ///< decoded bytes of sections the runtime does not load
   std::vector<CellBytes> cells;
+  float cell_size = 0.0f;  ///< metres, of the streaming index header (its default without one)
 };
 
 /// Category of a section type and whether the runtime keeps it resident. Probe layout and SH are
@@ -87,10 +88,11 @@ CategoryBytes resident_at(const Accounting& a, const glm::vec3& p, float radius)
 format::Result<void> apply_residency(Accounting& a, const runtime::Residency& r);
 
 /// The audit of a file, for `audit` and `demo` alike: account() over its section table and
-/// streaming index, then apply_residency() with the runtime's World opened on `path` (no worker
-/// thread, `atlas_blocks` objects). Errors name the file.
+/// streaming index (format::view_lighting: every section hash and consistency rule checked), then
+/// apply_residency() with the runtime's World opened on the same mapping (no worker thread,
+/// `atlas_blocks` objects). `path` names the file in errors.
 format::Result<Accounting> audit_file(const std::string& path, const format::Container& container,
-                                      const format::BakeData& bake, std::uint32_t atlas_blocks);
+                                      std::uint32_t atlas_blocks);
 
 /// The worst case over every camera position. Positions are sampled on a grid of step `step`
 /// covering every cell's bounds grown by the radius; `achieved` is the largest resident set seen

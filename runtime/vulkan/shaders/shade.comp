@@ -6,27 +6,12 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 
-const uint kFeatureMasking = 1u;
-const uint kFeatureDominant = 2u;
-const uint kFeatureDering = 4u;
-const uint kFeatureOcclusion = 8u;
-const uint kFeatureHybrid = 16u;
-const uint kFeatureConeDominant = 32u;
-const uint kFeatureConeDirect = 64u;
-
+// kFeature* come from constants_shading.hpp (overcast_constants.glsl), the frame block's fields
+// from frame_ubo.def: the C++ side reads the same two files.
+#define OVERCAST_FRAME_FIELD(type, name) type name;
+#define OVERCAST_FRAME_ARRAY(type, name, count) type name[count];
 layout(std140, set = 0, binding = 0) uniform FrameUbo {
-  mat4 view_proj;
-  vec4 eye;
-  vec4 forward;
-  vec4 background;
-  uvec4 size_flags;  // width, height, feature bits, cone steps
-  vec4 cone;         // dominant tan, direct tan, max distance, thickness
-  vec4 direct_dir;   // xyz towards the light, w kind (0 none, 1 directional, 2 point)
-  vec4 direct_pos;
-  vec4 direct_irr;
-  vec4 atlas_extent;  // texels per axis
-  vec4 triple[81];    // [k * 9 + i] = (G_i0k, G_i1k, G_i2k, G_i3k)
-  uvec4 probe_info;   // x: kd-tree nodes, y: probes have occlusion (0/1), z: normal bias (float bits)
+#include "overcast/render/frame_ubo.def"
 } u;
 
 layout(set = 0, binding = 1) uniform sampler2D g_position_depth;

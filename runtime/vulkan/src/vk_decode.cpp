@@ -148,7 +148,7 @@ Result<std::vector<codec::VertexLuminance>> decode_vertex_luminance_on_device(
   {
     DecodeObjects o;
     o.ctx = ctx->get();
-    if (auto ok = dispatch(o, records); !ok) return ok.error();
+    OVERCAST_TRY(dispatch(o, records));
     static_assert(sizeof(codec::VertexLuminance) == 8);
     std::memcpy(out.data(), o.out.mapped, out.size() * sizeof(codec::VertexLuminance));
   }

@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <bit>
+#include <cstddef>
 #include <cstring>
 
 #include "overcast/render/frame.hpp"
@@ -26,25 +27,27 @@ using detail::Image2D;
 using detail::GbufferPush;
 using detail::kDepthFormat;
 using detail::kGbufferFormat;
-constexpr std::uint32_t kFeatureMasking = 1u, kFeatureDominant = 2u, kFeatureDering = 4u, kFeatureOcclusion = 8u,
-                        kFeatureHybrid = 16u,
-                        kFeatureConeDominant = 32u, kFeatureConeDirect = 64u;
-
-// Mirrors shade.comp's FrameUbo (std140).
+// shade.comp's FrameUbo (std140), from the one field list both include.
+namespace glsl {
+using vec4 = float[4];
+using uvec4 = std::uint32_t[4];
+using mat4 = float[16];
+}  // namespace glsl
 struct FrameUbo {
-  float view_proj[16];
-  float eye[4];
-  float forward[4];
-  float background[4];
-  std::uint32_t size_flags[4];
-  float cone[4];
-  float direct_dir[4];
-  float direct_pos[4];
-  float direct_irr[4];
-  float atlas_extent[4];
-  float triple[81][4];
-  std::uint32_t probe_info[4];  // kd-tree nodes, probes have occlusion, normal bias (float bits)
+#define OVERCAST_FRAME_FIELD(type, name) glsl::type name;
+#define OVERCAST_FRAME_ARRAY(type, name, count) glsl::type name[count];
+#include "overcast/render/frame_ubo.def"
+#undef OVERCAST_FRAME_FIELD
+#undef OVERCAST_FRAME_ARRAY
 };
+static_assert(sizeof(FrameUbo) % 16 == 0 && offsetof(FrameUbo, triple) % 16 == 0, "std140 needs 16-byte fields");
+using render::kFeatureConeDirect;
+using render::kFeatureConeDominant;
+using render::kFeatureDering;
+using render::kFeatureDominant;
+using render::kFeatureHybrid;
+using render::kFeatureMasking;
+using render::kFeatureOcclusion;
 
 // Mirrors shade.comp's ProbeGpu (std430): a decoded probe for per-pixel static lighting.
 struct ProbeGpu {
@@ -298,11 +301,11 @@ class VulkanRenderer final : public Renderer {
   }
 
   Result<Image> render(const RenderRequest& req) override {
-    if (auto ok = validate_request(req); !ok) return ok.error();
+    OVERCAST_TRY(validate_request(req));
     if (mesh_info_.buffer == VK_NULL_HANDLE) return Error{ErrorCode::kInvalidArgument, "render before set_scene"};
     if (req.width != width_ || req.height != height_) {
       vkDeviceWaitIdle(ctx_->device());
-      if (auto r = create_targets(req.width, req.height); !r) return r.error();
+      OVERCAST_TRY(create_targets(req.width, req.height));
     }
     if (descriptors_dirty_) update_descriptors();
     const render::detail::Frame frame = render::detail::make_frame(req.camera, req.width, req.height);
@@ -310,8 +313,8 @@ class VulkanRenderer final : public Renderer {
     fill_ubo(req, frame);
 
     const auto start = std::chrono::steady_clock::now();
-    if (auto r = record(req, frame); !r) return r.error();
-    if (auto r = submit_and_wait(); !r) return r.error();
+    OVERCAST_TRY(record(req, frame));
+    OVERCAST_TRY(submit_and_wait());
     stats_.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
     Image img;
@@ -692,7 +695,7 @@ Result<std::unique_ptr<Renderer>> make_vulkan_renderer(const VulkanOptions& opti
   auto ctx = Context::create(options);
   if (!ctx) return ctx.error();
   auto r = std::make_unique<VulkanRenderer>(std::move(*ctx), options.validation);
-  if (auto ok = r->init(); !ok) return ok.error();
+  OVERCAST_TRY(r->init());
   return std::unique_ptr<Renderer>(std::move(r));
 }
 

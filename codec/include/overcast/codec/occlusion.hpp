@@ -1,4 +1,4 @@
-// Probe occlusion as an oriented cube of 6 depths (the talk, section 5), packed in 8 bytes.
+// Probe occlusion as an oriented cube of 6 depths (spec/records/occlusion.md), packed in 8 bytes.
 // Bit layout, reconstruction and visibility parameters: spec/records/occlusion.md; the values a
 // shader needs are in constants_occlusion.hpp.
 #pragma once

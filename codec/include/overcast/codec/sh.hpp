@@ -2,7 +2,7 @@
 // record, the baker, the runtime and the shaders share.
 //
 // Conventions (pinned in spec/lighting.md):
-//  - Index i = l(l+1) + m, Condon-Shortley phase (Sloan, DirectXSH, Filament).
+//  - Index i = l(l+1) + m, Condon-Shortley phase (spec/lighting.md 2).
 //  - Frame: glTF's, +Y up, right-handed, metres. The basis itself is written in (x, y, z) of that
 //    frame; nothing is swizzled.
 //  - A probe stores the SH projection of incoming *radiance* L(w). Irradiance on a surface with

@@ -42,7 +42,7 @@ Sh3 sh3_hemisphere_mask(const glm::vec3& n);
 /// f * hemisphere(n): light from behind the surface masked out.
 Sh3Rgb sh3_mask_hemisphere(const Sh3Rgb& f, const glm::vec3& n);
 
-/// A directional light extracted from radiance SH (Sloan 2008).
+/// A directional light extracted from radiance SH (spec/lighting.md 6).
 struct DominantLight {
   glm::vec3 direction{0.0f, 1.0f, 0.0f};  ///< unit, towards the light
   glm::vec3 color{0.0f};                  ///< intensity c per channel (>= 0)
@@ -59,7 +59,7 @@ Sh3Rgb sh3_directional_light(const DominantLight& light);
 /// radiance minus the extracted light's projection (the ambient remainder).
 Sh3Rgb sh3_remove_light(const Sh3Rgb& radiance, const DominantLight& light);
 
-/// Bake-time deringing (Sloan 2017) of a *radiance* SH3 with the sinc^4 window
+/// Bake-time deringing (spec/lighting.md 7.1) of a *radiance* SH3 with the sinc^4 window
 /// h_l = sinc(pi l / w)^4. What must be non-negative is what gets shaded, the irradiance
 /// E(n) = sum_l A_l h_l sum_m L_lm Y_lm(n) (A_l = pi, 2 pi / 3, pi / 4; `sh3_irradiance` of the
 /// result), not the radiance reconstruction (which rings for almost any sky over dark ground

@@ -1,4 +1,4 @@
-// Hybrid vertex luminance (the talk, section 6): base and directional HDR luminance in 4 bytes,
+// Hybrid vertex luminance (spec/records/vertex_luminance.md, spec/lighting.md 8): base and directional HDR luminance in 4 bytes,
 // combined at runtime with the chroma of the probe lighting.
 #pragma once
 

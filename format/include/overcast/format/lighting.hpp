@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "overcast/codec/records.hpp"
@@ -134,6 +135,83 @@ Result<void> write_bake_file(const std::string& path, const BakeData& data, cons
 /// are known to decode), after checking every section hash and every consistency rule; the first
 /// problem is returned as the error.
 Result<BakeData> read_bake(const Container& container);
+
+/// What view_lighting may do.
+struct LightingViewOptions {
+  /// Check every lighting section's hash before it is used (reads each section whole). The
+  /// runtime leaves it off: it maps a level and touches only the cells it streams in.
+  bool verify_hashes = true;
+  /// Most bytes the view may decode zstd sections into (kBufferTooSmall above it, decided from
+  /// the sections' declared decoded sizes before anything is decoded).
+  std::uint64_t max_decoded_bytes = UINT64_MAX;
+  /// false: the authoring sections (257-259) are left out as if absent: not decoded, not checked,
+  /// empty spans (a runtime does not read them).
+  bool authoring = true;
+};
+
+/// The lighting sections of a container, typed and checked, without copying them: each span
+/// points into the container's mapping when its section is stored uncompressed (so the container
+/// must outlive the view), or into memory the view owns when it is zstd (decoded once, here).
+/// view_lighting checks every consistency rule of spec/container.md 5.2 (the rules validate and
+/// read_bake check, in the same code), so each span holds exactly its section's record_count
+/// records and every index in them (mesh streams, cell ranges) is in range. Absent sections give
+/// empty spans. Built once, it is immutable: reading it from any number of threads is safe.
+/// Movable (the owned buffers move with it), not copyable.
+struct LightingView {
+  std::string_view metadata_json = "{}";
+  bool has_probe_layout = false;
+  ProbeLayoutHeader layout;
+  std::span<const ProbePosition> probes;
+  std::span<const codec::ProbeShRecord> probe_sh;
+  std::span<const codec::OcclusionRecord> occlusion;
+  std::span<const MeshEntry> meshes;
+  std::span<const codec::VertexLuminanceRecord> vertices;
+  std::uint32_t vertex_record_version = codec::kVertexLuminanceRecordVersion;  ///< as BakeData's
+  bool has_streaming_index = false;
+  StreamingIndexHeader streaming;
+  std::span<const StreamingCell> cells;
+  std::span<const codec::Sh3Rgb> authoring_sh;
+  std::span<const codec::OcclusionFit> authoring_occlusion;
+  std::span<const float> authoring_vertex;  ///< 2 floats per vertex
+  std::span<const MeshLighting> mesh_lighting;
+
+  /// The known lighting section of `type` is present and read in place from the mapping (false:
+  /// absent, or decoded into the view).
+  bool in_place(SectionType type) const;
+  /// Bytes the view holds decoded for the section of `type` (0 when absent or in place).
+  std::uint64_t decoded_bytes(SectionType type) const;
+  /// Bytes the view holds decoded, all sections together.
+  std::uint64_t decoded_bytes() const;
+
+  LightingView() = default;
+  LightingView(LightingView&&) noexcept = default;
+  LightingView& operator=(LightingView&&) noexcept = default;
+  LightingView(const LightingView&) = delete;
+  LightingView& operator=(const LightingView&) = delete;
+
+ private:
+  friend Result<LightingView> view_lighting(const Container& container, const LightingViewOptions& options);
+  struct Owned {
+    SectionType type;
+    std::vector<std::byte> bytes;
+  };
+  std::vector<Owned> owned_;  // heap buffers: their addresses survive a move of the view
+  std::vector<SectionType> mapped_;
+};
+
+/// Types and checks the lighting sections of `container` (see LightingView). Errors: the first
+/// broken consistency rule (kBadSectionContent, as read_bake), a section hash (kSectionHash, when
+/// verify_hashes), a zstd frame (kDecompress), or the decode limit (kBufferTooSmall).
+Result<LightingView> view_lighting(const Container& container, const LightingViewOptions& options = {});
+
+/// Bytes view_lighting(container, options) decodes: the declared decoded sizes of the zstd
+/// lighting sections it reads.
+std::uint64_t lighting_decoded_size(const Container& container, const LightingViewOptions& options = {});
+
+/// How mesh-table entry `mesh` of a view is lit (as mesh_lighting_of for BakeData).
+inline MeshLighting mesh_lighting_of(const LightingView& view, std::size_t mesh) {
+  return mesh < view.mesh_lighting.size() ? view.mesh_lighting[mesh] : MeshLighting::kVertex;
+}
 
 /// Zero-copy typed view of an uncompressed section whose records are T (checks record_size, that
 /// the section holds exactly record_count records after header_bytes, and alignment). Content

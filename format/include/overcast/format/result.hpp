@@ -3,8 +3,7 @@
 
 #include <cstdint>
 #include <string>
-#include <utility>
-#include <variant>
+#include "overcast/base/result.hpp"
 
 namespace overcast::format {
 
@@ -37,42 +36,13 @@ struct Error {
 
 /// "OVC0007" for ErrorCode::kBadSectionTable.
 std::string error_code_name(ErrorCode code);
+/// "bad_section_table" for ErrorCode::kBadSectionTable (snake case of the enumerator).
+const char* name(ErrorCode code);
 /// "OVC0007 at byte 96: ..." 
 std::string to_string(const Error& e);
 
-/// A value or an Error (C++20 has no std::expected).
+/// A value or an Error (base/result.hpp; OVERCAST_TRY passes an error on).
 template <class T>
-class [[nodiscard]] Result {
- public:
-  Result(T value) : v_(std::move(value)) {}          // NOLINT(google-explicit-constructor)
-  Result(Error error) : v_(std::move(error)) {}      // NOLINT(google-explicit-constructor)
-  bool ok() const { return v_.index() == 0; }
-  explicit operator bool() const { return ok(); }
-  T& value() & { return std::get<0>(v_); }
-  const T& value() const& { return std::get<0>(v_); }
-  T&& value() && { return std::get<0>(std::move(v_)); }
-  T* operator->() { return &std::get<0>(v_); }
-  const T* operator->() const { return &std::get<0>(v_); }
-  T& operator*() & { return std::get<0>(v_); }
-  const T& operator*() const& { return std::get<0>(v_); }
-  const Error& error() const { return std::get<1>(v_); }
-
- private:
-  std::variant<T, Error> v_;
-};
-
-template <>
-class [[nodiscard]] Result<void> {
- public:
-  Result() = default;
-  Result(Error error) : error_(std::move(error)), ok_(false) {}  // NOLINT
-  bool ok() const { return ok_; }
-  explicit operator bool() const { return ok_; }
-  const Error& error() const { return error_; }
-
- private:
-  Error error_;
-  bool ok_ = true;
-};
+using Result = overcast::Result<T, Error>;
 
 }  // namespace overcast::format

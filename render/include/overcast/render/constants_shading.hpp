@@ -32,10 +32,19 @@ inline constexpr float kProbeMinWeightSum = 1e-6f;
 inline constexpr float kConeStartDistance = 0.02f;
 inline constexpr float kConeNormalBias = 0.01f;
 
-/// Texels per atlas block edge (2x2x2 blocks, the talk, section 3), and blocks per atlas row.
+/// Texels per atlas block edge (2x2x2 blocks, spec/lighting.md 12), and blocks per atlas row.
 inline constexpr std::uint32_t kAtlasBlockTexels = 2u;
 inline constexpr std::uint32_t kAtlasBlocksPerRow = 256u;
 /// RGBA textures holding the 27 SH3 RGB floats of a texel (7 x 4 = 28, the last unused).
 inline constexpr std::uint32_t kAtlasTextures = 7u;
+
+/// Feature bits of the Vulkan frame (FrameUbo size_flags.z), one per render::Features switch.
+inline constexpr std::uint32_t kFeatureMasking = 1u;
+inline constexpr std::uint32_t kFeatureDominant = 2u;
+inline constexpr std::uint32_t kFeatureDering = 4u;
+inline constexpr std::uint32_t kFeatureOcclusion = 8u;
+inline constexpr std::uint32_t kFeatureHybrid = 16u;
+inline constexpr std::uint32_t kFeatureConeDominant = 32u;
+inline constexpr std::uint32_t kFeatureConeDirect = 64u;
 
 }  // namespace overcast::render

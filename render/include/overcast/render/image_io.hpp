@@ -1,5 +1,6 @@
 // Writing rendered images: OpenEXR (linear HDR, 32-bit float RGBA) and PNG (tonemapped, sRGB).
-// Both are written atomically (temporary file in the destination folder, then rename).
+// Both are encoded in memory and written by format::write_file_atomic (temporary file in the
+// destination folder, fsync, rename): a failed write leaves the old file or none.
 #pragma once
 
 #include <cstdint>

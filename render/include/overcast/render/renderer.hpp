@@ -26,7 +26,7 @@
 namespace overcast::render {
 
 /// An object-oriented box carrying one 2x2x2 block of the volumetric atlas: the lighting is
-/// interpolated from the probes at its 8 corners and trilinearly in between (the talk, section 3).
+/// interpolated from the probes at its 8 corners and trilinearly in between (spec/lighting.md 12).
 struct AtlasBox {
   glm::vec3 center{0.0f};
   std::array<glm::vec3, 3> axes{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};  ///< orthonormal
@@ -47,7 +47,7 @@ struct Mesh {
   std::vector<glm::vec3> normals;    ///< unit length
   std::vector<std::uint32_t> indices;
   /// Optional hybrid vertex luminance (empty, or one per vertex): when present, the pixel's
-  /// irradiance luminance comes from here and only its chroma from the atlas (the talk, section 6).
+  /// irradiance luminance comes from here and only its chroma from the atlas (spec/lighting.md 8).
   std::vector<codec::VertexLuminance> vertex_luminance;
   /// Alternatively (leave vertex_luminance empty), the mesh's hybrid luminance is the raw 4-byte
   /// records Scene::luminance_records[luminance_first + v], v = 0..positions.size()-1 (the bake's
@@ -64,7 +64,7 @@ struct Mesh {
   /// model, runtime::probe_weights over the 10 nearest valid probes of Lighting::records with
   /// the pixel's normal as orientation, at p + ProbeRecords::normal_bias n), never from an atlas block
   /// spanning the mesh, whose corners lie outside its walls. Needs Lighting::records.
-  /// false: a dynamic object lit through its atlas box (the talk's 8-corner scheme).
+  /// false: a dynamic object lit through its atlas box (the 8-corner scheme of spec/lighting.md 12).
   bool per_pixel_probes = false;
   glm::vec3 albedo{0.8f};           ///< diffuse reflectance, each channel in [0, 1]
 };
@@ -87,18 +87,27 @@ struct DirectLight {
   glm::vec3 irradiance{0.0f};             ///< directional: at normal incidence; point: at 1 m
 };
 
-/// The bake's probe records exactly as the runtime reads them from a container. Every probe
-/// lookup (atlas corners, per-pixel static lighting) is the runtime's model over them
-/// (runtime::probe_weights + runtime::blend_probes over the 10 nearest valid probes, the same
-/// numbers `overcast sample` gives).
+/// The bake's probe records exactly as the runtime reads them from a container, not copied: spans
+/// into a mapped container (format::view_lighting) or into records built in code, kept alive by
+/// `owner` (copies of a ProbeRecords share it). Every probe lookup (atlas corners, per-pixel
+/// static lighting) is the runtime's model over them (runtime::probe_weights +
+/// runtime::blend_probes over the 10 nearest valid probes, the same numbers `overcast sample`
+/// gives).
 struct ProbeRecords {
-  std::vector<format::ProbePosition> positions;
-  std::vector<codec::ProbeShRecord> sh;           ///< one per position
-  std::vector<codec::OcclusionRecord> occlusion;  ///< empty, or one per position
-  float occlusion_max_distance = 0.0f;            ///< metres (ProbeLayoutHeader)
+  std::span<const format::ProbePosition> positions;
+  std::span<const codec::ProbeShRecord> sh;           ///< one per position
+  std::span<const codec::OcclusionRecord> occlusion;  ///< empty, or one per position
+  float occlusion_max_distance = 0.0f;                ///< metres (ProbeLayoutHeader)
   /// Metres static geometry samples its probes off the surface (static_normal_bias of the layout).
   float normal_bias = 0.6f;
+  /// Whatever holds the memory the spans point into (a container and its view, or owned vectors).
+  std::shared_ptr<const void> owner;
 };
+
+/// Records that own their memory (scenes built in code, tests): the spans point into vectors
+/// held by the returned owner.
+ProbeRecords own_probe_records(std::vector<format::ProbePosition> positions, std::vector<codec::ProbeShRecord> sh,
+                               std::vector<codec::OcclusionRecord> occlusion = {}, float occlusion_max_distance = 0.0f);
 
 /// kStaticNormalBias probe spacings for a grid (the smallest axis spacing), kStaticNormalBias
 /// metres for explicit probes or a degenerate layout.

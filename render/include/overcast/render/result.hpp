@@ -1,56 +1,39 @@
-// Errors are values in the vulkan module too (no exceptions across the API).
+// Errors of the render module and its backends (CPU, Vulkan): values, no exceptions across the API.
 #pragma once
 
+#include <cstdint>
 #include <string>
-#include <utility>
-#include <variant>
+
+#include "overcast/base/result.hpp"
 
 namespace overcast::render {
 
-enum class ErrorCode {
-  kNoDevice,         ///< no Vulkan driver or no device meeting the requirements
-  kVulkan,           ///< a Vulkan call failed (message names it and the VkResult)
-  kInvalidArgument,  ///< the scene or request breaks a documented precondition
-  kIo,               ///< an output file could not be written
+/// Stable codes (values frozen; new codes are appended).
+enum class ErrorCode : std::uint8_t {
+  kNoDevice = 1,         ///< no Vulkan driver or no device meeting the requirements
+  kVulkan = 2,           ///< a Vulkan call failed (message names it and the VkResult)
+  kInvalidArgument = 3,  ///< the scene or request breaks a documented precondition
+  kIo = 4,               ///< an output file could not be written
 };
+
+/// "no_device", "vulkan", "invalid_argument", "io".
+constexpr const char* name(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::kNoDevice: return "no_device";
+    case ErrorCode::kVulkan: return "vulkan";
+    case ErrorCode::kInvalidArgument: return "invalid_argument";
+    case ErrorCode::kIo: return "io";
+  }
+  return "unknown";
+}
 
 struct Error {
   ErrorCode code = ErrorCode::kInvalidArgument;
   std::string message;
 };
 
+/// A value or an Error (base/result.hpp; OVERCAST_TRY passes an error on).
 template <class T>
-class [[nodiscard]] Result {
- public:
-  Result(T value) : v_(std::move(value)) {}      // NOLINT(google-explicit-constructor)
-  Result(Error error) : v_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
-  bool ok() const { return v_.index() == 0; }
-  explicit operator bool() const { return ok(); }
-  T& value() & { return std::get<0>(v_); }
-  const T& value() const& { return std::get<0>(v_); }
-  T&& value() && { return std::get<0>(std::move(v_)); }
-  T* operator->() { return &std::get<0>(v_); }
-  const T* operator->() const { return &std::get<0>(v_); }
-  T& operator*() & { return std::get<0>(v_); }
-  const T& operator*() const& { return std::get<0>(v_); }
-  const Error& error() const { return std::get<1>(v_); }
-
- private:
-  std::variant<T, Error> v_;
-};
-
-template <>
-class [[nodiscard]] Result<void> {
- public:
-  Result() = default;
-  Result(Error error) : error_(std::move(error)), ok_(false) {}  // NOLINT
-  bool ok() const { return ok_; }
-  explicit operator bool() const { return ok_; }
-  const Error& error() const { return error_; }
-
- private:
-  Error error_;
-  bool ok_ = true;
-};
+using Result = overcast::Result<T, Error>;
 
 }  // namespace overcast::render

@@ -79,11 +79,12 @@ class ProbeField {
   const runtime::ProbeIndex& index() const { return index_; }
 
  private:
-  const ProbeRecords* records_ = nullptr;
+  ProbeRecords records_;  // shares the records' owner: the field keeps them alive
+  bool has_records_ = false;
   runtime::ProbeIndex index_;
 };
 
-/// The atlas of a scene's dynamic objects (the talk, section 3): one runtime::VolumeAtlas block
+/// The atlas of a scene's dynamic objects (spec/lighting.md 12): one runtime::VolumeAtlas block
 /// per Lighting::boxes entry, whose 8 corners are the field's blend at the corner with the
 /// corner's direction from the box centre as orientation (the runtime's model through the same
 /// kd-tree). Cached: update() evaluates only the boxes set_box changed since, or all of them

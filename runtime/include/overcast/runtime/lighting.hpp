@@ -81,7 +81,7 @@ struct PixelShading {
   float extraction = 0.0f;     ///< runtime deringing fraction in [0, 1]
 };
 
-/// Per-pixel probe lighting of the talk (sections 2 and 4), for unit normal n:
+/// Per-pixel probe lighting (spec/lighting.md 5-7), for unit normal n:
 ///  1. d0 = dominant direction of `radiance` before masking (no light there: nothing is extracted);
 ///  2. M = radiance masked to the hemisphere around n (SH triple product);
 ///  3. light = dominant light of M, its colour scaled by runtime_dering_extraction(n . d0);

@@ -4,8 +4,7 @@
 
 #include <cstdint>
 #include <string>
-#include <utility>
-#include <variant>
+#include "overcast/base/result.hpp"
 
 namespace overcast::runtime {
 
@@ -22,45 +21,16 @@ enum class Errc : std::uint8_t {
 
 /// "over_budget", "invalid_argument", ...
 const char* errc_name(Errc code);
+/// The same name, by the name every module's codes have.
+inline const char* name(Errc code) { return errc_name(code); }
 
 struct Error {
   Errc code = Errc::kOk;
   std::string message;  ///< human-readable; names the file, cell or value involved
 };
 
-/// A value or an Error.
+/// A value or an Error (base/result.hpp; OVERCAST_TRY passes an error on).
 template <class T>
-class [[nodiscard]] Result {
- public:
-  Result(T value) : v_(std::move(value)) {}      // NOLINT(google-explicit-constructor)
-  Result(Error error) : v_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
-  bool ok() const { return v_.index() == 0; }
-  explicit operator bool() const { return ok(); }
-  T& value() & { return std::get<0>(v_); }
-  const T& value() const& { return std::get<0>(v_); }
-  T&& value() && { return std::get<0>(std::move(v_)); }
-  T* operator->() { return &std::get<0>(v_); }
-  const T* operator->() const { return &std::get<0>(v_); }
-  T& operator*() & { return std::get<0>(v_); }
-  const T& operator*() const& { return std::get<0>(v_); }
-  const Error& error() const { return std::get<1>(v_); }
-
- private:
-  std::variant<T, Error> v_;
-};
-
-template <>
-class [[nodiscard]] Result<void> {
- public:
-  Result() = default;
-  Result(Error error) : error_(std::move(error)), ok_(false) {}  // NOLINT(google-explicit-constructor)
-  bool ok() const { return ok_; }
-  explicit operator bool() const { return ok_; }
-  const Error& error() const { return error_; }
-
- private:
-  Error error_;
-  bool ok_ = true;
-};
+using Result = overcast::Result<T, Error>;
 
 }  // namespace overcast::runtime
