@@ -96,8 +96,7 @@ Result<void> write_exr(const std::string& path, const Image& image) {
     Imf::Header header(static_cast<int>(image.width), static_cast<int>(image.height));
     const char* names[4] = {"R", "G", "B", "A"};
     for (const char* n : names) header.channels().insert(n, Imf::Channel(Imf::FLOAT));
-    std::ostringstream memory;
-    Imf::StdOSStream stream(memory);
+    Imf::StdOSStream stream;  // an OpenEXR stream over its own std::ostringstream
     {
       Imf::OutputFile file(stream, header);
       Imf::FrameBuffer fb;
@@ -107,7 +106,7 @@ Result<void> write_exr(const std::string& path, const Image& image) {
       file.setFrameBuffer(fb);
       file.writePixels(static_cast<int>(image.height));
     }  // the file's destructor writes the line offset table
-    encoded = memory.str();
+    encoded = stream.str();
   } catch (const std::exception& e) {
     return io_error(path, std::string("cannot encode EXR: ") + e.what());
   }

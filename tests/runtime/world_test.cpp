@@ -539,7 +539,8 @@ std::vector<BrokenFile> broken_files() {
   with("NaN occlusion distance", "occlusion_max_distance",
        [&](auto& s) { patch(section_of(s, T::kProbeLayout), 44, nan); });
   with("grid dims", "dims", [&](auto& s) { patch(section_of(s, T::kProbeLayout), 32, std::uint32_t{3}); });
-  with("mesh vertex count", "mesh 0", [&](auto& s) { patch(section_of(s, T::kMeshTable), 12, std::uint32_t{1000}); });
+  with("mesh vertex count", "the mesh table has 1000 vertices",
+       [&](auto& s) { patch(section_of(s, T::kMeshTable), 12, std::uint32_t{1000}); });
   with("mesh first vertex", "mesh 0",
        [&](auto& s) { patch(section_of(s, T::kMeshTable), 16, std::uint64_t{0xFFFFFFFFFFFFFFFEull}); });
   // record_count x record_size wraps to the payload size (8 x 2^61 = 2^64, and so on).
