@@ -84,7 +84,15 @@ std::string detail::metadata_json(const Scene& scene, const Sky& sky, const Bake
   src["vertices"] = scene.vertex_count();
   j["source"] = src;
   nlohmann::ordered_json st;
-  st["sky"] = sky.description();
+  // What lit the bake (lighting.md 11.4): resolved, so "auto" never reaches the file.
+  auto sources = resolve_light_sources(s.light_sources, scene);
+  const LightSources used = sources ? *sources : LightSources::kSky;
+  st["light_sources"] = std::string(light_sources_name(used));
+  st["sky"] = used == LightSources::kLights ? std::string("none") : sky.description();
+  if (used != LightSources::kSky) {
+    st["punctual_lights"] = scene.lights.size();
+    st["emissive_meshes"] = scene.emissive_mesh_count();
+  }
   st["probe_layout"] = grid ? "grid" : "explicit";
   st["spacing"] = s.spacing;
   if (s.bounds) {
@@ -141,6 +149,12 @@ float back_face_fraction(const Tracer& tr, const glm::vec3& p, const glm::vec3& 
 
 // A buried vertex tries the centroids of at most this many adjacent triangles (largest first).
 using detail::kBuriedTriangles;
+
+/// Irradiance at n of a surface's traced radiance SH whose punctual part is `direct`: the SH
+/// irradiance of the rest plus the punctual lights' exact irradiance (lighting.md 11.2).
+glm::vec3 surface_irradiance(const codec::Sh3Rgb& incoming, const DirectLight& direct, const glm::vec3& n) {
+  return codec::sh3_irradiance(incoming, n) - codec::sh3_irradiance(direct.sh, n) + direct.irradiance;
+}
 
 bool buried(const ProbeTrace& t, float threshold) { return t.hit_fraction > 0.0f && t.back_face_fraction > threshold; }
 
@@ -291,7 +305,14 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
   const std::size_t probe_count = positions.size();
   const float occlusion_max = detail::occlusion_max_distance(s);
 
-  auto tracer = Tracer::create(scene, sky);
+  auto sources = resolve_light_sources(s.light_sources, scene);
+  if (!sources) return sources.error();
+  report.light_sources = std::string(light_sources_name(*sources));
+  if (*sources != LightSources::kSky) {
+    report.punctual_lights = scene.lights.size();
+    report.emissive_meshes = scene.emissive_mesh_count();
+  }
+  auto tracer = Tracer::create(scene, sky, *sources);
   if (!tracer) return tracer.error();
   const Tracer& tr = *tracer;
 
@@ -486,8 +507,9 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       }
     }
     ProbeNoise noise;
+    DirectLight direct;
     codec::Sh3Rgb incoming =
-        tr.trace_surface(sample, n, s.rays, s.bounces, stream_id(s.seed, kPhaseVertices, g), &rays, &noise);
+        tr.trace_surface(sample, n, s.rays, s.bounces, stream_id(s.seed, kPhaseVertices, g), &rays, &noise, &direct);
     // Adaptive rays, as for probes (lighting.md 7.4): a noisy vertex (a room lit through a
     // window) traces further batches, up to probe_rays_max, so a wall of small quads is not
     // blotched by per-vertex noise.
@@ -505,12 +527,14 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     const codec::DominantLight light = codec::sh3_extract_dominant(incoming);
     // Record version 2 (lighting.md 8): the light's irradiance at the vertex's own normal, so
     // base + directional is the vertex's irradiance and the runtime reproduces it exactly.
-    const float e = std::max(0.0f, codec::luminance(codec::sh3_irradiance(incoming, n)));
+    // Punctual lights enter at their exact irradiance, not their order-3 projection's (lighting.md 11.2).
+    const glm::vec3 rgb = surface_irradiance(incoming, direct, n);
+    const float e = std::max(0.0f, codec::luminance(rgb));
     r.lum.directional = std::min(
         e, std::max(0.0f, codec::luminance(codec::sh3_irradiance(codec::sh3_directional_light(light), n))));
     r.lum.base = e - r.lum.directional;
     r.irradiance = e;
-    if (s.keep_vertex_rgb) r.rgb = glm::max(codec::sh3_irradiance(incoming, n), glm::vec3(0.0f));
+    if (s.keep_vertex_rgb) r.rgb = glm::max(rgb, glm::vec3(0.0f));
     return rays;
   };
 
@@ -549,9 +573,10 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       tp.buried = true;  // inside other geometry: nobody sees it
       return rays;
     }
+    DirectLight direct;
     const codec::Sh3Rgb incoming =
-        tr.trace_surface(tp.p, tp.n, s.rays, s.bounces, stream_id(s.seed, kPhaseMeshTests, i), &rays);
-    tp.traced = std::max(0.0f, codec::luminance(codec::sh3_irradiance(incoming, tp.n)));
+        tr.trace_surface(tp.p, tp.n, s.rays, s.bounces, stream_id(s.seed, kPhaseMeshTests, i), &rays, nullptr, &direct);
+    tp.traced = std::max(0.0f, codec::luminance(surface_irradiance(incoming, direct, tp.n)));
     return rays;
   };
 

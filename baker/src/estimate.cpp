@@ -123,7 +123,11 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   const std::uint64_t p = e.mesh_test_points;
 
   // Rays: every path at full length, every probe moved (a second trace) and refined.
-  const std::uint64_t path = 1 + std::uint64_t{s.bounces};
+  // With the scene's lights, every path vertex and the traced point cast one shadow ray per
+  // punctual light (lighting.md 11.2): at most (1 + bounces) (1 + lights) rays a path.
+  std::uint64_t shadow = 0;
+  if (auto used = resolve_light_sources(s.light_sources, scene); used && *used != LightSources::kSky) shadow = scene.lights.size();
+  const std::uint64_t path = (1 + std::uint64_t{s.bounces}) * (1 + shadow);
   const std::uint64_t r = s.rays, rmax = detail::probe_rays_max(s);
   e.rays_max = n * (r + rmax) * path + (occlusion ? n * s.occlusion_rays : 0) +
                v * (detail::kVertexBuriedTestsMax * detail::kBuriedTestRays + rmax * path) +

@@ -21,6 +21,7 @@
 #include <tiny_gltf.h>
 #include <xxhash.h>
 
+#include "gltf_lights.hpp"
 #include "gltf_util.hpp"
 #include "overcast/baker/scene.hpp"
 
@@ -229,6 +230,7 @@ class Loader {
         if (!inst.indices.empty()) scene.meshes.push_back(std::move(inst));
       }
     }
+    if (auto light = detail::node_light(path_, model_, node, node_index, world, scene.lights); !light) return light.error();
     on_path[ni] = true;
     for (int c : node.children) {
       auto ok = visit(scene, c, world, on_path, depth + 1);
@@ -492,6 +494,13 @@ class Loader {
     if (material_index < 0) return {};
     if (static_cast<std::size_t>(material_index) >= model_.materials.size()) {
       return scene_error(path_, where(inst) + " uses material " + std::to_string(material_index) + ", which does not exist");
+    }
+    const auto& emissive = model_.materials[static_cast<std::size_t>(material_index)].emissiveFactor;
+    if (emissive.size() >= 3) {  // emitted radiance, cd m^-2 (lighting.md 11.3); clamped to [0, 1] as glTF defines it
+      inst.emissive_factor = glm::clamp(glm::vec3(static_cast<float>(emissive[0]), static_cast<float>(emissive[1]),
+                                                  static_cast<float>(emissive[2])),
+                                        glm::vec3(0.0f), glm::vec3(1.0f));
+      if (!(inst.emissive_factor == inst.emissive_factor)) inst.emissive_factor = glm::vec3(0.0f);
     }
     const auto& pbr = model_.materials[static_cast<std::size_t>(material_index)].pbrMetallicRoughness;
     if (pbr.baseColorFactor.size() >= 3) {

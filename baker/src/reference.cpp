@@ -47,7 +47,10 @@ Result<ReferenceImage> render_reference(const Scene& scene, const Sky& sky, cons
       !(camera.fovy_degrees > 0.0f && camera.fovy_degrees < 180.0f))
     return Error{ErrorCode::kInvalidArgument, 0,
                  "reference camera: eye and target must differ, up must not be parallel to the view, fovy in (0, 180)"};
-  auto tracer = Tracer::create(scene, sky);
+  auto sources = resolve_light_sources(s.light_sources, scene);
+  if (!sources) return sources.error();
+  const bool emit = *sources != LightSources::kSky;
+  auto tracer = Tracer::create(scene, sky, *sources);
   if (!tracer) return tracer.error();
   const auto start = std::chrono::steady_clock::now();
 
@@ -77,7 +80,8 @@ Result<ReferenceImage> render_reference(const Scene& scene, const Sky& sky, cons
       if (glm::dot(n, d) > 0.0f) n = -n;  // the face the camera sees
       const glm::vec3 p = camera.eye + d * h.t;
       const glm::vec3 e = tracer->irradiance(p, n, s.paths, s.bounces, stream_id(s.seed, kReferencePhase, i), &rays);
-      const glm::vec3 c = m.albedo_factor * e * (1.0f / kPi);
+      glm::vec3 c = m.albedo_factor * e * (1.0f / kPi);
+      if (emit && !h.back_face) c += m.emissive_factor;
       out[0] = c.x;
       out[1] = c.y;
       out[2] = c.z;

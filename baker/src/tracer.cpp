@@ -76,6 +76,35 @@ struct Tracer::Impl {
   RTCScene rtc = nullptr;
   std::vector<std::vector<glm::vec3>> face_normals;  // unit, per mesh per triangle (CCW front)
   float offset = 1e-4f;
+  bool use_sky = true;
+  bool use_lights = true;                 // punctual lights and emissive surfaces
+  std::vector<PunctualLight> lights;      // empty unless use_lights
+
+  /// True when nothing blocks the segment from o towards the light (unit dir) over `distance`.
+  bool unoccluded(const glm::vec3& o, const glm::vec3& dir, float distance) const {
+    const float tmax = std::isfinite(distance) ? distance * (1.0f - 1e-5f) - offset : std::numeric_limits<float>::infinity();
+    if (!(tmax > 0.0f)) return true;
+    return !intersect(o, dir, tmax).hit;
+  }
+
+  /// Sum over the punctual lights of E max(0, n . w), shadowed, at o (already off the surface).
+  glm::vec3 direct_irradiance(const glm::vec3& o, const glm::vec3& n, std::uint64_t& rays) const {
+    glm::vec3 e(0.0f);
+    for (const PunctualLight& l : lights) {
+      const LightSample ls = sample_light(l, o);
+      const float c = glm::dot(n, ls.to_light);
+      if (!(c > 0.0f) || !(ls.irradiance.x > 0.0f || ls.irradiance.y > 0.0f || ls.irradiance.z > 0.0f)) continue;
+      ++rays;
+      if (unoccluded(o, ls.to_light, ls.distance)) e += ls.irradiance * c;
+    }
+    return e;
+  }
+
+  /// Front-face emission of the surface a ray met (0 when lights are off).
+  glm::vec3 emission(const RayHit& h) const {
+    if (!use_lights || h.back_face) return glm::vec3(0.0f);
+    return scene->meshes[h.mesh].emissive_factor;
+  }
 
   ~Impl() {
     if (rtc) rtcReleaseScene(rtc);
@@ -132,15 +161,18 @@ struct Tracer::Impl {
     glm::vec3 radiance(0.0f), throughput(1.0f);
     for (std::uint32_t b = 0;; ++b) {
       if (!h.hit) {
-        radiance += throughput * sky.radiance(d);
+        if (use_sky) radiance += throughput * sky.radiance(d);
         break;
       }
+      if (use_lights) radiance += throughput * emission(h);
       if (b >= bounces) break;
       glm::vec3 n = face_normals[h.mesh][h.triangle];
       if (glm::dot(n, d) > 0.0f) n = -n;
       throughput *= albedo(h);
       if (!(throughput.x > 0.0f || throughput.y > 0.0f || throughput.z > 0.0f)) break;
       o = o + d * h.t + n * offset;
+      // Next-event estimation: the punctual lights reflected here (Lambertian: albedo / pi x E).
+      if (!lights.empty()) radiance += throughput * direct_irradiance(o, n, rays) * (1.0f / static_cast<float>(kPiD));
       // Cosine-weighted bounce: the Lambertian BRDF's cos / pdf cancels to the albedo.
       const float r1 = rng.uniform(), r2 = rng.uniform();
       const float r = std::sqrt(r1);
@@ -160,10 +192,21 @@ Tracer::Tracer(Tracer&&) noexcept = default;
 Tracer& Tracer::operator=(Tracer&&) noexcept = default;
 Tracer::~Tracer() = default;
 
-Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky) {
+Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky, LightSources sources) {
   auto impl = std::make_unique<Impl>();
   impl->scene = &scene;
   impl->sky = sky;
+  impl->use_sky = sources != LightSources::kLights;
+  impl->use_lights = sources != LightSources::kSky;
+  if (impl->use_lights) {
+    for (std::size_t i = 0; i < scene.lights.size(); ++i) {
+      const std::string problem = punctual_light_problem(scene.lights[i]);
+      if (!problem.empty()) return Error{ErrorCode::kInvalidArgument, 0, "light '" + scene.lights[i].name + "': " + problem};
+      PunctualLight l = scene.lights[i];
+      l.direction = glm::normalize(l.direction);
+      impl->lights.push_back(l);
+    }
+  }
   impl->device = rtcNewDevice(nullptr);
   if (!impl->device) return Error{ErrorCode::kInvalidArgument, 0, "Embree device creation failed"};
   impl->rtc = rtcNewScene(impl->device);
@@ -261,6 +304,21 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
   const float weight = static_cast<float>(4.0 * kPiD / rays);
   std::uint32_t hits = 0, back = 0;
   float nearest = std::numeric_limits<float>::infinity();
+  // Punctual lights are singular: their direction is projected analytically (lighting.md 11.2),
+  // E Y(w), shadowed by one ray each; each noise sample gains their (noiseless) irradiance.
+  double direct_axis[6] = {0, 0, 0, 0, 0, 0};
+  for (const PunctualLight& l : impl_->lights) {
+    const LightSample ls = sample_light(l, p);
+    if (!(ls.irradiance.x > 0.0f || ls.irradiance.y > 0.0f || ls.irradiance.z > 0.0f)) continue;
+    ++out.rays;
+    if (!impl_->unoccluded(p, ls.to_light, ls.distance)) continue;
+    codec::sh3_accumulate(out.radiance, ls.to_light, ls.irradiance, 1.0f);
+    const double lum = static_cast<double>(codec::luminance(ls.irradiance));
+    for (int k = 0; k < 6; ++k) {
+      const float c = (k & 1) ? -ls.to_light[k / 2] : ls.to_light[k / 2];
+      if (c > 0.0f) direct_axis[k] += lum * static_cast<double>(c);
+    }
+  }
   for (std::uint32_t i = 0; i < rays; ++i) {
     const RayHit h = impl_->intersect(p, dirs[i], std::numeric_limits<float>::infinity());
     ++out.rays;
@@ -280,7 +338,7 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
     const double lum = 4.0 * kPiD * static_cast<double>(codec::luminance(L));
     for (int k = 0; k < 6; ++k) {
       const float c = (k & 1) ? -dirs[i][k / 2] : dirs[i][k / 2];
-      const double x = c > 0.0f ? lum * static_cast<double>(c) : 0.0;
+      const double x = (c > 0.0f ? lum * static_cast<double>(c) : 0.0) + direct_axis[k];
       out.noise.sum[k] += x;
       out.noise.sum_squares[k] += x * x;
     }
@@ -292,10 +350,33 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
   return out;
 }
 
+DirectLight Tracer::direct_light(const glm::vec3& p, const glm::vec3& n, std::uint64_t* rays_cast) const {
+  DirectLight out;
+  std::uint64_t count = 0;
+  const glm::vec3 origin = p + n * (impl_->offset * 10.0f);
+  for (const PunctualLight& l : impl_->lights) {
+    const LightSample ls = sample_light(l, origin);
+    const float c = glm::dot(n, ls.to_light);
+    if (!(c > 0.0f) || !(ls.irradiance.x > 0.0f || ls.irradiance.y > 0.0f || ls.irradiance.z > 0.0f)) continue;
+    ++count;
+    if (!impl_->unoccluded(origin, ls.to_light, ls.distance)) continue;
+    codec::sh3_accumulate(out.sh, ls.to_light, ls.irradiance, 1.0f);
+    out.irradiance += ls.irradiance * c;
+  }
+  if (rays_cast) *rays_cast += count;
+  return out;
+}
+
 codec::Sh3Rgb Tracer::trace_surface(const glm::vec3& p, const glm::vec3& n, std::uint32_t rays, std::uint32_t bounces,
-                                    std::uint64_t stream, std::uint64_t* rays_cast, ProbeNoise* noise) const {
+                                    std::uint64_t stream, std::uint64_t* rays_cast, ProbeNoise* noise,
+                                    DirectLight* direct) const {
   codec::Sh3Rgb sh;
   std::uint64_t count = 0;
+  DirectLight dl;
+  if (!impl_->lights.empty()) dl = direct_light(p, n, &count);
+  sh = dl.sh;
+  const double direct_lum = static_cast<double>(codec::luminance(dl.irradiance));
+  if (direct) *direct = dl;
   if (rays > 0) {
     detail::Pcg32 dir_rng(stream ^ kSubDirections);
     detail::Pcg32 rng(stream ^ kSubPaths);
@@ -314,7 +395,8 @@ codec::Sh3Rgb Tracer::trace_surface(const glm::vec3& p, const glm::vec3& n, std:
       const glm::vec3 L = impl_->follow(origin, d, h, bounces, rng, count);
       codec::sh3_accumulate(sh, d, L, weight);
       if (noise) {
-        const double e = 2.0 * kPiD * static_cast<double>(codec::luminance(L)) * std::max(0.0, static_cast<double>(glm::dot(d, n)));
+        const double e =
+            2.0 * kPiD * static_cast<double>(codec::luminance(L)) * std::max(0.0, static_cast<double>(glm::dot(d, n))) + direct_lum;
         noise->sum[0] += e;
         noise->sum_squares[0] += e * e;
       }
@@ -351,6 +433,7 @@ glm::vec3 Tracer::irradiance(const glm::vec3& p, const glm::vec3& n, std::uint32
       sum += impl_->follow(origin, d, h, bounces, rng, count);
     }
     sum *= static_cast<float>(kPiD) / static_cast<float>(paths);
+    if (!impl_->lights.empty()) sum += impl_->direct_irradiance(origin, n, count);
   }
   if (rays_cast) *rays_cast += count;
   return sum;

@@ -92,6 +92,9 @@ struct BakeSettings {
   /// file changes): the 16-byte RGB vertex baseline of bench_hybrid.
   bool keep_vertex_rgb = false;
   float buried_back_face_fraction = 0.25f;
+  /// What lights the bake (resolve_light_sources): the sky, the scene's KHR_lights_punctual lights
+  /// and emissive surfaces, or both; kAuto = both when the scene has lights, else the sky.
+  LightSources light_sources = LightSources::kAuto;
   std::uint64_t max_probes = 1u << 22;  ///< refuse grids larger than this (bad bounds guard)
 };
 
@@ -118,6 +121,9 @@ struct BakeReport {
   /// irradiance (kMeshVertexMiss), or -1 where nothing was tested (no triangle longer than a
   /// spacing, every test point buried, or mesh_lighting not auto).
   std::vector<float> mesh_vertex_miss;
+  std::string light_sources;            ///< what was used: "sky", "lights" or "both"
+  std::uint64_t punctual_lights = 0;    ///< KHR_lights_punctual lights used (0 with "sky")
+  std::uint64_t emissive_meshes = 0;    ///< meshes with an emissive material used (0 with "sky")
   std::uint64_t rays_traced = 0;
   double seconds = 0.0;  ///< wall time of the whole bake, BVH build included
   double rays_per_second = 0.0;

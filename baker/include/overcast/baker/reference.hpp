@@ -33,13 +33,18 @@ struct ReferenceSettings {
   std::uint64_t seed = 1;
   unsigned threads = 0;        ///< 0 = every hardware thread; the image does not depend on it
   glm::vec3 background{0.0f};  ///< radiance of pixels that see no geometry (alpha 0)
+  /// What emits (Tracer::create); resolved against the scene (resolve_light_sources), so kAuto
+  /// uses the scene's lights when it has any, and kLights on a scene without lights is an error.
+  LightSources light_sources = LightSources::kAuto;
 };
 
 /// Linear RGBA, rows top to bottom, alpha 1 where geometry was hit. A hit pixel holds the exit
 /// radiance of a Lambertian surface, albedo / pi x irradiance, the irradiance estimated by
 /// `paths` cosine-weighted paths from the visible point (both faces shade; the normal faces the
 /// viewer, as in the raster backends). The albedo is the material's base colour factor, as the
-/// raster backends shade (bounces use the full textured albedo, as in the bake).
+/// raster backends shade (bounces use the full textured albedo, as in the bake). Punctual lights
+/// are sampled by next-event estimation (shadow rays) at the visible point and at every bounce;
+/// a visible emissive front face adds its emission to the pixel.
 struct ReferenceImage {
   std::uint32_t width = 0, height = 0;
   std::vector<float> rgba;

@@ -14,6 +14,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include "overcast/baker/lights.hpp"
 #include "overcast/format/result.hpp"
 
 namespace overcast::baker {
@@ -42,6 +43,9 @@ struct MeshInstance {
   /// frame of the mesh's oriented bounding box (identity for meshes built in code).
   glm::mat4 node_to_world{1.0f};
   int albedo_texture = -1;           ///< index into Scene::textures, -1 for none
+  /// Emitted radiance of the front face (material emissiveFactor, linear RGB, cd m^-2; the
+  /// back face emits nothing): a light source for bakes and renders that use the scene's lights.
+  glm::vec3 emissive_factor{0.0f};
 
   std::size_t triangle_count() const { return indices.size() / 3; }
 };
@@ -49,6 +53,8 @@ struct MeshInstance {
 struct Scene {
   std::vector<MeshInstance> meshes;
   std::vector<AlbedoTexture> textures;
+  /// KHR_lights_punctual lights placed by the scene's nodes, world space (node order, depth first).
+  std::vector<PunctualLight> lights;
   std::string source_path;        ///< the file it was loaded from ("" when built in code)
   std::uint64_t source_hash = 0;  ///< XXH3-64 of the file's bytes (0 when built in code)
 
@@ -56,6 +62,10 @@ struct Scene {
   void bounds(glm::vec3& lo, glm::vec3& hi) const;
   std::size_t vertex_count() const;
   std::size_t triangle_count() const;
+  /// Meshes whose emissive_factor is non-zero.
+  std::size_t emissive_mesh_count() const;
+  /// Punctual lights or emissive surfaces: what LightSources::kAuto takes as "the file has lights".
+  bool has_lights() const { return !lights.empty() || emissive_mesh_count() > 0; }
 };
 
 struct LoadOptions {

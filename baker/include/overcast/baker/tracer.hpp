@@ -50,14 +50,23 @@ struct ProbeTrace {
   ProbeNoise noise;                 ///< of the primary rays' radiance
 };
 
+/// The scene's punctual lights at a surface point, computed analytically (lighting.md 11.2).
+struct DirectLight {
+  codec::Sh3Rgb sh;             ///< sum of E_k Y(w_k) over the visible lights in the hemisphere
+  glm::vec3 irradiance{0.0f};   ///< exact: sum of E_k max(0, n . w_k) over the visible lights
+};
+
 /// Deterministic random stream id for item `index` of a phase, from the bake seed.
 std::uint64_t stream_id(std::uint64_t seed, std::uint32_t phase, std::uint64_t index);
 
 class Tracer {
  public:
   /// Builds the BVH. The scene must outlive the tracer (it keeps a reference); the sky is copied.
-  /// Fails (kInvalidArgument / kIo) when Embree cannot build the scene.
-  static format::Result<Tracer> create(const Scene& scene, const Sky& sky);
+  /// `sources` says what emits: the sky (escaped paths), the scene's lights (punctual lights by
+  /// next-event estimation with shadow rays at every path vertex and analytically at the point
+  /// traced from; emissive surfaces when a path hits their front face), or both (kAuto: both).
+  /// Fails (kInvalidArgument / kIo) when Embree cannot build the scene or a light is invalid.
+  static format::Result<Tracer> create(const Scene& scene, const Sky& sky, LightSources sources = LightSources::kBoth);
 
   Tracer(Tracer&&) noexcept;
   Tracer& operator=(Tracer&&) noexcept;
@@ -67,7 +76,8 @@ class Tracer {
 
   /// Incoming radiance at p over the whole sphere: `rays` stratified uniform directions (a
   /// spherical Fibonacci set randomly rotated per stream), each path followed for up to
-  /// `bounces` Lambertian bounces; escaped paths take the sky's radiance. Thread-safe.
+  /// `bounces` Lambertian bounces; escaped paths take the sky's radiance. Punctual lights
+  /// visible from p are added analytically, E_k Y(w_k) (not sampled by the rays). Thread-safe.
   ProbeTrace trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint32_t bounces,
                          std::uint64_t stream) const;
 
@@ -75,13 +85,21 @@ class Tracer {
   /// in the result): `rays` stratified directions over the upper hemisphere from p + offset n.
   /// With `noise`, its axis 0 (+x slot) gathers x_i = 2 pi luminance(L_i) max(0, d_i . n): an
   /// estimate of the irradiance at n, for ProbeNoise::relative_error (the other axes stay 0).
+  /// The punctual lights above the surface are added analytically (DirectLight::sh); with
+  /// `direct`, that part is also returned on its own with its exact irradiance at n.
   codec::Sh3Rgb trace_surface(const glm::vec3& p, const glm::vec3& n, std::uint32_t rays,
                               std::uint32_t bounces, std::uint64_t stream,
-                              std::uint64_t* rays_cast = nullptr, ProbeNoise* noise = nullptr) const;
+                              std::uint64_t* rays_cast = nullptr, ProbeNoise* noise = nullptr,
+                              DirectLight* direct = nullptr) const;
+
+  /// The punctual lights' part at a surface point (p + offset n), shadowed; the shadow rays are
+  /// added to rays_cast.
+  DirectLight direct_light(const glm::vec3& p, const glm::vec3& n, std::uint64_t* rays_cast = nullptr) const;
 
   /// Irradiance at surface point p with unit normal n (the normal's side): `paths` cosine-weighted
   /// directions from p + offset n (a randomly shifted Fibonacci lattice over the unit square),
-  /// each followed for up to `bounces` Lambertian bounces; E = pi x mean radiance. Thread-safe.
+  /// each followed for up to `bounces` Lambertian bounces; E = pi x mean radiance, plus the
+  /// punctual lights' exact irradiance at p (next-event estimation). Thread-safe.
   glm::vec3 irradiance(const glm::vec3& p, const glm::vec3& n, std::uint32_t paths, std::uint32_t bounces,
                        std::uint64_t stream, std::uint64_t* rays_cast = nullptr) const;
 
