@@ -59,4 +59,31 @@ format::Result<void> node_light(const std::string& path, const tinygltf::Model& 
   return {};
 }
 
+void add_lights_to_model(tinygltf::Model& model, const std::vector<PunctualLight>& lights) {
+  for (const PunctualLight& l : lights) {
+    tinygltf::Light g;
+    g.name = l.name;
+    g.type = l.type == PunctualLight::Type::kDirectional ? "directional" : l.type == PunctualLight::Type::kPoint ? "point" : "spot";
+    g.color = {static_cast<double>(l.color.x), static_cast<double>(l.color.y), static_cast<double>(l.color.z)};
+    g.intensity = static_cast<double>(l.intensity);
+    g.range = static_cast<double>(l.range);
+    g.spot.innerConeAngle = static_cast<double>(l.inner_cone);
+    g.spot.outerConeAngle = static_cast<double>(l.outer_cone);
+    model.lights.push_back(g);
+    tinygltf::Node node;
+    node.translation = {static_cast<double>(l.position.x), static_cast<double>(l.position.y), static_cast<double>(l.position.z)};
+    // The shortest rotation from -Z to the direction (half-way quaternion); -Z to +Z: about +Y.
+    const glm::dvec3 a(0.0, 0.0, -1.0), b = glm::normalize(glm::dvec3(l.direction));
+    const double w = 1.0 + glm::dot(a, b);
+    const glm::dvec3 c = glm::cross(a, b);
+    glm::dvec4 q = w > 1e-9 ? glm::dvec4(c, w) : glm::dvec4(0.0, 1.0, 0.0, 0.0);  // (x, y, z, w)
+    q /= glm::length(q);
+    node.rotation = {q.x, q.y, q.z, q.w};
+    tinygltf::Value::Object ext;
+    ext["light"] = tinygltf::Value(static_cast<int>(model.lights.size() - 1));
+    node.extensions["KHR_lights_punctual"] = tinygltf::Value(ext);
+    model.nodes.push_back(node);
+  }
+}
+
 }  // namespace overcast::baker::detail

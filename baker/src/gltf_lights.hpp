@@ -24,4 +24,8 @@ namespace overcast::baker::detail {
 format::Result<void> node_light(const std::string& path, const tinygltf::Model& model, const tinygltf::Node& node,
                                 int node_index, const glm::dmat4& world, std::vector<PunctualLight>& out);
 
+/// Appends each light as a node (translation = position, rotation taking -Z to its direction)
+/// and the model's KHR_lights_punctual list; adds the name to extensionsUsed (save_gltf).
+void add_lights_to_model(tinygltf::Model& model, const std::vector<PunctualLight>& lights);
+
 }  // namespace overcast::baker::detail

@@ -12,6 +12,7 @@
 #include <stb/stb_image_write.h>
 #include <tiny_gltf.h>
 
+#include "gltf_lights.hpp"
 #include "overcast/baker/scene.hpp"
 #include "overcast/format/container.hpp"
 
@@ -131,6 +132,8 @@ Result<void> add_mesh(tinygltf::Model& model, const MeshInstance& m, const SaveO
   tinygltf::Material mat;
   mat.pbrMetallicRoughness.baseColorFactor = {static_cast<double>(m.albedo_factor.x), static_cast<double>(m.albedo_factor.y),
                                               static_cast<double>(m.albedo_factor.z), 1.0};
+  mat.emissiveFactor = {static_cast<double>(m.emissive_factor.x), static_cast<double>(m.emissive_factor.y),
+                        static_cast<double>(m.emissive_factor.z)};
   mat.pbrMetallicRoughness.metallicFactor = 0.0;
   mat.pbrMetallicRoughness.roughnessFactor = 1.0;
   mat.doubleSided = true;
@@ -183,6 +186,7 @@ Result<void> save_gltf(const Scene& scene, const std::string& path, const SaveOp
     tex.source = static_cast<int>(model.images.size() - 1);
     model.textures.push_back(tex);
   }
+  detail::add_lights_to_model(model, scene.lights);
   if (options.draco) {
     model.extensionsUsed.push_back("KHR_draco_mesh_compression");
     model.extensionsRequired.push_back("KHR_draco_mesh_compression");

@@ -36,6 +36,7 @@ struct BakeArgs {
   unsigned occlusion_rays = 256;
   std::string vertex_lighting = "all";
   std::string mesh_lighting = "auto";
+  std::string light_sources = "auto";
   float cell = 16.0f;
   unsigned threads = 0;
   std::uint64_t seed = 1;
@@ -43,6 +44,18 @@ struct BakeArgs {
   std::string max_memory;  // empty: the default cap
   bool json = false;
 };
+
+/// "sky", "2 lights + 1 emissive mesh", "sky + 1 light": what lit the bake, for the summary line.
+std::string light_summary(const baker::BakeReport& r) {
+  std::string out = r.light_sources == "lights" ? "" : "sky";
+  auto add = [&](std::uint64_t n, const char* one, const char* many) {
+    if (n == 0) return;
+    out += (out.empty() ? "" : " + ") + std::to_string(n) + " " + (n == 1 ? one : many);
+  };
+  add(r.punctual_lights, "light", "lights");
+  add(r.emissive_meshes, "emissive mesh", "emissive meshes");
+  return out;
+}
 
 bool parse_bounds(const std::string& text, glm::vec3& lo, glm::vec3& hi) {
   std::stringstream ss(text);
@@ -137,6 +150,16 @@ int run_bake(const BakeArgs& a) {
   }
   baker::BakeSettings s;
   s.spacing = a.spacing;
+  if (const auto sources = baker::parse_light_sources(a.light_sources)) {
+    s.light_sources = *sources;
+  } else {
+    print_error("bake", "--light-sources must be auto, sky, lights or both (got '" + a.light_sources + "')");
+    return kExitBadInput;
+  }
+  if (auto used = baker::resolve_light_sources(s.light_sources, *scene); !used) {
+    print_error("bake", a.scene + ": " + used.error().message);
+    return kExitBadInput;
+  }
   if (!a.bounds.empty()) {
     glm::vec3 lo, hi;
     if (!parse_bounds(a.bounds, lo, hi)) {
@@ -247,6 +270,9 @@ int run_bake(const BakeArgs& a) {
     j["meshes"] = r.meshes;
     j["meshes_lit_by_probes"] = r.meshes_lit_by_probes;
     j["mesh_test_points"] = r.mesh_test_points;
+    j["light_sources"] = r.light_sources;
+    j["punctual_lights"] = r.punctual_lights;
+    j["emissive_meshes"] = r.emissive_meshes;
     j["mesh_vertex_miss"] = r.mesh_vertex_miss;  // per scene mesh: share of tested area missed; -1: not tested
     j["rays_traced"] = r.rays_traced;
     j["seconds"] = r.seconds;
@@ -265,7 +291,7 @@ int run_bake(const BakeArgs& a) {
   } else {
     std::cout << a.output << ": " << r.probes << " probes (" << r.invalid_probes << " invalid, " << r.moved_probes
               << " moved, " << r.refined_probes << " refined), " << r.vertices << " vertices (" << r.meshes << " meshes, " << r.meshes_lit_by_probes
-              << " lit by probes), " << r.rays_traced << " rays in " << r.seconds << " s ("
+              << " lit by probes), lit by " << light_summary(r) << ", " << r.rays_traced << " rays in " << r.seconds << " s ("
               << rate(r.rays_per_second) << ")\n";
   }
   return kExitOk;
@@ -279,6 +305,10 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
   sub->add_option("scene", a->scene, "the scene (.gltf or .glb)")->required();
   sub->add_option("-o,--output", a->output, "the .ovc file to write")->required();
   sub->add_option("--sky", a->sky, "uniform:R,G,B | cie-overcast:LZ | FILE.exr (lat-long, row 0 = +Y)")
+      ->capture_default_str();
+  sub->add_option("--light-sources", a->light_sources,
+                  "sky, lights (the scene's KHR_lights_punctual lights and emissive materials), both, or auto "
+                  "(both when the scene has lights, else sky)")
       ->capture_default_str();
   sub->add_option("--spacing", a->spacing, "metres between grid probes")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--bounds", a->bounds, "grid bounds x0,y0,z0,x1,y1,z1 (default: scene bounds + one spacing)");

@@ -40,7 +40,7 @@ namespace {
 constexpr const char* kCommand = "render";
 
 struct RenderArgs {
-  std::string file, scene, output, camera, size = "640x360", backend = "vulkan", features = "all", sun, sky;
+  std::string file, scene, output, camera, size = "640x360", backend = "vulkan", features = "all", sun, sky, light_sources;
   std::string probe_lighting = "pixel";
   int device = -1;
   std::uint32_t paths = 256, bounces = 4;
@@ -84,15 +84,25 @@ int fail(int code, const std::string& message) {
 /// The reference view of the same request: the bake's sky (or --sky), the baker's tracer.
 int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker::Scene& scene,
                   const render::RenderRequest& req) {
-  std::string sky_spec = a.sky;
-  if (sky_spec.empty()) {
-    const auto meta = nlohmann::json::parse(bake.metadata_json, nullptr, false);
+  const auto meta = nlohmann::json::parse(bake.metadata_json, nullptr, false);
+  auto recorded = [&](const char* key) {
     if (meta.is_object() && meta.contains("settings") && meta["settings"].is_object() &&
-        meta["settings"].contains("sky") && meta["settings"]["sky"].is_string())
-      sky_spec = meta["settings"]["sky"].get<std::string>();
-    if (sky_spec.empty()) return fail(kExitBadInput, a.file + ": the bake records no sky; pass --sky");
-  }
-  auto sky = baker::Sky::parse(sky_spec);
+        meta["settings"].contains(key) && meta["settings"][key].is_string())
+      return meta["settings"][key].get<std::string>();
+    return std::string();
+  };
+  // The light sources the bake used (lighting.md 11.4), unless --light-sources says otherwise;
+  // a bake from before lights were recorded was lit by its sky.
+  std::string sources_name = a.light_sources;
+  if (sources_name.empty()) sources_name = recorded("light_sources");
+  if (sources_name.empty()) sources_name = "sky";
+  const auto sources = baker::parse_light_sources(sources_name);
+  if (!sources) return fail(kExitBadInput, "--light-sources must be auto, sky, lights or both (got '" + sources_name + "')");
+  std::string sky_spec = a.sky;
+  if (sky_spec.empty()) sky_spec = recorded("sky");
+  if (*sources == baker::LightSources::kLights) sky_spec = "none";
+  if (sky_spec.empty()) return fail(kExitBadInput, a.file + ": the bake records no sky; pass --sky");
+  auto sky = sky_spec == "none" ? format::Result<baker::Sky>(baker::Sky::uniform(glm::vec3(0.0f))) : baker::Sky::parse(sky_spec);
   if (!sky) return fail(kExitBadInput, "--sky: " + format::to_string(sky.error()));
   baker::ReferenceCamera cam{req.camera.eye, req.camera.target, req.camera.up, req.camera.fovy_degrees};
   baker::ReferenceSettings rs;
@@ -102,6 +112,7 @@ int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker
   rs.bounces = a.bounces;
   rs.seed = a.seed;
   rs.background = req.background;
+  rs.light_sources = *sources;
   Progress progress(!a.json);
   auto ref = baker::render_reference(scene, *sky, cam, rs, [&](std::uint32_t done, std::uint32_t rows) {
     progress.update("pathtrace", rows ? static_cast<double>(done) / rows : 1.0);
@@ -118,6 +129,7 @@ int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker
     j["output"] = a.output;
     j["backend"] = "pathtrace";
     j["sky"] = sky_spec;
+    j["light_sources"] = sources_name;
     j["width"] = rs.width;
     j["height"] = rs.height;
     j["paths"] = rs.paths;
@@ -292,6 +304,9 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--bounces", args->bounces, "pathtrace: bounces after the visible surface (default 4)");
   sub->add_option("--seed", args->seed, "pathtrace: random seed (default 1)");
   sub->add_option("--sky", args->sky, "pathtrace: sky spec (default: the sky the bake recorded)");
+  sub->add_option("--light-sources", args->light_sources,
+                  "pathtrace: sky, lights (the scene's KHR_lights_punctual lights and emissive surfaces), both or auto "
+                  "(default: what the bake recorded)");
   sub->add_option("--features", args->features,
                   "all, none, or a list like -masking,-cone (masking, dominant, dering, occlusion, hybrid, cone, "
                   "cone_dominant, cone_direct)");
