@@ -12,12 +12,14 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
 #include "overcast/baker/estimate.hpp"
 #include "overcast/baker/scene.hpp"
 #include "overcast/format/container.hpp"
+#include "overcast/format/lighting.hpp"
 #include "scene_builders.hpp"
 
 namespace {
@@ -141,6 +143,32 @@ TEST_F(BakerCli, BakesAndPrintsTheJsonSummary) {
   EXPECT_TRUE(format::validate_file(path("room.ovc")).valid);
 }
 
+TEST_F(BakerCli, LightSourcesAreChosenAndReported) {
+  baker::Scene s;
+  test::add_window_room(s, glm::vec3(0.6f));
+  baker::PunctualLight lamp;
+  lamp.position = {2.0f, 2.5f, 2.0f};
+  lamp.intensity = 20.0f;
+  s.lights.push_back(lamp);
+  ASSERT_TRUE(baker::save_gltf(s, path("lamp.gltf")).ok());
+  const std::string small = " --spacing 2 --rays 8 --occlusion-rays 8 --bounces 1 --json";
+  for (const auto& [flag, used, lights] : {std::tuple{"", "both", 1}, {" --light-sources sky", "sky", 0},
+                                          {" --light-sources lights", "lights", 1}}) {
+    const CliRun r = run("bake " + path("lamp.gltf") + " -o " + path("lamp.ovc") + flag + small);
+    ASSERT_EQ(r.code, 0) << flag;
+    const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << r.out;
+    EXPECT_EQ(j["light_sources"], used) << flag;
+    EXPECT_EQ(j["punctual_lights"].get<int>(), lights) << flag;
+    auto container = format::Container::open(path("lamp.ovc"));
+    ASSERT_TRUE(container.ok());
+    auto file = format::read_bake(*container);
+    ASSERT_TRUE(file.ok());
+    const auto meta = nlohmann::json::parse(file->metadata_json);
+    EXPECT_EQ(meta["settings"]["light_sources"], used) << flag;
+  }
+}
+
 TEST_F(BakerCli, BadInputExitsTwoAndWritesNothing) {
   std::ofstream(path("bad.gltf")) << "{\"asset\": {\"version\": \"2.0\"}, \"buffers\": [{\"byteLength\": 4, \"uri\": \"../x.bin\"}]}";
   std::ofstream(path("sky.exr")) << "not an exr";
@@ -154,6 +182,9 @@ TEST_F(BakerCli, BadInputExitsTwoAndWritesNothing) {
       "bake " + path("room.glb") + " -o " + path("out.ovc") + " --probes " + path("none.csv") + small,
       "bake " + path("room.glb") + " -o " + path("out.ovc") + " --spacing 2 --rays 8 --occlusion-rays 3",
       "bake " + path("room.glb") + " -o " + path("out.ovc") + " --vertex-lighting some" + small,
+      "bake " + path("room.glb") + " -o " + path("out.ovc") + " --light-sources lamps" + small,
+      // The room has no light: asking for its lights is a mistake, not a black bake.
+      "bake " + path("room.glb") + " -o " + path("out.ovc") + " --light-sources lights" + small,
   };
   for (const std::string& c : cases) {
     EXPECT_EQ(run(c).code, 2) << c;

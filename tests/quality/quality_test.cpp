@@ -3,7 +3,7 @@
 // as a user runs it (bake, render --backend cpu / vulkan / pathtrace, compare). Each scene is a
 // class where probe lighting fails: closed rooms (thick and 5 cm walls), a room with a window
 // (large faces, and the same with every face split into 0.5 m quads), a half-open portico, an
-// open plane, and the demo courtyard. Each view is rendered with default features and with probes
+// open plane, a closed room lit only by a lamp (KHR_lights_punctual), and the demo courtyard. Each view is rendered with default features and with probes
 // only (-hybrid), on the CPU backend and on Vulkan (which must give the same image). The table of
 // figures is written to <build>/quality/quality_table.md (the README's quality table is that file).
 #include <gtest/gtest.h>
@@ -334,6 +334,37 @@ TEST_F(Quality, OpenPlane) {
   const Case c{"plane", "above", {{0, 3, 5}, {0, 0, 0}, 60}};
   for (const std::string mode : {"default", "probes"})
     check(c, mode, measure(ovc, dir() + "plane.gltf", c, mode), false, 0.03, 0.03);
+}
+
+// The closed room lit only by a lamp (a KHR_lights_punctual point light under the roof): the sky
+// outside cannot get in, so everything seen is the lamp's direct light and its bounces. The bake
+// and the reference both take the file's light (light sources auto = both).
+baker::Scene lamp_room(float cell) {
+  baker::Scene s;
+  add_ground(s, 8.0f, cell, -0.2f);
+  add_room(s, 0.2f, false, cell);
+  baker::PunctualLight lamp;
+  lamp.type = baker::PunctualLight::Type::kPoint;
+  lamp.name = "lamp";
+  lamp.position = {0.5f, 3.3f, -0.4f};
+  lamp.intensity = 12.0f;  // candela: about 1 lux on the floor below
+  lamp.color = {1.0f, 0.85f, 0.7f};
+  s.lights.push_back(lamp);
+  return s;
+}
+
+TEST_F(Quality, LampRoom) {
+  const auto ovc = bake("lamp", lamp_room(0.0f), "uniform:1,1,1");
+  const Case c{"lamp", "inside", kInside};
+  for (const std::string mode : {"default", "probes"})
+    check(c, mode, measure(ovc, dir() + "lamp.gltf", c, mode), false, 0.15, 0.15);
+}
+
+TEST_F(Quality, LampRoomSplitFaces) {
+  const auto ovc = bake("lamp_split", lamp_room(0.5f), "uniform:1,1,1");
+  const Case c{"lamp_split", "inside", kInside};
+  for (const std::string mode : {"default", "probes"})
+    check(c, mode, measure(ovc, dir() + "lamp_split.gltf", c, mode), false, 0.15, 0.15);
 }
 
 TEST_F(Quality, DemoCourtyard) {
