@@ -346,8 +346,8 @@ baker::Scene lamp_room(float cell) {
   baker::PunctualLight lamp;
   lamp.type = baker::PunctualLight::Type::kPoint;
   lamp.name = "lamp";
-  lamp.position = {0.5f, 3.3f, -0.4f};
-  lamp.intensity = 12.0f;  // candela: about 1 lux on the floor below
+  lamp.position = {0.3f, 2.6f, -0.2f};  // a pendant, 1.4 m under the ceiling
+  lamp.intensity = 8.0f;  // candela: about 1.2 lux on the floor below
   lamp.color = {1.0f, 0.85f, 0.7f};
   s.lights.push_back(lamp);
   return s;
