@@ -187,6 +187,8 @@ Result<void> save_gltf(const Scene& scene, const std::string& path, const SaveOp
     model.textures.push_back(tex);
   }
   detail::add_lights_to_model(model, scene.lights);
+  // A scene of lights alone has no bytes to store: an empty data: uri would not load back.
+  if (model.buffers[0].data.empty()) model.buffers.clear();
   if (options.draco) {
     model.extensionsUsed.push_back("KHR_draco_mesh_compression");
     model.extensionsRequired.push_back("KHR_draco_mesh_compression");

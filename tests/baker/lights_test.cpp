@@ -202,10 +202,10 @@ TEST(Lights, ProbesProjectAPointLightAnalytically) {
     const glm::vec3 w = glm::vec3(to / std::sqrt(d2));
     const codec::Sh3 y = codec::sh3_basis(w);
     codec::Sh3Rgb o;
-    for (int i = 0; i < codec::kSh3Count; ++i) o.c[i] = glm::vec3(static_cast<float>(E * y[i]));
+    for (int i = 0; i < codec::kSh3Count; ++i) o.c[i] = glm::vec3(static_cast<float>(E * y.c[i]));
     oracle.push_back(o);
     const baker::ProbeTrace t = tracer->trace_probe(probes[k], 64, 2, 7);
-    for (int i = 0; i < codec::kSh3Count; ++i) EXPECT_NEAR(t.radiance.c[i].x, E * y[i], 1e-5 * I / d2) << "probe " << k << " coefficient " << i;
+    for (int i = 0; i < codec::kSh3Count; ++i) EXPECT_NEAR(t.radiance.c[i].x, E * y.c[i], 1e-5 * I / d2) << "probe " << k << " coefficient " << i;
     // Its irradiance is the order-3 closed form of a delta light, E (1/4 + z/2 + (15 z^2 - 5) / 32).
     for (const glm::vec3 n : {glm::vec3(0, 1, 0), glm::vec3(0, -1, 0), w, glm::normalize(glm::vec3(1, 1, 0))}) {
       const double z = glm::dot(glm::dvec3(n), glm::dvec3(w));
@@ -221,7 +221,7 @@ TEST(Lights, ProbesProjectAPointLightAnalytically) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_EQ(r->data.authoring_sh.size(), probes.size());
   for (std::size_t k = 0; k < probes.size(); ++k) {
-    const glm::vec3 at(r->data.probes[k].x, r->data.probes[k].y, r->data.probes[k].z);
+    const glm::vec3 at(r->data.probes[k].position[0], r->data.probes[k].position[1], r->data.probes[k].position[2]);
     std::size_t j = 0;
     while (j < probes.size() && glm::length(probes[j] - at) > 1e-6f) ++j;
     ASSERT_LT(j, probes.size());
@@ -254,7 +254,7 @@ TEST(Lights, ReferenceRenderSeesPointLightsAndEmission) {
   baker::Scene scene;
   scene.meshes.push_back(grid_plane({-3, 0, 3}, {6, 0, 0}, {0, 0, -6}, 1, glm::vec3(0.5f)));
   // A small emitter facing up (u = +X, v = -Z: front +Y), towards the camera, off to one side.
-  scene.meshes.push_back(grid_plane({-2.5f, 0.5f, -1.5f}, {1, 0, 0}, {0, 0, -1}, 1, glm::vec3(0.0f)));
+  scene.meshes.push_back(grid_plane({-1.5f, 0.5f, -0.5f}, {1, 0, 0}, {0, 0, -1}, 1, glm::vec3(0.0f)));
   scene.meshes.back().emissive_factor = glm::vec3(0.7f, 0.6f, 0.5f);
   const glm::vec3 light(0.5f, 1.5f, 0.2f);
   scene.lights.push_back(point_light(light, 5.0f));
@@ -267,7 +267,7 @@ TEST(Lights, ReferenceRenderSeesPointLightsAndEmission) {
   rs.light_sources = baker::LightSources::kLights;
   auto img = baker::render_reference(scene, baker::Sky::uniform(glm::vec3(1.0f)), cam, rs);
   ASSERT_TRUE(img.ok()) << img.error().message;
-  int plane = 0, emitter = 0;
+  int plane = 0, emitter = 0, shade = 0;
   for (std::uint32_t y = 0; y < rs.height; ++y)
     for (std::uint32_t x = 0; x < rs.width; ++x) {
       const glm::vec3 d = baker::reference_ray(cam, rs.width, rs.height, x, y);
@@ -275,7 +275,7 @@ TEST(Lights, ReferenceRenderSeesPointLightsAndEmission) {
       // Where the ray meets y = 0.5 inside the emitter, or else the plane y = 0.
       const float te = (0.5f - cam.eye.y) / d.y;
       const glm::vec3 qe = cam.eye + d * te;
-      if (qe.x > -2.5f && qe.x < -1.5f && qe.z > -2.5f && qe.z < -1.5f) {
+      if (qe.x > -1.5f && qe.x < -0.5f && qe.z > -1.5f && qe.z < -0.5f) {
         EXPECT_NEAR(px[0], 0.7f, 1e-5f);
         EXPECT_NEAR(px[2], 0.5f, 1e-5f);
         ++emitter;
@@ -283,15 +283,21 @@ TEST(Lights, ReferenceRenderSeesPointLightsAndEmission) {
       }
       const glm::vec3 q = cam.eye + d * (-cam.eye.y / d.y);
       if (std::abs(q.x) > 2.9f || std::abs(q.z) > 2.9f) continue;
-      if (q.x > -2.6f && q.x < -1.4f && q.z > -2.6f && q.z < -1.4f) continue;  // the emitter's shadow and edges
+      if (q.x > -1.6f && q.x < -0.4f && q.z > -1.6f && q.z < -0.4f) continue;  // the emitter's shadow and edges
       const glm::dvec3 to = glm::dvec3(light) - glm::dvec3(q);
       const double d2 = glm::dot(to, to);
-      const double expect = 0.5 / kPi * 5.0 * (to.y / std::sqrt(d2)) / d2;
-      EXPECT_NEAR(px[0], expect, 1e-3 * expect) << x << "," << y;
+      // In the emitter's shadow (the segment to the lamp crosses it): black.
+      const glm::dvec3 cross = glm::dvec3(q) + to * ((0.5 - q.y) / to.y);
+      const bool shadowed = cross.x > -1.5 && cross.x < -0.5 && cross.z > -1.5 && cross.z < -0.5;
+      const double expect = shadowed ? 0.0 : 0.5 / kPi * 5.0 * (to.y / std::sqrt(d2)) / d2;
+      shade += shadowed;
+      // 3e-3: the irradiance paths leave from 10 surface offsets (0.9 mm) above the visible point.
+      EXPECT_NEAR(px[0], expect, 3e-3 * expect + 1e-6) << x << "," << y;
       ++plane;
     }
   EXPECT_GT(plane, 500);
   EXPECT_GT(emitter, 4);
+  EXPECT_GT(shade, 4);
 }
 
 TEST(Lights, LightSourcesChooseWhatLights) {
