@@ -242,6 +242,21 @@ TEST(Lights, EmissiveRectangleIrradianceOnItsAxis) {
   const glm::vec3 e = tracer->irradiance({0, 0, 0}, {0, 1, 0}, 16384, 0, 3);
   std::printf("emissive rectangle: traced %.5f, closed form %.5f (%.2f%%)\n", e.x, expect, 100.0 * (e.x / expect - 1.0));
   EXPECT_NEAR(e.x, expect, 0.01 * expect);
+  // Baked into a vertex right under its centre (a black floor): the vertex's hemisphere SH3
+  // (lighting.md 8) holds the patch's radiance to order 3, whose irradiance is close, not exact.
+  baker::Scene floor = scene;
+  floor.meshes.push_back(grid_plane({-2, 0, 2}, {4, 0, 0}, {0, 0, -4}, 2, glm::vec3(0.0f)));
+  baker::BakeSettings s = vertex_settings();
+  s.rays = 4096;
+  s.probe_rays_max = 4096;
+  auto r = baker::bake(floor, baker::Sky::uniform(glm::vec3(1.0f)), s);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->report.emissive_meshes, 1u);
+  const std::size_t centre = scene.meshes[0].positions.size() + 4;  // the floor's middle vertex
+  ASSERT_LT(glm::length(floor.meshes[1].positions[4]), 1e-6f);
+  const double baked = r->vertex_rgb[centre].x;
+  std::printf("emissive rectangle: vertex %.5f, closed form %.5f (%.2f%%)\n", baked, expect, 100.0 * (baked / expect - 1.0));
+  EXPECT_NEAR(baked, expect, 0.05 * expect);
   // Its back face emits nothing.
   EXPECT_EQ(tracer->irradiance({0, 2, 0}, {0, -1, 0}, 256, 0, 3).x, 0.0f);
   // The sky alone does not see it as a light.
