@@ -139,8 +139,11 @@ int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker
     j["seconds"] = ref->seconds;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
+    const std::string lit = *sources == baker::LightSources::kLights ? std::string("the scene's lights")
+                            : *sources == baker::LightSources::kSky  ? sky_spec
+                                                                     : sky_spec + " and the scene's lights";
     std::printf("%s: %ux%u, pathtrace under %s (%u paths per pixel, %u bounces), %.2f Mrays in %.1f s\n",
-                a.output.c_str(), rs.width, rs.height, sky_spec.c_str(), rs.paths, rs.bounces,
+                a.output.c_str(), rs.width, rs.height, lit.c_str(), rs.paths, rs.bounces,
                 static_cast<double>(ref->rays) * 1e-6, ref->seconds);
   }
   return kExitOk;
