@@ -103,7 +103,7 @@ std::string uri_problem(const std::string& raw) {
 namespace {
 
 const std::set<std::string>& supported_required_extensions() {
-  static const std::set<std::string> names = {"KHR_draco_mesh_compression", "KHR_mesh_quantization"};
+  static const std::set<std::string> names = {"KHR_draco_mesh_compression", "KHR_mesh_quantization", "KHR_lights_punctual"};
   return names;
 }
 
@@ -141,7 +141,7 @@ Result<std::string> precheck_json(const std::string& path, const std::string& te
       const std::string name = e.get<std::string>();
       if (supported_required_extensions().count(name) == 0) {
         return scene_error(path, "requires unsupported extension '" + name +
-                                     "' (supported: KHR_draco_mesh_compression, KHR_mesh_quantization)");
+                                     "' (supported: KHR_draco_mesh_compression, KHR_mesh_quantization, KHR_lights_punctual)");
       }
     }
   }

@@ -407,7 +407,7 @@ format::Result<baker::Scene> load_text(const std::string& json) {
 }
 
 std::string gltf_with(const std::string& lights, const std::string& nodes, const std::string& roots) {
-  return R"({"asset": {"version": "2.0"}, "extensionsUsed": ["KHR_lights_punctual"],
+  return R"({"asset": {"version": "2.0"}, "extensionsUsed": ["KHR_lights_punctual"], "extensionsRequired": ["KHR_lights_punctual"],
     "extensions": {"KHR_lights_punctual": {"lights": [)" + lights + R"(]}},
     "scenes": [{"nodes": [)" + roots + R"(]}], "scene": 0, "nodes": [)" + nodes + "]}";
 }
