@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 
 #include "overcast/baker/bake.hpp"
+#include "overcast/baker/estimate.hpp"
 #include "overcast/baker/reference.hpp"
 #include "overcast/baker/tracer.hpp"
 #include "overcast/codec/sh_ops.hpp"
@@ -371,6 +372,10 @@ TEST(Lights, LitBakeIsByteIdenticalForAnyThreadCount) {
     s.threads = threads;
     auto r = baker::bake(scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
     ASSERT_TRUE(r.ok()) << r.error().message;
+    // The estimate's ray bound counts the shadow rays too.
+    auto e = baker::estimate_bake(scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
+    ASSERT_TRUE(e.ok());
+    EXPECT_LE(r->report.rays_traced, e->rays_max);
     auto sections = format::bake_sections(r->data);
     ASSERT_TRUE(sections.ok());
     auto bytes = format::write_container(*sections);
