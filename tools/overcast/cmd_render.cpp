@@ -91,7 +91,7 @@ int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker
       return meta["settings"][key].get<std::string>();
     return std::string();
   };
-  // The light sources the bake used (lighting.md 11.4), unless --light-sources says otherwise;
+  // The light sources the bake used (lighting.md 13.3), unless --light-sources says otherwise;
   // a bake from before lights were recorded was lit by its sky.
   std::string sources_name = a.light_sources;
   if (sources_name.empty()) sources_name = recorded("light_sources");

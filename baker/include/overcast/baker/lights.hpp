@@ -1,5 +1,5 @@
 // Punctual lights (glTF KHR_lights_punctual) and the choice of light sources a bake or a
-// reference render uses. Units and falloff: spec/lighting.md section 11.
+// reference render uses. Units and falloff: spec/lighting.md section 13.
 #pragma once
 
 #include <optional>
@@ -15,7 +15,7 @@ namespace overcast::baker {
 /// One KHR_lights_punctual light placed by a node, in world space. `intensity` is in the
 /// extension's units: lux (lm m^-2) for directional lights, candela (lm sr^-1) for point and spot
 /// lights. overcast's radiance unit is cd m^-2 (nit), so its irradiance unit is the lux and the
-/// light enters the bake with factor 1 (spec/lighting.md 11.1).
+/// light enters the bake with factor 1 (spec/lighting.md 13.1).
 struct PunctualLight {
   enum class Type { kDirectional, kPoint, kSpot };
   Type type = Type::kPoint;
