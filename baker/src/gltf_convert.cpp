@@ -502,6 +502,8 @@ class Loader {
                                         glm::vec3(0.0f), glm::vec3(1.0f));
       if (!(inst.emissive_factor == inst.emissive_factor)) inst.emissive_factor = glm::vec3(0.0f);
     }
+    const int uv_set = model_.materials[static_cast<std::size_t>(material_index)].pbrMetallicRoughness.baseColorTexture.texCoord;
+    if (auto e = detail::emissive_texture(path_, model_, material_index, uv_set, inst, textures_, image_to_texture_); !e) return e.error();
     const auto& pbr = model_.materials[static_cast<std::size_t>(material_index)].pbrMetallicRoughness;
     if (pbr.baseColorFactor.size() >= 3) {
       inst.albedo_factor = glm::vec3(static_cast<float>(pbr.baseColorFactor[0]), static_cast<float>(pbr.baseColorFactor[1]),

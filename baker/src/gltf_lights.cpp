@@ -59,6 +59,51 @@ format::Result<void> node_light(const std::string& path, const tinygltf::Model& 
   return {};
 }
 
+format::Result<void> emissive_texture(const std::string& path, const tinygltf::Model& model, int material_index,
+                                      int texcoord, MeshInstance& inst, std::vector<AlbedoTexture>& textures,
+                                      std::map<int, int>& cache) {
+  const tinygltf::Material& mat = model.materials[static_cast<std::size_t>(material_index)];
+  const int tex = mat.emissiveTexture.index;
+  if (tex < 0 || mat.emissiveTexture.texCoord != texcoord || inst.uvs.size() != inst.positions.size()) return {};
+  const std::string what = "material " + std::to_string(material_index) + " emissiveTexture " + std::to_string(tex);
+  if (static_cast<std::size_t>(tex) >= model.textures.size()) return scene_error(path, what + " does not exist");
+  const int source = model.textures[static_cast<std::size_t>(tex)].source;
+  if (source < 0 || static_cast<std::size_t>(source) >= model.images.size()) {
+    return scene_error(path, what + " has no valid image source");
+  }
+  if (const auto cached = cache.find(source); cached != cache.end()) {
+    inst.emissive_texture = cached->second;
+    return {};
+  }
+  const tinygltf::Image& img = model.images[static_cast<std::size_t>(source)];
+  const int comps = img.component;
+  const std::size_t bytes_per = img.bits == 16 ? 2 : 1;
+  if (img.width <= 0 || img.height <= 0 || comps < 1 || comps > 4 ||
+      img.image.size() < static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height) *
+                             static_cast<std::size_t>(comps) * bytes_per) {
+    return scene_error(path, what + ": image " + std::to_string(source) + " could not be decoded");
+  }
+  AlbedoTexture t;
+  t.width = img.width;
+  t.height = img.height;
+  t.texels.resize(static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height));
+  auto channel = [&](std::size_t texel, int c) {
+    const std::size_t at = (texel * static_cast<std::size_t>(comps) + static_cast<std::size_t>(c)) * bytes_per;
+    const float v = bytes_per == 2 ? static_cast<float>(img.image[at] | (img.image[at + 1] << 8)) / 65535.0f
+                                   : static_cast<float>(img.image[at]) / 255.0f;
+    // emissiveTexture is sRGB-encoded (glTF 2.0, 3.9.2).
+    return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+  };
+  for (std::size_t i = 0; i < t.texels.size(); ++i) {
+    t.texels[i] = comps >= 3 ? glm::vec3(channel(i, 0), channel(i, 1), channel(i, 2)) : glm::vec3(channel(i, 0));
+  }
+  const int id = static_cast<int>(textures.size());
+  textures.push_back(std::move(t));
+  cache[source] = id;
+  inst.emissive_texture = id;
+  return {};
+}
+
 void add_lights_to_model(tinygltf::Model& model, const std::vector<PunctualLight>& lights) {
   for (const PunctualLight& l : lights) {
     tinygltf::Light g;

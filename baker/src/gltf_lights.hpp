@@ -1,17 +1,20 @@
 // KHR_lights_punctual in the glTF loader (gltf_lights.cpp): kept apart from gltf_convert.cpp.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
 #include <glm/mat4x4.hpp>
 
 #include "overcast/baker/lights.hpp"
+#include "overcast/baker/scene.hpp"
 #include "overcast/format/result.hpp"
 
 namespace tinygltf {
 class Model;
 class Node;
+struct Material;
 }
 
 namespace overcast::baker::detail {
@@ -23,6 +26,14 @@ namespace overcast::baker::detail {
 /// 0 <= inner < outer <= pi / 2.
 format::Result<void> node_light(const std::string& path, const tinygltf::Model& model, const tinygltf::Node& node,
                                 int node_index, const glm::dmat4& world, std::vector<PunctualLight>& out);
+
+/// The material's emissiveTexture, when it has one and it uses the TEXCOORD set `texcoord` (the
+/// one the primitive's uvs were read from; another set is ignored): decoded from sRGB to linear
+/// into `textures` (an image already decoded, per `cache`, is shared) and its index stored in
+/// inst.emissive_texture. Errors name `path`, the material and the texture.
+format::Result<void> emissive_texture(const std::string& path, const tinygltf::Model& model, int material_index,
+                                      int texcoord, MeshInstance& inst, std::vector<AlbedoTexture>& textures,
+                                      std::map<int, int>& cache);
 
 /// Appends each light as a node (translation = position, rotation taking -Z to its direction)
 /// and the model's KHR_lights_punctual list; adds the name to extensionsUsed (save_gltf).

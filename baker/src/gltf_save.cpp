@@ -137,6 +137,7 @@ Result<void> add_mesh(tinygltf::Model& model, const MeshInstance& m, const SaveO
   mat.pbrMetallicRoughness.metallicFactor = 0.0;
   mat.pbrMetallicRoughness.roughnessFactor = 1.0;
   mat.doubleSided = true;
+  if (m.emissive_texture >= 0) mat.emissiveTexture.index = m.emissive_texture;
   if (m.albedo_texture >= 0) {
     // Textures are referenced by index into the scene's texture list, written later.
     mat.pbrMetallicRoughness.baseColorTexture.index = m.albedo_texture;
@@ -161,7 +162,7 @@ Result<void> save_gltf(const Scene& scene, const std::string& path, const SaveOp
   model.asset.generator = "overcast baker";
   model.buffers.resize(1);
   for (const MeshInstance& m : scene.meshes) {
-    if (m.albedo_texture >= static_cast<int>(scene.textures.size())) {
+    if (m.albedo_texture >= static_cast<int>(scene.textures.size()) || m.emissive_texture >= static_cast<int>(scene.textures.size())) {
       return Error{format::ErrorCode::kInvalidArgument, 0, path + ": mesh refers to a texture that does not exist"};
     }
     auto ok = add_mesh(model, m, options, path);

@@ -90,6 +90,19 @@ std::size_t Scene::emissive_mesh_count() const {
   return n;
 }
 
+glm::vec3 surface_emission(const Scene& scene, std::uint32_t mesh, std::uint32_t triangle, float u, float v) {
+  const MeshInstance& m = scene.meshes[mesh];
+  glm::vec3 e = m.emissive_factor;
+  if (!(e.x > 0.0f || e.y > 0.0f || e.z > 0.0f)) return glm::vec3(0.0f);
+  if (m.emissive_texture >= 0 && static_cast<std::size_t>(m.emissive_texture) < scene.textures.size() &&
+      m.uvs.size() == m.positions.size() && (static_cast<std::size_t>(triangle) + 1) * 3 <= m.indices.size()) {
+    const std::uint32_t* tri = &m.indices[static_cast<std::size_t>(triangle) * 3];
+    const glm::vec2 uv = m.uvs[tri[0]] * (1.0f - u - v) + m.uvs[tri[1]] * u + m.uvs[tri[2]] * v;
+    e *= scene.textures[static_cast<std::size_t>(m.emissive_texture)].sample(uv);
+  }
+  return e;
+}
+
 format::Result<LightSources> resolve_light_sources(LightSources requested, const Scene& scene) {
   if (requested == LightSources::kAuto) return scene.has_lights() ? LightSources::kBoth : LightSources::kSky;
   if (requested != LightSources::kSky && !scene.has_lights()) {

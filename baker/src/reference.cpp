@@ -81,7 +81,7 @@ Result<ReferenceImage> render_reference(const Scene& scene, const Sky& sky, cons
       const glm::vec3 p = camera.eye + d * h.t;
       const glm::vec3 e = tracer->irradiance(p, n, s.paths, s.bounces, stream_id(s.seed, kReferencePhase, i), &rays);
       glm::vec3 c = m.albedo_factor * e * (1.0f / kPi);
-      if (emit && !h.back_face) c += m.emissive_factor;
+      if (emit && !h.back_face) c += surface_emission(scene, h.mesh, h.triangle, h.u, h.v);
       out[0] = c.x;
       out[1] = c.y;
       out[2] = c.z;

@@ -103,7 +103,7 @@ struct Tracer::Impl {
   /// Front-face emission of the surface a ray met (0 when lights are off).
   glm::vec3 emission(const RayHit& h) const {
     if (!use_lights || h.back_face) return glm::vec3(0.0f);
-    return scene->meshes[h.mesh].emissive_factor;
+    return surface_emission(*scene, h.mesh, h.triangle, h.u, h.v);
   }
 
   ~Impl() {

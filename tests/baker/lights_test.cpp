@@ -266,6 +266,50 @@ TEST(Lights, EmissiveRectangleIrradianceOnItsAxis) {
   EXPECT_EQ(sky_only->irradiance({0, 0, 0}, {0, 1, 0}, 256, 0, 3).x, 0.0f);
 }
 
+TEST(Lights, EmissiveTextureThroughTheLoader) {
+  // The rectangle again, emissive factor 1 x a 2 x 1 texture: 0.2 over x < 0, 0.8 over x > 0.
+  // Symmetric about the axis point, so its irradiance there is the mean texel's closed form.
+  baker::Scene scene;
+  test::add_quad(scene, {-0.5f, 1.0f, -0.75f}, {0.5f, 1.0f, -0.75f}, {0.5f, 1.0f, 0.75f}, {-0.5f, 1.0f, 0.75f}, glm::vec3(0.0f));
+  scene.meshes[0].emissive_factor = glm::vec3(1.0f);
+  baker::AlbedoTexture t;
+  t.width = 2;
+  t.height = 1;
+  t.texels = {glm::vec3(0.2f), glm::vec3(0.8f)};
+  scene.textures.push_back(t);
+  scene.meshes[0].emissive_texture = 0;
+  const std::string path = ::testing::TempDir() + "emissive_texture.gltf";
+  ASSERT_TRUE(baker::save_gltf(scene, path).ok());
+  auto loaded = baker::load_gltf(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  ASSERT_EQ(loaded->meshes.size(), 1u);
+  const int tex = loaded->meshes[0].emissive_texture;
+  ASSERT_GE(tex, 0);
+  const auto& texels = loaded->textures[static_cast<std::size_t>(tex)].texels;
+  ASSERT_EQ(texels.size(), 2u);
+  EXPECT_NEAR(texels[0].x, 0.2f, 0.005f);  // through 8-bit sRGB
+  EXPECT_NEAR(texels[1].x, 0.8f, 0.005f);
+  auto tracer = baker::Tracer::create(*loaded, baker::Sky::uniform(glm::vec3(1.0f)), baker::LightSources::kLights);
+  ASSERT_TRUE(tracer.ok());
+  const double expect = 4.0 * rectangle_corner_irradiance(0.5, 0.75, 1.0, 0.5 * (texels[0].x + texels[1].x));
+  const glm::vec3 e = tracer->irradiance({0, 0, 0}, {0, 1, 0}, 16384, 0, 3);
+  std::printf("emissive texture: traced %.5f, closed form %.5f (%.2f%%)\n", e.x, expect, 100.0 * (e.x / expect - 1.0));
+  EXPECT_NEAR(e.x, expect, 0.01 * expect);
+  // Off the axis each half counts with its own texel: the signed sum of corner rectangles.
+  auto rect = [](double x0, double x1, double z0, double z1, double L) {  // relative to the foot point
+    auto g = [&](double a, double b) {
+      if (a == 0.0 || b == 0.0) return 0.0;
+      return (a > 0 ? 1.0 : -1.0) * (b > 0 ? 1.0 : -1.0) * rectangle_corner_irradiance(std::abs(a), std::abs(b), 1.0, L);
+    };
+    return g(x1, z1) - g(x0, z1) - g(x1, z0) + g(x0, z0);
+  };
+  for (const float x : {0.3f, -0.3f}) {
+    const double want = rect(-0.5 - x, -x, -0.75, 0.75, texels[0].x) + rect(-x, 0.5 - x, -0.75, 0.75, texels[1].x);
+    const double got = tracer->irradiance({x, 0, 0}, {0, 1, 0}, 16384, 0, 3).x;
+    EXPECT_NEAR(got, want, 0.01 * want) << "x = " << x;
+  }
+}
+
 TEST(Lights, ReferenceRenderSeesPointLightsAndEmission) {
   baker::Scene scene;
   scene.meshes.push_back(grid_plane({-3, 0, 3}, {6, 0, 0}, {0, 0, -6}, 1, glm::vec3(0.5f)));

@@ -2,6 +2,7 @@
 // reference render uses. Units and falloff: spec/lighting.md section 13.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -60,6 +61,9 @@ std::string_view light_sources_name(LightSources s);  ///< "auto", "sky", "light
 std::optional<LightSources> parse_light_sources(std::string_view name);
 
 struct Scene;
+/// Emitted radiance of the front face of triangle `triangle` of mesh `mesh` at barycentrics (u, v)
+/// of its vertices 1 and 2: emissive_factor x the emissive texture's texel there (lighting.md 13.1).
+glm::vec3 surface_emission(const Scene& scene, std::uint32_t mesh, std::uint32_t triangle, float u, float v);
 /// kSky, kLights or kBoth: kAuto becomes kBoth when the scene has lights (Scene::has_lights),
 /// else kSky. kLights or kBoth on a scene without lights is an error (kInvalidArgument) naming
 /// what is missing: the bake would be black or the choice would be a no-op by mistake.

@@ -46,6 +46,9 @@ struct MeshInstance {
   /// Emitted radiance of the front face (material emissiveFactor, linear RGB, cd m^-2; the
   /// back face emits nothing): a light source for bakes and renders that use the scene's lights.
   glm::vec3 emissive_factor{0.0f};
+  /// Material emissiveTexture (index into Scene::textures, linear RGB), -1 for none: the emitted
+  /// radiance is emissive_factor x its texel at the hit uv (uvs: the base colour's TEXCOORD set).
+  int emissive_texture = -1;
 
   std::size_t triangle_count() const { return indices.size() / 3; }
 };
