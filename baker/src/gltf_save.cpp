@@ -12,6 +12,7 @@
 #include <stb/stb_image_write.h>
 #include <tiny_gltf.h>
 
+#include "gltf_lights.hpp"
 #include "overcast/baker/scene.hpp"
 #include "overcast/format/container.hpp"
 
@@ -131,9 +132,12 @@ Result<void> add_mesh(tinygltf::Model& model, const MeshInstance& m, const SaveO
   tinygltf::Material mat;
   mat.pbrMetallicRoughness.baseColorFactor = {static_cast<double>(m.albedo_factor.x), static_cast<double>(m.albedo_factor.y),
                                               static_cast<double>(m.albedo_factor.z), 1.0};
+  mat.emissiveFactor = {static_cast<double>(m.emissive_factor.x), static_cast<double>(m.emissive_factor.y),
+                        static_cast<double>(m.emissive_factor.z)};
   mat.pbrMetallicRoughness.metallicFactor = 0.0;
   mat.pbrMetallicRoughness.roughnessFactor = 1.0;
   mat.doubleSided = true;
+  if (m.emissive_texture >= 0) mat.emissiveTexture.index = m.emissive_texture;
   if (m.albedo_texture >= 0) {
     // Textures are referenced by index into the scene's texture list, written later.
     mat.pbrMetallicRoughness.baseColorTexture.index = m.albedo_texture;
@@ -158,7 +162,7 @@ Result<void> save_gltf(const Scene& scene, const std::string& path, const SaveOp
   model.asset.generator = "overcast baker";
   model.buffers.resize(1);
   for (const MeshInstance& m : scene.meshes) {
-    if (m.albedo_texture >= static_cast<int>(scene.textures.size())) {
+    if (m.albedo_texture >= static_cast<int>(scene.textures.size()) || m.emissive_texture >= static_cast<int>(scene.textures.size())) {
       return Error{format::ErrorCode::kInvalidArgument, 0, path + ": mesh refers to a texture that does not exist"};
     }
     auto ok = add_mesh(model, m, options, path);
@@ -183,6 +187,9 @@ Result<void> save_gltf(const Scene& scene, const std::string& path, const SaveOp
     tex.source = static_cast<int>(model.images.size() - 1);
     model.textures.push_back(tex);
   }
+  detail::add_lights_to_model(model, scene.lights);
+  // A scene of lights alone has no bytes to store: an empty data: uri would not load back.
+  if (model.buffers[0].data.empty()) model.buffers.clear();
   if (options.draco) {
     model.extensionsUsed.push_back("KHR_draco_mesh_compression");
     model.extensionsRequired.push_back("KHR_draco_mesh_compression");
