@@ -84,7 +84,7 @@ std::string detail::metadata_json(const Scene& scene, const Sky& sky, const Bake
   src["vertices"] = scene.vertex_count();
   j["source"] = src;
   nlohmann::ordered_json st;
-  // What lit the bake (lighting.md 13.3): resolved, so "auto" never reaches the file.
+  // What lit the bake (lighting.md 12.3): resolved, so "auto" never reaches the file.
   auto sources = resolve_light_sources(s.light_sources, scene);
   const LightSources used = sources ? *sources : LightSources::kSky;
   st["light_sources"] = std::string(light_sources_name(used));
@@ -151,7 +151,7 @@ float back_face_fraction(const Tracer& tr, const glm::vec3& p, const glm::vec3& 
 using detail::kBuriedTriangles;
 
 /// Irradiance at n of a surface's traced radiance SH whose punctual part is `direct`: the SH
-/// irradiance of the rest plus the punctual lights' exact irradiance (lighting.md 13.2).
+/// irradiance of the rest plus the punctual lights' exact irradiance (lighting.md 12.2).
 glm::vec3 surface_irradiance(const codec::Sh3Rgb& incoming, const DirectLight& direct, const glm::vec3& n) {
   return codec::sh3_irradiance(incoming, n) - codec::sh3_irradiance(direct.sh, n) + direct.irradiance;
 }
@@ -527,7 +527,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     const codec::DominantLight light = codec::sh3_extract_dominant(incoming);
     // Record version 2 (lighting.md 8): the light's irradiance at the vertex's own normal, so
     // base + directional is the vertex's irradiance and the runtime reproduces it exactly.
-    // Punctual lights enter at their exact irradiance, not their order-3 projection's (lighting.md 13.2).
+    // Punctual lights enter at their exact irradiance, not their order-3 projection's (lighting.md 12.2).
     const glm::vec3 rgb = surface_irradiance(incoming, direct, n);
     const float e = std::max(0.0f, codec::luminance(rgb));
     r.lum.directional = std::min(

@@ -496,7 +496,7 @@ class Loader {
       return scene_error(path_, where(inst) + " uses material " + std::to_string(material_index) + ", which does not exist");
     }
     const auto& emissive = model_.materials[static_cast<std::size_t>(material_index)].emissiveFactor;
-    if (emissive.size() >= 3) {  // emitted radiance, cd m^-2 (lighting.md 13.1); clamped to [0, 1] as glTF defines it
+    if (emissive.size() >= 3) {  // emitted radiance, cd m^-2 (lighting.md 12.1); clamped to [0, 1] as glTF defines it
       inst.emissive_factor = glm::clamp(glm::vec3(static_cast<float>(emissive[0]), static_cast<float>(emissive[1]),
                                                   static_cast<float>(emissive[2])),
                                         glm::vec3(0.0f), glm::vec3(1.0f));

@@ -304,7 +304,7 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
   const float weight = static_cast<float>(4.0 * kPiD / rays);
   std::uint32_t hits = 0, back = 0;
   float nearest = std::numeric_limits<float>::infinity();
-  // Punctual lights are singular: their direction is projected analytically (lighting.md 13.2),
+  // Punctual lights are singular: their direction is projected analytically (lighting.md 12.2),
   // E Y(w), shadowed by one ray each; each noise sample gains their (noiseless) irradiance.
   double direct_axis[6] = {0, 0, 0, 0, 0, 0};
   for (const PunctualLight& l : impl_->lights) {

@@ -1,4 +1,4 @@
-// KHR_lights_punctual lights and emissive surfaces (spec/lighting.md 13): the bake's vertices and
+// KHR_lights_punctual lights and emissive surfaces (spec/lighting.md 12): the bake's vertices and
 // probes, the tracer and the reference renderer against closed forms; the glTF loader's lights.
 #include <gtest/gtest.h>
 

@@ -355,7 +355,7 @@ baker::Scene lamp_room(float cell) {
 
 // Where the vertices carry the luminance (faces in 0.5 m quads, default features) the lamp's
 // inverse-square falloff is reproduced: the target holds. Lit by the probes alone the room is
-// about 30% too bright (lighting.md 13.4): a surface reads the probes 0.6 spacings in front of
+// about 30% too bright (lighting.md 12.4): a surface reads the probes 0.6 spacings in front of
 // it (section 9), which are nearer the lamp; the one-quad-per-face room goes to the probes.
 TEST_F(Quality, LampRoom) {
   const auto ovc = bake("lamp", lamp_room(0.0f), "uniform:1,1,1");

@@ -91,7 +91,7 @@ int run_pathtrace(const RenderArgs& a, const format::LightingView& bake, const b
       return meta["settings"][key].get<std::string>();
     return std::string();
   };
-  // The light sources the bake used (lighting.md 13.3), unless --light-sources says otherwise;
+  // The light sources the bake used (lighting.md 12.3), unless --light-sources says otherwise;
   // a bake from before lights were recorded was lit by its sky.
   std::string sources_name = a.light_sources;
   if (sources_name.empty()) sources_name = recorded("light_sources");

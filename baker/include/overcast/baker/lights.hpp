@@ -1,5 +1,5 @@
 // Punctual lights (glTF KHR_lights_punctual) and the choice of light sources a bake or a
-// reference render uses. Units and falloff: spec/lighting.md section 13.
+// reference render uses. Units and falloff: spec/lighting.md section 12.
 #pragma once
 
 #include <cstdint>
@@ -16,7 +16,7 @@ namespace overcast::baker {
 /// One KHR_lights_punctual light placed by a node, in world space. `intensity` is in the
 /// extension's units: lux (lm m^-2) for directional lights, candela (lm sr^-1) for point and spot
 /// lights. overcast's radiance unit is cd m^-2 (nit), so its irradiance unit is the lux and the
-/// light enters the bake with factor 1 (spec/lighting.md 13.1).
+/// light enters the bake with factor 1 (spec/lighting.md 12.1).
 struct PunctualLight {
   enum class Type { kDirectional, kPoint, kSpot };
   Type type = Type::kPoint;
@@ -62,7 +62,7 @@ std::optional<LightSources> parse_light_sources(std::string_view name);
 
 struct Scene;
 /// Emitted radiance of the front face of triangle `triangle` of mesh `mesh` at barycentrics (u, v)
-/// of its vertices 1 and 2: emissive_factor x the emissive texture's texel there (lighting.md 13.1).
+/// of its vertices 1 and 2: emissive_factor x the emissive texture's texel there (lighting.md 12.1).
 glm::vec3 surface_emission(const Scene& scene, std::uint32_t mesh, std::uint32_t triangle, float u, float v);
 /// kSky, kLights or kBoth: kAuto becomes kBoth when the scene has lights (Scene::has_lights),
 /// else kSky. kLights or kBoth on a scene without lights is an error (kInvalidArgument) naming

@@ -50,7 +50,7 @@ struct ProbeTrace {
   ProbeNoise noise;                 ///< of the primary rays' radiance
 };
 
-/// The scene's punctual lights at a surface point, computed analytically (lighting.md 13.2).
+/// The scene's punctual lights at a surface point, computed analytically (lighting.md 12.2).
 struct DirectLight {
   codec::Sh3Rgb sh;             ///< sum of E_k Y(w_k) over the visible lights in the hemisphere
   glm::vec3 irradiance{0.0f};   ///< exact: sum of E_k max(0, n . w_k) over the visible lights

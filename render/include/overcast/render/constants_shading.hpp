@@ -32,7 +32,7 @@ inline constexpr float kProbeMinWeightSum = 1e-6f;
 inline constexpr float kConeStartDistance = 0.02f;
 inline constexpr float kConeNormalBias = 0.01f;
 
-/// Texels per atlas block edge (2x2x2 blocks, spec/lighting.md 12), and blocks per atlas row.
+/// Texels per atlas block edge (2x2x2 blocks, spec/lighting.md 11), and blocks per atlas row.
 inline constexpr std::uint32_t kAtlasBlockTexels = 2u;
 inline constexpr std::uint32_t kAtlasBlocksPerRow = 256u;
 /// RGBA textures holding the 27 SH3 RGB floats of a texel (7 x 4 = 28, the last unused).

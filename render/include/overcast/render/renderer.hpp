@@ -26,7 +26,7 @@
 namespace overcast::render {
 
 /// An object-oriented box carrying one 2x2x2 block of the volumetric atlas: the lighting is
-/// interpolated from the probes at its 8 corners and trilinearly in between (spec/lighting.md 12).
+/// interpolated from the probes at its 8 corners and trilinearly in between (spec/lighting.md 11).
 struct AtlasBox {
   glm::vec3 center{0.0f};
   std::array<glm::vec3, 3> axes{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};  ///< orthonormal
@@ -64,7 +64,7 @@ struct Mesh {
   /// model, runtime::probe_weights over the 10 nearest valid probes of Lighting::records with
   /// the pixel's normal as orientation, at p + ProbeRecords::normal_bias n), never from an atlas block
   /// spanning the mesh, whose corners lie outside its walls. Needs Lighting::records.
-  /// false: a dynamic object lit through its atlas box (the 8-corner scheme of spec/lighting.md 12).
+  /// false: a dynamic object lit through its atlas box (the 8-corner scheme of spec/lighting.md 11).
   bool per_pixel_probes = false;
   glm::vec3 albedo{0.8f};           ///< diffuse reflectance, each channel in [0, 1]
 };

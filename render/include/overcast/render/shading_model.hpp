@@ -84,7 +84,7 @@ class ProbeField {
   runtime::ProbeIndex index_;
 };
 
-/// The atlas of a scene's dynamic objects (spec/lighting.md 12): one runtime::VolumeAtlas block
+/// The atlas of a scene's dynamic objects (spec/lighting.md 11): one runtime::VolumeAtlas block
 /// per Lighting::boxes entry, whose 8 corners are the field's blend at the corner with the
 /// corner's direction from the box centre as orientation (the runtime's model through the same
 /// kd-tree). Cached: update() evaluates only the boxes set_box changed since, or all of them

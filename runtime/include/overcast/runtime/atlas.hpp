@@ -1,4 +1,4 @@
-// Volumetric probe lighting (spec/lighting.md 12): per object, SH3 radiance evaluated at the 8
+// Volumetric probe lighting (spec/lighting.md 11): per object, SH3 radiance evaluated at the 8
 // corners of its oriented bounding box, stored as a 2x2x2 texel block of a 3D atlas and looked up
 // per pixel with trilinear interpolation. Blocks are cached: an object is re-evaluated only when
 // it moved or changed extents.
@@ -44,7 +44,7 @@ struct AtlasStats {
 };
 
 /// Radiance SH3 at a corner; `outward` is the unit direction from the box center to the corner
-/// (the orientation weight of spec/lighting.md 12). Returns false when no probe data covers the point (the
+/// (the orientation weight of spec/lighting.md 11). Returns false when no probe data covers the point (the
 /// object then stays dirty and is retried by the next update()).
 using CornerEvaluator = std::function<bool(const glm::vec3& corner, const glm::vec3& outward, codec::Sh3Rgb& out)>;
 

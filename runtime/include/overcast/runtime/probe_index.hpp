@@ -13,7 +13,7 @@
 
 namespace overcast::runtime {
 
-/// Probes blended per sample: the 10 closest (spec/lighting.md 12).
+/// Probes blended per sample: the 10 closest (spec/lighting.md 11).
 inline constexpr std::size_t kProbeNeighbors = 10;
 /// Queries keep one more neighbour than they use: its distance is the radius at which the distance
 /// weight reaches zero, so a probe entering or leaving the set does so with weight 0.
