@@ -2,5 +2,5 @@
 # TinyGLTF must come before draco: libdraco (transcoder build) carries its own, differently laid
 # out copy of the tinygltf symbols, and the first library in link order wins symbol lookup.
 overcast_add_module(NAME baker DEPENDS codec format
-  PRIVATE_LIBS TinyGLTF::TinyGLTF embree draco::draco OpenEXR::OpenEXR PkgConfig::STB
+  PRIVATE_LIBS TinyGLTF::TinyGLTF embree draco::draco meshoptimizer::meshoptimizer OpenEXR::OpenEXR PkgConfig::STB
                PkgConfig::XXHASH nlohmann_json::nlohmann_json Threads::Threads)

@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   clang-format clang-tidy clang-14 libclang-rt-14-dev
-  libembree-dev libdraco-dev libopenexr-dev libtinygltf-dev libstb-dev
+  libembree-dev libdraco-dev libmeshoptimizer-dev libopenexr-dev libtinygltf-dev libstb-dev
   libglm-dev libeigen3-dev libzstd-dev libxxhash-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev

@@ -102,9 +102,31 @@ std::string uri_problem(const std::string& raw) {
 
 namespace {
 
+/// Extensions a file may require: each is honoured (baker/README.md says how).
 const std::set<std::string>& supported_required_extensions() {
-  static const std::set<std::string> names = {"KHR_draco_mesh_compression", "KHR_mesh_quantization"};
+  static const std::set<std::string> names = {
+      "KHR_draco_mesh_compression",  "KHR_mesh_quantization",  "EXT_meshopt_compression",
+      "EXT_mesh_gpu_instancing",     "KHR_texture_transform",  "KHR_materials_unlit",
+      "KHR_materials_pbrSpecularGlossiness", "KHR_materials_emissive_strength"};
   return names;
+}
+
+std::string supported_list() {
+  std::string out;
+  for (const std::string& n : supported_required_extensions()) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+/// What to do about a required extension this loader does not support.
+std::string advice(const std::string& name) {
+  if (name == "KHR_texture_basisu" || name == "EXT_texture_webp" || name == "EXT_texture_avif" ||
+      name == "MSFT_texture_dds") {
+    return "re-export the textures as PNG or JPEG";
+  }
+  if (name == "EXT_meshopt_compression" || name == "KHR_meshopt_compression") {
+    return "re-export without mesh compression (or with EXT_meshopt_compression / KHR_draco_mesh_compression)";
+  }
+  return "re-export without it, or list it only in extensionsUsed if the file works without it";
 }
 
 /// The JSON chunk of a .glb, or the whole file for .gltf.
@@ -140,16 +162,27 @@ Result<std::string> precheck_json(const std::string& path, const std::string& te
       if (!e.is_string()) return scene_error(path, "extensionsRequired holds a non-string");
       const std::string name = e.get<std::string>();
       if (supported_required_extensions().count(name) == 0) {
-        return scene_error(path, "requires unsupported extension '" + name +
-                                     "' (supported: KHR_draco_mesh_compression, KHR_mesh_quantization)");
+        return scene_error(path, "requires unsupported extension '" + name + "': " + advice(name) +
+                                     " (supported: " + supported_list() + ")");
       }
     }
   }
+  bool rewritten = false;
   for (const char* key : {"buffers", "images"}) {
     if (!doc.contains(key)) continue;
-    const auto& arr = doc[key];
+    auto& arr = doc[key];
     if (!arr.is_array()) return scene_error(path, std::string(key) + " is not an array");
     for (std::size_t i = 0; i < arr.size(); ++i) {
+      // EXT_meshopt_compression's fallback buffer has no data (the loader decodes the compressed
+      // views instead): a 3-byte stand-in keeps tinygltf from looking for it.
+      if (std::string(key) == "buffers" && arr[i].is_object() && !arr[i].contains("uri") &&
+          arr[i].contains("extensions") && arr[i]["extensions"].is_object() &&
+          arr[i]["extensions"].contains("EXT_meshopt_compression")) {
+        arr[i]["uri"] = "data:application/octet-stream;base64,AAAA";
+        arr[i]["byteLength"] = 3;
+        rewritten = true;
+        continue;
+      }
       if (!arr[i].is_object() || !arr[i].contains("uri")) continue;
       if (!arr[i]["uri"].is_string()) return scene_error(path, std::string(key) + "[" + std::to_string(i) + "].uri is not a string");
       const std::string uri = arr[i]["uri"].get<std::string>();
@@ -159,7 +192,6 @@ Result<std::string> precheck_json(const std::string& path, const std::string& te
       }
     }
   }
-  bool rewritten = false;
   if (doc.contains("meshes") && doc["meshes"].is_array()) {
     for (auto& mesh : doc["meshes"]) {
       if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
@@ -196,6 +228,7 @@ struct FsContext {
   std::filesystem::path root;  // canonical scene folder
   bool no_files = false;       // a scene from memory: no file may be read at all
   std::string refused;
+  std::vector<std::string> missing;  // paths tinygltf looked for and did not find
 };
 
 // tinygltf joins folder and uri as text; "a/../b" must not need "a" to exist.
@@ -208,7 +241,9 @@ bool fs_exists(const std::string& p, void* user) {
     return false;
   }
   std::error_code ec;
-  return std::filesystem::is_regular_file(normal_path(p), ec);
+  const bool found = std::filesystem::is_regular_file(normal_path(p), ec);
+  if (!found) ctx->missing.push_back(normal_path(p));
+  return found;
 }
 std::string fs_expand(const std::string& p, void*) { return p; }
 bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& p, void* user) {
@@ -293,11 +328,16 @@ Result<Scene> load_gltf_bytes(const std::string& path, std::span<const std::uint
   }
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
+    std::string tried;
+    for (const std::string& m : fs_ctx.missing) {
+      if (m.find(fs_ctx.root.string()) == 0) tried += (tried.empty() ? "" : ", ") + m;
+    }
+    if (!tried.empty()) err += " (tried " + tried + ")";
     return scene_error(path, "glTF loading failed: " + (err.empty() ? std::string("unknown error") : err));
   }
   Result<Scene> scene = [&]() -> Result<Scene> {
     try {
-      return detail::convert_model(path, model, options);
+      return detail::convert_model(path, model, options, folder);
     } catch (const std::exception& e) {
       return scene_error(path, std::string("glTF conversion failed: ") + e.what());
     }

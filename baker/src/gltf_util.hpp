@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,9 @@ std::string uri_problem(const std::string& uri);
 /// Percent-decoding of a URI reference ("%2E" -> ".").
 std::string percent_decode(const std::string& uri);
 
-/// The scene of a loaded model (gltf_convert.cpp); errors name `path`.
-format::Result<Scene> convert_model(const std::string& path, const tinygltf::Model& model, const LoadOptions& options);
+/// The scene of a loaded model (gltf_convert.cpp); errors name `path`. `folder` is the scene's
+/// folder (nullptr for a scene in memory), for naming the files that were tried.
+format::Result<Scene> convert_model(const std::string& path, const tinygltf::Model& model, const LoadOptions& options,
+                                    const std::filesystem::path* folder);
 
 }  // namespace overcast::baker::detail

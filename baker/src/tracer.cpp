@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -47,6 +48,60 @@ glm::vec3 fibonacci(std::uint32_t i, std::uint32_t n, double z_min) {
 }
 
 enum : std::uint64_t { kSubDirections = 0x1111, kSubPaths = 0x2222 };
+
+/// What the intersection filter of a mesh with alpha (mask or blend) reads.
+struct AlphaGeometry {
+  const MeshInstance* mesh = nullptr;
+  const AlbedoTexture* texture = nullptr;  // nullptr: alpha_factor alone
+  std::uint32_t geometry = 0;
+};
+
+/// baseColorFactor.a x the texture's alpha at the hit's uv.
+float hit_alpha(const AlphaGeometry& g, std::uint32_t prim, float u, float v) {
+  const MeshInstance& m = *g.mesh;
+  float a = m.alpha_factor;
+  if (g.texture && static_cast<std::size_t>(prim) * 3 + 2 < m.indices.size()) {
+    const std::uint32_t* tri = &m.indices[static_cast<std::size_t>(prim) * 3];
+    const glm::vec2 uv = m.uvs[tri[0]] * (1.0f - u - v) + m.uvs[tri[1]] * u + m.uvs[tri[2]] * v;
+    a *= g.texture->sample_alpha(uv);
+  }
+  return a;
+}
+
+/// A uniform number in [0, 1) from the ray and the triangle it met: the same ray (a function of
+/// the bake seed) always makes the same choice, different rays choose independently.
+float coverage_sample(const float org[3], const float dir[3], std::uint32_t geometry, std::uint32_t prim) {
+  std::uint64_t h = detail::splitmix64((static_cast<std::uint64_t>(geometry) << 32) | prim);
+  for (int k = 0; k < 3; ++k) {
+    std::uint32_t a, b;
+    std::memcpy(&a, &org[k], 4);
+    std::memcpy(&b, &dir[k], 4);
+    h = detail::splitmix64(h ^ ((static_cast<std::uint64_t>(a) << 32) | b));
+  }
+  return static_cast<float>(h >> 40) * (1.0f / 16777216.0f);
+}
+
+/// Embree intersection filter: alpha mask (a hit below alphaCutoff is a hole) and alpha blend
+/// (a hit counts with probability alpha).
+void alpha_filter(const RTCFilterFunctionNArguments* args) {
+  const auto* g = static_cast<const AlphaGeometry*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const std::uint32_t prim = RTCHitN_primID(args->hit, args->N, i);
+    const float a = hit_alpha(*g, prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i));
+    bool keep = true;
+    if (g->mesh->alpha_mode == AlphaMode::kMask) {
+      keep = a >= g->mesh->alpha_cutoff;
+    } else {
+      const float org[3] = {RTCRayN_org_x(args->ray, args->N, i), RTCRayN_org_y(args->ray, args->N, i),
+                            RTCRayN_org_z(args->ray, args->N, i)};
+      const float dir[3] = {RTCRayN_dir_x(args->ray, args->N, i), RTCRayN_dir_y(args->ray, args->N, i),
+                            RTCRayN_dir_z(args->ray, args->N, i)};
+      keep = coverage_sample(org, dir, g->geometry, prim) < a;
+    }
+    if (!keep) args->valid[i] = 0;
+  }
+}
 }  // namespace
 
 std::uint64_t stream_id(std::uint64_t seed, std::uint32_t phase, std::uint64_t index) {
@@ -75,6 +130,7 @@ struct Tracer::Impl {
   RTCDevice device = nullptr;
   RTCScene rtc = nullptr;
   std::vector<std::vector<glm::vec3>> face_normals;  // unit, per mesh per triangle (CCW front)
+  std::vector<AlphaGeometry> alpha;                  // per mesh (read by alpha_filter)
   float offset = 1e-4f;
 
   ~Impl() {
@@ -175,6 +231,7 @@ Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky) {
   const float extent = scene.meshes.empty() ? 1.0f : glm::length(hi - lo);
   impl->offset = std::max(1e-5f, 1e-5f * extent);
   impl->face_normals.resize(scene.meshes.size());
+  impl->alpha.resize(scene.meshes.size());  // never resized again: geometries point into it
   for (std::size_t i = 0; i < scene.meshes.size(); ++i) {
     const MeshInstance& m = scene.meshes[i];
     if (m.triangle_count() == 0 || m.positions.empty()) continue;  // nothing to hit; ids stay mesh indices
@@ -206,6 +263,21 @@ Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky) {
       const glm::vec3 n = glm::cross(m.positions[b] - m.positions[a], m.positions[c] - m.positions[a]);
       const float len = glm::length(n);
       fn[t] = len > 0.0f ? n / len : glm::vec3(0.0f, 1.0f, 0.0f);
+    }
+    if (m.alpha_mode != AlphaMode::kOpaque) {
+      AlphaGeometry& ag = impl->alpha[i];
+      ag.mesh = &m;
+      ag.geometry = static_cast<std::uint32_t>(i);
+      if (m.albedo_texture >= 0 && static_cast<std::size_t>(m.albedo_texture) < scene.textures.size() &&
+          m.uvs.size() == m.positions.size() && !scene.textures[static_cast<std::size_t>(m.albedo_texture)].alpha.empty()) {
+        ag.texture = &scene.textures[static_cast<std::size_t>(m.albedo_texture)];
+      }
+      const bool always = m.alpha_mode == AlphaMode::kMask ? m.alpha_factor >= m.alpha_cutoff && !ag.texture
+                                                           : m.alpha_factor >= 1.0f && !ag.texture;
+      if (!always) {
+        rtcSetGeometryUserData(g, &ag);
+        rtcSetGeometryIntersectFilterFunction(g, &alpha_filter);
+      }
     }
     rtcCommitGeometry(g);
     rtcAttachGeometryByID(impl->rtc, g, static_cast<unsigned>(i));

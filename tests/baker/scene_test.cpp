@@ -78,8 +78,8 @@ std::string data_uri(const std::vector<float>& v) {
   return "data:application/octet-stream;base64," + base64(b);
 }
 
-std::string load_error(const fs::path& p) {
-  auto r = baker::load_gltf(p.string());
+std::string load_error(const fs::path& p, const baker::LoadOptions& options = {}) {
+  auto r = baker::load_gltf(p.string(), options);
   return r.ok() ? std::string("(loaded)") : r.error().message;
 }
 
@@ -321,15 +321,6 @@ TEST(BakerScene, BadScenesGiveErrorsNamingFileAndProblem) {
     cases.push_back({"accessor_index", j, "accessor 3 does not exist"});
   }
   {
-    const std::vector<float> degenerate = {0, 0, 0, 1, 1, 1, 2, 2, 2};  // collinear
-    cases.push_back({"degenerate", one_triangle(degenerate, data_uri(degenerate)), "degenerate"});
-  }
-  {
-    const float nan = std::numeric_limits<float>::quiet_NaN();
-    const std::vector<float> bad = {0, 0, 0, nan, 0, 0, 0, 1, 0};
-    cases.push_back({"nan", one_triangle(bad, data_uri(bad)), "NaN"});
-  }
-  {
     json j = one_triangle(pos, data_uri(pos));
     j["nodes"][0]["mesh"] = 5;
     cases.push_back({"mesh_index", j, "mesh 5"});
@@ -351,12 +342,45 @@ TEST(BakerScene, BadScenesGiveErrorsNamingFileAndProblem) {
   write_text(dir / "short.glb", std::string("glTF\x02\0\0\0", 8));
   EXPECT_NE(load_error(dir / "short.glb").find("glb"), std::string::npos) << load_error(dir / "short.glb");
   EXPECT_NE(load_error(dir / "absent.gltf").find("cannot open"), std::string::npos);
-  // Dropping degenerate triangles is available on request.
-  const std::vector<float> mixed = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 1, 1, 1, 2, 2, 2};
+  fs::remove_all(dir);
+}
+
+TEST(BakerScene, DegenerateAndNonFiniteTrianglesAreSkippedAndCounted) {
+  const fs::path dir = temp_dir("skip");
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  // One good triangle, one collinear, one with a repeated vertex, one NaN, one infinite.
+  const std::vector<float> mixed = {0, 0, 0, 1, 0, 0, 0, 1, 0,  0, 0, 0, 1, 1, 1, 2, 2, 2,  0, 0, 0, 0, 0, 0, 1, 0, 0,
+                                    0, 0, 0, nan, 0, 0, 0, 1, 0,  0, 0, 0, 1, 0, 0, 0, inf, 0};
   write_text(dir / "mixed.gltf", one_triangle(mixed, data_uri(mixed)).dump());
-  auto dropped = baker::load_gltf((dir / "mixed.gltf").string(), {true});
-  ASSERT_TRUE(dropped.ok()) << dropped.error().message;
-  EXPECT_EQ(dropped->triangle_count(), 1u);
+  auto loaded = baker::load_gltf((dir / "mixed.gltf").string());
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  EXPECT_EQ(loaded->triangle_count(), 1u);
+  EXPECT_EQ(loaded->load_summary.degenerate_triangles, 2u);
+  EXPECT_EQ(loaded->load_summary.non_finite_triangles, 2u);
+  // Every vertex is kept (vertex records are per vertex) and every position is finite.
+  ASSERT_EQ(loaded->meshes.size(), 1u);
+  EXPECT_EQ(loaded->meshes[0].positions.size(), mixed.size() / 3);
+  for (const glm::vec3& p : loaded->meshes[0].positions) {
+    EXPECT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
+  }
+  glm::vec3 lo, hi;
+  loaded->bounds(lo, hi);
+  EXPECT_EQ(lo, glm::vec3(0.0f));
+  EXPECT_EQ(hi, glm::vec3(2.0f));
+  // Strict loading refuses them, naming the triangle's problem.
+  const baker::LoadOptions strict{.drop_degenerate_triangles = false};
+  const std::vector<float> degenerate = {0, 0, 0, 1, 1, 1, 2, 2, 2};
+  write_text(dir / "degenerate.gltf", one_triangle(degenerate, data_uri(degenerate)).dump());
+  EXPECT_NE(load_error(dir / "degenerate.gltf", strict).find("degenerate"), std::string::npos);
+  const std::vector<float> bad = {0, 0, 0, nan, 0, 0, 0, 1, 0};
+  write_text(dir / "nan.gltf", one_triangle(bad, data_uri(bad)).dump());
+  EXPECT_NE(load_error(dir / "nan.gltf", strict).find("NaN"), std::string::npos) << load_error(dir / "nan.gltf", strict);
+  // A scene of nothing but skipped triangles loads empty.
+  auto empty = baker::load_gltf((dir / "degenerate.gltf").string());
+  ASSERT_TRUE(empty.ok());
+  EXPECT_EQ(empty->meshes.size(), 0u);
+  EXPECT_EQ(empty->load_summary.degenerate_triangles, 1u);
   fs::remove_all(dir);
 }
 

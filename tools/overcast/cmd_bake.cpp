@@ -135,6 +135,13 @@ int run_bake(const BakeArgs& a) {
     print_error("bake", sky.error().message);
     return kExitBadInput;
   }
+  // What the loader skipped or approximated (not fatal): said on stderr and in --json.
+  const baker::LoadSummary& loaded = scene->load_summary;
+  if (loaded.degenerate_triangles + loaded.non_finite_triangles > 0) {
+    print_error("bake", "note: " + a.scene + ": skipped " + std::to_string(loaded.degenerate_triangles) +
+                            " degenerate and " + std::to_string(loaded.non_finite_triangles) + " non-finite triangles");
+  }
+  for (const std::string& n : loaded.notes) print_error("bake", "note: " + a.scene + ": " + n);
   baker::BakeSettings s;
   s.spacing = a.spacing;
   if (!a.bounds.empty()) {
@@ -253,6 +260,10 @@ int run_bake(const BakeArgs& a) {
     j["rays_per_second"] = r.rays_per_second;
     j["estimate"] = estimate_json(calibrated, cap);
     j["warnings"] = warnings;
+    j["skipped_degenerate_triangles"] = loaded.degenerate_triangles;
+    j["skipped_non_finite_triangles"] = loaded.non_finite_triangles;
+    j["skipped_point_line_primitives"] = loaded.point_line_primitives;
+    j["load_notes"] = loaded.notes;
     j["phases"] = nlohmann::ordered_json::array();
     for (const auto& ph : r.phases) {
       j["phases"].push_back({{"name", ph.name},
@@ -266,7 +277,12 @@ int run_bake(const BakeArgs& a) {
     std::cout << a.output << ": " << r.probes << " probes (" << r.invalid_probes << " invalid, " << r.moved_probes
               << " moved, " << r.refined_probes << " refined), " << r.vertices << " vertices (" << r.meshes << " meshes, " << r.meshes_lit_by_probes
               << " lit by probes), " << r.rays_traced << " rays in " << r.seconds << " s ("
-              << rate(r.rays_per_second) << ")\n";
+              << rate(r.rays_per_second) << ")";
+    if (loaded.degenerate_triangles + loaded.non_finite_triangles > 0) {
+      std::cout << "; skipped " << loaded.degenerate_triangles << " degenerate, " << loaded.non_finite_triangles
+                << " non-finite triangles";
+    }
+    std::cout << "\n";
   }
   return kExitOk;
 }
@@ -315,7 +331,8 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
                   "(default: 50% of physical memory, or of the cgroup limit when lower)");
   sub->add_flag("--json", a->json,
                 "print a JSON summary (probes, invalid_probes, vertices, meshes, meshes_lit_by_probes, rays_traced, seconds, "
-                "rays_per_second, estimate, warnings, phases)");
+                "rays_per_second, estimate, warnings, skipped_degenerate_triangles, skipped_non_finite_triangles, "
+                "skipped_point_line_primitives, load_notes, phases)");
   sub->footer(
       "Before tracing, bake estimates what it will take: probes, vertices, triangles, rays (at most, and\n"
       "about), peak memory, output bytes and time. Peak memory is an upper bound: the scene, Embree's\n"

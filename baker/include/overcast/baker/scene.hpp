@@ -24,8 +24,23 @@ struct AlbedoTexture {
   int width = 0;
   int height = 0;
   std::vector<glm::vec3> texels;  ///< width * height, row-major
+  /// The image's alpha channel (linear, 0..1), width * height; empty when the image has none or
+  /// it is 1 everywhere.
+  std::vector<float> alpha;
   /// Nearest texel with glTF's default REPEAT wrapping; white when the texture is empty.
   glm::vec3 sample(const glm::vec2& uv) const;
+  /// The same texel's alpha; 1 when there is no alpha channel.
+  float sample_alpha(const glm::vec2& uv) const;
+  /// Index of the nearest texel to uv (REPEAT wrapping; non-finite uv reads texel 0); width and
+  /// height must be positive.
+  std::size_t texel_index(const glm::vec2& uv) const;
+};
+
+/// glTF's material.alphaMode.
+enum class AlphaMode : std::uint8_t {
+  kOpaque,  ///< every hit counts
+  kMask,    ///< a hit counts when alpha >= alpha_cutoff (the rest is a hole)
+  kBlend,   ///< a hit counts with probability alpha (coverage), deterministic per ray
 };
 
 /// One glTF primitive placed by one node, in world space.
@@ -42,8 +57,29 @@ struct MeshInstance {
   /// frame of the mesh's oriented bounding box (identity for meshes built in code).
   glm::mat4 node_to_world{1.0f};
   int albedo_texture = -1;           ///< index into Scene::textures, -1 for none
+  /// Which instance of the node's EXT_mesh_gpu_instancing this is (0 without the extension).
+  std::uint32_t gltf_instance = 0;
+  /// Alpha: baseColorFactor.a x the albedo texture's alpha at the hit uv (`uvs`, which already
+  /// carry the base colour texture's KHR_texture_transform).
+  AlphaMode alpha_mode = AlphaMode::kOpaque;
+  float alpha_cutoff = 0.5f;  ///< alphaCutoff (kMask only)
+  float alpha_factor = 1.0f;  ///< baseColorFactor.a (or diffuseFactor.a)
+  /// Emitted radiance scale, linear RGB: emissiveFactor x KHR_materials_emissive_strength
+  /// (0 for none). The emitted radiance at a hit is emissive x emissive texture at emissive_uvs.
+  glm::vec3 emissive{0.0f};
+  int emissive_texture = -1;             ///< index into Scene::textures (sRGB decoded), -1 for none
+  std::vector<glm::vec2> emissive_uvs;  ///< the emissive texture's uv set, transformed; empty without it
 
   std::size_t triangle_count() const { return indices.size() / 3; }
+};
+
+/// What the loader skipped rather than refusing the file.
+struct LoadSummary {
+  std::size_t degenerate_triangles = 0;  ///< zero area or a repeated index (world space)
+  std::size_t non_finite_triangles = 0;  ///< a vertex with a NaN or infinite position
+  std::size_t point_line_primitives = 0;
+  /// One line per kind of thing ignored or approximated (points/lines, skins, morph targets, ...).
+  std::vector<std::string> notes;
 };
 
 struct Scene {
@@ -51,6 +87,7 @@ struct Scene {
   std::vector<AlbedoTexture> textures;
   std::string source_path;        ///< the file it was loaded from ("" when built in code)
   std::uint64_t source_hash = 0;  ///< XXH3-64 of the file's bytes (0 when built in code)
+  LoadSummary load_summary;       ///< empty when built in code
 
   /// Axis-aligned bounds of every vertex; min > max when the scene is empty.
   void bounds(glm::vec3& lo, glm::vec3& hi) const;
@@ -59,20 +96,26 @@ struct Scene {
 };
 
 struct LoadOptions {
-  /// Degenerate (zero-area or repeated-index) triangles are an error by default, since they
-  /// usually mean a broken exporter; when true they are dropped silently instead.
-  bool drop_degenerate_triangles = false;
+  /// Degenerate (zero-area or repeated-index) and non-finite triangles are skipped and counted
+  /// in Scene::load_summary by default; false refuses the file at the first one instead.
+  bool drop_degenerate_triangles = true;
 };
 
 /// Loads a .gltf or .glb file (the extension does not matter, the content decides).
 ///
 /// Supported: the default scene's node hierarchy (matrix or TRS), several primitives per mesh,
-/// indexed and non-indexed TRIANGLES / TRIANGLE_STRIP / TRIANGLE_FAN, KHR_draco_mesh_compression,
-/// baseColorFactor x baseColorTexture (TEXCOORD_0). Points and lines are skipped.
+/// indexed and non-indexed TRIANGLES / TRIANGLE_STRIP / TRIANGLE_FAN, sparse accessors,
+/// KHR_draco_mesh_compression, EXT_meshopt_compression, KHR_mesh_quantization,
+/// EXT_mesh_gpu_instancing (one MeshInstance per instance), baseColorFactor x baseColorTexture
+/// with KHR_texture_transform and any TEXCOORD_n, KHR_materials_pbrSpecularGlossiness (diffuse as
+/// albedo), KHR_materials_unlit, alphaMode / alphaCutoff, emissiveFactor x emissiveTexture x
+/// KHR_materials_emissive_strength. Skinned meshes and morph targets are taken in their bind
+/// pose (the stored positions). Points and lines, degenerate and non-finite triangles are skipped
+/// and counted in Scene::load_summary (baker/README.md lists every extension).
 /// Refused with a message naming the file and the problem: a name in extensionsRequired this
 /// loader does not know; a buffer or image uri that is absolute or leaves the scene's folder
-/// (data: uris are fine); missing buffers; accessors or indices out of range; sparse accessors;
-/// NaN or infinite positions; degenerate triangles (unless LoadOptions says otherwise).
+/// (data: uris are fine); missing buffers or (used) images, named with the path tried;
+/// accessors or indices out of range.
 format::Result<Scene> load_gltf(const std::string& path, const LoadOptions& options = {});
 /// The same on a .gltf's or .glb's bytes in memory; `name` stands for the file in errors. There
 /// is no folder: buffers and images must be data: uris or the .glb's BIN chunk, any other uri is

@@ -1,0 +1,559 @@
+// glTF as exporters write it: extensions and features the loader honours, each on a small file
+// the test writes, checked by what they change (uvs, albedo, positions, light through holes).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <meshoptimizer.h>
+#include <nlohmann/json.hpp>
+#include <stb/stb_image_write.h>
+
+#include "overcast/baker/scene.hpp"
+#include "overcast/baker/tracer.hpp"
+
+namespace {
+
+using namespace overcast;
+namespace fs = std::filesystem;
+using nlohmann::json;
+constexpr double kPi = 3.14159265358979323846;
+
+constexpr int kFloat = 5126, kUShort = 5123, kShort = 5122, kUInt = 5125, kByte = 5120;
+
+std::string base64(const std::vector<unsigned char>& in) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  std::size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const unsigned v = (in[i] << 16) | (in[i + 1] << 8) | in[i + 2];
+    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], t[(v >> 6) & 63], t[v & 63]};
+  }
+  if (i + 1 == in.size()) {
+    const unsigned v = in[i] << 16;
+    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], '=', '='};
+  } else if (i + 2 == in.size()) {
+    const unsigned v = (in[i] << 16) | (in[i + 1] << 8);
+    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], t[(v >> 6) & 63], '='};
+  }
+  return out;
+}
+
+/// A glTF document under construction: one data: uri buffer, views and accessors appended.
+struct Doc {
+  json j;
+  std::vector<unsigned char> bin;
+  Doc() {
+    j["asset"] = {{"version", "2.0"}};
+    j["bufferViews"] = json::array();
+    j["accessors"] = json::array();
+  }
+  int view(const void* data, std::size_t bytes, int stride = 0) {
+    while (bin.size() % 4 != 0) bin.push_back(0);
+    json v = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes}};
+    if (stride > 0) v["byteStride"] = stride;
+    const auto* p = static_cast<const unsigned char*>(data);
+    bin.insert(bin.end(), p, p + bytes);
+    j["bufferViews"].push_back(v);
+    return static_cast<int>(j["bufferViews"].size()) - 1;
+  }
+  int accessor(int view_index, int ctype, std::size_t count, const char* type, bool normalized = false) {
+    json a = {{"componentType", ctype}, {"count", count}, {"type", type}};
+    if (view_index >= 0) a["bufferView"] = view_index;
+    if (normalized) a["normalized"] = true;
+    j["accessors"].push_back(a);
+    return static_cast<int>(j["accessors"].size()) - 1;
+  }
+  template <class T>
+  int add(const std::vector<T>& v, int ctype, const char* type, std::size_t count, bool normalized = false, int stride = 0) {
+    return accessor(view(v.data(), v.size() * sizeof(T), stride), ctype, count, type, normalized);
+  }
+  int add_vec3(const std::vector<float>& v) { return add(v, kFloat, "VEC3", v.size() / 3); }
+  int add_vec2(const std::vector<float>& v) { return add(v, kFloat, "VEC2", v.size() / 2); }
+  /// One node per mesh given, in the default scene.
+  void mesh(const json& primitive, const json& node_extra = json::object()) {
+    j["meshes"].push_back({{"primitives", json::array({primitive})}});
+    json node = node_extra;
+    node["mesh"] = j["meshes"].size() - 1;
+    j["nodes"].push_back(node);
+    if (!j.contains("scenes")) j["scenes"] = json::array({{{"nodes", json::array()}}});
+    j["scenes"][0]["nodes"].push_back(j["nodes"].size() - 1);
+    j["scene"] = 0;
+  }
+  int png(int w, int h, int comps, const std::vector<unsigned char>& pixels) {
+    std::vector<unsigned char> out;
+    stbi_write_png_to_func(
+        [](void* ctx, void* data, int size) {
+          auto* o = static_cast<std::vector<unsigned char>*>(ctx);
+          o->insert(o->end(), static_cast<unsigned char*>(data), static_cast<unsigned char*>(data) + size);
+        },
+        &out, w, h, comps, pixels.data(), w * comps);
+    j["images"].push_back({{"uri", "data:image/png;base64," + base64(out)}});
+    j["textures"].push_back({{"source", j["images"].size() - 1}});
+    return static_cast<int>(j["textures"].size()) - 1;
+  }
+  std::string text() const {
+    json out = j;
+    out["buffers"] = json::array({{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
+    return out.dump();
+  }
+};
+
+format::Result<baker::Scene> load(const Doc& d) {
+  const std::string t = d.text();
+  return baker::load_gltf_memory(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(t.data()), t.size()),
+                                 "test.gltf");
+}
+
+/// A square |x|, |z| <= half at height y, facing up (+Y) or down, with uv set 0 = `uv` at every
+/// corner (when given) or the corners' (x, z) mapped to [0, 1].
+json square(Doc& d, float half, float y, bool up, const std::vector<float>& uv0 = {}, const std::vector<float>& uv1 = {}) {
+  std::vector<float> pos = {-half, y, -half, half, y, -half, half, y, half, -half, y, half};
+  std::vector<std::uint32_t> idx = up ? std::vector<std::uint32_t>{0, 2, 1, 0, 3, 2} : std::vector<std::uint32_t>{0, 1, 2, 0, 2, 3};
+  json prim = {{"attributes", {{"POSITION", d.add_vec3(pos)}}}, {"indices", d.add(idx, kUInt, "SCALAR", 6)}};
+  auto uv_set = [&](const std::vector<float>& uv) {
+    std::vector<float> uvs;
+    for (int k = 0; k < 4; ++k) {
+      if (uv.size() == 2) {
+        uvs.insert(uvs.end(), uv.begin(), uv.end());
+      } else {
+        uvs.push_back((pos[static_cast<std::size_t>(k) * 3] / half + 1.0f) / 2.0f);
+        uvs.push_back((pos[static_cast<std::size_t>(k) * 3 + 2] / half + 1.0f) / 2.0f);
+      }
+    }
+    return d.add_vec2(uvs);
+  };
+  prim["attributes"]["TEXCOORD_0"] = uv_set(uv0);
+  if (!uv1.empty()) prim["attributes"]["TEXCOORD_1"] = uv_set(uv1);
+  return prim;
+}
+
+float down_irradiance(const baker::Scene& scene, const baker::Sky& sky) {
+  auto tracer = baker::Tracer::create(scene, sky);
+  EXPECT_TRUE(tracer.ok());
+  return tracer->irradiance({0, 1, 0}, {0, -1, 0}, 4096, 1, 5).y;
+}
+
+// A white Lambertian ground under the CIE overcast sky (LZ = 1) has radiance 7/9 (E = 7 pi / 9),
+// so a point above it facing down sees E = albedo x 7 pi / 9 (one bounce).
+constexpr double kWhiteGround = 7.0 * kPi / 9.0;
+
+TEST(BakerGltfExtensions, TextureTransformMovesTheSampledTexel) {
+  const baker::Sky sky = baker::Sky::cie_overcast(1.0f);
+  struct Case {
+    const char* name;
+    json transform;
+    int texcoord;  // the textureInfo's texCoord
+    glm::vec2 expect_uv;
+    float albedo;
+  };
+  // Texture 2 x 1: black u < 0.5, white u >= 0.5. Raw uv0 = (0.2, 0.9), uv1 = (0.1, 0.5).
+  const std::vector<Case> cases = {
+      {"none", json(), 0, {0.2f, 0.9f}, 0.0f},
+      {"offset", {{"offset", {0.5, 0.0}}}, 0, {0.7f, 0.9f}, 1.0f},
+      // rotation pi/2: (u, v) -> (v, -u); the other direction would give (-0.9, 0.2): black.
+      {"rotation", {{"rotation", kPi / 2}}, 0, {0.9f, -0.2f}, 1.0f},
+      {"scale", {{"scale", {3.0, 1.0}}}, 0, {0.6f, 0.9f}, 1.0f},
+      // All three: T R S (scale first): (0.2 * 2, 0.9) -> rotate by pi -> (-0.4, -0.9) -> + (1, 0).
+      {"all", {{"offset", {1.0, 0.0}}, {"rotation", kPi}, {"scale", {2.0, 1.0}}}, 0, {0.6f, -0.9f}, 1.0f},
+      // texCoord override: set 1 scaled by 8 -> u = 0.8.
+      {"texcoord", {{"texCoord", 1}, {"scale", {8.0, 1.0}}}, 0, {0.8f, 0.5f}, 1.0f},
+  };
+  for (const Case& c : cases) {
+    Doc d;
+    const int tex = d.png(2, 1, 3, {0, 0, 0, 255, 255, 255});
+    json prim = square(d, 1000.0f, 0.0f, true, {0.2f, 0.9f}, {0.1f, 0.5f});
+    json info = {{"index", tex}, {"texCoord", c.texcoord}};
+    if (!c.transform.is_null()) info["extensions"]["KHR_texture_transform"] = c.transform;
+    d.j["materials"] = json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", info}}}}});
+    d.j["extensionsRequired"] = {"KHR_texture_transform"};
+    d.j["extensionsUsed"] = {"KHR_texture_transform"};
+    prim["material"] = 0;
+    d.mesh(prim);
+    auto scene = load(d);
+    ASSERT_TRUE(scene.ok()) << c.name << ": " << scene.error().message;
+    ASSERT_EQ(scene->meshes.size(), 1u);
+    const baker::MeshInstance& m = scene->meshes[0];
+    ASSERT_EQ(m.uvs.size(), 4u);
+    EXPECT_NEAR(m.uvs[0].x, c.expect_uv.x, 1e-5f) << c.name;
+    EXPECT_NEAR(m.uvs[0].y, c.expect_uv.y, 1e-5f) << c.name;
+    EXPECT_NEAR(down_irradiance(*scene, sky), c.albedo * kWhiteGround, 0.03 * kWhiteGround) << c.name;
+  }
+}
+
+TEST(BakerGltfExtensions, UnlitAndSpecularGlossinessColourIsTheAlbedo) {
+  const baker::Sky sky = baker::Sky::cie_overcast(1.0f);
+  {
+    Doc d;
+    json prim = square(d, 1000.0f, 0.0f, true);
+    d.j["materials"] = json::array({{{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.25, 1.0, 1.0}}}},
+                                     {"extensions", {{"KHR_materials_unlit", json::object()}}}}});
+    d.j["extensionsRequired"] = {"KHR_materials_unlit"};
+    d.j["extensionsUsed"] = {"KHR_materials_unlit"};
+    prim["material"] = 0;
+    d.mesh(prim);
+    auto scene = load(d);
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    EXPECT_EQ(scene->meshes[0].albedo_factor, glm::vec3(0.5f, 0.25f, 1.0f));
+    auto tracer = baker::Tracer::create(*scene, sky);
+    ASSERT_TRUE(tracer.ok());
+    const glm::vec3 e = tracer->irradiance({0, 1, 0}, {0, -1, 0}, 4096, 1, 5);
+    EXPECT_NEAR(e.x, 0.5 * kWhiteGround, 0.02 * kWhiteGround);
+    EXPECT_NEAR(e.y, 0.25 * kWhiteGround, 0.02 * kWhiteGround);
+    EXPECT_NEAR(e.z, 1.0 * kWhiteGround, 0.02 * kWhiteGround);
+  }
+  {
+    // The diffuse factor x diffuse texture is the albedo (not the metallic-roughness base colour).
+    Doc d;
+    const int white_black = d.png(2, 1, 3, {255, 255, 255, 0, 0, 0});
+    json prim = square(d, 1000.0f, 0.0f, true, {0.25f, 0.5f});
+    d.j["materials"] = json::array(
+        {{{"pbrMetallicRoughness", {{"baseColorFactor", {0.1, 0.1, 0.1, 1.0}}}},
+          {"extensions",
+           {{"KHR_materials_pbrSpecularGlossiness",
+             {{"diffuseFactor", {0.5, 0.5, 0.5, 1.0}}, {"diffuseTexture", {{"index", white_black}}},
+              {"specularFactor", {1.0, 1.0, 1.0}}, {"glossinessFactor", 0.2}}}}}}});
+    d.j["extensionsRequired"] = {"KHR_materials_pbrSpecularGlossiness"};
+    d.j["extensionsUsed"] = {"KHR_materials_pbrSpecularGlossiness"};
+    prim["material"] = 0;
+    d.mesh(prim);
+    auto scene = load(d);
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    EXPECT_EQ(scene->meshes[0].albedo_factor, glm::vec3(0.5f));
+    EXPECT_GE(scene->meshes[0].albedo_texture, 0);
+    EXPECT_NEAR(down_irradiance(*scene, sky), 0.5 * kWhiteGround, 0.02 * kWhiteGround);
+  }
+}
+
+TEST(BakerGltfExtensions, SparseAccessorsReplaceTheListedElements) {
+  Doc d;
+  const std::vector<float> base = {0, 0, 0, 1, 0, 0, 1, 0, -1, 0, 0, -1};
+  const int pos = d.add_vec3(base);
+  // Vertex 2 moved up by 1, vertex 0 moved to x = -1 (indices in ascending order).
+  const std::vector<std::uint16_t> sidx = {0, 2};
+  const std::vector<float> svals = {-1, 0, 0, 1, 1, -1};
+  const int iv = d.view(sidx.data(), sidx.size() * 2), vv = d.view(svals.data(), svals.size() * 4);
+  d.j["accessors"][pos]["sparse"] = {{"count", 2},
+                                    {"indices", {{"bufferView", iv}, {"componentType", kUShort}}},
+                                    {"values", {{"bufferView", vv}}}};
+  // A sparse accessor without a bufferView: zeros except the listed normals... used as uvs here.
+  const int uv = d.accessor(-1, kFloat, 4, "VEC2");
+  const std::vector<std::uint8_t> uidx = {3, 0, 0, 0};  // one index, padded
+  const std::vector<float> uvals = {0.25f, 0.75f};
+  d.j["accessors"][uv]["sparse"] = {{"count", 1},
+                                   {"indices", {{"bufferView", d.view(uidx.data(), 4)}, {"componentType", 5121}}},
+                                   {"values", {{"bufferView", d.view(uvals.data(), 8)}}}};
+  const std::vector<std::uint32_t> idx = {0, 1, 2, 0, 2, 3};
+  const int tex = d.png(1, 1, 3, {255, 255, 255});
+  d.j["materials"] = json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", tex}}}}}}});
+  d.mesh({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}}}, {"indices", d.add(idx, kUInt, "SCALAR", 6)}, {"material", 0}});
+  auto scene = load(d);
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  const auto& p = scene->meshes[0].positions;
+  ASSERT_EQ(p.size(), 4u);
+  EXPECT_EQ(p[0], glm::vec3(-1, 0, 0));
+  EXPECT_EQ(p[1], glm::vec3(1, 0, 0));
+  EXPECT_EQ(p[2], glm::vec3(1, 1, -1));
+  EXPECT_EQ(p[3], glm::vec3(0, 0, -1));
+  const auto& uvs = scene->meshes[0].uvs;
+  ASSERT_EQ(uvs.size(), 4u);
+  EXPECT_EQ(uvs[0], glm::vec2(0.0f));
+  EXPECT_EQ(uvs[3], glm::vec2(0.25f, 0.75f));
+  // An index past the accessor's count is refused, naming the accessor.
+  d.j["accessors"][pos]["sparse"]["indices"]["byteOffset"] = 0;
+  std::vector<std::uint16_t> bad = {0, 9};
+  d.j["accessors"][pos]["sparse"]["indices"]["bufferView"] = d.view(bad.data(), 4);
+  auto refused = load(d);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("sparse index 9"), std::string::npos) << refused.error().message;
+}
+
+TEST(BakerGltfExtensions, MeshQuantizationDequantizes) {
+  Doc d;
+  // Positions: normalized SHORT (stride 8, 4-byte aligned), dequantized by the node's scale 2.
+  const std::vector<std::int16_t> pos = {0, 0, 0, 0, 32767, 0, 0, 0, 0, 0, -32767, 0, 0, 16384, 0, 0};
+  const std::vector<std::int8_t> nrm = {0, 127, 0, 0, 0, 127, 0, 0, 0, 127, 0, 0};
+  const std::vector<std::uint16_t> uv = {0, 0, 65535, 0, 0, 65535};
+  const std::vector<std::uint8_t> idx = {0, 1, 2, 0};
+  const int p = d.add(pos, kShort, "VEC3", 3, true, 8);
+  const int n = d.add(nrm, kByte, "VEC3", 3, true, 4);
+  const int t = d.add(uv, kUShort, "VEC2", 3, true);
+  const int i = d.accessor(d.view(idx.data(), 3), 5121, 3, "SCALAR");
+  const int tex = d.png(1, 1, 3, {255, 255, 255});
+  d.j["materials"] = json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", tex}}}}}}});
+  d.mesh({{"attributes", {{"POSITION", p}, {"NORMAL", n}, {"TEXCOORD_0", t}}}, {"indices", i}, {"material", 0}},
+         {{"scale", {2.0, 2.0, 2.0}}});
+  d.j["extensionsRequired"] = {"KHR_mesh_quantization"};
+  d.j["extensionsUsed"] = {"KHR_mesh_quantization"};
+  auto scene = load(d);
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  const baker::MeshInstance& m = scene->meshes[0];
+  ASSERT_EQ(m.positions.size(), 3u);
+  EXPECT_EQ(m.positions[0], glm::vec3(0.0f));
+  EXPECT_NEAR(m.positions[1].x, 2.0f, 1e-6f);
+  EXPECT_NEAR(m.positions[2].z, -2.0f, 1e-6f);
+  for (const glm::vec3& nv : m.normals) EXPECT_NEAR(nv.y, 1.0f, 1e-6f);
+  EXPECT_NEAR(m.uvs[1].x, 1.0f, 1e-6f);
+  EXPECT_NEAR(m.uvs[2].y, 1.0f, 1e-6f);
+  (void)kUInt;
+}
+
+TEST(BakerGltfExtensions, EmissiveStrengthAndTextureReachTheMaterial) {
+  Doc d;
+  const int tex = d.png(2, 1, 3, {255, 255, 255, 0, 0, 0});
+  json prim = square(d, 1.0f, 0.0f, true, {0.1f, 0.2f});
+  d.j["materials"] = json::array(
+      {{{"emissiveFactor", {1.0, 0.5, 0.25}},
+        {"emissiveTexture", {{"index", tex}, {"extensions", {{"KHR_texture_transform", {{"offset", {0.5, 0.0}}}}}}}},
+        {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 4.0}}}}}}});
+  d.j["extensionsRequired"] = {"KHR_materials_emissive_strength", "KHR_texture_transform"};
+  prim["material"] = 0;
+  d.mesh(prim);
+  auto scene = load(d);
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  const baker::MeshInstance& m = scene->meshes[0];
+  EXPECT_EQ(m.emissive, glm::vec3(4.0f, 2.0f, 1.0f));
+  ASSERT_GE(m.emissive_texture, 0);
+  ASSERT_EQ(m.emissive_uvs.size(), 4u);
+  EXPECT_NEAR(m.emissive_uvs[0].x, 0.6f, 1e-6f);
+  // The transformed uv reads the black texel.
+  EXPECT_EQ(scene->textures[static_cast<std::size_t>(m.emissive_texture)].sample(m.emissive_uvs[0]), glm::vec3(0.0f));
+  EXPECT_EQ(m.albedo_texture, -1);  // no base colour texture
+}
+
+/// A black square |x|, |z| <= 50, 1 m above the origin (facing down), its alpha texture 2 x 1:
+/// `left` on x < 0, `right` on x > 0. (Not larger: the tracer starts paths 10 surface offsets,
+/// 1e-4 of the scene's size, above the point; here 1.4 cm of the 1 m.)
+format::Result<baker::Scene> alpha_scene(const std::string& mode, double cutoff, unsigned char left, unsigned char right,
+                                         double factor_alpha = 1.0) {
+  Doc d;
+  json prim = square(d, 50.0f, 1.0f, false);
+  json mat = {{"pbrMetallicRoughness", {{"baseColorFactor", {0.0, 0.0, 0.0, factor_alpha}}}}, {"alphaMode", mode}};
+  if (left != 255 || right != 255) {
+    const int tex = d.png(2, 1, 4, {0, 0, 0, left, 0, 0, 0, right});
+    mat["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", tex}};
+  }
+  if (mode == "MASK") mat["alphaCutoff"] = cutoff;
+  d.j["materials"] = json::array({mat});
+  prim["material"] = 0;
+  d.mesh(prim);
+  return load(d);
+}
+
+TEST(BakerGltfExtensions, AlphaMaskHolesLetTheSkyThrough) {
+  const baker::Sky sky = baker::Sky::uniform(glm::vec3(1.0f));
+  const glm::vec3 up(0, 1, 0);
+  // Under a half-plane at height h whose edge is D away, a point facing up sees the fraction
+  // F = (1 - D / sqrt(D^2 + h^2)) / 2 of its cosine-weighted sky blocked.
+  const double h = 1.0, D = 1.0;
+  const double F = 0.5 * (1.0 - D / std::sqrt(D * D + h * h));
+  auto masked = alpha_scene("MASK", 0.5, 51, 230);  // alpha 0.2 (hole) on x < 0, 0.9 on x > 0
+  ASSERT_TRUE(masked.ok()) << masked.error().message;
+  EXPECT_EQ(masked->meshes[0].alpha_mode, baker::AlphaMode::kMask);
+  auto tracer = baker::Tracer::create(*masked, sky);
+  ASSERT_TRUE(tracer.ok());
+  const float open = tracer->irradiance({-25, 0, 0}, up, 8192, 1, 1).y;
+  const float near_hole = tracer->irradiance({static_cast<float>(-D), 0, 0}, up, 8192, 1, 2).y;
+  const float near_solid = tracer->irradiance({static_cast<float>(D), 0, 0}, up, 8192, 1, 3).y;
+  EXPECT_NEAR(open, kPi, 0.01 * kPi);  // the unoccluded value
+  EXPECT_NEAR(near_hole, kPi * (1.0 - F), 0.02 * kPi);
+  EXPECT_NEAR(near_solid, kPi * F, 0.02 * kPi);
+  // A ray straight up through the hole escapes; through the solid half it hits.
+  EXPECT_FALSE(tracer->intersect({-5, 0, 0}, up, 1e30f).hit);
+  EXPECT_TRUE(tracer->intersect({5, 0, 0}, up, 1e30f).hit);
+  // A cutoff below both alphas closes the hole; OPAQUE ignores alpha altogether.
+  for (const std::string mode : {"MASK", "OPAQUE"}) {
+    auto closed = alpha_scene(mode, 0.1, 51, 230);
+    ASSERT_TRUE(closed.ok());
+    auto t = baker::Tracer::create(*closed, sky);
+    ASSERT_TRUE(t.ok());
+    EXPECT_LT(t->irradiance({-25, 0, 0}, up, 4096, 1, 1).y, 0.01f) << mode;
+  }
+}
+
+TEST(BakerGltfExtensions, AlphaBlendIsAStochasticDeterministicHit) {
+  const baker::Sky sky = baker::Sky::uniform(glm::vec3(1.0f));
+  const glm::vec3 up(0, 1, 0);
+  // Coverage 0.3 (the factor) x texture alpha (1 on x < 0, 0.5 on x > 0): far from the edge a
+  // point sees the sky through 1 - coverage.
+  auto blend = alpha_scene("BLEND", 0.5, 255, 128, 0.3);
+  ASSERT_TRUE(blend.ok()) << blend.error().message;
+  auto tracer = baker::Tracer::create(*blend, sky);
+  ASSERT_TRUE(tracer.ok());
+  const float left = tracer->irradiance({-25, 0, 0}, up, 16384, 1, 1).y;
+  const float right = tracer->irradiance({25, 0, 0}, up, 16384, 1, 1).y;
+  EXPECT_NEAR(left, kPi * (1.0 - 0.3), 0.02 * kPi);
+  EXPECT_NEAR(right, kPi * (1.0 - 0.3 * 128.0 / 255.0), 0.02 * kPi);
+  // The same stream gives the same answer (the choice is a function of the ray); another differs.
+  EXPECT_EQ(tracer->irradiance({-25, 0, 0}, up, 16384, 1, 1).y, left);
+  EXPECT_NE(tracer->irradiance({-25, 0, 0}, up, 16384, 1, 2).y, left);
+}
+
+TEST(BakerGltfExtensions, GpuInstancingGivesOneMeshPerInstance) {
+  Doc d;
+  const std::vector<float> tri = {0, 0, 0, 1, 0, 0, 0, 0, -1};
+  const int pos = d.add_vec3(tri);
+  const float s = std::sqrt(0.5f);
+  const std::vector<float> t = {0, 0, 0, 10, 0, 0, 0, 0, 5};
+  const std::vector<float> r = {0, 0, 0, 1, 0, s, 0, s, 0, 0, 0, 1};  // identity, 90 deg about +Y, identity
+  const std::vector<float> sc = {1, 1, 1, 1, 1, 1, 2, 2, 2};
+  json inst = {{"attributes", {{"TRANSLATION", d.add_vec3(t)}, {"ROTATION", d.add(r, kFloat, "VEC4", 3)}, {"SCALE", d.add_vec3(sc)}}}};
+  d.mesh({{"attributes", {{"POSITION", pos}}}},
+         {{"translation", {0.0, 3.0, 0.0}}, {"extensions", {{"EXT_mesh_gpu_instancing", inst}}}});
+  d.j["extensionsRequired"] = {"EXT_mesh_gpu_instancing"};
+  auto scene = load(d);
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  ASSERT_EQ(scene->meshes.size(), 3u);
+  // Vertex (1, 0, 0) of each instance: node (0, 3, 0) + instance T R S.
+  const glm::vec3 expect[3] = {{1, 3, 0}, {10, 3, -1}, {2, 3, 5}};
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    const baker::MeshInstance& m = scene->meshes[k];
+    EXPECT_EQ(m.gltf_instance, k);
+    EXPECT_NEAR(glm::length(m.positions[1] - expect[k]), 0.0f, 1e-5f) << k;
+    const glm::vec3 via_matrix(m.node_to_world * glm::vec4(1, 0, 0, 1));
+    EXPECT_NEAR(glm::length(via_matrix - expect[k]), 0.0f, 1e-5f) << k;
+  }
+  EXPECT_NEAR(glm::length(scene->meshes[2].positions[2] - glm::vec3(0, 3, 3)), 0.0f, 1e-5f);  // (0,0,-1) x 2 + (0,3,5)
+}
+
+TEST(BakerGltfExtensions, MeshoptCompressedBuffersDecode) {
+  // Positions through the EXPONENTIAL filter (15-bit mantissa) and ATTRIBUTES mode, indices in
+  // TRIANGLES mode, with meshoptimizer's own encoder; the fallback buffer has no data.
+  const std::vector<float> pos = {0, 0, 0, 1.5f, 0, 0, 1.5f, 0, -2.25f, 0, 0.125f, -2.25f};
+  const std::vector<std::uint32_t> idx = {0, 1, 2, 0, 2, 3};
+  std::vector<std::uint32_t> filtered(pos.size());
+  meshopt_encodeFilterExp(filtered.data(), 4, 12, 15, pos.data());
+  std::vector<unsigned char> vbuf(meshopt_encodeVertexBufferBound(4, 12));
+  vbuf.resize(meshopt_encodeVertexBuffer(vbuf.data(), vbuf.size(), filtered.data(), 4, 12));
+  std::vector<unsigned char> ibuf(meshopt_encodeIndexBufferBound(6, 4));
+  ibuf.resize(meshopt_encodeIndexBuffer(ibuf.data(), ibuf.size(), idx.data(), 6));
+  std::vector<unsigned char> compressed = vbuf;
+  while (compressed.size() % 4 != 0) compressed.push_back(0);
+  const std::size_t ioff = compressed.size();
+  compressed.insert(compressed.end(), ibuf.begin(), ibuf.end());
+  json j;
+  j["asset"] = {{"version", "2.0"}};
+  j["buffers"] = json::array({{{"byteLength", compressed.size()}, {"uri", "data:application/octet-stream;base64," + base64(compressed)}},
+                              {{"byteLength", 72}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}}});
+  auto mo = [&](std::size_t off, std::size_t len, int stride, int count, const char* mode, const char* filter) {
+    json e = {{"buffer", 0}, {"byteOffset", off}, {"byteLength", len}, {"byteStride", stride}, {"count", count}, {"mode", mode}};
+    if (filter) e["filter"] = filter;
+    return e;
+  };
+  j["bufferViews"] = json::array(
+      {{{"buffer", 1}, {"byteLength", 48}, {"byteStride", 12}, {"extensions", {{"EXT_meshopt_compression", mo(0, vbuf.size(), 12, 4, "ATTRIBUTES", "EXPONENTIAL")}}}},
+       {{"buffer", 1}, {"byteOffset", 48}, {"byteLength", 24}, {"extensions", {{"EXT_meshopt_compression", mo(ioff, ibuf.size(), 4, 6, "TRIANGLES", nullptr)}}}}});
+  j["accessors"] = json::array({{{"bufferView", 0}, {"componentType", kFloat}, {"count", 4}, {"type", "VEC3"}},
+                                {{"bufferView", 1}, {"componentType", kUInt}, {"count", 6}, {"type", "SCALAR"}}});
+  j["meshes"] = json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", 0}}}, {"indices", 1}}})}}});
+  j["nodes"] = json::array({{{"mesh", 0}}});
+  j["scenes"] = json::array({{{"nodes", json::array({0})}}});
+  j["extensionsRequired"] = {"EXT_meshopt_compression"};
+  j["extensionsUsed"] = {"EXT_meshopt_compression"};
+  {
+    const std::string t = j.dump();
+    auto scene = baker::load_gltf_memory(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(t.data()), t.size()),
+                                         "m.gltf");
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    ASSERT_EQ(scene->meshes.size(), 1u);
+    const baker::MeshInstance& m = scene->meshes[0];
+    ASSERT_EQ(m.positions.size(), 4u);
+    for (std::size_t v = 0; v < 4; ++v) {
+      // 15-bit mantissas: a relative error of at most 2^-14.
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(m.positions[v][c], pos[v * 3 + static_cast<std::size_t>(c)], 3e-4f) << v;
+    }
+    EXPECT_EQ(m.indices, idx);
+  }
+  // Corrupt compressed bytes are refused with the bufferView named.
+  j["bufferViews"][1]["extensions"]["EXT_meshopt_compression"]["byteLength"] = 3;
+  const std::string t = j.dump();
+  auto bad = baker::load_gltf_memory(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(t.data()), t.size()), "m.gltf");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("bufferView 1 EXT_meshopt_compression"), std::string::npos) << bad.error().message;
+}
+
+TEST(BakerGltfExtensions, SkinsMorphTargetsAndPointsInTheirBindPose) {
+  Doc d;
+  const std::vector<float> tri = {0, 0, 0, 1, 0, 0, 0, 0, -1};
+  const std::vector<float> delta = {0, 5, 0, 0, 5, 0, 0, 5, 0};
+  const std::vector<std::uint8_t> joints = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  const std::vector<float> weights = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+  const std::vector<float> ibm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  json prim = {{"attributes", {{"POSITION", d.add_vec3(tri)}, {"JOINTS_0", d.add(joints, 5121, "VEC4", 3)},
+                               {"WEIGHTS_0", d.add(weights, kFloat, "VEC4", 3)}}},
+               {"targets", json::array({{{"POSITION", d.add_vec3(delta)}}})}};
+  d.j["meshes"] = json::array({{{"primitives", json::array({prim})}, {"weights", {1.0}}},
+                               {{"primitives", json::array({{{"attributes", {{"POSITION", d.add_vec3(tri)}}}, {"mode", 0}}})}}});
+  d.j["skins"] = json::array({{{"joints", {1}}, {"inverseBindMatrices", d.add(ibm, kFloat, "MAT4", 1)}}});
+  // The skinned node's own translation is not applied (glTF), nor the joint's pose.
+  d.j["nodes"] = json::array({{{"mesh", 0}, {"skin", 0}, {"translation", {7.0, 0.0, 0.0}}},
+                              {{"translation", {0.0, 9.0, 0.0}}},
+                              {{"mesh", 1}}});
+  d.j["scenes"] = json::array({{{"nodes", {0, 1, 2}}}});
+  auto scene = load(d);
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  ASSERT_EQ(scene->meshes.size(), 1u);  // the point primitive is skipped
+  for (std::size_t v = 0; v < 3; ++v) {
+    EXPECT_EQ(scene->meshes[0].positions[v], glm::vec3(tri[v * 3], tri[v * 3 + 1], tri[v * 3 + 2]));
+  }
+  const baker::LoadSummary& s = scene->load_summary;
+  EXPECT_EQ(s.point_line_primitives, 1u);
+  std::string notes;
+  for (const std::string& n : s.notes) notes += n + "\n";
+  EXPECT_NE(notes.find("bind pose"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("morph targets"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("point and line"), std::string::npos) << notes;
+}
+
+TEST(BakerGltfExtensions, MissingFilesAreNamedWithThePathTried) {
+  const fs::path dir = fs::temp_directory_path() / ("overcast_gltfx_missing_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "sub");
+  Doc d;
+  json prim = square(d, 1.0f, 0.0f, true);
+  d.j["images"] = json::array({{{"uri", "textures/wood.png"}}});
+  d.j["textures"] = json::array({{{"source", 0}}});
+  d.j["materials"] = json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+  prim["material"] = 0;
+  d.mesh(prim);
+  {
+    std::ofstream(dir / "sub" / "tex.gltf") << d.text();
+    auto r = baker::load_gltf((dir / "sub" / "tex.gltf").string());
+    ASSERT_FALSE(r.ok());
+    const std::string& e = r.error().message;
+    EXPECT_NE(e.find("textures/wood.png"), std::string::npos) << e;
+    EXPECT_NE(e.find((fs::weakly_canonical(dir) / "sub" / "textures" / "wood.png").string()), std::string::npos) << e;
+  }
+  {
+    json j = json::parse(d.text());
+    j["buffers"][0]["uri"] = "data/level.bin";
+    std::ofstream(dir / "sub" / "buf.gltf") << j.dump();
+    auto r = baker::load_gltf((dir / "sub" / "buf.gltf").string());
+    ASSERT_FALSE(r.ok());
+    const std::string& e = r.error().message;
+    EXPECT_NE(e.find((fs::weakly_canonical(dir) / "sub" / "data" / "level.bin").string()), std::string::npos) << e;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(BakerGltfExtensions, RefusalsNameTheExtensionAndWhatToDo) {
+  Doc d;
+  d.mesh(square(d, 1.0f, 0.0f, true));
+  for (const char* ext : {"KHR_texture_basisu", "EXT_future_thing"}) {
+    d.j["extensionsRequired"] = {ext};
+    auto r = load(d);
+    ASSERT_FALSE(r.ok());
+    const std::string& e = r.error().message;
+    EXPECT_NE(e.find(std::string("'") + ext + "'"), std::string::npos) << e;
+    EXPECT_NE(e.find("re-export"), std::string::npos) << e;
+    EXPECT_NE(e.find("KHR_texture_transform"), std::string::npos) << e;  // the supported list
+  }
+}
+
+}  // namespace
