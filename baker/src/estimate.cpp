@@ -166,9 +166,9 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   mem.workers = e.threads * (kEstimateBytesPerWorker + ray_buffers);
   mem.scene = bytes_of(scene.meshes) + bytes_of(scene.textures) + sky.texel_bytes();
   for (const MeshInstance& m : scene.meshes) {
-    mem.scene += bytes_of(m.positions) + bytes_of(m.normals) + bytes_of(m.uvs) + bytes_of(m.indices);
+    mem.scene += bytes_of(m.positions) + bytes_of(m.normals) + bytes_of(m.uvs) + bytes_of(m.indices) + bytes_of(m.emissive_uvs);
   }
-  for (const AlbedoTexture& t : scene.textures) mem.scene += bytes_of(t.texels);
+  for (const AlbedoTexture& t : scene.textures) mem.scene += bytes_of(t.texels) + bytes_of(t.alpha);
   // The loader holds the file, tinygltf's decoded buffers and images and the scene being built.
   mem.loading = 2 * mem.scene + 2 * file_size_or_zero(scene.source_path);
   constexpr std::uint64_t kPerGeometry = 1024;  // Embree geometry objects, buffer headers

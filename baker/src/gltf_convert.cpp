@@ -556,7 +556,10 @@ class Loader {
     }
     if (!a.sparse.isSparse) return v;
     // Sparse: a dense copy (zeros without a bufferView) with the listed elements replaced.
-    if (v.count > (std::size_t{1} << 26)) return scene_error(path_, name + " is a sparse accessor of more than 2^26 elements");
+    // Without a bufferView nothing in the file bounds the count: 2^22 elements at most then.
+    if (!v.data && v.count > (std::size_t{1} << 22)) {
+      return scene_error(path_, name + " is a sparse accessor of more than 2^22 elements without a bufferView");
+    }
     auto dense = std::make_shared<std::vector<unsigned char>>(v.count * elem, 0);
     if (v.data) {
       for (std::size_t i = 0; i < v.count; ++i) std::memcpy(dense->data() + i * elem, v.data + i * v.stride, elem);

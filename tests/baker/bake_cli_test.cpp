@@ -11,7 +11,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -141,12 +143,58 @@ TEST_F(BakerCli, BakesAndPrintsTheJsonSummary) {
   EXPECT_TRUE(format::validate_file(path("room.ovc")).valid);
 }
 
+/// Standard base64 of raw bytes (for data: uris).
+std::string base64(const unsigned char* in, std::size_t size) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (std::size_t i = 0; i < size; i += 3) {
+    unsigned v = in[i] << 16;
+    if (i + 1 < size) v |= in[i + 1] << 8;
+    if (i + 2 < size) v |= in[i + 2];
+    out += t[(v >> 18) & 63];
+    out += t[(v >> 12) & 63];
+    out += i + 1 < size ? t[(v >> 6) & 63] : '=';
+    out += i + 2 < size ? t[v & 63] : '=';
+  }
+  return out;
+}
+
+TEST_F(BakerCli, SkippedTrianglesAreCountedInTheSummary) {
+  // A 4 m floor of two triangles, one collinear triangle and one with a NaN vertex.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<float> pos = {-2, 0, 2,  2, 0, 2,  2, 0, -2,  -2, 0, 2,  2, 0, -2,  -2, 0, -2,
+                                  0, 0, 0,  1, 0, 0,  2, 0, 0,   0, 0, 0,  nan, 0, 0,  0, 0, 1};
+  const auto* bytes = reinterpret_cast<const unsigned char*>(pos.data());
+  nlohmann::json j;
+  j["asset"] = {{"version", "2.0"}};
+  j["buffers"] = {{{"byteLength", pos.size() * 4}, {"uri", "data:application/octet-stream;base64," + base64(bytes, pos.size() * 4)}}};
+  j["bufferViews"] = {{{"buffer", 0}, {"byteLength", pos.size() * 4}}};
+  j["accessors"] = {{{"bufferView", 0}, {"componentType", 5126}, {"count", pos.size() / 3}, {"type", "VEC3"}}};
+  j["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", 0}}}}}}}};
+  j["nodes"] = {{{"mesh", 0}}};
+  j["scenes"] = {{{"nodes", {0}}}};
+  std::ofstream(path("skip.gltf")) << j.dump();
+  const CliRun r = run("bake " + path("skip.gltf") + " -o " + path("skip.ovc") + " --spacing 2 --rays 8 --occlusion-rays 8 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json out = nlohmann::json::parse(r.out, nullptr, false);
+  ASSERT_FALSE(out.is_discarded()) << r.out;
+  EXPECT_EQ(out["skipped_degenerate_triangles"].get<int>(), 1);
+  EXPECT_EQ(out["skipped_non_finite_triangles"].get<int>(), 1);
+  EXPECT_EQ(out["skipped_point_line_primitives"].get<int>(), 0);
+  EXPECT_TRUE(out["load_notes"].is_array());
+  EXPECT_EQ(out["vertices"].get<int>(), 12);  // every vertex kept
+  const CliRun text = run("bake " + path("skip.gltf") + " -o " + path("skip.ovc") + " --spacing 2 --rays 8 --occlusion-rays 8");
+  EXPECT_NE(text.out.find("skipped 1 degenerate, 1 non-finite triangles"), std::string::npos) << text.out;
+}
+
 TEST_F(BakerCli, BadInputExitsTwoAndWritesNothing) {
+  std::ofstream(path("nobuffer.gltf")) << "{\"asset\": {\"version\": \"2.0\"}, \"buffers\": [{\"byteLength\": 4, \"uri\": \"x.bin\"}]}";
   std::ofstream(path("bad.gltf")) << "{\"asset\": {\"version\": \"2.0\"}, \"buffers\": [{\"byteLength\": 4, \"uri\": \"../x.bin\"}]}";
   std::ofstream(path("sky.exr")) << "not an exr";
   const std::string small = " --spacing 2 --rays 8 --occlusion-rays 8";
   const std::string cases[] = {
       "bake " + path("bad.gltf") + " -o " + path("out.ovc") + small,
+      "bake " + path("nobuffer.gltf") + " -o " + path("out.ovc") + small,
       "bake " + path("missing.glb") + " -o " + path("out.ovc") + small,
       "bake " + path("room.glb") + " -o " + path("out.ovc") + " --sky " + path("sky.exr") + small,
       "bake " + path("room.glb") + " -o " + path("out.ovc") + " --sky uniform:1,2" + small,
