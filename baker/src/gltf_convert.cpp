@@ -679,7 +679,7 @@ class Loader {
   static void transform_uvs(std::vector<glm::vec2>& uvs, const TextureRef& ref) {
     const auto& m = ref.m;
     for (glm::vec2& uv : uvs) {
-      const double u = uv.x, v = uv.y;
+      const double u = static_cast<double>(uv.x), v = static_cast<double>(uv.y);
       uv = glm::vec2(static_cast<float>(m[0] * u + m[1] * v + m[2]), static_cast<float>(m[3] * u + m[4] * v + m[5]));
       if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) uv = glm::vec2(0.0f);
     }
