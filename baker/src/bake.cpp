@@ -777,6 +777,7 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       e.gltf_node = mesh.gltf_node;
       e.gltf_mesh = mesh.gltf_mesh;
       e.gltf_primitive = mesh.gltf_primitive;
+      e.gltf_instance = mesh.gltf_instance;
       e.vertex_count = static_cast<std::uint32_t>(mesh.positions.size());
       e.first_vertex = data.vertices.size();
       e.cell = static_cast<std::uint32_t>(data.cells.size());  // the cell being built

@@ -2,6 +2,7 @@
 // the test writes, checked by what they change (uvs, albedo, positions, light through holes).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <stb/stb_image_write.h>
 
+#include "overcast/baker/bake.hpp"
 #include "overcast/baker/scene.hpp"
 #include "overcast/baker/tracer.hpp"
 
@@ -420,6 +422,24 @@ TEST(BakerGltfExtensions, GpuInstancingGivesOneMeshPerInstance) {
     EXPECT_NEAR(glm::length(via_matrix - expect[k]), 0.0f, 1e-5f) << k;
   }
   EXPECT_NEAR(glm::length(scene->meshes[2].positions[2] - glm::vec3(0, 3, 3)), 0.0f, 1e-5f);  // (0,0,-1) x 2 + (0,3,5)
+  // The bake keeps one mesh entry and vertex stream per instance, named by its instance index.
+  baker::BakeSettings s;
+  s.spacing = 2.0f;
+  s.rays = 16;
+  s.occlusion_rays = 0;
+  s.bounces = 0;
+  s.mesh_lighting = baker::MeshLightingChoice::kVertex;
+  auto baked = baker::bake(*scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
+  ASSERT_TRUE(baked.ok()) << baked.error().message;
+  ASSERT_EQ(baked->data.meshes.size(), 3u);
+  std::vector<std::uint32_t> seen;
+  for (const format::MeshEntry& e : baked->data.meshes) {
+    EXPECT_EQ(e.gltf_node, 0u);
+    EXPECT_EQ(e.vertex_count, 3u);
+    seen.push_back(e.gltf_instance);
+  }
+  std::sort(seen.begin(), seen.end());
+  EXPECT_EQ(seen, (std::vector<std::uint32_t>{0, 1, 2}));
 }
 
 TEST(BakerGltfExtensions, MeshoptCompressedBuffersDecode) {

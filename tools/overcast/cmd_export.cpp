@@ -90,8 +90,8 @@ int run_export(const ExportArgs& a) {
   // World-space vertices as the baker saw them, for the probe lookups.
   auto scene = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
   if (!scene) return fail(kExitBadInput, format::to_string(scene.error()));
-  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, const baker::MeshInstance*> instances;
-  for (const auto& m : scene->meshes) instances[{m.gltf_node, m.gltf_mesh, m.gltf_primitive}] = &m;
+  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>, const baker::MeshInstance*> instances;
+  for (const auto& m : scene->meshes) instances[{m.gltf_node, m.gltf_mesh, m.gltf_primitive, m.gltf_instance}] = &m;
 
   // The file itself, kept intact apart from the added attributes.
   tinygltf::TinyGLTF loader;
@@ -118,6 +118,9 @@ int run_export(const ExportArgs& a) {
   const float normal_bias = render::static_normal_bias(bake->layout);
   for (std::size_t mi = 0; mi < bake->meshes.size(); ++mi) {
     const format::MeshEntry& entry = bake->meshes[mi];
+    // An EXT_mesh_gpu_instancing node has one primitive for all its instances: the file can carry
+    // one instance's lighting, instance 0's.
+    if (entry.gltf_instance > 0) continue;
     const bool by_probes = format::mesh_lighting_of(*bake, mi) == format::MeshLighting::kProbes;
     probe_lit += by_probes;
     if (entry.gltf_node >= model.nodes.size()) {
@@ -128,7 +131,7 @@ int run_export(const ExportArgs& a) {
     if (node.mesh != static_cast<int>(entry.gltf_mesh) && node.mesh < 0) {
       return fail(kExitBadInput, a.scene + ": node " + std::to_string(entry.gltf_node) + " has no mesh");
     }
-    auto inst = instances.find({entry.gltf_node, entry.gltf_mesh, entry.gltf_primitive});
+    auto inst = instances.find({entry.gltf_node, entry.gltf_mesh, entry.gltf_primitive, entry.gltf_instance});
     if (inst == instances.end() || inst->second->positions.size() != entry.vertex_count ||
         entry.gltf_mesh >= model.meshes.size() || entry.gltf_primitive >= model.meshes[entry.gltf_mesh].primitives.size()) {
       return fail(kExitBadInput, a.scene + ": node " + std::to_string(entry.gltf_node) + " mesh " +

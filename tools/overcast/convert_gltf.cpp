@@ -139,6 +139,7 @@ format::Result<format::BakeData> bake_from_gltf_lighting(const std::string& gltf
     s.entry.gltf_node = inst.gltf_node;
     s.entry.gltf_mesh = inst.gltf_mesh;
     s.entry.gltf_primitive = inst.gltf_primitive;
+    s.entry.gltf_instance = inst.gltf_instance;
     s.entry.vertex_count = static_cast<std::uint32_t>(rgb->size());
     glm::vec3 lo(1e30f), hi(-1e30f);
     for (const auto& p : inst.positions) {

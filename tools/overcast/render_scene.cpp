@@ -26,8 +26,8 @@ format::Result<RenderScene> build_render_scene(const format::BakeData& bake,
     return format::Error{format::ErrorCode::kInvalidArgument, 0, "the bake has no valid probes"};
   scene.luminance_records = records;
   scene.luminance_mapping = mapping;
-  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, const format::MeshEntry*> streams;
-  for (const auto& m : bake.meshes) streams[{m.gltf_node, m.gltf_mesh, m.gltf_primitive}] = &m;
+  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>, const format::MeshEntry*> streams;
+  for (const auto& m : bake.meshes) streams[{m.gltf_node, m.gltf_mesh, m.gltf_primitive, m.gltf_instance}] = &m;
   glm::vec3 lo(1e30f), hi(-1e30f);
   for (const auto& inst : gltf.meshes) {
     if (inst.indices.empty()) continue;
@@ -51,7 +51,7 @@ format::Result<RenderScene> build_render_scene(const format::BakeData& bake,
       m.atlas_box = static_cast<std::uint32_t>(scene.lighting.boxes.size());
       scene.lighting.boxes.push_back(box);
     }
-    auto it = streams.find({inst.gltf_node, inst.gltf_mesh, inst.gltf_primitive});
+    auto it = streams.find({inst.gltf_node, inst.gltf_mesh, inst.gltf_primitive, inst.gltf_instance});
     // Meshes the baker measured to be better lit by the probes (container 1.1 mesh_lighting)
     // keep per-pixel probe lighting alone; 1.0 files light every mesh with its vertices.
     const bool probe_lit =

@@ -47,7 +47,9 @@ struct MeshEntry {
   std::uint32_t vertex_count = 0;
   std::uint64_t first_vertex = 0;  ///< index of its first record in kVertexLuminance
   std::uint32_t cell = 0;          ///< streaming cell index
-  std::uint32_t reserved = 0;
+  /// Which EXT_mesh_gpu_instancing instance of the node (0 without it; written as a reserved 0
+  /// before the baker read that extension, so older files read as instance 0).
+  std::uint32_t gltf_instance = 0;
 };
 static_assert(sizeof(MeshEntry) == 32);
 
