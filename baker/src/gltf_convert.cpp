@@ -181,6 +181,20 @@ double value_number(const tinygltf::Value& obj, const char* key, double fallback
   return std::isfinite(d) ? d : fallback;
 }
 
+/// A JSON number as an int index: -1 when it is not a number, not whole or out of int range
+/// (tinygltf's GetNumberAsInt casts any double, undefined behaviour when it does not fit).
+int value_index(const tinygltf::Value& v) {
+  if (!v.IsNumber()) return -1;
+  const double d = v.GetNumberAsDouble();
+  if (!(d >= -1.0 && d <= 2147483647.0) || d != std::floor(d)) return -1;
+  return static_cast<int>(d);
+}
+
+int value_index(const tinygltf::Value& obj, const char* key, int fallback) {
+  if (!obj.IsObject() || !obj.Has(key)) return fallback;
+  return value_index(obj.Get(key));
+}
+
 /// Component k of the numeric array obj[key], or fallback.
 double value_array(const tinygltf::Value& obj, const char* key, int k, double fallback) {
   if (!obj.IsObject() || !obj.Has(key)) return fallback;
@@ -200,7 +214,7 @@ void texture_transform(const tinygltf::Value& ext, TextureRef& ref) {
   const double r = value_number(ext, "rotation", 0.0);
   const double c = std::cos(r), s = std::sin(r);
   ref.m = {c * sx, s * sy, ox, -s * sx, c * sy, oy};
-  if (ext.Has("texCoord") && ext.Get("texCoord").IsNumber()) ref.texcoord = ext.Get("texCoord").GetNumberAsInt();
+  if (ext.Has("texCoord") && ext.Get("texCoord").IsNumber()) ref.texcoord = value_index(ext.Get("texCoord"));
 }
 
 TextureRef texture_ref(const tinygltf::TextureInfo& info) {
@@ -216,8 +230,8 @@ TextureRef texture_ref(const tinygltf::TextureInfo& info) {
 TextureRef texture_ref(const tinygltf::Value& info) {
   TextureRef ref;
   if (!info.IsObject()) return ref;
-  ref.texture = static_cast<int>(value_number(info, "index", -1.0));
-  ref.texcoord = static_cast<int>(value_number(info, "texCoord", 0.0));
+  ref.texture = value_index(info, "index", -1);
+  ref.texcoord = value_index(info, "texCoord", 0);
   if (info.Has("extensions") && info.Get("extensions").IsObject() && info.Get("extensions").Has("KHR_texture_transform")) {
     texture_transform(info.Get("extensions").Get("KHR_texture_transform"), ref);
   }
@@ -314,7 +328,7 @@ class Loader {
     auto get = [&](const char* key, std::initializer_list<int> types, std::optional<AccessorView>& out) -> Result<void> {
       if (!attrs.Has(key)) return {};
       if (!attrs.Get(key).IsNumber()) return scene_error(path_, name + " " + key + " is not an accessor index");
-      auto v = view(attrs.Get(key).GetNumberAsInt(), name + " " + key, types);
+      auto v = view(value_index(attrs.Get(key)), name + " " + key, types);
       if (!v) return v.error();
       if (any && v->count != count) return scene_error(path_, name + ": attribute counts differ");
       count = v->count;
@@ -465,18 +479,19 @@ class Loader {
   Result<std::vector<unsigned char>> meshopt(int bv_index, const tinygltf::BufferView& bv, const tinygltf::Value& ext) {
     const std::string name = "bufferView " + std::to_string(bv_index) + " EXT_meshopt_compression";
     if (!ext.IsObject()) return scene_error(path_, name + " is not an object");
-    const double buffer = value_number(ext, "buffer", -1.0), offset = value_number(ext, "byteOffset", 0.0);
+    const int buffer = value_index(ext, "buffer", -1);
+    const double offset = value_number(ext, "byteOffset", 0.0);
     const double length = value_number(ext, "byteLength", -1.0), stride = value_number(ext, "byteStride", -1.0);
     const double count = value_number(ext, "count", -1.0);
     const std::string mode = ext.Has("mode") && ext.Get("mode").IsString() ? ext.Get("mode").Get<std::string>() : "";
     const std::string filter = ext.Has("filter") && ext.Get("filter").IsString() ? ext.Get("filter").Get<std::string>() : "NONE";
-    if (buffer < 0 || buffer >= static_cast<double>(model_.buffers.size())) {
-      return scene_error(path_, name + " names buffer " + std::to_string(static_cast<long long>(buffer)) + ", which does not exist");
+    if (buffer < 0 || static_cast<std::size_t>(buffer) >= model_.buffers.size()) {
+      return scene_error(path_, name + " names buffer " + std::to_string(buffer) + ", which does not exist");
     }
     const tinygltf::Buffer& src = model_.buffers[static_cast<std::size_t>(buffer)];
     if (offset < 0 || length < 0 || offset + length > static_cast<double>(src.data.size())) {
       return scene_error(path_, name + ": byteOffset + byteLength is out of range of buffer " +
-                                    std::to_string(static_cast<long long>(buffer)) + " (" + std::to_string(src.data.size()) +
+                                    std::to_string(buffer) + " (" + std::to_string(src.data.size()) +
                                     " bytes; missing or short buffer?)");
     }
     if (!(stride >= 1 && stride <= 256) || !(count >= 0) || count * stride > static_cast<double>(bv.byteLength) ||
@@ -608,7 +623,7 @@ class Loader {
     if (!ext.IsObject() || !ext.Get("bufferView").IsNumber() || !ext.Get("attributes").IsObject()) {
       return scene_error(path_, name + " lacks bufferView or attributes");
     }
-    auto bytes = view_bytes(ext.Get("bufferView").GetNumberAsInt(), name);
+    auto bytes = view_bytes(value_index(ext.Get("bufferView")), name);
     if (!bytes) return bytes.error();
     draco::DecoderBuffer db;
     db.Init(reinterpret_cast<const char*>(bytes->data()), bytes->size());
@@ -618,8 +633,8 @@ class Loader {
     std::unique_ptr<draco::Mesh> mesh = std::move(decoded).value();
     const tinygltf::Value& attrs = ext.Get("attributes");
     auto attribute = [&](const std::string& key) -> const draco::PointAttribute* {
-      if (!attrs.Has(key) || !attrs.Get(key).IsNumber()) return nullptr;
-      return mesh->GetAttributeByUniqueId(static_cast<std::uint32_t>(attrs.Get(key).GetNumberAsInt()));
+      if (!attrs.Has(key) || value_index(attrs.Get(key)) < 0) return nullptr;
+      return mesh->GetAttributeByUniqueId(static_cast<std::uint32_t>(value_index(attrs.Get(key))));
     };
     const draco::PointAttribute* pa = attribute("POSITION");
     if (!pa || pa->num_components() < 3) return scene_error(path_, name + " has no usable POSITION attribute");
@@ -680,8 +695,9 @@ class Loader {
     const auto& m = ref.m;
     for (glm::vec2& uv : uvs) {
       const double u = static_cast<double>(uv.x), v = static_cast<double>(uv.y);
-      uv = glm::vec2(static_cast<float>(m[0] * u + m[1] * v + m[2]), static_cast<float>(m[3] * u + m[4] * v + m[5]));
-      if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) uv = glm::vec2(0.0f);
+      const double tu = m[0] * u + m[1] * v + m[2], tv = m[3] * u + m[4] * v + m[5];
+      // Beyond 2^24 a float uv has no fraction left: any texel is as good (REPEAT wraps).
+      uv = std::fabs(tu) < 1e30 && std::fabs(tv) < 1e30 ? glm::vec2(static_cast<float>(tu), static_cast<float>(tv)) : glm::vec2(0.0f);
     }
   }
 
@@ -885,7 +901,7 @@ class Loader {
     info.alpha = static_cast<float>(std::isfinite(base[3]) ? std::clamp(base[3], 0.0, 1.0) : 1.0);
     if (mat.alphaMode == "MASK") {
       info.alpha_mode = AlphaMode::kMask;
-      info.alpha_cutoff = static_cast<float>(std::isfinite(mat.alphaCutoff) ? mat.alphaCutoff : 0.5);
+      info.alpha_cutoff = static_cast<float>(std::isfinite(mat.alphaCutoff) ? std::clamp(mat.alphaCutoff, 0.0, 2.0) : 0.5);
     } else if (mat.alphaMode == "BLEND") {
       info.alpha_mode = AlphaMode::kBlend;
     }
@@ -895,7 +911,7 @@ class Loader {
     if (es != mat.extensions.end()) strength = std::max(0.0, value_number(es->second, "emissiveStrength", 1.0));
     for (int k = 0; k < 3 && static_cast<std::size_t>(k) < mat.emissiveFactor.size(); ++k) {
       const double e = mat.emissiveFactor[static_cast<std::size_t>(k)];
-      info.emissive[k] = static_cast<float>(std::isfinite(e) ? std::clamp(e, 0.0, 1.0) * strength : 0.0);
+      info.emissive[k] = static_cast<float>(std::isfinite(e) ? std::clamp(e, 0.0, 1.0) * std::min(strength, 1e30) : 0.0);
     }
     info.emissive_texture = texture_ref(mat.emissiveTexture);
     if (info.albedo_texture.texture >= 0) {

@@ -423,13 +423,13 @@ TEST(BakerGltfExtensions, GpuInstancingGivesOneMeshPerInstance) {
   }
   EXPECT_NEAR(glm::length(scene->meshes[2].positions[2] - glm::vec3(0, 3, 3)), 0.0f, 1e-5f);  // (0,0,-1) x 2 + (0,3,5)
   // The bake keeps one mesh entry and vertex stream per instance, named by its instance index.
-  baker::BakeSettings s;
-  s.spacing = 2.0f;
-  s.rays = 16;
-  s.occlusion_rays = 0;
-  s.bounces = 0;
-  s.mesh_lighting = baker::MeshLightingChoice::kVertex;
-  auto baked = baker::bake(*scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
+  baker::BakeSettings settings;
+  settings.spacing = 2.0f;
+  settings.rays = 16;
+  settings.occlusion_rays = 0;
+  settings.bounces = 0;
+  settings.mesh_lighting = baker::MeshLightingChoice::kVertex;
+  auto baked = baker::bake(*scene, baker::Sky::uniform(glm::vec3(1.0f)), settings);
   ASSERT_TRUE(baked.ok()) << baked.error().message;
   ASSERT_EQ(baked->data.meshes.size(), 3u);
   std::vector<std::uint32_t> seen;
