@@ -395,6 +395,26 @@ TEST(BakerGltfExtensions, AlphaBlendIsAStochasticDeterministicHit) {
   // The same stream gives the same answer (the choice is a function of the ray); another differs.
   EXPECT_EQ(tracer->irradiance({-25, 0, 0}, up, 16384, 1, 1).y, left);
   EXPECT_NE(tracer->irradiance({-25, 0, 0}, up, 16384, 1, 2).y, left);
+  // A bake through the blended square is the same for the same seed on any thread count, and
+  // another seed changes it.
+  baker::BakeSettings settings;
+  settings.spacing = 10.0f;
+  settings.bounds = std::make_pair(glm::vec3(-20, -2, -20), glm::vec3(20, 4, 20));
+  settings.rays = 32;
+  settings.occlusion_rays = 0;
+  settings.bounces = 1;
+  auto probe_bytes = [&](unsigned threads, std::uint64_t seed) {
+    settings.threads = threads;
+    settings.seed = seed;
+    auto r = baker::bake(*blend, sky, settings);
+    EXPECT_TRUE(r.ok());
+    std::vector<std::uint8_t> out;
+    for (const auto& rec : r->data.probe_sh) out.insert(out.end(), rec.bytes.begin(), rec.bytes.end());
+    return out;
+  };
+  const auto one = probe_bytes(1, 7);
+  EXPECT_EQ(probe_bytes(3, 7), one);
+  EXPECT_NE(probe_bytes(1, 8), one);
 }
 
 TEST(BakerGltfExtensions, GpuInstancingGivesOneMeshPerInstance) {
