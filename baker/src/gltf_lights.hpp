@@ -27,14 +27,6 @@ namespace overcast::baker::detail {
 format::Result<void> node_light(const std::string& path, const tinygltf::Model& model, const tinygltf::Node& node,
                                 int node_index, const glm::dmat4& world, std::vector<PunctualLight>& out);
 
-/// The material's emissiveTexture, when it has one and it uses the TEXCOORD set `texcoord` (the
-/// one the primitive's uvs were read from; another set is ignored): decoded from sRGB to linear
-/// into `textures` (an image already decoded, per `cache`, is shared) and its index stored in
-/// inst.emissive_texture. Errors name `path`, the material and the texture.
-format::Result<void> emissive_texture(const std::string& path, const tinygltf::Model& model, int material_index,
-                                      int texcoord, MeshInstance& inst, std::vector<AlbedoTexture>& textures,
-                                      std::map<int, int>& cache);
-
 /// Appends each light as a node (translation = position, rotation taking -Z to its direction)
 /// and the model's KHR_lights_punctual list; adds the name to extensionsUsed (save_gltf).
 void add_lights_to_model(tinygltf::Model& model, const std::vector<PunctualLight>& lights);

@@ -94,10 +94,12 @@ glm::vec3 surface_emission(const Scene& scene, std::uint32_t mesh, std::uint32_t
   const MeshInstance& m = scene.meshes[mesh];
   glm::vec3 e = m.emissive_factor;
   if (!(e.x > 0.0f || e.y > 0.0f || e.z > 0.0f)) return glm::vec3(0.0f);
+  // The emissive texture's own uv set (KHR_texture_transform applied), else the base colour's.
+  const std::vector<glm::vec2>& uvs = m.emissive_uvs.size() == m.positions.size() ? m.emissive_uvs : m.uvs;
   if (m.emissive_texture >= 0 && static_cast<std::size_t>(m.emissive_texture) < scene.textures.size() &&
-      m.uvs.size() == m.positions.size() && (static_cast<std::size_t>(triangle) + 1) * 3 <= m.indices.size()) {
+      uvs.size() == m.positions.size() && (static_cast<std::size_t>(triangle) + 1) * 3 <= m.indices.size()) {
     const std::uint32_t* tri = &m.indices[static_cast<std::size_t>(triangle) * 3];
-    const glm::vec2 uv = m.uvs[tri[0]] * (1.0f - u - v) + m.uvs[tri[1]] * u + m.uvs[tri[2]] * v;
+    const glm::vec2 uv = uvs[tri[0]] * (1.0f - u - v) + uvs[tri[1]] * u + uvs[tri[2]] * v;
     e *= scene.textures[static_cast<std::size_t>(m.emissive_texture)].sample(uv);
   }
   return e;
