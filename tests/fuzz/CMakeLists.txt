@@ -11,14 +11,8 @@ set(FUZZ_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(FUZZ_MANIFEST ${PROJECT_BINARY_DIR}/fuzz_targets.tsv)
 file(WRITE ${FUZZ_MANIFEST} "# name\tbinary\tcorpus\tregressions\tgenerated\tmax_len\tdict\n")
 
-# The parsers of the tool (tools/overcast), compiled once for the targets that need them.
-set(FUZZ_TOOLS ${PROJECT_SOURCE_DIR}/tools/overcast)
-add_library(overcast_fuzz_tool_parsers STATIC
-  ${FUZZ_TOOLS}/tools_audit.cpp ${FUZZ_TOOLS}/tools_budget.cpp ${FUZZ_TOOLS}/tools_interchange.cpp
-  ${FUZZ_TOOLS}/tools_json.cpp ${FUZZ_TOOLS}/tools_points.cpp)
-target_include_directories(overcast_fuzz_tool_parsers PUBLIC ${FUZZ_TOOLS})
-target_link_libraries(overcast_fuzz_tool_parsers
-  PUBLIC overcast::codec overcast::format overcast::runtime nlohmann_json::nlohmann_json PRIVATE overcast_warnings)
+# The parsers of the tool (tools/overcast) come from its library, overcast_tools
+# (tools/CMakeLists.txt), the same objects the executable links.
 
 # The regression inputs too big to check in, written at test time (and by tools/fuzz.sh).
 add_executable(fuzz_gen_regressions gen_regressions.cpp)
@@ -86,11 +80,11 @@ overcast_add_fuzz_target(NAME probe_sh_record LIBS overcast::codec MAX_LEN 1024)
 overcast_add_fuzz_target(NAME occlusion_record LIBS overcast::codec MAX_LEN 64)
 overcast_add_fuzz_target(NAME vertex_luminance LIBS overcast::codec MAX_LEN 256)
 # tools: interchange JSON and CSV, budget JSON, camera path CSV, sample points CSV.
-overcast_add_fuzz_target(NAME interchange_json LIBS overcast_fuzz_tool_parsers MAX_LEN 262144 DICT json.dict)
-overcast_add_fuzz_target(NAME interchange_csv LIBS overcast_fuzz_tool_parsers MAX_LEN 65536 DICT csv.dict)
-overcast_add_fuzz_target(NAME budget_json LIBS overcast_fuzz_tool_parsers MAX_LEN 262144 DICT json.dict)
-overcast_add_fuzz_target(NAME camera_path LIBS overcast_fuzz_tool_parsers MAX_LEN 16384 DICT csv.dict)
-overcast_add_fuzz_target(NAME sample_points LIBS overcast_fuzz_tool_parsers MAX_LEN 16384 DICT csv.dict)
+overcast_add_fuzz_target(NAME interchange_json LIBS overcast_tools MAX_LEN 262144 DICT json.dict)
+overcast_add_fuzz_target(NAME interchange_csv LIBS overcast_tools MAX_LEN 65536 DICT csv.dict)
+overcast_add_fuzz_target(NAME budget_json LIBS overcast_tools MAX_LEN 262144 DICT json.dict)
+overcast_add_fuzz_target(NAME camera_path LIBS overcast_tools MAX_LEN 16384 DICT csv.dict)
+overcast_add_fuzz_target(NAME sample_points LIBS overcast_tools MAX_LEN 16384 DICT csv.dict)
 # baker: --probes positions (JSON and CSV), glTF / GLB with Draco, the EXR sky.
 overcast_add_fuzz_target(NAME probe_positions LIBS overcast::baker MAX_LEN 262144 DICT json.dict)
 overcast_add_fuzz_target(NAME gltf LIBS overcast::baker MAX_LEN 262144 DICT gltf.dict)
