@@ -1,11 +1,11 @@
 // Explicit probe positions from JSON or CSV (bake --probes).
 #include <cmath>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "gltf_util.hpp"
 #include "overcast/baker/bake.hpp"
+#include "overcast/format/csv.hpp"
 #include "overcast/format/json_depth.hpp"
 
 namespace overcast::baker {
@@ -67,33 +67,14 @@ Result<std::vector<glm::vec3>> parse_probe_positions(std::string_view text_view,
       out.push_back(p);
     }
   } else if (csv) {
-    std::istringstream in(text);
-    std::string line;
-    std::size_t line_no = 0;
-    while (std::getline(in, line)) {
-      ++line_no;
-      if (!line.empty() && line.back() == '\r') line.pop_back();
-      const auto first = line.find_first_not_of(" \t");
-      if (first == std::string::npos || line[first] == '#') continue;
-      glm::vec3 p;
-      std::istringstream ls(line);
-      std::string field;
-      int n = 0;
-      bool numeric = true;
-      while (std::getline(ls, field, ',') && n < 4) {
-        char* end = nullptr;
-        const float v = std::strtof(field.c_str(), &end);
-        while (end && (*end == ' ' || *end == '\t')) ++end;
-        if (end == field.c_str() || (end && *end != '\0') || !std::isfinite(v)) {
-          numeric = false;
-          break;
-        }
-        if (n < 3) p[n] = v;
-        ++n;
-      }
-      if (!numeric && out.empty() && line_no == 1) continue;  // a header line
-      if (!numeric || n != 3) return probe_error(path, "line " + std::to_string(line_no) + " is not x,y,z");
-      out.push_back(p);
+    // spec/interchange.md, "CSV rules": an optional header, then x,y,z per line.
+    format::CsvReader reader(text_view, path);
+    if (auto h = reader.read_header(format::CsvHeaderRule::kOptional); !h) return h.error();
+    format::CsvRecord rec;
+    while (reader.next(rec)) {
+      float v[3];
+      if (auto r = format::csv_floats(reader, rec, v, "x,y,z"); !r) return r.error();
+      out.emplace_back(v[0], v[1], v[2]);
     }
   } else {
     return probe_error(path, "probe file must end in .json or .csv");

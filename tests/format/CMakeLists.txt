@@ -17,3 +17,5 @@ add_dependencies(format_cli_test overcast)
 
 add_executable(format_golden_gen EXCLUDE_FROM_ALL golden_gen.cpp)
 target_link_libraries(format_golden_gen PRIVATE overcast::format PkgConfig::XXHASH overcast_test_warnings)
+# The CSV reader of outside input (format/csv.hpp, spec/interchange.md "CSV rules").
+overcast_add_gtest(NAME format_csv_test SOURCES csv_test.cpp LIBS overcast::format)

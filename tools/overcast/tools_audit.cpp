@@ -1,12 +1,12 @@
 #include "tools_audit.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 
 #include <glm/common.hpp>
+
+#include "overcast/format/csv.hpp"
 
 namespace overcast::tools {
 namespace {
@@ -240,59 +240,17 @@ WorstCase worst_case_resident(const Accounting& a, float radius, float step, std
 }
 
 format::Result<std::vector<glm::vec3>> parse_camera_path(std::string_view text, const std::string& name) {
+  // spec/interchange.md, "CSV rules": an optional header, then x,y,z per line.
+  format::CsvReader reader(text, name);
+  if (auto h = reader.read_header(format::CsvHeaderRule::kOptional); !h) return h.error();
   std::vector<glm::vec3> out;
-  std::size_t line_no = 0;
-  std::size_t pos = 0;
-  bool seen_data = false;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    std::string line(text.substr(pos, end - pos));
-    pos = end + 1;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::size_t first = line.find_first_not_of(" \t");
-    if (first == std::string::npos || line[first] == '#') continue;
-    std::string low = line.substr(first);
-    for (char& ch : low) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    if (!seen_data && low.rfind("x", 0) == 0 && low.find('y') != std::string::npos) {
-      seen_data = true;  // header line "x,y,z"
-      continue;
-    }
-    seen_data = true;
-    glm::vec3 p(0.0f);
-    const char* s = line.c_str();
-    for (int k = 0; k < 3; ++k) {
-      char* next = nullptr;
-      const double v = std::strtod(s, &next);
-      if (next == s || !std::isfinite(v)) {
-        return Error{ErrorCode::kInvalidArgument, 0, name + ":" + std::to_string(line_no) +
-                     ": expected three numbers x,y,z (metres), got '" + line + "'"};
-      }
-      // Finite as a double but not as a float (1e39) would be an infinite position.
-      if (std::fabs(v) > static_cast<double>(std::numeric_limits<float>::max())) {
-        return Error{ErrorCode::kInvalidArgument, 0, name + ":" + std::to_string(line_no) + ": " + "xyz"[k] +
-                     std::string(" is out of range (beyond 3.4e38 metres): '") + line + "'"};
-      }
-      p[k] = static_cast<float>(v);
-      s = next;
-      while (*s == ' ' || *s == '\t') ++s;
-      if (k < 2) {
-        if (*s != ',') {
-          return Error{ErrorCode::kInvalidArgument, 0, name + ":" + std::to_string(line_no) +
-                       ": expected three comma-separated numbers x,y,z, got '" + line + "'"};
-        }
-        ++s;
-      }
-    }
-    while (*s == ' ' || *s == '\t' || *s == ',') ++s;  // a trailing comma is harmless
-    if (*s != '\0') {
-      return Error{ErrorCode::kInvalidArgument, 0, name + ":" + std::to_string(line_no) +
-                   ": unexpected text after x,y,z: '" + line + "'"};
-    }
-    out.push_back(p);
+  format::CsvRecord rec;
+  while (reader.next(rec)) {
+    float v[3];
+    if (auto r = format::csv_floats(reader, rec, v, "x,y,z"); !r) return r.error();
+    out.emplace_back(v[0], v[1], v[2]);
   }
-  if (out.empty()) return Error{ErrorCode::kInvalidArgument, 0, name + ": the camera path has no positions"};
+  if (out.empty()) return reader.error("the camera path has no positions");
   return out;
 }
 

@@ -2,11 +2,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include <cctype>
 #include <cmath>
-#include <cstdlib>
-#include <map>
 
+#include "overcast/format/csv.hpp"
 #include "overcast/format/json_depth.hpp"
 #include "tools_json.hpp"
 
@@ -157,75 +155,14 @@ format::Result<InterchangeData> parse_interchange_json(std::string_view text, co
   return out;
 }
 
-namespace {
-
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cur;
-  for (char ch : line) {
-    if (ch == ',') {
-      cells.push_back(cur);
-      cur.clear();
-    } else if (ch != '\r') {
-      cur += ch;
-    }
-  }
-  cells.push_back(cur);
-  for (auto& c : cells) {
-    const auto b = c.find_first_not_of(" \t");
-    const auto e = c.find_last_not_of(" \t");
-    c = b == std::string::npos ? std::string{} : c.substr(b, e - b + 1);
-  }
-  return cells;
-}
-
-// Rows of a CSV with a header: skips blank and '#' lines; returns (line number, cells).
-struct CsvTable {
-  std::vector<std::string> header;
-  std::vector<std::pair<std::size_t, std::vector<std::string>>> rows;
-};
-CsvTable read_csv(std::string_view text) {
-  CsvTable t;
-  std::size_t pos = 0, line_no = 0;
-  while (pos <= text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    const std::string line(text.substr(pos, end - pos));
-    pos = end + 1;
-    ++line_no;
-    const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    auto cells = split_csv_line(line);
-    if (t.header.empty()) {
-      for (auto& c : cells) {
-        for (char& ch : c) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-      }
-      t.header = std::move(cells);
-    } else {
-      t.rows.emplace_back(line_no, std::move(cells));
-    }
-    if (end == text.size()) break;
-  }
-  return t;
-}
-
-std::optional<double> parse_double(const std::string& s) {
-  if (s.empty()) return std::nullopt;
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size()) return std::nullopt;
-  return v;
-}
-
-}  // namespace
-
 format::Result<InterchangeData> parse_interchange_csv(std::string_view text, const std::string& name,
                                                       std::string_view rays_text, const std::string& rays_name,
                                                       std::optional<float> max_distance) {
-  const CsvTable t = read_csv(text);
-  if (t.header.empty()) return bad(name + ": empty file (expected a header line x,y,z,sh0_r,...,sh8_b)");
-  std::map<std::string, std::size_t> col;
-  for (std::size_t i = 0; i < t.header.size(); ++i) col[t.header[i]] = i;
+  // spec/interchange.md, "CSV" and "CSV rules": a required header naming the columns.
+  format::CsvReader reader(text, name);
+  auto header = reader.read_header(format::CsvHeaderRule::kRequired);
+  if (!header) return header.error();
+  const format::CsvHeader& h = **header;
   std::vector<std::size_t> need;
   std::vector<std::string> need_names = {"x", "y", "z"};
   static const char* const kChannels[] = {"r", "g", "b"};
@@ -233,61 +170,61 @@ format::Result<InterchangeData> parse_interchange_csv(std::string_view text, con
     for (const char* ch : kChannels) need_names.push_back("sh" + std::to_string(i) + "_" + ch);
   }
   for (const auto& n : need_names) {
-    const auto it = col.find(n);
-    if (it == col.end()) return bad(name + ": header has no column '" + n + "' (spec/interchange.md)");
-    need.push_back(it->second);
+    const auto c = h.find(n);
+    if (!c) return bad(name + ": header has no column '" + n + "' (spec/interchange.md)");
+    need.push_back(*c);
   }
-  if (t.rows.empty()) return bad(name + ": no probe rows after the header");
-  if (t.rows.size() > kMaxProbes) return bad(name + ": more than 2^24 probes");
   InterchangeData out;
-  for (const auto& [line_no, cells] : t.rows) {
-    const std::string where = name + ":" + std::to_string(line_no);
+  format::CsvRecord rec;
+  while (reader.next(rec)) {
+    if (out.probes.size() == kMaxProbes) return bad(name + ": more than 2^24 probes");
     InterchangeProbe p;
     for (std::size_t k = 0; k < need.size(); ++k) {
-      if (need[k] >= cells.size()) return bad(where + ": missing field '" + need_names[k] + "'");
-      const auto v = parse_double(cells[need[k]]);
-      if (!v || !std::isfinite(*v) || std::fabs(*v) > 3.0e38) {
-        return bad(where + ": '" + need_names[k] + "' is not a finite number: '" + cells[need[k]] + "'");
+      if (need[k] >= rec.cells.size()) return reader.error_at(rec, "missing field '" + need_names[k] + "'");
+      const std::string_view cell = rec.cells[need[k]];
+      const auto f = format::parse_csv_float(cell);
+      if (!f) {
+        return reader.error_at(rec, "'" + need_names[k] + "' is not a finite number: '" + format::csv_excerpt(cell) + "'");
       }
-      const auto f = static_cast<float>(*v);
       if (k < 3) {
-        p.position[static_cast<int>(k)] = f;
+        p.position[static_cast<int>(k)] = *f;
       } else {
-        p.sh.c[(k - 3) / 3][static_cast<int>((k - 3) % 3)] = f;
+        p.sh.c[(k - 3) / 3][static_cast<int>((k - 3) % 3)] = *f;
       }
     }
     out.probes.push_back(std::move(p));
   }
+  if (out.probes.empty()) return bad(name + ": no probe rows after the header");
   if (!rays_text.empty()) {
     if (!max_distance || !(*max_distance > 0.0f) || !std::isfinite(*max_distance)) {
       return bad(rays_name + ": rays need --occlusion-max-distance > 0 (metres)");
     }
     out.occlusion_max_distance = *max_distance;
-    const CsvTable r = read_csv(rays_text);
+    format::CsvReader rays(rays_text, rays_name);
+    auto rays_header = rays.read_header(format::CsvHeaderRule::kRequired);
+    if (!rays_header) return rays_header.error();
     static const char* const kRayCols[] = {"probe", "dx", "dy", "dz", "distance"};
     std::size_t rc[5];
     for (int k = 0; k < 5; ++k) {
-      std::size_t found = r.header.size();
-      for (std::size_t i = 0; i < r.header.size(); ++i) {
-        if (r.header[i] == kRayCols[k]) found = i;
-      }
-      if (found == r.header.size()) {
-        return bad(rays_name + ": header has no column '" + kRayCols[k] + "' (probe,dx,dy,dz,distance)");
-      }
-      rc[k] = found;
+      const auto c = (*rays_header)->find(kRayCols[k]);
+      if (!c) return bad(rays_name + ": header has no column '" + kRayCols[k] + "' (probe,dx,dy,dz,distance)");
+      rc[k] = *c;
     }
-    for (const auto& [line_no, cells] : r.rows) {
-      const std::string where = rays_name + ":" + std::to_string(line_no);
+    while (rays.next(rec)) {
+      const std::string where = rays_name + ":" + std::to_string(rec.line);
       double v[5] = {0, 0, 0, 0, 0};
       for (int k = 0; k < 5; ++k) {
-        if (rc[k] >= cells.size()) return bad(where + ": missing field '" + kRayCols[k] + "'");
-        const std::string& s = cells[rc[k]];
-        if (k == 4 && (s.empty() || s == "inf" || s == "escaped")) {
+        if (rc[k] >= rec.cells.size()) return rays.error_at(rec, std::string("missing field '") + kRayCols[k] + "'");
+        const std::string_view cell = rec.cells[rc[k]];
+        if (k == 4 && (cell.empty() || cell == "inf" || cell == "escaped")) {
           v[k] = HUGE_VAL;
           continue;
         }
-        const auto d = parse_double(s);
-        if (!d) return bad(where + ": '" + kRayCols[k] + "' is not a number: '" + s + "'");
+        const auto d = format::parse_csv_number(cell);
+        if (!d) {
+          return rays.error_at(rec, std::string("'") + kRayCols[k] + "' is not a finite number: '" +
+                                        format::csv_excerpt(cell) + "'");
+        }
         v[k] = *d;
       }
       if (!(v[0] >= 0.0) || v[0] != std::floor(v[0]) || v[0] >= static_cast<double>(out.probes.size())) {
@@ -296,11 +233,11 @@ format::Result<InterchangeData> parse_interchange_csv(std::string_view text, con
       auto u = unit_direction(glm::vec3(static_cast<float>(v[1]), static_cast<float>(v[2]), static_cast<float>(v[3])),
                               where + ": direction");
       if (!u) return u.error();
-      auto h = hit_distance(v[4], out.occlusion_max_distance, where + ": 'distance'");
-      if (!h) return h.error();
+      auto h2 = hit_distance(v[4], out.occlusion_max_distance, where + ": 'distance'");
+      if (!h2) return h2.error();
       auto& p = out.probes[static_cast<std::size_t>(v[0])];
       p.ray_directions.push_back(*u);
-      p.ray_distances.push_back(*h);
+      p.ray_distances.push_back(*h2);
     }
   }
   if (auto r = check_rays(out, name); !r) return r.error();

@@ -1,5 +1,6 @@
 // The points file of `overcast sample --points`: one point per line, x,y,z,nx,ny,nz (metres, any
-// non-zero normal); blank lines and # comments are skipped. Parsing only; cmd_sample.cpp reads
+// non-zero normal), after an optional header; blank lines and # comments are skipped (the CSV
+// rules of spec/interchange.md, format/csv.hpp). Parsing only; cmd_sample.cpp reads
 // the file and samples.
 #pragma once
 
