@@ -7,12 +7,14 @@ set(OVERCAST_TOOLS_DIR ${PROJECT_SOURCE_DIR}/tools/overcast)
 set(CLI_UNIT_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/unit_audit_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/unit_budget_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/unit_cli_common_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/unit_compare_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/unit_memory_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/unit_svg_interchange_test.cpp)
 overcast_add_gtest(NAME cli_tools_tests SOURCES ${CLI_UNIT_SOURCES} LIBS overcast_tools)
 
 set(CLI_E2E_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_arguments_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_audit_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_convert_gltf_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_convert_test.cpp

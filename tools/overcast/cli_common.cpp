@@ -2,8 +2,12 @@
 
 #include <unistd.h>
 
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <iostream>
+#include <system_error>
+#include <utility>
 
 namespace overcast::cli {
 
@@ -42,6 +46,73 @@ void Progress::update(std::string_view phase, double fraction, std::string_view 
 void Progress::finish() {
   if (enabled_ && drawn_) std::cerr << "\r\033[K" << std::flush;
   drawn_ = false;
+}
+
+std::optional<ImageSize> parse_image_size(std::string_view text) {
+  const std::size_t x = text.find_first_of("xX");
+  if (x == std::string_view::npos) return std::nullopt;
+  const auto side = [](std::string_view s) -> std::optional<std::uint32_t> {
+    std::uint32_t v = 0;
+    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (s.empty() || ec != std::errc() || ptr != s.data() + s.size() || v < 1 || v > kMaxImageSide) {
+      return std::nullopt;
+    }
+    return v;
+  };
+  const auto w = side(text.substr(0, x));
+  const auto h = side(text.substr(x + 1));
+  if (!w || !h) return std::nullopt;
+  return ImageSize{*w, *h};
+}
+
+CLI::Option* add_size_option(CLI::App& sub, ImageSize& size) {
+  const std::string dflt = std::to_string(size.width) + "x" + std::to_string(size.height);
+  const CLI::Validator valid(
+      [](std::string& s) -> std::string {
+        if (parse_image_size(s)) return {};
+        return "'" + s + "' is not WxH with 1.." + std::to_string(kMaxImageSide) + " pixels per side";
+      },
+      "WxH");
+  return sub
+      .add_option_function<std::string>(
+          "--size", [&size](const std::string& s) { size = *parse_image_size(s); },
+          "image size WxH in pixels, 1.." + std::to_string(kMaxImageSide) + " per side (default " + dflt + ")")
+      ->check(valid);
+}
+
+CLI::Option* add_json_flag(CLI::App& sub, bool& json, const std::string& what) {
+  return sub.add_flag("--json", json, what);
+}
+
+namespace {
+// A validator accepting a finite number v for which ok(v) holds; `want` names the condition.
+template <class Ok>
+CLI::Validator number_check(Ok ok, std::string want, std::string name) {
+  return CLI::Validator(
+      [ok, want](std::string& s) -> std::string {
+        double v = 0.0;
+        const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+        if (s.empty() || ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v) || !ok(v)) {
+          return "'" + s + "' is not " + want;
+        }
+        return {};
+      },
+      std::move(name));
+}
+}  // namespace
+
+const CLI::Validator kFinite = number_check([](double) { return true; }, "a finite number", "FINITE");
+const CLI::Validator kPositiveFinite = number_check([](double v) { return v > 0.0; }, "a finite number > 0", "POSITIVE");
+const CLI::Validator kNonNegativeFinite =
+    number_check([](double v) { return v >= 0.0; }, "a finite number >= 0", "NONNEGATIVE");
+
+CLI::Option* add_number_list_option(CLI::App& sub, const std::string& name, std::vector<float>& values,
+                                    std::size_t count, const std::string& help) {
+  return sub.add_option(name, values, help)
+      ->delimiter(',')
+      ->expected(static_cast<int>(count))
+      ->check(kFinite)
+      ->type_name("N,N,...");
 }
 
 void register_unavailable(CLI::App& app, CommandContext& ctx, const std::string& name,

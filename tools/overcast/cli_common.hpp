@@ -3,9 +3,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace overcast::cli {
 
@@ -45,6 +48,35 @@ class Progress {
   bool drawn_ = false;
   double last_draw_ = -1.0;
 };
+
+// Option helpers: the rules live in CLI11 (validators, delimiters, counts), so a bad argument is a
+// CLI11 parse error: "<option>: <problem>" on stderr and exit code kExitBadInput, before the
+// subcommand runs.
+
+/// Image sizes (`render --size`, `demo --size`): WxH, each side 1..kMaxImageSide pixels.
+inline constexpr std::uint32_t kMaxImageSide = 8192;
+struct ImageSize {
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+};
+/// "640x360" (or "640X360"): two decimal integers 1..kMaxImageSide, nothing else (no sign, no
+/// spaces, no trailing text).
+std::optional<ImageSize> parse_image_size(std::string_view text);
+/// --size WxH into `size` (which holds the default, shown in the help).
+CLI::Option* add_size_option(CLI::App& sub, ImageSize& size);
+
+/// --json: print the command's report as JSON on stdout. `what` says what the JSON holds.
+CLI::Option* add_json_flag(CLI::App& sub, bool& json, const std::string& what = "print the report as JSON");
+
+/// A comma list of exactly `count` finite numbers ("ex,ey,ez,..."), into `values`.
+CLI::Option* add_number_list_option(CLI::App& sub, const std::string& name, std::vector<float>& values,
+                                    std::size_t count, const std::string& help);
+
+/// Number checks that, unlike CLI::PositiveNumber and CLI::NonNegativeNumber, refuse "inf" and
+/// "nan" and say what they want: finite; finite and > 0; finite and >= 0.
+extern const CLI::Validator kFinite;
+extern const CLI::Validator kPositiveFinite;
+extern const CLI::Validator kNonNegativeFinite;
 
 // Each subcommand registers itself on the app. Declared here, defined in cmd_<name>.cpp.
 void register_bake(CLI::App& app, CommandContext& ctx);

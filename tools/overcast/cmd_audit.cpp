@@ -65,10 +65,6 @@ int run_audit(const AuditArgs& args) {
     print_error(cmd, budget.error().message);
     return kExitBadInput;
   }
-  if (args.radius && !(*args.radius >= 0.0f && *args.radius < 1e7f)) {
-    print_error(cmd, "--radius must be a distance >= 0 in metres");
-    return kExitBadInput;
-  }
   std::vector<glm::vec3> path;
   if (!args.camera_path.empty()) {
     bool ok = false;
@@ -263,14 +259,16 @@ void register_audit(CLI::App& app, CommandContext& ctx) {
                   "Budget: a byte count (48MiB), a budget JSON file, or ps4[:key=size,...] (spec/budgets.md)")
       ->required();
   sub->add_option("--camera-path", args->camera_path, "CSV of camera positions x,y,z (metres), one per frame");
-  sub->add_option("--radius", args->radius, "Streaming radius in metres (default with a camera path: 2 cells)");
+  sub->add_option("--radius", args->radius, "Streaming radius in metres (default with a camera path: 2 cells)")
+      ->check(kNonNegativeFinite)
+      ->check(CLI::Range(0.0f, 1e7f));
   sub->add_option("--svg", args->svg, "Write a bar chart and resident-bytes plot to this SVG file");
   sub->add_option("--cells", args->cells_shown, "Streaming cells listed in the table (default 10)");
   sub->add_option("--atlas-blocks", args->atlas_blocks,
                   "Volumetric atlas capacity the engine opens the world with (objects; counted as 'atlas')")
       ->capture_default_str()
       ->check(CLI::Range(1u, 1u << 20));
-  sub->add_flag("--json", args->json, "Print a JSON report instead of the table");
+  add_json_flag(*sub, args->json, "Print a JSON report instead of the table");
   sub->callback([args, &ctx] { ctx.exit_code = run_audit(*args); });
 }
 

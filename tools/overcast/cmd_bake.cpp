@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -27,7 +27,7 @@ struct BakeArgs {
   std::string output;
   std::string sky = "cie-overcast:1";
   float spacing = 1.0f;
-  std::string bounds;
+  std::vector<float> bounds;  // empty, or 6 finite numbers (CLI11 checks the count)
   std::string probes;
   unsigned rays = 256;
   unsigned probe_rays_max = 0;
@@ -43,24 +43,6 @@ struct BakeArgs {
   std::string max_memory;  // empty: the default cap
   bool json = false;
 };
-
-bool parse_bounds(const std::string& text, glm::vec3& lo, glm::vec3& hi) {
-  std::stringstream ss(text);
-  std::string item;
-  float v[6];
-  int n = 0;
-  while (std::getline(ss, item, ',')) {
-    if (n >= 6) return false;
-    char* end = nullptr;
-    v[n] = std::strtof(item.c_str(), &end);
-    if (end == item.c_str() || *end != '\0' || !std::isfinite(v[n])) return false;
-    ++n;
-  }
-  if (n != 6) return false;
-  lo = glm::vec3(v[0], v[1], v[2]);
-  hi = glm::vec3(v[3], v[4], v[5]);
-  return lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z;
-}
 
 std::string rate(double rays_per_second) {
   char buf[32];
@@ -138,9 +120,9 @@ int run_bake(const BakeArgs& a) {
   baker::BakeSettings s;
   s.spacing = a.spacing;
   if (!a.bounds.empty()) {
-    glm::vec3 lo, hi;
-    if (!parse_bounds(a.bounds, lo, hi)) {
-      print_error("bake", "--bounds '" + a.bounds + "': expected x0,y0,z0,x1,y1,z1 with min <= max");
+    const glm::vec3 lo(a.bounds[0], a.bounds[1], a.bounds[2]), hi(a.bounds[3], a.bounds[4], a.bounds[5]);
+    if (!(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z)) {
+      print_error("bake", "--bounds: expected x0,y0,z0,x1,y1,z1 with min <= max");
       return kExitBadInput;
     }
     s.bounds = std::make_pair(lo, hi);
@@ -281,7 +263,8 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--sky", a->sky, "uniform:R,G,B | cie-overcast:LZ | FILE.exr (lat-long, row 0 = +Y)")
       ->capture_default_str();
   sub->add_option("--spacing", a->spacing, "metres between grid probes")->capture_default_str()->check(CLI::PositiveNumber);
-  sub->add_option("--bounds", a->bounds, "grid bounds x0,y0,z0,x1,y1,z1 (default: scene bounds + one spacing)");
+  add_number_list_option(*sub, "--bounds", a->bounds, 6,
+                         "grid bounds x0,y0,z0,x1,y1,z1 (default: scene bounds + one spacing)");
   sub->add_option("--probes", a->probes, "explicit probe positions (.json or .csv) instead of a grid");
   sub->add_option("--rays", a->rays, "rays per probe and per vertex")->capture_default_str()->check(CLI::Range(1u, 1u << 20));
   sub->add_option("--probe-rays-max", a->probe_rays_max,
@@ -313,7 +296,7 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
                   "refuse the bake (exit 3, nothing traced or written) when its estimated peak memory is over this: "
                   "bytes, or with a unit (512M, 8G, 2GiB, 1.5GB; K/M/G/T are binary); 0: no limit "
                   "(default: 50% of physical memory, or of the cgroup limit when lower)");
-  sub->add_flag("--json", a->json,
+  add_json_flag(*sub, a->json,
                 "print a JSON summary (probes, invalid_probes, vertices, meshes, meshes_lit_by_probes, rays_traced, seconds, "
                 "rays_per_second, estimate, warnings, phases)");
   sub->footer(

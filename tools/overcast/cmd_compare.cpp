@@ -28,18 +28,7 @@ struct CompareArgs {
 };
 
 int run_compare(const CompareArgs& a) {
-  if (a.block < 1 || a.block > 4096) {
-    print_error(kCommand, "--block must be 1..4096");
-    return kExitBadInput;
-  }
-  if (!(a.tolerance > 0.0)) {
-    print_error(kCommand, "--tolerance must be > 0");
-    return kExitBadInput;
-  }
-  if (!(a.lit >= 0.0)) {
-    print_error(kCommand, "--lit must be >= 0");
-    return kExitBadInput;
-  }
+  // CLI11 has checked --block, --tolerance and --lit (register_compare below).
   auto ours = render::read_exr(a.ours);
   if (!ours) {
     print_error(kCommand, a.ours + ": " + ours.error().message);
@@ -104,12 +93,15 @@ void register_compare(CLI::App& app, CommandContext& ctx) {
   CLI::App* sub = app.add_subcommand("compare", "Compare a rendered EXR with its path-traced reference");
   sub->add_option("ours", args->ours, "the rendered view (EXR)")->required();
   sub->add_option("reference", args->reference, "the reference of the same camera (EXR)")->required();
-  sub->add_option("--block", args->block, "block side in pixels for the block-mean error (default 8)");
+  sub->add_option("--block", args->block, "block side in pixels for the block-mean error (default 8)")
+      ->check(CLI::Range(1u, 4096u));
   sub->add_option("--lit", args->lit,
-                  "radiance of lit surfaces for the leak figure (default: the reference's mean)");
+                  "radiance of lit surfaces for the leak figure (default: the reference's mean)")
+      ->check(kNonNegativeFinite);
   sub->add_option("--tolerance", args->tolerance,
-                  "per-pixel relative tolerance counted in pixels_over_tolerance (default 1e-3)");
-  sub->add_flag("--json", args->json, "print the figures as JSON");
+                  "per-pixel relative tolerance counted in pixels_over_tolerance (default 1e-3)")
+      ->check(kPositiveFinite);
+  add_json_flag(*sub, args->json, "print the figures as JSON");
   sub->callback([&ctx, args] { ctx.exit_code = run_compare(*args); });
 }
 

@@ -87,10 +87,6 @@ int run_convert(const ConvertArgs& args) {
       return kExitBadInput;
     }
   }
-  if (!(args.cell_size > 0.0f) || !std::isfinite(args.cell_size)) {
-    print_error(cmd, "--cell-size must be a number of metres > 0");
-    return kExitBadInput;
-  }
   std::error_code ec;
   const auto bytes_before = std::filesystem::file_size(args.input, ec);
   if (ec) {
@@ -248,12 +244,14 @@ void register_convert(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--format-version", args->format_version, "Container version to write, MAJOR.MINOR (default: newest)");
   sub->add_option("--probes", args->probes, "glTF input: the .ovc whose probes give the vertex lighting its chroma");
   sub->add_option("--rays", args->rays, "CSV input: ray file probe,dx,dy,dz,distance for the occlusion fit");
-  sub->add_option("--occlusion-max-distance", args->occlusion_max_distance, "CSV rays: escaped-ray distance, metres");
-  sub->add_option("--cell-size", args->cell_size, "Streaming cell size for probe data, metres (default 16)");
+  sub->add_option("--occlusion-max-distance", args->occlusion_max_distance, "CSV rays: escaped-ray distance, metres")
+      ->check(kPositiveFinite);
+  sub->add_option("--cell-size", args->cell_size, "Streaming cell size for probe data, metres (default 16)")
+      ->check(kPositiveFinite);
   sub->add_flag("--keep-authoring", args->keep_authoring, "Also store the float input as authoring sections");
   sub->add_flag("--dering", args->dering, "Dering input SH before encoding (codec::sh3_dering)");
   sub->add_flag("--compress", args->compress, "zstd-compress the record sections");
-  sub->add_flag("--json", args->json, "Print a JSON report");
+  add_json_flag(*sub, args->json, "Print a JSON report");
   sub->callback([args, &ctx] { ctx.exit_code = run_convert(*args); });
 }
 

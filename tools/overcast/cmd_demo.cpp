@@ -29,7 +29,7 @@ namespace {
 struct DemoArgs {
   std::string out = "demo-out";
   std::string backend = "auto";
-  std::string size = "480x270";
+  ImageSize size{480, 270};
   bool no_render = false;
   bool json = false;
 };
@@ -45,16 +45,8 @@ struct Leak {
 };
 
 int run_demo(const DemoArgs& a) {
-  std::uint32_t width = 0, height = 0;
-  if (std::sscanf(a.size.c_str(), "%ux%u", &width, &height) != 2 || width < 1 || height < 1 || width > 4096 ||
-      height > 4096) {
-    print_error(kCmd, "--size '" + a.size + "' must be WxH with 1..4096 pixels per side");
-    return kExitBadInput;
-  }
-  if (a.backend != "auto" && a.backend != "vulkan" && a.backend != "cpu") {
-    print_error(kCmd, "--backend must be auto, vulkan or cpu");
-    return kExitBadInput;
-  }
+  // CLI11 has checked --size and --backend (register_demo below).
+  const std::uint32_t width = a.size.width, height = a.size.height;
   std::error_code ec;
   std::filesystem::create_directories(a.out, ec);
   if (ec) {
@@ -243,10 +235,11 @@ void register_demo(CLI::App& app, CommandContext& ctx) {
   auto args = std::make_shared<DemoArgs>();
   CLI::App* sub = app.add_subcommand("demo", "Bake, audit and render the built-in scene");
   sub->add_option("--out", args->out, "Output folder (default demo-out)");
-  sub->add_option("--backend", args->backend, "auto (Vulkan, else CPU), vulkan or cpu");
-  sub->add_option("--size", args->size, "Image size WxH (default 480x270)");
+  sub->add_option("--backend", args->backend, "auto (Vulkan, else CPU), vulkan or cpu")
+      ->check(CLI::IsMember({"auto", "vulkan", "cpu"}));
+  add_size_option(*sub, args->size);
   sub->add_flag("--no-render", args->no_render, "Skip rendering (bake, audit and leak check only)");
-  sub->add_flag("--json", args->json, "Print the summary as JSON");
+  add_json_flag(*sub, args->json, "Print the summary as JSON");
   sub->callback([args, &ctx] { ctx.exit_code = run_demo(*args); });
 }
 

@@ -209,7 +209,7 @@ void register_export(CLI::App& app, CommandContext& ctx) {
   sub->add_option("file", args->file, "The .ovc bake")->required();
   sub->add_option("--scene", args->scene, "The glTF scene the bake was made from")->required();
   sub->add_option("-o,--output", args->output, "OUT.glb, written atomically")->required();
-  sub->add_flag("--json", args->json, "Print a JSON report");
+  add_json_flag(*sub, args->json, "Print a JSON report");
   sub->callback([args, &ctx] { ctx.exit_code = run_export(*args); });
 }
 

@@ -80,7 +80,7 @@ void register_inspect(CLI::App& app, CommandContext& ctx) {
   auto args = std::make_shared<InspectArgs>();
   CLI::App* sub = app.add_subcommand("inspect", "Show a container's version and sections");
   sub->add_option("file", args->file, "the .ovc file")->required();
-  sub->add_flag("--json", args->json, "print JSON (keys: version, sections[], total_bytes)");
+  add_json_flag(*sub, args->json, "print JSON (keys: version, sections[], total_bytes)");
   sub->callback([&ctx, args] { ctx.exit_code = run_inspect(*args); });
 }
 

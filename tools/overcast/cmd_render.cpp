@@ -7,7 +7,6 @@
 // a stream for the instance. `--backend pathtrace` renders the same view as the reference: the
 // baker's Embree path tracer under the bake's sky (baker/reference.hpp), for `overcast compare`.
 // Exit 0 ok, 1 no Vulkan device / output not written, 2 bad input.
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -40,7 +39,9 @@ namespace {
 constexpr const char* kCommand = "render";
 
 struct RenderArgs {
-  std::string file, scene, output, camera, size = "640x360", backend = "vulkan", features = "all", sun, sky;
+  std::string file, scene, output, backend = "vulkan", features = "all", sky;
+  ImageSize size{640, 360};
+  std::vector<float> camera, sun;  // empty, or 10 and 4 finite numbers (CLI11 checks the count)
   std::string probe_lighting = "pixel";
   int device = -1;
   std::uint32_t paths = 256, bounces = 4;
@@ -49,32 +50,6 @@ struct RenderArgs {
   bool json = false;
   bool no_host_import = false;
 };
-
-bool parse_floats(const std::string& text, std::size_t count, std::vector<float>& out) {
-  out.clear();
-  std::size_t pos = 0;
-  while (pos <= text.size()) {
-    const std::size_t comma = text.find(',', pos);
-    const std::string tok = text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-    float v = 0.0f;
-    auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-    if (tok.empty() || ec != std::errc() || ptr != tok.data() + tok.size() || !std::isfinite(v)) return false;
-    out.push_back(v);
-    if (comma == std::string::npos) break;
-    pos = comma + 1;
-  }
-  return out.size() == count;
-}
-
-bool parse_size(const std::string& text, std::uint32_t& w, std::uint32_t& h) {
-  const std::size_t x = text.find_first_of("xX");
-  if (x == std::string::npos) return false;
-  const std::string a = text.substr(0, x), b = text.substr(x + 1);
-  auto [p1, e1] = std::from_chars(a.data(), a.data() + a.size(), w);
-  auto [p2, e2] = std::from_chars(b.data(), b.data() + b.size(), h);
-  return !a.empty() && !b.empty() && e1 == std::errc() && e2 == std::errc() && p1 == a.data() + a.size() &&
-         p2 == b.data() + b.size() && w >= 1 && h >= 1 && w <= 8192 && h <= 8192;
-}
 
 int fail(int code, const std::string& message) {
   print_error(kCommand, message);
@@ -136,25 +111,19 @@ int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker
 
 int run_render(const RenderArgs& a) {
   // Arguments first: nothing is read before they are known to be good.
+  // CLI11 has checked --size, --backend, --probe-lighting, --paths, --bounces, --exposure and the
+  // counts of --camera and --sun (register_render below).
   render::RenderRequest req;
-  if (!parse_size(a.size, req.width, req.height))
-    return fail(kExitBadInput, "--size '" + a.size + "' must be WxH with 1..8192 pixels per side");
+  req.width = a.size.width;
+  req.height = a.size.height;
   auto features = render::Features::parse(a.features);
   if (!features) return fail(kExitBadInput, "--features: " + features.error().message);
   req.features = *features;
   const bool pathtrace = a.backend == "pathtrace";
-  if (a.backend != "vulkan" && a.backend != "cpu" && !pathtrace)
-    return fail(kExitBadInput, "--backend must be vulkan, cpu or pathtrace");
-  if (a.probe_lighting != "pixel" && a.probe_lighting != "atlas")
-    return fail(kExitBadInput, "--probe-lighting must be pixel or atlas");
   if (pathtrace && !a.sun.empty()) return fail(kExitBadInput, "--sun is not supported with --backend pathtrace");
-  if (pathtrace && (a.paths < 1 || a.paths > 65536)) return fail(kExitBadInput, "--paths must be 1..65536");
-  if (pathtrace && a.bounces > 64) return fail(kExitBadInput, "--bounces must be 0..64");
-  if (!(a.exposure > 0.0f) || !std::isfinite(a.exposure)) return fail(kExitBadInput, "--exposure must be > 0");
-  std::vector<float> cam, sun;
-  if (!a.camera.empty() && !parse_floats(a.camera, 10, cam))
-    return fail(kExitBadInput, "--camera must be ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees (10 numbers)");
-  if (!a.sun.empty() && (!parse_floats(a.sun, 4, sun) || !(glm::length(glm::vec3(sun[0], sun[1], sun[2])) > 0.0f)))
+  const std::vector<float>& cam = a.camera;
+  const std::vector<float>& sun = a.sun;
+  if (!sun.empty() && !(glm::length(glm::vec3(sun[0], sun[1], sun[2])) > 0.0f))
     return fail(kExitBadInput, "--sun must be dx,dy,dz,irradiance (direction towards the sun, non-zero)");
   const std::string ext = a.output.size() >= 4 ? a.output.substr(a.output.size() - 4) : "";
   if (ext != ".exr" && ext != ".png" && ext != ".EXR" && ext != ".PNG")
@@ -281,24 +250,29 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   sub->add_option("file", args->file, "the .ovc bake")->required();
   sub->add_option("--scene", args->scene, "the glTF scene the bake was made from")->required();
   sub->add_option("-o,--output", args->output, "OUT.exr (linear HDR) or OUT.png (tonemapped sRGB)")->required();
-  sub->add_option("--camera", args->camera, "ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees (default: frames the scene)");
-  sub->add_option("--size", args->size, "WxH in pixels (default 640x360)");
+  add_number_list_option(*sub, "--camera", args->camera, 10,
+                         "ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees (default: frames the scene)");
+  add_size_option(*sub, args->size);
   sub->add_option("--backend", args->backend,
-                  "vulkan (default), cpu (the CPU backend) or pathtrace (the path-traced reference view)");
+                  "vulkan (default), cpu (the CPU backend) or pathtrace (the path-traced reference view)")
+      ->check(CLI::IsMember({"vulkan", "cpu", "pathtrace"}));
   sub->add_option("--probe-lighting", args->probe_lighting,
                   "pixel (default: every pixel lit by the probes around it, as static level geometry) or atlas "
-                  "(one 2x2x2 atlas block over each mesh's bounds in its glTF node's frame, the dynamic-object scheme)");
-  sub->add_option("--paths", args->paths, "pathtrace: paths per pixel (default 256)");
-  sub->add_option("--bounces", args->bounces, "pathtrace: bounces after the visible surface (default 4)");
+                  "(one 2x2x2 atlas block over each mesh's bounds in its glTF node's frame, the dynamic-object scheme)")
+      ->check(CLI::IsMember({"pixel", "atlas"}));
+  sub->add_option("--paths", args->paths, "pathtrace: paths per pixel (default 256)")->check(CLI::Range(1u, 65536u));
+  sub->add_option("--bounces", args->bounces, "pathtrace: bounces after the visible surface (default 4)")
+      ->check(CLI::Range(0u, 64u));
   sub->add_option("--seed", args->seed, "pathtrace: random seed (default 1)");
   sub->add_option("--sky", args->sky, "pathtrace: sky spec (default: the sky the bake recorded)");
   sub->add_option("--features", args->features,
                   "all, none, or a list like -masking,-cone (masking, dominant, dering, occlusion, hybrid, cone, "
                   "cone_dominant, cone_direct)");
   sub->add_option("--device", args->device, "Vulkan device index (default: $OVERCAST_VULKAN_DEVICE, else the best)");
-  sub->add_option("--sun", args->sun, "dx,dy,dz,irradiance: a directional light shadowed by the narrow cone");
-  sub->add_option("--exposure", args->exposure, "PNG exposure scale (default 1)");
-  sub->add_flag("--json", args->json, "print what was rendered as JSON");
+  add_number_list_option(*sub, "--sun", args->sun, 4,
+                         "dx,dy,dz,irradiance: a directional light shadowed by the narrow cone");
+  sub->add_option("--exposure", args->exposure, "PNG exposure scale (default 1)")->check(kPositiveFinite);
+  add_json_flag(*sub, args->json, "print what was rendered as JSON");
   sub->add_flag("--no-host-import", args->no_host_import,
                 "copy through staging buffers instead of importing mapped memory (VK_EXT_external_memory_host)");
   sub->callback([&ctx, args] { ctx.exit_code = run_render(*args); });

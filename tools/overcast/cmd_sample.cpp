@@ -122,7 +122,7 @@ void register_sample(CLI::App& app, CommandContext& ctx) {
                   "geometry) or point (at the point itself, as for a dynamic object)")
       ->capture_default_str()
       ->check(CLI::IsMember({"surface", "point"}));
-  sub->add_flag("--json", args->json, "print a JSON array of [r,g,b]");
+  add_json_flag(*sub, args->json, "print a JSON array of [r,g,b]");
   sub->callback([&ctx, args] { ctx.exit_code = run_sample(*args); });
 }
 

@@ -47,7 +47,7 @@ void register_validate(CLI::App& app, CommandContext& ctx) {
   auto args = std::make_shared<ValidateArgs>();
   CLI::App* sub = app.add_subcommand("validate", "Check a container completely (exit 0 valid, 2 invalid)");
   sub->add_option("file", args->file, "the .ovc file")->required();
-  sub->add_flag("--json", args->json, "print JSON (keys: file, valid, diagnostics[])");
+  add_json_flag(*sub, args->json, "print JSON (keys: file, valid, diagnostics[])");
   sub->callback([&ctx, args] { ctx.exit_code = run_validate(*args); });
 }
 
