@@ -8,10 +8,4 @@ overcast_add_gtest(NAME baker_bake_tests
   SOURCES bake_test.cpp estimate_test.cpp
   LIBS overcast::baker overcast::format OpenEXR::OpenEXR)
 target_include_directories(baker_bake_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-# End-to-end runs of the `overcast bake` command.
-overcast_add_gtest(NAME baker_cli_tests
-  SOURCES bake_cli_test.cpp
-  LIBS overcast::baker overcast::format nlohmann_json::nlohmann_json)
-target_include_directories(baker_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(baker_cli_tests PRIVATE OVERCAST_CLI="$<TARGET_FILE:overcast>")
-add_dependencies(baker_cli_tests overcast)
+# End-to-end runs of the `overcast bake` command: tests/cli/e2e_bake_test.cpp.

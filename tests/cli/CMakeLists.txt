@@ -13,19 +13,32 @@ set(CLI_UNIT_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/unit_svg_interchange_test.cpp)
 overcast_add_gtest(NAME cli_tools_tests SOURCES ${CLI_UNIT_SOURCES} LIBS overcast_tools)
 
+# The one way these tests run the tool (run_overcast, Child) and their fixtures: e2e_support.
+add_library(overcast_cli_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/e2e_support.cpp)
+target_include_directories(overcast_cli_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(overcast_cli_test_support
+  PUBLIC overcast::codec overcast::format nlohmann_json::nlohmann_json GTest::gtest
+  PRIVATE overcast_test_warnings)
+target_compile_definitions(overcast_cli_test_support PRIVATE OVERCAST_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(overcast_cli_test_support overcast)
+
 set(CLI_E2E_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_arguments_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_audit_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_bake_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_convert_gltf_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_convert_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_crash_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_demo_export_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_hostile_input_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_mesh_lighting_test.cpp)
-overcast_add_gtest(NAME cli_e2e_tests SOURCES ${CLI_E2E_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/e2e_support.cpp
-  LIBS overcast::codec overcast::format overcast::runtime nlohmann_json::nlohmann_json)
-target_include_directories(cli_e2e_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${OVERCAST_TOOLS_DIR})
-add_dependencies(cli_e2e_tests overcast)
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_inspect_validate_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_mesh_lighting_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_sample_test.cpp)
+overcast_add_gtest(NAME cli_e2e_tests SOURCES ${CLI_E2E_SOURCES}
+  LIBS overcast_cli_test_support overcast::codec overcast::format overcast::runtime overcast::baker
+       nlohmann_json::nlohmann_json)
+# e2e_bake_test.cpp builds its scenes with the baker tests' scene builders.
+target_include_directories(cli_e2e_tests PRIVATE ${OVERCAST_TOOLS_DIR} ${PROJECT_SOURCE_DIR}/tests/baker)
 # A full disk for the atomic writer without root or a small file system: an LD_PRELOAD shim
 # whose write()/fsync() on temporary files fail (e2e_crash_test.cpp).
 add_library(overcast_full_disk_preload MODULE ${CMAKE_CURRENT_SOURCE_DIR}/full_disk_preload.cpp)
@@ -34,12 +47,10 @@ target_compile_definitions(cli_e2e_tests PRIVATE
   OVERCAST_FULL_DISK_PRELOAD="$<TARGET_FILE:overcast_full_disk_preload>")
 add_dependencies(cli_e2e_tests overcast_full_disk_preload)
 # The crash-consistency test with many more kills (e2e_crash_test.cpp), label "long".
-overcast_add_gtest(NAME cli_crash_long_tests
-  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/e2e_crash_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/e2e_support.cpp
-  LIBS overcast::codec overcast::format nlohmann_json::nlohmann_json LABELS long)
-target_include_directories(cli_crash_long_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${OVERCAST_TOOLS_DIR})
+overcast_add_gtest(NAME cli_crash_long_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/e2e_crash_test.cpp
+  LIBS overcast_cli_test_support LABELS long)
+target_include_directories(cli_crash_long_tests PRIVATE ${OVERCAST_TOOLS_DIR})
 target_compile_definitions(cli_crash_long_tests PRIVATE OVERCAST_CRASH_LONG=1)
-add_dependencies(cli_crash_long_tests overcast)
 
 # export: the written .glb must pass the Khronos glTF-Validator (npm package gltf-validator).
 # The script exits 77 (skip) when the validator is not installed.

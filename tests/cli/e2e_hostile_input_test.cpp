@@ -3,10 +3,6 @@
 // frame header both claim a huge decoded size. Every command must exit 2 with a message naming
 // the file and the problem, never crash, and keep its peak memory far below the claimed size.
 #include <gtest/gtest.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstring>
@@ -18,49 +14,6 @@ namespace overcast::clitest {
 namespace {
 
 std::string nested_arrays(std::size_t depth) { return std::string(depth, '[') + std::string(depth, ']'); }
-
-struct Measured {
-  int exit_code = -1;
-  std::string out, err;
-  long max_rss_kib = 0;  ///< the command's peak resident set (getrusage of the child)
-};
-
-// Runs the binary directly (no shell in between, so the rusage is the command's own).
-Measured run_measured(const std::vector<std::string>& args) {
-  const std::string binary = std::string(OVERCAST_BINARY_DIR) + "/bin/overcast";
-  const std::string base = ::testing::TempDir() + "overcast_measured_" + std::to_string(::getpid());
-  const std::string out_path = base + ".out", err_path = base + ".err";
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(binary.c_str()));
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  Measured m;
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int out = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (out < 0 || err < 0 || ::dup2(out, 1) < 0 || ::dup2(err, 2) < 0) ::_exit(126);
-    ::execv(binary.c_str(), argv.data());
-    ::_exit(127);
-  }
-  if (pid < 0) {
-    ADD_FAILURE() << "fork failed";
-    return m;
-  }
-  int status = 0;
-  struct rusage ru {};
-  if (::wait4(pid, &status, 0, &ru) != pid) {
-    ADD_FAILURE() << "wait4 failed";
-    return m;
-  }
-  m.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-  m.max_rss_kib = ru.ru_maxrss;
-  m.out = read_text(out_path);
-  m.err = read_text(err_path);
-  std::remove(out_path.c_str());
-  std::remove(err_path.c_str());
-  return m;
-}
 
 TEST(CliHostileE2E, DeeplyNestedBudgetAndInterchangeJsonExitTwo) {
   const auto dir = scratch_dir("hostile_json");
@@ -183,7 +136,7 @@ TEST(CliHostileE2E, ZstdSectionsClaimingHugeSizesExitTwoWithBoundedMemory) {
         {"convert", path, "-o", dir + "out.ovc"},
     };
     for (const auto& args : commands) {
-      const Measured m = run_measured(args);
+      const RunResult m = run_overcast_argv(args);  // no shell: the rusage is the command's own
       const std::string what = args[0] + " " + f.name;
       const std::string said = m.out + m.err;  // validate reports on stdout, the others on stderr
       EXPECT_EQ(m.exit_code, 2) << what << "\n" << said;

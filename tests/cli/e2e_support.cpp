@@ -39,19 +39,64 @@ nlohmann::json RunResult::json() const {
   return j;
 }
 
-RunResult run_overcast(const std::string& args) {
+std::string overcast_binary() { return std::string(OVERCAST_BINARY_DIR) + "/bin/overcast"; }
+
+namespace {
+
+// Runs argv[0] with argv (no shell unless argv is one), stdin from /dev/null, stdout and stderr
+// into files read back; the exit code (128 + signal when killed) and the child's peak RSS.
+RunResult run_process(const std::vector<std::string>& argv_s) {
   static int counter = 0;
-  const std::string base = ::testing::TempDir() + "overcast_run_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
-  const std::string cmd = std::string(OVERCAST_BINARY_DIR) + "/bin/overcast " + args + " > " + quote(base + ".out") +
-                          " 2> " + quote(base + ".err") + " < /dev/null";
-  const int status = std::system(cmd.c_str());
+  const std::string base =
+      ::testing::TempDir() + "overcast_run_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  const std::string out = base + ".out", err = base + ".err";
   RunResult r;
+  std::vector<char*> argv;
+  std::vector<std::string> copy = argv_s;
+  for (auto& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const int in_fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  const int out_fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int err_fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (in_fd < 0 || out_fd < 0 || err_fd < 0) {
+    ADD_FAILURE() << "cannot open the output files " << base << ".*";
+    return r;
+  }
+  const pid_t pid = ::fork();
+  if (pid == 0) {  // only async-signal-safe calls until exec
+    if (::dup2(in_fd, 0) < 0 || ::dup2(out_fd, 1) < 0 || ::dup2(err_fd, 2) < 0) ::_exit(126);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  ::close(in_fd);
+  ::close(out_fd);
+  ::close(err_fd);
+  int status = 0;
+  struct rusage ru {};
+  if (pid < 0 || ::wait4(pid, &status, 0, &ru) != pid) {
+    ADD_FAILURE() << "cannot run " << argv_s.front();
+    return r;
+  }
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-  r.out = read_text(base + ".out");
-  r.err = read_text(base + ".err");
-  std::remove((base + ".out").c_str());
-  std::remove((base + ".err").c_str());
+  r.max_rss_kib = ru.ru_maxrss;
+  r.out = read_text(out);
+  r.err = read_text(err);
+  std::remove(out.c_str());
+  std::remove(err.c_str());
   return r;
+}
+
+}  // namespace
+
+RunResult run_overcast(const std::string& args) {
+  // The shell splits and unquotes `args`, then exec replaces it: the rusage is the tool's own.
+  return run_process({"/bin/sh", "-c", "exec " + quote(overcast_binary()) + " " + args});
+}
+
+RunResult run_overcast_argv(const std::vector<std::string>& args) {
+  std::vector<std::string> argv{overcast_binary()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return run_process(argv);
 }
 
 std::string scratch_dir(const std::string& name) {

@@ -12,15 +12,23 @@
 
 namespace overcast::clitest {
 
+/// What a run of the tool left: its exit code, stdout, stderr, peak memory.
 struct RunResult {
-  int exit_code = -1;
+  int exit_code = -1;  ///< the exit status; 128 + the signal when it was killed
   std::string out;
   std::string err;
+  long max_rss_kib = 0;  ///< the command's peak resident set (wait4's rusage, KiB)
   nlohmann::json json() const;  ///< stdout parsed; a test failure (and null) when it is not JSON
 };
 
-/// Runs OVERCAST_BINARY_DIR/bin/overcast with `args` (a shell-quoted argument string).
+/// OVERCAST_BINARY_DIR/bin/overcast, the binary under test.
+std::string overcast_binary();
+
+/// The one way the tests run the tool to completion: stdin /dev/null, stdout and stderr
+/// captured apart. `args` is a shell-quoted argument string (see quote()).
 RunResult run_overcast(const std::string& args);
+/// The same with the arguments as they are (no shell).
+RunResult run_overcast_argv(const std::vector<std::string>& args);
 
 /// A fresh, empty folder for one test (under the test temp dir, unique per process), ending in '/'.
 std::string scratch_dir(const std::string& name);

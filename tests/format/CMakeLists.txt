@@ -11,9 +11,7 @@ target_include_directories(format_atomic_write_test PRIVATE ${PROJECT_SOURCE_DIR
 overcast_add_gtest(NAME format_json_depth_test SOURCES json_depth_test.cpp LIBS overcast::format)
 overcast_add_gtest(NAME format_golden_test SOURCES golden_test.cpp
   LIBS overcast::format PkgConfig::XXHASH)
-overcast_add_gtest(NAME format_cli_test SOURCES cli_inspect_validate_test.cpp
-  LIBS nlohmann_json::nlohmann_json)
-add_dependencies(format_cli_test overcast)
+# `overcast inspect` and `overcast validate` end to end: tests/cli/e2e_inspect_validate_test.cpp.
 
 add_executable(format_golden_gen EXCLUDE_FROM_ALL golden_gen.cpp)
 target_link_libraries(format_golden_gen PRIVATE overcast::format PkgConfig::XXHASH overcast_test_warnings)

@@ -6,10 +6,7 @@ overcast_add_gtest(NAME runtime_index_tests SOURCES probe_index_test.cpp LIBS ov
 overcast_add_gtest(NAME runtime_atlas_tests SOURCES atlas_test.cpp LIBS overcast::runtime)
 overcast_add_gtest(NAME runtime_shading_tests SOURCES shading_test.cpp LIBS overcast::runtime)
 overcast_add_gtest(NAME runtime_world_tests SOURCES world_test.cpp LIBS overcast::runtime)
-# `overcast sample` end to end (runs the built binary).
-overcast_add_gtest(NAME runtime_sample_cli_tests SOURCES sample_cli_test.cpp
-  LIBS overcast::format overcast::codec nlohmann_json::nlohmann_json)
-add_dependencies(runtime_sample_cli_tests overcast)
+# `overcast sample` end to end: tests/cli/e2e_sample_test.cpp.
 # Occlusion on a box baked by overcast::baker.
 overcast_add_gtest(NAME runtime_baked_tests SOURCES baked_box_test.cpp LIBS overcast::runtime overcast::baker)
 # Soak of the streaming pool: 20 000 adversarial moves in the default suite and under TSan,

@@ -19,5 +19,6 @@ foreach(spv IN LISTS spirv_modules)
   set_tests_properties(vulkan.spirv_val.${stage} PROPERTIES LABELS unit)
 endforeach()
 
-# render_command_test runs the overcast binary (bake + render).
+# render_command_test runs the overcast binary (bake + render) with the CLI tests' runner.
+target_link_libraries(vulkan_tests PRIVATE overcast_cli_test_support)
 add_dependencies(vulkan_tests overcast)

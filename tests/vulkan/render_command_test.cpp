@@ -3,15 +3,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <sys/wait.h>
-
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include "e2e_support.hpp"
 #include "overcast/render/image_io.hpp"
 #include "overcast/vulkan/vulkan_backend.hpp"
 #include "test_scenes.hpp"
@@ -88,19 +86,13 @@ void write_gltf(const std::string& path, const std::vector<Mesh>& meshes) {
 
 struct CommandRun {
   int code = -1;
-  std::string output;
+  std::string output;  ///< stdout, then stderr
 };
 
+// The tool run by the CLI tests' one runner (tests/cli/e2e_support.hpp).
 CommandRun run(const std::string& args) {
-  const std::string cmd = std::string(OVERCAST_BINARY_DIR) + "/bin/overcast " + args + " 2>&1";
-  CommandRun r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 512> chunk{};
-  while (std::fgets(chunk.data(), chunk.size(), p) != nullptr) r.output += chunk.data();
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const clitest::RunResult r = clitest::run_overcast(args);
+  return {r.exit_code, r.out + r.err};
 }
 
 class RenderCommand : public ::testing::Test {

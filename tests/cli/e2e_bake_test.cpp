@@ -1,10 +1,7 @@
 // `overcast bake` end to end: JSON summary, a valid container, and bad input exiting 2 without
 // writing anything; the estimate (--json "estimate", an upper bound of the measured peak memory),
 // --max-memory refusing before tracing (exit 3), unit-scale warnings.
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -15,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "e2e_support.hpp"
 #include "overcast/baker/estimate.hpp"
 #include "overcast/baker/scene.hpp"
 #include "overcast/format/container.hpp"
@@ -25,63 +23,9 @@ namespace {
 using namespace overcast;
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-};
-
-CliRun run(const std::string& args) {
-  CliRun r;
-  const std::string cmd = std::string(OVERCAST_CLI) + " " + args + " 2>/dev/null";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-struct MeasuredRun {
-  int code = -1;
-  long max_rss_kib = 0;  // the child's peak resident set
-  std::string out, err;
-};
-
-/// Runs the binary with `args` (no shell) and measures its peak resident set (wait4's rusage).
-MeasuredRun run_measured(const std::vector<std::string>& args, const std::string& scratch) {
-  MeasuredRun r;
-  std::vector<std::string> argv_s{OVERCAST_CLI};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const std::string out = scratch + ".out", err = scratch + ".err";
-  const int out_fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  const int err_fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (out_fd < 0 || err_fd < 0) return r;
-  const pid_t pid = ::fork();
-  if (pid == 0) {  // only async-signal-safe calls until exec
-    ::dup2(out_fd, 1);
-    ::dup2(err_fd, 2);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  ::close(out_fd);
-  ::close(err_fd);
-  int status = 0;
-  rusage ru{};
-  if (pid < 0 || ::wait4(pid, &status, 0, &ru) != pid) return r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.max_rss_kib = ru.ru_maxrss;
-  std::ifstream o(out), e(err);
-  r.out.assign(std::istreambuf_iterator<char>(o), std::istreambuf_iterator<char>());
-  r.err.assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
-  std::remove(out.c_str());
-  std::remove(err.c_str());
-  return r;
-}
+using overcast::clitest::run_overcast;
+using overcast::clitest::run_overcast_argv;
+using CliRun = overcast::clitest::RunResult;  // with the command's peak resident set, max_rss_kib
 
 /// An n x n grid of quads (2 n^2 triangles) as one mesh.
 [[maybe_unused]] void add_terrain(baker::Scene& s, int n, float size) {
@@ -120,9 +64,9 @@ class BakerCli : public ::testing::Test {
 };
 
 TEST_F(BakerCli, BakesAndPrintsTheJsonSummary) {
-  const CliRun r = run("bake " + path("room.glb") + " -o " + path("room.ovc") +
+  const CliRun r = run_overcast("bake " + path("room.glb") + " -o " + path("room.ovc") +
                     " --spacing 2 --rays 16 --occlusion-rays 16 --bounces 1 --threads 2 --json");
-  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_EQ(r.exit_code, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << r.out;
   for (const char* key : {"probes", "invalid_probes", "vertices", "meshes", "meshes_lit_by_probes", "mesh_test_points",
@@ -156,7 +100,7 @@ TEST_F(BakerCli, BadInputExitsTwoAndWritesNothing) {
       "bake " + path("room.glb") + " -o " + path("out.ovc") + " --vertex-lighting some" + small,
   };
   for (const std::string& c : cases) {
-    EXPECT_EQ(run(c).code, 2) << c;
+    EXPECT_EQ(run_overcast(c).exit_code, 2) << c;
     EXPECT_FALSE(fs::exists(path("out.ovc"))) << c;
   }
 }
@@ -166,9 +110,9 @@ TEST_F(BakerCli, BadInputExitsTwoAndWritesNothing) {
 namespace {
 
 TEST_F(BakerCli, JsonCarriesTheEstimate) {
-  const CliRun r = run("bake " + path("room.glb") + " -o " + path("room.ovc") +
+  const CliRun r = run_overcast("bake " + path("room.glb") + " -o " + path("room.ovc") +
                        " --spacing 2 --rays 16 --occlusion-rays 16 --bounces 1 --threads 2 --json");
-  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_EQ(r.exit_code, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
   ASSERT_TRUE(j.contains("estimate")) << r.out;
   const auto& e = j["estimate"];
@@ -189,13 +133,13 @@ TEST_F(BakerCli, JsonCarriesTheEstimate) {
 
 TEST_F(BakerCli, MaxMemoryRefusesBeforeTracingAndWritesNothing) {
   const std::string bake = "bake " + path("room.glb") + " -o " + path("capped.ovc") + " --spacing 2 --rays 8 --occlusion-rays 8 --json";
-  const CliRun probe = run(bake + " --max-memory 0");  // no limit: the estimate to cap at
-  ASSERT_EQ(probe.code, 0) << probe.out;
+  const CliRun probe = run_overcast(bake + " --max-memory 0");  // no limit: the estimate to cap at
+  ASSERT_EQ(probe.exit_code, 0) << probe.out;
   const auto peak = nlohmann::json::parse(probe.out)["estimate"]["peak_memory_bytes"].get<std::uint64_t>();
   fs::remove(path("capped.ovc"));
   // One byte under the estimate: refused with exit 3, the estimate in the JSON, no file.
-  const CliRun under = run(bake + " --max-memory " + std::to_string(peak - 1));
-  EXPECT_EQ(under.code, 3) << under.out;
+  const CliRun under = run_overcast(bake + " --max-memory " + std::to_string(peak - 1));
+  EXPECT_EQ(under.exit_code, 3) << under.out;
   EXPECT_FALSE(fs::exists(path("capped.ovc")));
   const nlohmann::json j = nlohmann::json::parse(under.out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << under.out;
@@ -203,19 +147,19 @@ TEST_F(BakerCli, MaxMemoryRefusesBeforeTracingAndWritesNothing) {
   EXPECT_EQ(j["estimate"]["max_memory_bytes"].get<std::uint64_t>(), peak - 1);
   EXPECT_EQ(j["estimate"]["seconds"].get<double>(), 0.0);  // refused before the calibration traced anything
   // At the estimate: it bakes.
-  EXPECT_EQ(run(bake + " --max-memory " + std::to_string(peak)).code, 0);
+  EXPECT_EQ(run_overcast(bake + " --max-memory " + std::to_string(peak)).exit_code, 0);
   EXPECT_TRUE(fs::exists(path("capped.ovc")));
   fs::remove(path("capped.ovc"));
   // Units, and the message names the scene, the need and the limit.
-  const MeasuredRun m = run_measured({"bake", path("room.glb"), "-o", path("capped.ovc"), "--max-memory", "1M"}, path("m"));
-  EXPECT_EQ(m.code, 3);
+  const CliRun m = run_overcast_argv({"bake", path("room.glb"), "-o", path("capped.ovc"), "--max-memory", "1M"});
+  EXPECT_EQ(m.exit_code, 3);
   EXPECT_NE(m.err.find("room.glb"), std::string::npos) << m.err;
   EXPECT_NE(m.err.find("more than the limit of 1.00 MiB (--max-memory)"), std::string::npos) << m.err;
   EXPECT_FALSE(fs::exists(path("capped.ovc")));
   for (const char* bad : {"lots", "-5", "12Q", "1.5X"}) {
-    EXPECT_EQ(run("bake " + path("room.glb") + " -o " + path("capped.ovc") + " --max-memory " + bad).code, 2) << bad;
+    EXPECT_EQ(run_overcast("bake " + path("room.glb") + " -o " + path("capped.ovc") + " --max-memory " + bad).exit_code, 2) << bad;
   }
-  EXPECT_EQ(run(bake + " --max-memory 8G").code, 0);
+  EXPECT_EQ(run_overcast(bake + " --max-memory 8G").exit_code, 0);
 }
 
 TEST_F(BakerCli, EstimatedPeakBoundsTheMeasuredPeak) {
@@ -223,8 +167,8 @@ TEST_F(BakerCli, EstimatedPeakBoundsTheMeasuredPeak) {
   GTEST_SKIP() << "sanitizer runtimes (shadow memory, quarantine) are not part of the estimate";
 #else
   // The baseline: the same binary doing nothing.
-  const MeasuredRun idle = run_measured({"--version"}, path("idle"));
-  ASSERT_EQ(idle.code, 0);
+  const CliRun idle = run_overcast_argv({"--version"});
+  ASSERT_EQ(idle.exit_code, 0);
   // A scene with many triangles (the BVH term) and a dense grid (the per-probe terms).
   baker::Scene big;
   add_terrain(big, 250, 20.0f);  // 125k triangles
@@ -243,8 +187,8 @@ TEST_F(BakerCli, EstimatedPeakBoundsTheMeasuredPeak) {
   for (const Case& c : cases) {
     std::vector<std::string> args = {"bake", c.scene, "-o", path("peak.ovc"), "--threads", "2", "--json"};
     args.insert(args.end(), c.args.begin(), c.args.end());
-    const MeasuredRun r = run_measured(args, path("peak"));
-    ASSERT_EQ(r.code, 0) << r.err;
+    const CliRun r = run_overcast_argv(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
     ASSERT_FALSE(j.is_discarded()) << r.out;
     const auto estimate = j["estimate"]["peak_memory_bytes"].get<std::uint64_t>();
@@ -272,16 +216,16 @@ TEST_F(BakerCli, ScenesInOtherUnitsGetAWarning) {
     for (auto& p : m.positions) p *= 100.0f;
   ASSERT_TRUE(baker::save_gltf(cm, path("cm.glb"), {true, false, 14}).ok());
   // At the default spacing its grid is refused (exit 2): the warning says why.
-  const MeasuredRun r = run_measured({"bake", path("cm.glb"), "-o", path("cm.ovc")}, path("cm"));
-  EXPECT_EQ(r.code, 2);
+  const CliRun r = run_overcast_argv({"bake", path("cm.glb"), "-o", path("cm.ovc")});
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("centimetres"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("more than 4194304"), std::string::npos) << r.err;
   // At 5 units its 430k probes are under max_probes; over --max-memory 1M it is refused with the
   // warning in the JSON too.
-  const MeasuredRun capped =
-      run_measured({"bake", path("cm.glb"), "-o", path("cm.ovc"), "--spacing", "5", "--max-memory", "1M", "--json"}, path("cm"));
-  EXPECT_EQ(capped.code, 3);
+  const CliRun capped =
+      run_overcast_argv({"bake", path("cm.glb"), "-o", path("cm.ovc"), "--spacing", "5", "--max-memory", "1M", "--json"});
+  EXPECT_EQ(capped.exit_code, 3);
   const nlohmann::json j = nlohmann::json::parse(capped.out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << capped.out;
   EXPECT_EQ(j["warnings"].size(), 1u) << capped.err;

@@ -3,7 +3,6 @@
 // matters; bad points lines are named (exit 2); bad containers exit 2.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -20,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "e2e_support.hpp"
 #include "overcast/codec/occlusion.hpp"
 #include "overcast/codec/probe_record.hpp"
 #include "overcast/codec/vertex_luminance.hpp"
@@ -33,28 +33,8 @@ namespace fmt = overcast::format;
 namespace {
 constexpr float kPi = 3.14159265358979f;
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-CliRun run_cli(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string(OVERCAST_BINARY_DIR) + "/bin/overcast " + args + " >" + out.string() + " 2>" +
-                          err.string();
-  CliRun r;
-  const int st = std::system(cmd.c_str());
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  auto slurp = [](const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-  };
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+using overcast::clitest::run_overcast;
+using CliRun = overcast::clitest::RunResult;
 
 oc::Sh3Rgb sky(glm::vec3 L) {
   oc::Sh3Rgb f{};
@@ -114,8 +94,8 @@ TEST_F(SampleCli, UniformSkyGivesPiLAndJsonMatchesText) {
     for (int z = 0; z < 4; ++z) pos.push_back({float(x), 1.0f, float(z)});
   write_file(dir / "sky.ovc", pos, std::vector<oc::Sh3Rgb>(pos.size(), sky(L)), {}, 0.0f);
   std::ofstream(dir / "pts.csv") << "# x,y,z,nx,ny,nz\n1.5,1,1.5,0,1,0\n\n0.2, 1.1, 2.9, 0, 2, 0\n3,1,0,0,0,1\n";
-  CliRun r = run_cli("sample " + (dir / "sky.ovc").string() + " --points " + (dir / "pts.csv").string(), dir);
-  ASSERT_EQ(r.code, 0) << r.err;
+  CliRun r = run_overcast("sample " + (dir / "sky.ovc").string() + " --points " + (dir / "pts.csv").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   std::istringstream lines(r.out);
   std::string line;
   std::vector<glm::vec3> text;
@@ -127,8 +107,8 @@ TEST_F(SampleCli, UniformSkyGivesPiLAndJsonMatchesText) {
   ASSERT_EQ(text.size(), 3u);
   for (const auto& v : text)
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(v[c], kPi * L[c], 0.01f * kPi * L[c]);
-  CliRun j = run_cli("sample " + (dir / "sky.ovc").string() + " --points " + (dir / "pts.csv").string() + " --json", dir);
-  ASSERT_EQ(j.code, 0) << j.err;
+  CliRun j = run_overcast("sample " + (dir / "sky.ovc").string() + " --points " + (dir / "pts.csv").string() + " --json");
+  ASSERT_EQ(j.exit_code, 0) << j.err;
   const auto arr = nlohmann::json::parse(j.out);
   ASSERT_TRUE(arr.is_array());
   ASSERT_EQ(arr.size(), 3u);
@@ -153,11 +133,11 @@ TEST_F(SampleCli, NoOcclusionLeaksThroughAWall) {
                                           oc::encode_occlusion(oc::fit_occlusion(dirs, distB, 8.0f), 8.0f)};
   write_file(dir / "wall.ovc", {{0, 1, 0}, {2.5f, 1, 0}}, {sky(glm::vec3(1.0f)), sky(glm::vec3(0.0f))}, occ, 8.0f);
   std::ofstream(dir / "p.csv") << "1.2,1,0,0,1,0\n";
-  CliRun with = run_cli("sample " + (dir / "wall.ovc").string() + " --points " + (dir / "p.csv").string(), dir);
-  CliRun without = run_cli("sample " + (dir / "wall.ovc").string() + " --points " + (dir / "p.csv").string() +
-                        " --no-occlusion", dir);
-  ASSERT_EQ(with.code, 0) << with.err;
-  ASSERT_EQ(without.code, 0) << without.err;
+  CliRun with = run_overcast("sample " + (dir / "wall.ovc").string() + " --points " + (dir / "p.csv").string());
+  CliRun without = run_overcast("sample " + (dir / "wall.ovc").string() + " --points " + (dir / "p.csv").string() +
+                        " --no-occlusion");
+  ASSERT_EQ(with.exit_code, 0) << with.err;
+  ASSERT_EQ(without.exit_code, 0) << without.err;
   float a = -1, b = -1, tmp;
   ASSERT_EQ(std::sscanf(with.out.c_str(), "%f,%f,%f", &a, &tmp, &tmp), 3);
   ASSERT_EQ(std::sscanf(without.out.c_str(), "%f,%f,%f", &b, &tmp, &tmp), 3);
@@ -168,26 +148,26 @@ TEST_F(SampleCli, NoOcclusionLeaksThroughAWall) {
 TEST_F(SampleCli, BadPointsLineIsNamedAndBadContainerExits2) {
   write_file(dir / "ok.ovc", {{0, 0, 0}}, {sky(glm::vec3(1.0f))}, {}, 0.0f);
   std::ofstream(dir / "bad.csv") << "0,0,0,0,1,0\n1,2,3,0,1,0\n1,2,x,0,1,0\n";
-  CliRun r = run_cli("sample " + (dir / "ok.ovc").string() + " --points " + (dir / "bad.csv").string(), dir);
-  EXPECT_EQ(r.code, 2);
+  CliRun r = run_overcast("sample " + (dir / "ok.ovc").string() + " --points " + (dir / "bad.csv").string());
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("bad.csv:3"), std::string::npos) << r.err;
   std::ofstream(dir / "short.csv") << "1,2,3,0,1\n";
-  r = run_cli("sample " + (dir / "ok.ovc").string() + " --points " + (dir / "short.csv").string(), dir);
-  EXPECT_EQ(r.code, 2);
+  r = run_overcast("sample " + (dir / "ok.ovc").string() + " --points " + (dir / "short.csv").string());
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("short.csv:1"), std::string::npos) << r.err;
   std::ofstream(dir / "zero.csv") << "1,2,3,0,0,0\n";
-  r = run_cli("sample " + (dir / "ok.ovc").string() + " --points " + (dir / "zero.csv").string(), dir);
-  EXPECT_EQ(r.code, 2);
+  r = run_overcast("sample " + (dir / "ok.ovc").string() + " --points " + (dir / "zero.csv").string());
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("zero.csv:1"), std::string::npos) << r.err;
   std::ofstream(dir / "junk.ovc") << std::string(5000, 'j');
-  r = run_cli("sample " + (dir / "junk.ovc").string() + " --points " + (dir / "zero.csv").string(), dir);
-  EXPECT_EQ(r.code, 2);
+  r = run_overcast("sample " + (dir / "junk.ovc").string() + " --points " + (dir / "zero.csv").string());
+  EXPECT_EQ(r.exit_code, 2);
   std::ofstream(dir / "good.csv") << "1,2,3,0,1,0\n";
-  r = run_cli("sample " + (dir / "junk.ovc").string() + " --points " + (dir / "good.csv").string(), dir);
-  EXPECT_EQ(r.code, 2);
+  r = run_overcast("sample " + (dir / "junk.ovc").string() + " --points " + (dir / "good.csv").string());
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("junk.ovc"), std::string::npos) << r.err;
-  r = run_cli("sample " + (dir / "missing.ovc").string() + " --points " + (dir / "good.csv").string(), dir);
-  EXPECT_EQ(r.code, 2);
+  r = run_overcast("sample " + (dir / "missing.ovc").string() + " --points " + (dir / "good.csv").string());
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(r.out.empty());
 }
 
@@ -261,14 +241,14 @@ TEST_F(SampleCli, ContainersValidateRejectsExitTwoNotZero) {
   for (const auto& c : cases) {
     write_broken(dir / c.file, c.edit);
     const bool valid = fmt::validate_file((dir / c.file).string()).valid;
-    CliRun r = run_cli("sample " + (dir / c.file).string() + " --points " + (dir / "p.csv").string(), dir);
+    CliRun r = run_overcast("sample " + (dir / c.file).string() + " --points " + (dir / "p.csv").string());
     if (c.message.empty()) {
       ASSERT_TRUE(valid);
-      ASSERT_EQ(r.code, 0) << r.err;  // the fixture itself samples
+      ASSERT_EQ(r.exit_code, 0) << r.err;  // the fixture itself samples
       continue;
     }
     EXPECT_FALSE(valid) << c.file << ": the fixture must be one validate rejects";
-    EXPECT_EQ(r.code, 2) << c.file << "\n" << r.out << r.err;
+    EXPECT_EQ(r.exit_code, 2) << c.file << "\n" << r.out << r.err;
     EXPECT_NE(r.err.find(c.file), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
     EXPECT_TRUE(r.out.empty()) << c.file << ": " << r.out;

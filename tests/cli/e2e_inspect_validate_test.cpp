@@ -1,48 +1,22 @@
 // `overcast inspect` and `overcast validate`, run as the built binary on the golden files.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <filesystem>
 #include <string>
 
+#include "e2e_support.hpp"
+
 namespace {
 
-const std::string kBinary = OVERCAST_BINARY_DIR "/bin/overcast";
 const std::string kGolden = OVERCAST_SOURCE_DIR "/tests/golden/1.0/";
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out;
-};
-
-CliRun run(const std::string& args) {
-  CliRun r;
-  FILE* p = ::popen((kBinary + " " + args + " 2>/dev/null").c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = ::pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-CliRun run_stderr(const std::string& args) {
-  CliRun r;
-  FILE* p = ::popen((kBinary + " " + args + " 2>&1 >/dev/null").c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = ::pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using overcast::clitest::run_overcast;
+using CliRun = overcast::clitest::RunResult;
 
 TEST(FormatCli, InspectJsonHasTheDocumentedKeys) {
-  const CliRun r = run("inspect --json " + kGolden + "valid_zstd.ovc");
+  const CliRun r = run_overcast("inspect --json " + kGolden + "valid_zstd.ovc");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << r.out;
@@ -66,7 +40,7 @@ TEST(FormatCli, InspectJsonHasTheDocumentedKeys) {
 }
 
 TEST(FormatCli, InspectTextAndUnknownSections) {
-  const CliRun r = run("inspect " + kGolden + "valid_minor3_unknown_optional_noauth.ovc");
+  const CliRun r = run_overcast("inspect " + kGolden + "valid_minor3_unknown_optional_noauth.ovc");
   ASSERT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("1.3"), std::string::npos);
   EXPECT_NE(r.out.find("unknown_4000"), std::string::npos);
@@ -74,35 +48,35 @@ TEST(FormatCli, InspectTextAndUnknownSections) {
 }
 
 TEST(FormatCli, ValidateExitCodesAndDiagnostics) {
-  EXPECT_EQ(run("validate " + kGolden + "valid_plain_noauth.ovc").exit_code, 0);
-  const CliRun bad = run("validate " + kGolden + "fail_hash.ovc");
+  EXPECT_EQ(run_overcast("validate " + kGolden + "valid_plain_noauth.ovc").exit_code, 0);
+  const CliRun bad = run_overcast("validate " + kGolden + "fail_hash.ovc");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.out.find("OVC0009: "), std::string::npos) << bad.out;
   EXPECT_NE(bad.out.find("(at byte 12288)"), std::string::npos) << bad.out;  // probe_sh's first byte
-  const CliRun json = run("validate --json " + kGolden + "fail_padding.ovc");
+  const CliRun json = run_overcast("validate --json " + kGolden + "fail_padding.ovc");
   EXPECT_EQ(json.exit_code, 2);
   const auto j = nlohmann::json::parse(json.out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << json.out;
   EXPECT_EQ(j["valid"], false);
   EXPECT_EQ(j["diagnostics"][0]["code"], "OVC0015");
   EXPECT_EQ(j["diagnostics"][0]["offset"], 4095);
-  const CliRun ok = run("validate --json " + kGolden + "valid_zstd.ovc");
+  const CliRun ok = run_overcast("validate --json " + kGolden + "valid_zstd.ovc");
   EXPECT_EQ(ok.exit_code, 0);
   EXPECT_EQ(nlohmann::json::parse(ok.out, nullptr, false)["valid"], true);
 }
 
 TEST(FormatCli, UnreadableFilesAreBadInputNamingTheFile) {
-  const CliRun v = run("validate /nonexistent/dir/missing.ovc");
+  const CliRun v = run_overcast("validate /nonexistent/dir/missing.ovc");
   EXPECT_EQ(v.exit_code, 2);
   EXPECT_NE(v.out.find("missing.ovc"), std::string::npos) << v.out;
   EXPECT_NE(v.out.find("OVC0001"), std::string::npos) << v.out;
-  const CliRun i = run_stderr("inspect /nonexistent/dir/missing.ovc");
+  const CliRun i = run_overcast("inspect /nonexistent/dir/missing.ovc");
   EXPECT_EQ(i.exit_code, 2);
-  EXPECT_NE(i.out.find("missing.ovc"), std::string::npos) << i.out;
-  const CliRun t = run_stderr("inspect " + kGolden + "fail_major2.ovc");
+  EXPECT_NE(i.err.find("missing.ovc"), std::string::npos) << i.err;
+  const CliRun t = run_overcast("inspect " + kGolden + "fail_major2.ovc");
   EXPECT_EQ(t.exit_code, 2);
-  EXPECT_NE(t.out.find("OVC0004"), std::string::npos) << t.out;
-  EXPECT_EQ(run("inspect").exit_code, 2);  // missing argument
+  EXPECT_NE(t.err.find("OVC0004"), std::string::npos) << t.err;
+  EXPECT_EQ(run_overcast("inspect").exit_code, 2);  // missing argument
 }
 
 }  // namespace
