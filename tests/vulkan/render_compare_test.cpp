@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include "overcast/codec/probe_record.hpp"
+#include "overcast/codec/sh_ops.hpp"
+#include "overcast/runtime/lighting.hpp"
 #include "test_scenes.hpp"
 #include "vulkan_test_util.hpp"
 
@@ -75,16 +77,58 @@ TEST(VulkanVsCpu, PointLightAndNonSquareImage) {
   expect_backends_agree(s, req, "point_light");
 }
 
+// A uniform sky has no band 1, so there is no dominant light to extract (closed form: colour 0,
+// and irradiance pi L at every normal); in particular masking to the hemisphere around n must
+// not invent one along n. So per pixel nothing is extracted, and on both backends the image
+// with extraction is the image without it; and the backends agree.
 TEST(VulkanVsCpu, UniformSkyExtractsNoLight) {
+  const glm::vec3 sky(0.3f, 0.35f, 0.4f);
+  const codec::ProbeShRecord record =
+      codec::encode_probe_sh(test::sky_and_light(sky, {0, 1, 0}, glm::vec3(0.0f)));
+  const codec::Sh3Rgb decoded = codec::decode_probe_sh(record);
+  for (int i = 1; i < 9; ++i) EXPECT_EQ(decoded.c[i], glm::vec3(0.0f)) << "coefficient " << i;
+  const glm::vec3 radiance = decoded.c[0] / 3.544907702f;  // the sky as stored: L = c0 / sqrt(4 pi)
+  EXPECT_NEAR(radiance.x, sky.x, 0.01f * sky.x);
+  EXPECT_EQ(codec::sh3_extract_dominant(decoded).color, glm::vec3(0.0f));
+  for (const glm::vec3 n : {glm::vec3(0, 1, 0), glm::vec3(0, -1, 0), glm::vec3(1, 0, 0), glm::vec3(0, 0, -1),
+                            glm::normalize(glm::vec3(1, 1, 1)), glm::normalize(glm::vec3(-0.3f, 0.2f, 0.9f))}) {
+    const runtime::PixelShading p = runtime::shade_probe_lit(decoded, n);
+    EXPECT_EQ(p.light.color, glm::vec3(0.0f)) << n.x << "," << n.y << "," << n.z;
+    EXPECT_EQ(p.direct, glm::vec3(0.0f));
+    EXPECT_EQ(p.irradiance, p.ambient);
+    const glm::vec3 e = runtime::irradiance(decoded, n);  // unmasked: exactly pi L in SH3
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(e[c], codec::kPi * radiance[c], 1e-5f * codec::kPi) << c;
+  }
+
   Scene s = test::showcase_scene();
-  for (auto& r : s.lighting.records.sh)
-    r = codec::encode_probe_sh(test::sky_and_light(glm::vec3(0.3f, 0.35f, 0.4f), {0, 1, 0}, glm::vec3(0.0f)));
+  for (auto& r : s.lighting.records.sh) r = record;
   s.lighting.direct.kind = DirectLight::Kind::kNone;
   RenderRequest req;
   req.camera = test::showcase_camera();
   req.width = 80;
   req.height = 60;
   expect_backends_agree(s, req, "uniform_sky");
+
+  OVERCAST_VULKAN_OR_SKIP(gpu);
+  auto cpu = make_cpu_renderer();
+  ASSERT_TRUE(cpu->set_scene(s).ok());
+  ASSERT_TRUE(gpu->set_scene(s).ok());
+  // Hybrid vertex lighting off in both: its directional part is cone-shadowed along the dominant
+  // direction of the masked radiance whenever the dominant feature is on, light or no light
+  // (cpu_renderer.cpp, shade.comp), which is not the extraction this test is about.
+  auto with_f = Features::parse("-hybrid"), without_f = Features::parse("-hybrid,-dominant");
+  ASSERT_TRUE(with_f.ok() && without_f.ok());
+  req.features = *with_f;
+  RenderRequest without = req;
+  without.features = *without_f;
+  auto cpu_with = cpu->render(req), cpu_without = cpu->render(without);
+  auto gpu_with = gpu->render(req), gpu_without = gpu->render(without);
+  ASSERT_TRUE(cpu_with.ok() && cpu_without.ok() && gpu_with.ok() && gpu_without.ok());
+  EXPECT_EQ(cpu_with->rgba, cpu_without->rgba) << "the CPU backend extracted a light from a uniform sky";
+  const test::ImageDiff d = test::compare(*gpu_with, *gpu_without, kTolAbs, kTolRel);
+  EXPECT_EQ(d.outliers + d.coverage_mismatch, 0u) << "the Vulkan backend extracted a light from a uniform sky";
+  EXPECT_LE(d.max_abs, 1e-6) << "the Vulkan backend extracted a light from a uniform sky";
+  EXPECT_EQ(validation_messages().size(), 0u);
 }
 
 TEST(VulkanVsCpu, StagingPathMatchesHostImport) {
