@@ -55,6 +55,7 @@ TEST(CliArguments, RenderEnumsRangesAndLists) {
                  {
                      {"--backend gl", "--backend: gl not in {vulkan,cpu,pathtrace}"},
                      {"--probe-lighting vertex", "--probe-lighting: vertex not in {pixel,atlas}"},
+                     {"--features=-glitter", "--features: unknown feature 'glitter'"},
                      {"--paths 0", "--paths: Value 0 not in range 1 to 65536"},
                      {"--paths 65537", "--paths: Value 65537 not in range 1 to 65536"},
                      {"--bounces 65", "--bounces: Value 65 not in range 0 to 64"},

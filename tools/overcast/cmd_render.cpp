@@ -111,8 +111,8 @@ int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker
 
 int run_render(const RenderArgs& a) {
   // Arguments first: nothing is read before they are known to be good.
-  // CLI11 has checked --size, --backend, --probe-lighting, --paths, --bounces, --exposure and the
-  // counts of --camera and --sun (register_render below).
+  // CLI11 has checked --size, --backend, --probe-lighting, --features, --paths, --bounces,
+  // --exposure and the counts of --camera and --sun (register_render below).
   render::RenderRequest req;
   req.width = a.size.width;
   req.height = a.size.height;
@@ -267,7 +267,13 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--sky", args->sky, "pathtrace: sky spec (default: the sky the bake recorded)");
   sub->add_option("--features", args->features,
                   "all, none, or a list like -masking,-cone (masking, dominant, dering, occlusion, hybrid, cone, "
-                  "cone_dominant, cone_direct)");
+                  "cone_dominant, cone_direct)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            auto f = render::Features::parse(text);
+            return f ? std::string() : f.error().message;
+          },
+          "LIST"));
   sub->add_option("--device", args->device, "Vulkan device index (default: $OVERCAST_VULKAN_DEVICE, else the best)");
   add_number_list_option(*sub, "--sun", args->sun, 4,
                          "dx,dy,dz,irradiance: a directional light shadowed by the narrow cone");
