@@ -93,6 +93,10 @@ TEST(CliArguments, OtherCommandsRangesAndEnums) {
                  {
                      {"--cell-size 0", "--cell-size: '0' is not a finite number > 0"},
                      {"--occlusion-max-distance nan", "--occlusion-max-distance: 'nan' is not a finite number > 0"},
+                     {"--format-version 1.0x", "--format-version: '1.0x' is not MAJOR.MINOR"},
+                     {"--format-version ' 1.0'", "--format-version: ' 1.0' is not MAJOR.MINOR"},
+                     {"--format-version 1.", "--format-version: '1.' is not MAJOR.MINOR"},
+                     {"--format-version 2.0", "--format-version: 2.0: this build writes container 1.0 to 1."},
                  });
   expect_refused("bake " + quote(dir + "s.gltf") + " -o " + quote(out), out,
                  {

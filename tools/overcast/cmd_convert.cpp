@@ -8,12 +8,14 @@
 // before and after.
 #include <nlohmann/json.hpp>
 
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <system_error>
 
 #include "cli_common.hpp"
 #include "overcast/format/container.hpp"
@@ -56,19 +58,26 @@ bool read_file(const std::string& path, std::string& out) {
   return static_cast<bool>(in) || in.eof();
 }
 
-// "1.0" -> (1, 0); only versions this build can write are accepted.
+// "1.0" -> (1, 0): two decimal integers and a dot, nothing else; only versions this build can
+// write are accepted. `why` does not name the option (CLI11 prefixes it).
 bool parse_version(const std::string& text, std::uint16_t& major, std::uint16_t& minor, std::string& why) {
   unsigned ma = 0, mi = 0;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%u.%u%c", &ma, &mi, &tail) != 2) {
-    why = "--format-version '" + text + "' is not MAJOR.MINOR";
+  const char* end = text.data() + text.size();
+  const auto [dot, e1] = std::from_chars(text.data(), end, ma);
+  bool ok = e1 == std::errc() && dot != text.data() && dot != end && *dot == '.';
+  if (ok) {
+    const auto [last, e2] = std::from_chars(dot + 1, end, mi);
+    ok = e2 == std::errc() && last == end && last != dot + 1;
+  }
+  if (!ok) {
+    why = "'" + text + "' is not MAJOR.MINOR";
     return false;
   }
   const std::string writable = "this build writes container " + std::to_string(format::kContainerVersionMajor) +
                                ".0 to " + std::to_string(format::kContainerVersionMajor) + "." +
                                std::to_string(format::kContainerVersionMinor);
   if (ma != format::kContainerVersionMajor || mi > format::kContainerVersionMinor) {
-    why = "--format-version " + text + ": " + writable;
+    why = text + ": " + writable;
     return false;
   }
   major = static_cast<std::uint16_t>(ma);
@@ -83,7 +92,7 @@ int run_convert(const ConvertArgs& args) {
   if (!args.format_version.empty()) {
     std::string why;
     if (!parse_version(args.format_version, write.container.version_major, write.container.version_minor, why)) {
-      print_error(cmd, why);
+      print_error(cmd, "--format-version: " + why);  // CLI11 has checked it already
       return kExitBadInput;
     }
   }
@@ -241,7 +250,14 @@ void register_convert(CLI::App& app, CommandContext& ctx) {
   sub->add_option("input", args->input, "Input: .ovc with authoring sections, .json/.csv probes (spec/interchange.md), or .gltf/.glb with COLOR_0/_LIGHTING")
       ->required();
   sub->add_option("-o,--output", args->output, "Output container (.ovc), written atomically")->required();
-  sub->add_option("--format-version", args->format_version, "Container version to write, MAJOR.MINOR (default: newest)");
+  sub->add_option("--format-version", args->format_version, "Container version to write, MAJOR.MINOR (default: newest)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            std::uint16_t major = 0, minor = 0;
+            std::string why;
+            return parse_version(text, major, minor, why) ? std::string() : why;
+          },
+          "MAJOR.MINOR"));
   sub->add_option("--probes", args->probes, "glTF input: the .ovc whose probes give the vertex lighting its chroma");
   sub->add_option("--rays", args->rays, "CSV input: ray file probe,dx,dy,dz,distance for the occlusion fit");
   sub->add_option("--occlusion-max-distance", args->occlusion_max_distance, "CSV rays: escaped-ray distance, metres")
