@@ -1,6 +1,6 @@
 // overcast sample FILE.ovc --points PTS.csv [--no-occlusion] [--json]: baked irradiance at points.
-// Each points line is x,y,z,nx,ny,nz (metres, any non-zero normal; blank lines and # comments are
-// skipped). Prints r,g,b per point (irradiance, spec/lighting.md units: a uniform sky of radiance
+// Each points line is x,y,z,nx,ny,nz (metres, any non-zero normal; an optional header, blank lines
+// and # comments: the CSV rules of spec/interchange.md). Prints r,g,b per point (irradiance, spec/lighting.md units: a uniform sky of radiance
 // L gives pi L on an open up-facing point), or a JSON array of [r,g,b]. Exit 0 ok, 2 bad input.
 #include <cmath>
 #include <cstdio>
