@@ -182,6 +182,13 @@ TEST(CliSample, PointsFile) {
   ASSERT_EQ(p->size(), 2u);
   EXPECT_EQ((*p)[0].n, glm::vec3(0, 1, 0));
   EXPECT_NEAR((*p)[1].n.x, 0.70710678f, 1e-6f);  // normalized without overflowing
+  // The shared CSV rules (spec/interchange.md): an optional header; a trailing comma is a 7th cell.
+  auto headed = tools::parse_sample_points("x,y,z,nx,ny,nz\n1,2,3,0,1,0\n", "h.csv");
+  ASSERT_TRUE(headed.ok()) << headed.error().message;
+  EXPECT_EQ(headed->size(), 1u);
+  auto trailing = tools::parse_sample_points("1,2,3,0,1,0,\n", "t.csv");
+  ASSERT_FALSE(trailing.ok());
+  EXPECT_EQ(trailing.error().message, "t.csv:1: expected x,y,z,nx,ny,nz (6 finite numbers), got '1,2,3,0,1,0,'");
   for (const char* bad : {"1,2,3,0,1\n", "1,2,3,0,1,0,7\n", "1,2,x,0,1,0\n", "1,2,3,0,0,0\n", "1,2,3,0,inf,0\n",
                           "1,2,1e39,0,1,0\n"}) {
     auto r = tools::parse_sample_points(std::string("0,0,0,0,1,0\n") + bad, "pts.csv");

@@ -362,6 +362,12 @@ TEST(CliInterchange, CsvProbesAndRays) {
   EXPECT_FALSE(parse_interchange_csv("x,y,z\n1,2,3\n", "p.csv", "", "", std::nullopt).ok());
   EXPECT_FALSE(parse_interchange_csv(csv_header() + "1,2,zz" + csv_row(0).substr(5), "p.csv", "", "", std::nullopt).ok());
   EXPECT_FALSE(parse_interchange_csv(probes, "p.csv", "probe,dx,dy,dz,distance\n7,1,0,0,1\n", "r.csv", 5.0f).ok());
+  auto dup = parse_interchange_csv("x," + csv_header() + csv_row(0), "d.csv", "", "", std::nullopt);
+  ASSERT_FALSE(dup.ok());
+  EXPECT_EQ(dup.error().message, "d.csv:1: the header names the column 'x' twice");
+  auto inf = parse_interchange_csv(csv_header() + "inf" + csv_row(0).substr(1), "i.csv", "", "", std::nullopt);
+  ASSERT_FALSE(inf.ok());
+  EXPECT_EQ(inf.error().message, "i.csv:2: 'x' is not a finite number: 'inf'");
 }
 
 }  // namespace
