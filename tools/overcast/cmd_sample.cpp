@@ -1,6 +1,6 @@
 // overcast sample FILE.ovc --points PTS.csv [--no-occlusion] [--json]: baked irradiance at points.
-// Each points line is x,y,z,nx,ny,nz (metres, any non-zero normal; blank lines and # comments are
-// skipped). Prints r,g,b per point (irradiance, spec/lighting.md units: a uniform sky of radiance
+// Each points line is x,y,z,nx,ny,nz (metres, any non-zero normal; an optional header, blank lines
+// and # comments: the CSV rules of spec/interchange.md). Prints r,g,b per point (irradiance, spec/lighting.md units: a uniform sky of radiance
 // L gives pi L on an open up-facing point), or a JSON array of [r,g,b]. Exit 0 ok, 2 bad input.
 #include <cmath>
 #include <cstdio>
@@ -122,7 +122,7 @@ void register_sample(CLI::App& app, CommandContext& ctx) {
                   "geometry) or point (at the point itself, as for a dynamic object)")
       ->capture_default_str()
       ->check(CLI::IsMember({"surface", "point"}));
-  sub->add_flag("--json", args->json, "print a JSON array of [r,g,b]");
+  add_json_flag(*sub, args->json, "print a JSON array of [r,g,b]");
   sub->callback([&ctx, args] { ctx.exit_code = run_sample(*args); });
 }
 
