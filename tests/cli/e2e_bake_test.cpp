@@ -100,8 +100,8 @@ TEST_F(BakerCli, LightSourcesAreChosenAndReported) {
   const std::string small = " --spacing 2 --rays 8 --occlusion-rays 8 --bounces 1 --json";
   for (const auto& [flag, used, lights] : {std::tuple{"", "both", 1}, {" --light-sources sky", "sky", 0},
                                           {" --light-sources lights", "lights", 1}}) {
-    const CliRun r = run("bake " + path("lamp.gltf") + " -o " + path("lamp.ovc") + flag + small);
-    ASSERT_EQ(r.code, 0) << flag;
+    const CliRun r = run_overcast("bake " + path("lamp.gltf") + " -o " + path("lamp.ovc") + flag + small);
+    ASSERT_EQ(r.exit_code, 0) << flag;
     const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
     ASSERT_FALSE(j.is_discarded()) << r.out;
     EXPECT_EQ(j["light_sources"], used) << flag;
@@ -146,8 +146,8 @@ TEST_F(BakerCli, SkippedTrianglesAreCountedInTheSummary) {
   j["nodes"] = {{{"mesh", 0}}};
   j["scenes"] = {{{"nodes", {0}}}};
   std::ofstream(path("skip.gltf")) << j.dump();
-  const CliRun r = run("bake " + path("skip.gltf") + " -o " + path("skip.ovc") + " --spacing 2 --rays 8 --occlusion-rays 8 --json");
-  ASSERT_EQ(r.code, 0) << r.out;
+  const CliRun r = run_overcast("bake " + path("skip.gltf") + " -o " + path("skip.ovc") + " --spacing 2 --rays 8 --occlusion-rays 8 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
   const nlohmann::json out = nlohmann::json::parse(r.out, nullptr, false);
   ASSERT_FALSE(out.is_discarded()) << r.out;
   EXPECT_EQ(out["skipped_degenerate_triangles"].get<int>(), 1);
@@ -155,7 +155,7 @@ TEST_F(BakerCli, SkippedTrianglesAreCountedInTheSummary) {
   EXPECT_EQ(out["skipped_point_line_primitives"].get<int>(), 0);
   EXPECT_TRUE(out["load_notes"].is_array());
   EXPECT_EQ(out["vertices"].get<int>(), 12);  // every vertex kept
-  const CliRun text = run("bake " + path("skip.gltf") + " -o " + path("skip.ovc") + " --spacing 2 --rays 8 --occlusion-rays 8");
+  const CliRun text = run_overcast("bake " + path("skip.gltf") + " -o " + path("skip.ovc") + " --spacing 2 --rays 8 --occlusion-rays 8");
   EXPECT_NE(text.out.find("skipped 1 degenerate, 1 non-finite triangles"), std::string::npos) << text.out;
 }
 

@@ -122,6 +122,9 @@ struct OpenOptions {
   bool prefault = false;
 };
 
+/// A read-only, opened container. Thread safety: every const member may be called from any
+/// number of threads at once (the mapping is immutable and nothing is cached lazily); moving or
+/// destroying it must not race with those calls.
 class Container {
  public:
   /// Maps the file. Fails with a typed error, never crashes, on any content. The file must not be

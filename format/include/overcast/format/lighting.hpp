@@ -84,8 +84,8 @@ struct StreamingCell {
 };
 static_assert(sizeof(StreamingCell) == 72);
 
-/// Everything a bake produces, decoded. Tools and tests use it; the runtime reads sections in
-/// place instead (typed_view).
+/// Everything a bake produces, decoded and copied. Tools that rewrite a bake (convert) and tests
+/// use it; readers use the sections in place instead (view_lighting).
 struct BakeData {
   std::string metadata_json = "{}";
   ProbeLayoutHeader layout;
@@ -215,9 +215,10 @@ inline MeshLighting mesh_lighting_of(const LightingView& view, std::size_t mesh)
   return mesh < view.mesh_lighting.size() ? view.mesh_lighting[mesh] : MeshLighting::kVertex;
 }
 
-/// Zero-copy typed view of an uncompressed section whose records are T (checks record_size, that
+/// Zero-copy typed view of one uncompressed section whose records are T (checks record_size, that
 /// the section holds exactly record_count records after header_bytes, and alignment). Content
-/// rules (spec/container.md 5.2) are checked by validate_file / read_bake, not here.
+/// rules (spec/container.md 5.2) are not checked here: view_lighting checks them for every
+/// lighting section at once.
 template <class T>
 Result<std::span<const T>> typed_view(const Container& c, const SectionInfo& s, std::size_t header_bytes = 0) {
   auto bytes = c.view(s);
@@ -229,7 +230,7 @@ Result<std::span<const T>> typed_view(const Container& c, const SectionInfo& s, 
                  "' is not aligned for its records (container memory misaligned)"};
   }
   if (s.record_size != sizeof(T) || bytes->size() < header_bytes ||
-      (bytes->size() - header_bytes) / sizeof(T) < s.record_count ||
+      (bytes->size() - header_bytes) / sizeof(T) != s.record_count ||
       (bytes->size() - header_bytes) % sizeof(T) != 0) {
     return Error{ErrorCode::kBadSectionContent, s.offset, "section '" + section_type_name(s.type) +
                  "' does not hold record_count records of " + std::to_string(sizeof(T)) + " bytes"};

@@ -217,6 +217,9 @@ struct RenderStats {
   std::string luminance_path = "none";
 };
 
+/// One backend instance. Thread safety: none inside one instance (set_scene, render and stats
+/// must come from one thread at a time, or be serialised by the caller); separate instances may
+/// be used from separate threads at once.
 class Renderer {
  public:
   virtual ~Renderer() = default;
