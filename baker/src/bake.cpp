@@ -12,12 +12,17 @@
 #include <numeric>
 #include <thread>
 
+#define XXH_STATIC_LINKING_ONLY  // XXH3_state_t on the stack
+#include <xxhash.h>
+
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
+#include <span>
 #include <nlohmann/json.hpp>
 
 #include "bake_plan.hpp"
 #include "overcast/baker/estimate.hpp"
+#include "overcast/baker/shard.hpp"
 #include "overcast/baker/tracer.hpp"
 #include "overcast/codec/occlusion.hpp"
 #include "overcast/codec/probe_record.hpp"
@@ -247,9 +252,13 @@ std::vector<std::size_t> calibration_sample(std::size_t n, unsigned threads) {
 
 }  // namespace
 
-Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& s, const BakeProgress& progress,
-                        const BakeStart& before_tracing) {
+Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSettings& s, std::uint32_t shard_index,
+                             std::uint32_t shard_count, const BakeProgress& progress, const BakeStart& before_tracing) {
   const double t_start = now_seconds();
+  if (shard_count == 0 || shard_index >= shard_count) {
+    return bad_setting("shard " + std::to_string(shard_index) + "/" + std::to_string(shard_count) +
+                       ": expected K/N with 0 <= K < N");
+  }
   if (auto ok = detail::check_settings(s); !ok) return ok.error();
   const unsigned threads = detail::bake_threads(s);
 
@@ -261,10 +270,8 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     estimate = *e;
   }
 
-  BakeOutput out;
-  BakeReport& report = out.report;
-  format::BakeData& data = out.data;
-  std::vector<glm::vec3>& out_vertex_rgb = out.vertex_rgb;
+  ShardData out;
+  std::vector<PhaseReport> phases;
 
   // Probe positions.
   std::vector<glm::vec3> positions;
@@ -307,8 +314,8 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     const bool ok = detail::parallel_for(n, threads, body, tick, ph.rays_traced, error);
     ph.seconds = now_seconds() - t0;
     ph.rays_per_second = ph.seconds > 0.0 ? static_cast<double>(ph.rays_traced) / ph.seconds : 0.0;
-    report.rays_traced += ph.rays_traced;
-    report.phases.push_back(ph);
+    out.rays_traced += ph.rays_traced;
+    phases.push_back(ph);
     if (!ok) return Error{ErrorCode::kInvalidArgument, 0, "bake phase '" + name + "' failed: " + error};
     return {};
   };
@@ -516,7 +523,6 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
 
   // Phase 4 inputs: per mesh, vertex or probe lighting (lighting.md 10), tested at the centres
   // of its largest triangles.
-  const std::size_t lit_mesh_count = lit_vertices ? scene.meshes.size() : 0;
   const bool test_meshes = lit_vertices && s.mesh_lighting == MeshLightingChoice::kAuto;
   struct TestPoint {
     std::uint32_t mesh = 0;
@@ -555,6 +561,81 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     return rays;
   };
 
+  // The work plan (spec/shard.md 2): work cells of the unmoved probes and of the lit meshes,
+  // costed in nominal rays, cut into count contiguous ranges. Every shard computes the same plan.
+  const std::size_t lit_mesh_count = lit_vertices ? scene.meshes.size() : 0;
+  std::vector<std::size_t> tests_of_mesh(lit_mesh_count + 1, 0);  // first test of each mesh
+  for (const TestPoint& tp : tests) ++tests_of_mesh[tp.mesh + 1];
+  for (std::size_t m = 0; m < lit_mesh_count; ++m) tests_of_mesh[m + 1] += tests_of_mesh[m];
+  std::vector<glm::vec3> mesh_centre(lit_mesh_count);
+  glm::vec3 work_origin(std::numeric_limits<float>::max());
+  for (const glm::vec3& p : positions) work_origin = glm::min(work_origin, p);
+  for (std::size_t m = 0; m < lit_mesh_count; ++m) {
+    glm::vec3 lo, hi;
+    detail::mesh_bounds(scene.meshes[m], lo, hi);
+    mesh_centre[m] = (lo + hi) * 0.5f;
+    work_origin = glm::min(work_origin, mesh_centre[m]);
+  }
+  if (probe_count == 0 && lit_mesh_count == 0) work_origin = glm::vec3(0.0f);
+  work_origin = glm::floor(work_origin);
+  const std::uint64_t path_rays = std::uint64_t{s.rays} * (std::uint64_t{s.bounces} + 1);
+  std::map<glm::ivec3, std::uint64_t, CoordLess> work_cells;
+  std::vector<glm::ivec3> probe_cell(probe_count), mesh_cell(lit_mesh_count);
+  for (std::size_t i = 0; i < probe_count; ++i) {
+    probe_cell[i] = cell_of(positions[i], work_origin, s.cell);
+    work_cells[probe_cell[i]] += path_rays + s.occlusion_rays;
+  }
+  for (std::size_t m = 0; m < lit_mesh_count; ++m) {
+    mesh_cell[m] = cell_of(mesh_centre[m], work_origin, s.cell);
+    const std::uint64_t items = scene.meshes[m].positions.size() + (tests_of_mesh[m + 1] - tests_of_mesh[m]);
+    work_cells[mesh_cell[m]] += items * (kBuriedTestRays + path_rays);
+  }
+  std::uint64_t total_cost = 0;
+  for (const auto& [c, cost] : work_cells) total_cost += cost;
+  std::map<glm::ivec3, std::uint32_t, CoordLess> cell_shard;
+  {
+    XXH3_state_t state;
+    XXH3_64bits_reset(&state);
+    std::uint64_t prefix = 0;
+    std::uint32_t j = 0;
+    out.first_cell = out.end_cell = 0;
+    bool first_seen = false;
+    for (const auto& [c, cost] : work_cells) {
+      std::uint32_t k = 0;
+      if (total_cost > 0) {
+        const double f = (static_cast<double>(prefix) + 0.5 * static_cast<double>(cost)) / static_cast<double>(total_cost);
+        k = static_cast<std::uint32_t>(std::min<double>(shard_count - 1, std::floor(f * static_cast<double>(shard_count))));
+      }
+      cell_shard[c] = k;
+      const std::int32_t coord[3] = {c.x, c.y, c.z};
+      XXH3_64bits_update(&state, coord, sizeof coord);
+      XXH3_64bits_update(&state, &cost, sizeof cost);
+      XXH3_64bits_update(&state, &k, sizeof k);
+      if (k < shard_index) out.first_cell = out.end_cell = j + 1;
+      if (k == shard_index) {
+        if (!first_seen) out.first_cell = j;
+        first_seen = true;
+        out.end_cell = j + 1;
+      }
+      prefix += cost;
+      ++j;
+    }
+    out.plan_cells = j;
+    out.plan_hash = XXH3_64bits_digest(&state);
+  }
+  // This shard's items, in increasing global index (vertices and tests mesh by mesh).
+  std::vector<std::size_t> share_probes, share_meshes, share_vertices, share_tests;
+  for (std::size_t i = 0; i < probe_count; ++i)
+    if (cell_shard[probe_cell[i]] == shard_index) share_probes.push_back(i);
+  for (std::size_t m = 0; m < lit_mesh_count; ++m) {
+    if (cell_shard[mesh_cell[m]] != shard_index) continue;
+    share_meshes.push_back(m);
+    for (std::size_t g = first_vertex[m]; g < first_vertex[m + 1]; ++g) share_vertices.push_back(g);
+    for (std::size_t t = tests_of_mesh[m]; t < tests_of_mesh[m + 1]; ++t) share_tests.push_back(t);
+  }
+  cell_shard = {};
+  probe_cell = {};
+
   // Calibration: a deterministic sample of every phase's items, traced with the bake's threads.
   // Each item is timed in the CPU time of its thread (so neither thread start-up, which the
   // sample would multiply, nor other processes taking the cores for a moment count); a phase
@@ -584,26 +665,27 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
       rays_expected += static_cast<double>(rays) * scale;
       estimate.calibration_items += sample.size();
     };
-    const std::vector<std::size_t> probe_sample = calibration_sample(probe_count, threads);
+    // The sample is of this shard's own items (all of them in a single run).
+    const std::vector<std::size_t> probe_sample = calibration_sample(share_probes.size(), threads);
     std::vector<ProbeResult> probe_results(probe_sample.size());
-    sample_phase(probe_sample, probe_count,
-                 [&](std::size_t j) { return trace_probe_item(probe_sample[j], probe_results[j]); });
+    sample_phase(probe_sample, share_probes.size(),
+                 [&](std::size_t j) { return trace_probe_item(share_probes[probe_sample[j]], probe_results[j]); });
     if (s.occlusion_rays > 0) {
-      sample_phase(probe_sample, probe_count, [&](std::size_t j) {
+      sample_phase(probe_sample, share_probes.size(), [&](std::size_t j) {
         codec::OcclusionFit fit;
-        return trace_occlusion_item(probe_sample[j], probe_results[j].position,
+        return trace_occlusion_item(share_probes[probe_sample[j]], probe_results[j].position,
                                     (probe_results[j].flags & format::kProbeValid) != 0, fit);
       });
     }
-    const std::vector<std::size_t> vertex_sample = calibration_sample(vertex_total, threads);
-    sample_phase(vertex_sample, vertex_total, [&](std::size_t j) {
+    const std::vector<std::size_t> vertex_sample = calibration_sample(share_vertices.size(), threads);
+    sample_phase(vertex_sample, share_vertices.size(), [&](std::size_t j) {
       VertexResult r;
-      return trace_vertex_item(vertex_sample[j], r);
+      return trace_vertex_item(share_vertices[vertex_sample[j]], r);
     });
-    const std::vector<std::size_t> test_sample = calibration_sample(tests.size(), threads);
-    sample_phase(test_sample, tests.size(), [&](std::size_t j) {
-      TestPoint tp = tests[test_sample[j]];
-      return trace_test_item(test_sample[j], tp);
+    const std::vector<std::size_t> test_sample = calibration_sample(share_tests.size(), threads);
+    sample_phase(test_sample, share_tests.size(), [&](std::size_t j) {
+      TestPoint tp = tests[share_tests[test_sample[j]]];
+      return trace_test_item(share_tests[test_sample[j]], tp);
     });
     const double now = now_seconds();
     estimate.calibration_seconds = now - t_calibration;
@@ -614,136 +696,220 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     }
   }
 
-  // Phase 1.
-  std::vector<codec::Sh3Rgb> sh(probe_count);
-  std::vector<std::uint32_t> flags(probe_count, format::kProbeValid);
-  std::vector<std::uint8_t> refined(probe_count, 0);
-  auto probes_ok = run_phase("probes", probe_count, [&](std::size_t i) -> std::uint64_t {
+  // Phase 1 over this shard's probes.
+  out.probes.resize(share_probes.size());
+  auto probes_ok = run_phase("probes", share_probes.size(), [&](std::size_t j) -> std::uint64_t {
+    const std::size_t i = share_probes[j];
     ProbeResult r;
     const std::uint64_t rays = trace_probe_item(i, r);
-    positions[i] = r.position;
-    flags[i] = r.flags;
-    refined[i] = r.refined ? 1 : 0;
-    sh[i] = r.sh;
+    ShardProbe& sp = out.probes[j];
+    sp.index = static_cast<std::uint32_t>(i);
+    sp.position = r.position;
+    sp.flags = r.flags;
+    sp.refined = r.refined;
+    sp.sh = r.sh;
     return rays;
   });
   if (!probes_ok) return probes_ok.error();
 
   // Phase 2: occlusion cubes.
-  std::vector<codec::OcclusionFit> fits(s.occlusion_rays > 0 ? probe_count : 0);
   if (s.occlusion_rays > 0) {
-    auto occ_ok = run_phase("occlusion", probe_count, [&](std::size_t i) -> std::uint64_t {
-      return trace_occlusion_item(i, positions[i], (flags[i] & format::kProbeValid) != 0, fits[i]);
+    auto occ_ok = run_phase("occlusion", share_probes.size(), [&](std::size_t j) -> std::uint64_t {
+      ShardProbe& sp = out.probes[j];
+      return trace_occlusion_item(sp.index, sp.position, (sp.flags & format::kProbeValid) != 0, sp.fit);
     });
     if (!occ_ok) return occ_ok.error();
   }
 
-  // Phase 3: vertices.
-  std::vector<codec::VertexLuminance> lum(vertex_total);
-  std::vector<float> vertex_irradiance(vertex_total, 0.0f);  // luminance of E(n) at each vertex
-  std::vector<glm::vec3> vertex_rgb(s.keep_vertex_rgb ? vertex_total : 0);
-  std::vector<std::uint8_t> refined_vertices(vertex_total, 0);
+  // Phase 3: the vertices of this shard's meshes.
+  std::vector<VertexResult> vertex_results(share_vertices.size());
   if (lit_vertices) {
-    auto v_ok = run_phase("vertices", vertex_total, [&](std::size_t g) -> std::uint64_t {
-      VertexResult r;
-      const std::uint64_t rays = trace_vertex_item(g, r);
-      lum[g] = r.lum;
-      vertex_irradiance[g] = r.irradiance;
-      if (!vertex_rgb.empty()) vertex_rgb[g] = r.rgb;
-      refined_vertices[g] = r.refined ? 1 : 0;
-      return rays;
+    auto v_ok = run_phase("vertices", share_vertices.size(), [&](std::size_t j) -> std::uint64_t {
+      return trace_vertex_item(share_vertices[j], vertex_results[j]);
     });
     if (!v_ok) return v_ok.error();
     owner = {};
     adj_offset = {};
     adj_tris = {};
   }
+  // Where each shard mesh's vertices start in vertex_results.
+  std::vector<std::size_t> local_first(share_meshes.size() + 1, 0);
+  for (std::size_t k = 0; k < share_meshes.size(); ++k) {
+    const std::size_t m = share_meshes[k];
+    local_first[k + 1] = local_first[k] + (first_vertex[m + 1] - first_vertex[m]);
+  }
 
-  // Phase 4: mesh tests.
-  std::vector<format::MeshLighting> mesh_lighting(lit_mesh_count, s.mesh_lighting == MeshLightingChoice::kProbes
-                                                                      ? format::MeshLighting::kProbes
-                                                                      : format::MeshLighting::kVertex);
+  // Phase 4: the mesh tests of this shard's meshes (interpolated from their own vertices).
   if (test_meshes) {
-    for (TestPoint& tp : tests) {
+    std::size_t k = 0;
+    for (std::size_t t : share_tests) {
+      TestPoint& tp = tests[t];
+      while (share_meshes[k] != tp.mesh) ++k;
       const MeshInstance& mesh = scene.meshes[tp.mesh];
       const std::uint32_t a = mesh.indices[tp.first_index], b = mesh.indices[tp.first_index + 1],
                           c = mesh.indices[tp.first_index + 2];
-      const std::size_t g = first_vertex[tp.mesh];
-      tp.interpolated = (vertex_irradiance[g + a] + vertex_irradiance[g + b] + vertex_irradiance[g + c]) / 3.0f;
+      const std::size_t g = local_first[k];
+      tp.interpolated =
+          (vertex_results[g + a].irradiance + vertex_results[g + b].irradiance + vertex_results[g + c].irradiance) / 3.0f;
     }
-    auto t_ok = run_phase("mesh tests", tests.size(), [&](std::size_t i) -> std::uint64_t { return trace_test_item(i, tests[i]); });
+    auto t_ok = run_phase("mesh tests", share_tests.size(),
+                          [&](std::size_t j) -> std::uint64_t { return trace_test_item(share_tests[j], tests[share_tests[j]]); });
     if (!t_ok) return t_ok.error();
-    // A floor under the error so that meshes in the dark are not judged on noise: 1% of the
-    // brightest vertex of the scene.
+  }
+
+  // The shard: what merge_shards needs of every traced item, and the bake's global figures.
+  out.metadata_json = detail::metadata_json(scene, sky, s, s.occlusion_rays > 0 ? occlusion_max : 0.0f, grid);
+  out.shard_index = shard_index;
+  out.shard_count = shard_count;
+  out.probe_count = static_cast<std::uint32_t>(probe_count);
+  out.mesh_count = static_cast<std::uint32_t>(lit_mesh_count);
+  out.vertex_count = vertex_total;
+  out.test_count = static_cast<std::uint32_t>(tests.size());
+  out.grid = grid;
+  out.grid_origin = grid_origin;
+  out.dims = dims;
+  out.spacing = s.spacing;
+  out.occlusion_max_distance = s.occlusion_rays > 0 ? occlusion_max : 0.0f;
+  out.cell_size = s.cell;
+  out.keep_authoring = s.keep_authoring;
+  out.test_meshes = test_meshes;
+  out.mesh_lighting = s.mesh_lighting == MeshLightingChoice::kProbes ? format::MeshLighting::kProbes : format::MeshLighting::kVertex;
+  out.meshes.resize(share_meshes.size());
+  {
+    std::size_t t = 0;
+    for (std::size_t k = 0; k < share_meshes.size(); ++k) {
+      const std::size_t m = share_meshes[k];
+      const MeshInstance& mesh = scene.meshes[m];
+      ShardMesh& sm = out.meshes[k];
+      sm.index = static_cast<std::uint32_t>(m);
+      sm.gltf_node = mesh.gltf_node;
+      sm.gltf_mesh = mesh.gltf_mesh;
+      sm.gltf_primitive = mesh.gltf_primitive;
+      detail::mesh_bounds(mesh, sm.bounds_min, sm.bounds_max);
+      const std::size_t nv = local_first[k + 1] - local_first[k];
+      sm.vertices.resize(nv);
+      sm.refined.resize(nv);
+      if (s.keep_vertex_rgb) sm.rgb.resize(nv);
+      for (std::size_t v = 0; v < nv; ++v) {
+        const VertexResult& r = vertex_results[local_first[k] + v];
+        sm.vertices[v] = r.lum;
+        sm.refined[v] = r.refined ? 1 : 0;
+        if (s.keep_vertex_rgb) sm.rgb[v] = r.rgb;
+        sm.brightest = std::max(sm.brightest, r.irradiance);
+      }
+      for (; t < share_tests.size() && tests[share_tests[t]].mesh == m; ++t) {
+        const TestPoint& tp = tests[share_tests[t]];
+        sm.tests.push_back(ShardTest{tp.area, tp.interpolated, tp.traced, tp.buried});
+      }
+    }
+  }
+  out.phases = std::move(phases);
+  out.seconds = now_seconds() - t_start;
+  return out;
+}
+
+Result<BakeOutput> merge_shards(std::span<const ShardData> shards) {
+  if (shards.empty()) return Error{ErrorCode::kInvalidArgument, 0, "merge: no shards"};
+  const ShardData& h = shards.front();
+  BakeOutput out;
+  BakeReport& report = out.report;
+  format::BakeData& data = out.data;
+  std::vector<glm::vec3>& out_vertex_rgb = out.vertex_rgb;
+
+  // Every probe and mesh by its global index (check_shards made sure each is there once).
+  const std::size_t probe_count = h.probe_count;
+  const std::size_t mesh_count = h.mesh_count;
+  const bool has_occlusion = h.occlusion_max_distance > 0.0f;
+  const float occlusion_max = h.occlusion_max_distance;
+  std::vector<const ShardProbe*> probe(probe_count, nullptr);
+  std::vector<const ShardMesh*> mesh(mesh_count, nullptr);
+  for (const ShardData& sd : shards) {
+    report.rays_traced += sd.rays_traced;
+    for (const ShardProbe& p : sd.probes) {
+      if (p.index >= probe_count || probe[p.index]) return Error{ErrorCode::kInvalidArgument, 0, "merge: probe index out of range or repeated"};
+      probe[p.index] = &p;
+    }
+    for (const ShardMesh& m : sd.meshes) {
+      if (m.index >= mesh_count || mesh[m.index]) return Error{ErrorCode::kInvalidArgument, 0, "merge: mesh index out of range or repeated"};
+      mesh[m.index] = &m;
+    }
+  }
+  for (const ShardProbe* p : probe)
+    if (!p) return Error{ErrorCode::kInvalidArgument, 0, "merge: a probe is in no shard"};
+  for (const ShardMesh* m : mesh)
+    if (!m) return Error{ErrorCode::kInvalidArgument, 0, "merge: a mesh is in no shard"};
+  if (shards.size() == 1) report.phases = h.phases;
+
+  // Mesh lighting (lighting.md 10): the floor of the miss is 1% of the scene's brightest vertex.
+  std::vector<format::MeshLighting> mesh_lighting(mesh_count, h.mesh_lighting);
+  if (h.test_meshes) {
     float brightest = 0.0f;
-    for (float e : vertex_irradiance) brightest = std::max(brightest, e);
+    for (const ShardMesh* m : mesh) brightest = std::max(brightest, m->brightest);
     const float floor = 0.01f * brightest;
-    std::vector<double> num(lit_mesh_count, 0.0), den(lit_mesh_count, 0.0);
-    for (const TestPoint& tp : tests) {  // fixed order: the sums do not depend on threads
-      if (tp.buried) continue;
-      const float miss = std::abs(tp.interpolated - tp.traced) / (std::max(tp.interpolated, tp.traced) + floor);
-      if (miss > kMeshVertexMiss) num[tp.mesh] += static_cast<double>(tp.area);
-      den[tp.mesh] += static_cast<double>(tp.area);
+    report.mesh_vertex_miss.assign(mesh_count, -1.0f);
+    for (std::size_t m = 0; m < mesh_count; ++m) {
+      double num = 0.0, den = 0.0;
+      for (const ShardTest& tp : mesh[m]->tests) {  // fixed order: the sums do not depend on threads
+        if (tp.buried) continue;
+        const float miss = std::abs(tp.interpolated - tp.traced) / (std::max(tp.interpolated, tp.traced) + floor);
+        if (miss > kMeshVertexMiss) num += static_cast<double>(tp.area);
+        den += static_cast<double>(tp.area);
+      }
+      report.mesh_test_points += mesh[m]->tests.size();
+      if (!(den > 0.0)) continue;
+      report.mesh_vertex_miss[m] = static_cast<float>(num / den);
+      if (num > static_cast<double>(kMeshVertexMissShare) * den) mesh_lighting[m] = format::MeshLighting::kProbes;
     }
-    report.mesh_vertex_miss.assign(lit_mesh_count, -1.0f);
-    for (std::size_t m = 0; m < lit_mesh_count; ++m) {
-      if (!(den[m] > 0.0)) continue;
-      report.mesh_vertex_miss[m] = static_cast<float>(num[m] / den[m]);
-      if (num[m] > static_cast<double>(kMeshVertexMissShare) * den[m]) mesh_lighting[m] = format::MeshLighting::kProbes;
-    }
-    report.mesh_test_points = tests.size();
   }
 
   // Streaming cells: every probe by its position, every lit mesh by its bounds centre.
-  const std::size_t mesh_count = lit_mesh_count;
-  std::vector<glm::vec3> mesh_lo(mesh_count), mesh_hi(mesh_count);
   glm::vec3 origin(std::numeric_limits<float>::max());
-  for (const glm::vec3& p : positions) origin = glm::min(origin, p);
-  for (std::size_t m = 0; m < mesh_count; ++m) {
-    detail::mesh_bounds(scene.meshes[m], mesh_lo[m], mesh_hi[m]);
-    origin = glm::min(origin, (mesh_lo[m] + mesh_hi[m]) * 0.5f);
-  }
+  for (const ShardProbe* p : probe) origin = glm::min(origin, p->position);
+  for (const ShardMesh* m : mesh) origin = glm::min(origin, (m->bounds_min + m->bounds_max) * 0.5f);
   if (probe_count == 0 && mesh_count == 0) origin = glm::vec3(0.0f);
   origin = glm::floor(origin);
   std::map<glm::ivec3, Cell, CoordLess> cells;
   for (std::size_t i = 0; i < probe_count; ++i) {
-    const glm::ivec3 c = cell_of(positions[i], origin, s.cell);
+    const glm::ivec3 c = cell_of(probe[i]->position, origin, h.cell_size);
     Cell& cell = cells[c];
     cell.coord = c;
     cell.probes.push_back(static_cast<std::uint32_t>(i));
   }
+  std::uint64_t vertex_total = 0;
   for (std::size_t m = 0; m < mesh_count; ++m) {
-    const glm::ivec3 c = cell_of((mesh_lo[m] + mesh_hi[m]) * 0.5f, origin, s.cell);
+    const glm::ivec3 c = cell_of((mesh[m]->bounds_min + mesh[m]->bounds_max) * 0.5f, origin, h.cell_size);
     Cell& cell = cells[c];
     cell.coord = c;
     cell.meshes.push_back(static_cast<std::uint32_t>(m));
+    vertex_total += mesh[m]->vertices.size();
   }
 
   // Assemble the sections in cell order (every array reserved at its final size).
-  data.layout.kind = static_cast<std::uint32_t>(grid ? format::ProbeLayoutKind::kGrid : format::ProbeLayoutKind::kExplicit);
+  data.layout.kind = static_cast<std::uint32_t>(h.grid ? format::ProbeLayoutKind::kGrid : format::ProbeLayoutKind::kExplicit);
   data.layout.probe_count = static_cast<std::uint32_t>(probe_count);
-  if (grid) {
+  if (h.grid) {
     for (int a = 0; a < 3; ++a) {
-      data.layout.origin[a] = grid_origin[a];
-      data.layout.spacing[a] = s.spacing;
-      data.layout.dims[a] = dims[a];
+      data.layout.origin[a] = h.grid_origin[a];
+      data.layout.spacing[a] = h.spacing;
+      data.layout.dims[a] = h.dims[a];
     }
   }
-  data.layout.occlusion_max_distance = s.occlusion_rays > 0 ? occlusion_max : 0.0f;
-  data.streaming.cell_size = s.cell;
+  data.layout.occlusion_max_distance = occlusion_max;
+  data.streaming.cell_size = h.cell_size;
   for (int a = 0; a < 3; ++a) data.streaming.origin[a] = origin[a];
   data.streaming.cell_count = static_cast<std::uint32_t>(cells.size());
+  const bool keep_rgb = std::any_of(mesh.begin(), mesh.end(), [](const ShardMesh* m) { return !m->rgb.empty(); });
   data.probes.reserve(probe_count);
   data.probe_sh.reserve(probe_count);
-  if (!fits.empty()) data.occlusion.reserve(probe_count);
+  if (has_occlusion) data.occlusion.reserve(probe_count);
   data.meshes.reserve(mesh_count);
   data.mesh_lighting.reserve(mesh_count);
   data.vertices.reserve(vertex_total);
   data.cells.reserve(cells.size());
-  if (!vertex_rgb.empty()) out_vertex_rgb.reserve(vertex_total);
-  if (s.keep_authoring) {
+  if (keep_rgb) out_vertex_rgb.reserve(vertex_total);
+  if (h.keep_authoring) {
     data.authoring_sh.reserve(probe_count);
-    if (!fits.empty()) data.authoring_occlusion.reserve(probe_count);
+    if (has_occlusion) data.authoring_occlusion.reserve(probe_count);
     data.authoring_vertex.reserve(2 * vertex_total);
   }
   for (const auto& [coord, cell] : cells) {
@@ -758,41 +924,42 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     sc.first_vertex = data.vertices.size();
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
     for (std::uint32_t i : cell.probes) {
+      const ShardProbe& p = *probe[i];
       format::ProbePosition pp;
-      for (int a = 0; a < 3; ++a) pp.position[a] = positions[i][a];
-      pp.flags = flags[i];
+      for (int a = 0; a < 3; ++a) pp.position[a] = p.position[a];
+      pp.flags = p.flags;
       data.probes.push_back(pp);
-      data.probe_sh.push_back(codec::encode_probe_sh(sh[i]));
-      if (!fits.empty()) data.occlusion.push_back(codec::encode_occlusion(fits[i], occlusion_max));
-      if (s.keep_authoring) {
-        data.authoring_sh.push_back(sh[i]);
-        if (!fits.empty()) data.authoring_occlusion.push_back(fits[i]);
+      data.probe_sh.push_back(codec::encode_probe_sh(p.sh));
+      if (has_occlusion) data.occlusion.push_back(codec::encode_occlusion(p.fit, occlusion_max));
+      if (h.keep_authoring) {
+        data.authoring_sh.push_back(p.sh);
+        if (has_occlusion) data.authoring_occlusion.push_back(p.fit);
       }
-      lo = glm::min(lo, positions[i]);
-      hi = glm::max(hi, positions[i]);
+      lo = glm::min(lo, p.position);
+      hi = glm::max(hi, p.position);
     }
     for (std::uint32_t m : cell.meshes) {
-      const MeshInstance& mesh = scene.meshes[m];
+      const ShardMesh& sm = *mesh[m];
       format::MeshEntry e;
-      e.gltf_node = mesh.gltf_node;
-      e.gltf_mesh = mesh.gltf_mesh;
-      e.gltf_primitive = mesh.gltf_primitive;
-      e.vertex_count = static_cast<std::uint32_t>(mesh.positions.size());
+      e.gltf_node = sm.gltf_node;
+      e.gltf_mesh = sm.gltf_mesh;
+      e.gltf_primitive = sm.gltf_primitive;
+      e.vertex_count = static_cast<std::uint32_t>(sm.vertices.size());
       e.first_vertex = data.vertices.size();
       e.cell = static_cast<std::uint32_t>(data.cells.size());  // the cell being built
       data.meshes.push_back(e);
       data.mesh_lighting.push_back(mesh_lighting[m]);
-      for (std::size_t k = 0; k < mesh.positions.size(); ++k) {
-        const codec::VertexLuminance& v = lum[first_vertex[m] + k];
+      for (std::size_t k = 0; k < sm.vertices.size(); ++k) {
+        const codec::VertexLuminance& v = sm.vertices[k];
         data.vertices.push_back(codec::encode_vertex_luminance(v));
-        if (!vertex_rgb.empty()) out_vertex_rgb.push_back(vertex_rgb[first_vertex[m] + k]);
-        if (s.keep_authoring) {
+        if (keep_rgb) out_vertex_rgb.push_back(sm.rgb[k]);
+        if (h.keep_authoring) {
           data.authoring_vertex.push_back(v.base);
           data.authoring_vertex.push_back(v.directional);
         }
       }
-      lo = glm::min(lo, mesh_lo[m]);
-      hi = glm::max(hi, mesh_hi[m]);
+      lo = glm::min(lo, sm.bounds_min);
+      hi = glm::max(hi, sm.bounds_max);
     }
     sc.vertex_count = data.vertices.size() - sc.first_vertex;
     for (int a = 0; a < 3; ++a) {
@@ -801,20 +968,32 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
     }
     data.cells.push_back(sc);
   }
-  data.metadata_json = detail::metadata_json(scene, sky, s, data.layout.occlusion_max_distance, grid);
+  data.metadata_json = h.metadata_json;
 
   report.probes = probe_count;
-  for (std::uint8_t r : refined) report.refined_probes += r;
-  for (std::uint8_t r : refined_vertices) report.refined_vertices += r;
-  for (std::uint32_t f : flags) {
-    if (!(f & format::kProbeValid)) ++report.invalid_probes;
-    if (f & format::kProbeMoved) ++report.moved_probes;
+  for (const ShardProbe* p : probe) {
+    report.refined_probes += p->refined ? 1 : 0;
+    if (!(p->flags & format::kProbeValid)) ++report.invalid_probes;
+    if (p->flags & format::kProbeMoved) ++report.moved_probes;
   }
+  for (const ShardMesh* m : mesh)
+    for (std::uint8_t r : m->refined) report.refined_vertices += r;
   report.vertices = vertex_total;
-  report.meshes = lit_mesh_count;
+  report.meshes = mesh_count;
   for (format::MeshLighting l : mesh_lighting) report.meshes_lit_by_probes += l == format::MeshLighting::kProbes;
-  report.seconds = now_seconds() - t_start;
-  report.rays_per_second = report.seconds > 0.0 ? static_cast<double>(report.rays_traced) / report.seconds : 0.0;
+  return out;
+}
+
+Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& s, const BakeProgress& progress,
+                        const BakeStart& before_tracing) {
+  const double t_start = now_seconds();
+  // The one-shard bake assembled by the merge's own code: a merge of shards cannot differ.
+  auto shard = bake_shard(scene, sky, s, 0, 1, progress, before_tracing);
+  if (!shard) return shard.error();
+  auto out = merge_shards(std::span<const ShardData>(&*shard, 1));
+  if (!out) return out.error();
+  out->report.seconds = now_seconds() - t_start;
+  out->report.rays_per_second = out->report.seconds > 0.0 ? static_cast<double>(out->report.rays_traced) / out->report.seconds : 0.0;
   return out;
 }
 

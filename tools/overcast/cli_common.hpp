@@ -15,6 +15,7 @@ enum ExitCode : int {
   kExitFailure = 1,     ///< environment or internal failure (I/O error writing output, no device)
   kExitBadInput = 2,    ///< bad input: arguments, unreadable or invalid files
   kExitOverBudget = 3,  ///< audit: the data does not fit the budget; bake: the estimated peak memory is over --max-memory
+  kExitMismatch = 4,    ///< merge: valid shard files that do not make one bake (other scene/settings/seed/N, gap, overlap)
 };
 
 /// Where a subcommand stores its exit code; set from its CLI11 callback.
@@ -57,6 +58,7 @@ void register_render(CLI::App& app, CommandContext& ctx);
 void register_export(CLI::App& app, CommandContext& ctx);
 void register_demo(CLI::App& app, CommandContext& ctx);
 void register_compare(CLI::App& app, CommandContext& ctx);
+void register_merge(CLI::App& app, CommandContext& ctx);
 
 /// For commands not in this build yet: registers `name` so that it answers clearly.
 void register_unavailable(CLI::App& app, CommandContext& ctx, const std::string& name,

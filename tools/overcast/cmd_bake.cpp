@@ -15,6 +15,7 @@
 #include "overcast/baker/bake.hpp"
 #include "overcast/baker/estimate.hpp"
 #include "overcast/baker/scene.hpp"
+#include "overcast/baker/shard.hpp"
 #include "overcast/baker/sky.hpp"
 #include "tools_budget.hpp"
 #include "tools_memory.hpp"
@@ -41,8 +42,25 @@ struct BakeArgs {
   std::uint64_t seed = 1;
   bool keep_authoring = false;
   std::string max_memory;  // empty: the default cap
+  std::string shard;       // "K/N": bake shard K (0-based) of N into a shard file (spec/shard.md)
   bool json = false;
 };
+
+/// "K/N" with 0 <= K < N <= 65536, digits only.
+bool parse_shard(const std::string& text, std::uint32_t& k, std::uint32_t& n) {
+  const std::size_t slash = text.find('/');
+  if (slash == std::string::npos || slash == 0 || slash + 1 == text.size()) return false;
+  auto number = [](const std::string& t, std::uint32_t& v) {
+    if (t.empty() || t.size() > 6) return false;
+    v = 0;
+    for (char c : t) {
+      if (c < '0' || c > '9') return false;
+      v = v * 10 + static_cast<std::uint32_t>(c - '0');
+    }
+    return true;
+  };
+  return number(text.substr(0, slash), k) && number(text.substr(slash + 1), n) && n >= 1 && n <= 65536 && k < n;
+}
 
 bool parse_bounds(const std::string& text, glm::vec3& lo, glm::vec3& hi) {
   std::stringstream ss(text);
@@ -125,6 +143,11 @@ std::string estimate_text(const baker::BakeEstimate& e, const tools::MemoryCap& 
 }
 
 int run_bake(const BakeArgs& a) {
+  std::uint32_t shard_index = 0, shard_count = 0;
+  if (!a.shard.empty() && !parse_shard(a.shard, shard_index, shard_count)) {
+    print_error("bake", "--shard '" + a.shard + "': expected K/N with 0 <= K < N <= 65536 (K counts from 0)");
+    return kExitBadInput;
+  }
   auto scene = baker::load_gltf(a.scene);
   if (!scene) {
     print_error("bake", scene.error().message);
@@ -222,6 +245,58 @@ int run_bake(const BakeArgs& a) {
     }
     progress.update(phase, fraction, detail);
   };
+  if (shard_count > 0) {
+    auto shard = baker::bake_shard(*scene, *sky, s, shard_index, shard_count, on_progress, before_tracing);
+    progress.finish();
+    if (!shard) {
+      print_error("bake", shard.error().message);
+      return shard.error().message.rfind("bake settings", 0) == 0 ? kExitBadInput : kExitFailure;
+    }
+    auto written = baker::write_shard_file(a.output, *shard);
+    if (!written) {
+      print_error("bake", a.output + ": " + written.error().message);
+      return kExitFailure;
+    }
+    std::uint64_t vertices = 0;
+    for (const auto& m : shard->meshes) vertices += m.vertices.size();
+    const double rps = shard->seconds > 0 ? static_cast<double>(shard->rays_traced) / shard->seconds : 0.0;
+    if (a.json) {
+      nlohmann::ordered_json j;
+      j["output"] = a.output;
+      j["shard"] = shard_index;
+      j["shard_count"] = shard_count;
+      j["plan_cells"] = shard->plan_cells;
+      j["first_cell"] = shard->first_cell;
+      j["end_cell"] = shard->end_cell;
+      j["probes"] = shard->probes.size();
+      j["meshes"] = shard->meshes.size();
+      j["vertices"] = vertices;
+      j["bake_probes"] = shard->probe_count;
+      j["bake_meshes"] = shard->mesh_count;
+      j["bake_vertices"] = shard->vertex_count;
+      j["rays_traced"] = shard->rays_traced;
+      j["seconds"] = shard->seconds;
+      j["rays_per_second"] = rps;
+      j["estimate"] = estimate_json(calibrated, cap);
+      j["warnings"] = warnings;
+      j["phases"] = nlohmann::ordered_json::array();
+      for (const auto& ph : shard->phases) {
+        j["phases"].push_back({{"name", ph.name},
+                               {"items", ph.items},
+                               {"rays_traced", ph.rays_traced},
+                               {"seconds", ph.seconds},
+                               {"rays_per_second", ph.rays_per_second}});
+      }
+      std::cout << j.dump(2) << '\n';
+    } else {
+      std::cout << a.output << ": shard " << shard_index << "/" << shard_count << ", plan cells [" << shard->first_cell << ", "
+                << shard->end_cell << ") of " << shard->plan_cells << ": " << shard->probes.size() << " of " << shard->probe_count
+                << " probes, " << vertices << " of " << shard->vertex_count << " vertices (" << shard->meshes.size() << " of "
+                << shard->mesh_count << " meshes), " << shard->rays_traced << " rays in " << shard->seconds << " s ("
+                << rate(rps) << ")\n";
+    }
+    return kExitOk;
+  }
   auto result = baker::bake(*scene, *sky, s, on_progress, before_tracing);
   progress.finish();
   if (!result) {
@@ -313,6 +388,10 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
                   "refuse the bake (exit 3, nothing traced or written) when its estimated peak memory is over this: "
                   "bytes, or with a unit (512M, 8G, 2GiB, 1.5GB; K/M/G/T are binary); 0: no limit "
                   "(default: 50% of physical memory, or of the cgroup limit when lower)");
+  sub->add_option("--shard", a->shard,
+                  "K/N: trace only shard K (0-based) of N of the work, split by streaming cell and balanced by rays, into a "
+                  "shard file at -o (spec/shard.md); `overcast merge` assembles the N files into the container this bake "
+                  "would write, byte for byte");
   sub->add_flag("--json", a->json,
                 "print a JSON summary (probes, invalid_probes, vertices, meshes, meshes_lit_by_probes, rays_traced, seconds, "
                 "rays_per_second, estimate, warnings, phases)");

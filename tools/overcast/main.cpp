@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   register_export(app, ctx);
   register_demo(app, ctx);
   register_compare(app, ctx);
+  register_merge(app, ctx);
 
   try {
     app.parse(argc, argv);
