@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package overcast needs to build, test, bench and demo.
+# Installs every Debian 12 package overcast needs to build, test, bench and demo (slurm-wlm and
+# munge: the sharded-bake test runs a private Slurm cluster, tests/slurm/; nothing is configured or
+# started system-wide).
 # Idempotent: when every package is already installed it does not call apt-get at all.
 set -euo pipefail
 
@@ -12,6 +14,7 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev
   libvulkan-dev vulkan-tools glslc spirv-tools mesa-vulkan-drivers vulkan-validationlayers
   nodejs
+  slurm-wlm munge
 )
 
 missing=()

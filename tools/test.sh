@@ -5,10 +5,13 @@
 #   OVERCAST_TSAN=1 tools/test.sh       the streaming tests under ThreadSanitizer (build-tsan/)
 #   OVERCAST_NOVULKAN=1 tools/test.sh   the suite of a build without the Vulkan backend (build-novk/)
 #   OVERCAST_LONG=1 tools/test.sh       also the long fuzz/soak tests (label "long"), then tools/fuzz.sh
+# Every suite but TSan's includes the sharded bake on a private Slurm cluster (label "slurm",
+# tests/slurm/); OVERCAST_REQUIRE_SLURM=1 (the default here) makes it fail, not skip, without Slurm.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 tools/bootstrap.sh
+export OVERCAST_REQUIRE_SLURM=${OVERCAST_REQUIRE_SLURM:-1}
 
 jobs=$(nproc)
 build=build
