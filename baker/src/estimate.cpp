@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "bake_plan.hpp"
+#include "overcast/baker/shard.hpp"
 #include "overcast/codec/records.hpp"
 #include "overcast/codec/sh.hpp"
 #include "overcast/codec/vertex_luminance.hpp"
@@ -177,20 +178,31 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   constexpr std::uint64_t kTestPointBytes = 64;   // bake()'s TestPoint
   constexpr std::uint64_t kCellNodeBytes = 192;   // a std::map node with its Cell and two small vectors
   constexpr std::uint64_t kProbeResultBytes = 128;
-  mem.bake = n * (sizeof(glm::vec3) + sizeof(codec::Sh3Rgb) + sizeof(std::uint32_t) + sizeof(std::uint8_t) +
-                  (occlusion ? sizeof(codec::OcclusionFit) : 0) + 2 * sizeof(std::uint32_t)) +
+  constexpr std::uint64_t kWorkCellNodeBytes = 64;  // a std::map node of an ivec3 and a u64 or u32
+  // Per probe: its position, its ShardProbe (bake_shard's result), its work cell, its entry in the
+  // shard's item list and in merge_shards' index, and the streaming cell's probe list.
+  mem.bake = n * (sizeof(glm::vec3) + sizeof(ShardProbe) + sizeof(glm::ivec3) + sizeof(std::size_t) +
+                  sizeof(const ShardProbe*) + 2 * sizeof(std::uint32_t)) +
              (meshes + 1) * sizeof(std::size_t) + meshes * 2 * sizeof(std::vector<glm::vec3>) +
-             // per lit vertex: luminance, irradiance, owner, refined flag, RGB (keep_vertex_rgb),
-             // adjacency offsets and 3 adjacency entries per triangle (+ one fill array per mesh)
-             v * (sizeof(codec::VertexLuminance) + sizeof(float) + 2 * sizeof(std::uint32_t) + sizeof(std::uint8_t) +
-                  (s.keep_vertex_rgb ? sizeof(glm::vec3) : 0)) +
+             // per lit vertex: the traced result (luminance, irradiance, RGB, refined flag), its entry
+             // in the shard's item list, its copy in the ShardMesh (luminance, refined flag, RGB with
+             // keep_vertex_rgb), owner, adjacency offsets and 3 adjacency entries per triangle (+ one
+             // fill array per mesh)
+             v * (sizeof(codec::VertexLuminance) + sizeof(float) + sizeof(glm::vec3) + 4 + sizeof(std::size_t) +
+                  sizeof(codec::VertexLuminance) + sizeof(std::uint8_t) + (s.keep_vertex_rgb ? sizeof(glm::vec3) : 0) +
+                  2 * sizeof(std::uint32_t)) +
              (lit ? meshes * sizeof(std::uint32_t) + e.triangles * 3 * sizeof(std::uint32_t) +
                         max_mesh_vertices * sizeof(std::uint32_t) + unlit_normals * sizeof(glm::vec3)
                   : 0) +
              p * kTestPointBytes + 2 * max_mesh_triangles * sizeof(std::pair<float, std::size_t>) +
              lit_meshes * (sizeof(float) + 2 * sizeof(double) + 2 * sizeof(glm::vec3) + sizeof(format::MeshLighting) +
                            2 * sizeof(std::uint32_t)) +
-             cells * kCellNodeBytes + 64 * kProbeResultBytes * e.threads;
+             // the work plan's two maps (cost and shard per work cell, about as many as streaming
+             // cells), per lit mesh its work cell, centre, test range, ShardMesh and merge index
+             cells * (kCellNodeBytes + 2 * kWorkCellNodeBytes) +
+             lit_meshes * (sizeof(glm::ivec3) + sizeof(glm::vec3) + 2 * sizeof(std::size_t) + sizeof(ShardMesh) +
+                           sizeof(const ShardMesh*)) +
+             p * sizeof(ShardTest) + 64 * kProbeResultBytes * e.threads;
   mem.data = metadata.size() + n * (sizeof(format::ProbePosition) + sizeof(codec::ProbeShRecord) +
                                     (occlusion ? sizeof(codec::OcclusionRecord) : 0)) +
              lit_meshes * (sizeof(format::MeshEntry) + sizeof(format::MeshLighting)) +
