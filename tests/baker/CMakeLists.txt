@@ -5,7 +5,7 @@ overcast_add_gtest(NAME baker_scene_tests
   LIBS overcast::baker OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
 target_include_directories(baker_scene_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 overcast_add_gtest(NAME baker_bake_tests
-  SOURCES bake_test.cpp estimate_test.cpp
+  SOURCES bake_test.cpp estimate_test.cpp shard_test.cpp
   LIBS overcast::baker overcast::format OpenEXR::OpenEXR)
 target_include_directories(baker_bake_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # End-to-end runs of the `overcast bake` command.

@@ -95,6 +95,8 @@ overcast_add_fuzz_target(NAME sample_points LIBS overcast_fuzz_tool_parsers MAX_
 overcast_add_fuzz_target(NAME probe_positions LIBS overcast::baker MAX_LEN 262144 DICT json.dict)
 overcast_add_fuzz_target(NAME gltf LIBS overcast::baker MAX_LEN 262144 DICT gltf.dict)
 overcast_add_fuzz_target(NAME sky_exr LIBS overcast::baker MAX_LEN 65536 DICT exr.dict)
+# baker: shard files of a sharded bake (merge's input).
+overcast_add_fuzz_target(NAME shard LIBS overcast::baker overcast::format MAX_LEN 65536)
 
 # Writes the binary seed inputs of corpus/ once (see make_corpus.cpp); not built by default.
 add_executable(fuzz_make_corpus EXCLUDE_FROM_ALL make_corpus.cpp)
