@@ -369,8 +369,10 @@ namespace {
 
 /// What differs between two metadata JSON texts, in words ("scene hash ...", "setting 'seed' ...").
 std::string metadata_difference(const std::string& a, const std::string& b) {
-  const nlohmann::json ja = nlohmann::json::parse(a, nullptr, false), jb = nlohmann::json::parse(b, nullptr, false);
-  auto at = [](const nlohmann::json& j, const char* x, const char* y) -> std::string {
+  // In the file's order, so the first setting that differs is named (rays before probe_rays_max).
+  const nlohmann::ordered_json ja = nlohmann::ordered_json::parse(a, nullptr, false),
+                               jb = nlohmann::ordered_json::parse(b, nullptr, false);
+  auto at = [](const nlohmann::ordered_json& j, const char* x, const char* y) -> std::string {
     if (!j.is_object() || !j.contains(x) || !j[x].is_object() || !j[x].contains(y)) return "(none)";
     return j[x][y].dump();
   };

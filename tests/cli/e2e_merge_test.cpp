@@ -14,7 +14,8 @@ namespace overcast::clitest {
 namespace {
 
 const std::string kSample = std::string(OVERCAST_SOURCE_DIR) + "/samples/box_on_ground.gltf";
-const std::string kArgs = " --spacing 1 --rays 8 --occlusion-rays 8 --bounces 1 --cell 2 --seed 3";
+const std::string kBase = " --spacing 1 --occlusion-rays 8 --bounces 1 --cell 2";
+const std::string kArgs = kBase + " --rays 8 --seed 3";
 
 std::string bytes_of(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
@@ -30,14 +31,15 @@ class CliMergeE2E : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = scratch_dir("merge");
-    auto bake = [](const std::string& scene, const std::string& out, const std::string& extra) {
-      auto r = run_overcast("bake " + quote(scene) + " -o " + quote(dir_ + out) + kArgs + extra);
+    auto bake = [](const std::string& scene, const std::string& out, const std::string& extra,
+                   const std::string& settings = kArgs) {
+      auto r = run_overcast("bake " + quote(scene) + " -o " + quote(dir_ + out) + settings + extra);
       ASSERT_EQ(r.exit_code, 0) << out << ": " << r.err;
     };
     bake(kSample, "single.ovc", " --threads 2");
     for (int k = 0; k < 3; ++k) bake(kSample, shard(k), " --threads 2 --shard " + std::to_string(k) + "/3");
-    bake(kSample, "seed.ovcs", " --seed 4 --shard 1/3");      // kArgs' --seed 3, overridden
-    bake(kSample, "rays.ovcs", " --rays 9 --shard 1/3");      // another setting
+    bake(kSample, "seed.ovcs", " --shard 1/3", kBase + " --rays 8 --seed 4");  // another seed
+    bake(kSample, "rays.ovcs", " --shard 1/3", kBase + " --rays 9 --seed 3");  // another setting
     bake(kSample, "n2.ovcs", " --shard 1/2");                 // another N
     // The same scene file name with other bytes (one more space at the end): another scene hash.
     std::filesystem::create_directories(dir_ + "other");
@@ -50,7 +52,9 @@ class CliMergeE2E : public ::testing::Test {
   static RunResult merge(const std::string& files, const std::string& out = "merged.ovc") {
     std::filesystem::remove(dir_ + out);
     auto r = run_overcast("merge " + files + " -o " + path(out));
-    if (r.exit_code != 0) EXPECT_FALSE(exists(dir_ + out)) << "a refused merge wrote its output";
+    if (r.exit_code != 0) {
+      EXPECT_FALSE(exists(dir_ + out)) << "a refused merge wrote its output";
+    }
     return r;
   }
   static std::string dir_;
