@@ -91,8 +91,12 @@ TEST(BakerShard, MergedShardsAreTheSingleRunBakeForAnyShardCount) {
         shards.push_back(std::move(*back));
         names.push_back("shard" + std::to_string(k));
       }
-      if (n <= 3) EXPECT_EQ(empty, 0u) << "a shard got no work although there are more cells than shards";
-      if (n == 64) EXPECT_GT(empty, 0u) << "64 shards of fewer work cells: some must be empty";
+      if (n <= 3) {
+        EXPECT_EQ(empty, 0u) << "a shard got no work although there are more cells than shards";
+      }
+      if (n == 64) {
+        EXPECT_GT(empty, 0u) << "64 shards of fewer work cells: some must be empty";
+      }
       EXPECT_EQ(rays, single->report.rays_traced) << "the shards traced other rays than the single run";
       std::reverse(shards.begin(), shards.end());
       std::reverse(names.begin(), names.end());
