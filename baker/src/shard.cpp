@@ -464,29 +464,36 @@ Result<void> check_shards(std::span<const ShardData> shards, std::span<const std
   if (expected != a.plan_cells) {
     return mismatch("gap: the shards end at plan cell " + std::to_string(expected) + " of " + std::to_string(a.plan_cells));
   }
-  // Every probe and mesh in exactly one file.
-  std::vector<std::uint32_t> probe_owner(a.probe_count, 0), mesh_owner(a.mesh_count, 0);  // file index + 1
+  // Every probe and mesh in exactly one file. Sorted (index, file) lists, not arrays of the
+  // header's counts: the memory is what the files hold, whatever a header claims.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> probe_files, mesh_files;
   std::uint64_t vertices = 0, tests = 0;
   for (std::size_t i = 0; i < shards.size(); ++i) {
-    for (const ShardProbe& p : shards[i].probes) {
-      if (probe_owner[p.index]) {
-        return mismatch("overlap: probe " + std::to_string(p.index) + " is in " + names[probe_owner[p.index] - 1] + " and " + names[i]);
-      }
-      probe_owner[p.index] = static_cast<std::uint32_t>(i + 1);
-    }
+    for (const ShardProbe& p : shards[i].probes) probe_files.emplace_back(p.index, static_cast<std::uint32_t>(i));
     for (const ShardMesh& m : shards[i].meshes) {
-      if (mesh_owner[m.index]) {
-        return mismatch("overlap: mesh " + std::to_string(m.index) + " is in " + names[mesh_owner[m.index] - 1] + " and " + names[i]);
-      }
-      mesh_owner[m.index] = static_cast<std::uint32_t>(i + 1);
+      mesh_files.emplace_back(m.index, static_cast<std::uint32_t>(i));
       vertices += m.vertices.size();
       tests += m.tests.size();
     }
   }
-  for (std::size_t p = 0; p < probe_owner.size(); ++p)
-    if (!probe_owner[p]) return mismatch("gap: probe " + std::to_string(p) + " is in no shard file");
-  for (std::size_t m = 0; m < mesh_owner.size(); ++m)
-    if (!mesh_owner[m]) return mismatch("gap: mesh " + std::to_string(m) + " is in no shard file");
+  auto covers = [&](std::vector<std::pair<std::uint32_t, std::uint32_t>>& items, std::uint64_t count,
+                    const char* what) -> Result<void> {
+    std::sort(items.begin(), items.end());
+    for (std::size_t j = 0; j < items.size(); ++j) {
+      if (j > 0 && items[j].first == items[j - 1].first) {
+        return mismatch("overlap: " + std::string(what) + " " + std::to_string(items[j].first) + " is in " +
+                        names[items[j - 1].second] + " and " + names[items[j].second]);
+      }
+      if (items[j].first != j) return mismatch("gap: " + std::string(what) + " " + std::to_string(j) + " is in no shard file");
+    }
+    if (items.size() != count) {
+      return mismatch("gap: " + std::string(what) + " " + std::to_string(items.size()) + " is in no shard file (the bake has " +
+                      std::to_string(count) + ")");
+    }
+    return {};
+  };
+  if (auto ok = covers(probe_files, a.probe_count, "probe"); !ok) return ok;
+  if (auto ok = covers(mesh_files, a.mesh_count, "mesh"); !ok) return ok;
   if (vertices != a.vertex_count || tests != a.test_count) {
     return mismatch("the shards hold " + std::to_string(vertices) + " vertices and " + std::to_string(tests) +
                     " test points, the bake has " + std::to_string(a.vertex_count) + " and " + std::to_string(a.test_count));

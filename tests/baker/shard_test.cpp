@@ -148,4 +148,55 @@ TEST(BakerShard, ShardsAreBalancedByRaysNotByProbes) {
   EXPECT_LT(probes[0] * 3, probes[1] * 2) << "the split followed the probe count, not the rays";
 }
 
+TEST(BakerShard, CheckShardsFindsItemsClaimedTwiceOrByNoFile) {
+  const baker::Scene scene = shard_scene();
+  const baker::Sky sky = baker::Sky::cie_overcast(2.0f);
+  baker::BakeSettings s = variants().front().settings;
+  std::vector<baker::ShardData> shards;
+  const std::vector<std::string> names = {"a.ovcs", "b.ovcs", "c.ovcs"};
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    auto sd = baker::bake_shard(scene, sky, s, k, 3);
+    ASSERT_TRUE(sd.ok()) << sd.error().message;
+    ASSERT_FALSE(sd->probes.empty());
+    shards.push_back(std::move(*sd));
+  }
+  ASSERT_TRUE(baker::check_shards(shards, names).ok());
+  {  // a probe of b also in c (same K ranges, forged content)
+    auto forged = shards;
+    forged[2].probes.push_back(forged[1].probes.front());
+    auto r = baker::check_shards(forged, names);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("overlap: probe " + std::to_string(shards[1].probes.front().index) +
+                                     " is in b.ovcs and c.ovcs"),
+              std::string::npos)
+        << r.error().message;
+  }
+  {  // a probe of b in no file
+    auto forged = shards;
+    forged[1].probes.erase(forged[1].probes.begin());
+    auto r = baker::check_shards(forged, names);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("gap: probe " + std::to_string(shards[1].probes.front().index) + " is in no shard file"),
+              std::string::npos)
+        << r.error().message;
+  }
+  {  // headers claiming four billion probes: refused without allocating by the claim
+    auto forged = shards;
+    for (auto& sd : forged) sd.probe_count = 4'000'000'000u;
+    auto r = baker::check_shards(forged, names);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("gap: probe"), std::string::npos) << r.error().message;
+  }
+  {  // a mesh in two files
+    auto forged = shards;
+    std::size_t with = 0;
+    while (with < forged.size() && forged[with].meshes.empty()) ++with;
+    ASSERT_LT(with, forged.size());
+    forged[(with + 1) % 3].meshes.push_back(forged[with].meshes.front());
+    auto r = baker::check_shards(forged, names);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("overlap: mesh"), std::string::npos) << r.error().message;
+  }
+}
+
 }  // namespace
