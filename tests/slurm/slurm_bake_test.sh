@@ -3,7 +3,7 @@
 #  1. tools/slurm/local_cluster.sh starts munged, slurmctld and slurmd under WORK/cluster;
 #  2. tools/slurm/bake.sh bakes the demo scene in 4 shards (job array + dependent merge job); the
 #     merged file must equal a local single-run `overcast bake` byte for byte;
-#  3. the same bake again, with shard 2 stopped mid-trace and killed by `scancel --signal=KILL`: no
+#  3. the same bake again, with shard 2 stopped mid-run and killed by `scancel --signal=KILL`: no
 #     shard file and no temporary file is left, the merge job does not run, and
 #     `bake.sh --resubmit DIR 2` (that shard alone) gives the same bytes;
 #  4. the cluster is stopped by process id (also on failure).
@@ -81,11 +81,12 @@ for k in 0 1 2 3; do
 done
 echo "4 shards via Slurm: byte-identical ($(stat -c %s "$work/a/level.ovc") bytes; shard files: $(stat -c %s "$work"/a/shard-*.ovcs | tr '\n' ' ')), $(python3 -c "print(round($t1 - $t0, 2))") s from submit to merged"
 
-# 3. Shard 2 stopped mid-trace (its worker threads running) and killed by Slurm, then resubmitted alone.
+# 3. Shard 2 stopped mid-run (once it runs more than one thread: Embree's BVH build or the bake's
+#    workers, after the scene is loaded) and killed by Slurm, then resubmitted alone.
 wrapper=$work/overcast-wrapper.sh
 cat > "$wrapper" <<EOF
 #!/usr/bin/env bash
-# Shard 2's first run is stopped once it traces (more than one thread) so the test can kill it.
+# Shard 2's first run is stopped once it runs more than one thread, so the test can kill it mid-run.
 if [ "\${SLURM_ARRAY_TASK_ID:-}" = 2 ] && [ ! -e "$work/b/stopped" ]; then
   "$bin" "\$@" &
   pid=\$!
