@@ -26,6 +26,8 @@ for b in munged slurmctld slurmd sbatch scontrol scancel; do
 done
 export PATH="$PATH:/usr/sbin"
 
+# A run killed before its trap (a ctest timeout) left daemons: stop them by their pid files first.
+[ -d "$work/cluster/run" ] && "$src/tools/slurm/local_cluster.sh" stop "$work/cluster"
 rm -rf "$work"
 mkdir -p "$work"
 work=$(cd "$work" && pwd)
@@ -63,6 +65,20 @@ scene=$work/scene/demo_scene.gltf
 args="--spacing 1 --rays 32 --occlusion-rays 32 --bounces 1 --cell 4 --seed 7"
 # shellcheck disable=SC2086
 "$bin" bake "$scene" -o "$work/local.ovc" $args --threads 2 >/dev/null
+
+# The script refuses bad arguments before submitting anything (exit 2).
+expect_refusal() {  # expect_refusal WHAT ARGS...: exit 2 and a message
+  local what=$1 rc=0 err
+  shift
+  err=$("$src/tools/slurm/bake.sh" "$@" 2>&1 >/dev/null) || rc=$?
+  [ "$rc" = 2 ] || fail "bake.sh $what: exit $rc, expected 2"
+  [ -n "$err" ] || fail "bake.sh $what: no message"
+}
+expect_refusal "without --shards" "$scene" -o "$work/x.ovc" --overcast "$bin"
+expect_refusal "--shards 0" "$scene" -o "$work/x.ovc" --shards 0 --overcast "$bin"
+expect_refusal "a missing scene" "$work/none.gltf" -o "$work/x.ovc" --shards 2 --overcast "$bin"
+expect_refusal "--resubmit of no shard folder" --resubmit "$work" 1
+[ -z "$(squeue -h 2>/dev/null)" ] || fail "a refused bake.sh submitted a job"
 
 # 2. Four shards through Slurm.
 t0=$(date +%s.%N)
@@ -123,6 +139,7 @@ sleep 1
 st=$(job_state "$old_merge")
 case "$st" in *PENDING*|*CANCELLED*) ;; *) fail "the merge job ran after a killed shard (state: $st)" ;; esac
 [ -e "$work/b/level.ovc" ] && fail "a merged file exists although shard 2 was killed"
+expect_refusal "--resubmit of shard 4 of 4" --resubmit "$work/b" 4
 ids=$("$src/tools/slurm/bake.sh" --resubmit "$work/b" 2 --json)
 echo "resubmitted: $ids"
 wait_done "$(echo "$ids" | json_field shard_job)" 120
