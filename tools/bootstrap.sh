@@ -14,7 +14,7 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev
   libvulkan-dev vulkan-tools glslc spirv-tools mesa-vulkan-drivers vulkan-validationlayers
   nodejs
-  slurm-wlm munge
+  slurm-wlm munge python3
 )
 
 missing=()
