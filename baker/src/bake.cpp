@@ -255,9 +255,9 @@ std::vector<std::size_t> calibration_sample(std::size_t n, unsigned threads) {
 Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSettings& s, std::uint32_t shard_index,
                              std::uint32_t shard_count, const BakeProgress& progress, const BakeStart& before_tracing) {
   const double t_start = now_seconds();
-  if (shard_count == 0 || shard_index >= shard_count) {
+  if (shard_count == 0 || shard_index >= shard_count || shard_count > kMaxShards) {
     return bad_setting("shard " + std::to_string(shard_index) + "/" + std::to_string(shard_count) +
-                       ": expected K/N with 0 <= K < N");
+                       ": expected K/N with 0 <= K < N <= " + std::to_string(kMaxShards));
   }
   if (auto ok = detail::check_settings(s); !ok) return ok.error();
   const unsigned threads = detail::bake_threads(s);

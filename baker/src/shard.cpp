@@ -238,8 +238,9 @@ Result<ShardData> read_shard_memory(std::span<const std::byte> bytes) {
   if (header->size() != 1) return bad("shard_header holds " + std::to_string(header->size()) + " records (expected 1)");
   const HeaderRec& h = header->front();
   if (h.version != kShardFormatVersion) return bad("shard format version " + std::to_string(h.version) + " (this build reads 1)");
-  if (h.shard_count == 0 || h.shard_index >= h.shard_count) {
-    return bad("shard " + std::to_string(h.shard_index) + "/" + std::to_string(h.shard_count) + " (expected K/N with K < N)");
+  if (h.shard_count == 0 || h.shard_index >= h.shard_count || h.shard_count > kMaxShards) {
+    return bad("shard " + std::to_string(h.shard_index) + "/" + std::to_string(h.shard_count) + " (expected K/N with K < N <= " +
+               std::to_string(kMaxShards) + ")");
   }
   if (!(h.first_cell <= h.end_cell && h.end_cell <= h.plan_cells)) {
     return bad("cells [" + std::to_string(h.first_cell) + ", " + std::to_string(h.end_cell) + ") outside the plan's " +
@@ -430,22 +431,30 @@ Result<void> check_shards(std::span<const ShardData> shards, std::span<const std
     }
   }
   const std::uint32_t n = a.shard_count;
-  // Each K once (overlap), every K present (gap).
-  std::vector<std::size_t> by_k(n, shards.size());
-  for (std::size_t i = 0; i < shards.size(); ++i) {
-    const std::uint32_t k = shards[i].shard_index;
-    if (by_k[k] != shards.size()) {
-      return mismatch("overlap: " + names[by_k[k]] + " and " + names[i] + " are both shard " + shard_name(k, n));
+  // Each K once (overlap), every K present (gap): sorted (K, file), never an array of N entries.
+  std::vector<std::pair<std::uint32_t, std::size_t>> by_k;
+  for (std::size_t i = 0; i < shards.size(); ++i) by_k.emplace_back(shards[i].shard_index, i);
+  std::sort(by_k.begin(), by_k.end());
+  for (std::size_t j = 1; j < by_k.size(); ++j) {
+    if (by_k[j].first == by_k[j - 1].first) {
+      return mismatch("overlap: " + names[by_k[j - 1].second] + " and " + names[by_k[j].second] + " are both shard " +
+                      shard_name(by_k[j].first, n));
     }
-    by_k[k] = i;
   }
   std::string missing;
-  std::size_t missing_count = 0;
-  for (std::uint32_t k = 0; k < n; ++k) {
-    if (by_k[k] != shards.size()) continue;
-    ++missing_count;
-    if (missing_count <= 8) missing += (missing.empty() ? "" : ", ") + shard_name(k, n);
+  std::uint64_t missing_count = 0;
+  std::uint64_t next = 0;  // the first K not yet seen
+  auto note_missing = [&](std::uint64_t from, std::uint64_t to) {  // [from, to) missing
+    for (std::uint64_t k = from; k < to && k < from + 8; ++k) {
+      if (missing_count + (k - from) < 8) missing += (missing.empty() ? "" : ", ") + shard_name(static_cast<std::uint32_t>(k), n);
+    }
+    missing_count += to - from;
+  };
+  for (const auto& [k, i] : by_k) {
+    note_missing(next, k);
+    next = std::uint64_t{k} + 1;
   }
+  note_missing(next, n);
   if (missing_count > 0) {
     return mismatch("gap: " + std::to_string(missing_count) + " of " + std::to_string(n) + " shards missing (" + missing +
                     (missing_count > 8 ? ", ..." : "") + ")");
@@ -453,9 +462,9 @@ Result<void> check_shards(std::span<const ShardData> shards, std::span<const std
   // The cell ranges tile the plan.
   std::uint32_t expected = 0;
   for (std::uint32_t k = 0; k < n; ++k) {
-    const ShardData& sd = shards[by_k[k]];
+    const ShardData& sd = shards[by_k[k].second];
     if (sd.first_cell != expected) {
-      return mismatch(std::string(sd.first_cell > expected ? "gap" : "overlap") + ": " + names[by_k[k]] + " (shard " +
+      return mismatch(std::string(sd.first_cell > expected ? "gap" : "overlap") + ": " + names[by_k[k].second] + " (shard " +
                       shard_name(k, n) + ") starts at plan cell " + std::to_string(sd.first_cell) + ", expected " +
                       std::to_string(expected));
     }

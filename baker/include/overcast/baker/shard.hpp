@@ -21,6 +21,8 @@
 namespace overcast::baker {
 
 inline constexpr std::uint32_t kShardFormatVersion = 1;
+/// The most shards of one bake (bake --shard K/N; shard files with a larger N are refused).
+inline constexpr std::uint32_t kMaxShards = 65536;
 
 struct ShardProbe {
   std::uint32_t index = 0;  ///< in the whole bake's probe order (grid x fastest, or explicit order)
@@ -71,7 +73,7 @@ struct ShardData {
   double seconds = 0.0;
 };
 
-/// Traces shard `index` of `count` (0 <= index < count) of the bake bake() would do. Same
+/// Traces shard `index` of `count` (0 <= index < count <= kMaxShards) of the bake bake() would do. Same
 /// settings checks, progress and before_tracing as bake() (the estimate is of the whole bake;
 /// the calibration samples the shard's own work).
 format::Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSettings& settings, std::uint32_t index,
