@@ -13,9 +13,9 @@
 #   --overcast PATH    the overcast binary the nodes run (default: $OVERCAST, else `overcast` on
 #                      PATH, else build/bin/overcast of this checkout)
 #   --json             print the job ids as JSON
-# Every other argument goes to sbatch for both jobs (--partition=bake, --account=..., --time=...,
-# --cpus-per-task=8, --mem=16G, --qos=...). Each shard uses --cpus-per-task threads (all cores of
-# its allocation when unset).
+# Every other argument goes to sbatch for both jobs, in the --name=value form (--partition=bake,
+# --account=..., --time=..., --cpus-per-task=8, --mem=16G, --qos=...). Each shard bakes with
+# --cpus-per-task threads (every hardware thread of its node when unset).
 #
 # A failed (or killed) shard leaves no shard file (the writer is atomic) and its merge job never
 # runs (afterok); `--resubmit SHARD_DIR K` submits shard K alone again, with the original sbatch
@@ -55,9 +55,9 @@ else
       --shard-dir) [ $# -ge 2 ] || die "$1 needs a value"; shard_dir=$2; shift ;;
       --overcast) [ $# -ge 2 ] || die "$1 needs a value"; overcast=$2; shift ;;
       --json) json=1 ;;
-      -h|--help) sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+      -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
       -*) sbatch_opts+=("$1") ;;
-      *) if [ -z "$scene" ]; then scene=$1; else die "unexpected argument '$1' (sbatch options start with -)"; fi ;;
+      *) if [ -z "$scene" ]; then scene=$1; else die "unexpected argument '$1' (give sbatch options as --name=value)"; fi ;;
     esac
     shift
   done
