@@ -60,11 +60,27 @@ std::vector<Variant> variants() {
   return v;
 }
 
+/// The scene with a point lamp in the room (lit by the sky and the lamp: light sources auto).
+baker::Scene lamp_scene() {
+  baker::Scene s = shard_scene();
+  baker::PunctualLight l;
+  l.type = baker::PunctualLight::Type::kPoint;
+  l.name = "lamp";
+  l.position = glm::vec3(1.5f, 1.8f, 1.5f);
+  l.intensity = 5.0f;
+  l.color = glm::vec3(1.0f, 0.9f, 0.7f);
+  s.lights.push_back(l);
+  return s;
+}
+
 TEST(BakerShard, MergedShardsAreTheSingleRunBakeForAnyShardCount) {
-  const baker::Scene scene = shard_scene();
+  const baker::Scene sky_only = shard_scene(), lamp = lamp_scene();
   const baker::Sky sky = baker::Sky::cie_overcast(2.0f);
-  for (const Variant& var : variants()) {
+  std::vector<Variant> all = variants();
+  all.push_back({"a point lamp and the sky", all.front().settings});
+  for (const Variant& var : all) {
     SCOPED_TRACE(var.name);
+    const baker::Scene& scene = var.name == "a point lamp and the sky" ? lamp : sky_only;
     auto single = baker::bake(scene, sky, var.settings);
     ASSERT_TRUE(single.ok()) << single.error().message;
     const std::vector<std::byte> reference = file_bytes(*single);
@@ -107,6 +123,8 @@ TEST(BakerShard, MergedShardsAreTheSingleRunBakeForAnyShardCount) {
       EXPECT_TRUE(file_bytes(*merged) == reference) << "the merged container differs from the single run";
       EXPECT_EQ(merged->report.moved_probes, single->report.moved_probes);
       EXPECT_EQ(merged->report.meshes_lit_by_probes, single->report.meshes_lit_by_probes);
+      EXPECT_EQ(merged->report.light_sources, single->report.light_sources);
+      EXPECT_EQ(merged->report.punctual_lights, single->report.punctual_lights);
     }
   }
 }

@@ -77,6 +77,9 @@ int run_merge(const MergeArgs& a) {
     j["meshes_lit_by_probes"] = r.meshes_lit_by_probes;
     j["mesh_test_points"] = r.mesh_test_points;
     j["mesh_vertex_miss"] = r.mesh_vertex_miss;
+    j["light_sources"] = r.light_sources;
+    j["punctual_lights"] = r.punctual_lights;
+    j["emissive_meshes"] = r.emissive_meshes;
     j["rays_traced"] = r.rays_traced;
     j["seconds"] = seconds;
     std::cout << j.dump(2) << '\n';

@@ -40,7 +40,7 @@ namespace {
 constexpr const char* kCommand = "render";
 
 struct RenderArgs {
-  std::string file, scene, output, camera, size = "640x360", backend = "vulkan", features = "all", sun, sky;
+  std::string file, scene, output, camera, size = "640x360", backend = "vulkan", features = "all", sun, sky, light_sources;
   std::string probe_lighting = "pixel";
   int device = -1;
   std::uint32_t paths = 256, bounces = 4;
@@ -82,17 +82,27 @@ int fail(int code, const std::string& message) {
 }
 
 /// The reference view of the same request: the bake's sky (or --sky), the baker's tracer.
-int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker::Scene& scene,
+int run_pathtrace(const RenderArgs& a, const format::LightingView& bake, const baker::Scene& scene,
                   const render::RenderRequest& req) {
-  std::string sky_spec = a.sky;
-  if (sky_spec.empty()) {
-    const auto meta = nlohmann::json::parse(bake.metadata_json, nullptr, false);
+  const auto meta = nlohmann::json::parse(bake.metadata_json, nullptr, false);
+  auto recorded = [&](const char* key) {
     if (meta.is_object() && meta.contains("settings") && meta["settings"].is_object() &&
-        meta["settings"].contains("sky") && meta["settings"]["sky"].is_string())
-      sky_spec = meta["settings"]["sky"].get<std::string>();
-    if (sky_spec.empty()) return fail(kExitBadInput, a.file + ": the bake records no sky; pass --sky");
-  }
-  auto sky = baker::Sky::parse(sky_spec);
+        meta["settings"].contains(key) && meta["settings"][key].is_string())
+      return meta["settings"][key].get<std::string>();
+    return std::string();
+  };
+  // The light sources the bake used (lighting.md 12.3), unless --light-sources says otherwise;
+  // a bake from before lights were recorded was lit by its sky.
+  std::string sources_name = a.light_sources;
+  if (sources_name.empty()) sources_name = recorded("light_sources");
+  if (sources_name.empty()) sources_name = "sky";
+  const auto sources = baker::parse_light_sources(sources_name);
+  if (!sources) return fail(kExitBadInput, "--light-sources must be auto, sky, lights or both (got '" + sources_name + "')");
+  std::string sky_spec = a.sky;
+  if (sky_spec.empty()) sky_spec = recorded("sky");
+  if (*sources == baker::LightSources::kLights) sky_spec = "none";
+  if (sky_spec.empty()) return fail(kExitBadInput, a.file + ": the bake records no sky; pass --sky");
+  auto sky = sky_spec == "none" ? format::Result<baker::Sky>(baker::Sky::uniform(glm::vec3(0.0f))) : baker::Sky::parse(sky_spec);
   if (!sky) return fail(kExitBadInput, "--sky: " + format::to_string(sky.error()));
   baker::ReferenceCamera cam{req.camera.eye, req.camera.target, req.camera.up, req.camera.fovy_degrees};
   baker::ReferenceSettings rs;
@@ -102,6 +112,7 @@ int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker
   rs.bounces = a.bounces;
   rs.seed = a.seed;
   rs.background = req.background;
+  rs.light_sources = *sources;
   Progress progress(!a.json);
   auto ref = baker::render_reference(scene, *sky, cam, rs, [&](std::uint32_t done, std::uint32_t rows) {
     progress.update("pathtrace", rows ? static_cast<double>(done) / rows : 1.0);
@@ -118,6 +129,7 @@ int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker
     j["output"] = a.output;
     j["backend"] = "pathtrace";
     j["sky"] = sky_spec;
+    j["light_sources"] = sources_name;
     j["width"] = rs.width;
     j["height"] = rs.height;
     j["paths"] = rs.paths;
@@ -127,8 +139,11 @@ int run_pathtrace(const RenderArgs& a, const format::BakeData& bake, const baker
     j["seconds"] = ref->seconds;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
+    const std::string lit = *sources == baker::LightSources::kLights ? std::string("the scene's lights")
+                            : *sources == baker::LightSources::kSky  ? sky_spec
+                                                                     : sky_spec + " and the scene's lights";
     std::printf("%s: %ux%u, pathtrace under %s (%u paths per pixel, %u bounces), %.2f Mrays in %.1f s\n",
-                a.output.c_str(), rs.width, rs.height, sky_spec.c_str(), rs.paths, rs.bounces,
+                a.output.c_str(), rs.width, rs.height, lit.c_str(), rs.paths, rs.bounces,
                 static_cast<double>(ref->rays) * 1e-6, ref->seconds);
   }
   return kExitOk;
@@ -160,38 +175,15 @@ int run_render(const RenderArgs& a) {
   if (ext != ".exr" && ext != ".png" && ext != ".EXR" && ext != ".PNG")
     return fail(kExitBadInput, "-o '" + a.output + "' must end in .exr or .png");
 
-  // The bake.
-  auto container = format::Container::open(a.file);
-  if (!container) return fail(kExitBadInput, a.file + ": " + format::to_string(container.error()));
-  auto bake = format::read_bake(*container);
+  // The bake, mapped and checked: its probe and vertex records go to the renderer in place (an
+  // uncompressed vertex_luminance section is imported by Vulkan with VK_EXT_external_memory_host;
+  // zstd sections are decoded once by the view).
+  auto bake = tools::open_bake(a.file);
   if (!bake) return fail(kExitBadInput, a.file + ": " + format::to_string(bake.error()));
-  // Vertex luminance: the raw records go to the renderer, which decodes them itself (vertex
-  // shader / codec). An uncompressed section is used straight from the mapping (Vulkan imports
-  // it with VK_EXT_external_memory_host); a zstd one is decoded once into `decoded_records`.
-  std::vector<codec::VertexLuminanceRecord> decoded_records;
-  std::span<const codec::VertexLuminanceRecord> records;
-  std::span<const std::byte> mapping;
-  std::string luminance_source = "none";
-  if (const format::SectionInfo* vs = container->find(format::SectionType::kVertexLuminance)) {
-    if (vs->compression == format::Compression::kNone) {
-      auto view = container->view(*vs);
-      if (!view) return fail(kExitBadInput, a.file + ": vertex luminance: " + format::to_string(view.error()));
-      records = {reinterpret_cast<const codec::VertexLuminanceRecord*>(view->data()),
-                 view->size() / sizeof(codec::VertexLuminanceRecord)};
-      mapping = container->bytes();
-      luminance_source = "mapped";
-    } else {
-      decoded_records.resize(vs->decoded_size / sizeof(codec::VertexLuminanceRecord));
-      if (auto ok = container->decode_into(*vs, std::as_writable_bytes(std::span(decoded_records))); !ok)
-        return fail(kExitBadInput, a.file + ": vertex luminance: " + format::to_string(ok.error()));
-      records = decoded_records;
-      luminance_source = "decoded";
-    }
-  }
   // The scene.
   auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
   if (!gltf) return fail(kExitBadInput, format::to_string(gltf.error()));
-  auto built = tools::build_render_scene(*bake, records, mapping, *gltf,
+  auto built = tools::build_render_scene(*bake, *gltf,
                                          a.probe_lighting == "pixel" ? tools::ProbeLighting::kPerPixel
                                                                      : tools::ProbeLighting::kAtlas);
   if (!built) return fail(kExitBadInput, a.file + " with " + a.scene + ": " + built.error().message);
@@ -221,7 +213,7 @@ int run_render(const RenderArgs& a) {
   req.camera.z_near = std::max(extent * 1e-4f, 1e-3f);
   req.camera.z_far = extent * 100.0f;
   if (auto ok = render::validate_request(req); !ok) return fail(kExitBadInput, ok.error().message);
-  if (pathtrace) return run_pathtrace(a, *bake, *gltf, req);
+  if (pathtrace) return run_pathtrace(a, (*bake)->view, *gltf, req);
 
   std::unique_ptr<render::Renderer> renderer;
   if (a.backend == "cpu") {
@@ -252,7 +244,7 @@ int run_render(const RenderArgs& a) {
     j["upload_path"] = st.upload_path;
     j["uploaded_bytes"] = st.uploaded_bytes;
     j["luminance_path"] = st.luminance_path;      // host-import / staging / cpu / none
-    j["luminance_source"] = luminance_source;     // mapped / decoded (zstd) / none
+    j["luminance_source"] = built->luminance_source;    // mapped / decoded (zstd) / none
     j["width"] = req.width;
     j["height"] = req.height;
     j["features"] = req.features.to_string();
@@ -267,7 +259,7 @@ int run_render(const RenderArgs& a) {
     std::printf("%s: %ux%u, %s on %s (upload: %s; vertex luminance: %s, %s), %zu meshes (%zu hybrid, %zu lit by "
                 "probes), %zu probes, %.1f ms\n",
                 a.output.c_str(), req.width, req.height, st.backend.c_str(), st.device_name.c_str(),
-                st.upload_path.c_str(), luminance_source.c_str(), st.luminance_path.c_str(), scene.meshes.size(),
+                st.upload_path.c_str(), built->luminance_source.c_str(), st.luminance_path.c_str(), scene.meshes.size(),
                 hybrid_meshes, probe_lit_meshes, valid_probes, st.frame_ms);
   }
   return kExitOk;
@@ -292,6 +284,9 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--bounces", args->bounces, "pathtrace: bounces after the visible surface (default 4)");
   sub->add_option("--seed", args->seed, "pathtrace: random seed (default 1)");
   sub->add_option("--sky", args->sky, "pathtrace: sky spec (default: the sky the bake recorded)");
+  sub->add_option("--light-sources", args->light_sources,
+                  "pathtrace: sky, lights (the scene's KHR_lights_punctual lights and emissive surfaces), both or auto "
+                  "(default: what the bake recorded)");
   sub->add_option("--features", args->features,
                   "all, none, or a list like -masking,-cone (masking, dominant, dering, occlusion, hybrid, cone, "
                   "cone_dominant, cone_direct)");
