@@ -33,6 +33,7 @@ add_executable(overcast
   ${OVERCAST_TOOLS_SRC}/cmd_convert.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_demo.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_export.cpp
+  ${OVERCAST_TOOLS_SRC}/cmd_merge.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_inspect.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_render.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_sample.cpp

@@ -37,6 +37,7 @@ set(CLI_E2E_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_demo_export_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_hostile_input_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_inspect_validate_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_merge_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_mesh_lighting_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_sample_test.cpp)
 overcast_add_gtest(NAME cli_e2e_tests SOURCES ${CLI_E2E_SOURCES}
