@@ -417,12 +417,12 @@ TEST_F(CliCrashE2E, FullDiskLeavesTheDestinationUntouched) {
     EXPECT_TRUE(format::validate_file(dest).valid);
   }
   // Rendered images go through the same atomic writer (encoded in memory first).
-  fs::create_directories(out + "render");
   for (const char* image : {"view.exr", "view.png"}) {
-    const std::string dest = out + "render/" + image;
+    fs::create_directories(out + "render_" + image);  // one folder each: nothing else beside dest
+    const std::string dest = out + "render_" + image + "/" + image;
     const std::vector<std::string> render = {"render", *dir_ + "ref/disk_old.ovc", "--scene", *scene_, "-o", dest,
-                                             "--backend", "cpu", "--size", "40x30"};
-    for (const char* free_bytes : {"0", "1000"}) {
+                                             "--backend", "cpu", "--size", "160x120"};
+    for (const char* free_bytes : {"0", "512"}) {  // the first write, a short write (either image is larger)
       SpawnOptions o;
       o.env = {preload, "ASAN_OPTIONS=" + asan, std::string("OVERCAST_TEST_DISK_FREE=") + free_bytes};
       expect_write_failure(render, dest, old, o, "No space left on device", std::string(image) + " with " + free_bytes + " bytes free");

@@ -232,7 +232,8 @@ TEST_F(SampleCli, ContainersValidateRejectsExitTwoNotZero) {
       {"zero_spacing.ovc", "spacing", [&](Sections& s) { patch(section_of(s, T::kProbeLayout), 28, 0.0f); }},
       {"zero_cell.ovc", "cell_size", [&](Sections& s) { patch(section_of(s, T::kStreamingIndex), 0, 0.0f); }},
       {"nan_cell.ovc", "cell_size", [&](Sections& s) { patch(section_of(s, T::kStreamingIndex), 0, nan); }},
-      {"mesh.ovc", "mesh 0", [&](Sections& s) { patch(section_of(s, T::kMeshTable), 12, std::uint32_t{100000}); }},
+      {"mesh.ovc", "the mesh table has 100000 vertices",
+       [&](Sections& s) { patch(section_of(s, T::kMeshTable), 12, std::uint32_t{100000}); }},
       // 4 x 2^62 = 2^64: the wrapped count times the record size is the payload size.
       {"wrapped.ovc", "record_count",
        [&](Sections& s) { section_of(s, T::kVertexLuminance).record_count += std::uint64_t{1} << 62; }},
