@@ -75,6 +75,20 @@ std::string light_summary(const baker::BakeReport& r) {
   return out;
 }
 
+/// The bake's phases for --json (a full bake and a shard alike).
+template <class Phases>
+nlohmann::ordered_json phases_json(const Phases& phases) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const auto& ph : phases) {
+    out.push_back({{"name", ph.name},
+                   {"items", ph.items},
+                   {"rays_traced", ph.rays_traced},
+                   {"seconds", ph.seconds},
+                   {"rays_per_second", ph.rays_per_second}});
+  }
+  return out;
+}
+
 std::string rate(double rays_per_second) {
   char buf[32];
   if (rays_per_second >= 1e6) {
@@ -291,14 +305,7 @@ int run_bake(const BakeArgs& a) {
       j["rays_per_second"] = rps;
       j["estimate"] = estimate_json(calibrated, cap);
       j["warnings"] = warnings;
-      j["phases"] = nlohmann::ordered_json::array();
-      for (const auto& ph : shard->phases) {
-        j["phases"].push_back({{"name", ph.name},
-                               {"items", ph.items},
-                               {"rays_traced", ph.rays_traced},
-                               {"seconds", ph.seconds},
-                               {"rays_per_second", ph.rays_per_second}});
-      }
+      j["phases"] = phases_json(shard->phases);
       std::cout << j.dump(2) << '\n';
     } else {
       std::cout << a.output << ": shard " << shard_index << "/" << shard_count << ", plan cells [" << shard->first_cell << ", "
@@ -347,14 +354,7 @@ int run_bake(const BakeArgs& a) {
     j["skipped_non_finite_triangles"] = loaded.non_finite_triangles;
     j["skipped_point_line_primitives"] = loaded.point_line_primitives;
     j["load_notes"] = loaded.notes;
-    j["phases"] = nlohmann::ordered_json::array();
-    for (const auto& ph : r.phases) {
-      j["phases"].push_back({{"name", ph.name},
-                             {"items", ph.items},
-                             {"rays_traced", ph.rays_traced},
-                             {"seconds", ph.seconds},
-                             {"rays_per_second", ph.rays_per_second}});
-    }
+    j["phases"] = phases_json(r.phases);
     std::cout << j.dump(2) << '\n';
   } else {
     std::cout << a.output << ": " << r.probes << " probes (" << r.invalid_probes << " invalid, " << r.moved_probes

@@ -99,7 +99,7 @@ void register_merge(CLI::App& app, CommandContext& ctx) {
   CLI::App* sub = app.add_subcommand("merge", "Merge the shard files of a sharded bake (bake --shard K/N) into one container");
   sub->add_option("shards", a->shards, "the N shard files, any order")->required();
   sub->add_option("-o,--output", a->output, "the .ovc file to write")->required();
-  sub->add_flag("--json", a->json,
+  add_json_flag(*sub, a->json,
                 "print a JSON summary (output, shards, probes, invalid_probes, moved_probes, vertices, meshes, "
                 "meshes_lit_by_probes, rays_traced, seconds; on failure error and output null)");
   sub->footer(
