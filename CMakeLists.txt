@@ -48,16 +48,12 @@ add_library(overcast_test_warnings INTERFACE)
 target_compile_options(overcast_test_warnings INTERFACE
   ${OVERCAST_WARNING_FLAGS} -Wno-conversion -Wno-double-promotion)
 
-if(OVERCAST_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
-endif()
-if(OVERCAST_TSAN)
-  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=thread)
-endif()
+# Sanitizers and fuzzing instrumentation, as usage requirements of our own targets (every module,
+# tool, test and benchmark links one of the two warning targets above), not project-wide options:
+# a parent project's targets and third-party code built beside us are left alone.
+add_library(overcast_sanitizers INTERFACE)
 if(OVERCAST_FUZZ)
-  # tools/fuzz.sh configures build-fuzz/ with clang 14. Every library gets the coverage
+  # tools/fuzz.sh configures build-fuzz/ with clang 14. Every library of ours gets the coverage
   # instrumentation libFuzzer steers by and the sanitizers; only the fuzz targets link libFuzzer.
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "OVERCAST_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
@@ -65,10 +61,19 @@ if(OVERCAST_FUZZ)
   if(OVERCAST_SANITIZE OR OVERCAST_TSAN)
     message(FATAL_ERROR "OVERCAST_FUZZ brings its own sanitizers: leave OVERCAST_SANITIZE and OVERCAST_TSAN off")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  target_compile_options(overcast_sanitizers INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(overcast_sanitizers INTERFACE -fsanitize=address,undefined)
+elseif(OVERCAST_SANITIZE)
+  target_compile_options(overcast_sanitizers INTERFACE
+    -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(overcast_sanitizers INTERFACE -fsanitize=address,undefined)
+elseif(OVERCAST_TSAN)
+  target_compile_options(overcast_sanitizers INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(overcast_sanitizers INTERFACE -fsanitize=thread)
 endif()
+target_link_libraries(overcast_warnings INTERFACE overcast_sanitizers)
+target_link_libraries(overcast_test_warnings INTERFACE overcast_sanitizers)
 
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
