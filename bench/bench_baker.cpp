@@ -17,8 +17,8 @@
 #include <embree3/rtcore.h>
 #include <glm/geometric.hpp>
 
-#include "overcast/baker/bake.hpp"
-#include "overcast/baker/tracer.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/baker/tracer.hpp>
 
 namespace {
 

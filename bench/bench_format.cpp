@@ -17,8 +17,8 @@
 #include <memory>
 #include <string>
 
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 
 namespace {
 

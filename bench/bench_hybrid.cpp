@@ -30,13 +30,13 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
-#include "overcast/baker/bake.hpp"
-#include "overcast/baker/tracer.hpp"
-#include "overcast/codec/sh.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/render/renderer.hpp"
-#include "overcast/render/shading_model.hpp"
-#include "overcast/runtime/lighting.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/baker/tracer.hpp>
+#include <overcast/codec/sh.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/render/renderer.hpp>
+#include <overcast/render/shading_model.hpp>
+#include <overcast/runtime/lighting.hpp>
 
 namespace bk = overcast::baker;
 namespace oc = overcast::codec;

@@ -21,9 +21,9 @@
 #include <Eigen/Geometry>
 #include <glm/glm.hpp>
 
-#include "overcast/codec/nnls.hpp"
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/spherical_fibonacci.hpp"
+#include <overcast/codec/nnls.hpp>
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/spherical_fibonacci.hpp>
 
 namespace oc = overcast::codec;
 

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "overcast/codec/probe_record.hpp"
+#include <overcast/codec/probe_record.hpp>
 #include "probe_baselines.hpp"
 
 namespace oc = overcast::codec;

@@ -8,8 +8,8 @@
 #include <random>
 #include <vector>
 
-#include "overcast/codec/sh.hpp"
-#include "overcast/codec/sh_ops.hpp"
+#include <overcast/codec/sh.hpp>
+#include <overcast/codec/sh_ops.hpp>
 
 namespace oc = overcast::codec;
 

@@ -13,7 +13,7 @@
 
 #include <glm/gtc/packing.hpp>
 
-#include "overcast/codec/vertex_luminance.hpp"
+#include <overcast/codec/vertex_luminance.hpp>
 
 namespace oc = overcast::codec;
 

@@ -29,13 +29,13 @@
 #include <glm/geometric.hpp>
 
 #include "chebyshev_visibility.hpp"
-#include "overcast/baker/bake.hpp"
-#include "overcast/baker/tracer.hpp"
-#include "overcast/codec/records.hpp"
-#include "overcast/codec/sh.hpp"
-#include "overcast/render/constants_shading.hpp"
-#include "overcast/runtime/lighting.hpp"
-#include "overcast/runtime/probe_index.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/baker/tracer.hpp>
+#include <overcast/codec/records.hpp>
+#include <overcast/codec/sh.hpp>
+#include <overcast/render/constants_shading.hpp>
+#include <overcast/runtime/lighting.hpp>
+#include <overcast/runtime/probe_index.hpp>
 
 namespace bk = overcast::baker;
 namespace oc = overcast::codec;

@@ -39,7 +39,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
-#include "overcast/runtime/lighting.hpp"
+#include <overcast/runtime/lighting.hpp>
 #include "probe_baselines.hpp"
 
 namespace overcast::bench::ddgi {

@@ -20,8 +20,8 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
-#include "overcast/codec/sh.hpp"
-#include "overcast/codec/sh_ops.hpp"
+#include <overcast/codec/sh.hpp>
+#include <overcast/codec/sh_ops.hpp>
 
 namespace overcast::bench {
 

@@ -1,5 +1,5 @@
 // bake(): probes, occlusion, vertex luminance and streaming cells into format::BakeData.
-#include "overcast/baker/bake.hpp"
+#include <overcast/baker/bake.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -21,14 +21,14 @@
 #include <nlohmann/json.hpp>
 
 #include "bake_plan.hpp"
-#include "overcast/baker/estimate.hpp"
-#include "overcast/baker/shard.hpp"
-#include "overcast/baker/tracer.hpp"
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/sh_ops.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/version.hpp"
+#include <overcast/baker/estimate.hpp>
+#include <overcast/baker/shard.hpp>
+#include <overcast/baker/tracer.hpp>
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/sh_ops.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/version.hpp>
 #include "parallel.hpp"
 #include "random.hpp"
 

@@ -10,10 +10,10 @@
 #include <glm/common.hpp>
 #include <glm/vec3.hpp>
 
-#include "overcast/baker/bake.hpp"
-#include "overcast/baker/scene.hpp"
-#include "overcast/baker/sky.hpp"
-#include "overcast/format/result.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/baker/scene.hpp>
+#include <overcast/baker/sky.hpp>
+#include <overcast/format/result.hpp>
 
 namespace overcast::baker::detail {
 

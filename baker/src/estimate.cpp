@@ -1,5 +1,5 @@
 // estimate_bake(): counts, rays, output bytes and memory of a bake, before it traces anything.
-#include "overcast/baker/estimate.hpp"
+#include <overcast/baker/estimate.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -8,12 +8,12 @@
 #include <thread>
 
 #include "bake_plan.hpp"
-#include "overcast/baker/shard.hpp"
-#include "overcast/codec/records.hpp"
-#include "overcast/codec/sh.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/baker/shard.hpp>
+#include <overcast/codec/records.hpp>
+#include <overcast/codec/sh.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 
 namespace overcast::baker {
 

@@ -27,7 +27,7 @@
 
 #include "gltf_lights.hpp"
 #include "gltf_util.hpp"
-#include "overcast/baker/scene.hpp"
+#include <overcast/baker/scene.hpp>
 
 namespace overcast::baker {
 

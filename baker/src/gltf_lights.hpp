@@ -7,9 +7,9 @@
 
 #include <glm/mat4x4.hpp>
 
-#include "overcast/baker/lights.hpp"
-#include "overcast/baker/scene.hpp"
-#include "overcast/format/result.hpp"
+#include <overcast/baker/lights.hpp>
+#include <overcast/baker/scene.hpp>
+#include <overcast/format/result.hpp>
 
 namespace tinygltf {
 class Model;

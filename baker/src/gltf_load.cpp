@@ -23,8 +23,8 @@
 #include <xxhash.h>
 
 #include "gltf_util.hpp"
-#include "overcast/baker/scene.hpp"
-#include "overcast/format/json_depth.hpp"
+#include <overcast/baker/scene.hpp>
+#include <overcast/format/json_depth.hpp>
 
 namespace overcast::baker {
 

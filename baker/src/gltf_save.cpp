@@ -13,8 +13,8 @@
 #include <tiny_gltf.h>
 
 #include "gltf_lights.hpp"
-#include "overcast/baker/scene.hpp"
-#include "overcast/format/container.hpp"
+#include <overcast/baker/scene.hpp>
+#include <overcast/format/container.hpp>
 
 namespace overcast::baker {
 

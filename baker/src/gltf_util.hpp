@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "overcast/baker/scene.hpp"
-#include "overcast/format/result.hpp"
+#include <overcast/baker/scene.hpp>
+#include <overcast/format/result.hpp>
 
 namespace tinygltf {
 class Model;

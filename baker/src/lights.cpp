@@ -1,5 +1,5 @@
 // Punctual lights (lights.hpp): validation and the KHR_lights_punctual falloff.
-#include "overcast/baker/lights.hpp"
+#include <overcast/baker/lights.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/baker/scene.hpp"
+#include <overcast/baker/scene.hpp>
 
 namespace overcast::baker {
 

@@ -4,9 +4,9 @@
 #include <nlohmann/json.hpp>
 
 #include "gltf_util.hpp"
-#include "overcast/baker/bake.hpp"
-#include "overcast/format/csv.hpp"
-#include "overcast/format/json_depth.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/format/csv.hpp>
+#include <overcast/format/json_depth.hpp>
 
 namespace overcast::baker {
 

@@ -1,5 +1,5 @@
 // The path-traced reference view (reference.hpp).
-#include "overcast/baker/reference.hpp"
+#include <overcast/baker/reference.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/baker/tracer.hpp"
+#include <overcast/baker/tracer.hpp>
 #include "parallel.hpp"
 
 namespace overcast::baker {

@@ -1,5 +1,5 @@
 // Shard files (spec/shard.md 3) and the checks of a set of shards (spec/shard.md 4).
-#include "overcast/baker/shard.hpp"
+#include <overcast/baker/shard.hpp>
 
 #include <algorithm>
 #include <bit>
@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "overcast/format/container.hpp"
-#include "overcast/format/json_depth.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/json_depth.hpp>
 
 namespace overcast::baker {
 

@@ -1,4 +1,4 @@
-#include "overcast/baker/sky.hpp"
+#include <overcast/baker/sky.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // Monte Carlo path tracing over Embree 3.
-#include "overcast/baker/tracer.hpp"
+#include <overcast/baker/tracer.hpp>
 
 #include <algorithm>
 #include <cmath>

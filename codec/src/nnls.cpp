@@ -1,4 +1,4 @@
-#include "overcast/codec/nnls.hpp"
+#include <overcast/codec/nnls.hpp>
 
 #include <algorithm>
 #include <array>

@@ -3,9 +3,9 @@
 #include <array>
 #include <cmath>
 
-#include "overcast/codec/constants_occlusion.hpp"
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/spherical_fibonacci.hpp"
+#include <overcast/codec/constants_occlusion.hpp>
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/spherical_fibonacci.hpp>
 
 namespace overcast::codec {
 namespace {

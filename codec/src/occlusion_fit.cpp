@@ -8,8 +8,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
-#include "overcast/codec/nnls.hpp"
-#include "overcast/codec/occlusion.hpp"
+#include <overcast/codec/nnls.hpp>
+#include <overcast/codec/occlusion.hpp>
 
 namespace overcast::codec {
 namespace {

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <cstring>
 
-#include "overcast/codec/constants_probe_sh.hpp"
-#include "overcast/codec/probe_record.hpp"
+#include <overcast/codec/constants_probe_sh.hpp>
+#include <overcast/codec/probe_record.hpp>
 
 namespace overcast::codec {
 namespace {

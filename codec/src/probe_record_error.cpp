@@ -3,7 +3,7 @@
 #include <array>
 #include <cmath>
 
-#include "overcast/codec/probe_record.hpp"
+#include <overcast/codec/probe_record.hpp>
 
 namespace overcast::codec {
 namespace {

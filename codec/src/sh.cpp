@@ -1,4 +1,4 @@
-#include "overcast/codec/sh.hpp"
+#include <overcast/codec/sh.hpp>
 
 namespace overcast::codec {
 

@@ -7,7 +7,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "overcast/codec/sh_ops.hpp"
+#include <overcast/codec/sh_ops.hpp>
 
 namespace overcast::codec {
 namespace {

@@ -5,8 +5,8 @@
 
 #include <glm/common.hpp>
 
-#include "overcast/codec/constants_probe_sh.hpp"
-#include "overcast/codec/sh_ops.hpp"
+#include <overcast/codec/constants_probe_sh.hpp>
+#include <overcast/codec/sh_ops.hpp>
 
 namespace overcast::codec {
 namespace {

@@ -2,7 +2,7 @@
 // hemisphere mask (spec/lighting.md, sections 3-4).
 #include <cmath>
 
-#include "overcast/codec/sh_ops.hpp"
+#include <overcast/codec/sh_ops.hpp>
 
 namespace overcast::codec {
 namespace {

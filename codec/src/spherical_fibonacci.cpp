@@ -1,4 +1,4 @@
-#include "overcast/codec/spherical_fibonacci.hpp"
+#include <overcast/codec/spherical_fibonacci.hpp>
 
 #include <algorithm>
 #include <cmath>

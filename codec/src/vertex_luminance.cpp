@@ -1,10 +1,10 @@
-#include "overcast/codec/vertex_luminance.hpp"
+#include <overcast/codec/vertex_luminance.hpp>
 
 #include <algorithm>
 #include <cmath>
 
-#include "overcast/codec/constants_vertex_luminance.hpp"
-#include "overcast/codec/sh.hpp"
+#include <overcast/codec/constants_vertex_luminance.hpp>
+#include <overcast/codec/sh.hpp>
 
 namespace overcast::codec {
 

@@ -10,7 +10,7 @@
 
 #include "byte_io.hpp"
 #include "layout.hpp"
-#include "overcast/format/container.hpp"
+#include <overcast/format/container.hpp>
 
 namespace overcast::format {
 

@@ -1,4 +1,4 @@
-#include "overcast/format/csv.hpp"
+#include <overcast/format/csv.hpp>
 
 #include <cctype>
 #include <charconv>

@@ -1,5 +1,5 @@
 // JSON nesting depth without a parser (json_depth.hpp).
-#include "overcast/format/json_depth.hpp"
+#include <overcast/format/json_depth.hpp>
 
 namespace overcast::format {
 

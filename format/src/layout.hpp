@@ -7,7 +7,7 @@
 #include <span>
 #include <vector>
 
-#include "overcast/format/container.hpp"
+#include <overcast/format/container.hpp>
 
 namespace overcast::format::detail {
 

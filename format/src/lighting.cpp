@@ -1,5 +1,5 @@
 // Typed lighting sections: BakeData <-> section list (spec/container.md section 5).
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/lighting.hpp>
 
 #include <algorithm>
 #include <cstring>
@@ -7,7 +7,7 @@
 
 #include "layout.hpp"
 #include "lighting_checks.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
+#include <overcast/codec/vertex_luminance.hpp>
 
 namespace overcast::format {
 namespace {

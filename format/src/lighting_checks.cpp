@@ -11,7 +11,7 @@
 #include <tuple>
 
 #include "byte_io.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/lighting.hpp>
 
 namespace overcast::format::detail {
 namespace {

@@ -5,8 +5,8 @@
 #include <cstdio>
 
 #include "layout.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/result.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/result.hpp>
 
 namespace overcast::format {
 

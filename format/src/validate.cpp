@@ -8,7 +8,7 @@
 #include <cstring>
 
 #include "lighting_checks.hpp"
-#include "overcast/format/container.hpp"
+#include <overcast/format/container.hpp>
 
 namespace overcast::format {
 namespace {

@@ -14,7 +14,7 @@
 #include "atomic_write_hook.hpp"
 #include "byte_io.hpp"
 #include "layout.hpp"
-#include "overcast/format/container.hpp"
+#include <overcast/format/container.hpp>
 
 namespace overcast::format {
 namespace detail {

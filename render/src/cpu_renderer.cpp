@@ -9,10 +9,10 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/render/frame.hpp"
-#include "overcast/render/constants_shading.hpp"
-#include "overcast/render/renderer.hpp"
-#include "overcast/render/shading_model.hpp"
+#include <overcast/render/frame.hpp>
+#include <overcast/render/constants_shading.hpp>
+#include <overcast/render/renderer.hpp>
+#include <overcast/render/shading_model.hpp>
 
 namespace overcast::render {
 

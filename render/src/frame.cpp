@@ -1,4 +1,4 @@
-#include "overcast/render/frame.hpp"
+#include <overcast/render/frame.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "overcast/render/constants_shading.hpp"
+#include <overcast/render/constants_shading.hpp>
 
 namespace overcast::render::detail {
 

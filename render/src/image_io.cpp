@@ -1,4 +1,4 @@
-#include "overcast/render/image_io.hpp"
+#include <overcast/render/image_io.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -28,7 +28,7 @@
 #include <stb_image_write.h>
 #pragma GCC diagnostic pop
 
-#include "overcast/format/container.hpp"
+#include <overcast/format/container.hpp>
 
 namespace overcast::render {
 

@@ -9,8 +9,8 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/render/constants_shading.hpp"
-#include "overcast/render/renderer.hpp"
+#include <overcast/render/constants_shading.hpp>
+#include <overcast/render/renderer.hpp>
 
 namespace overcast::render {
 

@@ -1,4 +1,4 @@
-#include "overcast/render/shading_model.hpp"
+#include <overcast/render/shading_model.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -7,12 +7,12 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/sh_ops.hpp"
-#include "overcast/runtime/lighting.hpp"
-#include "overcast/runtime/probe_index.hpp"
-#include "overcast/render/constants_shading.hpp"
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/sh_ops.hpp>
+#include <overcast/runtime/lighting.hpp>
+#include <overcast/runtime/probe_index.hpp>
+#include <overcast/render/constants_shading.hpp>
 
 namespace overcast::render {
 

@@ -1,4 +1,4 @@
-#include "overcast/runtime/atlas.hpp"
+#include <overcast/runtime/atlas.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -1,8 +1,8 @@
 // Hybrid vertex lighting: separate object so that users of the probe model alone need no vertex codec.
 #include <glm/geometric.hpp>
 
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/runtime/lighting.hpp"
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/runtime/lighting.hpp>
 
 namespace overcast::runtime {
 

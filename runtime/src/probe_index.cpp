@@ -1,4 +1,4 @@
-#include "overcast/runtime/probe_index.hpp"
+#include <overcast/runtime/probe_index.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -3,9 +3,9 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/runtime/lighting.hpp"
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/runtime/lighting.hpp>
 
 namespace overcast::runtime {
 

@@ -5,7 +5,7 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
-#include "overcast/runtime/lighting.hpp"
+#include <overcast/runtime/lighting.hpp>
 
 namespace overcast::runtime {
 

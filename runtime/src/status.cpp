@@ -1,4 +1,4 @@
-#include "overcast/runtime/status.hpp"
+#include <overcast/runtime/status.hpp>
 
 namespace overcast::runtime {
 

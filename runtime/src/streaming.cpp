@@ -1,4 +1,4 @@
-#include "overcast/runtime/streaming.hpp"
+#include <overcast/runtime/streaming.hpp>
 
 #include <algorithm>
 #include <cmath>

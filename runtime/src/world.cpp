@@ -1,4 +1,4 @@
-#include "overcast/runtime/world.hpp"
+#include <overcast/runtime/world.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -8,8 +8,8 @@
 
 #include <glm/common.hpp>
 
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 
 namespace overcast::runtime {
 

@@ -7,13 +7,13 @@
 #include <filesystem>
 #include <fstream>
 
-#include "overcast/baker/bake.hpp"
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/sh_ops.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/sh_ops.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 #include "scene_builders.hpp"
 
 namespace {

@@ -10,10 +10,10 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/baker/bake.hpp"
-#include "overcast/baker/estimate.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/baker/estimate.hpp>
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 #include "scene_builders.hpp"
 
 namespace {

@@ -16,9 +16,9 @@
 #include <nlohmann/json.hpp>
 #include <stb/stb_image_write.h>
 
-#include "overcast/baker/bake.hpp"
-#include "overcast/baker/scene.hpp"
-#include "overcast/baker/tracer.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/baker/scene.hpp>
+#include <overcast/baker/tracer.hpp>
 
 namespace {
 

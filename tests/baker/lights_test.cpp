@@ -8,12 +8,12 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/baker/bake.hpp"
-#include "overcast/baker/estimate.hpp"
-#include "overcast/baker/reference.hpp"
-#include "overcast/baker/tracer.hpp"
-#include "overcast/codec/sh_ops.hpp"
-#include "overcast/format/container.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/baker/estimate.hpp>
+#include <overcast/baker/reference.hpp>
+#include <overcast/baker/tracer.hpp>
+#include <overcast/codec/sh_ops.hpp>
+#include <overcast/format/container.hpp>
 #include "scene_builders.hpp"
 
 namespace {

@@ -4,7 +4,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
-#include "overcast/baker/scene.hpp"
+#include <overcast/baker/scene.hpp>
 
 namespace overcast::test {
 

@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "overcast/baker/scene.hpp"
+#include <overcast/baker/scene.hpp>
 #include "scene_builders.hpp"
 
 namespace {

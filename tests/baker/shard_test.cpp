@@ -7,10 +7,10 @@
 #include <algorithm>
 #include <string>
 
-#include "overcast/baker/bake.hpp"
-#include "overcast/baker/shard.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/baker/shard.hpp>
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 #include "scene_builders.hpp"
 
 namespace {

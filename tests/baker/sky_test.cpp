@@ -14,8 +14,8 @@
 #include <OpenEXR/ImfArray.h>
 #include <OpenEXR/ImfRgbaFile.h>
 
-#include "overcast/baker/sky.hpp"
-#include "overcast/baker/tracer.hpp"
+#include <overcast/baker/sky.hpp>
+#include <overcast/baker/tracer.hpp>
 #include "scene_builders.hpp"
 
 namespace {

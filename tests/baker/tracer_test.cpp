@@ -5,8 +5,8 @@
 #include <random>
 #include <vector>
 
-#include "overcast/baker/tracer.hpp"
-#include "overcast/codec/sh.hpp"
+#include <overcast/baker/tracer.hpp>
+#include <overcast/codec/sh.hpp>
 #include "scene_builders.hpp"
 
 namespace {

@@ -5,10 +5,10 @@
 #include <set>
 #include <string>
 
-#include "overcast/base/result.hpp"
-#include "overcast/format/result.hpp"
-#include "overcast/render/result.hpp"
-#include "overcast/runtime/status.hpp"
+#include <overcast/base/result.hpp>
+#include <overcast/format/result.hpp>
+#include <overcast/render/result.hpp>
+#include <overcast/runtime/status.hpp>
 
 namespace overcast {
 namespace {

@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "e2e_support.hpp"
-#include "overcast/runtime/world.hpp"
-#include "overcast/runtime/atlas.hpp"
-#include "overcast/runtime/probe_index.hpp"
+#include <overcast/runtime/world.hpp>
+#include <overcast/runtime/atlas.hpp>
+#include <overcast/runtime/probe_index.hpp>
 
 namespace overcast::clitest {
 namespace {

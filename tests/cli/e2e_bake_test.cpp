@@ -16,10 +16,10 @@
 #include <nlohmann/json.hpp>
 
 #include "e2e_support.hpp"
-#include "overcast/baker/estimate.hpp"
-#include "overcast/baker/scene.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/baker/estimate.hpp>
+#include <overcast/baker/scene.hpp>
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 #include "scene_builders.hpp"
 
 namespace {

@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "e2e_support.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
+#include <overcast/codec/vertex_luminance.hpp>
 
 namespace overcast::clitest {
 namespace {

@@ -6,9 +6,9 @@
 #include <cmath>
 
 #include "e2e_support.hpp"
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
 
 namespace overcast::clitest {
 namespace {

@@ -20,7 +20,7 @@
 #include <set>
 
 #include "e2e_support.hpp"
-#include "overcast/format/container.hpp"
+#include <overcast/format/container.hpp>
 
 namespace overcast::clitest {
 namespace {

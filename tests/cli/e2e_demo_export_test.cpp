@@ -6,9 +6,9 @@
 #include <filesystem>
 
 #include "e2e_support.hpp"
-#include "overcast/runtime/atlas.hpp"
-#include "overcast/runtime/probe_index.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
+#include <overcast/runtime/atlas.hpp>
+#include <overcast/runtime/probe_index.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
 
 namespace overcast::clitest {
 namespace {

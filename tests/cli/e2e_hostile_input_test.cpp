@@ -8,7 +8,7 @@
 #include <cstring>
 
 #include "e2e_support.hpp"
-#include "overcast/format/container.hpp"
+#include <overcast/format/container.hpp>
 
 namespace overcast::clitest {
 namespace {

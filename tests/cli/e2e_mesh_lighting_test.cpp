@@ -7,8 +7,8 @@
 #include <fstream>
 
 #include "e2e_support.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 
 namespace overcast::clitest {
 namespace {

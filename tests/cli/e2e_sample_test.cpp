@@ -20,11 +20,11 @@
 #include <nlohmann/json.hpp>
 
 #include "e2e_support.hpp"
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 
 namespace fs = std::filesystem;
 namespace oc = overcast::codec;

@@ -16,8 +16,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
 
 namespace overcast::clitest {
 

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/lighting.hpp>
 
 namespace overcast::clitest {
 

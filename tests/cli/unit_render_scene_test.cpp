@@ -8,12 +8,12 @@
 #include <cstring>
 #include <string>
 
-#include "overcast/baker/scene.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/render/shading_model.hpp"
+#include <overcast/baker/scene.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/render/shading_model.hpp>
 #include "render_scene.hpp"
 
 namespace overcast::tools {

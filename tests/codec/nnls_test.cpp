@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "overcast/codec/nnls.hpp"
+#include <overcast/codec/nnls.hpp>
 
 namespace oc = overcast::codec;
 

@@ -12,10 +12,10 @@
 
 #include <glm/glm.hpp>
 
-#include "overcast/codec/constants_occlusion.hpp"
-#include "overcast/codec/nnls.hpp"
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/spherical_fibonacci.hpp"
+#include <overcast/codec/constants_occlusion.hpp>
+#include <overcast/codec/nnls.hpp>
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/spherical_fibonacci.hpp>
 
 namespace oc = overcast::codec;
 

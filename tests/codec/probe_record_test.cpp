@@ -6,9 +6,9 @@
 #include <random>
 
 #include "../../bench/probe_baselines.hpp"
-#include "overcast/codec/constants_probe_sh.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/sh_ops.hpp"
+#include <overcast/codec/constants_probe_sh.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/sh_ops.hpp>
 
 namespace oc = overcast::codec;
 namespace ob = overcast::bench;

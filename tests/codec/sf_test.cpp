@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "overcast/codec/spherical_fibonacci.hpp"
+#include <overcast/codec/spherical_fibonacci.hpp>
 
 namespace oc = overcast::codec;
 

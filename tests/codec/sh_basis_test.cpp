@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "overcast/codec/sh.hpp"
+#include <overcast/codec/sh.hpp>
 
 namespace oc = overcast::codec;
 

@@ -10,7 +10,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/codec/sh_ops.hpp"
+#include <overcast/codec/sh_ops.hpp>
 
 namespace oc = overcast::codec;
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <random>
 
-#include "overcast/codec/constants_probe_sh.hpp"
-#include "overcast/codec/sh_ops.hpp"
+#include <overcast/codec/constants_probe_sh.hpp>
+#include <overcast/codec/sh_ops.hpp>
 
 namespace oc = overcast::codec;
 

@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <random>
 
-#include "overcast/codec/constants_vertex_luminance.hpp"
-#include "overcast/codec/sh.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
+#include <overcast/codec/constants_vertex_luminance.hpp>
+#include <overcast/codec/sh.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
 
 namespace oc = overcast::codec;
 

@@ -5,8 +5,8 @@
 
 #include "atomic_write_hook.hpp"
 #include "format_test_util.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 
 namespace overcast::format {
 namespace {

@@ -4,8 +4,8 @@
 #include <zstd.h>
 
 #include "format_test_util.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 
 namespace overcast::format {
 namespace {

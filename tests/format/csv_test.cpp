@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "overcast/format/csv.hpp"
+#include <overcast/format/csv.hpp>
 
 namespace overcast::format {
 namespace {

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/lighting.hpp>
 
 namespace overcast::format::testing {
 

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "format_test_util.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 
 using namespace overcast::format;
 using overcast::format::testing::Bytes;

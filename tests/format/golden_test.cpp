@@ -8,9 +8,9 @@
 #include <sstream>
 
 #include "format_test_util.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
 
 namespace overcast::format {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "overcast/format/json_depth.hpp"
+#include <overcast/format/json_depth.hpp>
 
 namespace overcast::format {
 namespace {

@@ -8,8 +8,8 @@
 #include <cstring>
 
 #include "format_test_util.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 
 #include "alloc_tracker.hpp"
 

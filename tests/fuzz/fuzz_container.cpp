@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "fuzz_common.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 #include "ovc_fixup.hpp"
 
 namespace {

@@ -6,7 +6,7 @@
 #include <glm/geometric.hpp>
 
 #include "fuzz_common.hpp"
-#include "overcast/baker/scene.hpp"
+#include <overcast/baker/scene.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace overcast;

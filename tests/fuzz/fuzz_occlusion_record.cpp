@@ -6,7 +6,7 @@
 #include <glm/geometric.hpp>
 
 #include "fuzz_common.hpp"
-#include "overcast/codec/occlusion.hpp"
+#include <overcast/codec/occlusion.hpp>
 
 namespace {
 

@@ -1,7 +1,7 @@
 // baker: the explicit probe positions of `overcast bake --probes` (probe_file.cpp), the same
 // text read as JSON and as CSV. Accepted positions must be finite and there must be some.
 #include "fuzz_common.hpp"
-#include "overcast/baker/bake.hpp"
+#include <overcast/baker/bake.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace overcast;

@@ -3,7 +3,7 @@
 #include <cstring>
 
 #include "fuzz_common.hpp"
-#include "overcast/codec/probe_record.hpp"
+#include <overcast/codec/probe_record.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace overcast;

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "fuzz_common.hpp"
-#include "overcast/baker/shard.hpp"
+#include <overcast/baker/shard.hpp>
 #include "ovc_fixup.hpp"
 
 namespace {

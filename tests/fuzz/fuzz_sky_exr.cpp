@@ -3,7 +3,7 @@
 #include <glm/geometric.hpp>
 
 #include "fuzz_common.hpp"
-#include "overcast/baker/sky.hpp"
+#include <overcast/baker/sky.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace overcast;

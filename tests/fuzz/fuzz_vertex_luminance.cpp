@@ -4,7 +4,7 @@
 #include <cstring>
 
 #include "fuzz_common.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
+#include <overcast/codec/vertex_luminance.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace overcast;

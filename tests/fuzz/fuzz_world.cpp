@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "fuzz_common.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/runtime/world.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/runtime/world.hpp>
 #include "ovc_fixup.hpp"
 
 namespace {

@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
 
 namespace fs = std::filesystem;
 using namespace overcast;

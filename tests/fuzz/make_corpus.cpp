@@ -15,10 +15,10 @@
 #include <OpenEXR/ImfRgbaFile.h>
 #include <OpenEXR/ImfTiledRgbaFile.h>
 
-#include "overcast/baker/scene.hpp"
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
+#include <overcast/baker/scene.hpp>
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
 
 namespace fs = std::filesystem;
 using namespace overcast;

@@ -21,7 +21,7 @@
 #include <glm/geometric.hpp>
 
 #include "e2e_support.hpp"
-#include "overcast/baker/scene.hpp"
+#include <overcast/baker/scene.hpp>
 
 namespace overcast::test {
 namespace {

@@ -39,9 +39,9 @@
 #include <glm/trigonometric.hpp>
 #include <glm/gtc/matrix_inverse.hpp>
 
-#include "overcast/render/constants_shading.hpp"
-#include "overcast/render/frame.hpp"
-#include "overcast/render/renderer.hpp"
+#include <overcast/render/constants_shading.hpp>
+#include <overcast/render/frame.hpp>
+#include <overcast/render/renderer.hpp>
 
 namespace overcast::render {
 namespace {

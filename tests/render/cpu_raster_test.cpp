@@ -8,10 +8,10 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/codec/sh.hpp"
-#include "overcast/render/constants_shading.hpp"
-#include "overcast/render/renderer.hpp"
-#include "overcast/render/shading_model.hpp"
+#include <overcast/codec/sh.hpp>
+#include <overcast/render/constants_shading.hpp>
+#include <overcast/render/renderer.hpp>
+#include <overcast/render/shading_model.hpp>
 
 namespace overcast::render {
 namespace {

@@ -13,13 +13,13 @@
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 
-#include "overcast/baker/bake.hpp"
-#include "overcast/codec/records.hpp"
-#include "overcast/codec/sh.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/render/renderer.hpp"
-#include "overcast/render/shading_model.hpp"
-#include "overcast/runtime/lighting.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/codec/records.hpp>
+#include <overcast/codec/sh.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/render/renderer.hpp>
+#include <overcast/render/shading_model.hpp>
+#include <overcast/runtime/lighting.hpp>
 
 namespace overcast::render {
 namespace {

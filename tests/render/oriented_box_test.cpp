@@ -9,7 +9,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "overcast/render/renderer.hpp"
+#include <overcast/render/renderer.hpp>
 
 namespace overcast::render {
 namespace {

@@ -9,7 +9,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/runtime/atlas.hpp"
+#include <overcast/runtime/atlas.hpp>
 
 namespace rt = overcast::runtime;
 namespace oc = overcast::codec;

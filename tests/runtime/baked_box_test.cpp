@@ -6,10 +6,10 @@
 
 #include <cstdio>
 
-#include "overcast/baker/bake.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/runtime/world.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/runtime/world.hpp>
 
 namespace rt = overcast::runtime;
 namespace bk = overcast::baker;

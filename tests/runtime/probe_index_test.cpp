@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "overcast/runtime/probe_index.hpp"
+#include <overcast/runtime/probe_index.hpp>
 
 namespace rt = overcast::runtime;
 namespace fmt = overcast::format;

@@ -9,8 +9,8 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/runtime/lighting.hpp"
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/runtime/lighting.hpp>
 
 namespace rt = overcast::runtime;
 namespace oc = overcast::codec;

@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-#include "overcast/runtime/streaming.hpp"
+#include <overcast/runtime/streaming.hpp>
 
 #ifndef OVERCAST_SOAK_MOVES
 #define OVERCAST_SOAK_MOVES 20000

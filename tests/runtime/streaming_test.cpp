@@ -12,7 +12,7 @@
 #include <set>
 #include <vector>
 
-#include "overcast/runtime/streaming.hpp"
+#include <overcast/runtime/streaming.hpp>
 
 namespace rt = overcast::runtime;
 

@@ -16,11 +16,11 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/runtime/world.hpp"
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/runtime/world.hpp>
 
 namespace rt = overcast::runtime;
 namespace oc = overcast::codec;

@@ -4,9 +4,9 @@
 
 #include <functional>
 
-#include "overcast/render/shading_model.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/render/shading_model.hpp"
+#include <overcast/render/shading_model.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/render/shading_model.hpp>
 #include "test_scenes.hpp"
 #include "vulkan_test_util.hpp"
 

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "overcast/render/image_io.hpp"
-#include "overcast/vulkan/vulkan_backend.hpp"
+#include <overcast/render/image_io.hpp>
+#include <overcast/vulkan/vulkan_backend.hpp>
 #include "vulkan_test_util.hpp"
 
 namespace overcast::vulkan {

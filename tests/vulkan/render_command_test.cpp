@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "e2e_support.hpp"
-#include "overcast/render/image_io.hpp"
-#include "overcast/vulkan/vulkan_backend.hpp"
+#include <overcast/render/image_io.hpp>
+#include <overcast/vulkan/vulkan_backend.hpp>
 #include "test_scenes.hpp"
 #include "vulkan_test_util.hpp"
 

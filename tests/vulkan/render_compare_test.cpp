@@ -7,9 +7,9 @@
 // way: at most 1% of the pixels may be outliers or differ in coverage.
 #include <gtest/gtest.h>
 
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/sh_ops.hpp"
-#include "overcast/runtime/lighting.hpp"
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/sh_ops.hpp>
+#include <overcast/runtime/lighting.hpp>
 #include "test_scenes.hpp"
 #include "vulkan_test_util.hpp"
 

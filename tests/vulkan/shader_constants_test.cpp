@@ -9,9 +9,9 @@
 #include <sstream>
 #include <string>
 
-#include "overcast/codec/constants_occlusion.hpp"
-#include "overcast/codec/constants_probe_sh.hpp"
-#include "overcast/render/constants_shading.hpp"
+#include <overcast/codec/constants_occlusion.hpp>
+#include <overcast/codec/constants_probe_sh.hpp>
+#include <overcast/render/constants_shading.hpp>
 
 namespace overcast::vulkan {
 using namespace overcast::render;  // NOLINT: the backends implement the render module

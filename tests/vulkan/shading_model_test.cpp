@@ -5,13 +5,13 @@
 #include <cmath>
 #include <random>
 
-#include "overcast/codec/constants_probe_sh.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/sh_ops.hpp"
-#include "overcast/runtime/lighting.hpp"
-#include "overcast/render/constants_shading.hpp"
-#include "overcast/render/shading_model.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
+#include <overcast/codec/constants_probe_sh.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/sh_ops.hpp>
+#include <overcast/runtime/lighting.hpp>
+#include <overcast/render/constants_shading.hpp>
+#include <overcast/render/shading_model.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
 #include "test_scenes.hpp"
 
 namespace overcast::vulkan {

@@ -6,8 +6,8 @@
 
 #include <glm/geometric.hpp>
 
-#include "overcast/codec/sh.hpp"
-#include "overcast/render/renderer.hpp"
+#include <overcast/codec/sh.hpp>
+#include <overcast/render/renderer.hpp>
 
 namespace overcast::vulkan::test {
 using namespace overcast::render;  // NOLINT: the backends implement the render module

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "overcast/vulkan/vulkan_backend.hpp"
+#include <overcast/vulkan/vulkan_backend.hpp>
 
 namespace overcast::vulkan::test {
 using namespace overcast::render;  // NOLINT: the backends implement the render module

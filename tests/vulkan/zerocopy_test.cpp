@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/format/container.hpp"
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/format/container.hpp>
 #include "test_scenes.hpp"
 #include "vulkan_test_util.hpp"
 

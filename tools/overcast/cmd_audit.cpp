@@ -12,9 +12,9 @@
 #include <sstream>
 
 #include "cli_common.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/runtime/world.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/runtime/world.hpp>
 #include "tools_audit.hpp"
 #include "tools_budget.hpp"
 #include "tools_replay.hpp"

@@ -12,11 +12,11 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
-#include "overcast/baker/bake.hpp"
-#include "overcast/baker/estimate.hpp"
-#include "overcast/baker/scene.hpp"
-#include "overcast/baker/shard.hpp"
-#include "overcast/baker/sky.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/baker/estimate.hpp>
+#include <overcast/baker/scene.hpp>
+#include <overcast/baker/shard.hpp>
+#include <overcast/baker/sky.hpp>
 #include "tools_budget.hpp"
 #include "tools_memory.hpp"
 

@@ -12,7 +12,7 @@
 #include "cli_common.hpp"
 #include "tools_compare.hpp"
 
-#include "overcast/render/image_io.hpp"
+#include <overcast/render/image_io.hpp>
 
 namespace overcast::cli {
 namespace {

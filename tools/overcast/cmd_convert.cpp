@@ -18,9 +18,9 @@
 #include <system_error>
 
 #include "cli_common.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/format/version.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/format/version.hpp>
 #include "convert_gltf.hpp"
 #include "tools_budget.hpp"
 #include "tools_convert.hpp"

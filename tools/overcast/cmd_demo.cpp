@@ -15,11 +15,11 @@
 #include "cli_common.hpp"
 #include "demo_render.hpp"
 #include "demo_scene.hpp"
-#include "overcast/baker/bake.hpp"
-#include "overcast/baker/tracer.hpp"
-#include "overcast/codec/sh.hpp"
-#include "overcast/runtime/world.hpp"
-#include "overcast/render/image_io.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/baker/tracer.hpp>
+#include <overcast/codec/sh.hpp>
+#include <overcast/runtime/world.hpp>
+#include <overcast/render/image_io.hpp>
 #include "tools_audit.hpp"
 #include "tools_budget.hpp"
 

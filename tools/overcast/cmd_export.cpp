@@ -24,13 +24,13 @@
 #include <tuple>
 
 #include "cli_common.hpp"
-#include "overcast/baker/scene.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/render/shading_model.hpp"
-#include "overcast/runtime/lighting.hpp"
-#include "overcast/runtime/world.hpp"
+#include <overcast/baker/scene.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/render/shading_model.hpp>
+#include <overcast/runtime/lighting.hpp>
+#include <overcast/runtime/world.hpp>
 
 namespace overcast::cli {
 namespace {

@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
-#include "overcast/baker/bake.hpp"
-#include "overcast/baker/shard.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/baker/shard.hpp>
 
 namespace overcast::cli {
 namespace {

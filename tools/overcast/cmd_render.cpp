@@ -21,16 +21,16 @@
 #include "cli_common.hpp"
 #include "render_scene.hpp"
 
-#include "overcast/baker/reference.hpp"
-#include "overcast/baker/scene.hpp"
-#include "overcast/baker/sky.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/render/image_io.hpp"
-#include "overcast/render/renderer.hpp"
+#include <overcast/baker/reference.hpp>
+#include <overcast/baker/scene.hpp>
+#include <overcast/baker/sky.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/render/image_io.hpp>
+#include <overcast/render/renderer.hpp>
 #if OVERCAST_HAVE_VULKAN
-#include "overcast/vulkan/vulkan_backend.hpp"
+#include <overcast/vulkan/vulkan_backend.hpp>
 #endif
 
 namespace overcast::cli {

@@ -14,8 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
-#include "overcast/render/shading_model.hpp"
-#include "overcast/runtime/world.hpp"
+#include <overcast/render/shading_model.hpp>
+#include <overcast/runtime/world.hpp>
 #include "tools_points.hpp"
 
 namespace overcast::cli {

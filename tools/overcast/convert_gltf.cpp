@@ -10,9 +10,9 @@
 
 #include <glm/common.hpp>
 
-#include "overcast/baker/scene.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/runtime/world.hpp"
+#include <overcast/baker/scene.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/runtime/world.hpp>
 
 namespace overcast::tools {
 namespace {

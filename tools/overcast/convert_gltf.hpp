@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/lighting.hpp>
 #include "tools_convert.hpp"
 
 namespace overcast::tools {

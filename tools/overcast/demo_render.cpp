@@ -8,11 +8,11 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
 #if OVERCAST_HAVE_VULKAN
-#include "overcast/vulkan/vulkan_backend.hpp"
+#include <overcast/vulkan/vulkan_backend.hpp>
 #endif
 
 namespace overcast::tools {

@@ -7,9 +7,9 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/baker/scene.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/render/renderer.hpp"
+#include <overcast/baker/scene.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/render/renderer.hpp>
 
 namespace overcast::tools {
 

@@ -6,7 +6,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/baker/scene.hpp"
+#include <overcast/baker/scene.hpp>
 
 namespace overcast::tools {
 

@@ -4,8 +4,8 @@
 #include <iostream>
 
 #include "cli_common.hpp"
-#include "overcast/format/version.hpp"
-#include "overcast/version.hpp"
+#include <overcast/format/version.hpp>
+#include <overcast/version.hpp>
 
 int main(int argc, char** argv) {
   using namespace overcast::cli;

@@ -10,10 +10,10 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/baker/scene.hpp"
-#include "overcast/codec/records.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/render/renderer.hpp"
+#include <overcast/baker/scene.hpp>
+#include <overcast/codec/records.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/render/renderer.hpp>
 
 namespace overcast::tools {
 

@@ -6,7 +6,7 @@
 
 #include <glm/common.hpp>
 
-#include "overcast/format/csv.hpp"
+#include <overcast/format/csv.hpp>
 
 namespace overcast::tools {
 namespace {

@@ -13,9 +13,9 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/format/container.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/runtime/world.hpp"
+#include <overcast/format/container.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/runtime/world.hpp>
 #include "tools_budget.hpp"
 
 namespace overcast::tools {

@@ -9,7 +9,7 @@
 #include <sstream>
 #include <system_error>
 
-#include "overcast/format/json_depth.hpp"
+#include <overcast/format/json_depth.hpp>
 #include "tools_json.hpp"
 
 namespace overcast::tools {

@@ -12,12 +12,12 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/codec/sh_ops.hpp"
-#include "overcast/codec/spherical_fibonacci.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/version.hpp"
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/sh_ops.hpp>
+#include <overcast/codec/spherical_fibonacci.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/version.hpp>
 
 namespace overcast::tools {
 namespace {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/lighting.hpp>
 #include "tools_interchange.hpp"
 
 namespace overcast::tools {

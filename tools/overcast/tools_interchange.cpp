@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "overcast/format/csv.hpp"
-#include "overcast/format/json_depth.hpp"
+#include <overcast/format/csv.hpp>
+#include <overcast/format/json_depth.hpp>
 #include "tools_json.hpp"
 
 namespace overcast::tools {

@@ -9,8 +9,8 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/codec/sh.hpp"
-#include "overcast/format/result.hpp"
+#include <overcast/codec/sh.hpp>
+#include <overcast/format/result.hpp>
 
 namespace overcast::tools {
 

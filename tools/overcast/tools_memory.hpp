@@ -5,7 +5,7 @@
 #include <string>
 #include <string_view>
 
-#include "overcast/format/result.hpp"
+#include <overcast/format/result.hpp>
 
 namespace overcast::tools {
 

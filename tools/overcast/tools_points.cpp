@@ -5,7 +5,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
-#include "overcast/format/csv.hpp"
+#include <overcast/format/csv.hpp>
 
 namespace overcast::tools {
 namespace {

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <limits>
 
-#include "overcast/runtime/streaming.hpp"
+#include <overcast/runtime/streaming.hpp>
 
 namespace overcast::tools {
 namespace {

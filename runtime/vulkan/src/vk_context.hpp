@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "overcast/vulkan/vulkan_backend.hpp"
+#include <overcast/vulkan/vulkan_backend.hpp>
 
 namespace overcast::vulkan {
 // The backend implements the render module's interface: its types are used unqualified here.

@@ -1,7 +1,7 @@
 // decode_vertex_luminance_on_device: one compute dispatch of shaders/decode_luminance.comp.
 #include <cstring>
 
-#include "overcast/vulkan/vulkan_backend.hpp"
+#include <overcast/vulkan/vulkan_backend.hpp>
 #include "vk_context.hpp"
 
 namespace overcast::vulkan {

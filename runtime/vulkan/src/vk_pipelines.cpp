@@ -4,8 +4,8 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/render/constants_shading.hpp"
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/render/constants_shading.hpp>
 
 namespace overcast::vulkan::detail {
 

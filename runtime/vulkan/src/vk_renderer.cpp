@@ -7,12 +7,12 @@
 #include <cstddef>
 #include <cstring>
 
-#include "overcast/render/frame.hpp"
-#include "overcast/codec/occlusion.hpp"
-#include "overcast/codec/probe_record.hpp"
-#include "overcast/render/constants_shading.hpp"
-#include "overcast/render/shading_model.hpp"
-#include "overcast/vulkan/vulkan_backend.hpp"
+#include <overcast/render/frame.hpp>
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/render/constants_shading.hpp>
+#include <overcast/render/shading_model.hpp>
+#include <overcast/vulkan/vulkan_backend.hpp>
 #include "vk_context.hpp"
 #include "vk_pipelines.hpp"
 
@@ -36,7 +36,7 @@ using mat4 = float[16];
 struct FrameUbo {
 #define OVERCAST_FRAME_FIELD(type, name) glsl::type name;
 #define OVERCAST_FRAME_ARRAY(type, name, count) glsl::type name[count];
-#include "overcast/render/frame_ubo.def"
+#include <overcast/render/frame_ubo.def>
 #undef OVERCAST_FRAME_FIELD
 #undef OVERCAST_FRAME_ARRAY
 };

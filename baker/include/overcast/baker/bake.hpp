@@ -44,10 +44,10 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/baker/scene.hpp"
-#include "overcast/baker/sky.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/format/result.hpp"
+#include <overcast/baker/scene.hpp>
+#include <overcast/baker/sky.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/format/result.hpp>
 
 namespace overcast::baker {
 

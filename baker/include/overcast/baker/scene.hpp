@@ -14,8 +14,8 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
-#include "overcast/baker/lights.hpp"
-#include "overcast/format/result.hpp"
+#include <overcast/baker/lights.hpp>
+#include <overcast/format/result.hpp>
 
 namespace overcast::baker {
 

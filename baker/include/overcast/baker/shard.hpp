@@ -11,12 +11,12 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/baker/bake.hpp"
-#include "overcast/codec/records.hpp"
-#include "overcast/codec/sh.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/format/result.hpp"
+#include <overcast/baker/bake.hpp>
+#include <overcast/codec/records.hpp>
+#include <overcast/codec/sh.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/format/result.hpp>
 
 namespace overcast::baker {
 

@@ -9,7 +9,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/format/result.hpp"
+#include <overcast/format/result.hpp>
 
 namespace overcast::baker {
 

@@ -8,7 +8,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/codec/records.hpp"
+#include <overcast/codec/records.hpp>
 
 namespace overcast::codec {
 

@@ -2,8 +2,8 @@
 // comparison baselines (Unreal 28 bytes, Unity APV L2 32 bytes) live in bench/probe_baselines.hpp.
 #pragma once
 
-#include "overcast/codec/records.hpp"
-#include "overcast/codec/sh.hpp"
+#include <overcast/codec/records.hpp>
+#include <overcast/codec/sh.hpp>
 
 namespace overcast::codec {
 

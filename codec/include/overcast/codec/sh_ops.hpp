@@ -11,7 +11,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
-#include "overcast/codec/sh.hpp"
+#include <overcast/codec/sh.hpp>
 
 namespace overcast::codec {
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "overcast/format/result.hpp"
-#include "overcast/format/version.hpp"
+#include <overcast/format/result.hpp>
+#include <overcast/format/version.hpp>
 
 namespace overcast::format {
 

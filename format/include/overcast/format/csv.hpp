@@ -20,7 +20,7 @@
 #include <utility>
 #include <vector>
 
-#include "overcast/format/result.hpp"
+#include <overcast/format/result.hpp>
 
 namespace overcast::format {
 

@@ -9,9 +9,9 @@
 #include <string_view>
 #include <vector>
 
-#include "overcast/codec/records.hpp"
-#include "overcast/codec/sh.hpp"
-#include "overcast/format/container.hpp"
+#include <overcast/codec/records.hpp>
+#include <overcast/codec/sh.hpp>
+#include <overcast/format/container.hpp>
 
 namespace overcast::format {
 

@@ -3,7 +3,7 @@
 
 #include <cstdint>
 #include <string>
-#include "overcast/base/result.hpp"
+#include <overcast/base/result.hpp>
 
 namespace overcast::format {
 

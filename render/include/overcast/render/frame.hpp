@@ -8,7 +8,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
-#include "overcast/render/renderer.hpp"
+#include <overcast/render/renderer.hpp>
 
 namespace overcast::render::detail {
 

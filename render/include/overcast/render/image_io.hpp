@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "overcast/render/renderer.hpp"
+#include <overcast/render/renderer.hpp>
 
 namespace overcast::render {
 

@@ -17,11 +17,11 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
-#include "overcast/codec/sh.hpp"
-#include "overcast/codec/records.hpp"
-#include "overcast/codec/vertex_luminance.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/render/result.hpp"
+#include <overcast/codec/sh.hpp>
+#include <overcast/codec/records.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/render/result.hpp>
 
 namespace overcast::render {
 

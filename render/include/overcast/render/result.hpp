@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "overcast/base/result.hpp"
+#include <overcast/base/result.hpp>
 
 namespace overcast::render {
 

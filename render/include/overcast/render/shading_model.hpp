@@ -11,11 +11,11 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/codec/sh.hpp"
-#include "overcast/runtime/atlas.hpp"
-#include "overcast/runtime/lighting.hpp"
-#include "overcast/runtime/probe_index.hpp"
-#include "overcast/render/renderer.hpp"
+#include <overcast/codec/sh.hpp>
+#include <overcast/runtime/atlas.hpp>
+#include <overcast/runtime/lighting.hpp>
+#include <overcast/runtime/probe_index.hpp>
+#include <overcast/render/renderer.hpp>
 
 namespace overcast::render {
 

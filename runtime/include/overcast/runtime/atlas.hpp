@@ -12,8 +12,8 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/codec/sh.hpp"
-#include "overcast/runtime/status.hpp"
+#include <overcast/codec/sh.hpp>
+#include <overcast/runtime/status.hpp>
 
 namespace overcast::runtime {
 

@@ -10,11 +10,11 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/codec/records.hpp"
-#include "overcast/codec/sh.hpp"
-#include "overcast/codec/sh_ops.hpp"
-#include "overcast/format/lighting.hpp"
-#include "overcast/runtime/probe_index.hpp"
+#include <overcast/codec/records.hpp>
+#include <overcast/codec/sh.hpp>
+#include <overcast/codec/sh_ops.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/runtime/probe_index.hpp>
 
 namespace overcast::runtime {
 

@@ -9,7 +9,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/format/lighting.hpp"
+#include <overcast/format/lighting.hpp>
 
 namespace overcast::runtime {
 

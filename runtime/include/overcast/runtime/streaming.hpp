@@ -31,7 +31,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/runtime/status.hpp"
+#include <overcast/runtime/status.hpp>
 
 namespace overcast::runtime {
 

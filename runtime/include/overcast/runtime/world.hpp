@@ -28,12 +28,12 @@
 
 #include <glm/vec3.hpp>
 
-#include "overcast/codec/sh.hpp"
-#include "overcast/runtime/atlas.hpp"
-#include "overcast/runtime/lighting.hpp"
-#include "overcast/runtime/probe_index.hpp"
-#include "overcast/runtime/status.hpp"
-#include "overcast/runtime/streaming.hpp"
+#include <overcast/codec/sh.hpp>
+#include <overcast/runtime/atlas.hpp>
+#include <overcast/runtime/lighting.hpp>
+#include <overcast/runtime/probe_index.hpp>
+#include <overcast/runtime/status.hpp>
+#include <overcast/runtime/streaming.hpp>
 
 namespace overcast::runtime {
 

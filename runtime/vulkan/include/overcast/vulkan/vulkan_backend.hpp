@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "overcast/render/renderer.hpp"
-#include "overcast/render/result.hpp"
+#include <overcast/render/renderer.hpp>
+#include <overcast/render/result.hpp>
 
 namespace overcast::vulkan {
 
