@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bake_report.hpp"
 #include "cli_common.hpp"
 #include <overcast/baker/bake.hpp>
 #include <overcast/baker/estimate.hpp>
@@ -87,6 +88,12 @@ nlohmann::ordered_json phases_json(const Phases& phases) {
                    {"rays_per_second", ph.rays_per_second}});
   }
   return out;
+}
+
+/// The exit code of a failed bake: settings problems are bad input, anything else (Embree) is
+/// internal. The baker has no codes of its own yet, so its settings messages carry the prefix.
+int bake_exit_code(const format::Error& e) {
+  return e.message.rfind("bake settings", 0) == 0 ? kExitBadInput : kExitFailure;
 }
 
 std::string rate(double rays_per_second) {
@@ -236,7 +243,7 @@ int run_bake(const BakeArgs& a) {
   auto estimate = baker::estimate_bake(*scene, *sky, s);
   if (!estimate) {
     print_error("bake", estimate.error().message);
-    return estimate.error().message.rfind("bake settings", 0) == 0 ? kExitBadInput : kExitFailure;
+    return bake_exit_code(estimate.error());
   }
   if (cap.bytes > 0 && estimate->memory.peak > cap.bytes) {
     print_error("bake", a.scene + ": the bake would need about " + tools::format_bytes(estimate->memory.peak) +
@@ -276,7 +283,7 @@ int run_bake(const BakeArgs& a) {
     progress.finish();
     if (!shard) {
       print_error("bake", shard.error().message);
-      return shard.error().message.rfind("bake settings", 0) == 0 ? kExitBadInput : kExitFailure;
+      return bake_exit_code(shard.error());
     }
     auto written = baker::write_shard_file(a.output, *shard);
     if (!written) {
@@ -320,8 +327,7 @@ int run_bake(const BakeArgs& a) {
   progress.finish();
   if (!result) {
     print_error("bake", result.error().message);
-    // Settings problems are bad input; anything else (Embree) is internal.
-    return result.error().message.rfind("bake settings", 0) == 0 ? kExitBadInput : kExitFailure;
+    return bake_exit_code(result.error());
   }
   auto written = baker::write_bake(a.output, *result);
   if (!written) {
@@ -332,20 +338,7 @@ int run_bake(const BakeArgs& a) {
   if (a.json) {
     nlohmann::ordered_json j;
     j["output"] = a.output;
-    j["probes"] = r.probes;
-    j["invalid_probes"] = r.invalid_probes;
-    j["moved_probes"] = r.moved_probes;
-    j["refined_probes"] = r.refined_probes;
-    j["refined_vertices"] = r.refined_vertices;
-    j["vertices"] = r.vertices;
-    j["meshes"] = r.meshes;
-    j["meshes_lit_by_probes"] = r.meshes_lit_by_probes;
-    j["mesh_test_points"] = r.mesh_test_points;
-    j["light_sources"] = r.light_sources;
-    j["punctual_lights"] = r.punctual_lights;
-    j["emissive_meshes"] = r.emissive_meshes;
-    j["mesh_vertex_miss"] = r.mesh_vertex_miss;  // per scene mesh: share of tested area missed; -1: not tested
-    j["rays_traced"] = r.rays_traced;
+    put_bake_report(j, r);
     j["seconds"] = r.seconds;
     j["rays_per_second"] = r.rays_per_second;
     j["estimate"] = estimate_json(calibrated, cap);

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bake_report.hpp"
 #include "cli_common.hpp"
 #include <overcast/baker/bake.hpp>
 #include <overcast/baker/shard.hpp>
@@ -67,20 +68,7 @@ int run_merge(const MergeArgs& a) {
     nlohmann::ordered_json j;
     j["output"] = a.output;
     j["shards"] = a.shards.size();
-    j["probes"] = r.probes;
-    j["invalid_probes"] = r.invalid_probes;
-    j["moved_probes"] = r.moved_probes;
-    j["refined_probes"] = r.refined_probes;
-    j["refined_vertices"] = r.refined_vertices;
-    j["vertices"] = r.vertices;
-    j["meshes"] = r.meshes;
-    j["meshes_lit_by_probes"] = r.meshes_lit_by_probes;
-    j["mesh_test_points"] = r.mesh_test_points;
-    j["mesh_vertex_miss"] = r.mesh_vertex_miss;
-    j["light_sources"] = r.light_sources;
-    j["punctual_lights"] = r.punctual_lights;
-    j["emissive_meshes"] = r.emissive_meshes;
-    j["rays_traced"] = r.rays_traced;
+    put_bake_report(j, r);
     j["seconds"] = seconds;
     std::cout << j.dump(2) << '\n';
   } else {
