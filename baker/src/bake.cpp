@@ -64,6 +64,8 @@ struct Cell {
   std::vector<std::uint32_t> meshes;
 };
 
+using detail::cell_fits;
+using detail::cell_range_error;
 using detail::cell_of;
 using detail::CoordLess;
 using detail::kBuriedTestRays;
@@ -164,6 +166,13 @@ glm::vec3 surface_irradiance(const codec::Sh3Rgb& incoming, const DirectLight& d
 bool buried(const ProbeTrace& t, float threshold) { return t.hit_fraction > 0.0f && t.back_face_fraction > threshold; }
 
 }  // namespace
+
+format::Error detail::cell_range_error(const glm::vec3& p, float size) {
+  char where[96];
+  std::snprintf(where, sizeof where, "(%g, %g, %g)", static_cast<double>(p.x), static_cast<double>(p.y), static_cast<double>(p.z));
+  return bad_setting(std::string("the level spans more than 2^30 streaming cells of ") + std::to_string(size) +
+                     " m on an axis (a point at " + where + "); use a larger --cell or a smaller level");
+}
 
 Result<void> detail::check_settings(const BakeSettings& s) {
   if (!(s.spacing > 0.0f) || !std::isfinite(s.spacing)) return bad_setting("spacing must be a positive number of metres");
@@ -601,6 +610,10 @@ Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSetti
   const std::uint64_t path_rays = std::uint64_t{s.rays} * (std::uint64_t{s.bounces} + 1);
   std::map<glm::ivec3, std::uint64_t, CoordLess> work_cells;
   std::vector<glm::ivec3> probe_cell(probe_count), mesh_cell(lit_mesh_count);
+  for (const glm::vec3& p : positions)
+    if (!cell_fits(p, work_origin, s.cell)) return cell_range_error(p, s.cell);
+  for (const glm::vec3& c : mesh_centre)
+    if (!cell_fits(c, work_origin, s.cell)) return cell_range_error(c, s.cell);
   for (std::size_t i = 0; i < probe_count; ++i) {
     probe_cell[i] = cell_of(positions[i], work_origin, s.cell);
     work_cells[probe_cell[i]] += path_rays + s.occlusion_rays;
@@ -889,6 +902,12 @@ Result<BakeOutput> merge_shards(std::span<const ShardData> shards) {
   for (const ShardMesh* m : mesh) origin = glm::min(origin, (m->bounds_min + m->bounds_max) * 0.5f);
   if (probe_count == 0 && mesh_count == 0) origin = glm::vec3(0.0f);
   origin = glm::floor(origin);
+  for (const ShardProbe* p : probe)
+    if (!cell_fits(p->position, origin, h.cell_size)) return cell_range_error(p->position, h.cell_size);
+  for (const ShardMesh* m : mesh) {
+    const glm::vec3 c = (m->bounds_min + m->bounds_max) * 0.5f;
+    if (!cell_fits(c, origin, h.cell_size)) return cell_range_error(c, h.cell_size);
+  }
   std::map<glm::ivec3, Cell, CoordLess> cells;
   for (std::size_t i = 0; i < probe_count; ++i) {
     const glm::ivec3 c = cell_of(probe[i]->position, origin, h.cell_size);

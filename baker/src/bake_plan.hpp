@@ -17,6 +17,22 @@
 
 namespace overcast::baker::detail {
 
+/// Streaming cell coordinates stay below this many cells from the origin on every axis (they are
+/// int32 in the file, spec/container.md; the bound leaves room for neighbour offsets).
+inline constexpr float kMaxCellCoordinate = 1073741824.0f;  // 2^30
+
+/// Whether `p` (>= origin on every axis) lies in a cell whose coordinate fits: false for a
+/// coordinate of 2^30 cells or more, and for non-finite ones. cell_of() needs this to hold.
+inline bool cell_fits(const glm::vec3& p, const glm::vec3& origin, float size) {
+  const glm::vec3 c = (p - origin) / size;
+  return c.x >= 0.0f && c.y >= 0.0f && c.z >= 0.0f && c.x < kMaxCellCoordinate && c.y < kMaxCellCoordinate &&
+         c.z < kMaxCellCoordinate;
+}
+
+/// The error for a point that fails cell_fits(): the level spans too many streaming cells.
+format::Error cell_range_error(const glm::vec3& p, float size);
+
+/// The cell of `p`; cell_fits(p, origin, size) must hold.
 inline glm::ivec3 cell_of(const glm::vec3& p, const glm::vec3& origin, float size) {
   const glm::vec3 c = glm::floor((p - origin) / size);
   return glm::ivec3(static_cast<int>(c.x), static_cast<int>(c.y), static_cast<int>(c.z));

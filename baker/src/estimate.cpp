@@ -42,7 +42,7 @@ std::vector<int> axis_cells(float lo, float spacing, unsigned n, float origin, f
 bool in_sorted(const std::vector<int>& v, int x) { return std::binary_search(v.begin(), v.end(), x); }
 
 /// The streaming cells bake() makes of probes at their initial positions and the lit meshes.
-std::uint64_t count_cells(const Scene& scene, const BakeSettings& s, const ProbeGrid* grid, std::size_t lit_meshes) {
+Result<std::uint64_t> count_cells(const Scene& scene, const BakeSettings& s, const ProbeGrid* grid, std::size_t lit_meshes) {
   std::vector<glm::vec3> centres(lit_meshes);
   for (std::size_t m = 0; m < lit_meshes; ++m) {
     glm::vec3 lo, hi;
@@ -56,8 +56,18 @@ std::uint64_t count_cells(const Scene& scene, const BakeSettings& s, const Probe
     for (const glm::vec3& p : s.probes) origin = glm::min(origin, p);
   }
   for (const glm::vec3& c : centres) origin = glm::min(origin, c);
-  if (probes == 0 && lit_meshes == 0) return 0;
+  if (probes == 0 && lit_meshes == 0) return std::uint64_t{0};
   origin = glm::floor(origin);
+  // bake()'s range check: the grid's far corner, every explicit probe, every mesh centre.
+  if (grid && grid->count > 0) {
+    const glm::vec3 far = grid->origin + s.spacing * glm::vec3(grid->dims - glm::uvec3(1));
+    if (!detail::cell_fits(far, origin, s.cell)) return detail::cell_range_error(far, s.cell);
+  }
+  if (!grid)
+    for (const glm::vec3& p : s.probes)
+      if (!detail::cell_fits(p, origin, s.cell)) return detail::cell_range_error(p, s.cell);
+  for (const glm::vec3& c : centres)
+    if (!detail::cell_fits(c, origin, s.cell)) return detail::cell_range_error(c, s.cell);
 
   std::vector<glm::ivec3> extra;  // cells not already counted
   std::uint64_t count = 0;
@@ -135,7 +145,9 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
                p * (detail::kBuriedTestRays + r * path);
 
   // Output: the sections bake_sections() makes of the BakeData bake() assembles.
-  const std::uint64_t cells = count_cells(scene, s, grid ? &g : nullptr, lit_meshes);
+  auto counted = count_cells(scene, s, grid ? &g : nullptr, lit_meshes);
+  if (!counted) return counted.error();
+  const std::uint64_t cells = *counted;
   const std::string metadata = detail::metadata_json(scene, sky, s, occlusion ? detail::occlusion_max_distance(s) : 0.0f, grid);
   const format::BakeWriteOptions write_options;  // what write_bake() uses
   std::vector<std::uint64_t> raw;     // payload bytes per section, uncompressed

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <type_traits>
 
@@ -12,6 +13,8 @@
 
 #include <overcast/format/container.hpp>
 #include <overcast/format/json_depth.hpp>
+
+#include "bake_plan.hpp"
 
 namespace overcast::baker {
 
@@ -507,6 +510,22 @@ Result<void> check_shards(std::span<const ShardData> shards, std::span<const std
   if (vertices != a.vertex_count || tests != a.test_count) {
     return mismatch("the shards hold " + std::to_string(vertices) + " vertices and " + std::to_string(tests) +
                     " test points, the bake has " + std::to_string(a.vertex_count) + " and " + std::to_string(a.test_count));
+  }
+  // merge_shards() puts every probe and mesh centre in a streaming cell: they must fit
+  // (bake_plan.hpp cell_fits), measured from the floor of the smallest of them, as merge does.
+  glm::vec3 origin(std::numeric_limits<float>::max());
+  for (const ShardData& sd : shards) {
+    for (const ShardProbe& p : sd.probes) origin = glm::min(origin, p.position);
+    for (const ShardMesh& m : sd.meshes) origin = glm::min(origin, (m.bounds_min + m.bounds_max) * 0.5f);
+  }
+  origin = glm::floor(origin);
+  for (const ShardData& sd : shards) {
+    for (const ShardProbe& p : sd.probes)
+      if (!detail::cell_fits(p.position, origin, a.cell_size)) return detail::cell_range_error(p.position, a.cell_size);
+    for (const ShardMesh& m : sd.meshes) {
+      const glm::vec3 c = (m.bounds_min + m.bounds_max) * 0.5f;
+      if (!detail::cell_fits(c, origin, a.cell_size)) return detail::cell_range_error(c, a.cell_size);
+    }
   }
   return {};
 }
