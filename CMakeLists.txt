@@ -87,11 +87,12 @@ target_include_directories(overcast_version INTERFACE
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-# Dependency rule: base <- codec <- format <- baker, runtime <- render <- vulkan <- tools.
+# Dependency rule: base <- codec <- format <- baker <- scenes, runtime <- render <- vulkan <- tools.
 add_subdirectory(base)
 add_subdirectory(codec)
 add_subdirectory(format)
 add_subdirectory(baker)
+add_subdirectory(scenes)
 add_subdirectory(runtime)
 add_subdirectory(render)
 if(OVERCAST_VULKAN)

@@ -33,6 +33,7 @@ add_executable(overcast
   ${OVERCAST_TOOLS_SRC}/cmd_convert.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_demo.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_export.cpp
+  ${OVERCAST_TOOLS_SRC}/cmd_generate.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_merge.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_inspect.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_render.cpp
@@ -47,7 +48,7 @@ add_executable(overcast
 target_link_libraries(overcast PRIVATE
   TinyGLTF::TinyGLTF
   overcast_tools
-  overcast::codec overcast::format overcast::baker overcast::runtime overcast::render
+  overcast::codec overcast::format overcast::baker overcast::scenes overcast::runtime overcast::render
   $<$<BOOL:${OVERCAST_VULKAN}>:overcast::vulkan>
   CLI11::CLI11 nlohmann_json::nlohmann_json overcast_warnings)
 target_compile_definitions(overcast PRIVATE OVERCAST_HAVE_VULKAN=$<BOOL:${OVERCAST_VULKAN}>)

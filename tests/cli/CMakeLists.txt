@@ -35,6 +35,7 @@ set(CLI_E2E_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_convert_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_crash_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_demo_export_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_generate_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_hostile_input_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_inspect_validate_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_merge_test.cpp
@@ -42,7 +43,7 @@ set(CLI_E2E_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_sample_test.cpp)
 overcast_add_gtest(NAME cli_e2e_tests SOURCES ${CLI_E2E_SOURCES}
   LIBS overcast_cli_test_support overcast::codec overcast::format overcast::runtime overcast::baker
-       nlohmann_json::nlohmann_json)
+       overcast::scenes nlohmann_json::nlohmann_json)
 # e2e_bake_test.cpp builds its scenes with the baker tests' scene builders.
 target_include_directories(cli_e2e_tests PRIVATE ${OVERCAST_TOOLS_DIR} ${PROJECT_SOURCE_DIR}/tests/baker)
 # A full disk for the atomic writer without root or a small file system: an LD_PRELOAD shim
@@ -64,3 +65,8 @@ add_test(NAME cli.export.gltf_validator
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_gltf_validator.sh ${PROJECT_BINARY_DIR}/bin/overcast
           ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator)
 set_tests_properties(cli.export.gltf_validator PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 300)
+# generate city: the procedural district as written must pass it too.
+add_test(NAME cli.generate.gltf_validator
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_gltf_validator.sh ${PROJECT_BINARY_DIR}/bin/overcast
+          ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator_city city)
+set_tests_properties(cli.generate.gltf_validator PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 300)

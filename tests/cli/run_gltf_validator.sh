@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # CTest cli.export.gltf_validator: bakes the built-in demo scene, exports it with
 # `overcast export` and checks the .glb with the Khronos glTF-Validator (zero errors).
-# Usage: run_gltf_validator.sh OVERCAST_BINARY WORK_DIR
+# CTest cli.generate.gltf_validator (third argument `city`): checks what `overcast generate city`
+# writes instead.
+# Usage: run_gltf_validator.sh OVERCAST_BINARY WORK_DIR [export|city]
 # The validator is the npm package gltf-validator, found at (first match):
 #   $OVERCAST_GLTF_VALIDATOR  (the package folder, or a node_modules folder holding it)
 #   <repo>/.cache/npm/node_modules/gltf-validator   (npm install --prefix .cache/npm gltf-validator)
@@ -44,6 +46,10 @@ fi
 
 rm -rf "$work"
 mkdir -p "$work"
+if [ "${3:-export}" = city ]; then
+  "$bin" generate city --blocks 2,1 --seed 5 -o "$work/city.gltf" --json > "$work/generate.json"
+  exec node "$here/validate_gltf.js" "$validator" "$work/city.gltf"
+fi
 # The demo writes its scene (demo_scene.gltf) and its bake (demo.ovc); rendering is not needed.
 "$bin" demo --out "$work/demo" --no-render --json > "$work/demo.json"
 "$bin" export "$work/demo/demo.ovc" --scene "$work/demo/demo_scene.gltf" -o "$work/demo.glb" --json > "$work/export.json"

@@ -1,14 +1,16 @@
 # Fails when a module's sources include headers of a module it may not depend on
-# (codec <- format <- baker, runtime <- render <- vulkan <- tools).
+# (codec <- format <- baker <- scenes, runtime <- render <- vulkan <- tools).
 set(rules
-  "codec:format,baker,runtime,vulkan"
-  "format:baker,runtime,vulkan"
-  "baker:runtime,vulkan"
-  "runtime:baker,render,vulkan"
-  "render:baker,vulkan")
+  "codec:format,baker,scenes,runtime,vulkan"
+  "format:baker,scenes,runtime,vulkan"
+  "baker:scenes,runtime,vulkan"
+  "scenes:runtime,render,vulkan"
+  "runtime:baker,scenes,render,vulkan"
+  "render:baker,scenes,vulkan")
 set(dirs_codec codec)
 set(dirs_format format)
 set(dirs_baker baker)
+set(dirs_scenes scenes)
 set(dirs_runtime runtime/include runtime/src)
 set(dirs_render render)
 set(failures "")

@@ -1,4 +1,4 @@
-// overcast: bake, convert, inspect, validate, audit, sample, render, export, demo.
+// overcast: bake, convert, inspect, validate, audit, sample, render, export, demo, compare, merge, generate.
 #include <exception>
 #include <new>
 #include <iostream>
@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   register_demo(app, ctx);
   register_compare(app, ctx);
   register_merge(app, ctx);
+  register_generate(app, ctx);
 
   try {
     app.parse(argc, argv);
