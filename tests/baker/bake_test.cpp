@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include <overcast/baker/bake.hpp>
+#include <overcast/baker/estimate.hpp>
 #include <overcast/codec/occlusion.hpp>
 #include <overcast/codec/probe_record.hpp>
 #include <overcast/codec/sh_ops.hpp>
@@ -207,6 +208,29 @@ TEST(BakerBake, GltfGlbAndDracoGiveTheSameLighting) {
     }
   }
   fs::remove_all(dir);
+}
+
+// Streaming cell coordinates are int32 in the file: a level that spans 2^30 cells of the chosen
+// size on an axis is refused with a message naming the cell size, by bake() and estimate_bake()
+// alike; four times larger cells make the same level fit (3e9 m / 4 m < 2^30).
+TEST(BakerBake, LevelSpanningTooManyStreamingCellsIsRefused) {
+  baker::Scene scene;
+  test::add_ground(scene, 10.0f, glm::vec3(0.0f));
+  baker::BakeSettings s;
+  s.probes = {{0, 1, 0}, {3.0e9f, 1, 0}};
+  s.rays = 16;
+  s.occlusion_rays = 0;
+  s.cell = 1.0f;
+  auto r = baker::bake(scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("2^30 streaming cells of 1.0"), std::string::npos) << r.error().message;
+  auto e = baker::estimate_bake(scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error().message, r.error().message);
+  s.cell = 4.0f;
+  auto fits = baker::bake(scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
+  ASSERT_TRUE(fits.ok()) << fits.error().message;
+  EXPECT_EQ(fits->data.cells.size(), 2u);
 }
 
 TEST(BakerBake, VertexLuminanceUnderOpenSky) {
