@@ -5,7 +5,7 @@ foreach(src IN LISTS OVERCAST_BENCH_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE overcast::codec overcast::format overcast::baker
-    overcast::runtime overcast::render benchmark::benchmark embree Eigen3::Eigen PkgConfig::ZSTD PkgConfig::XXHASH overcast_test_warnings)
+    overcast::runtime overcast::render overcast::scenes benchmark::benchmark embree Eigen3::Eigen PkgConfig::ZSTD PkgConfig::XXHASH overcast_test_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   if(OVERCAST_VULKAN)
     target_link_libraries(${name} PRIVATE overcast::vulkan)

@@ -1,6 +1,7 @@
 #include <overcast/runtime/streaming.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <condition_variable>
 #include <deque>
@@ -8,6 +9,8 @@
 #include <numeric>
 #include <string>
 #include <thread>
+
+#include <glm/common.hpp>
 
 namespace overcast::runtime {
 
@@ -39,6 +42,25 @@ struct StreamingPool::Impl {
   std::vector<std::uint32_t> target_order;  // target cells, most useful first
   std::vector<float> priority;              // last priorities (pin/unpin recompute with them)
   std::vector<std::uint32_t> order_scratch;
+  // Per-frame work is proportional to the cells near the camera and the cells held, not to the
+  // level: the cells with a finite priority, the pinned cells (ascending) and the live cells
+  // (loading or resident, with each one's place in `live`) are kept as lists, and
+  // update(camera, radius) finds its cells through a uniform grid of buckets over the cell boxes.
+  std::vector<std::uint32_t> wanted;
+  std::vector<std::uint32_t> pinned_list;
+  std::vector<std::uint32_t> live;
+  std::vector<std::uint32_t> live_pos;
+  static constexpr std::uint32_t kNotLive = 0xFFFFFFFFu;
+  struct Grid {
+    std::array<double, 3> lo{0.0, 0.0, 0.0};
+    double bucket = 1.0;  // edge, metres
+    std::array<std::int64_t, 3> dims{0, 0, 0};
+    std::vector<std::uint32_t> start;     // per bucket, into cells (CSR), dims product + 1
+    std::vector<std::uint32_t> cells;
+    std::vector<std::uint32_t> overflow;  // cells whose box is not finite or spans many buckets
+  } grid;
+  std::vector<std::uint32_t> stamp;  // per cell: the query that last saw it
+  std::uint32_t query = 0;
   std::uint64_t reserved = 0;  // fixed + footprints of loading and resident cells
   StreamingStats stats;
 
@@ -97,21 +119,202 @@ struct StreamingPool::Impl {
     }
   }
 
+  // Every state change goes through here, so `live` holds exactly the loading and resident cells.
+  void set_state(std::uint32_t i, CellState s) {
+    const bool was = state[i] == CellState::kLoading || state[i] == CellState::kResident;
+    const bool is = s == CellState::kLoading || s == CellState::kResident;
+    state[i] = s;
+    if (is && !was) {
+      live_pos[i] = static_cast<std::uint32_t>(live.size());
+      live.push_back(i);
+    } else if (was && !is) {
+      const std::uint32_t at = live_pos[i], last = live.back();
+      live[at] = last;
+      live_pos[last] = at;
+      live.pop_back();
+      live_pos[i] = kNotLive;
+    }
+  }
+
+  static bool finite_box(const CellFootprint& c) {
+    return std::isfinite(c.bounds_min.x) && std::isfinite(c.bounds_min.y) && std::isfinite(c.bounds_min.z) &&
+           std::isfinite(c.bounds_max.x) && std::isfinite(c.bounds_max.y) && std::isfinite(c.bounds_max.z) &&
+           c.bounds_min.x <= c.bounds_max.x && c.bounds_min.y <= c.bounds_max.y && c.bounds_min.z <= c.bounds_max.z;
+  }
+
+  std::array<std::int64_t, 3> bucket_of(const std::array<double, 3>& p) const {
+    std::array<std::int64_t, 3> b{};
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double t = std::floor((p[a] - grid.lo[a]) / grid.bucket);
+      b[a] = static_cast<std::int64_t>(std::clamp(t, 0.0, static_cast<double>(grid.dims[a] - 1)));
+    }
+    return b;
+  }
+  std::array<std::int64_t, 3> bucket_of(const glm::vec3& p) const {
+    return bucket_of(std::array<double, 3>{static_cast<double>(p.x), static_cast<double>(p.y), static_cast<double>(p.z)});
+  }
+
+  // Largest side of a finite box, in double (a float difference of huge bounds can overflow).
+  static double side_of(const CellFootprint& c) {
+    return std::max({static_cast<double>(c.bounds_max.x) - static_cast<double>(c.bounds_min.x),
+                     static_cast<double>(c.bounds_max.y) - static_cast<double>(c.bounds_min.y),
+                     static_cast<double>(c.bounds_max.z) - static_cast<double>(c.bounds_min.z)});
+  }
+
+  // Buckets about the size of a typical cell (the median of the boxes' largest sides), at most
+  // about 4 per cell, over the extent of the regular cells (finite boxes at most kOutlier x the
+  // median). A regular cell is filed under every bucket its box overlaps; the others (non-finite,
+  // outliers, or spanning more than kMaxBucketsPerCell buckets) go to `overflow`, which every
+  // query checks.
+  void build_grid() {
+    static constexpr std::int64_t kMaxBucketsPerCell = 64;
+    static constexpr double kOutlier = 4.0;
+    grid = Grid{};
+    std::vector<double> sides;
+    for (const CellFootprint& c : cells) {
+      if (finite_box(c)) sides.push_back(side_of(c));
+    }
+    if (sides.empty()) {
+      for (std::uint32_t i = 0; i < cells.size(); ++i) grid.overflow.push_back(i);
+      grid.dims = {1, 1, 1};
+      grid.start.assign(2, 0);
+      return;
+    }
+    std::nth_element(sides.begin(), sides.begin() + static_cast<std::ptrdiff_t>(sides.size() / 2), sides.end());
+    const double median = std::max(sides[sides.size() / 2], 1e-3);
+    const auto regular = [&](const CellFootprint& c) { return finite_box(c) && side_of(c) <= kOutlier * median; };
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+    for (const CellFootprint& c : cells) {
+      if (!regular(c)) continue;
+      lo = glm::min(lo, c.bounds_min);
+      hi = glm::max(hi, c.bounds_max);
+    }
+    const std::array<double, 3> span = {static_cast<double>(hi.x) - static_cast<double>(lo.x),
+                                        static_cast<double>(hi.y) - static_cast<double>(lo.y),
+                                        static_cast<double>(hi.z) - static_cast<double>(lo.z)};
+    const double extent = std::max({span[0], span[1], span[2], 1e-3});
+    double edge = std::max({median, extent * 1e-6, 1e-3});
+    const double max_buckets = 4.0 * static_cast<double>(cells.size()) + 64.0;
+    auto count = [&](double e) {
+      double n = 1.0;
+      for (double s : span) n *= std::floor(s / e) + 1.0;
+      return n;
+    };
+    while (count(edge) > max_buckets) edge *= 2.0;
+    grid.lo = {static_cast<double>(lo.x), static_cast<double>(lo.y), static_cast<double>(lo.z)};
+    grid.bucket = edge;
+    for (int a = 0; a < 3; ++a) {
+      grid.dims[static_cast<std::size_t>(a)] =
+          static_cast<std::int64_t>(std::floor(span[static_cast<std::size_t>(a)] / grid.bucket)) + 1;
+    }
+    const auto n_buckets = static_cast<std::size_t>(grid.dims[0] * grid.dims[1] * grid.dims[2]);
+    std::vector<std::uint32_t> counts(n_buckets + 1, 0);
+    // Two passes (count, then fill): the CSR lists.
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<std::uint32_t> fill;
+      if (pass == 1) {
+        grid.start.assign(n_buckets + 1, 0);
+        for (std::size_t b = 0; b < n_buckets; ++b) grid.start[b + 1] = grid.start[b] + counts[b];
+        grid.cells.assign(grid.start.back(), 0);
+        fill.assign(grid.start.begin(), grid.start.end() - 1);
+      }
+      for (std::uint32_t i = 0; i < cells.size(); ++i) {
+        if (!regular(cells[i])) {
+          if (pass == 0) grid.overflow.push_back(i);
+          continue;
+        }
+        const auto b0 = bucket_of(cells[i].bounds_min), b1 = bucket_of(cells[i].bounds_max);
+        if ((b1[0] - b0[0] + 1) * (b1[1] - b0[1] + 1) * (b1[2] - b0[2] + 1) > kMaxBucketsPerCell) {
+          if (pass == 0) grid.overflow.push_back(i);
+          continue;
+        }
+        for (std::int64_t z = b0[2]; z <= b1[2]; ++z) {
+          for (std::int64_t y = b0[1]; y <= b1[1]; ++y) {
+            for (std::int64_t x = b0[0]; x <= b1[0]; ++x) {
+              const auto b = static_cast<std::size_t>((z * grid.dims[1] + y) * grid.dims[0] + x);
+              if (pass == 0) {
+                ++counts[b];
+              } else {
+                grid.cells[fill[b]++] = i;
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+
+  // The cells within `radius` of `camera`, into `wanted` with their distance as priority.
+  void want_near(const glm::vec3& camera, float radius) {
+    for (std::uint32_t i : wanted) priority[i] = std::numeric_limits<float>::infinity();
+    wanted.clear();
+    auto consider = [&](std::uint32_t i) {
+      const float d = distance_to_box(camera, cells[i].bounds_min, cells[i].bounds_max);
+      if (d <= radius && std::isfinite(d)) {  // an infinite priority is "not wanted"
+        priority[i] = d;
+        wanted.push_back(i);
+      }
+    };
+    const bool finite = std::isfinite(camera.x) && std::isfinite(camera.y) && std::isfinite(camera.z) &&
+                        std::isfinite(radius);
+    if (!finite) {  // the plain rule over every cell: rare, and exact whatever the values
+      for (std::uint32_t i = 0; i < cells.size(); ++i) consider(i);
+      return;
+    }
+    if (!(radius >= 0.0f)) return;  // nothing is within a negative radius
+    if (++query == 0) {  // the stamps wrapped around: start over
+      std::fill(stamp.begin(), stamp.end(), 0u);
+      query = 1;
+    }
+    // The query box, in double and a little larger than the sphere's: what float rounding in
+    // distance_to_box might still call within `radius` is not left out (consider() decides).
+    std::array<double, 3> q0{}, q1{};
+    for (int a = 0; a < 3; ++a) {
+      const double c = static_cast<double>(camera[a]), r = static_cast<double>(radius);
+      const double margin = 1e-5 * (std::abs(c) + r) + 1e-5;
+      q0[static_cast<std::size_t>(a)] = c - r - margin;
+      q1[static_cast<std::size_t>(a)] = c + r + margin;
+    }
+    const auto b0 = bucket_of(q0), b1 = bucket_of(q1);
+    for (std::int64_t z = b0[2]; z <= b1[2]; ++z) {
+      for (std::int64_t y = b0[1]; y <= b1[1]; ++y) {
+        for (std::int64_t x = b0[0]; x <= b1[0]; ++x) {
+          const auto b = static_cast<std::size_t>((z * grid.dims[1] + y) * grid.dims[0] + x);
+          for (std::uint32_t k = grid.start[b]; k < grid.start[b + 1]; ++k) {
+            const std::uint32_t i = grid.cells[k];
+            if (stamp[i] == query) continue;
+            stamp[i] = query;
+            consider(i);
+          }
+        }
+      }
+    }
+    for (std::uint32_t i : grid.overflow) consider(i);
+  }
+
+  // `wanted` from a full priority array (update(priority), update_all()).
+  void want_all_finite() {
+    wanted.clear();
+    for (std::uint32_t i = 0; i < cells.size(); ++i) {
+      if (std::isfinite(priority[i])) wanted.push_back(i);
+    }
+  }
+
   void compute_target() {
-    std::fill(target.begin(), target.end(), std::uint8_t{0});
+    for (std::uint32_t i : target_order) target[i] = 0;
     target_order.clear();
     const std::uint64_t available = options.budget_bytes - options.fixed_bytes;
     std::uint64_t sum = 0;
     // Pinned cells first, in index order (their total fits: pin() checked it).
-    for (std::uint32_t i = 0; i < cells.size(); ++i) {
-      if (pinned[i] && state[i] != CellState::kFailed) {
+    for (std::uint32_t i : pinned_list) {
+      if (state[i] != CellState::kFailed) {
         target[i] = 1;
         target_order.push_back(i);
         sum += cells[i].bytes;
       }
     }
     order_scratch.clear();
-    for (std::uint32_t i = 0; i < cells.size(); ++i) {
+    for (std::uint32_t i : wanted) {
       if (!pinned[i] && state[i] != CellState::kFailed && std::isfinite(priority[i])) order_scratch.push_back(i);
     }
     std::sort(order_scratch.begin(), order_scratch.end(), [&](std::uint32_t a, std::uint32_t b) {
@@ -140,7 +343,7 @@ struct StreamingPool::Impl {
       --stats.loading_cells;
       if (c.ran && !c.ok) {
         loader->unload(i);
-        state[i] = CellState::kFailed;
+        set_state(i, CellState::kFailed);
         ++stats.load_failures;
         account(false, i);
         if (target[i]) {
@@ -148,12 +351,12 @@ struct StreamingPool::Impl {
           target_order.erase(std::find(target_order.begin(), target_order.end(), i));
         }
       } else if (c.ran && target[i]) {
-        state[i] = CellState::kResident;
+        set_state(i, CellState::kResident);
         ++stats.loads;
         ++stats.resident_cells;
       } else {
         if (c.ran) loader->unload(i);
-        state[i] = CellState::kAbsent;
+        set_state(i, CellState::kAbsent);
         ++stats.cancelled;
         account(false, i);
       }
@@ -169,7 +372,7 @@ struct StreamingPool::Impl {
       if (state[i] != CellState::kAbsent) continue;
       if (reserved > options.budget_bytes || cells[i].bytes > options.budget_bytes - reserved) break;  // wait for cancelled loads to drain
       account(true, i);
-      state[i] = CellState::kLoading;
+      set_state(i, CellState::kLoading);
       ++stats.loading_cells;
       to_queue.push_back(i);
     }
@@ -181,25 +384,31 @@ struct StreamingPool::Impl {
   }
 
   void evict_and_cancel() {
-    for (std::uint32_t i = 0; i < cells.size(); ++i) {
+    // Only live cells can be resident or loading; evicting changes `live`, so walk a copy.
+    order_scratch.assign(live.begin(), live.end());
+    std::sort(order_scratch.begin(), order_scratch.end());  // eviction in index order, as before
+    for (std::uint32_t i : order_scratch) {
       if (target[i]) continue;
       if (state[i] == CellState::kResident) {
         loader->unload(i);
-        state[i] = CellState::kAbsent;
+        set_state(i, CellState::kAbsent);
         --stats.resident_cells;
         ++stats.evictions;
         account(false, i);
       }
     }
     std::lock_guard<std::mutex> lock(mu);
-    for (std::uint32_t i = 0; i < cells.size(); ++i) {
+    for (std::uint32_t i : live) {
       if (state[i] == CellState::kLoading) cancel[i] = target[i] ? 0 : 1;
     }
   }
 
   void count_misses() {
-    for (std::uint32_t i = 0; i < cells.size(); ++i) {
-      if ((std::isfinite(priority[i]) || pinned[i]) && state[i] != CellState::kResident) ++stats.misses;
+    for (std::uint32_t i : wanted) {
+      if (state[i] != CellState::kResident) ++stats.misses;
+    }
+    for (std::uint32_t i : pinned_list) {
+      if (!std::isfinite(priority[i]) && state[i] != CellState::kResident) ++stats.misses;
     }
   }
 
@@ -233,6 +442,9 @@ Result<std::unique_ptr<StreamingPool>> StreamingPool::create(std::vector<CellFoo
   impl->target.assign(n, 0);
   impl->cancel.assign(n, 0);
   impl->priority.assign(n, std::numeric_limits<float>::infinity());
+  impl->live_pos.assign(n, Impl::kNotLive);
+  impl->stamp.assign(n, 0u);
+  impl->build_grid();
   impl->reserved = options.fixed_bytes;
   impl->stats.peak_bytes = options.fixed_bytes;
   if (options.worker_thread) {
@@ -258,10 +470,12 @@ StreamingPool::~StreamingPool() {
   std::fill(m.target.begin(), m.target.end(), std::uint8_t{0});
   m.target_order.clear();
   m.process_completions();
-  for (std::uint32_t i = 0; i < m.cells.size(); ++i) {
+  std::vector<std::uint32_t> live(m.live.begin(), m.live.end());
+  std::sort(live.begin(), live.end());
+  for (std::uint32_t i : live) {
     if (m.state[i] == CellState::kResident) {
       m.loader->unload(i);
-      m.state[i] = CellState::kAbsent;
+      m.set_state(i, CellState::kAbsent);
       m.account(false, i);
     }
   }
@@ -271,10 +485,7 @@ void StreamingPool::set_accounting_hook(AccountingHook hook) { impl_->hook = std
 
 void StreamingPool::update(const glm::vec3& camera, float radius) {
   Impl& m = *impl_;
-  for (std::size_t i = 0; i < m.cells.size(); ++i) {
-    const float d = distance_to_box(camera, m.cells[i].bounds_min, m.cells[i].bounds_max);
-    m.priority[i] = (d <= radius) ? d : std::numeric_limits<float>::infinity();
-  }
+  m.want_near(camera, radius);
   m.count_misses();
   m.process_completions();
   m.compute_target();
@@ -290,6 +501,7 @@ Result<void> StreamingPool::update(std::span<const float> priority) {
   for (std::size_t i = 0; i < priority.size(); ++i) {
     m.priority[i] = std::isnan(priority[i]) ? std::numeric_limits<float>::infinity() : priority[i];
   }
+  m.want_all_finite();
   m.count_misses();
   m.process_completions();
   m.compute_target();
@@ -300,6 +512,7 @@ Result<void> StreamingPool::update(std::span<const float> priority) {
 void StreamingPool::update_all() {
   Impl& m = *impl_;
   for (std::size_t i = 0; i < m.cells.size(); ++i) m.priority[i] = static_cast<float>(i);
+  m.want_all_finite();
   m.count_misses();
   m.process_completions();
   m.compute_target();
@@ -323,6 +536,7 @@ Result<void> StreamingPool::pin(std::uint32_t cell) {
                                         std::to_string(room) + " bytes the budget has left for pinned cells"};
   }
   m.pinned[cell] = 1;
+  m.pinned_list.insert(std::lower_bound(m.pinned_list.begin(), m.pinned_list.end(), cell), cell);
   m.stats.pinned_bytes += m.cells[cell].bytes;
   m.process_completions();
   m.compute_target();
@@ -366,6 +580,7 @@ void StreamingPool::unpin(std::uint32_t cell) {
   Impl& m = *impl_;
   if (cell >= m.cells.size() || !m.pinned[cell]) return;
   m.pinned[cell] = 0;
+  m.pinned_list.erase(std::lower_bound(m.pinned_list.begin(), m.pinned_list.end(), cell));
   m.stats.pinned_bytes -= m.cells[cell].bytes;
   m.process_completions();
   m.compute_target();
@@ -394,9 +609,10 @@ bool StreamingPool::in_target(std::uint32_t cell) const {
 }
 std::vector<std::uint32_t> StreamingPool::resident_cells() const {
   std::vector<std::uint32_t> out;
-  for (std::uint32_t i = 0; i < impl_->state.size(); ++i) {
+  for (std::uint32_t i : impl_->live) {
     if (impl_->state[i] == CellState::kResident) out.push_back(i);
   }
+  std::sort(out.begin(), out.end());
   return out;
 }
 StreamingStats StreamingPool::stats() const {

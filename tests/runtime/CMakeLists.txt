@@ -14,3 +14,5 @@ overcast_add_gtest(NAME runtime_baked_tests SOURCES baked_box_test.cpp LIBS over
 overcast_add_gtest(NAME runtime_soak_tests SOURCES streaming_soak_test.cpp LIBS overcast::runtime LABELS unit tsan)
 overcast_add_gtest(NAME runtime_soak_long_tests SOURCES streaming_soak_test.cpp LIBS overcast::runtime LABELS long)
 target_compile_definitions(runtime_soak_long_tests PRIVATE OVERCAST_SOAK_MOVES=1000000)
+# World::open of a 100x-area level (scenes::tiled_level) maps it without reading it whole.
+overcast_add_gtest(NAME runtime_scale_tests SOURCES world_scale_test.cpp LIBS overcast::runtime overcast::scenes)

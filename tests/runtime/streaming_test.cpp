@@ -407,3 +407,63 @@ TEST(StreamingPool, SetBudgetFollowsTheModelBothWays) {
 }
 
 }  // namespace
+
+// update(camera, radius) finds its cells through a grid of buckets; the cells it wants must be
+// exactly those a scan of every cell with a finite distance_to_box <= radius finds, whatever the boxes
+// (tiny, huge, overlapping, points, non-finite) and the queries (inside, outside, radius 0,
+// negative, NaN, infinite, far cameras).
+class NullLoader : public rt::CellLoader {
+ public:
+  rt::Result<void> load(std::uint32_t) override { return {}; }
+  void unload(std::uint32_t) override {}
+};
+
+TEST(StreamingPool, CameraQueriesWantExactlyTheCellsAScanFinds) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<rt::CellFootprint> cells;
+  for (int i = 0; i < 400; ++i) {  // a 20 x 20 grid of 16 m cells, probe boxes inset by 1 m
+    const glm::vec3 lo(16.0f * (i % 20) + 1.0f, 0.0f, 16.0f * (i / 20) + 1.0f);
+    cells.push_back({1, lo, lo + glm::vec3(14.0f, 20.0f, 14.0f)});
+  }
+  for (int i = 0; i < 40; ++i) {  // odd ones: random sizes from a point to the whole level
+    const float side = std::pow(10.0f, -2.0f + 5.0f * u(rng));
+    const glm::vec3 lo(400.0f * u(rng) - 40.0f, 30.0f * u(rng) - 5.0f, 400.0f * u(rng) - 40.0f);
+    cells.push_back({1, lo, lo + glm::vec3(side * u(rng), side * u(rng), side * u(rng))});
+  }
+  cells.push_back({1, glm::vec3(5.0f), glm::vec3(5.0f)});
+  cells.push_back({1, glm::vec3(-inf, 0.0f, 0.0f), glm::vec3(10.0f)});
+  cells.push_back({1, glm::vec3(nan), glm::vec3(nan)});
+  cells.push_back({1, glm::vec3(-3e38f), glm::vec3(3e38f)});
+  NullLoader loader;
+  rt::StreamingOptions o;
+  o.worker_thread = false;
+  auto pool = rt::StreamingPool::create(cells, loader, o);
+  ASSERT_TRUE(pool);
+  struct Query {
+    glm::vec3 camera;
+    float radius;
+  };
+  std::vector<Query> queries = {{{160, 2, 160}, 0.0f}, {{160, 2, 160}, -1.0f}, {{160, 2, 160}, nan},
+                                {{160, 2, 160}, inf},  {{-1e6f, 0, 0}, 10.0f}, {{1e30f, 1e30f, 0}, 1e31f},
+                                {{nan, 0, 0}, 50.0f},  {{inf, 0, 0}, inf},     {{5, 5, 5}, 0.0f}};
+  for (int i = 0; i < 300; ++i) {
+    queries.push_back({{420.0f * u(rng) - 50.0f, 40.0f * u(rng) - 10.0f, 420.0f * u(rng) - 50.0f},
+                       std::pow(10.0f, -1.0f + 3.5f * u(rng))});
+  }
+  for (const Query& q : queries) {
+    (*pool)->update(q.camera, q.radius);
+    std::size_t wanted = 0;
+    for (std::uint32_t i = 0; i < cells.size(); ++i) {
+      // The documented rule: priority = the distance when within the radius; +inf is not wanted.
+      const float d = rt::distance_to_box(q.camera, cells[i].bounds_min, cells[i].bounds_max);
+      const bool want = d <= q.radius && std::isfinite(d);
+      wanted += want;
+      ASSERT_EQ((*pool)->in_target(i), want) << "cell " << i << " camera " << q.camera.x << "," << q.camera.y << ","
+                                             << q.camera.z << " radius " << q.radius;
+      ASSERT_EQ((*pool)->resident(i), want) << "cell " << i;
+    }
+    ASSERT_EQ((*pool)->resident_cells().size(), wanted);
+  }
+}
