@@ -1,6 +1,20 @@
 # baker: glTF in, Embree path tracing, shipping container out.
 # TinyGLTF must come before draco: libdraco (transcoder build) carries its own, differently laid
 # out copy of the tinygltf symbols, and the first library in link order wins symbol lookup.
-overcast_add_module(NAME baker DEPENDS codec format
+overcast_add_module(NAME baker
+  SOURCES
+    src/bake.cpp
+    src/estimate.cpp
+    src/gltf_convert.cpp
+    src/gltf_lights.cpp
+    src/gltf_load.cpp
+    src/gltf_save.cpp
+    src/lights.cpp
+    src/probe_file.cpp
+    src/reference.cpp
+    src/shard.cpp
+    src/sky.cpp
+    src/tracer.cpp
+  DEPENDS codec format
   PRIVATE_LIBS TinyGLTF::TinyGLTF embree draco::draco meshoptimizer::meshoptimizer OpenEXR::OpenEXR PkgConfig::STB
                PkgConfig::XXHASH nlohmann_json::nlohmann_json Threads::Threads)

@@ -20,6 +20,7 @@
 #include <span>
 #include <nlohmann/json.hpp>
 
+#include "format_error.hpp"
 #include "bake_plan.hpp"
 #include <overcast/baker/estimate.hpp>
 #include <overcast/baker/shard.hpp>
@@ -34,9 +35,6 @@
 
 namespace overcast::baker {
 
-using format::Error;
-using format::ErrorCode;
-using format::Result;
 
 namespace {
 
@@ -56,7 +54,7 @@ double thread_cpu_seconds() {
 
 bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
-Error bad_setting(const std::string& what) { return Error{ErrorCode::kInvalidArgument, 0, "bake settings: " + what}; }
+Error bad_setting(const std::string& what) { return Error{ErrorCode::kInvalidArgument, "bake settings: " + what}; }
 
 struct Cell {
   glm::ivec3 coord;
@@ -167,7 +165,7 @@ bool buried(const ProbeTrace& t, float threshold) { return t.hit_fraction > 0.0f
 
 }  // namespace
 
-format::Error detail::cell_range_error(const glm::vec3& p, float size) {
+Error detail::cell_range_error(const glm::vec3& p, float size) {
   char where[96];
   std::snprintf(where, sizeof where, "(%g, %g, %g)", static_cast<double>(p.x), static_cast<double>(p.y), static_cast<double>(p.z));
   return bad_setting(std::string("the level spans more than 2^30 streaming cells of ") + std::to_string(size) +
@@ -341,7 +339,7 @@ Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSetti
     ph.rays_per_second = ph.seconds > 0.0 ? static_cast<double>(ph.rays_traced) / ph.seconds : 0.0;
     out.rays_traced += ph.rays_traced;
     phases.push_back(ph);
-    if (!ok) return Error{ErrorCode::kInvalidArgument, 0, "bake phase '" + name + "' failed: " + error};
+    if (!ok) return Error{ErrorCode::kInternal, "bake phase '" + name + "' failed: " + error};
     return {};
   };
 
@@ -725,7 +723,7 @@ Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSetti
     estimate.seconds = (now - t_start) + seconds_left;
     estimate.rays_expected = static_cast<std::uint64_t>(rays_expected);
     if (!before_tracing(estimate)) {
-      return Error{ErrorCode::kInvalidArgument, 0, "bake cancelled before tracing"};
+      return Error{ErrorCode::kCancelled, "bake cancelled before tracing"};
     }
   }
 
@@ -843,7 +841,7 @@ Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSetti
 }
 
 Result<BakeOutput> merge_shards(std::span<const ShardData> shards) {
-  if (shards.empty()) return Error{ErrorCode::kInvalidArgument, 0, "merge: no shards"};
+  if (shards.empty()) return Error{ErrorCode::kShardMismatch, "merge: no shards"};
   const ShardData& h = shards.front();
   BakeOutput out;
   BakeReport& report = out.report;
@@ -860,18 +858,18 @@ Result<BakeOutput> merge_shards(std::span<const ShardData> shards) {
   for (const ShardData& sd : shards) {
     report.rays_traced += sd.rays_traced;
     for (const ShardProbe& p : sd.probes) {
-      if (p.index >= probe_count || probe[p.index]) return Error{ErrorCode::kInvalidArgument, 0, "merge: probe index out of range or repeated"};
+      if (p.index >= probe_count || probe[p.index]) return Error{ErrorCode::kShardMismatch, "merge: probe index out of range or repeated"};
       probe[p.index] = &p;
     }
     for (const ShardMesh& m : sd.meshes) {
-      if (m.index >= mesh_count || mesh[m.index]) return Error{ErrorCode::kInvalidArgument, 0, "merge: mesh index out of range or repeated"};
+      if (m.index >= mesh_count || mesh[m.index]) return Error{ErrorCode::kShardMismatch, "merge: mesh index out of range or repeated"};
       mesh[m.index] = &m;
     }
   }
   for (const ShardProbe* p : probe)
-    if (!p) return Error{ErrorCode::kInvalidArgument, 0, "merge: a probe is in no shard"};
+    if (!p) return Error{ErrorCode::kShardMismatch, "merge: a probe is in no shard"};
   for (const ShardMesh* m : mesh)
-    if (!m) return Error{ErrorCode::kInvalidArgument, 0, "merge: a mesh is in no shard"};
+    if (!m) return Error{ErrorCode::kShardMismatch, "merge: a mesh is in no shard"};
   if (shards.size() == 1) report.phases = h.phases;
 
   // Mesh lighting (lighting.md 10): the floor of the miss is 1% of the scene's brightest vertex.
@@ -1053,7 +1051,8 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
 }
 
 Result<void> write_bake(const std::string& path, const BakeOutput& output) {
-  return format::write_bake_file(path, output.data);
+  if (auto w = format::write_bake_file(path, output.data); !w) return detail::from_format(w.error());
+  return {};
 }
 
 }  // namespace overcast::baker

@@ -30,7 +30,7 @@ inline bool cell_fits(const glm::vec3& p, const glm::vec3& origin, float size) {
 }
 
 /// The error for a point that fails cell_fits(): the level spans too many streaming cells.
-format::Error cell_range_error(const glm::vec3& p, float size);
+Error cell_range_error(const glm::vec3& p, float size);
 
 /// The cell of `p`; cell_fits(p, origin, size) must hold.
 inline glm::ivec3 cell_of(const glm::vec3& p, const glm::vec3& origin, float size) {
@@ -47,7 +47,7 @@ struct CoordLess {
 };
 
 /// bake()'s checks of the settings that do not depend on the scene: the error it gives, or none.
-format::Result<void> check_settings(const BakeSettings& s);
+Result<void> check_settings(const BakeSettings& s);
 
 /// The triangles of `mesh` whose centres test its vertex lighting (lighting.md 10): (area, first
 /// index) of those with an edge longer than `spacing`, largest first (ties by index), at most

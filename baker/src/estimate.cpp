@@ -17,7 +17,6 @@
 
 namespace overcast::baker {
 
-using format::Result;
 
 namespace {
 

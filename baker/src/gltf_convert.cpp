@@ -31,8 +31,6 @@
 
 namespace overcast::baker {
 
-using format::Error;
-using format::Result;
 using detail::scene_error;
 
 std::size_t AlbedoTexture::texel_index(const glm::vec2& uv) const {

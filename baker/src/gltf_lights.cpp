@@ -10,7 +10,7 @@
 
 namespace overcast::baker::detail {
 
-format::Result<void> node_light(const std::string& path, const tinygltf::Model& model, const tinygltf::Node& node,
+Result<void> node_light(const std::string& path, const tinygltf::Model& model, const tinygltf::Node& node,
                                 int node_index, const glm::dmat4& world, std::vector<PunctualLight>& out) {
   const auto ext = node.extensions.find("KHR_lights_punctual");
   if (ext == node.extensions.end()) return {};

@@ -24,7 +24,7 @@ namespace overcast::baker::detail {
 /// a light index that does not exist, an unknown type, a colour that is not 3 numbers, a
 /// negative, NaN or infinite intensity or colour, a negative range, spot cone angles outside
 /// 0 <= inner < outer <= pi / 2.
-format::Result<void> node_light(const std::string& path, const tinygltf::Model& model, const tinygltf::Node& node,
+Result<void> node_light(const std::string& path, const tinygltf::Model& model, const tinygltf::Node& node,
                                 int node_index, const glm::dmat4& world, std::vector<PunctualLight>& out);
 
 /// Appends each light as a node (translation = position, rotation taking -Z to its direction)

@@ -22,29 +22,28 @@
 #include <tiny_gltf.h>
 #include <xxhash.h>
 
+#include "format_error.hpp"
 #include "gltf_util.hpp"
 #include <overcast/baker/scene.hpp>
 #include <overcast/format/json_depth.hpp>
 
 namespace overcast::baker {
 
-using format::Error;
-using format::Result;
 using detail::scene_error;
 
 namespace detail {
 
 Result<std::vector<std::uint8_t>> read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{format::ErrorCode::kIo, 0, path + ": cannot open file"};
+  if (!in) return Error{ErrorCode::kIo, path + ": cannot open file"};
   std::vector<std::uint8_t> bytes;
   in.seekg(0, std::ios::end);
   const std::streamoff size = in.tellg();
-  if (size < 0) return Error{format::ErrorCode::kIo, 0, path + ": cannot read file"};
+  if (size < 0) return Error{ErrorCode::kIo, path + ": cannot read file"};
   in.seekg(0, std::ios::beg);
   bytes.resize(static_cast<std::size_t>(size));
   if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size)) {
-    return Error{format::ErrorCode::kIo, 0, path + ": cannot read file"};
+    return Error{ErrorCode::kIo, path + ": cannot read file"};
   }
   return bytes;
 }

@@ -12,14 +12,13 @@
 #include <stb/stb_image_write.h>
 #include <tiny_gltf.h>
 
+#include "format_error.hpp"
 #include "gltf_lights.hpp"
 #include <overcast/baker/scene.hpp>
 #include <overcast/format/container.hpp>
 
 namespace overcast::baker {
 
-using format::Error;
-using format::Result;
 
 namespace {
 
@@ -113,7 +112,7 @@ Result<void> add_mesh(tinygltf::Model& model, const MeshInstance& m, const SaveO
     encoder.SetAttributeQuantization(draco::GeometryAttribute::TEX_COORD, 14);
     draco::EncoderBuffer eb;
     const draco::Status st = encoder.EncodeMeshToBuffer(mesh, &eb);
-    if (!st.ok()) return Error{format::ErrorCode::kInvalidArgument, 0, path + ": Draco encoding failed: " + st.error_msg_string()};
+    if (!st.ok()) return Error{ErrorCode::kInternal, path + ": Draco encoding failed: " + st.error_msg_string()};
     const int dv = append_view(model, eb.data(), eb.size(), 0);
     // Accessors describe the decoded attributes; they have no bufferView of their own.
     prim.attributes["POSITION"] = add_accessor(model, -1, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
@@ -163,7 +162,7 @@ Result<void> save_gltf(const Scene& scene, const std::string& path, const SaveOp
   model.buffers.resize(1);
   for (const MeshInstance& m : scene.meshes) {
     if (m.albedo_texture >= static_cast<int>(scene.textures.size()) || m.emissive_texture >= static_cast<int>(scene.textures.size())) {
-      return Error{format::ErrorCode::kInvalidArgument, 0, path + ": mesh refers to a texture that does not exist"};
+      return Error{ErrorCode::kInvalidArgument, path + ": mesh refers to a texture that does not exist"};
     }
     auto ok = add_mesh(model, m, options, path);
     if (!ok) return ok.error();
@@ -177,7 +176,7 @@ Result<void> save_gltf(const Scene& scene, const std::string& path, const SaveOp
     }
     std::vector<unsigned char> png;
     if (stbi_write_png_to_func(&png_write, &png, t.width, t.height, 3, pixels.data(), t.width * 3) == 0) {
-      return Error{format::ErrorCode::kInvalidArgument, 0, path + ": PNG encoding of a texture failed"};
+      return Error{ErrorCode::kInternal, path + ": PNG encoding of a texture failed"};
     }
     tinygltf::Image img;
     img.bufferView = append_view(model, png.data(), png.size(), 0);
@@ -203,13 +202,15 @@ Result<void> save_gltf(const Scene& scene, const std::string& path, const SaveOp
   try {
     tinygltf::TinyGLTF writer;
     if (!writer.WriteGltfSceneToStream(&model, out, false, options.binary)) {
-      return Error{format::ErrorCode::kIo, 0, path + ": glTF serialization failed"};
+      return Error{ErrorCode::kInternal, path + ": glTF serialization failed"};
     }
   } catch (const std::exception& e) {
-    return Error{format::ErrorCode::kIo, 0, path + ": glTF serialization failed: " + e.what()};
+    return Error{ErrorCode::kInternal, path + ": glTF serialization failed: " + e.what()};
   }
   const std::string bytes = out.str();
-  return format::write_file_atomic(path, std::span<const std::byte>(reinterpret_cast<const std::byte*>(bytes.data()), bytes.size()));
+  auto w = format::write_file_atomic(path, std::span<const std::byte>(reinterpret_cast<const std::byte*>(bytes.data()), bytes.size()));
+  if (!w) return detail::from_format(w.error());
+  return {};
 }
 
 }  // namespace overcast::baker

@@ -15,12 +15,12 @@ class Model;
 
 namespace overcast::baker::detail {
 
-inline format::Error scene_error(const std::string& path, const std::string& what) {
-  return format::Error{format::ErrorCode::kInvalidArgument, 0, path + ": " + what};
+inline Error scene_error(const std::string& path, const std::string& what) {
+  return Error{ErrorCode::kBadInput, path + ": " + what};
 }
 
 /// Reads a whole file (kIo with the path on failure).
-format::Result<std::vector<std::uint8_t>> read_file(const std::string& path);
+Result<std::vector<std::uint8_t>> read_file(const std::string& path);
 
 /// Why `uri` may not be used by a scene in its folder ("" when it is fine): absolute paths,
 /// remote schemes and `..` components that climb above the folder are refused. data: is fine.
@@ -31,7 +31,7 @@ std::string percent_decode(const std::string& uri);
 
 /// The scene of a loaded model (gltf_convert.cpp); errors name `path`. `folder` is the scene's
 /// folder (nullptr for a scene in memory), for naming the files that were tried.
-format::Result<Scene> convert_model(const std::string& path, const tinygltf::Model& model, const LoadOptions& options,
+Result<Scene> convert_model(const std::string& path, const tinygltf::Model& model, const LoadOptions& options,
                                     const std::filesystem::path* folder);
 
 }  // namespace overcast::baker::detail

@@ -105,10 +105,10 @@ glm::vec3 surface_emission(const Scene& scene, std::uint32_t mesh, std::uint32_t
   return e;
 }
 
-format::Result<LightSources> resolve_light_sources(LightSources requested, const Scene& scene) {
+Result<LightSources> resolve_light_sources(LightSources requested, const Scene& scene) {
   if (requested == LightSources::kAuto) return scene.has_lights() ? LightSources::kBoth : LightSources::kSky;
   if (requested != LightSources::kSky && !scene.has_lights()) {
-    return format::Error{format::ErrorCode::kInvalidArgument, 0,
+    return Error{ErrorCode::kInvalidArgument,
                          "light sources '" + std::string(light_sources_name(requested)) +
                              "' need lights, but the scene has no KHR_lights_punctual light and no emissive material"};
   }

@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "format_error.hpp"
 #include "gltf_util.hpp"
 #include <overcast/baker/bake.hpp>
 #include <overcast/format/csv.hpp>
@@ -10,14 +11,11 @@
 
 namespace overcast::baker {
 
-using format::Error;
-using format::ErrorCode;
-using format::Result;
 
 namespace {
 
 Error probe_error(const std::string& path, const std::string& what) {
-  return Error{ErrorCode::kInvalidArgument, 0, path + ": " + what};
+  return Error{ErrorCode::kBadInput, path + ": " + what};
 }
 
 bool point_from_json(const nlohmann::json& item, glm::vec3& p) {
@@ -69,11 +67,11 @@ Result<std::vector<glm::vec3>> parse_probe_positions(std::string_view text_view,
   } else if (csv) {
     // spec/interchange.md, "CSV rules": an optional header, then x,y,z per line.
     format::CsvReader reader(text_view, path);
-    if (auto h = reader.read_header(format::CsvHeaderRule::kOptional); !h) return h.error();
+    if (auto h = reader.read_header(format::CsvHeaderRule::kOptional); !h) return Error{ErrorCode::kBadInput, h.error().message};
     format::CsvRecord rec;
     while (reader.next(rec)) {
       float v[3];
-      if (auto r = format::csv_floats(reader, rec, v, "x,y,z"); !r) return r.error();
+      if (auto r = format::csv_floats(reader, rec, v, "x,y,z"); !r) return Error{ErrorCode::kBadInput, r.error().message};
       out.emplace_back(v[0], v[1], v[2]);
     }
   } else {

@@ -14,9 +14,6 @@
 
 namespace overcast::baker {
 
-using format::Error;
-using format::ErrorCode;
-using format::Result;
 
 namespace {
 constexpr std::uint32_t kReferencePhase = 0x52454631u;  // "REF1": its own random streams
@@ -38,14 +35,14 @@ glm::vec3 reference_ray(const ReferenceCamera& camera, std::uint32_t width, std:
 Result<ReferenceImage> render_reference(const Scene& scene, const Sky& sky, const ReferenceCamera& camera,
                                         const ReferenceSettings& s, const ReferenceProgress& progress) {
   if (s.width < 1 || s.height < 1 || s.width > 8192 || s.height > 8192)
-    return Error{ErrorCode::kInvalidArgument, 0, "reference image size must be 1..8192 pixels per side"};
-  if (s.paths == 0) return Error{ErrorCode::kInvalidArgument, 0, "reference paths per pixel must be >= 1"};
+    return Error{ErrorCode::kInvalidArgument, "reference image size must be 1..8192 pixels per side"};
+  if (s.paths == 0) return Error{ErrorCode::kInvalidArgument, "reference paths per pixel must be >= 1"};
   const glm::vec3 f = camera.target - camera.eye;
   const bool finite = std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z) &&
                       std::isfinite(camera.fovy_degrees);
   if (!finite || !(glm::length(f) > 0.0f) || !(glm::length(glm::cross(glm::normalize(f), camera.up)) > 1e-6f) ||
       !(camera.fovy_degrees > 0.0f && camera.fovy_degrees < 180.0f))
-    return Error{ErrorCode::kInvalidArgument, 0,
+    return Error{ErrorCode::kInvalidArgument,
                  "reference camera: eye and target must differ, up must not be parallel to the view, fovy in (0, 180)"};
   auto sources = resolve_light_sources(s.light_sources, scene);
   if (!sources) return sources.error();
@@ -94,7 +91,7 @@ Result<ReferenceImage> render_reference(const Scene& scene, const Sky& sky, cons
     if (progress) progress(static_cast<std::uint32_t>(done), s.height);
   };
   if (!detail::parallel_for(s.height, threads, row, tick, img.rays, error))
-    return Error{ErrorCode::kInvalidArgument, 0, "reference render failed: " + error};
+    return Error{ErrorCode::kInternal, "reference render failed: " + error};
   img.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return img;
 }

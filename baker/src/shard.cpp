@@ -14,13 +14,11 @@
 #include <overcast/format/container.hpp>
 #include <overcast/format/json_depth.hpp>
 
+#include "format_error.hpp"
 #include "bake_plan.hpp"
 
 namespace overcast::baker {
 
-using format::Error;
-using format::ErrorCode;
-using format::Result;
 
 namespace {
 
@@ -92,7 +90,7 @@ format::SectionInput records_section(std::uint32_t type, const std::vector<T>& r
   return in;
 }
 
-Error bad(const std::string& what) { return Error{ErrorCode::kInvalidArgument, 0, "not a valid shard file: " + what}; }
+Error bad(const std::string& what) { return Error{ErrorCode::kBadInput, "not a valid shard file: " + what}; }
 
 bool finite_all(const float* v, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i)
@@ -184,13 +182,16 @@ Result<std::vector<std::byte>> shard_file_bytes(const ShardData& sd) {
   sections.push_back(records_section(kShardTests, tests, format::Compression::kZstd));
   format::WriteOptions options;
   options.zstd_level = 3;
-  return format::write_container(sections, options);
+  auto bytes = format::write_container(sections, options);
+  if (!bytes) return detail::from_format(bytes.error());
+  return std::move(*bytes);
 }
 
 Result<void> write_shard_file(const std::string& path, const ShardData& shard) {
   auto bytes = shard_file_bytes(shard);
   if (!bytes) return bytes.error();
-  return format::write_file_atomic(path, *bytes);
+  if (auto w = format::write_file_atomic(path, *bytes); !w) return detail::from_format(w.error());
+  return {};
 }
 
 namespace {
@@ -220,10 +221,10 @@ Result<std::vector<T>> read_records(const format::Container& c, std::uint32_t ty
 
 Result<ShardData> read_shard_memory(std::span<const std::byte> bytes) {
   auto c = format::Container::from_memory(bytes);
-  if (!c) return Error{c.error().code, c.error().offset, "not a valid shard file: " + format::to_string(c.error())};
+  if (!c) return Error{ErrorCode::kBadInput, "not a valid shard file: " + format::to_string(c.error())};
   for (const format::SectionInfo& s : c->sections()) {
     if (auto ok = c->verify_section(s); !ok) {
-      return Error{ok.error().code, ok.error().offset, "not a valid shard file: " + format::to_string(ok.error())};
+      return Error{ErrorCode::kBadInput, "not a valid shard file: " + format::to_string(ok.error())};
     }
   }
   ShardData sd;
@@ -364,8 +365,8 @@ Result<ShardData> read_shard_memory(std::span<const std::byte> bytes) {
 Result<ShardData> read_shard_file(const std::string& path) {
   auto c = format::Container::open(path);
   if (!c) {
-    if (c.error().code == ErrorCode::kIo) return c.error();
-    return Error{c.error().code, c.error().offset, "not a valid shard file: " + format::to_string(c.error())};
+    if (c.error().code == format::ErrorCode::kIo) return detail::from_format(c.error());
+    return Error{ErrorCode::kBadInput, "not a valid shard file: " + format::to_string(c.error())};
   }
   return read_shard_memory(c->bytes());
 }
@@ -408,7 +409,7 @@ std::string metadata_difference(const std::string& a, const std::string& b) {
 }
 
 Error mismatch(const std::string& what) {
-  return Error{ErrorCode::kInvalidArgument, 0, "shards do not make one bake: " + what};
+  return Error{ErrorCode::kShardMismatch, "shards do not make one bake: " + what};
 }
 
 std::string shard_name(std::uint32_t k, std::uint32_t n) { return std::to_string(k) + "/" + std::to_string(n); }

@@ -15,9 +15,6 @@
 
 namespace overcast::baker {
 
-using format::Error;
-using format::ErrorCode;
-using format::Result;
 
 namespace {
 constexpr float kPiF = 3.14159265358979323846f;
@@ -67,7 +64,7 @@ Sky Sky::environment(int width, int height, std::vector<glm::vec3> texels) {
 }
 
 Result<Sky> Sky::parse(const std::string& spec) {
-  auto bad = [&](const std::string& why) { return Error{ErrorCode::kInvalidArgument, 0, "sky '" + spec + "': " + why}; };
+  auto bad = [&](const std::string& why) { return Error{ErrorCode::kInvalidArgument, "sky '" + spec + "': " + why}; };
   if (spec.rfind("uniform:", 0) == 0) {
     std::vector<float> v;
     if (!parse_floats(spec.substr(8), v) || (v.size() != 1 && v.size() != 3)) return bad("expected uniform:R,G,B");
@@ -223,9 +220,9 @@ std::string exr_header_problem(std::span<const std::byte> f) {
 
 Result<Sky> Sky::load_exr(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{ErrorCode::kIo, 0, path + ": cannot open sky file"};
+  if (!in) return Error{ErrorCode::kIo, path + ": cannot open sky file"};
   std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) return Error{ErrorCode::kIo, 0, path + ": cannot read sky file"};
+  if (in.bad()) return Error{ErrorCode::kIo, path + ": cannot read sky file"};
   Result<Sky> sky = load_exr_memory(std::as_bytes(std::span<const char>(bytes)), path);
   return sky;
 }
@@ -233,10 +230,10 @@ Result<Sky> Sky::load_exr(const std::string& path) {
 Result<Sky> Sky::load_exr_memory(std::span<const std::byte> bytes, const std::string& name) {
   const unsigned char exr_magic[4] = {0x76, 0x2f, 0x31, 0x01};
   if (bytes.size() < 4 || std::memcmp(bytes.data(), exr_magic, 4) != 0) {
-    return Error{ErrorCode::kInvalidArgument, 0, name + ": sky file is not an OpenEXR image (bad magic number)"};
+    return Error{ErrorCode::kBadInput, name + ": sky file is not an OpenEXR image (bad magic number)"};
   }
   if (const std::string problem = exr_header_problem(bytes); !problem.empty()) {
-    return Error{ErrorCode::kInvalidArgument, 0, name + ": " + problem};
+    return Error{ErrorCode::kBadInput, name + ": " + problem};
   }
   try {
     MemoryIStream stream(bytes, name);
@@ -245,7 +242,7 @@ Result<Sky> Sky::load_exr_memory(std::span<const std::byte> bytes, const std::st
     const long long w = static_cast<long long>(dw.max.x) - dw.min.x + 1;
     const long long h = static_cast<long long>(dw.max.y) - dw.min.y + 1;
     if (const std::string problem = size_problem(w, h); !problem.empty()) {
-      return Error{ErrorCode::kInvalidArgument, 0, name + ": " + problem};
+      return Error{ErrorCode::kBadInput, name + ": " + problem};
     }
     std::vector<glm::vec3> texels;
     std::vector<Imf::Rgba> rows;
@@ -267,7 +264,7 @@ Result<Sky> Sky::load_exr_memory(std::span<const std::byte> bytes, const std::st
           const Imf::Rgba& p = rows[static_cast<std::size_t>(y * w + x)];
           glm::vec3 c(static_cast<float>(p.r), static_cast<float>(p.g), static_cast<float>(p.b));
           if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z) || c.x < 0 || c.y < 0 || c.z < 0) {
-            return Error{ErrorCode::kInvalidArgument, 0,
+            return Error{ErrorCode::kBadInput,
                          name + ": sky pixel (" + std::to_string(x) + ", " + std::to_string(y0 + y) +
                              ") is negative or not finite"};
           }
@@ -279,7 +276,7 @@ Result<Sky> Sky::load_exr_memory(std::span<const std::byte> bytes, const std::st
     s.description_ = name;
     return s;
   } catch (const std::exception& e) {
-    return Error{ErrorCode::kInvalidArgument, 0, name + ": cannot read OpenEXR sky: " + e.what()};
+    return Error{ErrorCode::kBadInput, name + ": cannot read OpenEXR sky: " + e.what()};
   }
 }
 

@@ -14,9 +14,6 @@
 
 namespace overcast::baker {
 
-using format::Error;
-using format::ErrorCode;
-using format::Result;
 
 namespace {
 constexpr double kPiD = 3.14159265358979323846;
@@ -257,14 +254,14 @@ Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky, LightSources s
   if (impl->use_lights) {
     for (std::size_t i = 0; i < scene.lights.size(); ++i) {
       const std::string problem = punctual_light_problem(scene.lights[i]);
-      if (!problem.empty()) return Error{ErrorCode::kInvalidArgument, 0, "light '" + scene.lights[i].name + "': " + problem};
+      if (!problem.empty()) return Error{ErrorCode::kBadInput, "light '" + scene.lights[i].name + "': " + problem};
       PunctualLight l = scene.lights[i];
       l.direction = glm::normalize(l.direction);
       impl->lights.push_back(l);
     }
   }
   impl->device = rtcNewDevice(nullptr);
-  if (!impl->device) return Error{ErrorCode::kInvalidArgument, 0, "Embree device creation failed"};
+  if (!impl->device) return Error{ErrorCode::kTracer, "Embree device creation failed"};
   impl->rtc = rtcNewScene(impl->device);
   // Robust mode: sealed geometry must not leak rays through shared edges.
   rtcSetSceneFlags(impl->rtc, RTC_SCENE_FLAG_ROBUST);
@@ -285,7 +282,7 @@ Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky, LightSources s
                                                                3 * sizeof(unsigned), m.triangle_count()));
     if (!v || !idx) {
       rtcReleaseGeometry(g);
-      return Error{ErrorCode::kInvalidArgument, 0, "Embree could not allocate geometry buffers"};
+      return Error{ErrorCode::kTracer, "Embree could not allocate geometry buffers"};
     }
     for (std::size_t k = 0; k < m.positions.size(); ++k) {
       v[3 * k] = m.positions[k].x;
@@ -298,7 +295,7 @@ Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky, LightSources s
       const std::uint32_t a = m.indices[3 * t], b = m.indices[3 * t + 1], c = m.indices[3 * t + 2];
       if (a >= m.positions.size() || b >= m.positions.size() || c >= m.positions.size()) {
         rtcReleaseGeometry(g);
-        return Error{ErrorCode::kInvalidArgument, 0, "mesh " + std::to_string(i) + " has an index out of range"};
+        return Error{ErrorCode::kBadInput, "mesh " + std::to_string(i) + " has an index out of range"};
       }
       idx[3 * t] = a;
       idx[3 * t + 1] = b;
@@ -329,7 +326,7 @@ Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky, LightSources s
   rtcCommitScene(impl->rtc);
   const RTCError err = rtcGetDeviceError(impl->device);
   if (err != RTC_ERROR_NONE) {
-    return Error{ErrorCode::kInvalidArgument, 0, "Embree failed to build the scene (error " + std::to_string(static_cast<int>(err)) + ")"};
+    return Error{ErrorCode::kTracer, "Embree failed to build the scene (error " + std::to_string(static_cast<int>(err)) + ")"};
   }
   return Tracer(std::move(impl));
 }

@@ -107,7 +107,7 @@ struct Doc {
   }
 };
 
-format::Result<baker::Scene> load(const Doc& d) {
+baker::Result<baker::Scene> load(const Doc& d) {
   const std::string t = d.text();
   return baker::load_gltf_memory(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(t.data()), t.size()),
                                  "test.gltf");
@@ -332,7 +332,7 @@ TEST(BakerGltfExtensions, EmissiveStrengthAndTextureReachTheMaterial) {
 /// A black square |x|, |z| <= 50, 1 m above the origin (facing down), its alpha texture 2 x 1:
 /// `left` on x < 0, `right` on x > 0. (Not larger: the tracer starts paths 10 surface offsets,
 /// 1e-4 of the scene's size, above the point; here 1.4 cm of the 1 m.)
-format::Result<baker::Scene> alpha_scene(const std::string& mode, double cutoff, unsigned char left, unsigned char right,
+baker::Result<baker::Scene> alpha_scene(const std::string& mode, double cutoff, unsigned char left, unsigned char right,
                                          double factor_alpha = 1.0) {
   Doc d;
   json prim = square(d, 50.0f, 1.0f, false);

@@ -450,7 +450,7 @@ TEST(Lights, NonFiniteOrNegativeLightsAreRefused) {
 
 // ---- the glTF loader ---------------------------------------------------------------------
 
-format::Result<baker::Scene> load_text(const std::string& json) {
+baker::Result<baker::Scene> load_text(const std::string& json) {
   return baker::load_gltf_memory(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(json.data()), json.size()),
                                  "lights.gltf");
 }

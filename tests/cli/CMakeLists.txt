@@ -18,6 +18,10 @@ overcast_add_gtest(NAME cli_render_scene_tests
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/unit_render_scene_test.cpp ${OVERCAST_TOOLS_DIR}/render_scene.cpp
   LIBS TinyGLTF::TinyGLTF overcast_tools overcast::render overcast::baker)
 
+# The exit-code table (cli_common.cpp) against every module's codes and the README.
+overcast_add_gtest(NAME cli_exit_code_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/unit_exit_codes_test.cpp
+  LIBS overcast_tools overcast::baker overcast::render)
+
 # The one way these tests run the tool (run_overcast, Child) and their fixtures: e2e_support.
 add_library(overcast_cli_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/e2e_support.cpp)
 target_include_directories(overcast_cli_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

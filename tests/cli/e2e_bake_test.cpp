@@ -188,6 +188,31 @@ TEST_F(BakerCli, BadInputExitsTwoAndWritesNothing) {
 
 namespace {
 
+// The exit code comes from the baker's error code through the CLI's table, not from the message:
+// a setting the baker refuses is bad input (2), an output that cannot be written an environment
+// failure (1), an input that cannot be read bad input (2); none of them prints a container code.
+TEST_F(BakerCli, ExitCodesFollowTheErrorCodes) {
+  const std::string small = " --spacing 2 --rays 8 --occlusion-rays 8";
+  struct Case {
+    std::string args;
+    int exit;
+    const char* says;
+  };
+  const Case cases[] = {
+      {"bake " + path("room.glb") + " -o " + path("out.ovc") + small + " --probe-rays-max 4", 2,
+       "bake settings: probe_rays_max must be 0 or at least rays"},
+      {"bake " + path("room.glb") + " -o " + path("no_such_dir/out.ovc") + small, 1, "no_such_dir/out.ovc"},
+      {"bake " + path("missing.glb") + " -o " + path("out.ovc") + small, 2, "missing.glb"},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = run_overcast(c.args);
+    EXPECT_EQ(r.exit_code, c.exit) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_EQ(r.err.find("OVC"), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(path("out.ovc"))) << c.args;
+  }
+}
+
 TEST_F(BakerCli, JsonCarriesTheEstimate) {
   const CliRun r = run_overcast("bake " + path("room.glb") + " -o " + path("room.ovc") +
                        " --spacing 2 --rays 16 --occlusion-rays 16 --bounces 1 --threads 2 --json");

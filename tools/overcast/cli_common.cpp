@@ -15,6 +15,59 @@ void print_error(std::string_view command, std::string_view message) {
   std::cerr << "overcast " << command << ": " << message << '\n';
 }
 
+namespace {
+// Reading: an input that cannot be opened or parsed is bad input (2); writing: an output that
+// cannot be written is an environment failure (1), while a request the writer refuses is still
+// bad input. Codes that only a bug or the machine can cause are 1 either way.
+constexpr ExitCodeRule kExitCodeTable[] = {
+    // format (container layer, spec/container.md)
+    {"format", "io", kExitBadInput, kExitFailure},
+    {"format", "truncated", kExitBadInput, kExitFailure},
+    {"format", "bad_magic", kExitBadInput, kExitFailure},
+    {"format", "unsupported_major", kExitBadInput, kExitFailure},
+    {"format", "bad_header", kExitBadInput, kExitFailure},
+    {"format", "header_checksum", kExitBadInput, kExitFailure},
+    {"format", "bad_section_table", kExitBadInput, kExitFailure},
+    {"format", "unknown_required", kExitBadInput, kExitFailure},
+    {"format", "section_hash", kExitBadInput, kExitFailure},
+    {"format", "decompress", kExitBadInput, kExitFailure},
+    {"format", "bad_section_content", kExitBadInput, kExitFailure},
+    {"format", "buffer_too_small", kExitBadInput, kExitFailure},
+    {"format", "not_found", kExitBadInput, kExitFailure},
+    {"format", "invalid_argument", kExitBadInput, kExitBadInput},
+    {"format", "non_zero_padding", kExitBadInput, kExitFailure},
+    // baker
+    {"baker", "invalid_argument", kExitBadInput, kExitBadInput},
+    {"baker", "bad_input", kExitBadInput, kExitFailure},
+    {"baker", "io", kExitBadInput, kExitFailure},
+    {"baker", "tracer", kExitFailure, kExitFailure},
+    {"baker", "cancelled", kExitFailure, kExitFailure},
+    {"baker", "shard_mismatch", kExitMismatch, kExitMismatch},
+    {"baker", "internal", kExitFailure, kExitFailure},
+    // runtime (a tool opens the world with its default budget: not fitting it is the machine's limit)
+    {"runtime", "over_budget", kExitFailure, kExitFailure},
+    {"runtime", "invalid_argument", kExitBadInput, kExitBadInput},
+    {"runtime", "bad_container", kExitBadInput, kExitFailure},
+    {"runtime", "not_resident", kExitFailure, kExitFailure},
+    {"runtime", "atlas_full", kExitFailure, kExitFailure},
+    {"runtime", "load_failed", kExitBadInput, kExitFailure},
+    // render
+    {"render", "no_device", kExitFailure, kExitFailure},
+    {"render", "vulkan", kExitFailure, kExitFailure},
+    {"render", "invalid_argument", kExitBadInput, kExitBadInput},
+    {"render", "io", kExitBadInput, kExitFailure},
+};
+}  // namespace
+
+std::span<const ExitCodeRule> exit_code_table() { return kExitCodeTable; }
+
+ExitCode exit_code_for(std::string_view module, std::string_view code, Stage stage) {
+  for (const ExitCodeRule& r : kExitCodeTable) {
+    if (r.module == module && r.code == code) return stage == Stage::kReading ? r.reading : r.writing;
+  }
+  return kExitFailure;
+}
+
 bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }
 
 namespace {
@@ -89,7 +142,7 @@ namespace {
 template <class Ok>
 CLI::Validator number_check(Ok ok, std::string want, std::string name) {
   return CLI::Validator(
-      [ok, want](std::string& s) -> std::string {
+      [ok, want = std::move(want)](std::string& s) -> std::string {
         double v = 0.0;
         const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
         if (s.empty() || ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v) || !ok(v)) {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,6 +21,28 @@ enum ExitCode : int {
   kExitOverBudget = 3,  ///< audit: the data does not fit the budget; bake: the estimated peak memory is over --max-memory
   kExitMismatch = 4,    ///< merge: valid shard files that do not make one bake (other scene/settings/seed/N, gap, overlap)
 };
+
+/// What a command was doing when a module returned an error: reading its inputs (a file that
+/// cannot be opened is bad input) or writing its output (a file that cannot be written is an
+/// environment failure).
+enum class Stage { kReading, kWriting };
+
+/// One row of the table from module error codes to exit codes: `module` and `code` are the
+/// module's namespace and the name() of its code ("format", "io").
+struct ExitCodeRule {
+  std::string_view module;
+  std::string_view code;
+  ExitCode reading;  ///< the exit code when the error came from reading the command's inputs
+  ExitCode writing;  ///< the exit code when it came from writing the command's output
+};
+
+/// The one table every command's exit code for a module error comes from (README, "Exit
+/// codes"); a row for every error code of format, baker, runtime and render.
+std::span<const ExitCodeRule> exit_code_table();
+
+/// The table's exit code for `code` of `module` at `stage`; kExitFailure for a code it does not
+/// list. exit_codes.hpp has the typed forms (exit_code(format::ErrorCode, Stage), ...).
+ExitCode exit_code_for(std::string_view module, std::string_view code, Stage stage);
 
 /// Where a subcommand stores its exit code; set from its CLI11 callback.
 struct CommandContext {

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "exit_codes.hpp"
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
 #include <overcast/runtime/world.hpp>
@@ -63,7 +64,7 @@ int run_audit(const AuditArgs& args) {
   auto budget = tools::parse_budget_argument(args.budget);
   if (!budget) {
     print_error(cmd, budget.error().message);
-    return kExitBadInput;
+    return exit_code(budget.error().code, Stage::kReading);
   }
   std::vector<glm::vec3> path;
   if (!args.camera_path.empty()) {
@@ -76,19 +77,19 @@ int run_audit(const AuditArgs& args) {
     auto p = tools::parse_camera_path(text, args.camera_path);
     if (!p) {
       print_error(cmd, p.error().message);
-      return kExitBadInput;
+      return exit_code(p.error().code, Stage::kReading);
     }
     path = std::move(*p);
   }
   auto container = format::Container::open(args.file);
   if (!container) {
-    print_error(cmd, args.file + ": " + format::to_string(container.error()));
-    return kExitBadInput;
+    print_error(cmd, args.file + ": " + error_text(container.error()));
+    return exit_code(container.error().code, Stage::kReading);
   }
   auto acc = tools::audit_file(args.file, *container, args.atlas_blocks);
   if (!acc) {
     print_error(cmd, acc.error().message);
-    return kExitBadInput;
+    return exit_code(acc.error().code, Stage::kReading);
   }
 
   // The peak: everything loaded, the worst case over all camera positions, or the camera path.
@@ -101,7 +102,7 @@ int run_audit(const AuditArgs& args) {
     auto replay = tools::replay_camera_path(*acc, path, radius, (*budget)[Category::kTotal]);
     if (!replay) {
       print_error(cmd, replay.error().message);
-      return kExitFailure;
+      return kExitFailure;  // the streaming pool refused what the audit accounted: internal
     }
     peak = replay->peak;
     mode = "camera-path";
@@ -143,8 +144,8 @@ int run_audit(const AuditArgs& args) {
     const std::string svg = tools::render_audit_svg(chart);
     auto w = format::write_file_atomic(args.svg, std::as_bytes(std::span(svg.data(), svg.size())));
     if (!w) {
-      print_error(cmd, args.svg + ": " + format::to_string(w.error()));
-      return kExitFailure;
+      print_error(cmd, args.svg + ": " + error_text(w.error()));
+      return exit_code(w.error().code, Stage::kWriting);
     }
   }
 

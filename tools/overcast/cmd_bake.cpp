@@ -13,6 +13,7 @@
 
 #include "bake_report.hpp"
 #include "cli_common.hpp"
+#include "exit_codes.hpp"
 #include <overcast/baker/bake.hpp>
 #include <overcast/baker/estimate.hpp>
 #include <overcast/baker/scene.hpp>
@@ -90,12 +91,6 @@ nlohmann::ordered_json phases_json(const Phases& phases) {
   return out;
 }
 
-/// The exit code of a failed bake: settings problems are bad input, anything else (Embree) is
-/// internal. The baker has no codes of its own yet, so its settings messages carry the prefix.
-int bake_exit_code(const format::Error& e) {
-  return e.message.rfind("bake settings", 0) == 0 ? kExitBadInput : kExitFailure;
-}
-
 std::string rate(double rays_per_second) {
   char buf[32];
   if (rays_per_second >= 1e6) {
@@ -167,12 +162,12 @@ int run_bake(const BakeArgs& a) {
   auto scene = baker::load_gltf(a.scene);
   if (!scene) {
     print_error("bake", scene.error().message);
-    return kExitBadInput;
+    return exit_code(scene.error().code, Stage::kReading);
   }
   auto sky = baker::Sky::parse(a.sky);
   if (!sky) {
     print_error("bake", sky.error().message);
-    return kExitBadInput;
+    return exit_code(sky.error().code, Stage::kReading);
   }
   // What the loader skipped or approximated (not fatal): said on stderr and in --json.
   const baker::LoadSummary& loaded = scene->load_summary;
@@ -191,7 +186,7 @@ int run_bake(const BakeArgs& a) {
   }
   if (auto used = baker::resolve_light_sources(s.light_sources, *scene); !used) {
     print_error("bake", a.scene + ": " + used.error().message);
-    return kExitBadInput;
+    return exit_code(used.error().code, Stage::kReading);
   }
   if (!a.bounds.empty()) {
     const glm::vec3 lo(a.bounds[0], a.bounds[1], a.bounds[2]), hi(a.bounds[3], a.bounds[4], a.bounds[5]);
@@ -205,7 +200,7 @@ int run_bake(const BakeArgs& a) {
     auto probes = baker::load_probe_positions(a.probes);
     if (!probes) {
       print_error("bake", probes.error().message);
-      return kExitBadInput;
+      return exit_code(probes.error().code, Stage::kReading);
     }
     s.probes = std::move(*probes);
   }
@@ -230,7 +225,7 @@ int run_bake(const BakeArgs& a) {
     auto m = tools::parse_memory_size(a.max_memory);
     if (!m) {
       print_error("bake", m.error().message);
-      return kExitBadInput;
+      return exit_code(m.error().code, Stage::kReading);
     }
     cap.bytes = *m;
     cap.source = "--max-memory";
@@ -243,7 +238,7 @@ int run_bake(const BakeArgs& a) {
   auto estimate = baker::estimate_bake(*scene, *sky, s);
   if (!estimate) {
     print_error("bake", estimate.error().message);
-    return bake_exit_code(estimate.error());
+    return exit_code(estimate.error().code, Stage::kReading);
   }
   if (cap.bytes > 0 && estimate->memory.peak > cap.bytes) {
     print_error("bake", a.scene + ": the bake would need about " + tools::format_bytes(estimate->memory.peak) +
@@ -283,12 +278,12 @@ int run_bake(const BakeArgs& a) {
     progress.finish();
     if (!shard) {
       print_error("bake", shard.error().message);
-      return bake_exit_code(shard.error());
+      return exit_code(shard.error().code, Stage::kReading);
     }
     auto written = baker::write_shard_file(a.output, *shard);
     if (!written) {
       print_error("bake", a.output + ": " + written.error().message);
-      return kExitFailure;
+      return exit_code(written.error().code, Stage::kWriting);
     }
     std::uint64_t vertices = 0;
     for (const auto& m : shard->meshes) vertices += m.vertices.size();
@@ -327,12 +322,12 @@ int run_bake(const BakeArgs& a) {
   progress.finish();
   if (!result) {
     print_error("bake", result.error().message);
-    return bake_exit_code(result.error());
+    return exit_code(result.error().code, Stage::kReading);
   }
   auto written = baker::write_bake(a.output, *result);
   if (!written) {
     print_error("bake", a.output + ": " + written.error().message);
-    return kExitFailure;
+    return exit_code(written.error().code, Stage::kWriting);
   }
   const baker::BakeReport& r = result->report;
   if (a.json) {

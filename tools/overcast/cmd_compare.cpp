@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "exit_codes.hpp"
 #include "tools_compare.hpp"
 
 #include <overcast/render/image_io.hpp>
@@ -32,12 +33,12 @@ int run_compare(const CompareArgs& a) {
   auto ours = render::read_exr(a.ours);
   if (!ours) {
     print_error(kCommand, a.ours + ": " + ours.error().message);
-    return kExitBadInput;
+    return exit_code(ours.error().code, Stage::kReading);
   }
   auto ref = render::read_exr(a.reference);
   if (!ref) {
     print_error(kCommand, a.reference + ": " + ref.error().message);
-    return kExitBadInput;
+    return exit_code(ref.error().code, Stage::kReading);
   }
   tools::CompareOptions opt;
   opt.block = a.block;

@@ -18,6 +18,7 @@
 #include <system_error>
 
 #include "cli_common.hpp"
+#include "exit_codes.hpp"
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
 #include <overcast/format/version.hpp>
@@ -120,7 +121,7 @@ int run_convert(const ConvertArgs& args) {
     auto bake = tools::bake_from_gltf_lighting(args.input, args.probes, quality);
     if (!bake) {
       print_error(cmd, bake.error().message);
-      return kExitBadInput;
+      return exit_code(bake.error().code, Stage::kReading);
     }
     out = std::move(*bake);
     kind = "gltf-vertex-lighting";
@@ -154,12 +155,12 @@ int run_convert(const ConvertArgs& args) {
     }
     if (!data) {
       print_error(cmd, data.error().message);
-      return kExitBadInput;
+      return exit_code(data.error().code, Stage::kReading);
     }
     auto bake = tools::bake_from_interchange(*data, options, quality);
     if (!bake) {
       print_error(cmd, args.input + ": " + bake.error().message);
-      return kExitBadInput;
+      return exit_code(bake.error().code, Stage::kReading);
     }
     out = std::move(*bake);
     notes.push_back("probes are stored in streaming-cell order (spec/interchange.md)");
@@ -167,25 +168,25 @@ int run_convert(const ConvertArgs& args) {
     // Anything else must be a container; its content decides, not its name.
     auto container = format::Container::open(args.input);
     if (!container) {
-      print_error(cmd, args.input + ": " + format::to_string(container.error()) +
+      print_error(cmd, args.input + ": " + error_text(container.error()) +
                            (ext == ".ovc" ? "" : " (inputs are .ovc containers, .json or .csv probe data)"));
-      return kExitBadInput;
+      return exit_code(container.error().code, Stage::kReading);
     }
     for (const auto& s : container->sections()) {
       if (auto v = container->verify_section(s); !v) {
-        print_error(cmd, args.input + ": " + format::to_string(v.error()));
+        print_error(cmd, args.input + ": " + error_text(v.error()));
         return kExitBadInput;
       }
     }
     auto bake = format::read_bake(*container);
     if (!bake) {
-      print_error(cmd, args.input + ": " + format::to_string(bake.error()));
-      return kExitBadInput;
+      print_error(cmd, args.input + ": " + error_text(bake.error()));
+      return exit_code(bake.error().code, Stage::kReading);
     }
     auto re = tools::reencode_authoring(*bake, options, quality);
     if (!re) {
       print_error(cmd, args.input + ": " + re.error().message);
-      return kExitBadInput;
+      return exit_code(re.error().code, Stage::kReading);
     }
     out = std::move(*re);
     kind = "container";
@@ -197,8 +198,8 @@ int run_convert(const ConvertArgs& args) {
 
   auto written = format::write_bake_file(args.output, out, write);
   if (!written) {
-    print_error(cmd, args.output + ": " + format::to_string(written.error()));
-    return written.error().code == format::ErrorCode::kInvalidArgument ? kExitBadInput : kExitFailure;
+    print_error(cmd, args.output + ": " + error_text(written.error()));
+    return exit_code(written.error().code, Stage::kWriting);
   }
   const auto bytes_after = std::filesystem::file_size(args.output, ec);
   const std::string version = std::to_string(write.container.version_major) + "." +

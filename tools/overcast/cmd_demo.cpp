@@ -13,6 +13,7 @@
 #include <glm/geometric.hpp>
 
 #include "cli_common.hpp"
+#include "exit_codes.hpp"
 #include "demo_render.hpp"
 #include "demo_scene.hpp"
 #include <overcast/baker/bake.hpp>
@@ -63,13 +64,13 @@ int run_demo(const DemoArgs& a) {
   const tools::DemoScene demo = tools::make_demo_scene();
   const std::string scene_path = dir + "demo_scene.gltf";
   if (auto w = baker::save_gltf(demo.scene, scene_path); !w) {
-    print_error(kCmd, scene_path + ": " + format::to_string(w.error()));
-    return kExitFailure;
+    print_error(kCmd, scene_path + ": " + error_text(w.error()));
+    return exit_code(w.error().code, Stage::kWriting);
   }
   auto scene = baker::load_gltf(scene_path);
   if (!scene) {
-    print_error(kCmd, "internal: the generated scene does not load back: " + format::to_string(scene.error()));
-    return kExitFailure;
+    print_error(kCmd, "internal: the generated scene does not load back: " + error_text(scene.error()));
+    return kExitFailure;  // the demo reads back only what it wrote: internal
   }
 
   // 2. Bake. Small settings: the point is a minute on two cores, not a production bake.
@@ -86,13 +87,13 @@ int run_demo(const DemoArgs& a) {
   });
   progress.finish();
   if (!bake) {
-    print_error(kCmd, "bake failed: " + format::to_string(bake.error()));
-    return kExitFailure;
+    print_error(kCmd, "bake failed: " + error_text(bake.error()));
+    return kExitFailure;  // the demo reads back only what it wrote: internal
   }
   const std::string ovc = dir + "demo.ovc";
   if (auto w = baker::write_bake(ovc, *bake); !w) {
-    print_error(kCmd, ovc + ": " + format::to_string(w.error()));
-    return kExitFailure;
+    print_error(kCmd, ovc + ": " + error_text(w.error()));
+    return exit_code(w.error().code, Stage::kWriting);
   }
   const auto& rep = bake->report;
   j["scene"] = scene_path;
@@ -103,13 +104,13 @@ int run_demo(const DemoArgs& a) {
   // 3. Audit against ps4: everything resident, and the worst case for a 16 m streaming radius.
   auto container = format::Container::open(ovc);
   if (!container) {
-    print_error(kCmd, ovc + ": " + format::to_string(container.error()));
-    return kExitFailure;
+    print_error(kCmd, ovc + ": " + error_text(container.error()));
+    return kExitFailure;  // the demo reads back only what it wrote: internal
   }
   auto acc = tools::audit_file(ovc, *container, runtime::WorldOptions{}.atlas_blocks);
   if (!acc) {
     print_error(kCmd, "audit: " + acc.error().message);
-    return kExitFailure;
+    return kExitFailure;  // the demo reads back only what it wrote: internal
   }
   const auto budget = tools::ps4_budget();
   const auto worst = tools::worst_case_resident(*acc, 16.0f);
@@ -182,8 +183,9 @@ int run_demo(const DemoArgs& a) {
       auto we = render::write_exr(exr, r->image);
       auto wp = render::write_png(png, r->image, 1.0f);
       if (!we || !wp) {
-        print_error(kCmd, "cannot write the images: " + (we ? wp.error().message : we.error().message));
-        return kExitFailure;
+        const render::Error& e = we ? wp.error() : we.error();
+        print_error(kCmd, "cannot write the images: " + e.message);
+        return exit_code(e.code, Stage::kWriting);
       }
       j["render"] = {{"backend", r->stats.backend}, {"device", r->stats.device_name}, {"exr", exr}, {"png", png},
                      {"width", width}, {"height", height}, {"frame_ms", r->stats.frame_ms}};

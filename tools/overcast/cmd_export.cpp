@@ -24,6 +24,7 @@
 #include <tuple>
 
 #include "cli_common.hpp"
+#include "exit_codes.hpp"
 #include <overcast/baker/scene.hpp>
 #include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/format/container.hpp>
@@ -82,14 +83,14 @@ int run_export(const ExportArgs& a) {
     return fail(kExitBadInput, "-o '" + a.output + "' must end in .glb");
   }
   auto container = format::Container::open(a.file);
-  if (!container) return fail(kExitBadInput, a.file + ": " + format::to_string(container.error()));
+  if (!container) return fail(exit_code(container.error().code, Stage::kReading), a.file + ": " + error_text(container.error()));
   auto bake = format::view_lighting(*container);  // checked, not copied
-  if (!bake) return fail(kExitBadInput, a.file + ": " + format::to_string(bake.error()));
+  if (!bake) return fail(exit_code(bake.error().code, Stage::kReading), a.file + ": " + error_text(bake.error()));
   if (bake->meshes.empty()) return fail(kExitBadInput, a.file + ": the bake has no vertex lighting to export");
 
   // World-space vertices as the baker saw them, for the probe lookups.
   auto scene = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
-  if (!scene) return fail(kExitBadInput, format::to_string(scene.error()));
+  if (!scene) return fail(exit_code(scene.error().code, Stage::kReading), error_text(scene.error()));
   std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>, const baker::MeshInstance*> instances;
   for (const auto& m : scene->meshes) instances[{m.gltf_node, m.gltf_mesh, m.gltf_primitive, m.gltf_instance}] = &m;
 
@@ -106,7 +107,7 @@ int run_export(const ExportArgs& a) {
   runtime::WorldOptions wo;
   wo.worker_thread = false;
   auto world = runtime::World::from_memory(container->bytes(), wo);  // the same mapping
-  if (!world) return fail(kExitBadInput, a.file + ": " + world.error().message);
+  if (!world) return fail(exit_code(world.error().code, Stage::kReading), a.file + ": " + world.error().message);
   (*world)->update_all();
   (*world)->wait_idle();
 
@@ -188,7 +189,7 @@ int run_export(const ExportArgs& a) {
   if (!loader.WriteGltfSceneToStream(&model, glb, false, true)) return fail(kExitFailure, a.output + ": cannot serialize");
   const std::string bytes = glb.str();
   if (auto w = format::write_file_atomic(a.output, std::as_bytes(std::span(bytes.data(), bytes.size()))); !w) {
-    return fail(kExitFailure, a.output + ": " + format::to_string(w.error()));
+    return fail(exit_code(w.error().code, Stage::kWriting), a.output + ": " + error_text(w.error()));
   }
   if (a.json) {
     nlohmann::json j = {{"output", a.output}, {"primitives", exported}, {"vertices", vertices},

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "exit_codes.hpp"
 #include <overcast/format/container.hpp>
 
 namespace overcast::cli {
@@ -25,7 +26,7 @@ int run_inspect(const InspectArgs& a) {
   auto c = format::Container::open(a.file);
   if (!c) {
     print_error("inspect", format::error_code_name(c.error().code) + ": " + c.error().message);
-    return kExitBadInput;
+    return exit_code(c.error().code, Stage::kReading);
   }
   const std::string version = std::to_string(c->version_major()) + "." + std::to_string(c->version_minor());
   std::uint64_t stored = 0, decoded = 0;

@@ -11,6 +11,7 @@
 
 #include "bake_report.hpp"
 #include "cli_common.hpp"
+#include "exit_codes.hpp"
 #include <overcast/baker/bake.hpp>
 #include <overcast/baker/shard.hpp>
 
@@ -42,25 +43,25 @@ int run_merge(const MergeArgs& a) {
     if (!sd) {
       const std::string message = path + ": " + sd.error().message;
       print_error("merge", message);
-      return fail_json(a.json, message, kExitBadInput);
+      return fail_json(a.json, message, exit_code(sd.error().code, Stage::kReading));
     }
     shards.push_back(std::move(*sd));
   }
   if (auto ok = baker::check_shards(shards, a.shards); !ok) {
     print_error("merge", ok.error().message);
-    return fail_json(a.json, ok.error().message, kExitMismatch);
+    return fail_json(a.json, ok.error().message, exit_code(ok.error().code, Stage::kReading));
   }
   auto merged = baker::merge_shards(shards);
   if (!merged) {
     print_error("merge", merged.error().message);
-    return fail_json(a.json, merged.error().message, kExitMismatch);
+    return fail_json(a.json, merged.error().message, exit_code(merged.error().code, Stage::kReading));
   }
   shards.clear();
   auto written = baker::write_bake(a.output, *merged);
   if (!written) {
     const std::string message = a.output + ": " + written.error().message;
     print_error("merge", message);
-    return fail_json(a.json, message, kExitFailure);
+    return fail_json(a.json, message, exit_code(written.error().code, Stage::kWriting));
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const baker::BakeReport& r = merged->report;

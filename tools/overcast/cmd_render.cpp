@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "exit_codes.hpp"
 #include "render_scene.hpp"
 
 #include <overcast/baker/reference.hpp>
@@ -77,8 +78,8 @@ int run_pathtrace(const RenderArgs& a, const format::LightingView& bake, const b
   if (sky_spec.empty()) sky_spec = recorded("sky");
   if (*sources == baker::LightSources::kLights) sky_spec = "none";
   if (sky_spec.empty()) return fail(kExitBadInput, a.file + ": the bake records no sky; pass --sky");
-  auto sky = sky_spec == "none" ? format::Result<baker::Sky>(baker::Sky::uniform(glm::vec3(0.0f))) : baker::Sky::parse(sky_spec);
-  if (!sky) return fail(kExitBadInput, "--sky: " + format::to_string(sky.error()));
+  auto sky = sky_spec == "none" ? baker::Result<baker::Sky>(baker::Sky::uniform(glm::vec3(0.0f))) : baker::Sky::parse(sky_spec);
+  if (!sky) return fail(exit_code(sky.error().code, Stage::kReading), "--sky: " + error_text(sky.error()));
   baker::ReferenceCamera cam{req.camera.eye, req.camera.target, req.camera.up, req.camera.fovy_degrees};
   baker::ReferenceSettings rs;
   rs.width = req.width;
@@ -93,12 +94,12 @@ int run_pathtrace(const RenderArgs& a, const format::LightingView& bake, const b
     progress.update("pathtrace", rows ? static_cast<double>(done) / rows : 1.0);
   });
   progress.finish();
-  if (!ref) return fail(kExitBadInput, format::to_string(ref.error()));
+  if (!ref) return fail(exit_code(ref.error().code, Stage::kReading), error_text(ref.error()));
   render::Image image;
   image.width = ref->width;
   image.height = ref->height;
   image.rgba = std::move(ref->rgba);
-  if (auto ok = render::write_image(a.output, image, a.exposure); !ok) return fail(kExitFailure, ok.error().message);
+  if (auto ok = render::write_image(a.output, image, a.exposure); !ok) return fail(exit_code(ok.error().code, Stage::kWriting), ok.error().message);
   if (a.json) {
     nlohmann::json j;
     j["output"] = a.output;
@@ -132,7 +133,7 @@ int run_render(const RenderArgs& a) {
   req.width = a.size.width;
   req.height = a.size.height;
   auto features = render::Features::parse(a.features);
-  if (!features) return fail(kExitBadInput, "--features: " + features.error().message);
+  if (!features) return fail(exit_code(features.error().code, Stage::kReading), "--features: " + features.error().message);
   req.features = *features;
   const bool pathtrace = a.backend == "pathtrace";
   if (pathtrace && !a.sun.empty()) return fail(kExitBadInput, "--sun is not supported with --backend pathtrace");
@@ -148,14 +149,14 @@ int run_render(const RenderArgs& a) {
   // uncompressed vertex_luminance section is imported by Vulkan with VK_EXT_external_memory_host;
   // zstd sections are decoded once by the view).
   auto bake = tools::open_bake(a.file);
-  if (!bake) return fail(kExitBadInput, a.file + ": " + format::to_string(bake.error()));
+  if (!bake) return fail(exit_code(bake.error().code, Stage::kReading), a.file + ": " + error_text(bake.error()));
   // The scene.
   auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
-  if (!gltf) return fail(kExitBadInput, format::to_string(gltf.error()));
+  if (!gltf) return fail(exit_code(gltf.error().code, Stage::kReading), error_text(gltf.error()));
   auto built = tools::build_render_scene(*bake, *gltf,
                                          a.probe_lighting == "pixel" ? tools::ProbeLighting::kPerPixel
                                                                      : tools::ProbeLighting::kAtlas);
-  if (!built) return fail(kExitBadInput, a.file + " with " + a.scene + ": " + built.error().message);
+  if (!built) return fail(exit_code(built.error().code, Stage::kReading), a.file + " with " + a.scene + ": " + built.error().message);
   render::Scene& scene = built->scene;
   const glm::vec3 lo = built->lo, hi = built->hi;
   const std::size_t hybrid_meshes = built->hybrid_meshes, valid_probes = built->valid_probes,
@@ -181,7 +182,7 @@ int run_render(const RenderArgs& a) {
   const float extent = std::max(glm::length(hi - lo), 1.0f);
   req.camera.z_near = std::max(extent * 1e-4f, 1e-3f);
   req.camera.z_far = extent * 100.0f;
-  if (auto ok = render::validate_request(req); !ok) return fail(kExitBadInput, ok.error().message);
+  if (auto ok = render::validate_request(req); !ok) return fail(exit_code(ok.error().code, Stage::kReading), ok.error().message);
   if (pathtrace) return run_pathtrace(a, (*bake)->view, *gltf, req);
 
   std::unique_ptr<render::Renderer> renderer;
@@ -193,17 +194,17 @@ int run_render(const RenderArgs& a) {
     vo.device = a.device;
     vo.host_import = !a.no_host_import;
     auto r = vulkan::make_vulkan_renderer(vo);
-    if (!r) return fail(kExitFailure, r.error().message + " (--backend cpu renders without Vulkan)");
+    if (!r) return fail(exit_code(r.error().code, Stage::kReading), r.error().message + " (--backend cpu renders without Vulkan)");
     renderer = std::move(*r);
 #else
     return fail(kExitFailure, "this build has no Vulkan backend (built with OVERCAST_VULKAN=OFF); use --backend cpu");
 #endif
   }
-  if (auto ok = renderer->set_scene(scene); !ok) return fail(kExitBadInput, a.scene + ": " + ok.error().message);
+  if (auto ok = renderer->set_scene(scene); !ok) return fail(exit_code(ok.error().code, Stage::kReading), a.scene + ": " + ok.error().message);
   auto image = renderer->render(req);
-  if (!image) return fail(image.error().code == render::ErrorCode::kInvalidArgument ? kExitBadInput : kExitFailure,
+  if (!image) return fail(exit_code(image.error().code, Stage::kReading),
                           image.error().message);
-  if (auto ok = render::write_image(a.output, *image, a.exposure); !ok) return fail(kExitFailure, ok.error().message);
+  if (auto ok = render::write_image(a.output, *image, a.exposure); !ok) return fail(exit_code(ok.error().code, Stage::kWriting), ok.error().message);
   const render::RenderStats st = renderer->stats();
   if (a.json) {
     nlohmann::json j;

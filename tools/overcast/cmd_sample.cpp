@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "exit_codes.hpp"
 #include <overcast/render/shading_model.hpp>
 #include <overcast/runtime/world.hpp>
 #include "tools_points.hpp"
@@ -65,7 +66,7 @@ int run_sample(const SampleArgs& a) {
   auto world = runtime::World::open(a.file, wo);
   if (!world) {
     print_error("sample", world.error().message);
-    return world.error().code == runtime::Errc::kOverBudget ? kExitFailure : kExitBadInput;
+    return exit_code(world.error().code, Stage::kReading);
   }
   runtime::World& w = **world;
   w.update_all();
@@ -86,7 +87,7 @@ int run_sample(const SampleArgs& a) {
     auto e = w.irradiance(pts[i].p + bias * pts[i].n, pts[i].n, opt);
     if (!e) {
       print_error("sample", a.file + ": " + e.error().message + " (the file has no valid probes)");
-      return kExitBadInput;
+      return exit_code(e.error().code, Stage::kReading);
     }
     results.push_back(*e);
   }

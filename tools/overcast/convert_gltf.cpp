@@ -94,7 +94,7 @@ format::Result<format::BakeData> bake_from_gltf_lighting(const std::string& gltf
   (*world)->wait_idle();
 
   auto scene = baker::load_gltf(gltf_path, {.drop_degenerate_triangles = true});
-  if (!scene) return bad(format::to_string(scene.error()));
+  if (!scene) return bad(scene.error().message);
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
   std::string err, warn;

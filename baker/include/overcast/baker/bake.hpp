@@ -47,7 +47,7 @@
 #include <overcast/baker/scene.hpp>
 #include <overcast/baker/sky.hpp>
 #include <overcast/format/lighting.hpp>
-#include <overcast/format/result.hpp>
+#include <overcast/baker/result.hpp>
 
 namespace overcast::baker {
 
@@ -154,18 +154,18 @@ using BakeStart = std::function<bool(const BakeEstimate& estimate)>;
 
 /// Bakes everything. Errors (kInvalidArgument) for settings out of range (spacing <= 0, rays = 0,
 /// grids over max_probes, NaN bounds or probes) and for scenes Embree cannot build.
-format::Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& settings,
+Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& settings,
                                 const BakeProgress& progress = {}, const BakeStart& before_tracing = {});
 
 /// Reads explicit probe positions: JSON ([[x,y,z], ...], or {"probes": [...]} whose items are
 /// [x,y,z] or {"position": [x,y,z]}) or CSV (x,y,z per line; a header line and # comments are
 /// skipped). The format is chosen by the extension (.json / .csv).
-format::Result<std::vector<glm::vec3>> load_probe_positions(const std::string& path);
+Result<std::vector<glm::vec3>> load_probe_positions(const std::string& path);
 /// The same on the file's text; the format is chosen by the extension of `name`, which also
 /// stands for the file in errors.
-format::Result<std::vector<glm::vec3>> parse_probe_positions(std::string_view text, const std::string& name);
+Result<std::vector<glm::vec3>> parse_probe_positions(std::string_view text, const std::string& name);
 
 /// Writes a bake with format::write_bake_file (atomically).
-format::Result<void> write_bake(const std::string& path, const BakeOutput& output);
+Result<void> write_bake(const std::string& path, const BakeOutput& output);
 
 }  // namespace overcast::baker

@@ -22,7 +22,7 @@
 #include <overcast/baker/bake.hpp>
 #include <overcast/baker/scene.hpp>
 #include <overcast/baker/sky.hpp>
-#include <overcast/format/result.hpp>
+#include <overcast/baker/result.hpp>
 
 namespace overcast::baker {
 
@@ -45,7 +45,7 @@ struct ProbeGrid {
 };
 /// The grid, or the error bake() gives for it (bad spacing or bounds, no geometry, more than
 /// settings.max_probes probes).
-format::Result<ProbeGrid> probe_grid(const Scene& scene, const BakeSettings& settings);
+Result<ProbeGrid> probe_grid(const Scene& scene, const BakeSettings& settings);
 
 /// Bytes of each stage (see the top of this file); peak = fixed + threads + max(stages).
 struct MemoryEstimate {
@@ -87,7 +87,7 @@ struct BakeEstimate {
 
 /// The estimate of bake(scene, sky, settings) without its calibrated time. Fails like bake()
 /// does for settings it would refuse (the same message).
-format::Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const BakeSettings& settings);
+Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const BakeSettings& settings);
 
 /// Hints that the scene is not in metres (glTF's unit): empty when nothing looks wrong.
 ///  - the scene is more than kUnitsLargeExtent metres across, or the grid holds more than

@@ -9,7 +9,7 @@
 
 #include <glm/vec3.hpp>
 
-#include <overcast/format/result.hpp>
+#include <overcast/baker/result.hpp>
 
 namespace overcast::baker {
 
@@ -67,6 +67,6 @@ glm::vec3 surface_emission(const Scene& scene, std::uint32_t mesh, std::uint32_t
 /// kSky, kLights or kBoth: kAuto becomes kBoth when the scene has lights (Scene::has_lights),
 /// else kSky. kLights or kBoth on a scene without lights is an error (kInvalidArgument) naming
 /// what is missing: the bake would be black or the choice would be a no-op by mistake.
-format::Result<LightSources> resolve_light_sources(LightSources requested, const Scene& scene);
+Result<LightSources> resolve_light_sources(LightSources requested, const Scene& scene);
 
 }  // namespace overcast::baker

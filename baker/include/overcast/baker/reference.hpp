@@ -11,7 +11,7 @@
 
 #include <overcast/baker/scene.hpp>
 #include <overcast/baker/sky.hpp>
-#include <overcast/format/result.hpp>
+#include <overcast/baker/result.hpp>
 
 namespace overcast::baker {
 
@@ -57,7 +57,7 @@ using ReferenceProgress = std::function<void(std::uint32_t rows_done, std::uint3
 
 /// kInvalidArgument for sizes out of 1..8192, paths 0, a degenerate camera, a bad scene.
 /// Deterministic: pixel i draws from stream_id(seed, kReferencePhase, i).
-format::Result<ReferenceImage> render_reference(const Scene& scene, const Sky& sky, const ReferenceCamera& camera,
+Result<ReferenceImage> render_reference(const Scene& scene, const Sky& sky, const ReferenceCamera& camera,
                                                 const ReferenceSettings& settings,
                                                 const ReferenceProgress& progress = {});
 

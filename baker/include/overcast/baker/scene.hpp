@@ -15,7 +15,7 @@
 #include <glm/vec3.hpp>
 
 #include <overcast/baker/lights.hpp>
-#include <overcast/format/result.hpp>
+#include <overcast/baker/result.hpp>
 
 namespace overcast::baker {
 
@@ -125,11 +125,11 @@ struct LoadOptions {
 /// loader does not know; a buffer or image uri that is absolute or leaves the scene's folder
 /// (data: uris are fine); missing buffers or (used) images, named with the path tried;
 /// accessors or indices out of range.
-format::Result<Scene> load_gltf(const std::string& path, const LoadOptions& options = {});
+Result<Scene> load_gltf(const std::string& path, const LoadOptions& options = {});
 /// The same on a .gltf's or .glb's bytes in memory; `name` stands for the file in errors. There
 /// is no folder: buffers and images must be data: uris or the .glb's BIN chunk, any other uri is
 /// refused. source_path is left empty, source_hash is the hash of `bytes`.
-format::Result<Scene> load_gltf_memory(std::span<const std::uint8_t> bytes, const std::string& name,
+Result<Scene> load_gltf_memory(std::span<const std::uint8_t> bytes, const std::string& name,
                                        const LoadOptions& options = {});
 
 struct SaveOptions {
@@ -141,6 +141,6 @@ struct SaveOptions {
 /// Writes the scene as glTF 2.0: one node per mesh instance with the world-space geometry
 /// (identity transform), one material per instance. Textures are written as PNG data: uris.
 /// The file is written atomically.
-format::Result<void> save_gltf(const Scene& scene, const std::string& path, const SaveOptions& options = {});
+Result<void> save_gltf(const Scene& scene, const std::string& path, const SaveOptions& options = {});
 
 }  // namespace overcast::baker

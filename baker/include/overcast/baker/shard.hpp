@@ -16,7 +16,7 @@
 #include <overcast/codec/sh.hpp>
 #include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/format/lighting.hpp>
-#include <overcast/format/result.hpp>
+#include <overcast/baker/result.hpp>
 
 namespace overcast::baker {
 
@@ -77,23 +77,23 @@ struct ShardData {
 /// Traces shard `index` of `count` (0 <= index < count <= kMaxShards) of the bake bake() would do. Same
 /// settings checks, progress and before_tracing as bake() (the estimate is of the whole bake;
 /// the calibration samples the shard's own work).
-format::Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSettings& settings, std::uint32_t index,
+Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSettings& settings, std::uint32_t index,
                                      std::uint32_t count, const BakeProgress& progress = {},
                                      const BakeStart& before_tracing = {});
 
 /// Whether `shards` make one bake (spec/shard.md 4): an error naming the files (`names[i]` is
 /// shards[i]'s) otherwise. The message starts with "shards do not make one bake" for the exit-4
 /// refusals.
-format::Result<void> check_shards(std::span<const ShardData> shards, std::span<const std::string> names);
+Result<void> check_shards(std::span<const ShardData> shards, std::span<const std::string> names);
 
 /// Assembles shards that passed check_shards (any order) into the bake's output.
-format::Result<BakeOutput> merge_shards(std::span<const ShardData> shards);
+Result<BakeOutput> merge_shards(std::span<const ShardData> shards);
 
 /// Shard file bytes (spec/shard.md 3) and their atomic write.
-format::Result<std::vector<std::byte>> shard_file_bytes(const ShardData& shard);
-format::Result<void> write_shard_file(const std::string& path, const ShardData& shard);
+Result<std::vector<std::byte>> shard_file_bytes(const ShardData& shard);
+Result<void> write_shard_file(const std::string& path, const ShardData& shard);
 /// Reads and checks one shard file (spec/shard.md 4, exit-2 checks); messages do not name the file.
-format::Result<ShardData> read_shard_file(const std::string& path);
-format::Result<ShardData> read_shard_memory(std::span<const std::byte> bytes);
+Result<ShardData> read_shard_file(const std::string& path);
+Result<ShardData> read_shard_memory(std::span<const std::byte> bytes);
 
 }  // namespace overcast::baker

@@ -9,7 +9,7 @@
 
 #include <glm/vec3.hpp>
 
-#include <overcast/format/result.hpp>
+#include <overcast/baker/result.hpp>
 
 namespace overcast::baker {
 
@@ -36,13 +36,13 @@ class Sky {
 
   /// Parses "uniform:R,G,B", "cie-overcast:LZ" or a path to an OpenEXR file. Errors name the
   /// argument or the file and the problem (not an EXR file, unreadable, negative or NaN values).
-  static format::Result<Sky> parse(const std::string& spec);
+  static Result<Sky> parse(const std::string& spec);
   /// Reads an OpenEXR lat-long map.
-  static format::Result<Sky> load_exr(const std::string& path);
+  static Result<Sky> load_exr(const std::string& path);
   /// The same from the file's bytes in memory; `name` stands for the file in errors and is the
   /// description. Any bytes give a Sky or an error, never a crash; at most 65536 texels per axis
   /// and 2^28 in all, and memory grows with the rows the file actually holds (2^18 texels at a time).
-  static format::Result<Sky> load_exr_memory(std::span<const std::byte> bytes, const std::string& name);
+  static Result<Sky> load_exr_memory(std::span<const std::byte> bytes, const std::string& name);
 
   glm::vec3 radiance(const glm::vec3& dir) const;
 

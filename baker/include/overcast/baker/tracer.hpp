@@ -11,7 +11,7 @@
 #include <overcast/baker/scene.hpp>
 #include <overcast/baker/sky.hpp>
 #include <overcast/codec/sh.hpp>
-#include <overcast/format/result.hpp>
+#include <overcast/baker/result.hpp>
 
 namespace overcast::baker {
 
@@ -66,7 +66,7 @@ class Tracer {
   /// next-event estimation with shadow rays at every path vertex and analytically at the point
   /// traced from; emissive surfaces when a path hits their front face), or both (kAuto: both).
   /// Fails (kInvalidArgument / kIo) when Embree cannot build the scene or a light is invalid.
-  static format::Result<Tracer> create(const Scene& scene, const Sky& sky, LightSources sources = LightSources::kBoth);
+  static Result<Tracer> create(const Scene& scene, const Sky& sky, LightSources sources = LightSources::kBoth);
 
   Tracer(Tracer&&) noexcept;
   Tracer& operator=(Tracer&&) noexcept;
