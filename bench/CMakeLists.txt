@@ -1,6 +1,16 @@
 # Google Benchmark executables, one per bench/bench_<name>.cpp. Results are ratios against a
 # baseline measured in the same process (see bench/README.md).
-file(GLOB OVERCAST_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+set(OVERCAST_BENCH_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench_baker.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench_format.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench_hybrid.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench_occlusion.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench_probe_record.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench_runtime.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench_sh.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench_vertex_luminance.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench_visibility.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench_vulkan.cpp)
 foreach(src IN LISTS OVERCAST_BENCH_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})

@@ -1,4 +1,4 @@
-# overcast_add_module(NAME <name> [SOURCES ...] [DEPENDS <overcast modules>] [PUBLIC_LIBS ...] [PRIVATE_LIBS ...])
+# overcast_add_module(NAME <name> SOURCES <src/...cpp> [DEPENDS <overcast modules>] [PUBLIC_LIBS ...] [PRIVATE_LIBS ...])
 #
 # Creates the static library overcast_<name> (alias overcast::<name>), with public headers in
 # <name>/include/overcast/<name>/ and private code in <name>/src/. The dependency rule
@@ -28,7 +28,8 @@ function(overcast_add_module)
     set(M_DIR ${CMAKE_CURRENT_SOURCE_DIR})
   endif()
   if(NOT M_SOURCES)
-    file(GLOB M_SOURCES CONFIGURE_DEPENDS ${M_DIR}/src/*.cpp)
+    # Listed, not globbed: a new file is added to the module's CMakeLists.txt.
+    message(FATAL_ERROR "overcast: module '${M_NAME}' lists no SOURCES")
   endif()
   set(target overcast_${M_NAME})
   add_library(${target} STATIC ${M_SOURCES})

@@ -1,5 +1,12 @@
 # render: the renderer interface, the CPU backend, the scene checks, the shading model both
 # backends implement, and image I/O. Builds without Vulkan; runtime/vulkan is one backend of it.
-overcast_add_module(NAME render DEPENDS codec format runtime
+overcast_add_module(NAME render
+  SOURCES
+    src/cpu_renderer.cpp
+    src/frame.cpp
+    src/image_io.cpp
+    src/scene.cpp
+    src/shading_model.cpp
+  DEPENDS codec format runtime
   PUBLIC_LIBS glm::glm
   PRIVATE_LIBS OpenEXR::OpenEXR PkgConfig::STB)

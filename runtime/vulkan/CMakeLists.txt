@@ -8,10 +8,10 @@
 set(OVERCAST_SHADER_GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
 file(MAKE_DIRECTORY ${OVERCAST_SHADER_GEN_DIR}/glsl ${OVERCAST_SHADER_GEN_DIR}/spv)
 
-file(GLOB OVERCAST_CONSTANT_HEADERS CONFIGURE_DEPENDS
-  ${PROJECT_SOURCE_DIR}/codec/include/overcast/codec/constants_*.hpp)
-list(SORT OVERCAST_CONSTANT_HEADERS)
-list(APPEND OVERCAST_CONSTANT_HEADERS
+set(OVERCAST_CONSTANT_HEADERS
+  ${PROJECT_SOURCE_DIR}/codec/include/overcast/codec/constants_occlusion.hpp
+  ${PROJECT_SOURCE_DIR}/codec/include/overcast/codec/constants_probe_sh.hpp
+  ${PROJECT_SOURCE_DIR}/codec/include/overcast/codec/constants_vertex_luminance.hpp
   ${PROJECT_SOURCE_DIR}/render/include/overcast/render/constants_shading.hpp)
 list(JOIN OVERCAST_CONSTANT_HEADERS "|" constant_inputs)
 set(constants_glsl ${OVERCAST_SHADER_GEN_DIR}/glsl/overcast_constants.glsl)
@@ -23,11 +23,14 @@ add_custom_command(
   COMMENT "Generating overcast_constants.glsl"
   VERBATIM)
 
-file(GLOB OVERCAST_SHADERS CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.vert
-  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.frag
-  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.comp)
-file(GLOB OVERCAST_SHADER_INCLUDES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.glsl)
+set(OVERCAST_SHADERS
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/decode_luminance.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gbuffer.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/gbuffer.vert
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/shade.comp)
+set(OVERCAST_SHADER_INCLUDES
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/shading.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/vertex_luminance.glsl)
 set(spv_files "")
 set(inc_files "")
 foreach(src IN LISTS OVERCAST_SHADERS)
@@ -51,7 +54,13 @@ endforeach()
 add_custom_target(overcast_vulkan_shaders DEPENDS ${spv_files} ${inc_files})
 set_property(GLOBAL PROPERTY OVERCAST_VULKAN_SPIRV ${spv_files})
 
-overcast_add_module(NAME vulkan DEPENDS codec format runtime render
+overcast_add_module(NAME vulkan
+  SOURCES
+    src/vk_context.cpp
+    src/vk_decode.cpp
+    src/vk_pipelines.cpp
+    src/vk_renderer.cpp
+  DEPENDS codec format runtime render
   PUBLIC_LIBS glm::glm
   PRIVATE_LIBS Vulkan::Vulkan)
 add_dependencies(overcast_vulkan overcast_vulkan_shaders)
