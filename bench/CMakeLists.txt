@@ -8,6 +8,7 @@ set(OVERCAST_BENCH_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/bench_probe_record.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/bench_runtime.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/bench_sh.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench_streaming_scale.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/bench_vertex_luminance.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/bench_visibility.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/bench_vulkan.cpp)
