@@ -1,7 +1,7 @@
 # The one command-line tool, build/bin/overcast, in two targets:
 #  - overcast_tools (static library): the pieces of the tool that are not command-line glue and
 #    that the tests and the fuzz targets link too: audit, budget, compare, convert, interchange,
-#    json, memory, points, replay, svg (tools/overcast/tools_<domain>.{hpp,cpp}) and the shared
+#    json, memory, points, replay, report, svg (tools/overcast/tools_<domain>.{hpp,cpp}) and the shared
 #    CLI helpers (cli_common: exit codes, error output, progress, option helpers);
 #  - overcast (executable): main.cpp and one tools/overcast/cmd_<name>.cpp per subcommand, with
 #    the scene and rendering helpers only the subcommands use.
@@ -18,6 +18,7 @@ add_library(overcast_tools STATIC
   ${OVERCAST_TOOLS_SRC}/tools_memory.cpp
   ${OVERCAST_TOOLS_SRC}/tools_points.cpp
   ${OVERCAST_TOOLS_SRC}/tools_replay.cpp
+  ${OVERCAST_TOOLS_SRC}/tools_report.cpp
   ${OVERCAST_TOOLS_SRC}/tools_svg.cpp)
 target_include_directories(overcast_tools PUBLIC ${OVERCAST_TOOLS_SRC})
 target_link_libraries(overcast_tools
@@ -36,6 +37,7 @@ add_executable(overcast
   ${OVERCAST_TOOLS_SRC}/cmd_merge.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_inspect.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_render.cpp
+  ${OVERCAST_TOOLS_SRC}/cmd_report.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_sample.cpp
   ${OVERCAST_TOOLS_SRC}/cmd_validate.cpp
   ${OVERCAST_TOOLS_SRC}/convert_gltf.cpp

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package overcast needs to build, test, bench and demo (slurm-wlm and
 # munge: the sharded-bake test runs a private Slurm cluster, tests/slurm/; nothing is configured or
-# started system-wide).
+# started system-wide; chromium: the browser test of `overcast report`, tests/cli/browser/).
 # Idempotent: when every package is already installed it does not call apt-get at all.
 set -euo pipefail
 
@@ -13,7 +13,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
   libvulkan-dev vulkan-tools glslc spirv-tools mesa-vulkan-drivers vulkan-validationlayers
-  nodejs
+  nodejs chromium
   slurm-wlm munge python3
 )
 
@@ -24,29 +24,36 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
-# The Khronos glTF-Validator (npm package, pinned) for the export test, kept in .cache/npm.
+# npm packages, pinned, kept in .cache/npm: the Khronos glTF-Validator for the export test and
+# playwright-core (the driver only: it uses Debian's /usr/bin/chromium, it downloads no browser)
+# for the report's browser test.
 root=$(cd "$(dirname "$0")/.." && pwd)
 GLTF_VALIDATOR_VERSION=2.0.0-dev.3.10
-install_gltf_validator() {
-  local dir="$root/.cache/npm"
-  if [ -f "$dir/node_modules/gltf-validator/package.json" ] &&
-     grep -q "\"version\": *\"$GLTF_VALIDATOR_VERSION\"" "$dir/node_modules/gltf-validator/package.json"; then
+PLAYWRIGHT_CORE_VERSION=1.57.0
+install_npm_package() {  # NAME VERSION
+  local name=$1 version=$2 dir="$root/.cache/npm"
+  if [ -f "$dir/node_modules/$name/package.json" ] &&
+     grep -q "\"version\": *\"$version\"" "$dir/node_modules/$name/package.json"; then
     return 0
   fi
   if ! command -v npm >/dev/null 2>&1; then
-    echo "bootstrap: npm not found; the glTF-Validator test will be skipped" >&2
+    echo "bootstrap: npm not found; the tests that need $name will be skipped" >&2
     return 0
   fi
-  echo "bootstrap: installing gltf-validator@$GLTF_VALIDATOR_VERSION into .cache/npm"
+  echo "bootstrap: installing $name@$version into .cache/npm"
   mkdir -p "$dir"
-  npm install --prefix "$dir" --no-audit --no-fund --loglevel=error \
-    "gltf-validator@$GLTF_VALIDATOR_VERSION" >/dev/null ||
-    echo "bootstrap: could not install gltf-validator; its test will be skipped" >&2
+  PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm install --prefix "$dir" --no-audit --no-fund --loglevel=error \
+    "$name@$version" >/dev/null ||
+    echo "bootstrap: could not install $name; the tests that need it will be skipped" >&2
+}
+install_npm_packages() {
+  install_npm_package gltf-validator "$GLTF_VALIDATOR_VERSION"
+  install_npm_package playwright-core "$PLAYWRIGHT_CORE_VERSION"
 }
 
 if ((${#missing[@]} == 0)); then
   echo "bootstrap: all ${#PACKAGES[@]} packages present"
-  install_gltf_validator
+  install_npm_packages
   exit 0
 fi
 
@@ -61,5 +68,5 @@ fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
-install_gltf_validator
+install_npm_packages
 echo "bootstrap: done"

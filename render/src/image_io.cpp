@@ -72,20 +72,37 @@ std::vector<std::uint8_t> tonemap_image(const Image& image, float exposure) {
   return out;
 }
 
-Result<void> write_png(const std::string& path, const Image& image, float exposure) {
-  if (image.width == 0 || image.height == 0 || image.rgba.size() != std::size_t(image.width) * image.height * 4)
-    return Error{ErrorCode::kInvalidArgument, path + ": image is empty or its pixel count is inconsistent"};
-  const std::vector<std::uint8_t> px = tonemap_image(image, exposure);
+Result<std::vector<std::byte>> encode_png_rgba8(std::uint32_t width, std::uint32_t height,
+                                               std::span<const std::uint8_t> rgba) {
+  if (width == 0 || height == 0 || width > 8192 || height > 8192 ||
+      rgba.size() != static_cast<std::size_t>(width) * height * 4)
+    return Error{ErrorCode::kInvalidArgument, "image is empty or its pixel count is inconsistent"};
   std::vector<std::byte> png;
   const auto append = [](void* context, void* data, int size) {
     auto* out = static_cast<std::vector<std::byte>*>(context);
     const auto* b = static_cast<const std::byte*>(data);
     out->insert(out->end(), b, b + size);
   };
-  if (stbi_write_png_to_func(append, &png, static_cast<int>(image.width), static_cast<int>(image.height), 4, px.data(),
-                             static_cast<int>(image.width * 4)) == 0)
-    return io_error(path, "cannot encode PNG");
-  return commit(path, png);
+  if (stbi_write_png_to_func(append, &png, static_cast<int>(width), static_cast<int>(height), 4, rgba.data(),
+                             static_cast<int>(width * 4)) == 0)
+    return Error{ErrorCode::kIo, "cannot encode PNG"};
+  return png;
+}
+
+Result<std::vector<std::byte>> encode_png(const Image& image, float exposure) {
+  if (image.width == 0 || image.height == 0 || image.rgba.size() != std::size_t(image.width) * image.height * 4)
+    return Error{ErrorCode::kInvalidArgument, "image is empty or its pixel count is inconsistent"};
+  const std::vector<std::uint8_t> px = tonemap_image(image, exposure);
+  return encode_png_rgba8(image.width, image.height, px);
+}
+
+Result<void> write_png(const std::string& path, const Image& image, float exposure) {
+  auto png = encode_png(image, exposure);
+  if (!png) {
+    if (png.error().code == ErrorCode::kInvalidArgument) return Error{ErrorCode::kInvalidArgument, path + ": " + png.error().message};
+    return io_error(path, png.error().message);
+  }
+  return commit(path, *png);
 }
 
 Result<void> write_exr(const std::string& path, const Image& image) {

@@ -10,6 +10,7 @@ set(CLI_UNIT_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/unit_cli_common_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/unit_compare_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/unit_memory_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/unit_report_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/unit_svg_interchange_test.cpp)
 overcast_add_gtest(NAME cli_tools_tests SOURCES ${CLI_UNIT_SOURCES} LIBS overcast_tools)
 # open_bake / build_render_scene (render_scene.cpp, a part of the tool): the render path reads the
@@ -38,6 +39,7 @@ set(CLI_E2E_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_hostile_input_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_inspect_validate_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_merge_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_report_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_mesh_lighting_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e_sample_test.cpp)
 overcast_add_gtest(NAME cli_e2e_tests SOURCES ${CLI_E2E_SOURCES}
@@ -64,3 +66,12 @@ add_test(NAME cli.export.gltf_validator
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_gltf_validator.sh ${PROJECT_BINARY_DIR}/bin/overcast
           ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator)
 set_tests_properties(cli.export.gltf_validator PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# report: the page opens in headless Chromium (Debian's, driven by the npm package playwright-core)
+# from file:// with networking off, without console errors, every image decoded; the screenshot is
+# left in the build tree (report_browser/report.png). Label "browser", part of the default suite;
+# the script exits 77 (skip) when Chromium or playwright-core is missing.
+add_test(NAME cli.report.browser
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser_report.sh ${PROJECT_BINARY_DIR}/bin/overcast
+          ${CMAKE_CURRENT_BINARY_DIR}/report_browser)
+set_tests_properties(cli.report.browser PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -91,6 +91,7 @@ void register_export(CLI::App& app, CommandContext& ctx);
 void register_demo(CLI::App& app, CommandContext& ctx);
 void register_compare(CLI::App& app, CommandContext& ctx);
 void register_merge(CLI::App& app, CommandContext& ctx);
+void register_report(CLI::App& app, CommandContext& ctx);
 
 /// For commands not in this build yet: registers `name` so that it answers clearly.
 void register_unavailable(CLI::App& app, CommandContext& ctx, const std::string& name,

@@ -59,26 +59,12 @@ int fail(int code, const std::string& message) {
 /// The reference view of the same request: the bake's sky (or --sky), the baker's tracer.
 int run_pathtrace(const RenderArgs& a, const format::LightingView& bake, const baker::Scene& scene,
                   const render::RenderRequest& req) {
-  const auto meta = nlohmann::json::parse(bake.metadata_json, nullptr, false);
-  auto recorded = [&](const char* key) {
-    if (meta.is_object() && meta.contains("settings") && meta["settings"].is_object() &&
-        meta["settings"].contains(key) && meta["settings"][key].is_string())
-      return meta["settings"][key].get<std::string>();
-    return std::string();
-  };
-  // The light sources the bake used (lighting.md 12.3), unless --light-sources says otherwise;
-  // a bake from before lights were recorded was lit by its sky.
-  std::string sources_name = a.light_sources;
-  if (sources_name.empty()) sources_name = recorded("light_sources");
-  if (sources_name.empty()) sources_name = "sky";
-  const auto sources = baker::parse_light_sources(sources_name);
-  if (!sources) return fail(kExitBadInput, "--light-sources must be auto, sky, lights or both (got '" + sources_name + "')");
-  std::string sky_spec = a.sky;
-  if (sky_spec.empty()) sky_spec = recorded("sky");
-  if (*sources == baker::LightSources::kLights) sky_spec = "none";
-  if (sky_spec.empty()) return fail(kExitBadInput, a.file + ": the bake records no sky; pass --sky");
-  auto sky = sky_spec == "none" ? format::Result<baker::Sky>(baker::Sky::uniform(glm::vec3(0.0f))) : baker::Sky::parse(sky_spec);
-  if (!sky) return fail(kExitBadInput, "--sky: " + format::to_string(sky.error()));
+  auto lighting = tools::reference_lighting(bake.metadata_json, a.file, a.light_sources, a.sky);
+  if (!lighting) return fail(kExitBadInput, lighting.error().message);
+  const std::string& sources_name = lighting->sources_name;
+  const std::string& sky_spec = lighting->sky_spec;
+  const auto* sources = &lighting->sources;
+  const auto* sky = &lighting->sky;
   baker::ReferenceCamera cam{req.camera.eye, req.camera.target, req.camera.up, req.camera.fovy_degrees};
   baker::ReferenceSettings rs;
   rs.width = req.width;

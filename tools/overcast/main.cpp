@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   register_demo(app, ctx);
   register_compare(app, ctx);
   register_merge(app, ctx);
+  register_report(app, ctx);
 
   try {
     app.parse(argc, argv);

@@ -4,6 +4,7 @@
 #include <tuple>
 
 #include <glm/common.hpp>
+#include <nlohmann/json.hpp>
 
 namespace overcast::tools {
 
@@ -84,6 +85,36 @@ format::Result<RenderScene> build_render_scene(std::shared_ptr<const OpenBake> o
   if (scene.meshes.empty()) return format::Error{format::ErrorCode::kInvalidArgument, 0, "no triangles to render"};
   out.lo = lo;
   out.hi = hi;
+  return out;
+}
+
+format::Result<ReferenceLighting> reference_lighting(std::string_view metadata_json, const std::string& file,
+                                                     const std::string& sources_override,
+                                                     const std::string& sky_override) {
+  const auto bad = [](const std::string& m) { return format::Error{format::ErrorCode::kInvalidArgument, 0, m}; };
+  const auto meta = nlohmann::json::parse(metadata_json, nullptr, false);
+  auto recorded = [&](const char* key) {
+    if (meta.is_object() && meta.contains("settings") && meta["settings"].is_object() &&
+        meta["settings"].contains(key) && meta["settings"][key].is_string())
+      return meta["settings"][key].get<std::string>();
+    return std::string();
+  };
+  ReferenceLighting out;
+  out.sources_name = sources_override;
+  if (out.sources_name.empty()) out.sources_name = recorded("light_sources");
+  if (out.sources_name.empty()) out.sources_name = "sky";
+  const auto sources = baker::parse_light_sources(out.sources_name);
+  if (!sources) return bad("--light-sources must be auto, sky, lights or both (got '" + out.sources_name + "')");
+  out.sources = *sources;
+  out.sky_spec = sky_override;
+  if (out.sky_spec.empty()) out.sky_spec = recorded("sky");
+  if (out.sources == baker::LightSources::kLights) out.sky_spec = "none";
+  if (out.sky_spec.empty()) return bad(file + ": the bake records no sky; pass --sky");
+  if (out.sky_spec != "none") {
+    auto sky = baker::Sky::parse(out.sky_spec);
+    if (!sky) return bad("--sky: " + format::to_string(sky.error()));
+    out.sky = std::move(*sky);
+  }
   return out;
 }
 

@@ -10,7 +10,9 @@
 
 #include <glm/vec3.hpp>
 
+#include <overcast/baker/lights.hpp>
 #include <overcast/baker/scene.hpp>
+#include <overcast/baker/sky.hpp>
 #include <overcast/codec/records.hpp>
 #include <overcast/format/lighting.hpp>
 #include <overcast/render/renderer.hpp>
@@ -52,5 +54,19 @@ struct RenderScene {
 /// it).
 format::Result<RenderScene> build_render_scene(std::shared_ptr<const OpenBake> bake, const baker::Scene& gltf,
                                                ProbeLighting lighting);
+
+/// What lights the path-traced reference of a bake (`render --backend pathtrace`, `report`): the
+/// light sources and sky its metadata records (lighting.md 12.3; a bake from before lights were
+/// recorded was lit by its sky), unless `sources_override` / `sky_override` (non-empty) say
+/// otherwise. Errors are messages for the user ("--sky: ..."); `file` names the bake in them.
+struct ReferenceLighting {
+  baker::LightSources sources = baker::LightSources::kSky;
+  std::string sources_name;  ///< "sky", "lights", "both" or "auto"
+  std::string sky_spec;      ///< "none" when the sky does not light it
+  baker::Sky sky = baker::Sky::uniform(glm::vec3(0.0f));
+};
+format::Result<ReferenceLighting> reference_lighting(std::string_view metadata_json, const std::string& file,
+                                                     const std::string& sources_override,
+                                                     const std::string& sky_override);
 
 }  // namespace overcast::tools

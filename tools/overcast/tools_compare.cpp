@@ -7,12 +7,6 @@
 
 namespace overcast::tools {
 
-namespace {
-double luminance(const float* p) {
-  return 0.2126 * static_cast<double>(p[0]) + 0.7152 * static_cast<double>(p[1]) + 0.0722 * static_cast<double>(p[2]);
-}
-}  // namespace
-
 bool compare_images(const ImageView& ours, const ImageView& reference, const CompareOptions& options,
                     CompareResult& out, std::string& error) {
   out = {};
@@ -42,8 +36,8 @@ bool compare_images(const ImageView& ours, const ImageView& reference, const Com
     if (ho != hr) ++out.coverage_mismatch;
     both[i] = ho && hr;
     if (!both[i]) continue;
-    lo[i] = luminance(&ours.rgba[i * 4]);
-    lr[i] = luminance(&reference.rgba[i * 4]);
+    lo[i] = luminance709(&ours.rgba[i * 4]);
+    lr[i] = luminance709(&reference.rgba[i * 4]);
     if (!std::isfinite(lo[i])) lo[i] = 0.0;  // a broken pixel counts as black, not as NaN everywhere
     if (!std::isfinite(lr[i])) lr[i] = 0.0;
     so += lo[i];

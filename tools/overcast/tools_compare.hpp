@@ -48,6 +48,11 @@ struct CompareResult {
   std::uint32_t worst_leak_x = 0, worst_leak_y = 0;
 };
 
+/// Rec. 709 luminance of the linear RGB at p[0..2].
+inline double luminance709(const float* p) {
+  return 0.2126 * static_cast<double>(p[0]) + 0.7152 * static_cast<double>(p[1]) + 0.0722 * static_cast<double>(p[2]);
+}
+
 /// Errors: sizes differ or are 0, spans shorter than width x height x 4, block 0.
 bool compare_images(const ImageView& ours, const ImageView& reference, const CompareOptions& options,
                     CompareResult& out, std::string& error);

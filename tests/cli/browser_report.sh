@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# CTest cli.report.browser (label "browser"): bakes the built-in demo scene, writes its report
+# with `overcast report` and loads the page in headless Chromium from file:// with networking
+# off (browser_report.js): no console errors, every image decoded, the charts present; the
+# screenshot is left in WORK_DIR/report.png.
+# Usage: browser_report.sh OVERCAST_BINARY WORK_DIR
+# Needs node, Chromium ($OVERCAST_CHROMIUM, else /usr/bin/chromium: Debian package chromium) and
+# the npm package playwright-core, found at $OVERCAST_PLAYWRIGHT_CORE (its folder), else
+# <repo>/.cache/npm/node_modules/playwright-core (tools/bootstrap.sh installs both). Exits 77
+# (CTest skip) when one is missing, or 1 (a failure) when OVERCAST_REQUIRE_BROWSER=1 (tools/test.sh
+# sets it: a skip in CI would hide a broken install).
+set -euo pipefail
+skip() {
+  if [ "${OVERCAST_REQUIRE_BROWSER:-0}" = 1 ]; then
+    echo "FAIL (OVERCAST_REQUIRE_BROWSER=1): $1"
+    exit 1
+  fi
+  echo "SKIP: $1"
+  exit 77
+}
+bin=$1
+work=$2
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+
+command -v node >/dev/null 2>&1 || skip "node is not installed (Debian package nodejs)"
+chromium=${OVERCAST_CHROMIUM:-/usr/bin/chromium}
+[ -x "$chromium" ] || skip "$chromium not found (Debian package chromium; tools/bootstrap.sh installs it)"
+pw=${OVERCAST_PLAYWRIGHT_CORE:-$root/.cache/npm/node_modules/playwright-core}
+[ -f "$pw/package.json" ] || skip "playwright-core not found at $pw (tools/bootstrap.sh installs it into .cache/npm)"
+
+rm -rf "$work"
+mkdir -p "$work"
+"$bin" demo --out "$work/demo" --no-render --json > "$work/demo.json"
+"$bin" report "$work/demo/demo.ovc" --scene "$work/demo/demo_scene.gltf" -o "$work/report.html" --json > "$work/report.json"
+OVERCAST_CHROMIUM=$chromium node "$here/browser_report.js" "$pw" "$work/report.html" "$work/report.png"

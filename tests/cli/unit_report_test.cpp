@@ -1,0 +1,177 @@
+// The plain pieces of `overcast report` (tools_report.hpp): base64 against RFC 4648's test
+// vectors, the leak search and block error on images with a known answer, the top view's
+// contents, the heat colours, the framing cameras and the page's self-containment.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "tools_report.hpp"
+
+namespace overcast::tools {
+namespace {
+
+std::string b64(const std::string& s) { return base64(std::as_bytes(std::span(s.data(), s.size()))); }
+
+std::size_t count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + what.size())) ++n;
+  return n;
+}
+
+TEST(ReportBase64, Rfc4648Vectors) {
+  EXPECT_EQ(b64(""), "");
+  EXPECT_EQ(b64("f"), "Zg==");
+  EXPECT_EQ(b64("fo"), "Zm8=");
+  EXPECT_EQ(b64("foo"), "Zm9v");
+  EXPECT_EQ(b64("foob"), "Zm9vYg==");
+  EXPECT_EQ(b64("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(b64("foobar"), "Zm9vYmFy");
+  const std::vector<std::byte> high{std::byte{0xFF}, std::byte{0xFE}, std::byte{0xFD}};
+  EXPECT_EQ(base64(high), "//79");
+}
+
+/// A w x h image, every pixel hit, luminance v (grey).
+std::vector<float> grey(std::uint32_t w, std::uint32_t h, float v) {
+  std::vector<float> px(static_cast<std::size_t>(w) * h * 4);
+  for (std::size_t i = 0; i < px.size(); i += 4) px[i] = px[i + 1] = px[i + 2] = v, px[i + 3] = 1.0f;
+  return px;
+}
+void set(std::vector<float>& px, std::uint32_t w, std::uint32_t x, std::uint32_t y, float v) {
+  const std::size_t i = (static_cast<std::size_t>(y) * w + x) * 4;
+  px[i] = px[i + 1] = px[i + 2] = v;
+}
+
+TEST(ReportLeaks, FindsTheBrightBlocksOfADarkReferenceLargestFirst) {
+  constexpr std::uint32_t w = 32, h = 16;
+  auto ref = grey(w, h, 1.0f), ours = grey(w, h, 1.0f);
+  // Reference dark in the right half; ours brighter there in two blocks (8 px), by 0.3 and 0.6
+  // on average, the second with one pixel much brighter than the rest.
+  for (std::uint32_t y = 0; y < h; ++y)
+    for (std::uint32_t x = 16; x < w; ++x) set(ref, w, x, y, 0.0f), set(ours, w, x, y, 0.0f);
+  for (std::uint32_t y = 0; y < 8; ++y)
+    for (std::uint32_t x = 16; x < 24; ++x) set(ours, w, x, y, 0.3f);
+  for (std::uint32_t y = 8; y < 16; ++y)
+    for (std::uint32_t x = 24; x < 32; ++x) set(ours, w, x, y, 0.5f);
+  set(ours, w, 27, 11, 0.5f + 0.1f * 64.0f);  // block mean 0.6
+  // A bright block of ours over a lit reference is an error, not a leak.
+  for (std::uint32_t y = 0; y < 8; ++y)
+    for (std::uint32_t x = 0; x < 8; ++x) set(ours, w, x, y, 3.0f);
+  LeakOptions o;
+  o.block = 8;
+  o.lit = 1.0;
+  const auto leaks = find_leak_blocks({w, h, ours}, {w, h, ref}, o);
+  ASSERT_EQ(leaks.size(), 2u);
+  EXPECT_EQ(leaks[0].block_x, 24u);
+  EXPECT_EQ(leaks[0].block_y, 8u);
+  EXPECT_EQ(leaks[0].pixel_x, 27u);
+  EXPECT_EQ(leaks[0].pixel_y, 11u);
+  EXPECT_NEAR(leaks[0].excess, 0.6, 1e-5);
+  EXPECT_NEAR(leaks[1].excess, 0.3, 1e-5);
+  EXPECT_EQ(leaks[1].block_x, 16u);
+  EXPECT_EQ(leaks[1].block_y, 0u);
+  // Below the noise floor: nothing.
+  o.min_excess_fraction = 0.7;
+  EXPECT_TRUE(find_leak_blocks({w, h, ours}, {w, h, ref}, o).empty());
+}
+
+TEST(ReportBlockError, RelativeErrorPerBlockWithFloorAndMisses) {
+  constexpr std::uint32_t w = 8, h = 4;
+  auto ref = grey(w, h, 2.0f), ours = grey(w, h, 2.0f);
+  for (std::uint32_t y = 0; y < 4; ++y)
+    for (std::uint32_t x = 0; x < 4; ++x) set(ours, w, x, y, 3.0f);  // +50 %
+  for (std::uint32_t y = 0; y < 4; ++y)
+    for (std::uint32_t x = 4; x < 8; ++x) ref[(y * w + x) * 4 + 3] = 0.0f;  // not hit in the reference
+  const BlockError e = block_error({w, h, ours}, {w, h, ref}, 4, 0.1);
+  ASSERT_EQ(e.columns, 2u);
+  ASSERT_EQ(e.rows, 1u);
+  EXPECT_NEAR(e.relative[0], 0.5, 1e-6);
+  EXPECT_LT(e.relative[1], 0.0);
+  // A black reference divides by the floor.
+  auto black = grey(w, h, 0.0f);
+  const BlockError f = block_error({w, h, ours}, {w, h, black}, 8, 0.5);
+  EXPECT_NEAR(f.relative[0], (3.0 * 16 + 2.0 * 16) / 32.0 / 0.5, 1e-6);
+  const auto px = heat_map_rgba8(e, w, h, 1.0);
+  ASSERT_EQ(px.size(), w * h * 4u);
+  const auto c = heat_colour(0.5);
+  EXPECT_EQ(px[0], c[0]);
+  EXPECT_EQ(px[1], c[1]);
+  EXPECT_EQ(px[2], c[2]);
+  EXPECT_EQ(px[(4) * 4], 200);  // uncompared: grey
+}
+
+TEST(ReportHeatColour, EndsAndLuminanceRisesToYellow) {
+  auto lum = [](const std::array<std::uint8_t, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; };
+  EXPECT_EQ(heat_colour(-1.0), heat_colour(0.0));
+  EXPECT_EQ(heat_colour(std::nan("")), heat_colour(0.0));
+  EXPECT_EQ(heat_colour(5.0), heat_colour(1.0));
+  for (int k = 1; k <= 75; ++k) EXPECT_GE(lum(heat_colour(k / 100.0)), lum(heat_colour((k - 1) / 100.0)) - 1e-9) << k;
+  EXPECT_GT(heat_colour(1.0)[0], heat_colour(1.0)[2]);  // the top is red
+}
+
+TEST(ReportTopView, DrawsEveryProbeByKindCellsAndMarks) {
+  TopView v;
+  v.title = "a <level>";
+  v.x0 = 0;
+  v.x1 = 10;
+  v.z0 = 0;
+  v.z1 = 5;
+  v.probes = {{1, 1, 1}, {2, 1, 1}, {3, 1, 3}, {4, 1, 0}, {5, 1, 2}};  // valid, valid, moved, invalid, invalid (moved)
+  v.cells = {{0, 0, 5, 5, 100}, {5, 0, 10, 5, 300}};
+  v.marks = {{2, 0, 2}};
+  const auto n = count_probes(v);
+  EXPECT_EQ(n.valid, 2u);
+  EXPECT_EQ(n.moved, 1u);
+  EXPECT_EQ(n.invalid, 2u);
+  const std::string svg = render_top_view_svg(v);
+  EXPECT_EQ(svg.rfind("<svg ", 0), 0u);
+  EXPECT_NE(svg.find("a &lt;level&gt;"), std::string::npos);
+  EXPECT_EQ(count(svg, "<circle"), 5u + 1u + 3u);  // probes, the mark, the legend dots
+  EXPECT_NE(svg.find("probes valid 2"), std::string::npos);
+  EXPECT_NE(svg.find("probes moved 1"), std::string::npos);
+  EXPECT_NE(svg.find("probes invalid 2"), std::string::npos);
+  EXPECT_NE(svg.find("300 B"), std::string::npos);  // the legend's top is the largest cell
+  EXPECT_EQ(svg, render_top_view_svg(v));
+}
+
+TEST(ReportCameras, OverviewSeesTheBoundsAndInsideViewsStartAtFreePoints) {
+  const glm::vec3 lo(-10, 0, -5), hi(10, 4, 5);
+  const std::vector<glm::vec3> free{{0.2f, 1.5f, 0.1f}, {-5, 1.5f, -2.5f}, {8, 3.5f, 4}};
+  const auto cams = framing_cameras(lo, hi, free, 3);
+  ASSERT_EQ(cams.size(), 3u);
+  // The overview is above the level and its bounding sphere fits the vertical field of view.
+  const glm::vec3 c = (lo + hi) * 0.5f;
+  EXPECT_GT(cams[0].eye.y, hi.y);
+  const float r = glm::length(hi - lo) * 0.5f;
+  EXPECT_LE(std::asin(r / glm::length(cams[0].eye - c)), 0.5f * glm::radians(cams[0].fovy_degrees) + 1e-4f);
+  EXPECT_EQ(cams[1].eye, free[0]);
+  EXPECT_EQ(cams[2].eye, free[1]);
+  for (std::size_t i = 1; i < 3; ++i) EXPECT_FLOAT_EQ(cams[i].target.y, cams[i].eye.y);  // level
+  EXPECT_EQ(framing_cameras(lo, hi, {}, 3).size(), 1u);
+  EXPECT_EQ(framing_cameras(lo, hi, free, 1).size(), 1u);
+}
+
+TEST(ReportHtml, EscapesTextAndInlinesEverything) {
+  ReportPage p;
+  p.title = "r <&>";
+  ReportSection s{"s", "Section", "intro \"quoted\"", {}, {}, 0};
+  s.tables.push_back({"t", {"a"}, {{"<b>"}}});
+  s.figures.push_back({"img", "iVBORw0KGgo=", "", 4, 2, true});
+  s.figures.push_back({"svg", "", "<svg xmlns=\"http://www.w3.org/2000/svg\"></svg>", 0, 0, false});
+  p.sections.push_back(s);
+  const std::string html = render_report_html(p);
+  EXPECT_NE(html.find("<title>r &lt;&amp;&gt;</title>"), std::string::npos);
+  EXPECT_NE(html.find("<td>&lt;b&gt;</td>"), std::string::npos);
+  EXPECT_NE(html.find("src=\"data:image/png;base64,iVBORw0KGgo=\" width=\"4\" height=\"2\""), std::string::npos);
+  EXPECT_NE(html.find("class=\"map\""), std::string::npos);
+  EXPECT_NE(html.find("<svg xmlns"), std::string::npos);
+  EXPECT_EQ(count(html, "http"), 1u);
+  EXPECT_EQ(count(html, "<script"), 0u);
+}
+
+}  // namespace
+}  // namespace overcast::tools
