@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
 
 #include "tools_report.hpp"
 
@@ -141,18 +142,32 @@ TEST(ReportTopView, DrawsEveryProbeByKindCellsAndMarks) {
 TEST(ReportCameras, OverviewSeesTheBoundsAndInsideViewsStartAtFreePoints) {
   const glm::vec3 lo(-10, 0, -5), hi(10, 4, 5);
   const std::vector<glm::vec3> free{{0.2f, 1.5f, 0.1f}, {-5, 1.5f, -2.5f}, {8, 3.5f, 4}};
-  const auto cams = framing_cameras(lo, hi, free, 3);
+  const float aspect = 16.0f / 9.0f;
+  const auto cams = framing_cameras(lo, hi, free, 3, aspect);
   ASSERT_EQ(cams.size(), 3u);
-  // The overview is above the level and its bounding sphere fits the vertical field of view.
-  const glm::vec3 c = (lo + hi) * 0.5f;
+  // The overview is above the level, every corner of the bounds is inside its frame, and it is
+  // close: moved 10 % nearer along its axis, some corner leaves the frame.
   EXPECT_GT(cams[0].eye.y, hi.y);
-  const float r = glm::length(hi - lo) * 0.5f;
-  EXPECT_LE(std::asin(r / glm::length(cams[0].eye - c)), 0.5f * glm::radians(cams[0].fovy_degrees) + 1e-4f);
+  auto inside = [&](const glm::vec3& eye, const glm::vec3& p) {
+    const glm::vec3 f = glm::normalize(cams[0].target - eye), right = glm::normalize(glm::cross(f, glm::vec3(0, 1, 0)));
+    const glm::vec3 up = glm::cross(right, f), v = p - eye;
+    const float z = glm::dot(v, f), t = std::tan(0.5f * glm::radians(cams[0].fovy_degrees));
+    return z > 0 && std::abs(glm::dot(v, up)) <= t * z && std::abs(glm::dot(v, right)) <= t * aspect * z;
+  };
+  const glm::vec3 nearer = cams[0].target + (cams[0].eye - cams[0].target) * 0.9f;
+  bool all_in = true, all_in_nearer = true;
+  for (int k = 0; k < 8; ++k) {
+    const glm::vec3 p((k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z);
+    all_in = all_in && inside(cams[0].eye, p);
+    all_in_nearer = all_in_nearer && inside(nearer, p);
+  }
+  EXPECT_TRUE(all_in);
+  EXPECT_FALSE(all_in_nearer);
   EXPECT_EQ(cams[1].eye, free[0]);
   EXPECT_EQ(cams[2].eye, free[1]);
   for (std::size_t i = 1; i < 3; ++i) EXPECT_FLOAT_EQ(cams[i].target.y, cams[i].eye.y);  // level
-  EXPECT_EQ(framing_cameras(lo, hi, {}, 3).size(), 1u);
-  EXPECT_EQ(framing_cameras(lo, hi, free, 1).size(), 1u);
+  EXPECT_EQ(framing_cameras(lo, hi, {}, 3, aspect).size(), 1u);
+  EXPECT_EQ(framing_cameras(lo, hi, free, 1, aspect).size(), 1u);
 }
 
 TEST(ReportHtml, EscapesTextAndInlinesEverything) {

@@ -91,6 +91,7 @@ void flatten(const nlohmann::json& j, const std::string& prefix, std::vector<std
 
 struct Leak {
   std::string camera;
+  std::string render;  ///< "default" or "probes only"
   tools::LeakBlock block;
   glm::vec3 position{0.0f};
 };
@@ -162,7 +163,8 @@ int run_report(const ReportArgs& a) {
     if ((p.flags & format::kProbeValid) && glm::all(glm::greaterThanEqual(q, lo)) && glm::all(glm::lessThanEqual(q, hi)))
       free_points.push_back(q);
   }
-  const auto cameras = tools::framing_cameras(lo, hi, free_points, a.cameras);
+  const auto cameras = tools::framing_cameras(lo, hi, free_points, a.cameras,
+                                               static_cast<float>(a.size.width) / static_cast<float>(a.size.height));
 
   auto renderer = render::make_cpu_renderer();
   if (auto ok = renderer->set_scene(built->scene); !ok) return fail(kExitBadInput, a.scene + ": " + ok.error().message);
@@ -249,14 +251,17 @@ int run_report(const ReportArgs& a) {
   lo_opt.block = a.block;
   lo_opt.lit = lit;
   for (const auto& r : results) {
-    const auto blocks = tools::find_leak_blocks({r.ours.width, r.ours.height, r.ours.rgba},
-                                                {r.reference.width, r.reference.height, r.reference.rgba}, lo_opt);
     const baker::ReferenceCamera cam{r.camera.eye, r.camera.target, glm::vec3(0, 1, 0), r.camera.fovy_degrees};
-    for (std::size_t i = 0; i < blocks.size() && i < 64; ++i) {
-      const glm::vec3 dir = baker::reference_ray(cam, r.ours.width, r.ours.height, blocks[i].pixel_x, blocks[i].pixel_y);
-      const baker::RayHit hit = tracer->intersect(cam.eye, dir, std::numeric_limits<float>::infinity());
-      if (!hit.hit) continue;
-      candidates.push_back({r.camera.name, blocks[i], cam.eye + dir * hit.t});
+    for (int pass = 0; pass < 2; ++pass) {  // the default render, then the probes alone
+      const render::Image& ours = pass == 0 ? r.ours : r.probes_only;
+      const auto blocks = tools::find_leak_blocks({ours.width, ours.height, ours.rgba},
+                                                  {r.reference.width, r.reference.height, r.reference.rgba}, lo_opt);
+      for (std::size_t i = 0; i < blocks.size() && i < 64; ++i) {
+        const glm::vec3 dir = baker::reference_ray(cam, ours.width, ours.height, blocks[i].pixel_x, blocks[i].pixel_y);
+        const baker::RayHit hit = tracer->intersect(cam.eye, dir, std::numeric_limits<float>::infinity());
+        if (!hit.hit) continue;
+        candidates.push_back({r.camera.name, pass == 0 ? "default" : "probes only", blocks[i], cam.eye + dir * hit.t});
+      }
     }
   }
   std::stable_sort(candidates.begin(), candidates.end(), [](const Leak& x, const Leak& y) { return x.block.excess > y.block.excess; });
@@ -366,7 +371,13 @@ int run_report(const ReportArgs& a) {
       col = rect;
       col.bytes = bytes;
     }
-    for (const auto& [key, rect] : columns) tv.cells.push_back(rect);
+    for (auto [key, rect] : columns) {  // clipped to the area drawn (the grid is wider than the level)
+      rect.x0 = std::max(rect.x0, tv.x0);
+      rect.z0 = std::max(rect.z0, tv.z0);
+      rect.x1 = std::min(rect.x1, tv.x1);
+      rect.z1 = std::min(rect.z1, tv.z1);
+      if (rect.x1 > rect.x0 && rect.z1 > rect.z0) tv.cells.push_back(rect);
+    }
     for (const auto& m : gltf->meshes) {
       if (m.positions.empty() || tv.meshes.size() >= 5000) continue;
       glm::vec3 mlo = m.positions[0], mhi = m.positions[0];
@@ -440,16 +451,17 @@ int run_report(const ReportArgs& a) {
     tools::ReportSection s{"leaks", "Where the bake leaks most", "", {}, {}, 0};
     s.intro = "Blocks of " + std::to_string(a.block) + " px where the reference is dark (below " +
               fixed(100.0 * lo_opt.dark_fraction, 0) + "% of the lit level " + fixed(lit, 4) +
-              ") and our render is brighter, largest excess first, one per " + fixed(separation, 1) +
+              ") and our render (default features, or probes only) is brighter, largest excess first, one per " + fixed(separation, 1) +
               " m; the position is where the ray of the block's brightest-excess pixel meets the scene.";
     if (leaks.empty()) s.intro += " None found.";
-    tools::ReportTable t{"leaks", {"#", "camera", "pixel", "world position (m)", "ours", "reference", "excess", "excess / lit"}, {}};
+    tools::ReportTable t{"leaks", {"#", "camera", "render", "pixel", "world position (m)", "ours", "reference", "excess", "excess / lit"}, {}};
     for (std::size_t i = 0; i < leaks.size(); ++i) {
       const auto& l = leaks[i];
-      t.rows.push_back({std::to_string(i + 1), l.camera, std::to_string(l.block.pixel_x) + ", " + std::to_string(l.block.pixel_y),
+      t.rows.push_back({std::to_string(i + 1), l.camera, l.render, std::to_string(l.block.pixel_x) + ", " + std::to_string(l.block.pixel_y),
                         vec_text(l.position), fixed(l.block.ours, 4), fixed(l.block.reference, 4), fixed(l.block.excess, 4),
                         fixed(100.0 * l.block.excess / lit, 1) + "%"});
       leaks_json.push_back({{"camera", l.camera},
+                            {"render", l.render},
                             {"pixel", {l.block.pixel_x, l.block.pixel_y}},
                             {"position", {l.position.x, l.position.y, l.position.z}},
                             {"ours", l.block.ours},

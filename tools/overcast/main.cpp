@@ -1,4 +1,4 @@
-// overcast: bake, convert, inspect, validate, audit, sample, render, export, demo.
+// overcast: bake, convert, inspect, validate, audit, sample, render, export, demo, compare, merge, report.
 #include <exception>
 #include <new>
 #include <iostream>

@@ -36,7 +36,7 @@ std::array<std::uint8_t, 3> mix(const std::array<double, 3>& a, const std::array
 }
 
 // Cells: white to blue by bytes.
-constexpr std::array<double, 3> kCellLow{244, 246, 250}, kCellHigh{33, 102, 172};
+constexpr std::array<double, 3> kCellLow{246, 248, 251}, kCellHigh{120, 164, 214};
 constexpr const char* kValidColour = "#2ca02c";
 constexpr const char* kMovedColour = "#ff7f0e";
 constexpr const char* kInvalidColour = "#d62728";
@@ -283,7 +283,7 @@ std::vector<LeakBlock> find_leak_blocks(const ImageView& ours, const ImageView& 
 }
 
 std::vector<ReportCamera> framing_cameras(const glm::vec3& lo, const glm::vec3& hi,
-                                          std::span<const glm::vec3> free_points, std::size_t count) {
+                                          std::span<const glm::vec3> free_points, std::size_t count, float aspect) {
   std::vector<ReportCamera> out;
   const glm::vec3 c = (lo + hi) * 0.5f, d = hi - lo;
   const float r = std::max(glm::length(d) * 0.5f, 0.1f);
@@ -291,9 +291,28 @@ std::vector<ReportCamera> framing_cameras(const glm::vec3& lo, const glm::vec3& 
     ReportCamera o;
     o.name = "overview";
     o.fovy_degrees = 45.0f;
-    // From above at about 50 degrees, far enough that the bounding sphere fits the view.
-    const float dist = r / std::sin(0.5f * glm::radians(o.fovy_degrees)) * 1.02f;
-    o.eye = c + glm::normalize(glm::vec3(0.55f, 1.0f, 0.65f)) * dist;
+    // From above at about 50 degrees, as close as lets every corner of the bounds inside the view
+    // (with a 5 % margin): the smallest distance found by bisection, between the sphere that
+    // touches the bounds and the one that holds them in the narrower field of view.
+    const glm::vec3 dir = glm::normalize(glm::vec3(0.55f, 1.0f, 0.65f));
+    const float ty = std::tan(0.5f * glm::radians(o.fovy_degrees)) * 0.95f, tx = ty * std::max(aspect, 1e-3f);
+    auto fits = [&](float dist) {
+      const glm::vec3 eye = c + dir * dist, f = -dir;
+      const glm::vec3 right = glm::normalize(glm::cross(f, glm::vec3(0, 1, 0))), up = glm::cross(right, f);
+      for (int k = 0; k < 8; ++k) {
+        const glm::vec3 p((k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z);
+        const glm::vec3 v = p - eye;
+        const float z = glm::dot(v, f);
+        if (!(z > 0.0f) || std::abs(glm::dot(v, right)) > tx * z || std::abs(glm::dot(v, up)) > ty * z) return false;
+      }
+      return true;
+    };
+    float near_d = r, far_d = r / std::sin(std::atan(std::min(tx, ty))) * 1.001f;
+    for (int i = 0; i < 40; ++i) {
+      const float mid = 0.5f * (near_d + far_d);
+      (fits(mid) ? far_d : near_d) = mid;
+    }
+    o.eye = c + dir * far_d;
     o.target = c;
     out.push_back(o);
   }

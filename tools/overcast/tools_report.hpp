@@ -95,9 +95,10 @@ struct ReportCamera {
   float fovy_degrees = 60.0f;
 };
 /// `free_points` are positions known to be in open space (valid probes); without any, only the
-/// overview. At most `count` cameras (>= 1).
+/// overview. At most `count` cameras (>= 1). `aspect`: image width / height; the overview is the
+/// closest view from its direction whose frame holds every corner of the bounds.
 std::vector<ReportCamera> framing_cameras(const glm::vec3& lo, const glm::vec3& hi,
-                                          std::span<const glm::vec3> free_points, std::size_t count);
+                                          std::span<const glm::vec3> free_points, std::size_t count, float aspect);
 
 /// The page: each part is already escaped or markup we made; the strings in `rows` of a table are
 /// escaped here.
