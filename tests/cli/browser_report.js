@@ -2,7 +2,7 @@
 // /usr/bin/chromium driven by playwright-core, no browser download) opens the page from file://
 // with the network off and checks that it needs nothing else: no console errors or warnings, no
 // request other than the file itself, every image decoded, the charts present. It saves a
-// full-page screenshot.
+// full-page screenshot at half scale.
 // Usage: node browser_report.js PLAYWRIGHT_CORE_DIR REPORT.html SCREENSHOT.png
 'use strict';
 const [pkg, html, shot] = process.argv.slice(2);
@@ -17,7 +17,8 @@ const path = require('path');
   });
   const problems = [];
   try {
-    const context = await browser.newContext({ offline: true, viewport: { width: 1400, height: 900 } });
+    // Half scale: the whole page in one small PNG (docs/report.png is a copy of it).
+    const context = await browser.newContext({ offline: true, viewport: { width: 1400, height: 900 }, deviceScaleFactor: 0.5 });
     const page = await context.newPage();
     page.on('console', (m) => {
       if (m.type() === 'error' || m.type() === 'warning') problems.push(`console ${m.type()}: ${m.text()}`);

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # CTest cli.report.browser (label "browser"): bakes the built-in demo scene, writes its report
 # with `overcast report` and loads the page in headless Chromium from file:// with networking
-# off (browser_report.js): no console errors, every image decoded, the charts present; the
+# off (browser_report.js): no console errors, every image decoded, the charts present (and a
+# broken page must fail the same check); the
 # screenshot is left in WORK_DIR/report.png.
 # Usage: browser_report.sh OVERCAST_BINARY WORK_DIR
 # Needs node, Chromium ($OVERCAST_CHROMIUM, else /usr/bin/chromium: Debian package chromium) and
@@ -31,6 +32,18 @@ pw=${OVERCAST_PLAYWRIGHT_CORE:-$root/.cache/npm/node_modules/playwright-core}
 
 rm -rf "$work"
 mkdir -p "$work"
-"$bin" demo --out "$work/demo" --no-render --json > "$work/demo.json"
-"$bin" report "$work/demo/demo.ovc" --scene "$work/demo/demo_scene.gltf" -o "$work/report.html" --json > "$work/report.json"
+bin=$(cd "$(dirname "$bin")" && pwd)/$(basename "$bin")
+# Relative names: the page shows them (its screenshot is docs/report.png).
+(cd "$work" && "$bin" demo --out demo --no-render --json > demo.json &&
+  "$bin" report demo/demo.ovc --scene demo/demo_scene.gltf -o report.html --json > report.json)
 OVERCAST_CHROMIUM=$chromium node "$here/browser_report.js" "$pw" "$work/report.html" "$work/report.png"
+# The checker itself must catch what it is for: a page with an undecodable image and a network
+# reference fails it.
+printf '%s' '<!DOCTYPE html><html><body><img src="data:image/png;base64,AAAA" alt="broken"><img src="http://example.invalid/x.png" alt="net"></body></html>' > "$work/bad.html"
+if OVERCAST_CHROMIUM=$chromium node "$here/browser_report.js" "$pw" "$work/bad.html" "$work/bad.png" > "$work/bad.log" 2>&1; then
+  echo "FAIL: browser_report.js passed a page with a broken image and a network reference"
+  exit 1
+fi
+grep -q "image not decoded: broken" "$work/bad.log" && grep -q "example.invalid" "$work/bad.log" ||
+  { echo "FAIL: browser_report.js did not name the broken image and the request:"; cat "$work/bad.log"; exit 1; }
+echo "ok: the page passed, a broken page was caught"

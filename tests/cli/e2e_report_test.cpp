@@ -114,6 +114,20 @@ TEST_F(ReportE2E, HumanSummaryAndBudgetOverage) {
   EXPECT_EQ(count(html, "data:image/png;base64,"), 4u);
 }
 
+TEST_F(ReportE2E, DrawsProgressOnATerminalOnly) {
+  const std::string html_path = dir_ + "terminal.html";
+  SpawnOptions o;
+  o.stderr_terminal = true;
+  Child child({"report", ovc_, "--scene", scene_, "-o", html_path, "--size", "48x32", "--paths", "2"}, o);
+  ASSERT_TRUE(child.started());
+  EXPECT_TRUE(child.run_until(120.0)) << child.terminal();
+  const ChildExit e = child.wait();
+  EXPECT_TRUE(e.exited && e.code == 0) << child.terminal();
+  EXPECT_NE(child.terminal().find("open"), std::string::npos) << child.terminal();
+  EXPECT_NE(child.terminal().find("page 100.0%"), std::string::npos) << child.terminal();
+  EXPECT_TRUE(exists(html_path));
+}
+
 TEST_F(ReportE2E, BadInputsWriteNothing) {
   const std::string out = dir_ + "bad.html";
   const std::string small = " --size 32x24 --paths 1 --cameras 1";

@@ -3,8 +3,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include <overcast/render/image_io.hpp>
 #include <overcast/vulkan/vulkan_backend.hpp>
@@ -52,6 +54,26 @@ TEST(ImageIo, TonemapIsSrgbOfReinhard) {
   EXPECT_EQ(tonemap_srgb8(0.001f), 3);
   EXPECT_EQ(tonemap_srgb8(0.5f, 2.0f), tonemap_srgb8(1.0f));
   for (float x = 0.0f; x < 50.0f; x += 0.37f) EXPECT_LE(tonemap_srgb8(x), tonemap_srgb8(x + 0.37f));
+}
+
+TEST(ImageIo, PngInMemoryIsTheFilesBytes) {
+  const Image img = gradient(8, 4);
+  const std::string path = tmp_dir() + "/same.png";
+  ASSERT_TRUE(write_png(path, img, 2.0f).ok());
+  std::ifstream f(path, std::ios::binary);
+  const std::string file((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  auto mem = encode_png(img, 2.0f);
+  ASSERT_TRUE(mem.ok()) << mem.error().message;
+  ASSERT_EQ(mem->size(), file.size());
+  EXPECT_EQ(std::memcmp(mem->data(), file.data(), file.size()), 0);
+  // The same pixels through encode_png_rgba8 give the same bytes; bad sizes are refused.
+  const auto px = tonemap_image(img, 2.0f);
+  auto raw = encode_png_rgba8(img.width, img.height, px);
+  ASSERT_TRUE(raw.ok());
+  EXPECT_EQ(*raw, *mem);
+  EXPECT_EQ(encode_png_rgba8(0, 4, {}).error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(encode_png_rgba8(8, 3, px).error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(encode_png(Image{}).error().code, ErrorCode::kInvalidArgument);
 }
 
 TEST(ImageIo, PngIsWrittenAndBadPathsAreErrors) {

@@ -425,7 +425,7 @@ int run_report(const ReportArgs& a) {
       s.figures.push_back({r.camera.name + ": default features", *p0, "", w, h, false});
       s.figures.push_back({r.camera.name + ": probes only", *p1, "", w, h, false});
       s.figures.push_back({r.camera.name + ": path-traced reference", *p2, "", w, h, false});
-      s.figures.push_back({r.camera.name + ": relative error (default vs reference)", tools::base64(*heat_png), "", w, h, true});
+      s.figures.push_back({r.camera.name + ": relative error of the default", tools::base64(*heat_png), "", w, h, true});
       t.rows.push_back({r.camera.name, vec_text(r.camera.eye), vec_text(r.camera.target), fixed(100.0 * r.compare.mean_relative, 1) + "%",
                         fixed(100.0 * r.compare.block_relative, 1) + "%", fixed(100.0 * r.compare.bias, 1) + "%",
                         fixed(100.0 * r.compare.leak_ratio, 2) + "%"});

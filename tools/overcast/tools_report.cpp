@@ -144,7 +144,7 @@ std::string render_top_view_svg(const TopView& view) {
                                                         {kMovedColour, "moved " + std::to_string(n.moved)},
                                                         {kInvalidColour, "invalid " + std::to_string(n.invalid)}};
   for (int k = 0; k < 3; ++k) {
-    const double x = kMargin + 120.0 * k;
+    const double x = kMargin + 170.0 * k;
     o << "<circle cx=\"" << num(x + 5) << "\" cy=\"" << num(ly - 4) << "\" r=\"5\" fill=\"" << kinds[k].first << "\"/>"
       << "<text x=\"" << num(x + 14) << "\" y=\"" << num(ly) << "\">probes " << kinds[k].second << "</text>\n";
   }
@@ -291,10 +291,10 @@ std::vector<ReportCamera> framing_cameras(const glm::vec3& lo, const glm::vec3& 
     ReportCamera o;
     o.name = "overview";
     o.fovy_degrees = 45.0f;
-    // From above at about 50 degrees, as close as lets every corner of the bounds inside the view
+    // From above at about 40 degrees, as close as lets every corner of the bounds inside the view
     // (with a 5 % margin): the smallest distance found by bisection, between the sphere that
     // touches the bounds and the one that holds them in the narrower field of view.
-    const glm::vec3 dir = glm::normalize(glm::vec3(0.55f, 1.0f, 0.65f));
+    const glm::vec3 dir = glm::normalize(glm::vec3(0.6f, 0.8f, 0.75f));
     const float ty = std::tan(0.5f * glm::radians(o.fovy_degrees)) * 0.95f, tx = ty * std::max(aspect, 1e-3f);
     auto fits = [&](float dist) {
       const glm::vec3 eye = c + dir * dist, f = -dir;
@@ -358,21 +358,23 @@ std::string render_report_html(const ReportPage& page) {
   std::ostringstream o;
   o << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" << xml_escape(page.title)
     << "</title>\n<style>\n"
-       "body{font-family:sans-serif;margin:24px;color:#222;background:#fafafa;max-width:1400px}\n"
+       "body{font-family:sans-serif;margin:16px;color:#222;background:#fafafa}\n"
        "h1{font-size:22px;margin-bottom:2px}h2{font-size:18px;margin-top:28px;border-bottom:1px solid #ccc}\n"
        ".subtitle{color:#555;margin-top:0}\n"
        "table{border-collapse:collapse;margin:8px 0 16px 0;font-size:13px}\n"
        "td,th{border:1px solid #ccc;padding:3px 8px;text-align:left;vertical-align:top}\n"
        "th{background:#eee}caption{text-align:left;font-weight:bold;padding:4px 0}\n"
-       ".figures{display:flex;flex-wrap:wrap;gap:12px}\n"
-       "figure{margin:0;background:white;border:1px solid #ddd;padding:6px}\n"
+       ".figures{display:flex;flex-wrap:wrap;gap:8px}\n"
+       "figure{margin:0;background:white;border:1px solid #ddd;padding:4px}\n"
        "figcaption{font-size:12px;color:#444;margin-top:4px;max-width:640px}\n"
+       ".tables{display:flex;flex-wrap:wrap;gap:16px;align-items:flex-start}\n"
        "img.map{image-rendering:pixelated}\n"
        "</style>\n</head>\n<body>\n";
   o << "<h1>" << xml_escape(page.title) << "</h1>\n<p class=\"subtitle\">" << xml_escape(page.subtitle) << "</p>\n";
   for (const auto& s : page.sections) {
     o << "<section id=\"" << xml_escape(s.id) << "\">\n<h2>" << xml_escape(s.heading) << "</h2>\n";
     if (!s.intro.empty()) o << "<p>" << xml_escape(s.intro) << "</p>\n";
+    if (!s.tables.empty()) o << "<div class=\"tables\">\n";
     for (const auto& t : s.tables) {
       o << "<table>\n";
       if (!t.caption.empty()) o << "<caption>" << xml_escape(t.caption) << "</caption>\n";
@@ -388,6 +390,7 @@ std::string render_report_html(const ReportPage& page) {
       }
       o << "</table>\n";
     }
+    if (!s.tables.empty()) o << "</div>\n";
     if (!s.figures.empty()) {
       o << "<div class=\"figures\"";
       if (s.figures_per_row > 0) {
