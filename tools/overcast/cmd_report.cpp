@@ -497,8 +497,9 @@ int run_report(const ReportArgs& a) {
     j["seconds"] = total;
     std::cout << j.dump(2) << '\n';
   } else {
-    std::printf("%s: %s, %zu cameras, %zu leaks listed%s, %.1f s\n", a.output.c_str(), tools::format_bytes(html.size()).c_str(),
-                results.size(), leaks.size(), over.empty() ? "" : ", OVER BUDGET", total);
+    std::printf("%s: %s, %zu camera%s, %zu leak%s listed%s, %.1f s\n", a.output.c_str(), tools::format_bytes(html.size()).c_str(),
+                results.size(), results.size() == 1 ? "" : "s", leaks.size(), leaks.size() == 1 ? "" : "s",
+                over.empty() ? "" : ", OVER BUDGET", total);
   }
   return kExitOk;
 }
