@@ -10,17 +10,12 @@
 # OVERCAST_REQUIRE_GLTF_VALIDATOR=1 (tools/test.sh sets it: bootstrap installs the validator, so a
 # skip in CI would hide a broken install).
 set -euo pipefail
-skip() {
-  if [ "${OVERCAST_REQUIRE_GLTF_VALIDATOR:-0}" = 1 ]; then
-    echo "FAIL (OVERCAST_REQUIRE_GLTF_VALIDATOR=1): $1"
-    exit 1
-  fi
-  echo "SKIP: $1"
-  exit 77
-}
+here=$(cd "$(dirname "$0")" && pwd)
+# shellcheck source=skip_or_fail.sh
+. "$here/skip_or_fail.sh"
+skip() { skip_or_fail OVERCAST_REQUIRE_GLTF_VALIDATOR "$1"; }
 bin=$1
 work=$2
-here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 
 if ! command -v node >/dev/null 2>&1; then

@@ -15,11 +15,7 @@
 namespace overcast::tools {
 namespace {
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f", v);
-  return buf;
-}
+std::string num(double v) { return svg_number(v); }
 
 std::string hex_colour(const std::array<std::uint8_t, 3>& c) {
   char buf[8];

@@ -10,11 +10,7 @@
 namespace overcast::tools {
 namespace {
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f", v);
-  return buf;
-}
+std::string num(double v) { return svg_number(v); }
 
 /// Shortest of %.3f without trailing zeros: 0.25, 1.5, 40.
 std::string trimmed(double v) {
@@ -47,6 +43,12 @@ std::string ellipsize_front(const std::string& s, std::size_t max) {
 constexpr const char* kHalo = " stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\"";
 
 }  // namespace
+
+std::string svg_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", v);
+  return buf;
+}
 
 std::string xml_escape(const std::string& s) {
   std::string out;

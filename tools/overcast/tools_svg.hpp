@@ -47,6 +47,9 @@ std::string axis_label(const ByteAxis& axis, double bytes);
 /// The same chart always gives the same bytes.
 std::string render_audit_svg(const AuditChart& chart);
 
+/// A coordinate or length in SVG markup: one decimal ("12.5").
+std::string svg_number(double v);
+
 /// XML text escaping (&, <, >, ", ').
 std::string xml_escape(const std::string& s);
 
