@@ -1,4 +1,5 @@
-// overcast: bake, convert, inspect, validate, audit, sample, render, export, demo, compare, merge, generate.
+// overcast: bake, convert, inspect, validate, audit, sample, render, export, demo, compare, merge, generate,
+// report.
 #include <exception>
 #include <new>
 #include <iostream>
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
   register_compare(app, ctx);
   register_merge(app, ctx);
   register_generate(app, ctx);
+  register_report(app, ctx);
 
   try {
     app.parse(argc, argv);
