@@ -3,15 +3,31 @@
 //   BM_ClosestHitVsRawEmbree   the baker's occlusion rays (Tracer::closest_distances) and a raw
 //                              rtcIntersect1 loop over the same scene and the same rays, timed
 //                              alternately in one process: counter ratio = baker / raw rays/s.
-//   BM_ProbeTraceVsRawEmbree   the same for whole probe tracing (paths + sky + SH projection);
-//                              the raw loop casts the probe's primary rays only, so with
-//                              bounces > 0 the baker's rate also includes the slower incoherent
-//                              bounce rays (arg = bounces).
+//   BM_BakeTraceVsReplay/threads   the probe and vertex phases of a whole bake of the demo
+//       scene (`overcast demo`'s settings) against raw Embree replaying exactly the rays that
+//       bake cast. The bake runs once with a baker::RayRecorder that records every ray of the
+//       "probes" and "vertices" phases (origin, direction, tnear, tfar; per thread, in the
+//       order that thread cast them); then each iteration times a bake without the recorder
+//       (its PhaseReport seconds, thread start to join) and two replays of the recorded rays on
+//       the same number of threads over an Embree scene built like the tracer's (robust, high
+//       quality, geometry id = mesh index):
+//         replay1  a plain rtcIntersect1 loop, one call per recorded ray;
+//         replayM  each run of rays sharing an origin (a probe's or vertex's primary rays)
+//                  sorted by baker::direction_order_key and cast as one rtcIntersect1M stream
+//                  with a coherent context; every other ray as in replay1.
+//       Counters: ratio = baker rays/s / replay1 rays/s (the honest "x of raw Embree"),
+//       ratio_stream = baker / replayM; Mrays/s of all three.
 //   BM_BakeScaling/probes/rays/triangles   a whole bake; ns_per_probe_ray should stay flat.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <mutex>
+#include <numeric>
+#include <string>
+#include <thread>
 #include <vector>
 
 #include <embree3/rtcore.h>
@@ -19,6 +35,8 @@
 
 #include <overcast/baker/bake.hpp>
 #include <overcast/baker/tracer.hpp>
+
+#include "demo_scene.hpp"
 
 namespace {
 
@@ -76,14 +94,38 @@ std::vector<glm::vec3> probe_grid() {
   return p;
 }
 
-/// The ceiling: a plain rtcIntersect1 loop over its own Embree scene of the same triangles.
+RTCRayHit ray_hit(const baker::TracedRay& r) {
+  RTCRayHit rh;
+  rh.ray.org_x = r.origin.x;
+  rh.ray.org_y = r.origin.y;
+  rh.ray.org_z = r.origin.z;
+  rh.ray.dir_x = r.dir.x;
+  rh.ray.dir_y = r.dir.y;
+  rh.ray.dir_z = r.dir.z;
+  rh.ray.tnear = r.tnear;
+  rh.ray.tfar = r.tfar;
+  rh.ray.time = 0.0f;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  return rh;
+}
+
+/// The ceiling: plain Embree over its own scene of the same triangles, built as
+/// baker/src/tracer.cpp (Tracer::create) builds the baker's: robust, high quality, geometry id =
+/// mesh index. Opaque scenes only (no alpha filter).
 struct RawEmbree {
   RTCDevice device = rtcNewDevice(nullptr);
   RTCScene scene = rtcNewScene(device);
   explicit RawEmbree(const baker::Scene& s) {
     rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
     for (std::size_t i = 0; i < s.meshes.size(); ++i) {
       const auto& m = s.meshes[i];
+      if (m.triangle_count() == 0 || m.positions.empty()) continue;
       RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
       auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, m.positions.size()));
       auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.triangle_count()));
@@ -94,33 +136,57 @@ struct RawEmbree {
       }
       for (std::size_t k = 0; k < m.indices.size(); ++k) idx[k] = m.indices[k];
       rtcCommitGeometry(g);
-      rtcAttachGeometry(scene, g);
+      rtcAttachGeometryByID(scene, g, static_cast<unsigned>(i));
       rtcReleaseGeometry(g);
     }
     rtcCommitScene(scene);
   }
+  RawEmbree(const RawEmbree&) = delete;
+  RawEmbree& operator=(const RawEmbree&) = delete;
   ~RawEmbree() {
     rtcReleaseScene(scene);
     rtcReleaseDevice(device);
   }
-  float trace(glm::vec3 o, const std::vector<glm::vec3>& dirs, float tmax) const {
+  /// One closest-hit query as a plain loop makes it: the hit distance, or 0 for a miss.
+  float cast(const baker::TracedRay& r) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
+    RTCRayHit rh = ray_hit(r);
+    rtcIntersect1(scene, &ctx, &rh);
+    return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? 0.0f : rh.ray.tfar;
+  }
+  float trace(glm::vec3 o, const std::vector<glm::vec3>& dirs, float tmax) const {
     float sum = 0;
     for (const glm::vec3& d : dirs) {
-      RTCRayHit rh{};
-      rh.ray.org_x = o.x;
-      rh.ray.org_y = o.y;
-      rh.ray.org_z = o.z;
-      rh.ray.dir_x = d.x;
-      rh.ray.dir_y = d.y;
-      rh.ray.dir_z = d.z;
-      rh.ray.tnear = 0;
-      rh.ray.tfar = tmax;
-      rh.ray.mask = 0xFFFFFFFFu;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(scene, &ctx, &rh);
-      sum += rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? tmax : rh.ray.tfar;
+      const float t = cast(baker::TracedRay{o, d, 0.0f, tmax});
+      sum += t > 0.0f ? t : tmax;
+    }
+    return sum;
+  }
+  /// replayM over one thread's rays: a run of at least 8 rays from one origin goes as one
+  /// coherent stream sorted by direction, as the tracer casts a batch.
+  float cast_streams(const std::vector<baker::TracedRay>& rays) const {
+    float sum = 0.0f;
+    std::vector<std::uint64_t> order;
+    std::vector<RTCRayHit> batch;
+    RTCIntersectContext coherent;
+    rtcInitIntersectContext(&coherent);
+    coherent.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    for (std::size_t i = 0; i < rays.size();) {
+      std::size_t j = i + 1;
+      while (j < rays.size() && rays[j].origin == rays[i].origin) ++j;
+      if (j - i < 8) {
+        for (; i < j; ++i) sum += cast(rays[i]);
+        continue;
+      }
+      order.clear();
+      for (std::size_t k = i; k < j; ++k) order.push_back((std::uint64_t{baker::direction_order_key(rays[k].dir)} << 32) | k);
+      std::sort(order.begin(), order.end());
+      batch.clear();
+      for (const std::uint64_t o : order) batch.push_back(ray_hit(rays[o & 0xFFFFFFFFu]));
+      rtcIntersect1M(scene, &coherent, batch.data(), static_cast<unsigned>(batch.size()), sizeof(RTCRayHit));
+      for (const RTCRayHit& rh : batch) sum += rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? 0.0f : rh.ray.tfar;
+      i = j;
     }
     return sum;
   }
@@ -160,38 +226,126 @@ void BM_ClosestHitVsRawEmbree(benchmark::State& state) {
 }
 BENCHMARK(BM_ClosestHitVsRawEmbree)->Unit(benchmark::kMillisecond);
 
-void BM_ProbeTraceVsRawEmbree(benchmark::State& state) {
-  const baker::Scene scene = bench_scene(20000);
-  const baker::Sky sky = baker::Sky::cie_overcast(1.0f);
-  auto tracer = baker::Tracer::create(scene, sky);
-  const RawEmbree raw(scene);
-  const auto probes = probe_grid();
-  const std::uint32_t rays = 256;
-  std::vector<glm::vec3> dirs(rays);
-  double t_raw = 0, t_baker = 0;
-  std::uint64_t raw_rays = 0, baker_rays = 0;
-  for (auto _ : state) {
-    for (std::size_t i = 0; i < probes.size(); ++i) {
-      const std::uint64_t stream = baker::stream_id(1, 1, i);
-      auto t0 = std::chrono::steady_clock::now();
-      const baker::ProbeTrace t = tracer->trace_probe(probes[i], rays, static_cast<std::uint32_t>(state.range(0)), stream);
-      t_baker += seconds_since(t0);
-      baker_rays += t.rays;
-      benchmark::DoNotOptimize(t.radiance.c[0]);
-      // The raw loop casts the primary rays of the same probe (same directions), unbounded.
-      baker::stratified_sphere(rays, stream, dirs);
-      t0 = std::chrono::steady_clock::now();
-      benchmark::DoNotOptimize(raw.trace(probes[i], dirs, 1e30f));
-      t_raw += seconds_since(t0);
-      raw_rays += rays;
+const char* const kPhases[] = {"probes", "vertices"};
+
+/// Every ray of every phase, per thread, in the order each thread cast them.
+class PhaseRecorder final : public baker::RayRecorder {
+ public:
+  void begin_phase(std::string_view name) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    phase_ = std::string(name);
+  }
+  void record(std::span<const baker::TracedRay> rays) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto& list = phases_[phase_][std::this_thread::get_id()];
+    list.insert(list.end(), rays.begin(), rays.end());
+  }
+  std::vector<std::vector<baker::TracedRay>> take(const std::string& phase) {
+    std::vector<std::vector<baker::TracedRay>> out;
+    for (auto& [id, list] : phases_[phase]) out.push_back(std::move(list));
+    return out;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::string phase_;
+  std::map<std::string, std::map<std::thread::id, std::vector<baker::TracedRay>>> phases_;
+};
+
+/// Wall seconds to cast every thread's list on its own thread (thread start to join).
+template <class Cast>
+double replay(const std::vector<std::vector<baker::TracedRay>>& lists, Cast&& cast) {
+  std::vector<float> sums(lists.size(), 0.0f);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::thread> pool;
+  for (std::size_t t = 0; t < lists.size(); ++t) pool.emplace_back([&, t] { sums[t] = cast(lists[t]); });
+  for (auto& th : pool) th.join();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  benchmark::DoNotOptimize(std::accumulate(sums.begin(), sums.end(), 0.0f));
+  return seconds;
+}
+
+baker::BakeSettings demo_settings(unsigned threads) {
+  baker::BakeSettings s;  // as cmd_demo.cpp bakes
+  s.spacing = 1.0f;
+  s.rays = 96;
+  s.bounces = 2;
+  s.occlusion_rays = 96;
+  s.cell = 8.0f;
+  s.seed = 1;
+  s.threads = threads;
+  return s;
+}
+
+void BM_BakeTraceVsReplay(benchmark::State& state) {
+  const tools::DemoScene demo = tools::make_demo_scene();
+  const baker::Scene& scene = demo.scene;
+  for (const auto& m : scene.meshes) {
+    if (m.alpha_mode != baker::AlphaMode::kOpaque) {
+      state.SkipWithError("the replay has no alpha filter: the scene must be opaque");
+      return;
     }
   }
-  const double raw_rate = raw_rays / t_raw, baker_rate = baker_rays / t_baker;
-  state.counters["raw_Mrays_s"] = raw_rate / 1e6;
-  state.counters["baker_Mrays_s"] = baker_rate / 1e6;
-  state.counters["ratio"] = baker_rate / raw_rate;
+  const baker::Sky sky = baker::Sky::cie_overcast(1.0f);
+  const unsigned threads = static_cast<unsigned>(state.range(0));
+  baker::BakeSettings settings = demo_settings(threads);
+
+  PhaseRecorder recorder;
+  settings.ray_recorder = &recorder;
+  auto recorded = baker::bake(scene, sky, settings);
+  settings.ray_recorder = nullptr;
+  if (!recorded) {
+    state.SkipWithError(recorded.error().message.c_str());
+    return;
+  }
+  std::vector<std::vector<baker::TracedRay>> lists[2];
+  std::uint64_t rays = 0;
+  for (int p = 0; p < 2; ++p) {
+    lists[p] = recorder.take(kPhases[p]);
+    std::uint64_t n = 0;
+    for (const auto& l : lists[p]) n += l.size();
+    std::uint64_t reported = 0;
+    for (const auto& ph : recorded->report.phases) {
+      if (ph.name == kPhases[p]) reported = ph.rays_traced;
+    }
+    if (n != reported || n == 0) {
+      state.SkipWithError("the recorder saw a different number of rays than the bake reports");
+      return;
+    }
+    rays += n;
+  }
+  const RawEmbree raw(scene);
+  const auto one = [&](const std::vector<baker::TracedRay>& l) {
+    float sum = 0.0f;
+    for (const auto& r : l) sum += raw.cast(r);
+    return sum;
+  };
+  const auto streams = [&](const std::vector<baker::TracedRay>& l) { return raw.cast_streams(l); };
+
+  double t_baker = 0, t_one = 0, t_streams = 0;
+  for (auto _ : state) {
+    auto r = baker::bake(scene, sky, settings);
+    if (!r) {
+      state.SkipWithError(r.error().message.c_str());
+      return;
+    }
+    for (const auto& ph : r->report.phases) {
+      if (ph.name == kPhases[0] || ph.name == kPhases[1]) t_baker += ph.seconds;
+    }
+    for (int p = 0; p < 2; ++p) {
+      t_one += replay(lists[p], one);
+      t_streams += replay(lists[p], streams);
+    }
+  }
+  const double n = static_cast<double>(rays) * static_cast<double>(state.iterations());
+  state.counters["baker_Mrays_s"] = n / t_baker / 1e6;
+  state.counters["replay1_Mrays_s"] = n / t_one / 1e6;
+  state.counters["replayM_Mrays_s"] = n / t_streams / 1e6;
+  state.counters["ratio"] = t_one / t_baker;
+  state.counters["ratio_stream"] = t_streams / t_baker;
+  state.counters["rays"] = static_cast<double>(rays);
 }
-BENCHMARK(BM_ProbeTraceVsRawEmbree)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BakeTraceVsReplay)->Arg(1)->Arg(2)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_BakeScaling(benchmark::State& state) {
   const baker::Scene scene = bench_scene(static_cast<int>(state.range(2)));

@@ -325,6 +325,7 @@ Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSetti
   if (!sources) return sources.error();
   auto tracer = Tracer::create(scene, sky, *sources);
   if (!tracer) return tracer.error();
+  tracer->set_ray_recorder(s.ray_recorder);
   const Tracer& tr = *tracer;
 
   auto run_phase = [&](const std::string& name, std::size_t n, auto&& body) -> Result<void> {
@@ -333,6 +334,7 @@ Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSetti
     ph.items = n;
     const double t0 = now_seconds();
     std::string error;
+    if (s.ray_recorder) s.ray_recorder->begin_phase(name);
     auto tick = [&](std::size_t done, std::uint64_t rays) {
       if (progress) progress(name, n == 0 ? 1.0 : static_cast<double>(done) / static_cast<double>(n), rays, now_seconds() - t0);
     };

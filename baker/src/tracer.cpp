@@ -49,6 +49,8 @@ glm::vec3 fibonacci(std::uint32_t i, std::uint32_t n, double z_min) {
 
 enum : std::uint64_t { kSubDirections = 0x1111, kSubPaths = 0x2222 };
 
+constexpr bool kCoherentStreams = false;
+
 /// What the intersection filter of a mesh with alpha (mask or blend) reads.
 struct AlphaGeometry {
   const MeshInstance* mesh = nullptr;
@@ -108,6 +110,17 @@ std::uint64_t stream_id(std::uint64_t seed, std::uint32_t phase, std::uint64_t i
   return detail::splitmix64(detail::splitmix64(detail::splitmix64(seed) ^ phase) ^ index);
 }
 
+std::uint32_t direction_order_key(const glm::vec3& d) {
+  const float s = std::abs(d.x) + std::abs(d.y) + std::abs(d.z);
+  if (!(s > 0.0f)) return 0;
+  const auto cell = [s](float c) { return static_cast<std::uint32_t>(std::min(1023.0f, std::abs(c) / s * 1024.0f)); };
+  const std::uint32_t x = cell(d.x), y = cell(d.y);
+  std::uint32_t morton = 0;
+  for (int b = 0; b < 10; ++b) morton |= (((x >> b) & 1u) << (2 * b)) | (((y >> b) & 1u) << (2 * b + 1));
+  const std::uint32_t octant = (d.x < 0.0f ? 1u : 0u) | (d.y < 0.0f ? 2u : 0u) | (d.z < 0.0f ? 4u : 0u);
+  return (octant << 20) | morton;
+}
+
 void stratified_sphere(std::uint32_t n, std::uint64_t stream, std::span<glm::vec3> out) {
   detail::Pcg32 rng(stream ^ kSubDirections);
   glm::vec3 rows[3];
@@ -135,6 +148,7 @@ struct Tracer::Impl {
   bool use_sky = true;
   bool use_lights = true;                 // punctual lights and emissive surfaces
   std::vector<PunctualLight> lights;      // empty unless use_lights
+  RayRecorder* recorder = nullptr;        // benchmarks only (set_ray_recorder)
 
   /// True when nothing blocks the segment from o towards the light (unit dir) over `distance`.
   bool unoccluded(const glm::vec3& o, const glm::vec3& dir, float distance) const {
@@ -168,9 +182,19 @@ struct Tracer::Impl {
   }
 
   RayHit intersect(const glm::vec3& o, const glm::vec3& d, float tmax) const {
+    if (recorder) [[unlikely]] {
+      const TracedRay r{o, d, 0.0f, tmax};
+      recorder->record({&r, 1});
+    }
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh;
+    set_ray(rh, o, d, tmax);
+    rtcIntersect1(rtc, &ctx, &rh);
+    return to_hit(rh, d);
+  }
+
+  static void set_ray(RTCRayHit& rh, const glm::vec3& o, const glm::vec3& d, float tmax) {
     rh.ray.org_x = o.x;
     rh.ray.org_y = o.y;
     rh.ray.org_z = o.z;
@@ -186,7 +210,9 @@ struct Tracer::Impl {
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(rtc, &ctx, &rh);
+  }
+
+  RayHit to_hit(const RTCRayHit& rh, const glm::vec3& d) const {
     RayHit h;
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
     h.hit = true;
@@ -197,6 +223,42 @@ struct Tracer::Impl {
     h.v = rh.hit.v;
     h.back_face = glm::dot(face_normals[h.mesh][h.triangle], d) > 0.0f;
     return h;
+  }
+
+  /// Closest hits of unbounded rays from one point o (the primary rays of a probe or a surface
+  /// point): hits[i] along dirs[i], exactly what intersect() returns for each.
+  void intersect_from(const glm::vec3& o, std::span<const glm::vec3> dirs, float tmax, std::span<RayHit> hits) const {
+    if (recorder) [[unlikely]] {
+      std::vector<TracedRay> rays;
+      for (const glm::vec3& d : dirs) rays.push_back(TracedRay{o, d, 0.0f, tmax});
+      recorder->record(rays);
+    }
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    if (!kCoherentStreams) {
+      RTCRayHit rh;
+      for (std::size_t i = 0; i < dirs.size(); ++i) {
+        set_ray(rh, o, dirs[i], tmax);
+        rtcIntersect1(rtc, &ctx, &rh);
+        hits[i] = to_hit(rh, dirs[i]);
+      }
+      return;
+    }
+    // One coherent stream sorted by direction: Embree packs consecutive rays into packets.
+    thread_local std::vector<std::uint64_t> order;  // key << 32 | index
+    thread_local std::vector<RTCRayHit> stream;
+    const std::size_t n = dirs.size();
+    order.resize(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = (std::uint64_t{direction_order_key(dirs[i])} << 32) | i;
+    std::sort(order.begin(), order.end());
+    stream.resize(n);
+    for (std::size_t k = 0; k < n; ++k) set_ray(stream[k], o, dirs[order[k] & 0xFFFFFFFFu], tmax);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect1M(rtc, &ctx, stream.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = order[k] & 0xFFFFFFFFu;
+      hits[i] = to_hit(stream[k], dirs[i]);
+    }
   }
 
   glm::vec3 albedo(const RayHit& h) const {
@@ -391,8 +453,11 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
       if (c > 0.0f) direct_axis[k] += lum * static_cast<double>(c);
     }
   }
+  thread_local std::vector<RayHit> primary;
+  primary.resize(rays);
+  impl_->intersect_from(p, dirs, std::numeric_limits<float>::infinity(), primary);
   for (std::uint32_t i = 0; i < rays; ++i) {
-    const RayHit h = impl_->intersect(p, dirs[i], std::numeric_limits<float>::infinity());
+    const RayHit& h = primary[i];
     ++out.rays;
     if (h.hit) {
       ++hits;
@@ -458,11 +523,25 @@ codec::Sh3Rgb Tracer::trace_surface(const glm::vec3& p, const glm::vec3& n, std:
     const float cs = std::cos(spin), sn = std::sin(spin);
     const glm::vec3 origin = p + n * (impl_->offset * 10.0f);
     const float weight = static_cast<float>(2.0 * kPiD / rays);
+    // The unrotated hemisphere set depends only on `rays`: computed once per thread.
+    thread_local std::vector<glm::vec3> base;
+    if (base.size() != rays) {
+      base.resize(rays);
+      for (std::uint32_t i = 0; i < rays; ++i) base[i] = fibonacci(i, rays, 0.0);
+    }
+    thread_local std::vector<glm::vec3> dirs;
+    thread_local std::vector<RayHit> primary;
+    dirs.resize(rays);
+    primary.resize(rays);
     for (std::uint32_t i = 0; i < rays; ++i) {
-      const glm::vec3 l = fibonacci(i, rays, 0.0);
+      const glm::vec3 l = base[i];
       const float x = l.x * cs - l.y * sn, y = l.x * sn + l.y * cs;
-      const glm::vec3 d = glm::normalize(t * x + b * y + n * l.z);
-      const RayHit h = impl_->intersect(origin, d, std::numeric_limits<float>::infinity());
+      dirs[i] = glm::normalize(t * x + b * y + n * l.z);
+    }
+    impl_->intersect_from(origin, dirs, std::numeric_limits<float>::infinity(), primary);
+    for (std::uint32_t i = 0; i < rays; ++i) {
+      const glm::vec3& d = dirs[i];
+      const RayHit& h = primary[i];
       ++count;
       const glm::vec3 L = impl_->follow(origin, d, h, bounces, rng, count);
       codec::sh3_accumulate(sh, d, L, weight);
@@ -510,6 +589,8 @@ glm::vec3 Tracer::irradiance(const glm::vec3& p, const glm::vec3& n, std::uint32
   if (rays_cast) *rays_cast += count;
   return sum;
 }
+
+void Tracer::set_ray_recorder(RayRecorder* recorder) { impl_->recorder = recorder; }
 
 void Tracer::closest_distances(const glm::vec3& p, std::span<const glm::vec3> dirs, float max_distance,
                                std::span<float> out) const {

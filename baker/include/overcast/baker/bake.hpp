@@ -51,6 +51,8 @@
 
 namespace overcast::baker {
 
+class RayRecorder;  // tracer.hpp
+
 enum class VertexLighting { kNone, kAll };
 /// How meshes are lit at runtime (format::MeshLighting per mesh): measured per mesh, or forced.
 enum class MeshLightingChoice { kAuto, kVertex, kProbes };
@@ -96,6 +98,9 @@ struct BakeSettings {
   /// and emissive surfaces, or both; kAuto = both when the scene has lights, else the sky.
   LightSources light_sources = LightSources::kAuto;
   std::uint64_t max_probes = 1u << 22;  ///< refuse grids larger than this (bad bounds guard)
+  /// Benchmarks only: sees every ray the bake casts (Tracer::set_ray_recorder) and each phase's
+  /// start. Changes nothing in the output; must outlive the call.
+  RayRecorder* ray_recorder = nullptr;
 };
 
 /// Figures of one phase ("probes", "occlusion", "vertices", "mesh tests").

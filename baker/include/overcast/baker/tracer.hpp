@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string_view>
 
 #include <glm/vec3.hpp>
 
@@ -56,6 +57,27 @@ struct DirectLight {
   glm::vec3 irradiance{0.0f};   ///< exact: sum of E_k max(0, n . w_k) over the visible lights
 };
 
+/// One ray as the tracer hands it to Embree (rtcIntersect1 / rtcIntersect1M, closest hit): what
+/// a RayRecorder sees.
+struct TracedRay {
+  glm::vec3 origin{0.0f};
+  glm::vec3 dir{0.0f};  ///< unit
+  float tnear = 0.0f;
+  float tfar = 0.0f;    ///< metres; +infinity for an unbounded ray
+};
+
+/// Sees every ray a Tracer casts, for benchmarks that replay them through plain Embree
+/// (bench/bench_trace.cpp). record() runs on the thread that casts the rays, in the order that
+/// thread casts them, and on several threads at once in a parallel bake: the recorder does its
+/// own locking. bake() calls begin_phase() on its own thread before each phase's workers start
+/// (names as in PhaseReport). With no recorder set the tracer pays one null test per batch.
+class RayRecorder {
+ public:
+  virtual ~RayRecorder() = default;
+  virtual void begin_phase(std::string_view name) = 0;
+  virtual void record(std::span<const TracedRay> rays) = 0;
+};
+
 /// Deterministic random stream id for item `index` of a phase, from the bake seed.
 std::uint64_t stream_id(std::uint64_t seed, std::uint32_t phase, std::uint64_t index);
 
@@ -73,6 +95,10 @@ class Tracer {
   ~Tracer();
 
   RayHit intersect(const glm::vec3& origin, const glm::vec3& dir, float tmax) const;
+
+  /// Hands every ray cast from now on to `recorder` (nullptr: none). Not thread-safe: set it
+  /// before tracing; the recorder must outlive the tracing.
+  void set_ray_recorder(RayRecorder* recorder);
 
   /// Incoming radiance at p over the whole sphere: `rays` stratified uniform directions (a
   /// spherical Fibonacci set randomly rotated per stream), each path followed for up to
@@ -119,6 +145,11 @@ class Tracer {
   explicit Tracer(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+/// Sort key of a unit direction for casting a batch of rays as coherent packets: the octant, then
+/// a Morton code of the direction's position on the octahedral map, so nearby directions get
+/// nearby keys. NaN or zero directions give 0.
+std::uint32_t direction_order_key(const glm::vec3& d);
 
 /// Directions i of n of a spherical Fibonacci set (z pole), rotated by the random rotation of
 /// `stream` (a different rotation per stream, the same on every run).
