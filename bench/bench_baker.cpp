@@ -12,11 +12,15 @@
 //       the same number of threads over an Embree scene built like the tracer's (robust, high
 //       quality, geometry id = mesh index):
 //         replay1  a plain rtcIntersect1 loop, one call per recorded ray;
-//         replayM  each run of rays sharing an origin (a probe's or vertex's primary rays)
-//                  sorted by baker::direction_order_key and cast as one rtcIntersect1M stream
-//                  with a coherent context; every other ray as in replay1.
+//         replay1M each run of at least 8 rays sharing an origin (a probe's or vertex's
+//                  primary rays, an occlusion test's) cast as one rtcIntersect1M stream with
+//                  the default (incoherent) context, in recorded order, as the tracer casts
+//                  them; every other ray as in replay1;
+//         replayM  the same runs sorted by baker::direction_order_key and cast with a
+//                  coherent context (packets of neighbouring directions).
 //       Counters: ratio = baker rays/s / replay1 rays/s (the honest "x of raw Embree"),
-//       ratio_stream = baker / replayM; Mrays/s of all three.
+//       ratio_1M = baker / replay1M (what the baker's own work around Embree costs),
+//       ratio_stream = baker / replayM; Mrays/s of all four.
 //   BM_BakeScaling/probes/rays/triangles   a whole bake; ns_per_probe_ray should stay flat.
 #include <benchmark/benchmark.h>
 
@@ -163,15 +167,15 @@ struct RawEmbree {
     }
     return sum;
   }
-  /// replayM over one thread's rays: a run of at least 8 rays from one origin goes as one
-  /// coherent stream sorted by direction, as the tracer casts a batch.
-  float cast_streams(const std::vector<baker::TracedRay>& rays) const {
+  /// replay1M (coherent = false) or replayM over one thread's rays: a run of at least 8 rays
+  /// from one origin goes as one rtcIntersect1M stream, sorted by direction when coherent.
+  float cast_streams(const std::vector<baker::TracedRay>& rays, bool coherent) const {
     float sum = 0.0f;
     std::vector<std::uint64_t> order;
     std::vector<RTCRayHit> batch;
-    RTCIntersectContext coherent;
-    rtcInitIntersectContext(&coherent);
-    coherent.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     for (std::size_t i = 0; i < rays.size();) {
       std::size_t j = i + 1;
       while (j < rays.size() && rays[j].origin == rays[i].origin) ++j;
@@ -180,11 +184,13 @@ struct RawEmbree {
         continue;
       }
       order.clear();
-      for (std::size_t k = i; k < j; ++k) order.push_back((std::uint64_t{baker::direction_order_key(rays[k].dir)} << 32) | k);
-      std::sort(order.begin(), order.end());
+      for (std::size_t k = i; k < j; ++k) {
+        order.push_back((std::uint64_t{coherent ? baker::direction_order_key(rays[k].dir) : 0u} << 32) | k);
+      }
+      if (coherent) std::sort(order.begin(), order.end());
       batch.clear();
       for (const std::uint64_t o : order) batch.push_back(ray_hit(rays[o & 0xFFFFFFFFu]));
-      rtcIntersect1M(scene, &coherent, batch.data(), static_cast<unsigned>(batch.size()), sizeof(RTCRayHit));
+      rtcIntersect1M(scene, &ctx, batch.data(), static_cast<unsigned>(batch.size()), sizeof(RTCRayHit));
       for (const RTCRayHit& rh : batch) sum += rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? 0.0f : rh.ray.tfar;
       i = j;
     }
@@ -320,9 +326,10 @@ void BM_BakeTraceVsReplay(benchmark::State& state) {
     for (const auto& r : l) sum += raw.cast(r);
     return sum;
   };
-  const auto streams = [&](const std::vector<baker::TracedRay>& l) { return raw.cast_streams(l); };
+  const auto incoherent = [&](const std::vector<baker::TracedRay>& l) { return raw.cast_streams(l, false); };
+  const auto sorted = [&](const std::vector<baker::TracedRay>& l) { return raw.cast_streams(l, true); };
 
-  double t_baker = 0, t_one = 0, t_streams = 0;
+  double t_baker = 0, t_one = 0, t_incoherent = 0, t_sorted = 0;
   for (auto _ : state) {
     auto r = baker::bake(scene, sky, settings);
     if (!r) {
@@ -334,15 +341,18 @@ void BM_BakeTraceVsReplay(benchmark::State& state) {
     }
     for (int p = 0; p < 2; ++p) {
       t_one += replay(lists[p], one);
-      t_streams += replay(lists[p], streams);
+      t_incoherent += replay(lists[p], incoherent);
+      t_sorted += replay(lists[p], sorted);
     }
   }
   const double n = static_cast<double>(rays) * static_cast<double>(state.iterations());
   state.counters["baker_Mrays_s"] = n / t_baker / 1e6;
   state.counters["replay1_Mrays_s"] = n / t_one / 1e6;
-  state.counters["replayM_Mrays_s"] = n / t_streams / 1e6;
+  state.counters["replay1M_Mrays_s"] = n / t_incoherent / 1e6;
+  state.counters["replayM_Mrays_s"] = n / t_sorted / 1e6;
   state.counters["ratio"] = t_one / t_baker;
-  state.counters["ratio_stream"] = t_streams / t_baker;
+  state.counters["ratio_1M"] = t_incoherent / t_baker;
+  state.counters["ratio_stream"] = t_sorted / t_baker;
   state.counters["rays"] = static_cast<double>(rays);
 }
 BENCHMARK(BM_BakeTraceVsReplay)->Arg(1)->Arg(2)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();

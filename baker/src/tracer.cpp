@@ -49,8 +49,6 @@ glm::vec3 fibonacci(std::uint32_t i, std::uint32_t n, double z_min) {
 
 enum : std::uint64_t { kSubDirections = 0x1111, kSubPaths = 0x2222 };
 
-constexpr bool kCoherentStreams = false;
-
 /// What the intersection filter of a mesh with alpha (mask or blend) reads.
 struct AlphaGeometry {
   const MeshInstance* mesh = nullptr;
@@ -225,40 +223,30 @@ struct Tracer::Impl {
     return h;
   }
 
-  /// Closest hits of unbounded rays from one point o (the primary rays of a probe or a surface
-  /// point): hits[i] along dirs[i], exactly what intersect() returns for each.
+  /// Closest hits of rays from one point o (a probe's or a surface point's primary rays, an
+  /// occlusion cube's rays): hits[i] along dirs[i], bounded by tmax.
+  ///
+  /// One rtcIntersect1M stream with an incoherent context: Embree casts it as packets of
+  /// consecutive rays, which beats one rtcIntersect1 call per ray (bench_baker
+  /// BM_BakeTraceVsReplay) and gave the same hits, bit for bit, on every bake we compared.
+  /// A coherent context over rays sorted by direction (direction_order_key) was slower here
+  /// and changed some hits in the last bits, so the output bytes: not used.
   void intersect_from(const glm::vec3& o, std::span<const glm::vec3> dirs, float tmax, std::span<RayHit> hits) const {
     if (recorder) [[unlikely]] {
       std::vector<TracedRay> rays;
+      rays.reserve(dirs.size());
       for (const glm::vec3& d : dirs) rays.push_back(TracedRay{o, d, 0.0f, tmax});
       recorder->record(rays);
     }
+    thread_local std::vector<RTCRayHit> stream;  // reused: no allocation per batch
+    const std::size_t n = dirs.size();
+    if (n == 0) return;
+    stream.resize(n);
+    for (std::size_t i = 0; i < n; ++i) set_ray(stream[i], o, dirs[i], tmax);
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    if (!kCoherentStreams) {
-      RTCRayHit rh;
-      for (std::size_t i = 0; i < dirs.size(); ++i) {
-        set_ray(rh, o, dirs[i], tmax);
-        rtcIntersect1(rtc, &ctx, &rh);
-        hits[i] = to_hit(rh, dirs[i]);
-      }
-      return;
-    }
-    // One coherent stream sorted by direction: Embree packs consecutive rays into packets.
-    thread_local std::vector<std::uint64_t> order;  // key << 32 | index
-    thread_local std::vector<RTCRayHit> stream;
-    const std::size_t n = dirs.size();
-    order.resize(n);
-    for (std::size_t i = 0; i < n; ++i) order[i] = (std::uint64_t{direction_order_key(dirs[i])} << 32) | i;
-    std::sort(order.begin(), order.end());
-    stream.resize(n);
-    for (std::size_t k = 0; k < n; ++k) set_ray(stream[k], o, dirs[order[k] & 0xFFFFFFFFu], tmax);
-    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     rtcIntersect1M(rtc, &ctx, stream.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t i = order[k] & 0xFFFFFFFFu;
-      hits[i] = to_hit(stream[k], dirs[i]);
-    }
+    for (std::size_t i = 0; i < n; ++i) hits[i] = to_hit(stream[i], dirs[i]);
   }
 
   glm::vec3 albedo(const RayHit& h) const {
@@ -594,10 +582,11 @@ void Tracer::set_ray_recorder(RayRecorder* recorder) { impl_->recorder = recorde
 
 void Tracer::closest_distances(const glm::vec3& p, std::span<const glm::vec3> dirs, float max_distance,
                                std::span<float> out) const {
-  for (std::size_t i = 0; i < dirs.size() && i < out.size(); ++i) {
-    const RayHit h = impl_->intersect(p, dirs[i], max_distance);
-    out[i] = h.hit ? std::min(h.t, max_distance) : max_distance;
-  }
+  const std::size_t n = std::min(dirs.size(), out.size());
+  thread_local std::vector<RayHit> hits;
+  hits.resize(n);
+  impl_->intersect_from(p, dirs.first(n), max_distance, hits);
+  for (std::size_t i = 0; i < n; ++i) out[i] = hits[i].hit ? std::min(hits[i].t, max_distance) : max_distance;
 }
 
 }  // namespace overcast::baker

@@ -6,8 +6,15 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include <overcast/baker/bake.hpp>
+#include <overcast/baker/tracer.hpp>
 #include <overcast/codec/occlusion.hpp>
 #include <overcast/codec/probe_record.hpp>
 #include <overcast/codec/sh_ops.hpp>
@@ -75,6 +82,46 @@ TEST(BakerBake, ByteIdenticalForAnyThreadCount) {
   auto other = baker::bake(scene, sky, s);
   ASSERT_TRUE(other.ok());
   EXPECT_FALSE(container_bytes(other->data) == reference) << "the seed must matter";
+}
+
+/// Counts rays per phase, from any thread.
+class CountRays final : public baker::RayRecorder {
+ public:
+  std::mutex mutex;
+  std::vector<std::pair<std::string, std::uint64_t>> phases;  // in begin_phase order
+  void begin_phase(std::string_view name) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    phases.emplace_back(std::string(name), 0);
+  }
+  void record(std::span<const baker::TracedRay> rays) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!phases.empty()) phases.back().second += rays.size();
+  }
+};
+
+TEST(BakerBake, RayRecorderSeesEveryPhaseRayAndChangesNoByte) {
+  const baker::Scene scene = test_scene();
+  const baker::Sky sky = baker::Sky::cie_overcast(2.0f);
+  baker::BakeSettings s;
+  s.bounds = std::make_pair(glm::vec3(-1, 0.5f, -1), glm::vec3(7.5f, 2.5f, 5));
+  s.rays = 24;
+  s.bounces = 2;
+  s.occlusion_rays = 24;
+  s.cell = 3.0f;
+  s.threads = 2;
+  auto plain = baker::bake(scene, sky, s);
+  ASSERT_TRUE(plain.ok()) << plain.error().message;
+  CountRays count;
+  s.ray_recorder = &count;
+  auto recorded = baker::bake(scene, sky, s);
+  ASSERT_TRUE(recorded.ok()) << recorded.error().message;
+  EXPECT_TRUE(container_bytes(recorded->data) == container_bytes(plain->data));
+  ASSERT_EQ(count.phases.size(), recorded->report.phases.size());
+  for (std::size_t i = 0; i < count.phases.size(); ++i) {
+    EXPECT_EQ(count.phases[i].first, recorded->report.phases[i].name);
+    EXPECT_EQ(count.phases[i].second, recorded->report.phases[i].rays_traced) << count.phases[i].first;
+  }
+  EXPECT_EQ(count.phases.front().first, "probes");
 }
 
 TEST(BakerBake, BuriedProbesAreMovedOrInvalidated) {

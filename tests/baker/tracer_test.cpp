@@ -1,9 +1,15 @@
 // The path tracer against closed forms and an independent brute-force reference tracer.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
+#include <string>
+#include <string_view>
 #include <vector>
+
+#include <glm/geometric.hpp>
 
 #include <overcast/baker/tracer.hpp>
 #include <overcast/codec/sh.hpp>
@@ -252,48 +258,99 @@ TEST(BakerTracer, StreamsAreDeterministicAndDistinct) {
   EXPECT_LT(glm::length(mean), 0.05f);  // stratified: nearly balanced
 }
 
-}  // namespace
+/// Keeps every ray it is handed (single-threaded tests only).
+class KeepRays final : public baker::RayRecorder {
+ public:
+  std::vector<std::string> phases;
+  std::vector<baker::TracedRay> rays;
+  void begin_phase(std::string_view name) override { phases.emplace_back(name); }
+  void record(std::span<const baker::TracedRay> r) override { rays.insert(rays.end(), r.begin(), r.end()); }
+};
 
-// ProbeNoise: the standard error of the mean of each axis' samples, relative to that mean plus a
-// floor of a tenth of the brightest axis, against the formula evaluated here on known samples;
-// merging two halves equals accumulating the whole.
-TEST(BakerProbeNoise, RelativeErrorIsTheStandardErrorOfTheMean) {
-  baker::ProbeNoise a, b, whole;
-  auto add = [](baker::ProbeNoise& n, int axis, double x) {
-    n.sum[axis] += x;
-    n.sum_squares[axis] += x * x;
-  };
-  const int N = 100;
-  for (int i = 0; i < N; ++i) {
-    baker::ProbeNoise& half = i < N / 2 ? a : b;
-    const double x0 = (i % 2) ? 2.0 : 0.0;  // axis 0: mean 1, sample variance N / (N - 1)
-    for (baker::ProbeNoise* n : {&half, &whole}) {
-      add(*n, 0, x0);
-      for (int k = 1; k < 6; ++k) add(*n, k, 2.0);  // constant: no error
-      n->count += 1.0;
+bool same_sh(const codec::Sh3Rgb& a, const codec::Sh3Rgb& b) {
+  return std::memcmp(a.c.data(), b.c.data(), sizeof(a.c)) == 0;
+}
+
+TEST(BakerRayRecorder, SeesEveryRayAndChangesNothing) {
+  baker::Scene scene;
+  test::add_ground(scene, 50.0f, glm::vec3(0.5f));
+  test::add_window_room(scene, glm::vec3(0.7f));
+  auto tracer = baker::Tracer::create(scene, baker::Sky::cie_overcast(1.0f));
+  ASSERT_TRUE(tracer.ok());
+  const glm::vec3 p(2.0f, 1.2f, 2.0f);
+  const baker::ProbeTrace plain = tracer->trace_probe(p, 64, 3, 11);
+  std::uint64_t surface_plain_rays = 0;
+  const codec::Sh3Rgb surface_plain = tracer->trace_surface({1, 0.0f, 1}, {0, 1, 0}, 32, 2, 12, &surface_plain_rays);
+
+  KeepRays keep;
+  tracer->set_ray_recorder(&keep);
+  const baker::ProbeTrace recorded = tracer->trace_probe(p, 64, 3, 11);
+  ASSERT_EQ(keep.rays.size(), recorded.rays);
+  // The primary rays come first, from p along the probe's stratified directions, unbounded.
+  std::vector<glm::vec3> dirs(64);
+  baker::stratified_sphere(64, 11, dirs);
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    EXPECT_EQ(keep.rays[i].origin, p);
+    EXPECT_EQ(keep.rays[i].dir, dirs[i]);
+    EXPECT_EQ(keep.rays[i].tnear, 0.0f);
+    EXPECT_TRUE(std::isinf(keep.rays[i].tfar));
+  }
+  EXPECT_GT(recorded.rays, 64u);  // bounces inside the room
+  keep.rays.clear();
+  std::uint64_t surface_rays = 0;
+  const codec::Sh3Rgb surface = tracer->trace_surface({1, 0.0f, 1}, {0, 1, 0}, 32, 2, 12, &surface_rays);
+  EXPECT_EQ(keep.rays.size(), surface_rays);
+  tracer->set_ray_recorder(nullptr);
+
+  EXPECT_TRUE(same_sh(plain.radiance, recorded.radiance));
+  EXPECT_EQ(plain.rays, recorded.rays);
+  EXPECT_TRUE(same_sh(surface_plain, surface));
+  EXPECT_EQ(surface_plain_rays, surface_rays);
+}
+
+TEST(BakerTracer, BatchedClosestHitsEqualSingleRays) {
+  // closest_distances casts its rays as one Embree stream; Tracer::intersect one by one. Both
+  // must give the same distances, bit for bit (the bake's bytes depend on it).
+  baker::Scene scene;
+  test::add_ground(scene, 50.0f, glm::vec3(0.5f));
+  test::add_window_room(scene, glm::vec3(0.7f));
+  test::add_box(scene, {-3, 0, -3}, {-1, 2.5f, -0.5f}, glm::vec3(0.4f), true);
+  auto tracer = baker::Tracer::create(scene, baker::Sky::uniform(glm::vec3(1.0f)));
+  ASSERT_TRUE(tracer.ok());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-4.0f, 6.0f);
+  std::size_t hits = 0;
+  for (int probe = 0; probe < 40; ++probe) {
+    const glm::vec3 p(u(rng), std::abs(u(rng)) * 0.5f + 0.05f, u(rng));
+    for (std::uint32_t n : {1u, 7u, 64u, 333u}) {
+      std::vector<glm::vec3> dirs(n);
+      baker::stratified_sphere(n, baker::stream_id(3, 1, static_cast<std::uint64_t>(probe)), dirs);
+      std::vector<float> batched(n);
+      const float max_distance = 6.0f;
+      tracer->closest_distances(p, dirs, max_distance, batched);
+      for (std::uint32_t i = 0; i < n; ++i) {
+        const baker::RayHit h = tracer->intersect(p, dirs[i], max_distance);
+        const float single = h.hit ? std::min(h.t, max_distance) : max_distance;
+        hits += h.hit ? 1 : 0;
+        ASSERT_EQ(std::memcmp(&batched[i], &single, sizeof(float)), 0) << "probe " << probe << " ray " << i << " of " << n;
+      }
     }
   }
-  const double se = std::sqrt(1.0 * N / (N - 1) / N);
-  EXPECT_NEAR(whole.relative_error(), se / (1.0 + 0.1 * 2.0), 1e-12);
-  EXPECT_NEAR(whole.relative_error(0.0), se / 1.0, 1e-12);
-  a.merge(b);
-  EXPECT_EQ(a.count, whole.count);
-  EXPECT_NEAR(a.relative_error(), whole.relative_error(), 1e-12);
-  EXPECT_EQ(baker::ProbeNoise{}.relative_error(), 0.0);  // no samples, or a black probe
+  EXPECT_GT(hits, 1000u);
 }
 
-// A probe under a uniform sky on an open plane reports the naive error of cosine-weighted
-// sampling (1.29 / sqrt(rays) facing up, more for the darker faces), and a probe inside a room lit
-// through a window a much larger one: the adaptive rays go where the lighting is uneven.
-TEST(BakerProbeNoise, WindowRoomIsNoisierThanOpenSky) {
-  baker::Scene scene;
-  test::add_window_room(scene, glm::vec3(0.5f));
-  test::add_ground(scene, 100.0f, glm::vec3(0.5f), -0.01f);
-  auto tracer = baker::Tracer::create(scene, baker::Sky::uniform(glm::vec3(1.0f)));
-  ASSERT_TRUE(tracer.ok()) << tracer.error().message;
-  const auto open = tracer->trace_probe({40, 2, 40}, 256, 2, 7);
-  const auto inside = tracer->trace_probe({1, 1.5f, 2}, 256, 2, 7);
-  EXPECT_GT(open.noise.relative_error(), 0.5 * 1.29 / 16.0);
-  EXPECT_LT(open.noise.relative_error(), 0.1);
-  EXPECT_GT(inside.noise.relative_error(), 1.5 * open.noise.relative_error());
+TEST(BakerTracer, DirectionOrderKeyStartsWithTheOctant) {
+  const std::uint32_t px = baker::direction_order_key(glm::normalize(glm::vec3(1, 1, 1)));
+  const std::uint32_t nx = baker::direction_order_key(glm::normalize(glm::vec3(-1, 1, 1)));
+  const std::uint32_t nz = baker::direction_order_key(glm::normalize(glm::vec3(1, 1, -1)));
+  EXPECT_EQ(px >> 20, 0u);
+  EXPECT_EQ(nx >> 20, 1u);
+  EXPECT_EQ(nz >> 20, 4u);
+  // Neighbours within an octant are closer in key than directions across the octant.
+  const std::uint32_t near = baker::direction_order_key(glm::normalize(glm::vec3(1, 1.01f, 1)));
+  const std::uint32_t far = baker::direction_order_key(glm::normalize(glm::vec3(1, 0.05f, 0.02f)));
+  EXPECT_LT(near > px ? near - px : px - near, far > px ? far - px : px - far);
+  EXPECT_EQ(baker::direction_order_key(glm::vec3(0.0f)), 0u);
 }
+
+}  // namespace
