@@ -12,6 +12,7 @@ foreach(src IN LISTS OVERCAST_BENCH_SOURCES)
   endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 endforeach()
-# bench_baker bakes the scene of `overcast demo`, built in code.
+# bench_baker bakes the scene of `overcast demo`, built in code, and the city district.
 target_sources(bench_baker PRIVATE ${PROJECT_SOURCE_DIR}/tools/overcast/demo_scene.cpp)
 target_include_directories(bench_baker PRIVATE ${PROJECT_SOURCE_DIR}/tools/overcast)
+target_link_libraries(bench_baker PRIVATE overcast::scenes)

@@ -3,9 +3,10 @@
 //   BM_ClosestHitVsRawEmbree   the baker's occlusion rays (Tracer::closest_distances) and a raw
 //                              rtcIntersect1 loop over the same scene and the same rays, timed
 //                              alternately in one process: counter ratio = baker / raw rays/s.
-//   BM_BakeTraceVsReplay/threads   the probe and vertex phases of a whole bake of the demo
-//       scene (`overcast demo`'s settings) against raw Embree replaying exactly the rays that
-//       bake cast. The bake runs once with a baker::RayRecorder that records every ray of the
+//   BM_BakeTraceVsReplay/scene/threads   the probe and vertex phases of a whole bake against raw
+//       Embree replaying exactly the rays that bake cast. scene 0: the demo scene with `overcast
+//       demo`'s settings (1 m probe spacing, 96 rays, 2 bounces); scene 1: the city district
+//       scenes::city, 2 x 2 blocks (seed 1), 4 m spacing, 32 rays, 2 bounces. The bake runs once with a baker::RayRecorder that records every ray of the
 //       "probes" and "vertices" phases (origin, direction, tnear, tfar; per thread, in the
 //       order that thread cast them); then each iteration times a bake without the recorder
 //       (its PhaseReport seconds, thread start to join) and two replays of the recorded rays on
@@ -32,6 +33,7 @@
 #include <numeric>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <embree3/rtcore.h>
@@ -39,6 +41,8 @@
 
 #include <overcast/baker/bake.hpp>
 #include <overcast/baker/tracer.hpp>
+
+#include <overcast/scenes/city.hpp>
 
 #include "demo_scene.hpp"
 
@@ -271,21 +275,29 @@ double replay(const std::vector<std::vector<baker::TracedRay>>& lists, Cast&& ca
   return seconds;
 }
 
-baker::BakeSettings demo_settings(unsigned threads) {
-  baker::BakeSettings s;  // as cmd_demo.cpp bakes
-  s.spacing = 1.0f;
-  s.rays = 96;
-  s.bounces = 2;
-  s.occlusion_rays = 96;
-  s.cell = 8.0f;
+/// The scene and settings of BM_BakeTraceVsReplay's first argument.
+std::pair<baker::Scene, baker::BakeSettings> bench_bake(int which, unsigned threads) {
+  baker::BakeSettings s;
   s.seed = 1;
   s.threads = threads;
-  return s;
+  s.bounces = 2;
+  if (which == 0) {  // as cmd_demo.cpp bakes
+    s.spacing = 1.0f;
+    s.rays = 96;
+    s.occlusion_rays = 96;
+    s.cell = 8.0f;
+    return {tools::make_demo_scene().scene, s};
+  }
+  s.spacing = 4.0f;
+  s.rays = 32;
+  s.occlusion_rays = 32;
+  scenes::CityOptions city;
+  city.blocks_x = city.blocks_z = 2;
+  return {scenes::city(city), s};
 }
 
 void BM_BakeTraceVsReplay(benchmark::State& state) {
-  const tools::DemoScene demo = tools::make_demo_scene();
-  const baker::Scene& scene = demo.scene;
+  auto [scene, settings] = bench_bake(static_cast<int>(state.range(0)), static_cast<unsigned>(state.range(1)));
   for (const auto& m : scene.meshes) {
     if (m.alpha_mode != baker::AlphaMode::kOpaque) {
       state.SkipWithError("the replay has no alpha filter: the scene must be opaque");
@@ -293,8 +305,6 @@ void BM_BakeTraceVsReplay(benchmark::State& state) {
     }
   }
   const baker::Sky sky = baker::Sky::cie_overcast(1.0f);
-  const unsigned threads = static_cast<unsigned>(state.range(0));
-  baker::BakeSettings settings = demo_settings(threads);
 
   PhaseRecorder recorder;
   settings.ray_recorder = &recorder;
@@ -355,7 +365,7 @@ void BM_BakeTraceVsReplay(benchmark::State& state) {
   state.counters["ratio_stream"] = t_sorted / t_baker;
   state.counters["rays"] = static_cast<double>(rays);
 }
-BENCHMARK(BM_BakeTraceVsReplay)->Arg(1)->Arg(2)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BakeTraceVsReplay)->ArgsProduct({{0, 1}, {1, 2}})->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_BakeScaling(benchmark::State& state) {
   const baker::Scene scene = bench_scene(static_cast<int>(state.range(2)));
