@@ -5,7 +5,8 @@ Runs, from the build folder:
   bench/bench_probe_record    Decode/<layout>: bytes, irradiance error (mean/max %) and decode time
                               relative to Unreal's 28-byte layout, all in one process
   bench/bench_vertex_luminance  decode time of the 4-byte log16 record relative to 2 x binary16
-  bench/bench_baker           BM_ProbeTraceVsRawEmbree: baker rays/s and the ratio to raw Embree
+  bench/bench_baker           BM_BakeTraceVsReplay: the bake's probe + vertex tracing against raw
+                              Embree replaying exactly its rays (median of 3 repetitions)
   bin/overcast demo --no-render --json   bytes per probe and per vertex of a real bake
 
 Usage: tools/gen_results_table.py [--build build] [--readme README.md] [--print]
@@ -28,11 +29,11 @@ def run_json(cmd):
     return json.loads(out)
 
 
-def bench(build, name, filt, min_time="0.05"):
+def bench(build, name, filt, min_time="0.05", extra=()):
     exe = os.path.join(build, "bench", name)
     if not os.path.exists(exe):
         raise SystemExit(f"gen_results_table: {exe} not built (cmake --build {build} --target {name})")
-    data = run_json([exe, f"--benchmark_filter={filt}", "--benchmark_format=json", f"--benchmark_min_time={min_time}"])
+    data = run_json([exe, f"--benchmark_filter={filt}", "--benchmark_format=json", f"--benchmark_min_time={min_time}", *extra])
     return {b["name"]: b for b in data["benchmarks"]}, data.get("context", {})
 
 
@@ -48,11 +49,16 @@ def table(build):
     for name, b in vl.items():
         rows.append(("vertex luminance record (log16)", "", "see spec/records/vertex_luminance.md",
                      f"decode time x{b['ratio']:.2f} vs 2 x binary16"))
-    bk, _ = bench(build, "bench_baker", "BM_ProbeTraceVsRawEmbree", "0.01")
+    bk, _ = bench(build, "bench_baker", "BM_BakeTraceVsReplay", "0.01", ["--benchmark_repetitions=3"])
+    scene_names = {"0": "demo", "1": "city 2x2"}
     for name, b in sorted(bk.items()):
-        rows.append((f"bake rays, {name.split('/', 1)[1]} bounces" if "/" in name else "bake rays", "",
-                     f"{b['baker_Mrays_s']:.2f} Mrays/s (raw Embree {b['raw_Mrays_s']:.2f})",
-                     f"x{b['baker_Mrays_s'] / b['raw_Mrays_s']:.2f} of raw Embree"))
+        if not name.endswith("_median"):
+            continue
+        _, scene, threads = name.split("/")[:3]
+        rows.append((f"bake tracing, {scene_names.get(scene, scene)}, {threads} thread(s)", f"{b['rays'] / 1e6:.1f} Mrays",
+                     f"{b['baker_Mrays_s']:.2f} Mrays/s (replay: rtcIntersect1 {b['replay1_Mrays_s']:.2f}, "
+                     f"sorted coherent streams {b['replayM_Mrays_s']:.2f})",
+                     f"x{b['ratio']:.2f} of raw rtcIntersect1 (x{b['ratio_stream']:.2f} of streams)"))
     overcast = os.path.join(build, "bin", "overcast")
     with tempfile.TemporaryDirectory() as tmp:
         demo = run_json([overcast, "demo", "--out", tmp, "--no-render", "--json"])

@@ -54,15 +54,21 @@ std::vector<std::byte> container_bytes(const format::BakeData& d) {
   return bytes.ok() ? *bytes : std::vector<std::byte>{};
 }
 
+/// A small grid over test_scene(): several cells, 2 bounces, `rays` probe and occlusion rays.
+baker::BakeSettings test_settings(std::uint32_t rays) {
+  baker::BakeSettings s;
+  s.bounds = std::make_pair(glm::vec3(-1, 0.5f, -1), glm::vec3(7.5f, 2.5f, 5));
+  s.rays = rays;
+  s.bounces = 2;
+  s.occlusion_rays = rays;
+  s.cell = 3.0f;
+  return s;
+}
+
 TEST(BakerBake, ByteIdenticalForAnyThreadCount) {
   const baker::Scene scene = test_scene();
   const baker::Sky sky = baker::Sky::cie_overcast(2.0f);
-  baker::BakeSettings s;
-  s.bounds = std::make_pair(glm::vec3(-1, 0.5f, -1), glm::vec3(7.5f, 2.5f, 5));
-  s.rays = 32;
-  s.bounces = 2;
-  s.occlusion_rays = 32;
-  s.cell = 3.0f;
+  baker::BakeSettings s = test_settings(32);
   s.keep_authoring = true;
   std::vector<std::byte> reference;
   for (unsigned threads : {1u, 2u, 3u, 8u}) {
@@ -103,12 +109,7 @@ class CountRays final : public baker::RayRecorder {
 TEST(BakerBake, RayRecorderSeesEveryPhaseRayAndChangesNoByte) {
   const baker::Scene scene = test_scene();
   const baker::Sky sky = baker::Sky::cie_overcast(2.0f);
-  baker::BakeSettings s;
-  s.bounds = std::make_pair(glm::vec3(-1, 0.5f, -1), glm::vec3(7.5f, 2.5f, 5));
-  s.rays = 24;
-  s.bounces = 2;
-  s.occlusion_rays = 24;
-  s.cell = 3.0f;
+  baker::BakeSettings s = test_settings(24);
   s.threads = 2;
   auto plain = baker::bake(scene, sky, s);
   ASSERT_TRUE(plain.ok()) << plain.error().message;
