@@ -105,6 +105,17 @@ std::uint64_t stream_id(std::uint64_t seed, std::uint32_t phase, std::uint64_t i
   return detail::splitmix64(detail::splitmix64(detail::splitmix64(seed) ^ phase) ^ index);
 }
 
+std::uint32_t direction_order_key(const glm::vec3& d) {
+  const float s = std::abs(d.x) + std::abs(d.y) + std::abs(d.z);
+  if (!(s > 0.0f)) return 0;
+  const auto cell = [s](float c) { return static_cast<std::uint32_t>(std::min(1023.0f, std::abs(c) / s * 1024.0f)); };
+  const std::uint32_t x = cell(d.x), y = cell(d.y);
+  std::uint32_t morton = 0;
+  for (int b = 0; b < 10; ++b) morton |= (((x >> b) & 1u) << (2 * b)) | (((y >> b) & 1u) << (2 * b + 1));
+  const std::uint32_t octant = (d.x < 0.0f ? 1u : 0u) | (d.y < 0.0f ? 2u : 0u) | (d.z < 0.0f ? 4u : 0u);
+  return (octant << 20) | morton;
+}
+
 void stratified_sphere(std::uint32_t n, std::uint64_t stream, std::span<glm::vec3> out) {
   detail::Pcg32 rng(stream ^ kSubDirections);
   glm::vec3 rows[3];
@@ -132,6 +143,7 @@ struct Tracer::Impl {
   bool use_sky = true;
   bool use_lights = true;                 // punctual lights and emissive surfaces
   std::vector<PunctualLight> lights;      // empty unless use_lights
+  RayRecorder* recorder = nullptr;        // benchmarks only (set_ray_recorder)
 
   /// True when nothing blocks the segment from o towards the light (unit dir) over `distance`.
   bool unoccluded(const glm::vec3& o, const glm::vec3& dir, float distance) const {
@@ -165,9 +177,19 @@ struct Tracer::Impl {
   }
 
   RayHit intersect(const glm::vec3& o, const glm::vec3& d, float tmax) const {
+    if (recorder) [[unlikely]] {
+      const TracedRay r{o, d, 0.0f, tmax};
+      recorder->record({&r, 1});
+    }
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh;
+    set_ray(rh, o, d, tmax);
+    rtcIntersect1(rtc, &ctx, &rh);
+    return to_hit(rh, d);
+  }
+
+  static void set_ray(RTCRayHit& rh, const glm::vec3& o, const glm::vec3& d, float tmax) {
     rh.ray.org_x = o.x;
     rh.ray.org_y = o.y;
     rh.ray.org_z = o.z;
@@ -183,7 +205,9 @@ struct Tracer::Impl {
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(rtc, &ctx, &rh);
+  }
+
+  RayHit to_hit(const RTCRayHit& rh, const glm::vec3& d) const {
     RayHit h;
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
     h.hit = true;
@@ -194,6 +218,32 @@ struct Tracer::Impl {
     h.v = rh.hit.v;
     h.back_face = glm::dot(face_normals[h.mesh][h.triangle], d) > 0.0f;
     return h;
+  }
+
+  /// Closest hits of rays from one point o (a probe's or a surface point's primary rays, an
+  /// occlusion cube's rays): hits[i] along dirs[i], bounded by tmax.
+  ///
+  /// One rtcIntersect1M stream with an incoherent context: Embree casts it as packets of
+  /// consecutive rays, which beats one rtcIntersect1 call per ray (bench_baker
+  /// BM_BakeTraceVsReplay) and gave the same hits, bit for bit, on every bake we compared.
+  /// A coherent context over rays sorted by direction (direction_order_key) was slower here
+  /// and changed some hits in the last bits, so the output bytes: not used.
+  void intersect_from(const glm::vec3& o, std::span<const glm::vec3> dirs, float tmax, std::span<RayHit> hits) const {
+    if (recorder) [[unlikely]] {
+      std::vector<TracedRay> rays;
+      rays.reserve(dirs.size());
+      for (const glm::vec3& d : dirs) rays.push_back(TracedRay{o, d, 0.0f, tmax});
+      recorder->record(rays);
+    }
+    thread_local std::vector<RTCRayHit> stream;  // reused: no allocation per batch
+    const std::size_t n = dirs.size();
+    if (n == 0) return;
+    stream.resize(n);
+    for (std::size_t i = 0; i < n; ++i) set_ray(stream[i], o, dirs[i], tmax);
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    rtcIntersect1M(rtc, &ctx, stream.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
+    for (std::size_t i = 0; i < n; ++i) hits[i] = to_hit(stream[i], dirs[i]);
   }
 
   glm::vec3 albedo(const RayHit& h) const {
@@ -388,8 +438,11 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
       if (c > 0.0f) direct_axis[k] += lum * static_cast<double>(c);
     }
   }
+  thread_local std::vector<RayHit> primary;
+  primary.resize(rays);
+  impl_->intersect_from(p, dirs, std::numeric_limits<float>::infinity(), primary);
   for (std::uint32_t i = 0; i < rays; ++i) {
-    const RayHit h = impl_->intersect(p, dirs[i], std::numeric_limits<float>::infinity());
+    const RayHit& h = primary[i];
     ++out.rays;
     if (h.hit) {
       ++hits;
@@ -455,11 +508,25 @@ codec::Sh3Rgb Tracer::trace_surface(const glm::vec3& p, const glm::vec3& n, std:
     const float cs = std::cos(spin), sn = std::sin(spin);
     const glm::vec3 origin = p + n * (impl_->offset * 10.0f);
     const float weight = static_cast<float>(2.0 * kPiD / rays);
+    // The unrotated hemisphere set depends only on `rays`: computed once per thread.
+    thread_local std::vector<glm::vec3> base;
+    if (base.size() != rays) {
+      base.resize(rays);
+      for (std::uint32_t i = 0; i < rays; ++i) base[i] = fibonacci(i, rays, 0.0);
+    }
+    thread_local std::vector<glm::vec3> dirs;
+    thread_local std::vector<RayHit> primary;
+    dirs.resize(rays);
+    primary.resize(rays);
     for (std::uint32_t i = 0; i < rays; ++i) {
-      const glm::vec3 l = fibonacci(i, rays, 0.0);
+      const glm::vec3 l = base[i];
       const float x = l.x * cs - l.y * sn, y = l.x * sn + l.y * cs;
-      const glm::vec3 d = glm::normalize(t * x + b * y + n * l.z);
-      const RayHit h = impl_->intersect(origin, d, std::numeric_limits<float>::infinity());
+      dirs[i] = glm::normalize(t * x + b * y + n * l.z);
+    }
+    impl_->intersect_from(origin, dirs, std::numeric_limits<float>::infinity(), primary);
+    for (std::uint32_t i = 0; i < rays; ++i) {
+      const glm::vec3& d = dirs[i];
+      const RayHit& h = primary[i];
       ++count;
       const glm::vec3 L = impl_->follow(origin, d, h, bounces, rng, count);
       codec::sh3_accumulate(sh, d, L, weight);
@@ -508,12 +575,15 @@ glm::vec3 Tracer::irradiance(const glm::vec3& p, const glm::vec3& n, std::uint32
   return sum;
 }
 
+void Tracer::set_ray_recorder(RayRecorder* recorder) { impl_->recorder = recorder; }
+
 void Tracer::closest_distances(const glm::vec3& p, std::span<const glm::vec3> dirs, float max_distance,
                                std::span<float> out) const {
-  for (std::size_t i = 0; i < dirs.size() && i < out.size(); ++i) {
-    const RayHit h = impl_->intersect(p, dirs[i], max_distance);
-    out[i] = h.hit ? std::min(h.t, max_distance) : max_distance;
-  }
+  const std::size_t n = std::min(dirs.size(), out.size());
+  thread_local std::vector<RayHit> hits;
+  hits.resize(n);
+  impl_->intersect_from(p, dirs.first(n), max_distance, hits);
+  for (std::size_t i = 0; i < n; ++i) out[i] = hits[i].hit ? std::min(hits[i].t, max_distance) : max_distance;
 }
 
 }  // namespace overcast::baker

@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "exit_codes.hpp"
 #include "render_scene.hpp"
 #include "tools_audit.hpp"
 #include "tools_budget.hpp"
@@ -123,14 +124,14 @@ int run_report(const ReportArgs& a) {
   Progress progress(!a.json);
   progress.update("open", 0.0);
   auto bake = tools::open_bake(a.file);
-  if (!bake) return fail(kExitBadInput, a.file + ": " + format::to_string(bake.error()));
+  if (!bake) return fail(exit_code(bake.error().code, Stage::kReading), a.file + ": " + error_text(bake.error()));
   const format::LightingView& view = (*bake)->view;
   auto acc = tools::audit_file(a.file, *(*bake)->container, runtime::WorldOptions{}.atlas_blocks);
   if (!acc) return fail(kExitBadInput, acc.error().message);
   const nlohmann::json meta = nlohmann::json::parse(view.metadata_json, nullptr, false);
 
   auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
-  if (!gltf) return fail(kExitBadInput, format::to_string(gltf.error()));
+  if (!gltf) return fail(exit_code(gltf.error().code, Stage::kReading), error_text(gltf.error()));
   // The scene must be the one the level was baked from (its file hash, recorded in the metadata).
   if (meta.is_object() && meta.contains("source") && meta["source"].is_object() && meta["source"].contains("xxh3") &&
       meta["source"]["xxh3"].is_string()) {
@@ -216,7 +217,7 @@ int run_report(const ReportArgs& a) {
                                        [&](std::uint32_t done, std::uint32_t rows) {
                                          progress.update("pathtrace " + c.name, (base + (rows ? double(done) / rows : 1.0)) / steps);
                                        });
-    if (!ref) return fail(kExitBadInput, "camera " + c.name + ": " + format::to_string(ref.error()));
+    if (!ref) return fail(exit_code(ref.error().code, Stage::kReading), "camera " + c.name + ": " + error_text(ref.error()));
     r.reference.width = ref->width;
     r.reference.height = ref->height;
     r.reference.rgba = std::move(ref->rgba);
@@ -245,7 +246,7 @@ int run_report(const ReportArgs& a) {
   // Leaks: dark blocks of the reference where ours is brighter, positioned by tracing the ray of
   // their brightest-excess pixel; nearby duplicates (seen from two cameras) are listed once.
   auto tracer = baker::Tracer::create(*gltf, baker::Sky::uniform(glm::vec3(0.0f)), baker::LightSources::kSky);
-  if (!tracer) return fail(kExitBadInput, a.scene + ": " + format::to_string(tracer.error()));
+  if (!tracer) return fail(exit_code(tracer.error().code, Stage::kReading), a.scene + ": " + error_text(tracer.error()));
   std::vector<Leak> candidates;
   tools::LeakOptions lo_opt;
   lo_opt.block = a.block;
@@ -475,7 +476,7 @@ int run_report(const ReportArgs& a) {
 
   const std::string html = tools::render_report_html(page);
   if (auto w = format::write_file_atomic(a.output, std::as_bytes(std::span(html.data(), html.size()))); !w)
-    return fail(kExitFailure, a.output + ": " + format::to_string(w.error()));
+    return fail(exit_code(w.error().code, Stage::kWriting), a.output + ": " + error_text(w.error()));
   progress.finish();
   const double total = seconds_since(t_start);
   if (a.json) {
