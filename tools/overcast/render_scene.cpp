@@ -112,7 +112,7 @@ format::Result<ReferenceLighting> reference_lighting(std::string_view metadata_j
   if (out.sky_spec.empty()) return bad(file + ": the bake records no sky; pass --sky");
   if (out.sky_spec != "none") {
     auto sky = baker::Sky::parse(out.sky_spec);
-    if (!sky) return bad("--sky: " + format::to_string(sky.error()));
+    if (!sky) return bad("--sky: " + sky.error().message);
     out.sky = std::move(*sky);
   }
   return out;
