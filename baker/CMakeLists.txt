@@ -5,13 +5,17 @@ overcast_add_module(NAME baker
   SOURCES
     src/bake.cpp
     src/estimate.cpp
+    src/gltf_accessor.cpp
     src/gltf_convert.cpp
+    src/gltf_draco.cpp
     src/gltf_lights.cpp
+    src/gltf_material.cpp
     src/gltf_load.cpp
     src/gltf_save.cpp
     src/lights.cpp
     src/probe_file.cpp
     src/reference.cpp
+    src/scene.cpp
     src/shard.cpp
     src/sky.cpp
     src/tracer.cpp

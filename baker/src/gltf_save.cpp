@@ -14,6 +14,7 @@
 
 #include "format_error.hpp"
 #include "gltf_lights.hpp"
+#include <overcast/baker/gltf_accessor.hpp>
 #include <overcast/baker/scene.hpp>
 #include <overcast/format/container.hpp>
 
@@ -21,31 +22,6 @@ namespace overcast::baker {
 
 
 namespace {
-
-template <class T>
-int append_view(tinygltf::Model& model, const T* data, std::size_t bytes, int target) {
-  std::vector<unsigned char>& buf = model.buffers[0].data;
-  while (buf.size() % 4 != 0) buf.push_back(0);
-  tinygltf::BufferView bv;
-  bv.buffer = 0;
-  bv.byteOffset = buf.size();
-  bv.byteLength = bytes;
-  bv.target = target;
-  const auto* p = reinterpret_cast<const unsigned char*>(data);
-  buf.insert(buf.end(), p, p + bytes);
-  model.bufferViews.push_back(bv);
-  return static_cast<int>(model.bufferViews.size() - 1);
-}
-
-int add_accessor(tinygltf::Model& model, int view, int ctype, int type, std::size_t count) {
-  tinygltf::Accessor a;
-  a.bufferView = view;
-  a.componentType = ctype;
-  a.type = type;
-  a.count = count;
-  model.accessors.push_back(a);
-  return static_cast<int>(model.accessors.size() - 1);
-}
 
 void png_write(void* context, void* data, int size) {
   auto* out = static_cast<std::vector<unsigned char>*>(context);
@@ -71,18 +47,18 @@ Result<void> add_mesh(tinygltf::Model& model, const MeshInstance& m, const SaveO
   }
   const bool has_uv = m.uvs.size() == n && n > 0;
   if (!options.draco) {
-    const int pv = append_view(model, m.positions.data(), n * sizeof(glm::vec3), TINYGLTF_TARGET_ARRAY_BUFFER);
-    prim.attributes["POSITION"] = add_accessor(model, pv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+    const int pv = gltf::append_buffer_view(model, m.positions.data(), n * sizeof(glm::vec3), TINYGLTF_TARGET_ARRAY_BUFFER);
+    prim.attributes["POSITION"] = gltf::add_accessor(model, pv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
     if (m.normals.size() == n) {
-      const int nv = append_view(model, m.normals.data(), n * sizeof(glm::vec3), TINYGLTF_TARGET_ARRAY_BUFFER);
-      prim.attributes["NORMAL"] = add_accessor(model, nv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+      const int nv = gltf::append_buffer_view(model, m.normals.data(), n * sizeof(glm::vec3), TINYGLTF_TARGET_ARRAY_BUFFER);
+      prim.attributes["NORMAL"] = gltf::add_accessor(model, nv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
     }
     if (has_uv) {
-      const int tv = append_view(model, m.uvs.data(), n * sizeof(glm::vec2), TINYGLTF_TARGET_ARRAY_BUFFER);
-      prim.attributes["TEXCOORD_0"] = add_accessor(model, tv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, n);
+      const int tv = gltf::append_buffer_view(model, m.uvs.data(), n * sizeof(glm::vec2), TINYGLTF_TARGET_ARRAY_BUFFER);
+      prim.attributes["TEXCOORD_0"] = gltf::add_accessor(model, tv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, n);
     }
-    const int iv = append_view(model, m.indices.data(), m.indices.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-    prim.indices = add_accessor(model, iv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, m.indices.size());
+    const int iv = gltf::append_buffer_view(model, m.indices.data(), m.indices.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    prim.indices = gltf::add_accessor(model, iv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, m.indices.size());
   } else {
     draco::Mesh mesh;
     mesh.set_num_points(static_cast<std::uint32_t>(n));
@@ -113,12 +89,12 @@ Result<void> add_mesh(tinygltf::Model& model, const MeshInstance& m, const SaveO
     draco::EncoderBuffer eb;
     const draco::Status st = encoder.EncodeMeshToBuffer(mesh, &eb);
     if (!st.ok()) return Error{ErrorCode::kInternal, path + ": Draco encoding failed: " + st.error_msg_string()};
-    const int dv = append_view(model, eb.data(), eb.size(), 0);
+    const int dv = gltf::append_buffer_view(model, eb.data(), eb.size(), 0);
     // Accessors describe the decoded attributes; they have no bufferView of their own.
-    prim.attributes["POSITION"] = add_accessor(model, -1, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
-    if (m.normals.size() == n) prim.attributes["NORMAL"] = add_accessor(model, -1, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
-    if (has_uv) prim.attributes["TEXCOORD_0"] = add_accessor(model, -1, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, n);
-    prim.indices = add_accessor(model, -1, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, m.indices.size());
+    prim.attributes["POSITION"] = gltf::add_accessor(model, -1, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+    if (m.normals.size() == n) prim.attributes["NORMAL"] = gltf::add_accessor(model, -1, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+    if (has_uv) prim.attributes["TEXCOORD_0"] = gltf::add_accessor(model, -1, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, n);
+    prim.indices = gltf::add_accessor(model, -1, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, m.indices.size());
     tinygltf::Value::Object ext;
     ext["bufferView"] = tinygltf::Value(dv);
     ext["attributes"] = tinygltf::Value(attrs);
@@ -179,7 +155,7 @@ Result<void> save_gltf(const Scene& scene, const std::string& path, const SaveOp
       return Error{ErrorCode::kInternal, path + ": PNG encoding of a texture failed"};
     }
     tinygltf::Image img;
-    img.bufferView = append_view(model, png.data(), png.size(), 0);
+    img.bufferView = gltf::append_buffer_view(model, png.data(), png.size(), 0);
     img.mimeType = "image/png";
     model.images.push_back(img);
     tinygltf::Texture tex;

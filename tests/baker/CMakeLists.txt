@@ -1,8 +1,8 @@
 # Tests of the baker module. baker_scene_tests cover what needs no codec record encoding
 # (loading, saving, sky, tracer); baker_bake_tests the whole bake into container data.
 overcast_add_gtest(NAME baker_scene_tests
-  SOURCES scene_test.cpp sky_test.cpp tracer_test.cpp gltf_ext_test.cpp
-  LIBS overcast::baker OpenEXR::OpenEXR nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer PkgConfig::STB)
+  SOURCES scene_test.cpp sky_test.cpp tracer_test.cpp gltf_ext_test.cpp gltf_accessor_test.cpp
+  LIBS TinyGLTF::TinyGLTF overcast::baker OpenEXR::OpenEXR nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer PkgConfig::STB)
 target_include_directories(baker_scene_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 overcast_add_gtest(NAME baker_bake_tests
   SOURCES bake_test.cpp estimate_test.cpp lights_test.cpp shard_test.cpp

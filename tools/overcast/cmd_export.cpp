@@ -25,6 +25,7 @@
 
 #include "cli_common.hpp"
 #include "exit_codes.hpp"
+#include <overcast/baker/gltf_accessor.hpp>
 #include <overcast/baker/scene.hpp>
 #include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/format/container.hpp>
@@ -48,34 +49,11 @@ int fail(int code, const std::string& m) {
   return code;
 }
 
-// Appends floats to buffer 0 (the GLB binary chunk) and returns an accessor index.
-int add_float_accessor(tinygltf::Model& model, const std::vector<float>& values, int components, bool min_max) {
-  auto& buffer = model.buffers[0];
-  while (buffer.data.size() % 4 != 0) buffer.data.push_back(0);
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = buffer.data.size();
-  view.byteLength = values.size() * sizeof(float);
-  view.target = TINYGLTF_TARGET_ARRAY_BUFFER;
-  const auto* bytes = reinterpret_cast<const unsigned char*>(values.data());
-  buffer.data.insert(buffer.data.end(), bytes, bytes + view.byteLength);
-  model.bufferViews.push_back(view);
-  tinygltf::Accessor acc;
-  acc.bufferView = static_cast<int>(model.bufferViews.size() - 1);
-  acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-  acc.count = values.size() / static_cast<std::size_t>(components);
-  acc.type = components == 2 ? TINYGLTF_TYPE_VEC2 : TINYGLTF_TYPE_VEC3;
-  if (min_max) {
-    acc.minValues.assign(static_cast<std::size_t>(components), 1e300);
-    acc.maxValues.assign(static_cast<std::size_t>(components), -1e300);
-    for (std::size_t i = 0; i < values.size(); ++i) {
-      const auto c = i % static_cast<std::size_t>(components);
-      acc.minValues[c] = std::min(acc.minValues[c], static_cast<double>(values[i]));
-      acc.maxValues[c] = std::max(acc.maxValues[c], static_cast<double>(values[i]));
-    }
-  }
-  model.accessors.push_back(acc);
-  return static_cast<int>(model.accessors.size() - 1);
+// Appends floats to buffer 0 (the GLB binary chunk) as a VEC2 or VEC3 accessor; its index.
+int add_float_accessor(tinygltf::Model& model, const std::vector<float>& values, int components) {
+  const int view = baker::gltf::append_buffer_view(model, values.data(), values.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
+  return baker::gltf::add_accessor(model, view, TINYGLTF_COMPONENT_TYPE_FLOAT, components == 2 ? TINYGLTF_TYPE_VEC2 : TINYGLTF_TYPE_VEC3,
+                                   values.size() / static_cast<std::size_t>(components));
 }
 
 int run_export(const ExportArgs& a) {
@@ -176,8 +154,8 @@ int run_export(const ExportArgs& a) {
       lum.push_back(l.base);
       lum.push_back(l.directional);
     }
-    prim.attributes["COLOR_0"] = add_float_accessor(model, color, 3, false);
-    prim.attributes["_OVERCAST_LUMINANCE"] = add_float_accessor(model, lum, 2, false);
+    prim.attributes["COLOR_0"] = add_float_accessor(model, color, 3);
+    prim.attributes["_OVERCAST_LUMINANCE"] = add_float_accessor(model, lum, 2);
     ++exported;
     vertices += entry.vertex_count;
   }

@@ -10,6 +10,7 @@
 
 #include <glm/common.hpp>
 
+#include <overcast/baker/gltf_accessor.hpp>
 #include <overcast/baker/scene.hpp>
 #include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/runtime/world.hpp>
@@ -22,54 +23,22 @@ using format::ErrorCode;
 
 Error bad(const std::string& m) { return Error{ErrorCode::kInvalidArgument, 0, m}; }
 
-// Reads accessor `index` as RGB floats (VEC3/VEC4; float, or normalized u8/u16).
-format::Result<std::vector<glm::vec3>> read_rgb(const tinygltf::Model& m, int index, const std::string& where) {
-  if (index < 0 || static_cast<std::size_t>(index) >= m.accessors.size()) return bad(where + ": accessor out of range");
-  const auto& acc = m.accessors[static_cast<std::size_t>(index)];
-  const int comps = acc.type == TINYGLTF_TYPE_VEC3 ? 3 : (acc.type == TINYGLTF_TYPE_VEC4 ? 4 : 0);
-  if (comps == 0) return bad(where + ": lighting attribute must be VEC3 or VEC4");
-  int size = 0;
-  double scale = 1.0;
-  if (acc.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) {
-    size = 4;
-  } else if (acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && acc.normalized) {
-    size = 1;
-    scale = 1.0 / 255.0;
-  } else if (acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT && acc.normalized) {
-    size = 2;
-    scale = 1.0 / 65535.0;
-  } else {
+// Reads accessor `index` as RGB floats (VEC3/VEC4; float, or normalized u8/u16) through the
+// baker's accessor reader (strides, sparse accessors and bounds as the scene loader reads them);
+// `what` names the attribute for the reader, `where` is the file and `what` for this function's errors.
+format::Result<std::vector<glm::vec3>> read_rgb(baker::gltf::AccessorReader& reader, int index, const std::string& what,
+                                                  const std::string& where) {
+  auto acc = reader.view(index, what, {TINYGLTF_TYPE_VEC3, TINYGLTF_TYPE_VEC4});
+  if (!acc) return bad(acc.error().message + " (a lighting attribute must be a VEC3 or VEC4 accessor)");
+  const bool normalized_unsigned = acc->normalized && (acc->ctype == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                                                       acc->ctype == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+  if (acc->ctype != TINYGLTF_COMPONENT_TYPE_FLOAT && !normalized_unsigned) {
     return bad(where + ": lighting attribute must be float or normalized unsigned byte/short");
   }
-  if (acc.sparse.isSparse || acc.bufferView < 0 || static_cast<std::size_t>(acc.bufferView) >= m.bufferViews.size()) {
-    return bad(where + ": sparse or buffer-less lighting accessors are not supported");
-  }
-  const auto& view = m.bufferViews[static_cast<std::size_t>(acc.bufferView)];
-  if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= m.buffers.size()) return bad(where + ": buffer out of range");
-  const auto& buf = m.buffers[static_cast<std::size_t>(view.buffer)].data;
-  const std::size_t elem = static_cast<std::size_t>(comps * size);
-  const std::size_t stride = view.byteStride ? view.byteStride : elem;
-  const std::size_t start = view.byteOffset + acc.byteOffset;
-  if (acc.count > 0 && (acc.byteOffset + (acc.count - 1) * stride + elem > view.byteLength ||
-                        start + (acc.count - 1) * stride + elem > buf.size())) {
-    return bad(where + ": lighting accessor runs past its buffer");
-  }
-  std::vector<glm::vec3> out(acc.count);
-  for (std::size_t i = 0; i < acc.count; ++i) {
-    const unsigned char* p = buf.data() + start + i * stride;
+  std::vector<glm::vec3> out(acc->count);
+  for (std::size_t i = 0; i < acc->count; ++i) {
     for (int k = 0; k < 3; ++k) {
-      double v = 0.0;
-      if (size == 4) {
-        float f = 0.0f;
-        std::memcpy(&f, p + 4 * k, 4);
-        v = static_cast<double>(f);
-      } else if (size == 2) {
-        std::uint16_t u = 0;
-        std::memcpy(&u, p + 2 * k, 2);
-        v = u * scale;
-      } else {
-        v = p[k] * scale;
-      }
+      const double v = acc->component(i, k);
       if (!std::isfinite(v) || v < 0.0) return bad(where + ": vertex " + std::to_string(i) + " lighting is negative or not finite");
       out[i][k] = static_cast<float>(v);
     }
@@ -119,6 +88,7 @@ format::Result<format::BakeData> bake_from_gltf_lighting(const std::string& gltf
     std::vector<codec::VertexLuminanceRecord> records;
   };
   std::vector<Stream> streams;
+  baker::gltf::AccessorReader reader(gltf_path, model);
   double sum = 0.0, worst = 0.0;
   std::uint64_t n = 0;
   std::map<std::tuple<std::int32_t, std::int32_t, std::int32_t>, std::uint32_t> cell_of;
@@ -130,9 +100,10 @@ format::Result<format::BakeData> bake_from_gltf_lighting(const std::string& gltf
     auto it = prim.attributes.find("_LIGHTING");
     if (it == prim.attributes.end()) it = prim.attributes.find("COLOR_0");
     if (it == prim.attributes.end()) continue;
-    const std::string where = gltf_path + ": mesh " + std::to_string(inst.gltf_mesh) + " primitive " +
-                              std::to_string(inst.gltf_primitive) + " " + it->first;
-    auto rgb = read_rgb(model, it->second, where);
+    const std::string what = "mesh " + std::to_string(inst.gltf_mesh) + " primitive " +
+                             std::to_string(inst.gltf_primitive) + " " + it->first;
+    const std::string where = gltf_path + ": " + what;
+    auto rgb = read_rgb(reader, it->second, what, where);
     if (!rgb) return rgb.error();
     if (rgb->size() != inst.positions.size()) return bad(where + ": count differs from the positions");
     Stream s;
