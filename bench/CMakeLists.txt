@@ -5,6 +5,7 @@ set(OVERCAST_BENCH_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/bench_format.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/bench_hybrid.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/bench_occlusion.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench_occlusion_record.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/bench_probe_record.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/bench_runtime.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/bench_sh.cpp

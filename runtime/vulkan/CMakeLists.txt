@@ -60,6 +60,8 @@ overcast_add_module(NAME vulkan
     src/vk_decode.cpp
     src/vk_pipelines.cpp
     src/vk_renderer.cpp
+    src/vk_renderer_frame.cpp
+    src/vk_renderer_scene.cpp
   DEPENDS codec format runtime render
   PUBLIC_LIBS glm::glm
   PRIVATE_LIBS Vulkan::Vulkan)

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "exit_codes.hpp"
 #include <overcast/baker/scene.hpp>
 #include <overcast/scenes/city.hpp>
 
@@ -44,7 +45,7 @@ int run_city(const CityArgs& a) {
   const auto ext = std::filesystem::path(a.output).extension().string();
   const bool binary = ext == ".glb" || ext == ".GLB";
   if (auto w = baker::save_gltf(c.scene, a.output, {.binary = binary}); !w) {
-    const std::string message = a.output + ": " + format::to_string(w.error());
+    const std::string message = a.output + ": " + error_text(w.error());
     print_error(kCmd, message);
     if (a.json) {
       nlohmann::ordered_json j;
