@@ -27,7 +27,7 @@ TEST(CliGenerateE2E, WritesTheCityOfTheOptions) {
   EXPECT_EQ(j["buildings"], 8);
   EXPECT_EQ(j["bytes"], file_size(dir + "a.gltf"));
   auto loaded = baker::load_gltf(dir + "a.gltf");
-  ASSERT_TRUE(loaded) << format::to_string(loaded.error());
+  ASSERT_TRUE(loaded) << loaded.error().message;
   EXPECT_EQ(loaded->vertex_count(), expected.vertex_count());
   ASSERT_EQ(run_overcast("generate city --blocks 2,1 --seed 9 -o " + quote(dir + "b.gltf")).exit_code, 0);
   EXPECT_EQ(read_text(dir + "a.gltf"), read_text(dir + "b.gltf"));
