@@ -19,8 +19,6 @@ namespace oc = overcast::codec;
 
 namespace {
 
-using scenes::Kind;
-using scenes::kKinds;
 using scenes::make_probes;
 using scenes::thread_seconds;
 

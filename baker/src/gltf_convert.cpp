@@ -229,7 +229,6 @@ class Loader {
     return "mesh " + std::to_string(inst.gltf_mesh) + " primitive " + std::to_string(inst.gltf_primitive);
   }
 
-
   /// TEXCOORD_set of a primitive (empty when it has none).
   Result<std::vector<glm::vec2>> texcoords(const MeshInstance& inst, const tinygltf::Primitive& prim, int set, std::size_t count) {
     std::vector<glm::vec2> uvs;

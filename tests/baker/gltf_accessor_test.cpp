@@ -43,15 +43,11 @@ tinygltf::Model one_view(const std::vector<unsigned char>& bytes, int stride) {
   return m;
 }
 
-tinygltf::Accessor accessor(int view, std::size_t offset, int ctype, int type, std::size_t count, bool normalized = false) {
-  tinygltf::Accessor a;
-  a.bufferView = view;
-  a.byteOffset = offset;
-  a.componentType = ctype;
-  a.type = type;
-  a.count = count;
-  a.normalized = normalized;
-  return a;
+/// Appends an accessor through the shared writer, then places it `offset` bytes into its view.
+void add(tinygltf::Model& m, int view, std::size_t offset, int ctype, int type, std::size_t count, bool normalized = false) {
+  const int index = add_accessor(m, view, ctype, type, count);
+  m.accessors[static_cast<std::size_t>(index)].byteOffset = offset;
+  m.accessors[static_cast<std::size_t>(index)].normalized = normalized;
 }
 
 TEST(GltfAccessor, StridedFloatsSkipThePaddingAndHonourTheOffset) {
@@ -62,7 +58,7 @@ TEST(GltfAccessor, StridedFloatsSkipThePaddingAndHonourTheOffset) {
   }
   bytes.resize(8 + 4 * 20 + 12 + 8, 0xAB);  // the last element is followed by padding
   tinygltf::Model m = one_view(bytes, 20);
-  m.accessors.push_back(accessor(0, 8, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, 5));
+  add(m, 0, 8, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, 5);
   AccessorReader reader(kPath, m);
   auto v = reader.view(0, "POSITION", {TINYGLTF_TYPE_VEC3});
   ASSERT_TRUE(v.ok()) << v.error().message;
@@ -98,7 +94,7 @@ TEST(GltfAccessor, NormalizedIntegersFollowTheGltfFormulas) {
   for (const Case& k : cases) {
     for (bool normalized : {true, false}) {
       tinygltf::Model m = one_view(k.bytes, 0);
-      m.accessors.push_back(accessor(0, 0, k.ctype, TINYGLTF_TYPE_SCALAR, k.count, normalized));
+      add(m, 0, 0, k.ctype, TINYGLTF_TYPE_SCALAR, k.count, normalized);
       AccessorReader reader(kPath, m);
       auto v = reader.view(0, "COLOR_0", {TINYGLTF_TYPE_SCALAR});
       ASSERT_TRUE(v.ok()) << v.error().message;
@@ -137,9 +133,9 @@ TEST(GltfAccessor, IndicesReadEveryUnsignedWidth) {
   put(bytes, 22, std::uint16_t{3});
   put(bytes, 24, std::uint8_t{200});
   tinygltf::Model m = one_view(bytes, 0);
-  m.accessors.push_back(accessor(0, 0, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, 5));
-  m.accessors.push_back(accessor(0, 20, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR, 2));
-  m.accessors.push_back(accessor(0, 24, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_TYPE_SCALAR, 1));
+  add(m, 0, 0, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, 5);
+  add(m, 0, 20, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR, 2);
+  add(m, 0, 24, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_TYPE_SCALAR, 1);
   AccessorReader reader(kPath, m);
   auto u32 = reader.view(0, "indices", {TINYGLTF_TYPE_SCALAR});
   auto u16 = reader.view(1, "indices", {TINYGLTF_TYPE_SCALAR});
@@ -183,7 +179,8 @@ tinygltf::Model sparse_model(bool with_base) {
   };
   const int base = with_base ? add_view(0, 48) : -1;
   const int iv = add_view(indices_at, 4), vv = add_view(values_at, 16);
-  tinygltf::Accessor a = accessor(base, 0, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, 6);
+  add(m, base, 0, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, 6);
+  tinygltf::Accessor& a = m.accessors.back();
   a.sparse.isSparse = true;
   a.sparse.count = 2;
   a.sparse.indices.bufferView = iv;
@@ -191,7 +188,6 @@ tinygltf::Model sparse_model(bool with_base) {
   a.sparse.indices.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
   a.sparse.values.bufferView = vv;
   a.sparse.values.byteOffset = 0;
-  m.accessors.push_back(a);
   return m;
 }
 
@@ -225,7 +221,7 @@ TEST(GltfAccessor, OutOfRangeAccessorsAreRefusedNamingTheAccessor) {
   std::vector<unsigned char> bytes(36 * 4, 0);
   const tinygltf::Model good = [&] {
     tinygltf::Model m = one_view(bytes, 0);
-    m.accessors.push_back(accessor(0, 0, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, 12));
+    add(m, 0, 0, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, 12);
     return m;
   }();
   ASSERT_EQ(error_of(good, 0, TINYGLTF_TYPE_VEC3), "");

@@ -124,6 +124,25 @@ TEST(CliConvertGltfE2E, BadInputs) {
   auto bad_probes = run_overcast("convert " + quote(dir + "quad.gltf") + " --probes " + quote(dir + "quad.gltf") + " -o " + quote(out));
   EXPECT_EQ(bad_probes.exit_code, 2);
   EXPECT_FALSE(exists(out));
+  // The lighting accessor is read by the scene loader's accessor reader: its errors name the
+  // file, the primitive, the attribute and the accessor.
+  struct Broken {
+    const char* what;
+    const char* key;
+    nlohmann::json value;
+    const char* expect;
+  };
+  for (const Broken& b : {Broken{"past its view", "count", 5, "out of range"}, Broken{"scalar", "type", "SCALAR", "unsupported type"},
+                          Broken{"no view", "bufferView", 9, "no valid bufferView (9)"}}) {
+    auto j = nlohmann::json::parse(quad_gltf("_LIGHTING", false));
+    j["accessors"][3][b.key] = b.value;
+    write_text(dir + "broken.gltf", j.dump());
+    auto r = run_overcast("convert " + quote(dir + "broken.gltf") + " --probes " + quote(probes) + " -o " + quote(out));
+    EXPECT_EQ(r.exit_code, 2) << b.what;
+    EXPECT_NE(r.err.find("broken.gltf: mesh 0 primitive 0 _LIGHTING accessor 3"), std::string::npos) << b.what << ": " << r.err;
+    EXPECT_NE(r.err.find(b.expect), std::string::npos) << b.what << ": " << r.err;
+    EXPECT_FALSE(exists(out)) << b.what;
+  }
 }
 
 }  // namespace

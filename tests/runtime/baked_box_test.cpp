@@ -63,7 +63,7 @@ TEST(BakedSealedBox, InsideStaysDarkWithOcclusionAndLeaksWithout) {
   s.vertex_lighting = bk::VertexLighting::kNone;
   s.threads = 2;
   auto baked = bk::bake(scene, bk::Sky::uniform(glm::vec3(1.0f)), s);
-  ASSERT_TRUE(baked.ok()) << fmt::to_string(baked.error());
+  ASSERT_TRUE(baked.ok()) << baked.error().message;
   auto sections = fmt::bake_sections(baked->data);
   ASSERT_TRUE(sections.ok()) << fmt::to_string(sections.error());
   auto bytes = fmt::write_container(*sections);

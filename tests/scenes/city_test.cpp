@@ -34,7 +34,7 @@ std::string file_bytes(const std::filesystem::path& p) {
 std::string saved(const scenes::CityOptions& o, const std::string& name) {
   const auto path = temp_dir() / name;
   auto w = baker::save_gltf(scenes::city(o), path.string());
-  EXPECT_TRUE(w) << format::to_string(w.error());
+  EXPECT_TRUE(w) << w.error().message;
   return file_bytes(path);
 }
 
@@ -129,7 +129,7 @@ TEST(City, GltfLoadsBackAsBuilt) {
   const auto path = (temp_dir() / "city_1x2.gltf").string();
   ASSERT_TRUE(baker::save_gltf(built, path));
   auto loaded = baker::load_gltf(path);
-  ASSERT_TRUE(loaded) << format::to_string(loaded.error());
+  ASSERT_TRUE(loaded) << loaded.error().message;
   EXPECT_EQ(loaded->load_summary.degenerate_triangles, 0u);
   EXPECT_EQ(loaded->load_summary.non_finite_triangles, 0u);
   ASSERT_EQ(loaded->meshes.size(), built.meshes.size());
@@ -178,7 +178,7 @@ struct RoomRays {
 
 RoomRays cast_from_rooms(const scenes::City& c, const std::vector<glm::vec3>& dirs) {
   auto tracer = baker::Tracer::create(c.scene, baker::Sky::uniform(glm::vec3(1.0f)));
-  EXPECT_TRUE(tracer) << format::to_string(tracer.error());
+  EXPECT_TRUE(tracer) << tracer.error().message;
   RoomRays r;
   if (!tracer) return r;
   for (const auto& b : c.layout.buildings) {

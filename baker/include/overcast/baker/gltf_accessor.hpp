@@ -13,6 +13,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <overcast/baker/result.hpp>
@@ -46,10 +47,11 @@ struct AccessorView {
   std::uint32_t index(std::size_t i) const;
 };
 
-/// Reads the accessors of one model; errors start with `path`. Keeps references to both.
+/// Reads the accessors of one model (kept by reference: it must outlive the reader); errors
+/// start with `path`.
 class AccessorReader {
  public:
-  AccessorReader(const std::string& path, const tinygltf::Model& model) : path_(path), model_(model) {}
+  AccessorReader(std::string path, const tinygltf::Model& model) : path_(std::move(path)), model_(model) {}
 
   /// Accessor `accessor_index`, named "WHAT accessor N" in errors, whose type must be one of
   /// `types` (TINYGLTF_TYPE_*): non-empty, inside its bufferView, sparse elements applied.
@@ -61,7 +63,7 @@ class AccessorReader {
  private:
   Result<std::vector<unsigned char>> meshopt(int bv_index, const tinygltf::BufferView& bv, const tinygltf::Value& ext);
 
-  const std::string& path_;
+  std::string path_;
   const tinygltf::Model& model_;
   std::map<int, std::vector<unsigned char>> meshopt_views_;
 };
