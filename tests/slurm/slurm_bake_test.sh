@@ -106,9 +106,12 @@ cat > "$wrapper" <<EOF
 if [ "\${SLURM_ARRAY_TASK_ID:-}" = 2 ] && [ ! -e "$work/b/stopped" ]; then
   "$bin" "\$@" &
   pid=\$!
-  for _ in \$(seq 20000); do
-    [ "\$(ls /proc/\$pid/task 2>/dev/null | wc -l)" -gt 1 ] && break
-    sleep 0.001
+  # Polled with builtins only (no fork, no sleep: a few microseconds a look), so a shard that
+  # traces for a tenth of a second is still caught before it writes.
+  while :; do
+    threads=0
+    { while read -r key value; do [ "\$key" = Threads: ] && { threads=\$value; break; }; done < /proc/\$pid/status; } 2>/dev/null || break
+    [ "\$threads" -gt 1 ] && break
   done
   kill -STOP \$pid
   if [ -d /proc/\$pid ]; then echo "\$pid" > "$work/b/stopped"; else echo done > "$work/b/finished-too-early"; fi
