@@ -10,7 +10,9 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <thread>
+#include <utility>
 
 #define XXH_STATIC_LINKING_ONLY  // XXH3_state_t on the stack
 #include <xxhash.h>
@@ -271,62 +273,117 @@ std::vector<std::size_t> calibration_sample(std::size_t n, unsigned threads) {
   return out;
 }
 
-}  // namespace
+// Phase 1's result for one probe (lighting.md 7.1, 7.4).
+struct ProbeResult {
+  glm::vec3 position{0.0f};
+  std::uint32_t flags = format::kProbeValid;
+  bool refined = false;
+  codec::Sh3Rgb sh;
+};
 
-Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSettings& s, std::uint32_t shard_index,
-                             std::uint32_t shard_count, const BakeProgress& progress, const BakeStart& before_tracing) {
-  const double t_start = now_seconds();
-  if (shard_count == 0 || shard_index >= shard_count || shard_count > kMaxShards) {
-    return bad_setting("shard " + std::to_string(shard_index) + "/" + std::to_string(shard_count) +
-                       ": expected K/N with 0 <= K < N <= " + std::to_string(kMaxShards));
-  }
-  if (auto ok = detail::check_settings(s); !ok) return ok.error();
-  const unsigned threads = detail::bake_threads(s);
+// Phase 3's result for one vertex (lighting.md 8).
+struct VertexResult {
+  codec::VertexLuminance lum;
+  float irradiance = 0.0f;  // luminance of E(n) at the vertex
+  glm::vec3 rgb{0.0f};      // RGB irradiance at the normal (keep_vertex_rgb)
+  bool refined = false;
+};
 
-  // The estimate is made first: it checks everything bake() would refuse, the same way.
-  BakeEstimate estimate;
-  if (before_tracing) {
-    auto e = estimate_bake(scene, sky, s);
-    if (!e) return e.error();
-    estimate = *e;
-  }
+// A phase 4 test point of a mesh (lighting.md 10).
+struct TestPoint {
+  std::uint32_t mesh = 0;
+  std::size_t first_index = 0;
+  glm::vec3 p{0.0f}, n{0.0f};
+  float area = 0.0f, interpolated = 0.0f, traced = 0.0f;
+  bool buried = false;
+};
+
+/// One shard's bake (spec/shard.md): the state its steps share. bake_shard() runs the steps in
+/// order. Each work item (trace_*_item) is a function of its index and what earlier steps stored:
+/// the calibration runs the same functions on a sample and throws the results away.
+struct ShardRun {
+  ShardRun(const Scene& scene_in, const Sky& sky_in, const BakeSettings& settings, std::uint32_t index, std::uint32_t count,
+           const BakeProgress& progress_in, unsigned thread_count, double start)
+      : scene(scene_in), sky(sky_in), s(settings), shard_index(index), shard_count(count), progress(progress_in),
+        threads(thread_count), t_start(start) {}
+
+  const Scene& scene;
+  const Sky& sky;
+  const BakeSettings& s;
+  const std::uint32_t shard_index, shard_count;
+  const BakeProgress& progress;
+  const unsigned threads;
+  const double t_start;
 
   ShardData out;
   std::vector<PhaseReport> phases;
-
-  // Probe positions.
+  // place_probes()
   std::vector<glm::vec3> positions;
-  const bool grid = s.probes.empty();
-  glm::vec3 grid_origin(0.0f);
-  glm::uvec3 dims(0u);
-  if (grid) {
-    auto g = probe_grid(scene, s);
-    if (!g) return g.error();
-    const glm::vec3 lo = g->origin;
-    dims = g->dims;
-    grid_origin = lo;
-    positions.reserve(g->count);
-    for (unsigned z = 0; z < dims.z; ++z) {
-      for (unsigned y = 0; y < dims.y; ++y) {
-        for (unsigned x = 0; x < dims.x; ++x) {
-          positions.push_back(lo + glm::vec3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)) * s.spacing);
+  bool grid = false;
+  glm::vec3 grid_origin{0.0f};
+  glm::uvec3 dims{0u};
+  std::size_t probe_count = 0;
+  float occlusion_max = 0.0f;
+  // make_tracer()
+  std::optional<Tracer> tracer;
+  // prepare_vertices(): indexed by the scene's global vertex order
+  std::vector<std::size_t> first_vertex;
+  bool lit_vertices = false;
+  std::size_t vertex_total = 0;
+  std::vector<std::vector<glm::vec3>> fallback_normals;
+  std::vector<std::uint32_t> owner;
+  std::vector<std::vector<std::uint32_t>> adj_offset, adj_tris;
+  // place_mesh_tests()
+  bool test_meshes = false;
+  std::vector<TestPoint> tests;
+  // plan_work(): this shard's items, in increasing global index (vertices and tests mesh by mesh)
+  std::size_t lit_mesh_count = 0;
+  std::vector<std::size_t> share_probes, share_meshes, share_vertices, share_tests;
+  // trace_vertices()
+  std::vector<VertexResult> vertex_results;
+  std::vector<std::size_t> local_first;  // where each shard mesh's vertices start in vertex_results
+
+  // Probe positions: a grid over the bounds, `spacing` apart (probe_grid), or the explicit
+  // probes, in the order the probe layout stores them (spec/container.md 5.1).
+  Result<void> place_probes() {
+    grid = s.probes.empty();
+    if (grid) {
+      auto g = probe_grid(scene, s);
+      if (!g) return g.error();
+      const glm::vec3 lo = g->origin;
+      dims = g->dims;
+      grid_origin = lo;
+      positions.reserve(g->count);
+      for (unsigned z = 0; z < dims.z; ++z) {
+        for (unsigned y = 0; y < dims.y; ++y) {
+          for (unsigned x = 0; x < dims.x; ++x) {
+            positions.push_back(lo + glm::vec3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)) * s.spacing);
+          }
         }
       }
+    } else {
+      positions = s.probes;
     }
-  } else {
-    positions = s.probes;
+    probe_count = positions.size();
+    occlusion_max = detail::occlusion_max_distance(s);
+    return {};
   }
-  const std::size_t probe_count = positions.size();
-  const float occlusion_max = detail::occlusion_max_distance(s);
 
-  auto sources = resolve_light_sources(s.light_sources, scene);
-  if (!sources) return sources.error();
-  auto tracer = Tracer::create(scene, sky, *sources);
-  if (!tracer) return tracer.error();
-  tracer->set_ray_recorder(s.ray_recorder);
-  const Tracer& tr = *tracer;
+  // The tracer of the bake's resolved light sources (lighting.md 12.2, 12.3), with the ray
+  // recorder attached.
+  Result<void> make_tracer() {
+    auto sources = resolve_light_sources(s.light_sources, scene);
+    if (!sources) return sources.error();
+    auto created = Tracer::create(scene, sky, *sources);
+    if (!created) return created.error();
+    tracer.emplace(std::move(*created));
+    tracer->set_ray_recorder(s.ray_recorder);
+    return {};
+  }
 
-  auto run_phase = [&](const std::string& name, std::size_t n, auto&& body) -> Result<void> {
+  // One phase over n items on the bake's threads: progress, ray counts and its PhaseReport.
+  template <class Body>
+  Result<void> run_phase(const std::string& name, std::size_t n, Body&& body) {
     PhaseReport ph;
     ph.name = name;
     ph.items = n;
@@ -343,19 +400,12 @@ Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSetti
     phases.push_back(ph);
     if (!ok) return Error{ErrorCode::kInternal, "bake phase '" + name + "' failed: " + error};
     return {};
-  };
+  }
 
-  // Each work item is a function of its index and what earlier phases stored: the calibration
-  // below runs the same functions on a sample and throws the results away.
-
-  // Phase 1: radiance SH per probe, buried-probe detection.
-  struct ProbeResult {
-    glm::vec3 position{0.0f};
-    std::uint32_t flags = format::kProbeValid;
-    bool refined = false;
-    codec::Sh3Rgb sh;
-  };
-  auto trace_probe_item = [&](std::size_t i, ProbeResult& r) -> std::uint64_t {
+  // Phase 1 item (lighting.md 7.1, 7.4, 12.2): radiance SH of probe i, buried-probe detection
+  // and the move out of a wall, then adaptive ray batches while the probe is noisy.
+  std::uint64_t trace_probe_item(std::size_t i, ProbeResult& r) const {
+    const Tracer& tr = *tracer;
     const std::uint64_t stream = stream_id(s.seed, kPhaseProbes, i);
     r.position = positions[i];
     r.flags = format::kProbeValid;
@@ -396,10 +446,11 @@ Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSetti
     // Windowed only as much as keeps its irradiance (what is shaded) non-negative (lighting.md 7.1).
     r.sh = (r.flags & format::kProbeValid) ? codec::sh3_dering(t.radiance) : codec::Sh3Rgb{};
     return rays;
-  };
+  }
 
-  // Phase 2: occlusion cube of a probe at p.
-  auto trace_occlusion_item = [&](std::size_t i, const glm::vec3& p, bool valid, codec::OcclusionFit& fit) -> std::uint64_t {
+  // Phase 2 item: the occlusion cube of probe i at p, fitted to its ray distances (codec/occlusion).
+  std::uint64_t trace_occlusion_item(std::size_t i, const glm::vec3& p, bool valid, codec::OcclusionFit& fit) const {
+    const Tracer& tr = *tracer;
     if (!valid) {
       fit = codec::OcclusionFit{};  // all depths 0: a buried probe occludes everything
       return 0;
@@ -410,72 +461,75 @@ Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSetti
     tr.closest_distances(p, dirs, occlusion_max, dist);
     fit = codec::fit_occlusion(dirs, dist, occlusion_max);
     return s.occlusion_rays;
-  };
+  }
 
-  // Phase 3 inputs: hybrid vertex luminance, indexed by the scene's global vertex order.
-  std::vector<std::size_t> first_vertex(scene.meshes.size() + 1, 0);
-  for (std::size_t m = 0; m < scene.meshes.size(); ++m) first_vertex[m + 1] = first_vertex[m] + scene.meshes[m].positions.size();
-  const bool lit_vertices = s.vertex_lighting == VertexLighting::kAll;
-  const std::size_t vertex_total = lit_vertices ? first_vertex.back() : 0;
-  std::vector<std::vector<glm::vec3>> fallback_normals(scene.meshes.size());
-  const auto vertex_normal = [&](std::size_t m, std::size_t v) {
-    return fallback_normals[m].empty() ? scene.meshes[m].normals[v] : fallback_normals[m][v];
-  };
-  std::vector<std::uint32_t> owner;
-  std::vector<std::vector<std::uint32_t>> adj_offset(scene.meshes.size()), adj_tris(scene.meshes.size());
-  if (lit_vertices) {
-    owner.resize(vertex_total);
-    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
-      std::fill(owner.begin() + static_cast<std::ptrdiff_t>(first_vertex[m]),
-                owner.begin() + static_cast<std::ptrdiff_t>(first_vertex[m + 1]), static_cast<std::uint32_t>(m));
-    }
-    // Scenes built in code may lack normals: area-weighted face normals stand in.
-    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
-      const MeshInstance& mesh = scene.meshes[m];
-      if (mesh.normals.size() == mesh.positions.size()) continue;
-      auto& fn = fallback_normals[m];
-      fn.assign(mesh.positions.size(), glm::vec3(0.0f));
-      for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-        const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
-        if (a >= fn.size() || b >= fn.size() || c >= fn.size()) continue;
-        const glm::vec3 n = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
-        fn[a] += n;
-        fn[b] += n;
-        fn[c] += n;
+  // Phase 3 inputs (lighting.md 8, 8.1): each vertex's mesh, fallback normals for meshes
+  // without normals, and per-mesh vertex -> triangle adjacency for buried vertices.
+  void prepare_vertices() {
+    first_vertex.assign(scene.meshes.size() + 1, 0);
+    for (std::size_t m = 0; m < scene.meshes.size(); ++m) first_vertex[m + 1] = first_vertex[m] + scene.meshes[m].positions.size();
+    lit_vertices = s.vertex_lighting == VertexLighting::kAll;
+    vertex_total = lit_vertices ? first_vertex.back() : 0;
+    fallback_normals.resize(scene.meshes.size());
+    adj_offset.resize(scene.meshes.size());
+    adj_tris.resize(scene.meshes.size());
+    if (lit_vertices) {
+      owner.resize(vertex_total);
+      for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+        std::fill(owner.begin() + static_cast<std::ptrdiff_t>(first_vertex[m]),
+                  owner.begin() + static_cast<std::ptrdiff_t>(first_vertex[m + 1]), static_cast<std::uint32_t>(m));
       }
-      for (glm::vec3& n : fn) n = glm::length(n) > 0.0f ? glm::normalize(n) : glm::vec3(0.0f, 1.0f, 0.0f);
-    }
-    // Where a vertex lies inside other geometry (meshes that intersect: a floor running under a
-    // wall), its lighting is sampled from the open side (lighting.md 8.1): the point moves toward
-    // the centroid of each adjacent triangle in turn, largest first, until its rays stop meeting
-    // back faces. Adjacency per mesh as offsets into a triangle list (vertex -> first indices).
-    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
-      const MeshInstance& mesh = scene.meshes[m];
-      const std::size_t nv = mesh.positions.size();
-      auto& off = adj_offset[m];
-      auto& tris = adj_tris[m];
-      off.assign(nv + 1, 0);
-      auto valid = [&](std::size_t t) {
-        return mesh.indices[t] < nv && mesh.indices[t + 1] < nv && mesh.indices[t + 2] < nv;
-      };
-      for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3)
-        if (valid(t))
-          for (int j = 0; j < 3; ++j) ++off[mesh.indices[t + j] + 1];
-      for (std::size_t v = 0; v < nv; ++v) off[v + 1] += off[v];
-      tris.assign(off[nv], 0);
-      std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
-      for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3)
-        if (valid(t))
-          for (int j = 0; j < 3; ++j) tris[fill[mesh.indices[t + j]]++] = static_cast<std::uint32_t>(t);
+      // Scenes built in code may lack normals: area-weighted face normals stand in.
+      for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+        const MeshInstance& mesh = scene.meshes[m];
+        if (mesh.normals.size() == mesh.positions.size()) continue;
+        auto& fn = fallback_normals[m];
+        fn.assign(mesh.positions.size(), glm::vec3(0.0f));
+        for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+          const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+          if (a >= fn.size() || b >= fn.size() || c >= fn.size()) continue;
+          const glm::vec3 n = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
+          fn[a] += n;
+          fn[b] += n;
+          fn[c] += n;
+        }
+        for (glm::vec3& n : fn) n = glm::length(n) > 0.0f ? glm::normalize(n) : glm::vec3(0.0f, 1.0f, 0.0f);
+      }
+      // Where a vertex lies inside other geometry (meshes that intersect: a floor running under a
+      // wall), its lighting is sampled from the open side (lighting.md 8.1): the point moves toward
+      // the centroid of each adjacent triangle in turn, largest first, until its rays stop meeting
+      // back faces. Adjacency per mesh as offsets into a triangle list (vertex -> first indices).
+      for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+        const MeshInstance& mesh = scene.meshes[m];
+        const std::size_t nv = mesh.positions.size();
+        auto& off = adj_offset[m];
+        auto& tris = adj_tris[m];
+        off.assign(nv + 1, 0);
+        auto valid = [&](std::size_t t) {
+          return mesh.indices[t] < nv && mesh.indices[t + 1] < nv && mesh.indices[t + 2] < nv;
+        };
+        for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3)
+          if (valid(t))
+            for (int j = 0; j < 3; ++j) ++off[mesh.indices[t + j] + 1];
+        for (std::size_t v = 0; v < nv; ++v) off[v + 1] += off[v];
+        tris.assign(off[nv], 0);
+        std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
+        for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3)
+          if (valid(t))
+            for (int j = 0; j < 3; ++j) tris[fill[mesh.indices[t + j]]++] = static_cast<std::uint32_t>(t);
+      }
     }
   }
-  struct VertexResult {
-    codec::VertexLuminance lum;
-    float irradiance = 0.0f;  // luminance of E(n) at the vertex
-    glm::vec3 rgb{0.0f};      // RGB irradiance at the normal (keep_vertex_rgb)
-    bool refined = false;
-  };
-  auto trace_vertex_item = [&](std::size_t g, VertexResult& r) -> std::uint64_t {
+
+  // The normal of vertex v of mesh m: the mesh's own, or the fallback prepare_vertices() made.
+  glm::vec3 vertex_normal(std::size_t m, std::size_t v) const {
+    return fallback_normals[m].empty() ? scene.meshes[m].normals[v] : fallback_normals[m][v];
+  }
+
+  // Phase 3 item (lighting.md 8, 8.1, 7.4, 12.2): hybrid vertex luminance of global vertex g,
+  // sampled from the open side when buried, with adaptive ray batches.
+  std::uint64_t trace_vertex_item(std::size_t g, VertexResult& r) const {
+    const Tracer& tr = *tracer;
     const std::size_t m = owner[g];
     const MeshInstance& mesh = scene.meshes[m];
     const std::size_t k = g - first_vertex[m];
@@ -547,37 +601,34 @@ Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSetti
     r.irradiance = e;
     if (s.keep_vertex_rgb) r.rgb = glm::max(rgb, glm::vec3(0.0f));
     return rays;
-  };
+  }
 
-  // Phase 4 inputs: per mesh, vertex or probe lighting (lighting.md 10), tested at the centres
+  // Phase 4 inputs (lighting.md 10): per mesh, vertex or probe lighting, tested at the centres
   // of its largest triangles.
-  const bool test_meshes = lit_vertices && s.mesh_lighting == MeshLightingChoice::kAuto;
-  struct TestPoint {
-    std::uint32_t mesh = 0;
-    std::size_t first_index = 0;
-    glm::vec3 p{0.0f}, n{0.0f};
-    float area = 0.0f, interpolated = 0.0f, traced = 0.0f;
-    bool buried = false;
-  };
-  std::vector<TestPoint> tests;
-  if (test_meshes) {
-    for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
-      const MeshInstance& mesh = scene.meshes[m];
-      for (const auto& [area, t] : detail::mesh_test_triangles(mesh, s.spacing)) {
-        const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
-        TestPoint tp;
-        tp.mesh = static_cast<std::uint32_t>(m);
-        tp.first_index = t;
-        tp.p = (mesh.positions[a] + mesh.positions[b] + mesh.positions[c]) / 3.0f;
-        const glm::vec3 sum = vertex_normal(m, a) + vertex_normal(m, b) + vertex_normal(m, c);
-        const glm::vec3 face = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
-        tp.n = glm::length(sum) > 1e-6f ? glm::normalize(sum) : glm::normalize(face);
-        tp.area = area;
-        tests.push_back(tp);
+  void place_mesh_tests() {
+    test_meshes = lit_vertices && s.mesh_lighting == MeshLightingChoice::kAuto;
+    if (test_meshes) {
+      for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+        const MeshInstance& mesh = scene.meshes[m];
+        for (const auto& [area, t] : detail::mesh_test_triangles(mesh, s.spacing)) {
+          const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+          TestPoint tp;
+          tp.mesh = static_cast<std::uint32_t>(m);
+          tp.first_index = t;
+          tp.p = (mesh.positions[a] + mesh.positions[b] + mesh.positions[c]) / 3.0f;
+          const glm::vec3 sum = vertex_normal(m, a) + vertex_normal(m, b) + vertex_normal(m, c);
+          const glm::vec3 face = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
+          tp.n = glm::length(sum) > 1e-6f ? glm::normalize(sum) : glm::normalize(face);
+          tp.area = area;
+          tests.push_back(tp);
+        }
       }
     }
   }
-  auto trace_test_item = [&](std::size_t i, TestPoint& tp) -> std::uint64_t {
+
+  // Phase 4 item (lighting.md 10, 12.2): the traced irradiance at test point i, unless buried.
+  std::uint64_t trace_test_item(std::size_t i, TestPoint& tp) const {
+    const Tracer& tr = *tracer;
     std::uint64_t rays = kBuriedTestRays;
     if (back_face_fraction(tr, tp.p, tp.n, kBuriedTestRays) > s.buried_back_face_fraction) {
       tp.buried = true;  // inside other geometry: nobody sees it
@@ -588,92 +639,94 @@ Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSetti
         tr.trace_surface(tp.p, tp.n, s.rays, s.bounces, stream_id(s.seed, kPhaseMeshTests, i), &rays, nullptr, &direct);
     tp.traced = std::max(0.0f, codec::luminance(surface_irradiance(incoming, direct, tp.n)));
     return rays;
-  };
+  }
 
   // The work plan (spec/shard.md 2): work cells of the unmoved probes and of the lit meshes,
-  // costed in nominal rays, cut into count contiguous ranges. Every shard computes the same plan.
-  const std::size_t lit_mesh_count = lit_vertices ? scene.meshes.size() : 0;
-  std::vector<std::size_t> tests_of_mesh(lit_mesh_count + 1, 0);  // first test of each mesh
-  for (const TestPoint& tp : tests) ++tests_of_mesh[tp.mesh + 1];
-  for (std::size_t m = 0; m < lit_mesh_count; ++m) tests_of_mesh[m + 1] += tests_of_mesh[m];
-  std::vector<glm::vec3> mesh_centre(lit_mesh_count);
-  glm::vec3 work_origin(std::numeric_limits<float>::max());
-  for (const glm::vec3& p : positions) work_origin = glm::min(work_origin, p);
-  for (std::size_t m = 0; m < lit_mesh_count; ++m) {
-    glm::vec3 lo, hi;
-    detail::mesh_bounds(scene.meshes[m], lo, hi);
-    mesh_centre[m] = (lo + hi) * 0.5f;
-    work_origin = glm::min(work_origin, mesh_centre[m]);
-  }
-  if (probe_count == 0 && lit_mesh_count == 0) work_origin = glm::vec3(0.0f);
-  work_origin = glm::floor(work_origin);
-  const std::uint64_t path_rays = std::uint64_t{s.rays} * (std::uint64_t{s.bounces} + 1);
-  std::map<glm::ivec3, std::uint64_t, CoordLess> work_cells;
-  std::vector<glm::ivec3> probe_cell(probe_count), mesh_cell(lit_mesh_count);
-  for (const glm::vec3& p : positions)
-    if (!cell_fits(p, work_origin, s.cell)) return cell_range_error(p, s.cell);
-  for (const glm::vec3& c : mesh_centre)
-    if (!cell_fits(c, work_origin, s.cell)) return cell_range_error(c, s.cell);
-  for (std::size_t i = 0; i < probe_count; ++i) {
-    probe_cell[i] = cell_of(positions[i], work_origin, s.cell);
-    work_cells[probe_cell[i]] += path_rays + s.occlusion_rays;
-  }
-  for (std::size_t m = 0; m < lit_mesh_count; ++m) {
-    mesh_cell[m] = cell_of(mesh_centre[m], work_origin, s.cell);
-    const std::uint64_t items = scene.meshes[m].positions.size() + (tests_of_mesh[m + 1] - tests_of_mesh[m]);
-    work_cells[mesh_cell[m]] += items * (kBuriedTestRays + path_rays);
-  }
-  std::uint64_t total_cost = 0;
-  for (const auto& [c, cost] : work_cells) total_cost += cost;
-  std::map<glm::ivec3, std::uint32_t, CoordLess> cell_shard;
-  {
-    XXH3_state_t state;
-    XXH3_64bits_reset(&state);
-    std::uint64_t prefix = 0;
-    std::uint32_t j = 0;
-    out.first_cell = out.end_cell = 0;
-    bool first_seen = false;
-    for (const auto& [c, cost] : work_cells) {
-      std::uint32_t k = 0;
-      if (total_cost > 0) {
-        const double f = (static_cast<double>(prefix) + 0.5 * static_cast<double>(cost)) / static_cast<double>(total_cost);
-        k = static_cast<std::uint32_t>(std::min<double>(shard_count - 1, std::floor(f * static_cast<double>(shard_count))));
-      }
-      cell_shard[c] = k;
-      const std::int32_t coord[3] = {c.x, c.y, c.z};
-      XXH3_64bits_update(&state, coord, sizeof coord);
-      XXH3_64bits_update(&state, &cost, sizeof cost);
-      XXH3_64bits_update(&state, &k, sizeof k);
-      if (k < shard_index) out.first_cell = out.end_cell = j + 1;
-      if (k == shard_index) {
-        if (!first_seen) out.first_cell = j;
-        first_seen = true;
-        out.end_cell = j + 1;
-      }
-      prefix += cost;
-      ++j;
+  // costed in nominal rays, cut into count contiguous ranges. Every shard computes the same plan;
+  // this shard keeps its own items.
+  Result<void> plan_work() {
+    lit_mesh_count = lit_vertices ? scene.meshes.size() : 0;
+    std::vector<std::size_t> tests_of_mesh(lit_mesh_count + 1, 0);  // first test of each mesh
+    for (const TestPoint& tp : tests) ++tests_of_mesh[tp.mesh + 1];
+    for (std::size_t m = 0; m < lit_mesh_count; ++m) tests_of_mesh[m + 1] += tests_of_mesh[m];
+    std::vector<glm::vec3> mesh_centre(lit_mesh_count);
+    glm::vec3 work_origin(std::numeric_limits<float>::max());
+    for (const glm::vec3& p : positions) work_origin = glm::min(work_origin, p);
+    for (std::size_t m = 0; m < lit_mesh_count; ++m) {
+      glm::vec3 lo, hi;
+      detail::mesh_bounds(scene.meshes[m], lo, hi);
+      mesh_centre[m] = (lo + hi) * 0.5f;
+      work_origin = glm::min(work_origin, mesh_centre[m]);
     }
-    out.plan_cells = j;
-    out.plan_hash = XXH3_64bits_digest(&state);
+    if (probe_count == 0 && lit_mesh_count == 0) work_origin = glm::vec3(0.0f);
+    work_origin = glm::floor(work_origin);
+    const std::uint64_t path_rays = std::uint64_t{s.rays} * (std::uint64_t{s.bounces} + 1);
+    std::map<glm::ivec3, std::uint64_t, CoordLess> work_cells;
+    std::vector<glm::ivec3> probe_cell(probe_count), mesh_cell(lit_mesh_count);
+    for (const glm::vec3& p : positions)
+      if (!cell_fits(p, work_origin, s.cell)) return cell_range_error(p, s.cell);
+    for (const glm::vec3& c : mesh_centre)
+      if (!cell_fits(c, work_origin, s.cell)) return cell_range_error(c, s.cell);
+    for (std::size_t i = 0; i < probe_count; ++i) {
+      probe_cell[i] = cell_of(positions[i], work_origin, s.cell);
+      work_cells[probe_cell[i]] += path_rays + s.occlusion_rays;
+    }
+    for (std::size_t m = 0; m < lit_mesh_count; ++m) {
+      mesh_cell[m] = cell_of(mesh_centre[m], work_origin, s.cell);
+      const std::uint64_t items = scene.meshes[m].positions.size() + (tests_of_mesh[m + 1] - tests_of_mesh[m]);
+      work_cells[mesh_cell[m]] += items * (kBuriedTestRays + path_rays);
+    }
+    std::uint64_t total_cost = 0;
+    for (const auto& [c, cost] : work_cells) total_cost += cost;
+    std::map<glm::ivec3, std::uint32_t, CoordLess> cell_shard;
+    {
+      XXH3_state_t state;
+      XXH3_64bits_reset(&state);
+      std::uint64_t prefix = 0;
+      std::uint32_t j = 0;
+      out.first_cell = out.end_cell = 0;
+      bool first_seen = false;
+      for (const auto& [c, cost] : work_cells) {
+        std::uint32_t k = 0;
+        if (total_cost > 0) {
+          const double f = (static_cast<double>(prefix) + 0.5 * static_cast<double>(cost)) / static_cast<double>(total_cost);
+          k = static_cast<std::uint32_t>(std::min<double>(shard_count - 1, std::floor(f * static_cast<double>(shard_count))));
+        }
+        cell_shard[c] = k;
+        const std::int32_t coord[3] = {c.x, c.y, c.z};
+        XXH3_64bits_update(&state, coord, sizeof coord);
+        XXH3_64bits_update(&state, &cost, sizeof cost);
+        XXH3_64bits_update(&state, &k, sizeof k);
+        if (k < shard_index) out.first_cell = out.end_cell = j + 1;
+        if (k == shard_index) {
+          if (!first_seen) out.first_cell = j;
+          first_seen = true;
+          out.end_cell = j + 1;
+        }
+        prefix += cost;
+        ++j;
+      }
+      out.plan_cells = j;
+      out.plan_hash = XXH3_64bits_digest(&state);
+    }
+    // This shard's items, in increasing global index (vertices and tests mesh by mesh).
+    for (std::size_t i = 0; i < probe_count; ++i)
+      if (cell_shard[probe_cell[i]] == shard_index) share_probes.push_back(i);
+    for (std::size_t m = 0; m < lit_mesh_count; ++m) {
+      if (cell_shard[mesh_cell[m]] != shard_index) continue;
+      share_meshes.push_back(m);
+      for (std::size_t g = first_vertex[m]; g < first_vertex[m + 1]; ++g) share_vertices.push_back(g);
+      for (std::size_t t = tests_of_mesh[m]; t < tests_of_mesh[m + 1]; ++t) share_tests.push_back(t);
+    }
+    return {};
   }
-  // This shard's items, in increasing global index (vertices and tests mesh by mesh).
-  std::vector<std::size_t> share_probes, share_meshes, share_vertices, share_tests;
-  for (std::size_t i = 0; i < probe_count; ++i)
-    if (cell_shard[probe_cell[i]] == shard_index) share_probes.push_back(i);
-  for (std::size_t m = 0; m < lit_mesh_count; ++m) {
-    if (cell_shard[mesh_cell[m]] != shard_index) continue;
-    share_meshes.push_back(m);
-    for (std::size_t g = first_vertex[m]; g < first_vertex[m + 1]; ++g) share_vertices.push_back(g);
-    for (std::size_t t = tests_of_mesh[m]; t < tests_of_mesh[m + 1]; ++t) share_tests.push_back(t);
-  }
-  cell_shard = {};
-  probe_cell = {};
 
-  // Calibration: a deterministic sample of every phase's items, traced with the bake's threads.
+  // Calibration (spec/shard.md 2, the estimate of baker/estimate.hpp): a deterministic sample of
+  // every phase's items, traced with the bake's threads.
   // Each item is timed in the CPU time of its thread (so neither thread start-up, which the
   // sample would multiply, nor other processes taking the cores for a moment count); a phase
   // takes the sample's mean item time x its items / its threads: its time on idle cores.
-  if (before_tracing) {
+  Result<void> calibrate(BakeEstimate& estimate, const BakeStart& before_tracing) {
     const double t_calibration = now_seconds();
     double seconds_left = 0.0;
     double rays_expected = 0.0;
@@ -727,119 +780,172 @@ Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSetti
     if (!before_tracing(estimate)) {
       return Error{ErrorCode::kCancelled, "bake cancelled before tracing"};
     }
+    return {};
   }
 
-  // Phase 1 over this shard's probes.
-  out.probes.resize(share_probes.size());
-  auto probes_ok = run_phase("probes", share_probes.size(), [&](std::size_t j) -> std::uint64_t {
-    const std::size_t i = share_probes[j];
-    ProbeResult r;
-    const std::uint64_t rays = trace_probe_item(i, r);
-    ShardProbe& sp = out.probes[j];
-    sp.index = static_cast<std::uint32_t>(i);
-    sp.position = r.position;
-    sp.flags = r.flags;
-    sp.refined = r.refined;
-    sp.sh = r.sh;
-    return rays;
-  });
-  if (!probes_ok) return probes_ok.error();
-
-  // Phase 2: occlusion cubes.
-  if (s.occlusion_rays > 0) {
-    auto occ_ok = run_phase("occlusion", share_probes.size(), [&](std::size_t j) -> std::uint64_t {
+  // Phase 1 (lighting.md 7.1, 7.4): this shard's probes.
+  Result<void> trace_probes() {
+    out.probes.resize(share_probes.size());
+    auto probes_ok = run_phase("probes", share_probes.size(), [&](std::size_t j) -> std::uint64_t {
+      const std::size_t i = share_probes[j];
+      ProbeResult r;
+      const std::uint64_t rays = trace_probe_item(i, r);
       ShardProbe& sp = out.probes[j];
-      return trace_occlusion_item(sp.index, sp.position, (sp.flags & format::kProbeValid) != 0, sp.fit);
+      sp.index = static_cast<std::uint32_t>(i);
+      sp.position = r.position;
+      sp.flags = r.flags;
+      sp.refined = r.refined;
+      sp.sh = r.sh;
+      return rays;
     });
-    if (!occ_ok) return occ_ok.error();
+    if (!probes_ok) return probes_ok.error();
+    return {};
   }
 
-  // Phase 3: the vertices of this shard's meshes.
-  std::vector<VertexResult> vertex_results(share_vertices.size());
-  if (lit_vertices) {
-    auto v_ok = run_phase("vertices", share_vertices.size(), [&](std::size_t j) -> std::uint64_t {
-      return trace_vertex_item(share_vertices[j], vertex_results[j]);
-    });
-    if (!v_ok) return v_ok.error();
-    owner = {};
-    adj_offset = {};
-    adj_tris = {};
-  }
-  // Where each shard mesh's vertices start in vertex_results.
-  std::vector<std::size_t> local_first(share_meshes.size() + 1, 0);
-  for (std::size_t k = 0; k < share_meshes.size(); ++k) {
-    const std::size_t m = share_meshes[k];
-    local_first[k + 1] = local_first[k] + (first_vertex[m + 1] - first_vertex[m]);
-  }
-
-  // Phase 4: the mesh tests of this shard's meshes (interpolated from their own vertices).
-  if (test_meshes) {
-    std::size_t k = 0;
-    for (std::size_t t : share_tests) {
-      TestPoint& tp = tests[t];
-      while (share_meshes[k] != tp.mesh) ++k;
-      const MeshInstance& mesh = scene.meshes[tp.mesh];
-      const std::uint32_t a = mesh.indices[tp.first_index], b = mesh.indices[tp.first_index + 1],
-                          c = mesh.indices[tp.first_index + 2];
-      const std::size_t g = local_first[k];
-      tp.interpolated =
-          (vertex_results[g + a].irradiance + vertex_results[g + b].irradiance + vertex_results[g + c].irradiance) / 3.0f;
+  // Phase 2: the occlusion cubes of this shard's probes, when occlusion rays are asked for.
+  Result<void> trace_occlusion() {
+    if (s.occlusion_rays > 0) {
+      auto occ_ok = run_phase("occlusion", share_probes.size(), [&](std::size_t j) -> std::uint64_t {
+        ShardProbe& sp = out.probes[j];
+        return trace_occlusion_item(sp.index, sp.position, (sp.flags & format::kProbeValid) != 0, sp.fit);
+      });
+      if (!occ_ok) return occ_ok.error();
     }
-    auto t_ok = run_phase("mesh tests", share_tests.size(),
-                          [&](std::size_t j) -> std::uint64_t { return trace_test_item(share_tests[j], tests[share_tests[j]]); });
-    if (!t_ok) return t_ok.error();
+    return {};
   }
 
-  // The shard: what merge_shards needs of every traced item, and the bake's global figures.
-  out.metadata_json = detail::metadata_json(scene, sky, s, s.occlusion_rays > 0 ? occlusion_max : 0.0f, grid);
-  out.shard_index = shard_index;
-  out.shard_count = shard_count;
-  out.probe_count = static_cast<std::uint32_t>(probe_count);
-  out.mesh_count = static_cast<std::uint32_t>(lit_mesh_count);
-  out.vertex_count = vertex_total;
-  out.test_count = static_cast<std::uint32_t>(tests.size());
-  out.grid = grid;
-  out.grid_origin = grid_origin;
-  out.dims = dims;
-  out.spacing = s.spacing;
-  out.occlusion_max_distance = s.occlusion_rays > 0 ? occlusion_max : 0.0f;
-  out.cell_size = s.cell;
-  out.keep_authoring = s.keep_authoring;
-  out.test_meshes = test_meshes;
-  out.mesh_lighting = s.mesh_lighting == MeshLightingChoice::kProbes ? format::MeshLighting::kProbes : format::MeshLighting::kVertex;
-  out.meshes.resize(share_meshes.size());
-  {
-    std::size_t t = 0;
+  // Phase 3 (lighting.md 8): the vertices of this shard's meshes, when vertices are lit.
+  Result<void> trace_vertices() {
+    vertex_results.resize(share_vertices.size());
+    if (lit_vertices) {
+      auto v_ok = run_phase("vertices", share_vertices.size(), [&](std::size_t j) -> std::uint64_t {
+        return trace_vertex_item(share_vertices[j], vertex_results[j]);
+      });
+      if (!v_ok) return v_ok.error();
+      owner = {};
+      adj_offset = {};
+      adj_tris = {};
+    }
+    // Where each shard mesh's vertices start in vertex_results.
+    local_first.assign(share_meshes.size() + 1, 0);
     for (std::size_t k = 0; k < share_meshes.size(); ++k) {
       const std::size_t m = share_meshes[k];
-      const MeshInstance& mesh = scene.meshes[m];
-      ShardMesh& sm = out.meshes[k];
-      sm.index = static_cast<std::uint32_t>(m);
-      sm.gltf_node = mesh.gltf_node;
-      sm.gltf_mesh = mesh.gltf_mesh;
-      sm.gltf_primitive = mesh.gltf_primitive;
-      sm.gltf_instance = mesh.gltf_instance;
-      detail::mesh_bounds(mesh, sm.bounds_min, sm.bounds_max);
-      const std::size_t nv = local_first[k + 1] - local_first[k];
-      sm.vertices.resize(nv);
-      sm.refined.resize(nv);
-      if (s.keep_vertex_rgb) sm.rgb.resize(nv);
-      for (std::size_t v = 0; v < nv; ++v) {
-        const VertexResult& r = vertex_results[local_first[k] + v];
-        sm.vertices[v] = r.lum;
-        sm.refined[v] = r.refined ? 1 : 0;
-        if (s.keep_vertex_rgb) sm.rgb[v] = r.rgb;
-        sm.brightest = std::max(sm.brightest, r.irradiance);
+      local_first[k + 1] = local_first[k] + (first_vertex[m + 1] - first_vertex[m]);
+    }
+    return {};
+  }
+
+  // Phase 4 (lighting.md 10): the mesh tests of this shard's meshes (interpolated from their
+  // own vertices), when mesh lighting is automatic.
+  Result<void> trace_mesh_tests() {
+    if (test_meshes) {
+      std::size_t k = 0;
+      for (std::size_t t : share_tests) {
+        TestPoint& tp = tests[t];
+        while (share_meshes[k] != tp.mesh) ++k;
+        const MeshInstance& mesh = scene.meshes[tp.mesh];
+        const std::uint32_t a = mesh.indices[tp.first_index], b = mesh.indices[tp.first_index + 1],
+                            c = mesh.indices[tp.first_index + 2];
+        const std::size_t g = local_first[k];
+        tp.interpolated =
+            (vertex_results[g + a].irradiance + vertex_results[g + b].irradiance + vertex_results[g + c].irradiance) / 3.0f;
       }
-      for (; t < share_tests.size() && tests[share_tests[t]].mesh == m; ++t) {
-        const TestPoint& tp = tests[share_tests[t]];
-        sm.tests.push_back(ShardTest{tp.area, tp.interpolated, tp.traced, tp.buried});
+      auto t_ok = run_phase("mesh tests", share_tests.size(),
+                            [&](std::size_t j) -> std::uint64_t { return trace_test_item(share_tests[j], tests[share_tests[j]]); });
+      if (!t_ok) return t_ok.error();
+    }
+    return {};
+  }
+
+  // The shard (spec/shard.md 3): what merge_shards needs of every traced item, and the bake's
+  // global figures.
+  ShardData finish() {
+    out.metadata_json = detail::metadata_json(scene, sky, s, s.occlusion_rays > 0 ? occlusion_max : 0.0f, grid);
+    out.shard_index = shard_index;
+    out.shard_count = shard_count;
+    out.probe_count = static_cast<std::uint32_t>(probe_count);
+    out.mesh_count = static_cast<std::uint32_t>(lit_mesh_count);
+    out.vertex_count = vertex_total;
+    out.test_count = static_cast<std::uint32_t>(tests.size());
+    out.grid = grid;
+    out.grid_origin = grid_origin;
+    out.dims = dims;
+    out.spacing = s.spacing;
+    out.occlusion_max_distance = s.occlusion_rays > 0 ? occlusion_max : 0.0f;
+    out.cell_size = s.cell;
+    out.keep_authoring = s.keep_authoring;
+    out.test_meshes = test_meshes;
+    out.mesh_lighting = s.mesh_lighting == MeshLightingChoice::kProbes ? format::MeshLighting::kProbes : format::MeshLighting::kVertex;
+    out.meshes.resize(share_meshes.size());
+    {
+      std::size_t t = 0;
+      for (std::size_t k = 0; k < share_meshes.size(); ++k) {
+        const std::size_t m = share_meshes[k];
+        const MeshInstance& mesh = scene.meshes[m];
+        ShardMesh& sm = out.meshes[k];
+        sm.index = static_cast<std::uint32_t>(m);
+        sm.gltf_node = mesh.gltf_node;
+        sm.gltf_mesh = mesh.gltf_mesh;
+        sm.gltf_primitive = mesh.gltf_primitive;
+        sm.gltf_instance = mesh.gltf_instance;
+        detail::mesh_bounds(mesh, sm.bounds_min, sm.bounds_max);
+        const std::size_t nv = local_first[k + 1] - local_first[k];
+        sm.vertices.resize(nv);
+        sm.refined.resize(nv);
+        if (s.keep_vertex_rgb) sm.rgb.resize(nv);
+        for (std::size_t v = 0; v < nv; ++v) {
+          const VertexResult& r = vertex_results[local_first[k] + v];
+          sm.vertices[v] = r.lum;
+          sm.refined[v] = r.refined ? 1 : 0;
+          if (s.keep_vertex_rgb) sm.rgb[v] = r.rgb;
+          sm.brightest = std::max(sm.brightest, r.irradiance);
+        }
+        for (; t < share_tests.size() && tests[share_tests[t]].mesh == m; ++t) {
+          const TestPoint& tp = tests[share_tests[t]];
+          sm.tests.push_back(ShardTest{tp.area, tp.interpolated, tp.traced, tp.buried});
+        }
       }
     }
+    out.phases = std::move(phases);
+    out.seconds = now_seconds() - t_start;
+    return std::move(out);
   }
-  out.phases = std::move(phases);
-  out.seconds = now_seconds() - t_start;
-  return out;
+};
+
+}  // namespace
+
+Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSettings& s, std::uint32_t shard_index,
+                             std::uint32_t shard_count, const BakeProgress& progress, const BakeStart& before_tracing) {
+  const double t_start = now_seconds();
+  if (shard_count == 0 || shard_index >= shard_count || shard_count > kMaxShards) {
+    return bad_setting("shard " + std::to_string(shard_index) + "/" + std::to_string(shard_count) +
+                       ": expected K/N with 0 <= K < N <= " + std::to_string(kMaxShards));
+  }
+  if (auto ok = detail::check_settings(s); !ok) return ok.error();
+  const unsigned threads = detail::bake_threads(s);
+
+  // The estimate is made first: it checks everything bake() would refuse, the same way.
+  BakeEstimate estimate;
+  if (before_tracing) {
+    auto e = estimate_bake(scene, sky, s);
+    if (!e) return e.error();
+    estimate = *e;
+  }
+
+  ShardRun run(scene, sky, s, shard_index, shard_count, progress, threads, t_start);
+  if (auto ok = run.place_probes(); !ok) return ok.error();
+  if (auto ok = run.make_tracer(); !ok) return ok.error();
+  run.prepare_vertices();
+  run.place_mesh_tests();
+  if (auto ok = run.plan_work(); !ok) return ok.error();
+  if (before_tracing) {
+    if (auto ok = run.calibrate(estimate, before_tracing); !ok) return ok.error();
+  }
+  if (auto ok = run.trace_probes(); !ok) return ok.error();
+  if (auto ok = run.trace_occlusion(); !ok) return ok.error();
+  if (auto ok = run.trace_vertices(); !ok) return ok.error();
+  if (auto ok = run.trace_mesh_tests(); !ok) return ok.error();
+  return run.finish();
 }
 
 Result<BakeOutput> merge_shards(std::span<const ShardData> shards) {
