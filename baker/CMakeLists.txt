@@ -4,6 +4,7 @@
 overcast_add_module(NAME baker
   SOURCES
     src/bake.cpp
+    src/bake_assemble.cpp
     src/estimate.cpp
     src/gltf_accessor.cpp
     src/gltf_convert.cpp
