@@ -442,7 +442,8 @@ struct ShardRun {
     return rays;
   }
 
-  // Phase 2 item: the occlusion cube of probe i at p, fitted to its ray distances (codec/occlusion).
+  // Phase 2 item (spec/records/occlusion.md): the occlusion cube of probe i at p, fitted to its
+  // closest-hit distances.
   std::uint64_t trace_occlusion_item(std::size_t i, const glm::vec3& p, bool valid, codec::OcclusionFit& fit) const {
     const Tracer& tr = *tracer;
     if (!valid) {
@@ -715,8 +716,8 @@ struct ShardRun {
     return {};
   }
 
-  // Calibration (spec/shard.md 2, the estimate of baker/estimate.hpp): a deterministic sample of
-  // every phase's items, traced with the bake's threads.
+  // Calibration (no spec section; the estimate documented in baker/estimate.hpp): a deterministic
+  // sample of every phase's items, traced with the bake's threads.
   // Each item is timed in the CPU time of its thread (so neither thread start-up, which the
   // sample would multiply, nor other processes taking the cores for a moment count); a phase
   // takes the sample's mean item time x its items / its threads: its time on idle cores.
@@ -796,7 +797,8 @@ struct ShardRun {
     return {};
   }
 
-  // Phase 2: the occlusion cubes of this shard's probes, when occlusion rays are asked for.
+  // Phase 2 (spec/records/occlusion.md): the occlusion cubes of this shard's probes, when
+  // occlusion rays are asked for.
   Result<void> trace_occlusion() {
     if (s.occlusion_rays > 0) {
       auto occ_ok = run_phase("occlusion", share_probes.size(), [&](std::size_t j) -> std::uint64_t {
