@@ -83,14 +83,14 @@ TopViewCounts count_probes(const TopView& view) {
 
 std::string render_top_view_svg(const TopView& view) {
   constexpr double kPlot = 560.0, kMargin = 20.0, kLegend = 96.0;
-  const double vx0 = view.x0, vz0 = view.z0;
+  const double vx0 = static_cast<double>(view.x0), vz0 = static_cast<double>(view.z0);
   const double dx = std::max(static_cast<double>(view.x1) - vx0, 1e-3);
   const double dz = std::max(static_cast<double>(view.z1) - vz0, 1e-3);
   const double s = kPlot / std::max(dx, dz);
   const double w = dx * s + 2 * kMargin, h = dz * s + 2 * kMargin;
   const double width = std::max(w, 420.0), height = h + kLegend;
-  auto px = [&](double x) { return kMargin + (x - vx0) * s; };
-  auto pz = [&](double z) { return kMargin + (z - vz0) * s; };
+  auto px = [&](float x) { return kMargin + (static_cast<double>(x) - vx0) * s; };
+  auto pz = [&](float z) { return kMargin + (static_cast<double>(z) - vz0) * s; };
   auto len = [&](float a, float b) { return static_cast<double>(b - a) * s; };
   std::ostringstream o;
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"topview\" width=\"" << num(width) << "\" height=\""
