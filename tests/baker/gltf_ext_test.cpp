@@ -20,6 +20,8 @@
 #include <overcast/baker/scene.hpp>
 #include <overcast/baker/tracer.hpp>
 
+#include "scene_builders.hpp"
+
 namespace {
 
 using namespace overcast;
@@ -29,23 +31,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 constexpr int kFloat = 5126, kUShort = 5123, kShort = 5122, kUInt = 5125, kByte = 5120;
 
-std::string base64(const std::vector<unsigned char>& in) {
-  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  std::size_t i = 0;
-  for (; i + 2 < in.size(); i += 3) {
-    const unsigned v = (in[i] << 16) | (in[i + 1] << 8) | in[i + 2];
-    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], t[(v >> 6) & 63], t[v & 63]};
-  }
-  if (i + 1 == in.size()) {
-    const unsigned v = in[i] << 16;
-    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], '=', '='};
-  } else if (i + 2 == in.size()) {
-    const unsigned v = (in[i] << 16) | (in[i + 1] << 8);
-    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], t[(v >> 6) & 63], '='};
-  }
-  return out;
-}
+using test::base64;
 
 /// A glTF document under construction: one data: uri buffer, views and accessors appended.
 struct Doc {

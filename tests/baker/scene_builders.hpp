@@ -1,12 +1,34 @@
 // Scenes generated in code for the baker tests.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 #include <overcast/baker/scene.hpp>
 
 namespace overcast::test {
+
+/// Standard base64 (RFC 4648, padded): the data: uris of the glTF files the tests write.
+inline std::string base64(const std::vector<unsigned char>& in) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  std::size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const unsigned v = (in[i] << 16) | (in[i + 1] << 8) | in[i + 2];
+    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], t[(v >> 6) & 63], t[v & 63]};
+  }
+  if (i + 1 == in.size()) {
+    const unsigned v = in[i] << 16;
+    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], '=', '='};
+  } else if (i + 2 == in.size()) {
+    const unsigned v = (in[i] << 16) | (in[i + 1] << 8);
+    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], t[(v >> 6) & 63], '='};
+  }
+  return out;
+}
 
 /// A quad a, b, c, d (counter-clockwise seen from the front) as one mesh instance.
 inline void add_quad(baker::Scene& s, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d, glm::vec3 albedo) {
