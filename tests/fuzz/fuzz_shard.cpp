@@ -31,9 +31,5 @@ void exercise(std::span<const std::byte> bytes) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::vector<std::byte> bytes(overcast::fuzz::as_bytes(data, size).begin(), overcast::fuzz::as_bytes(data, size).end());
-  exercise(bytes);
-  const std::vector<std::byte> repaired = overcast::fuzz::repaired_container(bytes);
-  if (!repaired.empty() && repaired != bytes) exercise(repaired);
-  return 0;
+  return overcast::fuzz::exercise_as_is_and_repaired(data, size, exercise);
 }

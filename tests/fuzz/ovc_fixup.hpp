@@ -53,4 +53,18 @@ inline std::vector<std::byte> repaired_container(std::span<const std::byte> in) 
   return f;
 }
 
+/// The body of a container target's LLVMFuzzerTestOneInput: `exercise` runs on an aligned copy of
+/// the input (sections are read in place and their records need the buffer 8-byte aligned, as a
+/// mapping is), then again on its repaired copy when that differs, so mutations get past the
+/// hashes and checksum.
+template <class Exercise>
+int exercise_as_is_and_repaired(const std::uint8_t* data, std::size_t size, Exercise&& exercise) {
+  const auto in = std::span<const std::byte>(reinterpret_cast<const std::byte*>(data), size);
+  const std::vector<std::byte> bytes(in.begin(), in.end());
+  exercise(std::span<const std::byte>(bytes));
+  const std::vector<std::byte> repaired = repaired_container(bytes);
+  if (!repaired.empty() && repaired != bytes) exercise(std::span<const std::byte>(repaired));
+  return 0;
+}
+
 }  // namespace overcast::fuzz
