@@ -29,26 +29,7 @@ baker::Scene room_scene() {
   return s;
 }
 
-/// An n x n grid of quads, 2 n^2 triangles, one mesh, bumpy so that triangles are not coplanar.
-void add_terrain(baker::Scene& s, int n, float size) {
-  baker::MeshInstance m;
-  m.gltf_node = m.gltf_mesh = static_cast<std::uint32_t>(s.meshes.size());
-  for (int j = 0; j <= n; ++j) {
-    for (int i = 0; i <= n; ++i) {
-      const float x = size * static_cast<float>(i) / static_cast<float>(n), z = size * static_cast<float>(j) / static_cast<float>(n);
-      m.positions.emplace_back(x, 0.05f * std::sin(3.0f * x) * std::cos(2.0f * z), z);
-      m.normals.emplace_back(0.0f, 1.0f, 0.0f);
-    }
-  }
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      const auto a = static_cast<std::uint32_t>(j * (n + 1) + i), b = a + 1, c = a + static_cast<std::uint32_t>(n) + 1, d = c + 1;
-      m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
-    }
-  }
-  m.albedo_factor = glm::vec3(0.4f);
-  s.meshes.push_back(std::move(m));
-}
+using test::add_terrain;
 
 baker::BakeSettings quick() {
   baker::BakeSettings s;

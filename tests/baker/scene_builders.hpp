@@ -1,6 +1,8 @@
 // Scenes generated in code for the baker tests.
 #pragma once
 
+#include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,27 @@ inline std::string base64(const std::vector<unsigned char>& in) {
     out += {t[(v >> 18) & 63], t[(v >> 12) & 63], t[(v >> 6) & 63], '='};
   }
   return out;
+}
+
+/// An n x n grid of quads, 2 n^2 triangles, one mesh, bumpy so that triangles are not coplanar.
+inline void add_terrain(baker::Scene& s, int n, float size) {
+  baker::MeshInstance m;
+  m.gltf_node = m.gltf_mesh = static_cast<std::uint32_t>(s.meshes.size());
+  for (int j = 0; j <= n; ++j) {
+    for (int i = 0; i <= n; ++i) {
+      const float x = size * static_cast<float>(i) / static_cast<float>(n), z = size * static_cast<float>(j) / static_cast<float>(n);
+      m.positions.emplace_back(x, 0.05f * std::sin(3.0f * x) * std::cos(2.0f * z), z);
+      m.normals.emplace_back(0.0f, 1.0f, 0.0f);
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const auto a = static_cast<std::uint32_t>(j * (n + 1) + i), b = a + 1, c = a + static_cast<std::uint32_t>(n) + 1, d = c + 1;
+      m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
+    }
+  }
+  m.albedo_factor = glm::vec3(0.4f);
+  s.meshes.push_back(std::move(m));
 }
 
 /// A quad a, b, c, d (counter-clockwise seen from the front) as one mesh instance.

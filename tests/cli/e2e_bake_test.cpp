@@ -31,25 +31,6 @@ using overcast::clitest::run_overcast;
 using overcast::clitest::run_overcast_argv;
 using CliRun = overcast::clitest::RunResult;  // with the command's peak resident set, max_rss_kib
 
-/// An n x n grid of quads (2 n^2 triangles) as one mesh.
-[[maybe_unused]] void add_terrain(baker::Scene& s, int n, float size) {
-  baker::MeshInstance m;
-  for (int j = 0; j <= n; ++j) {
-    for (int i = 0; i <= n; ++i) {
-      const float x = size * static_cast<float>(i) / static_cast<float>(n), z = size * static_cast<float>(j) / static_cast<float>(n);
-      m.positions.emplace_back(x, 0.05f * std::sin(3.0f * x) * std::cos(2.0f * z), z);
-      m.normals.emplace_back(0.0f, 1.0f, 0.0f);
-    }
-  }
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      const auto a = static_cast<std::uint32_t>(j * (n + 1) + i), b = a + 1, c = a + static_cast<std::uint32_t>(n) + 1, d = c + 1;
-      m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
-    }
-  }
-  m.albedo_factor = glm::vec3(0.4f);
-  s.meshes.push_back(std::move(m));
-}
 
 class BakerCli : public ::testing::Test {
  protected:
@@ -275,7 +256,7 @@ TEST_F(BakerCli, EstimatedPeakBoundsTheMeasuredPeak) {
   ASSERT_EQ(idle.exit_code, 0);
   // A scene with many triangles (the BVH term) and a dense grid (the per-probe terms).
   baker::Scene big;
-  add_terrain(big, 250, 20.0f);  // 125k triangles
+  test::add_terrain(big, 250, 20.0f);  // 125k triangles
   test::add_window_room(big, glm::vec3(0.6f));
   ASSERT_TRUE(baker::save_gltf(big, path("terrain.glb"), {true, false, 14}).ok());
   struct Case {
