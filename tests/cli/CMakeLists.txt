@@ -51,7 +51,8 @@ overcast_add_gtest(NAME cli_e2e_tests SOURCES ${CLI_E2E_SOURCES}
   LIBS overcast_cli_test_support overcast::codec overcast::format overcast::runtime overcast::baker
        overcast::scenes nlohmann_json::nlohmann_json)
 # e2e_bake_test.cpp builds its scenes with the baker tests' scene builders.
-target_include_directories(cli_e2e_tests PRIVATE ${OVERCAST_TOOLS_DIR} ${PROJECT_SOURCE_DIR}/tests/baker)
+target_include_directories(cli_e2e_tests PRIVATE ${OVERCAST_TOOLS_DIR} ${PROJECT_SOURCE_DIR}/tests/baker
+  ${PROJECT_SOURCE_DIR}/tests/support)
 # A full disk for the atomic writer without root or a small file system: an LD_PRELOAD shim
 # whose write()/fsync() on temporary files fail (e2e_crash_test.cpp).
 add_library(overcast_full_disk_preload MODULE ${CMAKE_CURRENT_SOURCE_DIR}/full_disk_preload.cpp)

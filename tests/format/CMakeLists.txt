@@ -4,6 +4,7 @@ overcast_add_gtest(NAME format_container_test SOURCES container_test.cpp
   LIBS overcast::format PkgConfig::XXHASH PkgConfig::ZSTD)
 overcast_add_gtest(NAME format_robustness_test SOURCES robustness_test.cpp alloc_tracker.cpp
   LIBS overcast::format PkgConfig::XXHASH PkgConfig::ZSTD)
+target_include_directories(format_robustness_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 overcast_add_gtest(NAME format_atomic_write_test SOURCES atomic_write_test.cpp
   LIBS overcast::format PkgConfig::XXHASH)
 # The failure-injection hook is a private header of format/.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "zstd_frames.hpp"
 #include "format_test_util.hpp"
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
@@ -164,24 +165,8 @@ TEST(FormatRobustness, HostileZstdRejectedWithoutLargeAllocation) {
   EXPECT_TRUE(Container::from_memory(file_with_frame(windowed_frame(23, 1000), 1000)));
 }
 
-// A frame declaring `content_size` with a 1 MiB window (not single-segment, so the window check
-// passes) that holds only `payload` bytes in raw blocks of at most 128 KiB.
 std::vector<std::byte> lying_frame(std::uint64_t content_size, std::size_t payload) {
-  std::vector<std::uint8_t> f = {0x28, 0xB5, 0x2F, 0xFD, 0xC0, 0x50};  // FCS flag 3, window 2^20
-  for (int i = 0; i < 8; ++i) f.push_back(static_cast<std::uint8_t>(content_size >> (8 * i)));
-  std::size_t left = payload;
-  do {
-    const std::size_t n = std::min<std::size_t>(left, 128 * 1024);
-    left -= n;
-    const std::uint32_t block = static_cast<std::uint32_t>(n << 3) | (left == 0 ? 1u : 0u);
-    f.push_back(block & 0xFF);
-    f.push_back((block >> 8) & 0xFF);
-    f.push_back((block >> 16) & 0xFF);
-    f.insert(f.end(), n, 7);
-  } while (left > 0);
-  std::vector<std::byte> out(f.size());
-  std::memcpy(out.data(), f.data(), f.size());
-  return out;
+  return overcast::test::lying_zstd_frame(content_size, payload);
 }
 
 TEST(FormatRobustness, ZstdDecodedTotalOverTheCapIsRefusedAtOpen) {

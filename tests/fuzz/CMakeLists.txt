@@ -17,6 +17,7 @@ file(WRITE ${FUZZ_MANIFEST} "# name\tbinary\tcorpus\tregressions\tgenerated\tmax
 # The regression inputs too big to check in, written at test time (and by tools/fuzz.sh).
 add_executable(fuzz_gen_regressions gen_regressions.cpp)
 target_link_libraries(fuzz_gen_regressions PRIVATE overcast::codec overcast::format overcast_test_warnings)
+target_include_directories(fuzz_gen_regressions PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_test(NAME fuzz.generate_regressions COMMAND fuzz_gen_regressions ${FUZZ_GENERATED})
 set_tests_properties(fuzz.generate_regressions PROPERTIES
   LABELS fuzz-regression FIXTURES_SETUP fuzz_generated TIMEOUT 120)

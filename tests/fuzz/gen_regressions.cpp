@@ -17,6 +17,7 @@
 #include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include "zstd_frames.hpp"
 
 namespace fs = std::filesystem;
 using namespace overcast;
@@ -85,23 +86,8 @@ format::BakeData small_bake() {
   return d;
 }
 
-// A zstd frame (RFC 8878) declaring `claimed` bytes (8-byte content size, 1 MiB window) but
-// holding only `payload` bytes in raw blocks: enough stored bytes for the reader's 32768:1 ratio
-// rule, far too few for what it declares.
-std::vector<std::byte> lying_frame(std::uint64_t claimed, std::size_t payload) {
-  std::vector<std::uint8_t> f = {0x28, 0xB5, 0x2F, 0xFD, 0xC0, 0x50};
-  for (int i = 0; i < 8; ++i) f.push_back(static_cast<std::uint8_t>(claimed >> (8 * i)));
-  std::size_t left = payload;
-  do {
-    const std::size_t n = std::min<std::size_t>(left, 128 * 1024);
-    left -= n;
-    const auto block = static_cast<std::uint32_t>((n << 3) | (left == 0 ? 1u : 0u));  // raw block
-    for (int i = 0; i < 3; ++i) f.push_back(static_cast<std::uint8_t>(block >> (8 * i)));
-    f.insert(f.end(), n, 7);
-  } while (left > 0);
-  std::vector<std::byte> out(f.size());
-  std::memcpy(out.data(), f.data(), f.size());
-  return out;
+std::vector<std::byte> lying_frame(std::uint64_t content_size, std::size_t payload) {
+  return overcast::test::lying_zstd_frame(content_size, payload);
 }
 
 // The small bake with its probe_sh section replaced by a lying frame, written with correct
