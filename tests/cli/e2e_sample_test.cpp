@@ -25,6 +25,7 @@
 #include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include "sections.hpp"
 
 namespace fs = std::filesystem;
 namespace oc = overcast::codec;
@@ -204,13 +205,7 @@ void write_broken(const fs::path& path, Edit edit) {
   ASSERT_TRUE(fmt::write_file_atomic(path.string(), *bytes).ok());
 }
 
-fmt::SectionInput& section_of(std::vector<fmt::SectionInput>& sections, fmt::SectionType type) {
-  for (auto& s : sections) {
-    if (s.type == static_cast<std::uint32_t>(type)) return s;
-  }
-  ADD_FAILURE() << "no section of type " << static_cast<std::uint32_t>(type);
-  return sections.front();
-}
+using overcast::test::section_of;
 
 template <class T>
 void patch(fmt::SectionInput& s, std::size_t at, T v) {

@@ -6,6 +6,7 @@ overcast_add_gtest(NAME runtime_index_tests SOURCES probe_index_test.cpp LIBS ov
 overcast_add_gtest(NAME runtime_atlas_tests SOURCES atlas_test.cpp LIBS overcast::runtime)
 overcast_add_gtest(NAME runtime_shading_tests SOURCES shading_test.cpp LIBS overcast::runtime)
 overcast_add_gtest(NAME runtime_world_tests SOURCES world_test.cpp LIBS overcast::runtime)
+target_include_directories(runtime_world_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 # `overcast sample` end to end: tests/cli/e2e_sample_test.cpp.
 # Occlusion on a box baked by overcast::baker.
 overcast_add_gtest(NAME runtime_baked_tests SOURCES baked_box_test.cpp LIBS overcast::runtime overcast::baker)

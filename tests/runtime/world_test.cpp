@@ -21,6 +21,7 @@
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
 #include <overcast/runtime/world.hpp>
+#include "sections.hpp"
 
 namespace rt = overcast::runtime;
 namespace oc = overcast::codec;
@@ -495,13 +496,7 @@ std::vector<fmt::SectionInput> grid_sections() {
   return s.ok() ? *s : std::vector<fmt::SectionInput>{};
 }
 
-fmt::SectionInput& section_of(std::vector<fmt::SectionInput>& sections, fmt::SectionType type) {
-  for (auto& s : sections) {
-    if (s.type == static_cast<std::uint32_t>(type)) return s;
-  }
-  ADD_FAILURE() << "no section of type " << static_cast<std::uint32_t>(type);
-  return sections.front();
-}
+using overcast::test::section_of;
 
 template <class T>
 void patch(fmt::SectionInput& s, std::size_t at, T v) {
