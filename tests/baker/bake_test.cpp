@@ -37,6 +37,16 @@ fs::path temp_dir(const std::string& name) {
   return d;
 }
 
+/// `s` baked with `rays` rays and probe_rays_max `max_rays`: the adaptive-ray tests' variants.
+baker::Result<baker::BakeOutput> bake_with_rays(const baker::Scene& scene, const baker::Sky& sky, baker::BakeSettings s,
+                                                std::uint32_t rays, std::uint32_t max_rays) {
+  s.rays = rays;
+  s.probe_rays_max = max_rays;
+  auto r = baker::bake(scene, sky, s);
+  EXPECT_TRUE(r.ok()) << r.error().message;
+  return r;
+}
+
 baker::Scene test_scene() {
   baker::Scene s;
   test::add_window_room(s, glm::vec3(0.6f, 0.5f, 0.4f));
@@ -459,14 +469,7 @@ TEST(BakerBake, AdaptiveProbeRaysGoWhereTheLightingIsUneven) {
   s.vertex_lighting = baker::VertexLighting::kNone;
   s.keep_authoring = true;
   const auto sky = baker::Sky::uniform(glm::vec3(1.0f));
-  auto bake_with = [&](std::uint32_t rays, std::uint32_t max_rays) {
-    baker::BakeSettings t = s;
-    t.rays = rays;
-    t.probe_rays_max = max_rays;
-    auto r = baker::bake(scene, sky, t);
-    EXPECT_TRUE(r.ok()) << r.error().message;
-    return r;
-  };
+  auto bake_with = [&](std::uint32_t rays, std::uint32_t max_rays) { return bake_with_rays(scene, sky, s, rays, max_rays); };
   // At 256 rays the open-sky probe's naive error (1.29 / 16 facing up) is under the default 0.1.
   auto adaptive = bake_with(256, 0);
   auto fixed = bake_with(256, 256);
@@ -677,14 +680,7 @@ TEST(BakerBake, AdaptiveVertexRaysGoWhereTheLightingIsUneven) {
   s.keep_authoring = true;
   s.mesh_lighting = baker::MeshLightingChoice::kVertex;
   const auto sky = baker::Sky::uniform(glm::vec3(1.0f));
-  auto bake_with = [&](std::uint32_t rays, std::uint32_t max_rays) {
-    baker::BakeSettings t = s;
-    t.rays = rays;
-    t.probe_rays_max = max_rays;
-    auto r = baker::bake(scene, sky, t);
-    EXPECT_TRUE(r.ok()) << r.error().message;
-    return r;
-  };
+  auto bake_with = [&](std::uint32_t rays, std::uint32_t max_rays) { return bake_with_rays(scene, sky, s, rays, max_rays); };
   auto adaptive = bake_with(256, 0);
   auto fixed = bake_with(256, 256);
   auto truth = bake_with(16384, 16384);
