@@ -168,6 +168,19 @@ Error detail::cell_range_error(const glm::vec3& p, float size) {
                      " m on an axis (a point at " + where + "); use a larger --cell or a smaller level");
 }
 
+Result<glm::vec3> detail::streaming_origin(std::span<const glm::vec3> probes, std::span<const glm::vec3> centres, float size) {
+  if (probes.empty() && centres.empty()) return glm::vec3(0.0f);
+  glm::vec3 origin(std::numeric_limits<float>::max());
+  for (const glm::vec3& p : probes) origin = glm::min(origin, p);
+  for (const glm::vec3& c : centres) origin = glm::min(origin, c);
+  origin = glm::floor(origin);
+  for (const glm::vec3& p : probes)
+    if (!cell_fits(p, origin, size)) return cell_range_error(p, size);
+  for (const glm::vec3& c : centres)
+    if (!cell_fits(c, origin, size)) return cell_range_error(c, size);
+  return origin;
+}
+
 Result<void> detail::check_settings(const BakeSettings& s) {
   if (!(s.spacing > 0.0f) || !std::isfinite(s.spacing)) return bad_setting("spacing must be a positive number of metres");
   if (s.probe_rays_max != 0 && s.probe_rays_max < s.rays) return bad_setting("probe_rays_max must be 0 or at least rays");
@@ -645,23 +658,17 @@ struct ShardRun {
     for (const TestPoint& tp : tests) ++tests_of_mesh[tp.mesh + 1];
     for (std::size_t m = 0; m < lit_mesh_count; ++m) tests_of_mesh[m + 1] += tests_of_mesh[m];
     std::vector<glm::vec3> mesh_centre(lit_mesh_count);
-    glm::vec3 work_origin(std::numeric_limits<float>::max());
-    for (const glm::vec3& p : positions) work_origin = glm::min(work_origin, p);
     for (std::size_t m = 0; m < lit_mesh_count; ++m) {
       glm::vec3 lo, hi;
       detail::mesh_bounds(scene.meshes[m], lo, hi);
       mesh_centre[m] = (lo + hi) * 0.5f;
-      work_origin = glm::min(work_origin, mesh_centre[m]);
     }
-    if (probe_count == 0 && lit_mesh_count == 0) work_origin = glm::vec3(0.0f);
-    work_origin = glm::floor(work_origin);
+    auto origin = detail::streaming_origin(positions, mesh_centre, s.cell);
+    if (!origin) return origin.error();
+    const glm::vec3 work_origin = *origin;
     const std::uint64_t path_rays = std::uint64_t{s.rays} * (std::uint64_t{s.bounces} + 1);
     std::map<glm::ivec3, std::uint64_t, CoordLess> work_cells;
     std::vector<glm::ivec3> probe_cell(probe_count), mesh_cell(lit_mesh_count);
-    for (const glm::vec3& p : positions)
-      if (!cell_fits(p, work_origin, s.cell)) return cell_range_error(p, s.cell);
-    for (const glm::vec3& c : mesh_centre)
-      if (!cell_fits(c, work_origin, s.cell)) return cell_range_error(c, s.cell);
     for (std::size_t i = 0; i < probe_count; ++i) {
       probe_cell[i] = cell_of(positions[i], work_origin, s.cell);
       work_cells[probe_cell[i]] += path_rays + s.occlusion_rays;

@@ -25,8 +25,6 @@ namespace overcast::baker {
 
 namespace {
 
-using detail::cell_fits;
-using detail::cell_range_error;
 using detail::cell_of;
 using detail::CoordLess;
 
@@ -115,24 +113,20 @@ struct ShardMerge {
   // Streaming cells (spec/container.md 5): every probe by its position, every lit mesh by its
   // bounds centre, in cells of the streaming origin.
   Result<void> place_cells() {
-    for (const ShardProbe* p : probe) origin = glm::min(origin, p->position);
-    for (const ShardMesh* m : mesh) origin = glm::min(origin, (m->bounds_min + m->bounds_max) * 0.5f);
-    if (probe_count == 0 && mesh_count == 0) origin = glm::vec3(0.0f);
-    origin = glm::floor(origin);
-    for (const ShardProbe* p : probe)
-      if (!cell_fits(p->position, origin, h.cell_size)) return cell_range_error(p->position, h.cell_size);
-    for (const ShardMesh* m : mesh) {
-      const glm::vec3 c = (m->bounds_min + m->bounds_max) * 0.5f;
-      if (!cell_fits(c, origin, h.cell_size)) return cell_range_error(c, h.cell_size);
-    }
+    std::vector<glm::vec3> positions(probe_count), centres(mesh_count);
+    for (std::size_t i = 0; i < probe_count; ++i) positions[i] = probe[i]->position;
+    for (std::size_t m = 0; m < mesh_count; ++m) centres[m] = (mesh[m]->bounds_min + mesh[m]->bounds_max) * 0.5f;
+    auto o = detail::streaming_origin(positions, centres, h.cell_size);
+    if (!o) return o.error();
+    origin = *o;
     for (std::size_t i = 0; i < probe_count; ++i) {
-      const glm::ivec3 c = cell_of(probe[i]->position, origin, h.cell_size);
+      const glm::ivec3 c = cell_of(positions[i], origin, h.cell_size);
       Cell& cell = cells[c];
       cell.coord = c;
       cell.probes.push_back(static_cast<std::uint32_t>(i));
     }
     for (std::size_t m = 0; m < mesh_count; ++m) {
-      const glm::ivec3 c = cell_of((mesh[m]->bounds_min + mesh[m]->bounds_max) * 0.5f, origin, h.cell_size);
+      const glm::ivec3 c = cell_of(centres[m], origin, h.cell_size);
       Cell& cell = cells[c];
       cell.coord = c;
       cell.meshes.push_back(static_cast<std::uint32_t>(m));

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <iterator>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -31,6 +32,11 @@ inline bool cell_fits(const glm::vec3& p, const glm::vec3& origin, float size) {
 
 /// The error for a point that fails cell_fits(): the level spans too many streaming cells.
 Error cell_range_error(const glm::vec3& p, float size);
+
+/// The streaming origin of a level's probe positions and mesh-bounds centres: the floor of their
+/// smallest coordinates (0 when there are none), or cell_range_error() for the first point whose
+/// cell does not fit (cell_fits). bake(), check_shards() and merge_shards() all use it.
+Result<glm::vec3> streaming_origin(std::span<const glm::vec3> probes, std::span<const glm::vec3> centres, float size);
 
 /// The cell of `p`; cell_fits(p, origin, size) must hold.
 inline glm::ivec3 cell_of(const glm::vec3& p, const glm::vec3& origin, float size) {

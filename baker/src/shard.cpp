@@ -5,7 +5,6 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-#include <limits>
 #include <map>
 #include <type_traits>
 
@@ -512,22 +511,13 @@ Result<void> check_shards(std::span<const ShardData> shards, std::span<const std
     return mismatch("the shards hold " + std::to_string(vertices) + " vertices and " + std::to_string(tests) +
                     " test points, the bake has " + std::to_string(a.vertex_count) + " and " + std::to_string(a.test_count));
   }
-  // merge_shards() puts every probe and mesh centre in a streaming cell: they must fit
-  // (bake_plan.hpp cell_fits), measured from the floor of the smallest of them, as merge does.
-  glm::vec3 origin(std::numeric_limits<float>::max());
+  // merge_shards() puts every probe and mesh centre in a streaming cell: they must fit.
+  std::vector<glm::vec3> positions, centres;
   for (const ShardData& sd : shards) {
-    for (const ShardProbe& p : sd.probes) origin = glm::min(origin, p.position);
-    for (const ShardMesh& m : sd.meshes) origin = glm::min(origin, (m.bounds_min + m.bounds_max) * 0.5f);
+    for (const ShardProbe& p : sd.probes) positions.push_back(p.position);
+    for (const ShardMesh& m : sd.meshes) centres.push_back((m.bounds_min + m.bounds_max) * 0.5f);
   }
-  origin = glm::floor(origin);
-  for (const ShardData& sd : shards) {
-    for (const ShardProbe& p : sd.probes)
-      if (!detail::cell_fits(p.position, origin, a.cell_size)) return detail::cell_range_error(p.position, a.cell_size);
-    for (const ShardMesh& m : sd.meshes) {
-      const glm::vec3 c = (m.bounds_min + m.bounds_max) * 0.5f;
-      if (!detail::cell_fits(c, origin, a.cell_size)) return detail::cell_range_error(c, a.cell_size);
-    }
-  }
+  if (auto origin = detail::streaming_origin(positions, centres, a.cell_size); !origin) return origin.error();
   return {};
 }
 
