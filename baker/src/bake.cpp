@@ -121,9 +121,6 @@ std::string detail::metadata_json(const Scene& scene, const Sky& sky, const Bake
 
 namespace {
 
-/// Fraction of the hits of `rays` hemisphere rays from p (normal n) that meet back faces: a
-/// vertex whose sample point lies inside other geometry (a floor corner under a wall) sees the
-/// insides of that geometry.
 // Adaptive rays (lighting.md 7.4): a batch of `rays` rays merged into an estimate of `primary`
 // rays, weighted by ray count. Probes and vertices use the same rule.
 void merge_batch(codec::Sh3Rgb& estimate, std::uint64_t primary, const codec::Sh3Rgb& batch, std::uint32_t rays) {
@@ -131,21 +128,36 @@ void merge_batch(codec::Sh3Rgb& estimate, std::uint64_t primary, const codec::Sh
   for (int c = 0; c < codec::kSh3Count; ++c) estimate.c[c] = estimate.c[c] * a + batch.c[c] * b;
 }
 
+/// Fraction of the hits of `rays` hemisphere rays from p (normal n) that meet back faces: a
+/// vertex whose sample point lies inside other geometry (a floor corner under a wall) sees the
+/// insides of that geometry. The rays (uniform over the hemisphere, golden-angle spiral) go as
+/// one stream; their local frame set depends only on `rays`, so it is computed once per thread.
 float back_face_fraction(const Tracer& tr, const glm::vec3& p, const glm::vec3& n, std::uint32_t rays) {
+  thread_local std::vector<glm::vec3> local;  // (r cos phi, r sin phi, z) of ray i
+  thread_local std::vector<glm::vec3> dirs;
+  thread_local std::vector<RayHit> hits;
+  if (local.size() != rays) {
+    local.resize(rays);
+    for (std::uint32_t i = 0; i < rays; ++i) {
+      const float z = 1.0f - (static_cast<float>(i) + 0.5f) / static_cast<float>(rays);
+      const float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+      const float phi = 2.39996323f * static_cast<float>(i);  // golden angle
+      local[i] = glm::vec3(r * std::cos(phi), r * std::sin(phi), z);
+    }
+  }
   glm::vec3 t, b;
   detail::basis(n, t, b);
   const glm::vec3 o = p + n * (tr.surface_offset() * 10.0f);
-  std::uint32_t hits = 0, back = 0;
-  for (std::uint32_t i = 0; i < rays; ++i) {
-    const float z = 1.0f - (static_cast<float>(i) + 0.5f) / static_cast<float>(rays);  // uniform over the hemisphere
-    const float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
-    const float phi = 2.39996323f * static_cast<float>(i);  // golden angle
-    const RayHit h = tr.intersect(o, glm::normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + n * z),
-                                  std::numeric_limits<float>::infinity());
-    hits += h.hit ? 1u : 0u;
+  dirs.resize(rays);
+  hits.resize(rays);
+  for (std::uint32_t i = 0; i < rays; ++i) dirs[i] = glm::normalize(t * local[i].x + b * local[i].y + n * local[i].z);
+  tr.intersect_from(o, dirs, std::numeric_limits<float>::infinity(), hits);
+  std::uint32_t hit = 0, back = 0;
+  for (const RayHit& h : hits) {
+    hit += h.hit ? 1u : 0u;
     back += h.hit && h.back_face ? 1u : 0u;
   }
-  return hits ? static_cast<float>(back) / static_cast<float>(hits) : 0.0f;
+  return hit ? static_cast<float>(back) / static_cast<float>(hit) : 0.0f;
 }
 
 // A buried vertex tries the centroids of at most this many adjacent triangles (largest first).

@@ -385,6 +385,11 @@ RayHit Tracer::intersect(const glm::vec3& origin, const glm::vec3& dir, float tm
   return impl_->intersect(origin, dir, tmax);
 }
 
+void Tracer::intersect_from(const glm::vec3& origin, std::span<const glm::vec3> dirs, float tmax,
+                            std::span<RayHit> hits) const {
+  impl_->intersect_from(origin, dirs.first(std::min(dirs.size(), hits.size())), tmax, hits);
+}
+
 float Tracer::surface_offset() const { return impl_->offset; }
 
 glm::vec3 Tracer::face_normal(std::uint32_t mesh, std::uint32_t triangle) const {

@@ -96,6 +96,11 @@ class Tracer {
 
   RayHit intersect(const glm::vec3& origin, const glm::vec3& dir, float tmax) const;
 
+  /// Closest hits of rays from one origin: hits[i] along dirs[i] (unit), bounded by tmax;
+  /// hits.size() >= dirs.size(). Cast as one Embree stream: the same hits as intersect() ray by
+  /// ray, at less cost per ray. Thread-safe.
+  void intersect_from(const glm::vec3& origin, std::span<const glm::vec3> dirs, float tmax, std::span<RayHit> hits) const;
+
   /// Hands every ray cast from now on to `recorder` (nullptr: none). Not thread-safe: set it
   /// before tracing; the recorder must outlive the tracing.
   void set_ray_recorder(RayRecorder* recorder);
