@@ -22,6 +22,12 @@
 //       Counters: ratio = baker rays/s / replay1 rays/s (the honest "x of raw Embree"),
 //       ratio_1M = baker / replay1M (what the baker's own work around Embree costs),
 //       ratio_stream = baker / replayM; Mrays/s of all four.
+//   BM_EmbreeCeiling/scene   what Embree itself allows for those recorded rays (scene as above,
+//       1 thread, one list in bake order): the plain rtcIntersect1 loop over the baker's build
+//       against the same loop with flush-to-zero/denormals-are-zero set (x_ftz), over quads made
+//       of triangle pairs (x_quads), and without RTC_SCENE_FLAG_ROBUST (x_nonrobust); *_escaped
+//       counts the rays that met nothing: more escapes than "plain" are rays leaking through
+//       shared edges, which is why the baker cannot drop robust mode.
 //   BM_BakeScaling/probes/rays/triangles   a whole bake; ns_per_probe_ray should stay flat.
 #include <benchmark/benchmark.h>
 
@@ -29,6 +35,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <numeric>
 #include <string>
@@ -37,6 +44,8 @@
 #include <vector>
 
 #include <embree3/rtcore.h>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
 #include <glm/geometric.hpp>
 
 #include <overcast/baker/bake.hpp>
@@ -122,27 +131,51 @@ RTCRayHit ray_hit(const baker::TracedRay& r) {
   return rh;
 }
 
+/// How RawEmbree builds its scene. The defaults are the baker's own build (baker/src/tracer.cpp,
+/// Tracer::create): robust, high quality, triangles, the thread's default float mode.
+struct RawBuild {
+  bool robust = true;
+  bool quads = false;  ///< consecutive triangles (a,b,c),(a,c,d) as one Embree quad a,b,c,d
+};
+
 /// The ceiling: plain Embree over its own scene of the same triangles, built as
 /// baker/src/tracer.cpp (Tracer::create) builds the baker's: robust, high quality, geometry id =
-/// mesh index. Opaque scenes only (no alpha filter).
+/// mesh index (or as RawBuild says). Opaque scenes only (no alpha filter).
 struct RawEmbree {
   RTCDevice device = rtcNewDevice(nullptr);
   RTCScene scene = rtcNewScene(device);
-  explicit RawEmbree(const baker::Scene& s) {
-    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+  explicit RawEmbree(const baker::Scene& s, RawBuild build = {}) {
+    if (build.robust) rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
     for (std::size_t i = 0; i < s.meshes.size(); ++i) {
       const auto& m = s.meshes[i];
       if (m.triangle_count() == 0 || m.positions.empty()) continue;
-      RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      std::vector<unsigned> index(m.indices.begin(), m.indices.end());
+      unsigned corners = 3;
+      if (build.quads) {  // a lone triangle is a quad with its last corner repeated
+        index.clear();
+        corners = 4;
+        const auto& t = m.indices;
+        for (std::size_t k = 0; k + 2 < t.size(); k += 3) {
+          if (k + 5 < t.size() && t[k + 3] == t[k] && t[k + 4] == t[k + 2]) {
+            index.insert(index.end(), {t[k], t[k + 1], t[k + 2], t[k + 5]});
+            k += 3;
+          } else {
+            index.insert(index.end(), {t[k], t[k + 1], t[k + 2], t[k + 2]});
+          }
+        }
+      }
+      RTCGeometry g = rtcNewGeometry(device, build.quads ? RTC_GEOMETRY_TYPE_QUAD : RTC_GEOMETRY_TYPE_TRIANGLE);
       auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, m.positions.size()));
-      auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.triangle_count()));
+      auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0,
+                                                                 build.quads ? RTC_FORMAT_UINT4 : RTC_FORMAT_UINT3,
+                                                                 4 * corners, index.size() / corners));
       for (std::size_t k = 0; k < m.positions.size(); ++k) {
         v[3 * k] = m.positions[k].x;
         v[3 * k + 1] = m.positions[k].y;
         v[3 * k + 2] = m.positions[k].z;
       }
-      for (std::size_t k = 0; k < m.indices.size(); ++k) idx[k] = m.indices[k];
+      std::copy(index.begin(), index.end(), idx);
       rtcCommitGeometry(g);
       rtcAttachGeometryByID(scene, g, static_cast<unsigned>(i));
       rtcReleaseGeometry(g);
@@ -162,6 +195,14 @@ struct RawEmbree {
     RTCRayHit rh = ray_hit(r);
     rtcIntersect1(scene, &ctx, &rh);
     return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? 0.0f : rh.ray.tfar;
+  }
+  /// True when the ray meets nothing (a hit at t = 0, from an origin on a surface, is a hit).
+  bool escapes(const baker::TracedRay& r) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh = ray_hit(r);
+    rtcIntersect1(scene, &ctx, &rh);
+    return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID;
   }
   float trace(glm::vec3 o, const std::vector<glm::vec3>& dirs, float tmax) const {
     float sum = 0;
@@ -296,26 +337,26 @@ std::pair<baker::Scene, baker::BakeSettings> bench_bake(int which, unsigned thre
   return {scenes::city(city), s};
 }
 
-void BM_BakeTraceVsReplay(benchmark::State& state) {
-  auto [scene, settings] = bench_bake(static_cast<int>(state.range(0)), static_cast<unsigned>(state.range(1)));
+/// The rays of the "probes" and "vertices" phases of one bake of `scene` (per phase, per thread,
+/// in the order each thread cast them); false (and the bench skipped) when the scene has alpha
+/// or the recorder's count differs from the bake's report.
+bool record_bake_rays(benchmark::State& state, const baker::Scene& scene, const baker::Sky& sky,
+                      baker::BakeSettings settings, std::vector<std::vector<baker::TracedRay>> (&lists)[2],
+                      std::uint64_t& rays) {
   for (const auto& m : scene.meshes) {
     if (m.alpha_mode != baker::AlphaMode::kOpaque) {
       state.SkipWithError("the replay has no alpha filter: the scene must be opaque");
-      return;
+      return false;
     }
   }
-  const baker::Sky sky = baker::Sky::cie_overcast(1.0f);
-
   PhaseRecorder recorder;
   settings.ray_recorder = &recorder;
   auto recorded = baker::bake(scene, sky, settings);
-  settings.ray_recorder = nullptr;
   if (!recorded) {
     state.SkipWithError(recorded.error().message.c_str());
-    return;
+    return false;
   }
-  std::vector<std::vector<baker::TracedRay>> lists[2];
-  std::uint64_t rays = 0;
+  rays = 0;
   for (int p = 0; p < 2; ++p) {
     lists[p] = recorder.take(kPhases[p]);
     std::uint64_t n = 0;
@@ -326,10 +367,19 @@ void BM_BakeTraceVsReplay(benchmark::State& state) {
     }
     if (n != reported || n == 0) {
       state.SkipWithError("the recorder saw a different number of rays than the bake reports");
-      return;
+      return false;
     }
     rays += n;
   }
+  return true;
+}
+
+void BM_BakeTraceVsReplay(benchmark::State& state) {
+  auto [scene, settings] = bench_bake(static_cast<int>(state.range(0)), static_cast<unsigned>(state.range(1)));
+  const baker::Sky sky = baker::Sky::cie_overcast(1.0f);
+  std::vector<std::vector<baker::TracedRay>> lists[2];
+  std::uint64_t rays = 0;
+  if (!record_bake_rays(state, scene, sky, settings, lists, rays)) return;
   const RawEmbree raw(scene);
   const auto one = [&](const std::vector<baker::TracedRay>& l) {
     float sum = 0.0f;
@@ -366,6 +416,56 @@ void BM_BakeTraceVsReplay(benchmark::State& state) {
   state.counters["rays"] = static_cast<double>(rays);
 }
 BENCHMARK(BM_BakeTraceVsReplay)->ArgsProduct({{0, 1}, {1, 2}})->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// Sets the calling thread's MXCSR flush-to-zero and denormals-are-zero bits (Embree's advice).
+void set_flush_to_zero(bool on) {
+  _MM_SET_FLUSH_ZERO_MODE(on ? _MM_FLUSH_ZERO_ON : _MM_FLUSH_ZERO_OFF);
+  _MM_SET_DENORMALS_ZERO_MODE(on ? _MM_DENORMALS_ZERO_ON : _MM_DENORMALS_ZERO_OFF);
+}
+
+void BM_EmbreeCeiling(benchmark::State& state) {
+  auto [scene, settings] = bench_bake(static_cast<int>(state.range(0)), 1);
+  const baker::Sky sky = baker::Sky::cie_overcast(1.0f);
+  std::vector<std::vector<baker::TracedRay>> lists[2];
+  std::uint64_t rays = 0;
+  if (!record_bake_rays(state, scene, sky, settings, lists, rays)) return;
+  std::vector<baker::TracedRay> all;
+  for (const auto& phase : lists) {
+    for (const auto& l : phase) all.insert(all.end(), l.begin(), l.end());
+  }
+  struct Variant {
+    const char* name;
+    RawBuild build;
+    bool flush_to_zero;
+  };
+  const Variant variants[] = {{"plain", {}, false},
+                              {"ftz", {}, true},
+                              {"quads", {true, true}, false},
+                              {"nonrobust", {false, false}, false}};
+  std::vector<std::unique_ptr<RawEmbree>> raws;
+  for (const Variant& v : variants) raws.push_back(std::make_unique<RawEmbree>(scene, v.build));
+  double seconds[4] = {0, 0, 0, 0};
+  std::uint64_t misses[4] = {0, 0, 0, 0};
+  for (auto _ : state) {
+    for (std::size_t v = 0; v < 4; ++v) {  // in turn, so a load change on the machine hits all alike
+      set_flush_to_zero(variants[v].flush_to_zero);
+      std::uint64_t missed = 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      for (const auto& r : all) missed += raws[v]->escapes(r) ? 1u : 0u;
+      seconds[v] += seconds_since(t0);
+      set_flush_to_zero(false);
+      misses[v] = missed;
+    }
+  }
+  for (std::size_t v = 0; v < 4; ++v) {
+    const std::string name = variants[v].name;
+    state.counters[name + "_Mrays_s"] = static_cast<double>(all.size()) * static_cast<double>(state.iterations()) / seconds[v] / 1e6;
+    if (v > 0) state.counters["x_" + name] = seconds[0] / seconds[v];
+    state.counters[name + "_escaped"] = static_cast<double>(misses[v]);
+  }
+  state.counters["rays"] = static_cast<double>(all.size());
+}
+BENCHMARK(BM_EmbreeCeiling)->Arg(0)->Arg(1)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_BakeScaling(benchmark::State& state) {
   const baker::Scene scene = bench_scene(static_cast<int>(state.range(2)));
