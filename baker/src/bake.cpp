@@ -597,8 +597,11 @@ struct ShardRun {
         tr.trace_surface(sample, n, s.rays, s.bounces, stream_id(s.seed, kPhaseVertices, g), &rays, &noise, &direct);
     // Adaptive rays, as for probes (lighting.md 7.4): a noisy vertex (a room lit through a
     // window) traces further batches, up to probe_rays_max, so a wall of small quads is not
-    // blotched by per-vertex noise.
-    const std::uint64_t max_rays = detail::probe_rays_max(s);
+    // blotched by per-vertex noise. A vertex still buried at its least-buried point (8.1) is
+    // not refined: it reads the inside of other geometry, and its noise is not what is seen
+    // (in a city district, 45% of the vertices, where walls, slabs and blocks meet).
+    const bool still_buried = best_fraction > s.buried_back_face_fraction;
+    const std::uint64_t max_rays = still_buried ? s.rays : detail::probe_rays_max(s);
     std::uint64_t primary = s.rays;
     for (std::uint64_t batch = 1; primary + s.rays <= max_rays && noise.relative_error() > static_cast<double>(s.probe_noise);
          ++batch) {
