@@ -1,21 +1,8 @@
 # Google Benchmark executables, one per bench/bench_<name>.cpp. Results are ratios against a
 # baseline measured in the same process (see bench/README.md).
-set(OVERCAST_BENCH_SOURCES
-  ${CMAKE_CURRENT_SOURCE_DIR}/bench_baker.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/bench_format.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/bench_hybrid.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/bench_occlusion.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/bench_occlusion_record.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/bench_probe_record.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/bench_runtime.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/bench_sh.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/bench_streaming_scale.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/bench_vertex_luminance.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/bench_visibility.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/bench_vulkan.cpp)
-foreach(src IN LISTS OVERCAST_BENCH_SOURCES)
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
+foreach(name bench_baker bench_format bench_hybrid bench_occlusion bench_occlusion_record bench_probe_record
+             bench_runtime bench_sh bench_streaming_scale bench_vertex_luminance bench_visibility bench_vulkan)
+  add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE overcast::codec overcast::format overcast::baker
     overcast::runtime overcast::render overcast::scenes benchmark::benchmark embree Eigen3::Eigen PkgConfig::ZSTD PkgConfig::XXHASH overcast_test_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

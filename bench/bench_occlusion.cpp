@@ -8,10 +8,8 @@
 
 #include <algorithm>
 #include <array>
-#include <ctime>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <random>
 #include <span>
 #include <vector>
@@ -37,25 +35,29 @@ using scenes::kKinds;
 using scenes::make_probes;
 using scenes::thread_seconds;
 
-void BM_FitOcclusion(benchmark::State& state) {
+// `fit` over 64 synthetic probes in turn (items: fits).
+template <class Fit>
+void fit_each_probe(benchmark::State& state, Fit&& fit) {
   const auto probes = make_probes(64, 1);
   std::size_t i = 0;
   for (auto _ : state) {
     const auto& p = probes[i++ % probes.size()];
-    benchmark::DoNotOptimize(oc::fit_occlusion(p.dirs, p.dist, p.max_distance));
+    benchmark::DoNotOptimize(fit(p));
   }
   state.SetItemsProcessed(state.iterations());
+}
+
+void BM_FitOcclusion(benchmark::State& state) {
+  fit_each_probe(state, [](const scenes::Probe& p) {
+    return oc::fit_occlusion(p.dirs, p.dist, p.max_distance);
+  });
 }
 BENCHMARK(BM_FitOcclusion)->Unit(benchmark::kMicrosecond);
 
 void BM_FitOcclusionRefined(benchmark::State& state) {
-  const auto probes = make_probes(64, 1);
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const auto& p = probes[i++ % probes.size()];
-    benchmark::DoNotOptimize(oc::fit_occlusion_refined(p.dirs, p.dist, p.max_distance));
-  }
-  state.SetItemsProcessed(state.iterations());
+  fit_each_probe(state, [](const scenes::Probe& p) {
+    return oc::fit_occlusion_refined(p.dirs, p.dist, p.max_distance);
+  });
 }
 BENCHMARK(BM_FitOcclusionRefined)->Unit(benchmark::kMicrosecond);
 
@@ -246,12 +248,4 @@ int run_study() {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i)
-    if (std::strcmp(argv[i], "--study") == 0) return run_study();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return overcast::bench::main_with_study(argc, argv, run_study); }

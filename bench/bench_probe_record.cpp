@@ -5,11 +5,10 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <ctime>
-#include <utility>
 #include <vector>
 
 #include <overcast/codec/probe_record.hpp>
+#include "bench_common.hpp"
 #include "probe_baselines.hpp"
 
 namespace oc = overcast::codec;
@@ -38,30 +37,7 @@ struct Layout32 {
   static oc::Sh3Rgb decode(const ob::UnityApvProbe& r) { return ob::decode_unity_apv(r); }
 };
 
-// Thread CPU time: on a shared machine wall time mostly measures the neighbours.
-double thread_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-template <class F>
-double seconds(F&& f, int reps) {
-  const double t0 = thread_seconds();
-  for (int r = 0; r < reps; ++r) f();
-  return (thread_seconds() - t0) / reps;
-}
-
-// Interleaved rounds, best of each: the shared machine's noise only ever adds time.
-template <class T, class B>
-std::pair<double, double> best_of(T&& target, B&& baseline, int reps) {
-  double t = 1e300, b = 1e300;
-  for (int round = 0; round < 5; ++round) {
-    t = std::min(t, seconds(target, reps));
-    b = std::min(b, seconds(baseline, reps));
-  }
-  return {t, b};
-}
+using ob::best_of;
 
 template <class L>
 void error_counters(benchmark::State& state) {

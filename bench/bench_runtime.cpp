@@ -143,13 +143,17 @@ void update_linear(const rt::World& w, const rt::Obb& box, oc::Sh3Rgb out[8]) {
   }
 }
 
+// The shared world, or null after marking the benchmark skipped when it could not be built.
+rt::World* shared_world_or_skip(benchmark::State& state) {
+  rt::World* const w = shared_world().world.get();
+  if (!w) state.SkipWithError("could not build the benchmark world");
+  return w;
+}
+
 void BM_ObjectUpdates(benchmark::State& state) {
-  BenchWorld& bw = shared_world();
-  if (!bw.world) {
-    state.SkipWithError("could not build the benchmark world");
-    return;
-  }
-  rt::World& w = *bw.world;
+  rt::World* const world = shared_world_or_skip(state);
+  if (!world) return;
+  rt::World& w = *world;
   const int objects = 256;
   std::mt19937 rng(2);
   std::uniform_real_distribution<float> ux(2.0f, 62.0f), uy(1.0f, 7.0f);
@@ -253,12 +257,9 @@ void BM_StreamCell(benchmark::State& state) {
 BENCHMARK(BM_StreamCell)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Sample(benchmark::State& state) {
-  BenchWorld& bw = shared_world();
-  if (!bw.world) {
-    state.SkipWithError("could not build the benchmark world");
-    return;
-  }
-  rt::World& w = *bw.world;
+  rt::World* const world = shared_world_or_skip(state);
+  if (!world) return;
+  rt::World& w = *world;
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> ux(0.0f, 64.0f), uy(0.0f, 8.0f);
   std::vector<glm::vec3> pts(4096);

@@ -2,14 +2,14 @@
 // baseline in the same process and reports ratio = target / baseline (bench/README.md).
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
-#include <ctime>
 #include <cmath>
 #include <random>
 #include <vector>
 
 #include <overcast/codec/sh.hpp>
 #include <overcast/codec/sh_ops.hpp>
+
+#include "bench_common.hpp"
 
 namespace oc = overcast::codec;
 
@@ -38,32 +38,13 @@ const Inputs& inputs() {
   return in;
 }
 
-// Thread CPU time: on a shared machine wall time mostly measures the neighbours.
-double thread_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-template <class F>
-double ns_per_batch(F&& f, int reps) {
-  const double t0 = thread_seconds();
-  for (int r = 0; r < reps; ++r) f();
-  return (thread_seconds() - t0) * 1e9 / reps;
-}
-
 // Runs `target` under the benchmark loop, then times target and baseline back to back.
 template <class T, class B>
 void run_with_baseline(benchmark::State& state, T&& target, B&& baseline, int reps = 200) {
   for (auto _ : state) target();
-  // Interleaved rounds, best of each: the shared machine's noise only ever adds time.
-  double t = 1e300, b = 1e300;
-  for (int round = 0; round < 5; ++round) {
-    t = std::min(t, ns_per_batch(target, reps));
-    b = std::min(b, ns_per_batch(baseline, reps));
-  }
-  state.counters["ns_per_call"] = t / kBatch;
-  state.counters["baseline_ns"] = b / kBatch;
+  const auto [t, b] = overcast::bench::best_of(target, baseline, reps);
+  state.counters["ns_per_call"] = t * 1e9 / kBatch;
+  state.counters["baseline_ns"] = b * 1e9 / kBatch;
   state.counters["ratio"] = t / b;
   state.SetItemsProcessed(state.iterations() * kBatch);
 }

@@ -4,10 +4,8 @@
 //   bench_vertex_luminance --study   prints the error table of spec/records/vertex_luminance.md
 #include <benchmark/benchmark.h>
 
-#include <ctime>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <random>
 #include <vector>
 
@@ -15,17 +13,13 @@
 
 #include <overcast/codec/vertex_luminance.hpp>
 
+#include "bench_common.hpp"
+
 namespace oc = overcast::codec;
 
 namespace {
 
-// Thread CPU time: the build machine is shared and loaded, so wall-clock ratios would mostly
-// measure preemption.
-double thread_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
+using overcast::bench::thread_seconds;
 
 struct Half2 {
   static std::uint32_t encode(const oc::VertexLuminance& v) {
@@ -50,25 +44,35 @@ std::vector<oc::VertexLuminance> inputs(std::size_t n) {
 }
 
 // Encode and decode of both layouts timed in the same iteration; ratio = log16 time / half time.
-void BM_EncodeLog16VsHalf(benchmark::State& state) {
-  const auto in = inputs(4096);
-  std::vector<std::uint32_t> out(in.size());
+// Runs `log16` then `half` (each over all `records`, writing `out`) in every iteration, each
+// timed; counters: records/s of each and ratio = log16 time / half time.
+template <class Out, class Log16, class Half>
+void log16_vs_half(benchmark::State& state, std::size_t records, Out& out, Log16&& log16,
+                   Half&& half) {
   double t_log = 0.0, t_half = 0.0;
   for (auto _ : state) {
     auto t0 = thread_seconds();
-    for (std::size_t i = 0; i < in.size(); ++i) out[i] = oc::encode_vertex_luminance(in[i]).bits;
+    for (std::size_t i = 0; i < records; ++i) out[i] = log16(i);
     benchmark::DoNotOptimize(out.data());
     auto t1 = thread_seconds();
-    for (std::size_t i = 0; i < in.size(); ++i) out[i] = Half2::encode(in[i]);
+    for (std::size_t i = 0; i < records; ++i) out[i] = half(i);
     benchmark::DoNotOptimize(out.data());
     auto t2 = thread_seconds();
     t_log += (t1 - t0);
     t_half += (t2 - t1);
   }
-  const double n = double(state.iterations()) * in.size();
+  const double n = double(state.iterations()) * records;
   state.counters["log16_rec_per_s"] = n / t_log;
   state.counters["half_rec_per_s"] = n / t_half;
   state.counters["ratio"] = t_log / t_half;
+}
+
+void BM_EncodeLog16VsHalf(benchmark::State& state) {
+  const auto in = inputs(4096);
+  std::vector<std::uint32_t> out(in.size());
+  log16_vs_half(
+      state, in.size(), out, [&](std::size_t i) { return oc::encode_vertex_luminance(in[i]).bits; },
+      [&](std::size_t i) { return Half2::encode(in[i]); });
 }
 BENCHMARK(BM_EncodeLog16VsHalf)->Unit(benchmark::kMicrosecond);
 
@@ -77,22 +81,10 @@ void BM_DecodeLog16VsHalf(benchmark::State& state) {
   std::vector<std::uint32_t> bits(4096);
   for (auto& b : bits) b = std::uint32_t(rng()) & 0x7BFF7BFFu;  // finite halves for the baseline
   std::vector<oc::VertexLuminance> out(bits.size());
-  double t_log = 0.0, t_half = 0.0;
-  for (auto _ : state) {
-    auto t0 = thread_seconds();
-    for (std::size_t i = 0; i < bits.size(); ++i) out[i] = oc::decode_vertex_luminance({bits[i]});
-    benchmark::DoNotOptimize(out.data());
-    auto t1 = thread_seconds();
-    for (std::size_t i = 0; i < bits.size(); ++i) out[i] = Half2::decode(bits[i]);
-    benchmark::DoNotOptimize(out.data());
-    auto t2 = thread_seconds();
-    t_log += (t1 - t0);
-    t_half += (t2 - t1);
-  }
-  const double n = double(state.iterations()) * bits.size();
-  state.counters["log16_rec_per_s"] = n / t_log;
-  state.counters["half_rec_per_s"] = n / t_half;
-  state.counters["ratio"] = t_log / t_half;
+  log16_vs_half(
+      state, bits.size(), out,
+      [&](std::size_t i) { return oc::decode_vertex_luminance({bits[i]}); },
+      [&](std::size_t i) { return Half2::decode(bits[i]); });
 }
 BENCHMARK(BM_DecodeLog16VsHalf)->Unit(benchmark::kMicrosecond);
 
@@ -138,12 +130,4 @@ int run_study() {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i)
-    if (std::strcmp(argv[i], "--study") == 0) return run_study();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return overcast::bench::main_with_study(argc, argv, run_study); }

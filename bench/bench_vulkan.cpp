@@ -42,6 +42,45 @@ std::unique_ptr<Renderer> make(bool host_import) {
   return std::move(*r);
 }
 
+// The showcase view at 1280x720, every feature on.
+RenderRequest showcase_request() {
+  RenderRequest req;
+  req.camera = test::showcase_camera();
+  req.width = 1280;
+  req.height = 720;
+  return req;
+}
+
+// Mean frame times (ms) of two renderers timed alternately in every iteration.
+struct AlternatingFrames {
+  double a_ms = 0.0, b_ms = 0.0;
+  double a_atlas_evaluations = 0.0;  // per frame of `a`
+};
+
+// One warm-up frame each (first-use allocations, pipeline compilation, the atlas blocks' one
+// evaluation), then `a` renders `qa` and `b` renders `qb` in turn in every iteration.
+AlternatingFrames time_alternating(benchmark::State& state, Renderer& a, const RenderRequest& qa,
+                                   Renderer& b, const RenderRequest& qb) {
+  (void)a.render(qa);
+  (void)b.render(qb);
+  AlternatingFrames t;
+  std::uint64_t evaluations = 0;
+  for (auto _ : state) {
+    auto ia = a.render(qa);
+    t.a_ms += a.stats().frame_ms;
+    evaluations += a.stats().atlas_evaluations;
+    auto ib = b.render(qb);
+    t.b_ms += b.stats().frame_ms;
+    benchmark::DoNotOptimize(ia);
+    benchmark::DoNotOptimize(ib);
+  }
+  const double n = static_cast<double>(state.iterations());
+  t.a_ms /= n;
+  t.b_ms /= n;
+  t.a_atlas_evaluations = static_cast<double>(evaluations) / n;
+  return t;
+}
+
 void BM_FrameOverhead(benchmark::State& state) {
   auto r = make(true);
   if (!r) {
@@ -53,27 +92,13 @@ void BM_FrameOverhead(benchmark::State& state) {
     state.SkipWithError("set_scene failed");
     return;
   }
-  RenderRequest full;
-  full.camera = test::showcase_camera();
-  full.width = 1280;
-  full.height = 720;
+  const RenderRequest full = showcase_request();
   RenderRequest plain = full;
   plain.features = Features::none();
-  (void)r->render(full);  // warm-up: first-use allocations and pipeline compilation
-  (void)r->render(plain);
-  double t_full = 0.0, t_plain = 0.0;
-  for (auto _ : state) {
-    auto a = r->render(full);
-    t_full += r->stats().frame_ms;
-    auto b = r->render(plain);
-    t_plain += r->stats().frame_ms;
-    benchmark::DoNotOptimize(a);
-    benchmark::DoNotOptimize(b);
-  }
-  const double n = static_cast<double>(state.iterations());
-  state.counters["full_ms"] = t_full / n;
-  state.counters["plain_ms"] = t_plain / n;
-  state.counters["ratio_full_over_plain"] = t_full / t_plain;
+  const AlternatingFrames t = time_alternating(state, *r, full, *r, plain);
+  state.counters["full_ms"] = t.a_ms;
+  state.counters["plain_ms"] = t.b_ms;
+  state.counters["ratio_full_over_plain"] = t.a_ms / t.b_ms;
   state.SetLabel(r->stats().device_name);
 }
 BENCHMARK(BM_FrameOverhead)->Unit(benchmark::kMillisecond)->Iterations(5);
@@ -91,28 +116,12 @@ void BM_PerPixelProbes(benchmark::State& state) {
     state.SkipWithError("set_scene failed");
     return;
   }
-  RenderRequest req;
-  req.camera = test::showcase_camera();
-  req.width = 1280;
-  req.height = 720;
-  (void)atlas_r->render(req);  // warm-up (and the atlas blocks' one evaluation)
-  (void)pixel_r->render(req);
-  double t_atlas = 0.0, t_pixel = 0.0;
-  std::uint64_t evaluations = 0;
-  for (auto _ : state) {
-    auto a = atlas_r->render(req);
-    t_atlas += atlas_r->stats().frame_ms;
-    evaluations += atlas_r->stats().atlas_evaluations;
-    auto b = pixel_r->render(req);
-    t_pixel += pixel_r->stats().frame_ms;
-    benchmark::DoNotOptimize(a);
-    benchmark::DoNotOptimize(b);
-  }
-  const double n = static_cast<double>(state.iterations());
-  state.counters["atlas_ms"] = t_atlas / n;
-  state.counters["per_pixel_ms"] = t_pixel / n;
-  state.counters["ratio_per_pixel_over_atlas"] = t_pixel / t_atlas;
-  state.counters["atlas_evaluations_per_frame"] = static_cast<double>(evaluations) / n;
+  const RenderRequest req = showcase_request();
+  const AlternatingFrames t = time_alternating(state, *atlas_r, req, *pixel_r, req);
+  state.counters["atlas_ms"] = t.a_ms;
+  state.counters["per_pixel_ms"] = t.b_ms;
+  state.counters["ratio_per_pixel_over_atlas"] = t.b_ms / t.a_ms;
+  state.counters["atlas_evaluations_per_frame"] = t.a_atlas_evaluations;
   state.SetLabel(atlas_r->stats().device_name);
 }
 BENCHMARK(BM_PerPixelProbes)->Unit(benchmark::kMillisecond)->Iterations(5);

@@ -1,15 +1,17 @@
 // Synthetic probes for the occlusion benchmarks (bench_occlusion, bench_occlusion_record):
-// analytic closest-hit distances inside boxes and above ground, and a thread CPU clock.
+// analytic closest-hit distances inside boxes and above ground (and the thread CPU clock of
+// bench_common.hpp).
 #pragma once
 
 #include <cmath>
-#include <ctime>
 #include <random>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include <overcast/codec/spherical_fibonacci.hpp>
+
+#include "bench_common.hpp"
 
 // Synthetic probe environments: analytic closest-hit distances inside boxes and above ground.
 namespace scenes {
@@ -110,13 +112,7 @@ inline Probe make_probe(Kind kind, std::mt19937_64& rng, int rays = 256, float m
 
 namespace scenes {
 
-// Thread CPU time: the build machine is shared and loaded, so wall-clock ratios would mostly
-// measure preemption.
-inline double thread_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
+using overcast::bench::thread_seconds;
 
 inline constexpr Kind kKinds[] = {Kind::kRoom, Kind::kNearWall, Kind::kCorridor, Kind::kOpenGround};
 
