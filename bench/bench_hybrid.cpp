@@ -38,6 +38,8 @@
 #include <overcast/render/shading_model.hpp>
 #include <overcast/runtime/lighting.hpp>
 
+#include "../tests/baker/scene_builders.hpp"
+
 namespace bk = overcast::baker;
 namespace oc = overcast::codec;
 namespace rd = overcast::render;
@@ -59,27 +61,7 @@ struct Builder {
     bk::MeshInstance m;
     m.gltf_node = m.gltf_mesh = static_cast<std::uint32_t>(scene.meshes.size());
     m.albedo_factor = albedo;
-    const glm::vec3 p[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {lo.x, hi.y, lo.z},
-                            {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
-    const int f[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 4, 7, 3}, {1, 2, 6, 5}, {0, 1, 5, 4}, {3, 7, 6, 2}};
-    for (const auto& q : f) {
-      const glm::vec3 a = p[q[0]], b = p[q[1]], d = p[q[3]];
-      const glm::vec3 n = glm::normalize(glm::cross(b - a, p[q[2]] - a));
-      const int nu = std::max(1, static_cast<int>(std::ceil(glm::length(b - a) / kCell - 1e-4f)));
-      const int nv = std::max(1, static_cast<int>(std::ceil(glm::length(d - a) / kCell - 1e-4f)));
-      const auto first = static_cast<std::uint32_t>(m.positions.size());
-      for (int j = 0; j <= nv; ++j)
-        for (int i = 0; i <= nu; ++i) {
-          m.positions.push_back(a + (b - a) * (float(i) / float(nu)) + (d - a) * (float(j) / float(nv)));
-          m.normals.push_back(n);
-        }
-      for (int j = 0; j < nv; ++j)
-        for (int i = 0; i < nu; ++i) {
-          const std::uint32_t p0 = first + static_cast<std::uint32_t>(j * (nu + 1) + i), p1 = p0 + 1,
-                              p3 = p0 + static_cast<std::uint32_t>(nu + 1), p2 = p3 + 1;
-          m.indices.insert(m.indices.end(), {p0, p1, p2, p0, p2, p3});
-        }
-    }
+    overcast::test::append_split_box(m, lo, hi, kCell);
     scene.meshes.push_back(std::move(m));
   }
 };

@@ -23,6 +23,7 @@
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
 #include "scene_builders.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 
@@ -31,13 +32,10 @@ namespace fs = std::filesystem;
 constexpr double kPi = 3.14159265358979323846;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("overcast_bake_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return overcast::test::fresh_temp_dir("bake_" + name);
 }
 
-/// `s` baked with `rays` rays and probe_rays_max `max_rays`: the adaptive-ray tests' variants.
+/// `s` baked with `rays` rays and probe_rays_max `max_rays`.
 baker::Result<baker::BakeOutput> bake_with_rays(const baker::Scene& scene, const baker::Sky& sky, baker::BakeSettings s,
                                                 std::uint32_t rays, std::uint32_t max_rays) {
   s.rays = rays;
@@ -47,13 +45,25 @@ baker::Result<baker::BakeOutput> bake_with_rays(const baker::Scene& scene, const
   return r;
 }
 
-baker::Scene test_scene() {
-  baker::Scene s;
-  test::add_window_room(s, glm::vec3(0.6f, 0.5f, 0.4f));
-  test::add_ground(s, 30.0f, glm::vec3(0.3f), -0.05f);
-  test::add_box(s, {6, 0, 0}, {7, 1, 1}, glm::vec3(0.5f), true);
-  return s;
+/// The adaptive-ray tests' three bakes, all with the same seed.
+struct RayVariants {
+  baker::Result<baker::BakeOutput> adaptive;  // 256 rays, refined where the lighting is uneven
+  baker::Result<baker::BakeOutput> fixed;     // 256 rays everywhere
+  baker::Result<baker::BakeOutput> truth;     // 16384 rays everywhere: the reference
+  bool ok() const { return adaptive.ok() && fixed.ok() && truth.ok(); }
+};
+
+/// The room with a window beside open ground under the uniform sky 1, baked with `s` three ways.
+RayVariants bake_window_room_ray_variants(const baker::BakeSettings& s) {
+  baker::Scene scene;
+  test::add_window_room(scene, glm::vec3(0.5f));
+  test::add_ground(scene, 100.0f, glm::vec3(0.5f), -0.01f);
+  const auto sky = baker::Sky::uniform(glm::vec3(1.0f));
+  return {bake_with_rays(scene, sky, s, 256, 0), bake_with_rays(scene, sky, s, 256, 256),
+          bake_with_rays(scene, sky, s, 16384, 16384)};
 }
+
+baker::Scene test_scene() { return test::room_ground_box(30.0f, 6.0f); }
 
 std::vector<std::byte> container_bytes(const format::BakeData& d) {
   auto sections = format::bake_sections(d);
@@ -376,21 +386,7 @@ baker::MeshInstance skylight_room(std::uint32_t id, float cell) {
   m.gltf_node = m.gltf_mesh = id;
   m.albedo_factor = glm::vec3(0.5f);
   auto quad = [&](glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
-    const glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
-    const int nu = cell > 0 ? static_cast<int>(std::ceil(glm::length(b - a) / cell - 1e-4f)) : 1;
-    const int nv = cell > 0 ? static_cast<int>(std::ceil(glm::length(d - a) / cell - 1e-4f)) : 1;
-    const auto base = static_cast<std::uint32_t>(m.positions.size());
-    for (int j = 0; j <= nv; ++j)
-      for (int i = 0; i <= nu; ++i) {
-        m.positions.push_back(a + (b - a) * (static_cast<float>(i) / nu) + (d - a) * (static_cast<float>(j) / nv));
-        m.normals.push_back(n);
-      }
-    for (int j = 0; j < nv; ++j)
-      for (int i = 0; i < nu; ++i) {
-        const std::uint32_t p0 = base + static_cast<std::uint32_t>(j * (nu + 1) + i), p1 = p0 + 1,
-                            p3 = p0 + static_cast<std::uint32_t>(nu + 1), p2 = p3 + 1;
-        m.indices.insert(m.indices.end(), {p0, p1, p2, p0, p2, p3});
-      }
+    test::append_split_quad(m, a, b, c, d, cell);
   };
   const float X = 6, Y = 3, Z = 6;
   quad({0, 0, 0}, {0, 0, Z}, {X, 0, Z}, {X, 0, 0});  // floor
@@ -458,9 +454,6 @@ TEST(BakerBake, MeshLightingAutoSendsLargeFacesThatVerticesCannotShadeToProbes) 
 // probe does not, and the refined probes are closer to a 16384-ray reference than probes traced
 // with the base count (the same seed).
 TEST(BakerBake, AdaptiveProbeRaysGoWhereTheLightingIsUneven) {
-  baker::Scene scene;
-  test::add_window_room(scene, glm::vec3(0.5f));
-  test::add_ground(scene, 100.0f, glm::vec3(0.5f), -0.01f);
   baker::BakeSettings s;
   s.probes = {{1, 1.5f, 2}, {2, 1, 1}, {3, 2, 3}, {1, 2.5f, 1}, {40, 2, 40}};
   s.rays = 128;
@@ -468,13 +461,10 @@ TEST(BakerBake, AdaptiveProbeRaysGoWhereTheLightingIsUneven) {
   s.occlusion_rays = 0;
   s.vertex_lighting = baker::VertexLighting::kNone;
   s.keep_authoring = true;
-  const auto sky = baker::Sky::uniform(glm::vec3(1.0f));
-  auto bake_with = [&](std::uint32_t rays, std::uint32_t max_rays) { return bake_with_rays(scene, sky, s, rays, max_rays); };
   // At 256 rays the open-sky probe's naive error (1.29 / 16 facing up) is under the default 0.1.
-  auto adaptive = bake_with(256, 0);
-  auto fixed = bake_with(256, 256);
-  auto truth = bake_with(16384, 16384);
-  ASSERT_TRUE(adaptive.ok() && fixed.ok() && truth.ok());
+  const RayVariants bakes = bake_window_room_ray_variants(s);
+  ASSERT_TRUE(bakes.ok());
+  const auto &adaptive = bakes.adaptive, &fixed = bakes.fixed, &truth = bakes.truth;
   EXPECT_EQ(fixed->report.refined_probes, 0u);
   EXPECT_EQ(adaptive->report.refined_probes, 4u) << "the four probes in the room, not the open one";
   double err_adaptive = 0.0, err_fixed = 0.0;
@@ -504,10 +494,8 @@ TEST(BakerBake, SceneBuiltWithoutNormalsGetsFaceNormals) {
   scene.meshes[0].uvs.resize(1);  // inconsistent uvs are ignored, not read past
   scene.meshes[0].albedo_texture = 0;
   scene.textures.resize(1);
-  baker::BakeSettings s;
+  baker::BakeSettings s = test::quick_bake(256, 3);
   s.probes = {{0, 1, 0}};
-  s.rays = 256;
-  s.occlusion_rays = 0;
   s.keep_authoring = true;
   auto r = baker::bake(scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
   ASSERT_TRUE(r.ok()) << r.error().message;
@@ -670,21 +658,15 @@ TEST(BakerBake, ProbeFilesJsonAndCsv) {
 // irradiance is noisy at 256 rays, so those vertices trace more batches and land nearer a 16384-ray
 // bake; vertices under the open sky (the ground's far corners) do not.
 TEST(BakerBake, AdaptiveVertexRaysGoWhereTheLightingIsUneven) {
-  baker::Scene scene;
-  test::add_window_room(scene, glm::vec3(0.5f));
-  test::add_ground(scene, 100.0f, glm::vec3(0.5f), -0.01f);
   baker::BakeSettings s;
   s.probes = {{1, 1.5f, 2}};
   s.bounces = 2;
   s.occlusion_rays = 0;
   s.keep_authoring = true;
   s.mesh_lighting = baker::MeshLightingChoice::kVertex;
-  const auto sky = baker::Sky::uniform(glm::vec3(1.0f));
-  auto bake_with = [&](std::uint32_t rays, std::uint32_t max_rays) { return bake_with_rays(scene, sky, s, rays, max_rays); };
-  auto adaptive = bake_with(256, 0);
-  auto fixed = bake_with(256, 256);
-  auto truth = bake_with(16384, 16384);
-  ASSERT_TRUE(adaptive.ok() && fixed.ok() && truth.ok());
+  const RayVariants bakes = bake_window_room_ray_variants(s);
+  ASSERT_TRUE(bakes.ok());
+  const auto &adaptive = bakes.adaptive, &fixed = bakes.fixed, &truth = bakes.truth;
   EXPECT_EQ(fixed->report.refined_vertices, 0u);
   const std::size_t n = truth->data.vertices.size();
   ASSERT_EQ(adaptive->data.vertices.size(), n);

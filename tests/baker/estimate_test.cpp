@@ -21,25 +21,11 @@ namespace {
 using namespace overcast;
 namespace fs = std::filesystem;
 
-baker::Scene room_scene() {
-  baker::Scene s;
-  test::add_window_room(s, glm::vec3(0.6f, 0.5f, 0.4f));
-  test::add_ground(s, 8.0f, glm::vec3(0.3f), -0.05f);
-  test::add_box(s, {5, 0, 0}, {6, 1, 1}, glm::vec3(0.5f), true);
-  return s;
-}
+baker::Scene room_scene() { return test::room_ground_box(8.0f, 5.0f); }
 
 using test::add_terrain;
 
-baker::BakeSettings quick() {
-  baker::BakeSettings s;
-  s.spacing = 1.0f;
-  s.rays = 16;
-  s.occlusion_rays = 16;
-  s.bounces = 1;
-  s.threads = 2;
-  return s;
-}
+baker::BakeSettings quick() { return test::quick_bake(16, 1, 16); }
 
 template <class T>
 std::uint64_t capacity_bytes(const std::vector<T>& v) {

@@ -74,6 +74,15 @@ struct Doc {
     j["scenes"][0]["nodes"].push_back(j["nodes"].size() - 1);
     j["scene"] = 0;
   }
+  /// `primitive` as one mesh (mesh()) with material 0 of `materials`, the one glTF extension they
+  /// use listed as required and used.
+  void material_mesh(json primitive, json materials, const std::string& extension) {
+    j["materials"] = std::move(materials);
+    j["extensionsRequired"] = {extension};
+    j["extensionsUsed"] = {extension};
+    primitive["material"] = 0;
+    mesh(primitive);
+  }
   int png(int w, int h, int comps, const std::vector<unsigned char>& pixels) {
     std::vector<unsigned char> out;
     stbi_write_png_to_func(
@@ -159,11 +168,8 @@ TEST(BakerGltfExtensions, TextureTransformMovesTheSampledTexel) {
     json prim = square(d, 1000.0f, 0.0f, true, {0.2f, 0.9f}, {0.1f, 0.5f});
     json info = {{"index", tex}, {"texCoord", c.texcoord}};
     if (!c.transform.is_null()) info["extensions"]["KHR_texture_transform"] = c.transform;
-    d.j["materials"] = json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", info}}}}});
-    d.j["extensionsRequired"] = {"KHR_texture_transform"};
-    d.j["extensionsUsed"] = {"KHR_texture_transform"};
-    prim["material"] = 0;
-    d.mesh(prim);
+    d.material_mesh(prim, json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", info}}}}}),
+                    "KHR_texture_transform");
     auto scene = load(d);
     ASSERT_TRUE(scene.ok()) << c.name << ": " << scene.error().message;
     ASSERT_EQ(scene->meshes.size(), 1u);
@@ -180,12 +186,11 @@ TEST(BakerGltfExtensions, UnlitAndSpecularGlossinessColourIsTheAlbedo) {
   {
     Doc d;
     json prim = square(d, 1000.0f, 0.0f, true);
-    d.j["materials"] = json::array({{{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.25, 1.0, 1.0}}}},
-                                     {"extensions", {{"KHR_materials_unlit", json::object()}}}}});
-    d.j["extensionsRequired"] = {"KHR_materials_unlit"};
-    d.j["extensionsUsed"] = {"KHR_materials_unlit"};
-    prim["material"] = 0;
-    d.mesh(prim);
+    d.material_mesh(
+        prim,
+        json::array({{{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.25, 1.0, 1.0}}}},
+                      {"extensions", {{"KHR_materials_unlit", json::object()}}}}}),
+        "KHR_materials_unlit");
     auto scene = load(d);
     ASSERT_TRUE(scene.ok()) << scene.error().message;
     EXPECT_EQ(scene->meshes[0].albedo_factor, glm::vec3(0.5f, 0.25f, 1.0f));
@@ -201,16 +206,16 @@ TEST(BakerGltfExtensions, UnlitAndSpecularGlossinessColourIsTheAlbedo) {
     Doc d;
     const int white_black = d.png(2, 1, 3, {255, 255, 255, 0, 0, 0});
     json prim = square(d, 1000.0f, 0.0f, true, {0.25f, 0.5f});
-    d.j["materials"] = json::array(
-        {{{"pbrMetallicRoughness", {{"baseColorFactor", {0.1, 0.1, 0.1, 1.0}}}},
-          {"extensions",
-           {{"KHR_materials_pbrSpecularGlossiness",
-             {{"diffuseFactor", {0.5, 0.5, 0.5, 1.0}}, {"diffuseTexture", {{"index", white_black}}},
-              {"specularFactor", {1.0, 1.0, 1.0}}, {"glossinessFactor", 0.2}}}}}}});
-    d.j["extensionsRequired"] = {"KHR_materials_pbrSpecularGlossiness"};
-    d.j["extensionsUsed"] = {"KHR_materials_pbrSpecularGlossiness"};
-    prim["material"] = 0;
-    d.mesh(prim);
+    d.material_mesh(
+        prim,
+        json::array({{{"pbrMetallicRoughness", {{"baseColorFactor", {0.1, 0.1, 0.1, 1.0}}}},
+                      {"extensions",
+                       {{"KHR_materials_pbrSpecularGlossiness",
+                         {{"diffuseFactor", {0.5, 0.5, 0.5, 1.0}},
+                          {"diffuseTexture", {{"index", white_black}}},
+                          {"specularFactor", {1.0, 1.0, 1.0}},
+                          {"glossinessFactor", 0.2}}}}}}}),
+        "KHR_materials_pbrSpecularGlossiness");
     auto scene = load(d);
     ASSERT_TRUE(scene.ok()) << scene.error().message;
     EXPECT_EQ(scene->meshes[0].albedo_factor, glm::vec3(0.5f));
@@ -383,12 +388,9 @@ TEST(BakerGltfExtensions, AlphaBlendIsAStochasticDeterministicHit) {
   EXPECT_NE(tracer->irradiance({-25, 0, 0}, up, 16384, 1, 2).y, left);
   // A bake through the blended square is the same for the same seed on any thread count, and
   // another seed changes it.
-  baker::BakeSettings settings;
+  baker::BakeSettings settings = test::quick_bake(32, 1);
   settings.spacing = 10.0f;
   settings.bounds = std::make_pair(glm::vec3(-20, -2, -20), glm::vec3(20, 4, 20));
-  settings.rays = 32;
-  settings.occlusion_rays = 0;
-  settings.bounces = 1;
   auto probe_bytes = [&](unsigned threads, std::uint64_t seed) {
     settings.threads = threads;
     settings.seed = seed;
@@ -429,11 +431,8 @@ TEST(BakerGltfExtensions, GpuInstancingGivesOneMeshPerInstance) {
   }
   EXPECT_NEAR(glm::length(scene->meshes[2].positions[2] - glm::vec3(0, 3, 3)), 0.0f, 1e-5f);  // (0,0,-1) x 2 + (0,3,5)
   // The bake keeps one mesh entry and vertex stream per instance, named by its instance index.
-  baker::BakeSettings settings;
+  baker::BakeSettings settings = test::quick_bake(16, 0);
   settings.spacing = 2.0f;
-  settings.rays = 16;
-  settings.occlusion_rays = 0;
-  settings.bounces = 0;
   settings.mesh_lighting = baker::MeshLightingChoice::kVertex;
   auto baked = baker::bake(*scene, baker::Sky::uniform(glm::vec3(1.0f)), settings);
   ASSERT_TRUE(baked.ok()) << baked.error().message;

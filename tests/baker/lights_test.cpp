@@ -319,12 +319,11 @@ TEST(Lights, ReferenceRenderSeesPointLightsAndEmission) {
   const glm::vec3 light(0.5f, 1.5f, 0.2f);
   scene.lights.push_back(point_light(light, 5.0f));
   baker::ReferenceCamera cam{{0.0f, 4.0f, 0.01f}, {0.0f, 0.0f, 0.0f}, {0, 1, 0}, 70.0f};
-  baker::ReferenceSettings rs;
-  rs.width = 48;
-  rs.height = 36;
-  rs.paths = 4;
-  rs.bounces = 0;
-  rs.light_sources = baker::LightSources::kLights;
+  const baker::ReferenceSettings rs{.width = 48,
+                                    .height = 36,
+                                    .paths = 4,
+                                    .bounces = 0,
+                                    .light_sources = baker::LightSources::kLights};
   auto img = baker::render_reference(scene, baker::Sky::uniform(glm::vec3(1.0f)), cam, rs);
   ASSERT_TRUE(img.ok()) << img.error().message;
   int plane = 0, emitter = 0, shade = 0;

@@ -1,6 +1,7 @@
 // Scenes generated in code for the baker tests.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -9,6 +10,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <overcast/baker/bake.hpp>
 #include <overcast/baker/scene.hpp>
 
 namespace overcast::test {
@@ -51,6 +53,56 @@ inline void add_terrain(baker::Scene& s, int n, float size) {
   }
   m.albedo_factor = glm::vec3(0.4f);
   s.meshes.push_back(std::move(m));
+}
+
+/// Settings of a quick test bake: `rays` rays per probe and per vertex, `bounces` bounces,
+/// `occlusion_rays` closest-hit rays per probe (0: no occlusion fit), probes 1 m apart, two
+/// threads; everything else the default.
+inline baker::BakeSettings quick_bake(std::uint32_t rays, std::uint32_t bounces,
+                                      std::uint32_t occlusion_rays = 0) {
+  baker::BakeSettings s;
+  s.spacing = 1.0f;
+  s.rays = rays;
+  s.bounces = bounces;
+  s.occlusion_rays = occlusion_rays;
+  s.threads = 2;
+  return s;
+}
+
+/// Appends the quad a, b, c, d (counter-clockwise seen from the front) to `m`, split into a grid
+/// of quads at most `cell` m along a->b and a->d (cell 0: one quad).
+inline void append_split_quad(baker::MeshInstance& m, glm::vec3 a, glm::vec3 b, glm::vec3 c,
+                              glm::vec3 d, float cell) {
+  const glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
+  const int nu =
+      cell > 0.0f ? std::max(1, static_cast<int>(std::ceil(glm::length(b - a) / cell - 1e-4f))) : 1;
+  const int nv =
+      cell > 0.0f ? std::max(1, static_cast<int>(std::ceil(glm::length(d - a) / cell - 1e-4f))) : 1;
+  const auto base = static_cast<std::uint32_t>(m.positions.size());
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i <= nu; ++i) {
+      const float u = static_cast<float>(i) / static_cast<float>(nu),
+                  v = static_cast<float>(j) / static_cast<float>(nv);
+      m.positions.push_back(a + (b - a) * u + (d - a) * v);
+      m.normals.push_back(n);
+    }
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const std::uint32_t p0 = base + static_cast<std::uint32_t>(j * (nu + 1) + i), p1 = p0 + 1,
+                          p3 = p0 + static_cast<std::uint32_t>(nu + 1), p2 = p3 + 1;
+      m.indices.insert(m.indices.end(), {p0, p1, p2, p0, p2, p3});
+    }
+}
+
+/// Appends the solid axis-aligned box [lo, hi] (outward faces) to `m`, each face split as
+/// append_split_quad does.
+inline void append_split_box(baker::MeshInstance& m, glm::vec3 lo, glm::vec3 hi, float cell) {
+  const glm::vec3 p[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z},
+                          {lo.x, hi.y, lo.z}, {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z},
+                          {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
+  const int f[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 4, 7, 3},
+                       {1, 2, 6, 5}, {0, 1, 5, 4}, {3, 7, 6, 2}};
+  for (const auto& q : f) append_split_quad(m, p[q[0]], p[q[1]], p[q[2]], p[q[3]], cell);
 }
 
 /// A quad a, b, c, d (counter-clockwise seen from the front) as one mesh instance.
@@ -111,6 +163,16 @@ inline void add_window_room(baker::Scene& s, glm::vec3 albedo) {
   wall(2, Y, 0, Z);
   wall(1, 2, 0, 1.5f);
   wall(1, 2, 2.5f, Z);
+}
+
+/// The window room (add_window_room, albedo 0.6 0.5 0.4) on grey ground |x|, |z| <= ground_half
+/// 5 cm under its floor, beside a solid 1 m box [box_x, box_x + 1] x [0, 1] x [0, 1].
+inline baker::Scene room_ground_box(float ground_half, float box_x) {
+  baker::Scene s;
+  add_window_room(s, glm::vec3(0.6f, 0.5f, 0.4f));
+  add_ground(s, ground_half, glm::vec3(0.3f), -0.05f);
+  add_box(s, {box_x, 0, 0}, {box_x + 1, 1, 1}, glm::vec3(0.5f), true);
+  return s;
 }
 
 }  // namespace overcast::test

@@ -15,6 +15,7 @@
 
 #include <overcast/baker/scene.hpp>
 #include "scene_builders.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 
@@ -23,10 +24,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("overcast_baker_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return overcast::test::fresh_temp_dir("baker_" + name);
 }
 
 using test::base64;

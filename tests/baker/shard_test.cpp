@@ -139,14 +139,9 @@ TEST(BakerShard, ShardsAreBalancedByRaysNotByProbes) {
     test::add_box(scene, {x, 0, -5}, {x + 0.2f, 0.5f, -4.8f}, glm::vec3(0.5f), true);
   }
   const baker::Sky sky = baker::Sky::uniform(glm::vec3(1.0f));
-  baker::BakeSettings s;
-  s.spacing = 1.0f;
-  s.rays = 8;
+  baker::BakeSettings s = test::quick_bake(8, 0, 8);
   s.probe_rays_max = 8;
-  s.bounces = 0;
-  s.occlusion_rays = 8;
   s.cell = 2.0f;
-  s.threads = 2;
   std::vector<std::uint64_t> nominal;
   std::vector<std::size_t> probes, meshes;
   for (std::uint32_t k = 0; k < 2; ++k) {

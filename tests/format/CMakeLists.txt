@@ -8,7 +8,7 @@ target_include_directories(format_robustness_test PRIVATE ${PROJECT_SOURCE_DIR}/
 overcast_add_gtest(NAME format_atomic_write_test SOURCES atomic_write_test.cpp
   LIBS overcast::format PkgConfig::XXHASH)
 # The failure-injection hook is a private header of format/.
-target_include_directories(format_atomic_write_test PRIVATE ${PROJECT_SOURCE_DIR}/format/src)
+target_include_directories(format_atomic_write_test PRIVATE ${PROJECT_SOURCE_DIR}/format/src ${PROJECT_SOURCE_DIR}/tests/support)
 overcast_add_gtest(NAME format_json_depth_test SOURCES json_depth_test.cpp LIBS overcast::format)
 overcast_add_gtest(NAME format_golden_test SOURCES golden_test.cpp
   LIBS overcast::format PkgConfig::XXHASH)

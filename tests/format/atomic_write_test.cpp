@@ -3,10 +3,11 @@
 
 #include <filesystem>
 
-#include "atomic_write_hook.hpp"
-#include "format_test_util.hpp"
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include "atomic_write_hook.hpp"
+#include "format_test_util.hpp"
+#include "temp_dir.hpp"
 
 namespace overcast::format {
 namespace {
@@ -15,10 +16,7 @@ namespace fs = std::filesystem;
 using detail::AtomicWriteStep;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("overcast_format_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return overcast::test::fresh_temp_dir("format_" + name);
 }
 
 std::size_t entries(const fs::path& d) {

@@ -8,3 +8,5 @@ overcast_add_gtest(NAME quality_tests
   LABELS "quality;vulkan")
 target_compile_definitions(quality_tests PRIVATE OVERCAST_HAVE_VULKAN=$<BOOL:${OVERCAST_VULKAN}>)
 add_dependencies(quality_tests overcast)
+# The split quads and boxes of the baker tests' scene builders.
+target_include_directories(quality_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/baker)

@@ -20,8 +20,9 @@
 
 #include <glm/geometric.hpp>
 
-#include "e2e_support.hpp"
 #include <overcast/baker/scene.hpp>
+#include "e2e_support.hpp"
+#include "scene_builders.hpp"
 
 namespace overcast::test {
 namespace {
@@ -39,31 +40,10 @@ struct MeshBuilder {
   }
   /// Quad a b c d (counter-clockwise seen from the front), split into cells of at most `cell` m.
   void quad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d, float cell) {
-    const glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
-    const int nu = cell > 0.0f ? std::max(1, static_cast<int>(std::ceil(glm::length(b - a) / cell - 1e-4f))) : 1;
-    const int nv = cell > 0.0f ? std::max(1, static_cast<int>(std::ceil(glm::length(d - a) / cell - 1e-4f))) : 1;
-    const auto base = static_cast<std::uint32_t>(m.positions.size());
-    for (int j = 0; j <= nv; ++j) {
-      for (int i = 0; i <= nu; ++i) {
-        const float u = static_cast<float>(i) / nu, v = static_cast<float>(j) / nv;
-        m.positions.push_back(a + (b - a) * u + (d - a) * v);
-        m.normals.push_back(n);
-      }
-    }
-    for (int j = 0; j < nv; ++j) {
-      for (int i = 0; i < nu; ++i) {
-        const std::uint32_t p0 = base + j * (nu + 1) + i, p1 = p0 + 1, p3 = p0 + (nu + 1), p2 = p3 + 1;
-        m.indices.insert(m.indices.end(), {p0, p1, p2, p0, p2, p3});
-      }
-    }
+    append_split_quad(m, a, b, c, d, cell);
   }
   /// Solid axis-aligned box, outward faces.
-  void box(glm::vec3 lo, glm::vec3 hi, float cell) {
-    const glm::vec3 p[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {lo.x, hi.y, lo.z},
-                            {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
-    const int f[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 4, 7, 3}, {1, 2, 6, 5}, {0, 1, 5, 4}, {3, 7, 6, 2}};
-    for (const auto& q : f) quad(p[q[0]], p[q[1]], p[q[2]], p[q[3]], cell);
-  }
+  void box(glm::vec3 lo, glm::vec3 hi, float cell) { append_split_box(m, lo, hi, cell); }
 };
 
 constexpr glm::vec3 kGrey{0.5f};
@@ -234,6 +214,27 @@ void check(const Case& c, const std::string& mode, const Figures& f, bool black,
   EXPECT_LE(value, std::max(target, guard)) << c.name << " " << mode;
 }
 
+/// The target and guard (check) of one feature set.
+struct Bar {
+  double target, guard;
+};
+
+/// Case `c` of the bake `ovc` of `gltf` rendered with the default features and with the probes
+/// alone (features -hybrid), each figure checked against its bar.
+void check_modes(const std::string& ovc, const std::string& gltf, const Case& c, bool black,
+                 Bar all, Bar probes) {
+  check(c, "default", Quality::measure(ovc, gltf, c, "default"), black, all.target, all.guard);
+  check(c, "probes", Quality::measure(ovc, gltf, c, "probes"), black, probes.target, probes.guard);
+}
+
+/// `scene` baked as `name` under the uniform sky 1 and seen from `camera` (the case's `view`):
+/// check_modes.
+void check_scene(const std::string& name, const baker::Scene& scene, const std::string& view,
+                 const Camera& camera, bool black, Bar all, Bar probes) {
+  const std::string ovc = Quality::bake(name, scene, "uniform:1,1,1");
+  check_modes(ovc, Quality::dir() + name + ".gltf", Case{name, view, camera}, black, all, probes);
+}
+
 baker::Scene closed_room(float wall) {
   baker::Scene s;
   add_ground(s, 8.0f, 0.0f, -wall);
@@ -254,17 +255,11 @@ const Camera kInsideWindow{{-2.5f, 1.6f, 1.5f}, {3.0f, 1.2f, -2.0f}, 75.0f};
 
 // Guards (second number) are today's figures plus margin where the target (first) is not met.
 TEST_F(Quality, ClosedRoomThickWallsIsBlack) {
-  const auto ovc = bake("closed20", closed_room(0.2f), "uniform:1,1,1");
-  const Case c{"closed20", "inside", kInside};
-  check(c, "default", measure(ovc, dir() + "closed20.gltf", c, "default"), true, 0.01, 0.01);
-  check(c, "probes", measure(ovc, dir() + "closed20.gltf", c, "probes"), true, 0.01, 0.01);
+  check_scene("closed20", closed_room(0.2f), "inside", kInside, true, {0.01, 0.01}, {0.01, 0.01});
 }
 
 TEST_F(Quality, ClosedRoomThinWallsIsBlack) {
-  const auto ovc = bake("closed05", closed_room(0.05f), "uniform:1,1,1");
-  const Case c{"closed05", "inside", kInside};
-  check(c, "default", measure(ovc, dir() + "closed05.gltf", c, "default"), true, 0.03, 0.03);
-  check(c, "probes", measure(ovc, dir() + "closed05.gltf", c, "probes"), true, 0.03, 0.03);
+  check_scene("closed05", closed_room(0.05f), "inside", kInside, true, {0.03, 0.03}, {0.03, 0.03});
 }
 
 // `overcast sample` at surface points inside the sealed 5 cm room looks its probes up where the
@@ -304,36 +299,27 @@ TEST_F(Quality, SampleAtSurfacePointsInsideTheThinRoomIsDark) {
 }
 
 TEST_F(Quality, WindowRoom) {
-  const auto ovc = bake("window", window_room(0.0f), "uniform:1,1,1");
-  const Case c{"window", "inside", kInsideWindow};
-  check(c, "default", measure(ovc, dir() + "window.gltf", c, "default"), false, 0.25, 0.70);
-  check(c, "probes", measure(ovc, dir() + "window.gltf", c, "probes"), false, 0.25, 0.60);
+  check_scene("window", window_room(0.0f), "inside", kInsideWindow, false, {0.25, 0.70},
+              {0.25, 0.60});
 }
 
 TEST_F(Quality, WindowRoomSplitFaces) {
-  const auto ovc = bake("window_split", window_room(0.5f), "uniform:1,1,1");
-  const Case c{"window_split", "inside", kInsideWindow};
-  check(c, "default", measure(ovc, dir() + "window_split.gltf", c, "default"), false, 0.25, 0.25);
-  check(c, "probes", measure(ovc, dir() + "window_split.gltf", c, "probes"), false, 0.25, 0.60);
+  check_scene("window_split", window_room(0.5f), "inside", kInsideWindow, false, {0.25, 0.25},
+              {0.25, 0.60});
 }
 
 TEST_F(Quality, Portico) {
   baker::Scene s;
   add_ground(s, 8.0f, 1.0f);
   add_portico(s);
-  const auto ovc = bake("portico", s, "uniform:1,1,1");
-  const Case c{"portico", "outside", {{7.0f, 2.0f, 5.0f}, {0, 1.2f, 0}, 60}};
-  for (const std::string mode : {"default", "probes"})
-    check(c, mode, measure(ovc, dir() + "portico.gltf", c, mode), false, 0.10, 0.10);
+  check_scene("portico", s, "outside", {{7.0f, 2.0f, 5.0f}, {0, 1.2f, 0}, 60}, false, {0.10, 0.10},
+              {0.10, 0.10});
 }
 
 TEST_F(Quality, OpenPlane) {
   baker::Scene s;
   add_ground(s, 8.0f, 1.0f);
-  const auto ovc = bake("plane", s, "uniform:1,1,1");
-  const Case c{"plane", "above", {{0, 3, 5}, {0, 0, 0}, 60}};
-  for (const std::string mode : {"default", "probes"})
-    check(c, mode, measure(ovc, dir() + "plane.gltf", c, mode), false, 0.03, 0.03);
+  check_scene("plane", s, "above", {{0, 3, 5}, {0, 0, 0}, 60}, false, {0.03, 0.03}, {0.03, 0.03});
 }
 
 // The closed room lit only by a lamp (a KHR_lights_punctual point light under the roof): the sky
@@ -358,17 +344,11 @@ baker::Scene lamp_room(float cell) {
 // about 30% too bright (lighting.md 12.4): a surface reads the probes 0.6 spacings in front of
 // it (section 9), which are nearer the lamp; the one-quad-per-face room goes to the probes.
 TEST_F(Quality, LampRoom) {
-  const auto ovc = bake("lamp", lamp_room(0.0f), "uniform:1,1,1");
-  const Case c{"lamp", "inside", kInside};
-  for (const std::string mode : {"default", "probes"})
-    check(c, mode, measure(ovc, dir() + "lamp.gltf", c, mode), false, 0.15, 0.35);
+  check_scene("lamp", lamp_room(0.0f), "inside", kInside, false, {0.15, 0.35}, {0.15, 0.35});
 }
 
 TEST_F(Quality, LampRoomSplitFaces) {
-  const auto ovc = bake("lamp_split", lamp_room(0.5f), "uniform:1,1,1");
-  const Case c{"lamp_split", "inside", kInside};
-  check(c, "default", measure(ovc, dir() + "lamp_split.gltf", c, "default"), false, 0.15, 0.15);
-  check(c, "probes", measure(ovc, dir() + "lamp_split.gltf", c, "probes"), false, 0.15, 0.35);
+  check_scene("lamp_split", lamp_room(0.5f), "inside", kInside, false, {0.15, 0.15}, {0.15, 0.35});
 }
 
 TEST_F(Quality, DemoCourtyard) {
@@ -378,8 +358,7 @@ TEST_F(Quality, DemoCourtyard) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   const Case c{"demo", "courtyard", {{-3.0f, 1.7f, 9.0f}, {4.0f, 1.2f, 0.0f}, 60}};
-  for (const std::string mode : {"default", "probes"})
-    check(c, mode, measure(d + "demo.ovc", d + "demo_scene.gltf", c, mode), false, 0.15, 0.15);
+  check_modes(d + "demo.ovc", d + "demo_scene.gltf", c, false, {0.15, 0.15}, {0.15, 0.15});
 }
 
 

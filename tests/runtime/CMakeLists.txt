@@ -10,6 +10,7 @@ target_include_directories(runtime_world_tests PRIVATE ${PROJECT_SOURCE_DIR}/tes
 # `overcast sample` end to end: tests/cli/e2e_sample_test.cpp.
 # Occlusion on a box baked by overcast::baker.
 overcast_add_gtest(NAME runtime_baked_tests SOURCES baked_box_test.cpp LIBS overcast::runtime overcast::baker)
+target_include_directories(runtime_baked_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/baker)  # quick_bake
 # Soak of the streaming pool: 20 000 adversarial moves in the default suite and under TSan,
 # 1 000 000 with label long.
 overcast_add_gtest(NAME runtime_soak_tests SOURCES streaming_soak_test.cpp LIBS overcast::runtime LABELS unit tsan)

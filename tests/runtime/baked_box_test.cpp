@@ -11,6 +11,8 @@
 #include <overcast/format/lighting.hpp>
 #include <overcast/runtime/world.hpp>
 
+#include "scene_builders.hpp"
+
 namespace rt = overcast::runtime;
 namespace bk = overcast::baker;
 namespace fmt = overcast::format;
@@ -54,14 +56,9 @@ TEST(BakedSealedBox, InsideStaysDarkWithOcclusionAndLeaksWithout) {
   add_box(m, {-4.2f, -0.2f, -4.2f}, {4.2f, 4.2f, 4.2f}, false);
   add_box(m, {-4.0f, 0.0f, -4.0f}, {4.0f, 4.0f, 4.0f}, true);
   scene.meshes.push_back(m);
-  bk::BakeSettings s;
-  s.spacing = 1.0f;
+  bk::BakeSettings s = overcast::test::quick_bake(64, 1, 192);
   s.bounds = std::make_pair(glm::vec3(-6.5f, -1.5f, -6.5f), glm::vec3(6.5f, 5.5f, 6.5f));
-  s.rays = 64;
-  s.bounces = 1;
-  s.occlusion_rays = 192;
   s.vertex_lighting = bk::VertexLighting::kNone;
-  s.threads = 2;
   auto baked = bk::bake(scene, bk::Sky::uniform(glm::vec3(1.0f)), s);
   ASSERT_TRUE(baked.ok()) << baked.error().message;
   auto sections = fmt::bake_sections(baked->data);
