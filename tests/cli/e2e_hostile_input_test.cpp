@@ -77,22 +77,13 @@ TEST(CliHostileE2E, DeeplyNestedGltfExtrasExitTwoInBakeAndConvert) {
   }
 }
 
-std::vector<std::byte> lying_frame(std::uint64_t content_size, std::size_t payload) {
-  return overcast::test::lying_zstd_frame(content_size, payload);
-}
-
 // A small valid bake whose probe_sh section is replaced by a lying zstd frame; the hashes and
 // the checksum are the writer's, so only the decoded size is wrong.
 std::string write_lying_bake(const std::string& path, std::uint64_t claimed, std::size_t payload) {
   auto sections = format::bake_sections(row_of_cells(2, 10.0f, 4, 1, 8, false));
   EXPECT_TRUE(sections.ok());
-  for (auto& s : *sections) {
-    if (s.type != static_cast<std::uint32_t>(format::SectionType::kProbeSh)) continue;
-    s.compression = format::Compression::kZstd;
-    s.data = lying_frame(claimed, payload);
-    s.pre_encoded = true;
-    s.decoded_size = claimed;
-  }
+  overcast::test::replace_with_lying_frame(*sections, format::SectionType::kProbeSh, claimed,
+                                           payload);
   auto bytes = format::write_container(*sections);
   EXPECT_TRUE(bytes.ok()) << (bytes.ok() ? "" : bytes.error().message);
   EXPECT_TRUE(format::write_file_atomic(path, *bytes).ok());

@@ -3,23 +3,17 @@
 
 #include <zstd.h>
 
-#include "format_test_util.hpp"
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include "format_gtest_util.hpp"
 
 namespace overcast::format {
 namespace {
 
+using testing::bake_bytes;
 using testing::Bytes;
 using testing::get;
 using testing::put;
-
-Bytes bake_bytes(const BakeData& d, const BakeWriteOptions& o = {}) {
-  auto s = bake_sections(d, o);
-  EXPECT_TRUE(s) << (s ? "" : to_string(s.error()));
-  if (!s) return {};
-  return testing::must(write_container(s.value(), o.container));
-}
 
 ErrorCode open_code(const Bytes& b) {
   auto c = Container::from_memory(b);
@@ -148,9 +142,7 @@ TEST(FormatContainer, DeterministicBytes) {
   const Bytes b = bake_bytes(testing::sample_bake(), o);
   EXPECT_EQ(a, b);
   // Re-writing what was read gives the same bytes again.
-  auto c = Container::from_memory(a);
-  ASSERT_TRUE(c);
-  auto back = read_bake(c.value());
+  auto back = testing::read_back(a);
   ASSERT_TRUE(back);
   EXPECT_EQ(bake_bytes(back.value(), o), a);
 }
@@ -175,10 +167,8 @@ TEST(FormatContainer, UnknownOptionalSkippedAndCarriedThrough) {
   carried.decoded_size = 5000;
   d.unknown_optional.push_back(carried);
   const Bytes b = bake_bytes(d);
-  auto c = Container::from_memory(b);
-  ASSERT_TRUE(c) << to_string(c.error());
   EXPECT_TRUE(validate_memory(b).valid);
-  auto back = read_bake(c.value());
+  auto back = testing::read_back(b);
   ASSERT_TRUE(back);
   ASSERT_EQ(back->unknown_optional.size(), 1u);
   EXPECT_EQ(back->unknown_optional[0].data, carried.data);  // stored bytes kept, not recompressed
@@ -240,9 +230,7 @@ TEST(FormatContainer, LargerHeaderAndEntriesOfANewerMinorAreRead) {
   ASSERT_LE(128 + n * 96, 4096u);
   std::memcpy(b.data() + 4096, old.data() + 4096, old.size() - 4096);
   testing::reseal_header(b);
-  auto c = Container::from_memory(b);
-  ASSERT_TRUE(c) << to_string(c.error());
-  auto back = read_bake(c.value());
+  auto back = testing::read_back(b);
   ASSERT_TRUE(back);
   EXPECT_TRUE(testing::same_bake(testing::sample_bake(false), back.value()));
 }
@@ -387,10 +375,8 @@ TEST(FormatLighting, EmptyBakeRoundTrips) {
   BakeData d;
   d.layout.kind = static_cast<std::uint32_t>(ProbeLayoutKind::kExplicit);
   const Bytes b = bake_bytes(d);
-  auto c = Container::from_memory(b);
-  ASSERT_TRUE(c) << to_string(c.error());
   EXPECT_TRUE(validate_memory(b).valid);
-  auto back = read_bake(c.value());
+  auto back = testing::read_back(b);
   ASSERT_TRUE(back);
   EXPECT_TRUE(testing::same_bake(d, back.value()));
 }

@@ -4,21 +4,15 @@
 
 #include <cstring>
 
-#include "format_test_util.hpp"
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include "format_gtest_util.hpp"
 
 namespace overcast::format {
 namespace {
 
+using testing::bake_bytes;
 using testing::Bytes;
-
-Bytes bake_bytes(const BakeData& d, const BakeWriteOptions& o = {}) {
-  auto s = bake_sections(d, o);
-  EXPECT_TRUE(s) << (s ? "" : to_string(s.error()));
-  if (!s) return {};
-  return testing::must(write_container(s.value(), o.container));
-}
 
 template <class T>
 bool inside(std::span<const T> span, std::span<const std::byte> bytes) {
@@ -47,6 +41,22 @@ void expect_same_records(const LightingView& v, const BakeData& d) {
   EXPECT_TRUE(same(v.authoring_vertex, d.authoring_vertex));
 }
 
+/// The view moved into a new one; a test failure unless the span `member` stays where it was.
+template <class Span>
+LightingView move_keeping(LightingView& v, Span LightingView::*member) {
+  const auto* first = (v.*member).data();
+  LightingView moved = std::move(v);
+  EXPECT_EQ((moved.*member).data(), first);
+  return moved;
+}
+
+/// `d` written with every record section zstd-compressed.
+Bytes compressed_bytes(const BakeData& d) {
+  BakeWriteOptions o;
+  o.compress_records = true;
+  return bake_bytes(d, o);
+}
+
 TEST(LightingView, UncompressedRecordsAreTheMappingItself) {
   BakeData d = testing::sample_bake();
   BakeWriteOptions o;
@@ -68,16 +78,12 @@ TEST(LightingView, UncompressedRecordsAreTheMappingItself) {
   EXPECT_EQ(v->decoded_bytes(), 0u);
   EXPECT_TRUE(v->in_place(SectionType::kVertexLuminance));
   // A move keeps the spans (they point into the container, not the view).
-  const auto* first = v->probes.data();
-  LightingView moved = std::move(*v);
-  EXPECT_EQ(moved.probes.data(), first);
+  move_keeping(*v, &LightingView::probes);
 }
 
 TEST(LightingView, ZstdSectionsAreDecodedOnceIntoTheView) {
   const BakeData d = testing::sample_bake();
-  BakeWriteOptions o;
-  o.compress_records = true;
-  const Bytes b = bake_bytes(d, o);
+  const Bytes b = compressed_bytes(d);
   auto c = Container::from_memory(b);
   ASSERT_TRUE(c);
   std::uint64_t declared = 0;
@@ -92,17 +98,11 @@ TEST(LightingView, ZstdSectionsAreDecodedOnceIntoTheView) {
   EXPECT_EQ(v->decoded_bytes(), declared);
   EXPECT_EQ(v->decoded_bytes(SectionType::kProbeSh), d.probe_sh.size() * sizeof(codec::ProbeShRecord));
   // The owned buffers move with the view: the spans stay valid and equal.
-  const auto* first = v->probe_sh.data();
-  LightingView moved = std::move(*v);
-  EXPECT_EQ(moved.probe_sh.data(), first);
-  expect_same_records(moved, d);
+  expect_same_records(move_keeping(*v, &LightingView::probe_sh), d);
 }
 
 TEST(LightingView, TheDecodeLimitIsCheckedBeforeDecoding) {
-  const BakeData d = testing::sample_bake();
-  BakeWriteOptions o;
-  o.compress_records = true;
-  const Bytes b = bake_bytes(d, o);
+  const Bytes b = compressed_bytes(testing::sample_bake());
   auto c = Container::from_memory(b);
   ASSERT_TRUE(c);
   LightingViewOptions lo;

@@ -220,13 +220,8 @@ TEST(FormatRobustness, LyingFrameUnderTheCapCostsWhatItProduces) {
   BakeWriteOptions o;
   auto sections = bake_sections(testing::sample_bake(), o);
   ASSERT_TRUE(sections);
-  for (auto& s : *sections) {
-    if (s.type != static_cast<std::uint32_t>(SectionType::kAuthoringProbeSh)) continue;
-    s.compression = Compression::kZstd;
-    s.data = lying_frame(claimed, 150 * 1024);
-    s.pre_encoded = true;
-    s.decoded_size = claimed;
-  }
+  overcast::test::replace_with_lying_frame(*sections, SectionType::kAuthoringProbeSh, claimed,
+                                           150 * 1024);
   const Bytes bake_file = testing::must(write_container(*sections));
   auto bc = Container::from_memory(bake_file);
   ASSERT_TRUE(bc);

@@ -86,10 +86,6 @@ format::BakeData small_bake() {
   return d;
 }
 
-std::vector<std::byte> lying_frame(std::uint64_t content_size, std::size_t payload) {
-  return overcast::test::lying_zstd_frame(content_size, payload);
-}
-
 // The small bake with its probe_sh section replaced by a lying frame, written with correct
 // hashes and checksum (only the decoded size is a lie).
 std::vector<std::byte> lying_bake(std::uint64_t claimed, std::size_t payload) {
@@ -99,13 +95,8 @@ std::vector<std::byte> lying_bake(std::uint64_t claimed, std::size_t payload) {
     g_ok = false;
     return {};
   }
-  for (auto& s : *sections) {
-    if (s.type != static_cast<std::uint32_t>(format::SectionType::kProbeSh)) continue;
-    s.compression = format::Compression::kZstd;
-    s.data = lying_frame(claimed, payload);
-    s.pre_encoded = true;
-    s.decoded_size = claimed;
-  }
+  overcast::test::replace_with_lying_frame(*sections, format::SectionType::kProbeSh, claimed,
+                                           payload);
   auto bytes = format::write_container(*sections);
   if (!bytes) {
     std::fprintf(stderr, "fuzz_gen_regressions: %s\n", bytes.error().message.c_str());

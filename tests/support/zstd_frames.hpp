@@ -8,6 +8,8 @@
 #include <cstring>
 #include <vector>
 
+#include <overcast/format/container.hpp>
+
 namespace overcast::test {
 
 /// A zstd frame whose header declares `content_size` bytes (8-byte frame content size, a 1 MiB
@@ -30,6 +32,21 @@ inline std::vector<std::byte> lying_zstd_frame(std::uint64_t content_size, std::
   std::vector<std::byte> out(f.size());
   std::memcpy(out.data(), f.data(), f.size());
   return out;
+}
+
+/// Makes every section of `type` in `sections` a pre-encoded zstd section holding
+/// lying_zstd_frame(claimed, payload) and declaring `claimed` decoded bytes; written with the
+/// writer's hashes and checksum, only the decoded size is a lie.
+inline void replace_with_lying_frame(std::vector<format::SectionInput>& sections,
+                                     format::SectionType type, std::uint64_t claimed,
+                                     std::size_t payload) {
+  for (auto& s : sections) {
+    if (s.type != static_cast<std::uint32_t>(type)) continue;
+    s.compression = format::Compression::kZstd;
+    s.data = lying_zstd_frame(claimed, payload);
+    s.pre_encoded = true;
+    s.decoded_size = claimed;
+  }
 }
 
 }  // namespace overcast::test
