@@ -4,15 +4,11 @@
 #  - cli_e2e_tests: the built binary run end to end on small inputs the tests write themselves,
 #    checking exit codes, messages and that failed commands leave no output file.
 set(OVERCAST_TOOLS_DIR ${PROJECT_SOURCE_DIR}/tools/overcast)
-set(CLI_UNIT_SOURCES
-  ${CMAKE_CURRENT_SOURCE_DIR}/unit_audit_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/unit_budget_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/unit_cli_common_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/unit_compare_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/unit_memory_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/unit_report_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/unit_svg_interchange_test.cpp)
-overcast_add_gtest(NAME cli_tools_tests SOURCES ${CLI_UNIT_SOURCES} LIBS overcast_tools)
+overcast_add_gtest(NAME cli_tools_tests
+  SOURCES unit_audit_test.cpp unit_budget_test.cpp unit_cli_common_test.cpp unit_compare_test.cpp unit_memory_test.cpp
+          unit_report_test.cpp unit_svg_interchange_test.cpp
+  LIBS overcast_tools)
+target_include_directories(cli_tools_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 # open_bake / build_render_scene (render_scene.cpp, a part of the tool): the render path reads the
 # bake's records in place.
 overcast_add_gtest(NAME cli_render_scene_tests
@@ -32,22 +28,11 @@ target_link_libraries(overcast_cli_test_support
 target_compile_definitions(overcast_cli_test_support PRIVATE OVERCAST_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(overcast_cli_test_support overcast)
 
-set(CLI_E2E_SOURCES
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_arguments_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_audit_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_bake_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_convert_gltf_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_convert_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_crash_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_demo_export_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_generate_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_hostile_input_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_inspect_validate_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_merge_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_report_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_mesh_lighting_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/e2e_sample_test.cpp)
-overcast_add_gtest(NAME cli_e2e_tests SOURCES ${CLI_E2E_SOURCES}
+overcast_add_gtest(NAME cli_e2e_tests
+  SOURCES e2e_arguments_test.cpp e2e_audit_test.cpp e2e_bake_test.cpp e2e_convert_gltf_test.cpp e2e_convert_test.cpp
+          e2e_crash_test.cpp e2e_demo_export_test.cpp e2e_generate_test.cpp e2e_hostile_input_test.cpp
+          e2e_inspect_validate_test.cpp e2e_merge_test.cpp e2e_report_test.cpp e2e_mesh_lighting_test.cpp
+          e2e_sample_test.cpp
   LIBS overcast_cli_test_support overcast::codec overcast::format overcast::runtime overcast::baker
        overcast::scenes nlohmann_json::nlohmann_json)
 # e2e_bake_test.cpp builds its scenes with the baker tests' scene builders.

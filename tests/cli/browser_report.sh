@@ -11,13 +11,9 @@
 # (CTest skip) when one is missing, or 1 (a failure) when OVERCAST_REQUIRE_BROWSER=1 (tools/test.sh
 # sets it: a skip in CI would hide a broken install).
 set -euo pipefail
-here=$(cd "$(dirname "$0")" && pwd)
+# here, root, bin, work and skip MESSAGE:
 # shellcheck source=skip_or_fail.sh
-. "$here/skip_or_fail.sh"
-skip() { skip_or_fail OVERCAST_REQUIRE_BROWSER "$1"; }
-bin=$1
-work=$2
-root=$(cd "$here/../.." && pwd)
+. "$(dirname "$0")/skip_or_fail.sh" OVERCAST_REQUIRE_BROWSER "$1" "$2"
 
 command -v node >/dev/null 2>&1 || skip "node is not installed (Debian package nodejs)"
 chromium=${OVERCAST_CHROMIUM:-/usr/bin/chromium}

@@ -57,6 +57,14 @@ class CliMergeE2E : public ::testing::Test {
     }
     return r;
   }
+  /// merge FILES must fail with `exit_code` and a message holding every one of `parts`.
+  static void expect_refused(const std::string& files, int exit_code,
+                             std::initializer_list<std::string> parts) {
+    auto r = merge(files);
+    EXPECT_EQ(r.exit_code, exit_code) << r.err;
+    for (const std::string& part : parts)
+      EXPECT_NE(r.err.find(part), std::string::npos) << "no '" << part << "' in: " << r.err;
+  }
   static std::string dir_;
 };
 std::string CliMergeE2E::dir_;
@@ -85,45 +93,33 @@ TEST_F(CliMergeE2E, MergedShardsAreTheSingleRunBakeByteForByte) {
 }
 
 TEST_F(CliMergeE2E, RefusesShardsOfAnotherSeed) {
-  auto r = merge(path(shard(0)) + " " + path("seed.ovcs") + " " + path(shard(2)));
-  EXPECT_EQ(r.exit_code, 4) << r.err;
-  EXPECT_NE(r.err.find("seed"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("seed.ovcs"), std::string::npos) << r.err;
+  expect_refused(path(shard(0)) + " " + path("seed.ovcs") + " " + path(shard(2)), 4,
+                 {"seed", "seed.ovcs"});
 }
 
 TEST_F(CliMergeE2E, RefusesShardsOfOtherSettings) {
-  auto r = merge(path(shard(0)) + " " + path("rays.ovcs") + " " + path(shard(2)));
-  EXPECT_EQ(r.exit_code, 4) << r.err;
-  EXPECT_NE(r.err.find("settings differ (rays 8 vs 9)"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("rays.ovcs"), std::string::npos) << r.err;
+  expect_refused(path(shard(0)) + " " + path("rays.ovcs") + " " + path(shard(2)), 4,
+                 {"settings differ (rays 8 vs 9)", "rays.ovcs"});
 }
 
 TEST_F(CliMergeE2E, RefusesShardsOfAnotherScene) {
-  auto r = merge(path(shard(0)) + " " + path("scene.ovcs") + " " + path(shard(2)));
-  EXPECT_EQ(r.exit_code, 4) << r.err;
-  EXPECT_NE(r.err.find("scene hash"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("scene.ovcs"), std::string::npos) << r.err;
+  expect_refused(path(shard(0)) + " " + path("scene.ovcs") + " " + path(shard(2)), 4,
+                 {"scene hash", "scene.ovcs"});
 }
 
 TEST_F(CliMergeE2E, RefusesShardsOfAnotherShardCount) {
-  auto r = merge(path(shard(0)) + " " + path("n2.ovcs"));
-  EXPECT_EQ(r.exit_code, 4) << r.err;
-  EXPECT_NE(r.err.find("shard count differs"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("1/2"), std::string::npos) << r.err;
+  expect_refused(path(shard(0)) + " " + path("n2.ovcs"), 4, {"shard count differs", "1/2"});
 }
 
 TEST_F(CliMergeE2E, RefusesAGap) {
-  auto r = merge(path(shard(0)) + " " + path(shard(2)));
-  EXPECT_EQ(r.exit_code, 4) << r.err;
-  EXPECT_NE(r.err.find("gap: 1 of 3 shards missing (1/3)"), std::string::npos) << r.err;
+  expect_refused(path(shard(0)) + " " + path(shard(2)), 4, {"gap: 1 of 3 shards missing (1/3)"});
 }
 
 TEST_F(CliMergeE2E, RefusesAnOverlap) {
   std::filesystem::copy_file(dir_ + shard(1), dir_ + "copy.ovcs", std::filesystem::copy_options::overwrite_existing);
-  auto r = merge(path(shard(0)) + " " + path(shard(1)) + " " + path("copy.ovcs") + " " + path(shard(2)));
-  EXPECT_EQ(r.exit_code, 4) << r.err;
-  EXPECT_NE(r.err.find("overlap"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("s1.ovcs and " + dir_ + "copy.ovcs are both shard 1/3"), std::string::npos) << r.err;
+  expect_refused(
+      path(shard(0)) + " " + path(shard(1)) + " " + path("copy.ovcs") + " " + path(shard(2)), 4,
+      {"overlap", "s1.ovcs and " + dir_ + "copy.ovcs are both shard 1/3"});
 }
 
 TEST_F(CliMergeE2E, RefusesCorruptTruncatedAndNonShardFiles) {
@@ -133,23 +129,18 @@ TEST_F(CliMergeE2E, RefusesCorruptTruncatedAndNonShardFiles) {
   std::string flipped = good;
   flipped[4096 + 40] = static_cast<char>(flipped[4096 + 40] ^ 0x5a);
   write_bytes(dir_ + "flipped.ovcs", flipped);
-  auto r = merge(path(shard(0)) + " " + path("flipped.ovcs") + " " + path(shard(2)));
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find("flipped.ovcs: not a valid shard file"), std::string::npos) << r.err;
+  expect_refused(path(shard(0)) + " " + path("flipped.ovcs") + " " + path(shard(2)), 2,
+                 {"flipped.ovcs: not a valid shard file"});
 
   write_bytes(dir_ + "short.ovcs", good.substr(0, good.size() / 2));
-  r = merge(path(shard(0)) + " " + path("short.ovcs") + " " + path(shard(2)));
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find("short.ovcs: not a valid shard file"), std::string::npos) << r.err;
+  expect_refused(path(shard(0)) + " " + path("short.ovcs") + " " + path(shard(2)), 2,
+                 {"short.ovcs: not a valid shard file"});
 
   // A level is not a shard.
-  r = merge(path(shard(0)) + " " + path("single.ovc") + " " + path(shard(2)));
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find("single.ovc: not a valid shard file: no shard_header section"), std::string::npos) << r.err;
+  expect_refused(path(shard(0)) + " " + path("single.ovc") + " " + path(shard(2)), 2,
+                 {"single.ovc: not a valid shard file: no shard_header section"});
 
-  r = merge(path(shard(0)) + " " + path("missing.ovcs"));
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find("missing.ovcs"), std::string::npos) << r.err;
+  expect_refused(path(shard(0)) + " " + path("missing.ovcs"), 2, {"missing.ovcs"});
 }
 
 TEST_F(CliMergeE2E, JsonRefusalAndBadShardArguments) {

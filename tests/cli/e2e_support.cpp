@@ -273,12 +273,7 @@ bool Child::run_until(double seconds) {
     rusage ru{};
     const int r = ::wait4(pid_, &status, WNOHANG, &ru);
     if (r == pid_) {
-      reaped_ = true;
-      exit_.exited = WIFEXITED(status);
-      exit_.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      exit_.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
-      exit_.max_rss_kib = ru.ru_maxrss;
-      pump();
+      record_exit(status, ru.ru_maxrss);
       return true;
     }
     const double left = start_ + seconds - now_seconds();
@@ -300,13 +295,17 @@ ChildExit Child::reap(bool kill_first) {
   rusage ru{};
   while (::wait4(pid_, &status, 0, &ru) < 0 && errno == EINTR) {
   }
+  record_exit(status, ru.ru_maxrss);
+  return exit_;
+}
+
+void Child::record_exit(int status, long max_rss_kib) {
   reaped_ = true;
   exit_.exited = WIFEXITED(status);
   exit_.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   exit_.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
-  exit_.max_rss_kib = ru.ru_maxrss;
+  exit_.max_rss_kib = max_rss_kib;
   pump();
-  return exit_;
 }
 
 ChildExit Child::kill_and_wait() { return reap(true); }

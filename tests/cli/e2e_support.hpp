@@ -95,6 +95,9 @@ class Child {
 
  private:
   void pump();
+  /// Records the reaped child's wait status and resource use in exit_, then reads what is left
+  /// of its terminal output.
+  void record_exit(int status, long max_rss_kib);
   ChildExit reap(bool kill_first);
   int pid_ = -1;
   int master_ = -1, slave_ = -1;

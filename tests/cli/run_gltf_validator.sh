@@ -12,13 +12,9 @@
 # OVERCAST_REQUIRE_GLTF_VALIDATOR=1 (tools/test.sh sets it: bootstrap installs the validator, so a
 # skip in CI would hide a broken install).
 set -euo pipefail
-here=$(cd "$(dirname "$0")" && pwd)
+# here, root, bin, work and skip MESSAGE:
 # shellcheck source=skip_or_fail.sh
-. "$here/skip_or_fail.sh"
-skip() { skip_or_fail OVERCAST_REQUIRE_GLTF_VALIDATOR "$1"; }
-bin=$1
-work=$2
-root=$(cd "$here/../.." && pwd)
+. "$(dirname "$0")/skip_or_fail.sh" OVERCAST_REQUIRE_GLTF_VALIDATOR "$1" "$2"
 
 if ! command -v node >/dev/null 2>&1; then
   skip "node is not installed (Debian package nodejs), cannot run gltf-validator"

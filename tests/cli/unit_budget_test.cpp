@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "deep_json.hpp"
 #include "tools_budget.hpp"
 
 namespace overcast::tools {
@@ -101,14 +102,11 @@ TEST(CliBudget, JsonFiles) {
 }
 
 TEST(CliBudget, DeepOrHugeValuesAreDescribedNotDumped) {
-  // 100k levels (200 KB) overflowed the stack in the error message's dump().
-  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
-  for (const char* key : {"total", "preset"}) {
-    auto r = parse_budget_json("{\"" + std::string(key) + "\": " + deep + "}", "deep.json");
-    ASSERT_FALSE(r.ok()) << key;
-    EXPECT_NE(r.error().message.find("deep.json"), std::string::npos) << r.error().message;
-    EXPECT_NE(r.error().message.find("nests deeper than"), std::string::npos) << r.error().message;
-  }
+  test::expect_deep_values_refused(
+      [](const std::string& text, const std::string& name) {
+        return parse_budget_json(text, name);
+      },
+      {"total", "preset"});
   // Within the depth limit a wrong value is named by its type, not printed whole.
   std::string wide = "[";
   for (int i = 0; i < 100000; ++i) wide += i ? ",1" : "1";

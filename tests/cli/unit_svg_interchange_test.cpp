@@ -7,6 +7,7 @@
 #include <regex>
 #include <sstream>
 
+#include "deep_json.hpp"
 #include "tools_interchange.hpp"
 #include "tools_svg.hpp"
 
@@ -275,14 +276,12 @@ TEST(CliInterchange, JsonProbesAndRays) {
 }
 
 TEST(CliInterchange, DeepFormatOrVersionIsRefusedWithoutDumpingIt) {
-  // 100k levels as the format or version value overflowed the stack in the message's dump().
-  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
-  for (const char* key : {"format", "version"}) {
-    auto r = parse_interchange_json("{\"" + std::string(key) + "\": " + deep + ", \"probes\": []}", "deep.json");
-    ASSERT_FALSE(r.ok()) << key;
-    EXPECT_NE(r.error().message.find("deep.json"), std::string::npos) << r.error().message;
-    EXPECT_NE(r.error().message.find("nests deeper than"), std::string::npos) << r.error().message;
-  }
+  // As the format or version value.
+  test::expect_deep_values_refused(
+      [](const std::string& text, const std::string& name) {
+        return parse_interchange_json(text, name);
+      },
+      {"format", "version"}, ", \"probes\": []");
   auto shallow = parse_interchange_json(R"({"format": {"a": [1, 2]}, "probes": []})", "f.json");
   ASSERT_FALSE(shallow.ok());
   EXPECT_NE(shallow.error().message.find("'format' is an object with 1 key"), std::string::npos)

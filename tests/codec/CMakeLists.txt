@@ -1,11 +1,5 @@
-set(CODEC_TEST_SOURCES
-  ${CMAKE_CURRENT_SOURCE_DIR}/nnls_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/occlusion_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/probe_record_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/sf_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/sh_basis_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/sh_dering_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/sh_dominant_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/sh_ops_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/vertex_luminance_test.cpp)
-overcast_add_gtest(NAME codec_tests SOURCES ${CODEC_TEST_SOURCES} LIBS overcast::codec)
+overcast_add_gtest(NAME codec_tests
+  SOURCES nnls_test.cpp occlusion_test.cpp probe_record_test.cpp sf_test.cpp sh_basis_test.cpp sh_dering_test.cpp
+          sh_dominant_test.cpp sh_ops_test.cpp vertex_luminance_test.cpp
+  LIBS overcast::codec)
+target_include_directories(codec_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

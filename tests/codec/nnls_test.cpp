@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <span>
 #include <vector>
 
 #include <overcast/codec/nnls.hpp>
@@ -120,6 +121,21 @@ TEST(Nnls, MatchesFactsVectors) {
   EXPECT_NEAR(r.residual_norm, 1.7320508, 1e-7);
 }
 
+// nnls_solve of the problem (solution in x) and the brute-force optimum over every active set.
+struct SolvedAndBest {
+  oc::NnlsResult r;
+  double best = 0.0;       // the optimum's residual norm
+  std::vector<double> bx;  // and its solution
+};
+SolvedAndBest solve_and_brute_force(const std::vector<double>& a, std::size_t rows,
+                                    std::size_t cols, const std::vector<double>& b,
+                                    std::span<double> x) {
+  SolvedAndBest s;
+  s.r = oc::nnls_solve(a, rows, cols, b, x);
+  s.best = brute_force(a, rows, cols, b, s.bx);
+  return s;
+}
+
 TEST(Nnls, AgreesWithBruteForceOnSmallRandomProblems) {
   std::mt19937_64 rng(42);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -131,14 +147,12 @@ TEST(Nnls, AgreesWithBruteForceOnSmallRandomProblems) {
     for (double& v : a) v = g(rng);
     for (double& v : b) v = g(rng) * (trial % 3 == 0 ? 10.0 : 1.0);
     double x[6];
-    const oc::NnlsResult r = oc::nnls_solve(a, rows, cols, b, x);
-    ASSERT_TRUE(r.converged) << trial;
-    std::vector<double> bx;
-    const double best = brute_force(a, rows, cols, b, bx);
-    EXPECT_NEAR(r.residual_norm, best, 1e-9 * (1.0 + best)) << trial;
-    EXPECT_NEAR(r.residual_norm, residual(a, rows, cols, b, x), 1e-12 * (1.0 + best));
+    const SolvedAndBest s = solve_and_brute_force(a, rows, cols, b, x);
+    ASSERT_TRUE(s.r.converged) << trial;
+    EXPECT_NEAR(s.r.residual_norm, s.best, 1e-9 * (1.0 + s.best)) << trial;
+    EXPECT_NEAR(s.r.residual_norm, residual(a, rows, cols, b, x), 1e-12 * (1.0 + s.best));
     for (std::size_t j = 0; j < cols; ++j) {
-      EXPECT_NEAR(x[j], bx[j], 1e-7) << trial << " x" << j;
+      EXPECT_NEAR(x[j], s.bx[j], 1e-7) << trial << " x" << j;
       active_bound += x[j] == 0.0;
     }
     expect_kkt(a, rows, cols, b, x, 1e-9);
@@ -159,11 +173,9 @@ TEST(Nnls, UnderdeterminedAndDependentColumnsStillMinimise) {
     }
     for (double& v : b) v = g(rng);
     double x[6];
-    const oc::NnlsResult r = oc::nnls_solve(a, rows, cols, b, x);
-    EXPECT_TRUE(r.converged) << trial;
-    std::vector<double> bx;
-    const double best = brute_force(a, rows, cols, b, bx);
-    EXPECT_NEAR(r.residual_norm, best, 1e-8 * (1.0 + best)) << trial;
+    const SolvedAndBest s = solve_and_brute_force(a, rows, cols, b, x);
+    EXPECT_TRUE(s.r.converged) << trial;
+    EXPECT_NEAR(s.r.residual_norm, s.best, 1e-8 * (1.0 + s.best)) << trial;
     expect_kkt(a, rows, cols, b, x, 1e-8);
   }
 }

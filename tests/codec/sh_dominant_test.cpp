@@ -7,22 +7,12 @@
 #include <overcast/codec/constants_probe_sh.hpp>
 #include <overcast/codec/sh_ops.hpp>
 
+#include "random_sh.hpp"
+
 namespace oc = overcast::codec;
 
-namespace {
-glm::vec3 random_unit(std::mt19937& rng) {
-  std::normal_distribution<float> g;
-  glm::vec3 v(g(rng), g(rng), g(rng));
-  return v / std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
-}
-oc::Sh3Rgb random_rgb(std::mt19937& rng) {
-  std::normal_distribution<float> g;
-  oc::Sh3Rgb f;
-  for (auto& c : f.c) c = glm::vec3(g(rng), g(rng), g(rng));
-  f.c[0] += glm::vec3(4.0f);
-  return f;
-}
-}  // namespace
+using overcast::test::random_rgb;
+using overcast::test::random_unit;
 
 TEST(Sh3Dominant, NormalizedLightMatchesFactsVector) {
   const oc::Sh3Rgb f = oc::sh3_directional_light({{0.0f, 0.0f, 1.0f}, {1.0f, 1.0f, 1.0f}});

@@ -11,22 +11,14 @@
 #include <overcast/codec/sh.hpp>
 #include <overcast/codec/sh_ops.hpp>
 
+#include "random_sh.hpp"
+
 namespace oc = overcast::codec;
 
 namespace {
 
-glm::vec3 random_unit(std::mt19937& rng) {
-  std::normal_distribution<float> g;
-  glm::vec3 v(g(rng), g(rng), g(rng));
-  return v / std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
-}
-
-oc::Sh3 random_sh(std::mt19937& rng) {
-  std::normal_distribution<float> g;
-  oc::Sh3 f;
-  for (float& c : f.c) c = g(rng);
-  return f;
-}
+using overcast::test::random_sh;
+using overcast::test::random_unit;
 
 // Gauss-Legendre in z (16 nodes) x uniform phi (32 steps): exact for the degree-6 polynomials of
 // the triple product and accurate to ~1e-6 for the smooth projections below.

@@ -139,6 +139,17 @@ detail::Frame frame_of(const glm::vec3& eye, const glm::vec3& target, std::uint3
 // Agreement of one sweep of floor points (ordered by distance to the occluder).
 struct Sweep {
   std::vector<double> distance, oracle, cone;
+  // The floor point p (normal +y) at `d` along the sweep: the exact unoccluded fraction of the
+  // cone around l and the screen-space march's.
+  void sample(const World& world, const detail::Frame& frame, const ExactDepth& depth,
+              const ConeParams& params, const glm::dvec3& p, double d, const glm::dvec3& l,
+              double tan_half) {
+    distance.push_back(d);
+    oracle.push_back(world.cone_fraction(p, l, tan_half, params.max_distance));
+    cone.push_back(detail::cone_visibility(frame, depth.view, params, glm::vec3(p),
+                                           {0.0f, 1.0f, 0.0f}, glm::vec3(l), params.max_distance,
+                                           static_cast<float>(tan_half)));
+  }
 };
 
 struct Agreement {
@@ -179,6 +190,31 @@ double half_crossing(const std::vector<double>& distance, const std::vector<doub
   return std::nan("");
 }
 
+// Where the oracle and the march reach 0.5 along a sweep, and their agreement either side of
+// the true boundary: a sample is fully occluded only a cone radius behind the occluder's edge, so
+// the umbra is taken from two allowed shifts before it, the lit side from one shift past it.
+struct Boundary {
+  double x_oracle = 0.0, x_cone = 0.0;
+  Agreement a;
+};
+Boundary boundary(const Sweep& s, double shift) {
+  Boundary b;
+  b.x_oracle = half_crossing(s.distance, s.oracle);
+  b.x_cone = half_crossing(s.distance, s.cone);
+  b.a = agreement(s, b.x_oracle - 2.0 * shift, b.x_oracle + shift);
+  return b;
+}
+
+// One line of the table the sweeps print (`what`: the occluder, `param`: what the loop varies).
+void print_sweep(const char* what, double tan_half, const char* param, double value,
+                 const Boundary& b, double shift) {
+  std::printf(
+      "%-5s tan %.2f %s %2.0f: penumbra %3zu pts, mean |err| %.3f; umbra max %.3f; lit min %.3f; "
+      "0.5 at %.3f m (oracle %.3f m, allowed shift %.3f m)\n",
+      what, tan_half, param, value, b.a.penumbra, b.a.penumbra_mean, b.a.umbra_max, b.a.lit_min,
+      b.x_cone, b.x_oracle, shift);
+}
+
 // --- A wall of height H beside the floor -----------------------------------------------------
 
 // Wall x in [-10, 10], y in [0, H], z in [0, 0.3]; floor points at z = -d (d = distance to the
@@ -203,26 +239,18 @@ TEST(ConeVisibility, WallBesideAFloorMatchesTheConesUnoccludedFraction) {
       // max_distance is cut off differently by the oracle, along its rays, and by the march).
       for (int k = 1; 0.01 * k / std::cos(e) <= cone.max_distance - 2.0 * dt; ++k) {
         const double d = 0.01 * k;
-        const glm::dvec3 p(0.3, 0.0, -d);
-        s.distance.push_back(d);
-        s.oracle.push_back(world.cone_fraction(p, l, tan_half, cone.max_distance));
-        s.cone.push_back(detail::cone_visibility(frame, depth.view, cone, glm::vec3(p), {0.0f, 1.0f, 0.0f},
-                                                 glm::vec3(l), cone.max_distance, static_cast<float>(tan_half)));
+        s.sample(world, frame, depth, cone, {0.3, 0.0, -d}, d, l, tan_half);
       }
-      const double x_oracle = half_crossing(s.distance, s.oracle), x_cone = half_crossing(s.distance, s.cone);
-      ASSERT_FALSE(std::isnan(x_oracle));
-      ASSERT_FALSE(std::isnan(x_cone));
       // The boundary may move by one axis step (see the header), the normal bias and the sweep's spacing.
       const double shift = dt * std::cos(e) + kConeNormalBias / std::tan(e) + 0.01;
-      // A sample is fully occluded only a cone radius behind the wall's face: the umbra is
-      // asserted from two allowed shifts before the boundary.
-      const Agreement a = agreement(s, x_oracle - 2.0 * shift, x_oracle + shift);
-      std::printf("wall  tan %.2f elev %2.0f: penumbra %3zu pts, mean |err| %.3f; umbra max %.3f; lit min %.3f; "
-                  "0.5 at %.3f m (oracle %.3f m, allowed shift %.3f m)\n",
-                  tan_half, e_deg, a.penumbra, a.penumbra_mean, a.umbra_max, a.lit_min, x_cone, x_oracle, shift);
+      const Boundary b = boundary(s, shift);
+      ASSERT_FALSE(std::isnan(b.x_oracle));
+      ASSERT_FALSE(std::isnan(b.x_cone));
+      print_sweep("wall", tan_half, "elev", e_deg, b, shift);
+      const Agreement& a = b.a;
       SCOPED_TRACE(testing::Message() << "tan_half " << tan_half << ", elevation " << e_deg);
       // The shadow's boundary (where half the cone is visible) along the floor.
-      EXPECT_NEAR(x_cone, x_oracle, shift);
+      EXPECT_NEAR(b.x_cone, b.x_oracle, shift);
       // Fully lit points (the whole cone passes over the wall) must be exactly lit: nothing of
       // the floor or of the wall's top may occlude a cone that clears them.
       EXPECT_GE(a.lit_min, 0.99);
@@ -262,28 +290,21 @@ TEST(ConeVisibility, BoxOnAPlaneMatchesTheConesUnoccludedFractionAcrossItsSideEd
       Sweep s;
       for (int k = 0; k <= 80; ++k) {
         const double x = 0.01 * k;
-        const glm::dvec3 p(x, 0.0, -0.7);
-        s.distance.push_back(x);
-        s.oracle.push_back(world.cone_fraction(p, l, tan_half, cone.max_distance));
-        s.cone.push_back(detail::cone_visibility(frame, depth.view, cone, glm::vec3(p), {0.0f, 1.0f, 0.0f},
-                                                 glm::vec3(l), cone.max_distance, static_cast<float>(tan_half)));
+        s.sample(world, frame, depth, cone, {x, 0.0, -0.7}, x, l, tan_half);
       }
-      const double x_oracle = half_crossing(s.distance, s.oracle), x_cone = half_crossing(s.distance, s.cone);
-      ASSERT_FALSE(std::isnan(x_oracle));
-      ASSERT_FALSE(std::isnan(x_cone));
       // Samples step dt along the axis, dt cos(e) sin(yaw) sideways: the edge may be missed by
       // that much; each sample reads one pixel (1.2 cm on the floor by the box here, 1.5 px
       // allowed), and the sweep's spacing.
       const double dt = (cone.max_distance - kConeStartDistance) / cone.steps;
       const double shift = dt * std::cos(e) * std::sin(yaw) + 0.018 + 0.01;
-      const Agreement a = agreement(s, x_oracle - 2.0 * shift, x_oracle + shift);
-      std::printf("box   tan %.2f yaw %2.0f: penumbra %3zu pts, mean |err| %.3f; umbra max %.3f; lit min %.3f; "
-                  "0.5 at x %.3f m (oracle %.3f m, allowed shift %.3f m)\n",
-                  tan_half, yaw_deg, a.penumbra, a.penumbra_mean, a.umbra_max, a.lit_min, x_cone, x_oracle, shift);
+      const Boundary b = boundary(s, shift);
+      ASSERT_FALSE(std::isnan(b.x_oracle));
+      ASSERT_FALSE(std::isnan(b.x_cone));
+      print_sweep("box", tan_half, "yaw", yaw_deg, b, shift);
       SCOPED_TRACE(testing::Message() << "tan_half " << tan_half << ", yaw " << yaw_deg);
-      EXPECT_NEAR(x_cone, x_oracle, shift);
-      EXPECT_GE(a.lit_min, 0.99);
-      EXPECT_LE(a.umbra_max, 0.02);
+      EXPECT_NEAR(b.x_cone, b.x_oracle, shift);
+      EXPECT_GE(b.a.lit_min, 0.99);
+      EXPECT_LE(b.a.umbra_max, 0.02);
     }
   }
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <random>
 #include <set>
@@ -138,6 +139,24 @@ struct BudgetAudit {
   }
 };
 
+// A pool over the grid's cells with the auditing loader (budget, fixed reservation), every
+// accounting event audited; `pool` is null when create failed.
+struct AuditedPool {
+  AuditingLoader loader;
+  BudgetAudit audit;
+  std::unique_ptr<rt::StreamingPool> pool;
+  AuditedPool(const Grid& g, std::uint64_t budget, std::uint64_t fixed)
+      : loader(g.costs, budget, fixed) {
+    rt::StreamingOptions o;
+    o.budget_bytes = budget;
+    o.fixed_bytes = fixed;
+    auto created = rt::StreamingPool::create(g.cells, loader, o);
+    if (!created.ok()) return;
+    pool = std::move(*created);
+    pool->set_accounting_hook(audit.hook());
+  }
+};
+
 }  // namespace
 
 TEST(StreamingPool, FixedReservationOverBudgetIsTypedError) {
@@ -223,15 +242,9 @@ TEST(StreamingPool, StressMatchesReferenceModelAndNeverExceedsBudget) {
   for (int x = 0; x < 9; ++x) g.costs[x] = g.cells[x].bytes = 2048;
   const std::uint64_t fixed = 1000;
   const std::uint64_t budget = fixed + 8 * 2048;
-  AuditingLoader loader(g.costs, budget, fixed);
-  rt::StreamingOptions o;
-  o.budget_bytes = budget;
-  o.fixed_bytes = fixed;
-  auto created = rt::StreamingPool::create(g.cells, loader, o);
-  ASSERT_TRUE(created.ok());
-  rt::StreamingPool& pool = **created;
-  BudgetAudit audit;
-  pool.set_accounting_hook(audit.hook());
+  AuditedPool audited(g, budget, fixed);
+  ASSERT_TRUE(audited.pool);
+  rt::StreamingPool& pool = *audited.pool;
 
   std::uniform_real_distribution<float> ux(-20.0f, 16.0f * 16 + 20.0f), uz(-20.0f, 16.0f * 8 + 20.0f);
   std::uniform_real_distribution<float> rad(0.0f, 40.0f);
@@ -293,17 +306,17 @@ TEST(StreamingPool, StressMatchesReferenceModelAndNeverExceedsBudget) {
     }
     prev = have;
     if (step % 4999 == 0) {
-      for (auto c : have) ASSERT_TRUE(loader.data_ok(c)) << "cell " << c;
+      for (auto c : have) ASSERT_TRUE(audited.loader.data_ok(c)) << "cell " << c;
     }
   }
   const auto s = pool.stats();
   EXPECT_EQ(mismatches, 0);
   EXPECT_EQ(over, 0);
-  EXPECT_EQ(audit.violations, 0u);
-  EXPECT_LE(audit.max_total, budget);
+  EXPECT_EQ(audited.audit.violations, 0u);
+  EXPECT_LE(audited.audit.max_total, budget);
   EXPECT_LE(s.peak_bytes, budget);
-  EXPECT_LE(loader.max_live(), budget);
-  EXPECT_FALSE(loader.double_load());
+  EXPECT_LE(audited.loader.max_live(), budget);
+  EXPECT_FALSE(audited.loader.double_load());
   // Drained each step, every cell lost between steps was evicted (pin() may evict and reload
   // within one step, so this is a lower bound).
   EXPECT_GE(s.evictions, expected_evictions_lower);
@@ -320,15 +333,9 @@ TEST(StreamingPool, AsyncStressNeverExceedsBudget) {
   Grid g = make_grid(16, 8, rng, 256, 8192);
   const std::uint64_t fixed = 4096;
   const std::uint64_t budget = fixed + 40000;
-  AuditingLoader loader(g.costs, budget, fixed);
-  rt::StreamingOptions o;
-  o.budget_bytes = budget;
-  o.fixed_bytes = fixed;
-  auto created = rt::StreamingPool::create(g.cells, loader, o);
-  ASSERT_TRUE(created.ok());
-  rt::StreamingPool& pool = **created;
-  BudgetAudit audit;
-  pool.set_accounting_hook(audit.hook());
+  AuditedPool audited(g, budget, fixed);
+  ASSERT_TRUE(audited.pool);
+  rt::StreamingPool& pool = *audited.pool;
   std::uniform_real_distribution<float> ux(0.0f, 256.0f), uz(0.0f, 128.0f), rad(0.0f, 200.0f);
   glm::vec3 cam{};
   float r = 0;
@@ -341,9 +348,9 @@ TEST(StreamingPool, AsyncStressNeverExceedsBudget) {
   }
   pool.wait_idle();
   EXPECT_EQ(pool.resident_cells(), model_target(camera_priorities(g, cam, r), g.costs, {}, budget, fixed));
-  EXPECT_EQ(audit.violations, 0u);
-  EXPECT_LE(loader.max_live(), budget);
-  EXPECT_FALSE(loader.double_load());
+  EXPECT_EQ(audited.audit.violations, 0u);
+  EXPECT_LE(audited.loader.max_live(), budget);
+  EXPECT_FALSE(audited.loader.double_load());
   EXPECT_GT(pool.stats().cancelled, 0u);
 }
 

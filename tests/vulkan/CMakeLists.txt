@@ -1,15 +1,10 @@
 # Tests of the vulkan module. Vulkan tests run on whatever device the loader offers (lavapipe in
 # CI) and skip, saying so, only when there is none.
-set(VULKAN_TEST_SOURCES
-  ${CMAKE_CURRENT_SOURCE_DIR}/features_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/image_io_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/render_command_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/render_compare_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/shader_constants_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/shading_model_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/zerocopy_test.cpp)
 # overcast::runtime: the CPU reference is checked against the runtime shading functions.
-overcast_add_gtest(NAME vulkan_tests SOURCES ${VULKAN_TEST_SOURCES} LIBS overcast::vulkan overcast::runtime
+overcast_add_gtest(NAME vulkan_tests
+  SOURCES features_test.cpp image_io_test.cpp render_command_test.cpp render_compare_test.cpp shader_constants_test.cpp
+          shading_model_test.cpp zerocopy_test.cpp
+  LIBS overcast::vulkan overcast::runtime
   LABELS unit vulkan)
 target_include_directories(vulkan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vulkan_tests PRIVATE

@@ -38,6 +38,19 @@ Image render(Renderer& r, const RenderRequest& req) {
   return img ? *img : Image{};
 }
 
+// On every backend: `req` rendered as it is (`on`) and with `feature` switched off (`off`).
+void for_each_backend_on_off(
+    const Scene& scene, const RenderRequest& req, bool Features::*feature,
+    const std::function<void(const Image& on, const Image& off, const char*)>& body) {
+  for_each_backend(scene, [&](Renderer& r, const char* name) {
+    const Image on = render(r, req);
+    RenderRequest off_req = req;
+    off_req.features.*feature = false;
+    const Image off = render(r, off_req);
+    body(on, off, name);
+  });
+}
+
 // A sphere in a dim sky with a strong light from +x, seen from +z: its left half faces away from
 // the light. Without masking, the light behind the surface leaks onto it through the SH lobes.
 TEST(Features, MaskingOffBrightensBackFacingRegions) {
@@ -56,19 +69,18 @@ TEST(Features, MaskingOffBrightensBackFacingRegions) {
   req.camera.fovy_degrees = 35.0f;
   req.width = req.height = 64;
   req.features.cone_dominant = false;  // isolate masking
-  for_each_backend(s, [&](Renderer& r, const char* name) {
-    const Image on = render(r, req);
-    RenderRequest off_req = req;
-    off_req.features.masking = false;
-    const Image off = render(r, off_req);
-    // Columns 8..24: normals with x in about [-0.8, -0.25], facing away from the light.
-    const float back_on = codec::luminance(test::mean_rgb(on, 8, 24, 24, 40));
-    const float back_off = codec::luminance(test::mean_rgb(off, 8, 24, 24, 40));
-    const float lit_on = codec::luminance(test::mean_rgb(on, 44, 24, 56, 40));
-    std::printf("[%s] masking: back-facing %.4f masked, %.4f unmasked; lit side %.4f\n", name, back_on, back_off, lit_on);
-    EXPECT_GT(back_off, back_on * 1.2f) << name << ": back-facing " << back_off << " vs masked " << back_on;
-    EXPECT_GT(lit_on, back_on * 3.0f) << name << ": the lit side must stay much brighter";
-  });
+  for_each_backend_on_off(
+      s, req, &Features::masking, [&](const Image& on, const Image& off, const char* name) {
+        // Columns 8..24: normals with x in about [-0.8, -0.25], facing away from the light.
+        const float back_on = codec::luminance(test::mean_rgb(on, 8, 24, 24, 40));
+        const float back_off = codec::luminance(test::mean_rgb(off, 8, 24, 24, 40));
+        const float lit_on = codec::luminance(test::mean_rgb(on, 44, 24, 56, 40));
+        std::printf("[%s] masking: back-facing %.4f masked, %.4f unmasked; lit side %.4f\n", name,
+                    back_on, back_off, lit_on);
+        EXPECT_GT(back_off, back_on * 1.2f)
+            << name << ": back-facing " << back_off << " vs masked " << back_on;
+        EXPECT_GT(lit_on, back_on * 3.0f) << name << ": the lit side must stay much brighter";
+      });
 }
 
 // A sealed box seen from inside: dark probe inside, bright probes 0.5 m outside its walls whose
@@ -115,18 +127,15 @@ TEST(Features, OcclusionOffLeaksLightIntoSealedBox) {
   EXPECT_EQ(atlas.update(true), 1u);
   const float inside_decoded = codec::decode_probe_sh(s.lighting.records.sh[0]).c[0].y;
   for (const auto& corner : atlas.block(0)) EXPECT_NEAR(corner.c[0].y, inside_decoded, 1e-4f);
-  for_each_backend(s, [&](Renderer& r, const char* name) {
-    const Image on = render(r, req);
-    RenderRequest off_req = req;
-    off_req.features.occlusion = false;
-    const Image off = render(r, off_req);
-    const float l_on = codec::luminance(test::mean_rgb(on, 0, 0, 48, 48));
-    const float l_off = codec::luminance(test::mean_rgb(off, 0, 0, 48, 48));
-    std::printf("[%s] sealed box: %.4f with occlusion, %.4f without\n", name, l_on, l_off);
-    // Sky radiance 0.02 inside, albedo 0.8: exit radiance about 0.8 * 0.02 = 0.016.
-    EXPECT_NEAR(l_on, 0.016f, 0.004f) << name;
-    EXPECT_GT(l_off, 10.0f * l_on) << name << ": without occlusion the outside light leaks in";
-  });
+  for_each_backend_on_off(
+      s, req, &Features::occlusion, [&](const Image& on, const Image& off, const char* name) {
+        const float l_on = codec::luminance(test::mean_rgb(on, 0, 0, 48, 48));
+        const float l_off = codec::luminance(test::mean_rgb(off, 0, 0, 48, 48));
+        std::printf("[%s] sealed box: %.4f with occlusion, %.4f without\n", name, l_on, l_off);
+        // Sky radiance 0.02 inside, albedo 0.8: exit radiance about 0.8 * 0.02 = 0.016.
+        EXPECT_NEAR(l_on, 0.016f, 0.004f) << name;
+        EXPECT_GT(l_off, 10.0f * l_on) << name << ": without occlusion the outside light leaks in";
+      });
 }
 
 // A cube on a floor under a low sun: the floor beside the cube, away from the sun, is in its
@@ -155,20 +164,22 @@ TEST(Features, ConeTracingOffRemovesContactShadows) {
   req.camera.fovy_degrees = 60.0f;
   req.width = req.height = 64;
   req.cone.max_distance = 1.5f;
-  for_each_backend(s, [&](Renderer& r, const char* name) {
-    const Image on = render(r, req);
-    RenderRequest off_req = req;
-    off_req.features.cone_direct = false;
-    const Image off = render(r, off_req);
-    // Image x grows with world x. The cube spans about x in [-0.4, 0.4] -> columns 26..38; its
-    // shadow falls on -x: columns ~18..25 at the cube's rows. Far field: the +x edge.
-    const glm::vec3 shadow_on = test::mean_rgb(on, 19, 28, 25, 36), shadow_off = test::mean_rgb(off, 19, 28, 25, 36);
-    const glm::vec3 far_on = test::mean_rgb(on, 54, 4, 62, 12), far_off = test::mean_rgb(off, 54, 4, 62, 12);
-    std::printf("[%s] contact shadow: %.4f with cones, %.4f without; far %.4f / %.4f\n", name,
-                codec::luminance(shadow_on), codec::luminance(shadow_off), codec::luminance(far_on), codec::luminance(far_off));
-    EXPECT_LT(codec::luminance(shadow_on), 0.6f * codec::luminance(shadow_off)) << name;
-    EXPECT_NEAR(codec::luminance(far_on), codec::luminance(far_off), 0.01f * codec::luminance(far_off)) << name;
-  });
+  for_each_backend_on_off(
+      s, req, &Features::cone_direct, [&](const Image& on, const Image& off, const char* name) {
+        // Image x grows with world x. The cube spans about x in [-0.4, 0.4] -> columns 26..38; its
+        // shadow falls on -x: columns ~18..25 at the cube's rows. Far field: the +x edge.
+        const glm::vec3 shadow_on = test::mean_rgb(on, 19, 28, 25, 36),
+                        shadow_off = test::mean_rgb(off, 19, 28, 25, 36);
+        const glm::vec3 far_on = test::mean_rgb(on, 54, 4, 62, 12),
+                        far_off = test::mean_rgb(off, 54, 4, 62, 12);
+        std::printf("[%s] contact shadow: %.4f with cones, %.4f without; far %.4f / %.4f\n", name,
+                    codec::luminance(shadow_on), codec::luminance(shadow_off),
+                    codec::luminance(far_on), codec::luminance(far_off));
+        EXPECT_LT(codec::luminance(shadow_on), 0.6f * codec::luminance(shadow_off)) << name;
+        EXPECT_NEAR(codec::luminance(far_on), codec::luminance(far_off),
+                    0.01f * codec::luminance(far_off))
+            << name;
+      });
 }
 
 // The dominant-light cone gives soft self-shadowing: switching it off only brightens.
@@ -178,18 +189,16 @@ TEST(Features, DominantConeOnlyDarkens) {
   req.camera = test::showcase_camera();
   req.width = 80;
   req.height = 60;
-  for_each_backend(s, [&](Renderer& r, const char* name) {
-    const Image on = render(r, req);
-    RenderRequest off_req = req;
-    off_req.features.cone_dominant = false;
-    const Image off = render(r, off_req);
-    std::size_t darker = 0;
-    for (std::size_t i = 0; i < on.rgba.size(); i += 4) {
-      EXPECT_LE(on.rgba[i + 1], off.rgba[i + 1] + 1e-5f) << name << " pixel " << i / 4;
-      darker += on.rgba[i + 1] < off.rgba[i + 1] - 1e-3f;
-    }
-    EXPECT_GT(darker, 20u) << name << ": some pixels must be in the dominant light's self-shadow";
-  });
+  for_each_backend_on_off(
+      s, req, &Features::cone_dominant, [&](const Image& on, const Image& off, const char* name) {
+        std::size_t darker = 0;
+        for (std::size_t i = 0; i < on.rgba.size(); i += 4) {
+          EXPECT_LE(on.rgba[i + 1], off.rgba[i + 1] + 1e-5f) << name << " pixel " << i / 4;
+          darker += on.rgba[i + 1] < off.rgba[i + 1] - 1e-3f;
+        }
+        EXPECT_GT(darker, 20u) << name
+                               << ": some pixels must be in the dominant light's self-shadow";
+      });
 }
 
 TEST(Features, HybridUsesVertexLuminanceWithAtlasChroma) {

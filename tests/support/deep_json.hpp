@@ -1,0 +1,31 @@
+// The refusal of JSON nested too deep, shared by the tests of every parser of outside JSON: 100k
+// levels (200 KB) as a value overflowed the stack in the error message's dump() once.
+#pragma once
+
+#include <initializer_list>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace overcast::test {
+
+/// 100 000 nested empty arrays.
+inline std::string deep_json_arrays() {
+  return std::string(100000, '[') + std::string(100000, ']');
+}
+
+/// For each key, `parse(text, "deep.json")` of {"<key>": <deep_json_arrays()><rest>} must fail
+/// with a message that names the file and says the value nests too deep.
+template <class Parse>
+void expect_deep_values_refused(Parse&& parse, std::initializer_list<const char*> keys,
+                                const std::string& rest = "") {
+  const std::string deep = deep_json_arrays();
+  for (const char* key : keys) {
+    auto r = parse("{\"" + std::string(key) + "\": " + deep + rest + "}", "deep.json");
+    ASSERT_FALSE(r.ok()) << key;
+    EXPECT_NE(r.error().message.find("deep.json"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("nests deeper than"), std::string::npos) << r.error().message;
+  }
+}
+
+}  // namespace overcast::test
