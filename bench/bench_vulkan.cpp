@@ -21,6 +21,9 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <initializer_list>
+#include <memory>
+#include <vector>
 
 #if __has_include("overcast/vulkan/vulkan_backend.hpp")  // absent with -DOVERCAST_VULKAN=OFF
 
@@ -42,13 +45,19 @@ std::unique_ptr<Renderer> make(bool host_import) {
   return std::move(*r);
 }
 
-// The showcase view at 1280x720, every feature on.
-RenderRequest showcase_request() {
-  RenderRequest req;
-  req.camera = test::showcase_camera();
-  req.width = 1280;
-  req.height = 720;
-  return req;
+// One renderer per flag (host import on or off); none, with the benchmark marked skipped, when
+// there is no Vulkan device.
+std::vector<std::unique_ptr<Renderer>> renderers_or_skip(benchmark::State& state,
+                                                         std::initializer_list<bool> host_import) {
+  std::vector<std::unique_ptr<Renderer>> out;
+  for (const bool h : host_import) {
+    out.push_back(make(h));
+    if (!out.back()) {
+      state.SkipWithError("no Vulkan device");
+      return {};
+    }
+  }
+  return out;
 }
 
 // Mean frame times (ms) of two renderers timed alternately in every iteration.
@@ -82,17 +91,15 @@ AlternatingFrames time_alternating(benchmark::State& state, Renderer& a, const R
 }
 
 void BM_FrameOverhead(benchmark::State& state) {
-  auto r = make(true);
-  if (!r) {
-    state.SkipWithError("no Vulkan device");
-    return;
-  }
+  auto renderers = renderers_or_skip(state, {true});
+  if (renderers.empty()) return;
+  auto& r = renderers[0];
   const Scene scene = test::showcase_scene();
   if (!r->set_scene(scene).ok()) {
     state.SkipWithError("set_scene failed");
     return;
   }
-  const RenderRequest full = showcase_request();
+  const RenderRequest full = test::showcase_request(1280, 720);
   RenderRequest plain = full;
   plain.features = Features::none();
   const AlternatingFrames t = time_alternating(state, *r, full, *r, plain);
@@ -104,11 +111,9 @@ void BM_FrameOverhead(benchmark::State& state) {
 BENCHMARK(BM_FrameOverhead)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_PerPixelProbes(benchmark::State& state) {
-  auto atlas_r = make(true), pixel_r = make(true);
-  if (!atlas_r || !pixel_r) {
-    state.SkipWithError("no Vulkan device");
-    return;
-  }
+  auto renderers = renderers_or_skip(state, {true, true});
+  if (renderers.empty()) return;
+  auto &atlas_r = renderers[0], &pixel_r = renderers[1];
   const Scene atlas_scene = test::showcase_scene();
   Scene pixel_scene = atlas_scene;
   for (Mesh& m : pixel_scene.meshes) m.per_pixel_probes = true;
@@ -116,7 +121,7 @@ void BM_PerPixelProbes(benchmark::State& state) {
     state.SkipWithError("set_scene failed");
     return;
   }
-  const RenderRequest req = showcase_request();
+  const RenderRequest req = test::showcase_request(1280, 720);
   const AlternatingFrames t = time_alternating(state, *atlas_r, req, *pixel_r, req);
   state.counters["atlas_ms"] = t.a_ms;
   state.counters["per_pixel_ms"] = t.b_ms;
@@ -127,11 +132,9 @@ void BM_PerPixelProbes(benchmark::State& state) {
 BENCHMARK(BM_PerPixelProbes)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_Upload(benchmark::State& state) {
-  auto imported = make(true), staged = make(false);
-  if (!imported || !staged) {
-    state.SkipWithError("no Vulkan device");
-    return;
-  }
+  auto renderers = renderers_or_skip(state, {true, false});
+  if (renderers.empty()) return;
+  auto &imported = renderers[0], &staged = renderers[1];
   Scene scene;
   Mesh m;
   test::add_sphere(m, {0, 0, 0}, 1.0f, 500, 1000);  // ~1M triangles, ~500k vertices
@@ -156,11 +159,9 @@ void BM_Upload(benchmark::State& state) {
 BENCHMARK(BM_Upload)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_LuminanceSection(benchmark::State& state) {
-  auto imported = make(true), staged = make(false);
-  if (!imported || !staged) {
-    state.SkipWithError("no Vulkan device");
-    return;
-  }
+  auto renderers = renderers_or_skip(state, {true, false});
+  if (renderers.empty()) return;
+  auto &imported = renderers[0], &staged = renderers[1];
   constexpr std::size_t kRecords = std::size_t{1} << 22;
   overcast::format::SectionInput sec;
   sec.type = static_cast<std::uint32_t>(overcast::format::SectionType::kVertexLuminance);

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <span>
 #include <string>
@@ -603,24 +604,24 @@ TEST(BakerBake, SettingsOutOfRangeAreRefused) {
       EXPECT_NE(r.error().message.find("bake settings"), std::string::npos) << r.error().message;
     }
   };
-  baker::BakeSettings s;
-  s.spacing = 0;
-  refuse(s, "spacing 0");
-  s = {};
-  s.rays = 0;
-  refuse(s, "rays 0");
-  s = {};
-  s.occlusion_rays = 3;
-  refuse(s, "3 occlusion rays");
-  s = {};
-  s.spacing = 0.001f;
-  refuse(s, "a grid of billions");
-  s = {};
-  s.probes = {{0, std::nanf(""), 0}};
-  refuse(s, "NaN probe");
-  s = {};
-  s.bounds = std::make_pair(glm::vec3(1), glm::vec3(0));
-  refuse(s, "inverted bounds");
+  // Each case: the default settings with one value out of range.
+  const std::pair<const char*, std::function<void(baker::BakeSettings&)>> cases[] = {
+      {"spacing 0", [](baker::BakeSettings& s) { s.spacing = 0; }},
+      {"rays 0", [](baker::BakeSettings& s) { s.rays = 0; }},
+      {"3 occlusion rays", [](baker::BakeSettings& s) { s.occlusion_rays = 3; }},
+      {"a grid of billions", [](baker::BakeSettings& s) { s.spacing = 0.001f; }},
+      {"NaN probe",
+       [](baker::BakeSettings& s) {
+         s.probes = {{0, std::nanf(""), 0}};
+       }},
+      {"inverted bounds",
+       [](baker::BakeSettings& s) { s.bounds = std::make_pair(glm::vec3(1), glm::vec3(0)); }},
+  };
+  for (const auto& [what, edit] : cases) {
+    baker::BakeSettings s;
+    edit(s);
+    refuse(s, what);
+  }
   auto empty = baker::bake(baker::Scene{}, sky, {});
   EXPECT_FALSE(empty.ok());
 }

@@ -7,14 +7,16 @@
 #include <algorithm>
 #include <cstring>
 
-#include "zstd_frames.hpp"
-#include "e2e_support.hpp"
 #include <overcast/format/container.hpp>
+#include "e2e_support.hpp"
+#include "nested_json.hpp"
+#include "zstd_frames.hpp"
 
 namespace overcast::clitest {
 namespace {
 
-std::string nested_arrays(std::size_t depth) { return std::string(depth, '[') + std::string(depth, ']'); }
+using overcast::test::nested_arrays;
+using overcast::test::triangle_gltf_with_extras;
 
 TEST(CliHostileE2E, DeeplyNestedBudgetAndInterchangeJsonExitTwo) {
   const auto dir = scratch_dir("hostile_json");
@@ -45,14 +47,8 @@ TEST(CliHostileE2E, DeeplyNestedGltfExtrasExitTwoInBakeAndConvert) {
   const auto dir = scratch_dir("hostile_gltf");
   // A valid one-triangle glTF (so only the nesting can be what is refused) with 20k levels of
   // arrays in its extras: 40 KB.
-  const std::string triangle = R"({"asset": {"version": "2.0"},
-    "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],
-    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}],
-    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
-    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
-    "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}], "scene": 0, "extras": )";
-  write_text(dir + "ok.gltf", triangle + nested_arrays(8) + "}");
-  write_text(dir + "deep.gltf", triangle + nested_arrays(20000) + "}");
+  write_text(dir + "ok.gltf", triangle_gltf_with_extras(nested_arrays(8)));
+  write_text(dir + "deep.gltf", triangle_gltf_with_extras(nested_arrays(20000)));
   nlohmann::json probes;
   std::vector<double> sh(27, 0.0);
   for (int i = 0; i < 8; ++i) {

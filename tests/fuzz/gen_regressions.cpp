@@ -17,6 +17,7 @@
 #include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include "nested_json.hpp"
 #include "zstd_frames.hpp"
 
 namespace fs = std::filesystem;
@@ -40,7 +41,8 @@ void write(const fs::path& dir, const std::string& name, const std::string& text
   write(dir, name, text.data(), text.size());
 }
 
-std::string nested_arrays(std::size_t depth) { return std::string(depth, '[') + std::string(depth, ']'); }
+using overcast::test::nested_arrays;
+using overcast::test::triangle_gltf_with_extras;
 
 // Two cells of four probes, one mesh of eight vertices each: the smallest bake with every core
 // section (occlusion left out, as in a bake without it).
@@ -121,13 +123,7 @@ int main(int argc, char** argv) {
   write(out / "interchange_json", "nested_100k_version.json", R"({"version": )" + deep + R"(, "probes": []})");
   write(out / "probe_positions", "nested_100k.json", R"({"probes": )" + deep + "}");
   // A valid one-triangle glTF with 20k levels of arrays in its extras (40 KB).
-  const std::string triangle = R"({"asset": {"version": "2.0"},
-    "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],
-    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}],
-    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
-    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
-    "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}], "scene": 0, "extras": )";
-  write(out / "gltf", "extras_nested_20k.gltf", triangle + nested_arrays(20000) + "}");
+  write(out / "gltf", "extras_nested_20k.gltf", triangle_gltf_with_extras(nested_arrays(20000)));
   constexpr std::uint64_t kMiB = std::uint64_t{1} << 20;
   struct Lie { const char* name; std::uint64_t claimed; std::size_t payload; };
   for (const Lie& l : {Lie{"zstd_claims_512mib.ovc", 512 * kMiB, 150 * 1024},

@@ -1,5 +1,5 @@
-// The refusal of JSON nested too deep, shared by the tests of every parser of outside JSON: 100k
-// levels (200 KB) as a value overflowed the stack in the error message's dump() once.
+// The refusal of JSON nested too deep, shared by the unit tests of the parsers of outside JSON:
+// 100k levels (200 KB) as a value overflowed the stack in the error message's dump() once.
 #pragma once
 
 #include <initializer_list>
@@ -7,19 +7,16 @@
 
 #include <gtest/gtest.h>
 
+#include "nested_json.hpp"
+
 namespace overcast::test {
 
-/// 100 000 nested empty arrays.
-inline std::string deep_json_arrays() {
-  return std::string(100000, '[') + std::string(100000, ']');
-}
-
-/// For each key, `parse(text, "deep.json")` of {"<key>": <deep_json_arrays()><rest>} must fail
+/// For each key, `parse(text, "deep.json")` of {"<key>": <100 000 nested arrays><rest>} must fail
 /// with a message that names the file and says the value nests too deep.
 template <class Parse>
 void expect_deep_values_refused(Parse&& parse, std::initializer_list<const char*> keys,
                                 const std::string& rest = "") {
-  const std::string deep = deep_json_arrays();
+  const std::string deep = nested_arrays(100000);
   for (const char* key : keys) {
     auto r = parse("{\"" + std::string(key) + "\": " + deep + rest + "}", "deep.json");
     ASSERT_FALSE(r.ok()) << key;

@@ -38,6 +38,16 @@ Image render(Renderer& r, const RenderRequest& req) {
   return img ? *img : Image{};
 }
 
+// A scene lit by one probe at `position` with `radiance` (no meshes yet).
+Scene one_probe_scene(const glm::vec3& position, const codec::Sh3Rgb& radiance) {
+  Probe p;
+  p.position = position;
+  p.radiance = radiance;
+  Scene s;
+  s.lighting.records = encode_probes(std::vector<Probe>{p});
+  return s;
+}
+
 // On every backend: `req` rendered as it is (`on`) and with `feature` switched off (`off`).
 void for_each_backend_on_off(
     const Scene& scene, const RenderRequest& req, bool Features::*feature,
@@ -54,11 +64,9 @@ void for_each_backend_on_off(
 // A sphere in a dim sky with a strong light from +x, seen from +z: its left half faces away from
 // the light. Without masking, the light behind the surface leaks onto it through the SH lobes.
 TEST(Features, MaskingOffBrightensBackFacingRegions) {
-  Scene s;
-  Probe p;
-  p.position = {0.0f, 0.0f, 0.0f};
-  p.radiance = test::sky_and_light(glm::vec3(0.05f), {1.0f, 0.0f, 0.0f}, glm::vec3(1.0f));
-  s.lighting.records = encode_probes(std::vector<Probe>{p});
+  Scene s =
+      one_probe_scene({0.0f, 0.0f, 0.0f},
+                      test::sky_and_light(glm::vec3(0.05f), {1.0f, 0.0f, 0.0f}, glm::vec3(1.0f)));
   s.lighting.boxes = {test::box_around({-1, -1, -1}, {1, 1, 1})};
   Mesh m;
   test::add_sphere(m, {0, 0, 0}, 1.0f, 24, 32);
@@ -141,11 +149,8 @@ TEST(Features, OcclusionOffLeaksLightIntoSealedBox) {
 // A cube on a floor under a low sun: the floor beside the cube, away from the sun, is in its
 // contact shadow only while cone tracing is on; far from the cube nothing changes.
 TEST(Features, ConeTracingOffRemovesContactShadows) {
-  Scene s;
-  Probe p;
-  p.position = {0, 1, 0};
-  p.radiance = test::sky_and_light(glm::vec3(0.05f), {0, 1, 0}, glm::vec3(0.0f));
-  s.lighting.records = encode_probes(std::vector<Probe>{p});
+  Scene s =
+      one_probe_scene({0, 1, 0}, test::sky_and_light(glm::vec3(0.05f), {0, 1, 0}, glm::vec3(0.0f)));
   Mesh floor;
   test::add_floor(floor, 3.0f, 0.0f, 4);
   floor.atlas_box = 0;
@@ -185,10 +190,7 @@ TEST(Features, ConeTracingOffRemovesContactShadows) {
 // The dominant-light cone gives soft self-shadowing: switching it off only brightens.
 TEST(Features, DominantConeOnlyDarkens) {
   const Scene s = test::showcase_scene();
-  RenderRequest req;
-  req.camera = test::showcase_camera();
-  req.width = 80;
-  req.height = 60;
+  const RenderRequest req = test::showcase_request(80, 60);
   for_each_backend_on_off(
       s, req, &Features::cone_dominant, [&](const Image& on, const Image& off, const char* name) {
         std::size_t darker = 0;
@@ -202,11 +204,8 @@ TEST(Features, DominantConeOnlyDarkens) {
 }
 
 TEST(Features, HybridUsesVertexLuminanceWithAtlasChroma) {
-  Scene s;
-  Probe p;
-  p.position = {0, 1, 0};
-  p.radiance = test::sky_and_light(glm::vec3(0.3f, 0.2f, 0.1f), {0, 1, 0}, glm::vec3(0.0f));
-  s.lighting.records = encode_probes(std::vector<Probe>{p});
+  Scene s = one_probe_scene(
+      {0, 1, 0}, test::sky_and_light(glm::vec3(0.3f, 0.2f, 0.1f), {0, 1, 0}, glm::vec3(0.0f)));
   Mesh floor;
   test::add_floor(floor, 1.0f, 0.0f, 2);
   for (std::size_t i = 0; i < floor.positions.size(); ++i) floor.vertex_luminance.push_back({2.0f, 0.0f});
@@ -244,10 +243,7 @@ namespace {
 TEST(Features, AtlasReevaluatesOnlyTheObjectThatMoved) {
   const Scene s = test::showcase_scene();
   ASSERT_EQ(s.lighting.boxes.size(), 3u);
-  RenderRequest req;
-  req.camera = test::showcase_camera();
-  req.width = 80;
-  req.height = 60;
+  const RenderRequest req = test::showcase_request(80, 60);
   Image moved_images[2];
   int k = 0;
   for_each_backend(s, [&](Renderer& r, const char* name) {

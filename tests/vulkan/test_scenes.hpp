@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -135,6 +136,15 @@ inline Camera showcase_camera() {
   c.target = {0.0f, 0.4f, 0.0f};
   c.fovy_degrees = 50.0f;
   return c;
+}
+
+/// The showcase view at `width` x `height`, every feature on.
+inline RenderRequest showcase_request(std::uint32_t width, std::uint32_t height) {
+  RenderRequest r;
+  r.camera = showcase_camera();
+  r.width = width;
+  r.height = height;
+  return r;
 }
 
 }  // namespace overcast::vulkan::test

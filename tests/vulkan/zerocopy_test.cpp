@@ -26,13 +26,7 @@ namespace fs = std::filesystem;
 
 constexpr std::uint64_t kLead = 37;  // records before the floor's: the mesh starts mid-section
 
-RenderRequest request() {
-  RenderRequest r;
-  r.camera = test::showcase_camera();
-  r.width = 128;
-  r.height = 96;
-  return r;
-}
+RenderRequest request() { return test::showcase_request(128, 96); }
 
 // The records section: kLead random records, then the floor's encoded luminance.
 std::vector<codec::VertexLuminanceRecord> make_records(const Mesh& floor) {
