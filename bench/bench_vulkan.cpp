@@ -21,8 +21,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <initializer_list>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #if __has_include("overcast/vulkan/vulkan_backend.hpp")  // absent with -DOVERCAST_VULKAN=OFF
@@ -45,19 +45,14 @@ std::unique_ptr<Renderer> make(bool host_import) {
   return std::move(*r);
 }
 
-// One renderer per flag (host import on or off); none, with the benchmark marked skipped, when
-// there is no Vulkan device.
-std::vector<std::unique_ptr<Renderer>> renderers_or_skip(benchmark::State& state,
-                                                         std::initializer_list<bool> host_import) {
-  std::vector<std::unique_ptr<Renderer>> out;
-  for (const bool h : host_import) {
-    out.push_back(make(h));
-    if (!out.back()) {
-      state.SkipWithError("no Vulkan device");
-      return {};
-    }
-  }
-  return out;
+// Two renderers, host import on or off for each; both null, with the benchmark marked skipped,
+// when there is no Vulkan device.
+std::pair<std::unique_ptr<Renderer>, std::unique_ptr<Renderer>> renderers_or_skip(
+    benchmark::State& state, bool a_import, bool b_import) {
+  auto a = make(a_import), b = make(b_import);
+  if (a && b) return {std::move(a), std::move(b)};
+  state.SkipWithError("no Vulkan device");
+  return {};
 }
 
 // Mean frame times (ms) of two renderers timed alternately in every iteration.
@@ -91,9 +86,8 @@ AlternatingFrames time_alternating(benchmark::State& state, Renderer& a, const R
 }
 
 void BM_FrameOverhead(benchmark::State& state) {
-  auto renderers = renderers_or_skip(state, {true});
-  if (renderers.empty()) return;
-  auto& r = renderers[0];
+  auto r = make(true);
+  if (!r) return state.SkipWithError("no Vulkan device");
   const Scene scene = test::showcase_scene();
   if (!r->set_scene(scene).ok()) {
     state.SkipWithError("set_scene failed");
@@ -111,9 +105,8 @@ void BM_FrameOverhead(benchmark::State& state) {
 BENCHMARK(BM_FrameOverhead)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_PerPixelProbes(benchmark::State& state) {
-  auto renderers = renderers_or_skip(state, {true, true});
-  if (renderers.empty()) return;
-  auto &atlas_r = renderers[0], &pixel_r = renderers[1];
+  auto [atlas_r, pixel_r] = renderers_or_skip(state, true, true);
+  if (!atlas_r) return;
   const Scene atlas_scene = test::showcase_scene();
   Scene pixel_scene = atlas_scene;
   for (Mesh& m : pixel_scene.meshes) m.per_pixel_probes = true;
@@ -132,9 +125,8 @@ void BM_PerPixelProbes(benchmark::State& state) {
 BENCHMARK(BM_PerPixelProbes)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_Upload(benchmark::State& state) {
-  auto renderers = renderers_or_skip(state, {true, false});
-  if (renderers.empty()) return;
-  auto &imported = renderers[0], &staged = renderers[1];
+  auto [imported, staged] = renderers_or_skip(state, true, false);
+  if (!imported) return;
   Scene scene;
   Mesh m;
   test::add_sphere(m, {0, 0, 0}, 1.0f, 500, 1000);  // ~1M triangles, ~500k vertices
@@ -159,9 +151,8 @@ void BM_Upload(benchmark::State& state) {
 BENCHMARK(BM_Upload)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_LuminanceSection(benchmark::State& state) {
-  auto renderers = renderers_or_skip(state, {true, false});
-  if (renderers.empty()) return;
-  auto &imported = renderers[0], &staged = renderers[1];
+  auto [imported, staged] = renderers_or_skip(state, true, false);
+  if (!imported) return;
   constexpr std::size_t kRecords = std::size_t{1} << 22;
   overcast::format::SectionInput sec;
   sec.type = static_cast<std::uint32_t>(overcast::format::SectionType::kVertexLuminance);

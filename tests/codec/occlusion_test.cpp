@@ -85,12 +85,10 @@ TEST(OcclusionDepth, IsTheDocumentedBlendAndExactOnTheAxes) {
     for (int k = 0; k < 3; ++k) f.primary[k] = r[0][k], f.secondary[k] = r[1][k];
     for (float& d : f.depth) d = u(rng);
     const glm::vec3 p = r[0], s = r[1], t = r[2];
-    EXPECT_NEAR(oc::occlusion_depth(f, p), f.depth[0], 1e-4f);
-    EXPECT_NEAR(oc::occlusion_depth(f, -p), f.depth[1], 1e-4f);
-    EXPECT_NEAR(oc::occlusion_depth(f, s), f.depth[2], 1e-4f);
-    EXPECT_NEAR(oc::occlusion_depth(f, -s), f.depth[3], 1e-4f);
-    EXPECT_NEAR(oc::occlusion_depth(f, t), f.depth[4], 1e-4f);
-    EXPECT_NEAR(oc::occlusion_depth(f, -t), f.depth[5], 1e-4f);
+    // Along each face's axis (+p, -p, +s, -s, +t, -t) the depth is that face's.
+    const glm::vec3 faces[6] = {p, -p, s, -s, t, -t};
+    for (int k = 0; k < 6; ++k)
+      EXPECT_NEAR(oc::occlusion_depth(f, faces[k]), f.depth[k], 1e-4f) << "face " << k;
     for (int i = 0; i < 20; ++i) {
       const glm::vec3 d = random_dir(rng);
       EXPECT_NEAR(oc::occlusion_depth(f, d), model_depth(p, s, f.depth, d), 1e-4f);
