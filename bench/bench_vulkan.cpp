@@ -85,6 +85,19 @@ AlternatingFrames time_alternating(benchmark::State& state, Renderer& a, const R
   return t;
 }
 
+// set_scene of `scene` on both renderers, each one's upload time added to its total; false, with
+// the benchmark marked skipped, when either fails.
+bool upload_both(benchmark::State& state, Renderer& imported, Renderer& staged, const Scene& scene,
+                 double& t_import, double& t_staging) {
+  if (!imported.set_scene(scene).ok() || !staged.set_scene(scene).ok()) {
+    state.SkipWithError("set_scene failed");
+    return false;
+  }
+  t_import += imported.stats().upload_ms;
+  t_staging += staged.stats().upload_ms;
+  return true;
+}
+
 void BM_FrameOverhead(benchmark::State& state) {
   auto r = make(true);
   if (!r) return state.SkipWithError("no Vulkan device");
@@ -134,12 +147,7 @@ void BM_Upload(benchmark::State& state) {
   scene.lighting.boxes = {test::box_around({-1, -1, -1}, {1, 1, 1})};
   double t_import = 0.0, t_staging = 0.0;
   for (auto _ : state) {
-    if (!imported->set_scene(scene).ok() || !staged->set_scene(scene).ok()) {
-      state.SkipWithError("set_scene failed");
-      return;
-    }
-    t_import += imported->stats().upload_ms;
-    t_staging += staged->stats().upload_ms;
+    if (!upload_both(state, *imported, *staged, scene, t_import, t_staging)) return;
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["import_ms"] = t_import / n;
@@ -197,12 +205,7 @@ void BM_LuminanceSection(benchmark::State& state) {
   double t_import = 0.0, t_staging = 0.0, t_old = 0.0, t_old_positions = 0.0;
   std::string staged_path;
   for (auto _ : state) {
-    if (!imported->set_scene(scene).ok() || !staged->set_scene(scene).ok()) {
-      state.SkipWithError("set_scene failed");
-      return;
-    }
-    t_import += imported->stats().upload_ms;
-    t_staging += staged->stats().upload_ms;
+    if (!upload_both(state, *imported, *staged, scene, t_import, t_staging)) return;
     staged_path = staged->stats().luminance_path;
     // Without luminance first (the positions/normals cost), then with the decoded floats: the
     // difference is the old path's luminance cost.
