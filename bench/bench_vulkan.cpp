@@ -21,6 +21,9 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <memory>
+#include <utility>
+#include <vector>
 
 #if __has_include("overcast/vulkan/vulkan_backend.hpp")  // absent with -DOVERCAST_VULKAN=OFF
 
@@ -42,48 +45,81 @@ std::unique_ptr<Renderer> make(bool host_import) {
   return std::move(*r);
 }
 
+// Two renderers, host import on or off for each; both null, with the benchmark marked skipped,
+// when there is no Vulkan device.
+std::pair<std::unique_ptr<Renderer>, std::unique_ptr<Renderer>> renderers_or_skip(
+    benchmark::State& state, bool a_import, bool b_import) {
+  auto a = make(a_import), b = make(b_import);
+  if (a && b) return {std::move(a), std::move(b)};
+  state.SkipWithError("no Vulkan device");
+  return {};
+}
+
+// Mean frame times (ms) of two renderers timed alternately in every iteration.
+struct AlternatingFrames {
+  double a_ms = 0.0, b_ms = 0.0;
+  double a_atlas_evaluations = 0.0;  // per frame of `a`
+};
+
+// One warm-up frame each (first-use allocations, pipeline compilation, the atlas blocks' one
+// evaluation), then `a` renders `qa` and `b` renders `qb` in turn in every iteration.
+AlternatingFrames time_alternating(benchmark::State& state, Renderer& a, const RenderRequest& qa,
+                                   Renderer& b, const RenderRequest& qb) {
+  (void)a.render(qa);
+  (void)b.render(qb);
+  AlternatingFrames t;
+  std::uint64_t evaluations = 0;
+  for (auto _ : state) {
+    auto ia = a.render(qa);
+    t.a_ms += a.stats().frame_ms;
+    evaluations += a.stats().atlas_evaluations;
+    auto ib = b.render(qb);
+    t.b_ms += b.stats().frame_ms;
+    benchmark::DoNotOptimize(ia);
+    benchmark::DoNotOptimize(ib);
+  }
+  const double n = static_cast<double>(state.iterations());
+  t.a_ms /= n;
+  t.b_ms /= n;
+  t.a_atlas_evaluations = static_cast<double>(evaluations) / n;
+  return t;
+}
+
+// set_scene of `scene` on both renderers, each one's upload time added to its total; false, with
+// the benchmark marked skipped, when either fails.
+bool upload_both(benchmark::State& state, Renderer& imported, Renderer& staged, const Scene& scene,
+                 double& t_import, double& t_staging) {
+  if (!imported.set_scene(scene).ok() || !staged.set_scene(scene).ok()) {
+    state.SkipWithError("set_scene failed");
+    return false;
+  }
+  t_import += imported.stats().upload_ms;
+  t_staging += staged.stats().upload_ms;
+  return true;
+}
+
 void BM_FrameOverhead(benchmark::State& state) {
   auto r = make(true);
-  if (!r) {
-    state.SkipWithError("no Vulkan device");
-    return;
-  }
+  if (!r) return state.SkipWithError("no Vulkan device");
   const Scene scene = test::showcase_scene();
   if (!r->set_scene(scene).ok()) {
     state.SkipWithError("set_scene failed");
     return;
   }
-  RenderRequest full;
-  full.camera = test::showcase_camera();
-  full.width = 1280;
-  full.height = 720;
+  const RenderRequest full = test::showcase_request(1280, 720);
   RenderRequest plain = full;
   plain.features = Features::none();
-  (void)r->render(full);  // warm-up: first-use allocations and pipeline compilation
-  (void)r->render(plain);
-  double t_full = 0.0, t_plain = 0.0;
-  for (auto _ : state) {
-    auto a = r->render(full);
-    t_full += r->stats().frame_ms;
-    auto b = r->render(plain);
-    t_plain += r->stats().frame_ms;
-    benchmark::DoNotOptimize(a);
-    benchmark::DoNotOptimize(b);
-  }
-  const double n = static_cast<double>(state.iterations());
-  state.counters["full_ms"] = t_full / n;
-  state.counters["plain_ms"] = t_plain / n;
-  state.counters["ratio_full_over_plain"] = t_full / t_plain;
+  const AlternatingFrames t = time_alternating(state, *r, full, *r, plain);
+  state.counters["full_ms"] = t.a_ms;
+  state.counters["plain_ms"] = t.b_ms;
+  state.counters["ratio_full_over_plain"] = t.a_ms / t.b_ms;
   state.SetLabel(r->stats().device_name);
 }
 BENCHMARK(BM_FrameOverhead)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_PerPixelProbes(benchmark::State& state) {
-  auto atlas_r = make(true), pixel_r = make(true);
-  if (!atlas_r || !pixel_r) {
-    state.SkipWithError("no Vulkan device");
-    return;
-  }
+  auto [atlas_r, pixel_r] = renderers_or_skip(state, true, true);
+  if (!atlas_r) return;
   const Scene atlas_scene = test::showcase_scene();
   Scene pixel_scene = atlas_scene;
   for (Mesh& m : pixel_scene.meshes) m.per_pixel_probes = true;
@@ -91,38 +127,19 @@ void BM_PerPixelProbes(benchmark::State& state) {
     state.SkipWithError("set_scene failed");
     return;
   }
-  RenderRequest req;
-  req.camera = test::showcase_camera();
-  req.width = 1280;
-  req.height = 720;
-  (void)atlas_r->render(req);  // warm-up (and the atlas blocks' one evaluation)
-  (void)pixel_r->render(req);
-  double t_atlas = 0.0, t_pixel = 0.0;
-  std::uint64_t evaluations = 0;
-  for (auto _ : state) {
-    auto a = atlas_r->render(req);
-    t_atlas += atlas_r->stats().frame_ms;
-    evaluations += atlas_r->stats().atlas_evaluations;
-    auto b = pixel_r->render(req);
-    t_pixel += pixel_r->stats().frame_ms;
-    benchmark::DoNotOptimize(a);
-    benchmark::DoNotOptimize(b);
-  }
-  const double n = static_cast<double>(state.iterations());
-  state.counters["atlas_ms"] = t_atlas / n;
-  state.counters["per_pixel_ms"] = t_pixel / n;
-  state.counters["ratio_per_pixel_over_atlas"] = t_pixel / t_atlas;
-  state.counters["atlas_evaluations_per_frame"] = static_cast<double>(evaluations) / n;
+  const RenderRequest req = test::showcase_request(1280, 720);
+  const AlternatingFrames t = time_alternating(state, *atlas_r, req, *pixel_r, req);
+  state.counters["atlas_ms"] = t.a_ms;
+  state.counters["per_pixel_ms"] = t.b_ms;
+  state.counters["ratio_per_pixel_over_atlas"] = t.b_ms / t.a_ms;
+  state.counters["atlas_evaluations_per_frame"] = t.a_atlas_evaluations;
   state.SetLabel(atlas_r->stats().device_name);
 }
 BENCHMARK(BM_PerPixelProbes)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_Upload(benchmark::State& state) {
-  auto imported = make(true), staged = make(false);
-  if (!imported || !staged) {
-    state.SkipWithError("no Vulkan device");
-    return;
-  }
+  auto [imported, staged] = renderers_or_skip(state, true, false);
+  if (!imported) return;
   Scene scene;
   Mesh m;
   test::add_sphere(m, {0, 0, 0}, 1.0f, 500, 1000);  // ~1M triangles, ~500k vertices
@@ -130,12 +147,7 @@ void BM_Upload(benchmark::State& state) {
   scene.lighting.boxes = {test::box_around({-1, -1, -1}, {1, 1, 1})};
   double t_import = 0.0, t_staging = 0.0;
   for (auto _ : state) {
-    if (!imported->set_scene(scene).ok() || !staged->set_scene(scene).ok()) {
-      state.SkipWithError("set_scene failed");
-      return;
-    }
-    t_import += imported->stats().upload_ms;
-    t_staging += staged->stats().upload_ms;
+    if (!upload_both(state, *imported, *staged, scene, t_import, t_staging)) return;
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["import_ms"] = t_import / n;
@@ -147,11 +159,8 @@ void BM_Upload(benchmark::State& state) {
 BENCHMARK(BM_Upload)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_LuminanceSection(benchmark::State& state) {
-  auto imported = make(true), staged = make(false);
-  if (!imported || !staged) {
-    state.SkipWithError("no Vulkan device");
-    return;
-  }
+  auto [imported, staged] = renderers_or_skip(state, true, false);
+  if (!imported) return;
   constexpr std::size_t kRecords = std::size_t{1} << 22;
   overcast::format::SectionInput sec;
   sec.type = static_cast<std::uint32_t>(overcast::format::SectionType::kVertexLuminance);
@@ -196,12 +205,7 @@ void BM_LuminanceSection(benchmark::State& state) {
   double t_import = 0.0, t_staging = 0.0, t_old = 0.0, t_old_positions = 0.0;
   std::string staged_path;
   for (auto _ : state) {
-    if (!imported->set_scene(scene).ok() || !staged->set_scene(scene).ok()) {
-      state.SkipWithError("set_scene failed");
-      return;
-    }
-    t_import += imported->stats().upload_ms;
-    t_staging += staged->stats().upload_ms;
+    if (!upload_both(state, *imported, *staged, scene, t_import, t_staging)) return;
     staged_path = staged->stats().luminance_path;
     // Without luminance first (the positions/normals cost), then with the decoded floats: the
     // difference is the old path's luminance cost.

@@ -7,14 +7,16 @@
 #include <algorithm>
 #include <cstring>
 
-#include "zstd_frames.hpp"
-#include "e2e_support.hpp"
 #include <overcast/format/container.hpp>
+#include "e2e_support.hpp"
+#include "nested_json.hpp"
+#include "zstd_frames.hpp"
 
 namespace overcast::clitest {
 namespace {
 
-std::string nested_arrays(std::size_t depth) { return std::string(depth, '[') + std::string(depth, ']'); }
+using overcast::test::nested_arrays;
+using overcast::test::triangle_gltf_with_extras;
 
 TEST(CliHostileE2E, DeeplyNestedBudgetAndInterchangeJsonExitTwo) {
   const auto dir = scratch_dir("hostile_json");
@@ -45,14 +47,8 @@ TEST(CliHostileE2E, DeeplyNestedGltfExtrasExitTwoInBakeAndConvert) {
   const auto dir = scratch_dir("hostile_gltf");
   // A valid one-triangle glTF (so only the nesting can be what is refused) with 20k levels of
   // arrays in its extras: 40 KB.
-  const std::string triangle = R"({"asset": {"version": "2.0"},
-    "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],
-    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}],
-    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
-    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
-    "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}], "scene": 0, "extras": )";
-  write_text(dir + "ok.gltf", triangle + nested_arrays(8) + "}");
-  write_text(dir + "deep.gltf", triangle + nested_arrays(20000) + "}");
+  write_text(dir + "ok.gltf", triangle_gltf_with_extras(nested_arrays(8)));
+  write_text(dir + "deep.gltf", triangle_gltf_with_extras(nested_arrays(20000)));
   nlohmann::json probes;
   std::vector<double> sh(27, 0.0);
   for (int i = 0; i < 8; ++i) {
@@ -77,22 +73,13 @@ TEST(CliHostileE2E, DeeplyNestedGltfExtrasExitTwoInBakeAndConvert) {
   }
 }
 
-std::vector<std::byte> lying_frame(std::uint64_t content_size, std::size_t payload) {
-  return overcast::test::lying_zstd_frame(content_size, payload);
-}
-
 // A small valid bake whose probe_sh section is replaced by a lying zstd frame; the hashes and
 // the checksum are the writer's, so only the decoded size is wrong.
 std::string write_lying_bake(const std::string& path, std::uint64_t claimed, std::size_t payload) {
   auto sections = format::bake_sections(row_of_cells(2, 10.0f, 4, 1, 8, false));
   EXPECT_TRUE(sections.ok());
-  for (auto& s : *sections) {
-    if (s.type != static_cast<std::uint32_t>(format::SectionType::kProbeSh)) continue;
-    s.compression = format::Compression::kZstd;
-    s.data = lying_frame(claimed, payload);
-    s.pre_encoded = true;
-    s.decoded_size = claimed;
-  }
+  overcast::test::replace_with_lying_frame(*sections, format::SectionType::kProbeSh, claimed,
+                                           payload);
   auto bytes = format::write_container(*sections);
   EXPECT_TRUE(bytes.ok()) << (bytes.ok() ? "" : bytes.error().message);
   EXPECT_TRUE(format::write_file_atomic(path, *bytes).ok());
