@@ -292,14 +292,6 @@ std::vector<std::size_t> calibration_sample(std::size_t n, unsigned threads) {
   return out;
 }
 
-// Phase 1's result for one probe (lighting.md 7.1, 7.4).
-struct ProbeResult {
-  glm::vec3 position{0.0f};
-  std::uint32_t flags = format::kProbeValid;
-  bool refined = false;
-  codec::Sh3Rgb sh;
-};
-
 // Phase 3's result for one vertex (lighting.md 8).
 struct VertexResult {
   codec::VertexLuminance lum;
@@ -423,7 +415,7 @@ struct ShardRun {
 
   // Phase 1 item (lighting.md 7.1, 7.4, 12.2): radiance SH of probe i, buried-probe detection
   // and the move out of a wall, then adaptive ray batches while the probe is noisy.
-  std::uint64_t trace_probe_item(std::size_t i, ProbeResult& r) const {
+  std::uint64_t trace_probe_item(std::size_t i, ShardProbe& r) const {
     const Tracer& tr = *tracer;
     const std::uint64_t stream = stream_id(s.seed, kPhaseProbes, i);
     r.position = positions[i];
@@ -770,7 +762,7 @@ struct ShardRun {
     };
     // The sample is of this shard's own items (all of them in a single run).
     const std::vector<std::size_t> probe_sample = calibration_sample(share_probes.size(), threads);
-    std::vector<ProbeResult> probe_results(probe_sample.size());
+    std::vector<ShardProbe> probe_results(probe_sample.size());
     sample_phase(probe_sample, share_probes.size(),
                  [&](std::size_t j) { return trace_probe_item(share_probes[probe_sample[j]], probe_results[j]); });
     if (s.occlusion_rays > 0) {
@@ -805,15 +797,9 @@ struct ShardRun {
     out.probes.resize(share_probes.size());
     auto probes_ok = run_phase("probes", share_probes.size(), [&](std::size_t j) -> std::uint64_t {
       const std::size_t i = share_probes[j];
-      ProbeResult r;
-      const std::uint64_t rays = trace_probe_item(i, r);
       ShardProbe& sp = out.probes[j];
       sp.index = static_cast<std::uint32_t>(i);
-      sp.position = r.position;
-      sp.flags = r.flags;
-      sp.refined = r.refined;
-      sp.sh = r.sh;
-      return rays;
+      return trace_probe_item(i, sp);
     });
     if (!probes_ok) return probes_ok.error();
     return {};

@@ -143,14 +143,8 @@ struct World::Impl final : CellLoader {
       cells.push_back(all);
     } else {
       for (const format::StreamingCell& sc : lv.cells) {
-        Cell c;
-        c.first_probe = sc.first_probe;
-        c.probe_count = sc.probe_count;
-        c.first_mesh = sc.first_mesh;
-        c.mesh_count = sc.mesh_count;
-        c.first_vertex = sc.first_vertex;
-        c.vertex_count = sc.vertex_count;
-        cells.push_back(c);
+        cells.push_back(Cell{sc.first_probe, sc.probe_count, sc.first_mesh, sc.mesh_count, sc.first_vertex, sc.vertex_count,
+                             glm::vec3(0.0f), glm::vec3(0.0f)});
       }
     }
     // Query bounds from the probes themselves (declared bounds are not trusted for pruning).
