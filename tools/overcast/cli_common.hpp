@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -101,6 +102,24 @@ CLI::Option* add_number_list_option(CLI::App& sub, const std::string& name, std:
 extern const CLI::Validator kFinite;
 extern const CLI::Validator kPositiveFinite;
 extern const CLI::Validator kNonNegativeFinite;
+
+/// A subcommand added by add_command, and the arguments its options fill in.
+template <class Args>
+struct Command {
+  CLI::App* sub;
+  Args* args;  ///< owned by the subcommand's callback, so it lives as long as the app
+};
+
+/// Adds subcommand `name` to `parent` with the arguments `run` takes: the subcommand's options
+/// fill them in, and its callback runs `run` on them and stores the exit code in `ctx`.
+template <class Args>
+Command<Args> add_command(CLI::App& parent, CommandContext& ctx, const std::string& name, const std::string& summary,
+                          int (*run)(const Args&)) {
+  auto args = std::make_shared<Args>();
+  CLI::App* sub = parent.add_subcommand(name, summary);
+  sub->callback([args, run, &ctx] { ctx.exit_code = run(*args); });
+  return {sub, args.get()};
+}
 
 // Each subcommand registers itself on the app. Declared here, defined in cmd_<name>.cpp.
 void register_bake(CLI::App& app, CommandContext& ctx);

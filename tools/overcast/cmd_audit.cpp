@@ -62,10 +62,7 @@ std::string read_text(const std::string& path, bool& ok) {
 int run_audit(const AuditArgs& args) {
   const char* cmd = "audit";
   auto budget = tools::parse_budget_argument(args.budget);
-  if (!budget) {
-    print_error(cmd, budget.error().message);
-    return exit_code(budget.error().code, Stage::kReading);
-  }
+  if (!budget) return fail(cmd, budget.error().message, budget.error().code, Stage::kReading);
   std::vector<glm::vec3> path;
   if (!args.camera_path.empty()) {
     bool ok = false;
@@ -75,22 +72,15 @@ int run_audit(const AuditArgs& args) {
       return kExitBadInput;
     }
     auto p = tools::parse_camera_path(text, args.camera_path);
-    if (!p) {
-      print_error(cmd, p.error().message);
-      return exit_code(p.error().code, Stage::kReading);
-    }
+    if (!p) return fail(cmd, p.error().message, p.error().code, Stage::kReading);
     path = std::move(*p);
   }
   auto container = format::Container::open(args.file);
   if (!container) {
-    print_error(cmd, args.file + ": " + error_text(container.error()));
-    return exit_code(container.error().code, Stage::kReading);
+    return fail(cmd, args.file + ": " + error_text(container.error()), container.error().code, Stage::kReading);
   }
   auto acc = tools::audit_file(args.file, *container, args.atlas_blocks);
-  if (!acc) {
-    print_error(cmd, acc.error().message);
-    return exit_code(acc.error().code, Stage::kReading);
-  }
+  if (!acc) return fail(cmd, acc.error().message, acc.error().code, Stage::kReading);
 
   // The peak: everything loaded, the worst case over all camera positions, or the camera path.
   const float radius = args.radius.value_or(2.0f * acc->cell_size);
@@ -143,10 +133,7 @@ int run_audit(const AuditArgs& args) {
                                              : "no camera path: worst case over all positions shown in the bars";
     const std::string svg = tools::render_audit_svg(chart);
     auto w = format::write_file_atomic(args.svg, std::as_bytes(std::span(svg.data(), svg.size())));
-    if (!w) {
-      print_error(cmd, args.svg + ": " + error_text(w.error()));
-      return exit_code(w.error().code, Stage::kWriting);
-    }
+    if (!w) return fail(cmd, args.svg + ": " + error_text(w.error()), w.error().code, Stage::kWriting);
   }
 
   for (const auto& o : over) {
@@ -248,8 +235,7 @@ int run_audit(const AuditArgs& args) {
 }  // namespace
 
 void register_audit(CLI::App& app, CommandContext& ctx) {
-  auto args = std::make_shared<AuditArgs>();
-  CLI::App* sub = app.add_subcommand("audit", "Audit a container against a memory budget");
+  auto [sub, args] = add_command(app, ctx, "audit", "Audit a container against a memory budget", run_audit);
   sub->add_option("file", args->file, "Container to audit (.ovc)")->required();
   sub->add_option("--budget", args->budget,
                   "Budget: a byte count (48MiB), a budget JSON file, or ps4[:key=size,...] (spec/budgets.md)")
@@ -265,7 +251,6 @@ void register_audit(CLI::App& app, CommandContext& ctx) {
       ->capture_default_str()
       ->check(CLI::Range(1u, 1u << 20));
   add_json_flag(*sub, args->json, "Print a JSON report instead of the table");
-  sub->callback([args, &ctx] { ctx.exit_code = run_audit(*args); });
 }
 
 }  // namespace overcast::cli

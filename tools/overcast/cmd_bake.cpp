@@ -160,15 +160,9 @@ int run_bake(const BakeArgs& a) {
     return kExitBadInput;
   }
   auto scene = baker::load_gltf(a.scene);
-  if (!scene) {
-    print_error("bake", scene.error().message);
-    return exit_code(scene.error().code, Stage::kReading);
-  }
+  if (!scene) return fail("bake", scene.error().message, scene.error().code, Stage::kReading);
   auto sky = baker::Sky::parse(a.sky);
-  if (!sky) {
-    print_error("bake", sky.error().message);
-    return exit_code(sky.error().code, Stage::kReading);
-  }
+  if (!sky) return fail("bake", sky.error().message, sky.error().code, Stage::kReading);
   // What the loader skipped or approximated (not fatal): said on stderr and in --json.
   const baker::LoadSummary& loaded = scene->load_summary;
   if (loaded.degenerate_triangles + loaded.non_finite_triangles > 0) {
@@ -185,8 +179,7 @@ int run_bake(const BakeArgs& a) {
     return kExitBadInput;
   }
   if (auto used = baker::resolve_light_sources(s.light_sources, *scene); !used) {
-    print_error("bake", a.scene + ": " + used.error().message);
-    return exit_code(used.error().code, Stage::kReading);
+    return fail("bake", a.scene + ": " + used.error().message, used.error().code, Stage::kReading);
   }
   if (!a.bounds.empty()) {
     const glm::vec3 lo(a.bounds[0], a.bounds[1], a.bounds[2]), hi(a.bounds[3], a.bounds[4], a.bounds[5]);
@@ -198,10 +191,7 @@ int run_bake(const BakeArgs& a) {
   }
   if (!a.probes.empty()) {
     auto probes = baker::load_probe_positions(a.probes);
-    if (!probes) {
-      print_error("bake", probes.error().message);
-      return exit_code(probes.error().code, Stage::kReading);
-    }
+    if (!probes) return fail("bake", probes.error().message, probes.error().code, Stage::kReading);
     s.probes = std::move(*probes);
   }
   s.rays = a.rays;
@@ -223,10 +213,7 @@ int run_bake(const BakeArgs& a) {
     cap = tools::default_memory_cap();
   } else {
     auto m = tools::parse_memory_size(a.max_memory);
-    if (!m) {
-      print_error("bake", m.error().message);
-      return exit_code(m.error().code, Stage::kReading);
-    }
+    if (!m) return fail("bake", m.error().message, m.error().code, Stage::kReading);
     cap.bytes = *m;
     cap.source = "--max-memory";
   }
@@ -236,10 +223,7 @@ int run_bake(const BakeArgs& a) {
   for (const std::string& w : warnings) print_error("bake", "warning: " + a.scene + ": " + w);
   // The estimate, before anything big is allocated: refused settings exit here like bake() would.
   auto estimate = baker::estimate_bake(*scene, *sky, s);
-  if (!estimate) {
-    print_error("bake", estimate.error().message);
-    return exit_code(estimate.error().code, Stage::kReading);
-  }
+  if (!estimate) return fail("bake", estimate.error().message, estimate.error().code, Stage::kReading);
   if (cap.bytes > 0 && estimate->memory.peak > cap.bytes) {
     print_error("bake", a.scene + ": the bake would need about " + tools::format_bytes(estimate->memory.peak) +
                             " of memory at its peak, more than the limit of " + tools::format_bytes(cap.bytes) + " (" +
@@ -276,15 +260,9 @@ int run_bake(const BakeArgs& a) {
   if (shard_count > 0) {
     auto shard = baker::bake_shard(*scene, *sky, s, shard_index, shard_count, on_progress, before_tracing);
     progress.finish();
-    if (!shard) {
-      print_error("bake", shard.error().message);
-      return exit_code(shard.error().code, Stage::kReading);
-    }
+    if (!shard) return fail("bake", shard.error().message, shard.error().code, Stage::kReading);
     auto written = baker::write_shard_file(a.output, *shard);
-    if (!written) {
-      print_error("bake", a.output + ": " + written.error().message);
-      return exit_code(written.error().code, Stage::kWriting);
-    }
+    if (!written) return fail("bake", a.output + ": " + written.error().message, written.error().code, Stage::kWriting);
     std::uint64_t vertices = 0;
     for (const auto& m : shard->meshes) vertices += m.vertices.size();
     const double rps = shard->seconds > 0 ? static_cast<double>(shard->rays_traced) / shard->seconds : 0.0;
@@ -320,15 +298,9 @@ int run_bake(const BakeArgs& a) {
   }
   auto result = baker::bake(*scene, *sky, s, on_progress, before_tracing);
   progress.finish();
-  if (!result) {
-    print_error("bake", result.error().message);
-    return exit_code(result.error().code, Stage::kReading);
-  }
+  if (!result) return fail("bake", result.error().message, result.error().code, Stage::kReading);
   auto written = baker::write_bake(a.output, *result);
-  if (!written) {
-    print_error("bake", a.output + ": " + written.error().message);
-    return exit_code(written.error().code, Stage::kWriting);
-  }
+  if (!written) return fail("bake", a.output + ": " + written.error().message, written.error().code, Stage::kWriting);
   const baker::BakeReport& r = result->report;
   if (a.json) {
     nlohmann::ordered_json j;
@@ -361,8 +333,7 @@ int run_bake(const BakeArgs& a) {
 }  // namespace
 
 void register_bake(CLI::App& app, CommandContext& ctx) {
-  auto a = std::make_shared<BakeArgs>();
-  CLI::App* sub = app.add_subcommand("bake", "Bake probe and vertex lighting for a glTF scene");
+  auto [sub, a] = add_command(app, ctx, "bake", "Bake probe and vertex lighting for a glTF scene", run_bake);
   sub->add_option("scene", a->scene, "the scene (.gltf or .glb)")->required();
   sub->add_option("-o,--output", a->output, "the .ovc file to write")->required();
   sub->add_option("--sky", a->sky, "uniform:R,G,B | cie-overcast:LZ | FILE.exr (lat-long, row 0 = +Y)")
@@ -424,7 +395,6 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
       "Scenes whose size suggests other units than metres (more than 2 km across, or over 100000\n"
       "probes and 50 spacings across; or less than 2 spacings across) get a warning on stderr (and\n"
       "in \"warnings\"). Exit codes: 0 ok, 1 I/O or internal failure, 2 bad input, 3 over --max-memory.");
-  sub->callback([&ctx, a] { ctx.exit_code = run_bake(*a); });
 }
 
 }  // namespace overcast::cli

@@ -31,15 +31,9 @@ struct CompareArgs {
 int run_compare(const CompareArgs& a) {
   // CLI11 has checked --block, --tolerance and --lit (register_compare below).
   auto ours = render::read_exr(a.ours);
-  if (!ours) {
-    print_error(kCommand, a.ours + ": " + ours.error().message);
-    return exit_code(ours.error().code, Stage::kReading);
-  }
+  if (!ours) return fail(kCommand, a.ours + ": " + ours.error().message, ours.error().code, Stage::kReading);
   auto ref = render::read_exr(a.reference);
-  if (!ref) {
-    print_error(kCommand, a.reference + ": " + ref.error().message);
-    return exit_code(ref.error().code, Stage::kReading);
-  }
+  if (!ref) return fail(kCommand, a.reference + ": " + ref.error().message, ref.error().code, Stage::kReading);
   tools::CompareOptions opt;
   opt.block = a.block;
   opt.lit = a.lit;
@@ -90,8 +84,7 @@ int run_compare(const CompareArgs& a) {
 }  // namespace
 
 void register_compare(CLI::App& app, CommandContext& ctx) {
-  auto args = std::make_shared<CompareArgs>();
-  CLI::App* sub = app.add_subcommand("compare", "Compare a rendered EXR with its path-traced reference");
+  auto [sub, args] = add_command(app, ctx, "compare", "Compare a rendered EXR with its path-traced reference", run_compare);
   sub->add_option("ours", args->ours, "the rendered view (EXR)")->required();
   sub->add_option("reference", args->reference, "the reference of the same camera (EXR)")->required();
   sub->add_option("--block", args->block, "block side in pixels for the block-mean error (default 8)")
@@ -103,7 +96,6 @@ void register_compare(CLI::App& app, CommandContext& ctx) {
                   "per-pixel relative tolerance counted in pixels_over_tolerance (default 1e-3)")
       ->check(kPositiveFinite);
   add_json_flag(*sub, args->json, "print the figures as JSON");
-  sub->callback([&ctx, args] { ctx.exit_code = run_compare(*args); });
 }
 
 }  // namespace overcast::cli

@@ -119,10 +119,7 @@ int run_convert(const ConvertArgs& args) {
       return kExitBadInput;
     }
     auto bake = tools::bake_from_gltf_lighting(args.input, args.probes, quality);
-    if (!bake) {
-      print_error(cmd, bake.error().message);
-      return exit_code(bake.error().code, Stage::kReading);
-    }
+    if (!bake) return fail(cmd, bake.error().message, bake.error().code, Stage::kReading);
     out = std::move(*bake);
     kind = "gltf-vertex-lighting";
     notes.push_back("vertex lighting stored as hybrid luminance (directional 0); chroma from the probes of " + args.probes);
@@ -153,15 +150,9 @@ int run_convert(const ConvertArgs& args) {
       data = tools::parse_interchange_csv(text, args.input, rays, args.rays, args.occlusion_max_distance);
       kind = "interchange-csv";
     }
-    if (!data) {
-      print_error(cmd, data.error().message);
-      return exit_code(data.error().code, Stage::kReading);
-    }
+    if (!data) return fail(cmd, data.error().message, data.error().code, Stage::kReading);
     auto bake = tools::bake_from_interchange(*data, options, quality);
-    if (!bake) {
-      print_error(cmd, args.input + ": " + bake.error().message);
-      return exit_code(bake.error().code, Stage::kReading);
-    }
+    if (!bake) return fail(cmd, args.input + ": " + bake.error().message, bake.error().code, Stage::kReading);
     out = std::move(*bake);
     notes.push_back("probes are stored in streaming-cell order (spec/interchange.md)");
   } else {
@@ -179,15 +170,9 @@ int run_convert(const ConvertArgs& args) {
       }
     }
     auto bake = format::read_bake(*container);
-    if (!bake) {
-      print_error(cmd, args.input + ": " + error_text(bake.error()));
-      return exit_code(bake.error().code, Stage::kReading);
-    }
+    if (!bake) return fail(cmd, args.input + ": " + error_text(bake.error()), bake.error().code, Stage::kReading);
     auto re = tools::reencode_authoring(*bake, options, quality);
-    if (!re) {
-      print_error(cmd, args.input + ": " + re.error().message);
-      return exit_code(re.error().code, Stage::kReading);
-    }
+    if (!re) return fail(cmd, args.input + ": " + re.error().message, re.error().code, Stage::kReading);
     out = std::move(*re);
     kind = "container";
     if (quality.empty()) notes.push_back("no authoring sections: records copied unchanged");
@@ -198,8 +183,7 @@ int run_convert(const ConvertArgs& args) {
 
   auto written = format::write_bake_file(args.output, out, write);
   if (!written) {
-    print_error(cmd, args.output + ": " + error_text(written.error()));
-    return exit_code(written.error().code, Stage::kWriting);
+    return fail(cmd, args.output + ": " + error_text(written.error()), written.error().code, Stage::kWriting);
   }
   const auto bytes_after = std::filesystem::file_size(args.output, ec);
   const std::string version = std::to_string(write.container.version_major) + "." +
@@ -246,8 +230,7 @@ int run_convert(const ConvertArgs& args) {
 }  // namespace
 
 void register_convert(CLI::App& app, CommandContext& ctx) {
-  auto args = std::make_shared<ConvertArgs>();
-  CLI::App* sub = app.add_subcommand("convert", "Convert baked data (.ovc authoring, JSON/CSV probes) to a shipping container");
+  auto [sub, args] = add_command(app, ctx, "convert", "Convert baked data (.ovc authoring, JSON/CSV probes) to a shipping container", run_convert);
   sub->add_option("input", args->input, "Input: .ovc with authoring sections, .json/.csv probes (spec/interchange.md), or .gltf/.glb with COLOR_0/_LIGHTING")
       ->required();
   sub->add_option("-o,--output", args->output, "Output container (.ovc), written atomically")->required();
@@ -269,7 +252,6 @@ void register_convert(CLI::App& app, CommandContext& ctx) {
   sub->add_flag("--dering", args->dering, "Dering input SH before encoding (codec::sh3_dering)");
   sub->add_flag("--compress", args->compress, "zstd-compress the record sections");
   add_json_flag(*sub, args->json, "Print a JSON report");
-  sub->callback([args, &ctx] { ctx.exit_code = run_convert(*args); });
 }
 
 }  // namespace overcast::cli

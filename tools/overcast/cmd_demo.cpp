@@ -64,8 +64,7 @@ int run_demo(const DemoArgs& a) {
   const tools::DemoScene demo = tools::make_demo_scene();
   const std::string scene_path = dir + "demo_scene.gltf";
   if (auto w = baker::save_gltf(demo.scene, scene_path); !w) {
-    print_error(kCmd, scene_path + ": " + error_text(w.error()));
-    return exit_code(w.error().code, Stage::kWriting);
+    return fail(kCmd, scene_path + ": " + error_text(w.error()), w.error().code, Stage::kWriting);
   }
   auto scene = baker::load_gltf(scene_path);
   if (!scene) {
@@ -92,8 +91,7 @@ int run_demo(const DemoArgs& a) {
   }
   const std::string ovc = dir + "demo.ovc";
   if (auto w = baker::write_bake(ovc, *bake); !w) {
-    print_error(kCmd, ovc + ": " + error_text(w.error()));
-    return exit_code(w.error().code, Stage::kWriting);
+    return fail(kCmd, ovc + ": " + error_text(w.error()), w.error().code, Stage::kWriting);
   }
   const auto& rep = bake->report;
   j["scene"] = scene_path;
@@ -234,15 +232,13 @@ int run_demo(const DemoArgs& a) {
 }  // namespace
 
 void register_demo(CLI::App& app, CommandContext& ctx) {
-  auto args = std::make_shared<DemoArgs>();
-  CLI::App* sub = app.add_subcommand("demo", "Bake, audit and render the built-in scene");
+  auto [sub, args] = add_command(app, ctx, "demo", "Bake, audit and render the built-in scene", run_demo);
   sub->add_option("--out", args->out, "Output folder (default demo-out)");
   sub->add_option("--backend", args->backend, "auto (Vulkan, else CPU), vulkan or cpu")
       ->check(CLI::IsMember({"auto", "vulkan", "cpu"}));
   add_size_option(*sub, args->size);
   sub->add_flag("--no-render", args->no_render, "Skip rendering (bake, audit and leak check only)");
   add_json_flag(*sub, args->json, "Print the summary as JSON");
-  sub->callback([args, &ctx] { ctx.exit_code = run_demo(*args); });
 }
 
 }  // namespace overcast::cli

@@ -186,13 +186,11 @@ int run_export(const ExportArgs& a) {
 }  // namespace
 
 void register_export(CLI::App& app, CommandContext& ctx) {
-  auto args = std::make_shared<ExportArgs>();
-  CLI::App* sub = app.add_subcommand("export", "Export a scene with its baked vertex lighting as .glb");
+  auto [sub, args] = add_command(app, ctx, "export", "Export a scene with its baked vertex lighting as .glb", run_export);
   sub->add_option("file", args->file, "The .ovc bake")->required();
   sub->add_option("--scene", args->scene, "The glTF scene the bake was made from")->required();
   sub->add_option("-o,--output", args->output, "OUT.glb, written atomically")->required();
   add_json_flag(*sub, args->json, "Print a JSON report");
-  sub->callback([args, &ctx] { ctx.exit_code = run_export(*args); });
 }
 
 }  // namespace overcast::cli

@@ -93,8 +93,7 @@ int run_city(const CityArgs& a) {
 void register_generate(CLI::App& app, CommandContext& ctx) {
   CLI::App* gen = app.add_subcommand("generate", "Write a procedural level as glTF");
   gen->require_subcommand(1);
-  auto a = std::make_shared<CityArgs>();
-  CLI::App* sub = gen->add_subcommand("city", "A city district: streets, closed buildings with rooms and windows, arcades");
+  auto [sub, a] = add_command(*gen, ctx, "city", "A city district: streets, closed buildings with rooms and windows, arcades", run_city);
   sub->add_option("--blocks", a->blocks, "city blocks along X and Z (48 m each, street included)")
       ->delimiter(',')
       ->expected(2)
@@ -110,7 +109,6 @@ void register_generate(CLI::App& app, CommandContext& ctx) {
                 "print a JSON summary (output, blocks, seed, buildings, rooms, windows, arcades, meshes, vertices, "
                 "triangles, bounds_min, bounds_max, bytes; on failure error and output null)");
   sub->footer("Exit codes: 0 ok, 1 I/O failure writing the output (nothing half-written), 2 bad arguments.");
-  sub->callback([&ctx, a] { ctx.exit_code = run_city(*a); });
 }
 
 }  // namespace overcast::cli

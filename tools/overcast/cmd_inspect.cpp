@@ -25,8 +25,8 @@ std::string hex64(std::uint64_t v) {
 int run_inspect(const InspectArgs& a) {
   auto c = format::Container::open(a.file);
   if (!c) {
-    print_error("inspect", format::error_code_name(c.error().code) + ": " + c.error().message);
-    return exit_code(c.error().code, Stage::kReading);
+    return fail("inspect", format::error_code_name(c.error().code) + ": " + c.error().message,
+                c.error().code, Stage::kReading);
   }
   const std::string version = std::to_string(c->version_major()) + "." + std::to_string(c->version_minor());
   std::uint64_t stored = 0, decoded = 0;
@@ -78,11 +78,9 @@ int run_inspect(const InspectArgs& a) {
 }  // namespace
 
 void register_inspect(CLI::App& app, CommandContext& ctx) {
-  auto args = std::make_shared<InspectArgs>();
-  CLI::App* sub = app.add_subcommand("inspect", "Show a container's version and sections");
+  auto [sub, args] = add_command(app, ctx, "inspect", "Show a container's version and sections", run_inspect);
   sub->add_option("file", args->file, "the .ovc file")->required();
   add_json_flag(*sub, args->json, "print JSON (keys: version, sections[], total_bytes)");
-  sub->callback([&ctx, args] { ctx.exit_code = run_inspect(*args); });
 }
 
 }  // namespace overcast::cli

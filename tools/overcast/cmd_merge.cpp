@@ -84,8 +84,7 @@ int run_merge(const MergeArgs& a) {
 }  // namespace
 
 void register_merge(CLI::App& app, CommandContext& ctx) {
-  auto a = std::make_shared<MergeArgs>();
-  CLI::App* sub = app.add_subcommand("merge", "Merge the shard files of a sharded bake (bake --shard K/N) into one container");
+  auto [sub, a] = add_command(app, ctx, "merge", "Merge the shard files of a sharded bake (bake --shard K/N) into one container", run_merge);
   sub->add_option("shards", a->shards, "the N shard files, any order")->required();
   sub->add_option("-o,--output", a->output, "the .ovc file to write")->required();
   add_json_flag(*sub, a->json,
@@ -97,7 +96,6 @@ void register_merge(CLI::App& app, CommandContext& ctx) {
       "same scene, settings and seed. Nothing is written unless every check passes (spec/shard.md).\n"
       "Exit codes: 0 ok, 1 I/O failure writing the output, 2 a file that is unreadable or not a valid\n"
       "shard file, 4 shard files that do not make one bake (mismatch, gap or overlap).");
-  sub->callback([&ctx, a] { ctx.exit_code = run_merge(*a); });
 }
 
 }  // namespace overcast::cli

@@ -224,8 +224,7 @@ int run_render(const RenderArgs& a) {
 }  // namespace
 
 void register_render(CLI::App& app, CommandContext& ctx) {
-  auto args = std::make_shared<RenderArgs>();
-  CLI::App* sub = app.add_subcommand("render", "Render a scene with the baked lighting (EXR or PNG)");
+  auto [sub, args] = add_command(app, ctx, "render", "Render a scene with the baked lighting (EXR or PNG)", run_render);
   sub->add_option("file", args->file, "the .ovc bake")->required();
   sub->add_option("--scene", args->scene, "the glTF scene the bake was made from")->required();
   sub->add_option("-o,--output", args->output, "OUT.exr (linear HDR) or OUT.png (tonemapped sRGB)")->required();
@@ -263,7 +262,6 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   add_json_flag(*sub, args->json, "print what was rendered as JSON");
   sub->add_flag("--no-host-import", args->no_host_import,
                 "copy through staging buffers instead of importing mapped memory (VK_EXT_external_memory_host)");
-  sub->callback([&ctx, args] { ctx.exit_code = run_render(*args); });
 }
 
 }  // namespace overcast::cli

@@ -508,9 +508,8 @@ int run_report(const ReportArgs& a) {
 }  // namespace
 
 void register_report(CLI::App& app, CommandContext& ctx) {
-  auto args = std::make_shared<ReportArgs>();
-  CLI::App* sub = app.add_subcommand("report", "Write one self-contained HTML page about a bake (settings, budget, "
-                                               "top view, renders against the reference, leaks)");
+  auto [sub, args] = add_command(app, ctx, "report", "Write one self-contained HTML page about a bake (settings, budget, "
+                                               "top view, renders against the reference, leaks)", run_report);
   sub->add_option("file", args->file, "the .ovc bake")->required();
   sub->add_option("--scene", args->scene, "the glTF scene the bake was made from")->required();
   sub->add_option("-o,--output", args->output, "the HTML page to write")->required();
@@ -527,7 +526,6 @@ void register_report(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--features", args->features, "features of the default render (as render --features; default all)");
   sub->add_option("--exposure", args->exposure, "PNG exposure scale (default 1)")->check(kPositiveFinite);
   add_json_flag(*sub, args->json, "print a summary as JSON (output, bytes, cameras, leaks)");
-  sub->callback([&ctx, args] { ctx.exit_code = run_report(*args); });
 }
 
 }  // namespace overcast::cli

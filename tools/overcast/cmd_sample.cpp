@@ -64,10 +64,7 @@ int run_sample(const SampleArgs& a) {
   wo.worker_thread = false;  // a tool wants everything, now
   wo.atlas_blocks = 1;
   auto world = runtime::World::open(a.file, wo);
-  if (!world) {
-    print_error("sample", world.error().message);
-    return exit_code(world.error().code, Stage::kReading);
-  }
+  if (!world) return fail("sample", world.error().message, world.error().code, Stage::kReading);
   runtime::World& w = **world;
   w.update_all();
   w.wait_idle();
@@ -86,8 +83,8 @@ int run_sample(const SampleArgs& a) {
   for (std::size_t i = 0; i < pts.size(); ++i) {
     auto e = w.irradiance(pts[i].p + bias * pts[i].n, pts[i].n, opt);
     if (!e) {
-      print_error("sample", a.file + ": " + e.error().message + " (the file has no valid probes)");
-      return exit_code(e.error().code, Stage::kReading);
+      return fail("sample", a.file + ": " + e.error().message + " (the file has no valid probes)",
+                  e.error().code, Stage::kReading);
     }
     results.push_back(*e);
   }
@@ -113,8 +110,7 @@ int run_sample(const SampleArgs& a) {
 }  // namespace
 
 void register_sample(CLI::App& app, CommandContext& ctx) {
-  auto args = std::make_shared<SampleArgs>();
-  CLI::App* sub = app.add_subcommand("sample", "Sample baked irradiance at points (r,g,b per line)");
+  auto [sub, args] = add_command(app, ctx, "sample", "Sample baked irradiance at points (r,g,b per line)", run_sample);
   sub->add_option("file", args->file, "the .ovc file")->required();
   sub->add_option("--points", args->points, "CSV file: x,y,z,nx,ny,nz per line")->required();
   sub->add_flag("--no-occlusion", args->no_occlusion, "disable the probe occlusion weights (for comparisons)");
@@ -124,7 +120,6 @@ void register_sample(CLI::App& app, CommandContext& ctx) {
       ->capture_default_str()
       ->check(CLI::IsMember({"surface", "point"}));
   add_json_flag(*sub, args->json, "print a JSON array of [r,g,b]");
-  sub->callback([&ctx, args] { ctx.exit_code = run_sample(*args); });
 }
 
 }  // namespace overcast::cli

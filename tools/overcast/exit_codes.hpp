@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "cli_common.hpp"
 #include <overcast/baker/result.hpp>
@@ -17,6 +18,14 @@ inline ExitCode exit_code(format::ErrorCode code, Stage stage) { return exit_cod
 inline ExitCode exit_code(baker::ErrorCode code, Stage stage) { return exit_code_for("baker", baker::name(code), stage); }
 inline ExitCode exit_code(runtime::Errc code, Stage stage) { return exit_code_for("runtime", runtime::name(code), stage); }
 inline ExitCode exit_code(render::ErrorCode code, Stage stage) { return exit_code_for("render", render::name(code), stage); }
+
+/// Prints "overcast <command>: <message>" and returns the table's exit code for `code` at `stage`:
+/// how a command gives up on a module's error.
+template <class Code>
+ExitCode fail(std::string_view command, const std::string& message, Code code, Stage stage) {
+  print_error(command, message);
+  return exit_code(code, stage);
+}
 
 /// A container-layer error as the tools print it: "OVC0009 at byte 96: ..." for what the
 /// container layer found in a file, the bare message for a refused argument (no OVC code: the
