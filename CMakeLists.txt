@@ -88,13 +88,11 @@ target_include_directories(overcast_version INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
 # Dependency rule: base <- codec <- format <- baker <- scenes, runtime <- render <- vulkan <- tools.
-add_subdirectory(base)
-add_subdirectory(codec)
-add_subdirectory(format)
-add_subdirectory(baker)
-add_subdirectory(scenes)
-add_subdirectory(runtime)
-add_subdirectory(render)
+# tests/ has a folder of each module's tests by the same name (vulkan's: tests/vulkan).
+set(OVERCAST_MODULES base codec format baker scenes runtime render)
+foreach(module IN LISTS OVERCAST_MODULES)
+  add_subdirectory(${module})
+endforeach()
 if(OVERCAST_VULKAN)
   add_subdirectory(runtime/vulkan)
 endif()

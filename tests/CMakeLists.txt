@@ -23,13 +23,11 @@ function(overcast_add_gtest)
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${label_file})
 endfunction()
 
-add_subdirectory(base)
-add_subdirectory(codec)
-add_subdirectory(format)
-add_subdirectory(baker)
-add_subdirectory(scenes)
-add_subdirectory(runtime)
-add_subdirectory(render)
+# One folder of tests per module (the top-level CMakeLists.txt's OVERCAST_MODULES), then the
+# tests across modules.
+foreach(module IN LISTS OVERCAST_MODULES)
+  add_subdirectory(${module})
+endforeach()
 if(OVERCAST_VULKAN)
   add_subdirectory(vulkan)
 endif()

@@ -216,6 +216,15 @@ Result<std::vector<T>> read_records(const format::Container& c, std::uint32_t ty
   return out;
 }
 
+// Record i of a table sorted by a unique index below `count`: what is wrong with its index
+// ("probe index 7 out of range", "probe indices not increasing"), empty when nothing is.
+template <class T>
+std::string index_problem(const std::vector<T>& records, std::size_t i, std::uint64_t count, const std::string& noun) {
+  if (records[i].index >= count) return noun + " index " + std::to_string(records[i].index) + " out of range";
+  if (i > 0 && records[i].index <= records[i - 1].index) return noun + " indices not increasing";
+  return {};
+}
+
 }  // namespace
 
 Result<ShardData> read_shard_memory(std::span<const std::byte> bytes) {
@@ -285,8 +294,7 @@ Result<ShardData> read_shard_memory(std::span<const std::byte> bytes) {
   for (std::size_t i = 0; i < probes->size(); ++i) {
     const ProbeRec& r = (*probes)[i];
     const std::string at = "shard_probes record " + std::to_string(i) + ": ";
-    if (r.index >= h.probe_count) return bad(at + "probe index " + std::to_string(r.index) + " out of range");
-    if (i > 0 && r.index <= (*probes)[i - 1].index) return bad(at + "probe indices not increasing");
+    if (const std::string problem = index_problem(*probes, i, h.probe_count, "probe"); !problem.empty()) return bad(at + problem);
     if ((r.flags & ~(format::kProbeValid | format::kProbeMoved)) != 0 || r.refined > 1) return bad(at + "flags out of range");
     if (!finite_all(r.position, 3) || !finite_all(r.sh, 27) || !finite_all(r.occlusion, 12)) return bad(at + "non-finite value");
     ShardProbe& p = sd.probes[i];
@@ -317,8 +325,7 @@ Result<ShardData> read_shard_memory(std::span<const std::byte> bytes) {
   for (std::size_t k = 0; k < meshes->size(); ++k) {
     const MeshRec& r = (*meshes)[k];
     const std::string at = "shard_meshes record " + std::to_string(k) + ": ";
-    if (r.index >= h.mesh_count) return bad(at + "mesh index " + std::to_string(r.index) + " out of range");
-    if (k > 0 && r.index <= (*meshes)[k - 1].index) return bad(at + "mesh indices not increasing");
+    if (const std::string problem = index_problem(*meshes, k, h.mesh_count, "mesh"); !problem.empty()) return bad(at + problem);
     if (!finite_all(r.bounds_min, 3) || !finite_all(r.bounds_max, 3) || !std::isfinite(r.brightest) || r.brightest < 0.0f) {
       return bad(at + "non-finite bounds or brightness");
     }

@@ -227,6 +227,26 @@ double solve_octants(const Octants& acc, const Problem& pr, std::array<double, 6
 // One pass over the rays: a ray sees exactly one face per axis (the octant of its frame
 // coordinates), so its row has 3 non-zeros and contributes 6 products to the Gram matrix and 3
 // to A^T b, accumulated per octant without branches and scattered to the 6x6 system at the end.
+// A ray's octant of the frame from the signs of its coordinates: bit 0 -p, bit 1 -s, bit 2 -t.
+inline std::size_t octant_of(bool negative_p, double cs, double ct) {
+  return static_cast<std::size_t>(negative_p) | (static_cast<std::size_t>(cs < 0.0) << 1) |
+         (static_cast<std::size_t>(ct < 0.0) << 2);
+}
+
+// Adds a ray's terms to its octant's normal equations, all but the two (0 and 6) that depend on
+// the primary coordinate alone: ws, wt are its squared s and t coordinates, w2 and dw its weights,
+// pw its squared p coordinate times w2.
+inline void add_secondary_terms(std::array<double, 9>& a, double ws, double wt, double w2, double dw, double pw) {
+  const double sw = ws * w2;
+  a[1] += sw * ws;
+  a[2] += wt * wt * w2;
+  a[3] += pw * ws;
+  a[4] += pw * wt;
+  a[5] += sw * wt;
+  a[7] += ws * dw;
+  a[8] += wt * dw;
+}
+
 double fit_depths(const Frame& f, Rays& rays, const Problem& pr, std::array<double, 6>& x) {
   Octants acc{};
   const double px = f.p.x(), py = f.p.y(), pz = f.p.z();
@@ -237,22 +257,11 @@ double fit_depths(const Frame& f, Rays& rays, const Problem& pr, std::array<doub
     const double cp = ux * px + uy * py + uz * pz;
     const double cs = ux * sx + uy * sy + uz * sz;
     const double ct = ux * tx + uy * ty + uz * tz;
-    const std::size_t oct = static_cast<std::size_t>(cp < 0.0) |
-                            (static_cast<std::size_t>(cs < 0.0) << 1) |
-                            (static_cast<std::size_t>(ct < 0.0) << 2);
-    const double wp = cp * cp, ws = cs * cs, wt = ct * ct;
-    const double w2 = b.w2[i], dw = b.dw[i];
-    const double pw = wp * w2, sw = ws * w2;
-    std::array<double, 9>& a = acc[oct];
+    const double wp = cp * cp, w2 = b.w2[i], dw = b.dw[i], pw = wp * w2;
+    std::array<double, 9>& a = acc[octant_of(cp < 0.0, cs, ct)];
     a[0] += pw * wp;
-    a[1] += sw * ws;
-    a[2] += wt * wt * w2;
-    a[3] += pw * ws;
-    a[4] += pw * wt;
-    a[5] += sw * wt;
     a[6] += wp * dw;
-    a[7] += ws * dw;
-    a[8] += wt * dw;
+    add_secondary_terms(a, cs * cs, ct * ct, w2, dw, pw);
   });
   return solve_octants(acc, pr, x);
 }
@@ -287,19 +296,7 @@ class AngleRays {
     for (std::size_t i = 0; i < count_; ++i) {
       const double cs = ca * x0_[i] + sa * y0_[i];
       const double ct = ca * y0_[i] - sa * x0_[i];
-      const std::size_t oct = static_cast<std::size_t>(ip_[i]) |
-                              (static_cast<std::size_t>(cs < 0.0) << 1) |
-                              (static_cast<std::size_t>(ct < 0.0) << 2);
-      const double ws = cs * cs, wt = ct * ct;
-      const double w2 = w2_[i], dw = dw_[i], pw = pw_[i], sw = ws * w2;
-      std::array<double, 9>& s = acc[oct];
-      s[1] += sw * ws;
-      s[2] += wt * wt * w2;
-      s[3] += pw * ws;
-      s[4] += pw * wt;
-      s[5] += sw * wt;
-      s[7] += ws * dw;
-      s[8] += wt * dw;
+      add_secondary_terms(acc[octant_of(ip_[i] != 0, cs, ct)], cs * cs, ct * ct, w2_[i], dw_[i], pw_[i]);
     }
     acc[0][0] = fixed_[0][0], acc[0][6] = fixed_[0][1];
     acc[1][0] = fixed_[1][0], acc[1][6] = fixed_[1][1];

@@ -40,6 +40,22 @@ Error with_path(const std::string& path, Error e) {
   return e;
 }
 
+// The stored bytes of `s` (a caller may pass a copy it made: checked against this file, not
+// trusted), after the checks decode and decode_into share: inside the file, a known compression,
+// and decoded_size == stored_size when uncompressed.
+Result<std::span<const std::byte>> decodable_bytes(std::span<const std::byte> bytes, const SectionInfo& s) {
+  if (!detail::fits(s.offset, s.stored_size, bytes.size())) {
+    return Error{ErrorCode::kInvalidArgument, s.offset, "section is not inside this container"};
+  }
+  if (s.compression == Compression::kNone && s.decoded_size != s.stored_size) {
+    return Error{ErrorCode::kInvalidArgument, s.offset, "uncompressed section with decoded_size != stored_size"};
+  }
+  if (s.compression != Compression::kNone && s.compression != Compression::kZstd) {
+    return Error{ErrorCode::kInvalidArgument, s.offset, "unknown compression"};
+  }
+  return bytes.subspan(s.offset, s.stored_size);
+}
+
 }  // namespace
 
 Result<Container> Container::open(const std::string& path) { return open(path, OpenOptions{}); }
@@ -125,37 +141,17 @@ Result<void> Container::decode_into(const SectionInfo& s, std::span<std::byte> d
                  "section '" + section_type_name(s.type) + "' decodes to " + std::to_string(s.decoded_size) +
                      " bytes, the buffer holds " + std::to_string(dst.size())};
   }
-  if (!detail::fits(s.offset, s.stored_size, impl_->bytes.size())) {
-    return Error{ErrorCode::kInvalidArgument, s.offset, "section is not inside this container"};
-  }
-  const auto stored = impl_->bytes.subspan(s.offset, s.stored_size);
+  OVERCAST_TRY_ASSIGN(const auto stored, decodable_bytes(impl_->bytes, s));
   if (s.compression == Compression::kNone) {
-    if (s.decoded_size != s.stored_size) {
-      return Error{ErrorCode::kInvalidArgument, s.offset, "uncompressed section with decoded_size != stored_size"};
-    }
     if (!stored.empty()) std::memcpy(dst.data(), stored.data(), stored.size());
     return {};
-  }
-  if (s.compression != Compression::kZstd) {
-    return Error{ErrorCode::kInvalidArgument, s.offset, "unknown compression"};
   }
   return detail::zstd_decode(s, stored, dst.first(s.decoded_size));
 }
 
 Result<std::vector<std::byte>> Container::decode(const SectionInfo& s) const {
-  if (!detail::fits(s.offset, s.stored_size, impl_->bytes.size())) {
-    return Error{ErrorCode::kInvalidArgument, s.offset, "section is not inside this container"};
-  }
-  const auto stored = impl_->bytes.subspan(s.offset, s.stored_size);
-  if (s.compression == Compression::kNone) {
-    if (s.decoded_size != s.stored_size) {
-      return Error{ErrorCode::kInvalidArgument, s.offset, "uncompressed section with decoded_size != stored_size"};
-    }
-    return std::vector<std::byte>(stored.begin(), stored.end());
-  }
-  if (s.compression != Compression::kZstd) {
-    return Error{ErrorCode::kInvalidArgument, s.offset, "unknown compression"};
-  }
+  OVERCAST_TRY_ASSIGN(const auto stored, decodable_bytes(impl_->bytes, s));
+  if (s.compression == Compression::kNone) return std::vector<std::byte>(stored.begin(), stored.end());
   return detail::zstd_decode_growing(s, stored);
 }
 

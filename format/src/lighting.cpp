@@ -249,22 +249,22 @@ Result<LightingView> view_lighting(const Container& container, const LightingVie
   if (payloads.info[kSlotMetadata]) {
     out.metadata_json = std::string_view(reinterpret_cast<const char*>(pl[kSlotMetadata].data()), pl[kSlotMetadata].size());
   }
-  if (payloads.info[kSlotProbeLayout]) {
-    out.has_probe_layout = true;
-    std::memcpy(&out.layout, pl[kSlotProbeLayout].data(), sizeof(ProbeLayoutHeader));
-    out.probes = records(kSlotProbeLayout, sizeof(ProbeLayoutHeader), 1, static_cast<ProbePosition*>(nullptr));
-  }
+  // The fixed header a section starts with, copied out; false when the section is absent.
+  auto header = [&]<class H>(std::size_t slot, H& h) {
+    if (!payloads.info[slot]) return false;
+    std::memcpy(&h, pl[slot].data(), sizeof(H));
+    return true;
+  };
+  out.has_probe_layout = header(kSlotProbeLayout, out.layout);
+  out.has_streaming_index = header(kSlotStreaming, out.streaming);
+  out.vertex_record_version =
+      payloads.info[kSlotVertex] ? payloads.info[kSlotVertex]->record_version : codec::kVertexLuminanceRecordVersion;
+  out.probes = records(kSlotProbeLayout, sizeof(ProbeLayoutHeader), 1, static_cast<ProbePosition*>(nullptr));
   out.probe_sh = records(kSlotProbeSh, 0, 1, static_cast<codec::ProbeShRecord*>(nullptr));
   out.occlusion = records(kSlotOcclusion, 0, 1, static_cast<codec::OcclusionRecord*>(nullptr));
   out.meshes = records(kSlotMeshTable, 0, 1, static_cast<MeshEntry*>(nullptr));
   out.vertices = records(kSlotVertex, 0, 1, static_cast<codec::VertexLuminanceRecord*>(nullptr));
-  out.vertex_record_version =
-      payloads.info[kSlotVertex] ? payloads.info[kSlotVertex]->record_version : codec::kVertexLuminanceRecordVersion;
-  if (payloads.info[kSlotStreaming]) {
-    out.has_streaming_index = true;
-    std::memcpy(&out.streaming, pl[kSlotStreaming].data(), sizeof(StreamingIndexHeader));
-    out.cells = records(kSlotStreaming, sizeof(StreamingIndexHeader), 1, static_cast<StreamingCell*>(nullptr));
-  }
+  out.cells = records(kSlotStreaming, sizeof(StreamingIndexHeader), 1, static_cast<StreamingCell*>(nullptr));
   out.authoring_sh = records(kSlotAuthoringSh, 0, 1, static_cast<codec::Sh3Rgb*>(nullptr));
   out.authoring_occlusion = records(kSlotAuthoringOcclusion, 0, 1, static_cast<codec::OcclusionFit*>(nullptr));
   out.authoring_vertex = records(kSlotAuthoringVertex, 0, 2, static_cast<float*>(nullptr));
@@ -302,13 +302,13 @@ Result<BakeData> read_bake(const Container& container) {
   auto copy = [](auto span) { return std::vector<std::remove_const_t<typename decltype(span)::element_type>>(span.begin(), span.end()); };
   out.metadata_json.assign(v.metadata_json);
   if (v.has_probe_layout) out.layout = v.layout;
+  if (v.has_streaming_index) out.streaming = v.streaming;
+  out.vertex_record_version = v.vertex_record_version;
   out.probes = copy(v.probes);
   out.probe_sh = copy(v.probe_sh);
   out.occlusion = copy(v.occlusion);
   out.meshes = copy(v.meshes);
   out.vertices = copy(v.vertices);
-  out.vertex_record_version = v.vertex_record_version;
-  if (v.has_streaming_index) out.streaming = v.streaming;
   out.cells = copy(v.cells);
   out.authoring_sh = copy(v.authoring_sh);
   out.authoring_occlusion = copy(v.authoring_occlusion);

@@ -40,25 +40,14 @@ SectionBytes classify_section(const format::SectionInfo& s) {
   b.decoded = s.decoded_size;
   switch (static_cast<SectionType>(s.type)) {
     case SectionType::kProbeLayout:
-    case SectionType::kProbeSh:
-      b.resident = true;
-      b.category = Category::kProbes;
-      break;
-    case SectionType::kProbeOcclusion:
-      b.resident = true;
-      b.category = Category::kOcclusion;
-      break;
+    case SectionType::kProbeSh: b.category = Category::kProbes; break;
+    case SectionType::kProbeOcclusion: b.category = Category::kOcclusion; break;
     case SectionType::kMeshTable:
-    case SectionType::kVertexLuminance:
-      b.resident = true;
-      b.category = Category::kVertexLighting;
-      break;
-    case SectionType::kStreamingIndex:
-      b.resident = true;
-      break;
-    default:  // metadata, authoring, unknown: the runtime never loads them
-      break;
+    case SectionType::kVertexLuminance: b.category = Category::kVertexLighting; break;
+    case SectionType::kStreamingIndex: break;  // resident, of no category
+    default: return b;  // metadata, authoring, unknown: the runtime never loads them
   }
+  b.resident = true;
   return b;
 }
 

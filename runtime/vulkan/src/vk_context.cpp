@@ -252,27 +252,48 @@ Result<std::uint32_t> Context::memory_type(std::uint32_t bits, VkMemoryPropertyF
   return Error{ErrorCode::kVulkan, "no memory type with the required properties"};
 }
 
-Result<Buffer> Context::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, VkMemoryPropertyFlags props) {
-  Buffer b;
-  b.size = size;
+namespace {
+
+// An exclusive buffer of `size` bytes (next: the create info's pNext) into `buffer`, and the
+// memory it needs.
+Result<VkMemoryRequirements> create_buffer_handle(VkDevice device, VkDeviceSize size, VkBufferUsageFlags usage,
+                                                  const void* next, VkBuffer& buffer) {
   VkBufferCreateInfo bi{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  bi.pNext = next;
   bi.size = size;
   bi.usage = usage;
   bi.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  OVERCAST_VK_TRY(vkCreateBuffer(device_, &bi, nullptr, &b.buffer));
+  OVERCAST_VK_TRY(vkCreateBuffer(device, &bi, nullptr, &buffer));
   VkMemoryRequirements req{};
-  vkGetBufferMemoryRequirements(device_, b.buffer, &req);
-  auto type = memory_type(req.memoryTypeBits, props);
-  if (!type) {
-    destroy(b);
-    return type.error();
-  }
+  vkGetBufferMemoryRequirements(device, buffer, &req);
+  return req;
+}
+
+// vkAllocateMemory of `size` bytes of memory type `type` (next: the allocate info's pNext) into
+// `memory`; `what` names the call in the error. Passes on the error of a type not found.
+Result<void> allocate_memory(VkDevice device, VkDeviceSize size, const Result<std::uint32_t>& type, const void* next,
+                             const char* what, VkDeviceMemory& memory) {
+  if (!type) return type.error();
   VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-  ai.allocationSize = req.size;
+  ai.pNext = next;
+  ai.allocationSize = size;
   ai.memoryTypeIndex = *type;
-  if (const VkResult r = vkAllocateMemory(device_, &ai, nullptr, &b.memory); r != VK_SUCCESS) {
+  if (const VkResult r = vkAllocateMemory(device, &ai, nullptr, &memory); r != VK_SUCCESS) {
+    return Error{ErrorCode::kVulkan, vk_error(what, r)};
+  }
+  return {};
+}
+
+}  // namespace
+
+Result<Buffer> Context::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, VkMemoryPropertyFlags props) {
+  Buffer b;
+  b.size = size;
+  OVERCAST_TRY_ASSIGN(const VkMemoryRequirements req, create_buffer_handle(device_, size, usage, nullptr, b.buffer));
+  const auto type = memory_type(req.memoryTypeBits, props);
+  if (auto m = allocate_memory(device_, req.size, type, nullptr, "vkAllocateMemory", b.memory); !m) {
     destroy(b);
-    return Error{ErrorCode::kVulkan, vk_error("vkAllocateMemory", r)};
+    return m.error();
   }
   OVERCAST_VK_TRY(vkBindBufferMemory(device_, b.buffer, b.memory, 0));
   if (props & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) OVERCAST_VK_TRY(vkMapMemory(device_, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
@@ -293,14 +314,7 @@ Result<Buffer> Context::import_host(const void* data, VkDeviceSize size, VkBuffe
   OVERCAST_VK_TRY(get_host_pointer_props_(device_, VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT, host, &hp));
   VkExternalMemoryBufferCreateInfo ext{VK_STRUCTURE_TYPE_EXTERNAL_MEMORY_BUFFER_CREATE_INFO};
   ext.handleTypes = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
-  VkBufferCreateInfo bi{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-  bi.pNext = &ext;
-  bi.size = b.size;
-  bi.usage = usage;
-  bi.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  OVERCAST_VK_TRY(vkCreateBuffer(device_, &bi, nullptr, &b.buffer));
-  VkMemoryRequirements req{};
-  vkGetBufferMemoryRequirements(device_, b.buffer, &req);
+  OVERCAST_TRY_ASSIGN(const VkMemoryRequirements req, create_buffer_handle(device_, b.size, usage, &ext, b.buffer));
   auto type = memory_type(req.memoryTypeBits & hp.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT);
   if (!type || req.size > b.size) {
     destroy(b);
@@ -309,13 +323,9 @@ Result<Buffer> Context::import_host(const void* data, VkDeviceSize size, VkBuffe
   VkImportMemoryHostPointerInfoEXT imp{VK_STRUCTURE_TYPE_IMPORT_MEMORY_HOST_POINTER_INFO_EXT};
   imp.handleType = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
   imp.pHostPointer = host;
-  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-  ai.pNext = &imp;
-  ai.allocationSize = b.size;
-  ai.memoryTypeIndex = *type;
-  if (const VkResult r = vkAllocateMemory(device_, &ai, nullptr, &b.memory); r != VK_SUCCESS) {
+  if (auto m = allocate_memory(device_, b.size, type, &imp, "vkAllocateMemory(import host pointer)", b.memory); !m) {
     destroy(b);
-    return Error{ErrorCode::kVulkan, vk_error("vkAllocateMemory(import host pointer)", r)};
+    return m.error();
   }
   OVERCAST_VK_TRY(vkBindBufferMemory(device_, b.buffer, b.memory, 0));
   return b;
@@ -345,16 +355,9 @@ Result<Image2D> Context::create_image(VkImageType type, VkFormat format, VkExten
   vkGetImageMemoryRequirements(device_, img.image, &req);
   auto mt = memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
   if (!mt) mt = memory_type(req.memoryTypeBits, 0);
-  if (!mt) {
+  if (auto m = allocate_memory(device_, req.size, mt, nullptr, "vkAllocateMemory(image)", img.memory); !m) {
     destroy(img);
-    return mt.error();
-  }
-  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-  ai.allocationSize = req.size;
-  ai.memoryTypeIndex = *mt;
-  if (const VkResult r = vkAllocateMemory(device_, &ai, nullptr, &img.memory); r != VK_SUCCESS) {
-    destroy(img);
-    return Error{ErrorCode::kVulkan, vk_error("vkAllocateMemory(image)", r)};
+    return m.error();
   }
   OVERCAST_VK_TRY(vkBindImageMemory(device_, img.image, img.memory, 0));
   VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
