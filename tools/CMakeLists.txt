@@ -8,18 +8,10 @@
 # Sources are listed, not globbed: a new file is added here.
 set(OVERCAST_TOOLS_SRC ${CMAKE_CURRENT_SOURCE_DIR}/overcast)
 add_library(overcast_tools STATIC
-  ${OVERCAST_TOOLS_SRC}/cli_common.cpp
-  ${OVERCAST_TOOLS_SRC}/tools_audit.cpp
-  ${OVERCAST_TOOLS_SRC}/tools_budget.cpp
-  ${OVERCAST_TOOLS_SRC}/tools_compare.cpp
-  ${OVERCAST_TOOLS_SRC}/tools_convert.cpp
-  ${OVERCAST_TOOLS_SRC}/tools_interchange.cpp
-  ${OVERCAST_TOOLS_SRC}/tools_json.cpp
-  ${OVERCAST_TOOLS_SRC}/tools_memory.cpp
-  ${OVERCAST_TOOLS_SRC}/tools_points.cpp
-  ${OVERCAST_TOOLS_SRC}/tools_replay.cpp
-  ${OVERCAST_TOOLS_SRC}/tools_report.cpp
-  ${OVERCAST_TOOLS_SRC}/tools_svg.cpp)
+  overcast/cli_common.cpp overcast/tools_audit.cpp overcast/tools_budget.cpp
+  overcast/tools_compare.cpp overcast/tools_convert.cpp overcast/tools_interchange.cpp
+  overcast/tools_json.cpp overcast/tools_memory.cpp overcast/tools_points.cpp
+  overcast/tools_replay.cpp overcast/tools_report.cpp overcast/tools_svg.cpp)
 target_include_directories(overcast_tools PUBLIC ${OVERCAST_TOOLS_SRC})
 target_link_libraries(overcast_tools
   PUBLIC overcast::codec overcast::format overcast::runtime overcast_version
@@ -27,24 +19,11 @@ target_link_libraries(overcast_tools
   PRIVATE overcast_warnings)
 
 add_executable(overcast
-  ${OVERCAST_TOOLS_SRC}/main.cpp
-  ${OVERCAST_TOOLS_SRC}/cmd_audit.cpp
-  ${OVERCAST_TOOLS_SRC}/cmd_bake.cpp
-  ${OVERCAST_TOOLS_SRC}/cmd_compare.cpp
-  ${OVERCAST_TOOLS_SRC}/cmd_convert.cpp
-  ${OVERCAST_TOOLS_SRC}/cmd_demo.cpp
-  ${OVERCAST_TOOLS_SRC}/cmd_export.cpp
-  ${OVERCAST_TOOLS_SRC}/cmd_generate.cpp
-  ${OVERCAST_TOOLS_SRC}/cmd_merge.cpp
-  ${OVERCAST_TOOLS_SRC}/cmd_inspect.cpp
-  ${OVERCAST_TOOLS_SRC}/cmd_render.cpp
-  ${OVERCAST_TOOLS_SRC}/cmd_report.cpp
-  ${OVERCAST_TOOLS_SRC}/cmd_sample.cpp
-  ${OVERCAST_TOOLS_SRC}/cmd_validate.cpp
-  ${OVERCAST_TOOLS_SRC}/convert_gltf.cpp
-  ${OVERCAST_TOOLS_SRC}/demo_render.cpp
-  ${OVERCAST_TOOLS_SRC}/demo_scene.cpp
-  ${OVERCAST_TOOLS_SRC}/render_scene.cpp)
+  overcast/main.cpp overcast/cmd_audit.cpp overcast/cmd_bake.cpp overcast/cmd_compare.cpp
+  overcast/cmd_convert.cpp overcast/cmd_demo.cpp overcast/cmd_export.cpp overcast/cmd_generate.cpp
+  overcast/cmd_merge.cpp overcast/cmd_inspect.cpp overcast/cmd_render.cpp overcast/cmd_report.cpp
+  overcast/cmd_sample.cpp overcast/cmd_validate.cpp overcast/convert_gltf.cpp
+  overcast/demo_render.cpp overcast/demo_scene.cpp overcast/render_scene.cpp)
 # TinyGLTF comes first: libdraco carries its own, differently laid out copy of the tinygltf
 # symbols, and the first library that provides them wins (see baker/CMakeLists.txt).
 target_link_libraries(overcast PRIVATE

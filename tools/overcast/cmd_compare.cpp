@@ -84,7 +84,8 @@ int run_compare(const CompareArgs& a) {
 }  // namespace
 
 void register_compare(CLI::App& app, CommandContext& ctx) {
-  auto [sub, args] = add_command(app, ctx, "compare", "Compare a rendered EXR with its path-traced reference", run_compare);
+  auto [sub, args] = add_command(app, ctx, "compare",
+                                 "Compare a rendered EXR with its path-traced reference", run_compare);
   sub->add_option("ours", args->ours, "the rendered view (EXR)")->required();
   sub->add_option("reference", args->reference, "the reference of the same camera (EXR)")->required();
   sub->add_option("--block", args->block, "block side in pixels for the block-mean error (default 8)")

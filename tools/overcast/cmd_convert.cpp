@@ -230,7 +230,8 @@ int run_convert(const ConvertArgs& args) {
 }  // namespace
 
 void register_convert(CLI::App& app, CommandContext& ctx) {
-  auto [sub, args] = add_command(app, ctx, "convert", "Convert baked data (.ovc authoring, JSON/CSV probes) to a shipping container", run_convert);
+  auto [sub, args] = add_command(app, ctx, "convert",
+                                 "Convert baked data (.ovc authoring, JSON/CSV probes) to a shipping container", run_convert);
   sub->add_option("input", args->input, "Input: .ovc with authoring sections, .json/.csv probes (spec/interchange.md), or .gltf/.glb with COLOR_0/_LIGHTING")
       ->required();
   sub->add_option("-o,--output", args->output, "Output container (.ovc), written atomically")->required();

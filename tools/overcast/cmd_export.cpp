@@ -186,7 +186,8 @@ int run_export(const ExportArgs& a) {
 }  // namespace
 
 void register_export(CLI::App& app, CommandContext& ctx) {
-  auto [sub, args] = add_command(app, ctx, "export", "Export a scene with its baked vertex lighting as .glb", run_export);
+  auto [sub, args] = add_command(app, ctx, "export",
+                                 "Export a scene with its baked vertex lighting as .glb", run_export);
   sub->add_option("file", args->file, "The .ovc bake")->required();
   sub->add_option("--scene", args->scene, "The glTF scene the bake was made from")->required();
   sub->add_option("-o,--output", args->output, "OUT.glb, written atomically")->required();

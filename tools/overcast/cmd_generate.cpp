@@ -93,7 +93,8 @@ int run_city(const CityArgs& a) {
 void register_generate(CLI::App& app, CommandContext& ctx) {
   CLI::App* gen = app.add_subcommand("generate", "Write a procedural level as glTF");
   gen->require_subcommand(1);
-  auto [sub, a] = add_command(*gen, ctx, "city", "A city district: streets, closed buildings with rooms and windows, arcades", run_city);
+  auto [sub, a] = add_command(*gen, ctx, "city",
+                              "A city district: streets, closed buildings with rooms and windows, arcades", run_city);
   sub->add_option("--blocks", a->blocks, "city blocks along X and Z (48 m each, street included)")
       ->delimiter(',')
       ->expected(2)

@@ -84,7 +84,8 @@ int run_merge(const MergeArgs& a) {
 }  // namespace
 
 void register_merge(CLI::App& app, CommandContext& ctx) {
-  auto [sub, a] = add_command(app, ctx, "merge", "Merge the shard files of a sharded bake (bake --shard K/N) into one container", run_merge);
+  auto [sub, a] = add_command(app, ctx, "merge",
+                              "Merge the shard files of a sharded bake (bake --shard K/N) into one container", run_merge);
   sub->add_option("shards", a->shards, "the N shard files, any order")->required();
   sub->add_option("-o,--output", a->output, "the .ovc file to write")->required();
   add_json_flag(*sub, a->json,

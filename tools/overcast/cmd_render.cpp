@@ -224,7 +224,8 @@ int run_render(const RenderArgs& a) {
 }  // namespace
 
 void register_render(CLI::App& app, CommandContext& ctx) {
-  auto [sub, args] = add_command(app, ctx, "render", "Render a scene with the baked lighting (EXR or PNG)", run_render);
+  auto [sub, args] = add_command(app, ctx, "render",
+                                 "Render a scene with the baked lighting (EXR or PNG)", run_render);
   sub->add_option("file", args->file, "the .ovc bake")->required();
   sub->add_option("--scene", args->scene, "the glTF scene the bake was made from")->required();
   sub->add_option("-o,--output", args->output, "OUT.exr (linear HDR) or OUT.png (tonemapped sRGB)")->required();

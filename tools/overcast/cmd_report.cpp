@@ -508,8 +508,10 @@ int run_report(const ReportArgs& a) {
 }  // namespace
 
 void register_report(CLI::App& app, CommandContext& ctx) {
-  auto [sub, args] = add_command(app, ctx, "report", "Write one self-contained HTML page about a bake (settings, budget, "
-                                               "top view, renders against the reference, leaks)", run_report);
+  auto [sub, args] = add_command(app, ctx, "report",
+                                 "Write one self-contained HTML page about a bake (settings, budget, "
+                                 "top view, renders against the reference, leaks)",
+                                 run_report);
   sub->add_option("file", args->file, "the .ovc bake")->required();
   sub->add_option("--scene", args->scene, "the glTF scene the bake was made from")->required();
   sub->add_option("-o,--output", args->output, "the HTML page to write")->required();

@@ -110,7 +110,8 @@ int run_sample(const SampleArgs& a) {
 }  // namespace
 
 void register_sample(CLI::App& app, CommandContext& ctx) {
-  auto [sub, args] = add_command(app, ctx, "sample", "Sample baked irradiance at points (r,g,b per line)", run_sample);
+  auto [sub, args] = add_command(app, ctx, "sample",
+                                 "Sample baked irradiance at points (r,g,b per line)", run_sample);
   sub->add_option("file", args->file, "the .ovc file")->required();
   sub->add_option("--points", args->points, "CSV file: x,y,z,nx,ny,nz per line")->required();
   sub->add_flag("--no-occlusion", args->no_occlusion, "disable the probe occlusion weights (for comparisons)");

@@ -44,7 +44,8 @@ int run_validate(const ValidateArgs& a) {
 }  // namespace
 
 void register_validate(CLI::App& app, CommandContext& ctx) {
-  auto [sub, args] = add_command(app, ctx, "validate", "Check a container completely (exit 0 valid, 2 invalid)", run_validate);
+  auto [sub, args] = add_command(app, ctx, "validate",
+                                 "Check a container completely (exit 0 valid, 2 invalid)", run_validate);
   sub->add_option("file", args->file, "the .ovc file")->required();
   add_json_flag(*sub, args->json, "print JSON (keys: file, valid, diagnostics[])");
 }

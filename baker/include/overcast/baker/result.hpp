@@ -41,12 +41,9 @@ constexpr const char* name(ErrorCode code) {
   return "unknown";
 }
 
-struct Error {
-  ErrorCode code = ErrorCode::kInvalidArgument;
-  std::string message;  ///< human-readable; names the file, setting or value involved
-};
-
-/// A value or an Error (base/result.hpp; OVERCAST_TRY passes an error on).
+/// A code and a message that names the file, setting or value involved (base/result.hpp).
+using Error = overcast::CodedError<ErrorCode, ErrorCode::kInvalidArgument>;
+/// A value or an Error (OVERCAST_TRY passes an error on).
 template <class T>
 using Result = overcast::Result<T, Error>;
 

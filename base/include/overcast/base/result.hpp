@@ -1,15 +1,24 @@
 // The one error shape of every overcast module: a call that can fail returns Result<T, E>, a value
 // or its module's Error; nothing throws across a module's API. Each module defines
 //   - a code enum with pinned values (new codes are appended) and name(code) for every code,
-//   - struct Error { Code code; ...; std::string message; },
+//   - struct Error { Code code; ...; std::string message; } (CodedError<Code> where that is all),
 //   - template <class T> using Result = overcast::Result<T, Error>;
 // and OVERCAST_TRY / OVERCAST_TRY_ASSIGN pass an error on to the caller. Header-only, below codec.
 #pragma once
 
+#include <string>
 #include <utility>
 #include <variant>
 
 namespace overcast {
+
+/// The Error of a module whose errors are a code and a message: `kDefault` is the code of a
+/// default-constructed one.
+template <class Code, Code kDefault>
+struct CodedError {
+  Code code = kDefault;
+  std::string message;  ///< human-readable; names the file, setting, cell or value involved
+};
 
 template <class T, class E>
 class [[nodiscard]] Result {

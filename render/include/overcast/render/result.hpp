@@ -27,12 +27,9 @@ constexpr const char* name(ErrorCode code) {
   return "unknown";
 }
 
-struct Error {
-  ErrorCode code = ErrorCode::kInvalidArgument;
-  std::string message;
-};
-
-/// A value or an Error (base/result.hpp; OVERCAST_TRY passes an error on).
+/// A code and a message (base/result.hpp).
+using Error = overcast::CodedError<ErrorCode, ErrorCode::kInvalidArgument>;
+/// A value or an Error (OVERCAST_TRY passes an error on).
 template <class T>
 using Result = overcast::Result<T, Error>;
 

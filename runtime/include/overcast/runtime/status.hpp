@@ -24,12 +24,9 @@ const char* errc_name(Errc code);
 /// The same name, by the name every module's codes have.
 inline const char* name(Errc code) { return errc_name(code); }
 
-struct Error {
-  Errc code = Errc::kOk;
-  std::string message;  ///< human-readable; names the file, cell or value involved
-};
-
-/// A value or an Error (base/result.hpp; OVERCAST_TRY passes an error on).
+/// A code and a message that names the file, cell or value involved (base/result.hpp).
+using Error = overcast::CodedError<Errc, Errc::kOk>;
+/// A value or an Error (OVERCAST_TRY passes an error on).
 template <class T>
 using Result = overcast::Result<T, Error>;
 
