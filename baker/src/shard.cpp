@@ -294,8 +294,7 @@ Result<ShardData> read_shard_memory(std::span<const std::byte> bytes) {
   for (std::size_t i = 0; i < probes->size(); ++i) {
     const ProbeRec& r = (*probes)[i];
     const std::string at = "shard_probes record " + std::to_string(i) + ": ";
-    const std::string problem = index_problem(*probes, i, h.probe_count, "probe");
-    if (!problem.empty()) return bad(at + problem);
+    if (const std::string problem = index_problem(*probes, i, h.probe_count, "probe"); !problem.empty()) return bad(at + problem);
     if ((r.flags & ~(format::kProbeValid | format::kProbeMoved)) != 0 || r.refined > 1) return bad(at + "flags out of range");
     if (!finite_all(r.position, 3) || !finite_all(r.sh, 27) || !finite_all(r.occlusion, 12)) return bad(at + "non-finite value");
     ShardProbe& p = sd.probes[i];
@@ -326,8 +325,7 @@ Result<ShardData> read_shard_memory(std::span<const std::byte> bytes) {
   for (std::size_t k = 0; k < meshes->size(); ++k) {
     const MeshRec& r = (*meshes)[k];
     const std::string at = "shard_meshes record " + std::to_string(k) + ": ";
-    const std::string problem = index_problem(*meshes, k, h.mesh_count, "mesh");
-    if (!problem.empty()) return bad(at + problem);
+    if (const std::string problem = index_problem(*meshes, k, h.mesh_count, "mesh"); !problem.empty()) return bad(at + problem);
     if (!finite_all(r.bounds_min, 3) || !finite_all(r.bounds_max, 3) || !std::isfinite(r.brightest) || r.brightest < 0.0f) {
       return bad(at + "non-finite bounds or brightness");
     }
