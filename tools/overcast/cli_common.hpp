@@ -121,20 +121,10 @@ Command<Args> add_command(CLI::App& parent, CommandContext& ctx, const std::stri
   return {sub, args.get()};
 }
 
-// Each subcommand registers itself on the app. Declared here, defined in cmd_<name>.cpp.
-void register_bake(CLI::App& app, CommandContext& ctx);
-void register_convert(CLI::App& app, CommandContext& ctx);
-void register_inspect(CLI::App& app, CommandContext& ctx);
-void register_validate(CLI::App& app, CommandContext& ctx);
-void register_audit(CLI::App& app, CommandContext& ctx);
-void register_sample(CLI::App& app, CommandContext& ctx);
-void register_render(CLI::App& app, CommandContext& ctx);
-void register_export(CLI::App& app, CommandContext& ctx);
-void register_demo(CLI::App& app, CommandContext& ctx);
-void register_compare(CLI::App& app, CommandContext& ctx);
-void register_merge(CLI::App& app, CommandContext& ctx);
-void register_generate(CLI::App& app, CommandContext& ctx);
-void register_report(CLI::App& app, CommandContext& ctx);
+// Each subcommand registers itself on the app: register_<name> is defined in cmd_<name>.cpp.
+using RegisterCommand = void(CLI::App& app, CommandContext& ctx);
+RegisterCommand register_bake, register_convert, register_inspect, register_validate, register_audit, register_sample,
+    register_render, register_export, register_demo, register_compare, register_merge, register_generate, register_report;
 
 /// For commands not in this build yet: registers `name` so that it answers clearly.
 void register_unavailable(CLI::App& app, CommandContext& ctx, const std::string& name,
