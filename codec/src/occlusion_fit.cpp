@@ -66,10 +66,10 @@ struct Frame {
 // the block size.
 constexpr std::size_t kBlockRays = 512;
 struct RayBlock {
-  std::array<double, kBlockRays> x, y, z;
-  std::array<double, kBlockRays> d;   // cleaned distance
-  std::array<double, kBlockRays> w2;  // squared row weight 1 / max(d, floor)^2
-  std::array<double, kBlockRays> dw;  // d w2
+  std::array<double, kBlockRays> x{}, y{}, z{};
+  std::array<double, kBlockRays> d{};   // cleaned distance
+  std::array<double, kBlockRays> w2{};  // squared row weight 1 / max(d, floor)^2
+  std::array<double, kBlockRays> dw{};  // d w2
   std::size_t count = 0;
 };
 
@@ -305,8 +305,8 @@ class AngleRays {
 
  private:
   std::size_t count_;
-  std::array<double, kBlockRays> x0_, y0_, pw_, w2_, dw_;
-  std::array<std::uint8_t, kBlockRays> ip_;
+  std::array<double, kBlockRays> x0_{}, y0_{}, pw_{}, w2_{}, dw_{};
+  std::array<std::uint8_t, kBlockRays> ip_{};
   std::array<std::array<double, 2>, 2> fixed_{};
 };
 
