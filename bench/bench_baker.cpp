@@ -112,7 +112,7 @@ std::vector<glm::vec3> probe_grid() {
 }
 
 RTCRayHit ray_hit(const baker::TracedRay& r) {
-  RTCRayHit rh;
+  RTCRayHit rh;  // NOLINT(cppcoreguidelines-pro-type-member-init): every field Embree reads is set below, as the tracer does
   rh.ray.org_x = r.origin.x;
   rh.ray.org_y = r.origin.y;
   rh.ray.org_z = r.origin.z;
@@ -190,7 +190,7 @@ struct RawEmbree {
   }
   /// One closest-hit query as a plain loop makes it: the hit distance, or 0 for a miss.
   float cast(const baker::TracedRay& r) const {
-    RTCIntersectContext ctx;
+    RTCIntersectContext ctx{};
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh = ray_hit(r);
     rtcIntersect1(scene, &ctx, &rh);
@@ -198,7 +198,7 @@ struct RawEmbree {
   }
   /// True when the ray meets nothing (a hit at t = 0, from an origin on a surface, is a hit).
   bool escapes(const baker::TracedRay& r) const {
-    RTCIntersectContext ctx;
+    RTCIntersectContext ctx{};
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh = ray_hit(r);
     rtcIntersect1(scene, &ctx, &rh);
@@ -218,7 +218,7 @@ struct RawEmbree {
     float sum = 0.0f;
     std::vector<std::uint64_t> order;
     std::vector<RTCRayHit> batch;
-    RTCIntersectContext ctx;
+    RTCIntersectContext ctx{};
     rtcInitIntersectContext(&ctx);
     if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     for (std::size_t i = 0; i < rays.size();) {

@@ -30,7 +30,7 @@ using detail::CoordLess;
 
 // A streaming cell being assembled: its probes and meshes by global index.
 struct Cell {
-  glm::ivec3 coord;
+  glm::ivec3 coord{0};
   std::vector<std::uint32_t> probes;
   std::vector<std::uint32_t> meshes;
 };

@@ -197,7 +197,7 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   // Per probe: its position, its ShardProbe (bake_shard's result), its work cell, its entry in the
   // shard's item list and in merge_shards' index, and the streaming cell's probe list.
   mem.bake = n * (sizeof(glm::vec3) + sizeof(ShardProbe) + sizeof(glm::ivec3) + sizeof(std::size_t) +
-                  sizeof(const ShardProbe*) + 2 * sizeof(std::uint32_t)) +
+                  sizeof(void*) + 2 * sizeof(std::uint32_t)) +
              (meshes + 1) * sizeof(std::size_t) + meshes * 2 * sizeof(std::vector<glm::vec3>) +
              // per lit vertex: the traced result (luminance, irradiance, RGB, refined flag), its entry
              // in the shard's item list, its copy in the ShardMesh (luminance, refined flag, RGB with
@@ -216,7 +216,7 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
              // cells), per lit mesh its work cell, centre, test range, ShardMesh and merge index
              cells * (kCellNodeBytes + 2 * kWorkCellNodeBytes) +
              lit_meshes * (sizeof(glm::ivec3) + sizeof(glm::vec3) + 2 * sizeof(std::size_t) + sizeof(ShardMesh) +
-                           sizeof(const ShardMesh*)) +
+                           sizeof(void*)) +
              p * sizeof(ShardTest) + 64 * kProbeResultBytes * e.threads;
   mem.data = metadata.size() + n * (sizeof(format::ProbePosition) + sizeof(codec::ProbeShRecord) +
                                     (occlusion ? sizeof(codec::OcclusionRecord) : 0)) +

@@ -44,22 +44,22 @@ double AccessorView::component(std::size_t i, int c) const {
   const unsigned char* p = data + i * stride + static_cast<std::size_t>(c * component_size(ctype));
   switch (ctype) {
     case TINYGLTF_COMPONENT_TYPE_FLOAT: {
-      float v;
+      float v = 0;
       std::memcpy(&v, p, 4);
       return static_cast<double>(v);
     }
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-      std::uint32_t v;
+      std::uint32_t v = 0;
       std::memcpy(&v, p, 4);
       return normalized ? v / 4294967295.0 : static_cast<double>(v);
     }
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-      std::uint16_t v;
+      std::uint16_t v = 0;
       std::memcpy(&v, p, 2);
       return normalized ? v / 65535.0 : static_cast<double>(v);
     }
     case TINYGLTF_COMPONENT_TYPE_SHORT: {
-      std::int16_t v;
+      std::int16_t v = 0;
       std::memcpy(&v, p, 2);
       return normalized ? std::max(v / 32767.0, -1.0) : static_cast<double>(v);
     }
@@ -76,12 +76,12 @@ std::uint32_t AccessorView::index(std::size_t i) const {
   const unsigned char* p = data + i * stride;
   switch (ctype) {
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-      std::uint32_t v;
+      std::uint32_t v = 0;
       std::memcpy(&v, p, 4);
       return v;
     }
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-      std::uint16_t v;
+      std::uint16_t v = 0;
       std::memcpy(&v, p, 2);
       return v;
     }
@@ -104,7 +104,7 @@ Result<AccessorView> AccessorReader::view(int accessor_index, const std::string&
   if (v.components == 0 || csize == 0 || std::find(types.begin(), types.end(), a.type) == types.end()) {
     return scene_error(path_, name + " has an unsupported type or component type");
   }
-  const std::size_t elem = static_cast<std::size_t>(v.components * csize);
+  const std::size_t elem = static_cast<std::size_t>(v.components) * static_cast<std::size_t>(csize);
   if (v.count == 0) return scene_error(path_, name + " is empty");
   if (a.bufferView >= 0) {
     auto bytes = view_bytes(a.bufferView, name);
@@ -157,7 +157,7 @@ Result<AccessorView> AccessorReader::view(int accessor_index, const std::string&
     std::uint32_t idx = 0;
     if (isize == 1) idx = ip[0];
     if (isize == 2) {
-      std::uint16_t s16;
+      std::uint16_t s16 = 0;
       std::memcpy(&s16, ip, 2);
       idx = s16;
     }

@@ -118,7 +118,7 @@ class Loader {
       out = *v;
       return {};
     };
-    for (auto ok : {get("TRANSLATION", {TINYGLTF_TYPE_VEC3}, t), get("ROTATION", {TINYGLTF_TYPE_VEC4}, r),
+    for (const auto& ok : {get("TRANSLATION", {TINYGLTF_TYPE_VEC3}, t), get("ROTATION", {TINYGLTF_TYPE_VEC4}, r),
                     get("SCALE", {TINYGLTF_TYPE_VEC3}, s)}) {
       if (!ok) return ok.error();
     }

@@ -136,7 +136,7 @@ Result<int> Materials::texture(const std::string& where, int tex, const std::str
   auto raw = [&](std::size_t texel, int c) {
     const std::size_t at = (texel * static_cast<std::size_t>(comps) + static_cast<std::size_t>(c)) * static_cast<std::size_t>(bytes_per);
     if (bytes_per == 2) {
-      std::uint16_t s;
+      std::uint16_t s = 0;
       std::memcpy(&s, img.image.data() + at, 2);
       return static_cast<float>(s) / 65535.0f;
     }

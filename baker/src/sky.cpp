@@ -197,7 +197,7 @@ std::string exr_header_problem(std::span<const std::byte> f) {
     pos = end;
   }
   if (!have_window) return "";  // OpenEXR refuses it
-  if (const std::string p = size_problem(w, h); !p.empty()) return p;
+  if (std::string p = size_problem(w, h); !p.empty()) return p;
   // Every chunk (a block of scanlines, or a tile) has an 8-byte entry in the offset table after
   // the header: a file that cannot hold the table is truncated. Level 0 alone (tiles) and the
   // largest block (an unknown compression) keep this a lower bound.
@@ -257,6 +257,7 @@ Result<Sky> Sky::load_exr_memory(std::span<const std::byte> bytes, const std::st
       const long long shift = -(static_cast<long long>(dw.min.x) + (dw.min.y + y0) * w);
       const auto base = reinterpret_cast<std::uintptr_t>(rows.data()) +
                         static_cast<std::uintptr_t>(shift) * sizeof(Imf::Rgba);
+      // NOLINTNEXTLINE(performance-no-int-to-ptr): OpenEXR's frame buffer base may lie outside the rows (see above)
       file.setFrameBuffer(reinterpret_cast<Imf::Rgba*>(base), 1, static_cast<std::size_t>(w));
       file.readPixels(static_cast<int>(dw.min.y + y0), static_cast<int>(dw.min.y + y0 + n - 1));
       for (long long y = 0; y < n; ++y) {

@@ -70,7 +70,7 @@ float hit_alpha(const AlphaGeometry& g, std::uint32_t prim, float u, float v) {
 float coverage_sample(const float org[3], const float dir[3], std::uint32_t geometry, std::uint32_t prim) {
   std::uint64_t h = detail::splitmix64((static_cast<std::uint64_t>(geometry) << 32) | prim);
   for (int k = 0; k < 3; ++k) {
-    std::uint32_t a, b;
+    std::uint32_t a = 0, b = 0;
     std::memcpy(&a, &org[k], 4);
     std::memcpy(&b, &dir[k], 4);
     h = detail::splitmix64(h ^ ((static_cast<std::uint64_t>(a) << 32) | b));
@@ -181,9 +181,9 @@ struct Tracer::Impl {
       const TracedRay r{o, d, 0.0f, tmax};
       recorder->record({&r, 1});
     }
-    RTCIntersectContext ctx;
+    RTCIntersectContext ctx{};
     rtcInitIntersectContext(&ctx);
-    RTCRayHit rh;
+    RTCRayHit rh;  // NOLINT(cppcoreguidelines-pro-type-member-init): set_ray fills what Embree reads; Embree writes the rest
     set_ray(rh, o, d, tmax);
     rtcIntersect1(rtc, &ctx, &rh);
     return to_hit(rh, d);
@@ -240,7 +240,7 @@ struct Tracer::Impl {
     if (n == 0) return;
     stream.resize(n);
     for (std::size_t i = 0; i < n; ++i) set_ray(stream[i], o, dirs[i], tmax);
-    RTCIntersectContext ctx;
+    RTCIntersectContext ctx{};
     rtcInitIntersectContext(&ctx);
     rtcIntersect1M(rtc, &ctx, stream.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
     for (std::size_t i = 0; i < n; ++i) hits[i] = to_hit(stream[i], dirs[i]);

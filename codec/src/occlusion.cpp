@@ -152,7 +152,7 @@ OcclusionRecord encode_occlusion(const OcclusionFit& fit, float max_distance,
   double q[3];
   sf_direction_d(index, n, q);
   const D3 pq{q[0], q[1], q[2]};
-  D3 b1, b2;
+  D3 b1{}, b2{};
   reference_basis(pq, b1, b2);
   D3 sp = sub(s, scale(pq, dot(s, pq)));
   if (!normalize(sp)) sp = b1;
@@ -189,7 +189,7 @@ OcclusionFit decode_occlusion(OcclusionRecord record, float max_distance,
   double q[3];
   sf_direction_d(index, 2u << layout.sf_bits, q);
   const D3 p{q[0], q[1], q[2]};
-  D3 b1, b2;
+  D3 b1{}, b2{};
   reference_basis(p, b1, b2);
   const double angle = kHalfPiD * rot / static_cast<double>(1u << layout.rot_bits);
   D3 s{std::cos(angle) * b1.x + std::sin(angle) * b2.x, std::cos(angle) * b1.y + std::sin(angle) * b2.y,

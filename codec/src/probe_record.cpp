@@ -47,7 +47,7 @@ std::uint32_t pick_range(float needed, const std::array<float, N>& table) {
 // 2^(e - bias) for e in 0..31, built from the bits: the exponent stays well inside float's.
 float dc_unit(int e) {
   const auto bits = static_cast<std::uint32_t>(e - kProbeShDcExponentBias + 127) << 23;
-  float f;
+  float f = 0.0f;
   std::memcpy(&f, &bits, sizeof f);
   return f;
 }
@@ -186,10 +186,10 @@ Sh3Rgb decode_probe_sh(const ProbeShRecord& record) {
   }
   Sh3Rgb out;
   out.c[0] = glm::vec3(dc[0], dc[1], dc[2]) * (1.0f / (kCosine[0] * kProbeShY00));
-  for (int i = 1; i < 4; ++i)
+  for (std::size_t i = 1; i < 4; ++i)
     out.c[i] = glm::vec3(static_cast<float>(q1[3 * (i - 1)]), static_cast<float>(q1[3 * (i - 1) + 1]),
                          static_cast<float>(q1[3 * (i - 1) + 2])) * s1;
-  for (int i = 4; i < kSh3Count; ++i)
+  for (std::size_t i = 4; i < static_cast<std::size_t>(kSh3Count); ++i)
     out.c[i] = glm::vec3(static_cast<float>(q2[3 * (i - 4)]), static_cast<float>(q2[3 * (i - 4) + 1]),
                          static_cast<float>(q2[3 * (i - 4) + 2])) * s2;
   return out;

@@ -13,7 +13,7 @@ constexpr int kNormals = 1024;
 // A spherical Fibonacci set, computed here rather than through sf_direction() so that the
 // metric does not move when the occlusion record's mapping does.
 struct NormalSet {
-  std::array<glm::vec3, kNormals> n;
+  std::array<glm::vec3, kNormals> n{};
   NormalSet() {
     const double golden = 0.5 * (1.0 + std::sqrt(5.0));
     for (int i = 0; i < kNormals; ++i) {

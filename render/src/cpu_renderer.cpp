@@ -53,8 +53,8 @@ bool top_left(const glm::dvec2& a, const glm::dvec2& b) {
 void raster_triangle(GBuffer& g, const detail::Frame& frame, const std::array<ClipVertex, 3>& v,
                      float mesh_tag, bool has_lum) {
   const double w = static_cast<double>(g.width), h = static_cast<double>(g.height);
-  std::array<glm::dvec2, 3> s;
-  std::array<double, 3> z, inv_w;
+  std::array<glm::dvec2, 3> s{};
+  std::array<double, 3> z{}, inv_w{};
   for (int i = 0; i < 3; ++i) {
     inv_w[i] = 1.0 / static_cast<double>(v[i].clip.w);
     s[i] = {(static_cast<double>(v[i].clip.x) * inv_w[i] * 0.5 + 0.5) * w,
@@ -172,7 +172,7 @@ class CpuRenderer final : public Renderer {
       const Mesh& mesh = scene_.meshes[m];
       const bool has_lum = !mesh.vertex_luminance.empty();
       for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-        std::array<ClipVertex, 3> tri;
+        std::array<ClipVertex, 3> tri{};
         for (int k = 0; k < 3; ++k) {
           const std::uint32_t i = mesh.indices[t + static_cast<std::size_t>(k)];
           const glm::vec3 p = mesh.positions[i];

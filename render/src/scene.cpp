@@ -160,7 +160,7 @@ Result<void> validate_scene(const Scene& scene) {
 AtlasBox oriented_box(std::span<const glm::vec3> positions, const glm::mat4& node_to_world, float min_half) {
   // Gram-Schmidt in double on the linear part's columns; a column that vanishes (zero scale, or
   // dependent on the earlier ones) is replaced by the first world axis independent of those.
-  std::array<glm::dvec3, 3> axes;
+  std::array<glm::dvec3, 3> axes{};
   int have = 0;
   auto try_add = [&](glm::dvec3 v) {
     for (int k = 0; k < have; ++k) v -= glm::dot(v, axes[k]) * axes[k];

@@ -83,7 +83,7 @@ Result<ObjectId> VolumeAtlas::add_object(const Obb& box) {
   }
   const std::uint32_t block = free_blocks_.back();
   free_blocks_.pop_back();
-  std::uint32_t slot;
+  std::uint32_t slot = 0;
   if (!free_ids_.empty()) {
     slot = free_ids_.back();
     free_ids_.pop_back();

@@ -306,7 +306,7 @@ Result<Buffer> Context::import_host(const void* data, VkDeviceSize size, VkBuffe
   const std::uintptr_t base = addr & ~static_cast<std::uintptr_t>(import_alignment_ - 1);
   const std::uintptr_t end = (addr + size + import_alignment_ - 1) & ~static_cast<std::uintptr_t>(import_alignment_ - 1);
   // The widened range stays inside the pages that hold the caller's data, which the process owns.
-  void* host = reinterpret_cast<void*>(base);
+  void* host = reinterpret_cast<void*>(base);  // NOLINT(performance-no-int-to-ptr): the page-aligned start of the caller's pages
   Buffer b;
   b.size = end - base;
   b.offset = addr - base;

@@ -107,7 +107,7 @@ class VolumeAtlas {
   Object* find(ObjectId id);
   const Object* find(ObjectId id) const;
   std::uint32_t capacity_;
-  std::uint32_t bx_, by_, bz_;
+  std::uint32_t bx_ = 1, by_ = 1, bz_ = 1;
   std::vector<codec::Sh3Rgb> texels_;
   std::vector<Object> objects_;          // slot = id - 1
   std::vector<std::uint32_t> free_ids_;  // reusable object slots (LIFO)
