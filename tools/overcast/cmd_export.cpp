@@ -130,8 +130,8 @@ int run_export(const ExportArgs& a) {
       return fail(kExitBadInput, a.scene + ": primitive vertex count differs from the bake's stream");
     }
     std::vector<float> color, lum;
-    color.reserve(3 * entry.vertex_count);
-    lum.reserve(2 * entry.vertex_count);
+    color.reserve(3 * static_cast<std::size_t>(entry.vertex_count));
+    lum.reserve(2 * static_cast<std::size_t>(entry.vertex_count));
     for (std::uint32_t v = 0; v < entry.vertex_count; ++v) {
       const auto record = bake->vertices[entry.first_vertex + v];
       const auto l = codec::decode_vertex_luminance(record);

@@ -8,6 +8,8 @@
 #include <overcast/format/version.hpp>
 #include <overcast/version.hpp>
 
+// NOLINTNEXTLINE(bugprone-exception-escape): before parse() the set-up only allocates; parse() and the
+// commands run inside the try below, and a std::bad_alloc during set-up ends the process
 int main(int argc, char** argv) {
   using namespace overcast::cli;
   CLI::App app{"overcast: bakes, encodes, audits and streams baked ambient lighting"};

@@ -19,7 +19,7 @@ format::Result<std::shared_ptr<const OpenBake>> open_bake(const std::string& pat
   return std::shared_ptr<const OpenBake>(std::move(bake));
 }
 
-format::Result<RenderScene> build_render_scene(std::shared_ptr<const OpenBake> open, const baker::Scene& gltf,
+format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenBake>& open, const baker::Scene& gltf,
                                                ProbeLighting lighting) {
   RenderScene out;
   render::Scene& scene = out.scene;

@@ -52,7 +52,7 @@ struct RenderScene {
 /// meshes, and hybrid vertex luminance for the meshes whose (node, mesh, primitive) stream the
 /// bake has. Errors: no valid probes, no triangles (messages without a file name: the caller adds
 /// it).
-format::Result<RenderScene> build_render_scene(std::shared_ptr<const OpenBake> bake, const baker::Scene& gltf,
+format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenBake>& bake, const baker::Scene& gltf,
                                                ProbeLighting lighting);
 
 /// What lights the path-traced reference of a bake (`render --backend pathtrace`, `report`): the

@@ -150,7 +150,7 @@ std::string format_bytes(std::uint64_t bytes) {
 Budget ps4_budget() {
   // spec/budgets.md: 48 MiB of the ~4.5 GiB a PS4 guarantees to a game (1/96, about 1 %), split
   // by what a dense open level of the talk's kind needs resident.
-  constexpr std::uint64_t kMiB = 1024u * 1024u;
+  constexpr std::uint64_t kMiB = std::uint64_t{1024} * 1024u;
   Budget b;
   b[Category::kProbes] = 16 * kMiB;
   b[Category::kOcclusion] = 4 * kMiB;

@@ -148,6 +148,7 @@ format::Result<void> assign_probe_cells(format::BakeData& data, float cell_size)
   permute(data.authoring_sh, order);
   permute(data.authoring_occlusion, order);
   std::vector<Coord> sorted;
+  sorted.reserve(order.size());
   for (std::size_t i : order) sorted.push_back(coord[i]);
 
   data.cells.clear();

@@ -78,6 +78,7 @@ ByteAxis byte_axis(std::uint64_t max_bytes) {
   a.unit_name = kNames[u];
   const double t = m * 1.05 / a.unit;  // the top must clear the data by a little
   bool found = false;
+  // NOLINTNEXTLINE(clang-analyzer-security.FloatLoopCounter): the decades 1e-3, 1e-2, ... up to 10 t
   for (double p = 1e-3; p <= t * 10.0; p *= 10.0) {
     for (double mult : {1.0, 2.0, 2.5, 5.0}) {
       const double step = mult * p;
