@@ -363,7 +363,7 @@ TEST(BakerBake, OpenPlaneUnderUniformSkyShadesDownwardFacesByThePlane) {
       glm::vec2 h;
       const codec::Sh3Rgb again = codec::sh3_dering(stored, &h);
       EXPECT_EQ(h, glm::vec2(1.0f)) << "albedo " << albedo << " probe " << i;
-      EXPECT_EQ(std::memcmp(&again, &stored, sizeof stored), 0);
+      EXPECT_EQ(std::memcmp(&again, &stored, sizeof stored), 0);  // NOLINT(bugprone-suspicious-memory-comparison): the test asserts identical bytes
       // The stored SH shades both faces within 3% of the truth (a black plane: the downward face
       // within 3% of pi L of 0) ...
       const glm::vec3 down = codec::sh3_irradiance(stored, {0, -1, 0}), up = codec::sh3_irradiance(stored, {0, 1, 0});
@@ -597,7 +597,7 @@ TEST(BakerBake, WritesAValidContainerWithMetadata) {
 TEST(BakerBake, SettingsOutOfRangeAreRefused) {
   const baker::Scene scene = test_scene();
   const baker::Sky sky = baker::Sky::uniform(glm::vec3(1.0f));
-  auto refuse = [&](baker::BakeSettings s, const char* what) {
+  auto refuse = [&](const baker::BakeSettings& s, const char* what) {
     auto r = baker::bake(scene, sky, s);
     EXPECT_FALSE(r.ok()) << what;
     if (!r.ok()) {

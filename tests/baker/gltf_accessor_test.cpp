@@ -218,7 +218,7 @@ std::string error_of(const tinygltf::Model& m, int index, int type) {
 }
 
 TEST(GltfAccessor, OutOfRangeAccessorsAreRefusedNamingTheAccessor) {
-  std::vector<unsigned char> bytes(36 * 4, 0);
+  std::vector<unsigned char> bytes(std::size_t{36} * 4, 0);
   const tinygltf::Model good = [&] {
     tinygltf::Model m = one_view(bytes, 0);
     add(m, 0, 0, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, 12);

@@ -145,7 +145,7 @@ TEST(Lights, SpotConeEdge) {
     const glm::dvec3 to = glm::dvec3(l.position) - glm::dvec3(scene.meshes[0].positions[i]);
     const double d = glm::length(to), cos = to.y / d;  // the axis is -Y: the angle off axis is the incidence angle
     const double unattenuated = 6.0 * cos / (d * d);
-    double k;
+    double k = 0.0;
     if (cos >= ci) {
       k = 1.0;
       ++full;
@@ -330,7 +330,7 @@ TEST(Lights, ReferenceRenderSeesPointLightsAndEmission) {
   for (std::uint32_t y = 0; y < rs.height; ++y)
     for (std::uint32_t x = 0; x < rs.width; ++x) {
       const glm::vec3 d = baker::reference_ray(cam, rs.width, rs.height, x, y);
-      const float* px = &img->rgba[(y * rs.width + x) * 4];
+      const float* px = &img->rgba[(static_cast<std::size_t>(y) * rs.width + x) * 4];
       // Where the ray meets y = 0.5 inside the emitter, or else the plane y = 0.
       const float te = (0.5f - cam.eye.y) / d.y;
       const glm::vec3 qe = cam.eye + d * te;

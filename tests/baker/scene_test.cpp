@@ -139,9 +139,9 @@ TEST(BakerScene, SaveAndLoadAsGltfGlbAndDraco) {
   const fs::path dir = temp_dir("roundtrip");
   const baker::Scene original = textured_scene();
   struct Variant {
-    const char* name;
+    const char* name = nullptr;
     baker::SaveOptions options;
-    float tolerance;
+    float tolerance = 0.0f;
   };
   // 14-bit Draco positions over the ~40 m extent: steps of 40 / 2^14 = 2.4 mm.
   const Variant variants[] = {{"s.gltf", {false, false, 14}, 0.0f}, {"s.glb", {true, false, 14}, 0.0f},

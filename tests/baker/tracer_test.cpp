@@ -268,7 +268,7 @@ class KeepRays final : public baker::RayRecorder {
 };
 
 bool same_sh(const codec::Sh3Rgb& a, const codec::Sh3Rgb& b) {
-  return std::memcmp(a.c.data(), b.c.data(), sizeof(a.c)) == 0;
+  return std::memcmp(a.c.data(), b.c.data(), sizeof(a.c)) == 0;  // NOLINT(bugprone-suspicious-memory-comparison): the test asserts identical bytes
 }
 
 TEST(BakerRayRecorder, SeesEveryRayAndChangesNothing) {
@@ -332,7 +332,8 @@ TEST(BakerTracer, BatchedClosestHitsEqualSingleRays) {
         const baker::RayHit h = tracer->intersect(p, dirs[i], max_distance);
         const float single = h.hit ? std::min(h.t, max_distance) : max_distance;
         hits += h.hit ? 1 : 0;
-        ASSERT_EQ(std::memcmp(&batched[i], &single, sizeof(float)), 0) << "probe " << probe << " ray " << i << " of " << n;
+        ASSERT_EQ(std::memcmp(&batched[i], &single, sizeof(float)), 0) << "probe "  // NOLINT(bugprone-suspicious-memory-comparison): the test asserts identical bytes
+                << probe << " ray " << i << " of " << n;
       }
     }
   }

@@ -31,6 +31,7 @@ glm::vec3 random_dir(std::mt19937_64& rng) {
 
 std::vector<glm::vec3> ray_dirs(int n) {
   std::vector<glm::vec3> d;
+  d.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) d.push_back(oc::sf_direction(i, n));
   return d;
 }
@@ -104,10 +105,11 @@ TEST(OcclusionFit, RecoversAFieldOfTheModelFamily) {
   const std::vector<glm::vec3> dirs = ray_dirs(256);
   for (int trial = 0; trial < 40; ++trial) {
     const glm::mat3 r = random_rotation(rng);
-    std::array<float, 6> depth;
+    std::array<float, 6> depth{};
     for (float& d : depth) d = 0.5f + 9.5f * u(rng);
     depth[trial % 6] = 0.2f;  // one clearly nearest face, as in a probe near a wall
     std::vector<float> dist;
+    dist.reserve(dirs.size());
     for (const glm::vec3& d : dirs) dist.push_back(model_depth(r[0], r[1], depth, d));
     const glm::vec3 near_face = (trial % 2 ? -1.0f : 1.0f) * r[(trial % 6) / 2];
     const oc::OcclusionFit plain = oc::fit_occlusion(dirs, dist, 30.0f);
@@ -140,6 +142,7 @@ TEST(OcclusionFit, AlignsWithTheNearestWallOfARoom) {
     glm::vec3 hi(2.0f + 3.0f * u(rng), 1.5f + 2.0f * u(rng), 2.5f + 3.0f * u(rng));
     hi[axis] = 0.3f;  // nearest wall on +axis
     std::vector<float> dist;
+    dist.reserve(dirs.size());
     for (const glm::vec3& d : dirs) dist.push_back(box_distance(r, lo, hi, d, 30.0f));
     const oc::OcclusionFit fit = oc::fit_occlusion(dirs, dist, 30.0f);
     const glm::vec3 wall = r[axis];
@@ -168,6 +171,7 @@ TEST(OcclusionFit, RefinedFitLowersTheRelativeError) {
     const glm::vec3 lo(-0.3f - 6.0f * u(rng), -0.3f - 2.0f * u(rng), -0.3f - 6.0f * u(rng));
     const glm::vec3 hi(0.3f + 6.0f * u(rng), 0.3f + 2.0f * u(rng), 0.3f + 6.0f * u(rng));
     std::vector<float> dist;
+    dist.reserve(dirs.size());
     for (const glm::vec3& d : dirs) dist.push_back(box_distance(r, lo, hi, d, 30.0f));
     const oc::OcclusionFit a = oc::fit_occlusion(dirs, dist, 30.0f);
     const oc::OcclusionFit b = oc::fit_occlusion_refined(dirs, dist, 30.0f);
@@ -378,7 +382,7 @@ TEST(OcclusionVisibility, HermiteStepWithDocumentedEdges) {
   const float t = 0.25f;  // smoothstep(0.25) = 0.15625
   EXPECT_NEAR(oc::occlusion_visibility(depth, e0 + t * (e1 - e0)), 1.0f - 0.15625f, 1e-6f);
   float prev = 1.0f;
-  for (float x = 0.0f; x < 8.0f; x += 0.01f) {
+  for (float x = 0.0f; x < 8.0f; x += 0.01f) {  // NOLINT(clang-analyzer-security.FloatLoopCounter): the accumulated 0.01 steps are the sampled distances
     const float w = oc::occlusion_visibility(depth, x);
     EXPECT_LE(w, prev);
     EXPECT_GE(w, 0.0f);
@@ -408,7 +412,7 @@ TEST(OcclusionFit, RandomGarbageGivesAFiniteDeterministicFit) {
     const float maxd = trial % 7 == 0 ? specials[rng() % 8] : 15.0f;
     const oc::OcclusionFit a = oc::fit_occlusion(dirs, dist, maxd);
     const oc::OcclusionFit b = oc::fit_occlusion(dirs, dist, maxd);
-    EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << trial;
+    EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << trial;  // NOLINT(bugprone-suspicious-memory-comparison): the test asserts identical bytes
     for (float v : a.primary) ASSERT_TRUE(std::isfinite(v)) << trial;
     for (float v : a.secondary) ASSERT_TRUE(std::isfinite(v)) << trial;
     expect_orthonormal(a, 1e-5f);
@@ -521,7 +525,7 @@ TEST(OcclusionFit, DepthsAreTheNnlsOptimumOfTheirFrame) {
   for (int trial = 0; trial < 40; ++trial) {
     synthetic_probe(trial % 4, rng, dirs, dist);
     const oc::OcclusionFit f = oc::fit_occlusion(dirs, dist, 30.0f);
-    std::array<double, 6> x;
+    std::array<double, 6> x{};
     dense_frame_residual(glm::dvec3(v3(f.primary)), glm::dvec3(v3(f.secondary)), dirs, dist, 30.0, x);
     for (int k = 0; k < 6; ++k) {
       const double want = std::min(x[k], 30.0);  // depths are clamped to max_distance
@@ -552,7 +556,7 @@ TEST(OcclusionFit, AngleSearchMatchesADenseScan) {
       const glm::dvec3 p = glm::normalize(glm::dvec3(v3(f.primary)));
       const glm::dvec3 s0 = glm::normalize(glm::dvec3(v3(f.secondary)) - glm::dot(glm::dvec3(v3(f.secondary)), p) * p);
       const glm::dvec3 s90 = glm::cross(p, s0);
-      std::array<double, 6> x;
+      std::array<double, 6> x{};
       double best = 1e300;
       oc::OcclusionFit scan = f;
       for (int k = 0; k < 720; ++k) {
@@ -603,7 +607,7 @@ TEST(OcclusionFit, ManyRaysGiveTheSameFitAsTheirDistinctSet) {
         ASSERT_NEAR(da, db, 1e-3f * std::max(1.0f, da)) << trial << (refined ? " refined" : " plain");
       }
       const oc::OcclusionFit c = fit(dirs2, dist2, 30.0f);
-      EXPECT_EQ(std::memcmp(&b, &c, sizeof b), 0) << trial;
+      EXPECT_EQ(std::memcmp(&b, &c, sizeof b), 0) << trial;  // NOLINT(bugprone-suspicious-memory-comparison): the test asserts identical bytes
     }
   }
 }

@@ -160,7 +160,7 @@ TEST(ProbeShRecord, ErrorMetricClosedForm) {
 TEST(ProbeShRecord, FullHdrRange) {
   oc::Sh3Rgb shape = oc::sh3_directional_light({{0.6f, 0.0f, 0.8f}, {1.0f, 0.7f, 0.4f}});
   shape.c[0] += glm::vec3(1.0f);
-  for (double mean = 1e-4; mean <= 6e4; mean *= 1.37) {
+  for (double mean = 1e-4; mean <= 6e4; mean *= 1.37) {  // NOLINT(clang-analyzer-security.FloatLoopCounter): a geometric sweep of means, each the previous times 1.37
     oc::Sh3Rgb f;
     oc::Sh3Rgb u;
     u.c[0] = glm::vec3(float(mean / (M_PI * 0.28209479177387814)));
@@ -232,7 +232,7 @@ TEST(ProbeShBaselines, SmallFloatBitPatterns) {
   EXPECT_FLOAT_EQ(ob::decode_ufloat(0x7BF, 6), 65024.0f);
   EXPECT_FLOAT_EQ(ob::decode_ufloat(0x3DF, 5), 64512.0f);  // float10 max
   EXPECT_EQ(ob::encode_ufloat(-1.0f, 6), 0u);
-  for (float v = 1e-4f; v < 6e4f; v *= 1.01f) {
+  for (float v = 1e-4f; v < 6e4f; v *= 1.01f) {  // NOLINT(clang-analyzer-security.FloatLoopCounter): a geometric sweep, each value the previous times 1.01
     EXPECT_NEAR(ob::decode_half(ob::encode_half(v)) / v, 1.0f, 4.9e-4f + 1e-7f) << v;
     EXPECT_NEAR(ob::decode_ufloat(ob::encode_ufloat(v, 6), 6) / v, 1.0f, 1.0f / 128 + 1e-6f) << v;
   }

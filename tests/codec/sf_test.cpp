@@ -149,7 +149,7 @@ TEST(SphericalFibonacci, InverseAgreesNearPolesAndSeam) {
       const double l = std::sqrt(double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z);
       const double p[3] = {d.x / l, d.y / l, d.z / l};
       const std::uint32_t got = oc::sf_index(d, n);
-      std::uint32_t arg;
+      std::uint32_t arg = 0;
       if (bf.best_dot(p, got, &arg) > bf.dot(got, p) + 1e-15) ++bad;
     }
     EXPECT_EQ(bad, 0) << "n=" << n;

@@ -71,7 +71,9 @@ double width_of(const glm::vec2& h) {
   return std::sqrt(lo * hi);
 }
 
-bool bit_identical(const oc::Sh3Rgb& a, const oc::Sh3Rgb& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool bit_identical(const oc::Sh3Rgb& a, const oc::Sh3Rgb& b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;  // NOLINT(bugprone-suspicious-memory-comparison): the test asserts identical bytes
+}
 
 }  // namespace
 
@@ -315,7 +317,7 @@ TEST(Sh3Dering, OneWindowForAllChannels) {
   const oc::Sh3 green = channel(f, 1);
   const oc::Sh3 green_out = oc::sh3_dering(green, &hg);
   EXPECT_EQ(hg, glm::vec2(1.0f));
-  EXPECT_EQ(std::memcmp(&green_out, &green, sizeof green), 0);
+  EXPECT_EQ(std::memcmp(&green_out, &green, sizeof green), 0);  // NOLINT(bugprone-suspicious-memory-comparison): the test asserts identical bytes
 }
 
 TEST(Sh3Dering, NonFiniteInputIsHandled) {
