@@ -24,7 +24,7 @@ const std::uint64_t kAtlas = runtime::VolumeAtlas::bytes_for(256);
 RowBytes row() { return row_bytes(kCells, kProbes, kMeshes, kVerts, true, kIndexPerProbe, kAtlas); }
 
 std::string write_row(const std::string& dir) {
-  const std::string path = dir + "row.ovc";
+  std::string path = dir + "row.ovc";
   auto w = format::write_bake_file(path, row_of_cells(kCells, kPitch, kProbes, kMeshes, kVerts, true));
   EXPECT_TRUE(w.ok()) << w.error().message;
   return path;
@@ -41,7 +41,7 @@ TEST(CliAuditE2E, FitsWithJsonFields) {
   EXPECT_EQ(j["budget_bytes"], 48u << 20);
   EXPECT_EQ(j["total_bytes"], b.total);
   EXPECT_EQ(j["peak_resident_bytes"], b.total);  // no radius: all resident
-  EXPECT_EQ(j["categories"]["probes"]["bytes"], 64u + kCells * kProbes * (40u + kIndexPerProbe));
+  EXPECT_EQ(j["categories"]["probes"]["bytes"], 64u + std::uint64_t{kCells} * kProbes * (40u + kIndexPerProbe));
   EXPECT_EQ(j["categories"]["occlusion"]["bytes"], kCells * kProbes * 8u);
   EXPECT_EQ(j["categories"]["vertex_lighting"]["bytes"], kCells * kMeshes * (32u + kVerts * 4u));
   EXPECT_EQ(j["categories"]["atlas"]["bytes"], kAtlas);
@@ -76,7 +76,7 @@ TEST(CliAuditE2E, OverBudgetNamesEachOverage) {
   EXPECT_EQ(j["total_bytes"], b.total);
   const std::string svg = read_text(dir + "chart.svg");
   EXPECT_NE(svg.find("<svg"), std::string::npos);
-  EXPECT_NE(svg.find("data-category=\"probes\" data-bytes=\"" + std::to_string(64 + kCells * kProbes * (40 + kIndexPerProbe)) + "\""),
+  EXPECT_NE(svg.find("data-category=\"probes\" data-bytes=\"" + std::to_string(64 + std::uint64_t{kCells} * kProbes * (40 + kIndexPerProbe)) + "\""),
             std::string::npos);
 
   // Total-only byte budget one byte short.

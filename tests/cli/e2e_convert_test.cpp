@@ -91,6 +91,7 @@ TEST(CliConvertE2E, JsonProbesMatchClosedForms) {
     // Convert wires the rays through unchanged: its record is the codec's fit of the same rays.
     std::vector<glm::vec3> dirs = fib_dirs(128);
     std::vector<float> dist;
+    dist.reserve(dirs.size());
     for (const auto& dd : dirs) dist.push_back(wall_distance(dd));
     const auto expected = codec::encode_occlusion(codec::fit_occlusion(dirs, dist, 8.0f), 8.0f);
     EXPECT_EQ(bake->occlusion[p].bits, expected.bits);

@@ -408,7 +408,7 @@ TEST_F(CliCrashE2E, FullDiskLeavesTheDestinationUntouched) {
     expect_write_failure(args, dest, old, fsync_fails, "cannot fsync", what + " failing fsync");
     // No injection: the kernel refuses to grow files past RLIMIT_FSIZE (EFBIG).
     SpawnOptions limit;
-    limit.file_size_limit = 64 * 1024;
+    limit.file_size_limit = std::uint64_t{64} * 1024;
     expect_write_failure(args, dest, old, limit, "File too large", what + " under RLIMIT_FSIZE");
     // And with the disk back, the same command writes the file.
     const RunResult r = run_overcast(shell_args(args));

@@ -86,7 +86,7 @@ TEST_F(CliDemoExportE2E, DemoBadArguments) {
 }
 
 // GLB: 12-byte header, JSON chunk, BIN chunk.
-struct Glb {
+struct Glb {  // NOLINT(bugprone-exception-escape): the implicit members are nlohmann::json's and std::string's; nothing here adds a throw
   nlohmann::json json;
   std::string bin;
 };
@@ -138,8 +138,8 @@ TEST_F(CliDemoExportE2E, ExportCarriesTheBakedLighting) {
     ASSERT_EQ(col.size(), 3u * m.vertex_count);
     for (std::uint32_t v = 0; v < m.vertex_count; ++v) {
       const auto l = codec::decode_vertex_luminance(bake->vertices[m.first_vertex + v]);
-      EXPECT_EQ(lum[2 * v], l.base);
-      EXPECT_EQ(lum[2 * v + 1], l.directional);
+      EXPECT_EQ(lum[2 * std::size_t{v}], l.base);
+      EXPECT_EQ(lum[2 * std::size_t{v} + 1], l.directional);
       for (int k = 0; k < 3; ++k) {
         EXPECT_GE(col[3 * v + k], 0.0f);
         EXPECT_LT(col[3 * v + k], 1.0f);

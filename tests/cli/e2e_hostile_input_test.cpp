@@ -92,12 +92,12 @@ TEST(CliHostileE2E, ZstdSectionsClaimingHugeSizesExitTwoWithBoundedMemory) {
   constexpr std::uint64_t kGiB = std::uint64_t{1} << 30;
   struct File { std::string name; std::uint64_t claimed; std::size_t payload; };
   const std::vector<File> files = {
-      {"claims_4gib.ovc", 4 * kGiB, 160 * 1024},     // the reported 168 KB file
-      {"claims_32gib.ovc", 32 * kGiB, 1024 * 1024},  // the reported 1 MB file (was bad_alloc)
-      {"claims_512mib.ovc", kGiB / 2, 150 * 1024},   // under the 1 GiB cap: caught while decoding
+      {"claims_4gib.ovc", 4 * kGiB, std::size_t{160} * 1024},     // the reported 168 KB file
+      {"claims_32gib.ovc", 32 * kGiB, std::size_t{1024} * 1024},  // the reported 1 MB file (was bad_alloc)
+      {"claims_512mib.ovc", kGiB / 2, std::size_t{150} * 1024},   // under the 1 GiB cap: caught while decoding
   };
   // Far below every claim; before the fix each command committed the claimed size.
-  constexpr long kMaxRssKiB = 200 * 1024;
+  constexpr long kMaxRssKiB = 200L * 1024;
   for (const auto& f : files) {
     const std::string path = write_lying_bake(dir + f.name, f.claimed, f.payload);
     ASSERT_GT(file_size(path), f.claimed / 32768) << "the file must pass the ratio rule";

@@ -33,7 +33,7 @@ std::string write_yard(const std::string& dir, const std::string& name, bool wit
   test::add_ground(s, 6.0f, glm::vec3(0.5f));
   if (with_room) test::add_sealed_room(s, kRoomLo, kRoomHi, kWall, glm::vec3(0.6f));
   test::add_box(s, {3.0f, 0.0f, 3.0f}, {4.0f, 1.0f, 4.0f}, glm::vec3(0.4f), true);
-  const std::string path = dir + name;
+  std::string path = dir + name;
   EXPECT_TRUE(baker::save_gltf(s, path, {true, false, 14}).ok());
   return path;
 }

@@ -53,6 +53,7 @@ RunResult run_process(const std::vector<std::string>& argv_s) {
   RunResult r;
   std::vector<char*> argv;
   std::vector<std::string> copy = argv_s;
+  argv.reserve(copy.size() + 1);
   for (auto& a : copy) argv.push_back(a.data());
   argv.push_back(nullptr);
   const int in_fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
@@ -101,7 +102,7 @@ RunResult run_overcast_argv(const std::vector<std::string>& args) {
 
 std::string scratch_dir(const std::string& name) {
   // The pid keeps tests of one suite apart when ctest runs them in parallel processes.
-  const std::string dir = ::testing::TempDir() + "overcast_cli_" + name + "_" + std::to_string(::getpid()) + "/";
+  std::string dir = ::testing::TempDir() + "overcast_cli_" + name + "_" + std::to_string(::getpid()) + "/";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
@@ -196,6 +197,7 @@ Child::Child(const std::vector<std::string>& args, const SpawnOptions& o) {
   std::vector<std::string> argv_s{binary};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
+  argv.reserve(argv_s.size() + 1);
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
   std::vector<std::string> env_s;
@@ -208,6 +210,7 @@ Child::Child(const std::vector<std::string>& args, const SpawnOptions& o) {
   }
   env_s.insert(env_s.end(), o.env.begin(), o.env.end());
   std::vector<char*> envp;
+  envp.reserve(env_s.size() + 1);
   for (auto& e : env_s) envp.push_back(e.data());
   envp.push_back(nullptr);
   if (o.stderr_terminal) {
