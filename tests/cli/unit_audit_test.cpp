@@ -46,12 +46,12 @@ AuditInput two_cells(float gap) {
   in.sections = {
       section(SectionType::kMetadata, 300),
       section(SectionType::kProbeLayout, 64 + 20 * 16, 16, 20),
-      section(SectionType::kProbeSh, 20 * 24, 24, 20),
-      section(SectionType::kProbeOcclusion, 20 * 8, 8, 20),
-      section(SectionType::kMeshTable, 2 * 32, 32, 2),
-      section(SectionType::kVertexLuminance, 200 * 4, 4, 200, 333),
+      section(SectionType::kProbeSh, std::uint64_t{20} * 24, 24, 20),
+      section(SectionType::kProbeOcclusion, std::uint64_t{20} * 8, 8, 20),
+      section(SectionType::kMeshTable, std::uint64_t{2} * 32, 32, 2),
+      section(SectionType::kVertexLuminance, std::uint64_t{200} * 4, 4, 200, 333),
       section(SectionType::kStreamingIndex, 32 + 2 * 72, 72, 2),
-      section(SectionType::kAuthoringProbeSh, 20 * 108, 108, 20, 1000),
+      section(SectionType::kAuthoringProbeSh, std::uint64_t{20} * 108, 108, 20, 1000),
   };
   in.cells = {cell({0, 0, 0}, {1, 1, 1}, 0, 10, 0, 1, 0, 100),
               cell({1 + gap, 0, 0}, {2 + gap, 1, 1}, 10, 10, 1, 1, 100, 100)};
@@ -70,7 +70,7 @@ TEST(CliAudit, CategoriesFromSectionSizes) {
   EXPECT_EQ(a->resident_total[O], 20u * 8);
   EXPECT_EQ(a->resident_total[V], 2u * 32 + 200 * 4);  // decoded, not the 333 stored bytes
   EXPECT_EQ(a->resident_total[static_cast<int>(Category::kAtlas)], 0u);
-  EXPECT_EQ(a->resident_total[T], a->resident_total[P] + a->resident_total[O] + a->resident_total[V] + 32 + 2 * 72);
+  EXPECT_EQ(a->resident_total[T], a->resident_total[P] + a->resident_total[O] + a->resident_total[V] + 32 + std::uint64_t{2} * 72);
   EXPECT_EQ(a->not_resident_bytes, 300u + 20 * 108);  // metadata + authoring
   EXPECT_EQ(a->file_bytes, 300u + 64 + 320 + 480 + 160 + 64 + 333 + 176 + 1000);
   ASSERT_EQ(a->cells.size(), 2u);
@@ -125,7 +125,7 @@ TEST(CliAudit, WorstCaseMatchesTheClosedForm) {
 TEST(CliAudit, WorstCaseBoundsRandomSearch) {
   AuditInput in;
   in.sections = {section(SectionType::kProbeLayout, 64 + 64 * 16, 16, 64),
-                 section(SectionType::kProbeSh, 64 * 24, 24, 64)};
+                 section(SectionType::kProbeSh, std::uint64_t{64} * 24, 24, 64)};
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(0.0f, 40.0f);
   for (std::uint32_t i = 0; i < 16; ++i) {
@@ -225,15 +225,17 @@ namespace {
 TEST(CliAuditReplay, PoolMatchesTheDistanceModel) {
   AuditInput in;
   in.sections = {section(SectionType::kProbeLayout, 64 + 64 * 16, 16, 64),
-                 section(SectionType::kProbeSh, 64 * 24, 24, 64),
+                 section(SectionType::kProbeSh, std::uint64_t{64} * 24, 24, 64),
                  section(SectionType::kStreamingIndex, 32 + 16 * 72, 72, 16)};
   for (std::uint32_t i = 0; i < 16; ++i) {
-    const glm::vec3 lo(static_cast<float>(i % 4) * 8.0f, 0.0f, static_cast<float>(i / 4) * 8.0f);
+    const std::uint32_t row = i / 4;  // integer division: the cells' grid row
+    const glm::vec3 lo(static_cast<float>(i % 4) * 8.0f, 0.0f, static_cast<float>(row) * 8.0f);
     in.cells.push_back(cell(lo, lo + glm::vec3(4, 2, 4), i * 4, 4));
   }
   auto a = account(in);
   ASSERT_TRUE(a.ok());
   std::vector<glm::vec3> path;
+  path.reserve(40);
   for (int f = 0; f < 40; ++f) path.emplace_back(f * 0.9f, 1.0f, f * 0.7f);
   auto r = replay_camera_path(*a, path, 5.0f, std::nullopt);
   ASSERT_TRUE(r.ok()) << r.error().message;

@@ -35,7 +35,8 @@ format::BakeData small_bake() {
     format::ProbePosition p;
     p.position[0] = -1.0f + static_cast<float>(i % 3);
     p.position[1] = 0.5f;
-    p.position[2] = -1.0f + static_cast<float>(i / 3);
+    const std::uint32_t row = i / 3;  // integer division: the probes' grid row
+    p.position[2] = -1.0f + static_cast<float>(row);
     d.probes.push_back(p);
     d.probe_sh.push_back(codec::encode_probe_sh(sky));
   }

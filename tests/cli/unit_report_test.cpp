@@ -102,7 +102,7 @@ TEST(ReportBlockError, RelativeErrorPerBlockWithFloorAndMisses) {
   EXPECT_EQ(px[0], c[0]);
   EXPECT_EQ(px[1], c[1]);
   EXPECT_EQ(px[2], c[2]);
-  EXPECT_EQ(px[(4) * 4], 200);  // uncompared: grey
+  EXPECT_EQ(px[std::size_t{4} * 4], 200);  // uncompared: grey
 }
 
 TEST(ReportHeatColour, EndsAndLuminanceRisesToYellow) {

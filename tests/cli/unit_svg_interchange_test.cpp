@@ -52,7 +52,7 @@ TEST(CliSvg, BarsPlotAndEscaping) {
 
 // --- helpers that read the SVG text back -------------------------------------------------------
 
-constexpr std::uint64_t kKiB = 1024, kMiB = 1024 * 1024;
+constexpr std::uint64_t kKiB = 1024, kMiB = kKiB * 1024;
 
 double attr(const std::string& element, const std::string& name) {
   std::smatch m;
@@ -117,8 +117,8 @@ std::vector<std::pair<double, double>> polyline_points(const std::string& svg) {
   std::vector<std::pair<double, double>> out;
   if (!std::regex_search(svg, m, std::regex("<polyline[^>]*points=\"([^\"]*)\""))) return out;
   std::istringstream pts(m[1].str());
-  double x, y;
-  char comma;
+  double x = 0.0, y = 0.0;
+  char comma = 0;
   while (pts >> x >> comma >> y) out.emplace_back(x, y);
   return out;
 }
