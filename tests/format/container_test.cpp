@@ -95,7 +95,7 @@ TEST(FormatContainer, LayoutFollowsSpecByteForByte) {
   EXPECT_EQ(get<std::uint32_t>(b, sh), 3u);
   EXPECT_EQ(get<std::uint32_t>(b, sh + 16), 24u);
   EXPECT_EQ(get<std::uint64_t>(b, sh + 24), 24u);
-  EXPECT_EQ(std::to_integer<int>(b[get<std::uint64_t>(b, sh + 32) + 3 * 24 + 5]), (3 * 31 + 5 * 7) & 255);
+  EXPECT_EQ(std::to_integer<int>(b[get<std::uint64_t>(b, sh + 32) + std::uint64_t{3} * 24 + 5]), (3 * 31 + 5 * 7) & 255);
 }
 
 TEST(FormatContainer, ViewsAreZeroCopyAndPageAligned) {
@@ -224,7 +224,7 @@ TEST(FormatContainer, LargerHeaderAndEntriesOfANewerMinorAreRead) {
   put<std::uint16_t>(b, 10, 4);
   b[100] = std::byte{0x5A};  // a field 1.0 does not know, inside the grown header
   for (std::uint32_t i = 0; i < n; ++i) {
-    std::memcpy(b.data() + 128 + i * 96, old.data() + 64 + i * 64, 64);
+    std::memcpy(b.data() + 128 + std::size_t{i} * 96, old.data() + 64 + std::size_t{i} * 64, 64);
     b[128 + i * 96 + 70] = std::byte{0x33};  // unknown entry field
   }
   ASSERT_LE(128 + n * 96, 4096u);
@@ -309,27 +309,27 @@ TEST(FormatContainer, ValidateFindsHashPaddingAndContentProblems) {
   EXPECT_FALSE(read_bake(Container::from_memory(hash).value()));
 
   Bytes pad = good;
-  pad[sh_off + 24 * 24 + 3] = std::byte{9};
+  pad[sh_off + std::uint64_t{24} * 24 + 3] = std::byte{9};
   r = validate_memory(pad);
   ASSERT_EQ(r.diagnostics.size(), 1u);
   EXPECT_EQ(r.diagnostics[0].code, ErrorCode::kNonZeroPadding);
-  EXPECT_EQ(r.diagnostics[0].offset, sh_off + 24 * 24 + 3);
+  EXPECT_EQ(r.diagnostics[0].offset, sh_off + std::uint64_t{24} * 24 + 3);
 
   // Content: a mesh whose first_vertex leaves a gap (hash re-sealed so only the rule trips).
   Bytes gap = good;
   const std::uint32_t mt = testing::entry_of_type(gap, 5);
   const auto mt_off = get<std::uint64_t>(gap, testing::entry_at(gap, mt) + 32);
-  put<std::uint64_t>(gap, mt_off + 2 * 32 + 16, 6);  // mesh 2 should start at vertex 5
+  put<std::uint64_t>(gap, mt_off + std::uint64_t{2} * 32 + 16, 6);  // mesh 2 should start at vertex 5
   testing::reseal_section(gap, mt);
   r = validate_memory(gap);
   ASSERT_FALSE(r.valid);
   EXPECT_EQ(r.diagnostics[0].code, ErrorCode::kBadSectionContent);
-  EXPECT_EQ(r.diagnostics[0].offset, mt_off + 2 * 32 + 16);
+  EXPECT_EQ(r.diagnostics[0].offset, mt_off + std::uint64_t{2} * 32 + 16);
   EXPECT_EQ(read_bake(Container::from_memory(gap).value()).error().code, ErrorCode::kBadSectionContent);
 }
 
 TEST(FormatLighting, ConsistencyRulesRejectedByTheWriter) {
-  auto code = [](BakeData d) {
+  auto code = [](const BakeData& d) {
     auto s = bake_sections(d);
     return s ? ErrorCode::kOk : s.error().code;
   };

@@ -28,7 +28,7 @@ bool same(std::span<const T> view, const std::vector<T>& want) {
 void expect_same_records(const LightingView& v, const BakeData& d) {
   EXPECT_EQ(std::string(v.metadata_json), d.metadata_json);
   EXPECT_TRUE(v.has_probe_layout);
-  EXPECT_EQ(std::memcmp(&v.layout, &d.layout, sizeof d.layout), 0);
+  EXPECT_EQ(std::memcmp(&v.layout, &d.layout, sizeof d.layout), 0);  // NOLINT(bugprone-suspicious-memory-comparison): the view must hand back the stored header's exact bytes
   EXPECT_TRUE(same(v.probes, d.probes));
   EXPECT_TRUE(same(v.probe_sh, d.probe_sh));
   EXPECT_TRUE(same(v.occlusion, d.occlusion));

@@ -203,7 +203,7 @@ TEST(FormatRobustness, LyingFrameUnderTheCapCostsWhatItProduces) {
   // 512 MiB declared by the table and the frame, 150 KiB actually there: every reader that
   // allocates the payload (decode, validate, read_bake) fails without committing the claim.
   const std::uint64_t claimed = std::uint64_t{512} << 20;
-  const Bytes file = file_with_frame(lying_frame(claimed, 150 * 1024), claimed);
+  const Bytes file = file_with_frame(lying_frame(claimed, std::size_t{150} * 1024), claimed);
   auto c = Container::from_memory(file);
   ASSERT_TRUE(c);
   testing_alloc::start();
@@ -221,7 +221,7 @@ TEST(FormatRobustness, LyingFrameUnderTheCapCostsWhatItProduces) {
   auto sections = bake_sections(testing::sample_bake(), o);
   ASSERT_TRUE(sections);
   overcast::test::replace_with_lying_frame(*sections, SectionType::kAuthoringProbeSh, claimed,
-                                           150 * 1024);
+                                           std::size_t{150} * 1024);
   const Bytes bake_file = testing::must(write_container(*sections));
   auto bc = Container::from_memory(bake_file);
   ASSERT_TRUE(bc);

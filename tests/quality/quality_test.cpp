@@ -120,7 +120,8 @@ class Quality : public ::testing::Test {
   }
   /// Bakes `scene` once (cached by name) under `sky`; returns the .ovc path.
   static std::string bake(const std::string& name, const baker::Scene& scene, const std::string& sky) {
-    const std::string gltf = dir() + name + ".gltf", ovc = dir() + name + ".ovc";
+    const std::string gltf = dir() + name + ".gltf";
+    std::string ovc = dir() + name + ".ovc";
     if (clitest::exists(ovc)) return ovc;
     EXPECT_TRUE(static_cast<bool>(baker::save_gltf(scene, gltf)));
     auto r = run_overcast("bake " + quote(gltf) + " -o " + quote(ovc) + " --sky " + sky +
@@ -129,7 +130,7 @@ class Quality : public ::testing::Test {
     return ovc;
   }
   static std::string reference(const std::string& ovc, const std::string& gltf, const Case& c) {
-    const std::string out = dir() + c.name + "_" + c.view + "_ref.exr";
+    std::string out = dir() + c.name + "_" + c.view + "_ref.exr";
     if (clitest::exists(out)) return out;
     auto r = run_overcast("render " + quote(ovc) + " --scene " + quote(gltf) + " -o " + quote(out) +
                           " --backend pathtrace --paths " + std::to_string(kPaths) + " --bounces 4 --size " + kSize +
@@ -270,15 +271,18 @@ TEST_F(Quality, SampleAtSurfacePointsInsideTheThinRoomIsDark) {
   const auto ovc = bake("closed05", closed_room(0.05f), "uniform:1,1,1");
   std::string csv;
   int count = 0;
-  for (float x = -2.75f; x <= 2.76f; x += 0.5f)
-    for (float z = -2.75f; z <= 2.76f; z += 0.5f) {
+  // Every half metre from -2.75 to 2.75 (12 steps, exact in float).
+  for (int ix = 0; ix < 12; ++ix)
+    for (int iz = 0; iz < 12; ++iz) {
+      const float x = -2.75f + 0.5f * static_cast<float>(ix), z = -2.75f + 0.5f * static_cast<float>(iz);
       char line[128];
       std::snprintf(line, sizeof line, "%g,0,%g,0,1,0\n%g,4,%g,0,-1,0\n", x, z, x, z);  // floor, ceiling
       csv += line;
       count += 2;
     }
-  for (float y = 0.25f; y < 4.0f; y += 0.5f)
-    for (float t = -2.75f; t <= 2.76f; t += 0.5f) {
+  for (int iy = 0; iy < 8; ++iy)  // 0.25 .. 3.75
+    for (int it = 0; it < 12; ++it) {
+      const float y = 0.25f + 0.5f * static_cast<float>(iy), t = -2.75f + 0.5f * static_cast<float>(it);
       char line[160];
       std::snprintf(line, sizeof line, "-3,%g,%g,1,0,0\n3,%g,%g,-1,0,0\n%g,%g,-3,0,0,1\n%g,%g,3,0,0,-1\n", y, t, y, t, t,
                     y, t, y);
