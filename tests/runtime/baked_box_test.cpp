@@ -74,7 +74,8 @@ TEST(BakedSealedBox, InsideStaysDarkWithOcclusionAndLeaksWithout) {
 
   double with = 0, without = 0;
   int n = 0;
-  for (float t = -3.0f; t <= 3.0f; t += 0.75f) {
+  for (int it = 0; it <= 8; ++it) {  // -3 .. 3 in steps of 0.75, exact in float
+    const float t = -3.0f + 0.75f * static_cast<float>(it);
     for (float y : {1.0f, 2.0f, 3.0f}) {
       // 0.3 m inside each of the four side walls, facing it.
       const glm::vec3 pts[4] = {{3.7f, y, t}, {-3.7f, y, t}, {t, y, 3.7f}, {t, y, -3.7f}};

@@ -95,7 +95,7 @@ TEST(ProbeIndex, RegularGridWithDuplicatesMatchesBruteForce) {
   std::vector<fmt::ProbePosition> probes;
   for (int z = 0; z < 12; ++z)
     for (int x = 0; x < 12; ++x) probes.push_back({{float(x), 1.0f, float(z)}, fmt::kProbeValid});
-  for (int i = 0; i < 20; ++i) probes.push_back(probes[i * 7]);
+  for (int i = 0; i < 20; ++i) probes.push_back(probes[static_cast<std::size_t>(i) * 7]);
   rt::ProbeIndex index;
   index.build(probes, 0);
   std::mt19937 rng(9);

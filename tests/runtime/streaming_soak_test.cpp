@@ -40,7 +40,7 @@ class SoakLoader final : public rt::CellLoader {
     // before it lowers the reservation, so a fresh live against an older reservation is a sound check.
     const std::uint64_t reserved = reserved_.load();
     if (live_.load() > reserved - fixed_) over_reserved_ = true;
-    std::uint32_t roll;
+    std::uint32_t roll = 0;
     {
       std::lock_guard<std::mutex> lock(mu_);
       roll = static_cast<std::uint32_t>(rng_() % 200);

@@ -241,7 +241,7 @@ TEST(StreamingPool, StressMatchesReferenceModelAndNeverExceedsBudget) {
   // Make a row of 9 equal cells for the cyclic phase: budget holds exactly 8 of them.
   for (int x = 0; x < 9; ++x) g.costs[x] = g.cells[x].bytes = 2048;
   const std::uint64_t fixed = 1000;
-  const std::uint64_t budget = fixed + 8 * 2048;
+  const std::uint64_t budget = fixed + std::uint64_t{8} * 2048;
   AuditedPool audited(g, budget, fixed);
   ASSERT_TRUE(audited.pool);
   rt::StreamingPool& pool = *audited.pool;
@@ -431,7 +431,8 @@ TEST(StreamingPool, CameraQueriesWantExactlyTheCellsAScanFinds) {
   const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
   std::vector<rt::CellFootprint> cells;
   for (int i = 0; i < 400; ++i) {  // a 20 x 20 grid of 16 m cells, probe boxes inset by 1 m
-    const glm::vec3 lo(16.0f * (i % 20) + 1.0f, 0.0f, 16.0f * (i / 20) + 1.0f);
+    const int row = i / 20;  // integer division: the grid row
+    const glm::vec3 lo(16.0f * (i % 20) + 1.0f, 0.0f, 16.0f * static_cast<float>(row) + 1.0f);
     cells.push_back({1, lo, lo + glm::vec3(14.0f, 20.0f, 14.0f)});
   }
   for (int i = 0; i < 40; ++i) {  // odd ones: random sizes from a point to the whole level

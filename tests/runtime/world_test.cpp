@@ -31,7 +31,7 @@ namespace {
 constexpr float kPi = 3.14159265358979f;
 
 struct SynthProbe {
-  glm::vec3 p;
+  glm::vec3 p{};
   oc::Sh3Rgb sh{};
   bool valid = true;
   oc::OcclusionRecord occ{};
@@ -132,9 +132,10 @@ const glm::vec3 kBoxLo(-4, 0, -4), kBoxHi(4, 4, 4);
 std::vector<std::byte> sealed_box(bool with_occlusion) {
   std::vector<SynthProbe> probes;
   const float max_dist = 8.0f;
-  for (float x = -7.5f; x <= 7.5f; x += 1.0f)
-    for (float y = -1.5f; y <= 5.5f; y += 1.0f)
-      for (float z = -7.5f; z <= 7.5f; z += 1.0f) {
+  for (int ix = 0; ix < 16; ++ix)  // x, z in -7.5 .. 7.5 and y in -1.5 .. 5.5, unit steps
+    for (int iy = 0; iy < 8; ++iy)
+      for (int iz = 0; iz < 16; ++iz) {
+        const float x = -7.5f + static_cast<float>(ix), y = -1.5f + static_cast<float>(iy), z = -7.5f + static_cast<float>(iz);
         SynthProbe s;
         s.p = {x, y, z};
         const bool inside = x > kBoxLo.x && x < kBoxHi.x && y > kBoxLo.y && y < kBoxHi.y && z > kBoxLo.z && z < kBoxHi.z;
@@ -196,7 +197,7 @@ TEST(World, UncompressedSectionsAreUsedInPlaceAndZstdOnesDecodedIntoTheBudget) {
   const bool inside = reinterpret_cast<const std::byte*>(posz.data()) >= packed.data() &&
                       reinterpret_cast<const std::byte*>(posz.data()) < packed.data() + packed.size();
   EXPECT_FALSE(inside);  // decoded into pool memory
-  EXPECT_GE(wz->streaming().stats().fixed_bytes, rt::VolumeAtlas::bytes_for(256) + 64 + 500 * (16 + 24));
+  EXPECT_GE(wz->streaming().stats().fixed_bytes, rt::VolumeAtlas::bytes_for(256) + 64 + std::uint64_t{500} * (16 + 24));
   // Same answers either way.
   for (int i = 0; i < 50; ++i) {
     const glm::vec3 p(u(rng), 2.0f, u(rng));
@@ -301,7 +302,8 @@ TEST(World, AllOccludedFallsBackToTheNearestProbe) {
   std::vector<SynthProbe> probes;
   for (int i = 0; i < 30; ++i) {
     SynthProbe s;
-    s.p = {float(i % 5), 1.0f, float(i / 5)};
+    const int row = i / 5;  // integer division: the grid row
+    s.p = {float(i % 5), 1.0f, float(row)};
     s.sh = sky(float(i + 1));
     s.occ = occlusion_for(s.p, s.p - glm::vec3(0.01f), s.p + glm::vec3(0.01f), 4.0f);
     probes.push_back(s);
@@ -328,9 +330,9 @@ TEST(World, AllOccludedFallsBackToTheNearestProbe) {
 // term the weighted probe direction leans toward each corner's outward direction.
 TEST(World, OrientationWeightsFavourProbesOnTheCornersSide) {
   std::vector<SynthProbe> probes;
-  for (float x = -3; x <= 3; x += 1)
-    for (float y = -3; y <= 3; y += 1)
-      for (float z = -3; z <= 3; z += 1) probes.push_back({{x, y, z}, sky(1.0f), true, {}});
+  for (int x = -3; x <= 3; ++x)
+    for (int y = -3; y <= 3; ++y)
+      for (int z = -3; z <= 3; ++z) probes.push_back({{float(x), float(y), float(z)}, sky(1.0f), true, {}});
   const auto bytes = make_container(probes, 16.0f, 4.0f, false);
   auto w = open_all(bytes);
   ASSERT_TRUE(w);
@@ -445,6 +447,7 @@ TEST(World, BadInputIsATypedErrorNotACrash) {
   EXPECT_NE(missing.error().message.find("/nonexistent/dir/file.ovc"), std::string::npos);
   // Every truncation of a real file fails cleanly or opens; never crashes.
   std::vector<SynthProbe> probes;
+  probes.reserve(40);
   for (int i = 0; i < 40; ++i) probes.push_back({{float(i), 0, 0}, sky(1.0f), true, {}});
   const auto bytes = make_container(probes, 16.0f, 4.0f, false);
   for (std::size_t cut = 0; cut < bytes.size(); cut += 509) {
@@ -474,8 +477,9 @@ std::vector<fmt::SectionInput> grid_sections() {
   fmt::StreamingCell cell;
   for (int i = 0; i < 4; ++i) {
     fmt::ProbePosition p;
+    const int row = i / 2;  // integer division: the grid row
     p.position[0] = float(i % 2);
-    p.position[1] = float(i / 2);
+    p.position[1] = float(row);
     p.position[2] = 0.0f;
     d.probes.push_back(p);
     d.probe_sh.push_back(oc::encode_probe_sh(sky(1.0f)));

@@ -21,7 +21,7 @@ namespace overcast {
 namespace {
 
 std::filesystem::path temp_dir() {
-  const auto d = std::filesystem::path(OVERCAST_BINARY_DIR) / "tests" / "scenes_tmp";
+  auto d = std::filesystem::path(OVERCAST_BINARY_DIR) / "tests" / "scenes_tmp";
   std::filesystem::create_directories(d);
   return d;
 }
@@ -61,7 +61,7 @@ TEST(City, SizesFollowTheBlockCount) {
     o.blocks_x = bx;
     o.blocks_z = bz;
     const scenes::City c = scenes::make_city(o);
-    const std::size_t blocks = bx * bz;
+    const std::size_t blocks = std::size_t{bx} * bz;
     EXPECT_EQ(c.layout.buildings.size(), 4 * blocks);
     EXPECT_FLOAT_EQ(c.layout.hi.x, scenes::kTilePitch * static_cast<float>(bx));
     EXPECT_FLOAT_EQ(c.layout.hi.z, scenes::kTilePitch * static_cast<float>(bz));

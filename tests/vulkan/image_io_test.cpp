@@ -53,7 +53,8 @@ TEST(ImageIo, TonemapIsSrgbOfReinhard) {
   // Linear segment: 0.001 -> 0.000999 -> 12.92 * 0.000999 * 255 = 3.29 -> 3.
   EXPECT_EQ(tonemap_srgb8(0.001f), 3);
   EXPECT_EQ(tonemap_srgb8(0.5f, 2.0f), tonemap_srgb8(1.0f));
-  for (float x = 0.0f; x < 50.0f; x += 0.37f) EXPECT_LE(tonemap_srgb8(x), tonemap_srgb8(x + 0.37f));
+  for (float x = 0.0f; x < 50.0f; x += 0.37f)  // NOLINT(clang-analyzer-security.FloatLoopCounter): the accumulated 0.37 steps are the sampled values
+    EXPECT_LE(tonemap_srgb8(x), tonemap_srgb8(x + 0.37f));
 }
 
 TEST(ImageIo, PngInMemoryIsTheFilesBytes) {

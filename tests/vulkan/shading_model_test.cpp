@@ -177,7 +177,8 @@ TEST(ShadingModel, DeringFractionFallsAwayFromTheLight) {
   EXPECT_FLOAT_EQ(dering_fraction(codec::kRuntimeDeringCosLo), 0.0f);
   EXPECT_FLOAT_EQ(dering_fraction(-1.0f), 0.0f);
   EXPECT_NEAR(dering_fraction(0.5f * (codec::kRuntimeDeringCosLo + codec::kRuntimeDeringCosHi)), 0.5f, 1e-6f);
-  for (float x = -1.0f; x < 1.0f; x += 0.01f) EXPECT_LE(dering_fraction(x), dering_fraction(x + 0.01f) + 1e-7f);
+  for (float x = -1.0f; x < 1.0f; x += 0.01f)  // NOLINT(clang-analyzer-security.FloatLoopCounter): the accumulated 0.01 steps are the sampled values
+    EXPECT_LE(dering_fraction(x), dering_fraction(x + 0.01f) + 1e-7f);
 }
 
 TEST(ShadingModel, HybridCombination) {
@@ -218,7 +219,8 @@ TEST(ShadingModel, ObjectAtlasEvaluatesOnlyWhatMoved) {
   std::vector<Probe> probes;
   for (int i = 0; i < 12; ++i) {
     Probe p;
-    p.position = {0.7f * static_cast<float>(i % 4), 0.5f * static_cast<float>(i / 4), 0.3f * static_cast<float>(i % 3)};
+    const int row = i / 4;  // integer division: the grid row
+    p.position = {0.7f * static_cast<float>(i % 4), 0.5f * static_cast<float>(row), 0.3f * static_cast<float>(i % 3)};
     p.radiance = test::sky_and_light(glm::vec3(0.1f * static_cast<float>(i + 1)), glm::normalize(glm::vec3(1, 2, 3)), glm::vec3(0.5f));
     probes.push_back(p);
   }

@@ -39,7 +39,7 @@ std::vector<codec::VertexLuminanceRecord> make_records(const Mesh& floor) {
 
 std::string write_container(const std::string& name, const std::vector<codec::VertexLuminanceRecord>& records,
                             format::Compression compression) {
-  const std::string path = (fs::temp_directory_path() / ("overcast_zerocopy_" + name + ".ovc")).string();
+  std::string path = (fs::temp_directory_path() / ("overcast_zerocopy_" + name + ".ovc")).string();
   format::SectionInput s;
   s.type = static_cast<std::uint32_t>(format::SectionType::kVertexLuminance);
   s.compression = compression;
