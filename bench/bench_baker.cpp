@@ -150,10 +150,11 @@ struct RawEmbree {
     for (std::size_t i = 0; i < s.meshes.size(); ++i) {
       const auto& m = s.meshes[i];
       if (m.triangle_count() == 0 || m.positions.empty()) continue;
-      std::vector<unsigned> index(m.indices.begin(), m.indices.end());
+      std::vector<unsigned> index;
       unsigned corners = 3;
-      if (build.quads) {  // a lone triangle is a quad with its last corner repeated
-        index.clear();
+      if (!build.quads) {
+        index.assign(m.indices.begin(), m.indices.end());
+      } else {  // a lone triangle is a quad with its last corner repeated
         corners = 4;
         const auto& t = m.indices;
         for (std::size_t k = 0; k + 2 < t.size(); k += 3) {
@@ -188,22 +189,21 @@ struct RawEmbree {
     rtcReleaseScene(scene);
     rtcReleaseDevice(device);
   }
-  /// One closest-hit query as a plain loop makes it: the hit distance, or 0 for a miss.
-  float cast(const baker::TracedRay& r) const {
+  /// One closest-hit query as a plain loop makes it.
+  RTCRayHit closest(const baker::TracedRay& r) const {
     RTCIntersectContext ctx{};
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh = ray_hit(r);
     rtcIntersect1(scene, &ctx, &rh);
+    return rh;
+  }
+  /// The hit distance, or 0 for a miss.
+  float cast(const baker::TracedRay& r) const {
+    const RTCRayHit rh = closest(r);
     return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? 0.0f : rh.ray.tfar;
   }
   /// True when the ray meets nothing (a hit at t = 0, from an origin on a surface, is a hit).
-  bool escapes(const baker::TracedRay& r) const {
-    RTCIntersectContext ctx{};
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh = ray_hit(r);
-    rtcIntersect1(scene, &ctx, &rh);
-    return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID;
-  }
+  bool escapes(const baker::TracedRay& r) const { return closest(r).hit.geomID == RTC_INVALID_GEOMETRY_ID; }
   float trace(glm::vec3 o, const std::vector<glm::vec3>& dirs, float tmax) const {
     float sum = 0;
     for (const glm::vec3& d : dirs) {
