@@ -5,10 +5,12 @@
 // measured thread) and the pool's resident bytes.
 //  - BM_StreamingScale: x_update_100_vs_1 = per-frame update time on the 100x level / on the 1x
 //    level (must be <= 1.2: the per-frame cost does not grow with the level); x_resident_100_vs_1
-//    the same for the mean resident bytes (fixed bytes included: they hold the mapped streaming
-//    index, 72 B a cell, so they grow with the level), x_cell_bytes_100_vs_1 for the streamed
-//    cells' bytes alone; x_scan_100_vs_1 the update ratio for a baseline that computes every
-//    cell's camera distance and calls update(priorities) (what a scan of the cells costs).
+//    the same for the mean resident bytes (fixed bytes included: the index header and its lookup
+//    of 16 B per row of cells; the cells' index entries count with the cells),
+//    x_cell_bytes_100_vs_1 for the streamed cells' bytes alone, tracked_100_vs_1 for the cells
+//    the pool keeps state for (its bookkeeping); x_scan_100_vs_1 the update ratio for a baseline
+//    that computes every cell's camera distance and calls update(priorities) (what a scan of the
+//    cells costs).
 // Levels are built in memory (format::bake_sections + write_container) and opened with
 // World::from_memory; the three levels are measured in turn, 5 rounds, best round per level.
 //  - BM_OpenLevel: World::open of the file $OVERCAST_LEVEL (default: the 100x level written to a
@@ -71,18 +73,19 @@ struct Lap {
   double seconds_per_frame = 0;
   double resident_bytes = 0;  // the pool's resident_bytes: fixed + streamed cells
   double cell_bytes = 0;      // the streamed cells' part (resident_bytes - fixed_bytes)
+  double tracked = 0;         // cells the pool keeps a slot for
 };
 
 // One lap of the loop; scan: the baseline that computes every cell's distance itself.
 Lap lap(rt::World& w, std::uint32_t side, bool scan, std::vector<float>& priority) {
-  double t = 0, resident = 0, cell = 0;
+  double t = 0, resident = 0, cell = 0, tracked = 0;
   auto& pool = w.streaming();
   for (int f = 0; f < kFrames; ++f) {
     const glm::vec3 cam = camera_at(side, f);
     const auto t0 = Clock::now();
     if (scan) {
       for (std::uint32_t i = 0; i < pool.cell_count(); ++i) {
-        const auto& c = pool.footprint(i);
+        const auto c = pool.footprint(i);
         const float d = rt::distance_to_box(cam, c.bounds_min, c.bounds_max);
         priority[i] = d <= kRadius ? d : std::numeric_limits<float>::infinity();
       }
@@ -95,8 +98,9 @@ Lap lap(rt::World& w, std::uint32_t side, bool scan, std::vector<float>& priorit
     const auto st = pool.stats();
     resident += static_cast<double>(st.resident_bytes);
     cell += static_cast<double>(st.resident_bytes - st.fixed_bytes);
+    tracked += static_cast<double>(pool.tracked_cells());
   }
-  return {t / kFrames, resident / kFrames, cell / kFrames};
+  return {t / kFrames, resident / kFrames, cell / kFrames, tracked / kFrames};
 }
 
 void BM_StreamingScale(benchmark::State& state) {
@@ -141,8 +145,12 @@ void BM_StreamingScale(benchmark::State& state) {
   state.counters["x_update_100_vs_1"] = x_update;
   state.counters["x_resident_100_vs_1"] = best[2].resident_bytes / best[0].resident_bytes;
   state.counters["x_cell_bytes_100_vs_1"] = best[2].cell_bytes / best[0].cell_bytes;
+  state.counters["tracked_cells_100x"] = best[2].tracked;
+  state.counters["tracked_100_vs_1"] = best[2].tracked / best[0].tracked;
   state.counters["x_scan_100_vs_1"] = best_scan[2].seconds_per_frame / best_scan[0].seconds_per_frame;
+  const double x_resident = best[2].resident_bytes / best[0].resident_bytes;
   if (x_update > 1.2) state.SetLabel("per-frame cost grows with the level (> 1.2)");
+  if (x_resident > 1.2) state.SetLabel("resident bytes grow with the level (> 1.2)");
 }
 BENCHMARK(BM_StreamingScale)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 

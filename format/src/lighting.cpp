@@ -2,6 +2,7 @@
 #include <overcast/format/lighting.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <type_traits>
 
@@ -315,6 +316,26 @@ Result<BakeData> read_bake(const Container& container) {
   out.authoring_vertex = copy(v.authoring_vertex);
   out.mesh_lighting = copy(v.mesh_lighting);
   return out;
+}
+
+double cell_box_slack(const StreamingIndexHeader& h, const StreamingCell& c) {
+  const auto size = static_cast<double>(h.cell_size);
+  double far = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    far = std::max(far, std::abs(static_cast<double>(c.coord[a])) + 1.0);
+  }
+  for (int a = 0; a < 3; ++a) far += std::abs(static_cast<double>(h.origin[a])) / size;
+  return 1e-3 + 1e-6 * far;
+}
+
+void cell_box(const StreamingIndexHeader& h, const StreamingCell& c, double lo[3], double hi[3]) {
+  const auto size = static_cast<double>(h.cell_size);
+  const double tol = cell_box_slack(h, c) * size;
+  for (int a = 0; a < 3; ++a) {
+    const double o = static_cast<double>(h.origin[a]) + static_cast<double>(c.coord[a]) * size;
+    lo[a] = o - tol;
+    hi[a] = o + size + tol;
+  }
 }
 
 }  // namespace overcast::format

@@ -260,11 +260,18 @@ class Checker {
                              cell.bounds_min[0] <= cell.bounds_max[0] && cell.bounds_min[1] <= cell.bounds_max[1] &&
                              cell.bounds_min[2] <= cell.bounds_max[2];
         if (!ordered) return add(kSlotStreaming, at + 32, name + " bounds are not finite with min <= max");
+        double box_lo[3], box_hi[3];
+        cell_box(h, cell, box_lo, box_hi);
         for (std::uint64_t i = cell.first_probe; i < next_probe; ++i) {
           const auto pos = load<ProbePosition>(p_.payload[kSlotProbeLayout], sizeof(ProbeLayoutHeader) + i * sizeof(ProbePosition));
           for (int k = 0; k < 3; ++k) {
             if (!(pos.position[k] >= cell.bounds_min[k] && pos.position[k] <= cell.bounds_max[k])) {
               return add(kSlotStreaming, at + 32, "probe " + std::to_string(i) + " lies outside the bounds of " + name);
+            }
+            const auto v = static_cast<double>(pos.position[k]);
+            if (!(v >= box_lo[k] && v <= box_hi[k])) {
+              return add(kSlotStreaming, at, "probe " + std::to_string(i) + " lies outside the coordinate box of " + name +
+                                                 " (its coordinates are not floor((p - origin) / cell_size))");
             }
           }
         }

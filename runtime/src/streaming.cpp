@@ -9,6 +9,8 @@
 #include <numeric>
 #include <string>
 #include <thread>
+#include <unordered_map>
+#include <unordered_set>
 
 #include <glm/common.hpp>
 
@@ -27,30 +29,50 @@ struct Completion {
   bool ran = false;  // load() was called (false: skipped because cancelled before it started)
   bool ok = false;
 };
-}  // namespace
 
-struct StreamingPool::Impl {
+// The catalog of a footprint vector (StreamingPool::create(vector)): the boxes filed in a uniform
+// grid of buckets, so cells_near() costs the cells near the point, not the level.
+class VectorCatalog final : public CellCatalog {
+ public:
+  explicit VectorCatalog(std::vector<CellFootprint> footprints)
+      : cells(std::move(footprints)), stamp(cells.size(), 0u) {
+    build_grid();
+  }
+  std::uint32_t cell_count() const override { return static_cast<std::uint32_t>(cells.size()); }
+  CellFootprint footprint(std::uint32_t cell) const override { return cells[cell]; }
+  void cells_near(const glm::vec3& camera, float radius, std::vector<std::uint32_t>& out) override {
+    if (++query == 0) {  // the stamps wrapped around: start over
+      std::fill(stamp.begin(), stamp.end(), 0u);
+      query = 1;
+    }
+    // The query box, in double and a little larger than the sphere's: what float rounding in
+    // distance_to_box might still call within `radius` is not left out (the pool measures each cell).
+    std::array<double, 3> q0{}, q1{};
+    for (int a = 0; a < 3; ++a) {
+      const double c = static_cast<double>(camera[a]), r = static_cast<double>(radius);
+      const double margin = 1e-5 * (std::abs(c) + r) + 1e-5;
+      q0[static_cast<std::size_t>(a)] = c - r - margin;
+      q1[static_cast<std::size_t>(a)] = c + r + margin;
+    }
+    const auto b0 = bucket_of(q0), b1 = bucket_of(q1);
+    for (std::int64_t z = b0[2]; z <= b1[2]; ++z) {
+      for (std::int64_t y = b0[1]; y <= b1[1]; ++y) {
+        for (std::int64_t x = b0[0]; x <= b1[0]; ++x) {
+          const auto b = static_cast<std::size_t>((z * grid.dims[1] + y) * grid.dims[0] + x);
+          for (std::uint32_t k = grid.start[b]; k < grid.start[b + 1]; ++k) {
+            const std::uint32_t i = grid.cells[k];
+            if (stamp[i] == query) continue;
+            stamp[i] = query;
+            out.push_back(i);
+          }
+        }
+      }
+    }
+    for (std::uint32_t i : grid.overflow) out.push_back(i);
+  }
+
+ private:
   std::vector<CellFootprint> cells;
-  CellLoader* loader = nullptr;
-  StreamingOptions options;
-  AccountingHook hook;
-
-  // Engine-thread state.
-  std::vector<CellState> state;
-  std::vector<std::uint8_t> pinned;
-  std::vector<std::uint8_t> target;
-  std::vector<std::uint32_t> target_order;  // target cells, most useful first
-  std::vector<float> priority;              // last priorities (pin/unpin recompute with them)
-  std::vector<std::uint32_t> order_scratch;
-  // Per-frame work is proportional to the cells near the camera and the cells held, not to the
-  // level: the cells with a finite priority, the pinned cells (ascending) and the live cells
-  // (loading or resident, with each one's place in `live`) are kept as lists, and
-  // update(camera, radius) finds its cells through a uniform grid of buckets over the cell boxes.
-  std::vector<std::uint32_t> wanted;
-  std::vector<std::uint32_t> pinned_list;
-  std::vector<std::uint32_t> live;
-  std::vector<std::uint32_t> live_pos;
-  static constexpr std::uint32_t kNotLive = 0xFFFFFFFFu;
   struct Grid {
     std::array<double, 3> lo{0.0, 0.0, 0.0};
     double bucket = 1.0;  // edge, metres
@@ -61,80 +83,6 @@ struct StreamingPool::Impl {
   } grid;
   std::vector<std::uint32_t> stamp;  // per cell: the query that last saw it
   std::uint32_t query = 0;
-  std::uint64_t reserved = 0;  // fixed + footprints of loading and resident cells
-  StreamingStats stats;
-
-  // Shared with the worker, under mu.
-  std::mutex mu;
-  std::condition_variable work_cv;
-  std::condition_variable done_cv;
-  std::deque<std::uint32_t> queue;
-  std::vector<Completion> done;
-  std::vector<std::uint8_t> cancel;  // per cell, read by the worker before it starts a load
-  bool stopping = false;
-  std::thread worker;
-
-  void account(bool reserve, std::uint32_t cell) {
-    const std::uint64_t b = cells[cell].bytes;
-    reserved = reserve ? reserved + b : reserved - b;
-    stats.peak_bytes = std::max(stats.peak_bytes, reserved);
-    if (hook) hook(AccountingEvent{reserve, cell, b, reserved, options.budget_bytes});
-  }
-
-  void worker_main() {
-    std::unique_lock<std::mutex> lock(mu);
-    for (;;) {
-      work_cv.wait(lock, [&] { return stopping || !queue.empty(); });
-      if (queue.empty()) return;  // stopping and drained
-      const std::uint32_t cell = queue.front();
-      queue.pop_front();
-      Completion c{cell, false, false};
-      if (!cancel[cell] && !stopping) {
-        lock.unlock();
-        c.ran = true;
-        c.ok = loader->load(cell).ok();
-        lock.lock();
-      }
-      done.push_back(c);
-      done_cv.notify_all();
-    }
-  }
-
-  // Runs the queue on the engine thread (worker_thread == false).
-  void run_inline() {
-    for (;;) {
-      std::uint32_t cell = 0;
-      bool skip = false;
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        if (queue.empty()) return;
-        cell = queue.front();
-        queue.pop_front();
-        skip = cancel[cell] != 0;
-      }
-      Completion c{cell, !skip, false};
-      if (!skip) c.ok = loader->load(cell).ok();
-      std::lock_guard<std::mutex> lock(mu);
-      done.push_back(c);
-    }
-  }
-
-  // Every state change goes through here, so `live` holds exactly the loading and resident cells.
-  void set_state(std::uint32_t i, CellState s) {
-    const bool was = state[i] == CellState::kLoading || state[i] == CellState::kResident;
-    const bool is = s == CellState::kLoading || s == CellState::kResident;
-    state[i] = s;
-    if (is && !was) {
-      live_pos[i] = static_cast<std::uint32_t>(live.size());
-      live.push_back(i);
-    } else if (was && !is) {
-      const std::uint32_t at = live_pos[i], last = live.back();
-      live[at] = last;
-      live_pos[last] = at;
-      live.pop_back();
-      live_pos[i] = kNotLive;
-    }
-  }
 
   static bool finite_box(const CellFootprint& c) {
     return std::isfinite(c.bounds_min.x) && std::isfinite(c.bounds_min.y) && std::isfinite(c.bounds_min.z) &&
@@ -244,86 +192,230 @@ struct StreamingPool::Impl {
     }
   }
 
+};
+
+// What the pool holds for one cell it is using. A cell without a slot is absent, unpinned, out of
+// the target and unwanted.
+struct Slot {
+  CellFootprint fp;  // read from the catalog once, when the slot is made
+  CellState state = CellState::kAbsent;
+  bool pinned = false;
+  bool target = false;
+  float priority = std::numeric_limits<float>::infinity();
+  std::uint32_t live_pos = 0xFFFFFFFFu;
+};
+// A hash node (next pointer, key, slot), its bucket pointer, an entry in each of the wanted,
+// live, target and scratch lists, and a node of the cancel set.
+static_assert(sizeof(void*) + 8 + sizeof(Slot) + sizeof(void*) + 4 * sizeof(std::uint32_t) + 3 * sizeof(void*) <=
+                  StreamingPool::kSlotBytes,
+              "kSlotBytes must cover one slot");
+}  // namespace
+
+struct StreamingPool::Impl {
+  std::unique_ptr<CellCatalog> owned_catalog;  // create(vector)
+  CellCatalog* catalog = nullptr;
+  std::uint32_t cell_count = 0;
+  CellLoader* loader = nullptr;
+  StreamingOptions options;
+  AccountingHook hook;
+
+  // Engine-thread state. Per-frame work and memory are proportional to the cells near the camera
+  // and the cells held, not to the level: the catalog finds the cells near the camera; a slot
+  // exists only for a cell that is wanted, live (loading or resident), pinned, in the target or
+  // failed; the wanted cells, the pinned cells (ascending) and the live cells (with each one's
+  // place in `live`) are lists.
+  std::unordered_map<std::uint32_t, Slot> slots;
+  std::vector<std::uint32_t> target_order;  // target cells, most useful first
+  std::vector<std::uint32_t> order_scratch;
+  std::vector<std::uint32_t> near_scratch;
+  std::vector<std::uint32_t> wanted;
+  std::vector<std::uint32_t> pinned_list;
+  std::vector<std::uint32_t> live;
+  static constexpr std::uint32_t kNotLive = 0xFFFFFFFFu;
+  std::uint64_t reserved = 0;  // fixed + footprints of loading and resident cells
+  StreamingStats stats;
+
+  // Shared with the worker, under mu.
+  std::mutex mu;
+  std::condition_variable work_cv;
+  std::condition_variable done_cv;
+  std::deque<std::uint32_t> queue;
+  std::vector<Completion> done;
+  std::unordered_set<std::uint32_t> cancel;  // read by the worker before it starts a load
+  bool stopping = false;
+  std::thread worker;
+
+  static Result<std::unique_ptr<Impl>> make(CellCatalog& catalog, CellLoader& loader, const StreamingOptions& options) {
+    if (catalog.cell_count() > (std::uint32_t{1} << 31)) {
+      return Error{Errc::kInvalidArgument,
+                   "streaming pool: " + std::to_string(catalog.cell_count()) + " cells (max 2^31)"};
+    }
+    if (options.fixed_bytes > options.budget_bytes) {
+      return Error{Errc::kOverBudget, "streaming pool: fixed reservation of " + std::to_string(options.fixed_bytes) +
+                                          " bytes exceeds the budget of " + std::to_string(options.budget_bytes)};
+    }
+    auto impl = std::make_unique<Impl>();
+    impl->catalog = &catalog;
+    impl->cell_count = catalog.cell_count();
+    impl->loader = &loader;
+    impl->options = options;
+    impl->reserved = options.fixed_bytes;
+    impl->stats.peak_bytes = options.fixed_bytes;
+    return impl;
+  }
+
+  Slot& slot(std::uint32_t i) {
+    auto it = slots.find(i);
+    if (it != slots.end()) return it->second;
+    Slot s;
+    s.fp = catalog->footprint(i);
+    return slots.emplace(i, s).first->second;
+  }
+  const Slot* find(std::uint32_t i) const {
+    auto it = slots.find(i);
+    return it == slots.end() ? nullptr : &it->second;
+  }
+  CellState state_of(std::uint32_t i) const {
+    const Slot* s = find(i);
+    return s ? s->state : CellState::kAbsent;
+  }
+  std::uint64_t bytes_of(std::uint32_t i) const {
+    const Slot* s = find(i);
+    return s ? s->fp.bytes : catalog->footprint(i).bytes;
+  }
+
+  // Drops the slots that hold nothing any more (at the end of every public call).
+  void collect() {
+    for (auto it = slots.begin(); it != slots.end();) {
+      const Slot& s = it->second;
+      if (s.state == CellState::kAbsent && !s.pinned && !s.target && !std::isfinite(s.priority)) {
+        it = slots.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+
+  void account(bool reserve, std::uint32_t cell) {
+    const std::uint64_t b = slot(cell).fp.bytes;
+    reserved = reserve ? reserved + b : reserved - b;
+    stats.peak_bytes = std::max(stats.peak_bytes, reserved);
+    if (hook) hook(AccountingEvent{reserve, cell, b, reserved, options.budget_bytes});
+  }
+
+  void worker_main() {
+    std::unique_lock<std::mutex> lock(mu);
+    for (;;) {
+      work_cv.wait(lock, [&] { return stopping || !queue.empty(); });
+      if (queue.empty()) return;  // stopping and drained
+      const std::uint32_t cell = queue.front();
+      queue.pop_front();
+      Completion c{cell, false, false};
+      if (!cancel.contains(cell) && !stopping) {
+        lock.unlock();
+        c.ran = true;
+        c.ok = loader->load(cell).ok();
+        lock.lock();
+      }
+      done.push_back(c);
+      done_cv.notify_all();
+    }
+  }
+
+  // Runs the queue on the engine thread (worker_thread == false).
+  void run_inline() {
+    for (;;) {
+      std::uint32_t cell = 0;
+      bool skip = false;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        if (queue.empty()) return;
+        cell = queue.front();
+        queue.pop_front();
+        skip = cancel.contains(cell) || stopping;
+      }
+      Completion c{cell, !skip, false};
+      if (!skip) c.ok = loader->load(cell).ok();
+      std::lock_guard<std::mutex> lock(mu);
+      done.push_back(c);
+    }
+  }
+
+  // Every state change goes through here, so `live` holds exactly the loading and resident cells.
+  void set_state(std::uint32_t i, CellState st) {
+    Slot& s = slot(i);
+    const bool was = s.state == CellState::kLoading || s.state == CellState::kResident;
+    const bool is = st == CellState::kLoading || st == CellState::kResident;
+    s.state = st;
+    if (is && !was) {
+      s.live_pos = static_cast<std::uint32_t>(live.size());
+      live.push_back(i);
+    } else if (was && !is) {
+      const std::uint32_t at = s.live_pos, last = live.back();
+      live[at] = last;
+      slot(last).live_pos = at;
+      live.pop_back();
+      s.live_pos = kNotLive;
+    }
+  }
+
+  void unwant() {
+    for (std::uint32_t i : wanted) slot(i).priority = std::numeric_limits<float>::infinity();
+    wanted.clear();
+  }
+
   // The cells within `radius` of `camera`, into `wanted` with their distance as priority.
   void want_near(const glm::vec3& camera, float radius) {
-    for (std::uint32_t i : wanted) priority[i] = std::numeric_limits<float>::infinity();
-    wanted.clear();
+    unwant();
     auto consider = [&](std::uint32_t i) {
-      const float d = distance_to_box(camera, cells[i].bounds_min, cells[i].bounds_max);
+      const Slot* known = find(i);
+      const CellFootprint fp = known ? known->fp : catalog->footprint(i);
+      const float d = distance_to_box(camera, fp.bounds_min, fp.bounds_max);
       if (d <= radius && std::isfinite(d)) {  // an infinite priority is "not wanted"
-        priority[i] = d;
+        slot(i).priority = d;
         wanted.push_back(i);
       }
     };
     const bool finite = std::isfinite(camera.x) && std::isfinite(camera.y) && std::isfinite(camera.z) &&
                         std::isfinite(radius);
     if (!finite) {  // the plain rule over every cell: rare, and exact whatever the values
-      for (std::uint32_t i = 0; i < cells.size(); ++i) consider(i);
+      for (std::uint32_t i = 0; i < cell_count; ++i) consider(i);
       return;
     }
     if (!(radius >= 0.0f)) return;  // nothing is within a negative radius
-    if (++query == 0) {  // the stamps wrapped around: start over
-      std::fill(stamp.begin(), stamp.end(), 0u);
-      query = 1;
-    }
-    // The query box, in double and a little larger than the sphere's: what float rounding in
-    // distance_to_box might still call within `radius` is not left out (consider() decides).
-    std::array<double, 3> q0{}, q1{};
-    for (int a = 0; a < 3; ++a) {
-      const double c = static_cast<double>(camera[a]), r = static_cast<double>(radius);
-      const double margin = 1e-5 * (std::abs(c) + r) + 1e-5;
-      q0[static_cast<std::size_t>(a)] = c - r - margin;
-      q1[static_cast<std::size_t>(a)] = c + r + margin;
-    }
-    const auto b0 = bucket_of(q0), b1 = bucket_of(q1);
-    for (std::int64_t z = b0[2]; z <= b1[2]; ++z) {
-      for (std::int64_t y = b0[1]; y <= b1[1]; ++y) {
-        for (std::int64_t x = b0[0]; x <= b1[0]; ++x) {
-          const auto b = static_cast<std::size_t>((z * grid.dims[1] + y) * grid.dims[0] + x);
-          for (std::uint32_t k = grid.start[b]; k < grid.start[b + 1]; ++k) {
-            const std::uint32_t i = grid.cells[k];
-            if (stamp[i] == query) continue;
-            stamp[i] = query;
-            consider(i);
-          }
-        }
-      }
-    }
-    for (std::uint32_t i : grid.overflow) consider(i);
-  }
-
-  // `wanted` from a full priority array (update(priority), update_all()).
-  void want_all_finite() {
-    wanted.clear();
-    for (std::uint32_t i = 0; i < cells.size(); ++i) {
-      if (std::isfinite(priority[i])) wanted.push_back(i);
-    }
+    near_scratch.clear();
+    catalog->cells_near(camera, radius, near_scratch);
+    for (std::uint32_t i : near_scratch) consider(i);
   }
 
   void compute_target() {
-    for (std::uint32_t i : target_order) target[i] = 0;
+    for (std::uint32_t i : target_order) slot(i).target = false;
     target_order.clear();
     const std::uint64_t available = options.budget_bytes - options.fixed_bytes;
     std::uint64_t sum = 0;
     // Pinned cells first, in index order (their total fits: pin() checked it).
     for (std::uint32_t i : pinned_list) {
-      if (state[i] != CellState::kFailed) {
-        target[i] = 1;
+      Slot& s = slot(i);
+      if (s.state != CellState::kFailed) {
+        s.target = true;
         target_order.push_back(i);
-        sum += cells[i].bytes;
+        sum += s.fp.bytes;
       }
     }
     order_scratch.clear();
     for (std::uint32_t i : wanted) {
-      if (!pinned[i] && state[i] != CellState::kFailed && std::isfinite(priority[i])) order_scratch.push_back(i);
+      const Slot& s = slot(i);
+      if (!s.pinned && s.state != CellState::kFailed && std::isfinite(s.priority)) order_scratch.push_back(i);
     }
     std::sort(order_scratch.begin(), order_scratch.end(), [&](std::uint32_t a, std::uint32_t b) {
-      return priority[a] != priority[b] ? priority[a] < priority[b] : a < b;
+      const float pa = find(a)->priority, pb = find(b)->priority;
+      return pa != pb ? pa < pb : a < b;
     });
     for (std::uint32_t i : order_scratch) {
-      if (cells[i].bytes > available - sum) break;
-      sum += cells[i].bytes;
-      target[i] = 1;
+      Slot& s = slot(i);
+      if (s.fp.bytes > available - sum) break;
+      sum += s.fp.bytes;
+      s.target = true;
       target_order.push_back(i);
     }
   }
@@ -333,24 +425,22 @@ struct StreamingPool::Impl {
     {
       std::lock_guard<std::mutex> lock(mu);
       finished.swap(done);
+      for (const Completion& c : finished) cancel.erase(c.cell);
     }
     for (const Completion& c : finished) {
       const std::uint32_t i = c.cell;
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        cancel[i] = 0;
-      }
+      Slot& s = slot(i);
       --stats.loading_cells;
       if (c.ran && !c.ok) {
         loader->unload(i);
         set_state(i, CellState::kFailed);
         ++stats.load_failures;
         account(false, i);
-        if (target[i]) {
-          target[i] = 0;
+        if (s.target) {
+          s.target = false;
           target_order.erase(std::find(target_order.begin(), target_order.end(), i));
         }
-      } else if (c.ran && target[i]) {
+      } else if (c.ran && s.target) {
         set_state(i, CellState::kResident);
         ++stats.loads;
         ++stats.resident_cells;
@@ -369,8 +459,9 @@ struct StreamingPool::Impl {
     evict_and_cancel();
     std::vector<std::uint32_t> to_queue;
     for (std::uint32_t i : target_order) {
-      if (state[i] != CellState::kAbsent) continue;
-      if (reserved > options.budget_bytes || cells[i].bytes > options.budget_bytes - reserved) break;  // wait for cancelled loads to drain
+      Slot& s = slot(i);
+      if (s.state != CellState::kAbsent) continue;
+      if (reserved > options.budget_bytes || s.fp.bytes > options.budget_bytes - reserved) break;  // wait for cancelled loads to drain
       account(true, i);
       set_state(i, CellState::kLoading);
       ++stats.loading_cells;
@@ -388,8 +479,9 @@ struct StreamingPool::Impl {
     order_scratch.assign(live.begin(), live.end());
     std::sort(order_scratch.begin(), order_scratch.end());  // eviction in index order, as before
     for (std::uint32_t i : order_scratch) {
-      if (target[i]) continue;
-      if (state[i] == CellState::kResident) {
+      const Slot& s = slot(i);
+      if (s.target) continue;
+      if (s.state == CellState::kResident) {
         loader->unload(i);
         set_state(i, CellState::kAbsent);
         --stats.resident_cells;
@@ -399,16 +491,23 @@ struct StreamingPool::Impl {
     }
     std::lock_guard<std::mutex> lock(mu);
     for (std::uint32_t i : live) {
-      if (state[i] == CellState::kLoading) cancel[i] = target[i] ? 0 : 1;
+      const Slot& s = slot(i);
+      if (s.state != CellState::kLoading) continue;
+      if (s.target) {
+        cancel.erase(i);
+      } else {
+        cancel.insert(i);
+      }
     }
   }
 
   void count_misses() {
     for (std::uint32_t i : wanted) {
-      if (state[i] != CellState::kResident) ++stats.misses;
+      if (state_of(i) != CellState::kResident) ++stats.misses;
     }
     for (std::uint32_t i : pinned_list) {
-      if (!std::isfinite(priority[i]) && state[i] != CellState::kResident) ++stats.misses;
+      const Slot* s = find(i);
+      if (!std::isfinite(s->priority) && s->state != CellState::kResident) ++stats.misses;
     }
   }
 
@@ -421,6 +520,15 @@ struct StreamingPool::Impl {
       reconcile();
     }
   }
+
+  // After `wanted` changed: the target, then loads and evictions.
+  void plan() {
+    count_misses();
+    process_completions();
+    compute_target();
+    step();
+    collect();
+  }
 };
 
 Result<std::unique_ptr<StreamingPool>> StreamingPool::create(std::vector<CellFootprint> cells, CellLoader& loader,
@@ -428,33 +536,26 @@ Result<std::unique_ptr<StreamingPool>> StreamingPool::create(std::vector<CellFoo
   if (cells.size() > (std::size_t{1} << 31)) {
     return Error{Errc::kInvalidArgument, "streaming pool: " + std::to_string(cells.size()) + " cells (max 2^31)"};
   }
-  if (options.fixed_bytes > options.budget_bytes) {
-    return Error{Errc::kOverBudget, "streaming pool: fixed reservation of " + std::to_string(options.fixed_bytes) +
-                                        " bytes exceeds the budget of " + std::to_string(options.budget_bytes)};
-  }
-  auto impl = std::make_unique<Impl>();
-  const std::size_t n = cells.size();
-  impl->cells = std::move(cells);
-  impl->loader = &loader;
-  impl->options = options;
-  impl->state.assign(n, CellState::kAbsent);
-  impl->pinned.assign(n, 0);
-  impl->target.assign(n, 0);
-  impl->cancel.assign(n, 0);
-  impl->priority.assign(n, std::numeric_limits<float>::infinity());
-  impl->live_pos.assign(n, Impl::kNotLive);
-  impl->stamp.assign(n, 0u);
-  impl->build_grid();
-  impl->reserved = options.fixed_bytes;
-  impl->stats.peak_bytes = options.fixed_bytes;
-  if (options.worker_thread) {
-    Impl* p = impl.get();
-    impl->worker = std::thread([p] { p->worker_main(); });
-  }
-  return std::unique_ptr<StreamingPool>(new StreamingPool(std::move(impl)));
+  auto catalog = std::make_unique<VectorCatalog>(std::move(cells));
+  auto impl = Impl::make(*catalog, loader, options);
+  if (!impl) return impl.error();
+  (*impl)->owned_catalog = std::move(catalog);
+  return std::unique_ptr<StreamingPool>(new StreamingPool(std::move(*impl)));
 }
 
-StreamingPool::StreamingPool(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Result<std::unique_ptr<StreamingPool>> StreamingPool::create(CellCatalog& catalog, CellLoader& loader,
+                                                             const StreamingOptions& options) {
+  auto impl = Impl::make(catalog, loader, options);
+  if (!impl) return impl.error();
+  return std::unique_ptr<StreamingPool>(new StreamingPool(std::move(*impl)));
+}
+
+StreamingPool::StreamingPool(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {
+  if (impl_->options.worker_thread) {
+    Impl* p = impl_.get();
+    impl_->worker = std::thread([p] { p->worker_main(); });
+  }
+}
 
 StreamingPool::~StreamingPool() {
   Impl& m = *impl_;
@@ -462,18 +563,17 @@ StreamingPool::~StreamingPool() {
   {
     std::lock_guard<std::mutex> lock(m.mu);
     m.stopping = true;
-    std::fill(m.cancel.begin(), m.cancel.end(), std::uint8_t{1});
   }
   m.work_cv.notify_all();
   if (m.worker.joinable()) m.worker.join();
   if (!m.options.worker_thread) m.run_inline();
-  std::fill(m.target.begin(), m.target.end(), std::uint8_t{0});
+  for (std::uint32_t i : m.target_order) m.slot(i).target = false;
   m.target_order.clear();
   m.process_completions();
   std::vector<std::uint32_t> live(m.live.begin(), m.live.end());
   std::sort(live.begin(), live.end());
   for (std::uint32_t i : live) {
-    if (m.state[i] == CellState::kResident) {
+    if (m.state_of(i) == CellState::kResident) {
       m.loader->unload(i);
       m.set_state(i, CellState::kAbsent);
       m.account(false, i);
@@ -486,61 +586,59 @@ void StreamingPool::set_accounting_hook(AccountingHook hook) { impl_->hook = std
 void StreamingPool::update(const glm::vec3& camera, float radius) {
   Impl& m = *impl_;
   m.want_near(camera, radius);
-  m.count_misses();
-  m.process_completions();
-  m.compute_target();
-  m.step();
+  m.plan();
 }
 
 Result<void> StreamingPool::update(std::span<const float> priority) {
   Impl& m = *impl_;
-  if (priority.size() != m.cells.size()) {
+  if (priority.size() != m.cell_count) {
     return Error{Errc::kInvalidArgument, "streaming pool: " + std::to_string(priority.size()) +
-                                             " priorities for " + std::to_string(m.cells.size()) + " cells"};
+                                             " priorities for " + std::to_string(m.cell_count) + " cells"};
   }
-  for (std::size_t i = 0; i < priority.size(); ++i) {
-    m.priority[i] = std::isnan(priority[i]) ? std::numeric_limits<float>::infinity() : priority[i];
+  m.unwant();
+  for (std::uint32_t i = 0; i < m.cell_count; ++i) {
+    if (!std::isfinite(priority[i])) continue;  // infinite or NaN: not wanted
+    m.slot(i).priority = priority[i];
+    m.wanted.push_back(i);
   }
-  m.want_all_finite();
-  m.count_misses();
-  m.process_completions();
-  m.compute_target();
-  m.step();
+  m.plan();
   return {};
 }
 
 void StreamingPool::update_all() {
   Impl& m = *impl_;
-  for (std::size_t i = 0; i < m.cells.size(); ++i) m.priority[i] = static_cast<float>(i);
-  m.want_all_finite();
-  m.count_misses();
-  m.process_completions();
-  m.compute_target();
-  m.step();
+  m.unwant();
+  for (std::uint32_t i = 0; i < m.cell_count; ++i) {
+    m.slot(i).priority = static_cast<float>(i);
+    m.wanted.push_back(i);
+  }
+  m.plan();
 }
 
 Result<void> StreamingPool::pin(std::uint32_t cell) {
   Impl& m = *impl_;
-  if (cell >= m.cells.size()) {
+  if (cell >= m.cell_count) {
     return Error{Errc::kInvalidArgument, "streaming pool: pin of cell " + std::to_string(cell) + " of " +
-                                             std::to_string(m.cells.size())};
+                                             std::to_string(m.cell_count)};
   }
-  if (m.state[cell] == CellState::kFailed) {
+  if (m.state_of(cell) == CellState::kFailed) {
     return Error{Errc::kLoadFailed, "streaming pool: cell " + std::to_string(cell) + " failed to load"};
   }
-  if (m.pinned[cell]) return {};
+  if (const Slot* s = m.find(cell); s && s->pinned) return {};
   const std::uint64_t room = m.options.budget_bytes - m.options.fixed_bytes - m.stats.pinned_bytes;
-  if (m.cells[cell].bytes > room) {
+  const std::uint64_t bytes = m.bytes_of(cell);
+  if (bytes > room) {
     return Error{Errc::kOverBudget, "streaming pool: pinning cell " + std::to_string(cell) + " (" +
-                                        std::to_string(m.cells[cell].bytes) + " bytes) needs more than the " +
+                                        std::to_string(bytes) + " bytes) needs more than the " +
                                         std::to_string(room) + " bytes the budget has left for pinned cells"};
   }
-  m.pinned[cell] = 1;
+  m.slot(cell).pinned = true;
   m.pinned_list.insert(std::lower_bound(m.pinned_list.begin(), m.pinned_list.end(), cell), cell);
-  m.stats.pinned_bytes += m.cells[cell].bytes;
+  m.stats.pinned_bytes += bytes;
   m.process_completions();
   m.compute_target();
   m.step();
+  m.collect();
   return {};
 }
 
@@ -573,44 +671,54 @@ Result<void> StreamingPool::set_budget(std::uint64_t budget) {
   m.options.budget_bytes = budget;
   m.compute_target();
   m.step();
+  m.collect();
   return {};
 }
 
 void StreamingPool::unpin(std::uint32_t cell) {
   Impl& m = *impl_;
-  if (cell >= m.cells.size() || !m.pinned[cell]) return;
-  m.pinned[cell] = 0;
+  if (cell >= m.cell_count) return;
+  Slot* s = m.slots.contains(cell) ? &m.slot(cell) : nullptr;
+  if (!s || !s->pinned) return;
+  s->pinned = false;
   m.pinned_list.erase(std::lower_bound(m.pinned_list.begin(), m.pinned_list.end(), cell));
-  m.stats.pinned_bytes -= m.cells[cell].bytes;
+  m.stats.pinned_bytes -= s->fp.bytes;
   m.process_completions();
   m.compute_target();
   m.step();
+  m.collect();
 }
 
-void StreamingPool::poll() { impl_->step(); }
+void StreamingPool::poll() {
+  impl_->step();
+  impl_->collect();
+}
 
 void StreamingPool::wait_idle() {
   Impl& m = *impl_;
   for (;;) {
     m.step();
-    if (m.stats.loading_cells == 0) return;
+    if (m.stats.loading_cells == 0) break;
     std::unique_lock<std::mutex> lock(m.mu);
     m.done_cv.wait(lock, [&] { return !m.done.empty(); });
   }
+  m.collect();
 }
 
-std::size_t StreamingPool::cell_count() const { return impl_->cells.size(); }
-const CellFootprint& StreamingPool::footprint(std::uint32_t cell) const { return impl_->cells[cell]; }
-CellState StreamingPool::state(std::uint32_t cell) const {
-  return cell < impl_->state.size() ? impl_->state[cell] : CellState::kAbsent;
+std::size_t StreamingPool::cell_count() const { return impl_->cell_count; }
+CellFootprint StreamingPool::footprint(std::uint32_t cell) const {
+  const Slot* s = impl_->find(cell);
+  return s ? s->fp : impl_->catalog->footprint(cell);
 }
+CellState StreamingPool::state(std::uint32_t cell) const { return impl_->state_of(cell); }
 bool StreamingPool::in_target(std::uint32_t cell) const {
-  return cell < impl_->target.size() && impl_->target[cell] != 0;
+  const Slot* s = impl_->find(cell);
+  return s != nullptr && s->target;
 }
 std::vector<std::uint32_t> StreamingPool::resident_cells() const {
   std::vector<std::uint32_t> out;
   for (std::uint32_t i : impl_->live) {
-    if (impl_->state[i] == CellState::kResident) out.push_back(i);
+    if (impl_->state_of(i) == CellState::kResident) out.push_back(i);
   }
   std::sort(out.begin(), out.end());
   return out;
@@ -622,5 +730,6 @@ StreamingStats StreamingPool::stats() const {
   s.resident_bytes = impl_->reserved;
   return s;
 }
+std::size_t StreamingPool::tracked_cells() const { return impl_->slots.size(); }
 
 }  // namespace overcast::runtime

@@ -1,12 +1,19 @@
 #include <overcast/runtime/world.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <mutex>
+#include <numeric>
 #include <optional>
+#include <tuple>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <glm/common.hpp>
+#include <glm/vector_relational.hpp>
 
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
@@ -30,7 +37,7 @@ void touch_pages(std::span<const std::byte> bytes) {
 }
 }  // namespace
 
-struct World::Impl final : CellLoader {
+struct World::Impl final : CellLoader, CellCatalog {
   std::string name;
   std::optional<format::Container> container;
   std::optional<format::LightingView> view;  // spans into the container, or its own decoded zstd sections
@@ -41,23 +48,172 @@ struct World::Impl final : CellLoader {
   std::span<const format::MeshEntry> meshes;
   std::span<const codec::VertexLuminanceRecord> vertices;
   bool probes_in_place = true, occlusion_in_place = true, meshes_in_place = true, vertices_in_place = true;
+
+  // The streaming index is read where it lies (the mapping, or the view's decoded copy) each time
+  // a cell is asked for: nothing is held per cell of the level. Without one, one cell holds
+  // everything, bounded by its probes.
   struct Cell {
     std::uint32_t first_probe = 0, probe_count = 0, first_mesh = 0, mesh_count = 0;
     std::uint64_t first_vertex = 0, vertex_count = 0;
+  };
+  std::span<const format::StreamingCell> index;  // empty: no streaming index
+  bool index_in_place = false;
+  format::StreamingIndexHeader streaming;
+  Cell whole;
+  glm::vec3 whole_lo{0.0f}, whole_hi{0.0f};
+  // Lookup by coordinates: the cells in (z, y, x) order (`order` maps a sorted position to its
+  // cell; empty when the file's order is already sorted, as every overcast writer's is), and one
+  // row per distinct (z, y): its range of sorted positions. Counted as fixed bytes.
+  std::vector<std::uint32_t> order;
+  struct Row {
+    std::int32_t z = 0, y = 0;
+    std::uint32_t begin = 0, end = 0;
+  };
+  std::vector<Row> rows;
+  std::array<std::int32_t, 3> coord_min{0, 0, 0}, coord_max{0, 0, 0};
+  double slack = 0;  // cells: the largest format::cell_box_slack of the file
+
+  // A resident cell's data, built by load() on the worker and handed over on the engine thread.
+  struct Loaded {
+    ProbeIndex index;
     glm::vec3 lo{0.0f}, hi{0.0f};  // of the cell's probes (what queries prune with)
   };
-  std::vector<Cell> cells;
-  std::vector<ProbeIndex> index;
-  std::vector<std::uint32_t> resident;  // engine thread
+  std::mutex staged_mu;
+  std::unordered_map<std::uint32_t, std::unique_ptr<Loaded>> staged;  // under staged_mu
+  std::unordered_map<std::uint32_t, std::unique_ptr<Loaded>> loaded;  // engine thread
+  std::vector<std::pair<std::uint32_t, const Loaded*>> resident;     // engine thread, ascending
   std::optional<VolumeAtlas> atlas;
   std::unique_ptr<StreamingPool> pool;  // last: destroyed first, while the loader's data lives
 
   ~Impl() override { pool.reset(); }
 
+  Cell cell_at(std::uint32_t c) const {
+    if (index.empty()) return whole;
+    const format::StreamingCell& sc = index[c];
+    return Cell{sc.first_probe, sc.probe_count, sc.first_mesh, sc.mesh_count, sc.first_vertex, sc.vertex_count};
+  }
+  const format::StreamingCell& sorted_cell(std::uint32_t k) const { return index[order.empty() ? k : order[k]]; }
+  std::uint32_t sorted_id(std::uint32_t k) const { return order.empty() ? k : order[k]; }
+
+  static float to_float(double v) {
+    return static_cast<float>(std::clamp(v, -static_cast<double>(std::numeric_limits<float>::max()),
+                                         static_cast<double>(std::numeric_limits<float>::max())));
+  }
+
+  // The box the pool streams cell c by: its coordinate box (format::cell_box), cut down to the
+  // declared bounds of its probes and meshes when it holds any. Its probes lie in both (checked
+  // at open; load() checks again before it indexes them).
+  void box_of(std::uint32_t c, glm::vec3& lo, glm::vec3& hi) const {
+    if (index.empty()) {
+      lo = whole_lo;
+      hi = whole_hi;
+      return;
+    }
+    const format::StreamingCell& sc = index[c];
+    double box_lo[3], box_hi[3];
+    format::cell_box(streaming, sc, box_lo, box_hi);
+    for (int a = 0; a < 3; ++a) {
+      double l = box_lo[a], h = box_hi[a];
+      if (sc.probe_count + sc.mesh_count > 0) {  // declared bounds: finite, min <= max (checked at open)
+        const auto dl = static_cast<double>(sc.bounds_min[a]), dh = static_cast<double>(sc.bounds_max[a]);
+        const double nl = std::max(l, dl), nh = std::min(h, dh);
+        if (nl <= nh) {
+          l = nl;
+          h = nh;
+        } else {  // they do not meet: a point of the coordinate box (a cell with probes fails its load)
+          l = h = std::clamp(dl, l, h);
+        }
+      }
+      lo[a] = to_float(l);
+      hi[a] = to_float(h);
+    }
+  }
+
+  Residency::Cell cell_residency(std::uint32_t c) const {
+    const Cell cell = cell_at(c);
+    Residency::Cell rc;
+    rc.bytes[Residency::kProbes] = ProbeIndex::bytes_for(cell.probe_count);
+    if (layout_in_place) rc.bytes[Residency::kProbes] += std::uint64_t{cell.probe_count} * sizeof(format::ProbePosition);
+    if (sh_in_place) rc.bytes[Residency::kProbes] += std::uint64_t{cell.probe_count} * sizeof(codec::ProbeShRecord);
+    if (occlusion_in_place && !probes.occlusion.empty())
+      rc.bytes[Residency::kOcclusion] = std::uint64_t{cell.probe_count} * sizeof(codec::OcclusionRecord);
+    if (meshes_in_place) rc.bytes[Residency::kVertexLighting] += std::uint64_t{cell.mesh_count} * sizeof(format::MeshEntry);
+    if (vertices_in_place) rc.bytes[Residency::kVertexLighting] += cell.vertex_count * sizeof(codec::VertexLuminanceRecord);
+    if (index_in_place) rc.bytes[Residency::kOther] += sizeof(format::StreamingCell);  // its entry, read in place
+    if (Residency::total(rc.bytes) == 0) rc.bytes[Residency::kOther] = 1;
+    box_of(c, rc.bounds_min, rc.bounds_max);
+    return rc;
+  }
+
+  // CellCatalog.
+  std::uint32_t cell_count() const override { return index.empty() ? 1u : static_cast<std::uint32_t>(index.size()); }
+  CellFootprint footprint(std::uint32_t c) const override {
+    const Residency::Cell rc = cell_residency(c);
+    return CellFootprint{Residency::total(rc.bytes), rc.bounds_min, rc.bounds_max};
+  }
+  void cells_near(const glm::vec3& p, float radius, std::vector<std::uint32_t>& out) override {
+    if (index.empty()) {
+      out.push_back(0);
+      return;
+    }
+    // The coordinates whose boxes can reach the query box (a little larger than the sphere, so
+    // what float rounding in distance_to_box may still call within `radius` is offered).
+    std::array<std::int64_t, 3> c0{}, c1{};
+    const auto size = static_cast<double>(streaming.cell_size);
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double c = static_cast<double>(p[static_cast<int>(a)]), r = static_cast<double>(radius);
+      const double margin = 1e-5 * (std::abs(c) + r) + 1e-5;
+      const double u0 = (c - r - margin - static_cast<double>(streaming.origin[a])) / size - slack;
+      const double u1 = (c + r + margin - static_cast<double>(streaming.origin[a])) / size + slack;
+      c0[a] = static_cast<std::int64_t>(std::max(std::floor(u0), static_cast<double>(coord_min[a])));
+      c1[a] = static_cast<std::int64_t>(std::min(std::floor(u1), static_cast<double>(coord_max[a])));
+      if (c0[a] > c1[a]) return;
+    }
+    for (std::int64_t z = c0[2]; z <= c1[2]; ++z) {
+      for (std::int64_t y = c0[1]; y <= c1[1]; ++y) {
+        const auto row = std::lower_bound(rows.begin(), rows.end(), std::pair<std::int64_t, std::int64_t>(z, y),
+                                          [](const Row& r, const std::pair<std::int64_t, std::int64_t>& k) {
+                                            return std::pair<std::int64_t, std::int64_t>(r.z, r.y) < k;
+                                          });
+        if (row == rows.end() || row->z != z || row->y != y) continue;
+        std::uint32_t lo = row->begin, hi = row->end;  // first sorted position with x >= c0.x
+        while (lo < hi) {
+          const std::uint32_t mid = lo + (hi - lo) / 2;
+          if (sorted_cell(mid).coord[0] < c0[0]) {
+            lo = mid + 1;
+          } else {
+            hi = mid;
+          }
+        }
+        for (std::uint32_t k = lo; k < row->end && sorted_cell(k).coord[0] <= c1[0]; ++k) out.push_back(sorted_id(k));
+      }
+    }
+  }
+
+  // CellLoader.
   Result<void> load(std::uint32_t c) override {
-    const Cell& cell = cells[c];
+    const Cell cell = cell_at(c);
     const auto positions = probes.positions.subspan(cell.first_probe, cell.probe_count);
-    index[c].build(positions, cell.first_probe);
+    auto data = std::make_unique<Loaded>();
+    glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
+    for (const format::ProbePosition& pp : positions) {
+      const glm::vec3 q(pp.position[0], pp.position[1], pp.position[2]);
+      if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) continue;
+      lo = glm::min(lo, q);
+      hi = glm::max(hi, q);
+    }
+    if (lo.x > hi.x) lo = hi = glm::vec3(0.0f);  // no usable probe: a point box, never pruned wrongly
+    if (!index.empty() && cell.probe_count > 0) {
+      glm::vec3 blo, bhi;
+      box_of(c, blo, bhi);
+      if (glm::any(glm::lessThan(lo, blo)) || glm::any(glm::greaterThan(hi, bhi))) {
+        return bad(name, "streaming cell " + std::to_string(c) +
+                             " holds probes outside its coordinate box (its coordinates are not those of its probes)");
+      }
+    }
+    data->lo = lo;
+    data->hi = hi;
+    data->index.build(positions, cell.first_probe);
     if (probes_in_place) {
       touch_pages(std::as_bytes(positions));
       touch_pages(std::as_bytes(probes.sh.subspan(cell.first_probe, cell.probe_count)));
@@ -69,9 +225,15 @@ struct World::Impl final : CellLoader {
     if (vertices_in_place && !vertices.empty()) {
       touch_pages(std::as_bytes(vertices.subspan(cell.first_vertex, cell.vertex_count)));
     }
+    std::lock_guard<std::mutex> lock(staged_mu);
+    staged[c] = std::move(data);
     return {};
   }
-  void unload(std::uint32_t c) override { index[c].clear(); }
+  void unload(std::uint32_t c) override {
+    loaded.erase(c);
+    std::lock_guard<std::mutex> lock(staged_mu);
+    staged.erase(c);
+  }
 
   static int part_of(format::SectionType type) {
     switch (type) {
@@ -86,6 +248,35 @@ struct World::Impl final : CellLoader {
       default:
         return Residency::kOther;
     }
+  }
+
+  // The lookup by coordinates, from one pass over the index (a sort only when the file's cells
+  // are not in (z, y, x) order).
+  void build_lookup() {
+    const auto key = [](const format::StreamingCell& c) { return std::make_tuple(c.coord[2], c.coord[1], c.coord[0]); };
+    bool sorted = true;
+    for (std::size_t i = 0; i < index.size(); ++i) {
+      if (i > 0 && !(key(index[i - 1]) < key(index[i]))) sorted = false;
+      for (std::size_t a = 0; a < 3; ++a) {
+        const std::int32_t v = index[i].coord[a];
+        coord_min[a] = i == 0 ? v : std::min(coord_min[a], v);
+        coord_max[a] = i == 0 ? v : std::max(coord_max[a], v);
+      }
+      slack = std::max(slack, format::cell_box_slack(streaming, index[i]));
+    }
+    if (!sorted) {
+      order.resize(index.size());
+      std::iota(order.begin(), order.end(), 0u);
+      std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key(index[a]) < key(index[b]); });
+    }
+    for (std::uint32_t k = 0; k < index.size(); ++k) {
+      const format::StreamingCell& c = sorted_cell(k);
+      if (rows.empty() || rows.back().z != c.coord[2] || rows.back().y != c.coord[1]) {
+        rows.push_back(Row{c.coord[2], c.coord[1], k, k});
+      }
+      rows.back().end = k + 1;
+    }
+    rows.shrink_to_fit();
   }
 
   Result<void> parse(const WorldOptions& options) {
@@ -134,67 +325,58 @@ struct World::Impl final : CellLoader {
                 T::kMetadata, T::kAuthoringProbeSh, T::kAuthoringOcclusion, T::kAuthoringVertex, T::kMeshLighting}) {
       residency.fixed[part_of(t)] += lv.decoded_bytes(t);
     }
+    residency.fixed[Residency::kAtlas] = atlas_bytes;
+    // Mapped bytes every query reads: the layout header (in place).
+    if (layout_in_place) residency.fixed[Residency::kProbes] += sizeof(format::ProbeLayoutHeader);
 
     if (lv.cells.empty()) {
-      Cell all;
-      all.probe_count = static_cast<std::uint32_t>(n);
-      all.mesh_count = static_cast<std::uint32_t>(meshes.size());
-      all.vertex_count = vertices.size();
-      cells.push_back(all);
-    } else {
-      for (const format::StreamingCell& sc : lv.cells) {
-        cells.push_back(Cell{sc.first_probe, sc.probe_count, sc.first_mesh, sc.mesh_count, sc.first_vertex, sc.vertex_count,
-                             glm::vec3(0.0f), glm::vec3(0.0f)});
-      }
-    }
-    // Query bounds from the probes themselves (declared bounds are not trusted for pruning).
-    std::vector<CellFootprint> fp(cells.size());
-    residency.cells.assign(cells.size(), {});
-    residency.fixed[Residency::kAtlas] = atlas_bytes;
-    // Mapped bytes every query reads: the layout header and the streaming index (in place).
-    if (layout_in_place) residency.fixed[Residency::kProbes] += sizeof(format::ProbeLayoutHeader);
-    if (const format::SectionInfo* si = container->find(format::SectionType::kStreamingIndex);
-        si && si->compression == format::Compression::kNone)
-      residency.fixed[Residency::kOther] += si->decoded_size;
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-      Cell& c = cells[i];
+      whole.probe_count = static_cast<std::uint32_t>(n);
+      whole.mesh_count = static_cast<std::uint32_t>(meshes.size());
+      whole.vertex_count = vertices.size();
+      // Bounded by its probes (no index declares bounds).
       glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
-      for (std::uint32_t k = 0; k < c.probe_count; ++k) {
-        const auto& pp = probes.positions[c.first_probe + k].position;
-        const glm::vec3 p(pp[0], pp[1], pp[2]);
+      for (const format::ProbePosition& pp : probes.positions) {
+        const glm::vec3 p(pp.position[0], pp.position[1], pp.position[2]);
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
         lo = glm::min(lo, p);
         hi = glm::max(hi, p);
       }
-      if (lo.x > hi.x) lo = hi = glm::vec3(0.0f);  // no usable probe: a point box, never pruned wrongly
-      c.lo = lo;
-      c.hi = hi;
-      Residency::Cell& rc = residency.cells[i];
-      rc.bytes[Residency::kProbes] = ProbeIndex::bytes_for(c.probe_count);
-      if (layout_in_place) rc.bytes[Residency::kProbes] += std::uint64_t{c.probe_count} * sizeof(format::ProbePosition);
-      if (sh_in_place) rc.bytes[Residency::kProbes] += std::uint64_t{c.probe_count} * sizeof(codec::ProbeShRecord);
-      if (occlusion_in_place && !probes.occlusion.empty())
-        rc.bytes[Residency::kOcclusion] = std::uint64_t{c.probe_count} * sizeof(codec::OcclusionRecord);
-      if (meshes_in_place) rc.bytes[Residency::kVertexLighting] += std::uint64_t{c.mesh_count} * sizeof(format::MeshEntry);
-      if (vertices_in_place) rc.bytes[Residency::kVertexLighting] += c.vertex_count * sizeof(codec::VertexLuminanceRecord);
-      if (Residency::total(rc.bytes) == 0) rc.bytes[Residency::kOther] = 1;
-      rc.bounds_min = lo;
-      rc.bounds_max = hi;
-      fp[i] = CellFootprint{Residency::total(rc.bytes), lo, hi};
+      if (lo.x > hi.x) lo = hi = glm::vec3(0.0f);
+      whole_lo = lo;
+      whole_hi = hi;
+    } else {
+      index = lv.cells;
+      streaming = lv.streaming;
+      index_in_place = lv.in_place(T::kStreamingIndex);
+      build_lookup();
+      // The index header (in place) and the lookup: what every camera query reads.
+      if (index_in_place) residency.fixed[Residency::kOther] += sizeof(format::StreamingIndexHeader);
+      residency.fixed[Residency::kOther] += rows.capacity() * sizeof(Row) + order.capacity() * sizeof(std::uint32_t);
     }
-    index.resize(cells.size());
     atlas.emplace(options.atlas_blocks);
     StreamingOptions so;
     so.budget_bytes = options.budget_bytes;
     so.fixed_bytes = Residency::total(residency.fixed);
     so.worker_thread = options.worker_thread;
-    auto p = StreamingPool::create(std::move(fp), *this, so);
+    auto p = StreamingPool::create(static_cast<CellCatalog&>(*this), *this, so);
     if (!p) return Error{p.error().code, name + ": " + p.error().message};
     pool = std::move(*p);
     return {};
   }
 
-  void refresh() { resident = pool->resident_cells(); }
+  // After every pool call (engine thread): takes over the finished loads, lists the resident cells.
+  void refresh() {
+    {
+      std::lock_guard<std::mutex> lock(staged_mu);
+      for (auto& [c, data] : staged) loaded[c] = std::move(data);
+      staged.clear();
+    }
+    resident.clear();
+    for (std::uint32_t c : pool->resident_cells()) {
+      auto it = loaded.find(c);
+      if (it != loaded.end()) resident.emplace_back(c, it->second.get());
+    }
+  }
 };
 
 
@@ -242,7 +424,8 @@ void World::wait_idle() {
 StreamingPool& World::streaming() { return *impl_->pool; }
 const StreamingPool& World::streaming() const { return *impl_->pool; }
 const Residency& World::residency() const { return impl_->residency; }
-std::size_t World::cell_count() const { return impl_->cells.size(); }
+Residency::Cell World::cell_residency(std::uint32_t cell) const { return impl_->cell_residency(cell); }
+std::size_t World::cell_count() const { return impl_->cell_count(); }
 std::size_t World::probe_count() const { return impl_->probes.positions.size(); }
 const format::ProbeLayoutHeader& World::layout() const { return impl_->layout; }
 ProbeData World::probes() const { return impl_->probes; }
@@ -250,12 +433,11 @@ ProbeData World::probes() const { return impl_->probes; }
 void World::nearest_probes(const glm::vec3& p, NeighborList& out) const {
   // The cell holding p first (it usually fills the list), then neighbours that can still beat it.
   for (int pass = 0; pass < 2; ++pass) {
-    for (std::uint32_t c : impl_->resident) {
-      const auto& cell = impl_->cells[c];
-      const float d = distance_to_box(p, cell.lo, cell.hi);
+    for (const auto& [c, cell] : impl_->resident) {
+      const float d = distance_to_box(p, cell->lo, cell->hi);
       if ((pass == 0) != (d == 0.0f)) continue;
       if (d * d > out.bound2()) continue;
-      impl_->index[c].query(p, out);
+      cell->index.query(p, out);
     }
   }
 }

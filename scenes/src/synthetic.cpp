@@ -14,6 +14,9 @@ format::BakeData tiled_level(std::uint32_t cells_x, std::uint32_t cells_z, const
   format::BakeData out;
   const auto per_side = static_cast<std::uint32_t>(std::max(1.0f, std::floor(d.cell_size / d.probe_spacing)));
   const std::uint64_t probes_per_cell = std::uint64_t{per_side} * per_side * d.probe_layers;
+  // The layers stay inside the cell's coordinate box (a probe lies in the cell of its coordinates,
+  // spec/container.md 5.2 rule 7), closer than the spacing when they would not fit.
+  const float layer_step = std::min(d.probe_spacing, d.cell_size / static_cast<float>(std::max(d.probe_layers, 1u)));
   const std::uint64_t cells = std::uint64_t{cells_x} * cells_z;
   out.probes.reserve(cells * probes_per_cell);
   out.probe_sh.reserve(cells * probes_per_cell);
@@ -53,7 +56,7 @@ format::BakeData tiled_level(std::uint32_t cells_x, std::uint32_t cells_z, const
           for (std::uint32_t x = 0; x < per_side; ++x) {
             format::ProbePosition p;
             p.position[0] = x0 + d.probe_spacing * (static_cast<float>(x) + 0.5f);
-            p.position[1] = d.probe_spacing * (static_cast<float>(y) + 0.5f);
+            p.position[1] = layer_step * (static_cast<float>(y) + 0.5f);
             p.position[2] = z0 + d.probe_spacing * (static_cast<float>(z) + 0.5f);
             p.flags = format::kProbeValid;
             out.probes.push_back(p);
@@ -76,7 +79,7 @@ format::BakeData tiled_level(std::uint32_t cells_x, std::uint32_t cells_z, const
       c.bounds_min[1] = 0.0f;
       c.bounds_min[2] = z0;
       c.bounds_max[0] = x0 + d.cell_size;
-      c.bounds_max[1] = d.probe_spacing * static_cast<float>(d.probe_layers);
+      c.bounds_max[1] = layer_step * static_cast<float>(d.probe_layers);
       c.bounds_max[2] = z0 + d.cell_size;
       out.cells.push_back(c);
     }

@@ -4,6 +4,8 @@
 
 #include <cstring>
 #include <filesystem>
+#include <set>
+#include <utility>
 
 #include "e2e_support.hpp"
 #include <overcast/runtime/atlas.hpp>
@@ -42,14 +44,19 @@ TEST_F(CliDemoExportE2E, DemoBakesAuditsAndChecksTheDarkRoom) {
   EXPECT_GT(j["bake"]["vertices"].get<int>(), 100);
   EXPECT_EQ(j["audit"]["fits"], true);
   // The audit's total is what the runtime holds with everything loaded, counted here from the
-  // records: the sections, a kd-tree node per probe and the default atlas.
+  // records: the sections, a kd-tree node per probe, the default atlas, and the streaming
+  // lookup's 16 B per row of cells with the same (z, y) (the baker writes them in order).
   auto c = format::Container::open(out + "demo.ovc");
   ASSERT_TRUE(c.ok());
   auto bake = format::read_bake(*c);
   ASSERT_TRUE(bake.ok());
+  std::set<std::pair<std::int32_t, std::int32_t>> zy;
+  for (const auto& cell : bake->cells) zy.insert({cell.coord[2], cell.coord[1]});
+  const std::uint64_t rows = zy.size();
   const std::uint64_t expect = 64 + bake->probes.size() * (16 + 24) + bake->occlusion.size() * 8 +
                                bake->meshes.size() * 32 + bake->vertices.size() * 4 + 32 + bake->cells.size() * 72 +
-                               runtime::ProbeIndex::bytes_for(bake->probes.size()) + runtime::VolumeAtlas::bytes_for(256);
+                               16 * rows + runtime::ProbeIndex::bytes_for(bake->probes.size()) +
+                               runtime::VolumeAtlas::bytes_for(256);
   EXPECT_EQ(j["audit"]["total_bytes"], expect);
   // The dark room: probes must not put more light at its back than path tracing finds there by
   // a wide margin, and occlusion must not make it brighter.

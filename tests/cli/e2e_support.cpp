@@ -181,8 +181,10 @@ RowBytes row_bytes(std::uint32_t cells, std::uint32_t probes_per_cell, std::uint
                    std::uint64_t atlas_bytes) {
   RowBytes b;
   b.per_cell = std::uint64_t{probes_per_cell} * (16 + 24 + (occlusion ? 8 : 0) + index_bytes_per_probe) +
-               std::uint64_t{meshes_per_cell} * 32 + std::uint64_t{meshes_per_cell} * vertices_per_mesh * 4;
-  b.fixed = 64 + 32 + std::uint64_t{cells} * 72 + atlas_bytes;
+               std::uint64_t{meshes_per_cell} * 32 + std::uint64_t{meshes_per_cell} * vertices_per_mesh * 4 +
+               72;  // its streaming index entry
+  // The layout and streaming index headers, the lookup's one row (every cell has z = y = 0).
+  b.fixed = 64 + 32 + 16 + atlas_bytes;
   b.total = b.fixed + cells * b.per_cell;
   return b;
 }

@@ -53,6 +53,8 @@ format::BakeData small_bake() {
   cell.bounds_min[1] = cell.bounds_max[1] = 0.5f;
   cell.bounds_max[0] = cell.bounds_max[2] = 1.0f;
   d.cells.push_back(cell);
+  // Cell (0, 0, 0) starts at the lowest probe (its probes lie in its coordinate box).
+  d.streaming.origin[0] = d.streaming.origin[2] = -1.0f;
   return d;
 }
 

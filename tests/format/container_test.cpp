@@ -371,6 +371,35 @@ TEST(FormatLighting, ConsistencyRulesRejectedByTheWriter) {
   EXPECT_EQ(code(d), ErrorCode::kInvalidArgument);
 }
 
+TEST(FormatLighting, ProbesLieInTheirCellsCoordinateBox) {
+  // sample_bake: cell size 4, cell (0, 0, 1) holds probes with z = 4 (its lower face).
+  BakeData d = testing::sample_bake();
+  ASSERT_TRUE(bake_sections(d));
+  // Other coordinates, still unique and inside the declared bounds' cell: refused by name.
+  d.cells[1].coord[0] = 2;
+  auto s = bake_sections(d);
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(to_string(s.error()).find("outside the coordinate box of cell 1"), std::string::npos) << to_string(s.error());
+  // The box is the closed cell grown by the rounding tolerance (format::cell_box): a probe on
+  // the face z = 4 belongs to cell z = 0 as well as z = 1, and 1/2000 of a cell past it too.
+  d = testing::sample_bake();
+  double lo[3], hi[3];
+  cell_box(d.streaming, d.cells[0], lo, hi);
+  const double t = cell_box_slack(d.streaming, d.cells[0]) * 4.0;
+  EXPECT_NEAR(t, 4.0 * (1e-3 + 1e-6 * 1.0), 1e-12);  // max |coord| + 1 = 1, origin 0
+  EXPECT_DOUBLE_EQ(hi[2], 4.0 + t);
+  EXPECT_DOUBLE_EQ(lo[0], -t);
+  d.cells[1].coord[2] = 0;
+  d.cells[0].coord[2] = -1;  // cell 0's probes at z = 0 now on the upper face of [-4, 0]
+  EXPECT_TRUE(bake_sections(d));
+  d.cells[0].bounds_max[2] = 0.01f;
+  d.probes[0].position[2] = 0.002f;  // inside the tolerance (0.004 m)
+  EXPECT_TRUE(bake_sections(d));
+  d.probes[0].position[2] = 0.01f;  // past it
+  EXPECT_FALSE(bake_sections(d));
+}
+
 TEST(FormatLighting, EmptyBakeRoundTrips) {
   BakeData d;
   d.layout.kind = static_cast<std::uint32_t>(ProbeLayoutKind::kExplicit);

@@ -6,10 +6,17 @@
 // in touches their records only.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <memory>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <string>
+#include <vector>
 
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
@@ -17,6 +24,7 @@
 #include <overcast/scenes/synthetic.hpp>
 
 namespace {
+namespace fmt = overcast::format;
 
 // RssFile of /proc/self/status, bytes (-1 when the kernel does not report it).
 long long rss_file_bytes() {
@@ -36,7 +44,6 @@ long long rss_file_bytes() {
 
 TEST(WorldScale, OpenMapsTheLevelWithoutReadingItWhole) {
   if (rss_file_bytes() < 0) GTEST_SKIP() << "/proc/self/status has no RssFile";
-  namespace fmt = overcast::format;
   const overcast::scenes::CellDensity density;
   const fmt::BakeData data = overcast::scenes::tiled_level(60, 60, density);
   const std::uint64_t probes = data.probes.size(), meshes = data.meshes.size(), cells = data.cells.size();
@@ -76,6 +83,139 @@ TEST(WorldScale, OpenMapsTheLevelWithoutReadingItWhole) {
               stats.resident_cells, streamed - opened);
   world->reset();
   std::filesystem::remove(path);
+}
+
+// What a World holds does not grow with the level: between the 6 x 6 and the 60 x 60 cell levels
+// the fixed bytes differ only by the lookup's 16 B per row of cells (one row per z here), and
+// the same camera loop keeps the same cells resident, with the same bytes, and the pool keeps
+// state for the cells in use only.
+TEST(WorldScale, NothingIsHeldPerCellOfTheLevel) {
+  struct Level {
+    std::vector<std::byte> bytes;
+    std::unique_ptr<overcast::runtime::World> world;
+  };
+  std::vector<Level> levels;
+  for (std::uint32_t side : {6u, 60u}) {
+    auto sections = fmt::bake_sections(overcast::scenes::tiled_level(side, side));
+    ASSERT_TRUE(sections);
+    auto bytes = fmt::write_container(*sections);
+    ASSERT_TRUE(bytes);
+    Level l;
+    l.bytes = std::move(*bytes);
+    overcast::runtime::WorldOptions o;
+    o.worker_thread = false;
+    auto w = overcast::runtime::World::from_memory(l.bytes, o);
+    ASSERT_TRUE(w) << w.error().message;
+    l.world = std::move(*w);
+    levels.push_back(std::move(l));
+  }
+  auto& small = *levels[0].world;
+  auto& large = *levels[1].world;
+  ASSERT_EQ(small.cell_count(), 36u);
+  ASSERT_EQ(large.cell_count(), 3600u);
+  EXPECT_EQ(large.streaming().stats().fixed_bytes - small.streaming().stats().fixed_bytes, 16u * (60 - 6));
+  // The same 24 m loop around (40, 40) in both (inside the small level's 96 m).
+  for (int f = 0; f < 200; ++f) {
+    const float a = 6.2831853f * static_cast<float>(f) / 200.0f;
+    const glm::vec3 cam(40.0f + 24.0f * std::cos(a), 1.7f, 40.0f + 24.0f * std::sin(a));
+    small.update(cam, 24.0f);
+    large.update(cam, 24.0f);
+    small.wait_idle();
+    large.wait_idle();
+    const auto rs = small.streaming().stats(), rl = large.streaming().stats();
+    ASSERT_EQ(rl.resident_bytes - rl.fixed_bytes, rs.resident_bytes - rs.fixed_bytes) << "frame " << f;
+    ASSERT_EQ(rl.resident_cells, rs.resident_cells) << "frame " << f;
+    // Cell (i, 0, j) is index j * side + i in both levels: the same cells.
+    for (std::uint32_t c : small.streaming().resident_cells()) {
+      const std::uint32_t i = c % 6, j = c / 6;
+      ASSERT_TRUE(large.streaming().resident(j * 60 + i)) << "frame " << f << " cell " << c;
+    }
+    ASSERT_EQ(large.streaming().tracked_cells(), small.streaming().tracked_cells()) << "frame " << f;
+    ASSERT_LE(large.streaming().tracked_cells(), rl.resident_cells + 1) << "frame " << f;
+  }
+}
+
+// The cells a World streams for a camera are exactly those whose box (its coordinate box cut to
+// its declared bounds) is within the radius: the lookup by coordinates against a scan of every
+// cell, on cells stored in (z, y, x) order and in another order, with several rows in y.
+TEST(WorldScale, StreamedCellsMatchAScanOfEveryCell) {
+  std::mt19937 rng(7);
+  for (bool shuffled : {false, true}) {
+    // Sparse cells of 4 m on three levels of y; each probe inside its cell's box.
+    fmt::BakeData d;
+    d.layout.kind = static_cast<std::uint32_t>(fmt::ProbeLayoutKind::kExplicit);
+    d.streaming.cell_size = 4.0f;
+    d.streaming.origin[0] = -10.0f;
+    d.streaming.origin[2] = 3.5f;
+    std::vector<std::array<int, 3>> coords;
+    for (int z = 0; z < 12; ++z)
+      for (int y = 0; y < 3; ++y)
+        for (int x = 0; x < 12; ++x)
+          if ((rng() % 3) != 0) coords.push_back({x, y, z});
+    if (shuffled) std::shuffle(coords.begin(), coords.end(), rng);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (const auto& c : coords) {
+      fmt::StreamingCell cell;
+      for (int a = 0; a < 3; ++a) cell.coord[a] = c[static_cast<std::size_t>(a)];
+      cell.first_probe = static_cast<std::uint32_t>(d.probes.size());
+      cell.probe_count = 1 + rng() % 3;
+      for (int a = 0; a < 3; ++a) {
+        cell.bounds_min[a] = std::numeric_limits<float>::max();
+        cell.bounds_max[a] = std::numeric_limits<float>::lowest();
+      }
+      for (std::uint32_t k = 0; k < cell.probe_count; ++k) {
+        fmt::ProbePosition p;
+        for (int a = 0; a < 3; ++a) {
+          p.position[a] = d.streaming.origin[a] + 4.0f * (static_cast<float>(c[static_cast<std::size_t>(a)]) + u(rng));
+          cell.bounds_min[a] = std::min(cell.bounds_min[a], p.position[a]);
+          cell.bounds_max[a] = std::max(cell.bounds_max[a], p.position[a]);
+        }
+        p.flags = fmt::kProbeValid;
+        d.probes.push_back(p);
+        d.probe_sh.push_back({});
+      }
+      d.cells.push_back(cell);
+    }
+    d.layout.probe_count = static_cast<std::uint32_t>(d.probes.size());
+    d.streaming.cell_count = static_cast<std::uint32_t>(d.cells.size());
+    auto sections = fmt::bake_sections(d);
+    ASSERT_TRUE(sections) << fmt::to_string(sections.error());
+    auto bytes = fmt::write_container(*sections);
+    ASSERT_TRUE(bytes);
+    overcast::runtime::WorldOptions o;
+    o.worker_thread = false;
+    auto w = overcast::runtime::World::from_memory(*bytes, o);
+    ASSERT_TRUE(w) << w.error().message;
+    auto& world = **w;
+    std::uniform_real_distribution<float> cam_x(-20.0f, 50.0f), cam_y(-6.0f, 18.0f), cam_z(-6.0f, 60.0f), rad(0.0f, 9.0f);
+    for (int q = 0; q < 300; ++q) {
+      const glm::vec3 cam(cam_x(rng), cam_y(rng), cam_z(rng));
+      const float r = rad(rng);
+      world.update(cam, r);
+      world.wait_idle();
+      std::vector<std::uint32_t> want;
+      for (std::uint32_t c = 0; c < world.cell_count(); ++c) {
+        const auto rc = world.cell_residency(c);
+        // The box holds the cell's probes (what load() checks) ...
+        const fmt::StreamingCell& cell = d.cells[c];
+        for (std::uint32_t k = 0; k < cell.probe_count; ++k) {
+          const auto& p = d.probes[cell.first_probe + k].position;
+          for (int a = 0; a < 3; ++a) {
+            ASSERT_GE(p[a], rc.bounds_min[a]);
+            ASSERT_LE(p[a], rc.bounds_max[a]);
+          }
+        }
+        // ... and here, where the declared bounds lie in the coordinate box, it is those bounds.
+        for (int a = 0; a < 3; ++a) {
+          ASSERT_EQ(rc.bounds_min[a], cell.bounds_min[a]);
+          ASSERT_EQ(rc.bounds_max[a], cell.bounds_max[a]);
+        }
+        if (overcast::runtime::distance_to_box(cam, rc.bounds_min, rc.bounds_max) <= r) want.push_back(c);
+      }
+      ASSERT_EQ(world.streaming().resident_cells(), want) << (shuffled ? "shuffled" : "sorted") << " query " << q;
+    }
+    EXPECT_EQ(world.streaming().stats().load_failures, 0u);
+  }
 }
 
 }  // namespace

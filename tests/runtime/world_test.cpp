@@ -11,7 +11,9 @@
 #include <limits>
 #include <map>
 #include <random>
+#include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -169,20 +171,41 @@ TEST(World, UncompressedSectionsAreUsedInPlaceAndZstdOnesDecodedIntoTheBudget) {
   EXPECT_GE(reinterpret_cast<const std::byte*>(pos.data()), plain.data());
   EXPECT_LE(reinterpret_cast<const std::byte*>(pos.data() + pos.size()), plain.data() + plain.size());
   EXPECT_GT(w->cell_count(), 4u);
-  // Fixed: the atlas, and the mapped layout header and streaming index (32 B + 72 B per cell)
-  // every query reads (spec/container.md 5.1); the residency says the same, by part.
-  const std::uint64_t index_bytes = 32 + 72 * w->cell_count();
+  // Fixed: the atlas, the mapped layout header and streaming index header (32 B) every query
+  // reads (spec/container.md 5.1), and the lookup by coordinates: 16 B per row of cells with the
+  // same (z, y) (the cells are in (z, y, x) order); the residency says the same, by part.
+  // Cells out of that order (this fixture writes x slowest) add a 4-byte sorted position each.
+  std::set<std::pair<std::int32_t, std::int32_t>> rows;
+  bool sorted = true;
+  std::uint64_t cells = 0;
+  {
+    auto c = fmt::Container::from_memory(plain);
+    ASSERT_TRUE(c.ok());
+    auto v = fmt::view_lighting(*c);
+    ASSERT_TRUE(v.ok());
+    for (std::size_t i = 0; i < v->cells.size(); ++i) {
+      const auto& a = v->cells[i];
+      rows.insert({a.coord[2], a.coord[1]});
+      if (i > 0) {
+        const auto& b = v->cells[i - 1];
+        sorted = sorted && std::make_tuple(b.coord[2], b.coord[1], b.coord[0]) < std::make_tuple(a.coord[2], a.coord[1], a.coord[0]);
+      }
+    }
+    cells = v->cells.size();
+  }
+  const std::uint64_t index_bytes = 32 + 16 * rows.size() + (sorted ? 0 : 4 * cells);
   EXPECT_EQ(w->streaming().stats().fixed_bytes, rt::VolumeAtlas::bytes_for(256) + 64 + index_bytes);
   const rt::Residency& res = w->residency();
   EXPECT_EQ(rt::Residency::total(res.fixed), w->streaming().stats().fixed_bytes);
   EXPECT_EQ(res.fixed[rt::Residency::kAtlas], rt::VolumeAtlas::bytes_for(256));
   EXPECT_EQ(res.fixed[rt::Residency::kOther], index_bytes);
-  // Each cell: its probes' kd-tree, positions and SH (no occlusion section here), in place.
-  ASSERT_EQ(res.cells.size(), w->cell_count());
+  // Each cell: its probes' kd-tree, positions and SH (no occlusion section here) and its
+  // 72-byte streaming index entry, in place.
   std::uint64_t probes_seen = 0;
   for (std::uint32_t c = 0; c < w->cell_count(); ++c) {
-    const auto& rc = res.cells[c];
+    const auto rc = w->cell_residency(c);
     EXPECT_EQ(rt::Residency::total(rc.bytes), w->streaming().footprint(c).bytes) << c;
+    EXPECT_EQ(rc.bytes[rt::Residency::kOther], 72u) << c;
     const std::uint64_t n = (rc.bytes[rt::Residency::kProbes] - 0) / (16 + 24 + rt::ProbeIndex::bytes_for(1));
     EXPECT_EQ(rc.bytes[rt::Residency::kProbes], n * (16 + 24) + rt::ProbeIndex::bytes_for(n)) << c;
     EXPECT_EQ(rc.bytes[rt::Residency::kOcclusion], 0u);
@@ -246,7 +269,7 @@ TEST(World, NearestProbesAcrossResidentCellsMatchBruteForce) {
         const glm::vec3 cp = glm::floor(pp / 16.0f);
         bool res = false;
         for (auto c : resident) {
-          const auto& f = w.streaming().footprint(c);
+          const auto f = w.streaming().footprint(c);
           const glm::vec3 cc = glm::floor(((f.bounds_min + f.bounds_max) * 0.5f) / 16.0f);
           if (cc == cp) res = true;
         }

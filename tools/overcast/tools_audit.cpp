@@ -253,12 +253,14 @@ std::vector<Overage> overages(const CategoryBytes& peak, const Budget& budget) {
   return out;
 }
 
-format::Result<void> apply_residency(Accounting& a, const runtime::Residency& r) {
-  if (a.cells.empty() && r.cells.size() == 1) {
+format::Result<void> apply_residency(Accounting& a, const runtime::World& world) {
+  const runtime::Residency& r = world.residency();
+  const std::size_t cells = world.cell_count();
+  if (a.cells.empty() && cells == 1) {
     a.cells.emplace_back();  // no streaming index: the runtime streams the file as one cell
   }
-  if (a.cells.size() != r.cells.size()) {
-    return Error{ErrorCode::kInvalidArgument, 0, "the runtime sees " + std::to_string(r.cells.size()) +
+  if (a.cells.size() != cells) {
+    return Error{ErrorCode::kInvalidArgument, 0, "the runtime sees " + std::to_string(cells) +
                  " streaming cells, the streaming index " + std::to_string(a.cells.size())};
   }
   auto to_categories = [](const runtime::Residency::Bytes& b) {
@@ -273,9 +275,10 @@ format::Result<void> apply_residency(Accounting& a, const runtime::Residency& r)
   a.always_resident = to_categories(r.fixed);
   a.resident_total = a.always_resident;
   for (std::size_t i = 0; i < a.cells.size(); ++i) {
-    a.cells[i].bytes = to_categories(r.cells[i].bytes);
-    a.cells[i].bounds_min = r.cells[i].bounds_min;
-    a.cells[i].bounds_max = r.cells[i].bounds_max;
+    const runtime::Residency::Cell rc = world.cell_residency(static_cast<std::uint32_t>(i));
+    a.cells[i].bytes = to_categories(rc.bytes);
+    a.cells[i].bounds_min = rc.bounds_min;
+    a.cells[i].bounds_max = rc.bounds_max;
     for (int k = 0; k < kCategoryCount; ++k) a.resident_total[k] += a.cells[i].bytes[k];
   }
   return {};
@@ -298,7 +301,7 @@ format::Result<Accounting> audit_file(const std::string& path, const format::Con
   wo.worker_thread = false;
   auto world = runtime::World::from_memory(container.bytes(), wo);
   if (!world) return Error{ErrorCode::kBadSectionContent, 0, path + ": " + world.error().message};
-  if (auto ok = apply_residency(*acc, (*world)->residency()); !ok) {
+  if (auto ok = apply_residency(*acc, **world); !ok) {
     return Error{ok.error().code, 0, path + ": " + ok.error().message};
   }
   return acc;

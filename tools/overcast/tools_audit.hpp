@@ -81,11 +81,11 @@ float distance_to_box(const glm::vec3& p, const glm::vec3& lo, const glm::vec3& 
 CategoryBytes resident_at(const Accounting& a, const glm::vec3& p, float radius);
 
 /// Replaces the resident figures of `a` (resident_total, always_resident, every cell's bytes and
-/// bounds) by what the runtime holds for the same file (runtime::World::residency: the probe
+/// bounds) by what the runtime holds for the same file (World::residency and cell_residency: the probe
 /// index, the atlas, decoded sections; spec/budgets.md), so the audit and the streaming pool
 /// count the same bytes. A file without streaming cells gets the runtime's one cell.
 /// kInvalidArgument when the cell counts disagree.
-format::Result<void> apply_residency(Accounting& a, const runtime::Residency& r);
+format::Result<void> apply_residency(Accounting& a, const runtime::World& world);
 
 /// The audit of a file, for `audit` and `demo` alike: account() over its section table and
 /// streaming index (format::view_lighting: every section hash and consistency rule checked), then

@@ -84,6 +84,14 @@ struct StreamingCell {
 };
 static_assert(sizeof(StreamingCell) == 72);
 
+/// A streaming cell's coordinate box: [origin + coord x cell_size, origin + (coord + 1) x
+/// cell_size] per axis, grown on every side by cell_size x cell_box_slack(h, c) for the float
+/// rounding of a writer's floor((p - origin) / cell_size). Every probe of a cell lies in it
+/// (spec/container.md 5.2 rule 7), so a reader finds the cells near a point from their
+/// coordinates alone. binary64; h.cell_size must be finite and > 0.
+double cell_box_slack(const StreamingIndexHeader& h, const StreamingCell& c);
+void cell_box(const StreamingIndexHeader& h, const StreamingCell& c, double lo[3], double hi[3]);
+
 /// Everything a bake produces, decoded and copied. Tools that rewrite a bake (convert) and tests
 /// use it; readers use the sections in place instead (view_lighting).
 struct BakeData {

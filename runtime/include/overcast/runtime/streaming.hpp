@@ -53,6 +53,20 @@ class CellLoader {
   virtual void unload(std::uint32_t cell) = 0;
 };
 
+/// What the pool knows of the cells, asked on demand: the pool keeps state only for the cells it
+/// is using (wanted, loading, resident, pinned or failed), so its memory follows the view, not the
+/// level. A World reads these from the mapped streaming index. Engine thread only; the answers
+/// for a cell must not change while a pool uses the catalog.
+class CellCatalog {
+ public:
+  virtual ~CellCatalog() = default;
+  virtual std::uint32_t cell_count() const = 0;
+  virtual CellFootprint footprint(std::uint32_t cell) const = 0;  ///< precondition: cell < cell_count()
+  /// Appends to `out`, each at most once, every cell whose box may lie within `radius` of `p`
+  /// (more is allowed: the pool measures each one). Called with finite p and radius >= 0 only.
+  virtual void cells_near(const glm::vec3& p, float radius, std::vector<std::uint32_t>& out) = 0;
+};
+
 struct StreamingOptions {
   /// Hard cap on fixed + cell bytes. No default budget is "safe"; the engine sets it.
   std::uint64_t budget_bytes = std::numeric_limits<std::uint64_t>::max();
@@ -101,6 +115,10 @@ class StreamingPool {
   /// cells. The loader must outlive the pool.
   static Result<std::unique_ptr<StreamingPool>> create(std::vector<CellFootprint> cells, CellLoader& loader,
                                                        const StreamingOptions& options);
+  /// The same over a catalog, which must outlive the pool (it is not copied: nothing per cell of
+  /// the level is held).
+  static Result<std::unique_ptr<StreamingPool>> create(CellCatalog& catalog, CellLoader& loader,
+                                                       const StreamingOptions& options);
   ~StreamingPool();  ///< stops the worker (waiting for a running load), unloads every cell
   StreamingPool(const StreamingPool&) = delete;
   StreamingPool& operator=(const StreamingPool&) = delete;
@@ -134,13 +152,17 @@ class StreamingPool {
   void wait_idle();
 
   std::size_t cell_count() const;
-  const CellFootprint& footprint(std::uint32_t cell) const;  ///< precondition: cell < cell_count()
+  CellFootprint footprint(std::uint32_t cell) const;  ///< precondition: cell < cell_count()
   CellState state(std::uint32_t cell) const;                 ///< kAbsent for cell >= cell_count()
   bool resident(std::uint32_t cell) const { return state(cell) == CellState::kResident; }
   bool in_target(std::uint32_t cell) const;
   /// The cells resident now, ascending.
   std::vector<std::uint32_t> resident_cells() const;
   StreamingStats stats() const;
+  /// Cells the pool keeps state for now (wanted, loading, resident, pinned or failed): its
+  /// bookkeeping is about kSlotBytes for each, and nothing for the other cells of the level.
+  std::size_t tracked_cells() const;
+  static constexpr std::size_t kSlotBytes = 128;
 
  private:
   struct Impl;

@@ -40,22 +40,28 @@ namespace overcast::runtime {
 /// What a World holds, by part: the one accounting its streaming pool enforces and `overcast
 /// audit` reports (spec/budgets.md, "What is counted").
 ///  - fixed, held from open to close: the atlas (VolumeAtlas::bytes_for(atlas_blocks)), every
-///    zstd section decoded at open (by the part of its section), and the mapped bytes every query
-///    reads (the probe layout header, the streaming index, in place);
+///    zstd section decoded at open (by the part of its section), and what every camera query
+///    reads: the probe layout header and the streaming index header (in place), and the index's
+///    lookup by coordinates (16 B per row of cells with the same z and y; 4 B more per cell
+///    when the file's cells are not in (z, y, x) order);
 ///  - per cell, while resident: its probe index (ProbeIndex::bytes_for) and the in-place records
-///    of its probes (16 B position, 24 B SH, 8 B occlusion), meshes (32 B) and vertices (4 B) that
-///    its load touches; a cell holding nothing costs 1 byte (kOther), so the pool tracks it.
-/// The pool's fixed_bytes is total(fixed) and cell i's footprint total(cells[i].bytes).
-/// Not counted: the World's bookkeeping per cell (about 100 bytes) and the file's other pages.
+///    of its probes (16 B position, 24 B SH, 8 B occlusion), meshes (32 B), vertices (4 B) and
+///    streaming index entry (72 B) that its load touches; a cell holding nothing costs 1 byte
+///    (kOther), so the pool tracks it.
+/// The pool's fixed_bytes is total(fixed) and cell i's footprint total(cell_residency(i).bytes).
+/// Nothing is held per cell of the level: the pool's bookkeeping (StreamingPool::kSlotBytes) and
+/// the World's (a resident cell's index and box) exist only for the cells in use, and are not
+/// counted; neither are the file's other pages.
 struct Residency {
   enum Part : int { kProbes = 0, kOcclusion = 1, kVertexLighting = 2, kAtlas = 3, kOther = 4, kPartCount = 5 };
   using Bytes = std::array<std::uint64_t, kPartCount>;
   struct Cell {
     Bytes bytes{};
-    glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};  ///< of its probes: what the pool measures distance to
+    /// What the pool measures camera distance to: the cell's coordinate box (grown by 1/1000 of
+    /// a cell for float rounding), cut to the declared bounds of what it holds.
+    glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};
   };
   Bytes fixed{};
-  std::vector<Cell> cells;
   static std::uint64_t total(const Bytes& b) {
     std::uint64_t t = 0;
     for (std::uint64_t x : b) t += x;
@@ -100,6 +106,9 @@ class World {
   const StreamingPool& streaming() const;
   /// The bytes the pool accounts, by part (fixed at open).
   const Residency& residency() const;
+  /// What cell `cell` (< cell_count()) costs while resident, by part, and its box; read from the
+  /// streaming index on each call.
+  Residency::Cell cell_residency(std::uint32_t cell) const;
   std::size_t cell_count() const;
   std::size_t probe_count() const;
   /// The container's probe layout header (grid spacing, origin, dims; checked at open).

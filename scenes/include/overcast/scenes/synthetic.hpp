@@ -17,7 +17,8 @@ namespace overcast::scenes {
 struct CellDensity {
   float cell_size = 16.0f;               ///< streaming cell edge, metres (bake --cell)
   float probe_spacing = 2.0f;            ///< metres between probes (bake --spacing)
-  std::uint32_t probe_layers = 10;       ///< probes per cell column, stacked from y = 0
+  std::uint32_t probe_layers = 10;       ///< probes per cell column, stacked from y = 0 (closer than
+                                         ///< probe_spacing when they would not fit in one cell size)
   std::uint32_t meshes_per_cell = 2;     ///< meshes whose bounds' centre falls in the cell
   std::uint32_t vertices_per_mesh = 800;
   bool occlusion = true;                 ///< occlusion records (8 B per probe)
