@@ -208,6 +208,7 @@ Result<LightingView> view_lighting(const Container& container, const LightingVie
   }
   LightingView out;
   LightingPayloads payloads;
+  payloads.probe_positions = options.probe_positions;
   out.owned_.reserve(kSlotCount);
   for (const SectionInfo& s : container.sections()) {
     if (!viewed(s.type, options)) continue;

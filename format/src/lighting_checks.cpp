@@ -162,7 +162,7 @@ class Checker {
     if (!std::isfinite(h.occlusion_max_distance) || h.occlusion_max_distance < 0) {
       bad(44, "occlusion_max_distance must be finite and >= 0");
     }
-    for (std::uint64_t i = 0; i < count; ++i) {
+    for (std::uint64_t i = 0; p_.probe_positions && i < count; ++i) {
       const std::uint64_t at = sizeof(ProbeLayoutHeader) + i * sizeof(ProbePosition);
       if (!finite3(load<ProbePosition>(bytes, at).position)) {
         bad(at, "probe " + std::to_string(i) + " position is not finite");
@@ -262,7 +262,7 @@ class Checker {
         if (!ordered) return add(kSlotStreaming, at + 32, name + " bounds are not finite with min <= max");
         double box_lo[3], box_hi[3];
         cell_box(h, cell, box_lo, box_hi);
-        for (std::uint64_t i = cell.first_probe; i < next_probe; ++i) {
+        for (std::uint64_t i = cell.first_probe; p_.probe_positions && i < next_probe; ++i) {
           const auto pos = load<ProbePosition>(p_.payload[kSlotProbeLayout], sizeof(ProbeLayoutHeader) + i * sizeof(ProbePosition));
           for (int k = 0; k < 3; ++k) {
             if (!(pos.position[k] >= cell.bounds_min[k] && pos.position[k] <= cell.bounds_max[k])) {

@@ -46,6 +46,9 @@ struct LightingPayloads {
   /// Present but unreadable (hash or decode failed, already reported): counts as present, its
   /// payload is not checked, and neither is any rule that needs it.
   std::array<bool, kSlotCount> damaged{};
+  /// false: the per-probe position checks (rule 4: every position finite; rule 7: inside its
+  /// cell's bounds and coordinate box) are left to the caller (LightingViewOptions).
+  bool probe_positions = true;
 };
 
 /// Appends one OVC0011 diagnostic per broken rule (offsets are file offsets: exact for

@@ -195,20 +195,26 @@ struct World::Impl final : CellLoader, CellCatalog {
     const Cell cell = cell_at(c);
     const auto positions = probes.positions.subspan(cell.first_probe, cell.probe_count);
     auto data = std::make_unique<Loaded>();
+    // What open left to the load (rules 4 and 7 of spec/container.md 5.2 for this cell's probes):
+    // every position finite, and inside the cell's box (its declared bounds and its coordinate
+    // box). A cell that breaks them fails to load and is never used.
     glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
-    for (const format::ProbePosition& pp : positions) {
-      const glm::vec3 q(pp.position[0], pp.position[1], pp.position[2]);
-      if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) continue;
+    for (std::size_t k = 0; k < positions.size(); ++k) {
+      const auto& pp = positions[k].position;
+      const glm::vec3 q(pp[0], pp[1], pp[2]);
+      if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) {
+        return bad(name, "probe " + std::to_string(cell.first_probe + k) + " position is not finite");
+      }
       lo = glm::min(lo, q);
       hi = glm::max(hi, q);
     }
-    if (lo.x > hi.x) lo = hi = glm::vec3(0.0f);  // no usable probe: a point box, never pruned wrongly
+    if (lo.x > hi.x) lo = hi = glm::vec3(0.0f);  // no probe: a point box, never pruned wrongly
     if (!index.empty() && cell.probe_count > 0) {
       glm::vec3 blo, bhi;
       box_of(c, blo, bhi);
       if (glm::any(glm::lessThan(lo, blo)) || glm::any(glm::greaterThan(hi, bhi))) {
         return bad(name, "streaming cell " + std::to_string(c) +
-                             " holds probes outside its coordinate box (its coordinates are not those of its probes)");
+                             " holds a probe outside its bounds or its coordinate box (spec/container.md 5.2 rule 7)");
       }
     }
     data->lo = lo;
@@ -290,6 +296,7 @@ struct World::Impl final : CellLoader, CellCatalog {
     format::LightingViewOptions vo;
     vo.verify_hashes = false;
     vo.authoring = false;
+    vo.probe_positions = false;  // a cell's probes are checked when it loads (load())
     vo.max_decoded_bytes = left;
     const std::uint64_t to_decode = format::lighting_decoded_size(*container, vo);
     if (to_decode > left) {
@@ -333,11 +340,15 @@ struct World::Impl final : CellLoader, CellCatalog {
       whole.probe_count = static_cast<std::uint32_t>(n);
       whole.mesh_count = static_cast<std::uint32_t>(meshes.size());
       whole.vertex_count = vertices.size();
-      // Bounded by its probes (no index declares bounds).
+      // Bounded by its probes (no index declares bounds): open reads them, and refuses what
+      // validate refuses (rule 4, left out of the view's checks above).
       glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
-      for (const format::ProbePosition& pp : probes.positions) {
-        const glm::vec3 p(pp.position[0], pp.position[1], pp.position[2]);
-        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+      for (std::size_t i = 0; i < probes.positions.size(); ++i) {
+        const auto& pp = probes.positions[i].position;
+        const glm::vec3 p(pp[0], pp[1], pp[2]);
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+          return bad(name, "probe_layout: probe " + std::to_string(i) + " position is not finite");
+        }
         lo = glm::min(lo, p);
         hi = glm::max(hi, p);
       }

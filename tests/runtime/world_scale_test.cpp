@@ -1,9 +1,9 @@
 // World::open of a large level (the 100x-area level of bench/bench_streaming_scale.cpp: 60 x 60
 // streaming cells at the baked city's density) maps the file without reading it whole: the
 // file-backed resident memory of the process (RssFile) grows at open by at most the records open
-// checks (the probe positions, the mesh table, the streaming index: spec/container.md 5.2), not
-// by the SH, occlusion and vertex records that make most of the file. Then streaming a few cells
-// in touches their records only.
+// checks (the mesh table and the streaming index: spec/container.md 5.2; a cell's probe
+// positions are checked when it loads), not by the probe, SH, occlusion and vertex records that
+// make the file. Then streaming a few cells in touches their records only.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +13,7 @@
 #include <memory>
 #include <cstdio>
 #include <filesystem>
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <string>
@@ -55,10 +56,11 @@ TEST(WorldScale, OpenMapsTheLevelWithoutReadingItWhole) {
     ASSERT_TRUE(fmt::write_container_file(path, *sections));
   }
   const auto file_size = static_cast<long long>(std::filesystem::file_size(path));
-  // What open may read: positions (16 B a probe), mesh entries (32 B), cells (72 B), and the
-  // headers and the page rounding and kernel fault-around of each (1 MiB).
-  const long long checked = static_cast<long long>(probes * 16 + meshes * 32 + cells * 72) + (1 << 20);
-  ASSERT_LT(checked * 3, file_size) << "the level is not dominated by records open must not read";
+  // What open may read: mesh entries (32 B), cells (72 B), and the headers and the page
+  // rounding and kernel fault-around of each (1 MiB); not the probes' 16 B positions.
+  const long long checked = static_cast<long long>(meshes * 32 + cells * 72) + (1 << 20);
+  ASSERT_LT(checked * 20, file_size) << "the level is not dominated by records open must not read";
+  ASSERT_GT(static_cast<long long>(probes * 16), checked) << "reading the positions would show";
 
   const long long before = rss_file_bytes();
   overcast::runtime::WorldOptions o;
@@ -215,6 +217,61 @@ TEST(WorldScale, StreamedCellsMatchAScanOfEveryCell) {
       ASSERT_EQ(world.streaming().resident_cells(), want) << (shuffled ? "shuffled" : "sorted") << " query " << q;
     }
     EXPECT_EQ(world.streaming().stats().load_failures, 0u);
+  }
+}
+
+// What open no longer reads, the load checks: a cell with a non-finite probe position, and one
+// whose probe lies outside its coordinate box, open (validate refuses the file, naming the
+// rule) and fail to load when they stream in; the other cells stream as before.
+TEST(WorldScale, ACellWithBadProbePositionsFailsToLoadAndIsNeverUsed) {
+  for (int broken = 0; broken < 2; ++broken) {
+    fmt::BakeData d = overcast::scenes::tiled_level(3, 3);
+    const fmt::StreamingCell bad = d.cells[4];  // the middle cell, (1, 0, 1)
+    if (broken == 0) {
+      d.probes[bad.first_probe + 3].position[1] = std::numeric_limits<float>::quiet_NaN();
+    } else {
+      d.probes[bad.first_probe + 3].position[0] += 16.0f;  // in cell (2, 0, 1)'s box
+      d.cells[4].bounds_max[0] += 16.0f;                    // and inside the declared bounds
+    }
+    // The writer refuses it (the rules every reader shares) ...
+    ASSERT_FALSE(fmt::bake_sections(d));
+    // ... so the file is written section by section, past those checks.
+    fmt::BakeData good = overcast::scenes::tiled_level(3, 3);
+    auto sections = fmt::bake_sections(good);
+    ASSERT_TRUE(sections);
+    for (auto& sec : *sections) {
+      if (sec.type == static_cast<std::uint32_t>(fmt::SectionType::kProbeLayout)) {
+        std::memcpy(sec.data.data() + sizeof(fmt::ProbeLayoutHeader), d.probes.data(),
+                    d.probes.size() * sizeof(fmt::ProbePosition));
+      }
+      if (sec.type == static_cast<std::uint32_t>(fmt::SectionType::kStreamingIndex)) {
+        std::memcpy(sec.data.data() + sizeof(fmt::StreamingIndexHeader), d.cells.data(),
+                    d.cells.size() * sizeof(fmt::StreamingCell));
+      }
+    }
+    auto bytes = fmt::write_container(*sections);
+    ASSERT_TRUE(bytes);
+    const auto report = fmt::validate_memory(*bytes);
+    ASSERT_FALSE(report.valid);
+    EXPECT_NE(report.diagnostics.front().message.find(broken == 0 ? "not finite" : "coordinate box"), std::string::npos)
+        << report.diagnostics.front().message;
+    overcast::runtime::WorldOptions o;
+    o.worker_thread = false;
+    auto w = overcast::runtime::World::from_memory(*bytes, o);
+    ASSERT_TRUE(w) << w.error().message;
+    auto& world = **w;
+    world.update_all();
+    world.wait_idle();
+    EXPECT_EQ(world.streaming().state(4), overcast::runtime::CellState::kFailed);
+    EXPECT_EQ(world.streaming().stats().load_failures, 1u);
+    EXPECT_EQ(world.streaming().resident_cells().size(), 8u);
+    // No query takes a probe of the failed cell: near its middle, the neighbours answer.
+    overcast::runtime::NeighborList near;
+    world.nearest_probes({24.0f, 5.0f, 24.0f}, near);
+    ASSERT_GT(near.size(), 0u);
+    for (const auto& n : near.items()) {
+      EXPECT_FALSE(n.probe >= bad.first_probe && n.probe < bad.first_probe + bad.probe_count) << n.probe;
+    }
   }
 }
 

@@ -157,6 +157,11 @@ struct LightingViewOptions {
   /// false: the authoring sections (257-259) are left out as if absent: not decoded, not checked,
   /// empty spans (a runtime does not read them).
   bool authoring = true;
+  /// false: the checks that read every probe position (spec/container.md 5.2 rule 4: finite;
+  /// rule 7: inside its cell's bounds and coordinate box) are not made, so a view of a large level
+  /// does not read its positions. The caller then checks a cell's probes before it uses them (the
+  /// runtime's World does, when the cell loads). Every other rule is checked as before.
+  bool probe_positions = true;
 };
 
 /// The lighting sections of a container, typed and checked, without copying them: each span

@@ -88,7 +88,9 @@ class World {
   /// Checks at open what the runtime relies on, cheaply (no pass over the records beyond the
   /// meshes and cells): record sizes, record counts against the payloads and against each other, the
   /// layout's and the streaming index's parameters (finite, spacing and cell_size > 0), and
-  /// that every mesh and cell range lies inside its sections. validate checks the rest.
+  /// that every mesh and cell range lies inside its sections. The probe positions are not read at
+  /// open: a cell's are checked when it loads (finite, inside its bounds and coordinate box), and
+  /// a cell that fails is never used (StreamingStats::load_failures). validate checks the rest.
   static Result<std::unique_ptr<World>> open(const std::string& path, const WorldOptions& options = {});
   /// The same on caller memory, which must outlive the World.
   static Result<std::unique_ptr<World>> from_memory(std::span<const std::byte> bytes,
