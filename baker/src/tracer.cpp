@@ -149,7 +149,24 @@ struct Tracer::Impl {
   bool unoccluded(const glm::vec3& o, const glm::vec3& dir, float distance) const {
     const float tmax = std::isfinite(distance) ? distance * (1.0f - 1e-5f) - offset : std::numeric_limits<float>::infinity();
     if (!(tmax > 0.0f)) return true;
-    return !intersect(o, dir, tmax).hit;
+    return !occluded(o, dir, tmax);
+  }
+
+  /// Whether anything (the alpha filter applied) lies along o + t d for t in [0, tmax]: an
+  /// any-hit query, which can stop at the first hit. It answers exactly `intersect(...).hit`: the
+  /// same robust triangle tests over the same range, and the filter's choice for a ray and a
+  /// triangle does not depend on the order Embree meets them in.
+  bool occluded(const glm::vec3& o, const glm::vec3& d, float tmax) const {
+    if (recorder) [[unlikely]] {
+      const TracedRay r{o, d, 0.0f, tmax};
+      recorder->record({&r, 1});
+    }
+    RTCIntersectContext ctx{};
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;  // NOLINT(cppcoreguidelines-pro-type-member-init): set_ray fills what Embree reads
+    set_ray(rh, o, d, tmax);
+    rtcOccluded1(rtc, &ctx, &rh.ray);
+    return rh.ray.tfar < 0.0f;  // Embree sets tfar to -inf when it found a hit
   }
 
   /// Sum over the punctual lights of E max(0, n . w), shadowed, at o (already off the surface).
@@ -367,6 +384,7 @@ Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky, LightSources s
       if (!always) {
         rtcSetGeometryUserData(g, &ag);
         rtcSetGeometryIntersectFilterFunction(g, &alpha_filter);
+        rtcSetGeometryOccludedFilterFunction(g, &alpha_filter);  // shadow rays see the same holes
       }
     }
     rtcCommitGeometry(g);
