@@ -119,7 +119,7 @@ void BM_StreamingScale(benchmark::State& state) {
     worlds.push_back(std::move(*w));
   }
   Lap best[3], best_scan[3];
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): Google Benchmark's loop variable
     for (int round = 0; round < kRounds; ++round) {
       for (int scan = 0; scan < 2; ++scan) {
         for (std::size_t l = 0; l < worlds.size(); ++l) {
@@ -170,7 +170,7 @@ void BM_OpenLevel(benchmark::State& state) {
   }
   double t_open = 0, t_read = 0;
   std::size_t n = 0, file_bytes = 0, cells = 0;
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): Google Benchmark's loop variable
     auto t = Clock::now();
     auto w = rt::World::open(path);
     t_open += std::chrono::duration<double>(Clock::now() - t).count();

@@ -1,11 +1,13 @@
-# Tests of the runtime module. The streaming tests also carry the label "tsan"
+# Tests of the runtime module. The streaming and World tests also carry the label "tsan"
 # (OVERCAST_TSAN=1 tools/test.sh runs them under ThreadSanitizer).
 overcast_add_gtest(NAME runtime_streaming_tests SOURCES streaming_test.cpp
   LIBS overcast::runtime LABELS unit tsan)
 overcast_add_gtest(NAME runtime_index_tests SOURCES probe_index_test.cpp LIBS overcast::runtime)
 overcast_add_gtest(NAME runtime_atlas_tests SOURCES atlas_test.cpp LIBS overcast::runtime)
 overcast_add_gtest(NAME runtime_shading_tests SOURCES shading_test.cpp LIBS overcast::runtime)
-overcast_add_gtest(NAME runtime_world_tests SOURCES world_test.cpp LIBS overcast::runtime)
+# The World's loads run on the pool's worker and hand their cells over to the engine thread:
+# also under ThreadSanitizer.
+overcast_add_gtest(NAME runtime_world_tests SOURCES world_test.cpp LIBS overcast::runtime LABELS unit tsan)
 target_include_directories(runtime_world_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 # `overcast sample` end to end: tests/cli/e2e_sample_test.cpp.
 # Occlusion on a box baked by overcast::baker.
