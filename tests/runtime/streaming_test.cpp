@@ -53,6 +53,8 @@ class AuditingLoader : public rt::CellLoader {
            std::all_of(d.begin(), d.end(), [&](std::byte b) { return b == static_cast<std::byte>(cell & 0xff); });
   }
   std::uint64_t max_live() const { return max_live_.load(); }
+  /// The highest live total seen is within the budget the loader was made for.
+  bool within_budget() const { return max_live_.load() <= budget_; }
   bool double_load() const { return double_load_.load(); }
   std::int64_t fail_cell_ = -1;
 
@@ -191,6 +193,7 @@ TEST(StreamingPool, PinnedSetOverBudgetFailsWithoutOvershoot) {
   EXPECT_EQ((*pool)->stats().pinned_bytes, 90u);
   EXPECT_EQ(audit.violations, 0u);
   EXPECT_LE(loader.max_live(), 100u);
+  EXPECT_TRUE(loader.within_budget());
   (*pool)->unpin(0);
   (*pool)->wait_idle();  // unpinned, cell 0 still comes first in update_all's order
   EXPECT_EQ((*pool)->resident_cells(), (std::vector<std::uint32_t>{0, 2}));
@@ -316,6 +319,7 @@ TEST(StreamingPool, StressMatchesReferenceModelAndNeverExceedsBudget) {
   EXPECT_LE(audited.audit.max_total, budget);
   EXPECT_LE(s.peak_bytes, budget);
   EXPECT_LE(audited.loader.max_live(), budget);
+  EXPECT_TRUE(audited.loader.within_budget());
   EXPECT_FALSE(audited.loader.double_load());
   // Drained each step, every cell lost between steps was evicted (pin() may evict and reload
   // within one step, so this is a lower bound).
@@ -350,6 +354,7 @@ TEST(StreamingPool, AsyncStressNeverExceedsBudget) {
   EXPECT_EQ(pool.resident_cells(), model_target(camera_priorities(g, cam, r), g.costs, {}, budget, fixed));
   EXPECT_EQ(audited.audit.violations, 0u);
   EXPECT_LE(audited.loader.max_live(), budget);
+  EXPECT_TRUE(audited.loader.within_budget());
   EXPECT_FALSE(audited.loader.double_load());
   EXPECT_GT(pool.stats().cancelled, 0u);
 }

@@ -73,7 +73,10 @@ std::string fixed(double v, int digits = 2) {
   return buf;
 }
 
-std::string vec_text(const glm::vec3& v) { return "(" + fixed(v.x) + ", " + fixed(v.y) + ", " + fixed(v.z) + ")"; }
+std::string vec_text(const glm::vec3& v) {
+  return "(" + fixed(static_cast<double>(v.x)) + ", " + fixed(static_cast<double>(v.y)) + ", " +
+         fixed(static_cast<double>(v.z)) + ")";
+}
 
 std::string hex64(std::uint64_t v) {
   char buf[24];
@@ -393,7 +396,7 @@ int run_report(const ReportArgs& a) {
     tools::ReportSection s{"topview", "Top view", "", {}, {}, 0};
     s.intro = std::to_string(view.probes.size()) + " probes (" + std::to_string(n.valid) + " valid, " + std::to_string(n.moved) +
               " moved out of geometry, " + std::to_string(n.invalid) + " invalid), " + std::to_string(acc->cells.size()) +
-              " streaming cells of " + fixed(acc->cell_size, 1) + " m shaded by their resident bytes, mesh bounds outlined; "
+              " streaming cells of " + fixed(static_cast<double>(acc->cell_size), 1) + " m shaded by their resident bytes, mesh bounds outlined; "
               "numbered circles are the leaks listed below.";
     s.figures.push_back({"probes by validity and streaming cells by bytes, seen from above", "", tools::render_top_view_svg(tv), 0, 0, false});
     page.sections.push_back(std::move(s));
@@ -452,7 +455,7 @@ int run_report(const ReportArgs& a) {
     tools::ReportSection s{"leaks", "Where the bake leaks most", "", {}, {}, 0};
     s.intro = "Blocks of " + std::to_string(a.block) + " px where the reference is dark (below " +
               fixed(100.0 * lo_opt.dark_fraction, 0) + "% of the lit level " + fixed(lit, 4) +
-              ") and our render (default features, or probes only) is brighter, largest excess first, one per " + fixed(separation, 1) +
+              ") and our render (default features, or probes only) is brighter, largest excess first, one per " + fixed(static_cast<double>(separation), 1) +
               " m; the position is where the ray of the block's brightest-excess pixel meets the scene.";
     if (leaks.empty()) s.intro += " None found.";
     tools::ReportTable t{"leaks", {"#", "camera", "render", "pixel", "world position (m)", "ours", "reference", "excess", "excess / lit"}, {}};
