@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -32,6 +33,23 @@ namespace oc = overcast::codec;
 namespace fmt = overcast::format;
 
 namespace {
+
+// Reads "x,y,z" at the start of s, as sscanf("%f,%f,%f") would: how many of the three it read.
+int parse_xyz(const std::string& s, glm::vec3& v) {
+  const char* p = s.c_str();
+  for (int k = 0; k < 3; ++k) {
+    char* end = nullptr;
+    const float x = std::strtof(p, &end);
+    if (end == p) return k;
+    v[k] = x;
+    p = end;
+    if (k < 2) {
+      if (*p != ',') return k + 1;
+      ++p;
+    }
+  }
+  return 3;
+}
 constexpr float kPi = 3.14159265358979f;
 
 using overcast::clitest::run_overcast;
@@ -101,8 +119,8 @@ TEST_F(SampleCli, UniformSkyGivesPiLAndJsonMatchesText) {
   std::string line;
   std::vector<glm::vec3> text;
   while (std::getline(lines, line)) {
-    glm::vec3 v;
-    ASSERT_EQ(std::sscanf(line.c_str(), "%f,%f,%f", &v.x, &v.y, &v.z), 3) << line;
+    glm::vec3 v(0.0f);
+    ASSERT_EQ(parse_xyz(line, v), 3) << line;
     text.push_back(v);
   }
   ASSERT_EQ(text.size(), 3u);
@@ -139,9 +157,10 @@ TEST_F(SampleCli, NoOcclusionLeaksThroughAWall) {
                         " --no-occlusion");
   ASSERT_EQ(with.exit_code, 0) << with.err;
   ASSERT_EQ(without.exit_code, 0) << without.err;
-  float a = -1, b = -1, tmp;
-  ASSERT_EQ(std::sscanf(with.out.c_str(), "%f,%f,%f", &a, &tmp, &tmp), 3);
-  ASSERT_EQ(std::sscanf(without.out.c_str(), "%f,%f,%f", &b, &tmp, &tmp), 3);
+  glm::vec3 va(-1.0f), vb(-1.0f);
+  ASSERT_EQ(parse_xyz(with.out, va), 3);
+  ASSERT_EQ(parse_xyz(without.out, vb), 3);
+  const float a = va.x, b = vb.x;
   EXPECT_LT(a, 0.05f * kPi);
   EXPECT_GT(b, 0.3f * kPi);
 }
@@ -184,7 +203,8 @@ void write_broken(const fs::path& path, Edit edit) {
   d.layout.dims[2] = 1;
   fmt::StreamingCell cell;
   for (int i = 0; i < 4; ++i) {
-    d.probes.push_back({{float(i % 2), float(i / 2), 0.0f}, fmt::kProbeValid});
+    const int row = i / 2;  // integer division: the probe's grid row
+    d.probes.push_back({{float(i % 2), float(row), 0.0f}, fmt::kProbeValid});
     d.probe_sh.push_back(oc::encode_probe_sh(sky(glm::vec3(1.0f))));
   }
   cell.probe_count = 4;

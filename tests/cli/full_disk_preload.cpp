@@ -52,7 +52,7 @@ extern "C" int fsync(int fd) {
   static const auto real = reinterpret_cast<FsyncFn>(::dlsym(RTLD_NEXT, "fsync"));
   const char* e = std::getenv("OVERCAST_TEST_FSYNC_ERRNO");
   if (e != nullptr && is_temp(fd)) {
-    errno = std::atoi(e);
+    errno = static_cast<int>(std::strtol(e, nullptr, 10));  // the test sets a valid errno number
     return -1;
   }
   return real(fd);

@@ -93,6 +93,14 @@ overcast_add_fuzz_target(NAME sky_exr LIBS overcast::baker MAX_LEN 65536 DICT ex
 # baker: shard files of a sharded bake (merge's input).
 overcast_add_fuzz_target(NAME shard LIBS overcast::baker overcast::format MAX_LEN 65536)
 
-# Writes the binary seed inputs of corpus/ once (see make_corpus.cpp); not built by default.
-add_executable(fuzz_make_corpus EXCLUDE_FROM_ALL make_corpus.cpp)
+# Writes the binary seed inputs of corpus/ (see make_corpus.cpp). Built with the tests, and a test
+# runs it into the build tree and checks that every file it writes is the committed seed, byte for
+# byte, so the generator cannot rot while the seeds stay checked in.
+add_executable(fuzz_make_corpus make_corpus.cpp)
 target_link_libraries(fuzz_make_corpus PRIVATE overcast::baker overcast::codec OpenEXR::OpenEXR overcast_test_warnings)
+add_test(NAME fuzz.corpus_seeds_are_reproducible
+  COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:fuzz_make_corpus>
+          -DSAMPLE=${PROJECT_SOURCE_DIR}/samples/box_on_ground.gltf
+          -DCORPUS=${CMAKE_CURRENT_SOURCE_DIR}/corpus -DOUT=${CMAKE_CURRENT_BINARY_DIR}/corpus_check
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_corpus.cmake)
+set_tests_properties(fuzz.corpus_seeds_are_reproducible PROPERTIES LABELS fuzz-regression TIMEOUT 120)

@@ -60,7 +60,7 @@ format::BakeData small_bake() {
     cell.probe_count = 4;
     cell.first_mesh = c;
     cell.mesh_count = 1;
-    cell.first_vertex = c * 8;
+    cell.first_vertex = std::uint64_t{c} * 8;
     cell.vertex_count = 8;
     const float x0 = 10.0f * static_cast<float>(c);
     cell.bounds_min[0] = x0;
@@ -126,10 +126,11 @@ int main(int argc, char** argv) {
   write(out / "gltf", "extras_nested_20k.gltf", triangle_gltf_with_extras(nested_arrays(20000)));
   constexpr std::uint64_t kMiB = std::uint64_t{1} << 20;
   struct Lie { const char* name; std::uint64_t claimed; std::size_t payload; };
-  for (const Lie& l : {Lie{"zstd_claims_512mib.ovc", 512 * kMiB, 150 * 1024},
-                       Lie{"zstd_claims_4gib.ovc", 4096 * kMiB, 160 * 1024},
-                       Lie{"zstd_claims_32gib.ovc", 32768 * kMiB, 1024 * 1024},
-                       Lie{"zstd_claims_128mib.ovc", 128 * kMiB, 4 * 1024}}) {
+  constexpr std::size_t kKiB = 1024;
+  for (const Lie& l : {Lie{"zstd_claims_512mib.ovc", 512 * kMiB, 150 * kKiB},
+                       Lie{"zstd_claims_4gib.ovc", 4096 * kMiB, 160 * kKiB},
+                       Lie{"zstd_claims_32gib.ovc", 32768 * kMiB, 1024 * kKiB},
+                       Lie{"zstd_claims_128mib.ovc", 128 * kMiB, 4 * kKiB}}) {
     const std::vector<std::byte> b = lying_bake(l.claimed, l.payload);
     for (const char* target : {"container", "world"}) write(out / target, l.name, b.data(), b.size());
   }

@@ -27,7 +27,7 @@ namespace {
 
 bool g_ok = true;
 
-void check(const format::Result<void>& r, const std::string& what) {
+void check(const baker::Result<void>& r, const std::string& what) {
   if (!r) {
     std::fprintf(stderr, "fuzz_make_corpus: %s: %s\n", what.c_str(), r.error().message.c_str());
     g_ok = false;
@@ -44,7 +44,7 @@ void skies(const fs::path& dir) {
   const int w = 8, h = 4;
   std::vector<Imf::Rgba> px(static_cast<std::size_t>(w * h));
   for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) px[static_cast<std::size_t>(y * w + x)] = Imf::Rgba(0.25f * static_cast<float>(x), 1.0f, static_cast<float>(h - y), 1.0f);
+    for (int x = 0; x < w; ++x) px[static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x)] = Imf::Rgba(0.25f * static_cast<float>(x), 1.0f, static_cast<float>(h - y), 1.0f);
   }
   struct C { const char* name; Imf::Compression c; };
   for (const C& c : {C{"sky_none.exr", Imf::NO_COMPRESSION}, C{"sky_rle.exr", Imf::RLE_COMPRESSION},
