@@ -169,24 +169,32 @@ struct World::Impl final : CellLoader, CellCatalog {
       c1[a] = static_cast<std::int64_t>(std::min(std::floor(u1), static_cast<double>(coord_max[a])));
       if (c0[a] > c1[a]) return;
     }
-    for (std::int64_t z = c0[2]; z <= c1[2]; ++z) {
-      for (std::int64_t y = c0[1]; y <= c1[1]; ++y) {
-        const auto row = std::lower_bound(rows.begin(), rows.end(), std::pair<std::int64_t, std::int64_t>(z, y),
-                                          [](const Row& r, const std::pair<std::int64_t, std::int64_t>& k) {
-                                            return std::pair<std::int64_t, std::int64_t>(r.z, r.y) < k;
-                                          });
-        if (row == rows.end() || row->z != z || row->y != y) continue;
-        std::uint32_t lo = row->begin, hi = row->end;  // first sorted position with x >= c0.x
-        while (lo < hi) {
-          const std::uint32_t mid = lo + (hi - lo) / 2;
-          if (sorted_cell(mid).coord[0] < c0[0]) {
-            lo = mid + 1;
-          } else {
-            hi = mid;
-          }
-        }
-        for (std::uint32_t k = lo; k < row->end && sorted_cell(k).coord[0] <= c1[0]; ++k) out.push_back(sorted_id(k));
+    // The rows of the query's (z, y) range, visited by jumping between them (lower_bound), so a
+    // sparse file with far-apart coordinates costs the rows it has, not the integers between.
+    using Key = std::pair<std::int64_t, std::int64_t>;
+    const auto from = [&](std::vector<Row>::const_iterator at, Key k) {
+      return std::lower_bound(at, rows.cend(), k, [](const Row& r, const Key& key) { return Key(r.z, r.y) < key; });
+    };
+    for (auto row = from(rows.cbegin(), Key(c0[2], c0[1])); row != rows.cend() && row->z <= c1[2];) {
+      if (row->y < c0[1]) {
+        row = from(row, Key(row->z, c0[1]));
+        continue;
       }
+      if (row->y > c1[1]) {
+        row = from(row, Key(std::int64_t{row->z} + 1, c0[1]));
+        continue;
+      }
+      std::uint32_t lo = row->begin, hi = row->end;  // first sorted position with x >= c0.x
+      while (lo < hi) {
+        const std::uint32_t mid = lo + (hi - lo) / 2;
+        if (sorted_cell(mid).coord[0] < c0[0]) {
+          lo = mid + 1;
+        } else {
+          hi = mid;
+        }
+      }
+      for (std::uint32_t k = lo; k < row->end && sorted_cell(k).coord[0] <= c1[0]; ++k) out.push_back(sorted_id(k));
+      ++row;
     }
   }
 

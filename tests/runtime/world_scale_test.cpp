@@ -275,4 +275,55 @@ TEST(WorldScale, ACellWithBadProbePositionsFailsToLoadAndIsNeverUsed) {
   }
 }
 
+// Far-apart coordinates (a sparse file: cells at z = 0, 2^28 and 2^29 of 1 m, on two y rows):
+// a camera query of any radius visits the rows the file has, and finds exactly the cells whose
+// boxes are within reach.
+TEST(WorldScale, FarApartCellsAreFoundByTheirRows) {
+  fmt::BakeData d;
+  d.layout.kind = static_cast<std::uint32_t>(fmt::ProbeLayoutKind::kExplicit);
+  d.streaming.cell_size = 1.0f;
+  const std::int32_t zs[3] = {0, 1 << 28, 1 << 29};
+  for (std::int32_t z : zs) {
+    for (std::int32_t y : {0, 7}) {
+      fmt::StreamingCell cell;
+      cell.coord[1] = y;
+      cell.coord[2] = z;
+      cell.first_probe = static_cast<std::uint32_t>(d.probes.size());
+      cell.probe_count = 1;
+      fmt::ProbePosition p;
+      p.position[0] = 0.5f;
+      p.position[1] = static_cast<float>(y) + 0.5f;
+      p.position[2] = static_cast<float>(z);  // on the cell's lower face: exact in float
+      p.flags = fmt::kProbeValid;
+      for (int a = 0; a < 3; ++a) cell.bounds_min[a] = cell.bounds_max[a] = p.position[a];
+      d.probes.push_back(p);
+      d.probe_sh.push_back({});
+      d.cells.push_back(cell);
+    }
+  }
+  d.layout.probe_count = static_cast<std::uint32_t>(d.probes.size());
+  d.streaming.cell_count = static_cast<std::uint32_t>(d.cells.size());
+  auto sections = fmt::bake_sections(d);
+  ASSERT_TRUE(sections) << fmt::to_string(sections.error());
+  auto bytes = fmt::write_container(*sections);
+  ASSERT_TRUE(bytes);
+  overcast::runtime::WorldOptions o;
+  o.worker_thread = false;
+  auto w = overcast::runtime::World::from_memory(*bytes, o);
+  ASSERT_TRUE(w) << w.error().message;
+  auto& world = **w;
+  // Everything, from the first cell (the query spans 2^30 z values and every y between the rows).
+  world.update({0.5f, 0.5f, 0.0f}, 1.5e9f);
+  world.wait_idle();
+  EXPECT_EQ(world.streaming().resident_cells().size(), 6u);
+  // Only the far end's two cells (z = 2^29; the rows at 0 and 2^28 are skipped by their z).
+  world.update({0.5f, 3.5f, static_cast<float>(1 << 29)}, 5.0f);
+  world.wait_idle();
+  EXPECT_EQ(world.streaming().resident_cells(), (std::vector<std::uint32_t>{4, 5}));
+  // Between the rows in y, nearer y = 0 than 7: one cell.
+  world.update({0.5f, 1.0f, static_cast<float>(1 << 28)}, 1.0f);
+  world.wait_idle();
+  EXPECT_EQ(world.streaming().resident_cells(), (std::vector<std::uint32_t>{2}));
+}
+
 }  // namespace
