@@ -43,6 +43,30 @@ long long rss_file_bytes() {
   return -1;
 }
 
+// A level written as a container in memory and opened as a World that loads inline. The
+// World maps `bytes`, whose buffer moves with the struct. world is null on failure, reported as
+// a test failure.
+struct Level {
+  std::vector<std::byte> bytes;
+  std::unique_ptr<overcast::runtime::World> world;
+};
+Level open_level(const fmt::BakeData& d) {
+  Level l;
+  auto sections = fmt::bake_sections(d);
+  EXPECT_TRUE(sections) << (sections ? "" : fmt::to_string(sections.error()));
+  if (!sections) return l;
+  auto bytes = fmt::write_container(*sections);
+  EXPECT_TRUE(bytes);
+  if (!bytes) return l;
+  l.bytes = std::move(*bytes);
+  overcast::runtime::WorldOptions o;
+  o.worker_thread = false;
+  auto w = overcast::runtime::World::from_memory(l.bytes, o);
+  EXPECT_TRUE(w) << (w ? "" : w.error().message);
+  if (w) l.world = std::move(*w);
+  return l;
+}
+
 TEST(WorldScale, OpenMapsTheLevelWithoutReadingItWhole) {
   if (rss_file_bytes() < 0) GTEST_SKIP() << "/proc/self/status has no RssFile";
   const overcast::scenes::CellDensity density;
@@ -92,24 +116,10 @@ TEST(WorldScale, OpenMapsTheLevelWithoutReadingItWhole) {
 // the same camera loop keeps the same cells resident, with the same bytes, and the pool keeps
 // state for the cells in use only.
 TEST(WorldScale, NothingIsHeldPerCellOfTheLevel) {
-  struct Level {
-    std::vector<std::byte> bytes;
-    std::unique_ptr<overcast::runtime::World> world;
-  };
   std::vector<Level> levels;
   for (std::uint32_t side : {6u, 60u}) {
-    auto sections = fmt::bake_sections(overcast::scenes::tiled_level(side, side));
-    ASSERT_TRUE(sections);
-    auto bytes = fmt::write_container(*sections);
-    ASSERT_TRUE(bytes);
-    Level l;
-    l.bytes = std::move(*bytes);
-    overcast::runtime::WorldOptions o;
-    o.worker_thread = false;
-    auto w = overcast::runtime::World::from_memory(l.bytes, o);
-    ASSERT_TRUE(w) << w.error().message;
-    l.world = std::move(*w);
-    levels.push_back(std::move(l));
+    levels.push_back(open_level(overcast::scenes::tiled_level(side, side)));
+    ASSERT_TRUE(levels.back().world);
   }
   auto& small = *levels[0].world;
   auto& large = *levels[1].world;
@@ -180,15 +190,9 @@ TEST(WorldScale, StreamedCellsMatchAScanOfEveryCell) {
     }
     d.layout.probe_count = static_cast<std::uint32_t>(d.probes.size());
     d.streaming.cell_count = static_cast<std::uint32_t>(d.cells.size());
-    auto sections = fmt::bake_sections(d);
-    ASSERT_TRUE(sections) << fmt::to_string(sections.error());
-    auto bytes = fmt::write_container(*sections);
-    ASSERT_TRUE(bytes);
-    overcast::runtime::WorldOptions o;
-    o.worker_thread = false;
-    auto w = overcast::runtime::World::from_memory(*bytes, o);
-    ASSERT_TRUE(w) << w.error().message;
-    auto& world = **w;
+    const Level level = open_level(d);
+    ASSERT_TRUE(level.world);
+    auto& world = *level.world;
     std::uniform_real_distribution<float> cam_x(-20.0f, 50.0f), cam_y(-6.0f, 18.0f), cam_z(-6.0f, 60.0f), rad(0.0f, 9.0f);
     for (int q = 0; q < 300; ++q) {
       const glm::vec3 cam(cam_x(rng), cam_y(rng), cam_z(rng));
@@ -303,15 +307,9 @@ TEST(WorldScale, FarApartCellsAreFoundByTheirRows) {
   }
   d.layout.probe_count = static_cast<std::uint32_t>(d.probes.size());
   d.streaming.cell_count = static_cast<std::uint32_t>(d.cells.size());
-  auto sections = fmt::bake_sections(d);
-  ASSERT_TRUE(sections) << fmt::to_string(sections.error());
-  auto bytes = fmt::write_container(*sections);
-  ASSERT_TRUE(bytes);
-  overcast::runtime::WorldOptions o;
-  o.worker_thread = false;
-  auto w = overcast::runtime::World::from_memory(*bytes, o);
-  ASSERT_TRUE(w) << w.error().message;
-  auto& world = **w;
+  const Level level = open_level(d);
+  ASSERT_TRUE(level.world);
+  auto& world = *level.world;
   // Everything, from the first cell (the query spans 2^30 z values and every y between the rows).
   world.update({0.5f, 0.5f, 0.0f}, 1.5e9f);
   world.wait_idle();
