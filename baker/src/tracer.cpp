@@ -157,14 +157,9 @@ struct Tracer::Impl {
   /// same robust triangle tests over the same range, and the filter's choice for a ray and a
   /// triangle does not depend on the order Embree meets them in.
   bool occluded(const glm::vec3& o, const glm::vec3& d, float tmax) const {
-    if (recorder) [[unlikely]] {
-      const TracedRay r{o, d, 0.0f, tmax};
-      recorder->record({&r, 1});
-    }
     RTCIntersectContext ctx{};
     rtcInitIntersectContext(&ctx);
-    RTCRayHit rh;  // NOLINT(cppcoreguidelines-pro-type-member-init): set_ray fills what Embree reads
-    set_ray(rh, o, d, tmax);
+    RTCRayHit rh = one_ray(o, d, tmax);
     rtcOccluded1(rtc, &ctx, &rh.ray);
     return rh.ray.tfar < 0.0f;  // Embree sets tfar to -inf when it found a hit
   }
@@ -194,16 +189,22 @@ struct Tracer::Impl {
   }
 
   RayHit intersect(const glm::vec3& o, const glm::vec3& d, float tmax) const {
+    RTCIntersectContext ctx{};
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh = one_ray(o, d, tmax);
+    rtcIntersect1(rtc, &ctx, &rh);
+    return to_hit(rh, d);
+  }
+
+  /// One ray for intersect() or occluded(), recorded first when a recorder is set.
+  RTCRayHit one_ray(const glm::vec3& o, const glm::vec3& d, float tmax) const {
     if (recorder) [[unlikely]] {
       const TracedRay r{o, d, 0.0f, tmax};
       recorder->record({&r, 1});
     }
-    RTCIntersectContext ctx{};
-    rtcInitIntersectContext(&ctx);
     RTCRayHit rh;  // NOLINT(cppcoreguidelines-pro-type-member-init): set_ray fills what Embree reads; Embree writes the rest
     set_ray(rh, o, d, tmax);
-    rtcIntersect1(rtc, &ctx, &rh);
-    return to_hit(rh, d);
+    return rh;
   }
 
   static void set_ray(RTCRayHit& rh, const glm::vec3& o, const glm::vec3& d, float tmax) {

@@ -194,6 +194,8 @@ class VectorCatalog final : public CellCatalog {
 
 };
 
+constexpr std::uint32_t kNotLive = 0xFFFFFFFFu;  // Slot::live_pos of a cell not in `live`
+
 // What the pool holds for one cell it is using. A cell without a slot is absent, unpinned, out of
 // the target and unwanted.
 struct Slot {
@@ -202,7 +204,7 @@ struct Slot {
   bool pinned = false;
   bool target = false;
   float priority = std::numeric_limits<float>::infinity();
-  std::uint32_t live_pos = 0xFFFFFFFFu;
+  std::uint32_t live_pos = kNotLive;
 };
 // A hash node (next pointer, key, slot), its bucket pointer, an entry in each of the wanted,
 // live, target and scratch lists, and a node of the cancel set.
@@ -227,11 +229,11 @@ struct StreamingPool::Impl {
   std::unordered_map<std::uint32_t, Slot> slots;
   std::vector<std::uint32_t> target_order;  // target cells, most useful first
   std::vector<std::uint32_t> order_scratch;
+  std::vector<std::pair<float, std::uint32_t>> ranked;  // compute_target: (priority, cell) of the wanted
   std::vector<std::uint32_t> near_scratch;
   std::vector<std::uint32_t> wanted;
   std::vector<std::uint32_t> pinned_list;
   std::vector<std::uint32_t> live;
-  static constexpr std::uint32_t kNotLive = 0xFFFFFFFFu;
   std::uint64_t reserved = 0;  // fixed + footprints of loading and resident cells
   StreamingStats stats;
 
@@ -267,8 +269,11 @@ struct StreamingPool::Impl {
   Slot& slot(std::uint32_t i) {
     auto it = slots.find(i);
     if (it != slots.end()) return it->second;
+    return make_slot(i, catalog->footprint(i));
+  }
+  Slot& make_slot(std::uint32_t i, const CellFootprint& fp) {
     Slot s;
-    s.fp = catalog->footprint(i);
+    s.fp = fp;
     return slots.emplace(i, s).first->second;
   }
   const Slot* find(std::uint32_t i) const {
@@ -367,12 +372,13 @@ struct StreamingPool::Impl {
   // The cells within `radius` of `camera`, into `wanted` with their distance as priority.
   void want_near(const glm::vec3& camera, float radius) {
     unwant();
+    // One lookup per cell; the catalog is read only for a cell the pool holds no slot for.
     auto consider = [&](std::uint32_t i) {
-      const Slot* known = find(i);
-      const CellFootprint fp = known ? known->fp : catalog->footprint(i);
+      const auto it = slots.find(i);
+      const CellFootprint fp = it != slots.end() ? it->second.fp : catalog->footprint(i);
       const float d = distance_to_box(camera, fp.bounds_min, fp.bounds_max);
       if (d <= radius && std::isfinite(d)) {  // an infinite priority is "not wanted"
-        slot(i).priority = d;
+        (it != slots.end() ? it->second : make_slot(i, fp)).priority = d;
         wanted.push_back(i);
       }
     };
@@ -402,16 +408,14 @@ struct StreamingPool::Impl {
         sum += s.fp.bytes;
       }
     }
-    order_scratch.clear();
+    ranked.clear();
     for (std::uint32_t i : wanted) {
       const Slot& s = slot(i);
-      if (!s.pinned && s.state != CellState::kFailed && std::isfinite(s.priority)) order_scratch.push_back(i);
+      if (!s.pinned && s.state != CellState::kFailed && std::isfinite(s.priority)) ranked.emplace_back(s.priority, i);
     }
-    std::sort(order_scratch.begin(), order_scratch.end(), [&](std::uint32_t a, std::uint32_t b) {
-      const float pa = find(a)->priority, pb = find(b)->priority;
-      return pa != pb ? pa < pb : a < b;
-    });
-    for (std::uint32_t i : order_scratch) {
+    std::sort(ranked.begin(), ranked.end());  // by priority, ties by lower index
+    for (const auto& entry : ranked) {
+      const std::uint32_t i = entry.second;
       Slot& s = slot(i);
       if (s.fp.bytes > available - sum) break;
       sum += s.fp.bytes;
@@ -677,12 +681,11 @@ Result<void> StreamingPool::set_budget(std::uint64_t budget) {
 
 void StreamingPool::unpin(std::uint32_t cell) {
   Impl& m = *impl_;
-  if (cell >= m.cell_count) return;
-  Slot* s = m.slots.contains(cell) ? &m.slot(cell) : nullptr;
-  if (!s || !s->pinned) return;
-  s->pinned = false;
+  const auto it = m.slots.find(cell);
+  if (it == m.slots.end() || !it->second.pinned) return;
+  it->second.pinned = false;
   m.pinned_list.erase(std::lower_bound(m.pinned_list.begin(), m.pinned_list.end(), cell));
-  m.stats.pinned_bytes -= s->fp.bytes;
+  m.stats.pinned_bytes -= it->second.fp.bytes;
   m.process_completions();
   m.compute_target();
   m.step();

@@ -35,6 +35,29 @@ void touch_pages(std::span<const std::byte> bytes) {
   if (!bytes.empty()) sink = sink ^ static_cast<std::uint8_t>(bytes.back());
   (void)sink;
 }
+// The box of a run of probe positions (a point at 0 for none), or the index in the run of the
+// first position that is not finite.
+struct ProbeBox {
+  glm::vec3 lo{0.0f}, hi{0.0f};
+  std::optional<std::size_t> not_finite;
+};
+ProbeBox probe_box(std::span<const format::ProbePosition> positions) {
+  ProbeBox b;
+  if (positions.empty()) return b;
+  b.lo = glm::vec3(std::numeric_limits<float>::infinity());
+  b.hi = glm::vec3(-std::numeric_limits<float>::infinity());
+  for (std::size_t k = 0; k < positions.size(); ++k) {
+    const auto& pp = positions[k].position;
+    const glm::vec3 q(pp[0], pp[1], pp[2]);
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) {
+      b.not_finite = k;
+      return b;
+    }
+    b.lo = glm::min(b.lo, q);
+    b.hi = glm::max(b.hi, q);
+  }
+  return b;
+}
 }  // namespace
 
 struct World::Impl final : CellLoader, CellCatalog {
@@ -206,27 +229,20 @@ struct World::Impl final : CellLoader, CellCatalog {
     // What open left to the load (rules 4 and 7 of spec/container.md 5.2 for this cell's probes):
     // every position finite, and inside the cell's box (its declared bounds and its coordinate
     // box). A cell that breaks them fails to load and is never used.
-    glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
-    for (std::size_t k = 0; k < positions.size(); ++k) {
-      const auto& pp = positions[k].position;
-      const glm::vec3 q(pp[0], pp[1], pp[2]);
-      if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) {
-        return bad(name, "probe " + std::to_string(cell.first_probe + k) + " position is not finite");
-      }
-      lo = glm::min(lo, q);
-      hi = glm::max(hi, q);
+    const ProbeBox pb = probe_box(positions);  // no probe: a point box, never pruned wrongly
+    if (pb.not_finite) {
+      return bad(name, "probe " + std::to_string(cell.first_probe + *pb.not_finite) + " position is not finite");
     }
-    if (lo.x > hi.x) lo = hi = glm::vec3(0.0f);  // no probe: a point box, never pruned wrongly
     if (!index.empty() && cell.probe_count > 0) {
       glm::vec3 blo, bhi;
       box_of(c, blo, bhi);
-      if (glm::any(glm::lessThan(lo, blo)) || glm::any(glm::greaterThan(hi, bhi))) {
+      if (glm::any(glm::lessThan(pb.lo, blo)) || glm::any(glm::greaterThan(pb.hi, bhi))) {
         return bad(name, "streaming cell " + std::to_string(c) +
                              " holds a probe outside its bounds or its coordinate box (spec/container.md 5.2 rule 7)");
       }
     }
-    data->lo = lo;
-    data->hi = hi;
+    data->lo = pb.lo;
+    data->hi = pb.hi;
     data->index.build(positions, cell.first_probe);
     if (probes_in_place) {
       touch_pages(std::as_bytes(positions));
@@ -350,19 +366,12 @@ struct World::Impl final : CellLoader, CellCatalog {
       whole.vertex_count = vertices.size();
       // Bounded by its probes (no index declares bounds): open reads them, and refuses what
       // validate refuses (rule 4, left out of the view's checks above).
-      glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
-      for (std::size_t i = 0; i < probes.positions.size(); ++i) {
-        const auto& pp = probes.positions[i].position;
-        const glm::vec3 p(pp[0], pp[1], pp[2]);
-        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
-          return bad(name, "probe_layout: probe " + std::to_string(i) + " position is not finite");
-        }
-        lo = glm::min(lo, p);
-        hi = glm::max(hi, p);
+      const ProbeBox pb = probe_box(probes.positions);
+      if (pb.not_finite) {
+        return bad(name, "probe_layout: probe " + std::to_string(*pb.not_finite) + " position is not finite");
       }
-      if (lo.x > hi.x) lo = hi = glm::vec3(0.0f);
-      whole_lo = lo;
-      whole_hi = hi;
+      whole_lo = pb.lo;
+      whole_hi = pb.hi;
     } else {
       index = lv.cells;
       streaming = lv.streaming;

@@ -50,6 +50,33 @@ struct Level {
   std::vector<std::byte> bytes;
   std::unique_ptr<overcast::runtime::World> world;
 };
+// Appends a streaming cell at `coord` holding valid probes at `positions` (SH zero), its declared
+// bounds their box, and keeps the probe and cell counts of `d` in step.
+void append_cell(fmt::BakeData& d, const std::array<int, 3>& coord, const std::vector<glm::vec3>& positions) {
+  fmt::StreamingCell cell;
+  cell.first_probe = static_cast<std::uint32_t>(d.probes.size());
+  cell.probe_count = static_cast<std::uint32_t>(positions.size());
+  for (int a = 0; a < 3; ++a) {
+    cell.coord[a] = coord[static_cast<std::size_t>(a)];
+    cell.bounds_min[a] = std::numeric_limits<float>::max();
+    cell.bounds_max[a] = std::numeric_limits<float>::lowest();
+  }
+  for (const glm::vec3& q : positions) {
+    fmt::ProbePosition p;
+    for (int a = 0; a < 3; ++a) {
+      p.position[a] = q[a];
+      cell.bounds_min[a] = std::min(cell.bounds_min[a], q[a]);
+      cell.bounds_max[a] = std::max(cell.bounds_max[a], q[a]);
+    }
+    p.flags = fmt::kProbeValid;
+    d.probes.push_back(p);
+    d.probe_sh.push_back({});
+  }
+  d.cells.push_back(cell);
+  d.layout.probe_count = static_cast<std::uint32_t>(d.probes.size());
+  d.streaming.cell_count = static_cast<std::uint32_t>(d.cells.size());
+}
+
 Level open_level(const fmt::BakeData& d) {
   Level l;
   auto sections = fmt::bake_sections(d);
@@ -167,29 +194,14 @@ TEST(WorldScale, StreamedCellsMatchAScanOfEveryCell) {
     if (shuffled) std::shuffle(coords.begin(), coords.end(), rng);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     for (const auto& c : coords) {
-      fmt::StreamingCell cell;
-      for (int a = 0; a < 3; ++a) cell.coord[a] = c[static_cast<std::size_t>(a)];
-      cell.first_probe = static_cast<std::uint32_t>(d.probes.size());
-      cell.probe_count = 1 + rng() % 3;
-      for (int a = 0; a < 3; ++a) {
-        cell.bounds_min[a] = std::numeric_limits<float>::max();
-        cell.bounds_max[a] = std::numeric_limits<float>::lowest();
-      }
-      for (std::uint32_t k = 0; k < cell.probe_count; ++k) {
-        fmt::ProbePosition p;
+      std::vector<glm::vec3> positions(1 + rng() % 3);
+      for (glm::vec3& q : positions) {
         for (int a = 0; a < 3; ++a) {
-          p.position[a] = d.streaming.origin[a] + 4.0f * (static_cast<float>(c[static_cast<std::size_t>(a)]) + u(rng));
-          cell.bounds_min[a] = std::min(cell.bounds_min[a], p.position[a]);
-          cell.bounds_max[a] = std::max(cell.bounds_max[a], p.position[a]);
+          q[a] = d.streaming.origin[a] + 4.0f * (static_cast<float>(c[static_cast<std::size_t>(a)]) + u(rng));
         }
-        p.flags = fmt::kProbeValid;
-        d.probes.push_back(p);
-        d.probe_sh.push_back({});
       }
-      d.cells.push_back(cell);
+      append_cell(d, c, positions);
     }
-    d.layout.probe_count = static_cast<std::uint32_t>(d.probes.size());
-    d.streaming.cell_count = static_cast<std::uint32_t>(d.cells.size());
     const Level level = open_level(d);
     ASSERT_TRUE(level.world);
     auto& world = *level.world;
@@ -289,24 +301,10 @@ TEST(WorldScale, FarApartCellsAreFoundByTheirRows) {
   const std::int32_t zs[3] = {0, 1 << 28, 1 << 29};
   for (std::int32_t z : zs) {
     for (std::int32_t y : {0, 7}) {
-      fmt::StreamingCell cell;
-      cell.coord[1] = y;
-      cell.coord[2] = z;
-      cell.first_probe = static_cast<std::uint32_t>(d.probes.size());
-      cell.probe_count = 1;
-      fmt::ProbePosition p;
-      p.position[0] = 0.5f;
-      p.position[1] = static_cast<float>(y) + 0.5f;
-      p.position[2] = static_cast<float>(z);  // on the cell's lower face: exact in float
-      p.flags = fmt::kProbeValid;
-      for (int a = 0; a < 3; ++a) cell.bounds_min[a] = cell.bounds_max[a] = p.position[a];
-      d.probes.push_back(p);
-      d.probe_sh.push_back({});
-      d.cells.push_back(cell);
+      // On the cell's lower face in z: exact in float.
+      append_cell(d, {0, y, z}, {glm::vec3(0.5f, static_cast<float>(y) + 0.5f, static_cast<float>(z))});
     }
   }
-  d.layout.probe_count = static_cast<std::uint32_t>(d.probes.size());
-  d.streaming.cell_count = static_cast<std::uint32_t>(d.cells.size());
   const Level level = open_level(d);
   ASSERT_TRUE(level.world);
   auto& world = *level.world;
