@@ -5,6 +5,8 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <utility>
@@ -37,6 +39,13 @@ std::pair<double, double> best_of(T&& target, B&& baseline, int reps) {
     b = std::min(b, seconds_per_call(baseline, reps));
   }
   return {t, b};
+}
+
+/// A non-negative integer command-line value (`--paths 512`); 0 for anything else (callers clamp).
+inline std::uint32_t arg_u32(const char* text) {
+  char* end = nullptr;
+  const unsigned long v = std::strtoul(text, &end, 10);
+  return end != text && *end == '\0' && v <= 0xffffffffUL ? static_cast<std::uint32_t>(v) : 0u;
 }
 
 /// main() of a benchmark executable that also has a study mode: `--study` anywhere on the

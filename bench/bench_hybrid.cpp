@@ -15,6 +15,8 @@
 // Deterministic: fixed bake seed, per-point random streams (baker::stream_id).
 #include <benchmark/benchmark.h>
 
+#include "bench_common.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -207,7 +209,7 @@ int run_study(std::uint32_t paths, unsigned threads, std::uint32_t rays) {
     rec.sh = data.probe_sh;
     rec.occlusion = data.occlusion;
     rec.occlusion_max_distance = data.layout.occlusion_max_distance;
-    rec.normal_bias = rd::static_normal_bias(data.layout);
+    rec.normal_bias = overcast::runtime::static_normal_bias(data.layout);
     const rd::ProbeField field(rec);
     Errors hybrid, rgb, probes;
     for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -251,7 +253,7 @@ void BM_VertexIrradiance(benchmark::State& state) {
     rgb[i] = {u(rng), u(rng), u(rng)};
   }
   double hybrid_s = 0.0, rgb_s = 0.0;
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): Google Benchmark's loop variable
     glm::vec3 acc(0.0f);
     auto t0 = std::chrono::steady_clock::now();
     for (std::size_t i = 0; i < n; ++i)
@@ -270,16 +272,16 @@ BENCHMARK(BM_VertexIrradiance);
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): a benchmark's failure may end it
   bool study = false;
   std::uint32_t paths = 2048;
   unsigned threads = 1;
   std::uint32_t rays = 256;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--study") == 0) study = true;
-    if (std::strcmp(argv[i], "--paths") == 0 && i + 1 < argc) paths = static_cast<std::uint32_t>(std::atoi(argv[++i]));
-    if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) threads = static_cast<unsigned>(std::atoi(argv[++i]));
-    if (std::strcmp(argv[i], "--rays") == 0 && i + 1 < argc) rays = static_cast<std::uint32_t>(std::atoi(argv[++i]));
+    if (std::strcmp(argv[i], "--paths") == 0 && i + 1 < argc) paths = overcast::bench::arg_u32(argv[++i]);
+    if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) threads = overcast::bench::arg_u32(argv[++i]);
+    if (std::strcmp(argv[i], "--rays") == 0 && i + 1 < argc) rays = overcast::bench::arg_u32(argv[++i]);
   }
   if (study) return run_study(std::max(paths, 1u), std::max(threads, 1u), std::max(rays, 1u));
   benchmark::Initialize(&argc, argv);

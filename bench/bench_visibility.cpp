@@ -15,6 +15,8 @@
 // Deterministic: fixed bake seed, per-point and per-probe random streams (baker::stream_id).
 #include <benchmark/benchmark.h>
 
+#include "bench_common.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -167,8 +169,8 @@ std::vector<Case> make_cases() {
 std::vector<SurfacePoint> surface_points(const Case& c) {
   std::vector<SurfacePoint> pts;
   std::vector<float> h, v;
-  for (float x = -2.75f; x < 2.8f; x += 0.5f) h.push_back(x);
-  for (float y = 0.25f; y < 3.8f; y += 0.5f) v.push_back(y);
+  for (int i = 0; i < 12; ++i) h.push_back(-2.75f + 0.5f * static_cast<float>(i));  // -2.75 .. 2.75
+  for (int i = 0; i < 8; ++i) v.push_back(0.25f + 0.5f * static_cast<float>(i));    // 0.25 .. 3.75
   if (c.room) {
     for (float a : h)
       for (float b : h) {
@@ -184,9 +186,11 @@ std::vector<SurfacePoint> surface_points(const Case& c) {
       }
   }
   const float foot = c.room ? kRoomX + c.wall + 0.05f : -1.0f;
-  for (float x = -6.75f; x < 6.8f; x += 0.5f)
-    for (float z = -6.75f; z < 6.8f; z += 0.5f)
+  for (int i = 0; i < 28; ++i)  // -6.75 .. 6.75, exact in float as the half-metre steps were
+    for (int k = 0; k < 28; ++k) {
+      const float x = -6.75f + 0.5f * static_cast<float>(i), z = -6.75f + 0.5f * static_cast<float>(k);
       if (std::abs(x) > foot || std::abs(z) > foot) pts.push_back({{x, c.ground_y, z}, {0, 1, 0}, false});
+    }
   return pts;
 }
 
@@ -233,7 +237,7 @@ std::optional<Baked> bake_case(const bk::Scene& scene, const bk::Tracer& tracer,
 enum class Visibility { kNone, kOurs, kChebyshev, kChebyshevDdgi };
 
 /// One row of the table: a visibility term, and where the probes are queried. `render_bias`:
-/// at q = p + render::kStaticNormalBias n (metres at 1 m spacing), distances measured from q, as the renderer
+/// at q = p + runtime::kStaticNormalBias n (metres at 1 m spacing), distances measured from q, as the renderer
 /// lights static geometry (spec/lighting.md 9, render::ProbeField::radiance); otherwise at the
 /// surface point p itself (runtime::probe_weights as World::irradiance calls it). The Chebyshev
 /// visibility test is always moved by DDGI's own surface bias from the query point (so the last
@@ -278,7 +282,7 @@ glm::vec3 probe_irradiance(const rt::ProbeData& pd, const rt::ProbeWeights& w, c
 }
 
 glm::vec3 query_point(const SurfacePoint& sp, bool render_bias) {
-  return render_bias ? sp.p + overcast::render::kStaticNormalBias * sp.n : sp.p;
+  return render_bias ? sp.p + overcast::runtime::kStaticNormalBias * sp.n : sp.p;
 }
 
 // ---- the study ----------------------------------------------------------------------------
@@ -303,7 +307,7 @@ int run_study(std::uint32_t paths, unsigned threads, std::uint32_t cheb_rays) {
               "from %u rays per probe at the baked positions, reference Tracer::irradiance with %u paths, %u bounces; "
               "uniform sky %.0f (lit ground E = pi), albedo 0.5; b = the renderer's static normal bias, %.2f m.\n\n",
               double(kSpacing), kBounces, static_cast<unsigned long long>(kSeed), cheb_rays, paths, kBounces, double(kSky),
-              double(overcast::render::kStaticNormalBias * kSpacing));
+              double(overcast::runtime::kStaticNormalBias * kSpacing));
   std::printf("| scene | visibility | bytes / probe | inside: mean E / (pi sky) | inside: mean rel. error | "
               "ground outside: mean rel. error | fallbacks |\n|---|---|---|---|---|---|---|\n");
   for (const Case& c : make_cases()) {
@@ -471,9 +475,9 @@ int main(int argc, char** argv) {
   bool study = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--study") == 0) study = true;
-    if (std::strcmp(argv[i], "--paths") == 0 && i + 1 < argc) paths = static_cast<std::uint32_t>(std::atoi(argv[++i]));
-    if (std::strcmp(argv[i], "--cheb-rays") == 0 && i + 1 < argc) cheb_rays = static_cast<std::uint32_t>(std::atoi(argv[++i]));
-    if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) threads = static_cast<unsigned>(std::atoi(argv[++i]));
+    if (std::strcmp(argv[i], "--paths") == 0 && i + 1 < argc) paths = overcast::bench::arg_u32(argv[++i]);
+    if (std::strcmp(argv[i], "--cheb-rays") == 0 && i + 1 < argc) cheb_rays = overcast::bench::arg_u32(argv[++i]);
+    if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) threads = overcast::bench::arg_u32(argv[++i]);
   }
   if (study) return run_study(std::max(paths, 1u), threads, std::max(cheb_rays, 1u));
   benchmark::Initialize(&argc, argv);

@@ -172,6 +172,7 @@ IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3&
   return t;
 }
 
+static_assert(kAtlasTextures == runtime::kGpuTexelPlanes, "shade.comp samples the runtime's GPU texel packing");
 static_assert(kProbeNeighborsUsed == runtime::kProbeNeighbors && kProbeOrientationFloor == runtime::kOrientationFloor &&
                   kProbeMinWeightSum == runtime::kMinWeightSum,
               "shade.comp's probe weights must be the runtime's");
@@ -191,7 +192,8 @@ runtime::ProbeData ProbeField::data() const {
 }
 
 codec::Sh3Rgb ProbeField::radiance(const glm::vec3& p, const glm::vec3& n, bool use_occlusion) const {
-  return radiance_at(p + n * (has_records_ ? records_.normal_bias : kStaticNormalBias), n, use_occlusion);
+  return radiance_at(runtime::static_lookup_point(p, n, has_records_ ? records_.normal_bias : runtime::kStaticNormalBias),
+                     n, use_occlusion);
 }
 
 codec::Sh3Rgb ProbeField::radiance_at(const glm::vec3& q, const glm::vec3& orientation, bool use_occlusion) const {
@@ -202,12 +204,6 @@ codec::Sh3Rgb ProbeField::radiance_at(const glm::vec3& q, const glm::vec3& orien
   options.occlusion = use_occlusion;
   const runtime::ProbeData d = data();
   return runtime::blend_probes(d, runtime::probe_weights(d, neighbors.items(), q, orientation, options));
-}
-
-float static_normal_bias(const format::ProbeLayoutHeader& layout) {
-  if (layout.kind != static_cast<std::uint32_t>(format::ProbeLayoutKind::kGrid)) return kStaticNormalBias;
-  const float s = std::min({layout.spacing[0], layout.spacing[1], layout.spacing[2]});
-  return std::isfinite(s) && s > 0.0f ? kStaticNormalBias * s : kStaticNormalBias;
 }
 
 ProbeRecords own_probe_records(std::vector<format::ProbePosition> positions, std::vector<codec::ProbeShRecord> sh,

@@ -34,6 +34,22 @@ glm::vec3 obb_local(const Obb& box, const glm::vec3& p) {
   return uvw;
 }
 
+GpuTexel pack_gpu_texel(const codec::Sh3Rgb& sh) {
+  GpuTexel t{};
+  std::size_t f = 0;  // coefficient i's channel ch at 3 i + ch; float 27 stays 0
+  for (const glm::vec3& coefficient : sh.c)
+    for (int ch = 0; ch < 3; ++ch) t[f++] = coefficient[ch];
+  return t;
+}
+
+codec::Sh3Rgb unpack_gpu_texel(const GpuTexel& t) {
+  codec::Sh3Rgb sh;
+  std::size_t f = 0;
+  for (glm::vec3& coefficient : sh.c)
+    for (int ch = 0; ch < 3; ++ch) coefficient[ch] = t[f++];
+  return sh;
+}
+
 namespace {
 // Near-cubic arrangement of the capacity in blocks.
 void atlas_dims(std::uint32_t cap, std::uint32_t& bx, std::uint32_t& by, std::uint32_t& bz) {
@@ -68,6 +84,26 @@ std::size_t VolumeAtlas::texel_index(std::uint32_t block, int k) const {
   return x + static_cast<std::size_t>(width()) * (y + static_cast<std::size_t>(height()) * z);
 }
 
+std::array<std::uint32_t, 3> VolumeAtlas::block_origin(std::uint32_t block) const {
+  return {2 * (block % bx_), 2 * ((block / bx_) % by_), 2 * (block / (bx_ * by_))};
+}
+
+void VolumeAtlas::take_changed_blocks(std::vector<std::uint32_t>& out) {
+  out.clear();
+  for (Object& o : objects_) {
+    if (o.live && o.changed) out.push_back(o.block);
+    o.changed = false;
+  }
+  std::sort(out.begin(), out.end());
+}
+
+std::array<GpuTexel, 8> VolumeAtlas::gpu_block(std::uint32_t block) const {
+  std::array<GpuTexel, 8> out{};
+  if (block >= capacity_) return out;
+  for (int k = 0; k < 8; ++k) out[static_cast<std::size_t>(k)] = pack_gpu_texel(texels_[texel_index(block, k)]);
+  return out;
+}
+
 VolumeAtlas::Object* VolumeAtlas::find(ObjectId id) {
   if (id == 0 || id > objects_.size() || !objects_[id - 1].live) return nullptr;
   return &objects_[id - 1];
@@ -91,7 +127,7 @@ Result<ObjectId> VolumeAtlas::add_object(const Obb& box) {
     slot = static_cast<std::uint32_t>(objects_.size());
     objects_.emplace_back();
   }
-  objects_[slot] = Object{box, block, true, true};
+  objects_[slot] = Object{box, block, true, true, false};
   ++stats_.allocations;
   ++stats_.blocks_in_use;
   return ObjectId{slot + 1};
@@ -156,6 +192,7 @@ std::size_t VolumeAtlas::update(const CornerEvaluator& evaluate) {
       texels_[texel_index(o.block, k)] = sh;
     }
     o.dirty = !complete;
+    o.changed = true;
     ++evaluated;
     ++stats_.evaluations;
   }

@@ -9,6 +9,12 @@
 
 namespace overcast::runtime {
 
+float static_normal_bias(const format::ProbeLayoutHeader& layout) {
+  if (layout.kind != static_cast<std::uint32_t>(format::ProbeLayoutKind::kGrid)) return kStaticNormalBias;
+  const float s = std::min({layout.spacing[0], layout.spacing[1], layout.spacing[2]});
+  return std::isfinite(s) && s > 0.0f ? kStaticNormalBias * s : kStaticNormalBias;
+}
+
 ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbor> neighbors,
                            const glm::vec3& point, const glm::vec3& orientation, const WeightOptions& options) {
   ProbeWeights out;

@@ -15,6 +15,7 @@
 #include <glm/common.hpp>
 #include <glm/vector_relational.hpp>
 
+#include <overcast/codec/probe_record.hpp>
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
 
@@ -22,6 +23,8 @@ namespace overcast::runtime {
 
 namespace {
 constexpr std::uint64_t kPage = 4096;
+constexpr std::size_t kShFloats = 27;  // an SH3 RGB as floats
+static_assert(kShFloats == std::tuple_size_v<decltype(codec::Sh3Rgb::c)> * 3);
 
 Error bad(const std::string& where, const std::string& what) {
   return Error{Errc::kBadContainer, where + ": " + what};
@@ -100,11 +103,20 @@ struct World::Impl final : CellLoader, CellCatalog {
   struct Loaded {
     ProbeIndex index;
     glm::vec3 lo{0.0f}, hi{0.0f};  // of the cell's probes (what queries prune with)
+    // The sum of its valid probes' decoded SH (binary64, probe order) and their count: the
+    // fallback radiance is the mean over the resident cells.
+    std::array<double, kShFloats> sh_sum{};
+    std::uint64_t valid = 0;
   };
   std::mutex staged_mu;
   std::unordered_map<std::uint32_t, std::unique_ptr<Loaded>> staged;  // under staged_mu
   std::unordered_map<std::uint32_t, std::unique_ptr<Loaded>> loaded;  // engine thread
   std::vector<std::pair<std::uint32_t, const Loaded*>> resident;     // engine thread, ascending
+  std::vector<std::uint32_t> resident_ids;                           // the same cells
+  codec::Sh3Rgb fallback{};
+  bool has_fallback = false;
+  std::uint32_t mesh_version = 0;  // the vertex luminance record_version
+  std::span<const format::MeshLighting> mesh_lighting;
   std::optional<VolumeAtlas> atlas;
   std::unique_ptr<StreamingPool> pool;  // last: destroyed first, while the loader's data lives
 
@@ -243,6 +255,14 @@ struct World::Impl final : CellLoader, CellCatalog {
     }
     data->lo = pb.lo;
     data->hi = pb.hi;
+    for (std::uint32_t k = 0; k < cell.probe_count; ++k) {
+      if ((positions[k].flags & format::kProbeValid) == 0) continue;
+      const codec::Sh3Rgb sh = codec::decode_probe_sh(probes.sh[cell.first_probe + k]);
+      std::size_t f = 0;  // coefficient i's channel ch at 3 i + ch
+      for (const glm::vec3& coefficient : sh.c)
+        for (int ch = 0; ch < 3; ++ch) data->sh_sum[f++] += static_cast<double>(coefficient[ch]);
+      ++data->valid;
+    }
     data->index.build(positions, cell.first_probe);
     if (probes_in_place) {
       touch_pages(std::as_bytes(positions));
@@ -345,6 +365,8 @@ struct World::Impl final : CellLoader, CellCatalog {
     probes.occlusion_max_distance = layout.occlusion_max_distance;
     meshes = lv.meshes;
     vertices = lv.vertices;
+    mesh_version = lv.vertex_record_version;
+    mesh_lighting = lv.mesh_lighting;
     using T = format::SectionType;
     layout_in_place = lv.in_place(T::kProbeLayout);
     sh_in_place = lv.in_place(T::kProbeSh);
@@ -399,11 +421,31 @@ struct World::Impl final : CellLoader, CellCatalog {
       for (auto& [c, data] : staged) loaded[c] = std::move(data);
       staged.clear();
     }
+    const std::vector<std::uint32_t> before = std::move(resident_ids);
     resident.clear();
+    resident_ids.clear();
     for (std::uint32_t c : pool->resident_cells()) {
       auto it = loaded.find(c);
-      if (it != loaded.end()) resident.emplace_back(c, it->second.get());
+      if (it == loaded.end()) continue;
+      resident.emplace_back(c, it->second.get());
+      resident_ids.push_back(c);
     }
+    if (resident_ids != before) update_fallback();
+  }
+
+  // The mean SH of the resident cells' valid probes; kept as it was when none holds one.
+  void update_fallback() {
+    std::array<double, kShFloats> sum{};
+    std::uint64_t count = 0;
+    for (const auto& r : resident) {
+      for (std::size_t k = 0; k < sum.size(); ++k) sum[k] += r.second->sh_sum[k];
+      count += r.second->valid;
+    }
+    if (count == 0) return;
+    std::size_t f = 0;
+    for (glm::vec3& coefficient : fallback.c)
+      for (int ch = 0; ch < 3; ++ch) coefficient[ch] = static_cast<float>(sum[f++] / static_cast<double>(count));
+    has_fallback = true;
   }
 };
 
@@ -487,17 +529,76 @@ Result<glm::vec3> World::irradiance(const glm::vec3& point, const glm::vec3& n, 
   return runtime::irradiance(s->radiance, n);
 }
 
+float World::static_normal_bias() const { return runtime::static_normal_bias(impl_->layout); }
+
+Result<ProbeSample> World::static_sample(const glm::vec3& p, const glm::vec3& n, const WeightOptions& options) const {
+  return sample(static_lookup_point(p, n, static_normal_bias()), n, options);
+}
+
+Result<glm::vec3> World::static_irradiance(const glm::vec3& p, const glm::vec3& n, const WeightOptions& options) const {
+  auto s = static_sample(p, n, options);
+  if (!s) return s.error();
+  return runtime::irradiance(s->radiance, n);
+}
+
+const codec::Sh3Rgb& World::fallback_radiance() const { return impl_->fallback; }
+bool World::has_fallback() const { return impl_->has_fallback; }
+
+Result<CellInfo> World::cell(std::uint32_t c) const {
+  if (c >= impl_->cell_count()) {
+    return Error{Errc::kInvalidArgument, impl_->name + ": cell " + std::to_string(c) + " of " +
+                                             std::to_string(impl_->cell_count())};
+  }
+  const Impl::Cell cc = impl_->cell_at(c);
+  CellInfo info;
+  if (!impl_->index.empty()) {
+    for (std::size_t a = 0; a < 3; ++a) info.coord[a] = impl_->index[c].coord[a];
+  }
+  info.first_probe = cc.first_probe;
+  info.probe_count = cc.probe_count;
+  info.first_mesh = cc.first_mesh;
+  info.mesh_count = cc.mesh_count;
+  info.first_vertex = cc.first_vertex;
+  info.vertex_count = cc.vertex_count;
+  info.resident = std::binary_search(impl_->resident_ids.begin(), impl_->resident_ids.end(), c);
+  return info;
+}
+
+std::span<const std::uint32_t> World::resident_cells() const { return impl_->resident_ids; }
+std::size_t World::mesh_count() const { return impl_->meshes.size(); }
+
+Result<MeshInfo> World::mesh(std::uint32_t m) const {
+  if (m >= impl_->meshes.size()) {
+    return Error{Errc::kInvalidArgument, impl_->name + ": mesh " + std::to_string(m) + " of " +
+                                             std::to_string(impl_->meshes.size())};
+  }
+  MeshInfo info;
+  info.entry = impl_->meshes[m];
+  info.lighting = m < impl_->mesh_lighting.size() ? impl_->mesh_lighting[m] : format::MeshLighting::kVertex;
+  info.luminance_version = impl_->mesh_version;
+  // view_lighting checked every stream's range (spec/container.md 5.2).
+  info.vertices = impl_->vertices.subspan(info.entry.first_vertex, info.entry.vertex_count);
+  // Without a streaming index the one cell holds every mesh, whatever its entry says.
+  const std::uint32_t c = impl_->index.empty() ? 0u : info.entry.cell;
+  info.resident = std::binary_search(impl_->resident_ids.begin(), impl_->resident_ids.end(), c);
+  return info;
+}
+
 Result<ObjectId> World::add_object(const Obb& box) { return impl_->atlas->add_object(box); }
 Result<void> World::set_object_box(ObjectId id, const Obb& box) { return impl_->atlas->set_box(id, box); }
 Result<void> World::remove_object(ObjectId id) { return impl_->atlas->remove_object(id); }
 std::size_t World::update_objects(const WeightOptions& options) {
   return impl_->atlas->update([&](const glm::vec3& corner, const glm::vec3& outward, codec::Sh3Rgb& out) {
     auto s = sample(corner, outward, options);
-    if (!s) return false;
+    if (!s) {
+      out = impl_->fallback;  // nothing resident answers: the resident cells' mean, never zero once seen
+      return false;
+    }
     out = s->radiance;
     return true;
   });
 }
 const VolumeAtlas& World::atlas() const { return *impl_->atlas; }
+void World::take_changed_blocks(std::vector<std::uint32_t>& out) { impl_->atlas->take_changed_blocks(out); }
 
 }  // namespace overcast::runtime

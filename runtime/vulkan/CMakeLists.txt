@@ -63,9 +63,16 @@ overcast_add_module(NAME vulkan
     src/vk_renderer_frame.cpp
     src/vk_renderer_scene.cpp
   DEPENDS codec format runtime render
-  PUBLIC_LIBS glm::glm
-  PRIVATE_LIBS Vulkan::Vulkan)
+  PUBLIC_LIBS glm::glm Vulkan::Vulkan)  # external_device.hpp names the engine's Vulkan handles
 add_dependencies(overcast_vulkan overcast_vulkan_shaders)
+# The package carries the shaders for an engine that renders with its own Vulkan code: the GLSL
+# sources, their include files (the generated overcast_constants.glsl among them; shade.comp also
+# includes overcast/render/frame_ubo.def from the installed headers) in share/overcast/shaders,
+# and the validated SPIR-V the library embeds in share/overcast/shaders/spirv. overcastConfig.cmake
+# names them: overcast_SHADER_DIR, overcast_SHADER_INCLUDE_DIRS (for glslc -I).
+install(FILES ${OVERCAST_SHADERS} ${OVERCAST_SHADER_INCLUDES} ${constants_glsl}
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/overcast/shaders)
+install(FILES ${spv_files} DESTINATION ${CMAKE_INSTALL_DATADIR}/overcast/shaders/spirv)
 target_include_directories(overcast_vulkan PRIVATE ${OVERCAST_SHADER_GEN_DIR}/spv)
 # Vulkan structs are initialized as `VkFooInfo info{VK_STRUCTURE_TYPE_FOO}` (the rest zeroed),
 # the idiom every Vulkan code base uses; that warning would force listing every field.

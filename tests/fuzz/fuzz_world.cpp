@@ -55,7 +55,22 @@ void exercise(std::span<const std::byte> bytes) {
       if (e && valid) OVERCAST_FUZZ_CHECK(fuzz::finite(*e));
       auto s = w.sample(p, normal, wo);
       (void)s;
+      auto st = w.static_irradiance(p, normal, wo);
+      if (st && valid) OVERCAST_FUZZ_CHECK(fuzz::finite(*st));
     }
+  }
+  // The engine's view of the file: every cell's and mesh's ranges lie inside their sections.
+  for (std::uint32_t c = 0; c < w.cell_count(); ++c) {
+    auto cell = w.cell(c);
+    OVERCAST_FUZZ_CHECK(cell.ok());
+    OVERCAST_FUZZ_CHECK(std::uint64_t{cell->first_probe} + cell->probe_count <= w.probe_count());
+    OVERCAST_FUZZ_CHECK(std::uint64_t{cell->first_mesh} + cell->mesh_count <= w.mesh_count());
+  }
+  OVERCAST_FUZZ_CHECK(!w.cell(static_cast<std::uint32_t>(w.cell_count())).ok());
+  for (std::uint32_t m = 0; m < w.mesh_count(); ++m) {
+    auto mesh = w.mesh(m);
+    OVERCAST_FUZZ_CHECK(mesh.ok() && mesh->vertices.size() == mesh->entry.vertex_count);
+    for (const codec::VertexLuminanceRecord& r : mesh->vertices) (void)r.bits;  // in range (ASan)
   }
   if (w.probe_count() > 0) {
     const glm::vec3 first(probes.positions[0].position[0], probes.positions[0].position[1],
@@ -76,6 +91,9 @@ void exercise(std::span<const std::byte> bytes) {
         if (valid) OVERCAST_FUZZ_CHECK(fuzz::finite(c));
       }
     }
+    std::vector<std::uint32_t> changed;
+    w.take_changed_blocks(changed);
+    OVERCAST_FUZZ_CHECK(changed.size() <= 1);
     OVERCAST_FUZZ_CHECK(w.remove_object(*id).ok());
   }
   w.update(glm::vec3(0.0f), 1.0f);

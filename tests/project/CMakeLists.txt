@@ -2,6 +2,10 @@
 add_test(NAME project.layering
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
 set_tests_properties(project.layering PROPERTIES LABELS unit)
+# The runtime README's engine loop is the one the installed-package consumer below builds and runs.
+add_test(NAME project.runtime_readme_loop
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_readme_loop.cmake)
+set_tests_properties(project.runtime_readme_loop PROPERTIES LABELS unit)
 
 # A sanitizer build installs instrumented libraries: the consumer must link the same runtimes.
 set(consumer_flags "")

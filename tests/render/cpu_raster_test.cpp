@@ -82,6 +82,8 @@ TEST(CpuRaster, FloorHidesAGround5cmBelowWithAMillimetreNearPlane) {
 
 namespace overcast::render {
 namespace {
+using runtime::kStaticNormalBias;
+using runtime::static_normal_bias;
 
 // Static geometry samples its probes kStaticNormalBias probe spacings off the surface: the grid's
 // smallest spacing sets it, explicit probes (no spacing) take kStaticNormalBias metres.

@@ -104,7 +104,7 @@ class HybridBake : public ::testing::Test {
     ProbeRecords rec;
     rec.positions = bake_->probes;
     rec.sh = bake_->probe_sh;
-    rec.normal_bias = static_normal_bias(bake_->layout);
+    rec.normal_bias = runtime::static_normal_bias(bake_->layout);
     return rec;
   }
 

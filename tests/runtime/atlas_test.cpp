@@ -178,3 +178,75 @@ TEST(VolumeAtlas, TexelLayoutIsABijectionIntoThe3DTexture) {
     }
   }
 }
+
+// The GPU packing: coefficient i's channel c at float 3 i + c of 7 RGBA values, the 28th zero,
+// and unpacking gives the texel back bit for bit; gpu_block packs a block's texels in corner order.
+TEST(VolumeAtlas, GpuPackingIsSevenRgbaValuesInCoefficientOrder) {
+  oc::Sh3Rgb s{};
+  for (int i = 0; i < 9; ++i) s.c[i] = glm::vec3(1.0f + i, -2.5f * i, 1e-7f * (i + 1));
+  const rt::GpuTexel t = rt::pack_gpu_texel(s);
+  static_assert(std::tuple_size_v<rt::GpuTexel> == 28 && rt::kGpuTexelPlanes == 7);
+  for (int i = 0; i < 9; ++i)
+    for (int ch = 0; ch < 3; ++ch) EXPECT_EQ(t[3 * i + ch], s.c[i][ch]);
+  EXPECT_EQ(t[27], 0.0f);
+  const oc::Sh3Rgb back = rt::unpack_gpu_texel(t);
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(back.c[i], s.c[i]);
+
+  rt::VolumeAtlas atlas(5);
+  const rt::Obb b = rotated_box({1, 2, 3}, {0.5f, 1.0f, 0.25f}, 0.3f);
+  rt::ObjectId ids[3];
+  for (auto& id : ids) id = atlas.add_object(b).value();
+  CountingEvaluator eval;
+  atlas.update(eval.fn());
+  const auto block = static_cast<std::uint32_t>(atlas.block_of(ids[2]));
+  const auto origin = atlas.block_origin(block);
+  const auto gpu = atlas.gpu_block(block);
+  for (int k = 0; k < 8; ++k) {
+    const std::uint32_t x = origin[0] + (k & 1), y = origin[1] + ((k >> 1) & 1), z = origin[2] + ((k >> 2) & 1);
+    const oc::Sh3Rgb& texel = atlas.texels()[x + atlas.width() * (y + std::size_t{atlas.height()} * z)];
+    EXPECT_EQ(gpu[k], rt::pack_gpu_texel(texel));
+    EXPECT_EQ(rt::unpack_gpu_texel(gpu[k]).c[4], linear_field(rt::obb_corner(b, k)).c[4]);
+  }
+}
+
+// The blocks to upload: those update() rewrote since the last take, once each, ascending; an
+// object that did not move is never listed, and a removed object's block is left out.
+TEST(VolumeAtlas, ChangedBlocksListWhatUpdateRewrote) {
+  rt::VolumeAtlas atlas(8);
+  std::vector<rt::ObjectId> ids;
+  ids.reserve(6);
+  for (int i = 0; i < 6; ++i) ids.push_back(atlas.add_object(rotated_box({float(i), 0, 0}, glm::vec3(0.5f), 0.0f)).value());
+  CountingEvaluator eval;
+  std::vector<std::uint32_t> changed{99};
+  atlas.take_changed_blocks(changed);
+  EXPECT_TRUE(changed.empty());  // nothing evaluated yet
+  EXPECT_EQ(atlas.update(eval.fn()), 6u);
+  atlas.take_changed_blocks(changed);
+  EXPECT_EQ(changed, (std::vector<std::uint32_t>{0, 1, 2, 3, 4, 5}));
+  atlas.take_changed_blocks(changed);
+  EXPECT_TRUE(changed.empty());
+  EXPECT_EQ(atlas.update(eval.fn()), 0u);
+  atlas.take_changed_blocks(changed);
+  EXPECT_TRUE(changed.empty());
+  // Two moved (one of them twice between takes), one evaluated then removed.
+  for (rt::ObjectId id : {ids[4], ids[1], ids[3]}) {
+    rt::Obb m = *atlas.box(id);
+    m.center.y += 1.0f;
+    ASSERT_TRUE(atlas.set_box(id, m).ok());
+  }
+  EXPECT_EQ(atlas.update(eval.fn()), 3u);
+  rt::Obb m = *atlas.box(ids[4]);
+  m.center.z += 1.0f;
+  ASSERT_TRUE(atlas.set_box(ids[4], m).ok());
+  EXPECT_EQ(atlas.update(eval.fn()), 1u);
+  ASSERT_TRUE(atlas.remove_object(ids[3]).ok());
+  atlas.take_changed_blocks(changed);
+  EXPECT_EQ(changed, (std::vector<std::uint32_t>{static_cast<std::uint32_t>(atlas.block_of(ids[1])),
+                                                 static_cast<std::uint32_t>(atlas.block_of(ids[4]))}));
+  // A new object reusing the freed block is listed once evaluated.
+  const rt::ObjectId again = atlas.add_object(rotated_box({9, 0, 0}, glm::vec3(0.5f), 0.0f)).value();
+  EXPECT_EQ(atlas.block_of(again), 3);
+  EXPECT_EQ(atlas.update(eval.fn()), 1u);
+  atlas.take_changed_blocks(changed);
+  EXPECT_EQ(changed, std::vector<std::uint32_t>{3});
+}

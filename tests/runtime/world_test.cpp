@@ -605,3 +605,245 @@ TEST(World, OpenRefusesWhatValidateRejects) {
   EXPECT_NE(w.error().message.find(path), std::string::npos) << w.error().message;
   std::remove(path.c_str());
 }
+
+namespace {
+// Two 8 m cells side by side in x, each with 3 valid probes, 1 invalid one and one mesh; mesh 0
+// lit by its vertices, mesh 1 by probes. The invalid probes hold a bright SH that must never
+// reach the fallback mean.
+fmt::BakeData two_cells_with_meshes() {
+  fmt::BakeData d;
+  d.layout.kind = static_cast<std::uint32_t>(fmt::ProbeLayoutKind::kExplicit);
+  d.streaming.cell_size = 8.0f;
+  const std::uint32_t vertex_counts[2] = {3, 2};
+  for (int c = 0; c < 2; ++c) {
+    fmt::StreamingCell sc;
+    sc.coord[0] = c;
+    sc.first_probe = static_cast<std::uint32_t>(d.probes.size());
+    sc.first_mesh = static_cast<std::uint32_t>(c);
+    sc.mesh_count = 1;
+    sc.first_vertex = d.vertices.size();
+    sc.vertex_count = vertex_counts[c];
+    for (int k = 0; k < 4; ++k) {
+      fmt::ProbePosition pp;
+      pp.position[0] = 8.0f * static_cast<float>(c) + 1.0f + 2.0f * static_cast<float>(k % 3);
+      pp.position[1] = k == 3 ? 2.0f : 1.0f;  // the invalid probe one row up
+      pp.position[2] = 2.0f;
+      pp.flags = k == 3 ? 0u : fmt::kProbeValid;
+      d.probes.push_back(pp);
+      d.probe_sh.push_back(oc::encode_probe_sh(sky(k == 3 ? 50.0f : 1.0f + static_cast<float>(c + k))));
+    }
+    sc.probe_count = 4;
+    sc.bounds_min[0] = 8.0f * static_cast<float>(c) + 1.0f;
+    sc.bounds_max[0] = 8.0f * static_cast<float>(c) + 5.0f;
+    sc.bounds_min[1] = 1.0f;
+    sc.bounds_max[1] = 2.0f;
+    sc.bounds_min[2] = sc.bounds_max[2] = 2.0f;
+    d.cells.push_back(sc);
+    fmt::MeshEntry m;
+    m.gltf_node = 10u + static_cast<std::uint32_t>(c);
+    m.gltf_mesh = 20u + static_cast<std::uint32_t>(c);
+    m.vertex_count = vertex_counts[c];
+    m.first_vertex = d.vertices.size();
+    m.cell = static_cast<std::uint32_t>(c);
+    d.meshes.push_back(m);
+    for (std::uint32_t v = 0; v < vertex_counts[c]; ++v) d.vertices.push_back(oc::VertexLuminanceRecord{0x1000u * (v + 1) + 7u * c});
+  }
+  d.layout.probe_count = static_cast<std::uint32_t>(d.probes.size());
+  d.streaming.cell_count = 2;
+  d.mesh_lighting = {fmt::MeshLighting::kVertex, fmt::MeshLighting::kProbes};
+  return d;
+}
+
+std::vector<std::byte> write(const fmt::BakeData& d) {
+  auto sections = fmt::bake_sections(d);
+  EXPECT_TRUE(sections.ok()) << (sections.ok() ? "" : fmt::to_string(sections.error()));
+  if (!sections.ok()) return {};
+  auto bytes = fmt::write_container(*sections);
+  EXPECT_TRUE(bytes.ok());
+  return bytes.ok() ? *bytes : std::vector<std::byte>{};
+}
+
+std::unique_ptr<rt::World> open_lazy(const std::vector<std::byte>& bytes) {
+  rt::WorldOptions o;
+  o.worker_thread = false;
+  auto w = rt::World::from_memory(bytes, o);
+  EXPECT_TRUE(w.ok()) << (w.ok() ? "" : w.error().message);
+  return w.ok() ? std::move(*w) : nullptr;
+}
+
+// The mean of the decoded SH of the valid probes of `cells`, in binary64 as the World sums them.
+oc::Sh3Rgb mean_valid_sh(const fmt::BakeData& d, std::initializer_list<int> cells) {
+  double sum[27] = {};
+  double n = 0;
+  for (int c : cells) {
+    const auto& sc = d.cells[static_cast<std::size_t>(c)];
+    for (std::uint32_t p = sc.first_probe; p < sc.first_probe + sc.probe_count; ++p) {
+      if ((d.probes[p].flags & fmt::kProbeValid) == 0) continue;
+      const oc::Sh3Rgb s = oc::decode_probe_sh(d.probe_sh[p]);
+      for (int i = 0; i < 9; ++i)
+        for (int ch = 0; ch < 3; ++ch) sum[3 * i + ch] += s.c[i][ch];
+      n += 1;
+    }
+  }
+  oc::Sh3Rgb m;
+  for (int i = 0; i < 9; ++i)
+    for (int ch = 0; ch < 3; ++ch) m.c[i][ch] = static_cast<float>(sum[3 * i + ch] / n);
+  return m;
+}
+}  // namespace
+
+// What an engine reads without the format layer: a cell's ranges, a mesh's entry, lighting mode
+// and records in place, and which of them are resident, all equal to what was written.
+TEST(World, CellsAndMeshesAreTheFilesWithTheirResidency) {
+  const fmt::BakeData d = two_cells_with_meshes();
+  const auto bytes = write(d);
+  auto w = open_lazy(bytes);
+  ASSERT_TRUE(w);
+  ASSERT_EQ(w->mesh_count(), 2u);
+  EXPECT_TRUE(w->resident_cells().empty());
+  w->update({2.0f, 1.0f, 2.0f}, 2.0f);  // cell 0 only
+  w->wait_idle();
+  ASSERT_EQ(std::vector<std::uint32_t>(w->resident_cells().begin(), w->resident_cells().end()),
+            std::vector<std::uint32_t>{0});
+  for (std::uint32_t c = 0; c < 2; ++c) {
+    auto info = w->cell(c);
+    ASSERT_TRUE(info.ok());
+    const fmt::StreamingCell& sc = d.cells[c];
+    EXPECT_EQ(info->coord[0], sc.coord[0]);
+    EXPECT_EQ(info->first_probe, sc.first_probe);
+    EXPECT_EQ(info->probe_count, sc.probe_count);
+    EXPECT_EQ(info->first_mesh, sc.first_mesh);
+    EXPECT_EQ(info->mesh_count, sc.mesh_count);
+    EXPECT_EQ(info->first_vertex, sc.first_vertex);
+    EXPECT_EQ(info->vertex_count, sc.vertex_count);
+    EXPECT_EQ(info->resident, c == 0);
+    auto m = w->mesh(c);
+    ASSERT_TRUE(m.ok());
+    EXPECT_EQ(m->entry.gltf_node, d.meshes[c].gltf_node);
+    EXPECT_EQ(m->entry.gltf_mesh, d.meshes[c].gltf_mesh);
+    EXPECT_EQ(m->entry.cell, c);
+    EXPECT_EQ(m->lighting, d.mesh_lighting[c]);
+    EXPECT_EQ(m->luminance_version, d.vertex_record_version);
+    EXPECT_EQ(m->resident, c == 0);
+    ASSERT_EQ(m->vertices.size(), d.meshes[c].vertex_count);
+    for (std::size_t v = 0; v < m->vertices.size(); ++v)
+      EXPECT_EQ(m->vertices[v].bits, d.vertices[d.meshes[c].first_vertex + v].bits);
+    // In place: the records are the container's bytes, not a copy.
+    const auto* lo = bytes.data();
+    const auto* at = reinterpret_cast<const std::byte*>(m->vertices.data());
+    EXPECT_TRUE(at >= lo && at < lo + bytes.size());
+  }
+  EXPECT_EQ(w->cell(2).error().code, rt::Errc::kInvalidArgument);
+  EXPECT_EQ(w->mesh(2).error().code, rt::Errc::kInvalidArgument);
+  w->update({12.0f, 1.0f, 2.0f}, 2.0f);  // cell 1 only: cell 0 is evicted
+  w->wait_idle();
+  EXPECT_FALSE(w->cell(0)->resident);
+  EXPECT_TRUE(w->cell(1)->resident);
+  EXPECT_FALSE(w->mesh(0)->resident);
+  EXPECT_TRUE(w->mesh(1)->resident);
+}
+
+// The static lookup is the point query at runtime::static_lookup_point, oriented by the normal,
+// with the layout's bias (explicit probes: kStaticNormalBias metres).
+TEST(World, StaticSampleIsThePointQueryOffTheSurface) {
+  const fmt::BakeData d = two_cells_with_meshes();
+  const auto bytes = write(d);
+  auto w = open_all(bytes);
+  ASSERT_TRUE(w);
+  EXPECT_EQ(w->static_normal_bias(), rt::kStaticNormalBias);
+  EXPECT_EQ(w->static_normal_bias(), rt::static_normal_bias(w->layout()));
+  const glm::vec3 p(4.0f, 0.2f, 2.0f), n = glm::normalize(glm::vec3(0.3f, 1.0f, -0.2f));
+  auto s = w->static_sample(p, n);
+  auto q = w->sample(p + rt::kStaticNormalBias * n, n);
+  ASSERT_TRUE(s.ok() && q.ok());
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(s->radiance.c[i], q->radiance.c[i]);
+  auto e = w->static_irradiance(p, n);
+  ASSERT_TRUE(e.ok());
+  EXPECT_EQ(*e, rt::irradiance(q->radiance, n));
+  // Not the unbiased query: the nearest probes differ.
+  auto at = w->irradiance(p, n);
+  ASSERT_TRUE(at.ok());
+  EXPECT_NE(*e, *at);
+}
+
+// An object whose corners no resident probe answers is never black once a cell has loaded: it
+// takes the mean of the valid probes of the cells resident (or last resident), stays dirty, and
+// gets its own probes when they stream in.
+TEST(World, ObjectsWithoutResidentProbesTakeTheResidentMean) {
+  const fmt::BakeData d = two_cells_with_meshes();
+  const auto bytes = write(d);
+  auto w = open_lazy(bytes);
+  ASSERT_TRUE(w);
+  rt::Obb box;
+  box.center = {3.0f, 1.5f, 2.0f};
+  box.half_extents = glm::vec3(0.25f);
+  const rt::ObjectId id = w->add_object(box).value();
+  // Nothing has loaded: no fallback yet, the block holds zeros and stays dirty.
+  EXPECT_FALSE(w->has_fallback());
+  EXPECT_EQ(w->update_objects(), 1u);
+  EXPECT_TRUE(w->atlas().dirty(id));
+  // Cell 1 loads, then is evicted: its mean stays as the fallback.
+  w->update({12.0f, 1.0f, 2.0f}, 2.0f);
+  w->wait_idle();
+  ASSERT_TRUE(w->has_fallback());
+  const oc::Sh3Rgb mean1 = mean_valid_sh(d, {1});
+  for (int i = 0; i < 9; ++i)
+    for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(w->fallback_radiance().c[i][ch], mean1.c[i][ch], 1e-6f);
+  w->update({500.0f, 1.0f, 2.0f}, 1.0f);  // nothing near: every cell evicted
+  w->wait_idle();
+  EXPECT_TRUE(w->resident_cells().empty());
+  EXPECT_EQ(w->update_objects(), 1u);
+  EXPECT_TRUE(w->atlas().dirty(id));
+  for (int k = 0; k < 8; ++k) {
+    const oc::Sh3Rgb t = w->atlas().texels()[w->atlas().texel_index(static_cast<std::uint32_t>(w->atlas().block_of(id)), k)];
+    for (int i = 0; i < 9; ++i) EXPECT_EQ(t.c[i], w->fallback_radiance().c[i]);
+  }
+  EXPECT_GT(rt::irradiance(w->atlas().sample(id, box.center).value(), {0, 1, 0}).y, 0.0f);
+  // Both cells resident: the mean is over both, and the object gets its own probes.
+  w->update_all();
+  w->wait_idle();
+  const oc::Sh3Rgb mean01 = mean_valid_sh(d, {0, 1});
+  for (int i = 0; i < 9; ++i)
+    for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(w->fallback_radiance().c[i][ch], mean01.c[i][ch], 1e-6f);
+  EXPECT_EQ(w->update_objects(), 1u);
+  EXPECT_FALSE(w->atlas().dirty(id));
+  const glm::vec3 c0 = rt::obb_corner(box, 0);
+  auto s = w->sample(c0, glm::normalize(c0 - box.center));
+  ASSERT_TRUE(s.ok());
+  const oc::Sh3Rgb t0 = w->atlas().texels()[w->atlas().texel_index(static_cast<std::uint32_t>(w->atlas().block_of(id)), 0)];
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(t0.c[i], s->radiance.c[i]);
+  EXPECT_EQ(w->update_objects(), 0u);
+}
+
+// Per frame, the blocks to upload are those of the objects that moved, once each.
+TEST(World, ChangedBlocksAreTheObjectsThatMoved) {
+  const auto bytes = sealed_box(true);
+  auto w = open_all(bytes);
+  ASSERT_TRUE(w);
+  std::vector<rt::ObjectId> ids;
+  for (int i = 0; i < 5; ++i) {
+    rt::Obb b;
+    b.center = {-5.0f + 2.0f * i, 2.0f, 6.0f};
+    b.half_extents = {0.3f, 0.5f, 0.2f};
+    ids.push_back(w->add_object(b).value());
+  }
+  std::vector<std::uint32_t> changed;
+  EXPECT_EQ(w->update_objects(), 5u);
+  w->take_changed_blocks(changed);
+  EXPECT_EQ(changed.size(), 5u);
+  std::mt19937 rng(7);
+  for (int frame = 0; frame < 40; ++frame) {
+    std::set<std::uint32_t> moved;
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      if (rng() % 3 != 0) continue;
+      rt::Obb b = *w->atlas().box(ids[i]);
+      b.center.y += 0.01f * static_cast<float>(1 + frame);
+      ASSERT_TRUE(w->set_object_box(ids[i], b).ok());
+      moved.insert(static_cast<std::uint32_t>(w->atlas().block_of(ids[i])));
+    }
+    EXPECT_EQ(w->update_objects(), moved.size());
+    w->take_changed_blocks(changed);
+    EXPECT_EQ(std::set<std::uint32_t>(changed.begin(), changed.end()), moved);
+    EXPECT_EQ(changed.size(), moved.size());
+  }
+}

@@ -8,7 +8,7 @@
 // The probe chroma and, for version-1 records, the direction are looked up where the renderer
 // looks for static geometry. A mesh the bake lights with the probes (container 1.1 mesh_lighting = probes) gets the probe
 // irradiance at each vertex instead, looked up where the renderer looks for static geometry
-// (p + render::static_normal_bias(layout) n, runtime::World::sample).
+// (runtime::World::static_sample: p + runtime::static_normal_bias(layout) n).
 // A mesh placed by several nodes is duplicated per node (each placement has its own lighting).
 #include <tiny_gltf.h>
 
@@ -94,7 +94,6 @@ int run_export(const ExportArgs& a) {
     if (n.mesh >= 0) ++node_uses[n.mesh];
   }
   std::size_t exported = 0, vertices = 0, fallback = 0, probe_lit = 0;
-  const float normal_bias = render::static_normal_bias(bake->layout);
   for (std::size_t mi = 0; mi < bake->meshes.size(); ++mi) {
     const format::MeshEntry& entry = bake->meshes[mi];
     // An EXT_mesh_gpu_instancing node has one primitive for all its instances: the file can carry
@@ -138,7 +137,7 @@ int run_export(const ExportArgs& a) {
       const glm::vec3 p = inst->second->positions[v], n = inst->second->normals[v];
       glm::vec3 e(0.0f);
       // Where the renderer looks for static geometry, for the probe-lit and the hybrid meshes.
-      auto sample = (*world)->sample(p + normal_bias * n, n);
+      auto sample = (*world)->static_sample(p, n);
       if (sample && by_probes) {
         e = runtime::irradiance(sample->radiance, n);
       } else if (sample) {

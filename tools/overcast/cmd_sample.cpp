@@ -15,7 +15,6 @@
 
 #include "cli_common.hpp"
 #include "exit_codes.hpp"
-#include <overcast/render/shading_model.hpp>
 #include <overcast/runtime/world.hpp>
 #include "tools_points.hpp"
 
@@ -75,13 +74,14 @@ int run_sample(const SampleArgs& a) {
   runtime::WeightOptions opt;
   opt.occlusion = !a.no_occlusion;
   // Surface points are looked up where the renderer lights static geometry: off the surface by
-  // render::static_normal_bias of the layout (spec/lighting.md 9), so the probes behind a thin
-  // wall are farther than those in front of it. --at point queries the point itself.
-  const float bias = a.at == "surface" ? render::static_normal_bias(w.layout()) : 0.0f;
+  // runtime::static_normal_bias of the layout (spec/lighting.md 9; World::static_irradiance), so
+  // the probes behind a thin wall are farther than those in front of it. --at point queries the
+  // point itself.
+  const bool surface = a.at == "surface";
   std::vector<glm::vec3> results;
   results.reserve(pts.size());
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    auto e = w.irradiance(pts[i].p + bias * pts[i].n, pts[i].n, opt);
+    auto e = surface ? w.static_irradiance(pts[i].p, pts[i].n, opt) : w.irradiance(pts[i].p, pts[i].n, opt);
     if (!e) {
       return fail("sample", a.file + ": " + e.error().message + " (the file has no valid probes)",
                   e.error().code, Stage::kReading);

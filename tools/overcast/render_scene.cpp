@@ -6,6 +6,8 @@
 #include <glm/common.hpp>
 #include <nlohmann/json.hpp>
 
+#include <overcast/runtime/lighting.hpp>
+
 namespace overcast::tools {
 
 format::Result<std::shared_ptr<const OpenBake>> open_bake(const std::string& path) {
@@ -31,7 +33,7 @@ format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenB
   rec.sh = bake.probe_sh;
   rec.occlusion = bake.occlusion;
   rec.occlusion_max_distance = bake.layout.occlusion_max_distance;
-  rec.normal_bias = render::static_normal_bias(bake.layout);
+  rec.normal_bias = runtime::static_normal_bias(bake.layout);
   rec.owner = open;
   for (const auto& p : rec.positions) out.valid_probes += (p.flags & format::kProbeValid) != 0;
   if (out.valid_probes == 0)

@@ -220,20 +220,65 @@ Result<std::unique_ptr<Context>> Context::create(const VulkanOptions& options) {
   }
   OVERCAST_VK_TRY(vkCreateDevice(ctx->physical_, &di, nullptr, &ctx->device_));
   vkGetDeviceQueue(ctx->device_, ctx->queue_family_, 0, &ctx->queue_);
-  if (ctx->host_import_) {
-    VkPhysicalDeviceExternalMemoryHostPropertiesEXT hp{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTERNAL_MEMORY_HOST_PROPERTIES_EXT};
-    VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
-    p2.pNext = &hp;
-    vkGetPhysicalDeviceProperties2(ctx->physical_, &p2);
-    ctx->import_alignment_ = hp.minImportedHostPointerAlignment;
-    ctx->get_host_pointer_props_ = reinterpret_cast<PFN_vkGetMemoryHostPointerPropertiesEXT>(
-        vkGetDeviceProcAddr(ctx->device_, "vkGetMemoryHostPointerPropertiesEXT"));
-    if (ctx->get_host_pointer_props_ == nullptr) ctx->host_import_ = false;
-  }
+  ctx->init_host_import();
   return ctx;
 }
 
+Result<std::unique_ptr<Context>> Context::adopt(const ExternalDevice& ext, const VulkanOptions& options) {
+  if (ext.instance == VK_NULL_HANDLE || ext.physical_device == VK_NULL_HANDLE || ext.device == VK_NULL_HANDLE ||
+      ext.queue == VK_NULL_HANDLE) {
+    return Error{ErrorCode::kNoDevice, "external Vulkan device: instance, physical_device, device and queue must all be set"};
+  }
+  std::unique_ptr<Context> ctx(new Context());
+  ctx->owned_ = false;
+  ctx->instance_ = ext.instance;
+  ctx->physical_ = ext.physical_device;
+  ctx->device_ = ext.device;
+  ctx->queue_ = ext.queue;
+  ctx->queue_family_ = ext.queue_family;
+  vkGetPhysicalDeviceProperties(ctx->physical_, &ctx->props_);
+  vkGetPhysicalDeviceMemoryProperties(ctx->physical_, &ctx->mem_props_);
+  ctx->device_name_ = ctx->props_.deviceName;
+  if (ctx->props_.apiVersion < VK_API_VERSION_1_2) {
+    return Error{ErrorCode::kNoDevice, "external Vulkan device " + ctx->device_name_ + " lacks Vulkan 1.2"};
+  }
+  std::uint32_t n = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(ctx->physical_, &n, nullptr);
+  std::vector<VkQueueFamilyProperties> fam(n);
+  vkGetPhysicalDeviceQueueFamilyProperties(ctx->physical_, &n, fam.data());
+  const VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+  if (ext.queue_family >= n || (fam[ext.queue_family].queueFlags & need) != need) {
+    return Error{ErrorCode::kNoDevice, "external Vulkan device " + ctx->device_name_ + ": queue family " +
+                                           std::to_string(ext.queue_family) + " cannot do graphics and compute"};
+  }
+  ctx->host_import_ = options.host_import && ext.external_memory_host_enabled &&
+                      has_extension(ctx->physical_, VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME);
+  ctx->init_host_import();
+  return ctx;
+}
+
+void Context::wait_idle() const {
+  if (queue_ != VK_NULL_HANDLE) vkQueueWaitIdle(queue_);
+}
+
+void Context::init_host_import() {
+  if (host_import_) {
+    VkPhysicalDeviceExternalMemoryHostPropertiesEXT hp{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTERNAL_MEMORY_HOST_PROPERTIES_EXT};
+    VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    p2.pNext = &hp;
+    vkGetPhysicalDeviceProperties2(physical_, &p2);
+    import_alignment_ = hp.minImportedHostPointerAlignment;
+    get_host_pointer_props_ = reinterpret_cast<PFN_vkGetMemoryHostPointerPropertiesEXT>(
+        vkGetDeviceProcAddr(device_, "vkGetMemoryHostPointerPropertiesEXT"));
+    if (get_host_pointer_props_ == nullptr) host_import_ = false;
+  }
+}
+
 Context::~Context() {
+  if (!owned_) {  // the caller's device: our work finished, theirs untouched
+    wait_idle();
+    return;
+  }
   if (device_ != VK_NULL_HANDLE) {
     vkDeviceWaitIdle(device_);
     vkDestroyDevice(device_, nullptr);

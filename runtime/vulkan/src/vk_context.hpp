@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include <overcast/vulkan/external_device.hpp>
 #include <overcast/vulkan/vulkan_backend.hpp>
 
 namespace overcast::vulkan {
@@ -43,6 +44,11 @@ struct Image2D {
 class Context {
  public:
   static Result<std::unique_ptr<Context>> create(const VulkanOptions& options);
+  /// On the caller's objects (external_device.hpp): nothing of theirs is destroyed by ~Context.
+  static Result<std::unique_ptr<Context>> adopt(const ExternalDevice& device, const VulkanOptions& options);
+  /// Waits until the queue this context submits to is idle (never the whole device: with an
+  /// adopted device other queues belong to the engine).
+  void wait_idle() const;
   ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
@@ -68,6 +74,8 @@ class Context {
 
  private:
   Context() = default;
+  void init_host_import();  // the import alignment and entry point, or host_import_ off
+  bool owned_ = true;  // false: adopt()ed, the device and instance are the caller's
   VkInstance instance_ = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
   VkPhysicalDevice physical_ = VK_NULL_HANDLE;

@@ -25,7 +25,7 @@ struct DecodeObjects {
   VkFence fence = VK_NULL_HANDLE;
   ~DecodeObjects() {
     VkDevice d = ctx->device();
-    vkDeviceWaitIdle(d);
+    ctx->wait_idle();
     if (fence != VK_NULL_HANDLE) vkDestroyFence(d, fence, nullptr);
     if (cmd_pool != VK_NULL_HANDLE) vkDestroyCommandPool(d, cmd_pool, nullptr);
     if (pool != VK_NULL_HANDLE) vkDestroyDescriptorPool(d, pool, nullptr);

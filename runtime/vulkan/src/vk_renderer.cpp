@@ -50,7 +50,7 @@ Result<Image> VulkanRenderer::render(const RenderRequest& req) {
   OVERCAST_TRY(validate_request(req));
   if (mesh_info_.buffer == VK_NULL_HANDLE) return Error{ErrorCode::kInvalidArgument, "render before set_scene"};
   if (req.width != width_ || req.height != height_) {
-    vkDeviceWaitIdle(ctx_->device());
+    ctx_->wait_idle();
     OVERCAST_TRY(create_targets(req.width, req.height));
   }
   if (descriptors_dirty_) update_descriptors();
@@ -120,7 +120,7 @@ void VulkanRenderer::release_scene() {
 void VulkanRenderer::release_all() {
   if (!ctx_ || ctx_->device() == VK_NULL_HANDLE) return;
   VkDevice dev = ctx_->device();
-  vkDeviceWaitIdle(dev);
+  ctx_->wait_idle();
   release_scene();
   release_targets();
   ctx_->destroy(ubo_);
@@ -137,6 +137,14 @@ Result<std::unique_ptr<Renderer>> make_vulkan_renderer(const VulkanOptions& opti
   auto ctx = detail::Context::create(options);
   if (!ctx) return ctx.error();
   auto r = std::make_unique<detail::VulkanRenderer>(std::move(*ctx), options.validation);
+  OVERCAST_TRY(r->init());
+  return std::unique_ptr<Renderer>(std::move(r));
+}
+
+Result<std::unique_ptr<Renderer>> make_vulkan_renderer(const ExternalDevice& device, const VulkanOptions& options) {
+  auto ctx = detail::Context::adopt(device, options);
+  if (!ctx) return ctx.error();
+  auto r = std::make_unique<detail::VulkanRenderer>(std::move(*ctx), false);
   OVERCAST_TRY(r->init());
   return std::unique_ptr<Renderer>(std::move(r));
 }

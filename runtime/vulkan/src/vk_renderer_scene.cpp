@@ -7,7 +7,7 @@ namespace detail {
 
 Result<void> VulkanRenderer::set_scene(const Scene& scene) {
   if (auto ok = validate_scene(scene); !ok) return ok;
-  vkDeviceWaitIdle(ctx_->device());
+  ctx_->wait_idle();
   release_scene();
   const auto start = std::chrono::steady_clock::now();
   lighting_ = scene.lighting;
@@ -217,10 +217,8 @@ void VulkanRenderer::fill_atlas_staging(bool occlusion) {
     for (std::size_t c = 0; c < 8; ++c) {
       const std::size_t x = bx + (c & 1), y = by + ((c >> 1) & 1), z = (c >> 2) & 1;
       const std::size_t texel = x + e.width * (y + static_cast<std::size_t>(e.height) * z);
-      float flat[28] = {};
-      for (std::size_t i = 0; i < 9; ++i)
-        for (int ch = 0; ch < 3; ++ch) flat[i * 3 + static_cast<std::size_t>(ch)] = block[c].c[i][ch];
-      for (std::size_t k = 0; k < kAtlasTextures; ++k) std::memcpy(dst + (k * texels + texel) * 4, flat + 4 * k, 16);
+      const runtime::GpuTexel flat = runtime::pack_gpu_texel(block[c]);  // the runtime's packing, as the World's atlas
+      for (std::size_t k = 0; k < kAtlasTextures; ++k) std::memcpy(dst + (k * texels + texel) * 4, flat.data() + 4 * k, 16);
     }
   }
 }

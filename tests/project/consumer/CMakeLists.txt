@@ -17,3 +17,25 @@ if(OVERCAST_CONSUMER_COMPONENTS STREQUAL "runtime")
 endif()
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE overcast::runtime)
+# With the Vulkan component, the installed shaders build on their own: every stage compiles from
+# share/overcast/shaders with only the package's include folders, and spirv-val accepts it.
+if(TARGET overcast::vulkan)
+  find_program(GLSLC glslc REQUIRED)
+  find_program(SPIRV_VAL spirv-val REQUIRED)
+  set(spv "")
+  foreach(stage decode_luminance.comp gbuffer.frag gbuffer.vert shade.comp)
+    if(NOT EXISTS ${overcast_SHADER_DIR}/${stage} OR NOT EXISTS ${overcast_SHADER_DIR}/spirv/${stage}.spv)
+      message(FATAL_ERROR "the package lacks the shader ${stage} or its SPIR-V (${overcast_SHADER_DIR})")
+    endif()
+    set(includes "")
+    foreach(dir IN LISTS overcast_SHADER_INCLUDE_DIRS)
+      list(APPEND includes -I${dir})
+    endforeach()
+    add_custom_command(OUTPUT ${stage}.spv
+      COMMAND ${GLSLC} --target-env=vulkan1.2 -Werror ${includes} -o ${stage}.spv ${overcast_SHADER_DIR}/${stage}
+      COMMAND ${SPIRV_VAL} --target-env vulkan1.2 ${stage}.spv
+      DEPENDS ${overcast_SHADER_DIR}/${stage} VERBATIM)
+    list(APPEND spv ${CMAKE_CURRENT_BINARY_DIR}/${stage}.spv)
+  endforeach()
+  add_custom_target(installed_shaders ALL DEPENDS ${spv})
+endif()

@@ -17,10 +17,8 @@ inline constexpr float kDominantLeastSquares = 0.873337567f;
 // Runtime deringing uses the codec's curve: smoothstep(kRuntimeDeringCosLo, kRuntimeDeringCosHi,
 // dot(n, d_premask)) from codec/constants_probe_sh.hpp.
 
-/// Static geometry samples its probes this far off the surface along the normal, in probe
-/// spacings (metres for explicit probes): the probes behind a thin wall are then farther than those
-/// in front of it. static_normal_bias() turns it into metres for a probe layout.
-inline constexpr float kStaticNormalBias = 0.6f;
+// The static lookup's bias (runtime::kStaticNormalBias, runtime::static_normal_bias) reaches the
+// shaders in metres through the frame's probe_info, not as a constant.
 /// The runtime's probe weights (runtime/lighting.hpp, checked equal there): neighbours used,
 /// orientation floor, and the weight sum below which the nearest probe alone is used.
 inline constexpr std::uint32_t kProbeNeighborsUsed = 10u;

@@ -98,7 +98,8 @@ struct ProbeRecords {
   std::span<const codec::ProbeShRecord> sh;           ///< one per position
   std::span<const codec::OcclusionRecord> occlusion;  ///< empty, or one per position
   float occlusion_max_distance = 0.0f;                ///< metres (ProbeLayoutHeader)
-  /// Metres static geometry samples its probes off the surface (static_normal_bias of the layout).
+  /// Metres static geometry samples its probes off the surface (runtime::static_normal_bias of
+  /// the layout; runtime::static_lookup_point).
   float normal_bias = 0.6f;
   /// Whatever holds the memory the spans point into (a container and its view, or owned vectors).
   std::shared_ptr<const void> owner;
@@ -108,10 +109,6 @@ struct ProbeRecords {
 /// held by the returned owner.
 ProbeRecords own_probe_records(std::vector<format::ProbePosition> positions, std::vector<codec::ProbeShRecord> sh,
                                std::vector<codec::OcclusionRecord> occlusion = {}, float occlusion_max_distance = 0.0f);
-
-/// kStaticNormalBias probe spacings for a grid (the smallest axis spacing), kStaticNormalBias
-/// metres for explicit probes or a degenerate layout.
-float static_normal_bias(const format::ProbeLayoutHeader& layout);
 
 /// Encodes decoded probes (scenes built in code) into records: SH by codec::encode_probe_sh,
 /// occlusion fits by codec::encode_occlusion at `occlusion_max_distance` metres (every probe

@@ -4,6 +4,7 @@
 // it moved or changed extents.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -30,6 +31,15 @@ bool operator==(const Obb& a, const Obb& b);
 glm::vec3 obb_corner(const Obb& box, int k);
 /// Box coordinates of p in [0,1]^3 (clamped): 0 at the -axis face, 1 at the +axis face.
 glm::vec3 obb_local(const Obb& box, const glm::vec3& p);
+
+/// The GPU packing of one SH3 RGB texel: 27 floats as 7 RGBA32F values, coefficient i's channel
+/// c at float 3 i + c and float 27 zero; value k belongs in the k-th of 7 RGBA32F 3D textures
+/// of the atlas' extent, which a shader samples with hardware trilinear filtering and unpacks
+/// in the same order (render/vulkan's shade.comp, sample_atlas). Exact: unpack(pack(s)) == s.
+inline constexpr std::uint32_t kGpuTexelPlanes = 7;
+using GpuTexel = std::array<float, std::size_t{4} * kGpuTexelPlanes>;
+GpuTexel pack_gpu_texel(const codec::Sh3Rgb& sh);
+codec::Sh3Rgb unpack_gpu_texel(const GpuTexel& texel);
 
 /// Opaque handle of an atlas object; 0 is never a valid handle.
 using ObjectId = std::uint32_t;
@@ -95,6 +105,16 @@ class VolumeAtlas {
   std::span<const codec::Sh3Rgb> texels() const { return texels_; }
   /// Texel index of corner k of block b.
   std::size_t texel_index(std::uint32_t block, int k) const;
+  /// Texel coordinates (x, y, z) of block b's corner 0: the block is the 2x2x2 region there.
+  std::array<std::uint32_t, 3> block_origin(std::uint32_t block) const;
+
+  /// For a partial upload: replaces `out` with the blocks whose texels update() rewrote since the
+  /// last call, ascending, and forgets them (a block of an object removed since is left out).
+  /// An object that did not move is never listed; one evaluated again lists its block once.
+  void take_changed_blocks(std::vector<std::uint32_t>& out);
+  /// Block b's 8 texels in GPU packing, in corner order (corner k at block_origin +
+  /// (k & 1, (k >> 1) & 1, (k >> 2) & 1)); zeros for a block >= the capacity.
+  std::array<GpuTexel, 8> gpu_block(std::uint32_t block) const;
   AtlasStats stats() const;
 
  private:
@@ -103,6 +123,7 @@ class VolumeAtlas {
     std::uint32_t block = 0;
     bool live = false;
     bool dirty = false;
+    bool changed = false;  // evaluated since the last take_changed_blocks
   };
   Object* find(ObjectId id);
   const Object* find(ObjectId id) const;

@@ -66,6 +66,20 @@ inline constexpr float kMinWeightSum = 1e-6f;
 ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbor> neighbors,
                            const glm::vec3& point, const glm::vec3& orientation, const WeightOptions& options = {});
 
+/// Static geometry samples its probes this far off the surface along the normal, in probe
+/// spacings (metres for explicit probes): the probes behind a thin wall are then farther than
+/// those in front of it (spec/lighting.md 9).
+inline constexpr float kStaticNormalBias = 0.6f;
+
+/// The static lookup's bias for a probe layout, in metres: kStaticNormalBias times the grid's
+/// smallest axis spacing; kStaticNormalBias metres for explicit probes or a degenerate spacing.
+float static_normal_bias(const format::ProbeLayoutHeader& layout);
+
+/// Where static geometry at surface point p with unit normal n looks its probes up: p + bias n,
+/// with n as the orientation of the weights. The one definition `overcast sample --at surface`,
+/// both render backends and World::static_sample use (the shaders mirror it in shade.comp).
+inline glm::vec3 static_lookup_point(const glm::vec3& p, const glm::vec3& n, float bias) { return p + bias * n; }
+
 /// sum_i w_i decode_probe_sh(sh[probe_i]): the interpolated radiance SH3.
 codec::Sh3Rgb blend_probes(const ProbeData& probes, const ProbeWeights& weights);
 

@@ -6,7 +6,9 @@
 //   each frame:  (*world)->update(camera, 48.0f);          // never blocks on I/O
 //                (*world)->set_object_box(id, box);         // objects that moved
 //                (*world)->update_objects();                // re-evaluates only dirty objects
-//                ... upload (*world)->atlas().texels(), shade with lighting.hpp ...
+//                (*world)->take_changed_blocks(blocks);     // upload atlas().gpu_block(b) for these
+//                ... draw resident_cells()' meshes (mesh(m)), static_irradiance for static geometry ...
+// runtime/README.md's engine loop is this, built from the installed package by a test.
 //
 // Memory. Uncompressed sections are used in place from the mapping (zero copy); a zstd-compressed
 // section is decoded once into pool memory at open (one zstd frame per section, so it cannot be
@@ -81,6 +83,30 @@ struct ProbeSample {
   ProbeWeights weights;
 };
 
+/// A streaming cell as the file lays it out (spec/container.md 5.1, StreamingCell): its ranges of
+/// the probe, mesh and vertex records, read from the mapped index on each call. A file without a
+/// streaming index is one cell holding everything.
+struct CellInfo {
+  std::array<std::int32_t, 3> coord{0, 0, 0};
+  std::uint32_t first_probe = 0, probe_count = 0;  ///< into probes() (global probe order)
+  std::uint32_t first_mesh = 0, mesh_count = 0;    ///< into the mesh table (World::mesh)
+  std::uint64_t first_vertex = 0, vertex_count = 0;
+  bool resident = false;  ///< loaded and usable now (its probes answer queries)
+};
+
+/// One entry of the mesh table with what a renderer needs to shade it (spec/container.md 5.3):
+/// how it is lit, and its 4-byte vertex luminance records in place (the mapping, or the decoded
+/// zstd section), valid as long as the World. Read them only while `resident`: the budget counts
+/// a mesh's records with its cell, and only a resident cell's pages have been read.
+struct MeshInfo {
+  format::MeshEntry entry;
+  format::MeshLighting lighting = format::MeshLighting::kVertex;
+  /// The records' record_version (spec/records/vertex_luminance.md): what the values mean.
+  std::uint32_t luminance_version = 0;
+  std::span<const codec::VertexLuminanceRecord> vertices;  ///< entry.vertex_count records
+  bool resident = false;  ///< its cell (entry.cell) is resident
+};
+
 class World {
  public:
   /// Maps the file. kBadContainer (message names the file) for anything unreadable or
@@ -124,17 +150,46 @@ class World {
   /// Blended radiance at `point`; kNotResident when no resident probe exists.
   Result<ProbeSample> sample(const glm::vec3& point, const glm::vec3& orientation,
                              const WeightOptions& options = {}) const;
-  /// Irradiance (>= 0) at a point with unit normal n, the normal also being the orientation.
+  /// Irradiance (>= 0) at a point with unit normal n, the normal also being the orientation: the
+  /// point query of a dynamic object (`overcast sample --at point`).
   Result<glm::vec3> irradiance(const glm::vec3& point, const glm::vec3& n, const WeightOptions& options = {}) const;
+
+  /// The static lookup: how static level geometry at surface point p (unit normal n) takes its
+  /// light, at runtime::static_lookup_point(p, n, static_normal_bias()) with orientation n. The
+  /// same numbers as `overcast sample --at surface` and both render backends' per-pixel probes.
+  Result<ProbeSample> static_sample(const glm::vec3& p, const glm::vec3& n, const WeightOptions& options = {}) const;
+  Result<glm::vec3> static_irradiance(const glm::vec3& p, const glm::vec3& n, const WeightOptions& options = {}) const;
+  /// Metres: runtime::static_normal_bias of the file's layout.
+  float static_normal_bias() const;
+
+  /// What lights a point no resident probe answers (nothing is resident yet, or every cell was
+  /// evicted): the mean radiance of the valid probes of the cells resident now, or of the last
+  /// cells that were, weighted by probe count. Zero (has_fallback() false) until a cell holding a
+  /// valid probe has loaded. update_objects uses it for such corners.
+  const codec::Sh3Rgb& fallback_radiance() const;
+  bool has_fallback() const;
+
+  // What a renderer reads of the file, without the format layer.
+  /// Cell `cell` (< cell_count()); kInvalidArgument past the end.
+  Result<CellInfo> cell(std::uint32_t cell) const;
+  /// The resident cells, ascending, as of the last update/poll/wait_idle.
+  std::span<const std::uint32_t> resident_cells() const;
+  std::size_t mesh_count() const;
+  /// Mesh-table entry `mesh` (< mesh_count()); kInvalidArgument past the end.
+  Result<MeshInfo> mesh(std::uint32_t mesh) const;
 
   // Probe-lit objects and their atlas blocks.
   Result<ObjectId> add_object(const Obb& box);
   Result<void> set_object_box(ObjectId id, const Obb& box);
   Result<void> remove_object(ObjectId id);
   /// Evaluates the 8 corners of every object that moved or changed extents (or whose corners had
-  /// no resident probes last time). Returns how many objects were evaluated.
+  /// no resident probes last time: those corners get fallback_radiance(), never zero once any cell
+  /// has loaded, and the object is evaluated again next time). Returns how many objects were
+  /// evaluated; VolumeAtlas::take_changed_blocks lists their blocks for the upload.
   std::size_t update_objects(const WeightOptions& options = {});
   const VolumeAtlas& atlas() const;
+  /// VolumeAtlas::take_changed_blocks: the blocks update_objects rewrote since the last call.
+  void take_changed_blocks(std::vector<std::uint32_t>& out);
 
  private:
   struct Impl;

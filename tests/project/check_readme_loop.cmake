@@ -1,0 +1,30 @@
+# The engine loop runtime/README.md shows is the one tests/project/consumer/main.cpp builds and
+# runs from the installed package (project.install_consumer): the README's block between the
+# engine-loop markers equals the program's lines between its markers, less their 2-space indent.
+#   cmake -DSOURCE_DIR=<repo> -P check_readme_loop.cmake
+file(READ ${SOURCE_DIR}/runtime/README.md readme)
+file(READ ${SOURCE_DIR}/tests/project/consumer/main.cpp program)
+string(FIND "${readme}" "<!-- engine-loop:begin -->\n```cpp\n" r0)
+string(FIND "${readme}" "```\n<!-- engine-loop:end -->" r1)
+string(FIND "${program}" "  // engine-loop:begin\n" p0)
+string(FIND "${program}" "  // engine-loop:end\n" p1)
+if(r0 LESS 0 OR r1 LESS r0 OR p0 LESS 0 OR p1 LESS p0)
+  message(FATAL_ERROR "engine-loop markers missing (runtime/README.md: ${r0} ${r1}, consumer/main.cpp: ${p0} ${p1})")
+endif()
+string(LENGTH "<!-- engine-loop:begin -->\n```cpp\n" rl)
+math(EXPR r0 "${r0} + ${rl}")
+math(EXPR rn "${r1} - ${r0}")
+string(SUBSTRING "${readme}" ${r0} ${rn} shown)
+string(LENGTH "  // engine-loop:begin\n" pl)
+math(EXPR p0 "${p0} + ${pl}")
+math(EXPR pn "${p1} - ${p0}")
+string(SUBSTRING "${program}" ${p0} ${pn} built)
+string(PREPEND built "\n")
+string(REPLACE "\n  " "\n" built "${built}")
+string(SUBSTRING "${built}" 1 -1 built)
+if(NOT shown STREQUAL built)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/engine_loop_expected.txt "${built}")
+  message(FATAL_ERROR "runtime/README.md's engine loop differs from tests/project/consumer/main.cpp's; "
+                      "the program's (dedented) is in ${CMAKE_CURRENT_BINARY_DIR}/engine_loop_expected.txt")
+endif()
+message(STATUS "runtime/README.md's engine loop is the consumer's")
