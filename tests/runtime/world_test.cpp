@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -13,6 +14,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <thread>
 #include <tuple>
 #include <vector>
 
@@ -846,4 +848,67 @@ TEST(World, ChangedBlocksAreTheObjectsThatMoved) {
     EXPECT_EQ(std::set<std::uint32_t>(changed.begin(), changed.end()), moved);
     EXPECT_EQ(changed.size(), moved.size());
   }
+}
+
+// The engine loop with the worker on (also under ThreadSanitizer): a camera flies through the
+// sealed-box level's cells under a budget that holds a few of them while objects move; every
+// frame stays within the budget, uploads only the blocks of objects that were evaluated, and
+// every static lookup that answers is finite and non-negative.
+TEST(World, EngineLoopWithTheWorkerOnStaysInBudget) {
+  const auto bytes = sealed_box(true);
+  rt::WorldOptions o;
+  o.worker_thread = true;
+  o.atlas_blocks = 8;
+  std::uint64_t fixed = 0, cell_max = 0;
+  {
+    auto probe = open_all(bytes);
+    ASSERT_TRUE(probe);
+    fixed = rt::Residency::total(probe->residency().fixed);
+    for (std::uint32_t c = 0; c < probe->cell_count(); ++c)
+      cell_max = std::max(cell_max, rt::Residency::total(probe->cell_residency(c).bytes));
+    // open_all's atlas is the default size: count this World's instead.
+    fixed -= probe->residency().fixed[rt::Residency::kAtlas];
+    fixed += rt::VolumeAtlas::bytes_for(o.atlas_blocks);
+  }
+  o.budget_bytes = fixed + 3 * cell_max;
+  auto opened = rt::World::from_memory(bytes, o);
+  ASSERT_TRUE(opened.ok()) << opened.error().message;
+  rt::World& w = **opened;
+  std::vector<rt::ObjectId> ids;
+  for (int i = 0; i < 4; ++i) {
+    rt::Obb b;
+    b.center = {-6.0f + 3.0f * i, 1.0f, 0.0f};
+    b.half_extents = glm::vec3(0.3f);
+    ids.push_back(w.add_object(b).value());
+  }
+  std::vector<std::uint32_t> changed;
+  std::size_t answered = 0;
+  for (int frame = 0; frame < 300; ++frame) {
+    const float t = static_cast<float>(frame) / 300.0f;
+    const glm::vec3 eye(-7.0f + 14.0f * t, 1.0f, 7.0f * std::sin(6.28f * t));
+    w.update(eye, 6.0f);
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      if ((frame + static_cast<int>(i)) % 5 != 0) continue;
+      rt::Obb b = *w.atlas().box(ids[i]);
+      b.center.z = 3.0f * std::sin(0.1f * static_cast<float>(frame + static_cast<int>(i)));
+      ASSERT_TRUE(w.set_object_box(ids[i], b).ok());
+    }
+    const std::uint64_t before = w.atlas().stats().evaluations;
+    const std::size_t evaluated = w.update_objects();
+    EXPECT_EQ(w.atlas().stats().evaluations - before, evaluated);
+    w.take_changed_blocks(changed);
+    EXPECT_EQ(changed.size(), evaluated);
+    const rt::StreamingStats st = w.streaming().stats();
+    ASSERT_LE(st.resident_bytes, o.budget_bytes) << "frame " << frame;
+    for (std::uint32_t c : w.resident_cells()) ASSERT_TRUE(w.cell(c)->resident);
+    auto e = w.static_irradiance(eye - glm::vec3(0.0f, 0.5f, 0.0f), {0, 1, 0});
+    if (e) {
+      ++answered;
+      ASSERT_TRUE(std::isfinite(e->x) && e->x >= 0.0f && e->y >= 0.0f && e->z >= 0.0f);
+    }
+    if (frame % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));  // let loads land
+  }
+  w.wait_idle();
+  EXPECT_GT(answered, 0u);
+  EXPECT_LE(w.streaming().stats().peak_bytes, o.budget_bytes);  // at every instant, not only at frame ends
 }
