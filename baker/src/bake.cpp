@@ -81,6 +81,9 @@ std::string detail::metadata_json(const Scene& scene, const Sky& sky, const Bake
   src["file"] = scene.source_path.empty() ? std::string() : std::filesystem::path(scene.source_path).filename().string();
   src["xxh3"] = hex64(scene.source_hash);
   src["meshes"] = scene.meshes.size();
+  // Which meshes the bake left out as dynamic (spec/lighting.md 13) decides its content too;
+  // the key is absent without any, so such files keep their bytes.
+  if (!scene.dynamic_meshes.empty()) src["dynamic_meshes"] = scene.dynamic_meshes.size();
   src["triangles"] = scene.triangle_count();
   src["vertices"] = scene.vertex_count();
   j["source"] = src;

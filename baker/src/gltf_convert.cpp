@@ -69,10 +69,16 @@ class Loader {
         if (!child[i]) roots.push_back(static_cast<int>(i));
       }
     }
+    if (auto moved = find_moved_nodes(); !moved) return moved.error();
     std::vector<bool> on_path(model_.nodes.size(), false);
     for (int r : roots) {
-      auto ok = visit(scene, r, glm::dmat4(1.0), on_path);
+      auto ok = visit(scene, r, glm::dmat4(1.0), on_path, false);
       if (!ok) return ok.error();
+    }
+    if (!scene.dynamic_meshes.empty()) {
+      note("dynamic", std::to_string(scene.dynamic_meshes.size()) +
+                          " meshes of dynamic nodes (animated, or extras.overcast.dynamic) are left out of the bake: "
+                          "they are not occluders and get no vertex lighting; the runtime lights them through atlas blocks");
     }
     scene.textures = materials_.take_textures();
     summary_.notes.clear();
@@ -83,6 +89,52 @@ class Loader {
 
  private:
   void note(const std::string& key, const std::string& text) { notes_.emplace(key, text); }
+
+  // spec/lighting.md 13: the nodes an animation channel moves (translation, rotation or scale;
+  // morph weights move nothing), and the skins with such a joint.
+  Result<void> find_moved_nodes() {
+    moved_.assign(model_.nodes.size(), false);
+    for (std::size_t a = 0; a < model_.animations.size(); ++a) {
+      const auto& channels = model_.animations[a].channels;
+      for (std::size_t c = 0; c < channels.size(); ++c) {
+        const std::string& what = channels[c].target_path;
+        if (what != "translation" && what != "rotation" && what != "scale") continue;
+        const int n = channels[c].target_node;
+        if (n < 0) continue;  // no node: an extension's target
+        if (static_cast<std::size_t>(n) >= model_.nodes.size()) {
+          return scene_error(path_, "animation " + std::to_string(a) + " channel " + std::to_string(c) +
+                                        " targets node " + std::to_string(n) + ", which does not exist");
+        }
+        moved_[static_cast<std::size_t>(n)] = true;
+      }
+    }
+    return {};
+  }
+
+  // Whether node `index` itself is dynamic: moved by an animation, or `extras.overcast.dynamic`
+  // true. Anything but a boolean there is refused, naming the node.
+  Result<bool> marked_dynamic(const tinygltf::Node& node, int index) const {
+    bool dynamic = moved_[static_cast<std::size_t>(index)];
+    if (!node.extras.IsObject() || !node.extras.Has("overcast")) return dynamic;
+    const tinygltf::Value& ours = node.extras.Get("overcast");
+    const std::string where = "node " + std::to_string(index) + (node.name.empty() ? "" : " (" + node.name + ")");
+    if (!ours.IsObject()) return scene_error(path_, where + ": extras.overcast must be an object");
+    if (ours.Has("dynamic")) {
+      const tinygltf::Value& v = ours.Get("dynamic");
+      if (!v.IsBool()) return scene_error(path_, where + ": extras.overcast.dynamic must be true or false");
+      dynamic = dynamic || v.Get<bool>();
+    }
+    return dynamic;
+  }
+
+  // A skinned mesh follows its joints: it is dynamic when an animation moves any of them.
+  bool skin_moved(int skin) const {
+    if (skin < 0 || static_cast<std::size_t>(skin) >= model_.skins.size()) return false;
+    for (int j : model_.skins[static_cast<std::size_t>(skin)].joints) {
+      if (j >= 0 && static_cast<std::size_t>(j) < moved_.size() && moved_[static_cast<std::size_t>(j)]) return true;
+    }
+    return false;
+  }
 
   static glm::dmat4 trs(const glm::dvec3& t, const glm::dquat& q, const glm::dvec3& s) {
     return glm::translate(glm::dmat4(1.0), t) * glm::mat4_cast(q) * glm::scale(glm::dmat4(1.0), s);
@@ -143,7 +195,7 @@ class Loader {
   }
 
   Result<void> visit(Scene& scene, int node_index, const glm::dmat4& parent, std::vector<bool>& on_path,
-                     int depth = 0) {
+                     bool dynamic_parent, int depth = 0) {
     if (depth > 256) return scene_error(path_, "node hierarchy is deeper than 256 levels");
     if (node_index < 0 || static_cast<std::size_t>(node_index) >= model_.nodes.size()) {
       return scene_error(path_, "node " + std::to_string(node_index) + " does not exist");
@@ -151,6 +203,9 @@ class Loader {
     const auto ni = static_cast<std::size_t>(node_index);
     if (on_path[ni]) return scene_error(path_, "node " + std::to_string(node_index) + " is its own ancestor");
     const tinygltf::Node& node = model_.nodes[ni];
+    auto marked = marked_dynamic(node, node_index);
+    if (!marked) return marked.error();
+    const bool dynamic = dynamic_parent || *marked;  // a moved node carries its subtree along
     glm::dmat4 local(1.0);
     if (node.matrix.size() == 16) {
       local = glm::make_mat4(node.matrix.data());
@@ -174,7 +229,7 @@ class Loader {
       glm::dmat4 mesh_world = world;
       if (node.skin >= 0) {
         mesh_world = glm::dmat4(1.0);
-        note("skin", "skinned meshes are baked in their bind pose (joints and animations are ignored)");
+        note("skin", "skinned meshes are placed in their bind pose (one skinned to an animated joint is dynamic: not baked)");
       }
       std::vector<glm::dmat4> placements{mesh_world};
       const auto inst_it = node.extensions.find("EXT_mesh_gpu_instancing");
@@ -211,14 +266,14 @@ class Loader {
             return scene_error(path_, "the scene has more than " + std::to_string(kMaxSceneTriangles) +
                                           " triangles after instancing; split it or reduce EXT_mesh_gpu_instancing counts");
           }
-          scene.meshes.push_back(std::move(inst));
+          (dynamic || skin_moved(node.skin) ? scene.dynamic_meshes : scene.meshes).push_back(std::move(inst));
         }
       }
     }
     if (auto light = detail::node_light(path_, model_, node, node_index, world, scene.lights); !light) return light.error();
     on_path[ni] = true;
     for (int c : node.children) {
-      auto ok = visit(scene, c, world, on_path, depth + 1);
+      auto ok = visit(scene, c, world, on_path, dynamic, depth + 1);
       if (!ok) return ok.error();
     }
     on_path[ni] = false;
@@ -426,6 +481,7 @@ class Loader {
   detail::Materials materials_;
   LoadSummary summary_;
   std::map<std::string, std::string> notes_;
+  std::vector<bool> moved_;  // per node: an animation channel moves it (find_moved_nodes)
   std::size_t triangles_ = 0;
 };
 

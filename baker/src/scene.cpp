@@ -32,6 +32,11 @@ float AlbedoTexture::sample_alpha(const glm::vec2& uv) const {
   return alpha[at];
 }
 
+void Scene::place_dynamic_as_static() {
+  for (MeshInstance& m : dynamic_meshes) meshes.push_back(std::move(m));
+  dynamic_meshes.clear();
+}
+
 void Scene::bounds(glm::vec3& lo, glm::vec3& hi) const {
   lo = glm::vec3(std::numeric_limits<float>::max());
   hi = glm::vec3(-std::numeric_limits<float>::max());

@@ -582,3 +582,98 @@ TEST(BakerGltfExtensions, RefusalsNameTheExtensionAndWhatToDo) {
 }
 
 }  // namespace
+
+namespace {
+// A ground square at y = 0 and a roof square at y = 2 (facing down) over it; `roof` adds to the
+// roof's node, `animate` gives the document an animation channel on node `target` with `path`.
+Doc roofed(const json& roof = json::object(), int target = -1, const std::string& path = "translation") {
+  Doc d;
+  d.mesh(square(d, 3.0f, 0.0f, true));
+  d.mesh(square(d, 3.0f, 2.0f, false), roof);
+  if (target >= 0) {
+    const std::vector<float> times = {0.0f, 1.0f}, values = {0, 0, 0, 0, 1, 0};
+    const int in = d.add(times, kFloat, "SCALAR", 2);
+    d.j["accessors"][in]["min"] = {0.0};
+    d.j["accessors"][in]["max"] = {1.0};
+    const int out = path == "weights" ? d.add(times, kFloat, "SCALAR", 2) : d.add_vec3(values);
+    d.j["animations"] = json::array({{{"samplers", json::array({{{"input", in}, {"output", out}}})},
+                                      {"channels", json::array({{{"sampler", 0}, {"target", {{"node", target}, {"path", path}}}}})}}});
+  }
+  return d;
+}
+}  // namespace
+
+// spec/lighting.md 13: a node moved by an animation (or below one), or marked
+// extras.overcast.dynamic, is dynamic: its meshes are not traced by the bake, so a dynamic roof
+// leaves the ground lit as open sky, to the bit, while a static one shadows it.
+TEST(BakerGltfExtensions, DynamicNodesAreNotOccludersOfTheBake) {
+  const baker::Sky sky = baker::Sky::uniform(glm::vec3(1.0f));
+  Doc open;
+  open.mesh(square(open, 3.0f, 0.0f, true));
+  auto open_scene = load(open);
+  ASSERT_TRUE(open_scene.ok()) << open_scene.error().message;
+  const float e_open = down_irradiance(*open_scene, sky);
+
+  auto roofed_static = load(roofed());
+  ASSERT_TRUE(roofed_static.ok()) << roofed_static.error().message;
+  EXPECT_EQ(roofed_static->meshes.size(), 2u);
+  EXPECT_TRUE(roofed_static->dynamic_meshes.empty());
+  const float e_static = down_irradiance(*roofed_static, sky);
+  EXPECT_LT(e_static, 0.8f * e_open);  // the static roof shadows the ground
+
+  // Three ways to be dynamic; a morph-weights channel moves nothing.
+  struct Case {
+    const char* what = "";
+    Doc doc;
+    bool dynamic = false;
+  };
+  Doc parent = roofed();
+  // The roof under an animated empty node: the node carries its subtree.
+  parent.j["nodes"].push_back({{"children", json::array({1})}});
+  parent.j["scenes"][0]["nodes"] = json::array({0, 2});
+  {
+    const std::vector<float> times = {0.0f, 1.0f}, values = {0, 0, 0, 1, 0, 0};
+    const int in = parent.add(times, kFloat, "SCALAR", 2);
+    parent.j["accessors"][in]["min"] = {0.0};
+    parent.j["accessors"][in]["max"] = {1.0};
+    const int out = parent.add_vec3(values);
+    parent.j["animations"] = json::array({{{"samplers", json::array({{{"input", in}, {"output", out}}})},
+                                           {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 2}, {"path", "rotation"}}}}})}}});
+  }
+  Case cases[] = {{"extras", roofed({{"extras", {{"overcast", {{"dynamic", true}}}}}}), true},
+                  {"translation channel", roofed(json::object(), 1, "translation"), true},
+                  {"animated parent", std::move(parent), true},
+                  {"weights channel", roofed(json::object(), 1, "weights"), false},
+                  {"extras false", roofed({{"extras", {{"overcast", {{"dynamic", false}}}}}}), false}};
+  for (Case& c : cases) {
+    auto scene = load(c.doc);
+    ASSERT_TRUE(scene.ok()) << c.what << ": " << scene.error().message;
+    EXPECT_EQ(scene->dynamic_meshes.size(), c.dynamic ? 1u : 0u) << c.what;
+    EXPECT_EQ(scene->meshes.size(), c.dynamic ? 1u : 2u) << c.what;
+    std::string notes;
+    for (const std::string& n : scene->load_summary.notes) notes += n + "\n";
+    EXPECT_EQ(notes.find("dynamic nodes") != std::string::npos, c.dynamic) << c.what << ": " << notes;
+    if (!c.dynamic) continue;
+    EXPECT_EQ(scene->dynamic_meshes[0].gltf_node, 1u) << c.what;
+    EXPECT_EQ(down_irradiance(*scene, sky), e_open) << c.what;  // the same traced scene, bit for bit
+    // Placed as static (the reference of one frame), it shadows again.
+    scene->place_dynamic_as_static();
+    EXPECT_EQ(scene->meshes.size(), 2u);
+    EXPECT_EQ(down_irradiance(*scene, sky), e_static) << c.what;
+  }
+}
+
+TEST(BakerGltfExtensions, DynamicMarksThatAreNotBooleansAreRefusedByNode) {
+  auto word = load(roofed({{"name", "crate"}, {"extras", {{"overcast", {{"dynamic", "yes"}}}}}}));
+  ASSERT_FALSE(word.ok());
+  EXPECT_NE(word.error().message.find("node 1 (crate): extras.overcast.dynamic must be true or false"), std::string::npos)
+      << word.error().message;
+  auto not_object = load(roofed({{"extras", {{"overcast", 1}}}}));
+  ASSERT_FALSE(not_object.ok());
+  EXPECT_NE(not_object.error().message.find("extras.overcast must be an object"), std::string::npos)
+      << not_object.error().message;
+  auto missing = load(roofed(json::object(), 99, "translation"));
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("targets node 99, which does not exist"), std::string::npos)
+      << missing.error().message;
+}

@@ -318,3 +318,53 @@ TEST_F(BakerCli, ScenesInOtherUnitsGetAWarning) {
 }
 
 }  // namespace
+
+namespace {
+
+// spec/lighting.md 13, end to end: a node marked extras.overcast.dynamic is left out of the bake,
+// which says so (a load note, in the text and --json output) and records the count in its
+// metadata; the same scene unmarked keeps every mesh and no such key.
+TEST_F(BakerCli, DynamicNodesAreReportedAndLeftOut) {
+  baker::Scene s;
+  test::add_window_room(s, glm::vec3(0.6f));
+  test::add_ground(s, 6.0f, glm::vec3(0.3f), -0.01f);
+  ASSERT_TRUE(baker::save_gltf(s, path("plain.gltf")).ok());
+  nlohmann::json doc = nlohmann::json::parse(clitest::read_text(path("plain.gltf")));
+  ASSERT_GE(doc["nodes"].size(), 2u);
+  doc["nodes"][1]["extras"] = {{"overcast", {{"dynamic", true}}}};
+  clitest::write_text(path("marked.gltf"), doc.dump());
+  const std::string flags = " --spacing 2 --rays 8 --occlusion-rays 8 --bounces 1 --json";
+  const auto metadata = [&](const char* file) {
+    auto c = format::Container::open(path(file));
+    EXPECT_TRUE(c.ok());
+    auto v = format::view_lighting(*c);
+    EXPECT_TRUE(v.ok());
+    return nlohmann::json::parse(std::string(v->metadata_json));
+  };
+  const CliRun plain = run_overcast("bake " + path("plain.gltf") + " -o " + path("plain.ovc") + flags);
+  ASSERT_EQ(plain.exit_code, 0) << plain.out;
+  const CliRun marked = run_overcast("bake " + path("marked.gltf") + " -o " + path("marked.ovc") + flags);
+  ASSERT_EQ(marked.exit_code, 0) << marked.out;
+  const auto pj = nlohmann::json::parse(plain.out), mj = nlohmann::json::parse(marked.out);
+  EXPECT_EQ(mj["meshes"].get<int>(), pj["meshes"].get<int>() - 1);
+  EXPECT_EQ(mj["vertices"].get<int>(), pj["vertices"].get<int>() - 4);
+  const std::string notes = mj["load_notes"].dump();
+  EXPECT_NE(notes.find("1 meshes of dynamic nodes"), std::string::npos) << notes;
+  EXPECT_EQ(pj["load_notes"].dump().find("dynamic"), std::string::npos);
+  EXPECT_EQ(metadata("marked.ovc")["source"]["dynamic_meshes"].get<int>(), 1);
+  EXPECT_FALSE(metadata("plain.ovc")["source"].contains("dynamic_meshes"));
+  // The text output names it too (on stderr, as every load note).
+  const CliRun text = run_overcast("bake " + path("marked.gltf") + " -o " + path("marked.ovc") +
+                                   " --spacing 2 --rays 8 --occlusion-rays 8 --bounces 1");
+  ASSERT_EQ(text.exit_code, 0) << text.out;
+  EXPECT_NE(text.err.find("note: " + path("marked.gltf") + ": 1 meshes of dynamic nodes"), std::string::npos) << text.err;
+  // A mark that is not a boolean is bad input: exit 2, the node named, nothing written.
+  doc["nodes"][1]["extras"] = {{"overcast", {{"dynamic", "yes"}}}};
+  clitest::write_text(path("bad.gltf"), doc.dump());
+  const CliRun bad = run_overcast("bake " + path("bad.gltf") + " -o " + path("bad.ovc") + flags);
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+  EXPECT_NE(bad.err.find("node 1: extras.overcast.dynamic must be true or false"), std::string::npos) << bad.err;
+  EXPECT_FALSE(clitest::exists(path("bad.ovc")));
+}
+
+}  // namespace

@@ -147,3 +147,42 @@ TEST(RenderScene, ABrokenFileIsRefusedByTheSameChecksAsValidate) {
 
 }  // namespace
 }  // namespace overcast::tools
+
+namespace overcast::tools {
+namespace {
+
+// spec/lighting.md 13: a dynamic node's mesh is lit through its own atlas block, turned with its
+// node, never per pixel and never from a vertex stream, even one whose (node, mesh, primitive)
+// matches (a file baked before the node was marked); the static meshes keep their lighting.
+TEST(RenderScene, DynamicMeshesAreLitThroughTheirAtlasBlocks) {
+  const std::string path = temp_path("dynamic");
+  ASSERT_TRUE(format::write_bake_file(path, small_bake()));
+  auto bake = open_bake(path);
+  ASSERT_TRUE(bake) << format::to_string(bake.error());
+  baker::Scene gltf = quad();
+  baker::MeshInstance crate = gltf.meshes[0];  // node 0 mesh 0 primitive 0: the bake's stream key
+  const float c = std::cos(0.5f), s = std::sin(0.5f);
+  crate.node_to_world = glm::mat4(glm::vec4(c, 0, s, 0), glm::vec4(0, 1, 0, 0), glm::vec4(-s, 0, c, 0), glm::vec4(0, 1, 0, 1));
+  for (auto& p : crate.positions) p = glm::vec3(crate.node_to_world * glm::vec4(p * 0.25f, 1.0f));
+  gltf.dynamic_meshes.push_back(crate);
+  auto built = build_render_scene(*bake, gltf, ProbeLighting::kPerPixel);
+  ASSERT_TRUE(built) << built.error().message;
+  ASSERT_EQ(built->scene.meshes.size(), 2u);
+  EXPECT_EQ(built->dynamic_meshes, 1u);
+  EXPECT_EQ(built->hybrid_meshes, 1u);  // the static quad only
+  const render::Mesh& fixed = built->scene.meshes[0];
+  EXPECT_TRUE(fixed.per_pixel_probes);
+  EXPECT_NE(fixed.luminance_first, render::Mesh::kNoRecords);
+  const render::Mesh& moving = built->scene.meshes[1];
+  EXPECT_FALSE(moving.per_pixel_probes);
+  EXPECT_EQ(moving.luminance_first, render::Mesh::kNoRecords);
+  ASSERT_EQ(built->scene.lighting.boxes.size(), 1u);
+  EXPECT_EQ(moving.atlas_box, 0u);
+  const render::AtlasBox& box = built->scene.lighting.boxes[0];
+  EXPECT_NEAR(glm::dot(box.axes[0], glm::vec3(c, 0, s)), 1.0f, 1e-5f);  // turned with the node
+  EXPECT_NEAR(box.center.y, 1.0f, 1e-5f);
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace overcast::tools

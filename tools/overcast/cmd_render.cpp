@@ -76,7 +76,15 @@ int run_pathtrace(const RenderArgs& a, const format::LightingView& bake, const b
   rs.background = req.background;
   rs.light_sources = *sources;
   Progress progress(!a.json);
-  auto ref = baker::render_reference(scene, *sky, cam, rs, [&](std::uint32_t done, std::uint32_t rows) {
+  // The frame as it stands: the dynamic nodes' meshes in place, occluding and lit like the rest.
+  const baker::Scene* traced = &scene;
+  baker::Scene in_place;
+  if (!scene.dynamic_meshes.empty()) {
+    in_place = scene;
+    in_place.place_dynamic_as_static();
+    traced = &in_place;
+  }
+  auto ref = baker::render_reference(*traced, *sky, cam, rs, [&](std::uint32_t done, std::uint32_t rows) {
     progress.update("pathtrace", rows ? static_cast<double>(done) / rows : 1.0);
   });
   progress.finish();

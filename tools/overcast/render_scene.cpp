@@ -47,7 +47,11 @@ format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenB
   std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>, const format::MeshEntry*> streams;
   for (const auto& m : bake.meshes) streams[{m.gltf_node, m.gltf_mesh, m.gltf_primitive, m.gltf_instance}] = &m;
   glm::vec3 lo(1e30f), hi(-1e30f);
-  for (const auto& inst : gltf.meshes) {
+  // Static meshes, then the dynamic nodes' (spec/lighting.md 13), each through its atlas block.
+  const std::size_t static_count = gltf.meshes.size();
+  for (std::size_t k = 0; k < static_count + gltf.dynamic_meshes.size(); ++k) {
+    const bool dynamic = k >= static_count;
+    const baker::MeshInstance& inst = dynamic ? gltf.dynamic_meshes[k - static_count] : gltf.meshes[k];
     if (inst.indices.empty()) continue;
     render::Mesh m;
     m.positions = inst.positions;
@@ -61,7 +65,8 @@ format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenB
     }
     lo = glm::min(lo, mlo);
     hi = glm::max(hi, mhi);
-    if (lighting == ProbeLighting::kPerPixel) {
+    if (dynamic) ++out.dynamic_meshes;
+    if (lighting == ProbeLighting::kPerPixel && !dynamic) {
       m.per_pixel_probes = true;
     } else {
       // A dynamic object's box turns with its node (the talk's object-oriented atlas blocks).
@@ -69,7 +74,8 @@ format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenB
       m.atlas_box = static_cast<std::uint32_t>(scene.lighting.boxes.size());
       scene.lighting.boxes.push_back(box);
     }
-    auto it = streams.find({inst.gltf_node, inst.gltf_mesh, inst.gltf_primitive, inst.gltf_instance});
+    // A dynamic mesh has no stream (the bake left it out); a file baked before it was marked may.
+    auto it = dynamic ? streams.end() : streams.find({inst.gltf_node, inst.gltf_mesh, inst.gltf_primitive, inst.gltf_instance});
     // Meshes the baker measured to be better lit by the probes (container 1.1 mesh_lighting)
     // keep per-pixel probe lighting alone; 1.0 files light every mesh with its vertices.
     const bool probe_lit =

@@ -40,6 +40,7 @@ struct RenderScene {
   render::Scene scene;
   std::size_t hybrid_meshes = 0;
   std::size_t probe_lit_meshes = 0;  ///< meshes the bake marks MeshLighting::kProbes (vertex stream not shaded)
+  std::size_t dynamic_meshes = 0;    ///< meshes of dynamic nodes: each lit through its atlas block
   std::size_t valid_probes = 0;
   glm::vec3 lo{0.0f}, hi{0.0f};  ///< bounds of every rendered vertex
   /// Where the vertex luminance records are read: "mapped" (in place in the file), "decoded" (a
@@ -50,7 +51,8 @@ struct RenderScene {
 /// The bake's probe records and vertex luminance (raw records, in place when the file stores them
 /// uncompressed, so Vulkan can import them with VK_EXT_external_memory_host), the glTF's triangle
 /// meshes, and hybrid vertex luminance for the meshes whose (node, mesh, primitive) stream the
-/// bake has. Errors: no valid probes, no triangles (messages without a file name: the caller adds
+/// bake has. The dynamic nodes' meshes (baker::Scene::dynamic_meshes) follow the static ones, each
+/// lit through an atlas block over its oriented box, whatever `lighting` says. Errors: no valid probes, no triangles (messages without a file name: the caller adds
 /// it).
 format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenBake>& bake, const baker::Scene& gltf,
                                                ProbeLighting lighting);

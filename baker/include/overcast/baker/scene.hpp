@@ -86,7 +86,13 @@ struct LoadSummary {
 };
 
 struct Scene {
+  /// The static level geometry: what the bake traces (occluders, emitters) and lights.
   std::vector<MeshInstance> meshes;
+  /// The meshes of dynamic nodes (spec/lighting.md 13: moved by an animation channel on the node
+  /// or an ancestor, skinned to an animated joint, or marked `extras.overcast.dynamic`), placed
+  /// in the pose the file stores. Not in `meshes`: the bake neither traces nor lights them; the
+  /// runtime lights each through its atlas block.
+  std::vector<MeshInstance> dynamic_meshes;
   std::vector<AlbedoTexture> textures;
   /// KHR_lights_punctual lights placed by the scene's nodes, world space (node order, depth first).
   std::vector<PunctualLight> lights;
@@ -102,6 +108,9 @@ struct Scene {
   std::size_t emissive_mesh_count() const;
   /// Punctual lights or emissive surfaces: what LightSources::kAuto takes as "the file has lights".
   bool has_lights() const { return !lights.empty() || emissive_mesh_count() > 0; }
+  /// Moves dynamic_meshes to the end of meshes: every object in place, as static geometry (the
+  /// path-traced reference of one frame).
+  void place_dynamic_as_static();
 };
 
 struct LoadOptions {
