@@ -3,6 +3,7 @@
 # out copy of the tinygltf symbols, and the first library in link order wins symbol lookup.
 overcast_add_module(NAME baker
   SOURCES
+    src/animation.cpp
     src/bake.cpp
     src/bake_assemble.cpp
     src/estimate.cpp

@@ -70,6 +70,7 @@ class Loader {
       }
     }
     if (auto moved = find_moved_nodes(); !moved) return moved.error();
+    if (auto graph = read_animation(scene.animation); !graph) return graph.error();
     std::vector<bool> on_path(model_.nodes.size(), false);
     for (int r : roots) {
       auto ok = visit(scene, r, glm::dmat4(1.0), on_path, false);
@@ -106,6 +107,87 @@ class Loader {
                                         " targets node " + std::to_string(n) + ", which does not exist");
         }
         moved_[static_cast<std::size_t>(n)] = true;
+      }
+    }
+    return {};
+  }
+
+  // The node graph (parents, rest transforms) and every T/R/S channel's keys, checked: times
+  // finite and strictly increasing, one value per key (three for CUBICSPLINE), values finite.
+  Result<void> read_animation(SceneAnimation& out) {
+    out.nodes.assign(model_.nodes.size(), SceneNode{});
+    for (std::size_t i = 0; i < model_.nodes.size(); ++i) {
+      const tinygltf::Node& n = model_.nodes[i];
+      SceneNode& sn = out.nodes[i];
+      for (int c : n.children) {
+        if (c >= 0 && static_cast<std::size_t>(c) < out.nodes.size()) out.nodes[static_cast<std::size_t>(c)].parent = static_cast<int>(i);
+      }
+      if (n.matrix.size() == 16) {
+        sn.has_matrix = true;
+        sn.matrix = glm::make_mat4(n.matrix.data());
+      }
+      if (n.translation.size() == 3) sn.translation = glm::make_vec3(n.translation.data());
+      if (n.rotation.size() == 4) sn.rotation = glm::normalize(glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
+      if (n.scale.size() == 3) sn.scale = glm::make_vec3(n.scale.data());
+    }
+    for (std::size_t a = 0; a < model_.animations.size(); ++a) {
+      const tinygltf::Animation& anim = model_.animations[a];
+      for (std::size_t c = 0; c < anim.channels.size(); ++c) {
+        const tinygltf::AnimationChannel& ch = anim.channels[c];
+        AnimationChannel out_ch;
+        if (ch.target_path == "translation") {
+          out_ch.path = AnimationPath::kTranslation;
+        } else if (ch.target_path == "rotation") {
+          out_ch.path = AnimationPath::kRotation;
+        } else if (ch.target_path == "scale") {
+          out_ch.path = AnimationPath::kScale;
+        } else {
+          continue;  // weights (morph targets) move no node
+        }
+        if (ch.target_node < 0) continue;
+        const std::string name = "animation " + std::to_string(a) + " channel " + std::to_string(c);
+        if (ch.sampler < 0 || static_cast<std::size_t>(ch.sampler) >= anim.samplers.size()) {
+          return scene_error(path_, name + ": sampler " + std::to_string(ch.sampler) + " does not exist");
+        }
+        const tinygltf::AnimationSampler& smp = anim.samplers[static_cast<std::size_t>(ch.sampler)];
+        if (smp.interpolation.empty() || smp.interpolation == "LINEAR") {
+          out_ch.interpolation = Interpolation::kLinear;
+        } else if (smp.interpolation == "STEP") {
+          out_ch.interpolation = Interpolation::kStep;
+        } else if (smp.interpolation == "CUBICSPLINE") {
+          out_ch.interpolation = Interpolation::kCubicSpline;
+        } else {
+          return scene_error(path_, name + ": interpolation '" + smp.interpolation + "' is not LINEAR, STEP or CUBICSPLINE");
+        }
+        auto in = reader_.view(smp.input, name + " input", {TINYGLTF_TYPE_SCALAR});
+        if (!in) return in.error();
+        const bool rotation = out_ch.path == AnimationPath::kRotation;
+        auto vals = reader_.view(smp.output, name + " output", {rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3});
+        if (!vals) return vals.error();
+        const std::size_t per_key = out_ch.interpolation == Interpolation::kCubicSpline ? 3 : 1;
+        if (vals->count != in->count * per_key) {
+          return scene_error(path_, name + ": " + std::to_string(vals->count) + " output values for " +
+                                        std::to_string(in->count) + " keyframes (want " + std::to_string(per_key) + " per key)");
+        }
+        out_ch.node = static_cast<std::uint32_t>(ch.target_node);  // in range: find_moved_nodes checked it
+        for (std::size_t k = 0; k < in->count; ++k) {
+          const double t = in->component(k, 0);
+          if (!std::isfinite(t) || (k > 0 && !(t > out_ch.times.back()))) {
+            return scene_error(path_, name + ": keyframe times must be finite and strictly increasing (key " +
+                                          std::to_string(k) + ")");
+          }
+          out_ch.times.push_back(t);
+        }
+        for (std::size_t k = 0; k < vals->count; ++k) {
+          glm::dvec4 v(0.0);
+          for (int e = 0; e < vals->components; ++e) v[e] = vals->component(k, e);
+          if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z) || !std::isfinite(v.w)) {
+            return scene_error(path_, name + ": output value " + std::to_string(k) + " is not finite");
+          }
+          out_ch.values.push_back(v);
+        }
+        out.duration = std::max(out.duration, out_ch.times.back());
+        out.channels.push_back(std::move(out_ch));
       }
     }
     return {};

@@ -632,11 +632,11 @@ TEST(BakerGltfExtensions, DynamicNodesAreNotOccludersOfTheBake) {
   parent.j["nodes"].push_back({{"children", json::array({1})}});
   parent.j["scenes"][0]["nodes"] = json::array({0, 2});
   {
-    const std::vector<float> times = {0.0f, 1.0f}, values = {0, 0, 0, 1, 0, 0};
+    const std::vector<float> times = {0.0f, 1.0f}, values = {0, 0, 0, 1, 0, 0.1f, 0, 0.995f};  // quaternions
     const int in = parent.add(times, kFloat, "SCALAR", 2);
     parent.j["accessors"][in]["min"] = {0.0};
     parent.j["accessors"][in]["max"] = {1.0};
-    const int out = parent.add_vec3(values);
+    const int out = parent.add(values, kFloat, "VEC4", 2);
     parent.j["animations"] = json::array({{{"samplers", json::array({{{"input", in}, {"output", out}}})},
                                            {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 2}, {"path", "rotation"}}}}})}}});
   }
@@ -676,4 +676,104 @@ TEST(BakerGltfExtensions, DynamicMarksThatAreNotBooleansAreRefusedByNode) {
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.error().message.find("targets node 99, which does not exist"), std::string::npos)
       << missing.error().message;
+}
+
+namespace {
+// Appends one channel (and its sampler) to animation 0 of `d`: `values` flat, 3 or 4 per value.
+void animate(Doc& d, int node, const std::string& path, const std::string& interpolation, const std::vector<float>& times,
+             const std::vector<float>& values) {
+  const int in = d.add(times, kFloat, "SCALAR", times.size());
+  d.j["accessors"][in]["min"] = {times.front()};
+  d.j["accessors"][in]["max"] = {times.back()};
+  const int width = path == "rotation" ? 4 : 3;
+  const int out = d.add(values, kFloat, width == 4 ? "VEC4" : "VEC3", values.size() / static_cast<std::size_t>(width));
+  if (!d.j.contains("animations")) d.j["animations"] = json::array({{{"samplers", json::array()}, {"channels", json::array()}}});
+  json& a = d.j["animations"][0];
+  a["samplers"].push_back({{"input", in}, {"output", out}, {"interpolation", interpolation}});
+  a["channels"].push_back({{"sampler", a["samplers"].size() - 1}, {"target", {{"node", node}, {"path", path}}}});
+}
+
+// Node 0: an empty parent; node 1: its child at rest (0, 1, 0) holding a small square.
+Doc parent_and_child() {
+  Doc d;
+  d.mesh(square(d, 0.5f, 0.0f, true), {{"translation", {0.0, 1.0, 0.0}}});  // node 0 (the child)
+  d.j["nodes"].push_back({{"children", json::array({0})}});                   // node 1 (the parent)
+  d.j["scenes"][0]["nodes"] = json::array({1});
+  return d;
+}
+
+glm::dvec3 moved(const baker::Scene& s, glm::dvec3 p, double t) {
+  return glm::dvec3(s.animation.motion(0, t) * glm::dvec4(p, 1.0));
+}
+}  // namespace
+
+// The glTF sampling rules against closed forms: LINEAR through a parent, clamping outside the keys,
+// STEP, slerp the short way round, and CUBICSPLINE's Hermite.
+TEST(BakerGltfAnimation, ChannelsMoveTheirSubtreeAsGltfSays) {
+  Doc d = parent_and_child();
+  animate(d, 1, "translation", "LINEAR", {0.0f, 1.0f}, {0, 0, 0, 2, 0, 0});
+  auto s = load(d);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  ASSERT_EQ(s->dynamic_meshes.size(), 1u);  // the child, under an animated parent
+  EXPECT_DOUBLE_EQ(s->animation.duration, 1.0);
+  const glm::dvec3 rest = glm::dvec3(s->dynamic_meshes[0].positions[0]);
+  EXPECT_NEAR(rest.y, 1.0, 1e-6);  // placed at rest
+  const glm::dvec3 half = moved(*s, rest, 0.5) - rest, late = moved(*s, rest, 7.0) - rest, early = moved(*s, rest, -1.0) - rest;
+  EXPECT_NEAR(half.x, 1.0, 1e-9);
+  EXPECT_NEAR(late.x, 2.0, 1e-9);   // clamped to the last key
+  EXPECT_NEAR(early.x, 0.0, 1e-9);  // and to the first
+  EXPECT_NEAR(glm::dvec3(s->animation.world(0, 0.25)[3]).y, 1.0, 1e-9);
+  EXPECT_NEAR(glm::dvec3(s->animation.world(0, 0.25)[3]).x, 0.5, 1e-9);
+
+  // STEP and LINEAR rotations of the child about +y (90 degrees), the second key given as -q.
+  const float h = std::sqrt(0.5f);
+  Doc r = parent_and_child();
+  animate(r, 0, "rotation", "LINEAR", {0.0f, 2.0f}, {0, 0, 0, 1, 0, -h, 0, -h});
+  auto rs = load(r);
+  ASSERT_TRUE(rs.ok()) << rs.error().message;
+  const glm::dvec3 x_axis = glm::dvec3(rs->animation.world(0, 1.0) * glm::dvec4(1, 0, 0, 0));
+  EXPECT_NEAR(x_axis.x, std::cos(kPi / 4), 1e-6);  // 45 degrees halfway, not 135 the long way
+  EXPECT_NEAR(x_axis.z, -std::sin(kPi / 4), 1e-6);
+  Doc st = parent_and_child();
+  animate(st, 0, "rotation", "STEP", {0.0f, 1.0f}, {0, 0, 0, 1, 0, h, 0, h});
+  auto ss = load(st);
+  ASSERT_TRUE(ss.ok()) << ss.error().message;
+  EXPECT_NEAR(glm::dvec3(ss->animation.world(0, 0.99) * glm::dvec4(1, 0, 0, 0)).x, 1.0, 1e-9);
+  EXPECT_NEAR(glm::dvec3(ss->animation.world(0, 1.0) * glm::dvec4(1, 0, 0, 0)).z, -1.0, 1e-6);
+
+  // CUBICSPLINE: keys (0, x 0, out-tangent 0.5) and (2, x 1, in-tangent 0); at s = 0.5 the Hermite
+  // gives (s^3 - 2 s^2 + s) td b0 + (-2 s^3 + 3 s^2) v1 = 0.125 + 0.5.
+  Doc c = parent_and_child();
+  animate(c, 1, "translation", "CUBICSPLINE", {0.0f, 2.0f}, {0, 0, 0, 0, 0, 0, 0.5f, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0});
+  auto cs = load(c);
+  ASSERT_TRUE(cs.ok()) << cs.error().message;
+  EXPECT_NEAR(glm::dvec3(cs->animation.world(1, 1.0)[3]).x, 0.625, 1e-9);
+  EXPECT_NEAR(glm::dvec3(cs->animation.world(1, 2.0)[3]).x, 1.0, 1e-9);
+  // A static scene has no motion.
+  Doc still = parent_and_child();
+  auto none = load(still);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->animation.empty());
+  EXPECT_TRUE(none->dynamic_meshes.empty());
+  EXPECT_EQ(none->animation.motion(0, 3.0), glm::dmat4(1.0));
+}
+
+TEST(BakerGltfAnimation, BadKeyframesAreRefusedNamingTheChannel) {
+  struct Bad {
+    std::vector<float> times, values;
+    std::string interpolation, want;
+  };
+  const Bad cases[] = {
+      {{0.0f, 1.0f, 1.0f}, {0, 0, 0, 1, 0, 0, 2, 0, 0}, "LINEAR", "animation 0 channel 0: keyframe times must be finite and strictly increasing (key 2)"},
+      {{0.0f, 1.0f}, {0, 0, 0}, "LINEAR", "animation 0 channel 0: 1 output values for 2 keyframes"},
+      {{0.0f, 1.0f}, {0, 0, 0, 1, 0, 0}, "CUBICSPLINE", "2 output values for 2 keyframes (want 3 per key)"},
+      {{0.0f, 1.0f}, {0, 0, 0, 1, 0, 0}, "SMOOTH", "interpolation 'SMOOTH' is not LINEAR, STEP or CUBICSPLINE"},
+  };
+  for (const Bad& b : cases) {
+    Doc d = parent_and_child();
+    animate(d, 1, "translation", b.interpolation, b.times, b.values);
+    auto s = load(d);
+    ASSERT_FALSE(s.ok()) << b.want;
+    EXPECT_NE(s.error().message.find(b.want), std::string::npos) << s.error().message;
+  }
 }

@@ -14,6 +14,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include <overcast/baker/animation.hpp>
 #include <overcast/baker/lights.hpp>
 #include <overcast/baker/result.hpp>
 
@@ -93,6 +94,10 @@ struct Scene {
   /// in the pose the file stores. Not in `meshes`: the bake neither traces nor lights them; the
   /// runtime lights each through its atlas block.
   std::vector<MeshInstance> dynamic_meshes;
+  /// The file's node graph and its translation/rotation/scale channels: animation.motion(node, t)
+  /// moves a dynamic mesh of that node (placed at rest) to where it is at time t. Empty when built
+  /// in code.
+  SceneAnimation animation;
   std::vector<AlbedoTexture> textures;
   /// KHR_lights_punctual lights placed by the scene's nodes, world space (node order, depth first).
   std::vector<PunctualLight> lights;
