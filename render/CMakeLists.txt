@@ -5,6 +5,7 @@ overcast_add_module(NAME render
     src/cpu_renderer.cpp
     src/frame.cpp
     src/image_io.cpp
+    src/residency.cpp
     src/scene.cpp
     src/shading_model.cpp
   DEPENDS codec format runtime

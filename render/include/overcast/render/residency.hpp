@@ -1,0 +1,93 @@
+// The render side of streaming (issue 22 item 2, first part): a pool of fixed-size probe slots
+// that mirrors the runtime::World's resident cells under the renderer's own byte budget, with a
+// per-frame upload cap and a table from cells to their slots. Its records are what a backend
+// renders from (ProbeRecords over the whole pool): slots are reused, never reallocated, and a
+// free slot holds invalid, poisoned probes that no lookup may read (the kd-tree leaves invalid
+// probes out; a test renders with two poisons and gets the same image).
+//
+// The shape is Unity APV's brick pool: a cell of n probes takes ceil(n / slot_probes) slots; the
+// pool is sized once from the budget.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <span>
+#include <unordered_map>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include <overcast/codec/records.hpp>
+#include <overcast/format/lighting.hpp>
+#include <overcast/render/renderer.hpp>
+#include <overcast/render/result.hpp>
+#include <overcast/runtime/world.hpp>
+
+namespace overcast::render {
+
+struct ResidencyOptions {
+  /// Hard cap on what the pool holds (its slots and the cell table): pool_bytes() never exceeds
+  /// it. Below one slot (and its table entry) create() refuses.
+  std::uint64_t budget_bytes = 64ull << 20;
+  std::uint32_t slot_probes = 64;  ///< probes per slot, 1..65536
+  /// Bytes copied into the pool per sync() at most; a cell that does not fit waits for a later
+  /// frame (a cell larger than the cap alone is copied when it is the frame's first).
+  std::uint64_t upload_bytes_per_frame = std::numeric_limits<std::uint64_t>::max();
+  /// Radiance every free slot's SH holds (tests: two poisons must render the same image).
+  float poison = 1.0e4f;
+};
+
+struct ResidencyStats {
+  std::uint32_t slots_total = 0, slots_used = 0;
+  std::uint32_t cells_mirrored = 0;   ///< World-resident cells whose probes are in the pool
+  std::uint32_t cells_waiting = 0;    ///< World-resident cells not (yet) in the pool: cap or slots
+  std::uint32_t cells_uploaded = 0;   ///< this sync
+  std::uint32_t cells_evicted = 0;    ///< this sync: no longer resident in the World
+  std::uint64_t uploaded_bytes = 0;   ///< this sync
+  std::uint64_t total_uploaded_bytes = 0;
+  std::uint64_t pool_bytes = 0;       ///< == ProbeResidency::pool_bytes()
+};
+
+class ProbeResidency {
+ public:
+  /// Bytes one slot costs: slot_probes x (16 position + 24 SH + 8 occlusion when the file has it),
+  /// plus its share of the cell table (one entry per slot at most).
+  static std::uint64_t slot_bytes(std::uint32_t slot_probes, bool occlusion);
+  /// kInvalidArgument when slot_probes is out of range or the budget holds no slot.
+  static Result<std::unique_ptr<ProbeResidency>> create(const runtime::World& world, const ResidencyOptions& options);
+
+  /// Mirrors `world`'s resident cells: cells it no longer holds are evicted (their slots poisoned
+  /// and freed); cells it holds that the pool lacks are copied in, nearest to `camera` first, while
+  /// the frame's cap and the free slots allow; the rest wait. Returns what this frame did.
+  ResidencyStats sync(const runtime::World& world, const glm::vec3& camera);
+
+  /// The pool as the renderer's probe records (every slot; free and unused ones invalid). They
+  /// stay valid, at the same addresses, as long as the residency; their contents change at sync().
+  ProbeRecords records() const;
+  /// The slots of cell `cell` in the pool (empty when it is not mirrored), in the cell's probe
+  /// order: probe k of the cell is pool probe slots[k / slot_probes] * slot_probes + k % slot_probes.
+  std::span<const std::uint32_t> cell_slots(std::uint32_t cell) const;
+  bool mirrored(std::uint32_t cell) const { return cells_.count(cell) != 0; }
+  std::uint64_t pool_bytes() const { return pool_bytes_; }
+  std::uint32_t slot_probes() const { return slot_probes_; }
+  const ResidencyStats& stats() const { return stats_; }
+
+ private:
+  ProbeResidency() = default;
+  void poison_slot(std::uint32_t slot);
+  struct Pool;
+  std::shared_ptr<Pool> pool_;  // the records (shared with the ProbeRecords handed out)
+  std::uint32_t slot_probes_ = 0;
+  std::uint64_t pool_bytes_ = 0;
+  ResidencyOptions options_;
+  float normal_bias_ = 0.0f;
+  float occlusion_max_distance_ = 0.0f;
+  bool occlusion_ = false;
+  std::vector<std::uint32_t> free_slots_;  // LIFO
+  std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> cells_;  // cell -> its slots
+  ResidencyStats stats_;
+  codec::ProbeShRecord poison_sh_{};
+};
+
+}  // namespace overcast::render

@@ -1,0 +1,164 @@
+#include <overcast/render/residency.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include <overcast/codec/probe_record.hpp>
+#include <overcast/codec/sh.hpp>
+
+namespace overcast::render {
+
+namespace {
+constexpr std::uint64_t kTableEntryBytes = 8;  // (cell, slot): the indirection a shader reads per slot
+constexpr std::uint32_t kMaxSlotProbes = 65536;
+constexpr std::uint64_t kMaxPoolProbes = std::uint64_t{1} << 30;
+
+float distance_to_box(const glm::vec3& p, const glm::vec3& lo, const glm::vec3& hi) {
+  const glm::vec3 d = glm::max(glm::max(lo - p, p - hi), glm::vec3(0.0f));
+  return std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+}
+}  // namespace
+
+struct ProbeResidency::Pool {
+  std::vector<format::ProbePosition> positions;
+  std::vector<codec::ProbeShRecord> sh;
+  std::vector<codec::OcclusionRecord> occlusion;  // empty when the file has none
+};
+
+std::uint64_t ProbeResidency::slot_bytes(std::uint32_t slot_probes, bool occlusion) {
+  const std::uint64_t per_probe =
+      sizeof(format::ProbePosition) + sizeof(codec::ProbeShRecord) + (occlusion ? sizeof(codec::OcclusionRecord) : 0);
+  return std::uint64_t{slot_probes} * per_probe + kTableEntryBytes;
+}
+
+Result<std::unique_ptr<ProbeResidency>> ProbeResidency::create(const runtime::World& world,
+                                                               const ResidencyOptions& options) {
+  if (options.slot_probes == 0 || options.slot_probes > kMaxSlotProbes) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "residency: slot_probes " + std::to_string(options.slot_probes) + " is not in 1..65536"};
+  }
+  if (!std::isfinite(options.poison)) return Error{ErrorCode::kInvalidArgument, "residency: the poison must be finite"};
+  std::unique_ptr<ProbeResidency> r(new ProbeResidency());
+  r->options_ = options;
+  r->slot_probes_ = options.slot_probes;
+  const runtime::ProbeData probes = world.probes();
+  r->occlusion_ = !probes.occlusion.empty();
+  r->occlusion_max_distance_ = probes.occlusion_max_distance;
+  r->normal_bias_ = world.static_normal_bias();
+  const std::uint64_t per_slot = slot_bytes(options.slot_probes, r->occlusion_);
+  std::uint64_t slots = options.budget_bytes / per_slot;
+  if (slots == 0) {
+    return Error{ErrorCode::kInvalidArgument, "residency: a budget of " + std::to_string(options.budget_bytes) +
+                                                  " bytes holds no slot of " + std::to_string(options.slot_probes) +
+                                                  " probes (" + std::to_string(per_slot) + " bytes)"};
+  }
+  // Never more than the whole level needs: every cell wastes less than one slot.
+  const std::uint64_t need = world.cell_count() + world.probe_count() / options.slot_probes + 1;
+  slots = std::min({slots, need, kMaxPoolProbes / options.slot_probes});
+  r->pool_bytes_ = slots * per_slot;
+  const std::size_t n = static_cast<std::size_t>(slots) * options.slot_probes;
+  auto pool = std::make_shared<Pool>();
+  pool->positions.resize(n);
+  pool->sh.resize(n);
+  if (r->occlusion_) pool->occlusion.resize(n);
+  r->pool_ = std::move(pool);
+  codec::Sh3Rgb poison;
+  poison.c[0] = glm::vec3(options.poison * std::sqrt(4.0f * codec::kPi));
+  r->poison_sh_ = codec::encode_probe_sh(poison);
+  r->free_slots_.reserve(static_cast<std::size_t>(slots));
+  for (auto s = static_cast<std::uint32_t>(slots); s-- > 0;) {  // slot 0 handed out first
+    r->poison_slot(s);
+    r->free_slots_.push_back(s);
+  }
+  r->stats_.slots_total = static_cast<std::uint32_t>(slots);
+  r->stats_.pool_bytes = r->pool_bytes_;
+  return r;
+}
+
+void ProbeResidency::poison_slot(std::uint32_t slot) {
+  const std::size_t first = std::size_t{slot} * slot_probes_;
+  for (std::size_t k = first; k < first + slot_probes_; ++k) {
+    pool_->positions[k] = format::ProbePosition{{0.0f, 0.0f, 0.0f}, 0u};  // invalid: no lookup takes it
+    pool_->sh[k] = poison_sh_;
+    if (occlusion_) pool_->occlusion[k] = codec::OcclusionRecord{};
+  }
+}
+
+ResidencyStats ProbeResidency::sync(const runtime::World& world, const glm::vec3& camera) {
+  stats_.cells_uploaded = stats_.cells_evicted = 0;
+  stats_.uploaded_bytes = 0;
+  const std::span<const std::uint32_t> resident = world.resident_cells();  // ascending
+  // 1. What the World no longer holds leaves the pool: poisoned, then free for reuse.
+  for (auto it = cells_.begin(); it != cells_.end();) {
+    if (std::binary_search(resident.begin(), resident.end(), it->first)) {
+      ++it;
+      continue;
+    }
+    for (std::uint32_t s : it->second) {
+      poison_slot(s);
+      free_slots_.push_back(s);
+    }
+    it = cells_.erase(it);
+    ++stats_.cells_evicted;
+  }
+  // 2. What it holds and the pool lacks, nearest first, while the cap and the slots allow.
+  std::vector<std::pair<float, std::uint32_t>> waiting;
+  for (std::uint32_t c : resident) {
+    if (cells_.count(c) != 0) continue;
+    const runtime::Residency::Cell rc = world.cell_residency(c);
+    waiting.emplace_back(distance_to_box(camera, rc.bounds_min, rc.bounds_max), c);
+  }
+  std::sort(waiting.begin(), waiting.end());
+  const runtime::ProbeData probes = world.probes();
+  const std::uint64_t per_probe = slot_bytes(1, occlusion_) - kTableEntryBytes;
+  std::size_t next = 0;
+  for (; next < waiting.size(); ++next) {
+    const std::uint32_t c = waiting[next].second;
+    const runtime::CellInfo cell = world.cell(c).value();  // c < cell_count: the World listed it
+    const std::uint32_t need = (cell.probe_count + slot_probes_ - 1) / slot_probes_;
+    const std::uint64_t bytes = std::uint64_t{cell.probe_count} * per_probe;
+    if (need > free_slots_.size()) break;
+    if (stats_.cells_uploaded > 0 && stats_.uploaded_bytes + bytes > options_.upload_bytes_per_frame) break;
+    std::vector<std::uint32_t> slots;
+    slots.reserve(need);
+    for (std::uint32_t k = 0; k < need; ++k) {
+      slots.push_back(free_slots_.back());
+      free_slots_.pop_back();
+    }
+    for (std::uint32_t k = 0; k < cell.probe_count; ++k) {
+      const std::size_t at = std::size_t{slots[k / slot_probes_]} * slot_probes_ + k % slot_probes_;
+      pool_->positions[at] = probes.positions[cell.first_probe + k];
+      pool_->sh[at] = probes.sh[cell.first_probe + k];
+      if (occlusion_) pool_->occlusion[at] = probes.occlusion[cell.first_probe + k];
+    }
+    cells_.emplace(c, std::move(slots));
+    ++stats_.cells_uploaded;
+    stats_.uploaded_bytes += bytes;
+  }
+  stats_.total_uploaded_bytes += stats_.uploaded_bytes;
+  stats_.cells_waiting = static_cast<std::uint32_t>(waiting.size() - next);
+  stats_.cells_mirrored = static_cast<std::uint32_t>(cells_.size());
+  stats_.slots_used = stats_.slots_total - static_cast<std::uint32_t>(free_slots_.size());
+  return stats_;
+}
+
+ProbeRecords ProbeResidency::records() const {
+  ProbeRecords r;
+  r.positions = pool_->positions;
+  r.sh = pool_->sh;
+  r.occlusion = pool_->occlusion;
+  r.occlusion_max_distance = occlusion_max_distance_;
+  r.normal_bias = normal_bias_;
+  r.owner = pool_;
+  return r;
+}
+
+std::span<const std::uint32_t> ProbeResidency::cell_slots(std::uint32_t cell) const {
+  auto it = cells_.find(cell);
+  if (it == cells_.end()) return {};
+  return it->second;
+}
+
+}  // namespace overcast::render
