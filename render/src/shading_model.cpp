@@ -244,7 +244,6 @@ ProbeRecords encode_probes(std::span<const Probe> probes, float occlusion_max_di
                            any_occlusion ? occlusion_max_distance : 0.0f);
 }
 
-namespace {
 runtime::Obb to_obb(const AtlasBox& box) {
   runtime::Obb o;
   o.center = box.center;
@@ -252,7 +251,6 @@ runtime::Obb to_obb(const AtlasBox& box) {
   o.half_extents = box.half_extent;
   return o;
 }
-}  // namespace
 
 void ObjectAtlas::reset(const Lighting& lighting, const ProbeField& field) {
   field_ = &field;

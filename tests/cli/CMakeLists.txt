@@ -32,7 +32,7 @@ overcast_add_gtest(NAME cli_e2e_tests
   SOURCES e2e_arguments_test.cpp e2e_audit_test.cpp e2e_bake_test.cpp e2e_convert_gltf_test.cpp e2e_convert_test.cpp
           e2e_crash_test.cpp e2e_demo_export_test.cpp e2e_generate_test.cpp e2e_hostile_input_test.cpp
           e2e_inspect_validate_test.cpp e2e_merge_test.cpp e2e_report_test.cpp e2e_mesh_lighting_test.cpp
-          e2e_sample_test.cpp
+          e2e_sample_test.cpp e2e_play_test.cpp
   LIBS overcast_cli_test_support overcast::codec overcast::format overcast::runtime overcast::baker
        overcast::scenes nlohmann_json::nlohmann_json)
 # e2e_bake_test.cpp builds its scenes with the baker tests' scene builders.

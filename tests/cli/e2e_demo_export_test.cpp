@@ -2,6 +2,8 @@
 // exported attributes are checked against the bake's records decoded independently here.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <set>
@@ -184,6 +186,43 @@ TEST_F(CliDemoExportE2E, ExportBadInputs) {
   }
   EXPECT_EQ(run_overcast("export " + quote(out + "demo.ovc") + " --scene " + quote(out + "demo_scene.gltf") + " -o " +
                          quote(*dir_ + "no/dir/x.glb")).exit_code, 1);
+}
+
+}  // namespace
+}  // namespace overcast::clitest
+
+namespace overcast::clitest {
+namespace {
+
+// The README's `play` run: the demo's bake along 12 look-at rows circling the courtyard, with a
+// 64 KiB upload cap spreading the first frames' cells over three frames. The printed line is the
+// README's.
+TEST_F(CliDemoExportE2E, PlaysTheReadmeFlyThrough) {
+  ASSERT_EQ(demo_->exit_code, 0) << demo_->err;
+  const std::string out = *dir_ + "out/";
+  std::string csv;
+  for (int i = 0; i < 12; ++i) {
+    const double a = i / 12.0 * 3.14159265358979323846;
+    char row[96];
+    std::snprintf(row, sizeof row, "%g,%g,%g,0,1,0\n", 12 * std::cos(a), 4.0, 12 * std::sin(a));
+    csv += row;
+  }
+  write_text(out + "fly.csv", csv);
+  auto r = run_overcast("play " + quote(out + "demo.ovc") + " --scene " + quote(out + "demo_scene.gltf") + " -o " +
+                        quote(out + "fly") + " --camera-path " + quote(out + "fly.csv") +
+                        " --radius 16 --size 320x180 --gpu-budget 1MiB --upload-cap 64KiB --backend cpu");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, out + "fly: 12 frames at 30 fps (cpu), 0 dynamic objects, 0 atlas evaluations, 228384 probe bytes uploaded\n");
+  const auto stats = nlohmann::json::parse(read_text(out + "fly/stats.json"));
+  const auto& f = stats["per_frame"];
+  ASSERT_EQ(f.size(), 12u);
+  const int mirrored[3] = {5, 10, 14};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(f[i]["cells_mirrored"].get<int>(), mirrored[i]) << i;
+    EXPECT_LE(f[i]["uploaded_bytes"].get<int>(), 64 * 1024) << i;
+  }
+  EXPECT_EQ(f[0]["cells_resident"].get<int>(), 12);
+  EXPECT_EQ(f[2]["cells_gpu_waiting"].get<int>(), 0);
 }
 
 }  // namespace

@@ -170,7 +170,9 @@ TEST(ProbeResidency, WithEveryWantedCellInPlaceTheFrameIsTheFullyResidentOne) {
       const ProbeRecords pool = (*res)->records();
       for (std::uint32_t k = 0; k < cell.probe_count; ++k) {
         const std::size_t at = std::size_t{slots[k / 20]} * 20 + k % 20;
-        EXPECT_EQ(std::memcmp(&pool.positions[at], &d.probes[cell.first_probe + k], sizeof(format::ProbePosition)), 0);
+        const format::ProbePosition& want = d.probes[cell.first_probe + k];
+        for (int a = 0; a < 3; ++a) EXPECT_EQ(pool.positions[at].position[a], want.position[a]);
+        EXPECT_EQ(pool.positions[at].flags, want.flags);
         EXPECT_EQ(std::memcmp(&pool.sh[at], &d.probe_sh[cell.first_probe + k], sizeof(codec::ProbeShRecord)), 0);
       }
     }
@@ -273,7 +275,7 @@ TEST(ProbeResidency, BudgetAndUploadCapHold) {
 
   ResidencyOptions capped;
   capped.slot_probes = 32;
-  capped.upload_bytes_per_frame = 2 * 32 * (16 + 24);  // two cells a frame
+  capped.upload_bytes_per_frame = std::uint64_t{2} * 32 * (16 + 24);  // two cells a frame
   auto r = ProbeResidency::create(*world, capped);
   ASSERT_TRUE(r.ok());
   world->update_all();

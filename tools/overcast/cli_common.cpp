@@ -5,11 +5,21 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <system_error>
 #include <utility>
 
 namespace overcast::cli {
+
+std::string read_text(const std::string& path, bool& ok) {
+  std::ifstream in(path, std::ios::binary);
+  ok = static_cast<bool>(in);
+  std::ostringstream ss;
+  if (ok) ss << in.rdbuf();
+  return ss.str();
+}
 
 void print_error(std::string_view command, std::string_view message) {
   std::cerr << "overcast " << command << ": " << message << '\n';

@@ -52,6 +52,8 @@ struct CommandContext {
 
 /// Prints "overcast <command>: <message>" to stderr.
 void print_error(std::string_view command, std::string_view message);
+/// A small text input (a camera path, a points file) read whole; ok false when it cannot be read.
+std::string read_text(const std::string& path, bool& ok);
 
 /// True when stderr is a terminal (progress is drawn only then).
 bool stderr_is_terminal();
@@ -124,7 +126,8 @@ Command<Args> add_command(CLI::App& parent, CommandContext& ctx, const std::stri
 // Each subcommand registers itself on the app: register_<name> is defined in cmd_<name>.cpp.
 using RegisterCommand = void(CLI::App& app, CommandContext& ctx);
 RegisterCommand register_bake, register_convert, register_inspect, register_validate, register_audit, register_sample,
-    register_render, register_export, register_demo, register_compare, register_merge, register_generate, register_report;
+    register_render, register_export, register_demo, register_compare, register_merge, register_generate, register_report,
+    register_play;
 
 /// For commands not in this build yet: registers `name` so that it answers clearly.
 void register_unavailable(CLI::App& app, CommandContext& ctx, const std::string& name,

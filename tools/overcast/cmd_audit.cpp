@@ -51,14 +51,6 @@ nlohmann::json category_bytes_json(const CategoryBytes& b) {
   return j;
 }
 
-std::string read_text(const std::string& path, bool& ok) {
-  std::ifstream in(path, std::ios::binary);
-  ok = static_cast<bool>(in);
-  std::ostringstream ss;
-  if (ok) ss << in.rdbuf();
-  return ss.str();
-}
-
 int run_audit(const AuditArgs& args) {
   const char* cmd = "audit";
   auto budget = tools::parse_budget_argument(args.budget);

@@ -20,6 +20,7 @@
 
 #include "cli_common.hpp"
 #include "exit_codes.hpp"
+#include "render_options.hpp"
 #include "render_scene.hpp"
 
 #include <overcast/baker/reference.hpp>
@@ -255,15 +256,7 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--light-sources", args->light_sources,
                   "pathtrace: sky, lights (the scene's KHR_lights_punctual lights and emissive surfaces), both or auto "
                   "(default: what the bake recorded)");
-  sub->add_option("--features", args->features,
-                  "all, none, or a list like -masking,-cone (masking, dominant, dering, occlusion, hybrid, cone, "
-                  "cone_dominant, cone_direct)")
-      ->check(CLI::Validator(
-          [](std::string& text) -> std::string {
-            auto f = render::Features::parse(text);
-            return f ? std::string() : f.error().message;
-          },
-          "LIST"));
+  add_features_option(*sub, args->features);
   sub->add_option("--device", args->device, "Vulkan device index (default: $OVERCAST_VULKAN_DEVICE, else the best)");
   add_number_list_option(*sub, "--sun", args->sun, 4,
                          "dx,dy,dz,irradiance: a directional light shadowed by the narrow cone");

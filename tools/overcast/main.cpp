@@ -1,5 +1,5 @@
 // overcast: bake, convert, inspect, validate, audit, sample, render, export, demo, compare, merge, generate,
-// report.
+// report, play.
 #include <exception>
 #include <new>
 #include <iostream>
@@ -8,9 +8,9 @@
 #include <overcast/format/version.hpp>
 #include <overcast/version.hpp>
 
-// NOLINTNEXTLINE(bugprone-exception-escape): before parse() the set-up only allocates; parse() and the
-// commands run inside the try below, and a std::bad_alloc during set-up ends the process
-int main(int argc, char** argv) {
+// Before parse() the set-up only allocates; parse() and the commands run inside the try below, and
+// a std::bad_alloc during set-up ends the process.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): see above
   using namespace overcast::cli;
   CLI::App app{"overcast: bakes, encodes, audits and streams baked ambient lighting"};
   app.name("overcast");
@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   register_merge(app, ctx);
   register_generate(app, ctx);
   register_report(app, ctx);
+  register_play(app, ctx);
 
   try {
     app.parse(argc, argv);

@@ -65,7 +65,11 @@ format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenB
     }
     lo = glm::min(lo, mlo);
     hi = glm::max(hi, mhi);
-    if (dynamic) ++out.dynamic_meshes;
+    if (dynamic) {
+      ++out.dynamic_meshes;
+      out.dynamic_render_mesh.emplace_back(k - static_count, scene.meshes.size());
+    }
+    std::int64_t entry = -1;
     if (lighting == ProbeLighting::kPerPixel && !dynamic) {
       m.per_pixel_probes = true;
     } else {
@@ -86,8 +90,10 @@ format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenB
         it->second->first_vertex <= records.size() && records.size() - it->second->first_vertex >= it->second->vertex_count) {
       m.luminance_first = it->second->first_vertex;
       m.luminance_version = bake.vertex_record_version;
+      entry = it->second - bake.meshes.data();
       ++out.hybrid_meshes;
     }
+    out.mesh_entry.push_back(entry);
     scene.meshes.push_back(std::move(m));
   }
   if (scene.meshes.empty()) return format::Error{format::ErrorCode::kInvalidArgument, 0, "no triangles to render"};

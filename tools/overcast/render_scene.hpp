@@ -5,6 +5,9 @@
 #include <cstddef>
 #include <memory>
 #include <optional>
+#include <utility>
+#include <vector>
+#include <cstdint>
 #include <span>
 #include <string>
 
@@ -41,6 +44,11 @@ struct RenderScene {
   std::size_t hybrid_meshes = 0;
   std::size_t probe_lit_meshes = 0;  ///< meshes the bake marks MeshLighting::kProbes (vertex stream not shaded)
   std::size_t dynamic_meshes = 0;    ///< meshes of dynamic nodes: each lit through its atlas block
+  /// Per render mesh: the bake's mesh-table entry it takes its vertex stream from, or -1 (no
+  /// stream, probe-lit, or dynamic); and for each rendered dynamic mesh, its index in
+  /// baker::Scene::dynamic_meshes and its render mesh.
+  std::vector<std::int64_t> mesh_entry;
+  std::vector<std::pair<std::size_t, std::size_t>> dynamic_render_mesh;
   std::size_t valid_probes = 0;
   glm::vec3 lo{0.0f}, hi{0.0f};  ///< bounds of every rendered vertex
   /// Where the vertex luminance records are read: "mapped" (in place in the file), "decoded" (a

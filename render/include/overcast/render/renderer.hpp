@@ -22,6 +22,7 @@
 #include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/format/lighting.hpp>
 #include <overcast/render/result.hpp>
+#include <overcast/runtime/atlas.hpp>
 
 namespace overcast::render {
 
@@ -39,6 +40,9 @@ struct AtlasBox {
 /// turned with it that holds every vertex. Each half extent is at least `min_half` metres.
 /// An identity (or pure translation / scale) transform gives the axis-aligned bounds.
 AtlasBox oriented_box(std::span<const glm::vec3> positions, const glm::mat4& node_to_world, float min_half = 0.05f);
+
+/// The same box as the runtime's object box (runtime::World::add_object / set_object_box).
+runtime::Obb to_obb(const AtlasBox& box);
 
 /// One triangle mesh in world space. positions/normals have one entry per vertex; indices are
 /// triangles (3 per face, counter-clockwise seen from the front). Both faces are rasterized.

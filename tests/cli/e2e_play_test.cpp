@@ -1,0 +1,143 @@
+// `overcast play` end to end: a window room on a ground with a crate the glTF animates (it slides
+// 1 m in 0.2 s, then rests), baked small, played along a look-at path. Checks what each frame did
+// (stats.json and --json agree), that the crate is evaluated exactly on the frames it moved, the
+// budgets, byte-identical frames on a second run, and the bad-input refusals (exit 2, nothing
+// written).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "e2e_support.hpp"
+#include <overcast/baker/scene.hpp>
+#include "scene_builders.hpp"
+
+namespace {
+
+using namespace overcast;
+namespace fs = std::filesystem;
+using overcast::clitest::run_overcast;
+using overcast::clitest::read_text;
+using overcast::clitest::write_text;
+
+class PlayCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("overcast_play_cli_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    baker::Scene s;
+    test::add_window_room(s, glm::vec3(0.6f));
+    test::add_ground(s, 8.0f, glm::vec3(0.3f), -0.01f);
+    const std::size_t crate_first = s.meshes.size();
+    test::add_box(s, {3.0f, 0.0f, 3.0f}, {3.6f, 0.6f, 3.6f}, glm::vec3(0.7f), true);
+    ASSERT_TRUE(baker::save_gltf(s, path("level.gltf")).ok());
+    // The crate's 6 quads (one node each) slide +x by 1 m over 0.2 s: a second buffer holds the
+    // keyframes, so the first stays as written.
+    nlohmann::json doc = nlohmann::json::parse(read_text(path("level.gltf")));
+    const float keys[] = {0.0f, 0.2f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f, 0.0f};
+    std::vector<unsigned char> bytes(sizeof keys);
+    std::memcpy(bytes.data(), keys, sizeof keys);
+    const int b = static_cast<int>(doc["buffers"].size());
+    doc["buffers"].push_back({{"byteLength", bytes.size()}, {"uri", "data:application/octet-stream;base64," + test::base64(bytes)}});
+    const int v = static_cast<int>(doc["bufferViews"].size());
+    doc["bufferViews"].push_back({{"buffer", b}, {"byteOffset", 0}, {"byteLength", 8}});
+    doc["bufferViews"].push_back({{"buffer", b}, {"byteOffset", 8}, {"byteLength", 24}});
+    const int a = static_cast<int>(doc["accessors"].size());
+    doc["accessors"].push_back({{"bufferView", v}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"},
+                                {"min", {0.0}}, {"max", {0.2}}});
+    doc["accessors"].push_back({{"bufferView", v + 1}, {"componentType", 5126}, {"count", 2}, {"type", "VEC3"}});
+    nlohmann::json channels = nlohmann::json::array();
+    for (std::size_t m = crate_first; m < crate_first + 6; ++m)
+      channels.push_back({{"sampler", 0}, {"target", {{"node", m}, {"path", "translation"}}}});
+    doc["animations"] = {{{"samplers", {{{"input", a}, {"output", a + 1}}}}, {"channels", channels}}};
+    write_text(path("level.gltf"), doc.dump());
+    const auto bake = run_overcast("bake " + path("level.gltf") + " -o " + path("level.ovc") +
+                                   " --spacing 1 --rays 32 --occlusion-rays 32 --bounces 1");
+    ASSERT_EQ(bake.exit_code, 0) << bake.err;
+    // Six frames circling the room, looking at the crate's start.
+    std::string csv = "x,y,z,tx,ty,tz\n";
+    for (int i = 0; i < 6; ++i) csv += std::to_string(-6.0f + 2.0f * i) + ",2.5,7,3.3,0.3,3.3\n";
+    write_text(path("path.csv"), csv);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string play(const std::string& out, const std::string& extra = "") const {
+    return "play " + path("level.ovc") + " --scene " + path("level.gltf") + " -o " + path(out) + " --camera-path " +
+           path("path.csv") + " --backend cpu --size 64x36 --fps 10 --radius 6" + extra;
+  }
+  fs::path dir_;
+};
+
+TEST_F(PlayCli, EachFrameStreamsMovesAndRenders) {
+  const auto r = run_overcast(play("frames", " --json --budget 16MiB --gpu-budget 256KiB"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = r.json();
+  EXPECT_EQ(j, nlohmann::json::parse(read_text(path("frames/stats.json"))));
+  EXPECT_EQ(j["frames"].get<int>(), 6);
+  EXPECT_EQ(j["dynamic_objects"].get<int>(), 6);  // the crate's six quads
+  const auto& frames = j["per_frame"];
+  ASSERT_EQ(frames.size(), 6u);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const auto& f = frames[i];
+    EXPECT_TRUE(fs::exists(path("frames/" + f["image"].get<std::string>()))) << i;
+    EXPECT_NEAR(f["time"].get<double>(), 0.1 * static_cast<double>(i), 1e-12);
+    // Frames 0-2 place or move the crate (t = 0, 0.1, 0.2); from t = 0.2 on it rests.
+    const int moved = i <= 2 ? 6 : 0;
+    EXPECT_EQ(f["objects_moved"].get<int>(), moved) << i;
+    EXPECT_EQ(f["atlas_evaluations"].get<int>(), moved) << i;  // an object that did not move costs nothing
+    EXPECT_LE(f["gpu_pool_bytes"].get<std::uint64_t>(), 256u * 1024u);
+    EXPECT_LE(f["cpu_resident_bytes"].get<std::uint64_t>(), 16u << 20);
+    EXPECT_GT(f["cells_resident"].get<int>(), 0);
+  }
+  EXPECT_GT(frames[0]["uploaded_bytes"].get<std::uint64_t>(), 0u);
+  // The same inputs give the same frames, byte for byte.
+  const auto again = run_overcast(play("again", " --budget 16MiB --gpu-budget 256KiB"));
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  for (int i = 0; i < 6; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.png", i);
+    EXPECT_EQ(read_text(path(std::string("frames/") + name)), read_text(path(std::string("again/") + name))) << name;
+  }
+  EXPECT_NE(again.out.find("6 frames at 10 fps (cpu), 6 dynamic objects, 18 atlas evaluations"), std::string::npos)
+      << again.out;
+}
+
+TEST_F(PlayCli, BadInputExitsTwoAndWritesNothing) {
+  write_text(path("nan.csv"), "1,2,3\nnan,2,3\n");
+  write_text(path("far.csv"), "1,2,3\n1e9,2,3\n");
+  write_text(path("mixed.csv"), "1,2,3\n1,2,3,4,5,6\n");
+  write_text(path("self.csv"), "1,2,3,1,2,3\n");
+  struct Case {
+    std::string args, message;
+  };
+  const std::string base = "play " + path("level.ovc") + " --scene " + path("level.gltf") + " -o " + path("out");
+  const Case cases[] = {
+      {base + " --camera-path " + path("nan.csv"), "nan.csv:2"},
+      {base + " --camera-path " + path("far.csv"), "beyond 1e7 m"},
+      {base + " --camera-path " + path("mixed.csv"), "mixed.csv:2"},
+      {base + " --camera-path " + path("self.csv"), "the target is the eye"},
+      {base + " --camera-path " + path("missing.csv"), "cannot read the camera path"},
+      {base + " --camera-path " + path("path.csv") + " --fps 0", "--fps"},
+      {base + " --camera-path " + path("path.csv") + " --frames 7", "more than the path's 6 rows"},
+      {base + " --camera-path " + path("path.csv") + " --backend cpu --gpu-budget 100", "holds no slot"},
+      {base + " --camera-path " + path("path.csv") + " --gpu-budget lots", "--gpu-budget"},
+      {base, "give --camera-path or --camera"},
+      {"play " + path("level.ovc") + " --scene " + path("nowhere.gltf") + " -o " + path("out") + " --camera-path " +
+           path("path.csv") + " --backend cpu",
+       "nowhere.gltf"},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_overcast(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(path("out"))) << c.args;
+  }
+}
+
+}  // namespace

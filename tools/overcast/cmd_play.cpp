@@ -1,0 +1,190 @@
+// overcast play FILE.ovc --scene SCENE.gltf -o DIR (--camera-path PATH.csv | --camera ...
+//   [--frames N]) [--fps F] [--size WxH] [--backend vulkan|cpu] [--radius M] [--budget SIZE]
+//   [--gpu-budget SIZE] [--upload-cap SIZE] [--features LIST] [--exr] [--json]
+// Plays the level as an engine does (tools_play.hpp): frame_NNNN.png (or .exr) in DIR and
+// DIR/stats.json, one object per frame. Exit 0 ok, 1 no Vulkan device / a file not written,
+// 2 bad input.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_common.hpp"
+#include "exit_codes.hpp"
+#include "render_options.hpp"
+#include "tools_budget.hpp"
+#include "tools_play.hpp"
+
+#include <overcast/baker/scene.hpp>
+#include <overcast/format/container.hpp>
+#include <overcast/render/image_io.hpp>
+#if OVERCAST_HAVE_VULKAN
+#include <overcast/vulkan/vulkan_backend.hpp>
+#endif
+
+namespace overcast::cli {
+namespace {
+
+constexpr const char* kCommand = "play";
+
+struct PlayArgs {
+  std::string file, scene, output, camera_path, backend = "vulkan", features = "all";
+  std::string budget, gpu_budget = "64MiB", upload_cap;
+  std::vector<float> camera;
+  ImageSize size{320, 180};
+  std::uint32_t frames = 0;
+  float fps = 30.0f, radius = 48.0f;
+  bool exr = false, json = false;
+};
+
+int fail(int code, const std::string& message) {
+  print_error(kCommand, message);
+  return code;
+}
+
+nlohmann::json to_json(const tools::PlayFrame& f, const std::string& image) {
+  return {{"frame", f.index}, {"time", f.time}, {"image", image},
+          {"eye", {f.camera.eye.x, f.camera.eye.y, f.camera.eye.z}},
+          {"target", {f.camera.target.x, f.camera.target.y, f.camera.target.z}},
+          {"cpu_resident_bytes", f.cpu_resident_bytes}, {"gpu_pool_bytes", f.gpu_pool_bytes},
+          {"gpu_slots_used", f.gpu_slots_used}, {"uploaded_bytes", f.uploaded_bytes},
+          {"cells_resident", f.cells_resident}, {"cells_loaded", f.cells_loaded}, {"cells_evicted", f.cells_evicted},
+          {"cells_missed", f.cells_missed}, {"cells_mirrored", f.cells_mirrored},
+          {"cells_gpu_waiting", f.cells_gpu_waiting}, {"objects_moved", f.objects_moved},
+          {"atlas_evaluations", f.atlas_evaluations}, {"scene_updated", f.scene_updated}, {"frame_ms", f.frame_ms}};
+}
+
+int run_play(const PlayArgs& a) {
+  // The camera: a path, or one fixed camera for --frames frames.
+  std::vector<tools::PlayCamera> path;
+  if (a.camera_path.empty() == a.camera.empty()) return fail(kExitBadInput, "give --camera-path or --camera (one of them)");
+  if (!a.camera_path.empty()) {
+    bool ok = false;
+    const std::string text = read_text(a.camera_path, ok);
+    if (!ok) return fail(kExitBadInput, a.camera_path + ": cannot read the camera path");
+    auto p = tools::parse_play_path(text, a.camera_path);
+    if (!p) return fail(kExitBadInput, format::to_string(p.error()));
+    path = std::move(*p);
+    if (a.frames > path.size()) {
+      return fail(kExitBadInput, "--frames " + std::to_string(a.frames) + " is more than the path's " +
+                                     std::to_string(path.size()) + " rows");
+    }
+    if (a.frames > 0) path.resize(a.frames);
+  } else {
+    tools::PlayCamera c{{a.camera[0], a.camera[1], a.camera[2]}, {a.camera[3], a.camera[4], a.camera[5]},
+                        {a.camera[6], a.camera[7], a.camera[8]}};
+    if (c.eye == c.target) return fail(kExitBadInput, "--camera: the target is the eye");
+    path.assign(a.frames == 0 ? 1 : a.frames, c);
+  }
+  tools::PlayOptions po;
+  po.fps = a.fps;
+  po.radius = a.radius;
+  po.fovy_degrees = a.camera.empty() ? 60.0f : a.camera[9];
+  po.request.width = a.size.width;
+  po.request.height = a.size.height;
+  po.request.features = render::Features::parse(a.features).value();  // checked by the option
+  auto gpu = tools::parse_byte_size(a.gpu_budget);
+  if (!gpu) return fail(kExitBadInput, "--gpu-budget: " + gpu.error().message);
+  po.residency.budget_bytes = *gpu;
+  if (!a.upload_cap.empty()) {
+    auto cap = tools::parse_byte_size(a.upload_cap);
+    if (!cap) return fail(kExitBadInput, "--upload-cap: " + cap.error().message);
+    po.residency.upload_bytes_per_frame = *cap;
+  }
+  runtime::WorldOptions wo;
+  wo.worker_thread = false;  // loads finish inside update(): the same frames on every run
+  if (!a.budget.empty()) {
+    auto b = tools::parse_byte_size(a.budget);
+    if (!b) return fail(kExitBadInput, "--budget: " + b.error().message);
+    wo.budget_bytes = *b;
+  }
+  auto world = runtime::World::open(a.file, wo);
+  if (!world) return fail(exit_code(world.error().code, Stage::kReading), world.error().message);
+  auto bake = tools::open_bake(a.file);
+  if (!bake) return fail(exit_code(bake.error().code, Stage::kReading), a.file + ": " + format::to_string(bake.error()));
+  auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
+  if (!gltf) return fail(exit_code(gltf.error().code, Stage::kReading), error_text(gltf.error()));
+
+  std::unique_ptr<render::Renderer> renderer;
+  if (a.backend == "cpu") {
+    renderer = render::make_cpu_renderer();
+  } else {
+#if OVERCAST_HAVE_VULKAN
+    auto r = vulkan::make_vulkan_renderer({});
+    if (!r) return fail(exit_code(r.error().code, Stage::kReading), r.error().message + " (--backend cpu renders without Vulkan)");
+    renderer = std::move(*r);
+#else
+    return fail(kExitFailure, "this build has no Vulkan backend (built with OVERCAST_VULKAN=OFF); use --backend cpu");
+#endif
+  }
+  auto player = tools::Player::create(**world, *bake, *gltf, *renderer, po);
+  if (!player) return fail(kExitBadInput, a.file + " with " + a.scene + ": " + format::to_string(player.error()));
+
+  std::error_code ec;
+  std::filesystem::create_directories(a.output, ec);
+  if (ec) return fail(kExitFailure, a.output + ": cannot create the folder (" + ec.message() + ")");
+  nlohmann::json frames = nlohmann::json::array();
+  Progress progress(!a.json);
+  render::Image image;
+  for (std::uint32_t i = 0; i < path.size(); ++i) {
+    auto f = (*player)->frame(i, path[i], image);
+    if (!f) return fail(kExitBadInput, format::to_string(f.error()));
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04u.%s", i, a.exr ? "exr" : "png");
+    const std::string out = (std::filesystem::path(a.output) / name).string();
+    if (auto ok = render::write_image(out, image); !ok) return fail(exit_code(ok.error().code, Stage::kWriting), ok.error().message);
+    frames.push_back(to_json(*f, name));
+    progress.update("play", static_cast<double>(i + 1) / static_cast<double>(path.size()));
+  }
+  progress.finish();
+  nlohmann::json j = {{"level", a.file}, {"scene", a.scene}, {"frames", frames.size()}, {"fps", a.fps},
+                      {"backend", renderer->stats().backend}, {"dynamic_objects", (*player)->dynamic_objects()},
+                      {"per_frame", frames}};
+  const std::string stats = j.dump(2) + "\n";
+  const std::string stats_path = (std::filesystem::path(a.output) / "stats.json").string();
+  if (auto ok = format::write_file_atomic(stats_path, std::as_bytes(std::span(stats.data(), stats.size()))); !ok) {
+    return fail(kExitFailure, stats_path + ": " + format::to_string(ok.error()));
+  }
+  if (a.json) {
+    std::printf("%s", stats.c_str());
+  } else {
+    std::uint64_t uploaded = 0, evaluations = 0;
+    for (const auto& f : frames) {
+      uploaded += f["uploaded_bytes"].get<std::uint64_t>();
+      evaluations += f["atlas_evaluations"].get<std::uint64_t>();
+    }
+    std::printf("%s: %zu frames at %g fps (%s), %zu dynamic objects, %llu atlas evaluations, %llu probe bytes uploaded\n",
+                a.output.c_str(), frames.size(), static_cast<double>(a.fps), renderer->stats().backend.c_str(),
+                (*player)->dynamic_objects(), static_cast<unsigned long long>(evaluations),
+                static_cast<unsigned long long>(uploaded));
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void register_play(CLI::App& app, CommandContext& ctx) {
+  auto [sub, args] = add_command(app, ctx, "play", "Stream a level into a renderer along a camera path (PNG frames)", run_play);
+  sub->add_option("file", args->file, "the .ovc bake")->required();
+  sub->add_option("--scene", args->scene, "the glTF scene the bake was made from")->required();
+  sub->add_option("-o,--output", args->output, "folder for frame_NNNN.png (or .exr) and stats.json")->required();
+  sub->add_option("--camera-path", args->camera_path, "CSV: x,y,z rows (looking along the path) or x,y,z,tx,ty,tz rows, one per frame");
+  add_number_list_option(*sub, "--camera", args->camera, 10, "ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees: one fixed camera");
+  sub->add_option("--frames", args->frames, "frames to play (default: every path row; 1 with --camera)")
+      ->check(CLI::Range(1u, 100000u));
+  sub->add_option("--fps", args->fps, "frames per second of the animation clock (default 30)")->check(kPositiveFinite);
+  add_size_option(*sub, args->size);
+  sub->add_option("--backend", args->backend, "vulkan (default) or cpu")->check(CLI::IsMember({"vulkan", "cpu"}));
+  sub->add_option("--radius", args->radius, "metres around the camera whose cells stream in (default 48)")
+      ->check(kPositiveFinite);
+  sub->add_option("--budget", args->budget, "the World's CPU budget, e.g. 64MiB (default: unlimited)");
+  sub->add_option("--gpu-budget", args->gpu_budget, "the renderer's probe pool, e.g. 16MiB (default 64MiB)");
+  sub->add_option("--upload-cap", args->upload_cap, "probe bytes uploaded per frame at most (default: unlimited)");
+  add_features_option(*sub, args->features);
+  sub->add_flag("--exr", args->exr, "write linear EXR frames instead of PNG");
+  add_json_flag(*sub, args->json, "print the per-frame stats as JSON");
+}
+
+}  // namespace overcast::cli

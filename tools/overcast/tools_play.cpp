@@ -1,0 +1,130 @@
+#include "tools_play.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
+
+
+namespace overcast::tools {
+
+namespace {
+format::Error invalid(const std::string& what) { return format::Error{format::ErrorCode::kInvalidArgument, 0, what}; }
+using render::to_obb;
+}  // namespace
+
+format::Result<std::unique_ptr<Player>> Player::create(runtime::World& world, const std::shared_ptr<const OpenBake>& bake,
+                                                       const baker::Scene& gltf, render::Renderer& renderer,
+                                                       const PlayOptions& options) {
+  if (!(options.fps > 0.0f && std::isfinite(options.fps))) return invalid("--fps must be a finite number above 0");
+  if (!(options.radius > 0.0f && std::isfinite(options.radius))) return invalid("--radius must be a finite number above 0");
+  std::unique_ptr<Player> p(new Player());
+  p->world_ = &world;
+  p->gltf_ = &gltf;
+  p->renderer_ = &renderer;
+  p->options_ = options;
+  auto built = build_render_scene(bake, gltf, ProbeLighting::kPerPixel);
+  if (!built) return built.error();
+  p->built_ = std::move(*built);
+  auto residency = render::ProbeResidency::create(world, options.residency);
+  if (!residency) return invalid(residency.error().message);
+  p->residency_ = std::move(*residency);
+  // The renderer reads the pool, never the whole file's probes.
+  p->built_.scene.lighting.records = p->residency_->records();
+  for (const render::Mesh& m : p->built_.scene.meshes) p->luminance_first_.push_back(m.luminance_first);
+  p->lum_resident_.assign(p->built_.scene.meshes.size(), false);
+  for (const auto& [dynamic, mesh] : p->built_.dynamic_render_mesh) {
+    Object o;
+    o.dynamic = dynamic;
+    o.render_mesh = mesh;
+    auto id = world.add_object(to_obb(p->built_.scene.lighting.boxes[p->built_.scene.meshes[mesh].atlas_box]));
+    if (!id) return invalid("the World's atlas holds no block for dynamic mesh " + std::to_string(dynamic) + ": " + id.error().message);
+    o.id = *id;
+    o.motion = glm::mat4(0.0f);  // not applied yet: the first frame places every object
+    p->objects_.push_back(o);
+  }
+  return p;
+}
+
+format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& camera, render::Image& image) {
+  PlayFrame f;
+  f.index = index;
+  f.time = static_cast<double>(index) / static_cast<double>(options_.fps);
+  f.camera = camera;
+  runtime::World& world = *world_;
+  const runtime::StreamingStats before = world.streaming().stats();
+  world.update(camera.eye, options_.radius);
+  world.wait_idle();
+  const runtime::StreamingStats after = world.streaming().stats();
+  f.cpu_resident_bytes = after.resident_bytes;
+  f.cells_resident = after.resident_cells;
+  f.cells_loaded = static_cast<std::uint32_t>(after.loads - before.loads);
+  f.cells_evicted = static_cast<std::uint32_t>(after.evictions - before.evictions);
+  f.cells_missed = static_cast<std::uint32_t>(after.misses - before.misses);
+
+  // The dynamic meshes at this time: geometry, render box and the World's object move together.
+  render::Scene& scene = built_.scene;
+  bool changed = first_;
+  for (Object& o : objects_) {
+    const baker::MeshInstance& rest = gltf_->dynamic_meshes[o.dynamic];
+    const glm::mat4 motion(gltf_->animation.motion(rest.gltf_node, f.time));
+    if (motion == o.motion) continue;
+    o.motion = motion;
+    ++f.objects_moved;
+    changed = true;
+    render::Mesh& m = scene.meshes[o.render_mesh];
+    const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(motion)));
+    for (std::size_t v = 0; v < m.positions.size(); ++v) {
+      m.positions[v] = glm::vec3(motion * glm::vec4(rest.positions[v], 1.0f));
+      m.normals[v] = glm::normalize(normal_matrix * rest.normals[v]);
+    }
+    const render::AtlasBox box = render::oriented_box(m.positions, motion * rest.node_to_world);
+    scene.lighting.boxes[m.atlas_box] = box;
+    if (auto ok = world.set_object_box(o.id, to_obb(box)); !ok) return invalid(ok.error().message);
+  }
+  f.atlas_evaluations = static_cast<std::uint32_t>(world.update_objects());
+  std::vector<std::uint32_t> blocks;
+  world.take_changed_blocks(blocks);
+
+  // The renderer's pool follows the World; a mesh's vertex records are read only while its cell
+  // is resident (else it is lit by the probes around it, as a probe-lit mesh).
+  const render::ResidencyStats rs = residency_->sync(world, camera.eye);
+  f.gpu_pool_bytes = rs.pool_bytes;
+  f.gpu_slots_used = rs.slots_used;
+  f.uploaded_bytes = rs.uploaded_bytes;
+  f.cells_mirrored = rs.cells_mirrored;
+  f.cells_gpu_waiting = rs.cells_waiting;
+  changed = changed || rs.cells_uploaded > 0 || rs.cells_evicted > 0;
+  for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+    const std::int64_t entry = built_.mesh_entry[m];
+    bool resident = false;
+    if (entry >= 0) {
+      auto mesh = world.mesh(static_cast<std::uint32_t>(entry));
+      resident = mesh && mesh->resident;
+    }
+    if (resident != lum_resident_[m]) changed = true;
+    lum_resident_[m] = resident;
+    scene.meshes[m].luminance_first = resident ? luminance_first_[m] : render::Mesh::kNoRecords;
+  }
+  if (changed) {
+    if (auto ok = renderer_->set_scene(scene); !ok) return invalid(ok.error().message);
+    f.scene_updated = true;
+  }
+  first_ = false;
+  render::RenderRequest req = options_.request;
+  req.camera.eye = camera.eye;
+  req.camera.target = camera.target;
+  req.camera.fovy_degrees = options_.fovy_degrees;
+  req.camera.up = camera.up;
+  const glm::vec3 dir = glm::normalize(camera.target - camera.eye);
+  if (std::abs(glm::dot(dir, glm::normalize(camera.up))) > 0.999f) req.camera.up = {0.0f, 0.0f, -1.0f};  // along up
+  auto img = renderer_->render(req);
+  if (!img) return invalid(img.error().message);
+  image = std::move(*img);
+  f.frame_ms = renderer_->stats().frame_ms;
+  return f;
+}
+
+}  // namespace overcast::tools

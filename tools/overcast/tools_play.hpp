@@ -1,0 +1,86 @@
+// `overcast play`: a level streamed into a renderer as an engine does it, frame by frame. The camera
+// steps along a path, the glTF animation clock moves the dynamic nodes (spec/lighting.md 13), and
+// each frame runs World::update (cells stream under the CPU budget), the World's objects (one
+// atlas object per dynamic mesh, evaluated when it moved), the renderer's probe residency (its
+// pool under the GPU budget and per-frame upload cap) and the render. Parsing and the loop live
+// here; cmd_play.cpp parses the command line and prints.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include <overcast/baker/scene.hpp>
+#include <overcast/format/result.hpp>
+#include <overcast/render/renderer.hpp>
+#include <overcast/render/residency.hpp>
+#include <overcast/runtime/world.hpp>
+
+#include "render_scene.hpp"
+#include "tools_camera_path.hpp"
+
+namespace overcast::tools {
+
+struct PlayOptions {
+  float fps = 30.0f;        ///< frames per second of the animation clock, > 0
+  float radius = 48.0f;     ///< metres around the camera whose cells are wanted
+  float fovy_degrees = 60.0f;
+  render::RenderRequest request;  ///< size, features, cone (the camera is set per frame)
+  render::ResidencyOptions residency;  ///< the GPU budget, slot size and upload cap
+};
+
+/// What one frame did.
+struct PlayFrame {
+  std::uint32_t index = 0;
+  double time = 0.0;  ///< seconds on the animation clock
+  PlayCamera camera;
+  std::uint64_t cpu_resident_bytes = 0;  ///< the World's pool (fixed + resident cells)
+  std::uint64_t gpu_pool_bytes = 0;      ///< the renderer's probe pool (fixed at creation)
+  std::uint32_t gpu_slots_used = 0;
+  std::uint64_t uploaded_bytes = 0;      ///< probe bytes copied into the pool this frame
+  std::uint32_t cells_resident = 0, cells_loaded = 0, cells_evicted = 0;
+  std::uint32_t cells_missed = 0;        ///< wanted cells not resident when the frame asked (StreamingStats::misses)
+  std::uint32_t cells_mirrored = 0, cells_gpu_waiting = 0;
+  std::uint32_t objects_moved = 0;       ///< dynamic meshes whose box changed this frame
+  std::uint32_t atlas_evaluations = 0;   ///< the World's objects evaluated this frame
+  bool scene_updated = false;            ///< the renderer was given the frame's scene again
+  double frame_ms = 0.0;                 ///< the backend's last render
+};
+
+class Player {
+ public:
+  /// `world` streams the level; `bake` is the same file opened for rendering, `gltf` its scene.
+  /// The renderer is borrowed. kInvalidArgument for a bad fps, radius or residency option.
+  static format::Result<std::unique_ptr<Player>> create(runtime::World& world, const std::shared_ptr<const OpenBake>& bake,
+                                                        const baker::Scene& gltf, render::Renderer& renderer,
+                                                        const PlayOptions& options);
+  /// Frame `index` seen from `camera`: streams, moves the dynamic meshes to the clock's
+  /// index / fps seconds, mirrors the resident cells and renders into `image`.
+  format::Result<PlayFrame> frame(std::uint32_t index, const PlayCamera& camera, render::Image& image);
+  std::size_t dynamic_objects() const { return objects_.size(); }
+
+ private:
+  Player() = default;
+  struct Object {
+    std::size_t dynamic = 0;      ///< index in gltf.dynamic_meshes
+    std::size_t render_mesh = 0;  ///< index in the render scene
+    runtime::ObjectId id = 0;     ///< the World's atlas object
+    glm::mat4 motion{1.0f};       ///< applied last frame
+  };
+  runtime::World* world_ = nullptr;
+  const baker::Scene* gltf_ = nullptr;
+  render::Renderer* renderer_ = nullptr;
+  PlayOptions options_;
+  RenderScene built_;
+  std::vector<std::uint64_t> luminance_first_;  // per render mesh: its stream, or kNoRecords
+  std::unique_ptr<render::ProbeResidency> residency_;
+  std::vector<Object> objects_;
+  std::vector<bool> lum_resident_;
+  bool first_ = true;
+};
+
+}  // namespace overcast::tools
