@@ -32,7 +32,10 @@ glm::dvec4 sample_channel(const AnimationChannel& ch, double t) {
   const bool rotation = ch.path == AnimationPath::kRotation;
   const auto value = [&](std::size_t k) { return ch.values[cubic ? 3 * k + 1 : k]; };
   const auto finish = [&](glm::dvec4 v) { return rotation ? unit_rotation(v) : v; };
-  if (times.empty()) return rotation ? glm::dvec4(0.0, 0.0, 0.0, 1.0) : glm::dvec4(0.0);
+  // A channel built in code with too few values (the loader never makes one) holds still.
+  if (times.empty() || ch.values.size() < times.size() * (cubic ? 3 : 1)) {
+    return rotation ? glm::dvec4(0.0, 0.0, 0.0, 1.0) : glm::dvec4(0.0);
+  }
   if (!(t > times.front())) return finish(value(0));  // before the first key, or NaN
   if (t >= times.back()) return finish(value(times.size() - 1));
   // The key k with times[k] <= t < times[k + 1].
@@ -67,7 +70,8 @@ glm::dmat4 SceneAnimation::local(std::uint32_t node, double t) const {
   glm::dvec3 tr = n.translation, sc = n.scale;
   glm::dquat q = n.rotation;
   for (const AnimationChannel& ch : channels) {
-    if (ch.node != node) continue;
+    const std::size_t per_key = ch.interpolation == Interpolation::kCubicSpline ? 3 : 1;
+    if (ch.node != node || ch.times.empty() || ch.values.size() < ch.times.size() * per_key) continue;  // malformed: still
     const glm::dvec4 v = sample_channel(ch, t);
     switch (ch.path) {
       case AnimationPath::kTranslation: tr = glm::dvec3(v); break;

@@ -47,7 +47,8 @@ struct SceneAnimation {
   double duration = 0.0;
 
   /// Node `node`'s local transform at time t (seconds): its rest TRS with the channels on it
-  /// applied (the last channel wins where two animate the same path).
+  /// applied (the last channel wins where two animate the same path; a channel without keys, or
+  /// with fewer values than its keys need, is left out).
   glm::dmat4 local(std::uint32_t node, double t) const;
   /// Node `node`'s world transform at time t: the locals of it and its ancestors.
   glm::dmat4 world(std::uint32_t node, double t) const;
@@ -57,7 +58,8 @@ struct SceneAnimation {
   bool empty() const { return channels.empty(); }
 };
 
-/// One channel's value at time t (see the header comment; rotations come back unit).
+/// One channel's value at time t (see the header comment; rotations come back unit). A channel
+/// with no keys or fewer values than its keys need gives the identity's value (0, or no rotation).
 glm::dvec4 sample_channel(const AnimationChannel& channel, double t);
 
 }  // namespace overcast::baker
