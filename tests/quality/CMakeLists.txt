@@ -4,7 +4,8 @@
 # It runs the tool with the CLI tests' runner (tests/cli/e2e_support.hpp).
 overcast_add_gtest(NAME quality_tests
   SOURCES quality_test.cpp
-  LIBS overcast_cli_test_support overcast::codec overcast::format overcast::baker nlohmann_json::nlohmann_json
+  LIBS overcast_cli_test_support overcast::codec overcast::format overcast::baker overcast::render overcast_tools
+       nlohmann_json::nlohmann_json
   LABELS "quality;vulkan")
 target_compile_definitions(quality_tests PRIVATE OVERCAST_HAVE_VULKAN=$<BOOL:${OVERCAST_VULKAN}>)
 add_dependencies(quality_tests overcast)

@@ -20,7 +20,11 @@
 
 #include <glm/geometric.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <overcast/baker/scene.hpp>
+#include <overcast/render/image_io.hpp>
+#include "tools_compare.hpp"
 #include "e2e_support.hpp"
 #include "scene_builders.hpp"
 
@@ -365,6 +369,92 @@ TEST_F(Quality, DemoCourtyard) {
   check_modes(d + "demo.ovc", d + "demo_scene.gltf", c, false, {0.15, 0.15}, {0.15, 0.15});
 }
 
+
+// ---- dynamic objects (issue 22; spec/lighting.md 13) -----------------------------------------
+// A 0.6 m crate marked extras.overcast.dynamic: the bake leaves it out, the renderer lights it
+// through its atlas block (8 corners x the 10 nearest probes). Against the path-traced frame with
+// the crate in place, over the crate's own pixels (those that change when only its albedo does).
+
+/// `scene` + the crate at [lo, lo + 0.6] of albedo `albedo`, saved with the crate's node marked.
+// Paths per pixel of the crates' references: the room's dim crate needs them (its figure reads
+// 0.178 at 128 paths, 0.140 at 256 and 0.172 at 1024: below 1024 the reference's noise decides).
+constexpr int kCratePaths = 1024;
+
+std::string save_with_crate(const std::string& name, baker::Scene scene, glm::vec3 lo, float albedo) {
+  MeshBuilder crate(static_cast<std::uint32_t>(scene.meshes.size()), glm::vec3(albedo));
+  crate.box(lo, lo + glm::vec3(0.6f), 0.0f);
+  scene.meshes.push_back(crate.m);
+  std::string path = Quality::dir() + name + ".gltf";
+  EXPECT_TRUE(static_cast<bool>(baker::save_gltf(scene, path)));
+  nlohmann::json doc = nlohmann::json::parse(clitest::read_text(path));
+  doc["nodes"][doc["nodes"].size() - 1]["extras"] = {{"overcast", {{"dynamic", true}}}};
+  clitest::write_text(path, doc.dump());
+  return path;
+}
+
+tools::ImageView view_of(const render::Image& i) { return {i.width, i.height, i.rgba}; }
+
+render::Image read(const std::string& path) {
+  auto img = render::read_exr(path);
+  EXPECT_TRUE(img.ok()) << path;
+  return img ? *img : render::Image{};
+}
+
+void check_crate(const std::string& name, const baker::Scene& scene, glm::vec3 lo, const Camera& camera, double target,
+                 double guard) {
+  const std::string gltf = save_with_crate(name, scene, lo, 0.5f);
+  const std::string other = save_with_crate(name + "_dark", scene, lo, 0.25f);
+  const std::string ovc = Quality::dir() + name + ".ovc";
+  auto b = run_overcast("bake " + quote(gltf) + " -o " + quote(ovc) + " --sky uniform:1,1,1 --spacing 1");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const auto render_view = [&](const std::string& scene_file, const std::string& out, const std::string& extra) {
+    auto r = run_overcast("render " + quote(ovc) + " --scene " + quote(scene_file) + " -o " + quote(out) + " --size " +
+                          kSize + " --camera " + camera.arg() + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return read(out);
+  };
+  const render::Image ours = render_view(gltf, Quality::dir() + name + "_ours.exr", " --backend cpu");
+  const render::Image dark = render_view(other, Quality::dir() + name + "_dark.exr", " --backend cpu");
+  const render::Image ref = render_view(gltf, Quality::dir() + name + "_ref.exr",
+                                        " --backend pathtrace --paths " + std::to_string(kCratePaths) + " --bounces 4");
+  ASSERT_EQ(ours.rgba.size(), ref.rgba.size());
+  ASSERT_EQ(ours.rgba.size(), dark.rgba.size());
+  // Only the crate's pixels: everything else is hidden (alpha 0) in both.
+  render::Image o = ours, r = ref;
+  std::size_t pixels = 0;
+  for (std::size_t p = 0; p < o.rgba.size() / 4; ++p) {
+    const bool crate = std::abs(tools::luminance709(&ours.rgba[4 * p]) - tools::luminance709(&dark.rgba[4 * p])) > 1e-6;
+    if (!crate) o.rgba[4 * p + 3] = r.rgba[4 * p + 3] = 0.0f;
+    pixels += crate;
+  }
+  ASSERT_GT(pixels, 200u) << "the crate must fill part of the view";
+  tools::CompareOptions co;
+  co.lit = kLitGround;
+  tools::CompareResult res;
+  std::string error;
+  ASSERT_TRUE(tools::compare_images(view_of(o), view_of(r), co, res, error)) << error;
+  Figures f;
+  f.mean_ours = res.mean_ours;
+  f.mean_ref = res.mean_reference;
+  f.block_rel = res.block_relative;
+  f.leak_ratio = res.leak_ratio;
+  std::printf("%s: crate pixels %zu, mean ours %.4f, reference %.4f, block error %.3f\n", name.c_str(), pixels,
+              res.mean_ours, res.mean_reference, res.block_relative);
+  check(Case{name, "crate", camera}, "dynamic", f, false, target, guard);
+}
+
+TEST_F(Quality, DynamicCrateInTheOpen) {
+  baker::Scene s;
+  add_ground(s, 8.0f, 1.0f);
+  check_crate("crate_open", s, {-0.3f, 0.0f, -0.3f}, {{1.6f, 1.3f, 1.9f}, {0.0f, 0.3f, 0.0f}, 40}, 0.15, 0.15);
+}
+
+TEST_F(Quality, DynamicCrateInTheWindowRoom) {
+  // Not met yet (0.17-0.18): lit only through the window, the crate's faces differ more than
+  // trilinear interpolation of its 8 corners can carry. The guard keeps today's figure.
+  check_crate("crate_room", window_room(0.0f), {1.6f, 0.0f, -0.3f}, {{-1.5f, 1.5f, 1.0f}, {1.9f, 0.3f, 0.0f}, 40}, 0.15,
+              0.21);
+}
 
 }  // namespace
 }  // namespace overcast::test
