@@ -30,6 +30,7 @@
 
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include <overcast/render/residency.hpp>
 #include <overcast/runtime/world.hpp>
 #include <overcast/scenes/synthetic.hpp>
 
@@ -153,6 +154,70 @@ void BM_StreamingScale(benchmark::State& state) {
   if (x_resident > 1.2) state.SetLabel("resident bytes grow with the level (> 1.2)");
 }
 BENCHMARK(BM_StreamingScale)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The render side on the same loop (issue 22): per frame World::update and the renderer's probe
+// pool following it (render::ProbeResidency::sync, 1 MiB pool, 64 KiB upload cap), as `overcast
+// play` runs them. x_frame_100_vs_1: per-frame time on the 100x level / the 1x level;
+// x_uploaded_100_vs_1: probe bytes uploaded per frame, the same ratio (both must stay <= 1.2).
+void BM_StreamingRenderScale(benchmark::State& state) {
+  struct Level {
+    std::vector<std::byte> bytes;
+    std::unique_ptr<rt::World> world;
+    std::unique_ptr<overcast::render::ProbeResidency> pool;
+  };
+  std::vector<Level> levels(3);
+  for (std::size_t l = 0; l < 3; ++l) {
+    levels[l].bytes = level_bytes(kSides[l]);
+    rt::WorldOptions o;
+    o.worker_thread = false;
+    o.atlas_blocks = 1;
+    auto w = rt::World::from_memory(levels[l].bytes, o);
+    if (!w) {
+      state.SkipWithError(w.error().message.c_str());
+      return;
+    }
+    levels[l].world = std::move(*w);
+    overcast::render::ResidencyOptions ro;
+    ro.budget_bytes = 1u << 20;
+    ro.upload_bytes_per_frame = 64u << 10;
+    auto p = overcast::render::ProbeResidency::create(*levels[l].world, ro);
+    if (!p) {
+      state.SkipWithError(p.error().message.c_str());
+      return;
+    }
+    levels[l].pool = std::move(*p);
+  }
+  double best[3] = {0, 0, 0}, uploaded[3] = {0, 0, 0};
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): Google Benchmark's loop variable
+    for (int round = 0; round < kRounds; ++round) {
+      for (std::size_t l = 0; l < 3; ++l) {
+        for (int warm = 0; warm < 2; ++warm) {
+          double t = 0, bytes = 0;
+          for (int f = 0; f < kFrames; ++f) {
+            const glm::vec3 cam = camera_at(kSides[l], f);
+            const auto t0 = Clock::now();
+            levels[l].world->update(cam, kRadius);
+            bytes += static_cast<double>(levels[l].pool->sync(*levels[l].world, cam).uploaded_bytes);
+            t += std::chrono::duration<double>(Clock::now() - t0).count();
+          }
+          if (warm == 0) continue;  // the first lap loads the loop's cells once
+          if (best[l] == 0 || t / kFrames < best[l]) best[l] = t / kFrames;
+          uploaded[l] = bytes / kFrames;
+        }
+      }
+    }
+  }
+  const char* names[3] = {"1x", "10x", "100x"};
+  for (int l = 0; l < 3; ++l) {
+    state.counters[std::string("us_per_frame_") + names[l]] = best[l] * 1e6;
+    state.counters[std::string("uploaded_KB_per_frame_") + names[l]] = uploaded[l] * 1e-3;
+  }
+  const double x_frame = best[2] / best[0], x_uploaded = uploaded[0] > 0 ? uploaded[2] / uploaded[0] : 0.0;
+  state.counters["x_frame_100_vs_1"] = x_frame;
+  state.counters["x_uploaded_100_vs_1"] = x_uploaded;
+  if (x_frame > 1.2 || x_uploaded > 1.2) state.SetLabel("the render side's per-frame cost grows with the level (> 1.2)");
+}
+BENCHMARK(BM_StreamingRenderScale)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_OpenLevel(benchmark::State& state) {
   std::string path;
