@@ -3,10 +3,10 @@
 # overcast::runtime: the CPU reference is checked against the runtime shading functions.
 overcast_add_gtest(NAME vulkan_tests
   SOURCES features_test.cpp image_io_test.cpp render_command_test.cpp render_compare_test.cpp shader_constants_test.cpp
-          shading_model_test.cpp zerocopy_test.cpp external_device_test.cpp
+          shading_model_test.cpp zerocopy_test.cpp external_device_test.cpp residency_vulkan_test.cpp
   LIBS overcast::vulkan overcast::runtime
   LABELS unit vulkan)
-target_include_directories(vulkan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(vulkan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
 # external_device_test.cpp creates Vulkan objects as an engine does (`VkFooInfo info{VK_STRUCTURE_...}`,
 # the rest zeroed: the idiom the backend itself is built with).
 set_source_files_properties(external_device_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-missing-field-initializers)

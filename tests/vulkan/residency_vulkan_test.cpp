@@ -1,0 +1,49 @@
+// The probe residency on the Vulkan backend: the renderer's pool (render::ProbeResidency) renders
+// on the GPU as on the CPU backend, and what a free slot holds never reaches a Vulkan pixel either
+// (the shader walks the kd-tree built over valid probes only).
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include <overcast/render/residency.hpp>
+#include "residency_level.hpp"
+#include "vulkan_test_util.hpp"
+
+namespace overcast::vulkan {
+using namespace overcast::render;  // NOLINT: the backends implement the render module
+namespace {
+
+TEST(ResidencyVulkan, ThePoolRendersAsOnTheCpuAndNoFreeSlotIsRead) {
+  OVERCAST_VULKAN_OR_SKIP(gpu, /*validation=*/true);
+  const format::BakeData d = render::test::level(true);
+  const auto bytes = render::test::write(d);
+  auto world = render::test::open(bytes);
+  ResidencyOptions o;
+  o.slot_probes = 20;
+  o.budget_bytes = 12 * ProbeResidency::slot_bytes(20, true);  // 6 of the World's cells
+  ResidencyOptions other = o;
+  other.poison = -7.0e4f;
+  auto a = ProbeResidency::create(*world, o);
+  auto b = ProbeResidency::create(*world, other);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const glm::vec3 camera(6.0f, 1.0f, 6.0f);
+  world->update_all();
+  world->wait_idle();
+  (*a)->sync(*world, camera);
+  (*b)->sync(*world, camera);
+  ASSERT_EQ((*a)->stats().cells_mirrored, 6u);
+  RenderRequest req = render::test::view({8.0f, 0.0f, 8.0f});
+  req.camera.eye = {8.0f, 14.0f, 20.0f};
+  const Image on_gpu = render::test::render((*a)->records(), req, gpu.get());
+  const Image poisoned = render::test::render((*b)->records(), req, gpu.get());
+  ASSERT_EQ(on_gpu.rgba.size(), poisoned.rgba.size());
+  EXPECT_EQ(std::memcmp(on_gpu.rgba.data(), poisoned.rgba.data(), on_gpu.rgba.size() * sizeof(float)), 0);
+  const Image on_cpu = render::test::render((*a)->records(), req);
+  const test::ImageDiff diff = test::compare(on_gpu, on_cpu, 1e-5, 1e-3);
+  EXPECT_LE(diff.outliers, on_gpu.rgba.size() / 4 / 1000) << "pixels beyond 1e-3 of the CPU backend";
+  EXPECT_EQ(diff.coverage_mismatch, 0u);
+  EXPECT_EQ(validation_messages().size(), 0u) << (validation_messages().empty() ? "" : validation_messages()[0]);
+}
+
+}  // namespace
+}  // namespace overcast::vulkan
