@@ -14,11 +14,6 @@ namespace {
 constexpr std::uint64_t kTableEntryBytes = 8;  // (cell, slot): the indirection a shader reads per slot
 constexpr std::uint32_t kMaxSlotProbes = 65536;
 constexpr std::uint64_t kMaxPoolProbes = std::uint64_t{1} << 30;
-
-float distance_to_box(const glm::vec3& p, const glm::vec3& lo, const glm::vec3& hi) {
-  const glm::vec3 d = glm::max(glm::max(lo - p, p - hi), glm::vec3(0.0f));
-  return std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-}
 }  // namespace
 
 struct ProbeResidency::Pool {
@@ -57,7 +52,7 @@ Result<std::unique_ptr<ProbeResidency>> ProbeResidency::create(const runtime::Wo
   // Never more than the whole level needs: every cell wastes less than one slot.
   const std::uint64_t need = world.cell_count() + world.probe_count() / options.slot_probes + 1;
   slots = std::min({slots, need, kMaxPoolProbes / options.slot_probes});
-  r->pool_bytes_ = slots * per_slot;
+
   const std::size_t n = static_cast<std::size_t>(slots) * options.slot_probes;
   auto pool = std::make_shared<Pool>();
   pool->positions.resize(n);
@@ -73,7 +68,7 @@ Result<std::unique_ptr<ProbeResidency>> ProbeResidency::create(const runtime::Wo
     r->free_slots_.push_back(s);
   }
   r->stats_.slots_total = static_cast<std::uint32_t>(slots);
-  r->stats_.pool_bytes = r->pool_bytes_;
+  r->stats_.pool_bytes = slots * per_slot;
   return r;
 }
 
@@ -104,11 +99,12 @@ ResidencyStats ProbeResidency::sync(const runtime::World& world, const glm::vec3
     ++stats_.cells_evicted;
   }
   // 2. What it holds and the pool lacks, nearest first, while the cap and the slots allow.
-  std::vector<std::pair<float, std::uint32_t>> waiting;
+  std::vector<std::pair<float, std::uint32_t>>& waiting = waiting_;
+  waiting.clear();
   for (std::uint32_t c : resident) {
     if (cells_.count(c) != 0) continue;
     const runtime::Residency::Cell rc = world.cell_residency(c);
-    waiting.emplace_back(distance_to_box(camera, rc.bounds_min, rc.bounds_max), c);
+    waiting.emplace_back(runtime::distance_to_box(camera, rc.bounds_min, rc.bounds_max), c);
   }
   std::sort(waiting.begin(), waiting.end());
   const runtime::ProbeData probes = world.probes();

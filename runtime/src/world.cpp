@@ -111,8 +111,10 @@ struct World::Impl final : CellLoader, CellCatalog {
   std::mutex staged_mu;
   std::unordered_map<std::uint32_t, std::unique_ptr<Loaded>> staged;  // under staged_mu
   std::unordered_map<std::uint32_t, std::unique_ptr<Loaded>> loaded;  // engine thread
-  std::vector<std::pair<std::uint32_t, const Loaded*>> resident;     // engine thread, ascending
-  std::vector<std::uint32_t> resident_ids;                           // the same cells
+  // Engine thread: the resident cells, ascending, and each one's data (resident[i] is
+  // resident_ids[i]'s); previous_ids holds the last refresh's list, to see a change without a copy.
+  std::vector<std::uint32_t> resident_ids, previous_ids;
+  std::vector<const Loaded*> resident;
   codec::Sh3Rgb fallback{};
   bool has_fallback = false;
   std::uint32_t mesh_version = 0;  // the vertex luminance record_version
@@ -421,25 +423,25 @@ struct World::Impl final : CellLoader, CellCatalog {
       for (auto& [c, data] : staged) loaded[c] = std::move(data);
       staged.clear();
     }
-    const std::vector<std::uint32_t> before = std::move(resident_ids);
+    previous_ids.swap(resident_ids);
     resident.clear();
     resident_ids.clear();
     for (std::uint32_t c : pool->resident_cells()) {
       auto it = loaded.find(c);
       if (it == loaded.end()) continue;
-      resident.emplace_back(c, it->second.get());
+      resident.push_back(it->second.get());
       resident_ids.push_back(c);
     }
-    if (resident_ids != before) update_fallback();
+    if (resident_ids != previous_ids) update_fallback();
   }
 
   // The mean SH of the resident cells' valid probes; kept as it was when none holds one.
   void update_fallback() {
     std::array<double, kShFloats> sum{};
     std::uint64_t count = 0;
-    for (const auto& r : resident) {
-      for (std::size_t k = 0; k < sum.size(); ++k) sum[k] += r.second->sh_sum[k];
-      count += r.second->valid;
+    for (const Loaded* r : resident) {
+      for (std::size_t k = 0; k < sum.size(); ++k) sum[k] += r->sh_sum[k];
+      count += r->valid;
     }
     if (count == 0) return;
     std::size_t f = 0;
@@ -503,7 +505,7 @@ ProbeData World::probes() const { return impl_->probes; }
 void World::nearest_probes(const glm::vec3& p, NeighborList& out) const {
   // The cell holding p first (it usually fills the list), then neighbours that can still beat it.
   for (int pass = 0; pass < 2; ++pass) {
-    for (const auto& [c, cell] : impl_->resident) {
+    for (const Impl::Loaded* cell : impl_->resident) {
       const float d = distance_to_box(p, cell->lo, cell->hi);
       if ((pass == 0) != (d == 0.0f)) continue;
       if (d * d > out.bound2()) continue;

@@ -34,7 +34,6 @@ format::Result<std::unique_ptr<Player>> Player::create(runtime::World& world, co
   // The renderer reads the pool, never the whole file's probes.
   p->built_.scene.lighting.records = p->residency_->records();
   for (const render::Mesh& m : p->built_.scene.meshes) p->luminance_first_.push_back(m.luminance_first);
-  p->lum_resident_.assign(p->built_.scene.meshes.size(), false);
   for (const auto& [dynamic, mesh] : p->built_.dynamic_render_mesh) {
     Object o;
     o.dynamic = dynamic;
@@ -85,8 +84,6 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
     if (auto ok = world.set_object_box(o.id, to_obb(box)); !ok) return invalid(ok.error().message);
   }
   f.atlas_evaluations = static_cast<std::uint32_t>(world.update_objects());
-  std::vector<std::uint32_t> blocks;
-  world.take_changed_blocks(blocks);
 
   // The renderer's pool follows the World; a mesh's vertex records are read only while its cell
   // is resident (else it is lit by the probes around it, as a probe-lit mesh).
@@ -104,9 +101,10 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
       auto mesh = world.mesh(static_cast<std::uint32_t>(entry));
       resident = mesh && mesh->resident;
     }
-    if (resident != lum_resident_[m]) changed = true;
-    lum_resident_[m] = resident;
-    scene.meshes[m].luminance_first = resident ? luminance_first_[m] : render::Mesh::kNoRecords;
+    const std::uint64_t first = resident ? luminance_first_[m] : render::Mesh::kNoRecords;
+    if (scene.meshes[m].luminance_first == first) continue;
+    scene.meshes[m].luminance_first = first;
+    changed = true;
   }
   if (changed) {
     if (auto ok = renderer_->set_scene(scene); !ok) return invalid(ok.error().message);

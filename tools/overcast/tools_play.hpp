@@ -79,7 +79,6 @@ class Player {
   std::vector<std::uint64_t> luminance_first_;  // per render mesh: its stream, or kNoRecords
   std::unique_ptr<render::ProbeResidency> residency_;
   std::vector<Object> objects_;
-  std::vector<bool> lum_resident_;
   bool first_ = true;
 };
 

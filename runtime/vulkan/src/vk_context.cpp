@@ -52,15 +52,22 @@ bool has_extension(VkPhysicalDevice pd, const char* name) {
   return false;
 }
 
-// A queue family that can draw and dispatch, or -1.
-int graphics_compute_family(VkPhysicalDevice pd) {
+// Whether queue family `family` of pd exists and can draw and dispatch.
+bool graphics_compute(VkPhysicalDevice pd, std::uint32_t family) {
   std::uint32_t n = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, nullptr);
   std::vector<VkQueueFamilyProperties> fam(n);
   vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, fam.data());
+  const VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+  return family < n && (fam[family].queueFlags & need) == need;
+}
+
+// A queue family that can draw and dispatch, or -1.
+int graphics_compute_family(VkPhysicalDevice pd) {
+  std::uint32_t n = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, nullptr);
   for (std::uint32_t i = 0; i < n; ++i)
-    if ((fam[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) && (fam[i].queueFlags & VK_QUEUE_COMPUTE_BIT))
-      return static_cast<int>(i);
+    if (graphics_compute(pd, i)) return static_cast<int>(i);
   return -1;
 }
 
@@ -242,12 +249,7 @@ Result<std::unique_ptr<Context>> Context::adopt(const ExternalDevice& ext, const
   if (ctx->props_.apiVersion < VK_API_VERSION_1_2) {
     return Error{ErrorCode::kNoDevice, "external Vulkan device " + ctx->device_name_ + " lacks Vulkan 1.2"};
   }
-  std::uint32_t n = 0;
-  vkGetPhysicalDeviceQueueFamilyProperties(ctx->physical_, &n, nullptr);
-  std::vector<VkQueueFamilyProperties> fam(n);
-  vkGetPhysicalDeviceQueueFamilyProperties(ctx->physical_, &n, fam.data());
-  const VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
-  if (ext.queue_family >= n || (fam[ext.queue_family].queueFlags & need) != need) {
+  if (!graphics_compute(ctx->physical_, ext.queue_family)) {
     return Error{ErrorCode::kNoDevice, "external Vulkan device " + ctx->device_name_ + ": queue family " +
                                            std::to_string(ext.queue_family) + " cannot do graphics and compute"};
   }

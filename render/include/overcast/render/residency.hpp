@@ -14,6 +14,7 @@
 #include <memory>
 #include <span>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -69,7 +70,7 @@ class ProbeResidency {
   /// order: probe k of the cell is pool probe slots[k / slot_probes] * slot_probes + k % slot_probes.
   std::span<const std::uint32_t> cell_slots(std::uint32_t cell) const;
   bool mirrored(std::uint32_t cell) const { return cells_.count(cell) != 0; }
-  std::uint64_t pool_bytes() const { return pool_bytes_; }
+  std::uint64_t pool_bytes() const { return stats_.pool_bytes; }
   std::uint32_t slot_probes() const { return slot_probes_; }
   const ResidencyStats& stats() const { return stats_; }
 
@@ -79,13 +80,13 @@ class ProbeResidency {
   struct Pool;
   std::shared_ptr<Pool> pool_;  // the records (shared with the ProbeRecords handed out)
   std::uint32_t slot_probes_ = 0;
-  std::uint64_t pool_bytes_ = 0;
   ResidencyOptions options_;
   float normal_bias_ = 0.0f;
   float occlusion_max_distance_ = 0.0f;
   bool occlusion_ = false;
   std::vector<std::uint32_t> free_slots_;  // LIFO
   std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> cells_;  // cell -> its slots
+  std::vector<std::pair<float, std::uint32_t>> waiting_;  // sync's scratch: (distance, cell), kept to reuse its memory
   ResidencyStats stats_;
   codec::ProbeShRecord poison_sh_{};
 };
