@@ -149,9 +149,42 @@ class CpuRenderer final : public Renderer {
         mesh.vertex_luminance[v] = codec::decode_vertex_luminance(scene.luminance_records[mesh.luminance_first + v]);
       mesh.luminance_first = Mesh::kNoRecords;
     }
+    shape_ = SceneShape::of(scene);
     scene_.luminance_records = {};
     scene_.luminance_mapping = {};
     stats_.luminance_path = any_records ? "cpu" : "none";
+    stats_.uploaded_bytes = 0;
+    stats_.probe_updates = 0;
+    return {};
+  }
+
+  Result<void> update_scene(const Scene& scene, const SceneChanges& changes) override {
+    OVERCAST_TRY(validate_scene_update(shape_, scene, changes));
+    stats_.probe_updates = 0;
+    for (std::uint32_t m : changes.moved_meshes) {
+      scene_.meshes[m].positions = scene.meshes[m].positions;
+      scene_.meshes[m].normals = scene.meshes[m].normals;
+    }
+    for (std::uint32_t m : changes.luminance_meshes) {
+      Mesh& mesh = scene_.meshes[m];
+      const Mesh& given = scene.meshes[m];
+      mesh.vertex_luminance = given.vertex_luminance;
+      if (given.luminance_first != Mesh::kNoRecords) {
+        mesh.vertex_luminance.resize(given.positions.size());
+        for (std::size_t v = 0; v < given.positions.size(); ++v)
+          mesh.vertex_luminance[v] = codec::decode_vertex_luminance(scene.luminance_records[given.luminance_first + v]);
+        stats_.luminance_path = "cpu";
+      }
+    }
+    for (std::uint32_t b : changes.boxes) scene_.lighting.boxes[b] = scene.lighting.boxes[b];
+    if (!changes.probe_ranges.empty()) {
+      // The records are read in place (the same spans): the kd-tree and every block follow them.
+      for (const ProbeRange& r : changes.probe_ranges) stats_.probe_updates += r.count;
+      field_ = ProbeField(scene_.lighting.records);
+      atlas_.reset(scene_.lighting, field_);
+    } else {
+      for (std::uint32_t b : changes.boxes) OVERCAST_TRY(atlas_.set_box(b, scene_.lighting.boxes[b]));
+    }
     stats_.uploaded_bytes = 0;
     return {};
   }
@@ -260,9 +293,15 @@ class CpuRenderer final : public Renderer {
 
  private:
   Scene scene_;
+  SceneShape shape_;
   ProbeField field_;  // points into scene_.lighting.records
   ObjectAtlas atlas_;  // points to field_; one block per scene_.lighting.boxes entry
-  RenderStats stats_{"cpu", "cpu", "none", 0, 0.0, 0.0, 0, 0};
+  RenderStats stats_ = [] {
+    RenderStats s;
+    s.backend = "cpu";
+    s.device_name = "cpu";
+    return s;
+  }();
 };
 
 }  // namespace

@@ -5,13 +5,15 @@
 #include <string>
 #include <utility>
 
+#include <overcast/codec/occlusion.hpp>
 #include <overcast/codec/probe_record.hpp>
 #include <overcast/codec/sh.hpp>
+#include <overcast/render/constants_shading.hpp>
+#include <overcast/render/frame.hpp>
 
 namespace overcast::render {
 
 namespace {
-constexpr std::uint64_t kTableEntryBytes = 8;  // (cell, slot): the indirection a shader reads per slot
 constexpr std::uint32_t kMaxSlotProbes = 65536;
 constexpr std::uint64_t kMaxPoolProbes = std::uint64_t{1} << 30;
 }  // namespace
@@ -22,10 +24,66 @@ struct ProbeResidency::Pool {
   std::vector<codec::OcclusionRecord> occlusion;  // empty when the file has none
 };
 
-std::uint64_t ProbeResidency::slot_bytes(std::uint32_t slot_probes, bool occlusion) {
-  const std::uint64_t per_probe =
-      sizeof(format::ProbePosition) + sizeof(codec::ProbeShRecord) + (occlusion ? sizeof(codec::OcclusionRecord) : 0);
-  return std::uint64_t{slot_probes} * per_probe + kTableEntryBytes;
+GpuProbe pack_gpu_probe(const ProbeRecords& records, std::size_t i) {
+  GpuProbe g{};
+  for (int a = 0; a < 3; ++a) g.position[a] = records.positions[i].position[a];
+  const codec::Sh3Rgb sh = codec::decode_probe_sh(records.sh[i]);
+  for (int k = 0; k < 9; ++k)
+    for (int c = 0; c < 3; ++c) g.sh[3 * k + c] = sh.c[k][c];
+  if (!records.occlusion.empty()) {
+    const codec::OcclusionFit fit = codec::decode_occlusion(records.occlusion[i], records.occlusion_max_distance);
+    for (int a = 0; a < 3; ++a) {
+      g.primary[a] = fit.primary[a];
+      g.secondary[a] = fit.secondary[a];
+    }
+    for (int d = 0; d < 6; ++d) g.depth[d] = fit.depth[d];
+  }
+  return g;
+}
+
+std::uint64_t gpu_atlas_bytes(std::size_t blocks) {
+  const detail::AtlasExtent e = detail::atlas_extent(blocks);
+  const std::uint64_t texels = std::uint64_t{e.width} * e.height * e.depth;
+  return 2 * texels * 16 * kAtlasTextures;  // the textures, and their staging buffer
+}
+
+std::uint64_t ProbeResidency::slot_bytes(std::uint32_t slot_probes) { return std::uint64_t{slot_probes} * kGpuBytesPerProbe; }
+
+std::uint64_t ProbeResidency::fixed_gpu_bytes(const runtime::World& world, std::uint32_t slot_probes) {
+  if (slot_probes == 0) return 0;
+  std::uint64_t largest = 1;  // slots: at least one, so a pool exists
+  for (std::uint32_t c = 0; c < world.cell_count(); ++c) {
+    auto cell = world.cell(c);
+    if (cell) largest = std::max<std::uint64_t>(largest, (std::uint64_t{cell->probe_count} + slot_probes - 1) / slot_probes);
+  }
+  return largest * slot_bytes(slot_probes);
+}
+
+std::uint64_t ProbeResidency::pool_slots(const runtime::World& world, const ResidencyOptions& options) {
+  if (options.slot_probes == 0 || options.slot_probes > kMaxSlotProbes) return 0;
+  if (options.budget_bytes < fixed_gpu_bytes(world, options.slot_probes)) return 0;
+  const std::uint64_t slots = options.budget_bytes / slot_bytes(options.slot_probes);
+  // Never more than the whole level needs: every cell wastes less than one slot.
+  const std::uint64_t need = world.cell_count() + world.probe_count() / options.slot_probes + 1;
+  return std::min({slots, need, kMaxPoolProbes / options.slot_probes});
+}
+
+std::vector<ProbeRange> ProbeResidency::changed_probe_ranges() const {
+  std::vector<ProbeRange> out;
+  for (std::uint32_t s : changed_) {
+    const std::uint64_t first = std::uint64_t{s} * slot_probes_;
+    if (!out.empty() && out.back().first + out.back().count == first) {
+      out.back().count += slot_probes_;
+    } else {
+      out.push_back({first, slot_probes_});
+    }
+  }
+  return out;
+}
+
+std::uint64_t ProbeResidency::host_bytes() const {
+  return pool_->positions.size() * sizeof(format::ProbePosition) + pool_->sh.size() * sizeof(codec::ProbeShRecord) +
+         pool_->occlusion.size() * sizeof(codec::OcclusionRecord);
 }
 
 Result<std::unique_ptr<ProbeResidency>> ProbeResidency::create(const runtime::World& world,
@@ -42,16 +100,16 @@ Result<std::unique_ptr<ProbeResidency>> ProbeResidency::create(const runtime::Wo
   r->occlusion_ = !probes.occlusion.empty();
   r->occlusion_max_distance_ = probes.occlusion_max_distance;
   r->normal_bias_ = world.static_normal_bias();
-  const std::uint64_t per_slot = slot_bytes(options.slot_probes, r->occlusion_);
-  std::uint64_t slots = options.budget_bytes / per_slot;
-  if (slots == 0) {
-    return Error{ErrorCode::kInvalidArgument, "residency: a budget of " + std::to_string(options.budget_bytes) +
-                                                  " bytes holds no slot of " + std::to_string(options.slot_probes) +
-                                                  " probes (" + std::to_string(per_slot) + " bytes)"};
+  const std::uint64_t per_slot = slot_bytes(options.slot_probes);
+  const std::uint64_t fixed = fixed_gpu_bytes(world, options.slot_probes);
+  if (options.budget_bytes < fixed) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "residency: the GPU budget of " + std::to_string(options.budget_bytes) +
+                     " bytes is below the level's fixed GPU bytes, " + std::to_string(fixed) + " (its largest cell takes " +
+                     std::to_string(fixed / per_slot) + " slots of " + std::to_string(options.slot_probes) + " probes, " +
+                     std::to_string(per_slot) + " bytes each)"};
   }
-  // Never more than the whole level needs: every cell wastes less than one slot.
-  const std::uint64_t need = world.cell_count() + world.probe_count() / options.slot_probes + 1;
-  slots = std::min({slots, need, kMaxPoolProbes / options.slot_probes});
+  const std::uint64_t slots = pool_slots(world, options);
 
   const std::size_t n = static_cast<std::size_t>(slots) * options.slot_probes;
   auto pool = std::make_shared<Pool>();
@@ -84,6 +142,7 @@ void ProbeResidency::poison_slot(std::uint32_t slot) {
 ResidencyStats ProbeResidency::sync(const runtime::World& world, const glm::vec3& camera) {
   stats_.cells_uploaded = stats_.cells_evicted = 0;
   stats_.uploaded_bytes = 0;
+  changed_.clear();
   const std::span<const std::uint32_t> resident = world.resident_cells();  // ascending
   // 1. What the World no longer holds leaves the pool: poisoned, then free for reuse.
   for (auto it = cells_.begin(); it != cells_.end();) {
@@ -94,6 +153,7 @@ ResidencyStats ProbeResidency::sync(const runtime::World& world, const glm::vec3
     for (std::uint32_t s : it->second) {
       poison_slot(s);
       free_slots_.push_back(s);
+      changed_.push_back(s);
     }
     it = cells_.erase(it);
     ++stats_.cells_evicted;
@@ -108,7 +168,7 @@ ResidencyStats ProbeResidency::sync(const runtime::World& world, const glm::vec3
   }
   std::sort(waiting.begin(), waiting.end());
   const runtime::ProbeData probes = world.probes();
-  const std::uint64_t per_probe = slot_bytes(1, occlusion_) - kTableEntryBytes;
+  const std::uint64_t per_probe = sizeof(GpuProbe);
   std::size_t next = 0;
   for (; next < waiting.size(); ++next) {
     const std::uint32_t c = waiting[next].second;
@@ -121,6 +181,7 @@ ResidencyStats ProbeResidency::sync(const runtime::World& world, const glm::vec3
     slots.reserve(need);
     for (std::uint32_t k = 0; k < need; ++k) {
       slots.push_back(free_slots_.back());
+      changed_.push_back(free_slots_.back());
       free_slots_.pop_back();
     }
     for (std::uint32_t k = 0; k < cell.probe_count; ++k) {
@@ -137,6 +198,9 @@ ResidencyStats ProbeResidency::sync(const runtime::World& world, const glm::vec3
   stats_.cells_waiting = static_cast<std::uint32_t>(waiting.size() - next);
   stats_.cells_mirrored = static_cast<std::uint32_t>(cells_.size());
   stats_.slots_used = stats_.slots_total - static_cast<std::uint32_t>(free_slots_.size());
+  stats_.used_bytes = std::uint64_t{stats_.slots_used} * slot_bytes(slot_probes_);
+  std::sort(changed_.begin(), changed_.end());
+  changed_.erase(std::unique(changed_.begin(), changed_.end()), changed_.end());
   return stats_;
 }
 

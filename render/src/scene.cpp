@@ -82,6 +82,66 @@ std::string Features::to_string() const {
   return s.empty() ? "none" : s;
 }
 
+SceneShape SceneShape::of(const Scene& scene) {
+  SceneShape s;
+  s.vertices.reserve(scene.meshes.size());
+  for (const Mesh& m : scene.meshes) s.vertices.push_back(m.positions.size());
+  s.boxes = scene.lighting.boxes.size();
+  s.probe_positions = scene.lighting.records.positions.data();
+  s.probes = scene.lighting.records.positions.size();
+  s.luminance_records = scene.luminance_records.data();
+  s.luminance_record_count = scene.luminance_records.size();
+  return s;
+}
+
+Result<void> validate_scene_update(const SceneShape& held, const Scene& scene, const SceneChanges& changes) {
+  const std::string where = "update_scene: ";
+  if (scene.meshes.size() != held.vertices.size())
+    return invalid(where + std::to_string(scene.meshes.size()) + " meshes, the renderer holds " +
+                   std::to_string(held.vertices.size()) + " (call set_scene)");
+  if (scene.lighting.boxes.size() != held.boxes)
+    return invalid(where + std::to_string(scene.lighting.boxes.size()) + " atlas boxes, the renderer holds " +
+                   std::to_string(held.boxes) + " (call set_scene)");
+  const ProbeRecords& r = scene.lighting.records;
+  if (r.positions.data() != held.probe_positions || r.positions.size() != held.probes ||
+      r.sh.size() != r.positions.size() || (!r.occlusion.empty() && r.occlusion.size() != r.positions.size()))
+    return invalid(where + "the probe records are not the ones the renderer holds (call set_scene)");
+  if (scene.luminance_records.size() != held.luminance_record_count ||
+      (!scene.luminance_records.empty() && scene.luminance_records.data() != held.luminance_records))
+    return invalid(where + "the luminance records are not the ones the renderer holds (call set_scene)");
+  for (const ProbeRange& pr : changes.probe_ranges)
+    if (pr.first > held.probes || held.probes - pr.first < pr.count)
+      return invalid(where + "probe range " + std::to_string(pr.first) + "+" + std::to_string(pr.count) +
+                     " exceeds the " + std::to_string(held.probes) + " probe records");
+  for (std::uint32_t m : changes.moved_meshes) {
+    if (m >= scene.meshes.size()) return invalid(where + "moved mesh " + std::to_string(m) + " does not exist");
+    const Mesh& mesh = scene.meshes[m];
+    if (mesh.positions.size() != held.vertices[m] || mesh.normals.size() != held.vertices[m])
+      return invalid(where + "mesh " + std::to_string(m) + " has " + std::to_string(mesh.positions.size()) +
+                     " vertices, the renderer holds " + std::to_string(held.vertices[m]) + " (call set_scene)");
+    for (std::size_t v = 0; v < mesh.positions.size(); ++v)
+      if (!finite(mesh.positions[v]) || !finite(mesh.normals[v]))
+        return invalid(where + "mesh " + std::to_string(m) + ": vertex " + std::to_string(v) + " is not finite");
+  }
+  for (std::uint32_t b : changes.boxes) {
+    if (b >= held.boxes) return invalid(where + "atlas box " + std::to_string(b) + " does not exist");
+    if (auto ok = validate_atlas_box(scene.lighting.boxes[b], b); !ok) return ok;
+  }
+  for (std::uint32_t m : changes.luminance_meshes) {
+    if (m >= scene.meshes.size()) return invalid(where + "mesh " + std::to_string(m) + " does not exist");
+    const Mesh& mesh = scene.meshes[m];
+    if (mesh.luminance_first == Mesh::kNoRecords) continue;
+    if (!mesh.vertex_luminance.empty())
+      return invalid(where + "mesh " + std::to_string(m) + " has both decoded vertex luminance and records (use one)");
+    const std::uint64_t n = scene.luminance_records.size();
+    if (mesh.luminance_first > n || n - mesh.luminance_first < mesh.positions.size())
+      return invalid(where + "mesh " + std::to_string(m) + ": luminance records " + std::to_string(mesh.luminance_first) +
+                     ".." + std::to_string(mesh.luminance_first + mesh.positions.size()) + " exceed the " +
+                     std::to_string(n) + " records given");
+  }
+  return {};
+}
+
 Result<void> validate_scene(const Scene& scene) {
   for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
     const Mesh& mesh = scene.meshes[m];

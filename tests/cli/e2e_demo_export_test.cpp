@@ -210,16 +210,16 @@ TEST_F(CliDemoExportE2E, PlaysTheReadmeFlyThrough) {
   write_text(out + "fly.csv", csv);
   auto r = run_overcast("play " + quote(out + "demo.ovc") + " --scene " + quote(out + "demo_scene.gltf") + " -o " +
                         quote(out + "fly") + " --camera-path " + quote(out + "fly.csv") +
-                        " --radius 16 --size 320x180 --gpu-budget 1MiB --upload-cap 64KiB --backend cpu");
+                        " --radius 16 --size 320x180 --gpu-budget 4MiB --upload-cap 256KiB --backend cpu");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(r.out, out + "fly: 12 frames at 30 fps (cpu), 0 dynamic objects, 0 atlas evaluations, 228384 probe bytes uploaded\n");
+  EXPECT_EQ(r.out, out + "fly: 12 frames at 30 fps (cpu), 0 dynamic objects, 0 atlas evaluations, 913536 probe bytes uploaded\n");
   const auto stats = nlohmann::json::parse(read_text(out + "fly/stats.json"));
   const auto& f = stats["per_frame"];
   ASSERT_EQ(f.size(), 12u);
   const int mirrored[3] = {5, 10, 14};
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(f[i]["cells_mirrored"].get<int>(), mirrored[i]) << i;
-    EXPECT_LE(f[i]["uploaded_bytes"].get<int>(), 64 * 1024) << i;
+    EXPECT_LE(f[i]["uploaded_bytes"].get<int>(), 256 * 1024) << i;
   }
   EXPECT_EQ(f[0]["cells_resident"].get<int>(), 12);
   EXPECT_EQ(f[2]["cells_gpu_waiting"].get<int>(), 0);

@@ -75,7 +75,7 @@ class PlayCli : public ::testing::Test {
 };
 
 TEST_F(PlayCli, EachFrameStreamsMovesAndRenders) {
-  const auto r = run_overcast(play("frames", " --json --budget 16MiB --gpu-budget 256KiB"));
+  const auto r = run_overcast(play("frames", " --json --budget 16MiB --gpu-budget 1MiB"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = r.json();
   EXPECT_EQ(j, nlohmann::json::parse(read_text(path("frames/stats.json"))));
@@ -91,13 +91,24 @@ TEST_F(PlayCli, EachFrameStreamsMovesAndRenders) {
     const int moved = i <= 2 ? 6 : 0;
     EXPECT_EQ(f["objects_moved"].get<int>(), moved) << i;
     EXPECT_EQ(f["atlas_evaluations"].get<int>(), moved) << i;  // an object that did not move costs nothing
-    EXPECT_LE(f["gpu_pool_bytes"].get<std::uint64_t>(), 256u * 1024u);
+    EXPECT_LE(f["gpu_pool_bytes"].get<std::uint64_t>(), 1024u * 1024u);
     EXPECT_LE(f["cpu_resident_bytes"].get<std::uint64_t>(), 16u << 20);
     EXPECT_GT(f["cells_resident"].get<int>(), 0);
   }
   EXPECT_GT(frames[0]["uploaded_bytes"].get<std::uint64_t>(), 0u);
+  // Frame 0 gives the renderer the whole scene; later frames upload only what changed, and a
+  // frame where nothing moved and no cell came or went uploads nothing.
+  EXPECT_TRUE(frames[0]["scene_updated"].get<bool>());
+  for (std::size_t i = 1; i < frames.size(); ++i) {
+    EXPECT_FALSE(frames[i]["scene_updated"].get<bool>()) << i;
+    const bool idle = frames[i]["objects_moved"].get<int>() == 0 && frames[i]["cells_loaded"].get<int>() == 0 &&
+                      frames[i]["cells_evicted"].get<int>() == 0 && frames[i]["uploaded_bytes"].get<std::uint64_t>() == 0;
+    if (idle) {
+      EXPECT_EQ(frames[i]["device_uploaded_bytes"].get<std::uint64_t>(), 0u) << i;
+    }
+  }
   // The same inputs give the same frames, byte for byte.
-  const auto again = run_overcast(play("again", " --budget 16MiB --gpu-budget 256KiB"));
+  const auto again = run_overcast(play("again", " --budget 16MiB --gpu-budget 1MiB"));
   ASSERT_EQ(again.exit_code, 0) << again.err;
   for (int i = 0; i < 6; ++i) {
     char name[32];
@@ -125,7 +136,7 @@ TEST_F(PlayCli, BadInputExitsTwoAndWritesNothing) {
       {base + " --camera-path " + path("missing.csv"), "cannot read the camera path"},
       {base + " --camera-path " + path("path.csv") + " --fps 0", "--fps"},
       {base + " --camera-path " + path("path.csv") + " --frames 7", "more than the path's 6 rows"},
-      {base + " --camera-path " + path("path.csv") + " --backend cpu --gpu-budget 100", "holds no slot"},
+      {base + " --camera-path " + path("path.csv") + " --backend cpu --gpu-budget 100", "is below the level's fixed GPU bytes, 319488"},
       {base + " --camera-path " + path("path.csv") + " --gpu-budget lots", "--gpu-budget"},
       {base, "give --camera-path or --camera"},
       {"play " + path("level.ovc") + " --scene " + path("nowhere.gltf") + " -o " + path("out") + " --camera-path " +

@@ -24,6 +24,7 @@
 
 namespace overcast::render {
 namespace {
+using test::expect_incremental_equals_whole;
 using test::floor_scene;
 using test::level;
 using test::open;
@@ -112,7 +113,7 @@ TEST(ProbeResidency, NoFreedOrUnusedSlotIsEverRead) {
   auto world = open(bytes);
   ResidencyOptions o;
   o.slot_probes = 32;
-  o.budget_bytes = 5 * ProbeResidency::slot_bytes(32, true) + 7;  // 5 cells of the World's 16
+  o.budget_bytes = 5 * ProbeResidency::slot_bytes(32) + 7;  // 5 cells of the World's 16
   ResidencyOptions other = o;
   other.poison = -3.0e5f;
   auto a = ProbeResidency::create(*world, o);
@@ -153,8 +154,8 @@ TEST(ProbeResidency, BudgetAndUploadCapHold) {
   const format::BakeData d = level(false);
   const auto bytes = write(d);
   auto world = open(bytes);
-  const std::uint64_t slot = ProbeResidency::slot_bytes(32, false);
-  EXPECT_EQ(slot, 32u * (16 + 24) + 8);
+  const std::uint64_t slot = ProbeResidency::slot_bytes(32);
+  EXPECT_EQ(slot, 32u * (192 + 16));  // a GpuProbe and its kd-tree node per probe (the device layout)
   for (std::uint64_t budget : {slot, slot + 1, 3 * slot - 1, 7 * slot + 100, std::uint64_t{1} << 30}) {
     ResidencyOptions o;
     o.slot_probes = 32;
@@ -168,16 +169,30 @@ TEST(ProbeResidency, BudgetAndUploadCapHold) {
   ResidencyOptions tiny;
   tiny.slot_probes = 32;
   tiny.budget_bytes = slot - 1;
+  EXPECT_EQ(ProbeResidency::fixed_gpu_bytes(*world, 32), slot);  // every cell holds 32 probes: one slot
   auto refused = ProbeResidency::create(*world, tiny);
   ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.error().message.find("holds no slot"), std::string::npos) << refused.error().message;
+  EXPECT_EQ(ProbeResidency::pool_slots(*world, tiny), 0u);
+  // Both numbers, so the user sees how far off the budget is.
+  EXPECT_NE(refused.error().message.find(std::to_string(slot - 1) + " bytes is below the level's fixed GPU bytes, " +
+                                         std::to_string(slot)),
+            std::string::npos)
+      << refused.error().message;
+  // Slots of 20 probes: a cell of 32 takes 2, so one slot's budget cannot draw any cell.
+  ResidencyOptions narrow;
+  narrow.slot_probes = 20;
+  narrow.budget_bytes = ProbeResidency::slot_bytes(20) * 2 - 1;
+  EXPECT_EQ(ProbeResidency::fixed_gpu_bytes(*world, 20), 2 * ProbeResidency::slot_bytes(20));
+  EXPECT_FALSE(ProbeResidency::create(*world, narrow).ok());
+  narrow.budget_bytes += 1;
+  EXPECT_TRUE(ProbeResidency::create(*world, narrow).ok());
   ResidencyOptions zero;
   zero.slot_probes = 0;
   EXPECT_FALSE(ProbeResidency::create(*world, zero).ok());
 
   ResidencyOptions capped;
   capped.slot_probes = 32;
-  capped.upload_bytes_per_frame = std::uint64_t{2} * 32 * (16 + 24);  // two cells a frame
+  capped.upload_bytes_per_frame = std::uint64_t{2} * 32 * sizeof(GpuProbe);  // two cells a frame
   auto r = ProbeResidency::create(*world, capped);
   ASSERT_TRUE(r.ok());
   world->update_all();
@@ -208,6 +223,64 @@ TEST(ProbeResidency, BudgetAndUploadCapHold) {
   EXPECT_EQ(frames, 7);  // 16 cells, 2 a frame: the 8th sync uploads the last two
   EXPECT_EQ((*r)->stats().cells_mirrored, 16u);
   EXPECT_TRUE((*r)->mirrored(0));  // the camera's own cell went first
+}
+
+// The engine loop's per-frame update_scene renders exactly what a whole set_scene does, frame by
+// frame, with cells evicted and reloaded, a moving atlas object and vertex records bound and
+// unbound (the CPU backend; tests/vulkan/residency_vulkan_test.cpp on Vulkan).
+TEST(ProbeResidency, UpdateSceneRendersAsTheWholeScene) {
+  auto cpu = make_cpu_renderer();
+  EXPECT_EQ(expect_incremental_equals_whole(*cpu, [] { return make_cpu_renderer(); }), 8);
+}
+
+// What update_scene refuses: another scene's shape, or indices out of range; the renderer keeps
+// rendering what it had.
+TEST(ProbeResidency, UpdateSceneRefusesAnotherScene) {
+  const format::BakeData d = level(false);
+  const auto bytes = write(d);
+  auto world = open(bytes);
+  auto pool = ProbeResidency::create(*world, ResidencyOptions{});
+  ASSERT_TRUE(pool.ok());
+  world->update_all();
+  world->wait_idle();
+  (*pool)->sync(*world, glm::vec3(8, 1, 8));
+  auto cpu = make_cpu_renderer();
+  Scene scene = floor_scene((*pool)->records());
+  ASSERT_TRUE(cpu->set_scene(scene).ok());
+  const RenderRequest req = view({8.0f, 0.0f, 8.0f});
+  auto before = cpu->render(req);
+  ASSERT_TRUE(before.ok());
+  const auto refused = [&](const Scene& s, const SceneChanges& c, const std::string& says) {
+    auto ok = cpu->update_scene(s, c);
+    ASSERT_FALSE(ok.ok()) << says;
+    EXPECT_NE(ok.error().message.find(says), std::string::npos) << ok.error().message;
+  };
+  SceneChanges none;
+  Scene more = scene;
+  more.meshes.push_back(scene.meshes[0]);
+  refused(more, none, "2 meshes, the renderer holds 1");
+  Scene other = floor_scene(own_probe_records({format::ProbePosition{}}, {codec::ProbeShRecord{}}));
+  refused(other, none, "probe records are not the ones");
+  SceneChanges range;
+  range.probe_ranges.push_back({scene.lighting.records.positions.size() - 1, 2});
+  refused(scene, range, "exceeds the");
+  SceneChanges moved;
+  moved.moved_meshes.push_back(3);
+  refused(scene, moved, "moved mesh 3 does not exist");
+  Scene nan = scene;
+  nan.meshes[0].positions[1].x = std::nanf("");
+  moved.moved_meshes = {0};
+  refused(nan, moved, "vertex 1 is not finite");
+  Scene fewer = scene;
+  fewer.meshes[0].positions.pop_back();
+  fewer.meshes[0].normals.pop_back();
+  refused(fewer, moved, "has 3 vertices, the renderer holds 4");
+  SceneChanges box;
+  box.boxes.push_back(0);
+  refused(scene, box, "atlas box 0 does not exist");
+  auto after = cpu->render(req);
+  ASSERT_TRUE(after.ok());
+  EXPECT_EQ(std::memcmp(before->rgba.data(), after->rgba.data(), before->rgba.size() * sizeof(float)), 0);
 }
 
 }  // namespace

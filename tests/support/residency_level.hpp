@@ -6,17 +6,22 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstring>
+#include <functional>
 #include <memory>
 #include <vector>
 
 #include <glm/common.hpp>
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 #include <overcast/codec/occlusion.hpp>
 #include <overcast/codec/probe_record.hpp>
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/render/renderer.hpp>
+#include <overcast/render/residency.hpp>
 #include <overcast/runtime/world.hpp>
 
 namespace overcast::render::test {
@@ -126,6 +131,93 @@ inline Image render(const ProbeRecords& records, const RenderRequest& req, Rende
   auto img = r->render(req);
   EXPECT_TRUE(img.ok()) << img.error().message;
   return img ? *img : Image{};
+}
+
+/// The engine loop's frames two ways: `incremental` is given the scene once and then only each
+/// frame's SceneChanges (the pool's changed slots, a crate that moves, a quad whose vertex records
+/// come and go with its cell), a fresh renderer from `fresh` is given the whole scene each frame.
+/// Every frame must be the same image, bit for bit; the camera path evicts and reloads cells
+/// under a pool smaller than the World's resident set. Returns the frames compared.
+inline int expect_incremental_equals_whole(Renderer& incremental, const std::function<std::unique_ptr<Renderer>()>& fresh) {
+  const format::BakeData d = level(true);
+  const auto bytes = write(d);
+  auto world = open(bytes);
+  ResidencyOptions o;
+  o.slot_probes = 16;
+  o.budget_bytes = 9 * ProbeResidency::slot_bytes(16);  // 4 cells of 32 probes, and one slot more
+  o.upload_bytes_per_frame = 3 * 32 * sizeof(GpuProbe);  // a burst waits
+  auto pool = ProbeResidency::create(*world, o);
+  EXPECT_TRUE(pool.ok()) << pool.error().message;
+  if (!pool) return 0;
+  Scene scene = floor_scene((*pool)->records());
+  // A crate lit through its atlas box, moving every other frame.
+  Mesh crate;
+  for (int i = 0; i < 8; ++i) crate.positions.emplace_back(i & 1 ? 0.5f : -0.5f, i & 2 ? 1.0f : 0.0f, i & 4 ? 0.5f : -0.5f);
+  for (const glm::vec3& p : crate.positions) crate.normals.push_back(glm::normalize(p - glm::vec3(0, 0.5f, 0)));
+  crate.indices = {0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1, 2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3};
+  crate.atlas_box = 0;
+  crate.albedo = glm::vec3(0.7f, 0.6f, 0.5f);
+  const std::vector<glm::vec3> rest = crate.positions;
+  scene.meshes.push_back(crate);
+  scene.lighting.boxes.push_back(AtlasBox{});
+  // A hybrid quad whose 4 vertex records are bound only on some frames (its cell resident).
+  std::vector<codec::VertexLuminanceRecord> records;
+  for (int v = 0; v < 4; ++v) records.push_back(codec::encode_vertex_luminance({2.0f + 0.5f * v, 0.3f}));
+  Mesh quad;
+  quad.positions = {{6, 0.02f, 6}, {10, 0.02f, 6}, {10, 0.02f, 10}, {6, 0.02f, 10}};
+  quad.normals.assign(4, glm::vec3(0, 1, 0));
+  quad.indices = {0, 2, 1, 0, 3, 2};
+  quad.per_pixel_probes = true;
+  scene.meshes.push_back(quad);
+  scene.luminance_records = records;
+  const glm::vec3 path[] = {{2, 1, 2}, {2, 1, 2}, {8, 1, 8}, {14, 1, 14}, {14, 1, 14}, {14, 1, 2}, {2, 1, 14}, {8, 1, 8}};
+  RenderRequest req = view({8.0f, 0.0f, 8.0f});
+  req.camera.eye = {8.0f, 12.0f, 18.0f};
+  int compared = 0;
+  for (int frame = 0; frame < static_cast<int>(std::size(path)); ++frame) {
+    world->update(path[frame], 5.0f);
+    world->wait_idle();
+    (*pool)->sync(*world, path[frame]);
+    SceneChanges changes;
+    changes.probe_ranges = (*pool)->changed_probe_ranges();
+    if (frame % 2 == 0) {
+      const glm::vec3 at(2.0f + 1.5f * frame, 0.0f, 4.0f + 0.5f * frame);
+      for (std::size_t v = 0; v < rest.size(); ++v) scene.meshes[1].positions[v] = rest[v] + at;
+      scene.lighting.boxes[0].center = at + glm::vec3(0, 0.5f, 0);
+      scene.lighting.boxes[0].half_extent = glm::vec3(0.5f);
+      changes.moved_meshes.push_back(1);
+      changes.boxes.push_back(0);
+    }
+    const std::uint64_t want = frame % 3 == 1 ? 0 : Mesh::kNoRecords;
+    if (scene.meshes[2].luminance_first != want) {
+      scene.meshes[2].luminance_first = want;
+      changes.luminance_meshes.push_back(2);
+    }
+    if (frame == 0) {
+      auto ok = incremental.set_scene(scene);
+      EXPECT_TRUE(ok.ok()) << ok.error().message;
+    } else {
+      auto ok = incremental.update_scene(scene, changes);
+      EXPECT_TRUE(ok.ok()) << ok.error().message;
+      std::uint64_t probes = 0;
+      for (const ProbeRange& r : changes.probe_ranges) probes += r.count;
+      EXPECT_EQ(incremental.stats().probe_updates, probes) << "frame " << frame;
+    }
+    auto a = incremental.render(req);
+    auto whole = fresh();
+    EXPECT_TRUE(whole != nullptr);
+    if (!whole) return compared;
+    auto ok = whole->set_scene(scene);
+    EXPECT_TRUE(ok.ok()) << ok.error().message;
+    auto b = whole->render(req);
+    EXPECT_TRUE(a.ok() && b.ok());
+    if (!a || !b) return compared;
+    EXPECT_EQ(a->rgba.size(), b->rgba.size());
+    if (a->rgba.size() != b->rgba.size()) return compared;
+    EXPECT_EQ(std::memcmp(a->rgba.data(), b->rgba.data(), a->rgba.size() * sizeof(float)), 0) << "frame " << frame;
+    ++compared;
+  }
+  return compared;
 }
 
 }  // namespace overcast::render::test

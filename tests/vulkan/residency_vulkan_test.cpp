@@ -20,7 +20,7 @@ TEST(ResidencyVulkan, ThePoolRendersAsOnTheCpuAndNoFreeSlotIsRead) {
   auto world = render::test::open(bytes);
   ResidencyOptions o;
   o.slot_probes = 20;
-  o.budget_bytes = 12 * ProbeResidency::slot_bytes(20, true);  // 6 of the World's cells
+  o.budget_bytes = 12 * ProbeResidency::slot_bytes(20);  // 6 of the World's cells
   ResidencyOptions other = o;
   other.poison = -7.0e4f;
   auto a = ProbeResidency::create(*world, o);
@@ -43,6 +43,28 @@ TEST(ResidencyVulkan, ThePoolRendersAsOnTheCpuAndNoFreeSlotIsRead) {
   EXPECT_LE(diff.outliers, on_gpu.rgba.size() / 4 / 1000) << "pixels beyond 1e-3 of the CPU backend";
   EXPECT_EQ(diff.coverage_mismatch, 0u);
   EXPECT_EQ(validation_messages().size(), 0u) << (validation_messages().empty() ? "" : validation_messages()[0]);
+}
+
+// update_scene on Vulkan (host import on and off: moved meshes are rewritten in place or copied
+// through the update staging buffer) renders exactly what a fresh set_scene does, frame by frame;
+// and the probe buffers it allocates are the residency's pool bytes, to the byte.
+TEST(ResidencyVulkan, UpdateSceneRendersAsTheWholeSceneAndAllocatesThePool) {
+  for (const bool import : {true, false}) {
+    VulkanOptions vo;
+    vo.validation = true;
+    vo.host_import = import;
+    auto gpu = make_vulkan_renderer(vo);
+    if (!gpu) GTEST_SKIP() << gpu.error().message;
+    EXPECT_EQ(render::test::expect_incremental_equals_whole(**gpu, [&]() -> std::unique_ptr<Renderer> {
+      auto r = make_vulkan_renderer(vo);
+      return r ? std::move(*r) : nullptr;
+    }), 8)
+        << "import " << import;
+    // The probe buffers hold a GpuProbe and a kd-tree node per pool probe: 9 slots of 16.
+    EXPECT_EQ((*gpu)->stats().probe_device_bytes, 9 * ProbeResidency::slot_bytes(16));
+    EXPECT_EQ((*gpu)->stats().atlas_device_bytes, gpu_atlas_bytes(1));
+    EXPECT_EQ(validation_messages().size(), 0u) << (validation_messages().empty() ? "" : validation_messages()[0]);
+  }
 }
 
 }  // namespace

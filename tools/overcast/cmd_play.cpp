@@ -53,7 +53,9 @@ nlohmann::json to_json(const tools::PlayFrame& f, const std::string& image) {
           {"cells_resident", f.cells_resident}, {"cells_loaded", f.cells_loaded}, {"cells_evicted", f.cells_evicted},
           {"cells_missed", f.cells_missed}, {"cells_mirrored", f.cells_mirrored},
           {"cells_gpu_waiting", f.cells_gpu_waiting}, {"objects_moved", f.objects_moved},
-          {"atlas_evaluations", f.atlas_evaluations}, {"scene_updated", f.scene_updated}, {"frame_ms", f.frame_ms}};
+          {"atlas_evaluations", f.atlas_evaluations}, {"scene_updated", f.scene_updated},
+          {"device_uploaded_bytes", f.device_uploaded_bytes}, {"gpu_probe_bytes", f.gpu_probe_bytes},
+          {"gpu_atlas_bytes", f.gpu_atlas_bytes}, {"frame_ms", f.frame_ms}};
 }
 
 int run_play(const PlayArgs& a) {
@@ -120,7 +122,7 @@ int run_play(const PlayArgs& a) {
 #endif
   }
   auto player = tools::Player::create(**world, *bake, *gltf, *renderer, po);
-  if (!player) return fail(kExitBadInput, a.file + " with " + a.scene + ": " + format::to_string(player.error()));
+  if (!player) return fail(kExitBadInput, a.file + " with " + a.scene + ": " + player.error().message);
 
   std::error_code ec;
   std::filesystem::create_directories(a.output, ec);

@@ -65,15 +65,19 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
 
   // The dynamic meshes at this time: geometry, render box and the World's object move together.
   render::Scene& scene = built_.scene;
-  bool changed = first_;
+  render::SceneChanges& changes = changes_;
+  changes.moved_meshes.clear();
+  changes.boxes.clear();
+  changes.luminance_meshes.clear();
   for (Object& o : objects_) {
     const baker::MeshInstance& rest = gltf_->dynamic_meshes[o.dynamic];
     const glm::mat4 motion(gltf_->animation.motion(rest.gltf_node, f.time));
     if (motion == o.motion) continue;
     o.motion = motion;
     ++f.objects_moved;
-    changed = true;
     render::Mesh& m = scene.meshes[o.render_mesh];
+    changes.moved_meshes.push_back(static_cast<std::uint32_t>(o.render_mesh));
+    changes.boxes.push_back(m.atlas_box);
     const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(motion)));
     for (std::size_t v = 0; v < m.positions.size(); ++v) {
       m.positions[v] = glm::vec3(motion * glm::vec4(rest.positions[v], 1.0f));
@@ -93,7 +97,7 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
   f.uploaded_bytes = rs.uploaded_bytes;
   f.cells_mirrored = rs.cells_mirrored;
   f.cells_gpu_waiting = rs.cells_waiting;
-  changed = changed || rs.cells_uploaded > 0 || rs.cells_evicted > 0;
+  changes.probe_ranges = residency_->changed_probe_ranges();
   for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
     const std::int64_t entry = built_.mesh_entry[m];
     bool resident = false;
@@ -104,11 +108,16 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
     const std::uint64_t first = resident ? luminance_first_[m] : render::Mesh::kNoRecords;
     if (scene.meshes[m].luminance_first == first) continue;
     scene.meshes[m].luminance_first = first;
-    changed = true;
+    changes.luminance_meshes.push_back(static_cast<std::uint32_t>(m));
   }
-  if (changed) {
+  // The first frame gives the renderer the scene; later ones only what changed.
+  if (first_) {
     if (auto ok = renderer_->set_scene(scene); !ok) return invalid(ok.error().message);
     f.scene_updated = true;
+    f.device_uploaded_bytes = renderer_->stats().uploaded_bytes;
+  } else if (!changes.empty()) {
+    if (auto ok = renderer_->update_scene(scene, changes); !ok) return invalid(ok.error().message);
+    f.device_uploaded_bytes = renderer_->stats().uploaded_bytes;
   }
   first_ = false;
   render::RenderRequest req = options_.request;
@@ -121,7 +130,10 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
   auto img = renderer_->render(req);
   if (!img) return invalid(img.error().message);
   image = std::move(*img);
-  f.frame_ms = renderer_->stats().frame_ms;
+  const render::RenderStats stats = renderer_->stats();
+  f.frame_ms = stats.frame_ms;
+  f.gpu_probe_bytes = stats.probe_device_bytes;
+  f.gpu_atlas_bytes = stats.atlas_device_bytes;
   return f;
 }
 

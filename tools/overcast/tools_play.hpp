@@ -47,7 +47,12 @@ struct PlayFrame {
   std::uint32_t cells_mirrored = 0, cells_gpu_waiting = 0;
   std::uint32_t objects_moved = 0;       ///< dynamic meshes whose box changed this frame
   std::uint32_t atlas_evaluations = 0;   ///< the World's objects evaluated this frame
-  bool scene_updated = false;            ///< the renderer was given the frame's scene again
+  bool scene_updated = false;            ///< the renderer was given the whole scene (the first frame)
+  /// Bytes the renderer wrote for the device this frame: the whole scene on the first frame, then
+  /// only the changes (slots filled or freed and the kd-tree over them, moved meshes and boxes).
+  std::uint64_t device_uploaded_bytes = 0;
+  std::uint64_t gpu_probe_bytes = 0;     ///< the backend's probe buffers (Vulkan; == gpu_pool_bytes), 0 on the CPU
+  std::uint64_t gpu_atlas_bytes = 0;     ///< the backend's object atlas (Vulkan), 0 on the CPU
   double frame_ms = 0.0;                 ///< the backend's last render
 };
 
@@ -79,6 +84,7 @@ class Player {
   std::vector<std::uint64_t> luminance_first_;  // per render mesh: its stream, or kNoRecords
   std::unique_ptr<render::ProbeResidency> residency_;
   std::vector<Object> objects_;
+  render::SceneChanges changes_;  // the frame's, kept to reuse its memory
   bool first_ = true;
 };
 

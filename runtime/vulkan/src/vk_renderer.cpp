@@ -123,6 +123,7 @@ void VulkanRenderer::release_all() {
   ctx_->wait_idle();
   release_scene();
   release_targets();
+  ctx_->destroy(update_staging_);
   ctx_->destroy(ubo_);
   detail::destroy_pipelines(*ctx_, pipes_);
   if (nearest_ != VK_NULL_HANDLE) vkDestroySampler(dev, nearest_, nullptr);

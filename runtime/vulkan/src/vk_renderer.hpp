@@ -12,6 +12,7 @@
 #include <cstring>
 
 #include <overcast/render/frame.hpp>
+#include <overcast/render/gpu_layout.hpp>
 #include <overcast/codec/occlusion.hpp>
 #include <overcast/codec/probe_record.hpp>
 #include <overcast/render/constants_shading.hpp>
@@ -44,15 +45,9 @@ using render::kFeatureHybrid;
 using render::kFeatureMasking;
 using render::kFeatureOcclusion;
 
-// Mirrors shade.comp's ProbeGpu (std430): a decoded probe for per-pixel static lighting.
-struct ProbeGpu {
-  float position[4];
-  float sh[28];
-  float primary[4];
-  float secondary[4];
-  float depth[8];
-};
-static_assert(sizeof(ProbeGpu) == 192);
+// shade.comp's ProbeGpu (std430): the render module's device layout, which the residency's GPU
+// budget and the audit count.
+using render::GpuProbe;
 
 struct MeshInfo {
   float albedo[4];
@@ -68,6 +63,8 @@ struct GpuMesh {
   bool has_luminance = false;
   bool has_records = false;         ///< hybrid luminance from the shared raw-record buffer
   VkDeviceSize records_offset = 0;  ///< of the mesh's first record in that buffer
+  const void* position_in_place = nullptr;  ///< the caller's array the position buffer imports, or null (staged)
+  const void* normal_in_place = nullptr;
 };
 
 inline void put3(float* dst, const glm::vec3& v, float w = 0.0f) {
@@ -94,8 +91,15 @@ class VulkanRenderer final : public Renderer {
   Result<void> set_scene(const Scene& scene) override;
   Result<Image> render(const RenderRequest& req) override;
   Result<void> set_atlas_box(std::size_t index, const AtlasBox& box) override;
+  Result<void> update_scene(const Scene& scene, const SceneChanges& changes) override;
   RenderStats stats() const override;
  private:
+  // The kd-tree of field_ into the node buffer (its capacity is every record).
+  void write_probe_nodes();
+  // update_scene's copies into device-local buffers: queued through one growing staging buffer
+  // (a mapped destination is written directly), submitted by flush_staged.
+  Result<void> stage_into(const Buffer& device, const void* data, std::size_t size);
+  Result<void> flush_staged();
   // Host import widens the records to the import alignment at both ends; with a mapping given,
   // that widened range must lie inside it (a container section starts on a 4096-byte boundary
   // and the file is padded to 4096, so it does whenever the alignment is at most 4096).
@@ -140,6 +144,10 @@ class VulkanRenderer final : public Renderer {
   std::uint32_t probe_nodes_ = 0;
   bool probes_have_occlusion_ = false;
   Buffer records_;  ///< Scene::luminance_records, imported in place or staged
+  Buffer update_staging_;  ///< update_scene's staging, kept and grown (never per frame)
+  VkDeviceSize staged_used_ = 0;
+  std::vector<std::pair<VkBuffer, VkBufferCopy>> staged_copies_;
+  render::SceneShape shape_;
   std::vector<GpuMesh> meshes_;
   std::array<Image2D, kAtlasTextures> atlas_{};
   render::detail::AtlasExtent atlas_extent_;

@@ -15,7 +15,6 @@ Result<void> VulkanRenderer::set_scene(const Scene& scene) {
   object_atlas_.reset(lighting_, field_);
   bool all_imported = true;
   std::uint64_t bytes = 0;
-  std::vector<std::pair<Buffer, Buffer>> copies;  // staging -> device, recorded in one submit
   auto upload = [&](const void* data, std::size_t size, VkBufferUsageFlags usage, bool may_import = true,
                     bool* imported = nullptr) -> Result<Buffer> {
     bytes += size;
@@ -28,24 +27,18 @@ Result<void> VulkanRenderer::set_scene(const Scene& scene) {
       }
     }
     all_imported = false;
-    auto staging = ctx_->create_buffer(size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                                       VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-    if (!staging) return staging.error();
-    std::memcpy(staging->mapped, data, size);
     auto device = ctx_->create_buffer(size, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    if (!device) {
-      ctx_->destroy(*staging);
-      return device.error();
+    if (!device) return device.error();
+    if (auto ok = stage_into(*device, data, size); !ok) {
+      ctx_->destroy(*device);
+      return ok.error();
     }
-    copies.emplace_back(*staging, *device);
     return *device;
   };
   // The raw vertex luminance records, once for all meshes (each binds it at its first record):
-  // imported in place when the widened range stays inside the caller's mapping.
-  bool records_used = false;
-  // (A mesh without vertices may name an empty record range: nothing to upload then.)
-  for (const Mesh& mesh : scene.meshes)
-    records_used |= mesh.luminance_first != Mesh::kNoRecords && !mesh.positions.empty();
+  // imported in place when the widened range stays inside the caller's mapping. All of them, used
+  // by a mesh now or not: update_scene binds a mesh to its records when its cell comes in.
+  const bool records_used = !scene.luminance_records.empty();
   stats_.luminance_path = "none";
   if (records_used) {
     bool imported = false;
@@ -60,12 +53,17 @@ Result<void> VulkanRenderer::set_scene(const Scene& scene) {
     GpuMesh g;
     if (!mesh.indices.empty()) {
       g.index_count = static_cast<std::uint32_t>(mesh.indices.size());
-      auto p = upload(mesh.positions.data(), mesh.positions.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+      bool imported = false;
+      auto p = upload(mesh.positions.data(), mesh.positions.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                      true, &imported);
       if (!p) return p.error();
       g.position = *p;
-      auto n = upload(mesh.normals.data(), mesh.normals.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+      if (imported) g.position_in_place = mesh.positions.data();
+      auto n = upload(mesh.normals.data(), mesh.normals.size() * sizeof(glm::vec3), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                      true, &imported);
       if (!n) return n.error();
       g.normal = *n;
+      if (imported) g.normal_in_place = mesh.normals.data();
       if (!mesh.vertex_luminance.empty()) {
         static_assert(sizeof(codec::VertexLuminance) == 8);
         auto l = upload(mesh.vertex_luminance.data(), mesh.vertex_luminance.size() * sizeof(codec::VertexLuminance),
@@ -94,24 +92,9 @@ Result<void> VulkanRenderer::set_scene(const Scene& scene) {
   if (!zeros) return zeros.error();
   dummy_luminance_ = *zeros;
   std::memset(dummy_luminance_.mapped, 0, zero_bytes);
-  if (!copies.empty()) {
-    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    OVERCAST_VK_TRY(vkResetCommandBuffer(cmd_, 0));
-    OVERCAST_VK_TRY(vkBeginCommandBuffer(cmd_, &bi));
-    for (auto& [src, dst] : copies) {
-      const VkBufferCopy region{0, 0, src.size};
-      vkCmdCopyBuffer(cmd_, src.buffer, dst.buffer, 1, &region);
-    }
-    VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-    mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    mb.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT;
-    vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_VERTEX_INPUT_BIT, 0, 1, &mb, 0,
-                         nullptr, 0, nullptr);
-    OVERCAST_VK_TRY(vkEndCommandBuffer(cmd_));
-    if (auto r = submit_and_wait(); !r) return r;
-    for (auto& c : copies) ctx_->destroy(c.first);
-  }
+  // The staged copies in one submit; the staging buffer is let go (update_scene grows its own).
+  if (auto ok = flush_staged(); !ok) return ok;
+  ctx_->destroy(update_staging_);
 
   // Per-mesh and per-box tables for the shading pass (small; always staged through host memory).
   std::vector<MeshInfo> mi(std::max<std::size_t>(scene.meshes.size(), 1));
@@ -121,38 +104,22 @@ Result<void> VulkanRenderer::set_scene(const Scene& scene) {
     mi[m].box[1] = scene.meshes[m].per_pixel_probes ? 1u : 0u;
     mi[m].box[2] = scene.meshes[m].luminance_version;
   }
-  // Per-pixel probe lighting: the decoded probes and the runtime's kd-tree over them.
-  const ProbeField& field = field_;
+  // Per-pixel probe lighting: the decoded probes and the runtime's kd-tree over them, both sized
+  // for every record (the node buffer's capacity), so update_scene rewrites them in place.
   const ProbeRecords& rec = lighting_.records;
-  std::vector<ProbeGpu> pg(std::max<std::size_t>(rec.positions.size(), 1));
-  for (std::size_t i = 0; i < rec.positions.size(); ++i) {
-    ProbeGpu& g = pg[i];
-    for (int a = 0; a < 3; ++a) g.position[a] = rec.positions[i].position[a];
-    const codec::Sh3Rgb sh = codec::decode_probe_sh(rec.sh[i]);
-    for (int k = 0; k < 9; ++k)
-      for (int c = 0; c < 3; ++c) g.sh[3 * k + c] = sh.c[k][c];
-    if (!rec.occlusion.empty()) {
-      const codec::OcclusionFit fit = codec::decode_occlusion(rec.occlusion[i], rec.occlusion_max_distance);
-      for (int a = 0; a < 3; ++a) {
-        g.primary[a] = fit.primary[a];
-        g.secondary[a] = fit.secondary[a];
-      }
-      for (int d = 0; d < 6; ++d) g.depth[d] = fit.depth[d];
-    }
-  }
-  std::vector<glm::vec4> nodes(std::max<std::size_t>(field.index().nodes().size(), 1));
-  for (std::size_t i = 0; i < field.index().nodes().size(); ++i) {
-    const auto& nd = field.index().nodes()[i];
-    nodes[i] = glm::vec4(nd.pos[0], nd.pos[1], nd.pos[2], std::bit_cast<float>(nd.probe_axis));
-  }
-  probe_nodes_ = static_cast<std::uint32_t>(field.index().nodes().size());
+  const std::size_t probe_capacity = std::max<std::size_t>(rec.positions.size(), 1);
+  std::vector<GpuProbe> pg(probe_capacity);
+  for (std::size_t i = 0; i < rec.positions.size(); ++i) pg[i] = render::pack_gpu_probe(rec, i);
   probes_have_occlusion_ = !rec.occlusion.empty();
-  auto probe_buf = host_buffer(pg.data(), pg.size() * sizeof(ProbeGpu), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+  auto probe_buf = host_buffer(pg.data(), pg.size() * sizeof(GpuProbe), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
   if (!probe_buf) return probe_buf.error();
   probe_info_ = *probe_buf;
-  auto node_buf = host_buffer(nodes.data(), nodes.size() * sizeof(glm::vec4), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+  auto node_buf = ctx_->create_buffer(probe_capacity * render::kGpuProbeNodeBytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                      VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
   if (!node_buf) return node_buf.error();
   probe_nodes_buf_ = *node_buf;
+  write_probe_nodes();
+  stats_.probe_device_bytes = probe_info_.size + probe_nodes_buf_.size;
   std::vector<BoxInfo> bi(std::max<std::size_t>(scene.lighting.boxes.size(), 1));
   for (std::size_t b = 0; b < scene.lighting.boxes.size(); ++b) put_box(bi[b], scene.lighting.boxes[b]);
   auto mesh_buf = host_buffer(mi.data(), mi.size() * sizeof(MeshInfo), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
@@ -165,9 +132,130 @@ Result<void> VulkanRenderer::set_scene(const Scene& scene) {
 
   stats_.upload_path = bytes == 0 ? "none" : (all_imported ? "host-import" : "staging");
   stats_.uploaded_bytes = bytes;
+  stats_.probe_updates = 0;
+  shape_ = render::SceneShape::of(scene);
   stats_.upload_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   descriptors_dirty_ = true;
   return {};
+}
+
+void VulkanRenderer::write_probe_nodes() {
+  static_assert(sizeof(glm::vec4) == render::kGpuProbeNodeBytes);
+  const auto& nodes = field_.index().nodes();
+  auto* dst = static_cast<glm::vec4*>(probe_nodes_buf_.mapped);
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    dst[i] = glm::vec4(nodes[i].pos[0], nodes[i].pos[1], nodes[i].pos[2], std::bit_cast<float>(nodes[i].probe_axis));
+  probe_nodes_ = static_cast<std::uint32_t>(nodes.size());
+}
+
+Result<void> VulkanRenderer::update_scene(const Scene& scene, const SceneChanges& changes) {
+  OVERCAST_TRY(render::validate_scene_update(shape_, scene, changes));
+  // A mesh that takes records now while none were uploaded at set_scene: the records buffer
+  // does not exist yet, so this frame is a whole set_scene.
+  for (std::uint32_t m : changes.luminance_meshes)
+    if (scene.meshes[m].luminance_first != Mesh::kNoRecords && records_.buffer == VK_NULL_HANDLE &&
+        !scene.meshes[m].positions.empty())
+      return set_scene(scene);
+  for (std::uint32_t m : changes.luminance_meshes)
+    if (!scene.meshes[m].vertex_luminance.empty() || meshes_[m].has_luminance)
+      return set_scene(scene);  // decoded luminance (scenes built in code) has buffers of its own
+  for (std::uint32_t m : changes.moved_meshes) {
+    const GpuMesh& g = meshes_[m];
+    const Mesh& mesh = scene.meshes[m];
+    if ((g.position_in_place != nullptr && g.position_in_place != mesh.positions.data()) ||
+        (g.normal_in_place != nullptr && g.normal_in_place != mesh.normals.data()))
+      return set_scene(scene);  // imported arrays the caller replaced: import the new ones
+  }
+  const auto start = std::chrono::steady_clock::now();
+  ctx_->wait_idle();  // the tables below are host-coherent and read by the last frame
+  std::uint64_t bytes = 0;
+  stats_.probe_updates = 0;
+  // 1. Probes rewritten in place, then the kd-tree over the valid ones.
+  if (!changes.probe_ranges.empty()) {
+    auto* dst = static_cast<GpuProbe*>(probe_info_.mapped);
+    for (const render::ProbeRange& r : changes.probe_ranges) {
+      for (std::uint64_t i = r.first; i < r.first + r.count; ++i) dst[i] = render::pack_gpu_probe(lighting_.records, i);
+      bytes += r.count * sizeof(GpuProbe);
+      stats_.probe_updates += r.count;
+    }
+    field_ = ProbeField(lighting_.records);
+    write_probe_nodes();
+    bytes += std::uint64_t{probe_nodes_} * render::kGpuProbeNodeBytes;
+  }
+  // 2. Boxes: the table and the cached blocks (every block again when the probes changed).
+  for (std::uint32_t b : changes.boxes) {
+    lighting_.boxes[b] = scene.lighting.boxes[b];
+    put_box(static_cast<BoxInfo*>(box_info_.mapped)[b], scene.lighting.boxes[b]);
+    bytes += sizeof(BoxInfo);
+  }
+  if (!changes.probe_ranges.empty()) {
+    object_atlas_.reset(lighting_, field_);
+  } else {
+    for (std::uint32_t b : changes.boxes) OVERCAST_TRY(object_atlas_.set_box(b, lighting_.boxes[b]));
+  }
+  // 3. Luminance bindings: offsets into the records buffer, which covers every record.
+  for (std::uint32_t m : changes.luminance_meshes) {
+    GpuMesh& g = meshes_[m];
+    const Mesh& mesh = scene.meshes[m];
+    g.has_records = mesh.luminance_first != Mesh::kNoRecords && records_.buffer != VK_NULL_HANDLE && !mesh.indices.empty();
+    g.records_offset = g.has_records ? records_.offset + mesh.luminance_first * sizeof(codec::VertexLuminanceRecord) : 0;
+  }
+  // 4. Moved meshes: positions and normals copied into their device buffers.
+  for (std::uint32_t m : changes.moved_meshes) {
+    const Mesh& mesh = scene.meshes[m];
+    if (mesh.indices.empty() || mesh.positions.empty()) continue;
+    const GpuMesh& g = meshes_[m];
+    // Imported in place: the device reads the caller's arrays, already rewritten.
+    if (g.position_in_place == nullptr)
+      OVERCAST_TRY(stage_into(g.position, mesh.positions.data(), mesh.positions.size() * sizeof(glm::vec3)));
+    if (g.normal_in_place == nullptr)
+      OVERCAST_TRY(stage_into(g.normal, mesh.normals.data(), mesh.normals.size() * sizeof(glm::vec3)));
+    bytes += 2 * mesh.positions.size() * sizeof(glm::vec3);
+  }
+  OVERCAST_TRY(flush_staged());
+  stats_.uploaded_bytes = bytes;
+  stats_.upload_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return {};
+}
+
+Result<void> VulkanRenderer::stage_into(const Buffer& device, const void* data, std::size_t size) {
+  if (device.mapped != nullptr) {  // host-visible: written directly
+    std::memcpy(static_cast<std::byte*>(device.mapped) + device.offset, data, size);
+    return {};
+  }
+  if (staged_used_ + size > update_staging_.size) {
+    // Grow the update staging buffer: what is queued is copied first.
+    OVERCAST_TRY(flush_staged());
+    const VkDeviceSize grown = std::max<VkDeviceSize>(size, 2 * update_staging_.size);
+    ctx_->destroy(update_staging_);
+    auto s = ctx_->create_buffer(grown, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                 VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    if (!s) return s.error();
+    update_staging_ = *s;
+  }
+  std::memcpy(static_cast<std::byte*>(update_staging_.mapped) + staged_used_, data, size);
+  staged_copies_.push_back({device.buffer, VkBufferCopy{staged_used_, device.offset, size}});
+  staged_used_ += size;
+  return {};
+}
+
+Result<void> VulkanRenderer::flush_staged() {
+  if (staged_copies_.empty()) return {};
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  OVERCAST_VK_TRY(vkResetCommandBuffer(cmd_, 0));
+  OVERCAST_VK_TRY(vkBeginCommandBuffer(cmd_, &bi));
+  for (const auto& [dst, region] : staged_copies_) vkCmdCopyBuffer(cmd_, update_staging_.buffer, dst, 1, &region);
+  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+  mb.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_INDEX_READ_BIT | VK_ACCESS_SHADER_READ_BIT;
+  vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                       VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT, 0, 1, &mb, 0, nullptr, 0,
+                       nullptr);
+  OVERCAST_VK_TRY(vkEndCommandBuffer(cmd_));
+  staged_copies_.clear();
+  staged_used_ = 0;
+  return submit_and_wait();
 }
 
 bool VulkanRenderer::records_importable(const Scene& scene) const {
@@ -202,6 +290,7 @@ Result<void> VulkanRenderer::create_atlas(render::detail::AtlasExtent e) {
                                VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
   if (!s) return s.error();
   atlas_staging_ = *s;
+  stats_.atlas_device_bytes = texels * 16 * kAtlasTextures + atlas_staging_.size;  // == render::gpu_atlas_bytes
   return {};
 }
 

@@ -140,6 +140,24 @@ struct Scene {
   std::span<const std::byte> luminance_mapping;
 };
 
+/// Probes [first, first + count) of Lighting::records.
+struct ProbeRange {
+  std::uint64_t first = 0;
+  std::uint64_t count = 0;
+};
+
+/// What changed in a scene since the renderer was given it (set_scene, or the last update_scene):
+/// the engine loop's work of one frame, uploaded alone. Everything not listed is as before.
+struct SceneChanges {
+  /// Probes rewritten in place (a ProbeResidency's filled and freed slots: changed_probe_ranges).
+  /// The records must be the ones the renderer holds: the same spans over the same memory.
+  std::vector<ProbeRange> probe_ranges;
+  std::vector<std::uint32_t> moved_meshes;      ///< positions and normals changed (same vertex count)
+  std::vector<std::uint32_t> boxes;             ///< Lighting::boxes entries changed (objects moved)
+  std::vector<std::uint32_t> luminance_meshes;  ///< Mesh::luminance_first changed (their cell loaded or left)
+  bool empty() const { return probe_ranges.empty() && moved_meshes.empty() && boxes.empty() && luminance_meshes.empty(); }
+};
+
 struct Camera {
   glm::vec3 eye{0.0f, 1.0f, 5.0f};
   glm::vec3 target{0.0f};
@@ -206,8 +224,8 @@ struct RenderStats {
   std::string backend;      ///< "vulkan" or "cpu"
   std::string device_name;  ///< Vulkan device, or "cpu"
   std::string upload_path;  ///< "host-import" (VK_EXT_external_memory_host), "staging", or "none"
-  std::uint64_t uploaded_bytes = 0;
-  double upload_ms = 0.0;   ///< last set_scene
+  std::uint64_t uploaded_bytes = 0;  ///< last set_scene or update_scene: bytes written for the device
+  double upload_ms = 0.0;   ///< last set_scene or update_scene
   double frame_ms = 0.0;    ///< last render: submit to fence signalled (GPU), or shading (CPU)
   std::uint64_t validation_messages = 0;  ///< warnings + errors reported by the validation layer
   /// Atlas objects (Lighting::boxes) whose 8 corners the last render evaluated: every box after
@@ -216,6 +234,14 @@ struct RenderStats {
   /// How Scene::luminance_records reached the shaders: "host-import" (the mapped records used in
   /// place), "staging" (copied to a device buffer), "cpu" (CPU backend decode), or "none".
   std::string luminance_path = "none";
+  /// Device bytes allocated for the per-pixel probes (Vulkan: the GpuProbe buffer and the kd-tree
+  /// node buffer, one of each per record of Lighting::records; render/gpu_layout.hpp). With a
+  /// ProbeResidency's records this is its pool_bytes(), to the byte. 0 on the CPU backend.
+  std::uint64_t probe_device_bytes = 0;
+  /// Device bytes of the object atlas (Vulkan: its 7 RGBA32F 3D textures and their staging
+  /// buffer, render::detail::atlas_device_bytes). 0 on the CPU backend.
+  std::uint64_t atlas_device_bytes = 0;
+  std::uint64_t probe_updates = 0;  ///< probes the last update_scene rewrote
 };
 
 /// One backend instance. Thread safety: none inside one instance (set_scene, render and stats
@@ -231,6 +257,12 @@ class Renderer {
   /// Moves, turns or resizes atlas box `index` of the current scene (a dynamic object moved):
   /// the next render re-evaluates that object's block, and only when the box changed.
   virtual Result<void> set_atlas_box(std::size_t index, const AtlasBox& box) = 0;
+  /// The frame's changes to the scene last given (`scene` is the whole scene as it is now, with
+  /// the same meshes, vertex counts, boxes and records): only what `changes` lists is uploaded.
+  /// After it the renderer renders exactly what set_scene(scene) would. kInvalidArgument when
+  /// the scene is not the one the renderer holds (another mesh count, vertex count or record
+  /// span) or a listed index is out of range; the renderer is unchanged then.
+  virtual Result<void> update_scene(const Scene& scene, const SceneChanges& changes) = 0;
   virtual Result<Image> render(const RenderRequest& request) = 0;
   virtual RenderStats stats() const = 0;
 };
@@ -243,5 +275,21 @@ Result<void> validate_scene(const Scene& scene);
 /// An atlas box of index `index` (for the message): finite centre, half extents > 0.
 Result<void> validate_atlas_box(const AtlasBox& box, std::size_t index);
 Result<void> validate_request(const RenderRequest& request);
+
+/// What update_scene needs unchanged from set_scene: the meshes' vertex counts, the box count,
+/// and where the probe and luminance records lie. Shared by backends.
+struct SceneShape {
+  std::vector<std::size_t> vertices;  ///< per mesh
+  std::size_t boxes = 0;
+  const void* probe_positions = nullptr;
+  std::size_t probes = 0;
+  const void* luminance_records = nullptr;
+  std::size_t luminance_record_count = 0;
+  static SceneShape of(const Scene& scene);
+};
+/// update_scene's checks: `scene` has `held`'s shape, every index `changes` lists is in range
+/// (in any order, repeats allowed), each probe range lies in the records, moved meshes have finite vertices, changed boxes are valid and changed luminance
+/// bindings lie in the records given. Costs what the changes list, not the scene.
+Result<void> validate_scene_update(const SceneShape& held, const Scene& scene, const SceneChanges& changes);
 
 }  // namespace overcast::render

@@ -6,7 +6,9 @@
 // probes out; a test renders with two poisons and gets the same image).
 //
 // The shape is Unity APV's brick pool: a cell of n probes takes ceil(n / slot_probes) slots; the
-// pool is sized once from the budget.
+// pool is sized once from the GPU budget, in the device layout a GPU backend allocates for it
+// (render/gpu_layout.hpp: kGpuBytesPerProbe a probe), so the budget, `overcast audit` and the
+// Vulkan backend's allocation are the same bytes.
 #pragma once
 
 #include <cstdint>
@@ -21,6 +23,7 @@
 
 #include <overcast/codec/records.hpp>
 #include <overcast/format/lighting.hpp>
+#include <overcast/render/gpu_layout.hpp>
 #include <overcast/render/renderer.hpp>
 #include <overcast/render/result.hpp>
 #include <overcast/runtime/world.hpp>
@@ -28,12 +31,14 @@
 namespace overcast::render {
 
 struct ResidencyOptions {
-  /// Hard cap on what the pool holds (its slots and the cell table): pool_bytes() never exceeds
-  /// it. Below one slot (and its table entry) create() refuses.
+  /// Hard cap on the device bytes of the pool (slots x slot_bytes): pool_bytes() never exceeds
+  /// it. create() refuses a budget below the level's fixed GPU bytes (fixed_gpu_bytes: the slots
+  /// its largest cell takes, without which that cell could never be drawn).
   std::uint64_t budget_bytes = 64ull << 20;
   std::uint32_t slot_probes = 64;  ///< probes per slot, 1..65536
-  /// Bytes copied into the pool per sync() at most; a cell that does not fit waits for a later
-  /// frame (a cell larger than the cap alone is copied when it is the frame's first).
+  /// Device bytes (kGpuBytesPerProbe a probe) copied into the pool per sync() at most; a cell
+  /// that does not fit waits for a later frame (a cell larger than the cap alone is copied when it
+  /// is the frame's first).
   std::uint64_t upload_bytes_per_frame = std::numeric_limits<std::uint64_t>::max();
   /// Radiance every free slot's SH holds (tests: two poisons must render the same image).
   float poison = 1.0e4f;
@@ -45,17 +50,23 @@ struct ResidencyStats {
   std::uint32_t cells_waiting = 0;    ///< World-resident cells not (yet) in the pool: cap or slots
   std::uint32_t cells_uploaded = 0;   ///< this sync
   std::uint32_t cells_evicted = 0;    ///< this sync: no longer resident in the World
-  std::uint64_t uploaded_bytes = 0;   ///< this sync
+  std::uint64_t uploaded_bytes = 0;   ///< this sync: the mirrored cells' probes, device layout
   std::uint64_t total_uploaded_bytes = 0;
-  std::uint64_t pool_bytes = 0;       ///< == ProbeResidency::pool_bytes()
+  std::uint64_t pool_bytes = 0;       ///< == ProbeResidency::pool_bytes(): allocated, device layout
+  std::uint64_t used_bytes = 0;       ///< slots_used x slot_bytes: what the pool holds now
 };
 
 class ProbeResidency {
  public:
-  /// Bytes one slot costs: slot_probes x (16 position + 24 SH + 8 occlusion when the file has it),
-  /// plus its share of the cell table (one entry per slot at most).
-  static std::uint64_t slot_bytes(std::uint32_t slot_probes, bool occlusion);
-  /// kInvalidArgument when slot_probes is out of range or the budget holds no slot.
+  /// Device bytes one slot costs: slot_probes x kGpuBytesPerProbe (a GpuProbe and its kd-tree
+  /// node; the Vulkan backend allocates exactly this per slot).
+  static std::uint64_t slot_bytes(std::uint32_t slot_probes);
+  /// The GPU bytes `world`'s level needs whatever the camera: the slots of its largest cell.
+  static std::uint64_t fixed_gpu_bytes(const runtime::World& world, std::uint32_t slot_probes);
+  /// The pool's slot count for `options` on `world` (what create() allocates; 0 when refused).
+  static std::uint64_t pool_slots(const runtime::World& world, const ResidencyOptions& options);
+  /// kInvalidArgument when slot_probes is out of range or the budget is below fixed_gpu_bytes
+  /// (the message gives both numbers).
   static Result<std::unique_ptr<ProbeResidency>> create(const runtime::World& world, const ResidencyOptions& options);
 
   /// Mirrors `world`'s resident cells: cells it no longer holds are evicted (their slots poisoned
@@ -69,6 +80,14 @@ class ProbeResidency {
   /// The slots of cell `cell` in the pool (empty when it is not mirrored), in the cell's probe
   /// order: probe k of the cell is pool probe slots[k / slot_probes] * slot_probes + k % slot_probes.
   std::span<const std::uint32_t> cell_slots(std::uint32_t cell) const;
+  /// The slots the last sync() wrote (filled with a cell, or poisoned when freed), ascending: pool
+  /// probes [s x slot_probes, (s + 1) x slot_probes) changed for each. A backend uploads these
+  /// alone (SceneChanges::probe_ranges, changed_probe_ranges()).
+  std::span<const std::uint32_t> changed_slots() const { return changed_; }
+  /// changed_slots() as probe ranges, neighbours merged.
+  std::vector<ProbeRange> changed_probe_ranges() const;
+  /// Host bytes of the pool's own copy of the records it mirrors (the CPU side of the pool).
+  std::uint64_t host_bytes() const;
   bool mirrored(std::uint32_t cell) const { return cells_.count(cell) != 0; }
   std::uint64_t pool_bytes() const { return stats_.pool_bytes; }
   std::uint32_t slot_probes() const { return slot_probes_; }
@@ -86,6 +105,7 @@ class ProbeResidency {
   bool occlusion_ = false;
   std::vector<std::uint32_t> free_slots_;  // LIFO
   std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> cells_;  // cell -> its slots
+  std::vector<std::uint32_t> changed_;  // slots the last sync wrote
   std::vector<std::pair<float, std::uint32_t>> waiting_;  // sync's scratch: (distance, cell), kept to reuse its memory
   ResidencyStats stats_;
   codec::ProbeShRecord poison_sh_{};
