@@ -68,6 +68,36 @@ std::uint64_t ProbeResidency::pool_slots(const runtime::World& world, const Resi
   return std::min({slots, need, kMaxPoolProbes / options.slot_probes});
 }
 
+Result<GpuBudgetPlan> plan_gpu_budget(const runtime::World& world, std::uint64_t gpu_budget, std::uint32_t slot_probes,
+                                      std::size_t atlas_blocks) {
+  if (slot_probes == 0 || slot_probes > kMaxSlotProbes) {
+    return Error{ErrorCode::kInvalidArgument, "slot_probes " + std::to_string(slot_probes) + " is not in 1..65536"};
+  }
+  GpuBudgetPlan p;
+  p.budget_bytes = gpu_budget;
+  p.slot_probes = slot_probes;
+  p.slot_bytes = ProbeResidency::slot_bytes(slot_probes);
+  p.atlas_bytes = gpu_atlas_bytes(atlas_blocks);
+  const std::uint64_t cell = ProbeResidency::fixed_gpu_bytes(world, slot_probes);
+  p.fixed_bytes = p.atlas_bytes + cell;
+  if (gpu_budget < p.fixed_bytes) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "the GPU budget of " + std::to_string(gpu_budget) + " bytes is below the level's fixed GPU bytes, " +
+                     std::to_string(p.fixed_bytes) + " (the object atlas for " + std::to_string(std::max<std::size_t>(atlas_blocks, 1)) +
+                     " objects, " + std::to_string(p.atlas_bytes) + " bytes, and its largest cell's " +
+                     std::to_string(cell / p.slot_bytes) + " probe slots of " + std::to_string(slot_probes) + ", " +
+                     std::to_string(cell) + " bytes)"};
+  }
+  p.pool_budget_bytes = gpu_budget - p.atlas_bytes;
+  ResidencyOptions o;
+  o.slot_probes = slot_probes;
+  o.budget_bytes = p.pool_budget_bytes;
+  p.pool_slots = ProbeResidency::pool_slots(world, o);
+  p.pool_bytes = p.pool_slots * p.slot_bytes;
+  p.allocated_bytes = p.pool_bytes + p.atlas_bytes;
+  return p;
+}
+
 std::vector<ProbeRange> ProbeResidency::changed_probe_ranges() const {
   std::vector<ProbeRange> out;
   for (std::uint32_t s : changed_) {

@@ -43,7 +43,8 @@ target_include_directories(cli_e2e_tests PRIVATE ${OVERCAST_TOOLS_DIR} ${PROJECT
 add_library(overcast_full_disk_preload MODULE ${CMAKE_CURRENT_SOURCE_DIR}/full_disk_preload.cpp)
 target_link_libraries(overcast_full_disk_preload PRIVATE ${CMAKE_DL_LIBS} overcast_test_warnings)
 target_compile_definitions(cli_e2e_tests PRIVATE
-  OVERCAST_FULL_DISK_PRELOAD="$<TARGET_FILE:overcast_full_disk_preload>")
+  OVERCAST_FULL_DISK_PRELOAD="$<TARGET_FILE:overcast_full_disk_preload>"
+  OVERCAST_HAVE_VULKAN=$<BOOL:${OVERCAST_VULKAN}>)
 add_dependencies(cli_e2e_tests overcast_full_disk_preload)
 # The crash-consistency test with many more kills (e2e_crash_test.cpp), label "long".
 overcast_add_gtest(NAME cli_crash_long_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/e2e_crash_test.cpp

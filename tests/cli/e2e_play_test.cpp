@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -119,6 +120,76 @@ TEST_F(PlayCli, EachFrameStreamsMovesAndRenders) {
       << again.out;
 }
 
+// The GPU bytes `audit` reports for a budget are the renderer's: the plan (atlas, probe pool,
+// fixed bytes) is play's, the Vulkan backend allocates exactly `allocated_bytes` every frame, and
+// the slots the pool fills along the same path are the audit's, frame by frame.
+TEST_F(PlayCli, GpuBytesAreTheAuditsToTheByte) {
+  std::string xyz;
+  for (int i = 0; i < 6; ++i) xyz += std::to_string(-6.0f + 2.0f * i) + ",2.5," + std::to_string(7.0f - 2.0f * i) + "\n";
+  write_text(path("xyz.csv"), xyz);
+#if OVERCAST_HAVE_VULKAN
+  const std::string backend = "vulkan";
+#else
+  const std::string backend = "cpu";
+#endif
+  const auto p = run_overcast("play " + path("level.ovc") + " --scene " + path("level.gltf") + " -o " + path("gpu") +
+                              " --camera-path " + path("xyz.csv") + " --backend " + backend +
+                              " --size 32x18 --radius 6 --gpu-budget 1MiB --slot-probes 32 --json");
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  const auto a = run_overcast("audit " + path("level.ovc") + " --budget ps4:gpu=1MiB --camera-path " + path("xyz.csv") +
+                              " --radius 6 --atlas-blocks 6 --slot-probes 32 --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const nlohmann::json pj = p.json(), aj = a.json();
+  const nlohmann::json& plan = pj["gpu"];
+  const nlohmann::json& gpu = aj["gpu"];
+  ASSERT_TRUE(gpu.is_object()) << aj.dump();
+  for (const char* key : {"budget_bytes", "slot_probes", "slot_bytes", "atlas_bytes", "fixed_bytes", "pool_slots",
+                          "pool_bytes", "allocated_bytes"})
+    EXPECT_EQ(plan[key], gpu[key]) << key;
+  EXPECT_LE(gpu["allocated_bytes"].get<std::uint64_t>(), 1u << 20);
+  EXPECT_EQ(gpu["slot_bytes"].get<std::uint64_t>(), 32u * (192 + 16));
+  const auto& frames = pj["per_frame"];
+  const auto& used = gpu["used_bytes_per_frame"];
+  ASSERT_EQ(frames.size(), 6u);
+  ASSERT_EQ(used.size(), 6u);
+  const std::uint64_t slot = gpu["slot_bytes"].get<std::uint64_t>(), atlas = gpu["atlas_bytes"].get<std::uint64_t>();
+  std::uint64_t peak = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const std::uint64_t held = atlas + frames[i]["gpu_slots_used"].get<std::uint64_t>() * slot;
+    EXPECT_EQ(held, used[i].get<std::uint64_t>()) << "frame " << i;
+    peak = std::max(peak, held);
+#if OVERCAST_HAVE_VULKAN
+    // What the Vulkan backend created for the probes and the atlas, every frame (nothing grows).
+    EXPECT_EQ(frames[i]["gpu_probe_bytes"].get<std::uint64_t>() + frames[i]["gpu_atlas_bytes"].get<std::uint64_t>(),
+              gpu["allocated_bytes"].get<std::uint64_t>())
+        << "frame " << i;
+#endif
+  }
+  EXPECT_EQ(peak, gpu["peak_used_bytes"].get<std::uint64_t>());
+  EXPECT_GT(peak, atlas);  // the pool held cells
+
+  // Under the level's fixed GPU bytes: exit 2, both numbers, nothing written.
+  const std::uint64_t fixed = gpu["fixed_bytes"].get<std::uint64_t>();
+  const auto refused = run_overcast("audit " + path("level.ovc") + " --budget ps4:gpu=" + std::to_string(fixed - 1) +
+                                    " --atlas-blocks 6 --slot-probes 32 --svg " + path("refused.svg"));
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("the GPU budget of " + std::to_string(fixed - 1) + " bytes is below the level's fixed GPU bytes, " +
+                             std::to_string(fixed)),
+            std::string::npos)
+      << refused.err;
+  EXPECT_FALSE(fs::exists(path("refused.svg")));
+  // A budget the wanted cells overflow: the pool is what fits, and the audit says over (exit 3).
+  const std::uint64_t tight = fixed + slot;
+  const auto over = run_overcast("audit " + path("level.ovc") + " --budget ps4:gpu=" + std::to_string(tight) +
+                                 " --camera-path " + path("xyz.csv") + " --radius 6 --atlas-blocks 6 --slot-probes 32 --json");
+  EXPECT_EQ(over.exit_code, 3) << over.err;
+  EXPECT_NE(over.err.find("over budget: gpu"), std::string::npos) << over.err;
+  const nlohmann::json oj = over.json();
+  EXPECT_LE(oj["gpu"]["peak_used_bytes"].get<std::uint64_t>(), tight);
+  EXPECT_GT(oj["gpu"]["peak_wanted_bytes"].get<std::uint64_t>(), tight);
+  EXPECT_GT(oj["gpu"]["waiting_cell_frames"].get<std::uint64_t>(), 0u);
+}
+
 TEST_F(PlayCli, BadInputExitsTwoAndWritesNothing) {
   write_text(path("nan.csv"), "1,2,3\nnan,2,3\n");
   write_text(path("far.csv"), "1,2,3\n1e9,2,3\n");
@@ -136,7 +207,7 @@ TEST_F(PlayCli, BadInputExitsTwoAndWritesNothing) {
       {base + " --camera-path " + path("missing.csv"), "cannot read the camera path"},
       {base + " --camera-path " + path("path.csv") + " --fps 0", "--fps"},
       {base + " --camera-path " + path("path.csv") + " --frames 7", "more than the path's 6 rows"},
-      {base + " --camera-path " + path("path.csv") + " --backend cpu --gpu-budget 100", "is below the level's fixed GPU bytes, 319488"},
+      {base + " --camera-path " + path("path.csv") + " --backend cpu --gpu-budget 100", "is below the level's fixed GPU bytes, 330240 (the object atlas for 6 objects, 10752 bytes"},
       {base + " --camera-path " + path("path.csv") + " --gpu-budget lots", "--gpu-budget"},
       {base, "give --camera-path or --camera"},
       {"play " + path("level.ovc") + " --scene " + path("nowhere.gltf") + " -o " + path("out") + " --camera-path " +

@@ -18,6 +18,7 @@
 #include <overcast/runtime/world.hpp>
 #include "tools_audit.hpp"
 #include "tools_budget.hpp"
+#include "tools_gpu_audit.hpp"
 #include "tools_replay.hpp"
 #include "tools_svg.hpp"
 
@@ -37,6 +38,7 @@ struct AuditArgs {
   bool json = false;
   std::size_t cells_shown = 10;
   std::uint32_t atlas_blocks = runtime::WorldOptions{}.atlas_blocks;
+  std::uint32_t slot_probes = render::ResidencyOptions{}.slot_probes;
 };
 
 constexpr int kTotal = static_cast<int>(Category::kTotal);
@@ -109,8 +111,16 @@ int run_audit(const AuditArgs& args) {
   streaming_json["cell_size_m"] = acc->cell_size;
   streaming_json["cells"] = acc->cells.size();
 
-  const auto over = tools::overages(peak, *budget);
-  const bool fits = over.empty();
+  auto over = tools::overages(peak, *budget);
+  // The GPU side, when the budget has one: the renderer's pool and atlas along the same frames.
+  std::optional<tools::GpuAudit> gpu;
+  if (budget->gpu) {
+    auto g = tools::audit_gpu(args.file, *budget->gpu, args.slot_probes, args.atlas_blocks, path, radius);
+    if (!g) return fail(cmd, g.error().message, g.error().code, Stage::kReading);  // below the fixed bytes: exit 2
+    gpu = std::move(*g);
+  }
+  const bool gpu_fits = !gpu || gpu->peak_wanted_bytes <= gpu->plan.budget_bytes;
+  const bool fits = over.empty() && gpu_fits;
 
   if (!args.svg.empty()) {
     tools::AuditChart chart;
@@ -133,6 +143,13 @@ int run_audit(const AuditArgs& args) {
                          tools::format_bytes(o.bytes) + " (" + std::to_string(o.bytes) + " B) > budget " +
                          tools::format_bytes(o.limit) + " (" + std::to_string(o.limit) + " B), over by " +
                          tools::format_bytes(o.bytes - o.limit));
+  }
+
+  if (!gpu_fits) {
+    print_error(cmd, "over budget: gpu " + tools::format_bytes(gpu->peak_wanted_bytes) + " (" +
+                         std::to_string(gpu->peak_wanted_bytes) + " B) wanted > budget " +
+                         tools::format_bytes(gpu->plan.budget_bytes) + " (" + std::to_string(gpu->plan.budget_bytes) +
+                         " B): the probe pool cannot hold every wanted cell");
   }
 
   if (args.json) {
@@ -174,6 +191,18 @@ int run_audit(const AuditArgs& args) {
                             {"vertices", c.vertices}, {"bytes", category_bytes_json(c.bytes)}});
     }
     j["streaming"] = streaming_json;
+    if (gpu) {
+      nlohmann::json g = tools::gpu_plan_json(gpu->plan);
+      g["mode"] = gpu->mode;
+      g["peak_wanted_bytes"] = gpu->peak_wanted_bytes;
+      g["peak_used_bytes"] = gpu->peak_used_bytes;
+      g["waiting_cell_frames"] = gpu->waiting_cell_frames;
+      g["fits"] = gpu_fits;
+      if (!gpu->used_per_frame.empty()) g["used_bytes_per_frame"] = gpu->used_per_frame;
+      j["gpu"] = g;
+    } else {
+      j["gpu"] = nullptr;
+    }
     if (!args.svg.empty()) j["svg"] = args.svg;
     std::cout << j.dump(2) << '\n';
   } else {
@@ -218,6 +247,13 @@ int run_audit(const AuditArgs& args) {
                     tools::format_bytes(c.bytes[kTotal]).c_str());
       }
     }
+    if (gpu) {
+      std::printf("\ngpu (%s, %u-probe slots): %s allocated (%s probe pool, %s atlas), %s wanted at peak, budget %s  %s\n",
+                  gpu->mode == "camera-path" ? "along the camera path" : "everything resident", gpu->plan.slot_probes,
+                  tools::format_bytes(gpu->plan.allocated_bytes).c_str(), tools::format_bytes(gpu->plan.pool_bytes).c_str(),
+                  tools::format_bytes(gpu->plan.atlas_bytes).c_str(), tools::format_bytes(gpu->peak_wanted_bytes).c_str(),
+                  tools::format_bytes(gpu->plan.budget_bytes).c_str(), gpu_fits ? "ok" : "OVER");
+    }
     std::printf("\n%s\n", fits ? "fits the budget" : "OVER BUDGET");
     if (!args.svg.empty()) std::printf("chart: %s\n", args.svg.c_str());
   }
@@ -242,6 +278,9 @@ void register_audit(CLI::App& app, CommandContext& ctx) {
                   "Volumetric atlas capacity the engine opens the world with (objects; counted as 'atlas')")
       ->capture_default_str()
       ->check(CLI::Range(1u, 1u << 20));
+  sub->add_option("--slot-probes", args->slot_probes, "Probes per slot of the renderer's GPU probe pool (with a gpu budget)")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 65536u));
   add_json_flag(*sub, args->json, "Print a JSON report instead of the table");
 }
 

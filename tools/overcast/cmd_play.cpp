@@ -1,6 +1,6 @@
 // overcast play FILE.ovc --scene SCENE.gltf -o DIR (--camera-path PATH.csv | --camera ...
 //   [--frames N]) [--fps F] [--size WxH] [--backend vulkan|cpu] [--radius M] [--budget SIZE]
-//   [--gpu-budget SIZE] [--upload-cap SIZE] [--features LIST] [--exr] [--json]
+//   [--gpu-budget SIZE] [--slot-probes N] [--upload-cap SIZE] [--features LIST] [--exr] [--json]
 // Plays the level as an engine does (tools_play.hpp): frame_NNNN.png (or .exr) in DIR and
 // DIR/stats.json, one object per frame. Exit 0 ok, 1 no Vulkan device / a file not written,
 // 2 bad input.
@@ -15,6 +15,7 @@
 #include "exit_codes.hpp"
 #include "render_options.hpp"
 #include "tools_budget.hpp"
+#include "tools_gpu_audit.hpp"
 #include "tools_play.hpp"
 
 #include <overcast/baker/scene.hpp>
@@ -35,6 +36,7 @@ struct PlayArgs {
   std::vector<float> camera;
   ImageSize size{320, 180};
   std::uint32_t frames = 0;
+  std::uint32_t slot_probes = render::ResidencyOptions{}.slot_probes;
   float fps = 30.0f, radius = 48.0f;
   bool exr = false, json = false;
 };
@@ -89,7 +91,8 @@ int run_play(const PlayArgs& a) {
   po.request.features = render::Features::parse(a.features).value();  // checked by the option
   auto gpu = tools::parse_byte_size(a.gpu_budget);
   if (!gpu) return fail(kExitBadInput, "--gpu-budget: " + gpu.error().message);
-  po.residency.budget_bytes = *gpu;
+  po.gpu_budget_bytes = *gpu;
+  po.residency.slot_probes = a.slot_probes;
   if (!a.upload_cap.empty()) {
     auto cap = tools::parse_byte_size(a.upload_cap);
     if (!cap) return fail(kExitBadInput, "--upload-cap: " + cap.error().message);
@@ -143,7 +146,7 @@ int run_play(const PlayArgs& a) {
   progress.finish();
   nlohmann::json j = {{"level", a.file}, {"scene", a.scene}, {"frames", frames.size()}, {"fps", a.fps},
                       {"backend", renderer->stats().backend}, {"dynamic_objects", (*player)->dynamic_objects()},
-                      {"per_frame", frames}};
+                      {"gpu", tools::gpu_plan_json((*player)->gpu_plan())}, {"per_frame", frames}};
   const std::string stats = j.dump(2) + "\n";
   const std::string stats_path = (std::filesystem::path(a.output) / "stats.json").string();
   if (auto ok = format::write_file_atomic(stats_path, std::as_bytes(std::span(stats.data(), stats.size()))); !ok) {
@@ -182,7 +185,10 @@ void register_play(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--radius", args->radius, "metres around the camera whose cells stream in (default 48)")
       ->check(kPositiveFinite);
   sub->add_option("--budget", args->budget, "the World's CPU budget, e.g. 64MiB (default: unlimited)");
-  sub->add_option("--gpu-budget", args->gpu_budget, "the renderer's probe pool, e.g. 16MiB (default 64MiB)");
+  sub->add_option("--gpu-budget", args->gpu_budget, "the renderer's device memory for lighting: the object atlas, then the probe pool, e.g. 16MiB (default 64MiB)");
+  sub->add_option("--slot-probes", args->slot_probes, "probes per slot of the GPU probe pool")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 65536u));
   sub->add_option("--upload-cap", args->upload_cap, "probe bytes uploaded per frame at most (default: unlimited)");
   add_features_option(*sub, args->features);
   sub->add_flag("--exr", args->exr, "write linear EXR frames instead of PNG");

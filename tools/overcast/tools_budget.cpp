@@ -45,7 +45,14 @@ std::string known_keys() {
     if (i) s += ", ";
     s += category_key(static_cast<Category>(i));
   }
-  return s;
+  return s + ", gpu";
+}
+
+// The limit a key names (a category, or "gpu"); null for an unknown key.
+std::optional<std::uint64_t>* limit_for_key(Budget& b, std::string_view key) {
+  if (key == "gpu") return &b.gpu;
+  const auto cat = category_from_key(key);
+  return cat ? &b[*cat] : nullptr;
 }
 
 // Bytes from a JSON value: a non-negative integer or a string with a unit.
@@ -157,6 +164,7 @@ Budget ps4_budget() {
   b[Category::kVertexLighting] = 24 * kMiB;
   b[Category::kAtlas] = 4 * kMiB;
   b[Category::kTotal] = 48 * kMiB;
+  b.gpu = 32 * kMiB;
   b.source = "ps4 preset";
   return b;
 }
@@ -178,11 +186,11 @@ format::Result<Budget> parse_budget_json(std::string_view json_text, const std::
   bool any = false;
   for (auto it = doc.begin(); it != doc.end(); ++it) {
     if (it.key() == "preset" || it.key() == "$comment") continue;
-    const auto cat = category_from_key(it.key());
-    if (!cat) return bad(name + ": unknown budget key '" + it.key() + "' (known: " + known_keys() + ", preset)");
+    std::optional<std::uint64_t>* limit = limit_for_key(budget, it.key());
+    if (!limit) return bad(name + ": unknown budget key '" + it.key() + "' (known: " + known_keys() + ", preset)");
     auto bytes = bytes_from_json(it.value(), name + ": budget '" + it.key() + "'");
     if (!bytes) return bytes.error();
-    budget[*cat] = *bytes;
+    *limit = *bytes;
     any = true;
   }
   if (!any && !doc.contains("preset")) {
@@ -208,11 +216,11 @@ format::Result<Budget> parse_budget_argument(const std::string& argument) {
         return bad("--budget '" + argument + "': override '" + std::string(item) + "' is not key=size");
       }
       const std::string key(trim(item.substr(0, eq)));
-      const auto cat = category_from_key(key);
-      if (!cat) return bad("--budget '" + argument + "': unknown budget key '" + key + "' (known: " + known_keys() + ")");
+      std::optional<std::uint64_t>* limit = limit_for_key(b, key);
+      if (!limit) return bad("--budget '" + argument + "': unknown budget key '" + key + "' (known: " + known_keys() + ")");
       auto bytes = parse_byte_size(item.substr(eq + 1));
       if (!bytes) return bad("--budget '" + argument + "': " + key + ": " + bytes.error().message);
-      b[*cat] = *bytes;
+      *limit = *bytes;
     }
     b.source = "ps4 preset with overrides";
     return b;

@@ -26,6 +26,10 @@ std::string_view category_label(Category c);
 /// Limits in bytes; an empty entry means "no limit for this category".
 struct Budget {
   std::array<std::optional<std::uint64_t>, kCategoryCount> limit{};
+  /// The renderer's device memory for streamed lighting (key "gpu"): the probe residency's pool
+  /// and the object atlas, in the device layout (render/gpu_layout.hpp). Not part of "total",
+  /// which is what the runtime holds on the CPU side.
+  std::optional<std::uint64_t> gpu;
   std::string source;  ///< where the numbers came from, for reports ("ps4 preset", a file name)
   std::optional<std::uint64_t>& operator[](Category c) { return limit[static_cast<int>(c)]; }
   const std::optional<std::uint64_t>& operator[](Category c) const { return limit[static_cast<int>(c)]; }

@@ -28,7 +28,13 @@ format::Result<std::unique_ptr<Player>> Player::create(runtime::World& world, co
   auto built = build_render_scene(bake, gltf, ProbeLighting::kPerPixel);
   if (!built) return built.error();
   p->built_ = std::move(*built);
-  auto residency = render::ProbeResidency::create(world, options.residency);
+  auto plan = render::plan_gpu_budget(world, options.gpu_budget_bytes, options.residency.slot_probes,
+                                      p->built_.scene.lighting.boxes.size());
+  if (!plan) return invalid("--gpu-budget: " + plan.error().message);
+  p->plan_ = *plan;
+  render::ResidencyOptions ro = options.residency;
+  ro.budget_bytes = plan->pool_budget_bytes;
+  auto residency = render::ProbeResidency::create(world, ro);
   if (!residency) return invalid(residency.error().message);
   p->residency_ = std::move(*residency);
   // The renderer reads the pool, never the whole file's probes.

@@ -30,7 +30,10 @@ struct PlayOptions {
   float radius = 48.0f;     ///< metres around the camera whose cells are wanted
   float fovy_degrees = 60.0f;
   render::RenderRequest request;  ///< size, features, cone (the camera is set per frame)
-  render::ResidencyOptions residency;  ///< the GPU budget, slot size and upload cap
+  /// The renderer's GPU budget for streamed lighting: the object atlas of the scene's dynamic
+  /// objects, then the probe pool (render::plan_gpu_budget).
+  std::uint64_t gpu_budget_bytes = 64ull << 20;
+  render::ResidencyOptions residency;  ///< slot size and upload cap (its budget comes from the plan)
 };
 
 /// What one frame did.
@@ -67,6 +70,8 @@ class Player {
   /// index / fps seconds, mirrors the resident cells and renders into `image`.
   format::Result<PlayFrame> frame(std::uint32_t index, const PlayCamera& camera, render::Image& image);
   std::size_t dynamic_objects() const { return objects_.size(); }
+  /// How the GPU budget was split (what a GPU backend allocates: allocated_bytes).
+  const render::GpuBudgetPlan& gpu_plan() const { return plan_; }
 
  private:
   Player() = default;
@@ -82,6 +87,7 @@ class Player {
   PlayOptions options_;
   RenderScene built_;
   std::vector<std::uint64_t> luminance_first_;  // per render mesh: its stream, or kNoRecords
+  render::GpuBudgetPlan plan_;
   std::unique_ptr<render::ProbeResidency> residency_;
   std::vector<Object> objects_;
   render::SceneChanges changes_;  // the frame's, kept to reuse its memory

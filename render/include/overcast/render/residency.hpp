@@ -56,6 +56,29 @@ struct ResidencyStats {
   std::uint64_t used_bytes = 0;       ///< slots_used x slot_bytes: what the pool holds now
 };
 
+/// How a GPU budget for streamed lighting splits on a level: the object atlas first (its size is
+/// fixed by the number of objects), the rest the probe pool's. `allocated_bytes` is what a GPU
+/// backend creates for them (Vulkan: RenderStats::probe_device_bytes + atlas_device_bytes).
+struct GpuBudgetPlan {
+  std::uint64_t budget_bytes = 0;
+  std::uint32_t slot_probes = 0;
+  std::uint64_t slot_bytes = 0;       ///< ProbeResidency::slot_bytes
+  std::uint64_t atlas_bytes = 0;      ///< gpu_atlas_bytes(atlas_blocks)
+  std::uint64_t fixed_bytes = 0;      ///< atlas + ProbeResidency::fixed_gpu_bytes: needed whatever the camera
+  std::uint64_t pool_budget_bytes = 0;  ///< budget - atlas: ResidencyOptions::budget_bytes
+  std::uint64_t pool_slots = 0;       ///< ProbeResidency::pool_slots
+  std::uint64_t pool_bytes = 0;       ///< pool_slots x slot_bytes
+  std::uint64_t allocated_bytes = 0;  ///< pool + atlas, <= budget
+};
+
+class ProbeResidency;
+
+/// The plan for `gpu_budget` bytes on `world` with an atlas of `atlas_blocks` objects (0 counts as
+/// 1: a backend always creates one block). kInvalidArgument when slot_probes is out of range or
+/// the budget is below the fixed bytes: the message gives both numbers and what they hold.
+Result<GpuBudgetPlan> plan_gpu_budget(const runtime::World& world, std::uint64_t gpu_budget, std::uint32_t slot_probes,
+                                      std::size_t atlas_blocks);
+
 class ProbeResidency {
  public:
   /// Device bytes one slot costs: slot_probes x kGpuBytesPerProbe (a GpuProbe and its kd-tree
