@@ -177,13 +177,18 @@ class CpuRenderer final : public Renderer {
       }
     }
     for (std::uint32_t b : changes.boxes) scene_.lighting.boxes[b] = scene.lighting.boxes[b];
+    for (std::uint32_t b : changes.blocks) scene_.lighting.blocks[b] = scene.lighting.blocks[b];
     if (!changes.probe_ranges.empty()) {
       // The records are read in place (the same spans): the kd-tree and every block follow them.
       for (const ProbeRange& r : changes.probe_ranges) stats_.probe_updates += r.count;
       field_ = ProbeField(scene_.lighting.records);
+    }
+    // New probes change every evaluated block; the caller's given blocks stay as they are.
+    if (!changes.probe_ranges.empty() && !atlas_.given()) {
       atlas_.reset(scene_.lighting, field_);
     } else {
       for (std::uint32_t b : changes.boxes) OVERCAST_TRY(atlas_.set_box(b, scene_.lighting.boxes[b]));
+      for (std::uint32_t b : changes.blocks) OVERCAST_TRY(atlas_.set_block(b, scene_.lighting.blocks[b]));
     }
     stats_.uploaded_bytes = 0;
     return {};

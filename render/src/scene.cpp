@@ -82,11 +82,21 @@ std::string Features::to_string() const {
   return s.empty() ? "none" : s;
 }
 
+namespace {
+Result<void> validate_block(const AtlasBlock& block, std::size_t index) {
+  for (const codec::Sh3Rgb& corner : block)
+    for (const glm::vec3& c : corner.c)
+      if (!finite(c)) return invalid("atlas block " + std::to_string(index) + " is not finite");
+  return {};
+}
+}  // namespace
+
 SceneShape SceneShape::of(const Scene& scene) {
   SceneShape s;
   s.vertices.reserve(scene.meshes.size());
   for (const Mesh& m : scene.meshes) s.vertices.push_back(m.positions.size());
   s.boxes = scene.lighting.boxes.size();
+  s.given_blocks = !scene.lighting.blocks.empty();
   s.probe_positions = scene.lighting.records.positions.data();
   s.probes = scene.lighting.records.positions.size();
   s.luminance_records = scene.luminance_records.data();
@@ -126,6 +136,15 @@ Result<void> validate_scene_update(const SceneShape& held, const Scene& scene, c
   for (std::uint32_t b : changes.boxes) {
     if (b >= held.boxes) return invalid(where + "atlas box " + std::to_string(b) + " does not exist");
     if (auto ok = validate_atlas_box(scene.lighting.boxes[b], b); !ok) return ok;
+  }
+  if (scene.lighting.blocks.empty() == held.given_blocks)
+    return invalid(where + (held.given_blocks ? "the atlas blocks are gone" : "atlas blocks appeared") + " (call set_scene)");
+  if (!scene.lighting.blocks.empty() && scene.lighting.blocks.size() != held.boxes)
+    return invalid(where + std::to_string(scene.lighting.blocks.size()) + " atlas blocks for " + std::to_string(held.boxes) +
+                   " boxes");
+  for (std::uint32_t b : changes.blocks) {
+    if (!held.given_blocks || b >= held.boxes) return invalid(where + "atlas block " + std::to_string(b) + " is not a given block");
+    if (auto ok = validate_block(scene.lighting.blocks[b], b); !ok) return ok;
   }
   for (std::uint32_t m : changes.luminance_meshes) {
     if (m >= scene.meshes.size()) return invalid(where + "mesh " + std::to_string(m) + " does not exist");
@@ -194,6 +213,11 @@ Result<void> validate_scene(const Scene& scene) {
   }
   for (std::size_t b = 0; b < scene.lighting.boxes.size(); ++b)
     if (auto ok = validate_atlas_box(scene.lighting.boxes[b], b); !ok) return ok;
+  if (!scene.lighting.blocks.empty() && scene.lighting.blocks.size() != scene.lighting.boxes.size())
+    return invalid("atlas blocks: " + std::to_string(scene.lighting.blocks.size()) + " given for " +
+                   std::to_string(scene.lighting.boxes.size()) + " boxes (give one per box, or none)");
+  for (std::size_t b = 0; b < scene.lighting.blocks.size(); ++b)
+    if (auto ok = validate_block(scene.lighting.blocks[b], b); !ok) return ok;
   const ProbeRecords& r = scene.lighting.records;
   if (r.sh.size() != r.positions.size() || (!r.occlusion.empty() && r.occlusion.size() != r.positions.size()))
     return invalid("probe records: " + std::to_string(r.positions.size()) + " positions, " +

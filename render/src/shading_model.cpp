@@ -255,20 +255,42 @@ runtime::Obb to_obb(const AtlasBox& box) {
 void ObjectAtlas::reset(const Lighting& lighting, const ProbeField& field) {
   field_ = &field;
   boxes_ = lighting.boxes;
-  atlas_ = std::make_unique<runtime::VolumeAtlas>(static_cast<std::uint32_t>(std::max<std::size_t>(boxes_.size(), 1)));
+  given_ = !lighting.blocks.empty();
+  blocks_ = lighting.blocks;
   ids_.clear();
-  for (const AtlasBox& b : boxes_) {
-    auto id = atlas_->add_object(to_obb(b));
-    ids_.push_back(id ? *id : 0);  // capacity is the box count: never full
-  }
+  box_of_block_.clear();
+  changed_.clear();
   occlusion_.reset();
+  if (given_) {
+    atlas_.reset();
+    for (std::uint32_t b = 0; b < boxes_.size(); ++b) changed_.push_back(b);
+    return;
+  }
+  atlas_ = std::make_unique<runtime::VolumeAtlas>(static_cast<std::uint32_t>(std::max<std::size_t>(boxes_.size(), 1)));
+  box_of_block_.assign(std::max<std::size_t>(boxes_.size(), 1), 0);
+  for (std::uint32_t b = 0; b < boxes_.size(); ++b) {
+    auto id = atlas_->add_object(to_obb(boxes_[b]));
+    ids_.push_back(id ? *id : 0);  // capacity is the box count: never full
+    const std::int64_t blk = atlas_->block_of(ids_.back());
+    if (blk >= 0) box_of_block_[static_cast<std::size_t>(blk)] = b;
+  }
 }
 
 Result<void> ObjectAtlas::set_box(std::size_t index, const AtlasBox& box) {
-  if (index >= boxes_.size() || !atlas_) return Error{ErrorCode::kInvalidArgument, "atlas box " + std::to_string(index) + " does not exist"};
+  if (index >= boxes_.size() || (!atlas_ && !given_))
+    return Error{ErrorCode::kInvalidArgument, "atlas box " + std::to_string(index) + " does not exist"};
   if (auto ok = validate_atlas_box(box, index); !ok) return ok;
   boxes_[index] = box;
+  if (given_) return {};  // the caller's block follows the box
   if (auto ok = atlas_->set_box(ids_[index], to_obb(box)); !ok) return Error{ErrorCode::kInvalidArgument, ok.error().message};
+  return {};
+}
+
+Result<void> ObjectAtlas::set_block(std::size_t index, const AtlasBlock& block) {
+  if (!given_ || index >= blocks_.size())
+    return Error{ErrorCode::kInvalidArgument, "atlas block " + std::to_string(index) + " is not a given block"};
+  blocks_[index] = block;
+  changed_.push_back(static_cast<std::uint32_t>(index));
   return {};
 }
 
@@ -285,8 +307,22 @@ std::size_t ObjectAtlas::update(bool use_occlusion) {
   });
 }
 
+void ObjectAtlas::take_changed(std::vector<std::uint32_t>& out) {
+  out.clear();
+  if (given_) {
+    out.swap(changed_);
+  } else if (atlas_) {
+    atlas_->take_changed_blocks(scratch_);
+    for (std::uint32_t blk : scratch_)
+      if (blk < box_of_block_.size() && blk < boxes_.size()) out.push_back(box_of_block_[blk]);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
 AtlasBlock ObjectAtlas::block(std::size_t index) const {
   AtlasBlock b{};
+  if (given_) return index < blocks_.size() ? blocks_[index] : b;
   if (!atlas_ || index >= ids_.size()) return b;
   const std::int64_t blk = atlas_->block_of(ids_[index]);
   if (blk < 0) return b;

@@ -134,7 +134,7 @@ TEST_F(PlayCli, GpuBytesAreTheAuditsToTheByte) {
 #endif
   const auto p = run_overcast("play " + path("level.ovc") + " --scene " + path("level.gltf") + " -o " + path("gpu") +
                               " --camera-path " + path("xyz.csv") + " --backend " + backend +
-                              " --size 32x18 --radius 6 --gpu-budget 1MiB --slot-probes 32 --json");
+                              " --size 32x18 --fps 10 --radius 6 --gpu-budget 1MiB --slot-probes 32 --json");
   ASSERT_EQ(p.exit_code, 0) << p.err;
   const auto a = run_overcast("audit " + path("level.ovc") + " --budget ps4:gpu=1MiB --camera-path " + path("xyz.csv") +
                               " --radius 6 --atlas-blocks 6 --slot-probes 32 --json");
@@ -163,6 +163,13 @@ TEST_F(PlayCli, GpuBytesAreTheAuditsToTheByte) {
     EXPECT_EQ(frames[i]["gpu_probe_bytes"].get<std::uint64_t>() + frames[i]["gpu_atlas_bytes"].get<std::uint64_t>(),
               gpu["allocated_bytes"].get<std::uint64_t>())
         << "frame " << i;
+    // Atlas texels go up only for the objects the World evaluated again: the crate's six quads
+    // while it slides (frames 1 and 2, 8 texels x 7 RGBA32F each), nothing once it rests.
+    if (i > 0) {
+      const std::uint64_t evaluated = frames[i]["atlas_evaluations"].get<std::uint64_t>();
+      EXPECT_EQ(evaluated, i <= 2 ? 6u : 0u) << "frame " << i;
+      EXPECT_EQ(frames[i]["atlas_upload_bytes"].get<std::uint64_t>(), evaluated * 8 * 16 * 7) << "frame " << i;
+    }
 #endif
   }
   EXPECT_EQ(peak, gpu["peak_used_bytes"].get<std::uint64_t>());

@@ -231,6 +231,9 @@ TEST(ProbeResidency, BudgetAndUploadCapHold) {
 TEST(ProbeResidency, UpdateSceneRendersAsTheWholeScene) {
   auto cpu = make_cpu_renderer();
   EXPECT_EQ(expect_incremental_equals_whole(*cpu, [] { return make_cpu_renderer(); }), 8);
+  auto given = make_cpu_renderer();
+  EXPECT_EQ(expect_incremental_equals_whole(*given, [] { return make_cpu_renderer(); }, /*given_blocks=*/true), 8);
+  EXPECT_EQ(given->stats().atlas_evaluations, 0u);  // the caller's blocks: the renderer evaluates none
 }
 
 // What update_scene refuses: another scene's shape, or indices out of range; the renderer keeps

@@ -138,7 +138,9 @@ inline Image render(const ProbeRecords& records, const RenderRequest& req, Rende
 /// come and go with its cell), a fresh renderer from `fresh` is given the whole scene each frame.
 /// Every frame must be the same image, bit for bit; the camera path evicts and reloads cells
 /// under a pool smaller than the World's resident set. Returns the frames compared.
-inline int expect_incremental_equals_whole(Renderer& incremental, const std::function<std::unique_ptr<Renderer>()>& fresh) {
+/// With `given_blocks` the crate's atlas block is the caller's (as a World's), changed with it.
+inline int expect_incremental_equals_whole(Renderer& incremental, const std::function<std::unique_ptr<Renderer>()>& fresh,
+                                           bool given_blocks = false) {
   const format::BakeData d = level(true);
   const auto bytes = write(d);
   auto world = open(bytes);
@@ -160,6 +162,7 @@ inline int expect_incremental_equals_whole(Renderer& incremental, const std::fun
   const std::vector<glm::vec3> rest = crate.positions;
   scene.meshes.push_back(crate);
   scene.lighting.boxes.push_back(AtlasBox{});
+  if (given_blocks) scene.lighting.blocks.emplace_back();
   // A hybrid quad whose 4 vertex records are bound only on some frames (its cell resident).
   std::vector<codec::VertexLuminanceRecord> records;
   for (int v = 0; v < 4; ++v) records.push_back(codec::encode_vertex_luminance({2.0f + 0.5f * v, 0.3f}));
@@ -187,6 +190,14 @@ inline int expect_incremental_equals_whole(Renderer& incremental, const std::fun
       scene.lighting.boxes[0].half_extent = glm::vec3(0.5f);
       changes.moved_meshes.push_back(1);
       changes.boxes.push_back(0);
+      if (given_blocks) {
+        for (int c = 0; c < 8; ++c) {
+          scene.lighting.blocks[0][static_cast<std::size_t>(c)] = codec::Sh3Rgb{};
+          scene.lighting.blocks[0][static_cast<std::size_t>(c)].c[0] = glm::vec3(1.0f + 0.2f * c, 2.0f - 0.1f * frame, 1.5f);
+          scene.lighting.blocks[0][static_cast<std::size_t>(c)].c[2] = glm::vec3(0.3f * (c & 1));
+        }
+        changes.blocks.push_back(0);
+      }
     }
     const std::uint64_t want = frame % 3 == 1 ? 0 : Mesh::kNoRecords;
     if (scene.meshes[2].luminance_first != want) {

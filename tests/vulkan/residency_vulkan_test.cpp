@@ -55,11 +55,16 @@ TEST(ResidencyVulkan, UpdateSceneRendersAsTheWholeSceneAndAllocatesThePool) {
     vo.host_import = import;
     auto gpu = make_vulkan_renderer(vo);
     if (!gpu) GTEST_SKIP() << gpu.error().message;
-    EXPECT_EQ(render::test::expect_incremental_equals_whole(**gpu, [&]() -> std::unique_ptr<Renderer> {
+    const auto fresh = [&]() -> std::unique_ptr<Renderer> {
       auto r = make_vulkan_renderer(vo);
       return r ? std::move(*r) : nullptr;
-    }), 8)
-        << "import " << import;
+    };
+    EXPECT_EQ(render::test::expect_incremental_equals_whole(**gpu, fresh), 8) << "import " << import;
+    // The caller's atlas blocks, uploaded block by block as they change.
+    auto given = fresh();
+    ASSERT_NE(given, nullptr);
+    EXPECT_EQ(render::test::expect_incremental_equals_whole(*given, fresh, /*given_blocks=*/true), 8) << "import " << import;
+    EXPECT_EQ(given->stats().atlas_evaluations, 0u);
     // The probe buffers hold a GpuProbe and a kd-tree node per pool probe: 9 slots of 16.
     EXPECT_EQ((*gpu)->stats().probe_device_bytes, 9 * ProbeResidency::slot_bytes(16));
     EXPECT_EQ((*gpu)->stats().atlas_device_bytes, gpu_atlas_bytes(1));

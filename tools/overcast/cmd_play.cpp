@@ -57,7 +57,7 @@ nlohmann::json to_json(const tools::PlayFrame& f, const std::string& image) {
           {"cells_gpu_waiting", f.cells_gpu_waiting}, {"objects_moved", f.objects_moved},
           {"atlas_evaluations", f.atlas_evaluations}, {"scene_updated", f.scene_updated},
           {"device_uploaded_bytes", f.device_uploaded_bytes}, {"gpu_probe_bytes", f.gpu_probe_bytes},
-          {"gpu_atlas_bytes", f.gpu_atlas_bytes}, {"frame_ms", f.frame_ms}};
+          {"gpu_atlas_bytes", f.gpu_atlas_bytes}, {"atlas_upload_bytes", f.atlas_upload_bytes}, {"frame_ms", f.frame_ms}};
 }
 
 int run_play(const PlayArgs& a) {

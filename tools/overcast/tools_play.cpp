@@ -48,8 +48,14 @@ format::Result<std::unique_ptr<Player>> Player::create(runtime::World& world, co
     if (!id) return invalid("the World's atlas holds no block for dynamic mesh " + std::to_string(dynamic) + ": " + id.error().message);
     o.id = *id;
     o.motion = glm::mat4(0.0f);  // not applied yet: the first frame places every object
+    o.box = p->built_.scene.meshes[mesh].atlas_box;
+    const std::int64_t block = world.atlas().block_of(o.id);
+    if (block >= 0) p->box_of_block_[static_cast<std::uint32_t>(block)] = o.box;
     p->objects_.push_back(o);
   }
+  // The renderer lights the dynamic meshes from the World's atlas blocks (its own evaluation is
+  // off): the blocks World::update_objects rewrites are the only atlas texels uploaded.
+  p->built_.scene.lighting.blocks.assign(p->built_.scene.lighting.boxes.size(), render::AtlasBlock{});
   return p;
 }
 
@@ -75,6 +81,7 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
   changes.moved_meshes.clear();
   changes.boxes.clear();
   changes.luminance_meshes.clear();
+  changes.blocks.clear();
   for (Object& o : objects_) {
     const baker::MeshInstance& rest = gltf_->dynamic_meshes[o.dynamic];
     const glm::mat4 motion(gltf_->animation.motion(rest.gltf_node, f.time));
@@ -94,6 +101,15 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
     if (auto ok = world.set_object_box(o.id, to_obb(box)); !ok) return invalid(ok.error().message);
   }
   f.atlas_evaluations = static_cast<std::uint32_t>(world.update_objects());
+  world.take_changed_blocks(world_blocks_);
+  const runtime::VolumeAtlas& atlas = world.atlas();
+  for (std::uint32_t block : world_blocks_) {
+    auto it = box_of_block_.find(block);
+    if (it == box_of_block_.end()) continue;
+    render::AtlasBlock& b = scene.lighting.blocks[it->second];
+    for (int k = 0; k < 8; ++k) b[static_cast<std::size_t>(k)] = atlas.texels()[atlas.texel_index(block, k)];
+    changes.blocks.push_back(it->second);
+  }
 
   // The renderer's pool follows the World; a mesh's vertex records are read only while its cell
   // is resident (else it is lit by the probes around it, as a probe-lit mesh).
@@ -140,6 +156,7 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
   f.frame_ms = stats.frame_ms;
   f.gpu_probe_bytes = stats.probe_device_bytes;
   f.gpu_atlas_bytes = stats.atlas_device_bytes;
+  f.atlas_upload_bytes = stats.atlas_upload_bytes;
   return f;
 }
 

@@ -1,8 +1,9 @@
 // `overcast play`: a level streamed into a renderer as an engine does it, frame by frame. The camera
 // steps along a path, the glTF animation clock moves the dynamic nodes (spec/lighting.md 13), and
 // each frame runs World::update (cells stream under the CPU budget), the World's objects (one
-// atlas object per dynamic mesh, evaluated when it moved), the renderer's probe residency (its
-// pool under the GPU budget and per-frame upload cap) and the render. Parsing and the loop live
+// atlas object per dynamic mesh, evaluated when it moved; the renderer reads the World's blocks),
+// the renderer's probe residency (its pool under the GPU budget and per-frame upload cap), one
+// update_scene with what changed, and the render. Parsing and the loop live
 // here; cmd_play.cpp parses the command line and prints.
 #pragma once
 
@@ -10,6 +11,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -56,6 +58,9 @@ struct PlayFrame {
   std::uint64_t device_uploaded_bytes = 0;
   std::uint64_t gpu_probe_bytes = 0;     ///< the backend's probe buffers (Vulkan; == gpu_pool_bytes), 0 on the CPU
   std::uint64_t gpu_atlas_bytes = 0;     ///< the backend's object atlas (Vulkan), 0 on the CPU
+  /// Atlas texel bytes the backend copied to the device this frame (Vulkan): the blocks of the
+  /// objects the World evaluated again, every block on the first frame.
+  std::uint64_t atlas_upload_bytes = 0;
   double frame_ms = 0.0;                 ///< the backend's last render
 };
 
@@ -80,6 +85,7 @@ class Player {
     std::size_t render_mesh = 0;  ///< index in the render scene
     runtime::ObjectId id = 0;     ///< the World's atlas object
     glm::mat4 motion{1.0f};       ///< applied last frame
+    std::uint32_t box = 0;        ///< its Lighting::boxes / blocks entry
   };
   runtime::World* world_ = nullptr;
   const baker::Scene* gltf_ = nullptr;
@@ -91,6 +97,8 @@ class Player {
   std::unique_ptr<render::ProbeResidency> residency_;
   std::vector<Object> objects_;
   render::SceneChanges changes_;  // the frame's, kept to reuse its memory
+  std::unordered_map<std::uint32_t, std::uint32_t> box_of_block_;  // the World's atlas block -> box
+  std::vector<std::uint32_t> world_blocks_;  // the frame's changed World blocks (scratch)
   bool first_ = true;
 };
 

@@ -108,7 +108,8 @@ class VulkanRenderer final : public Renderer {
   Result<void> submit_and_wait();
   Result<void> create_atlas(render::detail::AtlasExtent e);
   // The atlas blocks are cached (ObjectAtlas: only boxes that moved, or all after the occlusion
-  // switch, are evaluated again) and copied to the staging texels every frame. Texture k holds
+  // switch, are evaluated again); the changed ones are written to the staging texels and copied
+  // alone (every texel the first time). Texture k holds
   // floats 4k..4k+3 of the texel's 27 (coefficient-major RGB).
   void fill_atlas_staging(bool occlusion);
   void fill_ubo(const RenderRequest& req, const render::detail::Frame& frame);
@@ -151,6 +152,9 @@ class VulkanRenderer final : public Renderer {
   std::vector<GpuMesh> meshes_;
   std::array<Image2D, kAtlasTextures> atlas_{};
   render::detail::AtlasExtent atlas_extent_;
+  bool atlas_whole_ = true;                  ///< the next render copies every texel (new images)
+  std::vector<std::uint32_t> atlas_changed_;  ///< boxes whose block the next render copies
+  std::vector<VkBufferImageCopy> atlas_regions_;  ///< record()'s scratch: the copies of each texture
   Image2D gpos_, gnrm_, glum_, depth_, out_;
   VkFramebuffer framebuffer_ = VK_NULL_HANDLE;
   std::uint32_t width_ = 0, height_ = 0;

@@ -87,26 +87,53 @@ Result<void> VulkanRenderer::record(const RenderRequest& req, const render::deta
   OVERCAST_VK_TRY(vkResetCommandBuffer(cmd_, 0));
   OVERCAST_VK_TRY(vkBeginCommandBuffer(cmd_, &bi));
 
-  // Atlas upload (the previous frame's reads finished: we waited on its fence).
-  std::array<VkImageMemoryBarrier, kAtlasTextures> to_dst{}, to_read{};
-  for (std::size_t k = 0; k < kAtlasTextures; ++k) {
-    to_dst[k] = image_barrier(atlas_[k].image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
-                              VK_ACCESS_TRANSFER_WRITE_BIT);
-    to_read[k] = image_barrier(atlas_[k].image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                               VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT);
+  // Atlas upload (the previous frame's reads finished: we waited on its fence): every texel into
+  // new images, then only the blocks that changed, into images that keep the rest.
+  if (atlas_whole_ || !atlas_changed_.empty()) {
+    std::array<VkImageMemoryBarrier, kAtlasTextures> to_dst{}, to_read{};
+    const VkImageLayout from = atlas_whole_ ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    for (std::size_t k = 0; k < kAtlasTextures; ++k) {
+      to_dst[k] = image_barrier(atlas_[k].image, from, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                                atlas_whole_ ? 0 : VK_ACCESS_SHADER_READ_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
+      to_read[k] = image_barrier(atlas_[k].image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                                 VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT);
+    }
+    vkCmdPipelineBarrier(cmd_, atlas_whole_ ? VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                         VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, kAtlasTextures, to_dst.data());
+    const VkDeviceSize texels = static_cast<VkDeviceSize>(atlas_extent_.width) * atlas_extent_.height * atlas_extent_.depth;
+    atlas_regions_.clear();
+    if (atlas_whole_) {
+      VkBufferImageCopy c{};
+      c.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      c.imageExtent = {atlas_extent_.width, atlas_extent_.height, atlas_extent_.depth};
+      atlas_regions_.push_back(c);
+    } else {
+      for (std::uint32_t b : atlas_changed_) {
+        const std::uint32_t bx = (b % kAtlasBlocksPerRow) * kAtlasBlockTexels, by = (b / kAtlasBlocksPerRow) * kAtlasBlockTexels;
+        VkBufferImageCopy c{};
+        c.bufferOffset = (bx + static_cast<VkDeviceSize>(atlas_extent_.width) * by) * 16;
+        c.bufferRowLength = atlas_extent_.width;
+        c.bufferImageHeight = atlas_extent_.height;
+        c.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        c.imageOffset = {static_cast<std::int32_t>(bx), static_cast<std::int32_t>(by), 0};
+        c.imageExtent = {kAtlasBlockTexels, kAtlasBlockTexels, kAtlasBlockTexels};
+        atlas_regions_.push_back(c);
+      }
+    }
+    const std::size_t regions = atlas_regions_.size();
+    for (std::size_t k = 0; k < kAtlasTextures; ++k) {
+      for (std::size_t r = 0; r < regions; ++r) {
+        VkBufferImageCopy c = atlas_regions_[r];
+        c.bufferOffset += k * texels * 16;
+        atlas_regions_.push_back(c);
+      }
+      vkCmdCopyBufferToImage(cmd_, atlas_staging_.buffer, atlas_[k].image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                             static_cast<std::uint32_t>(regions), atlas_regions_.data() + regions * (k + 1));
+    }
+    vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0, nullptr, 0,
+                         nullptr, kAtlasTextures, to_read.data());
+    atlas_whole_ = false;
   }
-  vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr,
-                       kAtlasTextures, to_dst.data());
-  const VkDeviceSize texels = static_cast<VkDeviceSize>(atlas_extent_.width) * atlas_extent_.height * atlas_extent_.depth;
-  for (std::size_t k = 0; k < kAtlasTextures; ++k) {
-    VkBufferImageCopy c{};
-    c.bufferOffset = k * texels * 16;
-    c.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    c.imageExtent = {atlas_extent_.width, atlas_extent_.height, atlas_extent_.depth};
-    vkCmdCopyBufferToImage(cmd_, atlas_staging_.buffer, atlas_[k].image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &c);
-  }
-  vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0, nullptr, 0,
-                       nullptr, kAtlasTextures, to_read.data());
 
   // G-buffer pass.
   std::array<VkClearValue, 4> clear{};

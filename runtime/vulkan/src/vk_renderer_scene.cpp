@@ -188,10 +188,13 @@ Result<void> VulkanRenderer::update_scene(const Scene& scene, const SceneChanges
     put_box(static_cast<BoxInfo*>(box_info_.mapped)[b], scene.lighting.boxes[b]);
     bytes += sizeof(BoxInfo);
   }
-  if (!changes.probe_ranges.empty()) {
+  for (std::uint32_t b : changes.blocks) lighting_.blocks[b] = scene.lighting.blocks[b];
+  // New probes change every evaluated block; the caller's given blocks stay as they are.
+  if (!changes.probe_ranges.empty() && !object_atlas_.given()) {
     object_atlas_.reset(lighting_, field_);
   } else {
     for (std::uint32_t b : changes.boxes) OVERCAST_TRY(object_atlas_.set_box(b, lighting_.boxes[b]));
+    for (std::uint32_t b : changes.blocks) OVERCAST_TRY(object_atlas_.set_block(b, lighting_.blocks[b]));
   }
   // 3. Luminance bindings: offsets into the records buffer, which covers every record.
   for (std::uint32_t m : changes.luminance_meshes) {
@@ -290,19 +293,23 @@ Result<void> VulkanRenderer::create_atlas(render::detail::AtlasExtent e) {
                                VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
   if (!s) return s.error();
   atlas_staging_ = *s;
+  atlas_whole_ = true;
   stats_.atlas_device_bytes = texels * 16 * kAtlasTextures + atlas_staging_.size;  // == render::gpu_atlas_bytes
   return {};
 }
 
 void VulkanRenderer::fill_atlas_staging(bool occlusion) {
   stats_.atlas_evaluations = object_atlas_.update(occlusion);
+  object_atlas_.take_changed(atlas_changed_);
   const render::detail::AtlasExtent e = atlas_extent_;
   const std::size_t texels = static_cast<std::size_t>(e.width) * e.height * e.depth;
   auto* dst = static_cast<float*>(atlas_staging_.mapped);
-  std::memset(dst, 0, texels * 16 * kAtlasTextures);
-  for (std::size_t b = 0; b < object_atlas_.size(); ++b) {
+  if (atlas_whole_) std::memset(dst, 0, texels * 16 * kAtlasTextures);  // the first upload: every texel
+  // The staging buffer keeps every block; only the changed ones are rewritten and copied.
+  for (const std::uint32_t b : atlas_changed_) {
     const AtlasBlock block = object_atlas_.block(b);
-    const std::size_t bx = (b % kAtlasBlocksPerRow) * kAtlasBlockTexels, by = (b / kAtlasBlocksPerRow) * kAtlasBlockTexels;
+    const std::size_t bx = std::size_t{b % kAtlasBlocksPerRow} * kAtlasBlockTexels;
+    const std::size_t by = std::size_t{b / kAtlasBlocksPerRow} * kAtlasBlockTexels;
     for (std::size_t c = 0; c < 8; ++c) {
       const std::size_t x = bx + (c & 1), y = by + ((c >> 1) & 1), z = (c >> 2) & 1;
       const std::size_t texel = x + e.width * (y + static_cast<std::size_t>(e.height) * z);
@@ -310,6 +317,8 @@ void VulkanRenderer::fill_atlas_staging(bool occlusion) {
       for (std::size_t k = 0; k < kAtlasTextures; ++k) std::memcpy(dst + (k * texels + texel) * 4, flat.data() + 4 * k, 16);
     }
   }
+  stats_.atlas_upload_bytes = atlas_whole_ ? texels * 16 * kAtlasTextures
+                                           : atlas_changed_.size() * 8 * std::uint64_t{16} * kAtlasTextures;
 }
 
 Result<void> VulkanRenderer::create_targets(std::uint32_t w, std::uint32_t h) {

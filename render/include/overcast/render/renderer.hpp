@@ -120,9 +120,19 @@ ProbeRecords own_probe_records(std::vector<format::ProbePosition> positions, std
 /// the maximum). All probes are valid.
 ProbeRecords encode_probes(std::span<const Probe> probes, float occlusion_max_distance = 16.0f);
 
+/// 8 corner values of one box, corner index x + 2y + 4z along the box axes (0: -half, 1: +half):
+/// runtime::VolumeAtlas's corner order.
+using AtlasBlock = std::array<codec::Sh3Rgb, 8>;
+
 struct Lighting {
   ProbeRecords records;
   std::vector<AtlasBox> boxes;
+  /// Optional, one per box: the blocks the caller evaluates (a runtime::World's atlas, each
+  /// object's block read from World::atlas()). Given, the renderer evaluates no block itself
+  /// (RenderStats::atlas_evaluations stays 0) and lights box b's mesh from blocks[b];
+  /// SceneChanges::blocks lists the ones a frame rewrote. Empty: the renderer evaluates each box
+  /// from Lighting::records.
+  std::vector<AtlasBlock> blocks;
   DirectLight direct;
 };
 
@@ -155,7 +165,10 @@ struct SceneChanges {
   std::vector<std::uint32_t> moved_meshes;      ///< positions and normals changed (same vertex count)
   std::vector<std::uint32_t> boxes;             ///< Lighting::boxes entries changed (objects moved)
   std::vector<std::uint32_t> luminance_meshes;  ///< Mesh::luminance_first changed (their cell loaded or left)
-  bool empty() const { return probe_ranges.empty() && moved_meshes.empty() && boxes.empty() && luminance_meshes.empty(); }
+  std::vector<std::uint32_t> blocks;            ///< Lighting::blocks entries rewritten (given blocks only)
+  bool empty() const {
+    return probe_ranges.empty() && moved_meshes.empty() && boxes.empty() && luminance_meshes.empty() && blocks.empty();
+  }
 };
 
 struct Camera {
@@ -242,6 +255,9 @@ struct RenderStats {
   /// buffer, render::detail::atlas_device_bytes). 0 on the CPU backend.
   std::uint64_t atlas_device_bytes = 0;
   std::uint64_t probe_updates = 0;  ///< probes the last update_scene rewrote
+  /// Bytes of atlas texels the last render copied to the device (Vulkan): every block after
+  /// set_scene, then only the blocks that changed (an object that did not move costs nothing).
+  std::uint64_t atlas_upload_bytes = 0;
 };
 
 /// One backend instance. Thread safety: none inside one instance (set_scene, render and stats
@@ -281,6 +297,7 @@ Result<void> validate_request(const RenderRequest& request);
 struct SceneShape {
   std::vector<std::size_t> vertices;  ///< per mesh
   std::size_t boxes = 0;
+  bool given_blocks = false;  ///< Lighting::blocks given
   const void* probe_positions = nullptr;
   std::size_t probes = 0;
   const void* luminance_records = nullptr;

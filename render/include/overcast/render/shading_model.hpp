@@ -59,8 +59,6 @@ IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3&
 
 // --- The volumetric atlas ------------------------------------------------------------------
 
-/// 8 corner values of one box, corner index x + 2y + 4z along the box axes (0: -half, 1: +half).
-using AtlasBlock = std::array<codec::Sh3Rgb, 8>;
 
 /// The probe records of a scene with a nearest-probe index over all of them (built once): what
 /// per-pixel probe lighting of static meshes evaluates. Empty when the scene has no records.
@@ -88,25 +86,37 @@ class ProbeField {
 /// per Lighting::boxes entry, whose 8 corners are the field's blend at the corner with the
 /// corner's direction from the box centre as orientation (the runtime's model through the same
 /// kd-tree). Cached: update() evaluates only the boxes set_box changed since, or all of them
-/// after reset() or a switch of the occlusion feature.
+/// after reset() or a switch of the occlusion feature. With Lighting::blocks given (a World's
+/// atlas) it evaluates nothing and holds those blocks, set_block replacing one.
 class ObjectAtlas {
  public:
   /// Every box dirty. `field` must outlive the atlas (or the next reset).
   void reset(const Lighting& lighting, const ProbeField& field);
   /// kInvalidArgument for an unknown index or a degenerate box; marks it dirty only if it changed.
   Result<void> set_box(std::size_t index, const AtlasBox& box);
-  /// Evaluates the dirty boxes; returns how many.
+  /// Given blocks only: replaces block `index` (kInvalidArgument otherwise or out of range).
+  Result<void> set_block(std::size_t index, const AtlasBlock& block);
+  /// Evaluates the dirty boxes; returns how many (0 with given blocks).
   std::size_t update(bool use_occlusion);
+  /// Replaces `out` with the boxes whose block changed since the last call (evaluated or set),
+  /// ascending: what a GPU backend uploads. Every box after reset().
+  void take_changed(std::vector<std::uint32_t>& out);
   AtlasBlock block(std::size_t index) const;
   const AtlasBox& box(std::size_t index) const { return boxes_[index]; }
   std::size_t size() const { return boxes_.size(); }
+  bool given() const { return given_; }
 
  private:
   const ProbeField* field_ = nullptr;
   std::vector<AtlasBox> boxes_;
   std::vector<runtime::ObjectId> ids_;
+  std::vector<std::uint32_t> box_of_block_;  // the VolumeAtlas block of each box, inverted
   std::unique_ptr<runtime::VolumeAtlas> atlas_;
   std::optional<bool> occlusion_;  // of the last update(); none after reset()
+  bool given_ = false;
+  std::vector<AtlasBlock> blocks_;      // given blocks, one per box
+  std::vector<std::uint32_t> changed_;  // given mode: boxes set since take_changed
+  std::vector<std::uint32_t> scratch_;
 };
 
 /// Position of p in the box, each coordinate clamped to [0, 1] (0 at -half, 1 at +half).
