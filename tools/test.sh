@@ -14,11 +14,12 @@ tools/bootstrap.sh
 export OVERCAST_REQUIRE_SLURM=${OVERCAST_REQUIRE_SLURM:-1}
 
 jobs=$(nproc)
-# bootstrap.sh installed lavapipe, the glTF-Validator, Chromium and playwright-core: a test that
-# would skip without them fails instead, so a skip is never read as a pass (the Vulkan-off build
-# has no Vulkan tests).
+# bootstrap.sh installed lavapipe, the glTF-Validator, Chromium, playwright-core and ffmpeg: a
+# test that would skip without them fails instead, so a skip is never read as a pass (the
+# Vulkan-off build has no Vulkan tests).
 export OVERCAST_REQUIRE_GLTF_VALIDATOR=1
 export OVERCAST_REQUIRE_BROWSER=1
+export OVERCAST_REQUIRE_FFMPEG=1
 [ "${OVERCAST_NOVULKAN:-0}" = 1 ] || export OVERCAST_REQUIRE_VULKAN=1
 build=build
 flags=(-DOVERCAST_WERROR=ON)

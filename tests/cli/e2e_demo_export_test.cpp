@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <set>
@@ -212,7 +213,11 @@ TEST_F(CliDemoExportE2E, PlaysTheReadmeFlyThrough) {
                         quote(out + "fly") + " --camera-path " + quote(out + "fly.csv") +
                         " --radius 16 --size 320x180 --gpu-budget 4MiB --upload-cap 256KiB --backend cpu");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(r.out, out + "fly: 12 frames at 30 fps (cpu), 0 dynamic objects, 0 atlas evaluations, 913536 probe bytes uploaded\n");
+  EXPECT_EQ(r.out.substr(0, r.out.find('\n') + 1),
+            out + "fly: 12 frames at 30 fps (cpu), 0 dynamic objects, 0 atlas evaluations, 913536 probe bytes uploaded\n");
+  if (std::system("command -v ffmpeg > /dev/null 2>&1") == 0) {
+    EXPECT_NE(r.out.find("video: " + out + "fly/play.mp4\n"), std::string::npos) << r.out;
+  }
   const auto stats = nlohmann::json::parse(read_text(out + "fly/stats.json"));
   const auto& f = stats["per_frame"];
   ASSERT_EQ(f.size(), 12u);

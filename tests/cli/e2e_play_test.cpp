@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -118,6 +119,36 @@ TEST_F(PlayCli, EachFrameStreamsMovesAndRenders) {
   }
   EXPECT_NE(again.out.find("6 frames at 10 fps (cpu), 6 dynamic objects, 18 atlas evaluations"), std::string::npos)
       << again.out;
+
+  // The MP4 beside the frames: every frame, H.264 at the frames' size (ffmpeg from tools/bootstrap.sh;
+  // without it play says so and writes none).
+  const bool have_ffmpeg = std::system("command -v ffmpeg > /dev/null 2>&1") == 0;
+  const char* require = std::getenv("OVERCAST_REQUIRE_FFMPEG");
+  if (require != nullptr && std::string(require) == "1") {
+    ASSERT_TRUE(have_ffmpeg) << "OVERCAST_REQUIRE_FFMPEG=1 but ffmpeg is not on PATH (tools/bootstrap.sh installs it)";
+  }
+  if (have_ffmpeg) {
+    EXPECT_EQ(j["video"], "play.mp4");
+    ASSERT_TRUE(fs::exists(path("frames/play.mp4")));
+    const std::string probe = path("probe.txt");
+    ASSERT_EQ(std::system(("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                           "stream=codec_name,width,height,nb_read_frames -of csv=p=0 " +
+                           path("frames/play.mp4") + " > " + probe)
+                              .c_str()),
+              0);
+    EXPECT_EQ(read_text(probe), "h264,64,36,6\n");
+    EXPECT_NE(again.out.find("video: " + path("again/play.mp4")), std::string::npos) << again.out;
+    // No temporary file is left beside it.
+    for (const auto& e : fs::directory_iterator(path("frames")))
+      EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+  } else {
+    EXPECT_TRUE(j["video"].is_null());
+    EXPECT_NE(again.out.find("video: none (no ffmpeg on PATH"), std::string::npos) << again.out;
+  }
+  const auto none = run_overcast(play("nomp4", " --no-mp4"));
+  ASSERT_EQ(none.exit_code, 0) << none.err;
+  EXPECT_FALSE(fs::exists(path("nomp4/play.mp4")));
+  EXPECT_NE(none.out.find("video: none (--no-mp4)"), std::string::npos) << none.out;
 }
 
 // The GPU bytes `audit` reports for a budget are the renderer's: the plan (atlas, probe pool,

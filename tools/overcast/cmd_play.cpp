@@ -1,6 +1,6 @@
 // overcast play FILE.ovc --scene SCENE.gltf -o DIR (--camera-path PATH.csv | --camera ...
 //   [--frames N]) [--fps F] [--size WxH] [--backend vulkan|cpu] [--radius M] [--budget SIZE]
-//   [--gpu-budget SIZE] [--slot-probes N] [--upload-cap SIZE] [--features LIST] [--exr] [--json]
+//   [--gpu-budget SIZE] [--slot-probes N] [--upload-cap SIZE] [--features LIST] [--exr] [--no-mp4] [--json]
 // Plays the level as an engine does (tools_play.hpp): frame_NNNN.png (or .exr) in DIR and
 // DIR/stats.json, one object per frame. Exit 0 ok, 1 no Vulkan device / a file not written,
 // 2 bad input.
@@ -17,6 +17,7 @@
 #include "tools_budget.hpp"
 #include "tools_gpu_audit.hpp"
 #include "tools_play.hpp"
+#include "tools_video.hpp"
 
 #include <overcast/baker/scene.hpp>
 #include <overcast/format/container.hpp>
@@ -38,7 +39,7 @@ struct PlayArgs {
   std::uint32_t frames = 0;
   std::uint32_t slot_probes = render::ResidencyOptions{}.slot_probes;
   float fps = 30.0f, radius = 48.0f;
-  bool exr = false, json = false;
+  bool exr = false, json = false, no_mp4 = false;
 };
 
 int fail(int code, const std::string& message) {
@@ -144,7 +145,23 @@ int run_play(const PlayArgs& a) {
     progress.update("play", static_cast<double>(i + 1) / static_cast<double>(path.size()));
   }
   progress.finish();
-  nlohmann::json j = {{"level", a.file}, {"scene", a.scene}, {"frames", frames.size()}, {"fps", a.fps},
+  // The MP4 beside the frames, when Debian's ffmpeg is there (PNG frames only).
+  nlohmann::json video = nullptr;
+  std::string video_note;
+  if (a.no_mp4) {
+    video_note = "--no-mp4";
+  } else if (a.exr) {
+    video_note = "EXR frames (no MP4)";
+  } else if (const std::string ffmpeg = tools::find_ffmpeg(); ffmpeg.empty()) {
+    video_note = "no ffmpeg on PATH (tools/bootstrap.sh installs it)";
+  } else {
+    const std::string mp4 = (std::filesystem::path(a.output) / "play.mp4").string();
+    if (auto ok = tools::encode_mp4(ffmpeg, a.output, static_cast<std::uint32_t>(frames.size()), a.fps, mp4); !ok) {
+      return fail(kExitFailure, ok.error().message);
+    }
+    video = "play.mp4";
+  }
+  nlohmann::json j = {{"level", a.file}, {"scene", a.scene}, {"frames", frames.size()}, {"fps", a.fps}, {"video", video},
                       {"backend", renderer->stats().backend}, {"dynamic_objects", (*player)->dynamic_objects()},
                       {"gpu", tools::gpu_plan_json((*player)->gpu_plan())}, {"per_frame", frames}};
   const std::string stats = j.dump(2) + "\n";
@@ -164,6 +181,11 @@ int run_play(const PlayArgs& a) {
                 a.output.c_str(), frames.size(), static_cast<double>(a.fps), renderer->stats().backend.c_str(),
                 (*player)->dynamic_objects(), static_cast<unsigned long long>(evaluations),
                 static_cast<unsigned long long>(uploaded));
+    if (video.is_string()) {
+      std::printf("video: %s\n", (std::filesystem::path(a.output) / "play.mp4").string().c_str());
+    } else {
+      std::printf("video: none (%s)\n", video_note.c_str());
+    }
   }
   return kExitOk;
 }
@@ -171,7 +193,7 @@ int run_play(const PlayArgs& a) {
 }  // namespace
 
 void register_play(CLI::App& app, CommandContext& ctx) {
-  auto [sub, args] = add_command(app, ctx, "play", "Stream a level into a renderer along a camera path (PNG frames)", run_play);
+  auto [sub, args] = add_command(app, ctx, "play", "Stream a level into a renderer along a camera path (PNG frames, an MP4 with ffmpeg)", run_play);
   sub->add_option("file", args->file, "the .ovc bake")->required();
   sub->add_option("--scene", args->scene, "the glTF scene the bake was made from")->required();
   sub->add_option("-o,--output", args->output, "folder for frame_NNNN.png (or .exr) and stats.json")->required();
@@ -191,7 +213,8 @@ void register_play(CLI::App& app, CommandContext& ctx) {
       ->check(CLI::Range(1u, 65536u));
   sub->add_option("--upload-cap", args->upload_cap, "probe bytes uploaded per frame at most (default: unlimited)");
   add_features_option(*sub, args->features);
-  sub->add_flag("--exr", args->exr, "write linear EXR frames instead of PNG");
+  sub->add_flag("--exr", args->exr, "write linear EXR frames instead of PNG (no MP4 then)");
+  sub->add_flag("--no-mp4", args->no_mp4, "do not encode play.mp4 (written by default when ffmpeg is on PATH)");
   add_json_flag(*sub, args->json, "print the per-frame stats as JSON");
 }
 
