@@ -50,7 +50,7 @@ std::string find_ffmpeg() {
     const std::string_view dir = rest.substr(0, colon);
     rest = colon == std::string_view::npos ? std::string_view{} : rest.substr(colon + 1);
     if (dir.empty()) continue;  // the current folder is not searched
-    const std::string candidate = std::string(dir) + "/ffmpeg";
+    std::string candidate = std::string(dir) + "/ffmpeg";
     struct stat st {};
     if (::stat(candidate.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(candidate.c_str(), X_OK) == 0) return candidate;
   }
@@ -72,6 +72,7 @@ format::Result<void> encode_mp4(const std::string& ffmpeg, const std::string& di
                                    "-c:v", "libx264", "-preset", "veryfast", "-crf", "18", "-pix_fmt", "yuv420p",
                                    "-threads", "1", "-movflags", "+faststart", "-f", "mp4", partial};
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   posix_spawn_file_actions_t actions;
