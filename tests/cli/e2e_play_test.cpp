@@ -145,6 +145,24 @@ TEST_F(PlayCli, EachFrameStreamsMovesAndRenders) {
     EXPECT_TRUE(j["video"].is_null());
     EXPECT_NE(again.out.find("video: none (no ffmpeg on PATH"), std::string::npos) << again.out;
   }
+  // The stats as a chart beside them, and in the report's Fly-through section.
+  const std::string svg = read_text(path("frames/stats.svg"));
+  EXPECT_NE(svg.find("overcast play: " + path("level.ovc")), std::string::npos);
+  EXPECT_NE(svg.find("data-label=\"GPU: atlas + probe slots in use\""), std::string::npos);
+  const auto report = run_overcast("report " + path("level.ovc") + " --scene " + path("level.gltf") + " -o " +
+                                   path("report.html") + " --play " + path("frames/stats.json") +
+                                   " --cameras 1 --paths 2 --size 64x36");
+  ASSERT_EQ(report.exit_code, 0) << report.err;
+  const std::string html = read_text(path("report.html"));
+  EXPECT_NE(html.find("Fly-through"), std::string::npos);
+  EXPECT_NE(html.find("data-label=\"atlas texels\""), std::string::npos);
+  write_text(path("bad_stats.json"), "{\"per_frame\": [{\"cpu_resident_bytes\": \"lots\"}]}");
+  const auto bad = run_overcast("report " + path("level.ovc") + " --scene " + path("level.gltf") + " -o " +
+                                path("bad.html") + " --play " + path("bad_stats.json"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find(path("bad_stats.json") + ": per_frame[0].cpu_resident_bytes must be a byte count"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(path("bad.html")));
+
   const auto none = run_overcast(play("nomp4", " --no-mp4"));
   ASSERT_EQ(none.exit_code, 0) << none.err;
   EXPECT_FALSE(fs::exists(path("nomp4/play.mp4")));

@@ -1,6 +1,8 @@
 // Budget parsing (spec/budgets.md): units, the ps4 preset and its overrides, budget files.
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include <cstdio>
 #include <fstream>
 
@@ -65,6 +67,27 @@ TEST(CliBudget, ArgumentFormsAndOverrides) {
   auto missing = parse_budget_argument("/nonexistent/budget.json");
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.error().message.find("/nonexistent/budget.json"), std::string::npos);
+}
+
+// The GPU limit: in the preset (32 MiB, not part of total), as an override and as a JSON key, and
+// named among the known keys when a key is wrong.
+TEST(CliBudget, GpuKey) {
+  EXPECT_EQ(ps4_budget().gpu, std::optional<std::uint64_t>(32ull << 20));
+  EXPECT_FALSE(parse_budget_argument("48MiB")->gpu.has_value());
+  auto over = parse_budget_argument("ps4:gpu=8MiB");
+  ASSERT_TRUE(over.ok()) << over.error().message;
+  EXPECT_EQ(over->gpu, std::optional<std::uint64_t>(8ull << 20));
+  EXPECT_EQ((*over)[Category::kTotal], ps4_budget()[Category::kTotal]);
+  auto file = parse_budget_json(R"({"gpu": "2 MiB"})", "b.json");
+  ASSERT_TRUE(file.ok()) << file.error().message;
+  EXPECT_EQ(file->gpu, std::optional<std::uint64_t>(2ull << 20));
+  EXPECT_FALSE((*file)[Category::kTotal].has_value());
+  auto typo = parse_budget_json(R"({"gpus": 1})", "b.json");
+  ASSERT_FALSE(typo.ok());
+  EXPECT_NE(typo.error().message.find("unknown budget key 'gpus' (known: probes, occlusion, vertex_lighting, atlas, total, gpu"),
+            std::string::npos)
+      << typo.error().message;
+  EXPECT_FALSE(parse_budget_argument("ps4:gpu=-1").ok());
 }
 
 TEST(CliBudget, JsonFiles) {

@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -186,6 +188,46 @@ TEST(ReportHtml, EscapesTextAndInlinesEverything) {
   EXPECT_NE(html.find("<svg xmlns"), std::string::npos);
   EXPECT_EQ(count(html, "http"), 1u);
   EXPECT_EQ(count(html, "<script"), 0u);
+}
+
+// play's stats.json read back for the chart: every series is the file's numbers, frame by frame,
+// the GPU budget is the limit line, and the same chart gives the same SVG bytes.
+TEST(PlayChart, SeriesAreTheStatsNumbersAndTheSvgIsStable) {
+  const std::string stats = R"({"level": "a.ovc", "gpu": {"budget_bytes": 4194304}, "per_frame": [
+    {"cpu_resident_bytes": 100, "gpu_used_bytes": 200, "uploaded_bytes": 30, "device_uploaded_bytes": 40, "atlas_upload_bytes": 5},
+    {"cpu_resident_bytes": 110, "gpu_used_bytes": 210, "uploaded_bytes": 0, "device_uploaded_bytes": 0, "atlas_upload_bytes": 0},
+    {"cpu_resident_bytes": 120, "gpu_used_bytes": 190, "uploaded_bytes": 7, "device_uploaded_bytes": 9, "atlas_upload_bytes": 1}]})";
+  auto chart = play_chart_from_stats(stats, "s.json");
+  ASSERT_TRUE(chart.ok()) << chart.error().message;
+  ASSERT_EQ(chart->panels.size(), 2u);
+  EXPECT_EQ(chart->panels[0].limit, std::optional<std::uint64_t>(4194304));
+  EXPECT_EQ(chart->panels[0].series[0].values, (std::vector<std::uint64_t>{100, 110, 120}));
+  EXPECT_EQ(chart->panels[0].series[1].values, (std::vector<std::uint64_t>{200, 210, 190}));
+  EXPECT_EQ(chart->panels[1].series[0].values, (std::vector<std::uint64_t>{30, 0, 7}));
+  EXPECT_EQ(chart->panels[1].series[1].values, (std::vector<std::uint64_t>{40, 0, 9}));
+  EXPECT_EQ(chart->panels[1].series[2].values, (std::vector<std::uint64_t>{5, 0, 1}));
+  EXPECT_EQ(chart->title, "overcast play: a.ovc");
+  const std::string svg = render_play_svg(*chart);
+  EXPECT_EQ(svg, render_play_svg(*chart));
+  std::size_t lines = 0;
+  for (std::size_t at = svg.find("class=\"series\""); at != std::string::npos; at = svg.find("class=\"series\"", at + 1)) ++lines;
+  EXPECT_EQ(lines, 5u);
+  EXPECT_NE(svg.find("gpu budget 4.00 MiB"), std::string::npos);
+  // Bad stats are refused, naming the file and the key.
+  for (const auto& [text, says] : std::vector<std::pair<std::string, std::string>>{
+           {"[]", "JSON object"},
+           {"{\"per_frame\": []}", "'per_frame' must be a non-empty array"},
+           {"{\"per_frame\": [{\"cpu_resident_bytes\": 1}]}", "has no 'gpu_used_bytes'"},
+           {"{\"per_frame\": [{\"cpu_resident_bytes\": -1, \"gpu_used_bytes\": 0, \"uploaded_bytes\": 0, "
+            "\"device_uploaded_bytes\": 0, \"atlas_upload_bytes\": 0}]}",
+            "per_frame[0].cpu_resident_bytes must be a byte count"},
+           {"{\"per_frame\": [1.5]}", "per_frame[0] must be an object"},
+           {"not json", "not valid JSON"}}) {
+    auto r = play_chart_from_stats(text, "s.json");
+    ASSERT_FALSE(r.ok()) << text;
+    EXPECT_NE(r.error().message.find("s.json: "), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find(says), std::string::npos) << r.error().message;
+  }
 }
 
 }  // namespace

@@ -85,6 +85,7 @@ overcast_add_fuzz_target(NAME interchange_json LIBS overcast_tools MAX_LEN 26214
 overcast_add_fuzz_target(NAME interchange_csv LIBS overcast_tools MAX_LEN 65536 DICT csv.dict)
 overcast_add_fuzz_target(NAME budget_json LIBS overcast_tools MAX_LEN 262144 DICT json.dict)
 overcast_add_fuzz_target(NAME camera_path LIBS overcast_tools MAX_LEN 16384 DICT csv.dict)
+overcast_add_fuzz_target(NAME play_stats LIBS overcast_tools MAX_LEN 262144 DICT json.dict)
 overcast_add_fuzz_target(NAME sample_points LIBS overcast_tools MAX_LEN 16384 DICT csv.dict)
 # baker: --probes positions (JSON and CSV), glTF / GLB with Draco, the EXR sky.
 overcast_add_fuzz_target(NAME probe_positions LIBS overcast::baker MAX_LEN 262144 DICT json.dict)

@@ -14,6 +14,7 @@ void check_budget(const overcast::tools::Budget& b) {
   for (const auto& limit : b.limit) {
     if (limit) OVERCAST_FUZZ_CHECK(*limit <= kMaxBytes);
   }
+  if (b.gpu) OVERCAST_FUZZ_CHECK(*b.gpu <= kMaxBytes);
   OVERCAST_FUZZ_CHECK(!b.source.empty());
 }
 

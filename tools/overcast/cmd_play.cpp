@@ -17,6 +17,8 @@
 #include "tools_budget.hpp"
 #include "tools_gpu_audit.hpp"
 #include "tools_play.hpp"
+#include "tools_report.hpp"
+#include "tools_svg.hpp"
 #include "tools_video.hpp"
 
 #include <overcast/baker/scene.hpp>
@@ -52,7 +54,7 @@ nlohmann::json to_json(const tools::PlayFrame& f, const std::string& image) {
           {"eye", {f.camera.eye.x, f.camera.eye.y, f.camera.eye.z}},
           {"target", {f.camera.target.x, f.camera.target.y, f.camera.target.z}},
           {"cpu_resident_bytes", f.cpu_resident_bytes}, {"gpu_pool_bytes", f.gpu_pool_bytes},
-          {"gpu_slots_used", f.gpu_slots_used}, {"uploaded_bytes", f.uploaded_bytes},
+          {"gpu_slots_used", f.gpu_slots_used}, {"gpu_used_bytes", f.gpu_used_bytes}, {"uploaded_bytes", f.uploaded_bytes},
           {"cells_resident", f.cells_resident}, {"cells_loaded", f.cells_loaded}, {"cells_evicted", f.cells_evicted},
           {"cells_missed", f.cells_missed}, {"cells_mirrored", f.cells_mirrored},
           {"cells_gpu_waiting", f.cells_gpu_waiting}, {"objects_moved", f.objects_moved},
@@ -169,6 +171,14 @@ int run_play(const PlayArgs& a) {
   if (auto ok = format::write_file_atomic(stats_path, std::as_bytes(std::span(stats.data(), stats.size()))); !ok) {
     return fail(kExitFailure, stats_path + ": " + format::to_string(ok.error()));
   }
+  // The same stats as a chart (what `overcast report --play` shows).
+  auto chart = tools::play_chart_from_stats(stats, stats_path);
+  if (!chart) return fail(kExitFailure, chart.error().message);  // our own stats: internal
+  const std::string svg = tools::render_play_svg(*chart);
+  const std::string svg_path = (std::filesystem::path(a.output) / "stats.svg").string();
+  if (auto ok = format::write_file_atomic(svg_path, std::as_bytes(std::span(svg.data(), svg.size()))); !ok) {
+    return fail(kExitFailure, svg_path + ": " + format::to_string(ok.error()));
+  }
   if (a.json) {
     std::printf("%s", stats.c_str());
   } else {
@@ -196,7 +206,7 @@ void register_play(CLI::App& app, CommandContext& ctx) {
   auto [sub, args] = add_command(app, ctx, "play", "Stream a level into a renderer along a camera path (PNG frames, an MP4 with ffmpeg)", run_play);
   sub->add_option("file", args->file, "the .ovc bake")->required();
   sub->add_option("--scene", args->scene, "the glTF scene the bake was made from")->required();
-  sub->add_option("-o,--output", args->output, "folder for frame_NNNN.png (or .exr) and stats.json")->required();
+  sub->add_option("-o,--output", args->output, "folder for frame_NNNN.png (or .exr), play.mp4, stats.json and stats.svg")->required();
   sub->add_option("--camera-path", args->camera_path, "CSV: x,y,z rows (looking along the path) or x,y,z,tx,ty,tz rows, one per frame");
   add_number_list_option(*sub, "--camera", args->camera, 10, "ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees: one fixed camera");
   sub->add_option("--frames", args->frames, "frames to play (default: every path row; 1 with --camera)")

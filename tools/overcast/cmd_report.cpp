@@ -1,6 +1,6 @@
 // overcast report LEVEL.ovc --scene SCENE.gltf -o REPORT.html [--budget ps4|FILE] [--size WxH]
 //   [--paths N] [--bounces N] [--seed N] [--cameras N] [--block N] [--leaks N] [--features LIST]
-//   [--exposure X] [--json]
+//   [--exposure X] [--play STATS.json] [--json]
 // One self-contained HTML page about a bake: its settings (metadata), bytes per category against
 // a budget (the audit chart), a top view of the level (probes by validity, streaming cells by
 // bytes), renders from framing cameras (default features, probes only, the path-traced
@@ -55,6 +55,7 @@ struct ReportArgs {
   std::optional<std::uint32_t> bounces;
   std::uint64_t seed = 1;
   float exposure = 1.0f;
+  std::string play;
   bool json = false;
 };
 
@@ -114,6 +115,16 @@ int run_report(const ReportArgs& a) {
   if (!budget) return fail(kExitBadInput, budget.error().message);
   auto features = render::Features::parse(a.features);
   if (!features) return fail(kExitBadInput, "--features: " + features.error().message);
+  // A fly-through's stats (overcast play's stats.json), read and checked before any work.
+  std::optional<tools::PlayChart> play;
+  if (!a.play.empty()) {
+    bool ok = false;
+    const std::string text = read_text(a.play, ok);
+    if (!ok) return fail(kExitBadInput, a.play + ": cannot read the play stats");
+    auto chart = tools::play_chart_from_stats(text, a.play);
+    if (!chart) return fail(kExitBadInput, chart.error().message);
+    play = std::move(*chart);
+  }
   // The output's folder must exist before minutes go into the renders (the write is atomic anyway).
   {
     const std::filesystem::path out(a.output);
@@ -477,6 +488,27 @@ int run_report(const ReportArgs& a) {
     page.sections.push_back(std::move(s));
   }
 
+  if (play) {
+    tools::ReportSection s{"play", "Fly-through", "", {}, {}, 1};
+    s.intro = "Per-frame stats of `overcast play` (" + a.play + "): what the World and the renderer hold, and what each frame uploaded.";
+    const auto series_peak = [](const tools::PlaySeries& series) { return *std::max_element(series.values.begin(), series.values.end()); };
+    const auto series_sum = [](const tools::PlaySeries& series) {
+      std::uint64_t t = 0;
+      for (std::uint64_t v : series.values) t += v;
+      return t;
+    };
+    tools::ReportTable t{"along the path (" + std::to_string(play->panels[0].series[0].values.size()) + " frames)",
+                         {"series", "peak per frame", "sum over frames"}, {}};
+    for (const auto& panel : play->panels)
+      for (const auto& series : panel.series)
+        t.rows.push_back({series.label, tools::format_bytes(series_peak(series)), tools::format_bytes(series_sum(series))});
+    s.tables.push_back(std::move(t));
+    std::string svg = tools::render_play_svg(*play);
+    if (svg.rfind("<?xml", 0) == 0) svg.erase(0, svg.find('\n') + 1);  // inline: no XML declaration
+    s.figures.push_back({"memory and uploads per frame", "", svg, 0, 0, false});
+    page.sections.push_back(std::move(s));
+  }
+
   const std::string html = tools::render_report_html(page);
   if (auto w = format::write_file_atomic(a.output, std::as_bytes(std::span(html.data(), html.size()))); !w)
     return fail(exit_code(w.error().code, Stage::kWriting), a.output + ": " + error_text(w.error()));
@@ -530,6 +562,7 @@ void register_report(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--leaks", args->leaks, "leaks listed (default 8)")->check(CLI::Range(0u, 1000u));
   sub->add_option("--features", args->features, "features of the default render (as render --features; default all)");
   sub->add_option("--exposure", args->exposure, "PNG exposure scale (default 1)")->check(kPositiveFinite);
+  sub->add_option("--play", args->play, "a fly-through's stats.json (overcast play): adds its memory and upload chart");
   add_json_flag(*sub, args->json, "print a summary as JSON (output, bytes, cameras, leaks)");
 }
 

@@ -116,6 +116,7 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
   const render::ResidencyStats rs = residency_->sync(world, camera.eye);
   f.gpu_pool_bytes = rs.pool_bytes;
   f.gpu_slots_used = rs.slots_used;
+  f.gpu_used_bytes = plan_.atlas_bytes + rs.used_bytes;
   f.uploaded_bytes = rs.uploaded_bytes;
   f.cells_mirrored = rs.cells_mirrored;
   f.cells_gpu_waiting = rs.cells_waiting;

@@ -46,6 +46,7 @@ struct PlayFrame {
   std::uint64_t cpu_resident_bytes = 0;  ///< the World's pool (fixed + resident cells)
   std::uint64_t gpu_pool_bytes = 0;      ///< the renderer's probe pool (fixed at creation)
   std::uint32_t gpu_slots_used = 0;
+  std::uint64_t gpu_used_bytes = 0;      ///< the atlas and the slots in use (audit's used_bytes_per_frame)
   std::uint64_t uploaded_bytes = 0;      ///< probe bytes copied into the pool this frame
   std::uint32_t cells_resident = 0, cells_loaded = 0, cells_evicted = 0;
   std::uint32_t cells_missed = 0;        ///< wanted cells not resident when the frame asked (StreamingStats::misses)

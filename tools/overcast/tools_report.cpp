@@ -11,6 +11,8 @@
 
 #include "tools_budget.hpp"
 #include "tools_svg.hpp"
+#include <nlohmann/json.hpp>
+#include <overcast/format/json_depth.hpp>
 
 namespace overcast::tools {
 namespace {
@@ -411,6 +413,59 @@ std::string render_report_html(const ReportPage& page) {
   }
   o << "</body>\n</html>\n";
   return o.str();
+}
+
+format::Result<PlayChart> play_chart_from_stats(std::string_view json_text, const std::string& name) {
+  const auto bad = [&](const std::string& what) {
+    return format::Error{format::ErrorCode::kInvalidArgument, 0, name + ": " + what};
+  };
+  if (const std::string deep = format::json_nesting_problem(json_text); !deep.empty()) return bad(deep);
+  const nlohmann::json doc = nlohmann::json::parse(json_text, nullptr, /*allow_exceptions=*/false);
+  if (doc.is_discarded()) return bad("not valid JSON");
+  if (!doc.is_object()) return bad("play's stats.json is a JSON object");
+  const auto frames = doc.find("per_frame");
+  if (frames == doc.end() || !frames->is_array() || frames->empty())
+    return bad("'per_frame' must be a non-empty array (overcast play's stats.json)");
+  const auto bytes_of = [&](const nlohmann::json& v, const std::string& where) -> format::Result<std::uint64_t> {
+    if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<std::int64_t>() >= 0))
+      return bad(where + " must be a byte count (a non-negative integer)");
+    return v.get<std::uint64_t>();
+  };
+  PlayChart chart;
+  const auto level = doc.find("level");
+  chart.title = "overcast play: " + (level != doc.end() && level->is_string() ? level->get<std::string>() : name);
+  PlayPanel memory{"resident bytes per frame", "bytes", {}, std::nullopt, "gpu budget"};
+  PlayPanel uploads{"bytes uploaded per frame", "bytes", {}, std::nullopt, ""};
+  PlaySeries cpu{"CPU: the World's pool", "#2e86c1", {}}, gpu{"GPU: atlas + probe slots in use", "#27ae60", {}};
+  PlaySeries probes{"probes into the pool", "#8e44ad", {}}, device{"all the renderer wrote", "#e67e22", {}},
+      atlas{"atlas texels", "#16a085", {}};
+  const std::pair<const char*, PlaySeries*> keys[] = {{"cpu_resident_bytes", &cpu},
+                                                      {"gpu_used_bytes", &gpu},
+                                                      {"uploaded_bytes", &probes},
+                                                      {"device_uploaded_bytes", &device},
+                                                      {"atlas_upload_bytes", &atlas}};
+  for (std::size_t i = 0; i < frames->size(); ++i) {
+    const nlohmann::json& f = (*frames)[i];
+    if (!f.is_object()) return bad("per_frame[" + std::to_string(i) + "] must be an object");
+    for (const auto& [key, series] : keys) {
+      const auto it = f.find(key);
+      if (it == f.end()) return bad("per_frame[" + std::to_string(i) + "] has no '" + key + "'");
+      auto v = bytes_of(*it, "per_frame[" + std::to_string(i) + "]." + key);
+      if (!v) return v.error();
+      series->values.push_back(*v);
+    }
+  }
+  if (const auto g = doc.find("gpu"); g != doc.end() && g->is_object()) {
+    if (const auto b = g->find("budget_bytes"); b != g->end()) {
+      auto v = bytes_of(*b, "gpu.budget_bytes");
+      if (!v) return v.error();
+      memory.limit = *v;
+    }
+  }
+  memory.series = {cpu, gpu};
+  uploads.series = {probes, device, atlas};
+  chart.panels = {memory, uploads};
+  return chart;
 }
 
 }  // namespace overcast::tools

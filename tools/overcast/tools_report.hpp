@@ -9,11 +9,14 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <glm/vec3.hpp>
 
 #include "tools_compare.hpp"
+#include "tools_svg.hpp"
+#include <overcast/format/result.hpp>
 
 namespace overcast::tools {
 
@@ -99,6 +102,12 @@ struct ReportCamera {
 /// closest view from its direction whose frame holds every corner of the bounds.
 std::vector<ReportCamera> framing_cameras(const glm::vec3& lo, const glm::vec3& hi,
                                           std::span<const glm::vec3> free_points, std::size_t count, float aspect);
+
+/// The chart of `overcast play`'s stats.json (`name` for messages): memory per frame (the World's
+/// CPU bytes and the renderer's GPU bytes in use, against the GPU budget) and bytes uploaded per
+/// frame (probes into the pool, everything the renderer wrote, atlas texels). kInvalidArgument
+/// naming the file and the key for anything else than play's keys with byte counts.
+format::Result<PlayChart> play_chart_from_stats(std::string_view json_text, const std::string& name);
 
 /// The page: each part is already escaped or markup we made; the strings in `rows` of a table are
 /// escaped here.

@@ -42,6 +42,56 @@ std::string ellipsize_front(const std::string& s, std::size_t max) {
 // Text drawn over the plot gets a white halo so the curve and grid do not cut through it.
 constexpr const char* kHalo = " stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\"";
 
+// A plot's frame on the page, and where a frame index and a byte value land in it.
+struct PlotBox {
+  double left = 0, span = 0, top = 0, bottom = 0;
+  std::size_t frames = 1;
+  double top_bytes = 1;
+  double x(std::size_t i) const {
+    return left + (frames <= 1 ? 0.0 : span * static_cast<double>(i) / static_cast<double>(frames - 1));
+  }
+  double y(double bytes) const { return bottom - (bottom - top) * bytes / top_bytes; }
+};
+
+// The y axis: grid lines and round byte ticks, its title turned along it.
+void y_axis(std::ostringstream& o, const ByteAxis& axis, const PlotBox& b, const std::string& title) {
+  o << "<g class=\"y-axis\" data-top=\"" << trimmed(axis.top) << "\">\n";
+  for (int k = 0; k <= axis.ticks; ++k) {
+    const double v = axis.step * k;
+    const double y = b.y(v);
+    if (k > 0) {
+      o << "<line x1=\"" << svg_number(b.left) << "\" y1=\"" << svg_number(y) << "\" x2=\"" << svg_number(b.left + b.span)
+        << "\" y2=\"" << svg_number(y) << "\" stroke=\"#e3e3e3\"/>\n";
+    }
+    o << "<text class=\"tick\" x=\"" << svg_number(b.left - 8) << "\" y=\"" << svg_number(y + 4) << "\" text-anchor=\"end\">"
+      << xml_escape(axis_label(axis, v)) << "</text>\n";
+  }
+  const double mid = (b.top + b.bottom) / 2;
+  o << "<text class=\"axis-title\" x=\"30\" y=\"" << svg_number(mid) << "\" transform=\"rotate(-90 30 " << svg_number(mid)
+    << ")\" text-anchor=\"middle\">" << xml_escape(title) << "</text>\n</g>\n";
+}
+
+// The x axis: frame numbers (0 = the path's first position) at a round step, and its title.
+void x_axis(std::ostringstream& o, const PlotBox& b, const std::string& title) {
+  const std::size_t last = b.frames - 1;
+  std::size_t xstep = 1;
+  for (std::size_t p = 1; last / xstep > 10; p *= 10) {
+    for (std::size_t mult : {1u, 2u, 5u}) {
+      xstep = mult * p;
+      if (last / xstep <= 10) break;
+    }
+  }
+  o << "<g class=\"x-axis\">\n";
+  for (std::size_t i = 0; i <= last; i += xstep) {
+    o << "<line x1=\"" << svg_number(b.x(i)) << "\" y1=\"" << svg_number(b.bottom) << "\" x2=\"" << svg_number(b.x(i))
+      << "\" y2=\"" << svg_number(b.bottom + 4) << "\" stroke=\"#888\"/>\n"
+      << "<text class=\"tick\" x=\"" << svg_number(b.x(i)) << "\" y=\"" << svg_number(b.bottom + 17)
+      << "\" text-anchor=\"middle\">" << i << "</text>\n";
+  }
+  o << "<text class=\"axis-title\" x=\"" << svg_number(b.left + b.span / 2) << "\" y=\"" << svg_number(b.bottom + 36)
+    << "\" text-anchor=\"middle\">" << xml_escape(title) << "</text>\n</g>\n";
+}
+
 }  // namespace
 
 std::string svg_number(double v) {
@@ -190,46 +240,12 @@ std::string render_audit_svg(const AuditChart& chart) {
   const std::uint64_t peak = *peak_it;
   const auto peak_frame = static_cast<std::size_t>(peak_it - frames.begin());
   const ByteAxis axis = byte_axis(peak);
-  const auto fx = [&](std::size_t i) {
-    return kLeft + (frames.size() == 1 ? 0.0 : span * static_cast<double>(i) / static_cast<double>(frames.size() - 1));
-  };
-  const auto fy = [&](double bytes) { return plot_bottom - plot_height * bytes / axis.top; };
-
-  // y axis: grid and round tick values.
-  o << "<g class=\"y-axis\" data-top=\"" << trimmed(axis.top) << "\">\n";
-  for (int k = 0; k <= axis.ticks; ++k) {
-    const double v = axis.step * k;
-    const double y = fy(v);
-    if (k > 0) {
-      o << "<line x1=\"" << num(kLeft) << "\" y1=\"" << num(y) << "\" x2=\"" << num(kLeft + span) << "\" y2=\""
-        << num(y) << "\" stroke=\"#e3e3e3\"/>\n";
-    }
-    o << "<text class=\"tick\" x=\"" << num(kLeft - 8) << "\" y=\"" << num(y + 4) << "\" text-anchor=\"end\">"
-      << xml_escape(axis_label(axis, v)) << "</text>\n";
-  }
-  const double mid = (plot_top + plot_bottom) / 2;
-  o << "<text class=\"axis-title\" x=\"30\" y=\"" << num(mid) << "\" transform=\"rotate(-90 30 " << num(mid)
-    << ")\" text-anchor=\"middle\">resident bytes</text>\n</g>\n";
-
-  // x axis: frame numbers (0 = the path's first position).
-  const std::size_t last = frames.size() - 1;
-  std::size_t xstep = 1;
-  for (std::size_t p = 1; last / xstep > 10; p *= 10) {
-    for (std::size_t mult : {1u, 2u, 5u}) {
-      xstep = mult * p;
-      if (last / xstep <= 10) break;
-    }
-  }
-  o << "<g class=\"x-axis\">\n";
-  for (std::size_t i = 0; i <= last; i += xstep) {
-    o << "<line x1=\"" << num(fx(i)) << "\" y1=\"" << num(plot_bottom) << "\" x2=\"" << num(fx(i)) << "\" y2=\""
-      << num(plot_bottom + 4) << "\" stroke=\"#888\"/>\n"
-      << "<text class=\"tick\" x=\"" << num(fx(i)) << "\" y=\"" << num(plot_bottom + 17) << "\" text-anchor=\"middle\">"
-      << i << "</text>\n";
-  }
-  o << "<text class=\"axis-title\" x=\"" << num(kLeft + span / 2) << "\" y=\"" << num(plot_bottom + 36)
-    << "\" text-anchor=\"middle\">frame (" << frames.size() << (frames.size() == 1 ? " frame" : " frames")
-    << " along the camera path)</text>\n</g>\n";
+  const PlotBox box{kLeft, span, plot_top, plot_bottom, frames.size(), axis.top};
+  const auto fx = [&](std::size_t i) { return box.x(i); };
+  const auto fy = [&](double bytes) { return box.y(bytes); };
+  y_axis(o, axis, box, "resident bytes");
+  x_axis(o, box, "frame (" + std::to_string(frames.size()) + (frames.size() == 1 ? " frame" : " frames") +
+                     " along the camera path)");
 
   // Budget: a line when it is on the chart, a note when it is above it.
   if (chart.total_limit) {
@@ -274,6 +290,67 @@ std::string render_audit_svg(const AuditChart& chart) {
     << "<circle cx=\"" << num(px) << "\" cy=\"" << num(py) << "\" r=\"4\" fill=\"#2e86c1\" stroke=\"white\"/>\n"
     << "<text x=\"" << num(kLeft + span) << "\" y=\"" << num(plot_top - 16) << "\" text-anchor=\"end\">"
     << xml_escape("peak " + format_bytes(peak) + " at frame " + std::to_string(peak_frame)) << "</text>\n</g>\n";
+  o << "</svg>\n";
+  return o.str();
+}
+
+std::string render_play_svg(const PlayChart& chart) {
+  constexpr double kWidth = 800, kLeft = 130, kRight = 40, kPlotHeight = 180;
+  const double span = kWidth - kLeft - kRight;
+  std::size_t frames = 1;
+  for (const auto& panel : chart.panels)
+    for (const auto& series : panel.series) frames = std::max(frames, series.values.size());
+  const double panel_height = 56 + kPlotHeight + 76;
+  const double height = 44 + panel_height * static_cast<double>(chart.panels.size());
+  std::ostringstream o;
+  o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+    << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << num(kWidth) << "\" height=\""
+    << num(height) << "\" viewBox=\"0 0 " << num(kWidth) << ' ' << num(height) << "\" font-family=\"sans-serif\" "
+    << "font-size=\"12\">\n"
+    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    << "<text x=\"20\" y=\"28\" font-size=\"15\">" << xml_escape(ellipsize_front(chart.title, 84)) << "</text>\n";
+  for (std::size_t p = 0; p < chart.panels.size(); ++p) {
+    const PlayPanel& panel = chart.panels[p];
+    const double top = 44 + panel_height * static_cast<double>(p) + 56;
+    std::uint64_t peak = panel.limit.value_or(0);
+    for (const auto& series : panel.series)
+      for (std::uint64_t v : series.values) peak = std::max(peak, v);
+    const ByteAxis axis = byte_axis(peak);
+    const PlotBox box{kLeft, span, top, top + kPlotHeight, frames, axis.top};
+    o << "<g class=\"panel\" data-panel=\"" << p << "\">\n"
+      << "<text x=\"20\" y=\"" << num(top - 30) << "\" font-size=\"14\">" << xml_escape(panel.heading) << "</text>\n"
+      << "<rect x=\"" << num(kLeft) << "\" y=\"" << num(top) << "\" width=\"" << num(span) << "\" height=\""
+      << num(kPlotHeight) << "\" fill=\"none\" stroke=\"#888\"/>\n";
+    y_axis(o, axis, box, panel.axis_title);
+    x_axis(o, box, "frame (" + std::to_string(frames) + (frames == 1 ? " frame)" : " frames)"));
+    if (panel.limit) {
+      const double y = box.y(static_cast<double>(*panel.limit));
+      o << "<line class=\"budget\" x1=\"" << num(kLeft) << "\" y1=\"" << num(y) << "\" x2=\"" << num(kLeft + span)
+        << "\" y2=\"" << num(y) << "\" stroke=\"#c0392b\" stroke-width=\"1.5\" stroke-dasharray=\"6,4\"/>\n"
+        << "<text class=\"budget-label\" x=\"" << num(kLeft + span - 6) << "\" y=\"" << num(y - 5 < top + 12 ? y + 14 : y - 5)
+        << "\" text-anchor=\"end\" fill=\"#c0392b\"" << kHalo << ">"
+        << xml_escape(panel.limit_label + " " + format_bytes(*panel.limit)) << "</text>\n";
+    }
+    // The legend above the plot, then one polyline (or a dot for a single frame) per series.
+    double lx = kLeft;
+    for (const auto& series : panel.series) {
+      o << "<rect x=\"" << num(lx) << "\" y=\"" << num(top - 20) << "\" width=\"12\" height=\"4\" fill=\""
+        << xml_escape(series.colour) << "\"/>\n<text x=\"" << num(lx + 16) << "\" y=\"" << num(top - 14) << "\">"
+        << xml_escape(series.label) << "</text>\n";
+      lx += 28 + 7.0 * static_cast<double>(series.label.size());
+    }
+    for (const auto& series : panel.series) {
+      o << "<polyline class=\"series\" data-label=\"" << xml_escape(series.label) << "\" fill=\"none\" stroke=\""
+        << xml_escape(series.colour) << "\" stroke-width=\"1.5\" points=\"";
+      for (std::size_t i = 0; i < series.values.size(); ++i)
+        o << (i ? " " : "") << num(box.x(i)) << ',' << num(box.y(static_cast<double>(series.values[i])));
+      o << "\"/>\n";
+      if (series.values.size() == 1)
+        o << "<circle cx=\"" << num(box.x(0)) << "\" cy=\"" << num(box.y(static_cast<double>(series.values[0])))
+          << "\" r=\"3\" fill=\"" << xml_escape(series.colour) << "\"/>\n";
+    }
+    o << "</g>\n";
+  }
   o << "</svg>\n";
   return o.str();
 }

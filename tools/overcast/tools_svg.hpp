@@ -47,6 +47,27 @@ std::string axis_label(const ByteAxis& axis, double bytes);
 /// The same chart always gives the same bytes.
 std::string render_audit_svg(const AuditChart& chart);
 
+/// `overcast play`'s per-frame stats: panels of byte series over frames, each with its own axis
+/// and an optional limit line (a budget).
+struct PlaySeries {
+  std::string label;
+  std::string colour;  ///< an SVG colour ("#2e86c1")
+  std::vector<std::uint64_t> values;  ///< one per frame
+};
+struct PlayPanel {
+  std::string heading;
+  std::string axis_title;
+  std::vector<PlaySeries> series;
+  std::optional<std::uint64_t> limit;
+  std::string limit_label;
+};
+struct PlayChart {
+  std::string title;
+  std::vector<PlayPanel> panels;
+};
+/// A standalone SVG 1.1 document, the audit chart's axes and style; the same chart gives the same bytes.
+std::string render_play_svg(const PlayChart& chart);
+
 /// A coordinate or length in SVG markup: one decimal ("12.5").
 std::string svg_number(double v);
 
