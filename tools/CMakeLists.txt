@@ -24,7 +24,7 @@ add_executable(overcast
   overcast/cmd_merge.cpp overcast/cmd_inspect.cpp overcast/cmd_render.cpp overcast/cmd_report.cpp
   overcast/cmd_sample.cpp overcast/cmd_validate.cpp overcast/convert_gltf.cpp
   overcast/demo_render.cpp overcast/demo_scene.cpp overcast/render_scene.cpp overcast/cmd_play.cpp
-  overcast/tools_play.cpp overcast/tools_gpu_audit.cpp overcast/tools_video.cpp)
+  overcast/tools_play.cpp overcast/tools_gpu_audit.cpp overcast/tools_video.cpp overcast/play_folder.cpp)
 # TinyGLTF comes first: libdraco carries its own, differently laid out copy of the tinygltf
 # symbols, and the first library that provides them wins (see baker/CMakeLists.txt).
 target_link_libraries(overcast PRIVATE

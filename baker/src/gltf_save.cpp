@@ -143,6 +143,53 @@ Result<void> save_gltf(const Scene& scene, const std::string& path, const SaveOp
     auto ok = add_mesh(model, m, options, path);
     if (!ok) return ok.error();
   }
+  // Dynamic meshes: nodes marked dynamic, some moved by a translation track.
+  std::vector<int> dynamic_node(scene.dynamic_meshes.size(), -1);
+  for (std::size_t d = 0; d < scene.dynamic_meshes.size(); ++d) {
+    const MeshInstance& m = scene.dynamic_meshes[d];
+    if (m.albedo_texture >= static_cast<int>(scene.textures.size()) || m.emissive_texture >= static_cast<int>(scene.textures.size())) {
+      return Error{ErrorCode::kInvalidArgument, path + ": dynamic mesh refers to a texture that does not exist"};
+    }
+    const std::size_t before = model.nodes.size();
+    auto ok = add_mesh(model, m, options, path);
+    if (!ok) return ok.error();
+    if (model.nodes.size() == before) continue;  // nothing to draw
+    dynamic_node[d] = static_cast<int>(before);
+    tinygltf::Value::Object ours{{"dynamic", tinygltf::Value(true)}};
+    model.nodes.back().extras = tinygltf::Value(tinygltf::Value::Object{{"overcast", tinygltf::Value(ours)}});
+  }
+  if (!options.tracks.empty()) {
+    tinygltf::Animation anim;
+    for (const TranslationTrack& t : options.tracks) {
+      if (t.dynamic_mesh >= dynamic_node.size() || dynamic_node[t.dynamic_mesh] < 0)
+        return Error{ErrorCode::kInvalidArgument, path + ": a track names dynamic mesh " + std::to_string(t.dynamic_mesh) +
+                                                      ", which the scene does not have (or has no triangles)"};
+      bool ordered = !t.times.empty() && t.times.size() == t.translations.size();
+      for (std::size_t k = 0; ordered && k < t.times.size(); ++k)
+        ordered = std::isfinite(t.times[k]) && t.times[k] >= 0.0f && (k == 0 || t.times[k] > t.times[k - 1]) &&
+                  std::isfinite(t.translations[k].x) && std::isfinite(t.translations[k].y) && std::isfinite(t.translations[k].z);
+      if (!ordered)
+        return Error{ErrorCode::kInvalidArgument, path + ": the track of dynamic mesh " + std::to_string(t.dynamic_mesh) +
+                                                      " needs finite, increasing times (>= 0) and one finite translation each"};
+      const int tv = gltf::append_buffer_view(model, t.times.data(), t.times.size() * sizeof(float), 0);
+      const int input = gltf::add_accessor(model, tv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, t.times.size());
+      model.accessors[static_cast<std::size_t>(input)].minValues = {static_cast<double>(t.times.front())};
+      model.accessors[static_cast<std::size_t>(input)].maxValues = {static_cast<double>(t.times.back())};
+      const int ov = gltf::append_buffer_view(model, t.translations.data(), t.translations.size() * sizeof(glm::vec3), 0);
+      const int output = gltf::add_accessor(model, ov, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, t.translations.size());
+      tinygltf::AnimationSampler sampler;
+      sampler.input = input;
+      sampler.output = output;
+      sampler.interpolation = "LINEAR";
+      anim.samplers.push_back(sampler);
+      tinygltf::AnimationChannel channel;
+      channel.sampler = static_cast<int>(anim.samplers.size() - 1);
+      channel.target_node = dynamic_node[t.dynamic_mesh];
+      channel.target_path = "translation";
+      anim.channels.push_back(channel);
+    }
+    model.animations.push_back(anim);
+  }
   for (const AlbedoTexture& t : scene.textures) {
     std::vector<unsigned char> pixels(static_cast<std::size_t>(t.width) * static_cast<std::size_t>(t.height) * 3);
     for (std::size_t i = 0; i < t.texels.size() && i * 3 + 2 < pixels.size(); ++i) {

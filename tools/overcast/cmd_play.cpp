@@ -16,10 +16,7 @@
 #include "render_options.hpp"
 #include "tools_budget.hpp"
 #include "tools_gpu_audit.hpp"
-#include "tools_play.hpp"
-#include "tools_report.hpp"
-#include "tools_svg.hpp"
-#include "tools_video.hpp"
+#include "play_folder.hpp"
 
 #include <overcast/baker/scene.hpp>
 #include <overcast/format/container.hpp>
@@ -47,20 +44,6 @@ struct PlayArgs {
 int fail(int code, const std::string& message) {
   print_error(kCommand, message);
   return code;
-}
-
-nlohmann::json to_json(const tools::PlayFrame& f, const std::string& image) {
-  return {{"frame", f.index}, {"time", f.time}, {"image", image},
-          {"eye", {f.camera.eye.x, f.camera.eye.y, f.camera.eye.z}},
-          {"target", {f.camera.target.x, f.camera.target.y, f.camera.target.z}},
-          {"cpu_resident_bytes", f.cpu_resident_bytes}, {"gpu_pool_bytes", f.gpu_pool_bytes},
-          {"gpu_slots_used", f.gpu_slots_used}, {"gpu_used_bytes", f.gpu_used_bytes}, {"uploaded_bytes", f.uploaded_bytes},
-          {"cells_resident", f.cells_resident}, {"cells_loaded", f.cells_loaded}, {"cells_evicted", f.cells_evicted},
-          {"cells_missed", f.cells_missed}, {"cells_mirrored", f.cells_mirrored},
-          {"cells_gpu_waiting", f.cells_gpu_waiting}, {"objects_moved", f.objects_moved},
-          {"atlas_evaluations", f.atlas_evaluations}, {"scene_updated", f.scene_updated},
-          {"device_uploaded_bytes", f.device_uploaded_bytes}, {"gpu_probe_bytes", f.gpu_probe_bytes},
-          {"gpu_atlas_bytes", f.gpu_atlas_bytes}, {"atlas_upload_bytes", f.atlas_upload_bytes}, {"frame_ms", f.frame_ms}};
 }
 
 int run_play(const PlayArgs& a) {
@@ -130,55 +113,21 @@ int run_play(const PlayArgs& a) {
   auto player = tools::Player::create(**world, *bake, *gltf, *renderer, po);
   if (!player) return fail(kExitBadInput, a.file + " with " + a.scene + ": " + player.error().message);
 
-  std::error_code ec;
-  std::filesystem::create_directories(a.output, ec);
-  if (ec) return fail(kExitFailure, a.output + ": cannot create the folder (" + ec.message() + ")");
-  nlohmann::json frames = nlohmann::json::array();
-  Progress progress(!a.json);
-  render::Image image;
-  for (std::uint32_t i = 0; i < path.size(); ++i) {
-    auto f = (*player)->frame(i, path[i], image);
-    if (!f) return fail(kExitBadInput, format::to_string(f.error()));
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%04u.%s", i, a.exr ? "exr" : "png");
-    const std::string out = (std::filesystem::path(a.output) / name).string();
-    if (auto ok = render::write_image(out, image); !ok) return fail(exit_code(ok.error().code, Stage::kWriting), ok.error().message);
-    frames.push_back(to_json(*f, name));
-    progress.update("play", static_cast<double>(i + 1) / static_cast<double>(path.size()));
-  }
-  progress.finish();
-  // The MP4 beside the frames, when Debian's ffmpeg is there (PNG frames only).
-  nlohmann::json video = nullptr;
-  std::string video_note;
-  if (a.no_mp4) {
-    video_note = "--no-mp4";
-  } else if (a.exr) {
-    video_note = "EXR frames (no MP4)";
-  } else if (const std::string ffmpeg = tools::find_ffmpeg(); ffmpeg.empty()) {
-    video_note = "no ffmpeg on PATH (tools/bootstrap.sh installs it)";
-  } else {
-    const std::string mp4 = (std::filesystem::path(a.output) / "play.mp4").string();
-    if (auto ok = tools::encode_mp4(ffmpeg, a.output, static_cast<std::uint32_t>(frames.size()), a.fps, mp4); !ok) {
-      return fail(kExitFailure, ok.error().message);
-    }
-    video = "play.mp4";
-  }
-  nlohmann::json j = {{"level", a.file}, {"scene", a.scene}, {"frames", frames.size()}, {"fps", a.fps}, {"video", video},
-                      {"backend", renderer->stats().backend}, {"dynamic_objects", (*player)->dynamic_objects()},
-                      {"gpu", tools::gpu_plan_json((*player)->gpu_plan())}, {"per_frame", frames}};
-  const std::string stats = j.dump(2) + "\n";
-  const std::string stats_path = (std::filesystem::path(a.output) / "stats.json").string();
-  if (auto ok = format::write_file_atomic(stats_path, std::as_bytes(std::span(stats.data(), stats.size()))); !ok) {
-    return fail(kExitFailure, stats_path + ": " + format::to_string(ok.error()));
-  }
-  // The same stats as a chart (what `overcast report --play` shows).
-  auto chart = tools::play_chart_from_stats(stats, stats_path);
-  if (!chart) return fail(kExitFailure, chart.error().message);  // our own stats: internal
-  const std::string svg = tools::render_play_svg(*chart);
-  const std::string svg_path = (std::filesystem::path(a.output) / "stats.svg").string();
-  if (auto ok = format::write_file_atomic(svg_path, std::as_bytes(std::span(svg.data(), svg.size()))); !ok) {
-    return fail(kExitFailure, svg_path + ": " + format::to_string(ok.error()));
-  }
+  PlayFolderOptions fo;
+  fo.level = a.file;
+  fo.scene = a.scene;
+  fo.output = a.output;
+  fo.fps = a.fps;
+  fo.exr = a.exr;
+  fo.mp4 = !a.no_mp4;
+  fo.mp4_off_reason = "--no-mp4";
+  fo.progress = !a.json;
+  PlayFolderResult played;
+  if (const int code = play_to_folder(kCommand, **player, *renderer, path, fo, played); code != kExitOk) return code;
+  const std::string& stats = played.stats_text;
+  const nlohmann::json& frames = played.stats["per_frame"];
+  const bool has_video = played.video;
+  const std::string& video_note = played.video_note;
   if (a.json) {
     std::printf("%s", stats.c_str());
   } else {
@@ -191,7 +140,7 @@ int run_play(const PlayArgs& a) {
                 a.output.c_str(), frames.size(), static_cast<double>(a.fps), renderer->stats().backend.c_str(),
                 (*player)->dynamic_objects(), static_cast<unsigned long long>(evaluations),
                 static_cast<unsigned long long>(uploaded));
-    if (video.is_string()) {
+    if (has_video) {
       std::printf("video: %s\n", (std::filesystem::path(a.output) / "play.mp4").string().c_str());
     } else {
       std::printf("video: none (%s)\n", video_note.c_str());

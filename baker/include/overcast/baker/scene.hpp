@@ -146,15 +146,26 @@ Result<Scene> load_gltf(const std::string& path, const LoadOptions& options = {}
 Result<Scene> load_gltf_memory(std::span<const std::uint8_t> bytes, const std::string& name,
                                        const LoadOptions& options = {});
 
+/// A dynamic mesh's motion for save_gltf: a LINEAR translation channel on its node (metres, from
+/// its rest pose; keyframe times in seconds, strictly increasing, one translation per time).
+struct TranslationTrack {
+  std::size_t dynamic_mesh = 0;  ///< index into Scene::dynamic_meshes
+  std::vector<float> times;
+  std::vector<glm::vec3> translations;
+};
+
 struct SaveOptions {
   bool binary = false;  ///< .glb (one file) instead of .gltf + a data: uri buffer
   bool draco = false;   ///< meshes compressed with KHR_draco_mesh_compression (required)
   int draco_position_bits = 14;
+  std::vector<TranslationTrack> tracks = {};  ///< one animation holding every track
 };
 
 /// Writes the scene as glTF 2.0: one node per mesh instance with the world-space geometry
 /// (identity transform), one material per instance. Textures are written as PNG data: uris.
-/// The file is written atomically.
+/// Scene::dynamic_meshes follow the static ones, each node marked `extras.overcast.dynamic`
+/// (spec/lighting.md 13) and moved by its track, if it has one. The file is written atomically;
+/// a track naming no dynamic mesh, or with bad keyframes, is kInvalidArgument.
 Result<void> save_gltf(const Scene& scene, const std::string& path, const SaveOptions& options = {});
 
 }  // namespace overcast::baker
