@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -776,4 +778,53 @@ TEST(BakerGltfAnimation, BadKeyframesAreRefusedNamingTheChannel) {
     ASSERT_FALSE(s.ok()) << b.want;
     EXPECT_NE(s.error().message.find(b.want), std::string::npos) << s.error().message;
   }
+}
+
+// save_gltf writes dynamic meshes as dynamic nodes and their translation tracks as LINEAR
+// channels: read back, the mesh is dynamic, at rest where it was, and moves by the track's
+// interpolation (closed form) and clamps past its ends. Bad tracks are refused.
+TEST(BakerGltfSave, DynamicMeshesAndTranslationTracksRoundTrip) {
+  baker::Scene scene;
+  test::add_ground(scene, 4.0f, glm::vec3(0.5f), 0.0f);
+  test::add_box(scene, {2.0f, 0.0f, 2.0f}, {2.5f, 0.5f, 2.5f}, glm::vec3(0.7f), false);  // six quads
+  // Two of the box's quads become dynamic: one moved by a track, one only marked.
+  const baker::MeshInstance moving = scene.meshes[scene.meshes.size() - 2], marked = scene.meshes.back();
+  scene.meshes.resize(scene.meshes.size() - 2);
+  scene.dynamic_meshes = {moving, marked};
+  baker::SaveOptions o;
+  o.tracks.push_back({0, {0.0f, 1.0f, 3.0f}, {glm::vec3(0.0f), glm::vec3(2.0f, 0.0f, 0.0f), glm::vec3(2.0f, 0.0f, -4.0f)}});
+  const std::string path = (fs::temp_directory_path() / ("overcast_save_tracks_" + std::to_string(::getpid()) + ".gltf")).string();
+  ASSERT_TRUE(baker::save_gltf(scene, path, o).ok());
+  auto s = baker::load_gltf(path);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  ASSERT_EQ(s->dynamic_meshes.size(), 2u);  // the tracked one, and the one only marked
+  EXPECT_EQ(s->meshes.size(), scene.meshes.size());
+  EXPECT_DOUBLE_EQ(s->animation.duration, 3.0);
+  const baker::MeshInstance& m = s->dynamic_meshes[0];
+  EXPECT_EQ(m.positions, moving.positions);  // at rest where it was written
+  const auto at = [&](double t) {
+    return glm::dvec3(s->animation.motion(m.gltf_node, t) * glm::dvec4(glm::dvec3(m.positions[0]), 1.0)) -
+           glm::dvec3(m.positions[0]);
+  };
+  const glm::dvec3 half = at(0.5), two = at(2.0), past = at(9.0), before = at(-1.0);
+  EXPECT_NEAR(half.x, 1.0, 1e-6);
+  EXPECT_NEAR(two.x, 2.0, 1e-6);
+  EXPECT_NEAR(two.z, -2.0, 1e-6);
+  EXPECT_NEAR(past.z, -4.0, 1e-6);
+  EXPECT_NEAR(glm::length(before), 0.0, 1e-9);
+  // The marked one does not move.
+  const baker::MeshInstance& still = s->dynamic_meshes[1];
+  EXPECT_EQ(glm::dmat4(s->animation.motion(still.gltf_node, 2.0)), glm::dmat4(1.0));
+  fs::remove(path);
+  // A track naming no dynamic mesh, or unordered keys, is refused (and nothing is written).
+  baker::SaveOptions bad;
+  bad.tracks.push_back({5, {0.0f}, {glm::vec3(0.0f)}});
+  auto r = baker::save_gltf(scene, path, bad);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("dynamic mesh 5"), std::string::npos) << r.error().message;
+  bad.tracks = {{0, {1.0f, 0.5f}, {glm::vec3(0.0f), glm::vec3(1.0f)}}};
+  r = baker::save_gltf(scene, path, bad);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("increasing times"), std::string::npos) << r.error().message;
+  EXPECT_FALSE(fs::exists(path));
 }
