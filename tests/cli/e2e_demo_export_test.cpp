@@ -85,6 +85,29 @@ TEST_F(CliDemoExportE2E, DemoRendersExrAndPngOnTheCpu) {
   ASSERT_GE(exr.size(), 4u);
   EXPECT_EQ(static_cast<unsigned char>(exr[0]), 0x76);  // OpenEXR magic 20000630
   EXPECT_EQ(static_cast<unsigned char>(exr[1]), 0x2f);
+  // The fly-through: the crate slides for 0.5 s (frames 0-15 at 30 fps), then rests; it is
+  // evaluated exactly on the frames it moved, its cells and slots stream, and stats.json is
+  // what the summary says.
+  const auto& fly = j["fly_through"];
+  ASSERT_TRUE(fly.is_object()) << j.dump();
+  EXPECT_EQ(fly["frames"], 24);
+  EXPECT_EQ(fly["backend"], "cpu");
+  EXPECT_EQ(fly["dynamic_objects"], 1);
+  EXPECT_EQ(fly["frames_with_motion"], 16);
+  EXPECT_EQ(fly["atlas_evaluations"], 16);
+  const auto stats = nlohmann::json::parse(read_text(out + "fly/stats.json"));
+  ASSERT_EQ(stats["per_frame"].size(), 24u);
+  for (std::size_t i = 0; i < 24; ++i) {
+    const auto& f = stats["per_frame"][i];
+    EXPECT_EQ(f["objects_moved"].get<int>(), i < 16 ? 1 : 0) << i;
+    EXPECT_EQ(f["atlas_evaluations"].get<int>(), i < 16 ? 1 : 0) << i;
+    EXPECT_TRUE(exists(out + "fly/" + f["image"].get<std::string>())) << i;
+  }
+  EXPECT_TRUE(exists(out + "fly/stats.svg"));
+  if (std::system("command -v ffmpeg > /dev/null 2>&1") == 0) {
+    EXPECT_EQ(fly["video"], out + "fly/play.mp4");
+    EXPECT_TRUE(exists(out + "fly/play.mp4"));
+  }
 }
 
 TEST_F(CliDemoExportE2E, DemoBadArguments) {
@@ -214,7 +237,7 @@ TEST_F(CliDemoExportE2E, PlaysTheReadmeFlyThrough) {
                         " --radius 16 --size 320x180 --gpu-budget 4MiB --upload-cap 256KiB --backend cpu");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out.substr(0, r.out.find('\n') + 1),
-            out + "fly: 12 frames at 30 fps (cpu), 0 dynamic objects, 0 atlas evaluations, 913536 probe bytes uploaded\n");
+            out + "fly: 12 frames at 30 fps (cpu), 1 dynamic object, 12 atlas evaluations, 913536 probe bytes uploaded\n");
   if (std::system("command -v ffmpeg > /dev/null 2>&1") == 0) {
     EXPECT_NE(r.out.find("video: " + out + "fly/play.mp4\n"), std::string::npos) << r.out;
   }

@@ -16,11 +16,17 @@
 #include "exit_codes.hpp"
 #include "demo_render.hpp"
 #include "demo_scene.hpp"
+#include "play_folder.hpp"
+#include "render_scene.hpp"
 #include <overcast/baker/bake.hpp>
 #include <overcast/baker/tracer.hpp>
 #include <overcast/codec/sh.hpp>
 #include <overcast/runtime/world.hpp>
 #include <overcast/render/image_io.hpp>
+#include <overcast/render/renderer.hpp>
+#if OVERCAST_HAVE_VULKAN
+#include <overcast/vulkan/vulkan_backend.hpp>
+#endif
 #include "tools_audit.hpp"
 #include "tools_budget.hpp"
 
@@ -45,6 +51,74 @@ struct Leak {
   glm::vec3 courtyard{0.0f};
 };
 
+// demo-out/fly: 24 frames at 320x180 along demo.fly, on the render step's backend choice.
+int play_fly_through(const std::string& dir, const std::string& ovc, const std::string& scene_path, const baker::Scene& scene,
+                     const tools::DemoScene& demo, const std::string& backend, bool progress, nlohmann::json& j,
+                     std::vector<std::string>& skipped) {
+  runtime::WorldOptions wo;
+  wo.worker_thread = false;  // the same frames on every run
+  auto world = runtime::World::open(ovc, wo);
+  auto bake = tools::open_bake(ovc);
+  if (!world || !bake) {
+    print_error(kCmd, "fly-through: " + (world ? format::to_string(bake.error()) : world.error().message));
+    return kExitFailure;  // the demo reads back only what it wrote: internal
+  }
+  std::unique_ptr<render::Renderer> renderer;
+  std::string fallback;
+#if OVERCAST_HAVE_VULKAN
+  if (backend != "cpu") {
+    auto r = vulkan::make_vulkan_renderer({});
+    if (r) {
+      renderer = std::move(*r);
+    } else if (backend == "vulkan") {
+      print_error(kCmd, "fly-through: " + r.error().message);
+      return kExitFailure;
+    } else {
+      fallback = r.error().message;
+    }
+  }
+#else
+  if (backend == "vulkan") {
+    print_error(kCmd, "fly-through: this build has no Vulkan backend");
+    return kExitFailure;
+  }
+#endif
+  if (!renderer) renderer = render::make_cpu_renderer();
+  tools::PlayOptions po;
+  po.fps = 30.0f;
+  po.radius = 16.0f;
+  po.request.width = 320;
+  po.request.height = 180;
+  auto player = tools::Player::create(**world, *bake, scene, *renderer, po);
+  if (!player) {
+    print_error(kCmd, "fly-through: " + player.error().message);
+    return kExitFailure;
+  }
+  std::vector<tools::PlayCamera> path;
+  for (const auto& [eye, target] : demo.fly) path.push_back({eye, target, glm::vec3(0, 1, 0)});
+  PlayFolderOptions fo;
+  fo.level = ovc;
+  fo.scene = scene_path;
+  fo.output = dir + "fly";
+  fo.fps = po.fps;
+  fo.progress = progress;
+  PlayFolderResult played;
+  if (const int code = play_to_folder("demo", **player, *renderer, path, fo, played); code != kExitOk) return code;
+  std::uint64_t evaluations = 0, moved_frames = 0;
+  for (const auto& f : played.stats["per_frame"]) {
+    evaluations += f["atlas_evaluations"].get<std::uint64_t>();
+    moved_frames += f["objects_moved"].get<std::uint64_t>() > 0 ? 1 : 0;
+  }
+  j["fly_through"] = {{"folder", fo.output},           {"frames", path.size()},
+                      {"backend", renderer->stats().backend}, {"dynamic_objects", (*player)->dynamic_objects()},
+                      {"frames_with_motion", moved_frames},   {"atlas_evaluations", evaluations},
+                      {"video", played.video ? nlohmann::json(fo.output + "/play.mp4") : nlohmann::json(nullptr)},
+                      {"stats", fo.output + "/stats.json"},   {"chart", fo.output + "/stats.svg"}};
+  if (!fallback.empty()) j["fly_through"]["vulkan_unavailable"] = fallback;
+  if (!played.video) skipped.push_back("fly-through MP4: " + played.video_note);
+  return kExitOk;
+}
+
 int run_demo(const DemoArgs& a) {
   // CLI11 has checked --size and --backend (register_demo below).
   const std::uint32_t width = a.size.width, height = a.size.height;
@@ -63,7 +137,9 @@ int run_demo(const DemoArgs& a) {
   // 1. The scene, written as glTF and read back so the bake's node/mesh indices are the file's.
   const tools::DemoScene demo = tools::make_demo_scene();
   const std::string scene_path = dir + "demo_scene.gltf";
-  if (auto w = baker::save_gltf(demo.scene, scene_path); !w) {
+  baker::SaveOptions save;
+  save.tracks.push_back(demo.crate_track);
+  if (auto w = baker::save_gltf(demo.scene, scene_path, save); !w) {
     return fail(kCmd, scene_path + ": " + error_text(w.error()), w.error().code, Stage::kWriting);
   }
   auto scene = baker::load_gltf(scene_path);
@@ -190,6 +266,12 @@ int run_demo(const DemoArgs& a) {
       if (!r->fallback_reason.empty()) j["render"]["vulkan_unavailable"] = r->fallback_reason;
     }
   }
+  // 6. The fly-through: the level streamed as an engine does (World, the renderer's probe pool,
+  // the crate moving and lit through the World's atlas), into fly/ with its MP4 and stats chart.
+  if (!a.no_render) {
+    const int code = play_fly_through(dir, ovc, scene_path, *scene, demo, a.backend, !a.json, j, skipped);
+    if (code != kExitOk) return code;
+  }
   j["skipped"] = skipped;
 
   if (a.json) {
@@ -223,6 +305,15 @@ int run_demo(const DemoArgs& a) {
       if (j["render"].contains("vulkan_unavailable")) {
         std::printf("             (Vulkan unavailable: %s)\n", j["render"]["vulkan_unavailable"].get<std::string>().c_str());
       }
+    }
+    if (j.contains("fly_through")) {
+      const auto& f = j["fly_through"];
+      std::printf("  fly-through %s: %llu frames (%s), %llu moving object(s), %llu atlas evaluations on %llu frames with motion%s\n",
+                  f["folder"].get<std::string>().c_str(), static_cast<unsigned long long>(f["frames"].get<std::uint64_t>()),
+                  f["backend"].get<std::string>().c_str(), static_cast<unsigned long long>(f["dynamic_objects"].get<std::uint64_t>()),
+                  static_cast<unsigned long long>(f["atlas_evaluations"].get<std::uint64_t>()),
+                  static_cast<unsigned long long>(f["frames_with_motion"].get<std::uint64_t>()),
+                  f["video"].is_string() ? (", " + f["video"].get<std::string>()).c_str() : "");
     }
     for (const auto& s : skipped) std::printf("  skipped    %s\n", s.c_str());
   }

@@ -136,9 +136,9 @@ int run_play(const PlayArgs& a) {
       uploaded += f["uploaded_bytes"].get<std::uint64_t>();
       evaluations += f["atlas_evaluations"].get<std::uint64_t>();
     }
-    std::printf("%s: %zu frames at %g fps (%s), %zu dynamic objects, %llu atlas evaluations, %llu probe bytes uploaded\n",
+    std::printf("%s: %zu frames at %g fps (%s), %zu dynamic object%s, %llu atlas evaluations, %llu probe bytes uploaded\n",
                 a.output.c_str(), frames.size(), static_cast<double>(a.fps), renderer->stats().backend.c_str(),
-                (*player)->dynamic_objects(), static_cast<unsigned long long>(evaluations),
+                (*player)->dynamic_objects(), (*player)->dynamic_objects() == 1 ? "" : "s", static_cast<unsigned long long>(evaluations),
                 static_cast<unsigned long long>(uploaded));
     if (has_video) {
       std::printf("video: %s\n", (std::filesystem::path(a.output) / "play.mp4").string().c_str());

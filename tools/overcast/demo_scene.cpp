@@ -1,6 +1,7 @@
 #include "demo_scene.hpp"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 
 namespace overcast::tools {
@@ -101,6 +102,16 @@ DemoScene make_demo_scene() {
   d.courtyard_point = {0.0f, 0.05f, 0.0f};
   d.camera_eye = {-3.0f, 1.7f, 9.0f};
   d.camera_target = {4.0f, 1.2f, 0.0f};
+  // The moving object: a crate sliding 5 m north to south across the courtyard in 0.5 s, then at
+  // rest (so the fly-through shows atlas evaluations stop when it stops).
+  d.scene.dynamic_meshes.push_back(box({-0.4f, 0.0f, -3.0f}, {0.4f, 0.8f, -2.2f}, {0.75f, 0.55f, 0.35f}));
+  d.crate_track = {0, {0.0f, 0.5f}, {glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, 5.0f)}};
+  // 24 frames on an arc south of the courtyard, 8.5 m out and 4 m up (over the pillars), looking down at its centre
+  // between the free-standing pillars, where the crate slides.
+  for (int i = 0; i < 24; ++i) {
+    const float a = (1.0f / 3.0f) * 3.14159265f + (1.0f / 3.0f) * 3.14159265f * static_cast<float>(i) / 23.0f;
+    d.fly.emplace_back(glm::vec3(8.5f * std::cos(a), 4.0f, 8.5f * std::sin(a)), glm::vec3(0.0f, 0.4f, -1.0f));
+  }
   return d;
 }
 

@@ -4,6 +4,9 @@
 // reaches its far corner through a wall would be a probe leak).
 #pragma once
 
+#include <utility>
+#include <vector>
+
 #include <glm/vec3.hpp>
 
 #include <overcast/baker/scene.hpp>
@@ -11,7 +14,12 @@
 namespace overcast::tools {
 
 struct DemoScene {
+  /// The level, and one dynamic object in scene.dynamic_meshes: a crate that slides across the
+  /// courtyard (crate_track), left out of the bake and lit through its atlas block at runtime.
   baker::Scene scene;
+  baker::TranslationTrack crate_track;
+  /// The demo's fly-through: look-at rows (eye, target) circling the courtyard, one per frame.
+  std::vector<std::pair<glm::vec3, glm::vec3>> fly;
   glm::vec3 dark_room_point{0.0f};   ///< inside the room, 0.3 m from its back wall, metres
   glm::vec3 dark_room_normal{0.0f};  ///< facing the wall: nearest probes behind it are outside
   glm::vec3 courtyard_point{0.0f};   ///< open ground in the courtyard

@@ -23,7 +23,7 @@ struct PlayFolderOptions {
   bool progress = true;        ///< a progress bar on a terminal
 };
 
-struct PlayFolderResult {
+struct PlayFolderResult {  // NOLINT(bugprone-exception-escape): the implicit members are nlohmann::json's and std::string's; nothing here adds a throw
   nlohmann::json stats;    ///< what stats.json holds
   std::string stats_text;  ///< its bytes
   bool video = false;      ///< play.mp4 written
