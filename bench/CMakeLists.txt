@@ -15,3 +15,12 @@ endforeach()
 target_sources(bench_baker PRIVATE ${PROJECT_SOURCE_DIR}/tools/overcast/demo_scene.cpp)
 target_include_directories(bench_baker PRIVATE ${PROJECT_SOURCE_DIR}/tools/overcast)
 target_link_libraries(bench_baker PRIVATE overcast::scenes)
+# bench_play runs the engine loop of `overcast play` (tools_play.cpp) on the demo's bake.
+if(OVERCAST_VULKAN)
+  add_executable(bench_play bench_play.cpp ${PROJECT_SOURCE_DIR}/tools/overcast/demo_scene.cpp
+    ${PROJECT_SOURCE_DIR}/tools/overcast/render_scene.cpp ${PROJECT_SOURCE_DIR}/tools/overcast/tools_play.cpp)
+  target_link_libraries(bench_play PRIVATE overcast::codec overcast::format overcast::baker overcast::runtime
+    overcast::render overcast::vulkan overcast_tools benchmark::benchmark overcast_test_warnings)
+  target_include_directories(bench_play PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/overcast)
+  set_target_properties(bench_play PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+endif()

@@ -167,7 +167,7 @@ Result<void> VulkanRenderer::update_scene(const Scene& scene, const SceneChanges
       return set_scene(scene);  // imported arrays the caller replaced: import the new ones
   }
   const auto start = std::chrono::steady_clock::now();
-  ctx_->wait_idle();  // the tables below are host-coherent and read by the last frame
+  // The tables below are host-coherent; the last frame finished (render waits for its fence).
   std::uint64_t bytes = 0;
   stats_.probe_updates = 0;
   // 1. Probes rewritten in place, then the kd-tree over the valid ones.
