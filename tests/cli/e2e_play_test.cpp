@@ -178,12 +178,25 @@ TEST_F(PlayCli, GpuBytesAreTheAuditsToTheByte) {
   write_text(path("xyz.csv"), xyz);
 #if OVERCAST_HAVE_VULKAN
   const std::string backend = "vulkan";
+  // Mesa's Vulkan driver leaks at unload (tools/test.sh runs the Vulkan tests without leak
+  // detection for it): the same for this Vulkan run, ASan's other checks kept. The child inherits
+  // the variable; it is put back after.
+  const char* before = std::getenv("ASAN_OPTIONS");
+  const std::string saved = before ? before : "";
+  ::setenv("ASAN_OPTIONS", "detect_leaks=0:abort_on_error=1", 1);
 #else
   const std::string backend = "cpu";
 #endif
   const auto p = run_overcast("play " + path("level.ovc") + " --scene " + path("level.gltf") + " -o " + path("gpu") +
                               " --camera-path " + path("xyz.csv") + " --backend " + backend +
                               " --size 32x18 --fps 10 --radius 6 --gpu-budget 1MiB --slot-probes 32 --json");
+#if OVERCAST_HAVE_VULKAN
+  if (before) {
+    ::setenv("ASAN_OPTIONS", saved.c_str(), 1);
+  } else {
+    ::unsetenv("ASAN_OPTIONS");
+  }
+#endif
   ASSERT_EQ(p.exit_code, 0) << p.err;
   const auto a = run_overcast("audit " + path("level.ovc") + " --budget ps4:gpu=1MiB --camera-path " + path("xyz.csv") +
                               " --radius 6 --atlas-blocks 6 --slot-probes 32 --json");
