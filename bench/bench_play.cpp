@@ -23,8 +23,6 @@
 
 #include <unistd.h>
 
-#include <glm/matrix.hpp>
-
 #include <overcast/baker/bake.hpp>
 #include <overcast/baker/scene.hpp>
 #include <overcast/runtime/world.hpp>
@@ -52,19 +50,10 @@ const DemoLevel* demo_level() {
     l->gltf = (dir / "demo_scene.gltf").string();
     l->ovc = (dir / "demo.ovc").string();
     const tools::DemoScene demo = tools::make_demo_scene();
-    baker::SaveOptions save;
-    save.tracks.push_back(demo.crate_track);
-    if (!baker::save_gltf(demo.scene, l->gltf, save).ok()) return static_cast<DemoLevel*>(nullptr);
+    if (!baker::save_gltf(demo.scene, l->gltf, tools::demo_save_options(demo)).ok()) return static_cast<DemoLevel*>(nullptr);
     auto scene = baker::load_gltf(l->gltf);
     if (!scene) return static_cast<DemoLevel*>(nullptr);
-    baker::BakeSettings s;
-    s.spacing = 1.0f;
-    s.rays = 96;
-    s.bounces = 2;
-    s.occlusion_rays = 96;
-    s.cell = 8.0f;
-    s.seed = 1;
-    auto bake = baker::bake(*scene, baker::Sky::cie_overcast(1.0f), s);
+    auto bake = baker::bake(*scene, baker::Sky::cie_overcast(1.0f), tools::demo_bake_settings());
     if (!bake || !baker::write_bake(l->ovc, *bake).ok()) return static_cast<DemoLevel*>(nullptr);
     for (const auto& [eye, target] : demo.fly) l->path.push_back({eye, target, glm::vec3(0, 1, 0)});
     return l;
@@ -125,12 +114,7 @@ void BM_DemoFrameStreamingVsResident(benchmark::State& state) {
         const baker::MeshInstance& rest = gltf->dynamic_meshes[dynamic];
         const glm::mat4 motion(gltf->animation.motion(rest.gltf_node, f->time));
         render::Mesh& m = whole.meshes[mesh];
-        const glm::mat3 nm = glm::transpose(glm::inverse(glm::mat3(motion)));
-        for (std::size_t v = 0; v < m.positions.size(); ++v) {
-          m.positions[v] = glm::vec3(motion * glm::vec4(rest.positions[v], 1.0f));
-          m.normals[v] = glm::normalize(nm * rest.normals[v]);
-        }
-        whole.lighting.boxes[m.atlas_box] = render::oriented_box(m.positions, motion * rest.node_to_world);
+        whole.lighting.boxes[m.atlas_box] = tools::place_dynamic_mesh(m, rest, motion);
         changes.moved_meshes.push_back(static_cast<std::uint32_t>(mesh));
         changes.boxes.push_back(m.atlas_box);
       }

@@ -59,13 +59,21 @@ std::uint64_t ProbeResidency::fixed_gpu_bytes(const runtime::World& world, std::
   return largest * slot_bytes(slot_probes);
 }
 
+namespace {
+// The slots a budget at or above the fixed bytes buys (checked by the callers, which have the
+// fixed bytes already: finding them reads every cell's index entry).
+std::uint64_t slots_within(const runtime::World& world, std::uint64_t budget, std::uint32_t slot_probes) {
+  const std::uint64_t slots = budget / ProbeResidency::slot_bytes(slot_probes);
+  // Never more than the whole level needs: every cell wastes less than one slot.
+  const std::uint64_t need = world.cell_count() + world.probe_count() / slot_probes + 1;
+  return std::min({slots, need, kMaxPoolProbes / slot_probes});
+}
+}  // namespace
+
 std::uint64_t ProbeResidency::pool_slots(const runtime::World& world, const ResidencyOptions& options) {
   if (options.slot_probes == 0 || options.slot_probes > kMaxSlotProbes) return 0;
   if (options.budget_bytes < fixed_gpu_bytes(world, options.slot_probes)) return 0;
-  const std::uint64_t slots = options.budget_bytes / slot_bytes(options.slot_probes);
-  // Never more than the whole level needs: every cell wastes less than one slot.
-  const std::uint64_t need = world.cell_count() + world.probe_count() / options.slot_probes + 1;
-  return std::min({slots, need, kMaxPoolProbes / options.slot_probes});
+  return slots_within(world, options.budget_bytes, options.slot_probes);
 }
 
 Result<GpuBudgetPlan> plan_gpu_budget(const runtime::World& world, std::uint64_t gpu_budget, std::uint32_t slot_probes,
@@ -89,10 +97,7 @@ Result<GpuBudgetPlan> plan_gpu_budget(const runtime::World& world, std::uint64_t
                      std::to_string(cell) + " bytes)"};
   }
   p.pool_budget_bytes = gpu_budget - p.atlas_bytes;
-  ResidencyOptions o;
-  o.slot_probes = slot_probes;
-  o.budget_bytes = p.pool_budget_bytes;
-  p.pool_slots = ProbeResidency::pool_slots(world, o);
+  p.pool_slots = slots_within(world, p.pool_budget_bytes, slot_probes);  // >= the cell's slots: checked above
   p.pool_bytes = p.pool_slots * p.slot_bytes;
   p.allocated_bytes = p.pool_bytes + p.atlas_bytes;
   return p;
@@ -139,7 +144,7 @@ Result<std::unique_ptr<ProbeResidency>> ProbeResidency::create(const runtime::Wo
                      std::to_string(fixed / per_slot) + " slots of " + std::to_string(options.slot_probes) + " probes, " +
                      std::to_string(per_slot) + " bytes each)"};
   }
-  const std::uint64_t slots = pool_slots(world, options);
+  const std::uint64_t slots = slots_within(world, options.budget_bytes, options.slot_probes);
 
   const std::size_t n = static_cast<std::size_t>(slots) * options.slot_probes;
   auto pool = std::make_shared<Pool>();

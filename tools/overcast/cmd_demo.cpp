@@ -137,9 +137,7 @@ int run_demo(const DemoArgs& a) {
   // 1. The scene, written as glTF and read back so the bake's node/mesh indices are the file's.
   const tools::DemoScene demo = tools::make_demo_scene();
   const std::string scene_path = dir + "demo_scene.gltf";
-  baker::SaveOptions save;
-  save.tracks.push_back(demo.crate_track);
-  if (auto w = baker::save_gltf(demo.scene, scene_path, save); !w) {
+  if (auto w = baker::save_gltf(demo.scene, scene_path, tools::demo_save_options(demo)); !w) {
     return fail(kCmd, scene_path + ": " + error_text(w.error()), w.error().code, Stage::kWriting);
   }
   auto scene = baker::load_gltf(scene_path);
@@ -149,13 +147,7 @@ int run_demo(const DemoArgs& a) {
   }
 
   // 2. Bake. Small settings: the point is a minute on two cores, not a production bake.
-  baker::BakeSettings settings;
-  settings.spacing = 1.0f;
-  settings.rays = 96;
-  settings.bounces = 2;
-  settings.occlusion_rays = 96;
-  settings.cell = 8.0f;
-  settings.seed = 1;
+  const baker::BakeSettings settings = tools::demo_bake_settings();
   const baker::Sky sky = baker::Sky::cie_overcast(1.0f);
   auto bake = baker::bake(*scene, sky, settings, [&](std::string_view phase, double f, std::uint64_t, double) {
     progress.update(std::string("baking ") + std::string(phase), f);

@@ -115,4 +115,21 @@ DemoScene make_demo_scene() {
   return d;
 }
 
+baker::BakeSettings demo_bake_settings() {
+  baker::BakeSettings settings;
+  settings.spacing = 1.0f;
+  settings.rays = 96;
+  settings.bounces = 2;
+  settings.occlusion_rays = 96;
+  settings.cell = 8.0f;
+  settings.seed = 1;
+  return settings;
+}
+
+baker::SaveOptions demo_save_options(const DemoScene& demo) {
+  baker::SaveOptions save;
+  save.tracks.push_back(demo.crate_track);
+  return save;
+}
+
 }  // namespace overcast::tools

@@ -9,6 +9,7 @@
 
 #include <glm/vec3.hpp>
 
+#include <overcast/baker/bake.hpp>
 #include <overcast/baker/scene.hpp>
 
 namespace overcast::tools {
@@ -30,5 +31,10 @@ struct DemoScene {
 /// Deterministic; every part is a closed box (outward, counter-clockwise faces) except the
 /// ground, a 1 m grid so vertex lighting has vertices to land on.
 DemoScene make_demo_scene();
+
+/// The demo's bake settings (small: a minute on two cores, not a production bake) and the save
+/// options that write its crate's track; `overcast demo` and bench_play bake with these.
+baker::BakeSettings demo_bake_settings();
+baker::SaveOptions demo_save_options(const DemoScene& demo);
 
 }  // namespace overcast::tools

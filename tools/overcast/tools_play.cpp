@@ -15,6 +15,15 @@ format::Error invalid(const std::string& what) { return format::Error{format::Er
 using render::to_obb;
 }  // namespace
 
+render::AtlasBox place_dynamic_mesh(render::Mesh& mesh, const baker::MeshInstance& rest, const glm::mat4& motion) {
+  const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(motion)));
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+    mesh.positions[v] = glm::vec3(motion * glm::vec4(rest.positions[v], 1.0f));
+    mesh.normals[v] = glm::normalize(normal_matrix * rest.normals[v]);
+  }
+  return render::oriented_box(mesh.positions, motion * rest.node_to_world);
+}
+
 format::Result<std::unique_ptr<Player>> Player::create(runtime::World& world, const std::shared_ptr<const OpenBake>& bake,
                                                        const baker::Scene& gltf, render::Renderer& renderer,
                                                        const PlayOptions& options) {
@@ -91,12 +100,7 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
     render::Mesh& m = scene.meshes[o.render_mesh];
     changes.moved_meshes.push_back(static_cast<std::uint32_t>(o.render_mesh));
     changes.boxes.push_back(m.atlas_box);
-    const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(motion)));
-    for (std::size_t v = 0; v < m.positions.size(); ++v) {
-      m.positions[v] = glm::vec3(motion * glm::vec4(rest.positions[v], 1.0f));
-      m.normals[v] = glm::normalize(normal_matrix * rest.normals[v]);
-    }
-    const render::AtlasBox box = render::oriented_box(m.positions, motion * rest.node_to_world);
+    const render::AtlasBox box = place_dynamic_mesh(m, rest, motion);
     scene.lighting.boxes[m.atlas_box] = box;
     if (auto ok = world.set_object_box(o.id, to_obb(box)); !ok) return invalid(ok.error().message);
   }

@@ -65,6 +65,10 @@ struct PlayFrame {
   double frame_ms = 0.0;                 ///< the backend's last render
 };
 
+/// Moves the render mesh of dynamic mesh `rest` (placed at rest) by `motion`: positions, normals
+/// (by the inverse transpose), and returns its atlas box turned with it.
+render::AtlasBox place_dynamic_mesh(render::Mesh& mesh, const baker::MeshInstance& rest, const glm::mat4& motion);
+
 class Player {
  public:
   /// `world` streams the level; `bake` is the same file opened for rendering, `gltf` its scene.

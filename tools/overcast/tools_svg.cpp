@@ -92,6 +92,16 @@ void x_axis(std::ostringstream& o, const PlotBox& b, const std::string& title) {
     << "\" text-anchor=\"middle\">" << xml_escape(title) << "</text>\n</g>\n";
 }
 
+// The document's opening: the SVG element, a white page and the title line.
+void svg_head(std::ostringstream& o, double width, double height, const std::string& title) {
+  o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+    << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << svg_number(width) << "\" height=\""
+    << svg_number(height) << "\" viewBox=\"0 0 " << svg_number(width) << ' ' << svg_number(height)
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    << "<text x=\"20\" y=\"28\" font-size=\"15\">" << xml_escape(ellipsize_front(title, 84)) << "</text>\n";
+}
+
 }  // namespace
 
 std::string svg_number(double v) {
@@ -170,12 +180,7 @@ std::string render_audit_svg(const AuditChart& chart) {
   const double span = kWidth - kLeft - kRight;
 
   std::ostringstream o;
-  o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-    << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << num(kWidth) << "\" height=\""
-    << num(height) << "\" viewBox=\"0 0 " << num(kWidth) << ' ' << num(height) << "\" font-family=\"sans-serif\" "
-    << "font-size=\"12\">\n"
-    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << "<text x=\"20\" y=\"28\" font-size=\"15\">" << xml_escape(ellipsize_front(chart.title, 84)) << "</text>\n";
+  svg_head(o, kWidth, height, chart.title);
 
   // Bars: each category against its own budget; the track is 100 % of that budget.
   o << "<text x=\"20\" y=\"56\" font-size=\"14\">peak resident bytes, each category against its own budget</text>\n"
@@ -303,12 +308,7 @@ std::string render_play_svg(const PlayChart& chart) {
   const double panel_height = 56 + kPlotHeight + 76;
   const double height = 44 + panel_height * static_cast<double>(chart.panels.size());
   std::ostringstream o;
-  o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-    << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << num(kWidth) << "\" height=\""
-    << num(height) << "\" viewBox=\"0 0 " << num(kWidth) << ' ' << num(height) << "\" font-family=\"sans-serif\" "
-    << "font-size=\"12\">\n"
-    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << "<text x=\"20\" y=\"28\" font-size=\"15\">" << xml_escape(ellipsize_front(chart.title, 84)) << "</text>\n";
+  svg_head(o, kWidth, height, chart.title);
   for (std::size_t p = 0; p < chart.panels.size(); ++p) {
     const PlayPanel& panel = chart.panels[p];
     const double top = 44 + panel_height * static_cast<double>(p) + 56;
