@@ -70,6 +70,12 @@ while IFS=$'\t' read -r name binary corpus regressions _generated max_len dict; 
   fi
   printf '%-18s %12s %8s %7s %7s %7s  %s\n' "$name" "${execs:-?}" "${speed:-?}" "${cov:-?}" "${ft:-?}" "$units" "$result"
   for f in $found; do echo "    crash file: $f"; done
+  # CI keeps only what is printed: the failure's own lines (the invariant, the sanitizer's report
+  # head, the frame in the target, the input as base64), so a crash can be replayed from CI's log.
+  if [ "$result" != ok ]; then
+    grep -E 'fuzz invariant failed|ERROR: |runtime error|SUMMARY: |in LLVMFuzzerTestOneInput|^Base64: ' "$log" |
+      head -n 12 | cut -c 1-2000 | sed 's/^/    | /' || true
+  fi
   printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "${execs:-}" "${speed:-}" "${cov:-}" "${ft:-}" "$units" "$result" >>"$summary"
 done <"$build/fuzz_targets.tsv"
 

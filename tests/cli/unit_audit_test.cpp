@@ -4,6 +4,7 @@
 #include <random>
 
 #include "tools_audit.hpp"
+#include "tools_camera_path.hpp"
 #include "tools_points.hpp"
 
 namespace overcast::tools {
@@ -174,6 +175,30 @@ TEST(CliAudit, CameraPaths) {
   ASSERT_FALSE(huge.ok());
   EXPECT_NE(huge.error().message.find("far.csv:2: y is out of range"), std::string::npos) << huge.error().message;
   EXPECT_TRUE(parse_camera_path("3.4e38,0,-3.4e38\n", "c").ok());
+}
+
+// x,y,z rows look along the path: each camera at the next position, the last one as the one
+// before it, a repeated position keeping the previous direction.
+TEST(CliPlayPath, LooksAlongThePath) {
+  auto p = parse_play_path("0,0,0\n0,0,2\n0,0,2\n3,0,2\n", "play.csv");
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  ASSERT_EQ(p->size(), 4u);
+  EXPECT_EQ((*p)[0].target, glm::vec3(0, 0, 1));
+  EXPECT_EQ((*p)[1].target, glm::vec3(0, 0, 3));  // the next position is the same: the last direction
+  EXPECT_EQ((*p)[2].target, glm::vec3(1, 0, 2));
+  EXPECT_EQ((*p)[3].target, glm::vec3(4, 0, 2));  // the last row: the step before it
+  // Two positions a denormal apart (the float step's squared length underflows to 0): the
+  // direction is still the step's, never NaN.
+  auto tiny = parse_play_path("0,0,1\n1e-45,0,1\n", "play.csv");
+  ASSERT_TRUE(tiny.ok()) << tiny.error().message;
+  EXPECT_EQ((*tiny)[0].target, glm::vec3(1, 0, 1));
+  // At the coordinate bound, a unit step still moves the target off the eye.
+  auto far = parse_play_path("1e7,1e7,1e7\n-1e7,-1e7,-1e7\n", "play.csv");
+  ASSERT_TRUE(far.ok()) << far.error().message;
+  for (const PlayCamera& c : *far) EXPECT_NE(c.target, c.eye);
+  auto single = parse_play_path("1,2,3\n", "play.csv");
+  ASSERT_TRUE(single.ok());
+  EXPECT_EQ((*single)[0].target, glm::vec3(1, 2, 2));  // no step: looking down -z
 }
 
 TEST(CliSample, PointsFile) {

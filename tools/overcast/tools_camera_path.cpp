@@ -42,9 +42,17 @@ format::Result<std::vector<PlayCamera>> parse_play_path(std::string_view text, c
   }
   if (out.empty()) return reader.error("the camera path has no positions");
   if (width == 3) {  // look along the path
+    // The step is normalised in double: two positions a denormal apart have a float difference
+    // whose squared length underflows to 0 (glm::normalize would give NaN). A unit step moves a
+    // coordinate within kMaxPathCoordinate (float spacing <= 1 m there) by at least one ulp, so
+    // the target is never the eye.
     glm::vec3 dir(0.0f, 0.0f, -1.0f);
     for (std::size_t i = 0; i < out.size(); ++i) {
-      if (i + 1 < out.size() && out[i + 1].eye != out[i].eye) dir = glm::normalize(out[i + 1].eye - out[i].eye);
+      if (i + 1 < out.size()) {
+        const glm::dvec3 step = glm::dvec3(out[i + 1].eye) - glm::dvec3(out[i].eye);
+        const double length = glm::length(step);
+        if (length > 0.0) dir = glm::vec3(step / length);
+      }
       out[i].target = out[i].eye + dir;
     }
   }
