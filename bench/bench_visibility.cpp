@@ -12,6 +12,12 @@
 //       [--threads N]             bake threads (default 1; the output does not depend on it)
 //       [--cheb-rays N]           rays per probe for the Chebyshev maps (default 2048; the
 //                                 occlusion record is fitted to the bake's 256)
+//   bench_visibility --crate      the window room's crate: the light field at its 8 atlas corners
+//                                 against the path tracer, bake and corner query variants
+//   bench_visibility --points     point queries beside thin walls (issue 23): the sealed rooms
+//                                 baked as above, E / (pi sky) of the probe blend at free points
+//                                 5 cm - 1 m from the inner faces and at the corners of boxes
+//                                 against the walls (truth black: nothing is path traced)
 // Deterministic: fixed bake seed, per-point and per-probe random streams (baker::stream_id).
 #include <benchmark/benchmark.h>
 
@@ -23,6 +29,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <random>
 #include <string>
@@ -33,6 +40,9 @@
 #include "chebyshev_visibility.hpp"
 #include <overcast/baker/bake.hpp>
 #include <overcast/baker/tracer.hpp>
+#include <overcast/codec/constants_occlusion.hpp>
+#include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/probe_record.hpp>
 #include <overcast/codec/records.hpp>
 #include <overcast/codec/sh.hpp>
 #include <overcast/render/constants_shading.hpp>
@@ -204,10 +214,23 @@ struct Baked {
   }
 };
 
+/// `phase`: the grid's lower corner moves by -phase from the default (scene bounds - 1 spacing),
+/// so the probe layers fall elsewhere against the walls.
 std::optional<Baked> bake_case(const bk::Scene& scene, const bk::Tracer& tracer, const bk::Sky& sky, unsigned threads,
-                               std::uint32_t rays, std::uint32_t cheb_rays) {
+                               std::uint32_t rays, std::uint32_t cheb_rays, glm::vec3 phase = glm::vec3(0.0f),
+                               float near_surface = -1.0f) {
   bk::BakeSettings s;
   s.spacing = kSpacing;
+  if (near_surface >= 0.0f) s.near_surface_spacings = near_surface;
+  if (phase != glm::vec3(0.0f)) {
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    for (const auto& m : scene.meshes)
+      for (const glm::vec3& p : m.positions) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+      }
+    s.bounds = std::make_pair(lo - glm::vec3(kSpacing) - phase, hi + glm::vec3(kSpacing));
+  }
   s.rays = rays;
   s.vertex_lighting = bk::VertexLighting::kNone;
   s.mesh_lighting = bk::MeshLightingChoice::kVertex;
@@ -268,9 +291,16 @@ int bytes_per_probe(Visibility v) {
 /// The runtime's probe weights with visibility `v` for a sample at `q` facing n (p, or
 /// p + kStaticNormalBias n); `neighbors` are q's. The viewer is taken head-on (v = n) for the
 /// DDGI surface bias.
+/// `group`: the record's visible group (World::irradiance at p does it; the renderer's static
+/// lookup at p + b n does not).
 rt::ProbeWeights weights(const Baked& b, const rt::ProbeData& pd, std::span<const rt::ProbeNeighbor> neighbors,
-                         const glm::vec3& q, const glm::vec3& n, Visibility v) {
-  if (v == Visibility::kNone || v == Visibility::kOurs) return rt::probe_weights(pd, neighbors, q, n, {v == Visibility::kOurs});
+                         const glm::vec3& q, const glm::vec3& n, Visibility v, bool group) {
+  if (v == Visibility::kNone || v == Visibility::kOurs) {
+    rt::WeightOptions opt;
+    opt.occlusion = v == Visibility::kOurs;
+    opt.visible_group = group;
+    return rt::probe_weights(pd, neighbors, q, n, opt);
+  }
   const glm::vec3 biased = q + ddgi::surface_bias(n, n, kSpacing);
   return ddgi::chebyshev_probe_weights(pd, b.maps, neighbors, q, n, biased,
                                        v == Visibility::kChebyshev ? ddgi::Blend::kPure : ddgi::Blend::kDdgi);
@@ -358,7 +388,7 @@ int run_study(std::uint32_t paths, unsigned threads, std::uint32_t cheb_rays) {
         const glm::vec3 q = query_point(pts[i], var.render_bias);
         list.clear();
         rt::nearest_probes_linear(pd.positions, 0, q, list);
-        const rt::ProbeWeights w = weights(*baked, pd, list.items(), q, pts[i].n, var.visibility);
+        const rt::ProbeWeights w = weights(*baked, pd, list.items(), q, pts[i].n, var.visibility, !var.render_bias);
         const double e = oc::luminance(probe_irradiance(pd, w, pts[i].n));
         fallbacks += w.fallback ? 1 : 0;
         const double rel = std::abs(e - ref[i]) / std::max(ref[i], double(kErrorFloor) * lit);
@@ -378,6 +408,232 @@ int run_study(std::uint32_t paths, unsigned threads, std::uint32_t cheb_rays) {
     for (const auto& p : baked->data.probes) valid += (p.flags & fmt::kProbeValid) ? 1 : 0;
     std::fprintf(stderr, "%s: %zu probes (%zu valid), %zu points (%zu inside); bake + maps %.1f s, reference %.1f s\n",
                  c.name.c_str(), baked->data.probes.size(), valid, pts.size(), n_in, t_bake, t_ref);
+  }
+  return 0;
+}
+
+// ---- point queries beside thin walls (issue 23, item 1) -------------------------------------
+// What a dynamic object reads: the probes blended at a free point (World::irradiance, `sample
+// --at point`) and at the 8 corners of its atlas box (VolumeAtlas: orientation = the corner's
+// outward direction). Inside the sealed rooms the truth is black, so the leak needs no path
+// tracing: E / (pi sky) of the blend, the largest over the 6 axis normals (a face of the object
+// turned any way).
+
+struct PointQuery {
+  glm::vec3 p;
+  glm::vec3 orientation;  ///< the normal's axis for free points (each of the 6 in turn), or the corner's
+  bool corner = false;
+  float offset = 0.0f;  ///< distance to the nearest inner face of the room
+  glm::vec3 centre{0.0f};  ///< corners: the box's centre
+};
+
+/// Free points on the 0.5 m lattice of each inner face, `offset` inside it.
+std::vector<PointQuery> free_points(float offset) {
+  std::vector<PointQuery> out;
+  std::vector<float> h, v;
+  for (int i = 0; i < 12; ++i) h.push_back(-2.75f + 0.5f * static_cast<float>(i));
+  for (int i = 0; i < 8; ++i) v.push_back(0.25f + 0.5f * static_cast<float>(i));
+  auto keep = [&](glm::vec3 p) {
+    const float d = std::min({p.x + kRoomX, kRoomX - p.x, p.y, kRoomY - p.y, p.z + kRoomZ, kRoomZ - p.z});
+    if (d >= offset - 1e-4f) out.push_back({p, glm::vec3(0.0f), false, offset});
+  };
+  for (float a : h)
+    for (float b : h) {
+      keep({a, offset, b});
+      keep({a, kRoomY - offset, b});
+    }
+  for (float a : h)
+    for (float y : v) {
+      keep({-kRoomX + offset, y, a});
+      keep({kRoomX - offset, y, a});
+      keep({a, y, -kRoomZ + offset});
+      keep({a, y, kRoomZ - offset});
+    }
+  return out;
+}
+
+/// The corners of 0.6 m boxes resting on the floor against each wall (and in the room's corners):
+/// four corners on the wall, two on the floor as well.
+std::vector<PointQuery> box_corners() {
+  std::vector<PointQuery> out;
+  const float e = 0.6f;
+  std::vector<glm::vec3> lows;
+  for (float a : {-2.7f, -1.3f, 0.2f, 1.7f, 2.4f}) {
+    lows.push_back({-kRoomX, 0.0f, a - e / 2});
+    lows.push_back({kRoomX - e, 0.0f, a - e / 2});
+    lows.push_back({a - e / 2, 0.0f, -kRoomZ});
+    lows.push_back({a - e / 2, 0.0f, kRoomZ - e});
+  }
+  for (glm::vec3& lo : lows) {  // inside the room
+    lo.x = std::clamp(lo.x, -kRoomX, kRoomX - e);
+    lo.z = std::clamp(lo.z, -kRoomZ, kRoomZ - e);
+  }
+  for (const glm::vec3& lo : lows) {
+    const glm::vec3 centre = lo + glm::vec3(e / 2);
+    for (int k = 0; k < 8; ++k) {
+      const glm::vec3 c = lo + e * glm::vec3(k & 1, (k >> 1) & 1, (k >> 2) & 1);
+      out.push_back({c, glm::normalize(c - centre), true, 0.0f, centre});
+    }
+  }
+  return out;
+}
+
+/// The visibility terms for point queries: none, the record as the renderer's static lookup
+/// blends it (no group; what point queries did before issue 23), the record with the visible
+/// group, with the atlas corners tested from the box centre as well (the runtime's point query),
+/// and the Chebyshev maps of the same probes (pure, at the point).
+struct PointVariant {
+  const char* name;
+  Visibility visibility;
+  bool group;
+  bool centre;
+};
+constexpr PointVariant kPointVariants[] = {
+    {"none", Visibility::kNone, false, false},
+    {"ours, plain blend (as static lookups)", Visibility::kOurs, false, false},
+    {"ours + visible group", Visibility::kOurs, true, false},
+    {"ours + visible group + corners from the centre (runtime)", Visibility::kOurs, true, true},
+    {"Chebyshev, pure", Visibility::kChebyshev, false, false},
+};
+
+rt::ProbeWeights point_weights(const Baked& b, const rt::ProbeData& pd, std::span<const rt::ProbeNeighbor> nb,
+                               const PointQuery& q, const glm::vec3& o, const PointVariant& v) {
+  if (v.visibility == Visibility::kChebyshev) {
+    return ddgi::chebyshev_probe_weights(pd, b.maps, nb, q.p, o, q.p, ddgi::Blend::kPure);
+  }
+  rt::WeightOptions opt;
+  opt.occlusion = v.visibility == Visibility::kOurs;
+  opt.visible_group = v.group;
+  if (q.corner && v.centre) opt.visibility_from = q.centre;
+  return rt::probe_weights(pd, nb, q.p, o, opt);
+}
+
+int run_point_study(unsigned threads, std::uint32_t cheb_rays) {
+  const bk::Sky sky = bk::Sky::uniform(glm::vec3(kSky));
+  const double lit = oc::kPi * kSky;
+  constexpr glm::vec3 kAxes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  const float offsets[] = {0.05f, 0.1f, 0.2f, 0.3f, 0.5f, 1.0f};
+  std::printf("Point queries inside the sealed rooms (truth black; baker::bake at %.0f m spacing, 256 rays, seed %llu; "
+              "Chebyshev maps from %u rays): E / (pi sky), the largest over the 6 axis normals, mean / max over the "
+              "points at each distance from the nearest inner face, and over the 8 corners of 0.6 m boxes on the "
+              "floor against the walls.\n\n| scene | visibility | bytes / probe |",
+              double(kSpacing), static_cast<unsigned long long>(kSeed), cheb_rays);
+  for (float o : offsets) std::printf(" %.0f cm |", double(100.0f * o));
+  std::printf(" box corners | fallbacks |\n|---|---|---|");
+  for (std::size_t i = 0; i < std::size(offsets) + 2; ++i) std::printf("---|");
+  std::printf("\n");
+  // Grid phases: where the probe layers fall against the walls decides which probes the baker
+  // moves and where; every figure is over all of them.
+  const glm::vec3 phases[] = {{0, 0, 0}, {0.1f, 0.1f, 0.1f}, {0.25f, 0.25f, 0.25f}, {0.5f, 0.5f, 0.5f}, {0.1f, 0.4f, 0.3f}};
+  for (const Case& c : make_cases()) {
+    if (!c.sealed) continue;
+    auto tracer = bk::Tracer::create(c.scene, sky);
+    if (!tracer) return 1;
+    for (const glm::vec3& phase : phases) {
+    auto baked = bake_case(c.scene, *tracer, sky, threads, 256, cheb_rays, phase);
+    if (!baked) return 1;
+    const rt::ProbeData pd = baked->probes();
+    std::vector<std::vector<PointQuery>> classes;
+    for (float o : offsets) classes.push_back(free_points(o));
+    classes.push_back(box_corners());
+    rt::NeighborList list;
+    for (const PointVariant& v : kPointVariants) {
+      std::printf("| %s, phase %.2g %.2g %.2g | %s | %d |", c.name.c_str(), double(phase.x), double(phase.y), double(phase.z),
+                  v.name, bytes_per_probe(v.visibility));
+      std::size_t fallbacks = 0, queries = 0;
+      for (const auto& cls : classes) {
+        double sum = 0.0, worst = 0.0;
+        for (const PointQuery& q : cls) {
+          list.clear();
+          rt::nearest_probes_linear(pd.positions, 0, q.p, list);
+          double e = 0.0;
+          if (q.corner) {  // one blend per corner (the atlas texel), read at any normal
+            const rt::ProbeWeights w = point_weights(*baked, pd, list.items(), q, q.orientation, v);
+            fallbacks += w.fallback;
+            ++queries;
+            const oc::Sh3Rgb sh = rt::blend_probes(pd, w);
+            for (const glm::vec3& n : kAxes) e = std::max(e, double(oc::luminance(rt::irradiance(sh, n))));
+          } else {  // World::irradiance(p, n): orientation n
+            for (const glm::vec3& n : kAxes) {
+              const rt::ProbeWeights w = point_weights(*baked, pd, list.items(), q, n, v);
+              fallbacks += w.fallback;
+              ++queries;
+              e = std::max(e, double(oc::luminance(probe_irradiance(pd, w, n))));
+            }
+          }
+          sum += e / lit;
+          worst = std::max(worst, e / lit);
+        }
+        std::printf(" %.4f / %.3f |", sum / double(std::max<std::size_t>(cls.size(), 1)), worst);
+      }
+      std::printf(" %zu / %zu |\n", fallbacks, queries);
+    }
+    }
+  }
+  return 0;
+}
+
+// The window room's crate (tests/quality, DynamicCrateInTheWindowRoom: 0.6 m at [1.6, 0, -0.3]):
+// the light field at its 8 atlas corners against the path tracer (Tracer::irradiance, 8192
+// paths, at each corner for the 6 axis normals, the floor's own -Y left out), for the bake
+// without and with the near-surface moves and the corner query plain, with the visible group,
+// and with the test from the box centre (the runtime). Mean relative error per corner.
+int run_crate_study() {
+  const bk::Sky sky = bk::Sky::uniform(glm::vec3(kSky));
+  Case c = std::move(make_cases()[2]);
+  auto tracer = bk::Tracer::create(c.scene, sky);
+  if (!tracer) return 1;
+  const glm::vec3 lo(1.6f, 0.0f, -0.3f), centre = lo + glm::vec3(0.3f);
+  constexpr glm::vec3 kAxes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  std::vector<glm::vec3> corners;
+  for (int k = 0; k < 8; ++k) corners.push_back(lo + 0.6f * glm::vec3(k & 1, (k >> 1) & 1, (k >> 2) & 1));
+  std::vector<double> ref(48, -1.0);
+  for (int k = 0; k < 8; ++k) {
+    for (int a = 0; a < 6; ++a) {
+      if (corners[k].y < 1e-3f && a == 3) continue;
+      ref[k * 6 + a] = oc::luminance(tracer->irradiance(corners[k] + 1e-3f * kAxes[a], kAxes[a], 8192, kBounces,
+                                                         bk::stream_id(kSeed, kPhaseReference, k * 6 + a)));
+    }
+  }
+  std::printf("Crate corners in the window room against the path tracer: mean relative error over the 6 normals per "
+              "corner (bit order x, y, z), and over all.\n\n| bake | corner query | corners 0-7 | all | mean E ours / "
+              "reference |\n|---|---|---|---|---|\n");
+  const char* queries[] = {"plain", "visible group", "visible group, tested from the centre (runtime)"};
+  for (float near : {0.0f, 0.25f}) {
+    auto baked = bake_case(c.scene, *tracer, sky, 1, 256, 1, glm::vec3(0.0f), near);
+    if (!baked) return 1;
+    const rt::ProbeData pd = baked->probes();
+    for (int mode = 0; mode < 3; ++mode) {
+      rt::WeightOptions opt;
+      opt.visible_group = mode >= 1;
+      if (mode == 2) opt.visibility_from = centre;
+      double all = 0.0, sum_o = 0.0, sum_r = 0.0;
+      int n = 0;
+      std::string cells;
+      for (int k = 0; k < 8; ++k) {
+        rt::NeighborList list;
+        rt::nearest_probes_linear(pd.positions, 0, corners[k], list);
+        const rt::ProbeWeights w = rt::probe_weights(pd, list.items(), corners[k], glm::normalize(corners[k] - centre), opt);
+        const oc::Sh3Rgb sh = rt::blend_probes(pd, w);
+        double ce = 0.0;
+        int cn = 0;
+        for (int a = 0; a < 6; ++a) {
+          if (ref[k * 6 + a] < 0.0) continue;
+          const double e = oc::luminance(rt::irradiance(sh, kAxes[a]));
+          ce += std::abs(e - ref[k * 6 + a]) / std::max(ref[k * 6 + a], 0.01 * oc::kPi);
+          sum_o += e;
+          sum_r += ref[k * 6 + a];
+          ++cn;
+        }
+        all += ce;
+        n += cn;
+        char buf[16];
+        std::snprintf(buf, sizeof buf, "%s%.2f", k ? " " : "", ce / cn);
+        cells += buf;
+      }
+      std::printf("| %s | %s | %s | %.2f | %.4f / %.4f |\n", near > 0.0f ? "near-surface moves" : "no near-surface moves",
+                  queries[mode], cells.c_str(), all / n, sum_o / n, sum_r / n);
+    }
   }
   return 0;
 }
@@ -433,7 +689,7 @@ void BM_Visibility(benchmark::State& state) {
   const rt::ProbeData pd = bc.baked->probes();
   auto run = [&](Visibility v, glm::vec3& acc) {
     for (std::size_t i = 0; i < bc.pts.size(); ++i) {
-      const rt::ProbeWeights w = weights(*bc.baked, pd, bc.neighbors[i], bc.pts[i].p, bc.pts[i].n, v);
+      const rt::ProbeWeights w = weights(*bc.baked, pd, bc.neighbors[i], bc.pts[i].p, bc.pts[i].n, v, false);
       if (kFull) {
         acc += probe_irradiance(pd, w, bc.pts[i].n);
       } else {
@@ -472,13 +728,17 @@ int main(int argc, char** argv) {
   std::uint32_t paths = 4096;
   unsigned threads = 1;
   std::uint32_t cheb_rays = kChebyshevRays;
-  bool study = false;
+  bool study = false, points = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--study") == 0) study = true;
+    if (std::strcmp(argv[i], "--points") == 0) points = true;
     if (std::strcmp(argv[i], "--paths") == 0 && i + 1 < argc) paths = overcast::bench::arg_u32(argv[++i]);
     if (std::strcmp(argv[i], "--cheb-rays") == 0 && i + 1 < argc) cheb_rays = overcast::bench::arg_u32(argv[++i]);
     if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) threads = overcast::bench::arg_u32(argv[++i]);
   }
+  if (points) return run_point_study(threads, std::max(cheb_rays, 1u));
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--crate") == 0) return run_crate_study();
   if (study) return run_study(std::max(paths, 1u), threads, std::max(cheb_rays, 1u));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -117,6 +117,7 @@ std::string detail::metadata_json(const Scene& scene, const Sky& sky, const Bake
   st["seed"] = s.seed;
   st["keep_authoring"] = s.keep_authoring;
   st["buried_back_face_fraction"] = s.buried_back_face_fraction;
+  st["near_surface_spacings"] = s.near_surface_spacings;
   // The thread count is left out on purpose: it must not change the file.
   j["settings"] = st;
   return j.dump(2);
@@ -204,6 +205,9 @@ Result<void> detail::check_settings(const BakeSettings& s) {
   if (s.occlusion_rays != 0 && s.occlusion_rays < 6) return bad_setting("occlusion rays must be 0 (none) or at least 6");
   if (!(s.cell > 0.0f) || !std::isfinite(s.cell)) return bad_setting("cell must be a positive number of metres");
   if (s.bounces > 64) return bad_setting("bounces must be at most 64");
+  if (!(s.near_surface_spacings >= 0.0f && s.near_surface_spacings <= 0.25f)) {
+    return bad_setting("near_surface_spacings must be within [0, 0.25]");
+  }
   for (std::size_t i = 0; i < s.probes.size(); ++i) {
     if (!finite(s.probes[i])) return bad_setting("probe " + std::to_string(i) + " has a non-finite position");
   }
@@ -427,19 +431,47 @@ struct ShardRun {
     std::uint64_t rays = t.rays;
     if (buried(t, s.buried_back_face_fraction)) {
       r.flags = 0;
-      if (glm::length(t.nearest_back_face_dir) > 0.5f && t.nearest_back_face < 0.5f * s.spacing) {
-        // A quarter spacing in front of the face it was behind (along the face's normal, not the
-        // ray's, which can graze): an occlusion cube fitted right at a wall sees only the wall.
-        const glm::vec3 moved = r.position + t.nearest_back_face_dir * t.nearest_back_face +
-                                t.nearest_back_face_normal * (0.25f * s.spacing);
+      // A quarter spacing in front of the face it was behind (along the face's normal, not the
+      // ray's, which can graze): an occlusion cube fitted right at a wall sees only the wall. A
+      // probe in the corner of a wall and a floor is still buried after one move: up to three,
+      // each from where the last one landed, all within half a spacing of the grid point.
+      glm::vec3 at = r.position;
+      ProbeTrace from = t;
+      for (int move = 0; move < 3; ++move) {
+        if (!(glm::length(from.nearest_back_face_dir) > 0.5f && from.nearest_back_face < 0.5f * s.spacing)) break;
+        const glm::vec3 moved = at + from.nearest_back_face_dir * from.nearest_back_face +
+                                from.nearest_back_face_normal * (0.25f * s.spacing);
+        if (glm::length(moved - r.position) > 0.5f * s.spacing) break;
         ProbeTrace t2 = tr.trace_probe(moved, s.rays, s.bounces, stream);
         rays += t2.rays;
         if (!buried(t2, s.buried_back_face_fraction)) {
           r.position = moved;
           r.flags = format::kProbeValid | format::kProbeMoved;
           t = t2;
+          break;
         }
+        at = moved;
+        from = t2;
       }
+    }
+    // Hugging a surface (a probe the grid put a few cm from a wall, floor or ceiling): its cube
+    // would fit the near plane and reject lookups along it, handing the weight to the probes
+    // behind the wall (issue 23). Moved to a quarter spacing off the nearest plane, then off the
+    // next one (a room's corner), three moves at most, within half a spacing of the grid point,
+    // each kept only when the new spot is not buried.
+    const float near = s.near_surface_spacings * s.spacing;
+    const glm::vec3 grid_point = positions[i];
+    for (int move = 0; move < 3 && (r.flags & format::kProbeValid) && glm::length(t.nearest_front_normal) > 0.5f &&
+                       t.nearest_front_plane < 0.999f * near;
+         ++move) {
+      const glm::vec3 moved = r.position + t.nearest_front_normal * (0.25f * s.spacing - t.nearest_front_plane);
+      if (glm::length(moved - grid_point) > 0.5f * s.spacing) break;
+      ProbeTrace t2 = tr.trace_probe(moved, s.rays, s.bounces, stream);
+      rays += t2.rays;
+      if (buried(t2, s.buried_back_face_fraction)) break;
+      r.position = moved;
+      r.flags = format::kProbeValid | format::kProbeMoved;
+      t = t2;
     }
     // Adaptive rays (lighting.md 7.4): a valid probe keeps tracing batches of `rays` while its
     // irradiance is noisier than probe_noise, up to probe_rays_max in all.

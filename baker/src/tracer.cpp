@@ -447,6 +447,7 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
   const float weight = static_cast<float>(4.0 * kPiD / rays);
   std::uint32_t hits = 0, back = 0;
   float nearest = std::numeric_limits<float>::infinity();
+  float nearest_front = std::numeric_limits<float>::infinity();
   // Punctual lights are singular: their direction is projected analytically (lighting.md 12.2),
   // E Y(w), shadowed by one ray each; each noise sample gains their (noiseless) irradiance.
   double direct_axis[6] = {0, 0, 0, 0, 0, 0};
@@ -477,6 +478,13 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
           out.nearest_back_face_dir = dirs[i];
           out.nearest_back_face_normal = face_normal(h.mesh, h.triangle);
         }
+      } else {
+        const glm::vec3 fn = face_normal(h.mesh, h.triangle);
+        const float plane = h.t * std::abs(glm::dot(dirs[i], fn));
+        if (plane < nearest_front) {
+          nearest_front = plane;
+          out.nearest_front_normal = fn;
+        }
       }
     }
     const glm::vec3 L = impl_->follow(p, dirs[i], h, bounces, rng, out.rays);
@@ -493,6 +501,7 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
   out.hit_fraction = static_cast<float>(hits) / static_cast<float>(rays);
   out.back_face_fraction = hits > 0 ? static_cast<float>(back) / static_cast<float>(hits) : 0.0f;
   out.nearest_back_face = back > 0 ? nearest : 0.0f;
+  out.nearest_front_plane = std::isfinite(nearest_front) ? nearest_front : 0.0f;
   return out;
 }
 

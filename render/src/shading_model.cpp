@@ -192,16 +192,18 @@ runtime::ProbeData ProbeField::data() const {
 }
 
 codec::Sh3Rgb ProbeField::radiance(const glm::vec3& p, const glm::vec3& n, bool use_occlusion) const {
+  runtime::WeightOptions options;
+  options.occlusion = use_occlusion;
+  options.visible_group = false;  // static geometry: the shader's plain blend (spec/lighting.md 9)
   return radiance_at(runtime::static_lookup_point(p, n, has_records_ ? records_.normal_bias : runtime::kStaticNormalBias),
-                     n, use_occlusion);
+                     n, options);
 }
 
-codec::Sh3Rgb ProbeField::radiance_at(const glm::vec3& q, const glm::vec3& orientation, bool use_occlusion) const {
+codec::Sh3Rgb ProbeField::radiance_at(const glm::vec3& q, const glm::vec3& orientation,
+                                      const runtime::WeightOptions& options) const {
   if (empty()) return {};
   runtime::NeighborList neighbors;
   index_.query(q, neighbors);
-  runtime::WeightOptions options;
-  options.occlusion = use_occlusion;
   const runtime::ProbeData d = data();
   return runtime::blend_probes(d, runtime::probe_weights(d, neighbors.items(), q, orientation, options));
 }
@@ -301,8 +303,12 @@ std::size_t ObjectAtlas::update(bool use_occlusion) {
   occlusion_ = use_occlusion;
   const ProbeField* field = field_;
   const bool occ = use_occlusion;
-  return atlas_->update([field, occ](const glm::vec3& corner, const glm::vec3& outward, codec::Sh3Rgb& out) {
-    out = field->radiance_at(corner, outward, occ);
+  return atlas_->update([field, occ](const glm::vec3& corner, const glm::vec3& outward, const glm::vec3& centre,
+                                     codec::Sh3Rgb& out) {
+    runtime::WeightOptions options;  // a corner, as World::update_objects evaluates it
+    options.occlusion = occ;
+    options.visibility_from = centre;
+    out = field->radiance_at(corner, outward, options);
     return true;
   });
 }

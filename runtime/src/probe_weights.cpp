@@ -15,6 +15,62 @@ float static_normal_bias(const format::ProbeLayoutHeader& layout) {
   return std::isfinite(s) && s > 0.0f ? kStaticNormalBias * s : kStaticNormalBias;
 }
 
+namespace {
+
+// The visible-group filter of probe_weights (lighting.hpp): links, union-find over at most
+// kProbeNeighbors items; the group of the largest score (w_d times the margin by which the
+// sample is in front of the probe's occluder, max(0, 1 - d / depth); by weight when every
+// margin is 0; ties: the group of the nearer probe) keeps its weights. Returns the new sum.
+float keep_visible_group(const ProbeData& probes, const codec::OcclusionFit* fits, const float* score, ProbeWeights& out,
+                         std::size_t n) {
+  glm::vec3 pos[kProbeNeighbors];
+  int parent[kProbeNeighbors];
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t id = out.items[i].probe;
+    pos[i] = id < probes.positions.size()
+                 ? glm::vec3(probes.positions[id].position[0], probes.positions[id].position[1], probes.positions[id].position[2])
+                 : glm::vec3(0.0f);
+    parent[i] = static_cast<int>(i);
+  }
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (std::size_t a = 0; a < n; ++a) {
+    if (!(out.items[a].weight > 0.0f)) continue;
+    for (std::size_t b = a + 1; b < n; ++b) {
+      if (!(out.items[b].weight > 0.0f) || find(static_cast<int>(a)) == find(static_cast<int>(b))) continue;
+      const glm::vec3 ab = pos[b] - pos[a];
+      const float l = glm::length(ab);
+      const bool linked = !(l > 1e-6f) || (codec::occlusion_visibility(codec::occlusion_depth(fits[a], ab / l), l) >= kGroupLink &&
+                                           codec::occlusion_visibility(codec::occlusion_depth(fits[b], -ab / l), l) >= kGroupLink);
+      if (linked) parent[find(static_cast<int>(b))] = find(static_cast<int>(a));
+    }
+  }
+  float total[kProbeNeighbors] = {};
+  float all = 0.0f;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (out.items[i].weight > 0.0f) total[find(static_cast<int>(i))] += score[i];
+    all += out.items[i].weight > 0.0f ? score[i] : 0.0f;
+  }
+  if (!(all > 0.0f)) {
+    for (std::size_t i = 0; i < n; ++i) total[i] = 0.0f;
+    for (std::size_t i = 0; i < n; ++i) total[find(static_cast<int>(i))] += out.items[i].weight;
+  }
+  int best = 0;
+  for (std::size_t i = 1; i < n; ++i) {
+    if (total[i] > total[best]) best = static_cast<int>(i);
+  }
+  float sum = 0.0f;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (find(static_cast<int>(i)) != best) out.items[i].weight = 0.0f;
+    sum += out.items[i].weight;
+  }
+  return sum;
+}
+
+}  // namespace
+
 ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbor> neighbors,
                            const glm::vec3& point, const glm::vec3& orientation, const WeightOptions& options) {
   ProbeWeights out;
@@ -28,6 +84,9 @@ ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbo
   }
   radius = std::max(radius, 1e-3f);
   const bool use_occlusion = options.occlusion && probes.occlusion.size() == probes.positions.size();
+  const bool groups = use_occlusion && options.visible_group && n > 1;
+  codec::OcclusionFit fits[kProbeNeighbors];
+  float score[kProbeNeighbors] = {};
   float sum = 0.0f;
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t id = neighbors[i].probe;
@@ -41,15 +100,29 @@ ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbo
     }
     const float c = 0.5f * (1.0f + glm::dot(orientation, to_probe));
     w *= (glm::dot(orientation, orientation) > 0.0f) ? c * c + kOrientationFloor : 1.0f;
-    if (use_occlusion && id < probes.occlusion.size() && d > 1e-6f) {
-      const codec::OcclusionFit fit = codec::decode_occlusion(probes.occlusion[id], probes.occlusion_max_distance);
-      w *= codec::occlusion_visibility(codec::occlusion_depth(fit, -to_probe), d);
+    if (use_occlusion && id < probes.occlusion.size()) fits[i] = codec::decode_occlusion(probes.occlusion[id], probes.occlusion_max_distance);
+    if (use_occlusion && id < probes.occlusion.size() && options.visibility_from && id < probes.positions.size()) {
+      // Tested from the box centre: the depth towards it and its distance.
+      const auto& pp = probes.positions[id].position;
+      const glm::vec3 r = glm::vec3(pp[0], pp[1], pp[2]) - *options.visibility_from;
+      const float dc = glm::length(r);
+      if (dc > 1e-6f) {
+        const float depth = codec::occlusion_depth(fits[i], -r / dc);
+        w *= codec::occlusion_visibility(depth, dc);
+        score[i] = t * t * std::max(0.0f, 1.0f - dc / depth);
+      }
+    } else if (use_occlusion && id < probes.occlusion.size() && d > 1e-6f) {
+      const float depth = codec::occlusion_depth(fits[i], -to_probe);
+      w *= codec::occlusion_visibility(depth, d);
+      score[i] = t * t * std::max(0.0f, 1.0f - d / depth);
     }
+    if (!(score[i] >= 0.0f) || !std::isfinite(score[i])) score[i] = 0.0f;
     if (!(w >= 0.0f) || !std::isfinite(w)) w = 0.0f;  // hostile records never give NaN weights
     out.items[i] = {id, w};
     sum += w;
   }
   out.count = n;
+  if (groups && sum >= kMinWeightSum) sum = keep_visible_group(probes, fits, score, out, n);
   if (sum < kMinWeightSum) {
     out.count = 1;
     out.items[0] = {neighbors[0].probe, 1.0f};

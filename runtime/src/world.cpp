@@ -534,7 +534,9 @@ Result<glm::vec3> World::irradiance(const glm::vec3& point, const glm::vec3& n, 
 float World::static_normal_bias() const { return runtime::static_normal_bias(impl_->layout); }
 
 Result<ProbeSample> World::static_sample(const glm::vec3& p, const glm::vec3& n, const WeightOptions& options) const {
-  return sample(static_lookup_point(p, n, static_normal_bias()), n, options);
+  WeightOptions o = options;
+  o.visible_group = false;  // the renderer's lookup (spec/lighting.md 9): the plain blend the shader runs
+  return sample(static_lookup_point(p, n, static_normal_bias()), n, o);
 }
 
 Result<glm::vec3> World::static_irradiance(const glm::vec3& p, const glm::vec3& n, const WeightOptions& options) const {
@@ -590,8 +592,11 @@ Result<ObjectId> World::add_object(const Obb& box) { return impl_->atlas->add_ob
 Result<void> World::set_object_box(ObjectId id, const Obb& box) { return impl_->atlas->set_box(id, box); }
 Result<void> World::remove_object(ObjectId id) { return impl_->atlas->remove_object(id); }
 std::size_t World::update_objects(const WeightOptions& options) {
-  return impl_->atlas->update([&](const glm::vec3& corner, const glm::vec3& outward, codec::Sh3Rgb& out) {
-    auto s = sample(corner, outward, options);
+  return impl_->atlas->update([&](const glm::vec3& corner, const glm::vec3& outward, const glm::vec3& centre,
+                                  codec::Sh3Rgb& out) {
+    WeightOptions o = options;
+    o.visibility_from = centre;  // tested from inside the object (spec/lighting.md 11)
+    auto s = sample(corner, outward, o);
     if (!s) {
       out = impl_->fallback;  // nothing resident answers: the resident cells' mean, never zero once seen
       return false;

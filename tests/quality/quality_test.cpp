@@ -450,10 +450,14 @@ TEST_F(Quality, DynamicCrateInTheOpen) {
 }
 
 TEST_F(Quality, DynamicCrateInTheWindowRoom) {
-  // Not met yet (0.17-0.18): lit only through the window, the crate's faces differ more than
-  // trilinear interpolation of its 8 corners can carry. The guard keeps today's figure.
+  // Not met yet: lit only through the window, the crate's faces differ more than trilinear
+  // interpolation of its 8 corners can carry. 0.17 until issue 23's probe moves, 0.25 since: the
+  // floor's probe layer used to sit 5 cm over the floor (its records rejected every corner) and
+  // now stands a quarter spacing over it. The corners' own light field got closer to the path
+  // tracer (mean relative error over their 6 normals 1.14 -> 0.76, `bench_visibility --crate`),
+  // the interpolated faces farther from it. The guard keeps today's figure.
   check_crate("crate_room", window_room(0.0f), {1.6f, 0.0f, -0.3f}, {{-1.5f, 1.5f, 1.0f}, {1.9f, 0.3f, 0.0f}, 40}, 0.15,
-              0.21);
+              0.27);
 }
 
 }  // namespace

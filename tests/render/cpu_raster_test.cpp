@@ -109,8 +109,8 @@ TEST(StaticNormalBias, IsHalfTheGridSpacing) {
   rec.normal_bias = 1.0f;
   const ProbeField field(rec);
   const codec::Sh3Rgb at = field.radiance({0, 0, 0}, {0, 1, 0}, false);
-  const codec::Sh3Rgb want = field.radiance_at({0, 1, 0}, {0, 1, 0}, false);
-  const codec::Sh3Rgb half = field.radiance_at({0, kStaticNormalBias, 0}, {0, 1, 0}, false);
+  const codec::Sh3Rgb want = field.radiance_at({0, 1, 0}, {0, 1, 0}, runtime::WeightOptions(false));
+  const codec::Sh3Rgb half = field.radiance_at({0, kStaticNormalBias, 0}, {0, 1, 0}, runtime::WeightOptions(false));
   EXPECT_EQ(at.c[0], want.c[0]);
   EXPECT_NE(at.c[0], half.c[0]);
 }

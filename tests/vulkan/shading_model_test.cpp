@@ -247,7 +247,7 @@ TEST(ShadingModel, ObjectAtlasEvaluatesOnlyWhatMoved) {
   for (int k = 0; k < 8; ++k) {
     glm::vec3 offset(0.0f);
     for (int a = 0; a < 3; ++a) offset += box.axes[a] * (((k >> a) & 1) ? 1.0f : -1.0f) * box.half_extent[a];
-    const codec::Sh3Rgb want = field.radiance_at(box.center + offset, glm::normalize(offset), false);
+    const codec::Sh3Rgb want = field.radiance_at(box.center + offset, glm::normalize(offset), runtime::WeightOptions(false));
     for (int i = 0; i < 9; ++i) EXPECT_NEAR(glm::length(block[k].c[i] - want.c[i]), 0.0f, 1e-5f) << "corner " << k;
   }
 }

@@ -204,9 +204,9 @@ int run_demo(const DemoArgs& a) {
     if (world && tracer) {
       (*world)->update_all();
       (*world)->wait_idle();
-      auto on = (*world)->irradiance(demo.dark_room_point, demo.dark_room_normal, {.occlusion = true});
-      auto off = (*world)->irradiance(demo.dark_room_point, demo.dark_room_normal, {.occlusion = false});
-      auto yard = (*world)->irradiance(demo.courtyard_point, {0, 1, 0}, {.occlusion = true});
+      auto on = (*world)->irradiance(demo.dark_room_point, demo.dark_room_normal, runtime::WeightOptions(true));
+      auto off = (*world)->irradiance(demo.dark_room_point, demo.dark_room_normal, runtime::WeightOptions(false));
+      auto yard = (*world)->irradiance(demo.courtyard_point, {0, 1, 0}, runtime::WeightOptions(true));
       const auto ref_sh = tracer->trace_surface(demo.dark_room_point, demo.dark_room_normal, 4096, settings.bounces,
                                                 baker::stream_id(settings.seed, 99, 0));
       if (on && off && yard) {

@@ -24,6 +24,10 @@
 // `buried_back_face_fraction` of the hits) is inside geometry. It is moved to a quarter spacing in
 // front of the nearest back face (along the face's normal) when that is closer than half a probe spacing and the new position passes the test
 // (flags kProbeValid | kProbeMoved), otherwise it is marked invalid (flags 0, zero SH).
+// Probes hugging a surface: a valid probe nearer than `near_surface_spacings` spacings to a front
+// face is moved along that face's normal to a quarter spacing off its plane, then off the next
+// nearest (corners): three moves at most, within half a spacing of the grid point, each kept only
+// when the new spot is not buried.
 //
 // Probe order: grid probes are generated x fastest, then sorted (stably) by streaming cell; for a
 // grid the position of every probe is stored in ProbePosition, so a reader never needs to assume
@@ -94,6 +98,10 @@ struct BakeSettings {
   /// file changes): the 16-byte RGB vertex baseline of bench_hybrid.
   bool keep_vertex_rgb = false;
   float buried_back_face_fraction = 0.25f;
+  /// A valid probe nearer than this many spacings to a front face (by the plane of its nearest
+  /// hit) is moved off it to a quarter spacing, as a buried one is (kProbeMoved); 0 keeps every
+  /// valid probe where the grid put it.
+  float near_surface_spacings = 0.25f;
   /// What lights the bake (resolve_light_sources): the sky, the scene's KHR_lights_punctual lights
   /// and emissive surfaces, or both; kAuto = both when the scene has lights, else the sky.
   LightSources light_sources = LightSources::kAuto;

@@ -47,6 +47,10 @@ struct ProbeTrace {
   float nearest_back_face = 0.0f;   ///< distance of the closest back-face hit (0 if none)
   glm::vec3 nearest_back_face_dir{0.0f};
   glm::vec3 nearest_back_face_normal{0.0f};  ///< that face's front normal (unit; 0 if none)
+  /// The nearest front face seen, by distance to the plane of its hit (t |dir . normal|, a ray
+  /// that grazes a near wall still measures it): 0 and a zero normal if no front face was hit.
+  float nearest_front_plane = 0.0f;
+  glm::vec3 nearest_front_normal{0.0f};
   std::uint64_t rays = 0;           ///< every ray cast, bounces included
   ProbeNoise noise;                 ///< of the primary rays' radiance
 };

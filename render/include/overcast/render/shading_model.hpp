@@ -71,8 +71,9 @@ class ProbeField {
   /// (runtime::probe_weights, orientation n) of the probes nearest to p + records.normal_bias n,
   /// blended (runtime::blend_probes). Zero when empty.
   codec::Sh3Rgb radiance(const glm::vec3& p, const glm::vec3& n, bool use_occlusion) const;
-  /// The same blend at point q itself, with `orientation` as the orientation (unit, or zero).
-  codec::Sh3Rgb radiance_at(const glm::vec3& q, const glm::vec3& orientation, bool use_occlusion) const;
+  /// The same blend at point q itself, with `orientation` as the orientation (unit, or zero) and
+  /// the weights' options as given (radiance() turns the visible group off, as the shader does).
+  codec::Sh3Rgb radiance_at(const glm::vec3& q, const glm::vec3& orientation, const runtime::WeightOptions& options) const;
   runtime::ProbeData data() const;
   const runtime::ProbeIndex& index() const { return index_; }
 

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 
 #include <glm/vec3.hpp>
@@ -29,6 +30,17 @@ struct ProbeData {
 
 struct WeightOptions {
   bool occlusion = true;  ///< false: distance x orientation only (`overcast sample --no-occlusion`)
+  /// With occlusion: keep only the neighbours of one mutually visible group (spec/lighting.md
+  /// 11): what point queries do (World::sample, the atlas corners). Static lookups turn it off:
+  /// the renderer's normal bias already keeps them on their side of a wall, and the shader runs
+  /// the plain blend.
+  bool visible_group = true;
+  /// Atlas corners: the occlusion test (the record's depth and the distance) is taken from this
+  /// point, the object's box centre, instead of the sample point; a corner touching a wall is
+  /// then tested from inside the object's room (spec/lighting.md 11).
+  std::optional<glm::vec3> visibility_from;
+  /// The defaults with occlusion on or off: `{}`, `{false}` as callers have always written them.
+  WeightOptions(bool with_occlusion = true) : occlusion(with_occlusion) {}  // NOLINT(google-explicit-constructor)
 };
 
 struct WeightedProbe {
@@ -47,6 +59,8 @@ struct ProbeWeights {
 inline constexpr float kOrientationFloor = 0.2f;
 /// Below this total the weights are degenerate and the fallback applies.
 inline constexpr float kMinWeightSum = 1e-6f;
+/// Two probes whose records both see the other at least this much are in one visible group.
+inline constexpr float kGroupLink = 0.5f;
 
 /// Weights of the (at most kProbeNeighbors) nearest probes for a sample at `point`.
 ///   neighbors: sorted nearest first (a NeighborList), up to kProbeQueryCount entries; the
@@ -59,6 +73,12 @@ inline constexpr float kMinWeightSum = 1e-6f;
 ///   orientation  w_o = ((1 + dot(orientation, v_i)) / 2)^2 + kOrientationFloor;
 ///   occlusion    w_v = occlusion_visibility(occlusion_depth(decode(record), -v_i), d_i) (1 if off,
 ///                absent, or d_i ~ 0).
+/// Visible group (options.visible_group, with occlusion): two probes are linked when each one's
+/// record sees the other (both occlusion_visibility >= kGroupLink at their distance); of the
+/// linked groups among the probes of w_i > 0, the one of the largest sum of w_d,i max(0, 1 -
+/// d_i / depth_i) (how far in front of each probe's occluder the sample is; the sum of w_i when
+/// every such margin is 0) keeps its weights, the others get 0: a probe behind a wall is not
+/// linked with the ones in front of it, and sees the sample at or beyond the wall's depth.
 /// w_i = w_d w_o w_v, then normalized to sum 1 (all w_i >= 0). When the sum is < kMinWeightSum the
 /// nearest probe gets weight 1 (fallback = true): with every candidate occluded there is no better
 /// evidence than the closest probe, and a hard black would be worse. count == 0 only when
