@@ -586,6 +586,7 @@ int run_crate_study() {
   const glm::vec3 lo(1.6f, 0.0f, -0.3f), centre = lo + glm::vec3(0.3f);
   constexpr glm::vec3 kAxes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   std::vector<glm::vec3> corners;
+  corners.reserve(8);
   for (int k = 0; k < 8; ++k) corners.push_back(lo + 0.6f * glm::vec3(k & 1, (k >> 1) & 1, (k >> 2) & 1));
   std::vector<double> ref(48, -1.0);
   for (int k = 0; k < 8; ++k) {

@@ -210,7 +210,8 @@ TEST_F(PointLeak, TheVisibleGroupChangesNothingAwayFromTheWalls) {
     const runtime::ProbeData pd = probes(k);
     for (float r : {4.2f, 5.5f}) {
       for (float y : {0.5f, 1.5f, 3.0f}) {
-        for (float t = -r; t <= r; t += 0.7f) {
+        for (int step = 0; 0.7f * static_cast<float>(step) <= 2.0f * r; ++step) {
+          const float t = -r + 0.7f * static_cast<float>(step);
           for (const glm::vec3& p : {glm::vec3(r, y, t), glm::vec3(-r, y, t), glm::vec3(t, y, r), glm::vec3(t, y, -r)}) {
             runtime::NeighborList list;
             runtime::nearest_probes_linear(pd.positions, 0, p, list);
