@@ -44,7 +44,10 @@ float keep_visible_group(const ProbeData& probes, const codec::OcclusionFit* fit
       const float l = glm::length(ab);
       const bool linked = !(l > 1e-6f) || (codec::occlusion_visibility(codec::occlusion_depth(fits[a], ab / l), l) >= kGroupLink &&
                                            codec::occlusion_visibility(codec::occlusion_depth(fits[b], -ab / l), l) >= kGroupLink);
-      if (linked) parent[find(static_cast<int>(b))] = find(static_cast<int>(a));
+      if (linked) {  // the root stays the set's smallest index: the nearest probe (ties go to it)
+        const int ra = find(static_cast<int>(a)), rb = find(static_cast<int>(b));
+        parent[std::max(ra, rb)] = std::min(ra, rb);
+      }
     }
   }
   float total[kProbeNeighbors] = {};

@@ -383,6 +383,46 @@ TEST(World, OrientationWeightsFavourProbesOnTheCornersSide) {
   }
 }
 
+// The visible group (spec/lighting.md 11) on the same box, 10 cm inside its walls (zero-thickness
+// walls, probes 0.5 m either side, so each point has about as many probes outside as inside):
+// the plain blend's outside probes look only ~20% farther than the wall, inside the record's
+// tolerance; they are not linked with the inside ones and see the point beyond the wall, so
+// World::irradiance keeps the inside group. Facing the wall (towards the bright side).
+TEST(World, VisibleGroupKeepsPointsBesideAWallOnTheirSide) {
+  const auto bytes = sealed_box(true);
+  auto w = open_all(bytes);
+  ASSERT_TRUE(w);
+  rt::WeightOptions plain;
+  plain.visible_group = false;
+  double mean_group = 0, mean_plain = 0, max_group = 0;
+  int n = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (float side : {-1.0f, 1.0f}) {
+      for (int step = 0; step < 12; ++step) {
+        const float a = -2.75f + 0.5f * static_cast<float>(step);
+        glm::vec3 p(a, 2.0f, -a);
+        p[axis] = side > 0 ? kBoxHi[axis] - 0.1f : kBoxLo[axis] + 0.1f;
+        glm::vec3 nrm(0.0f);
+        nrm[axis] = side;
+        auto g = w->irradiance(p, nrm);
+        auto b = w->irradiance(p, nrm, plain);
+        ASSERT_TRUE(g.ok() && b.ok());
+        mean_group += g->y;
+        mean_plain += b->y;
+        max_group = std::max(max_group, double(g->y));
+        ++n;
+      }
+    }
+  }
+  mean_group /= n;
+  mean_plain /= n;
+  std::printf("sealed box, 10 cm inside a wall, facing it: E mean %.4f with the visible group (max %.4f), %.4f with "
+              "the plain blend; open outside E = pi\n", mean_group, max_group, mean_plain);
+  EXPECT_GT(mean_plain, 0.05 * kPi) << "the plain blend must leak here, or the test shows nothing";
+  EXPECT_LT(mean_group, 0.01 * kPi);
+  EXPECT_LT(max_group, 0.05 * kPi);
+}
+
 TEST(World, SealedBoxStaysDarkInsideWithOcclusionAndLeaksWithout) {
   const auto bytes = sealed_box(true);
   auto w = open_all(bytes);
