@@ -107,11 +107,12 @@ void raster_triangle(GBuffer& g, const detail::Frame& frame, const std::array<Cl
         lum += v[o[i]].lum * k;
       }
       nrm = glm::normalize(nrm);
-      if (glm::dot(nrm, frame.eye - pos) < 0.0f) nrm = -nrm;  // two-sided: face the viewer
+      const bool front = glm::dot(nrm, frame.eye - pos) >= 0.0f;
+      if (!front) nrm = -nrm;  // two-sided: face the viewer
       g.depth[idx] = depth;
       g.position_depth[idx] = glm::vec4(pos, glm::dot(pos - frame.eye, frame.forward));
       g.normal_mesh[idx] = glm::vec4(nrm, mesh_tag);
-      g.luminance[idx] = glm::vec4(lum, has_lum ? 1.0f : 0.0f, 0.0f);
+      g.luminance[idx] = glm::vec4(lum, has_lum ? 1.0f : 0.0f, front ? 1.0f : 0.0f);  // w: the front face
     }
   }
 }
@@ -282,7 +283,7 @@ class CpuRenderer final : public Renderer {
           e += ei * (ndl * vis);
         }
       }
-      const glm::vec3 c = mesh.albedo * e * (1.0f / codec::kPi);
+      const glm::vec3 c = mesh.albedo * e * (1.0f / codec::kPi) + (lum.w > 0.5f ? mesh.emission : glm::vec3(0.0f));
       out[0] = c.x;
       out[1] = c.y;
       out[2] = c.z;

@@ -201,6 +201,8 @@ Result<void> validate_scene(const Scene& scene) {
       return invalid(where + "atlas box " + std::to_string(mesh.atlas_box) + " does not exist (" +
                      std::to_string(scene.lighting.boxes.size()) + " boxes)");
     if (!finite(mesh.albedo)) return invalid(where + "albedo is not finite");
+    if (!finite(mesh.emission) || mesh.emission.x < 0.0f || mesh.emission.y < 0.0f || mesh.emission.z < 0.0f)
+      return invalid(where + "emission must be finite and >= 0");
   }
   if (!scene.luminance_records.empty() && reinterpret_cast<std::uintptr_t>(scene.luminance_records.data()) % 4 != 0)
     return invalid("luminance records must be 4-byte aligned");

@@ -370,6 +370,50 @@ TEST_F(Quality, DemoCourtyard) {
 }
 
 
+// ---- emissive surfaces (issue 23; render::Mesh::emission) ------------------------------------
+// A black panel (albedo 0) emitting L = (0.8, 0.6, 0.4) from its front face, on open ground under
+// the sky: seen from the front, every pixel inside it is L exactly in the path tracer (a camera
+// ray that meets an emitter's front face returns its emission, and albedo 0 reflects nothing) and
+// must be L in both backends (the CPU one alone in a build without Vulkan); seen from behind it
+// is black in all.
+TEST_F(Quality, EmissivePanelShowsItsEmissionFromTheFront) {
+  baker::Scene s;
+  add_ground(s, 8.0f, 0.0f);
+  MeshBuilder panel(static_cast<std::uint32_t>(s.meshes.size()), glm::vec3(0.0f));
+  panel.quad({-1.0f, 0.5f, 0.0f}, {1.0f, 0.5f, 0.0f}, {1.0f, 2.0f, 0.0f}, {-1.0f, 2.0f, 0.0f}, 0.0f);  // faces +z
+  panel.m.emissive_factor = {0.8f, 0.6f, 0.4f};
+  s.meshes.push_back(panel.m);
+  const std::string ovc = bake("emissive_panel", s, "uniform:1,1,1");
+  const std::string gltf = dir() + "emissive_panel.gltf";
+  const glm::vec3 want = panel.m.emissive_factor;
+  for (const bool front : {true, false}) {
+    const Camera cam{{0.0f, 1.25f, front ? 3.0f : -3.0f}, {0.0f, 1.25f, 0.0f}, 30.0f};
+#if OVERCAST_HAVE_VULKAN
+    const char* const backends[] = {"cpu", "vulkan", "pathtrace"};
+#else
+    const char* const backends[] = {"cpu", "pathtrace"};
+#endif
+    for (const std::string backend : backends) {
+      const std::string out = dir() + "emissive_" + (front ? "front_" : "back_") + backend + ".exr";
+      auto r = run_overcast("render " + quote(ovc) + " --scene " + quote(gltf) + " -o " + quote(out) + " --backend " +
+                            backend + " --size 32x24 --camera " + cam.arg() + (backend == "pathtrace" ? " --paths 16" : ""));
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      const auto img = render::read_exr(out);
+      ASSERT_TRUE(img.ok()) << out;
+      // The central 8 x 6 pixels: inside the panel (it fills about 11 x 8 of them).
+      for (std::uint32_t y = 9; y < 15; ++y) {
+        for (std::uint32_t x = 12; x < 20; ++x) {
+          const float* px = &img->rgba[4 * (static_cast<std::size_t>(y) * img->width + x)];
+          const glm::vec3 got(px[0], px[1], px[2]);
+          const glm::vec3 expect = front ? want : glm::vec3(0.0f);
+          EXPECT_NEAR(glm::length(got - expect), 0.0f, 1e-4f) << backend << (front ? " front" : " back") << " pixel " << x
+                                                                << "," << y << ": " << got.x << " " << got.y << " " << got.z;
+        }
+      }
+    }
+  }
+}
+
 // ---- dynamic objects (issue 22; spec/lighting.md 13) -----------------------------------------
 // A 0.6 m crate marked extras.overcast.dynamic: the bake leaves it out, the renderer lights it
 // through its atlas block (8 corners x the 10 nearest probes). Against the path-traced frame with

@@ -1,5 +1,6 @@
 #include "render_scene.hpp"
 
+#include <cmath>
 #include <map>
 #include <tuple>
 
@@ -20,6 +21,28 @@ format::Result<std::shared_ptr<const OpenBake>> open_bake(const std::string& pat
   bake->view = std::move(*view);
   return std::shared_ptr<const OpenBake>(std::move(bake));
 }
+
+namespace {
+
+// A mesh's emitted radiance for the renderers: emissiveFactor x strength, times the mean texel of
+// its emissive texture when it has one; 0 for anything not finite or negative.
+glm::vec3 emission_of(const baker::Scene& gltf, const baker::MeshInstance& inst) {
+  glm::vec3 e = inst.emissive_factor;
+  if (inst.emissive_texture >= 0 && static_cast<std::size_t>(inst.emissive_texture) < gltf.textures.size()) {
+    const auto& texels = gltf.textures[static_cast<std::size_t>(inst.emissive_texture)].texels;
+    if (!texels.empty()) {
+      glm::dvec3 sum(0.0);
+      for (const glm::vec3& t : texels) sum += glm::dvec3(t);
+      e *= glm::vec3(sum / static_cast<double>(texels.size()));
+    }
+  }
+  for (int c = 0; c < 3; ++c) {
+    if (!(e[c] >= 0.0f) || !std::isfinite(e[c])) e[c] = 0.0f;
+  }
+  return e;
+}
+
+}  // namespace
 
 format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenBake>& open, const baker::Scene& gltf,
                                                ProbeLighting lighting) {
@@ -47,6 +70,11 @@ format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenB
   std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>, const format::MeshEntry*> streams;
   for (const auto& m : bake.meshes) streams[{m.gltf_node, m.gltf_mesh, m.gltf_primitive, m.gltf_instance}] = &m;
   glm::vec3 lo(1e30f), hi(-1e30f);
+  // Emissive surfaces show their emission when the bake took the scene's lights (as the
+  // path-traced reference of the same bake does: lighting.md 12.2): the factor, times the
+  // emissive texture's mean texel (a mesh emits one radiance here).
+  const auto recorded = reference_lighting(bake.metadata_json, "", "", "none");
+  const bool emitters = recorded.ok() && recorded->sources != baker::LightSources::kSky;
   // Static meshes, then the dynamic nodes' (spec/lighting.md 13), each through its atlas block.
   const std::size_t static_count = gltf.meshes.size();
   for (std::size_t k = 0; k < static_count + gltf.dynamic_meshes.size(); ++k) {
@@ -58,6 +86,7 @@ format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenB
     m.normals = inst.normals;
     m.indices = inst.indices;
     m.albedo = glm::clamp(inst.albedo_factor, glm::vec3(0.0f), glm::vec3(1.0f));
+    if (emitters) m.emission = emission_of(gltf, inst);
     glm::vec3 mlo(1e30f), mhi(-1e30f);
     for (const auto& p : m.positions) {
       mlo = glm::min(mlo, p);

@@ -60,8 +60,10 @@ struct RenderScene {
 /// uncompressed, so Vulkan can import them with VK_EXT_external_memory_host), the glTF's triangle
 /// meshes, and hybrid vertex luminance for the meshes whose (node, mesh, primitive) stream the
 /// bake has. The dynamic nodes' meshes (baker::Scene::dynamic_meshes) follow the static ones, each
-/// lit through an atlas block over its oriented box, whatever `lighting` says. Errors: no valid probes, no triangles (messages without a file name: the caller adds
-/// it).
+/// lit through an atlas block over its oriented box, whatever `lighting` says. When the bake took
+/// the scene's lights (its recorded light sources are lights or both), emissive meshes carry
+/// their emission (render::Mesh::emission: the factor times the emissive texture's mean texel).
+/// Errors: no valid probes, no triangles (messages without a file name: the caller adds it).
 format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenBake>& bake, const baker::Scene& gltf,
                                                ProbeLighting lighting);
 

@@ -13,12 +13,13 @@ layout(location = 2) in vec2 v_luminance;
 
 layout(location = 0) out vec4 out_position_depth;  // xyz world, w view depth (0: empty)
 layout(location = 1) out vec4 out_normal_mesh;     // xyz normal, w mesh index + 1 (0: empty)
-layout(location = 2) out vec4 out_luminance;       // base, directional, has, 0
+layout(location = 2) out vec4 out_luminance;       // base, directional, has, front face
 
 void main() {
   vec3 n = normalize(v_normal);
-  if (dot(n, pc.eye.xyz - v_position) < 0.0) n = -n;  // two-sided: face the viewer
+  bool front = dot(n, pc.eye.xyz - v_position) >= 0.0;
+  if (!front) n = -n;  // two-sided: face the viewer
   out_position_depth = vec4(v_position, dot(v_position - pc.eye.xyz, pc.forward.xyz));
   out_normal_mesh = vec4(n, float(pc.mesh_tag));
-  out_luminance = vec4(v_luminance, pc.has_luminance != 0u ? 1.0 : 0.0, 0.0);
+  out_luminance = vec4(v_luminance, pc.has_luminance != 0u ? 1.0 : 0.0, front ? 1.0 : 0.0);  // w: the front face
 }

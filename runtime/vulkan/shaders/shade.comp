@@ -20,7 +20,8 @@ layout(set = 0, binding = 3) uniform sampler2D g_luminance;
 layout(set = 0, binding = 4) uniform sampler3D atlas[kAtlasTextures];
 
 struct MeshInfo {
-  vec4 albedo;  // xyz
+  vec4 albedo;    // xyz
+  vec4 emission;  // xyz: the front faces' emitted radiance
   uvec4 box;    // x: atlas box index, y: 1 = per-pixel probe lighting (static geometry), z: luminance record version
 };
 layout(std430, set = 0, binding = 5) readonly buffer Meshes { MeshInfo meshes[]; };
@@ -305,6 +306,6 @@ void main() {
       e += ei * (ndl * vis);
     }
   }
-  vec3 color = mesh.albedo.xyz * e * (1.0 / kPiF);
+  vec3 color = mesh.albedo.xyz * e * (1.0 / kPiF) + (lum.w > 0.5 ? mesh.emission.xyz : vec3(0.0));
   imageStore(out_image, ip, vec4(color, 1.0));
 }

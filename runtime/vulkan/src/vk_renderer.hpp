@@ -51,6 +51,7 @@ using render::GpuProbe;
 
 struct MeshInfo {
   float albedo[4];
+  float emission[4];
   std::uint32_t box[4];
 };
 struct BoxInfo {

@@ -100,6 +100,7 @@ Result<void> VulkanRenderer::set_scene(const Scene& scene) {
   std::vector<MeshInfo> mi(std::max<std::size_t>(scene.meshes.size(), 1));
   for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
     put3(mi[m].albedo, scene.meshes[m].albedo, 1.0f);
+    put3(mi[m].emission, scene.meshes[m].emission, 0.0f);
     mi[m].box[0] = scene.meshes[m].atlas_box;
     mi[m].box[1] = scene.meshes[m].per_pixel_probes ? 1u : 0u;
     mi[m].box[2] = scene.meshes[m].luminance_version;

@@ -71,6 +71,11 @@ struct Mesh {
   /// false: a dynamic object lit through its atlas box (the 8-corner scheme of spec/lighting.md 11).
   bool per_pixel_probes = false;
   glm::vec3 albedo{0.8f};           ///< diffuse reflectance, each channel in [0, 1]
+  /// Radiance the mesh's front faces emit (linear, each channel >= 0; glTF emissiveFactor x
+  /// KHR_materials_emissive_strength), added to the shaded colour where the surface faces the
+  /// viewer (its interpolated normal towards the eye), as the path tracer adds a front face's
+  /// emission. 0: none.
+  glm::vec3 emission{0.0f};
 };
 
 /// A probe as a scene built in code gives it (decoded values); encode_probes turns a list into
