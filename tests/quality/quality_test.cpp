@@ -414,6 +414,20 @@ TEST_F(Quality, EmissivePanelShowsItsEmissionFromTheFront) {
   }
 }
 
+// The sealed room with 20 cm walls, faces one quad each, lit only by a 2 x 2 m panel emitting
+// radiance 1 under the middle of its ceiling (facing down; the sky outside cannot get in): issue
+// 23's closed box lit by an emissive panel. Auto lights the large quads by the probes. Not met
+// yet: 0.26, the render 24% too bright (the issue's Blender Cornell box: 0.21, 13%); the guard
+// keeps today's figure.
+TEST_F(Quality, ClosedRoomLitByAnEmissivePanel) {
+  baker::Scene s = closed_room(0.2f);
+  MeshBuilder panel(static_cast<std::uint32_t>(s.meshes.size()), glm::vec3(0.5f));
+  panel.quad({-1.0f, 3.99f, -1.0f}, {1.0f, 3.99f, -1.0f}, {1.0f, 3.99f, 1.0f}, {-1.0f, 3.99f, 1.0f}, 0.0f);  // faces -y
+  panel.m.emissive_factor = glm::vec3(1.0f);
+  s.meshes.push_back(panel.m);
+  check_scene("panel_room", s, "inside", kInside, false, {0.10, 0.30}, {0.10, 0.30});
+}
+
 // ---- dynamic objects (issue 22; spec/lighting.md 13) -----------------------------------------
 // A 0.6 m crate marked extras.overcast.dynamic: the bake leaves it out, the renderer lights it
 // through its atlas block (8 corners x the 10 nearest probes). Against the path-traced frame with
