@@ -419,6 +419,9 @@ int run_study(std::uint32_t paths, unsigned threads, std::uint32_t cheb_rays) {
 // tracing: E / (pi sky) of the blend, the largest over the 6 axis normals (a face of the object
 // turned any way).
 
+/// The 6 axis normals a point's leak is taken over.
+constexpr glm::vec3 kAxes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+
 struct PointQuery {
   glm::vec3 p;
   glm::vec3 orientation;  ///< the normal's axis for free points (each of the 6 in turn), or the corner's
@@ -511,7 +514,6 @@ rt::ProbeWeights point_weights(const Baked& b, const rt::ProbeData& pd, std::spa
 int run_point_study(unsigned threads, std::uint32_t cheb_rays) {
   const bk::Sky sky = bk::Sky::uniform(glm::vec3(kSky));
   const double lit = oc::kPi * kSky;
-  constexpr glm::vec3 kAxes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   const float offsets[] = {0.05f, 0.1f, 0.2f, 0.3f, 0.5f, 1.0f};
   std::printf("Point queries inside the sealed rooms (truth black; baker::bake at %.0f m spacing, 256 rays, seed %llu; "
               "Chebyshev maps from %u rays): E / (pi sky), the largest over the 6 axis normals, mean / max over the "
@@ -584,7 +586,6 @@ int run_crate_study() {
   auto tracer = bk::Tracer::create(c.scene, sky);
   if (!tracer) return 1;
   const glm::vec3 lo(1.6f, 0.0f, -0.3f), centre = lo + glm::vec3(0.3f);
-  constexpr glm::vec3 kAxes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   std::vector<glm::vec3> corners;
   corners.reserve(8);
   for (int k = 0; k < 8; ++k) corners.push_back(lo + 0.6f * glm::vec3(k & 1, (k >> 1) & 1, (k >> 2) & 1));

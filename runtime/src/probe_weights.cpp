@@ -103,21 +103,22 @@ ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbo
     }
     const float c = 0.5f * (1.0f + glm::dot(orientation, to_probe));
     w *= (glm::dot(orientation, orientation) > 0.0f) ? c * c + kOrientationFloor : 1.0f;
-    if (use_occlusion && id < probes.occlusion.size()) fits[i] = codec::decode_occlusion(probes.occlusion[id], probes.occlusion_max_distance);
-    if (use_occlusion && id < probes.occlusion.size() && options.visibility_from && id < probes.positions.size()) {
-      // Tested from the box centre: the depth towards it and its distance.
-      const auto& pp = probes.positions[id].position;
-      const glm::vec3 r = glm::vec3(pp[0], pp[1], pp[2]) - *options.visibility_from;
-      const float dc = glm::length(r);
-      if (dc > 1e-6f) {
-        const float depth = codec::occlusion_depth(fits[i], -r / dc);
-        w *= codec::occlusion_visibility(depth, dc);
-        score[i] = t * t * std::max(0.0f, 1.0f - dc / depth);
+    if (use_occlusion && id < probes.occlusion.size() && id < probes.positions.size()) {
+      fits[i] = codec::decode_occlusion(probes.occlusion[id], probes.occlusion_max_distance);
+      // The test from the sample, or from the box centre for an atlas corner (lighting.hpp).
+      glm::vec3 to = to_probe;
+      float dist = d;
+      if (options.visibility_from) {
+        const auto& pp = probes.positions[id].position;
+        const glm::vec3 r = glm::vec3(pp[0], pp[1], pp[2]) - *options.visibility_from;
+        dist = glm::length(r);
+        to = dist > 1e-6f ? r / dist : glm::vec3(0.0f);
       }
-    } else if (use_occlusion && id < probes.occlusion.size() && d > 1e-6f) {
-      const float depth = codec::occlusion_depth(fits[i], -to_probe);
-      w *= codec::occlusion_visibility(depth, d);
-      score[i] = t * t * std::max(0.0f, 1.0f - d / depth);
+      if (dist > 1e-6f) {
+        const float depth = codec::occlusion_depth(fits[i], -to);
+        w *= codec::occlusion_visibility(depth, dist);
+        score[i] = t * t * std::max(0.0f, 1.0f - dist / depth);
+      }
     }
     if (!(score[i] >= 0.0f) || !std::isfinite(score[i])) score[i] = 0.0f;
     if (!(w >= 0.0f) || !std::isfinite(w)) w = 0.0f;  // hostile records never give NaN weights
