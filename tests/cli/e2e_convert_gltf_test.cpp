@@ -117,7 +117,7 @@ TEST(CliConvertGltfE2E, BadInputs) {
   const std::string out = dir + "out.ovc";
   auto no_light = run_overcast("convert " + quote(dir + "plain.gltf") + " --probes " + quote(probes) + " -o " + quote(out));
   EXPECT_EQ(no_light.exit_code, 2);
-  EXPECT_NE(no_light.err.find("COLOR_0 or _LIGHTING"), std::string::npos) << no_light.err;
+  EXPECT_NE(no_light.err.find("COLOR_0, _LIGHTING or _OVERCAST_LUMINANCE"), std::string::npos) << no_light.err;
   auto no_probes = run_overcast("convert " + quote(dir + "quad.gltf") + " -o " + quote(out));
   EXPECT_EQ(no_probes.exit_code, 2);
   EXPECT_NE(no_probes.err.find("--probes"), std::string::npos);

@@ -183,6 +183,114 @@ TEST_F(CliDemoExportE2E, ExportCarriesTheBakedLighting) {
   EXPECT_EQ(checked, bake->vertices.size());
 }
 
+std::string glb_bytes(const Glb& g) {
+  std::string json = g.json.dump();
+  json.append((4 - json.size() % 4) % 4, ' ');
+  std::string bin = g.bin;
+  bin.append((4 - bin.size() % 4) % 4, '\0');
+  const auto u32 = [](std::uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+  const auto total = static_cast<std::uint32_t>(12 + 8 + json.size() + 8 + bin.size());
+  return "glTF" + u32(2) + u32(total) + u32(static_cast<std::uint32_t>(json.size())) + "JSON" + json +
+         u32(static_cast<std::uint32_t>(bin.size())) + std::string("BIN\0", 4) + bin;
+}
+
+std::size_t probe_lit(const std::string& ovc) {
+  auto c = format::Container::open(ovc);
+  auto b = c ? format::read_bake(*c) : format::Result<format::BakeData>(format::Error{});
+  std::size_t n = 0;
+  if (b) {
+    for (std::size_t m = 0; m < b->meshes.size(); ++m) n += format::mesh_lighting_of(*b, m) == format::MeshLighting::kProbes;
+  }
+  return n;
+}
+
+// The README's export -> convert round trip: the level re-converted from the exported file renders
+// as the bake did (issue 25: it rendered 64% too dark while convert reported 0.007). From
+// _OVERCAST_LUMINANCE the records come back as they were (same image); from the tonemapped COLOR_0
+// alone (what a viewer or DCC keeps) within 1% bias; without export's mark the same COLOR_0 is
+// read as linear irradiance, as a foreign file's is: far too dark, which is why the mark is there.
+TEST_F(CliDemoExportE2E, ExportThenConvertRendersAsTheBake) {
+  ASSERT_EQ(demo_->exit_code, 0) << demo_->err;
+  const std::string out = *dir_ + "out/", d = *dir_ + "rt_";
+  ASSERT_EQ(run_overcast("export " + quote(out + "demo.ovc") + " --scene " + quote(out + "demo_scene.gltf") + " -o " +
+                         quote(d + "lit.glb")).exit_code, 0);
+  const std::string view = " --size 96x72 --backend cpu --camera 14,9,14,0,1,0,0,1,0,50";
+  ASSERT_EQ(run_overcast("render " + quote(out + "demo.ovc") + " --scene " + quote(out + "demo_scene.gltf") + " -o " +
+                         quote(d + "bake.exr") + view).exit_code, 0);
+  const Glb lit = parse_glb(read_text(d + "lit.glb"));
+  ASSERT_TRUE(lit.json.is_object());
+  Glb colour_only = lit, unmarked = lit;
+  for (auto* g : {&colour_only, &unmarked}) {
+    for (auto& m : g->json["meshes"]) {
+      for (auto& prim : m["primitives"]) {
+        prim["attributes"].erase("_OVERCAST_LUMINANCE");
+        if (g == &unmarked) prim.erase("extras");
+      }
+    }
+  }
+  write_text(d + "colour.glb", glb_bytes(colour_only));
+  write_text(d + "unmarked.glb", glb_bytes(unmarked));
+  struct Case { const char* name; const char* kind; double max_bias; };
+  for (const Case c : {Case{"lit", "vertex_luminance", 1e-6}, Case{"colour", "vertex_rgb", 0.01}, Case{"unmarked", "vertex_rgb", -1.0}}) {
+    const std::string glb = d + c.name + ".glb", ovc = d + c.name + ".ovc", exr = d + c.name + ".exr";
+    auto conv = run_overcast("convert " + quote(glb) + " --probes " + quote(out + "demo.ovc") + " -o " + quote(ovc) + " --json");
+    ASSERT_EQ(conv.exit_code, 0) << c.name << ": " << conv.err;
+    ASSERT_EQ(conv.json()["quality"].size(), 1u) << c.name;
+    EXPECT_EQ(conv.json()["quality"][0]["kind"], c.kind) << c.name;
+    // The probe-lit meshes stay probe-lit (export's extras.overcast.lighting); unmarked, all are vertex-lit.
+    EXPECT_EQ(probe_lit(ovc), c.max_bias >= 0.0 ? probe_lit(out + "demo.ovc") : 0u) << c.name;
+    EXPECT_GT(probe_lit(out + "demo.ovc"), 0u);
+    // The converted level's scene is the file it came from.
+    auto r = run_overcast("render " + quote(ovc) + " --scene " + quote(glb) + " -o " + quote(exr) + view);
+    ASSERT_EQ(r.exit_code, 0) << c.name << ": " << r.err;
+    auto cmp = run_overcast("compare " + quote(exr) + " " + quote(d + "bake.exr") + " --json");
+    ASSERT_EQ(cmp.exit_code, 0) << cmp.err;
+    const double bias = cmp.json()["bias"].get<double>();
+    if (c.max_bias >= 0.0) {
+      EXPECT_LE(std::abs(bias), c.max_bias) << c.name;
+    } else {
+      EXPECT_LT(bias, -0.3) << c.name;  // tonemapped values read as linear irradiance
+    }
+  }
+  // Marks that say something else are refused, naming the primitive.
+  Glb odd = colour_only;
+  odd.json["meshes"][0]["primitives"][0]["extras"]["overcast"]["COLOR_0"] = "srgb";
+  write_text(d + "odd.glb", glb_bytes(odd));
+  auto bad = run_overcast("convert " + quote(d + "odd.glb") + " --probes " + quote(out + "demo.ovc") + " -o " + quote(d + "odd.ovc"));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("odd.glb: mesh 0 primitive 0: extras.overcast.COLOR_0"), std::string::npos) << bad.err;
+  EXPECT_FALSE(exists(d + "odd.ovc"));
+}
+
+// render, export and play take only the scene the level was baked from (its file hash, as report
+// does): the same glTF saved again with one byte more is another file. --any-scene takes it with
+// a warning.
+TEST_F(CliDemoExportE2E, OtherSceneIsRefusedUnlessAsked) {
+  ASSERT_EQ(demo_->exit_code, 0) << demo_->err;
+  const std::string out = *dir_ + "out/", d = *dir_ + "scene_";
+  write_text(d + "resaved.gltf", read_text(out + "demo_scene.gltf") + "\n");
+  write_text(d + "path.csv", "0,1.5,0\n2,1.5,0\n");
+  const std::string level = quote(out + "demo.ovc"), other = quote(d + "resaved.gltf");
+  struct Case { std::string args, output; };
+  const std::vector<Case> cases = {
+      {"render " + level + " --scene " + other + " --backend cpu --size 32x18 -o " + quote(d + "v.png"), d + "v.png"},
+      {"export " + level + " --scene " + other + " -o " + quote(d + "x.glb"), d + "x.glb"},
+      {"play " + level + " --scene " + other + " --backend cpu --size 32x18 --no-mp4 --camera-path " +
+           quote(d + "path.csv") + " -o " + quote(d + "fly"), d + "fly"},
+  };
+  for (const auto& c : cases) {
+    auto r = run_overcast(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_NE(r.err.find("resaved.gltf is not the scene"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("demo_scene.gltf"), std::string::npos) << r.err;
+    EXPECT_FALSE(exists(c.output)) << c.args;
+    auto anyway = run_overcast(c.args + " --any-scene");
+    EXPECT_EQ(anyway.exit_code, 0) << c.args << "\n" << anyway.err;
+    EXPECT_NE(anyway.err.find("warning: "), std::string::npos) << anyway.err;
+    EXPECT_TRUE(exists(c.output)) << c.args;
+  }
+}
+
 TEST_F(CliDemoExportE2E, ExportBadInputs) {
   ASSERT_EQ(demo_->exit_code, 0) << demo_->err;
   const std::string out = *dir_ + "out/";

@@ -472,7 +472,8 @@ void check_crate(const std::string& name, const baker::Scene& scene, glm::vec3 l
     return read(out);
   };
   const render::Image ours = render_view(gltf, Quality::dir() + name + "_ours.exr", " --backend cpu");
-  const render::Image dark = render_view(other, Quality::dir() + name + "_dark.exr", " --backend cpu");
+  // The darker crate is another file than the one baked (--any-scene), but the same level.
+  const render::Image dark = render_view(other, Quality::dir() + name + "_dark.exr", " --backend cpu --any-scene");
   const render::Image ref = render_view(gltf, Quality::dir() + name + "_ref.exr",
                                         " --backend pathtrace --paths " + std::to_string(kCratePaths) + " --bounces 4");
   ASSERT_EQ(ours.rgba.size(), ref.rgba.size());
@@ -508,12 +509,19 @@ TEST_F(Quality, DynamicCrateInTheOpen) {
 }
 
 TEST_F(Quality, DynamicCrateInTheWindowRoom) {
-  // Not met yet: lit only through the window, the crate's faces differ more than trilinear
-  // interpolation of its 8 corners can carry. 0.17 until issue 23's probe moves, 0.25 since: the
-  // floor's probe layer used to sit 5 cm over the floor (its records rejected every corner) and
-  // now stands a quarter spacing over it. The corners' own light field got closer to the path
-  // tracer (mean relative error over their 6 normals 1.14 -> 0.76, `bench_visibility --crate`),
-  // the interpolated faces farther from it. The guard keeps today's figure.
+  // Not met yet (0.250). Where it fails, from ours / reference per 2x2 pixels of the crate: the
+  // top face, which sees the window, is within 7%; the face turned away from the window (the
+  // reference there is 1/10 of the top, all of it bounce light) is 1.2x too bright in its middle
+  // and 1.6-1.9x along the floor; the narrow side face is 0.7-0.8x. The face turned away takes
+  // its light from the floor in front of it, which in the reference lies in the crate's own
+  // shadow from the window; the probes were baked without the crate (it is dynamic), so their
+  // field holds that floor lit. No corner weighting can see the crate's shadow on its
+  // surroundings: against the crate-less field the corners got closer to the path tracer with
+  // issue 23's changes (mean relative error over their 6 normals 1.14 -> 0.76, `bench_visibility
+  // --crate`), the faces farther from the crate-present frame. Measured on this test: 0.169
+  // without the near-surface moves and with the plain corner blend, 0.237 with the moves off and
+  // the visible group on, 0.246 with the moves on and the plain blend, 0.250 with both (today).
+  // The guard keeps today's figure.
   check_crate("crate_room", window_room(0.0f), {1.6f, 0.0f, -0.3f}, {{-1.5f, 1.5f, 1.0f}, {1.9f, 0.3f, 0.0f}, 40}, 0.15,
               0.27);
 }

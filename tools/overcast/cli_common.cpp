@@ -11,6 +11,8 @@
 #include <system_error>
 #include <utility>
 
+#include <nlohmann/json.hpp>
+
 namespace overcast::cli {
 
 std::string read_text(const std::string& path, bool& ok) {
@@ -145,6 +147,31 @@ CLI::Option* add_size_option(CLI::App& sub, ImageSize& size) {
 
 CLI::Option* add_json_flag(CLI::App& sub, bool& json, const std::string& what) {
   return sub.add_flag("--json", json, what);
+}
+
+std::string hex64(std::uint64_t v) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+CLI::Option* add_any_scene_flag(CLI::App& sub, bool& any_scene) {
+  return sub.add_flag("--any-scene", any_scene,
+                      "take a --scene other than the one the level was baked from (its file hash differs): a warning "
+                      "instead of exit 2");
+}
+
+std::string check_scene(std::string_view metadata_json, const std::string& level_path, const std::string& scene_path,
+                        std::uint64_t scene_hash) {
+  const nlohmann::json meta = nlohmann::json::parse(metadata_json, nullptr, false);
+  if (!meta.is_object() || !meta.contains("source") || !meta["source"].is_object()) return {};
+  const nlohmann::json& src = meta["source"];
+  if (!src.contains("xxh3") || !src["xxh3"].is_string()) return {};
+  const std::string recorded = src["xxh3"].get<std::string>();
+  if (recorded == hex64(0) || recorded == hex64(scene_hash)) return {};
+  const std::string name = src.contains("file") && src["file"].is_string() ? src["file"].get<std::string>() : "?";
+  return scene_path + " is not the scene " + level_path + " was baked from (that was '" + name + "', xxh3 " + recorded +
+         "; this file's xxh3 is " + hex64(scene_hash) + "; --any-scene takes it anyway)";
 }
 
 namespace {

@@ -95,6 +95,19 @@ CLI::Option* add_size_option(CLI::App& sub, ImageSize& size);
 /// --json: print the command's report as JSON on stdout. `what` says what the JSON holds.
 CLI::Option* add_json_flag(CLI::App& sub, bool& json, const std::string& what = "print the report as JSON");
 
+/// 16 lower-case hex digits: how the metadata writes a 64-bit file hash (source.xxh3).
+std::string hex64(std::uint64_t v);
+
+/// --any-scene: what render, export, play and report do when --scene is not the scene the level
+/// was baked from (check_scene): a warning instead of exit 2.
+CLI::Option* add_any_scene_flag(CLI::App& sub, bool& any_scene);
+
+/// Empty when `scene_path`, whose file hash is `scene_hash`, is the scene the level at
+/// `level_path` was baked from by the level's metadata (`source.xxh3`; a level that records no
+/// hash, or 0, takes any scene); else the message naming both files and both hashes.
+std::string check_scene(std::string_view metadata_json, const std::string& level_path, const std::string& scene_path,
+                        std::uint64_t scene_hash);
+
 /// A comma list of exactly `count` finite numbers ("ex,ey,ez,..."), into `values`.
 CLI::Option* add_number_list_option(CLI::App& sub, const std::string& name, std::vector<float>& values,
                                     std::size_t count, const std::string& help);

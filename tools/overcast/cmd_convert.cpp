@@ -122,7 +122,11 @@ int run_convert(const ConvertArgs& args) {
     if (!bake) return fail(cmd, bake.error().message, bake.error().code, Stage::kReading);
     out = std::move(*bake);
     kind = "gltf-vertex-lighting";
-    notes.push_back("vertex lighting stored as hybrid luminance (directional 0); chroma from the probes of " + args.probes);
+    for (const auto& q : quality) {
+      if (q.kind == "vertex_luminance") notes.push_back("_OVERCAST_LUMINANCE stored as it was exported (base and directional)");
+      if (q.kind == "vertex_rgb") notes.push_back("vertex colours stored as hybrid luminance (directional 0)");
+    }
+    notes.push_back("chroma from the probes of " + args.probes);
   } else if (ext == ".json" || ext == ".csv") {
     std::string text;
     if (!read_file(args.input, text)) {

@@ -4,7 +4,9 @@
 //                        chroma, runtime::shade_hybrid) as exit radiance of a white surface
 //                        (E / pi), tonemapped x / (1 + x) into [0, 1] so viewers show it as is;
 //   _OVERCAST_LUMINANCE  VEC2 float: the decoded base and directional luminance (HDR, raw; the
-//                        meaning of record version 2: base + directional is the baked irradiance).
+//                        meaning of record version 2: base + directional is the baked irradiance);
+//   extras.overcast      {"COLOR_0": "tonemapped", "lighting": "vertex" | "probes",
+//                        "vertex_record_version": N}: what `convert` needs to read them back.
 // The probe chroma and, for version-1 records, the direction are looked up where the renderer
 // looks for static geometry. A mesh the bake lights with the probes (container 1.1 mesh_lighting = probes) gets the probe
 // irradiance at each vertex instead, looked up where the renderer looks for static geometry
@@ -39,7 +41,7 @@ namespace {
 
 struct ExportArgs {
   std::string file, scene, output;
-  bool json = false;
+  bool json = false, any_scene = false;
 };
 
 constexpr const char* kCmd = "export";
@@ -69,6 +71,10 @@ int run_export(const ExportArgs& a) {
   // World-space vertices as the baker saw them, for the probe lookups.
   auto scene = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
   if (!scene) return fail(exit_code(scene.error().code, Stage::kReading), error_text(scene.error()));
+  if (const std::string wrong = check_scene(bake->metadata_json, a.file, a.scene, scene->source_hash); !wrong.empty()) {
+    if (!a.any_scene) return fail(kExitBadInput, wrong);
+    print_error(kCmd, "warning: " + wrong);
+  }
   std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>, const baker::MeshInstance*> instances;
   for (const auto& m : scene->meshes) instances[{m.gltf_node, m.gltf_mesh, m.gltf_primitive, m.gltf_instance}] = &m;
 
@@ -155,6 +161,16 @@ int run_export(const ExportArgs& a) {
     }
     prim.attributes["COLOR_0"] = add_float_accessor(model, color, 3);
     prim.attributes["_OVERCAST_LUMINANCE"] = add_float_accessor(model, lum, 2);
+    // What the attributes hold, so that `convert` reads them back as they were written
+    // (spec/interchange.md, glTF vertex lighting): the primitive's other extras are kept.
+    tinygltf::Value::Object mark;
+    mark["COLOR_0"] = tinygltf::Value(std::string("tonemapped"));
+    mark["lighting"] = tinygltf::Value(std::string(by_probes ? "probes" : "vertex"));
+    mark["vertex_record_version"] = tinygltf::Value(static_cast<int>(bake->vertex_record_version));
+    tinygltf::Value::Object extras;
+    if (prim.extras.IsObject()) extras = prim.extras.Get<tinygltf::Value::Object>();
+    extras["overcast"] = tinygltf::Value(std::move(mark));
+    prim.extras = tinygltf::Value(std::move(extras));
     ++exported;
     vertices += entry.vertex_count;
   }
@@ -189,6 +205,7 @@ void register_export(CLI::App& app, CommandContext& ctx) {
                                  "Export a scene with its baked vertex lighting as .glb", run_export);
   sub->add_option("file", args->file, "The .ovc bake")->required();
   sub->add_option("--scene", args->scene, "The glTF scene the bake was made from")->required();
+  add_any_scene_flag(*sub, args->any_scene);
   sub->add_option("-o,--output", args->output, "OUT.glb, written atomically")->required();
   add_json_flag(*sub, args->json, "Print a JSON report");
 }

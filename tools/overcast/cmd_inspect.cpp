@@ -16,12 +16,6 @@ struct InspectArgs {
   bool json = false;
 };
 
-std::string hex64(std::uint64_t v) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
 int run_inspect(const InspectArgs& a) {
   auto c = format::Container::open(a.file);
   if (!c) {

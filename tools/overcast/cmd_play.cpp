@@ -38,7 +38,7 @@ struct PlayArgs {
   std::uint32_t frames = 0;
   std::uint32_t slot_probes = render::ResidencyOptions{}.slot_probes;
   float fps = 30.0f, radius = 48.0f;
-  bool exr = false, json = false, no_mp4 = false;
+  bool exr = false, json = false, no_mp4 = false, any_scene = false;
 };
 
 int fail(int code, const std::string& message) {
@@ -97,6 +97,10 @@ int run_play(const PlayArgs& a) {
   if (!bake) return fail(exit_code(bake.error().code, Stage::kReading), a.file + ": " + format::to_string(bake.error()));
   auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
   if (!gltf) return fail(exit_code(gltf.error().code, Stage::kReading), error_text(gltf.error()));
+  if (const std::string wrong = check_scene((*bake)->view.metadata_json, a.file, a.scene, gltf->source_hash); !wrong.empty()) {
+    if (!a.any_scene) return fail(kExitBadInput, wrong);
+    print_error(kCommand, "warning: " + wrong);
+  }
 
   std::unique_ptr<render::Renderer> renderer;
   if (a.backend == "cpu") {
@@ -155,6 +159,7 @@ void register_play(CLI::App& app, CommandContext& ctx) {
   auto [sub, args] = add_command(app, ctx, "play", "Stream a level into a renderer along a camera path (PNG frames, an MP4 with ffmpeg)", run_play);
   sub->add_option("file", args->file, "the .ovc bake")->required();
   sub->add_option("--scene", args->scene, "the glTF scene the bake was made from")->required();
+  add_any_scene_flag(*sub, args->any_scene);
   sub->add_option("-o,--output", args->output, "folder for frame_NNNN.png (or .exr), play.mp4, stats.json and stats.svg")->required();
   sub->add_option("--camera-path", args->camera_path, "CSV: x,y,z rows (looking along the path) or x,y,z,tx,ty,tz rows, one per frame");
   add_number_list_option(*sub, "--camera", args->camera, 10, "ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees: one fixed camera");

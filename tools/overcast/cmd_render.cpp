@@ -51,6 +51,7 @@ struct RenderArgs {
   float exposure = 1.0f;
   bool json = false;
   bool no_host_import = false;
+  bool any_scene = false;
 };
 
 int fail(int code, const std::string& message) {
@@ -148,6 +149,10 @@ int run_render(const RenderArgs& a) {
   // The scene.
   auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
   if (!gltf) return fail(exit_code(gltf.error().code, Stage::kReading), error_text(gltf.error()));
+  if (const std::string wrong = check_scene((*bake)->view.metadata_json, a.file, a.scene, gltf->source_hash); !wrong.empty()) {
+    if (!a.any_scene) return fail(kExitBadInput, wrong);
+    print_error(kCommand, "warning: " + wrong);
+  }
   auto built = tools::build_render_scene(*bake, *gltf,
                                          a.probe_lighting == "pixel" ? tools::ProbeLighting::kPerPixel
                                                                      : tools::ProbeLighting::kAtlas);
@@ -237,6 +242,7 @@ void register_render(CLI::App& app, CommandContext& ctx) {
                                  "Render a scene with the baked lighting (EXR or PNG)", run_render);
   sub->add_option("file", args->file, "the .ovc bake")->required();
   sub->add_option("--scene", args->scene, "the glTF scene the bake was made from")->required();
+  add_any_scene_flag(*sub, args->any_scene);
   sub->add_option("-o,--output", args->output, "OUT.exr (linear HDR) or OUT.png (tonemapped sRGB)")->required();
   add_number_list_option(*sub, "--camera", args->camera, 10,
                          "ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees (default: frames the scene)");

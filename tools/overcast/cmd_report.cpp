@@ -56,7 +56,7 @@ struct ReportArgs {
   std::uint64_t seed = 1;
   float exposure = 1.0f;
   std::string play;
-  bool json = false;
+  bool json = false, any_scene = false;
 };
 
 int fail(int code, const std::string& message) {
@@ -77,12 +77,6 @@ std::string fixed(double v, int digits = 2) {
 std::string vec_text(const glm::vec3& v) {
   return "(" + fixed(static_cast<double>(v.x)) + ", " + fixed(static_cast<double>(v.y)) + ", " +
          fixed(static_cast<double>(v.z)) + ")";
-}
-
-std::string hex64(std::uint64_t v) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
 }
 
 /// Every leaf of the metadata object as "a.b.c" -> its JSON text (strings without quotes).
@@ -147,15 +141,9 @@ int run_report(const ReportArgs& a) {
   auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
   if (!gltf) return fail(exit_code(gltf.error().code, Stage::kReading), error_text(gltf.error()));
   // The scene must be the one the level was baked from (its file hash, recorded in the metadata).
-  if (meta.is_object() && meta.contains("source") && meta["source"].is_object() && meta["source"].contains("xxh3") &&
-      meta["source"]["xxh3"].is_string()) {
-    const std::string recorded = meta["source"]["xxh3"].get<std::string>();
-    if (recorded != hex64(0) && recorded != hex64(gltf->source_hash)) {
-      const std::string name = meta["source"].contains("file") && meta["source"]["file"].is_string()
-                                   ? meta["source"]["file"].get<std::string>() : std::string("?");
-      return fail(kExitBadInput, a.scene + " is not the scene " + a.file + " was baked from (that was '" + name +
-                                     "', xxh3 " + recorded + "; this file's xxh3 is " + hex64(gltf->source_hash) + ")");
-    }
+  if (const std::string wrong = check_scene(view.metadata_json, a.file, a.scene, gltf->source_hash); !wrong.empty()) {
+    if (!a.any_scene) return fail(kExitBadInput, wrong);
+    print_error(kCommand, "warning: " + wrong);
   }
   auto built = tools::build_render_scene(*bake, *gltf, tools::ProbeLighting::kPerPixel);
   if (!built) return fail(kExitBadInput, a.file + " with " + a.scene + ": " + built.error().message);
@@ -549,6 +537,7 @@ void register_report(CLI::App& app, CommandContext& ctx) {
                                  run_report);
   sub->add_option("file", args->file, "the .ovc bake")->required();
   sub->add_option("--scene", args->scene, "the glTF scene the bake was made from")->required();
+  add_any_scene_flag(*sub, args->any_scene);
   sub->add_option("-o,--output", args->output, "the HTML page to write")->required();
   sub->add_option("--budget", args->budget, "budget for the bytes chart: ps4 (default), a byte count or a budget JSON file");
   add_size_option(*sub, args->size);

@@ -6,7 +6,10 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <filesystem>
 #include <tuple>
+
+#include <nlohmann/json.hpp>
 
 #include <glm/common.hpp>
 
@@ -14,6 +17,7 @@
 #include <overcast/baker/scene.hpp>
 #include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/runtime/world.hpp>
+#include "cli_common.hpp"
 
 namespace overcast::tools {
 namespace {
@@ -42,6 +46,60 @@ format::Result<std::vector<glm::vec3>> read_rgb(baker::gltf::AccessorReader& rea
       if (!std::isfinite(v) || v < 0.0) return bad(where + ": vertex " + std::to_string(i) + " lighting is negative or not finite");
       out[i][k] = static_cast<float>(v);
     }
+  }
+  return out;
+}
+
+// What a primitive's extras.overcast says (written by `overcast export`; spec/interchange.md):
+// how to read its COLOR_0, how the mesh is lit and which record version _OVERCAST_LUMINANCE has.
+struct Mark {
+  bool tonemapped = false;  // COLOR_0 holds x / (1 + x) of E / pi
+  bool by_probes = false;   // "lighting": "probes"
+  std::uint32_t record_version = 0;  // 0: not said
+};
+
+format::Result<Mark> read_mark(const tinygltf::Primitive& prim, const std::string& where) {
+  Mark m;
+  if (!prim.extras.IsObject() || !prim.extras.Has("overcast")) return m;
+  const tinygltf::Value& o = prim.extras.Get("overcast");
+  if (!o.IsObject()) return bad(where + ": extras.overcast must be an object");
+  if (o.Has("COLOR_0")) {
+    const tinygltf::Value& c = o.Get("COLOR_0");
+    if (!c.IsString() || (c.Get<std::string>() != "tonemapped" && c.Get<std::string>() != "linear")) {
+      return bad(where + ": extras.overcast.COLOR_0 must be \"tonemapped\" or \"linear\"");
+    }
+    m.tonemapped = c.Get<std::string>() == "tonemapped";
+  }
+  if (o.Has("lighting")) {
+    const tinygltf::Value& l = o.Get("lighting");
+    if (!l.IsString() || (l.Get<std::string>() != "vertex" && l.Get<std::string>() != "probes")) {
+      return bad(where + ": extras.overcast.lighting must be \"vertex\" or \"probes\"");
+    }
+    m.by_probes = l.Get<std::string>() == "probes";
+  }
+  if (o.Has("vertex_record_version")) {
+    const tinygltf::Value& v = o.Get("vertex_record_version");
+    if (!v.IsInt() || (v.Get<int>() != 1 && v.Get<int>() != 2)) {
+      return bad(where + ": extras.overcast.vertex_record_version must be 1 or 2");
+    }
+    m.record_version = static_cast<std::uint32_t>(v.Get<int>());
+  }
+  return m;
+}
+
+// _OVERCAST_LUMINANCE: VEC2 float (base, directional), finite and >= 0.
+format::Result<std::vector<codec::VertexLuminance>> read_luminance(baker::gltf::AccessorReader& reader, int index,
+                                                                   const std::string& what, const std::string& where) {
+  auto acc = reader.view(index, what, {TINYGLTF_TYPE_VEC2});
+  if (!acc) return bad(acc.error().message + " (_OVERCAST_LUMINANCE must be a VEC2 float accessor)");
+  if (acc->ctype != TINYGLTF_COMPONENT_TYPE_FLOAT) return bad(where + ": _OVERCAST_LUMINANCE must be float");
+  std::vector<codec::VertexLuminance> out(acc->count);
+  for (std::size_t i = 0; i < acc->count; ++i) {
+    const double b = acc->component(i, 0), d = acc->component(i, 1);
+    if (!(std::isfinite(b) && std::isfinite(d) && b >= 0.0 && d >= 0.0)) {
+      return bad(where + ": vertex " + std::to_string(i) + " luminance is negative or not finite");
+    }
+    out[i] = {static_cast<float>(b), static_cast<float>(d)};
   }
   return out;
 }
@@ -86,32 +144,71 @@ format::Result<format::BakeData> bake_from_gltf_lighting(const std::string& gltf
     std::uint32_t cell = 0;
     format::MeshEntry entry;
     std::vector<codec::VertexLuminanceRecord> records;
+    bool by_probes = false;
   };
   std::vector<Stream> streams;
   baker::gltf::AccessorReader reader(gltf_path, model);
-  double sum = 0.0, worst = 0.0;
+  double sum = 0.0, worst = 0.0;  // the colour attributes' records
   std::uint64_t n = 0;
+  double lum_sum = 0.0, lum_worst = 0.0;  // _OVERCAST_LUMINANCE's
+  std::uint64_t lum_n = 0, lum_records = 0, rgb_records = 0;
+  std::uint32_t record_version = 0;  // said by the primitives with _OVERCAST_LUMINANCE
   std::map<std::tuple<std::int32_t, std::int32_t, std::int32_t>, std::uint32_t> cell_of;
   for (std::uint32_t c = 0; c < out.cells.size(); ++c) cell_of[{out.cells[c].coord[0], out.cells[c].coord[1], out.cells[c].coord[2]}] = c;
   const float cs = out.streaming.cell_size > 0.0f ? out.streaming.cell_size : 16.0f;
   for (const auto& inst : scene->meshes) {
     if (inst.gltf_mesh >= model.meshes.size() || inst.gltf_primitive >= model.meshes[inst.gltf_mesh].primitives.size()) continue;
     const auto& prim = model.meshes[inst.gltf_mesh].primitives[inst.gltf_primitive];
-    auto it = prim.attributes.find("_LIGHTING");
+    // _OVERCAST_LUMINANCE (what export wrote: the records' own values) wins, then _LIGHTING, then COLOR_0.
+    auto it = prim.attributes.find("_OVERCAST_LUMINANCE");
+    if (it == prim.attributes.end()) it = prim.attributes.find("_LIGHTING");
     if (it == prim.attributes.end()) it = prim.attributes.find("COLOR_0");
     if (it == prim.attributes.end()) continue;
     const std::string what = "mesh " + std::to_string(inst.gltf_mesh) + " primitive " +
                              std::to_string(inst.gltf_primitive) + " " + it->first;
     const std::string where = gltf_path + ": " + what;
-    auto rgb = read_rgb(reader, it->second, what, where);
-    if (!rgb) return rgb.error();
-    if (rgb->size() != inst.positions.size()) return bad(where + ": count differs from the positions");
+    auto mark = read_mark(prim, gltf_path + ": mesh " + std::to_string(inst.gltf_mesh) + " primitive " +
+                                    std::to_string(inst.gltf_primitive));
+    if (!mark) return mark.error();
     Stream s;
+    s.by_probes = mark->by_probes;
+    std::vector<glm::vec3> colours;
+    std::vector<codec::VertexLuminance> pairs;
+    if (it->first == "_OVERCAST_LUMINANCE") {
+      auto l = read_luminance(reader, it->second, what, where);
+      if (!l) return l.error();
+      pairs = std::move(*l);
+      const std::uint32_t v = mark->record_version != 0 ? mark->record_version : codec::kVertexLuminanceRecordVersion;
+      if (record_version != 0 && v != record_version) {
+        return bad(where + ": vertex record version " + std::to_string(v) + ", another primitive's is " +
+                   std::to_string(record_version) + " (one file holds one version)");
+      }
+      record_version = v;
+    } else {
+      auto rgb = read_rgb(reader, it->second, what, where);
+      if (!rgb) return rgb.error();
+      colours = std::move(*rgb);
+      if (it->first == "COLOR_0" && mark->tonemapped) {
+        // x / (1 + x) of E / pi, per channel (export): E = pi c / (1 - c); 1 has no finite E.
+        for (std::size_t v = 0; v < colours.size(); ++v) {
+          for (int k = 0; k < 3; ++k) {
+            const float c = colours[v][k];
+            if (!(c < 1.0f)) {
+              return bad(where + ": vertex " + std::to_string(v) +
+                         " is 1 in a tonemapped COLOR_0 (extras.overcast): no finite irradiance maps there");
+            }
+            colours[v][k] = codec::kPi * c / (1.0f - c);
+          }
+        }
+      }
+    }
+    const std::size_t count = pairs.empty() ? colours.size() : pairs.size();
+    if (count != inst.positions.size()) return bad(where + ": count differs from the positions");
     s.entry.gltf_node = inst.gltf_node;
     s.entry.gltf_mesh = inst.gltf_mesh;
     s.entry.gltf_primitive = inst.gltf_primitive;
     s.entry.gltf_instance = inst.gltf_instance;
-    s.entry.vertex_count = static_cast<std::uint32_t>(rgb->size());
+    s.entry.vertex_count = static_cast<std::uint32_t>(count);
     glm::vec3 lo(1e30f), hi(-1e30f);
     for (const auto& p : inst.positions) {
       lo = glm::min(lo, p);
@@ -140,8 +237,23 @@ format::Result<format::BakeData> bake_from_gltf_lighting(const std::string& gltf
       cell.bounds_min[k] = std::min(cell.bounds_min[k], lo[k]);
       cell.bounds_max[k] = std::max(cell.bounds_max[k], hi[k]);
     }
-    for (std::size_t v = 0; v < rgb->size(); ++v) {
-      const glm::vec3 in = (*rgb)[v];
+    for (const codec::VertexLuminance& in : pairs) {
+      const auto record = codec::encode_vertex_luminance(in);
+      s.records.push_back(record);
+      const codec::VertexLuminance back = codec::decode_vertex_luminance(record);
+      const double total = static_cast<double>(in.base) + static_cast<double>(in.directional);
+      if (total > 1e-9) {
+        const double e = std::max(std::abs(static_cast<double>(back.base) - static_cast<double>(in.base)),
+                                  std::abs(static_cast<double>(back.directional) - static_cast<double>(in.directional))) / total;
+        lum_sum += e;
+        lum_worst = std::max(lum_worst, e);
+        ++lum_n;
+      }
+    }
+    lum_records += pairs.size();
+    rgb_records += colours.size();
+    for (std::size_t v = 0; v < colours.size(); ++v) {
+      const glm::vec3 in = colours[v];
       const auto record = codec::encode_vertex_luminance({codec::luminance(in), 0.0f});
       s.records.push_back(record);
       auto probe = (*world)->irradiance(inst.positions[v], inst.normals[v]);
@@ -158,7 +270,9 @@ format::Result<format::BakeData> bake_from_gltf_lighting(const std::string& gltf
     }
     streams.push_back(std::move(s));
   }
-  if (streams.empty()) return bad(gltf_path + ": no primitive has a COLOR_0 or _LIGHTING attribute");
+  if (streams.empty()) return bad(gltf_path + ": no primitive has a COLOR_0, _LIGHTING or _OVERCAST_LUMINANCE attribute");
+  if (record_version != 0) out.vertex_record_version = record_version;
+  out.mesh_lighting.clear();  // the probe file's table named its own meshes
   // Meshes sorted (stably) by cell, so each cell's meshes are one contiguous range.
   std::stable_sort(streams.begin(), streams.end(), [](const Stream& a, const Stream& b) { return a.cell < b.cell; });
   for (auto& s : streams) {
@@ -169,6 +283,12 @@ format::Result<format::BakeData> bake_from_gltf_lighting(const std::string& gltf
     }
     s.entry.first_vertex = out.vertices.size();
     s.entry.cell = s.cell;
+    if (s.by_probes && out.mesh_lighting.size() < out.meshes.size()) {
+      out.mesh_lighting.resize(out.meshes.size(), format::MeshLighting::kVertex);
+    }
+    if (!out.mesh_lighting.empty()) {
+      out.mesh_lighting.push_back(s.by_probes ? format::MeshLighting::kProbes : format::MeshLighting::kVertex);
+    }
     out.meshes.push_back(s.entry);
     out.vertices.insert(out.vertices.end(), s.records.begin(), s.records.end());
     ++cell.mesh_count;
@@ -181,8 +301,26 @@ format::Result<format::BakeData> bake_from_gltf_lighting(const std::string& gltf
     next_mesh = c.first_mesh + c.mesh_count;
   }
   out.streaming.cell_count = static_cast<std::uint32_t>(out.cells.size());
-  quality.push_back({"vertex_luminance", "|hybrid(decoded, probe chroma) - input rgb| / luminance(input) (largest channel)",
-                     out.vertices.size(), n ? sum / static_cast<double>(n) : 0.0, worst});
+  if (lum_records > 0) {
+    quality.push_back({"vertex_luminance", "max(|base error|, |directional error|) / (base + directional), of _OVERCAST_LUMINANCE",
+                       lum_records, lum_n ? lum_sum / static_cast<double>(lum_n) : 0.0, lum_worst});
+  }
+  if (rgb_records > 0) {
+    quality.push_back({"vertex_rgb", "|hybrid(decoded, probe chroma) - input rgb| / luminance(input) (largest channel)",
+                       rgb_records, n ? sum / static_cast<double>(n) : 0.0, worst});
+  }
+  // The vertex streams name the meshes of this file: it is the level's scene now.
+  nlohmann::ordered_json meta = nlohmann::ordered_json::parse(out.metadata_json, nullptr, false);
+  if (!meta.is_object()) meta = nlohmann::ordered_json::object();
+  nlohmann::ordered_json src;
+  src["file"] = std::filesystem::path(gltf_path).filename().string();
+  src["xxh3"] = cli::hex64(scene->source_hash);
+  src["meshes"] = scene->meshes.size();
+  src["triangles"] = scene->triangle_count();
+  src["vertices"] = scene->vertex_count();
+  src["lighting_from"] = "vertex attributes";
+  meta["source"] = src;
+  out.metadata_json = meta.dump();
   return out;
 }
 

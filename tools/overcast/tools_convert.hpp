@@ -14,7 +14,7 @@ namespace overcast::tools {
 
 /// Error of one record kind against its input.
 struct RecordQuality {
-  std::string kind;    ///< "probe_sh", "occlusion", "vertex_luminance"
+  std::string kind;    ///< "probe_sh", "occlusion", "vertex_luminance", "vertex_rgb" (glTF colours)
   std::string metric;  ///< what mean/max measure, with units
   std::uint64_t records = 0;
   double mean = 0.0;
