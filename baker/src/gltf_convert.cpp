@@ -525,7 +525,8 @@ class Loader {
       }
     }
     inst.indices = std::move(kept);
-    // Normals: from the file when usable, else area-weighted face normals.
+    // Normals: from the file when usable (a zero or non-finite one: the area-weighted face
+    // normals there), and flat without NORMAL (unwelded below).
     std::vector<glm::dvec3> face_n(n, glm::dvec3(0.0));
     for (std::size_t t = 0; t + 2 < inst.indices.size(); t += 3) {
       const glm::dvec3 pa(inst.positions[inst.indices[t]]), pb(inst.positions[inst.indices[t + 1]]),
@@ -553,7 +554,38 @@ class Loader {
     inst.uvs = inst.albedo_texture >= 0 ? dec.uvs : std::vector<glm::vec2>{};
     inst.emissive_texture = dec.emissive_uvs.size() == n ? dec.emissive_texture : -1;
     inst.emissive_uvs = inst.emissive_texture >= 0 ? dec.emissive_uvs : std::vector<glm::vec2>{};
+    if (dec.nrm.empty()) unweld_flat(inst);
     return {};
+  }
+
+  /// glTF 2.0 (3.7.2.1): a primitive without NORMAL is shaded with flat normals. Each triangle
+  /// gets 3 vertices of its own with its face normal (vertex lighting is per vertex, so a corner
+  /// shared by faces turned apart needs one per face); source_vertices says where each came from.
+  static void unweld_flat(MeshInstance& inst) {
+    const std::size_t corners = inst.indices.size();
+    std::vector<glm::vec3> positions(corners), normals(corners);
+    std::vector<glm::vec2> uvs(inst.uvs.empty() ? 0 : corners), emissive_uvs(inst.emissive_uvs.empty() ? 0 : corners);
+    std::vector<std::uint32_t> source(corners);
+    for (std::size_t t = 0; t + 2 < corners; t += 3) {
+      const glm::dvec3 pa(inst.positions[inst.indices[t]]), pb(inst.positions[inst.indices[t + 1]]),
+          pc(inst.positions[inst.indices[t + 2]]);
+      const glm::dvec3 face = glm::cross(pb - pa, pc - pa);  // non-zero: degenerate triangles are gone
+      const glm::vec3 flat(face / glm::length(face));
+      for (std::size_t k = t; k < t + 3; ++k) {
+        const std::uint32_t v = inst.indices[k];
+        positions[k] = inst.positions[v];
+        normals[k] = flat;
+        if (!uvs.empty()) uvs[k] = inst.uvs[v];
+        if (!emissive_uvs.empty()) emissive_uvs[k] = inst.emissive_uvs[v];
+        source[k] = v;
+        inst.indices[k] = static_cast<std::uint32_t>(k);
+      }
+    }
+    inst.positions = std::move(positions);
+    inst.normals = std::move(normals);
+    inst.uvs = std::move(uvs);
+    inst.emissive_uvs = std::move(emissive_uvs);
+    inst.source_vertices = std::move(source);
   }
 
   const std::string& path_;

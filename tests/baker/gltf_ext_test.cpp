@@ -143,6 +143,15 @@ float down_irradiance(const baker::Scene& scene, const baker::Sky& sky) {
 // so a point above it facing down sees E = albedo x 7 pi / 9 (one bounce).
 constexpr double kWhiteGround = 7.0 * kPi / 9.0;
 
+// These primitives have no NORMAL, so the loader gives each triangle vertices of its own (flat
+// normals, glTF 2.0 3.7.2.1): the first of them copied from glTF vertex v.
+std::size_t copy_of(const baker::MeshInstance& m, std::uint32_t v) {
+  for (std::size_t k = 0; k < m.source_vertices.size(); ++k)
+    if (m.source_vertices[k] == v) return k;
+  ADD_FAILURE() << "no copy of vertex " << v;
+  return 0;
+}
+
 TEST(BakerGltfExtensions, TextureTransformMovesTheSampledTexel) {
   const baker::Sky sky = baker::Sky::cie_overcast(1.0f);
   struct Case {
@@ -176,9 +185,9 @@ TEST(BakerGltfExtensions, TextureTransformMovesTheSampledTexel) {
     ASSERT_TRUE(scene.ok()) << c.name << ": " << scene.error().message;
     ASSERT_EQ(scene->meshes.size(), 1u);
     const baker::MeshInstance& m = scene->meshes[0];
-    ASSERT_EQ(m.uvs.size(), 4u);
-    EXPECT_NEAR(m.uvs[0].x, c.expect_uv.x, 1e-5f) << c.name;
-    EXPECT_NEAR(m.uvs[0].y, c.expect_uv.y, 1e-5f) << c.name;
+    ASSERT_EQ(m.uvs.size(), 6u);  // 2 triangles, flat
+    EXPECT_NEAR(m.uvs[copy_of(m, 0)].x, c.expect_uv.x, 1e-5f) << c.name;
+    EXPECT_NEAR(m.uvs[copy_of(m, 0)].y, c.expect_uv.y, 1e-5f) << c.name;
     EXPECT_NEAR(down_irradiance(*scene, sky), c.albedo * kWhiteGround, 0.03 * kWhiteGround) << c.name;
   }
 }
@@ -250,16 +259,17 @@ TEST(BakerGltfExtensions, SparseAccessorsReplaceTheListedElements) {
   d.mesh({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}}}, {"indices", d.add(idx, kUInt, "SCALAR", 6)}, {"material", 0}});
   auto scene = load(d);
   ASSERT_TRUE(scene.ok()) << scene.error().message;
-  const auto& p = scene->meshes[0].positions;
-  ASSERT_EQ(p.size(), 4u);
-  EXPECT_EQ(p[0], glm::vec3(-1, 0, 0));
-  EXPECT_EQ(p[1], glm::vec3(1, 0, 0));
-  EXPECT_EQ(p[2], glm::vec3(1, 1, -1));
-  EXPECT_EQ(p[3], glm::vec3(0, 0, -1));
-  const auto& uvs = scene->meshes[0].uvs;
-  ASSERT_EQ(uvs.size(), 4u);
-  EXPECT_EQ(uvs[0], glm::vec2(0.0f));
-  EXPECT_EQ(uvs[3], glm::vec2(0.25f, 0.75f));
+  const baker::MeshInstance& m = scene->meshes[0];
+  const auto& p = m.positions;
+  ASSERT_EQ(p.size(), 6u);  // 2 triangles, flat
+  EXPECT_EQ(p[copy_of(m, 0)], glm::vec3(-1, 0, 0));
+  EXPECT_EQ(p[copy_of(m, 1)], glm::vec3(1, 0, 0));
+  EXPECT_EQ(p[copy_of(m, 2)], glm::vec3(1, 1, -1));
+  EXPECT_EQ(p[copy_of(m, 3)], glm::vec3(0, 0, -1));
+  const auto& uvs = m.uvs;
+  ASSERT_EQ(uvs.size(), 6u);
+  EXPECT_EQ(uvs[copy_of(m, 0)], glm::vec2(0.0f));
+  EXPECT_EQ(uvs[copy_of(m, 3)], glm::vec2(0.25f, 0.75f));
   // An index past the accessor's count is refused, naming the accessor.
   d.j["accessors"][pos]["sparse"]["indices"]["byteOffset"] = 0;
   std::vector<std::uint16_t> bad = {0, 9};
@@ -315,10 +325,11 @@ TEST(BakerGltfExtensions, EmissiveStrengthAndTextureReachTheMaterial) {
   const baker::MeshInstance& m = scene->meshes[0];
   EXPECT_EQ(m.emissive_factor, glm::vec3(4.0f, 2.0f, 1.0f));
   ASSERT_GE(m.emissive_texture, 0);
-  ASSERT_EQ(m.emissive_uvs.size(), 4u);
-  EXPECT_NEAR(m.emissive_uvs[0].x, 0.6f, 1e-6f);
+  ASSERT_EQ(m.emissive_uvs.size(), 6u);  // 2 triangles, flat
+  const std::size_t v0 = copy_of(m, 0);
+  EXPECT_NEAR(m.emissive_uvs[v0].x, 0.6f, 1e-6f);
   // The transformed uv reads the black texel.
-  EXPECT_EQ(scene->textures[static_cast<std::size_t>(m.emissive_texture)].sample(m.emissive_uvs[0]), glm::vec3(0.0f));
+  EXPECT_EQ(scene->textures[static_cast<std::size_t>(m.emissive_texture)].sample(m.emissive_uvs[v0]), glm::vec3(0.0f));
   EXPECT_EQ(m.albedo_texture, -1);  // no base colour texture
 }
 
@@ -490,12 +501,17 @@ TEST(BakerGltfExtensions, MeshoptCompressedBuffersDecode) {
     ASSERT_TRUE(scene.ok()) << scene.error().message;
     ASSERT_EQ(scene->meshes.size(), 1u);
     const baker::MeshInstance& m = scene->meshes[0];
-    ASSERT_EQ(m.positions.size(), 4u);
-    for (std::size_t v = 0; v < 4; ++v) {
+    // Flat (no NORMAL): vertex k of the mesh is a copy of glTF vertex idx[k].
+    ASSERT_EQ(m.positions.size(), idx.size());
+    ASSERT_EQ(m.source_vertices.size(), idx.size());
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      EXPECT_EQ(m.source_vertices[k], idx[k]);
       // 15-bit mantissas: a relative error of at most 2^-14.
-      for (int c = 0; c < 3; ++c) EXPECT_NEAR(m.positions[v][c], pos[v * 3 + static_cast<std::size_t>(c)], 3e-4f) << v;
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(m.positions[k][c], pos[std::size_t{idx[k]} * 3 + static_cast<std::size_t>(c)], 3e-4f) << k;
+      }
+      EXPECT_EQ(m.indices[k], k);
     }
-    EXPECT_EQ(m.indices, idx);
   }
   // Corrupt compressed bytes are refused with the bufferView named.
   j["bufferViews"][1]["extensions"]["EXT_meshopt_compression"]["byteLength"] = 3;

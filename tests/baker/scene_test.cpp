@@ -158,6 +158,7 @@ TEST(BakerScene, SaveAndLoadAsGltfGlbAndDraco) {
       const auto& a = original.meshes[m];
       const auto& b = loaded->meshes[m];
       ASSERT_EQ(b.positions.size(), a.positions.size());
+      EXPECT_TRUE(b.source_vertices.empty());  // NORMAL given: the file's own vertices
       EXPECT_EQ(b.albedo_factor, a.albedo_factor);
       EXPECT_EQ(b.albedo_texture, a.albedo_texture);
       // Draco may reorder points: match every loaded triangle to an original one by position.
@@ -226,6 +227,45 @@ TEST(BakerScene, UriThatLeavesTheFolderIsRefused) {
   write_text(dir / "scene" / "ok.gltf", one_triangle(pos, "./x/../inside.bin").dump());
   EXPECT_EQ(load_error(dir / "scene" / "ok.gltf"), "(loaded)");
   fs::remove_all(dir);
+}
+
+// glTF 2.0 (3.7.2.1): a primitive without NORMAL has flat normals. The shipped sample's box has
+// none: each of its triangles gets 3 vertices of its own carrying the face normal (the loader
+// used to average them, and the box rendered as a rounded blob), copies of the file's vertices.
+TEST(BakerScene, PrimitiveWithoutNormalIsFlat) {
+  const fs::path sample = fs::path(OVERCAST_SOURCE_DIR) / "samples" / "box_on_ground.gltf";
+  auto scene = baker::load_gltf(sample.string());
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  const auto file = nlohmann::json::parse(std::ifstream(sample));
+  ASSERT_EQ(scene->meshes.size(), 2u);  // the ground and the box, one mesh each
+  const std::size_t file_vertices[] = {4, 8}, triangles[] = {2, 12};
+  for (std::size_t m = 0; m < 2; ++m) {
+    const baker::MeshInstance& mesh = scene->meshes[m];
+    ASSERT_EQ(mesh.triangle_count(), triangles[m]);
+    ASSERT_EQ(mesh.positions.size(), 3 * triangles[m]);
+    ASSERT_EQ(mesh.source_vertices.size(), mesh.positions.size());
+    EXPECT_EQ(file["accessors"][m]["count"].get<std::size_t>(), file_vertices[m]);
+    std::vector<bool> used(file_vertices[m], false);
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+      const glm::vec3 a = mesh.positions[mesh.indices[3 * t]], b = mesh.positions[mesh.indices[3 * t + 1]],
+                      c = mesh.positions[mesh.indices[3 * t + 2]];
+      const glm::vec3 face = glm::normalize(glm::cross(b - a, c - a));
+      // An axis (the box's and ground's faces), the same at the triangle's three vertices.
+      EXPECT_NEAR(std::abs(face.x) + std::abs(face.y) + std::abs(face.z), 1.0f, 1e-6f) << m << " " << t;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t v = mesh.indices[3 * t + static_cast<std::size_t>(k)];
+        EXPECT_LT(glm::length(mesh.normals[v] - face), 1e-6f) << m << " " << t;
+        ASSERT_LT(mesh.source_vertices[v], file_vertices[m]);
+        used[mesh.source_vertices[v]] = true;
+      }
+    }
+    for (std::size_t v = 0; v < file_vertices[m]; ++v) EXPECT_TRUE(used[v]) << "file vertex " << v << " of mesh " << m;
+  }
+  // The box's faces point out of it: every normal away from its centre (1, 1, 1).
+  const baker::MeshInstance& box = scene->meshes[1];
+  for (std::size_t v = 0; v < box.positions.size(); ++v) {
+    EXPECT_GT(glm::dot(box.normals[v], box.positions[v] - glm::vec3(1.0f)), 0.0f) << v;
+  }
 }
 
 TEST(BakerScene, FromMemoryMatchesTheFileAndReadsNoFiles) {
@@ -340,16 +380,17 @@ TEST(BakerScene, DegenerateAndNonFiniteTrianglesAreSkippedAndCounted) {
   EXPECT_EQ(loaded->triangle_count(), 1u);
   EXPECT_EQ(loaded->load_summary.degenerate_triangles, 2u);
   EXPECT_EQ(loaded->load_summary.non_finite_triangles, 2u);
-  // Every vertex is kept (vertex records are per vertex) and every position is finite.
+  // No NORMAL: flat, so the good triangle alone keeps vertices (its own 3, copies of 0, 1, 2),
+  // with its face normal (+z).
   ASSERT_EQ(loaded->meshes.size(), 1u);
-  EXPECT_EQ(loaded->meshes[0].positions.size(), mixed.size() / 3);
-  for (const glm::vec3& p : loaded->meshes[0].positions) {
-    EXPECT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
-  }
+  const baker::MeshInstance& m = loaded->meshes[0];
+  EXPECT_EQ(m.positions.size(), 3u);
+  EXPECT_EQ(m.source_vertices, (std::vector<std::uint32_t>{0, 1, 2}));
+  for (const glm::vec3& n : m.normals) EXPECT_EQ(n, glm::vec3(0.0f, 0.0f, 1.0f));
   glm::vec3 lo, hi;
   loaded->bounds(lo, hi);
   EXPECT_EQ(lo, glm::vec3(0.0f));
-  EXPECT_EQ(hi, glm::vec3(2.0f));
+  EXPECT_EQ(hi, glm::vec3(1.0f, 1.0f, 0.0f));
   // Strict loading refuses them, naming the triangle's problem.
   const baker::LoadOptions strict{.drop_degenerate_triangles = false};
   const std::vector<float> degenerate = {0, 0, 0, 1, 1, 1, 2, 2, 2};

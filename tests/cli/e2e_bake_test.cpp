@@ -135,7 +135,7 @@ TEST_F(BakerCli, SkippedTrianglesAreCountedInTheSummary) {
   EXPECT_EQ(out["skipped_non_finite_triangles"].get<int>(), 1);
   EXPECT_EQ(out["skipped_point_line_primitives"].get<int>(), 0);
   EXPECT_TRUE(out["load_notes"].is_array());
-  EXPECT_EQ(out["vertices"].get<int>(), 12);  // every vertex kept
+  EXPECT_EQ(out["vertices"].get<int>(), 6);  // no NORMAL: flat, the 2 kept triangles' own vertices
   const CliRun text = run_overcast("bake " + path("skip.gltf") + " -o " + path("skip.ovc") + " --spacing 2 --rays 8 --occlusion-rays 8");
   EXPECT_NE(text.out.find("skipped 1 degenerate, 1 non-finite triangles"), std::string::npos) << text.out;
 }

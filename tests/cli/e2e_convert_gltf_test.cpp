@@ -109,6 +109,26 @@ TEST(CliConvertGltfE2E, GreyUnderWhiteProbesComesBackExactly) {
   }
 }
 
+// A primitive without NORMAL is flat (glTF 2.0): its 2 triangles have 3 vertices each, and the
+// file's lighting (one value per file vertex) is read for each through the vertex it was copied from.
+TEST(CliConvertGltfE2E, FlatPrimitiveTakesEachVertexItsFileValue) {
+  const auto dir = scratch_dir("convert_gltf_flat");
+  const auto probes = white_probes(dir);
+  auto j = nlohmann::json::parse(quad_gltf("_LIGHTING", false));
+  j["meshes"][0]["primitives"][0]["attributes"].erase("NORMAL");
+  write_text(dir + "flat.gltf", j.dump());
+  auto r = run_overcast("convert " + quote(dir + "flat.gltf") + " --probes " + quote(probes) + " -o " + quote(dir + "flat.ovc") +
+                        " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.json()["vertices"], 6);
+  auto cont = format::Container::open(dir + "flat.ovc");
+  ASSERT_TRUE(cont.ok());
+  auto bake = format::read_bake(*cont);
+  ASSERT_TRUE(bake.ok());
+  ASSERT_EQ(bake->vertices.size(), 6u);
+  for (const auto& v : bake->vertices) EXPECT_NEAR(codec::decode_vertex_luminance(v).base, 0.5f, 1e-3f);
+}
+
 TEST(CliConvertGltfE2E, BadInputs) {
   const auto dir = scratch_dir("convert_gltf_bad");
   const auto probes = white_probes(dir);

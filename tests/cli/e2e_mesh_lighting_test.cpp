@@ -101,5 +101,23 @@ TEST(CliMeshLightingE2E, AutoChoiceIsTheSameBytesOnAnyThreadCount) {
   std::filesystem::remove_all(dir);
 }
 
+// The shipped sample has no NORMAL: its box is flat-shaded as glTF says, and the render matches
+// the path tracer's box. With the normals averaged over the box's corners (the loader before
+// issue 25) this view read 0.061 block error and 0.378 in the worst block; flat, 0.035 and 0.244.
+TEST(CliMeshLightingE2E, SampleBoxWithoutNormalsRendersAsABox) {
+  const std::string dir = scratch_dir("mesh_lighting_flat");
+  const std::string view = " --scene " + quote(kSample) + " --size 96x72 --camera 6,4,7,1,0.8,1,0,1,0,40";
+  auto b = run_overcast("bake " + quote(kSample) + " -o " + quote(dir + "s.ovc") + " --spacing 1 --rays 128 --occlusion-rays 64");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  ASSERT_EQ(run_overcast("render " + quote(dir + "s.ovc") + view + " --backend cpu -o " + quote(dir + "o.exr")).exit_code, 0);
+  ASSERT_EQ(run_overcast("render " + quote(dir + "s.ovc") + view + " --backend pathtrace --paths 64 -o " + quote(dir + "r.exr"))
+                .exit_code, 0);
+  auto cmp = run_overcast("compare " + quote(dir + "o.exr") + " " + quote(dir + "r.exr") + " --json");
+  ASSERT_EQ(cmp.exit_code, 0) << cmp.err;
+  EXPECT_LT(cmp.json()["block_relative_error"].get<double>(), 0.045) << cmp.out;
+  EXPECT_LT(cmp.json()["max_block_relative_error"].get<double>(), 0.30) << cmp.out;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace overcast::clitest

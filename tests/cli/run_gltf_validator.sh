@@ -45,3 +45,8 @@ fi
 "$bin" demo --out "$work/demo" --no-render --json > "$work/demo.json"
 "$bin" export "$work/demo/demo.ovc" --scene "$work/demo/demo_scene.gltf" -o "$work/demo.glb" --json > "$work/export.json"
 node "$here/validate_gltf.js" "$validator" "$work/demo.glb"
+# The shipped sample has no NORMAL: export writes its primitives again flat (non-indexed, with
+# the flat normals and min/max on the new POSITION).
+"$bin" bake "$root/samples/box_on_ground.gltf" -o "$work/box.ovc" --spacing 2 --rays 16 --occlusion-rays 16 --json > "$work/box.json"
+"$bin" export "$work/box.ovc" --scene "$root/samples/box_on_ground.gltf" -o "$work/box.glb" --json > "$work/export_box.json"
+node "$here/validate_gltf.js" "$validator" "$work/box.glb"

@@ -14,12 +14,15 @@
 // A mesh placed by several nodes is duplicated per node (each placement has its own lighting).
 #include <tiny_gltf.h>
 
+#include <glm/glm.hpp>
+
 #include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -56,6 +59,94 @@ int add_float_accessor(tinygltf::Model& model, const std::vector<float>& values,
   const int view = baker::gltf::append_buffer_view(model, values.data(), values.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
   return baker::gltf::add_accessor(model, view, TINYGLTF_COMPONENT_TYPE_FLOAT, components == 2 ? TINYGLTF_TYPE_VEC2 : TINYGLTF_TYPE_VEC3,
                                    values.size() / static_cast<std::size_t>(components));
+}
+
+int add_accessor_of(tinygltf::Model& model, const std::vector<float>& values, int type, std::size_t components) {
+  const int view = baker::gltf::append_buffer_view(model, values.data(), values.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
+  return baker::gltf::add_accessor(model, view, TINYGLTF_COMPONENT_TYPE_FLOAT, type, values.size() / components);
+}
+
+/// A primitive without NORMAL was loaded flat (glTF 2.0 3.7.2.1), each triangle with vertices of
+/// its own (`mesh.source_vertices`), and its lighting is per those vertices: it is written again
+/// that way, non-indexed, with the flat normals. Exported vertex j is mesh vertex order[j]
+/// (triangles in the file's own winding: the loader turned mirrored ones). POSITION comes from
+/// the mesh (back to the node's space), TEXCOORD_n and COLOR_n (n > 0) are copied per vertex as
+/// float; other attributes (tangents, joints, weights) and morph targets are left out. Returns
+/// the number of attributes left out.
+std::size_t write_flat(tinygltf::Model& model, const std::string& path, tinygltf::Primitive& prim,
+                       const baker::MeshInstance& mesh, std::vector<std::uint32_t>& order) {
+  baker::gltf::AccessorReader reader(path, model);
+  const glm::dmat4 to_node = glm::inverse(glm::dmat4(mesh.node_to_world));
+  const bool mirrored = glm::determinant(glm::dmat3(mesh.node_to_world)) < 0.0;
+  const std::size_t n = mesh.positions.size();
+  order.resize(n);
+  for (std::size_t j = 0; j < n; ++j) order[j] = static_cast<std::uint32_t>(mirrored && j % 3 != 0 ? (j % 3 == 1 ? j + 1 : j - 1) : j);
+  std::vector<float> pos(3 * n), nrm(3 * n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const glm::dvec3 p(to_node * glm::dvec4(glm::dvec3(mesh.positions[order[j]]), 1.0));
+    for (int k = 0; k < 3; ++k) pos[3 * j + static_cast<std::size_t>(k)] = static_cast<float>(p[k]);
+  }
+  for (std::size_t t = 0; t + 2 < n; t += 3) {
+    const glm::dvec3 a(pos[3 * t], pos[3 * t + 1], pos[3 * t + 2]), b(pos[3 * t + 3], pos[3 * t + 4], pos[3 * t + 5]),
+        c(pos[3 * t + 6], pos[3 * t + 7], pos[3 * t + 8]);
+    const glm::dvec3 f = glm::cross(b - a, c - a);
+    const double len = glm::length(f);
+    const glm::vec3 flat = len > 0.0 && std::isfinite(len) ? glm::vec3(f / len) : glm::vec3(0.0f, 1.0f, 0.0f);
+    for (std::size_t k = 3 * t; k < 3 * t + 9; k += 3) {
+      nrm[k] = flat.x;
+      nrm[k + 1] = flat.y;
+      nrm[k + 2] = flat.z;
+    }
+  }
+  // Every copy is read before the first accessor is added (adding one grows the buffer the views point into).
+  struct Copy {
+    std::string name;
+    int type = 0;
+    std::size_t comps = 0;
+    std::vector<float> values;
+  };
+  std::vector<Copy> copies;
+  std::size_t dropped = prim.targets.empty() ? 0 : 1;
+  for (const auto& [name, index] : prim.attributes) {
+    if (name == "POSITION" || name == "NORMAL" || name == "COLOR_0" || name == "_OVERCAST_LUMINANCE") continue;
+    if (!name.starts_with("TEXCOORD_") && !name.starts_with("COLOR_")) {
+      ++dropped;
+      continue;
+    }
+    auto view = reader.view(index, name, {TINYGLTF_TYPE_VEC2, TINYGLTF_TYPE_VEC3, TINYGLTF_TYPE_VEC4});
+    if (!view || view->components < 2 || view->components > 4) {
+      ++dropped;
+      continue;
+    }
+    Copy c{name, view->components == 2 ? TINYGLTF_TYPE_VEC2 : (view->components == 3 ? TINYGLTF_TYPE_VEC3 : TINYGLTF_TYPE_VEC4),
+           static_cast<std::size_t>(view->components), {}};
+    c.values.resize(c.comps * n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::uint32_t src = mesh.source_vertices[order[j]];
+      for (std::size_t k = 0; k < c.comps; ++k) {
+        c.values[c.comps * j + k] = src < view->count ? static_cast<float>(view->component(src, static_cast<int>(k))) : 0.0f;
+      }
+    }
+    copies.push_back(std::move(c));
+  }
+  std::map<std::string, int> attributes;
+  for (const Copy& c : copies) attributes[c.name] = add_accessor_of(model, c.values, c.type, c.comps);
+  attributes["POSITION"] = add_accessor_of(model, pos, TINYGLTF_TYPE_VEC3, 3);
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+  for (std::size_t j = 0; j < n; ++j) {
+    const glm::vec3 p(pos[3 * j], pos[3 * j + 1], pos[3 * j + 2]);
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  auto& acc = model.accessors[static_cast<std::size_t>(attributes["POSITION"])];
+  acc.minValues = {lo.x, lo.y, lo.z};
+  acc.maxValues = {hi.x, hi.y, hi.z};
+  attributes["NORMAL"] = add_accessor_of(model, nrm, TINYGLTF_TYPE_VEC3, 3);
+  prim.attributes = std::move(attributes);
+  prim.indices = -1;
+  prim.targets.clear();
+  prim.extensions.erase("KHR_draco_mesh_compression");
+  return dropped;
 }
 
 int run_export(const ExportArgs& a) {
@@ -99,7 +190,7 @@ int run_export(const ExportArgs& a) {
   for (const auto& n : model.nodes) {
     if (n.mesh >= 0) ++node_uses[n.mesh];
   }
-  std::size_t exported = 0, vertices = 0, fallback = 0, probe_lit = 0;
+  std::size_t exported = 0, vertices = 0, fallback = 0, probe_lit = 0, flat = 0, left_out = 0;
   for (std::size_t mi = 0; mi < bake->meshes.size(); ++mi) {
     const format::MeshEntry& entry = bake->meshes[mi];
     // An EXT_mesh_gpu_instancing node has one primitive for all its instances: the file can carry
@@ -130,14 +221,22 @@ int run_export(const ExportArgs& a) {
       node_uses[node.mesh] = 1;
     }
     auto& prim = model.meshes[static_cast<std::size_t>(node.mesh)].primitives[entry.gltf_primitive];
-    const auto pos_it = prim.attributes.find("POSITION");
-    if (pos_it == prim.attributes.end() || model.accessors[static_cast<std::size_t>(pos_it->second)].count != entry.vertex_count) {
-      return fail(kExitBadInput, a.scene + ": primitive vertex count differs from the bake's stream");
+    // Mesh vertex of exported vertex j: itself, or (a flat primitive, written again) order[j].
+    std::vector<std::uint32_t> order;
+    if (!inst->second->source_vertices.empty()) {
+      left_out += write_flat(model, a.scene, prim, *inst->second, order);
+      ++flat;
+    } else {
+      const auto pos_it = prim.attributes.find("POSITION");
+      if (pos_it == prim.attributes.end() || model.accessors[static_cast<std::size_t>(pos_it->second)].count != entry.vertex_count) {
+        return fail(kExitBadInput, a.scene + ": primitive vertex count differs from the bake's stream");
+      }
     }
     std::vector<float> color, lum;
     color.reserve(3 * static_cast<std::size_t>(entry.vertex_count));
     lum.reserve(2 * static_cast<std::size_t>(entry.vertex_count));
-    for (std::uint32_t v = 0; v < entry.vertex_count; ++v) {
+    for (std::uint32_t j = 0; j < entry.vertex_count; ++j) {
+      const std::uint32_t v = order.empty() ? j : order[j];
       const auto record = bake->vertices[entry.first_vertex + v];
       const auto l = codec::decode_vertex_luminance(record);
       const glm::vec3 p = inst->second->positions[v], n = inst->second->normals[v];
@@ -187,6 +286,7 @@ int run_export(const ExportArgs& a) {
   if (a.json) {
     nlohmann::json j = {{"output", a.output}, {"primitives", exported}, {"vertices", vertices},
                         {"vertices_without_probes", fallback}, {"probe_lit_primitives", probe_lit},
+                        {"flat_primitives", flat}, {"attributes_left_out", left_out},
                         {"bytes", bytes.size()}};
     std::cout << j.dump(2) << '\n';
   } else {
@@ -194,6 +294,10 @@ int run_export(const ExportArgs& a) {
                 vertices, std::to_string(bytes.size()).append(" bytes").c_str());
     if (fallback) std::printf("note: %zu vertices had no resident probe nearby (white chroma)\n", fallback);
     if (probe_lit) std::printf("note: %zu primitives are lit by the probes (the bake's mesh_lighting)\n", probe_lit);
+    if (flat) {
+      std::printf("note: %zu primitives without NORMAL written flat (a triangle's own vertices and its normal, as loaded)%s\n",
+                  flat, left_out ? (", " + std::to_string(left_out) + " attributes or morph target sets left out").c_str() : "");
+    }
   }
   return kExitOk;
 }

@@ -202,6 +202,25 @@ format::Result<format::BakeData> bake_from_gltf_lighting(const std::string& gltf
         }
       }
     }
+    // A primitive without NORMAL is loaded flat, its triangles with vertices of their own: the
+    // attribute (one value per glTF vertex) is read through source_vertices.
+    if (!inst.source_vertices.empty()) {
+      const std::size_t file_count = pairs.empty() ? colours.size() : pairs.size();
+      for (std::uint32_t v : inst.source_vertices) {
+        if (v >= file_count) return bad(where + ": count differs from the positions");
+      }
+      if (!pairs.empty()) {
+        std::vector<codec::VertexLuminance> flat;
+        flat.reserve(inst.source_vertices.size());
+        for (std::uint32_t v : inst.source_vertices) flat.push_back(pairs[v]);
+        pairs = std::move(flat);
+      } else {
+        std::vector<glm::vec3> flat;
+        flat.reserve(inst.source_vertices.size());
+        for (std::uint32_t v : inst.source_vertices) flat.push_back(colours[v]);
+        colours = std::move(flat);
+      }
+    }
     const std::size_t count = pairs.empty() ? colours.size() : pairs.size();
     if (count != inst.positions.size()) return bad(where + ": count differs from the positions");
     s.entry.gltf_node = inst.gltf_node;

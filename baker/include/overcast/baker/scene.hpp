@@ -51,9 +51,15 @@ struct MeshInstance {
   std::uint32_t gltf_mesh = 0;
   std::uint32_t gltf_primitive = 0;
   std::vector<glm::vec3> positions;  ///< world space, metres
-  std::vector<glm::vec3> normals;    ///< world space, unit; from the file or area-weighted
+  /// World space, unit: the file's NORMAL; a primitive without one gets flat normals (glTF 2.0
+  /// 3.7.2.1), each of its triangles with 3 vertices of its own (see source_vertices).
+  std::vector<glm::vec3> normals;
   std::vector<glm::vec2> uvs;        ///< TEXCOORD_0, empty when the primitive has none
   std::vector<std::uint32_t> indices;  ///< 3 per triangle, counter-clockwise = front face
+  /// Empty when vertex i is the primitive's glTF vertex i. For a primitive without NORMAL, whose
+  /// triangles were given vertices of their own for their flat normals: the glTF vertex each
+  /// vertex was copied from (what export and convert map the file's attributes through).
+  std::vector<std::uint32_t> source_vertices;
   glm::vec3 albedo_factor{1.0f};     ///< baseColorFactor.rgb (linear)
   /// The glTF node's world transform (positions and normals are already in world space): the
   /// frame of the mesh's oriented bounding box (identity for meshes built in code).
