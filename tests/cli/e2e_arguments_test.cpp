@@ -82,6 +82,13 @@ TEST(CliArguments, OtherCommandsRangesAndEnums) {
                      {"--tolerance 0", "--tolerance: '0' is not a finite number > 0"},
                      {"--lit -1", "--lit: '-1' is not a finite number >= 0"},
                  });
+  // A PNG (tonemapped, 8-bit) is named as such, not as "not an image file".
+  write_text(dir + "view.png", std::string("\x89PNG\r\n\x1a\n", 8) + std::string(64, '\0'));
+  for (const std::string& args : {quote(dir + "view.png") + " " + quote(dir + "b.exr"), quote(dir + "b.exr") + " " + quote(dir + "view.png")}) {
+    auto png = run_overcast("compare " + args);
+    EXPECT_EQ(png.exit_code, 2) << args;
+    EXPECT_NE(png.err.find("view.png is a PNG (tonemapped, 8-bit): compare reads linear EXR"), std::string::npos) << png.err;
+  }
   expect_refused("audit " + ovc + " --budget ps4", "",
                  {
                      {"--radius -1", "--radius: '-1' is not a finite number >= 0"},

@@ -135,6 +135,26 @@ TEST_F(SampleCli, UniformSkyGivesPiLAndJsonMatchesText) {
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(arr[i][c].get<float>(), text[i][c], 1e-5f * (1 + text[i][c]));
 }
 
+// A point far from the level still gets the nearest probes' light, but with a warning naming it;
+// points inside (or within a spacing of) the level's cells get none.
+TEST_F(SampleCli, PointsFarOutsideTheLevelAreWarnedAbout) {
+  const glm::vec3 L(1.0f);
+  std::vector<glm::vec3> pos;
+  for (int x = 0; x < 4; ++x)
+    for (int z = 0; z < 4; ++z) pos.push_back({float(x), 1.0f, float(z)});
+  write_file(dir / "sky.ovc", pos, std::vector<oc::Sh3Rgb>(pos.size(), sky(L)), {}, 0.0f);
+  std::ofstream(dir / "in.csv") << "1.5,1,1.5,0,1,0\n3.5,1,1,0,1,0\n";
+  std::ofstream(dir / "far.csv") << "1.5,1,1.5,0,1,0\n10000,1,0,0,1,0\n2,1,-50,0,1,0\n";
+  CliRun in = run_overcast("sample " + (dir / "sky.ovc").string() + " --points " + (dir / "in.csv").string());
+  ASSERT_EQ(in.exit_code, 0) << in.err;
+  EXPECT_EQ(in.err.find("warning"), std::string::npos) << in.err;
+  CliRun far = run_overcast("sample " + (dir / "sky.ovc").string() + " --points " + (dir / "far.csv").string() + " --json");
+  ASSERT_EQ(far.exit_code, 0) << far.err;
+  EXPECT_NE(far.err.find("warning: 2 of 3 points lie more than"), std::string::npos) << far.err;
+  EXPECT_NE(far.err.find("farthest: point 2, 999"), std::string::npos) << far.err;
+  EXPECT_EQ(nlohmann::json::parse(far.out).size(), 3u);  // the values are still given, in the same shape
+}
+
 TEST_F(SampleCli, NoOcclusionLeaksThroughAWall) {
   // Probe A (bright) has a wall 0.3 m to its +x; probe B (dark) is open. The point lies behind
   // A's wall: occlusion removes A, --no-occlusion lets its light through.

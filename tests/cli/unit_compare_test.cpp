@@ -38,7 +38,7 @@ TEST(CompareImages, TwiceTooBrightIsBiasOneAndErrorOne) {
   EXPECT_NEAR(r.block_relative, 1.0, 1e-6);
   EXPECT_NEAR(r.max_block_relative, 1.0, 1e-6);
   EXPECT_EQ(r.over_tolerance, 256u);
-  EXPECT_EQ(r.dark_blocks, 0u);  // nothing in the reference is below 5% of its mean
+  EXPECT_EQ(r.dark_blocks, 0u);  // nothing in the reference is below 5% of its lit level (its 90th-percentile block)
 }
 
 TEST(CompareImages, LeakIsTheExcessWhereTheReferenceIsDark) {
@@ -62,6 +62,35 @@ TEST(CompareImages, LeakIsTheExcessWhereTheReferenceIsDark) {
   EXPECT_EQ(r.worst_leak_x, 0u);
   // Relative errors divide by max(r, 5% of the reference mean 0.5) on the black half.
   EXPECT_NEAR(r.mean_relative, 0.5 * (0.1 / 0.025), 1e-5);
+}
+
+// A view mostly inside a dim room (80% of the blocks at 0.03) with some open ground (20% at 1):
+// its mean (0.224) sinks towards the room, so 5% of it (0.0112) finds no dark block and the leak
+// was hidden ("0 over 0 dark blocks"). The default lit is the reference's 90th-percentile block,
+// the open ground: the room's blocks are dark, and ours' +0.01 there is the leak.
+TEST(CompareImages, DefaultLitIsTheLitSurfacesNotTheMean) {
+  const std::uint32_t b = 8, w = 10 * b, h = b;  // 10 blocks in a row
+  auto ref = image(w, h, 0.03f), ours = image(w, h, 0.04f);
+  for (std::uint32_t y = 0; y < h; ++y)
+    for (std::uint32_t x = 8 * b; x < w; ++x) {  // the last 2 blocks: the open ground, right in ours
+      const std::size_t i = (static_cast<std::size_t>(y) * w + x) * 4;
+      ref[i] = ref[i + 1] = ref[i + 2] = 1.0f;
+      ours[i] = ours[i + 1] = ours[i + 2] = 1.0f;
+    }
+  CompareResult r;
+  std::string err;
+  ASSERT_TRUE(compare_images({w, h, ours}, {w, h, ref}, {}, r, err));
+  EXPECT_TRUE(r.lit_from_reference);
+  EXPECT_NEAR(r.lit, 1.0, 1e-6);
+  EXPECT_EQ(r.dark_blocks, 8u);
+  EXPECT_NEAR(r.leak, 0.01, 1e-6);
+  EXPECT_NEAR(r.leak_ratio, 0.01, 1e-6);
+  // What the mean would have said: no dark block.
+  CompareOptions by_mean;
+  by_mean.lit = r.mean_reference;
+  ASSERT_TRUE(compare_images({w, h, ours}, {w, h, ref}, by_mean, r, err));
+  EXPECT_EQ(r.dark_blocks, 0u);
+  EXPECT_FALSE(r.lit_from_reference);
 }
 
 TEST(CompareImages, CoverageMismatchAndBadInput) {

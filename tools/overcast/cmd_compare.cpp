@@ -4,6 +4,8 @@
 // is dark). Figures are defined in tools_compare.hpp. Exit 0 compared, 2 bad input.
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <memory>
 #include <string>
 
@@ -28,8 +30,22 @@ struct CompareArgs {
   bool json = false;
 };
 
+// A PNG is tonemapped 8-bit: say so instead of "not an image file" from the EXR reader.
+bool is_png(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[8] = {};
+  in.read(head, sizeof head);
+  return in.gcount() == 8 && std::memcmp(head, "\x89PNG\r\n\x1a\n", 8) == 0;
+}
+
 int run_compare(const CompareArgs& a) {
   // CLI11 has checked --block, --tolerance and --lit (register_compare below).
+  for (const std::string* f : {&a.ours, &a.reference}) {
+    if (is_png(*f)) {
+      print_error(kCommand, *f + " is a PNG (tonemapped, 8-bit): compare reads linear EXR images (render -o VIEW.exr)");
+      return kExitBadInput;
+    }
+  }
   auto ours = render::read_exr(a.ours);
   if (!ours) return fail(kCommand, a.ours + ": " + ours.error().message, ours.error().code, Stage::kReading);
   auto ref = render::read_exr(a.reference);
@@ -61,6 +77,7 @@ int run_compare(const CompareArgs& a) {
     j["max_block_relative_error"] = r.max_block_relative;
     j["block"] = a.block;
     j["lit"] = r.lit;
+    j["lit_from"] = r.lit_from_reference ? "reference 90th-percentile block" : "--lit";
     j["dark_blocks"] = r.dark_blocks;
     j["leak"] = r.leak;
     j["leak_ratio"] = r.leak_ratio;
@@ -74,9 +91,13 @@ int run_compare(const CompareArgs& a) {
     std::printf("  relative error  per pixel %.3f (%llu pixels over %g), block mean (%ux%u) %.3f, worst block %.3f\n",
                 r.mean_relative, static_cast<unsigned long long>(r.over_tolerance), a.tolerance, a.block, a.block,
                 r.block_relative, r.max_block_relative);
-    std::printf("  leak            %.5g over %llu dark blocks (%.2f%% of lit %.5g), worst at pixel %u,%u\n", r.leak,
-                static_cast<unsigned long long>(r.dark_blocks), r.leak_ratio * 100.0, r.lit, r.worst_leak_x,
-                r.worst_leak_y);
+    std::printf("  leak            %.5g over %llu dark blocks (%.2f%% of lit %.5g%s), worst at pixel %u,%u\n", r.leak,
+                static_cast<unsigned long long>(r.dark_blocks), r.leak_ratio * 100.0, r.lit,
+                r.lit_from_reference ? ", the reference's 90th-percentile block" : "", r.worst_leak_x, r.worst_leak_y);
+    if (r.lit_from_reference && r.dark_blocks == 0) {
+      std::printf("note: no block of the reference is below %.0f%% of that lit level; in a view with no lit surface, "
+                  "--lit gives the radiance of one (e.g. the open ground's)\n", 100.0 * opt.dark_fraction);
+    }
   }
   return kExitOk;
 }
@@ -91,7 +112,7 @@ void register_compare(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--block", args->block, "block side in pixels for the block-mean error (default 8)")
       ->check(CLI::Range(1u, 4096u));
   sub->add_option("--lit", args->lit,
-                  "radiance of lit surfaces for the leak figure (default: the reference's mean)")
+                  "radiance of lit surfaces for the leak figure: blocks of the reference below 5% of it are dark (default: the reference's 90th-percentile block)")
       ->check(kNonNegativeFinite);
   sub->add_option("--tolerance", args->tolerance,
                   "per-pixel relative tolerance counted in pixels_over_tolerance (default 1e-3)")

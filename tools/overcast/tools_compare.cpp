@@ -50,8 +50,6 @@ bool compare_images(const ImageView& ours, const ImageView& reference, const Com
   out.mean_reference = sr / cnt;
   out.bias = out.mean_reference > 0.0 ? out.mean_ours / out.mean_reference - 1.0 : (out.mean_ours > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
   const double floor = std::max(options.floor_fraction * out.mean_reference, 1e-12);
-  out.lit = options.lit > 0.0 ? options.lit : out.mean_reference;
-  const double dark = options.dark_fraction * out.lit;
   double rel = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!both[i]) continue;
@@ -61,9 +59,12 @@ bool compare_images(const ImageView& ours, const ImageView& reference, const Com
   }
   out.mean_relative = rel / cnt;
 
+  struct Block {
+    std::uint32_t x, y;
+    double ours, reference;
+  };
+  std::vector<Block> blocks;
   const std::uint32_t b = options.block;
-  double block_sum = 0.0, leak_sum = 0.0, worst = -1.0;
-  std::uint64_t blocks = 0;
   for (std::uint32_t by = 0; by < ours.height; by += b) {
     for (std::uint32_t bx = 0; bx < ours.width; bx += b) {
       double bo = 0.0, br = 0.0;
@@ -77,26 +78,41 @@ bool compare_images(const ImageView& ours, const ImageView& reference, const Com
           ++c;
         }
       }
-      if (c == 0) continue;
-      bo /= static_cast<double>(c);
-      br /= static_cast<double>(c);
-      const double e = std::abs(bo - br) / std::max(br, floor);
-      block_sum += e;
-      out.max_block_relative = std::max(out.max_block_relative, e);
-      ++blocks;
-      if (br < dark) {
-        ++out.dark_blocks;
-        const double excess = std::max(0.0, bo - br);
-        leak_sum += excess;
-        if (excess > worst) {
-          worst = excess;
-          out.worst_leak_x = bx;
-          out.worst_leak_y = by;
-        }
+      if (c > 0) blocks.push_back({bx, by, bo / static_cast<double>(c), br / static_cast<double>(c)});
+    }
+  }
+  // The lit level: given, or the reference's 90th-percentile block (the view's lit surfaces; its
+  // mean would sink into a dark view and find no dark block at all).
+  if (options.lit > 0.0) {
+    out.lit = options.lit;
+  } else if (!blocks.empty()) {
+    std::vector<double> refs;
+    refs.reserve(blocks.size());
+    for (const Block& k : blocks) refs.push_back(k.reference);
+    const std::size_t at = (refs.size() - 1) * 9 / 10;
+    std::nth_element(refs.begin(), refs.begin() + static_cast<std::ptrdiff_t>(at), refs.end());
+    out.lit = refs[at];
+    out.lit_from_reference = true;
+  }
+  const double dark = options.dark_fraction * out.lit;
+  double block_sum = 0.0, leak_sum = 0.0, worst = -1.0;
+  for (const Block& k : blocks) {
+    const double e = std::abs(k.ours - k.reference) / std::max(k.reference, floor);
+    block_sum += e;
+    out.max_block_relative = std::max(out.max_block_relative, e);
+    if (k.reference < dark) {
+      ++out.dark_blocks;
+      const double excess = std::max(0.0, k.ours - k.reference);
+      leak_sum += excess;
+      if (excess > worst) {
+        worst = excess;
+        out.worst_leak_x = k.x;
+        out.worst_leak_y = k.y;
       }
     }
   }
-  out.block_relative = blocks ? block_sum / static_cast<double>(blocks) : 0.0;
+  const std::size_t blocks_n = blocks.size();
+  out.block_relative = blocks_n ? block_sum / static_cast<double>(blocks_n) : 0.0;
   out.leak = out.dark_blocks ? leak_sum / static_cast<double>(out.dark_blocks) : 0.0;
   out.leak_ratio = out.lit > 0.0 ? out.leak / out.lit : 0.0;
   return true;

@@ -17,7 +17,7 @@ struct ImageView {
 struct CompareOptions {
   std::uint32_t block = 8;  ///< block side in pixels for the block-mean error
   /// Radiance of "lit": the leak is measured where the reference is below dark_fraction x lit.
-  /// <= 0: the reference's mean over the compared pixels.
+  /// <= 0: the reference's 90th-percentile block mean (the view's lit surfaces).
   double lit = 0.0;
   double dark_fraction = 0.05;
   /// Relative errors divide by max(reference, floor_fraction x reference mean): Monte Carlo noise
@@ -41,6 +41,7 @@ struct CompareResult {
   double block_relative = 0.0;  ///< the same on block means (block x block pixels)
   double max_block_relative = 0.0;
   double lit = 0.0;             ///< the lit level used for the leak
+  bool lit_from_reference = false;  ///< lit is the reference's 90th-percentile block (no options.lit)
   std::uint64_t dark_blocks = 0;  ///< blocks whose reference mean is < dark_fraction x lit
   double leak = 0.0;            ///< mean of max(0, ours - reference) over the dark blocks (radiance)
   double leak_ratio = 0.0;      ///< leak / lit
