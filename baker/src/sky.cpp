@@ -1,14 +1,17 @@
 #include <overcast/baker/sky.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <span>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 #include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfRgbaFile.h>
@@ -79,6 +82,17 @@ Result<Sky> Sky::parse(const std::string& spec) {
     if (!parse_floats(spec.substr(13), v) || v.size() != 1) return bad("expected cie-overcast:LZ");
     if (v[0] < 0) return bad("zenith radiance must be >= 0");
     return cie_overcast(v[0]);
+  }
+  if (spec == "uniform") return bad("expected uniform:R,G,B");
+  // Anything else is an EXR file; a name that is neither an .exr nor a file there is a mistyped
+  // kind ("overcast"), not a missing file.
+  const std::size_t dot = spec.find_last_of('.');
+  std::string ext = dot == std::string::npos ? std::string() : spec.substr(dot);
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  std::error_code ec;
+  if (ext != ".exr" && !std::filesystem::exists(spec, ec)) {
+    return bad(std::string("neither a sky kind (uniform:R,G,B, cie-overcast, cie-overcast:LZ) nor an .exr file") +
+               (spec.find("overcast") != std::string::npos ? " (the overcast sky is cie-overcast)" : ""));
   }
   return load_exr(spec);
 }

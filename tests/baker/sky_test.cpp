@@ -58,6 +58,14 @@ TEST(BakerSky, ParsesSpecs) {
     auto r = baker::Sky::parse(bad);
     EXPECT_FALSE(r.ok()) << bad;
   }
+  // A bare word is a mistyped kind, not a missing file (issue 25: `--sky overcast`).
+  for (const char* word : {"overcast", "uniform", "sunny"}) {
+    auto r = baker::Sky::parse(word);
+    ASSERT_FALSE(r.ok()) << word;
+    EXPECT_EQ(r.error().message.find("cannot open"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find(std::string("sky '") + word + "'"), std::string::npos) << r.error().message;
+  }
+  EXPECT_NE(baker::Sky::parse("overcast").error().message.find("the overcast sky is cie-overcast"), std::string::npos);
 }
 
 TEST(BakerSky, FileThatIsNotExrIsRefused) {

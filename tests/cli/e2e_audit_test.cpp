@@ -54,6 +54,19 @@ TEST(CliAuditE2E, FitsWithJsonFields) {
   EXPECT_EQ(human.exit_code, 0) << human.err;
   EXPECT_NE(human.out.find("fits the budget"), std::string::npos);
   EXPECT_NE(human.out.find("vertex lighting"), std::string::npos);
+  // No --budget is the ps4 preset, as for report.
+  auto preset = run_overcast("audit " + quote(ovc));
+  EXPECT_EQ(preset.exit_code, 0) << preset.err;
+  EXPECT_EQ(preset.out, human.out);
+  // "1M" is binary, as --max-memory reads it: the same figures as 1MiB.
+  auto m = run_overcast("audit " + quote(ovc) + " --budget 1M --json");
+  auto mib = run_overcast("audit " + quote(ovc) + " --budget 1MiB --json");
+  ASSERT_EQ(m.exit_code, mib.exit_code) << m.err;
+  nlohmann::json jm = m.json(), jmib = mib.json();
+  EXPECT_EQ(jm["budget_bytes"], 1048576);
+  jm.erase("budget_source");  // "--budget 1M" and "--budget 1MiB"
+  jmib.erase("budget_source");
+  EXPECT_EQ(jm, jmib);
 }
 
 TEST(CliAuditE2E, OverBudgetNamesEachOverage) {
@@ -199,7 +212,6 @@ TEST(CliAuditE2E, BadInputsExitTwoWithAClearMessageAndNoOutput) {
       {quote(ovc) + " --budget ps4 --camera-path " + quote(dir + "path.csv"), "path.csv:3"},
       {quote(ovc) + " --budget ps4 --camera-path " + quote(dir + "nope.csv"), "nope.csv"},
       {quote(ovc) + " --budget ps4 --radius -1", "--radius"},
-      {quote(ovc), "budget"},  // --budget is required
   };
   for (const auto& c : cases) {
     auto r = run_overcast("audit " + c.args + " --svg " + quote(svg));

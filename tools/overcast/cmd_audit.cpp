@@ -31,7 +31,7 @@ using tools::kCategoryCount;
 
 struct AuditArgs {
   std::string file;
-  std::string budget;
+  std::string budget = "ps4";
   std::string camera_path;
   std::optional<float> radius;
   std::string svg;
@@ -266,8 +266,9 @@ void register_audit(CLI::App& app, CommandContext& ctx) {
   auto [sub, args] = add_command(app, ctx, "audit", "Audit a container against a memory budget", run_audit);
   sub->add_option("file", args->file, "Container to audit (.ovc)")->required();
   sub->add_option("--budget", args->budget,
-                  "Budget: a byte count (48MiB), a budget JSON file, or ps4[:key=size,...] (spec/budgets.md)")
-      ->required();
+                  "Budget: a byte count (48MiB), a budget JSON file, or ps4[:key=size,...] (spec/budgets.md); "
+                  "default ps4, as report's")
+      ->capture_default_str();
   sub->add_option("--camera-path", args->camera_path, "CSV of camera positions x,y,z (metres), one per frame");
   sub->add_option("--radius", args->radius, "Streaming radius in metres (default with a camera path: 2 cells)")
       ->check(kNonNegativeFinite)

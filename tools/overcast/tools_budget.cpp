@@ -123,11 +123,12 @@ format::Result<std::uint64_t> parse_byte_size(std::string_view text) {
   else if (unit == "mb") scale = 1e6;
   else if (unit == "gb") scale = 1e9;
   else if (unit == "tb") scale = 1e12;
-  else if (unit == "kib") scale = 1024.0;
-  else if (unit == "mib") scale = 1024.0 * 1024.0;
-  else if (unit == "gib") scale = 1024.0 * 1024.0 * 1024.0;
-  else if (unit == "tib") scale = 1024.0 * 1024.0 * 1024.0 * 1024.0;
-  else return bad("byte count " + quoted + " has an unknown unit (use B, KB, MB, GB, KiB, MiB, GiB)");
+  // A letter alone is binary, as `ls -h`, `dd` and --max-memory have always read it ("512M").
+  else if (unit == "kib" || unit == "k") scale = 1024.0;
+  else if (unit == "mib" || unit == "m") scale = 1024.0 * 1024.0;
+  else if (unit == "gib" || unit == "g") scale = 1024.0 * 1024.0 * 1024.0;
+  else if (unit == "tib" || unit == "t") scale = 1024.0 * 1024.0 * 1024.0 * 1024.0;
+  else return bad("byte count " + quoted + " has an unknown unit (use B, KB, MB, GB, KiB, MiB, GiB, or K, M, G alone: binary)");
   // Integers without a unit are parsed exactly (doubles lose bytes above 2^53).
   if (scale == 1.0 && number.find('.') == std::string::npos) {
     std::uint64_t v = 0;

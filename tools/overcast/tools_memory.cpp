@@ -11,13 +11,7 @@
 namespace overcast::tools {
 
 format::Result<std::uint64_t> parse_memory_size(std::string_view text) {
-  std::string t(text);
-  while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.pop_back();
-  if (t.size() >= 2 && std::isdigit(static_cast<unsigned char>(t[t.size() - 2]))) {
-    const char last = static_cast<char>(std::toupper(static_cast<unsigned char>(t.back())));
-    if (last == 'K' || last == 'M' || last == 'G' || last == 'T') t += "iB";  // "512M": binary units
-  }
-  auto r = parse_byte_size(t);
+  auto r = parse_byte_size(text);  // "512M" is binary there, as for every byte option
   if (!r) return format::Error{r.error().code, 0, "--max-memory: " + r.error().message + " (e.g. 512M, 8G, 2GiB; 0: no limit)"};
   return r;
 }
