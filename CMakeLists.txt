@@ -96,6 +96,7 @@ endforeach()
 if(OVERCAST_VULKAN)
   add_subdirectory(runtime/vulkan)
 endif()
+add_subdirectory(capi)
 add_subdirectory(tools)
 
 if(OVERCAST_BUILD_TESTS)

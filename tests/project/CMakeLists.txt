@@ -27,3 +27,26 @@ add_test(NAME project.subproject
   COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/parent -B ${CMAKE_CURRENT_BINARY_DIR}/parent -G Ninja
           -DOVERCAST_SOURCE=${PROJECT_SOURCE_DIR} -DOVERCAST_VULKAN=${OVERCAST_VULKAN})
 set_tests_properties(project.subproject PROPERTIES LABELS unit TIMEOUT 300)
+
+# The C interface from outside (capi/): a C11 program built against the installed package's c
+# component and Python's ctypes give `overcast sample`'s numbers (tests/project/c_consumer.sh).
+set(c_consumer_flags "")
+set(c_consumer_env "")
+if(OVERCAST_SANITIZE)
+  set(c_consumer_flags "-DCMAKE_C_FLAGS=-fsanitize=address,undefined" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined")
+  # Python is not instrumented: the sanitizer runtime is loaded first, and Python's own
+  # allocations at exit are not this library's leaks.
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE asan_lib OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(c_consumer_env "OVERCAST_PRELOAD=${asan_lib}" "ASAN_OPTIONS=detect_leaks=0")
+elseif(OVERCAST_TSAN)
+  set(c_consumer_flags "-DCMAKE_C_FLAGS=-fsanitize=thread" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread")
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libtsan.so OUTPUT_VARIABLE tsan_lib OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(c_consumer_env "OVERCAST_PRELOAD=${tsan_lib}")
+endif()
+add_test(NAME project.c_consumer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c_consumer.sh ${PROJECT_BINARY_DIR}
+          ${CMAKE_CURRENT_SOURCE_DIR}/c_consumer ${CMAKE_CURRENT_BINARY_DIR}/c_consumer ${c_consumer_flags})
+set_tests_properties(project.c_consumer PROPERTIES LABELS unit TIMEOUT 600)
+if(c_consumer_env)
+  set_tests_properties(project.c_consumer PROPERTIES ENVIRONMENT "${c_consumer_env}")
+endif()

@@ -1,18 +1,20 @@
 # Fails when a module's sources include headers of a module it may not depend on
-# (codec <- format <- baker <- scenes, runtime <- render <- vulkan <- tools).
+# (codec <- format <- baker <- scenes, runtime <- render <- vulkan <- tools; runtime <- capi).
 set(rules
   "codec:format,baker,scenes,runtime,vulkan"
   "format:baker,scenes,runtime,vulkan"
   "baker:scenes,runtime,vulkan"
   "scenes:runtime,render,vulkan"
   "runtime:baker,scenes,render,vulkan"
-  "render:baker,scenes,vulkan")
+  "render:baker,scenes,vulkan"
+  "capi:baker,scenes,render,vulkan")
 set(dirs_codec codec)
 set(dirs_format format)
 set(dirs_baker baker)
 set(dirs_scenes scenes)
 set(dirs_runtime runtime/include runtime/src)
 set(dirs_render render)
+set(dirs_capi capi)
 set(failures "")
 foreach(rule IN LISTS rules)
   string(REPLACE ":" ";" parts "${rule}")
