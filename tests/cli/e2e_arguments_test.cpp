@@ -70,6 +70,18 @@ TEST(CliArguments, RenderEnumsRangesAndLists) {
                  });
 }
 
+// Every command's --help ends with its exit codes (they were in 4 commands' help only).
+TEST(CliArguments, EveryCommandsHelpGivesItsExitCodes) {
+  for (const char* cmd : {"bake", "convert", "inspect", "validate", "audit", "sample", "render", "export", "demo",
+                          "compare", "merge", "generate city", "report", "play"}) {
+    auto r = run_overcast(std::string(cmd) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << cmd;
+    EXPECT_NE(r.out.find("Exit codes: 0 ok"), std::string::npos) << cmd << "\n" << r.out;
+  }
+  auto audit = run_overcast("audit --help");
+  EXPECT_NE(audit.out.find("3 over budget"), std::string::npos) << audit.out;
+}
+
 TEST(CliArguments, OtherCommandsRangesAndEnums) {
   const std::string dir = scratch_dir("args_other");
   const std::string ovc = quote(dir + "x.ovc");
@@ -98,7 +110,8 @@ TEST(CliArguments, OtherCommandsRangesAndEnums) {
   const std::string out = dir + "out.ovc";
   expect_refused("convert " + quote(dir + "p.csv") + " -o " + quote(out), out,
                  {
-                     {"--cell-size 0", "--cell-size: '0' is not a finite number > 0"},
+                     {"--cell-size 0", "--cell: '0' is not a finite number > 0"},  // the older name of --cell
+                     {"--cell 0", "--cell: '0' is not a finite number > 0"},
                      {"--occlusion-max-distance nan", "--occlusion-max-distance: 'nan' is not a finite number > 0"},
                      {"--format-version 1.0x", "--format-version: '1.0x' is not MAJOR.MINOR"},
                      {"--format-version ' 1.0'", "--format-version: ' 1.0' is not MAJOR.MINOR"},

@@ -50,3 +50,16 @@ set_tests_properties(project.c_consumer PROPERTIES LABELS unit TIMEOUT 600)
 if(c_consumer_env)
   set_tests_properties(project.c_consumer PROPERTIES ENVIRONMENT "${c_consumer_env}")
 endif()
+
+# The README's tour is a script (tools/tour.sh): its commands are the README's, in order, and it
+# runs from start to end on files it makes (it renders with Vulkan, so only in a Vulkan build).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME project.readme_tour_lines
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_tour.py ${PROJECT_SOURCE_DIR}/README.md
+          ${PROJECT_SOURCE_DIR}/tools/tour.sh)
+set_tests_properties(project.readme_tour_lines PROPERTIES LABELS unit)
+if(OVERCAST_VULKAN)
+  add_test(NAME project.readme_tour
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tools/tour.sh ${PROJECT_BINARY_DIR}/bin/overcast ${CMAKE_CURRENT_BINARY_DIR}/tour)
+  set_tests_properties(project.readme_tour PROPERTIES LABELS "unit;vulkan" TIMEOUT 600)
+endif()

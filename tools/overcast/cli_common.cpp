@@ -149,6 +149,10 @@ CLI::Option* add_json_flag(CLI::App& sub, bool& json, const std::string& what) {
   return sub.add_flag("--json", json, what);
 }
 
+void exit_codes_footer(CLI::App& sub, const std::string& extra) {
+  sub.footer(std::string(kExitCodesHelp) + ", " + extra + ".");
+}
+
 std::string hex64(std::uint64_t v) {
   char buf[24];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));

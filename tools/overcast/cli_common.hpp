@@ -125,13 +125,23 @@ struct Command {
   Args* args;  ///< owned by the subcommand's callback, so it lives as long as the app
 };
 
+/// The exit codes every command shares (README, Exit codes), the --help footer add_command
+/// gives each command; a command with more says so with exit_codes_footer(sub, extra).
+inline constexpr const char* kExitCodesHelp =
+    "Exit codes: 0 ok, 1 environment or internal failure (an output that cannot be written, no Vulkan\n"
+    "device, out of memory), 2 bad input (arguments, unreadable or invalid files)";
+/// kExitCodesHelp, then `extra` ("3 over budget") as the footer of `sub`.
+void exit_codes_footer(CLI::App& sub, const std::string& extra);
+
 /// Adds subcommand `name` to `parent` with the arguments `run` takes: the subcommand's options
-/// fill them in, and its callback runs `run` on them and stores the exit code in `ctx`.
+/// fill them in, and its callback runs `run` on them and stores the exit code in `ctx`. Its --help
+/// ends with kExitCodesHelp.
 template <class Args>
 Command<Args> add_command(CLI::App& parent, CommandContext& ctx, const std::string& name, const std::string& summary,
                           int (*run)(const Args&)) {
   auto args = std::make_shared<Args>();
   CLI::App* sub = parent.add_subcommand(name, summary);
+  sub->footer(std::string(kExitCodesHelp) + ".");
   sub->callback([args, run, &ctx] { ctx.exit_code = run(*args); });
   return {sub, args.get()};
 }

@@ -283,6 +283,7 @@ void register_audit(CLI::App& app, CommandContext& ctx) {
       ->capture_default_str()
       ->check(CLI::Range(1u, 65536u));
   add_json_flag(*sub, args->json, "Print a JSON report instead of the table");
+  exit_codes_footer(*sub, "3 over budget (each overage named; also a GPU budget the path does not fit)");
 }
 
 }  // namespace overcast::cli

@@ -251,7 +251,8 @@ void register_convert(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--rays", args->rays, "CSV input: ray file probe,dx,dy,dz,distance for the occlusion fit");
   sub->add_option("--occlusion-max-distance", args->occlusion_max_distance, "CSV rays: escaped-ray distance, metres")
       ->check(kPositiveFinite);
-  sub->add_option("--cell-size", args->cell_size, "Streaming cell size for probe data, metres (default 16)")
+  sub->add_option("--cell,--cell-size", args->cell_size,
+                  "Streaming cell size for probe data, metres (default 16; --cell as in bake, --cell-size the older name)")
       ->check(kPositiveFinite);
   sub->add_flag("--keep-authoring", args->keep_authoring, "Also store the float input as authoring sections");
   sub->add_flag("--dering", args->dering, "Dering input SH before encoding (codec::sh3_dering)");

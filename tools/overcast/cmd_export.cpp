@@ -312,6 +312,7 @@ void register_export(CLI::App& app, CommandContext& ctx) {
   add_any_scene_flag(*sub, args->any_scene);
   sub->add_option("-o,--output", args->output, "OUT.glb, written atomically")->required();
   add_json_flag(*sub, args->json, "Print a JSON report");
+  exit_codes_footer(*sub, "2 also for a --scene other than the one the level was baked from (unless --any-scene)");
 }
 
 }  // namespace overcast::cli

@@ -180,6 +180,7 @@ void register_play(CLI::App& app, CommandContext& ctx) {
   sub->add_flag("--exr", args->exr, "write linear EXR frames instead of PNG (no MP4 then)");
   sub->add_flag("--no-mp4", args->no_mp4, "do not encode play.mp4 (written by default when ffmpeg is on PATH)");
   add_json_flag(*sub, args->json, "print the per-frame stats as JSON");
+  exit_codes_footer(*sub, "2 also for a --scene other than the baked one (unless --any-scene) and a GPU budget below the level's fixed GPU bytes");
 }
 
 }  // namespace overcast::cli

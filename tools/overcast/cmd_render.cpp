@@ -270,6 +270,7 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   add_json_flag(*sub, args->json, "print what was rendered as JSON");
   sub->add_flag("--no-host-import", args->no_host_import,
                 "copy through staging buffers instead of importing mapped memory (VK_EXT_external_memory_host)");
+  exit_codes_footer(*sub, "2 also for a --scene other than the one the level was baked from (unless --any-scene)");
 }
 
 }  // namespace overcast::cli

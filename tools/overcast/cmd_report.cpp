@@ -553,6 +553,7 @@ void register_report(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--exposure", args->exposure, "PNG exposure scale (default 1)")->check(kPositiveFinite);
   sub->add_option("--play", args->play, "a fly-through's stats.json (overcast play): adds its memory and upload chart");
   add_json_flag(*sub, args->json, "print a summary as JSON (output, bytes, cameras, leaks)");
+  exit_codes_footer(*sub, "0 once the page is written, over budget or not (the page and --json say so), 2 also for a --scene other than the baked one (unless --any-scene)");
 }
 
 }  // namespace overcast::cli

@@ -48,6 +48,7 @@ void register_validate(CLI::App& app, CommandContext& ctx) {
                                  "Check a container completely (exit 0 valid, 2 invalid)", run_validate);
   sub->add_option("file", args->file, "the .ovc file")->required();
   add_json_flag(*sub, args->json, "print JSON (keys: file, valid, diagnostics[])");
+  exit_codes_footer(*sub, "2 also for a container that is not valid (its OVC#### diagnostics printed)");
 }
 
 }  // namespace overcast::cli
