@@ -135,6 +135,10 @@ TEST(CliAuditE2E, CameraPathThroughTheStreamingPool) {
   EXPECT_EQ(j["streaming"]["peak_frame"], 1);
   EXPECT_EQ(j["streaming"]["dropped_cell_frames_at_budget"], 0);
   EXPECT_NE(read_text(dir + "path.svg").find("<polyline"), std::string::npos);
+  // The far frame streams nothing: said on stderr and in "warnings" (frames 1 and 2 are within 5 m).
+  ASSERT_EQ(j["warnings"].size(), 1u);
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("1 of 3 camera positions (the first: number 3)"), std::string::npos) << j;
+  EXPECT_NE(r.err.find("warning: 1 of 3 camera positions"), std::string::npos) << r.err;
 
   // A total budget that holds one cell but not two: over budget, and the capped pool drops one.
   auto capped = run_overcast("audit " + quote(ovc) + " --json --radius 5 --camera-path " + quote(dir + "path.csv") +

@@ -72,6 +72,9 @@ TEST_F(ReportE2E, WritesOneSelfContainedPageWithChartsImagesAndLeaks) {
   EXPECT_NE(html.find("class=\"probes-valid\""), std::string::npos);
   EXPECT_NE(html.find("class=\"heatscale\""), std::string::npos);
   EXPECT_NE(html.find("cie"), std::string::npos);  // the bake's sky, from its metadata
+  // A float setting reads as it was set (0.1f is stored as the double 0.10000000149011612).
+  EXPECT_NE(html.find("<td>settings.probe_noise</td><td>0.1</td>"), std::string::npos);
+  EXPECT_EQ(html.find("0.1000000014901"), std::string::npos);
   // Four PNGs per camera (default, probes only, reference, heat map), each a real PNG.
   const std::string png = "data:image/png;base64,";
   EXPECT_EQ(count(html, png), 4 * j["cameras"].size());

@@ -5,9 +5,11 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -111,6 +113,25 @@ int run_audit(const AuditArgs& args) {
   streaming_json["cell_size_m"] = acc->cell_size;
   streaming_json["cells"] = acc->cells.size();
 
+  // A path away from the level streams nothing there, and "fits" says nothing of it: say so.
+  std::vector<std::string> warnings;
+  if (!path.empty() && !acc->cells.empty()) {
+    std::size_t away = 0, first = 0;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      float nearest = std::numeric_limits<float>::max();
+      for (const auto& c : acc->cells) nearest = std::min(nearest, tools::distance_to_box(path[i], c.bounds_min, c.bounds_max));
+      if (nearest > radius) {
+        if (away++ == 0) first = i;
+      }
+    }
+    if (away > 0) {
+      warnings.push_back(std::to_string(away) + " of " + std::to_string(path.size()) + " camera positions (the first: number " +
+                         std::to_string(first + 1) + ") are farther than the radius (" + std::to_string(static_cast<int>(std::lround(radius))) +
+                         " m) from every cell of the level: nothing streams there");
+    }
+  }
+  for (const auto& w : warnings) print_error(cmd, "warning: " + w);
+
   auto over = tools::overages(peak, *budget);
   // The GPU side, when the budget has one: the renderer's pool and atlas along the same frames.
   std::optional<tools::GpuAudit> gpu;
@@ -156,6 +177,7 @@ int run_audit(const AuditArgs& args) {
     nlohmann::json j;
     j["file"] = args.file;
     j["fits"] = fits;
+    j["warnings"] = warnings;
     j["budget_bytes"] = limit_json((*budget)[Category::kTotal]);
     j["budget_source"] = budget->source;
     j["total_bytes"] = acc->resident_total[kTotal];

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -83,6 +84,18 @@ std::string vec_text(const glm::vec3& v) {
 void flatten(const nlohmann::json& j, const std::string& prefix, std::vector<std::vector<std::string>>& rows) {
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it) flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), rows);
+    return;
+  }
+  if (j.is_number_float()) {
+    // Settings are floats stored as doubles (0.1f is 0.1000000014901161): the shortest text that
+    // reads back as the same float.
+    const double v = j.get<double>();
+    char buf[32];
+    for (int digits = 1; digits <= 17; ++digits) {
+      std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+      if (static_cast<float>(std::strtod(buf, nullptr)) == static_cast<float>(v)) break;
+    }
+    rows.push_back({prefix, buf});
     return;
   }
   rows.push_back({prefix, j.is_string() ? j.get<std::string>() : j.dump()});
