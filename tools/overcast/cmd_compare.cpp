@@ -112,7 +112,7 @@ void register_compare(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--block", args->block, "block side in pixels for the block-mean error (default 8)")
       ->check(CLI::Range(1u, 4096u));
   sub->add_option("--lit", args->lit,
-                  "radiance of lit surfaces for the leak figure: blocks of the reference below 5% of it are dark (default: the reference's 90th-percentile block)")
+                  "radiance (linear, as the EXRs hold it) of lit surfaces for the leak figure: blocks of the reference below 5% of it are dark (default: the reference's 90th-percentile block)")
       ->check(kNonNegativeFinite);
   sub->add_option("--tolerance", args->tolerance,
                   "per-pixel relative tolerance counted in pixels_over_tolerance (default 1e-3)")

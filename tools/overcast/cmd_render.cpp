@@ -265,7 +265,7 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   add_features_option(*sub, args->features);
   sub->add_option("--device", args->device, "Vulkan device index (default: $OVERCAST_VULKAN_DEVICE, else the best)");
   add_number_list_option(*sub, "--sun", args->sun, 4,
-                         "dx,dy,dz,irradiance: a directional light shadowed by the narrow cone");
+                         "dx,dy,dz,irradiance: a directional light towards (dx,dy,dz), irradiance in lux on a surface facing it (spec/lighting.md 12), shadowed by the narrow cone");
   sub->add_option("--exposure", args->exposure, "PNG exposure scale (default 1)")->check(kPositiveFinite);
   add_json_flag(*sub, args->json, "print what was rendered as JSON");
   sub->add_flag("--no-host-import", args->no_host_import,

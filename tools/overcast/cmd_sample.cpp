@@ -144,9 +144,9 @@ int run_sample(const SampleArgs& a) {
 
 void register_sample(CLI::App& app, CommandContext& ctx) {
   auto [sub, args] = add_command(app, ctx, "sample",
-                                 "Sample baked irradiance at points (r,g,b per line)", run_sample);
+                                 "Sample baked irradiance at points (r,g,b per line: linear irradiance, lux in overcast's units; pi x radiance under a uniform sky)", run_sample);
   sub->add_option("file", args->file, "the .ovc file")->required();
-  sub->add_option("--points", args->points, "CSV file: x,y,z,nx,ny,nz per line")->required();
+  sub->add_option("--points", args->points, "CSV file: x,y,z,nx,ny,nz per line (metres; any non-zero normal)")->required();
   sub->add_flag("--no-occlusion", args->no_occlusion, "disable the probe occlusion weights (for comparisons)");
   sub->add_option("--at", args->at,
                   "surface (default: look the probes up off the surface along n, as the renderer lights static "
