@@ -37,7 +37,7 @@ overcast render shipping.ovc --scene scene.gltf -o view.png --size 320x180
 awk 'BEGIN { for (i = 0; i < 12; i++) { a = i / 12 * 3.14159265358979323846; printf "%g,%g,%g,0,1,0\n", 12 * cos(a), 4, 12 * sin(a) } }' > fly.csv
 overcast play demo-out/demo.ovc --scene demo-out/demo_scene.gltf -o fly --camera-path fly.csv --radius 16 --size 320x180 --gpu-budget 4MiB --upload-cap 256KiB --backend cpu
 overcast export shipping.ovc --scene scene.gltf -o lit.glb
-overcast convert lit.glb --probes shipping.ovc -o relit.ovc
+overcast convert lit.glb --chroma-from shipping.ovc -o relit.ovc
 overcast render shipping.ovc --scene scene.gltf -o ref.exr --backend pathtrace --paths 128 --size 96x72 --camera 5,1.6,-2.5,9.5,1,2,0,1,0,75
 overcast render shipping.ovc --scene scene.gltf -o ours.exr --backend cpu --features=-hybrid --size 96x72 --camera 5,1.6,-2.5,9.5,1,2,0,1,0,75
 overcast compare ours.exr ref.exr --lit 0.36

@@ -129,6 +129,17 @@ TEST(CliConvertGltfE2E, FlatPrimitiveTakesEachVertexItsFileValue) {
   for (const auto& v : bake->vertices) EXPECT_NEAR(codec::decode_vertex_luminance(v).base, 0.5f, 1e-3f);
 }
 
+// --chroma-from is convert's name for the level whose probes give the chroma (bake's --probes are
+// probe positions); --probes, its older name, gives the same file.
+TEST(CliConvertGltfE2E, ChromaFromIsTheOlderProbesOption) {
+  const auto dir = scratch_dir("convert_gltf_chroma_from");
+  const auto probes = white_probes(dir);
+  write_text(dir + "quad.gltf", quad_gltf("_LIGHTING", false));
+  ASSERT_EQ(run_overcast("convert " + quote(dir + "quad.gltf") + " --chroma-from " + quote(probes) + " -o " + quote(dir + "a.ovc")).exit_code, 0);
+  ASSERT_EQ(run_overcast("convert " + quote(dir + "quad.gltf") + " --probes " + quote(probes) + " -o " + quote(dir + "b.ovc")).exit_code, 0);
+  EXPECT_EQ(read_text(dir + "a.ovc"), read_text(dir + "b.ovc"));
+}
+
 TEST(CliConvertGltfE2E, BadInputs) {
   const auto dir = scratch_dir("convert_gltf_bad");
   const auto probes = white_probes(dir);
@@ -140,7 +151,7 @@ TEST(CliConvertGltfE2E, BadInputs) {
   EXPECT_NE(no_light.err.find("COLOR_0, _LIGHTING or _OVERCAST_LUMINANCE"), std::string::npos) << no_light.err;
   auto no_probes = run_overcast("convert " + quote(dir + "quad.gltf") + " -o " + quote(out));
   EXPECT_EQ(no_probes.exit_code, 2);
-  EXPECT_NE(no_probes.err.find("--probes"), std::string::npos);
+  EXPECT_NE(no_probes.err.find("--chroma-from"), std::string::npos) << no_probes.err;
   auto bad_probes = run_overcast("convert " + quote(dir + "quad.gltf") + " --probes " + quote(dir + "quad.gltf") + " -o " + quote(out));
   EXPECT_EQ(bad_probes.exit_code, 2);
   EXPECT_FALSE(exists(out));

@@ -115,7 +115,7 @@ int run_convert(const ConvertArgs& args) {
   const std::string ext = extension(args.input);
   if (ext == ".gltf" || ext == ".glb") {
     if (args.probes.empty()) {
-      print_error(cmd, args.input + ": glTF vertex lighting needs --probes PROBES.ovc for its chroma");
+      print_error(cmd, args.input + ": glTF vertex lighting needs --chroma-from LEVEL.ovc (the probes that give its chroma)");
       return kExitBadInput;
     }
     auto bake = tools::bake_from_gltf_lighting(args.input, args.probes, quality);
@@ -247,7 +247,9 @@ void register_convert(CLI::App& app, CommandContext& ctx) {
             return parse_version(text, major, minor, why) ? std::string() : why;
           },
           "MAJOR.MINOR"));
-  sub->add_option("--probes", args->probes, "glTF input: the .ovc whose probes give the vertex lighting its chroma");
+  sub->add_option("--chroma-from,--probes", args->probes,
+                  "glTF input: the level (.ovc) whose probes give the vertex lighting its chroma; the output carries its "
+                  "probes and cells (--probes: the older name; bake's --probes are probe positions)");
   sub->add_option("--rays", args->rays, "CSV input: ray file probe,dx,dy,dz,distance for the occlusion fit");
   sub->add_option("--occlusion-max-distance", args->occlusion_max_distance, "CSV rays: escaped-ray distance, metres")
       ->check(kPositiveFinite);
