@@ -254,8 +254,8 @@ void register_render(CLI::App& app, CommandContext& ctx) {
                   "pixel (default: every pixel lit by the probes around it, as static level geometry) or atlas "
                   "(one 2x2x2 atlas block over each mesh's bounds in its glTF node's frame, the dynamic-object scheme)")
       ->check(CLI::IsMember({"pixel", "atlas"}));
-  sub->add_option("--paths", args->paths, "pathtrace: paths per pixel (default 256)")->check(CLI::Range(1u, 65536u));
-  sub->add_option("--bounces", args->bounces, "pathtrace: bounces after the visible surface (default 4)")
+  sub->add_option("--paths", args->paths, "pathtrace: paths per pixel (default 256, for one view; report's 16 keep a page of 9 images cheap)")->check(CLI::Range(1u, 65536u));
+  sub->add_option("--bounces", args->bounces, "pathtrace: bounces after the visible surface (default 4; report takes the bake's, at most 3, to stay cheap)")
       ->check(CLI::Range(0u, 64u));
   sub->add_option("--seed", args->seed, "pathtrace: random seed (default 1)");
   sub->add_option("--sky", args->sky, "pathtrace: sky spec (default: the sky the bake recorded)");

@@ -554,7 +554,7 @@ void register_report(CLI::App& app, CommandContext& ctx) {
   sub->add_option("-o,--output", args->output, "the HTML page to write")->required();
   sub->add_option("--budget", args->budget, "budget for the bytes chart: ps4 (default), a byte count or a budget JSON file");
   add_size_option(*sub, args->size);
-  sub->add_option("--paths", args->paths, "reference: paths per pixel (default 16)")->check(CLI::Range(1u, 65536u));
+  sub->add_option("--paths", args->paths, "reference: paths per pixel (default 16, a page of 3 cameras in seconds; render --backend pathtrace takes 256 for one view)")->check(CLI::Range(1u, 65536u));
   sub->add_option("--bounces", args->bounces, "reference: bounces (default: the bake's, at most 3)")->check(CLI::Range(0u, 64u));
   sub->add_option("--seed", args->seed, "reference: random seed (default 1)");
   sub->add_option("--cameras", args->cameras, "framing cameras: 1 (overview) to 3 (and two inside views; default)")
