@@ -243,7 +243,7 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   sub->add_option("file", args->file, "the .ovc bake")->required();
   sub->add_option("--scene", args->scene, "the glTF scene the bake was made from")->required();
   add_any_scene_flag(*sub, args->any_scene);
-  sub->add_option("-o,--output", args->output, "OUT.exr (linear HDR) or OUT.png (tonemapped sRGB)")->required();
+  sub->add_option("-o,--output", args->output, "OUT.exr (linear HDR) or OUT.png (tonemapped sRGB); alpha is coverage, 0 (transparent) for the sky")->required();
   add_number_list_option(*sub, "--camera", args->camera, 10,
                          "ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees (default: frames the scene)");
   add_size_option(*sub, args->size);
