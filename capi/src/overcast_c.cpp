@@ -51,6 +51,12 @@ ovc_status guarded(F&& body) {
   }
 }
 
+// guarded(body(world)) for the calls whose only pointer is the world.
+template <class F>
+ovc_status on_world(ovc_world* world, F&& body) {
+  return guarded([&] { return world ? body(*world->world) : fail(OVC_INVALID_ARGUMENT, "world: null"); });
+}
+
 bool finite3(const float* v) { return v && std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
 glm::vec3 vec(const float* v) { return {v[0], v[1], v[2]}; }
@@ -146,27 +152,24 @@ ovc_status ovc_world_open(const char* path, const ovc_world_options* options, ov
 void ovc_world_close(ovc_world* world) { delete world; }
 
 ovc_status ovc_world_update(ovc_world* world, const float camera[3], float radius) {
-  return guarded([&] {
-    if (!world) return fail(OVC_INVALID_ARGUMENT, "world: null");
+  return on_world(world, [&](overcast::runtime::World& w) {
     if (!finite3(camera)) return fail(OVC_INVALID_ARGUMENT, "camera: null or not finite");
     if (!(radius >= 0.0f) || !std::isfinite(radius)) return fail(OVC_INVALID_ARGUMENT, "radius: not a finite number >= 0");
-    world->world->update(vec(camera), radius);
+    w.update(vec(camera), radius);
     return OVC_OK;
   });
 }
 
 ovc_status ovc_world_update_all(ovc_world* world) {
-  return guarded([&] {
-    if (!world) return fail(OVC_INVALID_ARGUMENT, "world: null");
-    world->world->update_all();
+  return on_world(world, [](overcast::runtime::World& w) {
+    w.update_all();
     return OVC_OK;
   });
 }
 
 ovc_status ovc_world_wait_idle(ovc_world* world) {
-  return guarded([&] {
-    if (!world) return fail(OVC_INVALID_ARGUMENT, "world: null");
-    world->world->wait_idle();
+  return on_world(world, [](overcast::runtime::World& w) {
+    w.wait_idle();
     return OVC_OK;
   });
 }
@@ -216,29 +219,26 @@ ovc_status ovc_world_add_object(ovc_world* world, const ovc_obb* box, uint32_t* 
 }
 
 ovc_status ovc_world_set_object_box(ovc_world* world, uint32_t id, const ovc_obb* box) {
-  return guarded([&] {
-    if (!world) return fail(OVC_INVALID_ARGUMENT, "world: null");
+  return on_world(world, [&](overcast::runtime::World& w) {
     overcast::runtime::Obb b;
     if (const ovc_status s = read_obb(box, b); s != OVC_OK) return s;
-    auto r = world->world->set_object_box(id, b);
+    auto r = w.set_object_box(id, b);
     return r ? OVC_OK : from(r.error());
   });
 }
 
 ovc_status ovc_world_remove_object(ovc_world* world, uint32_t id) {
-  return guarded([&] {
-    if (!world) return fail(OVC_INVALID_ARGUMENT, "world: null");
-    auto r = world->world->remove_object(id);
+  return on_world(world, [&](overcast::runtime::World& w) {
+    auto r = w.remove_object(id);
     return r ? OVC_OK : from(r.error());
   });
 }
 
 ovc_status ovc_world_update_objects(ovc_world* world, int32_t occlusion, uint32_t* out_evaluated) {
-  return guarded([&] {
-    if (!world) return fail(OVC_INVALID_ARGUMENT, "world: null");
+  return on_world(world, [&](overcast::runtime::World& w) {
     overcast::runtime::WeightOptions opt;
     opt.occlusion = occlusion != 0;
-    const std::size_t n = world->world->update_objects(opt);
+    const std::size_t n = w.update_objects(opt);
     if (out_evaluated) *out_evaluated = static_cast<uint32_t>(n);
     return OVC_OK;
   });

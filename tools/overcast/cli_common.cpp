@@ -178,6 +178,14 @@ std::string check_scene(std::string_view metadata_json, const std::string& level
          "; this file's xxh3 is " + hex64(scene_hash) + "; --any-scene takes it anyway)";
 }
 
+int accept_scene(std::string_view command, std::string_view metadata_json, const std::string& level_path,
+                 const std::string& scene_path, std::uint64_t scene_hash, bool any_scene) {
+  const std::string wrong = check_scene(metadata_json, level_path, scene_path, scene_hash);
+  if (wrong.empty()) return kExitOk;
+  print_error(command, any_scene ? "warning: " + wrong : wrong);
+  return any_scene ? kExitOk : kExitBadInput;
+}
+
 namespace {
 // A validator accepting a finite number v for which ok(v) holds; `want` names the condition.
 template <class Ok>

@@ -107,6 +107,11 @@ CLI::Option* add_any_scene_flag(CLI::App& sub, bool& any_scene);
 /// hash, or 0, takes any scene); else the message naming both files and both hashes.
 std::string check_scene(std::string_view metadata_json, const std::string& level_path, const std::string& scene_path,
                         std::uint64_t scene_hash);
+/// check_scene as the commands apply it: kExitOk when the scene is the bake's; otherwise, with
+/// `any_scene`, kExitOk after a warning, and without, kExitBadInput after the error, both printed
+/// for `command`.
+int accept_scene(std::string_view command, std::string_view metadata_json, const std::string& level_path,
+                 const std::string& scene_path, std::uint64_t scene_hash, bool any_scene);
 
 /// A comma list of exactly `count` finite numbers ("ex,ey,ez,..."), into `values`.
 CLI::Option* add_number_list_option(CLI::App& sub, const std::string& name, std::vector<float>& values,

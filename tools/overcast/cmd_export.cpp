@@ -55,15 +55,12 @@ int fail(int code, const std::string& m) {
 }
 
 // Appends floats to buffer 0 (the GLB binary chunk) as a VEC2 or VEC3 accessor; its index.
+/// A float VEC2, VEC3 or VEC4 accessor (`components` 2..4) over a new buffer view of `values`.
 int add_float_accessor(tinygltf::Model& model, const std::vector<float>& values, int components) {
   const int view = baker::gltf::append_buffer_view(model, values.data(), values.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
-  return baker::gltf::add_accessor(model, view, TINYGLTF_COMPONENT_TYPE_FLOAT, components == 2 ? TINYGLTF_TYPE_VEC2 : TINYGLTF_TYPE_VEC3,
+  const int type = components == 2 ? TINYGLTF_TYPE_VEC2 : (components == 3 ? TINYGLTF_TYPE_VEC3 : TINYGLTF_TYPE_VEC4);
+  return baker::gltf::add_accessor(model, view, TINYGLTF_COMPONENT_TYPE_FLOAT, type,
                                    values.size() / static_cast<std::size_t>(components));
-}
-
-int add_accessor_of(tinygltf::Model& model, const std::vector<float>& values, int type, std::size_t components) {
-  const int view = baker::gltf::append_buffer_view(model, values.data(), values.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
-  return baker::gltf::add_accessor(model, view, TINYGLTF_COMPONENT_TYPE_FLOAT, type, values.size() / components);
 }
 
 /// A primitive without NORMAL was loaded flat (glTF 2.0 3.7.2.1), each triangle with vertices of
@@ -82,9 +79,12 @@ std::size_t write_flat(tinygltf::Model& model, const std::string& path, tinygltf
   order.resize(n);
   for (std::size_t j = 0; j < n; ++j) order[j] = static_cast<std::uint32_t>(mirrored && j % 3 != 0 ? (j % 3 == 1 ? j + 1 : j - 1) : j);
   std::vector<float> pos(3 * n), nrm(3 * n);
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());  // POSITION's min/max
   for (std::size_t j = 0; j < n; ++j) {
-    const glm::dvec3 p(to_node * glm::dvec4(glm::dvec3(mesh.positions[order[j]]), 1.0));
-    for (int k = 0; k < 3; ++k) pos[3 * j + static_cast<std::size_t>(k)] = static_cast<float>(p[k]);
+    const glm::vec3 p(to_node * glm::dvec4(glm::dvec3(mesh.positions[order[j]]), 1.0));
+    for (int k = 0; k < 3; ++k) pos[3 * j + static_cast<std::size_t>(k)] = p[k];
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
   }
   for (std::size_t t = 0; t + 2 < n; t += 3) {
     const glm::dvec3 a(pos[3 * t], pos[3 * t + 1], pos[3 * t + 2]), b(pos[3 * t + 3], pos[3 * t + 4], pos[3 * t + 5]),
@@ -101,7 +101,6 @@ std::size_t write_flat(tinygltf::Model& model, const std::string& path, tinygltf
   // Every copy is read before the first accessor is added (adding one grows the buffer the views point into).
   struct Copy {
     std::string name;
-    int type = 0;
     std::size_t comps = 0;
     std::vector<float> values;
   };
@@ -118,8 +117,7 @@ std::size_t write_flat(tinygltf::Model& model, const std::string& path, tinygltf
       ++dropped;
       continue;
     }
-    Copy c{name, view->components == 2 ? TINYGLTF_TYPE_VEC2 : (view->components == 3 ? TINYGLTF_TYPE_VEC3 : TINYGLTF_TYPE_VEC4),
-           static_cast<std::size_t>(view->components), {}};
+    Copy c{name, static_cast<std::size_t>(view->components), {}};
     c.values.resize(c.comps * n);
     for (std::size_t j = 0; j < n; ++j) {
       const std::uint32_t src = mesh.source_vertices[order[j]];
@@ -130,18 +128,12 @@ std::size_t write_flat(tinygltf::Model& model, const std::string& path, tinygltf
     copies.push_back(std::move(c));
   }
   std::map<std::string, int> attributes;
-  for (const Copy& c : copies) attributes[c.name] = add_accessor_of(model, c.values, c.type, c.comps);
-  attributes["POSITION"] = add_accessor_of(model, pos, TINYGLTF_TYPE_VEC3, 3);
-  glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
-  for (std::size_t j = 0; j < n; ++j) {
-    const glm::vec3 p(pos[3 * j], pos[3 * j + 1], pos[3 * j + 2]);
-    lo = glm::min(lo, p);
-    hi = glm::max(hi, p);
-  }
+  for (const Copy& c : copies) attributes[c.name] = add_float_accessor(model, c.values, static_cast<int>(c.comps));
+  attributes["POSITION"] = add_float_accessor(model, pos, 3);
   auto& acc = model.accessors[static_cast<std::size_t>(attributes["POSITION"])];
   acc.minValues = {lo.x, lo.y, lo.z};
   acc.maxValues = {hi.x, hi.y, hi.z};
-  attributes["NORMAL"] = add_accessor_of(model, nrm, TINYGLTF_TYPE_VEC3, 3);
+  attributes["NORMAL"] = add_float_accessor(model, nrm, 3);
   prim.attributes = std::move(attributes);
   prim.indices = -1;
   prim.targets.clear();
@@ -162,9 +154,8 @@ int run_export(const ExportArgs& a) {
   // World-space vertices as the baker saw them, for the probe lookups.
   auto scene = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
   if (!scene) return fail(exit_code(scene.error().code, Stage::kReading), error_text(scene.error()));
-  if (const std::string wrong = check_scene(bake->metadata_json, a.file, a.scene, scene->source_hash); !wrong.empty()) {
-    if (!a.any_scene) return fail(kExitBadInput, wrong);
-    print_error(kCmd, "warning: " + wrong);
+  if (const int code = accept_scene(kCmd, bake->metadata_json, a.file, a.scene, scene->source_hash, a.any_scene); code != kExitOk) {
+    return code;
   }
   std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>, const baker::MeshInstance*> instances;
   for (const auto& m : scene->meshes) instances[{m.gltf_node, m.gltf_mesh, m.gltf_primitive, m.gltf_instance}] = &m;

@@ -97,9 +97,8 @@ int run_play(const PlayArgs& a) {
   if (!bake) return fail(exit_code(bake.error().code, Stage::kReading), a.file + ": " + format::to_string(bake.error()));
   auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
   if (!gltf) return fail(exit_code(gltf.error().code, Stage::kReading), error_text(gltf.error()));
-  if (const std::string wrong = check_scene((*bake)->view.metadata_json, a.file, a.scene, gltf->source_hash); !wrong.empty()) {
-    if (!a.any_scene) return fail(kExitBadInput, wrong);
-    print_error(kCommand, "warning: " + wrong);
+  if (const int code = accept_scene(kCommand, (*bake)->view.metadata_json, a.file, a.scene, gltf->source_hash, a.any_scene); code != kExitOk) {
+    return code;
   }
 
   std::unique_ptr<render::Renderer> renderer;

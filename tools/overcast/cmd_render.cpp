@@ -149,9 +149,8 @@ int run_render(const RenderArgs& a) {
   // The scene.
   auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
   if (!gltf) return fail(exit_code(gltf.error().code, Stage::kReading), error_text(gltf.error()));
-  if (const std::string wrong = check_scene((*bake)->view.metadata_json, a.file, a.scene, gltf->source_hash); !wrong.empty()) {
-    if (!a.any_scene) return fail(kExitBadInput, wrong);
-    print_error(kCommand, "warning: " + wrong);
+  if (const int code = accept_scene(kCommand, (*bake)->view.metadata_json, a.file, a.scene, gltf->source_hash, a.any_scene); code != kExitOk) {
+    return code;
   }
   auto built = tools::build_render_scene(*bake, *gltf,
                                          a.probe_lighting == "pixel" ? tools::ProbeLighting::kPerPixel

@@ -154,9 +154,8 @@ int run_report(const ReportArgs& a) {
   auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
   if (!gltf) return fail(exit_code(gltf.error().code, Stage::kReading), error_text(gltf.error()));
   // The scene must be the one the level was baked from (its file hash, recorded in the metadata).
-  if (const std::string wrong = check_scene(view.metadata_json, a.file, a.scene, gltf->source_hash); !wrong.empty()) {
-    if (!a.any_scene) return fail(kExitBadInput, wrong);
-    print_error(kCommand, "warning: " + wrong);
+  if (const int code = accept_scene(kCommand, view.metadata_json, a.file, a.scene, gltf->source_hash, a.any_scene); code != kExitOk) {
+    return code;
   }
   auto built = tools::build_render_scene(*bake, *gltf, tools::ProbeLighting::kPerPixel);
   if (!built) return fail(kExitBadInput, a.file + " with " + a.scene + ": " + built.error().message);

@@ -2,8 +2,8 @@
 // Each points line is x,y,z,nx,ny,nz (metres, any non-zero normal; an optional header, blank lines
 // and # comments: the CSV rules of spec/interchange.md). Prints r,g,b per point (irradiance, spec/lighting.md units: a uniform sky of radiance
 // L gives pi L on an open up-facing point), or a JSON array of [r,g,b]. Exit 0 ok, 2 bad input.
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>

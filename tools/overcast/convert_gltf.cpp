@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <map>
 #include <filesystem>
+#include <map>
 #include <tuple>
 
 #include <nlohmann/json.hpp>
@@ -58,25 +58,28 @@ struct Mark {
   std::uint32_t record_version = 0;  // 0: not said
 };
 
+// extras.overcast.`key`: "" when absent, else a string that must be `a` or `b`.
+format::Result<std::string> read_choice(const tinygltf::Value& o, const char* key, const char* a, const char* b,
+                                        const std::string& where) {
+  if (!o.Has(key)) return std::string();
+  const tinygltf::Value& v = o.Get(key);
+  if (!v.IsString() || (v.Get<std::string>() != a && v.Get<std::string>() != b)) {
+    return bad(where + ": extras.overcast." + key + " must be \"" + a + "\" or \"" + b + "\"");
+  }
+  return v.Get<std::string>();
+}
+
 format::Result<Mark> read_mark(const tinygltf::Primitive& prim, const std::string& where) {
   Mark m;
   if (!prim.extras.IsObject() || !prim.extras.Has("overcast")) return m;
   const tinygltf::Value& o = prim.extras.Get("overcast");
   if (!o.IsObject()) return bad(where + ": extras.overcast must be an object");
-  if (o.Has("COLOR_0")) {
-    const tinygltf::Value& c = o.Get("COLOR_0");
-    if (!c.IsString() || (c.Get<std::string>() != "tonemapped" && c.Get<std::string>() != "linear")) {
-      return bad(where + ": extras.overcast.COLOR_0 must be \"tonemapped\" or \"linear\"");
-    }
-    m.tonemapped = c.Get<std::string>() == "tonemapped";
-  }
-  if (o.Has("lighting")) {
-    const tinygltf::Value& l = o.Get("lighting");
-    if (!l.IsString() || (l.Get<std::string>() != "vertex" && l.Get<std::string>() != "probes")) {
-      return bad(where + ": extras.overcast.lighting must be \"vertex\" or \"probes\"");
-    }
-    m.by_probes = l.Get<std::string>() == "probes";
-  }
+  auto colour = read_choice(o, "COLOR_0", "tonemapped", "linear", where);
+  if (!colour) return colour.error();
+  m.tonemapped = *colour == "tonemapped";
+  auto lighting = read_choice(o, "lighting", "vertex", "probes", where);
+  if (!lighting) return lighting.error();
+  m.by_probes = *lighting == "probes";
   if (o.Has("vertex_record_version")) {
     const tinygltf::Value& v = o.Get("vertex_record_version");
     if (!v.IsInt() || (v.Get<int>() != 1 && v.Get<int>() != 2)) {
@@ -85,6 +88,16 @@ format::Result<Mark> read_mark(const tinygltf::Primitive& prim, const std::strin
     m.record_version = static_cast<std::uint32_t>(v.Get<int>());
   }
   return m;
+}
+
+// The file's per-vertex values of a primitive loaded flat, one per mesh vertex (through
+// source_vertices, each < values.size(): checked by the caller).
+template <class T>
+std::vector<T> per_mesh_vertex(const std::vector<T>& values, const std::vector<std::uint32_t>& source_vertices) {
+  std::vector<T> out;
+  out.reserve(source_vertices.size());
+  for (std::uint32_t v : source_vertices) out.push_back(values[v]);
+  return out;
 }
 
 // _OVERCAST_LUMINANCE: VEC2 float (base, directional), finite and >= 0.
@@ -174,7 +187,8 @@ format::Result<format::BakeData> bake_from_gltf_lighting(const std::string& gltf
     s.by_probes = mark->by_probes;
     std::vector<glm::vec3> colours;
     std::vector<codec::VertexLuminance> pairs;
-    if (it->first == "_OVERCAST_LUMINANCE") {
+    const bool luminance = it->first == "_OVERCAST_LUMINANCE";
+    if (luminance) {
       auto l = read_luminance(reader, it->second, what, where);
       if (!l) return l.error();
       pairs = std::move(*l);
@@ -205,23 +219,17 @@ format::Result<format::BakeData> bake_from_gltf_lighting(const std::string& gltf
     // A primitive without NORMAL is loaded flat, its triangles with vertices of their own: the
     // attribute (one value per glTF vertex) is read through source_vertices.
     if (!inst.source_vertices.empty()) {
-      const std::size_t file_count = pairs.empty() ? colours.size() : pairs.size();
+      const std::size_t file_count = luminance ? pairs.size() : colours.size();
       for (std::uint32_t v : inst.source_vertices) {
         if (v >= file_count) return bad(where + ": count differs from the positions");
       }
-      if (!pairs.empty()) {
-        std::vector<codec::VertexLuminance> flat;
-        flat.reserve(inst.source_vertices.size());
-        for (std::uint32_t v : inst.source_vertices) flat.push_back(pairs[v]);
-        pairs = std::move(flat);
+      if (luminance) {
+        pairs = per_mesh_vertex(pairs, inst.source_vertices);
       } else {
-        std::vector<glm::vec3> flat;
-        flat.reserve(inst.source_vertices.size());
-        for (std::uint32_t v : inst.source_vertices) flat.push_back(colours[v]);
-        colours = std::move(flat);
+        colours = per_mesh_vertex(colours, inst.source_vertices);
       }
     }
-    const std::size_t count = pairs.empty() ? colours.size() : pairs.size();
+    const std::size_t count = luminance ? pairs.size() : colours.size();
     if (count != inst.positions.size()) return bad(where + ": count differs from the positions");
     s.entry.gltf_node = inst.gltf_node;
     s.entry.gltf_mesh = inst.gltf_mesh;

@@ -111,8 +111,7 @@ bool compare_images(const ImageView& ours, const ImageView& reference, const Com
       }
     }
   }
-  const std::size_t blocks_n = blocks.size();
-  out.block_relative = blocks_n ? block_sum / static_cast<double>(blocks_n) : 0.0;
+  out.block_relative = blocks.empty() ? 0.0 : block_sum / static_cast<double>(blocks.size());
   out.leak = out.dark_blocks ? leak_sum / static_cast<double>(out.dark_blocks) : 0.0;
   out.leak_ratio = out.lit > 0.0 ? out.leak / out.lit : 0.0;
   return true;
