@@ -27,6 +27,18 @@ option(OVERCAST_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(OVERCAST_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(OVERCAST_VULKAN "Build the Vulkan shading backend" ON)
 option(OVERCAST_FUZZ "Build tests/fuzz as libFuzzer binaries (clang; every target instrumented, with ASan+UBSan)" OFF)
+# The Python module (python/): on by default where overcast is the project and the build is not
+# for ThreadSanitizer or fuzzing (neither loads into an uninstrumented Python).
+set(python_default OFF)
+if(PROJECT_IS_TOP_LEVEL AND NOT OVERCAST_TSAN AND NOT OVERCAST_FUZZ)
+  set(python_default ON)
+endif()
+option(OVERCAST_PYTHON "Build the Python module (pybind11, NumPy)" ${python_default})
+# The system interpreter, where Debian's pybind11, NumPy and pytest are (and the one Blender
+# embeds), rather than the first python3 on PATH; -DPython3_EXECUTABLE=... chooses another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter for the module and the tests")
+endif()
 
 # Warnings for our own targets only (third-party headers are included as SYSTEM).
 set(OVERCAST_WARNING_FLAGS
@@ -98,6 +110,9 @@ if(OVERCAST_VULKAN)
 endif()
 add_subdirectory(capi)
 add_subdirectory(tools)
+if(OVERCAST_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(OVERCAST_BUILD_TESTS)
   enable_testing()

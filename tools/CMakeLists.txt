@@ -10,7 +10,7 @@
 set(OVERCAST_TOOLS_SRC ${CMAKE_CURRENT_SOURCE_DIR}/overcast)
 add_library(overcast_tools STATIC
   overcast/cli_common.cpp overcast/tools_audit.cpp overcast/tools_audit_report.cpp overcast/tools_budget.cpp
-  overcast/tools_camera_path.cpp overcast/tools_gpu_audit.cpp
+  overcast/tools_camera_path.cpp overcast/tools_gpu_audit.cpp overcast/tools_inspect.cpp
   overcast/tools_compare.cpp overcast/tools_convert.cpp overcast/tools_interchange.cpp
   overcast/tools_json.cpp overcast/tools_memory.cpp overcast/tools_points.cpp
   overcast/tools_replay.cpp overcast/tools_report.cpp overcast/tools_svg.cpp)

@@ -411,12 +411,15 @@ struct ShardRun {
     auto tick = [&](std::size_t done, std::uint64_t rays) {
       if (progress) progress(name, n == 0 ? 1.0 : static_cast<double>(done) / static_cast<double>(n), rays, now_seconds() - t0);
     };
-    const bool ok = detail::parallel_for(n, threads, body, tick, ph.rays_traced, error);
+    const bool ok = detail::parallel_for(n, threads, body, tick, ph.rays_traced, error, s.cancel);
     ph.seconds = now_seconds() - t0;
     ph.rays_per_second = ph.seconds > 0.0 ? static_cast<double>(ph.rays_traced) / ph.seconds : 0.0;
     out.rays_traced += ph.rays_traced;
     phases.push_back(ph);
     if (!ok) return Error{ErrorCode::kInternal, "bake phase '" + name + "' failed: " + error};
+    if (s.cancel != nullptr && s.cancel->load()) {
+      return Error{ErrorCode::kCancelled, "bake cancelled during its '" + name + "' phase"};
+    }
     return {};
   }
 

@@ -18,10 +18,11 @@ namespace overcast::baker::detail {
 /// Runs body(i) for i in [0, n) on `threads` threads; body returns the rays it cast. `tick`
 /// is called on the calling thread about 50 times a second with (items done, rays so far), and
 /// once at the end; the call returns as soon as the last worker is done (no polling delay).
-/// Returns false when a body threw (the message goes to `error`).
+/// Returns false when a body threw (the message goes to `error`). When `stop` is given and becomes
+/// true, no further chunk starts (the items running finish); the caller tells a stop by its flag.
 template <class Body, class Tick>
 bool parallel_for(std::size_t n, unsigned threads, Body&& body, Tick&& tick, std::uint64_t& rays_out,
-                  std::string& error) {
+                  std::string& error, const std::atomic<bool>* stop = nullptr) {
   std::atomic<std::size_t> next{0};
   std::atomic<std::size_t> done{0};
   std::atomic<std::uint64_t> rays{0};
@@ -50,6 +51,7 @@ bool parallel_for(std::size_t n, unsigned threads, Body&& body, Tick&& tick, std
       for (;;) {
         const std::size_t begin = next.fetch_add(chunk);
         if (begin >= n || failed.load(std::memory_order_relaxed)) break;
+        if (stop != nullptr && stop->load(std::memory_order_relaxed)) break;
         const std::size_t end = std::min(n, begin + chunk);
         std::uint64_t local = 0;
         for (std::size_t i = begin; i < end; ++i) local += body(i);

@@ -7,6 +7,7 @@
 #include "cli_common.hpp"
 #include "exit_codes.hpp"
 #include <overcast/format/container.hpp>
+#include "tools_inspect.hpp"
 
 namespace overcast::cli {
 namespace {
@@ -29,28 +30,7 @@ int run_inspect(const InspectArgs& a) {
     decoded += s.decoded_size;
   }
   if (a.json) {
-    nlohmann::json j;
-    j["file"] = a.file;
-    j["version"] = version;
-    j["sections"] = nlohmann::json::array();
-    for (const auto& s : c->sections()) {
-      j["sections"].push_back({{"name", format::section_type_name(s.type)},
-                               {"type", s.type},
-                               {"flags", s.flags},
-                               {"required", s.required()},
-                               {"known", format::is_known_section_type(s.type)},
-                               {"compression", format::compression_name(s.compression)},
-                               {"record_version", s.record_version},
-                               {"records", s.record_count},
-                               {"record_bytes", s.record_size},
-                               {"offset", s.offset},
-                               {"stored_bytes", s.stored_size},
-                               {"decoded_bytes", s.decoded_size},
-                               {"hash", hex64(s.hash)}});
-    }
-    j["total_bytes"] = c->file_size();
-    j["total_stored_bytes"] = stored;
-    j["total_decoded_bytes"] = decoded;
+    const nlohmann::json j = tools::inspect_json(a.file, *c);
     std::cout << j.dump(2) << '\n';
     return kExitOk;
   }

@@ -2,18 +2,13 @@
 // Each points line is x,y,z,nx,ny,nz (metres, any non-zero normal; an optional header, blank lines
 // and # comments: the CSV rules of spec/interchange.md). Prints r,g,b per point (irradiance, spec/lighting.md units: a uniform sky of radiance
 // L gives pi L on an open up-facing point), or a JSON array of [r,g,b]. Exit 0 ok, 2 bad input.
-#include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <glm/common.hpp>
-#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
@@ -62,65 +57,21 @@ int run_sample(const SampleArgs& a) {
     print_error("sample", err);
     return kExitBadInput;
   }
-  runtime::WorldOptions wo;
-  wo.worker_thread = false;  // a tool wants everything, now
-  wo.atlas_blocks = 1;
-  auto world = runtime::World::open(a.file, wo);
+  auto world = tools::open_sampling_world(a.file);
   if (!world) return fail("sample", world.error().message, world.error().code, Stage::kReading);
-  runtime::World& w = **world;
-  w.update_all();
-  w.wait_idle();
-  if (w.streaming().stats().load_failures != 0) {
-    print_error("sample", a.file + ": some streaming cells could not be loaded");
-    return kExitBadInput;
-  }
-  runtime::WeightOptions opt;
-  opt.occlusion = !a.no_occlusion;
+  const runtime::World& w = **world;
   // Surface points are looked up where the renderer lights static geometry: off the surface by
   // runtime::static_normal_bias of the layout (spec/lighting.md 9; World::static_irradiance), so
   // the probes behind a thin wall are farther than those in front of it. --at point queries the
-  // point itself.
-  const bool surface = a.at == "surface";
-  // Points away from the level get the nearest probes' light, extrapolated: say so on stderr.
-  // Away is more than one probe spacing outside every cell's box.
-  glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
-  for (std::uint32_t c = 0; c < w.cell_count(); ++c) {
-    const runtime::Residency::Cell rc = w.cell_residency(c);
-    lo = glm::min(lo, rc.bounds_min);
-    hi = glm::max(hi, rc.bounds_max);
+  // point itself. Points away from the level get the nearest probes' light, extrapolated: said on
+  // stderr.
+  if (const auto warning = tools::extrapolation_warning(w, pts)) print_error("sample", "warning: " + *warning);
+  auto sampled = tools::sample_irradiance(w, pts, a.at == "surface", !a.no_occlusion);
+  if (!sampled) {
+    return fail("sample", a.file + ": " + sampled.error().message + " (the file has no valid probes)",
+                sampled.error().code, Stage::kReading);
   }
-  const format::ProbeLayoutHeader& layout = w.layout();
-  const float margin = std::max({layout.spacing[0], layout.spacing[1], layout.spacing[2], 0.0f});
-  std::size_t outside = 0, farthest_row = 0;
-  double farthest = 0.0;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const double d = static_cast<double>(runtime::distance_to_box(pts[i].p, lo, hi));
-    if (d > static_cast<double>(margin)) {
-      ++outside;
-      if (d > farthest) {
-        farthest = d;
-        farthest_row = i;
-      }
-    }
-  }
-  if (outside > 0) {
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "%zu of %zu points lie more than %g m (a probe spacing) outside the level's cells; their light is "
-                  "extrapolated from the nearest probes (farthest: point %zu, %.6g m away)",
-                  outside, pts.size(), static_cast<double>(margin), farthest_row + 1, farthest);
-    print_error("sample", std::string("warning: ") + line);
-  }
-  std::vector<glm::vec3> results;
-  results.reserve(pts.size());
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    auto e = surface ? w.static_irradiance(pts[i].p, pts[i].n, opt) : w.irradiance(pts[i].p, pts[i].n, opt);
-    if (!e) {
-      return fail("sample", a.file + ": " + e.error().message + " (the file has no valid probes)",
-                  e.error().code, Stage::kReading);
-    }
-    results.push_back(*e);
-  }
+  const std::vector<glm::vec3>& results = *sampled;
   if (a.json) {
     nlohmann::json j = nlohmann::json::array();  // the warnings stay on stderr: the array is the same shape always
     for (const auto& r : results) j.push_back({r.x, r.y, r.z});

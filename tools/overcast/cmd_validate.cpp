@@ -5,6 +5,7 @@
 
 #include "cli_common.hpp"
 #include <overcast/format/container.hpp>
+#include "tools_inspect.hpp"
 
 namespace overcast::cli {
 namespace {
@@ -17,16 +18,7 @@ struct ValidateArgs {
 int run_validate(const ValidateArgs& a) {
   const format::ValidationReport r = format::validate_file(a.file);
   if (a.json) {
-    nlohmann::json j;
-    j["file"] = a.file;
-    j["valid"] = r.valid;
-    j["diagnostics"] = nlohmann::json::array();
-    for (const auto& d : r.diagnostics) {
-      j["diagnostics"].push_back({{"code", format::error_code_name(d.code)},
-                                  {"number", static_cast<int>(d.code)},
-                                  {"offset", d.offset},
-                                  {"message", d.message}});
-    }
+    const nlohmann::json j = tools::validate_json(a.file, r);
     std::cout << j.dump(2) << '\n';
   } else if (r.valid) {
     std::cout << a.file << ": valid\n";

@@ -244,4 +244,54 @@ format::Result<InterchangeData> parse_interchange_csv(std::string_view text, con
   return out;
 }
 
+format::Result<InterchangeData> interchange_from_arrays(std::size_t n, std::span<const float> positions,
+                                                        std::span<const float> sh, std::size_t rays_per_probe,
+                                                        std::span<const float> directions,
+                                                        std::span<const float> distances,
+                                                        std::optional<float> max_distance, const std::string& name) {
+  if (n == 0) return bad(name + ": no probes");
+  if (n > kMaxProbes) return bad(name + ": more than 2^24 probes");
+  if (positions.size() != 3 * n || sh.size() != 27 * n) return bad(name + ": positions and sh do not hold n probes");
+  if (directions.size() != 3 * n * rays_per_probe || distances.size() != n * rays_per_probe) {
+    return bad(name + ": the rays do not hold rays_per_probe rays per probe");
+  }
+  InterchangeData out;
+  if (rays_per_probe > 0) {
+    if (!max_distance || !(*max_distance > 0.0f) || !std::isfinite(*max_distance)) {
+      return bad(name + ": rays need an occlusion_max_distance > 0 (metres)");
+    }
+    out.occlusion_max_distance = *max_distance;
+  }
+  auto finite = [](float v) { return std::isfinite(v) && std::fabs(v) <= 3.0e38f; };
+  out.probes.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string where = name + ": probe " + std::to_string(i);
+    InterchangeProbe& p = out.probes[i];
+    for (int k = 0; k < 3; ++k) {
+      const float v = positions[3 * i + static_cast<std::size_t>(k)];
+      if (!finite(v)) return bad(where + ": 'position'[" + std::to_string(k) + "] is not a finite number");
+      p.position[k] = v;
+    }
+    for (std::size_t k = 0; k < 27; ++k) {
+      const float v = sh[27 * i + k];
+      if (!finite(v)) return bad(where + ": 'sh'[" + std::to_string(k) + "] is not a finite number");
+      p.sh.c[k / 3][static_cast<int>(k % 3)] = v;
+    }
+    for (std::size_t r = 0; r < rays_per_probe; ++r) {
+      const std::string rw = where + ": ray " + std::to_string(r);
+      const std::size_t at = i * rays_per_probe + r;
+      const glm::vec3 d(directions[3 * at], directions[3 * at + 1], directions[3 * at + 2]);
+      if (!finite(d.x) || !finite(d.y) || !finite(d.z)) return bad(rw + " direction is not finite");
+      auto u = unit_direction(d, rw + " direction");
+      if (!u) return u.error();
+      auto h = hit_distance(static_cast<double>(distances[at]), out.occlusion_max_distance, rw + " distance");
+      if (!h) return h.error();
+      p.ray_directions.push_back(*u);
+      p.ray_distances.push_back(*h);
+    }
+  }
+  if (auto r = check_rays(out, name); !r) return r.error();
+  return out;
+}
+
 }  // namespace overcast::tools

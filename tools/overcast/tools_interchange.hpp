@@ -2,7 +2,9 @@
 // CSV with an optional ray CSV beside it. Parsing only; tools_convert.hpp encodes.
 #pragma once
 
+#include <cstddef>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -39,5 +41,16 @@ format::Result<InterchangeData> parse_interchange_json(std::string_view text, co
 format::Result<InterchangeData> parse_interchange_csv(std::string_view text, const std::string& name,
                                                       std::string_view rays_text, const std::string& rays_name,
                                                       std::optional<float> max_distance);
+
+/// Probe data held in arrays (the Python module's convert), under the rules of the parsers: n
+/// probes; positions 3n floats (metres); sh 27n floats, coefficient-major per probe as the JSON's
+/// `sh`; optionally rays_per_probe (>= 6) rays per probe, directions 3 floats each (renormalized,
+/// refused outside length (0.5, 2)) and distances (metres >= 0; inf = escaped; longer ones clamped
+/// to max_distance, which rays require). Errors name `name`, the probe and the field.
+format::Result<InterchangeData> interchange_from_arrays(std::size_t n, std::span<const float> positions,
+                                                        std::span<const float> sh, std::size_t rays_per_probe,
+                                                        std::span<const float> directions,
+                                                        std::span<const float> distances,
+                                                        std::optional<float> max_distance, const std::string& name);
 
 }  // namespace overcast::tools

@@ -1,7 +1,11 @@
 #include "tools_points.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
@@ -30,17 +34,82 @@ format::Result<std::vector<SamplePoint>> parse_sample_points(std::string_view te
   while (reader.next(rec)) {
     float v[6];
     if (auto r = format::csv_floats(reader, rec, v, "x,y,z,nx,ny,nz"); !r) return r.error();
-    // In double: the squares of finite floats cannot overflow there, so any finite direction
-    // normalizes, (1e30, 0, 0) included.
-    const glm::dvec3 n(v[3], v[4], v[5]);
-    const double len = glm::length(n);
-    if (!(len > 1e-12)) {
+    const auto point = sample_point(glm::vec3(v[0], v[1], v[2]), glm::vec3(v[3], v[4], v[5]));
+    if (!point) {
       return reader.error_at(rec, "the normal (" + trimmed_number(v[3]) + ", " + trimmed_number(v[4]) + ", " +
                              trimmed_number(v[5]) + ") has zero length");
     }
-    out.push_back({glm::vec3(v[0], v[1], v[2]), glm::vec3(n / len)});
+    out.push_back(*point);
   }
   return out;
+}
+
+std::optional<SamplePoint> sample_point(const glm::vec3& p, const glm::vec3& n) {
+  // In double: the squares of finite floats cannot overflow there, so any finite direction
+  // normalizes, (1e30, 0, 0) included.
+  const glm::dvec3 d(n);
+  const double len = glm::length(d);
+  if (!(len > 1e-12) || !std::isfinite(len)) return std::nullopt;
+  return SamplePoint{p, glm::vec3(d / len)};
+}
+
+runtime::Result<std::unique_ptr<runtime::World>> open_sampling_world(const std::string& file) {
+  runtime::WorldOptions wo;
+  wo.worker_thread = false;  // a tool wants everything, now
+  wo.atlas_blocks = 1;
+  auto world = runtime::World::open(file, wo);
+  if (!world) return world.error();
+  runtime::World& w = **world;
+  w.update_all();
+  w.wait_idle();
+  if (w.streaming().stats().load_failures != 0) {
+    return runtime::Error{runtime::Errc::kLoadFailed, file + ": some streaming cells could not be loaded"};
+  }
+  return world;
+}
+
+runtime::Result<std::vector<glm::vec3>> sample_irradiance(const runtime::World& world, const std::vector<SamplePoint>& points,
+                                                         bool at_surface, bool occlusion) {
+  runtime::WeightOptions opt;
+  opt.occlusion = occlusion;
+  std::vector<glm::vec3> out;
+  out.reserve(points.size());
+  for (const SamplePoint& p : points) {
+    auto e = at_surface ? world.static_irradiance(p.p, p.n, opt) : world.irradiance(p.p, p.n, opt);
+    if (!e) return e.error();
+    out.push_back(*e);
+  }
+  return out;
+}
+
+std::optional<std::string> extrapolation_warning(const runtime::World& world, const std::vector<SamplePoint>& points) {
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+  for (std::uint32_t c = 0; c < world.cell_count(); ++c) {
+    const runtime::Residency::Cell rc = world.cell_residency(c);
+    lo = glm::min(lo, rc.bounds_min);
+    hi = glm::max(hi, rc.bounds_max);
+  }
+  const format::ProbeLayoutHeader& layout = world.layout();
+  const float margin = std::max({layout.spacing[0], layout.spacing[1], layout.spacing[2], 0.0f});
+  std::size_t outside = 0, farthest_row = 0;
+  double farthest = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const double d = static_cast<double>(runtime::distance_to_box(points[i].p, lo, hi));
+    if (d > static_cast<double>(margin)) {
+      ++outside;
+      if (d > farthest) {
+        farthest = d;
+        farthest_row = i;
+      }
+    }
+  }
+  if (outside == 0) return std::nullopt;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "%zu of %zu points lie more than %g m (a probe spacing) outside the level's cells; their light is "
+                "extrapolated from the nearest probes (farthest: point %zu, %.6g m away)",
+                outside, points.size(), static_cast<double>(margin), farthest_row + 1, farthest);
+  return std::string(line);
 }
 
 }  // namespace overcast::tools

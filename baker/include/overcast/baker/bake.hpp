@@ -38,6 +38,7 @@
 // depend on `threads`.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -106,6 +107,10 @@ struct BakeSettings {
   /// and emissive surfaces, or both; kAuto = both when the scene has lights, else the sky.
   LightSources light_sources = LightSources::kAuto;
   std::uint64_t max_probes = 1u << 22;  ///< refuse grids larger than this (bad bounds guard)
+  /// Cancellation: when set and it becomes true (from any thread, the progress callback's
+  /// included), the phase running starts no further work item and bake() fails with kCancelled.
+  /// Must outlive the call.
+  const std::atomic<bool>* cancel = nullptr;
   /// Benchmarks only: sees every ray the bake casts (Tracer::set_ray_recorder) and each phase's
   /// start. Changes nothing in the output; must outlive the call.
   RayRecorder* ray_recorder = nullptr;

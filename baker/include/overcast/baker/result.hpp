@@ -17,7 +17,7 @@ enum class ErrorCode : std::uint8_t {
   kBadInput = 2,         ///< an input (scene, sky, probe list, shard file) is malformed or inconsistent
   kIo = 3,               ///< a file cannot be opened, read or written
   kTracer = 4,           ///< Embree failed: device creation, buffer allocation or scene build
-  kCancelled = 5,        ///< the caller's before-tracing callback stopped the bake
+  kCancelled = 5,        ///< the caller stopped the bake (before-tracing callback, BakeSettings::cancel)
   kShardMismatch = 6,    ///< valid shard files that do not make one bake (scene, settings, gap, overlap)
   kInternal = 7,         ///< a bake phase or an encoder (Draco, PNG, glTF writer) failed
 };
