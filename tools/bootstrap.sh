@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package overcast needs to build, test, bench and demo (slurm-wlm and
 # munge: the sharded-bake test runs a private Slurm cluster, tests/slurm/; nothing is configured or
-# started system-wide; chromium: the browser test of `overcast report`, tests/cli/browser/).
+# started system-wide; chromium: the browser test of `overcast report`, tests/cli/browser/;
+# pybind11, NumPy and pytest: the Python module, python/, and its tests; blender: the add-on's
+# headless test, blender/).
 # Idempotent: when every package is already installed it does not call apt-get at all.
 set -euo pipefail
 
@@ -15,6 +17,7 @@ PACKAGES=(
   libvulkan-dev vulkan-tools glslc spirv-tools mesa-vulkan-drivers vulkan-validationlayers
   nodejs chromium ffmpeg
   slurm-wlm munge python3
+  python3-dev pybind11-dev python3-numpy python3-pytest blender
 )
 
 missing=()
