@@ -112,6 +112,7 @@ add_subdirectory(capi)
 add_subdirectory(tools)
 if(OVERCAST_PYTHON)
   add_subdirectory(python)
+  add_subdirectory(blender)
 endif()
 
 if(OVERCAST_BUILD_TESTS)

@@ -8,6 +8,8 @@
 #include <pybind11/stl.h>
 
 #include <atomic>
+#include <map>
+#include <tuple>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -26,6 +28,7 @@
 #include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include <overcast/runtime/lighting.hpp>
 #include <overcast/runtime/world.hpp>
 #include <overcast/version.hpp>
 
@@ -240,6 +243,62 @@ py::object audit(const std::string& path, const std::string& budget, const py::o
     if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) != 0) throw py::error_already_set();
   }
   return to_python(tools::audit_json(*report));
+}
+
+/// Per mesh of the bake, its vertices as the baker saw them in `scene` and the irradiance each is
+/// shaded with (tools::static_vertex_irradiance: what `overcast export` writes).
+py::list vertex_lighting(Level& level, const std::string& scene_path, bool any_scene) {
+  auto scene = value_or_raise(baker::load_gltf(scene_path, {.drop_degenerate_triangles = true}));
+  if (const std::string problem = cli::check_scene(level.view.metadata_json, level.path, scene_path, scene.source_hash);
+      !problem.empty()) {
+    if (!any_scene) raise_argument(problem + " (any_scene=True uses it anyway)");
+    if (PyErr_WarnEx(PyExc_UserWarning, problem.c_str(), 1) != 0) throw py::error_already_set();
+  }
+  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>, const baker::MeshInstance*> instances;
+  for (const auto& m : scene.meshes) instances[{m.gltf_node, m.gltf_mesh, m.gltf_primitive, m.gltf_instance}] = &m;
+  const runtime::World& world = level.sampling_world();
+  py::list out;
+  for (std::size_t mi = 0; mi < level.view.meshes.size(); ++mi) {
+    const format::MeshEntry& e = level.view.meshes[mi];
+    const auto it = instances.find({e.gltf_node, e.gltf_mesh, e.gltf_primitive, e.gltf_instance});
+    if (it == instances.end() || it->second->positions.size() != e.vertex_count) {
+      raise_argument(scene_path + ": node " + std::to_string(e.gltf_node) + " mesh " + std::to_string(e.gltf_mesh) +
+                     " primitive " + std::to_string(e.gltf_primitive) + " does not match the bake (is it the baked scene?)");
+    }
+    const baker::MeshInstance& m = *it->second;
+    const bool by_probes = format::mesh_lighting_of(level.view, mi) == format::MeshLighting::kProbes;
+    const auto v = static_cast<py::ssize_t>(e.vertex_count);
+    py::array_t<float> positions({v, py::ssize_t{3}}), normals({v, py::ssize_t{3}}), irradiance({v, py::ssize_t{3}});
+    auto po = positions.mutable_unchecked<2>();
+    auto no = normals.mutable_unchecked<2>();
+    auto eo = irradiance.mutable_unchecked<2>();
+    std::size_t fallback = 0;
+    for (py::ssize_t j = 0; j < v; ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      bool no_probe = false;
+      const glm::vec3 irr = tools::static_vertex_irradiance(world, level.view.vertices[e.first_vertex + k],
+                                                            level.view.vertex_record_version, m.positions[k],
+                                                            m.normals[k], by_probes, no_probe);
+      fallback += no_probe;
+      for (int c = 0; c < 3; ++c) {
+        po(j, c) = m.positions[k][c];
+        no(j, c) = m.normals[k][c];
+        eo(j, c) = irr[c];
+      }
+    }
+    py::dict d;
+    d["node"] = e.gltf_node;
+    d["mesh"] = e.gltf_mesh;
+    d["primitive"] = e.gltf_primitive;
+    d["instance"] = e.gltf_instance;
+    d["lighting"] = by_probes ? "probes" : "vertex";
+    d["positions"] = positions;
+    d["normals"] = normals;
+    d["irradiance"] = irradiance;
+    d["no_probe_vertices"] = fallback;
+    out.append(d);
+  }
+  return out;
 }
 
 // ---- bake -----------------------------------------------------------------------------------
@@ -571,6 +630,25 @@ PYBIND11_MODULE(_overcast, m) {
         return out;
       }, "the mesh table: per mesh its glTF node, mesh, primitive, instance, its vertex range and cell, and\n"
          "lighting ('vertex' or 'probes')")
+      .def("vertex_lighting", &vertex_lighting, py::arg("scene"), py::kw_only(), py::arg("any_scene") = false,
+           "Per mesh of the bake (the mesh table's order), the vertices of the baked glTF `scene` as the baker saw them\n"
+           "(world space, metres, the glTF frame) and the irradiance each is shaded with, as `overcast export` writes\n"
+           "it: a list of dicts with node, mesh, primitive, instance, lighting, positions (V, 3), normals (V, 3),\n"
+           "irradiance (V, 3) float32 and no_probe_vertices. A scene other than the baked one is refused unless\n"
+           "any_scene=True.")
+      .def("probe_irradiance", [](const Level& l, std::vector<float> normal) {
+        if (normal.size() != 3) raise_argument("normal: expected (x, y, z)");
+        const auto n = tools::sample_point(glm::vec3(0.0f), glm::vec3(normal[0], normal[1], normal[2]));
+        if (!n) raise_argument("normal: expected a finite non-zero direction");
+        py::array_t<float> out({static_cast<py::ssize_t>(l.view.probe_sh.size()), py::ssize_t{3}});
+        auto o = out.mutable_unchecked<2>();
+        for (std::size_t i = 0; i < l.view.probe_sh.size(); ++i) {
+          const glm::vec3 e = runtime::irradiance(codec::decode_probe_sh(l.view.probe_sh[i]), n->n);
+          for (int c = 0; c < 3; ++c) o(static_cast<py::ssize_t>(i), c) = e[c];
+        }
+        return out;
+      }, py::arg("normal") = std::vector<float>{0.0f, 1.0f, 0.0f},
+      "(N, 3) float32: each probe's own irradiance for a surface facing `normal` (default up, +Y), from its SH alone")
       .def("probe_sh", [](const Level& l) {
         py::array_t<float> out({static_cast<py::ssize_t>(l.view.probe_sh.size()), py::ssize_t{9}, py::ssize_t{3}});
         auto o = out.mutable_unchecked<3>();

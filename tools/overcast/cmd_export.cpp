@@ -30,6 +30,7 @@
 
 #include "cli_common.hpp"
 #include "exit_codes.hpp"
+#include "tools_points.hpp"
 #include <overcast/baker/gltf_accessor.hpp>
 #include <overcast/baker/scene.hpp>
 #include <overcast/codec/vertex_luminance.hpp>
@@ -231,17 +232,9 @@ int run_export(const ExportArgs& a) {
       const auto record = bake->vertices[entry.first_vertex + v];
       const auto l = codec::decode_vertex_luminance(record);
       const glm::vec3 p = inst->second->positions[v], n = inst->second->normals[v];
-      glm::vec3 e(0.0f);
-      // Where the renderer looks for static geometry, for the probe-lit and the hybrid meshes.
-      auto sample = (*world)->static_sample(p, n);
-      if (sample && by_probes) {
-        e = runtime::irradiance(sample->radiance, n);
-      } else if (sample) {
-        e = runtime::shade_hybrid(record, bake->vertex_record_version, n, sample->radiance);
-      } else {
-        e = glm::vec3(l.base + l.directional);  // no probe nearby: white chroma, full cosine
-        ++fallback;
-      }
+      bool no_probe = false;
+      const glm::vec3 e = tools::static_vertex_irradiance(**world, record, bake->vertex_record_version, p, n, by_probes, no_probe);
+      fallback += no_probe;
       for (int k = 0; k < 3; ++k) {
         const float x = std::isfinite(e[k]) ? std::max(e[k], 0.0f) / codec::kPi : 0.0f;
         color.push_back(x / (1.0f + x));

@@ -9,7 +9,9 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/format/csv.hpp>
+#include <overcast/runtime/lighting.hpp>
 
 namespace overcast::tools {
 namespace {
@@ -80,6 +82,18 @@ runtime::Result<std::vector<glm::vec3>> sample_irradiance(const runtime::World& 
     out.push_back(*e);
   }
   return out;
+}
+
+glm::vec3 static_vertex_irradiance(const runtime::World& world, codec::VertexLuminanceRecord record,
+                                   std::uint32_t record_version, const glm::vec3& p, const glm::vec3& n, bool by_probes,
+                                   bool& fallback) {
+  fallback = false;
+  auto sample = world.static_sample(p, n);
+  if (sample && by_probes) return runtime::irradiance(sample->radiance, n);
+  if (sample) return runtime::shade_hybrid(record, record_version, n, sample->radiance);
+  fallback = true;  // no probe nearby: white chroma, full cosine
+  const codec::VertexLuminance l = codec::decode_vertex_luminance(record);
+  return glm::vec3(l.base + l.directional);
 }
 
 std::optional<std::string> extrapolation_warning(const runtime::World& world, const std::vector<SamplePoint>& points) {

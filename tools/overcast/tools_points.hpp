@@ -12,6 +12,7 @@
 
 #include <glm/vec3.hpp>
 
+#include <overcast/codec/records.hpp>
 #include <overcast/format/result.hpp>
 #include <overcast/runtime/world.hpp>
 
@@ -39,6 +40,14 @@ runtime::Result<std::unique_ptr<runtime::World>> open_sampling_world(const std::
 /// point itself, as for a dynamic object (World::irradiance). Errors: the file has no valid probes.
 runtime::Result<std::vector<glm::vec3>> sample_irradiance(const runtime::World& world, const std::vector<SamplePoint>& points,
                                                          bool at_surface, bool occlusion);
+
+/// The irradiance a static vertex is shaded with, what `export` writes for it: looked up where the
+/// renderer looks for static geometry (World::static_sample); a probe-lit mesh (by_probes) gets the
+/// probes' irradiance at n, a hybrid one its record with the probes' chroma (runtime::shade_hybrid);
+/// with no probe nearby, the record's luminance in white, and `fallback` is set.
+glm::vec3 static_vertex_irradiance(const runtime::World& world, codec::VertexLuminanceRecord record,
+                                   std::uint32_t record_version, const glm::vec3& p, const glm::vec3& n, bool by_probes,
+                                   bool& fallback);
 
 /// "N of M points lie more than S m (a probe spacing) outside the level's cells; ..." when points
 /// lie more than one probe spacing outside every cell's box (their light is extrapolated).
