@@ -1,7 +1,8 @@
 // The browser test of `overcast report` (run by browser_report.sh): headless Chromium (Debian's
 // /usr/bin/chromium driven by playwright-core, no browser download) opens the page from file://
 // with the network off and checks that it needs nothing else: no console errors or warnings, no
-// request other than the file itself, every image decoded, the charts present. It saves a
+// request other than the file itself, every image decoded, the charts present, nothing wider than
+// a 1200 px window. It saves a
 // full-page screenshot at half scale.
 // Usage: node browser_report.js PLAYWRIGHT_CORE_DIR REPORT.html SCREENSHOT.png
 'use strict';
@@ -18,7 +19,7 @@ const path = require('path');
   const problems = [];
   try {
     // Half scale: the whole page in one small PNG (docs/report.png is a copy of it).
-    const context = await browser.newContext({ offline: true, viewport: { width: 1400, height: 900 }, deviceScaleFactor: 0.5 });
+    const context = await browser.newContext({ offline: true, viewport: { width: 1200, height: 900 }, deviceScaleFactor: 0.5 });
     const page = await context.newPage();
     page.on('console', (m) => {
       if (m.type() === 'error' || m.type() === 'warning') problems.push(`console ${m.type()}: ${m.text()}`);
@@ -41,6 +42,11 @@ const path = require('path');
         topview: document.querySelectorAll('svg.topview circle').length,
         heatscale: document.querySelectorAll('svg.heatscale').length,
         leakRows: document.querySelectorAll('#leaks table tr').length - 1,
+        // At 1200 px nothing is wider than the window: no sideways scrolling, no image cut.
+        scrollWidth: document.documentElement.scrollWidth,
+        overflowing: [...document.querySelectorAll('img, svg')]
+          .filter((e) => e.getBoundingClientRect().right > window.innerWidth + 0.5)
+          .map((e) => e.getAttribute('alt') || e.getAttribute('class') || e.tagName),
       };
     });
     if (info.images.length === 0) problems.push('the page has no images');
@@ -50,6 +56,8 @@ const path = require('path');
     if (info.budget < 1) problems.push('no budget chart');
     if (info.topview < 1) problems.push('no top view with probes');
     if (info.heatscale < 1) problems.push('no heat map scale');
+    if (info.scrollWidth > 1200) problems.push(`the page is ${info.scrollWidth} px wide in a 1200 px window`);
+    for (const e of info.overflowing) problems.push(`cut at the window's right edge: ${e}`);
     await page.screenshot({ path: shot, fullPage: true });
     console.log(JSON.stringify({ images: info.images.length, svgs: info.svgs, leak_rows: info.leakRows, screenshot: shot }));
   } finally {

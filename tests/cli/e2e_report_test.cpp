@@ -63,13 +63,23 @@ TEST_F(ReportE2E, WritesOneSelfContainedPageWithChartsImagesAndLeaks) {
   const std::string html = read_text(html_path);
   EXPECT_EQ(j["bytes"].get<std::uint64_t>(), html.size());
   ASSERT_EQ(j["cameras"].size(), 3u);
+  // The inside views stand in the closed room (the valid probes under its roof), not in the yard.
+  for (std::size_t c = 1; c < 3; ++c) {
+    const auto& cam = j["cameras"][c];
+    EXPECT_EQ(cam["name"], "inside-" + std::to_string(c));
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_GT(cam["eye"][k].get<float>(), kRoomLo[k]) << cam.dump();
+      EXPECT_LT(cam["eye"][k].get<float>(), kRoomHi[k]) << cam.dump();
+    }
+  }
 
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
   EXPECT_NE(html.find("</html>"), std::string::npos);
   // Charts: the audit bars, the top view with its probe groups, the heat scale.
   EXPECT_GE(count(html, "<svg "), 3u);
   EXPECT_NE(html.find("class=\"topview\""), std::string::npos);
-  EXPECT_NE(html.find("class=\"probes-valid\""), std::string::npos);
+  EXPECT_NE(html.find("<g class=\"probes\">"), std::string::npos);
+  EXPECT_NE(html.find("<title>valid "), std::string::npos);  // each dot's counts
   EXPECT_NE(html.find("class=\"heatscale\""), std::string::npos);
   EXPECT_NE(html.find("cie"), std::string::npos);  // the bake's sky, from its metadata
   // A float setting reads as it was set (0.1f is stored as the double 0.10000000149011612).

@@ -3,6 +3,8 @@
 // contents, the heat colours, the framing cameras and the page's self-containment.
 #include <gtest/gtest.h>
 
+#include <overcast/codec/occlusion.hpp>
+
 #include <cmath>
 #include <cstring>
 #include <optional>
@@ -139,6 +141,55 @@ TEST(ReportTopView, DrawsEveryProbeByKindCellsAndMarks) {
   EXPECT_NE(svg.find("probes invalid 2"), std::string::npos);
   EXPECT_NE(svg.find("300 B"), std::string::npos);  // the legend's top is the largest cell
   EXPECT_EQ(svg, render_top_view_svg(v));
+}
+
+TEST(ReportTopView, ProbesAboveOneSpotAreOneDotColouredByTheirMix) {
+  // A column of ten probes above one spot, one of them moved, and one invalid probe elsewhere:
+  // nothing is drawn over anything (one dot per spot), and the column's dot is mostly green.
+  TopView v;
+  v.x0 = 0;
+  v.x1 = 10;
+  v.z0 = 0;
+  v.z1 = 10;
+  for (int y = 0; y < 10; ++y) v.probes.push_back({2.0f, 3.0f, y == 4 ? 3u : 1u});
+  v.probes.push_back({8.0f, 8.0f, 0u});
+  const std::string svg = render_top_view_svg(v);
+  EXPECT_EQ(count(svg, "<circle"), 2u + 3u);  // two spots and the legend's dots
+  EXPECT_NE(svg.find("<title>valid 9, moved 1, invalid 0</title>"), std::string::npos);
+  EXPECT_NE(svg.find("<title>valid 0, moved 0, invalid 1</title>"), std::string::npos);
+  // 0.9 x #2ca02c + 0.1 x #ff7f0e = (65, 157, 41); the invalid spot is #d62728.
+  EXPECT_NE(svg.find("fill=\"#419d29\"><title>valid 9"), std::string::npos) << svg;
+  EXPECT_NE(svg.find("fill=\"#d62728\"><title>valid 0"), std::string::npos);
+  EXPECT_NE(svg.find("probes moved 1"), std::string::npos);
+}
+
+TEST(ReportCameras, InsideViewsStandUnderARoofOrAreNamedForEyeLevel) {
+  // Two valid probes, one in a room (every face of its occlusion fit at 1 m), one under a roof
+  // with open sides (only its +y face near), and an invalid one in the room.
+  const float range = 4.0f;
+  codec::OcclusionFit roof, open;
+  roof.depth = {1, 1, 1, 1, 1, 1};
+  open.primary = {0, 1, 0};  // faces +primary, -primary, +secondary, ... (records.hpp)
+  open.secondary = {1, 0, 0};
+  open.depth = {1, range, range, range, range, range};
+  const std::vector<format::ProbePosition> probes{{{0, 1, 0}, format::kProbeValid}, {{5, 1, 0}, format::kProbeValid},
+                                                  {{1, 1, 0}, 0}};
+  const std::vector<codec::OcclusionRecord> occlusion{codec::encode_occlusion(roof, range),
+                                                      codec::encode_occlusion(open, range),
+                                                      codec::encode_occlusion(roof, range)};
+  format::LightingView view;
+  view.layout.occlusion_max_distance = range;
+  view.probes = probes;
+  view.occlusion = occlusion;
+  const auto inside = inside_points(view, glm::vec3(-10), glm::vec3(10));
+  ASSERT_EQ(inside.size(), 1u);
+  EXPECT_EQ(inside[0], glm::vec3(0, 1, 0));
+  EXPECT_TRUE(inside_points(view, glm::vec3(2), glm::vec3(10)).empty());  // outside the bounds
+  view.occlusion = {};
+  EXPECT_TRUE(inside_points(view, glm::vec3(-10), glm::vec3(10)).empty());  // no occlusion: none known
+  const std::vector<glm::vec3> free{{0, 1, 0}, {5, 1, 0}};
+  EXPECT_EQ(framing_cameras(glm::vec3(-10, 0, -10), glm::vec3(10, 3, 10), free, 3, 1.5f, true)[1].name, "inside-1");
+  EXPECT_EQ(framing_cameras(glm::vec3(-10, 0, -10), glm::vec3(10, 3, 10), free, 3, 1.5f, false)[1].name, "eye-level-1");
 }
 
 TEST(ReportCameras, OverviewSeesTheBoundsAndInsideViewsStartAtFreePoints) {

@@ -170,16 +170,20 @@ int run_report(const ReportArgs& a) {
   }
   const double t_open = seconds_since(t_start);
 
-  // Cameras from the level bounds, inside views from valid probe positions (open space).
+  // Cameras from the level bounds; the inside views from valid probes closed in on every side
+  // (their occlusion), else, for a level without a room, from any valid probe (open space).
   const glm::vec3 lo = built->lo, hi = built->hi;
-  std::vector<glm::vec3> free_points;
-  for (const auto& p : view.probes) {
-    const glm::vec3 q(p.position[0], p.position[1], p.position[2]);
-    if ((p.flags & format::kProbeValid) && glm::all(glm::greaterThanEqual(q, lo)) && glm::all(glm::lessThanEqual(q, hi)))
-      free_points.push_back(q);
+  std::vector<glm::vec3> free_points = tools::inside_points(view, lo, hi);
+  const bool enclosed = !free_points.empty();
+  if (!enclosed) {
+    for (const auto& p : view.probes) {
+      const glm::vec3 q(p.position[0], p.position[1], p.position[2]);
+      if ((p.flags & format::kProbeValid) && glm::all(glm::greaterThanEqual(q, lo)) && glm::all(glm::lessThanEqual(q, hi)))
+        free_points.push_back(q);
+    }
   }
   const auto cameras = tools::framing_cameras(lo, hi, free_points, a.cameras,
-                                               static_cast<float>(a.size.width) / static_cast<float>(a.size.height));
+                                               static_cast<float>(a.size.width) / static_cast<float>(a.size.height), enclosed);
 
   auto renderer = render::make_cpu_renderer();
   if (auto ok = renderer->set_scene(built->scene); !ok) return fail(kExitBadInput, a.scene + ": " + ok.error().message);

@@ -4,11 +4,14 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include <glm/geometric.hpp>
+#include <glm/vector_relational.hpp>
 #include <glm/trigonometric.hpp>
 
+#include <overcast/codec/occlusion.hpp>
 #include "tools_budget.hpp"
 #include "tools_svg.hpp"
 #include <nlohmann/json.hpp>
@@ -35,9 +38,8 @@ std::array<std::uint8_t, 3> mix(const std::array<double, 3>& a, const std::array
 
 // Cells: white to blue by bytes.
 constexpr std::array<double, 3> kCellLow{246, 248, 251}, kCellHigh{120, 164, 214};
-constexpr const char* kValidColour = "#2ca02c";
-constexpr const char* kMovedColour = "#ff7f0e";
-constexpr const char* kInvalidColour = "#d62728";
+// Probe kinds: valid, moved, invalid (#2ca02c, #ff7f0e, #d62728).
+constexpr std::array<std::array<double, 3>, 3> kProbeKindRgb{{{44, 160, 44}, {255, 127, 14}, {214, 39, 40}}};
 
 bool is_valid(std::uint32_t flags) { return (flags & 1u) != 0; }
 bool is_moved(std::uint32_t flags) { return (flags & 2u) != 0; }
@@ -114,19 +116,35 @@ std::string render_top_view_svg(const TopView& view) {
       << "\" height=\"" << num(std::max(len(m.z0, m.z1), 0.5)) << "\"/>\n";
   }
   o << "</g>\n";
-  // Probes: valid first, so the moved and invalid ones are drawn on top.
+  // Probes: a top view stacks every probe above one spot, so nothing is drawn over anything: one
+  // dot per spot (a bin of the dot's size), coloured by the mix of valid, moved and invalid probes
+  // above it, its counts in its tooltip.
   const double r = std::clamp(kPlot / std::sqrt(static_cast<double>(std::max<std::size_t>(view.probes.size(), 1))) * 0.18, 1.2, 4.0);
-  for (int pass = 0; pass < 3; ++pass) {
-    const char* cls = pass == 0 ? "valid" : pass == 1 ? "moved" : "invalid";
-    const char* colour = pass == 0 ? kValidColour : pass == 1 ? kMovedColour : kInvalidColour;
-    o << "<g class=\"probes-" << cls << "\" fill=\"" << colour << "\">\n";
-    for (const auto& p : view.probes) {
-      const int kind = !is_valid(p.flags) ? 2 : is_moved(p.flags) ? 1 : 0;
-      if (kind != pass) continue;
-      o << "<circle cx=\"" << num(px(p.x)) << "\" cy=\"" << num(pz(p.z)) << "\" r=\"" << num(r) << "\"/>\n";
-    }
-    o << "</g>\n";
+  struct Spot {
+    double x = 0, y = 0;
+    std::uint32_t n[3] = {0, 0, 0};
+  };
+  std::map<std::pair<long long, long long>, Spot> spots;
+  for (const auto& p : view.probes) {
+    const double x = px(p.x), y = pz(p.z);
+    Spot& spot = spots[{std::llround(std::floor(x / (2.0 * r))), std::llround(std::floor(y / (2.0 * r)))}];
+    const std::uint32_t total = spot.n[0] + spot.n[1] + spot.n[2];
+    spot.x = (spot.x * total + x) / (total + 1);  // the mean position of the spot's probes
+    spot.y = (spot.y * total + y) / (total + 1);
+    ++spot.n[!is_valid(p.flags) ? 2 : is_moved(p.flags) ? 1 : 0];
   }
+  o << "<g class=\"probes\">\n";
+  for (const auto& [key, spot] : spots) {
+    const double total = static_cast<double>(spot.n[0] + spot.n[1] + spot.n[2]);
+    std::array<double, 3> rgb{0, 0, 0};
+    for (int k = 0; k < 3; ++k) {
+      for (int c = 0; c < 3; ++c) rgb[c] += kProbeKindRgb[k][c] * spot.n[k] / total;
+    }
+    o << "<circle cx=\"" << num(spot.x) << "\" cy=\"" << num(spot.y) << "\" r=\"" << num(r) << "\" fill=\""
+      << hex_colour(mix(rgb, rgb, 0.0)) << "\"><title>valid " << spot.n[0] << ", moved " << spot.n[1] << ", invalid "
+      << spot.n[2] << "</title></circle>\n";
+  }
+  o << "</g>\n";
   o << "<g class=\"marks\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"middle\">\n";
   for (std::size_t i = 0; i < view.marks.size(); ++i) {
     const double x = px(view.marks[i].x), y = pz(view.marks[i].z);
@@ -138,13 +156,13 @@ std::string render_top_view_svg(const TopView& view) {
   const TopViewCounts n = count_probes(view);
   const double ly = h + 18;
   o << "<g class=\"legend\" font-family=\"sans-serif\" font-size=\"12\">\n";
-  const std::pair<const char*, std::string> kinds[3] = {{kValidColour, "valid " + std::to_string(n.valid)},
-                                                        {kMovedColour, "moved " + std::to_string(n.moved)},
-                                                        {kInvalidColour, "invalid " + std::to_string(n.invalid)}};
+  const std::string kinds[3] = {"valid " + std::to_string(n.valid), "moved " + std::to_string(n.moved),
+                                "invalid " + std::to_string(n.invalid)};
   for (int k = 0; k < 3; ++k) {
     const double x = kMargin + 170.0 * k;
-    o << "<circle cx=\"" << num(x + 5) << "\" cy=\"" << num(ly - 4) << "\" r=\"5\" fill=\"" << kinds[k].first << "\"/>"
-      << "<text x=\"" << num(x + 14) << "\" y=\"" << num(ly) << "\">probes " << kinds[k].second << "</text>\n";
+    o << "<circle cx=\"" << num(x + 5) << "\" cy=\"" << num(ly - 4) << "\" r=\"5\" fill=\""
+      << hex_colour(mix(kProbeKindRgb[k], kProbeKindRgb[k], 0.0)) << "\"/>"
+      << "<text x=\"" << num(x + 14) << "\" y=\"" << num(ly) << "\">probes " << kinds[k] << "</text>\n";
   }
   const double gy = ly + 22;
   o << "<defs><linearGradient id=\"overcast-cell-scale\" x1=\"0\" x2=\"1\" y1=\"0\" y2=\"0\">"
@@ -157,7 +175,7 @@ std::string render_top_view_svg(const TopView& view) {
     << "<text x=\"" << num(kMargin + 340) << "\" y=\"" << num(gy + 28) << "\" text-anchor=\"end\">"
     << xml_escape(format_bytes(max_bytes)) << "</text>\n";
   o << "<text x=\"" << num(kMargin) << "\" y=\"" << num(gy + 48) << "\" fill=\"#555\">x to the right, z down; "
-    << num(dx) << " m x " << num(dz) << " m</text>\n";
+    << num(dx) << " m x " << num(dz) << " m; a dot: the probes above a spot, by kind</text>\n";
   o << "</g>\n</svg>\n";
   return o.str();
 }
@@ -280,8 +298,29 @@ std::vector<LeakBlock> find_leak_blocks(const ImageView& ours, const ImageView& 
   return out;
 }
 
+std::vector<glm::vec3> inside_points(const format::LightingView& view, const glm::vec3& lo, const glm::vec3& hi) {
+  std::vector<glm::vec3> out;
+  if (view.occlusion.size() != view.probes.size()) return out;
+  const float range = view.layout.occlusion_max_distance;
+  for (std::size_t i = 0; i < view.probes.size(); ++i) {
+    const format::ProbePosition& p = view.probes[i];
+    const glm::vec3 q(p.position[0], p.position[1], p.position[2]);
+    if (!(p.flags & format::kProbeValid) || glm::any(glm::lessThan(q, lo)) || glm::any(glm::greaterThan(q, hi))) continue;
+    const codec::OcclusionFit fit = codec::decode_occlusion(view.occlusion[i], range);
+    bool closed = true;
+    for (int axis = 0; axis < 6 && closed; ++axis) {
+      glm::vec3 d(0.0f);
+      d[axis / 2] = axis % 2 == 0 ? 1.0f : -1.0f;
+      closed = codec::occlusion_depth(fit, d) < 0.9f * range;
+    }
+    if (closed) out.push_back(q);
+  }
+  return out;
+}
+
 std::vector<ReportCamera> framing_cameras(const glm::vec3& lo, const glm::vec3& hi,
-                                          std::span<const glm::vec3> free_points, std::size_t count, float aspect) {
+                                          std::span<const glm::vec3> free_points, std::size_t count, float aspect,
+                                          bool enclosed) {
   std::vector<ReportCamera> out;
   const glm::vec3 c = (lo + hi) * 0.5f, d = hi - lo;
   const float r = std::max(glm::length(d) * 0.5f, 0.1f);
@@ -333,7 +372,7 @@ std::vector<ReportCamera> framing_cameras(const glm::vec3& lo, const glm::vec3& 
   const glm::vec3 along = d.x >= d.z ? glm::vec3(1, 0, 0) : glm::vec3(0, 0, 1);
   {
     ReportCamera v;
-    v.name = "inside-1";
+    v.name = enclosed ? "inside-1" : "eye-level-1";
     v.fovy_degrees = 70.0f;
     v.eye = nearest(glm::vec3(c.x, eye_y, c.z));
     v.target = v.eye + along * std::max(r, 1.0f);
@@ -341,7 +380,7 @@ std::vector<ReportCamera> framing_cameras(const glm::vec3& lo, const glm::vec3& 
   }
   if (count >= 3) {
     ReportCamera v;
-    v.name = "inside-2";
+    v.name = enclosed ? "inside-2" : "eye-level-2";
     v.fovy_degrees = 70.0f;
     v.eye = nearest(glm::vec3(lo.x + 0.25f * d.x, eye_y, lo.z + 0.25f * d.z));
     glm::vec3 to = glm::vec3(c.x, v.eye.y, c.z) - v.eye;
@@ -356,14 +395,16 @@ std::string render_report_html(const ReportPage& page) {
   std::ostringstream o;
   o << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" << xml_escape(page.title)
     << "</title>\n<style>\n"
-       "body{font-family:sans-serif;margin:16px;color:#222;background:#fafafa}\n"
+       "body{font-family:sans-serif;margin:16px auto;padding:0 16px;max-width:1200px;box-sizing:border-box;color:#222;"
+       "background:#fafafa}\n"
        "h1{font-size:22px;margin-bottom:2px}h2{font-size:18px;margin-top:28px;border-bottom:1px solid #ccc}\n"
        ".subtitle{color:#555;margin-top:0}\n"
        "table{border-collapse:collapse;margin:8px 0 16px 0;font-size:13px}\n"
        "td,th{border:1px solid #ccc;padding:3px 8px;text-align:left;vertical-align:top}\n"
        "th{background:#eee}caption{text-align:left;font-weight:bold;padding:4px 0}\n"
        ".figures{display:flex;flex-wrap:wrap;gap:8px}\n"
-       "figure{margin:0;background:white;border:1px solid #ddd;padding:4px}\n"
+       "figure{margin:0;background:white;border:1px solid #ddd;padding:4px;min-width:0}\n"
+       "figure img,figure svg{max-width:100%;height:auto;display:block}\n"
        "figcaption{font-size:12px;color:#444;margin-top:4px;max-width:640px}\n"
        ".tables{display:flex;flex-wrap:wrap;gap:16px;align-items:flex-start}\n"
        "img.map{image-rendering:pixelated}\n"
@@ -392,7 +433,8 @@ std::string render_report_html(const ReportPage& page) {
     if (!s.figures.empty()) {
       o << "<div class=\"figures\"";
       if (s.figures_per_row > 0) {
-        o << " style=\"display:grid;grid-template-columns:repeat(" << s.figures_per_row << ",max-content)\"";
+        // Columns shrink (and their images with them) to keep the page within 1200 px.
+        o << " style=\"display:grid;grid-template-columns:repeat(" << s.figures_per_row << ",minmax(0,max-content))\"";
       }
       o << ">\n";
       for (const auto& f : s.figures) {

@@ -14,6 +14,8 @@
 
 #include <glm/vec3.hpp>
 
+#include <overcast/format/lighting.hpp>
+
 #include "tools_compare.hpp"
 #include "tools_svg.hpp"
 #include <overcast/format/result.hpp>
@@ -99,9 +101,17 @@ struct ReportCamera {
 };
 /// `free_points` are positions known to be in open space (valid probes); without any, only the
 /// overview. At most `count` cameras (>= 1). `aspect`: image width / height; the overview is the
-/// closest view from its direction whose frame holds every corner of the bounds.
+/// closest view from its direction whose frame holds every corner of the bounds. The other views
+/// start at free points at about eye height: named "inside-N" when `enclosed` (the points are
+/// closed in: inside_points), else "eye-level-N".
 std::vector<ReportCamera> framing_cameras(const glm::vec3& lo, const glm::vec3& hi,
-                                          std::span<const glm::vec3> free_points, std::size_t count, float aspect);
+                                          std::span<const glm::vec3> free_points, std::size_t count, float aspect,
+                                          bool enclosed = true);
+
+/// The valid probes of a level that are closed in on every side (their occlusion depth along each
+/// of +-x, +-y, +-z under 90% of the occlusion range: a roof, a floor and walls around): where an
+/// "inside" view can stand. Empty without occlusion records. Only probes inside [lo, hi].
+std::vector<glm::vec3> inside_points(const format::LightingView& view, const glm::vec3& lo, const glm::vec3& hi);
 
 /// The chart of `overcast play`'s stats.json (`name` for messages): memory per frame (the World's
 /// CPU bytes and the renderer's GPU bytes in use, against the GPU budget) and bytes uploaded per
