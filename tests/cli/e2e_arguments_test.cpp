@@ -3,6 +3,7 @@
 // codes") with "<option>: <problem>" on stderr, before anything is read or written.
 #include <gtest/gtest.h>
 
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,23 @@ TEST(CliArguments, EveryCommandsHelpGivesItsExitCodes) {
   }
   auto audit = run_overcast("audit --help");
   EXPECT_NE(audit.out.find("3 over budget"), std::string::npos) << audit.out;
+}
+
+// Defaults read one way in every command's --help, "(default X)" after the description, never
+// CLI11's "TYPE=X"; and where commands' defaults differ (--size), each says why.
+TEST(CliArguments, DefaultsReadOneWayAndDifferingSizesSayWhy) {
+  const std::regex typed_default(R"((TEXT|UINT|INT|FLOAT|N,N,\.\.\.)[^ ]*=[^ ]|\]=[^ ])");  // "FLOAT:POSITIVE=16", "in [1 - 64]=3"
+  for (const char* cmd : {"bake", "convert", "inspect", "validate", "audit", "sample", "render", "export", "demo",
+                          "compare", "merge", "generate city", "report", "play"}) {
+    const auto r = run_overcast(std::string(cmd) + " --help");
+    std::smatch m;
+    EXPECT_FALSE(std::regex_search(r.out, m, typed_default)) << cmd << ": " << m.str() << "\n" << r.out;
+  }
+  EXPECT_NE(run_overcast("bake --help").out.find("rays per probe and per vertex (default 256)"), std::string::npos);
+  for (const char* cmd : {"render", "demo", "report", "play"}) {
+    const std::string help = run_overcast(std::string(cmd) + " --help").out;
+    EXPECT_TRUE(std::regex_search(help, std::regex(R"(\(default \d+x\d+: [a-z])"))) << cmd << "\n" << help;
+  }
 }
 
 TEST(CliArguments, OtherCommandsRangesAndEnums) {

@@ -39,14 +39,14 @@ TEST(CliCommon, ImageSizes) {
 TEST(CliCommon, SizeOptionStoresWxHAndRefusesTheRest) {
   CLI::App app;
   ImageSize size{480, 270};
-  add_size_option(app, size);
+  add_size_option(app, size, "");
   EXPECT_EQ(parse(app, {}), "");
   EXPECT_EQ(size.width, 480u);  // the default stays
   EXPECT_EQ(parse(app, {"--size", "1920x1080"}), "");
   EXPECT_EQ(size.width, 1920u);
   EXPECT_EQ(size.height, 1080u);
   CLI::App again;
-  add_size_option(again, size);
+  add_size_option(again, size, "");
   EXPECT_EQ(parse(again, {"--size", "480x270junk"}), "--size: '480x270junk' is not WxH with 1..8192 pixels per side");
   EXPECT_EQ(size.width, 1920u);  // untouched by a refused value
 }

@@ -130,8 +130,9 @@ std::optional<ImageSize> parse_image_size(std::string_view text) {
   return ImageSize{*w, *h};
 }
 
-CLI::Option* add_size_option(CLI::App& sub, ImageSize& size) {
-  const std::string dflt = std::to_string(size.width) + "x" + std::to_string(size.height);
+CLI::Option* add_size_option(CLI::App& sub, ImageSize& size, std::string_view why) {
+  const std::string dflt = std::to_string(size.width) + "x" + std::to_string(size.height) +
+                           (why.empty() ? std::string() : ": " + std::string(why));
   const CLI::Validator valid(
       [](std::string& s) -> std::string {
         if (parse_image_size(s)) return {};
@@ -152,6 +153,45 @@ CLI::Option* add_json_flag(CLI::App& sub, bool& json, const std::string& what) {
 void exit_codes_footer(CLI::App& sub, const std::string& extra) {
   sub.footer(std::string(kExitCodesHelp) + ", " + extra + ".");
 }
+
+namespace {
+/// CLI11's formatter, with one change: an option's default is shown as the other options show it,
+/// "(default X)" at the end of its description, not as "=X" after its type.
+class HelpFormatter : public CLI::Formatter {
+ public:
+  std::string make_option_opts(const CLI::Option* opt) const override {
+    std::string out;
+    if (!opt->get_option_text().empty()) return " " + opt->get_option_text();
+    if (opt->get_type_size() != 0) {
+      if (!opt->get_type_name().empty()) out += " " + get_label(opt->get_type_name());
+      if (opt->get_expected_max() == CLI::detail::expected_max_vector_size) {
+        out += " ...";
+      } else if (opt->get_expected_min() > 1) {
+        out += " x " + std::to_string(opt->get_expected());
+      }
+      if (opt->get_required()) out += " " + get_label("REQUIRED");
+    }
+    if (!opt->get_envname().empty()) out += " (" + get_label("Env") + ":" + opt->get_envname() + ")";
+    for (const char* kind : {"Needs", "Excludes"}) {
+      const auto& others = std::string_view(kind) == "Needs" ? opt->get_needs() : opt->get_excludes();
+      if (others.empty()) continue;
+      out += " " + get_label(kind) + ":";
+      for (const CLI::Option* o : others) out += " " + o->get_name();
+    }
+    return out;
+  }
+  std::string make_option_desc(const CLI::Option* opt) const override {
+    std::string desc = opt->get_description();
+    const std::string dflt = opt->get_default_str();
+    if (!dflt.empty() && desc.find("(default") == std::string::npos && desc.find("; default") == std::string::npos) {
+      desc += " (default " + dflt + ")";
+    }
+    return desc;
+  }
+};
+}  // namespace
+
+std::shared_ptr<CLI::Formatter> help_formatter() { return std::make_shared<HelpFormatter>(); }
 
 std::string hex64(std::uint64_t v) {
   char buf[24];

@@ -89,14 +89,19 @@ struct ImageSize {
 /// "640x360" (or "640X360"): two decimal integers 1..kMaxImageSide, nothing else (no sign, no
 /// spaces, no trailing text).
 std::optional<ImageSize> parse_image_size(std::string_view text);
-/// --size WxH into `size` (which holds the default, shown in the help).
-CLI::Option* add_size_option(CLI::App& sub, ImageSize& size);
+/// --size WxH into `size` (which holds the default, shown in the help with `why`, the reason for
+/// this command's default).
+CLI::Option* add_size_option(CLI::App& sub, ImageSize& size, std::string_view why);
 
 /// --json: print the command's report as JSON on stdout. `what` says what the JSON holds.
 CLI::Option* add_json_flag(CLI::App& sub, bool& json, const std::string& what = "print the report as JSON");
 
 /// 16 lower-case hex digits: how the metadata writes a 64-bit file hash (source.xxh3).
 std::string hex64(std::uint64_t v);
+
+/// The --help formatter of the tool (set on the app before the commands are added): every
+/// option's default reads "(default X)" at the end of its description.
+std::shared_ptr<CLI::Formatter> help_formatter();
 
 /// --any-scene: what render, export, play and report do when --scene is not the scene the level
 /// was baked from (check_scene): a warning instead of exit 2.

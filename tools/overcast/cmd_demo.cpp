@@ -319,7 +319,7 @@ void register_demo(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--out", args->out, "Output folder (default demo-out)");
   sub->add_option("--backend", args->backend, "auto (Vulkan, else CPU), vulkan or cpu")
       ->check(CLI::IsMember({"auto", "vulkan", "cpu"}));
-  add_size_option(*sub, args->size);
+  add_size_option(*sub, args->size, "a first look that renders in seconds on a CPU");
   sub->add_flag("--no-render", args->no_render, "Skip rendering (bake, audit and leak check only)");
   add_json_flag(*sub, args->json, "Print the summary as JSON");
 }

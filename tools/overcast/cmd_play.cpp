@@ -165,7 +165,7 @@ void register_play(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--frames", args->frames, "frames to play (default: every path row; 1 with --camera)")
       ->check(CLI::Range(1u, 100000u));
   sub->add_option("--fps", args->fps, "frames per second of the animation clock (default 30)")->check(kPositiveFinite);
-  add_size_option(*sub, args->size);
+  add_size_option(*sub, args->size, "one image a frame, hundreds a run");
   sub->add_option("--backend", args->backend, "vulkan (default) or cpu")->check(CLI::IsMember({"vulkan", "cpu"}));
   sub->add_option("--radius", args->radius, "metres around the camera whose cells stream in (default 48)")
       ->check(kPositiveFinite);

@@ -245,7 +245,7 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   sub->add_option("-o,--output", args->output, "OUT.exr (linear HDR) or OUT.png (tonemapped sRGB); alpha is coverage, 0 (transparent) for the sky")->required();
   add_number_list_option(*sub, "--camera", args->camera, 10,
                          "ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees (default: frames the scene)");
-  add_size_option(*sub, args->size);
+  add_size_option(*sub, args->size, "one view");
   sub->add_option("--backend", args->backend,
                   "vulkan (default), cpu (the CPU backend) or pathtrace (the path-traced reference view)")
       ->check(CLI::IsMember({"vulkan", "cpu", "pathtrace"}));

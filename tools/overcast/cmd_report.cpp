@@ -556,7 +556,7 @@ void register_report(CLI::App& app, CommandContext& ctx) {
   add_any_scene_flag(*sub, args->any_scene);
   sub->add_option("-o,--output", args->output, "the HTML page to write")->required();
   sub->add_option("--budget", args->budget, "budget for the bytes chart: ps4 (default), a byte count or a budget JSON file");
-  add_size_option(*sub, args->size);
+  add_size_option(*sub, args->size, "a page of 12 images that opens fast");
   sub->add_option("--paths", args->paths, "reference: paths per pixel (default 16, a page of 3 cameras in seconds; render --backend pathtrace takes 256 for one view)")->check(CLI::Range(1u, 65536u));
   sub->add_option("--bounces", args->bounces, "reference: bounces (default: the bake's, at most 3)")->check(CLI::Range(0u, 64u));
   sub->add_option("--seed", args->seed, "reference: random seed (default 1)");

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): see abo
   using namespace overcast::cli;
   CLI::App app{"overcast: bakes, encodes, audits and streams baked ambient lighting"};
   app.name("overcast");
+  app.formatter(help_formatter());
   app.set_version_flag(
       "--version",
       std::string("overcast ") + overcast::kToolVersion + "\ncontainer format " +
