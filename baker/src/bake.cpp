@@ -109,10 +109,8 @@ std::string detail::metadata_json(const Scene& scene, const Sky& sky, const Bake
   st["bounces"] = s.bounces;
   st["occlusion_rays"] = s.occlusion_rays;
   st["occlusion_max_distance"] = occlusion_max;
-  st["vertex_lighting"] = s.vertex_lighting == VertexLighting::kAll ? "all" : "none";
-  st["mesh_lighting"] = s.mesh_lighting == MeshLightingChoice::kAuto     ? "auto"
-                        : s.mesh_lighting == MeshLightingChoice::kVertex ? "vertex"
-                                                                          : "probes";
+  st["vertex_lighting"] = vertex_lighting_name(s.vertex_lighting);
+  st["mesh_lighting"] = mesh_lighting_name(s.mesh_lighting);
   st["cell"] = s.cell;
   st["seed"] = s.seed;
   st["keep_authoring"] = s.keep_authoring;
@@ -1006,6 +1004,30 @@ Result<BakeOutput> bake(const Scene& scene, const Sky& sky, const BakeSettings& 
 Result<void> write_bake(const std::string& path, const BakeOutput& output) {
   if (auto w = format::write_bake_file(path, output.data); !w) return detail::from_format(w.error());
   return {};
+}
+
+std::string_view vertex_lighting_name(VertexLighting v) { return v == VertexLighting::kAll ? "all" : "none"; }
+
+std::optional<VertexLighting> parse_vertex_lighting(std::string_view name) {
+  if (name == "all") return VertexLighting::kAll;
+  if (name == "none") return VertexLighting::kNone;
+  return std::nullopt;
+}
+
+std::string_view mesh_lighting_name(MeshLightingChoice m) {
+  switch (m) {
+    case MeshLightingChoice::kAuto: return "auto";
+    case MeshLightingChoice::kVertex: return "vertex";
+    case MeshLightingChoice::kProbes: return "probes";
+  }
+  return "auto";
+}
+
+std::optional<MeshLightingChoice> parse_mesh_lighting(std::string_view name) {
+  if (name == "auto") return MeshLightingChoice::kAuto;
+  if (name == "vertex") return MeshLightingChoice::kVertex;
+  if (name == "probes") return MeshLightingChoice::kProbes;
+  return std::nullopt;
 }
 
 }  // namespace overcast::baker

@@ -32,6 +32,7 @@
 #include <overcast/runtime/world.hpp>
 #include <overcast/version.hpp>
 
+#include "bake_report.hpp"
 #include "cli_common.hpp"
 #include "tools_audit_report.hpp"
 #include "tools_convert.hpp"
@@ -89,7 +90,8 @@ auto value_or_raise(R&& r, cli::Stage stage = cli::Stage::kReading) {
 }
 
 /// nlohmann JSON -> Python objects (dict, list, int, float, str, bool, None).
-py::object to_python(const nlohmann::json& j) {
+template <class Json>
+py::object to_python(const Json& j) {
   // Imported per call (a dict lookup in sys.modules): a static py::object would outlive the
   // interpreter at exit.
   return py::module_::import("json").attr("loads")(j.dump());
@@ -381,19 +383,17 @@ py::object bake(const std::string& scene_path, const std::string& output, const 
   }
   if (!(k.spacing > 0.0f)) raise_argument("spacing: expected a positive number of metres");
   if (!(k.cell > 0.0f)) raise_argument("cell: expected a positive number of metres");
-  if (k.vertex_lighting != "none" && k.vertex_lighting != "all") raise_argument("vertex_lighting: expected none or all");
-  if (k.mesh_lighting != "auto" && k.mesh_lighting != "vertex" && k.mesh_lighting != "probes") {
-    raise_argument("mesh_lighting: expected auto, vertex or probes");
-  }
+  const auto vertex_lighting = baker::parse_vertex_lighting(k.vertex_lighting);
+  if (!vertex_lighting) raise_argument("vertex_lighting: expected none or all, got '" + k.vertex_lighting + "'");
+  const auto mesh_lighting = baker::parse_mesh_lighting(k.mesh_lighting);
+  if (!mesh_lighting) raise_argument("mesh_lighting: expected auto, vertex or probes, got '" + k.mesh_lighting + "'");
   s.rays = k.rays;
   s.probe_rays_max = k.probe_rays_max;
   s.probe_noise = k.probe_noise;
   s.bounces = k.bounces;
   s.occlusion_rays = k.occlusion_rays;
-  s.vertex_lighting = k.vertex_lighting == "none" ? baker::VertexLighting::kNone : baker::VertexLighting::kAll;
-  s.mesh_lighting = k.mesh_lighting == "vertex"   ? baker::MeshLightingChoice::kVertex
-                    : k.mesh_lighting == "probes" ? baker::MeshLightingChoice::kProbes
-                                                  : baker::MeshLightingChoice::kAuto;
+  s.vertex_lighting = *vertex_lighting;
+  s.mesh_lighting = *mesh_lighting;
   s.cell = k.cell;
   s.threads = k.threads;
   s.seed = k.seed;
@@ -445,27 +445,13 @@ py::object bake(const std::string& scene_path, const std::string& output, const 
     e.message = output + ": " + e.message;
     raise(e, cli::Stage::kWriting);
   }
-  const baker::BakeReport& r = (*result)->report;
-  py::dict d;
-  d["output"] = output;
-  d["probes"] = r.probes;
-  d["invalid_probes"] = r.invalid_probes;
-  d["moved_probes"] = r.moved_probes;
-  d["refined_probes"] = r.refined_probes;
-  d["refined_vertices"] = r.refined_vertices;
-  d["vertices"] = r.vertices;
-  d["meshes"] = r.meshes;
-  d["meshes_lit_by_probes"] = r.meshes_lit_by_probes;
-  d["mesh_test_points"] = r.mesh_test_points;
-  d["light_sources"] = r.light_sources;
-  d["punctual_lights"] = r.punctual_lights;
-  d["emissive_meshes"] = r.emissive_meshes;
-  d["mesh_vertex_miss"] = r.mesh_vertex_miss;
-  d["rays_traced"] = r.rays_traced;
-  d["seconds"] = r.seconds;
-  d["rays_per_second"] = r.rays_per_second;
-  d["warnings"] = warnings;
-  return d;
+  nlohmann::ordered_json j;
+  j["output"] = output;
+  cli::put_bake_report(j, (*result)->report);  // bake --json's counts, in its order
+  j["seconds"] = (*result)->report.seconds;
+  j["rays_per_second"] = (*result)->report.rays_per_second;
+  j["warnings"] = warnings;
+  return to_python(j);
 }
 
 // ---- convert from arrays --------------------------------------------------------------------

@@ -199,10 +199,8 @@ int run_bake(const BakeArgs& a) {
   s.probe_noise = a.probe_noise;
   s.bounces = a.bounces;
   s.occlusion_rays = a.occlusion_rays;
-  s.vertex_lighting = a.vertex_lighting == "none" ? baker::VertexLighting::kNone : baker::VertexLighting::kAll;
-  s.mesh_lighting = a.mesh_lighting == "vertex"   ? baker::MeshLightingChoice::kVertex
-                    : a.mesh_lighting == "probes" ? baker::MeshLightingChoice::kProbes
-                                                  : baker::MeshLightingChoice::kAuto;
+  s.vertex_lighting = *baker::parse_vertex_lighting(a.vertex_lighting);  // CLI11 checked the names
+  s.mesh_lighting = *baker::parse_mesh_lighting(a.mesh_lighting);
   s.cell = a.cell;
   s.threads = a.threads;
   s.seed = a.seed;

@@ -116,6 +116,13 @@ struct BakeSettings {
   RayRecorder* ray_recorder = nullptr;
 };
 
+/// The settings' names, as the CLI's --vertex-lighting and --mesh-lighting and the metadata write
+/// them ("none" / "all"; "auto" / "vertex" / "probes"), and back (nullopt for any other name).
+std::string_view vertex_lighting_name(VertexLighting v);
+std::optional<VertexLighting> parse_vertex_lighting(std::string_view name);
+std::string_view mesh_lighting_name(MeshLightingChoice m);
+std::optional<MeshLightingChoice> parse_mesh_lighting(std::string_view name);
+
 /// Figures of one phase ("probes", "occlusion", "vertices", "mesh tests").
 struct PhaseReport {
   std::string name;
