@@ -30,7 +30,7 @@ struct AuditRequest {
   std::uint32_t slot_probes = render::ResidencyOptions{}.slot_probes;
 };
 
-struct AuditReport {
+struct AuditReport {  // NOLINT(bugprone-exception-escape): the implicit members are nlohmann::json's, std::string's and vectors'; nothing here adds a throw
   std::string file;
   Budget budget;
   Accounting accounting;
