@@ -310,6 +310,7 @@ struct TestPoint {
   std::uint32_t mesh = 0;
   std::size_t first_index = 0;
   glm::vec3 p{0.0f}, n{0.0f};
+  glm::vec3 bary{1.0f / 3.0f};  ///< p's weights of the triangle's vertices (the centre's, or a crossing point's)
   float area = 0.0f, interpolated = 0.0f, traced = 0.0f;
   bool buried = false;
 };
@@ -673,8 +674,65 @@ struct ShardRun {
           tp.area = area;
           tests.push_back(tp);
         }
+        place_crossing_tests(static_cast<std::uint32_t>(m));
       }
     }
+  }
+
+  // Test points where a mesh's triangles span a wall (lighting.md 10): a triangle whose vertex
+  // and centre are separated by other geometry (the segment between them, lifted off the face
+  // by up to kCrossingLift spacings, is blocked) interpolates light across that wall, as terrain
+  // running under a house does. Its test point is on the far side of the wall from the vertex,
+  // halfway to the centre, weighted by the triangle's area; the largest kMeshTestTriangles such
+  // triangles of a mesh are tested.
+  void place_crossing_tests(std::uint32_t m) {
+    const MeshInstance& mesh = scene.meshes[m];
+    const Tracer& tr = *tracer;
+    const float reach = kCrossingLift * s.spacing;
+    std::vector<TestPoint> crossing;
+    for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+      const std::uint32_t idx[3] = {mesh.indices[t], mesh.indices[t + 1], mesh.indices[t + 2]};
+      if (idx[0] >= mesh.positions.size() || idx[1] >= mesh.positions.size() || idx[2] >= mesh.positions.size()) continue;
+      const glm::vec3 pos[3] = {mesh.positions[idx[0]], mesh.positions[idx[1]], mesh.positions[idx[2]]};
+      glm::vec3 face = glm::cross(pos[1] - pos[0], pos[2] - pos[0]);
+      const float area = 0.5f * glm::length(face);
+      if (!(area > 0.0f) || !std::isfinite(area)) continue;
+      face = glm::normalize(face);
+      if (glm::dot(face, vertex_normal(m, idx[0]) + vertex_normal(m, idx[1]) + vertex_normal(m, idx[2])) < 0.0f) face = -face;
+      // Lifted off the face, but at most halfway to what is in front of it (a corridor's far wall).
+      auto lifted = [&](const glm::vec3& q) {
+        const RayHit h = tr.intersect(q + face * 1e-4f, face, reach);
+        return q + face * (h.hit ? std::min(reach, 0.5f * h.t) : reach);
+      };
+      const glm::vec3 centre = (pos[0] + pos[1] + pos[2]) / 3.0f;
+      const glm::vec3 centre_up = lifted(centre);
+      for (int k = 0; k < 3; ++k) {
+        const glm::vec3 from = lifted(pos[k]);
+        const glm::vec3 d = centre_up - from;
+        const float len = glm::length(d);
+        if (!(len > 1e-4f)) continue;
+        const RayHit h = tr.intersect(from, d / len, len);
+        if (!h.hit) continue;
+        // Halfway from the wall to the centre, dropped back onto the triangle.
+        const float f = (h.t + 0.5f * (len - h.t)) / len;
+        glm::vec3 bary(0.0f);
+        bary[k] = 1.0f - f;
+        bary += glm::vec3(f / 3.0f);
+        TestPoint tp;
+        tp.mesh = m;
+        tp.first_index = t;
+        tp.bary = bary;
+        tp.p = bary.x * pos[0] + bary.y * pos[1] + bary.z * pos[2];
+        const glm::vec3 nsum = bary.x * vertex_normal(m, idx[0]) + bary.y * vertex_normal(m, idx[1]) + bary.z * vertex_normal(m, idx[2]);
+        tp.n = glm::length(nsum) > 1e-6f ? glm::normalize(nsum) : face;
+        tp.area = area;
+        crossing.push_back(tp);
+        break;  // one point per triangle
+      }
+    }
+    std::stable_sort(crossing.begin(), crossing.end(), [](const TestPoint& a, const TestPoint& b) { return a.area > b.area; });
+    if (crossing.size() > kMeshTestTriangles) crossing.resize(kMeshTestTriangles);
+    tests.insert(tests.end(), crossing.begin(), crossing.end());
   }
 
   // Phase 4 item (lighting.md 10, 12.2): the traced irradiance at test point i, unless buried.
@@ -887,8 +945,8 @@ struct ShardRun {
         const std::uint32_t a = mesh.indices[tp.first_index], b = mesh.indices[tp.first_index + 1],
                             c = mesh.indices[tp.first_index + 2];
         const std::size_t g = local_first[k];
-        tp.interpolated =
-            (vertex_results[g + a].irradiance + vertex_results[g + b].irradiance + vertex_results[g + c].irradiance) / 3.0f;
+        tp.interpolated = tp.bary.x * vertex_results[g + a].irradiance + tp.bary.y * vertex_results[g + b].irradiance +
+                          tp.bary.z * vertex_results[g + c].irradiance;
       }
       auto t_ok = run_phase("mesh tests", share_tests.size(),
                             [&](std::size_t j) -> std::uint64_t { return trace_test_item(share_tests[j], tests[share_tests[j]]); });

@@ -427,7 +427,9 @@ TEST(BakerBake, MeshLightingAutoSendsLargeFacesThatVerticesCannotShadeToProbes) 
   const auto& rep = r->report;
   ASSERT_EQ(rep.mesh_vertex_miss.size(), 3u);
   EXPECT_GT(rep.mesh_vertex_miss[0], baker::kMeshVertexMissShare);
-  EXPECT_EQ(rep.mesh_vertex_miss[1], -1.0f);  // no triangle longer than a spacing
+  // No triangle longer than a spacing; what it has of wall crossings (none, or quads at its
+  // edges) its vertices light well.
+  EXPECT_LE(rep.mesh_vertex_miss[1], baker::kMeshVertexMissShare);
   EXPECT_GE(rep.mesh_vertex_miss[2], 0.0f);
   EXPECT_LE(rep.mesh_vertex_miss[2], baker::kMeshVertexMissShare);
   EXPECT_EQ(rep.meshes, 3u);
@@ -448,6 +450,41 @@ TEST(BakerBake, MeshLightingAutoSendsLargeFacesThatVerticesCannotShadeToProbes) 
     const auto want = choice == baker::MeshLightingChoice::kVertex ? format::MeshLighting::kVertex : format::MeshLighting::kProbes;
     ASSERT_EQ(f->data.mesh_lighting.size(), 3u);
     for (const auto l : f->data.mesh_lighting) EXPECT_EQ(l, want);
+  }
+}
+
+// Terrain running under a sealed house (the terrain is its floor, spec/lighting.md 10): its
+// triangles span the walls, so its vertices interpolate light across them (the outside's into the
+// house with 2 m quads, the inside's darkness onto the ground outside with 0.5 m quads whose
+// vertices sit on the walls' inner faces). Auto sends the terrain to the probes at both sizes,
+// and without the house it keeps its vertices.
+TEST(BakerBake, MeshLightingAutoSendsTerrainRunningUnderWallsToProbes) {
+  for (const int n : {12, 48, -12}) {
+    baker::Scene scene;
+    test::add_terrain(scene, std::abs(n), 24.0f);
+    for (auto& p : scene.meshes.back().positions) p -= glm::vec3(12.0f, 0.0f, 12.0f);
+    const glm::vec3 albedo(0.5f);
+    if (n > 0) {
+      test::add_box(scene, {-3.1f, -0.3f, -3.1f}, {3.1f, 3.0f, -3.0f}, albedo, true);
+      test::add_box(scene, {-3.1f, -0.3f, 3.0f}, {3.1f, 3.0f, 3.1f}, albedo, true);
+      test::add_box(scene, {-3.1f, -0.3f, -3.0f}, {-3.0f, 3.0f, 3.0f}, albedo, true);
+      test::add_box(scene, {3.0f, -0.3f, -3.0f}, {3.1f, 3.0f, 3.0f}, albedo, true);
+      test::add_box(scene, {-3.1f, 3.0f, -3.1f}, {3.1f, 3.1f, 3.1f}, albedo, true);
+    }
+    baker::BakeSettings s = test::quick_bake(64, 1, 0);
+    auto r = baker::bake(scene, baker::Sky::uniform(glm::vec3(1.0f)), s);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    const float miss = r->report.mesh_vertex_miss[0];  // the terrain (scene order)
+    const bool house = n > 0;
+    if (house) {
+      EXPECT_GT(miss, baker::kMeshVertexMissShare) << n;
+    } else {
+      EXPECT_LE(miss, baker::kMeshVertexMissShare) << "no house";
+    }
+    for (std::size_t i = 0; i < r->data.meshes.size(); ++i) {
+      if (r->data.meshes[i].gltf_node != 0) continue;  // the container's mesh-table order
+      EXPECT_EQ(r->data.mesh_lighting[i], house ? format::MeshLighting::kProbes : format::MeshLighting::kVertex) << n;
+    }
   }
 }
 

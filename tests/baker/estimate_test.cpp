@@ -54,16 +54,20 @@ std::uint64_t count_grid(const baker::Scene& scene, const baker::BakeSettings& s
 
 /// Brute force: triangles with an edge longer than the spacing and a positive area, at most
 /// kMeshTestTriangles per mesh.
-std::uint64_t count_test_points(const baker::Scene& scene, float spacing) {
+/// The test points of the largest triangles (exact), and the most wall-crossing points there can
+/// be (one per triangle of non-zero area, at most kMeshTestTriangles a mesh).
+std::uint64_t count_test_points(const baker::Scene& scene, float spacing, bool with_crossings) {
   std::uint64_t total = 0;
   for (const baker::MeshInstance& m : scene.meshes) {
-    std::uint64_t n = 0;
+    std::uint64_t n = 0, crossings = 0;
     for (std::size_t t = 0; t < m.triangle_count(); ++t) {
       const glm::vec3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]], c = m.positions[m.indices[3 * t + 2]];
       const float edge = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
       if (edge > spacing && glm::length(glm::cross(b - a, c - a)) > 0.0f) ++n;
+      if (glm::length(glm::cross(b - a, c - a)) > 0.0f) ++crossings;
     }
     total += std::min<std::uint64_t>(n, baker::kMeshTestTriangles);
+    if (with_crossings) total += std::min<std::uint64_t>(crossings, baker::kMeshTestTriangles);
   }
   return total;
 }
@@ -85,14 +89,15 @@ TEST(BakerEstimate, CountsMatchBruteForceAndTheBake) {
     EXPECT_EQ(e->vertices, vertices);
     EXPECT_EQ(e->triangles, triangles);
     EXPECT_EQ(e->meshes, scene.meshes.size());
-    EXPECT_EQ(e->mesh_test_points, count_test_points(scene, spacing)) << spacing;
+    EXPECT_EQ(e->mesh_test_points, count_test_points(scene, spacing, true)) << spacing;
     EXPECT_EQ(e->threads, 2u);
 
     auto out = baker::bake(scene, sky, s);
     ASSERT_TRUE(out) << out.error().message;
     EXPECT_EQ(out->report.probes, e->probes);
     EXPECT_EQ(out->report.vertices, e->vertices);
-    EXPECT_EQ(out->report.mesh_test_points, e->mesh_test_points);
+    EXPECT_LE(out->report.mesh_test_points, e->mesh_test_points);  // crossings are found by tracing
+    EXPECT_GE(out->report.mesh_test_points, count_test_points(scene, spacing, false));
     EXPECT_LE(out->report.rays_traced, e->rays_max);
   }
   // Explicit probes and --bounds grids too.

@@ -9,7 +9,7 @@ if(OVERCAST_SANITIZE)
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE asan_lib OUTPUT_STRIP_TRAILING_WHITESPACE)
   list(APPEND python_env "LD_PRELOAD=${asan_lib}" "ASAN_OPTIONS=detect_leaks=0")
 endif()
-foreach(name cli_parity records errors bake_control readme)
+foreach(name cli_parity records errors bake_control readme terrain)
   add_test(NAME python.${name}
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py)
   set_tests_properties(python.${name} PROPERTIES LABELS "unit;python" TIMEOUT 600 ENVIRONMENT "${python_env}")

@@ -68,6 +68,9 @@ inline constexpr std::uint32_t kMeshTestTriangles = 64;
 /// brightest vertex) exceeds this: the vertices are off by more than half (or the point is lit
 /// 1.5x brighter than they say).
 inline constexpr float kMeshVertexMiss = 1.0f / 3.0f;
+/// Wall crossings (spec/lighting.md 10): a triangle's vertex-to-centre segment is tested this
+/// many probe spacings off the face (less where something is nearer in front of it).
+inline constexpr float kCrossingLift = 1.5f;
 /// A mesh whose missed test points hold more than this share of its tested triangle area is lit
 /// by the probes: a room's interior is about half of its faces, so one lit wrongly inside is.
 inline constexpr float kMeshVertexMissShare = 0.1f;

@@ -65,7 +65,9 @@ struct BakeEstimate {
   std::uint64_t vertices = 0;          ///< lit vertices (0 with vertex_lighting none)
   std::uint64_t triangles = 0;
   std::uint64_t meshes = 0;
-  std::uint64_t mesh_test_points = 0;  ///< exact: what report.mesh_test_points will be
+  /// At most what report.mesh_test_points will be: the largest triangles' points (exact) and one
+  /// wall-crossing point per triangle, at most kMeshTestTriangles a mesh (found by tracing).
+  std::uint64_t mesh_test_points = 0;
   unsigned threads = 0;                ///< bake worker threads
   /// Most rays the bake can cast: every path bounces `bounces` times, every probe is moved and
   /// refined to probe_rays_max, every vertex tries every buried-point test and is refined.
