@@ -6,7 +6,11 @@ set(python_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "OVERCAST_BIN=$<TARGET_
 if(OVERCAST_SANITIZE)
   # Python is not instrumented: the sanitizer runtime is loaded first, and the interpreter's own
   # allocations at exit are not this module's leaks.
+  # libstdc++ is preloaded with it: loaded later (with the module), ASan's __cxa_throw interceptor
+  # would find no real __cxa_throw and abort on the module's first exception.
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE asan_lib OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so.6 OUTPUT_VARIABLE stdcxx_lib OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(asan_lib "${asan_lib}:${stdcxx_lib}")
   list(APPEND python_env "LD_PRELOAD=${asan_lib}" "ASAN_OPTIONS=detect_leaks=0")
 endif()
 foreach(name cli_parity records errors bake_control readme terrain)
