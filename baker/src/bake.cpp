@@ -248,15 +248,23 @@ Result<ProbeGrid> probe_grid(const Scene& scene, const BakeSettings& s) {
   return g;
 }
 
+float detail::triangle_area(const MeshInstance& mesh, std::size_t t) {
+  const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+  if (a >= mesh.positions.size() || b >= mesh.positions.size() || c >= mesh.positions.size()) return 0.0f;
+  const glm::vec3 &pa = mesh.positions[a], &pb = mesh.positions[b], &pc = mesh.positions[c];
+  const float area = 0.5f * glm::length(glm::cross(pb - pa, pc - pa));
+  return std::isfinite(area) ? area : 0.0f;
+}
+
 std::vector<std::pair<float, std::size_t>> detail::mesh_test_triangles(const MeshInstance& mesh, float spacing) {
   std::vector<std::pair<float, std::size_t>> large;  // (area, first index), longest edge > spacing
   for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-    const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
-    if (a >= mesh.positions.size() || b >= mesh.positions.size() || c >= mesh.positions.size()) continue;
-    const glm::vec3 &pa = mesh.positions[a], &pb = mesh.positions[b], &pc = mesh.positions[c];
+    const float area = triangle_area(mesh, t);
+    if (!(area > 0.0f)) continue;
+    const glm::vec3 &pa = mesh.positions[mesh.indices[t]], &pb = mesh.positions[mesh.indices[t + 1]],
+                    &pc = mesh.positions[mesh.indices[t + 2]];
     const float edge = std::max({glm::length(pb - pa), glm::length(pc - pb), glm::length(pa - pc)});
-    const float area = 0.5f * glm::length(glm::cross(pb - pa, pc - pa));
-    if (edge > spacing && area > 0.0f && std::isfinite(area)) large.emplace_back(area, t);
+    if (edge > spacing) large.emplace_back(area, t);
   }
   // Largest first; ties by index, so the choice never depends on sort internals.
   std::sort(large.begin(), large.end(), [](const auto& x, const auto& y) {
@@ -691,13 +699,11 @@ struct ShardRun {
     const float reach = kCrossingLift * s.spacing;
     std::vector<TestPoint> crossing;
     for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+      const float area = detail::triangle_area(mesh, t);
+      if (!(area > 0.0f)) continue;
       const std::uint32_t idx[3] = {mesh.indices[t], mesh.indices[t + 1], mesh.indices[t + 2]};
-      if (idx[0] >= mesh.positions.size() || idx[1] >= mesh.positions.size() || idx[2] >= mesh.positions.size()) continue;
       const glm::vec3 pos[3] = {mesh.positions[idx[0]], mesh.positions[idx[1]], mesh.positions[idx[2]]};
-      glm::vec3 face = glm::cross(pos[1] - pos[0], pos[2] - pos[0]);
-      const float area = 0.5f * glm::length(face);
-      if (!(area > 0.0f) || !std::isfinite(area)) continue;
-      face = glm::normalize(face);
+      glm::vec3 face = glm::normalize(glm::cross(pos[1] - pos[0], pos[2] - pos[0]));
       if (glm::dot(face, vertex_normal(m, idx[0]) + vertex_normal(m, idx[1]) + vertex_normal(m, idx[2])) < 0.0f) face = -face;
       // Lifted off the face, but at most halfway to what is in front of it (a corridor's far wall).
       auto lifted = [&](const glm::vec3& q) {

@@ -63,6 +63,11 @@ std::vector<std::pair<float, std::size_t>> mesh_test_triangles(const MeshInstanc
 /// Bounds of one mesh's vertices (min > max when it has none).
 void mesh_bounds(const MeshInstance& mesh, glm::vec3& lo, glm::vec3& hi);
 
+/// Area of the triangle whose indices start at `first_index`; 0 when an index is out of range or
+/// the area is not finite (such triangles are never tested). The mesh tests' candidates (the
+/// largest triangles, the wall crossings) and the estimate's count of them use it alike.
+float triangle_area(const MeshInstance& mesh, std::size_t first_index);
+
 /// The container's metadata section (tool, source, settings).
 std::string metadata_json(const Scene& scene, const Sky& sky, const BakeSettings& s, float occlusion_max, bool grid);
 

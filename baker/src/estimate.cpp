@@ -130,12 +130,7 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   if (lit && s.mesh_lighting == MeshLightingChoice::kAuto) {
     for (const MeshInstance& m : scene.meshes) {
       std::uint64_t triangles = 0;  // of non-zero area: each can cross a wall (bake.cpp, place_crossing_tests)
-      for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-        if (m.indices[t] >= m.positions.size() || m.indices[t + 1] >= m.positions.size() || m.indices[t + 2] >= m.positions.size()) continue;
-        const glm::vec3 &a = m.positions[m.indices[t]], &b = m.positions[m.indices[t + 1]], &c = m.positions[m.indices[t + 2]];
-        const float area = glm::length(glm::cross(b - a, c - a));
-        if (area > 0.0f && std::isfinite(area)) ++triangles;
-      }
+      for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) triangles += detail::triangle_area(m, t) > 0.0f;
       e.mesh_test_points += detail::mesh_test_triangles(m, s.spacing).size() + std::min<std::uint64_t>(triangles, kMeshTestTriangles);
     }
   }

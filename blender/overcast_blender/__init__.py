@@ -95,13 +95,20 @@ def match_vertices(points, positions, normals):
     """For each corner (points: (L, 6)), the index of the glTF vertex at its position (within
     1e-4 m; else the nearest) with the nearest normal (the exporter splits a vertex per normal).
     Vertices the exporter wrote twice with the same normal (to within 1e-5 of the cosine, so float
-    noise in the normals does not decide) go to the first of them."""
+    noise in the normals does not decide) go to the first of them. Vertices are binned by position
+    in 1e-4 m cells, so a corner looks at the 27 cells around it, not at every vertex."""
+    cell = 1e-4
+    bins = {}
+    for i, key in enumerate(map(tuple, np.floor(positions / cell).astype(np.int64))):
+        bins.setdefault(key, []).append(i)
+    offsets = [(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)]
     out = np.empty(len(points), np.int64)
     for i, p in enumerate(points):
-        d = np.abs(positions - p[:3]).max(axis=1)
-        near = np.flatnonzero(d <= 1e-4)
+        kx, ky, kz = np.floor(p[:3] / cell).astype(np.int64)
+        near = sorted(j for dx, dy, dz in offsets for j in bins.get((kx + dx, ky + dy, kz + dz), ()))
+        near = np.array([j for j in near if np.abs(positions[j] - p[:3]).max() <= 1e-4], np.int64)
         if len(near) == 0:
-            near = np.array([int(np.argmin(d))])
+            near = np.array([int(np.argmin(np.abs(positions - p[:3]).max(axis=1)))])
         cosines = normals[near] @ p[3:]
         out[i] = near[int(np.flatnonzero(cosines >= cosines.max() - 1e-5)[0])]
     return out

@@ -8,8 +8,6 @@
 #include <pybind11/stl.h>
 
 #include <atomic>
-#include <map>
-#include <tuple>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -39,6 +37,7 @@
 #include "tools_inspect.hpp"
 #include "tools_memory.hpp"
 #include "tools_points.hpp"
+#include "scene_instances.hpp"
 
 namespace py = pybind11;
 
@@ -118,10 +117,10 @@ struct Level {
   std::string path;
   format::Container container;
   format::LightingView view;
-  std::unique_ptr<runtime::World> world;  // opened on the first sample()
+  std::unique_ptr<runtime::World> world;  // on the container's mapping, opened on the first sample()
 
   const runtime::World& sampling_world() {
-    if (!world) world = value_or_raise(tools::open_sampling_world(path));
+    if (!world) world = value_or_raise(tools::open_sampling_world(container.bytes(), path));
     return *world;
   }
 };
@@ -205,8 +204,10 @@ py::array sample(Level& level, const py::handle& points, const std::string& at, 
   return out;
 }
 
-py::object audit(const std::string& path, const std::string& budget, const py::object& camera_path,
-                 std::optional<float> radius, std::uint32_t atlas_blocks, std::uint32_t slot_probes) {
+/// `container`: the file already open (Level.audit), else audit_report opens `path`.
+py::object audit(const std::string& path, const format::Container* container, const std::string& budget,
+                 const py::object& camera_path, std::optional<float> radius, std::uint32_t atlas_blocks,
+                 std::uint32_t slot_probes) {
   tools::AuditRequest request;
   request.file = path;
   request.budget = budget;
@@ -235,7 +236,7 @@ py::object audit(const std::string& path, const std::string& budget, const py::o
   format::Result<tools::AuditReport> report = format::Error{};
   {
     py::gil_scoped_release release;
-    report = tools::audit_report(request, internal);
+    report = container != nullptr ? tools::audit_report(request, *container, internal) : tools::audit_report(request, internal);
   }
   if (!report) {
     if (internal) raise_error("format", "internal", report.error().message, cli::Stage::kReading);
@@ -256,18 +257,17 @@ py::list vertex_lighting(Level& level, const std::string& scene_path, bool any_s
     if (!any_scene) raise_argument(problem + " (any_scene=True uses it anyway)");
     if (PyErr_WarnEx(PyExc_UserWarning, problem.c_str(), 1) != 0) throw py::error_already_set();
   }
-  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>, const baker::MeshInstance*> instances;
-  for (const auto& m : scene.meshes) instances[{m.gltf_node, m.gltf_mesh, m.gltf_primitive, m.gltf_instance}] = &m;
+  const tools::SceneInstances instances(scene);
   const runtime::World& world = level.sampling_world();
   py::list out;
   for (std::size_t mi = 0; mi < level.view.meshes.size(); ++mi) {
     const format::MeshEntry& e = level.view.meshes[mi];
-    const auto it = instances.find({e.gltf_node, e.gltf_mesh, e.gltf_primitive, e.gltf_instance});
-    if (it == instances.end() || it->second->positions.size() != e.vertex_count) {
+    const baker::MeshInstance* instance = instances.find(e);
+    if (instance == nullptr) {
       raise_argument(scene_path + ": node " + std::to_string(e.gltf_node) + " mesh " + std::to_string(e.gltf_mesh) +
                      " primitive " + std::to_string(e.gltf_primitive) + " does not match the bake (is it the baked scene?)");
     }
-    const baker::MeshInstance& m = *it->second;
+    const baker::MeshInstance& m = *instance;
     const bool by_probes = format::mesh_lighting_of(level.view, mi) == format::MeshLighting::kProbes;
     const auto v = static_cast<py::ssize_t>(e.vertex_count);
     py::array_t<float> positions({v, py::ssize_t{3}}), normals({v, py::ssize_t{3}}), irradiance({v, py::ssize_t{3}});
@@ -499,21 +499,11 @@ py::object convert(const std::string& output, const py::handle& positions, const
     e.message = output + ": " + e.message;
     raise(e, cli::Stage::kWriting);
   }
-  py::dict d;
-  d["output"] = output;
-  d["probes"] = out.probes.size();
-  py::list q;
-  for (const auto& r : quality) {
-    py::dict e;
-    e["kind"] = r.kind;
-    e["metric"] = r.metric;
-    e["records"] = r.records;
-    e["mean"] = r.mean;
-    e["max"] = r.max;
-    q.append(e);
-  }
-  d["quality"] = q;
-  return d;
+  nlohmann::ordered_json j;
+  j["output"] = output;
+  j["probes"] = out.probes.size();
+  j["quality"] = tools::quality_json(quality);  // convert --json's
+  return to_python(j);
 }
 
 }  // namespace
@@ -562,7 +552,7 @@ PYBIND11_MODULE(_overcast, m) {
           "audit",
           [](const Level& l, const std::string& budget, const py::object& camera_path, std::optional<float> radius,
              std::uint32_t atlas_blocks, std::uint32_t slot_probes) {
-            return audit(l.path, budget, camera_path, radius, atlas_blocks, slot_probes);
+            return audit(l.path, &l.container, budget, camera_path, radius, atlas_blocks, slot_probes);
           },
           py::kw_only(), py::arg("budget") = "ps4", py::arg("camera_path") = py::none(), py::arg("radius") = py::none(),
           py::arg("atlas_blocks") = runtime::WorldOptions{}.atlas_blocks,
@@ -687,7 +677,7 @@ PYBIND11_MODULE(_overcast, m) {
   m.def("audit",
         [](const std::string& path, const std::string& budget, const py::object& camera_path, std::optional<float> radius,
            std::uint32_t atlas_blocks, std::uint32_t slot_probes) {
-          return audit(path, budget, camera_path, radius, atlas_blocks, slot_probes);
+          return audit(path, nullptr, budget, camera_path, radius, atlas_blocks, slot_probes);
         },
         py::arg("path"), py::kw_only(), py::arg("budget") = "ps4", py::arg("camera_path") = py::none(),
         py::arg("radius") = py::none(), py::arg("atlas_blocks") = runtime::WorldOptions{}.atlas_blocks,

@@ -204,10 +204,7 @@ int run_convert(const ConvertArgs& args) {
     j["bytes_before"] = bytes_before;
     j["bytes_after"] = ec ? 0 : bytes_after;
     j["unknown_sections_carried"] = out.unknown_optional.size();
-    j["quality"] = nlohmann::json::array();
-    for (const auto& q : quality) {
-      j["quality"].push_back({{"kind", q.kind}, {"metric", q.metric}, {"records", q.records}, {"mean", q.mean}, {"max", q.max}});
-    }
+    j["quality"] = tools::quality_json(quality);
     j["notes"] = notes;
     std::cout << j.dump(2) << '\n';
   } else {

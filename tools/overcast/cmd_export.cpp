@@ -30,6 +30,7 @@
 
 #include "cli_common.hpp"
 #include "exit_codes.hpp"
+#include "scene_instances.hpp"
 #include "tools_points.hpp"
 #include <overcast/baker/gltf_accessor.hpp>
 #include <overcast/baker/scene.hpp>
@@ -158,8 +159,7 @@ int run_export(const ExportArgs& a) {
   if (const int code = accept_scene(kCmd, bake->metadata_json, a.file, a.scene, scene->source_hash, a.any_scene); code != kExitOk) {
     return code;
   }
-  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>, const baker::MeshInstance*> instances;
-  for (const auto& m : scene->meshes) instances[{m.gltf_node, m.gltf_mesh, m.gltf_primitive, m.gltf_instance}] = &m;
+  const tools::SceneInstances instances(*scene);
 
   // The file itself, kept intact apart from the added attributes.
   tinygltf::TinyGLTF loader;
@@ -198,9 +198,8 @@ int run_export(const ExportArgs& a) {
     if (node.mesh != static_cast<int>(entry.gltf_mesh) && node.mesh < 0) {
       return fail(kExitBadInput, a.scene + ": node " + std::to_string(entry.gltf_node) + " has no mesh");
     }
-    auto inst = instances.find({entry.gltf_node, entry.gltf_mesh, entry.gltf_primitive, entry.gltf_instance});
-    if (inst == instances.end() || inst->second->positions.size() != entry.vertex_count ||
-        entry.gltf_mesh >= model.meshes.size() || entry.gltf_primitive >= model.meshes[entry.gltf_mesh].primitives.size()) {
+    const baker::MeshInstance* inst = instances.find(entry);
+    if (inst == nullptr || entry.gltf_mesh >= model.meshes.size() || entry.gltf_primitive >= model.meshes[entry.gltf_mesh].primitives.size()) {
       return fail(kExitBadInput, a.scene + ": node " + std::to_string(entry.gltf_node) + " mesh " +
                                      std::to_string(entry.gltf_mesh) + " primitive " + std::to_string(entry.gltf_primitive) +
                                      " does not match the bake (is it the baked scene?)");
@@ -215,8 +214,8 @@ int run_export(const ExportArgs& a) {
     auto& prim = model.meshes[static_cast<std::size_t>(node.mesh)].primitives[entry.gltf_primitive];
     // Mesh vertex of exported vertex j: itself, or (a flat primitive, written again) order[j].
     std::vector<std::uint32_t> order;
-    if (!inst->second->source_vertices.empty()) {
-      left_out += write_flat(model, a.scene, prim, *inst->second, order);
+    if (!inst->source_vertices.empty()) {
+      left_out += write_flat(model, a.scene, prim, *inst, order);
       ++flat;
     } else {
       const auto pos_it = prim.attributes.find("POSITION");
@@ -231,7 +230,7 @@ int run_export(const ExportArgs& a) {
       const std::uint32_t v = order.empty() ? j : order[j];
       const auto record = bake->vertices[entry.first_vertex + v];
       const auto l = codec::decode_vertex_luminance(record);
-      const glm::vec3 p = inst->second->positions[v], n = inst->second->normals[v];
+      const glm::vec3 p = inst->positions[v], n = inst->normals[v];
       bool no_probe = false;
       const glm::vec3 e = tools::static_vertex_irradiance(**world, record, bake->vertex_record_version, p, n, by_probes, no_probe);
       fallback += no_probe;

@@ -41,25 +41,17 @@ std::vector<std::string> away_warnings(const Accounting& acc, const std::vector<
   return warnings;
 }
 
-}  // namespace
-
-format::Result<AuditReport> audit_report(const AuditRequest& request, bool& internal) {
+// The audit of an open container with a parsed budget.
+format::Result<AuditReport> audit_container(const AuditRequest& request, Budget budget, const format::Container& container,
+                                            bool& internal) {
   internal = false;
   AuditReport r;
   r.file = request.file;
-  auto budget = parse_budget_argument(request.budget);
-  if (!budget) return budget.error();
-  r.budget = std::move(*budget);
-  auto container = format::Container::open(request.file);
-  if (!container) {
-    format::Error e = container.error();
-    e.message = request.file + ": " + (e.code == format::ErrorCode::kInvalidArgument ? e.message : format::to_string(e));
-    return e;
-  }
-  r.version_major = container->version_major();
-  r.version_minor = container->version_minor();
-  r.file_size = container->file_size();
-  auto acc = audit_file(request.file, *container, request.atlas_blocks);
+  r.budget = std::move(budget);
+  r.version_major = container.version_major();
+  r.version_minor = container.version_minor();
+  r.file_size = container.file_size();
+  auto acc = audit_file(request.file, container, request.atlas_blocks);
   if (!acc) return acc.error();
   r.accounting = std::move(*acc);
   const Accounting& a = r.accounting;
@@ -103,13 +95,35 @@ format::Result<AuditReport> audit_report(const AuditRequest& request, bool& inte
   r.overages = overages(r.peak, r.budget);
   // The GPU side, when the budget has one: the renderer's pool and atlas along the same frames.
   if (r.budget.gpu) {
-    auto g = audit_gpu(request.file, *r.budget.gpu, request.slot_probes, request.atlas_blocks, path, r.radius);
+    auto g = audit_gpu(request.file, container, *r.budget.gpu, request.slot_probes, request.atlas_blocks, path, r.radius);
     if (!g) return g.error();  // below the fixed bytes
     r.gpu = std::move(*g);
   }
   r.gpu_fits = !r.gpu || r.gpu->peak_wanted_bytes <= r.gpu->plan.budget_bytes;
   r.fits = r.overages.empty() && r.gpu_fits;
   return r;
+}
+
+}  // namespace
+
+format::Result<AuditReport> audit_report(const AuditRequest& request, bool& internal) {
+  internal = false;
+  auto budget = parse_budget_argument(request.budget);  // before the file: its errors come first
+  if (!budget) return budget.error();
+  auto container = format::Container::open(request.file);
+  if (!container) {
+    format::Error e = container.error();
+    e.message = request.file + ": " + (e.code == format::ErrorCode::kInvalidArgument ? e.message : format::to_string(e));
+    return e;
+  }
+  return audit_container(request, std::move(*budget), *container, internal);
+}
+
+format::Result<AuditReport> audit_report(const AuditRequest& request, const format::Container& container, bool& internal) {
+  internal = false;
+  auto budget = parse_budget_argument(request.budget);
+  if (!budget) return budget.error();
+  return audit_container(request, std::move(*budget), container, internal);
 }
 
 nlohmann::json audit_json(const AuditReport& r) {

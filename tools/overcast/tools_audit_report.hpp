@@ -12,6 +12,7 @@
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
 
+#include <overcast/format/container.hpp>
 #include <overcast/format/result.hpp>
 #include <overcast/render/residency.hpp>
 #include <overcast/runtime/world.hpp>
@@ -53,6 +54,8 @@ struct AuditReport {  // NOLINT(bugprone-exception-escape): the implicit members
 /// GPU budget below the level's fixed bytes; `internal` is set when the streaming pool refused
 /// what the accounting holds (a bug, not an input).
 format::Result<AuditReport> audit_report(const AuditRequest& request, bool& internal);
+/// The same on a container already open (request.file names it in the report and in errors).
+format::Result<AuditReport> audit_report(const AuditRequest& request, const format::Container& container, bool& internal);
 
 /// The --json document of `audit` (spec/budgets.md, "Report"), without the "svg" key.
 nlohmann::json audit_json(const AuditReport& report);

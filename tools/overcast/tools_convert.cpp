@@ -256,4 +256,12 @@ format::Result<format::BakeData> reencode_authoring(const format::BakeData& in, 
   return out;
 }
 
+nlohmann::json quality_json(const std::vector<RecordQuality>& quality) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& q : quality) {
+    out.push_back({{"kind", q.kind}, {"metric", q.metric}, {"records", q.records}, {"mean", q.mean}, {"max", q.max}});
+  }
+  return out;
+}
+
 }  // namespace overcast::tools

@@ -28,12 +28,13 @@ nlohmann::json gpu_plan_json(const render::GpuBudgetPlan& plan) {
           {"pool_bytes", plan.pool_bytes},       {"allocated_bytes", plan.allocated_bytes}};
 }
 
-format::Result<GpuAudit> audit_gpu(const std::string& file, std::uint64_t gpu_budget, std::uint32_t slot_probes,
-                                   std::uint32_t atlas_blocks, std::span<const glm::vec3> path, float radius) {
+format::Result<GpuAudit> audit_gpu(const std::string& file, const format::Container& container, std::uint64_t gpu_budget,
+                                   std::uint32_t slot_probes, std::uint32_t atlas_blocks, std::span<const glm::vec3> path,
+                                   float radius) {
   runtime::WorldOptions wo;
   wo.worker_thread = false;
   wo.atlas_blocks = atlas_blocks;
-  auto world = runtime::World::open(file, wo);
+  auto world = runtime::World::from_memory(container.bytes(), wo);
   if (!world) return invalid(file + ": " + world.error().message);
   runtime::World& w = **world;
   auto plan = render::plan_gpu_budget(w, gpu_budget, slot_probes, atlas_blocks);

@@ -12,6 +12,7 @@
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
 
+#include <overcast/format/container.hpp>
 #include <overcast/format/result.hpp>
 #include <overcast/render/residency.hpp>
 
@@ -29,13 +30,14 @@ struct GpuAudit {
   std::string mode;                             ///< "all-resident" or "camera-path"
 };
 
-/// Opens `file` as an engine does (runtime::World, no worker, no CPU cap, an atlas of
-/// `atlas_blocks`) and sizes the GPU side for `gpu_budget`: the plan, then along `path` (each
+/// Opens `container` (the file `file`, on its mapping) as an engine does (runtime::World, no
+/// worker, no CPU cap, an atlas of `atlas_blocks`) and sizes the GPU side for `gpu_budget`: the plan, then along `path` (each
 /// frame World::update(camera, radius), wait_idle, ProbeResidency::sync with no upload cap), or
 /// with every cell resident when the path is empty. kInvalidArgument when the budget is below
 /// the level's fixed GPU bytes (both numbers in the message).
-format::Result<GpuAudit> audit_gpu(const std::string& file, std::uint64_t gpu_budget, std::uint32_t slot_probes,
-                                   std::uint32_t atlas_blocks, std::span<const glm::vec3> path, float radius);
+format::Result<GpuAudit> audit_gpu(const std::string& file, const format::Container& container, std::uint64_t gpu_budget,
+                                   std::uint32_t slot_probes, std::uint32_t atlas_blocks, std::span<const glm::vec3> path,
+                                   float radius);
 
 /// The plan as JSON, the same keys in `audit --json` and `play`'s stats.json.
 nlohmann::json gpu_plan_json(const render::GpuBudgetPlan& plan);

@@ -55,19 +55,35 @@ std::optional<SamplePoint> sample_point(const glm::vec3& p, const glm::vec3& n) 
   return SamplePoint{p, glm::vec3(d / len)};
 }
 
-runtime::Result<std::unique_ptr<runtime::World>> open_sampling_world(const std::string& file) {
+namespace {
+runtime::WorldOptions sampling_options() {
   runtime::WorldOptions wo;
   wo.worker_thread = false;  // a tool wants everything, now
   wo.atlas_blocks = 1;
-  auto world = runtime::World::open(file, wo);
+  return wo;
+}
+
+// Every cell loaded now; `name` names the file in the error.
+runtime::Result<std::unique_ptr<runtime::World>> loaded(runtime::Result<std::unique_ptr<runtime::World>> world,
+                                                        const std::string& name) {
   if (!world) return world.error();
   runtime::World& w = **world;
   w.update_all();
   w.wait_idle();
   if (w.streaming().stats().load_failures != 0) {
-    return runtime::Error{runtime::Errc::kLoadFailed, file + ": some streaming cells could not be loaded"};
+    return runtime::Error{runtime::Errc::kLoadFailed, name + ": some streaming cells could not be loaded"};
   }
   return world;
+}
+}  // namespace
+
+runtime::Result<std::unique_ptr<runtime::World>> open_sampling_world(const std::string& file) {
+  return loaded(runtime::World::open(file, sampling_options()), file);
+}
+
+runtime::Result<std::unique_ptr<runtime::World>> open_sampling_world(std::span<const std::byte> mapping,
+                                                                     const std::string& name) {
+  return loaded(runtime::World::from_memory(mapping, sampling_options()), name);
 }
 
 runtime::Result<std::vector<glm::vec3>> sample_irradiance(const runtime::World& world, const std::vector<SamplePoint>& points,

@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -34,6 +35,10 @@ std::optional<SamplePoint> sample_point(const glm::vec3& p, const glm::vec3& n);
 /// Opens `file` as `sample` does: a World with every cell loaded now (no worker thread, one atlas
 /// block). Errors: the file, or "FILE: some streaming cells could not be loaded" (kLoadFailed).
 runtime::Result<std::unique_ptr<runtime::World>> open_sampling_world(const std::string& file);
+/// The same on a container's mapping (Container::bytes()), which must outlive the World; `name`
+/// names it in errors.
+runtime::Result<std::unique_ptr<runtime::World>> open_sampling_world(std::span<const std::byte> mapping,
+                                                                     const std::string& name);
 
 /// The baked irradiance at each point (spec/lighting.md units). at_surface: looked up off the
 /// surface along n as the renderer lights static geometry (World::static_irradiance); else at the
