@@ -2,7 +2,9 @@
 //  - BM_ObjectUpdates: atlas object updates per second (8 corners x 10 probes, occlusion on) with
 //    the per-cell kd-tree, against a linear scan of all probes (speedup_vs_linear) and against the
 //    arithmetic floor: kFlopsPerUpdate / the peak FLOP rate of an FMA loop (x_floor = how many
-//    times slower than the floor).
+//    times slower than the floor). These are without the object's shadow on its surroundings;
+//    x_object_shadow is the time of an update with it (World::update_objects' default) over one
+//    without, on the same moves.
 //  - BM_StreamCell: making cells resident (worker load: index build + page touch, publish) against
 //    memcpy of the same footprint bytes (x_memcpy).
 //  - BM_Sample: World::irradiance points per second, occlusion on; x_no_occlusion = time ratio
@@ -11,6 +13,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 #include <random>
@@ -172,19 +175,26 @@ void BM_ObjectUpdates(benchmark::State& state) {
     boxes.push_back(b);
   }
   w.update_objects();
-  double t_index = 0, t_linear = 0;
-  std::uint64_t n_index = 0, n_linear = 0;
+  double t_index = 0, t_linear = 0, t_shadow = 0;
+  std::uint64_t n_index = 0, n_linear = 0, n_shadow = 0;
   float jitter = 0.01f;
-  for (auto _ : state) {
+  const auto move_all = [&] {
     for (int i = 0; i < objects; ++i) {
       boxes[i].center.x += jitter;
       (void)w.set_object_box(ids[i], boxes[i]);
     }
     jitter = -jitter;
+  };
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): Google Benchmark's loop variable
+    move_all();
     auto t = Clock::now();
-    const std::size_t n = w.update_objects();
+    const std::size_t n = w.update_objects({}, /*object_shadow=*/false);
     t_index += seconds_since(t);
     n_index += n;
+    move_all();
+    t = Clock::now();
+    n_shadow += w.update_objects();
+    t_shadow += seconds_since(t);
     // Baseline on a slice (the linear scan is slow): 16 objects per iteration.
     oc::Sh3Rgb out[8];
     t = Clock::now();
@@ -196,6 +206,8 @@ void BM_ObjectUpdates(benchmark::State& state) {
   for (auto id : ids) (void)w.remove_object(id);
   const double per_update = t_index / double(n_index);
   state.counters["updates_per_s"] = double(n_index) / t_index;
+  state.counters["shadow_updates_per_s"] = double(n_shadow) / t_shadow;
+  state.counters["x_object_shadow"] = (t_shadow / double(n_shadow)) / per_update;
   state.counters["linear_updates_per_s"] = double(n_linear) / t_linear;
   state.counters["speedup_vs_linear"] = (t_linear / double(n_linear)) / per_update;
   state.counters["peak_gflops"] = peak_flops() * 1e-9;
@@ -216,7 +228,7 @@ void BM_StreamCell(benchmark::State& state) {
   rt::WorldOptions o;
   o.atlas_blocks = 1;
   o.worker_thread = worker;
-  o.budget_bytes = rt::VolumeAtlas::bytes_for(1) + 4 * (16 * 16 * 8) * (16 + 24 + 8 + 16) + 4096;
+  o.budget_bytes = rt::VolumeAtlas::bytes_for(1) + std::uint64_t{4} * std::uint64_t{2048} * std::uint64_t{16 + 24 + 8 + 16} + 4096;  // 4 cells of 16 x 16 x 8 probes
   auto r = rt::World::from_memory(bw.bytes, o);
   if (!r) {
     state.SkipWithError(r.error().message.c_str());
@@ -228,7 +240,7 @@ void BM_StreamCell(benchmark::State& state) {
   double t_stream = 0, t_copy = 0;
   std::uint64_t bytes_streamed = 0;
   bool flip = false;
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): Google Benchmark's loop variable
     const auto before = w.streaming().stats();
     const glm::vec3 cam = flip ? glm::vec3(0.0f, 4.0f, 0.0f) : glm::vec3(64.0f, 4.0f, 64.0f);
     flip = !flip;
@@ -266,7 +278,7 @@ void BM_Sample(benchmark::State& state) {
   for (auto& p : pts) p = {ux(rng), uy(rng), ux(rng)};
   double t_on = 0, t_off = 0;
   std::uint64_t n = 0;
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): Google Benchmark's loop variable
     glm::vec3 acc(0.0f);
     auto t = Clock::now();
     for (const auto& p : pts) acc += w.irradiance(p, {0, 1, 0}).value();

@@ -225,7 +225,7 @@ class CpuRenderer final : public Renderer {
       }
     }
 
-    stats_.atlas_evaluations = atlas_.update(req.features.occlusion);
+    stats_.atlas_evaluations = atlas_.update(req.features.occlusion, req.features.object_shadow);
     std::vector<AtlasBlock> blocks;
     blocks.reserve(atlas_.size());
     for (std::size_t b = 0; b < atlas_.size(); ++b) blocks.push_back(atlas_.block(b));

@@ -21,7 +21,7 @@ Error invalid(std::string message) { return Error{ErrorCode::kInvalidArgument, s
 
 Features Features::none() {
   Features f;
-  f.masking = f.dominant = f.dering = f.occlusion = f.hybrid = f.cone_dominant = f.cone_direct = false;
+  f.masking = f.dominant = f.dering = f.occlusion = f.object_shadow = f.hybrid = f.cone_dominant = f.cone_direct = false;
   return f;
 }
 
@@ -48,6 +48,8 @@ Result<Features> Features::parse(const std::string& text) {
       f.dering = on;
     } else if (item == "occlusion") {
       f.occlusion = on;
+    } else if (item == "object_shadow") {
+      f.object_shadow = on;
     } else if (item == "hybrid") {
       f.hybrid = on;
     } else if (item == "cone") {
@@ -58,8 +60,8 @@ Result<Features> Features::parse(const std::string& text) {
       f.cone_direct = on;
     } else {
       return invalid("unknown feature '" + item +
-                     "' (known: all, none, masking, dominant, dering, occlusion, hybrid, cone, "
-                     "cone_dominant, cone_direct)");
+                     "' (known: all, none, masking, dominant, dering, occlusion, object_shadow, hybrid, "
+                     "cone, cone_dominant, cone_direct)");
     }
   }
   return f;
@@ -76,6 +78,7 @@ std::string Features::to_string() const {
   add(dominant, "dominant");
   add(dering, "dering");
   add(occlusion, "occlusion");
+  add(object_shadow, "object_shadow");
   add(hybrid, "hybrid");
   add(cone_dominant, "cone_dominant");
   add(cone_direct, "cone_direct");

@@ -12,6 +12,7 @@
 #include <overcast/codec/sh_ops.hpp>
 #include <overcast/runtime/lighting.hpp>
 #include <overcast/runtime/probe_index.hpp>
+#include <overcast/runtime/surroundings.hpp>
 #include <overcast/render/constants_shading.hpp>
 
 namespace overcast::render {
@@ -195,8 +196,7 @@ codec::Sh3Rgb ProbeField::radiance(const glm::vec3& p, const glm::vec3& n, bool 
   runtime::WeightOptions options;
   options.occlusion = use_occlusion;
   options.visible_group = false;  // static geometry: the shader's plain blend (spec/lighting.md 9)
-  return radiance_at(runtime::static_lookup_point(p, n, has_records_ ? records_.normal_bias : runtime::kStaticNormalBias),
-                     n, options);
+  return radiance_at(runtime::static_lookup_point(p, n, normal_bias()), n, options);
 }
 
 codec::Sh3Rgb ProbeField::radiance_at(const glm::vec3& q, const glm::vec3& orientation,
@@ -262,7 +262,7 @@ void ObjectAtlas::reset(const Lighting& lighting, const ProbeField& field) {
   ids_.clear();
   box_of_block_.clear();
   changed_.clear();
-  occlusion_.reset();
+  switches_.reset();
   if (given_) {
     atlas_.reset();
     for (std::uint32_t b = 0; b < boxes_.size(); ++b) changed_.push_back(b);
@@ -296,19 +296,32 @@ Result<void> ObjectAtlas::set_block(std::size_t index, const AtlasBlock& block) 
   return {};
 }
 
-std::size_t ObjectAtlas::update(bool use_occlusion) {
+std::size_t ObjectAtlas::update(bool use_occlusion, bool object_shadow) {
   if (!atlas_) return 0;
-  // Switching occlusion changes every corner (after reset every box is dirty already).
-  if (occlusion_ && *occlusion_ != use_occlusion) atlas_->mark_all_dirty();
-  occlusion_ = use_occlusion;
+  // Switching occlusion or the shadow changes every corner (after reset every box is dirty already).
+  const std::pair<bool, bool> switches{use_occlusion, object_shadow};
+  if (switches_ && *switches_ != switches) atlas_->mark_all_dirty();
+  switches_ = switches;
   const ProbeField* field = field_;
   const bool occ = use_occlusion;
-  return atlas_->update([field, occ](const glm::vec3& corner, const glm::vec3& outward, const glm::vec3& centre,
-                                     codec::Sh3Rgb& out) {
+  const bool shadow = use_occlusion && object_shadow;
+  const float bias = field->normal_bias();
+  return atlas_->update([field, occ, shadow, bias](const glm::vec3& corner, const glm::vec3& outward,
+                                                   const runtime::Obb& box, codec::Sh3Rgb& out) {
+    if (field->empty()) {
+      out = {};
+      return true;
+    }
     runtime::WeightOptions options;  // a corner, as World::update_objects evaluates it
     options.occlusion = occ;
-    options.visibility_from = centre;
-    out = field->radiance_at(corner, outward, options);
+    options.visibility_from = box.center;
+    const runtime::ProbeData data = field->data();
+    runtime::NeighborList near;
+    field->index().query(corner, near);
+    const runtime::ProbeWeights weights = runtime::probe_weights(data, near.items(), corner, outward, options);
+    out = runtime::blend_probes(data, weights);
+    // The object's shadow on its surroundings (spec/lighting.md 11.1).
+    if (shadow) out = runtime::shadow_surroundings(data, near.items(), weights, bias, box, corner, out);
     return true;
   });
 }

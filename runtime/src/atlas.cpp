@@ -188,7 +188,7 @@ std::size_t VolumeAtlas::update(const CornerEvaluator& evaluate) {
       const float len = glm::length(outward);
       outward = len > 0.0f ? outward / len : glm::vec3(0.0f);
       codec::Sh3Rgb sh{};
-      if (!evaluate(corner, outward, o.box.center, sh)) complete = false;
+      if (!evaluate(corner, outward, o.box, sh)) complete = false;
       texels_[texel_index(o.block, k)] = sh;
     }
     o.dirty = !complete;

@@ -18,6 +18,7 @@
 #include <overcast/codec/probe_record.hpp>
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include <overcast/runtime/surroundings.hpp>
 
 namespace overcast::runtime {
 
@@ -591,17 +592,23 @@ Result<MeshInfo> World::mesh(std::uint32_t m) const {
 Result<ObjectId> World::add_object(const Obb& box) { return impl_->atlas->add_object(box); }
 Result<void> World::set_object_box(ObjectId id, const Obb& box) { return impl_->atlas->set_box(id, box); }
 Result<void> World::remove_object(ObjectId id) { return impl_->atlas->remove_object(id); }
-std::size_t World::update_objects(const WeightOptions& options) {
-  return impl_->atlas->update([&](const glm::vec3& corner, const glm::vec3& outward, const glm::vec3& centre,
+std::size_t World::update_objects(const WeightOptions& options, bool object_shadow) {
+  const bool shadow = options.occlusion && object_shadow;
+  const float bias = static_normal_bias();
+  return impl_->atlas->update([&](const glm::vec3& corner, const glm::vec3& outward, const Obb& box,
                                   codec::Sh3Rgb& out) {
-    WeightOptions o = options;
-    o.visibility_from = centre;  // tested from inside the object (spec/lighting.md 11)
-    auto s = sample(corner, outward, o);
-    if (!s) {
+    NeighborList near(kProbeQueryCount);
+    nearest_probes(corner, near);
+    if (near.size() == 0) {
       out = impl_->fallback;  // nothing resident answers: the resident cells' mean, never zero once seen
       return false;
     }
-    out = s->radiance;
+    WeightOptions o = options;
+    o.visibility_from = box.center;  // tested from inside the object (spec/lighting.md 11)
+    const ProbeWeights weights = probe_weights(impl_->probes, near.items(), corner, outward, o);
+    out = blend_probes(impl_->probes, weights);
+    // The object's shadow on its surroundings (spec/lighting.md 11.1).
+    if (shadow) out = shadow_surroundings(impl_->probes, near.items(), weights, bias, box, corner, out);
     return true;
   });
 }

@@ -509,21 +509,18 @@ TEST_F(Quality, DynamicCrateInTheOpen) {
 }
 
 TEST_F(Quality, DynamicCrateInTheWindowRoom) {
-  // Not met yet (0.250). Where it fails, from ours / reference per 2x2 pixels of the crate: the
-  // top face, which sees the window, is within 7%; the face turned away from the window (the
-  // reference there is 1/10 of the top, all of it bounce light) is 1.2x too bright in its middle
-  // and 1.6-1.9x along the floor; the narrow side face is 0.7-0.8x. The face turned away takes
-  // its light from the floor in front of it, which in the reference lies in the crate's own
-  // shadow from the window; the probes were baked without the crate (it is dynamic), so their
-  // field holds that floor lit. No corner weighting can see the crate's shadow on its
-  // surroundings: against the crate-less field the corners got closer to the path tracer with
-  // issue 23's changes (mean relative error over their 6 normals 1.14 -> 0.76, `bench_visibility
-  // --crate`), the faces farther from the crate-present frame. Measured on this test: 0.169
-  // without the near-surface moves and with the plain corner blend, 0.237 with the moves off and
-  // the visible group on, 0.246 with the moves on and the plain blend, 0.250 with both (today).
-  // The guard keeps today's figure.
+  // 0.151: the goal (0.15) missed by a rounding. The face turned away from the window takes its
+  // light from the floor in front of it, which in the reference lies in the crate's own shadow;
+  // the probes were baked without the crate (it is dynamic), so their field holds that floor
+  // lit. The atlas corners now take the crate's shadow on its surroundings out (object_shadow,
+  // runtime::shadow_surroundings): that face went from 1.2-1.6x the reference (0.250 in all) to
+  // 0.94-1.00x at every height. What is left is the narrow side face, 0.48x in its lower half:
+  // the screen-space cone toward its dominant light (SH3's, lower than the window) meets the
+  // wall under the window. Without the cone the figure is 0.060; without the shadow 0.250.
+  // Marching the cone 1 m instead of 2 m gives 0.042 here but worsens the static rows (portico
+  // 0.035 -> 0.068, window 0.139 -> 0.192), so it stays. The guard keeps today's figure.
   check_crate("crate_room", window_room(0.0f), {1.6f, 0.0f, -0.3f}, {{-1.5f, 1.5f, 1.0f}, {1.9f, 0.3f, 0.0f}, 40}, 0.15,
-              0.27);
+              0.16);
 }
 
 }  // namespace

@@ -35,7 +35,7 @@ rt::Obb rotated_box(glm::vec3 c, glm::vec3 h, float angle) {
 struct CountingEvaluator {
   std::vector<glm::vec3> corners;
   rt::CornerEvaluator fn() {
-    return [this](const glm::vec3& c, const glm::vec3& outward, const glm::vec3&, oc::Sh3Rgb& out) {
+    return [this](const glm::vec3& c, const glm::vec3& outward, const rt::Obb&, oc::Sh3Rgb& out) {
       corners.push_back(c);
       EXPECT_NEAR(glm::length(outward), 1.0f, 1e-5f);
       out = linear_field(c);

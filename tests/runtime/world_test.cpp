@@ -24,6 +24,7 @@
 #include <overcast/codec/probe_record.hpp>
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include <overcast/runtime/surroundings.hpp>
 #include <overcast/runtime/world.hpp>
 #include "sections.hpp"
 
@@ -488,11 +489,29 @@ TEST(World, ObjectsAreEvaluatedOnlyWhenTheyMove) {
   ASSERT_TRUE(w->set_object_box(ids[1], moved).ok());
   EXPECT_EQ(w->update_objects(), 1u);
   EXPECT_EQ(w->atlas().stats().evaluations, 7u);
-  // The atlas at a corner is the World's sample at that corner with the outward orientation.
+  // The atlas at a corner is the World's sample at that corner with the outward orientation,
+  // tested from the box centre, less the object's shadow on its surroundings.
+  rt::WeightOptions from_centre;
+  from_centre.visibility_from = moved.center;
   for (int k = 0; k < 8; ++k) {
     const glm::vec3 c = rt::obb_corner(moved, k);
     auto a = w->atlas().sample(ids[1], c);
-    auto s = w->sample(c, glm::normalize(c - moved.center));
+    auto s = w->sample(c, glm::normalize(c - moved.center), from_centre);
+    ASSERT_TRUE(a.ok() && s.ok());
+    rt::NeighborList near;
+    w->nearest_probes(c, near);
+    const oc::Sh3Rgb want =
+        rt::shadow_surroundings(w->probes(), near.items(), s->weights, w->static_normal_bias(), moved, c, s->radiance);
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(a->c[i].x, want.c[i].x, 1e-5f);
+  }
+  // Without the shadow, the plain sample.
+  moved.center.x -= 0.25f;
+  ASSERT_TRUE(w->set_object_box(ids[1], moved).ok());
+  EXPECT_EQ(w->update_objects({}, /*object_shadow=*/false), 1u);
+  for (int k = 0; k < 8; ++k) {
+    const glm::vec3 c = rt::obb_corner(moved, k);
+    auto a = w->atlas().sample(ids[1], c);
+    auto s = w->sample(c, glm::normalize(c - moved.center), from_centre);
     ASSERT_TRUE(a.ok() && s.ok());
     for (int i = 0; i < 9; ++i) EXPECT_NEAR(a->c[i].x, s->radiance.c[i].x, 1e-5f);
   }

@@ -128,13 +128,22 @@ TEST(Features, OcclusionOffLeaksLightIntoSealedBox) {
   req.camera.target = {0.0f, 0.0f, -1.0f};
   req.camera.fovy_degrees = 90.0f;
   req.width = req.height = 48;
-  // The atlas itself: every corner sees only the inside probe with occlusion on.
+  // The atlas itself: every corner sees only the inside probe with occlusion on (the outside
+  // ones hold 100 times its light). Without the object's shadow that is the probe's value; with
+  // it a little less, since the object fills most of the room and shadows its walls.
   const ProbeField field(s.lighting.records);
   ObjectAtlas atlas;
   atlas.reset(s.lighting, field);
-  EXPECT_EQ(atlas.update(true), 1u);
+  EXPECT_EQ(atlas.update(true, /*object_shadow=*/false), 1u);
   const float inside_decoded = codec::decode_probe_sh(s.lighting.records.sh[0]).c[0].y;
   for (const auto& corner : atlas.block(0)) EXPECT_NEAR(corner.c[0].y, inside_decoded, 1e-4f);
+  EXPECT_EQ(atlas.update(true), 1u);  // the switch evaluates the box again
+  for (const auto& corner : atlas.block(0)) {
+    EXPECT_LT(corner.c[0].y, inside_decoded);
+    EXPECT_GT(corner.c[0].y, 0.8f * inside_decoded);
+  }
+  // The atlas box lights the room's own walls here, it is no object standing in it: no shadow.
+  req.features.object_shadow = false;
   for_each_backend_on_off(
       s, req, &Features::occlusion, [&](const Image& on, const Image& off, const char* name) {
         const float l_on = codec::luminance(test::mean_rgb(on, 0, 0, 48, 48));

@@ -14,8 +14,8 @@ namespace overcast::cli {
 inline CLI::Option* add_features_option(CLI::App& sub, std::string& features) {
   return sub
       .add_option("--features", features,
-                  "all, none, or a list like -masking,-cone (masking, dominant, dering, occlusion, hybrid, cone, "
-                  "cone_dominant, cone_direct)")
+                  "all, none, or a list like -masking,-cone (masking, dominant, dering, occlusion, object_shadow, "
+                  "hybrid, cone, cone_dominant, cone_direct)")
       ->check(CLI::Validator(
           [](std::string& text) -> std::string {
             auto f = render::Features::parse(text);

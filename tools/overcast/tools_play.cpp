@@ -104,7 +104,9 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
     scene.lighting.boxes[m.atlas_box] = box;
     if (auto ok = world.set_object_box(o.id, to_obb(box)); !ok) return invalid(ok.error().message);
   }
-  f.atlas_evaluations = static_cast<std::uint32_t>(world.update_objects());
+  const render::Features& features = options_.request.features;
+  f.atlas_evaluations = static_cast<std::uint32_t>(
+      world.update_objects(runtime::WeightOptions(features.occlusion), features.object_shadow));
   world.take_changed_blocks(world_blocks_);
   const runtime::VolumeAtlas& atlas = world.atlas();
   for (std::uint32_t block : world_blocks_) {

@@ -55,7 +55,7 @@ Result<Image> VulkanRenderer::render(const RenderRequest& req) {
   }
   if (descriptors_dirty_) update_descriptors();
   const render::detail::Frame frame = render::detail::make_frame(req.camera, req.width, req.height);
-  fill_atlas_staging(req.features.occlusion);
+  fill_atlas_staging(req.features.occlusion, req.features.object_shadow);
   fill_ubo(req, frame);
 
   const auto start = std::chrono::steady_clock::now();

@@ -112,7 +112,7 @@ class VulkanRenderer final : public Renderer {
   // switch, are evaluated again); the changed ones are written to the staging texels and copied
   // alone (every texel the first time). Texture k holds
   // floats 4k..4k+3 of the texel's 27 (coefficient-major RGB).
-  void fill_atlas_staging(bool occlusion);
+  void fill_atlas_staging(bool occlusion, bool object_shadow);
   void fill_ubo(const RenderRequest& req, const render::detail::Frame& frame);
   Result<void> create_targets(std::uint32_t w, std::uint32_t h);
   void update_descriptors();

@@ -299,8 +299,8 @@ Result<void> VulkanRenderer::create_atlas(render::detail::AtlasExtent e) {
   return {};
 }
 
-void VulkanRenderer::fill_atlas_staging(bool occlusion) {
-  stats_.atlas_evaluations = object_atlas_.update(occlusion);
+void VulkanRenderer::fill_atlas_staging(bool occlusion, bool object_shadow) {
+  stats_.atlas_evaluations = object_atlas_.update(occlusion, object_shadow);
   object_atlas_.take_changed(atlas_changed_);
   const render::detail::AtlasExtent e = atlas_extent_;
   const std::size_t texels = static_cast<std::size_t>(e.width) * e.height * e.depth;

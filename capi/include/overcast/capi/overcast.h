@@ -98,7 +98,8 @@ typedef struct ovc_obb {
 ovc_status ovc_world_add_object(ovc_world* world, const ovc_obb* box, uint32_t* out_id); /* ids are never 0 */
 ovc_status ovc_world_set_object_box(ovc_world* world, uint32_t id, const ovc_obb* box);
 ovc_status ovc_world_remove_object(ovc_world* world, uint32_t id);
-/* Evaluates the objects that moved (8 corners x the 10 nearest probes each); *out_evaluated may be NULL. */
+/* Evaluates the objects that moved (8 corners x the 10 nearest probes each; with occlusion, less
+   each object's shadow on its surroundings, spec/lighting.md 11.1); *out_evaluated may be NULL. */
 ovc_status ovc_world_update_objects(ovc_world* world, int32_t occlusion, uint32_t* out_evaluated);
 
 /* The atlas in its GPU packing: `planes` RGBA32F 3D textures of width x height x depth texels;

@@ -192,6 +192,9 @@ struct Features {
   bool dominant = true;         ///< per-pixel dominant light extraction
   bool dering = true;           ///< runtime deringing: less extraction away from the pre-mask direction
   bool occlusion = true;        ///< probe occlusion when interpolating probes into the atlas
+  /// With occlusion: an atlas-lit object's shadow on its surroundings, as its own corners see them
+  /// (runtime::shadow_surroundings, spec/lighting.md 11)
+  bool object_shadow = true;
   bool hybrid = true;           ///< vertex luminance with atlas chroma (meshes that have it)
   bool cone_dominant = true;    ///< wide screen-space cone: soft self-shadow of the dominant light
   bool cone_direct = true;      ///< narrow cone: shadow of the sun / local light
@@ -200,7 +203,8 @@ struct Features {
   static Features none();
   /// Parses "all", "none", or a comma list of names, each optionally prefixed by '-' (off) or
   /// '+'/nothing (on), applied left to right starting from all on: "-masking,-cone_direct".
-  /// Names: masking, dominant, dering, occlusion, hybrid, cone, cone_dominant, cone_direct.
+  /// Names: masking, dominant, dering, occlusion, object_shadow, hybrid, cone, cone_dominant,
+  /// cone_direct.
   static Result<Features> parse(const std::string& text);
   std::string to_string() const;
 };

@@ -6,6 +6,7 @@
 #include <array>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 #include <span>
 
@@ -74,6 +75,8 @@ class ProbeField {
   /// The same blend at point q itself, with `orientation` as the orientation (unit, or zero) and
   /// the weights' options as given (radiance() turns the visible group off, as the shader does).
   codec::Sh3Rgb radiance_at(const glm::vec3& q, const glm::vec3& orientation, const runtime::WeightOptions& options) const;
+  /// The static lookup's bias radiance() uses, metres.
+  float normal_bias() const { return has_records_ ? records_.normal_bias : runtime::kStaticNormalBias; }
   runtime::ProbeData data() const;
   const runtime::ProbeIndex& index() const { return index_; }
 
@@ -97,8 +100,10 @@ class ObjectAtlas {
   Result<void> set_box(std::size_t index, const AtlasBox& box);
   /// Given blocks only: replaces block `index` (kInvalidArgument otherwise or out of range).
   Result<void> set_block(std::size_t index, const AtlasBlock& block);
-  /// Evaluates the dirty boxes; returns how many (0 with given blocks).
-  std::size_t update(bool use_occlusion);
+  /// Evaluates the dirty boxes; returns how many (0 with given blocks). `object_shadow` (with
+  /// occlusion): each corner without the object's shadow on its surroundings
+  /// (runtime::shadow_surroundings). Switching either evaluates every box again.
+  std::size_t update(bool use_occlusion, bool object_shadow = true);
   /// Replaces `out` with the boxes whose block changed since the last call (evaluated or set),
   /// ascending: what a GPU backend uploads. Every box after reset().
   void take_changed(std::vector<std::uint32_t>& out);
@@ -113,7 +118,7 @@ class ObjectAtlas {
   std::vector<runtime::ObjectId> ids_;
   std::vector<std::uint32_t> box_of_block_;  // the VolumeAtlas block of each box, inverted
   std::unique_ptr<runtime::VolumeAtlas> atlas_;
-  std::optional<bool> occlusion_;  // of the last update(); none after reset()
+  std::optional<std::pair<bool, bool>> switches_;  // occlusion, object shadow of the last update(); none after reset()
   bool given_ = false;
   std::vector<AtlasBlock> blocks_;      // given blocks, one per box
   std::vector<std::uint32_t> changed_;  // given mode: boxes set since take_changed

@@ -54,11 +54,12 @@ struct AtlasStats {
 };
 
 /// Radiance SH3 at a corner; `outward` is the unit direction from the box center to the corner
-/// (the orientation weight of spec/lighting.md 11), `centre` the box centre (where the
-/// occlusion test is taken from). Returns false when no probe data covers the point (the object
-/// then stays dirty and is retried by the next update()).
+/// (the orientation weight of spec/lighting.md 11), `box` the object's box (its centre is where
+/// the occlusion test is taken from; the box is what shadows the object's surroundings). Returns
+/// false when no probe data covers the point (the object then stays dirty and is retried by the
+/// next update()).
 using CornerEvaluator =
-    std::function<bool(const glm::vec3& corner, const glm::vec3& outward, const glm::vec3& centre, codec::Sh3Rgb& out)>;
+    std::function<bool(const glm::vec3& corner, const glm::vec3& outward, const Obb& box, codec::Sh3Rgb& out)>;
 
 /// Fixed-capacity atlas. Layout, for a GPU upload: blocks_x() x blocks_y() x blocks_z() blocks of
 /// 2x2x2 texels; texel (x, y, z) of the whole atlas is texels()[x + width() * (y + height() * z)];

@@ -186,7 +186,10 @@ class World {
   /// no resident probes last time: those corners get fallback_radiance(), never zero once any cell
   /// has loaded, and the object is evaluated again next time). Returns how many objects were
   /// evaluated; VolumeAtlas::take_changed_blocks lists their blocks for the upload.
-  std::size_t update_objects(const WeightOptions& options = {});
+  /// `object_shadow` (with options.occlusion): each corner without the object's shadow on its
+  /// surroundings (runtime::shadow_surroundings, spec/lighting.md 11). The options apply to the
+  /// objects evaluated by this call.
+  std::size_t update_objects(const WeightOptions& options = {}, bool object_shadow = true);
   const VolumeAtlas& atlas() const;
   /// VolumeAtlas::take_changed_blocks: the blocks update_objects rewrote since the last call.
   void take_changed_blocks(std::vector<std::uint32_t>& out);
