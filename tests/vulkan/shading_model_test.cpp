@@ -285,7 +285,13 @@ TEST(ShadingModel, FeatureParsing) {
   EXPECT_FALSE(f->masking);
   EXPECT_FALSE(f->cone_dominant);
   EXPECT_FALSE(f->cone_direct);
-  EXPECT_TRUE(f->dominant && f->dering && f->occlusion && f->hybrid);
+  EXPECT_TRUE(f->dominant && f->dering && f->occlusion && f->object_shadow && f->hybrid);
+  auto s = Features::parse("-object_shadow");
+  ASSERT_TRUE(s.ok());
+  EXPECT_FALSE(s->object_shadow);
+  EXPECT_TRUE(s->occlusion);
+  EXPECT_EQ(Features::parse(s->to_string())->to_string(), s->to_string());
+  EXPECT_FALSE(Features::none().object_shadow);
   auto g = Features::parse("none,+hybrid");
   ASSERT_TRUE(g.ok());
   EXPECT_EQ(g->to_string(), "hybrid");
