@@ -290,7 +290,8 @@ TEST(ShadingModel, FeatureParsing) {
   ASSERT_TRUE(s.ok());
   EXPECT_FALSE(s->object_shadow);
   EXPECT_TRUE(s->occlusion);
-  EXPECT_EQ(Features::parse(s->to_string())->to_string(), s->to_string());
+  EXPECT_EQ(s->to_string().find("object_shadow"), std::string::npos);
+  EXPECT_EQ(Features::parse("none," + s->to_string())->to_string(), s->to_string());  // the list is of what is on
   EXPECT_FALSE(Features::none().object_shadow);
   auto g = Features::parse("none,+hybrid");
   ASSERT_TRUE(g.ok());
