@@ -27,20 +27,28 @@
 namespace {
 namespace fmt = overcast::format;
 
-// RssFile of /proc/self/status, bytes (-1 when the kernel does not report it).
-long long rss_file_bytes() {
-  std::ifstream f("/proc/self/status");
-  std::string key;
-  while (f >> key) {
-    if (key == "RssFile:") {
-      long long kib = 0;
-      f >> kib;
-      return kib * 1024;
+// Resident bytes of this process's mappings of the file `path` (the Rss of its entries in
+// /proc/self/smaps), -1 when the kernel does not report them. Only that file's pages count: the
+// process-wide RssFile also grows by the library code a first call faults in (larger under
+// ASan), which is not the level being read.
+long long resident_bytes_of(const std::string& path) {
+  std::ifstream f("/proc/self/smaps");
+  if (!f) return -1;
+  std::error_code ec;
+  const std::string file = std::filesystem::canonical(path, ec).string();
+  if (ec) return -1;
+  long long sum = 0;
+  bool ours = false;
+  std::string line;
+  while (std::getline(f, line)) {
+    const std::string first = line.substr(0, line.find(' '));
+    if (first.find('-') != std::string::npos && first.back() != ':') {  // a mapping's header line
+      ours = line.size() >= file.size() && line.compare(line.size() - file.size(), file.size(), file) == 0;
+    } else if (ours && first == "Rss:") {
+      sum += std::stoll(line.substr(4)) * 1024;  // "Rss:   123 kB"
     }
-    std::string rest;
-    std::getline(f, rest);
   }
-  return -1;
+  return sum;
 }
 
 // A level written as a container in memory and opened as a World that loads inline. The
@@ -95,7 +103,6 @@ Level open_level(const fmt::BakeData& d) {
 }
 
 TEST(WorldScale, OpenMapsTheLevelWithoutReadingItWhole) {
-  if (rss_file_bytes() < 0) GTEST_SKIP() << "/proc/self/status has no RssFile";
   const overcast::scenes::CellDensity density;
   const fmt::BakeData data = overcast::scenes::tiled_level(60, 60, density);
   const std::uint64_t probes = data.probes.size(), meshes = data.meshes.size(), cells = data.cells.size();
@@ -113,19 +120,20 @@ TEST(WorldScale, OpenMapsTheLevelWithoutReadingItWhole) {
   ASSERT_LT(checked * 20, file_size) << "the level is not dominated by records open must not read";
   ASSERT_GT(static_cast<long long>(probes * 16), checked) << "reading the positions would show";
 
-  const long long before = rss_file_bytes();
+  const long long before = resident_bytes_of(path);
+  ASSERT_GE(before, 0) << "/proc/self/smaps must report the process's mappings";
   overcast::runtime::WorldOptions o;
   o.worker_thread = false;
   auto world = overcast::runtime::World::open(path, o);
   ASSERT_TRUE(world) << world.error().message;
-  const long long opened = rss_file_bytes();
+  const long long opened = resident_bytes_of(path);
   EXPECT_EQ((*world)->cell_count(), 3600u);
   EXPECT_LE(opened - before, checked) << "open made " << (opened - before) << " of " << file_size
                                       << " file bytes resident";
   // Streaming the cells within 20 m of a corner adds about their records, not the level's.
   (*world)->update({0.0f, 1.0f, 0.0f}, 20.0f);
   (*world)->wait_idle();
-  const long long streamed = rss_file_bytes();
+  const long long streamed = resident_bytes_of(path);
   const auto stats = (*world)->streaming().stats();
   EXPECT_GT(stats.resident_cells, 0u);
   EXPECT_LT(stats.resident_cells, 16u);
