@@ -303,25 +303,13 @@ std::size_t ObjectAtlas::update(bool use_occlusion, bool object_shadow) {
   if (switches_ && *switches_ != switches) atlas_->mark_all_dirty();
   switches_ = switches;
   const ProbeField* field = field_;
-  const bool occ = use_occlusion;
-  const bool shadow = use_occlusion && object_shadow;
+  const runtime::WeightOptions options(use_occlusion);
   const float bias = field->normal_bias();
-  return atlas_->update([field, occ, shadow, bias](const glm::vec3& corner, const glm::vec3& outward,
-                                                   const runtime::Obb& box, codec::Sh3Rgb& out) {
-    if (field->empty()) {
-      out = {};
-      return true;
-    }
-    runtime::WeightOptions options;  // a corner, as World::update_objects evaluates it
-    options.occlusion = occ;
-    options.visibility_from = box.center;
-    const runtime::ProbeData data = field->data();
-    runtime::NeighborList near;
+  return atlas_->update([field, options, object_shadow, bias](const glm::vec3& corner, const glm::vec3& outward,
+                                                              const runtime::Obb& box, codec::Sh3Rgb& out) {
+    runtime::NeighborList near;  // a corner, as World::update_objects evaluates it
     field->index().query(corner, near);
-    const runtime::ProbeWeights weights = runtime::probe_weights(data, near.items(), corner, outward, options);
-    out = runtime::blend_probes(data, weights);
-    // The object's shadow on its surroundings (spec/lighting.md 11.1).
-    if (shadow) out = runtime::shadow_surroundings(data, near.items(), weights, bias, box, corner, out);
+    out = runtime::corner_radiance(field->data(), near.items(), corner, outward, box, options, object_shadow, bias);
     return true;
   });
 }

@@ -76,6 +76,9 @@ bool ray_meets_box(const Obb& box, const glm::vec3& o, const glm::vec3& v, float
 
 glm::vec3 nonnegative(const glm::vec3& v) { return glm::max(v, glm::vec3(0.0f)); }
 
+// The box's largest half extent (at least 1 mm): the scale of the nudges off its faces.
+float box_scale(const Obb& box) { return std::max({box.half_extents.x, box.half_extents.y, box.half_extents.z, 1e-3f}); }
+
 // The normal of the face of the cube `fit` that direction w meets, turned back along w.
 glm::vec3 face_normal(const codec::OcclusionFit& fit, const glm::vec3& w) {
   const glm::vec3 a0(fit.primary[0], fit.primary[1], fit.primary[2]);
@@ -99,7 +102,7 @@ namespace detail {
 
 glm::vec3 light_through_box(const Obb& box, const glm::vec3& p, const glm::vec3& n, const codec::Sh3Rgb& there,
                             const codec::Sh3Rgb& object, float object_albedo) {
-  const float size = std::max({box.half_extents.x, box.half_extents.y, box.half_extents.z, 1e-3f});
+  const float size = box_scale(box);
   const glm::vec3 origin = p + 1e-3f * size * n;
   constexpr float kWeight = 4.0f * codec::kPi / static_cast<float>(kSurroundingsSurfaceDirections);
   // Only directions inside the cone around the box's bounding sphere can meet it.
@@ -154,11 +157,9 @@ codec::Sh3Rgb shadow_surroundings(const ProbeData& probes, std::span<const Probe
             [](const Used& a, const Used& b) { return a.weight > b.weight; });
 
   const auto& sphere = quadrature<kSurroundingsDirections>();
-  const float size = std::max({box.half_extents.x, box.half_extents.y, box.half_extents.z, 1e-3f});
-  const float step = 1e-3f * size;
+  const float step = 1e-3f * box_scale(box);
   const float sphere_weight = 4.0f * codec::kPi / static_cast<float>(kSurroundingsDirections);
   codec::Sh3Rgb removed{};
-  bool any = false;
   for (std::uint32_t k = 0; k < kSurroundingsDirections; ++k) {
     const glm::vec3& u = sphere.dir[k];
     if (inside(box, corner + step * u)) continue;  // into the object: not its surroundings
@@ -190,12 +191,20 @@ codec::Sh3Rgb shadow_surroundings(const ProbeData& probes, std::span<const Probe
     if (f == glm::vec3(0.0f)) continue;
     const glm::vec3 removed_along = nonnegative(evaluate(radiance, sphere.basis[k])) * f;
     for (int i = 0; i < codec::kSh3Count; ++i) removed.c[i] += (sphere_weight * sphere.basis[k].c[i]) * removed_along;
-    any = true;
   }
-  if (!any) return radiance;
   codec::Sh3Rgb out = radiance;
   for (int i = 0; i < codec::kSh3Count; ++i) out.c[i] -= removed.c[i];
   return out;
+}
+
+codec::Sh3Rgb corner_radiance(const ProbeData& probes, std::span<const ProbeNeighbor> neighbors, const glm::vec3& corner,
+                              const glm::vec3& outward, const Obb& box, WeightOptions options, bool object_shadow,
+                              float static_bias) {
+  options.visibility_from = box.center;  // tested from inside the object (spec/lighting.md 11)
+  const ProbeWeights weights = probe_weights(probes, neighbors, corner, outward, options);
+  const codec::Sh3Rgb blend = blend_probes(probes, weights);
+  if (!options.occlusion || !object_shadow) return blend;
+  return shadow_surroundings(probes, neighbors, weights, static_bias, box, corner, blend);
 }
 
 }  // namespace overcast::runtime

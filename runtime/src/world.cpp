@@ -593,7 +593,6 @@ Result<ObjectId> World::add_object(const Obb& box) { return impl_->atlas->add_ob
 Result<void> World::set_object_box(ObjectId id, const Obb& box) { return impl_->atlas->set_box(id, box); }
 Result<void> World::remove_object(ObjectId id) { return impl_->atlas->remove_object(id); }
 std::size_t World::update_objects(const WeightOptions& options, bool object_shadow) {
-  const bool shadow = options.occlusion && object_shadow;
   const float bias = static_normal_bias();
   return impl_->atlas->update([&](const glm::vec3& corner, const glm::vec3& outward, const Obb& box,
                                   codec::Sh3Rgb& out) {
@@ -603,12 +602,7 @@ std::size_t World::update_objects(const WeightOptions& options, bool object_shad
       out = impl_->fallback;  // nothing resident answers: the resident cells' mean, never zero once seen
       return false;
     }
-    WeightOptions o = options;
-    o.visibility_from = box.center;  // tested from inside the object (spec/lighting.md 11)
-    const ProbeWeights weights = probe_weights(impl_->probes, near.items(), corner, outward, o);
-    out = blend_probes(impl_->probes, weights);
-    // The object's shadow on its surroundings (spec/lighting.md 11.1).
-    if (shadow) out = shadow_surroundings(impl_->probes, near.items(), weights, bias, box, corner, out);
+    out = corner_radiance(impl_->probes, near.items(), corner, outward, box, options, object_shadow, bias);
     return true;
   });
 }

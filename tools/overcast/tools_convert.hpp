@@ -49,9 +49,9 @@ format::Result<format::BakeData> reencode_authoring(const format::BakeData& in, 
 /// Error metrics shared by both paths (spec/interchange.md, "Quality report"):
 /// SH: |E_decoded(n) - E_input(n)| (largest channel) over 64 spherical Fibonacci normals, divided
 /// by the input's mean irradiance luminance (pi * luminance(L00) * Y00).
+RecordQuality sh_quality(const std::vector<codec::Sh3Rgb>& input, const std::vector<codec::ProbeShRecord>& encoded);
+
 /// The quality report as `convert --json` prints it: [{kind, metric, records, mean, max}, ...].
 nlohmann::json quality_json(const std::vector<RecordQuality>& quality);
-
-RecordQuality sh_quality(const std::vector<codec::Sh3Rgb>& input, const std::vector<codec::ProbeShRecord>& encoded);
 
 }  // namespace overcast::tools

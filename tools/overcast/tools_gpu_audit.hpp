@@ -31,8 +31,9 @@ struct GpuAudit {
 };
 
 /// Opens `container` (the file `file`, on its mapping) as an engine does (runtime::World, no
-/// worker, no CPU cap, an atlas of `atlas_blocks`) and sizes the GPU side for `gpu_budget`: the plan, then along `path` (each
-/// frame World::update(camera, radius), wait_idle, ProbeResidency::sync with no upload cap), or
+/// worker, no CPU cap, an atlas of `atlas_blocks`) and sizes the GPU side for `gpu_budget`: the
+/// plan, then along `path` (each frame World::update(camera, radius), wait_idle,
+/// ProbeResidency::sync with no upload cap), or
 /// with every cell resident when the path is empty. kInvalidArgument when the budget is below
 /// the level's fixed GPU bytes (both numbers in the message).
 format::Result<GpuAudit> audit_gpu(const std::string& file, const format::Container& container, std::uint64_t gpu_budget,
