@@ -166,7 +166,20 @@ class CpuRenderer final : public Renderer {
       scene_.meshes[m].positions = scene.meshes[m].positions;
       scene_.meshes[m].normals = scene.meshes[m].normals;
     }
-    for (std::uint32_t m : changes.luminance_meshes) {
+    // Meshes rebound, and meshes whose records were rewritten in place, are decoded again.
+    std::vector<std::uint32_t> decode(changes.luminance_meshes.begin(), changes.luminance_meshes.end());
+    if (!changes.luminance_ranges.empty()) {
+      for (std::uint32_t m = 0; m < scene.meshes.size(); ++m) {
+        const Mesh& given = scene.meshes[m];
+        if (given.luminance_first == Mesh::kNoRecords) continue;
+        for (const RecordRange& r : changes.luminance_ranges)
+          if (r.first < given.luminance_first + given.positions.size() && given.luminance_first < r.first + r.count) {
+            decode.push_back(m);
+            break;
+          }
+      }
+    }
+    for (std::uint32_t m : decode) {
       Mesh& mesh = scene_.meshes[m];
       const Mesh& given = scene.meshes[m];
       mesh.vertex_luminance = given.vertex_luminance;

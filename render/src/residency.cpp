@@ -1,6 +1,7 @@
 #include <overcast/render/residency.hpp>
 
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -76,6 +77,18 @@ std::uint64_t ProbeResidency::pool_slots(const runtime::World& world, const Resi
   return slots_within(world, options.budget_bytes, options.slot_probes);
 }
 
+namespace {
+// The probe slots every cell of `world` takes together: a pool of this many never waits.
+std::uint64_t level_slots(const runtime::World& world, std::uint32_t slot_probes) {
+  std::uint64_t slots = 0;
+  for (std::uint32_t c = 0; c < world.cell_count(); ++c) {
+    auto cell = world.cell(c);
+    if (cell) slots += (std::uint64_t{cell->probe_count} + slot_probes - 1) / slot_probes;
+  }
+  return slots;
+}
+}  // namespace
+
 Result<GpuBudgetPlan> plan_gpu_budget(const runtime::World& world, std::uint64_t gpu_budget, std::uint32_t slot_probes,
                                       std::size_t atlas_blocks) {
   if (slot_probes == 0 || slot_probes > kMaxSlotProbes) {
@@ -87,19 +100,36 @@ Result<GpuBudgetPlan> plan_gpu_budget(const runtime::World& world, std::uint64_t
   p.slot_bytes = ProbeResidency::slot_bytes(slot_probes);
   p.atlas_bytes = gpu_atlas_bytes(atlas_blocks);
   const std::uint64_t cell = ProbeResidency::fixed_gpu_bytes(world, slot_probes);
-  p.fixed_bytes = p.atlas_bytes + cell;
+  p.luminance_fixed_bytes = LuminanceResidency::fixed_gpu_bytes(world);
+  p.luminance_level_bytes = LuminanceResidency::level_bytes(world);
+  p.fixed_bytes = p.atlas_bytes + cell + p.luminance_fixed_bytes;
   if (gpu_budget < p.fixed_bytes) {
     return Error{ErrorCode::kInvalidArgument,
                  "the GPU budget of " + std::to_string(gpu_budget) + " bytes is below the level's fixed GPU bytes, " +
                      std::to_string(p.fixed_bytes) + " (the object atlas for " + std::to_string(std::max<std::size_t>(atlas_blocks, 1)) +
-                     " objects, " + std::to_string(p.atlas_bytes) + " bytes, and its largest cell's " +
+                     " objects, " + std::to_string(p.atlas_bytes) + " bytes, its largest cell's " +
                      std::to_string(cell / p.slot_bytes) + " probe slots of " + std::to_string(slot_probes) + ", " +
-                     std::to_string(cell) + " bytes)"};
+                     std::to_string(cell) + " bytes, and the vertex records of its largest vertex-lit mesh, " +
+                     std::to_string(p.luminance_fixed_bytes) + " bytes)"};
   }
-  p.pool_budget_bytes = gpu_budget - p.atlas_bytes;
+  // What is left after the fixed bytes goes to the two pools in proportion to what each lacks
+  // to hold the whole level. In double: the bytes of any level stay far below 2^53, and IEEE
+  // arithmetic gives every machine the same split.
+  const std::uint64_t spare = gpu_budget - p.fixed_bytes;
+  const std::uint64_t lack_records = p.luminance_level_bytes - p.luminance_fixed_bytes;
+  const std::uint64_t level_probe_bytes = level_slots(world, slot_probes) * p.slot_bytes;
+  const std::uint64_t lack_probes = level_probe_bytes > cell ? level_probe_bytes - cell : 0;
+  std::uint64_t extra = 0;
+  if (lack_records > 0) {
+    const double share = static_cast<double>(lack_records) / static_cast<double>(lack_records + lack_probes);
+    extra = std::min(lack_records, static_cast<std::uint64_t>(std::floor(static_cast<double>(spare) * share)));
+  }
+  p.luminance_pool_bytes = (p.luminance_fixed_bytes + extra) / LuminanceResidency::kRecordBytes *
+                           LuminanceResidency::kRecordBytes;
+  p.pool_budget_bytes = gpu_budget - p.atlas_bytes - p.luminance_pool_bytes;
   p.pool_slots = slots_within(world, p.pool_budget_bytes, slot_probes);  // >= the cell's slots: checked above
   p.pool_bytes = p.pool_slots * p.slot_bytes;
-  p.allocated_bytes = p.pool_bytes + p.atlas_bytes;
+  p.allocated_bytes = p.pool_bytes + p.atlas_bytes + p.luminance_pool_bytes;
   return p;
 }
 
@@ -254,6 +284,152 @@ std::span<const std::uint32_t> ProbeResidency::cell_slots(std::uint32_t cell) co
   auto it = cells_.find(cell);
   if (it == cells_.end()) return {};
   return it->second;
+}
+
+}  // namespace overcast::render
+
+namespace overcast::render {
+
+// ---- the vertex-record pool -------------------------------------------------------------------
+
+namespace {
+bool vertex_lit(const runtime::MeshInfo& m) { return m.lighting == format::MeshLighting::kVertex && m.entry.vertex_count > 0; }
+
+// Calls f(mesh index, MeshInfo) for every vertex-lit mesh of cell `c`'s mesh range.
+template <typename F>
+void for_vertex_meshes(const runtime::World& world, std::uint32_t c, F&& f) {
+  auto cell = world.cell(c);
+  if (!cell) return;
+  for (std::uint32_t m = cell->first_mesh; m < cell->first_mesh + cell->mesh_count; ++m) {
+    auto mesh = world.mesh(m);
+    if (mesh && vertex_lit(*mesh)) f(m, *mesh);
+  }
+}
+}  // namespace
+
+std::uint64_t LuminanceResidency::fixed_gpu_bytes(const runtime::World& world) {
+  std::uint64_t largest = 0;
+  for (std::uint32_t m = 0; m < world.mesh_count(); ++m) {
+    auto mesh = world.mesh(m);
+    if (mesh && vertex_lit(*mesh)) largest = std::max<std::uint64_t>(largest, mesh->entry.vertex_count);
+  }
+  return largest * kRecordBytes;
+}
+
+std::uint64_t LuminanceResidency::level_bytes(const runtime::World& world) {
+  std::uint64_t records = 0;
+  for (std::uint32_t m = 0; m < world.mesh_count(); ++m) {
+    auto mesh = world.mesh(m);
+    if (mesh && vertex_lit(*mesh)) records += mesh->entry.vertex_count;
+  }
+  return records * kRecordBytes;
+}
+
+Result<std::unique_ptr<LuminanceResidency>> LuminanceResidency::create(const runtime::World& world,
+                                                                       const LuminanceResidencyOptions& options) {
+  const std::uint64_t fixed = fixed_gpu_bytes(world);
+  if (options.budget_bytes < fixed) {
+    return Error{ErrorCode::kInvalidArgument, "residency: the vertex-record budget of " +
+                                                  std::to_string(options.budget_bytes) +
+                                                  " bytes is below the level's largest vertex-lit mesh, " +
+                                                  std::to_string(fixed) + " bytes"};
+  }
+  std::unique_ptr<LuminanceResidency> r(new LuminanceResidency());
+  const std::uint64_t records = std::min(options.budget_bytes, level_bytes(world)) / kRecordBytes;
+  r->poison_.bits = options.poison;
+  r->pool_.assign(static_cast<std::size_t>(records), r->poison_);
+  if (records > 0) r->free_.emplace(0, records);
+  r->stats_.pool_bytes = r->pool_bytes();
+  return r;
+}
+
+std::uint64_t LuminanceResidency::first(std::uint32_t mesh) const {
+  auto it = meshes_.find(mesh);
+  return it == meshes_.end() ? Mesh::kNoRecords : it->second.first;
+}
+
+void LuminanceResidency::release(std::uint64_t first, std::uint64_t count) {
+  std::fill_n(pool_.begin() + static_cast<std::ptrdiff_t>(first), count, poison_);
+  changed_.push_back({first, count});
+  auto next = free_.lower_bound(first);
+  if (next != free_.end() && first + count == next->first) {  // merge with the range after
+    count += next->second;
+    next = free_.erase(next);
+  }
+  if (next != free_.begin()) {  // and with the one before
+    auto prev = std::prev(next);
+    if (prev->first + prev->second == first) {
+      prev->second += count;
+      return;
+    }
+  }
+  free_.emplace(first, count);
+}
+
+LuminanceStats LuminanceResidency::sync(const runtime::World& world, const glm::vec3& camera, std::uint64_t upload_cap,
+                                        bool first_upload) {
+  stats_.meshes_uploaded = stats_.meshes_evicted = 0;
+  stats_.uploaded_bytes = 0;
+  changed_.clear();
+  const std::span<const std::uint32_t> resident = world.resident_cells();  // ascending
+  // 1. Meshes whose cell left give their range back.
+  for (auto it = meshes_.begin(); it != meshes_.end();) {
+    auto mesh = world.mesh(it->first);
+    if (mesh && mesh->resident) {
+      ++it;
+      continue;
+    }
+    release(it->second.first, it->second.second);
+    stats_.used_bytes -= it->second.second * kRecordBytes;
+    it = meshes_.erase(it);
+    ++stats_.meshes_evicted;
+  }
+  // 2. The resident cells' meshes the pool lacks, nearest cell first, while the cap and a free
+  // range allow.
+  std::vector<std::pair<float, std::uint32_t>>& waiting = waiting_;
+  waiting.clear();
+  for (std::uint32_t c : resident) {
+    const runtime::Residency::Cell rc = world.cell_residency(c);
+    const float d = runtime::distance_to_box(camera, rc.bounds_min, rc.bounds_max);
+    for_vertex_meshes(world, c, [&](std::uint32_t m, const runtime::MeshInfo& mesh) {
+      if (mesh.resident && meshes_.count(m) == 0) waiting.emplace_back(d, m);
+    });
+  }
+  std::sort(waiting.begin(), waiting.end());
+  std::size_t next = 0;
+  for (; next < waiting.size(); ++next) {
+    const std::uint32_t m = waiting[next].second;
+    const runtime::MeshInfo mesh = world.mesh(m).value();  // listed by its resident cell
+    const std::uint64_t count = mesh.entry.vertex_count, bytes = count * kRecordBytes;
+    if (bytes > upload_cap - std::min(upload_cap, stats_.uploaded_bytes) && !(first_upload && stats_.meshes_uploaded == 0)) break;
+    auto range = std::find_if(free_.begin(), free_.end(), [&](const auto& f) { return f.second >= count; });
+    if (range == free_.end()) break;
+    const std::uint64_t first = range->first;
+    const std::uint64_t rest = range->second - count;
+    free_.erase(range);
+    if (rest > 0) free_.emplace(first + count, rest);
+    std::copy(mesh.vertices.begin(), mesh.vertices.end(), pool_.begin() + static_cast<std::ptrdiff_t>(first));
+    changed_.push_back({first, count});
+    meshes_.emplace(m, std::make_pair(first, count));
+    ++stats_.meshes_uploaded;
+    stats_.uploaded_bytes += bytes;
+    stats_.used_bytes += bytes;
+  }
+  stats_.total_uploaded_bytes += stats_.uploaded_bytes;
+  stats_.meshes_waiting = static_cast<std::uint32_t>(waiting.size() - next);
+  stats_.meshes_mirrored = static_cast<std::uint32_t>(meshes_.size());
+  // Ascending and merged: an evicted range and the mesh that took it are listed once.
+  std::sort(changed_.begin(), changed_.end(), [](const RecordRange& a, const RecordRange& b) { return a.first < b.first; });
+  std::vector<RecordRange> merged;
+  for (const RecordRange& r : changed_) {
+    if (!merged.empty() && merged.back().first + merged.back().count >= r.first) {
+      merged.back().count = std::max(merged.back().first + merged.back().count, r.first + r.count) - merged.back().first;
+    } else {
+      merged.push_back(r);
+    }
+  }
+  changed_ = std::move(merged);
+  return stats_;
 }
 
 }  // namespace overcast::render

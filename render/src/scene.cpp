@@ -122,6 +122,10 @@ Result<void> validate_scene_update(const SceneShape& held, const Scene& scene, c
   if (scene.luminance_records.size() != held.luminance_record_count ||
       (!scene.luminance_records.empty() && scene.luminance_records.data() != held.luminance_records))
     return invalid(where + "the luminance records are not the ones the renderer holds (call set_scene)");
+  for (const RecordRange& lr : changes.luminance_ranges)
+    if (lr.first > held.luminance_record_count || held.luminance_record_count - lr.first < lr.count)
+      return invalid(where + "luminance range " + std::to_string(lr.first) + "+" + std::to_string(lr.count) +
+                     " exceeds the " + std::to_string(held.luminance_record_count) + " luminance records");
   for (const ProbeRange& pr : changes.probe_ranges)
     if (pr.first > held.probes || held.probes - pr.first < pr.count)
       return invalid(where + "probe range " + std::to_string(pr.first) + "+" + std::to_string(pr.count) +

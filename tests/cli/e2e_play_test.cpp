@@ -148,7 +148,7 @@ TEST_F(PlayCli, EachFrameStreamsMovesAndRenders) {
   // The stats as a chart beside them, and in the report's Fly-through section.
   const std::string svg = read_text(path("frames/stats.svg"));
   EXPECT_NE(svg.find("overcast play: " + path("level.ovc")), std::string::npos);
-  EXPECT_NE(svg.find("data-label=\"GPU: atlas + probe slots in use\""), std::string::npos);
+  EXPECT_NE(svg.find("data-label=\"GPU: atlas + probe slots + vertex records in use\""), std::string::npos);
   const auto report = run_overcast("report " + path("level.ovc") + " --scene " + path("level.gltf") + " -o " +
                                    path("report.html") + " --play " + path("frames/stats.json") +
                                    " --cameras 1 --paths 2 --size 64x36");
@@ -187,9 +187,11 @@ TEST_F(PlayCli, GpuBytesAreTheAuditsToTheByte) {
 #else
   const std::string backend = "cpu";
 #endif
-  const auto p = run_overcast("play " + path("level.ovc") + " --scene " + path("level.gltf") + " -o " + path("gpu") +
-                              " --camera-path " + path("xyz.csv") + " --backend " + backend +
-                              " --size 32x18 --fps 10 --radius 6 --gpu-budget 1MiB --slot-probes 32 --json");
+  // Staged (the layout the audit counts), and imported in place where the device can.
+  const std::string common = " --scene " + path("level.gltf") + " --camera-path " + path("xyz.csv") + " --backend " + backend +
+                             " --size 32x18 --fps 10 --radius 6 --gpu-budget 1MiB --slot-probes 32 --json";
+  const auto p = run_overcast("play " + path("level.ovc") + " -o " + path("gpu") + common + " --no-host-import");
+  const auto imported = run_overcast("play " + path("level.ovc") + " -o " + path("gpu_import") + common);
 #if OVERCAST_HAVE_VULKAN
   if (before) {
     ::setenv("ASAN_OPTIONS", saved.c_str(), 1);
@@ -206,10 +208,16 @@ TEST_F(PlayCli, GpuBytesAreTheAuditsToTheByte) {
   const nlohmann::json& gpu = aj["gpu"];
   ASSERT_TRUE(gpu.is_object()) << aj.dump();
   for (const char* key : {"budget_bytes", "slot_probes", "slot_bytes", "atlas_bytes", "fixed_bytes", "pool_slots",
-                          "pool_bytes", "allocated_bytes"})
+                          "pool_bytes", "luminance_fixed_bytes", "luminance_level_bytes", "luminance_pool_bytes",
+                          "allocated_bytes"})
     EXPECT_EQ(plan[key], gpu[key]) << key;
   EXPECT_LE(gpu["allocated_bytes"].get<std::uint64_t>(), 1u << 20);
   EXPECT_EQ(gpu["slot_bytes"].get<std::uint64_t>(), 32u * (192 + 16));
+  const std::uint64_t records_pool = gpu["luminance_pool_bytes"].get<std::uint64_t>();
+  EXPECT_GT(records_pool, 0u);  // the level has vertex-lit meshes
+  EXPECT_LE(records_pool, gpu["luminance_level_bytes"].get<std::uint64_t>());
+  EXPECT_EQ(gpu["allocated_bytes"].get<std::uint64_t>(),
+            gpu["pool_bytes"].get<std::uint64_t>() + gpu["atlas_bytes"].get<std::uint64_t>() + records_pool);
   const auto& frames = pj["per_frame"];
   const auto& used = gpu["used_bytes_per_frame"];
   ASSERT_EQ(frames.size(), 6u);
@@ -217,12 +225,18 @@ TEST_F(PlayCli, GpuBytesAreTheAuditsToTheByte) {
   const std::uint64_t slot = gpu["slot_bytes"].get<std::uint64_t>(), atlas = gpu["atlas_bytes"].get<std::uint64_t>();
   std::uint64_t peak = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    const std::uint64_t held = atlas + frames[i]["gpu_slots_used"].get<std::uint64_t>() * slot;
+    const std::uint64_t held = atlas + frames[i]["gpu_slots_used"].get<std::uint64_t>() * slot +
+                               frames[i]["luminance_used_bytes"].get<std::uint64_t>();
     EXPECT_EQ(held, used[i].get<std::uint64_t>()) << "frame " << i;
+    EXPECT_EQ(frames[i]["luminance_pool_bytes"].get<std::uint64_t>(), records_pool) << "frame " << i;
+    EXPECT_GT(frames[i]["meshes_mirrored"].get<std::uint64_t>(), 0u) << "frame " << i;
     peak = std::max(peak, held);
 #if OVERCAST_HAVE_VULKAN
-    // What the Vulkan backend created for the probes and the atlas, every frame (nothing grows).
-    EXPECT_EQ(frames[i]["gpu_probe_bytes"].get<std::uint64_t>() + frames[i]["gpu_atlas_bytes"].get<std::uint64_t>(),
+    // What the Vulkan backend created for the probes, the atlas and the staged vertex records,
+    // every frame (nothing grows).
+    EXPECT_EQ(frames[i]["gpu_luminance_bytes"].get<std::uint64_t>(), records_pool) << "frame " << i;
+    EXPECT_EQ(frames[i]["gpu_probe_bytes"].get<std::uint64_t>() + frames[i]["gpu_atlas_bytes"].get<std::uint64_t>() +
+                  frames[i]["gpu_luminance_bytes"].get<std::uint64_t>(),
               gpu["allocated_bytes"].get<std::uint64_t>())
         << "frame " << i;
     // Atlas texels go up only for the objects the World evaluated again: the crate's six quads
@@ -236,6 +250,28 @@ TEST_F(PlayCli, GpuBytesAreTheAuditsToTheByte) {
   }
   EXPECT_EQ(peak, gpu["peak_used_bytes"].get<std::uint64_t>());
   EXPECT_GT(peak, atlas);  // the pool held cells
+
+  // Where the device imports the mapping, the vertex records are read in place: no record pool
+  // and no device bytes for them; the probes and the atlas are the plan's as above. The frames
+  // are the staged run's, pixel for pixel (the CPU backend always goes through the pool).
+  ASSERT_EQ(imported.exit_code, 0) << imported.err;
+  const nlohmann::json ij = imported.json();
+  ASSERT_EQ(ij["per_frame"].size(), 6u);
+  for (std::size_t i = 0; i < 6; ++i) {
+    const auto& f = ij["per_frame"][i];
+#if OVERCAST_HAVE_VULKAN
+    // No pool where it imports; where it cannot, the staged pool of the plan.
+    const std::uint64_t pool = f["luminance_pool_bytes"].get<std::uint64_t>();
+    EXPECT_TRUE(pool == 0 || pool == records_pool) << "frame " << i << ": " << pool;
+    EXPECT_EQ(f["gpu_luminance_bytes"].get<std::uint64_t>(), pool) << "frame " << i;
+    EXPECT_EQ(f["gpu_probe_bytes"].get<std::uint64_t>() + f["gpu_atlas_bytes"].get<std::uint64_t>() +
+                  f["gpu_luminance_bytes"].get<std::uint64_t>(),
+              gpu["allocated_bytes"].get<std::uint64_t>() - records_pool + f["luminance_pool_bytes"].get<std::uint64_t>())
+        << "frame " << i;
+#endif
+    const std::string name = f["image"].get<std::string>();
+    EXPECT_EQ(read_text(path("gpu_import/" + name)), read_text(path("gpu/" + name))) << name;
+  }
 
   // Under the level's fixed GPU bytes: exit 2, both numbers, nothing written.
   const std::uint64_t fixed = gpu["fixed_bytes"].get<std::uint64_t>();
@@ -276,7 +312,7 @@ TEST_F(PlayCli, BadInputExitsTwoAndWritesNothing) {
       {base + " --camera-path " + path("missing.csv"), "cannot read the camera path"},
       {base + " --camera-path " + path("path.csv") + " --fps 0", "--fps"},
       {base + " --camera-path " + path("path.csv") + " --frames 7", "more than the path's 6 rows"},
-      {base + " --camera-path " + path("path.csv") + " --backend cpu --gpu-budget 100", "is below the level's fixed GPU bytes, 330240 (the object atlas for 6 objects, 10752 bytes"},
+      {base + " --camera-path " + path("path.csv") + " --backend cpu --gpu-budget 100", "is below the level's fixed GPU bytes, 330256 (the object atlas for 6 objects, 10752 bytes"},
       {base + " --camera-path " + path("path.csv") + " --gpu-budget lots", "--gpu-budget"},
       {base, "give --camera-path or --camera"},
       {"play " + path("level.ovc") + " --scene " + path("nowhere.gltf") + " -o " + path("out") + " --camera-path " +

@@ -288,3 +288,200 @@ TEST(ProbeResidency, UpdateSceneRefusesAnotherScene) {
 
 }  // namespace
 }  // namespace overcast::render
+
+namespace overcast::render {
+namespace {
+using test::level_with_meshes;
+using test::strip_mesh;
+using test::strip_probe_lit;
+
+// The vertex-record pool along a path that loads and evicts cells: every frame it holds the
+// file's records of the meshes it says it mirrors, in disjoint ranges inside its budget, the
+// poison everywhere else, never a probe-lit mesh; what changed since the last frame lies inside
+// the ranges it lists; every vertex-lit mesh of a resident cell is mirrored or waiting.
+TEST(LuminanceResidency, MirrorsTheResidentVertexLitMeshesInsideItsBudget) {
+  const format::BakeData d = level_with_meshes(false);
+  const auto bytes = write(d);
+  auto world = open(bytes);
+  std::uint64_t level = 0, largest = 0;
+  for (std::uint32_t m = 0; m < d.meshes.size(); ++m)
+    if (!strip_probe_lit(m)) {
+      level += d.meshes[m].vertex_count;
+      largest = std::max<std::uint64_t>(largest, d.meshes[m].vertex_count);
+    }
+  EXPECT_EQ(LuminanceResidency::level_bytes(*world), 4 * level);
+  EXPECT_EQ(LuminanceResidency::fixed_gpu_bytes(*world), 4 * largest);
+  LuminanceResidencyOptions o;
+  o.budget_bytes = 4 * 30 + 3;  // 30 records and change: fewer than the resident cells' meshes
+  o.poison = 0xDEADBEEFu;
+  auto r = LuminanceResidency::create(*world, o);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ((*r)->pool_bytes(), 4u * 30);
+  const glm::vec3 path[] = {{2, 1, 2}, {8, 1, 8}, {14, 1, 14}, {14, 1, 2}, {2, 1, 14}, {2, 1, 2}, {8, 1, 8}};
+  std::vector<codec::VertexLuminanceRecord> before((*r)->records().begin(), (*r)->records().end());
+  int waited = 0, evicted = 0;
+  for (const glm::vec3& camera : path) {
+    world->update(camera, 5.0f);
+    world->wait_idle();
+    const LuminanceStats st = (*r)->sync(*world, camera);
+    const auto pool = (*r)->records();
+    ASSERT_EQ(pool.size(), 30u);
+    std::vector<int> owner(pool.size(), -1);
+    std::uint32_t vertex_lit_resident = 0, mirrored = 0;
+    std::uint64_t used = 0;
+    for (std::uint32_t m = 0; m < d.meshes.size(); ++m) {
+      const format::MeshEntry& e = d.meshes[m];
+      const bool resident = std::binary_search(world->resident_cells().begin(), world->resident_cells().end(), e.cell);
+      if (resident && !strip_probe_lit(m)) ++vertex_lit_resident;
+      const std::uint64_t first = (*r)->first(m);
+      if (first == Mesh::kNoRecords) continue;
+      EXPECT_TRUE(resident) << "mesh " << m << " of an evicted cell is still mirrored";
+      EXPECT_FALSE(strip_probe_lit(m)) << "probe-lit mesh " << m << " took records";
+      ASSERT_LE(first + e.vertex_count, pool.size());
+      ++mirrored;
+      used += std::uint64_t{4} * e.vertex_count;
+      for (std::uint32_t v = 0; v < e.vertex_count; ++v) {
+        EXPECT_EQ(owner[first + v], -1) << "record " << first + v << " held twice";
+        owner[first + v] = static_cast<int>(m);
+        EXPECT_EQ(pool[first + v].bits, d.vertices[e.first_vertex + v].bits) << "mesh " << m << " vertex " << v;
+      }
+    }
+    for (std::size_t i = 0; i < pool.size(); ++i) {
+      if (owner[i] < 0) {
+        EXPECT_EQ(pool[i].bits, o.poison) << "free record " << i;
+      }
+    }
+    EXPECT_EQ(st.meshes_mirrored, mirrored);
+    EXPECT_EQ(st.used_bytes, used);
+    EXPECT_EQ(st.meshes_mirrored + st.meshes_waiting, vertex_lit_resident);
+    for (std::size_t i = 0; i < pool.size(); ++i) {
+      if (pool[i].bits == before[i].bits) continue;
+      bool listed = false;
+      for (const RecordRange& c : (*r)->changed_ranges()) listed = listed || (i >= c.first && i < c.first + c.count);
+      EXPECT_TRUE(listed) << "record " << i << " changed unlisted";
+    }
+    before.assign(pool.begin(), pool.end());
+    waited += st.meshes_waiting > 0 ? 1 : 0;
+    evicted += static_cast<int>(st.meshes_evicted);
+  }
+  EXPECT_GT(waited, 0);   // the budget held fewer than the resident set somewhere
+  EXPECT_GT(evicted, 0);  // and the path moved cells out
+}
+
+// No freed or unused record is ever read: the strips rendered through two pools that differ only
+// in their poison give the same image every frame, while the cells come and go.
+TEST(LuminanceResidency, NoFreedRecordIsEverRead) {
+  const format::BakeData d = level_with_meshes(false);
+  const auto bytes = write(d);
+  auto world = open(bytes);
+  auto probes = ProbeResidency::create(*world, ResidencyOptions{});
+  ASSERT_TRUE(probes.ok());
+  LuminanceResidencyOptions a, b;
+  a.budget_bytes = b.budget_bytes = std::uint64_t{4} * 36;
+  a.poison = 0u;
+  b.poison = 0xFFFFFFFFu;
+  auto pa = LuminanceResidency::create(*world, a), pb = LuminanceResidency::create(*world, b);
+  ASSERT_TRUE(pa.ok() && pb.ok());
+  RenderRequest req = view({8.0f, 0.0f, 8.0f});
+  req.camera.eye = {8.0f, 12.0f, 18.0f};
+  const glm::vec3 path[] = {{2, 1, 2}, {14, 1, 14}, {2, 1, 14}, {8, 1, 8}};
+  int hybrid_frames = 0;
+  for (const glm::vec3& camera : path) {
+    world->update(camera, 5.0f);
+    world->wait_idle();
+    (*probes)->sync(*world, camera);
+    std::vector<Image> images;
+    for (auto* pool : {pa->get(), pb->get()}) {
+      pool->sync(*world, camera);
+      Scene scene = floor_scene((*probes)->records());
+      scene.luminance_records = pool->records();
+      for (std::uint32_t c = 0; c < d.cells.size(); ++c)
+        for (std::uint32_t k = 0; k < d.cells[c].mesh_count; ++k) {
+          const std::uint32_t m = d.cells[c].first_mesh + k;
+          scene.meshes.push_back(strip_mesh(d.meshes[m], k));
+          scene.meshes.back().luminance_first = pool->first(m);
+        }
+      auto cpu = make_cpu_renderer();
+      ASSERT_TRUE(cpu->set_scene(scene).ok());
+      auto img = cpu->render(req);
+      ASSERT_TRUE(img.ok());
+      images.push_back(*img);
+      if (pool == pa->get() && cpu->stats().luminance_path == "cpu") ++hybrid_frames;
+    }
+    EXPECT_EQ(images[0].rgba, images[1].rgba);
+  }
+  EXPECT_EQ(hybrid_frames, 4);
+}
+
+// The upload cap spreads the meshes over frames (a mesh larger than the cap alone goes up only as
+// the frame's first upload); a budget below the largest mesh is refused with both numbers.
+TEST(LuminanceResidency, UploadCapAndFixedBytesHold) {
+  const format::BakeData d = level_with_meshes(false);
+  const auto bytes = write(d);
+  auto world = open(bytes);
+  world->update_all();
+  world->wait_idle();
+  LuminanceResidencyOptions o;
+  o.budget_bytes = LuminanceResidency::level_bytes(*world);
+  auto r = LuminanceResidency::create(*world, o);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ((*r)->sync(*world, glm::vec3(0.0f), 1, /*first_upload=*/false).meshes_uploaded, 0u);
+  std::uint32_t frames = 0, total = 0;
+  for (; frames < 100; ++frames) {
+    const LuminanceStats st = (*r)->sync(*world, glm::vec3(0.0f), 1, /*first_upload=*/true);
+    EXPECT_LE(st.meshes_uploaded, 1u);
+    total += st.meshes_uploaded;
+    if (st.meshes_waiting == 0) break;
+  }
+  std::uint32_t vertex_lit = 0;
+  for (std::uint32_t m = 0; m < d.meshes.size(); ++m) vertex_lit += strip_probe_lit(m) ? 0 : 1;
+  EXPECT_EQ(total, vertex_lit);
+  EXPECT_EQ(frames + 1, vertex_lit);  // one a frame
+  EXPECT_EQ((*r)->stats().used_bytes, (*r)->pool_bytes());  // the level's whole size: it fills exactly
+
+  LuminanceResidencyOptions tiny;
+  tiny.budget_bytes = LuminanceResidency::fixed_gpu_bytes(*world) - 1;
+  auto refused = LuminanceResidency::create(*world, tiny);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find(std::to_string(tiny.budget_bytes) + " bytes is below the level's largest "
+                                         "vertex-lit mesh, " + std::to_string(tiny.budget_bytes + 1)),
+            std::string::npos)
+      << refused.error().message;
+}
+
+// The plan of a GPU budget: never more than the budget, the fixed bytes of both pools refused
+// below, exactly the fixed bytes at the edge, and a budget that holds the whole level gives each
+// pool the whole level.
+TEST(LuminanceResidency, GpuBudgetPlanSplitsTheBudgetBetweenThePools) {
+  const format::BakeData d = level_with_meshes(false);
+  const auto bytes = write(d);
+  auto world = open(bytes);
+  const std::uint64_t slot = ProbeResidency::slot_bytes(32);
+  const std::uint64_t atlas = gpu_atlas_bytes(1);
+  const std::uint64_t lf = LuminanceResidency::fixed_gpu_bytes(*world), ll = LuminanceResidency::level_bytes(*world);
+  const std::uint64_t fixed = atlas + slot + lf;  // every cell holds 32 probes: one slot
+  EXPECT_FALSE(plan_gpu_budget(*world, fixed - 1, 32, 1).ok());
+  auto edge = plan_gpu_budget(*world, fixed, 32, 1);
+  ASSERT_TRUE(edge.ok()) << edge.error().message;
+  EXPECT_EQ(edge->fixed_bytes, fixed);
+  EXPECT_EQ(edge->luminance_pool_bytes, lf);
+  EXPECT_EQ(edge->pool_slots, 1u);
+  const std::uint64_t whole = atlas + 16 * slot + ll;
+  for (std::uint64_t budget = fixed; budget <= whole + 2 * slot; budget += 997) {
+    auto p = plan_gpu_budget(*world, budget, 32, 1);
+    ASSERT_TRUE(p.ok()) << budget;
+    EXPECT_LE(p->allocated_bytes, budget);
+    EXPECT_EQ(p->allocated_bytes, p->atlas_bytes + p->pool_bytes + p->luminance_pool_bytes);
+    EXPECT_EQ(p->luminance_pool_bytes % 4, 0u);
+    EXPECT_GE(p->luminance_pool_bytes, lf);
+    EXPECT_LE(p->luminance_pool_bytes, ll);
+    EXPECT_GE(p->pool_slots, 1u);
+  }
+  auto all = plan_gpu_budget(*world, whole, 32, 1);
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->luminance_pool_bytes, ll);
+  EXPECT_GE(all->pool_slots, 16u);
+}
+
+}  // namespace
+}  // namespace overcast::render

@@ -81,6 +81,62 @@ inline format::BakeData level(bool occlusion) {
   return d;
 }
 
+/// The meshes of level_with_meshes: cell c holds 1 + c % 3 of them, strips of 4, 6 or 8
+/// vertices (by mesh index) lying just above the floor inside the cell; every 4th mesh is
+/// probe-lit (its records stay in the file, and no pool takes them).
+inline constexpr std::uint32_t kMeshStripRows = 2;
+inline std::uint32_t strip_vertices(std::uint32_t mesh) { return 4 + 2 * (mesh % 3); }
+inline bool strip_probe_lit(std::uint32_t mesh) { return mesh % 4 == 3; }
+
+/// level(occlusion) with the strips' mesh entries and vertex records (each record its own
+/// value, so a wrong one shows) in cell order.
+inline format::BakeData level_with_meshes(bool occlusion) {
+  format::BakeData d = level(occlusion);
+  for (std::size_t c = 0; c < d.cells.size(); ++c) {
+    format::StreamingCell& cell = d.cells[c];
+    cell.first_mesh = static_cast<std::uint32_t>(d.meshes.size());
+    cell.mesh_count = 1 + static_cast<std::uint32_t>(c % 3);
+    cell.first_vertex = d.vertices.size();
+    for (std::uint32_t k = 0; k < cell.mesh_count; ++k) {
+      const auto m = static_cast<std::uint32_t>(d.meshes.size());
+      format::MeshEntry e;
+      e.gltf_node = e.gltf_mesh = m;
+      e.vertex_count = strip_vertices(m);
+      e.first_vertex = d.vertices.size();
+      e.cell = static_cast<std::uint32_t>(c);
+      d.meshes.push_back(e);
+      d.mesh_lighting.push_back(strip_probe_lit(m) ? format::MeshLighting::kProbes : format::MeshLighting::kVertex);
+      for (std::uint32_t v = 0; v < e.vertex_count; ++v) {
+        const float x = static_cast<float>(d.vertices.size() % 17);
+        d.vertices.push_back(codec::encode_vertex_luminance({1.0f + 0.25f * x, 0.2f + 0.05f * static_cast<float>(v)}));
+      }
+    }
+    cell.vertex_count = d.vertices.size() - cell.first_vertex;
+  }
+  return d;
+}
+
+/// Strip mesh `m` of level_with_meshes (entry `e`) for rendering: per-pixel probe lighting,
+/// bound to no records yet.
+inline Mesh strip_mesh(const format::MeshEntry& e, std::uint32_t index_in_cell) {
+  Mesh mesh;
+  const float x0 = kCell * static_cast<float>(e.cell % kCellsX) + 0.3f;
+  const float z0 = kCell * static_cast<float>(e.cell / kCellsX) + 0.3f + 1.2f * static_cast<float>(index_in_cell);
+  const std::uint32_t columns = e.vertex_count / kMeshStripRows;
+  for (std::uint32_t i = 0; i < columns; ++i)
+    for (std::uint32_t r = 0; r < kMeshStripRows; ++r)
+      mesh.positions.emplace_back(x0 + 3.4f * static_cast<float>(i) / static_cast<float>(columns - 1), 0.02f,
+                                  z0 + 0.9f * static_cast<float>(r));
+  mesh.normals.assign(mesh.positions.size(), glm::vec3(0, 1, 0));
+  for (std::uint32_t i = 0; i + 1 < columns; ++i) {
+    const std::uint32_t a = 2 * i, b = a + 1, c = a + 2, dd = a + 3;
+    mesh.indices.insert(mesh.indices.end(), {a, b, c, c, b, dd});
+  }
+  mesh.per_pixel_probes = true;
+  mesh.albedo = glm::vec3(0.6f);
+  return mesh;
+}
+
 inline std::vector<std::byte> write(const format::BakeData& d) {
   auto sections = format::bake_sections(d);
   EXPECT_TRUE(sections.ok());
@@ -134,14 +190,14 @@ inline Image render(const ProbeRecords& records, const RenderRequest& req, Rende
 }
 
 /// The engine loop's frames two ways: `incremental` is given the scene once and then only each
-/// frame's SceneChanges (the pool's changed slots, a crate that moves, a quad whose vertex records
-/// come and go with its cell), a fresh renderer from `fresh` is given the whole scene each frame.
+/// frame's SceneChanges (the pool's changed slots, a crate that moves, strips whose vertex records
+/// come and go with their cells through a LuminanceResidency), a fresh renderer from `fresh` is given the whole scene each frame.
 /// Every frame must be the same image, bit for bit; the camera path evicts and reloads cells
 /// under a pool smaller than the World's resident set. Returns the frames compared.
 /// With `given_blocks` the crate's atlas block is the caller's (as a World's), changed with it.
 inline int expect_incremental_equals_whole(Renderer& incremental, const std::function<std::unique_ptr<Renderer>()>& fresh,
                                            bool given_blocks = false) {
-  const format::BakeData d = level(true);
+  const format::BakeData d = level_with_meshes(true);
   const auto bytes = write(d);
   auto world = open(bytes);
   ResidencyOptions o;
@@ -163,16 +219,18 @@ inline int expect_incremental_equals_whole(Renderer& incremental, const std::fun
   scene.meshes.push_back(crate);
   scene.lighting.boxes.push_back(AtlasBox{});
   if (given_blocks) scene.lighting.blocks.emplace_back();
-  // A hybrid quad whose 4 vertex records are bound only on some frames (its cell resident).
-  std::vector<codec::VertexLuminanceRecord> records;
-  for (int v = 0; v < 4; ++v) records.push_back(codec::encode_vertex_luminance({2.0f + 0.5f * v, 0.3f}));
-  Mesh quad;
-  quad.positions = {{6, 0.02f, 6}, {10, 0.02f, 6}, {10, 0.02f, 10}, {6, 0.02f, 10}};
-  quad.normals.assign(4, glm::vec3(0, 1, 0));
-  quad.indices = {0, 2, 1, 0, 3, 2};
-  quad.per_pixel_probes = true;
-  scene.meshes.push_back(quad);
-  scene.luminance_records = records;
+  // The level's strips, hybrid while their records are in the vertex-record pool (a budget that
+  // holds fewer than the resident cells' meshes: some wait, freed ranges are taken again).
+  LuminanceResidencyOptions lo;
+  lo.budget_bytes = 40 * LuminanceResidency::kRecordBytes;
+  auto records = LuminanceResidency::create(*world, lo);
+  EXPECT_TRUE(records.ok()) << records.error().message;
+  if (!records) return 0;
+  const std::size_t first_strip = scene.meshes.size();
+  for (std::uint32_t c = 0; c < d.cells.size(); ++c)
+    for (std::uint32_t k = 0; k < d.cells[c].mesh_count; ++k)
+      scene.meshes.push_back(strip_mesh(d.meshes[d.cells[c].first_mesh + k], k));
+  scene.luminance_records = (*records)->records();
   const glm::vec3 path[] = {{2, 1, 2}, {2, 1, 2}, {8, 1, 8}, {14, 1, 14}, {14, 1, 14}, {14, 1, 2}, {2, 1, 14}, {8, 1, 8}};
   RenderRequest req = view({8.0f, 0.0f, 8.0f});
   req.camera.eye = {8.0f, 12.0f, 18.0f};
@@ -199,10 +257,17 @@ inline int expect_incremental_equals_whole(Renderer& incremental, const std::fun
         changes.blocks.push_back(0);
       }
     }
-    const std::uint64_t want = frame % 3 == 1 ? 0 : Mesh::kNoRecords;
-    if (scene.meshes[2].luminance_first != want) {
-      scene.meshes[2].luminance_first = want;
-      changes.luminance_meshes.push_back(2);
+    const LuminanceStats ls = (*records)->sync(*world, path[frame]);
+    EXPECT_LE(ls.pool_bytes, lo.budget_bytes);
+    EXPECT_LE(ls.used_bytes, ls.pool_bytes);
+    const auto ranges = (*records)->changed_ranges();
+    changes.luminance_ranges.assign(ranges.begin(), ranges.end());
+    for (std::uint32_t m = 0; m < d.meshes.size(); ++m) {
+      const std::uint64_t want = (*records)->first(m);
+      Mesh& strip = scene.meshes[first_strip + m];
+      if (strip.luminance_first == want) continue;
+      strip.luminance_first = want;
+      changes.luminance_meshes.push_back(static_cast<std::uint32_t>(first_strip + m));
     }
     if (frame == 0) {
       auto ok = incremental.set_scene(scene);

@@ -156,9 +156,11 @@ int run_audit(const AuditArgs& args) {
       }
     }
     if (gpu) {
-      std::printf("\ngpu (%s, %u-probe slots): %s allocated (%s probe pool, %s atlas), %s wanted at peak, budget %s  %s\n",
+      std::printf("\ngpu (%s, %u-probe slots): %s allocated (%s probe pool, %s vertex records, %s atlas), %s wanted at "
+                  "peak, budget %s  %s\n",
                   gpu->mode == "camera-path" ? "along the camera path" : "everything resident", gpu->plan.slot_probes,
                   tools::format_bytes(gpu->plan.allocated_bytes).c_str(), tools::format_bytes(gpu->plan.pool_bytes).c_str(),
+                  tools::format_bytes(gpu->plan.luminance_pool_bytes).c_str(),
                   tools::format_bytes(gpu->plan.atlas_bytes).c_str(), tools::format_bytes(gpu->peak_wanted_bytes).c_str(),
                   tools::format_bytes(gpu->plan.budget_bytes).c_str(), gpu_fits ? "ok" : "OVER");
     }

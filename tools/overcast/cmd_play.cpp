@@ -1,6 +1,7 @@
 // overcast play FILE.ovc --scene SCENE.gltf -o DIR (--camera-path PATH.csv | --camera ...
 //   [--frames N]) [--fps F] [--size WxH] [--backend vulkan|cpu] [--radius M] [--budget SIZE]
-//   [--gpu-budget SIZE] [--slot-probes N] [--upload-cap SIZE] [--features LIST] [--exr] [--no-mp4] [--json]
+//   [--gpu-budget SIZE] [--slot-probes N] [--upload-cap SIZE] [--features LIST] [--no-host-import] [--exr]
+//   [--no-mp4] [--json]
 // Plays the level as an engine does (tools_play.hpp): frame_NNNN.png (or .exr) in DIR and
 // DIR/stats.json, one object per frame. Exit 0 ok, 1 no Vulkan device / a file not written,
 // 2 bad input.
@@ -38,7 +39,7 @@ struct PlayArgs {
   std::uint32_t frames = 0;
   std::uint32_t slot_probes = render::ResidencyOptions{}.slot_probes;
   float fps = 30.0f, radius = 48.0f;
-  bool exr = false, json = false, no_mp4 = false, any_scene = false;
+  bool exr = false, json = false, no_mp4 = false, any_scene = false, no_host_import = false;
 };
 
 int fail(int code, const std::string& message) {
@@ -106,7 +107,9 @@ int run_play(const PlayArgs& a) {
     renderer = render::make_cpu_renderer();
   } else {
 #if OVERCAST_HAVE_VULKAN
-    auto r = vulkan::make_vulkan_renderer({});
+    vulkan::VulkanOptions vo;
+    vo.host_import = !a.no_host_import;
+    auto r = vulkan::make_vulkan_renderer(vo);
     if (!r) return fail(exit_code(r.error().code, Stage::kReading), r.error().message + " (--backend cpu renders without Vulkan)");
     renderer = std::move(*r);
 #else
@@ -167,10 +170,13 @@ void register_play(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--fps", args->fps, "frames per second of the animation clock (default 30)")->check(kPositiveFinite);
   add_size_option(*sub, args->size, "one image a frame, hundreds a run");
   sub->add_option("--backend", args->backend, "vulkan (default) or cpu")->check(CLI::IsMember({"vulkan", "cpu"}));
+  sub->add_flag("--no-host-import", args->no_host_import,
+                "copy through staging buffers instead of importing mapped memory (VK_EXT_external_memory_host): "
+                "the vertex records then stream through a pool under the GPU budget");
   sub->add_option("--radius", args->radius, "metres around the camera whose cells stream in (default 48)")
       ->check(kPositiveFinite);
   sub->add_option("--budget", args->budget, "the World's CPU budget, e.g. 64MiB (default: unlimited)");
-  sub->add_option("--gpu-budget", args->gpu_budget, "the renderer's device memory for lighting: the object atlas, then the probe pool, e.g. 16MiB (default 64MiB)");
+  sub->add_option("--gpu-budget", args->gpu_budget, "the renderer's device memory for lighting: the object atlas, the probe pool and the vertex-record pool (render::plan_gpu_budget), e.g. 16MiB (default 64MiB)");
   sub->add_option("--slot-probes", args->slot_probes, "probes per slot of the GPU probe pool")
       ->capture_default_str()
       ->check(CLI::Range(1u, 65536u));

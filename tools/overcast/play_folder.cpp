@@ -21,12 +21,16 @@ nlohmann::json play_frame_json(const tools::PlayFrame& f, const std::string& ima
           {"target", {f.camera.target.x, f.camera.target.y, f.camera.target.z}},
           {"cpu_resident_bytes", f.cpu_resident_bytes}, {"gpu_pool_bytes", f.gpu_pool_bytes},
           {"gpu_slots_used", f.gpu_slots_used}, {"gpu_used_bytes", f.gpu_used_bytes}, {"uploaded_bytes", f.uploaded_bytes},
+          {"luminance_uploaded_bytes", f.luminance_uploaded_bytes},
           {"cells_resident", f.cells_resident}, {"cells_loaded", f.cells_loaded}, {"cells_evicted", f.cells_evicted},
           {"cells_missed", f.cells_missed}, {"cells_mirrored", f.cells_mirrored},
           {"cells_gpu_waiting", f.cells_gpu_waiting}, {"objects_moved", f.objects_moved},
           {"atlas_evaluations", f.atlas_evaluations}, {"scene_updated", f.scene_updated},
           {"device_uploaded_bytes", f.device_uploaded_bytes}, {"gpu_probe_bytes", f.gpu_probe_bytes},
-          {"gpu_atlas_bytes", f.gpu_atlas_bytes}, {"atlas_upload_bytes", f.atlas_upload_bytes}, {"frame_ms", f.frame_ms}};
+          {"gpu_atlas_bytes", f.gpu_atlas_bytes}, {"gpu_luminance_bytes", f.gpu_luminance_bytes},
+          {"luminance_pool_bytes", f.luminance_pool_bytes}, {"luminance_used_bytes", f.luminance_used_bytes},
+          {"meshes_mirrored", f.meshes_mirrored}, {"meshes_gpu_waiting", f.meshes_gpu_waiting},
+          {"atlas_upload_bytes", f.atlas_upload_bytes}, {"frame_ms", f.frame_ms}};
 }
 
 int play_to_folder(const char* command, tools::Player& player, render::Renderer& renderer,

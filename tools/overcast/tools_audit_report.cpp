@@ -172,6 +172,7 @@ nlohmann::json audit_json(const AuditReport& r) {
     g["peak_wanted_bytes"] = r.gpu->peak_wanted_bytes;
     g["peak_used_bytes"] = r.gpu->peak_used_bytes;
     g["waiting_cell_frames"] = r.gpu->waiting_cell_frames;
+    g["waiting_mesh_frames"] = r.gpu->waiting_mesh_frames;
     g["fits"] = r.gpu_fits;
     if (!r.gpu->used_per_frame.empty()) g["used_bytes_per_frame"] = r.gpu->used_per_frame;
     j["gpu"] = g;

@@ -10,14 +10,19 @@ namespace overcast::tools {
 namespace {
 format::Error invalid(const std::string& what) { return format::Error{format::ErrorCode::kInvalidArgument, 0, what}; }
 
-// The atlas and the slots of every cell the World holds now.
+// The atlas, the slots of every cell the World holds now and the records of their vertex-lit meshes.
 std::uint64_t wanted_bytes(const runtime::World& world, const render::GpuBudgetPlan& plan) {
-  std::uint64_t slots = 0;
+  std::uint64_t slots = 0, records = 0;
   for (std::uint32_t c : world.resident_cells()) {
     auto cell = world.cell(c);
-    if (cell) slots += (std::uint64_t{cell->probe_count} + plan.slot_probes - 1) / plan.slot_probes;
+    if (!cell) continue;
+    slots += (std::uint64_t{cell->probe_count} + plan.slot_probes - 1) / plan.slot_probes;
+    for (std::uint32_t m = cell->first_mesh; m < cell->first_mesh + cell->mesh_count; ++m) {
+      auto mesh = world.mesh(m);
+      if (mesh && mesh->resident && mesh->lighting == format::MeshLighting::kVertex) records += mesh->entry.vertex_count;
+    }
   }
-  return plan.atlas_bytes + slots * plan.slot_bytes;
+  return plan.atlas_bytes + slots * plan.slot_bytes + records * render::LuminanceResidency::kRecordBytes;
 }
 }  // namespace
 
@@ -25,7 +30,9 @@ nlohmann::json gpu_plan_json(const render::GpuBudgetPlan& plan) {
   return {{"budget_bytes", plan.budget_bytes},   {"slot_probes", plan.slot_probes},
           {"slot_bytes", plan.slot_bytes},       {"atlas_bytes", plan.atlas_bytes},
           {"fixed_bytes", plan.fixed_bytes},     {"pool_slots", plan.pool_slots},
-          {"pool_bytes", plan.pool_bytes},       {"allocated_bytes", plan.allocated_bytes}};
+          {"pool_bytes", plan.pool_bytes},       {"luminance_fixed_bytes", plan.luminance_fixed_bytes},
+          {"luminance_level_bytes", plan.luminance_level_bytes}, {"luminance_pool_bytes", plan.luminance_pool_bytes},
+          {"allocated_bytes", plan.allocated_bytes}};
 }
 
 format::Result<GpuAudit> audit_gpu(const std::string& file, const format::Container& container, std::uint64_t gpu_budget,
@@ -46,9 +53,15 @@ format::Result<GpuAudit> audit_gpu(const std::string& file, const format::Contai
   ro.budget_bytes = plan->pool_budget_bytes;
   auto residency = render::ProbeResidency::create(w, ro);
   if (!residency) return invalid(file + ": " + residency.error().message);
+  render::LuminanceResidencyOptions lo;
+  lo.budget_bytes = plan->luminance_pool_bytes;
+  auto luminance = render::LuminanceResidency::create(w, lo);
+  if (!luminance) return invalid(file + ": " + luminance.error().message);
   const auto frame = [&](const glm::vec3& camera) {
     const render::ResidencyStats st = (*residency)->sync(w, camera);
-    const std::uint64_t used = plan->atlas_bytes + st.used_bytes;
+    const render::LuminanceStats ls = (*luminance)->sync(w, camera);
+    const std::uint64_t used = plan->atlas_bytes + st.used_bytes + ls.used_bytes;
+    out.waiting_mesh_frames += ls.meshes_waiting;
     out.peak_used_bytes = std::max(out.peak_used_bytes, used);
     out.peak_wanted_bytes = std::max(out.peak_wanted_bytes, wanted_bytes(w, *plan));
     out.waiting_cell_frames += st.cells_waiting;

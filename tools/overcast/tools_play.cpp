@@ -49,6 +49,19 @@ format::Result<std::unique_ptr<Player>> Player::create(runtime::World& world, co
   // The renderer reads the pool, never the whole file's probes.
   p->built_.scene.lighting.records = p->residency_->records();
   for (const render::Mesh& m : p->built_.scene.meshes) p->luminance_first_.push_back(m.luminance_first);
+  // The vertex records: in place where the backend imports the mapping, else through a pool of
+  // the plan's size (staged by Vulkan, decoded by the CPU backend).
+  if (!renderer.imports_records(p->built_.scene)) {
+    render::LuminanceResidencyOptions lo;
+    lo.budget_bytes = plan->luminance_pool_bytes;
+    auto lum = render::LuminanceResidency::create(world, lo);
+    if (!lum) return invalid(lum.error().message);
+    p->luminance_ = std::move(*lum);
+    p->built_.scene.luminance_records = p->luminance_->records();
+    p->built_.scene.luminance_mapping = {};
+  }
+  // No mesh takes records before its cell is resident (the first frame binds them).
+  for (render::Mesh& m : p->built_.scene.meshes) m.luminance_first = render::Mesh::kNoRecords;
   for (const auto& [dynamic, mesh] : p->built_.dynamic_render_mesh) {
     Object o;
     o.dynamic = dynamic;
@@ -117,8 +130,9 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
     changes.blocks.push_back(it->second);
   }
 
-  // The renderer's pool follows the World; a mesh's vertex records are read only while its cell
-  // is resident (else it is lit by the probes around it, as a probe-lit mesh).
+  // The renderer's pools follow the World; a mesh's vertex records are read only while its cell
+  // is resident and, through the pool, once they are in it (else it is lit by the probes around
+  // it, as a probe-lit mesh).
   const render::ResidencyStats rs = residency_->sync(world, camera.eye);
   f.gpu_pool_bytes = rs.pool_bytes;
   f.gpu_slots_used = rs.slots_used;
@@ -127,14 +141,30 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
   f.cells_mirrored = rs.cells_mirrored;
   f.cells_gpu_waiting = rs.cells_waiting;
   changes.probe_ranges = residency_->changed_probe_ranges();
+  changes.luminance_ranges.clear();
+  if (luminance_) {
+    // The vertex records share the frame's upload cap with the probes.
+    const std::uint64_t cap = options_.residency.upload_bytes_per_frame;
+    const render::LuminanceStats ls =
+        luminance_->sync(world, camera.eye, cap - std::min(cap, rs.uploaded_bytes), rs.cells_uploaded == 0);
+    f.luminance_pool_bytes = ls.pool_bytes;
+    f.luminance_used_bytes = ls.used_bytes;
+    f.meshes_mirrored = ls.meshes_mirrored;
+    f.meshes_gpu_waiting = ls.meshes_waiting;
+    f.gpu_used_bytes += ls.used_bytes;
+    f.luminance_uploaded_bytes = ls.uploaded_bytes;
+    const auto ranges = luminance_->changed_ranges();
+    changes.luminance_ranges.assign(ranges.begin(), ranges.end());
+  }
   for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
     const std::int64_t entry = built_.mesh_entry[m];
-    bool resident = false;
-    if (entry >= 0) {
+    std::uint64_t first = render::Mesh::kNoRecords;
+    if (entry >= 0 && luminance_) {
+      first = luminance_->first(static_cast<std::uint32_t>(entry));
+    } else if (entry >= 0) {
       auto mesh = world.mesh(static_cast<std::uint32_t>(entry));
-      resident = mesh && mesh->resident;
+      if (mesh && mesh->resident) first = luminance_first_[m];
     }
-    const std::uint64_t first = resident ? luminance_first_[m] : render::Mesh::kNoRecords;
     if (scene.meshes[m].luminance_first == first) continue;
     scene.meshes[m].luminance_first = first;
     changes.luminance_meshes.push_back(static_cast<std::uint32_t>(m));
@@ -163,6 +193,7 @@ format::Result<PlayFrame> Player::frame(std::uint32_t index, const PlayCamera& c
   f.frame_ms = stats.frame_ms;
   f.gpu_probe_bytes = stats.probe_device_bytes;
   f.gpu_atlas_bytes = stats.atlas_device_bytes;
+  f.gpu_luminance_bytes = stats.luminance_device_bytes;
   f.atlas_upload_bytes = stats.atlas_upload_bytes;
   return f;
 }

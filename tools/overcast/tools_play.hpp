@@ -2,7 +2,8 @@
 // steps along a path, the glTF animation clock moves the dynamic nodes (spec/lighting.md 13), and
 // each frame runs World::update (cells stream under the CPU budget), the World's objects (one
 // atlas object per dynamic mesh, evaluated when it moved; the renderer reads the World's blocks),
-// the renderer's probe residency (its pool under the GPU budget and per-frame upload cap), one
+// the renderer's residency (its probe and vertex-record pools under the GPU budget and per-frame
+// upload cap; the records read in place instead where the backend imports the mapping), one
 // update_scene with what changed, and the render. Parsing and the loop live
 // here; cmd_play.cpp parses the command line and prints.
 #pragma once
@@ -46,8 +47,14 @@ struct PlayFrame {
   std::uint64_t cpu_resident_bytes = 0;  ///< the World's pool (fixed + resident cells)
   std::uint64_t gpu_pool_bytes = 0;      ///< the renderer's probe pool (fixed at creation)
   std::uint32_t gpu_slots_used = 0;
-  std::uint64_t gpu_used_bytes = 0;      ///< the atlas and the slots in use (audit's used_bytes_per_frame)
+  /// The atlas, the slots and the vertex records in use (audit's used_bytes_per_frame)
+  std::uint64_t gpu_used_bytes = 0;
   std::uint64_t uploaded_bytes = 0;      ///< probe bytes copied into the pool this frame
+  std::uint64_t luminance_uploaded_bytes = 0;  ///< vertex-record bytes copied into their pool this frame
+  /// The renderer's vertex-record pool (fixed at creation; 0 when the backend reads the mapping in place)
+  std::uint64_t luminance_pool_bytes = 0;
+  std::uint64_t luminance_used_bytes = 0;  ///< the records of the meshes it mirrors
+  std::uint32_t meshes_mirrored = 0, meshes_gpu_waiting = 0;  ///< vertex-lit meshes of resident cells in / not in it
   std::uint32_t cells_resident = 0, cells_loaded = 0, cells_evicted = 0;
   std::uint32_t cells_missed = 0;        ///< wanted cells not resident when the frame asked (StreamingStats::misses)
   std::uint32_t cells_mirrored = 0, cells_gpu_waiting = 0;
@@ -59,6 +66,9 @@ struct PlayFrame {
   std::uint64_t device_uploaded_bytes = 0;
   std::uint64_t gpu_probe_bytes = 0;     ///< the backend's probe buffers (Vulkan; == gpu_pool_bytes), 0 on the CPU
   std::uint64_t gpu_atlas_bytes = 0;     ///< the backend's object atlas (Vulkan), 0 on the CPU
+  /// The backend's device copy of the vertex records (Vulkan staging: == luminance_pool_bytes), 0
+  /// when imported in place and on the CPU
+  std::uint64_t gpu_luminance_bytes = 0;
   /// Atlas texel bytes the backend copied to the device this frame (Vulkan): the blocks of the
   /// objects the World evaluated again, every block on the first frame.
   std::uint64_t atlas_upload_bytes = 0;
@@ -100,6 +110,9 @@ class Player {
   std::vector<std::uint64_t> luminance_first_;  // per render mesh: its stream, or kNoRecords
   render::GpuBudgetPlan plan_;
   std::unique_ptr<render::ProbeResidency> residency_;
+  /// The vertex records' pool, unless the renderer reads the mapping in place (then null: a
+  /// resident mesh binds its records in the mapping).
+  std::unique_ptr<render::LuminanceResidency> luminance_;
   std::vector<Object> objects_;
   render::SceneChanges changes_;  // the frame's, kept to reuse its memory
   std::unordered_map<std::uint32_t, std::uint32_t> box_of_block_;  // the World's atlas block -> box

@@ -478,7 +478,7 @@ format::Result<PlayChart> play_chart_from_stats(std::string_view json_text, cons
   chart.title = "overcast play: " + (level != doc.end() && level->is_string() ? level->get<std::string>() : name);
   PlayPanel memory{"resident bytes per frame", "bytes", {}, std::nullopt, "gpu budget"};
   PlayPanel uploads{"bytes uploaded per frame", "bytes", {}, std::nullopt, ""};
-  PlaySeries cpu{"CPU: the World's pool", "#2e86c1", {}}, gpu{"GPU: atlas + probe slots in use", "#27ae60", {}};
+  PlaySeries cpu{"CPU: the World's pool", "#2e86c1", {}}, gpu{"GPU: atlas + probe slots + vertex records in use", "#27ae60", {}};
   PlaySeries probes{"probes into the pool", "#8e44ad", {}}, device{"all the renderer wrote", "#e67e22", {}},
       atlas{"atlas texels", "#16a085", {}};
   const std::pair<const char*, PlaySeries*> keys[] = {{"cpu_resident_bytes", &cpu},

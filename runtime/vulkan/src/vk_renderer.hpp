@@ -94,6 +94,7 @@ class VulkanRenderer final : public Renderer {
   Result<void> set_atlas_box(std::size_t index, const AtlasBox& box) override;
   Result<void> update_scene(const Scene& scene, const SceneChanges& changes) override;
   RenderStats stats() const override;
+  bool imports_records(const Scene& scene) const override { return records_importable(scene); }
  private:
   // The kd-tree of field_ into the node buffer (its capacity is every record).
   void write_probe_nodes();
@@ -146,6 +147,7 @@ class VulkanRenderer final : public Renderer {
   std::uint32_t probe_nodes_ = 0;
   bool probes_have_occlusion_ = false;
   Buffer records_;  ///< Scene::luminance_records, imported in place or staged
+  bool records_imported_ = false;
   Buffer update_staging_;  ///< update_scene's staging, kept and grown (never per frame)
   VkDeviceSize staged_used_ = 0;
   std::vector<std::pair<VkBuffer, VkBufferCopy>> staged_copies_;

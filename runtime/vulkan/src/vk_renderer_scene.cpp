@@ -40,6 +40,8 @@ Result<void> VulkanRenderer::set_scene(const Scene& scene) {
   // by a mesh now or not: update_scene binds a mesh to its records when its cell comes in.
   const bool records_used = !scene.luminance_records.empty();
   stats_.luminance_path = "none";
+  stats_.luminance_device_bytes = 0;
+  records_imported_ = false;
   if (records_used) {
     bool imported = false;
     auto r = upload(scene.luminance_records.data(), scene.luminance_records.size_bytes(),
@@ -47,7 +49,9 @@ Result<void> VulkanRenderer::set_scene(const Scene& scene) {
                     records_importable(scene), &imported);
     if (!r) return r.error();
     records_ = *r;
+    records_imported_ = imported;
     stats_.luminance_path = imported ? "host-import" : "staging";
+    if (!imported) stats_.luminance_device_bytes = records_.size;  // == scene.luminance_records.size_bytes()
   }
   for (const Mesh& mesh : scene.meshes) {
     GpuMesh g;
@@ -197,7 +201,18 @@ Result<void> VulkanRenderer::update_scene(const Scene& scene, const SceneChanges
     for (std::uint32_t b : changes.boxes) OVERCAST_TRY(object_atlas_.set_box(b, lighting_.boxes[b]));
     for (std::uint32_t b : changes.blocks) OVERCAST_TRY(object_atlas_.set_block(b, lighting_.blocks[b]));
   }
-  // 3. Luminance bindings: offsets into the records buffer, which covers every record.
+  // 3. Records rewritten in place (a LuminanceResidency's pool): staged again; imported ones are
+  // the caller's memory, which the device reads as it is now.
+  if (!records_imported_ && records_.buffer != VK_NULL_HANDLE) {
+    for (const render::RecordRange& r : changes.luminance_ranges) {
+      Buffer part = records_;
+      part.offset = records_.offset + r.first * sizeof(codec::VertexLuminanceRecord);
+      const std::size_t size = static_cast<std::size_t>(r.count) * sizeof(codec::VertexLuminanceRecord);
+      OVERCAST_TRY(stage_into(part, scene.luminance_records.data() + r.first, size));
+      bytes += size;
+    }
+  }
+  // Luminance bindings: offsets into the records buffer, which covers every record.
   for (std::uint32_t m : changes.luminance_meshes) {
     GpuMesh& g = meshes_[m];
     const Mesh& mesh = scene.meshes[m];

@@ -161,6 +161,12 @@ struct ProbeRange {
   std::uint64_t count = 0;
 };
 
+/// Records [first, first + count) of Scene::luminance_records.
+struct RecordRange {
+  std::uint64_t first = 0;
+  std::uint64_t count = 0;
+};
+
 /// What changed in a scene since the renderer was given it (set_scene, or the last update_scene):
 /// the engine loop's work of one frame, uploaded alone. Everything not listed is as before.
 struct SceneChanges {
@@ -170,9 +176,13 @@ struct SceneChanges {
   std::vector<std::uint32_t> moved_meshes;      ///< positions and normals changed (same vertex count)
   std::vector<std::uint32_t> boxes;             ///< Lighting::boxes entries changed (objects moved)
   std::vector<std::uint32_t> luminance_meshes;  ///< Mesh::luminance_first changed (their cell loaded or left)
+  /// Scene::luminance_records rewritten in place (a LuminanceResidency's filled and freed ranges:
+  /// changed_ranges), the same span over the same memory.
+  std::vector<RecordRange> luminance_ranges;
   std::vector<std::uint32_t> blocks;            ///< Lighting::blocks entries rewritten (given blocks only)
   bool empty() const {
-    return probe_ranges.empty() && moved_meshes.empty() && boxes.empty() && luminance_meshes.empty() && blocks.empty();
+    return probe_ranges.empty() && moved_meshes.empty() && boxes.empty() && luminance_meshes.empty() &&
+           luminance_ranges.empty() && blocks.empty();
   }
 };
 
@@ -263,6 +273,9 @@ struct RenderStats {
   /// Device bytes of the object atlas (Vulkan: its 7 RGBA32F 3D textures and their staging
   /// buffer, render::detail::atlas_device_bytes). 0 on the CPU backend.
   std::uint64_t atlas_device_bytes = 0;
+  /// Device bytes allocated for Scene::luminance_records (Vulkan staging them: their size, to the
+  /// byte; 0 when imported in place, without records, or on the CPU backend).
+  std::uint64_t luminance_device_bytes = 0;
   std::uint64_t probe_updates = 0;  ///< probes the last update_scene rewrote
   /// Bytes of atlas texels the last render copied to the device (Vulkan): every block after
   /// set_scene, then only the blocks that changed (an object that did not move costs nothing).
@@ -290,6 +303,13 @@ class Renderer {
   virtual Result<void> update_scene(const Scene& scene, const SceneChanges& changes) = 0;
   virtual Result<Image> render(const RenderRequest& request) = 0;
   virtual RenderStats stats() const = 0;
+  /// Whether set_scene(scene) would read scene.luminance_records in place (Vulkan importing the
+  /// mapping with VK_EXT_external_memory_host) rather than copy or decode them: a streaming
+  /// caller then binds resident meshes to the mapping, else it gives a LuminanceResidency's pool.
+  virtual bool imports_records(const Scene& scene) const {
+    (void)scene;
+    return false;
+  }
 };
 
 /// The CPU reference backend (always available).

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <memory>
 #include <span>
 #include <unordered_map>
@@ -57,18 +58,29 @@ struct ResidencyStats {
 };
 
 /// How a GPU budget for streamed lighting splits on a level: the object atlas first (its size is
-/// fixed by the number of objects), the rest the probe pool's. `allocated_bytes` is what a GPU
-/// backend creates for them (Vulkan: RenderStats::probe_device_bytes + atlas_device_bytes).
+/// fixed by the number of objects), then the level's fixed bytes of the two pools (the probe
+/// slots of its largest cell, the vertex records of its largest vertex-lit mesh), then what is
+/// left shared between the pools in proportion to what each still lacks to hold the whole level
+/// (so a budget that holds everything gives each pool all it needs). `allocated_bytes` is what
+/// a GPU backend creates for them (Vulkan, staging the records: RenderStats::probe_device_bytes +
+/// atlas_device_bytes + luminance_device_bytes; a backend that imports the mapping in place
+/// allocates no luminance pool).
 struct GpuBudgetPlan {
   std::uint64_t budget_bytes = 0;
   std::uint32_t slot_probes = 0;
   std::uint64_t slot_bytes = 0;       ///< ProbeResidency::slot_bytes
   std::uint64_t atlas_bytes = 0;      ///< gpu_atlas_bytes(atlas_blocks)
-  std::uint64_t fixed_bytes = 0;      ///< atlas + ProbeResidency::fixed_gpu_bytes: needed whatever the camera
-  std::uint64_t pool_budget_bytes = 0;  ///< budget - atlas: ResidencyOptions::budget_bytes
+  /// atlas + ProbeResidency::fixed_gpu_bytes + luminance_fixed_bytes: needed whatever the camera
+  std::uint64_t fixed_bytes = 0;
+  std::uint64_t pool_budget_bytes = 0;  ///< budget - atlas - luminance pool: ResidencyOptions::budget_bytes
   std::uint64_t pool_slots = 0;       ///< ProbeResidency::pool_slots
   std::uint64_t pool_bytes = 0;       ///< pool_slots x slot_bytes
-  std::uint64_t allocated_bytes = 0;  ///< pool + atlas, <= budget
+  std::uint64_t luminance_fixed_bytes = 0;  ///< LuminanceResidency::fixed_gpu_bytes
+  std::uint64_t luminance_level_bytes = 0;  ///< LuminanceResidency::level_bytes
+  /// The vertex-record pool (LuminanceResidencyOptions::budget_bytes), a multiple of 4, at most
+  /// luminance_level_bytes.
+  std::uint64_t luminance_pool_bytes = 0;
+  std::uint64_t allocated_bytes = 0;  ///< pool + atlas + luminance pool, <= budget
 };
 
 class ProbeResidency;
@@ -132,6 +144,75 @@ class ProbeResidency {
   std::vector<std::pair<float, std::uint32_t>> waiting_;  // sync's scratch: (distance, cell), kept to reuse its memory
   ResidencyStats stats_;
   codec::ProbeShRecord poison_sh_{};
+};
+
+struct LuminanceResidencyOptions {
+  /// Hard cap on the pool's bytes (4 a record): pool_bytes() is this, rounded down to a record,
+  /// and at most what the level's vertex-lit meshes hold together. create() refuses a budget
+  /// below fixed_gpu_bytes.
+  std::uint64_t budget_bytes = 16ull << 20;
+  /// The bits every free record holds (tests: two poisons must render the same image).
+  std::uint32_t poison = 0xFFFFFFFFu;
+};
+
+struct LuminanceStats {
+  std::uint32_t meshes_mirrored = 0;  ///< vertex-lit meshes of World-resident cells whose records are in the pool
+  std::uint32_t meshes_waiting = 0;   ///< such meshes not (yet) in the pool: the cap, or no free range long enough
+  std::uint32_t meshes_uploaded = 0;  ///< this sync
+  std::uint32_t meshes_evicted = 0;   ///< this sync: their cell is no longer resident
+  std::uint64_t uploaded_bytes = 0;   ///< this sync
+  std::uint64_t total_uploaded_bytes = 0;
+  std::uint64_t pool_bytes = 0;       ///< == LuminanceResidency::pool_bytes()
+  std::uint64_t used_bytes = 0;       ///< the mirrored meshes' records
+};
+
+/// The vertex side of the GPU mirror: the 4-byte luminance records (spec/records/
+/// vertex_luminance.md) of the World's resident vertex-lit meshes (MeshInfo::lighting kVertex)
+/// in one pool of fixed size, each mesh in one contiguous range (a mesh is drawn with its
+/// records bound at its first), taken first-fit from the free ranges (lowest offset first) and
+/// given back when its cell leaves, merged with its free neighbours. A free record holds the
+/// poison. What a renderer that does not read the mapping in place (staging, the CPU backend)
+/// takes as Scene::luminance_records, with Mesh::luminance_first = first(entry).
+class LuminanceResidency {
+ public:
+  static constexpr std::uint64_t kRecordBytes = sizeof(codec::VertexLuminanceRecord);
+  /// The bytes of `world`'s largest vertex-lit mesh: without them that mesh could never be
+  /// vertex-lit.
+  static std::uint64_t fixed_gpu_bytes(const runtime::World& world);
+  /// The bytes of every vertex-lit mesh of `world`: a pool of this size never waits.
+  static std::uint64_t level_bytes(const runtime::World& world);
+  /// kInvalidArgument when the budget is below fixed_gpu_bytes (the message gives both numbers).
+  static Result<std::unique_ptr<LuminanceResidency>> create(const runtime::World& world,
+                                                            const LuminanceResidencyOptions& options);
+
+  /// Mirrors `world`'s resident vertex-lit meshes: those whose cell left are evicted (their range
+  /// poisoned and freed); the others the pool lacks are copied in, the cells nearest `camera`
+  /// first and a cell's meshes in table order, while `upload_cap` bytes and the free ranges
+  /// allow (a mesh larger than the cap alone is copied when `first_upload`: nothing else went up
+  /// this frame); the first that does not fit and every mesh after it wait.
+  LuminanceStats sync(const runtime::World& world, const glm::vec3& camera,
+                      std::uint64_t upload_cap = std::numeric_limits<std::uint64_t>::max(), bool first_upload = true);
+  /// The pool, every record (free ones poisoned): valid at the same address as long as the
+  /// residency; its contents change at sync().
+  std::span<const codec::VertexLuminanceRecord> records() const { return pool_; }
+  /// Mesh-table entry `mesh`'s first record in the pool, or Mesh::kNoRecords when not mirrored.
+  std::uint64_t first(std::uint32_t mesh) const;
+  /// The record ranges the last sync() wrote (filled, or poisoned when freed), ascending and
+  /// merged: what a backend copies again (SceneChanges::luminance_ranges).
+  std::span<const RecordRange> changed_ranges() const { return changed_; }
+  std::uint64_t pool_bytes() const { return pool_.size() * kRecordBytes; }
+  const LuminanceStats& stats() const { return stats_; }
+
+ private:
+  LuminanceResidency() = default;
+  void release(std::uint64_t first, std::uint64_t count);
+  std::vector<codec::VertexLuminanceRecord> pool_;
+  codec::VertexLuminanceRecord poison_{};
+  std::map<std::uint64_t, std::uint64_t> free_;  // first -> count, disjoint, never adjacent
+  std::unordered_map<std::uint32_t, std::pair<std::uint64_t, std::uint64_t>> meshes_;  // entry -> (first, count)
+  std::vector<RecordRange> changed_;
+  std::vector<std::pair<float, std::uint32_t>> waiting_;  // sync's scratch: (distance of its cell, mesh)
+  LuminanceStats stats_;
 };
 
 }  // namespace overcast::render
