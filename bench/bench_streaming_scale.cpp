@@ -156,14 +156,19 @@ void BM_StreamingScale(benchmark::State& state) {
 BENCHMARK(BM_StreamingScale)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The render side on the same loop (issue 22): per frame World::update and the renderer's probe
-// pool following it (render::ProbeResidency::sync, 1 MiB pool, 64 KiB upload cap), as `overcast
-// play` runs them. x_frame_100_vs_1: per-frame time on the 100x level / the 1x level;
-// x_uploaded_100_vs_1: probe bytes uploaded per frame, the same ratio (both must stay <= 1.2).
+// pool and vertex-record pool following it (render::ProbeResidency::sync, 1 MiB pool, 64 KiB
+// upload cap; render::LuminanceResidency::sync, 256 KiB pool, what the probes left of the cap),
+// as `overcast play` runs them. x_frame_100_vs_1: per-frame time on the 100x level / the 1x
+// level; x_uploaded_100_vs_1: probe and record bytes uploaded per frame, the same ratio (both
+// must stay <= 1.2); records_KB_per_frame_* the records' share.
+constexpr std::uint64_t kCapBytes = 64u << 10;  // the frame's upload cap, probes and records together
+
 void BM_StreamingRenderScale(benchmark::State& state) {
   struct Level {
     std::vector<std::byte> bytes;
     std::unique_ptr<rt::World> world;
     std::unique_ptr<overcast::render::ProbeResidency> pool;
+    std::unique_ptr<overcast::render::LuminanceResidency> records;
   };
   std::vector<Level> levels(3);
   for (std::size_t l = 0; l < 3; ++l) {
@@ -179,30 +184,44 @@ void BM_StreamingRenderScale(benchmark::State& state) {
     levels[l].world = std::move(*w);
     overcast::render::ResidencyOptions ro;
     ro.budget_bytes = 1u << 20;
-    ro.upload_bytes_per_frame = 64u << 10;
+    ro.upload_bytes_per_frame = kCapBytes;
     auto p = overcast::render::ProbeResidency::create(*levels[l].world, ro);
     if (!p) {
       state.SkipWithError(p.error().message.c_str());
       return;
     }
     levels[l].pool = std::move(*p);
+    overcast::render::LuminanceResidencyOptions lo;
+    lo.budget_bytes = 256u << 10;
+    auto r = overcast::render::LuminanceResidency::create(*levels[l].world, lo);
+    if (!r) {
+      state.SkipWithError(r.error().message.c_str());
+      return;
+    }
+    levels[l].records = std::move(*r);
   }
-  double best[3] = {0, 0, 0}, uploaded[3] = {0, 0, 0};
+  double best[3] = {0, 0, 0}, uploaded[3] = {0, 0, 0}, records[3] = {0, 0, 0};
   for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): Google Benchmark's loop variable
     for (int round = 0; round < kRounds; ++round) {
       for (std::size_t l = 0; l < 3; ++l) {
         for (int warm = 0; warm < 2; ++warm) {
-          double t = 0, bytes = 0;
+          double t = 0, bytes = 0, record_bytes = 0;
           for (int f = 0; f < kFrames; ++f) {
             const glm::vec3 cam = camera_at(kSides[l], f);
             const auto t0 = Clock::now();
             levels[l].world->update(cam, kRadius);
-            bytes += static_cast<double>(levels[l].pool->sync(*levels[l].world, cam).uploaded_bytes);
+            const overcast::render::ResidencyStats ps = levels[l].pool->sync(*levels[l].world, cam);
+            const std::uint64_t left = kCapBytes - std::min(kCapBytes, ps.uploaded_bytes);
+            const overcast::render::LuminanceStats ls =
+                levels[l].records->sync(*levels[l].world, cam, left, ps.cells_uploaded == 0);
             t += std::chrono::duration<double>(Clock::now() - t0).count();
+            bytes += static_cast<double>(ps.uploaded_bytes + ls.uploaded_bytes);
+            record_bytes += static_cast<double>(ls.uploaded_bytes);
           }
           if (warm == 0) continue;  // the first lap loads the loop's cells once
           if (best[l] == 0 || t / kFrames < best[l]) best[l] = t / kFrames;
           uploaded[l] = bytes / kFrames;
+          records[l] = record_bytes / kFrames;
         }
       }
     }
@@ -211,6 +230,7 @@ void BM_StreamingRenderScale(benchmark::State& state) {
   for (int l = 0; l < 3; ++l) {
     state.counters[std::string("us_per_frame_") + names[l]] = best[l] * 1e6;
     state.counters[std::string("uploaded_KB_per_frame_") + names[l]] = uploaded[l] * 1e-3;
+    state.counters[std::string("records_KB_per_frame_") + names[l]] = records[l] * 1e-3;
   }
   const double x_frame = best[2] / best[0], x_uploaded = uploaded[0] > 0 ? uploaded[2] / uploaded[0] : 0.0;
   state.counters["x_frame_100_vs_1"] = x_frame;
