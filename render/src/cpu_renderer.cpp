@@ -267,13 +267,14 @@ class CpuRenderer final : public Renderer {
               ? field_.radiance(p, nrm, f.occlusion)
               : sample_atlas_block(blocks[mesh.atlas_box], box_local(atlas_.box(mesh.atlas_box), p));
       const IrradianceTerms terms = irradiance_terms(radiance, nrm, f);
+      const glm::vec4 lum = g.luminance[i];
+      const bool hybrid = f.hybrid && lum.z > 0.5f;
       float vis_dom = 1.0f;
       if (f.cone_dominant && f.dominant && terms.n_dot_l > 0.0f)
         vis_dom = detail::cone_visibility(frame, dv, req.cone, p, nrm, terms.dominant_dir, req.cone.max_distance,
-                                          req.cone.dominant_tan_half_angle);
+                                          detail::dominant_cone_tan(req.cone, terms.lobe_tan_half, hybrid));
       glm::vec3 e = terms.ambient + terms.dominant_color * (terms.n_dot_l * vis_dom);
-      const glm::vec4 lum = g.luminance[i];
-      if (f.hybrid && lum.z > 0.5f) {
+      if (hybrid) {
         e = combine_hybrid_lit({lum.x, lum.y}, codec::hybrid_cosine(mesh.luminance_version, terms.n_dot_l), vis_dom, e);
       }
       if (direct.kind != DirectLight::Kind::kNone) {

@@ -51,6 +51,11 @@ float cone_visibility(const Frame& frame, const DepthView& depth, const ConePara
   return vis * vis * (3.0f - 2.0f * vis);
 }
 
+float dominant_cone_tan(const ConeParams& cone, float lobe_tan_half, bool hybrid) {
+  if (hybrid) return cone.dominant_tan_half_angle;
+  return std::clamp(lobe_tan_half, cone.dominant_tan_half_angle, cone.dominant_max_tan_half_angle);
+}
+
 AtlasExtent atlas_extent(std::size_t blocks) {
   AtlasExtent e;
   const std::size_t b = std::max<std::size_t>(blocks, 1);

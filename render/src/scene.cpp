@@ -316,6 +316,9 @@ Result<void> validate_request(const RenderRequest& r) {
   if (!(r.cone.max_distance > kConeStartDistance) || !(r.cone.thickness > 0.0f) ||
       !(r.cone.dominant_tan_half_angle > 0.0f) || !(r.cone.direct_tan_half_angle > 0.0f))
     return invalid("cone parameters must be positive (max_distance above the start distance)");
+  if (!(r.cone.dominant_max_tan_half_angle >= r.cone.dominant_tan_half_angle) ||
+      !std::isfinite(r.cone.dominant_max_tan_half_angle))
+    return invalid("cone dominant_max_tan_half_angle must be finite and at least dominant_tan_half_angle");
   return {};
 }
 

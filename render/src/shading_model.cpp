@@ -149,6 +149,16 @@ glm::vec3 combine_hybrid_lit(const codec::VertexLuminance& v, float cosine, floa
   return chroma * (v.base + v.directional * std::max(0.0f, cosine) * visibility);
 }
 
+float lobe_tan_half(const codec::Sh3Rgb& radiance) {
+  const float l0 = codec::luminance(radiance.c[0]) / kShY0;
+  if (!(l0 > 0.0f)) return kLobeTanFlat;
+  const glm::vec3 l1(codec::luminance(radiance.c[1]), codec::luminance(radiance.c[2]), codec::luminance(radiance.c[3]));
+  const float rho = std::clamp(glm::length(l1) / kShY1 / l0, 0.0f, 1.0f);
+  const float cos_a = 2.0f * rho - 1.0f;  // the cap's mean cosine is (1 + cos a) / 2
+  if (cos_a <= 0.0f) return kLobeTanFlat;
+  return std::min(std::sqrt(std::max(0.0f, 1.0f - cos_a * cos_a)) / cos_a, kLobeTanFlat);
+}
+
 IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3& n,
                                  const Features& features) {
   // With every feature on this is runtime::shade_probe_lit step for step (the codec's
@@ -159,6 +169,7 @@ IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3&
   codec::DominantLight light = codec::sh3_extract_dominant(lit);
   t.dominant_dir = codec::sh3_dominant_direction(lit);
   t.n_dot_l = std::max(0.0f, glm::dot(n, t.dominant_dir));
+  t.lobe_tan_half = lobe_tan_half(lit);
   codec::Sh3Rgb remainder = lit;
   if (features.dominant) {
     // No light before masking (a uniform sky): masking alone would invent one along n.

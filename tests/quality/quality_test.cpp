@@ -349,14 +349,15 @@ baker::Scene lamp_room(float cell) {
 
 // Where the vertices carry the luminance (faces in 0.5 m quads, default features) the lamp's
 // inverse-square falloff is reproduced: the target holds. Lit by the probes alone the room is
-// about 30% too bright (lighting.md 12.4): a surface reads the probes 0.6 spacings in front of
-// it (section 9), which are nearer the lamp; the one-quad-per-face room goes to the probes.
+// about 26% too bright (lighting.md 12.4; 30% before the dominant cone took its lobe's width):
+// a surface reads the probes 0.6 spacings in front of it (section 9), which are nearer the lamp;
+// the one-quad-per-face room goes to the probes. Guards: today's 0.26-0.27 with a margin.
 TEST_F(Quality, LampRoom) {
-  check_scene("lamp", lamp_room(0.0f), "inside", kInside, false, {0.15, 0.35}, {0.15, 0.35});
+  check_scene("lamp", lamp_room(0.0f), "inside", kInside, false, {0.15, 0.30}, {0.15, 0.30});
 }
 
 TEST_F(Quality, LampRoomSplitFaces) {
-  check_scene("lamp_split", lamp_room(0.5f), "inside", kInside, false, {0.15, 0.15}, {0.15, 0.35});
+  check_scene("lamp_split", lamp_room(0.5f), "inside", kInside, false, {0.15, 0.15}, {0.15, 0.30});
 }
 
 TEST_F(Quality, DemoCourtyard) {
@@ -417,15 +418,16 @@ TEST_F(Quality, EmissivePanelShowsItsEmissionFromTheFront) {
 // The sealed room with 20 cm walls, faces one quad each, lit only by a 2 x 2 m panel emitting
 // radiance 1 under the middle of its ceiling (facing down; the sky outside cannot get in): issue
 // 23's closed box lit by an emissive panel. Auto lights the large quads by the probes. Not met
-// yet: 0.26, the render 24% too bright (the issue's Blender Cornell box: 0.21, 13%); the guard
-// keeps today's figure.
+// yet: 0.185, the render 18% too bright (0.26 and 24% before the dominant light's cone took its
+// lobe's width, spec/lighting.md 14; the issue's Blender Cornell box: 0.21, 13%); the guard
+// keeps today's figure with a margin.
 TEST_F(Quality, ClosedRoomLitByAnEmissivePanel) {
   baker::Scene s = closed_room(0.2f);
   MeshBuilder panel(static_cast<std::uint32_t>(s.meshes.size()), glm::vec3(0.5f));
   panel.quad({-1.0f, 3.99f, -1.0f}, {1.0f, 3.99f, -1.0f}, {1.0f, 3.99f, 1.0f}, {-1.0f, 3.99f, 1.0f}, 0.0f);  // faces -y
   panel.m.emissive_factor = glm::vec3(1.0f);
   s.meshes.push_back(panel.m);
-  check_scene("panel_room", s, "inside", kInside, false, {0.10, 0.30}, {0.10, 0.30});
+  check_scene("panel_room", s, "inside", kInside, false, {0.10, 0.20}, {0.10, 0.20});
 }
 
 // ---- dynamic objects (issue 22; spec/lighting.md 13) -----------------------------------------
@@ -509,18 +511,17 @@ TEST_F(Quality, DynamicCrateInTheOpen) {
 }
 
 TEST_F(Quality, DynamicCrateInTheWindowRoom) {
-  // 0.151: the goal (0.15) missed by a rounding. The face turned away from the window takes its
-  // light from the floor in front of it, which in the reference lies in the crate's own shadow;
-  // the probes were baked without the crate (it is dynamic), so their field holds that floor
-  // lit. The atlas corners now take the crate's shadow on its surroundings out (object_shadow,
-  // runtime::shadow_surroundings): that face went from 1.2-1.6x the reference (0.250 in all) to
-  // 0.94-1.00x at every height. What is left is the narrow side face, 0.48x in its lower half:
-  // the screen-space cone toward its dominant light (SH3's, lower than the window) meets the
-  // wall under the window. Without the cone the figure is 0.060; without the shadow 0.250.
-  // Marching the cone 1 m instead of 2 m gives 0.042 here but worsens the static rows (portico
-  // 0.035 -> 0.068, window 0.139 -> 0.192), so it stays. The guard keeps today's figure.
+  // The face turned away from the window takes its light from the floor in front of it, which
+  // in the reference lies in the crate's own shadow; the probes were baked without the crate (it
+  // is dynamic), so their field holds that floor lit. The atlas corners take the crate's shadow
+  // on its surroundings out (object_shadow, runtime::shadow_surroundings): 0.250 -> 0.151, that
+  // face from 1.2-1.6x the reference to 0.94-1.00x at every height. The narrow side face was
+  // then 0.48x in its lower half: the screen-space cone toward its dominant light (SH3's, lower
+  // than the window, the average of the window and the lit floor) met the wall under the window.
+  // The dominant cone now takes the width of the light lobe it stands for (spec/lighting.md 14):
+  // 0.125. Without the cone the figure is 0.060.
   check_crate("crate_room", window_room(0.0f), {1.6f, 0.0f, -0.3f}, {{-1.5f, 1.5f, 1.0f}, {1.9f, 0.3f, 0.0f}, 40}, 0.15,
-              0.16);
+              0.15);
 }
 
 }  // namespace

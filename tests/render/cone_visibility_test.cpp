@@ -39,9 +39,12 @@
 #include <glm/trigonometric.hpp>
 #include <glm/gtc/matrix_inverse.hpp>
 
+#include <overcast/codec/sh.hpp>
+#include <overcast/codec/sh_ops.hpp>
 #include <overcast/render/constants_shading.hpp>
 #include <overcast/render/frame.hpp>
 #include <overcast/render/renderer.hpp>
+#include <overcast/render/shading_model.hpp>
 
 namespace overcast::render {
 namespace {
@@ -230,8 +233,10 @@ TEST(ConeVisibility, WallBesideAFloorMatchesTheConesUnoccludedFraction) {
   const ConeParams cone;  // the renderer's defaults: 16 steps over 2 m, thickness 0.5 m
   const double dt = (cone.max_distance - kConeStartDistance) / cone.steps;
   for (const double tan_half : {static_cast<double>(cone.direct_tan_half_angle), 0.2,
-                                static_cast<double>(cone.dominant_tan_half_angle)}) {
+                                static_cast<double>(cone.dominant_tan_half_angle),
+                                static_cast<double>(cone.dominant_max_tan_half_angle)}) {
     for (const double e_deg : {25.0, 35.0, 45.0, 55.0}) {
+      if (std::atan(tan_half) >= glm::radians(e_deg)) continue;  // grazing its own floor (header)
       const double e = glm::radians(e_deg);
       const glm::dvec3 l(0.0, std::sin(e), std::cos(e));
       Sweep s;
@@ -458,6 +463,51 @@ TEST(ConeVisibility, SunContactShadowOfABoxMatchesTheClosedFormShadow) {
   // oracle differ there by about a quarter on average (as along the wall, 0.19 to 0.41).
   EXPECT_GT(penumbra, 200u);
   EXPECT_LT(penumbra_mean, 0.35);
+}
+
+// The dominant light's lobe (spec/lighting.md 14) against its closed form: a uniform cap of
+// half-angle a, projected into SH3 by quadrature over the cap (uniform in cos(theta) x azimuth,
+// midpoints), reads back as tan(a); a delta light as 0; a hemisphere or the whole sphere as
+// flat. The cone a pixel gets: the lobe's width clamped, the narrow cone for hybrid pixels.
+TEST(ConeVisibility, DominantLightLobeIsTheCapItStandsFor) {
+  const glm::vec3 axis = glm::normalize(glm::vec3(0.3f, 0.8f, -0.5f));
+  const glm::vec3 t1 = glm::normalize(glm::cross(axis, glm::vec3(1, 0, 0)));
+  const glm::vec3 t2 = glm::cross(axis, t1);
+  const auto cap = [&](double half_angle) {
+    codec::Sh3Rgb sh;
+    const int nc = 16, nphi = 32;  // midpoints in cos(theta) are exact for bands 0-1 (linear in it)
+    const double c0 = std::cos(half_angle);
+    const double w = 2.0 * kPi * (1.0 - c0) / (nc * nphi);
+    for (int i = 0; i < nc; ++i) {
+      const double ct = 1.0 - (1.0 - c0) * (i + 0.5) / nc, st = std::sqrt(std::max(0.0, 1.0 - ct * ct));
+      for (int j = 0; j < nphi; ++j) {
+        const double phi = 2.0 * kPi * (j + 0.5) / nphi;
+        const glm::vec3 d = glm::normalize(static_cast<float>(ct) * axis + static_cast<float>(st * std::cos(phi)) * t1 +
+                                           static_cast<float>(st * std::sin(phi)) * t2);
+        codec::sh3_accumulate(sh, d, glm::vec3(1.0f, 0.8f, 0.6f), static_cast<float>(w));
+      }
+    }
+    return sh;
+  };
+  for (const double degrees : {10.0, 30.0, 45.0, 60.0, 75.0}) {
+    const double a = degrees * kPi / 180.0;
+    EXPECT_NEAR(lobe_tan_half(cap(a)), std::tan(a), 0.01 * std::tan(a)) << degrees << " degrees";
+  }
+  EXPECT_EQ(lobe_tan_half(cap(kPi / 2.0)), kLobeTanFlat);  // a hemisphere: the mean cosine is 1/2
+  codec::Sh3Rgb sky;
+  sky.c[0] = glm::vec3(1.0f);  // uniform: no band 1
+  EXPECT_EQ(lobe_tan_half(sky), kLobeTanFlat);
+  EXPECT_EQ(lobe_tan_half(codec::Sh3Rgb{}), kLobeTanFlat);  // no light at all
+  codec::DominantLight delta;
+  delta.direction = axis;
+  delta.color = glm::vec3(2.0f, 1.0f, 0.5f);
+  EXPECT_LT(lobe_tan_half(codec::sh3_directional_light(delta)), 1e-3f);
+
+  ConeParams cone;
+  EXPECT_EQ(detail::dominant_cone_tan(cone, 0.5f, /*hybrid=*/true), cone.dominant_tan_half_angle);
+  EXPECT_EQ(detail::dominant_cone_tan(cone, 0.5f, false), 0.5f);
+  EXPECT_EQ(detail::dominant_cone_tan(cone, 0.01f, false), cone.dominant_tan_half_angle);
+  EXPECT_EQ(detail::dominant_cone_tan(cone, kLobeTanFlat, false), cone.dominant_max_tan_half_angle);
 }
 
 }  // namespace

@@ -265,6 +265,7 @@ void main() {
   bool has_light = dot(band1, band1) > 1e-30 && luminance709(dominant_intensity(radiance, d_premask)) > 0.0;
   Sh3Rgb lit = (flags & kFeatureMasking) != 0u ? mask_hemisphere(radiance, n) : radiance;
   vec3 d = dominant_direction(lit);
+  Sh3Rgb lobe = lit;
   float n_dot_l = max(0.0, dot(n, d));
   vec3 dominant_color = vec3(0.0);
   if ((flags & kFeatureDominant) != 0u) {
@@ -277,12 +278,16 @@ void main() {
   }
   vec3 ambient = max(sh3_irradiance(lit, n), vec3(0.0));
 
-  float vis_dom = 1.0;
-  if ((flags & kFeatureConeDominant) != 0u && (flags & kFeatureDominant) != 0u && n_dot_l > 0.0)
-    vis_dom = cone_visibility(p, n, d, u.cone.z, u.cone.x);
-  vec3 e = ambient + dominant_color * (n_dot_l * vis_dom);
   vec4 lum = texelFetch(g_luminance, ip, 0);
-  if ((flags & kFeatureHybrid) != 0u && lum.z > 0.5)
+  bool hybrid = (flags & kFeatureHybrid) != 0u && lum.z > 0.5;
+  float vis_dom = 1.0;
+  if ((flags & kFeatureConeDominant) != 0u && (flags & kFeatureDominant) != 0u && n_dot_l > 0.0) {
+    // render::detail::dominant_cone_tan: probes alone widen the cone to the lobe's radius.
+    float tan_half = hybrid ? u.cone.x : clamp(lobe_tan_half(lobe), u.cone.x, u.cone_lobe.x);
+    vis_dom = cone_visibility(p, n, d, u.cone.z, tan_half);
+  }
+  vec3 e = ambient + dominant_color * (n_dot_l * vis_dom);
+  if (hybrid)
     e = combine_hybrid_lit(lum.xy, hybrid_cosine(mesh.box.z, n_dot_l), vis_dom, e);
 
   uint kind = uint(u.direct_dir.w);

@@ -41,6 +41,18 @@ vec3 dominant_direction(Sh3Rgb f) {
   return d / len;
 }
 
+// render::lobe_tan_half: tan of the half-angle of the uniform cap with f's band-1 / band-0
+// luminance ratio (its mean cosine (1 + cos a) / 2), at most kLobeTanFlat.
+float lobe_tan_half(Sh3Rgb f) {
+  float l0 = luminance709(f.c[0]) / kShY0;
+  if (!(l0 > 0.0)) return kLobeTanFlat;
+  vec3 l1 = vec3(luminance709(f.c[1]), luminance709(f.c[2]), luminance709(f.c[3]));
+  float rho = clamp(length(l1) / kShY1 / l0, 0.0, 1.0);
+  float cos_a = 2.0 * rho - 1.0;
+  if (cos_a <= 0.0) return kLobeTanFlat;
+  return min(sqrt(max(0.0, 1.0 - cos_a * cos_a)) / cos_a, kLobeTanFlat);
+}
+
 vec3 dominant_intensity(Sh3Rgb f, vec3 d) {
   float y[9];
   sh3_basis(d, y);

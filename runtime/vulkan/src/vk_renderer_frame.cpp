@@ -27,6 +27,8 @@ void VulkanRenderer::fill_ubo(const RenderRequest& req, const render::detail::Fr
   u->cone[1] = req.cone.direct_tan_half_angle;
   u->cone[2] = req.cone.max_distance;
   u->cone[3] = req.cone.thickness;
+  u->cone_lobe[0] = req.cone.dominant_max_tan_half_angle;
+  u->cone_lobe[1] = u->cone_lobe[2] = u->cone_lobe[3] = 0.0f;
   const DirectLight& d = lighting_.direct;
   put3(u->direct_dir, d.direction, static_cast<float>(static_cast<std::uint32_t>(d.kind)));
   put3(u->direct_pos, d.position);

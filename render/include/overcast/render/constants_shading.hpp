@@ -29,6 +29,12 @@ inline constexpr float kProbeMinWeightSum = 1e-6f;
 /// pushed this far along its normal first (avoids self-intersection with the own depth).
 inline constexpr float kConeStartDistance = 0.02f;
 inline constexpr float kConeNormalBias = 0.01f;
+/// The light lobe's angular radius (IrradianceTerms::lobe_tan_half) from the SH3 basis's band-0
+/// and band-1 constants Y0 = 1 / (2 sqrt(pi)) and Y1 = sqrt(3 / (4 pi)); a lobe flatter than a
+/// hemisphere reads as kLobeTanFlat.
+inline constexpr float kShY0 = 0.282094792f;
+inline constexpr float kShY1 = 0.488602512f;
+inline constexpr float kLobeTanFlat = 1.0e4f;
 
 /// Texels per atlas block edge (2x2x2 blocks, spec/lighting.md 11), and blocks per atlas row.
 inline constexpr std::uint32_t kAtlasBlockTexels = 2u;

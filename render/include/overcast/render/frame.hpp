@@ -34,6 +34,12 @@ float cone_visibility(const Frame& frame, const DepthView& depth, const ConePara
                       const glm::vec3& p, const glm::vec3& n, const glm::vec3& l,
                       float max_distance, float tan_half);
 
+/// The dominant light's cone (spec/lighting.md 14): a pixel lit by the probes alone widens it to
+/// its light lobe's angular radius, clamped to [dominant_tan_half_angle,
+/// dominant_max_tan_half_angle]; a hybrid pixel, whose vertex luminance was traced at the surface
+/// with its surroundings' occlusion in it, keeps dominant_tan_half_angle.
+float dominant_cone_tan(const ConeParams& cone, float lobe_tan_half, bool hybrid);
+
 /// Atlas layout: block b of B lives at texel (2 (b % kAtlasBlocksPerRow), 2 (b / kAtlasBlocksPerRow), 0).
 struct AtlasExtent {
   std::uint32_t width = 2, height = 2, depth = 2;

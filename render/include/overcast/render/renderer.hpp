@@ -222,6 +222,9 @@ struct Features {
 /// Screen-space cone tracing parameters (the depth buffer as a height field).
 struct ConeParams {
   float dominant_tan_half_angle = 0.35f;  ///< wide cone for the extracted light
+  /// Pixels lit by the probes alone (no vertex luminance) widen the dominant light's cone to the
+  /// angular radius of its lobe (IrradianceTerms::lobe_tan_half), at most this; >= the narrowest.
+  float dominant_max_tan_half_angle = 1.0f;
   float direct_tan_half_angle = 0.06f;    ///< narrow cone for the sun / local light
   float max_distance = 2.0f;              ///< metres marched from the surface
   float thickness = 0.5f;                 ///< metres: deeper height-field differences are not occluders

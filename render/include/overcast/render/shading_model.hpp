@@ -53,7 +53,16 @@ struct IrradianceTerms {
   glm::vec3 dominant_color{0.0f};   ///< irradiance of the extracted light at normal incidence
   glm::vec3 dominant_dir{0.0f, 1.0f, 0.0f};
   float n_dot_l = 0.0f;             ///< max(0, dot(n, dominant_dir))
+  /// tan of the half-angle of the light lobe the dominant light stands for: the uniform cap of
+  /// half-angle a whose band-1 / band-0 luminance ratio (its mean cosine, (1 + cos a) / 2) is the
+  /// masked radiance's (lobe_tan_half of that ratio); 0 for a delta light, large for a flat one.
+  float lobe_tan_half = 0.0f;
 };
+
+/// tan(acos(2 rho - 1)) of rho = (|band-1 luminance| / Y1) / (band-0 luminance / Y0), clamped
+/// to [0, 1] (the mean cosine of a uniform cap), capped at 1e4 (a hemisphere or flatter); 1e4
+/// when band 0 is not positive.
+float lobe_tan_half(const codec::Sh3Rgb& radiance);
 /// With all features on, equal to runtime::shade_probe_lit (ambient, pi c, direction).
 IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3& n,
                                  const Features& features);
