@@ -3,7 +3,9 @@
 // as a user runs it (bake, render --backend cpu / vulkan / pathtrace, compare). Each scene is a
 // class where probe lighting fails: closed rooms (thick and 5 cm walls), a room with a window
 // (large faces, and the same with every face split into 0.5 m quads), a half-open portico, an
-// open plane, a closed room lit only by a lamp (KHR_lights_punctual), and the demo courtyard. Each view is rendered with default features and with probes
+// open plane, a closed room lit only by a lamp (KHR_lights_punctual), the demo courtyard, and
+// issue 23's classes (a corridor lit from its open end, a storey open to the sky, an arcade and
+// its gallery beside a courtyard, each with one quad per face and in 0.5 m quads). Each view is rendered with default features and with probes
 // only (-hybrid), on the CPU backend and on Vulkan (which must give the same image). The table of
 // figures is written to <build>/quality/quality_table.md (the README's quality table is that file).
 #include <gtest/gtest.h>
@@ -370,6 +372,95 @@ TEST_F(Quality, DemoCourtyard) {
   check_modes(d + "demo.ovc", d + "demo_scene.gltf", c, false, {0.15, 0.15}, {0.15, 0.15});
 }
 
+
+// ---- where probes light static meshes (issue 23, item 2) -------------------------------------
+// Classes where probe lighting was biased: a corridor lit only from its open end (dark), a storey
+// open to the sky (bright), a covered arcade beside a courtyard and the gallery above it. Each
+// building is one mesh; faces one quad each (`cell` 0: auto lights them by the probes) or in
+// 0.5 m quads (the vertices carry the luminance with default features).
+
+/// A corridor 2 m wide, 3 m high and 12 m long (interior x in [-1, 1], z in [-12, 0]) with 20 cm
+/// walls, floor slab and roof, closed at z = -12 and open at z = 0, on open ground.
+baker::Scene corridor(float cell) {
+  baker::Scene s;
+  add_ground(s, 14.0f, cell, -0.2f);
+  MeshBuilder c(static_cast<std::uint32_t>(s.meshes.size()), kGrey);
+  const float t = 0.2f;
+  c.box({-1 - t, -t, -12 - t}, {1 + t, 0, 0}, cell);    // floor slab
+  c.box({-1 - t, 3, -12 - t}, {1 + t, 3 + t, 0}, cell);  // roof
+  c.box({-1 - t, 0, -12 - t}, {-1, 3, 0}, cell);         // -x wall
+  c.box({1, 0, -12 - t}, {1 + t, 3, 0}, cell);           // +x wall
+  c.box({-1, 0, -12 - t}, {1, 3, -12}, cell);            // closed end
+  s.meshes.push_back(c.m);
+  return s;
+}
+const Camera kCorridor{{0.0f, 1.6f, -0.5f}, {0.0f, 1.0f, -12.0f}, 60.0f};
+
+/// A closed 8 x 3 x 8 m house whose flat roof is an upper storey open to the sky, with a 1 m
+/// parapet around it (walls and roof 20 cm).
+baker::Scene open_storey(float cell) {
+  baker::Scene s;
+  add_ground(s, 14.0f, cell, -0.2f);
+  MeshBuilder h(static_cast<std::uint32_t>(s.meshes.size()), kGrey);
+  const float t = 0.2f, X = 4.0f, Y = 3.0f;
+  h.box({-X - t, -t, -X - t}, {X + t, Y, X + t}, cell);  // the house, solid: its top is the storey's floor
+  h.box({-X - t, Y, -X - t}, {-X, Y + 1, X + t}, cell);  // parapet
+  h.box({X, Y, -X - t}, {X + t, Y + 1, X + t}, cell);
+  h.box({-X, Y, -X - t}, {X, Y + 1, -X}, cell);
+  h.box({-X, Y, X}, {X, Y + 1, X + t}, cell);
+  s.meshes.push_back(h.m);
+  return s;
+}
+const Camera kOpenStorey{{-3.0f, 4.7f, 3.0f}, {1.5f, 3.0f, -1.5f}, 70.0f};
+
+/// A courtyard 10 x 10 m closed on three sides by 6 m walls; along its fourth side (z = -5) a
+/// covered arcade 3 m deep under a gallery: the arcade's ceiling at 3 m is the gallery's floor, its
+/// outer edge on 5 pillars, the gallery roofed at 6 m and open to the courtyard above a 1 m rail.
+baker::Scene arcade(float cell) {
+  baker::Scene s;
+  add_ground(s, 14.0f, cell, -0.2f);
+  MeshBuilder a(static_cast<std::uint32_t>(s.meshes.size()), kGrey);
+  const float t = 0.2f;
+  a.box({-5 - t, -t, -8 - t}, {5 + t, 0, 5 + t}, cell);      // paving
+  a.box({-5 - t, 0, -8 - t}, {-5, 6, 5 + t}, cell);          // -x wall
+  a.box({5, 0, -8 - t}, {5 + t, 6, 5 + t}, cell);            // +x wall
+  a.box({-5, 0, -8 - t}, {5, 6, -8}, cell);                  // back wall of the arcade
+  a.box({-5, 3, -8}, {5, 3 + t, -5}, cell);                  // arcade ceiling / gallery floor
+  a.box({-5, 6, -8}, {5, 6 + t, -5}, cell);                  // gallery roof
+  a.box({-5, 3 + t, -5.2f}, {5, 4 + t, -5}, cell);           // gallery rail
+  for (int i = 0; i < 5; ++i) {
+    const float x = -4.2f + 2.0f * static_cast<float>(i);
+    a.box({x, 0, -5.3f}, {x + 0.4f, 3, -4.9f}, cell);        // pillars
+  }
+  s.meshes.push_back(a.m);
+  return s;
+}
+const Camera kArcade{{-4.0f, 1.6f, -7.0f}, {4.0f, 1.0f, -5.5f}, 70.0f};
+const Camera kGallery{{-4.0f, 4.8f, -7.5f}, {4.0f, 3.6f, -5.5f}, 70.0f};
+
+// Guards: the figures when these rows were added (d304e36) with a margin. Probes alone, the
+// corridor reads 23% too dark (0.0295 against 0.0382), the storey 7% too bright, the arcade and
+// the gallery 0.18 and 0.15; the split faces with default features (vertex-lit) are near the
+// reference but for the arcade (0.11).
+TEST_F(Quality, CorridorLitFromItsOpenEnd) {
+  check_scene("corridor", corridor(0.0f), "down", kCorridor, false, {0.10, 0.25}, {0.10, 0.25});
+  check_scene("corridor_split", corridor(0.5f), "down", kCorridor, false, {0.10, 0.10}, {0.10, 0.25});
+}
+
+TEST_F(Quality, StoreyOpenToTheSky) {
+  check_scene("storey", open_storey(0.0f), "floor", kOpenStorey, false, {0.10, 0.10}, {0.10, 0.10});
+  check_scene("storey_split", open_storey(0.5f), "floor", kOpenStorey, false, {0.10, 0.10}, {0.10, 0.10});
+}
+
+TEST_F(Quality, ArcadeAndGallery) {
+  const baker::Scene whole = arcade(0.0f), split = arcade(0.5f);
+  check_scene("arcade", whole, "arcade", kArcade, false, {0.10, 0.20}, {0.10, 0.20});
+  check_scene("arcade_split", split, "arcade", kArcade, false, {0.10, 0.13}, {0.10, 0.20});
+  check_modes(Quality::bake("arcade", whole, "uniform:1,1,1"), Quality::dir() + "arcade.gltf",
+              Case{"arcade", "gallery", kGallery}, false, {0.10, 0.18}, {0.10, 0.18});
+  check_modes(Quality::bake("arcade_split", split, "uniform:1,1,1"), Quality::dir() + "arcade_split.gltf",
+              Case{"arcade_split", "gallery", kGallery}, false, {0.10, 0.10}, {0.10, 0.18});
+}
 
 // ---- emissive surfaces (issue 23; render::Mesh::emission) ------------------------------------
 // A black panel (albedo 0) emitting L = (0.8, 0.6, 0.4) from its front face, on open ground under
