@@ -14,6 +14,10 @@
 //                                 occlusion record is fitted to the bake's 256)
 //   bench_visibility --crate      the window room's crate: the light field at its 8 atlas corners
 //                                 against the path tracer, bake and corner query variants
+//   bench_visibility --static     the static lookup against leaks: the sealed rooms' inner faces
+//                                 lit as probe-lit static geometry, interpolated 0.05-0.6
+//                                 spacings off the surface, tested there or from 0.6, over 5
+//                                 grid phases (truth black)
 //   bench_visibility --points     point queries beside thin walls (issue 23): the sealed rooms
 //                                 baked as above, E / (pi sky) of the probe blend at free points
 //                                 5 cm - 1 m from the inner faces and at the corners of boxes
@@ -261,7 +265,8 @@ enum class Visibility { kNone, kOurs, kChebyshev, kChebyshevDdgi };
 
 /// One row of the table: a visibility term, and where the probes are queried. `render_bias`:
 /// at q = p + runtime::kStaticNormalBias n (metres at 1 m spacing), distances measured from q, as the renderer
-/// lights static geometry (spec/lighting.md 9, render::ProbeField::radiance); otherwise at the
+/// lit static geometry when this study was made (it now interpolates at p + 0.15 n and tests from
+/// q: spec/lighting.md 9, --static); otherwise at the
 /// surface point p itself (runtime::probe_weights as World::irradiance calls it). The Chebyshev
 /// visibility test is always moved by DDGI's own surface bias from the query point (so the last
 /// row biases twice: 0.5 m, then 0.225 m for the test alone).
@@ -575,6 +580,87 @@ int run_point_study(unsigned threads, std::uint32_t cheb_rays) {
   return 0;
 }
 
+// The static lookup against leaks (spec/lighting.md 9): surface points on the 0.5 m lattice of
+// every inner face of the sealed rooms, each with its inward normal n, lit as the renderers light
+// probe-lit static geometry (the plain blend with occlusion, orientation n) with the probes
+// interpolated at q = p + b n for biases b from 0.05 to 0.6 spacings, the occlusion test taken at
+// q itself or from p + 0.6 n (the renderers since issue 23), over the 5 grid phases of --points.
+// Truth black.
+int run_static_study(unsigned threads) {
+  const bk::Sky sky = bk::Sky::uniform(glm::vec3(kSky));
+  const double lit = oc::kPi * kSky;
+  const float biases[] = {0.05f, 0.1f, 0.15f, 0.2f, 0.3f, 0.45f, 0.6f};
+  const glm::vec3 phases[] = {{0, 0, 0}, {0.1f, 0.1f, 0.1f}, {0.25f, 0.25f, 0.25f}, {0.5f, 0.5f, 0.5f}, {0.1f, 0.4f, 0.3f}};
+  std::printf("Static lookups on the inner faces of the sealed rooms (truth black; baker::bake at %.0f m spacing, 256 "
+              "rays): E / (pi sky) of the plain blend with occlusion, the probes interpolated at p + b n, mean over the "
+              "phases of the mean over the points / the largest, by bias b in spacings.\n\n| scene | occlusion test |",
+              double(kSpacing));
+  for (float b : biases) std::printf(" b = %.2f |", double(b));
+  std::printf("\n|---|---|");
+  for (std::size_t i = 0; i < std::size(biases); ++i) std::printf("---|");
+  std::printf("\n");
+  // The faces' lattice points with their inward normals.
+  std::vector<std::pair<glm::vec3, glm::vec3>> pts;
+  for (int i = 0; i < 12; ++i)
+    for (int k = 0; k < 12; ++k) {
+      const float a = -2.75f + 0.5f * static_cast<float>(i), c = -2.75f + 0.5f * static_cast<float>(k);
+      pts.push_back({{a, 0.0f, c}, {0, 1, 0}});
+      pts.push_back({{a, kRoomY, c}, {0, -1, 0}});
+    }
+  for (int i = 0; i < 12; ++i)
+    for (int k = 0; k < 8; ++k) {
+      const float a = -2.75f + 0.5f * static_cast<float>(i), y = 0.25f + 0.5f * static_cast<float>(k);
+      pts.push_back({{-kRoomX, y, a}, {1, 0, 0}});
+      pts.push_back({{kRoomX, y, a}, {-1, 0, 0}});
+      pts.push_back({{a, y, -kRoomZ}, {0, 0, 1}});
+      pts.push_back({{a, y, kRoomZ}, {0, 0, -1}});
+    }
+  for (const Case& c : make_cases()) {
+    if (!c.sealed) continue;
+    auto tracer = bk::Tracer::create(c.scene, sky);
+    if (!tracer) return 1;
+    std::vector<Baked> keep;
+    keep.reserve(std::size(phases));
+    for (const glm::vec3& phase : phases) {
+      auto baked = bake_case(c.scene, *tracer, sky, threads, 256, 1, phase);
+      if (!baked) return 1;
+      keep.push_back(std::move(*baked));
+    }
+    // Tested at the interpolation point itself, or from `from` spacings off the surface.
+    for (const float from : {0.0f, 0.6f}) {
+      std::vector<double> mean(std::size(biases), 0.0), worst(std::size(biases), 0.0);
+      for (const Baked& baked : keep) {
+        const rt::ProbeData pd = baked.probes();
+        rt::NeighborList list;
+        for (std::size_t bi = 0; bi < std::size(biases); ++bi) {
+          double sum = 0.0;
+          for (const auto& [p, n] : pts) {
+            const glm::vec3 q = p + biases[bi] * kSpacing * n;
+            list.clear();
+            rt::nearest_probes_linear(pd.positions, 0, q, list);
+            rt::WeightOptions opt;
+            opt.visible_group = false;  // the renderers' static lookup
+            if (from > 0.0f) opt.visibility_from = p + from * kSpacing * n;
+            const rt::ProbeWeights w = rt::probe_weights(pd, list.items(), q, n, opt);
+            const double e = oc::luminance(probe_irradiance(pd, w, n)) / lit;
+            sum += e;
+            worst[bi] = std::max(worst[bi], e);
+          }
+          mean[bi] += sum / static_cast<double>(pts.size()) / static_cast<double>(std::size(phases));
+        }
+      }
+      if (from > 0.0f) {
+        std::printf("| %s | from p + %.1f n |", c.name.c_str(), double(from));
+      } else {
+        std::printf("| %s | at q |", c.name.c_str());
+      }
+      for (std::size_t bi = 0; bi < std::size(biases); ++bi) std::printf(" %.4f / %.3f |", mean[bi], worst[bi]);
+      std::printf("\n");
+    }
+  }
+  return 0;
+}
+
 // The window room's crate (tests/quality, DynamicCrateInTheWindowRoom: 0.6 m at [1.6, 0, -0.3]):
 // the light field at its 8 atlas corners against the path tracer (Tracer::irradiance, 8192
 // paths, at each corner for the 6 axis normals, the floor's own -Y left out), for the bake
@@ -739,8 +825,10 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) threads = overcast::bench::arg_u32(argv[++i]);
   }
   if (points) return run_point_study(threads, std::max(cheb_rays, 1u));
-  for (int i = 1; i < argc; ++i)
+  for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--crate") == 0) return run_crate_study();
+    if (std::strcmp(argv[i], "--static") == 0) return run_static_study(threads);
+  }
   if (study) return run_study(std::max(paths, 1u), threads, std::max(cheb_rays, 1u));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

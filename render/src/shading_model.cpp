@@ -186,7 +186,7 @@ IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3&
 
 static_assert(kAtlasTextures == runtime::kGpuTexelPlanes, "shade.comp samples the runtime's GPU texel packing");
 static_assert(kProbeNeighborsUsed == runtime::kProbeNeighbors && kProbeOrientationFloor == runtime::kOrientationFloor &&
-                  kProbeMinWeightSum == runtime::kMinWeightSum,
+                  kProbeMinWeightSum == runtime::kMinWeightSum && kStaticLookupFraction == runtime::kStaticLookupFraction,
               "shade.comp's probe weights must be the runtime's");
 
 ProbeField::ProbeField(const ProbeRecords& records) : records_(records), has_records_(true) {
@@ -204,9 +204,8 @@ runtime::ProbeData ProbeField::data() const {
 }
 
 codec::Sh3Rgb ProbeField::radiance(const glm::vec3& p, const glm::vec3& n, bool use_occlusion) const {
-  runtime::WeightOptions options;
-  options.occlusion = use_occlusion;
-  options.visible_group = false;  // static geometry: the shader's plain blend (spec/lighting.md 9)
+  // Static geometry: the shader's plain blend, tested farther out (spec/lighting.md 9).
+  const runtime::WeightOptions options = runtime::static_lookup_options(p, n, normal_bias(), use_occlusion);
   return radiance_at(runtime::static_lookup_point(p, n, normal_bias()), n, options);
 }
 

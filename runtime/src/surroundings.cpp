@@ -185,6 +185,7 @@ codec::Sh3Rgb shadow_surroundings(const ProbeData& probes, std::span<const Probe
     if (glm::dot(box.half_extents, box.half_extents) < kSurroundingsNegligible * d2) continue;
     // Its light, as static geometry there looks it up, from the corner's neighbours.
     const glm::vec3 q = static_lookup_point(p, normal, static_bias);
+    lookup.visibility_from = static_visibility_point(p, normal, static_bias);
     const ProbeWeights at = probe_weights(probes, neighbors, q, normal, lookup);
     if (at.count == 0) continue;
     const glm::vec3 f = detail::light_through_box(box, p, normal, blend_probes(probes, at), radiance, object_albedo);

@@ -535,9 +535,9 @@ Result<glm::vec3> World::irradiance(const glm::vec3& point, const glm::vec3& n, 
 float World::static_normal_bias() const { return runtime::static_normal_bias(impl_->layout); }
 
 Result<ProbeSample> World::static_sample(const glm::vec3& p, const glm::vec3& n, const WeightOptions& options) const {
-  WeightOptions o = options;
-  o.visible_group = false;  // the renderer's lookup (spec/lighting.md 9): the plain blend the shader runs
-  return sample(static_lookup_point(p, n, static_normal_bias()), n, o);
+  // The renderer's lookup (spec/lighting.md 9): the plain blend the shader runs, tested farther out.
+  const float bias = static_normal_bias();
+  return sample(static_lookup_point(p, n, bias), n, static_lookup_options(p, n, bias, options));
 }
 
 Result<glm::vec3> World::static_irradiance(const glm::vec3& p, const glm::vec3& n, const WeightOptions& options) const {

@@ -350,16 +350,17 @@ baker::Scene lamp_room(float cell) {
 }
 
 // Where the vertices carry the luminance (faces in 0.5 m quads, default features) the lamp's
-// inverse-square falloff is reproduced: the target holds. Lit by the probes alone the room is
-// about 26% too bright (lighting.md 12.4; 30% before the dominant cone took its lobe's width):
-// a surface reads the probes 0.6 spacings in front of it (section 9), which are nearer the lamp;
-// the one-quad-per-face room goes to the probes. Guards: today's 0.26-0.27 with a margin.
+// inverse-square falloff is reproduced: the target holds. Lit by the probes alone the room was
+// about 30% too bright (0.29; lighting.md 12.4): a surface read the probes 0.6 spacings in front
+// of it, nearer the lamp. It interpolates them 0.15 spacings off now (section 9): 0.148 for the
+// one-quad-per-face room (which goes to the probes), 0.155 for the split one's probes alone
+// (guard: that with a margin).
 TEST_F(Quality, LampRoom) {
-  check_scene("lamp", lamp_room(0.0f), "inside", kInside, false, {0.15, 0.30}, {0.15, 0.30});
+  check_scene("lamp", lamp_room(0.0f), "inside", kInside, false, {0.15, 0.15}, {0.15, 0.15});
 }
 
 TEST_F(Quality, LampRoomSplitFaces) {
-  check_scene("lamp_split", lamp_room(0.5f), "inside", kInside, false, {0.15, 0.15}, {0.15, 0.30});
+  check_scene("lamp_split", lamp_room(0.5f), "inside", kInside, false, {0.15, 0.15}, {0.15, 0.18});
 }
 
 TEST_F(Quality, DemoCourtyard) {
@@ -438,13 +439,13 @@ baker::Scene arcade(float cell) {
 const Camera kArcade{{-4.0f, 1.6f, -7.0f}, {4.0f, 1.0f, -5.5f}, 70.0f};
 const Camera kGallery{{-4.0f, 4.8f, -7.5f}, {4.0f, 3.6f, -5.5f}, 70.0f};
 
-// Guards: the figures when these rows were added (d304e36) with a margin. Probes alone, the
-// corridor reads 23% too dark (0.0295 against 0.0382), the storey 7% too bright, the arcade and
-// the gallery 0.18 and 0.15; the split faces with default features (vertex-lit) are near the
-// reference but for the arcade (0.11).
+// When these rows were added (aec4fd8), probes alone, the corridor read 23% too dark (0.230), the
+// storey 7% too bright (0.065), the arcade and the gallery 0.178 and 0.154. With the static lookup
+// interpolated 0.15 spacings off the surface instead of 0.6 (spec/lighting.md 9): 0.105, 0.052,
+// 0.137 and 0.083. Guards: today's figures with a margin where the target is not met.
 TEST_F(Quality, CorridorLitFromItsOpenEnd) {
-  check_scene("corridor", corridor(0.0f), "down", kCorridor, false, {0.10, 0.25}, {0.10, 0.25});
-  check_scene("corridor_split", corridor(0.5f), "down", kCorridor, false, {0.10, 0.10}, {0.10, 0.25});
+  check_scene("corridor", corridor(0.0f), "down", kCorridor, false, {0.10, 0.13}, {0.10, 0.13});
+  check_scene("corridor_split", corridor(0.5f), "down", kCorridor, false, {0.10, 0.10}, {0.10, 0.13});
 }
 
 TEST_F(Quality, StoreyOpenToTheSky) {
@@ -454,12 +455,12 @@ TEST_F(Quality, StoreyOpenToTheSky) {
 
 TEST_F(Quality, ArcadeAndGallery) {
   const baker::Scene whole = arcade(0.0f), split = arcade(0.5f);
-  check_scene("arcade", whole, "arcade", kArcade, false, {0.10, 0.20}, {0.10, 0.20});
-  check_scene("arcade_split", split, "arcade", kArcade, false, {0.10, 0.13}, {0.10, 0.20});
+  check_scene("arcade", whole, "arcade", kArcade, false, {0.10, 0.16}, {0.10, 0.16});
+  check_scene("arcade_split", split, "arcade", kArcade, false, {0.10, 0.13}, {0.10, 0.16});
   check_modes(Quality::bake("arcade", whole, "uniform:1,1,1"), Quality::dir() + "arcade.gltf",
-              Case{"arcade", "gallery", kGallery}, false, {0.10, 0.18}, {0.10, 0.18});
+              Case{"arcade", "gallery", kGallery}, false, {0.10, 0.10}, {0.10, 0.10});
   check_modes(Quality::bake("arcade_split", split, "uniform:1,1,1"), Quality::dir() + "arcade_split.gltf",
-              Case{"arcade_split", "gallery", kGallery}, false, {0.10, 0.10}, {0.10, 0.18});
+              Case{"arcade_split", "gallery", kGallery}, false, {0.10, 0.10}, {0.10, 0.10});
 }
 
 // ---- emissive surfaces (issue 23; render::Mesh::emission) ------------------------------------
@@ -509,8 +510,9 @@ TEST_F(Quality, EmissivePanelShowsItsEmissionFromTheFront) {
 // The sealed room with 20 cm walls, faces one quad each, lit only by a 2 x 2 m panel emitting
 // radiance 1 under the middle of its ceiling (facing down; the sky outside cannot get in): issue
 // 23's closed box lit by an emissive panel. Auto lights the large quads by the probes. Not met
-// yet: 0.185, the render 18% too bright (0.26 and 24% before the dominant light's cone took its
-// lobe's width, spec/lighting.md 14; the issue's Blender Cornell box: 0.21, 13%); the guard
+// yet: 0.117, the render 10% too bright (0.26 and 24% before the dominant light's cone took its
+// lobe's width, spec/lighting.md 14, and the static lookup interpolated 0.15 spacings off the
+// surface instead of 0.6, section 9; the issue's Blender Cornell box: 0.21, 13%); the guard
 // keeps today's figure with a margin.
 TEST_F(Quality, ClosedRoomLitByAnEmissivePanel) {
   baker::Scene s = closed_room(0.2f);
@@ -518,7 +520,7 @@ TEST_F(Quality, ClosedRoomLitByAnEmissivePanel) {
   panel.quad({-1.0f, 3.99f, -1.0f}, {1.0f, 3.99f, -1.0f}, {1.0f, 3.99f, 1.0f}, {-1.0f, 3.99f, 1.0f}, 0.0f);  // faces -y
   panel.m.emissive_factor = glm::vec3(1.0f);
   s.meshes.push_back(panel.m);
-  check_scene("panel_room", s, "inside", kInside, false, {0.10, 0.20}, {0.10, 0.20});
+  check_scene("panel_room", s, "inside", kInside, false, {0.10, 0.14}, {0.10, 0.14});
 }
 
 // ---- dynamic objects (issue 22; spec/lighting.md 13) -----------------------------------------
@@ -610,7 +612,8 @@ TEST_F(Quality, DynamicCrateInTheWindowRoom) {
   // then 0.48x in its lower half: the screen-space cone toward its dominant light (SH3's, lower
   // than the window, the average of the window and the lit floor) met the wall under the window.
   // The dominant cone now takes the width of the light lobe it stands for (spec/lighting.md 14):
-  // 0.125. Without the cone the figure is 0.060.
+  // 0.125 (0.126 since the static lookup interpolates nearer the surface, section 9). Without the
+  // cone the figure is 0.060.
   check_crate("crate_room", window_room(0.0f), {1.6f, 0.0f, -0.3f}, {{-1.5f, 1.5f, 1.0f}, {1.9f, 0.3f, 0.0f}, 40}, 0.15,
               0.15);
 }

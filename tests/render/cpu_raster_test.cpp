@@ -99,20 +99,23 @@ TEST(StaticNormalBias, IsHalfTheGridSpacing) {
   EXPECT_FLOAT_EQ(static_normal_bias(explicit_probes), kStaticNormalBias);
   grid.spacing[1] = 0.0f;  // degenerate: the default
   EXPECT_FLOAT_EQ(static_normal_bias(grid), kStaticNormalBias);
-  // The field looks its probes up at p + normal_bias n (records.normal_bias, not the constant).
+  // The field interpolates its probes at p + kStaticLookupFraction normal_bias n (records.normal_bias,
+  // not the constant).
   std::vector<Probe> probes(2);
   probes[0].position = {0, 1, 0};
   probes[0].radiance.c[0] = glm::vec3(2.0f);
   probes[1].position = {0, -1, 0};
   probes[1].radiance.c[0] = glm::vec3(8.0f);
   ProbeRecords rec = encode_probes(probes);
-  rec.normal_bias = 1.0f;
+  rec.normal_bias = 2.0f;
   const ProbeField field(rec);
   const codec::Sh3Rgb at = field.radiance({0, 0, 0}, {0, 1, 0}, false);
-  const codec::Sh3Rgb want = field.radiance_at({0, 1, 0}, {0, 1, 0}, runtime::WeightOptions(false));
-  const codec::Sh3Rgb half = field.radiance_at({0, kStaticNormalBias, 0}, {0, 1, 0}, runtime::WeightOptions(false));
+  const float near = runtime::kStaticLookupFraction * rec.normal_bias;
+  const codec::Sh3Rgb want = field.radiance_at({0, near, 0}, {0, 1, 0}, runtime::WeightOptions(false));
+  const codec::Sh3Rgb constant = field.radiance_at({0, runtime::kStaticLookupFraction * kStaticNormalBias, 0}, {0, 1, 0},
+                                                   runtime::WeightOptions(false));
   EXPECT_EQ(at.c[0], want.c[0]);
-  EXPECT_NE(at.c[0], half.c[0]);
+  EXPECT_NE(at.c[0], constant.c[0]);
 }
 
 }  // namespace

@@ -804,8 +804,9 @@ TEST(World, CellsAndMeshesAreTheFilesWithTheirResidency) {
   EXPECT_TRUE(w->mesh(1)->resident);
 }
 
-// The static lookup is the point query at runtime::static_lookup_point, oriented by the normal,
-// with the layout's bias (explicit probes: kStaticNormalBias metres).
+// The static lookup is the point query at runtime::static_lookup_point (kStaticLookupFraction of
+// the bias off the surface), oriented by the normal, its occlusion tested from the whole bias off
+// it and no visible group, with the layout's bias (explicit probes: kStaticNormalBias metres).
 TEST(World, StaticSampleIsThePointQueryOffTheSurface) {
   const fmt::BakeData d = two_cells_with_meshes();
   const auto bytes = write(d);
@@ -815,7 +816,10 @@ TEST(World, StaticSampleIsThePointQueryOffTheSurface) {
   EXPECT_EQ(w->static_normal_bias(), rt::static_normal_bias(w->layout()));
   const glm::vec3 p(4.0f, 0.2f, 2.0f), n = glm::normalize(glm::vec3(0.3f, 1.0f, -0.2f));
   auto s = w->static_sample(p, n);
-  auto q = w->sample(p + rt::kStaticNormalBias * n, n);
+  rt::WeightOptions o;
+  o.visible_group = false;
+  o.visibility_from = p + rt::kStaticNormalBias * n;
+  auto q = w->sample(p + (rt::kStaticLookupFraction * rt::kStaticNormalBias) * n, n, o);
   ASSERT_TRUE(s.ok() && q.ok());
   for (int i = 0; i < 9; ++i) EXPECT_EQ(s->radiance.c[i], q->radiance.c[i]);
   auto e = w->static_irradiance(p, n);

@@ -142,7 +142,11 @@ Sh3Rgb probe_sh(uint id) {
 }
 
 Sh3Rgb static_probe_radiance(vec3 p, vec3 n, bool use_occlusion) {
-  vec3 q = p + n * uintBitsToFloat(u.probe_info.z);
+  // runtime::static_lookup_point and static_visibility_point: interpolated near the surface, the
+  // occlusion tested from the whole bias.
+  float bias = uintBitsToFloat(u.probe_info.z);
+  vec3 q = p + n * (kStaticLookupFraction * bias);
+  vec3 q_test = p + n * bias;
   nearest_probes(q);
   Sh3Rgb acc;
   for (int i = 0; i < 9; ++i) acc.c[i] = vec3(0.0);
@@ -163,7 +167,11 @@ Sh3Rgb static_probe_radiance(vec3 p, vec3 n, bool use_occlusion) {
     if (d > 1e-6) to_probe = (probes[id].position.xyz - q) / d;
     float c = 0.5 * (1.0 + dot(n, to_probe));
     wi *= c * c + kProbeOrientationFloor;
-    if (occ && d > 1e-6) wi *= occlusion_visibility_gpu(occlusion_depth_gpu(probes[id], -to_probe), d);
+    if (occ) {
+      vec3 r = probes[id].position.xyz - q_test;
+      float dist = length(r);
+      if (dist > 1e-6) wi *= occlusion_visibility_gpu(occlusion_depth_gpu(probes[id], -r / dist), dist);
+    }
     if (!(wi >= 0.0) || isinf(wi)) wi = 0.0;
     w[i] = wi;
     sum += wi;

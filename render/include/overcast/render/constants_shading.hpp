@@ -24,6 +24,9 @@ inline constexpr float kDominantLeastSquares = 0.873337567f;
 inline constexpr std::uint32_t kProbeNeighborsUsed = 10u;
 inline constexpr float kProbeOrientationFloor = 0.2f;
 inline constexpr float kProbeMinWeightSum = 1e-6f;
+/// The static lookup interpolates at this fraction of its bias off the surface and tests
+/// occlusion from the whole bias (runtime::kStaticLookupFraction, checked equal there).
+inline constexpr float kStaticLookupFraction = 0.25f;
 
 /// Cone tracing: the first sample is this many metres along the cone axis, the surface point is
 /// pushed this far along its normal first (avoids self-intersection with the own depth).

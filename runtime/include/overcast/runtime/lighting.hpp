@@ -86,19 +86,35 @@ inline constexpr float kGroupLink = 0.5f;
 ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbor> neighbors,
                            const glm::vec3& point, const glm::vec3& orientation, const WeightOptions& options = {});
 
-/// Static geometry samples its probes this far off the surface along the normal, in probe
-/// spacings (metres for explicit probes): the probes behind a thin wall are then farther than
-/// those in front of it (spec/lighting.md 9).
+/// Static geometry tests its probes' occlusion from this far off the surface along the normal, in
+/// probe spacings (metres for explicit probes): the probes behind a thin wall are then farther
+/// than the wall seen from them (spec/lighting.md 9).
 inline constexpr float kStaticNormalBias = 0.6f;
+/// ... and interpolates them (distance and orientation weights, the neighbours) at this fraction
+/// of that distance, nearer the surface whose light it is (0.15 spacings).
+inline constexpr float kStaticLookupFraction = 0.25f;
 
 /// The static lookup's bias for a probe layout, in metres: kStaticNormalBias times the grid's
 /// smallest axis spacing; kStaticNormalBias metres for explicit probes or a degenerate spacing.
 float static_normal_bias(const format::ProbeLayoutHeader& layout);
 
-/// Where static geometry at surface point p with unit normal n looks its probes up: p + bias n,
-/// with n as the orientation of the weights. The one definition `overcast sample --at surface`,
-/// both render backends and World::static_sample use (the shaders mirror it in shade.comp).
-inline glm::vec3 static_lookup_point(const glm::vec3& p, const glm::vec3& n, float bias) { return p + bias * n; }
+/// Where static geometry at surface point p with unit normal n interpolates its probes:
+/// p + kStaticLookupFraction bias n, with n as the orientation of the weights. The one definition
+/// `overcast sample --at surface`, both render backends and World::static_sample use (the
+/// shaders mirror it in shade.comp).
+inline glm::vec3 static_lookup_point(const glm::vec3& p, const glm::vec3& n, float bias) {
+  return p + (kStaticLookupFraction * bias) * n;
+}
+/// Where it tests their occlusion from: p + bias n (WeightOptions::visibility_from).
+inline glm::vec3 static_visibility_point(const glm::vec3& p, const glm::vec3& n, float bias) { return p + bias * n; }
+/// The static lookup's weight options: `options` with the plain blend (no visible group, as the
+/// shader runs it) and the occlusion test from static_visibility_point.
+inline WeightOptions static_lookup_options(const glm::vec3& p, const glm::vec3& n, float bias,
+                                           WeightOptions options = {}) {
+  options.visible_group = false;
+  options.visibility_from = static_visibility_point(p, n, bias);
+  return options;
+}
 
 /// sum_i w_i decode_probe_sh(sh[probe_i]): the interpolated radiance SH3.
 codec::Sh3Rgb blend_probes(const ProbeData& probes, const ProbeWeights& weights);
