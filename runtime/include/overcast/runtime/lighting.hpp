@@ -32,8 +32,8 @@ struct WeightOptions {
   bool occlusion = true;  ///< false: distance x orientation only (`overcast sample --no-occlusion`)
   /// With occlusion: keep only the neighbours of one mutually visible group (spec/lighting.md
   /// 11): what point queries do (World::sample, the atlas corners). Static lookups turn it off:
-  /// the renderer's normal bias already keeps them on their side of a wall, and the shader runs
-  /// the plain blend.
+  /// their occlusion test from the whole normal bias off the surface already keeps them on their
+  /// side of a wall (static_lookup_options), and the shader runs the plain blend.
   bool visible_group = true;
   /// Atlas corners: the occlusion test (the record's depth and the distance) is taken from this
   /// point, the object's box centre, instead of the sample point; a corner touching a wall is
