@@ -178,6 +178,8 @@ class CpuRenderer final : public Renderer {
             break;
           }
       }
+      std::sort(decode.begin(), decode.end());  // a mesh rebound into a rewritten range is decoded once
+      decode.erase(std::unique(decode.begin(), decode.end()), decode.end());
     }
     for (std::uint32_t m : decode) {
       Mesh& mesh = scene_.meshes[m];

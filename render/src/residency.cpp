@@ -50,14 +50,28 @@ std::uint64_t gpu_atlas_bytes(std::size_t blocks) {
 
 std::uint64_t ProbeResidency::slot_bytes(std::uint32_t slot_probes) { return std::uint64_t{slot_probes} * kGpuBytesPerProbe; }
 
-std::uint64_t ProbeResidency::fixed_gpu_bytes(const runtime::World& world, std::uint32_t slot_probes) {
-  if (slot_probes == 0) return 0;
-  std::uint64_t largest = 1;  // slots: at least one, so a pool exists
+namespace {
+// The slots of `world`'s largest cell (at least one, so a pool exists) and of all its cells
+// together (a pool of that many never waits), in one pass over the streaming index.
+struct SlotTotals {
+  std::uint64_t largest = 1, total = 0;
+};
+SlotTotals slot_totals(const runtime::World& world, std::uint32_t slot_probes) {
+  SlotTotals t;
   for (std::uint32_t c = 0; c < world.cell_count(); ++c) {
     auto cell = world.cell(c);
-    if (cell) largest = std::max<std::uint64_t>(largest, (std::uint64_t{cell->probe_count} + slot_probes - 1) / slot_probes);
+    if (!cell) continue;
+    const std::uint64_t slots = (std::uint64_t{cell->probe_count} + slot_probes - 1) / slot_probes;
+    t.largest = std::max(t.largest, slots);
+    t.total += slots;
   }
-  return largest * slot_bytes(slot_probes);
+  return t;
+}
+}  // namespace
+
+std::uint64_t ProbeResidency::fixed_gpu_bytes(const runtime::World& world, std::uint32_t slot_probes) {
+  if (slot_probes == 0) return 0;
+  return slot_totals(world, slot_probes).largest * slot_bytes(slot_probes);
 }
 
 namespace {
@@ -78,15 +92,12 @@ std::uint64_t ProbeResidency::pool_slots(const runtime::World& world, const Resi
 }
 
 namespace {
-// The probe slots every cell of `world` takes together: a pool of this many never waits.
-std::uint64_t level_slots(const runtime::World& world, std::uint32_t slot_probes) {
-  std::uint64_t slots = 0;
-  for (std::uint32_t c = 0; c < world.cell_count(); ++c) {
-    auto cell = world.cell(c);
-    if (cell) slots += (std::uint64_t{cell->probe_count} + slot_probes - 1) / slot_probes;
-  }
-  return slots;
-}
+// The records of `world`'s largest vertex-lit mesh and of all of them together, in one pass over
+// the mesh table.
+struct RecordTotals {
+  std::uint64_t largest = 0, total = 0;
+};
+RecordTotals record_totals(const runtime::World& world);
 }  // namespace
 
 Result<GpuBudgetPlan> plan_gpu_budget(const runtime::World& world, std::uint64_t gpu_budget, std::uint32_t slot_probes,
@@ -99,9 +110,11 @@ Result<GpuBudgetPlan> plan_gpu_budget(const runtime::World& world, std::uint64_t
   p.slot_probes = slot_probes;
   p.slot_bytes = ProbeResidency::slot_bytes(slot_probes);
   p.atlas_bytes = gpu_atlas_bytes(atlas_blocks);
-  const std::uint64_t cell = ProbeResidency::fixed_gpu_bytes(world, slot_probes);
-  p.luminance_fixed_bytes = LuminanceResidency::fixed_gpu_bytes(world);
-  p.luminance_level_bytes = LuminanceResidency::level_bytes(world);
+  const SlotTotals slots = slot_totals(world, slot_probes);
+  const std::uint64_t cell = slots.largest * p.slot_bytes;  // ProbeResidency::fixed_gpu_bytes
+  const RecordTotals records = record_totals(world);
+  p.luminance_fixed_bytes = records.largest * LuminanceResidency::kRecordBytes;
+  p.luminance_level_bytes = records.total * LuminanceResidency::kRecordBytes;
   p.fixed_bytes = p.atlas_bytes + cell + p.luminance_fixed_bytes;
   if (gpu_budget < p.fixed_bytes) {
     return Error{ErrorCode::kInvalidArgument,
@@ -117,7 +130,7 @@ Result<GpuBudgetPlan> plan_gpu_budget(const runtime::World& world, std::uint64_t
   // arithmetic gives every machine the same split.
   const std::uint64_t spare = gpu_budget - p.fixed_bytes;
   const std::uint64_t lack_records = p.luminance_level_bytes - p.luminance_fixed_bytes;
-  const std::uint64_t level_probe_bytes = level_slots(world, slot_probes) * p.slot_bytes;
+  const std::uint64_t level_probe_bytes = slots.total * p.slot_bytes;
   const std::uint64_t lack_probes = level_probe_bytes > cell ? level_probe_bytes - cell : 0;
   std::uint64_t extra = 0;
   if (lack_records > 0) {
@@ -307,27 +320,31 @@ void for_vertex_meshes(const runtime::World& world, std::uint32_t c, F&& f) {
 }
 }  // namespace
 
-std::uint64_t LuminanceResidency::fixed_gpu_bytes(const runtime::World& world) {
-  std::uint64_t largest = 0;
+namespace {
+RecordTotals record_totals(const runtime::World& world) {
+  RecordTotals t;
   for (std::uint32_t m = 0; m < world.mesh_count(); ++m) {
     auto mesh = world.mesh(m);
-    if (mesh && vertex_lit(*mesh)) largest = std::max<std::uint64_t>(largest, mesh->entry.vertex_count);
+    if (!mesh || !vertex_lit(*mesh)) continue;
+    t.largest = std::max<std::uint64_t>(t.largest, mesh->entry.vertex_count);
+    t.total += mesh->entry.vertex_count;
   }
-  return largest * kRecordBytes;
+  return t;
+}
+}  // namespace
+
+std::uint64_t LuminanceResidency::fixed_gpu_bytes(const runtime::World& world) {
+  return record_totals(world).largest * kRecordBytes;
 }
 
 std::uint64_t LuminanceResidency::level_bytes(const runtime::World& world) {
-  std::uint64_t records = 0;
-  for (std::uint32_t m = 0; m < world.mesh_count(); ++m) {
-    auto mesh = world.mesh(m);
-    if (mesh && vertex_lit(*mesh)) records += mesh->entry.vertex_count;
-  }
-  return records * kRecordBytes;
+  return record_totals(world).total * kRecordBytes;
 }
 
 Result<std::unique_ptr<LuminanceResidency>> LuminanceResidency::create(const runtime::World& world,
                                                                        const LuminanceResidencyOptions& options) {
-  const std::uint64_t fixed = fixed_gpu_bytes(world);
+  const RecordTotals totals = record_totals(world);
+  const std::uint64_t fixed = totals.largest * kRecordBytes;
   if (options.budget_bytes < fixed) {
     return Error{ErrorCode::kInvalidArgument, "residency: the vertex-record budget of " +
                                                   std::to_string(options.budget_bytes) +
@@ -335,7 +352,7 @@ Result<std::unique_ptr<LuminanceResidency>> LuminanceResidency::create(const run
                                                   std::to_string(fixed) + " bytes"};
   }
   std::unique_ptr<LuminanceResidency> r(new LuminanceResidency());
-  const std::uint64_t records = std::min(options.budget_bytes, level_bytes(world)) / kRecordBytes;
+  const std::uint64_t records = std::min(options.budget_bytes / kRecordBytes, totals.total);
   r->poison_.bits = options.poison;
   r->pool_.assign(static_cast<std::size_t>(records), r->poison_);
   if (records > 0) r->free_.emplace(0, records);
@@ -388,11 +405,14 @@ LuminanceStats LuminanceResidency::sync(const runtime::World& world, const glm::
   // range allow.
   std::vector<std::pair<float, std::uint32_t>>& waiting = waiting_;
   waiting.clear();
+  stats_.wanted_bytes = stats_.used_bytes;  // the mirrored meshes, and those the pool lacks
   for (std::uint32_t c : resident) {
     const runtime::Residency::Cell rc = world.cell_residency(c);
     const float d = runtime::distance_to_box(camera, rc.bounds_min, rc.bounds_max);
     for_vertex_meshes(world, c, [&](std::uint32_t m, const runtime::MeshInfo& mesh) {
-      if (mesh.resident && meshes_.count(m) == 0) waiting.emplace_back(d, m);
+      if (!mesh.resident || meshes_.count(m) != 0) return;
+      waiting.emplace_back(d, m);
+      stats_.wanted_bytes += std::uint64_t{mesh.entry.vertex_count} * kRecordBytes;
     });
   }
   std::sort(waiting.begin(), waiting.end());
@@ -401,7 +421,9 @@ LuminanceStats LuminanceResidency::sync(const runtime::World& world, const glm::
     const std::uint32_t m = waiting[next].second;
     const runtime::MeshInfo mesh = world.mesh(m).value();  // listed by its resident cell
     const std::uint64_t count = mesh.entry.vertex_count, bytes = count * kRecordBytes;
-    if (bytes > upload_cap - std::min(upload_cap, stats_.uploaded_bytes) && !(first_upload && stats_.meshes_uploaded == 0)) break;
+    const std::uint64_t cap_left = upload_cap - std::min(upload_cap, stats_.uploaded_bytes);
+    const bool frames_first = first_upload && stats_.meshes_uploaded == 0;  // goes up whatever its size
+    if (bytes > cap_left && !frames_first) break;
     auto range = std::find_if(free_.begin(), free_.end(), [&](const auto& f) { return f.second >= count; });
     if (range == free_.end()) break;
     const std::uint64_t first = range->first;
@@ -420,15 +442,17 @@ LuminanceStats LuminanceResidency::sync(const runtime::World& world, const glm::
   stats_.meshes_mirrored = static_cast<std::uint32_t>(meshes_.size());
   // Ascending and merged: an evicted range and the mesh that took it are listed once.
   std::sort(changed_.begin(), changed_.end(), [](const RecordRange& a, const RecordRange& b) { return a.first < b.first; });
-  std::vector<RecordRange> merged;
-  for (const RecordRange& r : changed_) {
-    if (!merged.empty() && merged.back().first + merged.back().count >= r.first) {
-      merged.back().count = std::max(merged.back().first + merged.back().count, r.first + r.count) - merged.back().first;
+  std::size_t kept = 0;  // merged in place: changed_[0, kept) are the merged ranges so far
+  for (std::size_t i = 0; i < changed_.size(); ++i) {
+    const RecordRange r = changed_[i];
+    if (kept > 0 && changed_[kept - 1].first + changed_[kept - 1].count >= r.first) {
+      RecordRange& last = changed_[kept - 1];
+      last.count = std::max(last.first + last.count, r.first + r.count) - last.first;
     } else {
-      merged.push_back(r);
+      changed_[kept++] = r;
     }
   }
-  changed_ = std::move(merged);
+  changed_.resize(kept);
   return stats_;
 }
 

@@ -133,8 +133,6 @@ codec::Sh3Rgb shadow_surroundings(const ProbeData& probes, std::span<const Probe
                                   const ProbeWeights& weights, float static_bias, const Obb& box,
                                   const glm::vec3& corner, const codec::Sh3Rgb& radiance, float object_albedo) {
   if (probes.occlusion.empty() || weights.count == 0 || neighbors.empty()) return radiance;
-  WeightOptions lookup;  // a static lookup's plain blend (section 9)
-  lookup.visible_group = false;
   const float max_distance = probes.occlusion_max_distance;
   struct Used {
     glm::vec3 position;
@@ -184,9 +182,9 @@ codec::Sh3Rgb shadow_surroundings(const ProbeData& probes, std::span<const Probe
     const float d2 = glm::dot(p - box.center, p - box.center);
     if (glm::dot(box.half_extents, box.half_extents) < kSurroundingsNegligible * d2) continue;
     // Its light, as static geometry there looks it up, from the corner's neighbours.
-    const glm::vec3 q = static_lookup_point(p, normal, static_bias);
-    lookup.visibility_from = static_visibility_point(p, normal, static_bias);
-    const ProbeWeights at = probe_weights(probes, neighbors, q, normal, lookup);
+    // (section 9: the plain blend, tested from the whole bias off the surface)
+    const ProbeWeights at = probe_weights(probes, neighbors, static_lookup_point(p, normal, static_bias), normal,
+                                          static_lookup_options(p, normal, static_bias));
     if (at.count == 0) continue;
     const glm::vec3 f = detail::light_through_box(box, p, normal, blend_probes(probes, at), radiance, object_albedo);
     if (f == glm::vec3(0.0f)) continue;

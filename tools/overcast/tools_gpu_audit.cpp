@@ -10,19 +10,14 @@ namespace overcast::tools {
 namespace {
 format::Error invalid(const std::string& what) { return format::Error{format::ErrorCode::kInvalidArgument, 0, what}; }
 
-// The atlas, the slots of every cell the World holds now and the records of their vertex-lit meshes.
+// The atlas and the slots of every cell the World holds now (their records: LuminanceStats::wanted_bytes).
 std::uint64_t wanted_bytes(const runtime::World& world, const render::GpuBudgetPlan& plan) {
-  std::uint64_t slots = 0, records = 0;
+  std::uint64_t slots = 0;
   for (std::uint32_t c : world.resident_cells()) {
     auto cell = world.cell(c);
-    if (!cell) continue;
-    slots += (std::uint64_t{cell->probe_count} + plan.slot_probes - 1) / plan.slot_probes;
-    for (std::uint32_t m = cell->first_mesh; m < cell->first_mesh + cell->mesh_count; ++m) {
-      auto mesh = world.mesh(m);
-      if (mesh && mesh->resident && mesh->lighting == format::MeshLighting::kVertex) records += mesh->entry.vertex_count;
-    }
+    if (cell) slots += (std::uint64_t{cell->probe_count} + plan.slot_probes - 1) / plan.slot_probes;
   }
-  return plan.atlas_bytes + slots * plan.slot_bytes + records * render::LuminanceResidency::kRecordBytes;
+  return plan.atlas_bytes + slots * plan.slot_bytes;
 }
 }  // namespace
 
@@ -63,7 +58,7 @@ format::Result<GpuAudit> audit_gpu(const std::string& file, const format::Contai
     const std::uint64_t used = plan->atlas_bytes + st.used_bytes + ls.used_bytes;
     out.waiting_mesh_frames += ls.meshes_waiting;
     out.peak_used_bytes = std::max(out.peak_used_bytes, used);
-    out.peak_wanted_bytes = std::max(out.peak_wanted_bytes, wanted_bytes(w, *plan));
+    out.peak_wanted_bytes = std::max(out.peak_wanted_bytes, wanted_bytes(w, *plan) + ls.wanted_bytes);
     out.waiting_cell_frames += st.cells_waiting;
     return used;
   };

@@ -164,6 +164,9 @@ struct LuminanceStats {
   std::uint64_t total_uploaded_bytes = 0;
   std::uint64_t pool_bytes = 0;       ///< == LuminanceResidency::pool_bytes()
   std::uint64_t used_bytes = 0;       ///< the mirrored meshes' records
+  /// The records of every vertex-lit mesh of a World-resident cell (mirrored or waiting): what
+  /// a pool that holds them all would use (the audit's wanted bytes)
+  std::uint64_t wanted_bytes = 0;
 };
 
 /// The vertex side of the GPU mirror: the 4-byte luminance records (spec/records/
