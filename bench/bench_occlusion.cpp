@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -60,6 +61,27 @@ void BM_FitOcclusionRefined(benchmark::State& state) {
   });
 }
 BENCHMARK(BM_FitOcclusionRefined)->Unit(benchmark::kMicrosecond);
+
+// The box reading's fit (codec::fit_occlusion_box, a study: spec/records/occlusion.md) against
+// fit_occlusion over the same probes in the same iteration: x_plain = box time / plain time.
+void BM_FitOcclusionBoxVsPlain(benchmark::State& state) {
+  const auto probes = make_probes(64, 1);
+  double plain = 0.0, box = 0.0;
+  std::size_t i = 0;
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): Google Benchmark's loop variable
+    const auto& p = probes[i++ % probes.size()];
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(oc::fit_occlusion(p.dirs, p.dist, p.max_distance));
+    const auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(oc::fit_occlusion_box(p.dirs, p.dist, p.max_distance));
+    const auto t2 = std::chrono::steady_clock::now();
+    plain += std::chrono::duration<double>(t1 - t0).count();
+    box += std::chrono::duration<double>(t2 - t1).count();
+  }
+  state.counters["x_plain"] = plain > 0.0 ? box / plain : 0.0;
+  state.counters["box_us"] = 1e6 * box / static_cast<double>(std::max<std::int64_t>(state.iterations(), 1));
+}
+BENCHMARK(BM_FitOcclusionBoxVsPlain)->Unit(benchmark::kMicrosecond);
 
 // The fit against the pre-optimisation implementation (legacy:: above), both over the same
 // probes in the same iteration; ratio = legacy time / new time (the speedup). Arg: rays per

@@ -28,6 +28,7 @@
 #include "bench_common.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -490,19 +491,46 @@ std::vector<PointQuery> box_corners() {
 /// blends it (no group; what point queries did before issue 23), the record with the visible
 /// group, with the atlas corners tested from the box centre as well (the runtime's point query),
 /// and the Chebyshev maps of the same probes (pure, at the point).
+/// `box`: the same 8 bytes per probe fitted and read as the box (codec::fit_occlusion_box,
+/// OcclusionModel::kBox; spec/records/occlusion.md, "The box reading"), from the baker's own
+/// occlusion rays traced again at the baked positions.
 struct PointVariant {
-  const char* name;
-  Visibility visibility;
-  bool group;
-  bool centre;
+  const char* name = "";
+  Visibility visibility = Visibility::kNone;
+  bool group = false;
+  bool centre = false;
+  bool box = false;
 };
 constexpr PointVariant kPointVariants[] = {
     {"none", Visibility::kNone, false, false},
     {"ours, plain blend (as static lookups)", Visibility::kOurs, false, false},
     {"ours + visible group", Visibility::kOurs, true, false},
     {"ours + visible group + corners from the centre (runtime)", Visibility::kOurs, true, true},
+    {"box reading, plain blend (as static lookups)", Visibility::kOurs, false, false, true},
+    {"box reading + visible group + corners from the centre", Visibility::kOurs, true, true, true},
     {"Chebyshev, pure", Visibility::kChebyshev, false, false},
 };
+
+/// The baker's occlusion rays of every valid probe (bake.cpp: stream phase 2, occlusion_rays,
+/// the layout's max distance), traced again at the baked positions and fitted as the box.
+std::vector<oc::OcclusionRecord> box_records(const bk::Tracer& tracer, const fmt::BakeData& data, std::uint32_t rays) {
+  constexpr std::uint32_t kBakerPhaseOcclusion = 2;
+  const float maxd = data.layout.occlusion_max_distance;
+  std::vector<oc::OcclusionRecord> out(data.occlusion.size());
+  std::vector<glm::vec3> dirs(rays);
+  std::vector<float> dist(rays);
+  for (std::size_t i = 0; i < out.size() && i < data.probes.size(); ++i) {
+    const auto& pp = data.probes[i];
+    if (!(pp.flags & fmt::kProbeValid)) {
+      out[i] = data.occlusion[i];  // all depths 0, as the baker writes a buried probe
+      continue;
+    }
+    bk::stratified_sphere(rays, bk::stream_id(kSeed, kBakerPhaseOcclusion, i), dirs);
+    tracer.closest_distances({pp.position[0], pp.position[1], pp.position[2]}, dirs, maxd, dist);
+    out[i] = oc::encode_occlusion(oc::fit_occlusion_box(dirs, dist, maxd), maxd);
+  }
+  return out;
+}
 
 rt::ProbeWeights point_weights(const Baked& b, const rt::ProbeData& pd, std::span<const rt::ProbeNeighbor> nb,
                                const PointQuery& q, const glm::vec3& o, const PointVariant& v) {
@@ -532,23 +560,40 @@ int run_point_study(unsigned threads, std::uint32_t cheb_rays) {
   // Grid phases: where the probe layers fall against the walls decides which probes the baker
   // moves and where; every figure is over all of them.
   const glm::vec3 phases[] = {{0, 0, 0}, {0.1f, 0.1f, 0.1f}, {0.25f, 0.25f, 0.25f}, {0.5f, 0.5f, 0.5f}, {0.1f, 0.4f, 0.3f}};
+  // Over the phases, per scene and variant: the mean of the means and the largest maximum of each
+  // class (the summary table printed last).
+  constexpr std::size_t kClasses = std::size(offsets) + 1;
+  struct Summary {
+    std::string scene;
+    std::array<std::array<double, kClasses>, std::size(kPointVariants)> mean{}, max{};
+  };
+  std::vector<Summary> summaries;
   for (const Case& c : make_cases()) {
     if (!c.sealed) continue;
     auto tracer = bk::Tracer::create(c.scene, sky);
     if (!tracer) return 1;
+    Summary& summary = summaries.emplace_back();
+    summary.scene = c.name;
     for (const glm::vec3& phase : phases) {
     auto baked = bake_case(c.scene, *tracer, sky, threads, 256, cheb_rays, phase);
     if (!baked) return 1;
-    const rt::ProbeData pd = baked->probes();
+    const rt::ProbeData blend = baked->probes();
+    const std::vector<oc::OcclusionRecord> boxes = box_records(*tracer, baked->data, 256);
+    rt::ProbeData box = blend;
+    box.occlusion = boxes;
+    box.occlusion_model = oc::OcclusionModel::kBox;
     std::vector<std::vector<PointQuery>> classes;
     for (float o : offsets) classes.push_back(free_points(o));
     classes.push_back(box_corners());
     rt::NeighborList list;
-    for (const PointVariant& v : kPointVariants) {
+    for (std::size_t vi = 0; vi < std::size(kPointVariants); ++vi) {
+      const PointVariant& v = kPointVariants[vi];
+      const rt::ProbeData& pd = v.box ? box : blend;
       std::printf("| %s, phase %.2g %.2g %.2g | %s | %d |", c.name.c_str(), double(phase.x), double(phase.y), double(phase.z),
                   v.name, bytes_per_probe(v.visibility));
       std::size_t fallbacks = 0, queries = 0;
-      for (const auto& cls : classes) {
+      for (std::size_t ci = 0; ci < classes.size(); ++ci) {
+        const auto& cls = classes[ci];
         double sum = 0.0, worst = 0.0;
         for (const PointQuery& q : cls) {
           list.clear();
@@ -571,10 +616,26 @@ int run_point_study(unsigned threads, std::uint32_t cheb_rays) {
           sum += e / lit;
           worst = std::max(worst, e / lit);
         }
-        std::printf(" %.4f / %.3f |", sum / double(std::max<std::size_t>(cls.size(), 1)), worst);
+        const double mean = sum / double(std::max<std::size_t>(cls.size(), 1));
+        std::printf(" %.4f / %.3f |", mean, worst);
+        summary.mean[vi][ci] += mean / static_cast<double>(std::size(phases));
+        summary.max[vi][ci] = std::max(summary.max[vi][ci], worst);
       }
       std::printf(" %zu / %zu |\n", fallbacks, queries);
     }
+    }
+  }
+  std::printf("\nOver the %zu phases (mean of the means / largest maximum):\n\n| scene | visibility | bytes / probe |",
+              std::size(phases));
+  for (float o : offsets) std::printf(" %.0f cm |", double(100.0f * o));
+  std::printf(" box corners |\n|---|---|---|");
+  for (std::size_t i = 0; i < kClasses; ++i) std::printf("---|");
+  std::printf("\n");
+  for (const Summary& sm : summaries) {
+    for (std::size_t vi = 0; vi < std::size(kPointVariants); ++vi) {
+      std::printf("| %s | %s | %d |", sm.scene.c_str(), kPointVariants[vi].name, bytes_per_probe(kPointVariants[vi].visibility));
+      for (std::size_t ci = 0; ci < kClasses; ++ci) std::printf(" %.4f / %.3f |", sm.mean[vi][ci], sm.max[vi][ci]);
+      std::printf("\n");
     }
   }
   return 0;

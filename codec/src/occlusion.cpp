@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include <overcast/codec/constants_occlusion.hpp>
 #include <overcast/codec/occlusion.hpp>
@@ -281,6 +282,21 @@ float occlusion_depth(const OcclusionFit& fit, const glm::vec3& d) {
   const float c2 = t.x * d.x + t.y * d.y + t.z * d.z;
   return c0 * c0 * fit.depth[c0 >= 0.0f ? 0 : 1] + c1 * c1 * fit.depth[c1 >= 0.0f ? 2 : 3] +
          c2 * c2 * fit.depth[c2 >= 0.0f ? 4 : 5];
+}
+
+float occlusion_depth(const OcclusionFit& fit, const glm::vec3& d, OcclusionModel model) {
+  if (model != OcclusionModel::kBox) return occlusion_depth(fit, d);
+  const glm::vec3 p(fit.primary[0], fit.primary[1], fit.primary[2]);
+  const glm::vec3 s(fit.secondary[0], fit.secondary[1], fit.secondary[2]);
+  const glm::vec3 t(p.y * s.z - p.z * s.y, p.z * s.x - p.x * s.z, p.x * s.y - p.y * s.x);
+  const float c[3] = {p.x * d.x + p.y * d.y + p.z * d.z, s.x * d.x + s.y * d.y + s.z * d.z,
+                      t.x * d.x + t.y * d.y + t.z * d.z};
+  float depth = std::numeric_limits<float>::max();
+  for (std::size_t k = 0; k < 3; ++k) {
+    const float a = std::abs(c[k]);
+    if (a > 1e-6f) depth = std::min(depth, fit.depth[2 * k + (c[k] >= 0.0f ? 0 : 1)] / a);
+  }
+  return depth;
 }
 
 float occlusion_visibility(float depth, float distance) {

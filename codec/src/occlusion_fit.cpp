@@ -1,8 +1,10 @@
-// Bake side of the occlusion record: frame from the most-occluded directions, NNLS face depths.
+// Bake side of the occlusion record: frame from the most-occluded directions, NNLS face depths;
+// and the box reading's fit (fit_occlusion_box).
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 
 #include <Eigen/Eigenvalues>
@@ -310,6 +312,172 @@ class AngleRays {
   std::array<std::array<double, 2>, 2> fixed_{};
 };
 
+// The direction statistics of the primary: "most occluded" = nearest hits. Weights
+// (d_min / d)^4 make the closest surface dominate (a plane at distance h contributes ~cos^4
+// around its normal) without trusting a single ray. d_min is over every ray, valid direction or
+// not (as documented).
+struct Statistics {
+  Eigen::Matrix3d m1 = Eigen::Matrix3d::Zero();
+  V3 mean = V3::Zero();
+};
+
+Statistics direction_statistics(Rays& rays, std::span<const float> distances, float maxd) {
+  double dmin = static_cast<double>(maxd);
+  for (const float d : distances) dmin = std::min(dmin, clean_distance(d, maxd));
+  dmin = std::max(dmin, 1e-4 * static_cast<double>(maxd));
+  Statistics st;
+  rays.each([&](const RayBlock& b, std::size_t i) {
+    const V3 u(b.x[i], b.y[i], b.z[i]);
+    const double r = dmin / std::max(dmin, b.d[i]);
+    const double w = (r * r) * (r * r);
+    st.m1 += w * u * u.transpose();
+    st.mean += w * u;
+  });
+  return st;
+}
+
+// The box reading (OcclusionModel::kBox) for a fixed frame: each ray is assigned to the face it
+// reaches first (min D_k / c_k over c_k > 0), then each face's depth is the least squares
+// solution of (D / (c d) - 1)^2 over its rays (relative error; closed form sum a / sum a^2 with
+// a = 1 / (c d)); an escaped ray takes part only while the box would stop it short of
+// max_distance. Initialised from the face of each ray's largest component. Returns the
+// residual sum ((min_k D_k / c_k, capped at max_distance) - d)^2 / d^2 over every ray.
+constexpr int kBoxIterations = 12;
+double fit_box_depths(const Frame& f, Rays& rays, double maxd, std::array<double, 6>& depth) {
+  const V3 normal[6] = {f.p, -f.p, f.s, -f.s, f.t, -f.t};
+  const double floor_d = 1e-3 * maxd, lo = 1e-4 * maxd;
+  std::array<double, 6> sa{}, saa{};
+  rays.each([&](const RayBlock& b, std::size_t i) {
+    if (b.d[i] >= maxd) return;
+    const V3 u(b.x[i], b.y[i], b.z[i]);
+    std::size_t best = 0;
+    double bc = -2.0;
+    for (std::size_t k = 0; k < 6; ++k) {
+      const double c = u.dot(normal[k]);
+      if (c > bc) bc = c, best = k;
+    }
+    const double a = 1.0 / (bc * std::max(b.d[i], floor_d));
+    sa[best] += a, saa[best] += a * a;
+  });
+  for (std::size_t k = 0; k < 6; ++k) depth[k] = saa[k] > 0.0 ? std::clamp(sa[k] / saa[k], lo, maxd) : maxd;
+  for (int it = 0; it < kBoxIterations; ++it) {
+    sa.fill(0.0), saa.fill(0.0);
+    rays.each([&](const RayBlock& b, std::size_t i) {
+      const V3 u(b.x[i], b.y[i], b.z[i]);
+      std::size_t best = 6;
+      double reach = std::numeric_limits<double>::max(), bc = 0.0;
+      for (std::size_t k = 0; k < 6; ++k) {
+        const double c = u.dot(normal[k]);
+        if (c > 1e-6 && depth[k] / c < reach) reach = depth[k] / c, best = k, bc = c;
+      }
+      if (best == 6 || (b.d[i] >= maxd && reach >= maxd)) return;
+      const double a = 1.0 / (bc * std::max(b.d[i], floor_d));
+      sa[best] += a, saa[best] += a * a;
+    });
+    for (std::size_t k = 0; k < 6; ++k)
+      if (saa[k] > 0.0) depth[k] = std::clamp(sa[k] / saa[k], lo, maxd);
+  }
+  double res = 0.0;
+  rays.each([&](const RayBlock& b, std::size_t i) {
+    const V3 u(b.x[i], b.y[i], b.z[i]);
+    double reach = maxd;
+    for (std::size_t k = 0; k < 6; ++k) {
+      const double c = u.dot(normal[k]);
+      if (c > 1e-6) reach = std::min(reach, depth[k] / c);
+    }
+    const double e = (reach - b.d[i]) / std::max(b.d[i], floor_d);
+    res += e * e;
+  });
+  return res;
+}
+
+// Frame turned by `angle` about one of its own axes (0: p, 1: s, 2: t), re-orthonormalised.
+Frame turned(const Frame& f, int axis, double angle) {
+  const V3 about = axis == 0 ? f.p : (axis == 1 ? f.s : f.t);
+  const Eigen::AngleAxisd r(angle, about);
+  Frame c;
+  c.p = (r * f.p).normalized();
+  c.s = r * f.s;
+  c.s = (c.s - c.s.dot(c.p) * c.p).normalized();
+  c.t = c.p.cross(c.s);
+  return c;
+}
+
+// Local search with a shrinking step (from `step` down to `min_step`) over turns of the whole
+// frame about its own axes, the lowest residual kept; at most `budget` evaluations in all.
+// eval(frame, depths) fits the depths of a frame and returns its residual.
+template <class Eval>
+void turn_search(Frame& best_f, std::array<double, 6>& best_x, double& best, double step, double min_step,
+                 int& evaluations, int budget, Eval&& eval) {
+  std::array<double, 6> x{};
+  while (step > min_step && evaluations < budget) {
+    bool improved = false;
+    for (int axis = 0; axis < 3 && !improved; ++axis) {
+      for (const double sign : {1.0, -1.0}) {
+        const Frame c = turned(best_f, axis, sign * step);
+        ++evaluations;
+        const double res = eval(c, x);
+        if (res < best * (1.0 - 1e-9)) {
+          best = res, best_x = x, best_f = c;
+          improved = true;
+          break;
+        }
+      }
+    }
+    if (!improved) step *= 0.5;
+  }
+}
+
+void write_fit(OcclusionFit& fit, const Frame& f, const std::array<double, 6>& x, double maxd) {
+  for (int k = 0; k < 3; ++k) {
+    fit.primary[static_cast<std::size_t>(k)] = static_cast<float>(f.p[k]);
+    fit.secondary[static_cast<std::size_t>(k)] = static_cast<float>(f.s[k]);
+  }
+  for (std::size_t k = 0; k < 6; ++k) fit.depth[k] = static_cast<float>(std::clamp(x[k], 0.0, maxd));
+}
+
+constexpr int kBoxSearchEvaluations = 120;
+
+OcclusionFit fit_box_impl(std::span<const glm::vec3> dirs, std::span<const float> distances, float max_distance) {
+  const std::size_t n = std::min(dirs.size(), distances.size());
+  dirs = dirs.first(n);
+  distances = distances.first(n);
+  const float maxd = sanitize_max(distances, max_distance);
+  OcclusionFit fit;
+  fit.depth.fill(maxd);
+  if (n < 6) return fit;
+  Rays rays(dirs, distances, maxd);
+  const Statistics st = direction_statistics(rays, distances, maxd);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(st.m1);
+  const double md = static_cast<double>(maxd);
+  double best = std::numeric_limits<double>::max();
+  Frame best_f;
+  std::array<double, 6> best_x{}, x{};
+  best_x.fill(md);
+  for (int e = 2; e >= 0; --e) {  // the most occluded axis first: ties keep it
+    V3 p = es.eigenvectors().col(e);
+    if (!p.allFinite() || p.norm() < 0.5) continue;
+    p.normalize();
+    if (st.mean.dot(p) < 0.0) p = -p;
+    const V3 s0 = any_perpendicular(p), s90 = p.cross(s0);
+    for (int k = 0; k < kRotationCandidates; ++k) {
+      const double a = kHalfPi * k / kRotationCandidates;
+      Frame c;
+      c.p = p;
+      c.s = std::cos(a) * s0 + std::sin(a) * s90;
+      c.t = c.p.cross(c.s);
+      const double r = fit_box_depths(c, rays, md, x);
+      if (r < best) best = r, best_f = c, best_x = x;
+    }
+  }
+  int evaluations = 0;
+  turn_search(best_f, best_x, best, 0.25, 2e-3, evaluations, kBoxSearchEvaluations,
+              [&](const Frame& c, std::array<double, 6>& out) { return fit_box_depths(c, rays, md, out); });
+  write_fit(fit, best_f, best_x, md);
+  return fit;
+}
+
 OcclusionFit fit_impl(std::span<const glm::vec3> dirs, std::span<const float> distances,
                       float max_distance, bool refine) {
   const std::size_t n = std::min(dirs.size(), distances.size());
@@ -320,27 +488,13 @@ OcclusionFit fit_impl(std::span<const glm::vec3> dirs, std::span<const float> di
   fit.depth.fill(maxd);
   if (n < 6) return fit;
 
-  // "Most occluded" = nearest hits. Weights (d_min / d)^4 make the closest surface dominate the
-  // direction statistics (a plane at distance h contributes ~cos^4 around its normal) without
-  // trusting a single ray. d_min is over every ray, valid direction or not (as documented).
-  double dmin = static_cast<double>(maxd);
-  for (std::size_t i = 0; i < n; ++i) dmin = std::min(dmin, clean_distance(distances[i], maxd));
-  dmin = std::max(dmin, 1e-4 * static_cast<double>(maxd));
   Rays rays(dirs, distances, maxd);
   const Problem pr = make_problem(rays, maxd);
-  Eigen::Matrix3d m1 = Eigen::Matrix3d::Zero();
-  V3 mean = V3::Zero();
-  rays.each([&](const RayBlock& b, std::size_t i) {
-    const V3 u(b.x[i], b.y[i], b.z[i]);
-    const double r = dmin / std::max(dmin, b.d[i]);
-    const double w = (r * r) * (r * r);
-    m1 += w * u * u.transpose();
-    mean += w * u;
-  });
+  const Statistics st = direction_statistics(rays, distances, maxd);
   Frame f;
-  f.p = principal_axis(m1);
+  f.p = principal_axis(st.m1);
   if (!f.p.allFinite() || f.p.norm() < 0.5) f.p = V3(0, 0, 1);
-  if (mean.dot(f.p) < 0.0) f.p = -f.p;  // primary points at the nearest occluder
+  if (st.mean.dot(f.p) < 0.0) f.p = -f.p;  // primary points at the nearest occluder
 
   // Secondary: the same statistics over the rays outside the primary's two 45-degree cones
   // (those belong to the +-p faces), re-normalised to their own nearest hit and projected off
@@ -414,36 +568,11 @@ OcclusionFit fit_impl(std::span<const glm::vec3> dirs, std::span<const float> di
   // Local search with a shrinking step: on the angle about the primary only (fit_occlusion,
   // above), or on the whole frame, tilts of the primary included (fit_occlusion_refined).
   // Bounded, so the fit stays a fixed cost per probe.
-  const int axes = 3;
-  while (refine && step > 1e-3 && evaluations < kMaxRefineEvaluations) {
-    bool improved = false;
-    for (int axis = 0; axis < axes && !improved; ++axis) {
-      for (const double sign : {1.0, -1.0}) {
-        const V3 about = axis == 0 ? best_f.p : (axis == 1 ? best_f.s : best_f.t);
-        const Eigen::AngleAxisd r(sign * step, about);
-        Frame c;
-        c.p = (r * best_f.p).normalized();
-        c.s = r * best_f.s;
-        c.s = (c.s - c.s.dot(c.p) * c.p).normalized();
-        c.t = c.p.cross(c.s);
-        ++evaluations;
-        const double res = fit_depths(c, rays, pr, x);
-        if (res < best * (1.0 - 1e-9)) {
-          best = res, best_x = x, best_f = c;
-          improved = true;
-          break;
-        }
-      }
-    }
-    if (!improved) step *= 0.5;
+  if (refine) {
+    turn_search(best_f, best_x, best, step, 1e-3, evaluations, kMaxRefineEvaluations,
+                [&](const Frame& c, std::array<double, 6>& out) { return fit_depths(c, rays, pr, out); });
   }
-
-  for (int k = 0; k < 3; ++k) {
-    fit.primary[static_cast<std::size_t>(k)] = static_cast<float>(best_f.p[k]);
-    fit.secondary[static_cast<std::size_t>(k)] = static_cast<float>(best_f.s[k]);
-  }
-  for (std::size_t k = 0; k < 6; ++k)
-    fit.depth[k] = static_cast<float>(std::clamp(best_x[k], 0.0, static_cast<double>(maxd)));
+  write_fit(fit, best_f, best_x, static_cast<double>(maxd));
   return fit;
 }
 
@@ -452,6 +581,11 @@ OcclusionFit fit_impl(std::span<const glm::vec3> dirs, std::span<const float> di
 OcclusionFit fit_occlusion(std::span<const glm::vec3> dirs, std::span<const float> distances,
                            float max_distance) {
   return fit_impl(dirs, distances, max_distance, false);
+}
+
+OcclusionFit fit_occlusion_box(std::span<const glm::vec3> dirs, std::span<const float> distances,
+                               float max_distance) {
+  return fit_box_impl(dirs, distances, max_distance);
 }
 
 OcclusionFit fit_occlusion_refined(std::span<const glm::vec3> dirs,

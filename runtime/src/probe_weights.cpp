@@ -42,8 +42,8 @@ float keep_visible_group(const ProbeData& probes, const codec::OcclusionFit* fit
       if (!(out.items[b].weight > 0.0f) || find(static_cast<int>(a)) == find(static_cast<int>(b))) continue;
       const glm::vec3 ab = pos[b] - pos[a];
       const float l = glm::length(ab);
-      const bool linked = !(l > 1e-6f) || (codec::occlusion_visibility(codec::occlusion_depth(fits[a], ab / l), l) >= kGroupLink &&
-                                           codec::occlusion_visibility(codec::occlusion_depth(fits[b], -ab / l), l) >= kGroupLink);
+      const bool linked = !(l > 1e-6f) || (codec::occlusion_visibility(codec::occlusion_depth(fits[a], ab / l, probes.occlusion_model), l) >= kGroupLink &&
+                                           codec::occlusion_visibility(codec::occlusion_depth(fits[b], -ab / l, probes.occlusion_model), l) >= kGroupLink);
       if (linked) {  // the root stays the set's smallest index: the nearest probe (ties go to it)
         const int ra = find(static_cast<int>(a)), rb = find(static_cast<int>(b));
         parent[std::max(ra, rb)] = std::min(ra, rb);
@@ -115,7 +115,7 @@ ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbo
         to = dist > 1e-6f ? r / dist : glm::vec3(0.0f);
       }
       if (dist > 1e-6f) {
-        const float depth = codec::occlusion_depth(fits[i], -to);
+        const float depth = codec::occlusion_depth(fits[i], -to, probes.occlusion_model);
         w *= codec::occlusion_visibility(depth, dist);
         score[i] = t * t * std::max(0.0f, 1.0f - dist / depth);
       }

@@ -168,7 +168,7 @@ codec::Sh3Rgb shadow_surroundings(const ProbeData& probes, std::span<const Probe
     float hit_weight = 0.0f, t_sum = 0.0f;
     glm::vec3 normal(0.0f);
     for (std::size_t i = 0; i < n; ++i) {
-      const float depth = codec::occlusion_depth(used[i].fit, u);
+      const float depth = codec::occlusion_depth(used[i].fit, u, probes.occlusion_model);
       if (!(depth < 0.95f * max_distance)) continue;
       t_sum += used[i].weight * std::max(glm::dot(used[i].position - corner, u) + depth, 0.0f);
       hit_weight += used[i].weight;

@@ -210,6 +210,116 @@ TEST(OcclusionFit, OpenSkyIsMaxDistanceAndBadInputIsSafe) {
   for (float d : fit.depth) EXPECT_NEAR(d, 3.0f, 1e-3f);
 }
 
+// The box reading (OcclusionModel::kBox) against the ray-box distance written independently
+// above: for a frame and depths given, min over the faces toward d of depth / |c|.
+TEST(OcclusionDepth, BoxReadingIsTheDistanceToTheOrientedBox) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<float> u(0.2f, 6.0f);
+  for (int trial = 0; trial < 50; ++trial) {
+    const glm::mat3 r = random_rotation(rng);
+    oc::OcclusionFit fit;
+    for (int k = 0; k < 3; ++k) {
+      fit.primary[static_cast<std::size_t>(k)] = r[0][k];
+      fit.secondary[static_cast<std::size_t>(k)] = r[1][k];
+    }
+    for (float& d : fit.depth) d = u(rng);
+    // Faces +p, -p, +s, -s, +t, -t: hi = the + depths, lo = minus the - depths.
+    const glm::vec3 hi(fit.depth[0], fit.depth[2], fit.depth[4]), lo(-fit.depth[1], -fit.depth[3], -fit.depth[5]);
+    for (int k = 0; k < 64; ++k) {
+      const glm::vec3 d = random_dir(rng);
+      const float want = box_distance(r, lo, hi, d, 1e30f);
+      EXPECT_NEAR(oc::occlusion_depth(fit, d, oc::OcclusionModel::kBox), want, 1e-4f * want) << trial;
+      EXPECT_EQ(oc::occlusion_depth(fit, d, oc::OcclusionModel::kBlend), oc::occlusion_depth(fit, d));
+    }
+  }
+}
+
+// A wall 0.25 m from the probe: the blend of 3 faces cannot follow d / cos, the box reads it.
+// Seen 50 degrees off its normal, a point 5 cm past a 5 cm wall is judged visible by the blend
+// fit (the leak beside thin walls, issue 23; the blend reads 0.48 m where the wall is 0.39 m
+// away) and hidden by the box fit.
+TEST(OcclusionFit, BoxFitReadsAWallAtAnAngle) {
+  const std::vector<glm::vec3> dirs = ray_dirs(256);
+  const float maxd = 30.0f, h = 0.25f;
+  std::vector<float> dist;
+  dist.reserve(dirs.size());
+  for (const glm::vec3& d : dirs) dist.push_back(d.x > 1e-6f ? std::min(maxd, h / d.x) : maxd);  // the plane x = h
+  const oc::OcclusionFit blend = oc::fit_occlusion(dirs, dist, maxd);
+  const oc::OcclusionFit box = oc::fit_occlusion_box(dirs, dist, maxd);
+  expect_orthonormal(box, 1e-5f);
+  double e_blend = 0.0, e_box = 0.0;
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    if (!(dist[i] < maxd)) continue;
+    e_blend = std::max(e_blend, double(std::abs(oc::occlusion_depth(blend, dirs[i]) - dist[i]) / dist[i]));
+    e_box = std::max(e_box, double(std::abs(oc::occlusion_depth(box, dirs[i], oc::OcclusionModel::kBox) - dist[i]) / dist[i]));
+  }
+  EXPECT_LT(e_box, 0.01);   // exact up to the fit's float arithmetic
+  EXPECT_GT(e_blend, 0.5);  // the blend's depth along some rays is off by half or more
+  // Escaped rays: every direction away from the wall reads max_distance or more.
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    if (dirs[i].x < -1e-3f) {
+      EXPECT_GE(oc::occlusion_depth(box, dirs[i], oc::OcclusionModel::kBox), 0.999f * maxd);
+    }
+  }
+  const glm::vec3 d(std::cos(glm::radians(50.0f)), std::sin(glm::radians(50.0f)), 0.0f);
+  const float behind = (h + 0.05f + 0.05f) / d.x;  // 5 cm past a 5 cm wall, 50 degrees off its normal
+  EXPECT_GT(oc::occlusion_visibility(oc::occlusion_depth(blend, d), behind), 0.5f);
+  EXPECT_EQ(oc::occlusion_visibility(oc::occlusion_depth(box, d, oc::OcclusionModel::kBox), behind), 0.0f);
+  // Through the 8-byte record too (quantization only).
+  const oc::OcclusionFit q = oc::decode_occlusion(oc::encode_occlusion(box, maxd), maxd);
+  EXPECT_EQ(oc::occlusion_visibility(oc::occlusion_depth(q, d, oc::OcclusionModel::kBox), behind), 0.0f);
+}
+
+// Rooms: the box fit recovers a random oriented box room (the reading is exact there) far better
+// than the blend does, in its own reading, and is deterministic.
+TEST(OcclusionFit, BoxFitRecoversABoxRoom) {
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  const std::vector<glm::vec3> dirs = ray_dirs(256);
+  double blend = 0.0, box = 0.0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const glm::mat3 r = random_rotation(rng);
+    const glm::vec3 lo(-0.3f - 4.0f * u(rng), -0.3f - 2.0f * u(rng), -0.3f - 4.0f * u(rng));
+    const glm::vec3 hi(0.3f + 4.0f * u(rng), 0.3f + 2.0f * u(rng), 0.3f + 4.0f * u(rng));
+    std::vector<float> dist;
+    dist.reserve(dirs.size());
+    for (const glm::vec3& d : dirs) dist.push_back(box_distance(r, lo, hi, d, 30.0f));
+    const oc::OcclusionFit a = oc::fit_occlusion(dirs, dist, 30.0f);
+    const oc::OcclusionFit b = oc::fit_occlusion_box(dirs, dist, 30.0f);
+    const oc::OcclusionFit again = oc::fit_occlusion_box(dirs, dist, 30.0f);
+    EXPECT_EQ(b.primary, again.primary) << trial;
+    EXPECT_EQ(b.secondary, again.secondary) << trial;
+    EXPECT_EQ(b.depth, again.depth) << trial;
+    double ea = 0.0, eb = 0.0;
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+      ea += std::abs(oc::occlusion_depth(a, dirs[i]) - dist[i]) / dist[i];
+      eb += std::abs(oc::occlusion_depth(b, dirs[i], oc::OcclusionModel::kBox) - dist[i]) / dist[i];
+    }
+    ea /= static_cast<double>(dirs.size()), eb /= static_cast<double>(dirs.size());
+    EXPECT_LT(eb, 0.02) << trial;
+    blend += ea, box += eb;
+  }
+  EXPECT_LT(box, 0.2 * blend);
+}
+
+TEST(OcclusionFit, BoxFitOfOpenSkyAndBadInputIsSafe) {
+  const std::vector<glm::vec3> dirs = ray_dirs(256);
+  std::vector<float> dist(dirs.size(), 25.0f);
+  oc::OcclusionFit fit = oc::fit_occlusion_box(dirs, dist, 25.0f);
+  for (float d : fit.depth) EXPECT_NEAR(d, 25.0f, 1e-3f);
+  expect_orthonormal(fit, 1e-5f);
+  std::vector<glm::vec3> bad_dirs = dirs;
+  bad_dirs[3] = glm::vec3(0.0f);
+  bad_dirs[4] = glm::vec3(NAN);
+  dist[0] = NAN, dist[1] = -5.0f, dist[2] = 1e30f, dist[5] = INFINITY, dist[6] = 0.0f;
+  fit = oc::fit_occlusion_box(bad_dirs, dist, 25.0f);
+  expect_orthonormal(fit, 1e-5f);
+  for (float d : fit.depth) EXPECT_TRUE(std::isfinite(d) && d >= 0.0f && d <= 25.0f);
+  for (const glm::vec3& d : dirs) EXPECT_FALSE(std::isnan(oc::occlusion_depth(fit, d, oc::OcclusionModel::kBox)));
+  fit = oc::fit_occlusion_box(std::span(dirs).first(5), std::span(dist).first(5), 10.0f);
+  for (float d : fit.depth) EXPECT_EQ(d, 10.0f);
+}
+
 // Version 1 bit layout, values derived by hand from the spec: bits 0-15 SF index of the primary
 // in the 2^17-point set, 16-21 rotation, then 6 x 7-bit log depths (+p, -p, +s, -s, +t, -t),
 // code c >= 1 meaning max 2^(-10 (127 - c) / 126), code 0 meaning 0.

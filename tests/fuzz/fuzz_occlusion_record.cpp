@@ -29,6 +29,12 @@ void check_fit(const codec::OcclusionFit& f, float max_distance) {
     OVERCAST_FUZZ_CHECK(std::isfinite(depth));
     const float v = codec::occlusion_visibility(depth, 0.5f * max_distance);
     OVERCAST_FUZZ_CHECK(v >= 0.0f && v <= 1.0f);
+    // The box reading of the same bytes (a study: spec/records/occlusion.md): positive, never
+    // NaN; the visibility stays a weight.
+    const float box = codec::occlusion_depth(f, dir, codec::OcclusionModel::kBox);
+    OVERCAST_FUZZ_CHECK(!std::isnan(box) && box >= 0.0f);
+    const float vb = codec::occlusion_visibility(box, 0.5f * max_distance);
+    OVERCAST_FUZZ_CHECK(vb >= 0.0f && vb <= 1.0f);
   }
 }
 

@@ -3,7 +3,7 @@
 overcast_add_gtest(NAME runtime_streaming_tests SOURCES streaming_test.cpp
   LIBS overcast::runtime LABELS unit tsan)
 overcast_add_gtest(NAME runtime_index_tests SOURCES probe_index_test.cpp LIBS overcast::runtime)
-overcast_add_gtest(NAME runtime_atlas_tests SOURCES atlas_test.cpp surroundings_test.cpp LIBS overcast::runtime)
+overcast_add_gtest(NAME runtime_atlas_tests SOURCES atlas_test.cpp surroundings_test.cpp occlusion_model_test.cpp LIBS overcast::runtime)
 overcast_add_gtest(NAME runtime_shading_tests SOURCES shading_test.cpp LIBS overcast::runtime)
 # The World's loads run on the pool's worker and hand their cells over to the engine thread:
 # also under ThreadSanitizer.

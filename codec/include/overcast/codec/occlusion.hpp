@@ -39,6 +39,18 @@ OcclusionFit fit_occlusion(std::span<const glm::vec3> dirs, std::span<const floa
 OcclusionFit fit_occlusion_refined(std::span<const glm::vec3> dirs,
                                    std::span<const float> distances, float max_distance);
 
+/// The box reading's fit (OcclusionModel::kBox): the frame and depths of the oriented box whose
+/// distance along each ray best matches the closest hits, in relative error. Frame candidates:
+/// each eigenvector of the fit_occlusion direction statistics as the primary, 16 rotations about
+/// it, then a bounded local search over the whole frame (at most 120 box fits). Depths, for a
+/// frame, by alternating assignment (each ray to the face it reaches first) and a per-face least
+/// squares of D_k / c_k against the hit distance; escaped rays (max_distance) only push a face
+/// out, never in. Same input rules as fit_occlusion; deterministic, allocation-free; about 60x
+/// the cost of fit_occlusion (2.6 ms a probe of 256 rays: bench_occlusion,
+/// BM_FitOcclusionBoxVsPlain), which is why it is a study and not yet the baker's fit.
+OcclusionFit fit_occlusion_box(std::span<const glm::vec3> dirs, std::span<const float> distances,
+                               float max_distance);
+
 /// Packs the fit (depths quantized against max_distance, spec/records/occlusion.md).
 OcclusionRecord encode_occlusion(const OcclusionFit& fit, float max_distance);
 /// Unpacks any 8 bytes to a finite fit with an orthonormal frame.
@@ -49,6 +61,11 @@ OcclusionFit decode_occlusion(OcclusionRecord record, float max_distance);
 /// the + face of axis k when c_k >= 0, else on the - face: a convex blend of 3 depths, exact on
 /// the 6 axes. Metres, like the depths.
 float occlusion_depth(const OcclusionFit& fit, const glm::vec3& d);
+/// The depth toward unit d read as `model` says: kBlend is occlusion_depth(fit, d); kBox is
+/// min over the 3 faces toward d (|c_k| > 0) of depth_k / |c_k|, the distance from the probe to
+/// the box's boundary along d: exact, up to quantization, inside a box-shaped room aligned with
+/// the frame and for a wall or floor alone.
+float occlusion_depth(const OcclusionFit& fit, const glm::vec3& d, OcclusionModel model);
 
 /// Visibility weight in [0, 1] of a sample at `distance` from the probe along a direction whose
 /// occlusion depth is `depth`: 1 well in front of the occluder, 0 well behind it, a Hermite

@@ -33,6 +33,14 @@ inline constexpr std::uint32_t kVertexLuminanceRecordVersion = 2;
 /// Version 1 (containers 1.0 and 1.1): `directional` at n.l = 1, the runtime applies max(0, n.l).
 inline constexpr std::uint32_t kVertexLuminanceRecordVersionUnitCosine = 1;
 
+/// How a record's 6 depths are read back (spec/records/occlusion.md). The value is the record
+/// version that means it.
+enum class OcclusionModel : std::uint8_t {
+  kBlend = 1,  ///< version 1, what the baker writes: the c_k^2 blend of the 3 faces toward d
+  kBox = 2,    ///< study (spec/records/occlusion.md, "The box reading"; not written by the baker
+               ///< yet): the distance to the oriented box, min over the faces toward d of D_k / c_k
+};
+
 /// Unquantized occlusion fit (also the on-disk authoring record, 48 bytes): the cube frame is
 /// (primary, secondary, primary x secondary), orthonormal; depth[] in metres for the faces
 /// +primary, -primary, +secondary, -secondary, +third, -third.

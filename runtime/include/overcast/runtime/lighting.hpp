@@ -26,6 +26,9 @@ struct ProbeData {
   std::span<const codec::ProbeShRecord> sh;
   std::span<const codec::OcclusionRecord> occlusion;
   float occlusion_max_distance = 0.0f;  ///< metres (ProbeLayoutHeader)
+  /// How the records' depths are read (codec::occlusion_depth). Containers hold version 1, the
+  /// blend; the box reading is a study (bench_visibility --points) until the baker writes it.
+  codec::OcclusionModel occlusion_model = codec::OcclusionModel::kBlend;
 };
 
 struct WeightOptions {
