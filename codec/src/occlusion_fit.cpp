@@ -343,49 +343,61 @@ Statistics direction_statistics(Rays& rays, std::span<const float> distances, fl
 // max_distance. Initialised from the face of each ray's largest component. Returns the
 // residual sum ((min_k D_k / c_k, capped at max_distance) - d)^2 / d^2 over every ray.
 constexpr int kBoxIterations = 12;
+// The face of the box a ray reaches first and how far it goes: c = the ray's coordinates in the
+// frame; face 2k + (c_k < 0) of the axis with the smallest depth / |c_k| (|c_k| > 1e-6).
+struct Reach {
+  std::size_t face = 6;  // 6: none (not for a unit ray)
+  double c = 0.0, t = std::numeric_limits<double>::max();
+};
+inline Reach reach_of(const Frame& f, const RayBlock& b, std::size_t i, const std::array<double, 6>& depth) {
+  const double c[3] = {b.x[i] * f.p.x() + b.y[i] * f.p.y() + b.z[i] * f.p.z(),
+                       b.x[i] * f.s.x() + b.y[i] * f.s.y() + b.z[i] * f.s.z(),
+                       b.x[i] * f.t.x() + b.y[i] * f.t.y() + b.z[i] * f.t.z()};
+  Reach r;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const double a = std::abs(c[k]);
+    if (!(a > 1e-6)) continue;
+    const std::size_t face = 2 * k + (c[k] < 0.0 ? 1 : 0);
+    const double t = depth[face] / a;
+    if (t < r.t) r = {face, a, t};
+  }
+  return r;
+}
+
 double fit_box_depths(const Frame& f, Rays& rays, double maxd, std::array<double, 6>& depth) {
-  const V3 normal[6] = {f.p, -f.p, f.s, -f.s, f.t, -f.t};
   const double floor_d = 1e-3 * maxd, lo = 1e-4 * maxd;
   std::array<double, 6> sa{}, saa{};
+  // Start: every face at 1, so each hit goes to the axis of its largest component.
+  depth.fill(1.0);
   rays.each([&](const RayBlock& b, std::size_t i) {
     if (b.d[i] >= maxd) return;
-    const V3 u(b.x[i], b.y[i], b.z[i]);
-    std::size_t best = 0;
-    double bc = -2.0;
-    for (std::size_t k = 0; k < 6; ++k) {
-      const double c = u.dot(normal[k]);
-      if (c > bc) bc = c, best = k;
-    }
-    const double a = 1.0 / (bc * std::max(b.d[i], floor_d));
-    sa[best] += a, saa[best] += a * a;
+    const Reach r = reach_of(f, b, i, depth);
+    if (r.face == 6) return;
+    const double a = 1.0 / (r.c * std::max(b.d[i], floor_d));
+    sa[r.face] += a, saa[r.face] += a * a;
   });
   for (std::size_t k = 0; k < 6; ++k) depth[k] = saa[k] > 0.0 ? std::clamp(sa[k] / saa[k], lo, maxd) : maxd;
   for (int it = 0; it < kBoxIterations; ++it) {
     sa.fill(0.0), saa.fill(0.0);
     rays.each([&](const RayBlock& b, std::size_t i) {
-      const V3 u(b.x[i], b.y[i], b.z[i]);
-      std::size_t best = 6;
-      double reach = std::numeric_limits<double>::max(), bc = 0.0;
-      for (std::size_t k = 0; k < 6; ++k) {
-        const double c = u.dot(normal[k]);
-        if (c > 1e-6 && depth[k] / c < reach) reach = depth[k] / c, best = k, bc = c;
-      }
-      if (best == 6 || (b.d[i] >= maxd && reach >= maxd)) return;
-      const double a = 1.0 / (bc * std::max(b.d[i], floor_d));
-      sa[best] += a, saa[best] += a * a;
+      const Reach r = reach_of(f, b, i, depth);
+      if (r.face == 6 || (b.d[i] >= maxd && r.t >= maxd)) return;
+      const double a = 1.0 / (r.c * std::max(b.d[i], floor_d));
+      sa[r.face] += a, saa[r.face] += a * a;
     });
-    for (std::size_t k = 0; k < 6; ++k)
-      if (saa[k] > 0.0) depth[k] = std::clamp(sa[k] / saa[k], lo, maxd);
+    bool moved = false;
+    for (std::size_t k = 0; k < 6; ++k) {
+      if (!(saa[k] > 0.0)) continue;
+      const double next = std::clamp(sa[k] / saa[k], lo, maxd);
+      moved = moved || std::abs(next - depth[k]) > 1e-9 * depth[k];
+      depth[k] = next;
+    }
+    if (!moved) break;  // the assignment no longer changes
   }
   double res = 0.0;
   rays.each([&](const RayBlock& b, std::size_t i) {
-    const V3 u(b.x[i], b.y[i], b.z[i]);
-    double reach = maxd;
-    for (std::size_t k = 0; k < 6; ++k) {
-      const double c = u.dot(normal[k]);
-      if (c > 1e-6) reach = std::min(reach, depth[k] / c);
-    }
-    const double e = (reach - b.d[i]) / std::max(b.d[i], floor_d);
+    const double t = std::min(maxd, reach_of(f, b, i, depth).t);
+    const double e = (t - b.d[i]) / std::max(b.d[i], floor_d);
     res += e * e;
   });
   return res;
@@ -436,7 +448,8 @@ void write_fit(OcclusionFit& fit, const Frame& f, const std::array<double, 6>& x
   for (std::size_t k = 0; k < 6; ++k) fit.depth[k] = static_cast<float>(std::clamp(x[k], 0.0, maxd));
 }
 
-constexpr int kBoxSearchEvaluations = 120;
+constexpr int kBoxSearchEvaluations = 60;
+constexpr int kBoxRotations = 8;
 
 OcclusionFit fit_box_impl(std::span<const glm::vec3> dirs, std::span<const float> distances, float max_distance) {
   const std::size_t n = std::min(dirs.size(), distances.size());
@@ -461,8 +474,8 @@ OcclusionFit fit_box_impl(std::span<const glm::vec3> dirs, std::span<const float
     p.normalize();
     if (st.mean.dot(p) < 0.0) p = -p;
     const V3 s0 = any_perpendicular(p), s90 = p.cross(s0);
-    for (int k = 0; k < kRotationCandidates; ++k) {
-      const double a = kHalfPi * k / kRotationCandidates;
+    for (int k = 0; k < kBoxRotations; ++k) {
+      const double a = kHalfPi * k / kBoxRotations;
       Frame c;
       c.p = p;
       c.s = std::cos(a) * s0 + std::sin(a) * s90;
