@@ -79,18 +79,23 @@ glm::vec3 nonnegative(const glm::vec3& v) { return glm::max(v, glm::vec3(0.0f));
 // The box's largest half extent (at least 1 mm): the scale of the nudges off its faces.
 float box_scale(const Obb& box) { return std::max({box.half_extents.x, box.half_extents.y, box.half_extents.z, 1e-3f}); }
 
-// The normal of the face of the cube `fit` that direction w meets, turned back along w.
-glm::vec3 face_normal(const codec::OcclusionFit& fit, const glm::vec3& w) {
+// The normal of the face of the cube `fit` that direction w meets, turned back along w: the
+// axis of the largest |w . a| for the blend, the face w reaches first (smallest depth / |c|) for
+// the box reading.
+glm::vec3 face_normal(const codec::OcclusionFit& fit, const glm::vec3& w, codec::OcclusionModel model) {
   const glm::vec3 a0(fit.primary[0], fit.primary[1], fit.primary[2]);
   const glm::vec3 a1(fit.secondary[0], fit.secondary[1], fit.secondary[2]);
   const glm::vec3 axes[3] = {a0, a1, glm::cross(a0, a1)};
   glm::vec3 normal = axes[0];
   float best = -1.0f;
-  for (const glm::vec3& a : axes) {
-    const float c = glm::dot(w, a);
-    if (std::abs(c) > best) {
-      best = std::abs(c);
-      normal = c >= 0.0f ? -a : a;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const float c = glm::dot(w, axes[k]);
+    const float a = std::abs(c);
+    // Larger is better for both: |c| (blend) or |c| / depth (box, the inverse of the reach).
+    const float score = model == codec::OcclusionModel::kBox ? a / std::max(fit.depth[2 * k + (c >= 0.0f ? 0 : 1)], 1e-9f) : a;
+    if (score > best) {
+      best = score;
+      normal = c >= 0.0f ? -axes[k] : axes[k];
     }
   }
   return normal;
@@ -172,7 +177,7 @@ codec::Sh3Rgb shadow_surroundings(const ProbeData& probes, std::span<const Probe
       if (!(depth < 0.95f * max_distance)) continue;
       t_sum += used[i].weight * std::max(glm::dot(used[i].position - corner, u) + depth, 0.0f);
       hit_weight += used[i].weight;
-      if (normal == glm::vec3(0.0f)) normal = face_normal(used[i].fit, u);  // the heaviest probe's
+      if (normal == glm::vec3(0.0f)) normal = face_normal(used[i].fit, u, probes.occlusion_model);  // the heaviest probe's
     }
     if (hit_weight < 0.5f * total_weight) continue;
     const glm::vec3 p = corner + (t_sum / hit_weight) * u;
