@@ -337,12 +337,19 @@ Statistics direction_statistics(Rays& rays, std::span<const float> distances, fl
 }
 
 // The box reading (OcclusionModel::kBox) for a fixed frame: each ray is assigned to the face it
-// reaches first (min D_k / c_k over c_k > 0), then each face's depth is the least squares
-// solution of (D / (c d) - 1)^2 over its rays (relative error; closed form sum a / sum a^2 with
-// a = 1 / (c d)); an escaped ray takes part only while the box would stop it short of
-// max_distance. Initialised from the face of each ray's largest component. Returns the
-// residual sum ((min_k D_k / c_k, capped at max_distance) - d)^2 / d^2 over every ray.
+// reaches first (min D_k / c_k over c_k > 0), then each face's depth is the weighted least
+// squares solution of (D / (c d) - 1)^2 over its rays (relative error; closed form
+// sum w a / sum w a^2 with a = 1 / (c d); w = kBoxOverWeight for a hit the box read too far in
+// the previous pass, else 1); an escaped ray takes part only while the box would stop it short
+// of max_distance. Initialised from the face of each ray's largest component. Returns the
+// residual sum ((min_k D_k / c_k, capped at max_distance) - d)^2 / d^2 over every ray,
+// unweighted: what the frame search compares.
 constexpr int kBoxIterations = 12;
+// Weight of a hit the box reads too far (reach > hit distance) against one it reads too near:
+// the fit leans to reading surfaces nearer, where a box cannot describe them (a convex edge seen
+// from outside). 16 took the free points 5 cm from a 5 cm wall from 0.012 to 0 of the sky
+// (bench_visibility --points; 4 gave 0.0009).
+constexpr double kBoxOverWeight = 16.0;
 // The face of the box a ray reaches first and how far it goes: c = the ray's coordinates in the
 // frame; face 2k + (c_k < 0) of the axis with the smallest depth / |c_k| (|c_k| > 1e-6).
 struct Reach {
@@ -383,7 +390,8 @@ double fit_box_depths(const Frame& f, Rays& rays, double maxd, std::array<double
       const Reach r = reach_of(f, b, i, depth);
       if (r.face == 6 || (b.d[i] >= maxd && r.t >= maxd)) return;
       const double a = 1.0 / (r.c * std::max(b.d[i], floor_d));
-      sa[r.face] += a, saa[r.face] += a * a;
+      const double w = (b.d[i] < maxd && r.t > b.d[i]) ? kBoxOverWeight : 1.0;
+      sa[r.face] += w * a, saa[r.face] += w * (a * a);
     });
     bool moved = false;
     for (std::size_t k = 0; k < 6; ++k) {
