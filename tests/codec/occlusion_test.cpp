@@ -302,6 +302,46 @@ TEST(OcclusionFit, BoxFitRecoversABoxRoom) {
   EXPECT_LT(box, 0.2 * blend);
 }
 
+// A convex edge seen from outside (a block x >= 0.25, y <= -0.4 on a ground at y = -3: the probe
+// above a roof beside its edge), which no box around the probe describes. The box fit leans to
+// reading surfaces nearer: hits it reads too far (where a visibility test would let a point
+// behind the edge through) are fewer and smaller than the blend's.
+TEST(OcclusionFit, BoxFitErrsTowardsOccludedAtAConvexEdge) {
+  const std::vector<glm::vec3> dirs = ray_dirs(256);
+  const float maxd = 30.0f;
+  std::vector<float> dist;
+  dist.reserve(dirs.size());
+  for (const glm::vec3& d : dirs) {
+    float t = maxd;
+    if (d.y < -1e-6f) t = std::min(t, -3.0f / d.y);  // the ground
+    if (d.x > 1e-6f && d.y < -1e-6f) {
+      const float enter = std::max(0.25f / d.x, -0.4f / d.y);  // inside both half-spaces
+      t = std::min(t, enter);
+    }
+    dist.push_back(t);
+  }
+  const oc::OcclusionFit blend = oc::fit_occlusion(dirs, dist, maxd);
+  const oc::OcclusionFit box = oc::fit_occlusion_box(dirs, dist, maxd);
+  int far_blend = 0, far_box = 0, hits = 0;
+  double worst_blend = 0.0, worst_box = 0.0;
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    if (!(dist[i] < maxd)) continue;
+    ++hits;
+    const double rb = oc::occlusion_depth(blend, dirs[i]) / dist[i];
+    const double rx = oc::occlusion_depth(box, dirs[i], oc::OcclusionModel::kBox) / dist[i];
+    far_blend += rb > 1.1 ? 1 : 0;
+    far_box += rx > 1.1 ? 1 : 0;
+    worst_blend = std::max(worst_blend, rb);
+    worst_box = std::max(worst_box, rx);
+  }
+  std::printf("%d hits; read > 1.1x too far: blend %d (worst %.2fx), box %d (worst %.2fx)\n", hits, far_blend, worst_blend,
+              far_box, worst_box);
+  // Measured: 121 hits; blend 39 read > 1.1x too far (worst 1.65x), box 3 (worst 1.13x).
+  EXPECT_GT(far_blend, 20);
+  EXPECT_LE(4 * far_box, far_blend);
+  EXPECT_LT(worst_box, 1.2);
+}
+
 TEST(OcclusionFit, BoxFitOfOpenSkyAndBadInputIsSafe) {
   const std::vector<glm::vec3> dirs = ray_dirs(256);
   std::vector<float> dist(dirs.size(), 25.0f);
