@@ -42,8 +42,10 @@ float keep_visible_group(const ProbeData& probes, const codec::OcclusionFit* fit
       if (!(out.items[b].weight > 0.0f) || find(static_cast<int>(a)) == find(static_cast<int>(b))) continue;
       const glm::vec3 ab = pos[b] - pos[a];
       const float l = glm::length(ab);
-      const bool linked = !(l > 1e-6f) || (codec::occlusion_visibility(codec::occlusion_depth(fits[a], ab / l, probes.occlusion_model), l) >= kGroupLink &&
-                                           codec::occlusion_visibility(codec::occlusion_depth(fits[b], -ab / l, probes.occlusion_model), l) >= kGroupLink);
+      const auto sees = [&](std::size_t from, const glm::vec3& dir) {
+        return codec::occlusion_visibility(codec::occlusion_depth(fits[from], dir, probes.occlusion_model), l) >= kGroupLink;
+      };
+      const bool linked = !(l > 1e-6f) || (sees(a, ab / l) && sees(b, -ab / l));
       if (linked) {  // the root stays the set's smallest index: the nearest probe (ties go to it)
         const int ra = find(static_cast<int>(a)), rb = find(static_cast<int>(b));
         parent[std::max(ra, rb)] = std::min(ra, rb);
