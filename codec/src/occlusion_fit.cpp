@@ -411,6 +411,15 @@ double fit_box_depths(const Frame& f, Rays& rays, double maxd, std::array<double
   return res;
 }
 
+// The frame of primary p whose secondary is turned by angle a from s0 towards s90 (= p x s0).
+Frame frame_about(const V3& p, const V3& s0, const V3& s90, double a) {
+  Frame c;
+  c.p = p;
+  c.s = std::cos(a) * s0 + std::sin(a) * s90;
+  c.t = c.p.cross(c.s);
+  return c;
+}
+
 // Frame turned by `angle` about one of its own axes (0: p, 1: s, 2: t), re-orthonormalised.
 Frame turned(const Frame& f, int axis, double angle) {
   const V3 about = axis == 0 ? f.p : (axis == 1 ? f.s : f.t);
@@ -483,11 +492,7 @@ OcclusionFit fit_box_impl(std::span<const glm::vec3> dirs, std::span<const float
     if (st.mean.dot(p) < 0.0) p = -p;
     const V3 s0 = any_perpendicular(p), s90 = p.cross(s0);
     for (int k = 0; k < kBoxRotations; ++k) {
-      const double a = kHalfPi * k / kBoxRotations;
-      Frame c;
-      c.p = p;
-      c.s = std::cos(a) * s0 + std::sin(a) * s90;
-      c.t = c.p.cross(c.s);
+      const Frame c = frame_about(p, s0, s90, kHalfPi * k / kBoxRotations);
       const double r = fit_box_depths(c, rays, md, x);
       if (r < best) best = r, best_f = c, best_x = x;
     }
@@ -547,12 +552,7 @@ OcclusionFit fit_impl(std::span<const glm::vec3> dirs, std::span<const float> di
   // a sweep, then a local search on the angle alone, keeps the lowest residual.
   // Both the sweep and the plain fit's local search are parametrised by the angle a about the
   // primary (frame s = cos(a) s0 + sin(a) s90); the refined fit's search then turns the frame.
-  const auto frame_at = [&](double a) {
-    Frame c = f;
-    c.s = std::cos(a) * s0 + std::sin(a) * s90;
-    c.t = c.p.cross(c.s);
-    return c;
-  };
+  const auto frame_at = [&](double a) { return frame_about(f.p, s0, s90, a); };
   std::optional<AngleRays> fast;
   if (rays.whole()) fast.emplace(rays.block(), f.p, s0, s90);
   const auto eval_angle = [&](double a, std::array<double, 6>& out) {
