@@ -109,6 +109,7 @@ std::string detail::metadata_json(const Scene& scene, const Sky& sky, const Bake
   st["bounces"] = s.bounces;
   st["occlusion_rays"] = s.occlusion_rays;
   st["occlusion_max_distance"] = occlusion_max;
+  st["occlusion_model"] = s.occlusion_model == codec::OcclusionModel::kBox ? "box" : "blend";
   st["vertex_lighting"] = vertex_lighting_name(s.vertex_lighting);
   st["mesh_lighting"] = mesh_lighting_name(s.mesh_lighting);
   st["cell"] = s.cell;
@@ -516,7 +517,8 @@ struct ShardRun {
     std::vector<float> dist(s.occlusion_rays);
     stratified_sphere(s.occlusion_rays, stream_id(s.seed, kPhaseOcclusion, i), dirs);
     tr.closest_distances(p, dirs, occlusion_max, dist);
-    fit = codec::fit_occlusion(dirs, dist, occlusion_max);
+    fit = s.occlusion_model == codec::OcclusionModel::kBox ? codec::fit_occlusion_box(dirs, dist, occlusion_max)
+                                                          : codec::fit_occlusion(dirs, dist, occlusion_max);
     return s.occlusion_rays;
   }
 
@@ -979,6 +981,7 @@ struct ShardRun {
     out.cell_size = s.cell;
     out.keep_authoring = s.keep_authoring;
     out.test_meshes = test_meshes;
+    out.occlusion_model = s.occlusion_model;
     out.mesh_lighting = s.mesh_lighting == MeshLightingChoice::kProbes ? format::MeshLighting::kProbes : format::MeshLighting::kVertex;
     out.meshes.resize(share_meshes.size());
     {

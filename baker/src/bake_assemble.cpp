@@ -148,6 +148,7 @@ struct ShardMerge {
       }
     }
     data.layout.occlusion_max_distance = occlusion_max;
+    data.occlusion_record_version = static_cast<std::uint32_t>(h.occlusion_model);
     data.streaming.cell_size = h.cell_size;
     for (int a = 0; a < 3; ++a) data.streaming.origin[a] = origin[a];
     data.streaming.cell_count = static_cast<std::uint32_t>(cells.size());

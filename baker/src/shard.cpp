@@ -74,6 +74,7 @@ static_assert(sizeof(TestRec) == 16);
 
 constexpr std::uint32_t kOptionKeepAuthoring = 1u << 0;
 constexpr std::uint32_t kOptionTestMeshes = 1u << 1;
+constexpr std::uint32_t kOptionBoxOcclusion = 1u << 2;
 
 template <class T>
 format::SectionInput records_section(std::uint32_t type, const std::vector<T>& records, format::Compression compression) {
@@ -119,7 +120,8 @@ Result<std::vector<std::byte>> shard_file_bytes(const ShardData& sd) {
   h.spacing = sd.spacing;
   h.occlusion_max_distance = sd.occlusion_max_distance;
   h.cell_size = sd.cell_size;
-  h.options = (sd.keep_authoring ? kOptionKeepAuthoring : 0u) | (sd.test_meshes ? kOptionTestMeshes : 0u);
+  h.options = (sd.keep_authoring ? kOptionKeepAuthoring : 0u) | (sd.test_meshes ? kOptionTestMeshes : 0u) |
+              (sd.occlusion_model == codec::OcclusionModel::kBox ? kOptionBoxOcclusion : 0u);
   h.mesh_lighting = static_cast<std::uint32_t>(sd.mesh_lighting);
   h.rays_traced = sd.rays_traced;
   h.plan_hash = sd.plan_hash;
@@ -259,7 +261,7 @@ Result<ShardData> read_shard_memory(std::span<const std::byte> bytes) {
     return bad("cells [" + std::to_string(h.first_cell) + ", " + std::to_string(h.end_cell) + ") outside the plan's " +
                std::to_string(h.plan_cells));
   }
-  if (h.layout_kind > 1 || (h.options & ~(kOptionKeepAuthoring | kOptionTestMeshes)) != 0 || h.mesh_lighting > 1 || h.reserved != 0) {
+  if (h.layout_kind > 1 || (h.options & ~(kOptionKeepAuthoring | kOptionTestMeshes | kOptionBoxOcclusion)) != 0 || h.mesh_lighting > 1 || h.reserved != 0) {
     return bad("shard_header: layout kind, options, mesh lighting or reserved field out of range");
   }
   if (!finite_all(h.grid_origin, 3) || !(h.spacing > 0.0f) || !std::isfinite(h.spacing) || !(h.cell_size > 0.0f) ||
@@ -284,6 +286,7 @@ Result<ShardData> read_shard_memory(std::span<const std::byte> bytes) {
   sd.cell_size = h.cell_size;
   sd.keep_authoring = (h.options & kOptionKeepAuthoring) != 0;
   sd.test_meshes = (h.options & kOptionTestMeshes) != 0;
+  sd.occlusion_model = (h.options & kOptionBoxOcclusion) != 0 ? codec::OcclusionModel::kBox : codec::OcclusionModel::kBlend;
   sd.mesh_lighting = static_cast<format::MeshLighting>(h.mesh_lighting);
   sd.rays_traced = h.rays_traced;
 
@@ -437,7 +440,8 @@ Result<void> check_shards(std::span<const ShardData> shards, std::span<const std
         a.mesh_count != b.mesh_count || a.vertex_count != b.vertex_count || a.test_count != b.test_count || a.grid != b.grid ||
         a.grid_origin != b.grid_origin || a.dims != b.dims || a.spacing != b.spacing ||
         a.occlusion_max_distance != b.occlusion_max_distance || a.cell_size != b.cell_size ||
-        a.keep_authoring != b.keep_authoring || a.test_meshes != b.test_meshes || a.mesh_lighting != b.mesh_lighting) {
+        a.keep_authoring != b.keep_authoring || a.test_meshes != b.test_meshes || a.mesh_lighting != b.mesh_lighting ||
+        a.occlusion_model != b.occlusion_model) {
       return mismatch(pair + "their work plans differ (same metadata, different grid, counts or plan)");
     }
   }

@@ -12,6 +12,7 @@
 
 #include <overcast/codec/nnls.hpp>
 #include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/spherical_fibonacci.hpp>
 
 namespace overcast::codec {
 namespace {
@@ -612,6 +613,18 @@ OcclusionFit fit_occlusion_box(std::span<const glm::vec3> dirs, std::span<const 
 OcclusionFit fit_occlusion_refined(std::span<const glm::vec3> dirs,
                                    std::span<const float> distances, float max_distance) {
   return fit_impl(dirs, distances, max_distance, true);
+}
+
+OcclusionFit occlusion_as_blend(const OcclusionFit& box, float max_distance) {
+  std::array<glm::vec3, kOcclusionFoldDirections> dirs;
+  std::array<float, kOcclusionFoldDirections> distances;
+  for (std::uint32_t i = 0; i < kOcclusionFoldDirections; ++i) {
+    dirs[i] = sf_direction(i, kOcclusionFoldDirections);
+    const float d = occlusion_depth(box, dirs[i], OcclusionModel::kBox);
+    // (fit_occlusion's own rules take a bad max_distance; only a usable one clamps here)
+    distances[i] = max_distance > 0.0f && std::isfinite(max_distance) ? std::min(d, max_distance) : d;
+  }
+  return fit_occlusion(dirs, distances, max_distance);
 }
 
 }  // namespace overcast::codec

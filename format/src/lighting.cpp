@@ -8,6 +8,7 @@
 
 #include "layout.hpp"
 #include "lighting_checks.hpp"
+#include <overcast/codec/occlusion.hpp>
 #include <overcast/codec/vertex_luminance.hpp>
 
 namespace overcast::format {
@@ -41,6 +42,11 @@ Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const Bake
     return Error{ErrorCode::kInvalidArgument, 0,
                  "vertex_record_version " + std::to_string(data.vertex_record_version) + " is not 1 or 2"};
   }
+  if (data.occlusion_record_version != codec::kOcclusionRecordVersion &&
+      data.occlusion_record_version != codec::kOcclusionRecordVersionBox) {
+    return Error{ErrorCode::kInvalidArgument, 0,
+                 "occlusion_record_version " + std::to_string(data.occlusion_record_version) + " is not 1 or 2"};
+  }
   if (data.authoring_vertex.size() % 2 != 0) {
     return Error{ErrorCode::kInvalidArgument, 0, "authoring_vertex holds 2 floats per vertex (odd size given)"};
   }
@@ -67,8 +73,29 @@ Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const Bake
   add(kSlotMetadata, to_bytes(data.metadata_json.data(), data.metadata_json.size()), 0, false);
   add(kSlotProbeLayout, to_bytes(data.probes.data(), data.probes.size(), as_bytes_of(layout)), data.probes.size(), rec);
   add(kSlotProbeSh, to_bytes(data.probe_sh.data(), data.probe_sh.size()), data.probe_sh.size(), rec);
-  if (!data.occlusion.empty()) {
-    add(kSlotOcclusion, to_bytes(data.occlusion.data(), data.occlusion.size()), data.occlusion.size(), rec);
+  // 1.2 and older know only version-1 occlusion records: box fits are folded into blends.
+  const std::uint32_t occlusion_version =
+      options.container.version_minor >= 3 ? data.occlusion_record_version : codec::kOcclusionRecordVersion;
+  const bool fold_occlusion = occlusion_version != data.occlusion_record_version;
+  std::vector<codec::OcclusionRecord> folded_occlusion;
+  std::vector<codec::OcclusionFit> folded_authoring_occlusion;
+  if (fold_occlusion) {
+    const float range = data.layout.occlusion_max_distance;
+    folded_occlusion.resize(data.occlusion.size());
+    for (std::size_t i = 0; i < folded_occlusion.size(); ++i) {
+      folded_occlusion[i] =
+          codec::encode_occlusion(codec::occlusion_as_blend(codec::decode_occlusion(data.occlusion[i], range), range), range);
+    }
+    folded_authoring_occlusion.resize(data.authoring_occlusion.size());
+    for (std::size_t i = 0; i < folded_authoring_occlusion.size(); ++i) {
+      folded_authoring_occlusion[i] = codec::occlusion_as_blend(data.authoring_occlusion[i], range);
+    }
+  }
+  const auto& occlusion = fold_occlusion ? folded_occlusion : data.occlusion;
+  const auto& authoring_occlusion = fold_occlusion ? folded_authoring_occlusion : data.authoring_occlusion;
+  if (!occlusion.empty()) {
+    add(kSlotOcclusion, to_bytes(occlusion.data(), occlusion.size()), occlusion.size(), rec);
+    out.back().record_version = occlusion_version;
   }
   add(kSlotMeshTable, to_bytes(data.meshes.data(), data.meshes.size()), data.meshes.size(), rec);
   // 1.0 and 1.1 know only version-1 vertex records: version-2 values are folded into them.
@@ -99,9 +126,10 @@ Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const Bake
   if (!data.authoring_sh.empty()) {
     add(kSlotAuthoringSh, to_bytes(data.authoring_sh.data(), data.authoring_sh.size()), data.authoring_sh.size(), aut);
   }
-  if (!data.authoring_occlusion.empty()) {
-    add(kSlotAuthoringOcclusion, to_bytes(data.authoring_occlusion.data(), data.authoring_occlusion.size()),
-        data.authoring_occlusion.size(), aut);
+  if (!authoring_occlusion.empty()) {
+    add(kSlotAuthoringOcclusion, to_bytes(authoring_occlusion.data(), authoring_occlusion.size()),
+        authoring_occlusion.size(), aut);
+    out.back().record_version = occlusion_version;
   }
   if (!authoring_vertex.empty()) {
     add(kSlotAuthoringVertex, to_bytes(authoring_vertex.data(), authoring_vertex.size()), authoring_vertex.size() / 2,
@@ -261,6 +289,9 @@ Result<LightingView> view_lighting(const Container& container, const LightingVie
   out.has_streaming_index = header(kSlotStreaming, out.streaming);
   out.vertex_record_version =
       payloads.info[kSlotVertex] ? payloads.info[kSlotVertex]->record_version : codec::kVertexLuminanceRecordVersion;
+  out.occlusion_record_version = payloads.info[kSlotOcclusion]         ? payloads.info[kSlotOcclusion]->record_version
+                                 : payloads.info[kSlotAuthoringOcclusion] ? payloads.info[kSlotAuthoringOcclusion]->record_version
+                                                                          : codec::kOcclusionRecordVersion;
   out.probes = records(kSlotProbeLayout, sizeof(ProbeLayoutHeader), 1, static_cast<ProbePosition*>(nullptr));
   out.probe_sh = records(kSlotProbeSh, 0, 1, static_cast<codec::ProbeShRecord*>(nullptr));
   out.occlusion = records(kSlotOcclusion, 0, 1, static_cast<codec::OcclusionRecord*>(nullptr));
@@ -306,6 +337,7 @@ Result<BakeData> read_bake(const Container& container) {
   if (v.has_probe_layout) out.layout = v.layout;
   if (v.has_streaming_index) out.streaming = v.streaming;
   out.vertex_record_version = v.vertex_record_version;
+  out.occlusion_record_version = v.occlusion_record_version;
   out.probes = copy(v.probes);
   out.probe_sh = copy(v.probe_sh);
   out.occlusion = copy(v.occlusion);

@@ -76,16 +76,20 @@ class Checker {
     const SectionInfo& s = *p_.info[slot];
     const SectionShape& shape = kShapes[slot];
     const bool vertex_stream = slot == kSlotVertex || slot == kSlotAuthoringVertex;
+    const bool occlusion = slot == kSlotOcclusion || slot == kSlotAuthoringOcclusion;
     const bool known = s.record_version == 1 ||
-                       (vertex_stream && s.record_version == codec::kVertexLuminanceRecordVersion);
+                       (vertex_stream && s.record_version == codec::kVertexLuminanceRecordVersion) ||
+                       (occlusion && s.record_version == codec::kOcclusionRecordVersionBox);
     if (!known) {
       add(slot, 0, "record_version " + std::to_string(s.record_version) + " is not known to this reader (knows " +
-                       (vertex_stream ? "1 and 2" : "1") + ")");
+                       (vertex_stream || occlusion ? "1 and 2" : "1") + ")");
       return false;
     }
-    if (slot == kSlotAuthoringVertex && p_.info[kSlotVertex] && p_.info[kSlotVertex]->record_version != s.record_version) {
-      add(slot, 0, "record_version " + std::to_string(s.record_version) + " differs from vertex_luminance's " +
-                       std::to_string(p_.info[kSlotVertex]->record_version));
+    // An authoring section's values mean what its shipping section's records mean.
+    const std::size_t pair = slot == kSlotAuthoringVertex ? kSlotVertex : slot == kSlotAuthoringOcclusion ? kSlotOcclusion : slot;
+    if (pair != slot && p_.info[pair] && p_.info[pair]->record_version != s.record_version) {
+      add(slot, 0, "record_version " + std::to_string(s.record_version) + " differs from " +
+                       section_type_name(p_.info[pair]->type) + "'s " + std::to_string(p_.info[pair]->record_version));
       return false;
     }
     if (s.record_size != shape.record_size) {

@@ -38,6 +38,7 @@ GpuProbe pack_gpu_probe(const ProbeRecords& records, std::size_t i) {
       g.secondary[a] = fit.secondary[a];
     }
     for (int d = 0; d < 6; ++d) g.depth[d] = fit.depth[d];
+    g.depth[6] = static_cast<float>(records.occlusion_model);  // shade.comp: 2 reads the box
   }
   return g;
 }
@@ -177,6 +178,7 @@ Result<std::unique_ptr<ProbeResidency>> ProbeResidency::create(const runtime::Wo
   const runtime::ProbeData probes = world.probes();
   r->occlusion_ = !probes.occlusion.empty();
   r->occlusion_max_distance_ = probes.occlusion_max_distance;
+  r->occlusion_model_ = probes.occlusion_model;
   r->normal_bias_ = world.static_normal_bias();
   const std::uint64_t per_slot = slot_bytes(options.slot_probes);
   const std::uint64_t fixed = fixed_gpu_bytes(world, options.slot_probes);
@@ -288,6 +290,7 @@ ProbeRecords ProbeResidency::records() const {
   r.sh = pool_->sh;
   r.occlusion = pool_->occlusion;
   r.occlusion_max_distance = occlusion_max_distance_;
+  r.occlusion_model = occlusion_model_;
   r.normal_bias = normal_bias_;
   r.owner = pool_;
   return r;

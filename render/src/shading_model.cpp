@@ -200,6 +200,7 @@ runtime::ProbeData ProbeField::data() const {
   d.sh = records_.sh;
   d.occlusion = records_.occlusion;
   d.occlusion_max_distance = records_.occlusion_max_distance;
+  d.occlusion_model = records_.occlusion_model;
   return d;
 }
 

@@ -302,6 +302,45 @@ TEST(OcclusionFit, BoxFitRecoversABoxRoom) {
   EXPECT_LT(box, 0.2 * blend);
 }
 
+// The fold for version-1 readers (occlusion_as_blend): a box fit's blend reads, in every
+// direction, what the blend fit of the room's own rays reads (an independent ray set: 400
+// directions, not the fold's 256), to a few percent of the room's size; and it is a function of
+// the box alone (same bits twice).
+TEST(OcclusionFit, FoldOfABoxFitReadsAsTheBlendOfTheRoom) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  const std::vector<glm::vec3> dirs = ray_dirs(400);
+  const std::vector<glm::vec3> probe_dirs = ray_dirs(97);
+  double worst = 0.0, mean = 0.0;
+  int count = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const glm::mat3 r = random_rotation(rng);
+    const glm::vec3 lo(-0.3f - 3.0f * u(rng), -0.3f - 2.0f * u(rng), -0.3f - 3.0f * u(rng));
+    const glm::vec3 hi(0.3f + 3.0f * u(rng), 0.3f + 2.0f * u(rng), 0.3f + 3.0f * u(rng));
+    std::vector<float> dist;
+    for (const glm::vec3& d : dirs) dist.push_back(box_distance(r, lo, hi, d, 20.0f));
+    const oc::OcclusionFit direct = oc::fit_occlusion(dirs, dist, 20.0f);
+    const oc::OcclusionFit box = oc::fit_occlusion_box(dirs, dist, 20.0f);
+    const oc::OcclusionFit fold = oc::occlusion_as_blend(box, 20.0f);
+    const oc::OcclusionFit again = oc::occlusion_as_blend(box, 20.0f);
+    EXPECT_EQ(fold.depth, again.depth);
+    EXPECT_EQ(fold.primary, again.primary);
+    expect_orthonormal(fold, 1e-5f);
+    const float size = glm::length(hi - lo);
+    for (const glm::vec3& d : probe_dirs) {
+      const double e = std::abs(oc::occlusion_depth(fold, d) - oc::occlusion_depth(direct, d)) / size;
+      worst = std::max(worst, e);
+      mean += e;
+      ++count;
+    }
+  }
+  mean /= count;
+  std::printf("fold against the direct blend fit: mean %.4f, worst %.4f of the room's diagonal\n", mean, worst);
+  // Measured: mean 0.0006, worst 0.0103.
+  EXPECT_LT(mean, 0.005);
+  EXPECT_LT(worst, 0.05);
+}
+
 // A convex edge seen from outside (a block x >= 0.25, y <= -0.4 on a ground at y = -3: the probe
 // above a roof beside its edge), which no box around the probe describes. The box fit leans to
 // reading surfaces nearer: hits it reads too far (where a visibility test would let a point

@@ -69,7 +69,7 @@ TEST(FormatContainer, LayoutFollowsSpecByteForByte) {
   const unsigned char id[8] = {0x89, 'O', 'V', 'C', 0x0D, 0x0A, 0x1A, 0x0A};
   EXPECT_EQ(std::memcmp(b.data(), id, 8), 0);
   EXPECT_EQ(get<std::uint16_t>(b, 8), 1);
-  EXPECT_EQ(get<std::uint16_t>(b, 10), 2);  // this build writes 1.2
+  EXPECT_EQ(get<std::uint16_t>(b, 10), 3);  // this build writes 1.3
   EXPECT_EQ(get<std::uint32_t>(b, 12), 64u);
   EXPECT_EQ(get<std::uint64_t>(b, 16), b.size());
   EXPECT_EQ(b.size() % 4096, 0u);

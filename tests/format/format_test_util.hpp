@@ -108,6 +108,13 @@ inline BakeData sample_bake_12(bool authoring = true) {
   return b;
 }
 
+/// The 1.3 sample: the 1.2 sample with version-2 occlusion records (the same bits, read as boxes).
+inline BakeData sample_bake_13(bool authoring = true) {
+  BakeData b = sample_bake_12(authoring);
+  b.occlusion_record_version = 2;
+  return b;
+}
+
 template <class T>
 bool same_records(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
@@ -141,7 +148,8 @@ inline bool same_bake(const BakeData& expected, const BakeData& got) {
          same_records(expected.authoring_occlusion, got.authoring_occlusion) &&
          same_records(expected.authoring_vertex, got.authoring_vertex) &&
          same_records(expected.mesh_lighting, got.mesh_lighting) &&
-         expected.vertex_record_version == got.vertex_record_version;
+         expected.vertex_record_version == got.vertex_record_version &&
+         expected.occlusion_record_version == got.occlusion_record_version;
 }
 
 // --- Byte-level access, written from spec/container.md independently of format/src. ---

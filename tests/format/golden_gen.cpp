@@ -1,9 +1,10 @@
 // Writes the golden files of tests/golden/<major>.<minor>/ and their manifest. Run once per format
 // version and commit the bytes; golden_test.cpp reads the committed files, never this program.
-//   build/tests/format/format_golden_gen tests/golden/1.0   (or tests/golden/1.1, 1.2)
+//   build/tests/format/format_golden_gen tests/golden/1.0   (or tests/golden/1.1, 1.2, 1.3)
 // The folder's name picks the version: 1.0 files are the sample bake written as 1.0; 1.1 files
 // carry the 1.1 sample (with mesh_lighting) and add the cases of what 1.1 adds; 1.2 files the 1.2
-// sample (version-2 vertex records) and the cases of record versions.
+// sample (version-2 vertex records) and the cases of record versions; 1.3 files the 1.3 sample
+// (version-2 occlusion records) and the cases of its record versions.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -48,19 +49,21 @@ int main(int argc, char** argv) {
   }
   g_dir = argv[1];
   const std::string version = std::filesystem::path(g_dir).filename().string();
-  if (version != "1.0" && version != "1.1" && version != "1.2") {
-    std::fprintf(stderr, "format_golden_gen: the output folder must be named 1.0, 1.1 or 1.2\n");
+  if (version != "1.0" && version != "1.1" && version != "1.2" && version != "1.3") {
+    std::fprintf(stderr, "format_golden_gen: the output folder must be named 1.0, 1.1, 1.2 or 1.3\n");
     return 2;
   }
-  g_minor = version == "1.2" ? 2 : version == "1.1" ? 1 : 0;
+  g_minor = version == "1.3" ? 3 : version == "1.2" ? 2 : version == "1.1" ? 1 : 0;
   auto sample = [&](bool authoring) {
-    return g_minor >= 2 ? testing::sample_bake_12(authoring)
-                        : g_minor == 1 ? testing::sample_bake_11(authoring) : testing::sample_bake(authoring);
+    return g_minor >= 3   ? testing::sample_bake_13(authoring)
+           : g_minor == 2 ? testing::sample_bake_12(authoring)
+           : g_minor == 1 ? testing::sample_bake_11(authoring)
+                          : testing::sample_bake(authoring);
   };
   g_manifest.open(g_dir + "/manifest.txt");
   g_manifest << "# file expected-result  # what it exercises (spec/container.md " << version
              << "). valid = must decode to\n# format_test_util.hpp's sample_bake"
-             << (g_minor >= 2 ? "_12" : g_minor == 1 ? "_11" : "")
+             << (g_minor >= 3 ? "_13" : g_minor == 2 ? "_12" : g_minor == 1 ? "_11" : "")
              << " (authoring included unless the name says noauth).\n";
   const Bytes plain = bake(sample(false), false);
   emit("valid_plain_noauth.ovc", plain, "valid", "every core section, uncompressed");
@@ -99,6 +102,21 @@ int main(int argc, char** argv) {
       testing::reseal_header(b);
       emit("fail_authoring_vertex_version.ovc", b, "OVC0011",
            "authoring_vertex record_version 1 but vertex_luminance's is 2");
+    }
+  }
+  if (g_minor >= 3) {
+    {
+      Bytes b = plain;
+      put<std::uint32_t>(b, testing::entry_at(b, testing::entry_of_type(b, 4)) + 12, 3);
+      testing::reseal_header(b);
+      emit("fail_occlusion_record_version.ovc", b, "OVC0011", "probe_occlusion record_version 3 (known: 1, 2)");
+    }
+    {
+      Bytes b = zstd;
+      put<std::uint32_t>(b, testing::entry_at(b, testing::entry_of_type(b, 258)) + 12, 1);
+      testing::reseal_header(b);
+      emit("fail_authoring_occlusion_version.ovc", b, "OVC0011",
+           "authoring_occlusion record_version 1 but probe_occlusion's is 2");
     }
   }
   if (g_minor == 0) {  // A newer minor with an unknown optional section: must still decode.

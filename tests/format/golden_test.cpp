@@ -10,6 +10,7 @@
 #include "format_test_util.hpp"
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include <overcast/codec/occlusion.hpp>
 #include <overcast/codec/vertex_luminance.hpp>
 
 namespace overcast::format {
@@ -65,12 +66,13 @@ TEST(FormatGolden, FilesDecodeOrFailAsRecorded) {
         auto back = read_bake(opened.value());
         ASSERT_TRUE(back) << to_string(back.error());
         const bool authoring = c.file.filename().string().find("noauth") == std::string::npos;
-        // 1.0 holds the 1.0 sample, 1.1 the 1.1 sample (with mesh_lighting), 1.2 and later the
-        // 1.2 sample (version-2 vertex records).
+        // 1.0 holds the 1.0 sample, 1.1 the 1.1 sample (with mesh_lighting), 1.2 the 1.2 sample
+        // (version-2 vertex records), 1.3 and later the 1.3 sample (version-2 occlusion records).
         const std::string folder = d.path().filename().string();
         BakeData expected = folder == "1.0"   ? testing::sample_bake(authoring)
                             : folder == "1.1" ? testing::sample_bake_11(authoring)
-                                              : testing::sample_bake_12(authoring);
+                            : folder == "1.2" ? testing::sample_bake_12(authoring)
+                                              : testing::sample_bake_13(authoring);
         expected.unknown_optional = back->unknown_optional;  // compared separately below
         EXPECT_TRUE(testing::same_bake(expected, back.value()));
         for (const auto& u : back->unknown_optional) {
@@ -123,11 +125,58 @@ TEST(FormatGolden, WriterStillWritesTheCommitted10Bytes) {
   ASSERT_TRUE(bytes11);
   EXPECT_EQ(bytes11.value(), committed11);
   const auto committed12 = testing::read_all((kGolden / "1.2" / "valid_plain_noauth.ovc").string());
-  auto sections12 = bake_sections(testing::sample_bake_12(false));
+  BakeWriteOptions o12;
+  o12.container.version_minor = 2;
+  auto sections12 = bake_sections(testing::sample_bake_12(false), o12);
   ASSERT_TRUE(sections12);
-  auto bytes12 = write_container(sections12.value());
+  auto bytes12 = write_container(sections12.value(), o12.container);
   ASSERT_TRUE(bytes12);
   EXPECT_EQ(bytes12.value(), committed12);
+  const auto committed13 = testing::read_all((kGolden / "1.3" / "valid_plain_noauth.ovc").string());
+  auto sections13 = bake_sections(testing::sample_bake_13(false));  // the default: 1.3
+  ASSERT_TRUE(sections13);
+  auto bytes13 = write_container(sections13.value());
+  ASSERT_TRUE(bytes13);
+  EXPECT_EQ(bytes13.value(), committed13);
+}
+
+// A 1.2 (or older) file written from version-2 occlusion data holds version-1 records: each box
+// fit folded into the blend fit of its own distances (codec::occlusion_as_blend), authoring fits
+// too; the 1.3 file keeps the records' bits and says version 2.
+TEST(FormatGolden, Version2OcclusionDataIsFoldedIntoA12File) {
+  const BakeData v2 = testing::sample_bake_13(true);
+  const float range = v2.layout.occlusion_max_distance;
+  ASSERT_GT(range, 0.0f);
+  for (std::uint16_t minor : {0, 1, 2, 3}) {
+    SCOPED_TRACE(minor);
+    BakeWriteOptions o;
+    o.container.version_minor = minor;
+    auto bytes = write_container(bake_sections(v2, o).value(), o.container);
+    ASSERT_TRUE(bytes);
+    auto c = Container::from_memory(bytes.value());
+    ASSERT_TRUE(c) << to_string(c.error());
+    auto back = read_bake(c.value());
+    ASSERT_TRUE(back) << to_string(back.error());
+    ASSERT_EQ(back->occlusion.size(), v2.occlusion.size());
+    ASSERT_EQ(back->authoring_occlusion.size(), v2.authoring_occlusion.size());
+    if (minor == 3) {
+      EXPECT_EQ(back->occlusion_record_version, 2u);
+      EXPECT_TRUE(testing::same_records(back->occlusion, v2.occlusion));
+      EXPECT_TRUE(testing::same_records(back->authoring_occlusion, v2.authoring_occlusion));
+      continue;
+    }
+    EXPECT_EQ(back->occlusion_record_version, 1u);
+    for (std::size_t i = 0; i < v2.occlusion.size(); ++i) {
+      const auto want = overcast::codec::encode_occlusion(
+          overcast::codec::occlusion_as_blend(overcast::codec::decode_occlusion(v2.occlusion[i], range), range), range);
+      EXPECT_EQ(back->occlusion[i].bits, want.bits) << i;
+    }
+    for (std::size_t i = 0; i < v2.authoring_occlusion.size(); ++i) {
+      const auto want = overcast::codec::occlusion_as_blend(v2.authoring_occlusion[i], range);
+      EXPECT_EQ(back->authoring_occlusion[i].depth, want.depth) << i;
+      EXPECT_EQ(back->authoring_occlusion[i].primary, want.primary) << i;
+    }
+  }
 }
 
 // A 1.1 (or 1.0) file written from version-2 vertex data holds version-1 records with the

@@ -37,6 +37,7 @@ struct BakeArgs {
   float probe_noise = 0.1f;
   unsigned bounces = 3;
   unsigned occlusion_rays = 256;
+  std::string occlusion_model = "blend";
   std::string vertex_lighting = "all";
   std::string mesh_lighting = "auto";
   std::string light_sources = "auto";
@@ -199,6 +200,7 @@ int run_bake(const BakeArgs& a) {
   s.probe_noise = a.probe_noise;
   s.bounces = a.bounces;
   s.occlusion_rays = a.occlusion_rays;
+  s.occlusion_model = a.occlusion_model == "box" ? codec::OcclusionModel::kBox : codec::OcclusionModel::kBlend;  // CLI11 checked
   s.vertex_lighting = *baker::parse_vertex_lighting(a.vertex_lighting);  // CLI11 checked the names
   s.mesh_lighting = *baker::parse_mesh_lighting(a.mesh_lighting);
   s.cell = a.cell;
@@ -359,6 +361,11 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--occlusion-rays", a->occlusion_rays, "closest-hit rays per probe for occlusion (0: none)")
       ->capture_default_str()
       ->check(CLI::Range(0u, 1u << 20));
+  sub->add_option("--occlusion-model", a->occlusion_model,
+                  "blend (record version 1, every reader) | box (version 2, container 1.3: points beside thin walls "
+                  "get no light from their far side; the fit costs about 45x the blend's)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"blend", "box"}));
   sub->add_option("--vertex-lighting", a->vertex_lighting, "none | all")
       ->capture_default_str()
       ->check(CLI::IsMember({"none", "all"}));

@@ -40,6 +40,7 @@ struct ConvertArgs {
   float cell_size = 16.0f;
   bool keep_authoring = false;
   bool dering = false;
+  std::optional<std::string> occlusion_model;  // interchange rays only
   bool compress = false;
   bool json = false;
 };
@@ -107,12 +108,18 @@ int run_convert(const ConvertArgs& args) {
   options.cell_size = args.cell_size;
   options.keep_authoring = args.keep_authoring;
   options.dering = args.dering;
+  options.occlusion_model = args.occlusion_model == "box" ? codec::OcclusionModel::kBox : codec::OcclusionModel::kBlend;
+  const std::string ext = extension(args.input);
+  if (args.occlusion_model && ext != ".json" && ext != ".csv") {
+    print_error(cmd, "--occlusion-model is for probe data with rays (.json, .csv): a container's or a glTF's occlusion "
+                     "is copied as it was baked");
+    return kExitBadInput;
+  }
 
   std::vector<tools::RecordQuality> quality;
   format::BakeData out;
   std::string kind;
   std::vector<std::string> notes;
-  const std::string ext = extension(args.input);
   if (ext == ".gltf" || ext == ".glb") {
     if (args.probes.empty()) {
       print_error(cmd, args.input + ": glTF vertex lighting needs --chroma-from LEVEL.ovc (the probes that give its chroma)");
@@ -155,6 +162,10 @@ int run_convert(const ConvertArgs& args) {
       kind = "interchange-csv";
     }
     if (!data) return fail(cmd, data.error().message, data.error().code, Stage::kReading);
+    if (args.occlusion_model && !data->has_rays()) {
+      print_error(cmd, args.input + ": --occlusion-model needs probes with rays (there is no occlusion to fit)");
+      return kExitBadInput;
+    }
     auto bake = tools::bake_from_interchange(*data, options, quality);
     if (!bake) return fail(cmd, args.input + ": " + bake.error().message, bake.error().code, Stage::kReading);
     out = std::move(*bake);
@@ -185,6 +196,11 @@ int run_convert(const ConvertArgs& args) {
     }
   }
 
+  if (out.occlusion_record_version == codec::kOcclusionRecordVersionBox && !out.occlusion.empty() &&
+      write.container.version_minor < 3) {
+    notes.push_back("box occlusion (record version 2) folded into blend records for container " +
+                    std::to_string(write.container.version_major) + "." + std::to_string(write.container.version_minor));
+  }
   auto written = format::write_bake_file(args.output, out, write);
   if (!written) {
     return fail(cmd, args.output + ": " + error_text(written.error()), written.error().code, Stage::kWriting);
@@ -255,6 +271,9 @@ void register_convert(CLI::App& app, CommandContext& ctx) {
       ->check(kPositiveFinite);
   sub->add_flag("--keep-authoring", args->keep_authoring, "Also store the float input as authoring sections");
   sub->add_flag("--dering", args->dering, "Dering input SH before encoding (codec::sh3_dering)");
+  sub->add_option("--occlusion-model", args->occlusion_model,
+                  "probe data with rays: blend (record version 1, the default) | box (version 2, container 1.3), as in bake")
+      ->check(CLI::IsMember({"blend", "box"}));
   sub->add_flag("--compress", args->compress, "zstd-compress the record sections");
   add_json_flag(*sub, args->json, "Print a JSON report");
 }

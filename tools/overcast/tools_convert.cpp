@@ -49,26 +49,28 @@ struct Accumulator {
   double mean() const { return n ? sum / static_cast<double>(n) : 0.0; }
 };
 
-RecordQuality occlusion_quality_rays(const InterchangeData& in, const std::vector<codec::OcclusionRecord>& enc) {
+RecordQuality occlusion_quality_rays(const InterchangeData& in, const std::vector<codec::OcclusionRecord>& enc,
+                                     codec::OcclusionModel model) {
   Accumulator acc;
   for (std::size_t i = 0; i < in.probes.size(); ++i) {
     const auto fit = codec::decode_occlusion(enc[i], in.occlusion_max_distance);
     const auto& p = in.probes[i];
     for (std::size_t r = 0; r < p.ray_directions.size(); ++r) {
-      acc.add(std::fabs(static_cast<double>(codec::occlusion_depth(fit, p.ray_directions[r]) - p.ray_distances[r])));
+      acc.add(std::fabs(static_cast<double>(codec::occlusion_depth(fit, p.ray_directions[r], model) - p.ray_distances[r])));
     }
   }
   return {"occlusion", "|reconstructed depth - input hit distance| per ray, metres", enc.size(), acc.mean(), acc.max};
 }
 
 RecordQuality occlusion_quality_fits(const std::vector<codec::OcclusionFit>& fits,
-                                     const std::vector<codec::OcclusionRecord>& enc, float max_distance) {
+                                     const std::vector<codec::OcclusionRecord>& enc, float max_distance,
+                                     codec::OcclusionModel model) {
   Accumulator acc;
   for (std::size_t i = 0; i < fits.size(); ++i) {
     const auto dec = codec::decode_occlusion(enc[i], max_distance);
     for (std::uint32_t k = 0; k < kQualityDirections; ++k) {
       const glm::vec3 d = codec::sf_direction(k, kQualityDirections);
-      acc.add(std::fabs(static_cast<double>(codec::occlusion_depth(dec, d) - codec::occlusion_depth(fits[i], d))));
+      acc.add(std::fabs(static_cast<double>(codec::occlusion_depth(dec, d, model) - codec::occlusion_depth(fits[i], d, model))));
     }
   }
   return {"occlusion", "|depth(decoded) - depth(authoring fit)| over 64 directions, metres", enc.size(), acc.mean(),
@@ -196,14 +198,19 @@ format::Result<format::BakeData> bake_from_interchange(const InterchangeData& in
     out.probe_sh.push_back(codec::encode_probe_sh(sh));
     if (options.keep_authoring) out.authoring_sh.push_back(sh);
     if (in.has_rays()) {
-      const auto fit = codec::fit_occlusion(p.ray_directions, p.ray_distances, in.occlusion_max_distance);
+      const auto fit = options.occlusion_model == codec::OcclusionModel::kBox
+                           ? codec::fit_occlusion_box(p.ray_directions, p.ray_distances, in.occlusion_max_distance)
+                           : codec::fit_occlusion(p.ray_directions, p.ray_distances, in.occlusion_max_distance);
       out.occlusion.push_back(codec::encode_occlusion(fit, in.occlusion_max_distance));
       if (options.keep_authoring) out.authoring_occlusion.push_back(fit);
     }
   }
   // Quality against the file's input (before deringing: the report shows what conversion changed).
   quality.push_back(sh_quality(input_sh, out.probe_sh));
-  if (in.has_rays()) quality.push_back(occlusion_quality_rays(in, out.occlusion));
+  if (in.has_rays()) {
+    out.occlusion_record_version = static_cast<std::uint32_t>(options.occlusion_model);
+    quality.push_back(occlusion_quality_rays(in, out.occlusion, options.occlusion_model));
+  }
   out.layout.probe_count = static_cast<std::uint32_t>(out.probes.size());
   if (auto r = assign_probe_cells(out, options.cell_size); !r) return r.error();
   return out;
@@ -235,7 +242,8 @@ format::Result<format::BakeData> reencode_authoring(const format::BakeData& in, 
     for (const auto& fit : in.authoring_occlusion) {
       out.occlusion.push_back(codec::encode_occlusion(fit, in.layout.occlusion_max_distance));
     }
-    quality.push_back(occlusion_quality_fits(in.authoring_occlusion, out.occlusion, in.layout.occlusion_max_distance));
+    quality.push_back(occlusion_quality_fits(in.authoring_occlusion, out.occlusion, in.layout.occlusion_max_distance,
+                                             static_cast<codec::OcclusionModel>(in.occlusion_record_version)));
   }
   if (!in.authoring_vertex.empty()) {
     if (in.authoring_vertex.size() != 2 * in.vertices.size()) {

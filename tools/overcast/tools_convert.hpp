@@ -27,6 +27,9 @@ struct ConvertOptions {
   float cell_size = 16.0f;      ///< streaming cell size for data without one, metres
   bool keep_authoring = false;  ///< also store the float input as authoring sections
   bool dering = false;          ///< window input SH (codec::sh3_dering) before encoding
+  /// How occlusion fitted from interchange rays is read (bake's --occlusion-model): the blend
+  /// (record version 1) or the oriented box (version 2, container 1.3).
+  codec::OcclusionModel occlusion_model = codec::OcclusionModel::kBlend;
 };
 
 /// Sorts probes (stably) into streaming cells of `cell_size` metres: origin at the minimum probe

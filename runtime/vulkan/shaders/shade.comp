@@ -45,7 +45,7 @@ struct ProbeGpu {
   vec4 primary;    // occlusion fit frame (xyz)
   vec4 secondary;
   vec4 depth_a;    // faces +p, -p, +s, -s
-  vec4 depth_b;    // faces +t, -t
+  vec4 depth_b;    // faces +t, -t; z: the reading (1 blend, 2 box: codec::OcclusionModel)
 };
 layout(std430, set = 0, binding = 8) readonly buffer Probes { ProbeGpu probes[]; };
 layout(std430, set = 0, binding = 9) readonly buffer Nodes { vec4 nodes[]; };  // xyz, w: probe | axis << 30
@@ -115,6 +115,15 @@ float occlusion_depth_gpu(ProbeGpu pr, vec3 d) {
   vec3 pa = pr.primary.xyz, sa = pr.secondary.xyz;
   vec3 ta = vec3(pa.y * sa.z - pa.z * sa.y, pa.z * sa.x - pa.x * sa.z, pa.x * sa.y - pa.y * sa.x);
   float c0 = dot(pa, d), c1 = dot(sa, d), c2 = dot(ta, d);
+  if (pr.depth_b.z == 2.0) {  // the box: min over the faces toward d of depth / |c| (codec::occlusion_depth)
+    float depth = 3.402823466e38;
+    vec3 c = vec3(c0, c1, c2);
+    vec3 faces = vec3(c0 >= 0.0 ? pr.depth_a.x : pr.depth_a.y, c1 >= 0.0 ? pr.depth_a.z : pr.depth_a.w,
+                      c2 >= 0.0 ? pr.depth_b.x : pr.depth_b.y);
+    for (int k = 0; k < 3; ++k)
+      if (abs(c[k]) > 1e-6) depth = min(depth, faces[k] / abs(c[k]));
+    return depth;
+  }
   return c0 * c0 * (c0 >= 0.0 ? pr.depth_a.x : pr.depth_a.y) + c1 * c1 * (c1 >= 0.0 ? pr.depth_a.z : pr.depth_a.w) +
          c2 * c2 * (c2 >= 0.0 ? pr.depth_b.x : pr.depth_b.y);
 }

@@ -65,6 +65,8 @@ struct ShardData {
   float cell_size = 16.0f;
   bool keep_authoring = false;
   bool test_meshes = false;
+  /// How the probes' fits are read (bake --occlusion-model): the probe_occlusion record version.
+  codec::OcclusionModel occlusion_model = codec::OcclusionModel::kBlend;
   format::MeshLighting mesh_lighting = format::MeshLighting::kVertex;  ///< of untested meshes
   std::uint64_t rays_traced = 0;
   std::vector<ShardProbe> probes;  ///< increasing index

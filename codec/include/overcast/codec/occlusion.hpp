@@ -48,9 +48,17 @@ OcclusionFit fit_occlusion_refined(std::span<const glm::vec3> dirs,
 /// read too near (conservative: where no box fits, as at a convex edge seen from outside, the
 /// reading errs towards occluded); escaped rays (max_distance) only push a face out, never in. Same input rules as fit_occlusion; deterministic, allocation-free; about 45x
 /// the cost of fit_occlusion (1.9 ms a probe of 256 rays: bench_occlusion,
-/// BM_FitOcclusionBoxVsPlain), which is why it is a study and not yet the baker's fit.
+/// BM_FitOcclusionBoxVsPlain), which is why the baker writes it only when asked
+/// (bake --occlusion-model box).
 OcclusionFit fit_occlusion_box(std::span<const glm::vec3> dirs, std::span<const float> distances,
                                float max_distance);
+
+/// The fold of a box fit into a blend fit, for a reader of record version 1 (a file written for
+/// container 1.2 or older from version-2 records): fit_occlusion of the box reading's distances
+/// (occlusion_depth(box, d, kBox), clamped to max_distance) along kOcclusionFoldDirections
+/// spherical Fibonacci directions, as if they were the probe's rays. Deterministic.
+inline constexpr std::uint32_t kOcclusionFoldDirections = 256;
+OcclusionFit occlusion_as_blend(const OcclusionFit& box, float max_distance);
 
 /// Packs the fit (depths quantized against max_distance, spec/records/occlusion.md).
 OcclusionRecord encode_occlusion(const OcclusionFit& fit, float max_distance);

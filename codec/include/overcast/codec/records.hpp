@@ -27,18 +27,21 @@ struct VertexLuminanceRecord {
 static_assert(sizeof(VertexLuminanceRecord) == 4);
 
 inline constexpr std::uint32_t kProbeShRecordVersion = 1;
+/// Occlusion records read as a blend of 3 faces (every container; what the baker writes by default).
 inline constexpr std::uint32_t kOcclusionRecordVersion = 1;
+/// Occlusion records read as an oriented box (container 1.3; bake --occlusion-model box).
+inline constexpr std::uint32_t kOcclusionRecordVersionBox = 2;
 /// What the baker writes: version 2 (container 1.2), `directional` at the vertex's own normal.
 inline constexpr std::uint32_t kVertexLuminanceRecordVersion = 2;
 /// Version 1 (containers 1.0 and 1.1): `directional` at n.l = 1, the runtime applies max(0, n.l).
 inline constexpr std::uint32_t kVertexLuminanceRecordVersionUnitCosine = 1;
 
-/// How a record's 6 depths are read back (spec/records/occlusion.md). The value is the record
-/// version that means it.
+/// How a record's 6 depths are read back (spec/records/occlusion.md). The value is the
+/// probe_occlusion section's record_version that means it.
 enum class OcclusionModel : std::uint8_t {
-  kBlend = 1,  ///< version 1, what the baker writes: the c_k^2 blend of the 3 faces toward d
-  kBox = 2,    ///< study (spec/records/occlusion.md, "The box reading"; not written by the baker
-               ///< yet): the distance to the oriented box, min over the faces toward d of D_k / c_k
+  kBlend = 1,  ///< record version 1 (the default): the c_k^2 blend of the 3 faces toward d
+  kBox = 2,    ///< record version 2 (container 1.3): the distance to the oriented box, min over
+               ///< the faces toward d of D_k / |c_k| (spec/records/occlusion.md, "The box reading")
 };
 
 /// Unquantized occlusion fit (also the on-disk authoring record, 48 bytes): the cube frame is

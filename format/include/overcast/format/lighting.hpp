@@ -100,6 +100,11 @@ struct BakeData {
   std::vector<ProbePosition> probes;
   std::vector<codec::ProbeShRecord> probe_sh;          ///< one per probe
   std::vector<codec::OcclusionRecord> occlusion;       ///< one per probe (may be empty)
+  /// How `occlusion` (and authoring_occlusion) are read (spec/records/occlusion.md): 1, the blend
+  /// of 3 faces (codec::kOcclusionRecordVersion), or 2, the oriented box (1.3,
+  /// codec::kOcclusionRecordVersionBox). A file of 1.2 or older written from version-2 data gets
+  /// the fits folded (codec::occlusion_as_blend).
+  std::uint32_t occlusion_record_version = codec::kOcclusionRecordVersion;
   std::vector<MeshEntry> meshes;
   std::vector<codec::VertexLuminanceRecord> vertices;  ///< all streams, mesh order
   /// What `vertices` (and authoring_vertex) mean: codec::kVertexLuminanceRecordVersion (2: the
@@ -138,7 +143,9 @@ struct BakeWriteOptions {
 /// streaming.cell_count are written as probes.size() and cells.size().
 /// A 1.0 file (options.container.version_minor 0) leaves out what 1.0 does not have (mesh_lighting);
 /// a 1.0 or 1.1 file holds version-1 vertex records (version-2 data is folded, spec/records/
-/// vertex_luminance.md). kInvalidArgument for a vertex_record_version other than 1 and 2.
+/// vertex_luminance.md), a 1.2 or older file version-1 occlusion records (version-2 fits are
+/// folded, codec::occlusion_as_blend). kInvalidArgument for a vertex_record_version or an
+/// occlusion_record_version other than 1 and 2.
 Result<std::vector<SectionInput>> bake_sections(const BakeData& data, const BakeWriteOptions& options = {});
 Result<void> write_bake_file(const std::string& path, const BakeData& data, const BakeWriteOptions& options = {});
 /// Decodes every known section (and keeps unknown optional ones, as stored, once their zstd frames
@@ -179,6 +186,7 @@ struct LightingView {
   std::span<const ProbePosition> probes;
   std::span<const codec::ProbeShRecord> probe_sh;
   std::span<const codec::OcclusionRecord> occlusion;
+  std::uint32_t occlusion_record_version = codec::kOcclusionRecordVersion;  ///< as BakeData's
   std::span<const MeshEntry> meshes;
   std::span<const codec::VertexLuminanceRecord> vertices;
   std::uint32_t vertex_record_version = codec::kVertexLuminanceRecordVersion;  ///< as BakeData's

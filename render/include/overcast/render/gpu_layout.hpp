@@ -12,7 +12,8 @@ namespace overcast::render {
 
 /// One probe decoded for the GPU (std430): position, the 27 radiance SH floats (coefficient-major
 /// RGB, one float of padding), the occlusion fit's frame and its 6 face depths in metres (zero
-/// without occlusion). Mirrors shade.comp's ProbeGpu.
+/// without occlusion), then the reading (codec::OcclusionModel as a float: 1 blend, 2 box) and
+/// one float of padding. Mirrors shade.comp's ProbeGpu.
 struct GpuProbe {
   float position[4];
   float sh[28];

@@ -107,6 +107,9 @@ struct ProbeRecords {
   std::span<const codec::ProbeShRecord> sh;           ///< one per position
   std::span<const codec::OcclusionRecord> occlusion;  ///< empty, or one per position
   float occlusion_max_distance = 0.0f;                ///< metres (ProbeLayoutHeader)
+  /// How the occlusion records are read: the probe_occlusion section's record_version
+  /// (spec/records/occlusion.md; kBlend for records encoded in code by encode_probes).
+  codec::OcclusionModel occlusion_model = codec::OcclusionModel::kBlend;
   /// Metres static geometry samples its probes off the surface (runtime::static_normal_bias of
   /// the layout; runtime::static_lookup_point).
   float normal_bias = 0.6f;

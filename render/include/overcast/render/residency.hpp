@@ -137,6 +137,7 @@ class ProbeResidency {
   ResidencyOptions options_;
   float normal_bias_ = 0.0f;
   float occlusion_max_distance_ = 0.0f;
+  codec::OcclusionModel occlusion_model_ = codec::OcclusionModel::kBlend;
   bool occlusion_ = false;
   std::vector<std::uint32_t> free_slots_;  // LIFO
   std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> cells_;  // cell -> its slots
