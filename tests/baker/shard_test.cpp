@@ -57,6 +57,9 @@ std::vector<Variant> variants() {
   v.back().settings.mesh_lighting = baker::MeshLightingChoice::kProbes;
   v.push_back({"no vertex lighting", base});
   v.back().settings.vertex_lighting = baker::VertexLighting::kNone;
+  v.push_back({"box occlusion (record version 2), authoring", base});
+  v.back().settings.occlusion_model = codec::OcclusionModel::kBox;
+  v.back().settings.keep_authoring = true;
   return v;
 }
 
@@ -121,6 +124,7 @@ TEST(BakerShard, MergedShardsAreTheSingleRunBakeForAnyShardCount) {
       auto merged = baker::merge_shards(shards);
       ASSERT_TRUE(merged.ok()) << merged.error().message;
       EXPECT_TRUE(file_bytes(*merged) == reference) << "the merged container differs from the single run";
+      EXPECT_EQ(merged->data.occlusion_record_version, static_cast<std::uint32_t>(var.settings.occlusion_model));
       EXPECT_EQ(merged->report.moved_probes, single->report.moved_probes);
       EXPECT_EQ(merged->report.meshes_lit_by_probes, single->report.meshes_lit_by_probes);
       EXPECT_EQ(merged->report.light_sources, single->report.light_sources);

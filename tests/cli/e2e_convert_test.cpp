@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "e2e_support.hpp"
 #include <overcast/codec/occlusion.hpp>
@@ -229,6 +230,63 @@ TEST(CliConvertE2E, FormatVersionPinning) {
     EXPECT_NE(r.err.find("--format-version"), std::string::npos) << r.err;
     EXPECT_FALSE(exists(dir + "bad.ovc")) << v;
   }
+}
+
+// --occlusion-model box fits the rays as a box (record version 2, container 1.3), whose reading
+// is the room's exact wall distance up to the depths' quantization; written for 1.2 the records
+// are folded into blends (version 1) and the report says so; a container input has no rays to
+// fit, so the option is refused there.
+TEST(CliConvertE2E, BoxOcclusionModelFromRays) {
+  const auto dir = scratch_dir("convert_box");
+  write_text(dir + "p.json", interchange().dump());
+  auto r = run_overcast("convert " + quote(dir + "p.json") + " -o " + quote(dir + "box.ovc") + " --occlusion-model box --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto box = read_back(dir + "box.ovc");
+  ASSERT_TRUE(box.ok()) << box.error().message;
+  EXPECT_EQ(box->occlusion_record_version, 2u);
+  auto blend = run_overcast("convert " + quote(dir + "p.json") + " -o " + quote(dir + "blend.ovc"));
+  ASSERT_EQ(blend.exit_code, 0) << blend.err;
+  auto bl = read_back(dir + "blend.ovc");
+  ASSERT_TRUE(bl.ok());
+  EXPECT_EQ(bl->occlusion_record_version, 1u);
+  double box_error = 0.0, blend_error = 0.0;
+  const std::vector<glm::vec3> dirs = fib_dirs(128);
+  for (std::size_t p = 0; p < 2; ++p) {
+    const auto fb = codec::decode_occlusion(box->occlusion[p], 8.0f);
+    const auto fl = codec::decode_occlusion(bl->occlusion[p], 8.0f);
+    for (const auto& d : dirs) {
+      const float truth = wall_distance(d);
+      box_error += std::fabs(codec::occlusion_depth(fb, d, codec::OcclusionModel::kBox) - truth) / truth / 256.0;
+      blend_error += std::fabs(codec::occlusion_depth(fl, d) - truth) / truth / 256.0;
+    }
+  }
+  std::printf("mean relative depth error over the rays: box %.4f, blend %.4f\n", box_error, blend_error);
+  EXPECT_LT(box_error, 0.03);  // 7-bit log depths: about 2.7% a step
+  EXPECT_LT(box_error, 0.5 * blend_error);
+  // Its quality figure is the box reading's error against the rays (metres, over a 1-3 m room).
+  EXPECT_LT(r.json()["quality"][1]["mean"].get<double>(), 0.1);
+
+  auto old = run_overcast("convert " + quote(dir + "p.json") + " -o " + quote(dir + "v12.ovc") +
+                          " --occlusion-model box --format-version 1.2");
+  ASSERT_EQ(old.exit_code, 0) << old.err;
+  EXPECT_NE(old.out.find("folded into blend records for container 1.2"), std::string::npos) << old.out;
+  auto folded = read_back(dir + "v12.ovc");
+  ASSERT_TRUE(folded.ok());
+  EXPECT_EQ(folded->occlusion_record_version, 1u);
+  for (std::size_t p = 0; p < 2; ++p) {
+    const auto want = codec::encode_occlusion(
+        codec::occlusion_as_blend(codec::decode_occlusion(box->occlusion[p], 8.0f), 8.0f), 8.0f);
+    EXPECT_EQ(folded->occlusion[p].bits, want.bits);
+  }
+
+  auto refused = run_overcast("convert " + quote(dir + "box.ovc") + " -o " + quote(dir + "again.ovc") + " --occlusion-model box");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("--occlusion-model is for probe data with rays"), std::string::npos) << refused.err;
+  EXPECT_FALSE(exists(dir + "again.ovc"));
+  auto bad = run_overcast("convert " + quote(dir + "p.json") + " -o " + quote(dir + "bad.ovc") + " --occlusion-model cube");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--occlusion-model"), std::string::npos) << bad.err;
+  EXPECT_FALSE(exists(dir + "bad.ovc"));
 }
 
 TEST(CliConvertE2E, BadInputsExitTwoWithAClearMessageAndNoOutput) {

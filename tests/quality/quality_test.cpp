@@ -125,13 +125,14 @@ class Quality : public ::testing::Test {
     return d;
   }
   /// Bakes `scene` once (cached by name) under `sky`; returns the .ovc path.
-  static std::string bake(const std::string& name, const baker::Scene& scene, const std::string& sky) {
+  static std::string bake(const std::string& name, const baker::Scene& scene, const std::string& sky,
+                          const std::string& extra = "") {
     const std::string gltf = dir() + name + ".gltf";
     std::string ovc = dir() + name + ".ovc";
     if (clitest::exists(ovc)) return ovc;
     EXPECT_TRUE(static_cast<bool>(baker::save_gltf(scene, gltf)));
     auto r = run_overcast("bake " + quote(gltf) + " -o " + quote(ovc) + " --sky " + sky +
-                          " --spacing 1");
+                          " --spacing 1" + extra);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return ovc;
   }
@@ -306,6 +307,83 @@ TEST_F(Quality, SampleAtSurfacePointsInsideTheThinRoomIsDark) {
   const double share = sum / count / 3.14159265358979;
   std::printf("sample inside the 5 cm room: mean E / pi = %.4f over %d surface points\n", share, count);
   EXPECT_LE(share, 0.03);
+}
+
+// Issue 23's bar for dynamic objects beside thin walls: `sample --at point` (a dynamic object's
+// lookup) at points 5, 10, 20 and 30 cm from every wall, the floor and the ceiling of the sealed
+// 5 cm room, and at 0.5 and 1 m, 25 points per surface and distance (the truth is black), over
+// 4 phases of the probe grid against the walls (which probes hug a wall depends on it; bake
+// --bounds): with the box reading (bake --occlusion-model box) mean <= 0.01 pi and worst <= 0.05
+// pi at every distance. The blend's figures (the default) are printed beside them.
+TEST_F(Quality, PointsBesideThinWallsAreDarkWithTheBoxReading) {
+  const float distances[] = {0.05f, 0.1f, 0.2f, 0.3f, 0.5f, 1.0f};
+  constexpr int kDistances = 6;
+  const glm::vec3 phases[] = {{0.1f, 0.1f, 0.1f}, {0.25f, 0.25f, 0.25f}, {0.5f, 0.5f, 0.5f}, {0.1f, 0.4f, 0.3f}};
+  std::string csv[kDistances];
+  int count = 0;
+  for (int di = 0; di < kDistances; ++di) {
+    count = 0;
+    for (int face = 0; face < 6; ++face) {
+      const int axis = face / 2, a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+      const float sign = face % 2 == 0 ? 1.0f : -1.0f;  // the inward normal
+      const float wall = axis == 1 ? (sign > 0 ? 0.0f : 4.0f) : (sign > 0 ? -3.0f : 3.0f);
+      const auto along = [](int a, int step) {  // 5 points over the face, 0.5 m in from its edges
+        return a == 1 ? 0.5f + 0.75f * static_cast<float>(step) : -2.5f + 1.25f * static_cast<float>(step);
+      };
+      for (int i = 0; i < 5; ++i)
+        for (int k = 0; k < 5; ++k) {
+          glm::vec3 p(0.0f), n(0.0f);
+          p[axis] = wall + sign * distances[di];
+          p[a1] = along(a1, i);
+          p[a2] = along(a2, k);
+          n[axis] = sign;
+          char line[160];
+          std::snprintf(line, sizeof line, "%g,%g,%g,%g,%g,%g\n", p.x, p.y, p.z, n.x, n.y, n.z);
+          csv[di] += line;
+          ++count;
+        }
+    }
+    clitest::write_text(dir() + "beside_" + std::to_string(di) + ".csv", csv[di]);
+  }
+  struct Leak {
+    double mean = 0.0, worst = 0.0;
+  };
+  Leak box[kDistances], blend[kDistances];
+  const auto sample = [&](const std::string& ovc, int di, Leak& f) {
+    auto r = run_overcast("sample " + quote(ovc) + " --points " + quote(dir() + "beside_" + std::to_string(di) + ".csv") +
+                          " --at point --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = r.json();
+    ASSERT_TRUE(j.is_array());
+    ASSERT_EQ(static_cast<int>(j.size()), count);
+    for (const auto& e : j) {
+      const double y = (0.2126 * e[0].get<double>() + 0.7152 * e[1].get<double>() + 0.0722 * e[2].get<double>()) /
+                       3.14159265358979;
+      f.mean += y / (count * static_cast<double>(std::size(phases)));
+      f.worst = std::max(f.worst, y);
+    }
+  };
+  for (std::size_t k = 0; k < std::size(phases); ++k) {
+    // The room and 1 m around it (the interior is [-3, 3] x [0, 4] x [-3, 3], walls 5 cm), the
+    // grid's lower corner moved by -phase.
+    const glm::vec3 lo = glm::vec3(-4.05f, -1.05f, -4.05f) - phases[k], hi(4.05f, 5.05f, 4.05f);
+    char bounds[160];
+    std::snprintf(bounds, sizeof bounds, " --bounds %g,%g,%g,%g,%g,%g", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
+    const std::string name = "closed05_phase" + std::to_string(k);
+    const auto with_box = bake(name + "_box", closed_room(0.05f), "uniform:1,1,1", std::string(bounds) + " --occlusion-model box");
+    const auto with_blend = bake(name, closed_room(0.05f), "uniform:1,1,1", bounds);
+    for (int di = 0; di < kDistances; ++di) {
+      sample(with_box, di, box[di]);
+      sample(with_blend, di, blend[di]);
+    }
+  }
+  for (int di = 0; di < kDistances; ++di) {
+    std::printf("points %.2f m from the 5 cm room's surfaces (%d x %zu phases): box mean %.4f worst %.4f; blend mean %.4f "
+                "worst %.4f (of pi)\n",
+                distances[di], count, std::size(phases), box[di].mean, box[di].worst, blend[di].mean, blend[di].worst);
+    EXPECT_LE(box[di].mean, 0.01) << distances[di];
+    EXPECT_LE(box[di].worst, 0.05) << distances[di];
+  }
 }
 
 TEST_F(Quality, WindowRoom) {

@@ -95,19 +95,24 @@ CommandRun run(const std::string& args) {
   return {r.exit_code, r.out + r.err};
 }
 
+// A 4 m floor and a cube on it.
+std::vector<Mesh> floor_and_cube() {
+  Mesh floor;
+  test::add_floor(floor, 2.0f, 0.0f, 4);
+  floor.albedo = glm::vec3(0.7f);
+  Mesh cube;
+  test::add_box(cube, {-0.4f, 0.0f, -0.4f}, {0.4f, 0.8f, 0.4f});
+  cube.albedo = glm::vec3(0.8f, 0.4f, 0.3f);
+  return {floor, cube};
+}
+
 class RenderCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     // One folder per process: ctest runs each test of this suite in its own process, in parallel.
     dir_ = (fs::path(OVERCAST_BINARY_DIR) / "tests" / "vulkan" / ("render_cmd_" + std::to_string(::getpid()))).string();
     fs::create_directories(dir_);
-    Mesh floor;
-    test::add_floor(floor, 2.0f, 0.0f, 4);
-    floor.albedo = glm::vec3(0.7f);
-    Mesh cube;
-    test::add_box(cube, {-0.4f, 0.0f, -0.4f}, {0.4f, 0.8f, 0.4f});
-    cube.albedo = glm::vec3(0.8f, 0.4f, 0.3f);
-    write_gltf(dir_ + "/scene.gltf", {floor, cube});
+    write_gltf(dir_ + "/scene.gltf", floor_and_cube());
     bake_ = run("bake " + dir_ + "/scene.gltf -o " + dir_ + "/scene.ovc --rays 16 --occlusion-rays 32 --bounces 1 "
                 "--spacing 1 --threads 2");
   }
@@ -143,6 +148,41 @@ TEST_F(RenderCommand, CpuAndVulkanWriteMatchingImages) {
   double lit = 0.0;
   for (std::size_t i = 0; i < b->rgba.size(); i += 4) lit += b->rgba[i + 1];
   EXPECT_GT(lit, 0.0) << "the render must not be black";
+}
+
+// A level baked with the box reading (occlusion record version 2) and every mesh lit by its
+// probes per pixel: the shader reads the records as boxes (GpuProbe's reading float), as the CPU
+// renderer does, so the two images agree as they do for the blend.
+TEST_F(RenderCommand, CpuAndVulkanAgreeOnTheBoxReading) {
+  // The floor and the cube, and a 5 cm wall beside the cube: probes on both sides of it, which
+  // the two readings weigh differently.
+  std::vector<Mesh> meshes = floor_and_cube();
+  Mesh wall;
+  test::add_box(wall, {-1.5f, 0.0f, -0.85f}, {1.5f, 1.2f, -0.8f});
+  wall.albedo = glm::vec3(0.6f);
+  meshes.push_back(wall);
+  write_gltf(dir_ + "/walled.gltf", meshes);
+  const std::string ovc = dir_ + "/box.ovc";
+  const CommandRun bake = run("bake " + dir_ + "/walled.gltf -o " + ovc + " --rays 16 --occlusion-rays 64 --bounces 1 " +
+                              "--spacing 0.5 --threads 2 --mesh-lighting probes --occlusion-model box");
+  ASSERT_EQ(bake.code, 0) << bake.output;
+  const CommandRun inspect = run("inspect " + ovc + " --json");
+  ASSERT_EQ(inspect.code, 0) << inspect.output;
+  EXPECT_NE(inspect.output.find("\"version\": \"1.3\""), std::string::npos) << inspect.output;
+  const std::string common = ovc + " --scene " + dir_ + "/walled.gltf --size 96x64 --camera 2.5,2.2,3,0,0.3,-0.8,0,1,0,60";
+  const CommandRun cpu = run("render " + common + " -o " + dir_ + "/box_cpu.exr --backend cpu");
+  ASSERT_EQ(cpu.code, 0) << cpu.output;
+  auto a = read_exr(dir_ + "/box_cpu.exr");
+  ASSERT_TRUE(a.ok()) << a.error().message;
+  if (!list_vulkan_devices().ok()) OVERCAST_SKIP_WITHOUT_VULKAN("no Vulkan device: the Vulkan half is skipped");
+  const CommandRun gpu = run("render " + common + " -o " + dir_ + "/box_gpu.exr");
+  ASSERT_EQ(gpu.code, 0) << gpu.output;
+  auto b = read_exr(dir_ + "/box_gpu.exr");
+  ASSERT_TRUE(b.ok());
+  // Within 1e-3 relative at all but a few edge pixels (measured: none over 1e-3; a shader that
+  // read the box records as blends put 265 of the 1925 covered pixels over it, worst block 4%).
+  const test::ImageDiff d = test::compare(*a, *b, 1e-5, 1e-3);
+  EXPECT_LE(d.outliers + d.coverage_mismatch, d.pixels / 1000) << d.outliers << " outliers";
 }
 
 // The bake's vertex luminance section is used from the mapped file: host-imported on a device
