@@ -80,6 +80,17 @@ void BM_FitOcclusionBoxVsPlain(benchmark::State& state) {
   }
   state.counters["x_plain"] = plain > 0.0 ? box / plain : 0.0;
   state.counters["box_us"] = 1e6 * box / static_cast<double>(std::max<std::int64_t>(state.iterations(), 1));
+  // The box reading's mean relative error against the raw distances over the probes (what a
+  // faster fit must not worsen).
+  double e = 0.0;
+  for (const auto& p : probes) {
+    const oc::OcclusionFit f = oc::fit_occlusion_box(p.dirs, p.dist, p.max_distance);
+    double s = 0.0;
+    for (std::size_t k = 0; k < p.dirs.size(); ++k)
+      s += std::abs(oc::occlusion_depth(f, p.dirs[k], oc::OcclusionModel::kBox) - p.dist[k]) / p.dist[k];
+    e += s / static_cast<double>(p.dirs.size());
+  }
+  state.counters["box_rel"] = e / static_cast<double>(probes.size());
 }
 BENCHMARK(BM_FitOcclusionBoxVsPlain)->Unit(benchmark::kMicrosecond);
 

@@ -352,45 +352,76 @@ constexpr int kBoxIterations = 12;
 // (bench_visibility --points; 4 gave 0.0009).
 constexpr double kBoxOverWeight = 16.0;
 // The face of the box a ray reaches first and how far it goes: c = the ray's coordinates in the
-// frame; face 2k + (c_k < 0) of the axis with the smallest depth / |c_k| (|c_k| > 1e-6).
+// frame; face 2k + (c_k < 0) of the axis with the smallest depth / |c_k| (|c_k| > 1e-6), read as
+// depth x (1 / |c_k|).
 struct Reach {
   std::size_t face = 6;  // 6: none (not for a unit ray)
-  double c = 0.0, t = std::numeric_limits<double>::max();
+  double inv = 0.0;      // 1 / |c| of that axis
+  double t = std::numeric_limits<double>::max();
 };
-inline Reach reach_of(const Frame& f, const RayBlock& b, std::size_t i, const std::array<double, 6>& depth) {
+// A ray seen from a frame: per axis the face it looks towards and 1 / |c_k| (0: the ray lies in
+// that face's plane).
+struct RayInFrame {
+  std::array<std::uint8_t, 3> face{};
+  std::array<double, 3> inv{};
+};
+inline RayInFrame in_frame(const Frame& f, const RayBlock& b, std::size_t i) {
   const double c[3] = {b.x[i] * f.p.x() + b.y[i] * f.p.y() + b.z[i] * f.p.z(),
                        b.x[i] * f.s.x() + b.y[i] * f.s.y() + b.z[i] * f.s.z(),
                        b.x[i] * f.t.x() + b.y[i] * f.t.y() + b.z[i] * f.t.z()};
-  Reach r;
+  RayInFrame r;
   for (std::size_t k = 0; k < 3; ++k) {
     const double a = std::abs(c[k]);
-    if (!(a > 1e-6)) continue;
-    const std::size_t face = 2 * k + (c[k] < 0.0 ? 1 : 0);
-    const double t = depth[face] / a;
-    if (t < r.t) r = {face, a, t};
+    r.face[k] = static_cast<std::uint8_t>(2 * k + (c[k] < 0.0 ? 1 : 0));
+    r.inv[k] = a > 1e-6 ? 1.0 / a : 0.0;
+  }
+  return r;
+}
+inline Reach reach_of(const RayInFrame& v, const std::array<double, 6>& depth) {
+  Reach r;
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (!(v.inv[k] > 0.0)) continue;
+    const double t = depth[v.face[k]] * v.inv[k];
+    if (t < r.t) r = {v.face[k], v.inv[k], t};
   }
   return r;
 }
 
-double fit_box_depths(const Frame& f, Rays& rays, double maxd, std::array<double, 6>& depth) {
+double fit_box_depths(const Frame& f, Rays& rays, double maxd, std::array<double, 6>& depth,
+                      const std::array<double, 6>* start = nullptr) {
   const double floor_d = 1e-3 * maxd, lo = 1e-4 * maxd;
+  // The rays' view from the frame, computed once when they are all in one block (the baker's
+  // 256), else per pass: the same numbers either way.
+  std::array<RayInFrame, kBlockRays> seen;
+  const bool cached = rays.whole();
+  if (cached) {
+    const RayBlock& b = rays.block();
+    for (std::size_t i = 0; i < b.count; ++i) seen[i] = in_frame(f, b, i);
+  }
+  const auto reach = [&](const RayBlock& b, std::size_t i) {
+    return reach_of(cached ? seen[i] : in_frame(f, b, i), depth);
+  };
   std::array<double, 6> sa{}, saa{};
-  // Start: every face at 1, so each hit goes to the axis of its largest component.
-  depth.fill(1.0);
-  rays.each([&](const RayBlock& b, std::size_t i) {
-    if (b.d[i] >= maxd) return;
-    const Reach r = reach_of(f, b, i, depth);
-    if (r.face == 6) return;
-    const double a = 1.0 / (r.c * std::max(b.d[i], floor_d));
-    sa[r.face] += a, saa[r.face] += a * a;
-  });
-  for (std::size_t k = 0; k < 6; ++k) depth[k] = saa[k] > 0.0 ? std::clamp(sa[k] / saa[k], lo, maxd) : maxd;
+  if (start != nullptr) {
+    depth = *start;  // a frame turned a little from the one these depths fit: the assignment is nearly right
+  } else {
+    // Start: every face at 1, so each hit goes to the axis of its largest component.
+    depth.fill(1.0);
+    rays.each([&](const RayBlock& b, std::size_t i) {
+      if (b.d[i] >= maxd) return;
+      const Reach r = reach(b, i);
+      if (r.face == 6) return;
+      const double a = r.inv / std::max(b.d[i], floor_d);
+      sa[r.face] += a, saa[r.face] += a * a;
+    });
+    for (std::size_t k = 0; k < 6; ++k) depth[k] = saa[k] > 0.0 ? std::clamp(sa[k] / saa[k], lo, maxd) : maxd;
+  }
   for (int it = 0; it < kBoxIterations; ++it) {
     sa.fill(0.0), saa.fill(0.0);
     rays.each([&](const RayBlock& b, std::size_t i) {
-      const Reach r = reach_of(f, b, i, depth);
+      const Reach r = reach(b, i);
       if (r.face == 6 || (b.d[i] >= maxd && r.t >= maxd)) return;
-      const double a = 1.0 / (r.c * std::max(b.d[i], floor_d));
+      const double a = r.inv / std::max(b.d[i], floor_d);
       const double w = (b.d[i] < maxd && r.t > b.d[i]) ? kBoxOverWeight : 1.0;
       sa[r.face] += w * a, saa[r.face] += w * (a * a);
     });
@@ -405,7 +436,7 @@ double fit_box_depths(const Frame& f, Rays& rays, double maxd, std::array<double
   }
   double res = 0.0;
   rays.each([&](const RayBlock& b, std::size_t i) {
-    const double t = std::min(maxd, reach_of(f, b, i, depth).t);
+    const double t = std::min(maxd, reach(b, i).t);
     const double e = (t - b.d[i]) / std::max(b.d[i], floor_d);
     res += e * e;
   });
@@ -467,7 +498,7 @@ void write_fit(OcclusionFit& fit, const Frame& f, const std::array<double, 6>& x
 }
 
 constexpr int kBoxSearchEvaluations = 60;
-constexpr int kBoxRotations = 8;
+constexpr int kBoxRotations = 4;
 
 OcclusionFit fit_box_impl(std::span<const glm::vec3> dirs, std::span<const float> distances, float max_distance) {
   const std::size_t n = std::min(dirs.size(), distances.size());
@@ -499,8 +530,9 @@ OcclusionFit fit_box_impl(std::span<const glm::vec3> dirs, std::span<const float
     }
   }
   int evaluations = 0;
+  // Each turned frame starts from the best frame's depths (fewer alternations to converge).
   turn_search(best_f, best_x, best, 0.25, 2e-3, evaluations, kBoxSearchEvaluations,
-              [&](const Frame& c, std::array<double, 6>& out) { return fit_box_depths(c, rays, md, out); });
+              [&](const Frame& c, std::array<double, 6>& out) { return fit_box_depths(c, rays, md, out, &best_x); });
   write_fit(fit, best_f, best_x, md);
   return fit;
 }

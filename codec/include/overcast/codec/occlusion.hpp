@@ -41,13 +41,15 @@ OcclusionFit fit_occlusion_refined(std::span<const glm::vec3> dirs,
 
 /// The box reading's fit (OcclusionModel::kBox): the frame and depths of the oriented box whose
 /// distance along each ray best matches the closest hits, in relative error. Frame candidates:
-/// each eigenvector of the fit_occlusion direction statistics as the primary, 8 rotations about
-/// it, then a bounded local search over the whole frame (at most 60 box fits). Depths, for a
+/// each eigenvector of the fit_occlusion direction statistics as the primary, 4 rotations about
+/// it, then a bounded local search over the whole frame (at most 60 box fits, each started from
+/// the best frame's depths). Depths, for a
 /// frame, by alternating assignment (each ray to the face it reaches first) and a per-face least
 /// squares of D_k / c_k against the hit distance, in which a hit read too far weighs 16x one
 /// read too near (conservative: where no box fits, as at a convex edge seen from outside, the
-/// reading errs towards occluded); escaped rays (max_distance) only push a face out, never in. Same input rules as fit_occlusion; deterministic, allocation-free; about 45x
-/// the cost of fit_occlusion (1.9 ms a probe of 256 rays: bench_occlusion,
+/// reading errs towards occluded); escaped rays (max_distance) only push a face out, never in.
+/// Same input rules as fit_occlusion; deterministic, allocation-free (about 14 KB more stack);
+/// about 23x the cost of fit_occlusion (1.0 ms a probe of 256 rays: bench_occlusion,
 /// BM_FitOcclusionBoxVsPlain), which is why the baker writes it only when asked
 /// (bake --occlusion-model box).
 OcclusionFit fit_occlusion_box(std::span<const glm::vec3> dirs, std::span<const float> distances,
