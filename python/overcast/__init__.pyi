@@ -79,6 +79,7 @@ def bake(
     probe_noise: float = 0.1,
     bounces: int = 3,
     occlusion_rays: int = 256,
+    occlusion_model: str = "blend",
     vertex_lighting: str = "all",
     mesh_lighting: str = "auto",
     light_sources: str = "auto",

@@ -312,7 +312,7 @@ struct BakeKeywords {
   std::optional<py::object> probes;
   std::uint32_t rays = 256, probe_rays_max = 0, bounces = 3, occlusion_rays = 256;
   float probe_noise = 0.1f;
-  std::string vertex_lighting = "all", mesh_lighting = "auto", light_sources = "auto";
+  std::string vertex_lighting = "all", mesh_lighting = "auto", light_sources = "auto", occlusion_model = "blend";
   float cell = 16.0f;
   unsigned threads = 0;
   std::uint64_t seed = 1;
@@ -387,11 +387,14 @@ py::object bake(const std::string& scene_path, const std::string& output, const 
   if (!vertex_lighting) raise_argument("vertex_lighting: expected none or all, got '" + k.vertex_lighting + "'");
   const auto mesh_lighting = baker::parse_mesh_lighting(k.mesh_lighting);
   if (!mesh_lighting) raise_argument("mesh_lighting: expected auto, vertex or probes, got '" + k.mesh_lighting + "'");
+  if (k.occlusion_model != "blend" && k.occlusion_model != "box")
+    raise_argument("occlusion_model: expected blend or box, got '" + k.occlusion_model + "'");
   s.rays = k.rays;
   s.probe_rays_max = k.probe_rays_max;
   s.probe_noise = k.probe_noise;
   s.bounces = k.bounces;
   s.occlusion_rays = k.occlusion_rays;
+  s.occlusion_model = k.occlusion_model == "box" ? codec::OcclusionModel::kBox : codec::OcclusionModel::kBlend;
   s.vertex_lighting = *vertex_lighting;
   s.mesh_lighting = *mesh_lighting;
   s.cell = k.cell;
@@ -687,7 +690,7 @@ PYBIND11_MODULE(_overcast, m) {
         [](const std::string& scene, const std::string& output, const std::string& sky, float spacing,
            std::optional<std::vector<float>> bounds, const py::object& probes, std::uint32_t rays,
            std::uint32_t probe_rays_max, float probe_noise, std::uint32_t bounces, std::uint32_t occlusion_rays,
-           const std::string& vertex_lighting, const std::string& mesh_lighting, const std::string& light_sources,
+           const std::string& occlusion_model, const std::string& vertex_lighting, const std::string& mesh_lighting, const std::string& light_sources,
            float cell, unsigned threads, std::uint64_t seed, bool keep_authoring, std::optional<std::string> max_memory,
            const py::object& progress) {
           BakeKeywords k;
@@ -700,6 +703,7 @@ PYBIND11_MODULE(_overcast, m) {
           k.probe_noise = probe_noise;
           k.bounces = bounces;
           k.occlusion_rays = occlusion_rays;
+          k.occlusion_model = occlusion_model;
           k.vertex_lighting = vertex_lighting;
           k.mesh_lighting = mesh_lighting;
           k.light_sources = light_sources;
@@ -713,7 +717,7 @@ PYBIND11_MODULE(_overcast, m) {
         py::arg("scene"), py::arg("output"), py::kw_only(), py::arg("sky") = "cie-overcast:1", py::arg("spacing") = 1.0f,
         py::arg("bounds") = py::none(), py::arg("probes") = py::none(), py::arg("rays") = 256u,
         py::arg("probe_rays_max") = 0u, py::arg("probe_noise") = 0.1f, py::arg("bounces") = 3u,
-        py::arg("occlusion_rays") = 256u, py::arg("vertex_lighting") = "all", py::arg("mesh_lighting") = "auto",
+        py::arg("occlusion_rays") = 256u, py::arg("occlusion_model") = "blend", py::arg("vertex_lighting") = "all", py::arg("mesh_lighting") = "auto",
         py::arg("light_sources") = "auto", py::arg("cell") = 16.0f, py::arg("threads") = 0u,
         py::arg("seed") = std::uint64_t{1}, py::arg("keep_authoring") = false, py::arg("max_memory") = py::none(),
         py::arg("progress") = py::none(),

@@ -17,6 +17,20 @@ def test_bake_writes_the_bytes_the_cli_writes(baked, tmp_path):
     assert report["meshes"] == 2 and report["vertices"] == 42
 
 
+def test_box_occlusion_bake_is_the_cli_bake(tmp_path):
+    """occlusion_model="box" is bake's --occlusion-model box: the same bytes, record version 2."""
+    out = tmp_path / "py_box.ovc"
+    overcast.bake(str(SAMPLE), str(out), occlusion_model="box", **QUICK)
+    cli = tmp_path / "cli_box.ovc"
+    flags = []
+    for key, value in QUICK.items():
+        flags += ["--" + key.replace("_", "-"), str(value)]
+    run_cli("bake", SAMPLE, "-o", cli, "--occlusion-model", "box", *flags)
+    assert out.read_bytes() == cli.read_bytes()
+    sections = cli_json("inspect", out)["sections"]
+    assert next(s["record_version"] for s in sections if s["name"] == "probe_occlusion") == 2
+
+
 def test_sample_is_the_cli_sample_at_every_point(baked, tmp_path):
     rng = np.random.default_rng(7)
     n = 64
