@@ -541,7 +541,10 @@ rt::ProbeWeights point_weights(const Baked& b, const rt::ProbeData& pd, std::spa
   opt.occlusion = v.visibility == Visibility::kOurs;
   opt.visible_group = v.group;
   if (q.corner && v.centre) opt.visibility_from = q.centre;
-  return rt::probe_weights(pd, nb, q.p, o, opt);
+  // As the runtime's point queries (World::sample, the atlas corners): with the visible group,
+  // the visible probes among the kProbeWideQuery nearest when the nearest are all hidden.
+  return rt::point_probe_weights(
+      pd, nb, [&](rt::NeighborList& wide) { rt::nearest_probes_linear(pd.positions, 0, q.p, wide); }, q.p, o, opt);
 }
 
 int run_point_study(unsigned threads, std::uint32_t cheb_rays) {

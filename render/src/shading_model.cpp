@@ -216,7 +216,9 @@ codec::Sh3Rgb ProbeField::radiance_at(const glm::vec3& q, const glm::vec3& orien
   runtime::NeighborList neighbors;
   index_.query(q, neighbors);
   const runtime::ProbeData d = data();
-  return runtime::blend_probes(d, runtime::probe_weights(d, neighbors.items(), q, orientation, options));
+  return runtime::blend_probes(
+      d, runtime::point_probe_weights(d, neighbors.items(), [&](runtime::NeighborList& wide) { index_.query(q, wide); }, q,
+                                      orientation, options));
 }
 
 ProbeRecords own_probe_records(std::vector<format::ProbePosition> positions, std::vector<codec::ProbeShRecord> sh,
@@ -320,7 +322,8 @@ std::size_t ObjectAtlas::update(bool use_occlusion, bool object_shadow) {
                                                               const runtime::Obb& box, codec::Sh3Rgb& out) {
     runtime::NeighborList near;  // a corner, as World::update_objects evaluates it
     field->index().query(corner, near);
-    out = runtime::corner_radiance(field->data(), near.items(), corner, outward, box, options, object_shadow, bias);
+    out = runtime::corner_radiance(field->data(), near.items(), corner, outward, box, options, object_shadow, bias,
+                                   [&](runtime::NeighborList& wide) { field->index().query(corner, wide); });
     return true;
   });
 }

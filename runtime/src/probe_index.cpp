@@ -6,7 +6,7 @@
 
 namespace overcast::runtime {
 
-NeighborList::NeighborList(std::size_t capacity) : capacity_(std::min<std::size_t>(capacity, 16)) {}
+NeighborList::NeighborList(std::size_t capacity) : capacity_(std::min<std::size_t>(capacity, kMaxCapacity)) {}
 
 float NeighborList::bound2() const {
   return full() ? items_[size_ - 1].distance2 : std::numeric_limits<float>::infinity();

@@ -92,7 +92,7 @@ ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbo
   const bool groups = use_occlusion && options.visible_group && n > 1;
   codec::OcclusionFit fits[kProbeNeighbors];
   float score[kProbeNeighbors] = {};
-  float sum = 0.0f;
+  float sum = 0.0f, unoccluded = 0.0f;
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t id = neighbors[i].probe;
     const float d = std::sqrt(neighbors[i].distance2);
@@ -105,6 +105,7 @@ ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbo
     }
     const float c = 0.5f * (1.0f + glm::dot(orientation, to_probe));
     w *= (glm::dot(orientation, orientation) > 0.0f) ? c * c + kOrientationFloor : 1.0f;
+    if (w >= 0.0f && std::isfinite(w)) unoccluded += w;
     if (use_occlusion && id < probes.occlusion.size() && id < probes.positions.size()) {
       fits[i] = codec::decode_occlusion(probes.occlusion[id], probes.occlusion_max_distance);
       // The test from the sample, or from the box centre for an atlas corner (lighting.hpp).
@@ -128,6 +129,7 @@ ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbo
     sum += w;
   }
   out.count = n;
+  out.visible_share = unoccluded > 0.0f ? std::min(1.0f, sum / unoccluded) : 1.0f;
   if (groups && sum >= kMinWeightSum) sum = keep_visible_group(probes, fits, score, out, n);
   if (sum < kMinWeightSum) {
     out.count = 1;
@@ -136,6 +138,37 @@ ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbo
     return out;
   }
   for (std::size_t i = 0; i < n; ++i) out.items[i].weight /= sum;
+  return out;
+}
+
+ProbeWeights point_probe_weights(const ProbeData& probes, std::span<const ProbeNeighbor> near, const WideQuery& wide,
+                                 const glm::vec3& point, const glm::vec3& orientation, const WeightOptions& options) {
+  ProbeWeights first = probe_weights(probes, near, point, orientation, options);
+  // Only the box reading widens: it errs towards occluded, while the blend reads too far beside a
+  // wall seen at an angle, so the farther probes it calls visible include ones behind walls
+  // (bench_visibility --points, the 20 cm room's points 10 cm from a wall: worst 0 -> 0.92 if it did).
+  const bool tested = options.occlusion && options.visible_group && probes.occlusion.size() == probes.positions.size() &&
+                      probes.occlusion_model == codec::OcclusionModel::kBox;
+  if (!tested || !wide || !(first.visible_share < kWidenBelow)) return first;
+  NeighborList all(kProbeWideQuery);
+  wide(all);
+  const glm::vec3 from = options.visibility_from.value_or(point);
+  NeighborList seen(kProbeQueryCount);
+  for (const ProbeNeighbor& nb : all.items()) {
+    if (nb.probe >= probes.positions.size()) continue;
+    const auto& pp = probes.positions[nb.probe].position;
+    const glm::vec3 r = glm::vec3(pp[0], pp[1], pp[2]) - from;
+    const float dist = glm::length(r);
+    bool visible = !(dist > 1e-6f);
+    if (!visible) {
+      const codec::OcclusionFit fit = codec::decode_occlusion(probes.occlusion[nb.probe], probes.occlusion_max_distance);
+      visible = codec::occlusion_visibility(codec::occlusion_depth(fit, -r / dist, probes.occlusion_model), dist) >= kGroupLink;
+    }
+    if (visible) seen.offer(nb.probe, nb.distance2);
+  }
+  if (seen.size() == 0) return first;
+  ProbeWeights out = probe_weights(probes, seen.items(), point, orientation, options);
+  out.widened = true;
   return out;
 }
 

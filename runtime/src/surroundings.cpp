@@ -203,9 +203,9 @@ codec::Sh3Rgb shadow_surroundings(const ProbeData& probes, std::span<const Probe
 
 codec::Sh3Rgb corner_radiance(const ProbeData& probes, std::span<const ProbeNeighbor> neighbors, const glm::vec3& corner,
                               const glm::vec3& outward, const Obb& box, WeightOptions options, bool object_shadow,
-                              float static_bias) {
+                              float static_bias, const WideQuery& wide) {
   options.visibility_from = box.center;  // tested from inside the object (spec/lighting.md 11)
-  const ProbeWeights weights = probe_weights(probes, neighbors, corner, outward, options);
+  const ProbeWeights weights = point_probe_weights(probes, neighbors, wide, corner, outward, options);
   const codec::Sh3Rgb blend = blend_probes(probes, weights);
   if (!options.occlusion || !object_shadow) return blend;
   return shadow_surroundings(probes, neighbors, weights, static_bias, box, corner, blend);

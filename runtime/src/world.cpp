@@ -522,7 +522,8 @@ Result<ProbeSample> World::sample(const glm::vec3& point, const glm::vec3& orien
   nearest_probes(point, near);
   if (near.size() == 0) return Error{Errc::kNotResident, "no resident probe near the sample point"};
   ProbeSample s;
-  s.weights = probe_weights(impl_->probes, near.items(), point, orientation, options);
+  s.weights = point_probe_weights(impl_->probes, near.items(), [&](NeighborList& wide) { nearest_probes(point, wide); },
+                                  point, orientation, options);
   s.radiance = blend_probes(impl_->probes, s.weights);
   return s;
 }
@@ -603,7 +604,8 @@ std::size_t World::update_objects(const WeightOptions& options, bool object_shad
       out = impl_->fallback;  // nothing resident answers: the resident cells' mean, never zero once seen
       return false;
     }
-    out = corner_radiance(impl_->probes, near.items(), corner, outward, box, options, object_shadow, bias);
+    out = corner_radiance(impl_->probes, near.items(), corner, outward, box, options, object_shadow, bias,
+                          [&](NeighborList& wide) { nearest_probes(corner, wide); });
     return true;
   });
 }

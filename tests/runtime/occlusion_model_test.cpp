@@ -85,4 +85,57 @@ TEST(OcclusionModel, TheBoxReadingKeepsAPointPastAThinWallOnItsSide) {
   EXPECT_NE(rt::probe_weights(box_as_blend, nb, q, n, plain).items[0].weight, 0.0f);
 }
 
+// A point 5 cm past the wall whose 11 nearest probes all stand on the wall's lit side (as a
+// corner in a room's corner whose nearest grid probes were outside), with its own side's
+// probes farther: read as boxes, every near probe is hidden, and the point query takes the
+// visible ones among the kProbeWideQuery nearest instead (point_probe_weights): black, as its
+// side is. Static lookups (no visible group) and the blend reading do not widen.
+TEST(OcclusionModel, APointWhoseNearProbesAreAllHiddenLooksFartherWithTheBoxReading) {
+  std::vector<overcast::format::ProbePosition> positions;
+  std::vector<oc::ProbeShRecord> sh;
+  std::vector<oc::OcclusionRecord> box, blend;
+  const auto add = [&](float x, float y, float z, float radiance) {
+    positions.push_back({{x, y, z}});
+    sh.push_back(constant_probe(radiance));
+    box.push_back(wall_record(x, [](auto&&... a) { return oc::fit_occlusion_box(a...); }));
+    blend.push_back(wall_record(x, [](auto&&... a) { return oc::fit_occlusion(a...); }));
+  };
+  for (int j = -1; j <= 1; ++j)  // the lit side: 12 probes within 0.8 m of the point
+    for (int k = -1; k <= 1; ++k) add(0.0f, 0.4f * static_cast<float>(j), 0.4f * static_cast<float>(k), 1.0f);
+  add(-0.3f, 0.0f, 0.0f, 1.0f);
+  add(-0.3f, 0.4f, 0.0f, 1.0f);
+  add(-0.3f, 0.0f, 0.4f, 1.0f);
+  const std::size_t lit = positions.size();
+  for (int j = -1; j <= 1; ++j)  // its own side, farther: 1.3 m and more
+    for (int k = -1; k <= 1; ++k) add(1.65f, 0.5f * static_cast<float>(j), 0.5f * static_cast<float>(k), 0.0f);
+  const glm::vec3 q(kWallFar + 0.05f, 0.0f, 0.0f);
+  const auto nearest = [&](rt::NeighborList& out) { rt::nearest_probes_linear(positions, 0, q, out); };
+  rt::NeighborList near(rt::kProbeQueryCount);
+  nearest(near);
+  for (const auto& nb : near.items()) ASSERT_LT(nb.probe, lit) << "the 11 nearest must all be across the wall";
+  const glm::vec3 n(1.0f, 0.0f, 0.0f);  // facing away from the wall
+  rt::ProbeData with_box{positions, sh, box, kMaxDistance};
+  with_box.occlusion_model = oc::OcclusionModel::kBox;
+  const rt::WeightOptions point;  // occlusion and the visible group: a dynamic object's lookup
+
+  const rt::ProbeWeights first = rt::probe_weights(with_box, near.items(), q, n, point);
+  EXPECT_LT(first.visible_share, rt::kWidenBelow);
+  const rt::ProbeWeights w = rt::point_probe_weights(with_box, near.items(), nearest, q, n, point);
+  EXPECT_TRUE(w.widened);
+  EXPECT_FALSE(w.fallback);
+  ASSERT_GT(w.count, 0u);
+  float own = 0.0f;
+  for (std::size_t i = 0; i < w.count; ++i) own += w.items[i].probe >= lit ? w.items[i].weight : 0.0f;
+  EXPECT_NEAR(own, 1.0f, 1e-5f);
+  EXPECT_EQ(rt::irradiance(rt::blend_probes(with_box, w), n), glm::vec3(0.0f));
+  // Without the wide query the first weights stand: the lit side's probes, however faint.
+  EXPECT_FALSE(rt::point_probe_weights(with_box, near.items(), {}, q, n, point).widened);
+
+  rt::WeightOptions plain = point;  // a static lookup
+  plain.visible_group = false;
+  EXPECT_FALSE(rt::point_probe_weights(with_box, near.items(), nearest, q, n, plain).widened);
+  const rt::ProbeData with_blend{positions, sh, blend, kMaxDistance};
+  EXPECT_FALSE(rt::point_probe_weights(with_blend, near.items(), nearest, q, n, point).widened);
+}
+
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 
@@ -56,6 +57,11 @@ struct ProbeWeights {
   std::size_t count = 0;
   /// Every candidate's weight was ~0 (all occluded): the nearest probe alone got weight 1.
   bool fallback = false;
+  /// The share of the candidates' distance x orientation weight their occlusion tests kept
+  /// (before the visible group; 1 without occlusion): near 0 when every neighbour is hidden.
+  float visible_share = 1.0f;
+  /// point_probe_weights took these from the visible probes among the kProbeWideQuery nearest.
+  bool widened = false;
 };
 
 /// Orientation weight floor: a probe straight behind the sample keeps this much weight.
@@ -88,6 +94,23 @@ inline constexpr float kGroupLink = 0.5f;
 /// `neighbors` is empty.
 ProbeWeights probe_weights(const ProbeData& probes, std::span<const ProbeNeighbor> neighbors,
                            const glm::vec3& point, const glm::vec3& orientation, const WeightOptions& options = {});
+
+/// Below this visible_share a point query looks farther for visible probes (point_probe_weights).
+inline constexpr float kWidenBelow = 0.05f;
+/// Fills a list (of capacity kProbeWideQuery) with the probes nearest the query's point.
+using WideQuery = std::function<void(NeighborList&)>;
+/// A point query's weights (World::sample, the atlas corners): probe_weights over `near`; when
+/// the query tests visible groups (options.occlusion and options.visible_group: static lookups
+/// never widen), the records are read as boxes (OcclusionModel::kBox: the blend reads too far
+/// beside walls seen at an angle to be trusted farther out) and the occlusion tests kept less
+/// than kWidenBelow of the neighbours' weight
+/// (a corner in a room's corner whose nearest probes all stand outside its walls), `wide` gives
+/// the kProbeWideQuery nearest, and the weights are probe_weights over those of them whose
+/// record sees the test point (occlusion_visibility >= kGroupLink from options.visibility_from,
+/// else the point), nearest first, at most kProbeQueryCount (widened = true). When none of them
+/// does, or `wide` is empty, the first weights stand (spec/lighting.md 11).
+ProbeWeights point_probe_weights(const ProbeData& probes, std::span<const ProbeNeighbor> near, const WideQuery& wide,
+                                 const glm::vec3& point, const glm::vec3& orientation, const WeightOptions& options);
 
 /// Static geometry tests its probes' occlusion from this far off the surface along the normal, in
 /// probe spacings (metres for explicit probes): the probes behind a thin wall are then farther

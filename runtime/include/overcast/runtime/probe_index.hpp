@@ -24,10 +24,16 @@ struct ProbeNeighbor {
   float distance2 = 0.0f;   ///< squared distance, m^2
 };
 
-/// Sorted-by-(distance2, probe) list of at most `capacity` neighbours; merging queries over
-/// several cells into one list gives the same result as one query over their union.
+/// The widened query of a point lookup whose nearest probes are all hidden (lighting.hpp,
+/// point_probe_weights): the visible ones are looked for among this many nearest.
+inline constexpr std::size_t kProbeWideQuery = 32;
+
+/// Sorted-by-(distance2, probe) list of at most `capacity` neighbours (at most kMaxCapacity);
+/// merging queries over several cells into one list gives the same result as one query over
+/// their union.
 class NeighborList {
  public:
+  static constexpr std::size_t kMaxCapacity = kProbeWideQuery;
   explicit NeighborList(std::size_t capacity = kProbeQueryCount);
   void clear() { size_ = 0; }
   std::size_t size() const { return size_; }
@@ -39,7 +45,7 @@ class NeighborList {
   std::span<const ProbeNeighbor> items() const { return {items_, size_}; }
 
  private:
-  ProbeNeighbor items_[16];
+  ProbeNeighbor items_[kMaxCapacity];
   std::size_t size_ = 0;
   std::size_t capacity_;
 };

@@ -53,11 +53,12 @@ codec::Sh3Rgb shadow_surroundings(const ProbeData& probes, std::span<const Probe
 
 /// One atlas corner, as World::update_objects and the renderers' atlas evaluate it (spec/lighting.md
 /// 11, 11.1): the blend of `neighbors` (the corner's nearest probes) at the corner, oriented
-/// along `outward` and tested from the box centre, then, with options.occlusion and
-/// `object_shadow`, shadow_surroundings of it. Zero when `neighbors` is empty.
+/// along `outward` and tested from the box centre (point_probe_weights: when every near probe
+/// is hidden, the visible ones among the kProbeWideQuery nearest that `wide` gives), then, with
+/// options.occlusion and `object_shadow`, shadow_surroundings of it. Zero when `neighbors` is empty.
 codec::Sh3Rgb corner_radiance(const ProbeData& probes, std::span<const ProbeNeighbor> neighbors, const glm::vec3& corner,
                               const glm::vec3& outward, const Obb& box, WeightOptions options, bool object_shadow,
-                              float static_bias);
+                              float static_bias, const WideQuery& wide = {});
 
 namespace detail {
 /// The fraction, per channel in [0, 1], of the irradiance at surface point p (unit normal n,
