@@ -648,8 +648,8 @@ OcclusionFit fit_occlusion_refined(std::span<const glm::vec3> dirs,
 }
 
 OcclusionFit occlusion_as_blend(const OcclusionFit& box, float max_distance) {
-  std::array<glm::vec3, kOcclusionFoldDirections> dirs;
-  std::array<float, kOcclusionFoldDirections> distances;
+  std::array<glm::vec3, kOcclusionFoldDirections> dirs{};
+  std::array<float, kOcclusionFoldDirections> distances{};
   for (std::uint32_t i = 0; i < kOcclusionFoldDirections; ++i) {
     dirs[i] = sf_direction(i, kOcclusionFoldDirections);
     const float d = occlusion_depth(box, dirs[i], OcclusionModel::kBox);

@@ -318,6 +318,7 @@ TEST(OcclusionFit, FoldOfABoxFitReadsAsTheBlendOfTheRoom) {
     const glm::vec3 lo(-0.3f - 3.0f * u(rng), -0.3f - 2.0f * u(rng), -0.3f - 3.0f * u(rng));
     const glm::vec3 hi(0.3f + 3.0f * u(rng), 0.3f + 2.0f * u(rng), 0.3f + 3.0f * u(rng));
     std::vector<float> dist;
+    dist.reserve(dirs.size());
     for (const glm::vec3& d : dirs) dist.push_back(box_distance(r, lo, hi, d, 20.0f));
     const oc::OcclusionFit direct = oc::fit_occlusion(dirs, dist, 20.0f);
     const oc::OcclusionFit box = oc::fit_occlusion_box(dirs, dist, 20.0f);
