@@ -62,7 +62,7 @@ void BM_FitOcclusionRefined(benchmark::State& state) {
 }
 BENCHMARK(BM_FitOcclusionRefined)->Unit(benchmark::kMicrosecond);
 
-// The box reading's fit (codec::fit_occlusion_box, a study: spec/records/occlusion.md) against
+// The box reading's fit (codec::fit_occlusion_box, record version 2: spec/records/occlusion.md) against
 // fit_occlusion over the same probes in the same iteration: x_plain = box time / plain time.
 void BM_FitOcclusionBoxVsPlain(benchmark::State& state) {
   const auto probes = make_probes(64, 1);

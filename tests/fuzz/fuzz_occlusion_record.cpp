@@ -29,7 +29,7 @@ void check_fit(const codec::OcclusionFit& f, float max_distance) {
     OVERCAST_FUZZ_CHECK(std::isfinite(depth));
     const float v = codec::occlusion_visibility(depth, 0.5f * max_distance);
     OVERCAST_FUZZ_CHECK(v >= 0.0f && v <= 1.0f);
-    // The box reading of the same bytes (a study: spec/records/occlusion.md): positive, never
+    // The box reading of the same bytes (record version 2: spec/records/occlusion.md): positive, never
     // NaN; the visibility stays a weight.
     const float box = codec::occlusion_depth(f, dir, codec::OcclusionModel::kBox);
     OVERCAST_FUZZ_CHECK(!std::isnan(box) && box >= 0.0f);

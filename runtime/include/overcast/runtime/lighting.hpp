@@ -27,8 +27,8 @@ struct ProbeData {
   std::span<const codec::ProbeShRecord> sh;
   std::span<const codec::OcclusionRecord> occlusion;
   float occlusion_max_distance = 0.0f;  ///< metres (ProbeLayoutHeader)
-  /// How the records' depths are read (codec::occlusion_depth). Containers hold version 1, the
-  /// blend; the box reading is a study (bench_visibility --points) until the baker writes it.
+  /// How the records' depths are read (codec::occlusion_depth): the probe_occlusion section's
+  /// record_version (1 the blend, 2 the box: container 1.3, bake --occlusion-model box).
   codec::OcclusionModel occlusion_model = codec::OcclusionModel::kBlend;
 };
 
