@@ -337,7 +337,7 @@ TEST(OcclusionFit, FoldOfABoxFitReadsAsTheBlendOfTheRoom) {
   }
   mean /= count;
   std::printf("fold against the direct blend fit: mean %.4f, worst %.4f of the room's diagonal\n", mean, worst);
-  // Measured: mean 0.0006, worst 0.0103.
+  // Measured: mean 0.0004, worst 0.0040 (0.0006 and 0.0103 with the box fit of 8 rotations).
   EXPECT_LT(mean, 0.005);
   EXPECT_LT(worst, 0.05);
 }
