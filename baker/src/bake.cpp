@@ -109,7 +109,7 @@ std::string detail::metadata_json(const Scene& scene, const Sky& sky, const Bake
   st["bounces"] = s.bounces;
   st["occlusion_rays"] = s.occlusion_rays;
   st["occlusion_max_distance"] = occlusion_max;
-  st["occlusion_model"] = s.occlusion_model == codec::OcclusionModel::kBox ? "box" : "blend";
+  st["occlusion_model"] = codec::occlusion_model_name(s.occlusion_model);
   st["vertex_lighting"] = vertex_lighting_name(s.vertex_lighting);
   st["mesh_lighting"] = mesh_lighting_name(s.mesh_lighting);
   st["cell"] = s.cell;
@@ -517,8 +517,7 @@ struct ShardRun {
     std::vector<float> dist(s.occlusion_rays);
     stratified_sphere(s.occlusion_rays, stream_id(s.seed, kPhaseOcclusion, i), dirs);
     tr.closest_distances(p, dirs, occlusion_max, dist);
-    fit = s.occlusion_model == codec::OcclusionModel::kBox ? codec::fit_occlusion_box(dirs, dist, occlusion_max)
-                                                          : codec::fit_occlusion(dirs, dist, occlusion_max);
+    fit = codec::fit_occlusion_for(dirs, dist, occlusion_max, s.occlusion_model);
     return s.occlusion_rays;
   }
 

@@ -647,6 +647,12 @@ OcclusionFit fit_occlusion_refined(std::span<const glm::vec3> dirs,
   return fit_impl(dirs, distances, max_distance, true);
 }
 
+OcclusionFit fit_occlusion_for(std::span<const glm::vec3> dirs, std::span<const float> distances, float max_distance,
+                               OcclusionModel model) {
+  return model == OcclusionModel::kBox ? fit_box_impl(dirs, distances, max_distance)
+                                       : fit_impl(dirs, distances, max_distance, false);
+}
+
 OcclusionFit occlusion_as_blend(const OcclusionFit& box, float max_distance) {
   std::array<glm::vec3, kOcclusionFoldDirections> dirs{};
   std::array<float, kOcclusionFoldDirections> distances{};

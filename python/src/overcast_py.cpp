@@ -387,14 +387,13 @@ py::object bake(const std::string& scene_path, const std::string& output, const 
   if (!vertex_lighting) raise_argument("vertex_lighting: expected none or all, got '" + k.vertex_lighting + "'");
   const auto mesh_lighting = baker::parse_mesh_lighting(k.mesh_lighting);
   if (!mesh_lighting) raise_argument("mesh_lighting: expected auto, vertex or probes, got '" + k.mesh_lighting + "'");
-  if (k.occlusion_model != "blend" && k.occlusion_model != "box")
+  if (!codec::parse_occlusion_model(k.occlusion_model, s.occlusion_model))
     raise_argument("occlusion_model: expected blend or box, got '" + k.occlusion_model + "'");
   s.rays = k.rays;
   s.probe_rays_max = k.probe_rays_max;
   s.probe_noise = k.probe_noise;
   s.bounces = k.bounces;
   s.occlusion_rays = k.occlusion_rays;
-  s.occlusion_model = k.occlusion_model == "box" ? codec::OcclusionModel::kBox : codec::OcclusionModel::kBlend;
   s.vertex_lighting = *vertex_lighting;
   s.mesh_lighting = *mesh_lighting;
   s.cell = k.cell;

@@ -366,7 +366,7 @@ struct World::Impl final : CellLoader, CellCatalog {
     probes.sh = lv.probe_sh;
     probes.occlusion = lv.occlusion;
     probes.occlusion_max_distance = layout.occlusion_max_distance;
-    probes.occlusion_model = static_cast<codec::OcclusionModel>(lv.occlusion_record_version);  // 1 or 2: validated
+    probes.occlusion_model = codec::occlusion_model_of(lv.occlusion_record_version);
     meshes = lv.meshes;
     vertices = lv.vertices;
     mesh_version = lv.vertex_record_version;

@@ -200,7 +200,7 @@ int run_bake(const BakeArgs& a) {
   s.probe_noise = a.probe_noise;
   s.bounces = a.bounces;
   s.occlusion_rays = a.occlusion_rays;
-  s.occlusion_model = a.occlusion_model == "box" ? codec::OcclusionModel::kBox : codec::OcclusionModel::kBlend;  // CLI11 checked
+  codec::parse_occlusion_model(a.occlusion_model, s.occlusion_model);  // CLI11 checked the name
   s.vertex_lighting = *baker::parse_vertex_lighting(a.vertex_lighting);  // CLI11 checked the names
   s.mesh_lighting = *baker::parse_mesh_lighting(a.mesh_lighting);
   s.cell = a.cell;

@@ -108,7 +108,7 @@ int run_convert(const ConvertArgs& args) {
   options.cell_size = args.cell_size;
   options.keep_authoring = args.keep_authoring;
   options.dering = args.dering;
-  options.occlusion_model = args.occlusion_model == "box" ? codec::OcclusionModel::kBox : codec::OcclusionModel::kBlend;
+  if (args.occlusion_model) codec::parse_occlusion_model(*args.occlusion_model, options.occlusion_model);  // CLI11 checked
   const std::string ext = extension(args.input);
   if (args.occlusion_model && ext != ".json" && ext != ".csv") {
     print_error(cmd, "--occlusion-model is for probe data with rays (.json, .csv): a container's or a glTF's occlusion "

@@ -56,7 +56,7 @@ format::Result<RenderScene> build_render_scene(const std::shared_ptr<const OpenB
   rec.sh = bake.probe_sh;
   rec.occlusion = bake.occlusion;
   rec.occlusion_max_distance = bake.layout.occlusion_max_distance;
-  rec.occlusion_model = static_cast<codec::OcclusionModel>(bake.occlusion_record_version);  // 1 or 2: validated
+  rec.occlusion_model = codec::occlusion_model_of(bake.occlusion_record_version);
   rec.normal_bias = runtime::static_normal_bias(bake.layout);
   rec.owner = open;
   for (const auto& p : rec.positions) out.valid_probes += (p.flags & format::kProbeValid) != 0;

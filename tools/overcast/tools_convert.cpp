@@ -198,9 +198,7 @@ format::Result<format::BakeData> bake_from_interchange(const InterchangeData& in
     out.probe_sh.push_back(codec::encode_probe_sh(sh));
     if (options.keep_authoring) out.authoring_sh.push_back(sh);
     if (in.has_rays()) {
-      const auto fit = options.occlusion_model == codec::OcclusionModel::kBox
-                           ? codec::fit_occlusion_box(p.ray_directions, p.ray_distances, in.occlusion_max_distance)
-                           : codec::fit_occlusion(p.ray_directions, p.ray_distances, in.occlusion_max_distance);
+      const auto fit = codec::fit_occlusion_for(p.ray_directions, p.ray_distances, in.occlusion_max_distance, options.occlusion_model);
       out.occlusion.push_back(codec::encode_occlusion(fit, in.occlusion_max_distance));
       if (options.keep_authoring) out.authoring_occlusion.push_back(fit);
     }
@@ -243,7 +241,7 @@ format::Result<format::BakeData> reencode_authoring(const format::BakeData& in, 
       out.occlusion.push_back(codec::encode_occlusion(fit, in.layout.occlusion_max_distance));
     }
     quality.push_back(occlusion_quality_fits(in.authoring_occlusion, out.occlusion, in.layout.occlusion_max_distance,
-                                             static_cast<codec::OcclusionModel>(in.occlusion_record_version)));
+                                             codec::occlusion_model_of(in.occlusion_record_version)));
   }
   if (!in.authoring_vertex.empty()) {
     if (in.authoring_vertex.size() != 2 * in.vertices.size()) {

@@ -311,7 +311,7 @@ std::vector<glm::vec3> inside_points(const format::LightingView& view, const glm
     for (int axis = 0; axis < 6 && closed; ++axis) {
       glm::vec3 d(0.0f);
       d[axis / 2] = axis % 2 == 0 ? 1.0f : -1.0f;
-      closed = codec::occlusion_depth(fit, d, static_cast<codec::OcclusionModel>(view.occlusion_record_version)) < 0.9f * range;
+      closed = codec::occlusion_depth(fit, d, codec::occlusion_model_of(view.occlusion_record_version)) < 0.9f * range;
     }
     if (closed) out.push_back(q);
   }

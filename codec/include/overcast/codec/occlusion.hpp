@@ -55,6 +55,10 @@ OcclusionFit fit_occlusion_refined(std::span<const glm::vec3> dirs,
 OcclusionFit fit_occlusion_box(std::span<const glm::vec3> dirs, std::span<const float> distances,
                                float max_distance);
 
+/// The fit of `model`'s reading: fit_occlusion (kBlend) or fit_occlusion_box (kBox).
+OcclusionFit fit_occlusion_for(std::span<const glm::vec3> dirs, std::span<const float> distances, float max_distance,
+                               OcclusionModel model);
+
 /// The fold of a box fit into a blend fit, for a reader of record version 1 (a file written for
 /// container 1.2 or older from version-2 records): fit_occlusion of the box reading's distances
 /// (occlusion_depth(box, d, kBox), clamped to max_distance) along kOcclusionFoldDirections

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string_view>
 
 namespace overcast::codec {
 
@@ -43,6 +44,18 @@ enum class OcclusionModel : std::uint8_t {
   kBox = 2,    ///< record version 2 (container 1.3): the distance to the oriented box, min over
                ///< the faces toward d of D_k / |c_k| (spec/records/occlusion.md, "The box reading")
 };
+/// The reading of a probe_occlusion record_version the validator accepted (1 or 2).
+inline OcclusionModel occlusion_model_of(std::uint32_t record_version) {
+  return record_version == kOcclusionRecordVersionBox ? OcclusionModel::kBox : OcclusionModel::kBlend;
+}
+/// "blend" or "box": the name bake's and convert's --occlusion-model and the bake metadata use.
+inline const char* occlusion_model_name(OcclusionModel m) { return m == OcclusionModel::kBox ? "box" : "blend"; }
+/// The reading of a name occlusion_model_name gives; false for any other text.
+inline bool parse_occlusion_model(std::string_view name, OcclusionModel& out) {
+  if (name != "blend" && name != "box") return false;
+  out = name == "box" ? OcclusionModel::kBox : OcclusionModel::kBlend;
+  return true;
+}
 
 /// Unquantized occlusion fit (also the on-disk authoring record, 48 bytes): the cube frame is
 /// (primary, secondary, primary x secondary), orthonormal; depth[] in metres for the faces
