@@ -311,6 +311,7 @@ struct VertexResult {
   codec::VertexLuminance lum;
   float irradiance = 0.0f;  // luminance of E(n) at the vertex
   glm::vec3 rgb{0.0f};      // RGB irradiance at the normal (keep_vertex_rgb)
+  glm::vec3 sample{0.0f};   // where it was traced (keep_vertex_rgb)
   bool refined = false;
 };
 
@@ -660,7 +661,10 @@ struct ShardRun {
         e, std::max(0.0f, codec::luminance(codec::sh3_irradiance(codec::sh3_directional_light(light), n))));
     r.lum.base = e - r.lum.directional;
     r.irradiance = e;
-    if (s.keep_vertex_rgb) r.rgb = glm::max(rgb, glm::vec3(0.0f));
+    if (s.keep_vertex_rgb) {
+      r.rgb = glm::max(rgb, glm::vec3(0.0f));
+      r.sample = sample;
+    }
     return rays;
   }
 
@@ -998,12 +1002,18 @@ struct ShardRun {
         const std::size_t nv = local_first[k + 1] - local_first[k];
         sm.vertices.resize(nv);
         sm.refined.resize(nv);
-        if (s.keep_vertex_rgb) sm.rgb.resize(nv);
+        if (s.keep_vertex_rgb) {
+          sm.rgb.resize(nv);
+          sm.sample.resize(nv);
+        }
         for (std::size_t v = 0; v < nv; ++v) {
           const VertexResult& r = vertex_results[local_first[k] + v];
           sm.vertices[v] = r.lum;
           sm.refined[v] = r.refined ? 1 : 0;
-          if (s.keep_vertex_rgb) sm.rgb[v] = r.rgb;
+          if (s.keep_vertex_rgb) {
+            sm.rgb[v] = r.rgb;
+            sm.sample[v] = r.sample;
+          }
           sm.brightest = std::max(sm.brightest, r.irradiance);
         }
         for (; t < share_tests.size() && tests[share_tests[t]].mesh == m; ++t) {

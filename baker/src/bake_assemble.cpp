@@ -160,7 +160,10 @@ struct ShardMerge {
     data.mesh_lighting.reserve(mesh_count);
     data.vertices.reserve(vertex_total);
     data.cells.reserve(cells.size());
-    if (keep_rgb) out_vertex_rgb.reserve(vertex_total);
+    if (keep_rgb) {
+      out_vertex_rgb.reserve(vertex_total);
+      out.vertex_sample.reserve(vertex_total);
+    }
     if (h.keep_authoring) {
       data.authoring_sh.reserve(probe_count);
       if (has_occlusion) data.authoring_occlusion.reserve(probe_count);
@@ -207,7 +210,10 @@ struct ShardMerge {
         for (std::size_t k = 0; k < sm.vertices.size(); ++k) {
           const codec::VertexLuminance& v = sm.vertices[k];
           data.vertices.push_back(codec::encode_vertex_luminance(v));
-          if (keep_rgb) out_vertex_rgb.push_back(sm.rgb[k]);
+          if (keep_rgb) {
+            out_vertex_rgb.push_back(sm.rgb[k]);
+            out.vertex_sample.push_back(k < sm.sample.size() ? sm.sample[k] : glm::vec3(0.0f));
+          }
           if (h.keep_authoring) {
             data.authoring_vertex.push_back(v.base);
             data.authoring_vertex.push_back(v.directional);

@@ -203,12 +203,12 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   mem.bake = n * (sizeof(glm::vec3) + sizeof(ShardProbe) + sizeof(glm::ivec3) + sizeof(std::size_t) +
                   sizeof(void*) + 2 * sizeof(std::uint32_t)) +
              (meshes + 1) * sizeof(std::size_t) + meshes * 2 * sizeof(std::vector<glm::vec3>) +
-             // per lit vertex: the traced result (luminance, irradiance, RGB, refined flag), its entry
-             // in the shard's item list, its copy in the ShardMesh (luminance, refined flag, RGB with
-             // keep_vertex_rgb), owner, adjacency offsets and 3 adjacency entries per triangle (+ one
-             // fill array per mesh)
-             v * (sizeof(codec::VertexLuminance) + sizeof(float) + sizeof(glm::vec3) + 4 + sizeof(std::size_t) +
-                  sizeof(codec::VertexLuminance) + sizeof(std::uint8_t) + (s.keep_vertex_rgb ? sizeof(glm::vec3) : 0) +
+             // per lit vertex: the traced result (luminance, irradiance, RGB, sample point, refined
+             // flag), its entry in the shard's item list, its copy in the ShardMesh (luminance,
+             // refined flag, RGB and sample point with keep_vertex_rgb), owner, adjacency offsets
+             // and 3 adjacency entries per triangle (+ one fill array per mesh)
+             v * (sizeof(codec::VertexLuminance) + sizeof(float) + 2 * sizeof(glm::vec3) + 4 + sizeof(std::size_t) +
+                  sizeof(codec::VertexLuminance) + sizeof(std::uint8_t) + (s.keep_vertex_rgb ? 2 * sizeof(glm::vec3) : 0) +
                   2 * sizeof(std::uint32_t)) +
              (lit ? meshes * sizeof(std::uint32_t) + e.triangles * 3 * sizeof(std::uint32_t) +
                         max_mesh_vertices * sizeof(std::uint32_t) + unlit_normals * sizeof(glm::vec3)
@@ -225,7 +225,7 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   mem.data = metadata.size() + n * (sizeof(format::ProbePosition) + sizeof(codec::ProbeShRecord) +
                                     (occlusion ? sizeof(codec::OcclusionRecord) : 0)) +
              lit_meshes * (sizeof(format::MeshEntry) + sizeof(format::MeshLighting)) +
-             v * (sizeof(codec::VertexLuminanceRecord) + (s.keep_vertex_rgb ? sizeof(glm::vec3) : 0)) +
+             v * (sizeof(codec::VertexLuminanceRecord) + (s.keep_vertex_rgb ? 2 * sizeof(glm::vec3) : 0)) +
              cells * sizeof(format::StreamingCell);
   if (s.keep_authoring) {
     mem.data += n * (sizeof(codec::Sh3Rgb) + (occlusion ? sizeof(codec::OcclusionFit) : 0)) + v * 2 * sizeof(float);

@@ -168,6 +168,9 @@ struct BakeOutput {
   /// With keep_vertex_rgb: per vertex, in data.vertices' order, the RGB irradiance at its normal
   /// of the radiance its luminance was measured from (each channel >= 0).
   std::vector<glm::vec3> vertex_rgb;
+  /// With keep_vertex_rgb: where each vertex was traced (its position, or the point on the open
+  /// side a buried vertex was moved to, spec/lighting.md 8.1), in data.vertices' order.
+  std::vector<glm::vec3> vertex_sample;
 };
 
 /// Called on the thread that called bake(), about 50 times a second while a phase runs and once

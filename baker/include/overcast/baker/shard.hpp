@@ -47,6 +47,7 @@ struct ShardMesh {
   std::vector<codec::VertexLuminance> vertices;
   std::vector<std::uint8_t> refined;  ///< per vertex, 0/1
   std::vector<glm::vec3> rgb;         ///< keep_vertex_rgb only; never in a shard file
+  std::vector<glm::vec3> sample;      ///< keep_vertex_rgb only: where each vertex was traced; never in a shard file
   std::vector<ShardTest> tests;
 };
 
