@@ -44,7 +44,7 @@ glm::vec3 fibonacci(std::uint32_t i, std::uint32_t n, double z_min) {
   return glm::vec3(static_cast<float>(r * std::cos(phi)), static_cast<float>(r * std::sin(phi)), static_cast<float>(z));
 }
 
-enum : std::uint64_t { kSubDirections = 0x1111, kSubPaths = 0x2222 };
+enum : std::uint64_t { kSubDirections = 0x1111, kSubPaths = 0x2222, kSubEmitters = 0x3333 };
 
 /// What the intersection filter of a mesh with alpha (mask or blend) reads.
 struct AlphaGeometry {
@@ -143,6 +143,13 @@ struct Tracer::Impl {
   bool use_sky = true;
   bool use_lights = true;                 // punctual lights and emissive surfaces
   std::vector<PunctualLight> lights;      // empty unless use_lights
+  // Emissive triangles for next-event estimation (lighting.md 12.2), empty unless use_lights:
+  // each (mesh, triangle) with its share of the emitted power (area x the largest channel of
+  // emissive_factor), as a cumulative distribution, and per mesh per triangle the area density
+  // of that choice, share / area (0 for what is not in the table).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> emitters;
+  std::vector<double> emitter_cdf;
+  std::vector<std::vector<float>> emitter_density;
   RayRecorder* recorder = nullptr;        // benchmarks only (set_ray_recorder)
 
   /// True when nothing blocks the segment from o towards the light (unit dir) over `distance`.
@@ -175,6 +182,115 @@ struct Tracer::Impl {
       if (unoccluded(o, ls.to_light, ls.distance)) e += ls.irradiance * c;
     }
     return e;
+  }
+
+  /// A point on the emitters, chosen in proportion to emitted power, seen from o.
+  struct EmitterSample {
+    glm::vec3 dir{0.0f};       ///< unit, from o to the point
+    float distance = 0.0f;
+    float pdf = 0.0f;          ///< solid-angle density at o (0: the point faces away or is degenerate)
+    glm::vec3 radiance{0.0f};  ///< its front-face emission
+  };
+  EmitterSample sample_emitter(const glm::vec3& o, detail::Pcg32& rng) const {
+    EmitterSample es;
+    const double u0 = static_cast<double>(rng.uniform());
+    const float u1 = rng.uniform(), u2 = rng.uniform();
+    if (emitters.empty()) return es;
+    const auto it = std::upper_bound(emitter_cdf.begin(), emitter_cdf.end(), u0);
+    const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(it - emitter_cdf.begin()), emitters.size() - 1);
+    const auto [mesh, tri] = emitters[k];
+    const MeshInstance& m = scene->meshes[mesh];
+    const glm::vec3 &a = m.positions[m.indices[3 * tri]], &b = m.positions[m.indices[3 * tri + 1]],
+                    &c = m.positions[m.indices[3 * tri + 2]];
+    // Uniform on the triangle: barycentrics (1 - u - v, u, v) as Embree reports a hit's.
+    const float r = std::sqrt(u1);
+    const float bu = u2 * r, bv = 1.0f - r;
+    const glm::vec3 x = a * (1.0f - bu - bv) + b * bu + c * bv;
+    const glm::vec3 to = x - o;
+    const float d2 = glm::dot(to, to);
+    if (!(d2 > 0.0f)) return es;
+    es.distance = std::sqrt(d2);
+    es.dir = to / es.distance;
+    const float cos_l = -glm::dot(face_normals[mesh][tri], es.dir);
+    if (!(cos_l > 1e-6f)) return es;  // its back face: emits nothing this way
+    es.pdf = emitter_density[mesh][tri] * d2 / cos_l;
+    es.radiance = surface_emission(*scene, mesh, tri, bu, bv);
+    return es;
+  }
+  /// The solid-angle density with which sample_emitter, from the ray's origin, picks the point
+  /// the ray along d met (0 for a surface not in the table or met from behind).
+  float emitter_pdf(const RayHit& h, const glm::vec3& d) const {
+    if (!h.hit || h.back_face || emitter_density.empty()) return 0.0f;
+    const std::vector<float>& dens = emitter_density[h.mesh];
+    if (dens.empty()) return 0.0f;
+    const float cos_l = -glm::dot(face_normals[h.mesh][h.triangle], d);
+    return cos_l > 1e-6f ? dens[h.triangle] * h.t * h.t / cos_l : 0.0f;
+  }
+  /// The emitted radiance along a ray that met h, weighted against next-event estimation by
+  /// the balance heuristic: `pdf` is the density the ray's own direction was drawn with (<= 0:
+  /// no emitter samples compete, weight 1).
+  glm::vec3 weighted_emission(const RayHit& h, const glm::vec3& d, float pdf) const {
+    const glm::vec3 e = emission(h);
+    if (!(pdf > 0.0f) || emitters.empty() || !(e.x > 0.0f || e.y > 0.0f || e.z > 0.0f)) return e;
+    return e * (pdf / (pdf + emitter_pdf(h, d)));
+  }
+  /// One emitter sample from o for an estimator whose own directions have density pdf_of(dir),
+  /// weighted by the balance heuristic: L w_light / p_light = L p_own / (p_own + p_light) / p_own,
+  /// so the caller adds the returned L p_own / (p_own + p_light) along `dir` with the same weight
+  /// (1 / (N p_own)) as one of its own samples. Zero when it is blocked, faces away or lies where
+  /// the estimator has no directions (p_own = 0).
+  template <class Pdf>
+  glm::vec3 emitter_estimate(const glm::vec3& o, detail::Pcg32& rng, Pdf&& pdf_of, glm::vec3& dir,
+                             std::uint64_t& rays) const {
+    const EmitterSample es = sample_emitter(o, rng);
+    dir = es.dir;
+    if (!(es.pdf > 0.0f)) return glm::vec3(0.0f);
+    const float own = pdf_of(es.dir);
+    if (!(own > 0.0f)) return glm::vec3(0.0f);
+    ++rays;
+    if (!unoccluded(o, es.dir, es.distance)) return glm::vec3(0.0f);
+    return es.radiance * (own / (own + es.pdf));
+  }
+
+  /// Fills the emitter table from the scene's emissive opaque meshes (alpha-tested ones are
+  /// left to the rays: a sample could land in a hole).
+  void build_emitters() {
+    double total = 0.0;
+    std::vector<double> power;
+    emitter_density.assign(scene->meshes.size(), {});
+    for (std::size_t i = 0; i < scene->meshes.size(); ++i) {
+      const MeshInstance& m = scene->meshes[i];
+      const float strength = std::max({m.emissive_factor.x, m.emissive_factor.y, m.emissive_factor.z});
+      if (!(strength > 0.0f) || m.alpha_mode != AlphaMode::kOpaque || face_normals[i].empty()) continue;
+      emitter_density[i].assign(m.triangle_count(), 0.0f);
+      for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+        const glm::vec3 &a = m.positions[m.indices[3 * t]], &b = m.positions[m.indices[3 * t + 1]],
+                        &c = m.positions[m.indices[3 * t + 2]];
+        const double area = 0.5 * static_cast<double>(glm::length(glm::cross(b - a, c - a)));
+        if (!(area > 1e-12)) continue;
+        emitters.emplace_back(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(t));
+        power.push_back(area * static_cast<double>(strength));
+        total += power.back();
+      }
+    }
+    if (!(total > 0.0)) {
+      emitters.clear();
+      emitter_density.clear();
+      return;
+    }
+    double run = 0.0;
+    emitter_cdf.resize(emitters.size());
+    for (std::size_t k = 0; k < emitters.size(); ++k) {
+      run += power[k];
+      emitter_cdf[k] = run / total;
+      const auto [mesh, tri] = emitters[k];
+      const MeshInstance& m = scene->meshes[mesh];
+      const glm::vec3 &a = m.positions[m.indices[3 * tri]], &b = m.positions[m.indices[3 * tri + 1]],
+                      &c = m.positions[m.indices[3 * tri + 2]];
+      const double area = 0.5 * static_cast<double>(glm::length(glm::cross(b - a, c - a)));
+      emitter_density[mesh][tri] = static_cast<float>(power[k] / total / area);
+    }
+    emitter_cdf.back() = 1.0;
   }
 
   /// Front-face emission of the surface a ray met (0 when lights are off).
@@ -276,16 +392,21 @@ struct Tracer::Impl {
     return a;
   }
 
-  /// Continues a path whose first segment from `o` along `d` has hit `first`.
+  /// Continues a path whose first segment from `o` along `d` has hit `first`; `first_pdf` is
+  /// the density that segment's direction was drawn with, against which emitter samples of the
+  /// caller are weighted (multiple importance sampling; ignored when the scene has no emitters).
+  /// At every bounce the emitters get one sample of their own (next-event estimation), weighted
+  /// against the cosine-drawn continuation by the balance heuristic.
   glm::vec3 follow(glm::vec3 o, glm::vec3 d, RayHit h, std::uint32_t bounces, detail::Pcg32& rng,
-                   std::uint64_t& rays) const {
+                   std::uint64_t& rays, float first_pdf) const {
     glm::vec3 radiance(0.0f), throughput(1.0f);
+    float pdf = first_pdf;
     for (std::uint32_t b = 0;; ++b) {
       if (!h.hit) {
         if (use_sky) radiance += throughput * sky.radiance(d);
         break;
       }
-      if (use_lights) radiance += throughput * emission(h);
+      if (use_lights) radiance += throughput * weighted_emission(h, d, pdf);
       if (b >= bounces) break;
       glm::vec3 n = face_normals[h.mesh][h.triangle];
       if (glm::dot(n, d) > 0.0f) n = -n;
@@ -294,6 +415,13 @@ struct Tracer::Impl {
       o = o + d * h.t + n * offset;
       // Next-event estimation: the punctual lights reflected here (Lambertian: albedo / pi x E).
       if (!lights.empty()) radiance += throughput * direct_irradiance(o, n, rays) * (1.0f / static_cast<float>(kPiD));
+      constexpr float kInvPi = static_cast<float>(1.0 / kPiD);
+      if (!emitters.empty()) {
+        // (albedo / pi) L cos / (p_light + p_cos): the albedo is in the throughput already.
+        glm::vec3 dir;
+        const glm::vec3 l = emitter_estimate(o, rng, [&](const glm::vec3& w) { return std::max(0.0f, glm::dot(n, w)) * kInvPi; }, dir, rays);
+        radiance += throughput * l;
+      }
       // Cosine-weighted bounce: the Lambertian BRDF's cos / pdf cancels to the albedo.
       const float r1 = rng.uniform(), r2 = rng.uniform();
       const float r = std::sqrt(r1);
@@ -301,6 +429,7 @@ struct Tracer::Impl {
       glm::vec3 t, bt;
       detail::basis(n, t, bt);
       d = glm::normalize(t * (r * std::cos(phi)) + bt * (r * std::sin(phi)) + n * std::sqrt(std::max(0.0f, 1.0f - r1)));
+      pdf = std::max(0.0f, glm::dot(n, d)) * kInvPi;
       h = intersect(o, d, std::numeric_limits<float>::infinity());
       ++rays;
     }
@@ -393,6 +522,7 @@ Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky, LightSources s
     rtcReleaseGeometry(g);
   }
   rtcCommitScene(impl->rtc);
+  if (impl->use_lights) impl->build_emitters();
   const RTCError err = rtcGetDeviceError(impl->device);
   if (err != RTC_ERROR_NONE) {
     return Error{ErrorCode::kTracer, "Embree failed to build the scene (error " + std::to_string(static_cast<int>(err)) + ")"};
@@ -445,6 +575,7 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
   stratified_sphere(rays, stream, dirs);
   detail::Pcg32 rng(stream ^ kSubPaths);
   const float weight = static_cast<float>(4.0 * kPiD / rays);
+  const float sphere_pdf = static_cast<float>(1.0 / (4.0 * kPiD));
   std::uint32_t hits = 0, back = 0;
   float nearest = std::numeric_limits<float>::infinity();
   float nearest_front = std::numeric_limits<float>::infinity();
@@ -487,12 +618,21 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
         }
       }
     }
-    const glm::vec3 L = impl_->follow(p, dirs[i], h, bounces, rng, out.rays);
+    const glm::vec3 L = impl_->follow(p, dirs[i], h, bounces, rng, out.rays, sphere_pdf);
     codec::sh3_accumulate(out.radiance, dirs[i], L, weight);
     const double lum = 4.0 * kPiD * static_cast<double>(codec::luminance(L));
+    // One emitter sample per ray, paired with it (so the noise estimate sees their sum).
+    glm::vec3 ldir(0.0f), le(0.0f);
+    if (!impl_->emitters.empty()) {
+      le = impl_->emitter_estimate(p, rng, [&](const glm::vec3&) { return sphere_pdf; }, ldir, out.rays);
+      codec::sh3_accumulate(out.radiance, ldir, le, weight);
+    }
+    const double llum = 4.0 * kPiD * static_cast<double>(codec::luminance(le));
     for (int k = 0; k < 6; ++k) {
       const float c = (k & 1) ? -dirs[i][k / 2] : dirs[i][k / 2];
-      const double x = (c > 0.0f ? lum * static_cast<double>(c) : 0.0) + direct_axis[k];
+      const float cl = (k & 1) ? -ldir[k / 2] : ldir[k / 2];
+      const double x = (c > 0.0f ? lum * static_cast<double>(c) : 0.0) + (cl > 0.0f ? llum * static_cast<double>(cl) : 0.0) +
+                       direct_axis[k];
       out.noise.sum[k] += x;
       out.noise.sum_squares[k] += x * x;
     }
@@ -561,11 +701,21 @@ codec::Sh3Rgb Tracer::trace_surface(const glm::vec3& p, const glm::vec3& n, std:
       const glm::vec3& d = dirs[i];
       const RayHit& h = primary[i];
       ++count;
-      const glm::vec3 L = impl_->follow(origin, d, h, bounces, rng, count);
+      const float hemisphere_pdf = static_cast<float>(1.0 / (2.0 * kPiD));
+      const glm::vec3 L = impl_->follow(origin, d, h, bounces, rng, count, hemisphere_pdf);
       codec::sh3_accumulate(sh, d, L, weight);
+      // One emitter sample per ray, paired with it, over the same hemisphere.
+      glm::vec3 ldir(0.0f), le(0.0f);
+      if (!impl_->emitters.empty()) {
+        le = impl_->emitter_estimate(
+            origin, rng, [&](const glm::vec3& w) { return glm::dot(n, w) > 0.0f ? hemisphere_pdf : 0.0f; }, ldir, count);
+        codec::sh3_accumulate(sh, ldir, le, weight);
+      }
       if (noise) {
         const double e =
-            2.0 * kPiD * static_cast<double>(codec::luminance(L)) * std::max(0.0, static_cast<double>(glm::dot(d, n))) + direct_lum;
+            2.0 * kPiD * static_cast<double>(codec::luminance(L)) * std::max(0.0, static_cast<double>(glm::dot(d, n))) +
+            2.0 * kPiD * static_cast<double>(codec::luminance(le)) * std::max(0.0, static_cast<double>(glm::dot(ldir, n))) +
+            direct_lum;
         noise->sum[0] += e;
         noise->sum_squares[0] += e * e;
       }
@@ -599,7 +749,12 @@ glm::vec3 Tracer::irradiance(const glm::vec3& p, const glm::vec3& n, std::uint32
                                          n * std::sqrt(std::max(0.0f, 1.0f - u1)));
       const RayHit h = impl_->intersect(origin, d, std::numeric_limits<float>::infinity());
       ++count;
-      sum += impl_->follow(origin, d, h, bounces, rng, count);
+      const auto cosine_pdf = [&](const glm::vec3& w) { return std::max(0.0f, glm::dot(n, w)) * static_cast<float>(1.0 / kPiD); };
+      sum += impl_->follow(origin, d, h, bounces, rng, count, cosine_pdf(d));
+      if (!impl_->emitters.empty()) {
+        glm::vec3 ldir;
+        sum += impl_->emitter_estimate(origin, rng, cosine_pdf, ldir, count);
+      }
     }
     sum *= static_cast<float>(kPiD) / static_cast<float>(paths);
     if (!impl_->lights.empty()) sum += impl_->direct_irradiance(origin, n, count);

@@ -266,6 +266,66 @@ TEST(Lights, EmissiveRectangleIrradianceOnItsAxis) {
   EXPECT_EQ(sky_only->irradiance({0, 0, 0}, {0, 1, 0}, 256, 0, 3).x, 0.0f);
 }
 
+// Next-event estimation (spec/lighting.md 12.2): every path samples the emitters directly, weighted
+// against its own directions by the balance heuristic. A small light 2 m away covers 1.5% of the
+// cosine lobe: 64 cosine paths alone meet it about once, so their estimate is off by 100% or more;
+// with a light sample each they are within a few percent.
+TEST(Lights, EmitterSamplesMakeAFewPathsEnoughForASmallLight) {
+  baker::Scene scene;
+  const double a = 0.5, h = 2.0, L = 4.0;
+  scene.meshes.push_back(grid_plane({-0.25f, 2.0f, -0.25f}, {0.5f, 0, 0}, {0, 0, 0.5f}, 1, glm::vec3(0.0f)));
+  scene.meshes.back().emissive_factor = glm::vec3(static_cast<float>(L));
+  const double expect = 4.0 * rectangle_corner_irradiance(a / 2, a / 2, h, L);
+  auto tracer = baker::Tracer::create(scene, baker::Sky::uniform(glm::vec3(0.0f)), baker::LightSources::kLights);
+  ASSERT_TRUE(tracer.ok());
+  double worst = 0.0;
+  for (std::uint64_t stream = 1; stream <= 8; ++stream) {
+    const double e = tracer->irradiance({0, 0, 0}, {0, 1, 0}, 64, 0, stream).x;
+    worst = std::max(worst, std::abs(e / expect - 1.0));
+  }
+  std::printf("small light, 64 paths: worst of 8 streams %.2f%% off the closed form %.5f\n", 100.0 * worst, expect);
+  EXPECT_LT(worst, 0.03);
+  // A probe's SH sees it too: band 0 holds L x solid angle x Y00, band 1 (y) L x the projected
+  // solid angle x Y1 (here pi F, F the form factor), from 256 rays and 256 light samples.
+  const double solid_angle = 4.0 * std::asin(a * a / 4.0 / ((a * a / 4.0 + h * h)));
+  const double projected = expect / L;
+  const baker::ProbeTrace t = tracer->trace_probe({0, 0, 0}, 256, 0, 5);
+  const double y00 = 0.28209479177387814;
+  const double y1 = codec::sh3_basis({0, 1, 0}).c[1];  // the band-1 function along y, its sign included
+  EXPECT_NEAR(t.radiance.c[0].x, L * solid_angle * y00, 0.02 * L * solid_angle * y00);
+  EXPECT_NEAR(t.radiance.c[1].x, L * projected * y1, 0.02 * L * projected * std::abs(y1));
+}
+
+// At bounces the light samples must add what the paths alone find, no more: the same room lit by
+// a ceiling panel, once with the panel among the emitters and once alpha-tested (always opaque),
+// which leaves it to the paths; a wall point that sees the panel only through the floor and walls.
+TEST(Lights, EmitterSamplesAtBouncesAgreeWithPathsAlone) {
+  auto room = [](bool sampled) {
+    baker::Scene s;
+    test::add_box(s, {-2, 0, -2}, {2, 3, 2}, glm::vec3(0.6f), false);
+    s.meshes.push_back(grid_plane({-0.4f, 2.99f, -0.4f}, {0.8f, 0, 0}, {0, 0, 0.8f}, 1, glm::vec3(0.5f)));
+    s.meshes.back().emissive_factor = glm::vec3(6.0f);
+    if (!sampled) {
+      s.meshes.back().alpha_mode = baker::AlphaMode::kMask;  // factor 1 >= cutoff: opaque, not sampled
+    }
+    return s;
+  };
+  const baker::Scene with = room(true), without = room(false);
+  auto tw = baker::Tracer::create(with, baker::Sky::uniform(glm::vec3(0.0f)), baker::LightSources::kLights);
+  auto to = baker::Tracer::create(without, baker::Sky::uniform(glm::vec3(0.0f)), baker::LightSources::kLights);
+  ASSERT_TRUE(tw.ok() && to.ok());
+  // On the ceiling beside the panel, facing down: it sees the panel's back and edge-on only.
+  const glm::vec3 p(1.5f, 2.999f, 1.5f), n(0, -1, 0);
+  const double sampled = tw->irradiance(p, n, 65536, 3, 11).x;
+  const double paths = to->irradiance(p, n, 262144, 3, 12).x;
+  std::printf("bounce light: with light samples %.5f, paths alone %.5f (%.2f%%)\n", sampled, paths, 100.0 * (sampled / paths - 1.0));
+  EXPECT_NEAR(sampled, paths, 0.02 * paths);
+  // And on the floor under the panel, where the direct light dominates.
+  const double d_sampled = tw->irradiance({0.3f, 0, 0.2f}, {0, 1, 0}, 16384, 3, 13).x;
+  const double d_paths = to->irradiance({0.3f, 0, 0.2f}, {0, 1, 0}, 262144, 3, 14).x;
+  EXPECT_NEAR(d_sampled, d_paths, 0.02 * d_paths);
+}
+
 TEST(Lights, EmissiveTextureThroughTheLoader) {
   // The rectangle again, emissive factor 1 x a 2 x 1 texture: 0.2 over x < 0, 0.8 over x > 0.
   // Symmetric about the axis point, so its irradiance there is the mean texel's closed form.

@@ -588,17 +588,17 @@ TEST_F(Quality, EmissivePanelShowsItsEmissionFromTheFront) {
 // The sealed room with 20 cm walls, faces one quad each, lit only by a 2 x 2 m panel emitting
 // radiance 1 under the middle of its ceiling (facing down; the sky outside cannot get in): issue
 // 23's closed box lit by an emissive panel. Auto lights the large quads by the probes. Not met
-// yet: 0.117, the render 10% too bright (0.26 and 24% before the dominant light's cone took its
+// yet: 0.109, the render 10% too bright (0.26 and 24% before the dominant light's cone took its
 // lobe's width, spec/lighting.md 14, and the static lookup interpolated 0.15 spacings off the
-// surface instead of 0.6, section 9; the issue's Blender Cornell box: 0.21, 13%); the guard
-// keeps today's figure with a margin.
+// surface instead of 0.6, section 9; 0.117 before the panel was sampled as a light, 12.2; the
+// issue's Blender Cornell box: 0.21, 13%); the guard keeps today's figure with a margin.
 TEST_F(Quality, ClosedRoomLitByAnEmissivePanel) {
   baker::Scene s = closed_room(0.2f);
   MeshBuilder panel(static_cast<std::uint32_t>(s.meshes.size()), glm::vec3(0.5f));
   panel.quad({-1.0f, 3.99f, -1.0f}, {1.0f, 3.99f, -1.0f}, {1.0f, 3.99f, 1.0f}, {-1.0f, 3.99f, 1.0f}, 0.0f);  // faces -y
   panel.m.emissive_factor = glm::vec3(1.0f);
   s.meshes.push_back(panel.m);
-  check_scene("panel_room", s, "inside", kInside, false, {0.10, 0.14}, {0.10, 0.14});
+  check_scene("panel_room", s, "inside", kInside, false, {0.10, 0.13}, {0.10, 0.13});
 }
 
 // ---- dynamic objects (issue 22; spec/lighting.md 13) -----------------------------------------

@@ -112,7 +112,9 @@ class Tracer {
   /// Incoming radiance at p over the whole sphere: `rays` stratified uniform directions (a
   /// spherical Fibonacci set randomly rotated per stream), each path followed for up to
   /// `bounces` Lambertian bounces; escaped paths take the sky's radiance. Punctual lights
-  /// visible from p are added analytically, E_k Y(w_k) (not sampled by the rays). Thread-safe.
+  /// visible from p are added analytically, E_k Y(w_k) (not sampled by the rays). Emissive
+  /// surfaces also get one light sample per ray and one at every bounce, weighted against the
+  /// rays by multiple importance sampling (spec/lighting.md 12.2). Thread-safe.
   ProbeTrace trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint32_t bounces,
                          std::uint64_t stream) const;
 
