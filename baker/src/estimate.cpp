@@ -138,9 +138,12 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
 
   // Rays: every path at full length, every probe moved (a second trace) and refined.
   // With the scene's lights, every path vertex and the traced point cast one shadow ray per
-  // punctual light (lighting.md 12.2): at most (1 + bounces) (1 + lights) rays a path.
+  // punctual light and, with emissive surfaces, one for a light sample on them (lighting.md
+  // 12.2): at most (1 + bounces) (1 + lights + 1) rays a path.
   std::uint64_t shadow = 0;
-  if (auto used = resolve_light_sources(s.light_sources, scene); used && *used != LightSources::kSky) shadow = scene.lights.size();
+  if (auto used = resolve_light_sources(s.light_sources, scene); used && *used != LightSources::kSky) {
+    shadow = scene.lights.size() + (scene.emissive_mesh_count() > 0 ? 1 : 0);
+  }
   const std::uint64_t path = (1 + std::uint64_t{s.bounces}) * (1 + shadow);
   const std::uint64_t r = s.rays, rmax = detail::probe_rays_max(s);
   e.rays_max = n * (r + rmax) * path + (occlusion ? n * s.occlusion_rays : 0) +

@@ -100,6 +100,21 @@ TEST(BakerEstimate, CountsMatchBruteForceAndTheBake) {
     EXPECT_GE(out->report.mesh_test_points, count_test_points(scene, spacing, false));
     EXPECT_LE(out->report.rays_traced, e->rays_max);
   }
+  // A sealed room lit only by an emissive panel: every path runs its full length, and each of
+  // its vertices casts a light sample's shadow ray too (spec/lighting.md 12.2).
+  {
+    baker::Scene lit;
+    test::add_sealed_room(lit, {0, 0, 0}, {3, 2.5f, 3}, 0.2f, glm::vec3(0.8f));
+    test::add_quad(lit, {1, 2.49f, 1}, {2, 2.49f, 1}, {2, 2.49f, 2}, {1, 2.49f, 2}, glm::vec3(0.5f));
+    lit.meshes.back().emissive_factor = glm::vec3(3.0f);
+    baker::BakeSettings ls = quick();
+    auto le = baker::estimate_bake(lit, sky, ls);
+    ASSERT_TRUE(le) << le.error().message;
+    auto lo = baker::bake(lit, sky, ls);
+    ASSERT_TRUE(lo) << lo.error().message;
+    EXPECT_EQ(lo->report.emissive_meshes, 1u);
+    EXPECT_LE(lo->report.rays_traced, le->rays_max);
+  }
   // Explicit probes and --bounds grids too.
   baker::BakeSettings s = quick();
   s.probes = {{1, 1, 1}, {2, 1, 2}, {30, 1, 30}};
