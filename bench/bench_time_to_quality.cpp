@@ -146,7 +146,7 @@ StudyScene city_scene() {
 /// One way of baking: the sweep's bakes all use it, with their own --rays.
 struct Config {
   std::string name;
-  std::uint32_t bounces = 3;
+  std::uint32_t bounces = bk::kDefaultBounces;
 };
 
 /// The reference of one point, traced once (keyed by its exact coordinates and normal).
@@ -361,7 +361,9 @@ StudyArgs g_args;
 
 int run_study() {
   const unsigned threads = g_args.threads > 0 ? g_args.threads : std::max(1u, std::thread::hardware_concurrency());
-  const std::vector<Config> configs = {{"today (3 bounces)", 3}, {"today, --bounces 8", 8}};
+  // Before: 3 bounces, every path to its end. Now (the default): 16, the first 3 for certain,
+  // the rest by Russian roulette (spec/lighting.md 12.2).
+  const std::vector<Config> configs = {{"3 bounces (before)", 3}, {"16 bounces, roulette (default)", 16}};
   std::printf("| scene | bake | --rays | bake s | rays traced | probe error | vertex error |\n|---|---|---|---|---|---|---|\n");
   std::ostringstream summary;
   summary << "\n| scene | bake | s to 10% | s to 5% | s to 2% |\n|---|---|---|---|---|\n";

@@ -410,7 +410,8 @@ struct Tracer::Impl {
       if (b >= bounces) break;
       glm::vec3 n = face_normals[h.mesh][h.triangle];
       if (glm::dot(n, d) > 0.0f) n = -n;
-      throughput *= albedo(h);
+      const glm::vec3 a = albedo(h);
+      throughput *= a;
       if (!(throughput.x > 0.0f || throughput.y > 0.0f || throughput.z > 0.0f)) break;
       o = o + d * h.t + n * offset;
       // Next-event estimation: the punctual lights reflected here (Lambertian: albedo / pi x E).
@@ -421,6 +422,15 @@ struct Tracer::Impl {
         glm::vec3 dir;
         const glm::vec3 l = emitter_estimate(o, rng, [&](const glm::vec3& w) { return std::max(0.0f, glm::dot(n, w)) * kInvPi; }, dir, rays);
         radiance += throughput * l;
+      }
+      // Beyond the first kCertainBounces the path goes on with probability q, the albedo's
+      // largest channel (at most kRouletteSurvivalMax), and its throughput is divided by q
+      // (Russian roulette, spec/lighting.md 12.2): unbiased, and a grey path of albedo a costs
+      // a / (1 - a) more segments on average instead of every one up to `bounces`.
+      if (b >= kCertainBounces) {
+        const float q = std::min(kRouletteSurvivalMax, std::max({a.x, a.y, a.z}));
+        if (!(rng.uniform() < q)) break;
+        throughput /= q;
       }
       // Cosine-weighted bounce: the Lambertian BRDF's cos / pdf cancels to the albedo.
       const float r1 = rng.uniform(), r2 = rng.uniform();

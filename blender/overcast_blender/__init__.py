@@ -232,7 +232,7 @@ class OvercastSettings(bpy.types.PropertyGroup):
     spacing: FloatProperty(name="Probe spacing", default=1.0, min=0.05, max=100.0, unit="LENGTH")
     rays: IntProperty(name="Rays", default=256, min=1, max=1 << 20, description="Rays per probe and per vertex")
     occlusion_rays: IntProperty(name="Occlusion rays", default=256, min=0, max=1 << 20)
-    bounces: IntProperty(name="Bounces", default=3, min=0, max=64)
+    bounces: IntProperty(name="Bounces", default=16, min=0, max=64)  # overcast.bake's default
     threads: IntProperty(name="Threads", default=0, min=0, max=1024, description="0: all cores")
     seed: IntProperty(name="Seed", default=1, min=0)
     colour_from: EnumProperty(name="Colour from", default="VERTEX", items=COLOUR_SOURCES)

@@ -326,6 +326,40 @@ TEST(Lights, EmitterSamplesAtBouncesAgreeWithPathsAlone) {
   EXPECT_NEAR(d_sampled, d_paths, 0.02 * d_paths);
 }
 
+// Inside a closed box whose walls all emit L_e and reflect albedo a, the radiance is the same
+// everywhere and in every direction: L_B = L_e (1 - a^(B+1)) / (1 - a) with paths of B bounces,
+// so the irradiance at any point is pi L_B. The first 3 bounces are followed for certain, the
+// rest by Russian roulette (spec/lighting.md 12.2): it must keep the closed form, at a fraction
+// of the rays of full-length paths.
+TEST(Lights, RussianRouletteKeepsTheClosedFormOfAGlowingBox) {
+  for (const float a : {0.5f, 0.8f}) {
+    baker::Scene scene;
+    test::add_box(scene, {-1, 0, -1}, {1, 2, 1}, glm::vec3(a), false);
+    for (auto& m : scene.meshes) m.emissive_factor = glm::vec3(1.0f);
+    auto tracer = baker::Tracer::create(scene, baker::Sky::uniform(glm::vec3(0.0f)), baker::LightSources::kLights);
+    ASSERT_TRUE(tracer.ok());
+    double rays_at_3 = 0.0;
+    for (const std::uint32_t bounces : {3u, 8u, 16u}) {
+      const double want = kPi * (1.0 - std::pow(static_cast<double>(a), bounces + 1.0)) / (1.0 - a);
+      std::uint64_t rays = 0;
+      const double got = tracer->irradiance({0.2f, 0.7f, -0.3f}, glm::normalize(glm::vec3(0.3f, 1, 0.2f)), 32768, bounces, 21, &rays).x;
+      const double per_path = static_cast<double>(rays) / 32768.0;
+      std::printf("glowing box, albedo %.1f, %2u bounces: %.4f, closed form %.4f (%.2f%%), %.1f rays a path\n", a, bounces,
+                  got, want, 100.0 * (got / want - 1.0), per_path);
+      EXPECT_NEAR(got, want, 0.01 * want) << "albedo " << a << ", " << bounces << " bounces";
+      if (bounces == 3) {
+        rays_at_3 = per_path;
+        continue;
+      }
+      // Past the third, a bounce survives with probability a: a (1 - a^(B-3)) / (1 - a) more on
+      // average, plus the light sample at the fourth hit, each at most a ray and a light sample.
+      // Full-length paths would cost 2 (B - 3) more.
+      const double extra = 2.0 * (1.0 + a * (1.0 - std::pow(static_cast<double>(a), bounces - 3.0)) / (1.0 - a));
+      EXPECT_LE(per_path - rays_at_3, 1.02 * extra) << "albedo " << a << ", " << bounces << " bounces";
+    }
+  }
+}
+
 TEST(Lights, EmissiveTextureThroughTheLoader) {
   // The rectangle again, emissive factor 1 x a 2 x 1 texture: 0.2 over x < 0, 0.8 over x > 0.
   // Symmetric about the axis point, so its irradiance there is the mean texel's closed form.

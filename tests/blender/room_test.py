@@ -143,7 +143,9 @@ top = pts[:, 4] > 0.5  # corners of the floor's top face (glTF +Y normal)
 x, z = pts[:, 0], pts[:, 2]  # glTF x = Blender x, glTF z = -Blender y
 before = top & (x > 1.0) & (x < 1.8) & (np.abs(z) < 1.0)
 far = top & (x < -1.0) & (x > -1.8) & (np.abs(z) > 1.0)
-check(before.any() and far.any() and lum[before].mean() > 1.5 * lum[far].mean() > 0,
+# (1.2x with paths to 16 bounces, the default: the room's interreflections even the floor out;
+# more than 1.5x when the bake stopped at 3.)
+check(before.any() and far.any() and lum[before].mean() > 1.15 * lum[far].mean() > 0,
       f"the floor before the window ({lum[before].mean():.3f}) is brighter than the far side ({lum[far].mean():.3f})")
 
 # --- probes: the attribute is what `overcast sample` gives at the same corners ---------------------

@@ -140,7 +140,7 @@ class Quality : public ::testing::Test {
     std::string out = dir() + c.name + "_" + c.view + "_ref.exr";
     if (clitest::exists(out)) return out;
     auto r = run_overcast("render " + quote(ovc) + " --scene " + quote(gltf) + " -o " + quote(out) +
-                          " --backend pathtrace --paths " + std::to_string(kPaths) + " --bounces 4 --size " + kSize +
+                          " --backend pathtrace --paths " + std::to_string(kPaths) + " --size " + kSize +
                           " --camera " + c.camera.arg());
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return out;
@@ -431,14 +431,18 @@ baker::Scene lamp_room(float cell) {
 // inverse-square falloff is reproduced: the target holds. Lit by the probes alone the room was
 // about 30% too bright (0.29; lighting.md 12.4): a surface read the probes 0.6 spacings in front
 // of it, nearer the lamp. It interpolates them 0.15 spacings off now (section 9): 0.148 for the
-// one-quad-per-face room (which goes to the probes), 0.155 for the split one's probes alone
-// (guard: that with a margin).
+// one-quad-per-face room (which goes to the probes), 0.155 for the split one's probes alone.
+// Those figures were against a reference of 4 bounces from a bake of 3: both dark by the light
+// of the bounces they left out, which hid part of the probes' excess. Since bake and reference
+// follow paths to 16 bounces (the first 3 for certain, then Russian roulette, lighting.md 12.2)
+// the vertices are within 0.008 of the reference, and the probes' excess shows whole: 0.169 and
+// 0.176, 18% too bright (guards: those with a margin).
 TEST_F(Quality, LampRoom) {
-  check_scene("lamp", lamp_room(0.0f), "inside", kInside, false, {0.15, 0.15}, {0.15, 0.15});
+  check_scene("lamp", lamp_room(0.0f), "inside", kInside, false, {0.15, 0.19}, {0.15, 0.19});
 }
 
 TEST_F(Quality, LampRoomSplitFaces) {
-  check_scene("lamp_split", lamp_room(0.5f), "inside", kInside, false, {0.15, 0.15}, {0.15, 0.18});
+  check_scene("lamp_split", lamp_room(0.5f), "inside", kInside, false, {0.15, 0.15}, {0.15, 0.20});
 }
 
 TEST_F(Quality, DemoCourtyard) {
@@ -520,10 +524,13 @@ const Camera kGallery{{-4.0f, 4.8f, -7.5f}, {4.0f, 3.6f, -5.5f}, 70.0f};
 // When these rows were added (aec4fd8), probes alone, the corridor read 23% too dark (0.230), the
 // storey 7% too bright (0.065), the arcade and the gallery 0.178 and 0.154. With the static lookup
 // interpolated 0.15 spacings off the surface instead of 0.6 (spec/lighting.md 9): 0.105, 0.052,
-// 0.137 and 0.083. Guards: today's figures with a margin where the target is not met.
+// 0.137 and 0.083. The corridor's 9% too dark was the bake's 3 bounces: with paths to 16 (the
+// first 3 for certain, then Russian roulette, lighting.md 12.2) in the bake and the reference,
+// 0.077 (0.035 in 0.5 m quads, default features), and the arcade 0.134, the gallery 0.085.
+// Guards: today's figures with a margin where the target is not met.
 TEST_F(Quality, CorridorLitFromItsOpenEnd) {
-  check_scene("corridor", corridor(0.0f), "down", kCorridor, false, {0.10, 0.13}, {0.10, 0.13});
-  check_scene("corridor_split", corridor(0.5f), "down", kCorridor, false, {0.10, 0.10}, {0.10, 0.13});
+  check_scene("corridor", corridor(0.0f), "down", kCorridor, false, {0.10, 0.10}, {0.10, 0.10});
+  check_scene("corridor_split", corridor(0.5f), "down", kCorridor, false, {0.10, 0.10}, {0.10, 0.10});
 }
 
 TEST_F(Quality, StoreyOpenToTheSky) {
@@ -588,10 +595,11 @@ TEST_F(Quality, EmissivePanelShowsItsEmissionFromTheFront) {
 // The sealed room with 20 cm walls, faces one quad each, lit only by a 2 x 2 m panel emitting
 // radiance 1 under the middle of its ceiling (facing down; the sky outside cannot get in): issue
 // 23's closed box lit by an emissive panel. Auto lights the large quads by the probes. Not met
-// yet: 0.109, the render 10% too bright (0.26 and 24% before the dominant light's cone took its
+// yet: 0.123, the render 12% too bright (0.26 and 24% before the dominant light's cone took its
 // lobe's width, spec/lighting.md 14, and the static lookup interpolated 0.15 spacings off the
-// surface instead of 0.6, section 9; 0.117 before the panel was sampled as a light, 12.2; the
-// issue's Blender Cornell box: 0.21, 13%); the guard keeps today's figure with a margin.
+// surface instead of 0.6, section 9; 0.117, then 0.109 once the panel was sampled as a light,
+// 12.2, against a reference of 4 bounces from a bake of 3, 0.123 with both to 16; the issue's
+// Blender Cornell box: 0.21, 13%); the guard keeps today's figure with a margin.
 TEST_F(Quality, ClosedRoomLitByAnEmissivePanel) {
   baker::Scene s = closed_room(0.2f);
   MeshBuilder panel(static_cast<std::uint32_t>(s.meshes.size()), glm::vec3(0.5f));
@@ -648,7 +656,7 @@ void check_crate(const std::string& name, const baker::Scene& scene, glm::vec3 l
   // The darker crate is another file than the one baked (--any-scene), but the same level.
   const render::Image dark = render_view(other, Quality::dir() + name + "_dark.exr", " --backend cpu --any-scene");
   const render::Image ref = render_view(gltf, Quality::dir() + name + "_ref.exr",
-                                        " --backend pathtrace --paths " + std::to_string(kCratePaths) + " --bounces 4");
+                                        " --backend pathtrace --paths " + std::to_string(kCratePaths));
   ASSERT_EQ(ours.rgba.size(), ref.rgba.size());
   ASSERT_EQ(ours.rgba.size(), dark.rgba.size());
   // Only the crate's pixels: everything else is hidden (alpha 0) in both.
@@ -691,9 +699,10 @@ TEST_F(Quality, DynamicCrateInTheWindowRoom) {
   // than the window, the average of the window and the lit floor) met the wall under the window.
   // The dominant cone now takes the width of the light lobe it stands for (spec/lighting.md 14):
   // 0.125 (0.126 since the static lookup interpolates nearer the surface, section 9). Without the
-  // cone the figure is 0.060.
+  // cone the figure is 0.060. Against a reference of 16 bounces instead of 4 (lighting.md 12.2),
+  // 3% brighter, 0.151: the crate reads 7% dark (guard: that with a margin).
   check_crate("crate_room", window_room(0.0f), {1.6f, 0.0f, -0.3f}, {{-1.5f, 1.5f, 1.0f}, {1.9f, 0.3f, 0.0f}, 40}, 0.15,
-              0.15);
+              0.17);
 }
 
 }  // namespace

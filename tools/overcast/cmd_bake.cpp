@@ -35,7 +35,7 @@ struct BakeArgs {
   unsigned rays = 256;
   unsigned probe_rays_max = 0;
   float probe_noise = 0.1f;
-  unsigned bounces = 3;
+  unsigned bounces = baker::kDefaultBounces;
   unsigned occlusion_rays = 256;
   std::string occlusion_model = "blend";
   std::string vertex_lighting = "all";
@@ -357,7 +357,7 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
                   "vertex's (at its normal)")
       ->capture_default_str()
       ->check(CLI::Range(1e-4f, 1.0f));
-  sub->add_option("--bounces", a->bounces, "Lambertian bounces")->capture_default_str()->check(CLI::Range(0u, 64u));
+  sub->add_option("--bounces", a->bounces, "Lambertian bounces, at most: the first 3 for certain, the rest by Russian roulette")->capture_default_str()->check(CLI::Range(0u, 64u));
   sub->add_option("--occlusion-rays", a->occlusion_rays, "closest-hit rays per probe for occlusion (0: none)")
       ->capture_default_str()
       ->check(CLI::Range(0u, 1u << 20));

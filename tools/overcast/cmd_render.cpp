@@ -46,7 +46,7 @@ struct RenderArgs {
   std::vector<float> camera, sun;  // empty, or 10 and 4 finite numbers (CLI11 checks the count)
   std::string probe_lighting = "pixel";
   int device = -1;
-  std::uint32_t paths = 256, bounces = 4;
+  std::uint32_t paths = 256, bounces = baker::kDefaultBounces;
   std::uint64_t seed = 1;
   float exposure = 1.0f;
   bool json = false;
@@ -254,7 +254,7 @@ void register_render(CLI::App& app, CommandContext& ctx) {
                   "(one 2x2x2 atlas block over each mesh's bounds in its glTF node's frame, the dynamic-object scheme)")
       ->check(CLI::IsMember({"pixel", "atlas"}));
   sub->add_option("--paths", args->paths, "pathtrace: paths per pixel (default 256, for one view; report's 16 keep a page of 9 images cheap)")->check(CLI::Range(1u, 65536u));
-  sub->add_option("--bounces", args->bounces, "pathtrace: bounces after the visible surface (default 4; report takes the bake's, at most 3, to stay cheap)")
+  sub->add_option("--bounces", args->bounces, "pathtrace: bounces after the visible surface, at most (the first 3 for certain, the rest by Russian roulette; report takes the bake's, at most 3, to stay cheap)")
       ->check(CLI::Range(0u, 64u));
   sub->add_option("--seed", args->seed, "pathtrace: random seed (default 1)");
   sub->add_option("--sky", args->sky, "pathtrace: sky spec (default: the sky the bake recorded)");

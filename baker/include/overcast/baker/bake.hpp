@@ -50,6 +50,7 @@
 #include <glm/vec3.hpp>
 
 #include <overcast/baker/scene.hpp>
+#include <overcast/baker/tracer.hpp>
 #include <overcast/baker/sky.hpp>
 #include <overcast/format/lighting.hpp>
 #include <overcast/baker/result.hpp>
@@ -88,7 +89,9 @@ struct BakeSettings {
   /// 0: 4 x rays; rays: off.
   std::uint32_t probe_rays_max = 0;
   float probe_noise = 0.1f;
-  std::uint32_t bounces = 3;           ///< Lambertian bounces after the first hit
+  /// Lambertian bounces after the first hit, at most: the first kCertainBounces for certain,
+  /// the rest by Russian roulette (tracer.hpp; spec/lighting.md 12.2).
+  std::uint32_t bounces = kDefaultBounces;
   std::uint32_t occlusion_rays = 256;  ///< closest-hit rays per probe for the occlusion fit
   /// Escaped occlusion rays count as this distance; <= 0 means 4 spacings.
   float occlusion_max_distance = 0.0f;

@@ -10,6 +10,7 @@
 #include <glm/vec3.hpp>
 
 #include <overcast/baker/scene.hpp>
+#include <overcast/baker/tracer.hpp>
 #include <overcast/baker/sky.hpp>
 #include <overcast/baker/result.hpp>
 
@@ -29,7 +30,7 @@ struct ReferenceSettings {
   std::uint32_t width = 160;
   std::uint32_t height = 120;
   std::uint32_t paths = 256;   ///< cosine-weighted paths per pixel (the irradiance estimate)
-  std::uint32_t bounces = 4;   ///< Lambertian bounces after the first hit off the visible surface
+  std::uint32_t bounces = kDefaultBounces;  ///< Lambertian bounces after the first hit off the visible surface, at most
   std::uint64_t seed = 1;
   unsigned threads = 0;        ///< 0 = every hardware thread; the image does not depend on it
   glm::vec3 background{0.0f};  ///< radiance of pixels that see no geometry (alpha 0)

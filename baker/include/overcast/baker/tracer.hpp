@@ -16,6 +16,16 @@
 
 namespace overcast::baker {
 
+/// Paths follow their first kCertainBounces bounces for certain; beyond them, up to the caller's
+/// `bounces`, each bounce survives with probability min(kRouletteSurvivalMax, the largest albedo
+/// channel there) and carries 1 / that probability (Russian roulette, spec/lighting.md 12.2).
+/// `bounces` <= kCertainBounces traces exactly what it did before roulette existed.
+inline constexpr std::uint32_t kCertainBounces = 3;
+inline constexpr float kRouletteSurvivalMax = 0.95f;
+/// The bake's and the reference's default `bounces`: deep enough that what roulette leaves out
+/// is negligible for albedos up to about 0.8 (0.8^17 = 2% of the light a path can carry).
+inline constexpr std::uint32_t kDefaultBounces = 16;
+
 /// Closest hit of one ray.
 struct RayHit {
   bool hit = false;
