@@ -21,6 +21,7 @@
 //       [--threads N]   bake and reference threads (default: every hardware thread)
 //       [--scenes a,b]  window, panel, demo, city (default: all)
 //       [--max-rays N]  largest --rays of the sweep (default 1024)
+//       [--reference-rays N]  rays of each reference point (default 16384)
 // Deterministic (fixed seeds, per-point streams); only the seconds vary from run to run.
 #include <benchmark/benchmark.h>
 
@@ -57,7 +58,7 @@ namespace oc = overcast::codec;
 
 namespace {
 
-constexpr std::uint32_t kReferenceRays = 16384;
+std::uint32_t g_reference_rays = 16384;  // --reference-rays
 constexpr std::uint32_t kReferenceBounces = 8;
 constexpr std::uint32_t kPhaseReference = 127;  // stream phase of this benchmark's reference
 constexpr std::size_t kProbeSamples = 64;
@@ -164,7 +165,7 @@ class References {
         out[i] = it->second;
         return false;
       }
-      const bk::ProbeTrace t = tracer_.trace_probe(points[i], kReferenceRays, kReferenceBounces,
+      const bk::ProbeTrace t = tracer_.trace_probe(points[i], g_reference_rays, kReferenceBounces,
                                                    bk::stream_id(1, kPhaseReference, hash(key)));
       out[i] = axes(oc::sh3_dering(t.radiance));
       return true;
@@ -185,7 +186,7 @@ class References {
         out[i] = it->second;
         return false;
       }
-      const oc::Sh3Rgb sh = tracer_.trace_surface(points[i], normals[i], kReferenceRays, kReferenceBounces,
+      const oc::Sh3Rgb sh = tracer_.trace_surface(points[i], normals[i], g_reference_rays, kReferenceBounces,
                                                   bk::stream_id(1, kPhaseReference, hash(key)));
       out[i] = std::max(0.0, static_cast<double>(oc::luminance(oc::sh3_irradiance(sh, normals[i]))));
       return true;
@@ -439,6 +440,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): a bench
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--threads") == 0) g_args.threads = overcast::bench::arg_u32(argv[i + 1]);
     if (std::strcmp(argv[i], "--scenes") == 0) g_args.scenes = split(argv[i + 1]);
+    if (std::strcmp(argv[i], "--reference-rays") == 0) g_reference_rays = std::max(1024u, overcast::bench::arg_u32(argv[i + 1]));
     if (std::strcmp(argv[i], "--max-rays") == 0) g_args.max_rays = std::max(32u, overcast::bench::arg_u32(argv[i + 1]));
   }
   return overcast::bench::main_with_study(argc, argv, run_study);
