@@ -19,7 +19,7 @@
 //       seconds at which the worse of the two errors reaches 10%, 5% and 2% (interpolated in log-log
 //       between the bracketing --rays; "-" when no bake of the sweep gets there).
 //       [--threads N]   bake and reference threads (default: every hardware thread)
-//       [--scenes a,b]  window, panel, demo, city (default: all)
+//       [--scenes a,b]  window, panel, sunroom, demo, city (default: all but sunroom)
 //       [--max-rays N]  largest --rays of the sweep (default 1024)
 //       [--reference-rays N]  rays of each reference point (default 16384)
 // Deterministic (fixed seeds, per-point streams); only the seconds vary from run to run.
@@ -129,6 +129,20 @@ StudyScene panel_box() {
   return s;
 }
 
+/// The window room under a sunny environment map (256 x 128): a 1-texel sun of radiance 3000
+/// 35 degrees up towards +X, so it shines through the window onto the floor, over a sky of 0.3
+/// above the horizon and black below (there is ground).
+StudyScene sun_room() {
+  StudyScene s = window_room();
+  s.name = "sunroom";
+  std::vector<glm::vec3> t(256 * 128, glm::vec3(0.0f));
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 256; ++x) t[static_cast<std::size_t>(y * 256 + x)] = glm::vec3(0.3f, 0.35f, 0.45f);
+  t[static_cast<std::size_t>(39 * 256 + 192)] = glm::vec3(3000.0f, 2800.0f, 2500.0f);  // u = 0.75: +X; v = 55/180
+  s.sky = bk::Sky::environment(256, 128, std::move(t));
+  return s;
+}
+
 StudyScene demo_scene() {
   StudyScene s{"demo", overcast::tools::make_demo_scene().scene, bk::Sky::uniform(glm::vec3(1.0f)),
                overcast::tools::demo_bake_settings(), std::nullopt};
@@ -148,6 +162,7 @@ StudyScene city_scene() {
 struct Config {
   std::string name;
   std::uint32_t bounces = bk::kDefaultBounces;
+  bool sample_sky = true;  ///< false: an environment sky left to the paths (BakeSettings::sample_sky)
 };
 
 /// The reference of one point, traced once (keyed by its exact coordinates and normal).
@@ -260,6 +275,7 @@ std::optional<CurvePoint> measure(const StudyScene& s, const Config& config, std
   bk::BakeSettings settings = s.settings;
   settings.rays = rays;
   settings.bounces = config.bounces;
+  settings.sample_sky = config.sample_sky;
   settings.threads = threads;
   settings.keep_authoring = true;
   settings.keep_vertex_rgb = true;
@@ -371,11 +387,12 @@ int run_study() {
   for (const std::string& name : g_args.scenes) {
     StudyScene s = name == "window"  ? window_room()
                    : name == "panel" ? panel_box()
+                   : name == "sunroom" ? sun_room()
                    : name == "demo"  ? demo_scene()
                    : name == "city"  ? city_scene()
                                      : StudyScene{};
     if (s.name.empty()) {
-      std::fprintf(stderr, "unknown scene '%s' (window, panel, demo, city)\n", name.c_str());
+      std::fprintf(stderr, "unknown scene '%s' (window, panel, sunroom, demo, city)\n", name.c_str());
       return 2;
     }
     auto sources = bk::resolve_light_sources(s.settings.light_sources, s.scene);
@@ -389,7 +406,9 @@ int run_study() {
       return 1;
     }
     References refs(*tracer, threads);
-    for (const Config& config : configs) {
+    std::vector<Config> these = configs;
+    if (s.sky.kind() == bk::Sky::Kind::kEnvironment) these.push_back({"16 bounces, sky left to the paths", bk::kDefaultBounces, false});
+    for (const Config& config : these) {
       std::vector<CurvePoint> curve;
       for (std::uint32_t rays = 32; rays <= g_args.max_rays; rays *= 2) {
         auto c = measure(s, config, rays, threads, refs);

@@ -401,7 +401,7 @@ struct ShardRun {
   Result<void> make_tracer() {
     auto sources = resolve_light_sources(s.light_sources, scene);
     if (!sources) return sources.error();
-    auto created = Tracer::create(scene, sky, *sources);
+    auto created = Tracer::create(scene, sky, *sources, s.sample_sky);
     if (!created) return created.error();
     tracer.emplace(std::move(*created));
     tracer->set_ray_recorder(s.ray_recorder);

@@ -187,7 +187,7 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   const std::uint64_t ray_buffers = sizeof(glm::vec3) * r + sizeof(glm::vec3) * std::max<std::uint64_t>(r, s.occlusion_rays) +
                                     (sizeof(glm::vec3) + sizeof(float)) * s.occlusion_rays;
   mem.workers = e.threads * (kEstimateBytesPerWorker + ray_buffers);
-  mem.scene = bytes_of(scene.meshes) + bytes_of(scene.textures) + sky.texel_bytes();
+  mem.scene = bytes_of(scene.meshes) + bytes_of(scene.textures) + sky.texel_bytes() + sky.sampling_bytes();
   for (const MeshInstance& m : scene.meshes) {
     mem.scene += bytes_of(m.positions) + bytes_of(m.normals) + bytes_of(m.uvs) + bytes_of(m.indices) + bytes_of(m.emissive_uvs);
   }

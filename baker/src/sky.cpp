@@ -322,4 +322,75 @@ glm::vec3 Sky::radiance(const glm::vec3& dir) const {
   return glm::vec3(0.0f);
 }
 
+std::size_t Sky::sampling_bytes() const {
+  if (kind_ != Kind::kEnvironment || !texels_ || width_ < 1 || height_ < 1) return 0;
+  const auto cells = static_cast<std::size_t>(kSkyCellsMax) * static_cast<std::size_t>(kSkyCellsMax / 2);
+  // weights and counts while the cells are made; the tracer's column CDFs and densities; row CDF
+  return cells * 4 * sizeof(float) + static_cast<std::size_t>(kSkyCellsMax / 2) * sizeof(double);
+}
+
+Sky::Cells Sky::sampling_cells() const {
+  Cells c;
+  if (kind_ != Kind::kEnvironment || !texels_ || width_ < 1 || height_ < 1) return c;
+  c.width = kSkyCellsMax;
+  c.height = kSkyCellsMax / 2;
+  c.weights.assign(static_cast<std::size_t>(c.width) * static_cast<std::size_t>(c.height), 0.0f);
+  // Each cell's weight is the largest channel of the mean over it of radiance() (bilinear between
+  // texel centres). A map at least as wide as the grid: each cell averages the means of its
+  // texels, each of which is 9/16 of the texel, 3/32 of each edge neighbour and 1/64 of each
+  // corner one (wrapped in u, clamped in v). A smaller map: the mean of 4 x 4 points of the cell,
+  // so a one-texel sun spreads over the cells its bilinear footprint covers, in proportion.
+  // Every cell where radiance() is not 0 gets a weight (up to the point rule for small maps).
+  if (width_ >= c.width && height_ >= c.height) {
+    const auto& t = *texels_;
+    constexpr float kW[3] = {0.125f, 0.75f, 0.125f};
+    std::vector<float> count(c.weights.size(), 0.0f);
+    for (int y = 0; y < height_; ++y) {
+      const int cy = static_cast<int>(static_cast<std::int64_t>(y) * c.height / height_);
+      for (int x = 0; x < width_; ++x) {
+        glm::vec3 mean(0.0f);
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int yy = std::clamp(y + dy, 0, height_ - 1);
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int xx = ((x + dx) % width_ + width_) % width_;
+            mean += t[static_cast<std::size_t>(yy) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(xx)] *
+                    (kW[dy + 1] * kW[dx + 1]);
+          }
+        }
+        const int cx = static_cast<int>(static_cast<std::int64_t>(x) * c.width / width_);
+        const std::size_t k = static_cast<std::size_t>(cy) * static_cast<std::size_t>(c.width) + static_cast<std::size_t>(cx);
+        c.weights[k] += std::max({mean.x, mean.y, mean.z, 0.0f});
+        count[k] += 1.0f;
+      }
+    }
+    for (std::size_t k = 0; k < c.weights.size(); ++k)
+      if (count[k] > 0.0f) c.weights[k] /= count[k];
+  } else {
+    constexpr double kPi = 3.14159265358979323846;
+    for (int cy = 0; cy < c.height; ++cy) {
+      for (int cx = 0; cx < c.width; ++cx) {
+        glm::vec3 mean(0.0f);
+        for (int j = 0; j < 4; ++j) {
+          const double th = kPi * (cy + (j + 0.5) / 4.0) / c.height;
+          for (int i = 0; i < 4; ++i) {
+            const double ph = 2.0 * kPi * ((cx + (i + 0.5) / 4.0) / c.width - 0.5);
+            const glm::vec3 d(static_cast<float>(std::sin(th) * std::sin(ph)), static_cast<float>(std::cos(th)),
+                              static_cast<float>(-std::sin(th) * std::cos(ph)));
+            mean += radiance(d) * (1.0f / 16.0f);
+          }
+        }
+        c.weights[static_cast<std::size_t>(cy) * static_cast<std::size_t>(c.width) + static_cast<std::size_t>(cx)] =
+            std::max({mean.x, mean.y, mean.z, 0.0f});
+      }
+    }
+  }
+  for (int cy = 0; cy < c.height; ++cy) {
+    constexpr double kPi = 3.14159265358979323846;
+    const double t0 = kPi * static_cast<double>(cy) / c.height, t1 = kPi * static_cast<double>(cy + 1) / c.height;
+    const auto solid_angle = static_cast<float>((std::cos(t0) - std::cos(t1)) * 2.0 * kPi / c.width);
+    for (int cx = 0; cx < c.width; ++cx) c.weights[static_cast<std::size_t>(cy) * static_cast<std::size_t>(c.width) + static_cast<std::size_t>(cx)] *= solid_angle;
+  }
+  return c;
+}
+
 }  // namespace overcast::baker

@@ -150,6 +150,13 @@ struct Tracer::Impl {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> emitters;
   std::vector<double> emitter_cdf;
   std::vector<std::vector<float>> emitter_density;
+  // Light samples of an environment sky (lighting.md 12.2), empty unless use_sky and the sky is
+  // an environment map: cells of the map chosen in proportion to largest channel x solid angle
+  // (a row by sky_row_cdf, a cell in it by sky_col_cdf), and per cell its probability over its
+  // solid angle, the density of a direction it holds.
+  int sky_w = 0, sky_h = 0;
+  std::vector<double> sky_row_cdf;
+  std::vector<float> sky_col_cdf, sky_density;
   RayRecorder* recorder = nullptr;        // benchmarks only (set_ray_recorder)
 
   /// True when nothing blocks the segment from o towards the light (unit dir) over `distance`.
@@ -226,6 +233,89 @@ struct Tracer::Impl {
     const float cos_l = -glm::dot(face_normals[h.mesh][h.triangle], d);
     return cos_l > 1e-6f ? dens[h.triangle] * h.t * h.t / cos_l : 0.0f;
   }
+  /// Fills the sky's light-sample tables from Sky::sampling_cells (nothing for analytic or black skies).
+  void build_sky_sampling() {
+    Sky::Cells c = sky.sampling_cells();
+    if (c.width < 1 || c.height < 1) return;
+    const auto W = static_cast<std::size_t>(c.width), H = static_cast<std::size_t>(c.height);
+    std::vector<double> rows(H, 0.0);
+    double total = 0.0;
+    for (std::size_t y = 0; y < H; ++y) {
+      for (std::size_t x = 0; x < W; ++x) rows[y] += static_cast<double>(c.weights[y * W + x]);
+      total += rows[y];
+    }
+    if (!(total > 0.0)) return;
+    sky_w = c.width;
+    sky_h = c.height;
+    sky_row_cdf.resize(H);
+    sky_col_cdf.resize(W * H);
+    sky_density.resize(W * H);
+    double run = 0.0;
+    for (std::size_t y = 0; y < H; ++y) {
+      run += rows[y];
+      sky_row_cdf[y] = run / total;
+      const double t0 = kPiD * static_cast<double>(y) / static_cast<double>(H), t1 = kPiD * static_cast<double>(y + 1) / static_cast<double>(H);
+      const double omega = (std::cos(t0) - std::cos(t1)) * 2.0 * kPiD / static_cast<double>(W);
+      double in_row = 0.0;
+      for (std::size_t x = 0; x < W; ++x) {
+        const double w = static_cast<double>(c.weights[y * W + x]);
+        in_row += w;
+        sky_col_cdf[y * W + x] = rows[y] > 0.0 ? static_cast<float>(in_row / rows[y]) : static_cast<float>(x + 1) / static_cast<float>(W);
+        sky_density[y * W + x] = static_cast<float>(w / total / omega);
+      }
+      sky_col_cdf[y * W + W - 1] = 1.0f;
+    }
+    sky_row_cdf.back() = 1.0;
+  }
+  /// The solid-angle density with which sky_sample picks direction d (0 without sky samples).
+  float sky_pdf(const glm::vec3& d) const {
+    if (sky_w == 0) return 0.0f;
+    const double u = 0.5 + std::atan2(static_cast<double>(d.x), -static_cast<double>(d.z)) / (2.0 * kPiD);
+    const double v = std::acos(std::clamp(static_cast<double>(d.y), -1.0, 1.0)) / kPiD;
+    const int x = std::clamp(static_cast<int>(u * sky_w), 0, sky_w - 1);
+    const int y = std::clamp(static_cast<int>(v * sky_h), 0, sky_h - 1);
+    return sky_density[static_cast<std::size_t>(y) * static_cast<std::size_t>(sky_w) + static_cast<std::size_t>(x)];
+  }
+  /// A direction towards the sky, its cell chosen by sky_row_cdf / sky_col_cdf and the direction
+  /// uniform in the cell's solid angle; `pdf` its density (0: none drawn).
+  glm::vec3 sky_sample(detail::Pcg32& rng, float& pdf) const {
+    const double u0 = static_cast<double>(rng.uniform());
+    const float u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
+    pdf = 0.0f;
+    if (sky_w == 0) return glm::vec3(0.0f);
+    const auto W = static_cast<std::size_t>(sky_w);
+    const std::size_t y = std::min<std::size_t>(
+        static_cast<std::size_t>(std::upper_bound(sky_row_cdf.begin(), sky_row_cdf.end(), u0) - sky_row_cdf.begin()), sky_row_cdf.size() - 1);
+    const auto row = sky_col_cdf.begin() + static_cast<std::ptrdiff_t>(y * W);
+    const std::size_t x = std::min<std::size_t>(static_cast<std::size_t>(std::upper_bound(row, row + static_cast<std::ptrdiff_t>(W), u1) - row), W - 1);
+    pdf = sky_density[y * W + x];
+    const double t0 = kPiD * static_cast<double>(y) / static_cast<double>(sky_h), t1 = kPiD * static_cast<double>(y + 1) / static_cast<double>(sky_h);
+    const double cos_t = std::cos(t0) + (std::cos(t1) - std::cos(t0)) * static_cast<double>(u2);
+    const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
+    const double phi = 2.0 * kPiD * ((static_cast<double>(x) + static_cast<double>(u3)) / static_cast<double>(W) - 0.5);
+    return glm::vec3(static_cast<float>(sin_t * std::sin(phi)), static_cast<float>(cos_t), static_cast<float>(-sin_t * std::cos(phi)));
+  }
+  /// One sky sample from o, as emitter_estimate: L p_own / (p_own + p_sky) along `dir`, zero when
+  /// blocked or outside the estimator's directions.
+  template <class Pdf>
+  glm::vec3 sky_estimate(const glm::vec3& o, detail::Pcg32& rng, Pdf&& pdf_of, glm::vec3& dir, std::uint64_t& rays) const {
+    float pdf = 0.0f;
+    dir = sky_sample(rng, pdf);
+    if (!(pdf > 0.0f)) return glm::vec3(0.0f);
+    const float own = pdf_of(dir);
+    if (!(own > 0.0f)) return glm::vec3(0.0f);
+    ++rays;
+    if (occluded(o, dir, std::numeric_limits<float>::infinity())) return glm::vec3(0.0f);
+    return sky.radiance(dir) * (own / (own + pdf));
+  }
+  /// The sky's radiance along an escaped ray whose direction was drawn with density `pdf`,
+  /// weighted against the sky's light samples (weight 1 without them, or for pdf <= 0).
+  glm::vec3 weighted_sky(const glm::vec3& d, float pdf) const {
+    const glm::vec3 l = sky.radiance(d);
+    if (sky_w == 0 || !(pdf > 0.0f)) return l;
+    return l * (pdf / (pdf + sky_pdf(d)));
+  }
+
   /// The emitted radiance along a ray that met h, weighted against next-event estimation by
   /// the balance heuristic: `pdf` is the density the ray's own direction was drawn with (<= 0:
   /// no emitter samples compete, weight 1).
@@ -403,7 +493,7 @@ struct Tracer::Impl {
     float pdf = first_pdf;
     for (std::uint32_t b = 0;; ++b) {
       if (!h.hit) {
-        if (use_sky) radiance += throughput * sky.radiance(d);
+        if (use_sky) radiance += throughput * weighted_sky(d, pdf);
         break;
       }
       if (use_lights) radiance += throughput * weighted_emission(h, d, pdf);
@@ -422,6 +512,10 @@ struct Tracer::Impl {
         glm::vec3 dir;
         const glm::vec3 l = emitter_estimate(o, rng, [&](const glm::vec3& w) { return std::max(0.0f, glm::dot(n, w)) * kInvPi; }, dir, rays);
         radiance += throughput * l;
+      }
+      if (sky_w != 0) {
+        glm::vec3 dir;
+        radiance += throughput * sky_estimate(o, rng, [&](const glm::vec3& w) { return std::max(0.0f, glm::dot(n, w)) * kInvPi; }, dir, rays);
       }
       // Beyond the first kCertainBounces the path goes on with probability q, the albedo's
       // largest channel (at most kRouletteSurvivalMax), and its throughput is divided by q
@@ -452,7 +546,7 @@ Tracer::Tracer(Tracer&&) noexcept = default;
 Tracer& Tracer::operator=(Tracer&&) noexcept = default;
 Tracer::~Tracer() = default;
 
-Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky, LightSources sources) {
+Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky, LightSources sources, bool sample_sky) {
   auto impl = std::make_unique<Impl>();
   impl->scene = &scene;
   impl->sky = sky;
@@ -533,6 +627,7 @@ Result<Tracer> Tracer::create(const Scene& scene, const Sky& sky, LightSources s
   }
   rtcCommitScene(impl->rtc);
   if (impl->use_lights) impl->build_emitters();
+  if (impl->use_sky && sample_sky && sky.kind() == Sky::Kind::kEnvironment) impl->build_sky_sampling();
   const RTCError err = rtcGetDeviceError(impl->device);
   if (err != RTC_ERROR_NONE) {
     return Error{ErrorCode::kTracer, "Embree failed to build the scene (error " + std::to_string(static_cast<int>(err)) + ")"};
@@ -632,17 +727,24 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
     codec::sh3_accumulate(out.radiance, dirs[i], L, weight);
     const double lum = 4.0 * kPiD * static_cast<double>(codec::luminance(L));
     // One emitter sample per ray, paired with it (so the noise estimate sees their sum).
-    glm::vec3 ldir(0.0f), le(0.0f);
+    glm::vec3 ldir(0.0f), le(0.0f), sdir(0.0f), se(0.0f);
+    const auto own = [&](const glm::vec3&) { return sphere_pdf; };
     if (!impl_->emitters.empty()) {
-      le = impl_->emitter_estimate(p, rng, [&](const glm::vec3&) { return sphere_pdf; }, ldir, out.rays);
+      le = impl_->emitter_estimate(p, rng, own, ldir, out.rays);
       codec::sh3_accumulate(out.radiance, ldir, le, weight);
     }
+    if (impl_->sky_w != 0) {
+      se = impl_->sky_estimate(p, rng, own, sdir, out.rays);
+      codec::sh3_accumulate(out.radiance, sdir, se, weight);
+    }
     const double llum = 4.0 * kPiD * static_cast<double>(codec::luminance(le));
+    const double slum = 4.0 * kPiD * static_cast<double>(codec::luminance(se));
     for (int k = 0; k < 6; ++k) {
       const float c = (k & 1) ? -dirs[i][k / 2] : dirs[i][k / 2];
       const float cl = (k & 1) ? -ldir[k / 2] : ldir[k / 2];
+      const float cs = (k & 1) ? -sdir[k / 2] : sdir[k / 2];
       const double x = (c > 0.0f ? lum * static_cast<double>(c) : 0.0) + (cl > 0.0f ? llum * static_cast<double>(cl) : 0.0) +
-                       direct_axis[k];
+                       (cs > 0.0f ? slum * static_cast<double>(cs) : 0.0) + direct_axis[k];
       out.noise.sum[k] += x;
       out.noise.sum_squares[k] += x * x;
     }
@@ -715,16 +817,21 @@ codec::Sh3Rgb Tracer::trace_surface(const glm::vec3& p, const glm::vec3& n, std:
       const glm::vec3 L = impl_->follow(origin, d, h, bounces, rng, count, hemisphere_pdf);
       codec::sh3_accumulate(sh, d, L, weight);
       // One emitter sample per ray, paired with it, over the same hemisphere.
-      glm::vec3 ldir(0.0f), le(0.0f);
+      glm::vec3 ldir(0.0f), le(0.0f), sdir(0.0f), se(0.0f);
+      const auto own = [&](const glm::vec3& w) { return glm::dot(n, w) > 0.0f ? hemisphere_pdf : 0.0f; };
       if (!impl_->emitters.empty()) {
-        le = impl_->emitter_estimate(
-            origin, rng, [&](const glm::vec3& w) { return glm::dot(n, w) > 0.0f ? hemisphere_pdf : 0.0f; }, ldir, count);
+        le = impl_->emitter_estimate(origin, rng, own, ldir, count);
         codec::sh3_accumulate(sh, ldir, le, weight);
+      }
+      if (impl_->sky_w != 0) {
+        se = impl_->sky_estimate(origin, rng, own, sdir, count);
+        codec::sh3_accumulate(sh, sdir, se, weight);
       }
       if (noise) {
         const double e =
             2.0 * kPiD * static_cast<double>(codec::luminance(L)) * std::max(0.0, static_cast<double>(glm::dot(d, n))) +
             2.0 * kPiD * static_cast<double>(codec::luminance(le)) * std::max(0.0, static_cast<double>(glm::dot(ldir, n))) +
+            2.0 * kPiD * static_cast<double>(codec::luminance(se)) * std::max(0.0, static_cast<double>(glm::dot(sdir, n))) +
             direct_lum;
         noise->sum[0] += e;
         noise->sum_squares[0] += e * e;
@@ -761,10 +868,9 @@ glm::vec3 Tracer::irradiance(const glm::vec3& p, const glm::vec3& n, std::uint32
       ++count;
       const auto cosine_pdf = [&](const glm::vec3& w) { return std::max(0.0f, glm::dot(n, w)) * static_cast<float>(1.0 / kPiD); };
       sum += impl_->follow(origin, d, h, bounces, rng, count, cosine_pdf(d));
-      if (!impl_->emitters.empty()) {
-        glm::vec3 ldir;
-        sum += impl_->emitter_estimate(origin, rng, cosine_pdf, ldir, count);
-      }
+      glm::vec3 ldir;
+      if (!impl_->emitters.empty()) sum += impl_->emitter_estimate(origin, rng, cosine_pdf, ldir, count);
+      if (impl_->sky_w != 0) sum += impl_->sky_estimate(origin, rng, cosine_pdf, ldir, count);
     }
     sum *= static_cast<float>(kPiD) / static_cast<float>(paths);
     if (!impl_->lights.empty()) sum += impl_->direct_irradiance(origin, n, count);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 
 #include <overcast/baker/sky.hpp>
 #include <overcast/baker/tracer.hpp>
+#include <overcast/codec/sh.hpp>
 #include "scene_builders.hpp"
 
 namespace {
@@ -145,7 +147,10 @@ TEST(BakerSky, FromMemoryMatchesTheFileAndRefusesHostileHeaders) {
   fs::remove(p);
 }
 
-TEST(BakerSky, UniformExrEqualsUniformSky) {
+// A uniform EXR is the uniform sky, but as an environment map its directions are also light
+// samples (spec/lighting.md 12.2), weighted against the paths: the two estimators differ ray by
+// ray and agree in the mean, bounces included: a room lit through its window, on the floor.
+TEST(BakerSky, UniformExrAgreesWithTheUniformSky) {
   const fs::path p = temp_file("uniform.exr");
   const glm::vec3 L(0.5f, 0.75f, 1.25f);  // exact in half floats
   write_exr(p, 16, 8, [&](int, int) { return L; });
@@ -157,14 +162,76 @@ TEST(BakerSky, UniformExrEqualsUniformSky) {
   auto te = baker::Tracer::create(scene, *exr);
   auto tu = baker::Tracer::create(scene, uni);
   ASSERT_TRUE(te.ok() && tu.ok());
-  const auto a = te->trace_probe({2, 1.5f, 2}, 512, 2, 42);
-  const auto b = tu->trace_probe({2, 1.5f, 2}, 512, 2, 42);
-  for (int i = 0; i < codec::kSh3Count; ++i) {
-    for (int ch = 0; ch < 3; ++ch) {
-      EXPECT_NEAR(a.radiance.c[i][ch], b.radiance.c[i][ch], 1e-5f * (1.0f + std::abs(b.radiance.c[i][ch])));
-    }
+  for (const glm::vec3& at : {glm::vec3(2, 0, 2), glm::vec3(3.5f, 0, 0.5f)}) {
+    const glm::vec3 a = te->irradiance(at, {0, 1, 0}, 65536, 3, 42);
+    const glm::vec3 b = tu->irradiance(at, {0, 1, 0}, 65536, 3, 43);
+    for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(a[ch], b[ch], 0.02f * b[ch]) << "channel " << ch << " at " << at.x << "," << at.z;
   }
   fs::remove(p);
+}
+
+/// A black sky with a small sun (1 x 1 texel of 64 x 32, radiance 2000, 40 degrees up) over a dim
+/// upper hemisphere (0.05): most of the light comes from 0.03% of the sphere.
+baker::Sky sun_sky() {
+  std::vector<glm::vec3> t(64 * 32, glm::vec3(0.0f));
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 64; ++x) t[static_cast<std::size_t>(y * 64 + x)] = glm::vec3(0.05f);
+  t[static_cast<std::size_t>(9 * 64 + 40)] = glm::vec3(2000.0f, 1800.0f, 1500.0f);  // row 9: ~45 degrees from the zenith
+  return baker::Sky::environment(64, 32, std::move(t));
+}
+
+/// Integral over the upper hemisphere of sky.radiance(w) x f(w), midpoint rule on a fine grid.
+template <class F>
+glm::dvec3 hemisphere_integral(const baker::Sky& sky, F&& f) {
+  constexpr int kTheta = 1024, kPhi = 2048;
+  constexpr double kPi = 3.14159265358979323846;
+  glm::dvec3 sum(0.0);
+  for (int i = 0; i < kTheta; ++i) {
+    const double th = (i + 0.5) / kTheta * kPi / 2;
+    for (int j = 0; j < kPhi; ++j) {
+      const double ph = (j + 0.5) / kPhi * 2 * kPi;
+      const glm::vec3 w(static_cast<float>(std::sin(th) * std::cos(ph)), static_cast<float>(std::cos(th)),
+                        static_cast<float>(std::sin(th) * std::sin(ph)));
+      sum += glm::dvec3(sky.radiance(w)) * f(w) * (std::sin(th) * (kPi / 2 / kTheta) * (2 * kPi / kPhi));
+    }
+  }
+  return sum;
+}
+
+// The sun's texels are light samples: a cosine path meets this sun with probability about 0.3%
+// (its bilinear footprint x cos / pi), so 64 paths alone see it in one estimate of five and read
+// the dim sky's 2% of the light otherwise; with a sky sample each they give the irradiance within
+// a few percent, and a probe's SH its projection.
+TEST(BakerSky, SunTexelsAreSampledAsLights) {
+  const baker::Sky sky = sun_sky();
+  baker::Scene scene;
+  test::add_ground(scene, 1000.0f, glm::vec3(0.0f));  // black: no bounce
+  auto tr = baker::Tracer::create(scene, sky, baker::LightSources::kSky);
+  ASSERT_TRUE(tr.ok());
+  const glm::dvec3 want = hemisphere_integral(sky, [](const glm::vec3& w) { return static_cast<double>(w.y); });
+  double worst = 0.0;
+  for (std::uint64_t stream = 1; stream <= 8; ++stream) {
+    const glm::vec3 e = tr->irradiance({0, 0, 0}, {0, 1, 0}, 64, 0, stream);
+    worst = std::max(worst, std::abs(static_cast<double>(e.x) / want.x - 1.0));
+  }
+  std::printf("sun sky, 64 paths: worst of 8 streams %.2f%% off the quadrature %.3f\n", 100.0 * worst, want.x);
+  EXPECT_LT(worst, 0.06);
+  // A probe 1 m above the black ground: band 0 and band 1 (y) of its radiance.
+  const baker::ProbeTrace t = tr->trace_probe({0, 1, 0}, 256, 0, 9);
+  const double y00 = 0.28209479177387814, y1 = codec::sh3_basis({0, 1, 0}).c[1];
+  const glm::dvec3 c0 = hemisphere_integral(sky, [&](const glm::vec3&) { return y00; });
+  const glm::dvec3 c1 = hemisphere_integral(sky, [&](const glm::vec3& w) { return y1 * static_cast<double>(w.y); });
+  EXPECT_NEAR(t.radiance.c[0].x, c0.x, 0.02 * c0.x);
+  EXPECT_NEAR(t.radiance.c[1].x, c1.x, 0.02 * std::abs(c1.x));
+  // At a bounce: 1 m over a grey ground of albedo 0.5, facing down, a point sees only the ground,
+  // lit everywhere by E: its irradiance is 0.5 E (one bounce; the sky is black below the horizon).
+  baker::Scene grey;
+  test::add_ground(grey, 1000.0f, glm::vec3(0.5f));
+  auto tg = baker::Tracer::create(grey, sky, baker::LightSources::kSky);
+  ASSERT_TRUE(tg.ok());
+  const glm::vec3 down = tg->irradiance({0, 1, 0}, {0, -1, 0}, 4096, 1, 10);
+  std::printf("sun sky, one bounce off the ground: %.3f, closed form %.3f\n", down.x, 0.5 * want.x);
+  EXPECT_NEAR(down.x, 0.5 * want.x, 0.02 * 0.5 * want.x);
 }
 
 }  // namespace

@@ -124,6 +124,9 @@ struct BakeSettings {
   /// Benchmarks only: sees every ray the bake casts (Tracer::set_ray_recorder) and each phase's
   /// start. Changes nothing in the output; must outlive the call.
   RayRecorder* ray_recorder = nullptr;
+  /// Benchmarks only: false leaves an environment sky to the paths (no sky light samples,
+  /// spec/lighting.md 12.2), as bakes were before them.
+  bool sample_sky = true;
 };
 
 /// The settings' names, as the CLI's --vertex-lighting and --mesh-lighting and the metadata write

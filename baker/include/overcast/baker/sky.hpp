@@ -25,6 +25,10 @@ namespace overcast::baker {
 ///                     column looks towards -Z, u = 0.75 towards +X, u = 0.25 towards -X and the
 ///                     left/right edges towards +Z, i.e. u = 0.5 + atan2(x, -z) / (2 pi).
 ///                     Sampled bilinearly; R, G, B channels (A ignored).
+/// Light samples of an environment sky choose among this many cells along u (half as many along
+/// v), whatever the map's size: 512 x 256 cells, 512 KiB of weights.
+inline constexpr int kSkyCellsMax = 512;
+
 class Sky {
  public:
   enum class Kind { kUniform, kCieOvercast, kEnvironment };
@@ -45,6 +49,19 @@ class Sky {
   static Result<Sky> load_exr_memory(std::span<const std::byte> bytes, const std::string& name);
 
   glm::vec3 radiance(const glm::vec3& dir) const;
+
+  /// Environment skies only (empty otherwise): the grid of cells light samples choose from
+  /// (spec/lighting.md 12.2), kSkyCellsMax x kSkyCellsMax / 2; `weights` (row-major, width x
+  /// height) is the largest channel of each cell's mean radiance() x its solid angle. All zero
+  /// for a black sky.
+  struct Cells {
+    int width = 0, height = 0;
+    std::vector<float> weights;
+  };
+  Cells sampling_cells() const;
+  /// Most bytes a tracer's light samples of this sky hold at once (the cells, their
+  /// distributions): 0 for the analytic skies.
+  std::size_t sampling_bytes() const;
 
   Kind kind() const { return kind_; }
   /// The spec it was made from, for the bake metadata ("uniform:1,1,1", "file.exr", ...).

@@ -102,7 +102,9 @@ class Tracer {
   /// next-event estimation with shadow rays at every path vertex and analytically at the point
   /// traced from; emissive surfaces when a path hits their front face), or both (kAuto: both).
   /// Fails (kInvalidArgument / kIo) when Embree cannot build the scene or a light is invalid.
-  static Result<Tracer> create(const Scene& scene, const Sky& sky, LightSources sources = LightSources::kBoth);
+  /// `sample_sky` false: an environment sky gets no light samples (benchmarks' "before").
+  static Result<Tracer> create(const Scene& scene, const Sky& sky, LightSources sources = LightSources::kBoth,
+                               bool sample_sky = true);
 
   Tracer(Tracer&&) noexcept;
   Tracer& operator=(Tracer&&) noexcept;
