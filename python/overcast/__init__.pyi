@@ -77,7 +77,7 @@ def bake(
     rays: int = 256,
     probe_rays_max: int = 0,
     probe_noise: float = 0.1,
-    bounces: int = 3,
+    bounces: int = 16,
     occlusion_rays: int = 256,
     occlusion_model: str = "blend",
     vertex_lighting: str = "all",
