@@ -135,11 +135,12 @@ StudyScene panel_box() {
 StudyScene sun_room() {
   StudyScene s = window_room();
   s.name = "sunroom";
-  std::vector<glm::vec3> t(256 * 128, glm::vec3(0.0f));
-  for (int y = 0; y < 64; ++y)
-    for (int x = 0; x < 256; ++x) t[static_cast<std::size_t>(y * 256 + x)] = glm::vec3(0.3f, 0.35f, 0.45f);
-  t[static_cast<std::size_t>(39 * 256 + 192)] = glm::vec3(3000.0f, 2800.0f, 2500.0f);  // u = 0.75: +X; v = 55/180
-  s.sky = bk::Sky::environment(256, 128, std::move(t));
+  constexpr std::size_t kW = 256, kH = 128;
+  std::vector<glm::vec3> t(kW * kH, glm::vec3(0.0f));
+  for (std::size_t y = 0; y < kH / 2; ++y)
+    for (std::size_t x = 0; x < kW; ++x) t[y * kW + x] = glm::vec3(0.3f, 0.35f, 0.45f);
+  t[39 * kW + 192] = glm::vec3(3000.0f, 2800.0f, 2500.0f);  // u = 0.75: +X; v = 55/180
+  s.sky = bk::Sky::environment(static_cast<int>(kW), static_cast<int>(kH), std::move(t));
   return s;
 }
 
@@ -441,7 +442,7 @@ void BM_WindowRoomBake(benchmark::State& state) {
   bk::BakeSettings settings = s.settings;
   settings.threads = 1;
   std::uint64_t rays = 0;
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): Google Benchmark's loop variable
     auto out = bk::bake(s.scene, s.sky, settings);
     if (!out) {
       state.SkipWithError(out.error().message.c_str());

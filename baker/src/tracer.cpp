@@ -207,8 +207,8 @@ struct Tracer::Impl {
     const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(it - emitter_cdf.begin()), emitters.size() - 1);
     const auto [mesh, tri] = emitters[k];
     const MeshInstance& m = scene->meshes[mesh];
-    const glm::vec3 &a = m.positions[m.indices[3 * tri]], &b = m.positions[m.indices[3 * tri + 1]],
-                    &c = m.positions[m.indices[3 * tri + 2]];
+    const std::size_t i0 = std::size_t{3} * tri;
+    const glm::vec3 &a = m.positions[m.indices[i0]], &b = m.positions[m.indices[i0 + 1]], &c = m.positions[m.indices[i0 + 2]];
     // Uniform on the triangle: barycentrics (1 - u - v, u, v) as Embree reports a hit's.
     const float r = std::sqrt(u1);
     const float bu = u2 * r, bv = 1.0f - r;
@@ -375,8 +375,8 @@ struct Tracer::Impl {
       emitter_cdf[k] = run / total;
       const auto [mesh, tri] = emitters[k];
       const MeshInstance& m = scene->meshes[mesh];
-      const glm::vec3 &a = m.positions[m.indices[3 * tri]], &b = m.positions[m.indices[3 * tri + 1]],
-                      &c = m.positions[m.indices[3 * tri + 2]];
+      const std::size_t i0 = std::size_t{3} * tri;
+      const glm::vec3 &a = m.positions[m.indices[i0]], &b = m.positions[m.indices[i0 + 1]], &c = m.positions[m.indices[i0 + 2]];
       const double area = 0.5 * static_cast<double>(glm::length(glm::cross(b - a, c - a)));
       emitter_density[mesh][tri] = static_cast<float>(power[k] / total / area);
     }

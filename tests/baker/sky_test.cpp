@@ -170,14 +170,15 @@ TEST(BakerSky, UniformExrAgreesWithTheUniformSky) {
   fs::remove(p);
 }
 
-/// A black sky with a small sun (1 x 1 texel of 64 x 32, radiance 2000, 40 degrees up) over a dim
+/// A black sky with a small sun (1 x 1 texel of 64 x 32, radiance 2000, about 37 degrees up) over a dim
 /// upper hemisphere (0.05): most of the light comes from 0.03% of the sphere.
 baker::Sky sun_sky() {
-  std::vector<glm::vec3> t(64 * 32, glm::vec3(0.0f));
-  for (int y = 0; y < 16; ++y)
-    for (int x = 0; x < 64; ++x) t[static_cast<std::size_t>(y * 64 + x)] = glm::vec3(0.05f);
-  t[static_cast<std::size_t>(9 * 64 + 40)] = glm::vec3(2000.0f, 1800.0f, 1500.0f);  // row 9: ~45 degrees from the zenith
-  return baker::Sky::environment(64, 32, std::move(t));
+  constexpr std::size_t kW = 64, kH = 32;
+  std::vector<glm::vec3> t(kW * kH, glm::vec3(0.0f));
+  for (std::size_t y = 0; y < kH / 2; ++y)
+    for (std::size_t x = 0; x < kW; ++x) t[y * kW + x] = glm::vec3(0.05f);
+  t[9 * kW + 40] = glm::vec3(2000.0f, 1800.0f, 1500.0f);  // row 9: about 53 degrees from the zenith
+  return baker::Sky::environment(static_cast<int>(kW), static_cast<int>(kH), std::move(t));
 }
 
 /// Integral over the upper hemisphere of sky.radiance(w) x f(w), midpoint rule on a fine grid.
