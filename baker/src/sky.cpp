@@ -295,6 +295,10 @@ Result<Sky> Sky::load_exr_memory(std::span<const std::byte> bytes, const std::st
   }
 }
 
+glm::vec2 Sky::lat_long_uv(const glm::vec3& dir) {
+  return {0.5f + std::atan2(dir.x, -dir.z) / (2.0f * kPiF), std::acos(std::clamp(dir.y, -1.0f, 1.0f)) / kPiF};
+}
+
 glm::vec3 Sky::radiance(const glm::vec3& dir) const {
   switch (kind_) {
     case Kind::kUniform: return uniform_;
@@ -304,8 +308,8 @@ glm::vec3 Sky::radiance(const glm::vec3& dir) const {
       return glm::vec3(zenith_ * (1.0f + 2.0f * cos_theta) / 3.0f);
     }
     case Kind::kEnvironment: {
-      const float u = 0.5f + std::atan2(dir.x, -dir.z) / (2.0f * kPiF);
-      const float v = std::acos(std::clamp(dir.y, -1.0f, 1.0f)) / kPiF;
+      const glm::vec2 uv = lat_long_uv(dir);
+      const float u = uv.x, v = uv.y;
       // Bilinear between texel centres, wrapping in u and clamping in v.
       const float fx = u * static_cast<float>(width_) - 0.5f;
       const float fy = std::clamp(v * static_cast<float>(height_) - 0.5f, 0.0f, static_cast<float>(height_ - 1));
@@ -383,12 +387,6 @@ Sky::Cells Sky::sampling_cells() const {
             std::max({mean.x, mean.y, mean.z, 0.0f});
       }
     }
-  }
-  for (int cy = 0; cy < c.height; ++cy) {
-    constexpr double kPi = 3.14159265358979323846;
-    const double t0 = kPi * static_cast<double>(cy) / c.height, t1 = kPi * static_cast<double>(cy + 1) / c.height;
-    const auto solid_angle = static_cast<float>((std::cos(t0) - std::cos(t1)) * 2.0 * kPi / c.width);
-    for (int cx = 0; cx < c.width; ++cx) c.weights[static_cast<std::size_t>(cy) * static_cast<std::size_t>(c.width) + static_cast<std::size_t>(cx)] *= solid_angle;
   }
   return c;
 }

@@ -238,10 +238,14 @@ struct Tracer::Impl {
     Sky::Cells c = sky.sampling_cells();
     if (c.width < 1 || c.height < 1) return;
     const auto W = static_cast<std::size_t>(c.width), H = static_cast<std::size_t>(c.height);
-    std::vector<double> rows(H, 0.0);
+    // A cell's probability is its mean radiance x its solid angle over the total; its density,
+    // that over its solid angle: its mean radiance over the total.
+    std::vector<double> rows(H, 0.0), omega(H);
     double total = 0.0;
     for (std::size_t y = 0; y < H; ++y) {
-      for (std::size_t x = 0; x < W; ++x) rows[y] += static_cast<double>(c.weights[y * W + x]);
+      const double t0 = kPiD * static_cast<double>(y) / static_cast<double>(H), t1 = kPiD * static_cast<double>(y + 1) / static_cast<double>(H);
+      omega[y] = (std::cos(t0) - std::cos(t1)) * 2.0 * kPiD / static_cast<double>(W);
+      for (std::size_t x = 0; x < W; ++x) rows[y] += static_cast<double>(c.weights[y * W + x]) * omega[y];
       total += rows[y];
     }
     if (!(total > 0.0)) return;
@@ -254,14 +258,12 @@ struct Tracer::Impl {
     for (std::size_t y = 0; y < H; ++y) {
       run += rows[y];
       sky_row_cdf[y] = run / total;
-      const double t0 = kPiD * static_cast<double>(y) / static_cast<double>(H), t1 = kPiD * static_cast<double>(y + 1) / static_cast<double>(H);
-      const double omega = (std::cos(t0) - std::cos(t1)) * 2.0 * kPiD / static_cast<double>(W);
       double in_row = 0.0;
       for (std::size_t x = 0; x < W; ++x) {
-        const double w = static_cast<double>(c.weights[y * W + x]);
-        in_row += w;
+        const double mean = static_cast<double>(c.weights[y * W + x]);
+        in_row += mean * omega[y];
         sky_col_cdf[y * W + x] = rows[y] > 0.0 ? static_cast<float>(in_row / rows[y]) : static_cast<float>(x + 1) / static_cast<float>(W);
-        sky_density[y * W + x] = static_cast<float>(w / total / omega);
+        sky_density[y * W + x] = static_cast<float>(mean / total);
       }
       sky_col_cdf[y * W + W - 1] = 1.0f;
     }
@@ -270,10 +272,9 @@ struct Tracer::Impl {
   /// The solid-angle density with which sky_sample picks direction d (0 without sky samples).
   float sky_pdf(const glm::vec3& d) const {
     if (sky_w == 0) return 0.0f;
-    const double u = 0.5 + std::atan2(static_cast<double>(d.x), -static_cast<double>(d.z)) / (2.0 * kPiD);
-    const double v = std::acos(std::clamp(static_cast<double>(d.y), -1.0, 1.0)) / kPiD;
-    const int x = std::clamp(static_cast<int>(u * sky_w), 0, sky_w - 1);
-    const int y = std::clamp(static_cast<int>(v * sky_h), 0, sky_h - 1);
+    const glm::vec2 uv = Sky::lat_long_uv(d);
+    const int x = std::clamp(static_cast<int>(uv.x * static_cast<float>(sky_w)), 0, sky_w - 1);
+    const int y = std::clamp(static_cast<int>(uv.y * static_cast<float>(sky_h)), 0, sky_h - 1);
     return sky_density[static_cast<std::size_t>(y) * static_cast<std::size_t>(sky_w) + static_cast<std::size_t>(x)];
   }
   /// A direction towards the sky, its cell chosen by sky_row_cdf / sky_col_cdf and the direction
@@ -373,12 +374,10 @@ struct Tracer::Impl {
     for (std::size_t k = 0; k < emitters.size(); ++k) {
       run += power[k];
       emitter_cdf[k] = run / total;
+      // P(triangle) / area = area x strength / total / area: the mesh's strength over the total.
       const auto [mesh, tri] = emitters[k];
-      const MeshInstance& m = scene->meshes[mesh];
-      const std::size_t i0 = std::size_t{3} * tri;
-      const glm::vec3 &a = m.positions[m.indices[i0]], &b = m.positions[m.indices[i0 + 1]], &c = m.positions[m.indices[i0 + 2]];
-      const double area = 0.5 * static_cast<double>(glm::length(glm::cross(b - a, c - a)));
-      emitter_density[mesh][tri] = static_cast<float>(power[k] / total / area);
+      const glm::vec3& e = scene->meshes[mesh].emissive_factor;
+      emitter_density[mesh][tri] = static_cast<float>(static_cast<double>(std::max({e.x, e.y, e.z})) / total);
     }
     emitter_cdf.back() = 1.0;
   }

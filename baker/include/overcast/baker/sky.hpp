@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include <overcast/baker/result.hpp>
@@ -49,11 +50,13 @@ class Sky {
   static Result<Sky> load_exr_memory(std::span<const std::byte> bytes, const std::string& name);
 
   glm::vec3 radiance(const glm::vec3& dir) const;
+  /// Where a direction falls on the lat-long map, u and v in [0, 1] (orientation as above).
+  static glm::vec2 lat_long_uv(const glm::vec3& dir);
 
   /// Environment skies only (empty otherwise): the grid of cells light samples choose from
   /// (spec/lighting.md 12.2), kSkyCellsMax x kSkyCellsMax / 2; `weights` (row-major, width x
-  /// height) is the largest channel of each cell's mean radiance() x its solid angle. All zero
-  /// for a black sky.
+  /// height) is the largest channel of each cell's mean radiance() (the tracer weighs it by the
+  /// cell's solid angle). All zero for a black sky.
   struct Cells {
     int width = 0, height = 0;
     std::vector<float> weights;
