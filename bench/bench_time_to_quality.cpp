@@ -33,6 +33,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <optional>
@@ -159,11 +160,16 @@ StudyScene city_scene() {
   return s;
 }
 
+std::uint32_t g_cache_paths = 0;  // --cache-paths (0: the default)
+float g_cache_cell = 0.0f;        // --cache-cell, metres (0: the default)
+
 /// One way of baking: the sweep's bakes all use it, with their own --rays.
 struct Config {
   std::string name;
   std::uint32_t bounces = bk::kDefaultBounces;
   bool sample_sky = true;  ///< false: an environment sky left to the paths (BakeSettings::sample_sky)
+  bool bounce_cache = true;  ///< BakeSettings::bounce_cache
+  std::string id;            ///< what --configs names it by
 };
 
 /// The reference of one point, traced once (keyed by its exact coordinates and normal).
@@ -277,6 +283,9 @@ std::optional<CurvePoint> measure(const StudyScene& s, const Config& config, std
   settings.rays = rays;
   settings.bounces = config.bounces;
   settings.sample_sky = config.sample_sky;
+  settings.bounce_cache = config.bounce_cache;
+  if (g_cache_paths > 0) settings.bounce_cache_paths = g_cache_paths;
+  if (g_cache_cell > 0.0f) settings.bounce_cache_cell = g_cache_cell;
   settings.threads = threads;
   settings.keep_authoring = true;
   settings.keep_vertex_rgb = true;
@@ -374,6 +383,7 @@ struct StudyArgs {
   unsigned threads = 0;
   std::vector<std::string> scenes{"window", "panel", "demo", "city"};
   std::uint32_t max_rays = 1024;
+  std::vector<std::string> configs{"3", "paths", "cache"};
 };
 StudyArgs g_args;
 
@@ -381,7 +391,13 @@ int run_study() {
   const unsigned threads = g_args.threads > 0 ? g_args.threads : std::max(1u, std::thread::hardware_concurrency());
   // Before: 3 bounces, every path to its end. Now (the default): 16, the first 3 for certain,
   // the rest by Russian roulette (spec/lighting.md 12.2).
-  const std::vector<Config> configs = {{"3 bounces (before)", 3}, {"16 bounces, roulette (default)", 16}};
+  // The bounce cache (spec/lighting.md 12.5) is the default since; "paths" is the bake before it.
+  std::vector<Config> configs;
+  for (const Config& c : {Config{"3 bounces, paths (issue 27 opened)", 3, true, false, "3"},
+                          Config{"16 bounces, paths (before)", bk::kDefaultBounces, true, false, "paths"},
+                          Config{"16 bounces, bounce cache (default)", bk::kDefaultBounces, true, true, "cache"}}) {
+    if (std::find(g_args.configs.begin(), g_args.configs.end(), c.id) != g_args.configs.end()) configs.push_back(c);
+  }
   std::printf("| scene | bake | --rays | bake s | rays traced | probe error | vertex error |\n|---|---|---|---|---|---|---|\n");
   std::ostringstream summary;
   summary << "\n| scene | bake | s to 10% | s to 5% | s to 2% |\n|---|---|---|---|---|\n";
@@ -408,7 +424,10 @@ int run_study() {
     }
     References refs(*tracer, threads);
     std::vector<Config> these = configs;
-    if (s.sky.kind() == bk::Sky::Kind::kEnvironment) these.push_back({"16 bounces, sky left to the paths", bk::kDefaultBounces, false});
+    if (s.sky.kind() == bk::Sky::Kind::kEnvironment &&
+        std::find(g_args.configs.begin(), g_args.configs.end(), "nosky") != g_args.configs.end()) {
+      these.push_back({"16 bounces, sky left to the paths", bk::kDefaultBounces, false, true, "nosky"});
+    }
     for (const Config& config : these) {
       std::vector<CurvePoint> curve;
       for (std::uint32_t rays = 32; rays <= g_args.max_rays; rays *= 2) {
@@ -461,6 +480,9 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): a bench
     if (std::strcmp(argv[i], "--threads") == 0) g_args.threads = overcast::bench::arg_u32(argv[i + 1]);
     if (std::strcmp(argv[i], "--scenes") == 0) g_args.scenes = split(argv[i + 1]);
     if (std::strcmp(argv[i], "--reference-rays") == 0) g_reference_rays = std::max(1024u, overcast::bench::arg_u32(argv[i + 1]));
+    if (std::strcmp(argv[i], "--configs") == 0) g_args.configs = split(argv[i + 1]);
+    if (std::strcmp(argv[i], "--cache-paths") == 0) g_cache_paths = overcast::bench::arg_u32(argv[i + 1]);
+    if (std::strcmp(argv[i], "--cache-cell") == 0) g_cache_cell = std::strtof(argv[i + 1], nullptr);
     if (std::strcmp(argv[i], "--max-rays") == 0) g_args.max_rays = std::max(32u, overcast::bench::arg_u32(argv[i + 1]));
   }
   return overcast::bench::main_with_study(argc, argv, run_study);

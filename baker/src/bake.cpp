@@ -117,6 +117,12 @@ std::string detail::metadata_json(const Scene& scene, const Sky& sky, const Bake
   st["keep_authoring"] = s.keep_authoring;
   st["buried_back_face_fraction"] = s.buried_back_face_fraction;
   st["near_surface_spacings"] = s.near_surface_spacings;
+  st["bounce_cache"] = detail::uses_bounce_cache(s);
+  if (detail::uses_bounce_cache(s)) {
+    const BounceCacheSettings cs = detail::bounce_cache_settings(s);
+    st["bounce_cache_cell"] = cs.cell;
+    st["bounce_cache_paths"] = cs.paths;
+  }
   // The thread count is left out on purpose: it must not change the file.
   j["settings"] = st;
   return j.dump(2);
@@ -200,6 +206,9 @@ Result<void> detail::check_settings(const BakeSettings& s) {
   if (!(s.spacing > 0.0f) || !std::isfinite(s.spacing)) return bad_setting("spacing must be a positive number of metres");
   if (s.probe_rays_max != 0 && s.probe_rays_max < s.rays) return bad_setting("probe_rays_max must be 0 or at least rays");
   if (!(s.probe_noise > 0.0f) || !std::isfinite(s.probe_noise)) return bad_setting("probe_noise must be a positive number");
+  if (!(s.bounce_cache_cell >= 0.0f) || !std::isfinite(s.bounce_cache_cell)) {
+    return bad_setting("bounce_cache_cell must be 0 (half the spacing) or a positive number of metres");
+  }
   if (s.rays == 0) return bad_setting("rays must be at least 1");
   if (s.occlusion_rays != 0 && s.occlusion_rays < 6) return bad_setting("occlusion rays must be 0 (none) or at least 6");
   if (!(s.cell > 0.0f) || !std::isfinite(s.cell)) return bad_setting("cell must be a positive number of metres");
@@ -405,6 +414,14 @@ struct ShardRun {
     if (!created) return created.error();
     tracer.emplace(std::move(*created));
     tracer->set_ray_recorder(s.ray_recorder);
+    return {};
+  }
+
+  // The bounce cache (lighting.md 12.5), when asked for: the same for every shard of the bake.
+  Result<void> build_bounce_cache() {
+    if (!detail::uses_bounce_cache(s)) return {};
+    const BounceCacheSettings cs = detail::bounce_cache_settings(s);
+    tracer->plan_bounce_cache(cs);
     return {};
   }
 
@@ -1051,11 +1068,13 @@ Result<ShardData> bake_shard(const Scene& scene, const Sky& sky, const BakeSetti
   ShardRun run(scene, sky, s, shard_index, shard_count, progress, threads, t_start);
   if (auto ok = run.place_probes(); !ok) return ok.error();
   if (auto ok = run.make_tracer(); !ok) return ok.error();
+  if (auto ok = run.build_bounce_cache(); !ok) return ok.error();
   run.prepare_vertices();
   run.place_mesh_tests();
   if (auto ok = run.plan_work(); !ok) return ok.error();
   if (before_tracing) {
     if (auto ok = run.calibrate(estimate, before_tracing); !ok) return ok.error();
+    run.tracer->reset_bounce_cache();
   }
   if (auto ok = run.trace_probes(); !ok) return ok.error();
   if (auto ok = run.trace_occlusion(); !ok) return ok.error();

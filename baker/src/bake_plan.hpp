@@ -1,6 +1,7 @@
 // Pieces bake() and estimate_bake() share, so that the estimate counts what the bake does.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <iterator>
 #include <span>
@@ -13,6 +14,7 @@
 
 #include <overcast/baker/bake.hpp>
 #include <overcast/baker/scene.hpp>
+#include <overcast/baker/tracer.hpp>
 #include <overcast/baker/sky.hpp>
 #include <overcast/format/result.hpp>
 
@@ -79,6 +81,17 @@ inline float occlusion_max_distance(const BakeSettings& s) {
 /// Effective probe_rays_max (0 means 4 x rays).
 inline std::uint64_t probe_rays_max(const BakeSettings& s) {
   return s.probe_rays_max == 0 ? 4ull * s.rays : s.probe_rays_max;
+}
+
+/// Whether a bake reads a bounce cache (lighting.md 12.5), and the cache it builds then.
+inline bool uses_bounce_cache(const BakeSettings& s) { return s.bounce_cache && s.bounces > 0 && s.rays > 0; }
+inline BounceCacheSettings bounce_cache_settings(const BakeSettings& s) {
+  BounceCacheSettings cs;
+  cs.cell = s.bounce_cache_cell > 0.0f ? s.bounce_cache_cell : 0.5f * s.spacing;
+  cs.paths = s.bounce_cache_paths > 0 ? s.bounce_cache_paths : std::max<std::uint32_t>(64, s.rays / 2);
+  cs.bounces = s.bounces;
+  cs.seed = s.seed;
+  return cs;
 }
 
 /// Worker threads of a bake.

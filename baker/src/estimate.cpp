@@ -149,6 +149,14 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   e.rays_max = n * (r + rmax) * path + (occlusion ? n * s.occlusion_rays : 0) +
                v * (detail::kVertexBuriedTestsMax * detail::kBuriedTestRays + rmax * path) +
                p * (detail::kBuriedTestRays + r * path);
+  // The bounce cache (lighting.md 12.5): per point one visibility ray; per entry (at most one a
+  // point) max(paths, its points) paths with a sky sample each; a primary ray that reads it casts
+  // one visibility ray where its path would have cast at least one more segment.
+  BounceCachePlan cache;
+  if (detail::uses_bounce_cache(s)) {
+    cache = Tracer::bounce_cache_size(scene, detail::bounce_cache_settings(s));
+    e.rays_max += cache.points * (1 + (std::uint64_t{detail::bounce_cache_settings(s).paths} + 1) * (path + s.bounces + 1));
+  }
 
   // Output: the sections bake_sections() makes of the BakeData bake() assembles.
   auto counted = count_cells(scene, s, grid ? &g : nullptr, lit_meshes);
@@ -197,6 +205,7 @@ Result<BakeEstimate> estimate_bake(const Scene& scene, const Sky& sky, const Bak
   constexpr std::uint64_t kPerGeometry = 1024;  // Embree geometry objects, buffer headers
   mem.tracer = meshes * (kPerGeometry + 16) + all_vertices * sizeof(float) * 3 +
                e.triangles * (3 * sizeof(unsigned) + sizeof(glm::vec3) + kEstimateBvhBytesPerTriangle);
+  mem.tracer += cache.bytes;
   constexpr std::uint64_t kTestPointBytes = 64;   // bake()'s TestPoint
   constexpr std::uint64_t kCellNodeBytes = 192;   // a std::map node with its Cell and two small vectors
   constexpr std::uint64_t kProbeResultBytes = 128;

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
+#include <thread>
+#include <atomic>
 #include <vector>
 
 #include <embree3/rtcore.h>
@@ -45,6 +48,88 @@ glm::vec3 fibonacci(std::uint32_t i, std::uint32_t n, double z_min) {
 }
 
 enum : std::uint64_t { kSubDirections = 0x1111, kSubPaths = 0x2222, kSubEmitters = 0x3333 };
+
+// The bounce cache (spec/lighting.md 12.5).
+constexpr std::uint32_t kBounceCachePhase = 0x42434331u;  // "BCC1": its own random streams
+constexpr std::uint64_t kNoCell = ~std::uint64_t{0};
+constexpr float kCellLimit = 524287.0f;  // cell coordinates fit 20 bits
+
+bool cacheable(const MeshInstance& m) {
+  return m.alpha_mode == AlphaMode::kOpaque && m.triangle_count() > 0 && !m.positions.empty();
+}
+
+/// Cell of a point on a surface of unit normal n: 20 bits per cell coordinate, then the normal's
+/// dominant axis and its sign (0..5). kNoCell beyond the coordinates' range (or NaN).
+std::uint64_t cell_key(const glm::vec3& p, const glm::vec3& n, float cell) {
+  const glm::vec3 c(std::floor(p.x / cell), std::floor(p.y / cell), std::floor(p.z / cell));
+  if (!(std::abs(c.x) <= kCellLimit && std::abs(c.y) <= kCellLimit && std::abs(c.z) <= kCellLimit)) return kNoCell;
+  const auto bits = [](float v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + 524288) & 0xFFFFFu; };
+  const glm::vec3 a(std::abs(n.x), std::abs(n.y), std::abs(n.z));
+  const int axis = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
+  const std::uint64_t bin = static_cast<std::uint64_t>(axis * 2 + (n[axis] < 0.0f ? 1 : 0));
+  return bits(c.x) | (bits(c.y) << 20) | (bits(c.z) << 40) | (bin << 60);
+}
+
+/// Calls point(p, n) for the bounce cache's points on the scene's opaque front faces: per
+/// triangle of area A, A x samples_per_cell / cell^2 of them in expectation (the fraction
+/// rounded by the triangle's own random number), uniform over it. The same points on every run.
+template <class Point>
+void cache_points(const Scene& scene, float cell, float samples_per_cell, std::uint64_t seed, Point&& point) {
+  const double density = static_cast<double>(samples_per_cell) / (static_cast<double>(cell) * static_cast<double>(cell));
+  for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+    const MeshInstance& mesh = scene.meshes[m];
+    if (!cacheable(mesh)) continue;
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+      const std::uint32_t ia = mesh.indices[3 * t], ib = mesh.indices[3 * t + 1], ic = mesh.indices[3 * t + 2];
+      if (ia >= mesh.positions.size() || ib >= mesh.positions.size() || ic >= mesh.positions.size()) continue;
+      const glm::vec3 a = mesh.positions[ia], b = mesh.positions[ib], c = mesh.positions[ic];
+      const glm::vec3 cr = glm::cross(b - a, c - a);
+      const float len = glm::length(cr);
+      if (!(len > 0.0f) || !std::isfinite(len)) continue;
+      const double expected = 0.5 * static_cast<double>(len) * density;
+      detail::Pcg32 rng(detail::splitmix64(detail::splitmix64(seed ^ kBounceCachePhase) ^ ((static_cast<std::uint64_t>(m) << 32) | t)));
+      const double whole = std::floor(expected);
+      const auto count = static_cast<std::uint64_t>(whole) + (static_cast<double>(rng.uniform()) < expected - whole ? 1u : 0u);
+      const glm::vec3 n = cr / len;
+      for (std::uint64_t k = 0; k < count; ++k) {
+        const float r1 = std::sqrt(rng.uniform()), r2 = rng.uniform();
+        point(a * (1.0f - r1) + b * (r1 * (1.0f - r2)) + c * (r1 * r2), n);
+      }
+    }
+  }
+}
+
+/// The cell the settings ask for, or the larger one that keeps the expected points within
+/// max_points; `points` gets the expected count.
+float cache_cell(const Scene& scene, const BounceCacheSettings& s, double& points) {
+  double area = 0.0;
+  for (const MeshInstance& mesh : scene.meshes) {
+    if (!cacheable(mesh)) continue;
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+      const std::uint32_t ia = mesh.indices[3 * t], ib = mesh.indices[3 * t + 1], ic = mesh.indices[3 * t + 2];
+      if (ia >= mesh.positions.size() || ib >= mesh.positions.size() || ic >= mesh.positions.size()) continue;
+      const float len = glm::length(glm::cross(mesh.positions[ib] - mesh.positions[ia], mesh.positions[ic] - mesh.positions[ia]));
+      if (std::isfinite(len)) area += 0.5 * static_cast<double>(len);
+    }
+  }
+  double cell = static_cast<double>(s.cell);
+  points = area * static_cast<double>(s.samples_per_cell) / (cell * cell);
+  const double cap = static_cast<double>(std::max<std::uint64_t>(1, s.max_points));
+  if (points > cap) {
+    cell *= std::sqrt(points / cap);
+    points = cap;
+  }
+  return static_cast<float>(cell);
+}
+
+struct CachePoint {
+  std::uint64_t key = 0;
+  glm::vec3 p{0.0f}, n{0.0f};
+};
+struct CacheEntry {
+  glm::vec3 point{0.0f};       // representative, off its surface: what a reader must see
+  glm::vec3 irradiance{0.0f};  // without the punctual lights
+};
 
 /// What the intersection filter of a mesh with alpha (mask or blend) reads.
 struct AlphaGeometry {
@@ -158,6 +243,18 @@ struct Tracer::Impl {
   std::vector<double> sky_row_cdf;
   std::vector<float> sky_col_cdf, sky_density;
   RayRecorder* recorder = nullptr;        // benchmarks only (set_ray_recorder)
+  // The bounce cache (lighting.md 12.5): entries sorted by cell key; read only when cache_on.
+  BounceCacheSettings cache_settings;
+  float cache_cell_size = 0.0f;
+  bool cache_on = false;
+  std::vector<CachePoint> cache_points_;          // sorted by key (stable); freed by finish
+  std::vector<std::uint32_t> cache_first;         // entry i's points: [first[i], first[i + 1])
+  std::vector<std::uint64_t> cache_keys;
+  // Entries are gathered when a ray first reads them (compute_entry): each is a function of its
+  // key alone, so which rays came first changes nothing. State 0 untouched, 1 being gathered,
+  // 2 ready.
+  mutable std::vector<CacheEntry> cache_entries;
+  mutable std::unique_ptr<std::atomic<std::uint8_t>[]> cache_state;
 
   /// True when nothing blocks the segment from o towards the light (unit dir) over `distance`.
   bool unoccluded(const glm::vec3& o, const glm::vec3& dir, float distance) const {
@@ -487,7 +584,7 @@ struct Tracer::Impl {
   /// At every bounce the emitters get one sample of their own (next-event estimation), weighted
   /// against the cosine-drawn continuation by the balance heuristic.
   glm::vec3 follow(glm::vec3 o, glm::vec3 d, RayHit h, std::uint32_t bounces, detail::Pcg32& rng,
-                   std::uint64_t& rays, float first_pdf) const {
+                   std::uint64_t& rays, float first_pdf, bool read_cache = false) const {
     glm::vec3 radiance(0.0f), throughput(1.0f);
     float pdf = first_pdf;
     for (std::uint32_t b = 0;; ++b) {
@@ -502,7 +599,26 @@ struct Tracer::Impl {
       const glm::vec3 a = albedo(h);
       throughput *= a;
       if (!(throughput.x > 0.0f || throughput.y > 0.0f || throughput.z > 0.0f)) break;
-      o = o + d * h.t + n * offset;
+      const glm::vec3 at = o + d * h.t;
+      o = at + n * offset;
+      // The first hit of a primary ray on an opaque front face reads the bounce cache when its
+      // cell has an entry whose point it sees (lighting.md 12.5): albedo / pi x (E + punctual).
+      if (b == 0 && read_cache && cache_on && !h.back_face && alpha[h.mesh].mesh == nullptr) {
+        const std::uint64_t key = cell_key(at + n * (offset * 10.0f), n, cache_cell_size);
+        const auto it = std::lower_bound(cache_keys.begin(), cache_keys.end(), key);
+        if (key != kNoCell && it != cache_keys.end() && *it == key) {
+          const CacheEntry& e = entry(static_cast<std::size_t>(it - cache_keys.begin()), rays);
+          const glm::vec3 to = e.point - o;
+          const float dist = glm::length(to);
+          ++rays;
+          if (!(dist > 0.0f) || unoccluded(o, to / dist, dist)) {
+            glm::vec3 irr = e.irradiance;
+            if (!lights.empty()) irr += direct_irradiance(o, n, rays);
+            radiance += throughput * irr * static_cast<float>(1.0 / kPiD);
+            break;
+          }
+        }
+      }
       // Next-event estimation: the punctual lights reflected here (Lambertian: albedo / pi x E).
       if (!lights.empty()) radiance += throughput * direct_irradiance(o, n, rays) * (1.0f / static_cast<float>(kPiD));
       constexpr float kInvPi = static_cast<float>(1.0 / kPiD);
@@ -537,6 +653,100 @@ struct Tracer::Impl {
       ++rays;
     }
     return radiance;
+  }
+  /// Irradiance at a surface point (Tracer::irradiance); `punctual` false leaves out the
+  /// punctual lights' exact part (the bounce cache adds it where it is read).
+  glm::vec3 gather(const glm::vec3& p, const glm::vec3& n, std::uint32_t paths, std::uint32_t bounces,
+                   std::uint64_t stream, std::uint64_t& count, bool punctual) const {
+    glm::vec3 sum(0.0);
+    if (paths == 0) return sum;
+    detail::Pcg32 dir_rng(stream ^ kSubDirections);
+    detail::Pcg32 rng(stream ^ kSubPaths);
+    glm::vec3 t, b;
+    detail::basis(n, t, b);
+    const glm::vec3 origin = p + n * (offset * 10.0f);
+    const float shift_u = dir_rng.uniform(), shift_v = dir_rng.uniform();
+    for (std::uint32_t i = 0; i < paths; ++i) {
+      // Fibonacci lattice point i of `paths` in the unit square, shifted (Cranley-Patterson).
+      float u1 = (static_cast<float>(i) + 0.5f) / static_cast<float>(paths) + shift_u;
+      const double f = static_cast<double>(i) * kGoldenRatio;
+      float u2 = static_cast<float>(f - std::floor(f)) + shift_v;
+      u1 -= std::floor(u1);
+      u2 -= std::floor(u2);
+      const float r = std::sqrt(u1), phi = 2.0f * static_cast<float>(kPiD) * u2;
+      const glm::vec3 d = glm::normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) +
+                                         n * std::sqrt(std::max(0.0f, 1.0f - u1)));
+      const RayHit h = intersect(origin, d, std::numeric_limits<float>::infinity());
+      ++count;
+      const auto cosine_pdf = [&](const glm::vec3& w) { return std::max(0.0f, glm::dot(n, w)) * static_cast<float>(1.0 / kPiD); };
+      sum += follow(origin, d, h, bounces, rng, count, cosine_pdf(d));
+      glm::vec3 ldir;
+      if (!emitters.empty()) sum += emitter_estimate(origin, rng, cosine_pdf, ldir, count);
+      if (sky_w != 0) sum += sky_estimate(origin, rng, cosine_pdf, ldir, count);
+    }
+    sum *= static_cast<float>(kPiD) / static_cast<float>(paths);
+    if (punctual && !lights.empty()) sum += direct_irradiance(origin, n, count);
+    return sum;
+  }
+  /// Cache entry i, gathered first if no ray has read it yet (its rays are added to `rays`);
+  /// a reader that finds another thread gathering it waits for it.
+  const CacheEntry& entry(std::size_t i, std::uint64_t& rays) const {
+    std::atomic<std::uint8_t>& state = cache_state[i];
+    std::uint8_t seen = state.load(std::memory_order_acquire);
+    if (seen == 2) return cache_entries[i];
+    if (seen == 0 && state.compare_exchange_strong(seen, 1, std::memory_order_acq_rel)) {
+      rays += compute_entry(i);
+      state.store(2, std::memory_order_release);
+      return cache_entries[i];
+    }
+    while (state.load(std::memory_order_acquire) != 2) std::this_thread::yield();
+    return cache_entries[i];
+  }
+
+  /// Gathers entry i (lighting.md 12.5): the point nearest its points' centroid represents it;
+  /// the points it sees share `paths` paths. Returns the rays cast.
+  std::uint64_t compute_entry(std::size_t i) const {
+    const std::size_t first = cache_first[i], end = cache_first[i + 1];
+    glm::dvec3 centroid(0.0);
+    for (std::size_t k = first; k < end; ++k) centroid += glm::dvec3(cache_points_[k].p);
+    centroid /= static_cast<double>(end - first);
+    std::size_t rep = first;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = first; k < end; ++k) {
+      const glm::dvec3 d = glm::dvec3(cache_points_[k].p) - centroid;
+      const double d2 = glm::dot(d, d);
+      if (d2 < best) {
+        best = d2;
+        rep = k;
+      }
+    }
+    const float lift = offset * 10.0f;
+    const glm::vec3 r = cache_points_[rep].p + cache_points_[rep].n * lift;
+    // Only the points the representative sees gather: no entry averages both sides of a wall.
+    std::uint64_t rays = 0;
+    thread_local std::vector<std::uint32_t> seen;
+    seen.clear();
+    for (std::size_t k = first; k < end; ++k) {
+      if (k != rep) {
+        const glm::vec3 q = cache_points_[k].p + cache_points_[k].n * lift;
+        const glm::vec3 to = q - r;
+        const float dist = glm::length(to);
+        ++rays;
+        if (dist > 0.0f && !unoccluded(r, to / dist, dist)) continue;
+      }
+      seen.push_back(static_cast<std::uint32_t>(k));
+    }
+    const auto count = static_cast<std::uint32_t>(seen.size());
+    const std::uint32_t paths = std::max<std::uint32_t>(1, (cache_settings.paths + count - 1) / count);
+    const std::uint32_t bounces = cache_settings.bounces > 0 ? cache_settings.bounces - 1 : 0;
+    const std::uint64_t stream = stream_id(cache_settings.seed, kBounceCachePhase, cache_keys[i]);
+    glm::dvec3 sum(0.0);
+    for (std::uint32_t k = 0; k < count; ++k) {
+      const CachePoint& pt = cache_points_[seen[k]];
+      sum += glm::dvec3(gather(pt.p, pt.n, paths, bounces, stream_id(stream, kBounceCachePhase, k), rays, false));
+    }
+    cache_entries[i] = CacheEntry{r, glm::vec3(sum / static_cast<double>(count))};
+    return rays;
   }
 };
 
@@ -722,7 +932,7 @@ ProbeTrace Tracer::trace_probe(const glm::vec3& p, std::uint32_t rays, std::uint
         }
       }
     }
-    const glm::vec3 L = impl_->follow(p, dirs[i], h, bounces, rng, out.rays, sphere_pdf);
+    const glm::vec3 L = impl_->follow(p, dirs[i], h, bounces, rng, out.rays, sphere_pdf, true);
     codec::sh3_accumulate(out.radiance, dirs[i], L, weight);
     const double lum = 4.0 * kPiD * static_cast<double>(codec::luminance(L));
     // One emitter sample per ray, paired with it (so the noise estimate sees their sum).
@@ -813,7 +1023,7 @@ codec::Sh3Rgb Tracer::trace_surface(const glm::vec3& p, const glm::vec3& n, std:
       const RayHit& h = primary[i];
       ++count;
       const float hemisphere_pdf = static_cast<float>(1.0 / (2.0 * kPiD));
-      const glm::vec3 L = impl_->follow(origin, d, h, bounces, rng, count, hemisphere_pdf);
+      const glm::vec3 L = impl_->follow(origin, d, h, bounces, rng, count, hemisphere_pdf, true);
       codec::sh3_accumulate(sh, d, L, weight);
       // One emitter sample per ray, paired with it, over the same hemisphere.
       glm::vec3 ldir(0.0f), le(0.0f), sdir(0.0f), se(0.0f);
@@ -844,38 +1054,81 @@ codec::Sh3Rgb Tracer::trace_surface(const glm::vec3& p, const glm::vec3& n, std:
 
 glm::vec3 Tracer::irradiance(const glm::vec3& p, const glm::vec3& n, std::uint32_t paths, std::uint32_t bounces,
                              std::uint64_t stream, std::uint64_t* rays_cast) const {
-  glm::vec3 sum(0.0);
   std::uint64_t count = 0;
-  if (paths > 0) {
-    detail::Pcg32 dir_rng(stream ^ kSubDirections);
-    detail::Pcg32 rng(stream ^ kSubPaths);
-    glm::vec3 t, b;
-    detail::basis(n, t, b);
-    const glm::vec3 origin = p + n * (impl_->offset * 10.0f);
-    const float shift_u = dir_rng.uniform(), shift_v = dir_rng.uniform();
-    for (std::uint32_t i = 0; i < paths; ++i) {
-      // Fibonacci lattice point i of `paths` in the unit square, shifted (Cranley-Patterson).
-      float u1 = (static_cast<float>(i) + 0.5f) / static_cast<float>(paths) + shift_u;
-      const double f = static_cast<double>(i) * kGoldenRatio;
-      float u2 = static_cast<float>(f - std::floor(f)) + shift_v;
-      u1 -= std::floor(u1);
-      u2 -= std::floor(u2);
-      const float r = std::sqrt(u1), phi = 2.0f * static_cast<float>(kPiD) * u2;
-      const glm::vec3 d = glm::normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) +
-                                         n * std::sqrt(std::max(0.0f, 1.0f - u1)));
-      const RayHit h = impl_->intersect(origin, d, std::numeric_limits<float>::infinity());
-      ++count;
-      const auto cosine_pdf = [&](const glm::vec3& w) { return std::max(0.0f, glm::dot(n, w)) * static_cast<float>(1.0 / kPiD); };
-      sum += impl_->follow(origin, d, h, bounces, rng, count, cosine_pdf(d));
-      glm::vec3 ldir;
-      if (!impl_->emitters.empty()) sum += impl_->emitter_estimate(origin, rng, cosine_pdf, ldir, count);
-      if (impl_->sky_w != 0) sum += impl_->sky_estimate(origin, rng, cosine_pdf, ldir, count);
-    }
-    sum *= static_cast<float>(kPiD) / static_cast<float>(paths);
-    if (!impl_->lights.empty()) sum += impl_->direct_irradiance(origin, n, count);
-  }
+  const glm::vec3 e = impl_->gather(p, n, paths, bounces, stream, count, true);
   if (rays_cast) *rays_cast += count;
-  return sum;
+  return e;
+}
+
+namespace {
+/// Bytes of a bounce cache of `points` points in `entries` entries (Tracer::Impl's vectors).
+std::uint64_t cache_bytes(std::uint64_t points, std::uint64_t entries) {
+  return points * sizeof(CachePoint) +
+         entries * (sizeof(std::uint64_t) + sizeof(std::uint32_t) + sizeof(CacheEntry) + sizeof(std::atomic<std::uint8_t>)) +
+         sizeof(std::uint32_t);
+}
+}  // namespace
+
+BounceCachePlan Tracer::bounce_cache_size(const Scene& scene, const BounceCacheSettings& settings) {
+  BounceCachePlan plan;
+  double expected = 0.0;
+  plan.cell = cache_cell(scene, settings, expected);
+  cache_points(scene, plan.cell, settings.samples_per_cell, settings.seed, [&](const glm::vec3&, const glm::vec3&) { ++plan.points; });
+  plan.bytes = cache_bytes(plan.points, plan.points);  // at most an entry a point
+  return plan;
+}
+
+void Tracer::reset_bounce_cache() {
+  Impl& m = *impl_;
+  for (std::size_t i = 0; i < m.cache_entries.size(); ++i) m.cache_state[i].store(0, std::memory_order_relaxed);
+}
+
+BounceCachePlan Tracer::plan_bounce_cache(const BounceCacheSettings& settings) {
+  Impl& m = *impl_;
+  m.cache_on = false;
+  m.cache_settings = settings;
+  double expected = 0.0;
+  m.cache_cell_size = cache_cell(*m.scene, settings, expected);
+  std::size_t count = 0;
+  cache_points(*m.scene, m.cache_cell_size, settings.samples_per_cell, settings.seed, [&](const glm::vec3&, const glm::vec3&) { ++count; });
+  m.cache_points_.clear();
+  m.cache_points_.shrink_to_fit();
+  m.cache_points_.reserve(count);  // exactly: what bounce_cache_size() counts
+  cache_points(*m.scene, m.cache_cell_size, settings.samples_per_cell, settings.seed, [&](const glm::vec3& p, const glm::vec3& n) {
+    // Keyed 10 offsets off the face, on its normal's side: a face on a cell border (a wall at a
+    // whole number of cells) falls in one cell, not in either by rounding.
+    const std::uint64_t key = cell_key(p + n * (m.offset * 10.0f), n, m.cache_cell_size);
+    if (key != kNoCell) m.cache_points_.push_back(CachePoint{key, p, n});
+  });
+  std::stable_sort(m.cache_points_.begin(), m.cache_points_.end(),
+                   [](const CachePoint& a, const CachePoint& b) { return a.key < b.key; });
+  std::size_t entries = 0;
+  for (std::size_t i = 0; i < m.cache_points_.size(); ++i) {
+    if (i == 0 || m.cache_points_[i].key != m.cache_points_[i - 1].key) ++entries;
+  }
+  m.cache_keys = {};
+  m.cache_first = {};
+  m.cache_keys.reserve(entries);
+  m.cache_first.reserve(entries + 1);
+  for (std::size_t i = 0; i < m.cache_points_.size(); ++i) {
+    if (i == 0 || m.cache_points_[i].key != m.cache_points_[i - 1].key) {
+      m.cache_keys.push_back(m.cache_points_[i].key);
+      m.cache_first.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  m.cache_first.push_back(static_cast<std::uint32_t>(m.cache_points_.size()));
+  m.cache_entries = std::vector<CacheEntry>(entries);
+  m.cache_state = std::make_unique<std::atomic<std::uint8_t>[]>(entries);
+  for (std::size_t i = 0; i < entries; ++i) m.cache_state[i].store(0, std::memory_order_relaxed);
+  m.cache_on = entries > 0;
+  BounceCachePlan plan;
+  plan.cell = m.cache_cell_size;
+  plan.points = m.cache_points_.size();
+  plan.entries = entries;
+  plan.bytes = m.cache_points_.capacity() * sizeof(CachePoint) + m.cache_keys.capacity() * sizeof(std::uint64_t) +
+               m.cache_first.capacity() * sizeof(std::uint32_t) + m.cache_entries.capacity() * sizeof(CacheEntry) +
+               entries * sizeof(std::atomic<std::uint8_t>);
+  return plan;
 }
 
 void Tracer::set_ray_recorder(RayRecorder* recorder) { impl_->recorder = recorder; }

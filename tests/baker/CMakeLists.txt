@@ -5,7 +5,7 @@ overcast_add_gtest(NAME baker_scene_tests
   LIBS TinyGLTF::TinyGLTF overcast::baker OpenEXR::OpenEXR nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer PkgConfig::STB)
 target_include_directories(baker_scene_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
 overcast_add_gtest(NAME baker_bake_tests
-  SOURCES bake_test.cpp estimate_test.cpp lights_test.cpp shard_test.cpp
+  SOURCES bake_test.cpp bounce_cache_test.cpp estimate_test.cpp lights_test.cpp shard_test.cpp
   LIBS overcast::baker overcast::format OpenEXR::OpenEXR)
 target_include_directories(baker_bake_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
 # End-to-end runs of the `overcast bake` command: tests/cli/e2e_bake_test.cpp.

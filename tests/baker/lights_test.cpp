@@ -333,9 +333,7 @@ TEST(Lights, EmitterSamplesAtBouncesAgreeWithPathsAlone) {
 // of the rays of full-length paths.
 TEST(Lights, RussianRouletteKeepsTheClosedFormOfAGlowingBox) {
   for (const float a : {0.5f, 0.8f}) {
-    baker::Scene scene;
-    test::add_box(scene, {-1, 0, -1}, {1, 2, 1}, glm::vec3(a), false);
-    for (auto& m : scene.meshes) m.emissive_factor = glm::vec3(1.0f);
+    const baker::Scene scene = test::glowing_box(a);
     auto tracer = baker::Tracer::create(scene, baker::Sky::uniform(glm::vec3(0.0f)), baker::LightSources::kLights);
     ASSERT_TRUE(tracer.ok());
     double rays_at_3 = 0.0;

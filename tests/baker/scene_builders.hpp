@@ -139,6 +139,15 @@ inline void add_box(baker::Scene& s, glm::vec3 lo, glm::vec3 hi, glm::vec3 albed
   }
 }
 
+/// The inside of the closed box [-1, 1] x [0, 2] x [-1, 1] (inward faces) whose walls all emit
+/// 1 and reflect `albedo`: radiance (1 - a^(B+1)) / (1 - a) everywhere inside with B bounces.
+inline baker::Scene glowing_box(float albedo) {
+  baker::Scene scene;
+  add_box(scene, {-1, 0, -1}, {1, 2, 1}, glm::vec3(albedo), false);
+  for (auto& m : scene.meshes) m.emissive_factor = glm::vec3(1.0f);
+  return scene;
+}
+
 /// A closed room: solid walls of `thickness` around the empty interior [lo, hi].
 inline void add_sealed_room(baker::Scene& s, glm::vec3 lo, glm::vec3 hi, float thickness, glm::vec3 albedo) {
   add_box(s, lo - glm::vec3(thickness), hi + glm::vec3(thickness), albedo, true);

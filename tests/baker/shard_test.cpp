@@ -81,6 +81,8 @@ TEST(BakerShard, MergedShardsAreTheSingleRunBakeForAnyShardCount) {
   const baker::Sky sky = baker::Sky::cie_overcast(2.0f);
   std::vector<Variant> all = variants();
   all.push_back({"a point lamp and the sky", all.front().settings});
+  all.push_back({"no bounce cache", all.front().settings});
+  all.back().settings.bounce_cache = false;
   for (const Variant& var : all) {
     SCOPED_TRACE(var.name);
     const baker::Scene& scene = var.name == "a point lamp and the sky" ? lamp : sky_only;
@@ -116,7 +118,13 @@ TEST(BakerShard, MergedShardsAreTheSingleRunBakeForAnyShardCount) {
       if (n == 64) {
         EXPECT_GT(empty, 0u) << "64 shards of fewer work cells: some must be empty";
       }
-      EXPECT_EQ(rays, single->report.rays_traced) << "the shards traced other rays than the single run";
+      if (var.settings.bounce_cache) {
+        // Each shard gathers the bounce cache's entries its own rays read (lighting.md 12.5):
+        // the same entries, so the same bytes, gathered once per shard that reads them.
+        EXPECT_GE(rays, single->report.rays_traced);
+      } else {
+        EXPECT_EQ(rays, single->report.rays_traced) << "the shards traced other rays than the single run";
+      }
       std::reverse(shards.begin(), shards.end());
       std::reverse(names.begin(), names.end());
       auto ok = baker::check_shards(shards, names);

@@ -127,6 +127,11 @@ struct BakeSettings {
   /// Benchmarks only: false leaves an environment sky to the paths (no sky light samples,
   /// spec/lighting.md 12.2), as bakes were before them.
   bool sample_sky = true;
+  /// The bounce cache (Tracer::plan_bounce_cache, spec/lighting.md 12.5): primary rays whose
+  /// first hit is in one of its cells take its irradiance there instead of a path of their own.
+  bool bounce_cache = true;
+  float bounce_cache_cell = 0.0f;        ///< metres; 0: half of `spacing`
+  std::uint32_t bounce_cache_paths = 0;  ///< per cache entry; 0: max(64, rays / 2)
 };
 
 /// The settings' names, as the CLI's --vertex-lighting and --mesh-lighting and the metadata write

@@ -95,6 +95,32 @@ class RayRecorder {
 /// Deterministic random stream id for item `index` of a phase, from the bake seed.
 std::uint64_t stream_id(std::uint64_t seed, std::uint32_t phase, std::uint64_t index);
 
+/// The bounce cache (spec/lighting.md 12.5): irradiance gathered once at points spread over the
+/// scene's opaque front faces, grouped into cells of `cell` metres by the dominant axis of
+/// their normal. A primary ray (trace_probe, trace_surface) whose first hit is the front face of
+/// an opaque mesh, in a cell that has an entry whose representative point it can see, takes
+/// that entry's irradiance there (albedo / pi x E, plus the punctual lights' exact part)
+/// instead of following its own path on: the paths of many points, shared by every ray that
+/// lands in the cell, at the cost of one visibility ray.
+struct BounceCacheSettings {
+  float cell = 0.25f;             ///< metres; > 0
+  float samples_per_cell = 4.0f;  ///< expected points per cell x cell of surface area; > 0
+  std::uint32_t paths = 128;      ///< per entry, shared among its points (at least one each)
+  /// The `bounces` of the rays that will read it: its points' paths take one less.
+  std::uint32_t bounces = kDefaultBounces;
+  std::uint64_t seed = 1;
+  /// The most points: a larger cell is used where the scene's area needs more.
+  std::uint64_t max_points = std::uint64_t{1} << 21;
+};
+
+/// What plan_bounce_cache() chose.
+struct BounceCachePlan {
+  float cell = 0.0f;             ///< metres, after max_points
+  std::uint64_t points = 0;
+  std::size_t entries = 0;
+  std::uint64_t bytes = 0;       ///< the points and entries while it is built
+};
+
 class Tracer {
  public:
   /// Builds the BVH. The scene must outlive the tracer (it keeps a reference); the sky is copied.
@@ -151,6 +177,19 @@ class Tracer {
   /// punctual lights' exact irradiance at p (next-event estimation). Thread-safe.
   glm::vec3 irradiance(const glm::vec3& p, const glm::vec3& n, std::uint32_t paths, std::uint32_t bounces,
                        std::uint64_t stream, std::uint64_t* rays_cast = nullptr) const;
+
+  /// Turns the bounce cache on: places its points on the surfaces and groups them into entries.
+  /// An entry is gathered when a primary ray first reads it, the same whichever ray that is and
+  /// on whatever thread: the output does not depend on the order or the threads. Not
+  /// thread-safe against tracing: call it before the rays that read it.
+  BounceCachePlan plan_bounce_cache(const BounceCacheSettings& settings);
+  /// Forgets the entries gathered so far (they are gathered again, to the same values, when next
+  /// read): a bake calls it after its calibration, so that the rays it counts do not depend on
+  /// which entries the calibration's sample (chosen by thread count) happened to read.
+  void reset_bounce_cache();
+  /// The points a bounce cache of `settings` would place on `scene` and its cell, without
+  /// building one (BakeEstimate): the plan's figures, entries excepted (0).
+  static BounceCachePlan bounce_cache_size(const Scene& scene, const BounceCacheSettings& settings);
 
   /// Closest-hit distances from p along the unit directions `dirs`, min(t, max_distance);
   /// escaped rays give max_distance. out.size() == dirs.size().
