@@ -66,7 +66,7 @@ std::uint64_t cell_key(const glm::vec3& p, const glm::vec3& n, float cell) {
   const auto bits = [](float v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + 524288) & 0xFFFFFu; };
   const glm::vec3 a(std::abs(n.x), std::abs(n.y), std::abs(n.z));
   const int axis = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
-  const std::uint64_t bin = static_cast<std::uint64_t>(axis * 2 + (n[axis] < 0.0f ? 1 : 0));
+  const std::uint64_t bin = std::uint64_t{2} * static_cast<std::uint64_t>(axis) + (n[axis] < 0.0f ? 1u : 0u);
   return bits(c.x) | (bits(c.y) << 20) | (bits(c.z) << 40) | (bin << 60);
 }
 
