@@ -88,7 +88,7 @@ inline bool uses_bounce_cache(const BakeSettings& s) { return s.bounce_cache && 
 inline BounceCacheSettings bounce_cache_settings(const BakeSettings& s) {
   BounceCacheSettings cs;
   cs.cell = s.bounce_cache_cell > 0.0f ? s.bounce_cache_cell : 0.5f * s.spacing;
-  cs.paths = s.bounce_cache_paths > 0 ? s.bounce_cache_paths : std::max<std::uint32_t>(64, s.rays / 2);
+  cs.paths = s.bounce_cache_paths > 0 ? s.bounce_cache_paths : std::max<std::uint32_t>(128, s.rays / 4);
   cs.bounces = s.bounces;
   cs.seed = s.seed;
   return cs;

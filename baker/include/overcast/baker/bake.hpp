@@ -131,7 +131,7 @@ struct BakeSettings {
   /// first hit is in one of its cells take its irradiance there instead of a path of their own.
   bool bounce_cache = true;
   float bounce_cache_cell = 0.0f;        ///< metres; 0: half of `spacing`
-  std::uint32_t bounce_cache_paths = 0;  ///< per cache entry; 0: max(64, rays / 2)
+  std::uint32_t bounce_cache_paths = 0;  ///< per cache entry; 0: max(128, rays / 4)
 };
 
 /// The settings' names, as the CLI's --vertex-lighting and --mesh-lighting and the metadata write
