@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <tuple>
@@ -94,6 +95,42 @@ TEST_F(BakerCli, LightSourcesAreChosenAndReported) {
     const auto meta = nlohmann::json::parse(file->metadata_json);
     EXPECT_EQ(meta["settings"]["light_sources"], used) << flag;
   }
+}
+
+// --bounce-cache (spec/lighting.md 12.5): recorded in the metadata either way; off traces every
+// primary ray's own path (other bytes, more rays here); a name other than on/off exits 2.
+TEST_F(BakerCli, BounceCacheIsAnOptionAndRecorded) {
+  const std::string small = " --spacing 1 --rays 64 --occlusion-rays 0 --bounces 4 --threads 2 --json";
+  std::uint64_t rays[2] = {0, 0};
+  std::string bytes[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string value = i == 0 ? "on" : "off";
+    const std::string out = path(i == 0 ? "on.ovc" : "off.ovc");
+    const CliRun r = run_overcast("bake " + path("room.glb") + " -o " + out + " --bounce-cache " + value + small);
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << r.out;
+    rays[i] = j["rays_traced"].get<std::uint64_t>();
+    auto container = format::Container::open(out);
+    ASSERT_TRUE(container.ok());
+    auto file = format::read_bake(*container);
+    ASSERT_TRUE(file.ok());
+    const auto meta = nlohmann::json::parse(file->metadata_json);
+    EXPECT_EQ(meta["settings"]["bounce_cache"].get<bool>(), i == 0);
+    EXPECT_EQ(meta["settings"].contains("bounce_cache_paths"), i == 0);
+    if (i == 0) {
+      EXPECT_EQ(meta["settings"]["bounce_cache_paths"].get<int>(), 128);  // max(128, 64 / 4)
+      EXPECT_FLOAT_EQ(meta["settings"]["bounce_cache_cell"].get<float>(), 0.5f);  // half of --spacing 1
+    }
+    std::ifstream f(out, std::ios::binary);
+    bytes[i].assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  }
+  EXPECT_NE(bytes[0], bytes[1]);
+  EXPECT_NE(rays[0], rays[1]);
+  const CliRun bad = run_overcast("bake " + path("room.glb") + " -o " + path("bad.ovc") + " --bounce-cache maybe");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--bounce-cache"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(path("bad.ovc")));
 }
 
 /// Standard base64 of raw bytes (for data: uris).

@@ -36,6 +36,7 @@ struct BakeArgs {
   unsigned probe_rays_max = 0;
   float probe_noise = 0.1f;
   unsigned bounces = baker::kDefaultBounces;
+  std::string bounce_cache = "on";
   unsigned occlusion_rays = 256;
   std::string occlusion_model = "blend";
   std::string vertex_lighting = "all";
@@ -199,6 +200,7 @@ int run_bake(const BakeArgs& a) {
   s.probe_rays_max = a.probe_rays_max;
   s.probe_noise = a.probe_noise;
   s.bounces = a.bounces;
+  s.bounce_cache = a.bounce_cache == "on";  // CLI11 checked the name
   s.occlusion_rays = a.occlusion_rays;
   codec::parse_occlusion_model(a.occlusion_model, s.occlusion_model);  // CLI11 checked the name
   s.vertex_lighting = *baker::parse_vertex_lighting(a.vertex_lighting);  // CLI11 checked the names
@@ -358,6 +360,11 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
       ->capture_default_str()
       ->check(CLI::Range(1e-4f, 1.0f));
   sub->add_option("--bounces", a->bounces, "Lambertian bounces, at most: the first 3 for certain, the rest by Russian roulette")->capture_default_str()->check(CLI::Range(0u, 64u));
+  sub->add_option("--bounce-cache", a->bounce_cache,
+                  "on (a primary ray that hits a wall takes the irradiance gathered once in its cell, spec/lighting.md "
+                  "12.5) | off (every primary ray follows its own path)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"on", "off"}));
   sub->add_option("--occlusion-rays", a->occlusion_rays, "closest-hit rays per probe for occlusion (0: none)")
       ->capture_default_str()
       ->check(CLI::Range(0u, 1u << 20));
