@@ -26,7 +26,7 @@ import threading
 
 import bpy
 import numpy as np
-from bpy.props import EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
 from . import glb
 
@@ -201,7 +201,8 @@ def export_scene(glb_path):
 
 def bake_keywords(settings):
     return dict(sky=settings.sky, spacing=settings.spacing, rays=settings.rays, occlusion_rays=settings.occlusion_rays,
-                bounces=settings.bounces, threads=settings.threads, seed=settings.seed)
+                bounces=settings.bounces, bounce_cache="on" if settings.bounce_cache else "off", threads=settings.threads,
+                seed=settings.seed)
 
 
 def bake(context, progress=None):
@@ -233,6 +234,9 @@ class OvercastSettings(bpy.types.PropertyGroup):
     rays: IntProperty(name="Rays", default=256, min=1, max=1 << 20, description="Rays per probe and per vertex")
     occlusion_rays: IntProperty(name="Occlusion rays", default=256, min=0, max=1 << 20)
     bounces: IntProperty(name="Bounces", default=16, min=0, max=64)  # overcast.bake's default
+    bounce_cache: BoolProperty(name="Bounce cache", default=True,  # overcast.bake's default
+                               description="Rays that hit a wall take the irradiance gathered once in its cell "
+                                           "(as overcast bake --bounce-cache on); off: every ray its own path")
     threads: IntProperty(name="Threads", default=0, min=0, max=1024, description="0: all cores")
     seed: IntProperty(name="Seed", default=1, min=0)
     colour_from: EnumProperty(name="Colour from", default="VERTEX", items=COLOUR_SOURCES)
@@ -362,7 +366,8 @@ class OVERCAST_PT_panel(bpy.types.Panel):
         settings = context.scene.overcast
         layout = self.layout
         col = layout.column()
-        for name in ("output", "sky", "spacing", "rays", "occlusion_rays", "bounces", "threads", "colour_from"):
+        for name in ("output", "sky", "spacing", "rays", "occlusion_rays", "bounces", "bounce_cache", "threads",
+                     "colour_from"):
             col.prop(settings, name)
         row = layout.row()
         row.operator("overcast.bake")

@@ -78,6 +78,7 @@ def bake(
     probe_rays_max: int = 0,
     probe_noise: float = 0.1,
     bounces: int = 16,
+    bounce_cache: str = "on",
     occlusion_rays: int = 256,
     occlusion_model: str = "blend",
     vertex_lighting: str = "all",

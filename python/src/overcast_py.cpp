@@ -313,6 +313,7 @@ struct BakeKeywords {
   std::uint32_t rays = 256, probe_rays_max = 0, bounces = baker::kDefaultBounces, occlusion_rays = 256;
   float probe_noise = 0.1f;
   std::string vertex_lighting = "all", mesh_lighting = "auto", light_sources = "auto", occlusion_model = "blend";
+  std::string bounce_cache = "on";
   float cell = 16.0f;
   unsigned threads = 0;
   std::uint64_t seed = 1;
@@ -393,6 +394,8 @@ py::object bake(const std::string& scene_path, const std::string& output, const 
   s.probe_rays_max = k.probe_rays_max;
   s.probe_noise = k.probe_noise;
   s.bounces = k.bounces;
+  if (k.bounce_cache != "on" && k.bounce_cache != "off") raise_argument("bounce_cache: expected on or off, got '" + k.bounce_cache + "'");
+  s.bounce_cache = k.bounce_cache == "on";
   s.occlusion_rays = k.occlusion_rays;
   s.vertex_lighting = *vertex_lighting;
   s.mesh_lighting = *mesh_lighting;
@@ -688,8 +691,8 @@ PYBIND11_MODULE(_overcast, m) {
   m.def("bake",
         [](const std::string& scene, const std::string& output, const std::string& sky, float spacing,
            std::optional<std::vector<float>> bounds, const py::object& probes, std::uint32_t rays,
-           std::uint32_t probe_rays_max, float probe_noise, std::uint32_t bounces, std::uint32_t occlusion_rays,
-           const std::string& occlusion_model, const std::string& vertex_lighting, const std::string& mesh_lighting, const std::string& light_sources,
+           std::uint32_t probe_rays_max, float probe_noise, std::uint32_t bounces, const std::string& bounce_cache,
+           std::uint32_t occlusion_rays, const std::string& occlusion_model, const std::string& vertex_lighting, const std::string& mesh_lighting, const std::string& light_sources,
            float cell, unsigned threads, std::uint64_t seed, bool keep_authoring, std::optional<std::string> max_memory,
            const py::object& progress) {
           BakeKeywords k;
@@ -701,6 +704,7 @@ PYBIND11_MODULE(_overcast, m) {
           k.probe_rays_max = probe_rays_max;
           k.probe_noise = probe_noise;
           k.bounces = bounces;
+          k.bounce_cache = bounce_cache;
           k.occlusion_rays = occlusion_rays;
           k.occlusion_model = occlusion_model;
           k.vertex_lighting = vertex_lighting;
@@ -716,7 +720,7 @@ PYBIND11_MODULE(_overcast, m) {
         py::arg("scene"), py::arg("output"), py::kw_only(), py::arg("sky") = "cie-overcast:1", py::arg("spacing") = 1.0f,
         py::arg("bounds") = py::none(), py::arg("probes") = py::none(), py::arg("rays") = 256u,
         py::arg("probe_rays_max") = 0u, py::arg("probe_noise") = 0.1f, py::arg("bounces") = baker::kDefaultBounces,
-        py::arg("occlusion_rays") = 256u, py::arg("occlusion_model") = "blend", py::arg("vertex_lighting") = "all", py::arg("mesh_lighting") = "auto",
+        py::arg("bounce_cache") = "on", py::arg("occlusion_rays") = 256u, py::arg("occlusion_model") = "blend", py::arg("vertex_lighting") = "all", py::arg("mesh_lighting") = "auto",
         py::arg("light_sources") = "auto", py::arg("cell") = 16.0f, py::arg("threads") = 0u,
         py::arg("seed") = std::uint64_t{1}, py::arg("keep_authoring") = false, py::arg("max_memory") = py::none(),
         py::arg("progress") = py::none(),

@@ -84,6 +84,11 @@ settings.rays = 128
 settings.occlusion_rays = 64
 settings.threads = 2
 settings.budget = "ps4"
+# The panel's bounce cache is overcast.bake's keyword, on by default.
+check(addon.bake_keywords(settings)["bounce_cache"] == "on", "the bounce cache is on by default, as overcast bake's")
+settings.bounce_cache = False
+check(addon.bake_keywords(settings)["bounce_cache"] == "off", "the panel's switch turns the bounce cache off")
+settings.bounce_cache = True
 
 # --- a cancelled bake writes nothing ---------------------------------------------------------------
 ovc = os.path.join(work, "room.ovc")

@@ -31,6 +31,21 @@ def test_box_occlusion_bake_is_the_cli_bake(tmp_path):
     assert next(s["record_version"] for s in sections if s["name"] == "probe_occlusion") == 2
 
 
+def test_bounce_cache_off_is_the_cli_bake(tmp_path):
+    """bounce_cache="off" is bake's --bounce-cache off: the same bytes, other than the default's."""
+    out = tmp_path / "py_paths.ovc"
+    overcast.bake(str(SAMPLE), str(out), bounce_cache="off", **QUICK)
+    cli = tmp_path / "cli_paths.ovc"
+    flags = []
+    for key, value in QUICK.items():
+        flags += ["--" + key.replace("_", "-"), str(value)]
+    run_cli("bake", SAMPLE, "-o", cli, "--bounce-cache", "off", *flags)
+    assert out.read_bytes() == cli.read_bytes()
+    on = tmp_path / "py_cache.ovc"
+    overcast.bake(str(SAMPLE), str(on), **QUICK)
+    assert on.read_bytes() != out.read_bytes()
+
+
 def test_sample_is_the_cli_sample_at_every_point(baked, tmp_path):
     rng = np.random.default_rng(7)
     n = 64

@@ -60,7 +60,8 @@ def test_bake_failures_are_the_cli_failures(tmp_path):
     out = tmp_path / "x.ovc"
     cases = [(["bake", tmp_path / "missing.gltf", "-o", out], dict(scene=str(tmp_path / "missing.gltf"))),
              (["bake", SAMPLE, "-o", out, "--sky", "overcast"], dict(scene=str(SAMPLE), sky="overcast")),
-             (["bake", SAMPLE, "-o", out, "--max-memory", "1K"], dict(scene=str(SAMPLE), max_memory="1K"))]
+             (["bake", SAMPLE, "-o", out, "--max-memory", "1K"], dict(scene=str(SAMPLE), max_memory="1K")),
+             (["bake", SAMPLE, "-o", out, "--bounce-cache", "maybe"], dict(scene=str(SAMPLE), bounce_cache="maybe"))]
     for args, kwargs in cases:
         code, err = cli_failure(*args)
         scene = kwargs.pop("scene")
