@@ -8,6 +8,15 @@ import overcast
 from conftest import QUICK, SAMPLE, cli_json, run_cli
 
 
+def cli_quick_bake(out, *extra):
+    """The sample scene baked by the CLI with QUICK settings and `extra` flags into `out`."""
+    flags = []
+    for key, value in QUICK.items():
+        flags += ["--" + key.replace("_", "-"), str(value)]
+    run_cli("bake", SAMPLE, "-o", out, *extra, *flags)
+    return out
+
+
 def test_bake_writes_the_bytes_the_cli_writes(baked, tmp_path):
     out = tmp_path / "py.ovc"
     report = overcast.bake(str(SAMPLE), str(out), **QUICK)
@@ -21,12 +30,7 @@ def test_box_occlusion_bake_is_the_cli_bake(tmp_path):
     """occlusion_model="box" is bake's --occlusion-model box: the same bytes, record version 2."""
     out = tmp_path / "py_box.ovc"
     overcast.bake(str(SAMPLE), str(out), occlusion_model="box", **QUICK)
-    cli = tmp_path / "cli_box.ovc"
-    flags = []
-    for key, value in QUICK.items():
-        flags += ["--" + key.replace("_", "-"), str(value)]
-    run_cli("bake", SAMPLE, "-o", cli, "--occlusion-model", "box", *flags)
-    assert out.read_bytes() == cli.read_bytes()
+    assert out.read_bytes() == cli_quick_bake(tmp_path / "cli_box.ovc", "--occlusion-model", "box").read_bytes()
     sections = cli_json("inspect", out)["sections"]
     assert next(s["record_version"] for s in sections if s["name"] == "probe_occlusion") == 2
 
@@ -35,12 +39,7 @@ def test_bounce_cache_off_is_the_cli_bake(tmp_path):
     """bounce_cache="off" is bake's --bounce-cache off: the same bytes, other than the default's."""
     out = tmp_path / "py_paths.ovc"
     overcast.bake(str(SAMPLE), str(out), bounce_cache="off", **QUICK)
-    cli = tmp_path / "cli_paths.ovc"
-    flags = []
-    for key, value in QUICK.items():
-        flags += ["--" + key.replace("_", "-"), str(value)]
-    run_cli("bake", SAMPLE, "-o", cli, "--bounce-cache", "off", *flags)
-    assert out.read_bytes() == cli.read_bytes()
+    assert out.read_bytes() == cli_quick_bake(tmp_path / "cli_paths.ovc", "--bounce-cache", "off").read_bytes()
     on = tmp_path / "py_cache.ovc"
     overcast.bake(str(SAMPLE), str(on), **QUICK)
     assert on.read_bytes() != out.read_bytes()
