@@ -692,15 +692,21 @@ struct Tracer::Impl {
   /// a reader that finds another thread gathering it waits for it.
   const CacheEntry& entry(std::size_t i, std::uint64_t& rays) const {
     std::atomic<std::uint8_t>& state = cache_state[i];
-    std::uint8_t seen = state.load(std::memory_order_acquire);
-    if (seen == 2) return cache_entries[i];
-    if (seen == 0 && state.compare_exchange_strong(seen, 1, std::memory_order_acq_rel)) {
-      rays += compute_entry(i);
-      state.store(2, std::memory_order_release);
-      return cache_entries[i];
+    for (;;) {
+      std::uint8_t seen = state.load(std::memory_order_acquire);
+      if (seen == 2) return cache_entries[i];
+      if (seen == 0 && state.compare_exchange_strong(seen, 1, std::memory_order_acq_rel)) {
+        try {
+          rays += compute_entry(i);
+        } catch (...) {
+          state.store(0, std::memory_order_release);  // a waiter takes it over: nobody waits forever
+          throw;
+        }
+        state.store(2, std::memory_order_release);
+        return cache_entries[i];
+      }
+      std::this_thread::yield();
     }
-    while (state.load(std::memory_order_acquire) != 2) std::this_thread::yield();
-    return cache_entries[i];
   }
 
   /// Gathers entry i (lighting.md 12.5): the point nearest its points' centroid represents it;
