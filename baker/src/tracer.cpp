@@ -70,12 +70,10 @@ std::uint64_t cell_key(const glm::vec3& p, const glm::vec3& n, float cell) {
   return bits(c.x) | (bits(c.y) << 20) | (bits(c.z) << 40) | (bin << 60);
 }
 
-/// Calls point(p, n) for the bounce cache's points on the scene's opaque front faces: per
-/// triangle of area A, A x samples_per_cell / cell^2 of them in expectation (the fraction
-/// rounded by the triangle's own random number), uniform over it. The same points on every run.
-template <class Point>
-void cache_points(const Scene& scene, float cell, float samples_per_cell, std::uint64_t seed, Point&& point) {
-  const double density = static_cast<double>(samples_per_cell) / (static_cast<double>(cell) * static_cast<double>(cell));
+/// Calls f(mesh index, triangle index, a, b, c, cross(b - a, c - a), its length) for every
+/// triangle of nonzero finite area on the scene's opaque meshes (the bounce cache's surfaces).
+template <class F>
+void for_each_cacheable_triangle(const Scene& scene, F&& f) {
   for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
     const MeshInstance& mesh = scene.meshes[m];
     if (!cacheable(mesh)) continue;
@@ -85,33 +83,37 @@ void cache_points(const Scene& scene, float cell, float samples_per_cell, std::u
       const glm::vec3 a = mesh.positions[ia], b = mesh.positions[ib], c = mesh.positions[ic];
       const glm::vec3 cr = glm::cross(b - a, c - a);
       const float len = glm::length(cr);
-      if (!(len > 0.0f) || !std::isfinite(len)) continue;
-      const double expected = 0.5 * static_cast<double>(len) * density;
-      detail::Pcg32 rng(detail::splitmix64(detail::splitmix64(seed ^ kBounceCachePhase) ^ ((static_cast<std::uint64_t>(m) << 32) | t)));
-      const double whole = std::floor(expected);
-      const auto count = static_cast<std::uint64_t>(whole) + (static_cast<double>(rng.uniform()) < expected - whole ? 1u : 0u);
-      const glm::vec3 n = cr / len;
-      for (std::uint64_t k = 0; k < count; ++k) {
-        const float r1 = std::sqrt(rng.uniform()), r2 = rng.uniform();
-        point(a * (1.0f - r1) + b * (r1 * (1.0f - r2)) + c * (r1 * r2), n);
-      }
+      if (len > 0.0f && std::isfinite(len)) f(m, t, a, b, c, cr, len);
     }
   }
+}
+
+/// Calls point(p, n) for the bounce cache's points on the scene's opaque front faces: per
+/// triangle of area A, A x samples_per_cell / cell^2 of them in expectation (the fraction
+/// rounded by the triangle's own random number), uniform over it. The same points on every run.
+template <class Point>
+void cache_points(const Scene& scene, float cell, float samples_per_cell, std::uint64_t seed, Point&& point) {
+  const double density = static_cast<double>(samples_per_cell) / (static_cast<double>(cell) * static_cast<double>(cell));
+  for_each_cacheable_triangle(scene, [&](std::size_t m, std::size_t t, const glm::vec3& a, const glm::vec3& b,
+                                         const glm::vec3& c, const glm::vec3& cr, float len) {
+    const double expected = 0.5 * static_cast<double>(len) * density;
+    detail::Pcg32 rng(detail::splitmix64(detail::splitmix64(seed ^ kBounceCachePhase) ^ ((static_cast<std::uint64_t>(m) << 32) | t)));
+    const double whole = std::floor(expected);
+    const auto count = static_cast<std::uint64_t>(whole) + (static_cast<double>(rng.uniform()) < expected - whole ? 1u : 0u);
+    const glm::vec3 n = cr / len;
+    for (std::uint64_t k = 0; k < count; ++k) {
+      const float r1 = std::sqrt(rng.uniform()), r2 = rng.uniform();
+      point(a * (1.0f - r1) + b * (r1 * (1.0f - r2)) + c * (r1 * r2), n);
+    }
+  });
 }
 
 /// The cell the settings ask for, or the larger one that keeps the expected points within
 /// max_points; `points` gets the expected count.
 float cache_cell(const Scene& scene, const BounceCacheSettings& s, double& points) {
   double area = 0.0;
-  for (const MeshInstance& mesh : scene.meshes) {
-    if (!cacheable(mesh)) continue;
-    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
-      const std::uint32_t ia = mesh.indices[3 * t], ib = mesh.indices[3 * t + 1], ic = mesh.indices[3 * t + 2];
-      if (ia >= mesh.positions.size() || ib >= mesh.positions.size() || ic >= mesh.positions.size()) continue;
-      const float len = glm::length(glm::cross(mesh.positions[ib] - mesh.positions[ia], mesh.positions[ic] - mesh.positions[ia]));
-      if (std::isfinite(len)) area += 0.5 * static_cast<double>(len);
-    }
-  }
+  for_each_cacheable_triangle(scene, [&](std::size_t, std::size_t, const glm::vec3&, const glm::vec3&, const glm::vec3&,
+                                         const glm::vec3&, float len) { area += 0.5 * static_cast<double>(len); });
   double cell = static_cast<double>(s.cell);
   points = area * static_cast<double>(s.samples_per_cell) / (cell * cell);
   const double cap = static_cast<double>(std::max<std::uint64_t>(1, s.max_points));
@@ -1131,9 +1133,7 @@ BounceCachePlan Tracer::plan_bounce_cache(const BounceCacheSettings& settings) {
   plan.cell = m.cache_cell_size;
   plan.points = m.cache_points_.size();
   plan.entries = entries;
-  plan.bytes = m.cache_points_.capacity() * sizeof(CachePoint) + m.cache_keys.capacity() * sizeof(std::uint64_t) +
-               m.cache_first.capacity() * sizeof(std::uint32_t) + m.cache_entries.capacity() * sizeof(CacheEntry) +
-               entries * sizeof(std::atomic<std::uint8_t>);
+  plan.bytes = cache_bytes(count, entries);  // the vectors were reserved to exactly these
   return plan;
 }
 
