@@ -170,13 +170,13 @@ IrradianceTerms irradiance_terms(const codec::Sh3Rgb& radiance, const glm::vec3&
   t.dominant_dir = codec::sh3_dominant_direction(lit);
   t.n_dot_l = std::max(0.0f, glm::dot(n, t.dominant_dir));
   t.lobe_tan_half = lobe_tan_half(lit);
-  codec::Sh3Rgb remainder = lit;
+  codec::Sh3Rgb remainder = radiance;
   if (features.dominant) {
     // No light before masking (a uniform sky): masking alone would invent one along n.
     float extraction = codec::luminance(before.color) > 0.0f ? 1.0f : 0.0f;
     if (features.dering) extraction *= dering_fraction(glm::dot(n, before.direction));
     light.color *= extraction;
-    remainder = codec::sh3_remove_light(lit, light);
+    remainder = codec::sh3_remove_light(radiance, light);  // masking only chooses the light
     // A normalized light gives irradiance pi at normal incidence (exit radiance 1 at albedo 1).
     t.dominant_color = codec::kPi * light.color;
   }

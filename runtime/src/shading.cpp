@@ -24,7 +24,9 @@ PixelShading shade_probe_lit(const codec::Sh3Rgb& radiance, const glm::vec3& n) 
   s.extraction =
       has_light ? std::clamp(codec::runtime_dering_extraction(glm::dot(n, before.direction)), 0.0f, 1.0f) : 0.0f;
   light.color *= s.extraction;
-  const codec::Sh3Rgb remainder = codec::sh3_remove_light(masked, light);
+  // Masking chooses the light; the rest of the irradiance is the SH's own (spec/lighting.md 5):
+  // the remainder is taken from the unmasked radiance, whose E(n) the truncated product biases.
+  const codec::Sh3Rgb remainder = codec::sh3_remove_light(radiance, light);
   s.ambient = irradiance(remainder, n);
   s.direct = codec::kPi * light.color * std::max(0.0f, glm::dot(n, light.direction));
   s.light = light;

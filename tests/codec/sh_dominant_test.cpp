@@ -126,16 +126,17 @@ TEST(RuntimeDering, CurveIsAMonotoneHermiteStep) {
   }
 }
 
-// The talk's problem and fix: masking then extracting the full light leaves a negative ambient
-// remainder on normals facing away from the light (ringing reintroduced); scaling the extraction
-// by the curve of the angle to the pre-mask dominant direction removes most of it. The probe is
-// stored as baked: a sun with this much ambient already has a non-negative irradiance, so bake-
-// time deringing leaves it sharp, and the triple-product mask of a sharp radiance still rings a
-// little: on normals facing away the curve's remainder stays above -2% of the peak irradiance
-// (full extraction: about -11%). The curve's range, smoothstep(-1, 0), was chosen on the quality
-// suite: a narrower one, (-0.5, 0.5), keeps ringing at -1.5% but raises the window room's
-// block-mean error from 0.30 to 0.42 (spec/lighting.md 7.3).
-TEST(RuntimeDering, CurveKeepsMaskedAmbientNearlyNonNegativeFacingAway) {
+// The talk's problem and fix: on normals facing away from the light, the light extracted from the
+// masked environment is larger than what the environment holds in that hemisphere, so removing all
+// of it leaves a negative ambient remainder; scaling the extraction by the curve of the angle to the
+// pre-mask dominant direction removes it. The remainder is the unmasked environment less the light
+// (masking only chooses the light, spec/lighting.md 5). The probe is stored as baked: a sun with this
+// much ambient already has a non-negative irradiance, so bake-time deringing leaves it sharp. On
+// normals facing away the curve's remainder is >= 0 (full extraction: down to -17% of the peak
+// irradiance; with the remainder of the masked environment, as before, the curve's went to -1.8%).
+// The curve's range, smoothstep(-1, 0), was chosen on the quality suite: a narrower one, (-0.5,
+// 0.5), raised the window room's block-mean error from 0.30 to 0.42 (spec/lighting.md 7.3).
+TEST(RuntimeDering, CurveKeepsTheAmbientNonNegativeFacingAway) {
   for (float ambient : {0.05f, 0.2f}) {
     oc::Sh3Rgb env = oc::sh3_directional_light({{0, 0, 1}, {1, 1, 1}});
     env.c[0] += glm::vec3(ambient * std::sqrt(4 * oc::kPi));
@@ -150,11 +151,11 @@ TEST(RuntimeDering, CurveKeepsMaskedAmbientNearlyNonNegativeFacingAway) {
       const oc::DominantLight l = oc::sh3_extract_dominant(masked);
       oc::DominantLight scaled = l;
       scaled.color *= oc::runtime_dering_extraction(n.x * d0.x + n.y * d0.y + n.z * d0.z);
-      worst_full = std::min(worst_full, oc::sh3_irradiance(oc::sh3_remove_light(masked, l), n).x);
-      worst_curve = std::min(worst_curve, oc::sh3_irradiance(oc::sh3_remove_light(masked, scaled), n).x);
+      worst_full = std::min(worst_full, oc::sh3_irradiance(oc::sh3_remove_light(env, l), n).x);
+      worst_curve = std::min(worst_curve, oc::sh3_irradiance(oc::sh3_remove_light(env, scaled), n).x);
     }
-    EXPECT_LT(worst_full, -0.01f * peak) << ambient;
+    EXPECT_LT(worst_full, -0.1f * peak) << ambient;
     EXPECT_GT(worst_curve, worst_full) << ambient;
-    EXPECT_GE(worst_curve, -0.02f * peak) << ambient << " worst " << worst_curve << " full " << worst_full << " peak " << peak;
+    EXPECT_GE(worst_curve, 0.0f) << ambient << " worst " << worst_curve << " full " << worst_full << " peak " << peak;
   }
 }

@@ -436,13 +436,15 @@ baker::Scene lamp_room(float cell) {
 // of the bounces they left out, which hid part of the probes' excess. Since bake and reference
 // follow paths to 16 bounces (the first 3 for certain, then Russian roulette, lighting.md 12.2)
 // the vertices are within 0.008 of the reference, and the probes' excess shows whole: 0.169 and
-// 0.176, 18% too bright (guards: those with a margin).
+// 0.176, 18% too bright. Part of that was the masking: the ambient was the irradiance of the
+// masked radiance's SH3 projection, not of the radiance (lighting.md 5); with masking choosing only
+// the light, 0.132 and 0.138, 15% too bright: the target is met.
 TEST_F(Quality, LampRoom) {
-  check_scene("lamp", lamp_room(0.0f), "inside", kInside, false, {0.15, 0.19}, {0.15, 0.19});
+  check_scene("lamp", lamp_room(0.0f), "inside", kInside, false, {0.15, 0.15}, {0.15, 0.15});
 }
 
 TEST_F(Quality, LampRoomSplitFaces) {
-  check_scene("lamp_split", lamp_room(0.5f), "inside", kInside, false, {0.15, 0.15}, {0.15, 0.20});
+  check_scene("lamp_split", lamp_room(0.5f), "inside", kInside, false, {0.15, 0.15}, {0.15, 0.15});
 }
 
 TEST_F(Quality, DemoCourtyard) {
@@ -526,7 +528,9 @@ const Camera kGallery{{-4.0f, 4.8f, -7.5f}, {4.0f, 3.6f, -5.5f}, 70.0f};
 // interpolated 0.15 spacings off the surface instead of 0.6 (spec/lighting.md 9): 0.105, 0.052,
 // 0.137 and 0.083. The corridor's 9% too dark was the bake's 3 bounces: with paths to 16 (the
 // first 3 for certain, then Russian roulette, lighting.md 12.2) in the bake and the reference,
-// 0.077 (0.035 in 0.5 m quads, default features), and the arcade 0.134, the gallery 0.085.
+// 0.077 (0.035 in 0.5 m quads, default features), and the arcade 0.134, the gallery 0.085. With
+// masking choosing only the light (lighting.md 5): corridor 0.059, storey 0.029, arcade 0.124,
+// gallery 0.071; the arcade's remaining error is the dominant light's cone (0.097 without it).
 // Guards: today's figures with a margin where the target is not met.
 TEST_F(Quality, CorridorLitFromItsOpenEnd) {
   check_scene("corridor", corridor(0.0f), "down", kCorridor, false, {0.10, 0.10}, {0.10, 0.10});
@@ -540,8 +544,8 @@ TEST_F(Quality, StoreyOpenToTheSky) {
 
 TEST_F(Quality, ArcadeAndGallery) {
   const baker::Scene whole = arcade(0.0f), split = arcade(0.5f);
-  check_scene("arcade", whole, "arcade", kArcade, false, {0.10, 0.16}, {0.10, 0.16});
-  check_scene("arcade_split", split, "arcade", kArcade, false, {0.10, 0.13}, {0.10, 0.16});
+  check_scene("arcade", whole, "arcade", kArcade, false, {0.10, 0.14}, {0.10, 0.14});
+  check_scene("arcade_split", split, "arcade", kArcade, false, {0.10, 0.10}, {0.10, 0.13});
   check_modes(Quality::bake("arcade", whole, "uniform:1,1,1"), Quality::dir() + "arcade.gltf",
               Case{"arcade", "gallery", kGallery}, false, {0.10, 0.10}, {0.10, 0.10});
   check_modes(Quality::bake("arcade_split", split, "uniform:1,1,1"), Quality::dir() + "arcade_split.gltf",
@@ -594,19 +598,20 @@ TEST_F(Quality, EmissivePanelShowsItsEmissionFromTheFront) {
 
 // The sealed room with 20 cm walls, faces one quad each, lit only by a 2 x 2 m panel emitting
 // radiance 1 under the middle of its ceiling (facing down; the sky outside cannot get in): issue
-// 23's closed box lit by an emissive panel. Auto lights the large quads by the probes. Not met
-// yet: 0.123, the render 12% too bright (0.26 and 24% before the dominant light's cone took its
+// 23's closed box lit by an emissive panel. Auto lights the large quads by the probes. Met since
+// masking chooses only the light (lighting.md 5): 0.098, 9% too bright; before, 0.123 and 12% too
+// bright (0.26 and 24% before the dominant light's cone took its
 // lobe's width, spec/lighting.md 14, and the static lookup interpolated 0.15 spacings off the
 // surface instead of 0.6, section 9; 0.117, then 0.109 once the panel was sampled as a light,
 // 12.2, against a reference of 4 bounces from a bake of 3, 0.123 with both to 16; the issue's
-// Blender Cornell box: 0.21, 13%); the guard keeps today's figure with a margin.
+// Blender Cornell box: 0.21, 13%).
 TEST_F(Quality, ClosedRoomLitByAnEmissivePanel) {
   baker::Scene s = closed_room(0.2f);
   MeshBuilder panel(static_cast<std::uint32_t>(s.meshes.size()), glm::vec3(0.5f));
   panel.quad({-1.0f, 3.99f, -1.0f}, {1.0f, 3.99f, -1.0f}, {1.0f, 3.99f, 1.0f}, {-1.0f, 3.99f, 1.0f}, 0.0f);  // faces -y
   panel.m.emissive_factor = glm::vec3(1.0f);
   s.meshes.push_back(panel.m);
-  check_scene("panel_room", s, "inside", kInside, false, {0.10, 0.13}, {0.10, 0.13});
+  check_scene("panel_room", s, "inside", kInside, false, {0.10, 0.10}, {0.10, 0.10});
 }
 
 // ---- dynamic objects (issue 22; spec/lighting.md 13) -----------------------------------------
@@ -700,9 +705,10 @@ TEST_F(Quality, DynamicCrateInTheWindowRoom) {
   // The dominant cone now takes the width of the light lobe it stands for (spec/lighting.md 14):
   // 0.125 (0.126 since the static lookup interpolates nearer the surface, section 9). Without the
   // cone the figure is 0.060. Against a reference of 16 bounces instead of 4 (lighting.md 12.2),
-  // 3% brighter, 0.151: the crate reads 7% dark (guard: that with a margin).
+  // 3% brighter, 0.151: the crate read 7% dark. 0.129 with the bounce cache (lighting.md 12.5), 0.096
+  // since masking chooses only the light (section 5).
   check_crate("crate_room", window_room(0.0f), {1.6f, 0.0f, -0.3f}, {{-1.5f, 1.5f, 1.0f}, {1.9f, 0.3f, 0.0f}, 40}, 0.15,
-              0.17);
+              0.15);
 }
 
 }  // namespace

@@ -97,9 +97,13 @@ TEST(Shading, UniformSkyGivesPiLOnEveryNormal) {
   }
 }
 
-// The pipeline's algebra against independent pieces: the masked environment by quadrature, the
-// light the function reports projected with facts.md's normalization, irradiance by band factors.
-TEST(Shading, AmbientPlusDirectMatchesQuadratureOfMaskedEnvironment) {
+// The pipeline's algebra against independent pieces: the masked environment by quadrature gives
+// the light (its direction from band 1, its colour within the extraction's bounds); the ambient is
+// the irradiance, by band factors, of the *unmasked* environment less that light projected with
+// the normalization of spec/lighting.md 6. Masking chooses the light and nothing else: the
+// truncated product's own irradiance (f s_n projected to SH3) is not f's, and taking the remainder
+// from it biased every probe-lit pixel (the open plane under a uniform sky 1.7% bright).
+TEST(Shading, AmbientIsTheUnmaskedEnvironmentLessTheLightOfTheMaskedOne) {
   std::mt19937 rng(3);
   for (int i = 0; i < 40; ++i) {
     const glm::vec3 d = random_unit(rng), n = random_unit(rng);
@@ -111,7 +115,12 @@ TEST(Shading, AmbientPlusDirectMatchesQuadratureOfMaskedEnvironment) {
     const oc::Sh3Rgb m = masked_oracle(f, n);
     const oc::Sh3Rgb l = normalized_light(s.light.direction, s.light.color);
     oc::Sh3Rgb rem{};
-    for (int k = 0; k < 9; ++k) rem.c[k] = m.c[k] - l.c[k];
+    for (int k = 0; k < 9; ++k) rem.c[k] = f.c[k] - l.c[k];
+    // The light is the masked environment's: along its band 1 (luminance), as the extraction takes it.
+    const glm::vec3 band1(-oc::luminance(m.c[3]), -oc::luminance(m.c[1]), oc::luminance(m.c[2]));
+    if (glm::length(band1) > 1e-3f && s.extraction > 0.0f) {
+      EXPECT_GT(glm::dot(s.light.direction, glm::normalize(band1)), 0.999f) << "case " << i;
+    }
     const glm::vec3 ambient = glm::max(irradiance_oracle(rem, n), glm::vec3(0.0f));
     const glm::vec3 direct = kPi * s.light.color * std::max(0.0f, glm::dot(n, s.light.direction));
     for (int k = 0; k < 3; ++k) {
@@ -126,8 +135,9 @@ TEST(Shading, AmbientPlusDirectMatchesQuadratureOfMaskedEnvironment) {
 }
 
 // Facing a pure light: the mask is symmetric about n = d, so the extracted light points along d and
-// nothing is attenuated. The total is the masked environment's irradiance, except that the SH3
-// extraction overshoots it by ~4% (pi c' > E_masked) and the ambient remainder clamps at 0.
+// nothing is attenuated. The total is within 5% of the masked environment's irradiance: the light's
+// pi c', which the SH3 extraction of the masked environment overshoots by ~4%, while the ambient,
+// the unmasked environment pi c less that light, clamps at 0.
 TEST(Shading, FacingAPureLightExtractsItAlongTheNormal) {
   std::mt19937 rng(5);
   const glm::vec3 c(2.0f, 1.0f, 0.5f);

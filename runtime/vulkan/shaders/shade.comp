@@ -282,7 +282,7 @@ void main() {
   bool has_light = dot(band1, band1) > 1e-30 && luminance709(dominant_intensity(radiance, d_premask)) > 0.0;
   Sh3Rgb lit = (flags & kFeatureMasking) != 0u ? mask_hemisphere(radiance, n) : radiance;
   vec3 d = dominant_direction(lit);
-  Sh3Rgb lobe = lit;
+  Sh3Rgb remainder = radiance;
   float n_dot_l = max(0.0, dot(n, d));
   vec3 dominant_color = vec3(0.0);
   if ((flags & kFeatureDominant) != 0u) {
@@ -290,17 +290,18 @@ void main() {
     if ((flags & kFeatureDering) != 0u) c *= dering_fraction(dot(n, d_premask));
     float y[9];
     sh3_basis(d, y);
-    for (int i = 0; i < 9; ++i) lit.c[i] -= (kDominantLightScale * y[i]) * c;
+    // Masking chooses the light; the remainder is the unmasked radiance's (spec/lighting.md 5).
+    for (int i = 0; i < 9; ++i) remainder.c[i] -= (kDominantLightScale * y[i]) * c;
     dominant_color = kPiF * c;
   }
-  vec3 ambient = max(sh3_irradiance(lit, n), vec3(0.0));
+  vec3 ambient = max(sh3_irradiance(remainder, n), vec3(0.0));
 
   vec4 lum = texelFetch(g_luminance, ip, 0);
   bool hybrid = (flags & kFeatureHybrid) != 0u && lum.z > 0.5;
   float vis_dom = 1.0;
   if ((flags & kFeatureConeDominant) != 0u && (flags & kFeatureDominant) != 0u && n_dot_l > 0.0) {
     // render::detail::dominant_cone_tan: probes alone widen the cone to the lobe's radius.
-    float tan_half = hybrid ? u.cone.x : clamp(lobe_tan_half(lobe), u.cone.x, u.cone_lobe.x);
+    float tan_half = hybrid ? u.cone.x : clamp(lobe_tan_half(lit), u.cone.x, u.cone_lobe.x);
     vis_dom = cone_visibility(p, n, d, u.cone.z, tan_half);
   }
   vec3 e = ambient + dominant_color * (n_dot_l * vis_dom);
