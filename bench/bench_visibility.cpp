@@ -237,6 +237,9 @@ std::optional<Baked> bake_case(const bk::Scene& scene, const bk::Tracer& tracer,
     s.bounds = std::make_pair(lo - glm::vec3(kSpacing) - phase, hi + glm::vec3(kSpacing));
   }
   s.rays = rays;
+  // The blend: the studies read these records as version 1 (probes()) and fit the box reading's
+  // records themselves (box_records), whatever the bake's default.
+  s.occlusion_model = oc::OcclusionModel::kBlend;
   s.vertex_lighting = bk::VertexLighting::kNone;
   s.mesh_lighting = bk::MeshLightingChoice::kVertex;
   s.threads = threads;

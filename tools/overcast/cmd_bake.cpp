@@ -370,7 +370,7 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
       ->check(CLI::Range(0u, 1u << 20));
   sub->add_option("--occlusion-model", a->occlusion_model,
                   "blend (record version 1, every reader) | box (version 2, container 1.3: points beside thin walls "
-                  "get no light from their far side; the fit costs about 23x the blend's)")
+                  "get no light from their far side; the fit costs about 5.7x the blend's)")
       ->capture_default_str()
       ->check(CLI::IsMember({"blend", "box"}));
   sub->add_option("--vertex-lighting", a->vertex_lighting, "none | all")

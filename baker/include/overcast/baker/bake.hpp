@@ -97,7 +97,7 @@ struct BakeSettings {
   float occlusion_max_distance = 0.0f;
   /// How the occlusion records are fitted and read (spec/records/occlusion.md): kBlend (record
   /// version 1, every container) or kBox (record version 2, container 1.3: no light through thin
-  /// walls at points beside them; the fit costs about 23x the blend's).
+  /// walls at points beside them; the fit costs about 5.7x the blend's).
   codec::OcclusionModel occlusion_model = codec::OcclusionModel::kBlend;
   VertexLighting vertex_lighting = VertexLighting::kAll;
   MeshLightingChoice mesh_lighting = MeshLightingChoice::kAuto;

@@ -43,15 +43,15 @@ OcclusionFit fit_occlusion_refined(std::span<const glm::vec3> dirs,
 /// distance along each ray best matches the closest hits, in relative error. Frame candidates:
 /// each eigenvector of the fit_occlusion direction statistics as the primary, 4 rotations about
 /// it, then a bounded local search over the whole frame (at most 60 box fits, each started from
-/// the best frame's depths). Depths, for a
+/// the best frame's depths), both on every k-th ray (k = rays / 64, at least 1), then the chosen
+/// frame's depths from all of them. Depths, for a
 /// frame, by alternating assignment (each ray to the face it reaches first) and a per-face least
 /// squares of D_k / c_k against the hit distance, in which a hit read too far weighs 16x one
 /// read too near (conservative: where no box fits, as at a convex edge seen from outside, the
 /// reading errs towards occluded); escaped rays (max_distance) only push a face out, never in.
-/// Same input rules as fit_occlusion; deterministic, allocation-free (about 14 KB more stack);
-/// about 23x the cost of fit_occlusion (1.0 ms a probe of 256 rays: bench_occlusion,
-/// BM_FitOcclusionBoxVsPlain), which is why the baker writes it only when asked
-/// (bake --occlusion-model box).
+/// Same input rules as fit_occlusion; deterministic (about 14 KB more stack, and a copy of the
+/// searched rays when k > 1); about 5.7x the cost of fit_occlusion (0.24 ms a probe of 256 rays:
+/// bench_occlusion, BM_FitOcclusionBoxVsPlain).
 OcclusionFit fit_occlusion_box(std::span<const glm::vec3> dirs, std::span<const float> distances,
                                float max_distance);
 
