@@ -274,7 +274,7 @@ class CpuRenderer final : public Renderer {
       float vis_dom = 1.0f;
       if (f.cone_dominant && f.dominant && terms.n_dot_l > 0.0f)
         vis_dom = detail::cone_visibility(frame, dv, req.cone, p, nrm, terms.dominant_dir, req.cone.max_distance,
-                                          detail::dominant_cone_tan(req.cone, terms.lobe_tan_half, hybrid));
+                                          detail::dominant_cone_tan(req.cone, terms.lobe_tan_half, hybrid), true);
       glm::vec3 e = terms.ambient + terms.dominant_color * (terms.n_dot_l * vis_dom);
       if (hybrid) {
         e = combine_hybrid_lit({lum.x, lum.y}, codec::hybrid_cosine(mesh.luminance_version, terms.n_dot_l), vis_dom, e);
@@ -295,7 +295,7 @@ class CpuRenderer final : public Renderer {
         if (ndl > 0.0f) {
           float vis = 1.0f;
           if (f.cone_direct && max_d > kConeStartDistance)
-            vis = detail::cone_visibility(frame, dv, req.cone, p, nrm, l, max_d, req.cone.direct_tan_half_angle);
+            vis = detail::cone_visibility(frame, dv, req.cone, p, nrm, l, max_d, req.cone.direct_tan_half_angle, false);
           e += ei * (ndl * vis);
         }
       }

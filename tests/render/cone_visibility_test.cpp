@@ -14,7 +14,10 @@
 // behind the visible surface) is not exercised: every occluder here is met at its visible face.
 //
 // Measured limits of the estimator (kept as the tolerances below, with the reasons):
-//  - It marches point samples on the cone's axis, cone.steps of them spaced dt = (max_distance -
+//  - It marches point samples along its axis (for the dominant light's wide cones each step also
+//    samples 2 more points of the cross-section, kConeTapOffset of the radius off the axis across
+//    the surface, and takes their mean; the cone's visibility is the least of its steps'),
+//    cone.steps of them spaced dt = (max_distance -
 //    kConeStartDistance) / steps (0.124 m at the defaults). An occluder edge is seen only when a
 //    sample lands inside the occluder, so a shadow boundary may move towards the occluder by up to
 //    one step along the axis: the 0.5 crossing along a sweep of distances is within
@@ -149,9 +152,12 @@ struct Sweep {
               double tan_half) {
     distance.push_back(d);
     oracle.push_back(world.cone_fraction(p, l, tan_half, params.max_distance));
+    // As the renderers trace them: the dominant light's widths with kConeRays points a step, the
+    // direct light's narrow cone along its axis alone.
+    const bool across = tan_half > static_cast<double>(params.direct_tan_half_angle);
     cone.push_back(detail::cone_visibility(frame, depth.view, params, glm::vec3(p),
                                            {0.0f, 1.0f, 0.0f}, glm::vec3(l), params.max_distance,
-                                           static_cast<float>(tan_half)));
+                                           static_cast<float>(tan_half), across));
   }
 };
 
@@ -260,7 +266,8 @@ TEST(ConeVisibility, WallBesideAFloorMatchesTheConesUnoccludedFraction) {
       // the floor or of the wall's top may occlude a cone that clears them.
       EXPECT_GE(a.lit_min, 0.99);
       // Well inside the wall's shadow the cone is dark; a wide cone (radius above the step) keeps
-      // a few percent from the ramps of the samples that pass near the top edge.
+      // a few percent from the ramps of the samples that pass near the top edge. (The points
+      // across the cone lie along the wall's edge: they read it as the axis does.)
       EXPECT_LE(a.umbra_max, tan_half < 0.1 ? 0.02 : 0.06);
       // The penumbra's shape: the linear ramp of each sample (smoothstep, ~0.04 from the disc's
       // true cut) and the straddling samples; a narrow cone's penumbra is mostly the shift above.
@@ -309,7 +316,15 @@ TEST(ConeVisibility, BoxOnAPlaneMatchesTheConesUnoccludedFractionAcrossItsSideEd
       SCOPED_TRACE(testing::Message() << "tan_half " << tan_half << ", yaw " << yaw_deg);
       EXPECT_NEAR(b.x_cone, b.x_oracle, shift);
       EXPECT_GE(b.a.lit_min, 0.99);
-      EXPECT_LE(b.a.umbra_max, 0.02);
+      // Across a vertical edge the wide cone's points beside its axis see the part of the cone
+      // the box leaves free: its penumbra is 0.096 and 0.132 from the disc's cut (0.224 and 0.197
+      // with the axis alone, which the box hid or not as a whole). The price: turned 20 degrees,
+      // the point beside the box's far edge passes it behind the thickness heuristic's 0.5 m (the
+      // box is 0.8 m deep), and the umbra keeps 0.20 (0 with the axis alone).
+      EXPECT_LE(b.a.umbra_max, tan_half > 0.1 ? 0.21 : 0.02);
+      if (tan_half > 0.1) {
+        EXPECT_LE(b.a.penumbra_mean, 0.14);
+      }
     }
   }
 }

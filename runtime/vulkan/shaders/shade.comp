@@ -208,25 +208,50 @@ Sh3Rgb mask_hemisphere(Sh3Rgb f, vec3 n) {
   return h;
 }
 
-float cone_visibility(vec3 p, vec3 n, vec3 l, float max_distance, float tan_half) {
-  vec3 origin = p + n * kConeNormalBias;
+// render::detail::cone_visibility step for step (screen_of, tap_visibility there).
+bool screen_of(vec3 q, out vec2 pix) {
   vec2 size = vec2(u.size_flags.xy);
+  vec4 clip = u.view_proj * vec4(q, 1.0);
+  pix = vec2(0.0);
+  if (clip.w <= 1e-6) return false;
+  pix = vec2((clip.x / clip.w * 0.5 + 0.5) * size.x, (clip.y / clip.w * 0.5 + 0.5) * size.y);
+  return pix.x >= 0.0 && pix.y >= 0.0 && pix.x < size.x && pix.y < size.y;
+}
+
+float tap_visibility(vec3 q, float r) {
+  vec2 pix;
+  if (!screen_of(q, pix)) return 1.0;
+  float scene = texelFetch(g_position_depth, ivec2(uint(pix.x), uint(pix.y)), 0).w;
+  if (scene <= 0.0) return 1.0;
+  float delta = dot(q - u.eye.xyz, u.forward.xyz) - scene;
+  if (delta > u.cone.w) return 1.0;
+  return clamp((r - delta) / (2.0 * r), 0.0, 1.0);
+}
+
+float cone_visibility(vec3 p, vec3 n, vec3 l, float max_distance, float tan_half, bool across) {
+  vec3 origin = p + n * kConeNormalBias;
+  vec3 cu = cross(l, n);
+  if (!(dot(cu, cu) > 1e-8)) cu = cross(l, abs(l.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0));
+  cu = normalize(cu);
+  uint points = across ? kConeRays : 1u;
   uint steps = u.size_flags.w;
   float vis = 1.0;
   for (uint i = 0u; i < steps; ++i) {
     float t = kConeStartDistance + (max_distance - kConeStartDistance) * (float(i + 1u) / float(steps));
-    vec3 q = origin + l * t;
-    vec4 clip = u.view_proj * vec4(q, 1.0);
-    if (clip.w <= 1e-6) break;
-    float px = (clip.x / clip.w * 0.5 + 0.5) * size.x;
-    float py = (clip.y / clip.w * 0.5 + 0.5) * size.y;
-    if (!(px >= 0.0 && py >= 0.0 && px < size.x && py < size.y)) break;
-    float scene = texelFetch(g_position_depth, ivec2(uint(px), uint(py)), 0).w;
-    if (scene <= 0.0) continue;
-    float delta = dot(q - u.eye.xyz, u.forward.xyz) - scene;
-    if (delta > u.cone.w) continue;
+    vec3 c = origin + l * t;
+    vec2 pix;
+    if (!screen_of(c, pix)) break;
     float r = max(t * tan_half, 1e-4);
-    vis = min(vis, clamp((r - delta) / (2.0 * r), 0.0, 1.0));
+    vec3 o = cu * (kConeTapOffset * r);
+    vec3 taps[kConeRays] = vec3[kConeRays](c, c + o, c - o);
+    float sum = 0.0;
+    for (uint k = 0u; k < points; ++k) {
+      vec3 q = taps[k];
+      float above = dot(q - origin, n);
+      if (above < 0.0) q -= n * above;
+      sum += tap_visibility(q, r);
+    }
+    vis = min(vis, sum / float(points));
   }
   return vis * vis * (3.0 - 2.0 * vis);
 }
@@ -302,7 +327,7 @@ void main() {
   if ((flags & kFeatureConeDominant) != 0u && (flags & kFeatureDominant) != 0u && n_dot_l > 0.0) {
     // render::detail::dominant_cone_tan: probes alone widen the cone to the lobe's radius.
     float tan_half = hybrid ? u.cone.x : clamp(lobe_tan_half(lit), u.cone.x, u.cone_lobe.x);
-    vis_dom = cone_visibility(p, n, d, u.cone.z, tan_half);
+    vis_dom = cone_visibility(p, n, d, u.cone.z, tan_half, true);
   }
   vec3 e = ambient + dominant_color * (n_dot_l * vis_dom);
   if (hybrid)
@@ -325,7 +350,7 @@ void main() {
     if (ndl > 0.0) {
       float vis = 1.0;
       if ((flags & kFeatureConeDirect) != 0u && max_d > kConeStartDistance)
-        vis = cone_visibility(p, n, l, max_d, u.cone.y);
+        vis = cone_visibility(p, n, l, max_d, u.cone.y, false);
       e += ei * (ndl * vis);
     }
   }

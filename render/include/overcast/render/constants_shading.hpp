@@ -32,6 +32,13 @@ inline constexpr float kStaticLookupFraction = 0.25f;
 /// pushed this far along its normal first (avoids self-intersection with the own depth).
 inline constexpr float kConeStartDistance = 0.02f;
 inline constexpr float kConeNormalBias = 0.01f;
+/// Each step of the dominant light's cone samples its cross-section at kConeRays points: the axis
+/// and 2 more this fraction of its radius off it across the surface (+-u, u perpendicular to the
+/// cone and the normal), each tested as the axis is; the step's visibility is their mean, the
+/// cone's the least of its steps', so a thin upright occluder on the axis (a pillar) hides the
+/// part of the cone it covers, not all of it (spec/lighting.md 14).
+inline constexpr std::uint32_t kConeRays = 3u;
+inline constexpr float kConeTapOffset = 0.7f;
 /// The light lobe's angular radius (IrradianceTerms::lobe_tan_half) from the SH3 basis's band-0
 /// and band-1 constants Y0 = 1 / (2 sqrt(pi)) and Y1 = sqrt(3 / (4 pi)); a lobe flatter than a
 /// hemisphere reads as kLobeTanFlat.

@@ -29,10 +29,13 @@ struct DepthView {
 
 /// Visibility in [0, 1] of a cone of half-angle atan(tan_half) from surface point p (normal n)
 /// along unit direction l, up to max_distance metres, marched against the depth buffer as a
-/// height field. Mirrors cone_visibility() in shaders/shading.glsl step for step.
+/// height field (spec/lighting.md 14), the least visibility of its steps. `across`: a step's is
+/// the mean over kConeRays points of its cross-section, the axis and 2 more kConeTapOffset of
+/// its radius off it across the surface (the dominant light's wide cone); else the axis alone
+/// (the narrow cone of a sun or a local light). Mirrors cone_visibility() in shade.comp step for step.
 float cone_visibility(const Frame& frame, const DepthView& depth, const ConeParams& cone,
                       const glm::vec3& p, const glm::vec3& n, const glm::vec3& l,
-                      float max_distance, float tan_half);
+                      float max_distance, float tan_half, bool across);
 
 /// The dominant light's cone (spec/lighting.md 14): a pixel lit by the probes alone widens it to
 /// its light lobe's angular radius, clamped to [dominant_tan_half_angle,
