@@ -80,7 +80,7 @@ def bake(
     bounces: int = 16,
     bounce_cache: str = "on",
     occlusion_rays: int = 256,
-    occlusion_model: str = "blend",
+    occlusion_model: str = "box",
     vertex_lighting: str = "all",
     mesh_lighting: str = "auto",
     light_sources: str = "auto",

@@ -312,7 +312,7 @@ struct BakeKeywords {
   std::optional<py::object> probes;
   std::uint32_t rays = 256, probe_rays_max = 0, bounces = baker::kDefaultBounces, occlusion_rays = 256;
   float probe_noise = 0.1f;
-  std::string vertex_lighting = "all", mesh_lighting = "auto", light_sources = "auto", occlusion_model = "blend";
+  std::string vertex_lighting = "all", mesh_lighting = "auto", light_sources = "auto", occlusion_model = "box";
   std::string bounce_cache = "on";
   float cell = 16.0f;
   unsigned threads = 0;
@@ -720,7 +720,7 @@ PYBIND11_MODULE(_overcast, m) {
         py::arg("scene"), py::arg("output"), py::kw_only(), py::arg("sky") = "cie-overcast:1", py::arg("spacing") = 1.0f,
         py::arg("bounds") = py::none(), py::arg("probes") = py::none(), py::arg("rays") = 256u,
         py::arg("probe_rays_max") = 0u, py::arg("probe_noise") = 0.1f, py::arg("bounces") = baker::kDefaultBounces,
-        py::arg("bounce_cache") = "on", py::arg("occlusion_rays") = 256u, py::arg("occlusion_model") = "blend", py::arg("vertex_lighting") = "all", py::arg("mesh_lighting") = "auto",
+        py::arg("bounce_cache") = "on", py::arg("occlusion_rays") = 256u, py::arg("occlusion_model") = "box", py::arg("vertex_lighting") = "all", py::arg("mesh_lighting") = "auto",
         py::arg("light_sources") = "auto", py::arg("cell") = 16.0f, py::arg("threads") = 0u,
         py::arg("seed") = std::uint64_t{1}, py::arg("keep_authoring") = false, py::arg("max_memory") = py::none(),
         py::arg("progress") = py::none(),

@@ -18,6 +18,7 @@
 #include <overcast/baker/estimate.hpp>
 #include <overcast/baker/tracer.hpp>
 #include <overcast/codec/occlusion.hpp>
+#include <overcast/codec/records.hpp>
 #include <overcast/codec/probe_record.hpp>
 #include <overcast/codec/sh_ops.hpp>
 #include <overcast/codec/vertex_luminance.hpp>
@@ -232,7 +233,7 @@ TEST(BakerBake, SealedBoxOnPlaneIsDarkAndHidesItsInside) {
     for (glm::vec3 target : {centre, glm::vec3(1, 1, 1), glm::vec3(3, 2.5f, 3)}) {
       const glm::vec3 d = glm::normalize(target - p);
       const float dist = glm::length(target - p);
-      const float depth = codec::occlusion_depth(fit, d);
+      const float depth = codec::occlusion_depth(fit, d, codec::occlusion_model_of(r->data.occlusion_record_version));
       EXPECT_LT(depth, dist) << "probe " << i << " sees the inside of the box";
       EXPECT_LT(codec::occlusion_visibility(depth, dist), 0.5f) << "probe " << i;
     }

@@ -313,9 +313,10 @@ TEST_F(Quality, SampleAtSurfacePointsInsideTheThinRoomIsDark) {
 // lookup) at points 5, 10, 20 and 30 cm from every wall, the floor and the ceiling of the sealed
 // 5 cm room, and at 0.5 and 1 m, 25 points per surface and distance (the truth is black), over
 // 4 phases of the probe grid against the walls (which probes hug a wall depends on it; bake
-// --bounds): with the box reading (bake --occlusion-model box) mean <= 0.01 pi and worst <= 0.05
-// pi at every distance. The blend's figures (the default) are printed beside them.
-TEST_F(Quality, PointsBesideThinWallsAreDarkWithTheBoxReading) {
+// --bounds): with the bake's defaults (the box reading, occlusion record version 2) mean <= 0.01
+// pi and worst <= 0.05 pi at every distance. The blend's figures (--occlusion-model blend, the
+// default before) are printed beside them.
+TEST_F(Quality, PointsBesideThinWallsAreDark) {
   const float distances[] = {0.05f, 0.1f, 0.2f, 0.3f, 0.5f, 1.0f};
   constexpr int kDistances = 6;
   const glm::vec3 phases[] = {{0.1f, 0.1f, 0.1f}, {0.25f, 0.25f, 0.25f}, {0.5f, 0.5f, 0.5f}, {0.1f, 0.4f, 0.3f}};
@@ -370,8 +371,9 @@ TEST_F(Quality, PointsBesideThinWallsAreDarkWithTheBoxReading) {
     char bounds[160];
     std::snprintf(bounds, sizeof bounds, " --bounds %g,%g,%g,%g,%g,%g", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
     const std::string name = "closed05_phase" + std::to_string(k);
-    const auto with_box = bake(name + "_box", closed_room(0.05f), "uniform:1,1,1", std::string(bounds) + " --occlusion-model box");
-    const auto with_blend = bake(name, closed_room(0.05f), "uniform:1,1,1", bounds);
+    const auto with_box = bake(name, closed_room(0.05f), "uniform:1,1,1", bounds);
+    const auto with_blend = bake(name + "_blend", closed_room(0.05f), "uniform:1,1,1",
+                                 std::string(bounds) + " --occlusion-model blend");
     for (int di = 0; di < kDistances; ++di) {
       sample(with_box, di, box[di]);
       sample(with_blend, di, blend[di]);
@@ -438,7 +440,8 @@ baker::Scene lamp_room(float cell) {
 // the vertices are within 0.008 of the reference, and the probes' excess shows whole: 0.169 and
 // 0.176, 18% too bright. Part of that was the masking: the ambient was the irradiance of the
 // masked radiance's SH3 projection, not of the radiance (lighting.md 5); with masking choosing only
-// the light, 0.132 and 0.138, 15% too bright: the target is met.
+// the light, 0.132 and 0.138, 15% too bright: the target is met; 0.115 and 0.118 with the box
+// reading and the dominant cone sampled across (lighting.md 14).
 TEST_F(Quality, LampRoom) {
   check_scene("lamp", lamp_room(0.0f), "inside", kInside, false, {0.15, 0.15}, {0.15, 0.15});
 }
@@ -530,8 +533,10 @@ const Camera kGallery{{-4.0f, 4.8f, -7.5f}, {4.0f, 3.6f, -5.5f}, 70.0f};
 // first 3 for certain, then Russian roulette, lighting.md 12.2) in the bake and the reference,
 // 0.077 (0.035 in 0.5 m quads, default features), and the arcade 0.134, the gallery 0.085. With
 // masking choosing only the light (lighting.md 5): corridor 0.059, storey 0.029, arcade 0.124,
-// gallery 0.071; the arcade's remaining error is the dominant light's cone (0.097 without it).
-// Guards: today's figures with a margin where the target is not met.
+// gallery 0.071; the arcade's remaining error was the dominant light's cone, which its pillars
+// hid as a whole (0.097 without the cone). With the box reading the bake's default
+// (records/occlusion.md) and the cone sampled across (lighting.md 14): corridor 0.050, arcade
+// 0.085, its 0.5 m quads' probes 0.074, the gallery 0.082 (the rail's shadow reads lighter).
 TEST_F(Quality, CorridorLitFromItsOpenEnd) {
   check_scene("corridor", corridor(0.0f), "down", kCorridor, false, {0.10, 0.10}, {0.10, 0.10});
   check_scene("corridor_split", corridor(0.5f), "down", kCorridor, false, {0.10, 0.10}, {0.10, 0.10});
@@ -544,8 +549,8 @@ TEST_F(Quality, StoreyOpenToTheSky) {
 
 TEST_F(Quality, ArcadeAndGallery) {
   const baker::Scene whole = arcade(0.0f), split = arcade(0.5f);
-  check_scene("arcade", whole, "arcade", kArcade, false, {0.10, 0.14}, {0.10, 0.14});
-  check_scene("arcade_split", split, "arcade", kArcade, false, {0.10, 0.10}, {0.10, 0.13});
+  check_scene("arcade", whole, "arcade", kArcade, false, {0.10, 0.10}, {0.10, 0.10});
+  check_scene("arcade_split", split, "arcade", kArcade, false, {0.10, 0.10}, {0.10, 0.10});
   check_modes(Quality::bake("arcade", whole, "uniform:1,1,1"), Quality::dir() + "arcade.gltf",
               Case{"arcade", "gallery", kGallery}, false, {0.10, 0.10}, {0.10, 0.10});
   check_modes(Quality::bake("arcade_split", split, "uniform:1,1,1"), Quality::dir() + "arcade_split.gltf",
@@ -599,7 +604,8 @@ TEST_F(Quality, EmissivePanelShowsItsEmissionFromTheFront) {
 // The sealed room with 20 cm walls, faces one quad each, lit only by a 2 x 2 m panel emitting
 // radiance 1 under the middle of its ceiling (facing down; the sky outside cannot get in): issue
 // 23's closed box lit by an emissive panel. Auto lights the large quads by the probes. Met since
-// masking chooses only the light (lighting.md 5): 0.098, 9% too bright; before, 0.123 and 12% too
+// masking chooses only the light (lighting.md 5): 0.098, 9% too bright (0.095 with the box
+// reading and the cone sampled across, lighting.md 14); before, 0.123 and 12% too
 // bright (0.26 and 24% before the dominant light's cone took its
 // lobe's width, spec/lighting.md 14, and the static lookup interpolated 0.15 spacings off the
 // surface instead of 0.6, section 9; 0.117, then 0.109 once the panel was sampled as a light,
@@ -706,7 +712,8 @@ TEST_F(Quality, DynamicCrateInTheWindowRoom) {
   // 0.125 (0.126 since the static lookup interpolates nearer the surface, section 9). Without the
   // cone the figure is 0.060. Against a reference of 16 bounces instead of 4 (lighting.md 12.2),
   // 3% brighter, 0.151: the crate read 7% dark. 0.129 with the bounce cache (lighting.md 12.5), 0.096
-  // since masking chooses only the light (section 5).
+  // since masking chooses only the light (section 5); 0.147 with the box reading, the bake's default
+  // (records/occlusion.md), and 0.106 with the dominant cone sampled across (section 14).
   check_crate("crate_room", window_room(0.0f), {1.6f, 0.0f, -0.3f}, {{-1.5f, 1.5f, 1.0f}, {1.9f, 0.3f, 0.0f}, 40}, 0.15,
               0.15);
 }

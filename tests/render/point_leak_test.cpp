@@ -3,14 +3,15 @@
 // and roof, stands on a ground quad under a uniform sky and is baked at 1 m spacing with the probe
 // grid at 5 phases against the walls (where the layers fall decides which probes the baker moves);
 // nothing of the sky reaches the inside, so the truth there is 0 and no reference is traced.
+// The bake's defaults: occlusion records read as boxes (record version 2, spec/records/occlusion.md).
 // Leak = E / (pi sky) of the probe blend, the largest over the 6 axis normals, over all phases:
-//  - free points (runtime::probe_weights as World::sample calls it) 20-30 cm from the inner faces:
-//    mean <= 0.01, 30 cm: max <= 0.05;
+//  - free points (runtime::point_probe_weights as World::sample calls it) 5-30 cm from the inner
+//    faces: mean <= 0.01, max <= 0.05 (issue 23's bar);
 //  - the 8 corners of 0.6 m boxes standing against the walls, through the object atlas the CPU
-//    renderer lights dynamic objects with (render::ObjectAtlas): mean <= 0.01;
+//    renderer lights dynamic objects with (render::ObjectAtlas): mean <= 0.01, max <= 0.05;
 //  - 0.5 m and more inside: black; outside, in the open, the visible group changes nothing.
-// Not met yet (spec/lighting.md 11, "What is left"), held by guards at today's figures: 5-10 cm,
-// the 20 cm maximum at one phase, the corners' maximum.
+// With the blend (record version 1, the default before) the 5-10 cm points, the 20 cm maximum at
+// one phase and the corners' maximum were not met (0.096 / 1.0 at 5 cm, spec/lighting.md 11).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include <cstdio>
 
 #include <overcast/baker/bake.hpp>
+#include <overcast/codec/records.hpp>
 #include <overcast/codec/sh.hpp>
 #include <overcast/render/renderer.hpp>
 #include <overcast/render/shading_model.hpp>
@@ -86,7 +88,8 @@ class PointLeak : public ::testing::Test {
   }
   static runtime::ProbeData probes(std::size_t k) {
     const format::BakeData& d = *data_[k];
-    return {d.probes, d.probe_sh, d.occlusion, d.layout.occlusion_max_distance};
+    return {d.probes, d.probe_sh, d.occlusion, d.layout.occlusion_max_distance,
+            codec::occlusion_model_of(d.occlusion_record_version)};
   }
   /// Points on the 0.5 m lattice of every inner face, `offset` inside it.
   static std::vector<glm::vec3> points(float offset) {
@@ -111,14 +114,16 @@ class PointLeak : public ::testing::Test {
     });
     return out;
   }
-  /// E / (pi sky) at p, the largest over the axis normals (orientation = the normal).
+  /// E / (pi sky) at p, the largest over the axis normals (orientation = the normal), weighed as
+  /// World::sample does (point_probe_weights, looking farther when every near probe is hidden).
   static float leak(std::size_t k, const glm::vec3& p, const runtime::WeightOptions& options) {
     const runtime::ProbeData pd = probes(k);
     runtime::NeighborList list;
     runtime::nearest_probes_linear(pd.positions, 0, p, list);
+    const runtime::WideQuery wide = [&](runtime::NeighborList& all) { runtime::nearest_probes_linear(pd.positions, 0, p, all); };
     float e = 0.0f;
     for (const glm::vec3& n : kAxes) {
-      const runtime::ProbeWeights w = runtime::probe_weights(pd, list.items(), p, n, options);
+      const runtime::ProbeWeights w = runtime::point_probe_weights(pd, list.items(), wide, p, n, options);
       e = std::max(e, codec::luminance(runtime::irradiance(runtime::blend_probes(pd, w), n)) / kPi);
     }
     return e;
@@ -130,9 +135,9 @@ format::BakeData* PointLeak::data_[kPhaseCount] = {};
 TEST_F(PointLeak, FreePointsBesideThinWallsAreDark) {
   struct Bound {
     float offset;
-    double mean, max;  // the issue's bounds where met, guards at today's figures (+ margin) where not
+    double mean, max;  // the issue's bounds
   };
-  for (const Bound& b : {Bound{0.05f, 0.15, 1.05}, Bound{0.1f, 0.05, 1.05}, Bound{0.2f, 0.01, 1.05}, Bound{0.3f, 0.01, 0.05}}) {
+  for (const Bound& b : {Bound{0.05f, 0.01, 0.05}, Bound{0.1f, 0.01, 0.05}, Bound{0.2f, 0.01, 0.05}, Bound{0.3f, 0.01, 0.05}}) {
     double sum = 0.0, worst = 0.0;
     std::size_t n = 0;
     for (std::size_t k = 0; k < kPhaseCount; ++k) {
@@ -158,6 +163,7 @@ TEST_F(PointLeak, AtlasCornersOfBoxesAgainstTheWallsAreDark) {
     const format::BakeData& d = *data_[k];
     Lighting l;
     l.records = own_probe_records(d.probes, d.probe_sh, d.occlusion, d.layout.occlusion_max_distance);
+    l.records.occlusion_model = codec::occlusion_model_of(d.occlusion_record_version);
     const float e = 0.3f;  // half extent
     for (float a : {-2.4f, -1.0f, 0.5f, 2.0f}) {
       for (const glm::vec3& c : {glm::vec3(-kHalf + e, e, a), glm::vec3(kHalf - e, e, a), glm::vec3(a, e, -kHalf + e),
@@ -193,7 +199,7 @@ TEST_F(PointLeak, AtlasCornersOfBoxesAgainstTheWallsAreDark) {
   const double mean = sum / static_cast<double>(n);
   std::printf("atlas corners against the walls: %zu over %zu phases, leak mean %.4f, max %.3f\n", n, kPhaseCount, mean, worst);
   EXPECT_LE(mean, 0.01);
-  EXPECT_LE(worst, 0.95) << "guard: today 0.89 at one phase";
+  EXPECT_LE(worst, 0.05);
 }
 
 // Inside, 0.5 m and more from the faces, the room stays black; outside, in the open around it

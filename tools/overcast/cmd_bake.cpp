@@ -38,7 +38,7 @@ struct BakeArgs {
   unsigned bounces = baker::kDefaultBounces;
   std::string bounce_cache = "on";
   unsigned occlusion_rays = 256;
-  std::string occlusion_model = "blend";
+  std::string occlusion_model = "box";
   std::string vertex_lighting = "all";
   std::string mesh_lighting = "auto";
   std::string light_sources = "auto";
@@ -369,8 +369,8 @@ void register_bake(CLI::App& app, CommandContext& ctx) {
       ->capture_default_str()
       ->check(CLI::Range(0u, 1u << 20));
   sub->add_option("--occlusion-model", a->occlusion_model,
-                  "blend (record version 1, every reader) | box (version 2, container 1.3: points beside thin walls "
-                  "get no light from their far side; the fit costs about 5.7x the blend's)")
+                  "box (record version 2, container 1.3: points beside thin walls get no light from their far side; "
+                  "the fit costs about 5.7x the blend's) | blend (version 1, every reader)")
       ->capture_default_str()
       ->check(CLI::IsMember({"blend", "box"}));
   sub->add_option("--vertex-lighting", a->vertex_lighting, "none | all")

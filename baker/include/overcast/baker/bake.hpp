@@ -95,10 +95,10 @@ struct BakeSettings {
   std::uint32_t occlusion_rays = 256;  ///< closest-hit rays per probe for the occlusion fit
   /// Escaped occlusion rays count as this distance; <= 0 means 4 spacings.
   float occlusion_max_distance = 0.0f;
-  /// How the occlusion records are fitted and read (spec/records/occlusion.md): kBlend (record
-  /// version 1, every container) or kBox (record version 2, container 1.3: no light through thin
-  /// walls at points beside them; the fit costs about 5.7x the blend's).
-  codec::OcclusionModel occlusion_model = codec::OcclusionModel::kBlend;
+  /// How the occlusion records are fitted and read (spec/records/occlusion.md): kBox (record
+  /// version 2, container 1.3, the default: no light through thin walls at points beside them;
+  /// the fit costs about 5.7x the blend's) or kBlend (record version 1, every container).
+  codec::OcclusionModel occlusion_model = codec::OcclusionModel::kBox;
   VertexLighting vertex_lighting = VertexLighting::kAll;
   MeshLightingChoice mesh_lighting = MeshLightingChoice::kAuto;
   float cell = 16.0f;              ///< streaming cell size, metres
