@@ -38,8 +38,12 @@ constexpr int kConvertKills = 100;
 const std::string kSample = std::string(OVERCAST_SOURCE_DIR) + "/samples/box_on_ground.gltf";
 // On the demo scene (`overcast demo`, 1221 vertices) about 0.2 s on two cores: 1805 probes,
 // every phase, authoring sections (a 340 KB file, zstd level 19).
+// The blend's occlusion fit: the default box fit costs 5.7x more and took this test from 52 s to
+// 90 s in the default suite; what it tests, the atomic write of whatever the bake computed, is
+// the same for both.
 const std::vector<std::string> kBakeSettings = {"--spacing",        "1.5", "--rays",    "32", "--probe-rays-max",
                                                 "64",               "--occlusion-rays", "32", "--bounces", "1",
+                                                "--occlusion-model", "blend",
                                                 "--keep-authoring", "--threads",        "2"};
 
 std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::string>& b) {
