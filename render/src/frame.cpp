@@ -36,12 +36,12 @@ bool screen_of(const Frame& frame, const glm::vec3& q, float& px, float& py) {
   return px >= 0.0f && py >= 0.0f && px < static_cast<float>(frame.width) && py < static_cast<float>(frame.height);
 }
 
-/// One tap's visibility: 1 over the background, off the image, or far behind a thin occluder
-/// (deeper than cone.thickness: the ray passes); else the share of a disc of radius r in front of
-/// the depth buffer's surface, linear in delta (> 0: behind the surface).
-float tap_visibility(const Frame& frame, const DepthView& depth, const ConeParams& cone, const glm::vec3& q, float r) {
-  float px = 0.0f, py = 0.0f;
-  if (!screen_of(frame, q, px, py)) return 1.0f;
+/// One tap's visibility, q already projected to pixel (px, py) on the image: 1 over the
+/// background or far behind a thin occluder (deeper than cone.thickness: the ray passes); else the
+/// share of a disc of radius r in front of the depth buffer's surface, linear in delta (> 0:
+/// behind the surface).
+float tap_visibility(const Frame& frame, const DepthView& depth, const ConeParams& cone, const glm::vec3& q, float px,
+                     float py, float r) {
   const auto ix = static_cast<std::uint32_t>(px), iy = static_cast<std::uint32_t>(py);
   const float scene = depth.position_depth[static_cast<std::size_t>(iy) * depth.width + ix].w;
   if (scene <= 0.0f) return 1.0f;
@@ -76,14 +76,14 @@ float cone_visibility(const Frame& frame, const DepthView& depth, const ConePara
     float px = 0.0f, py = 0.0f;
     if (!screen_of(frame, c, px, py)) break;  // the axis left the image: nothing more to test
     const float r = std::max(t * tan_half, 1e-4f);
+    float sum = tap_visibility(frame, depth, cone, c, px, py, r);  // the axis, projected above
     const glm::vec3 o = u * (kConeTapOffset * r);
-    const glm::vec3 taps[kConeRays] = {c, c + o, c - o};
-    float sum = 0.0f;
-    for (std::uint32_t k = 0; k < points; ++k) {
-      glm::vec3 q = taps[k];
+    for (std::uint32_t k = 1; k < points; ++k) {
+      glm::vec3 q = k == 1 ? c + o : c - o;
       const float above = glm::dot(q - origin, n);
       if (above < 0.0f) q -= n * above;  // samples stay above the surface's own plane
-      sum += tap_visibility(frame, depth, cone, q, r);
+      float qx = 0.0f, qy = 0.0f;
+      sum += screen_of(frame, q, qx, qy) ? tap_visibility(frame, depth, cone, q, qx, qy, r) : 1.0f;
     }
     vis = std::min(vis, sum / static_cast<float>(points));
   }

@@ -218,9 +218,7 @@ bool screen_of(vec3 q, out vec2 pix) {
   return pix.x >= 0.0 && pix.y >= 0.0 && pix.x < size.x && pix.y < size.y;
 }
 
-float tap_visibility(vec3 q, float r) {
-  vec2 pix;
-  if (!screen_of(q, pix)) return 1.0;
+float tap_visibility(vec3 q, vec2 pix, float r) {
   float scene = texelFetch(g_position_depth, ivec2(uint(pix.x), uint(pix.y)), 0).w;
   if (scene <= 0.0) return 1.0;
   float delta = dot(q - u.eye.xyz, u.forward.xyz) - scene;
@@ -242,14 +240,14 @@ float cone_visibility(vec3 p, vec3 n, vec3 l, float max_distance, float tan_half
     vec2 pix;
     if (!screen_of(c, pix)) break;
     float r = max(t * tan_half, 1e-4);
+    float sum = tap_visibility(c, pix, r);
     vec3 o = cu * (kConeTapOffset * r);
-    vec3 taps[kConeRays] = vec3[kConeRays](c, c + o, c - o);
-    float sum = 0.0;
-    for (uint k = 0u; k < points; ++k) {
-      vec3 q = taps[k];
+    for (uint k = 1u; k < points; ++k) {
+      vec3 q = k == 1u ? c + o : c - o;
       float above = dot(q - origin, n);
       if (above < 0.0) q -= n * above;
-      sum += tap_visibility(q, r);
+      vec2 qpix;
+      sum += screen_of(q, qpix) ? tap_visibility(q, qpix, r) : 1.0;
     }
     vis = min(vis, sum / float(points));
   }
