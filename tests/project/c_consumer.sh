@@ -33,3 +33,5 @@ echo "c: $(wc -l <"$work/points.csv") points each way, the CLI's numbers"
 lib=$(ls "$work"/prefix/lib*/libovercast_c.so | head -1)
 LD_PRELOAD=${OVERCAST_PRELOAD:-} python3 "$consumer/ctypes_test.py" "$lib" "$level" "$work/points.csv" \
   "$work/cli_surface.txt" "$work/cli_point.txt"
+# Passed: the prefix and the builds (some 700 MB under the sanitizers) go; a failure keeps them.
+rm -rf "$work"

@@ -22,3 +22,5 @@ if ! cmake -S "$consumer" -B "$work/runtime" -G Ninja -DCMAKE_PREFIX_PATH="$work
 fi
 cmake --build "$work/runtime" >"$work/build-runtime.log"
 "$work/runtime/consumer"
+# Passed: the prefix and the builds (some 700 MB under the sanitizers) go; a failure keeps them.
+rm -rf "$work"
