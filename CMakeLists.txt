@@ -100,14 +100,12 @@ target_include_directories(overcast_version INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
 # Dependency rule: base <- codec <- format <- baker <- scenes, runtime <- render <- vulkan <- tools.
-# tests/ has a folder of each module's tests by the same name (vulkan's: tests/vulkan).
+# The Vulkan backend lives in render/vulkan (added by render/CMakeLists.txt with OVERCAST_VULKAN).
+# tests/ has a folder of each module's tests by the same name (vulkan's: tests/render/vulkan).
 set(OVERCAST_MODULES base codec format baker scenes runtime render)
 foreach(module IN LISTS OVERCAST_MODULES)
   add_subdirectory(${module})
 endforeach()
-if(OVERCAST_VULKAN)
-  add_subdirectory(runtime/vulkan)
-endif()
 add_subdirectory(capi)
 add_subdirectory(tools)
 if(OVERCAST_PYTHON)

@@ -27,7 +27,7 @@
 
 #if __has_include("overcast/vulkan/vulkan_backend.hpp")  // absent with -DOVERCAST_VULKAN=OFF
 
-#include "../tests/vulkan/test_scenes.hpp"
+#include "../tests/render/test_scenes.hpp"
 #include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/format/container.hpp>
 #include <overcast/vulkan/vulkan_backend.hpp>

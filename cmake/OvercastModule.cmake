@@ -2,7 +2,7 @@
 #
 # Creates the static library overcast_<name> (alias overcast::<name>), with public headers in
 # <name>/include/overcast/<name>/ and private code in <name>/src/. The dependency rule
-#   codec <- format <- baker <- scenes, runtime <- render <- vulkan <- tools
+#   codec <- format <- baker <- scenes, runtime <- render <- vulkan <- backends <- tools
 # is enforced here: a module may only depend on the modules listed for it below. Every module
 # links base (header-only: the Result/Error shape, base/include/overcast/base/result.hpp).
 set(OVERCAST_ALLOWED_DEPS_codec "")
@@ -12,7 +12,8 @@ set(OVERCAST_ALLOWED_DEPS_runtime "codec;format")
 set(OVERCAST_ALLOWED_DEPS_scenes "codec;format;baker")
 set(OVERCAST_ALLOWED_DEPS_render "codec;format;runtime")
 set(OVERCAST_ALLOWED_DEPS_vulkan "codec;format;runtime;render")
-set(OVERCAST_ALLOWED_DEPS_cli "codec;format;baker;scenes;runtime;render;vulkan")
+set(OVERCAST_ALLOWED_DEPS_backends "codec;format;runtime;render;vulkan")
+set(OVERCAST_ALLOWED_DEPS_cli "codec;format;baker;scenes;runtime;render;vulkan;backends")
 
 function(overcast_add_module)
   cmake_parse_arguments(M "" "NAME;DIR" "SOURCES;DEPENDS;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})

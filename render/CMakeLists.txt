@@ -1,5 +1,5 @@
 # render: the renderer interface, the CPU backend, the scene checks, the shading model both
-# backends implement, and image I/O. Builds without Vulkan; runtime/vulkan is one backend of it.
+# backends implement, and image I/O. Builds without Vulkan; render/vulkan/ is its Vulkan backend.
 overcast_add_module(NAME render
   SOURCES
     src/cpu_renderer.cpp
@@ -11,3 +11,7 @@ overcast_add_module(NAME render
   DEPENDS codec format runtime
   PUBLIC_LIBS glm::glm
   PRIVATE_LIBS OpenEXR::OpenEXR PkgConfig::STB)
+if(OVERCAST_VULKAN)
+  add_subdirectory(vulkan)
+endif()
+add_subdirectory(backends)

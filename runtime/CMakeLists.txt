@@ -11,4 +11,3 @@ overcast_add_module(NAME runtime
     src/surroundings.cpp
     src/world.cpp
   DEPENDS codec format PUBLIC_LIBS Threads::Threads)
-# runtime/vulkan (the Vulkan backend of render) is added by the top level, after render.

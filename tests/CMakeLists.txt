@@ -2,6 +2,10 @@
 # "long" and are excluded by tools/test.sh (run them with: ctest -L long).
 include(GoogleTest)
 
+# The test executables whose tests carry the label "tsan": the ThreadSanitizer stage
+# (OVERCAST_TSAN=1 tools/test.sh) builds this target alone, not the whole tree, and runs -L tsan.
+add_custom_target(overcast_tsan_tests)
+
 # overcast_add_gtest(NAME <name> SOURCES <files> [LIBS <targets>] [LABELS <labels>])
 function(overcast_add_gtest)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
@@ -21,6 +25,9 @@ function(overcast_add_gtest)
     "  set_tests_properties(\${${T_NAME}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\n"
     "endif()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${label_file})
+  if("tsan" IN_LIST T_LABELS)
+    add_dependencies(overcast_tsan_tests ${T_NAME})
+  endif()
 endfunction()
 
 # One folder of tests per module (the top-level CMakeLists.txt's OVERCAST_MODULES), then the
@@ -28,9 +35,6 @@ endfunction()
 foreach(module IN LISTS OVERCAST_MODULES)
   add_subdirectory(${module})
 endforeach()
-if(OVERCAST_VULKAN)
-  add_subdirectory(vulkan)
-endif()
 add_subdirectory(quality)
 add_subdirectory(cli)
 add_subdirectory(slurm)

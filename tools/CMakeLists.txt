@@ -33,7 +33,6 @@ target_link_libraries(overcast PRIVATE
   TinyGLTF::TinyGLTF
   overcast_tools
   overcast::codec overcast::format overcast::baker overcast::scenes overcast::runtime overcast::render
-  $<$<BOOL:${OVERCAST_VULKAN}>:overcast::vulkan>
+  overcast::backends
   CLI11::CLI11 nlohmann_json::nlohmann_json overcast_warnings)
-target_compile_definitions(overcast PRIVATE OVERCAST_HAVE_VULKAN=$<BOOL:${OVERCAST_VULKAN}>)
 install(TARGETS overcast RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -38,7 +38,12 @@ fi
 [ "${OVERCAST_LONG:-0}" = 1 ] && label_args=()
 
 cmake -S . -B "$build" -G Ninja "${flags[@]}"
-cmake --build "$build" -j "$jobs"
+if [ "${OVERCAST_TSAN:-0}" = 1 ]; then
+  # Only the executables of the tsan-labelled tests: the rest of the tree is not run here.
+  cmake --build "$build" -j "$jobs" --target overcast_tsan_tests
+else
+  cmake --build "$build" -j "$jobs"
+fi
 if [ "${OVERCAST_SANITIZE:-0}" = 1 ]; then
   # Mesa's Vulkan driver leaks at unload, from frames LeakSanitizer cannot symbolize after the
   # dlclose: the Vulkan tests run with ASan and UBSan but without leak detection.

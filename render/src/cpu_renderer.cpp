@@ -9,7 +9,7 @@
 
 #include <glm/geometric.hpp>
 
-#include <overcast/render/frame.hpp>
+#include "frame.hpp"
 #include <overcast/render/constants_shading.hpp>
 #include <overcast/render/renderer.hpp>
 #include <overcast/render/shading_model.hpp>

@@ -1,4 +1,4 @@
-#include <overcast/render/frame.hpp>
+#include "frame.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -10,7 +10,7 @@
 #include <overcast/codec/probe_record.hpp>
 #include <overcast/codec/sh.hpp>
 #include <overcast/render/constants_shading.hpp>
-#include <overcast/render/frame.hpp>
+#include "frame.hpp"
 
 namespace overcast::render {
 

@@ -144,9 +144,9 @@ float dering_fraction(float n_dot_d) { return std::clamp(codec::runtime_dering_e
 
 glm::vec3 combine_hybrid_lit(const codec::VertexLuminance& v, float cosine, float visibility,
                              const glm::vec3& probe_irradiance) {
-  const float lum = codec::luminance(probe_irradiance);
-  const glm::vec3 chroma = lum > 1e-8f ? probe_irradiance / lum : glm::vec3(1.0f);
-  return chroma * (v.base + v.directional * std::max(0.0f, cosine) * visibility);
+  // The codec's combination (its chroma epsilon, negative channels clamped), the directional part
+  // scaled by the light's visibility (>= 0, so it commutes with the cosine's clamp).
+  return codec::combine_hybrid({v.base, v.directional * visibility}, cosine, probe_irradiance);
 }
 
 float lobe_tan_half(const codec::Sh3Rgb& radiance) {

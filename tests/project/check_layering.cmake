@@ -1,19 +1,24 @@
 # Fails when a module's sources include headers of a module it may not depend on
-# (codec <- format <- baker <- scenes, runtime <- render <- vulkan <- tools; runtime <- capi).
+# (codec <- format <- baker <- scenes, runtime <- render <- vulkan <- backends <- tools; runtime <- capi;
+# render's folder nests its backends: render/vulkan, render/backends).
 set(rules
-  "codec:format,baker,scenes,runtime,vulkan"
-  "format:baker,scenes,runtime,vulkan"
-  "baker:scenes,runtime,vulkan"
-  "scenes:runtime,render,vulkan"
-  "runtime:baker,scenes,render,vulkan"
-  "render:baker,scenes,vulkan"
-  "capi:baker,scenes,render,vulkan")
+  "codec:format,baker,scenes,runtime,render,vulkan,backends"
+  "format:baker,scenes,runtime,render,vulkan,backends"
+  "baker:scenes,runtime,render,vulkan,backends"
+  "scenes:runtime,render,vulkan,backends"
+  "runtime:baker,scenes,render,vulkan,backends"
+  "render:baker,scenes,vulkan,backends"
+  "vulkan:baker,scenes,backends"
+  "backends:baker,scenes"
+  "capi:baker,scenes,render,vulkan,backends")
 set(dirs_codec codec)
 set(dirs_format format)
 set(dirs_baker baker)
 set(dirs_scenes scenes)
-set(dirs_runtime runtime/include runtime/src)
-set(dirs_render render)
+set(dirs_runtime runtime)
+set(dirs_render render/include render/src)
+set(dirs_vulkan render/vulkan)
+set(dirs_backends render/backends)
 set(dirs_capi capi)
 set(failures "")
 foreach(rule IN LISTS rules)

@@ -11,6 +11,7 @@ cmake --install "$build" --prefix "$work/prefix" >"$work/install.log"
 cmake -S "$consumer" -B "$work/all" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" "$@" >"$work/configure-all.log"
 cmake --build "$work/all" >"$work/build-all.log"
 "$work/all/consumer"
+"$work/all/consumer_backends"
 if ! cmake -S "$consumer" -B "$work/runtime" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" \
     -DOVERCAST_CONSUMER_COMPONENTS=runtime \
     -DCMAKE_DISABLE_FIND_PACKAGE_embree=ON -DCMAKE_DISABLE_FIND_PACKAGE_draco=ON \

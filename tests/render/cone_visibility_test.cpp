@@ -45,7 +45,7 @@
 #include <overcast/codec/sh.hpp>
 #include <overcast/codec/sh_ops.hpp>
 #include <overcast/render/constants_shading.hpp>
-#include <overcast/render/frame.hpp>
+#include "frame.hpp"
 #include <overcast/render/renderer.hpp>
 #include <overcast/render/shading_model.hpp>
 

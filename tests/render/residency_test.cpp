@@ -227,7 +227,7 @@ TEST(ProbeResidency, BudgetAndUploadCapHold) {
 
 // The engine loop's per-frame update_scene renders exactly what a whole set_scene does, frame by
 // frame, with cells evicted and reloaded, a moving atlas object and vertex records bound and
-// unbound (the CPU backend; tests/vulkan/residency_vulkan_test.cpp on Vulkan).
+// unbound (the CPU backend; tests/render/vulkan/residency_vulkan_test.cpp on Vulkan).
 TEST(ProbeResidency, UpdateSceneRendersAsTheWholeScene) {
   auto cpu = make_cpu_renderer();
   EXPECT_EQ(expect_incremental_equals_whole(*cpu, [] { return make_cpu_renderer(); }), 8);

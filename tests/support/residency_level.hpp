@@ -1,5 +1,5 @@
 // The level and view the residency tests share (tests/render/residency_test.cpp on the CPU
-// backend, tests/vulkan/residency_vulkan_test.cpp on Vulkan): 4 x 4 streaming cells of 4 m, each
+// backend, tests/render/vulkan/residency_vulkan_test.cpp on Vulkan): 4 x 4 streaming cells of 4 m, each
 // with 32 jittered probes whose radiance varies across the level, and a 16 m floor lit per pixel.
 #pragma once
 

@@ -24,9 +24,7 @@
 #include <overcast/runtime/world.hpp>
 #include <overcast/render/image_io.hpp>
 #include <overcast/render/renderer.hpp>
-#if OVERCAST_HAVE_VULKAN
-#include <overcast/vulkan/vulkan_backend.hpp>
-#endif
+#include <overcast/backends/open_renderer.hpp>
 #include "tools_audit.hpp"
 #include "tools_budget.hpp"
 
@@ -63,27 +61,15 @@ int play_fly_through(const std::string& dir, const std::string& ovc, const std::
     print_error(kCmd, "fly-through: " + (world ? format::to_string(bake.error()) : world.error().message));
     return kExitFailure;  // the demo reads back only what it wrote: internal
   }
-  std::unique_ptr<render::Renderer> renderer;
-  std::string fallback;
-#if OVERCAST_HAVE_VULKAN
-  if (backend != "cpu") {
-    auto r = vulkan::make_vulkan_renderer({});
-    if (r) {
-      renderer = std::move(*r);
-    } else if (backend == "vulkan") {
-      print_error(kCmd, "fly-through: " + r.error().message);
-      return kExitFailure;
-    } else {
-      fallback = r.error().message;
-    }
-  }
-#else
-  if (backend == "vulkan") {
-    print_error(kCmd, "fly-through: this build has no Vulkan backend");
+  backends::BackendOptions bo;
+  bo.backend = *backends::parse_backend(backend);  // CLI11 has checked it (register_demo)
+  auto opened = backends::open_renderer(bo);
+  if (!opened) {
+    print_error(kCmd, "fly-through: " + opened.error().message);
     return kExitFailure;
   }
-#endif
-  if (!renderer) renderer = render::make_cpu_renderer();
+  std::unique_ptr<render::Renderer> renderer = std::move(opened->renderer);
+  const std::string fallback = opened->fallback_reason;
   tools::PlayOptions po;
   po.fps = 30.0f;
   po.radius = 16.0f;

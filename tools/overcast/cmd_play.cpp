@@ -22,9 +22,7 @@
 #include <overcast/baker/scene.hpp>
 #include <overcast/format/container.hpp>
 #include <overcast/render/image_io.hpp>
-#if OVERCAST_HAVE_VULKAN
-#include <overcast/vulkan/vulkan_backend.hpp>
-#endif
+#include <overcast/backends/open_renderer.hpp>
 
 namespace overcast::cli {
 namespace {
@@ -102,20 +100,12 @@ int run_play(const PlayArgs& a) {
     return code;
   }
 
-  std::unique_ptr<render::Renderer> renderer;
-  if (a.backend == "cpu") {
-    renderer = render::make_cpu_renderer();
-  } else {
-#if OVERCAST_HAVE_VULKAN
-    vulkan::VulkanOptions vo;
-    vo.host_import = !a.no_host_import;
-    auto r = vulkan::make_vulkan_renderer(vo);
-    if (!r) return fail(exit_code(r.error().code, Stage::kReading), r.error().message + " (--backend cpu renders without Vulkan)");
-    renderer = std::move(*r);
-#else
-    return fail(kExitFailure, "this build has no Vulkan backend (built with OVERCAST_VULKAN=OFF); use --backend cpu");
-#endif
-  }
+  backends::BackendOptions bo;
+  bo.backend = a.backend == "cpu" ? backends::Backend::kCpu : backends::Backend::kVulkan;
+  bo.host_import = !a.no_host_import;
+  auto opened = backends::open_renderer(bo);
+  if (!opened) return fail(exit_code(opened.error().code, Stage::kReading), opened.error().message + " (--backend cpu renders without Vulkan)");
+  std::unique_ptr<render::Renderer> renderer = std::move(opened->renderer);
   auto player = tools::Player::create(**world, *bake, *gltf, *renderer, po);
   if (!player) return fail(kExitBadInput, a.file + " with " + a.scene + ": " + player.error().message);
 

@@ -31,9 +31,7 @@
 #include <overcast/format/lighting.hpp>
 #include <overcast/render/image_io.hpp>
 #include <overcast/render/renderer.hpp>
-#if OVERCAST_HAVE_VULKAN
-#include <overcast/vulkan/vulkan_backend.hpp>
-#endif
+#include <overcast/backends/open_renderer.hpp>
 
 namespace overcast::cli {
 namespace {
@@ -184,21 +182,13 @@ int run_render(const RenderArgs& a) {
   if (auto ok = render::validate_request(req); !ok) return fail(exit_code(ok.error().code, Stage::kReading), ok.error().message);
   if (pathtrace) return run_pathtrace(a, (*bake)->view, *gltf, req);
 
-  std::unique_ptr<render::Renderer> renderer;
-  if (a.backend == "cpu") {
-    renderer = render::make_cpu_renderer();
-  } else {
-#if OVERCAST_HAVE_VULKAN
-    vulkan::VulkanOptions vo;
-    vo.device = a.device;
-    vo.host_import = !a.no_host_import;
-    auto r = vulkan::make_vulkan_renderer(vo);
-    if (!r) return fail(exit_code(r.error().code, Stage::kReading), r.error().message + " (--backend cpu renders without Vulkan)");
-    renderer = std::move(*r);
-#else
-    return fail(kExitFailure, "this build has no Vulkan backend (built with OVERCAST_VULKAN=OFF); use --backend cpu");
-#endif
-  }
+  backends::BackendOptions bo;
+  bo.backend = a.backend == "cpu" ? backends::Backend::kCpu : backends::Backend::kVulkan;
+  bo.device = a.device;
+  bo.host_import = !a.no_host_import;
+  auto opened = backends::open_renderer(bo);
+  if (!opened) return fail(exit_code(opened.error().code, Stage::kReading), opened.error().message + " (--backend cpu renders without Vulkan)");
+  std::unique_ptr<render::Renderer> renderer = std::move(opened->renderer);
   if (auto ok = renderer->set_scene(scene); !ok) return fail(exit_code(ok.error().code, Stage::kReading), a.scene + ": " + ok.error().message);
   auto image = renderer->render(req);
   if (!image) return fail(exit_code(image.error().code, Stage::kReading),

@@ -11,9 +11,7 @@
 #include <overcast/codec/occlusion.hpp>
 #include <overcast/codec/probe_record.hpp>
 #include <overcast/codec/vertex_luminance.hpp>
-#if OVERCAST_HAVE_VULKAN
-#include <overcast/vulkan/vulkan_backend.hpp>
-#endif
+#include <overcast/backends/open_renderer.hpp>
 
 namespace overcast::tools {
 namespace {
@@ -44,23 +42,14 @@ format::Result<DemoRenderResult> render_bake(const std::string& ovc, const baker
   req.background = glm::vec3(0.8f, 0.85f, 0.9f);
 
   DemoRenderResult out;
-  std::unique_ptr<render::Renderer> renderer;
-#if OVERCAST_HAVE_VULKAN
-  if (backend != "cpu") {
-    auto r = vulkan::make_vulkan_renderer();
-    if (r) {
-      renderer = std::move(*r);
-    } else if (backend == "vulkan") {
-      return format::Error{format::ErrorCode::kIo, 0, r.error().message};
-    } else {
-      out.fallback_reason = r.error().message;
-    }
-  }
-#else
-  if (backend == "vulkan") return format::Error{format::ErrorCode::kIo, 0, "this build has no Vulkan backend"};
-  if (backend != "cpu") out.fallback_reason = "this build has no Vulkan backend";
-#endif
-  if (!renderer) renderer = render::make_cpu_renderer();
+  backends::BackendOptions bo;
+  auto choice = backends::parse_backend(backend);
+  if (!choice) return err(choice.error().message);
+  bo.backend = *choice;
+  auto opened = backends::open_renderer(bo);
+  if (!opened) return format::Error{format::ErrorCode::kIo, 0, opened.error().message};
+  std::unique_ptr<render::Renderer> renderer = std::move(opened->renderer);
+  out.fallback_reason = opened->fallback_reason;
   if (auto ok = renderer->set_scene(vs); !ok) return err("set_scene: " + ok.error().message);
   auto image = renderer->render(req);
   if (!image) return err("render: " + image.error().message);

@@ -9,7 +9,7 @@ else()
 endif()
 # A runtime-only consumer gets the runtime and what it is built on, nothing more.
 if(OVERCAST_CONSUMER_COMPONENTS STREQUAL "runtime")
-  foreach(t overcast::baker overcast::render overcast::vulkan)
+  foreach(t overcast::baker overcast::render overcast::vulkan overcast::backends)
     if(TARGET ${t})
       message(FATAL_ERROR "asked for the runtime component only, but ${t} was loaded")
     endif()
@@ -17,6 +17,12 @@ if(OVERCAST_CONSUMER_COMPONENTS STREQUAL "runtime")
 endif()
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE overcast::runtime)
+# With the backends component, the factory from the package: the CPU backend renders a triangle,
+# and auto answers with one backend or the other.
+if(TARGET overcast::backends)
+  add_executable(consumer_backends backends_main.cpp)
+  target_link_libraries(consumer_backends PRIVATE overcast::backends)
+endif()
 # With the Vulkan component, the installed shaders build on their own: every stage compiles from
 # share/overcast/shaders with only the package's include folders, and spirv-val accepts it.
 if(TARGET overcast::vulkan)

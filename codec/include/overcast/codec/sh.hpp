@@ -14,6 +14,8 @@
 
 #include <glm/vec3.hpp>
 
+#include <overcast/codec/constants_vertex_luminance.hpp>
+
 namespace overcast::codec {
 
 inline constexpr int kSh3Count = 9;
@@ -56,9 +58,10 @@ void sh3_accumulate(Sh3& acc, const glm::vec3& d, float value, float weight);
 /// Luminance of an RGB SH, coefficient-wise (Rec. 709 weights, the same as codec's luminance()).
 Sh3 sh3_luminance(const Sh3Rgb& f);
 
-/// Rec. 709 / sRGB-primaries relative luminance.
+/// Rec. 709 / sRGB-primaries relative luminance (the weights of constants_vertex_luminance.hpp,
+/// which the shaders' luminance709 reads too).
 inline constexpr float luminance(const glm::vec3& rgb) {
-  return 0.2126f * rgb.x + 0.7152f * rgb.y + 0.0722f * rgb.z;
+  return kVertexLuminanceWeightR * rgb.x + kVertexLuminanceWeightG * rgb.y + kVertexLuminanceWeightB * rgb.z;
 }
 
 }  // namespace overcast::codec

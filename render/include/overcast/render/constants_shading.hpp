@@ -52,13 +52,4 @@ inline constexpr std::uint32_t kAtlasBlocksPerRow = 256u;
 /// RGBA textures holding the 27 SH3 RGB floats of a texel (7 x 4 = 28, the last unused).
 inline constexpr std::uint32_t kAtlasTextures = 7u;
 
-/// Feature bits of the Vulkan frame (FrameUbo size_flags.z), one per render::Features switch.
-inline constexpr std::uint32_t kFeatureMasking = 1u;
-inline constexpr std::uint32_t kFeatureDominant = 2u;
-inline constexpr std::uint32_t kFeatureDering = 4u;
-inline constexpr std::uint32_t kFeatureOcclusion = 8u;
-inline constexpr std::uint32_t kFeatureHybrid = 16u;
-inline constexpr std::uint32_t kFeatureConeDominant = 32u;
-inline constexpr std::uint32_t kFeatureConeDirect = 64u;
-
 }  // namespace overcast::render

@@ -1,5 +1,5 @@
 // The per-pixel shading model both backends implement: the CPU reference in C++ here, the GPU in
-// runtime/vulkan/shaders/shading.glsl, with the constants of constants_shading.hpp shared.
+// render/vulkan/shaders/shading.glsl, with the constants of constants_shading.hpp shared.
 // Exposed so that tests can check each step against closed forms (facts.md) on its own.
 #pragma once
 

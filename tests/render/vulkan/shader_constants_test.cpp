@@ -58,7 +58,7 @@ TEST(ShaderConstants, GeneratedHeaderMatchesCppValues) {
 }
 
 TEST(ShaderConstants, GeneratorSkipsWhatGlslCannotExpress) {
-  const std::string dir = std::string(OVERCAST_BINARY_DIR) + "/tests/vulkan";
+  const std::string dir = std::string(OVERCAST_BINARY_DIR) + "/tests/render/vulkan";
   const std::string in = dir + "/constants_fixture.hpp", out = dir + "/constants_fixture.glsl";
   {
     std::ofstream f(in);

@@ -1,3 +1,4 @@
+// The image writers and readers: EXR exact, PNG tonemapped, bad paths refused.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -9,16 +10,13 @@
 #include <iterator>
 
 #include <overcast/render/image_io.hpp>
-#include <overcast/vulkan/vulkan_backend.hpp>
-#include "vulkan_test_util.hpp"
 
-namespace overcast::vulkan {
-using namespace overcast::render;  // NOLINT: the backends implement the render module
+namespace overcast::render {
 namespace {
 
 std::string tmp_dir() {
   // One folder per process: ctest runs each test in its own process, in parallel.
-  const auto d = std::filesystem::path(OVERCAST_BINARY_DIR) / "tests" / "vulkan" / ("io_" + std::to_string(::getpid()));
+  const auto d = std::filesystem::path(OVERCAST_BINARY_DIR) / "tests" / "render" / ("io_" + std::to_string(::getpid()));
   std::filesystem::create_directories(d);
   return d.string();
 }
@@ -97,69 +95,5 @@ TEST(ImageIo, PngIsWrittenAndBadPathsAreErrors) {
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
 }
 
-TEST(VulkanDevice, SelectionErrorsAreClear) {
-  auto list = list_vulkan_devices();
-  if (!list) OVERCAST_SKIP_WITHOUT_VULKAN("no Vulkan driver: " << list.error().message);
-  VulkanOptions o;
-  o.device = static_cast<int>(list->size()) + 3;
-  auto r = make_vulkan_renderer(o);
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().code, ErrorCode::kNoDevice);
-  EXPECT_NE(r.error().message.find("requested"), std::string::npos) << r.error().message;
-  ::setenv(kDeviceEnvVar, "not-a-number", 1);
-  auto e = make_vulkan_renderer({});
-  ::unsetenv(kDeviceEnvVar);
-  ASSERT_FALSE(e.ok());
-  EXPECT_NE(e.error().message.find(kDeviceEnvVar), std::string::npos);
-  if (!list->empty() && (*list)[0].usable) {
-    ::setenv(kDeviceEnvVar, "0", 1);
-    auto ok = make_vulkan_renderer({});
-    ::unsetenv(kDeviceEnvVar);
-    ASSERT_TRUE(ok.ok()) << ok.error().message;
-    EXPECT_EQ((*ok)->stats().device_name, (*list)[0].name);
-  }
-}
-
-TEST(VulkanDevice, NoDriverIsAClearNoDeviceError) {
-  // Point the loader at a driver manifest that does not exist: no Vulkan implementation at all.
-  const char* saved_icd = std::getenv("VK_ICD_FILENAMES");
-  const char* saved_drv = std::getenv("VK_DRIVER_FILES");
-  const std::string keep_icd = saved_icd ? saved_icd : "", keep_drv = saved_drv ? saved_drv : "";
-  ::setenv("VK_ICD_FILENAMES", "/nonexistent/overcast_icd.json", 1);
-  ::setenv("VK_DRIVER_FILES", "/nonexistent/overcast_icd.json", 1);
-  auto r = make_vulkan_renderer({});
-  saved_icd ? ::setenv("VK_ICD_FILENAMES", keep_icd.c_str(), 1) : ::unsetenv("VK_ICD_FILENAMES");
-  saved_drv ? ::setenv("VK_DRIVER_FILES", keep_drv.c_str(), 1) : ::unsetenv("VK_DRIVER_FILES");
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().code, ErrorCode::kNoDevice);
-  EXPECT_FALSE(r.error().message.empty());
-  std::printf("no-driver message: %s\n", r.error().message.c_str());
-}
-
-TEST(VulkanDevice, InvalidScenesAndRequestsAreRejected) {
-  auto cpu = make_cpu_renderer();
-  Scene s;
-  Mesh m;
-  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
-  m.normals = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
-  m.indices = {0, 1, 3};
-  s.meshes = {m};
-  s.lighting.boxes.resize(1);
-  auto r = cpu->set_scene(s);
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("index 3"), std::string::npos) << r.error().message;
-  s.meshes[0].indices = {0, 1, 2};
-  s.meshes[0].atlas_box = 4;
-  EXPECT_FALSE(cpu->set_scene(s).ok());
-  s.meshes[0].atlas_box = 0;
-  ASSERT_TRUE(cpu->set_scene(s).ok());
-  RenderRequest req;
-  req.width = 0;
-  EXPECT_FALSE(cpu->render(req).ok());
-  req.width = 8;
-  req.camera.target = req.camera.eye;
-  EXPECT_FALSE(cpu->render(req).ok());
-}
-
 }  // namespace
-}  // namespace overcast::vulkan
+}  // namespace overcast::render

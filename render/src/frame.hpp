@@ -1,5 +1,6 @@
-// Camera matrices and screen-space cone tracing shared by the CPU backend and the Vulkan host
-// code (which passes the same matrices to the shaders).
+// Camera matrices, screen-space cone tracing and the atlas layout shared by the CPU backend and
+// the Vulkan host code (which passes the same matrices to the shaders). Private to render and its
+// backends (render/vulkan adds this folder to its private include path); not installed.
 #pragma once
 
 #include <cstdint>

@@ -8,6 +8,10 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+#include <overcast/codec/sh.hpp>
 #include <overcast/render/renderer.hpp>
 #include <overcast/render/result.hpp>
 
@@ -55,6 +59,32 @@ Result<std::unique_ptr<Renderer>> make_vulkan_renderer(const VulkanOptions& opti
 /// For tests and diagnostics that hold it to codec::decode_vertex_luminance. At most 2^26 records.
 Result<std::vector<codec::VertexLuminance>> decode_vertex_luminance_on_device(
     std::span<const codec::VertexLuminanceRecord> records, const VulkanOptions& options = {});
+
+/// The shading model's steps as the shaders run them (shaders/shading_steps.comp), for tests that
+/// hold each to its C++ counterpart. The value is the step's number in the shader.
+enum class ShadingStep : std::uint32_t {
+  kIrradiance = 0,         ///< codec::sh3_irradiance(radiance, v)
+  kDominantDirection = 1,  ///< render::dominant_direction(radiance)
+  kDominantIntensity = 2,  ///< render::dominant_intensity(radiance, v)
+  kLobeTanHalf = 3,        ///< render::lobe_tan_half(radiance), in x
+  kDeringFraction = 4,     ///< render::dering_fraction(a), in x
+  kHybridCosine = 5,       ///< codec::hybrid_cosine(record version b, a), in x
+  kCombineHybrid = 6,      ///< render::combine_hybrid_lit({c[0].x, c[0].y}, a, b, v)
+  kOcclusionVisibility = 7,  ///< codec::occlusion_visibility(a, b), in x
+  kMaskHemisphere = 8,     ///< render::mask_hemisphere(radiance, v).c[b]
+};
+
+/// One case of a step: its inputs, each step reading the ones its line above names.
+struct ShadingStepCase {
+  codec::Sh3Rgb radiance;
+  glm::vec3 v{0.0f, 0.0f, 1.0f};
+  float a = 0.0f, b = 0.0f;
+};
+
+/// Runs `step` on every case in one compute dispatch; result i is case i's (unused lanes 0). At
+/// most 2^24 cases.
+Result<std::vector<glm::vec4>> run_shading_step_on_device(ShadingStep step, std::span<const ShadingStepCase> cases,
+                                                         const VulkanOptions& options = {});
 
 /// Validation-layer messages (warnings and errors) seen by this process so far, with their text,
 /// for tests that assert there are none.

@@ -22,7 +22,10 @@ void sh3_basis(vec3 d, out float b[9]) {
   b[8] = 0.546274215296040 * (d.x * d.x - d.y * d.y);
 }
 
-float luminance709(vec3 c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
+// codec::luminance: Rec. 709 weights, the codec's generated constants.
+float luminance709(vec3 c) {
+  return kVertexLuminanceWeightR * c.x + kVertexLuminanceWeightG * c.y + kVertexLuminanceWeightB * c.z;
+}
 
 vec3 sh3_irradiance(Sh3Rgb f, vec3 n) {
   float b[9];
@@ -76,10 +79,24 @@ float dering_fraction(float n_dot_d) { return smoothstep01(kRuntimeDeringCosLo, 
 // codec::hybrid_cosine: version-2 records hold the cosine, version 1 takes the probes' one.
 float hybrid_cosine(uint record_version, float n_dot_l) { return record_version == 1u ? max(0.0, n_dot_l) : 1.0; }
 
+// codec::combine_hybrid with the directional part scaled by the light's visibility: the probes'
+// chroma (negative channels clamped to 0, white below kVertexLuminanceChromaEpsilon) times the
+// record's luminance.
 vec3 combine_hybrid_lit(vec2 v, float cosine, float visibility, vec3 probe_irradiance) {
-  float lum = luminance709(probe_irradiance);
-  vec3 chroma = lum > 1e-8 ? probe_irradiance / lum : vec3(1.0);
-  return chroma * (v.x + v.y * max(0.0, cosine) * visibility);
+  vec3 c = max(probe_irradiance, vec3(0.0));
+  float lum = luminance709(c);
+  vec3 chroma = lum > kVertexLuminanceChromaEpsilon ? c / lum : vec3(1.0);
+  return chroma * (v.x + v.y * visibility * max(0.0, cosine));
+}
+
+// codec::occlusion_visibility: 1 up to the fitted depth (plus its bias), a Hermite step to 0
+// over kOcclusionVisibilityWidth of it.
+float occlusion_visibility_gpu(float depth, float distance) {
+  float e0 = depth * (1.0 + kOcclusionVisibilityBias);
+  float e1 = e0 + depth * kOcclusionVisibilityWidth;
+  if (!(e1 > e0)) return distance <= e0 ? 1.0 : 0.0;
+  float t = clamp((distance - e0) / (e1 - e0), 0.0, 1.0);
+  return 1.0 - t * t * (3.0 - 2.0 * t);
 }
 
 #endif  // OVERCAST_SHADING_GLSL

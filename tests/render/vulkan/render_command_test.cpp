@@ -110,7 +110,7 @@ class RenderCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     // One folder per process: ctest runs each test of this suite in its own process, in parallel.
-    dir_ = (fs::path(OVERCAST_BINARY_DIR) / "tests" / "vulkan" / ("render_cmd_" + std::to_string(::getpid()))).string();
+    dir_ = (fs::path(OVERCAST_BINARY_DIR) / "tests" / "render" / "vulkan" / ("render_cmd_" + std::to_string(::getpid()))).string();
     fs::create_directories(dir_);
     write_gltf(dir_ + "/scene.gltf", floor_and_cube());
     bake_ = run("bake " + dir_ + "/scene.gltf -o " + dir_ + "/scene.ovc --rays 16 --occlusion-rays 32 --bounces 1 "

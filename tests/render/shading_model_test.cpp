@@ -14,8 +14,7 @@
 #include <overcast/codec/vertex_luminance.hpp>
 #include "test_scenes.hpp"
 
-namespace overcast::vulkan {
-using namespace overcast::render;  // NOLINT: the backends implement the render module
+namespace overcast::render {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -303,4 +302,4 @@ TEST(ShadingModel, FeatureParsing) {
 }
 
 }  // namespace
-}  // namespace overcast::vulkan
+}  // namespace overcast::render

@@ -11,13 +11,14 @@
 #include <cstddef>
 #include <cstring>
 
-#include <overcast/render/frame.hpp>
+#include "frame.hpp"
 #include <overcast/render/gpu_layout.hpp>
 #include <overcast/codec/occlusion.hpp>
 #include <overcast/codec/probe_record.hpp>
 #include <overcast/render/constants_shading.hpp>
 #include <overcast/render/shading_model.hpp>
 #include <overcast/vulkan/vulkan_backend.hpp>
+#include "frame_features.hpp"
 #include "vk_context.hpp"
 #include "vk_pipelines.hpp"
 
@@ -32,18 +33,11 @@ using mat4 = float[16];
 struct FrameUbo {
 #define OVERCAST_FRAME_FIELD(type, name) glsl::type name;
 #define OVERCAST_FRAME_ARRAY(type, name, count) glsl::type name[count];
-#include <overcast/render/frame_ubo.def>
+#include "frame_ubo.def"
 #undef OVERCAST_FRAME_FIELD
 #undef OVERCAST_FRAME_ARRAY
 };
 static_assert(sizeof(FrameUbo) % 16 == 0 && offsetof(FrameUbo, triple) % 16 == 0, "std140 needs 16-byte fields");
-using render::kFeatureConeDirect;
-using render::kFeatureConeDominant;
-using render::kFeatureDering;
-using render::kFeatureDominant;
-using render::kFeatureHybrid;
-using render::kFeatureMasking;
-using render::kFeatureOcclusion;
 
 // shade.comp's ProbeGpu (std430): the render module's device layout, which the residency's GPU
 // budget and the audit count.

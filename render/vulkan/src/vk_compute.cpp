@@ -1,21 +1,17 @@
-// decode_vertex_luminance_on_device: one compute dispatch of shaders/decode_luminance.comp.
+#include "vk_compute.hpp"
+
 #include <cstring>
+#include <vector>
 
-#include <overcast/vulkan/vulkan_backend.hpp>
-#include "vk_context.hpp"
-
-namespace overcast::vulkan {
+namespace overcast::vulkan::detail {
 
 namespace {
 
-const std::uint32_t kDecodeComp[] = {
-#include "decode_luminance.comp.inc"
-};
-
 // Everything the dispatch creates, released in reverse on every path out.
-struct DecodeObjects {
-  detail::Context* ctx = nullptr;
-  detail::Buffer in, out;
+struct ComputeObjects {
+  Context* ctx = nullptr;
+  std::vector<Buffer> in;
+  Buffer out;
   VkShaderModule module = VK_NULL_HANDLE;
   VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
@@ -23,7 +19,7 @@ struct DecodeObjects {
   VkDescriptorPool pool = VK_NULL_HANDLE;
   VkCommandPool cmd_pool = VK_NULL_HANDLE;
   VkFence fence = VK_NULL_HANDLE;
-  ~DecodeObjects() {
+  ~ComputeObjects() {
     VkDevice d = ctx->device();
     ctx->wait_idle();
     if (fence != VK_NULL_HANDLE) vkDestroyFence(d, fence, nullptr);
@@ -34,38 +30,43 @@ struct DecodeObjects {
     if (set_layout != VK_NULL_HANDLE) vkDestroyDescriptorSetLayout(d, set_layout, nullptr);
     if (module != VK_NULL_HANDLE) vkDestroyShaderModule(d, module, nullptr);
     ctx->destroy(out);
-    ctx->destroy(in);
+    for (Buffer& b : in) ctx->destroy(b);
   }
 };
 
-Result<void> dispatch(DecodeObjects& o, std::span<const codec::VertexLuminanceRecord> records) {
-  detail::Context& ctx = *o.ctx;
+Result<void> dispatch(ComputeObjects& o, std::span<const std::uint32_t> spirv,
+                      std::span<const std::span<const std::byte>> inputs, std::span<std::byte> output,
+                      std::span<const std::byte> push, std::uint32_t groups) {
+  Context& ctx = *o.ctx;
   VkDevice dev = ctx.device();
   const VkMemoryPropertyFlags host = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-  auto in = ctx.create_buffer(records.size_bytes(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, host);
-  if (!in) return in.error();
-  o.in = *in;
-  std::memcpy(o.in.mapped, records.data(), records.size_bytes());
-  auto out = ctx.create_buffer(records.size() * 8, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, host);
+  for (const auto& data : inputs) {
+    auto in = ctx.create_buffer(data.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, host);
+    if (!in) return in.error();
+    o.in.push_back(*in);
+    std::memcpy(o.in.back().mapped, data.data(), data.size());
+  }
+  auto out = ctx.create_buffer(output.size(), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, host);
   if (!out) return out.error();
   o.out = *out;
+  const auto bindings = static_cast<std::uint32_t>(inputs.size() + 1);
 
   VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  mi.codeSize = sizeof(kDecodeComp);
-  mi.pCode = kDecodeComp;
+  mi.codeSize = spirv.size_bytes();
+  mi.pCode = spirv.data();
   OVERCAST_VK_TRY(vkCreateShaderModule(dev, &mi, nullptr, &o.module));
-  VkDescriptorSetLayoutBinding b[2] = {};
-  for (std::uint32_t i = 0; i < 2; ++i) {
+  std::vector<VkDescriptorSetLayoutBinding> b(bindings);
+  for (std::uint32_t i = 0; i < bindings; ++i) {
     b[i].binding = i;
     b[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     b[i].descriptorCount = 1;
     b[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
   }
   VkDescriptorSetLayoutCreateInfo sl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  sl.bindingCount = 2;
-  sl.pBindings = b;
+  sl.bindingCount = bindings;
+  sl.pBindings = b.data();
   OVERCAST_VK_TRY(vkCreateDescriptorSetLayout(dev, &sl, nullptr, &o.set_layout));
-  const VkPushConstantRange pr{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(std::uint32_t)};
+  const VkPushConstantRange pr{VK_SHADER_STAGE_COMPUTE_BIT, 0, static_cast<std::uint32_t>(push.size())};
   VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   pl.setLayoutCount = 1;
   pl.pSetLayouts = &o.set_layout;
@@ -78,7 +79,7 @@ Result<void> dispatch(DecodeObjects& o, std::span<const codec::VertexLuminanceRe
   ci.layout = o.layout;
   OVERCAST_VK_TRY(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &ci, nullptr, &o.pipeline));
 
-  const VkDescriptorPoolSize ps{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2};
+  const VkDescriptorPoolSize ps{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, bindings};
   VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   dp.maxSets = 1;
   dp.poolSizeCount = 1;
@@ -90,9 +91,11 @@ Result<void> dispatch(DecodeObjects& o, std::span<const codec::VertexLuminanceRe
   da.pSetLayouts = &o.set_layout;
   VkDescriptorSet set = VK_NULL_HANDLE;
   OVERCAST_VK_TRY(vkAllocateDescriptorSets(dev, &da, &set));
-  const VkDescriptorBufferInfo bufs[2] = {{o.in.buffer, 0, VK_WHOLE_SIZE}, {o.out.buffer, 0, VK_WHOLE_SIZE}};
-  VkWriteDescriptorSet w[2] = {};
-  for (std::uint32_t i = 0; i < 2; ++i) {
+  std::vector<VkDescriptorBufferInfo> bufs;
+  for (const Buffer& in : o.in) bufs.push_back({in.buffer, 0, VK_WHOLE_SIZE});
+  bufs.push_back({o.out.buffer, 0, VK_WHOLE_SIZE});
+  std::vector<VkWriteDescriptorSet> w(bindings);
+  for (std::uint32_t i = 0; i < bindings; ++i) {
     w[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     w[i].dstSet = set;
     w[i].dstBinding = i;
@@ -100,7 +103,7 @@ Result<void> dispatch(DecodeObjects& o, std::span<const codec::VertexLuminanceRe
     w[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     w[i].pBufferInfo = &bufs[i];
   }
-  vkUpdateDescriptorSets(dev, 2, w, 0, nullptr);
+  vkUpdateDescriptorSets(dev, bindings, w.data(), 0, nullptr);
 
   VkCommandPoolCreateInfo cp{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   cp.queueFamilyIndex = ctx.queue_family();
@@ -116,9 +119,8 @@ Result<void> dispatch(DecodeObjects& o, std::span<const codec::VertexLuminanceRe
   OVERCAST_VK_TRY(vkBeginCommandBuffer(cmd, &bi));
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, o.pipeline);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, o.layout, 0, 1, &set, 0, nullptr);
-  const auto count = static_cast<std::uint32_t>(records.size());
-  vkCmdPushConstants(cmd, o.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(count), &count);
-  vkCmdDispatch(cmd, (count + 63) / 64, 1, 1);
+  vkCmdPushConstants(cmd, o.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, static_cast<std::uint32_t>(push.size()), push.data());
+  vkCmdDispatch(cmd, groups, 1, 1);
   VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
   mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
   mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
@@ -132,27 +134,22 @@ Result<void> dispatch(DecodeObjects& o, std::span<const codec::VertexLuminanceRe
   si.pCommandBuffers = &cmd;
   OVERCAST_VK_TRY(vkQueueSubmit(ctx.queue(), 1, &si, o.fence));
   OVERCAST_VK_TRY(vkWaitForFences(dev, 1, &o.fence, VK_TRUE, UINT64_MAX));
+  std::memcpy(output.data(), o.out.mapped, output.size());
   return {};
 }
 
 }  // namespace
 
-Result<std::vector<codec::VertexLuminance>> decode_vertex_luminance_on_device(
-    std::span<const codec::VertexLuminanceRecord> records, const VulkanOptions& options) {
-  if (records.size() > (std::size_t{1} << 26))
-    return Error{ErrorCode::kInvalidArgument, "at most 2^26 records per decode"};
-  if (records.empty()) return std::vector<codec::VertexLuminance>{};
-  auto ctx = detail::Context::create(options);
-  if (!ctx) return ctx.error();
-  std::vector<codec::VertexLuminance> out(records.size());
-  {
-    DecodeObjects o;
-    o.ctx = ctx->get();
-    OVERCAST_TRY(dispatch(o, records));
-    static_assert(sizeof(codec::VertexLuminance) == 8);
-    std::memcpy(out.data(), o.out.mapped, out.size() * sizeof(codec::VertexLuminance));
-  }
-  return out;
+Result<void> run_compute_once(Context& ctx, std::span<const std::uint32_t> spirv,
+                              std::span<const std::span<const std::byte>> inputs, std::span<std::byte> output,
+                              std::span<const std::byte> push, std::uint32_t groups) {
+  if (spirv.empty() || output.empty() || push.empty() || push.size() > 128 || groups == 0)
+    return Error{ErrorCode::kInvalidArgument, "run_compute_once: empty shader, output or push constants"};
+  for (const auto& in : inputs)
+    if (in.empty()) return Error{ErrorCode::kInvalidArgument, "run_compute_once: an empty input buffer"};
+  ComputeObjects o;
+  o.ctx = &ctx;
+  return dispatch(o, spirv, inputs, output, push, groups);
 }
 
-}  // namespace overcast::vulkan
+}  // namespace overcast::vulkan::detail

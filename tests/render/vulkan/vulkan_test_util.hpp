@@ -10,9 +10,11 @@
 #include <vector>
 
 #include <overcast/vulkan/vulkan_backend.hpp>
+#include "test_scenes.hpp"  // tests/render: the scenes both backends' tests draw
 
 namespace overcast::vulkan::test {
 using namespace overcast::render;  // NOLINT: the backends implement the render module
+using namespace overcast::render::test;  // NOLINT: test:: names the scenes here too
 
 /// A Vulkan renderer with validation on, or nullptr after GTEST_SKIP when the machine has no
 /// Vulkan device at all. Any other failure is a test failure.

@@ -1,17 +1,18 @@
-# Tests of the vulkan module. Vulkan tests run on whatever device the loader offers (lavapipe in
+# Tests of the Vulkan backend (render/vulkan). Vulkan tests run on whatever device the loader offers (lavapipe in
 # CI) and skip, saying so, only when there is none.
 # overcast::runtime: the CPU reference is checked against the runtime shading functions.
 overcast_add_gtest(NAME vulkan_tests
-  SOURCES features_test.cpp image_io_test.cpp render_command_test.cpp render_compare_test.cpp shader_constants_test.cpp
-          shading_model_test.cpp zerocopy_test.cpp external_device_test.cpp residency_vulkan_test.cpp
+  SOURCES device_test.cpp features_test.cpp render_command_test.cpp render_compare_test.cpp shader_constants_test.cpp
+          zerocopy_test.cpp external_device_test.cpp residency_vulkan_test.cpp shading_steps_test.cpp
   LIBS overcast::vulkan overcast::runtime
   LABELS unit vulkan)
-target_include_directories(vulkan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
+target_include_directories(vulkan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/render
+                           ${PROJECT_SOURCE_DIR}/tests/support)
 # external_device_test.cpp creates Vulkan objects as an engine does (`VkFooInfo info{VK_STRUCTURE_...}`,
 # the rest zeroed: the idiom the backend itself is built with).
 set_source_files_properties(external_device_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-missing-field-initializers)
 target_compile_definitions(vulkan_tests PRIVATE
-  OVERCAST_SHADER_GEN_DIR="${CMAKE_BINARY_DIR}/runtime/vulkan/generated")
+  OVERCAST_SHADER_GEN_DIR="${CMAKE_BINARY_DIR}/render/vulkan/generated")
 
 # Every shader module passes spirv-val (the build already refuses invalid ones; this keeps the
 # check visible in the test report).

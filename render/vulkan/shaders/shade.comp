@@ -6,12 +6,12 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 
-// kFeature* come from constants_shading.hpp (overcast_constants.glsl), the frame block's fields
-// from frame_ubo.def: the C++ side reads the same two files.
+// kFeature* come from the backend's src/frame_features.hpp (overcast_constants.glsl), the frame
+// block's fields from frame_ubo.def: the C++ side reads the same two files.
 #define OVERCAST_FRAME_FIELD(type, name) type name;
 #define OVERCAST_FRAME_ARRAY(type, name, count) type name[count];
 layout(std140, set = 0, binding = 0) uniform FrameUbo {
-#include "overcast/render/frame_ubo.def"
+#include "frame_ubo.def"
 } u;
 
 layout(set = 0, binding = 1) uniform sampler2D g_position_depth;
@@ -128,13 +128,6 @@ float occlusion_depth_gpu(ProbeGpu pr, vec3 d) {
          c2 * c2 * (c2 >= 0.0 ? pr.depth_b.x : pr.depth_b.y);
 }
 
-float occlusion_visibility_gpu(float depth, float distance) {
-  float e0 = depth * (1.0 + kOcclusionVisibilityBias);
-  float e1 = e0 + depth * kOcclusionVisibilityWidth;
-  if (!(e1 > e0)) return distance <= e0 ? 1.0 : 0.0;
-  float t = clamp((distance - e0) / (e1 - e0), 0.0, 1.0);
-  return 1.0 - t * t * (3.0 - 2.0 * t);
-}
 
 Sh3Rgb probe_sh(uint id) {
   float v[28];
@@ -195,18 +188,8 @@ Sh3Rgb static_probe_radiance(vec3 p, vec3 n, bool use_occlusion) {
   return acc;
 }
 
-Sh3Rgb mask_hemisphere(Sh3Rgb f, vec3 n) {
-  float b[9];
-  sh3_basis(n, b);
-  vec4 g = vec4(1.772453851, kPiF * b[1], kPiF * b[2], kPiF * b[3]);
-  Sh3Rgb h;
-  for (int k = 0; k < 9; ++k) {
-    vec3 s = vec3(0.0);
-    for (int i = 0; i < 9; ++i) s += f.c[i] * dot(u.triple[k * 9 + i], g);
-    h.c[k] = s;
-  }
-  return h;
-}
+#define OVERCAST_TRIPLE(index) u.triple[index]
+#include "masking.glsl"
 
 // render::detail::cone_visibility step for step (screen_of, tap_visibility there).
 bool screen_of(vec3 q, out vec2 pix) {

@@ -10,7 +10,7 @@
 #include <overcast/codec/sh.hpp>
 #include <overcast/render/renderer.hpp>
 
-namespace overcast::vulkan::test {
+namespace overcast::render::test {
 using namespace overcast::render;  // NOLINT: the backends implement the render module
 
 /// Radiance SH of a uniform sky of radiance `sky` plus a normalized directional light of
@@ -147,4 +147,4 @@ inline RenderRequest showcase_request(std::uint32_t width, std::uint32_t height)
   return r;
 }
 
-}  // namespace overcast::vulkan::test
+}  // namespace overcast::render::test
