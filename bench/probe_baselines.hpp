@@ -4,7 +4,7 @@
 //  - Unreal volumetric lightmap, 28 bytes: L0 (radiance) in R11G11B10F, the 24 coefficients of
 //    bands 1-2 as 6 BGRA8 texels, each divided by its channel's L0 and mapped from the range a
 //    non-negative function can reach (|Y_1m / Y_00| <= sqrt(3), |Y_2m / Y_00| <= sqrt(5)).
-//  - Unity APV L2, 32 bytes (facts.md section 9): L0.rgb + L1R.x in RGBA16F, L1G.xyz + L1R.y and
+//  - Unity APV L2, 32 bytes (spec/records/probe_sh.md): L0.rgb + L1R.x in RGBA16F, L1G.xyz + L1R.y and
 //    L1B.xyz + L1R.z in two RGBA8, the 15 L2 coefficients in 4 RGBA8 (one byte unused); L1 and L2
 //    divided by L0 per channel as above. Our reading of the public layout, not Unity's code.
 #pragma once

@@ -86,7 +86,7 @@ TEST(BakerTracer, BackFacesAreDetectedInsideASolid) {
 }
 
 // ---- An independent reference: brute-force Moller-Trumbore over every triangle, its own SH basis
-// (facts.md section 1), its own random numbers; shares nothing with the baker but the scene.
+// (spec/lighting.md 2), its own random numbers; shares nothing with the baker but the scene.
 struct RefTri {
   glm::dvec3 a, b, c, n;
   double albedo;

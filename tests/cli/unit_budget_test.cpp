@@ -44,7 +44,7 @@ TEST(CliBudget, Ps4PresetCategoriesSumToTheTotalShare) {
   }
   ASSERT_TRUE(b[Category::kTotal].has_value());
   EXPECT_EQ(sum, *b[Category::kTotal]);
-  // The stated share: 1/96 of the 4.5 GiB guaranteed to a PS4 game (facts.md section 10).
+  // The stated share: 1/96 of the 4.5 GiB guaranteed to a PS4 game (spec/budgets.md, the ps4 preset).
   EXPECT_EQ(*b[Category::kTotal] * 96, 4608ull * 1024 * 1024);
 }
 

@@ -1,4 +1,4 @@
-// NNLS against facts.md section 6, brute force over active sets, and the KKT conditions.
+// NNLS against spec/records/occlusion.md (Fit), brute force over active sets, and the KKT conditions.
 #include <gtest/gtest.h>
 
 #include <cmath>

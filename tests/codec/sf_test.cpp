@@ -1,4 +1,4 @@
-// Spherical Fibonacci mapping against facts.md section 5 and a brute-force nearest search.
+// Spherical Fibonacci mapping against spec/records/spherical_fibonacci.md and a brute-force nearest search.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -165,7 +165,7 @@ TEST(SphericalFibonacci, DegenerateInputsAreSafe) {
   EXPECT_NEAR(p.z, -0.9f, 1e-6f);
 }
 
-// facts.md table: mean and max angular quantization error of random directions.
+// spec/records/spherical_fibonacci.md (Measured accuracy): mean and max angular quantization error of random directions.
 TEST(SphericalFibonacci, AngularErrorMatchesFactsTable) {
   const struct {
     int bits;

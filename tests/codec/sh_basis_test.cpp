@@ -7,7 +7,7 @@
 
 namespace oc = overcast::codec;
 
-// facts.md section 1: basis at (0, 0.6, 0.8), Condon-Shortley phase.
+// spec/lighting.md 2: the basis at (0, 0.6, 0.8), Condon-Shortley phase.
 TEST(Sh3Basis, MatchesReferenceVector) {
   const oc::Sh3 b = oc::sh3_basis({0.0f, 0.6f, 0.8f});
   const float expected[9] = {0.282095f, -0.293162f, 0.390882f, 0.0f,     0.0f,
@@ -48,7 +48,7 @@ TEST(Sh3Irradiance, UniformRadianceGivesPi) {
   }
 }
 
-// Projecting max(0, cos) about +z by quadrature gives the zonal coefficients of facts.md.
+// Projecting max(0, cos) about +z by quadrature gives the zonal coefficients of spec/lighting.md 3.
 TEST(Sh3Projection, ClampedCosineZonalCoefficients) {
   oc::Sh3 acc;
   const int nt = 512, np = 64;

@@ -1,6 +1,6 @@
-// Exact SH3 minimum and bake-time deringing (facts.md 4, Sloan 2017). Deringing windows the
+// Exact SH3 minimum and bake-time deringing (spec/lighting.md 7.1-7.2, Sloan 2017). Deringing windows the
 // radiance so that its *irradiance* (what is shaded) is non-negative: the checks below convolve
-// with the cosine lobe themselves (A_l from facts.md 1) and sample the result on a dense grid.
+// with the cosine lobe themselves (A_l from spec/lighting.md 3) and sample the result on a dense grid.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -28,7 +28,7 @@ float grid_minimum(const oc::Sh3& f, int n = 40000) {
   return m;
 }
 
-// The facts.md oracle, E(z) = 1/4 + z/2 + (15 z^2 - 5)/32 about axis +z, as SH3 coefficients.
+// The oracle of spec/lighting.md 3, E(z) = 1/4 + z/2 + (15 z^2 - 5)/32 about axis +z, as SH3 coefficients.
 oc::Sh3 oracle() {
   oc::Sh3 f;
   f.c[0] = 0.25f / 0.28209479f;
@@ -42,7 +42,7 @@ oc::Sh3 rotated_oracle(const glm::vec3& axis) {
   return oc::sh3_convolve_cosine(oc::sh3_basis(axis));
 }
 
-// Irradiance SH of a radiance SH, written out here (facts.md 1: A = pi, 2 pi / 3, pi / 4) so the
+// Irradiance SH of a radiance SH, written out here (spec/lighting.md 3: A = pi, 2 pi / 3, pi / 4) so the
 // checks do not lean on the convolution the code under test uses.
 oc::Sh3 irradiance_of(const oc::Sh3& radiance) {
   oc::Sh3 e = radiance;
@@ -128,7 +128,7 @@ TEST(Sh3Dering, NonNegativeFunctionIsUntouched) {
   }
 }
 
-// facts.md 4: a unit directional light's radiance SH is y(d) (its irradiance is the oracle
+// spec/lighting.md 3: a unit directional light's radiance SH is y(d) (its irradiance is the oracle
 // E(z) = 1/4 + z/2 + (15 z^2 - 5)/32), whose irradiance becomes non-negative for sinc^4 widths
 // w <= 3.3145; the window found is that weakest one (a slightly weaker window still rings), and
 // it is applied to the stored radiance.
@@ -168,7 +168,7 @@ TEST(Sh3Dering, DirectionalLightGetsTheWeakestSinc4WindowOnItsIrradiance) {
   }
 }
 
-// facts.md 4: the minimum is not monotonic in w (-0.030 at w = 5, -0.018 at w = 8, yet
+// spec/lighting.md 7.1: the minimum is not monotonic in w (-0.030 at w = 5, -0.018 at w = 8, yet
 // non-negative at 3.3145), which is why the search scans before it bisects.
 TEST(Sh3Dering, MinimumIsNotMonotonicInWidth) {
   const float m5 = oc::sh3_minimum(oc::sh3_apply_window(oracle(), oc::sh3_sinc4_window(5.0f)));
@@ -178,7 +178,7 @@ TEST(Sh3Dering, MinimumIsNotMonotonicInWidth) {
   EXPECT_LT(m5, m8);
 }
 
-// facts.md 4: a sky over black ground (radiance 1 for z > 0, 0 below) reconstructs to
+// spec/lighting.md 7.1: a sky over black ground (radiance 1 for z > 0, 0 below) reconstructs to
 // 1/2 + 3z/4 as radiance (-1/4 at z = -1: it rings), yet its irradiance pi (1/2 + z/2) is exact
 // and non-negative, so the probe is stored untouched: no blur, no light on downward faces.
 TEST(Sh3Dering, SkyOverBlackGroundIsUntouched) {
@@ -186,7 +186,7 @@ TEST(Sh3Dering, SkyOverBlackGroundIsUntouched) {
   std::normal_distribution<float> g;
   for (int k = 0; k < 20; ++k) {
     const glm::vec3 up = k == 0 ? glm::vec3(0, 0, 1) : glm::normalize(glm::vec3(g(rng), g(rng), g(rng)));
-    // The step's exact projection (facts.md 2): g_00 = sqrt(pi), g_1m = pi Y_1m(up), g_2m = 0.
+    // The step's exact projection (spec/lighting.md 5): g_00 = sqrt(pi), g_1m = pi Y_1m(up), g_2m = 0.
     const oc::Sh3 y = oc::sh3_basis(up);
     oc::Sh3 step;
     step.c[0] = std::sqrt(float(M_PI));

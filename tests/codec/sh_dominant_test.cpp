@@ -1,4 +1,4 @@
-// Dominant light extraction (facts.md 3) and the runtime deringing curve.
+// Dominant light extraction (spec/lighting.md 6) and the runtime deringing curve.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,7 +40,7 @@ TEST(Sh3Dominant, PureLightExtractsExactly) {
   }
 }
 
-// facts.md 3: d = normalize(-f3, -f1, f2) on luminance and c = (f_hat . g_hat) 867 / (316 pi),
+// spec/lighting.md 6: d = normalize(-f3, -f1, f2) on luminance and c = (f_hat . g_hat) 867 / (316 pi),
 // f_hat, g_hat the bands 1-2 of f and of the normalized light (16 pi/17) y(d) after the
 // normalized cosine convolution (2/3, 1/4); band-0 residual f0 - c 8 sqrt(pi)/17.
 TEST(Sh3Dominant, MatchesSloanConstantsOnGeneralInput) {

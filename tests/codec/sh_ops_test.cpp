@@ -1,4 +1,4 @@
-// Linear SH3 operations against facts.md closed forms and independent quadrature.
+// Linear SH3 operations against spec/lighting.md's closed forms and independent quadrature.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -62,7 +62,7 @@ TEST(Sh3Convolve, BandFactorsAreTheCosineLobe) {
   }
 }
 
-// facts.md 4: the cosine-convolved unit directional light is E(z) = 1/4 + z/2 + (15 z^2 - 5)/32.
+// spec/lighting.md 3: the cosine-convolved unit directional light is E(z) = 1/4 + z/2 + (15 z^2 - 5)/32.
 TEST(Sh3Convolve, DirectionalLightIrradianceClosedForm) {
   std::mt19937 rng(2);
   for (int k = 0; k < 50; ++k) {
@@ -73,7 +73,7 @@ TEST(Sh3Convolve, DirectionalLightIrradianceClosedForm) {
   }
 }
 
-// facts.md 1: f_lm = sqrt(4 pi / (2l+1)) z_l Y_lm(n) reproduces max(0, n.w) projected by quadrature.
+// spec/lighting.md 3: f_lm = sqrt(4 pi / (2l+1)) z_l Y_lm(n) reproduces max(0, n.w) projected by quadrature.
 TEST(Sh3RotateZonal, ClampedCosineMatchesQuadrature) {
   std::mt19937 rng(3);
   for (int k = 0; k < 5; ++k) {
@@ -131,7 +131,7 @@ TEST(Sh3Tensor, MatchesQuadratureOfBasisTriples) {
   EXPECT_NEAR(value[0][0][0], 0.28209479, 1e-7);
 }
 
-// facts.md 2: a constant c (f0 = c sqrt(4 pi)) times g returns c g.
+// spec/lighting.md 5: a constant c (f0 = c sqrt(4 pi)) times g returns c g.
 TEST(Sh3Product, ConstantTimesGIsScaledG) {
   std::mt19937 rng(4);
   for (int k = 0; k < 10; ++k) {
@@ -173,7 +173,7 @@ TEST(Sh3Product, MatchesProjectionOfPointwiseProduct) {
   }
 }
 
-// facts.md 2: g00 = sqrt(pi), g1m = pi Y1m(n), g2m = 0; mask times 1 integrates to 2 pi.
+// spec/lighting.md 5: g00 = sqrt(pi), g1m = pi Y1m(n), g2m = 0; mask times 1 integrates to 2 pi.
 TEST(Sh3Mask, HemisphereCoefficientsAndSolidAngle) {
   std::mt19937 rng(6);
   for (int k = 0; k < 20; ++k) {

@@ -1,4 +1,4 @@
-// The shading model's steps against closed forms and facts.md vectors (independent oracles:
+// The shading model's steps against closed forms and spec/lighting.md's vectors (independent oracles:
 // brute-force quadrature, the published constants).
 #include <gtest/gtest.h>
 
@@ -83,7 +83,7 @@ TEST(ShadingModel, MaskMatchesBruteForceProjection) {
 }
 
 TEST(ShadingModel, DominantLightOfPureNormalizedLightExtractsExactly) {
-  // facts.md: (16 pi / 17) y(+z) = (0.834096, 0, 1.444697, 0, 0, 0, 1.865095, 0, 0).
+  // spec/lighting.md 6: (16 pi / 17) y(+z) = (0.834096, 0, 1.444697, 0, 0, 0, 1.865095, 0, 0).
   const codec::Sh3Rgb plus_z = test::sky_and_light(glm::vec3(0.0f), {0, 0, 1}, glm::vec3(1.0f));
   const float expected[9] = {0.834096f, 0, 1.444697f, 0, 0, 0, 1.865095f, 0, 0};
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(plus_z.c[i].x, expected[i], 1e-5f);
@@ -107,7 +107,7 @@ TEST(ShadingModel, DominantLightOfPureNormalizedLightExtractsExactly) {
 
 TEST(ShadingModel, IrradianceTermsOfPureLightFacingIt) {
   // Extraction without masking/deringing: ambient ~0, the light gives irradiance pi at n = d,
-  // i.e. exit radiance exactly 1 for albedo 1 (the normalization of facts.md).
+  // i.e. exit radiance exactly 1 for albedo 1 (the normalization of spec/lighting.md 6).
   Features f = Features::none();
   f.dominant = true;
   const glm::vec3 d = glm::normalize(glm::vec3(0.3f, 0.8f, -0.2f));

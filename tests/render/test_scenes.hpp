@@ -14,7 +14,7 @@ namespace overcast::render::test {
 using namespace overcast::render;  // NOLINT: the backends implement the render module
 
 /// Radiance SH of a uniform sky of radiance `sky` plus a normalized directional light of
-/// intensity `light` from unit direction d: (16 pi / 17) light y(d) (facts.md section 3).
+/// intensity `light` from unit direction d: (16 pi / 17) light y(d) (spec/lighting.md 6).
 inline codec::Sh3Rgb sky_and_light(const glm::vec3& sky, const glm::vec3& d, const glm::vec3& light) {
   codec::Sh3Rgb f;
   f.c[0] = sky * 3.544907702f;  // sqrt(4 pi): constant radiance projected

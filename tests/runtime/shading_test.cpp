@@ -20,11 +20,11 @@ constexpr float kPi = 3.14159265358979f;
 
 oc::Sh3Rgb uniform_sky(glm::vec3 L) {
   oc::Sh3Rgb f{};
-  f.c[0] = L * std::sqrt(4.0f * kPi);  // facts.md: constant 1 projects to sqrt(4 pi)
+  f.c[0] = L * std::sqrt(4.0f * kPi);  // spec/lighting.md 2: constant 1 projects to sqrt(4 pi)
   return f;
 }
 
-// (16 pi / 17) c y(d), written from facts.md, not from the codec.
+// (16 pi / 17) c y(d), written from spec/lighting.md 6, not from the codec.
 oc::Sh3Rgb normalized_light(glm::vec3 d, glm::vec3 c) {
   const float x = d.x, y = d.y, z = d.z;
   const float b[9] = {0.282095f, -0.488603f * y, 0.488603f * z, -0.488603f * x, 1.092548f * x * y,
@@ -47,7 +47,7 @@ glm::vec3 eval(const oc::Sh3Rgb& f, glm::vec3 d) {
   return s;
 }
 
-// Irradiance from facts.md's band factors, independent of the codec.
+// Irradiance from spec/lighting.md 3's band factors, independent of the codec.
 glm::vec3 irradiance_oracle(const oc::Sh3Rgb& f, glm::vec3 n) {
   const float A[9] = {kPi, 2 * kPi / 3, 2 * kPi / 3, 2 * kPi / 3, kPi / 4, kPi / 4, kPi / 4, kPi / 4, kPi / 4};
   const auto b = basis(n);
@@ -57,7 +57,7 @@ glm::vec3 irradiance_oracle(const oc::Sh3Rgb& f, glm::vec3 n) {
 }
 
 // The masked environment by quadrature: SH3 projection of f(w) g(w), g the SH3 hemisphere step
-// about n, which facts.md gives as g00 = sqrt(pi), g1m = pi Y1m(n): g(w) = 1/2 + (3/4) n.w.
+// about n, which spec/lighting.md 5 gives as g00 = sqrt(pi), g1m = pi Y1m(n): g(w) = 1/2 + (3/4) n.w.
 oc::Sh3Rgb masked_oracle(const oc::Sh3Rgb& f, glm::vec3 n) {
   oc::Sh3Rgb m{};
   const int nt = 1024, np = 16;
@@ -153,7 +153,7 @@ TEST(Shading, FacingAPureLightExtractsItAlongTheNormal) {
       EXPECT_NEAR(s.irradiance[k], std::max(want[k] - s.direct[k], 0.0f) + s.direct[k], 2e-3f * want[k]);
       EXPECT_GT(s.direct[k], s.ambient[k]);  // a pure light is mostly direct
     }
-    // Unmasked, the plain irradiance facing a normalized light is pi c (facts.md, section 3).
+    // Unmasked, the plain irradiance facing a normalized light is pi c (spec/lighting.md 6).
     const glm::vec3 plain = rt::irradiance(f, d);
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(plain[k], kPi * c[k], 1e-3f * kPi * c[k]);
   }

@@ -8,7 +8,7 @@
 
 namespace overcast::render {
 
-/// Dominant light projection scale: a unit light is (16 pi / 17) y(d) (facts.md section 3).
+/// Dominant light projection scale: a unit light is (16 pi / 17) y(d) (spec/lighting.md 6).
 inline constexpr float kDominantLightScale = 2.956793086f;
 /// 1 / (g . g) of the cosine-convolved (bands 1-2, factors 2/3 and 1/4) normalized light:
 /// 867 / (316 pi). Makes the least-squares intensity of a pure light exactly 1.

@@ -1,6 +1,6 @@
 // The per-pixel shading model both backends implement: the CPU reference in C++ here, the GPU in
 // render/vulkan/shaders/shading.glsl, with the constants of constants_shading.hpp shared.
-// Exposed so that tests can check each step against closed forms (facts.md) on its own.
+// Exposed so that tests can check each step against closed forms (spec/lighting.md) on its own.
 #pragma once
 
 #include <array>
