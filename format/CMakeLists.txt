@@ -1,5 +1,6 @@
 # format: the versioned .ovc container (spec/container.md).
-# nlohmann_json is header-only and used privately (metadata check), so it stays out of the export.
+# nlohmann_json is header-only and used privately (metadata check and reading), so it stays out of
+# the export.
 overcast_add_module(NAME format
   SOURCES
     src/container.cpp
@@ -7,6 +8,7 @@ overcast_add_module(NAME format
     src/json_depth.cpp
     src/lighting.cpp
     src/lighting_checks.cpp
+    src/metadata.cpp
     src/names.cpp
     src/parse.cpp
     src/validate.cpp

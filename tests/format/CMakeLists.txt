@@ -19,3 +19,4 @@ target_link_libraries(format_golden_gen PRIVATE overcast::format PkgConfig::XXHA
 overcast_add_gtest(NAME format_lighting_view_test SOURCES lighting_view_test.cpp LIBS overcast::format)
 # The CSV reader of outside input (format/csv.hpp, spec/interchange.md "CSV rules").
 overcast_add_gtest(NAME format_csv_test SOURCES csv_test.cpp LIBS overcast::format)
+overcast_add_gtest(NAME format_metadata_test SOURCES metadata_test.cpp LIBS overcast::format)

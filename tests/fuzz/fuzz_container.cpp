@@ -1,12 +1,14 @@
 // The .ovc container from memory (format module): Container::from_memory, every section through
-// view / decode / decode_into / verify_section, validate_memory and read_bake; a file read as a
-// bake must write back (bake_sections, write_container) into a file that validates. Each input
-// runs twice: as it is, and repaired (ovc_fixup.hpp) so that hashes and checksum match.
+// view / decode / decode_into / verify_section, validate_memory, read_bake and
+// read_bake_metadata; a file read as a bake must write back (bake_sections, write_container) into
+// a file that validates. Each input runs twice: as it is, and repaired (ovc_fixup.hpp) so that
+// hashes and checksum match.
 #include <vector>
 
 #include "fuzz_common.hpp"
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include <overcast/format/metadata.hpp>
 #include "ovc_fixup.hpp"
 
 namespace {
@@ -45,6 +47,10 @@ void exercise(std::span<const std::byte> bytes) {
   auto bake = format::read_bake(c);
   if (report.valid) OVERCAST_FUZZ_CHECK(bake.ok());
   if (!bake) return;
+  // The typed metadata every reader takes (tools, bindings): any text reads; a valid file's is
+  // one JSON object (spec/container.md 5.2 rule 3).
+  const format::BakeMetadata meta = format::read_bake_metadata(bake->metadata_json);
+  if (report.valid) OVERCAST_FUZZ_CHECK(meta.is_object);
   // What convert does with a file it read: write it back. It must validate. The writer always
   // emits a streaming_index whose cells partition the probes and meshes, while a file without
   // one reads as one implicit cell (spec/container.md 5.2 rule 7): only files that have one are

@@ -11,7 +11,7 @@
 #include <system_error>
 #include <utility>
 
-#include <nlohmann/json.hpp>
+#include <overcast/format/metadata.hpp>
 
 namespace overcast::cli {
 
@@ -207,13 +207,11 @@ CLI::Option* add_any_scene_flag(CLI::App& sub, bool& any_scene) {
 
 std::string check_scene(std::string_view metadata_json, const std::string& level_path, const std::string& scene_path,
                         std::uint64_t scene_hash) {
-  const nlohmann::json meta = nlohmann::json::parse(metadata_json, nullptr, false);
-  if (!meta.is_object() || !meta.contains("source") || !meta["source"].is_object()) return {};
-  const nlohmann::json& src = meta["source"];
-  if (!src.contains("xxh3") || !src["xxh3"].is_string()) return {};
-  const std::string recorded = src["xxh3"].get<std::string>();
+  const format::BakeMetadata meta = format::read_bake_metadata(metadata_json);
+  if (!meta.source) return {};
+  const std::string& recorded = meta.source->xxh3;
   if (recorded == hex64(0) || recorded == hex64(scene_hash)) return {};
-  const std::string name = src.contains("file") && src["file"].is_string() ? src["file"].get<std::string>() : "?";
+  const std::string& name = meta.source->file;
   return scene_path + " is not the scene " + level_path + " was baked from (that was '" + name + "', xxh3 " + recorded +
          "; this file's xxh3 is " + hex64(scene_hash) + "; --any-scene takes it anyway)";
 }

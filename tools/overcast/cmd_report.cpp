@@ -38,6 +38,7 @@
 #include <overcast/baker/tracer.hpp>
 #include <overcast/format/container.hpp>
 #include <overcast/format/lighting.hpp>
+#include <overcast/format/metadata.hpp>
 #include <overcast/render/image_io.hpp>
 #include <overcast/render/renderer.hpp>
 #include <overcast/runtime/world.hpp>
@@ -149,7 +150,7 @@ int run_report(const ReportArgs& a) {
   const format::LightingView& view = (*bake)->view;
   auto acc = tools::audit_file(a.file, *(*bake)->container, runtime::WorldOptions{}.atlas_blocks);
   if (!acc) return fail(kExitBadInput, acc.error().message);
-  const nlohmann::json meta = nlohmann::json::parse(view.metadata_json, nullptr, false);
+  const format::BakeMetadata meta = format::read_bake_metadata(view.metadata_json);
 
   auto gltf = baker::load_gltf(a.scene, {.drop_degenerate_triangles = true});
   if (!gltf) return fail(exit_code(gltf.error().code, Stage::kReading), error_text(gltf.error()));
@@ -164,9 +165,8 @@ int run_report(const ReportArgs& a) {
   std::uint32_t bounces = 2;
   if (a.bounces) {
     bounces = *a.bounces;
-  } else if (meta.is_object() && meta.contains("settings") && meta["settings"].is_object() &&
-             meta["settings"].contains("bounces") && meta["settings"]["bounces"].is_number_unsigned()) {
-    bounces = static_cast<std::uint32_t>(std::min<std::uint64_t>(meta["settings"]["bounces"].get<std::uint64_t>(), 3));
+  } else if (meta.bounces) {
+    bounces = static_cast<std::uint32_t>(std::min<std::uint64_t>(*meta.bounces, 3));
   }
   const double t_open = seconds_since(t_start);
 
@@ -302,7 +302,9 @@ int run_report(const ReportArgs& a) {
   tools::ReportSection settings{"settings", "Bake settings", "", {}, {}, 0};
   {
     tools::ReportTable t{"metadata of the container", {"key", "value"}, {}};
-    if (meta.is_object()) flatten(meta, "", t.rows);
+    // Every key the bake recorded, known to BakeMetadata or not.
+    const nlohmann::json all = nlohmann::json::parse(view.metadata_json, nullptr, false);
+    if (all.is_object()) flatten(all, "", t.rows);
     settings.tables.push_back(std::move(t));
     const auto counts_rows = std::vector<std::vector<std::string>>{
         {"container version", std::to_string((*bake)->container->version_major()) + "." + std::to_string((*bake)->container->version_minor())},

@@ -5,8 +5,8 @@
 #include <tuple>
 
 #include <glm/common.hpp>
-#include <nlohmann/json.hpp>
 
+#include <overcast/format/metadata.hpp>
 #include <overcast/runtime/lighting.hpp>
 
 namespace overcast::tools {
@@ -136,22 +136,16 @@ format::Result<ReferenceLighting> reference_lighting(std::string_view metadata_j
                                                      const std::string& sources_override,
                                                      const std::string& sky_override) {
   const auto bad = [](const std::string& m) { return format::Error{format::ErrorCode::kInvalidArgument, 0, m}; };
-  const auto meta = nlohmann::json::parse(metadata_json, nullptr, false);
-  auto recorded = [&](const char* key) {
-    if (meta.is_object() && meta.contains("settings") && meta["settings"].is_object() &&
-        meta["settings"].contains(key) && meta["settings"][key].is_string())
-      return meta["settings"][key].get<std::string>();
-    return std::string();
-  };
+  const format::BakeMetadata meta = format::read_bake_metadata(metadata_json);
   ReferenceLighting out;
   out.sources_name = sources_override;
-  if (out.sources_name.empty()) out.sources_name = recorded("light_sources");
+  if (out.sources_name.empty()) out.sources_name = meta.light_sources;
   if (out.sources_name.empty()) out.sources_name = "sky";
   const auto sources = baker::parse_light_sources(out.sources_name);
   if (!sources) return bad("--light-sources must be auto, sky, lights or both (got '" + out.sources_name + "')");
   out.sources = *sources;
   out.sky_spec = sky_override;
-  if (out.sky_spec.empty()) out.sky_spec = recorded("sky");
+  if (out.sky_spec.empty()) out.sky_spec = meta.sky;
   if (out.sources == baker::LightSources::kLights) out.sky_spec = "none";
   if (out.sky_spec.empty()) return bad(file + ": the bake records no sky; pass --sky");
   if (out.sky_spec != "none") {
