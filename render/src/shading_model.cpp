@@ -17,87 +17,13 @@
 
 namespace overcast::render {
 
-namespace {
-
-constexpr double kPiD = 3.14159265358979323846;
-
-// Basis in double, for the tensor quadrature (same convention as codec::sh3_basis).
-std::array<double, 9> basis_d(double x, double y, double z) {
-  return {0.282094791773878, -0.488602511902920 * y, 0.488602511902920 * z,
-          -0.488602511902920 * x, 1.092548430592079 * x * y, -1.092548430592079 * y * z,
-          0.315391565252520 * (3.0 * z * z - 1.0), -1.092548430592079 * x * z,
-          0.546274215296040 * (x * x - y * y)};
-}
-
-// Product of three band<=2 harmonics is a polynomial of degree <= 6: 8 Gauss-Legendre nodes in
-// z (exact to degree 15) times 16 azimuths (exact for trigonometric degree < 16) integrate it
-// exactly.
-struct Quadrature {
-  std::vector<std::array<double, 9>> basis;
-  std::vector<double> weight;
-};
-
-Quadrature make_quadrature() {
-  constexpr int kNz = 8, kNphi = 16;
-  std::array<double, kNz> nodes{}, weights{};
-  for (int i = 0; i < kNz; ++i) {
-    double x = std::cos(kPiD * (i + 0.75) / (kNz + 0.5));
-    for (int it = 0; it < 100; ++it) {
-      double p0 = 1.0, p1 = x;
-      for (int k = 2; k <= kNz; ++k) {
-        const double p2 = ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      const double dp = kNz * (x * p1 - p0) / (x * x - 1.0);
-      const double dx = p1 / dp;
-      x -= dx;
-      if (std::abs(dx) < 1e-16) {
-        weights[i] = 2.0 / ((1.0 - x * x) * dp * dp);
-        break;
-      }
-      weights[i] = 2.0 / ((1.0 - x * x) * dp * dp);
-    }
-    nodes[i] = x;
-  }
-  Quadrature q;
-  for (int i = 0; i < kNz; ++i) {
-    const double z = nodes[i], r = std::sqrt(std::max(0.0, 1.0 - z * z));
-    for (int j = 0; j < kNphi; ++j) {
-      const double phi = 2.0 * kPiD * (j + 0.5) / kNphi;
-      q.basis.push_back(basis_d(r * std::cos(phi), r * std::sin(phi), z));
-      q.weight.push_back(weights[i] * 2.0 * kPiD / kNphi);
-    }
-  }
-  return q;
-}
-
-const Quadrature& quadrature() {
-  static const Quadrature q = make_quadrature();
-  return q;
-}
-
-}  // namespace
-
-double sh3_triple_integral(int i, int j, int k) {
-  const Quadrature& q = quadrature();
-  double s = 0.0;
-  for (std::size_t n = 0; n < q.weight.size(); ++n) {
-    s += q.weight[n] * q.basis[n][static_cast<std::size_t>(i)] *
-         q.basis[n][static_cast<std::size_t>(j)] * q.basis[n][static_cast<std::size_t>(k)];
-  }
-  // Entries that vanish analytically come out ~1e-17; make them exact zeros.
-  return std::abs(s) < 1e-9 ? 0.0 : s;
-}
-
 const TripleMaskTable& triple_mask_table() {
+  // The codec's tensor (closed-form integrals, codec::sh3_triple_product_tensor), restricted to a
+  // second factor of bands 0-1: the one tensor the runtime, this backend and the shaders use.
   static const TripleMaskTable table = [] {
     TripleMaskTable t{};
-    for (int k = 0; k < 9; ++k)
-      for (int i = 0; i < 9; ++i)
-        for (int j = 0; j < 4; ++j)
-          t[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] =
-              static_cast<float>(sh3_triple_integral(i, j, k));
+    for (const codec::ShTripleEntry& e : codec::sh3_triple_product_tensor())
+      if (e.j < 4) t[e.k][e.i][e.j] = e.value;
     return t;
   }();
   return table;

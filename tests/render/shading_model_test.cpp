@@ -2,7 +2,9 @@
 // brute-force quadrature, the published constants).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <overcast/codec/constants_probe_sh.hpp>
@@ -19,23 +21,66 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-TEST(ShadingModel, TripleTensorHas83NonZeroEntriesAnd25Distinct) {
-  int nonzero = 0, distinct = 0;
-  for (int i = 0; i < 9; ++i)
-    for (int j = 0; j < 9; ++j)
-      for (int k = 0; k < 9; ++k) {
-        const double g = sh3_triple_integral(i, j, k);
-        EXPECT_NEAR(g, sh3_triple_integral(j, i, k), 1e-12);
-        EXPECT_NEAR(g, sh3_triple_integral(k, j, i), 1e-12);
-        if (g != 0.0) {
-          ++nonzero;
-          if (i <= j && j <= k) ++distinct;
-        }
+// An independent oracle for the masking table: the triple integrals by quadrature. A product of
+// three band <= 2 harmonics is a polynomial of degree <= 6, so 8 Gauss-Legendre nodes in z (exact
+// to degree 15) times 16 azimuths (exact below trigonometric degree 16) integrate it exactly.
+double triple_by_quadrature(int a, int b, int c) {
+  constexpr int kNz = 8, kNphi = 16;
+  double sum = 0.0;
+  for (int i = 0; i < kNz; ++i) {
+    // Node i of Gauss-Legendre by Newton on P_8, and its weight.
+    double x = std::cos(kPi * (i + 0.75) / (kNz + 0.5)), dp = 1.0;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1.0, p1 = x;
+      for (int k = 2; k <= kNz; ++k) {
+        const double p2 = ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k;
+        p0 = p1;
+        p1 = p2;
       }
-  EXPECT_EQ(nonzero, 83);
-  EXPECT_EQ(distinct, 25);
-  // Gamma_00k = y0 * delta_0k: integral of y0^3 = 1 / sqrt(4 pi).
-  EXPECT_NEAR(sh3_triple_integral(0, 0, 0), 1.0 / std::sqrt(4.0 * kPi), 1e-12);
+      dp = kNz * (x * p1 - p0) / (x * x - 1.0);
+      const double dx = p1 / dp;
+      x -= dx;
+      if (std::abs(dx) < 1e-16) break;
+    }
+    const double w = 2.0 / ((1.0 - x * x) * dp * dp), r = std::sqrt(std::max(0.0, 1.0 - x * x));
+    for (int j = 0; j < kNphi; ++j) {
+      const double phi = 2.0 * kPi * (j + 0.5) / kNphi, px = r * std::cos(phi), py = r * std::sin(phi), pz = x;
+      const double y[9] = {0.282094791773878, -0.488602511902920 * py, 0.488602511902920 * pz,
+                           -0.488602511902920 * px, 1.092548430592079 * px * py, -1.092548430592079 * py * pz,
+                           0.315391565252520 * (3.0 * pz * pz - 1.0), -1.092548430592079 * px * pz,
+                           0.546274215296040 * (px * px - py * py)};
+      sum += w * (2.0 * kPi / kNphi) * y[a] * y[b] * y[c];
+    }
+  }
+  return sum;
+}
+
+TEST(ShadingModel, MaskTableIsTheTripleIntegralsByQuadrature) {
+  const TripleMaskTable& t = triple_mask_table();
+  int nonzero = 0, exact = 0;
+  double worst = 0.0;
+  for (int k = 0; k < 9; ++k)
+    for (int i = 0; i < 9; ++i)
+      for (int j = 0; j < 4; ++j) {
+        const double q = triple_by_quadrature(i, j, k);
+        const float v = t[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+        if (std::abs(q) < 1e-9) {
+          EXPECT_EQ(v, 0.0f) << "k " << k << " i " << i << " j " << j;  // vanishes analytically
+          continue;
+        }
+        ++nonzero;
+        exact += v == static_cast<float>(q);
+        worst = std::max(worst, std::abs(double(v) - q) / std::abs(q));
+        EXPECT_NEAR(v, q, 1e-7 * std::abs(q)) << "k " << k << " i " << i << " j " << j;
+      }
+  std::printf("mask table: %d non-zero entries, %d the float of the quadrature exactly, worst %.3g relative\n",
+              nonzero, exact, worst);
+  // Gamma_00k = y0 delta_0k: the integral of y0^3 is 1 / sqrt(4 pi).
+  EXPECT_NEAR(t[0][0][0], 1.0 / std::sqrt(4.0 * kPi), 1e-7);
+  // Symmetric in its indices where the table holds both orders (j and i below 4).
+  for (int k = 0; k < 9; ++k)
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) EXPECT_EQ(t[k][i][j], t[k][j][i]);
 }
 
 TEST(ShadingModel, MaskTimesOneIntegratesToHemisphereSolidAngle) {

@@ -21,13 +21,11 @@
 namespace overcast::render {
 
 /// The SH3 triple-product tensor restricted to a second factor of bands 0-1 (all the
-/// hemisphere mask needs): kTripleMask[k][i][j] = integral of y_i y_j y_k, j in 0..3.
-/// Computed once by exact quadrature (Gauss-Legendre x uniform azimuth); the Vulkan backend
-/// uploads this same table, so the two backends use identical numbers.
+/// hemisphere mask needs): table[k][i][j] = integral of y_i y_j y_k, j in 0..3. Its entries are
+/// the codec's tensor (codec::sh3_triple_product_tensor, closed-form integrals); the Vulkan
+/// backend uploads this same table, so the two backends use identical numbers.
 using TripleMaskTable = std::array<std::array<std::array<float, 4>, 9>, 9>;
 const TripleMaskTable& triple_mask_table();
-/// The full tensor Gamma[i][j][k] (for tests: sparsity and symmetry).
-double sh3_triple_integral(int i, int j, int k);
 
 /// f * hemisphere(n) projected to SH3, per channel (mask bands 0-1 only; its band 2 is 0).
 codec::Sh3Rgb mask_hemisphere(const codec::Sh3Rgb& f, const glm::vec3& n);
