@@ -11,15 +11,17 @@
 namespace overcast::codec {
 namespace {
 
-// A unit light is projected as (16 pi / 17) y(d): the normalization under which the exit
-// radiance of an albedo-1 surface straight under it is 1 at order 3.
-constexpr float kLightNorm = 16.0f * kPi / 17.0f;
-// Least squares on bands 1-2 after the normalized cosine convolution a_l = A_l / pi =
-// (2/3, 1/4): c = sum a_l^2 f_lm y_lm(d) / (kLightNorm * sum_l a_l^2 (2l+1) / (4 pi)),
-// and sum_l a_l^2 (2l+1)/(4 pi) = 79 / (192 pi), so 1 / (kLightNorm * 79/(192 pi)) = 204/79.
-constexpr float kBand1Weight = 4.0f / 9.0f;
-constexpr float kBand2Weight = 1.0f / 16.0f;
-constexpr float kIntensityScale = 204.0f / 79.0f;
+// The constants are literals in constants_probe_sh.hpp (the shaders read them from there); these
+// are their derivations. A unit light is projected as (16 pi / 17) y(d): the normalization under
+// which the exit radiance of an albedo-1 surface straight under it is 1 at order 3. Least squares
+// on bands 1-2 after the normalized cosine convolution a_l = A_l / pi = (2/3, 1/4):
+// c = sum a_l^2 f_lm y_lm(d) / (kLightNorm * sum_l a_l^2 (2l+1) / (4 pi)), and
+// sum_l a_l^2 (2l+1)/(4 pi) = 79 / (192 pi), so 1 / (kLightNorm * 79/(192 pi)) = 204/79.
+constexpr float kLightNorm = kDominantLightNorm;
+static_assert(kDominantLightNorm == 16.0f * kPi / 17.0f);
+static_assert(kDominantBand1Weight == 4.0f / 9.0f);
+static_assert(kDominantBand2Weight == 1.0f / 16.0f);
+static_assert(kDominantIntensityScale == 204.0f / 79.0f);
 
 bool all_finite(const Sh3Rgb& f) {
   for (const glm::vec3& c : f.c)
@@ -44,12 +46,16 @@ DominantLight sh3_extract_dominant(const Sh3Rgb& radiance) {
   const float len2 = d.x * d.x + d.y * d.y + d.z * d.z;
   if (!(len2 > 1e-30f) || !std::isfinite(len2)) return light;
   light.direction = d / std::sqrt(len2);
-  const Sh3 y = sh3_basis(light.direction);
-  glm::vec3 dot(0.0f);
-  for (int i = 1; i < 4; ++i) dot += radiance.c[i] * (kBand1Weight * y.c[i]);
-  for (int i = 4; i < kSh3Count; ++i) dot += radiance.c[i] * (kBand2Weight * y.c[i]);
-  light.color = glm::max(dot * kIntensityScale, glm::vec3(0.0f));
+  light.color = sh3_dominant_intensity(radiance, light.direction);
   return light;
+}
+
+glm::vec3 sh3_dominant_intensity(const Sh3Rgb& radiance, const glm::vec3& d) {
+  const Sh3 y = sh3_basis(d);
+  glm::vec3 dot(0.0f);
+  for (int i = 1; i < 4; ++i) dot += radiance.c[i] * (kDominantBand1Weight * y.c[i]);
+  for (int i = 4; i < kSh3Count; ++i) dot += radiance.c[i] * (kDominantBand2Weight * y.c[i]);
+  return glm::max(dot * kDominantIntensityScale, glm::vec3(0.0f));
 }
 
 Sh3Rgb sh3_directional_light(const DominantLight& light) {

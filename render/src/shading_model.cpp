@@ -29,43 +29,6 @@ const TripleMaskTable& triple_mask_table() {
   return table;
 }
 
-codec::Sh3Rgb mask_hemisphere(const codec::Sh3Rgb& f, const glm::vec3& n) {
-  // Hemisphere step rotated to n: g00 = sqrt(pi), g1m = pi Y1m(n), band 2 exactly 0.
-  const codec::Sh3 b = codec::sh3_basis(n);
-  const std::array<float, 4> g = {1.772453851f, codec::kPi * b.c[1], codec::kPi * b.c[2],
-                                  codec::kPi * b.c[3]};
-  const TripleMaskTable& t = triple_mask_table();
-  codec::Sh3Rgb h;
-  for (std::size_t k = 0; k < 9; ++k) {
-    glm::vec3 s(0.0f);
-    for (std::size_t i = 0; i < 9; ++i) {
-      const float w = t[k][i][0] * g[0] + t[k][i][1] * g[1] + t[k][i][2] * g[2] + t[k][i][3] * g[3];
-      s += f.c[i] * w;
-    }
-    h.c[k] = s;
-  }
-  return h;
-}
-
-glm::vec3 dominant_direction(const codec::Sh3Rgb& f) {
-  const glm::vec3 d(-codec::luminance(f.c[3]), -codec::luminance(f.c[1]), codec::luminance(f.c[2]));
-  const float len = glm::length(d);
-  if (!(len > 1e-20f)) return {0.0f, 1.0f, 0.0f};
-  return d / len;
-}
-
-glm::vec3 dominant_intensity(const codec::Sh3Rgb& f, const glm::vec3& d) {
-  const codec::Sh3 y = codec::sh3_basis(d);
-  // Bands 1-2 after the normalized cosine convolution (2/3, 1/4); g is the convolved unit light.
-  glm::vec3 dot(0.0f);
-  for (std::size_t i = 1; i < 9; ++i) {
-    const float a = i < 4 ? (2.0f / 3.0f) : 0.25f;
-    const float g = a * kDominantLightScale * y.c[i];
-    dot += (a * f.c[i]) * g;
-  }
-  return glm::max(dot * kDominantLeastSquares, glm::vec3(0.0f));
-}
-
 float dering_fraction(float n_dot_d) { return std::clamp(codec::runtime_dering_extraction(n_dot_d), 0.0f, 1.0f); }
 
 glm::vec3 combine_hybrid_lit(const codec::VertexLuminance& v, float cosine, float visibility,

@@ -87,7 +87,7 @@ TEST(ShadingModel, MaskTimesOneIntegratesToHemisphereSolidAngle) {
   codec::Sh3Rgb one;
   one.c[0] = glm::vec3(3.544907702f);  // the projection of the constant 1
   for (const glm::vec3 n : {glm::vec3(0, 0, 1), glm::normalize(glm::vec3(0.3f, -0.5f, 0.8f))}) {
-    const codec::Sh3Rgb h = mask_hemisphere(one, n);
+    const codec::Sh3Rgb h = codec::sh3_mask_hemisphere(one, n);
     // The integral of f over the sphere is sqrt(4 pi) f_0.
     EXPECT_NEAR(h.c[0].x * 3.544907702f, 2.0 * kPi, 1e-4);
     // The product of 1 and the mask is the mask: g00 = sqrt(pi), g1m = pi Y1m(n), g2m = 0.
@@ -122,7 +122,7 @@ TEST(ShadingModel, MaskMatchesBruteForceProjection) {
       const glm::vec3 value = codec::sh3_evaluate(f, w) * codec::sh3_evaluate(mask, w);
       codec::sh3_accumulate(brute, w, value, 4.0f * codec::kPi / (kZ * kPhi));
     }
-  const codec::Sh3Rgb h = mask_hemisphere(f, n);
+  const codec::Sh3Rgb h = codec::sh3_mask_hemisphere(f, n);
   for (int i = 0; i < 9; ++i)
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(h.c[i][c], brute.c[i][c], 2e-3f) << i << "," << c;
 }
@@ -132,20 +132,23 @@ TEST(ShadingModel, DominantLightOfPureNormalizedLightExtractsExactly) {
   const codec::Sh3Rgb plus_z = test::sky_and_light(glm::vec3(0.0f), {0, 0, 1}, glm::vec3(1.0f));
   const float expected[9] = {0.834096f, 0, 1.444697f, 0, 0, 0, 1.865095f, 0, 0};
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(plus_z.c[i].x, expected[i], 1e-5f);
-  EXPECT_NEAR(kDominantLightScale, 16.0 * kPi / 17.0, 1e-6);
-  EXPECT_NEAR(kDominantLeastSquares, 867.0 / (316.0 * kPi), 1e-7);
+  EXPECT_NEAR(codec::kDominantLightNorm, 16.0 * kPi / 17.0, 1e-6);
+  // The least squares' scale is 1 / (g . g) of the convolved normalized light, 867 / (316 pi),
+  // spread over the band weights (2/3)^2 and (1/4)^2: 204 / 79 = (867 / (316 pi)) (16 pi / 17).
+  EXPECT_NEAR(codec::kDominantIntensityScale, 204.0 / 79.0, 1e-6);
+  EXPECT_NEAR(codec::kDominantIntensityScale, 867.0 / (316.0 * kPi) * (16.0 * kPi / 17.0), 1e-6);
   std::mt19937 rng(3);
   std::normal_distribution<float> g;
   for (int t = 0; t < 20; ++t) {
     const glm::vec3 d = glm::normalize(glm::vec3(g(rng), g(rng), g(rng)));
     const glm::vec3 color(0.5f + t * 0.1f, 1.0f, 2.0f);
     const codec::Sh3Rgb f = test::sky_and_light(glm::vec3(0.0f), d, color);
-    const glm::vec3 dd = dominant_direction(f);
+    const glm::vec3 dd = codec::sh3_dominant_direction(f);
     EXPECT_NEAR(glm::dot(dd, d), 1.0f, 1e-5f);
-    const glm::vec3 c = dominant_intensity(f, dd);
+    const glm::vec3 c = codec::sh3_dominant_intensity(f, dd);
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(c[k], color[k], 1e-4f * color[k]);
     // Band 0 does not take part: adding a sky changes nothing.
-    const glm::vec3 c2 = dominant_intensity(test::sky_and_light(glm::vec3(0.7f), d, color), dd);
+    const glm::vec3 c2 = codec::sh3_dominant_intensity(test::sky_and_light(glm::vec3(0.7f), d, color), dd);
     EXPECT_NEAR(c2.y, color.y, 1e-4f);
   }
 }
@@ -183,8 +186,6 @@ TEST(ShadingModel, MatchesRuntimeReferenceShading) {
       EXPECT_NEAR(ours.ambient[c], ref.ambient[c], 1e-4f + 1e-4f * ref.ambient[c]) << t;
       EXPECT_NEAR(ours.dominant_color[c] * ours.n_dot_l, ref.direct[c], 1e-4f + 1e-4f * ref.direct[c]) << t;
     }
-    const codec::Sh3Rgb a = mask_hemisphere(f, n), b = codec::sh3_mask_hemisphere(f, n);
-    for (int i = 0; i < 9; ++i) EXPECT_NEAR(glm::length(a.c[i] - b.c[i]), 0.0f, 1e-5f) << t << " coefficient " << i;
   }
   // A uniform sky has no dominant light: nothing is extracted, whatever the masking makes of it.
   const IrradianceTerms sky = irradiance_terms(test::sky_and_light(glm::vec3(0.3f), {0, 1, 0}, glm::vec3(0.0f)),

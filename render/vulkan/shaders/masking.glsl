@@ -1,5 +1,5 @@
-// render::mask_hemisphere: f times the hemisphere step around n, by the triple-product tensor
-// (spec/lighting.md 5). The includer defines OVERCAST_TRIPLE(index) as its table's vec4 at
+// codec::sh3_mask_hemisphere: f times the hemisphere step around n, by the triple-product tensor
+// restricted to the mask's bands 0-1 (render::triple_mask_table, the codec's; spec/lighting.md 5). The includer defines OVERCAST_TRIPLE(index) as its table's vec4 at
 // [k * 9 + i] = (G_i0k, G_i1k, G_i2k, G_i3k): shade.comp's frame block, shading_steps.comp's buffer.
 #ifndef OVERCAST_MASKING_GLSL
 #define OVERCAST_MASKING_GLSL

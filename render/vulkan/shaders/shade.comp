@@ -297,7 +297,7 @@ void main() {
     float y[9];
     sh3_basis(d, y);
     // Masking chooses the light; the remainder is the unmasked radiance's (spec/lighting.md 5).
-    for (int i = 0; i < 9; ++i) remainder.c[i] -= (kDominantLightScale * y[i]) * c;
+    for (int i = 0; i < 9; ++i) remainder.c[i] -= c * (kDominantLightNorm * y[i]);
     dominant_color = kPiF * c;
   }
   vec3 ambient = max(sh3_irradiance(remainder, n), vec3(0.0));

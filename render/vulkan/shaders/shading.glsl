@@ -37,11 +37,12 @@ vec3 sh3_irradiance(Sh3Rgb f, vec3 n) {
   return s;
 }
 
+// codec::sh3_dominant_direction: band 1 of the luminance, normalized; +Y when it vanishes.
 vec3 dominant_direction(Sh3Rgb f) {
   vec3 d = vec3(-luminance709(f.c[3]), -luminance709(f.c[1]), luminance709(f.c[2]));
-  float len = length(d);
-  if (!(len > 1e-20)) return vec3(0.0, 1.0, 0.0);
-  return d / len;
+  float len2 = d.x * d.x + d.y * d.y + d.z * d.z;
+  if (!(len2 > 1e-30) || isinf(len2)) return vec3(0.0, 1.0, 0.0);
+  return d / sqrt(len2);
 }
 
 // render::lobe_tan_half: tan of the half-angle of the uniform cap with f's band-1 / band-0
@@ -56,16 +57,15 @@ float lobe_tan_half(Sh3Rgb f) {
   return min(sqrt(max(0.0, 1.0 - cos_a * cos_a)) / cos_a, kLobeTanFlat);
 }
 
+// codec::sh3_dominant_intensity: least squares over bands 1-2 after the normalized cosine
+// convolution, clamped at 0.
 vec3 dominant_intensity(Sh3Rgb f, vec3 d) {
   float y[9];
   sh3_basis(d, y);
   vec3 acc = vec3(0.0);
-  for (int i = 1; i < 9; ++i) {
-    float a = i < 4 ? (2.0 / 3.0) : 0.25;
-    float g = a * kDominantLightScale * y[i];
-    acc += (a * f.c[i]) * g;
-  }
-  return max(acc * kDominantLeastSquares, vec3(0.0));
+  for (int i = 1; i < 4; ++i) acc += f.c[i] * (kDominantBand1Weight * y[i]);
+  for (int i = 4; i < 9; ++i) acc += f.c[i] * (kDominantBand2Weight * y[i]);
+  return max(acc * kDominantIntensityScale, vec3(0.0));
 }
 
 float smoothstep01(float e0, float e1, float x) {

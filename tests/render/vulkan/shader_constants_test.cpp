@@ -44,8 +44,10 @@ TEST(ShaderConstants, GeneratedHeaderMatchesCppValues) {
     EXPECT_NE(it, c.end()) << name << " missing from the GLSL header";
     return it == c.end() ? -1e30 : std::strtod(it->second.c_str(), nullptr);
   };
-  EXPECT_FLOAT_EQ(num("kDominantLightScale"), kDominantLightScale);
-  EXPECT_FLOAT_EQ(num("kDominantLeastSquares"), kDominantLeastSquares);
+  EXPECT_FLOAT_EQ(num("kDominantLightNorm"), codec::kDominantLightNorm);
+  EXPECT_FLOAT_EQ(num("kDominantIntensityScale"), codec::kDominantIntensityScale);
+  EXPECT_FLOAT_EQ(num("kDominantBand1Weight"), codec::kDominantBand1Weight);
+  EXPECT_FLOAT_EQ(num("kDominantBand2Weight"), codec::kDominantBand2Weight);
   // The codec's constants reach the shaders too (runtime deringing curve, occlusion record).
   EXPECT_FLOAT_EQ(num("kRuntimeDeringCosLo"), codec::kRuntimeDeringCosLo);
   EXPECT_FLOAT_EQ(num("kRuntimeDeringCosHi"), codec::kRuntimeDeringCosHi);

@@ -1,5 +1,5 @@
 // Each step of the shading model, as shade.comp runs it (shaders/shading_steps.comp, one compute
-// dispatch a step), against its C++ counterpart (render/shading_model.hpp, codec), case by case:
+// dispatch a step), against its C++ counterpart (codec, render/shading_model.hpp), case by case:
 // 4096 random cases a step (seeded), within 1e-6 of the value's scale, max(1, |cpu|). Both sides
 // are float32; what differs is only the order of operations and the compiler's contractions.
 #include <gtest/gtest.h>
@@ -15,6 +15,7 @@
 
 #include <overcast/codec/occlusion.hpp>
 #include <overcast/codec/sh.hpp>
+#include <overcast/codec/sh_ops.hpp>
 #include <overcast/codec/vertex_luminance.hpp>
 #include <overcast/render/shading_model.hpp>
 #include <overcast/vulkan/vulkan_backend.hpp>
@@ -97,12 +98,12 @@ TEST(ShadingSteps, DominantDirectionMatches) {
   cases[0].radiance = codec::Sh3Rgb{};  // no band 1: the fixed up direction on both sides
   cases[0].radiance.c[0] = glm::vec3(1.0f);
   expect_step(ShadingStep::kDominantDirection, cases,
-              [](const ShadingStepCase& c) { return xyz(dominant_direction(c.radiance)); }, 3, "dominant direction");
+              [](const ShadingStepCase& c) { return xyz(codec::sh3_dominant_direction(c.radiance)); }, 3, "dominant direction");
 }
 
 TEST(ShadingSteps, DominantIntensityMatches) {
   expect_step(ShadingStep::kDominantIntensity, probe_cases(3),
-              [](const ShadingStepCase& c) { return xyz(dominant_intensity(c.radiance, c.v)); }, 3,
+              [](const ShadingStepCase& c) { return xyz(codec::sh3_dominant_intensity(c.radiance, c.v)); }, 3,
               "dominant intensity");
 }
 
@@ -202,7 +203,7 @@ TEST(ShadingSteps, MaskHemisphereMatchesEveryCoefficient) {
   for (int i = 0; i < kCases; ++i) cases[i].b = float(i % 9);
   expect_step(ShadingStep::kMaskHemisphere, cases,
               [](const ShadingStepCase& c) {
-                return xyz(mask_hemisphere(c.radiance, c.v).c[static_cast<std::size_t>(c.b)]);
+                return xyz(codec::sh3_mask_hemisphere(c.radiance, c.v).c[static_cast<std::size_t>(c.b)]);
               },
               3, "mask hemisphere");
 }

@@ -43,6 +43,14 @@ inline constexpr float kProbeShCosineBand0 = 3.14159265358979f;
 inline constexpr float kProbeShCosineBand1 = 2.09439510239320f;
 inline constexpr float kProbeShCosineBand2 = 0.785398163397448f;
 
+// Dominant light extraction (spec/lighting.md 6): a unit light projects as kDominantLightNorm y(d)
+// (16 pi / 17); its intensity is the least squares over bands 1-2 after the normalized cosine
+// convolution (2/3, 1/4): weights (2/3)^2 and (1/4)^2, then the scale 204 / 79.
+inline constexpr float kDominantLightNorm = 2.95679307f;
+inline constexpr float kDominantBand1Weight = 0.444444448f;
+inline constexpr float kDominantBand2Weight = 0.0625f;
+inline constexpr float kDominantIntensityScale = 2.58227849f;
+
 // Runtime deringing: extraction fraction = smoothstep(lo, hi, dot(n, dominant direction)).
 inline constexpr float kRuntimeDeringCosLo = -1.0f;
 inline constexpr float kRuntimeDeringCosHi = 0.0f;

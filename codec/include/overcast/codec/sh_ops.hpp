@@ -51,6 +51,9 @@ struct DominantLight {
 /// after cosine convolution, so that a pure normalized light (16 pi / 17) y(d) extracts exactly.
 /// A function with no band-1 luminance (or non-finite input) gives the default light (+Y, black).
 DominantLight sh3_extract_dominant(const Sh3Rgb& radiance);
+/// The intensity per channel (>= 0) of a light from unit direction d that best explains the
+/// radiance's bands 1-2 (the least squares above): sh3_extract_dominant's colour for its direction.
+glm::vec3 sh3_dominant_intensity(const Sh3Rgb& radiance, const glm::vec3& d);
 /// The direction alone (luminance band 1), for the runtime deringing of masked extraction;
 /// (0, 1, 0) when band 1 vanishes.
 glm::vec3 sh3_dominant_direction(const Sh3Rgb& radiance);

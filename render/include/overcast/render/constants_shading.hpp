@@ -8,11 +8,8 @@
 
 namespace overcast::render {
 
-/// Dominant light projection scale: a unit light is (16 pi / 17) y(d) (spec/lighting.md 6).
-inline constexpr float kDominantLightScale = 2.956793086f;
-/// 1 / (g . g) of the cosine-convolved (bands 1-2, factors 2/3 and 1/4) normalized light:
-/// 867 / (316 pi). Makes the least-squares intensity of a pure light exactly 1.
-inline constexpr float kDominantLeastSquares = 0.873337567f;
+// The dominant light's constants are the codec's (constants_probe_sh.hpp: kDominantLightNorm and
+// the least-squares weights), so the shaders and the CPU backend extract the same light.
 
 // Runtime deringing uses the codec's curve: smoothstep(kRuntimeDeringCosLo, kRuntimeDeringCosHi,
 // dot(n, d_premask)) from codec/constants_probe_sh.hpp.

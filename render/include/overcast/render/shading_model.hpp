@@ -27,14 +27,9 @@ namespace overcast::render {
 using TripleMaskTable = std::array<std::array<std::array<float, 4>, 9>, 9>;
 const TripleMaskTable& triple_mask_table();
 
-/// f * hemisphere(n) projected to SH3, per channel (mask bands 0-1 only; its band 2 is 0).
-codec::Sh3Rgb mask_hemisphere(const codec::Sh3Rgb& f, const glm::vec3& n);
-
-/// Dominant direction of band 1: normalize(-f3, -f1, f2) of the luminance; +Y when band 1 is 0.
-glm::vec3 dominant_direction(const codec::Sh3Rgb& f);
-/// Least-squares intensity per channel (clamped >= 0) of a normalized light along unit d, on
-/// bands 1-2 after cosine convolution: exactly 1 for f = (16 pi / 17) y(d).
-glm::vec3 dominant_intensity(const codec::Sh3Rgb& f, const glm::vec3& d);
+// Masking and the dominant light are the codec's (codec::sh3_mask_hemisphere,
+// codec::sh3_extract_dominant, codec::sh3_dominant_intensity): the CPU backend calls them and the
+// shaders mirror them (tests/render/vulkan/shading_steps_test.cpp holds each shader step to them).
 /// Runtime deringing: extracted fraction for cos(normal, pre-mask dominant direction)
 /// (codec::runtime_dering_extraction, clamped to [0, 1]).
 float dering_fraction(float n_dot_d);

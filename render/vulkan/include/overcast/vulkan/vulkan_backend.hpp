@@ -64,14 +64,14 @@ Result<std::vector<codec::VertexLuminance>> decode_vertex_luminance_on_device(
 /// hold each to its C++ counterpart. The value is the step's number in the shader.
 enum class ShadingStep : std::uint32_t {
   kIrradiance = 0,         ///< codec::sh3_irradiance(radiance, v)
-  kDominantDirection = 1,  ///< render::dominant_direction(radiance)
-  kDominantIntensity = 2,  ///< render::dominant_intensity(radiance, v)
+  kDominantDirection = 1,  ///< codec::sh3_dominant_direction(radiance)
+  kDominantIntensity = 2,  ///< codec::sh3_dominant_intensity(radiance, v)
   kLobeTanHalf = 3,        ///< render::lobe_tan_half(radiance), in x
   kDeringFraction = 4,     ///< render::dering_fraction(a), in x
   kHybridCosine = 5,       ///< codec::hybrid_cosine(record version b, a), in x
   kCombineHybrid = 6,      ///< render::combine_hybrid_lit({c[0].x, c[0].y}, a, b, v)
   kOcclusionVisibility = 7,  ///< codec::occlusion_visibility(a, b), in x
-  kMaskHemisphere = 8,     ///< render::mask_hemisphere(radiance, v).c[b]
+  kMaskHemisphere = 8,     ///< codec::sh3_mask_hemisphere(radiance, v).c[b]
 };
 
 /// One case of a step: its inputs, each step reading the ones its line above names.
