@@ -54,7 +54,7 @@ TEST(CliArguments, RenderEnumsRangesAndLists) {
   expect_refused("render " + quote(dir + "x.ovc") + " --scene " + quote(dir + "s.gltf") + " -o " + quote(out),
                  out,
                  {
-                     {"--backend gl", "--backend: gl not in {vulkan,cpu,pathtrace}"},
+                     {"--backend gl", "--backend: gl not in {vulkan,cpu,auto,pathtrace}"},
                      {"--probe-lighting vertex", "--probe-lighting: vertex not in {pixel,atlas}"},
                      {"--features=-glitter", "--features: unknown feature 'glitter'"},
                      {"--paths 0", "--paths: Value 0 not in range 1 to 65536"},

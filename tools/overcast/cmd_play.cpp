@@ -1,5 +1,5 @@
 // overcast play FILE.ovc --scene SCENE.gltf -o DIR (--camera-path PATH.csv | --camera ...
-//   [--frames N]) [--fps F] [--size WxH] [--backend vulkan|cpu] [--radius M] [--budget SIZE]
+//   [--frames N]) [--fps F] [--size WxH] [--backend vulkan|cpu|auto] [--radius M] [--budget SIZE]
 //   [--gpu-budget SIZE] [--slot-probes N] [--upload-cap SIZE] [--features LIST] [--no-host-import] [--exr]
 //   [--no-mp4] [--json]
 // Plays the level as an engine does (tools_play.hpp): frame_NNNN.png (or .exr) in DIR and
@@ -101,7 +101,7 @@ int run_play(const PlayArgs& a) {
   }
 
   backends::BackendOptions bo;
-  bo.backend = a.backend == "cpu" ? backends::Backend::kCpu : backends::Backend::kVulkan;
+  bo.backend = *backends::parse_backend(a.backend);  // CLI11 has checked it: vulkan, cpu or auto
   bo.host_import = !a.no_host_import;
   auto opened = backends::open_renderer(bo);
   if (!opened) return fail(exit_code(opened.error().code, Stage::kReading), opened.error().message + " (--backend cpu renders without Vulkan)");
@@ -136,6 +136,7 @@ int run_play(const PlayArgs& a) {
                 a.output.c_str(), frames.size(), static_cast<double>(a.fps), renderer->stats().backend.c_str(),
                 (*player)->dynamic_objects(), (*player)->dynamic_objects() == 1 ? "" : "s", static_cast<unsigned long long>(evaluations),
                 static_cast<unsigned long long>(uploaded));
+    if (!opened->fallback_reason.empty()) std::printf("  (Vulkan unavailable: %s)\n", opened->fallback_reason.c_str());
     if (has_video) {
       std::printf("video: %s\n", (std::filesystem::path(a.output) / "play.mp4").string().c_str());
     } else {
@@ -159,7 +160,8 @@ void register_play(CLI::App& app, CommandContext& ctx) {
       ->check(CLI::Range(1u, 100000u));
   sub->add_option("--fps", args->fps, "frames per second of the animation clock (default 30)")->check(kPositiveFinite);
   add_size_option(*sub, args->size, "one image a frame, hundreds a run");
-  sub->add_option("--backend", args->backend, "vulkan (default) or cpu")->check(CLI::IsMember({"vulkan", "cpu"}));
+  sub->add_option("--backend", args->backend, "vulkan (default), cpu or auto (Vulkan, else the CPU)")
+      ->check(CLI::IsMember({"vulkan", "cpu", "auto"}));
   sub->add_flag("--no-host-import", args->no_host_import,
                 "copy through staging buffers instead of importing mapped memory (VK_EXT_external_memory_host): "
                 "the vertex records then stream through a pool under the GPU budget");

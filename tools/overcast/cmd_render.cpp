@@ -1,5 +1,5 @@
 // overcast render FILE.ovc --scene SCENE.gltf [--camera ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees]
-//   [--size WxH] -o OUT.exr|OUT.png [--backend vulkan|cpu] [--features LIST] [--device N]
+//   [--size WxH] -o OUT.exr|OUT.png [--backend vulkan|cpu|auto] [--features LIST] [--device N]
 //   [--sun dx,dy,dz,irradiance] [--exposure X] [--no-host-import] [--json]
 //   [--backend pathtrace [--paths N] [--bounces N] [--seed N] [--sky SPEC]]
 // Shades the glTF scene with the baked lighting: probes of FILE.ovc into one volumetric-atlas
@@ -183,7 +183,7 @@ int run_render(const RenderArgs& a) {
   if (pathtrace) return run_pathtrace(a, (*bake)->view, *gltf, req);
 
   backends::BackendOptions bo;
-  bo.backend = a.backend == "cpu" ? backends::Backend::kCpu : backends::Backend::kVulkan;
+  bo.backend = *backends::parse_backend(a.backend);  // CLI11 has checked it: vulkan, cpu or auto
   bo.device = a.device;
   bo.host_import = !a.no_host_import;
   auto opened = backends::open_renderer(bo);
@@ -199,6 +199,7 @@ int run_render(const RenderArgs& a) {
     nlohmann::json j;
     j["output"] = a.output;
     j["backend"] = st.backend;
+    if (!opened->fallback_reason.empty()) j["vulkan_unavailable"] = opened->fallback_reason;  // --backend auto
     j["device"] = st.device_name;
     j["upload_path"] = st.upload_path;
     j["uploaded_bytes"] = st.uploaded_bytes;
@@ -220,6 +221,7 @@ int run_render(const RenderArgs& a) {
                 a.output.c_str(), req.width, req.height, st.backend.c_str(), st.device_name.c_str(),
                 st.upload_path.c_str(), built->luminance_source.c_str(), st.luminance_path.c_str(), scene.meshes.size(),
                 hybrid_meshes, probe_lit_meshes, valid_probes, st.frame_ms);
+    if (!opened->fallback_reason.empty()) std::printf("  (Vulkan unavailable: %s)\n", opened->fallback_reason.c_str());
   }
   return kExitOk;
 }
@@ -237,8 +239,9 @@ void register_render(CLI::App& app, CommandContext& ctx) {
                          "ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees (default: frames the scene)");
   add_size_option(*sub, args->size, "one view");
   sub->add_option("--backend", args->backend,
-                  "vulkan (default), cpu (the CPU backend) or pathtrace (the path-traced reference view)")
-      ->check(CLI::IsMember({"vulkan", "cpu", "pathtrace"}));
+                  "vulkan (default), cpu (the CPU backend), auto (Vulkan, else the CPU, saying why) or pathtrace "
+                  "(the path-traced reference view)")
+      ->check(CLI::IsMember({"vulkan", "cpu", "auto", "pathtrace"}));
   sub->add_option("--probe-lighting", args->probe_lighting,
                   "pixel (default: every pixel lit by the probes around it, as static level geometry) or atlas "
                   "(one 2x2x2 atlas block over each mesh's bounds in its glTF node's frame, the dynamic-object scheme)")

@@ -1,6 +1,8 @@
 // `overcast render` end to end: a small glTF written here, baked with `overcast bake`, rendered
 // with both backends; the two EXRs agree; bad input gives exit 2 with a message naming it.
 #include <gtest/gtest.h>
+
+#include <cstdlib>
 #include <unistd.h>
 
 #include <cstdio>
@@ -148,6 +150,39 @@ TEST_F(RenderCommand, CpuAndVulkanWriteMatchingImages) {
   double lit = 0.0;
   for (std::size_t i = 0; i < b->rgba.size(); i += 4) lit += b->rgba[i + 1];
   EXPECT_GT(lit, 0.0) << "the render must not be black";
+}
+
+// --backend auto: Vulkan where a device exists, else the CPU backend with the reason, in --json
+// and on the terminal; --backend vulkan without a driver is an error that names the way out.
+TEST_F(RenderCommand, AutoRendersOnVulkanOrSaysWhyItFellBack) {
+  ASSERT_EQ(bake_.code, 0) << bake_.output;
+  const std::string common = dir_ + "/scene.ovc --scene " + dir_ + "/scene.gltf --size 48x32 ";
+  if (!list_vulkan_devices().ok()) OVERCAST_SKIP_WITHOUT_VULKAN("no Vulkan device: auto would fall back here");
+  const CommandRun on = run("render " + common + "-o " + dir_ + "/auto.exr --backend auto --json");
+  ASSERT_EQ(on.code, 0) << on.output;
+  EXPECT_NE(on.output.find("\"backend\": \"vulkan\""), std::string::npos) << on.output;
+  EXPECT_EQ(on.output.find("vulkan_unavailable"), std::string::npos) << on.output;
+
+  // No driver at all: the loader is pointed at a manifest that does not exist (the child inherits it).
+  const char* saved = std::getenv("VK_ICD_FILENAMES");
+  const char* saved_drv = std::getenv("VK_DRIVER_FILES");
+  const std::string keep = saved ? saved : "", keep_drv = saved_drv ? saved_drv : "";
+  ::setenv("VK_ICD_FILENAMES", "/nonexistent/overcast_icd.json", 1);
+  ::setenv("VK_DRIVER_FILES", "/nonexistent/overcast_icd.json", 1);
+  const CommandRun off = run("render " + common + "-o " + dir_ + "/auto_cpu.exr --backend auto --json");
+  const CommandRun off_text = run("render " + common + "-o " + dir_ + "/auto_cpu.png --backend auto");
+  const CommandRun must = run("render " + common + "-o " + dir_ + "/must.exr --backend vulkan");
+  saved ? ::setenv("VK_ICD_FILENAMES", keep.c_str(), 1) : ::unsetenv("VK_ICD_FILENAMES");
+  saved_drv ? ::setenv("VK_DRIVER_FILES", keep_drv.c_str(), 1) : ::unsetenv("VK_DRIVER_FILES");
+  ASSERT_EQ(off.code, 0) << off.output;
+  EXPECT_NE(off.output.find("\"backend\": \"cpu\""), std::string::npos) << off.output;
+  EXPECT_NE(off.output.find("\"vulkan_unavailable\""), std::string::npos) << off.output;
+  EXPECT_TRUE(fs::exists(dir_ + "/auto_cpu.exr"));
+  ASSERT_EQ(off_text.code, 0) << off_text.output;
+  EXPECT_NE(off_text.output.find("(Vulkan unavailable: "), std::string::npos) << off_text.output;
+  EXPECT_EQ(must.code, 1) << must.output;
+  EXPECT_NE(must.output.find("(--backend cpu renders without Vulkan)"), std::string::npos) << must.output;
+  EXPECT_FALSE(fs::exists(dir_ + "/must.exr"));
 }
 
 // A level baked with the box reading (occlusion record version 2) and every mesh lit by its
