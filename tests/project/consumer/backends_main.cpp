@@ -1,6 +1,7 @@
 // An engine's first frame through the installed backend factory: the CPU backend draws one
-// triangle (one atlas block, no probes) into a 16x16 image; auto then opens whichever backend
-// this machine has and says which.
+// triangle (one atlas block, no probes) into a 16x16 image. (Not auto: under the sanitizer
+// builds this runs with leak detection, and Mesa's Vulkan driver leaks at unload; the factory's
+// auto and vulkan paths are tested in tests/render/backends_test.cpp.)
 #include <cstdio>
 
 #include <overcast/backends/open_renderer.hpp>
@@ -41,10 +42,5 @@ int main() {
     return 1;
   }
   std::printf("consumer_backends: cpu rendered %ux%u\n", img->width, img->height);
-  backends::BackendOptions a;
-  auto any = backends::open_renderer(a);
-  if (!any) return 1;  // auto never fails
-  std::printf("consumer_backends: auto opened %s%s\n", any->renderer->stats().backend.c_str(),
-              any->fallback_reason.empty() ? "" : " (fell back)");
   return 0;
 }
